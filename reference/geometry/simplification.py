@@ -1,0 +1,344 @@
+"""Quadric error metric (QEM) simplification by edge collapse (Garland & Heckbert 1997).
+
+Algorithm
+---------
+1. Every face plane n . x + d = 0 (unit n) gives a fundamental quadric
+   K = w [n; d][n; d]^T, weighted by the face area relative to the mean face
+   area (w = area / mean area), so costs stay in squared length units.  Each
+   vertex quadric Q_v is the sum of the K of its faces.
+2. Candidate pairs are the mesh edges.  Collapsing (u, v) costs
+   v^T (Q_u + Q_v) v at the optimal position, the solution of
+   A x = -b for Q = [[A, b], [b^T, c]]; when A is singular or ill-conditioned
+   (det A <= 1e-6 trace(A)^3, e.g. flat or cylindrical neighbourhoods) the
+   best of u, v and their midpoint is used.
+3. Collapses are taken cheapest first from a heapq priority queue with lazy
+   invalidation: every entry carries the version counters of both endpoints
+   and is skipped when either vertex changed since it was pushed.
+4. A collapse is rejected when it would
+
+   * break manifoldness: the link condition Lk(u) ∩ Lk(v) = Lk(uv) (with a
+     virtual vertex joined to the boundary, so an interior edge between two
+     boundary vertices is refused), or leave the merged vertex with fewer
+     than three neighbours;
+   * flip or squash a face: for each surviving face around u and v, the new
+     normal n1 must keep n0 . n1 > min_normal_dot |n0| |n1|, and the two edges
+     of the face at the moved vertex must not be nearly collinear
+     (|cos| <= 0.999, the needle guard of Fast-Quadric-Mesh-Simplification),
+     since a needle's normal is unstable and can drift past 90 degrees over
+     later collapses;
+   * move the boundary (``preserve_boundary=True``): an edge with both ends on
+     the boundary is never collapsed, and an edge with one boundary end
+     collapses onto that end, so boundary vertices and boundary edges are kept
+     exactly.
+
+The greedy loop over collapses is Python; each collapse touches only the
+adjacency sets (vertex -> faces, vertex -> neighbours) of its two vertices.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numpy as np
+
+from .mesh import (
+    boundary_vertices,
+    check_manifold,
+    face_areas,
+    remove_unreferenced_vertices,
+    validate_mesh,
+)
+
+__all__ = ["simplify_qem", "face_quadrics", "vertex_quadrics", "quadric_error"]
+
+# Q is stored as its 10 distinct entries: (a11, a12, a13, b1, a22, a23, b2, a33, b3, c)
+_CONDITION = 1e-6
+# a new face whose edges at the moved vertex have |cos| above this is a needle: refuse
+_NEEDLE_COS = 0.999
+
+
+def face_quadrics(vertices, faces, area_weighted=True):
+    """(F, 10) fundamental quadrics K = w p p^T of the face planes p = (n, d)."""
+    a, b, c = (vertices[faces[:, i]] for i in range(3))
+    normal = np.cross(b - a, c - a)
+    length = np.linalg.norm(normal, axis=1, keepdims=True)
+    normal = np.divide(normal, length, out=np.zeros_like(normal), where=length > 0)
+    d = -np.einsum("ij,ij->i", normal, a)
+    plane = np.column_stack([normal, d])  # (F, 4)
+    if area_weighted:
+        area = face_areas(vertices, faces)
+        weight = area / area.mean() if area.mean() > 0 else np.ones(len(faces))
+    else:
+        weight = np.ones(len(faces))
+    rows, cols = np.triu_indices(4)
+    return weight[:, None] * plane[:, rows] * plane[:, cols]
+
+
+def vertex_quadrics(vertices, faces, area_weighted=True):
+    """(N, 10) vertex quadrics: sum of the quadrics of the faces around each vertex."""
+    k = face_quadrics(vertices, faces, area_weighted)
+    q = np.zeros((len(vertices), 10))
+    for corner in range(3):
+        np.add.at(q, faces[:, corner], k)
+    return q
+
+
+def quadric_error(q, x, y, z):
+    """v^T Q v for v = (x, y, z, 1)."""
+    a11, a12, a13, b1, a22, a23, b2, a33, b3, c = q
+    return (
+        a11 * x * x + 2 * a12 * x * y + 2 * a13 * x * z + 2 * b1 * x
+        + a22 * y * y + 2 * a23 * y * z + 2 * b2 * y
+        + a33 * z * z + 2 * b3 * z
+        + c
+    )
+
+
+def _optimal_point(q):
+    """Solve A x = -b by Cramer's rule; None when A is ill-conditioned."""
+    a11, a12, a13, b1, a22, a23, b2, a33, b3, _ = q
+    c11 = a22 * a33 - a23 * a23
+    c12 = a13 * a23 - a12 * a33
+    c13 = a12 * a23 - a13 * a22
+    det = a11 * c11 + a12 * c12 + a13 * c13
+    trace = a11 + a22 + a33
+    if not det > _CONDITION * trace * trace * trace:
+        return None
+    c22 = a11 * a33 - a13 * a13
+    c23 = a12 * a13 - a11 * a23
+    c33 = a11 * a22 - a12 * a12
+    # x = -A^{-1} b with A^{-1} = adj(A) / det (A symmetric)
+    x = -(c11 * b1 + c12 * b2 + c13 * b3) / det
+    y = -(c12 * b1 + c22 * b2 + c23 * b3) / det
+    z = -(c13 * b1 + c23 * b2 + c33 * b3) / det
+    return (x, y, z)
+
+
+def _add(q1, q2):
+    return tuple(a + b for a, b in zip(q1, q2))
+
+
+class _Simplifier:
+    """Mutable adjacency for greedy edge collapse (one instance per call)."""
+
+    def __init__(self, vertices, faces, preserve_boundary, area_weighted, min_normal_dot):
+        self.pos = [tuple(p) for p in vertices.tolist()]
+        self.quadric = [tuple(q) for q in vertex_quadrics(vertices, faces, area_weighted).tolist()]
+        self.faces = faces.tolist()
+        self.face_alive = [True] * len(faces)
+        self.n_faces = len(faces)
+        n = len(vertices)
+        self.vertex_faces = [set() for _ in range(n)]
+        self.neighbours = [set() for _ in range(n)]
+        for fi, (a, b, c) in enumerate(self.faces):
+            self.vertex_faces[a].add(fi)
+            self.vertex_faces[b].add(fi)
+            self.vertex_faces[c].add(fi)
+            self.neighbours[a].update((b, c))
+            self.neighbours[b].update((a, c))
+            self.neighbours[c].update((a, b))
+        self.boundary = boundary_vertices(faces, n).tolist()
+        self.alive = [True] * n
+        self.version = [0] * n
+        self.preserve_boundary = preserve_boundary
+        self.min_normal_dot = min_normal_dot
+        self.heap = []
+
+    # ---- cost -----------------------------------------------------------
+    def collapse_target(self, u, v):
+        """(cost, position, survivor, removed) for collapsing edge (u, v), or None if forbidden."""
+        if self.preserve_boundary:
+            bu, bv = self.boundary[u], self.boundary[v]
+            if bu and bv:
+                return None  # would move the boundary curve
+            if bv:
+                u, v = v, u  # the boundary vertex survives, in place
+            if bu or bv:
+                p = self.pos[u]
+                return quadric_error(_add(self.quadric[u], self.quadric[v]), *p), p, u, v
+        q = _add(self.quadric[u], self.quadric[v])
+        p = _optimal_point(q)
+        if p is not None:
+            return quadric_error(q, *p), p, u, v
+        pu, pv = self.pos[u], self.pos[v]
+        mid = ((pu[0] + pv[0]) / 2, (pu[1] + pv[1]) / 2, (pu[2] + pv[2]) / 2)
+        best = min((pu, pv, mid), key=lambda x: quadric_error(q, *x))
+        return quadric_error(q, *best), best, u, v
+
+    def push(self, u, v):
+        target = self.collapse_target(u, v)
+        if target is None:
+            return
+        cost, p, survivor, removed = target
+        heapq.heappush(
+            self.heap,
+            (max(cost, 0.0), survivor, removed, p, self.version[survivor], self.version[removed]),
+        )
+
+    # ---- validity -------------------------------------------------------
+    def edge_faces(self, u, v):
+        return self.vertex_faces[u] & self.vertex_faces[v]
+
+    def link_condition(self, u, v, shared_faces):
+        """Lk(u) ∩ Lk(v) = Lk(uv), counting a virtual vertex on the boundary."""
+        opposite = set()
+        for fi in shared_faces:
+            opposite.update(self.faces[fi])
+        opposite.discard(u)
+        opposite.discard(v)
+        common = self.neighbours[u] & self.neighbours[v]
+        if common != opposite:
+            return False
+        if self.boundary[u] and self.boundary[v] and len(shared_faces) != 1:
+            return False  # an interior edge joining two boundary points would pinch the surface
+        # the merged vertex must keep at least three neighbours (no collapse of a tetrahedron)
+        return len(self.neighbours[u] | self.neighbours[v]) - 2 >= 3
+
+    def normals_ok(self, u, v, p, shared_faces):
+        """No surviving face around u or v may flip or degenerate when u, v move to p."""
+        pos = self.pos
+        for fi in (self.vertex_faces[u] | self.vertex_faces[v]) - shared_faces:
+            a, b, c = self.faces[fi]
+            pa, pb, pc = pos[a], pos[b], pos[c]
+            n0 = _triangle_normal(pa, pb, pc)
+            qa = p if a == u or a == v else pa
+            qb = p if b == u or b == v else pb
+            qc = p if c == u or c == v else pc
+            n1 = _triangle_normal(qa, qb, qc)
+            dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2]
+            len0 = math.sqrt(n0[0] ** 2 + n0[1] ** 2 + n0[2] ** 2)
+            len1 = math.sqrt(n1[0] ** 2 + n1[1] ** 2 + n1[2] ** 2)
+            if not dot > self.min_normal_dot * len0 * len1:
+                return False
+            # needle guard: the two edges at the moved corner must not be (nearly) collinear
+            if a == u or a == v:
+                other1, other2 = qb, qc
+            elif b == u or b == v:
+                other1, other2 = qc, qa
+            else:
+                other1, other2 = qa, qb
+            if _abs_cos(p, other1, other2) > _NEEDLE_COS:
+                return False
+        return True
+
+    # ---- the collapse ---------------------------------------------------
+    def collapse(self, u, v, p, shared_faces):
+        """Merge v into u placed at p, updating the adjacency sets of the neighbourhood."""
+        for fi in shared_faces:
+            self.face_alive[fi] = False
+            for w in self.faces[fi]:
+                self.vertex_faces[w].discard(fi)
+        self.n_faces -= len(shared_faces)
+        for fi in self.vertex_faces[v]:
+            face = self.faces[fi]
+            face[face.index(v)] = u
+            self.vertex_faces[u].add(fi)
+        self.vertex_faces[v] = set()
+        for w in self.neighbours[v]:
+            self.neighbours[w].discard(v)
+            if w != u:
+                self.neighbours[w].add(u)
+                self.neighbours[u].add(w)
+        self.neighbours[u].discard(v)
+        self.neighbours[v] = set()
+        self.pos[u] = p
+        self.quadric[u] = _add(self.quadric[u], self.quadric[v])
+        self.boundary[u] = self.boundary[u] or self.boundary[v]
+        self.alive[v] = False
+        self.version[u] += 1
+        self.version[v] += 1
+        for w in self.neighbours[u]:
+            self.push(u, w)
+
+    def run(self, target_faces, max_error):
+        for u in range(len(self.pos)):
+            for w in self.neighbours[u]:
+                if u < w:
+                    self.push(u, w)
+        heap = self.heap
+        while heap and self.n_faces > target_faces:
+            cost, u, v, p, ver_u, ver_v = heapq.heappop(heap)
+            if not (self.alive[u] and self.alive[v]):
+                continue
+            if ver_u != self.version[u] or ver_v != self.version[v]:
+                continue  # stale: an endpoint changed after this entry was pushed
+            if max_error is not None and cost > max_error:
+                break
+            shared = self.edge_faces(u, v)
+            if not shared or not self.link_condition(u, v, shared):
+                continue
+            if not self.normals_ok(u, v, p, shared):
+                continue
+            self.collapse(u, v, p, shared)
+
+    def result(self):
+        faces = np.array(
+            [f for f, ok in zip(self.faces, self.face_alive) if ok], dtype=np.int64
+        ).reshape(-1, 3)
+        vertices = np.array(self.pos, dtype=np.float64)
+        v, f, _ = remove_unreferenced_vertices(vertices, faces)
+        return v, f
+
+
+def _abs_cos(p, q, r):
+    """|cos| of the angle at p between p->q and p->r (1.0 for a zero-length edge)."""
+    ux, uy, uz = q[0] - p[0], q[1] - p[1], q[2] - p[2]
+    vx, vy, vz = r[0] - p[0], r[1] - p[1], r[2] - p[2]
+    lu = math.sqrt(ux * ux + uy * uy + uz * uz)
+    lv = math.sqrt(vx * vx + vy * vy + vz * vz)
+    if lu == 0.0 or lv == 0.0:
+        return 1.0
+    return abs(ux * vx + uy * vy + uz * vz) / (lu * lv)
+
+
+def _triangle_normal(a, b, c):
+    # (b - a) x (c - a)
+    ux, uy, uz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    vx, vy, vz = c[0] - a[0], c[1] - a[1], c[2] - a[2]
+    return (uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx)
+
+
+def simplify_qem(
+    vertices,
+    faces,
+    target_faces=None,
+    preserve_boundary=True,
+    max_error=None,
+    *,
+    area_weighted=True,
+    min_normal_dot=0.0,
+):
+    """Simplify a manifold triangle mesh by quadric-error edge collapse.
+
+    Parameters
+    ----------
+    vertices, faces : (N, 3) float and (F, 3) int arrays (not modified)
+    target_faces : stop when at most this many faces remain.  When both
+        ``target_faces`` and ``max_error`` are None, the target is F // 2.
+    preserve_boundary : keep boundary vertices and edges exactly (see module doc)
+    max_error : stop before the first collapse whose quadric cost exceeds this
+        (squared length units, area weighting normalised by the mean area);
+        may be combined with ``target_faces``
+    area_weighted : weight each face plane by area / mean area (default) or by 1
+    min_normal_dot : a collapse is refused when a surviving face normal turns
+        so that cos(angle) <= this (0 rejects flips and degenerate faces)
+
+    Returns
+    -------
+    (vertices, faces) compacted: only referenced vertices, re-indexed faces.
+    The target may not be reached when every remaining collapse is forbidden.
+    """
+    v, f = validate_mesh(vertices, faces)
+    check_manifold(f, len(v))
+    if target_faces is None:
+        target_faces = len(f) // 2 if max_error is None else 0
+    if int(target_faces) != target_faces or target_faces < 0:
+        raise ValueError(f"target_faces must be a non-negative integer, got {target_faces!r}")
+    if max_error is not None and not (float(max_error) >= 0):
+        raise ValueError(f"max_error must be a non-negative number, got {max_error!r}")
+    if not -1.0 <= float(min_normal_dot) < 1.0:
+        raise ValueError("min_normal_dot must lie in [-1, 1)")
+    simplifier = _Simplifier(v, f, bool(preserve_boundary), bool(area_weighted), float(min_normal_dot))
+    simplifier.run(int(target_faces), None if max_error is None else float(max_error))
+    return simplifier.result()
