@@ -1,0 +1,149 @@
+"""Loading GLSL programs from shaders/: one file per program, stages in
+`#if defined VERTEX_SHADER` / `FRAGMENT_SHADER` sections, `#include "file.glsl"` from
+shaders/include, defines passed in. `#line` directives keep every line's own number and
+file, so a compile error names the GLSL file and line it came from.
+
+A program is named by its file stem ("unlit") or given as a path to a .glsl file: that is
+how a user's file replaces one of ours.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+import moderngl
+
+SHADER_DIR = Path(__file__).resolve().parent.parent / "shaders"
+INCLUDE_DIR = SHADER_DIR / "include"
+DEFAULT_VERSION = "#version 330 core"
+STAGES = ("VERTEX_SHADER", "FRAGMENT_SHADER")
+
+_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
+_VERSION = re.compile(r"^\s*#\s*version\b")
+# Mesa: "0:12(5): error: ..."; NVIDIA: "0(12) : error C1234: ..."; others "ERROR: 0:12: ..."
+_LOG_LINE = re.compile(r"(?P<pre>^|ERROR:\s*|WARNING:\s*)(?P<file>\d+)[:(](?P<line>\d+)\)?(?P<rest>.*)$")
+
+
+_LOG_NOISE = {"", "GLSL Compiler failed", "GLSL Linker failed", "vertex_shader", "fragment_shader"}
+
+
+class ShaderError(RuntimeError):
+    """A GLSL program that cannot be found, read or compiled; the message names the file
+    and line of each error."""
+
+
+def program_path(name: str | os.PathLike) -> Path:
+    """The .glsl file of a program name (a file in shaders/) or of an explicit path."""
+    p = Path(name)
+    if p.suffix == ".glsl" or os.sep in str(name):
+        if not p.is_file():
+            raise ShaderError(f"shader file not found: {p}")
+        return p
+    p = SHADER_DIR / f"{name}.glsl"
+    if not p.is_file():
+        available = sorted(f.stem for f in SHADER_DIR.glob("*.glsl"))
+        raise ShaderError(f"no shader program named {name!r} in {SHADER_DIR}; available: {', '.join(available)}")
+    return p
+
+
+def _display(path: Path) -> str:
+    """A short name for messages: shaders/x.glsl for ours, the path as given otherwise."""
+    try:
+        return str(path.resolve().relative_to(SHADER_DIR.parent))
+    except ValueError:
+        return str(path)
+
+
+class Source:
+    """One stage's preprocessed source and the table of files its #line numbers refer to."""
+
+    def __init__(self, path: Path, stage: str, defines: dict):
+        self.files: list[Path] = []
+        self.version = DEFAULT_VERSION
+        body = self._expand(path, stack=())
+        header = [self.version, f"#define {stage}"]
+        header += [f"#define {k} {v}".rstrip() for k, v in sorted(defines.items())]
+        self.text = "\n".join(header + body) + "\n"
+
+    def _expand(self, path: Path, stack: tuple) -> list[str]:
+        if path in stack:
+            chain = " -> ".join(_display(p) for p in stack + (path,))
+            raise ShaderError(f"#include cycle: {chain}")
+        try:
+            lines = path.read_text().splitlines()
+        except OSError as exc:
+            raise ShaderError(f"cannot read shader file {_display(path)}: {exc.strerror}") from exc
+        index = len(self.files)
+        self.files.append(path)
+        out = [f"#line 1 {index}"]
+        for number, line in enumerate(lines, start=1):
+            m = _INCLUDE.match(line)
+            if m:
+                target = next((d / m.group(1) for d in (path.parent, INCLUDE_DIR) if (d / m.group(1)).is_file()), None)
+                if target is None:
+                    raise ShaderError(f"{_display(path)}:{number}: #include \"{m.group(1)}\" not found "
+                                      f"(looked in {_display(path.parent)} and {_display(INCLUDE_DIR)})")
+                out += self._expand(target, stack + (path,))
+                out.append(f"#line {number + 1} {index}")
+            elif _VERSION.match(line):
+                if stack:
+                    raise ShaderError(f"{_display(path)}:{number}: #version belongs in the program file, not an include")
+                self.version = line.strip()
+                out.append("")  # keep the numbering
+            else:
+                out.append(line)
+        return out
+
+    def explain(self, log: str) -> str:
+        """Rewrite the compiler's "0:12(5)" locations as "shaders/unlit.glsl:12"."""
+        out = []
+        for raw in log.strip().splitlines():
+            if raw.strip() in _LOG_NOISE or set(raw.strip()) == {"="}:
+                continue
+            m = _LOG_LINE.match(raw.strip())
+            if m and int(m.group("file")) < len(self.files):
+                out.append(f"{_display(self.files[int(m.group('file'))])}:{m.group('line')}{m.group('rest')}")
+            else:
+                out.append(raw)
+        return "\n".join(out)
+
+
+def load_program(ctx: moderngl.Context, name, defines: dict | None = None, varyings=()) -> moderngl.Program:
+    """Compile and link program `name` with `defines`; raise ShaderError naming file and line."""
+    path = program_path(name)
+    defines = dict(defines or {})
+    sources = {stage: Source(path, stage, defines) for stage in STAGES}
+    for stage in STAGES:
+        if stage not in path.read_text():
+            raise ShaderError(f"{_display(path)}: no `#if defined {stage}` section")
+    try:
+        return ctx.program(vertex_shader=sources["VERTEX_SHADER"].text,
+                           fragment_shader=sources["FRAGMENT_SHADER"].text, varyings=varyings)
+    except moderngl.Error as exc:
+        message = str(exc)
+        stage = "FRAGMENT_SHADER" if "fragment_shader" in message.lower() else "VERTEX_SHADER"
+        if "link" in message.lower()[:200]:
+            raise ShaderError(f"{_display(path)}: the program does not link:\n{sources[stage].explain(message)}") from None
+        raise ShaderError(f"{_display(path)}: {stage.split('_')[0].lower()} stage does not compile:\n"
+                          f"{sources[stage].explain(message)}") from None
+
+
+class ProgramCache:
+    """Programs compiled once per (name, defines) for one context."""
+
+    def __init__(self, ctx: moderngl.Context):
+        self.ctx = ctx
+        self.programs: dict = {}
+
+    def get(self, name, defines: dict | None = None) -> moderngl.Program:
+        key = (str(name), tuple(sorted((defines or {}).items())))
+        if key not in self.programs:
+            self.programs[key] = load_program(self.ctx, name, defines)
+        return self.programs[key]
+
+    def release(self):
+        for p in self.programs.values():
+            p.release()
+        self.programs.clear()

@@ -1,0 +1,86 @@
+"""The GPU renderer: the same face as reference.render."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from reference import conventions
+from reference.scene import Frame, RenderOptions, Scene
+
+from . import passes
+from .context import create_context
+from .programs import ProgramCache
+from .resources import MeshCache, TargetCache
+
+PROGRAMS = {"unlit": "unlit"}
+"""The program each shading mode draws with (a name in shaders/ or a .glsl path)."""
+
+
+class Renderer:
+    """One GL context with its compiled programs, uploaded meshes and render targets,
+    kept for repeated renders.
+
+    backend: "egl", "osmesa" or None (EGL, else OSMesa); device: the EGL device index.
+    programs: replace a mode's program by name or .glsl path, e.g. {"unlit": "my.glsl"}.
+    """
+
+    def __init__(self, backend: str | None = None, device: int | None = None, programs: dict | None = None):
+        self.ctx, self.info = create_context(backend, device)
+        self.profile = conventions.profile_for_renderer(self.info.renderer).name
+        self.program_names = {**PROGRAMS, **(programs or {})}
+        self.programs = ProgramCache(self.ctx)
+        self.meshes = MeshCache(self.ctx)
+        self.targets = TargetCache(self.ctx)
+
+    def render(self, scene: Scene, options: RenderOptions | None = None) -> Frame:
+        options = options or RenderOptions()
+        W, H = options.width, options.height
+        target = self.targets.frame(W, H)
+        program = self.programs.get(self.program_names[options.shading])
+        passes.forward_pass(self.ctx, program, self.meshes, target, scene, options)
+        fbo = target.fbo
+        color = np.frombuffer(fbo.read(components=4, attachment=0, dtype="f1"), np.uint8).reshape(H, W, 4)
+        ids = np.frombuffer(fbo.read(components=1, attachment=1, dtype="i4"), np.int32).reshape(H, W)
+        depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="u4"), np.uint32).reshape(H, W) >> 8
+        return Frame(color=color[::-1].copy(), triangle_id=ids[::-1].copy(),
+                     depth=(depth[::-1] / np.float32(conventions.DEPTH_MAX)).astype(np.float32))
+
+    def coverage_count(self, scene: Scene, options: RenderOptions | None = None) -> np.ndarray:
+        """How many fragments each pixel receives, no depth test: (H, W) int32, row 0 at the top."""
+        options = options or RenderOptions()
+        W, H = options.width, options.height
+        target = self.targets.counts(W, H)
+        passes.coverage_pass(self.ctx, self.programs.get("coverage_count"), self.meshes, target, scene, options)
+        counts = np.frombuffer(target.fbo.read(components=1, dtype="f4"), np.float32).reshape(H, W)
+        return np.rint(counts[::-1]).astype(np.int32)
+
+    def release(self):
+        self.meshes.release()
+        self.targets.release()
+        self.programs.release()
+        self.ctx.release()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.release()
+
+
+_default: Renderer | None = None
+
+
+def default_renderer() -> Renderer:
+    global _default
+    if _default is None:
+        _default = Renderer()
+    return _default
+
+
+def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
+    """Render `scene` on the GPU with a shared default Renderer."""
+    return default_renderer().render(scene, options)
+
+
+def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.ndarray:
+    return default_renderer().coverage_count(scene, options)

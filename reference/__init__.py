@@ -1,0 +1,14 @@
+"""shaderlab's reference renderer: pure numpy, readable like a textbook.
+
+    import reference
+    frame = reference.render(scene, options)
+    report = reference.compare(gpu_frame, frame)
+"""
+
+from .compare import Comparison, compare
+from .render import coverage_count, render
+from .scene import (Camera, DirectionalLight, Frame, Material, Mesh, PointLight, RenderOptions,
+                    Scene)
+
+__all__ = ["render", "coverage_count", "compare", "Comparison", "Scene", "Mesh", "Material",
+           "Camera", "PointLight", "DirectionalLight", "RenderOptions", "Frame"]

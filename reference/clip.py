@@ -1,0 +1,154 @@
+"""Clipping: Cohen-Sutherland for 2D segments, Sutherland-Hodgman for triangles in
+homogeneous clip space.
+
+The polygon clipper computes in float32 with exactly the operations of Mesa's clipper
+(plane distance, t = d_out / (d_out − d_in), p = out + t·(in − out)), so clipped vertices
+land on the same subpixels as on llvmpipe.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .conventions import CLIP_PLANES
+
+# --- Cohen-Sutherland ---------------------------------------------------------------------
+
+INSIDE, LEFT, RIGHT, BOTTOM, TOP = 0, 1, 2, 4, 8
+
+
+def outcode(x: float, y: float, rect) -> int:
+    """The 4-bit region code of (x, y) against rect = (xmin, ymin, xmax, ymax)."""
+    xmin, ymin, xmax, ymax = rect
+    code = INSIDE
+    if x < xmin:
+        code |= LEFT
+    elif x > xmax:
+        code |= RIGHT
+    if y < ymin:
+        code |= BOTTOM
+    elif y > ymax:
+        code |= TOP
+    return code
+
+
+def cohen_sutherland(p0, p1, rect):
+    """Clip the segment p0–p1 to rect = (xmin, ymin, xmax, ymax).
+
+    Both outcodes 0000: accept. Their AND non-zero: both ends lie beyond one edge, reject.
+    Otherwise move an outside end onto the edge its code names and repeat.
+    Returns ((x0, y0), (x1, y1)) or None when nothing of the segment is inside.
+    """
+    xmin, ymin, xmax, ymax = (float(v) for v in rect)
+    if xmin > xmax or ymin > ymax:
+        raise ValueError(f"rect must be (xmin, ymin, xmax, ymax) with min <= max, got {rect!r}")
+    (x0, y0), (x1, y1) = (tuple(float(v) for v in p0), tuple(float(v) for v in p1))
+    c0, c1 = outcode(x0, y0, rect), outcode(x1, y1, rect)
+    while True:
+        if c0 == 0 and c1 == 0:
+            return (x0, y0), (x1, y1)
+        if c0 & c1:
+            return None
+        c = c0 or c1
+        if c & TOP:
+            x, y = x0 + (x1 - x0) * (ymax - y0) / (y1 - y0), ymax
+        elif c & BOTTOM:
+            x, y = x0 + (x1 - x0) * (ymin - y0) / (y1 - y0), ymin
+        elif c & RIGHT:
+            x, y = xmax, y0 + (y1 - y0) * (xmax - x0) / (x1 - x0)
+        else:
+            x, y = xmin, y0 + (y1 - y0) * (xmin - x0) / (x1 - x0)
+        if c == c0:
+            x0, y0, c0 = x, y, outcode(x, y, rect)
+        else:
+            x1, y1, c1 = x, y, outcode(x, y, rect)
+
+
+# --- Sutherland-Hodgman in clip space ------------------------------------------------------
+
+_PLANES = np.array(CLIP_PLANES, dtype=np.float32)
+
+
+def plane_distances(clip: np.ndarray) -> np.ndarray:
+    """(..., 4) clip coordinates -> (..., 6) signed distances to the view-volume planes,
+    inside where >= 0. Each is a sum of two float32 terms (the others are exactly 0)."""
+    x, y, z, w = (clip[..., k].astype(np.float32) for k in range(4))
+    return np.stack([w - x, x + w, w - y, y + w, z + w, w - z], axis=-1)
+
+
+def outcodes(clip: np.ndarray) -> np.ndarray:
+    """A 6-bit mask per vertex: bit k set when the vertex is outside plane k."""
+    outside = plane_distances(clip) < 0
+    return (outside * (1 << np.arange(6))).sum(axis=-1)
+
+
+def clip_polygon(vertices: np.ndarray, weights: np.ndarray, planes_mask: int = 0b111111):
+    """Sutherland-Hodgman: clip a convex polygon, (n, 4) float32 clip coordinates with
+    (n, k) attribute weights carried along, against each plane in `planes_mask` in turn.
+
+    Walking the edges (previous → current) of the polygon, a vertex inside the plane is
+    kept, and where an edge crosses the plane a new vertex is made, always interpolated
+    from the outside end: t = d_out / (d_out − d_in), p = out + t·(in − out).
+    Returns the clipped (m, 4) vertices and (m, k) weights; m may be 0.
+    """
+    verts = [v for v in np.asarray(vertices, dtype=np.float32)]
+    wts = [w for w in np.asarray(weights, dtype=np.float32)]
+    for k, plane in enumerate(_PLANES):
+        if not planes_mask & (1 << k) or not verts:
+            continue
+        dist = [plane_distances(v)[k] for v in verts]
+        out_v, out_w = [], []
+        prev = 0
+        for cur in list(range(1, len(verts))) + [0]:  # edges v0→v1, v1→v2, ..., vn→v0, as Mesa walks them
+            d_prev, d_cur = dist[prev], dist[cur]
+            if d_prev >= 0:
+                out_v.append(verts[prev])
+                out_w.append(wts[prev])
+            if d_prev * d_cur <= 0 and d_prev != d_cur:  # the edge crosses (or touches) the plane
+                i_out, i_in = (cur, prev) if d_cur < 0 else (prev, cur)
+                d_out, d_in = dist[i_out], dist[i_in]
+                t = np.float32(d_out / (d_out - d_in))
+                out_v.append((verts[i_out] + t * (verts[i_in] - verts[i_out])).astype(np.float32))
+                out_w.append((wts[i_out] + t * (wts[i_in] - wts[i_out])).astype(np.float32))
+            prev = cur
+        verts, wts = out_v, out_w
+    if not verts:
+        return np.zeros((0, 4), np.float32), np.zeros((0, np.asarray(weights).shape[1]), np.float32)
+    return np.array(verts, dtype=np.float32), np.array(wts, dtype=np.float32)
+
+
+def clip_triangles(clip: np.ndarray):
+    """Clip (T, 3, 4) float32 clip-space triangles to the view volume.
+
+    Triangles wholly inside pass through untouched; those wholly outside one plane are
+    dropped; the rest are clipped with Sutherland-Hodgman and fanned from their first
+    vertex. Returns (triangles (T', 3, 4), source (T',) index of the input triangle,
+    weights (T', 3, 3): each output vertex as barycentric weights of its source triangle's
+    vertices, for interpolating attributes). Output keeps input order.
+    """
+    clip = np.asarray(clip, dtype=np.float32)
+    codes = outcodes(clip)                                   # (T, 3)
+    any_out = codes[:, 0] | codes[:, 1] | codes[:, 2]
+    all_out = codes[:, 0] & codes[:, 1] & codes[:, 2]
+    identity = np.eye(3, dtype=np.float32)
+
+    keep = (any_out == 0)
+    straddle = np.flatnonzero((any_out != 0) & (all_out == 0))
+    pieces = []  # (source index, triangles, weights), assembled in source order below
+    for t in straddle:
+        poly, w = clip_polygon(clip[t], identity, int(any_out[t]))
+        if len(poly) < 3:
+            continue
+        fan = np.arange(1, len(poly) - 1)
+        tris = np.stack([np.repeat(poly[:1], len(fan), 0), poly[fan], poly[fan + 1]], axis=1)
+        tw = np.stack([np.repeat(w[:1], len(fan), 0), w[fan], w[fan + 1]], axis=1)
+        pieces.append((t, tris, tw))
+
+    inside = np.flatnonzero(keep)
+    source = [inside] + [np.full(len(p[1]), p[0]) for p in pieces]
+    triangles = [clip[inside]] + [p[1] for p in pieces]
+    weights = [np.broadcast_to(identity, (len(inside), 3, 3))] + [p[2] for p in pieces]
+    source = np.concatenate(source).astype(np.int64)
+    order = np.argsort(source, kind="stable")
+    return (np.concatenate(triangles)[order], source[order],
+            np.concatenate(weights).astype(np.float32)[order])

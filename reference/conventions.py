@@ -1,0 +1,119 @@
+"""Every implementation-defined choice of the pipeline, named in one place.
+
+The reference rasterizer and the GL side follow these rules; `DESIGN.md` says how each
+was measured. Choices on which drivers legitimately differ are grouped into profiles:
+`exact` follows the specification's formulas with correctly rounded arithmetic, and
+`llvmpipe` reproduces what Mesa's software rasterizer does. The GL side reports which
+profile its driver matches (`gl.Renderer.profile`); parity tests compare against it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+# --- Rasterization -----------------------------------------------------------------------
+
+PIXEL_CENTER = 0.5
+"""Pixel (i, j) has its centre at window coordinates (i + 0.5, j + 0.5)."""
+
+SUBPIXEL_BITS = 8
+"""Window coordinates snap to 1/256 pixel, rounding to nearest (ties to even)."""
+
+SUBPIXEL = 1 << SUBPIXEL_BITS
+
+CLIP_PLANES = (
+    # (a, b, c, d): a vertex is inside when a·x + b·y + c·z + d·w >= 0.  Mesa's order.
+    (-1.0, 0.0, 0.0, 1.0),  # x <= w
+    (1.0, 0.0, 0.0, 1.0),   # x >= -w
+    (0.0, -1.0, 0.0, 1.0),  # y <= w
+    (0.0, 1.0, 0.0, 1.0),   # y >= -w
+    (0.0, 0.0, 1.0, 1.0),   # z >= -w (near)
+    (0.0, 0.0, -1.0, 1.0),  # z <= w  (far)
+)
+"""Triangles are clipped in clip space against the view volume, with no guard band:
+llvmpipe clips to x, y = ±w as well as to the near and far planes."""
+
+FILL_RULE = "top-left"
+"""A pixel centre exactly on an edge belongs to the triangle when, with the triangle
+counter-clockwise in GL window space (y up), the edge runs downward (dy < 0) or is
+horizontal and runs to the right (dy = 0, dx > 0): left edges and bottom edges in
+y-up terms, which is D3D's top-left rule in the row-0-at-y-0 array that GL reads back."""
+
+# --- Depth -------------------------------------------------------------------------------
+
+DEPTH_BITS = 24
+DEPTH_MAX = (1 << DEPTH_BITS) - 1
+"""Window depth z in [0, 1] is stored as round(z·(2²⁴−1)), the product taken in float32."""
+
+DEPTH_CLEAR = DEPTH_MAX
+DEPTH_FUNC = "less"
+"""GL_LESS on the stored integers: on equal depth the earlier triangle stays, and a
+fragment at exactly z = 1 never passes against the cleared buffer."""
+
+# --- Colour ------------------------------------------------------------------------------
+
+COLOR_BITS = 8
+"""Colours are clamped to [0, 1] and stored as round(c·255), the product in float32 and
+ties to even (178.5 -> 178, 127.5 -> 128): 4,390 of 4,390 colours matched llvmpipe."""
+
+# --- Ambiguity (where a different but legal rounding could change the answer) -----------
+
+EDGE_AMBIGUITY_SUBPIXELS = 2.0
+"""A pixel is ambiguous when a triangle edge passes within this many 1/256-pixel units
+of its centre: one unit of vertex snapping on either side, plus a unit of float error
+in the vertex transform."""
+
+DEPTH_AMBIGUITY_UNITS = 1
+"""...or when another fragment's depth is within this many 24-bit units of the visible
+one, since both sides may round depth differently by one unit."""
+
+
+# --- Profiles ----------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Profile:
+    """The implementation-defined arithmetic of one driver family.
+
+    vertex_transform: how ``mat4 * vec4`` is evaluated.
+        "correctly_rounded" - each clip coordinate is the exact dot product, rounded once
+        to float32 (the mathematically nearest result).
+        "sequential_float32" - ((c0·x + c1·y) + c2·z) + c3·w over the matrix columns,
+        every product and sum rounded to float32, no fused multiply-add. Measured on
+        llvmpipe with transform feedback: 200,000 of 200,000 random vertices bit-equal.
+
+    depth_interpolation: how window depth is interpolated at a pixel centre.
+        "barycentric" - z = Σ λ_k z_k, float64 barycentrics of the unsnapped triangle.
+        "plane_fma" - llvmpipe's float32 plane equation evaluated with two fused
+        multiply-adds (`raster.depth_plane_llvmpipe` has the formula and its measurement).
+    """
+
+    name: str
+    vertex_transform: str
+    depth_interpolation: str
+
+
+PROFILES = {
+    "exact": Profile(name="exact", vertex_transform="correctly_rounded", depth_interpolation="barycentric"),
+    "llvmpipe": Profile(name="llvmpipe", vertex_transform="sequential_float32", depth_interpolation="plane_fma"),
+}
+
+DEFAULT_PROFILE = "exact"
+
+
+def get_profile(profile: str | Profile) -> Profile:
+    """The Profile named `profile` (a Profile passes through)."""
+    if isinstance(profile, Profile):
+        return profile
+    try:
+        return PROFILES[profile]
+    except KeyError:
+        raise ValueError(
+            f"unknown conventions profile {profile!r}; choose one of {sorted(PROFILES)}"
+        ) from None
+
+
+def profile_for_renderer(renderer: str) -> Profile:
+    """The profile whose rules a GL driver follows, from its GL_RENDERER string."""
+    if "llvmpipe" in renderer.lower():
+        return PROFILES["llvmpipe"]
+    return PROFILES["exact"]

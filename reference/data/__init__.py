@@ -1,0 +1,7 @@
+"""Sample assets shipped with shaderlab (provenance in README.md beside this file)."""
+
+from pathlib import Path
+
+DATA_DIR = Path(__file__).resolve().parent
+BUNNY = DATA_DIR / "bunny.obj"
+"""The Stanford bunny, low resolution: 1,839 vertices, 3,674 triangles, closed."""

@@ -1,0 +1,413 @@
+"""Triangle rasterization: window transform, subpixel snapping, integer edge functions with
+the fill rule, three traversal strategies, and the z-buffer.
+
+Coordinates here are GL window coordinates (y up, row 0 at the bottom). After snapping,
+vertex coordinates are integers in 1/256 pixel with the pixel-centre offset removed, so
+the centre of pixel (i, j) is the integer point (256·i, 256·j).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .conventions import (DEPTH_AMBIGUITY_UNITS, DEPTH_CLEAR, DEPTH_MAX,
+                          EDGE_AMBIGUITY_SUBPIXELS, PIXEL_CENTER, SUBPIXEL)
+
+MAX_CANDIDATES = 1 << 20
+"""Pixels tested at once by the bounding-box traversal: bounds its memory (~100 MB)."""
+
+TILE = 32
+"""Large bounding boxes are cut into tiles of at most TILE × TILE pixels."""
+
+
+# --- Window transform and snapping -----------------------------------------------------------
+
+def window_coordinates(clip: np.ndarray, width: int, height: int) -> np.ndarray:
+    """(..., 4) clip coordinates -> (..., 3) window coordinates, in float32 as the driver
+    computes them: ndc = clip·(1/w), then x_w = ndc_x·W/2 + W/2, y_w = ndc_y·H/2 + H/2,
+    z_w = ndc_z·1/2 + 1/2."""
+    clip = clip.astype(np.float32)
+    one_over_w = np.float32(1) / clip[..., 3]
+    scale = np.array([width / 2, height / 2, 0.5], dtype=np.float32)
+    return (clip[..., :3] * one_over_w[..., None]) * scale + scale
+
+
+def snap(window_xy: np.ndarray) -> np.ndarray:
+    """Window x or y -> integer subpixels: round((v − 0.5)·256), ties to even, in float32."""
+    v = np.asarray(window_xy, dtype=np.float32) - np.float32(PIXEL_CENTER)
+    return np.rint(v * np.float32(SUBPIXEL)).astype(np.int64)
+
+
+# --- Triangle setup: edge functions and the fill rule ---------------------------------------------
+
+@dataclass
+class Triangles:
+    """Triangles ready to rasterize, made counter-clockwise.
+
+    x, y (T, 3): snapped vertex coordinates. Edge k runs between the two vertices other
+    than k, so that E_k(p) = A_k·p_x + B_k·p_y + C_k is twice the area of the triangle
+    (p, next, next-next) and E_k / ΣE is the barycentric weight of vertex k.
+    bias (T, 3): 1 where the fill rule excludes pixel centres exactly on edge k, else 0,
+    so that a centre is inside when E_k − bias_k >= 0 for every k.
+    window (T, 3, 3): the unsnapped window coordinates (float32); attributes and depth are
+    interpolated on the plane through these, as drivers do, not through the snapped ones. order (T,): each triangle's index in
+    the list given to `setup_triangles`, its place in the draw order. slots (T, 3): which
+    input vertex each corner is (corners 1 and 2 swap for clockwise input). front (T,):
+    counter-clockwise in window space as given.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    bias: np.ndarray
+    window: np.ndarray
+    order: np.ndarray
+    slots: np.ndarray
+    front: np.ndarray
+
+    def __len__(self):
+        return len(self.order)
+
+    def edge_values(self, t: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        """E_k of triangles t at the centres of pixels (i, j): (..., 3) int64."""
+        px, py = (i * SUBPIXEL)[..., None], (j * SUBPIXEL)[..., None]
+        return self.A[t] * px + self.B[t] * py + self.C[t]
+
+
+def signed_area2(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Twice the signed area of (T, 3) integer triangles: positive counter-clockwise."""
+    return (x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0])
+
+
+def edge_owned(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
+    """The fill rule for a counter-clockwise triangle in y-up window space: an edge owns
+    the pixel centres exactly on it when it runs downward, or is horizontal running right
+    (the triangle's left and bottom edges)."""
+    return (dy < 0) | ((dy == 0) & (dx > 0))
+
+
+def setup_triangles(window: np.ndarray, cull_back_faces: bool = False) -> Triangles:
+    """(T, 3, 3) window coordinates -> Triangles. Zero-area triangles (after snapping)
+    produce no pixels, as in GL, and are dropped; so are clockwise ones when culling."""
+    x, y = snap(window[..., 0]), snap(window[..., 1])
+    area = signed_area2(x, y)
+    front = area > 0
+    keep = (area != 0) & (front | (not cull_back_faces))
+    order = np.flatnonzero(keep)
+    x, y, front = x[keep], y[keep], front[keep]
+    window = window[keep].astype(np.float32)
+    slots = np.tile(np.arange(3), (len(order), 1))
+    back = ~front
+    for a in (x, y, window, slots):       # clockwise: swap corners 1 and 2
+        a[back, 1], a[back, 2] = a[back, 2].copy(), a[back, 1].copy()
+
+    nxt, nxt2 = [1, 2, 0], [2, 0, 1]
+    xa, ya, xb, yb = x[:, nxt], y[:, nxt], x[:, nxt2], y[:, nxt2]   # edge k: a → b
+    A, B = -(yb - ya), xb - xa
+    C = -(A * xa + B * ya)
+    bias = (~edge_owned(xb - xa, yb - ya)).astype(np.int64)
+    return Triangles(x=x, y=y, A=A, B=B, C=C, bias=bias, window=window, order=order, slots=slots, front=front)
+
+
+def pixel_bounds(tris: Triangles, width: int, height: int, margin: float = 0.0):
+    """Inclusive pixel index ranges (i0, i1, j0, j1) whose centres can lie within `margin`
+    subpixels of each triangle, clamped to the viewport (empty where i0 > i1)."""
+    m = int(np.ceil(margin))
+    i0 = np.maximum(-((-(tris.x.min(axis=1) - m)) // SUBPIXEL), 0)   # ceil division
+    i1 = np.minimum((tris.x.max(axis=1) + m) // SUBPIXEL, width - 1)
+    j0 = np.maximum(-((-(tris.y.min(axis=1) - m)) // SUBPIXEL), 0)
+    j1 = np.minimum((tris.y.max(axis=1) + m) // SUBPIXEL, height - 1)
+    return i0, i1, j0, j1
+
+
+@dataclass
+class Fragments:
+    """Pixels produced by rasterization: triangle t (an index into Triangles) at pixel
+    (i, j). `covered` is false for fragments that only lie in the ambiguity band."""
+
+    t: np.ndarray
+    i: np.ndarray
+    j: np.ndarray
+    covered: np.ndarray
+    near_edge: np.ndarray
+
+    def __len__(self):
+        return len(self.t)
+
+    @staticmethod
+    def concatenate(parts) -> "Fragments":
+        parts = list(parts)
+        if not parts:
+            z = np.zeros(0, np.int64)
+            return Fragments(z, z, z, z.astype(bool), z.astype(bool))
+        return Fragments(*(np.concatenate([getattr(p, f) for p in parts])
+                           for f in ("t", "i", "j", "covered", "near_edge")))
+
+    def sorted_by_pixel(self, width: int) -> "Fragments":
+        key = np.lexsort((self.t, self.j * width + self.i))
+        return Fragments(self.t[key], self.i[key], self.j[key], self.covered[key], self.near_edge[key])
+
+
+# --- Traversal 1: bounding box ------------------------------------------------------------------
+
+def classify(tris: Triangles, t, i, j, band: float):
+    """Inside test for triangles t at pixels (i, j): (covered, near_edge, within_band).
+    near_edge: some edge passes within `band` subpixels of the centre; within_band: the
+    centre is inside the triangle grown by `band`."""
+    e = tris.edge_values(t, i, j)
+    covered = np.all(e - tris.bias[t] >= 0, axis=-1)
+    if band <= 0:
+        return covered, np.zeros_like(covered), covered
+    dist = e / np.hypot(tris.A[t], tris.B[t])        # signed distance to each edge, in subpixels
+    within = np.all(dist > -band, axis=-1)
+    near = within & np.any(np.abs(dist) < band, axis=-1)
+    return covered, near, within | covered
+
+
+def traverse_bounding_box(tris: Triangles, width: int, height: int, band: float = 0.0) -> Fragments:
+    """Test every pixel centre in each triangle's bounding box against its three edges.
+
+    Vectorised over batches of tiles of the same padded size, at most MAX_CANDIDATES
+    pixels at a time. With band > 0 the fragments also include pixels whose centres lie
+    within `band` subpixels outside the triangle (covered = False)."""
+    i0, i1, j0, j1 = pixel_bounds(tris, width, height, band)
+    nx = np.maximum(i1 - i0 + 1, 0)
+    ny = np.maximum(j1 - j0 + 1, 0)
+    tiles_x, tiles_y = -(-nx // TILE), -(-ny // TILE)
+    count = tiles_x * tiles_y
+    t = np.repeat(np.arange(len(tris)), count)
+    k = np.arange(len(t)) - np.repeat(np.cumsum(count) - count, count)   # tile index within its triangle
+    tx, ty = k % np.repeat(tiles_x, count), k // np.repeat(tiles_x, count)
+    x0, y0 = i0[t] + tx * TILE, j0[t] + ty * TILE
+    w = np.minimum(i1[t] - x0 + 1, TILE)
+    h = np.minimum(j1[t] - y0 + 1, TILE)
+    pad_w = 1 << np.ceil(np.log2(np.maximum(w, 1))).astype(np.int64)
+    pad_h = 1 << np.ceil(np.log2(np.maximum(h, 1))).astype(np.int64)
+
+    parts = []
+    for bucket in np.unique(pad_w * 4096 + pad_h):
+        pw, ph = int(bucket // 4096), int(bucket % 4096)
+        members = np.flatnonzero((pad_w == pw) & (pad_h == ph))
+        per_batch = max(MAX_CANDIDATES // (pw * ph), 1)
+        for start in range(0, len(members), per_batch):
+            m = members[start:start + per_batch]
+            di, dj = np.meshgrid(np.arange(pw), np.arange(ph))
+            valid = (di[None] < w[m, None, None]) & (dj[None] < h[m, None, None])
+            n, yy, xx = np.nonzero(valid)
+            ft, fi, fj = t[m][n], x0[m][n] + xx, y0[m][n] + yy
+            covered, near, keep = classify(tris, ft, fi, fj, band)
+            parts.append(Fragments(ft[keep], fi[keep], fj[keep], covered[keep], near[keep]))
+    return Fragments.concatenate(parts)
+
+
+# --- Traversal 2: scanline ----------------------------------------------------------------------
+
+def traverse_scanline(tris: Triangles, width: int, height: int) -> Fragments:
+    """For each pixel row, intersect the row with the three edges to get the span of
+    covered centres, then fill the span. Exact: each edge's bound on i is an integer
+    division of its edge function."""
+    i0, i1, j0, j1 = pixel_bounds(tris, width, height)
+    rows = np.maximum(j1 - j0 + 1, 0)
+    t = np.repeat(np.arange(len(tris)), rows)
+    j = j0[t] + np.arange(len(t)) - np.repeat(np.cumsum(rows) - rows, rows)
+    lo, hi = i0[t].copy(), i1[t].copy()
+    for k in range(3):
+        a = tris.A[t, k] * SUBPIXEL                       # E = a·i + K along the row
+        K = tris.B[t, k] * (j * SUBPIXEL) + tris.C[t, k] - tris.bias[t, k]
+        pos, neg = a > 0, a < 0
+        lo[pos] = np.maximum(lo[pos], -(K[pos] // a[pos]))     # i >= ceil(−K / a)
+        hi[neg] = np.minimum(hi[neg], K[neg] // -a[neg])       # i <= floor(K / −a)
+        hi[(a == 0) & (K < 0)] = -1                            # the row misses this half-plane
+    span = np.maximum(hi - lo + 1, 0)
+    ft = np.repeat(t, span)
+    fi = np.repeat(lo, span) + np.arange(len(ft)) - np.repeat(np.cumsum(span) - span, span)
+    fj = np.repeat(j, span)
+    covered = np.ones(len(ft), bool)
+    return Fragments(ft, fi, fj, covered, np.zeros(len(ft), bool))
+
+
+# --- Traversal 3: quadtree ----------------------------------------------------------------------
+
+def traverse_quadtree(tris: Triangles, width: int, height: int) -> Fragments:
+    """Recursive subdivision of each bounding box: a block is discarded when one edge is
+    negative at all four corner centres (E is linear, so it is then negative everywhere
+    in the block), filled whole when every edge is non-negative at all four corners,
+    and otherwise split into four. One level of the tree is processed at a time."""
+    i0, i1, j0, j1 = pixel_bounds(tris, width, height)
+    ok = (i0 <= i1) & (j0 <= j1)
+    t = np.flatnonzero(ok)
+    size = 1 << np.ceil(np.log2(np.maximum(np.maximum(i1 - i0, j1 - j0)[t] + 1, 1))).astype(np.int64)
+    bx, by = i0[t], j0[t]
+    parts = []
+    while len(t):
+        ex, ey = np.minimum(bx + size - 1, i1[t]), np.minimum(by + size - 1, j1[t])  # clamp to bbox
+        corners = [tris.edge_values(t, ci, cj) - tris.bias[t] for ci, cj in
+                   ((bx, by), (ex, by), (bx, ey), (ex, ey))]
+        lo = np.minimum(np.minimum(corners[0], corners[1]), np.minimum(corners[2], corners[3]))
+        hi = np.maximum(np.maximum(corners[0], corners[1]), np.maximum(corners[2], corners[3]))
+        outside = np.any(hi < 0, axis=1)
+        full = ~outside & np.all(lo >= 0, axis=1)
+        if full.any():
+            parts.append(_block_pixels(t[full], bx[full], by[full], ex[full], ey[full]))
+        split = ~outside & ~full & (size > 1)
+        t, bx, by, half = t[split], bx[split], by[split], size[split] // 2
+        t = np.repeat(t, 4)
+        bx = np.repeat(bx, 4) + np.tile([0, 1, 0, 1], len(half)) * np.repeat(half, 4)
+        by = np.repeat(by, 4) + np.tile([0, 0, 1, 1], len(half)) * np.repeat(half, 4)
+        size = np.repeat(half, 4)
+        inside = (bx <= i1[t]) & (by <= j1[t])
+        t, bx, by, size = t[inside], bx[inside], by[inside], size[inside]
+    return Fragments.concatenate(parts)
+
+
+def _block_pixels(t, bx, by, ex, ey) -> Fragments:
+    """All pixels of the blocks [bx, ex] × [by, ey] (inclusive), as covered fragments."""
+    w, h = ex - bx + 1, ey - by + 1
+    n = w * h
+    ft = np.repeat(t, n)
+    k = np.arange(len(ft)) - np.repeat(np.cumsum(n) - n, n)
+    fi = np.repeat(bx, n) + k % np.repeat(w, n)
+    fj = np.repeat(by, n) + k // np.repeat(w, n)
+    ones = np.ones(len(ft), bool)
+    return Fragments(ft, fi, fj, ones, ~ones)
+
+
+TRAVERSALS = {"bbox": traverse_bounding_box, "scanline": traverse_scanline, "quadtree": traverse_quadtree}
+
+
+def rasterize(tris: Triangles, width: int, height: int, traversal: str = "bbox",
+              band: float = EDGE_AMBIGUITY_SUBPIXELS) -> Fragments:
+    """Covered fragments from the chosen traversal, plus (with band > 0) the uncovered
+    fragments within `band` subpixels of an edge, which the ambiguity mask needs."""
+    if traversal == "bbox":
+        return traverse_bounding_box(tris, width, height, band)
+    covered = TRAVERSALS[traversal](tris, width, height)
+    covered.near_edge = classify(tris, covered.t, covered.i, covered.j, band)[1]
+    if band <= 0:
+        return covered
+    ring = traverse_bounding_box(tris, width, height, band)
+    ring = Fragments(*(getattr(ring, f)[~ring.covered] for f in ("t", "i", "j", "covered", "near_edge")))
+    return Fragments.concatenate([covered, ring])
+
+
+# --- Interpolation --------------------------------------------------------------------------------
+
+def barycentrics(tris: Triangles, frags: Fragments) -> np.ndarray:
+    """Screen-space barycentric weights (N, 3) of each fragment's pixel centre with respect
+    to the unsnapped triangle: λ_k = area(p, next, next-next) / area(triangle), in float64.
+    Where the unsnapped triangle has (nearly) no area, the snapped one's exact edge
+    functions are used instead."""
+    v = tris.window[frags.t].astype(np.float64)                       # (N, 3, 3)
+    px = frags.i + PIXEL_CENTER
+    py = frags.j + PIXEL_CENTER
+    a, b = v[:, [1, 2, 0]], v[:, [2, 0, 1]]
+    e = (b[..., 0] - a[..., 0]) * (py[:, None] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (px[:, None] - a[..., 0])
+    total = e.sum(axis=1, keepdims=True)
+    flat = np.abs(total[:, 0]) < 1e-9
+    if flat.any():
+        e[flat] = tris.edge_values(frags.t[flat], frags.i[flat], frags.j[flat])
+        total[flat] = e[flat].sum(axis=1, keepdims=True)
+    return e / total
+
+
+def perspective_correct(screen_weights: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Perspective-correct weights from screen-space ones: b_k = (λ_k / w_k) / Σ(λ_j / w_j),
+    where w_k are the clip-space w of the three vertices."""
+    q = screen_weights / w
+    return q / q.sum(axis=-1, keepdims=True)
+
+
+def fragment_depth(tris: Triangles, frags: Fragments, method: str = "barycentric") -> np.ndarray:
+    """Window depth of each fragment as the stored 24-bit integers (see `depth_units`).
+
+    "barycentric": z = Σ λ_k z_k with the float64 barycentrics of the unsnapped triangle,
+    depth linear in window space as the specification says.
+    "plane_fma": llvmpipe's arithmetic, see `depth_plane_llvmpipe`."""
+    if method == "barycentric":
+        z = (barycentrics(tris, frags) * tris.window[frags.t, :, 2]).sum(axis=1)
+    elif method == "plane_fma":
+        a0, dzdx, dzdy = depth_plane_llvmpipe(tris)
+        i, j = frags.i.astype(np.float32), frags.j.astype(np.float32)
+        z = np.minimum(fma32(dzdy[frags.t], j, fma32(dzdx[frags.t], i, a0[frags.t])), np.float32(1))
+    else:
+        raise ValueError(f"unknown depth interpolation {method!r}")
+    return depth_units(z)
+
+
+def fma32(a, b, c) -> np.ndarray:
+    """a·b + c rounded once to float32 (a fused multiply-add; the float32 product is exact
+    in float64, so only the final rounding to float32 matters)."""
+    return (a.astype(np.float64) * b.astype(np.float64) + c.astype(np.float64)).astype(np.float32)
+
+
+def depth_plane_llvmpipe(tris: Triangles):
+    """The depth plane z(i, j) = a0 + dzdx·i + dzdy·j (pixel indices i, j) as llvmpipe sets
+    it up, all in float32 from the unsnapped window coordinates: with v0, v1, v2 in its
+    setup order, 1/area = 1 / (dx01·dy20 − dy01·dx20), dzdx = dz01·dy20/area − dz20·dy01/area,
+    dzdy = dz20·dx01/area − dz01·dx20/area, a0 = z0 − (dzdx·(x0 − ½) + dzdy·(y0 − ½)).
+    Its setup order is (v1, v0, v2) of a counter-clockwise triangle, (v0, v1, v2) of a
+    clockwise one. Measured: 13,739 of 13,739 bunny pixels bit-equal, where the
+    barycentric form matched 64%."""
+    setup_order = np.where(tris.front[:, None], [1, 0, 2], [0, 2, 1])   # undo our swap, then llvmpipe's
+    v = np.take_along_axis(tris.window, setup_order[..., None], axis=1).astype(np.float32)
+    (x0, y0, z0), (x1, y1, z1), (x2, y2, z2) = (v[:, k].T for k in range(3))
+    dx01, dy01, dx20, dy20 = x0 - x1, y0 - y1, x2 - x0, y2 - y0
+    with np.errstate(divide="ignore", invalid="ignore"):  # slivers flat in float, not after snapping
+        ooa = np.float32(1) / (dx01 * dy20 - dy01 * dx20)
+        dz01, dz20 = z0 - z1, z2 - z0
+        dzdx = dz01 * (dy20 * ooa) - dz20 * (dy01 * ooa)
+        dzdy = dz20 * (dx01 * ooa) - dz01 * (dx20 * ooa)
+        half = np.float32(PIXEL_CENTER)
+        a0 = z0 - (dzdx * (x0 - half) + dzdy * (y0 - half))
+    return a0, dzdx, dzdy
+
+
+def depth_units(z) -> np.ndarray:
+    z = np.clip(np.asarray(z, dtype=np.float32), 0, 1)
+    return np.rint(z * np.float32(DEPTH_MAX)).astype(np.int64)
+
+
+# --- Hidden surfaces: the z-buffer ---------------------------------------------------------------
+
+@dataclass
+class DepthBuffer:
+    """The z-buffer after all fragments: per pixel (row-major, y up) the visible fragment's
+    index into Fragments (−1 where nothing passed) and the stored depth."""
+
+    winner: np.ndarray
+    depth: np.ndarray
+
+
+def depth_test(frags: Fragments, depth: np.ndarray, order: np.ndarray, width: int, height: int) -> DepthBuffer:
+    """GL_LESS on 24-bit integers in draw order, computed without a loop over fragments:
+    per pixel the minimum of (depth, draw order) over covered fragments wins, which is
+    exactly the survivor of sequential GL_LESS tests (on equal depth the earlier stays),
+    provided it beats the cleared value (a fragment at z = 1 never does)."""
+    pixel = frags.j * width + frags.i
+    key = (depth << 32) | (order + 1)                     # +1: the clear value sorts first on a depth tie
+    key = np.where(frags.covered, key, np.iinfo(np.int64).max)
+    best = np.full(width * height, DEPTH_CLEAR << 32, dtype=np.int64)
+    np.minimum.at(best, pixel, key)
+    is_winner = frags.covered & (key == best[pixel])
+    winner = np.full(width * height, -1, dtype=np.int64)
+    winner[pixel[is_winner]] = np.flatnonzero(is_winner)
+    return DepthBuffer(winner=winner, depth=best >> 32)
+
+
+def ambiguity(frags: Fragments, depth: np.ndarray, zbuffer: DepthBuffer, width: int, height: int) -> np.ndarray:
+    """Pixels whose outcome a legal difference in rounding could change (row-major, y up):
+    the visible fragment lies within the edge band, or another fragment (covered, or
+    within the band outside its triangle) is within DEPTH_AMBIGUITY_UNITS of the visible
+    depth (or of the cleared depth, where nothing is visible)."""
+    pixel = frags.j * width + frags.i
+    is_winner = np.zeros(len(frags), bool)
+    is_winner[zbuffer.winner[zbuffer.winner >= 0]] = True
+    ambiguous = np.zeros(width * height, bool)
+    ambiguous[pixel[is_winner & frags.near_edge]] = True
+    rival = ~is_winner & (frags.covered | frags.near_edge) & (depth <= zbuffer.depth[pixel] + DEPTH_AMBIGUITY_UNITS)
+    ambiguous[pixel[rival]] = True
+    return ambiguous

@@ -1,0 +1,120 @@
+"""The reference renderer: render(scene, options) -> Frame, the same face as gl.render.
+
+The pipeline, stage by stage: vertex transform to clip space, clipping to the view
+volume, window transform and snapping, rasterization with the fill rule, the z-buffer,
+then colour for the visible fragment of each pixel only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import clip, conventions, raster, transforms
+from .scene import Frame, RenderOptions, Scene
+
+
+def to_unorm8(color) -> np.ndarray:
+    """Colours to 8-bit: round(clamp(c, 0, 1)·255) in float32, ties to even."""
+    c = np.clip(np.asarray(color, dtype=np.float32), 0, 1)
+    return np.rint(c * np.float32(255)).astype(np.uint8)
+
+
+def mvp_matrix(scene: Scene, mesh) -> np.ndarray:
+    """projection · view · model, composed in float64 and rounded once to float32: the
+    matrix both renderers receive."""
+    return (scene.camera.projection @ scene.camera.view @ mesh.model).astype(np.float32)
+
+
+@dataclass
+class Geometry:
+    """The scene's triangles after the vertex stage and clipping.
+
+    clipped (T', 3, 4): clip-space triangles that survive clipping, in draw order;
+    source (T',): each one's scene-wide triangle id; weights (T', 3, 3): each corner as
+    weights of the source triangle's vertices; window (T', 3, 3) window coordinates.
+    """
+
+    clipped: np.ndarray
+    source: np.ndarray
+    weights: np.ndarray
+    window: np.ndarray
+    mesh_of_triangle: np.ndarray
+
+
+def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
+    profile = conventions.get_profile(options.profile)
+    triangles, mesh_index = [], []
+    for k, mesh in enumerate(scene.meshes):
+        clip_v = transforms.clip_coordinates(mvp_matrix(scene, mesh), mesh.positions, profile.vertex_transform)
+        triangles.append(clip_v[mesh.faces])
+        mesh_index.append(np.full(len(mesh.faces), k))
+    if not triangles:
+        triangles, mesh_index = [np.zeros((0, 3, 4), np.float32)], [np.zeros(0, np.int64)]
+    clipped, source, weights = clip.clip_triangles(np.concatenate(triangles))
+    window = raster.window_coordinates(clipped, options.width, options.height)
+    return Geometry(clipped, source, weights, window, np.concatenate(mesh_index))
+
+
+@dataclass
+class Rasterized:
+    """Everything the pipeline knows after the z-buffer (arrays over pixels are
+    row-major with row 0 at the bottom, as in GL window space)."""
+
+    geometry: Geometry
+    triangles: raster.Triangles
+    fragments: raster.Fragments
+    depth: np.ndarray
+    zbuffer: raster.DepthBuffer
+    ambiguous: np.ndarray
+
+    def visible_triangle(self) -> np.ndarray:
+        """Scene triangle id of the visible fragment of each pixel, −1 where none."""
+        w = self.zbuffer.winner
+        ids = np.full(len(w), -1, dtype=np.int64)
+        hit = w >= 0
+        ids[hit] = self.geometry.source[self.triangles.order[self.fragments.t[w[hit]]]]
+        return ids
+
+
+def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
+    geometry = vertex_stage(scene, options)
+    tris = raster.setup_triangles(geometry.window, options.cull_back_faces)
+    W, H = options.width, options.height
+    frags = raster.rasterize(tris, W, H, options.traversal)
+    depth = raster.fragment_depth(tris, frags, conventions.get_profile(options.profile).depth_interpolation)
+    zbuffer = raster.depth_test(frags, depth, tris.order[frags.t], W, H)
+    ambiguous = raster.ambiguity(frags, depth, zbuffer, W, H)
+    return Rasterized(geometry, tris, frags, depth, zbuffer, ambiguous)
+
+
+def _image(flat: np.ndarray, options: RenderOptions) -> np.ndarray:
+    """Row-major y-up pixels -> an (H, W, ...) image with row 0 at the top."""
+    return np.ascontiguousarray(flat.reshape((options.height, options.width) + flat.shape[1:])[::-1])
+
+
+def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
+    """Render `scene` with the reference rasterizer."""
+    options = options or RenderOptions()
+    r = rasterize_scene(scene, options)
+    ids = r.visible_triangle()
+    hit = ids >= 0
+    colors = to_unorm8([m.material.color for m in scene.meshes]).reshape(-1, 4)
+    color = np.tile(to_unorm8(options.background), (len(ids), 1))
+    color[hit] = colors[r.geometry.mesh_of_triangle[ids[hit]]]
+    depth = (r.zbuffer.depth / conventions.DEPTH_MAX).astype(np.float32)
+    return Frame(color=_image(color, options), depth=_image(depth, options),
+                 triangle_id=_image(ids.astype(np.int32), options), ambiguous=_image(r.ambiguous, options))
+
+
+def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.ndarray:
+    """How many fragments each pixel receives with no depth test: (H, W) int32, row 0 at
+    the top. A closed or shared-edge mesh, drawn with the fill rule, covers each pixel
+    of its interior exactly once per layer."""
+    options = options or RenderOptions()
+    geometry = vertex_stage(scene, options)
+    tris = raster.setup_triangles(geometry.window, options.cull_back_faces)
+    frags = raster.rasterize(tris, options.width, options.height, options.traversal, band=0)
+    counts = np.bincount(frags.j * options.width + frags.i, minlength=options.width * options.height)
+    return _image(counts.astype(np.int32), options)

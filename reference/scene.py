@@ -1,0 +1,325 @@
+"""The scene model: plain, immutable data shared by the GPU and the reference renderer.
+
+Every array is copied on construction and made read-only, so nothing a user passes in is
+ever modified and a scene cannot change behind a renderer's cache.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import conventions, transforms
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array = np.array(array, copy=True)
+    array.flags.writeable = False
+    return array
+
+
+def _rgba(color, name: str) -> tuple:
+    c = tuple(float(x) for x in np.asarray(color, dtype=np.float64).ravel())
+    if len(c) == 3:
+        c = c + (1.0,)
+    if len(c) != 4 or not all(math.isfinite(x) for x in c):
+        raise ValueError(f"{name} must be 3 or 4 finite numbers (RGB or RGBA), got {color!r}")
+    return c
+
+
+def _matrix(m, name: str) -> np.ndarray:
+    a = np.asarray(m, dtype=np.float64)
+    if a.shape != (4, 4) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be a finite 4×4 matrix, got shape {a.shape}")
+    return _frozen(a)
+
+
+@dataclass(frozen=True)
+class Material:
+    """Surface appearance. For now: an unlit colour (RGB or RGBA, linear, 0..1)."""
+
+    color: tuple = (0.8, 0.8, 0.8, 1.0)
+
+    def __post_init__(self):
+        object.__setattr__(self, "color", _rgba(self.color, "Material.color"))
+
+
+def vertex_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Each vertex's normal: the normalised average of the unit normals of its faces
+    (faces of zero area add nothing; a vertex with no usable face gets (0, 0, 1))."""
+    p = positions.astype(np.float64)
+    a, b, c = p[faces[:, 0]], p[faces[:, 1]], p[faces[:, 2]]
+    face_n = np.cross(b - a, c - a)
+    length = np.linalg.norm(face_n, axis=1, keepdims=True)
+    face_n = np.divide(face_n, length, out=np.zeros_like(face_n), where=length > 0)
+    n = np.zeros_like(p)
+    for k in range(3):
+        np.add.at(n, faces[:, k], face_n)
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    n = np.divide(n, length, out=np.tile([0.0, 0.0, 1.0], (len(p), 1)), where=length > 1e-12)
+    return n.astype(np.float32)
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """An indexed triangle mesh: positions (N, 3), faces (F, 3) indices into them,
+    optional per-vertex normals (N, 3) and uvs (N, 2), a material and a model matrix.
+
+    Positions, normals and uvs are stored as float32 and faces as int32: exactly what the
+    GPU receives, so both renderers start from the same numbers.
+    """
+
+    positions: np.ndarray
+    faces: np.ndarray
+    normals: np.ndarray | None = None
+    uvs: np.ndarray | None = None
+    material: Material = field(default_factory=Material)
+    model: np.ndarray = field(default_factory=lambda: np.eye(4))
+    name: str = "mesh"
+
+    def __post_init__(self):
+        where = f"mesh {self.name!r}"
+        positions = np.asarray(self.positions)
+        if positions.ndim != 2 or positions.shape[1] != 3 or positions.shape[0] == 0:
+            raise ValueError(f"{where}: positions must have shape (N, 3) with N > 0, got {positions.shape}")
+        if not np.issubdtype(positions.dtype, np.number):
+            raise ValueError(f"{where}: positions must be numbers, got dtype {positions.dtype}")
+        bad = ~np.all(np.isfinite(positions), axis=1)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ValueError(f"{where}: {int(bad.sum())} vertices are NaN or infinite "
+                             f"(first: vertex {i} = {positions[i].tolist()})")
+        if np.abs(positions).max() > np.finfo(np.float32).max:
+            raise ValueError(f"{where}: positions overflow float32")
+
+        faces = np.asarray(self.faces)
+        if faces.ndim != 2 or faces.shape[1] != 3:
+            raise ValueError(f"{where}: faces must have shape (F, 3), got {faces.shape}")
+        if faces.size and not np.issubdtype(faces.dtype, np.integer):
+            if not np.all(np.mod(faces, 1) == 0):
+                raise ValueError(f"{where}: faces must be integer vertex indices, got dtype {faces.dtype}")
+        faces = faces.astype(np.int64)
+        out_of_range = (faces < 0) | (faces >= len(positions))
+        if out_of_range.any():
+            f = int(np.flatnonzero(out_of_range.any(axis=1))[0])
+            raise ValueError(f"{where}: face {f} = {faces[f].tolist()} indexes a vertex out of range "
+                             f"(the mesh has {len(positions)} vertices, indices 0..{len(positions) - 1})")
+        repeated = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (faces[:, 0] == faces[:, 2])
+        if repeated.any():
+            f = int(np.flatnonzero(repeated)[0])
+            raise ValueError(f"{where}: {int(repeated.sum())} degenerate faces repeat a vertex "
+                             f"(first: face {f} = {faces[f].tolist()}); remove them, e.g. with "
+                             f"Mesh.without_degenerate_faces(positions, faces)")
+
+        positions = positions.astype(np.float32)
+        faces = faces.astype(np.int32)
+        normals = self.normals
+        if normals is None:
+            normals = vertex_normals(positions, faces)
+        else:
+            normals = np.asarray(normals, dtype=np.float32)
+            if normals.shape != positions.shape or not np.all(np.isfinite(normals)):
+                raise ValueError(f"{where}: normals must be finite with shape {positions.shape}, got {normals.shape}")
+        uvs = self.uvs
+        if uvs is not None:
+            uvs = np.asarray(uvs, dtype=np.float32)
+            if uvs.shape != (len(positions), 2) or not np.all(np.isfinite(uvs)):
+                raise ValueError(f"{where}: uvs must be finite with shape ({len(positions)}, 2), got {uvs.shape}")
+            uvs = _frozen(uvs)
+        if not isinstance(self.material, Material):
+            raise TypeError(f"{where}: material must be a Material, got {type(self.material).__name__}")
+
+        object.__setattr__(self, "positions", _frozen(positions))
+        object.__setattr__(self, "faces", _frozen(faces))
+        object.__setattr__(self, "normals", _frozen(normals))
+        object.__setattr__(self, "uvs", uvs)
+        object.__setattr__(self, "model", _matrix(self.model, f"{where}: model"))
+
+    # Identity is by object: two meshes with equal arrays are still two uploads.
+    __hash__ = object.__hash__
+    __eq__ = object.__eq__
+
+    @staticmethod
+    def without_degenerate_faces(positions, faces) -> np.ndarray:
+        """The faces that do not repeat a vertex index (a copy; the input is untouched)."""
+        faces = np.asarray(faces)
+        keep = (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
+        return faces[keep].copy()
+
+    @classmethod
+    def load(cls, path, material: Material | None = None, model=None) -> "Mesh":
+        """Read OBJ, PLY, STL, OFF or glTF/GLB (through trimesh). All geometry in the file
+        is merged into one mesh, with the file's node transforms applied."""
+        from .meshio import read_mesh
+
+        data = read_mesh(path)
+        return cls(positions=data.positions, faces=data.faces, normals=data.normals, uvs=data.uvs,
+                   material=material or Material(), model=np.eye(4) if model is None else model,
+                   name=os.path.basename(str(path)))
+
+    def with_(self, **changes) -> "Mesh":
+        """A copy with some fields replaced (e.g. mesh.with_(model=...))."""
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def bounds(self) -> np.ndarray:
+        """(2, 3): the minimum and maximum corner of the positions after the model matrix."""
+        p = transforms.transform_points(self.model, self.positions)
+        return np.stack([p.min(axis=0), p.max(axis=0)])
+
+
+@dataclass(frozen=True)
+class PointLight:
+    position: tuple = (2.0, 3.0, 4.0)
+    color: tuple = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+
+
+@dataclass(frozen=True)
+class DirectionalLight:
+    """Light travelling along `direction` (from the light towards the scene)."""
+
+    direction: tuple = (-0.3, -1.0, -0.5)
+    color: tuple = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A view matrix (world → eye) and a projection matrix (eye → clip), OpenGL
+    conventions. Camera(view=np.eye(4), projection=np.eye(4)) makes mesh positions clip
+    coordinates."""
+
+    view: np.ndarray = field(default_factory=lambda: np.eye(4))
+    projection: np.ndarray = field(default_factory=lambda: np.eye(4))
+
+    def __post_init__(self):
+        object.__setattr__(self, "view", _matrix(self.view, "Camera.view"))
+        object.__setattr__(self, "projection", _matrix(self.projection, "Camera.projection"))
+
+    __hash__ = object.__hash__
+    __eq__ = object.__eq__
+
+    @classmethod
+    def look_at(cls, eye, target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0), fov_y: float = 45.0,
+                near: float = 0.1, far: float = 100.0, aspect: float = 1.0) -> "Camera":
+        """A perspective camera at `eye` looking at `target`; aspect = width / height."""
+        return cls(view=transforms.look_at(eye, target, up),
+                   projection=transforms.perspective(fov_y, aspect, near, far))
+
+    @classmethod
+    def framing(cls, bounds, aspect: float = 1.0, fov_y: float = 40.0,
+                direction=(0.35, 0.45, 1.0)) -> "Camera":
+        """A perspective camera that looks at the box `bounds` ((2, 3): min, max corner)
+        from `direction` and fits its bounding sphere into the view."""
+        lo, hi = np.asarray(bounds, dtype=np.float64)
+        centre = (lo + hi) / 2
+        radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-6)
+        half_fov = np.radians(min(fov_y, fov_y * aspect)) / 2
+        distance = radius / np.sin(half_fov) * 1.05
+        d = np.asarray(direction, dtype=np.float64)
+        eye = centre + d / np.linalg.norm(d) * distance
+        return cls.look_at(eye, centre, fov_y=fov_y, near=max(distance - radius * 1.5, distance * 1e-3),
+                           far=distance + radius * 1.5, aspect=aspect)
+
+
+@dataclass(frozen=True)
+class Scene:
+    meshes: tuple = ()
+    lights: tuple = ()
+    camera: Camera = field(default_factory=Camera)
+
+    def __post_init__(self):
+        meshes = tuple(self.meshes)
+        for m in meshes:
+            if not isinstance(m, Mesh):
+                raise TypeError(f"Scene.meshes must hold Mesh objects, got {type(m).__name__}")
+        object.__setattr__(self, "meshes", meshes)
+        object.__setattr__(self, "lights", tuple(self.lights))
+        if not isinstance(self.camera, Camera):
+            raise TypeError(f"Scene.camera must be a Camera, got {type(self.camera).__name__}")
+
+    @property
+    def triangle_offsets(self) -> np.ndarray:
+        """The scene-wide id of each mesh's first triangle (meshes in order)."""
+        counts = [len(m.faces) for m in self.meshes]
+        return np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64) if counts else np.zeros(0, np.int64)
+
+    @property
+    def triangle_count(self) -> int:
+        return sum(len(m.faces) for m in self.meshes)
+
+    @property
+    def bounds(self) -> np.ndarray:
+        if not self.meshes:
+            raise ValueError("the scene has no meshes")
+        b = np.stack([m.bounds for m in self.meshes])
+        return np.stack([b[:, 0].min(axis=0), b[:, 1].max(axis=0)])
+
+
+TRAVERSALS = ("bbox", "scanline", "quadtree")
+SHADINGS = ("unlit",)
+
+
+@dataclass(frozen=True)
+class RenderOptions:
+    """width × height pixels; background RGBA; back-face culling (off, as in GL);
+    the reference's triangle traversal; the conventions profile the reference follows."""
+
+    width: int = 256
+    height: int = 256
+    shading: str = "unlit"
+    background: tuple = (0.0, 0.0, 0.0, 1.0)
+    cull_back_faces: bool = False
+    traversal: str = "bbox"
+    profile: str = conventions.DEFAULT_PROFILE
+
+    def __post_init__(self):
+        for name in ("width", "height"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or not 1 <= v <= 16384:
+                raise ValueError(f"RenderOptions.{name} must be an integer in 1..16384, got {v!r}")
+        if self.shading not in SHADINGS:
+            raise ValueError(f"RenderOptions.shading must be one of {SHADINGS}, got {self.shading!r}")
+        if self.traversal not in TRAVERSALS:
+            raise ValueError(f"RenderOptions.traversal must be one of {TRAVERSALS}, got {self.traversal!r}")
+        conventions.get_profile(self.profile)
+        object.__setattr__(self, "background", _rgba(self.background, "RenderOptions.background"))
+
+    def with_(self, **changes) -> "RenderOptions":
+        return dataclasses.replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One rendered image. Row 0 of every array is the top of the image.
+
+    color (H, W, 4) uint8; depth (H, W) float32, window depth as stored in the 24-bit
+    buffer (1.0 where nothing was drawn); triangle_id (H, W) int32, −1 where nothing was
+    drawn; ambiguous (H, W) bool, on reference frames only: pixels whose coverage or
+    visibility a legal difference in rounding could change.
+    """
+
+    color: np.ndarray
+    depth: np.ndarray
+    triangle_id: np.ndarray
+    ambiguous: np.ndarray | None = None
+
+    @property
+    def depth_units(self) -> np.ndarray:
+        """Depth as the stored 24-bit integers (uint32)."""
+        return np.rint(self.depth.astype(np.float64) * conventions.DEPTH_MAX).astype(np.uint32)
+
+    @property
+    def covered(self) -> np.ndarray:
+        return self.triangle_id >= 0
+
+    def save(self, path) -> None:
+        """Write the colour image as a PNG."""
+        from PIL import Image
+
+        Image.fromarray(np.ascontiguousarray(self.color), "RGBA").save(path)
