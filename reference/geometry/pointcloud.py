@@ -110,17 +110,22 @@ def save_point_cloud(path, cloud, encoding="binary"):
         if c.shape[1] == 3:
             c = np.hstack([c, np.ones((len(c), 1))])
         colors = np.round(c * 255).astype(np.uint8)
-    # a face-less Trimesh exports as a PLY vertex element with nx/ny/nz and red/green/blue/alpha
-    carrier = trimesh.Trimesh(
-        vertices=cloud.points,
-        faces=np.zeros((0, 3), dtype=np.int64),
-        vertex_normals=cloud.normals,
-        vertex_colors=colors,
-        process=False,
-    )
-    data = trimesh.exchange.ply.export_ply(
-        carrier, encoding=encoding, vertex_normal=cloud.normals is not None
-    )
+    if cloud.normals is None:
+        carrier = trimesh.PointCloud(cloud.points, colors=colors)
+        data = trimesh.exchange.ply.export_ply(carrier, encoding=encoding)
+    else:
+        if encoding == "ascii":
+            # trimesh's ASCII writer fails on the empty face element a normal-carrying export needs
+            raise ValueError("point clouds with normals can only be saved with encoding='binary'")
+        # a face-less Trimesh exports as a PLY vertex element with nx/ny/nz and red/green/blue/alpha
+        carrier = trimesh.Trimesh(
+            vertices=cloud.points,
+            faces=np.zeros((0, 3), dtype=np.int64),
+            vertex_normals=cloud.normals,
+            vertex_colors=colors,
+            process=False,
+        )
+        data = trimesh.exchange.ply.export_ply(carrier, encoding=encoding, vertex_normal=True)
     with open(path, "wb") as fh:
         fh.write(data)
 
@@ -132,11 +137,13 @@ def load_point_cloud(path):
     loaded = trimesh.load(path, process=False)
     points = np.asarray(loaded.vertices, dtype=np.float64)
     raw = loaded.metadata.get("_ply_raw", {}).get("vertex", {}).get("data")
+    # binary PLY gives a structured array, ASCII PLY a dict of columns
+    names = set() if raw is None else set(raw.dtype.names if hasattr(raw, "dtype") else raw.keys())
     normals = None
-    if raw is not None and all(n in raw.dtype.names for n in ("nx", "ny", "nz")):
-        normals = np.stack([raw["nx"], raw["ny"], raw["nz"]], axis=1).astype(np.float64)
+    if {"nx", "ny", "nz"} <= names:
+        normals = np.column_stack([np.ravel(raw[n]) for n in ("nx", "ny", "nz")]).astype(np.float64)
     colors = None
-    if raw is not None and all(n in raw.dtype.names for n in ("red", "green", "blue")):
-        channels = ["red", "green", "blue"] + (["alpha"] if "alpha" in raw.dtype.names else [])
-        colors = np.stack([raw[n] for n in channels], axis=1).astype(np.float64) / 255.0
+    if {"red", "green", "blue"} <= names:
+        channels = ["red", "green", "blue"] + (["alpha"] if "alpha" in names else [])
+        colors = np.column_stack([np.ravel(raw[n]) for n in channels]).astype(np.float64) / 255.0
     return PointCloud(points=points, normals=normals, colors=colors)

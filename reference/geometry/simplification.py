@@ -23,7 +23,7 @@ Algorithm
    * flip or squash a face: for each surviving face around u and v, the new
      normal n1 must keep n0 . n1 > min_normal_dot |n0| |n1|, and the two edges
      of the face at the moved vertex must not be nearly collinear
-     (|cos| <= 0.999, the needle guard of Fast-Quadric-Mesh-Simplification),
+     (|cos| <= 0.9999, after the needle guard of Fast-Quadric-Mesh-Simplification),
      since a needle's normal is unstable and can drift past 90 degrees over
      later collapses;
    * move the boundary (``preserve_boundary=True``): an edge with both ends on
@@ -55,7 +55,7 @@ __all__ = ["simplify_qem", "face_quadrics", "vertex_quadrics", "quadric_error"]
 # Q is stored as its 10 distinct entries: (a11, a12, a13, b1, a22, a23, b2, a33, b3, c)
 _CONDITION = 1e-6
 # a new face whose edges at the moved vertex have |cos| above this is a needle: refuse
-_NEEDLE_COS = 0.999
+_NEEDLE_COS = 0.9999
 
 
 def face_quadrics(vertices, faces, area_weighted=True):
