@@ -89,42 +89,49 @@ def clip_polygon(vertices: np.ndarray, weights: np.ndarray, planes_mask: int = 0
     Walking the edges (previous → current) of the polygon, a vertex inside the plane is
     kept, and where an edge crosses the plane a new vertex is made, always interpolated
     from the outside end: t = d_out / (d_out − d_in), p = out + t·(in − out).
-    Returns the clipped (m, 4) vertices and (m, k) weights; m may be 0.
+    Returns the clipped (m, 4) vertices, (m, k) weights and (m,) flags that are true for
+    the vertices clipping made; m may be 0.
     """
     verts = [v for v in np.asarray(vertices, dtype=np.float32)]
     wts = [w for w in np.asarray(weights, dtype=np.float32)]
+    made = [False] * len(verts)
     for k, plane in enumerate(_PLANES):
         if not planes_mask & (1 << k) or not verts:
             continue
         dist = [plane_distances(v)[k] for v in verts]
-        out_v, out_w = [], []
+        out_v, out_w, out_m = [], [], []
         prev = 0
         for cur in list(range(1, len(verts))) + [0]:  # edges v0→v1, v1→v2, ..., vn→v0, as Mesa walks them
             d_prev, d_cur = dist[prev], dist[cur]
             if d_prev >= 0:
                 out_v.append(verts[prev])
                 out_w.append(wts[prev])
+                out_m.append(made[prev])
             if d_prev * d_cur <= 0 and d_prev != d_cur:  # the edge crosses (or touches) the plane
                 i_out, i_in = (cur, prev) if d_cur < 0 else (prev, cur)
                 d_out, d_in = dist[i_out], dist[i_in]
                 t = np.float32(d_out / (d_out - d_in))
                 out_v.append((verts[i_out] + t * (verts[i_in] - verts[i_out])).astype(np.float32))
                 out_w.append((wts[i_out] + t * (wts[i_in] - wts[i_out])).astype(np.float32))
+                out_m.append(True)
             prev = cur
-        verts, wts = out_v, out_w
+        verts, wts, made = out_v, out_w, out_m
     if not verts:
-        return np.zeros((0, 4), np.float32), np.zeros((0, np.asarray(weights).shape[1]), np.float32)
-    return np.array(verts, dtype=np.float32), np.array(wts, dtype=np.float32)
+        return (np.zeros((0, 4), np.float32), np.zeros((0, np.asarray(weights).shape[1]), np.float32),
+                np.zeros(0, bool))
+    return np.array(verts, dtype=np.float32), np.array(wts, dtype=np.float32), np.array(made)
 
 
 def clip_triangles(clip: np.ndarray):
     """Clip (T, 3, 4) float32 clip-space triangles to the view volume.
 
     Triangles wholly inside pass through untouched; those wholly outside one plane are
-    dropped; the rest are clipped with Sutherland-Hodgman and fanned from their first
-    vertex. Returns (triangles (T', 3, 4), source (T',) index of the input triangle,
+    dropped; the rest are clipped with Sutherland-Hodgman and fanned around the first
+    vertex, which Mesa puts last in each fan triangle, (v_k, v_k+1, v_0): the corner
+    order matters to the float arithmetic of the depth plane (measured on llvmpipe). Returns (triangles (T', 3, 4), source (T',) index of the input triangle,
     weights (T', 3, 3): each output vertex as barycentric weights of its source triangle's
-    vertices, for interpolating attributes). Output keeps input order.
+    vertices, for interpolating attributes), made (T', 3) true for vertices that clipping
+    created). Output keeps input order.
     """
     clip = np.asarray(clip, dtype=np.float32)
     codes = outcodes(clip)                                   # (T, 3)
@@ -136,19 +143,19 @@ def clip_triangles(clip: np.ndarray):
     straddle = np.flatnonzero((any_out != 0) & (all_out == 0))
     pieces = []  # (source index, triangles, weights), assembled in source order below
     for t in straddle:
-        poly, w = clip_polygon(clip[t], identity, int(any_out[t]))
+        poly, w, made = clip_polygon(clip[t], identity, int(any_out[t]))
         if len(poly) < 3:
             continue
         fan = np.arange(1, len(poly) - 1)
-        tris = np.stack([np.repeat(poly[:1], len(fan), 0), poly[fan], poly[fan + 1]], axis=1)
-        tw = np.stack([np.repeat(w[:1], len(fan), 0), w[fan], w[fan + 1]], axis=1)
-        pieces.append((t, tris, tw))
+        corners = np.stack([fan, fan + 1, np.zeros_like(fan)], axis=1)   # (v_k, v_k+1, v_0)
+        pieces.append((t, poly[corners], w[corners], made[corners]))
 
     inside = np.flatnonzero(keep)
     source = [inside] + [np.full(len(p[1]), p[0]) for p in pieces]
     triangles = [clip[inside]] + [p[1] for p in pieces]
     weights = [np.broadcast_to(identity, (len(inside), 3, 3))] + [p[2] for p in pieces]
+    made = [np.zeros((len(inside), 3), bool)] + [p[3] for p in pieces]
     source = np.concatenate(source).astype(np.int64)
     order = np.argsort(source, kind="stable")
     return (np.concatenate(triangles)[order], source[order],
-            np.concatenate(weights).astype(np.float32)[order])
+            np.concatenate(weights).astype(np.float32)[order], np.concatenate(made)[order])

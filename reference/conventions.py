@@ -81,6 +81,12 @@ class Profile:
         every product and sum rounded to float32, no fused multiply-add. Measured on
         llvmpipe with transform feedback: 200,000 of 200,000 random vertices bit-equal.
 
+    viewport_transform: how clip coordinates become window coordinates.
+        "exact" - x_w = (x/w)·W/2 + W/2 in float64, rounded once to float32.
+        "llvmpipe" - ndc = x·(1/w) in float32, then ndc·W/2 + W/2 as one fused
+        multiply-add for the vertices the vertex stage produced, and as a separate float32
+        multiply and add for the vertices its clipper made.
+
     depth_interpolation: how window depth is interpolated at a pixel centre.
         "barycentric" - z = Σ λ_k z_k, float64 barycentrics of the unsnapped triangle.
         "plane_fma" - llvmpipe's float32 plane equation evaluated with two fused
@@ -89,12 +95,15 @@ class Profile:
 
     name: str
     vertex_transform: str
+    viewport_transform: str
     depth_interpolation: str
 
 
 PROFILES = {
-    "exact": Profile(name="exact", vertex_transform="correctly_rounded", depth_interpolation="barycentric"),
-    "llvmpipe": Profile(name="llvmpipe", vertex_transform="sequential_float32", depth_interpolation="plane_fma"),
+    "exact": Profile(name="exact", vertex_transform="correctly_rounded", viewport_transform="exact",
+                     depth_interpolation="barycentric"),
+    "llvmpipe": Profile(name="llvmpipe", vertex_transform="sequential_float32", viewport_transform="llvmpipe",
+                        depth_interpolation="plane_fma"),
 }
 
 DEFAULT_PROFILE = "exact"

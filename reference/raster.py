@@ -24,14 +24,25 @@ TILE = 32
 
 # --- Window transform and snapping -----------------------------------------------------------
 
-def window_coordinates(clip: np.ndarray, width: int, height: int) -> np.ndarray:
-    """(..., 4) clip coordinates -> (..., 3) window coordinates, in float32 as the driver
-    computes them: ndc = clip·(1/w), then x_w = ndc_x·W/2 + W/2, y_w = ndc_y·H/2 + H/2,
-    z_w = ndc_z·1/2 + 1/2."""
-    clip = clip.astype(np.float32)
-    one_over_w = np.float32(1) / clip[..., 3]
+def window_coordinates(clip: np.ndarray, width: int, height: int, method: str = "exact") -> np.ndarray:
+    """(..., 4) clip coordinates -> (..., 3) window coordinates (float32):
+    x_w = x_ndc·W/2 + W/2, y_w = y_ndc·H/2 + H/2, z_w = z_ndc·1/2 + 1/2, x_ndc = x/w.
+
+    "exact": computed in float64, rounded once. "fused" and "separate": as llvmpipe does,
+    ndc = clip·(1/w) in float32, then the scale and offset as one fused multiply-add
+    (its vertex stage) or as a float32 multiply and add (its clipper, for the vertices
+    clipping creates)."""
+    clip = np.asarray(clip, dtype=np.float32)
     scale = np.array([width / 2, height / 2, 0.5], dtype=np.float32)
-    return (clip[..., :3] * one_over_w[..., None]) * scale + scale
+    if method == "exact":
+        c = clip.astype(np.float64)
+        return (c[..., :3] / c[..., 3:4] * scale + scale).astype(np.float32)
+    ndc = clip[..., :3] * (np.float32(1) / clip[..., 3])[..., None]
+    if method == "fused":
+        return fma32(ndc, scale, scale)
+    if method == "separate":
+        return ndc * scale + scale
+    raise ValueError(f"unknown viewport transform {method!r}")
 
 
 def snap(window_xy: np.ndarray) -> np.ndarray:

@@ -52,8 +52,13 @@ def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
         mesh_index.append(np.full(len(mesh.faces), k))
     if not triangles:
         triangles, mesh_index = [np.zeros((0, 3, 4), np.float32)], [np.zeros(0, np.int64)]
-    clipped, source, weights = clip.clip_triangles(np.concatenate(triangles))
-    window = raster.window_coordinates(clipped, options.width, options.height)
+    clipped, source, weights, made = clip.clip_triangles(np.concatenate(triangles))
+    W, H = options.width, options.height
+    if profile.viewport_transform == "llvmpipe":
+        window = np.where(made[..., None], raster.window_coordinates(clipped, W, H, "separate"),
+                          raster.window_coordinates(clipped, W, H, "fused"))
+    else:
+        window = raster.window_coordinates(clipped, W, H, profile.viewport_transform)
     return Geometry(clipped, source, weights, window, np.concatenate(mesh_index))
 
 
