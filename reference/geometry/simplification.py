@@ -307,7 +307,7 @@ def simplify_qem(
     max_error=None,
     *,
     area_weighted=True,
-    min_normal_dot=0.0,
+    min_normal_dot=0.2,
 ):
     """Simplify a manifold triangle mesh by quadric-error edge collapse.
 
@@ -322,7 +322,8 @@ def simplify_qem(
         may be combined with ``target_faces``
     area_weighted : weight each face plane by area / mean area (default) or by 1
     min_normal_dot : a collapse is refused when a surviving face normal turns
-        so that cos(angle) <= this (0 rejects flips and degenerate faces)
+        so that cos(angle) <= this (0.2, as in Fast-Quadric-Mesh-Simplification;
+        0 would only reject outright flips and degenerate faces)
 
     Returns
     -------

@@ -1,0 +1,128 @@
+import time
+
+import numpy as np
+import pytest
+
+from reference.geometry import (
+    boundary_edges,
+    euler_characteristic,
+    face_flip_count,
+    is_manifold,
+    is_watertight,
+    loop_subdivide,
+    simplify_qem,
+    surface_area,
+    surface_distances,
+)
+
+
+def fast_simplify(v, f, target):
+    import fast_simplification
+
+    vs, fs = fast_simplification.simplify(v.astype(np.float32), f.astype(np.int32), target_count=target)
+    return vs.astype(np.float64), fs.astype(np.int64)
+
+
+def compare_with_fast_simplification(name, v, f, n_samples):
+    """Simplify to 10 %, check validity, and return our and fast_simplification's quality."""
+    target = len(f) // 10
+    t0 = time.perf_counter()
+    V, F = simplify_qem(v, f, target_faces=target)
+    ours_time = time.perf_counter() - t0
+    assert len(F) <= target and len(F) >= target - 2  # a collapse removes one or two faces
+    assert is_manifold(F) and is_watertight(F)
+    assert euler_characteristic(V, F) == euler_characteristic(v, f)
+    assert face_flip_count(v, f, V, F) == 0
+    t0 = time.perf_counter()
+    Vr, Fr = fast_simplify(v, f, len(F))  # the same face count
+    ref_time = time.perf_counter() - t0
+    assert abs(len(Fr) - len(F)) <= 2
+    ours = surface_distances(v, f, V, F, n_samples=n_samples, seed=0)
+    ref = surface_distances(v, f, Vr, Fr, n_samples=n_samples, seed=0)
+    print(f"\n{name}: {len(f)} -> {len(F)} faces (fast_simplification: {len(Fr)})")
+    print(f"  {'':22s}{'hausdorff':>12s}{'mean':>12s}{'time s':>9s}{'flips':>7s}")
+    print(f"  {'simplify_qem':22s}{ours['hausdorff']:12.6f}{ours['mean']:12.7f}{ours_time:9.2f}{0:7d}")
+    print(f"  {'fast_simplification':22s}{ref['hausdorff']:12.6f}{ref['mean']:12.7f}{ref_time:9.2f}"
+          f"{face_flip_count(v, f, Vr, Fr):7d}")
+    return ours, ref
+
+
+def test_bunny_to_ten_percent(bunny):
+    v, f = bunny
+    ours, ref = compare_with_fast_simplification("bunny", v, f, n_samples=50000)
+    # On this 3.7k-face mesh at 367 faces the two greedy variants trade places with the
+    # parameters (see the report); the mean is within 2 %, the sampled Hausdorff within 10 %.
+    assert ours["mean"] <= 1.02 * ref["mean"]
+    assert ours["hausdorff"] <= 1.10 * ref["hausdorff"]
+
+
+def test_large_mesh_to_ten_percent(bunny):
+    # Loop-subdivided bunny x3: 235,136 faces -> 23,513
+    v, f = loop_subdivide(*bunny, iterations=3)
+    assert len(f) == 235136
+    t0 = time.perf_counter()
+    ours, ref = compare_with_fast_simplification("bunny x3 (Loop)", v, f, n_samples=20000)
+    assert ours["hausdorff"] <= ref["hausdorff"]
+    assert ours["mean"] <= ref["mean"]
+    print(f"  whole comparison {time.perf_counter() - t0:.1f} s")
+
+
+def test_boundary_is_kept_exactly(bunny_half):
+    v, f = bunny_half
+    V, F = simplify_qem(v, f, target_faces=len(f) // 10, preserve_boundary=True)
+    assert is_manifold(F) and len(F) <= len(f) // 10 + 2
+    assert face_flip_count(v, f, V, F) == 0
+
+    def boundary_segments(vertices, faces):
+        return {tuple(sorted(map(tuple, vertices[e].round(12).tolist()))) for e in boundary_edges(faces)}
+
+    assert boundary_segments(V, F) == boundary_segments(v, f)
+    assert euler_characteristic(V, F) == euler_characteristic(v, f) == 1
+    # without the constraint the boundary is simplified too
+    V2, F2 = simplify_qem(v, f, target_faces=len(f) // 10, preserve_boundary=False)
+    assert is_manifold(F2) and len(boundary_edges(F2)) < len(boundary_edges(f))
+    assert euler_characteristic(V2, F2) == 1
+
+
+def test_max_error_stops_early(bunny):
+    v, f = bunny
+    V1, F1 = simplify_qem(v, f, max_error=1e-4)
+    V2, F2 = simplify_qem(v, f, max_error=1e-2)
+    assert len(f) > len(F1) > len(F2)
+    d1 = surface_distances(v, f, V1, F1, n_samples=5000)["mean"]
+    d2 = surface_distances(v, f, V2, F2, n_samples=5000)["mean"]
+    assert d1 < d2
+    # a target face count and a max error together: whichever comes first
+    V3, F3 = simplify_qem(v, f, target_faces=100, max_error=1e-4)
+    assert len(F3) == len(F1)
+    V4, F4 = simplify_qem(v, f, target_faces=3000, max_error=1e-2)
+    assert len(F4) == 3000
+
+
+def test_flat_grid_has_singular_quadrics():
+    # every quadric of a plane is rank one: the fallback positions are used and the plane is kept;
+    # with the boundary preserved, the square keeps its area exactly
+    from conftest import grid_mesh
+
+    v, f = grid_mesh(12)
+    for preserve in (True, False):
+        V, F = simplify_qem(v, f, target_faces=60, preserve_boundary=preserve)
+        assert is_manifold(F) and np.allclose(V[:, 2], 0.0)
+        assert face_flip_count(v, f, V, F) == 0
+        if preserve:
+            assert len(F) <= 60
+            assert np.isclose(surface_area(V, F), 144.0)
+
+
+def test_refuses_non_manifold_and_bad_arguments(bunny):
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]], dtype=float)
+    f = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]])
+    with pytest.raises(ValueError, match=r"edge \(0, 1\)"):
+        simplify_qem(v, f)
+    bv, bf = bunny
+    with pytest.raises(ValueError, match="target_faces"):
+        simplify_qem(bv, bf, target_faces=-5)
+    with pytest.raises(ValueError, match="max_error"):
+        simplify_qem(bv, bf, max_error=-1.0)
+    V, F = simplify_qem(bv, bf)  # default: half the faces
+    assert len(F) <= len(bf) // 2
