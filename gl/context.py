@@ -116,7 +116,7 @@ class OSMesaLoader:
         self.make_current()
 
     def __exit__(self, *args):
-        pass
+        self.lib.OSMesaMakeCurrent(None, None, GL_UNSIGNED_BYTE, 0, 0)   # release, as EGL's exit does
 
     def release(self):
         if self.handle:
@@ -158,7 +158,10 @@ def describe(ctx: moderngl.Context, backend: str, device: int | None) -> Context
 
 def create_context(backend: str | None = None, device: int | None = None):
     """A new headless context and its ContextInfo. backend: "egl", "osmesa", or None
-    for the first that works; device: the EGL device index (None: the default one)."""
+    for the first that works; device: the EGL device index (None: the default one).
+
+    The context is returned not current: use it inside `with ctx:` (not nested), so that
+    EGL and OSMesa contexts can live side by side in one process."""
     if backend is not None and backend not in BACKENDS:
         raise ValueError(f"unknown GL backend {backend!r}; choose one of {BACKENDS} (or None for the first that works)")
     tried = [backend] if backend else ["egl"] + ([] if device is not None else ["osmesa"])
@@ -170,6 +173,8 @@ def create_context(backend: str | None = None, device: int | None = None):
             failures.append(f"  {name}: {type(exc).__name__}: {str(exc).strip() or 'failed'}\n"
                             f"    fix: {INSTALL_HINTS[name]}")
             continue
-        return ctx, describe(ctx, name, device)
+        info = describe(ctx, name, device)
+        ctx.__exit__(None, None, None)
+        return ctx, info
     raise ContextError("no usable OpenGL driver; tried:\n" + "\n".join(failures) +
                        "\nThe reference renderer (reference.render, --backend reference) needs no GL at all.")

@@ -1,7 +1,10 @@
 """Loading GLSL programs from shaders/: one file per program, stages in
 `#if defined VERTEX_SHADER` / `FRAGMENT_SHADER` sections, `#include "file.glsl"` from
-shaders/include, defines passed in. `#line` directives keep every line's own number and
-file, so a compile error names the GLSL file and line it came from.
+shaders/include, defines passed in. `#line` directives keep every line's own number, so
+a compile error names the GLSL file and line it came from.
+
+The file is encoded in the line number (file k's line n is numbered k·LINE_BASE + n), not
+in #line's source-string number, which Mesa does not apply to every message.
 
 A program is named by its file stem ("unlit") or given as a path to a .glsl file: that is
 how a user's file replaces one of ours.
@@ -18,6 +21,7 @@ import moderngl
 SHADER_DIR = Path(__file__).resolve().parent.parent / "shaders"
 INCLUDE_DIR = SHADER_DIR / "include"
 DEFAULT_VERSION = "#version 330 core"
+LINE_BASE = 100_000
 STAGES = ("VERTEX_SHADER", "FRAGMENT_SHADER")
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
@@ -77,7 +81,7 @@ class Source:
             raise ShaderError(f"cannot read shader file {_display(path)}: {exc.strerror}") from exc
         index = len(self.files)
         self.files.append(path)
-        out = [f"#line 1 {index}"]
+        out = [f"#line {index * LINE_BASE + 1}"]
         for number, line in enumerate(lines, start=1):
             m = _INCLUDE.match(line)
             if m:
@@ -86,7 +90,7 @@ class Source:
                     raise ShaderError(f"{_display(path)}:{number}: #include \"{m.group(1)}\" not found "
                                       f"(looked in {_display(path.parent)} and {_display(INCLUDE_DIR)})")
                 out += self._expand(target, stack + (path,))
-                out.append(f"#line {number + 1} {index}")
+                out.append(f"#line {index * LINE_BASE + number + 1}")
             elif _VERSION.match(line):
                 if stack:
                     raise ShaderError(f"{_display(path)}:{number}: #version belongs in the program file, not an include")
@@ -97,21 +101,23 @@ class Source:
         return out
 
     def explain(self, log: str) -> str:
-        """Rewrite the compiler's "0:12(5)" locations as "shaders/unlit.glsl:12"."""
+        """Rewrite the compiler's "0:100012(5)" locations as "shaders/x.glsl:12(5)"."""
         out = []
         for raw in log.strip().splitlines():
             if raw.strip() in _LOG_NOISE or set(raw.strip()) == {"="}:
                 continue
             m = _LOG_LINE.match(raw.strip())
-            if m and int(m.group("file")) < len(self.files):
-                out.append(f"{_display(self.files[int(m.group('file'))])}:{m.group('line')}{m.group('rest')}")
+            index, line = divmod(int(m.group("line")), LINE_BASE) if m else (len(self.files), 0)
+            if index < len(self.files):
+                out.append(f"{_display(self.files[index])}:{line}{m.group('rest')}")
             else:
                 out.append(raw)
         return "\n".join(out)
 
 
 def load_program(ctx: moderngl.Context, name, defines: dict | None = None, varyings=()) -> moderngl.Program:
-    """Compile and link program `name` with `defines`; raise ShaderError naming file and line."""
+    """Compile and link program `name` with `defines` in `ctx`, which must be current
+    (`with ctx:`); raise ShaderError naming file and line."""
     path = program_path(name)
     defines = dict(defines or {})
     sources = {stage: Source(path, stage, defines) for stage in STAGES}

@@ -33,7 +33,12 @@ class Renderer:
         self.targets = TargetCache(self.ctx)
 
     def render(self, scene: Scene, options: RenderOptions | None = None) -> Frame:
-        options = options or RenderOptions()
+        # Make this context current: several may live in one process. Never nest these:
+        # leaving the inner one would leave no context current.
+        with self.ctx:
+            return self._render(scene, options or RenderOptions())
+
+    def _render(self, scene: Scene, options: RenderOptions) -> Frame:
         W, H = options.width, options.height
         target = self.targets.frame(W, H)
         program = self.programs.get(self.program_names[options.shading])
@@ -49,15 +54,17 @@ class Renderer:
         """How many fragments each pixel receives, no depth test: (H, W) int32, row 0 at the top."""
         options = options or RenderOptions()
         W, H = options.width, options.height
-        target = self.targets.counts(W, H)
-        passes.coverage_pass(self.ctx, self.programs.get("coverage_count"), self.meshes, target, scene, options)
-        counts = np.frombuffer(target.fbo.read(components=1, dtype="f4"), np.float32).reshape(H, W)
+        with self.ctx:
+            target = self.targets.counts(W, H)
+            passes.coverage_pass(self.ctx, self.programs.get("coverage_count"), self.meshes, target, scene, options)
+            counts = np.frombuffer(target.fbo.read(components=1, dtype="f4"), np.float32).reshape(H, W)
         return np.rint(counts[::-1]).astype(np.int32)
 
     def release(self):
-        self.meshes.release()
-        self.targets.release()
-        self.programs.release()
+        with self.ctx:
+            self.meshes.release()
+            self.targets.release()
+            self.programs.release()
         self.ctx.release()
 
     def __enter__(self):

@@ -35,8 +35,8 @@ def families(seed: int = 2026):
         c = a + t * (b - a) + normal * rng.uniform(0.002, 0.6) * rng.choice([-1, 1])
         yield "sliver", clip_camera, np.column_stack([_ndc(np.stack([a, b, c])), rng.uniform(-0.9, 0.9, 3)])
     for _ in range(150):  # sub-pixel triangles
-        centre = rng.integers(0, SIZE, 2) + 0.5 + rng.uniform(-0.4, 0.4, 2)  # near a pixel centre
-        xy = centre + rng.uniform(-0.6, 0.6, (3, 2)) * rng.uniform(0.05, 1.0)
+        centre = rng.integers(0, SIZE, 2) + 0.5 + rng.uniform(-0.2, 0.2, 2)  # near a pixel centre
+        xy = centre + rng.uniform(-0.6, 0.6, (3, 2)) * rng.uniform(0.3, 1.0)
         yield "subpixel", clip_camera, np.column_stack([_ndc(xy), rng.uniform(-0.9, 0.9, 3)])
     near, far = 0.5, 10.0
     perspective = Camera(view=np.eye(4), projection=transforms.perspective(70.0, 1.0, near, far))

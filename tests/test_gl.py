@@ -1,0 +1,138 @@
+"""The GPU side's own behaviour: contexts, program loading and errors, caching."""
+
+import numpy as np
+import pytest
+
+import gl
+import reference
+from gl import context as glcontext
+from gl.programs import ShaderError, load_program
+from reference.data import BUNNY
+from reference.scene import Camera, Mesh, RenderOptions, Scene
+
+
+def test_doctor_info(renderer):
+    text = renderer.info.describe()
+    for field in ("backend", "vendor", "renderer", "GL version", "subpixel bits", "max texture size", "max samples"):
+        assert field in text
+    assert renderer.info.subpixel_bits == 8
+    if "llvmpipe" in renderer.info.renderer:
+        assert renderer.info.software and "software renderer" in text
+        assert renderer.profile == "llvmpipe"
+
+
+def test_osmesa_renders_the_same_frame_as_egl(renderer):
+    bunny = Mesh.load(BUNNY)
+    scene = Scene(meshes=(bunny,), camera=Camera.framing(bunny.bounds))
+    options = RenderOptions(width=96, height=80, profile=renderer.profile)
+    with gl.Renderer(backend="osmesa") as osmesa:
+        assert osmesa.info.backend == "osmesa"
+        frame = osmesa.render(scene, options)
+    egl = renderer.render(scene, options)
+    assert np.array_equal(frame.triangle_id, egl.triangle_id)
+    assert np.array_equal(frame.depth, egl.depth) and np.array_equal(frame.color, egl.color)
+
+
+def test_no_backend_error_names_each_backend_and_the_fix(monkeypatch):
+    def fail_egl(device):
+        raise OSError("libEGL.so.1: cannot open shared object file")
+
+    def fail_osmesa(device):
+        raise OSError("libOSMesa not found")
+
+    monkeypatch.setitem(glcontext._CREATORS, "egl", fail_egl)
+    monkeypatch.setitem(glcontext._CREATORS, "osmesa", fail_osmesa)
+    with pytest.raises(gl.ContextError) as e:
+        gl.Renderer()
+    message = str(e.value)
+    assert "egl: OSError: libEGL.so.1" in message and "osmesa: OSError: libOSMesa not found" in message
+    assert "apt-get install libegl1" in message and "apt-get install libosmesa6" in message
+
+
+def test_bad_device_and_backend_names():
+    with pytest.raises(gl.ContextError, match="egl: .*device index 99"):
+        glcontext.create_context("egl", device=99)
+    with pytest.raises(ValueError, match="unknown GL backend 'vulkan'"):
+        glcontext.create_context("vulkan")
+
+
+BROKEN = """#version 330 core
+// a replacement program with an error on line 9
+#if defined VERTEX_SHADER
+layout(location = 0) in vec3 position;
+void main() { gl_Position = vec4(position, 1.0); }
+#elif defined FRAGMENT_SHADER
+out vec4 frag_color;
+void main() {
+    frag_color = vec4(undefined_name, 1.0);
+}
+#endif
+"""
+
+
+def test_compile_error_names_glsl_file_and_line(renderer, tmp_path):
+    path = tmp_path / "broken.glsl"
+    path.write_text(BROKEN)
+    with pytest.raises(ShaderError, match=r"broken\.glsl:9\(\d+\): error: .*undefined_name"):
+        with renderer.ctx:
+            load_program(renderer.ctx, path)
+
+
+def test_error_inside_an_include_names_the_include(renderer, tmp_path):
+    (tmp_path / "helpers.glsl").write_text("// helpers\nfloat helper() {\n    return nonsense;\n}\n")
+    prog = BROKEN.replace("frag_color = vec4(undefined_name, 1.0);", "frag_color = vec4(helper());")
+    prog = prog.replace("out vec4 frag_color;", '#include "helpers.glsl"\nout vec4 frag_color;')
+    (tmp_path / "uses.glsl").write_text(prog)
+    with pytest.raises(ShaderError, match=r"helpers\.glsl:3\(\d+\): error: .*nonsense"), renderer.ctx:
+        load_program(renderer.ctx, tmp_path / "uses.glsl")
+    # lines after the include keep their own numbers: put an error after it
+    (tmp_path / "helpers.glsl").write_text("float helper() { return 1.0; }\n")
+    (tmp_path / "uses.glsl").write_text(prog.replace("vec4(helper())", "vec4(helper(), oops)"))
+    with pytest.raises(ShaderError, match=r"uses\.glsl:10\(\d+\): error: .*oops"), renderer.ctx:
+        load_program(renderer.ctx, tmp_path / "uses.glsl")
+
+
+def test_missing_program_and_include(renderer, tmp_path):
+    with pytest.raises(ShaderError, match="no shader program named 'nonexistent'.*available: .*unlit"):
+        load_program(renderer.ctx, "nonexistent")   # found missing before any GL call
+    (tmp_path / "inc.glsl").write_text(BROKEN.replace("out vec4 frag_color;", '#include "missing.glsl"'))
+    with pytest.raises(ShaderError, match=r'inc\.glsl:7: #include "missing.glsl" not found'):
+        load_program(renderer.ctx, tmp_path / "inc.glsl")   # found missing before any GL call
+
+
+def test_a_user_program_replaces_one_of_ours(tmp_path):
+    text = (gl.programs.SHADER_DIR / "unlit.glsl").read_text().replace("frag_color = color;",
+                                                                         "frag_color = vec4(1.0) - color;")
+    path = tmp_path / "inverted.glsl"
+    path.write_text(text)
+    scene = Scene(meshes=(Mesh(positions=[[-1, -1, 0], [3, -1, 0], [-1, 3, 0]], faces=[[0, 1, 2]]),))
+    with gl.Renderer(programs={"unlit": path}) as r:
+        frame = r.render(scene, RenderOptions(width=4, height=4))
+    assert (frame.color[..., :3] == 255 - 204).all()   # 1 − 0.8
+
+
+def test_uploads_are_cached_per_mesh(renderer):
+    bunny = Mesh.load(BUNNY)
+    scene = Scene(meshes=(bunny,), camera=Camera.framing(bunny.bounds))
+    options = RenderOptions(width=32, height=32)
+    renderer.render(scene, options)
+    buffers = len(renderer.meshes.entries)
+    renderer.render(scene.__class__(meshes=(bunny,), camera=Camera.framing(bunny.bounds, direction=(1, 0, 0))),
+                    options)
+    assert len(renderer.meshes.entries) == buffers
+    key = id(bunny)
+    del bunny, scene
+    import gc
+
+    gc.collect()
+    assert key not in renderer.meshes.entries   # released with the mesh
+
+
+def test_frame_layout_row_zero_is_the_top(renderer):
+    # a triangle covering only the upper half of NDC appears in the top rows of the frame
+    scene = Scene(meshes=(Mesh(positions=[[-1, 0.1, 0], [1, 0.1, 0], [0, 1, 0]], faces=[[0, 1, 2]]),))
+    options = RenderOptions(width=16, height=16, profile=renderer.profile)
+    for frame in (renderer.render(scene, options), reference.render(scene, options)):
+        assert (frame.triangle_id[:8] >= 0).any() and (frame.triangle_id[8:] == -1).all()
+        assert frame.color.shape == (16, 16, 4) and frame.depth.dtype == np.float32
+        assert frame.triangle_id.dtype == np.int32
