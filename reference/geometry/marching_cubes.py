@@ -169,15 +169,19 @@ def build_case_table():
 
 
 TRIANGLE_TABLE, TRIANGLE_COUNT = build_case_table()
+assert (TRIANGLE_COUNT[1:255] > 0).all() and TRIANGLE_COUNT[0] == TRIANGLE_COUNT[255] == 0
 
 
 def _case_indices(inside):
     """8-bit case index per cell: bit c set when corner c is inside."""
     nx, ny, nz = inside.shape
+    bits = inside.view(np.uint8)  # bool is stored as one byte 0 / 1
     case = np.zeros((nx - 1, ny - 1, nz - 1), dtype=np.uint8)
+    shifted = np.empty_like(case)
     for c, (dx, dy, dz) in enumerate(CORNER_OFFSETS):
-        corner = inside[dx : nx - 1 + dx, dy : ny - 1 + dy, dz : nz - 1 + dz]
-        case |= corner.astype(np.uint8) << np.uint8(c)
+        corner = bits[dx : nx - 1 + dx, dy : ny - 1 + dy, dz : nz - 1 + dz]
+        np.left_shift(corner, np.uint8(c), out=shifted)
+        np.bitwise_or(case, shifted, out=case)
     return case
 
 
@@ -250,19 +254,20 @@ def marching_cubes(values, level=0.0, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0,
         raise ValueError(f"origin must be three numbers, got {origin}")
     level = float(level)
 
-    case = _case_indices(vals < level)
-    n_tri = TRIANGLE_COUNT[case.reshape(-1)]
-    active = np.flatnonzero(n_tri)
+    case = _case_indices(vals < level).reshape(-1)
+    # cells with corners on both sides (cases 0 and 255 are the only empty ones)
+    active = np.flatnonzero((case != 0) & (case != 255))
     if len(active) == 0:
         return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
-    counts = n_tri[active]
-    cells = np.stack(np.unravel_index(active, case.shape), axis=1)
+    active_case = case[active]
+    counts = TRIANGLE_COUNT[active_case]
+    cells = np.stack(np.unravel_index(active, tuple(n - 1 for n in vals.shape)), axis=1)
     edge_ids = _cell_edge_ids(cells, vals.shape)
 
     # one row per output triangle: its cell (row of edge_ids) and its slot in the case table
     owner = np.repeat(np.arange(len(active)), counts)
     slot = np.arange(len(owner)) - np.repeat(np.cumsum(counts) - counts, counts)
-    local = TRIANGLE_TABLE[case.reshape(-1)[active][owner], slot]  # (T, 3) cube edges
+    local = TRIANGLE_TABLE[active_case[owner], slot]  # (T, 3) cube edges
     global_edges = np.take_along_axis(edge_ids[owner], local, axis=1)
 
     used, faces = np.unique(global_edges, return_inverse=True)

@@ -151,10 +151,13 @@ def unique_edges(faces):
 
     Returns ``(edges, inverse)``: ``edges`` is (E, 2) sorted pairs (lo < hi), in
     lexicographic order, and ``inverse`` (3F,) maps half-edge ``3*f+i`` to its edge.
+    Each pair is encoded as the integer key lo * n + hi so one 1-D sort finds them.
     """
-    he = np.sort(half_edges(faces), axis=1)
-    edges, inverse = np.unique(he, axis=0, return_inverse=True)
-    return edges.astype(np.int64), inverse.reshape(-1).astype(np.int64)
+    he = np.sort(half_edges(faces), axis=1).astype(np.int64)
+    n = int(he.max()) + 1 if len(he) else 1
+    keys, inverse = np.unique(he[:, 0] * n + he[:, 1], return_inverse=True)
+    edges = np.stack([keys // n, keys % n], axis=1)
+    return edges, inverse.reshape(-1).astype(np.int64)
 
 
 def edge_face_counts(faces, inverse=None, n_edges=None):
@@ -227,7 +230,7 @@ def _refuse_non_manifold_edges(edges, counts):
         )
 
 
-def vertex_fan_counts(faces, n_vertices=None):
+def vertex_fan_counts(faces, n_vertices=None, edges_and_inverse=None):
     """Number of face fans (edge-connected groups of incident faces) around each vertex.
 
     A manifold vertex has exactly one fan; a "bow-tie" vertex has two or more.
@@ -237,7 +240,7 @@ def vertex_fan_counts(faces, n_vertices=None):
     """
     f = np.asarray(faces)
     n = int(f.max()) + 1 if n_vertices is None else n_vertices
-    edges, inverse = unique_edges(f)
+    edges, inverse = unique_edges(f) if edges_and_inverse is None else edges_and_inverse
     counts = edge_face_counts(f, inverse, len(edges))
     _refuse_non_manifold_edges(edges, counts)
     corner_vertex = f.reshape(-1)
@@ -266,10 +269,10 @@ def vertex_fan_counts(faces, n_vertices=None):
     return np.bincount(component_vertex, minlength=n)
 
 
-def check_manifold(faces, n_vertices=None):
+def check_manifold(faces, n_vertices=None, edges_and_inverse=None):
     """Raise ValueError naming the first non-manifold edge or vertex."""
     f = np.asarray(faces)
-    fans = vertex_fan_counts(f, n_vertices)  # also refuses edges with > 2 faces
+    fans = vertex_fan_counts(f, n_vertices, edges_and_inverse)  # also refuses edges with > 2 faces
     bad = np.flatnonzero(fans > 1)
     if len(bad):
         v = bad[0]

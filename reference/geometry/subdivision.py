@@ -60,8 +60,10 @@ def _odd_vertices(vertices, faces, edges, inverse, is_boundary_edge):
     b = vertices[edges[:, 1]]
     # half-edge 3*f+i (corners i, i+1) has its opposite vertex at corner i+2
     opposite = np.roll(faces, -2, axis=1).reshape(-1)
-    opposite_sum = np.zeros((len(edges), 3))
-    np.add.at(opposite_sum, inverse, vertices[opposite])
+    opposite_position = vertices[opposite]
+    opposite_sum = np.column_stack(
+        [np.bincount(inverse, weights=opposite_position[:, k], minlength=len(edges)) for k in range(3)]
+    )
     interior = 3.0 / 8.0 * (a + b) + 1.0 / 8.0 * opposite_sum
     midpoint = 0.5 * (a + b)
     return np.where(is_boundary_edge[:, None], midpoint, interior)
@@ -101,11 +103,16 @@ def _split_faces(faces, inverse, n_vertices):
     ).reshape(-1, 3)
 
 
-def loop_subdivide_once(vertices, faces, weights="loop"):
-    """One level of Loop subdivision on already-validated float64/int64 arrays."""
+def loop_subdivide_once(vertices, faces, weights="loop", check=True):
+    """One level of Loop subdivision on already-validated float64/int64 arrays.
+
+    ``check`` refuses non-manifold input; later levels skip it because
+    subdividing a manifold mesh gives a manifold mesh.
+    """
     edges, inverse = unique_edges(faces)
+    if check:
+        check_manifold(faces, len(vertices), (edges, inverse))  # names the offending edge / vertex
     counts = edge_face_counts(faces, inverse, len(edges))
-    check_manifold(faces, len(vertices))  # names the offending edge / vertex
     is_boundary_edge = counts == 1
     odd = _odd_vertices(vertices, faces, edges, inverse, is_boundary_edge)
     even = _even_vertices(vertices, edges, is_boundary_edge, weights)
@@ -137,6 +144,6 @@ def loop_subdivide(vertices, faces, iterations=1, weights="loop"):
     if weights not in ("loop", "warren"):
         raise ValueError(f'weights must be "loop" or "warren", got {weights!r}')
     v, f = validate_mesh(vertices, faces)
-    for _ in range(int(iterations)):
-        v, f = loop_subdivide_once(v, f, weights)
+    for level in range(int(iterations)):
+        v, f = loop_subdivide_once(v, f, weights, check=level == 0)
     return v, f

@@ -1,0 +1,132 @@
+"""Geometry benchmarks: Loop subdivision, QEM simplification, marching cubes.
+
+Each of our routines runs beside a reference implementation in the same process:
+trimesh.remesh.subdivide_loop, fast_simplification.simplify and
+skimage.measure.marching_cubes (benchmark-only dependencies).
+
+    python benchmarks/geometry.py          # from the repository root
+"""
+
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from reference.geometry import (  # noqa: E402
+    euler_characteristic,
+    evaluate_on_grid,
+    face_flip_count,
+    is_watertight,
+    loop_subdivide,
+    marching_cubes,
+    sdf_sphere,
+    simplify_qem,
+    surface_distances,
+)
+
+
+def read_obj(path):
+    vertices, faces = [], []
+    for line in open(path):
+        parts = line.split()
+        if parts and parts[0] == "v":
+            vertices.append([float(x) for x in parts[1:4]])
+        elif parts and parts[0] == "f":
+            faces.append([int(p.split("/")[0]) - 1 for p in parts[1:4]])
+    return np.array(vertices, dtype=np.float64), np.array(faces, dtype=np.int64)
+
+
+def best_time(fn, repeat):
+    """Best wall time of ``repeat`` runs, and the last result."""
+    best, result = np.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, result
+
+
+def machine_line():
+    import scipy
+
+    return (f"machine: {platform.platform()} | {platform.processor() or platform.machine()} | "
+            f"cpu_count={os.cpu_count()} | python {platform.python_version()} | "
+            f"numpy {np.__version__} | scipy {scipy.__version__}")
+
+
+def bench_loop(v, f):
+    import trimesh
+
+    print("\nLoop subdivision (bunny, Loop weights), output faces per second, best of 3")
+    print(f"  {'levels':>6s} {'out faces':>10s} {'ours s':>8s} {'trimesh s':>10s} "
+          f"{'ours faces/s':>13s} {'trimesh faces/s':>16s} {'speed-up':>9s}")
+    for levels in (1, 2, 3):
+        t_ours, (V, F) = best_time(lambda: loop_subdivide(v, f, levels), 3)
+        t_ref, (Vt, Ft) = best_time(lambda: trimesh.remesh.subdivide_loop(v, f, iterations=levels), 3)
+        assert len(F) == len(Ft)
+        print(f"  {levels:6d} {len(F):10d} {t_ours:8.3f} {t_ref:10.3f} {len(F) / t_ours:13.3e} "
+              f"{len(Ft) / t_ref:16.3e} {t_ref / t_ours:8.2f}x")
+
+
+def bench_qem(v, f):
+    import fast_simplification
+
+    V0, F0 = loop_subdivide(v, f, 3)
+    target = len(F0) // 10
+    print(f"\nQEM simplification: Loop-subdivided bunny x3, {len(F0)} -> {target} faces (one run each)")
+    t0 = time.perf_counter()
+    V, F = simplify_qem(V0, F0, target_faces=target)
+    t_ours = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    Vr, Fr = fast_simplification.simplify(V0.astype(np.float32), F0.astype(np.int32), target_count=len(F))
+    t_ref = time.perf_counter() - t0
+    Vr, Fr = Vr.astype(np.float64), Fr.astype(np.int64)
+    rows = []
+    for name, vv, ff, t in (("simplify_qem", V, F, t_ours), ("fast_simplification", Vr, Fr, t_ref)):
+        d = surface_distances(V0, F0, vv, ff, n_samples=20000, seed=0)
+        rows.append((name, len(ff), t, len(F0) / t, d["hausdorff"], d["mean"],
+                     face_flip_count(V0, F0, vv, ff), is_watertight(ff)))
+    print(f"  {'':20s} {'faces':>7s} {'time s':>8s} {'in faces/s':>11s} {'hausdorff':>10s} "
+          f"{'mean dist':>10s} {'flips':>6s} {'closed':>7s}")
+    for name, nf, t, rate, h, m, flips, closed in rows:
+        print(f"  {name:20s} {nf:7d} {t:8.2f} {rate:11.3e} {h:10.6f} {m:10.7f} {flips:6d} {str(closed):>7s}")
+    print("  (distances: two-sided, 20k area-weighted samples per side + vertices, exact point-triangle)")
+
+
+def bench_marching_cubes():
+    from skimage.measure import marching_cubes as sk_marching_cubes
+
+    print("\nMarching cubes, sphere SDF r=0.8 in [-1, 1]^3, best of 3")
+    print(f"  {'grid':>6s} {'faces':>8s} {'ours s':>8s} {'skimage s':>10s} {'ratio':>7s} "
+          f"{'closed':>7s} {'euler':>6s} {'area err':>9s}")
+    r = 0.8
+    for n in (128, 256):
+        values, spacing = evaluate_on_grid(sdf_sphere((0, 0, 0), r), (-1, -1, -1), (1, 1, 1), (n, n, n),
+                                           batch_size=1 << 20)
+        t_ours, (V, F) = best_time(lambda: marching_cubes(values, 0.0, spacing=spacing), 3)
+        t_ref, _ = best_time(lambda: sk_marching_cubes(values, 0.0, spacing=tuple(spacing)), 3)
+        a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+        area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum()
+        print(f"  {n:4d}^3 {len(F):8d} {t_ours:8.3f} {t_ref:10.3f} {t_ours / t_ref:6.2f}x "
+              f"{str(is_watertight(F)):>7s} {euler_characteristic(V, F):6d} "
+              f"{area / (4 * np.pi * r * r) - 1:+9.5f}")
+
+
+def main():
+    t0 = time.perf_counter()
+    print(machine_line())
+    v, f = read_obj(ROOT / "tests" / "data" / "bunny.obj")
+    bench_loop(v, f)
+    bench_qem(v, f)
+    bench_marching_cubes()
+    print(f"\ntotal benchmark time {time.perf_counter() - t0:.1f} s")
+
+
+if __name__ == "__main__":
+    main()
