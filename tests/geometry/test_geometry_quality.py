@@ -1,6 +1,6 @@
 import numpy as np
 
-from conftest import icosahedron
+from geometry_meshes import icosahedron
 from reference.geometry import (
     face_flip_count,
     hausdorff_distance,

@@ -3,7 +3,7 @@ import pytest
 import trimesh
 from scipy.spatial import cKDTree
 
-from conftest import grid_mesh
+from geometry_meshes import grid_mesh
 from reference.geometry import (
     boundary_edges,
     boundary_vertices,

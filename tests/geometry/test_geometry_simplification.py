@@ -102,7 +102,7 @@ def test_max_error_stops_early(bunny):
 def test_flat_grid_has_singular_quadrics():
     # every quadric of a plane is rank one: the fallback positions are used and the plane is kept;
     # with the boundary preserved, the square keeps its area exactly
-    from conftest import grid_mesh
+    from geometry_meshes import grid_mesh
 
     v, f = grid_mesh(12)
     for preserve in (True, False):

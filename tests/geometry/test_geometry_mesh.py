@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from conftest import grid_mesh
+from geometry_meshes import grid_mesh
 from reference.geometry import (
     boundary_edges,
     boundary_vertices,

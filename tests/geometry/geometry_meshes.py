@@ -1,0 +1,57 @@
+"""Test meshes for the geometry tests: a tiny OBJ reader and a few constructed meshes."""
+
+from pathlib import Path
+
+import numpy as np
+
+DATA = Path(__file__).resolve().parents[2] / "tests" / "data"
+
+
+def read_obj(path):
+    """Minimal OBJ reader: 'v x y z' and 'f a b c' lines (1-based, optional /vt/vn)."""
+    vertices, faces = [], []
+    with open(path) as fh:
+        for line in fh:
+            parts = line.split()
+            if not parts:
+                continue
+            if parts[0] == "v":
+                vertices.append([float(x) for x in parts[1:4]])
+            elif parts[0] == "f":
+                faces.append([int(p.split("/")[0]) - 1 for p in parts[1:4]])
+    return np.array(vertices, dtype=np.float64), np.array(faces, dtype=np.int64)
+
+
+def icosahedron():
+    t = (1.0 + 5.0 ** 0.5) / 2.0
+    v = np.array(
+        [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0],
+         [0, -1, t], [0, 1, t], [0, -1, -t], [0, 1, -t],
+         [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]], dtype=np.float64)
+    f = np.array(
+        [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
+         [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
+         [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
+         [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]], dtype=np.int64)
+    return v / np.linalg.norm(v, axis=1, keepdims=True), f
+
+
+def grid_mesh(n=6, noise=0.0, seed=0):
+    """Open (n x n)-quad grid in the xy plane, two CCW triangles per quad, optional z noise."""
+    x, y = np.meshgrid(np.arange(n + 1, dtype=float), np.arange(n + 1, dtype=float), indexing="ij")
+    z = np.random.default_rng(seed).normal(0.0, noise, x.shape) if noise else np.zeros_like(x)
+    v = np.stack([x, y, z], axis=-1).reshape(-1, 3)
+    idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
+    a, b, c, d = idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]
+    f = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+    return v, f
+
+
+def half_bunny(vertices, faces):
+    """Bunny cut open: drop faces whose centroid z exceeds the median centroid z."""
+    from reference.geometry import remove_unreferenced_vertices
+
+    cz = vertices[faces].mean(axis=1)[:, 2]
+    keep = faces[cz <= np.median(cz)]
+    v, f, _ = remove_unreferenced_vertices(vertices, keep)
+    return v, f
