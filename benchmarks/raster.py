@@ -1,0 +1,127 @@
+"""Raster core figures: the reference and the GPU on a 50k-triangle mesh at 512×512, the
+reference's peak memory at 2048×2048, and repeated GPU renders of a 100k-triangle scene
+at 1024×1024 against a bare moderngl script drawing the same buffers.
+
+    python benchmarks/raster.py
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import time
+import tracemalloc
+
+import moderngl
+import numpy as np
+
+import gl
+import reference
+from reference import shapes
+from reference.data import BUNNY
+from reference.geometry import loop_subdivide
+from reference.render import mvp_matrix
+from reference.scene import Camera, Mesh, RenderOptions, Scene
+
+
+def timed(fn, repeat: int) -> float:
+    """Median wall time of `repeat` calls, after one warm-up call."""
+    fn()
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def bunny_scene(iterations: int) -> Scene:
+    bunny = Mesh.load(BUNNY)
+    v, f = loop_subdivide(bunny.positions.astype(np.float64), bunny.faces.astype(np.int64), iterations=iterations)
+    mesh = Mesh(positions=v, faces=f)
+    camera = Camera.framing(mesh.bounds, direction=(0.2, 0.3, 1.0), fov_y=30.0)
+    return Scene(meshes=(mesh,), camera=camera)
+
+
+def bare_moderngl(ctx: moderngl.Context, scene: Scene, width: int, height: int):
+    """The same work with no shaderlab around it: one program, the same buffers, the
+    same three attachments read back."""
+    mesh = scene.meshes[0]
+    prog = ctx.program(vertex_shader="""#version 330 core
+        layout(location = 0) in vec3 position; uniform mat4 mvp;
+        void main() { gl_Position = mvp * vec4(position, 1.0); }""", fragment_shader="""#version 330 core
+        uniform vec4 color; layout(location = 0) out vec4 c; layout(location = 1) out int id;
+        void main() { c = color; id = gl_PrimitiveID; }""")
+    vbo = ctx.buffer(mesh.positions.astype(np.float32))
+    ibo = ctx.buffer(mesh.faces.astype(np.uint32))
+    vao = ctx.vertex_array(prog, [(vbo, "3f", "position")], index_buffer=ibo, index_element_size=4)
+    color = ctx.renderbuffer((width, height), 4)
+    ids = ctx.texture((width, height), 1, dtype="i4")
+    depth = ctx.depth_renderbuffer((width, height))
+    fbo = ctx.framebuffer([color, ids], depth)
+    no_ids = ctx.buffer(np.full(width * height, -1, np.int32))
+    prog["mvp"].write(np.ascontiguousarray(mvp_matrix(scene, mesh).T))
+    prog["color"].value = mesh.material.color
+
+    def draw():
+        fbo.use()
+        ctx.enable_only(moderngl.DEPTH_TEST)
+        fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+        ids.write(no_ids)
+        vao.render(moderngl.TRIANGLES)
+        c = np.frombuffer(fbo.read(components=4, attachment=0), np.uint8)
+        i = np.frombuffer(fbo.read(components=1, attachment=1, dtype="i4"), np.int32)
+        d = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="u4"), np.uint32)
+        return c, i, d
+
+    return draw
+
+
+def main():
+    print(f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
+          f"numpy {np.__version__}")
+    renderer = gl.Renderer()
+    print(f"GPU: {renderer.info.renderer} ({renderer.info.backend})\n")
+
+    scene = bunny_scene(2)
+    options = RenderOptions(width=512, height=512, profile=renderer.profile)
+    ref_time = timed(lambda: reference.render(scene, options), 5)
+    gpu_time = timed(lambda: renderer.render(scene, options), 10)
+    covered = int((reference.render(scene, options).triangle_id >= 0).sum())
+    print(f"[1] {scene.triangle_count} triangles at 512x512 ({covered} pixels covered):")
+    print(f"    reference {ref_time * 1000:8.1f} ms   GPU {gpu_time * 1000:8.1f} ms   "
+          f"reference/GPU {ref_time / gpu_time:6.1f}x")
+    for traversal in ("scanline", "quadtree"):
+        t = timed(lambda: reference.render(scene, options.with_(traversal=traversal)), 3)
+        print(f"    reference with {traversal} traversal {t * 1000:8.1f} ms")
+
+    big = options.with_(width=2048, height=2048)
+    tracemalloc.start()
+    start = time.perf_counter()
+    reference.render(scene, big)
+    elapsed = time.perf_counter() - start
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    print(f"\n[2] reference at 2048x2048, same mesh: peak traced memory {peak / 2**20:.0f} MiB, {elapsed:.2f} s")
+
+    p, f = shapes.icosphere(5)                       # 20,480 triangles ...
+    rng = np.random.default_rng(0)
+    meshes = [Mesh(positions=p * 0.35, faces=f, model=np.eye(4)) for _ in range(5)]  # ... × 5 = 102,400
+    offsets = rng.uniform(-0.6, 0.6, (5, 3))
+    merged = Mesh(positions=np.concatenate([m.positions + o for m, o in zip(meshes, offsets)]),
+                  faces=np.concatenate([f + k * len(p) for k in range(5)]))
+    scene = Scene(meshes=(merged,), camera=Camera.look_at(eye=(0, 0, 3.2), fov_y=45.0))
+    options = RenderOptions(width=1024, height=1024, profile=renderer.profile)
+    ours = timed(lambda: renderer.render(scene, options), 20)
+    with renderer.ctx:
+        draw = bare_moderngl(renderer.ctx, scene, 1024, 1024)
+        bare = timed(draw, 20)
+    print(f"\n[3] {scene.triangle_count} triangles at 1024x1024, repeated renders (median of 20):")
+    print(f"    gl.Renderer.render {ours * 1000:8.1f} ms   bare moderngl {bare * 1000:8.1f} ms   "
+          f"ratio {ours / bare:5.2f}")
+    renderer.release()
+
+
+if __name__ == "__main__":
+    main()
