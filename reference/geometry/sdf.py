@@ -204,12 +204,12 @@ def evaluate_on_grid(sdf, lower, upper, shape, batch_size=65536):
 # inside / outside and the signed distance field of a closed mesh
 # --------------------------------------------------------------------------
 
-def _batches(n_points, n_faces, budget=4_000_000):
+def _batches(n_points, n_faces, budget=500_000):
     step = max(1, budget // max(1, n_faces))
     return range(0, n_points, step), step
 
 
-def winding_number(vertices, faces, points, batch_budget=4_000_000):
+def winding_number(vertices, faces, points, batch_budget=500_000):
     """Generalized winding number (Jacobson et al. 2013): w(p) = (1 / 4 pi) sum_f Omega_f(p).
 
     Solid angle of triangle (a, b, c) seen from p (Van Oosterom & Strackee):
@@ -238,7 +238,7 @@ def winding_number(vertices, faces, points, batch_budget=4_000_000):
     return w
 
 
-def ray_parity_inside(vertices, faces, points, direction=(0.5377, 0.2343, 0.8099), batch_budget=4_000_000):
+def ray_parity_inside(vertices, faces, points, direction=(0.5377, 0.2343, 0.8099), batch_budget=1_000_000):
     """Inside test by the parity of ray crossings (Moller-Trumbore), ray from p along ``direction``.
 
     A fixed, irrational-looking direction makes hitting an edge exactly unlikely.
