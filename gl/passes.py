@@ -5,7 +5,10 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from reference.render import mvp_matrix
+from reference import transforms
+from reference.render import eye_position, mvp_matrix
+from reference.scene import MAX_LIGHTS
+from reference.shading import LightArrays
 
 from .resources import CountTarget, MeshCache, Target
 
@@ -27,6 +30,44 @@ def _write_mvp(program: moderngl.Program, matrix: np.ndarray):
     program["mvp"].write(np.ascontiguousarray(matrix.T, dtype=np.float32))  # GLSL wants column-major
 
 
+def _set(program: moderngl.Program, name: str, value):
+    """Set a uniform if the program uses it (the compiler removes unused ones)."""
+    if name in program:
+        if isinstance(value, np.ndarray):
+            program[name].write(np.ascontiguousarray(value))
+        else:
+            program[name].value = value
+
+
+def _padded(a: np.ndarray, dtype) -> np.ndarray:
+    out = np.zeros((MAX_LIGHTS,) + a.shape[1:], dtype)
+    out[:len(a)] = a
+    return out
+
+
+def set_lighting(program: moderngl.Program, scene, options):
+    """The per-frame uniforms of include/lighting.glsl."""
+    lights = LightArrays.from_lights(scene.lights)
+    _set(program, "light_count", len(lights.kind))
+    _set(program, "light_kind", _padded(lights.kind, np.int32))
+    _set(program, "light_vector", _padded(lights.vector, np.float32))
+    _set(program, "light_radiance", _padded(lights.radiance, np.float32))
+    _set(program, "light_attenuation", _padded(lights.attenuation, np.float32))
+    _set(program, "eye_position", tuple(float(v) for v in eye_position(scene)))
+    _set(program, "blinn_phong", int(options.specular == "blinn-phong"))
+    _set(program, "srgb_output", int(options.color_space == "srgb"))
+
+
+def set_material(program: moderngl.Program, mesh):
+    m = mesh.material
+    _set(program, "color", m.color)
+    _set(program, "material_color", m.color)
+    for name in ("ka", "kd", "ks", "shininess"):
+        _set(program, f"material_{name}", getattr(m, name))
+    _set(program, "model", np.ascontiguousarray(mesh.model.T, np.float32))
+    _set(program, "normal_matrix", np.ascontiguousarray(transforms.normal_matrix(mesh.model).T, np.float32))
+
+
 def forward_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCache, target: Target,
                  scene, options):
     """Clear, then draw every mesh in scene order with GL_LESS depth testing, writing
@@ -35,9 +76,10 @@ def forward_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshC
     _set_fixed_state(ctx, options, depth_test=True)
     target.fbo.clear(*options.background, depth=1.0)
     target.ids.write(target.no_ids)
+    set_lighting(program, scene, options)
     for mesh, offset in zip(scene.meshes, scene.triangle_offsets):
         _write_mvp(program, mvp_matrix(scene, mesh))
-        program["color"].value = mesh.material.color
+        set_material(program, mesh)
         program["triangle_offset"].value = int(offset)
         meshes.vao(program, mesh).render(moderngl.TRIANGLES)
 

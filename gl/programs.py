@@ -22,7 +22,8 @@ SHADER_DIR = Path(__file__).resolve().parent.parent / "shaders"
 INCLUDE_DIR = SHADER_DIR / "include"
 DEFAULT_VERSION = "#version 330 core"
 LINE_BASE = 100_000
-STAGES = ("VERTEX_SHADER", "FRAGMENT_SHADER")
+STAGES = ("VERTEX_SHADER", "GEOMETRY_SHADER", "FRAGMENT_SHADER")
+REQUIRED_STAGES = ("VERTEX_SHADER", "FRAGMENT_SHADER")
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
 _VERSION = re.compile(r"^\s*#\s*version\b")
@@ -30,7 +31,8 @@ _VERSION = re.compile(r"^\s*#\s*version\b")
 _LOG_LINE = re.compile(r"(?P<pre>^|ERROR:\s*|WARNING:\s*)(?P<file>\d+)[:(](?P<line>\d+)\)?(?P<rest>.*)$")
 
 
-_LOG_NOISE = {"", "GLSL Compiler failed", "GLSL Linker failed", "vertex_shader", "fragment_shader"}
+_LOG_NOISE = {"", "GLSL Compiler failed", "GLSL Linker failed", "vertex_shader", "geometry_shader",
+              "fragment_shader"}
 
 
 class ShaderError(RuntimeError):
@@ -120,16 +122,19 @@ def load_program(ctx: moderngl.Context, name, defines: dict | None = None, varyi
     (`with ctx:`); raise ShaderError naming file and line."""
     path = program_path(name)
     defines = dict(defines or {})
-    sources = {stage: Source(path, stage, defines) for stage in STAGES}
-    for stage in STAGES:
-        if stage not in path.read_text():
+    text = path.read_text()
+    for stage in REQUIRED_STAGES:
+        if stage not in text:
             raise ShaderError(f"{_display(path)}: no `#if defined {stage}` section")
+    sources = {stage: Source(path, stage, defines) for stage in STAGES if stage in text}
+    geometry = sources.get("GEOMETRY_SHADER")
     try:
         return ctx.program(vertex_shader=sources["VERTEX_SHADER"].text,
+                           geometry_shader=geometry.text if geometry else None,
                            fragment_shader=sources["FRAGMENT_SHADER"].text, varyings=varyings)
     except moderngl.Error as exc:
         message = str(exc)
-        stage = "FRAGMENT_SHADER" if "fragment_shader" in message.lower() else "VERTEX_SHADER"
+        stage = next((s for s in STAGES if s.lower() in message.lower()), "VERTEX_SHADER")
         if "link" in message.lower()[:200]:
             raise ShaderError(f"{_display(path)}: the program does not link:\n{sources[stage].explain(message)}") from None
         raise ShaderError(f"{_display(path)}: {stage.split('_')[0].lower()} stage does not compile:\n"

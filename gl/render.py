@@ -12,7 +12,7 @@ from .context import create_context
 from .programs import ProgramCache
 from .resources import MeshCache, TargetCache
 
-PROGRAMS = {"unlit": "unlit"}
+PROGRAMS = {"unlit": "unlit", "flat": "flat", "gouraud": "gouraud", "phong": "phong"}
 """The program each shading mode draws with (a name in shaders/ or a .glsl path)."""
 
 

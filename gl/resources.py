@@ -13,6 +13,7 @@ import numpy as np
 @dataclass
 class MeshBuffers:
     vbo: moderngl.Buffer
+    normals: moderngl.Buffer
     ibo: moderngl.Buffer
     vaos: dict
 
@@ -29,13 +30,16 @@ class MeshCache:
         entry = self.entries.get(key)
         if entry is None:
             entry = MeshBuffers(vbo=self.ctx.buffer(np.ascontiguousarray(mesh.positions, np.float32)),
+                                normals=self.ctx.buffer(np.ascontiguousarray(mesh.normals, np.float32)),
                                 ibo=self.ctx.buffer(np.ascontiguousarray(mesh.faces, np.uint32)), vaos={})
             self.entries[key] = entry
             weakref.finalize(mesh, self._drop, key)
         vao = entry.vaos.get(program.glo)
         if vao is None:
-            vao = self.ctx.vertex_array(program, [(entry.vbo, "3f", "position")], index_buffer=entry.ibo,
-                                        index_element_size=4)
+            content = [(entry.vbo, "3f", "position")]
+            if "normal" in program:  # attributes a program does not use are optimised away
+                content.append((entry.normals, "3f", "normal"))
+            vao = self.ctx.vertex_array(program, content, index_buffer=entry.ibo, index_element_size=4)
             entry.vaos[program.glo] = vao
         return vao
 
@@ -44,8 +48,8 @@ class MeshCache:
         if entry is not None:
             for vao in entry.vaos.values():
                 vao.release()
-            entry.vbo.release()
-            entry.ibo.release()
+            for buffer in (entry.vbo, entry.normals, entry.ibo):
+                buffer.release()
 
     def release(self):
         for key in list(self.entries):

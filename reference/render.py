@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import clip, conventions, raster, transforms
+from . import clip, conventions, raster, shading, transforms
 from .scene import Frame, RenderOptions, Scene
 
 
@@ -19,6 +19,11 @@ def to_unorm8(color) -> np.ndarray:
     """Colours to 8-bit: round(clamp(c, 0, 1)·255) in float32, ties to even."""
     c = np.clip(np.asarray(color, dtype=np.float32), 0, 1)
     return np.rint(c * np.float32(255)).astype(np.uint8)
+
+
+def eye_position(scene: Scene) -> np.ndarray:
+    """The camera's position in world space: the translation of the inverse view matrix."""
+    return np.linalg.inv(scene.camera.view)[:3, 3]
 
 
 def mvp_matrix(scene: Scene, mesh) -> np.ndarray:
@@ -99,15 +104,101 @@ def _image(flat: np.ndarray, options: RenderOptions) -> np.ndarray:
     return np.ascontiguousarray(flat.reshape((options.height, options.width) + flat.shape[1:])[::-1])
 
 
+@dataclass
+class WorldGeometry:
+    """All meshes in world space, concatenated: positions and unit normals (V, 3) float64,
+    faces (T, 3) indices into them (scene triangle ids index the rows), and per-triangle
+    material arrays."""
+
+    positions: np.ndarray
+    normals: np.ndarray
+    faces: np.ndarray
+    material: dict
+
+    @classmethod
+    def of(cls, scene: Scene) -> "WorldGeometry":
+        positions, normals, faces, offset = [], [], [], 0
+        material = {k: [] for k in ("color", "alpha", "ka", "kd", "ks", "shininess")}
+        for mesh in scene.meshes:
+            positions.append(transforms.transform_points(mesh.model, mesh.positions))
+            normals.append(shading.normalize(mesh.normals.astype(np.float64) @ transforms.normal_matrix(mesh.model).T))
+            faces.append(mesh.faces.astype(np.int64) + offset)
+            offset += len(mesh.positions)
+            m, n = mesh.material, len(mesh.faces)
+            material["color"].append(np.tile(m.color[:3], (n, 1)))
+            material["alpha"].append(np.full(n, m.color[3]))
+            for k in ("ka", "kd", "ks", "shininess"):
+                material[k].append(np.full(n, getattr(m, k)))
+        return cls(np.concatenate(positions), np.concatenate(normals), np.concatenate(faces),
+                   {k: np.concatenate(v) for k, v in material.items()})
+
+
+def source_barycentrics(r: Rasterized, winners: np.ndarray) -> np.ndarray:
+    """Perspective-correct barycentric weights (N, 3) of the pixel centres of the given
+    winning fragments with respect to their scene triangle's three vertices: screen-space
+    weights of the (possibly clipped) triangle, made perspective-correct with its corners'
+    clip w, then carried through the clipper's weights back to the source triangle."""
+    tris, frags, g = r.triangles, r.fragments, r.geometry
+    t = frags.t[winners]
+    picked = raster.Fragments(t, frags.i[winners], frags.j[winners], frags.covered[winners], frags.near_edge[winners])
+    screen = raster.barycentrics(tris, picked)
+    clipped = tris.order[t]
+    slots = tris.slots[t]
+    w = np.take_along_axis(g.clipped[clipped, :, 3], slots, axis=1).astype(np.float64)
+    corner_weights = np.take_along_axis(g.weights[clipped], slots[..., None], axis=1).astype(np.float64)
+    b = raster.perspective_correct(screen, w)
+    return np.einsum("nc,ncv->nv", b, corner_weights)
+
+
+def shade(scene: Scene, options: RenderOptions, r: Rasterized, ids: np.ndarray) -> np.ndarray:
+    """Colour (P, 4) float in [0, 1] for the visible pixels (ids >= 0): deferred, so the
+    cost follows the pixels, not the overdraw."""
+    hit = ids >= 0
+    tri = ids[hit]
+    if options.shading == "unlit":
+        colors = np.array([m.material.color for m in scene.meshes]).reshape(-1, 4)
+        return colors[r.geometry.mesh_of_triangle[tri]]
+    world = WorldGeometry.of(scene)
+    lights = shading.LightArrays.from_lights(scene.lights)
+    eye = eye_position(scene)
+    blinn = options.specular == "blinn-phong"
+    mat = world.material
+    if options.shading == "flat":
+        # One evaluation per visible triangle: face normal, at the centroid.
+        visible, inverse = np.unique(tri, return_inverse=True)
+        faces = world.faces[visible]
+        m = {k: v[visible] for k, v in mat.items()}
+        lit = shading.phong_lighting(shading.face_centroids(world.positions, faces),
+                                     shading.face_normals(world.positions, faces), eye, m, lights, blinn)[inverse]
+    elif options.shading == "gouraud":
+        # Lighting at the vertices of the visible triangles, colours interpolated.
+        faces = world.faces[tri]
+        m = {k: np.repeat(v[tri], 3, axis=0) for k, v in mat.items()}
+        vertex_colors = shading.phong_lighting(world.positions[faces.ravel()], world.normals[faces.ravel()],
+                                               eye, m, lights, blinn).reshape(-1, 3, 3)
+        b = source_barycentrics(r, r.zbuffer.winner[hit])
+        lit = np.einsum("nv,nvc->nc", b, vertex_colors)
+    else:
+        # Phong: interpolate position and normal, renormalise, light every pixel.
+        faces = world.faces[tri]
+        b = source_barycentrics(r, r.zbuffer.winner[hit])
+        position = np.einsum("nv,nvc->nc", b, world.positions[faces])
+        normal = np.einsum("nv,nvc->nc", b, world.normals[faces])
+        m = {k: v[tri] for k, v in mat.items()}
+        lit = shading.phong_lighting(position, normal, eye, m, lights, blinn)
+    lit = np.clip(lit, 0.0, 1.0)
+    if options.color_space == "srgb":
+        lit = shading.linear_to_srgb(lit)
+    return np.column_stack([lit, mat["alpha"][tri]])
+
+
 def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
     """Render `scene` with the reference rasterizer."""
     options = options or RenderOptions()
     r = rasterize_scene(scene, options)
     ids = r.visible_triangle()
-    hit = ids >= 0
-    colors = to_unorm8([m.material.color for m in scene.meshes]).reshape(-1, 4)
     color = np.tile(to_unorm8(options.background), (len(ids), 1))
-    color[hit] = colors[r.geometry.mesh_of_triangle[ids[hit]]]
+    color[ids >= 0] = to_unorm8(shade(scene, options, r, ids))
     depth = (r.zbuffer.depth / conventions.DEPTH_MAX).astype(np.float32)
     return Frame(color=_image(color, options), depth=_image(depth, options),
                  triangle_id=_image(ids.astype(np.int32), options), ambiguous=_image(r.ambiguous, options))

@@ -40,12 +40,25 @@ def _matrix(m, name: str) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Material:
-    """Surface appearance. For now: an unlit colour (RGB or RGBA, linear, 0..1)."""
+    """Surface appearance for the Phong model: a colour C (RGB or RGBA, linear, 0..1) and
+    the coefficients k_a, k_d, k_s and the shininess p. Ambient and diffuse reflection
+    are tinted by C, the specular highlight is the light's colour:
+    I = Σ_lights k_a·C·I_a + k_d·C·I_d·max(n·l, 0) + k_s·I_s·max(r·v, 0)^p.
+    The unlit mode draws C itself."""
 
     color: tuple = (0.8, 0.8, 0.8, 1.0)
+    ka: float = 0.15
+    kd: float = 0.75
+    ks: float = 0.35
+    shininess: float = 32.0
 
     def __post_init__(self):
         object.__setattr__(self, "color", _rgba(self.color, "Material.color"))
+        for name in ("ka", "kd", "ks", "shininess"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float, np.floating, np.integer)) or not math.isfinite(v) or v < 0:
+                raise ValueError(f"Material.{name} must be a finite number >= 0, got {v!r}")
+            object.__setattr__(self, name, float(v))
 
 
 def vertex_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -172,20 +185,52 @@ class Mesh:
         return np.stack([p.min(axis=0), p.max(axis=0)])
 
 
+def _vector3(v, name: str, nonzero: bool = False) -> tuple:
+    a = np.asarray(v, dtype=np.float64).ravel()
+    if a.shape != (3,) or not np.all(np.isfinite(a)) or (nonzero and not a.any()):
+        raise ValueError(f"{name} must be three finite numbers{' (not all zero)' if nonzero else ''}, got {v!r}")
+    return tuple(float(x) for x in a)
+
+
+def _light_fields(light, kind: str):
+    object.__setattr__(light, "color", _vector3(light.color, f"{kind}.color"))
+    if not math.isfinite(light.intensity) or light.intensity < 0:
+        raise ValueError(f"{kind}.intensity must be a finite number >= 0, got {light.intensity!r}")
+    object.__setattr__(light, "intensity", float(light.intensity))
+
+
 @dataclass(frozen=True)
 class PointLight:
+    """A light at `position`. Its intensity I_a = I_d = I_s = color·intensity, divided by
+    attenuation (c, l, q) as 1 / (c + l·d + q·d²) at distance d; (1, 0, 0) is none."""
+
     position: tuple = (2.0, 3.0, 4.0)
     color: tuple = (1.0, 1.0, 1.0)
     intensity: float = 1.0
+    attenuation: tuple = (1.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        object.__setattr__(self, "position", _vector3(self.position, "PointLight.position"))
+        _light_fields(self, "PointLight")
+        att = _vector3(self.attenuation, "PointLight.attenuation")
+        if min(att) < 0 or max(att) == 0:
+            raise ValueError(f"PointLight.attenuation (constant, linear, quadratic) must be >= 0 and not all 0, "
+                             f"got {self.attenuation!r}")
+        object.__setattr__(self, "attenuation", att)
 
 
 @dataclass(frozen=True)
 class DirectionalLight:
-    """Light travelling along `direction` (from the light towards the scene)."""
+    """Light travelling along `direction` (from the light towards the scene), with
+    I_a = I_d = I_s = color·intensity and no attenuation."""
 
     direction: tuple = (-0.3, -1.0, -0.5)
     color: tuple = (1.0, 1.0, 1.0)
     intensity: float = 1.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "direction", _vector3(self.direction, "DirectionalLight.direction", nonzero=True))
+        _light_fields(self, "DirectionalLight")
 
 
 @dataclass(frozen=True)
@@ -227,6 +272,13 @@ class Camera:
                            far=distance + radius * 1.5, aspect=aspect)
 
 
+TRAVERSALS = ("bbox", "scanline", "quadtree")
+SHADINGS = ("unlit", "flat", "gouraud", "phong")
+SPECULAR_MODELS = ("phong", "blinn-phong")
+COLOR_SPACES = ("linear", "srgb")
+MAX_LIGHTS = 16
+
+
 @dataclass(frozen=True)
 class Scene:
     meshes: tuple = ()
@@ -239,7 +291,13 @@ class Scene:
             if not isinstance(m, Mesh):
                 raise TypeError(f"Scene.meshes must hold Mesh objects, got {type(m).__name__}")
         object.__setattr__(self, "meshes", meshes)
-        object.__setattr__(self, "lights", tuple(self.lights))
+        lights = tuple(self.lights)
+        for light in lights:
+            if not isinstance(light, (PointLight, DirectionalLight)):
+                raise TypeError(f"Scene.lights must hold PointLight or DirectionalLight, got {type(light).__name__}")
+        if len(lights) > MAX_LIGHTS:
+            raise ValueError(f"a scene may have at most {MAX_LIGHTS} lights, got {len(lights)}")
+        object.__setattr__(self, "lights", lights)
         if not isinstance(self.camera, Camera):
             raise TypeError(f"Scene.camera must be a Camera, got {type(self.camera).__name__}")
 
@@ -261,18 +319,19 @@ class Scene:
         return np.stack([b[:, 0].min(axis=0), b[:, 1].max(axis=0)])
 
 
-TRAVERSALS = ("bbox", "scanline", "quadtree")
-SHADINGS = ("unlit",)
-
-
 @dataclass(frozen=True)
 class RenderOptions:
-    """width × height pixels; background RGBA; back-face culling (off, as in GL);
-    the reference's triangle traversal; the conventions profile the reference follows."""
+    """width × height pixels; shading "unlit" | "flat" | "gouraud" | "phong"; the
+    specular term "phong" (r·v) or "blinn-phong" (n·h); colour output "linear" or "srgb"
+    (encoded after lighting); background RGBA (written as given, not encoded);
+    back-face culling (off, as in GL); the reference's triangle traversal; the
+    conventions profile the reference follows."""
 
     width: int = 256
     height: int = 256
     shading: str = "unlit"
+    specular: str = "phong"
+    color_space: str = "linear"
     background: tuple = (0.0, 0.0, 0.0, 1.0)
     cull_back_faces: bool = False
     traversal: str = "bbox"
@@ -285,6 +344,10 @@ class RenderOptions:
                 raise ValueError(f"RenderOptions.{name} must be an integer in 1..16384, got {v!r}")
         if self.shading not in SHADINGS:
             raise ValueError(f"RenderOptions.shading must be one of {SHADINGS}, got {self.shading!r}")
+        if self.specular not in SPECULAR_MODELS:
+            raise ValueError(f"RenderOptions.specular must be one of {SPECULAR_MODELS}, got {self.specular!r}")
+        if self.color_space not in COLOR_SPACES:
+            raise ValueError(f"RenderOptions.color_space must be one of {COLOR_SPACES}, got {self.color_space!r}")
         if self.traversal not in TRAVERSALS:
             raise ValueError(f"RenderOptions.traversal must be one of {TRAVERSALS}, got {self.traversal!r}")
         conventions.get_profile(self.profile)

@@ -1,0 +1,130 @@
+"""The Phong local lighting model and flat, Gouraud and Phong shading.
+
+Twin of shaders/include/lighting.glsl: each function here has a GLSL function of the same
+name doing the same arithmetic (in float32 there, float64 here). Vectorised over N
+shading points: positions and normals are (N, 3) world-space arrays.
+
+    I = Σ_lights  k_a·C·I_a + k_d·C·I_d·max(n·l, 0) + k_s·I_s·max(r·v, 0)^p
+
+with C the material colour, l the unit vector towards the light, v towards the eye,
+r = 2(n·l)n − l the mirror direction (Blinn-Phong: max(n·h, 0)^p with h = (l + v)/|l + v|),
+and no specular term where the light is behind the surface (n·l <= 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .scene import DirectionalLight, PointLight
+
+POINT, DIRECTIONAL = 0, 1
+
+
+@dataclass
+class LightArrays:
+    """The scene's lights as arrays, in the layout the GLSL uniforms use."""
+
+    kind: np.ndarray          # (L,) POINT or DIRECTIONAL
+    vector: np.ndarray        # (L, 3) position (point) or direction travelled (directional)
+    radiance: np.ndarray      # (L, 3) colour · intensity: I_a = I_d = I_s
+    attenuation: np.ndarray   # (L, 3) constant, linear, quadratic (point lights)
+
+    @classmethod
+    def from_lights(cls, lights) -> "LightArrays":
+        kind, vector, radiance, attenuation = [], [], [], []
+        for light in lights:
+            if isinstance(light, PointLight):
+                kind.append(POINT)
+                vector.append(light.position)
+                attenuation.append(light.attenuation)
+            elif isinstance(light, DirectionalLight):
+                kind.append(DIRECTIONAL)
+                vector.append(light.direction)
+                attenuation.append((1.0, 0.0, 0.0))
+            else:
+                raise TypeError(f"not a light: {light!r}")
+            radiance.append(np.asarray(light.color) * light.intensity)
+        shape = (len(kind), 3)
+        return cls(np.array(kind, int), np.array(vector, float).reshape(shape),
+                   np.array(radiance, float).reshape(shape), np.array(attenuation, float).reshape(shape))
+
+
+def normalize(v: np.ndarray) -> np.ndarray:
+    """v / |v| along the last axis (zero vectors stay zero)."""
+    length = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+
+
+def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.einsum("...k,...k->...", a, b)
+
+
+def light_direction(lights: LightArrays, k: int, position: np.ndarray):
+    """l, the unit vector from each point towards light k, and the light's attenuation
+    factor 1 / (c + l·d + q·d²) at each point (1 for directional lights)."""
+    if lights.kind[k] == DIRECTIONAL:
+        l = np.broadcast_to(normalize(-lights.vector[k]), position.shape)
+        return l, np.ones(len(position))
+    to_light = lights.vector[k] - position
+    d = np.linalg.norm(to_light, axis=-1)
+    c, lin, q = lights.attenuation[k]
+    return normalize(to_light), 1.0 / (c + lin * d + q * d * d)
+
+
+def ambient_term(ka, color, radiance):
+    """I_ambient = k_a·C·I_a."""
+    return ka[:, None] * color * radiance
+
+
+def diffuse_term(kd, color, radiance, n_dot_l):
+    """I_diffuse = k_d·C·I_d·max(n·l, 0) (Lambert)."""
+    return kd[:, None] * color * radiance * np.maximum(n_dot_l, 0.0)[:, None]
+
+
+def specular_term(ks, shininess, radiance, normal, l, v, n_dot_l, blinn: bool):
+    """I_specular = k_s·I_s·max(r·v, 0)^p with r = 2(n·l)n − l (Phong), or k_s·I_s·max(n·h, 0)^p
+    with h = normalize(l + v) (Blinn-Phong); zero where n·l <= 0 (light behind)."""
+    if blinn:
+        cosine = dot(normal, normalize(l + v))
+    else:
+        r = 2.0 * n_dot_l[:, None] * normal - l
+        cosine = dot(r, v)
+    highlight = np.power(np.maximum(cosine, 0.0), shininess)
+    return (ks * np.where(n_dot_l > 0, highlight, 0.0))[:, None] * radiance
+
+
+def phong_lighting(position, normal, eye, material, lights: LightArrays, blinn: bool = False) -> np.ndarray:
+    """The local illumination (N, 3) of N points with unit normals, seen from `eye`.
+    `material` holds per-point arrays: color (N, 3), ka, kd, ks, shininess (N,)."""
+    position = np.asarray(position, float)
+    normal = normalize(np.asarray(normal, float))
+    v = normalize(np.asarray(eye, float) - position)
+    total = np.zeros_like(position)
+    for k in range(len(lights.kind)):
+        l, attenuation = light_direction(lights, k, position)
+        radiance = lights.radiance[k] * attenuation[:, None]
+        n_dot_l = dot(normal, l)
+        total += ambient_term(material["ka"], material["color"], radiance)
+        total += diffuse_term(material["kd"], material["color"], radiance, n_dot_l)
+        total += specular_term(material["ks"], material["shininess"], radiance, normal, l, v, n_dot_l, blinn)
+    return total
+
+
+def linear_to_srgb(c: np.ndarray) -> np.ndarray:
+    """The sRGB transfer function (IEC 61966-2-1) on linear values in [0, 1]:
+    12.92·c for c <= 0.0031308, else 1.055·c^(1/2.4) − 0.055."""
+    c = np.clip(c, 0.0, 1.0)
+    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1 / 2.4) - 0.055)
+
+
+def face_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Unit normals of triangles, (b − a) × (c − a) normalised: the flat-shading normal."""
+    a, b, c = (positions[faces[:, k]] for k in range(3))
+    return normalize(np.cross(b - a, c - a))
+
+
+def face_centroids(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(a + b + c) / 3: where flat shading evaluates the lighting of each triangle."""
+    return positions[faces].mean(axis=1)

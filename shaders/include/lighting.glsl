@@ -1,0 +1,95 @@
+// The Phong local lighting model. Twin of reference/shading.py: the functions have the
+// same names and do the same arithmetic (float32 here).
+//
+//   I = sum over lights of  k_a*C*I_a + k_d*C*I_d*max(n.l, 0) + k_s*I_s*max(r.v, 0)^p
+//
+// Uniforms (set by gl/passes.py):
+//   int   light_count                       number of lights in use (<= MAX_LIGHTS)
+//   int   light_kind[MAX_LIGHTS]            0 point, 1 directional
+//   vec3  light_vector[MAX_LIGHTS]          position (point) or direction travelled (directional)
+//   vec3  light_radiance[MAX_LIGHTS]        colour * intensity: I_a = I_d = I_s
+//   vec3  light_attenuation[MAX_LIGHTS]     constant, linear, quadratic (point lights)
+//   vec3  eye_position                      world-space camera position
+//   vec4  material_color                    C (linear RGBA)
+//   float material_ka, material_kd, material_ks, material_shininess
+//   int   blinn_phong                       1: specular from n.h instead of r.v
+//   int   srgb_output                       1: encode the final colour with the sRGB curve
+
+#define MAX_LIGHTS 16
+#define POINT_LIGHT 0
+#define DIRECTIONAL_LIGHT 1
+
+uniform int light_count;
+uniform int light_kind[MAX_LIGHTS];
+uniform vec3 light_vector[MAX_LIGHTS];
+uniform vec3 light_radiance[MAX_LIGHTS];
+uniform vec3 light_attenuation[MAX_LIGHTS];
+uniform vec3 eye_position;
+uniform vec4 material_color;
+uniform float material_ka;
+uniform float material_kd;
+uniform float material_ks;
+uniform float material_shininess;
+uniform int blinn_phong;
+uniform int srgb_output;
+
+// l, the unit vector towards light k, and the attenuation 1 / (c + l*d + q*d^2) at p.
+vec3 light_direction(int k, vec3 p, out float attenuation) {
+    if (light_kind[k] == DIRECTIONAL_LIGHT) {
+        attenuation = 1.0;
+        return normalize(-light_vector[k]);
+    }
+    vec3 to_light = light_vector[k] - p;
+    float d = length(to_light);
+    vec3 a = light_attenuation[k];
+    attenuation = 1.0 / (a.x + a.y * d + a.z * d * d);
+    return to_light / d;
+}
+
+// I_ambient = k_a * C * I_a
+vec3 ambient_term(float ka, vec3 color, vec3 radiance) {
+    return ka * color * radiance;
+}
+
+// I_diffuse = k_d * C * I_d * max(n.l, 0)
+vec3 diffuse_term(float kd, vec3 color, vec3 radiance, float n_dot_l) {
+    return kd * color * radiance * max(n_dot_l, 0.0);
+}
+
+// I_specular = k_s * I_s * max(r.v, 0)^p, r = 2(n.l)n - l (or n.h, h = normalize(l + v)); 0 if n.l <= 0
+vec3 specular_term(float ks, float shininess, vec3 radiance, vec3 n, vec3 l, vec3 v, float n_dot_l) {
+    if (n_dot_l <= 0.0) {
+        return vec3(0.0);
+    }
+    float cosine = blinn_phong == 1 ? dot(n, normalize(l + v)) : dot(2.0 * n_dot_l * n - l, v);
+    return ks * pow(max(cosine, 0.0), shininess) * radiance;
+}
+
+// The local illumination at world position p with unit normal n.
+vec3 phong_lighting(vec3 p, vec3 n) {
+    vec3 v = normalize(eye_position - p);
+    vec3 color = material_color.rgb;
+    vec3 total = vec3(0.0);
+    for (int k = 0; k < light_count; ++k) {
+        float attenuation;
+        vec3 l = light_direction(k, p, attenuation);
+        vec3 radiance = light_radiance[k] * attenuation;
+        float n_dot_l = dot(n, l);
+        total += ambient_term(material_ka, color, radiance);
+        total += diffuse_term(material_kd, color, radiance, n_dot_l);
+        total += specular_term(material_ks, material_shininess, radiance, n, l, v, n_dot_l);
+    }
+    return total;
+}
+
+// The sRGB transfer function on linear values in [0, 1].
+vec3 linear_to_srgb(vec3 c) {
+    c = clamp(c, 0.0, 1.0);
+    return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, greaterThan(c, vec3(0.0031308)));
+}
+
+// The colour written to the framebuffer: clamped, optionally sRGB-encoded, with C's alpha.
+vec4 output_color(vec3 lit) {
+    vec3 c = clamp(lit, 0.0, 1.0);
+    return vec4(srgb_output == 1 ? linear_to_srgb(c) : c, material_color.a);
+}
