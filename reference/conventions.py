@@ -56,6 +56,12 @@ COLOR_BITS = 8
 """Colours are clamped to [0, 1] and stored as round(c·255), the product in float32 and
 ties to even (178.5 -> 178, 127.5 -> 128): 4,390 of 4,390 colours matched llvmpipe."""
 
+GEOMETRY_STAGE_SHADINGS = ("flat",)
+"""Shading modes whose GL program has a geometry stage: flat shading lights each triangle
+once there, at its centroid with its face normal, so every pixel of it gets the same
+colour whichever vertex would provoke. The reference evaluates the same thing. (On
+llvmpipe it also changes arithmetic: see Profile.viewport_transform.)"""
+
 # --- Ambiguity (where a different but legal rounding could change the answer) -----------
 
 EDGE_AMBIGUITY_SUBPIXELS = 2.0
@@ -84,8 +90,10 @@ class Profile:
     viewport_transform: how clip coordinates become window coordinates.
         "exact" - x_w = (x/w)·W/2 + W/2 in float64, rounded once to float32.
         "llvmpipe" - ndc = x·(1/w) in float32, then ndc·W/2 + W/2 as one fused
-        multiply-add for the vertices the vertex stage produced, and as a separate float32
-        multiply and add for the vertices its clipper made.
+        multiply-add for vertices straight from a vertex shader, and as a separate float32
+        multiply and add for the vertices its clipper made or a geometry shader emitted.
+        Measured: without the distinction, depth differs by up to 18 units at 384×384 (a
+        non-power-of-two scale) and by up to 10 with the flat program's geometry stage.
 
     depth_interpolation: how window depth is interpolated at a pixel centre.
         "barycentric" - z = Σ λ_k z_k, float64 barycentrics of the unsnapped triangle.

@@ -60,8 +60,10 @@ def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
     clipped, source, weights, made = clip.clip_triangles(np.concatenate(triangles))
     W, H = options.width, options.height
     if profile.viewport_transform == "llvmpipe":
-        window = np.where(made[..., None], raster.window_coordinates(clipped, W, H, "separate"),
-                          raster.window_coordinates(clipped, W, H, "fused"))
+        # Fused multiply-add only for vertices straight from a vertex shader.
+        fused = ~made & (options.shading not in conventions.GEOMETRY_STAGE_SHADINGS)
+        window = np.where(fused[..., None], raster.window_coordinates(clipped, W, H, "fused"),
+                          raster.window_coordinates(clipped, W, H, "separate"))
     else:
         window = raster.window_coordinates(clipped, W, H, profile.viewport_transform)
     return Geometry(clipped, source, weights, window, np.concatenate(mesh_index))
