@@ -1,9 +1,11 @@
 """The shaderlab command.
 
-    shaderlab demo [-o demo.png]                         the built-in scene
-    shaderlab render MESH -o out.png [--backend gpu|reference] [--size WxH]
-    shaderlab compare MESH|demo [-o DIR] [--size WxH]    GPU vs reference, report and images
-    shaderlab doctor                                     which GL driver this machine has
+    shaderlab demo [-o demo.png]                            the built-in scene
+    shaderlab render SCENE -o out.png [--backend gpu|reference] [--size WxH] [--shading MODE]
+    shaderlab compare SCENE [-o DIR]                        GPU vs reference: report and images
+    shaderlab doctor                                        which GL driver this machine has
+
+SCENE is a mesh file (a camera frames it), a .toml scene file, or "demo".
 """
 
 from __future__ import annotations
@@ -23,24 +25,44 @@ def _size(text: str):
     return w, h
 
 
-def _scene(source: str, width: int, height: int):
-    """The scene for a mesh file (with a camera that frames it) or the word "demo"."""
+def _load(args):
+    """(Scene, RenderOptions) for the SCENE argument, with the command-line flags applied."""
     from reference import shapes
-    from reference.scene import Camera, Material, Mesh, Scene
+    from reference.scene import Camera, Material, Mesh, RenderOptions, Scene
+    from reference.scenefile import load_scene
 
-    aspect = width / height
-    if source == "demo":
-        return shapes.demo_scene(aspect)
-    mesh = Mesh.load(source, material=Material(color=(0.8, 0.72, 0.62)))
-    return Scene(meshes=(mesh,), camera=Camera.framing(mesh.bounds, aspect=aspect))
+    aspect = args.size[0] / args.size[1] if args.size else None
+    if args.scene == "demo":
+        scene, options = shapes.demo_scene(aspect)
+    elif args.scene.lower().endswith(".toml"):
+        scene, options = load_scene(args.scene, aspect)
+    else:
+        mesh = Mesh.load(args.scene, material=Material(color=(0.8, 0.72, 0.62)))
+        options = RenderOptions(width=512, height=512, shading="phong")
+        w, h = args.size or (options.width, options.height)
+        camera = Camera.framing(mesh.bounds, aspect=w / h)
+        scene = Scene(meshes=(mesh,), lights=(_default_light(camera),), camera=camera)
+    meshes = tuple(_reshape(m, args) for m in scene.meshes)
+    if meshes != scene.meshes:
+        scene = Scene(meshes=meshes, lights=scene.lights, camera=scene.camera)
+    changes = {k: v for k, v in (("shading", args.shading), ("traversal", args.traversal),
+                                 ("cull_back_faces", args.cull or None), ("color_space", args.color_space))
+               if v is not None}
+    if args.size:
+        changes["width"], changes["height"] = args.size
+    return scene, options.with_(**changes)
 
 
-def _options(args, profile: str = "exact"):
-    from reference.scene import RenderOptions
+def _default_light(camera):
+    """A light above and to the right of a framing camera."""
+    import numpy as np
 
-    w, h = args.size
-    return RenderOptions(width=w, height=h, traversal=args.traversal, cull_back_faces=args.cull,
-                         profile=args.profile or profile)
+    from reference.scene import PointLight
+
+    inverse = np.linalg.inv(camera.view)
+    eye, right, up = inverse[:3, 3], inverse[:3, 0], inverse[:3, 1]
+    distance = float(np.linalg.norm(eye))
+    return PointLight(position=tuple(eye + (right + up) * 0.5 * distance))
 
 
 def _renderer(args):
@@ -49,20 +71,37 @@ def _renderer(args):
     return gl.Renderer(backend=args.gl_backend, device=args.device)
 
 
+def _reshape(mesh, args):
+    """Apply --subdivide (Loop, N levels) and --simplify (QEM, keep this fraction of faces)."""
+    if not (args.subdivide or args.simplify):
+        return mesh
+    from reference.geometry import loop_subdivide, simplify_qem
+
+    v, f = mesh.positions.astype(float), mesh.faces.astype(int)
+    if args.simplify:
+        if not 0 < args.simplify <= 1:
+            raise ValueError(f"--simplify takes the fraction of faces to keep, in (0, 1], got {args.simplify}")
+        v, f = simplify_qem(v, f, target_faces=max(4, int(round(len(f) * args.simplify))))
+    if args.subdivide:
+        v, f = loop_subdivide(v, f, iterations=args.subdivide)
+    print(f"{mesh.name}: {len(mesh.faces)} -> {len(f)} faces")
+    return mesh.with_(positions=v, faces=f, normals=None, uvs=None)
+
+
 def cmd_render(args) -> int:
     import reference
 
-    scene = _scene(args.scene, *args.size)
+    scene, options = _load(args)
     start = time.perf_counter()
     if args.backend == "gpu":
         with _renderer(args) as r:
-            frame = r.render(scene, _options(args, r.profile))
+            frame = r.render(scene, options.with_(profile=args.profile or r.profile))
     else:
-        frame = reference.render(scene, _options(args))
+        frame = reference.render(scene, options.with_(profile=args.profile or options.profile))
     elapsed = time.perf_counter() - start
     frame.save(args.output)
     covered = int((frame.triangle_id >= 0).sum())
-    print(f"{args.output}: {args.size[0]}x{args.size[1]}, {scene.triangle_count} triangles, "
+    print(f"{args.output}: {options.width}x{options.height} {options.shading}, {scene.triangle_count} triangles, "
           f"{covered} pixels covered, {args.backend} in {elapsed:.3f} s")
     return 0
 
@@ -75,9 +114,9 @@ def cmd_demo(args) -> int:
 def cmd_compare(args) -> int:
     import reference
 
-    scene = _scene(args.scene, *args.size)
+    scene, options = _load(args)
     with _renderer(args) as r:
-        options = _options(args, r.profile)
+        options = options.with_(profile=args.profile or r.profile)
         gpu = r.render(scene, options)
         print(f"GPU: {r.info.renderer} ({r.info.backend}); reference profile: {options.profile}")
     ref = reference.render(scene, options)
@@ -105,8 +144,15 @@ def parser() -> argparse.ArgumentParser:
                                 "reference rasterizer, and compare them pixel by pixel.")
     sub = p.add_subparsers(dest="command", required=True)
 
-    def common(q, size="512x512"):
-        q.add_argument("--size", type=_size, default=_size(size), help="WxH in pixels (default %(default)s)")
+    def common(q):
+        q.add_argument("--size", type=_size, default=None,
+                       help="WxH in pixels (default: the scene file's, or 512x512)")
+        q.add_argument("--shading", choices=["unlit", "flat", "gouraud", "phong"], default=None,
+                       help="shading mode (default: the scene file's, or phong)")
+        q.add_argument("--color-space", choices=["linear", "srgb"], default=None, help="colour output encoding")
+        q.add_argument("--subdivide", type=int, default=0, metavar="N", help="Loop-subdivide meshes N times")
+        q.add_argument("--simplify", type=float, default=None, metavar="F",
+                       help="QEM-simplify meshes to this fraction of their faces")
         q.add_argument("--gl-backend", choices=["egl", "osmesa"], default=None,
                        help="headless GL backend (default: EGL, else OSMesa)")
         q.add_argument("--device", type=int, default=None, help="EGL device index on machines with several GPUs")
@@ -116,8 +162,8 @@ def parser() -> argparse.ArgumentParser:
         q.add_argument("--profile", choices=["exact", "llvmpipe"], default=None,
                        help="reference conventions profile (default: the one the GL driver matches)")
 
-    q = sub.add_parser("render", help="render a mesh file (a camera frames it) to a PNG")
-    q.add_argument("scene", help="a mesh file (OBJ, PLY, STL, OFF, glTF/GLB) or 'demo'")
+    q = sub.add_parser("render", help="render a mesh or scene file to a PNG")
+    q.add_argument("scene", help="a mesh file (OBJ, PLY, STL, OFF, glTF/GLB), a .toml scene file or 'demo'")
     q.add_argument("-o", "--output", default="render.png")
     q.add_argument("--backend", choices=["gpu", "reference"], default="gpu")
     common(q)
@@ -130,7 +176,7 @@ def parser() -> argparse.ArgumentParser:
     q.set_defaults(run=cmd_demo)
 
     q = sub.add_parser("compare", help="render on both sides, print the report, write the three images")
-    q.add_argument("scene", help="a mesh file or 'demo'")
+    q.add_argument("scene", help="a mesh file, a .toml scene file or 'demo'")
     q.add_argument("-o", "--output", default="compare", help="directory for the images (default %(default)s)")
     q.add_argument("--stem", default="compare", help="image name prefix")
     q.add_argument("--depth-tolerance", type=int, default=1, help="24-bit depth units (default %(default)s)")
@@ -147,6 +193,7 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     from reference.meshio import MeshFileError
+    from reference.scenefile import SceneFileError
 
     from .context import ContextError
     from .programs import ShaderError
@@ -154,7 +201,7 @@ def main(argv=None) -> int:
     args = parser().parse_args(argv)
     try:
         return args.run(args)
-    except (FileNotFoundError, MeshFileError, ShaderError, ContextError, ValueError) as exc:
+    except (FileNotFoundError, MeshFileError, SceneFileError, ShaderError, ContextError, ValueError) as exc:
         print(f"shaderlab: error: {exc}", file=sys.stderr)
         return 2
 

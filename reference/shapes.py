@@ -71,24 +71,9 @@ def fan(segments: int = 24, radius: float = 1.0, centre=(0.0, 0.0)):
     return positions, faces
 
 
-def demo_scene(aspect: float = 1.0):
-    """The built-in scene: the bunny on a ground plane beside a cube and a sphere."""
-    from . import transforms as T
-    from .data import BUNNY
-    from .scene import Camera, Material, Mesh, PointLight, Scene
+def demo_scene(aspect: float | None = None):
+    """The built-in scene (reference/data/demo.toml): (Scene, RenderOptions)."""
+    from .data import DATA_DIR
+    from .scenefile import load_scene
 
-    bunny = Mesh.load(BUNNY, material=Material(color=(0.85, 0.72, 0.55)),
-                      model=T.compose(T.translate(0.0, -0.03, 0.0), T.scale(0.1)))
-    p, f = grid(1, 1, size=3.0)
-    ground = Mesh(positions=p, faces=f, material=Material(color=(0.35, 0.38, 0.42)),
-                  model=T.rotate_x(-90), name="ground")
-    p, f = cube(0.5)
-    box = Mesh(positions=p, faces=f, material=Material(color=(0.30, 0.55, 0.80)),
-               model=T.compose(T.translate(-0.95, 0.25, -0.35), T.rotate_y(30)), name="cube")
-    p, f = icosphere(3, 0.3)
-    ball = Mesh(positions=p, faces=f, material=Material(color=(0.80, 0.30, 0.30)),
-                model=T.translate(0.9, 0.3, -0.2), name="sphere")
-    camera = Camera.look_at(eye=(0.4, 1.3, 2.6), target=(0.0, 0.35, 0.0), fov_y=40.0, near=0.1,
-                            far=20.0, aspect=aspect)
-    return Scene(meshes=(bunny, ground, box, ball), lights=(PointLight(position=(2.0, 3.0, 4.0)),),
-                 camera=camera)
+    return load_scene(DATA_DIR / "demo.toml", aspect=aspect)

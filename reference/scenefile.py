@@ -1,0 +1,138 @@
+"""Scene files: a camera, meshes (files or built-in shapes) with materials and
+transforms, lights and render defaults, in TOML.
+
+    [camera]
+    eye = [0.0, 1.2, 3.0]
+    target = [0.0, 0.4, 0.0]
+    fov_y = 40.0                 # degrees; also up, near, far (aspect follows the image)
+
+    [render]                     # optional defaults; command-line flags override them
+    width = 640
+    height = 400
+    shading = "phong"            # unlit | flat | gouraud | phong
+    specular = "phong"           # phong | blinn-phong
+    color_space = "linear"       # linear | srgb
+    background = [0.05, 0.05, 0.08, 1.0]
+
+    [[mesh]]
+    file = "bunny.obj"           # relative to this file; or shape = "icosphere" | "cube" | "grid" | "fan"
+    scale = 0.1                  # a number or [sx, sy, sz]
+    rotate = [0.0, 30.0, 0.0]    # degrees about x, then y, then z
+    translate = [0.0, 0.0, 0.0]
+    material = { color = [0.85, 0.7, 0.55], ka = 0.15, kd = 0.75, ks = 0.35, shininess = 32.0 }
+
+    [[light]]
+    type = "point"               # or "directional" with direction = [x, y, z]
+    position = [2.0, 3.0, 4.0]
+    color = [1.0, 1.0, 1.0]
+    intensity = 1.0
+    attenuation = [1.0, 0.0, 0.0]
+
+Every error names the file and the offending table or key.
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+
+from . import shapes, transforms
+from .scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
+
+SHAPES = {"icosphere": shapes.icosphere, "cube": shapes.cube, "grid": shapes.grid, "fan": shapes.fan}
+SHAPE_KEYS = {"icosphere": {"subdivisions", "radius"}, "cube": {"size"}, "grid": {"nx", "ny", "size"},
+              "fan": {"segments", "radius"}}
+MESH_KEYS = {"file", "shape", "name", "scale", "rotate", "translate", "material"}
+CAMERA_KEYS = {"eye", "target", "up", "fov_y", "near", "far"}
+RENDER_KEYS = {"width", "height", "shading", "specular", "color_space", "background", "cull_back_faces", "traversal"}
+LIGHT_KEYS = {"point": {"type", "position", "color", "intensity", "attenuation"},
+              "directional": {"type", "direction", "color", "intensity"}}
+
+
+class SceneFileError(ValueError):
+    """A scene file that cannot be used; the message names the file and where."""
+
+
+def _check_keys(table: dict, allowed: set, where: str):
+    unknown = sorted(set(table) - allowed)
+    if unknown:
+        raise SceneFileError(f"{where}: unknown key{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}; "
+                             f"allowed: {', '.join(sorted(allowed))}")
+
+
+def _model(entry: dict):
+    s = entry.get("scale", 1.0)
+    sx, sy, sz = (s, s, s) if isinstance(s, (int, float)) else s
+    rx, ry, rz = entry.get("rotate", (0.0, 0.0, 0.0))
+    return transforms.compose(transforms.translate(*entry.get("translate", (0.0, 0.0, 0.0))),
+                              transforms.rotate_z(rz), transforms.rotate_y(ry), transforms.rotate_x(rx),
+                              transforms.scale(sx, sy, sz))
+
+
+def load_scene(path, aspect: float | None = None):
+    """(Scene, RenderOptions) from a TOML scene file. The camera's aspect is the render
+    size's unless `aspect` is given."""
+    path = os.fspath(path)
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"scene file not found: {path}")
+    try:
+        with open(path, "rb") as f:
+            data = tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneFileError(f"{path}: not valid TOML: {exc}") from None
+    _check_keys(data, {"camera", "render", "mesh", "light"}, path)
+    base = os.path.dirname(os.path.abspath(path))
+    try:
+        render = dict(data.get("render", {}))
+        _check_keys(render, RENDER_KEYS, f"{path}: [render]")
+        options = RenderOptions(**render)
+
+        meshes = []
+        for k, entry in enumerate(data.get("mesh", [])):
+            where = f"{path}: [[mesh]] #{k + 1}"
+            _check_keys(entry, MESH_KEYS | SHAPE_KEYS.get(entry.get("shape"), set()), where)
+            material = entry.get("material", {})
+            _check_keys(material, {"color", "ka", "kd", "ks", "shininess"}, f"{where} material")
+            material = Material(**material)
+            if ("file" in entry) == ("shape" in entry):
+                raise SceneFileError(f"{where}: give exactly one of 'file' or 'shape'")
+            if "file" in entry:
+                mesh = Mesh.load(os.path.join(base, entry["file"]), material=material, model=_model(entry))
+            else:
+                shape = entry["shape"]
+                if shape not in SHAPES:
+                    raise SceneFileError(f"{where}: unknown shape {shape!r}; choose one of {sorted(SHAPES)}")
+                params = {key: entry.pop(key) for key in list(entry) if key in SHAPE_KEYS[shape]}
+                positions, faces = SHAPES[shape](**params)
+                mesh = Mesh(positions=positions, faces=faces, material=material, model=_model(entry),
+                            name=entry.get("name", shape))
+            meshes.append(mesh)
+        if not meshes:
+            raise SceneFileError(f"{path}: no [[mesh]] tables: a scene needs at least one mesh")
+
+        lights = []
+        for k, entry in enumerate(data.get("light", [])):
+            where = f"{path}: [[light]] #{k + 1}"
+            kind = entry.get("type", "point")
+            if kind not in LIGHT_KEYS:
+                raise SceneFileError(f"{where}: type must be 'point' or 'directional', got {kind!r}")
+            _check_keys(entry, LIGHT_KEYS[kind], where)
+            fields = {key: v for key, v in entry.items() if key != "type"}
+            lights.append(PointLight(**fields) if kind == "point" else DirectionalLight(**fields))
+
+        camera = dict(data.get("camera", {}))
+        _check_keys(camera, CAMERA_KEYS, f"{path}: [camera]")
+        scene = Scene(meshes=tuple(meshes), lights=tuple(lights))
+        aspect = aspect or options.width / options.height
+        if "eye" in camera:
+            scene = Scene(meshes=scene.meshes, lights=scene.lights,
+                          camera=Camera.look_at(aspect=aspect, **camera))
+        else:
+            if camera:
+                raise SceneFileError(f"{path}: [camera] needs 'eye' (or leave the table out to frame the scene)")
+            scene = Scene(meshes=scene.meshes, lights=scene.lights, camera=Camera.framing(scene.bounds, aspect=aspect))
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, SceneFileError):
+            raise
+        raise SceneFileError(f"{path}: {exc}") from None
+    return scene, options
