@@ -86,9 +86,10 @@ def clip_polygon(vertices: np.ndarray, weights: np.ndarray, planes_mask: int = 0
     """Sutherland-Hodgman: clip a convex polygon, (n, 4) float32 clip coordinates with
     (n, k) attribute weights carried along, against each plane in `planes_mask` in turn.
 
-    Walking the edges (previous → current) of the polygon, a vertex inside the plane is
-    kept, and where an edge crosses the plane a new vertex is made, always interpolated
-    from the outside end: t = d_out / (d_out − d_in), p = out + t·(in − out).
+    Walking the edges (previous → current) of the polygon, a vertex inside the plane
+    (distance d >= 0) is kept, and where an edge crosses the plane a new vertex is made,
+    interpolated from the end a nearer the plane towards the other end b:
+    t = d_a / (d_a − d_b), p = a + t·(b − a). This is Mesa's clipper, float32 throughout.
     Returns the clipped (m, 4) vertices, (m, k) weights and (m,) flags that are true for
     the vertices clipping made; m may be 0.
     """
@@ -107,12 +108,14 @@ def clip_polygon(vertices: np.ndarray, weights: np.ndarray, planes_mask: int = 0
                 out_v.append(verts[prev])
                 out_w.append(wts[prev])
                 out_m.append(made[prev])
-            if d_prev * d_cur <= 0 and d_prev != d_cur:  # the edge crosses (or touches) the plane
+            if (d_prev >= 0) != (d_cur >= 0):  # the edge crosses the plane: make a vertex on it
+                # Interpolate from the end nearer the plane (on a tie, from the inside one):
+                # the shorter step loses less precision.
                 i_out, i_in = (cur, prev) if d_cur < 0 else (prev, cur)
-                d_out, d_in = dist[i_out], dist[i_in]
-                t = np.float32(d_out / (d_out - d_in))
-                out_v.append((verts[i_out] + t * (verts[i_in] - verts[i_out])).astype(np.float32))
-                out_w.append((wts[i_out] + t * (wts[i_in] - wts[i_out])).astype(np.float32))
+                near, far = (i_out, i_in) if -dist[i_out] < dist[i_in] else (i_in, i_out)
+                t = np.float32(dist[near] / (dist[near] - dist[far]))
+                out_v.append((verts[near] + t * (verts[far] - verts[near])).astype(np.float32))
+                out_w.append((wts[near] + t * (wts[far] - wts[near])).astype(np.float32))
                 out_m.append(True)
             prev = cur
         verts, wts, made = out_v, out_w, out_m

@@ -13,6 +13,11 @@ from .scene import Frame
 
 STAGES = ("coverage", "triangle_id", "depth", "color")
 
+COLOR_BOUNDS = {"unlit": 0, "flat": 1, "gouraud": 1, "phong": 2}
+"""Per-channel colour bound (unorm8 units) of each shading mode, from the comparison
+policy: exact where nothing is interpolated, then one or two units for float32 arithmetic
+on the GPU against float64 here."""
+
 DIFF_GAIN = 64
 """The amplified difference image shows a colour difference of d units as d·64 grey."""
 

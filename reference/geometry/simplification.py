@@ -41,7 +41,10 @@ import heapq
 import math
 
 import numpy as np
+import scipy.sparse as sparse
+from scipy.sparse.linalg import splu
 
+from .distance import closest_point_on_mesh
 from .mesh import (
     boundary_vertices,
     check_manifold,
@@ -273,12 +276,14 @@ class _Simplifier:
             self.collapse(u, v, p, shared)
 
     def result(self):
+        """(vertices, faces, fixed): compacted mesh and its vertices that must not move."""
         faces = np.array(
             [f for f, ok in zip(self.faces, self.face_alive) if ok], dtype=np.int64
         ).reshape(-1, 3)
         vertices = np.array(self.pos, dtype=np.float64)
-        v, f, _ = remove_unreferenced_vertices(vertices, faces)
-        return v, f
+        v, f, kept = remove_unreferenced_vertices(vertices, faces)
+        fixed = np.array(self.boundary, dtype=bool)[kept] if self.preserve_boundary else np.zeros(len(v), bool)
+        return v, f, fixed
 
 
 def _abs_cos(p, q, r):
@@ -299,6 +304,102 @@ def _triangle_normal(a, b, c):
     return (uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx)
 
 
+# ---- refinement: fit the simplified vertices to the input surface -----------
+# barycentric points of each simplified face that are pulled onto the input
+_BACK_POINTS = np.array([[1 / 3, 1 / 3, 1 / 3]])
+
+
+def _barycentric(p, a, b, c):
+    """Barycentric coordinates of p (on triangle abc), clipped into the triangle."""
+    e0, e1, e2 = b - a, c - a, p - a
+    d00, d01, d11 = (e0 * e0).sum(1), (e0 * e1).sum(1), (e1 * e1).sum(1)
+    d20, d21 = (e2 * e0).sum(1), (e2 * e1).sum(1)
+    den = d00 * d11 - d01 * d01
+    den = np.where(den > 0, den, 1.0)
+    y = (d11 * d20 - d01 * d21) / den
+    z = (d00 * d21 - d01 * d20) / den
+    w = np.clip(np.column_stack([1.0 - y - z, y, z]), 0.0, 1.0)
+    total = w.sum(1, keepdims=True)
+    return np.divide(w, total, out=np.full_like(w, 1 / 3), where=total > 0)
+
+
+def _cross(v, f):
+    return np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+
+
+def _input_normal_ok(v0, f0, n0, v, f, faces):
+    """For the given faces of (v, f): normal agrees with the input face nearest its centroid."""
+    _, _, nearest = closest_point_on_mesh(v0, f0, v[f[faces]].mean(axis=1))
+    return np.einsum("ij,ij->i", _cross(v, f[faces]), n0[nearest]) > 0
+
+
+def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, damping=1e-2):
+    """Move the simplified vertices to reduce their two-sided distance to the input.
+
+    Each iteration is one weighted linear least-squares step in the spirit of the
+    fitting stage of Hoppe et al., *Mesh Optimization* (1993), with the
+    connectivity fixed:
+
+    * every input vertex is tied to its closest point on the simplified mesh,
+      written as a barycentric combination of that face's vertices;
+    * every simplified vertex and face centroid is tied to its closest point on
+      the input (so the surface is also pulled back where it bridges a cavity);
+    * residuals are reweighted by (d / mean d)^(power - 2) (iteratively
+      reweighted least squares for an L^power fit, which leans toward the
+      largest deviations that the Hausdorff distance sees, not only the mean);
+    * a damping term ``damping * mean(diag)`` |x - x_current|^2 keeps the system
+      regular where few points pull.
+
+    A move is then kept only where it creates no new flipped or degenerate face:
+    each face must keep n_old . n_new > min_normal_dot |n_old| |n_new| and agree
+    with the input normal nearest its centroid; the vertices of faces that fail
+    are put back (repeated until none fails).  ``fixed`` vertices never move.
+    """
+    n = len(v)
+    n_input = _cross(v0, f0)
+    forward = v0[np.unique(f0)]
+    m = len(forward)
+    for _ in range(iterations):
+        d_fwd, closest, face = closest_point_on_mesh(v, f, forward)
+        w_fwd = _barycentric(closest, v[f[face, 0]], v[f[face, 1]], v[f[face, 2]])
+        back = np.vstack([v, np.einsum("kj,fjd->fkd", _BACK_POINTS, v[f]).reshape(-1, 3)])
+        d_back, target_back, _ = closest_point_on_mesh(v0, f0, back)
+        k = len(_BACK_POINTS)
+        rows = np.concatenate([np.repeat(np.arange(m), 3), m + np.arange(n),
+                               m + n + np.repeat(np.arange(len(f) * k), 3)])
+        cols = np.concatenate([f[face].ravel(), np.arange(n), np.repeat(f, k, axis=0).ravel()])
+        vals = np.concatenate([w_fwd.ravel(), np.ones(n), np.tile(_BACK_POINTS, (len(f), 1)).ravel()])
+        target = np.vstack([forward, target_back])
+        d = np.concatenate([d_fwd, d_back])
+        scale = d.mean()
+        if not scale > 0:
+            break  # already on the input
+        weight = (np.maximum(d, 1e-3 * scale) / scale) ** (power - 2.0)
+        a = sparse.csr_matrix((vals, (rows, cols)), shape=(len(target), n))
+        normal = (a.T @ sparse.diags(weight) @ a).tocsc()
+        lam = damping * normal.diagonal().mean()
+        rhs = a.T @ (weight[:, None] * target) + lam * v
+        x = splu((normal + lam * sparse.identity(n, format="csc")).tocsc()).solve(rhs)
+        x[fixed] = v[fixed]
+        # keep only moves that flip or squash nothing
+        n_old = _cross(v, f)
+        len_old = np.linalg.norm(n_old, axis=1)
+        was_ok = _input_normal_ok(v0, f0, n_input, v, f, np.arange(len(f)))
+        for _round in range(100):
+            n_new = _cross(x, f)
+            turn = np.einsum("ij,ij->i", n_old, n_new)
+            bad = ~(turn > min_normal_dot * len_old * np.linalg.norm(n_new, axis=1))
+            moved = np.flatnonzero(~bad & was_ok & (x[f] != v[f]).any(axis=(1, 2)))
+            if len(moved):
+                bad[moved[~_input_normal_ok(v0, f0, n_input, x, f, moved)]] = True
+            if not bad.any():
+                break
+            corners = f[bad].ravel()
+            x[corners] = v[corners]
+        v = x
+    return v
+
+
 def simplify_qem(
     vertices,
     faces,
@@ -306,8 +407,9 @@ def simplify_qem(
     preserve_boundary=True,
     max_error=None,
     *,
-    area_weighted=True,
+    area_weighted=False,
     min_normal_dot=0.2,
+    refine=2,
 ):
     """Simplify a manifold triangle mesh by quadric-error edge collapse.
 
@@ -342,4 +444,7 @@ def simplify_qem(
         raise ValueError("min_normal_dot must lie in [-1, 1)")
     simplifier = _Simplifier(v, f, bool(preserve_boundary), bool(area_weighted), float(min_normal_dot))
     simplifier.run(int(target_faces), None if max_error is None else float(max_error))
-    return simplifier.result()
+    out_v, out_f, fixed = simplifier.result()
+    if refine and len(out_f) < len(f):
+        out_v = _fit_to_input(v, f, out_v, out_f, fixed, int(refine), float(min_normal_dot))
+    return out_v, out_f

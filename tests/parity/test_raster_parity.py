@@ -11,7 +11,7 @@ from reference import shapes, transforms
 from reference.data import BUNNY
 from reference.scene import Camera, Material, Mesh, RenderOptions, Scene
 
-from ..conftest import assert_parity
+from ..conftest import ARTIFACTS, assert_parity
 from .random_triangles import SIZE, families
 
 
@@ -21,24 +21,31 @@ def options(renderer):
 
 
 def test_random_triangles_ids_equal_at_every_pixel(renderer, options):
+    """Stage 1, ids at every pixel (ambiguous ones included); stage 2, depth where both
+    drew: on llvmpipe with its profile both are exact, clipped triangles included."""
     stats, failures = {}, []
+    exact_depth = renderer.profile == "llvmpipe"
     for k, (family, camera, p) in enumerate(families()):
         scene = Scene(meshes=(Mesh(positions=p, faces=[[0, 1, 2]]),), camera=camera)
         gpu, ref = renderer.render(scene, options), reference.render(scene, options)
         mismatch = int((gpu.triangle_id != ref.triangle_id).sum())
-        s = stats.setdefault(family, [0, 0, 0, 0])
+        both = (gpu.triangle_id >= 0) & (ref.triangle_id >= 0)
+        depth_diff = np.abs(gpu.depth_units.astype(np.int64) - ref.depth_units.astype(np.int64))[both]
+        s = stats.setdefault(family, [0, 0, 0, 0, 0])
         s[0] += 1
         s[1] += int((ref.triangle_id >= 0).sum())
         s[2] += int(ref.ambiguous.sum())
         s[3] += mismatch
-        if mismatch and len(failures) < 5:
-            failures.append((k, family, mismatch))
-            reference.compare(gpu, ref).write_images("test-artifacts", f"random_triangle_{k}")
-    for family, (n, covered, ambiguous, mismatches) in stats.items():
+        s[4] = max(s[4], int(depth_diff.max(initial=0)))
+        bad_depth = depth_diff.max(initial=0) > (0 if exact_depth else 1)
+        if (mismatch or bad_depth) and len(failures) < 5:
+            failures.append((k, family, mismatch, int(depth_diff.max(initial=0))))
+            reference.compare(gpu, ref).write_images(ARTIFACTS, f"random_triangle_{k}")
+    for family, (n, covered, ambiguous, mismatches, depth) in stats.items():
         print(f"{family:>10}: {n} triangles, {covered} covered pixels, {ambiguous} ambiguous, "
-              f"{mismatches} id mismatches")
+              f"{mismatches} id mismatches, max depth diff {depth}")
     assert sum(s[0] for s in stats.values()) == 1000
-    assert not failures, f"triangle_id differs (index, family, pixels): {failures}"
+    assert not failures, f"differs (index, family, id pixels, max depth diff): {failures}"
 
 
 def _count_parity(renderer, scene, options):

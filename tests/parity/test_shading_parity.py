@@ -11,7 +11,7 @@ from reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight
 
 from ..conftest import assert_parity
 
-BOUND = {"flat": 1, "gouraud": 1, "phong": 2}
+from reference.compare import COLOR_BOUNDS as BOUND
 
 
 def _scenes():
