@@ -1,0 +1,51 @@
+import numpy as np
+import pytest
+from PIL import Image
+
+from gl.cli import main
+from reference.data import BUNNY
+
+
+def test_demo_writes_a_png(tmp_path, capsys):
+    out = tmp_path / "demo.png"
+    assert main(["demo", "-o", str(out), "--size", "160x100"]) == 0
+    image = np.asarray(Image.open(out))
+    assert image.shape == (100, 160, 4) and image[..., :3].std() > 10
+    assert "160x100 phong" in capsys.readouterr().out
+
+
+def test_render_mesh_on_both_backends_gives_the_same_ids_picture(tmp_path):
+    for backend in ("gpu", "reference"):
+        assert main(["render", str(BUNNY), "-o", str(tmp_path / f"{backend}.png"), "--size", "96x96",
+                     "--backend", backend, "--shading", "unlit"]) == 0
+    a, b = (np.asarray(Image.open(tmp_path / f"{k}.png")) for k in ("gpu", "reference"))
+    assert np.array_equal(a, b)
+
+
+def test_compare_writes_three_images_and_passes(tmp_path, capsys):
+    assert main(["compare", "demo", "-o", str(tmp_path), "--size", "120x80"]) == 0
+    out = capsys.readouterr().out
+    assert "PASSED" in out and "coverage mismatches: 0" in out
+    for name in ("gpu", "reference", "diff", "side_by_side"):
+        assert (tmp_path / f"compare_{name}.png").exists()
+
+
+def test_simplify_and_subdivide(tmp_path, capsys):
+    assert main(["render", str(BUNNY), "-o", str(tmp_path / "s.png"), "--size", "64x64", "--simplify", "0.1"]) == 0
+    import re
+
+    faces = int(re.search(r"3674 -> (\d+) faces", capsys.readouterr().out).group(1))
+    assert 330 <= faces <= 367    # 10% of the faces, or a few fewer where a collapse removes two
+    assert main(["render", str(BUNNY), "-o", str(tmp_path / "d.png"), "--size", "64x64", "--subdivide", "1"]) == 0
+    assert "3674 -> 14696 faces" in capsys.readouterr().out
+
+
+def test_errors_are_one_line_with_exit_code_2(tmp_path, capsys):
+    assert main(["render", str(tmp_path / "nope.obj")]) == 2
+    assert "error: mesh file not found" in capsys.readouterr().err
+    bad = tmp_path / "bad.obj"
+    bad.write_text("v 0 0 0\nf 1 2 3\n")
+    assert main(["render", str(bad)]) == 2
+    assert "bad.obj:2: face index 2 is out of range" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["render", str(BUNNY), "--size", "big"])

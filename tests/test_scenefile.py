@@ -1,0 +1,42 @@
+import numpy as np
+import pytest
+
+from reference.data import DATA_DIR
+from reference.scene import DirectionalLight, PointLight
+from reference.scenefile import SceneFileError, load_scene
+
+
+def test_demo_scene_file():
+    scene, options = load_scene(DATA_DIR / "demo.toml")
+    assert [m.name for m in scene.meshes] == ["bunny.obj", "grid", "cube", "icosphere"]
+    assert isinstance(scene.lights[0], PointLight) and isinstance(scene.lights[1], DirectionalLight)
+    assert (options.width, options.height, options.shading) == (640, 400, "phong")
+    assert np.isclose(scene.camera.projection[1, 1] / scene.camera.projection[0, 0], 640 / 400)
+
+
+def _write(tmp_path, text):
+    path = tmp_path / "scene.toml"
+    path.write_text(text)
+    return path
+
+
+def test_minimal_scene_frames_itself(tmp_path):
+    scene, options = load_scene(_write(tmp_path, '[[mesh]]\nshape = "cube"\n'))
+    assert len(scene.meshes) == 1 and options.shading == "unlit"
+
+
+@pytest.mark.parametrize("text, message", [
+    ('[[mesh]]\nshape = "cube"\ncolour = 1\n', r"\[\[mesh\]\] #1: unknown key colour"),
+    ('[[mesh]]\nshape = "teapot"\n', "unknown shape 'teapot'"),
+    ('[[mesh]]\nfile = "missing.obj"\n', "mesh file not found"),
+    ('[[mesh]]\nshape = "cube"\n[[light]]\ntype = "spot"\n', r"\[\[light\]\] #1: type must be"),
+    ('[[mesh]]\nshape = "cube"\n[render]\nshading = "toon"\n', "RenderOptions.shading"),
+    ('[[mesh]]\nshape = "cube"\n[camera]\nfov_y = 30\n', r"\[camera\] needs 'eye'"),
+    ('[camera]\neye = [0, 0, 3]\n', "no \\[\\[mesh\\]\\] tables"),
+    ('[[mesh]\nshape = "cube"\n', "not valid TOML"),
+    ('[[mesh]]\nshape = "cube"\nmaterial = { ks = -1 }\n', "Material.ks"),
+])
+def test_errors_name_the_file_and_the_place(tmp_path, text, message):
+    with pytest.raises((SceneFileError, FileNotFoundError), match=message) as e:
+        load_scene(_write(tmp_path, text))
+    assert "scene.toml" in str(e.value) or "missing.obj" in str(e.value)
