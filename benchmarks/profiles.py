@@ -1,0 +1,63 @@
+"""How far the GPU is from the specification's exact arithmetic, and how far from the
+profile that models its driver: the same scenes compared against the reference under
+each conventions profile.
+
+    python benchmarks/profiles.py
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+import gl  # noqa: E402
+import reference  # noqa: E402
+from reference import shapes  # noqa: E402
+from reference.compare import COLOR_BOUNDS  # noqa: E402
+from reference.scene import Mesh, RenderOptions, Scene  # noqa: E402
+from tests.parity.random_triangles import SIZE, families  # noqa: E402
+
+
+def random_triangles(renderer, profile):
+    ids = depth_max = depth_over = pixels = 0
+    options = RenderOptions(width=SIZE, height=SIZE, profile=profile)
+    for _, camera, p in families():
+        scene = Scene(meshes=(Mesh(positions=p, faces=[[0, 1, 2]]),), camera=camera)
+        report = reference.compare(renderer.render(scene, options), reference.render(scene, options))
+        ids += report.id_mismatch + report.id_mismatch_ambiguous + report.coverage_mismatch \
+            + report.coverage_mismatch_ambiguous
+        depth_max = max(depth_max, report.depth_max_diff)
+        depth_over += report.depth_over_tolerance
+        pixels += report.depth_compared
+    return ids, depth_max, depth_over, pixels
+
+
+def main():
+    print(f"machine: {platform.platform()}, {os.cpu_count()} CPUs")
+    renderer = gl.Renderer()
+    print(f"GPU: {renderer.info.renderer} ({renderer.info.backend}); matches profile '{renderer.profile}'\n")
+    print(f"{'scene':<28}{'profile':<10}{'id/coverage':>12}{'depth max':>10}{'depth >1':>10}"
+          f"{'colour max':>11}{'colour =':>10}")
+    for profile in ("exact", "llvmpipe"):
+        ids, dmax, dover, pixels = random_triangles(renderer, profile)
+        print(f"{'1,000 random triangles':<28}{profile:<10}{ids:>12}{dmax:>10}{dover:>10}{'-':>11}{'-':>10}")
+    scene, demo_options = shapes.demo_scene(320 / 200)
+    for mode in ("unlit", "flat", "gouraud", "phong"):
+        for profile in ("exact", "llvmpipe"):
+            options = demo_options.with_(width=320, height=200, shading=mode, profile=profile)
+            r = reference.compare(renderer.render(scene, options), reference.render(scene, options),
+                                  color_tolerance=COLOR_BOUNDS[mode])
+            print(f"{'demo scene, ' + mode:<28}{profile:<10}{r.id_mismatch + r.coverage_mismatch:>12}"
+                  f"{r.depth_max_diff:>10}{r.depth_over_tolerance:>10}{r.color_max_diff:>11}"
+                  f"{100 * r.color_exact_fraction:>9.3f}%")
+    print("\nid/coverage: pixels outside `ambiguous` whose triangle differs (all pixels for the random set);"
+          "\ndepth in 24-bit units on pixels where both drew the same triangle; colour in unorm8 units.")
+    renderer.release()
+
+
+if __name__ == "__main__":
+    main()
