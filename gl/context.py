@@ -144,6 +144,23 @@ def _create_osmesa(device: int | None) -> moderngl.Context:
 _CREATORS = {"egl": _create_egl, "osmesa": _create_osmesa}
 
 
+def gl_function(ctx: moderngl.Context, name: str, argtypes, restype=None):
+    """A GL entry point that moderngl does not wrap (e.g. glTexParameteri for
+    GL_MIRRORED_REPEAT), looked up through the context's own backend; call it only while
+    the context is current."""
+    loader = getattr(ctx, "_osmesa_loader", None)
+    if loader is not None:
+        address = loader.load_opengl_function(name)
+    else:
+        egl = ctypes.CDLL(ctypes.util.find_library("EGL") or "libEGL.so.1")
+        egl.eglGetProcAddress.restype = ctypes.c_void_p
+        egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
+        address = egl.eglGetProcAddress(name.encode())
+    if not address:
+        raise ContextError(f"the GL driver has no {name}")
+    return ctypes.CFUNCTYPE(restype, *argtypes)(address)
+
+
 def describe(ctx: moderngl.Context, backend: str, device: int | None) -> ContextInfo:
     info = ctx.info
     return ContextInfo(

@@ -10,7 +10,10 @@ from reference.render import eye_position, mvp_matrix
 from reference.scene import MAX_LIGHTS
 from reference.shading import LightArrays
 
-from .resources import CountTarget, MeshCache, Target
+from .resources import CountTarget, MeshCache, Target, TextureCache
+
+WRAP_CODES = {"repeat": 0, "mirror": 1, "clamp": 2}
+COLOR_UNIT, NORMAL_UNIT = 0, 1
 
 
 def _set_fixed_state(ctx: moderngl.Context, options, depth_test: bool):
@@ -58,6 +61,20 @@ def set_lighting(program: moderngl.Program, scene, options):
     _set(program, "srgb_output", int(options.color_space == "srgb"))
 
 
+def set_textures(program: moderngl.Program, textures: TextureCache, mesh):
+    """Bind the material's colour texture and normal map (units 0 and 1) and say which
+    are present; bicubic filtering happens in the shader, with texelFetch."""
+    for name, texture, unit in (("color", mesh.material.texture, COLOR_UNIT),
+                                ("normal", mesh.material.normal_map, NORMAL_UNIT)):
+        _set(program, f"has_{name}_texture", int(texture is not None))
+        if texture is None:
+            continue
+        textures.get(texture).use(unit)
+        _set(program, f"{name}_texture", unit)
+        _set(program, f"{name}_texture_bicubic", int(texture.filter == "bicubic"))
+        _set(program, f"{name}_texture_wrap", WRAP_CODES[texture.wrap])
+
+
 def set_material(program: moderngl.Program, mesh):
     m = mesh.material
     _set(program, "color", m.color)
@@ -68,8 +85,8 @@ def set_material(program: moderngl.Program, mesh):
     _set(program, "normal_matrix", np.ascontiguousarray(transforms.normal_matrix(mesh.model).T, np.float32))
 
 
-def forward_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCache, target: Target,
-                 scene, options):
+def forward_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCache, textures: TextureCache,
+                 target: Target, scene, options):
     """Clear, then draw every mesh in scene order with GL_LESS depth testing, writing
     colour and triangle ids (triangle_offset + gl_PrimitiveID)."""
     target.fbo.use()
@@ -80,6 +97,7 @@ def forward_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshC
     for mesh, offset in zip(scene.meshes, scene.triangle_offsets):
         _write_mvp(program, mvp_matrix(scene, mesh))
         set_material(program, mesh)
+        set_textures(program, textures, mesh)
         program["triangle_offset"].value = int(offset)
         meshes.vao(program, mesh).render(moderngl.TRIANGLES)
 

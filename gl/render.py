@@ -10,7 +10,7 @@ from reference.scene import Frame, RenderOptions, Scene
 from . import passes
 from .context import create_context
 from .programs import ProgramCache
-from .resources import MeshCache, TargetCache
+from .resources import MeshCache, TargetCache, TextureCache
 
 PROGRAMS = {"unlit": "unlit", "flat": "flat", "gouraud": "gouraud", "phong": "phong"}
 """The program each shading mode draws with (a name in shaders/ or a .glsl path)."""
@@ -30,6 +30,7 @@ class Renderer:
         self.program_names = {**PROGRAMS, **(programs or {})}
         self.programs = ProgramCache(self.ctx)
         self.meshes = MeshCache(self.ctx)
+        self.textures = TextureCache(self.ctx)
         self.targets = TargetCache(self.ctx)
 
     def render(self, scene: Scene, options: RenderOptions | None = None) -> Frame:
@@ -42,7 +43,9 @@ class Renderer:
         W, H = options.width, options.height
         target = self.targets.frame(W, H)
         program = self.programs.get(self.program_names[options.shading])
-        passes.forward_pass(self.ctx, program, self.meshes, target, scene, options)
+        self.meshes.collect()
+        self.textures.collect()
+        passes.forward_pass(self.ctx, program, self.meshes, self.textures, target, scene, options)
         fbo = target.fbo
         color = np.frombuffer(fbo.read(components=4, attachment=0, dtype="f1"), np.uint8).reshape(H, W, 4)
         ids = np.frombuffer(fbo.read(components=1, attachment=1, dtype="i4"), np.int32).reshape(H, W)
@@ -63,6 +66,7 @@ class Renderer:
     def release(self):
         with self.ctx:
             self.meshes.release()
+            self.textures.release()
             self.targets.release()
             self.programs.release()
         self.ctx.release()

@@ -3,6 +3,7 @@ identity is a safe cache key) and render targets made once per size."""
 
 from __future__ import annotations
 
+import ctypes
 import weakref
 from dataclasses import dataclass
 
@@ -10,48 +11,76 @@ import moderngl
 import numpy as np
 
 
+ATTRIBUTES = {"position": "3f", "normal": "3f", "uv": "2f", "tangent": "4f"}
+
+
+def mesh_attribute(mesh, name: str) -> np.ndarray:
+    """The per-vertex data behind each vertex attribute the programs use."""
+    if name == "position":
+        return mesh.positions
+    if name == "normal":
+        return mesh.normals
+    if name == "uv":
+        return mesh.uvs if mesh.uvs is not None else np.zeros((len(mesh.positions), 2))
+    if name == "tangent":
+        from reference.texture import mesh_tangents
+
+        return mesh_tangents(mesh)
+    raise KeyError(name)
+
+
 @dataclass
 class MeshBuffers:
-    vbo: moderngl.Buffer
-    normals: moderngl.Buffer
+    attributes: dict   # name -> moderngl.Buffer, made when a program first needs it
     ibo: moderngl.Buffer
     vaos: dict
 
 
 class MeshCache:
-    """Vertex and index buffers per Mesh, released when the Mesh is garbage-collected."""
+    """Vertex and index buffers per Mesh. Meshes are immutable, so identity is a safe key;
+    when a Mesh is garbage-collected its buffers are released at the next collect(),
+    inside the renderer's current context."""
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         self.entries: dict[int, MeshBuffers] = {}
+        self.dead: list[int] = []
 
     def vao(self, program: moderngl.Program, mesh) -> moderngl.VertexArray:
         key = id(mesh)
         entry = self.entries.get(key)
         if entry is None:
-            entry = MeshBuffers(vbo=self.ctx.buffer(np.ascontiguousarray(mesh.positions, np.float32)),
-                                normals=self.ctx.buffer(np.ascontiguousarray(mesh.normals, np.float32)),
-                                ibo=self.ctx.buffer(np.ascontiguousarray(mesh.faces, np.uint32)), vaos={})
+            entry = MeshBuffers(attributes={}, ibo=self.ctx.buffer(np.ascontiguousarray(mesh.faces, np.uint32)),
+                                vaos={})
             self.entries[key] = entry
-            weakref.finalize(mesh, self._drop, key)
+            weakref.finalize(mesh, self.dead.append, key)
         vao = entry.vaos.get(program.glo)
         if vao is None:
-            content = [(entry.vbo, "3f", "position")]
-            if "normal" in program:  # attributes a program does not use are optimised away
-                content.append((entry.normals, "3f", "normal"))
+            content = []
+            for name, fmt in ATTRIBUTES.items():
+                if name in program:  # attributes a program does not use are optimised away
+                    if name not in entry.attributes:
+                        data = np.ascontiguousarray(mesh_attribute(mesh, name), np.float32)
+                        entry.attributes[name] = self.ctx.buffer(data)
+                    content.append((entry.attributes[name], fmt, name))
             vao = self.ctx.vertex_array(program, content, index_buffer=entry.ibo, index_element_size=4)
             entry.vaos[program.glo] = vao
         return vao
+
+    def collect(self):
+        while self.dead:
+            self._drop(self.dead.pop())
 
     def _drop(self, key: int):
         entry = self.entries.pop(key, None)
         if entry is not None:
             for vao in entry.vaos.values():
                 vao.release()
-            for buffer in (entry.vbo, entry.normals, entry.ibo):
+            for buffer in list(entry.attributes.values()) + [entry.ibo]:
                 buffer.release()
 
     def release(self):
+        self.dead.clear()
         for key in list(self.entries):
             self._drop(key)
 
@@ -113,3 +142,69 @@ class TargetCache:
         for t in self.targets.values():
             t.release()
         self.targets.clear()
+
+
+GL_TEXTURE_2D = 0x0DE1
+GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T = 0x2802, 0x2803
+GL_TEXTURE_MIN_LOD, GL_TEXTURE_MAX_LOD, GL_TEXTURE_LOD_BIAS = 0x813A, 0x813B, 0x8501
+GL_TEXTURE_BASE_LEVEL, GL_TEXTURE_MAX_LEVEL = 0x813C, 0x813D
+WRAP_MODES = {"repeat": 0x2901, "mirror": 0x8370, "clamp": 0x812F}
+FILTERS = {  # (minification, magnification); bicubic filters in the shader with texelFetch
+    "nearest": (moderngl.NEAREST, moderngl.NEAREST),
+    "bilinear": (moderngl.LINEAR, moderngl.LINEAR),
+    "bicubic": (moderngl.NEAREST, moderngl.NEAREST),
+    "nearest_mipmap": (moderngl.NEAREST_MIPMAP_NEAREST, moderngl.NEAREST),
+    "trilinear": (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR),
+}
+
+
+class TextureCache:
+    """GL textures per Texture object, with every mip level uploaded from the reference's
+    own pyramid (never glGenerateMipmap's, whose filter is up to the driver), and the
+    sampling state (filter, wrap, LOD bias and range) set explicitly."""
+
+    def __init__(self, ctx: moderngl.Context):
+        from .context import gl_function
+
+        self.ctx = ctx
+        self.entries: dict = {}
+        self.dead: list = []
+        self._parameteri = gl_function(ctx, "glTexParameteri", [ctypes.c_uint, ctypes.c_uint, ctypes.c_int])
+        self._parameterf = gl_function(ctx, "glTexParameterf", [ctypes.c_uint, ctypes.c_uint, ctypes.c_float])
+
+    def get(self, texture) -> moderngl.Texture:
+        from reference.texture import texture_levels
+
+        key = id(texture)
+        if key in self.entries:
+            return self.entries[key]
+        levels = texture_levels(texture)
+        base = levels[0]
+        tex = self.ctx.texture((base.shape[1], base.shape[0]), 4, np.ascontiguousarray(base))
+        if len(levels) > 1:
+            tex.build_mipmaps(0, len(levels) - 1)   # allocates the levels; each is overwritten below
+            for k, level in enumerate(levels[1:], start=1):
+                tex.write(np.ascontiguousarray(level), level=k)
+        tex.filter = FILTERS[texture.filter]
+        tex.anisotropy = 1.0
+        tex.use(0)
+        self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, WRAP_MODES[texture.wrap])
+        self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, WRAP_MODES[texture.wrap])
+        self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0)
+        self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, len(levels) - 1)
+        self._parameterf(GL_TEXTURE_2D, GL_TEXTURE_MIN_LOD, texture.min_lod)
+        self._parameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_LOD, texture.max_lod)
+        self._parameterf(GL_TEXTURE_2D, GL_TEXTURE_LOD_BIAS, texture.lod_bias)
+        self.entries[key] = tex
+        weakref.finalize(texture, self.dead.append, key)
+        return tex
+
+    def collect(self):
+        while self.dead:
+            tex = self.entries.pop(self.dead.pop(), None)
+            if tex is not None:
+                tex.release()
+
+    def release(self):
+        self.dead = list(self.entries)
+        self.collect()

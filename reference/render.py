@@ -109,21 +109,29 @@ def _image(flat: np.ndarray, options: RenderOptions) -> np.ndarray:
 @dataclass
 class WorldGeometry:
     """All meshes in world space, concatenated: positions and unit normals (V, 3) float64,
-    faces (T, 3) indices into them (scene triangle ids index the rows), and per-triangle
-    material arrays."""
+    uvs (V, 2) (zeros for meshes without), tangents (V, 4) (xyz in world space, w the
+    handedness), faces (T, 3) indices into them (scene triangle ids index the rows), and
+    per-triangle material arrays."""
 
     positions: np.ndarray
     normals: np.ndarray
+    uvs: np.ndarray
+    tangents: np.ndarray
     faces: np.ndarray
     material: dict
 
     @classmethod
     def of(cls, scene: Scene) -> "WorldGeometry":
-        positions, normals, faces, offset = [], [], [], 0
+        from .texture import mesh_tangents
+
+        positions, normals, uvs, tangents, faces, offset = [], [], [], [], [], 0
         material = {k: [] for k in ("color", "alpha", "ka", "kd", "ks", "shininess")}
         for mesh in scene.meshes:
             positions.append(transforms.transform_points(mesh.model, mesh.positions))
             normals.append(shading.normalize(mesh.normals.astype(np.float64) @ transforms.normal_matrix(mesh.model).T))
+            uvs.append(np.zeros((len(mesh.positions), 2)) if mesh.uvs is None else mesh.uvs.astype(np.float64))
+            t = mesh_tangents(mesh).astype(np.float64)
+            tangents.append(np.column_stack([transforms.transform_vectors(mesh.model, t[:, :3]), t[:, 3]]))
             faces.append(mesh.faces.astype(np.int64) + offset)
             offset += len(mesh.positions)
             m, n = mesh.material, len(mesh.faces)
@@ -131,25 +139,58 @@ class WorldGeometry:
             material["alpha"].append(np.full(n, m.color[3]))
             for k in ("ka", "kd", "ks", "shininess"):
                 material[k].append(np.full(n, getattr(m, k)))
-        return cls(np.concatenate(positions), np.concatenate(normals), np.concatenate(faces),
+        return cls(*(np.concatenate(a) for a in (positions, normals, uvs, tangents, faces)),
                    {k: np.concatenate(v) for k, v in material.items()})
 
 
-def source_barycentrics(r: Rasterized, winners: np.ndarray) -> np.ndarray:
-    """Perspective-correct barycentric weights (N, 3) of the pixel centres of the given
-    winning fragments with respect to their scene triangle's three vertices: screen-space
-    weights of the (possibly clipped) triangle, made perspective-correct with its corners'
-    clip w, then carried through the clipper's weights back to the source triangle."""
-    tris, frags, g = r.triangles, r.fragments, r.geometry
-    t = frags.t[winners]
-    picked = raster.Fragments(t, frags.i[winners], frags.j[winners], frags.covered[winners], frags.near_edge[winners])
-    screen = raster.barycentrics(tris, picked)
+def pixel_barycentrics(r: Rasterized, t: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Perspective-correct barycentric weights (N, 3) of the centres of pixels (i, j) with
+    respect to the scene triangle behind rasterized triangle t: screen-space weights of
+    the (possibly clipped) triangle, extended outside it where the pixel is (helper
+    pixels), made perspective-correct with its corners' clip w, then carried through the
+    clipper's weights back to the source triangle's vertices."""
+    tris, g = r.triangles, r.geometry
+    none = np.zeros(len(t), bool)
+    screen = raster.barycentrics(tris, raster.Fragments(t, i, j, none, none))
     clipped = tris.order[t]
     slots = tris.slots[t]
     w = np.take_along_axis(g.clipped[clipped, :, 3], slots, axis=1).astype(np.float64)
     corner_weights = np.take_along_axis(g.weights[clipped], slots[..., None], axis=1).astype(np.float64)
-    b = raster.perspective_correct(screen, w)
-    return np.einsum("nc,ncv->nv", b, corner_weights)
+    return np.einsum("nc,ncv->nv", raster.perspective_correct(screen, w), corner_weights)
+
+
+def interpolate(b: np.ndarray, vertex_values: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Σ_k b_k·value(vertex k) for each pixel's triangle (faces (N, 3))."""
+    return np.einsum("nv,nvc->nc", b, vertex_values[faces])
+
+
+def sample_textures(scene: Scene, r: Rasterized, world: WorldGeometry, tri, winners, b, attribute: str):
+    """RGBA texels (N, 4) of each visible pixel's colour texture or normal map (ones where
+    its material has none). Mipmapped filters get the level of detail from coarse
+    derivatives per 2×2 quad, taken at the quad's lower-left pixel with the triangle's
+    plane extended to the helper pixels: du/dx = u(x0+1, y0) − u(x0, y0), du/dy = u(x0, y0+1) − u(x0, y0)."""
+    from .texture import level_of_detail, sample
+
+    out = np.ones((len(tri), 4))
+    frags = r.fragments
+    mesh_of = r.geometry.mesh_of_triangle[tri]
+    for k, mesh in enumerate(scene.meshes):
+        texture = getattr(mesh.material, attribute)
+        sel = np.flatnonzero(mesh_of == k)
+        if texture is None or not len(sel):
+            continue
+        faces = world.faces[tri[sel]]
+        uv = interpolate(b[sel], world.uvs, faces)
+        lod = None
+        if texture.mipmapped:
+            t = frags.t[winners[sel]]
+            x0, y0 = frags.i[winners[sel]] & ~1, frags.j[winners[sel]] & ~1
+            at = [interpolate(pixel_barycentrics(r, t, x0 + dx, y0 + dy), world.uvs, faces)
+                  for dx, dy in ((0, 0), (1, 0), (0, 1))]
+            ddx, ddy = at[1] - at[0], at[2] - at[0]
+            lod = level_of_detail(texture, ddx[:, 0], ddx[:, 1], ddy[:, 0], ddy[:, 1])
+        out[sel] = sample(texture, uv[:, 0], uv[:, 1], lod)
+    return out
 
 
 def shade(scene: Scene, options: RenderOptions, r: Rasterized, ids: np.ndarray) -> np.ndarray:
@@ -157,41 +198,53 @@ def shade(scene: Scene, options: RenderOptions, r: Rasterized, ids: np.ndarray) 
     cost follows the pixels, not the overdraw."""
     hit = ids >= 0
     tri = ids[hit]
-    if options.shading == "unlit":
-        colors = np.array([m.material.color for m in scene.meshes]).reshape(-1, 4)
-        return colors[r.geometry.mesh_of_triangle[tri]]
+    winners = r.zbuffer.winner[hit]
     world = WorldGeometry.of(scene)
+    textured = any(m.material.texture or m.material.normal_map for m in scene.meshes)
+    b = pixel_barycentrics(r, r.fragments.t[winners], r.fragments.i[winners], r.fragments.j[winners]) \
+        if textured or options.shading in ("gouraud", "phong") else None
+    texel = sample_textures(scene, r, world, tri, winners, b, "texture") if textured else np.ones((len(tri), 4))
+    mat = world.material
+    alpha = mat["alpha"][tri] * texel[:, 3]
+    if options.shading == "unlit":
+        return np.column_stack([mat["color"][tri] * texel[:, :3], alpha])
     lights = shading.LightArrays.from_lights(scene.lights)
     eye = eye_position(scene)
     blinn = options.specular == "blinn-phong"
-    mat = world.material
+    faces = world.faces[tri]
     if options.shading == "flat":
         # One evaluation per visible triangle: face normal, at the centroid.
         visible, inverse = np.unique(tri, return_inverse=True)
-        faces = world.faces[visible]
         m = {k: v[visible] for k, v in mat.items()}
-        lit = shading.phong_lighting(shading.face_centroids(world.positions, faces),
-                                     shading.face_normals(world.positions, faces), eye, m, lights, blinn)[inverse]
+        lit = shading.phong_lighting(shading.face_centroids(world.positions, world.faces[visible]),
+                                     shading.face_normals(world.positions, world.faces[visible]),
+                                     eye, m, lights, blinn)[inverse]
+        lit = np.clip(lit, 0.0, 1.0) * texel[:, :3]          # GL_MODULATE
     elif options.shading == "gouraud":
         # Lighting at the vertices of the visible triangles, colours interpolated.
-        faces = world.faces[tri]
         m = {k: np.repeat(v[tri], 3, axis=0) for k, v in mat.items()}
         vertex_colors = shading.phong_lighting(world.positions[faces.ravel()], world.normals[faces.ravel()],
                                                eye, m, lights, blinn).reshape(-1, 3, 3)
-        b = source_barycentrics(r, r.zbuffer.winner[hit])
-        lit = np.einsum("nv,nvc->nc", b, vertex_colors)
+        lit = np.clip(np.einsum("nv,nvc->nc", b, vertex_colors), 0.0, 1.0) * texel[:, :3]
     else:
-        # Phong: interpolate position and normal, renormalise, light every pixel.
-        faces = world.faces[tri]
-        b = source_barycentrics(r, r.zbuffer.winner[hit])
-        position = np.einsum("nv,nvc->nc", b, world.positions[faces])
-        normal = np.einsum("nv,nvc->nc", b, world.normals[faces])
+        # Phong: interpolate position and normal, renormalise (perturb), light every pixel.
+        position = interpolate(b, world.positions, faces)
+        normal = shading.normalize(interpolate(b, world.normals, faces))
+        if any(mesh.material.normal_map for mesh in scene.meshes):
+            from .texture import perturbed_normal
+
+            mapped = np.array([mesh.material.normal_map is not None for mesh in scene.meshes])[
+                r.geometry.mesh_of_triangle[tri]]
+            normal_texel = sample_textures(scene, r, world, tri, winners, b, "normal_map")
+            tangent = interpolate(b, world.tangents, faces)
+            normal[mapped] = perturbed_normal(normal[mapped], tangent[mapped], normal_texel[mapped])
         m = {k: v[tri] for k, v in mat.items()}
+        m["color"] = m["color"] * texel[:, :3]
         lit = shading.phong_lighting(position, normal, eye, m, lights, blinn)
     lit = np.clip(lit, 0.0, 1.0)
     if options.color_space == "srgb":
         lit = shading.linear_to_srgb(lit)
-    return np.column_stack([lit, mat["alpha"][tri]])
+    return np.column_stack([lit, alpha])
 
 
 def render(scene: Scene, options: RenderOptions | None = None) -> Frame:

@@ -38,22 +38,125 @@ def _matrix(m, name: str) -> np.ndarray:
     return _frozen(a)
 
 
+FILTERS = ("nearest", "bilinear", "bicubic", "nearest_mipmap", "trilinear")
+WRAPS = ("repeat", "mirror", "clamp")
+MIPMAPPED_FILTERS = ("nearest_mipmap", "trilinear")
+
+
+@dataclass(frozen=True)
+class Texture:
+    """An RGBA8 image and how to sample it.
+
+    image (H, W, 4) uint8 with row 0 at the top of the picture, as images are stored;
+    texture coordinates follow GL: (0, 0) is the picture's bottom-left corner, (1, 1)
+    its top-right. filter: "nearest" | "bilinear" | "bicubic" (Catmull-Rom) |
+    "nearest_mipmap" | "trilinear"; wrap: "repeat" | "mirror" | "clamp" (to edge);
+    lod_bias is added to the level of detail, which is then clamped to
+    [min_lod, max_lod] (mipmapped filters only).
+    """
+
+    image: np.ndarray
+    filter: str = "bilinear"
+    wrap: str = "repeat"
+    lod_bias: float = 0.0
+    min_lod: float = 0.0
+    max_lod: float = 1000.0
+    name: str = "texture"
+
+    def __post_init__(self):
+        where = f"texture {self.name!r}"
+        image = np.asarray(self.image)
+        if image.ndim == 2:
+            image = image[..., None]
+        if image.ndim != 3 or image.shape[2] not in (1, 2, 3, 4) or min(image.shape[:2]) < 1:
+            raise ValueError(f"{where}: image must be (H, W), (H, W, 3) or (H, W, 4), got shape {image.shape}")
+        if image.dtype != np.uint8:
+            if not np.issubdtype(image.dtype, np.floating) or not np.all(np.isfinite(image)):
+                raise ValueError(f"{where}: image must be uint8, or finite floats in [0, 1]; got {image.dtype}")
+            image = np.rint(np.clip(image, 0, 1) * 255).astype(np.uint8)
+        channels = image.shape[2]
+        if channels == 1:
+            image = np.repeat(image, 3, axis=2)
+        elif channels == 2:  # grey + alpha
+            image = np.concatenate([np.repeat(image[..., :1], 3, axis=2), image[..., 1:]], axis=2)
+        if image.shape[2] == 3:
+            image = np.concatenate([image, np.full(image.shape[:2] + (1,), 255, np.uint8)], axis=2)
+        if self.filter not in FILTERS:
+            raise ValueError(f"{where}: filter must be one of {FILTERS}, got {self.filter!r}")
+        if self.wrap not in WRAPS:
+            raise ValueError(f"{where}: wrap must be one of {WRAPS}, got {self.wrap!r}")
+        for name in ("lod_bias", "min_lod", "max_lod"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"{where}: {name} must be finite")
+        if self.min_lod > self.max_lod:
+            raise ValueError(f"{where}: min_lod {self.min_lod} is above max_lod {self.max_lod}")
+        object.__setattr__(self, "image", _frozen(image))
+
+    __hash__ = object.__hash__
+    __eq__ = object.__eq__
+
+    @classmethod
+    def load(cls, path, **options) -> "Texture":
+        """Read a PNG, JPEG or any image Pillow reads; options as for Texture."""
+        from PIL import Image, UnidentifiedImageError
+
+        path = os.fspath(path)
+        if not os.path.exists(path):
+            raise FileNotFoundError(f"texture file not found: {path}")
+        try:
+            with Image.open(path) as img:
+                image = np.asarray(img.convert("RGBA"))
+        except (UnidentifiedImageError, OSError, ValueError) as exc:
+            raise ValueError(f"{path}: cannot read this texture image ({exc})") from None
+        return cls(image=image, name=os.path.basename(path), **options)
+
+    def with_(self, **changes) -> "Texture":
+        """A copy with some fields replaced (e.g. texture.with_(filter="nearest"))."""
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def texels(self) -> np.ndarray:
+        """The image as the GPU stores it: row 0 is v = 0, the bottom of the picture."""
+        return self.image[::-1]
+
+    @property
+    def size(self) -> tuple:
+        """(width, height) in texels."""
+        return self.image.shape[1], self.image.shape[0]
+
+    @property
+    def mipmapped(self) -> bool:
+        return self.filter in MIPMAPPED_FILTERS
+
+
 @dataclass(frozen=True)
 class Material:
     """Surface appearance for the Phong model: a colour C (RGB or RGBA, linear, 0..1) and
     the coefficients k_a, k_d, k_s and the shininess p. Ambient and diffuse reflection
     are tinted by C, the specular highlight is the light's colour:
     I = Σ_lights k_a·C·I_a + k_d·C·I_d·max(n·l, 0) + k_s·I_s·max(r·v, 0)^p.
-    The unlit mode draws C itself."""
+    The unlit mode draws C itself.
+
+    texture: a colour Texture that multiplies C (needs mesh uvs). Phong shading lights
+    with C·texel; flat and Gouraud shading, whose lighting is not per pixel, multiply the
+    lit colour by the texel (as fixed-function GL_MODULATE does).
+    normal_map: a tangent-space normal map (RGB = (n + 1) / 2) perturbing the normal in
+    Phong shading."""
 
     color: tuple = (0.8, 0.8, 0.8, 1.0)
     ka: float = 0.15
     kd: float = 0.75
     ks: float = 0.35
     shininess: float = 32.0
+    texture: Texture | None = None
+    normal_map: Texture | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "color", _rgba(self.color, "Material.color"))
+        for name in ("texture", "normal_map"):
+            t = getattr(self, name)
+            if t is not None and not isinstance(t, Texture):
+                raise TypeError(f"Material.{name} must be a Texture, got {type(t).__name__}")
         for name in ("ka", "kd", "ks", "shininess"):
             v = getattr(self, name)
             if not isinstance(v, (int, float, np.floating, np.integer)) or not math.isfinite(v) or v < 0:
@@ -145,6 +248,9 @@ class Mesh:
             uvs = _frozen(uvs)
         if not isinstance(self.material, Material):
             raise TypeError(f"{where}: material must be a Material, got {type(self.material).__name__}")
+        if uvs is None and (self.material.texture or self.material.normal_map):
+            raise ValueError(f"{where}: its material has a texture but the mesh has no uvs; give uvs, or generate "
+                             f"them with reference.texture.spherical_uvs / planar_uvs / cylindrical_uvs")
 
         object.__setattr__(self, "positions", _frozen(positions))
         object.__setattr__(self, "faces", _frozen(faces))

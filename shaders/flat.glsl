@@ -2,23 +2,28 @@
 // Program "flat": one normal per triangle (the face normal of its world-space vertices),
 // lighting evaluated once per triangle at its centroid, in the geometry shader, so that
 // every pixel of the triangle gets the same colour whichever vertex would provoke.
+// A colour texture multiplies the lit colour per pixel (GL_MODULATE).
 // Twin: reference.render (shading="flat").
 //
 // Interface:
-//   attribute  location 0  vec3 position
-//   uniform    mat4 mvp, mat4 model; int triangle_offset; the lighting uniforms of include/lighting.glsl
+//   attribute  location 0  vec3 position;  location 2  vec2 uv
+//   uniform    mat4 mvp, mat4 model; int triangle_offset; the uniforms of include/lighting.glsl
+//              and include/texture.glsl
 //   output     location 0  vec4 frag_color;  location 1  int frag_triangle_id
 
 #if defined VERTEX_SHADER
 
 layout(location = 0) in vec3 position;
+layout(location = 2) in vec2 uv;
 uniform mat4 mvp;
 uniform mat4 model;
 out vec3 v_world;
+out vec2 v_uv;
 
 void main() {
     gl_Position = mvp * vec4(position, 1.0);
     v_world = (model * vec4(position, 1.0)).xyz;
+    v_uv = uv;
 }
 
 #elif defined GEOMETRY_SHADER
@@ -27,16 +32,19 @@ void main() {
 layout(triangles) in;
 layout(triangle_strip, max_vertices = 3) out;
 in vec3 v_world[];
-flat out vec4 g_color;
+in vec2 v_uv[];
+flat out vec3 g_lit;
+out vec2 g_uv;
 
 void main() {
     vec3 n = normalize(cross(v_world[1] - v_world[0], v_world[2] - v_world[0]));
     vec3 center = (v_world[0] + v_world[1] + v_world[2]) / 3.0;
-    vec4 color = output_color(phong_lighting(center, n));
+    vec3 lit = phong_lighting(center, n, material_color.rgb);
     for (int i = 0; i < 3; ++i) {
         gl_Position = gl_in[i].gl_Position;
         gl_PrimitiveID = gl_PrimitiveIDIn;
-        g_color = color;
+        g_lit = lit;
+        g_uv = v_uv[i];
         EmitVertex();
     }
     EndPrimitive();
@@ -44,13 +52,17 @@ void main() {
 
 #elif defined FRAGMENT_SHADER
 
+#include "lighting.glsl"
+#include "texture.glsl"
 uniform int triangle_offset;
-flat in vec4 g_color;
+flat in vec3 g_lit;
+in vec2 g_uv;
 layout(location = 0) out vec4 frag_color;
 layout(location = 1) out int frag_triangle_id;
 
 void main() {
-    frag_color = g_color;
+    vec4 texel = sample_color_texture(g_uv);
+    frag_color = output_color(clamp(g_lit, 0.0, 1.0) * texel.rgb, material_color.a * texel.a);
     frag_triangle_id = triangle_offset + gl_PrimitiveID;
 }
 

@@ -1,11 +1,12 @@
 #version 330 core
 // Program "gouraud": lighting at the vertices (vertex normals), colours interpolated
-// perspective-correct across the triangle. Twin: reference.render (shading="gouraud").
+// perspective-correct across the triangle; a colour texture multiplies the interpolated
+// colour per pixel (GL_MODULATE). Twin: reference.render (shading="gouraud").
 //
 // Interface:
-//   attribute  location 0  vec3 position;  location 1  vec3 normal
+//   attribute  location 0  vec3 position;  location 1  vec3 normal;  location 2  vec2 uv
 //   uniform    mat4 mvp, mat4 model, mat3 normal_matrix; int triangle_offset;
-//              the lighting uniforms of include/lighting.glsl
+//              the uniforms of include/lighting.glsl and include/texture.glsl
 //   output     location 0  vec4 frag_color;  location 1  int frag_triangle_id
 
 #if defined VERTEX_SHADER
@@ -13,27 +14,33 @@
 #include "lighting.glsl"
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
+layout(location = 2) in vec2 uv;
 uniform mat4 mvp;
 uniform mat4 model;
 uniform mat3 normal_matrix;
 out vec3 v_color;
+out vec2 v_uv;
 
 void main() {
     gl_Position = mvp * vec4(position, 1.0);
     vec3 world = (model * vec4(position, 1.0)).xyz;
-    v_color = phong_lighting(world, normalize(normal_matrix * normal));
+    v_color = phong_lighting(world, normalize(normal_matrix * normal), material_color.rgb);
+    v_uv = uv;
 }
 
 #elif defined FRAGMENT_SHADER
 
 #include "lighting.glsl"
+#include "texture.glsl"
 uniform int triangle_offset;
 in vec3 v_color;
+in vec2 v_uv;
 layout(location = 0) out vec4 frag_color;
 layout(location = 1) out int frag_triangle_id;
 
 void main() {
-    frag_color = output_color(v_color);
+    vec4 texel = sample_color_texture(v_uv);
+    frag_color = output_color(clamp(v_color, 0.0, 1.0) * texel.rgb, material_color.a * texel.a);
     frag_triangle_id = triangle_offset + gl_PrimitiveID;
 }
 

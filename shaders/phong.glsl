@@ -1,40 +1,65 @@
 #version 330 core
 // Program "phong": world position and normal interpolated perspective-correct,
-// the normal renormalised, lighting per pixel. Twin: reference.render (shading="phong").
+// the normal renormalised (and perturbed by a normal map), lighting per pixel with the
+// surface colour C·texel. Twin: reference.render (shading="phong").
 //
 // Interface:
-//   attribute  location 0  vec3 position;  location 1  vec3 normal
+//   attribute  location 0  vec3 position;  location 1  vec3 normal;  location 2  vec2 uv;
+//              location 3  vec4 tangent (xyz along increasing u, w = handedness)
 //   uniform    mat4 mvp, mat4 model, mat3 normal_matrix; int triangle_offset;
-//              the lighting uniforms of include/lighting.glsl
+//              the uniforms of include/lighting.glsl and include/texture.glsl
 //   output     location 0  vec4 frag_color;  location 1  int frag_triangle_id
 
 #if defined VERTEX_SHADER
 
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
+layout(location = 2) in vec2 uv;
+layout(location = 3) in vec4 tangent;
 uniform mat4 mvp;
 uniform mat4 model;
 uniform mat3 normal_matrix;
 out vec3 v_world;
 out vec3 v_normal;
+out vec2 v_uv;
+out vec4 v_tangent;
 
 void main() {
     gl_Position = mvp * vec4(position, 1.0);
     v_world = (model * vec4(position, 1.0)).xyz;
     v_normal = normal_matrix * normal;
+    v_uv = uv;
+    v_tangent = vec4(mat3(model) * tangent.xyz, tangent.w);
 }
 
 #elif defined FRAGMENT_SHADER
 
 #include "lighting.glsl"
+#include "texture.glsl"
 uniform int triangle_offset;
 in vec3 v_world;
 in vec3 v_normal;
+in vec2 v_uv;
+in vec4 v_tangent;
 layout(location = 0) out vec4 frag_color;
 layout(location = 1) out int frag_triangle_id;
 
+// n' = normalize(m.x T + m.y B + m.z n), m = 2 texel - 1, B = w (n x T): tangent space to world.
+vec3 perturbed_normal(vec3 n, vec4 tangent, vec3 texel) {
+    vec3 t = normalize(tangent.xyz);
+    vec3 b = tangent.w * cross(n, t);
+    vec3 m = 2.0 * texel - 1.0;
+    return normalize(m.x * t + m.y * b + m.z * n);
+}
+
 void main() {
-    frag_color = output_color(phong_lighting(v_world, normalize(v_normal)));
+    vec3 n = normalize(v_normal);
+    if (has_normal_texture == 1) {
+        n = perturbed_normal(n, v_tangent, sample_normal_texture(v_uv).rgb);
+    }
+    vec4 texel = sample_color_texture(v_uv);
+    vec3 lit = phong_lighting(v_world, n, material_color.rgb * texel.rgb);
+    frag_color = output_color(lit, material_color.a * texel.a);
     frag_triangle_id = triangle_offset + gl_PrimitiveID;
 }
 

@@ -101,7 +101,7 @@ def test_missing_program_and_include(renderer, tmp_path):
 
 
 def test_a_user_program_replaces_one_of_ours(tmp_path):
-    text = (gl.programs.SHADER_DIR / "unlit.glsl").read_text().replace("frag_color = color;",
+    text = (gl.programs.SHADER_DIR / "unlit.glsl").read_text().replace("frag_color = color * sample_color_texture(v_uv);",
                                                                          "frag_color = vec4(1.0) - color;")
     path = tmp_path / "inverted.glsl"
     path.write_text(text)
@@ -125,7 +125,8 @@ def test_uploads_are_cached_per_mesh(renderer):
     import gc
 
     gc.collect()
-    assert key not in renderer.meshes.entries   # released with the mesh
+    renderer.render(Scene(), options)            # releases happen inside the renderer's context
+    assert key not in renderer.meshes.entries
 
 
 def test_frame_layout_row_zero_is_the_top(renderer):

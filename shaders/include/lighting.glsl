@@ -10,7 +10,7 @@
 //   vec3  light_radiance[MAX_LIGHTS]        colour * intensity: I_a = I_d = I_s
 //   vec3  light_attenuation[MAX_LIGHTS]     constant, linear, quadratic (point lights)
 //   vec3  eye_position                      world-space camera position
-//   vec4  material_color                    C (linear RGBA)
+//   vec4  material_color                    C (linear RGBA); programs pass C (times a texel) in
 //   float material_ka, material_kd, material_ks, material_shininess
 //   int   blinn_phong                       1: specular from n.h instead of r.v
 //   int   srgb_output                       1: encode the final colour with the sRGB curve
@@ -65,10 +65,9 @@ vec3 specular_term(float ks, float shininess, vec3 radiance, vec3 n, vec3 l, vec
     return ks * pow(max(cosine, 0.0), shininess) * radiance;
 }
 
-// The local illumination at world position p with unit normal n.
-vec3 phong_lighting(vec3 p, vec3 n) {
+// The local illumination at world position p with unit normal n and surface colour C.
+vec3 phong_lighting(vec3 p, vec3 n, vec3 color) {
     vec3 v = normalize(eye_position - p);
-    vec3 color = material_color.rgb;
     vec3 total = vec3(0.0);
     for (int k = 0; k < light_count; ++k) {
         float attenuation;
@@ -88,8 +87,8 @@ vec3 linear_to_srgb(vec3 c) {
     return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, greaterThan(c, vec3(0.0031308)));
 }
 
-// The colour written to the framebuffer: clamped, optionally sRGB-encoded, with C's alpha.
-vec4 output_color(vec3 lit) {
+// The colour written to the framebuffer: clamped, optionally sRGB-encoded.
+vec4 output_color(vec3 lit, float alpha) {
     vec3 c = clamp(lit, 0.0, 1.0);
-    return vec4(srgb_output == 1 ? linear_to_srgb(c) : c, material_color.a);
+    return vec4(srgb_output == 1 ? linear_to_srgb(c) : c, alpha);
 }

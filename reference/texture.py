@@ -1,0 +1,264 @@
+"""Texture mapping: parameterisations, wrap modes, the filters (nearest, bilinear, bicubic,
+nearest-mipmap, trilinear), mip chains and the level of detail, tangent frames for
+normal maps.
+
+Conventions (GL's): texture coordinate u runs along the texel rows, v along the columns
+from the bottom of the picture; texel (i, j) has its centre at ((i + ½)/W, (j + ½)/H).
+Samples are float RGBA in [0, 1] (texel / 255).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .scene import Texture
+
+# --- Parameterisations, for meshes without uvs -------------------------------------------------
+
+
+def _centred(positions, centre):
+    p = np.asarray(positions, dtype=np.float64)
+    c = (p.min(axis=0) + p.max(axis=0)) / 2 if centre is None else np.asarray(centre, dtype=np.float64)
+    return p - c
+
+
+def planar_uvs(positions, axis: int = 2) -> np.ndarray:
+    """Project onto the plane normal to `axis` (0, 1, 2 = x, y, z); the bounding
+    rectangle maps to [0, 1]²."""
+    p = np.asarray(positions, dtype=np.float64)
+    a, b = [k for k in range(3) if k != axis]
+    uv = p[:, [a, b]]
+    lo, hi = uv.min(axis=0), uv.max(axis=0)
+    return (uv - lo) / np.where(hi > lo, hi - lo, 1.0)
+
+
+def spherical_uvs(positions, centre=None) -> np.ndarray:
+    """Longitude and latitude about `centre` (default: the bounding-box centre), y up:
+    u = ½ + atan2(x, z)/2π, v = ½ + asin(y/r)/π."""
+    p = _centred(positions, centre)
+    r = np.maximum(np.linalg.norm(p, axis=1), 1e-12)
+    return np.column_stack([0.5 + np.arctan2(p[:, 0], p[:, 2]) / (2 * np.pi),
+                            0.5 + np.arcsin(np.clip(p[:, 1] / r, -1, 1)) / np.pi])
+
+
+def cylindrical_uvs(positions, centre=None) -> np.ndarray:
+    """Angle about the y axis through `centre`, and height scaled to [0, 1]:
+    u = ½ + atan2(x, z)/2π, v = (y − y_min)/(y_max − y_min)."""
+    p = _centred(positions, centre)
+    y = p[:, 1]
+    span = y.max() - y.min()
+    return np.column_stack([0.5 + np.arctan2(p[:, 0], p[:, 2]) / (2 * np.pi),
+                            (y - y.min()) / (span if span > 0 else 1.0)])
+
+
+# --- Mip chains ----------------------------------------------------------------------------------
+
+
+def mip_chain(texels: np.ndarray) -> list:
+    """The mip pyramid of (H, W, 4) uint8 texels down to 1×1. Each level is the 2×2 box
+    average of the one above, rounded to nearest: (a + b + c + d + 2) // 4. Sizes halve
+    rounding down, as GL's do (a 300×200 level is followed by 150×100, 75×50, 37×25, ...):
+    with an odd size the last row or column of the level above is left out of the
+    average, so every level is an exact 2×2 box filter of texels that exist."""
+    levels = [np.asarray(texels, dtype=np.uint8)]
+    while levels[-1].shape[0] > 1 or levels[-1].shape[1] > 1:
+        above = levels[-1].astype(np.uint16)
+        h, w = max(above.shape[0] // 2, 1), max(above.shape[1] // 2, 1)
+        rows = [0, 0] if above.shape[0] == 1 else [0, 1]   # a 1-texel side is averaged with itself
+        cols = [0, 0] if above.shape[1] == 1 else [0, 1]
+        total = sum(above[r::2][:h][:, c::2][:, :w] for r in rows for c in cols)
+        levels.append(((total + 2) // 4).astype(np.uint8))
+    return levels
+
+
+def storage_overhead(levels) -> float:
+    """Texels of all levels below the base, as a fraction of the base: → 1/3 for squares."""
+    base = levels[0].shape[0] * levels[0].shape[1]
+    return sum(l.shape[0] * l.shape[1] for l in levels[1:]) / base
+
+
+_CHAINS: dict = {}
+
+
+def texture_levels(texture: Texture) -> list:
+    """The mip chain of a Texture (level 0 only for unmipmapped filters), cached per Texture."""
+    key = id(texture)
+    if key not in _CHAINS:
+        import weakref
+
+        _CHAINS[key] = mip_chain(texture.texels) if texture.mipmapped else [np.asarray(texture.texels)]
+        weakref.finalize(texture, _CHAINS.pop, key, None)
+    return _CHAINS[key]
+
+
+# --- Wrap modes ---------------------------------------------------------------------------------
+
+
+def wrap_index(i: np.ndarray, n: int, mode: str) -> np.ndarray:
+    """Texel index i (any integer) into 0..n−1: repeat (i mod n), mirror (mirrored repeat:
+    0..n−1, then n−1..0, ...), clamp (to the edge texel)."""
+    if mode == "repeat":
+        return np.mod(i, n)
+    if mode == "mirror":
+        m = np.mod(i, 2 * n)
+        return np.where(m < n, m, 2 * n - 1 - m)
+    if mode == "clamp":
+        return np.clip(i, 0, n - 1)
+    raise ValueError(f"unknown wrap mode {mode!r}")
+
+
+def _fetch(level: np.ndarray, i, j, wrap: str) -> np.ndarray:
+    h, w = level.shape[:2]
+    return level[wrap_index(j, h, wrap), wrap_index(i, w, wrap)].astype(np.float64) / 255.0
+
+
+# --- Filters ------------------------------------------------------------------------------------
+
+
+def sample_nearest(level: np.ndarray, u, v, wrap: str) -> np.ndarray:
+    """The texel whose square contains (u·W, v·H): i = ⌊u·W⌋, j = ⌊v·H⌋."""
+    h, w = level.shape[:2]
+    return _fetch(level, np.floor(u * w).astype(np.int64), np.floor(v * h).astype(np.int64), wrap)
+
+
+def sample_bilinear(level: np.ndarray, u, v, wrap: str) -> np.ndarray:
+    """The four texels around (u·W − ½, v·H − ½): two lerps along s, then one along t."""
+    h, w = level.shape[:2]
+    x, y = u * w - 0.5, v * h - 0.5
+    i, j = np.floor(x).astype(np.int64), np.floor(y).astype(np.int64)
+    a, b = (x - i)[:, None], (y - j)[:, None]
+    bottom = (1 - a) * _fetch(level, i, j, wrap) + a * _fetch(level, i + 1, j, wrap)
+    top = (1 - a) * _fetch(level, i, j + 1, wrap) + a * _fetch(level, i + 1, j + 1, wrap)
+    return (1 - b) * bottom + b * top
+
+
+def cubic_weights(t: np.ndarray, a: float = -0.5) -> np.ndarray:
+    """Keys' cubic convolution weights (Catmull-Rom for a = −½) of the four taps at
+    distances 1 + t, t, 1 − t, 2 − t from the sample:
+    k(x) = (a+2)|x|³ − (a+3)|x|² + 1 for |x| <= 1, a|x|³ − 5a|x|² + 8a|x| − 4a for 1 < |x| < 2."""
+    def near(x):
+        return (a + 2) * x ** 3 - (a + 3) * x ** 2 + 1
+
+    def far(x):
+        return a * x ** 3 - 5 * a * x ** 2 + 8 * a * x - 4 * a
+
+    return np.stack([far(1 + t), near(t), near(1 - t), far(2 - t)], axis=-1)
+
+
+def sample_bicubic(level: np.ndarray, u, v, wrap: str) -> np.ndarray:
+    """Catmull-Rom on the 4×4 texels around (u·W − ½, v·H − ½); may overshoot [0, 1]."""
+    h, w = level.shape[:2]
+    x, y = u * w - 0.5, v * h - 0.5
+    i, j = np.floor(x).astype(np.int64), np.floor(y).astype(np.int64)
+    wx, wy = cubic_weights(x - i), cubic_weights(y - j)
+    out = np.zeros((len(u), 4))
+    for m in range(4):
+        row = sum(wx[:, n, None] * _fetch(level, i + n - 1, j + m - 1, wrap) for n in range(4))
+        out += wy[:, m, None] * row
+    return out
+
+
+def level_of_detail(texture: Texture, dudx, dvdx, dudy, dvdy) -> np.ndarray:
+    """λ = log2 ρ + bias, clamped to [min_lod, max_lod], with ρ the larger of the
+    footprint's two side lengths in texels: ρ = max(|(du, dv)/dx|, |(du, dv)/dy|)."""
+    w, h = texture.size
+    rho = np.maximum(np.hypot(dudx * w, dvdx * h), np.hypot(dudy * w, dvdy * h))
+    with np.errstate(divide="ignore"):
+        lam = np.log2(rho) + texture.lod_bias
+    return np.clip(lam, texture.min_lod, texture.max_lod)
+
+
+def sample(texture: Texture, u, v, lod=None) -> np.ndarray:
+    """Sample `texture` at (u, v) with its filter; mipmapped filters need `lod` (λ).
+
+    nearest_mipmap (GL_NEAREST_MIPMAP_NEAREST): λ <= ½ magnifies or barely minifies, level
+    0; otherwise level ⌈λ + ½⌉ − 1, the nearest one, clamped to the last.
+    trilinear (GL_LINEAR_MIPMAP_LINEAR): λ <= 0, bilinear on level 0; otherwise bilinear
+    on levels ⌊λ⌋ and ⌊λ⌋ + 1 (clamped to the last), blended by frac(λ)."""
+    u, v = np.asarray(u, np.float64), np.asarray(v, np.float64)
+    levels = texture_levels(texture)
+    wrap = texture.wrap
+    if texture.filter == "nearest":
+        return sample_nearest(levels[0], u, v, wrap)
+    if texture.filter == "bilinear":
+        return sample_bilinear(levels[0], u, v, wrap)
+    if texture.filter == "bicubic":
+        return sample_bicubic(levels[0], u, v, wrap)
+    if lod is None:
+        raise ValueError(f"filter {texture.filter!r} needs the level of detail")
+    last = len(levels) - 1
+    out = np.zeros((len(u), 4))
+    if texture.filter == "nearest_mipmap":
+        d = np.clip(np.ceil(lod + 0.5) - 1, 0, last).astype(int)
+        d[lod <= 0.5] = 0
+        for k in np.unique(d):
+            sel = d == k
+            out[sel] = sample_nearest(levels[k], u[sel], v[sel], wrap)
+        return out
+    d1 = np.clip(np.floor(np.maximum(lod, 0)), 0, last).astype(int)
+    d2 = np.minimum(d1 + 1, last)
+    frac = np.where((lod > 0) & (d1 < last), lod - np.floor(lod), 0.0)[:, None]
+    for k1 in np.unique(d1):
+        sel = d1 == k1
+        a = sample_bilinear(levels[k1], u[sel], v[sel], wrap)
+        b = sample_bilinear(levels[d2[sel][0]], u[sel], v[sel], wrap)
+        out[sel] = (1 - frac[sel]) * a + frac[sel] * b
+    return out
+
+
+# --- Normal maps ----------------------------------------------------------------------------------
+
+
+def vertex_tangents(positions, normals, uvs, faces) -> np.ndarray:
+    """Per-vertex tangents (N, 4) for tangent-space normal maps: the direction of
+    increasing u on each face, T = (e1·Δv2 − e2·Δv1) / (Δu1·Δv2 − Δu2·Δv1), summed over
+    the faces of a vertex, made orthogonal to the normal (Gram-Schmidt) and normalised;
+    w = ±1 is the handedness, so that the bitangent is B = w·(n × T)."""
+    p = np.asarray(positions, np.float64)
+    n = np.asarray(normals, np.float64)
+    uv = np.asarray(uvs, np.float64)
+    f = np.asarray(faces)
+    e1, e2 = p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]]
+    d1, d2 = uv[f[:, 1]] - uv[f[:, 0]], uv[f[:, 2]] - uv[f[:, 0]]
+    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
+    r = np.divide(1.0, det, out=np.zeros_like(det), where=np.abs(det) > 1e-20)[:, None]
+    t_face = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * r
+    b_face = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * r
+    t, b = np.zeros_like(p), np.zeros_like(p)
+    for k in range(3):
+        np.add.at(t, f[:, k], t_face)
+        np.add.at(b, f[:, k], b_face)
+    t -= n * np.einsum("ij,ij->i", n, t)[:, None]
+    length = np.linalg.norm(t, axis=1, keepdims=True)
+    fallback = np.cross(n, np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]]))
+    t = np.where(length > 1e-12, t / np.maximum(length, 1e-300), fallback / np.linalg.norm(fallback, axis=1,
+                                                                                             keepdims=True))
+    w = np.where(np.einsum("ij,ij->i", np.cross(n, t), b) < 0, -1.0, 1.0)
+    return np.column_stack([t, w])
+
+
+def mesh_tangents(mesh) -> np.ndarray:
+    """Tangents of a Mesh (float32 (N, 4)), cached per Mesh; zeros if it has no uvs."""
+    key = ("tangents", id(mesh))
+    if key not in _CHAINS:
+        import weakref
+
+        if mesh.uvs is None:
+            t = np.zeros((len(mesh.positions), 4), np.float32)
+        else:
+            t = vertex_tangents(mesh.positions, mesh.normals, mesh.uvs, mesh.faces).astype(np.float32)
+        _CHAINS[key] = t
+        weakref.finalize(mesh, _CHAINS.pop, key, None)
+    return _CHAINS[key]
+
+
+def perturbed_normal(normal, tangent, texel) -> np.ndarray:
+    """The shading normal from a tangent-space normal-map texel (RGB in [0, 1]):
+    m = 2·texel − 1, n' = normalize(m_x·T + m_y·B + m_z·n) with T the unit tangent and
+    B = w·(n × T)."""
+    n = normal / np.linalg.norm(normal, axis=1, keepdims=True)
+    t = tangent[:, :3] / np.maximum(np.linalg.norm(tangent[:, :3], axis=1, keepdims=True), 1e-300)
+    b = tangent[:, 3:4] * np.cross(n, t)
+    m = 2.0 * texel[:, :3] - 1.0
+    out = m[:, 0:1] * t + m[:, 1:2] * b + m[:, 2:3] * n
+    return out / np.linalg.norm(out, axis=1, keepdims=True)
