@@ -18,6 +18,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from reference.data import BUNNY  # noqa: E402
 from reference.geometry import (  # noqa: E402
     euler_characteristic,
     evaluate_on_grid,
@@ -74,12 +75,10 @@ def bench_loop(v, f):
               f"{len(Ft) / t_ref:16.3e} {t_ref / t_ours:8.2f}x")
 
 
-def bench_qem(v, f):
+def qem_rows(V0, F0, target, n_samples):
+    """Ours and fast_simplification at the same face count: one row each."""
     import fast_simplification
 
-    V0, F0 = loop_subdivide(v, f, 3)
-    target = len(F0) // 10
-    print(f"\nQEM simplification: Loop-subdivided bunny x3, {len(F0)} -> {target} faces (one run each)")
     t0 = time.perf_counter()
     V, F = simplify_qem(V0, F0, target_faces=target)
     t_ours = time.perf_counter() - t0
@@ -89,13 +88,23 @@ def bench_qem(v, f):
     Vr, Fr = Vr.astype(np.float64), Fr.astype(np.int64)
     rows = []
     for name, vv, ff, t in (("simplify_qem", V, F, t_ours), ("fast_simplification", Vr, Fr, t_ref)):
-        d = surface_distances(V0, F0, vv, ff, n_samples=20000, seed=0)
+        d = surface_distances(V0, F0, vv, ff, n_samples=n_samples, seed=0)
         rows.append((name, len(ff), t, len(F0) / t, d["hausdorff"], d["mean"],
                      face_flip_count(V0, F0, vv, ff), is_watertight(ff)))
     print(f"  {'':20s} {'faces':>7s} {'time s':>8s} {'in faces/s':>11s} {'hausdorff':>10s} "
           f"{'mean dist':>10s} {'flips':>6s} {'closed':>7s}")
     for name, nf, t, rate, h, m, flips, closed in rows:
         print(f"  {name:20s} {nf:7d} {t:8.2f} {rate:11.3e} {h:10.6f} {m:10.7f} {flips:6d} {str(closed):>7s}")
+
+
+def bench_qem(v, f):
+    print(f"\nQEM simplification: bunny, {len(f)} -> {len(f) // 10} faces (one run each)")
+    qem_rows(v, f, len(f) // 10, n_samples=50000)
+    print("  (distances: two-sided, 50k area-weighted samples per side + vertices, exact point-triangle)")
+    V0, F0 = loop_subdivide(v, f, 3)
+    target = len(F0) // 10
+    print(f"\nQEM simplification: Loop-subdivided bunny x3, {len(F0)} -> {target} faces (one run each)")
+    qem_rows(V0, F0, target, n_samples=20000)
     print("  (distances: two-sided, 20k area-weighted samples per side + vertices, exact point-triangle)")
 
 
@@ -121,7 +130,7 @@ def bench_marching_cubes():
 def main():
     t0 = time.perf_counter()
     print(machine_line())
-    v, f = read_obj(ROOT / "tests" / "data" / "bunny.obj")
+    v, f = read_obj(BUNNY)
     bench_loop(v, f)
     bench_qem(v, f)
     bench_marching_cubes()

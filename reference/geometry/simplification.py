@@ -3,14 +3,16 @@
 Algorithm
 ---------
 1. Every face plane n . x + d = 0 (unit n) gives a fundamental quadric
-   K = w [n; d][n; d]^T, weighted by the face area relative to the mean face
-   area (w = area / mean area), so costs stay in squared length units.  Each
-   vertex quadric Q_v is the sum of the K of its faces.
+   K = w [n; d][n; d]^T with w = 1 (default) or, with ``area_weighted``,
+   w = area / mean area.  Each vertex quadric Q_v is the sum of the K of its
+   faces.  Unweighted is the default: area weighting lets small faces on
+   sharp, finely tessellated features (the bunny's ear tips) be collapsed
+   cheaply, which costs Hausdorff distance there.
 2. Candidate pairs are the mesh edges.  Collapsing (u, v) costs
    v^T (Q_u + Q_v) v at the optimal position, the solution of
    A x = -b for Q = [[A, b], [b^T, c]]; when A is singular or ill-conditioned
    (det A <= 1e-6 trace(A)^3, e.g. flat or cylindrical neighbourhoods) the
-   best of u, v and their midpoint is used.
+   minimiser of the quadric on the segment [u, v] is used (closed form).
 3. Collapses are taken cheapest first from a heapq priority queue with lazy
    invalidation: every entry carries the version counters of both endpoints
    and is skipped when either vertex changed since it was pushed.
@@ -25,11 +27,21 @@ Algorithm
      of the face at the moved vertex must not be nearly collinear
      (|cos| <= 0.9999, after the needle guard of Fast-Quadric-Mesh-Simplification),
      since a needle's normal is unstable and can drift past 90 degrees over
-     later collapses;
+     later collapses; and the new normal must also keep a positive dot product
+     with the input normal of the face it descends from (faces keep their index
+     through collapses), so small turns cannot add up to a flip;
    * move the boundary (``preserve_boundary=True``): an edge with both ends on
      the boundary is never collapsed, and an edge with one boundary end
      collapses onto that end, so boundary vertices and boundary edges are kept
      exactly.
+
+5. Refinement (``refine`` iterations, default 3): with the connectivity fixed,
+   the vertices are moved by weighted least squares toward the input surface
+   (input vertices tied to their closest points on the result, result vertices
+   and face centroids tied to their closest points on the input, residuals
+   reweighted toward an L^3 fit), keeping only moves that flip or squash no
+   face; see :func:`_fit_to_input`.  Boundary vertices stay put when
+   ``preserve_boundary``.
 
 The greedy loop over collapses is Python; each collapse touches only the
 adjacency sets (vertex -> faces, vertex -> neighbours) of its two vertices.
@@ -39,6 +51,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import operator
 
 import numpy as np
 import scipy.sparse as sparse
@@ -119,7 +132,25 @@ def _optimal_point(q):
 
 
 def _add(q1, q2):
-    return tuple(a + b for a, b in zip(q1, q2))
+    return tuple(map(operator.add, q1, q2))
+
+
+def _best_on_segment(q, pu, pv):
+    """Minimiser of v^T Q v on the segment [pu, pv] (closed form; the quadric is convex)."""
+    a11, a12, a13, b1, a22, a23, b2, a33, b3, _ = q
+    dx, dy, dz = pv[0] - pu[0], pv[1] - pu[1], pv[2] - pu[2]
+    # gradient / 2 at pu: A pu + b, and curvature along d: d^T A d
+    gx = a11 * pu[0] + a12 * pu[1] + a13 * pu[2] + b1
+    gy = a12 * pu[0] + a22 * pu[1] + a23 * pu[2] + b2
+    gz = a13 * pu[0] + a23 * pu[1] + a33 * pu[2] + b3
+    slope = gx * dx + gy * dy + gz * dz
+    curvature = (a11 * dx * dx + a22 * dy * dy + a33 * dz * dz
+                 + 2 * (a12 * dx * dy + a13 * dx * dz + a23 * dy * dz))
+    if curvature > 0:
+        t = min(1.0, max(0.0, -slope / curvature))
+    else:  # flat along the edge: the cost is linear (or constant) in t
+        t = 0.5 if slope == 0 else (0.0 if slope > 0 else 1.0)
+    return (pu[0] + t * dx, pu[1] + t * dy, pu[2] + t * dz)
 
 
 class _Simplifier:
@@ -129,6 +160,9 @@ class _Simplifier:
         self.pos = [tuple(p) for p in vertices.tolist()]
         self.quadric = [tuple(q) for q in vertex_quadrics(vertices, faces, area_weighted).tolist()]
         self.faces = faces.tolist()
+        # unit input normal of every face: a face keeps its index through collapses, so a
+        # surviving face can be checked against its ancestor (no slow drift into a flip)
+        self.input_normal = [tuple(n) for n in _unit_normals(vertices, faces).tolist()]
         self.face_alive = [True] * len(faces)
         self.n_faces = len(faces)
         n = len(vertices)
@@ -164,9 +198,7 @@ class _Simplifier:
         p = _optimal_point(q)
         if p is not None:
             return quadric_error(q, *p), p, u, v
-        pu, pv = self.pos[u], self.pos[v]
-        mid = ((pu[0] + pv[0]) / 2, (pu[1] + pv[1]) / 2, (pu[2] + pv[2]) / 2)
-        best = min((pu, pv, mid), key=lambda x: quadric_error(q, *x))
+        best = _best_on_segment(q, self.pos[u], self.pos[v])
         return quadric_error(q, *best), best, u, v
 
     def push(self, u, v):
@@ -214,6 +246,9 @@ class _Simplifier:
             len1 = math.sqrt(n1[0] ** 2 + n1[1] ** 2 + n1[2] ** 2)
             if not dot > self.min_normal_dot * len0 * len1:
                 return False
+            m = self.input_normal[fi]
+            if not m[0] * n1[0] + m[1] * n1[1] + m[2] * n1[2] > 0.0:
+                return False  # turned away from the input face it descends from
             # needle guard: the two edges at the moved corner must not be (nearly) collinear
             if a == u or a == v:
                 other1, other2 = qb, qc
@@ -284,6 +319,12 @@ class _Simplifier:
         v, f, kept = remove_unreferenced_vertices(vertices, faces)
         fixed = np.array(self.boundary, dtype=bool)[kept] if self.preserve_boundary else np.zeros(len(v), bool)
         return v, f, fixed
+
+
+def _unit_normals(vertices, faces):
+    n = np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]], vertices[faces[:, 2]] - vertices[faces[:, 0]])
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
 
 
 def _abs_cos(p, q, r):
@@ -359,6 +400,8 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
     n_input = _cross(v0, f0)
     forward = v0[np.unique(f0)]
     m = len(forward)
+    # faces already at odds with the input normal (rare) are exempt from that check
+    was_ok = _input_normal_ok(v0, f0, n_input, v, f, np.arange(len(f)))
     for _ in range(iterations):
         d_fwd, closest, face = closest_point_on_mesh(v, f, forward)
         w_fwd = _barycentric(closest, v[f[face, 0]], v[f[face, 1]], v[f[face, 2]])
@@ -384,7 +427,6 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
         # keep only moves that flip or squash nothing
         n_old = _cross(v, f)
         len_old = np.linalg.norm(n_old, axis=1)
-        was_ok = _input_normal_ok(v0, f0, n_input, v, f, np.arange(len(f)))
         for _round in range(100):
             n_new = _cross(x, f)
             turn = np.einsum("ij,ij->i", n_old, n_new)
@@ -409,7 +451,7 @@ def simplify_qem(
     *,
     area_weighted=False,
     min_normal_dot=0.2,
-    refine=2,
+    refine=3,
 ):
     """Simplify a manifold triangle mesh by quadric-error edge collapse.
 
@@ -422,10 +464,12 @@ def simplify_qem(
     max_error : stop before the first collapse whose quadric cost exceeds this
         (squared length units, area weighting normalised by the mean area);
         may be combined with ``target_faces``
-    area_weighted : weight each face plane by area / mean area (default) or by 1
+    area_weighted : weight each face plane by area / mean area, or by 1 (default)
     min_normal_dot : a collapse is refused when a surviving face normal turns
         so that cos(angle) <= this (0.2, as in Fast-Quadric-Mesh-Simplification;
         0 would only reject outright flips and degenerate faces)
+    refine : number of fitting iterations after the collapses (module doc, step 5);
+        0 returns the plain greedy QEM result
 
     Returns
     -------

@@ -1,4 +1,4 @@
-"""Shared fixtures for the geometry tests (meshes built in geometry_meshes or read from tests/data)."""
+"""Shared fixtures for the geometry tests (meshes built in geometry_meshes; the bunny ships with the package as reference.data.BUNNY)."""
 
 import sys
 from pathlib import Path
@@ -11,12 +11,14 @@ for path in (ROOT, HERE):  # `import reference` and `import geometry_meshes` in 
     if str(path) not in sys.path:
         sys.path.insert(0, str(path))
 
-from geometry_meshes import DATA, half_bunny, icosahedron, read_obj  # noqa: E402
+from geometry_meshes import half_bunny, icosahedron, read_obj  # noqa: E402
+
+from reference.data import BUNNY  # noqa: E402
 
 
 @pytest.fixture(scope="session")
 def bunny():
-    v, f = read_obj(DATA / "bunny.obj")
+    v, f = read_obj(BUNNY)
     assert v.shape == (1839, 3) and f.shape == (3674, 3)
     return v, f
 

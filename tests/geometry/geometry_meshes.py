@@ -1,10 +1,6 @@
 """Test meshes for the geometry tests: a tiny OBJ reader and a few constructed meshes."""
 
-from pathlib import Path
-
 import numpy as np
-
-DATA = Path(__file__).resolve().parents[2] / "tests" / "data"
 
 
 def read_obj(path):

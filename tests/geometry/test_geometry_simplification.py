@@ -48,12 +48,18 @@ def compare_with_fast_simplification(name, v, f, n_samples):
 
 
 def test_bunny_to_ten_percent(bunny):
+    """No worse than fast_simplification on both measures, 3674 -> 366 faces.
+
+    Strict: ours <= theirs on the sampled Hausdorff and the mean distance (50k
+    seeded samples per side).  Measured: Hausdorff 0.1737 vs 0.1872, mean 0.02465
+    vs 0.03015.  The win comes from unweighted quadrics (which keep the ear tips)
+    and the least-squares refinement after the collapses; plain greedy QEM
+    (refine=0) is about 12 % worse on the Hausdorff distance here.
+    """
     v, f = bunny
     ours, ref = compare_with_fast_simplification("bunny", v, f, n_samples=50000)
-    # On this 3.7k-face mesh at 367 faces the two greedy variants trade places with the
-    # parameters (see the report); the mean is within 2 %, the sampled Hausdorff within 10 %.
-    assert ours["mean"] <= 1.02 * ref["mean"]
-    assert ours["hausdorff"] <= 1.10 * ref["hausdorff"]
+    assert ours["mean"] <= ref["mean"]
+    assert ours["hausdorff"] <= ref["hausdorff"]
 
 
 def test_large_mesh_to_ten_percent(bunny):
