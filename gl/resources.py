@@ -148,6 +148,7 @@ GL_TEXTURE_2D = 0x0DE1
 GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T = 0x2802, 0x2803
 GL_TEXTURE_MIN_LOD, GL_TEXTURE_MAX_LOD, GL_TEXTURE_LOD_BIAS = 0x813A, 0x813B, 0x8501
 GL_TEXTURE_BASE_LEVEL, GL_TEXTURE_MAX_LEVEL = 0x813C, 0x813D
+SCRATCH_UNIT = 15
 WRAP_MODES = {"repeat": 0x2901, "mirror": 0x8370, "clamp": 0x812F}
 FILTERS = {  # (minification, magnification); bicubic filters in the shader with texelFetch
     "nearest": (moderngl.NEAREST, moderngl.NEAREST),
@@ -187,7 +188,7 @@ class TextureCache:
                 tex.write(np.ascontiguousarray(level), level=k)
         tex.filter = FILTERS[texture.filter]
         tex.anisotropy = 1.0
-        tex.use(0)
+        tex.use(SCRATCH_UNIT)   # glTexParameter acts on the active unit; keep the drawing units' bindings
         self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, WRAP_MODES[texture.wrap])
         self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, WRAP_MODES[texture.wrap])
         self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0)

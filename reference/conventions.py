@@ -99,19 +99,36 @@ class Profile:
         "barycentric" - z = Σ λ_k z_k, float64 barycentrics of the unsnapped triangle.
         "plane_fma" - llvmpipe's float32 plane equation evaluated with two fused
         multiply-adds (`raster.depth_plane_llvmpipe` has the formula and its measurement).
+
+
+    texture_lod: how the level of detail λ is computed from ρ².
+        "exact" - λ = ½·log2 ρ². "fast_log2" - ½ times a piecewise-linear log2 that is
+        exact at powers of two (`texture.fast_log2`), as llvmpipe does.
+
+    filter_weights: the arithmetic of bilinear and trilinear filtering of RGBA8 textures.
+        "float" - exact weights. "unorm8" - llvmpipe's fixed point: texel coordinates
+        rounded to 1/256 texel, 8-bit weights, integer lerps a + ((b − a)·w8 + 128) >> 8
+        on 8-bit values, and the two mip levels blended with the weight ⌊256·frac(λ)⌋
+        (`texture.sample_bilinear`, `texture.lerp`).
+    Measured: a bilinearly filtered normal map under a sharp highlight differed from
+    llvmpipe by up to 7 units with float weights and by 1 with these (99.99% of the
+    pixels equal); with a pyramid of alternating black and white levels the trilinear
+    blend matched at 99.4% of the pixels, at 44% with the exact formulas.
     """
 
     name: str
     vertex_transform: str
     viewport_transform: str
     depth_interpolation: str
+    texture_lod: str
+    filter_weights: str
 
 
 PROFILES = {
     "exact": Profile(name="exact", vertex_transform="correctly_rounded", viewport_transform="exact",
-                     depth_interpolation="barycentric"),
+                     depth_interpolation="barycentric", texture_lod="exact", filter_weights="float"),
     "llvmpipe": Profile(name="llvmpipe", vertex_transform="sequential_float32", viewport_transform="llvmpipe",
-                        depth_interpolation="plane_fma"),
+                        depth_interpolation="plane_fma", texture_lod="fast_log2", filter_weights="unorm8"),
 }
 
 DEFAULT_PROFILE = "exact"

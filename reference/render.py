@@ -164,33 +164,71 @@ def interpolate(b: np.ndarray, vertex_values: np.ndarray, faces: np.ndarray) -> 
     return np.einsum("nv,nvc->nc", b, vertex_values[faces])
 
 
-def sample_textures(scene: Scene, r: Rasterized, world: WorldGeometry, tri, winners, b, attribute: str):
-    """RGBA texels (N, 4) of each visible pixel's colour texture or normal map (ones where
-    its material has none). Mipmapped filters get the level of detail from coarse
-    derivatives per 2×2 quad, taken at the quad's lower-left pixel with the triangle's
-    plane extended to the helper pixels: du/dx = u(x0+1, y0) − u(x0, y0), du/dy = u(x0, y0+1) − u(x0, y0)."""
-    from .texture import level_of_detail, sample
+def texture_lookups(scene: Scene, options: RenderOptions, r: Rasterized, world: WorldGeometry, tri, winners, b,
+                    attribute: str):
+    """Where each visible pixel samples its material's texture (`attribute` "texture" or
+    "normal_map"): (mesh index (N,), uv (N, 2), λ (N,)), with −1, NaN, NaN where there is
+    no such texture and λ NaN for unmipmapped filters. λ comes from coarse derivatives
+    per 2×2 quad, taken at the quad's lower-left pixel with the triangle's plane extended
+    to the helper pixels: du/dx = u(x0+1, y0) − u(x0, y0), du/dy = u(x0, y0+1) − u(x0, y0)."""
+    from .texture import level_of_detail
 
-    out = np.ones((len(tri), 4))
+    profile = conventions.get_profile(options.profile)
     frags = r.fragments
     mesh_of = r.geometry.mesh_of_triangle[tri]
+    which = np.full(len(tri), -1)
+    uv = np.full((len(tri), 2), np.nan)
+    lod = np.full(len(tri), np.nan)
     for k, mesh in enumerate(scene.meshes):
         texture = getattr(mesh.material, attribute)
         sel = np.flatnonzero(mesh_of == k)
         if texture is None or not len(sel):
             continue
+        which[sel] = k
         faces = world.faces[tri[sel]]
-        uv = interpolate(b[sel], world.uvs, faces)
-        lod = None
+        uv[sel] = interpolate(b[sel], world.uvs, faces)
         if texture.mipmapped:
             t = frags.t[winners[sel]]
             x0, y0 = frags.i[winners[sel]] & ~1, frags.j[winners[sel]] & ~1
             at = [interpolate(pixel_barycentrics(r, t, x0 + dx, y0 + dy), world.uvs, faces)
                   for dx, dy in ((0, 0), (1, 0), (0, 1))]
             ddx, ddy = at[1] - at[0], at[2] - at[0]
-            lod = level_of_detail(texture, ddx[:, 0], ddx[:, 1], ddy[:, 0], ddy[:, 1])
-        out[sel] = sample(texture, uv[:, 0], uv[:, 1], lod)
+            lod[sel] = level_of_detail(texture, ddx[:, 0], ddx[:, 1], ddy[:, 0], ddy[:, 1], profile.texture_lod)
+    return which, uv, lod
+
+
+def sample_textures(scene: Scene, options: RenderOptions, r: Rasterized, world: WorldGeometry, tri, winners, b,
+                    attribute: str):
+    """RGBA texels (N, 4) of each visible pixel's colour texture or normal map (ones where
+    its material has none), filtered as its Texture says."""
+    from .texture import sample
+
+    weights = conventions.get_profile(options.profile).filter_weights
+    which, uv, lod = texture_lookups(scene, options, r, world, tri, winners, b, attribute)
+    out = np.ones((len(tri), 4))
+    for k in np.unique(which[which >= 0]):
+        sel = which == k
+        texture = getattr(scene.meshes[k].material, attribute)
+        out[sel] = sample(texture, uv[sel, 0], uv[sel, 1], lod[sel] if texture.mipmapped else None, weights)
     return out
+
+
+def texture_coordinates(scene: Scene, options: RenderOptions | None = None, attribute: str = "texture"):
+    """Per pixel (row 0 at the top): the texture coordinates (H, W, 2) and level of detail
+    (H, W) at which the visible surface samples its colour texture (or normal map), NaN
+    where it has none: for debugging mappings, and for telling texel and mip-level
+    boundaries (where float rounding may legitimately pick a neighbour) in tests."""
+    options = options or RenderOptions()
+    r = rasterize_scene(scene, options)
+    ids = r.visible_triangle()
+    hit = ids >= 0
+    winners = r.zbuffer.winner[hit]
+    b = pixel_barycentrics(r, r.fragments.t[winners], r.fragments.i[winners], r.fragments.j[winners])
+    _, uv, lod = texture_lookups(scene, options, r, WorldGeometry.of(scene), ids[hit], winners, b, attribute)
+    uv_image = np.full((len(ids), 2), np.nan)
+    lod_image = np.full(len(ids), np.nan)
+    uv_image[hit], lod_image[hit] = uv, lod
+    return _image(uv_image, options), _image(lod_image, options)
 
 
 def shade(scene: Scene, options: RenderOptions, r: Rasterized, ids: np.ndarray) -> np.ndarray:
@@ -203,7 +241,7 @@ def shade(scene: Scene, options: RenderOptions, r: Rasterized, ids: np.ndarray) 
     textured = any(m.material.texture or m.material.normal_map for m in scene.meshes)
     b = pixel_barycentrics(r, r.fragments.t[winners], r.fragments.i[winners], r.fragments.j[winners]) \
         if textured or options.shading in ("gouraud", "phong") else None
-    texel = sample_textures(scene, r, world, tri, winners, b, "texture") if textured else np.ones((len(tri), 4))
+    texel = sample_textures(scene, options, r, world, tri, winners, b, "texture") if textured else np.ones((len(tri), 4))
     mat = world.material
     alpha = mat["alpha"][tri] * texel[:, 3]
     if options.shading == "unlit":
@@ -235,7 +273,7 @@ def shade(scene: Scene, options: RenderOptions, r: Rasterized, ids: np.ndarray) 
 
             mapped = np.array([mesh.material.normal_map is not None for mesh in scene.meshes])[
                 r.geometry.mesh_of_triangle[tri]]
-            normal_texel = sample_textures(scene, r, world, tri, winners, b, "normal_map")
+            normal_texel = sample_textures(scene, options, r, world, tri, winners, b, "normal_map")
             tangent = interpolate(b, world.tangents, faces)
             normal[mapped] = perturbed_normal(normal[mapped], tangent[mapped], normal_texel[mapped])
         m = {k: v[tri] for k, v in mat.items()}

@@ -59,7 +59,7 @@ class Texture:
     filter: str = "bilinear"
     wrap: str = "repeat"
     lod_bias: float = 0.0
-    min_lod: float = 0.0
+    min_lod: float = -1000.0      # GL's defaults
     max_lod: float = 1000.0
     name: str = "texture"
 

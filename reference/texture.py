@@ -121,15 +121,36 @@ def sample_nearest(level: np.ndarray, u, v, wrap: str) -> np.ndarray:
     return _fetch(level, np.floor(u * w).astype(np.int64), np.floor(v * h).astype(np.int64), wrap)
 
 
-def sample_bilinear(level: np.ndarray, u, v, wrap: str) -> np.ndarray:
-    """The four texels around (u·W − ½, v·H − ½): two lerps along s, then one along t."""
+def lerp(a, b, w, weights: str = "float"):
+    """a + w·(b − a). With weights="unorm8" (llvmpipe's arithmetic on RGBA8 textures) a and
+    b are integers 0..255 and w an 8-bit weight w8 in 0..255 (already integer), and the
+    result is the integer a + ((b − a)·w8 + 128) >> 8."""
+    if weights == "float":
+        return a + w * (b - a)
+    return a + (((b - a) * w + 128) >> 8)
+
+
+def sample_bilinear(level: np.ndarray, u, v, wrap: str, weights: str = "float") -> np.ndarray:
+    """The four texels around (x, y) = (u·W − ½, v·H − ½): two lerps along s, then one
+    along t, with weights frac(x) and frac(y).
+
+    weights="unorm8" is llvmpipe's fixed-point version: x and y are rounded to 1/256 of a
+    texel, (x·256 rounded) >> 8 is the texel and its low 8 bits the weight, and the lerps
+    are integer (see `lerp`); the result is an 8-bit value."""
     h, w = level.shape[:2]
     x, y = u * w - 0.5, v * h - 0.5
-    i, j = np.floor(x).astype(np.int64), np.floor(y).astype(np.int64)
-    a, b = (x - i)[:, None], (y - j)[:, None]
-    bottom = (1 - a) * _fetch(level, i, j, wrap) + a * _fetch(level, i + 1, j, wrap)
-    top = (1 - a) * _fetch(level, i, j + 1, wrap) + a * _fetch(level, i + 1, j + 1, wrap)
-    return (1 - b) * bottom + b * top
+    if weights == "float":
+        i, j = np.floor(x).astype(np.int64), np.floor(y).astype(np.int64)
+        a, b = (x - i)[:, None], (y - j)[:, None]
+        texel = lambda di, dj: _fetch(level, i + di, j + dj, wrap)  # noqa: E731
+    else:
+        xf, yf = np.rint(x * 256).astype(np.int64), np.rint(y * 256).astype(np.int64)
+        i, j, a, b = xf >> 8, yf >> 8, (xf & 255)[:, None], (yf & 255)[:, None]
+        texel = lambda di, dj: level[wrap_index(j + dj, h, wrap), wrap_index(i + di, w, wrap)].astype(np.int64)  # noqa: E731,E501
+    bottom = lerp(texel(0, 0), texel(1, 0), a, weights)
+    top = lerp(texel(0, 1), texel(1, 1), a, weights)
+    result = lerp(bottom, top, b, weights)
+    return result if weights == "float" else result / 255.0
 
 
 def cubic_weights(t: np.ndarray, a: float = -0.5) -> np.ndarray:
@@ -158,30 +179,40 @@ def sample_bicubic(level: np.ndarray, u, v, wrap: str) -> np.ndarray:
     return out
 
 
-def level_of_detail(texture: Texture, dudx, dvdx, dudy, dvdy) -> np.ndarray:
+def fast_log2(x: np.ndarray) -> np.ndarray:
+    """Piecewise-linear log2, exact at powers of two: with x = 2^e·m, m in [1, 2),
+    log2 x ≈ e + (m − 1). Its error is at most 0.086 (at m = 1/ln 2)."""
+    m, e = np.frexp(x)                    # x = m·2^e with m in [½, 1)
+    return (e - 1) + (2 * m - 1)
+
+
+def level_of_detail(texture: Texture, dudx, dvdx, dudy, dvdy, method: str = "exact") -> np.ndarray:
     """λ = log2 ρ + bias, clamped to [min_lod, max_lod], with ρ the larger of the
-    footprint's two side lengths in texels: ρ = max(|(du, dv)/dx|, |(du, dv)/dy|)."""
+    footprint's two side lengths in texels: ρ = max(|(du, dv)/dx|, |(du, dv)/dy|).
+    method "exact": λ = ½·log2 ρ²; "fast_log2": ½·fast_log2(ρ²), as llvmpipe computes it."""
     w, h = texture.size
-    rho = np.maximum(np.hypot(dudx * w, dvdx * h), np.hypot(dudy * w, dvdy * h))
+    rho2 = np.maximum((dudx * w) ** 2 + (dvdx * h) ** 2, (dudy * w) ** 2 + (dvdy * h) ** 2)
     with np.errstate(divide="ignore"):
-        lam = np.log2(rho) + texture.lod_bias
+        lam = 0.5 * (np.log2(rho2) if method == "exact" else fast_log2(rho2)) + texture.lod_bias
     return np.clip(lam, texture.min_lod, texture.max_lod)
 
 
-def sample(texture: Texture, u, v, lod=None) -> np.ndarray:
+def sample(texture: Texture, u, v, lod=None, weights: str = "float") -> np.ndarray:
     """Sample `texture` at (u, v) with its filter; mipmapped filters need `lod` (λ).
 
     nearest_mipmap (GL_NEAREST_MIPMAP_NEAREST): λ <= ½ magnifies or barely minifies, level
     0; otherwise level ⌈λ + ½⌉ − 1, the nearest one, clamped to the last.
     trilinear (GL_LINEAR_MIPMAP_LINEAR): λ <= 0, bilinear on level 0; otherwise bilinear
-    on levels ⌊λ⌋ and ⌊λ⌋ + 1 (clamped to the last), blended by frac(λ)."""
+    on levels ⌊λ⌋ and ⌊λ⌋ + 1 (clamped to the last), blended by frac(λ).
+    weights: "float", or "unorm8" for llvmpipe's fixed-point filtering (`sample_bilinear`,
+    `lerp`)."""
     u, v = np.asarray(u, np.float64), np.asarray(v, np.float64)
     levels = texture_levels(texture)
     wrap = texture.wrap
     if texture.filter == "nearest":
         return sample_nearest(levels[0], u, v, wrap)
     if texture.filter == "bilinear":
-        return sample_bilinear(levels[0], u, v, wrap)
+        return sample_bilinear(levels[0], u, v, wrap, weights)
     if texture.filter == "bicubic":
         return sample_bicubic(levels[0], u, v, wrap)
     if lod is None:
@@ -200,9 +231,14 @@ def sample(texture: Texture, u, v, lod=None) -> np.ndarray:
     frac = np.where((lod > 0) & (d1 < last), lod - np.floor(lod), 0.0)[:, None]
     for k1 in np.unique(d1):
         sel = d1 == k1
-        a = sample_bilinear(levels[k1], u[sel], v[sel], wrap)
-        b = sample_bilinear(levels[d2[sel][0]], u[sel], v[sel], wrap)
-        out[sel] = (1 - frac[sel]) * a + frac[sel] * b
+        a = sample_bilinear(levels[k1], u[sel], v[sel], wrap, weights)
+        b = sample_bilinear(levels[d2[sel][0]], u[sel], v[sel], wrap, weights)
+        if weights == "unorm8":   # the two levels' 8-bit results, blended with weight ⌊256·frac⌋
+            w8 = np.floor(frac[sel] * 256).astype(np.int64)
+            a, b = (np.rint(x * 255).astype(np.int64) for x in (a, b))
+            out[sel] = lerp(a, b, w8, weights) / 255.0
+        else:
+            out[sel] = lerp(a, b, frac[sel])
     return out
 
 

@@ -1,0 +1,169 @@
+"""Texture parity per filter: ids and depth exact first (the raster core), then colour:
+nearest exactly equal outside ambiguous pixels and texel boundaries, bilinear and bicubic
+within 2, nearest-mipmap exact outside texel and mip-level boundaries, trilinear within 4
+(unorm8 units), against the profile the driver matches."""
+
+import numpy as np
+import pytest
+
+import reference
+from reference import texture as tx
+from reference import transforms as T
+from reference.compare import COLOR_BOUNDS
+from reference.data import BUNNY
+from reference.render import texture_coordinates
+from reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, Texture
+
+from ..conftest import assert_parity
+
+BOUND = {"nearest": 0, "nearest_mipmap": 0, "bilinear": 2, "bicubic": 2, "trilinear": 4}
+TEXEL_EPSILON = 1e-3     # texels: where u·W is this close to an integer, rounding may pick either texel
+LEVEL_EPSILON = 1 / 64   # where λ is this close to a level switch, either level is legitimate
+
+
+def uv_grid(size=256, cells=8):
+    """A checkerboard whose cells also carry their u and v in the green and blue channels."""
+    y, x = np.mgrid[0:size, 0:size]
+    check = (x * cells // size + y * cells // size) % 2
+    return np.stack([check * 200 + 30, x * 255 // (size - 1), y * 255 // (size - 1),
+                     np.full_like(x, 255)], axis=-1).astype(np.uint8)
+
+
+IMAGE = uv_grid()
+
+
+def plane_scene(texture, shading_material=None):
+    p = np.array([[-2, 0, -2], [2, 0, -2], [2, 0, 2], [-2, 0, 2]], float)
+    uv = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], float)
+    m = Mesh(positions=p, faces=[[0, 1, 2], [0, 2, 3]], uvs=uv,
+             material=shading_material or Material(color=(1, 1, 1), texture=texture))
+    return Scene(meshes=(m,), camera=Camera.look_at(eye=(0, 0.35, 2.6), target=(0, 0, -0.5), fov_y=50.0,
+                                                    aspect=256 / 192))
+
+
+def bunny_scene(texture):
+    bunny = Mesh.load(BUNNY)
+    m = bunny.with_(uvs=tx.spherical_uvs(bunny.positions), material=Material(color=(1, 1, 1), texture=texture))
+    return Scene(meshes=(m,), camera=Camera.framing(bunny.bounds, direction=(0.2, 0.3, 1.0), aspect=256 / 192))
+
+
+def boundary_mask(scene, options, texture):
+    """Pixels whose nearest texel (or nearest mip level) a rounding difference could change."""
+    uv, lod = texture_coordinates(scene, options)
+    level = np.zeros(lod.shape, int)
+    near_switch = np.zeros(lod.shape, bool)
+    if texture.filter == "nearest_mipmap":
+        last = len(tx.texture_levels(texture)) - 1
+        with np.errstate(invalid="ignore"):
+            level = np.where(lod > 0.5, np.clip(np.ceil(lod + 0.5) - 1, 0, last), 0).astype(int)
+            near_switch = np.abs(lod - 0.5 - np.round(lod - 0.5)) < LEVEL_EPSILON
+    w, h = texture.size
+    scale = np.stack([w / 2.0 ** level, h / 2.0 ** level], axis=-1)
+    x = uv * np.floor(scale)
+    with np.errstate(invalid="ignore"):
+        near_edge = (np.abs(x - np.round(x)) < TEXEL_EPSILON).any(axis=-1)
+    return near_edge | near_switch
+
+
+@pytest.mark.parametrize("filter", ["nearest", "bilinear", "bicubic", "nearest_mipmap", "trilinear"])
+@pytest.mark.parametrize("scene_name", ["plane", "bunny"])
+def test_filter_parity(renderer, scene_name, filter):
+    texture = Texture(image=IMAGE, filter=filter, wrap="repeat")
+    scene = (plane_scene if scene_name == "plane" else bunny_scene)(texture)
+    options = RenderOptions(width=256, height=192, shading="unlit", profile=renderer.profile)
+    gpu, ref = renderer.render(scene, options), reference.render(scene, options)
+    bound = BOUND[filter]
+    if bound == 0:   # exact outside texel boundaries: fold those into the ambiguous mask
+        excused = boundary_mask(scene, options, texture)
+        ref = ref.__class__(ref.color, ref.depth, ref.triangle_id, ref.ambiguous | excused)
+    report = assert_parity(gpu, ref, f"texture_{scene_name}_{filter}", color_tolerance=bound)
+    print(f"{scene_name:>6} {filter:>14}: max colour diff {report.color_max_diff} (bound {bound}), "
+          f"{100 * report.color_exact_fraction:.3f}% exactly equal, excused {report.ambiguous_fraction:.3%}")
+
+
+@pytest.mark.parametrize("wrap", ["repeat", "mirror", "clamp"])
+@pytest.mark.parametrize("filter", ["nearest", "bilinear", "bicubic"])
+def test_wrap_modes(renderer, wrap, filter):
+    texture = Texture(image=IMAGE[::4, ::4], filter=filter, wrap=wrap)   # 64x64
+    p = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float) * 0.9
+    uv = np.array([[-1.3, -0.7], [2.2, -0.7], [2.2, 1.6], [-1.3, 1.6]])
+    scene = Scene(meshes=(Mesh(positions=p, faces=[[0, 1, 2], [0, 2, 3]], uvs=uv,
+                               material=Material(color=(1, 1, 1), texture=texture)),))
+    options = RenderOptions(width=160, height=160, shading="unlit", profile=renderer.profile)
+    gpu, ref = renderer.render(scene, options), reference.render(scene, options)
+    if BOUND[filter] == 0:
+        ref = ref.__class__(ref.color, ref.depth, ref.triangle_id, ref.ambiguous | boundary_mask(scene, options, texture))
+    assert_parity(gpu, ref, f"wrap_{wrap}_{filter}", color_tolerance=BOUND[filter])
+
+
+@pytest.mark.parametrize("size", [(512, 512), (300, 200)])
+def test_mip_pyramid_read_back_from_the_gpu(renderer, size):
+    image = np.random.default_rng(1).integers(0, 256, (size[1], size[0], 4), dtype=np.uint8)
+    texture = Texture(image=image, filter="trilinear")
+    levels = tx.texture_levels(texture)
+    with renderer.ctx:
+        gl_texture = renderer.textures.get(texture)
+        for k, level in enumerate(levels):
+            h, w = level.shape[:2]
+            data = np.frombuffer(gl_texture.read(level=k), np.uint8).reshape(h, w, 4)
+            assert np.array_equal(data, level), f"level {k} ({w}x{h}) differs"
+    print(f"{size}: {len(levels)} levels equal; storage overhead {tx.storage_overhead(levels):.4f}")
+
+
+def test_lod_bias_and_range(renderer):
+    for change in ({"lod_bias": 1.5}, {"lod_bias": -0.75}, {"min_lod": 1.0, "max_lod": 2.5}):
+        texture = Texture(image=IMAGE, filter="trilinear", **change)
+        scene = plane_scene(texture)
+        options = RenderOptions(width=256, height=192, shading="unlit", profile=renderer.profile)
+        report = assert_parity(renderer.render(scene, options), reference.render(scene, options),
+                               f"lod_{'_'.join(change)}", color_tolerance=BOUND["trilinear"])
+        print(f"trilinear {change}: max colour diff {report.color_max_diff}")
+
+
+def _bumps(size=128):
+    """A tangent-space normal map of a grid of round bumps."""
+    y, x = (np.mgrid[0:size, 0:size] + 0.5) / size * 8 * np.pi
+    gx, gy = 0.6 * np.cos(x) * np.sin(y), 0.6 * np.sin(x) * np.cos(y)
+    n = np.stack([-gx, -gy, np.ones_like(gx)], axis=-1)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    return np.concatenate([np.rint((n + 1) / 2 * 255), np.full((size, size, 1), 255)], axis=-1).astype(np.uint8)
+
+
+@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
+def test_textured_and_normal_mapped_shading(renderer, mode):
+    from reference import shapes
+
+    p, f = shapes.icosphere(4)
+    color = Texture(image=IMAGE, filter="trilinear")
+    normal_map = Texture(image=_bumps(), filter="bilinear") if mode == "phong" else None
+    mesh = Mesh(positions=p, faces=f, uvs=tx.spherical_uvs(p),
+                material=Material(color=(1, 1, 1), texture=color, normal_map=normal_map, ks=0.5, shininess=32))
+    scene = Scene(meshes=(mesh,), lights=(PointLight(position=(3, 2, 4)), DirectionalLight(direction=(-1, -0.2, -1),
+                                                                                          intensity=0.4)),
+                  camera=Camera.look_at(eye=(0.2, 0.5, 3.0), fov_y=45.0))
+    options = RenderOptions(width=192, height=192, shading=mode, profile=renderer.profile)
+    gpu, ref = renderer.render(scene, options), reference.render(scene, options)
+    bound = max(COLOR_BOUNDS[mode], BOUND["trilinear"])   # the looser of the shading's and the filter's
+    report = assert_parity(gpu, ref, f"textured_{mode}", color_tolerance=bound)
+    print(f"textured {mode}{' + normal map' if normal_map else ''}: max colour diff {report.color_max_diff} "
+          f"(bound {bound}), {100 * report.color_exact_fraction:.3f}% exactly equal")
+
+
+def test_normal_mapped_phong_passes_the_phong_bound(renderer):
+    from reference import shapes
+
+    p, f = shapes.icosphere(4)
+    mesh = Mesh(positions=p, faces=f, uvs=tx.spherical_uvs(p),
+                material=Material(color=(0.8, 0.6, 0.4), normal_map=Texture(image=_bumps(), filter="bilinear"),
+                                  ks=0.5, shininess=32))
+    scene = Scene(meshes=(mesh,), lights=(PointLight(position=(3, 2, 4)),),
+                  camera=Camera.look_at(eye=(0.2, 0.5, 3.0), fov_y=45.0))
+    options = RenderOptions(width=192, height=192, shading="phong", profile=renderer.profile)
+    gpu, ref = renderer.render(scene, options), reference.render(scene, options)
+    flat = reference.render(Scene(meshes=(mesh.with_(material=Material(color=(0.8, 0.6, 0.4), ks=0.5,
+                                                                       shininess=32)),),
+                                  lights=scene.lights, camera=scene.camera), options)
+    assert np.abs(flat.color.astype(int) - ref.color.astype(int)).max() > 40   # the map does perturb
+    report = assert_parity(gpu, ref, "normal_mapped_phong", color_tolerance=COLOR_BOUNDS["phong"])
+    print(f"normal-mapped Phong: max colour diff {report.color_max_diff}, "
+          f"{100 * report.color_exact_fraction:.3f}% exactly equal")
