@@ -92,7 +92,8 @@ def forward_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshC
     target.fbo.use()
     _set_fixed_state(ctx, options, depth_test=True)
     target.fbo.clear(*options.background, depth=1.0)
-    target.ids.write(target.no_ids)
+    if target.ids is not None:
+        target.ids.write(target.no_ids)
     set_lighting(program, scene, options)
     for mesh, offset in zip(scene.meshes, scene.triangle_offsets):
         _write_mvp(program, mvp_matrix(scene, mesh))

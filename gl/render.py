@@ -40,18 +40,42 @@ class Renderer:
             return self._render(scene, options or RenderOptions())
 
     def _render(self, scene: Scene, options: RenderOptions) -> Frame:
+        if options.ssaa > 1:
+            from reference.render import resolve_ssaa
+
+            return resolve_ssaa(self._render(scene, options.sample_grid), options.ssaa)
+        if options.msaa:
+            return self._render_msaa(scene, options)
         W, H = options.width, options.height
         target = self.targets.frame(W, H)
         program = self.programs.get(self.program_names[options.shading])
         self.meshes.collect()
         self.textures.collect()
         passes.forward_pass(self.ctx, program, self.meshes, self.textures, target, scene, options)
-        fbo = target.fbo
+        return self._read(target.fbo, W, H)
+
+    def _read(self, fbo, W: int, H: int) -> Frame:
         color = np.frombuffer(fbo.read(components=4, attachment=0, dtype="f1"), np.uint8).reshape(H, W, 4)
         ids = np.frombuffer(fbo.read(components=1, attachment=1, dtype="i4"), np.int32).reshape(H, W)
         depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="u4"), np.uint32).reshape(H, W) >> 8
         return Frame(color=color[::-1].copy(), triangle_id=ids[::-1].copy(),
                      depth=(depth[::-1] / np.float32(conventions.DEPTH_MAX)).astype(np.float32))
+
+    def _render_msaa(self, scene: Scene, options: RenderOptions) -> Frame:
+        """Colour multisampled with n samples and resolved by the driver; depth and ids are
+        those of the ordinary single-sample render (MSAA changes colour only)."""
+        if options.msaa > self.info.max_samples:
+            raise ValueError(f"msaa={options.msaa}: this driver ({self.info.renderer}) offers at most "
+                             f"{self.info.max_samples} samples")
+        single = self._render(scene, options.with_(msaa=0))
+        W, H = options.width, options.height
+        target = self.targets.multisampled(W, H, options.msaa)
+        program = self.programs.get(self.program_names[options.shading])
+        passes.forward_pass(self.ctx, program, self.meshes, self.textures, target, scene, options)
+        resolved = self.targets.resolved(W, H)
+        self.ctx.copy_framebuffer(resolved, target.fbo)
+        color = np.frombuffer(resolved.read(components=4, attachment=0), np.uint8).reshape(H, W, 4)
+        return Frame(color=color[::-1].copy(), depth=single.depth, triangle_id=single.triangle_id)
 
     def coverage_count(self, scene: Scene, options: RenderOptions | None = None) -> np.ndarray:
         """How many fragments each pixel receives, no depth test: (H, W) int32, row 0 at the top."""

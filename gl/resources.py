@@ -98,7 +98,8 @@ class Target:
 
     def release(self):
         for r in (self.fbo, self.color, self.ids, self.depth, self.no_ids):
-            r.release()
+            if r is not None:
+                r.release()
 
 
 @dataclass
@@ -130,6 +131,25 @@ class TargetCache:
             no_ids = self.ctx.buffer(np.full(width * height, -1, np.int32))
             self.targets[key] = Target(fbo, color, ids, depth, no_ids)
         return self.targets[key]
+
+    def multisampled(self, width: int, height: int, samples: int) -> Target:
+        """n-sample colour and depth renderbuffers (no ids: MSAA changes colour only)."""
+        key = ("msaa", width, height, samples)
+        if key not in self.targets:
+            size = (width, height)
+            color = self.ctx.renderbuffer(size, 4, samples=samples, dtype="f1")
+            depth = self.ctx.depth_renderbuffer(size, samples=samples)
+            fbo = self.ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+            self.targets[key] = Target(fbo, color, None, depth, None)
+        return self.targets[key]
+
+    def resolved(self, width: int, height: int) -> moderngl.Framebuffer:
+        """A single-sample colour-only FBO that a multisampled one resolves into."""
+        key = ("resolved", width, height)
+        if key not in self.targets:
+            color = self.ctx.renderbuffer((width, height), 4, dtype="f1")
+            self.targets[key] = Target(self.ctx.framebuffer(color_attachments=[color]), color, None, None, None)
+        return self.targets[key].fbo
 
     def counts(self, width: int, height: int) -> CountTarget:
         key = ("counts", width, height)

@@ -285,9 +285,34 @@ def shade(scene: Scene, options: RenderOptions, r: Rasterized, ids: np.ndarray) 
     return np.column_stack([lit, alpha])
 
 
+def resolve_ssaa(frame: Frame, k: int) -> Frame:
+    """Average k×k blocks of samples into pixels: colour is the mean of the block's 8-bit
+    samples rounded to nearest (ties to even); depth and triangle_id are those of the
+    block's sample (k//2, k//2) counted from its top-left, the one nearest the pixel centre
+    (just below and right of it for even k); a pixel is ambiguous if any of its samples
+    is. Both renderers resolve with this function."""
+    if k == 1:
+        return frame
+    h, w = frame.triangle_id.shape[0] // k, frame.triangle_id.shape[1] // k
+
+    def blocks(a):
+        return a.reshape((h, k, w, k) + a.shape[2:])
+
+    color = np.rint(blocks(frame.color.astype(np.float64)).mean(axis=(1, 3))).astype(np.uint8)
+    pick = (slice(None), k // 2, slice(None), k // 2)
+    ambiguous = None if frame.ambiguous is None else blocks(frame.ambiguous).any(axis=(1, 3))
+    return Frame(color=color, depth=np.ascontiguousarray(blocks(frame.depth)[pick]),
+                 triangle_id=np.ascontiguousarray(blocks(frame.triangle_id)[pick]), ambiguous=ambiguous)
+
+
 def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
     """Render `scene` with the reference rasterizer."""
     options = options or RenderOptions()
+    if options.msaa:
+        raise ValueError("MSAA is the GPU's own multisampling and has no reference; use ssaa=k (supersampling), "
+                         "which both renderers do identically")
+    if options.ssaa > 1:
+        return resolve_ssaa(render(scene, options.sample_grid), options.ssaa)
     r = rasterize_scene(scene, options)
     ids = r.visible_triangle()
     color = np.tile(to_unorm8(options.background), (len(ids), 1))

@@ -431,7 +431,9 @@ class RenderOptions:
     specular term "phong" (r·v) or "blinn-phong" (n·h); colour output "linear" or "srgb"
     (encoded after lighting); background RGBA (written as given, not encoded);
     back-face culling (off, as in GL); the reference's triangle traversal; the
-    conventions profile the reference follows."""
+    conventions profile the reference follows; ssaa = k renders k×k samples per pixel
+    and averages them (`render.resolve_ssaa`, the same code on both sides); msaa = n
+    asks the GPU for n-sample multisampling instead (GPU only: compare it with SSAA)."""
 
     width: int = 256
     height: int = 256
@@ -442,6 +444,8 @@ class RenderOptions:
     cull_back_faces: bool = False
     traversal: str = "bbox"
     profile: str = conventions.DEFAULT_PROFILE
+    ssaa: int = 1
+    msaa: int = 0
 
     def __post_init__(self):
         for name in ("width", "height"):
@@ -457,7 +461,19 @@ class RenderOptions:
         if self.traversal not in TRAVERSALS:
             raise ValueError(f"RenderOptions.traversal must be one of {TRAVERSALS}, got {self.traversal!r}")
         conventions.get_profile(self.profile)
+        if not isinstance(self.ssaa, (int, np.integer)) or not 1 <= self.ssaa <= 8 or \
+                max(self.width, self.height) * self.ssaa > 16384:
+            raise ValueError(f"RenderOptions.ssaa must be an integer in 1..8 with size·ssaa <= 16384, got {self.ssaa!r}")
+        if not isinstance(self.msaa, (int, np.integer)) or self.msaa not in (0, 2, 4, 8, 16):
+            raise ValueError(f"RenderOptions.msaa must be 0 (off), 2, 4, 8 or 16, got {self.msaa!r}")
+        if self.msaa and self.ssaa > 1:
+            raise ValueError("RenderOptions: choose ssaa or msaa, not both")
         object.__setattr__(self, "background", _rgba(self.background, "RenderOptions.background"))
+
+    @property
+    def sample_grid(self) -> "RenderOptions":
+        """The options of the supersampled render behind an ssaa > 1 frame."""
+        return dataclasses.replace(self, width=self.width * self.ssaa, height=self.height * self.ssaa, ssaa=1)
 
     def with_(self, **changes) -> "RenderOptions":
         return dataclasses.replace(self, **changes)
