@@ -82,6 +82,7 @@ class Renderer:
         options = options or RenderOptions()
         W, H = options.width, options.height
         with self.ctx:
+            self.meshes.collect()
             target = self.targets.counts(W, H)
             passes.coverage_pass(self.ctx, self.programs.get("coverage_count"), self.meshes, target, scene, options)
             counts = np.frombuffer(target.fbo.read(components=1, dtype="f4"), np.float32).reshape(H, W)

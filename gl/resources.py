@@ -37,14 +37,15 @@ class MeshBuffers:
 
 
 class MeshCache:
-    """Vertex and index buffers per Mesh. Meshes are immutable, so identity is a safe key;
-    when a Mesh is garbage-collected its buffers are released at the next collect(),
-    inside the renderer's current context."""
+    """Vertex and index buffers per Mesh. Meshes are immutable, so identity is a safe key.
+    When a Mesh is garbage-collected its entry leaves the cache at once (its id may be
+    reused by the next object) and its buffers are released at the next collect(), inside
+    the renderer's current context."""
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         self.entries: dict[int, MeshBuffers] = {}
-        self.dead: list[int] = []
+        self.dead: list[MeshBuffers] = []
 
     def vao(self, program: moderngl.Program, mesh) -> moderngl.VertexArray:
         key = id(mesh)
@@ -53,7 +54,7 @@ class MeshCache:
             entry = MeshBuffers(attributes={}, ibo=self.ctx.buffer(np.ascontiguousarray(mesh.faces, np.uint32)),
                                 vaos={})
             self.entries[key] = entry
-            weakref.finalize(mesh, self.dead.append, key)
+            weakref.finalize(mesh, self._retire, key)
         vao = entry.vaos.get(program.glo)
         if vao is None:
             content = []
@@ -67,22 +68,24 @@ class MeshCache:
             entry.vaos[program.glo] = vao
         return vao
 
-    def collect(self):
-        while self.dead:
-            self._drop(self.dead.pop())
-
-    def _drop(self, key: int):
+    def _retire(self, key: int):
         entry = self.entries.pop(key, None)
         if entry is not None:
+            self.dead.append(entry)
+
+    def collect(self):
+        """Release the buffers of collected meshes (the context must be current)."""
+        while self.dead:
+            entry = self.dead.pop()
             for vao in entry.vaos.values():
                 vao.release()
             for buffer in list(entry.attributes.values()) + [entry.ibo]:
                 buffer.release()
 
     def release(self):
-        self.dead.clear()
         for key in list(self.entries):
-            self._drop(key)
+            self._retire(key)
+        self.collect()
 
 
 @dataclass
@@ -217,15 +220,20 @@ class TextureCache:
         self._parameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_LOD, texture.max_lod)
         self._parameterf(GL_TEXTURE_2D, GL_TEXTURE_LOD_BIAS, texture.lod_bias)
         self.entries[key] = tex
-        weakref.finalize(texture, self.dead.append, key)
+        weakref.finalize(texture, self._retire, key)
         return tex
 
+    def _retire(self, key: int):
+        tex = self.entries.pop(key, None)   # at once: the id may be reused by the next object
+        if tex is not None:
+            self.dead.append(tex)
+
     def collect(self):
+        """Release the GL textures of collected Textures (the context must be current)."""
         while self.dead:
-            tex = self.entries.pop(self.dead.pop(), None)
-            if tex is not None:
-                tex.release()
+            self.dead.pop().release()
 
     def release(self):
-        self.dead = list(self.entries)
+        for key in list(self.entries):
+            self._retire(key)
         self.collect()

@@ -137,3 +137,20 @@ def test_frame_layout_row_zero_is_the_top(renderer):
         assert (frame.triangle_id[:8] >= 0).any() and (frame.triangle_id[8:] == -1).all()
         assert frame.color.shape == (16, 16, 4) and frame.depth.dtype == np.float32
         assert frame.triangle_id.dtype == np.int32
+
+
+def test_a_new_mesh_never_gets_a_collected_mesh_buffers(renderer):
+    """Python reuses the ids of collected objects: the caches must not hand a new mesh the
+    buffers of a dead one (seen once as an intermittent parity failure)."""
+    import gc
+
+    options = RenderOptions(width=24, height=24, profile=renderer.profile)
+    for k in range(40):
+        size = 0.2 + 0.02 * k
+        scene = Scene(meshes=(Mesh(positions=[[-size, -size, 0], [size, -size, 0], [0, size, 0]],
+                                   faces=[[0, 1, 2]]),))
+        assert np.array_equal(renderer.coverage_count(scene, options), reference.coverage_count(scene, options))
+        assert np.array_equal(renderer.render(scene, options).triangle_id,
+                              reference.render(scene, options).triangle_id)
+        del scene
+        gc.collect()
