@@ -20,6 +20,9 @@ transforms, lights and render defaults, in TOML.
     rotate = [0.0, 30.0, 0.0]    # degrees about x, then y, then z
     translate = [0.0, 0.0, 0.0]
     material = { color = [0.85, 0.7, 0.55], ka = 0.15, kd = 0.75, ks = 0.35, shininess = 32.0 }
+    # textures: material.texture / material.normal_map = "file.png" or
+    #   { file = "file.png", filter = "trilinear", wrap = "repeat", lod_bias = 0.0 }
+    # uvs = "spherical" | "cylindrical" | "planar" generates texture coordinates; uv_scale = 4.0 repeats them
 
     [[light]]
     type = "point"               # or "directional" with direction = [x, y, z]
@@ -36,15 +39,20 @@ from __future__ import annotations
 import os
 import tomllib
 
-from . import shapes, transforms
-from .scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
+from . import shapes, texture, transforms
+from .scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, Texture
+
+UV_MAPS = {"spherical": texture.spherical_uvs, "cylindrical": texture.cylindrical_uvs,
+           "planar": lambda p: texture.planar_uvs(p, axis=2)}
 
 SHAPES = {"icosphere": shapes.icosphere, "cube": shapes.cube, "grid": shapes.grid, "fan": shapes.fan}
 SHAPE_KEYS = {"icosphere": {"subdivisions", "radius"}, "cube": {"size"}, "grid": {"nx", "ny", "size"},
               "fan": {"segments", "radius"}}
-MESH_KEYS = {"file", "shape", "name", "scale", "rotate", "translate", "material"}
+MESH_KEYS = {"file", "shape", "name", "scale", "rotate", "translate", "material", "uvs", "uv_scale"}
+TEXTURE_KEYS = {"file", "filter", "wrap", "lod_bias", "min_lod", "max_lod"}
 CAMERA_KEYS = {"eye", "target", "up", "fov_y", "near", "far"}
-RENDER_KEYS = {"width", "height", "shading", "specular", "color_space", "background", "cull_back_faces", "traversal"}
+RENDER_KEYS = {"width", "height", "shading", "specular", "color_space", "background", "cull_back_faces", "traversal",
+               "ssaa"}
 LIGHT_KEYS = {"point": {"type", "position", "color", "intensity", "attenuation"},
               "directional": {"type", "direction", "color", "intensity"}}
 
@@ -69,6 +77,16 @@ def _model(entry: dict):
                               transforms.scale(sx, sy, sz))
 
 
+def _texture(spec, base: str, where: str) -> Texture:
+    if isinstance(spec, str):
+        spec = {"file": spec}
+    if not isinstance(spec, dict) or "file" not in spec:
+        raise SceneFileError(f"{where}: give a file name or a table with 'file'")
+    _check_keys(spec, TEXTURE_KEYS, where)
+    options = {k: v for k, v in spec.items() if k != "file"}
+    return Texture.load(os.path.join(base, spec["file"]), **options)
+
+
 def load_scene(path, aspect: float | None = None):
     """(Scene, RenderOptions) from a TOML scene file. The camera's aspect is the render
     size's unless `aspect` is given."""
@@ -91,22 +109,32 @@ def load_scene(path, aspect: float | None = None):
         for k, entry in enumerate(data.get("mesh", [])):
             where = f"{path}: [[mesh]] #{k + 1}"
             _check_keys(entry, MESH_KEYS | SHAPE_KEYS.get(entry.get("shape"), set()), where)
-            material = entry.get("material", {})
-            _check_keys(material, {"color", "ka", "kd", "ks", "shininess"}, f"{where} material")
+            material = dict(entry.get("material", {}))
+            _check_keys(material, {"color", "ka", "kd", "ks", "shininess", "texture", "normal_map"}, f"{where} material")
+            for slot in ("texture", "normal_map"):
+                if slot in material:
+                    material[slot] = _texture(material[slot], base, f"{where} material.{slot}")
             material = Material(**material)
             if ("file" in entry) == ("shape" in entry):
                 raise SceneFileError(f"{where}: give exactly one of 'file' or 'shape'")
+            generate = entry.get("uvs")
+            if generate is not None and generate not in UV_MAPS:
+                raise SceneFileError(f"{where}: uvs must be one of {sorted(UV_MAPS)}, got {generate!r}")
+            untextured = Material(**{k: getattr(material, k) for k in ("color", "ka", "kd", "ks", "shininess")})
             if "file" in entry:
-                mesh = Mesh.load(os.path.join(base, entry["file"]), material=material, model=_model(entry))
+                mesh = Mesh.load(os.path.join(base, entry["file"]), material=untextured, model=_model(entry))
             else:
                 shape = entry["shape"]
                 if shape not in SHAPES:
                     raise SceneFileError(f"{where}: unknown shape {shape!r}; choose one of {sorted(SHAPES)}")
                 params = {key: entry.pop(key) for key in list(entry) if key in SHAPE_KEYS[shape]}
                 positions, faces = SHAPES[shape](**params)
-                mesh = Mesh(positions=positions, faces=faces, material=material, model=_model(entry),
+                mesh = Mesh(positions=positions, faces=faces, material=untextured, model=_model(entry),
                             name=entry.get("name", shape))
-            meshes.append(mesh)
+            uvs = UV_MAPS[generate](mesh.positions) if generate else mesh.uvs
+            if uvs is not None and "uv_scale" in entry:
+                uvs = uvs * entry["uv_scale"]
+            meshes.append(mesh.with_(uvs=uvs, material=material))
         if not meshes:
             raise SceneFileError(f"{path}: no [[mesh]] tables: a scene needs at least one mesh")
 

@@ -9,6 +9,7 @@ from reference.scenefile import SceneFileError, load_scene
 def test_demo_scene_file():
     scene, options = load_scene(DATA_DIR / "demo.toml")
     assert [m.name for m in scene.meshes] == ["bunny.obj", "grid", "cube", "icosphere"]
+    assert scene.meshes[1].material.texture.filter == "trilinear" and scene.meshes[1].uvs.max() == 6.0
     assert isinstance(scene.lights[0], PointLight) and isinstance(scene.lights[1], DirectionalLight)
     assert (options.width, options.height, options.shading) == (640, 400, "phong")
     assert np.isclose(scene.camera.projection[1, 1] / scene.camera.projection[0, 0], 640 / 400)
@@ -40,3 +41,21 @@ def test_errors_name_the_file_and_the_place(tmp_path, text, message):
     with pytest.raises((SceneFileError, FileNotFoundError), match=message) as e:
         load_scene(_write(tmp_path, text))
     assert "scene.toml" in str(e.value) or "missing.obj" in str(e.value)
+
+
+def test_textures_and_generated_uvs_in_scene_files(tmp_path):
+    from PIL import Image
+
+    Image.fromarray(np.full((8, 8, 3), 200, np.uint8)).save(tmp_path / "t.png")
+    path = _write(tmp_path, '[[mesh]]\nshape = "icosphere"\nuvs = "spherical"\nuv_scale = 2.0\n'
+                            'material = { texture = { file = "t.png", filter = "nearest", wrap = "mirror" } }\n')
+    scene, _ = load_scene(path)
+    mesh = scene.meshes[0]
+    assert mesh.material.texture.filter == "nearest" and mesh.material.texture.wrap == "mirror"
+    assert mesh.uvs.max() > 1.5
+    with pytest.raises(SceneFileError, match="uvs must be one of"):
+        load_scene(_write(tmp_path, '[[mesh]]\nshape = "cube"\nuvs = "cubic"\n'))
+    with pytest.raises(FileNotFoundError, match="missing.png"):
+        load_scene(_write(tmp_path, '[[mesh]]\nshape = "cube"\nuvs = "planar"\nmaterial = { texture = "missing.png" }\n'))
+    with pytest.raises(SceneFileError, match="has no uvs"):
+        load_scene(_write(tmp_path, '[[mesh]]\nshape = "cube"\nmaterial = { texture = "t.png" }\n'))

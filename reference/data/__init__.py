@@ -5,3 +5,5 @@ from pathlib import Path
 DATA_DIR = Path(__file__).resolve().parent
 BUNNY = DATA_DIR / "bunny.obj"
 """The Stanford bunny, low resolution: 1,839 vertices, 3,674 triangles, closed."""
+BRICK = DATA_DIR / "brick.png"
+"""A 512×512 greyscale brick texture (CC0)."""
