@@ -11,7 +11,6 @@ import os
 import platform
 import sys
 
-import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 import gl  # noqa: E402

@@ -20,11 +20,11 @@ from raster import timed  # noqa: E402
 
 import gl  # noqa: E402
 import reference  # noqa: E402
+from reference.compare import FILTER_BOUNDS  # noqa: E402
 from reference.data import BRICK  # noqa: E402
 from reference.scene import Camera, Material, Mesh, RenderOptions, Scene, Texture  # noqa: E402
 
 FILTERS = ("nearest", "bilinear", "bicubic", "nearest_mipmap", "trilinear")
-BOUNDS = {"nearest": 0, "nearest_mipmap": 0, "bilinear": 2, "bicubic": 2, "trilinear": 4}
 
 
 def plane(texture: Texture, repeats: float = 6.0, aspect: float = 1.0) -> Scene:
@@ -57,7 +57,7 @@ def main():
         ref_time = timed(lambda: reference.render(scene, options), 3)
         gpu_time = timed(lambda: renderer.render(scene, options), 10)
         report = reference.compare(renderer.render(scene, options), reference.render(scene, options),
-                                   color_tolerance=BOUNDS[f])
+                                   color_tolerance=FILTER_BOUNDS[f])
         print(f"  {f:>15}: reference {ref_time * 1000:7.1f} ms   GPU {gpu_time * 1000:6.1f} ms   "
               f"ratio {ref_time / gpu_time:5.1f}x   max colour diff {report.color_max_diff}, "
               f"{100 * report.color_exact_fraction:.3f}% exactly equal")

@@ -120,9 +120,9 @@ def cmd_compare(args) -> int:
         gpu = r.render(scene, options)
         print(f"GPU: {r.info.renderer} ({r.info.backend}); reference profile: {options.profile}")
     ref = reference.render(scene, options)
-    from reference.compare import COLOR_BOUNDS
+    from reference.compare import color_bound
 
-    color_tolerance = COLOR_BOUNDS[options.shading] if args.color_tolerance is None else args.color_tolerance
+    color_tolerance = color_bound(scene, options) if args.color_tolerance is None else args.color_tolerance
     report = reference.compare(gpu, ref, depth_tolerance=args.depth_tolerance, color_tolerance=color_tolerance)
     print(report.summary())
     for path in report.write_images(args.output, args.stem):
@@ -184,7 +184,7 @@ def parser() -> argparse.ArgumentParser:
     q.add_argument("--stem", default="compare", help="image name prefix")
     q.add_argument("--depth-tolerance", type=int, default=1, help="24-bit depth units (default %(default)s)")
     q.add_argument("--color-tolerance", type=int, default=None,
-                   help="unorm8 units (default: the shading mode's bound: unlit 0, flat and gouraud 1, phong 2)")
+                   help="unorm8 units (default: the policy's bound for the shading mode and texture filters)")
     common(q)
     q.set_defaults(run=cmd_compare)
 

@@ -1,10 +1,9 @@
 import numpy as np
-import pytest
 
 import reference
 from reference import raster
 from reference.render import vertex_stage
-from reference.scene import Camera, Mesh, RenderOptions, Scene
+from reference.scene import Mesh, RenderOptions, Scene
 
 from .parity.random_triangles import SIZE, families
 

@@ -7,7 +7,7 @@ import pytest
 
 import reference
 from reference import shapes
-from reference.compare import COLOR_BOUNDS
+from reference.compare import color_bound
 from reference.render import resolve_ssaa
 from reference.scene import Frame, RenderOptions, Texture
 
@@ -22,7 +22,7 @@ def test_ssaa_passes_the_bound_of_the_mode(renderer, k, mode):
     options = options.with_(width=160, height=100, shading=mode, ssaa=k, profile=renderer.profile)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     assert gpu.color.shape == (100, 160, 4)
-    report = assert_parity(gpu, ref, f"ssaa{k}_{mode}", color_tolerance=COLOR_BOUNDS[mode])
+    report = assert_parity(gpu, ref, f"ssaa{k}_{mode}", color_tolerance=color_bound(scene, options))
     print(f"ssaa {k} {mode}: max colour diff {report.color_max_diff}, {100 * report.color_exact_fraction:.3f}% equal")
 
 

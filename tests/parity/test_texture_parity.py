@@ -8,7 +8,6 @@ import pytest
 
 import reference
 from reference import texture as tx
-from reference import transforms as T
 from reference.compare import COLOR_BOUNDS
 from reference.data import BUNNY
 from reference.render import texture_coordinates
@@ -16,7 +15,7 @@ from reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight
 
 from ..conftest import assert_parity
 
-BOUND = {"nearest": 0, "nearest_mipmap": 0, "bilinear": 2, "bicubic": 2, "trilinear": 4}
+from reference.compare import FILTER_BOUNDS as BOUND
 TEXEL_EPSILON = 1e-3     # texels: where u·W is this close to an integer, rounding may pick either texel
 LEVEL_EPSILON = 1 / 64   # where λ is this close to a level switch, either level is legitimate
 
