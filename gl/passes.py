@@ -56,6 +56,8 @@ def set_lighting(program: moderngl.Program, scene, options):
     _set(program, "light_vector", _padded(lights.vector, np.float32))
     _set(program, "light_radiance", _padded(lights.radiance, np.float32))
     _set(program, "light_attenuation", _padded(lights.attenuation, np.float32))
+    _set(program, "light_axis", _padded(lights.axis, np.float32))
+    _set(program, "light_cone", _padded(lights.cone, np.float32))
     _set(program, "eye_position", tuple(float(v) for v in eye_position(scene)))
     _set(program, "blinn_phong", int(options.specular == "blinn-phong"))
     _set(program, "srgb_output", int(options.color_space == "srgb"))

@@ -340,6 +340,33 @@ class DirectionalLight:
 
 
 @dataclass(frozen=True)
+class SpotLight:
+    """A point light at `position` shining along `direction` in a cone: full intensity
+    within `inner_angle` of the axis, fading linearly in cos θ to nothing at
+    `outer_angle` (degrees), times the attenuation 1 / (c + l·d + q·d²)."""
+
+    position: tuple = (0.0, 4.0, 0.0)
+    direction: tuple = (0.0, -1.0, 0.0)
+    color: tuple = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+    attenuation: tuple = (1.0, 0.0, 0.0)
+    inner_angle: float = 20.0
+    outer_angle: float = 30.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "position", _vector3(self.position, "SpotLight.position"))
+        object.__setattr__(self, "direction", _vector3(self.direction, "SpotLight.direction", nonzero=True))
+        _light_fields(self, "SpotLight")
+        att = _vector3(self.attenuation, "SpotLight.attenuation")
+        if min(att) < 0 or max(att) == 0:
+            raise ValueError(f"SpotLight.attenuation must be >= 0 and not all 0, got {self.attenuation!r}")
+        object.__setattr__(self, "attenuation", att)
+        if not 0 <= self.inner_angle < self.outer_angle < 90:
+            raise ValueError(f"SpotLight angles must satisfy 0 <= inner < outer < 90 degrees, "
+                             f"got inner={self.inner_angle}, outer={self.outer_angle}")
+
+
+@dataclass(frozen=True)
 class Camera:
     """A view matrix (world → eye) and a projection matrix (eye → clip), OpenGL
     conventions. Camera(view=np.eye(4), projection=np.eye(4)) makes mesh positions clip
@@ -383,6 +410,7 @@ SHADINGS = ("unlit", "flat", "gouraud", "phong")
 SPECULAR_MODELS = ("phong", "blinn-phong")
 COLOR_SPACES = ("linear", "srgb")
 MAX_LIGHTS = 16
+SHADOW_FILTERS = ("hard", "pcf2x2", "pcf")
 
 
 @dataclass(frozen=True)
@@ -399,8 +427,9 @@ class Scene:
         object.__setattr__(self, "meshes", meshes)
         lights = tuple(self.lights)
         for light in lights:
-            if not isinstance(light, (PointLight, DirectionalLight)):
-                raise TypeError(f"Scene.lights must hold PointLight or DirectionalLight, got {type(light).__name__}")
+            if not isinstance(light, (PointLight, DirectionalLight, SpotLight)):
+                raise TypeError(f"Scene.lights must hold PointLight, DirectionalLight or SpotLight, "
+                                f"got {type(light).__name__}")
         if len(lights) > MAX_LIGHTS:
             raise ValueError(f"a scene may have at most {MAX_LIGHTS} lights, got {len(lights)}")
         object.__setattr__(self, "lights", lights)
@@ -433,7 +462,14 @@ class RenderOptions:
     back-face culling (off, as in GL); the reference's triangle traversal; the
     conventions profile the reference follows; ssaa = k renders k×k samples per pixel
     and averages them (`render.resolve_ssaa`, the same code on both sides); msaa = n
-    asks the GPU for n-sample multisampling instead (GPU only: compare it with SSAA)."""
+    asks the GPU for n-sample multisampling instead (GPU only: compare it with SSAA).
+
+    shadows: shadow maps for every light (Phong shading), shadow_resolution² texels per
+    map (six maps for a point light); shadow_filter "hard" (one comparison), "pcf2x2"
+    (the sampler's bilinearly weighted 2×2 comparisons) or "pcf" (the mean of
+    shadow_pcf_size² comparisons); a point is lit when its light-space depth minus
+    shadow_bias + shadow_slope_bias·tan θ (θ between normal and light, tan θ at most 10)
+    is at most the stored depth (window depth units, 0..1). See reference/shadow.py."""
 
     width: int = 256
     height: int = 256
@@ -446,6 +482,12 @@ class RenderOptions:
     profile: str = conventions.DEFAULT_PROFILE
     ssaa: int = 1
     msaa: int = 0
+    shadows: bool = False
+    shadow_resolution: int = 1024
+    shadow_filter: str = "hard"
+    shadow_pcf_size: int = 3
+    shadow_bias: float = 0.0005
+    shadow_slope_bias: float = 0.002
 
     def __post_init__(self):
         for name in ("width", "height"):
@@ -468,6 +510,19 @@ class RenderOptions:
             raise ValueError(f"RenderOptions.msaa must be 0 (off), 2, 4, 8 or 16, got {self.msaa!r}")
         if self.msaa and self.ssaa > 1:
             raise ValueError("RenderOptions: choose ssaa or msaa, not both")
+        if self.shadows and self.shading != "phong":
+            raise ValueError(f"RenderOptions.shadows needs shading='phong' (the shadow test is per pixel), "
+                             f"got shading={self.shading!r}")
+        if self.shadow_filter not in SHADOW_FILTERS:
+            raise ValueError(f"RenderOptions.shadow_filter must be one of {SHADOW_FILTERS}, got {self.shadow_filter!r}")
+        if not isinstance(self.shadow_resolution, (int, np.integer)) or not 16 <= self.shadow_resolution <= 4096:
+            raise ValueError(f"RenderOptions.shadow_resolution must be an integer in 16..4096, "
+                             f"got {self.shadow_resolution!r}")
+        if not isinstance(self.shadow_pcf_size, (int, np.integer)) or self.shadow_pcf_size not in (1, 3, 5, 7, 9):
+            raise ValueError(f"RenderOptions.shadow_pcf_size must be odd, 1..9, got {self.shadow_pcf_size!r}")
+        for name in ("shadow_bias", "shadow_slope_bias"):
+            if not math.isfinite(getattr(self, name)) or getattr(self, name) < 0:
+                raise ValueError(f"RenderOptions.{name} must be a finite number >= 0")
         object.__setattr__(self, "background", _rgba(self.background, "RenderOptions.background"))
 
     @property

@@ -17,26 +17,28 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scene import DirectionalLight, PointLight
+from .scene import DirectionalLight, PointLight, SpotLight
 
-POINT, DIRECTIONAL = 0, 1
+POINT, DIRECTIONAL, SPOT = 0, 1, 2
 
 
 @dataclass
 class LightArrays:
     """The scene's lights as arrays, in the layout the GLSL uniforms use."""
 
-    kind: np.ndarray          # (L,) POINT or DIRECTIONAL
-    vector: np.ndarray        # (L, 3) position (point) or direction travelled (directional)
+    kind: np.ndarray          # (L,) POINT, DIRECTIONAL or SPOT
+    vector: np.ndarray        # (L, 3) position (point, spot) or direction travelled (directional)
     radiance: np.ndarray      # (L, 3) colour · intensity: I_a = I_d = I_s
-    attenuation: np.ndarray   # (L, 3) constant, linear, quadratic (point lights)
+    attenuation: np.ndarray   # (L, 3) constant, linear, quadratic (point and spot lights)
+    axis: np.ndarray          # (L, 3) unit direction of a spot light's cone
+    cone: np.ndarray          # (L, 2) cos(inner angle), cos(outer angle) of a spot light
 
     @classmethod
     def from_lights(cls, lights) -> "LightArrays":
-        kind, vector, radiance, attenuation = [], [], [], []
+        kind, vector, radiance, attenuation, axis, cone = [], [], [], [], [], []
         for light in lights:
-            if isinstance(light, PointLight):
-                kind.append(POINT)
+            if isinstance(light, (PointLight, SpotLight)):
+                kind.append(SPOT if isinstance(light, SpotLight) else POINT)
                 vector.append(light.position)
                 attenuation.append(light.attenuation)
             elif isinstance(light, DirectionalLight):
@@ -45,10 +47,17 @@ class LightArrays:
                 attenuation.append((1.0, 0.0, 0.0))
             else:
                 raise TypeError(f"not a light: {light!r}")
+            if isinstance(light, SpotLight):
+                axis.append(np.asarray(light.direction) / np.linalg.norm(light.direction))
+                cone.append((np.cos(np.radians(light.inner_angle)), np.cos(np.radians(light.outer_angle))))
+            else:
+                axis.append((0.0, 0.0, -1.0))
+                cone.append((-2.0, -3.0))   # no cone: every direction is inside
             radiance.append(np.asarray(light.color) * light.intensity)
         shape = (len(kind), 3)
         return cls(np.array(kind, int), np.array(vector, float).reshape(shape),
-                   np.array(radiance, float).reshape(shape), np.array(attenuation, float).reshape(shape))
+                   np.array(radiance, float).reshape(shape), np.array(attenuation, float).reshape(shape),
+                   np.array(axis, float).reshape(shape), np.array(cone, float).reshape(len(kind), 2))
 
 
 def normalize(v: np.ndarray) -> np.ndarray:
@@ -63,14 +72,24 @@ def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def light_direction(lights: LightArrays, k: int, position: np.ndarray):
     """l, the unit vector from each point towards light k, and the light's attenuation
-    factor 1 / (c + l·d + q·d²) at each point (1 for directional lights)."""
+    factor 1 / (c + l·d + q·d²) at each point (1 for directional lights), times a spot
+    light's cone factor."""
     if lights.kind[k] == DIRECTIONAL:
         l = np.broadcast_to(normalize(-lights.vector[k]), position.shape)
         return l, np.ones(len(position))
     to_light = lights.vector[k] - position
     d = np.linalg.norm(to_light, axis=-1)
     c, lin, q = lights.attenuation[k]
-    return normalize(to_light), 1.0 / (c + lin * d + q * d * d)
+    l = normalize(to_light)
+    factor = 1.0 / (c + lin * d + q * d * d)
+    if lights.kind[k] == SPOT:
+        factor = factor * spot_factor(dot(-l, lights.axis[k]), *lights.cone[k])
+    return l, factor
+
+
+def spot_factor(cos_angle, cos_inner, cos_outer):
+    """1 inside the inner cone, 0 outside the outer one, linear in cos θ between."""
+    return np.clip((cos_angle - cos_outer) / (cos_inner - cos_outer), 0.0, 1.0)
 
 
 def ambient_term(ka, color, radiance):
@@ -95,9 +114,12 @@ def specular_term(ks, shininess, radiance, normal, l, v, n_dot_l, blinn: bool):
     return (ks * np.where(n_dot_l > 0, highlight, 0.0))[:, None] * radiance
 
 
-def phong_lighting(position, normal, eye, material, lights: LightArrays, blinn: bool = False) -> np.ndarray:
+def phong_lighting(position, normal, eye, material, lights: LightArrays, blinn: bool = False,
+                   visibility=None) -> np.ndarray:
     """The local illumination (N, 3) of N points with unit normals, seen from `eye`.
-    `material` holds per-point arrays: color (N, 3), ka, kd, ks, shininess (N,)."""
+    `material` holds per-point arrays: color (N, 3), ka, kd, ks, shininess (N,).
+    visibility (N, L) in [0, 1], from shadow maps, scales each light's diffuse and
+    specular terms; its ambient term stays."""
     position = np.asarray(position, float)
     normal = normalize(np.asarray(normal, float))
     v = normalize(np.asarray(eye, float) - position)
@@ -106,9 +128,11 @@ def phong_lighting(position, normal, eye, material, lights: LightArrays, blinn: 
         l, attenuation = light_direction(lights, k, position)
         radiance = lights.radiance[k] * attenuation[:, None]
         n_dot_l = dot(normal, l)
-        total += ambient_term(material["ka"], material["color"], radiance)
-        total += diffuse_term(material["kd"], material["color"], radiance, n_dot_l)
-        total += specular_term(material["ks"], material["shininess"], radiance, normal, l, v, n_dot_l, blinn)
+        lit = diffuse_term(material["kd"], material["color"], radiance, n_dot_l) + \
+            specular_term(material["ks"], material["shininess"], radiance, normal, l, v, n_dot_l, blinn)
+        if visibility is not None:
+            lit = lit * visibility[:, k:k + 1]
+        total += ambient_term(material["ka"], material["color"], radiance) + lit
     return total
 
 

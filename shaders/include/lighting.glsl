@@ -5,10 +5,12 @@
 //
 // Uniforms (set by gl/passes.py):
 //   int   light_count                       number of lights in use (<= MAX_LIGHTS)
-//   int   light_kind[MAX_LIGHTS]            0 point, 1 directional
-//   vec3  light_vector[MAX_LIGHTS]          position (point) or direction travelled (directional)
+//   int   light_kind[MAX_LIGHTS]            0 point, 1 directional, 2 spot
+//   vec3  light_vector[MAX_LIGHTS]          position (point, spot) or direction travelled (directional)
 //   vec3  light_radiance[MAX_LIGHTS]        colour * intensity: I_a = I_d = I_s
-//   vec3  light_attenuation[MAX_LIGHTS]     constant, linear, quadratic (point lights)
+//   vec3  light_attenuation[MAX_LIGHTS]     constant, linear, quadratic (point and spot lights)
+//   vec3  light_axis[MAX_LIGHTS]            unit direction of a spot light's cone
+//   vec2  light_cone[MAX_LIGHTS]            cos(inner angle), cos(outer angle) of a spot light
 //   vec3  eye_position                      world-space camera position
 //   vec4  material_color                    C (linear RGBA); programs pass C (times a texel) in
 //   float material_ka, material_kd, material_ks, material_shininess
@@ -18,12 +20,15 @@
 #define MAX_LIGHTS 16
 #define POINT_LIGHT 0
 #define DIRECTIONAL_LIGHT 1
+#define SPOT_LIGHT 2
 
 uniform int light_count;
 uniform int light_kind[MAX_LIGHTS];
 uniform vec3 light_vector[MAX_LIGHTS];
 uniform vec3 light_radiance[MAX_LIGHTS];
 uniform vec3 light_attenuation[MAX_LIGHTS];
+uniform vec3 light_axis[MAX_LIGHTS];
+uniform vec2 light_cone[MAX_LIGHTS];
 uniform vec3 eye_position;
 uniform vec4 material_color;
 uniform float material_ka;
@@ -33,7 +38,13 @@ uniform float material_shininess;
 uniform int blinn_phong;
 uniform int srgb_output;
 
-// l, the unit vector towards light k, and the attenuation 1 / (c + l*d + q*d^2) at p.
+// 1 inside the inner cone, 0 outside the outer one, linear in cos(angle) between.
+float spot_factor(float cos_angle, float cos_inner, float cos_outer) {
+    return clamp((cos_angle - cos_outer) / (cos_inner - cos_outer), 0.0, 1.0);
+}
+
+// l, the unit vector towards light k, and the attenuation 1 / (c + l*d + q*d^2) at p
+// (times a spot light's cone factor).
 vec3 light_direction(int k, vec3 p, out float attenuation) {
     if (light_kind[k] == DIRECTIONAL_LIGHT) {
         attenuation = 1.0;
@@ -42,9 +53,17 @@ vec3 light_direction(int k, vec3 p, out float attenuation) {
     vec3 to_light = light_vector[k] - p;
     float d = length(to_light);
     vec3 a = light_attenuation[k];
+    vec3 l = to_light / d;
     attenuation = 1.0 / (a.x + a.y * d + a.z * d * d);
-    return to_light / d;
+    if (light_kind[k] == SPOT_LIGHT) {
+        attenuation *= spot_factor(dot(-l, light_axis[k]), light_cone[k].x, light_cone[k].y);
+    }
+    return l;
 }
+
+#if defined SHADOWS
+float light_visibility(int k, vec3 p, vec3 n, vec3 l);   // include/shadow.glsl
+#endif
 
 // I_ambient = k_a * C * I_a
 vec3 ambient_term(float ka, vec3 color, vec3 radiance) {
@@ -66,6 +85,8 @@ vec3 specular_term(float ks, float shininess, vec3 radiance, vec3 n, vec3 l, vec
 }
 
 // The local illumination at world position p with unit normal n and surface colour C.
+// With SHADOWS defined, each light's diffuse and specular terms are scaled by its
+// shadow-map visibility; its ambient term stays.
 vec3 phong_lighting(vec3 p, vec3 n, vec3 color) {
     vec3 v = normalize(eye_position - p);
     vec3 total = vec3(0.0);
@@ -74,9 +95,12 @@ vec3 phong_lighting(vec3 p, vec3 n, vec3 color) {
         vec3 l = light_direction(k, p, attenuation);
         vec3 radiance = light_radiance[k] * attenuation;
         float n_dot_l = dot(n, l);
-        total += ambient_term(material_ka, color, radiance);
-        total += diffuse_term(material_kd, color, radiance, n_dot_l);
-        total += specular_term(material_ks, material_shininess, radiance, n, l, v, n_dot_l);
+        vec3 lit = diffuse_term(material_kd, color, radiance, n_dot_l)
+                 + specular_term(material_ks, material_shininess, radiance, n, l, v, n_dot_l);
+#if defined SHADOWS
+        lit *= light_visibility(k, p, n, l);
+#endif
+        total += ambient_term(material_ka, color, radiance) + lit;
     }
     return total;
 }
