@@ -10,10 +10,12 @@ from reference.render import eye_position, mvp_matrix
 from reference.scene import MAX_LIGHTS
 from reference.shading import LightArrays
 
-from .resources import CountTarget, MeshCache, Target, TextureCache
+from .resources import CountTarget, MeshCache, ShadowAtlas, ShadowAtlasCache, Target, TextureCache
 
 WRAP_CODES = {"repeat": 0, "mirror": 1, "clamp": 2}
-COLOR_UNIT, NORMAL_UNIT = 0, 1
+COLOR_UNIT, NORMAL_UNIT, SHADOW_UNIT = 0, 1, 2
+SHADOW_FILTER_CODES = {"hard": 0, "pcf2x2": 1, "pcf": 2}
+MAX_SHADOW_FACES = 24
 
 
 def _set_fixed_state(ctx: moderngl.Context, options, depth_test: bool):
@@ -88,9 +90,12 @@ def set_material(program: moderngl.Program, mesh):
 
 
 def forward_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCache, textures: TextureCache,
-                 target: Target, scene, options):
+                 target: Target, scene, options, shadows=None):
     """Clear, then draw every mesh in scene order with GL_LESS depth testing, writing
-    colour and triangle ids (triangle_offset + gl_PrimitiveID)."""
+    colour and triangle ids (triangle_offset + gl_PrimitiveID). `shadows`: the
+    (atlas, faces, matrices) of shadow_pass."""
+    if shadows is not None:
+        set_shadows(program, *shadows, options)
     target.fbo.use()
     _set_fixed_state(ctx, options, depth_test=True)
     target.fbo.clear(*options.background, depth=1.0)
@@ -118,3 +123,62 @@ def coverage_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: Mesh
         _write_mvp(program, mvp_matrix(scene, mesh))
         meshes.vao(program, mesh).render(moderngl.TRIANGLES)
     ctx.disable(moderngl.BLEND)
+
+
+def shadow_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCache, atlases: ShadowAtlasCache,
+                scene, options):
+    """Render every light's shadow-map faces (reference.shadow.light_cameras) into one
+    atlas. Returns (atlas, per-light (first face, face count), per-face matrices)."""
+    from reference.scene import Scene
+    from reference.shadow import light_cameras
+
+    cameras = [light_cameras(light, scene) for light in scene.lights]
+    total = sum(len(c) for c in cameras)
+    if total > MAX_SHADOW_FACES:
+        raise ValueError(f"{total} shadow-map faces (a point light has 6); at most {MAX_SHADOW_FACES}")
+    atlas = atlases.get(options.shadow_resolution, total)
+    R = options.shadow_resolution
+    atlas.atlas_fbo.use()
+    ctx.viewport = (0, 0) + atlas.texture.size
+    atlas.atlas_fbo.clear(depth=1.0)
+    faces, matrices = [], []
+    for light_cameras_ in cameras:
+        faces.append((len(matrices), len(light_cameras_)))
+        for camera in light_cameras_:
+            atlas.face_fbo.use()
+            _set_fixed_state(ctx, options.with_(width=R, height=R, cull_back_faces=False), depth_test=True)
+            atlas.face_fbo.clear(depth=1.0)
+            face_scene = Scene(meshes=scene.meshes, camera=camera)
+            for mesh in scene.meshes:
+                _write_mvp(program, mvp_matrix(face_scene, mesh))
+                meshes.vao(program, mesh).render(moderngl.TRIANGLES)
+            atlases.blit_face(atlas, len(matrices))
+            matrices.append((camera.projection @ camera.view).astype(np.float32))
+    return atlas, faces, matrices
+
+
+def set_shadows(program: moderngl.Program, atlas: ShadowAtlas, faces, matrices, options):
+    """Bind the atlas and set the uniforms of include/shadow.glsl."""
+    atlas.texture.compare_func = "<=" if options.shadow_filter == "pcf2x2" else ""
+    atlas.texture.filter = ((moderngl.LINEAR, moderngl.LINEAR) if options.shadow_filter == "pcf2x2"
+                            else (moderngl.NEAREST, moderngl.NEAREST))
+    atlas.texture.repeat_x = atlas.texture.repeat_y = False
+    atlas.texture.use(SHADOW_UNIT)
+    _set(program, "shadow_atlas", SHADOW_UNIT)
+    first = np.full(MAX_LIGHTS, -1, np.int32)
+    count = np.zeros(MAX_LIGHTS, np.int32)
+    for k, (f, n) in enumerate(faces):
+        first[k], count[k] = f, n
+    _set(program, "shadow_face_first", first)
+    _set(program, "shadow_face_count", count)
+    m = np.zeros((MAX_SHADOW_FACES, 4, 4), np.float32)
+    tiles = np.zeros((MAX_SHADOW_FACES, 2), np.int32)
+    for k, matrix in enumerate(matrices):
+        m[k] = matrix.T   # column-major
+        tiles[k] = atlas.tile(k)
+    _set(program, "shadow_matrix", m)
+    _set(program, "shadow_tile", tiles)
+    _set(program, "shadow_resolution", options.shadow_resolution)
+    _set(program, "shadow_pcf_size", options.shadow_pcf_size)
+    _set(program, "shadow_bias", float(options.shadow_bias))
+    _set(program, "shadow_slope_bias", float(options.shadow_slope_bias))

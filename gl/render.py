@@ -10,7 +10,7 @@ from reference.scene import Frame, RenderOptions, Scene
 from . import passes
 from .context import create_context
 from .programs import ProgramCache
-from .resources import MeshCache, TargetCache, TextureCache
+from .resources import MeshCache, ShadowAtlasCache, TargetCache, TextureCache
 
 PROGRAMS = {"unlit": "unlit", "flat": "flat", "gouraud": "gouraud", "phong": "phong"}
 """The program each shading mode draws with (a name in shaders/ or a .glsl path)."""
@@ -32,6 +32,7 @@ class Renderer:
         self.meshes = MeshCache(self.ctx)
         self.textures = TextureCache(self.ctx)
         self.targets = TargetCache(self.ctx)
+        self.shadow_atlases = ShadowAtlasCache(self.ctx)
 
     def render(self, scene: Scene, options: RenderOptions | None = None) -> Frame:
         # Make this context current: several may live in one process. Never nest these:
@@ -51,7 +52,13 @@ class Renderer:
         program = self.programs.get(self.program_names[options.shading])
         self.meshes.collect()
         self.textures.collect()
-        passes.forward_pass(self.ctx, program, self.meshes, self.textures, target, scene, options)
+        shadows = None
+        if options.shadows and scene.lights:
+            shadows = passes.shadow_pass(self.ctx, self.programs.get("shadow_depth"), self.meshes,
+                                         self.shadow_atlases, scene, options)
+            program = self.programs.get(self.program_names[options.shading],
+                                        {"SHADOWS": 1, "SHADOW_FILTER": passes.SHADOW_FILTER_CODES[options.shadow_filter]})
+        passes.forward_pass(self.ctx, program, self.meshes, self.textures, target, scene, options, shadows)
         return self._read(target.fbo, W, H)
 
     def _read(self, fbo, W: int, H: int) -> Frame:
@@ -77,6 +84,25 @@ class Renderer:
         color = np.frombuffer(resolved.read(components=4, attachment=0), np.uint8).reshape(H, W, 4)
         return Frame(color=color[::-1].copy(), depth=single.depth, triangle_id=single.triangle_id)
 
+    def shadow_maps(self, scene: Scene, options: RenderOptions) -> list:
+        """Each light's shadow-map faces as rendered here: a list of (F, R, R) arrays of
+        stored 24-bit depths, row 0 at the bottom (texel order): the twin of
+        reference.shadow.render_shadow_map(...).depth."""
+        with self.ctx:
+            self.meshes.collect()
+            atlas, faces, _ = passes.shadow_pass(self.ctx, self.programs.get("shadow_depth"), self.meshes,
+                                                 self.shadow_atlases, scene, options)
+            R = options.shadow_resolution
+            out = []
+            for first, count in faces:
+                maps = []
+                for face in range(first, first + count):
+                    x, y = atlas.tile(face)
+                    data = atlas.atlas_fbo.read(viewport=(x, y, R, R), components=1, attachment=-1, dtype="u4")
+                    maps.append(np.frombuffer(data, np.uint32).reshape(R, R) >> 8)
+                out.append(np.stack(maps).astype(np.int64))
+            return out
+
     def coverage_count(self, scene: Scene, options: RenderOptions | None = None) -> np.ndarray:
         """How many fragments each pixel receives, no depth test: (H, W) int32, row 0 at the top."""
         options = options or RenderOptions()
@@ -93,6 +119,7 @@ class Renderer:
             self.meshes.release()
             self.textures.release()
             self.targets.release()
+            self.shadow_atlases.release()
             self.programs.release()
         self.ctx.release()
 

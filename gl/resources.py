@@ -237,3 +237,68 @@ class TextureCache:
         for key in list(self.entries):
             self._retire(key)
         self.collect()
+
+
+GL_READ_FRAMEBUFFER, GL_DRAW_FRAMEBUFFER = 0x8CA8, 0x8CA9
+GL_DEPTH_BUFFER_BIT, GL_NEAREST = 0x100, 0x2600
+MAX_ATLAS = 16384
+
+
+@dataclass
+class ShadowAtlas:
+    """All shadow-map faces of a frame as tiles of one depth texture, and the R×R depth
+    FBO each face is rendered into first (its viewport at the origin, exactly as the
+    reference rasterizes it) before its depth is blitted, unchanged, into its tile."""
+
+    resolution: int
+    faces: int
+    columns: int
+    texture: moderngl.Texture
+    atlas_fbo: moderngl.Framebuffer
+    face_depth: moderngl.Texture
+    face_fbo: moderngl.Framebuffer
+
+    def tile(self, face: int) -> tuple:
+        return (face % self.columns) * self.resolution, (face // self.columns) * self.resolution
+
+    def release(self):
+        for r in (self.atlas_fbo, self.texture, self.face_fbo, self.face_depth):
+            r.release()
+
+
+class ShadowAtlasCache:
+    def __init__(self, ctx: moderngl.Context):
+        from .context import gl_function
+
+        self.ctx = ctx
+        self.atlases: dict = {}
+        self._bind = gl_function(ctx, "glBindFramebuffer", [ctypes.c_uint, ctypes.c_uint])
+        self._blit = gl_function(ctx, "glBlitFramebuffer", [ctypes.c_int] * 8 + [ctypes.c_uint, ctypes.c_uint])
+
+    def get(self, resolution: int, faces: int) -> ShadowAtlas:
+        key = (resolution, faces)
+        if key not in self.atlases:
+            columns = max(1, min(faces, MAX_ATLAS // resolution))
+            rows = -(-faces // columns)
+            if rows * resolution > MAX_ATLAS:
+                raise ValueError(f"{faces} shadow-map faces of {resolution}² do not fit a {MAX_ATLAS}² atlas; "
+                                 f"lower shadow_resolution")
+            texture = self.ctx.depth_texture((columns * resolution, rows * resolution))
+            face_depth = self.ctx.depth_texture((resolution, resolution))
+            self.atlases[key] = ShadowAtlas(resolution, faces, columns, texture,
+                                            self.ctx.framebuffer(depth_attachment=texture), face_depth,
+                                            self.ctx.framebuffer(depth_attachment=face_depth))
+        return self.atlases[key]
+
+    def blit_face(self, atlas: ShadowAtlas, face: int):
+        """Copy the face FBO's depth into the face's tile (NEAREST: the 24-bit values as they are)."""
+        R = atlas.resolution
+        x, y = atlas.tile(face)
+        self._bind(GL_READ_FRAMEBUFFER, atlas.face_fbo.glo)
+        self._bind(GL_DRAW_FRAMEBUFFER, atlas.atlas_fbo.glo)
+        self._blit(0, 0, R, R, x, y, x + R, y + R, GL_DEPTH_BUFFER_BIT, GL_NEAREST)
+
+    def release(self):
+        for a in self.atlases.values():
+            a.release()
+        self.atlases.clear()

@@ -231,6 +231,18 @@ def texture_coordinates(scene: Scene, options: RenderOptions | None = None, attr
     return _image(uv_image, options), _image(lod_image, options)
 
 
+def light_visibility(scene: Scene, options: RenderOptions, lights, position, normal) -> np.ndarray:
+    """(N, L): how much of each light reaches each point, from its shadow map."""
+    from . import shadow
+
+    out = np.ones((len(position), len(scene.lights)))
+    for k, light in enumerate(scene.lights):
+        smap = shadow.render_shadow_map(scene, light, options)
+        l, _ = shading.light_direction(lights, k, position)
+        out[:, k] = shadow.shadow_visibility(smap, light, position, normal, l, options)
+    return out
+
+
 def shade(scene: Scene, options: RenderOptions, r: Rasterized, ids: np.ndarray) -> np.ndarray:
     """Colour (P, 4) float in [0, 1] for the visible pixels (ids >= 0): deferred, so the
     cost follows the pixels, not the overdraw."""
@@ -278,7 +290,8 @@ def shade(scene: Scene, options: RenderOptions, r: Rasterized, ids: np.ndarray) 
             normal[mapped] = perturbed_normal(normal[mapped], tangent[mapped], normal_texel[mapped])
         m = {k: v[tri] for k, v in mat.items()}
         m["color"] = m["color"] * texel[:, :3]
-        lit = shading.phong_lighting(position, normal, eye, m, lights, blinn)
+        visibility = light_visibility(scene, options, lights, position, normal) if options.shadows else None
+        lit = shading.phong_lighting(position, normal, eye, m, lights, blinn, visibility)
     lit = np.clip(lit, 0.0, 1.0)
     if options.color_space == "srgb":
         lit = shading.linear_to_srgb(lit)

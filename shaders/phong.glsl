@@ -1,7 +1,8 @@
 #version 330 core
 // Program "phong": world position and normal interpolated perspective-correct,
 // the normal renormalised (and perturbed by a normal map), lighting per pixel with the
-// surface colour C·texel. Twin: reference.render (shading="phong").
+// surface colour C·texel; with SHADOWS defined, shadow-mapped (include/shadow.glsl).
+// Twin: reference.render (shading="phong").
 //
 // Interface:
 //   attribute  location 0  vec3 position;  location 1  vec3 normal;  location 2  vec2 uv;
@@ -36,6 +37,9 @@ void main() {
 
 #include "lighting.glsl"
 #include "texture.glsl"
+#if defined SHADOWS
+#include "shadow.glsl"
+#endif
 uniform int triangle_offset;
 in vec3 v_world;
 in vec3 v_normal;

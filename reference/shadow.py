@@ -1,0 +1,188 @@
+"""Shadow mapping: a depth buffer rendered from each light ("the camera placed at the
+light"), then, for each visible point, its depth in light space compared with the buffer.
+
+Directional lights get an orthographic map fitted to the scene's bounding sphere, spot
+lights a perspective map covering their cone, point lights six 90° maps (a cube: +x, −x,
++y, −y, +z, −z, chosen by the largest component of p − light). The maps are rendered by
+the same rasterizer as the image, so the GPU's buffers can be compared with these first.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import conventions, transforms
+from .scene import Camera, DirectionalLight, PointLight, RenderOptions, Scene, SpotLight
+
+CUBE_FACES = (  # (forward, up) of the six faces of a point light, GL's cube-map orientation
+    ((1, 0, 0), (0, -1, 0)), ((-1, 0, 0), (0, -1, 0)),
+    ((0, 1, 0), (0, 0, 1)), ((0, -1, 0), (0, 0, -1)),
+    ((0, 0, 1), (0, -1, 0)), ((0, 0, -1), (0, -1, 0)),
+)
+MAX_SLOPE = 10.0
+"""tan θ in the slope-scaled bias is capped here (θ is 84° there)."""
+
+
+def bounding_sphere(scene: Scene):
+    lo, hi = scene.bounds
+    return (lo + hi) / 2, max(float(np.linalg.norm(hi - lo)) / 2, 1e-6)
+
+
+def _up_for(forward) -> tuple:
+    f = np.asarray(forward, float) / np.linalg.norm(forward)
+    return (0.0, 0.0, 1.0) if abs(f[1]) > 0.99 else (0.0, 1.0, 0.0)
+
+
+NEAR_FRACTION = 0.05
+"""A perspective map's near plane is at least this fraction of the scene's bounding radius
+from the light: depth precision is spent between near and far, so a near plane at the
+light itself would leave none (occluders nearer than it cast no shadow)."""
+
+
+def _near_far(eye, centre, radius):
+    distance = float(np.linalg.norm(np.asarray(centre) - np.asarray(eye)))
+    return max(NEAR_FRACTION * radius, distance - radius * 1.01), distance + radius * 1.01
+
+
+def light_cameras(light, scene: Scene) -> list:
+    """The camera(s) of a light's shadow map: one, or six for a point light."""
+    centre, radius = bounding_sphere(scene)
+    if isinstance(light, DirectionalLight):
+        d = np.asarray(light.direction) / np.linalg.norm(light.direction)
+        eye = centre - 2 * radius * d
+        view = transforms.look_at(eye, centre, _up_for(d))
+        return [Camera(view=view, projection=transforms.orthographic(-radius, radius, -radius, radius,
+                                                                     radius * 0.99, radius * 3.01))]
+    near, far = _near_far(light.position, centre, radius)
+    if isinstance(light, SpotLight):
+        d = np.asarray(light.direction) / np.linalg.norm(light.direction)
+        view = transforms.look_at(light.position, np.asarray(light.position) + d, _up_for(d))
+        return [Camera(view=view, projection=transforms.perspective(2 * light.outer_angle + 2.0, 1.0, near, far))]
+    if isinstance(light, PointLight):
+        p = np.asarray(light.position)
+        return [Camera(view=transforms.look_at(p, p + np.asarray(f), up),
+                       projection=transforms.perspective(90.0, 1.0, near, far)) for f, up in CUBE_FACES]
+    raise TypeError(f"not a light: {light!r}")
+
+
+@dataclass
+class ShadowMap:
+    """A light's shadow buffer: depth (F, R, R) as stored 24-bit integers, row 0 at the
+    bottom (GL's texel order); matrices (F, 4, 4) float32 projection·view of each face;
+    ambiguous (F, R, R) where the rasterizer marks the depth ambiguous."""
+
+    depth: np.ndarray
+    matrices: np.ndarray
+    ambiguous: np.ndarray
+    point: bool
+
+    @property
+    def resolution(self) -> int:
+        return self.depth.shape[1]
+
+
+def shadow_options(options: RenderOptions) -> RenderOptions:
+    """How a shadow map is rendered: square, unlit, no culling, the same profile."""
+    return RenderOptions(width=options.shadow_resolution, height=options.shadow_resolution,
+                         profile=options.profile, traversal=options.traversal)
+
+
+def render_shadow_map(scene: Scene, light, options: RenderOptions) -> ShadowMap:
+    """Render the depth buffer of every face of `light`'s map with the reference rasterizer."""
+    from .render import rasterize_scene
+
+    R = options.shadow_resolution
+    depths, matrices, ambiguous = [], [], []
+    for camera in light_cameras(light, scene):
+        face = Scene(meshes=scene.meshes, camera=camera)
+        r = rasterize_scene(face, shadow_options(options))
+        depths.append(r.zbuffer.depth.reshape(R, R))
+        ambiguous.append(r.ambiguous.reshape(R, R))
+        matrices.append((camera.projection @ camera.view).astype(np.float32))
+    return ShadowMap(np.stack(depths), np.stack(matrices), np.stack(ambiguous), isinstance(light, PointLight))
+
+
+def cube_face(d: np.ndarray) -> np.ndarray:
+    """The cube face (0..5: +x, −x, +y, −y, +z, −z) that direction d (N, 3) points through:
+    the axis of its largest |component| (x before y before z on ties), then the sign."""
+    a = np.abs(d)
+    axis = np.where((a[:, 0] >= a[:, 1]) & (a[:, 0] >= a[:, 2]), 0, np.where(a[:, 1] >= a[:, 2], 1, 2))
+    negative = np.take_along_axis(d, axis[:, None], axis=1)[:, 0] < 0
+    return 2 * axis + negative
+
+
+@dataclass
+class ShadowLookup:
+    """Where points fall in a shadow map: face (N,), texel-space x, y (N,) in [0, R) where
+    inside, window depth z (N,), and `inside` (N,) false for points the map does not
+    cover (behind a spot light or outside its square), which count as lit."""
+
+    face: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    inside: np.ndarray
+
+
+def shadow_lookup(smap: ShadowMap, light, positions: np.ndarray) -> ShadowLookup:
+    """Project world positions into the map: clip = M_face·(p, 1), ndc = clip / w,
+    x = (ndc_x + 1)/2·R, y likewise, z = ndc_z/2 + 1/2."""
+    p = np.asarray(positions, np.float64)
+    face = cube_face(p - np.asarray(light.position)) if smap.point else np.zeros(len(p), int)
+    clip = np.einsum("nij,nj->ni", smap.matrices[face].astype(np.float64), transforms.point(p))
+    w = clip[:, 3]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ndc = clip[:, :3] / w[:, None]
+    R = smap.resolution
+    x, y, z = (ndc[:, 0] + 1) / 2 * R, (ndc[:, 1] + 1) / 2 * R, ndc[:, 2] / 2 + 0.5
+    inside = (w > 0) & (x >= 0) & (x < R) & (y >= 0) & (y < R)
+    return ShadowLookup(face, np.where(inside, x, 0.0), np.where(inside, y, 0.0), z, inside)
+
+
+def shadow_bias(options: RenderOptions, n_dot_l: np.ndarray) -> np.ndarray:
+    """Constant plus slope-scaled bias: b = c + s·min(tan θ, 10), tan θ = √(1 − (n·l)²)/(n·l)."""
+    c = np.clip(n_dot_l, 1e-3, 1.0)
+    return options.shadow_bias + options.shadow_slope_bias * np.minimum(np.sqrt(1 - c * c) / c, MAX_SLOPE)
+
+
+def stored_depth(smap: ShadowMap, face, i, j) -> np.ndarray:
+    """The stored depth of texels (i, j) of `face`, clamped to the face, as window depth
+    (float32, as a GPU reads a 24-bit depth texel)."""
+    R = smap.resolution
+    d = smap.depth[face, np.clip(j, 0, R - 1), np.clip(i, 0, R - 1)]
+    return (d / np.float32(conventions.DEPTH_MAX)).astype(np.float32)
+
+
+def hard_test(smap: ShadowMap, look: ShadowLookup, reference_depth, di=0, dj=0) -> np.ndarray:
+    """1 where the point is lit by the texel (⌊x⌋ + di, ⌊y⌋ + dj): reference depth <= stored."""
+    i, j = np.floor(look.x).astype(int) + di, np.floor(look.y).astype(int) + dj
+    return (reference_depth <= stored_depth(smap, look.face, i, j)).astype(np.float64)
+
+
+def shadow_visibility(smap: ShadowMap, light, positions, normals, to_light, options: RenderOptions) -> np.ndarray:
+    """How much of `light` reaches each point (N,) in [0, 1].
+
+    hard: one comparison with the nearest texel. pcf: the mean of N×N comparisons with
+    the texels around it. pcf2x2: the four texels around (x − ½, y − ½), each compared,
+    the results weighted bilinearly, as a comparison sampler with linear filtering does
+    (the footprint kept inside the face)."""
+    look = shadow_lookup(smap, light, positions)
+    n_dot_l = np.einsum("ij,ij->i", normals, to_light)
+    ref = look.z - shadow_bias(options, n_dot_l)
+    if options.shadow_filter == "hard":
+        lit = hard_test(smap, look, ref)
+    elif options.shadow_filter == "pcf":
+        half = options.shadow_pcf_size // 2
+        offsets = range(-half, half + 1)
+        lit = sum(hard_test(smap, look, ref, di, dj) for di in offsets for dj in offsets) / len(offsets) ** 2
+    else:
+        R = smap.resolution
+        x, y = np.clip(look.x, 0.5, R - 0.5) - 0.5, np.clip(look.y, 0.5, R - 0.5) - 0.5
+        i, j = np.floor(x).astype(int), np.floor(y).astype(int)
+        a, b = x - i, y - j
+        test = [[(ref <= stored_depth(smap, look.face, i + di, j + dj)).astype(float) for di in (0, 1)]
+                for dj in (0, 1)]
+        lit = (1 - b) * ((1 - a) * test[0][0] + a * test[0][1]) + b * ((1 - a) * test[1][0] + a * test[1][1])
+    return np.where(look.inside, lit, 1.0)

@@ -1,0 +1,86 @@
+// The shadow test. Twin of reference/shadow.py (shadow_lookup, shadow_bias, hard_test,
+// shadow_visibility). Every light's faces (one, or six for a point light) are tiles of one
+// depth-texture atlas; a face's tile starts at texel shadow_tile[face].
+//
+// Defines: SHADOW_FILTER 0 hard, 1 pcf2x2 (comparison sampler, linear), 2 pcf (N x N).
+// Uniforms (set by gl/passes.py):
+//   sampler2D / sampler2DShadow shadow_atlas
+//   int   shadow_face_first[MAX_LIGHTS]     first face of light k, -1 when it has no map
+//   int   shadow_face_count[MAX_LIGHTS]     1, or 6 for a point light
+//   mat4  shadow_matrix[MAX_SHADOW_FACES]   projection . view of each face
+//   ivec2 shadow_tile[MAX_SHADOW_FACES]     texel origin of each face in the atlas
+//   int   shadow_resolution                 R: a face is R x R texels
+//   int   shadow_pcf_size                   N for SHADOW_FILTER 2
+//   float shadow_bias, shadow_slope_bias    b = bias + slope * min(tan(theta), 10)
+
+#define MAX_SHADOW_FACES 24
+
+#if SHADOW_FILTER == 1
+uniform sampler2DShadow shadow_atlas;
+#else
+uniform sampler2D shadow_atlas;
+#endif
+uniform int shadow_face_first[MAX_LIGHTS];
+uniform int shadow_face_count[MAX_LIGHTS];
+uniform mat4 shadow_matrix[MAX_SHADOW_FACES];
+uniform ivec2 shadow_tile[MAX_SHADOW_FACES];
+uniform int shadow_resolution;
+uniform int shadow_pcf_size;
+uniform float shadow_bias;
+uniform float shadow_slope_bias;
+
+// The cube face (0..5: +x, -x, +y, -y, +z, -z) direction d points through.
+int cube_face(vec3 d) {
+    vec3 a = abs(d);
+    int axis = (a.x >= a.y && a.x >= a.z) ? 0 : (a.y >= a.z ? 1 : 2);
+    return 2 * axis + (d[axis] < 0.0 ? 1 : 0);
+}
+
+#if SHADOW_FILTER != 1
+// 1.0 when the point is lit by texel (i, j) of the face: reference depth <= stored depth.
+float hard_test(int face, int i, int j, float reference_depth) {
+    int last = shadow_resolution - 1;
+    ivec2 texel = shadow_tile[face] + ivec2(clamp(i, 0, last), clamp(j, 0, last));
+    return reference_depth <= texelFetch(shadow_atlas, texel, 0).r ? 1.0 : 0.0;
+}
+#endif
+
+// How much of light k reaches point p (normal n, unit vector l towards the light).
+float light_visibility(int k, vec3 p, vec3 n, vec3 l) {
+    int face = shadow_face_first[k];
+    if (face < 0) {
+        return 1.0;
+    }
+    if (shadow_face_count[k] == 6) {
+        face += cube_face(p - light_vector[k]);
+    }
+    vec4 clip = shadow_matrix[face] * vec4(p, 1.0);
+    if (clip.w <= 0.0) {
+        return 1.0;
+    }
+    vec3 ndc = clip.xyz / clip.w;
+    float R = float(shadow_resolution);
+    vec2 xy = (ndc.xy + 1.0) / 2.0 * R;
+    if (any(lessThan(xy, vec2(0.0))) || any(greaterThanEqual(xy, vec2(R)))) {
+        return 1.0;
+    }
+    float c = clamp(dot(n, l), 1e-3, 1.0);
+    float bias = shadow_bias + shadow_slope_bias * min(sqrt(1.0 - c * c) / c, 10.0);
+    float reference_depth = ndc.z / 2.0 + 0.5 - bias;
+#if SHADOW_FILTER == 0
+    return hard_test(face, int(floor(xy.x)), int(floor(xy.y)), reference_depth);
+#elif SHADOW_FILTER == 2
+    int half_size = shadow_pcf_size / 2;
+    float lit = 0.0;
+    for (int dj = -half_size; dj <= half_size; ++dj) {
+        for (int di = -half_size; di <= half_size; ++di) {
+            lit += hard_test(face, int(floor(xy.x)) + di, int(floor(xy.y)) + dj, reference_depth);
+        }
+    }
+    return lit / float(shadow_pcf_size * shadow_pcf_size);
+#else
+    vec2 inside = clamp(xy, vec2(0.5), vec2(R - 0.5));   // keep the 2x2 footprint in the face
+    vec2 uv = (vec2(shadow_tile[face]) + inside) / vec2(textureSize(shadow_atlas, 0));
+    return texture(shadow_atlas, vec3(uv, reference_depth));
+#endif
+}
