@@ -213,6 +213,25 @@ def sample_textures(scene: Scene, options: RenderOptions, r: Rasterized, world: 
     return out
 
 
+def surface_points(scene: Scene, options: RenderOptions | None = None):
+    """Per pixel (row 0 at the top): the world position (H, W, 3) and unit interpolated
+    normal (H, W, 3) of the visible surface, NaN where nothing was drawn: what Phong
+    shading (and the shadow test) sees at each pixel."""
+    options = options or RenderOptions()
+    r = rasterize_scene(scene, options)
+    ids = r.visible_triangle()
+    hit = ids >= 0
+    winners = r.zbuffer.winner[hit]
+    b = pixel_barycentrics(r, r.fragments.t[winners], r.fragments.i[winners], r.fragments.j[winners])
+    world = WorldGeometry.of(scene)
+    faces = world.faces[ids[hit]]
+    position = np.full((len(ids), 3), np.nan)
+    normal = np.full((len(ids), 3), np.nan)
+    position[hit] = interpolate(b, world.positions, faces)
+    normal[hit] = shading.normalize(interpolate(b, world.normals, faces))
+    return _image(position, options), _image(normal, options)
+
+
 def texture_coordinates(scene: Scene, options: RenderOptions | None = None, attribute: str = "texture"):
     """Per pixel (row 0 at the top): the texture coordinates (H, W, 2) and level of detail
     (H, W) at which the visible surface samples its colour texture (or normal map), NaN

@@ -186,3 +186,30 @@ def shadow_visibility(smap: ShadowMap, light, positions, normals, to_light, opti
                 for dj in (0, 1)]
         lit = (1 - b) * ((1 - a) * test[0][0] + a * test[0][1]) + b * ((1 - a) * test[1][0] + a * test[1][1])
     return np.where(look.inside, lit, 1.0)
+
+
+def comparison_margin(smap: ShadowMap, light, positions, normals, to_light, options: RenderOptions) -> np.ndarray:
+    """The smallest |reference depth − stored depth| over the texels the filter compares
+    (N,): where it is within float rounding, the GPU may legitimately decide the other way."""
+    look = shadow_lookup(smap, light, positions)
+    ref = look.z - shadow_bias(options, np.einsum("ij,ij->i", normals, to_light))
+    i0, j0 = np.floor(look.x).astype(int), np.floor(look.y).astype(int)
+    if options.shadow_filter == "pcf2x2":
+        R = smap.resolution
+        i0 = np.floor(np.clip(look.x, 0.5, R - 0.5) - 0.5).astype(int)
+        j0 = np.floor(np.clip(look.y, 0.5, R - 0.5) - 0.5).astype(int)
+        offsets = [(0, 0), (1, 0), (0, 1), (1, 1)]
+    else:
+        half = options.shadow_pcf_size // 2 if options.shadow_filter == "pcf" else 0
+        offsets = [(di, dj) for di in range(-half, half + 1) for dj in range(-half, half + 1)]
+    margins = [np.abs(ref - stored_depth(smap, look.face, i0 + di, j0 + dj)) for di, dj in offsets]
+    return np.where(look.inside, np.min(margins, axis=0), np.inf)
+
+
+def near_shadow_boundary(smap: ShadowMap, light, positions, normals, to_light, options: RenderOptions) -> np.ndarray:
+    """True where the hard test of the texels within one texel of each point's own
+    (a 3×3 neighbourhood) does not agree: the point is within a texel of a shadow edge."""
+    look = shadow_lookup(smap, light, positions)
+    ref = look.z - shadow_bias(options, np.einsum("ij,ij->i", normals, to_light))
+    tests = np.stack([hard_test(smap, look, ref, di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1)])
+    return look.inside & (tests.min(axis=0) != tests.max(axis=0))
