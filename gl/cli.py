@@ -46,7 +46,9 @@ def _load(args):
     if meshes != scene.meshes:
         scene = Scene(meshes=meshes, lights=scene.lights, camera=scene.camera)
     changes = {k: v for k, v in (("shading", args.shading), ("traversal", args.traversal),
-                                 ("cull_back_faces", args.cull or None), ("color_space", args.color_space))
+                                 ("cull_back_faces", args.cull or None), ("color_space", args.color_space),
+                                 ("ssaa", args.ssaa), ("shadow_filter", args.shadows),
+                                 ("shadows", True if args.shadows else None))
                if v is not None}
     if args.size:
         changes["width"], changes["height"] = args.size
@@ -153,6 +155,9 @@ def parser() -> argparse.ArgumentParser:
         q.add_argument("--shading", choices=["unlit", "flat", "gouraud", "phong"], default=None,
                        help="shading mode (default: the scene file's, or phong)")
         q.add_argument("--color-space", choices=["linear", "srgb"], default=None, help="colour output encoding")
+        q.add_argument("--shadows", choices=["hard", "pcf2x2", "pcf"], default=None,
+                       help="shadow maps for every light, with this filter (Phong shading)")
+        q.add_argument("--ssaa", type=int, default=None, metavar="K", help="K×K supersampling")
         q.add_argument("--subdivide", type=int, default=0, metavar="N", help="Loop-subdivide meshes N times")
         q.add_argument("--simplify", type=float, default=None, metavar="F",
                        help="QEM-simplify meshes to this fraction of their faces")

@@ -13,6 +13,8 @@ transforms, lights and render defaults, in TOML.
     specular = "phong"           # phong | blinn-phong
     color_space = "linear"       # linear | srgb
     background = [0.05, 0.05, 0.08, 1.0]
+    shadows = true               # shadow maps (phong); shadow_resolution, shadow_filter = "hard" |
+                                 # "pcf2x2" | "pcf", shadow_pcf_size, shadow_bias, shadow_slope_bias
 
     [[mesh]]
     file = "bunny.obj"           # relative to this file; or shape = "icosphere" | "cube" | "grid" | "fan"
@@ -25,7 +27,8 @@ transforms, lights and render defaults, in TOML.
     # uvs = "spherical" | "cylindrical" | "planar" generates texture coordinates; uv_scale = 4.0 repeats them
 
     [[light]]
-    type = "point"               # or "directional" with direction = [x, y, z]
+    type = "point"               # or "directional" (direction = [x, y, z]), or "spot" (position,
+                                 # direction, inner_angle, outer_angle in degrees)
     position = [2.0, 3.0, 4.0]
     color = [1.0, 1.0, 1.0]
     intensity = 1.0
@@ -40,7 +43,7 @@ import os
 import tomllib
 
 from . import shapes, texture, transforms
-from .scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, Texture
+from .scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, SpotLight, Texture
 
 UV_MAPS = {"spherical": texture.spherical_uvs, "cylindrical": texture.cylindrical_uvs,
            "planar": lambda p: texture.planar_uvs(p, axis=2)}
@@ -52,9 +55,13 @@ MESH_KEYS = {"file", "shape", "name", "scale", "rotate", "translate", "material"
 TEXTURE_KEYS = {"file", "filter", "wrap", "lod_bias", "min_lod", "max_lod"}
 CAMERA_KEYS = {"eye", "target", "up", "fov_y", "near", "far"}
 RENDER_KEYS = {"width", "height", "shading", "specular", "color_space", "background", "cull_back_faces", "traversal",
-               "ssaa"}
+               "ssaa", "shadows", "shadow_resolution", "shadow_filter", "shadow_pcf_size", "shadow_bias",
+               "shadow_slope_bias"}
 LIGHT_KEYS = {"point": {"type", "position", "color", "intensity", "attenuation"},
-              "directional": {"type", "direction", "color", "intensity"}}
+              "directional": {"type", "direction", "color", "intensity"},
+              "spot": {"type", "position", "direction", "color", "intensity", "attenuation", "inner_angle",
+                       "outer_angle"}}
+LIGHT_TYPES = {"point": PointLight, "directional": DirectionalLight, "spot": SpotLight}
 
 
 class SceneFileError(ValueError):
@@ -143,10 +150,9 @@ def load_scene(path, aspect: float | None = None):
             where = f"{path}: [[light]] #{k + 1}"
             kind = entry.get("type", "point")
             if kind not in LIGHT_KEYS:
-                raise SceneFileError(f"{where}: type must be 'point' or 'directional', got {kind!r}")
+                raise SceneFileError(f"{where}: type must be one of {sorted(LIGHT_KEYS)}, got {kind!r}")
             _check_keys(entry, LIGHT_KEYS[kind], where)
-            fields = {key: v for key, v in entry.items() if key != "type"}
-            lights.append(PointLight(**fields) if kind == "point" else DirectionalLight(**fields))
+            lights.append(LIGHT_TYPES[kind](**{key: v for key, v in entry.items() if key != "type"}))
 
         camera = dict(data.get("camera", {}))
         _check_keys(camera, CAMERA_KEYS, f"{path}: [camera]")

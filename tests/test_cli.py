@@ -49,3 +49,8 @@ def test_errors_are_one_line_with_exit_code_2(tmp_path, capsys):
     assert "bad.obj:2: face index 2 is out of range" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["render", str(BUNNY), "--size", "big"])
+
+
+def test_shadows_and_ssaa_flags(tmp_path, capsys):
+    assert main(["compare", "demo", "-o", str(tmp_path), "--size", "96x64", "--shadows", "pcf", "--ssaa", "2"]) == 0
+    assert "PASSED" in capsys.readouterr().out

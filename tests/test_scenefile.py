@@ -30,7 +30,7 @@ def test_minimal_scene_frames_itself(tmp_path):
     ('[[mesh]]\nshape = "cube"\ncolour = 1\n', r"\[\[mesh\]\] #1: unknown key colour"),
     ('[[mesh]]\nshape = "teapot"\n', "unknown shape 'teapot'"),
     ('[[mesh]]\nfile = "missing.obj"\n', "mesh file not found"),
-    ('[[mesh]]\nshape = "cube"\n[[light]]\ntype = "spot"\n', r"\[\[light\]\] #1: type must be"),
+    ('[[mesh]]\nshape = "cube"\n[[light]]\ntype = "area"\n', r"\[\[light\]\] #1: type must be"),
     ('[[mesh]]\nshape = "cube"\n[render]\nshading = "toon"\n', "RenderOptions.shading"),
     ('[[mesh]]\nshape = "cube"\n[camera]\nfov_y = 30\n', r"\[camera\] needs 'eye'"),
     ('[camera]\neye = [0, 0, 3]\n', "no \\[\\[mesh\\]\\] tables"),
@@ -59,3 +59,11 @@ def test_textures_and_generated_uvs_in_scene_files(tmp_path):
         load_scene(_write(tmp_path, '[[mesh]]\nshape = "cube"\nuvs = "planar"\nmaterial = { texture = "missing.png" }\n'))
     with pytest.raises(SceneFileError, match="has no uvs"):
         load_scene(_write(tmp_path, '[[mesh]]\nshape = "cube"\nmaterial = { texture = "t.png" }\n'))
+
+
+def test_spot_lights_and_shadows_in_scene_files(tmp_path):
+    scene, options = load_scene(_write(tmp_path, '[render]\nshading = "phong"\nshadows = true\nshadow_filter = "pcf"\n'
+                                                 '[[mesh]]\nshape = "cube"\n[[light]]\ntype = "spot"\n'
+                                                 'position = [0, 3, 0]\nouter_angle = 25\n'))
+    assert options.shadows and options.shadow_filter == "pcf"
+    assert type(scene.lights[0]).__name__ == "SpotLight" and scene.lights[0].outer_angle == 25
