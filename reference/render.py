@@ -213,23 +213,34 @@ def sample_textures(scene: Scene, options: RenderOptions, r: Rasterized, world: 
     return out
 
 
-def surface_points(scene: Scene, options: RenderOptions | None = None):
-    """Per pixel (row 0 at the top): the world position (H, W, 3) and unit interpolated
-    normal (H, W, 3) of the visible surface, NaN where nothing was drawn: what Phong
-    shading (and the shadow test) sees at each pixel."""
-    options = options or RenderOptions()
+def _visible_pixels(scene: Scene, options: RenderOptions):
+    """Rasterize and find, for every pixel with a visible surface, its scene triangle, the
+    winning fragment and the perspective-correct barycentrics of its centre."""
     r = rasterize_scene(scene, options)
     ids = r.visible_triangle()
     hit = ids >= 0
     winners = r.zbuffer.winner[hit]
     b = pixel_barycentrics(r, r.fragments.t[winners], r.fragments.i[winners], r.fragments.j[winners])
+    return r, ids, hit, winners, b
+
+
+def _per_pixel(values: np.ndarray, hit: np.ndarray, options: RenderOptions) -> np.ndarray:
+    """Values of the visible pixels laid out as an image, NaN elsewhere."""
+    out = np.full((len(hit),) + values.shape[1:], np.nan)
+    out[hit] = values
+    return _image(out, options)
+
+
+def surface_points(scene: Scene, options: RenderOptions | None = None):
+    """Per pixel (row 0 at the top): the world position (H, W, 3) and unit interpolated
+    normal (H, W, 3) of the visible surface, NaN where nothing was drawn: what Phong
+    shading (and the shadow test) sees at each pixel."""
+    options = options or RenderOptions()
+    r, ids, hit, winners, b = _visible_pixels(scene, options)
     world = WorldGeometry.of(scene)
     faces = world.faces[ids[hit]]
-    position = np.full((len(ids), 3), np.nan)
-    normal = np.full((len(ids), 3), np.nan)
-    position[hit] = interpolate(b, world.positions, faces)
-    normal[hit] = shading.normalize(interpolate(b, world.normals, faces))
-    return _image(position, options), _image(normal, options)
+    return (_per_pixel(interpolate(b, world.positions, faces), hit, options),
+            _per_pixel(shading.normalize(interpolate(b, world.normals, faces)), hit, options))
 
 
 def texture_coordinates(scene: Scene, options: RenderOptions | None = None, attribute: str = "texture"):
@@ -238,16 +249,9 @@ def texture_coordinates(scene: Scene, options: RenderOptions | None = None, attr
     where it has none: for debugging mappings, and for telling texel and mip-level
     boundaries (where float rounding may legitimately pick a neighbour) in tests."""
     options = options or RenderOptions()
-    r = rasterize_scene(scene, options)
-    ids = r.visible_triangle()
-    hit = ids >= 0
-    winners = r.zbuffer.winner[hit]
-    b = pixel_barycentrics(r, r.fragments.t[winners], r.fragments.i[winners], r.fragments.j[winners])
+    r, ids, hit, winners, b = _visible_pixels(scene, options)
     _, uv, lod = texture_lookups(scene, options, r, WorldGeometry.of(scene), ids[hit], winners, b, attribute)
-    uv_image = np.full((len(ids), 2), np.nan)
-    lod_image = np.full(len(ids), np.nan)
-    uv_image[hit], lod_image[hit] = uv, lod
-    return _image(uv_image, options), _image(lod_image, options)
+    return _per_pixel(uv, hit, options), _per_pixel(lod, hit, options)
 
 
 def light_visibility(scene: Scene, options: RenderOptions, lights, position, normal) -> np.ndarray:
