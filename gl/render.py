@@ -47,19 +47,21 @@ class Renderer:
             return resolve_ssaa(self._render(scene, options.sample_grid), options.ssaa)
         if options.msaa:
             return self._render_msaa(scene, options)
-        W, H = options.width, options.height
-        target = self.targets.frame(W, H)
-        program = self.programs.get(self.program_names[options.shading])
+        target = self.targets.frame(options.width, options.height)
+        self._draw(scene, options, target)
+        return self._read(target.fbo, options.width, options.height)
+
+    def _draw(self, scene: Scene, options: RenderOptions, target):
+        """Release what was collected, render the shadow maps if asked, then the frame."""
         self.meshes.collect()
         self.textures.collect()
-        shadows = None
+        defines, shadows = {}, None
         if options.shadows and scene.lights:
             shadows = passes.shadow_pass(self.ctx, self.programs.get("shadow_depth"), self.meshes,
                                          self.shadow_atlases, scene, options)
-            program = self.programs.get(self.program_names[options.shading],
-                                        {"SHADOWS": 1, "SHADOW_FILTER": passes.SHADOW_FILTER_CODES[options.shadow_filter]})
+            defines = {"SHADOWS": 1, "SHADOW_FILTER": passes.SHADOW_FILTER_CODES[options.shadow_filter]}
+        program = self.programs.get(self.program_names[options.shading], defines)
         passes.forward_pass(self.ctx, program, self.meshes, self.textures, target, scene, options, shadows)
-        return self._read(target.fbo, W, H)
 
     def _read(self, fbo, W: int, H: int) -> Frame:
         color = np.frombuffer(fbo.read(components=4, attachment=0, dtype="f1"), np.uint8).reshape(H, W, 4)
@@ -77,8 +79,7 @@ class Renderer:
         single = self._render(scene, options.with_(msaa=0))
         W, H = options.width, options.height
         target = self.targets.multisampled(W, H, options.msaa)
-        program = self.programs.get(self.program_names[options.shading])
-        passes.forward_pass(self.ctx, program, self.meshes, self.textures, target, scene, options)
+        self._draw(scene, options, target)
         resolved = self.targets.resolved(W, H)
         self.ctx.copy_framebuffer(resolved, target.fbo)
         color = np.frombuffer(resolved.read(components=4, attachment=0), np.uint8).reshape(H, W, 4)
