@@ -11,8 +11,6 @@ import numpy as np
 
 from .scene import Frame
 
-STAGES = ("coverage", "triangle_id", "depth", "color")
-
 COLOR_BOUNDS = {"unlit": 0, "flat": 1, "gouraud": 1, "phong": 2}
 """Per-channel colour bound (unorm8 units) of each shading mode, from the comparison
 policy: exact where nothing is interpolated, then one or two units for float32 arithmetic

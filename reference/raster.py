@@ -158,10 +158,6 @@ class Fragments:
         return Fragments(*(np.concatenate([getattr(p, f) for p in parts])
                            for f in ("t", "i", "j", "covered", "near_edge")))
 
-    def sorted_by_pixel(self, width: int) -> "Fragments":
-        key = np.lexsort((self.t, self.j * width + self.i))
-        return Fragments(self.t[key], self.i[key], self.j[key], self.covered[key], self.near_edge[key])
-
 
 # --- Traversal 1: bounding box ------------------------------------------------------------------
 
