@@ -32,15 +32,12 @@ from reference.geometry import (  # noqa: E402
 )
 
 
-def read_obj(path):
-    vertices, faces = [], []
-    for line in open(path):
-        parts = line.split()
-        if parts and parts[0] == "v":
-            vertices.append([float(x) for x in parts[1:4]])
-        elif parts and parts[0] == "f":
-            faces.append([int(p.split("/")[0]) - 1 for p in parts[1:4]])
-    return np.array(vertices, dtype=np.float64), np.array(faces, dtype=np.int64)
+def read_bunny():
+    """The bunny as float64 vertices and int64 faces, through the project's own reader."""
+    from reference.meshio import read_mesh
+
+    data = read_mesh(BUNNY)
+    return data.positions.astype(np.float64), data.faces.astype(np.int64)
 
 
 def best_time(fn, repeat):
@@ -83,11 +80,15 @@ def qem_rows(V0, F0, target, n_samples):
     V, F = simplify_qem(V0, F0, target_faces=target)
     t_ours = time.perf_counter() - t0
     t0 = time.perf_counter()
+    Vp, Fp = simplify_qem(V0, F0, target_faces=target, refine=0)   # greedy collapses only
+    t_plain = time.perf_counter() - t0
+    t0 = time.perf_counter()
     Vr, Fr = fast_simplification.simplify(V0.astype(np.float32), F0.astype(np.int32), target_count=len(F))
     t_ref = time.perf_counter() - t0
     Vr, Fr = Vr.astype(np.float64), Fr.astype(np.int64)
     rows = []
-    for name, vv, ff, t in (("simplify_qem", V, F, t_ours), ("fast_simplification", Vr, Fr, t_ref)):
+    for name, vv, ff, t in (("simplify_qem", V, F, t_ours), ("  refine=0", Vp, Fp, t_plain),
+                            ("fast_simplification", Vr, Fr, t_ref)):
         d = surface_distances(V0, F0, vv, ff, n_samples=n_samples, seed=0)
         rows.append((name, len(ff), t, len(F0) / t, d["hausdorff"], d["mean"],
                      face_flip_count(V0, F0, vv, ff), is_watertight(ff)))
@@ -130,7 +131,7 @@ def bench_marching_cubes():
 def main():
     t0 = time.perf_counter()
     print(machine_line())
-    v, f = read_obj(BUNNY)
+    v, f = read_bunny()
     bench_loop(v, f)
     bench_qem(v, f)
     bench_marching_cubes()

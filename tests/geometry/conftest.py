@@ -3,6 +3,7 @@
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 HERE = Path(__file__).resolve().parent
@@ -11,14 +12,17 @@ for path in (ROOT, HERE):  # `import reference` and `import geometry_meshes` in 
     if str(path) not in sys.path:
         sys.path.insert(0, str(path))
 
-from geometry_meshes import half_bunny, icosahedron, read_obj  # noqa: E402
+from geometry_meshes import half_bunny, icosahedron  # noqa: E402
 
 from reference.data import BUNNY  # noqa: E402
 
 
 @pytest.fixture(scope="session")
 def bunny():
-    v, f = read_obj(BUNNY)
+    from reference.meshio import read_mesh
+
+    data = read_mesh(BUNNY)
+    v, f = data.positions.astype(np.float64), data.faces.astype(np.int64)
     assert v.shape == (1839, 3) and f.shape == (3674, 3)
     return v, f
 

@@ -1,21 +1,6 @@
-"""Test meshes for the geometry tests: a tiny OBJ reader and a few constructed meshes."""
+"""Test meshes for the geometry tests: a few constructed meshes."""
 
 import numpy as np
-
-
-def read_obj(path):
-    """Minimal OBJ reader: 'v x y z' and 'f a b c' lines (1-based, optional /vt/vn)."""
-    vertices, faces = [], []
-    with open(path) as fh:
-        for line in fh:
-            parts = line.split()
-            if not parts:
-                continue
-            if parts[0] == "v":
-                vertices.append([float(x) for x in parts[1:4]])
-            elif parts[0] == "f":
-                faces.append([int(p.split("/")[0]) - 1 for p in parts[1:4]])
-    return np.array(vertices, dtype=np.float64), np.array(faces, dtype=np.int64)
 
 
 def icosahedron():
