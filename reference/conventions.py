@@ -54,7 +54,8 @@ fragment at exactly z = 1 never passes against the cleared buffer."""
 
 COLOR_BITS = 8
 """Colours are clamped to [0, 1] and stored as round(c·255), the product in float32 and
-ties to even (178.5 -> 178, 127.5 -> 128): 4,390 of 4,390 colours matched llvmpipe."""
+ties to even (178.5 -> 178, 127.5 -> 128): 1,511 of 1,512 channel values matched llvmpipe
+(the other is 1.002, out of range), floor(c·255 + ½) only 91.5%."""
 
 GEOMETRY_STAGE_SHADINGS = ("flat",)
 """Shading modes whose GL program has a geometry stage: flat shading lights each triangle
@@ -92,8 +93,9 @@ class Profile:
         "llvmpipe" - ndc = x·(1/w) in float32, then ndc·W/2 + W/2 as one fused
         multiply-add for vertices straight from a vertex shader, and as a separate float32
         multiply and add for the vertices its clipper made or a geometry shader emitted.
-        Measured: without the distinction, depth differs by up to 18 units at 384×384 (a
-        non-power-of-two scale) and by up to 10 with the flat program's geometry stage.
+        Measured: with "exact" instead, bunny depth is bit-equal at 65% of the pixels at
+        384×384 (max difference 47 units); treating the flat program's geometry-stage
+        vertices as fused leaves differences of up to 3 units on an icosphere.
 
     depth_interpolation: how window depth is interpolated at a pixel centre.
         "barycentric" - z = Σ λ_k z_k, float64 barycentrics of the unsnapped triangle.
@@ -112,8 +114,10 @@ class Profile:
         (`texture.sample_bilinear`, `texture.lerp`).
     Measured: a bilinearly filtered normal map under a sharp highlight differed from
     llvmpipe by up to 7 units with float weights and by 1 with these (99.99% of the
-    pixels equal); with a pyramid of alternating black and white levels the trilinear
-    blend matched at 99.4% of the pixels, at 44% with the exact formulas.
+    pixels equal); a trilinear checkerboard plane at a grazing angle matched at 99.96% of
+    the pixels with fast_log2 and unorm8, 80.7% with the exact formulas (max 5).
+
+    Every figure here is printed by `python benchmarks/conventions.py`.
     """
 
     name: str
