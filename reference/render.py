@@ -130,7 +130,9 @@ class WorldGeometry:
             positions.append(transforms.transform_points(mesh.model, mesh.positions))
             normals.append(shading.normalize(mesh.normals.astype(np.float64) @ transforms.normal_matrix(mesh.model).T))
             uvs.append(np.zeros((len(mesh.positions), 2)) if mesh.uvs is None else mesh.uvs.astype(np.float64))
-            t = mesh_tangents(mesh).astype(np.float64)
+            # tangents only matter under a normal map; skip the work for every other mesh
+            t = (mesh_tangents(mesh).astype(np.float64) if mesh.material.normal_map
+                 else np.zeros((len(mesh.positions), 4)))
             tangents.append(np.column_stack([transforms.transform_vectors(mesh.model, t[:, :3]), t[:, 3]]))
             faces.append(mesh.faces.astype(np.int64) + offset)
             offset += len(mesh.positions)

@@ -9,6 +9,8 @@ Samples are float RGBA in [0, 1] (texel / 255).
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from .scene import Texture
@@ -77,18 +79,22 @@ def storage_overhead(levels) -> float:
     return sum(l.shape[0] * l.shape[1] for l in levels[1:]) / base
 
 
-_CHAINS: dict = {}
+_CACHE: dict = {}
+"""Derived data per Texture or Mesh (mip chains, tangents), dropped when the object dies."""
+
+
+def _cached(kind: str, owner, compute):
+    key = (kind, id(owner))
+    if key not in _CACHE:
+        _CACHE[key] = compute()
+        weakref.finalize(owner, _CACHE.pop, key, None)
+    return _CACHE[key]
 
 
 def texture_levels(texture: Texture) -> list:
     """The mip chain of a Texture (level 0 only for unmipmapped filters), cached per Texture."""
-    key = id(texture)
-    if key not in _CHAINS:
-        import weakref
-
-        _CHAINS[key] = mip_chain(texture.texels) if texture.mipmapped else [np.asarray(texture.texels)]
-        weakref.finalize(texture, _CHAINS.pop, key, None)
-    return _CHAINS[key]
+    return _cached("levels", texture, lambda: mip_chain(texture.texels) if texture.mipmapped
+                   else [np.asarray(texture.texels)])
 
 
 # --- Wrap modes ---------------------------------------------------------------------------------
@@ -131,6 +137,12 @@ def lerp(a, b, w, weights: str = "float"):
 
 
 def sample_bilinear(level: np.ndarray, u, v, wrap: str, weights: str = "float") -> np.ndarray:
+    """Bilinear filtering (see `_bilinear`), as floats in [0, 1]."""
+    result = _bilinear(level, u, v, wrap, weights)
+    return result if weights == "float" else result / 255.0
+
+
+def _bilinear(level: np.ndarray, u, v, wrap: str, weights: str) -> np.ndarray:
     """The four texels around (x, y) = (u·W − ½, v·H − ½): two lerps along s, then one
     along t, with weights frac(x) and frac(y).
 
@@ -149,8 +161,7 @@ def sample_bilinear(level: np.ndarray, u, v, wrap: str, weights: str = "float") 
         texel = lambda di, dj: level[wrap_index(j + dj, h, wrap), wrap_index(i + di, w, wrap)].astype(np.int64)  # noqa: E731,E501
     bottom = lerp(texel(0, 0), texel(1, 0), a, weights)
     top = lerp(texel(0, 1), texel(1, 1), a, weights)
-    result = lerp(bottom, top, b, weights)
-    return result if weights == "float" else result / 255.0
+    return lerp(bottom, top, b, weights)   # floats in [0, 1], or 8-bit integers for unorm8
 
 
 def cubic_weights(t: np.ndarray, a: float = -0.5) -> np.ndarray:
@@ -231,12 +242,10 @@ def sample(texture: Texture, u, v, lod=None, weights: str = "float") -> np.ndarr
     frac = np.where((lod > 0) & (d1 < last), lod - np.floor(lod), 0.0)[:, None]
     for k1 in np.unique(d1):
         sel = d1 == k1
-        a = sample_bilinear(levels[k1], u[sel], v[sel], wrap, weights)
-        b = sample_bilinear(levels[d2[sel][0]], u[sel], v[sel], wrap, weights)
+        a = _bilinear(levels[k1], u[sel], v[sel], wrap, weights)
+        b = _bilinear(levels[d2[sel][0]], u[sel], v[sel], wrap, weights)
         if weights == "unorm8":   # the two levels' 8-bit results, blended with weight ⌊256·frac⌋
-            w8 = np.floor(frac[sel] * 256).astype(np.int64)
-            a, b = (np.rint(x * 255).astype(np.int64) for x in (a, b))
-            out[sel] = lerp(a, b, w8, weights) / 255.0
+            out[sel] = lerp(a, b, np.floor(frac[sel] * 256).astype(np.int64), weights) / 255.0
         else:
             out[sel] = lerp(a, b, frac[sel])
     return out
@@ -275,17 +284,12 @@ def vertex_tangents(positions, normals, uvs, faces) -> np.ndarray:
 
 def mesh_tangents(mesh) -> np.ndarray:
     """Tangents of a Mesh (float32 (N, 4)), cached per Mesh; zeros if it has no uvs."""
-    key = ("tangents", id(mesh))
-    if key not in _CHAINS:
-        import weakref
-
+    def compute():
         if mesh.uvs is None:
-            t = np.zeros((len(mesh.positions), 4), np.float32)
-        else:
-            t = vertex_tangents(mesh.positions, mesh.normals, mesh.uvs, mesh.faces).astype(np.float32)
-        _CHAINS[key] = t
-        weakref.finalize(mesh, _CHAINS.pop, key, None)
-    return _CHAINS[key]
+            return np.zeros((len(mesh.positions), 4), np.float32)
+        return vertex_tangents(mesh.positions, mesh.normals, mesh.uvs, mesh.faces).astype(np.float32)
+
+    return _cached("tangents", mesh, compute)
 
 
 def perturbed_normal(normal, tangent, texel) -> np.ndarray:
