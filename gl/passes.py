@@ -65,18 +65,26 @@ def set_lighting(program: moderngl.Program, scene, options):
     _set(program, "srgb_output", int(options.color_space == "srgb"))
 
 
+def texture_defines(material) -> dict:
+    """The program variant a material needs: COLOR_TEXTURE / NORMAL_MAP = 1 (the sampler's
+    filter) or 2 (bicubic, in the shader); absent without one. Defines, not uniforms: a
+    shader branch on a uniform still costs llvmpipe the texture fetch (it halved the frame
+    rate of untextured scenes)."""
+    defines = {}
+    for name, texture in (("COLOR_TEXTURE", material.texture), ("NORMAL_MAP", material.normal_map)):
+        if texture is not None:
+            defines[name] = 2 if texture.filter == "bicubic" else 1
+    return defines
+
+
 def set_textures(program: moderngl.Program, textures: TextureCache, mesh):
-    """Bind the material's colour texture and normal map (units 0 and 1) and say which
-    are present; bicubic filtering happens in the shader, with texelFetch."""
+    """Bind the material's colour texture and normal map (units 0 and 1)."""
     for name, texture, unit in (("color", mesh.material.texture, COLOR_UNIT),
                                 ("normal", mesh.material.normal_map, NORMAL_UNIT)):
-        _set(program, f"has_{name}_texture", int(texture is not None))
-        if texture is None:
-            continue
-        textures.get(texture).use(unit)
-        _set(program, f"{name}_texture", unit)
-        _set(program, f"{name}_texture_bicubic", int(texture.filter == "bicubic"))
-        _set(program, f"{name}_texture_wrap", WRAP_CODES[texture.wrap])
+        if texture is not None:
+            textures.get(texture).use(unit)
+            _set(program, f"{name}_texture", unit)
+            _set(program, f"{name}_texture_wrap", WRAP_CODES[texture.wrap])
 
 
 def set_material(program: moderngl.Program, mesh):
@@ -89,20 +97,25 @@ def set_material(program: moderngl.Program, mesh):
     _set(program, "normal_matrix", np.ascontiguousarray(transforms.normal_matrix(mesh.model).T, np.float32))
 
 
-def forward_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCache, textures: TextureCache,
+def forward_pass(ctx: moderngl.Context, program_for, meshes: MeshCache, textures: TextureCache,
                  target: Target, scene, options, shadows=None):
     """Clear, then draw every mesh in scene order with GL_LESS depth testing, writing
-    colour and triangle ids (triangle_offset + gl_PrimitiveID). `shadows`: the
-    (atlas, faces, matrices) of shadow_pass."""
-    if shadows is not None:
-        set_shadows(program, *shadows, options)
+    colour and triangle ids (triangle_offset + gl_PrimitiveID). program_for(mesh) gives
+    the program variant for a mesh's material; `shadows`: the (atlas, faces, matrices) of
+    shadow_pass."""
     target.fbo.use()
     _set_fixed_state(ctx, options, depth_test=True)
     target.fbo.clear(*options.background, depth=1.0)
     if target.ids is not None:
         target.ids.write(target.no_ids)
-    set_lighting(program, scene, options)
+    prepared = set()   # programs whose per-frame uniforms are set
     for mesh, offset in zip(scene.meshes, scene.triangle_offsets):
+        program = program_for(mesh)
+        if program.glo not in prepared:
+            prepared.add(program.glo)
+            set_lighting(program, scene, options)
+            if shadows is not None:
+                set_shadows(program, *shadows, options)
         _write_mvp(program, mvp_matrix(scene, mesh))
         set_material(program, mesh)
         set_textures(program, textures, mesh)

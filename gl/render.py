@@ -60,8 +60,12 @@ class Renderer:
             shadows = passes.shadow_pass(self.ctx, self.programs.get("shadow_depth"), self.meshes,
                                          self.shadow_atlases, scene, options)
             defines = {"SHADOWS": 1, "SHADOW_FILTER": passes.SHADOW_FILTER_CODES[options.shadow_filter]}
-        program = self.programs.get(self.program_names[options.shading], defines)
-        passes.forward_pass(self.ctx, program, self.meshes, self.textures, target, scene, options, shadows)
+        name = self.program_names[options.shading]
+
+        def program_for(mesh):
+            return self.programs.get(name, {**defines, **passes.texture_defines(mesh.material)})
+
+        passes.forward_pass(self.ctx, program_for, self.meshes, self.textures, target, scene, options, shadows)
 
     def _read(self, fbo, W: int, H: int) -> Frame:
         color = np.frombuffer(fbo.read(components=4, attachment=0, dtype="f1"), np.uint8).reshape(H, W, 4)

@@ -58,9 +58,9 @@ vec3 perturbed_normal(vec3 n, vec4 tangent, vec3 texel) {
 
 void main() {
     vec3 n = normalize(v_normal);
-    if (has_normal_texture == 1) {
-        n = perturbed_normal(n, v_tangent, sample_normal_texture(v_uv).rgb);
-    }
+#if defined NORMAL_MAP
+    n = perturbed_normal(n, v_tangent, sample_normal_texture(v_uv).rgb);
+#endif
     vec4 texel = sample_color_texture(v_uv);
     vec3 lit = phong_lighting(v_world, n, material_color.rgb * texel.rgb);
     frag_color = output_color(lit, material_color.a * texel.a);

@@ -2,20 +2,20 @@
 // nearest-mipmap and trilinear filtering with the state gl/resources.py sets; bicubic
 // (Catmull-Rom) is done here with texelFetch, since GL has none.
 //
-// Uniforms (set by gl/passes.py), for NAME in color, normal:
-//   sampler2D NAME_texture          unit 0 (color) and 1 (normal)
-//   int       has_NAME_texture      1 when the material has one
-//   int       NAME_texture_bicubic  1: filter in the shader (level 0)
+// Defines (chosen per material by gl/passes.py, so that untextured draws pay nothing):
+//   COLOR_TEXTURE, NORMAL_MAP   1: the sampler's own filter, 2: bicubic here (level 0)
+// Uniforms, for NAME in color (unit 0), normal (unit 1), when the define is set:
+//   sampler2D NAME_texture
 //   int       NAME_texture_wrap     0 repeat, 1 mirror, 2 clamp (for the bicubic taps)
 
+#if defined COLOR_TEXTURE
 uniform sampler2D color_texture;
-uniform int has_color_texture;
-uniform int color_texture_bicubic;
 uniform int color_texture_wrap;
+#endif
+#if defined NORMAL_MAP
 uniform sampler2D normal_texture;
-uniform int has_normal_texture;
-uniform int normal_texture_bicubic;
 uniform int normal_texture_wrap;
+#endif
 
 // Texel index i into 0..n-1: repeat, mirrored repeat, or clamp to edge.
 int wrap_index(int i, int n, int mode) {
@@ -58,15 +58,23 @@ vec4 sample_bicubic(sampler2D s, vec2 uv, int wrap) {
     return result;
 }
 
+// The material's colour texel at uv (white without a colour texture).
 vec4 sample_color_texture(vec2 uv) {
-    if (has_color_texture == 0) {
-        return vec4(1.0);
-    }
-    return color_texture_bicubic == 1 ? sample_bicubic(color_texture, uv, color_texture_wrap)
-                                      : texture(color_texture, uv);
+#if !defined COLOR_TEXTURE
+    return vec4(1.0);
+#elif COLOR_TEXTURE == 2
+    return sample_bicubic(color_texture, uv, color_texture_wrap);
+#else
+    return texture(color_texture, uv);
+#endif
 }
 
+#if defined NORMAL_MAP
 vec4 sample_normal_texture(vec2 uv) {
-    return normal_texture_bicubic == 1 ? sample_bicubic(normal_texture, uv, normal_texture_wrap)
-                                       : texture(normal_texture, uv);
+#if NORMAL_MAP == 2
+    return sample_bicubic(normal_texture, uv, normal_texture_wrap);
+#else
+    return texture(normal_texture, uv);
+#endif
 }
+#endif
