@@ -36,6 +36,24 @@ def timed(fn, repeat: int) -> float:
     return statistics.median(times)
 
 
+def machine_line() -> str:
+    return (f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
+            f"numpy {np.__version__}")
+
+
+def reference_vs_gpu(renderer, scene: Scene, options: RenderOptions, ref_repeat: int = 3, gpu_repeat: int = 10) -> str:
+    """Both renderers timed on the same frame and compared under the policy's colour bound,
+    as one line of figures."""
+    from reference.compare import color_bound
+
+    ref_time = timed(lambda: reference.render(scene, options), ref_repeat)
+    gpu_time = timed(lambda: renderer.render(scene, options), gpu_repeat)
+    report = reference.compare(renderer.render(scene, options), reference.render(scene, options),
+                               color_tolerance=color_bound(scene, options))
+    return (f"reference {ref_time * 1000:7.1f} ms   GPU {gpu_time * 1000:6.1f} ms   ratio {ref_time / gpu_time:5.1f}x"
+            f"   max colour diff {report.color_max_diff}, {100 * report.color_exact_fraction:.3f}% exactly equal")
+
+
 def bunny_scene(iterations: int) -> Scene:
     bunny = Mesh.load(BUNNY)
     v, f = loop_subdivide(bunny.positions.astype(np.float64), bunny.faces.astype(np.int64), iterations=iterations)
@@ -79,8 +97,7 @@ def bare_moderngl(ctx: moderngl.Context, scene: Scene, width: int, height: int):
 
 
 def main():
-    print(f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
-          f"numpy {np.__version__}")
+    print(machine_line())
     renderer = gl.Renderer()
     print(f"GPU: {renderer.info.renderer} ({renderer.info.backend})\n")
 

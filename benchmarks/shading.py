@@ -9,17 +9,14 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import sys
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from raster import bunny_scene, timed  # noqa: E402
+from raster import bunny_scene, machine_line, reference_vs_gpu  # noqa: E402
 
 import gl  # noqa: E402
-import reference  # noqa: E402
-from reference.compare import COLOR_BOUNDS  # noqa: E402
 from reference.scene import DirectionalLight, Material, PointLight, RenderOptions, Scene  # noqa: E402
 
 
@@ -34,8 +31,7 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--picture", help="also write the three modes side by side to this PNG")
     args = parser.parse_args()
-    print(f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
-          f"numpy {np.__version__}")
+    print(machine_line())
     renderer = gl.Renderer()
     print(f"GPU: {renderer.info.renderer} ({renderer.info.backend})\n")
     scene = lit(bunny_scene(2))
@@ -43,13 +39,7 @@ def main():
     frames = []
     for mode in ("unlit", "flat", "gouraud", "phong"):
         options = RenderOptions(width=512, height=512, shading=mode, profile=renderer.profile)
-        ref_time = timed(lambda: reference.render(scene, options), 3)
-        gpu_time = timed(lambda: renderer.render(scene, options), 10)
-        report = reference.compare(renderer.render(scene, options), reference.render(scene, options),
-                                   color_tolerance=COLOR_BOUNDS[mode])
-        print(f"  {mode:>8}: reference {ref_time * 1000:7.1f} ms   GPU {gpu_time * 1000:6.1f} ms   "
-              f"ratio {ref_time / gpu_time:5.1f}x   max colour diff {report.color_max_diff}, "
-              f"{100 * report.color_exact_fraction:.3f}% exactly equal")
+        print(f"  {mode:>8}: {reference_vs_gpu(renderer, scene, options)}")
     if args.picture:  # the original bunny (3,674 triangles), where the modes differ visibly
         coarse = lit(bunny_scene(0))
         for mode in ("flat", "gouraud", "phong"):

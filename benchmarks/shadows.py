@@ -9,13 +9,12 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import sys
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from raster import timed  # noqa: E402
+from raster import machine_line, timed  # noqa: E402
 
 import gl  # noqa: E402
 import reference  # noqa: E402
@@ -44,8 +43,7 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--picture")
     args = parser.parse_args()
-    print(f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
-          f"numpy {np.__version__}")
+    print(machine_line())
     renderer = gl.Renderer()
     print(f"GPU: {renderer.info.renderer} ({renderer.info.backend})\n")
     options = RenderOptions(width=512, height=512, shading="phong", shadows=True, shadow_resolution=2048,

@@ -10,17 +10,14 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import sys
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from raster import timed  # noqa: E402
+from raster import machine_line, reference_vs_gpu  # noqa: E402
 
 import gl  # noqa: E402
-import reference  # noqa: E402
-from reference.compare import FILTER_BOUNDS  # noqa: E402
 from reference.data import BRICK  # noqa: E402
 from reference.scene import Camera, Material, Mesh, RenderOptions, Scene, Texture  # noqa: E402
 
@@ -45,8 +42,7 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--pictures", help="directory for the README pictures")
     args = parser.parse_args()
-    print(f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
-          f"numpy {np.__version__}")
+    print(machine_line())
     renderer = gl.Renderer()
     print(f"GPU: {renderer.info.renderer} ({renderer.info.backend})\n")
     brick = Texture.load(BRICK)
@@ -54,13 +50,7 @@ def main():
     for f in FILTERS:
         scene = plane(brick.with_(filter=f))
         options = RenderOptions(width=512, height=512, shading="unlit", profile=renderer.profile)
-        ref_time = timed(lambda: reference.render(scene, options), 3)
-        gpu_time = timed(lambda: renderer.render(scene, options), 10)
-        report = reference.compare(renderer.render(scene, options), reference.render(scene, options),
-                                   color_tolerance=FILTER_BOUNDS[f])
-        print(f"  {f:>15}: reference {ref_time * 1000:7.1f} ms   GPU {gpu_time * 1000:6.1f} ms   "
-              f"ratio {ref_time / gpu_time:5.1f}x   max colour diff {report.color_max_diff}, "
-              f"{100 * report.color_exact_fraction:.3f}% exactly equal")
+        print(f"  {f:>15}: {reference_vs_gpu(renderer, scene, options)}")
     if args.pictures:
         from PIL import Image
 
