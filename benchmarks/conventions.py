@@ -14,12 +14,12 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
-import gl  # noqa: E402
-import reference  # noqa: E402
-from reference import conventions, shapes, transforms  # noqa: E402
-from reference import texture as tx  # noqa: E402
-from reference.data import BUNNY  # noqa: E402
-from reference.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene, Texture  # noqa: E402
+from shaderlab import gl  # noqa: E402
+from shaderlab import reference  # noqa: E402
+from shaderlab.reference import conventions, shapes, transforms  # noqa: E402
+from shaderlab.reference import texture as tx  # noqa: E402
+from shaderlab.reference.data import BUNNY  # noqa: E402
+from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene, Texture  # noqa: E402
 from tests.parity.test_texture_parity import _bumps, plane_scene, uv_grid  # noqa: E402
 
 LLVMPIPE = conventions.PROFILES["llvmpipe"]

@@ -18,8 +18,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from reference.data import BUNNY  # noqa: E402
-from reference.geometry import (  # noqa: E402
+from shaderlab.reference.data import BUNNY  # noqa: E402
+from shaderlab.reference.geometry import (  # noqa: E402
     euler_characteristic,
     evaluate_on_grid,
     face_flip_count,
@@ -34,7 +34,7 @@ from reference.geometry import (  # noqa: E402
 
 def read_bunny():
     """The bunny as float64 vertices and int64 faces, through the project's own reader."""
-    from reference.meshio import read_mesh
+    from shaderlab.reference.meshio import read_mesh
 
     data = read_mesh(BUNNY)
     return data.positions.astype(np.float64), data.faces.astype(np.int64)

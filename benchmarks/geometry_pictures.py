@@ -11,10 +11,10 @@ import sys
 import numpy as np
 from PIL import Image
 
-import gl
-from reference.data import BUNNY
-from reference.geometry import loop_subdivide, simplify_qem
-from reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab import gl
+from shaderlab.reference.data import BUNNY
+from shaderlab.reference.geometry import loop_subdivide, simplify_qem
+from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
 
 
 def main(path: str):

@@ -13,11 +13,11 @@ import sys
 
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
-import gl  # noqa: E402
-import reference  # noqa: E402
-from reference import shapes  # noqa: E402
-from reference.compare import COLOR_BOUNDS  # noqa: E402
-from reference.scene import Mesh, RenderOptions, Scene  # noqa: E402
+from shaderlab import gl  # noqa: E402
+from shaderlab import reference  # noqa: E402
+from shaderlab.reference import shapes  # noqa: E402
+from shaderlab.reference.compare import COLOR_BOUNDS  # noqa: E402
+from shaderlab.reference.scene import Mesh, RenderOptions, Scene  # noqa: E402
 from tests.parity.random_triangles import SIZE, families  # noqa: E402
 
 

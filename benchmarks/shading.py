@@ -16,8 +16,8 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(__file__))
 from raster import bunny_scene, machine_line, reference_vs_gpu  # noqa: E402
 
-import gl  # noqa: E402
-from reference.scene import DirectionalLight, Material, PointLight, RenderOptions, Scene  # noqa: E402
+from shaderlab import gl  # noqa: E402
+from shaderlab.reference.scene import DirectionalLight, Material, PointLight, RenderOptions, Scene  # noqa: E402
 
 
 def lit(scene: Scene) -> Scene:

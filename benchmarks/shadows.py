@@ -16,12 +16,12 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(__file__))
 from raster import machine_line, timed  # noqa: E402
 
-import gl  # noqa: E402
-import reference  # noqa: E402
-from reference import shadow, shapes  # noqa: E402
-from reference import transforms as T  # noqa: E402
-from reference.data import BUNNY  # noqa: E402
-from reference.scene import (Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene,  # noqa: E402
+from shaderlab import gl  # noqa: E402
+from shaderlab import reference  # noqa: E402
+from shaderlab.reference import shadow, shapes  # noqa: E402
+from shaderlab.reference import transforms as T  # noqa: E402
+from shaderlab.reference.data import BUNNY  # noqa: E402
+from shaderlab.reference.scene import (Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene,  # noqa: E402
                              SpotLight)
 
 LIGHTS = {

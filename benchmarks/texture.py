@@ -17,9 +17,9 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(__file__))
 from raster import machine_line, reference_vs_gpu  # noqa: E402
 
-import gl  # noqa: E402
-from reference.data import BRICK  # noqa: E402
-from reference.scene import Camera, Material, Mesh, RenderOptions, Scene, Texture  # noqa: E402
+from shaderlab import gl  # noqa: E402
+from shaderlab.reference.data import BRICK  # noqa: E402
+from shaderlab.reference.scene import Camera, Material, Mesh, RenderOptions, Scene, Texture  # noqa: E402
 
 FILTERS = ("nearest", "bilinear", "bicubic", "nearest_mipmap", "trilinear")
 

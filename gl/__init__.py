@@ -1,6 +1,6 @@
 """shaderlab's GPU side: headless OpenGL through moderngl, the same face as `reference`.
 
-    import gl
+    from shaderlab import gl
     frame = gl.render(scene, options)          # a shared default Renderer
     with gl.Renderer(backend="osmesa") as r:   # or keep your own
         frame = r.render(scene, options)

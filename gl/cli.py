@@ -27,9 +27,9 @@ def _size(text: str):
 
 def _load(args):
     """(Scene, RenderOptions) for the SCENE argument, with the command-line flags applied."""
-    from reference import shapes
-    from reference.scene import Camera, Material, Mesh, RenderOptions, Scene
-    from reference.scenefile import load_scene
+    from ..reference import shapes
+    from ..reference.scene import Camera, Material, Mesh, RenderOptions, Scene
+    from ..reference.scenefile import load_scene
 
     aspect = args.size[0] / args.size[1] if args.size else None
     if args.scene == "demo":
@@ -59,7 +59,7 @@ def _default_light(camera, centre):
     """A light above and to the right of a camera looking at `centre`."""
     import numpy as np
 
-    from reference.scene import PointLight
+    from ..reference.scene import PointLight
 
     inverse = np.linalg.inv(camera.view)   # its columns: the camera's right, up, backward axes and position
     eye, right, up = inverse[:3, 3], inverse[:3, 0], inverse[:3, 1]
@@ -68,16 +68,16 @@ def _default_light(camera, centre):
 
 
 def _renderer(args):
-    import gl
+    from .render import Renderer
 
-    return gl.Renderer(backend=args.gl_backend, device=args.device)
+    return Renderer(backend=args.gl_backend, device=args.device)
 
 
 def _reshape(mesh, args):
     """Apply --subdivide (Loop, N levels) and --simplify (QEM, keep this fraction of faces)."""
     if not (args.subdivide or args.simplify):
         return mesh
-    from reference.geometry import loop_subdivide, simplify_qem
+    from ..reference.geometry import loop_subdivide, simplify_qem
 
     v, f = mesh.positions.astype(float), mesh.faces.astype(int)
     if args.simplify:
@@ -91,7 +91,7 @@ def _reshape(mesh, args):
 
 
 def cmd_render(args) -> int:
-    import reference
+    from .. import reference
 
     scene, options = _load(args)
     start = time.perf_counter()
@@ -114,7 +114,7 @@ def cmd_demo(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    import reference
+    from .. import reference
 
     scene, options = _load(args)
     with _renderer(args) as r:
@@ -122,7 +122,7 @@ def cmd_compare(args) -> int:
         gpu = r.render(scene, options)
         print(f"GPU: {r.info.renderer} ({r.info.backend}); reference profile: {options.profile}")
     ref = reference.render(scene, options)
-    from reference.compare import color_bound
+    from ..reference.compare import color_bound
 
     color_tolerance = color_bound(scene, options) if args.color_tolerance is None else args.color_tolerance
     report = reference.compare(gpu, ref, depth_tolerance=args.depth_tolerance, color_tolerance=color_tolerance)
@@ -133,7 +133,7 @@ def cmd_compare(args) -> int:
 
 
 def cmd_doctor(args) -> int:
-    from reference import conventions
+    from ..reference import conventions
 
     from .context import create_context
 
@@ -201,8 +201,8 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    from reference.meshio import MeshFileError
-    from reference.scenefile import SceneFileError
+    from ..reference.meshio import MeshFileError
+    from ..reference.scenefile import SceneFileError
 
     from .context import ContextError
     from .programs import ShaderError

@@ -5,10 +5,10 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from reference import transforms
-from reference.render import eye_position, mvp_matrix
-from reference.scene import MAX_LIGHTS
-from reference.shading import LightArrays
+from ..reference import transforms
+from ..reference.render import eye_position, mvp_matrix
+from ..reference.scene import MAX_LIGHTS
+from ..reference.shading import LightArrays
 
 from .resources import CountTarget, MeshCache, ShadowAtlas, ShadowAtlasCache, Target, TextureCache
 
@@ -142,8 +142,8 @@ def shadow_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCa
                 scene, options):
     """Render every light's shadow-map faces (reference.shadow.light_cameras) into one
     atlas. Returns (atlas, per-light (first face, face count), per-face matrices)."""
-    from reference.scene import Scene
-    from reference.shadow import light_cameras
+    from ..reference.scene import Scene
+    from ..reference.shadow import light_cameras
 
     cameras = [light_cameras(light, scene) for light in scene.lights]
     total = sum(len(c) for c in cameras)

@@ -14,11 +14,15 @@ from __future__ import annotations
 
 import os
 import re
+from importlib import resources
 from pathlib import Path
 
 import moderngl
 
-SHADER_DIR = Path(__file__).resolve().parent.parent / "shaders"
+from .. import shaders
+
+SHADER_DIR = Path(str(resources.files(shaders)))
+"""shaderlab.shaders, a package of .glsl files (installed unzipped, so a directory)."""
 INCLUDE_DIR = SHADER_DIR / "include"
 DEFAULT_VERSION = "#version 330 core"
 LINE_BASE = 100_000

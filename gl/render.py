@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from reference import conventions
-from reference.scene import Frame, RenderOptions, Scene
+from ..reference import conventions
+from ..reference.scene import Frame, RenderOptions, Scene
 
 from . import passes
 from .context import create_context
@@ -42,7 +42,7 @@ class Renderer:
 
     def _render(self, scene: Scene, options: RenderOptions) -> Frame:
         if options.ssaa > 1:
-            from reference.render import resolve_ssaa
+            from ..reference.render import resolve_ssaa
 
             return resolve_ssaa(self._render(scene, options.sample_grid), options.ssaa)
         if options.msaa:

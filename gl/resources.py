@@ -23,7 +23,7 @@ def mesh_attribute(mesh, name: str) -> np.ndarray:
     if name == "uv":
         return mesh.uvs if mesh.uvs is not None else np.zeros((len(mesh.positions), 2))
     if name == "tangent":
-        from reference.texture import mesh_tangents
+        from ..reference.texture import mesh_tangents
 
         return mesh_tangents(mesh)
     raise KeyError(name)
@@ -197,7 +197,7 @@ class TextureCache:
         self._parameterf = gl_function(ctx, "glTexParameterf", [ctypes.c_uint, ctypes.c_uint, ctypes.c_float])
 
     def get(self, texture) -> moderngl.Texture:
-        from reference.texture import texture_levels
+        from ..reference.texture import texture_levels
 
         key = id(texture)
         if key in self.entries:

@@ -1,6 +1,6 @@
 """shaderlab's reference renderer: pure numpy, readable like a textbook.
 
-    import reference
+    from shaderlab import reference
     frame = reference.render(scene, options)
     report = reference.compare(gpu_frame, frame)
 """

@@ -15,7 +15,7 @@ ARTIFACTS = Path(os.environ.get("SHADERLAB_ARTIFACTS", Path(__file__).resolve().
 def renderer():
     """The GL renderer under test: $SHADERLAB_BACKEND (egl or osmesa) or the first that works.
     No GL at all is an error, not a skip: the parity suite is the point of the project."""
-    import gl
+    from shaderlab import gl
 
     r = gl.Renderer(backend=os.environ.get("SHADERLAB_BACKEND") or None)
     print(f"\n{r.info.describe()}\nconventions profile: {r.profile}")
@@ -26,7 +26,7 @@ def renderer():
 def assert_parity(gpu, ref, name: str, depth_tolerance: int = 1, color_tolerance: int = 0):
     """Compare stage by stage; on failure write <name>_{gpu,reference,diff,side_by_side}.png
     and fail with the report, which names the first stage that differs."""
-    import reference
+    from shaderlab import reference
 
     report = reference.compare(gpu, ref, depth_tolerance=depth_tolerance, color_tolerance=color_tolerance)
     if not report.passed:

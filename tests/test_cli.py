@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from gl.cli import main
-from reference.data import BUNNY
+from shaderlab.gl.cli import main
+from shaderlab.reference.data import BUNNY
 
 
 def test_demo_writes_a_png(tmp_path, capsys):

@@ -1,6 +1,6 @@
 import numpy as np
 
-from reference import clip
+from shaderlab.reference import clip
 
 RECT = (0, 0, 10, 10)
 

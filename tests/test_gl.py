@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-import gl
-import reference
-from gl import context as glcontext
-from gl.programs import ShaderError, load_program
-from reference.data import BUNNY
-from reference.scene import Camera, Mesh, RenderOptions, Scene
+from shaderlab import gl
+from shaderlab import reference
+from shaderlab.gl import context as glcontext
+from shaderlab.gl.programs import ShaderError, load_program
+from shaderlab.reference.data import BUNNY
+from shaderlab.reference.scene import Camera, Mesh, RenderOptions, Scene
 
 
 def test_doctor_info(renderer):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from reference import lines
+from shaderlab.reference import lines
 
 
 def _ends():

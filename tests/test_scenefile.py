@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from reference.data import DATA_DIR
-from reference.scene import DirectionalLight, PointLight
-from reference.scenefile import SceneFileError, load_scene
+from shaderlab.reference.data import DATA_DIR
+from shaderlab.reference.scene import DirectionalLight, PointLight
+from shaderlab.reference.scenefile import SceneFileError, load_scene
 
 
 def test_demo_scene_file():

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-import reference
-from reference import shading, shapes, transforms as T
-from reference.render import to_unorm8
-from reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab import reference
+from shaderlab.reference import shading, shapes, transforms as T
+from shaderlab.reference.render import to_unorm8
+from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
 
 
 def _sphere_facing_camera(material, lights, size=101, subdivisions=4):

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from reference import texture as tx
-from reference.scene import Material, Mesh, Texture
+from shaderlab.reference import texture as tx
+from shaderlab.reference.scene import Material, Mesh, Texture
 
 RNG = np.random.default_rng(8)
 
@@ -91,7 +91,7 @@ def test_trilinear_blends_levels_and_nearest_mipmap_picks_one():
 
 
 def test_uv_parameterisations_cover_the_unit_square():
-    from reference import shapes
+    from shaderlab.reference import shapes
 
     p, _ = shapes.icosphere(3)
     for uv in (tx.spherical_uvs(p), tx.cylindrical_uvs(p), tx.planar_uvs(p)):
@@ -99,8 +99,8 @@ def test_uv_parameterisations_cover_the_unit_square():
 
 
 def test_tangents_are_unit_and_orthogonal_to_normals():
-    from reference import shapes
-    from reference.scene import vertex_normals
+    from shaderlab.reference import shapes
+    from shaderlab.reference.scene import vertex_normals
 
     p, f = shapes.grid(4, 4)
     uv = tx.planar_uvs(p)

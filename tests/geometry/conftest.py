@@ -7,19 +7,17 @@ import numpy as np
 import pytest
 
 HERE = Path(__file__).resolve().parent
-ROOT = HERE.parents[1]
-for path in (ROOT, HERE):  # `import reference` and `import geometry_meshes` in any import mode
-    if str(path) not in sys.path:
-        sys.path.insert(0, str(path))
+if str(HERE) not in sys.path:  # `import geometry_meshes` in any import mode
+    sys.path.insert(0, str(HERE))
 
 from geometry_meshes import half_bunny, icosahedron  # noqa: E402
 
-from reference.data import BUNNY  # noqa: E402
+from shaderlab.reference.data import BUNNY  # noqa: E402
 
 
 @pytest.fixture(scope="session")
 def bunny():
-    from reference.meshio import read_mesh
+    from shaderlab.reference.meshio import read_mesh
 
     data = read_mesh(BUNNY)
     v, f = data.positions.astype(np.float64), data.faces.astype(np.int64)

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from geometry_meshes import grid_mesh
-from reference.geometry import (
+from shaderlab.reference.geometry import (
     boundary_edges,
     boundary_vertices,
     check_manifold,

@@ -3,7 +3,7 @@ import time
 import numpy as np
 import pytest
 
-from reference.geometry import (
+from shaderlab.reference.geometry import (
     boundary_edges,
     euler_characteristic,
     face_flip_count,

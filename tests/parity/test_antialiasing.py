@@ -5,11 +5,11 @@ and is only compared with SSAA and reported."""
 import numpy as np
 import pytest
 
-import reference
-from reference import shapes
-from reference.compare import color_bound
-from reference.render import resolve_ssaa
-from reference.scene import Frame, RenderOptions, Texture
+from shaderlab import reference
+from shaderlab.reference import shapes
+from shaderlab.reference.compare import color_bound
+from shaderlab.reference.render import resolve_ssaa
+from shaderlab.reference.scene import Frame, RenderOptions, Texture
 
 from ..conftest import assert_parity
 from .test_texture_parity import BOUND, IMAGE, plane_scene

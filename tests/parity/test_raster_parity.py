@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import reference
-from reference import shapes, transforms
-from reference.data import BUNNY
-from reference.scene import Camera, Material, Mesh, RenderOptions, Scene
+from shaderlab import reference
+from shaderlab.reference import shapes, transforms
+from shaderlab.reference.data import BUNNY
+from shaderlab.reference.scene import Camera, Material, Mesh, RenderOptions, Scene
 
 from ..conftest import ARTIFACTS, assert_parity
 from .random_triangles import SIZE, families

@@ -4,14 +4,14 @@ mode's bound outside ambiguous pixels: flat and Gouraud 1, Phong 2 (unorm8 units
 import numpy as np
 import pytest
 
-import reference
-from reference import shapes, transforms as T
-from reference.data import BUNNY
-from reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab import reference
+from shaderlab.reference import shapes, transforms as T
+from shaderlab.reference.data import BUNNY
+from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
 
 from ..conftest import assert_parity
 
-from reference.compare import COLOR_BOUNDS as BOUND
+from shaderlab.reference.compare import COLOR_BOUNDS as BOUND
 
 
 def _scenes():

@@ -4,13 +4,13 @@ ambiguous ones), then the in-shadow mask of hard shadows, then colour with PCF."
 import numpy as np
 import pytest
 
-import reference
-from reference import shading, shadow, shapes
-from reference import transforms as T
-from reference.compare import COLOR_BOUNDS
-from reference.data import BUNNY
-from reference.render import surface_points
-from reference.scene import (Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene,
+from shaderlab import reference
+from shaderlab.reference import shading, shadow, shapes
+from shaderlab.reference import transforms as T
+from shaderlab.reference.compare import COLOR_BOUNDS
+from shaderlab.reference.data import BUNNY
+from shaderlab.reference.render import surface_points
+from shaderlab.reference.scene import (Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene,
                              SpotLight)
 
 from ..conftest import assert_parity

@@ -6,16 +6,16 @@ within 2, nearest-mipmap exact outside texel and mip-level boundaries, trilinear
 import numpy as np
 import pytest
 
-import reference
-from reference import texture as tx
-from reference.compare import COLOR_BOUNDS
-from reference.data import BUNNY
-from reference.render import texture_coordinates
-from reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, Texture
+from shaderlab import reference
+from shaderlab.reference import texture as tx
+from shaderlab.reference.compare import COLOR_BOUNDS
+from shaderlab.reference.data import BUNNY
+from shaderlab.reference.render import texture_coordinates
+from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, Texture
 
 from ..conftest import assert_parity
 
-from reference.compare import FILTER_BOUNDS as BOUND
+from shaderlab.reference.compare import FILTER_BOUNDS as BOUND
 TEXEL_EPSILON = 1e-3     # texels: where u·W is this close to an integer, rounding may pick either texel
 LEVEL_EPSILON = 1 / 64   # where λ is this close to a level switch, either level is legitimate
 
@@ -130,7 +130,7 @@ def _bumps(size=128):
 
 @pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
 def test_textured_and_normal_mapped_shading(renderer, mode):
-    from reference import shapes
+    from shaderlab.reference import shapes
 
     p, f = shapes.icosphere(4)
     color = Texture(image=IMAGE, filter="trilinear")
@@ -149,7 +149,7 @@ def test_textured_and_normal_mapped_shading(renderer, mode):
 
 
 def test_normal_mapped_phong_passes_the_phong_bound(renderer):
-    from reference import shapes
+    from shaderlab.reference import shapes
 
     p, f = shapes.icosphere(4)
     mesh = Mesh(positions=p, faces=f, uvs=tx.spherical_uvs(p),
