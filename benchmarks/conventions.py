@@ -18,7 +18,8 @@ from shaderlab import gl  # noqa: E402
 from shaderlab import reference  # noqa: E402
 from shaderlab.reference import conventions, shapes, transforms  # noqa: E402
 from shaderlab.reference import texture as tx  # noqa: E402
-from shaderlab.reference.data import BUNNY  # noqa: E402
+from shaderlab.reference.data import BUNNY  # noqa
+from shaderlab.reference.registry import SHADING_MODES  # noqa: E402
 from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene, Texture  # noqa: E402
 from tests.parity.test_texture_parity import _bumps, plane_scene, uv_grid  # noqa: E402
 
@@ -82,11 +83,10 @@ def depth_rules(renderer):
     scene = Scene(meshes=(Mesh(positions=p, faces=f),), lights=(PointLight(),), camera=Camera.look_at(eye=(0.4, 0.3, 3.2)))
     options = RenderOptions(width=200, height=160, shading="flat")
     gpu = renderer.render(scene, options)
-    for name, stages in (("geometry stage known (flat)", conventions.GEOMETRY_STAGE_SHADINGS), ("ignored", ())):
-        original = conventions.GEOMETRY_STAGE_SHADINGS
-        conventions.GEOMETRY_STAGE_SHADINGS = stages
-        ref = reference.render(scene, options.with_(profile=LLVMPIPE))
-        conventions.GEOMETRY_STAGE_SHADINGS = original
+    flat = SHADING_MODES["flat"]
+    for name, mode in (("geometry stage known (flat)", flat), ("ignored", dataclasses.replace(flat, geometry_stage=False))):
+        with SHADING_MODES.replaced(mode):
+            ref = reference.render(scene, options.with_(profile=LLVMPIPE))
         both = (gpu.triangle_id >= 0) & (ref.triangle_id >= 0)
         d = np.abs(gpu.depth_units.astype(np.int64) - ref.depth_units.astype(np.int64))[both]
         print(f"  flat icosphere 200×160, {name:<29} depth max diff {d.max()}")

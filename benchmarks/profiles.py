@@ -15,8 +15,8 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 from shaderlab import gl  # noqa: E402
 from shaderlab import reference  # noqa: E402
-from shaderlab.reference import shapes  # noqa: E402
-from shaderlab.reference.compare import COLOR_BOUNDS  # noqa: E402
+from shaderlab.reference import scenefile  # noqa: E402
+from shaderlab.reference.registry import SHADING_MODES  # noqa: E402
 from shaderlab.reference.scene import Mesh, RenderOptions, Scene  # noqa: E402
 from tests.parity.random_triangles import SIZE, families  # noqa: E402
 
@@ -44,12 +44,12 @@ def main():
     for profile in ("exact", "llvmpipe"):
         ids, dmax, dover, pixels = random_triangles(renderer, profile)
         print(f"{'1,000 random triangles':<28}{profile:<10}{ids:>12}{dmax:>10}{dover:>10}{'-':>11}{'-':>10}")
-    scene, demo_options = shapes.demo_scene(320 / 200)
-    for mode in ("unlit", "flat", "gouraud", "phong"):
+    scene, demo_options = scenefile.demo_scene(320 / 200)
+    for mode in SHADING_MODES:
         for profile in ("exact", "llvmpipe"):
             options = demo_options.with_(width=320, height=200, shading=mode, profile=profile)
             r = reference.compare(renderer.render(scene, options), reference.render(scene, options),
-                                  color_tolerance=COLOR_BOUNDS[mode])
+                                  color_tolerance=SHADING_MODES[mode].color_bound)
             print(f"{'demo scene, ' + mode:<28}{profile:<10}{r.id_mismatch + r.coverage_mismatch:>12}"
                   f"{r.depth_max_diff:>10}{r.depth_over_tolerance:>10}{r.color_max_diff:>11}"
                   f"{100 * r.color_exact_fraction:>9.3f}%")

@@ -19,9 +19,10 @@ from raster import machine_line, reference_vs_gpu  # noqa: E402
 
 from shaderlab import gl  # noqa: E402
 from shaderlab.reference.data import BRICK  # noqa: E402
+from shaderlab.reference.registry import TEXTURE_FILTERS  # noqa: E402
 from shaderlab.reference.scene import Camera, Material, Mesh, RenderOptions, Scene, Texture  # noqa: E402
 
-FILTERS = ("nearest", "bilinear", "bicubic", "nearest_mipmap", "trilinear")
+FILTERS = TEXTURE_FILTERS.names()
 
 
 def plane(texture: Texture, repeats: float = 6.0, aspect: float = 1.0) -> Scene:

@@ -27,13 +27,13 @@ def _size(text: str):
 
 def _load(args):
     """(Scene, RenderOptions) for the SCENE argument, with the command-line flags applied."""
-    from ..reference import shapes
+    from ..reference import scenefile
     from ..reference.scene import Camera, Material, Mesh, RenderOptions, Scene
     from ..reference.scenefile import load_scene
 
     aspect = args.size[0] / args.size[1] if args.size else None
     if args.scene == "demo":
-        scene, options = shapes.demo_scene(aspect)
+        scene, options = scenefile.demo_scene(aspect)
     elif args.scene.lower().endswith(".toml"):
         scene, options = load_scene(args.scene, aspect)
     else:
@@ -145,6 +145,11 @@ def cmd_doctor(args) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
+    from ..reference.conventions import PROFILES
+    from ..reference.registry import SHADING_MODES, SHADOW_FILTERS, TRAVERSALS
+    from ..reference.scene import COLOR_SPACES
+    from .context import BACKENDS
+
     p = argparse.ArgumentParser(prog="shaderlab", description="Render offscreen on the GPU and with a numpy "
                                 "reference rasterizer, and compare them pixel by pixel.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -152,22 +157,22 @@ def parser() -> argparse.ArgumentParser:
     def common(q):
         q.add_argument("--size", type=_size, default=None,
                        help="WxH in pixels (default: the scene file's, or 512x512)")
-        q.add_argument("--shading", choices=["unlit", "flat", "gouraud", "phong"], default=None,
+        q.add_argument("--shading", choices=SHADING_MODES.names(), default=None,
                        help="shading mode (default: the scene file's, or phong)")
-        q.add_argument("--color-space", choices=["linear", "srgb"], default=None, help="colour output encoding")
-        q.add_argument("--shadows", choices=["hard", "pcf2x2", "pcf"], default=None,
+        q.add_argument("--color-space", choices=COLOR_SPACES, default=None, help="colour output encoding")
+        q.add_argument("--shadows", choices=SHADOW_FILTERS.names(), default=None,
                        help="shadow maps for every light, with this filter (Phong shading)")
         q.add_argument("--ssaa", type=int, default=None, metavar="K", help="K×K supersampling")
         q.add_argument("--subdivide", type=int, default=0, metavar="N", help="Loop-subdivide meshes N times")
         q.add_argument("--simplify", type=float, default=None, metavar="F",
                        help="QEM-simplify meshes to this fraction of their faces")
-        q.add_argument("--gl-backend", choices=["egl", "osmesa"], default=None,
-                       help="headless GL backend (default: EGL, else OSMesa)")
+        q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None,
+                       help="headless GL backend (default: the first that works, in this order)")
         q.add_argument("--device", type=int, default=None, help="EGL device index on machines with several GPUs")
-        q.add_argument("--traversal", choices=["bbox", "scanline", "quadtree"], default="bbox",
+        q.add_argument("--traversal", choices=TRAVERSALS.names(), default="bbox",
                        help="the reference's triangle traversal")
         q.add_argument("--cull", action="store_true", help="cull back faces")
-        q.add_argument("--profile", choices=["exact", "llvmpipe"], default=None,
+        q.add_argument("--profile", choices=PROFILES.names(), default=None,
                        help="reference conventions profile (default: the one the GL driver matches)")
 
     q = sub.add_parser("render", help="render a mesh or scene file to a PNG")
@@ -194,7 +199,7 @@ def parser() -> argparse.ArgumentParser:
     q.set_defaults(run=cmd_compare)
 
     q = sub.add_parser("doctor", help="print the GL backend, driver, version and limits")
-    q.add_argument("--gl-backend", choices=["egl", "osmesa"], default=None)
+    q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None)
     q.add_argument("--device", type=int, default=None)
     q.set_defaults(run=cmd_doctor)
     return p

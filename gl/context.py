@@ -11,17 +11,27 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 from dataclasses import dataclass
+from typing import Callable
 
 import moderngl
 
-GL_VERSION_REQUIRED = 330
-BACKENDS = ("egl", "osmesa")
+from ..reference.registry import Registry
 
-INSTALL_HINTS = {
-    "egl": "install Mesa's EGL driver (Debian/Ubuntu: apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri), "
-           "or on an NVIDIA machine the driver's EGL library (libEGL_nvidia)",
-    "osmesa": "install OSMesa (Debian/Ubuntu: apt-get install libosmesa6; Fedora: mesa-libOSMesa)",
-}
+GL_VERSION_REQUIRED = 330
+
+
+@dataclass(frozen=True)
+class Backend:
+    """A way to make a headless GL context: create(device) -> moderngl.Context, and what
+    to install when it fails."""
+
+    name: str
+    create: Callable
+    install_hint: str
+    devices: bool = False    # takes a device index
+
+
+BACKENDS: Registry[Backend] = Registry("GL backend")
 
 SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swrast", "lavapipe", "software")
 
@@ -141,7 +151,13 @@ def _create_osmesa(device: int | None) -> moderngl.Context:
     return ctx
 
 
-_CREATORS = {"egl": _create_egl, "osmesa": _create_osmesa}
+BACKENDS.register(Backend(
+    "egl", _create_egl, devices=True,
+    install_hint="install Mesa's EGL driver (Debian/Ubuntu: apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri), "
+                 "or on an NVIDIA machine the driver's EGL library (libEGL_nvidia)"))
+BACKENDS.register(Backend(
+    "osmesa", _create_osmesa,
+    install_hint="install OSMesa (Debian/Ubuntu: apt-get install libosmesa6; Fedora: mesa-libOSMesa)"))
 
 
 def gl_function(ctx: moderngl.Context, name: str, argtypes, restype=None):
@@ -180,16 +196,21 @@ def create_context(backend: str | None = None, device: int | None = None):
     The context is returned not current: use it inside `with ctx:` (not nested), so that
     EGL and OSMesa contexts can live side by side in one process."""
     if backend is not None and backend not in BACKENDS:
-        raise ValueError(f"unknown GL backend {backend!r}; choose one of {BACKENDS} (or None for the first that works)")
-    tried = [backend] if backend else ["egl"] + ([] if device is not None else ["osmesa"])
+        raise ValueError(f"unknown GL backend {backend!r}; choose one of {', '.join(BACKENDS)} "
+                         f"(or None for the first that works)")
+    if backend:
+        tried = [BACKENDS[backend]]
+    else:   # in registration order; only backends with devices can honour a device index
+        tried = [b for b in BACKENDS.values() if b.devices or device is None]
     failures = []
-    for name in tried:
+    for candidate in tried:
         try:
-            ctx = _CREATORS[name](device)
+            ctx = candidate.create(device)
         except Exception as exc:  # each backend fails in its own way; all are reported below
-            failures.append(f"  {name}: {type(exc).__name__}: {str(exc).strip() or 'failed'}\n"
-                            f"    fix: {INSTALL_HINTS[name]}")
+            failures.append(f"  {candidate.name}: {type(exc).__name__}: {str(exc).strip() or 'failed'}\n"
+                            f"    fix: {candidate.install_hint}")
             continue
+        name = candidate.name
         info = describe(ctx, name, device)
         ctx.__exit__(None, None, None)
         return ctx, info

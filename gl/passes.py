@@ -6,15 +6,15 @@ import moderngl
 import numpy as np
 
 from ..reference import transforms
-from ..reference.render import eye_position, mvp_matrix
-from ..reference.scene import MAX_LIGHTS
+from ..reference.pipeline import eye_position, mvp_matrix
+from ..reference.registry import SHADOW_FILTERS, TEXTURE_FILTERS, WRAP_MODES
+from ..reference.scene import MAX_LIGHTS, Scene
 from ..reference.shading import LightArrays
+from ..reference.shadow import light_cameras
 
 from .resources import CountTarget, MeshCache, ShadowAtlas, ShadowAtlasCache, Target, TextureCache
 
-WRAP_CODES = {"repeat": 0, "mirror": 1, "clamp": 2}
 COLOR_UNIT, NORMAL_UNIT, SHADOW_UNIT = 0, 1, 2
-SHADOW_FILTER_CODES = {"hard": 0, "pcf2x2": 1, "pcf": 2}
 MAX_SHADOW_FACES = 24
 
 
@@ -67,13 +67,13 @@ def set_lighting(program: moderngl.Program, scene, options):
 
 def texture_defines(material) -> dict:
     """The program variant a material needs: COLOR_TEXTURE / NORMAL_MAP = 1 (the sampler's
-    filter) or 2 (bicubic, in the shader); absent without one. Defines, not uniforms: a
+    filter) or 2 (filtered in the shader: bicubic); absent without one. Defines, not uniforms: a
     shader branch on a uniform still costs llvmpipe the texture fetch (it halved the frame
     rate of untextured scenes)."""
     defines = {}
     for name, texture in (("COLOR_TEXTURE", material.texture), ("NORMAL_MAP", material.normal_map)):
         if texture is not None:
-            defines[name] = 2 if texture.filter == "bicubic" else 1
+            defines[name] = 2 if TEXTURE_FILTERS[texture.filter].shader_filtered else 1
     return defines
 
 
@@ -84,7 +84,7 @@ def set_textures(program: moderngl.Program, textures: TextureCache, mesh):
         if texture is not None:
             textures.get(texture).use(unit)
             _set(program, f"{name}_texture", unit)
-            _set(program, f"{name}_texture_wrap", WRAP_CODES[texture.wrap])
+            _set(program, f"{name}_texture_wrap", WRAP_MODES[texture.wrap].code)
 
 
 def set_material(program: moderngl.Program, mesh):
@@ -142,9 +142,6 @@ def shadow_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCa
                 scene, options):
     """Render every light's shadow-map faces (reference.shadow.light_cameras) into one
     atlas. Returns (atlas, per-light (first face, face count), per-face matrices)."""
-    from ..reference.scene import Scene
-    from ..reference.shadow import light_cameras
-
     cameras = [light_cameras(light, scene) for light in scene.lights]
     total = sum(len(c) for c in cameras)
     if total > MAX_SHADOW_FACES:
@@ -172,9 +169,9 @@ def shadow_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCa
 
 def set_shadows(program: moderngl.Program, atlas: ShadowAtlas, faces, matrices, options):
     """Bind the atlas and set the uniforms of include/shadow.glsl."""
-    atlas.texture.compare_func = "<=" if options.shadow_filter == "pcf2x2" else ""
-    atlas.texture.filter = ((moderngl.LINEAR, moderngl.LINEAR) if options.shadow_filter == "pcf2x2"
-                            else (moderngl.NEAREST, moderngl.NEAREST))
+    comparison = SHADOW_FILTERS[options.shadow_filter].comparison_sampler
+    atlas.texture.compare_func = "<=" if comparison else ""
+    atlas.texture.filter = (moderngl.LINEAR, moderngl.LINEAR) if comparison else (moderngl.NEAREST, moderngl.NEAREST)
     atlas.texture.repeat_x = atlas.texture.repeat_y = False
     atlas.texture.use(SHADOW_UNIT)
     _set(program, "shadow_atlas", SHADOW_UNIT)

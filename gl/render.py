@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..reference import conventions
+from ..reference.registry import SHADING_MODES, SHADOW_FILTERS
+from ..reference.render import resolve_ssaa
 from ..reference.scene import Frame, RenderOptions, Scene
 
 from . import passes
@@ -12,27 +14,41 @@ from .context import create_context
 from .programs import ProgramCache
 from .resources import MeshCache, ShadowAtlasCache, TargetCache, TextureCache
 
-PROGRAMS = {"unlit": "unlit", "flat": "flat", "gouraud": "gouraud", "phong": "phong"}
-"""The program each shading mode draws with (a name in shaders/ or a .glsl path)."""
+AUXILIARY_PROGRAMS = ("shadow_depth", "coverage_count")
+"""Programs that are not a shading mode's: the shadow pass's and the fragment counter's."""
 
 
 class Renderer:
     """One GL context with its compiled programs, uploaded meshes and render targets,
     kept for repeated renders.
 
-    backend: "egl", "osmesa" or None (EGL, else OSMesa); device: the EGL device index.
-    programs: replace a mode's program by name or .glsl path, e.g. {"unlit": "my.glsl"}.
+    backend: a name in context.BACKENDS ("egl", "osmesa") or None (the first that works);
+    device: the EGL device index. programs: replace programs by a .glsl path (or the name
+    of another program in shaders/), keyed by shading mode (registry.SHADING_MODES) or by
+    one of AUXILIARY_PROGRAMS, e.g. {"unlit": "my_unlit.glsl"}.
     """
 
     def __init__(self, backend: str | None = None, device: int | None = None, programs: dict | None = None):
+        programs = dict(programs or {})
+        unknown = sorted(set(programs) - set(SHADING_MODES) - set(AUXILIARY_PROGRAMS))
+        if unknown:
+            raise ValueError(f"programs={{...}}: {', '.join(map(repr, unknown))} is not a program to replace; "
+                             f"the keys are shading modes ({', '.join(SHADING_MODES)}) or "
+                             f"{', '.join(AUXILIARY_PROGRAMS)}")
+        self.replacements = programs
         self.ctx, self.info = create_context(backend, device)
         self.profile = conventions.profile_for_renderer(self.info.renderer).name
-        self.program_names = {**PROGRAMS, **(programs or {})}
         self.programs = ProgramCache(self.ctx)
         self.meshes = MeshCache(self.ctx)
         self.textures = TextureCache(self.ctx)
         self.targets = TargetCache(self.ctx)
         self.shadow_atlases = ShadowAtlasCache(self.ctx)
+
+    def program(self, key: str, defines: dict | None = None):
+        """The compiled program for a shading mode or an auxiliary program, with `defines`:
+        the user's replacement if one was given, else the mode's own."""
+        name = self.replacements.get(key) or (SHADING_MODES[key].program if key in SHADING_MODES else key)
+        return self.programs.get(name, defines)
 
     def render(self, scene: Scene, options: RenderOptions | None = None) -> Frame:
         # Make this context current: several may live in one process. Never nest these:
@@ -42,8 +58,6 @@ class Renderer:
 
     def _render(self, scene: Scene, options: RenderOptions) -> Frame:
         if options.ssaa > 1:
-            from ..reference.render import resolve_ssaa
-
             return resolve_ssaa(self._render(scene, options.sample_grid), options.ssaa)
         if options.msaa:
             return self._render_msaa(scene, options)
@@ -57,13 +71,12 @@ class Renderer:
         self.textures.collect()
         defines, shadows = {}, None
         if options.shadows and scene.lights:
-            shadows = passes.shadow_pass(self.ctx, self.programs.get("shadow_depth"), self.meshes,
+            shadows = passes.shadow_pass(self.ctx, self.program("shadow_depth"), self.meshes,
                                          self.shadow_atlases, scene, options)
-            defines = {"SHADOWS": 1, "SHADOW_FILTER": passes.SHADOW_FILTER_CODES[options.shadow_filter]}
-        name = self.program_names[options.shading]
+            defines = {"SHADOWS": 1, "SHADOW_FILTER": SHADOW_FILTERS[options.shadow_filter].code}
 
         def program_for(mesh):
-            return self.programs.get(name, {**defines, **passes.texture_defines(mesh.material)})
+            return self.program(options.shading, {**defines, **passes.texture_defines(mesh.material)})
 
         passes.forward_pass(self.ctx, program_for, self.meshes, self.textures, target, scene, options, shadows)
 
@@ -95,7 +108,7 @@ class Renderer:
         reference.shadow.render_shadow_map(...).depth."""
         with self.ctx:
             self.meshes.collect()
-            atlas, faces, _ = passes.shadow_pass(self.ctx, self.programs.get("shadow_depth"), self.meshes,
+            atlas, faces, _ = passes.shadow_pass(self.ctx, self.program("shadow_depth"), self.meshes,
                                                  self.shadow_atlases, scene, options)
             R = options.shadow_resolution
             out = []
@@ -115,7 +128,7 @@ class Renderer:
         with self.ctx:
             self.meshes.collect()
             target = self.targets.counts(W, H)
-            passes.coverage_pass(self.ctx, self.programs.get("coverage_count"), self.meshes, target, scene, options)
+            passes.coverage_pass(self.ctx, self.program("coverage_count"), self.meshes, target, scene, options)
             counts = np.frombuffer(target.fbo.read(components=1, dtype="f4"), np.float32).reshape(H, W)
         return np.rint(counts[::-1]).astype(np.int32)
 

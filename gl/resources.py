@@ -10,6 +10,9 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
+from ..reference.registry import TEXTURE_FILTERS, WRAP_MODES
+from ..reference.texture import mesh_tangents, texture_levels
+from .context import gl_function
 
 ATTRIBUTES = {"position": "3f", "normal": "3f", "uv": "2f", "tangent": "4f"}
 
@@ -23,8 +26,6 @@ def mesh_attribute(mesh, name: str) -> np.ndarray:
     if name == "uv":
         return mesh.uvs if mesh.uvs is not None else np.zeros((len(mesh.positions), 2))
     if name == "tangent":
-        from ..reference.texture import mesh_tangents
-
         return mesh_tangents(mesh)
     raise KeyError(name)
 
@@ -172,14 +173,6 @@ GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T = 0x2802, 0x2803
 GL_TEXTURE_MIN_LOD, GL_TEXTURE_MAX_LOD, GL_TEXTURE_LOD_BIAS = 0x813A, 0x813B, 0x8501
 GL_TEXTURE_BASE_LEVEL, GL_TEXTURE_MAX_LEVEL = 0x813C, 0x813D
 SCRATCH_UNIT = 15
-WRAP_MODES = {"repeat": 0x2901, "mirror": 0x8370, "clamp": 0x812F}
-FILTERS = {  # (minification, magnification); bicubic filters in the shader with texelFetch
-    "nearest": (moderngl.NEAREST, moderngl.NEAREST),
-    "bilinear": (moderngl.LINEAR, moderngl.LINEAR),
-    "bicubic": (moderngl.NEAREST, moderngl.NEAREST),
-    "nearest_mipmap": (moderngl.NEAREST_MIPMAP_NEAREST, moderngl.NEAREST),
-    "trilinear": (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR),
-}
 
 
 class TextureCache:
@@ -188,8 +181,6 @@ class TextureCache:
     sampling state (filter, wrap, LOD bias and range) set explicitly."""
 
     def __init__(self, ctx: moderngl.Context):
-        from .context import gl_function
-
         self.ctx = ctx
         self.entries: dict = {}
         self.dead: list = []
@@ -197,8 +188,6 @@ class TextureCache:
         self._parameterf = gl_function(ctx, "glTexParameterf", [ctypes.c_uint, ctypes.c_uint, ctypes.c_float])
 
     def get(self, texture) -> moderngl.Texture:
-        from ..reference.texture import texture_levels
-
         key = id(texture)
         if key in self.entries:
             return self.entries[key]
@@ -209,11 +198,11 @@ class TextureCache:
             tex.build_mipmaps(0, len(levels) - 1)   # allocates the levels; each is overwritten below
             for k, level in enumerate(levels[1:], start=1):
                 tex.write(np.ascontiguousarray(level), level=k)
-        tex.filter = FILTERS[texture.filter]
+        tex.filter = tuple(getattr(moderngl, name) for name in TEXTURE_FILTERS[texture.filter].gl_filter)
         tex.anisotropy = 1.0
         tex.use(SCRATCH_UNIT)   # glTexParameter acts on the active unit; keep the drawing units' bindings
-        self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, WRAP_MODES[texture.wrap])
-        self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, WRAP_MODES[texture.wrap])
+        self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, WRAP_MODES[texture.wrap].gl_enum)
+        self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, WRAP_MODES[texture.wrap].gl_enum)
         self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0)
         self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, len(levels) - 1)
         self._parameterf(GL_TEXTURE_2D, GL_TEXTURE_MIN_LOD, texture.min_lod)
@@ -268,8 +257,6 @@ class ShadowAtlas:
 
 class ShadowAtlasCache:
     def __init__(self, ctx: moderngl.Context):
-        from .context import gl_function
-
         self.ctx = ctx
         self.atlases: dict = {}
         self._bind = gl_function(ctx, "glBindFramebuffer", [ctypes.c_uint, ctypes.c_uint])

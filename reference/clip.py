@@ -8,6 +8,8 @@ land on the same subpixels as on llvmpipe.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from .conventions import CLIP_PLANES
@@ -125,16 +127,25 @@ def clip_polygon(vertices: np.ndarray, weights: np.ndarray, planes_mask: int = 0
     return np.array(verts, dtype=np.float32), np.array(wts, dtype=np.float32), np.array(made)
 
 
-def clip_triangles(clip: np.ndarray):
+class ClippedTriangles(NamedTuple):
+    triangles: np.ndarray
+    source: np.ndarray
+    weights: np.ndarray
+    made: np.ndarray
+
+
+def clip_triangles(clip: np.ndarray) -> ClippedTriangles:
     """Clip (T, 3, 4) float32 clip-space triangles to the view volume.
 
     Triangles wholly inside pass through untouched; those wholly outside one plane are
     dropped; the rest are clipped with Sutherland-Hodgman and fanned around the first
     vertex, which Mesa puts last in each fan triangle, (v_k, v_k+1, v_0): the corner
-    order matters to the float arithmetic of the depth plane (measured on llvmpipe). Returns (triangles (T', 3, 4), source (T',) index of the input triangle,
-    weights (T', 3, 3): each output vertex as barycentric weights of its source triangle's
-    vertices, for interpolating attributes), made (T', 3) true for vertices that clipping
-    created). Output keeps input order.
+    order matters to the float arithmetic of the depth plane (measured on llvmpipe).
+
+    Returns a ClippedTriangles: triangles (T', 3, 4); source (T',), the index of each one's
+    input triangle; weights (T', 3, 3), each output vertex as barycentric weights of its
+    source triangle's vertices, for interpolating attributes; made (T', 3), true for the
+    vertices that clipping created. Output keeps input order.
     """
     clip = np.asarray(clip, dtype=np.float32)
     codes = outcodes(clip)                                   # (T, 3)
@@ -160,5 +171,5 @@ def clip_triangles(clip: np.ndarray):
     made = [np.zeros((len(inside), 3), bool)] + [p[3] for p in pieces]
     source = np.concatenate(source).astype(np.int64)
     order = np.argsort(source, kind="stable")
-    return (np.concatenate(triangles)[order], source[order],
-            np.concatenate(weights).astype(np.float32)[order], np.concatenate(made)[order])
+    return ClippedTriangles(np.concatenate(triangles)[order], source[order],
+                            np.concatenate(weights).astype(np.float32)[order], np.concatenate(made)[order])

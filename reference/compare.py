@@ -9,24 +9,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .registry import SHADING_MODES, TEXTURE_FILTERS
 from .scene import Frame
-
-COLOR_BOUNDS = {"unlit": 0, "flat": 1, "gouraud": 1, "phong": 2}
-"""Per-channel colour bound (unorm8 units) of each shading mode, from the comparison
-policy: exact where nothing is interpolated, then one or two units for float32 arithmetic
-on the GPU against float64 here."""
-
-FILTER_BOUNDS = {"nearest": 0, "nearest_mipmap": 0, "bilinear": 2, "bicubic": 2, "trilinear": 4}
-"""Per-channel colour bound of each texture filter. Nearest filters are exact only away
-from texel and mip-level boundaries, which callers must excuse themselves (see
-reference.render.texture_coordinates)."""
 
 
 def color_bound(scene, options) -> int:
-    """The policy's colour bound for a scene and options: the looser of the shading
-    mode's and those of the texture filters its materials use."""
+    """The policy's per-channel colour bound (unorm8 units) for a scene and options: the
+    looser of the shading mode's (ShadingMode.color_bound: exact where nothing is
+    interpolated, then one or two units for float32 arithmetic on the GPU against float64
+    here) and those of the texture filters its materials use (TextureFilter.color_bound;
+    nearest filters are exact only away from texel and mip-level boundaries, which
+    callers excuse themselves, see reference.render.texture_coordinates)."""
     filters = [t.filter for m in scene.meshes for t in (m.material.texture, m.material.normal_map) if t is not None]
-    return max([COLOR_BOUNDS[options.shading]] + [FILTER_BOUNDS[f] for f in filters])
+    return max([SHADING_MODES[options.shading].color_bound] + [TEXTURE_FILTERS[f].color_bound for f in filters])
+
 
 DIFF_GAIN = 64
 """The amplified difference image shows a colour difference of d units as d·64 grey."""

@@ -1,7 +1,8 @@
 """Every implementation-defined choice of the pipeline, named in one place.
 
-The reference rasterizer and the GL side follow these rules; `DESIGN.md` says how each
-was measured. Choices on which drivers legitimately differ are grouped into profiles:
+The reference rasterizer and the GL side follow these rules; each docstring cites how the
+rule was measured, and `python benchmarks/conventions.py` prints those measurements again.
+Choices on which drivers legitimately differ are grouped into profiles (a registry):
 `exact` follows the specification's formulas with correctly rounded arithmetic, and
 `llvmpipe` reproduces what Mesa's software rasterizer does. The GL side reports which
 profile its driver matches (`gl.Renderer.profile`); parity tests compare against it.
@@ -10,6 +11,8 @@ profile its driver matches (`gl.Renderer.profile`); parity tests compare against
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from .registry import Registry
 
 # --- Rasterization -----------------------------------------------------------------------
 
@@ -57,12 +60,6 @@ COLOR_BITS = 8
 ties to even (178.5 -> 178, 127.5 -> 128): 1,511 of 1,512 channel values matched llvmpipe
 (the other is 1.002, out of range), floor(c·255 + ½) only 91.5%."""
 
-GEOMETRY_STAGE_SHADINGS = ("flat",)
-"""Shading modes whose GL program has a geometry stage: flat shading lights each triangle
-once there, at its centroid with its face normal, so every pixel of it gets the same
-colour whichever vertex would provoke. The reference evaluates the same thing. (On
-llvmpipe it also changes arithmetic: see Profile.viewport_transform.)"""
-
 # --- Ambiguity (where a different but legal rounding could change the answer) -----------
 
 EDGE_AMBIGUITY_SUBPIXELS = 2.0
@@ -92,7 +89,8 @@ class Profile:
         "exact" - x_w = (x/w)·W/2 + W/2 in float64, rounded once to float32.
         "llvmpipe" - ndc = x·(1/w) in float32, then ndc·W/2 + W/2 as one fused
         multiply-add for vertices straight from a vertex shader, and as a separate float32
-        multiply and add for the vertices its clipper made or a geometry shader emitted.
+        multiply and add for the vertices its clipper made or a geometry shader emitted
+        (ShadingMode.geometry_stage says which programs have one).
         Measured: with "exact" instead, bunny depth is bit-equal at 65% of the pixels at
         384×384 (max difference 47 units); treating the flat program's geometry-stage
         vertices as fused leaves differences of up to 3 units on an icosphere.
@@ -101,7 +99,6 @@ class Profile:
         "barycentric" - z = Σ λ_k z_k, float64 barycentrics of the unsnapped triangle.
         "plane_fma" - llvmpipe's float32 plane equation evaluated with two fused
         multiply-adds (`raster.depth_plane_llvmpipe` has the formula and its measurement).
-
 
     texture_lod: how the level of detail λ is computed from ρ².
         "exact" - λ = ½·log2 ρ². "fast_log2" - ½ times a piecewise-linear log2 that is
@@ -128,12 +125,11 @@ class Profile:
     filter_weights: str
 
 
-PROFILES = {
-    "exact": Profile(name="exact", vertex_transform="correctly_rounded", viewport_transform="exact",
-                     depth_interpolation="barycentric", texture_lod="exact", filter_weights="float"),
-    "llvmpipe": Profile(name="llvmpipe", vertex_transform="sequential_float32", viewport_transform="llvmpipe",
-                        depth_interpolation="plane_fma", texture_lod="fast_log2", filter_weights="unorm8"),
-}
+PROFILES: Registry[Profile] = Registry("conventions profile")
+PROFILES.register(Profile(name="exact", vertex_transform="correctly_rounded", viewport_transform="exact",
+                          depth_interpolation="barycentric", texture_lod="exact", filter_weights="float"))
+PROFILES.register(Profile(name="llvmpipe", vertex_transform="sequential_float32", viewport_transform="llvmpipe",
+                          depth_interpolation="plane_fma", texture_lod="fast_log2", filter_weights="unorm8"))
 
 DEFAULT_PROFILE = "exact"
 
@@ -142,12 +138,7 @@ def get_profile(profile: str | Profile) -> Profile:
     """The Profile named `profile` (a Profile passes through)."""
     if isinstance(profile, Profile):
         return profile
-    try:
-        return PROFILES[profile]
-    except KeyError:
-        raise ValueError(
-            f"unknown conventions profile {profile!r}; choose one of {sorted(PROFILES)}"
-        ) from None
+    return PROFILES[profile]
 
 
 def profile_for_renderer(renderer: str) -> Profile:

@@ -14,6 +14,7 @@ import numpy as np
 
 from .conventions import (DEPTH_AMBIGUITY_UNITS, DEPTH_CLEAR, DEPTH_MAX,
                           EDGE_AMBIGUITY_SUBPIXELS, PIXEL_CENTER, SUBPIXEL)
+from .registry import TRAVERSALS, Traversal
 
 MAX_CANDIDATES = 1 << 20
 """Pixels tested at once by the bounding-box traversal: bounds its memory (~100 MB)."""
@@ -63,10 +64,10 @@ class Triangles:
     bias (T, 3): 1 where the fill rule excludes pixel centres exactly on edge k, else 0,
     so that a centre is inside when E_k − bias_k >= 0 for every k.
     window (T, 3, 3): the unsnapped window coordinates (float32); attributes and depth are
-    interpolated on the plane through these, as drivers do, not through the snapped ones. order (T,): each triangle's index in
-    the list given to `setup_triangles`, its place in the draw order. slots (T, 3): which
-    input vertex each corner is (corners 1 and 2 swap for clockwise input). front (T,):
-    counter-clockwise in window space as given.
+    interpolated on the plane through these, as drivers do, not through the snapped ones.
+    order (T,): each triangle's index in the list given to `setup_triangles`, its place in
+    the draw order. slots (T, 3): which input vertex each corner is (corners 1 and 2 swap
+    for clockwise input). front (T,): counter-clockwise in window space as given.
     """
 
     x: np.ndarray
@@ -283,16 +284,18 @@ def _block_pixels(t, bx, by, ex, ey) -> Fragments:
     return Fragments(ft, fi, fj, ones, ~ones)
 
 
-TRAVERSALS = {"bbox": traverse_bounding_box, "scanline": traverse_scanline, "quadtree": traverse_quadtree}
+TRAVERSALS.register(Traversal("bbox", traverse_bounding_box, "every pixel centre of the bounding box, in tiles"))
+TRAVERSALS.register(Traversal("scanline", traverse_scanline, "the span of covered centres of each pixel row"))
+TRAVERSALS.register(Traversal("quadtree", traverse_quadtree, "blocks split in four until inside or outside"))
 
 
 def rasterize(tris: Triangles, width: int, height: int, traversal: str = "bbox",
               band: float = EDGE_AMBIGUITY_SUBPIXELS) -> Fragments:
     """Covered fragments from the chosen traversal, plus (with band > 0) the uncovered
     fragments within `band` subpixels of an edge, which the ambiguity mask needs."""
-    if traversal == "bbox":
+    if traversal == "bbox":   # finds the band's fragments in the same pass
         return traverse_bounding_box(tris, width, height, band)
-    covered = TRAVERSALS[traversal](tris, width, height)
+    covered = TRAVERSALS[traversal].traverse(tris, width, height)
     covered.near_edge = classify(tris, covered.t, covered.i, covered.j, band)[1]
     if band <= 0:
         return covered

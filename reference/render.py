@@ -1,109 +1,29 @@
 """The reference renderer: render(scene, options) -> Frame, the same face as gl.render.
 
-The pipeline, stage by stage: vertex transform to clip space, clipping to the view
-volume, window transform and snapping, rasterization with the fill rule, the z-buffer,
-then colour for the visible fragment of each pixel only.
+The pipeline, stage by stage (pipeline.py): vertex transform to clip space, clipping to
+the view volume, window transform and snapping, rasterization with the fill rule, the
+z-buffer; then here, colour for the visible fragment of each pixel only, by the shading
+mode's function (registry.SHADING_MODES) of the pixel's `Surface`.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
-from . import clip, conventions, raster, shading, transforms
+from . import conventions, raster, shading, shadow, transforms
+from .pipeline import Rasterized, eye_position, rasterize_scene, to_image, vertex_stage
+from .registry import SHADING_MODES
 from .scene import Frame, RenderOptions, Scene
+from .texture import level_of_detail, mesh_tangents, perturbed_normal, sample
 
 
 def to_unorm8(color) -> np.ndarray:
     """Colours to 8-bit: round(clamp(c, 0, 1)·255) in float32, ties to even."""
     c = np.clip(np.asarray(color, dtype=np.float32), 0, 1)
     return np.rint(c * np.float32(255)).astype(np.uint8)
-
-
-def eye_position(scene: Scene) -> np.ndarray:
-    """The camera's position in world space: the translation of the inverse view matrix."""
-    return np.linalg.inv(scene.camera.view)[:3, 3]
-
-
-def mvp_matrix(scene: Scene, mesh) -> np.ndarray:
-    """projection · view · model, composed in float64 and rounded once to float32: the
-    matrix both renderers receive."""
-    return (scene.camera.projection @ scene.camera.view @ mesh.model).astype(np.float32)
-
-
-@dataclass
-class Geometry:
-    """The scene's triangles after the vertex stage and clipping.
-
-    clipped (T', 3, 4): clip-space triangles that survive clipping, in draw order;
-    source (T',): each one's scene-wide triangle id; weights (T', 3, 3): each corner as
-    weights of the source triangle's vertices; window (T', 3, 3) window coordinates.
-    """
-
-    clipped: np.ndarray
-    source: np.ndarray
-    weights: np.ndarray
-    window: np.ndarray
-    mesh_of_triangle: np.ndarray
-
-
-def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
-    profile = conventions.get_profile(options.profile)
-    triangles, mesh_index = [], []
-    for k, mesh in enumerate(scene.meshes):
-        clip_v = transforms.clip_coordinates(mvp_matrix(scene, mesh), mesh.positions, profile.vertex_transform)
-        triangles.append(clip_v[mesh.faces])
-        mesh_index.append(np.full(len(mesh.faces), k))
-    if not triangles:
-        triangles, mesh_index = [np.zeros((0, 3, 4), np.float32)], [np.zeros(0, np.int64)]
-    clipped, source, weights, made = clip.clip_triangles(np.concatenate(triangles))
-    W, H = options.width, options.height
-    if profile.viewport_transform == "llvmpipe":
-        # Fused multiply-add only for vertices straight from a vertex shader.
-        fused = ~made & (options.shading not in conventions.GEOMETRY_STAGE_SHADINGS)
-        window = np.where(fused[..., None], raster.window_coordinates(clipped, W, H, "fused"),
-                          raster.window_coordinates(clipped, W, H, "separate"))
-    else:
-        window = raster.window_coordinates(clipped, W, H, profile.viewport_transform)
-    return Geometry(clipped, source, weights, window, np.concatenate(mesh_index))
-
-
-@dataclass
-class Rasterized:
-    """Everything the pipeline knows after the z-buffer (arrays over pixels are
-    row-major with row 0 at the bottom, as in GL window space)."""
-
-    geometry: Geometry
-    triangles: raster.Triangles
-    fragments: raster.Fragments
-    depth: np.ndarray
-    zbuffer: raster.DepthBuffer
-    ambiguous: np.ndarray
-
-    def visible_triangle(self) -> np.ndarray:
-        """Scene triangle id of the visible fragment of each pixel, −1 where none."""
-        w = self.zbuffer.winner
-        ids = np.full(len(w), -1, dtype=np.int64)
-        hit = w >= 0
-        ids[hit] = self.geometry.source[self.triangles.order[self.fragments.t[w[hit]]]]
-        return ids
-
-
-def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
-    geometry = vertex_stage(scene, options)
-    tris = raster.setup_triangles(geometry.window, options.cull_back_faces)
-    W, H = options.width, options.height
-    frags = raster.rasterize(tris, W, H, options.traversal)
-    depth = raster.fragment_depth(tris, frags, conventions.get_profile(options.profile).depth_interpolation)
-    zbuffer = raster.depth_test(frags, depth, tris.order[frags.t], W, H)
-    ambiguous = raster.ambiguity(frags, depth, zbuffer, W, H)
-    return Rasterized(geometry, tris, frags, depth, zbuffer, ambiguous)
-
-
-def _image(flat: np.ndarray, options: RenderOptions) -> np.ndarray:
-    """Row-major y-up pixels -> an (H, W, ...) image with row 0 at the top."""
-    return np.ascontiguousarray(flat.reshape((options.height, options.width) + flat.shape[1:])[::-1])
 
 
 @dataclass
@@ -122,8 +42,6 @@ class WorldGeometry:
 
     @classmethod
     def of(cls, scene: Scene) -> "WorldGeometry":
-        from .texture import mesh_tangents
-
         positions, normals, uvs, tangents, faces, offset = [], [], [], [], [], 0
         material = {k: [] for k in ("color", "alpha", "ka", "kd", "ks", "shininess")}
         for mesh in scene.meshes:
@@ -166,83 +84,163 @@ def interpolate(b: np.ndarray, vertex_values: np.ndarray, faces: np.ndarray) -> 
     return np.einsum("nv,nvc->nc", b, vertex_values[faces])
 
 
-def texture_lookups(scene: Scene, options: RenderOptions, r: Rasterized, world: WorldGeometry, tri, winners, b,
-                    attribute: str):
+class Surface:
+    """The visible surface at the pixels being shaded, one row per pixel: what a shading
+    mode's reference function reads, as a fragment shader reads its inputs. Everything is
+    computed on first use, so a mode pays only for what it reads.
+
+    triangle (N,): the scene triangle visible at each pixel; world: the scene in world
+    space; faces (N, 3): its vertices (rows of world); barycentrics (N, 3): the
+    perspective-correct weights of the pixel centre; position, normal (N, 3): interpolated
+    (the normal renormalised), shading_normal the normal perturbed by a normal map;
+    material: per-pixel material arrays; texel (N, 4): the colour texture's sample (ones
+    without one); lights, eye, blinn: what the lighting model needs; visibility() (N, L):
+    each light's shadow-map visibility, None without shadows."""
+
+    def __init__(self, scene: Scene, options: RenderOptions, rasterized: Rasterized, ids: np.ndarray):
+        self.scene, self.options, self.rasterized = scene, options, rasterized
+        self.hit = ids >= 0                                  # pixels with a visible surface
+        self.triangle = ids[self.hit]
+        self.winner = rasterized.zbuffer.winner[self.hit]   # the visible fragments
+
+    def __len__(self):
+        return len(self.triangle)
+
+    @cached_property
+    def world(self) -> WorldGeometry:
+        return WorldGeometry.of(self.scene)
+
+    @cached_property
+    def faces(self) -> np.ndarray:
+        return self.world.faces[self.triangle]
+
+    @cached_property
+    def mesh(self) -> np.ndarray:
+        """(N,) the index of each pixel's mesh in scene.meshes."""
+        return self.rasterized.geometry.mesh_of_triangle[self.triangle]
+
+    @cached_property
+    def barycentrics(self) -> np.ndarray:
+        f = self.rasterized.fragments
+        return pixel_barycentrics(self.rasterized, f.t[self.winner], f.i[self.winner], f.j[self.winner])
+
+    def interpolate(self, vertex_values: np.ndarray) -> np.ndarray:
+        return interpolate(self.barycentrics, vertex_values, self.faces)
+
+    @cached_property
+    def position(self) -> np.ndarray:
+        return self.interpolate(self.world.positions)
+
+    @cached_property
+    def normal(self) -> np.ndarray:
+        return shading.normalize(self.interpolate(self.world.normals))
+
+    @cached_property
+    def shading_normal(self) -> np.ndarray:
+        mapped = np.array([m.material.normal_map is not None for m in self.scene.meshes], bool)[self.mesh]
+        if not mapped.any():
+            return self.normal
+        normal = self.normal.copy()
+        texel = sample_textures(self, "normal_map")
+        tangent = self.interpolate(self.world.tangents)
+        normal[mapped] = perturbed_normal(normal[mapped], tangent[mapped], texel[mapped])
+        return normal
+
+    @cached_property
+    def material(self) -> dict:
+        return {k: v[self.triangle] for k, v in self.world.material.items()}
+
+    @cached_property
+    def texel(self) -> np.ndarray:
+        return sample_textures(self, "texture")
+
+    @cached_property
+    def lights(self) -> shading.LightArrays:
+        return shading.LightArrays.from_lights(self.scene.lights)
+
+    @cached_property
+    def eye(self) -> np.ndarray:
+        return eye_position(self.scene)
+
+    @property
+    def blinn(self) -> bool:
+        return self.options.specular == "blinn-phong"
+
+    def visibility(self) -> np.ndarray | None:
+        """(N, L): how much of each light reaches each pixel's point, from its shadow map."""
+        if not self.options.shadows:
+            return None
+        out = np.ones((len(self), len(self.scene.lights)))
+        for k, light in enumerate(self.scene.lights):
+            smap = shadow.render_shadow_map(self.scene, light, self.options)
+            l, _ = shading.light_direction(self.lights, k, self.position)
+            out[:, k] = shadow.light_visibility(smap, light, self.position, self.shading_normal, l, self.options)
+        return out
+
+    def per_pixel(self, values: np.ndarray) -> np.ndarray:
+        """Values of the visible pixels laid out as an image (row 0 at the top), NaN elsewhere."""
+        out = np.full((len(self.hit),) + values.shape[1:], np.nan)
+        out[self.hit] = values
+        return to_image(out, self.options)
+
+
+def visible_surface(scene: Scene, options: RenderOptions) -> Surface:
+    """Rasterize `scene` and return the Surface of its visible pixels."""
+    r = rasterize_scene(scene, options)
+    return Surface(scene, options, r, r.visible_triangle())
+
+
+def texture_lookups(s: Surface, attribute: str):
     """Where each visible pixel samples its material's texture (`attribute` "texture" or
     "normal_map"): (mesh index (N,), uv (N, 2), λ (N,)), with −1, NaN, NaN where there is
     no such texture and λ NaN for unmipmapped filters. λ comes from coarse derivatives
     per 2×2 quad, taken at the quad's lower-left pixel with the triangle's plane extended
     to the helper pixels: du/dx = u(x0+1, y0) − u(x0, y0), du/dy = u(x0, y0+1) − u(x0, y0)."""
-    from .texture import level_of_detail
-
-    profile = conventions.get_profile(options.profile)
-    frags = r.fragments
-    mesh_of = r.geometry.mesh_of_triangle[tri]
-    which = np.full(len(tri), -1)
-    uv = np.full((len(tri), 2), np.nan)
-    lod = np.full(len(tri), np.nan)
-    for k, mesh in enumerate(scene.meshes):
+    profile = conventions.get_profile(s.options.profile)
+    frags = s.rasterized.fragments
+    which = np.full(len(s), -1)
+    uv = np.full((len(s), 2), np.nan)
+    lod = np.full(len(s), np.nan)
+    for k, mesh in enumerate(s.scene.meshes):
         texture = getattr(mesh.material, attribute)
-        sel = np.flatnonzero(mesh_of == k)
+        sel = np.flatnonzero(s.mesh == k)
         if texture is None or not len(sel):
             continue
         which[sel] = k
-        faces = world.faces[tri[sel]]
-        uv[sel] = interpolate(b[sel], world.uvs, faces)
+        faces = s.faces[sel]
+        uv[sel] = interpolate(s.barycentrics[sel], s.world.uvs, faces)
         if texture.mipmapped:
-            t = frags.t[winners[sel]]
-            x0, y0 = frags.i[winners[sel]] & ~1, frags.j[winners[sel]] & ~1
-            at = [interpolate(pixel_barycentrics(r, t, x0 + dx, y0 + dy), world.uvs, faces)
+            winners = s.winner[sel]
+            t = frags.t[winners]
+            x0, y0 = frags.i[winners] & ~1, frags.j[winners] & ~1
+            at = [interpolate(pixel_barycentrics(s.rasterized, t, x0 + dx, y0 + dy), s.world.uvs, faces)
                   for dx, dy in ((0, 0), (1, 0), (0, 1))]
             ddx, ddy = at[1] - at[0], at[2] - at[0]
             lod[sel] = level_of_detail(texture, ddx[:, 0], ddx[:, 1], ddy[:, 0], ddy[:, 1], profile.texture_lod)
     return which, uv, lod
 
 
-def sample_textures(scene: Scene, options: RenderOptions, r: Rasterized, world: WorldGeometry, tri, winners, b,
-                    attribute: str):
+def sample_textures(s: Surface, attribute: str) -> np.ndarray:
     """RGBA texels (N, 4) of each visible pixel's colour texture or normal map (ones where
     its material has none), filtered as its Texture says."""
-    from .texture import sample
-
-    weights = conventions.get_profile(options.profile).filter_weights
-    which, uv, lod = texture_lookups(scene, options, r, world, tri, winners, b, attribute)
-    out = np.ones((len(tri), 4))
+    out = np.ones((len(s), 4))
+    if not any(getattr(m.material, attribute) is not None for m in s.scene.meshes):
+        return out
+    weights = conventions.get_profile(s.options.profile).filter_weights
+    which, uv, lod = texture_lookups(s, attribute)
     for k in np.unique(which[which >= 0]):
         sel = which == k
-        texture = getattr(scene.meshes[k].material, attribute)
+        texture = getattr(s.scene.meshes[k].material, attribute)
         out[sel] = sample(texture, uv[sel, 0], uv[sel, 1], lod[sel] if texture.mipmapped else None, weights)
     return out
-
-
-def _visible_pixels(scene: Scene, options: RenderOptions):
-    """Rasterize and find, for every pixel with a visible surface, its scene triangle, the
-    winning fragment and the perspective-correct barycentrics of its centre."""
-    r = rasterize_scene(scene, options)
-    ids = r.visible_triangle()
-    hit = ids >= 0
-    winners = r.zbuffer.winner[hit]
-    b = pixel_barycentrics(r, r.fragments.t[winners], r.fragments.i[winners], r.fragments.j[winners])
-    return r, ids, hit, winners, b
-
-
-def _per_pixel(values: np.ndarray, hit: np.ndarray, options: RenderOptions) -> np.ndarray:
-    """Values of the visible pixels laid out as an image, NaN elsewhere."""
-    out = np.full((len(hit),) + values.shape[1:], np.nan)
-    out[hit] = values
-    return _image(out, options)
 
 
 def surface_points(scene: Scene, options: RenderOptions | None = None):
     """Per pixel (row 0 at the top): the world position (H, W, 3) and unit interpolated
     normal (H, W, 3) of the visible surface, NaN where nothing was drawn: what Phong
     shading (and the shadow test) sees at each pixel."""
-    options = options or RenderOptions()
-    r, ids, hit, winners, b = _visible_pixels(scene, options)
-    world = WorldGeometry.of(scene)
-    faces = world.faces[ids[hit]]
-    return (_per_pixel(interpolate(b, world.positions, faces), hit, options),
-            _per_pixel(shading.normalize(interpolate(b, world.normals, faces)), hit, options))
+    s = visible_surface(scene, options or RenderOptions())
+    return s.per_pixel(s.position), s.per_pixel(s.normal)
 
 
 def texture_coordinates(scene: Scene, options: RenderOptions | None = None, attribute: str = "texture"):
@@ -250,77 +248,17 @@ def texture_coordinates(scene: Scene, options: RenderOptions | None = None, attr
     (H, W) at which the visible surface samples its colour texture (or normal map), NaN
     where it has none: for debugging mappings, and for telling texel and mip-level
     boundaries (where float rounding may legitimately pick a neighbour) in tests."""
-    options = options or RenderOptions()
-    r, ids, hit, winners, b = _visible_pixels(scene, options)
-    _, uv, lod = texture_lookups(scene, options, r, WorldGeometry.of(scene), ids[hit], winners, b, attribute)
-    return _per_pixel(uv, hit, options), _per_pixel(lod, hit, options)
+    s = visible_surface(scene, options or RenderOptions())
+    _, uv, lod = texture_lookups(s, attribute)
+    return s.per_pixel(uv), s.per_pixel(lod)
 
 
-def light_visibility(scene: Scene, options: RenderOptions, lights, position, normal) -> np.ndarray:
-    """(N, L): how much of each light reaches each point, from its shadow map."""
-    from . import shadow
-
-    out = np.ones((len(position), len(scene.lights)))
-    for k, light in enumerate(scene.lights):
-        smap = shadow.render_shadow_map(scene, light, options)
-        l, _ = shading.light_direction(lights, k, position)
-        out[:, k] = shadow.shadow_visibility(smap, light, position, normal, l, options)
-    return out
-
-
-def shade(scene: Scene, options: RenderOptions, r: Rasterized, ids: np.ndarray) -> np.ndarray:
-    """Colour (P, 4) float in [0, 1] for the visible pixels (ids >= 0): deferred, so the
-    cost follows the pixels, not the overdraw."""
-    hit = ids >= 0
-    tri = ids[hit]
-    winners = r.zbuffer.winner[hit]
-    world = WorldGeometry.of(scene)
-    textured = any(m.material.texture or m.material.normal_map for m in scene.meshes)
-    b = pixel_barycentrics(r, r.fragments.t[winners], r.fragments.i[winners], r.fragments.j[winners]) \
-        if textured or options.shading in ("gouraud", "phong") else None
-    texel = sample_textures(scene, options, r, world, tri, winners, b, "texture") if textured else np.ones((len(tri), 4))
-    mat = world.material
-    alpha = mat["alpha"][tri] * texel[:, 3]
-    if options.shading == "unlit":
-        return np.column_stack([mat["color"][tri] * texel[:, :3], alpha])
-    lights = shading.LightArrays.from_lights(scene.lights)
-    eye = eye_position(scene)
-    blinn = options.specular == "blinn-phong"
-    faces = world.faces[tri]
-    if options.shading == "flat":
-        # One evaluation per visible triangle: face normal, at the centroid.
-        visible, inverse = np.unique(tri, return_inverse=True)
-        m = {k: v[visible] for k, v in mat.items()}
-        lit = shading.phong_lighting(shading.face_centroids(world.positions, world.faces[visible]),
-                                     shading.face_normals(world.positions, world.faces[visible]),
-                                     eye, m, lights, blinn)[inverse]
-        lit = np.clip(lit, 0.0, 1.0) * texel[:, :3]          # GL_MODULATE
-    elif options.shading == "gouraud":
-        # Lighting at the vertices of the visible triangles, colours interpolated.
-        m = {k: np.repeat(v[tri], 3, axis=0) for k, v in mat.items()}
-        vertex_colors = shading.phong_lighting(world.positions[faces.ravel()], world.normals[faces.ravel()],
-                                               eye, m, lights, blinn).reshape(-1, 3, 3)
-        lit = np.clip(np.einsum("nv,nvc->nc", b, vertex_colors), 0.0, 1.0) * texel[:, :3]
-    else:
-        # Phong: interpolate position and normal, renormalise (perturb), light every pixel.
-        position = interpolate(b, world.positions, faces)
-        normal = shading.normalize(interpolate(b, world.normals, faces))
-        if any(mesh.material.normal_map for mesh in scene.meshes):
-            from .texture import perturbed_normal
-
-            mapped = np.array([mesh.material.normal_map is not None for mesh in scene.meshes])[
-                r.geometry.mesh_of_triangle[tri]]
-            normal_texel = sample_textures(scene, options, r, world, tri, winners, b, "normal_map")
-            tangent = interpolate(b, world.tangents, faces)
-            normal[mapped] = perturbed_normal(normal[mapped], tangent[mapped], normal_texel[mapped])
-        m = {k: v[tri] for k, v in mat.items()}
-        m["color"] = m["color"] * texel[:, :3]
-        visibility = light_visibility(scene, options, lights, position, normal) if options.shadows else None
-        lit = shading.phong_lighting(position, normal, eye, m, lights, blinn, visibility)
-    lit = np.clip(lit, 0.0, 1.0)
-    if options.color_space == "srgb":
-        lit = shading.linear_to_srgb(lit)
-    return np.column_stack([lit, alpha])
+def shade(s: Surface) -> np.ndarray:
+    """Colour (N, 4) in [0, 1] of the visible pixels by the options' shading mode:
+    deferred, so the cost follows the pixels, not the overdraw."""
+    rgb = SHADING_MODES[s.options.shading].shade(s)
+    alpha = s.material["alpha"] * s.texel[:, 3]
+    return np.column_stack([rgb, alpha])
 
 
 def resolve_ssaa(frame: Frame, k: int) -> Frame:
@@ -354,10 +292,10 @@ def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
     r = rasterize_scene(scene, options)
     ids = r.visible_triangle()
     color = np.tile(to_unorm8(options.background), (len(ids), 1))
-    color[ids >= 0] = to_unorm8(shade(scene, options, r, ids))
+    color[ids >= 0] = to_unorm8(shade(Surface(scene, options, r, ids)))
     depth = (r.zbuffer.depth / conventions.DEPTH_MAX).astype(np.float32)
-    return Frame(color=_image(color, options), depth=_image(depth, options),
-                 triangle_id=_image(ids.astype(np.int32), options), ambiguous=_image(r.ambiguous, options))
+    return Frame(color=to_image(color, options), depth=to_image(depth, options),
+                 triangle_id=to_image(ids.astype(np.int32), options), ambiguous=to_image(r.ambiguous, options))
 
 
 def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.ndarray:
@@ -369,4 +307,4 @@ def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.nda
     tris = raster.setup_triangles(geometry.window, options.cull_back_faces)
     frags = raster.rasterize(tris, options.width, options.height, options.traversal, band=0)
     counts = np.bincount(frags.j * options.width + frags.i, minlength=options.width * options.height)
-    return _image(counts.astype(np.int32), options)
+    return to_image(counts.astype(np.int32), options)

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import conventions, transforms
+from .meshio import read_mesh
+from .registry import SHADING_MODES, SHADOW_FILTERS, TEXTURE_FILTERS, TRAVERSALS, WRAP_MODES
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -38,19 +40,15 @@ def _matrix(m, name: str) -> np.ndarray:
     return _frozen(a)
 
 
-FILTERS = ("nearest", "bilinear", "bicubic", "nearest_mipmap", "trilinear")
-WRAPS = ("repeat", "mirror", "clamp")
-MIPMAPPED_FILTERS = ("nearest_mipmap", "trilinear")
-
-
 @dataclass(frozen=True)
 class Texture:
     """An RGBA8 image and how to sample it.
 
     image (H, W, 4) uint8 with row 0 at the top of the picture, as images are stored;
     texture coordinates follow GL: (0, 0) is the picture's bottom-left corner, (1, 1)
-    its top-right. filter: "nearest" | "bilinear" | "bicubic" (Catmull-Rom) |
-    "nearest_mipmap" | "trilinear"; wrap: "repeat" | "mirror" | "clamp" (to edge);
+    its top-right. filter: a name in registry.TEXTURE_FILTERS ("nearest" | "bilinear" |
+    "bicubic" (Catmull-Rom) | "nearest_mipmap" | "trilinear"); wrap: a name in
+    registry.WRAP_MODES ("repeat" | "mirror" | "clamp" (to edge));
     lod_bias is added to the level of detail, which is then clamped to
     [min_lod, max_lod] (mipmapped filters only).
     """
@@ -81,10 +79,8 @@ class Texture:
             image = np.concatenate([np.repeat(image[..., :1], 3, axis=2), image[..., 1:]], axis=2)
         if image.shape[2] == 3:
             image = np.concatenate([image, np.full(image.shape[:2] + (1,), 255, np.uint8)], axis=2)
-        if self.filter not in FILTERS:
-            raise ValueError(f"{where}: filter must be one of {FILTERS}, got {self.filter!r}")
-        if self.wrap not in WRAPS:
-            raise ValueError(f"{where}: wrap must be one of {WRAPS}, got {self.wrap!r}")
+        TEXTURE_FILTERS.check(self.filter, f"{where}: filter")
+        WRAP_MODES.check(self.wrap, f"{where}: wrap")
         for name in ("lod_bias", "min_lod", "max_lod"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f"{where}: {name} must be finite")
@@ -126,7 +122,7 @@ class Texture:
 
     @property
     def mipmapped(self) -> bool:
-        return self.filter in MIPMAPPED_FILTERS
+        return TEXTURE_FILTERS[self.filter].mipmapped
 
 
 @dataclass(frozen=True)
@@ -273,8 +269,6 @@ class Mesh:
     def load(cls, path, material: Material | None = None, model=None) -> "Mesh":
         """Read OBJ, PLY, STL, OFF or glTF/GLB (through trimesh). All geometry in the file
         is merged into one mesh, with the file's node transforms applied."""
-        from .meshio import read_mesh
-
         data = read_mesh(path)
         return cls(positions=data.positions, faces=data.faces, normals=data.normals, uvs=data.uvs,
                    material=material or Material(), model=np.eye(4) if model is None else model,
@@ -405,12 +399,9 @@ class Camera:
                            far=distance + radius * 1.5, aspect=aspect)
 
 
-TRAVERSALS = ("bbox", "scanline", "quadtree")
-SHADINGS = ("unlit", "flat", "gouraud", "phong")
 SPECULAR_MODELS = ("phong", "blinn-phong")
 COLOR_SPACES = ("linear", "srgb")
 MAX_LIGHTS = 16
-SHADOW_FILTERS = ("hard", "pcf2x2", "pcf")
 
 
 @dataclass(frozen=True)
@@ -456,7 +447,8 @@ class Scene:
 
 @dataclass(frozen=True)
 class RenderOptions:
-    """width × height pixels; shading "unlit" | "flat" | "gouraud" | "phong"; the
+    """width × height pixels; shading, a name in registry.SHADING_MODES ("unlit" | "flat" |
+    "gouraud" | "phong"); the
     specular term "phong" (r·v) or "blinn-phong" (n·h); colour output "linear" or "srgb"
     (encoded after lighting); background RGBA (written as given, not encoded);
     back-face culling (off, as in GL); the reference's triangle traversal; the
@@ -494,14 +486,12 @@ class RenderOptions:
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or not 1 <= v <= 16384:
                 raise ValueError(f"RenderOptions.{name} must be an integer in 1..16384, got {v!r}")
-        if self.shading not in SHADINGS:
-            raise ValueError(f"RenderOptions.shading must be one of {SHADINGS}, got {self.shading!r}")
+        SHADING_MODES.check(self.shading, "RenderOptions.shading")
         if self.specular not in SPECULAR_MODELS:
             raise ValueError(f"RenderOptions.specular must be one of {SPECULAR_MODELS}, got {self.specular!r}")
         if self.color_space not in COLOR_SPACES:
             raise ValueError(f"RenderOptions.color_space must be one of {COLOR_SPACES}, got {self.color_space!r}")
-        if self.traversal not in TRAVERSALS:
-            raise ValueError(f"RenderOptions.traversal must be one of {TRAVERSALS}, got {self.traversal!r}")
+        TRAVERSALS.check(self.traversal, "RenderOptions.traversal")
         conventions.get_profile(self.profile)
         if not isinstance(self.ssaa, (int, np.integer)) or not 1 <= self.ssaa <= 8 or \
                 max(self.width, self.height) * self.ssaa > 16384:
@@ -510,11 +500,11 @@ class RenderOptions:
             raise ValueError(f"RenderOptions.msaa must be 0 (off), 2, 4, 8 or 16, got {self.msaa!r}")
         if self.msaa and self.ssaa > 1:
             raise ValueError("RenderOptions: choose ssaa or msaa, not both")
-        if self.shadows and self.shading != "phong":
-            raise ValueError(f"RenderOptions.shadows needs shading='phong' (the shadow test is per pixel), "
-                             f"got shading={self.shading!r}")
-        if self.shadow_filter not in SHADOW_FILTERS:
-            raise ValueError(f"RenderOptions.shadow_filter must be one of {SHADOW_FILTERS}, got {self.shadow_filter!r}")
+        if self.shadows and not SHADING_MODES[self.shading].shadows:
+            with_shadows = [m.name for m in SHADING_MODES.values() if m.shadows]
+            raise ValueError(f"RenderOptions.shadows needs a shading mode that lights per pixel "
+                             f"({', '.join(with_shadows)}), got shading={self.shading!r}")
+        SHADOW_FILTERS.check(self.shadow_filter, "RenderOptions.shadow_filter")
         if not isinstance(self.shadow_resolution, (int, np.integer)) or not 16 <= self.shadow_resolution <= 4096:
             raise ValueError(f"RenderOptions.shadow_resolution must be an integer in 16..4096, "
                              f"got {self.shadow_resolution!r}")

@@ -43,6 +43,7 @@ import os
 import tomllib
 
 from . import shapes, texture, transforms
+from .data import DATA_DIR
 from .scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, SpotLight, Texture
 
 UV_MAPS = {"spherical": texture.spherical_uvs, "cylindrical": texture.cylindrical_uvs,
@@ -170,3 +171,8 @@ def load_scene(path, aspect: float | None = None):
             raise
         raise SceneFileError(f"{path}: {exc}") from None
     return scene, options
+
+
+def demo_scene(aspect: float | None = None):
+    """The built-in scene (reference/data/demo.toml): (Scene, RenderOptions)."""
+    return load_scene(DATA_DIR / "demo.toml", aspect=aspect)

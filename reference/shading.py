@@ -9,6 +9,10 @@ shading points: positions and normals are (N, 3) world-space arrays.
 with C the material colour, l the unit vector towards the light, v towards the eye,
 r = 2(n·l)n − l the mirror direction (Blinn-Phong: max(n·h, 0)^p with h = (l + v)/|l + v|),
 and no specular term where the light is behind the surface (n·l <= 0).
+
+The shading modes (unlit, flat, Gouraud, Phong) are at the end: each is one function of
+a `render.Surface` (the visible pixels and what a fragment shader would read there),
+registered with the GLSL program it is the twin of.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .registry import SHADING_MODES, ShadingMode
 from .scene import DirectionalLight, PointLight, SpotLight
 
 POINT, DIRECTIONAL, SPOT = 0, 1, 2
@@ -143,6 +148,12 @@ def linear_to_srgb(c: np.ndarray) -> np.ndarray:
     return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1 / 2.4) - 0.055)
 
 
+def output_color(lit: np.ndarray, color_space: str) -> np.ndarray:
+    """The colour written to the framebuffer: clamped to [0, 1], sRGB-encoded if asked."""
+    c = np.clip(lit, 0.0, 1.0)
+    return linear_to_srgb(c) if color_space == "srgb" else c
+
+
 def face_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Unit normals of triangles, (b − a) × (c − a) normalised: the flat-shading normal."""
     a, b, c = (positions[faces[:, k]] for k in range(3))
@@ -152,3 +163,51 @@ def face_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
 def face_centroids(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """(a + b + c) / 3: where flat shading evaluates the lighting of each triangle."""
     return positions[faces].mean(axis=1)
+
+
+# --- Shading modes: what colours each visible pixel ---------------------------------------------
+
+def shade_unlit(s) -> np.ndarray:
+    """The material colour times its texel: no lighting, no output encoding."""
+    return s.material["color"] * s.texel[:, :3]
+
+
+def shade_flat(s) -> np.ndarray:
+    """One lighting evaluation per visible triangle, at its centroid with its face normal,
+    modulated by the texel per pixel (GL_MODULATE)."""
+    visible, inverse = np.unique(s.triangle, return_inverse=True)
+    faces = s.world.faces[visible]
+    material = {k: v[visible] for k, v in s.world.material.items()}
+    lit = phong_lighting(face_centroids(s.world.positions, faces), face_normals(s.world.positions, faces),
+                         s.eye, material, s.lights, s.blinn)[inverse]
+    return output_color(np.clip(lit, 0.0, 1.0) * s.texel[:, :3], s.options.color_space)
+
+
+def shade_gouraud(s) -> np.ndarray:
+    """Lighting at the three vertices of each pixel's triangle (vertex normals), the colours
+    interpolated perspective-correct, then modulated by the texel."""
+    corners = s.faces.ravel()
+    material = {k: np.repeat(v, 3, axis=0) for k, v in s.material.items()}
+    vertex_colors = phong_lighting(s.world.positions[corners], s.world.normals[corners], s.eye, material,
+                                   s.lights, s.blinn).reshape(-1, 3, 3)
+    lit = np.clip(np.einsum("nv,nvc->nc", s.barycentrics, vertex_colors), 0.0, 1.0) * s.texel[:, :3]
+    return output_color(lit, s.options.color_space)
+
+
+def shade_phong(s) -> np.ndarray:
+    """World position and normal interpolated perspective-correct, the normal renormalised
+    (and perturbed by a normal map), the surface colour C·texel lit at every pixel, each
+    light's diffuse and specular terms scaled by its shadow-map visibility."""
+    material = dict(s.material, color=s.material["color"] * s.texel[:, :3])
+    lit = phong_lighting(s.position, s.shading_normal, s.eye, material, s.lights, s.blinn, s.visibility())
+    return output_color(lit, s.options.color_space)
+
+
+SHADING_MODES.register(ShadingMode("unlit", program="unlit", shade=shade_unlit, color_bound=0, lit=False,
+                                   description="the material colour (times its texture), no lighting"))
+SHADING_MODES.register(ShadingMode("flat", program="flat", shade=shade_flat, color_bound=1, geometry_stage=True,
+                                   description="lit once per triangle, in a geometry shader"))
+SHADING_MODES.register(ShadingMode("gouraud", program="gouraud", shade=shade_gouraud, color_bound=1,
+                                   description="lit at the vertices, colours interpolated"))
+SHADING_MODES.register(ShadingMode("phong", program="phong", shade=shade_phong, color_bound=2, shadows=True,
+                                   description="lit at every pixel, normals interpolated"))

@@ -4,7 +4,8 @@ light"), then, for each visible point, its depth in light space compared with th
 Directional lights get an orthographic map fitted to the scene's bounding sphere, spot
 lights a perspective map covering their cone, point lights six 90° maps (a cube: +x, −x,
 +y, −y, +z, −z, chosen by the largest component of p − light). The maps are rendered by
-the same rasterizer as the image, so the GPU's buffers can be compared with these first.
+the same rasterizer as the image (pipeline.py), so the GPU's buffers can be compared with
+these first. Twin of shaders/include/shadow.glsl, function by function.
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import conventions, transforms
+from .pipeline import rasterize_scene
+from .registry import SHADOW_FILTERS, ShadowFilter
 from .scene import Camera, DirectionalLight, PointLight, RenderOptions, Scene, SpotLight
 
 CUBE_FACES = (  # (forward, up) of the six faces of a point light, GL's cube-map orientation
@@ -91,8 +94,6 @@ def shadow_options(options: RenderOptions) -> RenderOptions:
 
 def render_shadow_map(scene: Scene, light, options: RenderOptions) -> ShadowMap:
     """Render the depth buffer of every face of `light`'s map with the reference rasterizer."""
-    from .render import rasterize_scene
-
     R = options.shadow_resolution
     depths, matrices, ambiguous = [], [], []
     for camera in light_cameras(light, scene):
@@ -155,61 +156,100 @@ def stored_depth(smap: ShadowMap, face, i, j) -> np.ndarray:
     return (d / np.float32(conventions.DEPTH_MAX)).astype(np.float32)
 
 
+def texel_lit(smap: ShadowMap, face, i, j, reference_depth) -> np.ndarray:
+    """1 where a point with this reference depth is lit by texel (i, j) of `face`:
+    reference depth <= stored depth."""
+    return (reference_depth <= stored_depth(smap, face, i, j)).astype(np.float64)
+
+
 def hard_test(smap: ShadowMap, look: ShadowLookup, reference_depth, di=0, dj=0) -> np.ndarray:
-    """1 where the point is lit by the texel (⌊x⌋ + di, ⌊y⌋ + dj): reference depth <= stored."""
+    """1 where the point is lit by the texel (⌊x⌋ + di, ⌊y⌋ + dj)."""
     i, j = np.floor(look.x).astype(int) + di, np.floor(look.y).astype(int) + dj
-    return (reference_depth <= stored_depth(smap, look.face, i, j)).astype(np.float64)
+    return texel_lit(smap, look.face, i, j, reference_depth)
 
 
-def shadow_visibility(smap: ShadowMap, light, positions, normals, to_light, options: RenderOptions) -> np.ndarray:
-    """How much of `light` reaches each point (N,) in [0, 1].
+# --- Shadow filters: which texels are compared, and how the comparisons are combined ----------
 
-    hard: one comparison with the nearest texel. pcf: the mean of N×N comparisons with
-    the texels around it. pcf2x2: the four texels around (x − ½, y − ½), each compared,
-    the results weighted bilinearly, as a comparison sampler with linear filtering does
-    (the footprint kept inside the face)."""
+def hard_footprint(look: ShadowLookup, options: RenderOptions) -> list:
+    return [(np.floor(look.x).astype(int), np.floor(look.y).astype(int))]
+
+
+def hard_visibility(smap: ShadowMap, look: ShadowLookup, reference_depth, options: RenderOptions) -> np.ndarray:
+    """One comparison, with the texel the point falls in."""
+    return hard_test(smap, look, reference_depth)
+
+
+def pcf_footprint(look: ShadowLookup, options: RenderOptions) -> list:
+    half = options.shadow_pcf_size // 2
+    i, j = np.floor(look.x).astype(int), np.floor(look.y).astype(int)
+    return [(i + di, j + dj) for dj in range(-half, half + 1) for di in range(-half, half + 1)]
+
+
+def pcf_visibility(smap: ShadowMap, look: ShadowLookup, reference_depth, options: RenderOptions) -> np.ndarray:
+    """Percentage-closer filtering: the mean of N×N comparisons with the texels around it."""
+    texels = pcf_footprint(look, options)
+    return sum(texel_lit(smap, look.face, i, j, reference_depth) for i, j in texels) / len(texels)
+
+
+def _pcf2x2_cell(look: ShadowLookup, options: RenderOptions):
+    """The lower-left texel (i, j) of the 2×2 around (x − ½, y − ½), kept inside the face,
+    and the bilinear weights (a, b) of its right and upper neighbours."""
+    R = options.shadow_resolution
+    x, y = np.clip(look.x, 0.5, R - 0.5) - 0.5, np.clip(look.y, 0.5, R - 0.5) - 0.5
+    i, j = np.floor(x).astype(int), np.floor(y).astype(int)
+    return i, j, x - i, y - j
+
+
+def pcf2x2_footprint(look: ShadowLookup, options: RenderOptions) -> list:
+    i, j, _, _ = _pcf2x2_cell(look, options)
+    return [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)]
+
+
+def pcf2x2_visibility(smap: ShadowMap, look: ShadowLookup, reference_depth, options: RenderOptions) -> np.ndarray:
+    """The four texels around (x − ½, y − ½), each compared, the results weighted
+    bilinearly, as a comparison sampler with linear filtering does."""
+    i, j, a, b = _pcf2x2_cell(look, options)
+
+    def lit(di, dj):
+        return texel_lit(smap, look.face, i + di, j + dj, reference_depth)
+
+    return (1 - b) * ((1 - a) * lit(0, 0) + a * lit(1, 0)) + b * ((1 - a) * lit(0, 1) + a * lit(1, 1))
+
+
+SHADOW_FILTERS.register(ShadowFilter("hard", hard_footprint, hard_visibility, code=0,
+                                     description="one comparison"))
+SHADOW_FILTERS.register(ShadowFilter("pcf2x2", pcf2x2_footprint, pcf2x2_visibility, code=1, comparison_sampler=True,
+                                     description="the comparison sampler's bilinearly weighted 2×2"))
+SHADOW_FILTERS.register(ShadowFilter("pcf", pcf_footprint, pcf_visibility, code=2,
+                                     description="the mean of shadow_pcf_size² comparisons"))
+
+
+def reference_depth(smap: ShadowMap, light, positions, normals, to_light, options: RenderOptions):
+    """Where the points fall in the map, and their biased light-space depths."""
     look = shadow_lookup(smap, light, positions)
-    n_dot_l = np.einsum("ij,ij->i", normals, to_light)
-    ref = look.z - shadow_bias(options, n_dot_l)
-    if options.shadow_filter == "hard":
-        lit = hard_test(smap, look, ref)
-    elif options.shadow_filter == "pcf":
-        half = options.shadow_pcf_size // 2
-        offsets = range(-half, half + 1)
-        lit = sum(hard_test(smap, look, ref, di, dj) for di in offsets for dj in offsets) / len(offsets) ** 2
-    else:
-        R = smap.resolution
-        x, y = np.clip(look.x, 0.5, R - 0.5) - 0.5, np.clip(look.y, 0.5, R - 0.5) - 0.5
-        i, j = np.floor(x).astype(int), np.floor(y).astype(int)
-        a, b = x - i, y - j
-        test = [[(ref <= stored_depth(smap, look.face, i + di, j + dj)).astype(float) for di in (0, 1)]
-                for dj in (0, 1)]
-        lit = (1 - b) * ((1 - a) * test[0][0] + a * test[0][1]) + b * ((1 - a) * test[1][0] + a * test[1][1])
+    return look, look.z - shadow_bias(options, np.einsum("ij,ij->i", normals, to_light))
+
+
+def light_visibility(smap: ShadowMap, light, positions, normals, to_light, options: RenderOptions) -> np.ndarray:
+    """How much of `light` reaches each point (N,) in [0, 1], by the options' shadow filter;
+    points the map does not cover are lit."""
+    look, ref = reference_depth(smap, light, positions, normals, to_light, options)
+    lit = SHADOW_FILTERS[options.shadow_filter].visibility(smap, look, ref, options)
     return np.where(look.inside, lit, 1.0)
 
 
 def comparison_margin(smap: ShadowMap, light, positions, normals, to_light, options: RenderOptions) -> np.ndarray:
     """The smallest |reference depth − stored depth| over the texels the filter compares
     (N,): where it is within float rounding, the GPU may legitimately decide the other way."""
-    look = shadow_lookup(smap, light, positions)
-    ref = look.z - shadow_bias(options, np.einsum("ij,ij->i", normals, to_light))
-    i0, j0 = np.floor(look.x).astype(int), np.floor(look.y).astype(int)
-    if options.shadow_filter == "pcf2x2":
-        R = smap.resolution
-        i0 = np.floor(np.clip(look.x, 0.5, R - 0.5) - 0.5).astype(int)
-        j0 = np.floor(np.clip(look.y, 0.5, R - 0.5) - 0.5).astype(int)
-        offsets = [(0, 0), (1, 0), (0, 1), (1, 1)]
-    else:
-        half = options.shadow_pcf_size // 2 if options.shadow_filter == "pcf" else 0
-        offsets = [(di, dj) for di in range(-half, half + 1) for dj in range(-half, half + 1)]
-    margins = [np.abs(ref - stored_depth(smap, look.face, i0 + di, j0 + dj)) for di, dj in offsets]
+    look, ref = reference_depth(smap, light, positions, normals, to_light, options)
+    texels = SHADOW_FILTERS[options.shadow_filter].footprint(look, options)
+    margins = [np.abs(ref - stored_depth(smap, look.face, i, j)) for i, j in texels]
     return np.where(look.inside, np.min(margins, axis=0), np.inf)
 
 
 def near_shadow_boundary(smap: ShadowMap, light, positions, normals, to_light, options: RenderOptions) -> np.ndarray:
     """True where the hard test of the texels within one texel of each point's own
     (a 3×3 neighbourhood) does not agree: the point is within a texel of a shadow edge."""
-    look = shadow_lookup(smap, light, positions)
-    ref = look.z - shadow_bias(options, np.einsum("ij,ij->i", normals, to_light))
+    look, ref = reference_depth(smap, light, positions, normals, to_light, options)
     tests = np.stack([hard_test(smap, look, ref, di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1)])
     return look.inside & (tests.min(axis=0) != tests.max(axis=0))

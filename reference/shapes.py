@@ -1,5 +1,4 @@
-"""Built-in meshes as (positions, faces) arrays, counter-clockwise seen from outside, and
-the default demo scene."""
+"""Built-in meshes as (positions, faces) arrays, counter-clockwise seen from outside."""
 
 from __future__ import annotations
 
@@ -69,11 +68,3 @@ def fan(segments: int = 24, radius: float = 1.0, centre=(0.0, 0.0)):
     k = np.arange(segments)
     faces = np.stack([np.zeros(segments, int), 1 + k, 1 + (k + 1) % segments], axis=1)
     return positions, faces
-
-
-def demo_scene(aspect: float | None = None):
-    """The built-in scene (reference/data/demo.toml): (Scene, RenderOptions)."""
-    from .data import DATA_DIR
-    from .scenefile import load_scene
-
-    return load_scene(DATA_DIR / "demo.toml", aspect=aspect)

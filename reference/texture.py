@@ -13,6 +13,7 @@ import weakref
 
 import numpy as np
 
+from .registry import TEXTURE_FILTERS, WRAP_MODES, TextureFilter, WrapMode
 from .scene import Texture
 
 # --- Parameterisations, for meshes without uvs -------------------------------------------------
@@ -100,17 +101,30 @@ def texture_levels(texture: Texture) -> list:
 # --- Wrap modes ---------------------------------------------------------------------------------
 
 
+def wrap_repeat(i: np.ndarray, n: int) -> np.ndarray:
+    """i mod n."""
+    return np.mod(i, n)
+
+
+def wrap_mirror(i: np.ndarray, n: int) -> np.ndarray:
+    """Mirrored repeat: 0..n−1, then n−1..0, and so on."""
+    m = np.mod(i, 2 * n)
+    return np.where(m < n, m, 2 * n - 1 - m)
+
+
+def wrap_clamp(i: np.ndarray, n: int) -> np.ndarray:
+    """Clamp to the edge texel."""
+    return np.clip(i, 0, n - 1)
+
+
+WRAP_MODES.register(WrapMode("repeat", wrap_repeat, gl_enum=0x2901, code=0, description="GL_REPEAT"))
+WRAP_MODES.register(WrapMode("mirror", wrap_mirror, gl_enum=0x8370, code=1, description="GL_MIRRORED_REPEAT"))
+WRAP_MODES.register(WrapMode("clamp", wrap_clamp, gl_enum=0x812F, code=2, description="GL_CLAMP_TO_EDGE"))
+
+
 def wrap_index(i: np.ndarray, n: int, mode: str) -> np.ndarray:
-    """Texel index i (any integer) into 0..n−1: repeat (i mod n), mirror (mirrored repeat:
-    0..n−1, then n−1..0, ...), clamp (to the edge texel)."""
-    if mode == "repeat":
-        return np.mod(i, n)
-    if mode == "mirror":
-        m = np.mod(i, 2 * n)
-        return np.where(m < n, m, 2 * n - 1 - m)
-    if mode == "clamp":
-        return np.clip(i, 0, n - 1)
-    raise ValueError(f"unknown wrap mode {mode!r}")
+    """Texel index i (any integer) into 0..n−1 by the wrap mode named `mode`."""
+    return WRAP_MODES[mode].index(i, n)
 
 
 def _fetch(level: np.ndarray, i, j, wrap: str) -> np.ndarray:
@@ -208,47 +222,75 @@ def level_of_detail(texture: Texture, dudx, dvdx, dudy, dvdy, method: str = "exa
     return np.clip(lam, texture.min_lod, texture.max_lod)
 
 
-def sample(texture: Texture, u, v, lod=None, weights: str = "float") -> np.ndarray:
-    """Sample `texture` at (u, v) with its filter; mipmapped filters need `lod` (λ).
+def filter_nearest(levels, u, v, lod, wrap: str, weights: str) -> np.ndarray:
+    """GL_NEAREST on level 0."""
+    return sample_nearest(levels[0], u, v, wrap)
 
-    nearest_mipmap (GL_NEAREST_MIPMAP_NEAREST): λ <= ½ magnifies or barely minifies, level
-    0; otherwise level ⌈λ + ½⌉ − 1, the nearest one, clamped to the last.
-    trilinear (GL_LINEAR_MIPMAP_LINEAR): λ <= 0, bilinear on level 0; otherwise bilinear
-    on levels ⌊λ⌋ and ⌊λ⌋ + 1 (clamped to the last), blended by frac(λ).
-    weights: "float", or "unorm8" for llvmpipe's fixed-point filtering (`sample_bilinear`,
-    `lerp`)."""
-    u, v = np.asarray(u, np.float64), np.asarray(v, np.float64)
-    levels = texture_levels(texture)
-    wrap = texture.wrap
-    if texture.filter == "nearest":
-        return sample_nearest(levels[0], u, v, wrap)
-    if texture.filter == "bilinear":
-        return sample_bilinear(levels[0], u, v, wrap, weights)
-    if texture.filter == "bicubic":
-        return sample_bicubic(levels[0], u, v, wrap)
-    if lod is None:
-        raise ValueError(f"filter {texture.filter!r} needs the level of detail")
+
+def filter_bilinear(levels, u, v, lod, wrap: str, weights: str) -> np.ndarray:
+    """GL_LINEAR on level 0."""
+    return sample_bilinear(levels[0], u, v, wrap, weights)
+
+
+def filter_bicubic(levels, u, v, lod, wrap: str, weights: str) -> np.ndarray:
+    """Catmull-Rom on level 0 (in the shader on the GPU: GL has no bicubic filter)."""
+    return sample_bicubic(levels[0], u, v, wrap)
+
+
+def filter_nearest_mipmap(levels, u, v, lod, wrap: str, weights: str) -> np.ndarray:
+    """GL_NEAREST_MIPMAP_NEAREST: λ <= ½ magnifies or barely minifies, level 0; otherwise
+    level ⌈λ + ½⌉ − 1, the nearest one, clamped to the last."""
     last = len(levels) - 1
+    d = np.clip(np.ceil(lod + 0.5) - 1, 0, last).astype(int)
+    d[lod <= 0.5] = 0
     out = np.zeros((len(u), 4))
-    if texture.filter == "nearest_mipmap":
-        d = np.clip(np.ceil(lod + 0.5) - 1, 0, last).astype(int)
-        d[lod <= 0.5] = 0
-        for k in np.unique(d):
-            sel = d == k
-            out[sel] = sample_nearest(levels[k], u[sel], v[sel], wrap)
-        return out
+    for k in np.unique(d):
+        sel = d == k
+        out[sel] = sample_nearest(levels[k], u[sel], v[sel], wrap)
+    return out
+
+
+def filter_trilinear(levels, u, v, lod, wrap: str, weights: str) -> np.ndarray:
+    """GL_LINEAR_MIPMAP_LINEAR: λ <= 0, bilinear on level 0; otherwise bilinear on levels
+    ⌊λ⌋ and ⌊λ⌋ + 1 (clamped to the last), blended by frac(λ); with unorm8 weights the two
+    levels' 8-bit results are blended with the weight ⌊256·frac(λ)⌋."""
+    last = len(levels) - 1
     d1 = np.clip(np.floor(np.maximum(lod, 0)), 0, last).astype(int)
     d2 = np.minimum(d1 + 1, last)
     frac = np.where((lod > 0) & (d1 < last), lod - np.floor(lod), 0.0)[:, None]
+    out = np.zeros((len(u), 4))
     for k1 in np.unique(d1):
         sel = d1 == k1
         a = _bilinear(levels[k1], u[sel], v[sel], wrap, weights)
         b = _bilinear(levels[d2[sel][0]], u[sel], v[sel], wrap, weights)
-        if weights == "unorm8":   # the two levels' 8-bit results, blended with weight ⌊256·frac⌋
+        if weights == "unorm8":
             out[sel] = lerp(a, b, np.floor(frac[sel] * 256).astype(np.int64), weights) / 255.0
         else:
             out[sel] = lerp(a, b, frac[sel])
     return out
+
+
+TEXTURE_FILTERS.register(TextureFilter("nearest", filter_nearest, mipmapped=False, gl_filter=("NEAREST", "NEAREST"),
+                                       color_bound=0))
+TEXTURE_FILTERS.register(TextureFilter("bilinear", filter_bilinear, mipmapped=False, gl_filter=("LINEAR", "LINEAR"),
+                                       color_bound=2))
+TEXTURE_FILTERS.register(TextureFilter("bicubic", filter_bicubic, mipmapped=False, gl_filter=("NEAREST", "NEAREST"),
+                                       color_bound=2, shader_filtered=True))
+TEXTURE_FILTERS.register(TextureFilter("nearest_mipmap", filter_nearest_mipmap, mipmapped=True,
+                                       gl_filter=("NEAREST_MIPMAP_NEAREST", "NEAREST"), color_bound=0))
+TEXTURE_FILTERS.register(TextureFilter("trilinear", filter_trilinear, mipmapped=True,
+                                       gl_filter=("LINEAR_MIPMAP_LINEAR", "LINEAR"), color_bound=4))
+
+
+def sample(texture: Texture, u, v, lod=None, weights: str = "float") -> np.ndarray:
+    """Sample `texture` at (u, v) with its filter (registry.TEXTURE_FILTERS), (N, 4) RGBA in
+    [0, 1]; mipmapped filters need `lod` (λ, from `level_of_detail`). weights: "float", or
+    "unorm8" for llvmpipe's fixed-point filtering (`sample_bilinear`, `lerp`)."""
+    u, v = np.asarray(u, np.float64), np.asarray(v, np.float64)
+    kind = TEXTURE_FILTERS[texture.filter]
+    if kind.mipmapped and lod is None:
+        raise ValueError(f"filter {texture.filter!r} needs the level of detail")
+    return kind.sample(texture_levels(texture), u, v, lod, texture.wrap, weights)
 
 
 # --- Normal maps ----------------------------------------------------------------------------------

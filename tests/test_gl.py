@@ -1,5 +1,7 @@
 """The GPU side's own behaviour: contexts, program loading and errors, caching."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -33,16 +35,16 @@ def test_osmesa_renders_the_same_frame_as_egl(renderer):
     assert np.array_equal(frame.depth, egl.depth) and np.array_equal(frame.color, egl.color)
 
 
-def test_no_backend_error_names_each_backend_and_the_fix(monkeypatch):
+def test_no_backend_error_names_each_backend_and_the_fix():
     def fail_egl(device):
         raise OSError("libEGL.so.1: cannot open shared object file")
 
     def fail_osmesa(device):
         raise OSError("libOSMesa not found")
 
-    monkeypatch.setitem(glcontext._CREATORS, "egl", fail_egl)
-    monkeypatch.setitem(glcontext._CREATORS, "osmesa", fail_osmesa)
-    with pytest.raises(gl.ContextError) as e:
+    egl = dataclasses.replace(glcontext.BACKENDS["egl"], create=fail_egl)
+    osmesa = dataclasses.replace(glcontext.BACKENDS["osmesa"], create=fail_osmesa)
+    with glcontext.BACKENDS.replaced(egl), glcontext.BACKENDS.replaced(osmesa), pytest.raises(gl.ContextError) as e:
         gl.Renderer()
     message = str(e.value)
     assert "egl: OSError: libEGL.so.1" in message and "osmesa: OSError: libOSMesa not found" in message

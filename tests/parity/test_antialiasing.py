@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from shaderlab import reference
-from shaderlab.reference import shapes
+from shaderlab.reference import scenefile
 from shaderlab.reference.compare import color_bound
 from shaderlab.reference.render import resolve_ssaa
 from shaderlab.reference.scene import Frame, RenderOptions, Texture
@@ -18,7 +18,7 @@ from .test_texture_parity import BOUND, IMAGE, plane_scene
 @pytest.mark.parametrize("k", [2, 4])
 @pytest.mark.parametrize("mode", ["unlit", "phong"])
 def test_ssaa_passes_the_bound_of_the_mode(renderer, k, mode):
-    scene, options = shapes.demo_scene(160 / 100)
+    scene, options = scenefile.demo_scene(160 / 100)
     options = options.with_(width=160, height=100, shading=mode, ssaa=k, profile=renderer.profile)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     assert gpu.color.shape == (100, 160, 4)
@@ -51,7 +51,7 @@ def test_resolve_averages_blocks_and_keeps_the_centre_sample():
 def test_msaa_is_reported_against_ssaa(renderer):
     if renderer.info.max_samples < 4:
         pytest.skip(f"{renderer.info.renderer} offers {renderer.info.max_samples} samples")
-    scene, options = shapes.demo_scene(160 / 100)
+    scene, options = scenefile.demo_scene(160 / 100)
     options = options.with_(width=160, height=100, profile=renderer.profile)
     msaa = renderer.render(scene, options.with_(msaa=4))
     ssaa = renderer.render(scene, options.with_(ssaa=2))

@@ -9,9 +9,11 @@ from shaderlab.reference import shapes, transforms as T
 from shaderlab.reference.data import BUNNY
 from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
 
+from shaderlab.reference.registry import SHADING_MODES
+
 from ..conftest import assert_parity
 
-from shaderlab.reference.compare import COLOR_BOUNDS as BOUND
+LIT_MODES = [m.name for m in SHADING_MODES.values() if m.lit]
 
 
 def _scenes():
@@ -43,13 +45,13 @@ def _scenes():
 SCENES = dict(_scenes())
 
 
-@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
+@pytest.mark.parametrize("mode", LIT_MODES)
 @pytest.mark.parametrize("name", list(SCENES))
 def test_shading_parity(renderer, name, mode):
     options = RenderOptions(width=200, height=160, shading=mode, profile=renderer.profile)
     scene = SCENES[name]
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
-    report = assert_parity(gpu, ref, f"shading_{name}_{mode}", color_tolerance=BOUND[mode])
+    report = assert_parity(gpu, ref, f"shading_{name}_{mode}", color_tolerance=SHADING_MODES[mode].color_bound)
     print(f"{name:>12} {mode:>8}: max colour diff {report.color_max_diff}, "
           f"{100 * report.color_exact_fraction:.3f}% exactly equal, ambiguous {report.ambiguous_fraction:.3%}")
 
@@ -60,7 +62,7 @@ def test_specular_model_and_srgb_parity(renderer, variant):
     for mode in ("gouraud", "phong"):
         options = RenderOptions(width=160, height=160, shading=mode, profile=renderer.profile, **variant)
         gpu, ref = renderer.render(scene, options), reference.render(scene, options)
-        report = assert_parity(gpu, ref, f"shading_{mode}_{'_'.join(variant.values())}", color_tolerance=BOUND[mode])
+        report = assert_parity(gpu, ref, f"shading_{mode}_{'_'.join(variant.values())}", color_tolerance=SHADING_MODES[mode].color_bound)
         print(f"{mode} {variant}: max colour diff {report.color_max_diff}, {100 * report.color_exact_fraction:.3f}% equal")
 
 

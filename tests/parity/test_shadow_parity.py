@@ -7,7 +7,7 @@ import pytest
 from shaderlab import reference
 from shaderlab.reference import shading, shadow, shapes
 from shaderlab.reference import transforms as T
-from shaderlab.reference.compare import COLOR_BOUNDS
+from shaderlab.reference.registry import SHADING_MODES, SHADOW_FILTERS
 from shaderlab.reference.data import BUNNY
 from shaderlab.reference.render import surface_points
 from shaderlab.reference.scene import (Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene,
@@ -78,7 +78,7 @@ def test_hard_shadow_masks_agree_and_differ_only_at_boundaries(renderer, kind):
     assert near.all()
 
 
-@pytest.mark.parametrize("filter", ["pcf", "pcf2x2"])
+@pytest.mark.parametrize("filter", [f for f in SHADOW_FILTERS if f != "hard"])
 @pytest.mark.parametrize("kind", list(LIGHTS))
 def test_pcf_colour_within_the_phong_bound_away_from_near_equal_comparisons(renderer, kind, filter):
     light = LIGHTS[kind]
@@ -91,7 +91,7 @@ def test_pcf_colour_within_the_phong_bound_away_from_near_equal_comparisons(rend
     close = np.zeros(hit.shape, bool)
     close[hit] = shadow.comparison_margin(smap, light, position[hit], normal[hit], l, options) < MARGIN
     excused = ref.__class__(ref.color, ref.depth, ref.triangle_id, ref.ambiguous | close)
-    report = assert_parity(gpu, excused, f"shadow_{kind}_{filter}", color_tolerance=COLOR_BOUNDS["phong"])
+    report = assert_parity(gpu, excused, f"shadow_{kind}_{filter}", color_tolerance=SHADING_MODES["phong"].color_bound)
     worst = np.abs(gpu.color.astype(int) - ref.color.astype(int)).max()
     print(f"{kind} {filter}: max colour diff {report.color_max_diff} outside {int(close.sum())} pixels with a "
           f"comparison within {MARGIN} (max {worst} there); {100 * report.color_exact_fraction:.3f}% equal")
@@ -112,7 +112,7 @@ def _ground_visibility(scene, options, light, extent=2.0, samples=400):
     N = np.tile([0.0, 1.0, 0.0], (len(P), 1))
     l, _ = shading.light_direction(shading.LightArrays.from_lights([light]), 0, P)
     smap = shadow.render_shadow_map(scene, light, options)
-    return X, Z, shadow.shadow_visibility(smap, light, P, N, l, options).reshape(X.shape), smap
+    return X, Z, shadow.light_visibility(smap, light, P, N, l, options).reshape(X.shape), smap
 
 
 def test_square_occluder_casts_its_projected_square():

@@ -8,14 +8,15 @@ import pytest
 
 from shaderlab import reference
 from shaderlab.reference import texture as tx
-from shaderlab.reference.compare import COLOR_BOUNDS
 from shaderlab.reference.data import BUNNY
 from shaderlab.reference.render import texture_coordinates
 from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, Texture
 
+from shaderlab.reference.registry import SHADING_MODES, TEXTURE_FILTERS, WRAP_MODES
+
 from ..conftest import assert_parity
 
-from shaderlab.reference.compare import FILTER_BOUNDS as BOUND
+BOUND = {name: TEXTURE_FILTERS[name].color_bound for name in TEXTURE_FILTERS}
 TEXEL_EPSILON = 1e-3     # texels: where u·W is this close to an integer, rounding may pick either texel
 LEVEL_EPSILON = 1 / 64   # where λ is this close to a level switch, either level is legitimate
 
@@ -64,7 +65,7 @@ def boundary_mask(scene, options, texture):
     return near_edge | near_switch
 
 
-@pytest.mark.parametrize("filter", ["nearest", "bilinear", "bicubic", "nearest_mipmap", "trilinear"])
+@pytest.mark.parametrize("filter", TEXTURE_FILTERS.names())
 @pytest.mark.parametrize("scene_name", ["plane", "bunny"])
 def test_filter_parity(renderer, scene_name, filter):
     texture = Texture(image=IMAGE, filter=filter, wrap="repeat")
@@ -80,7 +81,7 @@ def test_filter_parity(renderer, scene_name, filter):
           f"{100 * report.color_exact_fraction:.3f}% exactly equal, excused {report.ambiguous_fraction:.3%}")
 
 
-@pytest.mark.parametrize("wrap", ["repeat", "mirror", "clamp"])
+@pytest.mark.parametrize("wrap", WRAP_MODES.names())
 @pytest.mark.parametrize("filter", ["nearest", "bilinear", "bicubic"])
 def test_wrap_modes(renderer, wrap, filter):
     texture = Texture(image=IMAGE[::4, ::4], filter=filter, wrap=wrap)   # 64x64
@@ -142,7 +143,7 @@ def test_textured_and_normal_mapped_shading(renderer, mode):
                   camera=Camera.look_at(eye=(0.2, 0.5, 3.0), fov_y=45.0))
     options = RenderOptions(width=192, height=192, shading=mode, profile=renderer.profile)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
-    bound = max(COLOR_BOUNDS[mode], BOUND["trilinear"])   # the looser of the shading's and the filter's
+    bound = max(SHADING_MODES[mode].color_bound, BOUND["trilinear"])   # the looser of the shading's and the filter's
     report = assert_parity(gpu, ref, f"textured_{mode}", color_tolerance=bound)
     print(f"textured {mode}{' + normal map' if normal_map else ''}: max colour diff {report.color_max_diff} "
           f"(bound {bound}), {100 * report.color_exact_fraction:.3f}% exactly equal")
@@ -163,6 +164,6 @@ def test_normal_mapped_phong_passes_the_phong_bound(renderer):
                                                                        shininess=32)),),
                                   lights=scene.lights, camera=scene.camera), options)
     assert np.abs(flat.color.astype(int) - ref.color.astype(int)).max() > 40   # the map does perturb
-    report = assert_parity(gpu, ref, "normal_mapped_phong", color_tolerance=COLOR_BOUNDS["phong"])
+    report = assert_parity(gpu, ref, "normal_mapped_phong", color_tolerance=SHADING_MODES["phong"].color_bound)
     print(f"normal-mapped Phong: max colour diff {report.color_max_diff}, "
           f"{100 * report.color_exact_fraction:.3f}% exactly equal")

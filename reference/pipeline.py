@@ -1,0 +1,100 @@
+"""The stages every rendering pass shares, on the reference side: the vertex stage (to clip
+space), clipping to the view volume, the window transform, rasterization with the fill
+rule, and the z-buffer. The image pass (render.py) shades what comes out of them; the
+shadow pass (shadow.py) keeps only the depth.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import clip, conventions, raster, transforms
+from .registry import SHADING_MODES
+from .scene import RenderOptions, Scene
+
+
+def eye_position(scene: Scene) -> np.ndarray:
+    """The camera's position in world space: the translation of the inverse view matrix."""
+    return np.linalg.inv(scene.camera.view)[:3, 3]
+
+
+def mvp_matrix(scene: Scene, mesh) -> np.ndarray:
+    """projection · view · model, composed in float64 and rounded once to float32: the
+    matrix both renderers receive."""
+    return (scene.camera.projection @ scene.camera.view @ mesh.model).astype(np.float32)
+
+
+@dataclass
+class Geometry:
+    """The scene's triangles after the vertex stage and clipping.
+
+    clipped (T', 3, 4): clip-space triangles that survive clipping, in draw order;
+    source (T',): each one's scene-wide triangle id; weights (T', 3, 3): each corner as
+    weights of the source triangle's vertices; window (T', 3, 3) window coordinates.
+    """
+
+    clipped: np.ndarray
+    source: np.ndarray
+    weights: np.ndarray
+    window: np.ndarray
+    mesh_of_triangle: np.ndarray
+
+
+def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
+    profile = conventions.get_profile(options.profile)
+    triangles, mesh_index = [], []
+    for k, mesh in enumerate(scene.meshes):
+        clip_v = transforms.clip_coordinates(mvp_matrix(scene, mesh), mesh.positions, profile.vertex_transform)
+        triangles.append(clip_v[mesh.faces])
+        mesh_index.append(np.full(len(mesh.faces), k))
+    if not triangles:
+        triangles, mesh_index = [np.zeros((0, 3, 4), np.float32)], [np.zeros(0, np.int64)]
+    clipped, source, weights, made = clip.clip_triangles(np.concatenate(triangles))
+    W, H = options.width, options.height
+    if profile.viewport_transform == "llvmpipe":
+        # Fused multiply-add only for vertices straight from a vertex shader.
+        fused = ~made & (not SHADING_MODES[options.shading].geometry_stage)
+        window = np.where(fused[..., None], raster.window_coordinates(clipped, W, H, "fused"),
+                          raster.window_coordinates(clipped, W, H, "separate"))
+    else:
+        window = raster.window_coordinates(clipped, W, H, profile.viewport_transform)
+    return Geometry(clipped, source, weights, window, np.concatenate(mesh_index))
+
+
+@dataclass
+class Rasterized:
+    """Everything the pipeline knows after the z-buffer (arrays over pixels are
+    row-major with row 0 at the bottom, as in GL window space)."""
+
+    geometry: Geometry
+    triangles: raster.Triangles
+    fragments: raster.Fragments
+    depth: np.ndarray
+    zbuffer: raster.DepthBuffer
+    ambiguous: np.ndarray
+
+    def visible_triangle(self) -> np.ndarray:
+        """Scene triangle id of the visible fragment of each pixel, −1 where none."""
+        w = self.zbuffer.winner
+        ids = np.full(len(w), -1, dtype=np.int64)
+        hit = w >= 0
+        ids[hit] = self.geometry.source[self.triangles.order[self.fragments.t[w[hit]]]]
+        return ids
+
+
+def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
+    geometry = vertex_stage(scene, options)
+    tris = raster.setup_triangles(geometry.window, options.cull_back_faces)
+    W, H = options.width, options.height
+    frags = raster.rasterize(tris, W, H, options.traversal)
+    depth = raster.fragment_depth(tris, frags, conventions.get_profile(options.profile).depth_interpolation)
+    zbuffer = raster.depth_test(frags, depth, tris.order[frags.t], W, H)
+    ambiguous = raster.ambiguity(frags, depth, zbuffer, W, H)
+    return Rasterized(geometry, tris, frags, depth, zbuffer, ambiguous)
+
+
+def to_image(flat: np.ndarray, options: RenderOptions) -> np.ndarray:
+    """Row-major y-up pixels -> an (H, W, ...) image with row 0 at the top."""
+    return np.ascontiguousarray(flat.reshape((options.height, options.width) + flat.shape[1:])[::-1])

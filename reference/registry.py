@@ -1,0 +1,180 @@
+"""One record per vocabulary, and the registry that holds each vocabulary's records.
+
+Every name a user can pass (a shading mode, a texture filter, a wrap mode, a shadow
+filter, a traversal, a conventions profile; on the GPU side, a GL backend) is one record
+in one registry, which the reference, the GPU side, `compare`, the command line, scene
+files and the test parametrisation all read. Adding a shading mode is one GLSL file, one
+reference function and one `SHADING_MODES.register(ShadingMode(...))` (see
+docs/ARCHITECTURE.md).
+
+The records are defined here, with no dependencies; each registry is filled by the
+module that implements its vocabulary (shading.py, texture.py, shadow.py, raster.py,
+conventions.py, gl/context.py), which the package imports before any of them is used.
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Callable, Generic, Iterator, TypeVar
+
+T = TypeVar("T")
+
+
+class Registry(Generic[T]):
+    """Named records of one kind, in registration order."""
+
+    def __init__(self, kind: str):
+        self.kind = kind
+        self._entries: dict[str, T] = {}
+
+    def register(self, entry: T) -> T:
+        name = entry.name
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"a {self.kind} needs a non-empty name, got {name!r}")
+        if name in self._entries:
+            raise ValueError(f"{self.kind} {name!r} is already registered")
+        self._entries[name] = entry
+        return entry
+
+    def unregister(self, name: str) -> T:
+        return self._entries.pop(self[name].name)
+
+    @contextmanager
+    def registered(self, entry: T) -> Iterator[T]:
+        """Register `entry` for the duration of a with-block (tests, experiments)."""
+        self.register(entry)
+        try:
+            yield entry
+        finally:
+            self._entries.pop(entry.name, None)
+
+    @contextmanager
+    def replaced(self, entry: T) -> Iterator[T]:
+        """Stand `entry` in for the registered record of the same name for the duration of
+        a with-block (tests: a backend that fails, a mode with another bound)."""
+        previous = self[entry.name]
+        self._entries[entry.name] = entry
+        try:
+            yield entry
+        finally:
+            self._entries[entry.name] = previous
+
+    def __getitem__(self, name: str) -> T:
+        try:
+            return self._entries[name]
+        except (KeyError, TypeError):
+            raise ValueError(f"unknown {self.kind} {name!r}; choose one of {', '.join(self.names())}") from None
+
+    def check(self, name, field: str) -> None:
+        """Raise ValueError naming `field` unless `name` is registered."""
+        if not isinstance(name, str) or name not in self._entries:
+            raise ValueError(f"{field} must be one of {', '.join(self.names())}; got {name!r}")
+
+    def __contains__(self, name) -> bool:
+        return isinstance(name, str) and name in self._entries
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(tuple(self._entries))
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def names(self) -> tuple:
+        return tuple(self._entries)
+
+    def values(self) -> tuple:
+        return tuple(self._entries.values())
+
+    def __repr__(self) -> str:
+        return f"Registry({self.kind!r}: {', '.join(self.names())})"
+
+
+@dataclass(frozen=True)
+class ShadingMode:
+    """How visible surfaces are coloured, on both sides.
+
+    program: the GLSL program that draws it (a file stem in shaders/, or a .glsl path).
+    shade: the reference twin, shade(surface) -> (N, 3) RGB in [0, 1] as written to the
+    colour buffer, given a `render.Surface` (the visible pixels and their inputs).
+    color_bound: the comparison policy's per-channel bound, in unorm8 units.
+    geometry_stage: the program has a geometry shader (on llvmpipe this changes the
+    viewport arithmetic of its vertices: conventions.Profile.viewport_transform).
+    lit: reads the scene's lights. shadows: lights per pixel, so shadow maps apply."""
+
+    name: str
+    program: object
+    shade: Callable
+    color_bound: int
+    geometry_stage: bool = False
+    lit: bool = True
+    shadows: bool = False
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class TextureFilter:
+    """How a texture is sampled, on both sides.
+
+    sample: the reference twin, sample(levels, u, v, lod, wrap, weights) -> (N, 4) RGBA
+    in [0, 1] (`texture.sample` documents the arguments). mipmapped: reads the mip chain
+    (needs the level of detail). gl_filter: (minification, magnification), names of
+    moderngl's filter constants. shader_filtered: the GLSL program filters with texelFetch
+    (the sampler does nearest), selected by the define value 2 instead of 1.
+    color_bound: the policy's colour bound in unorm8 units; 0 means exact, but only away
+    from texel (and mip-level) boundaries, which callers excuse themselves."""
+
+    name: str
+    sample: Callable
+    mipmapped: bool
+    gl_filter: tuple
+    color_bound: int
+    shader_filtered: bool = False
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class WrapMode:
+    """What happens to texel indices outside the texture. index: the reference twin,
+    index(i, n) -> i wrapped into 0..n−1; gl_enum: the GL_TEXTURE_WRAP value; code: the
+    integer the GLSL `wrap_index` takes (for the bicubic taps)."""
+
+    name: str
+    index: Callable
+    gl_enum: int
+    code: int
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class ShadowFilter:
+    """How the shadow test filters the depth comparisons.
+
+    footprint(look, options) -> the texels (i, j) it compares, as a list of index-array
+    pairs; visibility(smap, look, reference_depth, options) -> light in [0, 1] (both in
+    shadow.py). code: the GLSL SHADOW_FILTER define; comparison_sampler: the GPU samples
+    with a comparison sampler and linear filtering (its own bilinear 2×2)."""
+
+    name: str
+    footprint: Callable
+    visibility: Callable
+    code: int
+    comparison_sampler: bool = False
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class Traversal:
+    """A way of finding the pixels a triangle covers (raster.py); all give identical
+    fragments. traverse(triangles, width, height) -> covered Fragments."""
+
+    name: str
+    traverse: Callable
+    description: str = ""
+
+
+SHADING_MODES: Registry[ShadingMode] = Registry("shading mode")
+TEXTURE_FILTERS: Registry[TextureFilter] = Registry("texture filter")
+WRAP_MODES: Registry[WrapMode] = Registry("wrap mode")
+SHADOW_FILTERS: Registry[ShadowFilter] = Registry("shadow filter")
+TRAVERSALS: Registry[Traversal] = Registry("triangle traversal")
