@@ -190,5 +190,5 @@ def set_shadows(program: moderngl.Program, atlas: ShadowAtlas, faces, matrices, 
     _set(program, "shadow_tile", tiles)
     _set(program, "shadow_resolution", options.shadow_resolution)
     _set(program, "shadow_pcf_size", options.shadow_pcf_size)
-    _set(program, "shadow_bias", float(options.shadow_bias))
+    _set(program, "shadow_constant_bias", float(options.shadow_bias))
     _set(program, "shadow_slope_bias", float(options.shadow_slope_bias))

@@ -3,7 +3,7 @@
 // lighting evaluated once per triangle at its centroid, in the geometry shader, so that
 // every pixel of the triangle gets the same colour whichever vertex would provoke.
 // A colour texture multiplies the lit colour per pixel (GL_MODULATE).
-// Twin: reference.render (shading="flat").
+// Twin: reference.shading.shade_flat (the "flat" entry of registry.SHADING_MODES).
 //
 // Interface:
 //   attribute  location 0  vec3 position;  location 2  vec2 uv

@@ -1,7 +1,8 @@
 #version 330 core
 // Program "gouraud": lighting at the vertices (vertex normals), colours interpolated
 // perspective-correct across the triangle; a colour texture multiplies the interpolated
-// colour per pixel (GL_MODULATE). Twin: reference.render (shading="gouraud").
+// colour per pixel (GL_MODULATE).
+// Twin: reference.shading.shade_gouraud (the "gouraud" entry of registry.SHADING_MODES).
 //
 // Interface:
 //   attribute  location 0  vec3 position;  location 1  vec3 normal;  location 2  vec2 uv

@@ -2,7 +2,7 @@
 // Program "phong": world position and normal interpolated perspective-correct,
 // the normal renormalised (and perturbed by a normal map), lighting per pixel with the
 // surface colour C·texel; with SHADOWS defined, shadow-mapped (include/shadow.glsl).
-// Twin: reference.render (shading="phong").
+// Twin: reference.shading.shade_phong (the "phong" entry of registry.SHADING_MODES).
 //
 // Interface:
 //   attribute  location 0  vec3 position;  location 1  vec3 normal;  location 2  vec2 uv;
@@ -49,6 +49,7 @@ layout(location = 0) out vec4 frag_color;
 layout(location = 1) out int frag_triangle_id;
 
 // n' = normalize(m.x T + m.y B + m.z n), m = 2 texel - 1, B = w (n x T): tangent space to world.
+// twin of texture.perturbed_normal
 vec3 perturbed_normal(vec3 n, vec4 tangent, vec3 texel) {
     vec3 t = normalize(tangent.xyz);
     vec3 b = tangent.w * cross(n, t);

@@ -1,6 +1,6 @@
 #version 330 core
 // Program "unlit": the material colour (times its texture, if any), depth and triangle
-// ids. No lighting.
+// ids. No lighting. Twin: reference.shading.shade_unlit (the "unlit" entry of registry.SHADING_MODES).
 //
 // Interface (a replacement file must keep it):
 //   attribute  location 0  vec3 position     model-space vertex position

@@ -156,3 +156,10 @@ def test_a_new_mesh_never_gets_a_collected_mesh_buffers(renderer):
                               reference.render(scene, options).triangle_id)
         del scene
         gc.collect()
+
+
+def test_an_unknown_program_key_is_refused_before_any_context_is_made():
+    with pytest.raises(ValueError, match=r"programs=\{...\}: 'phong_typo' is not a program to replace; "
+                                         r"the keys are shading modes \(unlit, flat, gouraud, phong\) or "
+                                         r"shadow_depth, coverage_count"):
+        gl.Renderer(programs={"phong_typo": "x.glsl"})

@@ -1,5 +1,6 @@
-// The Phong local lighting model. Twin of reference/shading.py: the functions have the
-// same names and do the same arithmetic (float32 here).
+// The Phong local lighting model. Twin of reference/shading.py: each function below names
+// its twin ("// twin of shading.NAME", the same name) and does the same arithmetic
+// (float32 here); tests/test_twins.py checks that both sides define each name.
 //
 //   I = sum over lights of  k_a*C*I_a + k_d*C*I_d*max(n.l, 0) + k_s*I_s*max(r.v, 0)^p
 //
@@ -39,12 +40,14 @@ uniform int blinn_phong;
 uniform int srgb_output;
 
 // 1 inside the inner cone, 0 outside the outer one, linear in cos(angle) between.
+// twin of shading.spot_factor
 float spot_factor(float cos_angle, float cos_inner, float cos_outer) {
     return clamp((cos_angle - cos_outer) / (cos_inner - cos_outer), 0.0, 1.0);
 }
 
 // l, the unit vector towards light k, and the attenuation 1 / (c + l*d + q*d^2) at p
 // (times a spot light's cone factor).
+// twin of shading.light_direction
 vec3 light_direction(int k, vec3 p, out float attenuation) {
     if (light_kind[k] == DIRECTIONAL_LIGHT) {
         attenuation = 1.0;
@@ -66,16 +69,19 @@ float light_visibility(int k, vec3 p, vec3 n, vec3 l);   // include/shadow.glsl
 #endif
 
 // I_ambient = k_a * C * I_a
+// twin of shading.ambient_term
 vec3 ambient_term(float ka, vec3 color, vec3 radiance) {
     return ka * color * radiance;
 }
 
 // I_diffuse = k_d * C * I_d * max(n.l, 0)
+// twin of shading.diffuse_term
 vec3 diffuse_term(float kd, vec3 color, vec3 radiance, float n_dot_l) {
     return kd * color * radiance * max(n_dot_l, 0.0);
 }
 
 // I_specular = k_s * I_s * max(r.v, 0)^p, r = 2(n.l)n - l (or n.h, h = normalize(l + v)); 0 if n.l <= 0
+// twin of shading.specular_term
 vec3 specular_term(float ks, float shininess, vec3 radiance, vec3 n, vec3 l, vec3 v, float n_dot_l) {
     if (n_dot_l <= 0.0) {
         return vec3(0.0);
@@ -87,6 +93,7 @@ vec3 specular_term(float ks, float shininess, vec3 radiance, vec3 n, vec3 l, vec
 // The local illumination at world position p with unit normal n and surface colour C.
 // With SHADOWS defined, each light's diffuse and specular terms are scaled by its
 // shadow-map visibility; its ambient term stays.
+// twin of shading.phong_lighting
 vec3 phong_lighting(vec3 p, vec3 n, vec3 color) {
     vec3 v = normalize(eye_position - p);
     vec3 total = vec3(0.0);
@@ -106,12 +113,14 @@ vec3 phong_lighting(vec3 p, vec3 n, vec3 color) {
 }
 
 // The sRGB transfer function on linear values in [0, 1].
+// twin of shading.linear_to_srgb
 vec3 linear_to_srgb(vec3 c) {
     c = clamp(c, 0.0, 1.0);
     return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, greaterThan(c, vec3(0.0031308)));
 }
 
-// The colour written to the framebuffer: clamped, optionally sRGB-encoded.
+// The colour written to the framebuffer: clamped, optionally sRGB-encoded (and alpha).
+// twin of shading.output_color
 vec4 output_color(vec3 lit, float alpha) {
     vec3 c = clamp(lit, 0.0, 1.0);
     return vec4(srgb_output == 1 ? linear_to_srgb(c) : c, alpha);

@@ -1,8 +1,9 @@
-// The shadow test. Twin of reference/shadow.py (shadow_lookup, shadow_bias, hard_test,
-// shadow_visibility). Every light's faces (one, or six for a point light) are tiles of one
-// depth-texture atlas; a face's tile starts at texel shadow_tile[face].
+// The shadow test. Twin of reference/shadow.py (each function names its twin). Every light's
+// faces (one, or six for a point light) are tiles of one depth-texture atlas; a face's tile
+// starts at texel shadow_tile[face].
 //
-// Defines: SHADOW_FILTER 0 hard, 1 pcf2x2 (comparison sampler, linear), 2 pcf (N x N).
+// Defines: SHADOW_FILTER, registry.SHADOW_FILTERS' code: 0 hard, 1 pcf2x2 (comparison
+// sampler, linear), 2 pcf (N x N).
 // Uniforms (set by gl/passes.py):
 //   sampler2D / sampler2DShadow shadow_atlas
 //   int   shadow_face_first[MAX_LIGHTS]     first face of light k, -1 when it has no map
@@ -11,7 +12,7 @@
 //   ivec2 shadow_tile[MAX_SHADOW_FACES]     texel origin of each face in the atlas
 //   int   shadow_resolution                 R: a face is R x R texels
 //   int   shadow_pcf_size                   N for SHADOW_FILTER 2
-//   float shadow_bias, shadow_slope_bias    b = bias + slope * min(tan(theta), 10)
+//   float shadow_constant_bias, shadow_slope_bias   b = constant + slope * min(tan(theta), 10)
 
 #define MAX_SHADOW_FACES 24
 
@@ -26,19 +27,28 @@ uniform mat4 shadow_matrix[MAX_SHADOW_FACES];
 uniform ivec2 shadow_tile[MAX_SHADOW_FACES];
 uniform int shadow_resolution;
 uniform int shadow_pcf_size;
-uniform float shadow_bias;
+uniform float shadow_constant_bias;
 uniform float shadow_slope_bias;
 
 // The cube face (0..5: +x, -x, +y, -y, +z, -z) direction d points through.
+// twin of shadow.cube_face
 int cube_face(vec3 d) {
     vec3 a = abs(d);
     int axis = (a.x >= a.y && a.x >= a.z) ? 0 : (a.y >= a.z ? 1 : 2);
     return 2 * axis + (d[axis] < 0.0 ? 1 : 0);
 }
 
+// Constant plus slope-scaled bias: b = constant + slope * min(tan(theta), 10), theta between n and l.
+// twin of shadow.shadow_bias
+float shadow_bias(float n_dot_l) {
+    float c = clamp(n_dot_l, 1e-3, 1.0);
+    return shadow_constant_bias + shadow_slope_bias * min(sqrt(1.0 - c * c) / c, 10.0);
+}
+
 #if SHADOW_FILTER != 1
-// 1.0 when the point is lit by texel (i, j) of the face: reference depth <= stored depth.
-float hard_test(int face, int i, int j, float reference_depth) {
+// 1.0 when the point is lit by texel (i, j) of the face (clamped to it): reference depth <= stored depth.
+// twin of shadow.texel_lit
+float texel_lit(int face, int i, int j, float reference_depth) {
     int last = shadow_resolution - 1;
     ivec2 texel = shadow_tile[face] + ivec2(clamp(i, 0, last), clamp(j, 0, last));
     return reference_depth <= texelFetch(shadow_atlas, texel, 0).r ? 1.0 : 0.0;
@@ -46,6 +56,7 @@ float hard_test(int face, int i, int j, float reference_depth) {
 #endif
 
 // How much of light k reaches point p (normal n, unit vector l towards the light).
+// twin of shadow.light_visibility
 float light_visibility(int k, vec3 p, vec3 n, vec3 l) {
     int face = shadow_face_first[k];
     if (face < 0) {
@@ -64,17 +75,15 @@ float light_visibility(int k, vec3 p, vec3 n, vec3 l) {
     if (any(lessThan(xy, vec2(0.0))) || any(greaterThanEqual(xy, vec2(R)))) {
         return 1.0;
     }
-    float c = clamp(dot(n, l), 1e-3, 1.0);
-    float bias = shadow_bias + shadow_slope_bias * min(sqrt(1.0 - c * c) / c, 10.0);
-    float reference_depth = ndc.z / 2.0 + 0.5 - bias;
+    float reference_depth = ndc.z / 2.0 + 0.5 - shadow_bias(dot(n, l));
 #if SHADOW_FILTER == 0
-    return hard_test(face, int(floor(xy.x)), int(floor(xy.y)), reference_depth);
+    return texel_lit(face, int(floor(xy.x)), int(floor(xy.y)), reference_depth);
 #elif SHADOW_FILTER == 2
     int half_size = shadow_pcf_size / 2;
     float lit = 0.0;
     for (int dj = -half_size; dj <= half_size; ++dj) {
         for (int di = -half_size; di <= half_size; ++di) {
-            lit += hard_test(face, int(floor(xy.x)) + di, int(floor(xy.y)) + dj, reference_depth);
+            lit += texel_lit(face, int(floor(xy.x)) + di, int(floor(xy.y)) + dj, reference_depth);
         }
     }
     return lit / float(shadow_pcf_size * shadow_pcf_size);

@@ -1,6 +1,7 @@
-// Texture sampling. Twin of reference/texture.py. Hardware samplers do nearest, bilinear,
-// nearest-mipmap and trilinear filtering with the state gl/resources.py sets; bicubic
-// (Catmull-Rom) is done here with texelFetch, since GL has none.
+// Texture sampling. Twin of reference/texture.py (each function names its twin). Hardware
+// samplers do nearest, bilinear, nearest-mipmap and trilinear filtering with the state
+// gl/resources.py sets (registry.TEXTURE_FILTERS); bicubic (Catmull-Rom) is done here with
+// texelFetch, since GL has none.
 //
 // Defines (chosen per material by gl/passes.py, so that untextured draws pay nothing):
 //   COLOR_TEXTURE, NORMAL_MAP   1: the sampler's own filter, 2: bicubic here (level 0)
@@ -17,7 +18,8 @@ uniform sampler2D normal_texture;
 uniform int normal_texture_wrap;
 #endif
 
-// Texel index i into 0..n-1: repeat, mirrored repeat, or clamp to edge.
+// Texel index i into 0..n-1: repeat, mirrored repeat, or clamp to edge (WrapMode.code).
+// twin of texture.wrap_index
 int wrap_index(int i, int n, int mode) {
     if (mode == 0) {
         return ((i % n) + n) % n;
@@ -30,6 +32,7 @@ int wrap_index(int i, int n, int mode) {
 }
 
 // Keys' cubic convolution weights (a = -1/2, Catmull-Rom) for taps at 1+t, t, 1-t, 2-t.
+// twin of texture.cubic_weights
 vec4 cubic_weights(float t) {
     const float a = -0.5;
     vec4 x = vec4(1.0 + t, t, 1.0 - t, 2.0 - t);
@@ -39,6 +42,7 @@ vec4 cubic_weights(float t) {
 }
 
 // Catmull-Rom on the 4x4 texels around (u*W - 1/2, v*H - 1/2) of level 0.
+// twin of texture.sample_bicubic
 vec4 sample_bicubic(sampler2D s, vec2 uv, int wrap) {
     ivec2 size = textureSize(s, 0);
     vec2 xy = uv * vec2(size) - 0.5;
@@ -59,6 +63,7 @@ vec4 sample_bicubic(sampler2D s, vec2 uv, int wrap) {
 }
 
 // The material's colour texel at uv (white without a colour texture).
+// no twin: the reference samples every pixel's texel at once (render.sample_textures)
 vec4 sample_color_texture(vec2 uv) {
 #if !defined COLOR_TEXTURE
     return vec4(1.0);
@@ -70,6 +75,8 @@ vec4 sample_color_texture(vec2 uv) {
 }
 
 #if defined NORMAL_MAP
+// The material's normal-map texel at uv.
+// no twin: the reference samples every pixel's texel at once (render.sample_textures)
 vec4 sample_normal_texture(vec2 uv) {
 #if NORMAL_MAP == 2
     return sample_bicubic(normal_texture, uv, normal_texture_wrap);

@@ -1,5 +1,6 @@
 """Shading parity per mode: ids and depth exact (the raster core), then colour within the
-mode's bound outside ambiguous pixels: flat and Gouraud 1, Phong 2 (unorm8 units)."""
+mode's bound outside ambiguous pixels: unlit 0, flat and Gouraud 1, Phong 2 (unorm8 units).
+Parametrised over every registered shading mode (registry.SHADING_MODES)."""
 
 import numpy as np
 import pytest
@@ -13,7 +14,6 @@ from shaderlab.reference.registry import SHADING_MODES
 
 from ..conftest import assert_parity
 
-LIT_MODES = [m.name for m in SHADING_MODES.values() if m.lit]
 
 
 def _scenes():
@@ -45,7 +45,7 @@ def _scenes():
 SCENES = dict(_scenes())
 
 
-@pytest.mark.parametrize("mode", LIT_MODES)
+@pytest.mark.parametrize("mode", SHADING_MODES.names())
 @pytest.mark.parametrize("name", list(SCENES))
 def test_shading_parity(renderer, name, mode):
     options = RenderOptions(width=200, height=160, shading=mode, profile=renderer.profile)
