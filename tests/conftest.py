@@ -1,5 +1,5 @@
-"""Shared fixtures: one GL renderer for the session, and the parity assertion that writes
-images when a comparison fails."""
+"""Shared fixtures: one GL renderer for the session, and the parity assertion (through
+shaderlab's pytest plugin, whose report holds the images of a failed comparison)."""
 
 from __future__ import annotations
 
@@ -26,12 +26,11 @@ def renderer():
 
 
 def assert_parity(gpu, ref, name: str, depth_tolerance: int = 1, color_tolerance: int = 0):
-    """Compare stage by stage; on failure write <name>_{gpu,reference,diff,side_by_side}.png
-    and fail with the report, which names the first stage that differs."""
-    from shaderlab import reference
+    """Compare stage by stage through shaderlab's pytest plugin: a failure names the first
+    stage that differs, and its images (GPU, reference, amplified diff, ambiguity overlay)
+    go into the plugin's report ([tool.shaderlab] report in pyproject.toml), which a
+    failing CI run uploads. Every comparison, passing too, is in its summary.json."""
+    from shaderlab.gl.pytest_plugin import assert_frames_match
 
-    report = reference.compare(gpu, ref, depth_tolerance=depth_tolerance, color_tolerance=color_tolerance)
-    if not report.passed:
-        paths = report.write_images(ARTIFACTS, name)
-        pytest.fail(f"{name}: {report.summary()}\nimages: {paths[-1]}", pytrace=False)
-    return report
+    return assert_frames_match(gpu, ref, name=name, depth_tolerance=depth_tolerance,
+                               color_tolerance=color_tolerance)
