@@ -162,7 +162,7 @@ class State:
         if isinstance(self._key, Exception):
             raise RuntimeError(f"shaderlab: no environment key, because no GL context could be made "
                                f"({type(self._key).__name__}: {self._key}); image_baseline(..., key='name') "
-                               f"stores baselines that do not depend on the driver") from self._key
+                               f"stores baselines that do not depend on the driver") from None
         return self._key
 
     def renderer(self, programs: dict | None = None):
@@ -281,6 +281,7 @@ class Controller:
         self.config, self.state = config, state
         self.collected: list = []
         self.outcomes: dict = {}
+        self.report_error: str | None = None
 
     def pytest_runtest_logreport(self, report):
         self.state.records.extend(getattr(report, "shaderlab_records", ()))
@@ -297,7 +298,10 @@ class Controller:
         if self.state.settings.report:
             from . import report
 
-            report.clear(self.state.settings.report)
+            try:
+                report.prepare(self.state.settings.report)
+            except OSError as exc:
+                raise pytest.UsageError(f"--shaderlab-report: {exc}") from None
 
     def pytest_sessionfinish(self, session):
         s = self.state.settings
@@ -306,16 +310,23 @@ class Controller:
         if s.report:
             from . import report
 
-            self.state.report_paths = report.write(s.report, self.state.records, _environment(self.state),
-                                                   unused=self.state.unused,
-                                                   cwd=Path(self.config.invocation_params.dir))
+            try:
+                self.state.report_paths = report.write(s.report, self.state.records, _environment(self.state),
+                                                       unused=self.state.unused,
+                                                       cwd=Path(self.config.invocation_params.dir))
+            except OSError as exc:        # a full disk, a read-only folder: the run fails, saying why
+                self.report_error = f"could not write the report into {s.report}: {exc}"
+                if session.exitstatus == 0:
+                    session.exitstatus = pytest.ExitCode.TESTS_FAILED
 
     def pytest_terminal_summary(self, terminalreporter):
         state, tr, config = self.state, terminalreporter, self.config
         records = state.records
-        if not records and not state.settings.warn_unused and not state.report_paths:
+        if not records and not state.settings.warn_unused and not state.report_paths and not self.report_error:
             return
         tr.section("shaderlab")
+        if self.report_error:
+            tr.write_line(f"ERROR: {self.report_error}", red=True)
         if records:
             counts = {s: sum(r["status"] == s for r in records) for s in ("passed", "failed", "missing", "written")}
             keys = sorted({r["key"] for r in records})
@@ -464,7 +475,13 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
     except (TypeError, ValueError) as exc:
         raise type(exc)(str(exc)) from None
     if key is None:
-        env = state.key()
+        env, problem = None, None
+        try:
+            env = state.key()
+        except RuntimeError as exc:
+            problem = str(exc)
+        if problem:
+            _fail(problem)
         key_slug, key_text = env.slug, env.describe()
     else:
         key_slug, key_text = bl.safe_name(str(key)), f"given by the test: key={key!r}"

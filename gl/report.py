@@ -27,6 +27,8 @@ from .imagediff import write_png
 
 OWN_FILES = ("index.html", "summary.json", "failed-images.txt")
 OWN_DIRS = ("images",)
+MARKER = ".shaderlab-report"
+"""Marks a folder as a report's, so that a later run may clear what an earlier one wrote."""
 
 CAPTIONS = {
     "expected": "baseline (expected)", "obtained": "obtained", "diff": "amplified difference",
@@ -43,12 +45,19 @@ LEGENDS = {
 STATUS_ORDER = {"failed": 0, "missing": 1, "written": 2, "passed": 3}
 
 
-def clear(directory: Path) -> None:
-    """Remove what an earlier run wrote into `directory`, and nothing else."""
-    for name in OWN_FILES:
-        (directory / name).unlink(missing_ok=True)
-    for name in OWN_DIRS:
-        shutil.rmtree(directory / name, ignore_errors=True)
+def prepare(directory: Path) -> None:
+    """Make `directory` ready for this run's report: remove what an earlier report wrote
+    there, and nothing else. A folder that holds files of those names without having been
+    a report is refused rather than cleared."""
+    directory = Path(directory)
+    ours = [directory / n for n in OWN_FILES + OWN_DIRS if (directory / n).exists()]
+    if ours and not (directory / MARKER).exists():
+        raise FileExistsError(f"{directory} holds {', '.join(p.name for p in ours)} but is not a shaderlab report "
+                              f"folder; choose an empty folder (or one an earlier report wrote) for the report")
+    for path in ours:
+        shutil.rmtree(path) if path.is_dir() else path.unlink()
+    directory.mkdir(parents=True, exist_ok=True)
+    (directory / MARKER).write_text("written by shaderlab's pytest plugin; cleared at the start of each run\n")
 
 
 def write_images(directory: Path, nodeid: str, name: str, images: dict) -> dict:

@@ -350,3 +350,52 @@ def test_an_unreadable_baseline_fails_naming_it_and_the_update_replaces_it(downs
     downstream.run("--shaderlab-update").assert_outcomes(passed=1)
     assert (read_png(broken) == gradient()).all()
     downstream.run().assert_outcomes(passed=1)
+
+
+def test_a_foreign_report_folder_is_refused_and_a_failed_report_write_fails_the_run(downstream, key):
+    downstream.write(test_one="""
+        from images import gradient
+
+        def test_one(image_baseline):
+            image_baseline(gradient())
+    """)
+    downstream.baseline(key, "test_one", "test_one", gradient())
+    site = downstream.path / "site"
+    site.mkdir()
+    (site / "index.html").write_text("<p>the user's own page</p>")
+    refused = downstream.run("--shaderlab-report", "site")
+    assert refused.ret == 4                                  # a usage error, before any test ran
+    assert "site holds index.html but is not a shaderlab report folder" in output(refused)
+    assert (site / "index.html").read_text() == "<p>the user's own page</p>"
+
+    downstream.run("--shaderlab-report", "report").assert_outcomes(passed=1)
+    assert downstream.run("--shaderlab-report", "report").ret == 0      # its own folder: cleared and rewritten
+
+    (downstream.path / "conftest.py").write_text(
+        "import shaderlab.gl.report as report\n\n"
+        "def full_disk(*args, **kwargs):\n"
+        "    raise OSError(28, 'No space left on device')\n\n"
+        "report.write = full_disk\n")
+    full = downstream.run("--shaderlab-report", "report")
+    full.assert_outcomes(passed=1)
+    assert full.ret == 1
+    assert "ERROR: could not write the report into" in output(full) and "No space left on device" in output(full)
+
+
+def test_without_gl_the_header_says_why_and_a_named_key_still_works(downstream):
+    downstream.write(test_nogl="""
+        from images import gradient
+
+        def test_driver_keyed(image_baseline):
+            image_baseline(gradient())
+
+        def test_named_key(image_baseline):
+            image_baseline(gradient(), key="reference")
+    """)
+    downstream.baseline("reference", "test_nogl", "test_named_key", gradient())
+    result = downstream.run(env={"SHADERLAB_BACKEND": "no-such-backend"})
+    result.assert_outcomes(passed=1, failed=1)
+    text = output(result)
+    header = "shaderlab: no environment key, because no GL context could be made (ValueError: unknown GL backend"
+    assert text.count(header) == 2                      # the header, and the failure of the driver-keyed test
+    assert "image_baseline(..., key='name') stores baselines that do not depend on the driver" in text

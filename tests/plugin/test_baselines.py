@@ -69,3 +69,10 @@ def test_layout_beside_the_module_or_under_one_root(tmp_path):
     assert folder == tmp_path / "golden" / "k" / "tests" / "render" / "test_scene" / "test_b"
     assert one.module_of(folder.parent, tmp_path / "golden" / "k", module) == module
     assert Path(beside.module_of(beside.module_dir(module, "k"), beside.key_dir(module, "k"), module)) == module
+
+
+def test_installing_shaderlab_registers_the_plugin():
+    from importlib import metadata
+
+    plugins = {e.name: e.value for e in metadata.entry_points(group="pytest11")}
+    assert plugins.get("shaderlab") == "shaderlab.gl.pytest_plugin"
