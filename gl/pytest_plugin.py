@@ -554,7 +554,7 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
         record.update(status="written", written=[str(target)])
         record.setdefault("summary", f"replaced unreadable baselines with {_shown(target, item.config)}")
         _record(item, record, images, keep_images=False)
-        return best
+        return None
     record["status"] = "failed"
     _record(item, record, images, keep_images=True)
     others = "".join(f"\n               {_shown(p, item.config)}" for p in existing if p != best_path)
@@ -621,15 +621,19 @@ def check_frames(item, frame, reference_frame, *, name: str = "reference", depth
     from .. import reference
 
     state = _state(item.config)
-    comparison = reference.compare(frame, reference_frame, depth_tolerance=depth_tolerance,
-                                   color_tolerance=color_tolerance)
+    try:
+        comparison = reference.compare(frame, reference_frame, depth_tolerance=depth_tolerance,
+                                       color_tolerance=color_tolerance)
+    except ValueError as exc:       # frames of different sizes: the caller's mistake, raised at their call
+        raise ValueError(f"{item.nodeid}: {exc}") from None
     try:
         env = state.key()
         key_slug, key_text = env.slug, env.describe()
     except RuntimeError as exc:
         key_slug, key_text = "none", str(exc)
     name = _unique_name(item, bl.safe_name(name), "reference")
-    metrics = {k: v for k, v in vars(comparison).items() if k not in ("frame", "reference")}
+    metrics = {k: v for k, v in vars(comparison).items()      # the counts and maxima: JSON-ready values only
+               if isinstance(v, (int, float, str, bool)) or v is None}
     record = {"nodeid": item.nodeid, "name": name, "kind": "reference", "key": key_slug,
               "key_description": key_text, "tolerance": f"depth {depth_tolerance}, colour {color_tolerance} "
                                                         f"(outside ambiguous pixels)",

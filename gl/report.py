@@ -177,7 +177,8 @@ def _section(r: dict, cwd: Path) -> str:
     if r.get("written"):
         rows.append(("written", "<br>".join(f"<code>{e(_relative(p, cwd))}</code>" for p in r["written"])))
     if failing and r.get("update_command"):
-        rows.append(("update this baseline", f"<code>{e(r['update_command'])}</code>"))
+        label = "create this baseline" if r["status"] == "missing" else "update this baseline"
+        rows.append((label, f"<code>{e(r['update_command'])}</code>"))
     if failing and r.get("add_command"):
         rows.append(("accept as another baseline", f"<code>{e(r['add_command'])}</code>"))
     dl = "<dl>" + "".join(f"<dt>{k}</dt><dd>{v}</dd>" for k, v in rows) + "</dl>"

@@ -94,7 +94,7 @@ def test_the_reference_is_the_oracle_with_the_users_programs(downstream, gpu_dra
             options = RenderOptions(width=48, height=48, shading="gouraud", profile=shaderlab_renderer.profile)
             assert helper(shaderlab_renderer, options).passed
     """)
-    result = downstream.run("--shaderlab-report", "report")
+    result = downstream.run("--shaderlab-report", "report", "--shaderlab-report-passing")
     result.assert_outcomes(passed=2, failed=1)
     result.stdout.fnmatch_lines(["*GPU and reference differ: test_oracle.py::test_my_unlit · programs",
                                  "  environment key: * (driver *",
@@ -105,6 +105,9 @@ def test_the_reference_is_the_oracle_with_the_users_programs(downstream, gpu_dra
     assert {k: r["status"] for k, r in records.items()} == {"test_my_unlit": "failed", "test_phong_matches": "passed",
                                                             "test_helper": "passed"}
     assert records["test_phong_matches"]["metrics"]["id_mismatch"] == 0
+    assert sorted(records["test_phong_matches"]["images"]) == ["ambiguity", "diff", "gpu", "reference"]  # passing too
+    listed = (downstream.path / "report" / "failed-images.txt").read_text().splitlines()
+    assert len(listed) == 4 and all("test_my_unlit" in line for line in listed)            # the failed ones only
     mine = records["test_my_unlit"]
     assert mine["metrics"]["first_failure"] == "color" and mine["metrics"]["id_mismatch"] == 0
     images = {role: read_png(path) for role, path in mine["images"].items()}
