@@ -5,6 +5,7 @@
     report = reference.compare(gpu_frame, frame)
 """
 
+from . import curves  # noqa: F401  (fills the CURVES registry)
 from .compare import Comparison, compare
 from .render import coverage_count, render
 from .scene import (Camera, DirectionalLight, Frame, Material, Mesh, PointLight, RenderOptions,

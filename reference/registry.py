@@ -1,7 +1,8 @@
 """One record per vocabulary, and the registry that holds each vocabulary's records.
 
 Every name a user can pass (a shading mode, a texture filter, a wrap mode, a shadow
-filter, a traversal, a conventions profile; on the GPU side, a GL backend) is one record
+filter, a traversal, a conventions profile, a curve kind, a fractal and its precision, an
+L-system; on the GPU side, a GL backend) is one record
 in one registry, which the reference, the GPU side, `compare`, the command line, scene
 files and the test parametrisation all read. Adding a shading mode is one GLSL file, one
 reference function and one `SHADING_MODES.register(ShadingMode(...))` (see
@@ -9,7 +10,8 @@ docs/ARCHITECTURE.md).
 
 The records are defined here, with no dependencies; each registry is filled by the
 module that implements its vocabulary (shading.py, texture.py, shadow.py, raster.py,
-conventions.py, gl/context.py), which the package imports before any of them is used.
+conventions.py, curves/__init__.py, fractals.py, gl/context.py), which the package
+imports before any of them is used.
 """
 
 from __future__ import annotations
@@ -178,3 +180,73 @@ TEXTURE_FILTERS: Registry[TextureFilter] = Registry("texture filter")
 WRAP_MODES: Registry[WrapMode] = Registry("wrap mode")
 SHADOW_FILTERS: Registry[ShadowFilter] = Registry("shadow filter")
 TRAVERSALS: Registry[Traversal] = Registry("triangle traversal")
+
+
+@dataclass(frozen=True)
+class CurveKind:
+    """A family of curves a user can name (curves/__init__.py fills CURVES).
+
+    evaluate(control, t, **params) -> points t.shape + (d,); domain(control, **params)
+    -> (t0, t1), the parameter interval the curve is drawn over; params: the keyword
+    arguments it takes beyond the control points (knots, degree, weights, ...)."""
+
+    name: str
+    evaluate: Callable
+    domain: Callable
+    params: tuple = ()
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class FractalKind:
+    """An escape-time fractal, on both sides (fractals.py fills FRACTALS).
+
+    code: the FRACTAL_KIND define of shaders/fractal.glsl; start(points, parameter) ->
+    (z0, c), the orbit's first point and its constant at the pixels' complex points;
+    center, extent: the default view (its centre, and the height of the image in the
+    complex plane at zoom 1); parameter: the default constant (Julia's c), or None."""
+
+    name: str
+    code: int
+    start: Callable
+    center: tuple
+    extent: float
+    parameter: tuple | None = None
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class FractalPrecision:
+    """The arithmetic an escape-time fractal is iterated in: dtype, the numpy type name of
+    the reference; define, the GLSL define that selects it (None: the default float);
+    color_bound: the policy's colour bound in unorm8 units (the palette's cos and log2
+    are the driver's own approximations)."""
+
+    name: str
+    dtype: str
+    define: str | None
+    color_bound: int
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class LSystem:
+    """A Lindenmayer system drawn by a turtle (fractals.py fills LSYSTEMS): rewrite the
+    axiom `iterations` times with `rules` ((symbol, replacement) pairs), then F and G draw
+    a unit step, f moves without drawing, + and − turn by `angle` degrees (counter-
+    clockwise and clockwise), [ and ] push and pop the turtle; other symbols only rewrite.
+    heading: the initial direction in degrees from +x."""
+
+    name: str
+    axiom: str
+    rules: tuple
+    angle: float
+    iterations: int
+    heading: float = 0.0
+    description: str = ""
+
+
+CURVES: Registry[CurveKind] = Registry("curve kind")
+FRACTALS: Registry[FractalKind] = Registry("fractal")
+FRACTAL_PRECISIONS: Registry[FractalPrecision] = Registry("fractal precision")
+LSYSTEMS: Registry[LSystem] = Registry("L-system")
