@@ -5,7 +5,7 @@
     report = reference.compare(gpu_frame, frame)
 """
 
-from . import curves  # noqa: F401  (fills the CURVES registry)
+from . import curves, fractals  # noqa: F401  (fill the CURVES, FRACTALS and LSYSTEMS registries)
 from .compare import Comparison, compare
 from .render import coverage_count, render
 from .scene import (Camera, DirectionalLight, Frame, Material, Mesh, PointLight, RenderOptions,

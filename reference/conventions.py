@@ -60,6 +60,15 @@ COLOR_BITS = 8
 ties to even (178.5 -> 178, 127.5 -> 128): 1,511 of 1,512 channel values matched llvmpipe
 (the other is 1.002, out of range), floor(c·255 + ½) only 91.5%."""
 
+# --- Tessellation --------------------------------------------------------------------------
+
+TESSELLATION_GRID = "index_times_reciprocal"
+"""A patch tessellated at level n is evaluated at u_i = float32(i)·float32(1/n) (and v_j
+likewise) on both sides. Mesa's tessellator hands the evaluation shader gl_TessCoord in
+16.16 fixed point (measured: 1/7 arrives as 0.14285278, not 0.14285715), so the shader
+first recovers i = round(gl_TessCoord·n). See reference/curves/patches.py."""
+
+
 # --- Ambiguity (where a different but legal rounding could change the answer) -----------
 
 EDGE_AMBIGUITY_SUBPIXELS = 2.0
@@ -114,6 +123,16 @@ class Profile:
     pixels equal); a trilinear checkerboard plane at a grazing angle matched at 99.96% of
     the pixels with fast_log2 and unorm8, 80.7% with the exact formulas (max 5).
 
+    shader_arithmetic: how a shader evaluates a·b + c (the reference's fractals follow it).
+        "separate" - the product rounded, then the sum: no fused multiply-add.
+        "fused" - contracted into one rounding (drivers may do so without `precise`).
+    Measured (transform feedback, 4,096 random float32 triples): on llvmpipe and on
+    softpipe a*b + c equals the separately rounded result for 100% of them, the fused
+    one for 76.9%. Both compilers also reassociate sums: p*p - b*b + c came out as
+    (p*p + c) - b*b for 100% (as written: 71.9%), so twins write expressions that leave
+    no order to choose: two terms at a time, z² + c as (x + y)·(x − y) + c_x, or
+    `precise` where GLSL 4 is available (tessellation).
+
     Every figure here is printed by `python benchmarks/conventions.py`.
     """
 
@@ -123,6 +142,7 @@ class Profile:
     depth_interpolation: str
     texture_lod: str
     filter_weights: str
+    shader_arithmetic: str = "separate"
 
 
 PROFILES: Registry[Profile] = Registry("conventions profile")
