@@ -26,7 +26,10 @@ SHADER_DIR = Path(str(resources.files(shaders)))
 INCLUDE_DIR = SHADER_DIR / "include"
 DEFAULT_VERSION = "#version 330 core"
 LINE_BASE = 100_000
-STAGES = ("VERTEX_SHADER", "GEOMETRY_SHADER", "FRAGMENT_SHADER")
+STAGES = ("VERTEX_SHADER", "TESS_CONTROL_SHADER", "TESS_EVALUATION_SHADER", "GEOMETRY_SHADER", "FRAGMENT_SHADER")
+STAGE_NAMES = {"VERTEX_SHADER": "vertex", "TESS_CONTROL_SHADER": "tessellation control",
+               "TESS_EVALUATION_SHADER": "tessellation evaluation", "GEOMETRY_SHADER": "geometry",
+               "FRAGMENT_SHADER": "fragment"}
 REQUIRED_STAGES = ("VERTEX_SHADER", "FRAGMENT_SHADER")
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
@@ -36,7 +39,7 @@ _LOG_LINE = re.compile(r"(?P<pre>^|ERROR:\s*|WARNING:\s*)(?P<file>\d+)[:(](?P<li
 
 
 _LOG_NOISE = {"", "GLSL Compiler failed", "GLSL Linker failed", "vertex_shader", "geometry_shader",
-              "fragment_shader"}
+              "fragment_shader", "tess_control_shader", "tess_evaluation_shader"}
 
 
 class ShaderError(RuntimeError):
@@ -131,17 +134,22 @@ def load_program(ctx: moderngl.Context, name, defines: dict | None = None, varyi
         if stage not in text:
             raise ShaderError(f"{_display(path)}: no `#if defined {stage}` section")
     sources = {stage: Source(path, stage, defines) for stage in STAGES if stage in text}
-    geometry = sources.get("GEOMETRY_SHADER")
+
+    def optional(stage):
+        return sources[stage].text if stage in sources else None
+
     try:
         return ctx.program(vertex_shader=sources["VERTEX_SHADER"].text,
-                           geometry_shader=geometry.text if geometry else None,
+                           tess_control_shader=optional("TESS_CONTROL_SHADER"),
+                           tess_evaluation_shader=optional("TESS_EVALUATION_SHADER"),
+                           geometry_shader=optional("GEOMETRY_SHADER"),
                            fragment_shader=sources["FRAGMENT_SHADER"].text, varyings=varyings)
     except moderngl.Error as exc:
         message = str(exc)
         stage = next((s for s in STAGES if s.lower() in message.lower()), "VERTEX_SHADER")
         if "link" in message.lower()[:200]:
             raise ShaderError(f"{_display(path)}: the program does not link:\n{sources[stage].explain(message)}") from None
-        raise ShaderError(f"{_display(path)}: {stage.split('_')[0].lower()} stage does not compile:\n"
+        raise ShaderError(f"{_display(path)}: {STAGE_NAMES[stage]} stage does not compile:\n"
                           f"{sources[stage].explain(message)}") from None
 
 

@@ -12,7 +12,8 @@ from ..reference.scene import Frame, RenderOptions, Scene
 from . import passes
 from .context import create_context
 from .programs import ProgramCache
-from .resources import MeshCache, ShadowAtlasCache, TargetCache, TextureCache
+from .resources import ShadowAtlasCache, TargetCache, TextureCache
+from .tessellation import PatchMeshCache, TessellationSupport
 
 AUXILIARY_PROGRAMS = ("shadow_depth", "coverage_count")
 """Programs that are not a shading mode's: the shadow pass's and the fragment counter's."""
@@ -39,10 +40,16 @@ class Renderer:
         self.ctx, self.info = create_context(backend, device)
         self.profile = conventions.profile_for_renderer(self.info.renderer).name
         self.programs = ProgramCache(self.ctx)
-        self.meshes = MeshCache(self.ctx)
+        self.meshes = PatchMeshCache(self.ctx, self.programs)   # PatchMeshes tessellated on the GPU
         self.textures = TextureCache(self.ctx)
         self.targets = TargetCache(self.ctx)
         self.shadow_atlases = ShadowAtlasCache(self.ctx)
+
+    @property
+    def tessellation(self) -> TessellationSupport:
+        """Whether PatchMeshes are tessellated on the GPU here (probed on first use)."""
+        with self.ctx:
+            return self.meshes.support
 
     def program(self, key: str, defines: dict | None = None):
         """The compiled program for a shading mode or an auxiliary program, with `defines`:

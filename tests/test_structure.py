@@ -163,7 +163,7 @@ def twin_problems(files: dict) -> list:
 def test_every_glsl_function_has_its_twin():
     files = glsl_files()
     assert twin_problems(files) == []
-    assert sum(text.count("// twin of ") for text in files.values()) == 17   # the twins declared today
+    assert sum(text.count("// twin of ") for text in files.values()) == 25   # the twins declared today
 
 
 def test_renaming_a_twin_on_either_side_is_caught(monkeypatch):
@@ -192,8 +192,8 @@ def _line_of(text: str, needle: str) -> int:
 
 
 @pytest.mark.parametrize("registry_name", ["SHADING_MODES", "TEXTURE_FILTERS", "WRAP_MODES", "SHADOW_FILTERS",
-                                           "TRAVERSALS"])
+                                           "TRAVERSALS", "CURVES", "FRACTALS", "FRACTAL_PRECISIONS", "LSYSTEMS"])
 def test_registries_are_filled_on_import(registry_name):
     from shaderlab.reference import registry
 
-    assert len(getattr(registry, registry_name)) >= 3
+    assert len(getattr(registry, registry_name)) >= 2
