@@ -163,7 +163,7 @@ def twin_problems(files: dict) -> list:
 def test_every_glsl_function_has_its_twin():
     files = glsl_files()
     assert twin_problems(files) == []
-    assert sum(text.count("// twin of ") for text in files.values()) == 25   # the twins declared today
+    assert sum(text.count("// twin of ") for text in files.values()) == 28   # the twins declared today
 
 
 def test_renaming_a_twin_on_either_side_is_caught(monkeypatch):
