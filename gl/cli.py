@@ -4,6 +4,7 @@
     shaderlab render SCENE -o out.png [--backend gpu|reference] [--size WxH] [--shading MODE]
     shaderlab compare SCENE [-o DIR]                        GPU vs reference: report and images
     shaderlab doctor                                        which GL driver this machine has
+    shaderlab fractal mandelbrot|julia -o m.png [--center X Y] [--zoom Z] [--iterations N]
 
 SCENE is a mesh file (a camera frames it), a .toml scene file, or "demo".
 """
@@ -144,6 +145,31 @@ def cmd_doctor(args) -> int:
     return 0
 
 
+def cmd_fractal(args) -> int:
+    """An escape-time fractal (reference.fractals.FractalView) on the GPU or the reference."""
+    from ..reference import fractals
+
+    w, h = args.size or (768, 576)
+    view = fractals.FractalView(kind=args.kind, center=args.center, zoom=args.zoom, width=w, height=h,
+                                iterations=args.iterations, precision=args.precision, parameter=args.parameter,
+                                smooth=not args.bands)
+    start = time.perf_counter()
+    if args.backend == "gpu":
+        from .fractal import render_fractal
+
+        with _renderer(args) as r:
+            image = render_fractal(r, view.with_(profile=r.profile))
+    else:
+        image = fractals.render_fractal(view)
+    elapsed = time.perf_counter() - start
+    image.save(args.output)
+    inside = int((image.iterations >= view.iterations).sum())
+    print(f"{args.output}: {w}x{h} {view.kind} at {view.center[0]}{view.center[1]:+}i, zoom {view.zoom:g}, "
+          f"{view.iterations} iterations in {view.precision}; {inside} pixels never escaped; "
+          f"{args.backend} in {elapsed:.3f} s")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     from ..reference.conventions import PROFILES
     from ..reference.registry import SHADING_MODES, SHADOW_FILTERS, TRAVERSALS
@@ -198,6 +224,26 @@ def parser() -> argparse.ArgumentParser:
     common(q)
     q.set_defaults(run=cmd_compare)
 
+    from ..reference.registry import FRACTAL_PRECISIONS, FRACTALS
+
+    q = sub.add_parser("fractal", help="render an escape-time fractal to a PNG")
+    q.add_argument("kind", choices=FRACTALS.names())
+    q.add_argument("-o", "--output", default="fractal.png")
+    q.add_argument("--center", type=float, nargs=2, metavar=("X", "Y"), default=None,
+                   help="the image centre in the complex plane (default: the fractal's own)")
+    q.add_argument("--zoom", type=float, default=1.0, help="magnification (1: the whole set)")
+    q.add_argument("--iterations", type=int, default=256, help="iteration limit (default %(default)s)")
+    q.add_argument("--precision", choices=FRACTAL_PRECISIONS.names(), default="float32",
+                   help="float32, or float64 (dvec2; needs GL 4.0 or ARB_gpu_shader_fp64)")
+    q.add_argument("--parameter", type=float, nargs=2, metavar=("RE", "IM"), default=None,
+                   help="Julia's constant c (default -0.8 0.156)")
+    q.add_argument("--bands", action="store_true", help="colour by the integer iteration count, not smoothly")
+    q.add_argument("--size", type=_size, default=None, help="WxH in pixels (default 768x576)")
+    q.add_argument("--backend", choices=["gpu", "reference"], default="gpu")
+    q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None)
+    q.add_argument("--device", type=int, default=None)
+    q.set_defaults(run=cmd_fractal)
+
     q = sub.add_parser("doctor", help="print the GL backend, driver, version and limits")
     q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None)
     q.add_argument("--device", type=int, default=None)
@@ -210,12 +256,14 @@ def main(argv=None) -> int:
     from ..reference.scenefile import SceneFileError
 
     from .context import ContextError
+    from .fractal import PrecisionUnavailable
     from .programs import ShaderError
 
     args = parser().parse_args(argv)
     try:
         return args.run(args)
-    except (FileNotFoundError, MeshFileError, SceneFileError, ShaderError, ContextError, ValueError) as exc:
+    except (FileNotFoundError, MeshFileError, SceneFileError, ShaderError, ContextError, PrecisionUnavailable,
+            ValueError) as exc:
         print(f"shaderlab: error: {exc}", file=sys.stderr)
         return 2
 

@@ -17,7 +17,10 @@ transforms, lights and render defaults, in TOML.
                                  # "pcf2x2" | "pcf", shadow_pcf_size, shadow_bias, shadow_slope_bias
 
     [[mesh]]
-    file = "bunny.obj"           # relative to this file; or shape = "icosphere" | "cube" | "grid" | "fan"
+    file = "bunny.obj"           # relative to this file; or shape = "icosphere" | "cube" | "grid" | "fan" |
+                                 # "teapot" (level = 8) | "bezier_patch" (control_points = 4×4 nested [x, y, z]
+                                 # lists, degree <= 3 each way; level = 16) | "terrain" (diamond-square:
+                                 # levels = 6, roughness = 0.5, seed = 0, size = 2.0, height = 0.4)
     scale = 0.1                  # a number or [sx, sy, sz]
     rotate = [0.0, 30.0, 0.0]    # degrees about x, then y, then z
     translate = [0.0, 0.0, 0.0]
@@ -42,16 +45,29 @@ from __future__ import annotations
 import os
 import tomllib
 
-from . import shapes, texture, transforms
+from . import fractals, shapes, texture, transforms
+from .curves.patches import PatchMesh, bicubic_patch, teapot_patches
 from .data import DATA_DIR
 from .scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, SpotLight, Texture
 
 UV_MAPS = {"spherical": texture.spherical_uvs, "cylindrical": texture.cylindrical_uvs,
            "planar": lambda p: texture.planar_uvs(p, axis=2)}
 
-SHAPES = {"icosphere": shapes.icosphere, "cube": shapes.cube, "grid": shapes.grid, "fan": shapes.fan}
+def _teapot(level: int = 8):
+    return PatchMesh(patches=teapot_patches(), level=level)
+
+
+def _bezier_patch(control_points=None, level: int = 16):
+    return PatchMesh(patches=bicubic_patch(control_points), level=level)
+
+
+SHAPES = {"icosphere": shapes.icosphere, "cube": shapes.cube, "grid": shapes.grid, "fan": shapes.fan,
+          "teapot": _teapot, "bezier_patch": _bezier_patch, "terrain": fractals.terrain}
+"""Built-in shapes: each makes (positions, faces), or a Mesh (the patch shapes make
+PatchMeshes, which the GPU tessellates itself where it can)."""
 SHAPE_KEYS = {"icosphere": {"subdivisions", "radius"}, "cube": {"size"}, "grid": {"nx", "ny", "size"},
-              "fan": {"segments", "radius"}}
+              "fan": {"segments", "radius"}, "teapot": {"level"}, "bezier_patch": {"control_points", "level"},
+              "terrain": {"levels", "roughness", "seed", "size", "height"}}
 MESH_KEYS = {"file", "shape", "name", "scale", "rotate", "translate", "material", "uvs", "uv_scale"}
 TEXTURE_KEYS = {"file", "filter", "wrap", "lod_bias", "min_lod", "max_lod"}
 CAMERA_KEYS = {"eye", "target", "up", "fov_y", "near", "far"}
@@ -136,9 +152,13 @@ def load_scene(path, aspect: float | None = None):
                 if shape not in SHAPES:
                     raise SceneFileError(f"{where}: unknown shape {shape!r}; choose one of {sorted(SHAPES)}")
                 params = {key: entry.pop(key) for key in list(entry) if key in SHAPE_KEYS[shape]}
-                positions, faces = SHAPES[shape](**params)
-                mesh = Mesh(positions=positions, faces=faces, material=untextured, model=_model(entry),
-                            name=entry.get("name", shape))
+                made = SHAPES[shape](**params)
+                if isinstance(made, Mesh):
+                    mesh = made.with_(material=untextured, model=_model(entry), name=entry.get("name", shape))
+                else:
+                    positions, faces = made
+                    mesh = Mesh(positions=positions, faces=faces, material=untextured, model=_model(entry),
+                                name=entry.get("name", shape))
             uvs = UV_MAPS[generate](mesh.positions) if generate else mesh.uvs
             if uvs is not None and "uv_scale" in entry:
                 uvs = uvs * entry["uv_scale"]

@@ -35,7 +35,9 @@ def test_the_wheel_installs_exactly_one_top_level_package(tmp_path):
     for expected in ("shaderlab/__init__.py", "shaderlab/gl/render.py", "shaderlab/reference/render.py",
                      "shaderlab/reference/geometry/__init__.py", "shaderlab/shaders/phong.glsl",
                      "shaderlab/shaders/include/lighting.glsl", "shaderlab/reference/data/bunny.obj",
-                     "shaderlab/reference/data/demo.toml"):
+                     "shaderlab/reference/data/demo.toml", "shaderlab/reference/data/teapot.txt",
+                     "shaderlab/reference/curves/patches.py", "shaderlab/reference/fractals.py",
+                     "shaderlab/shaders/bezier_patch.glsl", "shaderlab/shaders/fractal.glsl"):
         assert expected in names, f"{expected} is not installed"
     entry = next(e for e in dist.entry_points if e.name == "shaderlab")
     assert entry.value == "shaderlab.gl.cli:main"

@@ -28,7 +28,7 @@ def test_minimal_scene_frames_itself(tmp_path):
 
 @pytest.mark.parametrize("text, message", [
     ('[[mesh]]\nshape = "cube"\ncolour = 1\n', r"\[\[mesh\]\] #1: unknown key colour"),
-    ('[[mesh]]\nshape = "teapot"\n', "unknown shape 'teapot'"),
+    ('[[mesh]]\nshape = "dodecahedron"\n', "unknown shape 'dodecahedron'"),
     ('[[mesh]]\nfile = "missing.obj"\n', "mesh file not found"),
     ('[[mesh]]\nshape = "cube"\n[[light]]\ntype = "area"\n', r"\[\[light\]\] #1: type must be"),
     ('[[mesh]]\nshape = "cube"\n[render]\nshading = "toon"\n', "RenderOptions.shading"),
