@@ -21,7 +21,7 @@ from shaderlab import reference
 from shaderlab.reference import shapes
 from shaderlab.reference.data import BUNNY
 from shaderlab.reference.geometry import loop_subdivide
-from shaderlab.reference.render import mvp_matrix
+from shaderlab.reference.pipeline import mvp_matrix
 from shaderlab.reference.scene import Camera, Mesh, RenderOptions, Scene
 
 

@@ -67,15 +67,18 @@ def bernstein3_derivative(t: np.ndarray) -> np.ndarray:
 
 
 def patch_columns(control: np.ndarray, bu: np.ndarray) -> np.ndarray:
-    """Σ_i B_i(u) P_ij for each j, left to right: control (N, 4, 4, 3) [i, j], bu (N, 4) -> (N, 4, 3)."""
-    b = bu[:, :, None, None]
-    return ((b[:, 0] * control[:, 0] + b[:, 1] * control[:, 1]) + b[:, 2] * control[:, 2]) + b[:, 3] * control[:, 3]
+    """Σ_i B_i(u) P_ij for each j, left to right: control (…, 4, 4, 3) [i, j], bu (…, 4)
+    -> (…, 4, 3) (the leading dimensions broadcast)."""
+    b = bu[..., :, None, None]
+    return ((b[..., 0, :, :] * control[..., 0, :, :] + b[..., 1, :, :] * control[..., 1, :, :])
+            + b[..., 2, :, :] * control[..., 2, :, :]) + b[..., 3, :, :] * control[..., 3, :, :]
 
 
 def patch_point(columns: np.ndarray, bv: np.ndarray) -> np.ndarray:
-    """Σ_j B_j(v) column_j, left to right: columns (N, 4, 3), bv (N, 4) -> (N, 3)."""
-    b = bv[:, :, None]
-    return ((b[:, 0] * columns[:, 0] + b[:, 1] * columns[:, 1]) + b[:, 2] * columns[:, 2]) + b[:, 3] * columns[:, 3]
+    """Σ_j B_j(v) column_j, left to right: columns (…, 4, 3), bv (…, 4) -> (…, 3)."""
+    b = bv[..., :, None]
+    return ((b[..., 0, :] * columns[..., 0, :] + b[..., 1, :] * columns[..., 1, :]) + b[..., 2, :] * columns[..., 2, :]) \
+        + b[..., 3, :] * columns[..., 3, :]
 
 
 def patch_derivatives(control: np.ndarray, u: np.ndarray, v: np.ndarray):
@@ -88,13 +91,13 @@ def patch_derivatives(control: np.ndarray, u: np.ndarray, v: np.ndarray):
 
 def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a × b written out: (a.y b.z − a.z b.y, a.z b.x − a.x b.z, a.x b.y − a.y b.x)."""
-    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
 def dot3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(a.x b.x + a.y b.y) + a.z b.z."""
-    return (a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]) + a[:, 2] * b[:, 2]
+    return (a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]) + a[..., 2] * b[..., 2]
 
 
 def degenerate_normal(su: np.ndarray, sv: np.ndarray, n: np.ndarray) -> np.ndarray:
@@ -103,11 +106,10 @@ def degenerate_normal(su: np.ndarray, sv: np.ndarray, n: np.ndarray) -> np.ndarr
     return (nn <= DEGENERATE * (su2 * sv2)) | (su2 <= DEGENERATE * sv2) | (sv2 <= DEGENERATE * su2)
 
 
-def patch_normal(control: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """The unit normal S_u × S_v / |S_u × S_v| at (u, v) (N,), float32, with the nudge
-    where it is degenerate, and (0, 0, 1) where even that leaves nothing (a patch that is
-    a single point)."""
-    su, sv = patch_derivatives(control, u, v)
+def unit_normal(su: np.ndarray, sv: np.ndarray, control: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """S_u × S_v / |S_u × S_v| (N, 3) float32 from the derivatives at (u, v) (N,), with the
+    nudge where the normal is degenerate (control (N, 4, 4, 3) is needed only there), and
+    (0, 0, 1) where even that leaves nothing (a patch that is a single point)."""
     n = cross3(su, sv)
     bad = degenerate_normal(su, sv, n)
     if bad.any():
@@ -119,6 +121,11 @@ def patch_normal(control: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarra
         unit = n / np.sqrt(nn)[:, None]
     unit[nn == 0] = (0, 0, 1)
     return unit
+
+
+def patch_normal(control: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The unit normal at (u, v) (N,) of the patches control (N, 4, 4, 3), float32."""
+    return unit_normal(*patch_derivatives(control, u, v), control, u, v)
 
 
 @dataclass(frozen=True)
@@ -144,19 +151,35 @@ def grid_faces(patches: int, level: int) -> np.ndarray:
 
 
 def tessellate(patches, level: int) -> Tessellation:
-    """Evaluate every patch (P, 4, 4, 3) over the (level + 1)² grid, as the GPU does."""
+    """Evaluate every patch (P, 4, 4, 3) over the (level + 1)² grid, as the GPU does: the
+    same elementwise operations, broadcast over (patch, v, u) instead of one point at a time."""
     control = check_patches(patches)
     level = check_level(level)
     t = grid_parameters(level)
-    side = level + 1
-    P = len(control)
+    side, P = level + 1, len(control)
+    b, db = bernstein3(t), bernstein3_derivative(t)              # (side, 4): rows for u and for v alike
+    grid = control[:, None]                                      # (P, 1, 4, 4, 3)
+    columns, d_columns = patch_columns(grid, b[None]), patch_columns(grid, db[None])   # (P, side (u), 4, 3)
+    at = (slice(None), None, slice(None))                        # columns for every v: (P, 1, side (u), 4, 3)
+    positions = patch_point(columns[at], b[None, :, None])      # (P, side (v), side (u), 3)
+    su = patch_point(d_columns[at], b[None, :, None])
+    sv = patch_point(columns[at], db[None, :, None])
     # vertex k = p·side² + j·side + i  ->  u = t[i], v = t[j]
     u = np.tile(t, P * side)
     v = np.tile(np.repeat(t, side), P)
-    per_vertex = np.repeat(control, side * side, axis=0)
-    positions = patch_point(patch_columns(per_vertex, bernstein3(u)), bernstein3(v))
-    normals = patch_normal(per_vertex, u, v)
-    return Tessellation(positions, normals, np.stack([u, v], axis=1), grid_faces(P, level))
+    normals = unit_normal(su.reshape(-1, 3), sv.reshape(-1, 3), _PerVertex(control, side * side), u, v)
+    return Tessellation(positions.reshape(-1, 3), normals, np.stack([u, v], axis=1), grid_faces(P, level))
+
+
+class _PerVertex:
+    """control[k] of vertex k without repeating every patch (side²) times in memory: only
+    the few degenerate vertices are ever looked up."""
+
+    def __init__(self, control: np.ndarray, per_patch: int):
+        self.control, self.per_patch = control, per_patch
+
+    def __getitem__(self, mask: np.ndarray) -> np.ndarray:
+        return self.control[np.flatnonzero(mask) // self.per_patch]
 
 
 def check_patches(patches) -> np.ndarray:
@@ -167,9 +190,11 @@ def check_patches(patches) -> np.ndarray:
     if a.ndim != 4 or a.shape[1:] != (4, 4, 3) or len(a) == 0:
         raise ValueError(f"patches must have shape (P, 4, 4, 3): bicubic Bézier control points [patch, i (u), "
                          f"j (v), xyz]; got {np.shape(patches)} (surfaces.to_bicubic converts lower degrees)")
-    if not np.all(np.isfinite(a.astype(np.float64))):
-        raise ValueError("patch control points must be finite")
-    return np.ascontiguousarray(a, dtype=F)
+    with np.errstate(over="ignore", invalid="ignore"):
+        a = np.ascontiguousarray(a, dtype=F)
+    if not np.all(np.isfinite(a)):
+        raise ValueError("patch control points must be finite and within float32's range")
+    return a
 
 
 def check_level(level) -> int:
