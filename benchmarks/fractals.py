@@ -61,25 +61,26 @@ def pictures(renderer, directory):
     from PIL import Image
 
     os.makedirs(directory, exist_ok=True)
-    m = render_fractal(renderer, FractalView(center=(-0.7453, 0.1127), zoom=60.0, width=480, height=360,
+    m = render_fractal(renderer, FractalView(center=(-0.7453, 0.1127), zoom=60.0, width=360, height=270,
                                              iterations=512, profile=renderer.profile))
-    j = render_fractal(renderer, FractalView(kind="julia", width=480, height=360, iterations=256,
+    j = render_fractal(renderer, FractalView(kind="julia", width=360, height=270, iterations=256,
                                              profile=renderer.profile))
-    whole = render_fractal(renderer, FractalView(width=480, height=360, profile=renderer.profile))
-    gap = np.full((360, 4, 4), 255, np.uint8)
-    Image.fromarray(np.concatenate([whole.color, gap, m.color, gap, j.color], axis=1)).save(
-        os.path.join(directory, "fractals.png"))
+    whole = render_fractal(renderer, FractalView(width=360, height=270, profile=renderer.profile))
+    gap = np.full((270, 4, 4), 255, np.uint8)
+    Image.fromarray(np.concatenate([whole.color, gap, m.color, gap, j.color], axis=1)[..., :3]).save(
+        os.path.join(directory, "fractals.png"), optimize=True)
     rows = []
     for precision in ("float32", "float64"):
         row = []
         for zoom in (1e4, 1e6, 1e7):
-            view = FractalView(center=DEEP, zoom=zoom, width=320, height=240, iterations=2000, precision=precision,
+            view = FractalView(center=DEEP, zoom=zoom, width=256, height=192, iterations=2000, precision=precision,
                                profile=renderer.profile)
             row.append(render_fractal(renderer, view).color)
-            row.append(np.full((240, 4, 4), 255, np.uint8))
+            row.append(np.full((192, 4, 4), 255, np.uint8))
         rows.append(np.concatenate(row[:-1], axis=1))
         rows.append(np.full((4, rows[-1].shape[1], 4), 255, np.uint8))
-    Image.fromarray(np.concatenate(rows[:-1], axis=0)).save(os.path.join(directory, "fractal_precision.png"))
+    Image.fromarray(np.concatenate(rows[:-1], axis=0)[..., :3]).save(os.path.join(directory, "fractal_precision.png"),
+                                                                      optimize=True)
     print(f"\nwrote {directory}/fractals.png and {directory}/fractal_precision.png")
 
 
