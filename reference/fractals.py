@@ -25,6 +25,7 @@ triangle mesh of a height field.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -116,8 +117,6 @@ class FractalView:
         return FRACTALS[self.kind].extent / (self.zoom * self.height)
 
     def with_(self, **changes) -> "FractalView":
-        import dataclasses
-
         return dataclasses.replace(self, **changes)
 
 

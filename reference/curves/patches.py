@@ -203,9 +203,6 @@ def check_level(level) -> int:
     return int(level)
 
 
-_UNSET = None
-
-
 @dataclass(frozen=True, eq=False)
 class PatchMesh(Mesh):
     """A Mesh made of bicubic Bézier patches, tessellated at `level`: its positions,
@@ -218,9 +215,9 @@ class PatchMesh(Mesh):
     The vertices follow from the patches: passing other positions, faces, normals or uvs
     is an error (convert with .as_mesh() to edit them)."""
 
-    positions: np.ndarray = _UNSET
-    faces: np.ndarray = _UNSET
-    patches: np.ndarray = _UNSET
+    positions: np.ndarray = None      # computed from the patches
+    faces: np.ndarray = None
+    patches: np.ndarray = None
     level: int = 8
     name: str = "patches"
 
