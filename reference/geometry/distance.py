@@ -7,7 +7,7 @@ from scipy.spatial import cKDTree
 
 from .mesh import validate_mesh
 
-__all__ = ["closest_point_on_triangles", "point_triangle_distance", "closest_point_on_mesh"]
+__all__ = ["closest_point_on_triangles", "point_triangle_distance", "closest_point_on_mesh", "ClosestPoints"]
 
 
 def _dot(a, b):
@@ -19,7 +19,8 @@ def closest_point_on_triangles(points, a, b, c):
 
     Ericson, *Real-Time Collision Detection*, 5.1.5: classify the point into
     the Voronoi regions of the vertices, edges and face of the triangle, in
-    that order; the first region that applies gives the answer.
+    that order; the first region that applies gives the answer, computed only
+    for the points in that region.
     """
     p = np.asarray(points, dtype=np.float64)
     ab, ac, ap = b - a, c - a, p - a
@@ -28,42 +29,39 @@ def closest_point_on_triangles(points, a, b, c):
     d3, d4 = _dot(ab, bp), _dot(ac, bp)
     cp = p - c
     d5, d6 = _dot(ab, cp), _dot(ac, cp)
+    va, vb, vc = d3 * d6 - d5 * d4, d5 * d2 - d1 * d6, d1 * d4 - d3 * d2
+    regions = (
+        (d1 <= 0) & (d2 <= 0),                          # vertex A
+        (d3 >= 0) & (d4 <= d3),                         # vertex B
+        (d6 >= 0) & (d5 <= d6),                         # vertex C
+        (vc <= 0) & (d1 >= 0) & (d3 <= 0),              # edge AB
+        (vb <= 0) & (d2 >= 0) & (d6 <= 0),              # edge AC
+        (va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0),    # edge BC
+    )
+    region = np.select(regions, np.arange(len(regions)), len(regions))   # the first that applies; 6: the face
 
     result = np.empty_like(p)
-    done = np.zeros(len(p), dtype=bool)
-
-    def assign(mask, value):
-        sel = mask & ~done
-        result[sel] = value[sel] if np.ndim(value) == 2 else value
-        done[sel] = True
-
     with np.errstate(divide="ignore", invalid="ignore"):
-        assign((d1 <= 0) & (d2 <= 0), a)  # vertex region A
-        assign((d3 >= 0) & (d4 <= d3), b)  # vertex region B
-        assign((d6 >= 0) & (d5 <= d6), c)  # vertex region C
-        vc = d1 * d4 - d3 * d2
-        t_ab = d1 / (d1 - d3)
-        assign((vc <= 0) & (d1 >= 0) & (d3 <= 0), a + t_ab[:, None] * ab)  # edge AB
-        vb = d5 * d2 - d1 * d6
-        t_ac = d2 / (d2 - d6)
-        assign((vb <= 0) & (d2 >= 0) & (d6 <= 0), a + t_ac[:, None] * ac)  # edge AC
-        va = d3 * d6 - d5 * d4
-        t_bc = (d4 - d3) / ((d4 - d3) + (d5 - d6))
-        assign((va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0), b + t_bc[:, None] * (c - b))  # edge BC
-        # face region: barycentric (u, v, w) = (va, vb, vc) / (va + vb + vc)
-        denom = va + vb + vc
-        v = vb / denom
-        w = vc / denom
-        face = a + v[:, None] * ab + w[:, None] * ac
-    rest = ~done
-    if rest.any():
-        result[rest] = face[rest]
-        # degenerate (zero-area) triangles fall through with denom == 0: use the nearest vertex
-        bad = rest & ~np.isfinite(result).all(axis=1)
-        if bad.any():
-            candidates = np.stack([a[bad], b[bad], c[bad]], axis=1)
-            d = np.linalg.norm(candidates - p[bad, None], axis=2)
-            result[bad] = candidates[np.arange(bad.sum()), d.argmin(axis=1)]
+        for k, value in enumerate((
+            lambda s: a[s],
+            lambda s: b[s],
+            lambda s: c[s],
+            lambda s: a[s] + (d1[s] / (d1[s] - d3[s]))[:, None] * ab[s],
+            lambda s: a[s] + (d2[s] / (d2[s] - d6[s]))[:, None] * ac[s],
+            lambda s: b[s] + ((d4[s] - d3[s]) / ((d4[s] - d3[s]) + (d5[s] - d6[s])))[:, None] * (c[s] - b[s]),
+            # the face: barycentric (u, v, w) = (va, vb, vc) / (va + vb + vc)
+            lambda s: (a[s] + (vb[s] / (va[s] + vb[s] + vc[s]))[:, None] * ab[s]
+                       + (vc[s] / (va[s] + vb[s] + vc[s]))[:, None] * ac[s]),
+        )):
+            s = np.flatnonzero(region == k)
+            if len(s):
+                result[s] = value(s)
+    # degenerate (zero-area) triangles fall through with denom == 0: use the nearest vertex
+    bad = (region == len(regions)) & ~np.isfinite(result).all(axis=1)
+    if bad.any():
+        candidates = np.stack([a[bad], b[bad], c[bad]], axis=1)
+        d = np.linalg.norm(candidates - p[bad, None], axis=2)
+        result[bad] = candidates[np.arange(bad.sum()), d.argmin(axis=1)]
     return result
 
 
@@ -112,59 +110,85 @@ def _cover_points(a, b, c):
     return np.vstack(points), np.concatenate(owners), r_cover
 
 
-def closest_point_on_mesh(vertices, faces, points, k_start=16, batch_size=200000):
-    """Exact closest points on a triangle mesh.
+class ClosestPoints:
+    """Exact closest points on one triangle mesh, for any number of queries.
 
     Every triangle is represented by one or more points on it such that the
     whole triangle lies within ``r_cover`` of them (large triangles are split,
-    see :func:`_cover_points`).  Candidate triangles for a query point are the
-    owners of its ``k`` nearest representative points (scipy cKDTree); the
-    exact point-to-triangle distance is computed for each candidate.  The
-    answer is certified exact when the best candidate distance ``d`` satisfies
-    ``d <= d_k - r_cover`` (``d_k``: distance to the k-th representative),
-    because every other triangle is at least that far away.  Uncertified
-    points are retried with 4x more candidates, ending with all triangles.
-
-    Returns ``(distances, closest_points, face_index)``.
+    see :func:`_cover_points`), and the points go into a kd-tree (scipy
+    cKDTree), built once here.  Candidate triangles for a query point are the
+    owners of its ``k`` nearest representative points; the exact
+    point-to-triangle distance is computed once for each distinct candidate.
+    The answer is certified exact when the best candidate distance ``d``
+    satisfies ``d <= d_k - r_cover`` (``d_k``: distance to the k-th
+    representative), because every other triangle is at least that far away.
+    Uncertified points are retried with 4x more candidates, ending with all
+    triangles.
     """
-    v, f = validate_mesh(vertices, faces)
-    p = np.asarray(points, dtype=np.float64)
-    if p.ndim != 2 or p.shape[1] != 3:
-        raise ValueError(f"points must have shape (M, 3), got {p.shape}")
-    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    cover, owner, r_cover = _cover_points(a, b, c)
-    tree = cKDTree(cover)
-    n_faces, n_cover = len(f), len(cover)
 
-    distance = np.full(len(p), np.inf)
-    closest = np.zeros_like(p)
-    face_index = np.full(len(p), -1, dtype=np.int64)
-    todo = np.arange(len(p))
-    k = min(k_start, n_cover)
-    while len(todo):
-        exhaustive = k >= n_cover
-        step = max(1, batch_size // k)
-        still = []
-        for start in range(0, len(todo), step):
-            idx = todo[start : start + step]
-            if exhaustive:  # every triangle is a candidate
-                cand = np.broadcast_to(np.arange(n_faces), (len(idx), n_faces))
-                dk = np.full((len(idx), 1), np.inf)
-            else:
-                dk, nearest = tree.query(p[idx], k=k)
-                dk, cand = dk.reshape(len(idx), -1), owner[nearest.reshape(len(idx), -1)]
-            rep = np.repeat(idx, cand.shape[1])
-            flat = cand.reshape(-1)
-            q = closest_point_on_triangles(p[rep], a[flat], b[flat], c[flat])
-            d = np.linalg.norm(p[rep] - q, axis=1).reshape(len(idx), -1)
-            best = d.argmin(axis=1)
-            rows = np.arange(len(idx))
-            distance[idx] = d[rows, best]
-            closest[idx] = q.reshape(len(idx), -1, 3)[rows, best]
-            face_index[idx] = cand[rows, best]
-            if not exhaustive:
-                certified = d[rows, best] <= dk[:, -1] - r_cover
-                still.append(idx[~certified])
-        todo = np.concatenate(still) if still else np.zeros(0, dtype=np.int64)
-        k = min(4 * k, n_cover)
-    return distance, closest, face_index
+    def __init__(self, vertices, faces):
+        v, f = validate_mesh(vertices, faces)
+        self.a, self.b, self.c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+        cover, self.owner, self.r_cover = _cover_points(self.a, self.b, self.c)
+        self.tree = cKDTree(cover)
+        self.n_faces, self.n_cover = len(f), len(cover)
+
+    def query(self, points, k_start=16, batch_size=32768):
+        """``(distances, closest_points, face_index)`` of each point (M, 3)."""
+        p = np.asarray(points, dtype=np.float64)
+        if p.ndim != 2 or p.shape[1] != 3:
+            raise ValueError(f"points must have shape (M, 3), got {p.shape}")
+        distance = np.full(len(p), np.inf)
+        closest = np.zeros_like(p)
+        face_index = np.full(len(p), -1, dtype=np.int64)
+        todo = np.arange(len(p))
+        k = min(k_start, self.n_cover)
+        while len(todo):
+            exhaustive = k >= self.n_cover
+            step = max(1, batch_size // k)
+            still = []
+            for start in range(0, len(todo), step):
+                idx = todo[start : start + step]
+                if exhaustive:  # every triangle is a candidate
+                    cand = np.broadcast_to(np.arange(self.n_faces), (len(idx), self.n_faces))
+                    dk = np.full((len(idx), 1), np.inf)
+                else:
+                    dk, nearest = self.tree.query(p[idx], k=k)
+                    dk, cand = dk.reshape(len(idx), -1), self.owner[nearest.reshape(len(idx), -1)]
+                d, q = self._candidates(p, idx, cand)
+                best = d.argmin(axis=1)
+                rows = np.arange(len(idx))
+                distance[idx] = d[rows, best]
+                closest[idx] = q[rows, best]
+                face_index[idx] = cand[rows, best]
+                if not exhaustive:
+                    certified = d[rows, best] <= dk[:, -1] - self.r_cover
+                    still.append(idx[~certified])
+            todo = np.concatenate(still) if still else np.zeros(0, dtype=np.int64)
+            k = min(4 * k, self.n_cover)
+        return distance, closest, face_index
+
+    def _candidates(self, p, idx, cand):
+        """Distances (B, k) and closest points (B, k, 3) of points p[idx] to their candidate
+        triangles, each distinct (point, triangle) pair computed once; a repeat keeps
+        distance inf, so the first occurrence wins ties as before."""
+        order = np.argsort(cand, axis=1, kind="stable")
+        ranked = np.take_along_axis(cand, order, axis=1)
+        first = np.ones(cand.shape, bool)
+        first[:, 1:] = ranked[:, 1:] != ranked[:, :-1]
+        np.put_along_axis(first, order, first.copy(), axis=1)
+        row, col = np.nonzero(first)
+        flat = cand[row, col]
+        pr = p[idx[row]]
+        q = np.zeros(cand.shape + (3,))
+        q[row, col] = closest_point_on_triangles(pr, self.a[flat], self.b[flat], self.c[flat])
+        d = np.full(cand.shape, np.inf)
+        d[row, col] = np.linalg.norm(pr - q[row, col], axis=1)
+        return d, q
+
+
+def closest_point_on_mesh(vertices, faces, points, k_start=16, batch_size=32768):
+    """Exact closest points on a triangle mesh: ``(distances, closest_points,
+    face_index)``.  One query of a :class:`ClosestPoints` index; build the index
+    once to query the same mesh repeatedly."""
+    return ClosestPoints(vertices, faces).query(points, k_start, batch_size)

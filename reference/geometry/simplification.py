@@ -57,7 +57,7 @@ import numpy as np
 import scipy.sparse as sparse
 from scipy.sparse.linalg import splu
 
-from .distance import closest_point_on_mesh
+from .distance import ClosestPoints, closest_point_on_mesh
 from .mesh import (
     boundary_vertices,
     check_manifold,
@@ -368,9 +368,10 @@ def _cross(v, f):
     return np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
 
 
-def _input_normal_ok(v0, f0, n0, v, f, faces):
-    """For the given faces of (v, f): normal agrees with the input face nearest its centroid."""
-    _, _, nearest = closest_point_on_mesh(v0, f0, v[f[faces]].mean(axis=1))
+def _input_normal_ok(on_input, n0, v, f, faces):
+    """For the given faces of (v, f): normal agrees with the input face nearest its centroid
+    (`on_input`: the ClosestPoints index of the input)."""
+    _, _, nearest = on_input.query(v[f[faces]].mean(axis=1))
     return np.einsum("ij,ij->i", _cross(v, f[faces]), n0[nearest]) > 0
 
 
@@ -398,15 +399,16 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
     """
     n = len(v)
     n_input = _cross(v0, f0)
+    on_input = ClosestPoints(v0, f0)        # the input never moves: one index for every query
     forward = v0[np.unique(f0)]
     m = len(forward)
     # faces already at odds with the input normal (rare) are exempt from that check
-    was_ok = _input_normal_ok(v0, f0, n_input, v, f, np.arange(len(f)))
+    was_ok = _input_normal_ok(on_input, n_input, v, f, np.arange(len(f)))
     for _ in range(iterations):
         d_fwd, closest, face = closest_point_on_mesh(v, f, forward)
         w_fwd = _barycentric(closest, v[f[face, 0]], v[f[face, 1]], v[f[face, 2]])
         back = np.vstack([v, np.einsum("kj,fjd->fkd", _BACK_POINTS, v[f]).reshape(-1, 3)])
-        d_back, target_back, _ = closest_point_on_mesh(v0, f0, back)
+        d_back, target_back, _ = on_input.query(back)
         k = len(_BACK_POINTS)
         rows = np.concatenate([np.repeat(np.arange(m), 3), m + np.arange(n),
                                m + n + np.repeat(np.arange(len(f) * k), 3)])
@@ -433,7 +435,7 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
             bad = ~(turn > min_normal_dot * len_old * np.linalg.norm(n_new, axis=1))
             moved = np.flatnonzero(~bad & was_ok & (x[f] != v[f]).any(axis=(1, 2)))
             if len(moved):
-                bad[moved[~_input_normal_ok(v0, f0, n_input, x, f, moved)]] = True
+                bad[moved[~_input_normal_ok(on_input, n_input, x, f, moved)]] = True
             if not bad.any():
                 break
             corners = f[bad].ravel()
