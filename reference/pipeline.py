@@ -66,33 +66,43 @@ def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
 @dataclass
 class Rasterized:
     """Everything the pipeline knows after the z-buffer (arrays over pixels are
-    row-major with row 0 at the bottom, as in GL window space)."""
+    row-major with row 0 at the bottom, as in GL window space): the z-buffer, the
+    rasterized triangle visible at each pixel (an index into `triangles`, −1 where
+    none) and the ambiguity mask."""
 
     geometry: Geometry
     triangles: raster.Triangles
-    fragments: raster.Fragments
-    depth: np.ndarray
     zbuffer: raster.DepthBuffer
+    visible: np.ndarray
     ambiguous: np.ndarray
 
     def visible_triangle(self) -> np.ndarray:
         """Scene triangle id of the visible fragment of each pixel, −1 where none."""
-        w = self.zbuffer.winner
-        ids = np.full(len(w), -1, dtype=np.int64)
-        hit = w >= 0
-        ids[hit] = self.geometry.source[self.triangles.order[self.fragments.t[w[hit]]]]
+        ids = np.full(len(self.visible), -1, dtype=np.int64)
+        hit = self.visible >= 0
+        ids[hit] = self.geometry.source[self.triangles.order[self.visible[hit]]]
         return ids
 
 
 def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
+    """Vertex stage, clipping, setup, then fragments in batches through depth
+    interpolation and the z-buffer, so that memory follows the pixels, not the overdraw."""
     geometry = vertex_stage(scene, options)
     tris = raster.setup_triangles(geometry.window, options.cull_back_faces)
     W, H = options.width, options.height
-    frags = raster.rasterize(tris, W, H, options.traversal)
-    depth = raster.fragment_depth(tris, frags, conventions.get_profile(options.profile).depth_interpolation)
-    zbuffer = raster.depth_test(frags, depth, tris.order[frags.t], W, H)
-    ambiguous = raster.ambiguity(frags, depth, zbuffer, W, H)
-    return Rasterized(geometry, tris, frags, depth, zbuffer, ambiguous)
+    method = conventions.get_profile(options.profile).depth_interpolation
+    zbuffer = raster.DepthBuffer.cleared(W, H)
+    rivals = []
+    for frags in raster.fragment_batches(tris, W, H, options.traversal):
+        depth = raster.fragment_depth(tris, frags, method)
+        order = tris.order[frags.t]
+        zbuffer.test(frags, depth, order, W)
+        rivals.append(raster.Rivals.of(frags, depth, order, zbuffer, W))
+    ambiguous = raster.ambiguity(raster.Rivals.concatenate(rivals), zbuffer, W, H)
+    drawn = zbuffer.order
+    visible = np.full(W * H, -1, dtype=np.int64)
+    visible[drawn >= 0] = np.searchsorted(tris.order, drawn[drawn >= 0])   # order is increasing
+    return Rasterized(geometry, tris, zbuffer, visible, ambiguous)
 
 
 def to_image(flat: np.ndarray, options: RenderOptions) -> np.ndarray:

@@ -16,8 +16,13 @@ from .conventions import (DEPTH_AMBIGUITY_UNITS, DEPTH_CLEAR, DEPTH_MAX,
                           EDGE_AMBIGUITY_SUBPIXELS, PIXEL_CENTER, SUBPIXEL)
 from .registry import TRAVERSALS, Traversal
 
-MAX_CANDIDATES = 1 << 20
-"""Pixels tested at once by the bounding-box traversal: bounds its memory (~100 MB)."""
+MAX_CANDIDATES = 1 << 18
+"""Pixels tested at once by the bounding-box traversal: bounds its memory (~25 MB) and keeps
+each batch's arrays in cache."""
+
+BATCH = 1 << 18
+"""Fragments that travel through depth interpolation and the z-buffer at once: the frame's
+memory is its per-pixel buffers plus one batch, whatever the size and the overdraw."""
 
 TILE = 32
 """Large bounding boxes are cut into tiles of at most TILE × TILE pixels."""
@@ -68,6 +73,8 @@ class Triangles:
     order (T,): each triangle's index in the list given to `setup_triangles`, its place in
     the draw order. slots (T, 3): which input vertex each corner is (corners 1 and 2 swap
     for clockwise input). front (T,): counter-clockwise in window space as given.
+    edge_length (T, 3): |(A_k, B_k)|, so that E_k / edge_length_k is the distance to edge k
+    in subpixels.
     """
 
     x: np.ndarray
@@ -80,6 +87,7 @@ class Triangles:
     order: np.ndarray
     slots: np.ndarray
     front: np.ndarray
+    edge_length: np.ndarray
 
     def __len__(self):
         return len(self.order)
@@ -112,27 +120,28 @@ def setup_triangles(window: np.ndarray, cull_back_faces: bool = False) -> Triang
     order = np.flatnonzero(keep)
     x, y, front = x[keep], y[keep], front[keep]
     window = window[keep].astype(np.float32)
-    slots = np.tile(np.arange(3), (len(order), 1))
-    back = ~front
-    for a in (x, y, window, slots):       # clockwise: swap corners 1 and 2
-        a[back, 1], a[back, 2] = a[back, 2].copy(), a[back, 1].copy()
+    slots = np.where(front[:, None], [0, 1, 2], [0, 2, 1])     # clockwise: swap corners 1 and 2
+    x, y = np.take_along_axis(x, slots, axis=1), np.take_along_axis(y, slots, axis=1)
+    window = np.take_along_axis(window, slots[..., None], axis=1)
 
     nxt, nxt2 = [1, 2, 0], [2, 0, 1]
     xa, ya, xb, yb = x[:, nxt], y[:, nxt], x[:, nxt2], y[:, nxt2]   # edge k: a → b
     A, B = -(yb - ya), xb - xa
     C = -(A * xa + B * ya)
     bias = (~edge_owned(xb - xa, yb - ya)).astype(np.int64)
-    return Triangles(x=x, y=y, A=A, B=B, C=C, bias=bias, window=window, order=order, slots=slots, front=front)
+    return Triangles(x=x, y=y, A=A, B=B, C=C, bias=bias, window=window, order=order, slots=slots, front=front,
+                     edge_length=np.hypot(A, B))
 
 
 def pixel_bounds(tris: Triangles, width: int, height: int, margin: float = 0.0):
     """Inclusive pixel index ranges (i0, i1, j0, j1) whose centres can lie within `margin`
     subpixels of each triangle, clamped to the viewport (empty where i0 > i1)."""
     m = int(np.ceil(margin))
-    i0 = np.maximum(-((-(tris.x.min(axis=1) - m)) // SUBPIXEL), 0)   # ceil division
-    i1 = np.minimum((tris.x.max(axis=1) + m) // SUBPIXEL, width - 1)
-    j0 = np.maximum(-((-(tris.y.min(axis=1) - m)) // SUBPIXEL), 0)
-    j1 = np.minimum((tris.y.max(axis=1) + m) // SUBPIXEL, height - 1)
+    x, y = tris.x.T, tris.y.T
+    i0 = np.maximum(-((-(np.minimum(np.minimum(x[0], x[1]), x[2]) - m)) // SUBPIXEL), 0)   # ceil division
+    i1 = np.minimum((np.maximum(np.maximum(x[0], x[1]), x[2]) + m) // SUBPIXEL, width - 1)
+    j0 = np.maximum(-((-(np.minimum(np.minimum(y[0], y[1]), y[2]) - m)) // SUBPIXEL), 0)
+    j1 = np.minimum((np.maximum(np.maximum(y[0], y[1]), y[2]) + m) // SUBPIXEL, height - 1)
     return i0, i1, j0, j1
 
 
@@ -150,12 +159,20 @@ class Fragments:
     def __len__(self):
         return len(self.t)
 
+    def select(self, which) -> "Fragments":
+        return Fragments(*(getattr(self, f)[which] for f in ("t", "i", "j", "covered", "near_edge")))
+
+    def slice(self, start: int, stop: int) -> "Fragments":
+        return self.select(slice(start, stop))
+
     @staticmethod
     def concatenate(parts) -> "Fragments":
         parts = list(parts)
         if not parts:
             z = np.zeros(0, np.int64)
             return Fragments(z, z, z, z.astype(bool), z.astype(bool))
+        if len(parts) == 1:
+            return parts[0]
         return Fragments(*(np.concatenate([getattr(p, f) for p in parts])
                            for f in ("t", "i", "j", "covered", "near_edge")))
 
@@ -170,7 +187,7 @@ def classify(tris: Triangles, t, i, j, band: float):
     covered = np.all(e - tris.bias[t] >= 0, axis=-1)
     if band <= 0:
         return covered, np.zeros_like(covered), covered
-    dist = e / np.hypot(tris.A[t], tris.B[t])        # signed distance to each edge, in subpixels
+    dist = e / tris.edge_length[t]                  # signed distance to each edge, in subpixels
     within = np.all(dist > -band, axis=-1)
     near = within & np.any(np.abs(dist) < band, axis=-1)
     return covered, near, within | covered
@@ -178,10 +195,20 @@ def classify(tris: Triangles, t, i, j, band: float):
 
 def traverse_bounding_box(tris: Triangles, width: int, height: int, band: float = 0.0) -> Fragments:
     """Test every pixel centre in each triangle's bounding box against its three edges.
+    With band > 0 the fragments also include pixels whose centres lie within `band`
+    subpixels outside the triangle (covered = False). All fragments at once; see
+    `bounding_box_batches` for the same fragments in batches."""
+    return Fragments.concatenate(bounding_box_batches(tris, width, height, band))
 
-    Vectorised over batches of tiles of the same padded size, at most MAX_CANDIDATES
-    pixels at a time. With band > 0 the fragments also include pixels whose centres lie
-    within `band` subpixels outside the triangle (covered = False)."""
+
+def bounding_box_batches(tris: Triangles, width: int, height: int, band: float = 0.0):
+    """The bounding-box traversal, as batches of Fragments.
+
+    Large bounding boxes are cut into tiles of at most TILE × TILE pixels; tiles of the same
+    padded (power-of-two) size are tested together, at most MAX_CANDIDATES pixels at a time.
+    E is linear, so across a tile whose lower-left pixel is (x0, y0) it steps by A·256 per
+    pixel in x and B·256 in y: E(x0 + di, y0 + dj) = E(x0, y0) + A·256·di + B·256·dj, in
+    integers, exactly the value `edge_values` gives at that centre."""
     i0, i1, j0, j1 = pixel_bounds(tris, width, height, band)
     nx = np.maximum(i1 - i0 + 1, 0)
     ny = np.maximum(j1 - j0 + 1, 0)
@@ -196,20 +223,29 @@ def traverse_bounding_box(tris: Triangles, width: int, height: int, band: float 
     pad_w = 1 << np.ceil(np.log2(np.maximum(w, 1))).astype(np.int64)
     pad_h = 1 << np.ceil(np.log2(np.maximum(h, 1))).astype(np.int64)
 
-    parts = []
     for bucket in np.unique(pad_w * 4096 + pad_h):
         pw, ph = int(bucket // 4096), int(bucket % 4096)
         members = np.flatnonzero((pad_w == pw) & (pad_h == ph))
         per_batch = max(MAX_CANDIDATES // (pw * ph), 1)
+        di, dj = np.arange(pw), np.arange(ph)[:, None]
         for start in range(0, len(members), per_batch):
             m = members[start:start + per_batch]
-            di, dj = np.meshgrid(np.arange(pw), np.arange(ph))
-            valid = (di[None] < w[m, None, None]) & (dj[None] < h[m, None, None])
-            n, yy, xx = np.nonzero(valid)
-            ft, fi, fj = t[m][n], x0[m][n] + xx, y0[m][n] + yy
-            covered, near, keep = classify(tris, ft, fi, fj, band)
-            parts.append(Fragments(ft[keep], fi[keep], fj[keep], covered[keep], near[keep]))
-    return Fragments.concatenate(parts)
+            tm, xm, ym = t[m], x0[m], y0[m]
+            A, B = tris.A[tm].T[..., None, None], tris.B[tm].T[..., None, None]        # (3, M, 1, 1)
+            corner = tris.edge_values(tm, xm, ym).T[..., None, None]                  # E at (x0, y0)
+            e = corner + A * (SUBPIXEL * di) + B * (SUBPIXEL * dj)                     # (3, M, ph, pw)
+            inside = (di < w[m, None, None]) & (dj < h[m, None, None])
+            bias = tris.bias[tm].T[..., None, None]
+            covered = (e[0] >= bias[0]) & (e[1] >= bias[1]) & (e[2] >= bias[2])
+            if band > 0:
+                dist = e / tris.edge_length[tm].T[..., None, None]   # signed distance to each edge, in subpixels
+                within = (dist[0] > -band) & (dist[1] > -band) & (dist[2] > -band)
+                near = within & ((np.abs(dist[0]) < band) | (np.abs(dist[1]) < band) | (np.abs(dist[2]) < band))
+                keep = inside & (within | covered)
+            else:
+                near, keep = np.zeros_like(covered), inside & covered
+            n, yy, xx = np.nonzero(keep)
+            yield Fragments(tm[n], xm[n] + xx, ym[n] + yy, covered[n, yy, xx], near[n, yy, xx])
 
 
 # --- Traversal 2: scanline ----------------------------------------------------------------------
@@ -293,15 +329,37 @@ def rasterize(tris: Triangles, width: int, height: int, traversal: str = "bbox",
               band: float = EDGE_AMBIGUITY_SUBPIXELS) -> Fragments:
     """Covered fragments from the chosen traversal, plus (with band > 0) the uncovered
     fragments within `band` subpixels of an edge, which the ambiguity mask needs."""
+    return Fragments.concatenate(fragment_batches(tris, width, height, traversal, band))
+
+
+def fragment_batches(tris: Triangles, width: int, height: int, traversal: str = "bbox",
+                     band: float = EDGE_AMBIGUITY_SUBPIXELS):
+    """The fragments of `rasterize`, in batches of at most about BATCH (the bounding-box
+    traversal streams its tiles; the others are cut into batches after traversal)."""
     if traversal == "bbox":   # finds the band's fragments in the same pass
-        return traverse_bounding_box(tris, width, height, band)
+        yield from _rebatch(bounding_box_batches(tris, width, height, band))
+        return
     covered = TRAVERSALS[traversal].traverse(tris, width, height)
-    covered.near_edge = classify(tris, covered.t, covered.i, covered.j, band)[1]
-    if band <= 0:
-        return covered
-    ring = traverse_bounding_box(tris, width, height, band)
-    ring = Fragments(*(getattr(ring, f)[~ring.covered] for f in ("t", "i", "j", "covered", "near_edge")))
-    return Fragments.concatenate([covered, ring])
+    for start in range(0, len(covered), BATCH):
+        part = covered.slice(start, start + BATCH)
+        part.near_edge = classify(tris, part.t, part.i, part.j, band)[1]
+        yield part
+    if band > 0:
+        for ring in _rebatch(bounding_box_batches(tris, width, height, band)):
+            yield ring.select(~ring.covered)
+
+
+def _rebatch(batches):
+    """Join consecutive small batches into ones of about BATCH fragments."""
+    pending, size = [], 0
+    for part in batches:
+        pending.append(part)
+        size += len(part)
+        if size >= BATCH:
+            yield Fragments.concatenate(pending)
+            pending, size = [], 0
+    if pending:
+        yield Fragments.concatenate(pending)
 
 
 # --- Interpolation --------------------------------------------------------------------------------
@@ -383,41 +441,88 @@ def depth_units(z) -> np.ndarray:
 
 # --- Hidden surfaces: the z-buffer ---------------------------------------------------------------
 
+ORDER_BITS = 32
+"""The z-buffer keeps (depth << ORDER_BITS) | (draw order + 1) per pixel: one integer whose
+minimum is the GL_LESS survivor (the nearer fragment; on equal depth the earlier one)."""
+
+
 @dataclass
 class DepthBuffer:
-    """The z-buffer after all fragments: per pixel (row-major, y up) the visible fragment's
-    index into Fragments (−1 where nothing passed) and the stored depth."""
+    """The z-buffer (row-major, y up): per pixel the key (depth << ORDER_BITS) | (order + 1)
+    of the nearest fragment so far, the cleared depth with order 0 where none passed.
 
-    winner: np.ndarray
-    depth: np.ndarray
+    GL_LESS on 24-bit integers in draw order is computed without a loop over fragments:
+    per pixel the minimum key over covered fragments wins, which is exactly the survivor
+    of sequential GL_LESS tests (on equal depth the earlier stays), provided it beats the
+    cleared value (a fragment at z = 1 never does: its key is above the clear key). A
+    minimum does not depend on the order it is taken in, so fragments may arrive in
+    batches, in any order."""
+
+    key: np.ndarray
+
+    @classmethod
+    def cleared(cls, width: int, height: int) -> "DepthBuffer":
+        return cls(np.full(width * height, DEPTH_CLEAR << ORDER_BITS, dtype=np.int64))
+
+    def test(self, frags: Fragments, depth: np.ndarray, order: np.ndarray, width: int):
+        """Depth-test fragments with stored depths `depth` and draw orders `order`."""
+        c = frags.covered
+        np.minimum.at(self.key, frags.j[c] * width + frags.i[c], (depth[c] << ORDER_BITS) | (order[c] + 1))
+
+    @property
+    def depth(self) -> np.ndarray:
+        """The stored depth of each pixel (DEPTH_CLEAR where nothing passed)."""
+        return self.key >> ORDER_BITS
+
+    @property
+    def order(self) -> np.ndarray:
+        """The draw order of each pixel's visible fragment, −1 where none."""
+        return (self.key & ((1 << ORDER_BITS) - 1)) - 1
 
 
 def depth_test(frags: Fragments, depth: np.ndarray, order: np.ndarray, width: int, height: int) -> DepthBuffer:
-    """GL_LESS on 24-bit integers in draw order, computed without a loop over fragments:
-    per pixel the minimum of (depth, draw order) over covered fragments wins, which is
-    exactly the survivor of sequential GL_LESS tests (on equal depth the earlier stays),
-    provided it beats the cleared value (a fragment at z = 1 never does)."""
-    pixel = frags.j * width + frags.i
-    key = (depth << 32) | (order + 1)                     # +1: the clear value sorts first on a depth tie
-    key = np.where(frags.covered, key, np.iinfo(np.int64).max)
-    best = np.full(width * height, DEPTH_CLEAR << 32, dtype=np.int64)
-    np.minimum.at(best, pixel, key)
-    is_winner = frags.covered & (key == best[pixel])
-    winner = np.full(width * height, -1, dtype=np.int64)
-    winner[pixel[is_winner]] = np.flatnonzero(is_winner)
-    return DepthBuffer(winner=winner, depth=best >> 32)
+    """The z-buffer after all `frags` (see DepthBuffer)."""
+    zbuffer = DepthBuffer.cleared(width, height)
+    zbuffer.test(frags, depth, order, width)
+    return zbuffer
 
 
-def ambiguity(frags: Fragments, depth: np.ndarray, zbuffer: DepthBuffer, width: int, height: int) -> np.ndarray:
+@dataclass
+class Rivals:
+    """Fragments that may decide a pixel's ambiguity, gathered batch by batch while the
+    z-buffer fills: each covered or near-edge fragment within DEPTH_AMBIGUITY_UNITS of the
+    pixel's depth so far (depths only fall, so no other can be a rival in the end)."""
+
+    pixel: np.ndarray
+    order: np.ndarray
+    depth: np.ndarray
+    covered: np.ndarray
+    near_edge: np.ndarray
+
+    @classmethod
+    def of(cls, frags: Fragments, depth: np.ndarray, order: np.ndarray, zbuffer: DepthBuffer, width: int):
+        pixel = frags.j * width + frags.i
+        keep = (frags.covered | frags.near_edge) & (depth <= (zbuffer.key[pixel] >> ORDER_BITS) + DEPTH_AMBIGUITY_UNITS)
+        return cls(pixel[keep], order[keep], depth[keep], frags.covered[keep], frags.near_edge[keep])
+
+    @classmethod
+    def concatenate(cls, parts) -> "Rivals":
+        parts = list(parts)
+        if not parts:
+            z = np.zeros(0, np.int64)
+            return cls(z, z, z, z.astype(bool), z.astype(bool))
+        fields = ("pixel", "order", "depth", "covered", "near_edge")
+        return cls(*(np.concatenate([getattr(p, f) for p in parts]) for f in fields))
+
+
+def ambiguity(rivals: Rivals, zbuffer: DepthBuffer, width: int, height: int) -> np.ndarray:
     """Pixels whose outcome a legal difference in rounding could change (row-major, y up):
     the visible fragment lies within the edge band, or another fragment (covered, or
     within the band outside its triangle) is within DEPTH_AMBIGUITY_UNITS of the visible
     depth (or of the cleared depth, where nothing is visible)."""
-    pixel = frags.j * width + frags.i
-    is_winner = np.zeros(len(frags), bool)
-    is_winner[zbuffer.winner[zbuffer.winner >= 0]] = True
+    visible = rivals.covered & (zbuffer.order[rivals.pixel] == rivals.order)   # a triangle draws a pixel once
     ambiguous = np.zeros(width * height, bool)
-    ambiguous[pixel[is_winner & frags.near_edge]] = True
-    rival = ~is_winner & (frags.covered | frags.near_edge) & (depth <= zbuffer.depth[pixel] + DEPTH_AMBIGUITY_UNITS)
-    ambiguous[pixel[rival]] = True
+    ambiguous[rivals.pixel[visible & rivals.near_edge]] = True
+    rival = ~visible & (rivals.depth <= zbuffer.depth[rivals.pixel] + DEPTH_AMBIGUITY_UNITS)
+    ambiguous[rivals.pixel[rival]] = True
     return ambiguous

@@ -101,7 +101,9 @@ class Surface:
         self.scene, self.options, self.rasterized = scene, options, rasterized
         self.hit = ids >= 0                                  # pixels with a visible surface
         self.triangle = ids[self.hit]
-        self.winner = rasterized.zbuffer.winner[self.hit]   # the visible fragments
+        pixel = np.flatnonzero(self.hit)                     # the visible fragments: rasterized
+        self.fragment_t = rasterized.visible[pixel]          # triangle and pixel (i, j)
+        self.i, self.j = pixel % options.width, pixel // options.width
 
     def __len__(self):
         return len(self.triangle)
@@ -121,8 +123,7 @@ class Surface:
 
     @cached_property
     def barycentrics(self) -> np.ndarray:
-        f = self.rasterized.fragments
-        return pixel_barycentrics(self.rasterized, f.t[self.winner], f.i[self.winner], f.j[self.winner])
+        return pixel_barycentrics(self.rasterized, self.fragment_t, self.i, self.j)
 
     def interpolate(self, vertex_values: np.ndarray) -> np.ndarray:
         return interpolate(self.barycentrics, vertex_values, self.faces)
@@ -197,7 +198,6 @@ def texture_lookups(s: Surface, attribute: str):
     per 2×2 quad, taken at the quad's lower-left pixel with the triangle's plane extended
     to the helper pixels: du/dx = u(x0+1, y0) − u(x0, y0), du/dy = u(x0, y0+1) − u(x0, y0)."""
     profile = conventions.get_profile(s.options.profile)
-    frags = s.rasterized.fragments
     which = np.full(len(s), -1)
     uv = np.full((len(s), 2), np.nan)
     lod = np.full(len(s), np.nan)
@@ -210,9 +210,8 @@ def texture_lookups(s: Surface, attribute: str):
         faces = s.faces[sel]
         uv[sel] = interpolate(s.barycentrics[sel], s.world.uvs, faces)
         if texture.mipmapped:
-            winners = s.winner[sel]
-            t = frags.t[winners]
-            x0, y0 = frags.i[winners] & ~1, frags.j[winners] & ~1
+            t = s.fragment_t[sel]
+            x0, y0 = s.i[sel] & ~1, s.j[sel] & ~1
             at = [interpolate(pixel_barycentrics(s.rasterized, t, x0 + dx, y0 + dy), s.world.uvs, faces)
                   for dx, dy in ((0, 0), (1, 0), (0, 1))]
             ddx, ddy = at[1] - at[0], at[2] - at[0]
@@ -305,6 +304,7 @@ def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.nda
     options = options or RenderOptions()
     geometry = vertex_stage(scene, options)
     tris = raster.setup_triangles(geometry.window, options.cull_back_faces)
-    frags = raster.rasterize(tris, options.width, options.height, options.traversal, band=0)
-    counts = np.bincount(frags.j * options.width + frags.i, minlength=options.width * options.height)
+    counts = np.zeros(options.width * options.height, np.int64)
+    for frags in raster.fragment_batches(tris, options.width, options.height, options.traversal, band=0):
+        counts += np.bincount(frags.j * options.width + frags.i, minlength=len(counts))
     return to_image(counts.astype(np.int32), options)
