@@ -73,22 +73,25 @@ def bench_loop(v, f):
 
 
 def qem_rows(V0, F0, target, n_samples):
-    """Ours and fast_simplification at the same face count: one row each."""
+    """The definition (the heap loop), the batched rounds (the default) and
+    fast_simplification at the same face count, one run each: one row each, then the
+    speed-up of the batched rounds over the definition."""
     import fast_simplification
 
-    t0 = time.perf_counter()
-    V, F = simplify_qem(V0, F0, target_faces=target)
-    t_ours = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    Vp, Fp = simplify_qem(V0, F0, target_faces=target, refine=0)   # greedy collapses only
-    t_plain = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    Vr, Fr = fast_simplification.simplify(V0.astype(np.float32), F0.astype(np.int32), target_count=len(F))
-    t_ref = time.perf_counter() - t0
+    def timed(fn):
+        t0 = time.perf_counter()
+        result = fn()
+        return time.perf_counter() - t0, result
+
+    t_heap, (Vh, Fh) = timed(lambda: simplify_qem(V0, F0, target_faces=target, method="heap", progress=False))
+    t_ours, (V, F) = timed(lambda: simplify_qem(V0, F0, target_faces=target, progress=False))
+    t_plain, (Vp, Fp) = timed(lambda: simplify_qem(V0, F0, target_faces=target, refine=0, progress=False))
+    t_ref, (Vr, Fr) = timed(lambda: fast_simplification.simplify(V0.astype(np.float32), F0.astype(np.int32),
+                                                                 target_count=len(F)))
     Vr, Fr = Vr.astype(np.float64), Fr.astype(np.int64)
     rows = []
-    for name, vv, ff, t in (("simplify_qem", V, F, t_ours), ("  refine=0", Vp, Fp, t_plain),
-                            ("fast_simplification", Vr, Fr, t_ref)):
+    for name, vv, ff, t in (("heap (definition)", Vh, Fh, t_heap), ("batched (default)", V, F, t_ours),
+                            ("  batched, refine=0", Vp, Fp, t_plain), ("fast_simplification", Vr, Fr, t_ref)):
         d = surface_distances(V0, F0, vv, ff, n_samples=n_samples, seed=0)
         rows.append((name, len(ff), t, len(F0) / t, d["hausdorff"], d["mean"],
                      face_flip_count(V0, F0, vv, ff), is_watertight(ff)))
@@ -96,6 +99,8 @@ def qem_rows(V0, F0, target, n_samples):
           f"{'mean dist':>10s} {'flips':>6s} {'closed':>7s}")
     for name, nf, t, rate, h, m, flips, closed in rows:
         print(f"  {name:20s} {nf:7d} {t:8.2f} {rate:11.3e} {h:10.6f} {m:10.7f} {flips:6d} {str(closed):>7s}")
+    print(f"  batched / heap: {t_heap / t_ours:.1f}x faster; Hausdorff {rows[1][4] / rows[0][4]:.3f}, "
+          f"mean distance {rows[1][5] / rows[0][5]:.3f} of the definition's")
 
 
 def bench_qem(v, f):

@@ -7,7 +7,8 @@ from scipy.spatial import cKDTree
 
 from .mesh import validate_mesh
 
-__all__ = ["closest_point_on_triangles", "point_triangle_distance", "closest_point_on_mesh", "ClosestPoints"]
+__all__ = ["closest_point_on_triangles", "point_triangle_distance", "closest_point_on_mesh", "ClosestPoints",
+           "ClosestPointsNearVertex"]
 
 
 def _dot(a, b):
@@ -133,8 +134,11 @@ class ClosestPoints:
         self.tree = cKDTree(cover)
         self.n_faces, self.n_cover = len(f), len(cover)
 
-    def query(self, points, k_start=16, batch_size=32768):
-        """``(distances, closest_points, face_index)`` of each point (M, 3)."""
+    def query(self, points, k_start=16, batch_size=32768, certified=True):
+        """``(distances, closest_points, face_index)`` of each point (M, 3).  With
+        ``certified=False`` only the first ``k_start`` candidates are tried: the nearest
+        of them, which is the closest point wherever the certificate holds (80% of the
+        input vertices of the 235k bunny against its 10% simplification at k = 16)."""
         p = np.asarray(points, dtype=np.float64)
         if p.ndim != 2 or p.shape[1] != 3:
             raise ValueError(f"points must have shape (M, 3), got {p.shape}")
@@ -161,9 +165,9 @@ class ClosestPoints:
                 distance[idx] = d[rows, best]
                 closest[idx] = q[rows, best]
                 face_index[idx] = cand[rows, best]
-                if not exhaustive:
-                    certified = d[rows, best] <= dk[:, -1] - self.r_cover
-                    still.append(idx[~certified])
+                if not exhaustive and certified:
+                    sure = d[rows, best] <= dk[:, -1] - self.r_cover
+                    still.append(idx[~sure])
             todo = np.concatenate(still) if still else np.zeros(0, dtype=np.int64)
             k = min(4 * k, self.n_cover)
         return distance, closest, face_index
@@ -185,6 +189,44 @@ class ClosestPoints:
         d = np.full(cand.shape, np.inf)
         d[row, col] = np.linalg.norm(pr - q[row, col], axis=1)
         return d, q
+
+
+class ClosestPointsNearVertex:
+    """Closest points among the triangles around the nearest vertex of a mesh: the exact
+    closest point wherever it lies on one of them, which is where the triangles are small
+    against the distance between their vertices and the query; an approximation for
+    points near a finely tessellated surface (the input of a simplification) that costs
+    one nearest-vertex query and a fan of point-triangle tests."""
+
+    def __init__(self, vertices, faces):
+        self.v, self.f = validate_mesh(vertices, faces)
+        corners = self.f.ravel()
+        order = np.argsort(corners, kind="stable")
+        self.fan = order // 3                                   # faces, grouped by vertex
+        self.start = np.searchsorted(corners[order], np.arange(len(self.v) + 1))
+        self.tree = cKDTree(self.v)
+
+    def query(self, points):
+        """``(distances, closest_points, face_index)`` of each point (M, 3)."""
+        p = np.asarray(points, dtype=np.float64)
+        _, nearest = self.tree.query(p)
+        size = self.start[nearest + 1] - self.start[nearest]
+        first = np.cumsum(size) - size
+        row = np.repeat(np.arange(len(p)), size)
+        face = self.fan[np.repeat(self.start[nearest], size) + np.arange(size.sum()) - np.repeat(first, size)]
+        a, b, c = (self.v[self.f[face, k]] for k in range(3))
+        q = closest_point_on_triangles(p[row], a, b, c)
+        d = np.linalg.norm(p[row] - q, axis=1)
+        best = first + _argmin_per_group(d, first, size)
+        return d[best], q[best], face[best]
+
+
+def _argmin_per_group(values, first, size):
+    """Index within each group (consecutive runs starting at `first`, non-empty) of its minimum."""
+    low = np.minimum.reduceat(values, first)
+    hit = values == np.repeat(low, size)
+    position = np.arange(len(values)) - np.repeat(first, size)
+    return np.minimum.reduceat(np.where(hit, position, len(values)), first)
 
 
 def closest_point_on_mesh(vertices, faces, points, k_start=16, batch_size=32768):

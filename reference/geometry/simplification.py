@@ -35,7 +35,7 @@ Algorithm
      collapses onto that end, so boundary vertices and boundary edges are kept
      exactly.
 
-5. Refinement (``refine`` iterations, default 3): with the connectivity fixed,
+5. Refinement (``refine`` iterations, default 3 here): with the connectivity fixed,
    the vertices are moved by weighted least squares toward the input surface
    (input vertices tied to their closest points on the result, result vertices
    and face centroids tied to their closest points on the input, residuals
@@ -45,6 +45,11 @@ Algorithm
 
 The greedy loop over collapses is Python; each collapse touches only the
 adjacency sets (vertex -> faces, vertex -> neighbours) of its two vertices.
+This heap loop (``method="heap"``) is the definition.  The default,
+``method="batched"`` (``batched_collapse.py``), makes the same collapses with
+the same costs (``qem.py``) and checks in vectorised rounds of independent
+collapses, and fits with approximate closest points (five cheaper iterations);
+``benchmarks/geometry.py`` prints both, their speed and their distances.
 """
 
 from __future__ import annotations
@@ -52,105 +57,23 @@ from __future__ import annotations
 import heapq
 import math
 import operator
+import sys
+import time
 
 import numpy as np
 import scipy.sparse as sparse
 from scipy.sparse.linalg import splu
 
-from .distance import ClosestPoints, closest_point_on_mesh
-from .mesh import (
-    boundary_vertices,
-    check_manifold,
-    face_areas,
-    remove_unreferenced_vertices,
-    validate_mesh,
-)
+from .batched_collapse import BatchedCollapse
+from .distance import ClosestPoints, ClosestPointsNearVertex, closest_point_on_mesh, closest_point_on_triangles
+from .mesh import boundary_vertices, check_manifold, remove_unreferenced_vertices, validate_mesh
+from .qem import NEEDLE_COS, best_on_segment, face_quadrics, optimal_point, quadric_error, vertex_quadrics
 
-__all__ = ["simplify_qem", "face_quadrics", "vertex_quadrics", "quadric_error"]
-
-# Q is stored as its 10 distinct entries: (a11, a12, a13, b1, a22, a23, b2, a33, b3, c)
-_CONDITION = 1e-6
-# a new face whose edges at the moved vertex have |cos| above this is a needle: refuse
-_NEEDLE_COS = 0.9999
-
-
-def face_quadrics(vertices, faces, area_weighted=True):
-    """(F, 10) fundamental quadrics K = w p p^T of the face planes p = (n, d)."""
-    a, b, c = (vertices[faces[:, i]] for i in range(3))
-    normal = np.cross(b - a, c - a)
-    length = np.linalg.norm(normal, axis=1, keepdims=True)
-    normal = np.divide(normal, length, out=np.zeros_like(normal), where=length > 0)
-    d = -np.einsum("ij,ij->i", normal, a)
-    plane = np.column_stack([normal, d])  # (F, 4)
-    if area_weighted:
-        area = face_areas(vertices, faces)
-        weight = area / area.mean() if area.mean() > 0 else np.ones(len(faces))
-    else:
-        weight = np.ones(len(faces))
-    rows, cols = np.triu_indices(4)
-    return weight[:, None] * plane[:, rows] * plane[:, cols]
-
-
-def vertex_quadrics(vertices, faces, area_weighted=True):
-    """(N, 10) vertex quadrics: sum of the quadrics of the faces around each vertex."""
-    k = face_quadrics(vertices, faces, area_weighted)
-    q = np.zeros((len(vertices), 10))
-    for corner in range(3):
-        np.add.at(q, faces[:, corner], k)
-    return q
-
-
-def quadric_error(q, x, y, z):
-    """v^T Q v for v = (x, y, z, 1)."""
-    a11, a12, a13, b1, a22, a23, b2, a33, b3, c = q
-    return (
-        a11 * x * x + 2 * a12 * x * y + 2 * a13 * x * z + 2 * b1 * x
-        + a22 * y * y + 2 * a23 * y * z + 2 * b2 * y
-        + a33 * z * z + 2 * b3 * z
-        + c
-    )
-
-
-def _optimal_point(q):
-    """Solve A x = -b by Cramer's rule; None when A is ill-conditioned."""
-    a11, a12, a13, b1, a22, a23, b2, a33, b3, _ = q
-    c11 = a22 * a33 - a23 * a23
-    c12 = a13 * a23 - a12 * a33
-    c13 = a12 * a23 - a13 * a22
-    det = a11 * c11 + a12 * c12 + a13 * c13
-    trace = a11 + a22 + a33
-    if not det > _CONDITION * trace * trace * trace:
-        return None
-    c22 = a11 * a33 - a13 * a13
-    c23 = a12 * a13 - a11 * a23
-    c33 = a11 * a22 - a12 * a12
-    # x = -A^{-1} b with A^{-1} = adj(A) / det (A symmetric)
-    x = -(c11 * b1 + c12 * b2 + c13 * b3) / det
-    y = -(c12 * b1 + c22 * b2 + c23 * b3) / det
-    z = -(c13 * b1 + c23 * b2 + c33 * b3) / det
-    return (x, y, z)
+__all__ = ["simplify_qem", "face_quadrics", "vertex_quadrics", "quadric_error", "METHODS"]
 
 
 def _add(q1, q2):
     return tuple(map(operator.add, q1, q2))
-
-
-def _best_on_segment(q, pu, pv):
-    """Minimiser of v^T Q v on the segment [pu, pv] (closed form; the quadric is convex)."""
-    a11, a12, a13, b1, a22, a23, b2, a33, b3, _ = q
-    dx, dy, dz = pv[0] - pu[0], pv[1] - pu[1], pv[2] - pu[2]
-    # gradient / 2 at pu: A pu + b, and curvature along d: d^T A d
-    gx = a11 * pu[0] + a12 * pu[1] + a13 * pu[2] + b1
-    gy = a12 * pu[0] + a22 * pu[1] + a23 * pu[2] + b2
-    gz = a13 * pu[0] + a23 * pu[1] + a33 * pu[2] + b3
-    slope = gx * dx + gy * dy + gz * dz
-    curvature = (a11 * dx * dx + a22 * dy * dy + a33 * dz * dz
-                 + 2 * (a12 * dx * dy + a13 * dx * dz + a23 * dy * dz))
-    if curvature > 0:
-        t = min(1.0, max(0.0, -slope / curvature))
-    else:  # flat along the edge: the cost is linear (or constant) in t
-        t = 0.5 if slope == 0 else (0.0 if slope > 0 else 1.0)
-    return (pu[0] + t * dx, pu[1] + t * dy, pu[2] + t * dz)
 
 
 class _Simplifier:
@@ -195,10 +118,10 @@ class _Simplifier:
                 p = self.pos[u]
                 return quadric_error(_add(self.quadric[u], self.quadric[v]), *p), p, u, v
         q = _add(self.quadric[u], self.quadric[v])
-        p = _optimal_point(q)
+        p = optimal_point(q)
         if p is not None:
             return quadric_error(q, *p), p, u, v
-        best = _best_on_segment(q, self.pos[u], self.pos[v])
+        best = best_on_segment(q, self.pos[u], self.pos[v])
         return quadric_error(q, *best), best, u, v
 
     def push(self, u, v):
@@ -256,7 +179,7 @@ class _Simplifier:
                 other1, other2 = qc, qa
             else:
                 other1, other2 = qa, qb
-            if _abs_cos(p, other1, other2) > _NEEDLE_COS:
+            if _abs_cos(p, other1, other2) > NEEDLE_COS:
                 return False
         return True
 
@@ -289,7 +212,7 @@ class _Simplifier:
         for w in self.neighbours[u]:
             self.push(u, w)
 
-    def run(self, target_faces, max_error):
+    def run(self, target_faces, max_error, progress=None):
         for u in range(len(self.pos)):
             for w in self.neighbours[u]:
                 if u < w:
@@ -309,6 +232,8 @@ class _Simplifier:
             if not self.normals_ok(u, v, p, shared):
                 continue
             self.collapse(u, v, p, shared)
+            if progress is not None and not self.n_faces % 1024:
+                progress(self.n_faces)
 
     def result(self):
         """(vertices, faces, fixed): compacted mesh and its vertices that must not move."""
@@ -375,7 +300,7 @@ def _input_normal_ok(on_input, n0, v, f, faces):
     return np.einsum("ij,ij->i", _cross(v, f[faces]), n0[nearest]) > 0
 
 
-def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, damping=1e-2):
+def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, damping=1e-2, exact=True):
     """Move the simplified vertices to reduce their two-sided distance to the input.
 
     Each iteration is one weighted linear least-squares step in the spirit of the
@@ -396,16 +321,31 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
     each face must keep n_old . n_new > min_normal_dot |n_old| |n_new| and agree
     with the input normal nearest its centroid; the vertices of faces that fail
     are put back (repeated until none fails).  ``fixed`` vertices never move.
+
+    ``exact=False`` (the batched path) finds the same ties faster: on the input,
+    among the triangles around the nearest input vertex (the input is fine, see
+    :class:`ClosestPointsNearVertex`); on the simplified mesh, among the owners of
+    the 8 nearest cover points, once, and later iterations project each input
+    vertex onto the same face again (the vertices move little).  Measured on the
+    235k bunny from the same collapses: the same Hausdorff and mean distance.
     """
     n = len(v)
     n_input = _cross(v0, f0)
-    on_input = ClosestPoints(v0, f0)        # the input never moves: one index for every query
+    # the input never moves: one index for every query
+    on_input = ClosestPoints(v0, f0) if exact else ClosestPointsNearVertex(v0, f0)
     forward = v0[np.unique(f0)]
     m = len(forward)
     # faces already at odds with the input normal (rare) are exempt from that check
     was_ok = _input_normal_ok(on_input, n_input, v, f, np.arange(len(f)))
+    face = None
     for _ in range(iterations):
-        d_fwd, closest, face = closest_point_on_mesh(v, f, forward)
+        if exact:
+            d_fwd, closest, face = closest_point_on_mesh(v, f, forward)
+        elif face is None:
+            d_fwd, closest, face = ClosestPoints(v, f).query(forward, k_start=8, certified=False)
+        else:
+            closest = closest_point_on_triangles(forward, v[f[face, 0]], v[f[face, 1]], v[f[face, 2]])
+            d_fwd = np.linalg.norm(forward - closest, axis=1)
         w_fwd = _barycentric(closest, v[f[face, 0]], v[f[face, 1]], v[f[face, 2]])
         back = np.vstack([v, np.einsum("kj,fjd->fkd", _BACK_POINTS, v[f]).reshape(-1, 3)])
         d_back, target_back, _ = on_input.query(back)
@@ -429,13 +369,17 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
         # keep only moves that flip or squash nothing
         n_old = _cross(v, f)
         len_old = np.linalg.norm(n_old, axis=1)
+        if not exact:   # the input face nearest each moved centroid, once: moves are small
+            nearest = on_input.query(x[f].mean(axis=1))[2]
         for _round in range(100):
             n_new = _cross(x, f)
             turn = np.einsum("ij,ij->i", n_old, n_new)
             bad = ~(turn > min_normal_dot * len_old * np.linalg.norm(n_new, axis=1))
             moved = np.flatnonzero(~bad & was_ok & (x[f] != v[f]).any(axis=(1, 2)))
-            if len(moved):
+            if len(moved) and exact:
                 bad[moved[~_input_normal_ok(on_input, n_input, x, f, moved)]] = True
+            elif len(moved):
+                bad[moved[~(np.einsum("ij,ij->i", n_new[moved], n_input[nearest[moved]]) > 0)]] = True
             if not bad.any():
                 break
             corners = f[bad].ravel()
@@ -453,7 +397,9 @@ def simplify_qem(
     *,
     area_weighted=False,
     min_normal_dot=0.2,
-    refine=3,
+    refine=None,
+    method="batched",
+    progress=None,
 ):
     """Simplify a manifold triangle mesh by quadric-error edge collapse.
 
@@ -471,7 +417,14 @@ def simplify_qem(
         so that cos(angle) <= this (0.2, as in Fast-Quadric-Mesh-Simplification;
         0 would only reject outright flips and degenerate faces)
     refine : number of fitting iterations after the collapses (module doc, step 5);
-        0 returns the plain greedy QEM result
+        0 returns the plain greedy QEM result; None (default): 3 for "heap", 5 for
+        "batched", whose iterations cost a third as much (see `_fit_to_input`)
+    method : "batched" (default): vectorised rounds of independent collapses and the
+        faster fit (``batched_collapse.py``), 10x faster or more on large meshes at the
+        same distances; "heap": the definition, one collapse at a time from a priority
+        queue, pure Python
+    progress : a progress bar on stderr: True, False, or None (default) for one on
+        a terminal once the run has taken a second
 
     Returns
     -------
@@ -488,9 +441,60 @@ def simplify_qem(
         raise ValueError(f"max_error must be a non-negative number, got {max_error!r}")
     if not -1.0 <= float(min_normal_dot) < 1.0:
         raise ValueError("min_normal_dot must lie in [-1, 1)")
-    simplifier = _Simplifier(v, f, bool(preserve_boundary), bool(area_weighted), float(min_normal_dot))
-    simplifier.run(int(target_faces), None if max_error is None else float(max_error))
-    out_v, out_f, fixed = simplifier.result()
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}")
+    target_faces = int(target_faces)
+    max_error = None if max_error is None else float(max_error)
+    bar = _ProgressBar(len(f), target_faces, progress)
+    if method == "heap":
+        simplifier = _Simplifier(v, f, bool(preserve_boundary), bool(area_weighted), float(min_normal_dot))
+        simplifier.run(target_faces, max_error, bar)
+        out_v, out_f, fixed = simplifier.result()
+    else:
+        batched = BatchedCollapse(v, f, vertex_quadrics(v, f, bool(area_weighted)), _unit_normals(v, f),
+                                  bool(preserve_boundary), float(min_normal_dot))
+        batched.run(target_faces, max_error, bar)
+        out_v, out_f, kept = remove_unreferenced_vertices(*batched.result()[:2])
+        fixed = batched.boundary[kept] if preserve_boundary else np.zeros(len(out_v), bool)
+    if refine is None:
+        refine = 3 if method == "heap" else 5
     if refine and len(out_f) < len(f):
-        out_v = _fit_to_input(v, f, out_v, out_f, fixed, int(refine), float(min_normal_dot))
+        bar.stage("fitting to the input")
+        out_v = _fit_to_input(v, f, out_v, out_f, fixed, int(refine), float(min_normal_dot), exact=method == "heap")
+    bar.close()
     return out_v, out_f
+
+
+METHODS = ("batched", "heap")
+"""The two ways `simplify_qem` collapses edges, fastest first."""
+
+
+class _ProgressBar:
+    """Faces left on one line of stderr, redrawn at most ten times a second; shown when
+    asked for, or (asked nothing) on a terminal once the run has taken a second."""
+
+    def __init__(self, faces, target, enabled=None):
+        self.start, self.faces, self.target = time.perf_counter(), faces, target
+        self.enabled = enabled if enabled is not None else sys.stderr.isatty()
+        self.delay = 0.0 if enabled else 1.0
+        self.drawn, self.last, self.note = False, 0.0, "collapsing"
+
+    def __call__(self, faces_left):
+        now = time.perf_counter() - self.start
+        if not self.enabled or now < self.delay or now - self.last < 0.1:
+            return
+        done = (self.faces - faces_left) / max(self.faces - self.target, 1)
+        bar = "#" * int(24 * min(done, 1.0))
+        sys.stderr.write(f"\rsimplify_qem {self.faces} -> {self.target} faces [{bar:<24}] "
+                         f"{faces_left} left, {self.note}, {now:.1f} s ")
+        sys.stderr.flush()
+        self.drawn, self.last = True, now
+
+    def stage(self, note):
+        self.note, self.last = note, 0.0
+        self(self.target)
+
+    def close(self):
+        if self.drawn:
+            sys.stderr.write("\n")
+            sys.stderr.flush()

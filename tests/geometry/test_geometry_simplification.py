@@ -14,6 +14,7 @@ from shaderlab.reference.geometry import (
     surface_area,
     surface_distances,
 )
+from shaderlab.reference.geometry.simplification import METHODS
 
 
 def fast_simplify(v, f, target):
@@ -51,8 +52,8 @@ def test_bunny_to_ten_percent(bunny):
     """No worse than fast_simplification on both measures, 3674 -> 366 faces.
 
     Strict: ours <= theirs on the sampled Hausdorff and the mean distance (50k
-    seeded samples per side).  Measured: Hausdorff 0.1737 vs 0.1872, mean 0.02465
-    vs 0.03015.  The win comes from unweighted quadrics (which keep the ear tips)
+    seeded samples per side).  Measured (the batched default): Hausdorff 0.1846 vs
+    0.1872, mean 0.02333 vs 0.03015 (the heap loop: 0.1737 / 0.02465).  The win comes from unweighted quadrics (which keep the ear tips)
     and the least-squares refinement after the collapses; plain greedy QEM
     (refine=0) is about 12 % worse on the Hausdorff distance here.
     """
@@ -63,19 +64,77 @@ def test_bunny_to_ten_percent(bunny):
 
 
 def test_large_mesh_to_ten_percent(bunny):
-    # Loop-subdivided bunny x3: 235,136 faces -> 23,513
+    """The batched rounds (the default) on the Loop-subdivided bunny x3, 235,136 -> 23,512
+    faces: no worse than the heap loop (the definition) measured on the same mesh with
+    the same samples, Hausdorff 0.004649 and mean 0.0004904 (its run takes ~25 s, too long
+    for the suite; benchmarks/geometry.py runs both).  Measured here: 0.004562 / 0.0004862."""
     v, f = loop_subdivide(*bunny, iterations=3)
     assert len(f) == 235136
     t0 = time.perf_counter()
     ours, ref = compare_with_fast_simplification("bunny x3 (Loop)", v, f, n_samples=20000)
+    assert ours["hausdorff"] <= 0.004649
+    assert ours["mean"] <= 0.0004904
     assert ours["hausdorff"] <= ref["hausdorff"]
     assert ours["mean"] <= ref["mean"]
     print(f"  whole comparison {time.perf_counter() - t0:.1f} s")
 
 
-def test_boundary_is_kept_exactly(bunny_half):
+@pytest.mark.parametrize("method", METHODS)
+def test_both_methods_on_the_bunny(bunny, method):
+    """Both ways of collapsing give a valid mesh at the target, close to each other.
+    Measured (50k samples): heap 0.1737 / 0.02465, batched 0.1846 / 0.02333 (Hausdorff /
+    mean); each stays under fast_simplification's 0.1872 / 0.03015."""
+    v, f = bunny
+    V, F = simplify_qem(v, f, target_faces=366, method=method)
+    assert 364 <= len(F) <= 366 and is_watertight(F) and face_flip_count(v, f, V, F) == 0
+    d = surface_distances(v, f, V, F, n_samples=50000, seed=0)
+    assert d["hausdorff"] <= 0.1872 and d["mean"] <= 0.03015
+
+
+def test_batched_rounds_keep_their_collapses_independent(bunny):
+    """Every round's collapses are at least two edges apart, so each passes the heap's
+    checks on the mesh as it is: no round may take two edges that share a neighbour."""
+    from shaderlab.reference.geometry.batched_collapse import BatchedCollapse
+    from shaderlab.reference.geometry.qem import vertex_quadrics
+
+    v, f = bunny
+    normals = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    b = BatchedCollapse(v, f, vertex_quadrics(v, f, False), normals, True, 0.2)
+    taken = []
+    original_apply = b.apply
+
+    def apply(survivor, removed, p):
+        neighbours = [set() for _ in range(len(v))]
+        for a, c, d in b.faces:
+            neighbours[a] |= {c, d}; neighbours[c] |= {a, d}; neighbours[d] |= {a, c}
+        ends = list(zip(survivor.tolist(), removed.tolist()))
+        near = [set(x) | neighbours[x[0]] | neighbours[x[1]] for x in ends]
+        for k, (x, y) in enumerate(ends):
+            for m in range(k + 1, len(ends)):
+                assert not {ends[m][0], ends[m][1]} & near[k], "two collapses of one round touch"
+        taken.append(len(ends))
+        original_apply(survivor, removed, p)
+
+    b.apply = apply
+    b.run(1000, None)
+    assert len(b.faces) <= 1000 and len(taken) > 3 and max(taken) > 50
+
+
+def test_progress_bar_and_method_names(bunny, capsys):
+    v, f = bunny
+    simplify_qem(v, f, target_faces=1000, progress=True, refine=1)
+    err = capsys.readouterr().err
+    assert "simplify_qem 3674 -> 1000 faces" in err and "fitting to the input" in err
+    simplify_qem(v, f, target_faces=1000, progress=False, refine=0)
+    assert capsys.readouterr().err == ""
+    with pytest.raises(ValueError, match="method must be one of 'batched', 'heap'"):
+        simplify_qem(v, f, method="fast")
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_boundary_is_kept_exactly(bunny_half, method):
     v, f = bunny_half
-    V, F = simplify_qem(v, f, target_faces=len(f) // 10, preserve_boundary=True)
+    V, F = simplify_qem(v, f, target_faces=len(f) // 10, preserve_boundary=True, method=method)
     assert is_manifold(F) and len(F) <= len(f) // 10 + 2
     assert face_flip_count(v, f, V, F) == 0
 
@@ -85,34 +144,36 @@ def test_boundary_is_kept_exactly(bunny_half):
     assert boundary_segments(V, F) == boundary_segments(v, f)
     assert euler_characteristic(V, F) == euler_characteristic(v, f) == 1
     # without the constraint the boundary is simplified too
-    V2, F2 = simplify_qem(v, f, target_faces=len(f) // 10, preserve_boundary=False)
+    V2, F2 = simplify_qem(v, f, target_faces=len(f) // 10, preserve_boundary=False, method=method)
     assert is_manifold(F2) and len(boundary_edges(F2)) < len(boundary_edges(f))
     assert euler_characteristic(V2, F2) == 1
 
 
-def test_max_error_stops_early(bunny):
+@pytest.mark.parametrize("method", METHODS)
+def test_max_error_stops_early(bunny, method):
     v, f = bunny
-    V1, F1 = simplify_qem(v, f, max_error=1e-4)
-    V2, F2 = simplify_qem(v, f, max_error=1e-2)
+    V1, F1 = simplify_qem(v, f, max_error=1e-4, method=method)
+    V2, F2 = simplify_qem(v, f, max_error=1e-2, method=method)
     assert len(f) > len(F1) > len(F2)
     d1 = surface_distances(v, f, V1, F1, n_samples=5000)["mean"]
     d2 = surface_distances(v, f, V2, F2, n_samples=5000)["mean"]
     assert d1 < d2
     # a target face count and a max error together: whichever comes first
-    V3, F3 = simplify_qem(v, f, target_faces=100, max_error=1e-4)
+    V3, F3 = simplify_qem(v, f, target_faces=100, max_error=1e-4, method=method)
     assert len(F3) == len(F1)
-    V4, F4 = simplify_qem(v, f, target_faces=3000, max_error=1e-2)
+    V4, F4 = simplify_qem(v, f, target_faces=3000, max_error=1e-2, method=method)
     assert len(F4) == 3000
 
 
-def test_flat_grid_has_singular_quadrics():
+@pytest.mark.parametrize("method", METHODS)
+def test_flat_grid_has_singular_quadrics(method):
     # every quadric of a plane is rank one: the fallback positions are used and the plane is kept;
     # with the boundary preserved, the square keeps its area exactly
     from geometry_meshes import grid_mesh
 
     v, f = grid_mesh(12)
     for preserve in (True, False):
-        V, F = simplify_qem(v, f, target_faces=60, preserve_boundary=preserve)
+        V, F = simplify_qem(v, f, target_faces=60, preserve_boundary=preserve, method=method)
         assert is_manifold(F) and np.allclose(V[:, 2], 0.0)
         assert face_flip_count(v, f, V, F) == 0
         if preserve:
@@ -132,3 +193,22 @@ def test_refuses_non_manifold_and_bad_arguments(bunny):
         simplify_qem(bv, bf, max_error=-1.0)
     V, F = simplify_qem(bv, bf)  # default: half the faces
     assert len(F) <= len(bf) // 2
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("shape", ["bunny", "torus"])
+def test_collapsing_all_the_way_stops_at_a_valid_closed_mesh(bunny, method, shape):
+    """Asked for no faces at all, the link condition and the three-neighbour rule stop the
+    collapses at a small closed manifold of the input's genus: the bunny at a tetrahedron,
+    a torus (Euler characteristic 0) before its hole closes."""
+    from shaderlab.reference.geometry import evaluate_on_grid, marching_cubes, sdf_torus
+
+    if shape == "bunny":
+        v, f = bunny
+    else:
+        values, spacing = evaluate_on_grid(sdf_torus((0, 0, 0), 0.6, 0.25), (-1, -1, -1), (1, 1, 1), (40, 40, 40))
+        v, f = marching_cubes(values, 0.0, spacing=spacing)
+    V, F = simplify_qem(v, f, target_faces=0, method=method, refine=0)
+    assert len(F) < 60
+    assert is_manifold(F) and is_watertight(F)
+    assert euler_characteristic(V, F) == euler_characteristic(v, f) == (2 if shape == "bunny" else 0)
