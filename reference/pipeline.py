@@ -43,24 +43,42 @@ class Geometry:
 
 
 def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
+    """Every mesh's vertices to clip space, its triangles clipped to the view volume, and
+    window coordinates. The per-vertex work is done once per vertex, not once per corner:
+    a triangle whose three vertices are inside every plane passes untouched (trivial
+    accept), and only the rest go through the clipper."""
     profile = conventions.get_profile(options.profile)
-    triangles, mesh_index = [], []
+    vertices, faces, mesh_index, offset = [], [], [], 0
     for k, mesh in enumerate(scene.meshes):
-        clip_v = transforms.clip_coordinates(mvp_matrix(scene, mesh), mesh.positions, profile.vertex_transform)
-        triangles.append(clip_v[mesh.faces])
+        vertices.append(transforms.clip_coordinates(mvp_matrix(scene, mesh), mesh.positions, profile.vertex_transform))
+        faces.append(np.asarray(mesh.faces, dtype=np.int64) + offset)
         mesh_index.append(np.full(len(mesh.faces), k))
-    if not triangles:
-        triangles, mesh_index = [np.zeros((0, 3, 4), np.float32)], [np.zeros(0, np.int64)]
-    clipped, source, weights, made = clip.clip_triangles(np.concatenate(triangles))
+        offset += len(mesh.positions)
+    if not faces:
+        vertices, faces, mesh_index = [np.zeros((0, 4), np.float32)], [np.zeros((0, 3), np.int64)], [np.zeros(0, np.int64)]
+    vertices, faces = np.concatenate(vertices).astype(np.float32), np.concatenate(faces)
+
+    whole = (clip.outcodes(vertices) == 0)[faces].all(axis=1)
+    accepted, others = np.flatnonzero(whole), np.flatnonzero(~whole)
+    cut = clip.clip_triangles(vertices[faces[others]])
+    source = np.concatenate([accepted, others[cut.source]])
+    order = np.argsort(source, kind="stable")                      # draw order: by source triangle
+    clipped = np.concatenate([vertices[faces[accepted]], cut.triangles])[order]
+    weights = np.concatenate([np.broadcast_to(np.eye(3, dtype=np.float32), (len(accepted), 3, 3)), cut.weights])[order]
+    made = np.concatenate([np.zeros((len(accepted), 3), bool), cut.made])[order]
+
     W, H = options.width, options.height
     if profile.viewport_transform == "llvmpipe":
         # Fused multiply-add only for vertices straight from a vertex shader.
-        fused = ~made & (not SHADING_MODES[options.shading].geometry_stage)
-        window = np.where(fused[..., None], raster.window_coordinates(clipped, W, H, "fused"),
-                          raster.window_coordinates(clipped, W, H, "separate"))
+        direct = "separate" if SHADING_MODES[options.shading].geometry_stage else "fused"
+        window = np.concatenate([raster.window_coordinates(vertices, W, H, direct)[faces[accepted]],
+                                 np.where(cut.made[..., None],
+                                          raster.window_coordinates(cut.triangles, W, H, "separate"),
+                                          raster.window_coordinates(cut.triangles, W, H, direct))])[order]
     else:
-        window = raster.window_coordinates(clipped, W, H, profile.viewport_transform)
-    return Geometry(clipped, source, weights, window, np.concatenate(mesh_index))
+        window = np.concatenate([raster.window_coordinates(vertices, W, H, profile.viewport_transform)[faces[accepted]],
+                                 raster.window_coordinates(cut.triangles, W, H, profile.viewport_transform)])[order]
+    return Geometry(clipped, source[order], weights, window, np.concatenate(mesh_index))
 
 
 @dataclass

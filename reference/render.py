@@ -69,6 +69,9 @@ def pixel_barycentrics(r: Rasterized, t: np.ndarray, i: np.ndarray, j: np.ndarra
     the (possibly clipped) triangle, extended outside it where the pixel is (helper
     pixels), made perspective-correct with its corners' clip w, then carried through the
     clipper's weights back to the source triangle's vertices."""
+    if len(t) > raster.BATCH:   # in batches: the temporaries stay small (rows are independent)
+        return np.concatenate([pixel_barycentrics(r, t[k:k + raster.BATCH], i[k:k + raster.BATCH],
+                                                  j[k:k + raster.BATCH]) for k in range(0, len(t), raster.BATCH)])
     tris, g = r.triangles, r.geometry
     none = np.zeros(len(t), bool)
     screen = raster.barycentrics(tris, raster.Fragments(t, i, j, none, none))
