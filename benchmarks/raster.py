@@ -1,5 +1,5 @@
 """Raster core figures: the reference and the GPU on a 50k-triangle mesh at 512×512, the
-reference's peak memory at 2048×2048, and repeated GPU renders of a 100k-triangle scene
+reference's time and peak memory from 512² to 4096² (linear in pixels), and repeated GPU renders of a 100k-triangle scene
 at 1024×1024 against a bare moderngl script drawing the same buffers.
 
     python benchmarks/raster.py
@@ -21,7 +21,7 @@ from shaderlab import reference
 from shaderlab.reference import shapes
 from shaderlab.reference.data import BUNNY
 from shaderlab.reference.geometry import loop_subdivide
-from shaderlab.reference.render import mvp_matrix
+from shaderlab.reference.pipeline import mvp_matrix
 from shaderlab.reference.scene import Camera, Mesh, RenderOptions, Scene
 
 
@@ -113,14 +113,19 @@ def main():
         t = timed(lambda: reference.render(scene, options.with_(traversal=traversal)), 3)
         print(f"    reference with {traversal} traversal {t * 1000:8.1f} ms")
 
-    big = options.with_(width=2048, height=2048)
-    tracemalloc.start()
-    start = time.perf_counter()
-    reference.render(scene, big)
-    elapsed = time.perf_counter() - start
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
-    print(f"\n[2] reference at 2048x2048, same mesh: peak traced memory {peak / 2**20:.0f} MiB, {elapsed:.2f} s")
+    print(f"\n[2] the reference against the frame size, same mesh and camera ({options.profile} profile):")
+    previous = None
+    for n in (512, 1024, 2048, 4096):
+        sized = options.with_(width=n, height=n)
+        t = timed(lambda: reference.render(scene, sized), 3 if n < 4096 else 1)
+        tracemalloc.start()
+        reference.render(scene, sized)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        ratio = f"   {t / previous:4.2f}x the time of {n // 2}x{n // 2}" if previous else ""
+        print(f"    {n}x{n}: {t * 1000:8.1f} ms   {t * 1e9 / (n * n):5.0f} ns/pixel   "
+              f"peak traced memory {peak / 2**20:6.0f} MiB{ratio}")
+        previous = t
 
     p, f = shapes.icosphere(5)                       # 20,480 triangles ...
     rng = np.random.default_rng(0)
