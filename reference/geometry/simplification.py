@@ -477,7 +477,7 @@ class _ProgressBar:
         self.start, self.faces, self.target = time.perf_counter(), faces, target
         self.enabled = enabled if enabled is not None else sys.stderr.isatty()
         self.delay = 0.0 if enabled else 1.0
-        self.drawn, self.last, self.note = False, 0.0, "collapsing"
+        self.drawn, self.last, self.note = False, -np.inf, "collapsing"
 
     def __call__(self, faces_left):
         now = time.perf_counter() - self.start
@@ -491,7 +491,7 @@ class _ProgressBar:
         self.drawn, self.last = True, now
 
     def stage(self, note):
-        self.note, self.last = note, 0.0
+        self.note, self.last = note, -np.inf
         self(self.target)
 
     def close(self):
