@@ -21,14 +21,15 @@ uniform int normal_texture_wrap;
 // Texel index i into 0..n-1: repeat, mirrored repeat, or clamp to edge (WrapMode.code).
 // twin of texture.wrap_index
 int wrap_index(int i, int n, int mode) {
-    if (mode == 0) {
-        return ((i % n) + n) % n;
+    if (mode == 2) {
+        return clamp(i, 0, n - 1);
     }
-    if (mode == 1) {
-        int m = ((i % (2 * n)) + 2 * n) % (2 * n);
-        return m < n ? m : 2 * n - 1 - m;
+    int period = mode == 0 ? n : 2 * n;
+    int m = abs(i) % period;   // GLSL's % is undefined for negative operands (llvmpipe: unsigned)
+    if (i < 0 && m != 0) {
+        m = period - m;
     }
-    return clamp(i, 0, n - 1);
+    return m < n ? m : 2 * n - 1 - m;
 }
 
 // Keys' cubic convolution weights (a = -1/2, Catmull-Rom) for taps at 1+t, t, 1-t, 2-t.
