@@ -28,7 +28,7 @@ out vec4 v_tangent;
 void main() {
     gl_Position = mvp * vec4(position, 1.0);
     v_world = (model * vec4(position, 1.0)).xyz;
-    v_normal = normal_matrix * normal;
+    v_normal = normalize(normal_matrix * normal);   // unit at the vertices, as the reference interpolates
     v_uv = uv;
     v_tangent = vec4(mat3(model) * tangent.xyz, tangent.w);
 }
