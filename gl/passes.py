@@ -32,14 +32,16 @@ def _set_fixed_state(ctx: moderngl.Context, options, depth_test: bool):
 
 
 def _write_mvp(program: moderngl.Program, matrix: np.ndarray):
-    program["mvp"].write(np.ascontiguousarray(matrix.T, dtype=np.float32))  # GLSL wants column-major
+    _set(program, "mvp", np.ascontiguousarray(matrix.T, dtype=np.float32))  # GLSL wants column-major
 
 
 def _set(program: moderngl.Program, name: str, value):
-    """Set a uniform if the program uses it (the compiler removes unused ones)."""
+    """Set a uniform if the program uses it (the compiler removes unused ones, and shortens
+    an array that is only indexed by constants: as many elements as it kept are written)."""
     if name in program:
         if isinstance(value, np.ndarray):
-            program[name].write(np.ascontiguousarray(value))
+            uniform = program[name]
+            program[name].write(np.ascontiguousarray(value).reshape(-1)[:uniform.dimension * uniform.array_length])
         else:
             program[name].value = value
 
@@ -119,7 +121,7 @@ def forward_pass(ctx: moderngl.Context, program_for, meshes: MeshCache, textures
         _write_mvp(program, mvp_matrix(scene, mesh))
         set_material(program, mesh)
         set_textures(program, textures, mesh)
-        program["triangle_offset"].value = int(offset)
+        _set(program, "triangle_offset", int(offset))
         meshes.vao(program, mesh).render(moderngl.TRIANGLES)
 
 
