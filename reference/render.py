@@ -194,31 +194,45 @@ def visible_surface(scene: Scene, options: RenderOptions) -> Surface:
     return Surface(scene, options, r, r.visible_triangle())
 
 
-def texture_lookups(s: Surface, attribute: str):
+def uv_derivatives(s: Surface, attribute: str, mipmapped_only: bool = False):
     """Where each visible pixel samples its material's texture (`attribute` "texture" or
-    "normal_map"): (mesh index (N,), uv (N, 2), λ (N,)), with −1, NaN, NaN where there is
-    no such texture and λ NaN for unmipmapped filters. λ comes from coarse derivatives
-    per 2×2 quad, taken at the quad's lower-left pixel with the triangle's plane extended
-    to the helper pixels: du/dx = u(x0+1, y0) − u(x0, y0), du/dy = u(x0, y0+1) − u(x0, y0)."""
-    profile = conventions.get_profile(s.options.profile)
+    "normal_map") and how fast that changes: (mesh index (N,), uv (N, 2), d uv/dx (N, 2),
+    d uv/dy (N, 2)), with −1 and NaN where there is no such texture (and NaN derivatives
+    for unmipmapped ones if `mipmapped_only`: they cost three interpolations). The derivatives are
+    coarse, per 2×2 quad, taken at the quad's lower-left pixel with the triangle's plane
+    extended to the helper pixels: du/dx = u(x0+1, y0) − u(x0, y0), du/dy = u(x0, y0+1) − u(x0, y0)."""
     which = np.full(len(s), -1)
-    uv = np.full((len(s), 2), np.nan)
-    lod = np.full(len(s), np.nan)
+    uv, ddx, ddy = (np.full((len(s), 2), np.nan) for _ in range(3))
     for k, mesh in enumerate(s.scene.meshes):
-        texture = getattr(mesh.material, attribute)
         sel = np.flatnonzero(s.mesh == k)
-        if texture is None or not len(sel):
+        if getattr(mesh.material, attribute) is None or not len(sel):
             continue
         which[sel] = k
         faces = s.faces[sel]
         uv[sel] = interpolate(s.barycentrics[sel], s.world.uvs, faces)
+        if mipmapped_only and not getattr(mesh.material, attribute).mipmapped:
+            continue
+        t = s.fragment_t[sel]
+        x0, y0 = s.i[sel] & ~1, s.j[sel] & ~1
+        at = [interpolate(pixel_barycentrics(s.rasterized, t, x0 + dx, y0 + dy), s.world.uvs, faces)
+              for dx, dy in ((0, 0), (1, 0), (0, 1))]
+        ddx[sel], ddy[sel] = at[1] - at[0], at[2] - at[0]
+    return which, uv, ddx, ddy
+
+
+def texture_lookups(s: Surface, attribute: str):
+    """Where each visible pixel samples its material's texture (`attribute` "texture" or
+    "normal_map"): (mesh index (N,), uv (N, 2), λ (N,)), with −1, NaN, NaN where there is
+    no such texture and λ NaN for unmipmapped filters. λ comes from the coarse derivatives
+    of `uv_derivatives`."""
+    profile = conventions.get_profile(s.options.profile)
+    which, uv, ddx, ddy = uv_derivatives(s, attribute, mipmapped_only=True)
+    lod = np.full(len(s), np.nan)
+    for k in np.unique(which[which >= 0]):
+        texture = getattr(s.scene.meshes[k].material, attribute)
+        sel = which == k
         if texture.mipmapped:
-            t = s.fragment_t[sel]
-            x0, y0 = s.i[sel] & ~1, s.j[sel] & ~1
-            at = [interpolate(pixel_barycentrics(s.rasterized, t, x0 + dx, y0 + dy), s.world.uvs, faces)
-                  for dx, dy in ((0, 0), (1, 0), (0, 1))]
-            ddx, ddy = at[1] - at[0], at[2] - at[0]
-            lod[sel] = level_of_detail(texture, ddx[:, 0], ddx[:, 1], ddy[:, 0], ddy[:, 1], profile.texture_lod)
+            lod[sel] = level_of_detail(texture, ddx[sel, 0], ddx[sel, 1], ddy[sel, 0], ddy[sel, 1], profile.texture_lod)
     return which, uv, lod
 
 
