@@ -5,6 +5,7 @@
     shaderlab compare SCENE [-o DIR]                        GPU vs reference: report and images
     shaderlab doctor                                        which GL driver this machine has
     shaderlab fractal mandelbrot|julia -o m.png [--center X Y] [--zoom Z] [--iterations N]
+    shaderlab lab list | start | check | grade | selftest   shader-lab exercises (gl/lab/cli.py)
 
 SCENE is a mesh file (a camera frames it), a .toml scene file, or "demo".
 """
@@ -243,6 +244,10 @@ def parser() -> argparse.ArgumentParser:
     q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None)
     q.add_argument("--device", type=int, default=None)
     q.set_defaults(run=cmd_fractal)
+
+    from .lab.cli import add_parser as add_lab_parser
+
+    add_lab_parser(sub)
 
     q = sub.add_parser("doctor", help="print the GL backend, driver, version and limits")
     q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None)

@@ -355,6 +355,7 @@ class Grader:
         self.profile = self.renderer.profile
         self.cases = [Case(exercise, s, self.profile) for s in (scenes if scenes is not None else exercise.scenes())]
         self._builtin_ok: dict = {}
+        self._starter: Result | None = None
 
     @property
     def driver(self) -> str:
@@ -382,9 +383,23 @@ class Grader:
         return frames
 
     def grade(self, path) -> Result:
-        """Grade the GLSL file at `path` on every scene."""
-        path = Path(path)
+        """Grade the GLSL file at `path` on every scene: the score, each stage of each
+        scene, and the hints."""
         start = time.perf_counter()
+        if self._starter is None:    # what the untouched starter gives: nothing to diagnose there
+            self._starter = self.evaluate(self.exercise.starter)
+        result = self.evaluate(path)
+        if result.error:
+            result.diagnoses = [Diagnosis(result.error, "compile", None, [])]
+        else:
+            self.check_driver(result)
+            result.diagnoses = self.diagnose(result)
+        result.seconds = time.perf_counter() - start
+        return result
+
+    def evaluate(self, path) -> Result:
+        """Render the file's views and compare every stage (no hints yet)."""
+        path = Path(path)
         if not path.is_file():
             raise LabError(f"{path}: no such file (the GLSL file to grade)")
         self.renderer.use({key: path for key in self.exercise.programs})
@@ -393,19 +408,14 @@ class Grader:
             frames = [self.render_views(case) for case in self.cases]
         except ShaderError as exc:
             result.error = str(exc)
+            return result
         except (moderngl.Error, KeyError, ValueError, TypeError) as exc:
             result.error = (f"{path}: the program compiled but could not be used: {exc}. Keep the interface "
                             f"written at the top of the starter file (attribute locations, uniform types, "
                             f"the outputs frag_color and frag_triangle_id).")
-        if result.error:
-            result.diagnoses = [Diagnosis(result.error, "compile", None, [])]
-            result.seconds = time.perf_counter() - start
             return result
         for case, views in zip(self.cases, frames):
             result.scenes.append(SceneResult(case, self.compare_scene(case, views)))
-        self.check_driver(result)
-        result.diagnoses = self.diagnose(result)
-        result.seconds = time.perf_counter() - start
         return result
 
     def compare_scene(self, case: Case, frames: dict) -> list:
@@ -558,21 +568,26 @@ class Grader:
     def diagnose(self, result: Result) -> list:
         """Hints, most specific first. A known mistake explains a failing stage when the
         student's image matches the mistake's both where the student is wrong and where the
-        mistake shows; it is ruled out if it would fail a stage the student passes, and gives
-        way to a mistake that explains all its failures and more. Each failing stage no
-        mistake explains gets the stage's own hint."""
+        mistake shows; it is ruled out if it would fail a stage the student passes (or pass
+        an earlier failing one), and gives way to a mistake that explains all its failures
+        and more. A scene's first failing stage that no mistake explains gets the stage's
+        own hint, which says what to do."""
         failures = [(i, k) for i, s in enumerate(result.scenes) for k, r in enumerate(s.stages) if r.status == FAIL]
         if not failures:
             return []
-        started = [(i, k) for i, k in failures if self._started(result.scenes[i], k)]
+        started = {i for i in range(len(result.scenes)) if self._started(i, result)}
         explained = {}
         for mistake in self.exercise.mistakes:
-            covers = set()
-            for i, k in started:
+            covers, unexplained = set(), False
+            for i, k in failures:
                 m = self.mistake_match(mistake, result.scenes[i], k)
                 if m is not None and m.explains:
                     covers.add((i, k))
-            if covers and not self._contradicted(mistake, result, covers):
+                elif m is not None and not m.present:
+                    unexplained = True      # it would show here, and the student's image does not
+            # a scene the student has not yet changed from the starter's cannot name a mistake
+            if any(i in started for i, _ in covers) and not unexplained \
+                    and not self._contradicted(mistake, result, covers):
                 explained[mistake.name] = covers
         kept = [name for name, covers in explained.items()
                 if not any(covers < other for o, other in explained.items() if o != name)]
@@ -583,7 +598,7 @@ class Grader:
             covers = explained[name]
             first = min(k for _, k in covers)
             out.append(Diagnosis(self.exercise.mistake(name).hint, self.exercise.stages[first].name, name,
-                                 sorted({result.scenes[i].name for i, _ in covers})))
+                                 [result.scenes[i].name for i in sorted({i for i, _ in covers})]))
         covered = {f for name in kept for f in explained[name]}
         first_failing = {i: min(k for ii, k in failures if ii == i) for i, _ in failures}
         for k, stage in enumerate(self.exercise.stages):   # a stage's own hint where it fails first
@@ -606,15 +621,25 @@ class Grader:
                         return True
         return False
 
-    def _started(self, scene: SceneResult, k: int) -> bool:
-        """Whether the student's program did something in a failing stage to diagnose: a view
-        that still holds one value everywhere (the starter's constant) tells nothing about
-        which mistake it will have."""
-        r = scene.stages[k]
-        if r.stage.check in (COVERAGE, DEPTH):
+    def _started(self, i: int, result: Result) -> bool:
+        """Whether the student's program shows anything else than the starter in scene i: a
+        submission still giving the starter's images tells nothing about which mistake it
+        will have."""
+        starter = self._starter
+        if starter is None or starter.error:
             return True
-        values = _student_values(r.frame, self.exercise.stage_view(r.stage).channels)[r.considered]
-        return len(np.unique(values, axis=0)) > 1
+        for k, r in enumerate(result.scenes[i].stages):
+            s = starter.scenes[i].stages[k]
+            if r.frame is None or s.frame is None or r.status != s.status:
+                return True
+            if r.stage.check == VALUES:
+                channels = self.exercise.stage_view(r.stage).channels
+                error = np.abs(_student_values(r.frame, channels) - _student_values(s.frame, channels)).max(axis=2)
+                if (error[r.considered] > r.stage.tolerance).any():
+                    return True
+            elif not np.array_equal(r.frame.triangle_id, s.frame.triangle_id):
+                return True
+        return False
 
 
 @dataclass
@@ -628,6 +653,12 @@ class MistakeMatch:
     shows: np.ndarray
     match: np.ndarray
     bad: np.ndarray
+
+    @property
+    def present(self) -> bool:
+        """Where the mistake shows, the student's image shows it too (whatever else is wrong)."""
+        shows = int(self.shows.sum())
+        return shows == 0 or (self.match & self.shows).sum() >= EXPLAINED * shows
 
     @property
     def explains(self) -> bool:
