@@ -37,8 +37,11 @@ def test_the_wheel_installs_exactly_one_top_level_package(tmp_path):
                      "shaderlab/shaders/include/lighting.glsl", "shaderlab/reference/data/bunny.obj",
                      "shaderlab/reference/data/demo.toml", "shaderlab/reference/data/teapot.txt",
                      "shaderlab/reference/curves/patches.py", "shaderlab/reference/fractals.py",
-                     "shaderlab/shaders/bezier_patch.glsl", "shaderlab/shaders/fractal.glsl"):
+                     "shaderlab/shaders/bezier_patch.glsl", "shaderlab/shaders/fractal.glsl",
+                     "shaderlab/gl/lab/grading.py", "shaderlab/gl/lab/exercises/phong.py",
+                     "shaderlab/shaders/lab/phong/phong.glsl", "shaderlab/shaders/lab/phong/README.md"):
         assert expected in names, f"{expected} is not installed"
+    assert not [n for n in names if "solutions" in n or "mistakes.toml" in n], "the lab's solutions are installed"
     entry = next(e for e in dist.entry_points if e.name == "shaderlab")
     assert entry.value == "shaderlab.gl.cli:main"
 

@@ -163,7 +163,9 @@ def twin_problems(files: dict) -> list:
 def test_every_glsl_function_has_its_twin():
     files = glsl_files()
     assert twin_problems(files) == []
-    assert sum(text.count("// twin of ") for text in files.values()) == 28   # the twins declared today
+    lab = {p for p in files if p.relative_to(ROOT / "shaders").parts[0] == "lab"}   # the shader lab's starters
+    assert sum(text.count("// twin of ") for p, text in files.items() if p not in lab) == 28   # the twins declared today
+    assert sum(files[p].count("// twin of ") for p in lab) == 18
 
 
 def test_renaming_a_twin_on_either_side_is_caught(monkeypatch):

@@ -388,7 +388,8 @@ class Grader:
         start = time.perf_counter()
         if self._starter is None:    # what the untouched starter gives: nothing to diagnose there
             self._starter = self.evaluate(self.exercise.starter)
-        result = self.evaluate(path)
+        starter = Path(path).resolve() == self.exercise.starter.resolve()
+        result = Result(**{**self._starter.__dict__, "diagnoses": []}) if starter else self.evaluate(path)
         if result.error:
             result.diagnoses = [Diagnosis(result.error, "compile", None, [])]
         else:

@@ -165,7 +165,7 @@ EXERCISES.register(Exercise(
               what="where each point falls in light 0's map: x / R, y / R, depth (LAB_SHOW_SHADOW_LOOKUP defined)",
               hint="TODO 1-3, shadow_lookup: clip = shadow_matrix[face] * vec4(p, 1.0), ndc = clip.xyz / clip.w, "
                    "texel coordinates (ndc.xy + 1) / 2 * R and window depth ndc.z / 2 + 0.5."),
-        Stage("shadow mask", 45, VALUES, view="shadow", tolerance=1, unit=1 / 255, unit_name="of the light",
+        Stage("shadow mask", 45, VALUES, view="shadow", tolerance=1,
               what="how much of light 0 reaches each point (LAB_SHOW_SHADOW defined)",
               hint="TODO 4-6: the point's depth less the bias is compared with the stored depth (lit when <=), for "
                    "the N x N texels around floor(x, y), and the results averaged."),
@@ -175,10 +175,11 @@ EXERCISES.register(Exercise(
                    "starting at shadow_tile[face]."),
     ),
     mistakes=(
-        _mistake("bias-sign", "Your lit surfaces are striped with shadow (acne): the bias must move the point "
-                              "towards the light, reference depth = ndc.z / 2 + 0.5 - bias."),
-        _mistake("no-divide", "Your spot light's shadows are lost: a perspective map needs the divide by w, "
-                              "ndc = clip.xyz / clip.w (a directional light's orthographic map has w = 1)."),
+        _mistake("bias-sign", "Your lit surfaces shadow themselves (shadow acne, here everywhere): the bias must "
+                              "move the point towards the light, reference depth = ndc.z / 2 + 0.5 - bias."),
+        _mistake("no-divide", "Your spot light's shadows fall in the wrong places: a perspective map needs the "
+                              "divide by w, ndc = clip.xyz / clip.w (a directional light's orthographic map has "
+                              "w = 1)."),
         _mistake("comparison", "Your shadows are inside out: a point is lit when it is no farther from the light "
                                "than what the map stores, reference depth <= stored depth."),
         _mistake("pcf-divide", "Your filtered light goes above 1: the average of N x N comparisons divides by N * N."),

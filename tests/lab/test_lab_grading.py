@@ -1,0 +1,171 @@
+"""The grader's parts: the reference-side functions that reproduce each exercise's
+computation equal the reference's own (so a mistake is the one thing changed), compile
+errors name the student's file and line, a driver that cannot draw is not blamed on the
+student, and hints are not guessed where the evidence does not point at a mistake."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from shaderlab import reference
+from shaderlab.gl.lab import EXERCISES, DriverProblem, Grader
+from shaderlab.gl.lab.exercises import bilinear, common, flat, gouraud, mipmap, normalmap, shadow, transform
+from shaderlab.gl.lab.grading import Case
+from shaderlab.reference import shading, texture
+from shaderlab.reference.render import texture_lookups
+from shaderlab.reference.scene import Frame
+
+from .conftest import SOLUTIONS
+
+
+def contexts(name: str, view: str, profile: str = "llvmpipe"):
+    ex = EXERCISES[name]
+    return [Case(ex, s, profile).context(ex.view(view)) for s in ex.scenes()]
+
+
+# --- The reproductions are the reference's own arithmetic when no mistake is made --------------------
+
+def test_lighting_is_the_reference_phong_model():
+    for ctx in contexts("phong", "colour"):
+        s = ctx.surface
+        assert np.allclose(common.phong_shade(s), shading.shade_phong(s), atol=1e-12)
+
+
+def test_gouraud_and_phong_outputs_are_the_reference_modes():
+    for view, shade, variant in (("gouraud", shading.shade_gouraud, gouraud.gouraud_variant),
+                                 ("phong", shading.shade_phong, gouraud.phong_variant)):
+        for ctx in contexts("gouraud", view):
+            assert np.allclose(variant(ctx.surface), shade(ctx.surface), atol=1e-12)
+
+
+def test_bilinear_and_nearest_are_the_reference_filters():
+    for ctx in contexts("bilinear", "bilinear"):
+        s = ctx.exact
+        which, uv, _ = texture_lookups(s, "texture")
+        t = ctx.scene.meshes[0].material.texture
+        level = texture.texture_levels(t)[0]
+        assert np.allclose(bilinear.bilinear(level, uv[:, 0], uv[:, 1], t.wrap),
+                           texture.sample_bilinear(level, uv[:, 0], uv[:, 1], t.wrap), atol=1e-12)
+        assert np.array_equal(bilinear.nearest(level, uv[:, 0], uv[:, 1], t.wrap),
+                              texture.sample_nearest(level, uv[:, 0], uv[:, 1], t.wrap))
+
+
+def test_level_of_detail_and_trilinear_are_the_reference_ones():
+    for ctx in contexts("mipmap", "colour"):
+        s = ctx.exact
+        _, lod = texture_lookups(s, "texture")[1:]
+        assert np.allclose(mipmap.level_view(s)[:, 0], np.clip(lod, 0, 16) / 16, atol=1e-12)
+        assert np.allclose(mipmap.colour_view(s), shading.shade_unlit(s), atol=1e-12)
+
+
+def test_shadow_visibility_is_the_reference_one():
+    for ctx in contexts("shadow", "colour"):
+        s = ctx.surface
+        expected = s.visibility()
+        for k in range(len(ctx.scene.lights)):
+            assert np.array_equal(shadow.visibility(s, k), expected[:, k])
+
+
+def test_normal_map_and_flat_reproductions_are_the_reference_ones():
+    for ctx in contexts("normalmap", "colour"):
+        assert np.allclose(normalmap.perturbed(ctx.surface), ctx.surface.shading_normal, atol=1e-12)
+    for ctx in contexts("flat", "colour"):
+        assert np.allclose(flat.flat_variant(ctx.surface), shading.shade_flat(ctx.surface), atol=1e-12)
+
+
+def test_camera_parameters_round_trip():
+    for lab_scene in EXERCISES["transform"].scenes():
+        cam = lab_scene.scene.camera
+        c = transform.camera_parameters(cam)
+        again = reference.scene.Camera.look_at(c["eye"], c["target"], c["up"], c["fov_y"], c["near"], c["far"],
+                                               c["aspect"])
+        assert np.allclose(again.view, cam.view, atol=1e-12) and np.allclose(again.projection, cam.projection,
+                                                                             atol=1e-12)
+    with pytest.raises(ValueError, match="perspective camera"):
+        transform.camera_parameters(reference.scene.Camera())
+
+
+# --- Errors ---------------------------------------------------------------------------------------------
+
+def test_a_compile_error_names_the_students_file_and_line(graders, tmp_path):
+    lines = (SOLUTIONS / "phong.glsl").read_text().splitlines()
+    k = next(i for i, line in enumerate(lines) if "return ka * color * radiance;" in line)
+    lines[k] = "    return ka * colour * radiance;"          # an undeclared name
+    path = tmp_path / "my_phong.glsl"
+    path.write_text("\n".join(lines) + "\n")
+    result = graders("phong").grade(path)
+    assert result.score == 0.0 and result.first_failure == ("compile", None, None)
+    assert f"{path}:{k + 1}(" in result.error and "colour" in result.error
+    assert result.diagnoses[0].stage == "compile"
+
+
+def test_a_broken_interface_is_reported_not_raised(graders, tmp_path):
+    text = (SOLUTIONS / "phong.glsl").read_text()
+    path = tmp_path / "phong.glsl"
+    path.write_text(text.replace("layout(location = 1) out int frag_triangle_id;", "layout(location = 1) out float "
+                                 "frag_triangle_id;").replace("frag_triangle_id = triangle_offset + gl_PrimitiveID;",
+                                                              "frag_triangle_id = 0.0;"))
+    result = graders("phong").grade(path)
+    assert result.score == 0.0
+    assert result.first_failure[0] == "coverage"
+    assert result.diagnoses[0].hint.startswith("Coverage comes from")
+
+
+def test_a_driver_that_cannot_draw_is_not_blamed_on_the_student(lab_renderer, monkeypatch):
+    grader = Grader(EXERCISES["flat"], EXERCISES["flat"].scenes()[:1], renderer=lab_renderer)
+
+    def draws_nothing(scene, options):
+        n = (options.height, options.width)
+        return Frame(color=np.zeros(n + (4,), np.uint8), depth=np.ones(n, np.float32),
+                     triangle_id=np.full(n, -1, np.int32))
+
+    monkeypatch.setattr(lab_renderer, "render", draws_nothing)
+    with pytest.raises(DriverProblem, match="does not draw scene"):
+        grader.grade(SOLUTIONS / "flat.glsl")
+
+
+def test_a_missing_file_is_a_clear_error(graders, tmp_path):
+    from shaderlab.gl.lab import LabError
+
+    with pytest.raises(LabError, match="no such file"):
+        graders("flat").grade(tmp_path / "nope.glsl")
+
+
+# --- Hints are given where the evidence is, and only there ------------------------------------------------
+
+def edited(tmp_path, name, *changes):
+    text = (SOLUTIONS / f"{name}.glsl").read_text()
+    for old, new in changes:
+        assert text.count(old) == 1
+        text = text.replace(old, new)
+    path = tmp_path / f"{name}.glsl"
+    path.write_text(text)
+    return path
+
+
+def test_an_unwritten_term_gets_its_todo_not_a_mistake(graders, tmp_path):
+    """The specular term still the starter's (zero) looks like v pointing the wrong way in a
+    Phong scene; the headlight scene and the Blinn-Phong scene rule that out."""
+    path = edited(tmp_path, "phong", ("    if (n_dot_l <= 0.0) return vec3(0.0);   // the light is behind the surface\n"
+                                      "    vec3 r = reflect(-l, n);\n    vec3 h = normalize(l + v);\n"
+                                      "    float cosine = blinn_phong == 1 ? dot(n, h) : dot(r, v);\n"
+                                      "    return ks * pow(max(cosine, 0.0), shininess) * radiance;",
+                                      "    return vec3(0.0);"))
+    result = graders("phong").grade(path)
+    assert result.score == 40.0 and result.mistakes == []
+    assert [d.stage for d in result.diagnoses] == ["specular"] and result.diagnoses[0].hint.startswith("TODO 3")
+
+
+def test_two_mistakes_the_first_is_named_first(graders, tmp_path):
+    path = edited(tmp_path, "phong", ("vec3 r = reflect(-l, n);", "vec3 r = reflect(l, n);"),
+                  ("return kd * color * radiance * max(n_dot_l, 0.0);", "return kd * color * radiance * n_dot_l;"))
+    result = graders("phong").grade(path)
+    assert result.mistakes == ["diffuse-max"]           # the specular one comes when diffuse is fixed
+    assert 0 < result.score < 40
+
+
+def test_scores_add_up_per_scene_and_stage(graders):
+    result = graders("shadow").grade(SOLUTIONS / "shadow.glsl")
+    assert result.possible == 100 * len(result.scenes)
+    assert [s.points for s in result.scenes] == [100.0] * len(result.scenes)
