@@ -569,10 +569,11 @@ class Grader:
     def diagnose(self, result: Result) -> list:
         """Hints, most specific first. A known mistake explains a failing stage when the
         student's image matches the mistake's both where the student is wrong and where the
-        mistake shows; it is ruled out if it would fail a stage the student passes (or pass
-        an earlier failing one), and gives way to a mistake that explains all its failures
-        and more. A scene's first failing stage that no mistake explains gets the stage's
-        own hint, which says what to do."""
+        mistake shows, in a scene the student has changed from the starter; it is ruled out
+        if it would fail a stage the student passes, or if it shows in a failing stage where
+        the student's image does not show it; and it gives way to a mistake that explains
+        all its failures and more. A scene's first failing stage that no mistake explains
+        gets the stage's own hint, which says what to do."""
         failures = [(i, k) for i, s in enumerate(result.scenes) for k, r in enumerate(s.stages) if r.status == FAIL]
         if not failures:
             return []
@@ -588,7 +589,7 @@ class Grader:
                     unexplained = True      # it would show here, and the student's image does not
             # a scene the student has not yet changed from the starter's cannot name a mistake
             if any(i in started for i, _ in covers) and not unexplained \
-                    and not self._contradicted(mistake, result, covers):
+                    and not self._contradicted(mistake, result):
                 explained[mistake.name] = covers
         kept = [name for name, covers in explained.items()
                 if not any(covers < other for o, other in explained.items() if o != name)]
@@ -609,16 +610,13 @@ class Grader:
                 out.append(Diagnosis(stage.hint, stage.name, None, where))
         return out
 
-    def _contradicted(self, mistake: Mistake, result: Result, covers: set) -> bool:
-        """Whether the student's results rule the mistake out: it would fail a stage the
-        student passes, or a scene where it explains a failure fails an earlier stage that
-        the mistake would pass (that error comes first, and may be the cause)."""
-        for i, scene in enumerate(result.scenes):
-            first = min((k for ii, k in covers if ii == i), default=None)
+    def _contradicted(self, mistake: Mistake, result: Result) -> bool:
+        """Whether the mistake would fail a stage the student passes."""
+        for scene in result.scenes:
             for k, r in enumerate(scene.stages):
-                if r.status == PASS or (first is not None and k < first and r.status == FAIL):
+                if r.status == PASS:
                     m = self.mistake_match(mistake, scene, k)
-                    if (m is not None and m.would_fail) != (r.status == FAIL):
+                    if m is not None and m.would_fail:
                         return True
         return False
 

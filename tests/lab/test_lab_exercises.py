@@ -67,7 +67,7 @@ def test_each_mistake_gets_its_own_hint_and_a_score_in_between(graders, tmp_path
     result = grader.grade(path)
     assert result.error is None
     assert edit.mistake in result.mistakes, [d.hint for d in result.diagnoses]
-    assert result.mistakes[0] == edit.mistake        # and it comes first
+    assert result.mistakes == [edit.mistake]         # and no other
     assert starter < result.score < 100.0
     hint = EXERCISES[name].mistake(edit.mistake).hint
     assert any(d.hint == hint for d in result.diagnoses)
