@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .grading import FAIL, PASS, SKIPPED, Result
-from .model import COVERAGE, DEPTH, Exercise
+from .model import Exercise
 
 HIDDEN_VISIBILITY = "after_published"
 """Gradescope visibility of the hidden scenes' tests: shown once staff publish the grades."""
@@ -130,10 +130,11 @@ def failure_results(exercise: Exercise, message: str) -> dict:
 
 
 def write_json(result: Result, path, hidden_visibility: str = HIDDEN_VISIBILITY):
-    _atomic_write(Path(path), json.dumps(gradescope_results(result, hidden_visibility), indent=2) + "\n")
+    atomic_write(Path(path), json.dumps(gradescope_results(result, hidden_visibility), indent=2) + "\n")
 
 
-def _atomic_write(path: Path, data, binary: bool = False):
+def atomic_write(path: Path, data, binary: bool = False):
+    """Write the whole file or nothing: a partial file never replaces a good one."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
@@ -226,7 +227,7 @@ def write_html(result: Result, directory) -> Path:
                 f"<li><b>{esc(d.stage)}</b>: {esc(d.hint)}</li>" for d in result.diagnoses) + "</ul>")
         parts.append("<p>In each picture: your program, the reference, and where they differ: the reference "
                      "dimmed, pixels over the tolerance from yellow (just over) to red, another triangle or none "
-                     "magenta, and in blue the pixels on an edge, which are not compared.</p>")
+                     "magenta, and in blue the pixels that are not compared (on an edge, or where a comparison is within rounding).</p>")
         for k, scene in enumerate(result.scenes, start=1):
             if scene.hidden:
                 continue
@@ -240,5 +241,5 @@ def write_html(result: Result, directory) -> Path:
                 os.replace(tmp, directory / name)
                 parts.append(f"<p><img src='{name}' alt='{esc(r.stage.name)}'></p>")
     page = directory / "index.html"
-    _atomic_write(page, "\n".join(parts) + "\n")
+    atomic_write(page, "\n".join(parts) + "\n")
     return page

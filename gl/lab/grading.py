@@ -403,8 +403,13 @@ class Grader:
         path = Path(path)
         if not path.is_file():
             raise LabError(f"{path}: no such file (the GLSL file to grade)")
-        self.renderer.use({key: path for key in self.exercise.programs})
         result = Result(self.exercise, path, [], self.driver)
+        try:
+            path.read_text()
+        except UnicodeDecodeError as exc:
+            result.error = f"{path}: not a text file (GLSL source must be UTF-8 or ASCII): {exc.reason} at byte {exc.start}"
+            return result
+        self.renderer.use({key: path for key in self.exercise.programs})
         try:
             frames = [self.render_views(case) for case in self.cases]
         except ShaderError as exc:
@@ -494,8 +499,9 @@ class Grader:
             if expected.shape[2] == 1:
                 reference = np.repeat(reference, 3, axis=2)
             student = frame.color[..., :3]
-        heat = heat_map(reference, bad, considered, error, stage, case.ambiguous(view),
-                        frame.triangle_id, case.reference_ids(view))
+        not_compared = case.ambiguous(view) | (case.expected(view)[1] if stage.check == VALUES else False)
+        heat = heat_map(reference, bad, considered, error, stage, not_compared, frame.triangle_id,
+                        case.reference_ids(view))
         return {"student": np.ascontiguousarray(student), "reference": np.ascontiguousarray(reference), "heat": heat}
 
     def check_driver(self, result: Result):
@@ -669,8 +675,8 @@ class MistakeMatch:
 def heat_map(reference, bad, considered, error, stage: Stage, ambiguous, student_ids, reference_ids) -> np.ndarray:
     """The reference image dimmed, with each pixel over the tolerance coloured by how far
     over it is (yellow just over, red at 255 units or ten times the tolerance), pixels
-    where the student drew another triangle (or nothing) magenta, and the ambiguous
-    pixels, which are not compared, tinted blue."""
+    where the student drew another triangle (or nothing) magenta, and the pixels that are
+    not compared (`ambiguous`: an edge or a comparison within rounding) tinted blue."""
     heat = (reference.astype(np.float64) * DRAWN_SCALE).astype(np.uint8)
     heat[ambiguous] = np.maximum(heat[ambiguous], np.array((0, 50, 120), np.uint8))
     if stage.check == COVERAGE:

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ...reference.scenefile import SceneFileError, load_scene
+from .feedback import atomic_write, failure_results
 from .grading import Grader, LabError
 from .model import EXERCISES, Exercise, LabScene
 
@@ -251,7 +252,7 @@ def grade_folder(exercise: Exercise, folder, output, hidden_seed: int | None = N
     writer = csv.DictWriter(buffer, fieldnames=list(rows[0]) if rows else ["student"])
     writer.writeheader()
     writer.writerows(rows)
-    _atomic_write(summary, buffer.getvalue())
+    atomic_write(summary, buffer.getvalue())
     return rows
 
 
@@ -268,17 +269,4 @@ def _row(student, path, results: Path, status: str) -> dict:
 
 
 def _write_failure(results: Path, exercise: Exercise, message: str):
-    from .feedback import failure_results
-    _atomic_write(results, json.dumps(failure_results(exercise, message), indent=2))
-
-
-def _atomic_write(path: Path, text: str):
-    """Write the whole file or nothing: a partial file never replaces a good one."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(text)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    atomic_write(results, json.dumps(failure_results(exercise, message), indent=2) + "\n")

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ....reference import shading, shapes, transforms
+from ....reference import shapes, transforms
 from ....reference.render import texture_lookups
 from ....reference.scene import Material, Mesh, Scene, Texture
 from ....reference.texture import texture_levels, wrap_index
