@@ -87,7 +87,8 @@ def _transform_geometry(mistake: str, kind: str):
         if scene is None:
             return None
         opts = case.view_options(view)
-        r = rasterize_scene(scene, opts)
+        with np.errstate(divide="ignore", invalid="ignore"):   # a wrong matrix may put vertices at w = 0
+            r = rasterize_scene(scene, opts)
         if kind == COVERAGE:
             return to_image(r.visible_triangle(), opts)
         return to_image(r.zbuffer.depth.astype(np.int64), opts)
