@@ -1,4 +1,17 @@
-"""The shader lab: exercises with starter GLSL, graded stage by stage against the reference."""
+"""The shader lab: exercises with starter GLSL, graded stage by stage against the reference.
+
+    from shaderlab.gl.lab import EXERCISES, Grader
+    with Grader(EXERCISES["phong"]) as grader:          # one GL context; reference results kept
+        result = grader.grade("phong.glsl")            # score, stages per scene, hints
+    print(feedback.text_report(result))
+
+model.py holds the records (Exercise, LabScene, View, Stage, Mistake; the EXERCISES
+registry), exercises/ one module per exercise, grading.py the comparison and the
+diagnosis, feedback.py the text, pictures, HTML and Gradescope's results.json, staff.py
+hidden scenes, the self-test against a folder of solutions and grading a folder of
+submissions, cli.py the `shaderlab lab` commands. The starters and their instructions are
+in shaders/lab/NAME/.
+"""
 
 from .model import EXERCISES, Exercise, LabScene, Mistake, Stage, View
 from . import exercises  # noqa: F401  (registers the exercises)
