@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import threading
+import weakref
+
 import numpy as np
 
 from ..reference import conventions
@@ -12,11 +15,22 @@ from ..reference.scene import Frame, RenderOptions, Scene
 from . import passes
 from .context import create_context
 from .programs import ProgramCache
-from .resources import ShadowAtlasCache, TargetCache, TextureCache
+from .resources import ShadowAtlasCache, TargetCache, TextureCache, check_frame_memory
 from .tessellation import PatchMeshCache, TessellationSupport
 
 AUXILIARY_PROGRAMS = ("shadow_depth", "coverage_count")
 """Programs that are not a shading mode's: the shadow pass's and the fragment counter's."""
+
+
+class RendererReleased(RuntimeError):
+    """A call on a Renderer after its release()."""
+
+
+def _release_context(ctx):
+    """Destroy a GL context and, with it, every object made in it (a Renderer's finalizer:
+    it may run in any thread, while another context is current there; destroying a
+    context that is not current changes nothing else)."""
+    ctx.release()
 
 
 class Renderer:
@@ -27,6 +41,15 @@ class Renderer:
     device: the EGL device index. programs: replace programs by a .glsl path (or the name
     of another program in shaders/), keyed by shading mode (registry.SHADING_MODES) or by
     one of AUXILIARY_PROGRAMS, e.g. {"unlit": "my_unlit.glsl"}.
+
+    Threads: a Renderer may be shared by threads. A GL context can be current in only one
+    thread at a time, so every call holds the renderer's lock for its whole length: calls
+    from several threads run one after another and each gets its own, correct frame. For
+    renders that run at the same time, give each thread its own Renderer.
+
+    Lifetime: release() (or leaving a `with` block) frees the context and everything in
+    it at once; a Renderer dropped without it frees them when it is garbage-collected.
+    Any call after release() raises RendererReleased.
     """
 
     def __init__(self, backend: str | None = None, device: int | None = None, programs: dict | None = None):
@@ -38,6 +61,8 @@ class Renderer:
                              f"{', '.join(AUXILIARY_PROGRAMS)}")
         self.replacements = programs
         self.ctx, self.info = create_context(backend, device)
+        self._lock = threading.Lock()
+        self._finalizer = weakref.finalize(self, _release_context, self.ctx)
         self.profile = conventions.profile_for_renderer(self.info.renderer).name
         self.programs = ProgramCache(self.ctx)
         self.meshes = PatchMeshCache(self.ctx, self.programs)   # PatchMeshes tessellated on the GPU
@@ -45,10 +70,15 @@ class Renderer:
         self.targets = TargetCache(self.ctx)
         self.shadow_atlases = ShadowAtlasCache(self.ctx)
 
+    def _current(self):
+        """Hold the lock and make the context current for one call (see the class
+        docstring). Never nest these: leaving the inner one would leave no context current."""
+        return _Current(self)
+
     @property
     def tessellation(self) -> TessellationSupport:
         """Whether PatchMeshes are tessellated on the GPU here (probed on first use)."""
-        with self.ctx:
+        with self._current():
             return self.meshes.support
 
     def program(self, key: str, defines: dict | None = None):
@@ -58,10 +88,22 @@ class Renderer:
         return self.programs.get(name, defines)
 
     def render(self, scene: Scene, options: RenderOptions | None = None) -> Frame:
-        # Make this context current: several may live in one process. Never nest these:
-        # leaving the inner one would leave no context current.
-        with self.ctx:
-            return self._render(scene, options or RenderOptions())
+        options = options or RenderOptions()
+        with self._current():
+            self._check_frame(options)
+            return self._render(scene, options)
+
+    def _check_frame(self, options: RenderOptions):
+        """Refuse, before anything is allocated, a frame this driver or this machine cannot
+        hold: sides over GL_MAX_RENDERBUFFER_SIZE, or more memory than is available."""
+        grid = options.sample_grid if options.ssaa > 1 else options
+        limit = int(self.ctx.info.get("GL_MAX_RENDERBUFFER_SIZE", 0)) or None
+        if limit and max(grid.width, grid.height) > limit:
+            samples = f" ({options.ssaa}×{options.ssaa} samples per pixel)" if options.ssaa > 1 else ""
+            raise ValueError(f"a {grid.width}×{grid.height} render target{samples} is larger than this driver "
+                             f"({self.info.renderer}) allows: at most {limit} pixels per side "
+                             f"(GL_MAX_RENDERBUFFER_SIZE)")
+        check_frame_memory(grid.width, grid.height, max(options.msaa, 1))
 
     def _render(self, scene: Scene, options: RenderOptions) -> Frame:
         if options.ssaa > 1:
@@ -113,7 +155,7 @@ class Renderer:
         """Each light's shadow-map faces as rendered here: a list of (F, R, R) arrays of
         stored 24-bit depths, row 0 at the bottom (texel order): the twin of
         reference.shadow.render_shadow_map(...).depth."""
-        with self.ctx:
+        with self._current():
             self.meshes.collect()
             atlas, faces, _ = passes.shadow_pass(self.ctx, self.program("shadow_depth"), self.meshes,
                                                  self.shadow_atlases, scene, options)
@@ -132,21 +174,30 @@ class Renderer:
         """How many fragments each pixel receives, no depth test: (H, W) int32, row 0 at the top."""
         options = options or RenderOptions()
         W, H = options.width, options.height
-        with self.ctx:
+        with self._current():
+            self._check_frame(options.with_(ssaa=1, msaa=0))
             self.meshes.collect()
             target = self.targets.counts(W, H)
             passes.coverage_pass(self.ctx, self.program("coverage_count"), self.meshes, target, scene, options)
             counts = np.frombuffer(target.fbo.read(components=1, dtype="f4"), np.float32).reshape(H, W)
         return np.rint(counts[::-1]).astype(np.int32)
 
+    @property
+    def released(self) -> bool:
+        return not self._finalizer.alive
+
     def release(self):
-        with self.ctx:
-            self.meshes.release()
-            self.textures.release()
-            self.targets.release()
-            self.shadow_atlases.release()
-            self.programs.release()
-        self.ctx.release()
+        """Free the context and everything made in it; calling it again does nothing."""
+        with self._lock:
+            if self.released:
+                return
+            with self.ctx:
+                self.meshes.release()
+                self.textures.release()
+                self.targets.release()
+                self.shadow_atlases.release()
+                self.programs.release()
+            self._finalizer()   # releases the context, once
 
     def __enter__(self):
         return self
@@ -155,14 +206,44 @@ class Renderer:
         self.release()
 
 
+class _Current:
+    """The context manager of Renderer._current: the lock, then the context."""
+
+    def __init__(self, renderer: Renderer):
+        self.renderer = renderer
+
+    def __enter__(self):
+        r = self.renderer
+        r._lock.acquire()
+        if r.released:
+            r._lock.release()
+            raise RendererReleased("this Renderer has been released (release() or the end of its `with` block); "
+                                   "make a new one")
+        try:
+            r.ctx.__enter__()
+        except BaseException:
+            r._lock.release()
+            raise
+
+    def __exit__(self, *exc):
+        try:
+            self.renderer.ctx.__exit__(*exc)
+        finally:
+            self.renderer._lock.release()
+
+
 _default: Renderer | None = None
+_default_lock = threading.Lock()
 
 
 def default_renderer() -> Renderer:
+    """The Renderer that gl.render and gl.coverage_count share (made on first use, once,
+    whichever thread asks first; a released one is replaced)."""
     global _default
-    if _default is None:
-        _default = Renderer()
-    return _default
+    with _default_lock:
+        if _default is None or _default.released:
+            _default = Renderer()
+        return _default
 
 
 def render(scene: Scene, options: RenderOptions | None = None) -> Frame:

@@ -1,10 +1,15 @@
 """GPU resources: mesh buffers uploaded once per Mesh object (meshes are immutable, so
-identity is a safe cache key) and render targets made once per size."""
+identity is a safe cache key), textures once per Texture, and render targets and shadow
+atlases for the few sizes used last (a bounded cache: rendering at ever new sizes must
+not keep every old size's buffers)."""
 
 from __future__ import annotations
 
 import ctypes
+import os
+import resource
 import weakref
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import moderngl
@@ -118,10 +123,104 @@ class CountTarget:
         self.counts.release()
 
 
+class LRUCache(OrderedDict):
+    """At most `capacity` entries; adding one more releases (entry.release()) the one used
+    least recently. Use it while the context is current."""
+
+    def __init__(self, capacity: int):
+        super().__init__()
+        self.capacity = capacity
+
+    def __getitem__(self, key):
+        value = super().__getitem__(key)
+        self.move_to_end(key)
+        return value
+
+    def __setitem__(self, key, value):
+        super().__setitem__(key, value)
+        self.move_to_end(key)
+        while len(self) > self.capacity:
+            _, evicted = self.popitem(last=False)
+            evicted.release()
+
+    def release(self):
+        for value in self.values():
+            value.release()
+        self.clear()
+
+
+TARGET_CACHE_SIZE = 6
+"""Render targets kept: an MSAA frame uses three (single-sample, multisampled, resolved),
+so this keeps the targets of two recent sizes of every kind."""
+
+BYTES_PER_SAMPLE = 64
+"""Host memory one frame costs per pixel (per sample under SSAA) on a software driver,
+measured from the buffers involved: RGBA8 colour, R32I ids, 24/8 depth-stencil and the
+id-reset buffer (16 bytes), the read-back (12) and its flipped, converted copies (24),
+and SSAA's float resolve; rounded up."""
+
+BYTES_PER_MSAA_SAMPLE = 8
+"""Per pixel and sample of a multisampled colour and depth target."""
+
+
+def available_memory() -> tuple:
+    """(bytes this process can still allocate, what limits it): the least of the free
+    memory (MemAvailable), the cgroup's memory.max less its usage, and the address-space
+    and data-size limits (ulimit -v, -d) less what is in use; (None, None) if none is known."""
+    limits = []
+    try:
+        with open("/proc/meminfo") as f:
+            info = {line.split(":")[0]: int(line.split()[1]) * 1024 for line in f if line.split()}
+        if "MemAvailable" in info:
+            limits.append((info["MemAvailable"], "the machine's available memory (MemAvailable)"))
+    except OSError:
+        pass
+    try:
+        with open("/proc/self/cgroup") as f:
+            group = next((line.strip().split(":", 2)[2] for line in f if line.startswith("0::")), None)
+        if group is not None:
+            base = os.path.join("/sys/fs/cgroup", group.lstrip("/"))
+            with open(os.path.join(base, "memory.max")) as f:
+                maximum = f.read().strip()
+            if maximum != "max":
+                with open(os.path.join(base, "memory.current")) as f:
+                    used = int(f.read())
+                limits.append((int(maximum) - used, "the cgroup's memory.max"))
+    except (OSError, ValueError):
+        pass
+    try:
+        with open("/proc/self/statm") as f:
+            pages = [int(v) for v in f.read().split()]
+        page = os.sysconf("SC_PAGE_SIZE")
+        in_use = {"RLIMIT_AS": pages[0] * page, "RLIMIT_DATA": pages[5] * page}
+        for name, hint in (("RLIMIT_AS", "ulimit -v"), ("RLIMIT_DATA", "ulimit -d")):
+            soft, _ = resource.getrlimit(getattr(resource, name))
+            if soft != resource.RLIM_INFINITY:
+                limits.append((soft - in_use[name], f"the process's {name} limit ({hint})"))
+    except (OSError, ValueError, AttributeError):
+        pass
+    return min(limits) if limits else (None, None)
+
+
+def check_frame_memory(width: int, height: int, msaa_samples: int = 1):
+    """Refuse a frame whose buffers would not fit in the memory this process may use,
+    before any is allocated: a software driver that runs out mid-frame crashes the process
+    rather than reporting GL_OUT_OF_MEMORY."""
+    pixels = width * height
+    need = pixels * BYTES_PER_SAMPLE + (pixels * msaa_samples * BYTES_PER_MSAA_SAMPLE if msaa_samples > 1 else 0)
+    free, limit = available_memory()
+    if free is not None and need > free:
+        raise MemoryError(f"a {width}×{height} frame needs about {need / 2**30:.2f} GiB, but only "
+                          f"{max(free, 0) / 2**30:.2f} GiB can be allocated, limited by {limit}: render a "
+                          f"smaller frame, or free memory or raise that limit")
+
+
 class TargetCache:
+    """Render targets per (kind, size), the TARGET_CACHE_SIZE used last."""
+
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
-        self.targets: dict = {}
+        self.targets = LRUCache(TARGET_CACHE_SIZE)
 
     def frame(self, width: int, height: int) -> Target:
         key = ("frame", width, height)
@@ -163,9 +262,7 @@ class TargetCache:
         return self.targets[key]
 
     def release(self):
-        for t in self.targets.values():
-            t.release()
-        self.targets.clear()
+        self.targets.release()
 
 
 GL_TEXTURE_2D = 0x0DE1
@@ -191,6 +288,11 @@ class TextureCache:
         key = id(texture)
         if key in self.entries:
             return self.entries[key]
+        limit = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE", 0))
+        if limit and max(texture.size) > limit:
+            raise ValueError(f"texture {texture.name!r} is {texture.size[0]}×{texture.size[1]} texels; this driver "
+                             f"({self.ctx.info.get('GL_RENDERER', '?')}) takes at most {limit} per side "
+                             f"(GL_MAX_TEXTURE_SIZE): scale it down")
         levels = texture_levels(texture)
         base = levels[0]
         tex = self.ctx.texture((base.shape[1], base.shape[0]), 4, np.ascontiguousarray(base))
@@ -255,10 +357,15 @@ class ShadowAtlas:
             r.release()
 
 
+SHADOW_ATLAS_CACHE_SIZE = 2
+
+
 class ShadowAtlasCache:
+    """Shadow atlases per (resolution, face count), the SHADOW_ATLAS_CACHE_SIZE used last."""
+
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
-        self.atlases: dict = {}
+        self.atlases = LRUCache(SHADOW_ATLAS_CACHE_SIZE)
         self._bind = gl_function(ctx, "glBindFramebuffer", [ctypes.c_uint, ctypes.c_uint])
         self._blit = gl_function(ctx, "glBlitFramebuffer", [ctypes.c_int] * 8 + [ctypes.c_uint, ctypes.c_uint])
 
@@ -286,6 +393,4 @@ class ShadowAtlasCache:
         self._blit(0, 0, R, R, x, y, x + R, y + R, GL_DEPTH_BUFFER_BIT, GL_NEAREST)
 
     def release(self):
-        for a in self.atlases.values():
-            a.release()
-        self.atlases.clear()
+        self.atlases.release()
