@@ -106,9 +106,12 @@ class Comparison:
 
     def write_images(self, directory, stem: str = "compare") -> list[str]:
         """Write <stem>_gpu.png, <stem>_reference.png, <stem>_diff.png and
-        <stem>_side_by_side.png (the three next to each other) into `directory`."""
-        from PIL import Image
+        <stem>_side_by_side.png (the three next to each other) into `directory` (made if
+        missing), each atomically (atomic.write_png). `stem` is a file-name prefix: one
+        with a path separator or a leading dot-dot would write elsewhere and is refused."""
+        from .atomic import check_stem, write_png
 
+        check_stem(stem)
         os.makedirs(directory, exist_ok=True)
         rgb = [self.frame.color[..., :3], self.reference.color[..., :3], self.diff_image()]
         gap = np.full((rgb[0].shape[0], 4, 3), 255, np.uint8)
@@ -116,9 +119,7 @@ class Comparison:
                   "side_by_side": np.concatenate([rgb[0], gap, rgb[1], gap, rgb[2]], axis=1)}
         paths = []
         for name, img in images.items():
-            path = os.path.join(os.fspath(directory), f"{stem}_{name}.png")
-            Image.fromarray(np.ascontiguousarray(img)).save(path)
-            paths.append(path)
+            paths.append(write_png(os.path.join(os.fspath(directory), f"{stem}_{name}.png"), img))
         return paths
 
 

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..atomic import atomic_write
 from .mesh import face_areas, face_normals, validate_mesh, validate_vertices
 
 __all__ = ["PointCloud", "sample_points", "sample_surface", "save_point_cloud", "load_point_cloud"]
@@ -126,8 +127,7 @@ def save_point_cloud(path, cloud, encoding="binary"):
             process=False,
         )
         data = trimesh.exchange.ply.export_ply(carrier, encoding=encoding, vertex_normal=True)
-    with open(path, "wb") as fh:
-        fh.write(data)
+    atomic_write(path, lambda f: f.write(data))   # all or nothing
 
 
 def load_point_cloud(path):

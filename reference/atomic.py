@@ -1,0 +1,82 @@
+"""Writing files so that a failure never leaves a partial file where a good one was.
+
+Every file shaderlab produces (rendered PNGs, the comparison images, point clouds) goes
+through `atomic_write`: the bytes go to a temporary file in the same directory, which is
+flushed to disk and then renamed over the target in one step (os.replace is atomic on
+POSIX and Windows within one file system). A write that fails halfway — a full disk, a
+killed process, an encoder error — removes the temporary file and leaves the previous
+file, if there was one, exactly as it was.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from typing import Callable
+
+
+def check_writable(path) -> str:
+    """`path` as a string, after checking that a file can be created there: it is not a
+    directory and its directory exists. Call it before expensive work, so that a bad
+    output name fails at once rather than after a render."""
+    path = os.fspath(path)
+    if os.path.isdir(path):
+        raise IsADirectoryError(f"{path} is a directory; give a file name, e.g. {os.path.join(path, 'render.png')}")
+    directory = os.path.dirname(path) or "."
+    if not os.path.isdir(directory):
+        raise FileNotFoundError(f"cannot write {path}: no directory {directory}")
+    return path
+
+
+def check_png_path(path) -> str:
+    """check_writable, and the name ends in .png (the only format shaderlab writes)."""
+    path = check_writable(path)
+    if not path.lower().endswith(".png"):
+        raise ValueError(f"{path}: shaderlab writes PNG images; give a file name ending in .png")
+    return path
+
+
+def atomic_write(path, write: Callable) -> str:
+    """Create or replace the file `path` with what `write(f)` writes to the binary file
+    object f, all or nothing. Returns the path."""
+    path = check_writable(path)
+    directory = os.path.dirname(path) or "."
+    fd, temporary = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=".partial", dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        if os.path.exists(path):   # keep the permissions of the file being replaced
+            os.chmod(temporary, os.stat(path).st_mode & 0o7777)
+        else:
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(temporary, 0o666 & ~umask)
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+        raise
+    return path
+
+
+def write_png(path, image) -> str:
+    """Write an (H, W), (H, W, 3) or (H, W, 4) uint8 array as a PNG (grey, RGB, RGBA), atomically."""
+    import numpy as np
+    from PIL import Image
+
+    path = check_png_path(path)
+    picture = Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8))
+    return atomic_write(path, lambda f: picture.save(f, format="PNG"))
+
+
+def check_stem(stem: str) -> str:
+    """A file-name prefix that keeps files in the directory they are written to: not
+    empty, no path separator, not starting with a dot (no '..', no hidden files)."""
+    separators = [s for s in (os.sep, os.altsep, "/") if s]
+    if not isinstance(stem, str) or not stem or stem.startswith(".") or any(s in stem for s in separators) \
+            or "\0" in stem:
+        raise ValueError(f"stem {stem!r} must be a plain file-name prefix (no path separators, not starting "
+                         f"with '.'), so that the images stay in the output directory")
+    return stem
