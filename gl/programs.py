@@ -153,6 +153,57 @@ def load_program(ctx: moderngl.Context, name, defines: dict | None = None, varyi
                           f"{sources[stage].explain(message)}") from None
 
 
+UNIFORMS = {
+    "mvp": "mat4", "model": "mat4", "normal_matrix": "mat3", "triangle_offset": "int",
+    "color": "vec4", "material_color": "vec4", "material_ka": "float", "material_kd": "float",
+    "material_ks": "float", "material_shininess": "float",
+    "light_count": "int", "light_kind": "int[16]", "light_vector": "vec3[16]", "light_radiance": "vec3[16]",
+    "light_attenuation": "vec3[16]", "light_axis": "vec3[16]", "light_cone": "vec2[16]",
+    "eye_position": "vec3", "blinn_phong": "int", "srgb_output": "int",
+    "color_texture": "sampler2D", "color_texture_wrap": "int", "normal_texture": "sampler2D",
+    "normal_texture_wrap": "int",
+    "shadow_atlas": "sampler2D|sampler2DShadow", "shadow_face_first": "int[16]", "shadow_face_count": "int[16]",
+    "shadow_matrix": "mat4[24]", "shadow_tile": "ivec2[24]", "shadow_resolution": "int", "shadow_pcf_size": "int",
+    "shadow_constant_bias": "float", "shadow_slope_bias": "float",
+}
+"""Every uniform the renderer sets (gl/passes.py), with its GLSL type: the interface a
+replacement program must keep. tests/test_structure.py checks that our own programs
+declare exactly these types."""
+
+GL_TYPE_NAMES = {0x1404: "int", 0x1406: "float", 0x8B50: "vec2", 0x8B51: "vec3", 0x8B52: "vec4",
+                 0x8B53: "ivec2", 0x8B54: "ivec3", 0x8B55: "ivec4", 0x8B5A: "mat2", 0x8B5B: "mat3",
+                 0x8B5C: "mat4", 0x8B5E: "sampler2D", 0x8B62: "sampler2DShadow", 0x1405: "uint",
+                 0x8B56: "bool"}
+
+
+def uniform_type(uniform) -> str:
+    """A moderngl Uniform's GLSL type as written in UNIFORMS: "vec3", "int[16]", ..."""
+    name = GL_TYPE_NAMES.get(uniform.gl_type, f"GL type 0x{uniform.gl_type:04X}")
+    return name + (f"[{uniform.array_length}]" if uniform.array_length > 1 else "")
+
+
+def _declaration(glsl_type: str, name: str) -> str:
+    """"int[16]", "light_kind" -> "uniform int light_kind[16]" (alternatives joined by "or")."""
+    return " or ".join(f"uniform {t.split('[')[0]} {name}" + (f"[{t.split('[')[1]}" if "[" in t else "")
+                       for t in glsl_type.split("|"))
+
+
+def check_interface(program: moderngl.Program, name, required: tuple):
+    """Refuse a (replacement) program that lacks a uniform in `required`, or declares one
+    the renderer sets with another type than UNIFORMS says: either would otherwise fail
+    deep inside moderngl (a bare KeyError or struct.error) or draw garbage."""
+    where = _display(program_path(name))
+    for uniform in required:
+        if uniform not in program:
+            raise ShaderError(f"{where}: the program does not use `{_declaration(UNIFORMS[uniform], uniform)}`, which "
+                              f"the renderer sets (declared but unused uniforms are removed by the compiler: use it)")
+    for uniform, expected in UNIFORMS.items():
+        member = program.get(uniform, None)
+        if isinstance(member, moderngl.Uniform) and uniform_type(member) not in expected.split("|"):
+            raise ShaderError(f"{where}: `{_declaration(uniform_type(member), uniform)}` should be "
+                              f"`{_declaration(expected, uniform)}`: the renderer sets it as that")
+
+
 class ProgramCache:
     """Programs compiled once per (name, defines) for one context."""
 

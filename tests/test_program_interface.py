@@ -1,0 +1,76 @@
+"""The uniform interface a replacement program must keep (programs.UNIFORMS), checked
+when the program is first used: a missing or mistyped uniform is a ShaderError that
+names the file and the declaration, not a KeyError from moderngl."""
+
+from __future__ import annotations
+
+import pytest
+
+from shaderlab import gl
+from shaderlab.gl.programs import SHADER_DIR, UNIFORMS, ShaderError, uniform_type
+from shaderlab.reference.registry import SHADING_MODES, SHADOW_FILTERS
+from shaderlab.reference.scene import Mesh, RenderOptions, Scene
+
+TRIANGLE = Scene(meshes=(Mesh(positions=[[-1, -1, 0], [3, -1, 0], [-1, 3, 0]], faces=[[0, 1, 2]]),))
+UNLIT = (SHADER_DIR / "unlit.glsl").read_text()
+
+VARIANTS = [{}, {"COLOR_TEXTURE": 1}, {"COLOR_TEXTURE": 2, "NORMAL_MAP": 2}] + \
+    [{"SHADOWS": 1, "SHADOW_FILTER": f.code, "COLOR_TEXTURE": 1, "NORMAL_MAP": 1} for f in SHADOW_FILTERS.values()]
+
+
+def test_our_programs_declare_the_interface_the_renderer_sets(renderer):
+    """UNIFORMS restates what gl/passes.py sets; every uniform of every variant of our own
+    programs must be in it with the same type, so the table cannot drift."""
+    seen = set()
+    with renderer.ctx:
+        for key in list(SHADING_MODES) + ["shadow_depth", "coverage_count"]:
+            shadows = key in SHADING_MODES and SHADING_MODES[key].shadows
+            for defines in VARIANTS if key in SHADING_MODES else [{}]:
+                if "SHADOWS" in defines and not shadows:
+                    continue
+                program = renderer.program(key, defines)
+                for name in program:
+                    member = program[name]
+                    if hasattr(member, "gl_type") and type(member).__name__ == "Uniform":
+                        assert name in UNIFORMS, f"{key}{defines}: uniform {name} is missing from programs.UNIFORMS"
+                        assert uniform_type(member) in UNIFORMS[name].split("|"), (key, defines, name)
+                        seen.add(name)
+    assert seen == set(UNIFORMS), f"UNIFORMS lists uniforms no program declares: {set(UNIFORMS) - seen}"
+
+
+def replacement(tmp_path, name: str, text: str):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("edit, message", [
+    (("frag_triangle_id = triangle_offset + gl_PrimitiveID;", "frag_triangle_id = gl_PrimitiveID;"),
+     r"the program does not use `uniform int triangle_offset`, which the renderer sets"),
+    (("uniform vec4 color;", "uniform vec3 color;"), r"`uniform vec3 color` should be `uniform vec4 color`"),
+    (("uniform vec4 color;", "uniform int color;"), r"`uniform int color` should be `uniform vec4 color`"),
+    (("uniform mat4 mvp;", "uniform mat3 mvp;"), r"`uniform mat3 mvp` should be `uniform mat4 mvp`"),
+])
+def test_a_replacement_with_a_missing_or_mistyped_uniform_is_refused(tmp_path, edit, message):
+    old, new = edit
+    text = UNLIT.replace(old, new)
+    if "vec3 color" in new:
+        text = text.replace("frag_color = color * sample_color_texture(v_uv);", "frag_color = vec4(color, 1.0);")
+    if "int color" in new:
+        text = text.replace("frag_color = color * sample_color_texture(v_uv);", "frag_color = vec4(float(color));")
+    if "mat3 mvp" in new:
+        text = text.replace("gl_Position = mvp * vec4(position, 1.0);", "gl_Position = vec4(mvp * position, 1.0);")
+    path = replacement(tmp_path, "mine.glsl", text)
+    with gl.Renderer(programs={"unlit": path}) as r, pytest.raises(ShaderError, match=rf"mine\.glsl: {message}"):
+        r.render(TRIANGLE, RenderOptions(width=4, height=4))
+
+
+def test_a_replacement_light_array_of_the_wrong_length_is_refused(tmp_path):
+    text = (SHADER_DIR / "gouraud.glsl").read_text()
+    lighting = (SHADER_DIR / "include" / "lighting.glsl").read_text()
+    (tmp_path / "lighting.glsl").write_text(lighting.replace("uniform int light_kind[MAX_LIGHTS];",
+                                                             "uniform int light_kind[4];"))
+    path = replacement(tmp_path, "gouraud4.glsl", text)   # its #include finds the edited lighting.glsl first
+    with gl.Renderer(programs={"gouraud": path}) as r, \
+            pytest.raises(ShaderError, match=r"`uniform int light_kind\[4\]` should be `uniform int light_kind\[16\]`"):
+        r.render(TRIANGLE, RenderOptions(width=4, height=4, shading="gouraud"))
