@@ -1,10 +1,17 @@
-"""Reading mesh files through trimesh, with errors that name the file (and, for OBJ, the
-line) instead of a bare IndexError from deep inside a parser."""
+"""Reading mesh files, with errors that name the file (and, for OBJ, the line) instead of
+a bare IndexError from deep inside a parser.
+
+OBJ and STL are read here, in one pass over the file; PLY, OFF and glTF/GLB through
+trimesh, imported only for them (it takes a third of a second to import). Normals and
+texture coordinates stored in the file are kept; normals are computed (scene.vertex_normals)
+only where the file has none.
+"""
 
 from __future__ import annotations
 
 import math
 import os
+import struct
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,85 +32,211 @@ class MeshData:
 
 
 def read_mesh(path) -> MeshData:
+    """The triangles of a mesh file (polygons fanned), all its parts merged into one mesh
+    with the file's node transforms applied."""
     path = os.fspath(path)
     if not os.path.exists(path):
         raise FileNotFoundError(f"mesh file not found: {path}")
+    if os.path.isdir(path):
+        raise MeshFileError(f"{path}: is a directory, not a mesh file")
     ext = os.path.splitext(path)[1].lower()
     if ext not in FORMATS:
         raise MeshFileError(f"{path}: unsupported mesh format {ext or '(no extension)'!r}; "
                             f"shaderlab reads {', '.join(FORMATS)}")
-    if ext == ".obj":
-        problem = find_obj_problem(path)
-        if problem:
-            raise MeshFileError(problem)
+    reader = {".obj": read_obj, ".stl": read_stl}.get(ext, read_with_trimesh)
+    data = reader(path)
+    if len(data.faces) == 0:
+        raise MeshFileError(f"{path}: the file holds no triangles")
+    bad = ~np.all(np.isfinite(data.positions), axis=1)
+    if bad.any():
+        raise MeshFileError(f"{path}: vertex {int(np.flatnonzero(bad)[0])} is NaN or infinite "
+                            f"({int(bad.sum())} such vertices)")
+    if data.normals is not None and not np.all(np.isfinite(data.normals)):
+        raise MeshFileError(f"{path}: the file's vertex normals include NaN or infinite values")
+    return data
+
+
+# --- OBJ ----------------------------------------------------------------------------------------
+
+
+def _numbers(words, count: int, minimum: int, where: str, what: str, line: str) -> list:
+    try:
+        values = [float(w) for w in words[:count]]
+    except ValueError:
+        raise MeshFileError(f"{where}: {what} is not numeric: {line.strip()!r}") from None
+    if len(values) < minimum:
+        raise MeshFileError(f"{where}: {what} needs {minimum} coordinates: {line.strip()!r}")
+    if not all(math.isfinite(c) for c in values):
+        raise MeshFileError(f"{where}: {what} is NaN or infinite: {line.strip()!r}")
+    return values + [0.0] * (count - len(values))
+
+
+def _index(word: str, count: int, kind: str, where: str) -> int:
+    """A 1-based (or negative, counting back) OBJ index into the `count` elements defined
+    so far, as a 0-based one."""
+    try:
+        index = int(word)
+    except ValueError:
+        raise MeshFileError(f"{where}: face index {word!r} is not an integer") from None
+    resolved = index - 1 if index > 0 else count + index
+    if index == 0 or not 0 <= resolved < count:
+        raise MeshFileError(f"{where}: face index {index} is out of range (1..{count} or -1..-{count} with "
+                            f"{count} {kind} defined so far)")
+    return resolved
+
+
+def read_obj(path: str) -> MeshData:
+    """Wavefront OBJ: `v x y z`, `vt u v`, `vn x y z` and `f` with corners `v`, `v/vt`,
+    `v//vn` or `v/vt/vn` (1-based, negative counting back); polygons are fanned from their
+    first corner; other statements (o, g, s, usemtl, l, ...) are ignored. Where faces
+    refer to texture coordinates or normals, each distinct (v, vt, vn) corner becomes a
+    vertex; uvs and normals are kept when every corner has one."""
+    positions, uvs, normals, corners = [], [], [], []
+    with open(path, "r", errors="replace") as f:
+        for number, line in enumerate(f, start=1):
+            words = (line.split("#", 1)[0] if "#" in line else line).split()
+            if not words:
+                continue
+            key = words[0]
+            if key == "v":
+                positions.append(_numbers(words[1:], 3, 3, f"{path}:{number}", "vertex", line))
+            elif key == "vt":
+                uvs.append(_numbers(words[1:], 2, 1, f"{path}:{number}", "texture coordinate", line))
+            elif key == "vn":
+                normals.append(_numbers(words[1:], 3, 3, f"{path}:{number}", "normal", line))
+            elif key == "f":
+                where = f"{path}:{number}"
+                if len(words) < 4:
+                    raise MeshFileError(f"{where}: a face needs at least three vertices: {line.strip()!r}")
+                polygon = []
+                for word in words[1:]:
+                    parts = word.split("/")
+                    if len(parts) > 3:
+                        raise MeshFileError(f"{where}: face corner {word!r} is not v, v/vt, v//vn or v/vt/vn")
+                    v = _index(parts[0], len(positions), "vertices", where)
+                    vt = _index(parts[1], len(uvs), "texture coordinates", where) \
+                        if len(parts) > 1 and parts[1] else -1
+                    vn = _index(parts[2], len(normals), "normals", where) if len(parts) > 2 and parts[2] else -1
+                    polygon.append((v, vt, vn))
+                corners += [(polygon[0], polygon[k], polygon[k + 1]) for k in range(1, len(polygon) - 1)]
+    if not positions:
+        raise MeshFileError(f"{path}: no vertices ('v' lines) in this OBJ file")
+    if not corners:
+        return MeshData(np.asarray(positions, np.float64), np.zeros((0, 3), np.int64), None, None)
+    corners = np.asarray(corners, np.int64)                          # (T, 3, 3): v, vt, vn
+    has_uv, has_normal = bool((corners[..., 1] >= 0).all()), bool((corners[..., 2] >= 0).all())
+    positions = np.asarray(positions, np.float64)
+    if not (has_uv or has_normal):
+        return MeshData(positions, corners[..., 0], None, None)
+    columns = [0] + [1] * has_uv + [2] * has_normal
+    keys = corners[..., columns].reshape(-1, len(columns))
+    unique, inverse = np.unique(keys, axis=0, return_inverse=True)
+    return MeshData(positions=positions[unique[:, 0]], faces=inverse.reshape(-1, 3),
+                    normals=np.asarray(normals, np.float64)[unique[:, -1]] if has_normal else None,
+                    uvs=np.asarray(uvs, np.float64)[unique[:, 1]] if has_uv else None)
+
+
+# --- STL ----------------------------------------------------------------------------------------
+
+STL_HEADER, STL_RECORD = 84, 50
+
+
+def read_stl(path: str) -> MeshData:
+    """STL, binary or ASCII. STL stores each triangle's corners separately; corners at
+    exactly the same position are merged into one vertex, so that the mesh is connected
+    and its normals are smooth (the file's facet normals are per face: not used), and
+    facets left with two corners at one point are dropped."""
+    with open(path, "rb") as f:
+        data = f.read()
+    binary = _is_binary_stl(data)
+    if binary and len(data) < STL_HEADER:
+        raise MeshFileError(f"{path}: {len(data)} bytes is too short for a binary STL ({STL_HEADER}-byte header) "
+                            f"and it is not ASCII STL ('solid ... facet ... endsolid')")
+    if binary:
+        count = struct.unpack_from("<I", data, 80)[0]
+        expected = STL_HEADER + STL_RECORD * count
+        if len(data) < expected:
+            raise MeshFileError(f"{path}: binary STL declares {count:,} triangles ({expected:,} bytes) but the file "
+                                f"has {len(data):,} bytes: it is truncated")
+        records = np.frombuffer(data, dtype=np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)),
+                                                      ("attribute", "<u2")]), count=count, offset=STL_HEADER)
+        triangles = records["corners"].astype(np.float64)
+    else:
+        triangles = _ascii_stl_triangles(data, path)
+    unique, inverse = np.unique(triangles.reshape(-1, 3), axis=0, return_inverse=True)
+    faces = inverse.reshape(-1, 3)
+    # a facet with two corners at one point has no area and covers no pixel: drop it
+    proper = (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
+    return MeshData(positions=unique, faces=faces[proper], normals=None, uvs=None)
+
+
+def _is_binary_stl(data: bytes) -> bool:
+    """ASCII STL starts with "solid" and has "facet"/"endsolid" text; some binary writers
+    also start their header with "solid", so the declared size decides when it matches."""
+    if len(data) >= STL_HEADER:
+        count = struct.unpack_from("<I", data, 80)[0]
+        if len(data) == STL_HEADER + STL_RECORD * count:
+            return True
+    head = data[:1024].lstrip().lower()
+    return not (head.startswith(b"solid") and (b"facet" in head or b"endsolid" in head or len(data) < STL_HEADER))
+
+
+def _ascii_stl_triangles(data: bytes, path: str) -> np.ndarray:
+    text = data.decode("ascii", errors="replace")
+    vertices = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        words = line.split()
+        if words and words[0].lower() == "vertex":
+            try:
+                xyz = [float(w) for w in words[1:4]]
+            except ValueError:
+                raise MeshFileError(f"{path}:{number}: vertex is not numeric: {line.strip()!r}") from None
+            if len(xyz) != 3:
+                raise MeshFileError(f"{path}:{number}: vertex needs three coordinates: {line.strip()!r}")
+            vertices.append(xyz)
+    if len(vertices) % 3:
+        raise MeshFileError(f"{path}: ASCII STL has {len(vertices)} vertices, not a multiple of three: "
+                            f"the last facet is incomplete")
+    return np.asarray(vertices, np.float64).reshape(-1, 3, 3)
+
+
+# --- Everything else, through trimesh ------------------------------------------------------------
+
+
+def read_with_trimesh(path: str) -> MeshData:
+    """PLY, OFF, glTF/GLB. Each geometry node's vertices are moved by its transform, and
+    its normals by the transform's inverse transpose (then renormalised)."""
+    ext = os.path.splitext(path)[1].lower()
     try:
         import trimesh
 
         scene = trimesh.load(path, force="scene", process=False)
-        parts = scene.dump() if hasattr(scene, "dump") else [scene]
+        nodes = [scene.graph[node] for node in scene.graph.nodes_geometry]
+        parts = [(np.asarray(transform, np.float64), scene.geometry[name]) for transform, name in nodes]
     except Exception as exc:  # trimesh raises many unrelated types for a bad file
         raise MeshFileError(f"{path}: not a readable {ext[1:].upper()} mesh ({type(exc).__name__}: {exc})") from exc
-    parts = [p for p in parts if hasattr(p, "faces") and len(p.faces)]
-    if not parts:
-        raise MeshFileError(f"{path}: the file holds no triangles")
+    parts = [(t, p) for t, p in parts if hasattr(p, "faces") and len(p.faces)]
 
     positions, faces, normals, uvs, offset = [], [], [], [], 0
-    for part in parts:
+    for transform, part in parts:
         v = np.asarray(part.vertices, dtype=np.float64)
-        positions.append(v)
+        positions.append(v @ transform[:3, :3].T + transform[:3, 3])
         faces.append(np.asarray(part.faces, dtype=np.int64) + offset)
         offset += len(v)
-        cached = part._cache.cache.get("vertex_normals")  # only normals the file itself supplied
-        normals.append(None if cached is None else np.asarray(cached, dtype=np.float64))
+        stored = part._cache.cache.get("vertex_normals")   # only normals the file itself supplied
+        if stored is None or len(stored) != len(v):
+            normals.append(None)
+        else:
+            n = np.asarray(stored, np.float64) @ np.linalg.inv(transform[:3, :3])   # (M⁻ᵀ n)ᵀ = nᵀ M⁻¹
+            length = np.linalg.norm(n, axis=1, keepdims=True)
+            normals.append(np.divide(n, length, out=np.zeros_like(n), where=length > 0))
         uv = getattr(getattr(part, "visual", None), "uv", None)
         uvs.append(None if uv is None or len(uv) != len(v) else np.asarray(uv, dtype=np.float64))
-    positions = np.concatenate(positions)
-    bad = ~np.all(np.isfinite(positions), axis=1)
-    if bad.any():
-        raise MeshFileError(f"{path}: vertex {int(np.flatnonzero(bad)[0])} is NaN or infinite "
-                            f"({int(bad.sum())} such vertices)")
+    if not parts:
+        return MeshData(np.zeros((0, 3)), np.zeros((0, 3), np.int64), None, None)
     return MeshData(
-        positions=positions,
+        positions=np.concatenate(positions),
         faces=np.concatenate(faces),
         normals=None if any(n is None for n in normals) else np.concatenate(normals),
         uvs=None if any(u is None for u in uvs) else np.concatenate(uvs),
     )
-
-
-def find_obj_problem(path: str) -> str | None:
-    """The first malformed line of an OBJ file, as a message naming the file and line:
-    vertices that are not three finite numbers, face indices that are not integers or
-    point outside the vertices defined so far (OBJ indices are 1-based; negative ones
-    count back from the last vertex)."""
-    vertex_count = 0
-    with open(path, "r", errors="replace") as f:
-        for number, line in enumerate(f, start=1):
-            words = line.split("#", 1)[0].split()
-            if not words:
-                continue
-            where = f"{path}:{number}"
-            if words[0] == "v":
-                try:
-                    xyz = [float(w) for w in words[1:4]]
-                except ValueError:
-                    return f"{where}: vertex is not numeric: {line.strip()!r}"
-                if len(xyz) < 3:
-                    return f"{where}: vertex needs three coordinates: {line.strip()!r}"
-                if not all(math.isfinite(c) for c in xyz):
-                    return f"{where}: vertex is NaN or infinite: {line.strip()!r}"
-                vertex_count += 1
-            elif words[0] == "f":
-                if len(words) < 4:
-                    return f"{where}: a face needs at least three vertices: {line.strip()!r}"
-                for w in words[1:]:
-                    try:
-                        index = int(w.split("/")[0])
-                    except ValueError:
-                        return f"{where}: face index {w!r} is not an integer"
-                    resolved = index - 1 if index > 0 else vertex_count + index
-                    if index == 0 or not 0 <= resolved < vertex_count:
-                        return (f"{where}: face index {index} is out of range (1..{vertex_count} "
-                                f"or -1..-{vertex_count} with {vertex_count} vertices defined so far)")
-    if vertex_count == 0:
-        return f"{path}: no vertices ('v' lines) in this OBJ file"
-    return None
