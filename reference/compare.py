@@ -13,15 +13,60 @@ from .registry import SHADING_MODES, TEXTURE_FILTERS
 from .scene import Frame
 
 
-def color_bound(scene, options) -> int:
+def color_bound(scene, options, reference: Frame | None = None):
     """The policy's per-channel colour bound (unorm8 units) for a scene and options: the
     looser of the shading mode's (ShadingMode.color_bound: exact where nothing is
     interpolated, then one or two units for float32 arithmetic on the GPU against float64
     here) and those of the texture filters its materials use (TextureFilter.color_bound;
     nearest filters are exact only away from texel and mip-level boundaries, which
-    callers excuse themselves, see reference.render.texture_coordinates)."""
+    callers excuse themselves, see reference.render.texture_coordinates).
+
+    With sRGB output and textures, and the reference frame given, the bound is per pixel
+    and channel (an (H, W, 4) array, see `srgb_bounds`): the linear value may be off by
+    the filter's bound less the one unit of its own final rounding (a texel one unit off,
+    for bilinear), and that is carried through the sRGB curve, whose slope reaches 12.92."""
     filters = [t.filter for m in scene.meshes for t in (m.material.texture, m.material.normal_map) if t is not None]
-    return max([SHADING_MODES[options.shading].color_bound] + [TEXTURE_FILTERS[f].color_bound for f in filters])
+    bound = max([SHADING_MODES[options.shading].color_bound] + [TEXTURE_FILTERS[f].color_bound for f in filters])
+    texture_bound = max([TEXTURE_FILTERS[f].color_bound for f in filters], default=0)
+    encoded = options.color_space == "srgb" and SHADING_MODES[options.shading].lit
+    if reference is None or not encoded or texture_bound == 0:
+        return bound
+    bounds = srgb_bounds(reference.color, bound, texture_bound - 1)
+    bounds[~reference.covered] = bound   # the background is written as given, not encoded
+    return bounds
+
+
+def _srgb(x):
+    """shading.linear_to_srgb, repeated here on purpose: a bound must not move with the
+    code it bounds."""
+    x = np.clip(x, 0.0, 1.0)
+    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
+
+
+def _srgb_inverse(c):
+    c = np.clip(c, 0.0, 1.0)
+    return np.where(c <= 0.04045, c / 12.92, np.power((c + 0.055) / 1.055, 2.4))
+
+
+def srgb_bounds(reference_color: np.ndarray, bound: int, linear_error: int) -> np.ndarray:
+    """Per-pixel, per-channel bounds (H, W, 4) for sRGB-encoded frames whose linear value,
+    before encoding, may differ by up to `linear_error` unorm8 units (llvmpipe's 8-bit
+    texture filtering rounds a texel one unit differently where a coordinate falls on a
+    1/256 boundary; measured: under one unit in linear output, 4 units after encoding).
+
+    The reference's encoded value b came from a linear x in [S⁻¹((b − ½)/255),
+    S⁻¹((b + ½)/255)]; the GPU's from some x' within e = linear_error/255 of it, so its
+    encoded value is within 255·max(S(hi + e) − S(hi), S(lo) − S(lo − e)) of b, plus ½ for
+    its own rounding. S is steepest in its linear toe (slope 12.92: up to 13 units for
+    e = 1/255 in the darkest pixels) and flatter than 1 above linear 0.21 (encoded 125),
+    where the bound stays `bound`. Alpha is not encoded: its bound is `bound`."""
+    b = reference_color.astype(np.float64)
+    e = linear_error / 255.0
+    lo, hi = _srgb_inverse((b - 0.5) / 255), _srgb_inverse((b + 0.5) / 255)
+    spread = 255 * np.maximum(_srgb(hi + e) - _srgb(hi), _srgb(lo) - _srgb(np.maximum(lo - e, 0)))
+    bounds = np.maximum(bound, np.ceil(spread + 0.5)).astype(np.int64)
+    bounds[..., 3] = bound
+    return bounds
 
 
 DIFF_GAIN = 64
@@ -53,9 +98,11 @@ class Comparison:
     color_over_tolerance: int
     color_exact_fraction: float
     depth_tolerance: int
-    color_tolerance: int
+    color_tolerance: int | np.ndarray   # a bound, or one per pixel and channel (color_bound)
     frame: Frame = field(repr=False)
     reference: Frame = field(repr=False)
+    lost: int = 0          # the reference's pixels whose fragments all fell on the cleared depth
+    drawn: int = 0         # pixels the reference drew
 
     @property
     def ambiguous_fraction(self) -> float:
@@ -63,7 +110,12 @@ class Comparison:
 
     @property
     def first_failure(self) -> str | None:
-        """The earliest stage that differs outside ambiguous pixels, or None."""
+        """The earliest stage that differs outside ambiguous pixels, or None. Before them:
+        "depth range", when the reference drew nothing although fragments covered pixels,
+        all at the cleared depth (the near/far range cannot hold the scene): two empty
+        frames agree, but nothing was tested, so that is no pass."""
+        if self.lost and not self.drawn:
+            return "depth range"
         if self.coverage_mismatch:
             return "coverage"
         if self.id_mismatch:
@@ -86,10 +138,20 @@ class Comparison:
             f"depth (24-bit units) on {self.depth_compared} pixels: max |diff| {self.depth_max_diff}, "
             f"{self.depth_over_tolerance} over tolerance {self.depth_tolerance}",
             f"color (unorm8): max |diff| {self.color_max_diff}, {self.color_over_tolerance} pixels over bound "
-            f"{self.color_tolerance}, {100 * self.color_exact_fraction:.3f}% exactly equal",
+            f"{self._bound_text()}, {100 * self.color_exact_fraction:.3f}% exactly equal",
             "PASSED" if self.passed else f"FAILED: first differing stage is {self.first_failure}",
         ]
+        if self.lost:
+            lines.insert(-1, f"lost to the depth range: {self.lost} pixels had fragments, all at the cleared depth "
+                             f"2^24-1 (never stored): raise the camera's near plane, or bring the far plane in")
+        if self.first_failure == "depth range":
+            lines[-1] = ("FAILED: nothing was drawn: every fragment fell at the far end of the 24-bit depth range; "
+                         "raise the camera's near plane")
         return "\n".join(lines)
+
+    def _bound_text(self) -> str:
+        t = np.asarray(self.color_tolerance)
+        return str(int(t)) if t.ndim == 0 else f"{int(t.min())}..{int(t.max())} (per pixel)"
 
     def diff_image(self) -> np.ndarray:
         """(H, W, 3) uint8: the colour difference amplified DIFF_GAIN times in grey,
@@ -146,13 +208,16 @@ def _mismatch_masks(a: Frame, b: Frame, depth_tolerance: int) -> dict:
 def compare(frame: Frame, reference: Frame, depth_tolerance: int = 1, color_tolerance: int = 0) -> Comparison:
     """Compare `frame` (usually the GPU's) with `reference` (whose `ambiguous` mask says
     where an exact match is not demanded). Depth is compared as 24-bit integers on pixels
-    where both drew the same triangle; colour per channel in unorm8 units."""
+    where both drew the same triangle; colour per channel in unorm8 units, against
+    `color_tolerance`: one bound, or an (H, W, 4) array of them (color_bound)."""
     if frame.color.shape != reference.color.shape:
         raise ValueError(f"frames differ in size: {frame.color.shape[:2]} vs {reference.color.shape[:2]}")
     amb = _ambiguous(reference)
     clear = ~amb
     m = _mismatch_masks(frame, reference, depth_tolerance)
-    color_diff = np.abs(frame.color.astype(np.int16) - reference.color.astype(np.int16)).max(axis=2)
+    channel_diff = np.abs(frame.color.astype(np.int16) - reference.color.astype(np.int16))
+    color_diff = channel_diff.max(axis=2)
+    over = (channel_diff > np.broadcast_to(color_tolerance, channel_diff.shape)).any(axis=2)
     return Comparison(
         pixels=int(amb.size),
         ambiguous=int(amb.sum()),
@@ -164,10 +229,12 @@ def compare(frame: Frame, reference: Frame, depth_tolerance: int = 1, color_tole
         depth_max_diff=int(m["depth_diff"].max(initial=0)),
         depth_over_tolerance=int((m["depth"] & clear).sum()),
         color_max_diff=int(color_diff[clear].max(initial=0)),
-        color_over_tolerance=int((color_diff[clear] > color_tolerance).sum()),
+        color_over_tolerance=int((over & clear).sum()),
         color_exact_fraction=float((color_diff[clear] == 0).mean()) if clear.any() else 1.0,
         depth_tolerance=depth_tolerance,
         color_tolerance=color_tolerance,
         frame=frame,
         reference=reference,
+        lost=0 if reference.lost is None else int(reference.lost.sum()),
+        drawn=int(reference.covered.sum()),
     )

@@ -293,8 +293,9 @@ def resolve_ssaa(frame: Frame, k: int) -> Frame:
     color = np.rint(blocks(frame.color.astype(np.float64)).mean(axis=(1, 3))).astype(np.uint8)
     pick = (slice(None), k // 2, slice(None), k // 2)
     ambiguous = None if frame.ambiguous is None else blocks(frame.ambiguous).any(axis=(1, 3))
+    lost = None if frame.lost is None else blocks(frame.lost).any(axis=(1, 3))
     return Frame(color=color, depth=np.ascontiguousarray(blocks(frame.depth)[pick]),
-                 triangle_id=np.ascontiguousarray(blocks(frame.triangle_id)[pick]), ambiguous=ambiguous)
+                 triangle_id=np.ascontiguousarray(blocks(frame.triangle_id)[pick]), ambiguous=ambiguous, lost=lost)
 
 
 def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
@@ -308,10 +309,16 @@ def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
     r = rasterize_scene(scene, options)
     ids = r.visible_triangle()
     color = np.tile(to_unorm8(options.background), (len(ids), 1))
-    color[ids >= 0] = to_unorm8(shade(Surface(scene, options, r, ids)))
+    if (ids >= 0).any():
+        color[ids >= 0] = to_unorm8(shade(Surface(scene, options, r, ids)))
     depth = (r.zbuffer.depth / conventions.DEPTH_MAX).astype(np.float32)
+    f = r.fragments
+    lost = np.zeros(len(ids), bool)    # fragments here, none stored: all at the cleared depth
+    lost[(f.j * options.width + f.i)[f.covered]] = True
+    lost &= ids < 0
     return Frame(color=to_image(color, options), depth=to_image(depth, options),
-                 triangle_id=to_image(ids.astype(np.int32), options), ambiguous=to_image(r.ambiguous, options))
+                 triangle_id=to_image(ids.astype(np.int32), options), ambiguous=to_image(r.ambiguous, options),
+                 lost=to_image(lost, options))
 
 
 def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.ndarray:
