@@ -13,6 +13,7 @@ SCENE is a mesh file (a camera frames it), a .toml scene file, or "demo".
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 
@@ -22,9 +23,9 @@ def _size(text: str):
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
         raise argparse.ArgumentTypeError(f"size must look like 512x384, got {text!r}") from None
-    if not (1 <= w <= 16384 and 1 <= h <= 16384):
-        raise argparse.ArgumentTypeError(f"size must be between 1x1 and 16384x16384, got {text!r}")
-    return w, h
+    if w < 1 or h < 1:
+        raise argparse.ArgumentTypeError(f"size must be at least 1x1, got {text!r}")
+    return w, h   # the limit on the pixel count is RenderOptions.max_pixels (--max-pixels)
 
 
 def _load(args):
@@ -54,6 +55,8 @@ def _load(args):
                if v is not None}
     if args.size:
         changes["width"], changes["height"] = args.size
+    if args.max_pixels is not None:
+        changes["max_pixels"] = args.max_pixels
     return scene, options.with_(**changes)
 
 
@@ -75,26 +78,35 @@ def _renderer(args):
     return Renderer(backend=args.gl_backend, device=args.device)
 
 
+def _check_reshape(args):
+    """Refuse bad --simplify / --subdivide values before any file is read."""
+    if args.simplify is not None and not 0 < args.simplify <= 1:
+        raise ValueError(f"--simplify takes the fraction of faces to keep, in (0, 1], got {args.simplify}")
+    if args.subdivide < 0:
+        raise ValueError(f"--subdivide takes a number of levels >= 0, got {args.subdivide}")
+
+
 def _reshape(mesh, args):
-    """Apply --subdivide (Loop, N levels) and --simplify (QEM, keep this fraction of faces)."""
-    if not (args.subdivide or args.simplify):
+    """Apply --simplify (QEM, keep this fraction of faces), then --subdivide (Loop, N levels)."""
+    if args.simplify is None and not args.subdivide:
         return mesh
     from ..reference.geometry import loop_subdivide, simplify_qem
 
     v, f = mesh.positions.astype(float), mesh.faces.astype(int)
-    if args.simplify:
-        if not 0 < args.simplify <= 1:
-            raise ValueError(f"--simplify takes the fraction of faces to keep, in (0, 1], got {args.simplify}")
+    if args.simplify is not None:
         v, f = simplify_qem(v, f, target_faces=max(4, int(round(len(f) * args.simplify))))
     if args.subdivide:
-        v, f = loop_subdivide(v, f, iterations=args.subdivide)
+        limit = {} if args.max_faces is None else {"max_faces": args.max_faces}
+        v, f = loop_subdivide(v, f, iterations=args.subdivide, **limit)
     print(f"{mesh.name}: {len(mesh.faces)} -> {len(f)} faces")
     return mesh.with_(positions=v, faces=f, normals=None, uvs=None)
 
 
 def cmd_render(args) -> int:
     from .. import reference
+    from ..reference.atomic import check_png_path
 
+    check_png_path(args.output)   # before the work, not after it
     scene, options = _load(args)
     start = time.perf_counter()
     if args.backend == "gpu":
@@ -117,7 +129,12 @@ def cmd_demo(args) -> int:
 
 def cmd_compare(args) -> int:
     from .. import reference
+    from ..reference.atomic import check_stem
 
+    check_stem(args.stem)
+    if os.path.exists(args.output) and not os.path.isdir(args.output):
+        raise NotADirectoryError(f"-o {args.output}: exists and is not a directory (compare writes its images "
+                                 f"into a directory)")
     scene, options = _load(args)
     with _renderer(args) as r:
         options = options.with_(profile=args.profile or r.profile)
@@ -126,7 +143,7 @@ def cmd_compare(args) -> int:
     ref = reference.render(scene, options)
     from ..reference.compare import color_bound
 
-    color_tolerance = color_bound(scene, options) if args.color_tolerance is None else args.color_tolerance
+    color_tolerance = color_bound(scene, options, ref) if args.color_tolerance is None else args.color_tolerance
     report = reference.compare(gpu, ref, depth_tolerance=args.depth_tolerance, color_tolerance=color_tolerance)
     print(report.summary())
     for path in report.write_images(args.output, args.stem):
@@ -174,7 +191,7 @@ def cmd_fractal(args) -> int:
 def parser() -> argparse.ArgumentParser:
     from ..reference.conventions import PROFILES
     from ..reference.registry import SHADING_MODES, SHADOW_FILTERS, TRAVERSALS
-    from ..reference.scene import COLOR_SPACES
+    from ..reference.scene import COLOR_SPACES, MAX_PIXELS
     from .context import BACKENDS
 
     p = argparse.ArgumentParser(prog="shaderlab", description="Render offscreen on the GPU and with a numpy "
@@ -193,6 +210,10 @@ def parser() -> argparse.ArgumentParser:
         q.add_argument("--subdivide", type=int, default=0, metavar="N", help="Loop-subdivide meshes N times")
         q.add_argument("--simplify", type=float, default=None, metavar="F",
                        help="QEM-simplify meshes to this fraction of their faces")
+        q.add_argument("--max-faces", type=int, default=None, metavar="N",
+                       help="refuse to subdivide beyond N faces (default: geometry.subdivision.MAX_FACES)")
+        q.add_argument("--max-pixels", type=int, default=None, metavar="N",
+                       help=f"refuse frames of more than N samples (default {MAX_PIXELS}, i.e. 4096x4096)")
         q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None,
                        help="headless GL backend (default: the first that works, in this order)")
         q.add_argument("--device", type=int, default=None, help="EGL device index on machines with several GPUs")
@@ -266,10 +287,15 @@ def main(argv=None) -> int:
 
     args = parser().parse_args(argv)
     try:
+        if args.command != "doctor":
+            _check_reshape(args)
         return args.run(args)
-    except (FileNotFoundError, MeshFileError, SceneFileError, ShaderError, ContextError, PrecisionUnavailable,
-            ValueError) as exc:
-        print(f"shaderlab: error: {exc}", file=sys.stderr)
+    except (MeshFileError, SceneFileError, ShaderError, ContextError, PrecisionUnavailable, ValueError, OSError,
+            MemoryError) as exc:
+        message = str(exc) or ("out of memory" if isinstance(exc, MemoryError) else type(exc).__name__)
+        if isinstance(exc, OSError) and exc.strerror and exc.filename:   # e.g. a full disk while writing
+            message = f"{exc.filename}: {exc.strerror}"
+        print(f"shaderlab: error: {message}", file=sys.stderr)
         return 2
 
 

@@ -14,7 +14,7 @@ from ..reference.scene import Frame, RenderOptions, Scene
 
 from . import passes
 from .context import create_context
-from .programs import ProgramCache
+from .programs import ProgramCache, check_interface
 from .resources import ShadowAtlasCache, TargetCache, TextureCache, check_frame_memory
 from .tessellation import PatchMeshCache, TessellationSupport
 
@@ -65,6 +65,7 @@ class Renderer:
         self._finalizer = weakref.finalize(self, _release_context, self.ctx)
         self.profile = conventions.profile_for_renderer(self.info.renderer).name
         self.programs = ProgramCache(self.ctx)
+        self._checked = set()   # replacement programs whose interface was checked
         self.meshes = PatchMeshCache(self.ctx, self.programs)   # PatchMeshes tessellated on the GPU
         self.textures = TextureCache(self.ctx)
         self.targets = TargetCache(self.ctx)
@@ -83,15 +84,21 @@ class Renderer:
 
     def program(self, key: str, defines: dict | None = None):
         """The compiled program for a shading mode or an auxiliary program, with `defines`:
-        the user's replacement if one was given, else the mode's own."""
-        name = self.replacements.get(key) or (SHADING_MODES[key].program if key in SHADING_MODES else key)
-        return self.programs.get(name, defines)
+        the user's replacement if one was given (its interface checked once), else the
+        mode's own."""
+        replacement = self.replacements.get(key)
+        name = replacement or (SHADING_MODES[key].program if key in SHADING_MODES else key)
+        program = self.programs.get(name, defines)
+        if replacement and program.glo not in self._checked:
+            check_interface(program, replacement, ("mvp", "triangle_offset") if key in SHADING_MODES else ("mvp",))
+            self._checked.add(program.glo)
+        return program
 
     def render(self, scene: Scene, options: RenderOptions | None = None) -> Frame:
         options = options or RenderOptions()
         with self._current():
             self._check_frame(options)
-            return self._render(scene, options)
+            return self._render(_drawable(scene), options)
 
     def _check_frame(self, options: RenderOptions):
         """Refuse, before anything is allocated, a frame this driver or this machine cannot
@@ -158,7 +165,7 @@ class Renderer:
         with self._current():
             self.meshes.collect()
             atlas, faces, _ = passes.shadow_pass(self.ctx, self.program("shadow_depth"), self.meshes,
-                                                 self.shadow_atlases, scene, options)
+                                                 self.shadow_atlases, _drawable(scene), options)
             R = options.shadow_resolution
             out = []
             for first, count in faces:
@@ -178,7 +185,8 @@ class Renderer:
             self._check_frame(options.with_(ssaa=1, msaa=0))
             self.meshes.collect()
             target = self.targets.counts(W, H)
-            passes.coverage_pass(self.ctx, self.program("coverage_count"), self.meshes, target, scene, options)
+            passes.coverage_pass(self.ctx, self.program("coverage_count"), self.meshes, target, _drawable(scene),
+                                 options)
             counts = np.frombuffer(target.fbo.read(components=1, dtype="f4"), np.float32).reshape(H, W)
         return np.rint(counts[::-1]).astype(np.int32)
 
@@ -204,6 +212,14 @@ class Renderer:
 
     def __exit__(self, *exc):
         self.release()
+
+
+def _drawable(scene: Scene) -> Scene:
+    """The scene without its meshes that have no faces (GL has no empty buffers); the
+    scene's triangle ids are unchanged, since those meshes have no triangles."""
+    if all(len(m.faces) for m in scene.meshes):
+        return scene
+    return Scene(meshes=tuple(m for m in scene.meshes if len(m.faces)), lights=scene.lights, camera=scene.camera)
 
 
 class _Current:

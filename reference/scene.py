@@ -40,17 +40,57 @@ def _matrix(m, name: str) -> np.ndarray:
     return _frozen(a)
 
 
+MAX_TEXTURE_SIZE = 8192
+"""The default of Texture.max_size, texels per side: an 8192² RGBA8 image is 256 MiB (a
+third more with its mip levels). A file's size is checked from its header, before it is
+decoded, so a small file that would decode to gigabytes (a "decompression bomb") is
+refused without the cost. Raise max_size to use larger textures on purpose; the GPU side
+also refuses sides over its driver's GL_MAX_TEXTURE_SIZE."""
+
+
+def _unorm8(image: np.ndarray, where: str) -> np.ndarray:
+    """Texel values as uint8: uint8 as they are, uint16 as round(v / 257) (so 0x8000 is
+    128 and 0xFFFF is 255), floats clipped to [0, 1] times 255, rounded to nearest."""
+    if image.dtype == np.uint8:
+        return image
+    if image.dtype == np.uint16:
+        return ((image.astype(np.uint32) * 255 + 32767) // 65535).astype(np.uint8)
+    if image.dtype == bool:
+        return image.astype(np.uint8) * 255
+    if np.issubdtype(image.dtype, np.floating) and np.all(np.isfinite(image)):
+        return np.rint(np.clip(image, 0, 1) * 255).astype(np.uint8)
+    raise ValueError(f"{where}: image must be uint8, uint16, or finite floats in [0, 1]; got {image.dtype}")
+
+
+def _pil_pixels(img, where: str) -> np.ndarray:
+    """A Pillow image's pixels at their full depth: 16-bit greyscale as uint16, 32-bit
+    float as float32 (values in [0, 1]), everything else converted to RGBA8 (Pillow's
+    convert("RGBA") would clip 16-bit values to 255 and floats to 0 or 1)."""
+    if img.mode.startswith("I;16"):
+        return np.asarray(img).astype(np.uint16)
+    if img.mode == "I":   # 32-bit integers: PNG's 16-bit greyscale in some Pillow versions
+        a = np.asarray(img)
+        if a.min(initial=0) < 0 or a.max(initial=0) > 65535:
+            raise ValueError(f"{where}: 32-bit integer pixels outside 0..65535; save it as 8 or 16 bits per channel")
+        return a.astype(np.uint16)
+    if img.mode == "F":
+        return np.asarray(img, dtype=np.float32)
+    return np.asarray(img.convert("RGBA"))
+
+
 @dataclass(frozen=True)
 class Texture:
     """An RGBA8 image and how to sample it.
 
-    image (H, W, 4) uint8 with row 0 at the top of the picture, as images are stored;
+    image (H, W, 4) uint8 with row 0 at the top of the picture, as images are stored
+    ((H, W) grey, grey + alpha, RGB, uint16 and float images in [0, 1] are converted);
     texture coordinates follow GL: (0, 0) is the picture's bottom-left corner, (1, 1)
     its top-right. filter: a name in registry.TEXTURE_FILTERS ("nearest" | "bilinear" |
     "bicubic" (Catmull-Rom) | "nearest_mipmap" | "trilinear"); wrap: a name in
     registry.WRAP_MODES ("repeat" | "mirror" | "clamp" (to edge));
     lod_bias is added to the level of detail, which is then clamped to
-    [min_lod, max_lod] (mipmapped filters only).
+    [min_lod, max_lod] (mipmapped filters only). max_size: the largest side accepted, in
+    texels (MAX_TEXTURE_SIZE unless raised).
     """
 
     image: np.ndarray
@@ -60,18 +100,19 @@ class Texture:
     min_lod: float = -1000.0      # GL's defaults
     max_lod: float = 1000.0
     name: str = "texture"
+    max_size: int = MAX_TEXTURE_SIZE
 
     def __post_init__(self):
         where = f"texture {self.name!r}"
+        if not isinstance(self.max_size, (int, np.integer)) or isinstance(self.max_size, bool) or self.max_size < 1:
+            raise ValueError(f"{where}: max_size must be a positive integer, got {self.max_size!r}")
         image = np.asarray(self.image)
         if image.ndim == 2:
             image = image[..., None]
         if image.ndim != 3 or image.shape[2] not in (1, 2, 3, 4) or min(image.shape[:2]) < 1:
             raise ValueError(f"{where}: image must be (H, W), (H, W, 3) or (H, W, 4), got shape {image.shape}")
-        if image.dtype != np.uint8:
-            if not np.issubdtype(image.dtype, np.floating) or not np.all(np.isfinite(image)):
-                raise ValueError(f"{where}: image must be uint8, or finite floats in [0, 1]; got {image.dtype}")
-            image = np.rint(np.clip(image, 0, 1) * 255).astype(np.uint8)
+        _check_texture_size(image.shape[1], image.shape[0], self.max_size, where)
+        image = _unorm8(image, where)
         channels = image.shape[2]
         if channels == 1:
             image = np.repeat(image, 3, axis=2)
@@ -93,17 +134,33 @@ class Texture:
 
     @classmethod
     def load(cls, path, **options) -> "Texture":
-        """Read a PNG, JPEG or any image Pillow reads; options as for Texture."""
+        """Read a PNG, JPEG or any image Pillow reads (16-bit greyscale and float images
+        at their full depth, rounded to 8 bits); options as for Texture. The size is
+        checked against max_size before the pixels are decoded."""
+        import warnings
+
         from PIL import Image, UnidentifiedImageError
 
         path = os.fspath(path)
         if not os.path.exists(path):
             raise FileNotFoundError(f"texture file not found: {path}")
+        if os.path.isdir(path):
+            raise ValueError(f"{path}: is a directory, not a texture image")
+        max_size = options.get("max_size", MAX_TEXTURE_SIZE)
         try:
-            with Image.open(path) as img:
-                image = np.asarray(img.convert("RGBA"))
-        except (UnidentifiedImageError, OSError, ValueError) as exc:
-            raise ValueError(f"{path}: cannot read this texture image ({exc})") from None
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", Image.DecompressionBombWarning)   # our own limit applies
+                with Image.open(path) as img:
+                    _check_texture_size(img.size[0], img.size[1], max_size, path)
+                    image = _pil_pixels(img, path)
+        except Image.DecompressionBombError as exc:   # Pillow checks the header against its own limit first
+            if max_size ** 2 < 2 * (Image.MAX_IMAGE_PIXELS or 0):
+                raise ValueError(f"{path}: the image is over the texture size limit of {max_size} per side "
+                                 f"(Texture max_size, default MAX_TEXTURE_SIZE), refused before decoding: {exc}") from None
+            raise ValueError(f"{path}: {exc} (Pillow's limit, twice PIL.Image.MAX_IMAGE_PIXELS = "
+                             f"{Image.MAX_IMAGE_PIXELS}: raise it too, besides max_size, for images this large)") from None
+        except (UnidentifiedImageError, OSError, SyntaxError, EOFError) as exc:   # Pillow's ways of failing
+            raise ValueError(f"{path}: cannot read this texture image ({type(exc).__name__}: {exc})") from None
         return cls(image=image, name=os.path.basename(path), **options)
 
     def with_(self, **changes) -> "Texture":
@@ -158,6 +215,13 @@ class Material:
             if not isinstance(v, (int, float, np.floating, np.integer)) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"Material.{name} must be a finite number >= 0, got {v!r}")
             object.__setattr__(self, name, float(v))
+
+
+def _check_texture_size(width: int, height: int, max_size: int, where: str):
+    if max(width, height) > max_size:
+        raise ValueError(f"{where}: {width}×{height} texels is over the texture size limit of {max_size} per side "
+                         f"(Texture max_size, default MAX_TEXTURE_SIZE); scale the image down, or pass "
+                         f"max_size={max(width, height)} to use it as it is")
 
 
 def vertex_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -402,6 +466,10 @@ class Camera:
 SPECULAR_MODELS = ("phong", "blinn-phong")
 COLOR_SPACES = ("linear", "srgb")
 MAX_LIGHTS = 16
+MAX_PIXELS = 4096 * 4096
+"""The default of RenderOptions.max_pixels: frames up to 4096² samples (pixels times
+ssaa²) are accepted as they are; a larger one needs max_pixels raised explicitly, since it
+costs gigabytes (about 64 bytes per sample on the GPU path, more on the reference's)."""
 
 
 @dataclass(frozen=True)
@@ -461,7 +529,10 @@ class RenderOptions:
     (the sampler's bilinearly weighted 2×2 comparisons) or "pcf" (the mean of
     shadow_pcf_size² comparisons); a point is lit when its light-space depth minus
     shadow_bias + shadow_slope_bias·tan θ (θ between normal and light, tan θ at most 10)
-    is at most the stored depth (window depth units, 0..1). See reference/shadow.py."""
+    is at most the stored depth (window depth units, 0..1). See reference/shadow.py.
+
+    max_pixels: the largest frame accepted, in samples (width·height·ssaa²); the default,
+    MAX_PIXELS, is 4096²: raise it to render larger frames on purpose."""
 
     width: int = 256
     height: int = 256
@@ -480,12 +551,13 @@ class RenderOptions:
     shadow_pcf_size: int = 3
     shadow_bias: float = 0.0005
     shadow_slope_bias: float = 0.002
+    max_pixels: int = MAX_PIXELS
 
     def __post_init__(self):
-        for name in ("width", "height"):
+        for name in ("width", "height", "max_pixels"):
             v = getattr(self, name)
-            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or not 1 <= v <= 16384:
-                raise ValueError(f"RenderOptions.{name} must be an integer in 1..16384, got {v!r}")
+            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1:
+                raise ValueError(f"RenderOptions.{name} must be a positive integer, got {v!r}")
         SHADING_MODES.check(self.shading, "RenderOptions.shading")
         if self.specular not in SPECULAR_MODELS:
             raise ValueError(f"RenderOptions.specular must be one of {SPECULAR_MODELS}, got {self.specular!r}")
@@ -493,9 +565,15 @@ class RenderOptions:
             raise ValueError(f"RenderOptions.color_space must be one of {COLOR_SPACES}, got {self.color_space!r}")
         TRAVERSALS.check(self.traversal, "RenderOptions.traversal")
         conventions.get_profile(self.profile)
-        if not isinstance(self.ssaa, (int, np.integer)) or not 1 <= self.ssaa <= 8 or \
-                max(self.width, self.height) * self.ssaa > 16384:
-            raise ValueError(f"RenderOptions.ssaa must be an integer in 1..8 with size·ssaa <= 16384, got {self.ssaa!r}")
+        if not isinstance(self.ssaa, (int, np.integer)) or isinstance(self.ssaa, bool) or not 1 <= self.ssaa <= 8:
+            raise ValueError(f"RenderOptions.ssaa must be an integer in 1..8, got {self.ssaa!r}")
+        samples = self.width * self.height * self.ssaa ** 2
+        if samples > self.max_pixels:
+            grid = f" with ssaa={self.ssaa} ({self.width * self.ssaa}×{self.height * self.ssaa} samples)" \
+                if self.ssaa > 1 else ""
+            raise ValueError(f"a {self.width}×{self.height} frame{grid} is {samples:,} samples, over "
+                             f"RenderOptions.max_pixels = {self.max_pixels:,}; to render it anyway, raise the "
+                             f"limit: RenderOptions(..., max_pixels={samples}) (--max-pixels {samples})")
         if not isinstance(self.msaa, (int, np.integer)) or self.msaa not in (0, 2, 4, 8, 16):
             raise ValueError(f"RenderOptions.msaa must be 0 (off), 2, 4, 8 or 16, got {self.msaa!r}")
         if self.msaa and self.ssaa > 1:
@@ -531,13 +609,17 @@ class Frame:
     color (H, W, 4) uint8; depth (H, W) float32, window depth as stored in the 24-bit
     buffer (1.0 where nothing was drawn); triangle_id (H, W) int32, −1 where nothing was
     drawn; ambiguous (H, W) bool, on reference frames only: pixels whose coverage or
-    visibility a legal difference in rounding could change.
+    visibility a legal difference in rounding could change; lost (H, W) bool, on
+    reference frames only: pixels that fragments covered but none was stored, since all
+    were at the largest depth, 2²⁴ − 1, the cleared value, which GL_LESS never passes (the
+    geometry is too far for the near plane, or on the far plane).
     """
 
     color: np.ndarray
     depth: np.ndarray
     triangle_id: np.ndarray
     ambiguous: np.ndarray | None = None
+    lost: np.ndarray | None = None
 
     @property
     def depth_units(self) -> np.ndarray:
@@ -548,8 +630,9 @@ class Frame:
     def covered(self) -> np.ndarray:
         return self.triangle_id >= 0
 
-    def save(self, path) -> None:
-        """Write the colour image as a PNG."""
-        from PIL import Image
+    def save(self, path) -> str:
+        """Write the colour image as an RGBA PNG, atomically (atomic.write_png): a failed
+        write leaves any previous file at `path` as it was. Returns the path."""
+        from .atomic import write_png
 
-        Image.fromarray(np.ascontiguousarray(self.color), "RGBA").save(path)
+        return write_png(path, self.color)

@@ -85,11 +85,38 @@ class SceneFileError(ValueError):
     """A scene file that cannot be used; the message names the file and where."""
 
 
+STRING_KEYS = {"file", "shape", "name", "uvs", "type", "shading", "specular", "color_space", "traversal",
+               "shadow_filter", "filter", "wrap"}
+
+
 def _check_keys(table: dict, allowed: set, where: str):
     unknown = sorted(set(table) - allowed)
     if unknown:
         raise SceneFileError(f"{where}: unknown key{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}; "
                              f"allowed: {', '.join(sorted(allowed))}")
+    for key in sorted(STRING_KEYS & set(table)):
+        if not isinstance(table[key], str):
+            raise SceneFileError(f"{where}: {key} must be a string, got {table[key]!r}")
+
+
+def _table(data: dict, key: str, where: str) -> dict:
+    """data[key] as a table ({} if absent): `[key]` in the file."""
+    value = data.get(key, {})
+    if not isinstance(value, dict):
+        raise SceneFileError(f"{where}: '{key}' must be a table ([{key}] with keys under it), got "
+                             f"{type(value).__name__} {value!r}")
+    return dict(value)
+
+
+def _tables(data: dict, key: str, where: str) -> list:
+    """data[key] as a list of tables ([] if absent): `[[key]]` in the file, once per entry."""
+    value = data.get(key, [])
+    if isinstance(value, dict):
+        raise SceneFileError(f"{where}: [{key}] is a single table; write [[{key}]] (double brackets), once for "
+                             f"each {key}")
+    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+        raise SceneFileError(f"{where}: '{key}' must be a list of tables, written [[{key}]] once for each {key}")
+    return value
 
 
 def _model(entry: dict):
@@ -125,15 +152,16 @@ def load_scene(path, aspect: float | None = None):
     _check_keys(data, {"camera", "render", "mesh", "light"}, path)
     base = os.path.dirname(os.path.abspath(path))
     try:
-        render = dict(data.get("render", {}))
+        render = _table(data, "render", path)
         _check_keys(render, RENDER_KEYS, f"{path}: [render]")
         options = RenderOptions(**render)
 
         meshes = []
-        for k, entry in enumerate(data.get("mesh", [])):
+        for k, entry in enumerate(_tables(data, "mesh", path)):
             where = f"{path}: [[mesh]] #{k + 1}"
-            _check_keys(entry, MESH_KEYS | SHAPE_KEYS.get(entry.get("shape"), set()), where)
-            material = dict(entry.get("material", {}))
+            shape = entry.get("shape")
+            _check_keys(entry, MESH_KEYS | SHAPE_KEYS.get(shape if isinstance(shape, str) else None, set()), where)
+            material = _table(entry, "material", where)
             _check_keys(material, {"color", "ka", "kd", "ks", "shininess", "texture", "normal_map"}, f"{where} material")
             for slot in ("texture", "normal_map"):
                 if slot in material:
@@ -167,15 +195,15 @@ def load_scene(path, aspect: float | None = None):
             raise SceneFileError(f"{path}: no [[mesh]] tables: a scene needs at least one mesh")
 
         lights = []
-        for k, entry in enumerate(data.get("light", [])):
+        for k, entry in enumerate(_tables(data, "light", path)):
             where = f"{path}: [[light]] #{k + 1}"
             kind = entry.get("type", "point")
-            if kind not in LIGHT_KEYS:
+            if not isinstance(kind, str) or kind not in LIGHT_KEYS:
                 raise SceneFileError(f"{where}: type must be one of {sorted(LIGHT_KEYS)}, got {kind!r}")
             _check_keys(entry, LIGHT_KEYS[kind], where)
             lights.append(LIGHT_TYPES[kind](**{key: v for key, v in entry.items() if key != "type"}))
 
-        camera = dict(data.get("camera", {}))
+        camera = _table(data, "camera", path)
         _check_keys(camera, CAMERA_KEYS, f"{path}: [camera]")
         scene = Scene(meshes=tuple(meshes), lights=tuple(lights))
         aspect = aspect or options.width / options.height

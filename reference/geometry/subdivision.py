@@ -119,7 +119,14 @@ def loop_subdivide_once(vertices, faces, weights="loop", check=True):
     return np.vstack([even, odd]), _split_faces(faces, inverse, len(vertices))
 
 
-def loop_subdivide(vertices, faces, iterations=1, weights="loop"):
+MAX_FACES = 5_000_000
+"""The default limit on loop_subdivide's output: the face count grows fourfold per level
+(the bunny's 3,674 faces reach 3.8 million in five levels, 3.9 billion in ten), and
+subdividing costs about 100 bytes per output face (measured on the bunny)."""
+BYTES_PER_FACE = 100
+
+
+def loop_subdivide(vertices, faces, iterations=1, weights="loop", max_faces=MAX_FACES):
     """Loop subdivision of a manifold triangle mesh.
 
     Parameters
@@ -130,6 +137,8 @@ def loop_subdivide(vertices, faces, iterations=1, weights="loop"):
         Number of levels; the face count is multiplied by 4 per level.
     weights : "loop" or "warren"
         Even-vertex weight: Loop's original u(n) or Warren's 3/(8n), 3/16.
+    max_faces : int
+        Refuse, before any work, to make more faces than this (default MAX_FACES).
 
     Returns
     -------
@@ -144,6 +153,11 @@ def loop_subdivide(vertices, faces, iterations=1, weights="loop"):
     if weights not in ("loop", "warren"):
         raise ValueError(f'weights must be "loop" or "warren", got {weights!r}')
     v, f = validate_mesh(vertices, faces)
+    result = len(f) * 4 ** int(iterations)
+    if result > max_faces:
+        raise ValueError(f"{len(f):,} faces subdivided {int(iterations)} times make {result:,} faces (about "
+                         f"{result * BYTES_PER_FACE / 2**30:,.1f} GiB while subdividing), over max_faces = "
+                         f"{max_faces:,}; raise max_faces to go ahead")
     for level in range(int(iterations)):
         v, f = loop_subdivide_once(v, f, weights, check=level == 0)
     return v, f
