@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import struct
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -57,7 +58,9 @@ def _unorm8(image: np.ndarray, where: str) -> np.ndarray:
         return ((image.astype(np.uint32) * 255 + 32767) // 65535).astype(np.uint8)
     if image.dtype == bool:
         return image.astype(np.uint8) * 255
-    if np.issubdtype(image.dtype, np.floating) and np.all(np.isfinite(image)):
+    if np.issubdtype(image.dtype, np.floating):
+        if not np.all(np.isfinite(image)):
+            raise ValueError(f"{where}: {int((~np.isfinite(image)).sum())} texel values are NaN or infinite")
         return np.rint(np.clip(image, 0, 1) * 255).astype(np.uint8)
     raise ValueError(f"{where}: image must be uint8, uint16, or finite floats in [0, 1]; got {image.dtype}")
 
@@ -147,10 +150,13 @@ class Texture:
         if os.path.isdir(path):
             raise ValueError(f"{path}: is a directory, not a texture image")
         max_size = options.get("max_size", MAX_TEXTURE_SIZE)
+        unreadable = (UnidentifiedImageError, OSError, SyntaxError, EOFError, ValueError, struct.error)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", Image.DecompressionBombWarning)   # our own limit applies
-                with Image.open(path) as img:
+                warnings.simplefilter("ignore", UserWarning)                      # e.g. "Corrupt EXIF data"
+                img = Image.open(path)
+                with img:
                     _check_texture_size(img.size[0], img.size[1], max_size, path)
                     image = _pil_pixels(img, path)
         except Image.DecompressionBombError as exc:   # Pillow checks the header against its own limit first
@@ -159,9 +165,14 @@ class Texture:
                                  f"(Texture max_size, default MAX_TEXTURE_SIZE), refused before decoding: {exc}") from None
             raise ValueError(f"{path}: {exc} (Pillow's limit, twice PIL.Image.MAX_IMAGE_PIXELS = "
                              f"{Image.MAX_IMAGE_PIXELS}: raise it too, besides max_size, for images this large)") from None
-        except (UnidentifiedImageError, OSError, SyntaxError, EOFError) as exc:   # Pillow's ways of failing
+        except unreadable as exc:   # Pillow's many ways of failing on a damaged file
+            if str(exc).startswith(path):   # ours: it names the file already
+                raise
             raise ValueError(f"{path}: cannot read this texture image ({type(exc).__name__}: {exc})") from None
-        return cls(image=image, name=os.path.basename(path), **options)
+        try:
+            return cls(image=image, name=os.path.basename(path), **options)
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from None
 
     def with_(self, **changes) -> "Texture":
         """A copy with some fields replaced (e.g. texture.with_(filter="nearest"))."""
@@ -224,6 +235,19 @@ def _check_texture_size(width: int, height: int, max_size: int, where: str):
                          f"max_size={max(width, height)} to use it as it is")
 
 
+MAX_COORDINATE = 1e15
+"""The largest |coordinate| a mesh vertex may have. The GPU side computes in float32:
+lighting squares distances (overflowing past 1.8e19) and llvmpipe's clipper drops
+triangles with coordinates near 1e38 that the float64 reference draws (measured: a
+vertex at 1e37 renders alike, one at 8.5e37 does not). 1e15 leaves room for model
+matrices that scale up."""
+
+
+MAX_CLIP_COORDINATE = 1e30
+"""The largest clip coordinate a scene may produce (bounded from its matrices and mesh
+extents when the Scene is made): llvmpipe's float32 clipper drops triangles near 1e38."""
+
+
 def vertex_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Each vertex's normal: the normalised average of the unit normals of its faces
     (faces of zero area add nothing; a vertex with no usable face gets (0, 0, 1))."""
@@ -269,14 +293,21 @@ class Mesh:
             i = int(np.flatnonzero(bad)[0])
             raise ValueError(f"{where}: {int(bad.sum())} vertices are NaN or infinite "
                              f"(first: vertex {i} = {positions[i].tolist()})")
-        if np.abs(positions).max() > np.finfo(np.float32).max:
-            raise ValueError(f"{where}: positions overflow float32")
+        extent = np.abs(positions).max(axis=1)
+        object.__setattr__(self, "_extent", float(extent.max()))
+        big = extent > MAX_COORDINATE
+        if big.any():
+            i = int(np.flatnonzero(big)[0])
+            raise ValueError(f"{where}: vertex {i} = {positions[i].tolist()} is beyond ±{MAX_COORDINATE:g} "
+                             f"(MAX_COORDINATE: the GPU computes in float32, where such coordinates overflow); "
+                             f"scale the mesh down, with a model matrix if need be")
 
         faces = np.asarray(self.faces)
         if faces.ndim != 2 or faces.shape[1] != 3:
             raise ValueError(f"{where}: faces must have shape (F, 3), got {faces.shape}")
         if faces.size and not np.issubdtype(faces.dtype, np.integer):
-            if not np.all(np.mod(faces, 1) == 0):
+            if not np.issubdtype(faces.dtype, np.number) or not np.all(np.isfinite(faces)) or \
+                    not np.all(np.mod(faces, 1) == 0) or np.abs(faces).max() >= 2**31:
                 raise ValueError(f"{where}: faces must be integer vertex indices, got dtype {faces.dtype}")
         faces = faces.astype(np.int64)
         out_of_range = (faces < 0) | (faces >= len(positions))
@@ -341,6 +372,11 @@ class Mesh:
     def with_(self, **changes) -> "Mesh":
         """A copy with some fields replaced (e.g. mesh.with_(model=...))."""
         return dataclasses.replace(self, **changes)
+
+    @property
+    def extent(self) -> float:
+        """The largest |coordinate| of the positions (before the model matrix)."""
+        return self._extent
 
     @property
     def bounds(self) -> np.ndarray:
@@ -436,6 +472,9 @@ class Camera:
     def __post_init__(self):
         object.__setattr__(self, "view", _matrix(self.view, "Camera.view"))
         object.__setattr__(self, "projection", _matrix(self.projection, "Camera.projection"))
+        if abs(np.linalg.det(self.view)) < 1e-12:
+            raise ValueError("Camera.view must be invertible (it maps world to eye space, and lighting needs the "
+                             "eye's position back)")
 
     __hash__ = object.__hash__
     __eq__ = object.__eq__
@@ -494,6 +533,14 @@ class Scene:
         object.__setattr__(self, "lights", lights)
         if not isinstance(self.camera, Camera):
             raise TypeError(f"Scene.camera must be a Camera, got {type(self.camera).__name__}")
+        view_projection = self.camera.projection @ self.camera.view
+        for m in meshes:
+            # |clip coordinate| <= Σ_j |mvp_ij|·max(|p|, 1): what the float32 vertex stage must hold
+            largest = float(np.abs(view_projection @ m.model).sum(axis=1).max()) * max(m.extent, 1.0)
+            if not largest <= MAX_CLIP_COORDINATE:
+                raise ValueError(f"mesh {m.name!r}: its clip coordinates reach {largest:.3g}, beyond "
+                                 f"MAX_CLIP_COORDINATE = {MAX_CLIP_COORDINATE:g}: the float32 vertex stage and "
+                                 f"clipper overflow there; scale the scene or the camera's matrices down")
 
     @property
     def triangle_offsets(self) -> np.ndarray:

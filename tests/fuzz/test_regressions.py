@@ -1,0 +1,109 @@
+"""Cases the fuzz found and shrank, kept as explicit tests.
+
+Both so far are legal differences, not bugs: places where the lighting model itself is
+discontinuous or undefined, so a float32 and a float64 evaluation of the same formula may
+land on opposite sides. Each test pins that the difference is confined to the
+singularity (the same scene moved off it by a hair matches), which is why the random
+scenes are drawn in general position (scenes.GENERIC)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from shaderlab import reference
+from shaderlab.reference import shapes, transforms
+from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
+
+SPECULAR_ONLY = Material(color=(0.0, 0.0, 0.0), ka=0.0, kd=0.0, ks=1.0, shininess=1.0)
+
+
+def color_diff(renderer, scene, options):
+    gpu, ref = renderer.render(scene, options), reference.render(scene, options)
+    assert np.array_equal(gpu.triangle_id, ref.triangle_id)
+    return np.abs(gpu.color.astype(int) - ref.color.astype(int)).max(axis=2), gpu, ref
+
+
+def test_the_specular_cutoff_at_n_dot_l_zero_is_a_knife_edge(renderer):
+    """Shrunk from a random scene: a cube turned 1° about x (its matrix carrying 1e-25
+    remnants of zero rotations about y and z), lit along −y. On the +x face n·l is
+    −4·10⁻²⁷: no highlight, says the float64 reference... or a full one, since the
+    specular term jumps from 0 to k_s·(r·v)^p where n·l turns positive, and the GPU's
+    float32 takes the other side. Without the remnants n·l is exactly 0 on both."""
+    noisy = np.array([[1.0, -4.2235601359886051e-27, -2.4196759813599227e-25, 0.0],
+                      [0.0, 9.9984769515639127e-01, -1.7452406437283512e-02, 0.0],
+                      [2.4200445658690537e-25, 1.7452406437283512e-02, 9.9984769515639127e-01, 0.0],
+                      [0.0, 0.0, 0.0, 1.0]])
+    p, f = shapes.cube(size=1.0)
+    lights = (PointLight(position=(0.0, 0.0, 3.0)), DirectionalLight(direction=(0.0, -1.0, 0.0)))
+    camera = Camera.look_at(eye=(3.0, 0.0, 0.0), fov_y=30.0, near=0.05, far=8.0)
+    options = RenderOptions(width=4, height=4, shading="gouraud", profile=renderer.profile)
+
+    def scene(model):
+        return Scene(meshes=(Mesh(positions=p, faces=f, material=SPECULAR_ONLY, model=model),), lights=lights,
+                     camera=camera)
+
+    diff, gpu, _ = color_diff(renderer, scene(noisy), options)
+    assert diff.max() == 49                                        # measured: a highlight on one side only
+    assert set(np.unique(gpu.triangle_id[diff > 0])) <= {2, 3}     # the +x face, whose n·l is the 1e-27
+    normal = transforms.normal_matrix(noisy) @ [1.0, 0.0, 0.0]
+    assert abs(normal @ [0.0, 1.0, 0.0]) < 1e-20
+    clean, _, _ = color_diff(renderer, scene(transforms.rotate_x(1.0)), options)
+    assert clean.max() == 0
+
+
+def test_blinn_phong_is_undefined_where_the_light_is_straight_behind_the_eye(renderer):
+    """Shrunk from a random scene: a quad seen from below along the very line a directional
+    light shines along from above, so l + v ≈ 0 and the half vector h = normalize(l + v)
+    is noise in float32 (247 units at one pixel). Moving the eye a degree off that line
+    makes both sides equal."""
+    p = np.array([[-0.5, -0.5, 0.0], [0.5, -0.5, 0.0], [-0.5, 0.5, 0.0], [0.5, 0.5, 0.0]])
+    mesh = Mesh(positions=p, faces=[[0, 1, 3], [0, 3, 2]], material=SPECULAR_ONLY,
+                model=np.array([[0.9994009513705089, -0.01623436989043372, 0.03056441777594184, 0.0],
+                                [0.01692116868300493, 0.9996070521589112, -0.02234760221082288, 0.25],
+                                [-0.03018960831350787, 0.02285140057923062, 0.999282943435664, 0.0],
+                                [0.0, 0.0, 0.0, 1.0]]))
+    light = DirectionalLight(direction=(0.0131, 0.0173, -0.9903))
+    options = RenderOptions(width=5, height=5, shading="phong", specular="blinn-phong", profile=renderer.profile)
+    view = np.array([[-9.9991251732689845e-01, 0.0, -1.3227157403799221e-02, 9.5020501269435934e-19],
+                     [-2.3101575708451021e-04, 9.9984747069553059e-01, 1.7463733148151944e-02, 2.7494192973227908e-19],
+                     [1.3225139874680315e-02, 1.7465261055875529e-02, -9.9976000136610044e-01, -3.0000000000000004],
+                     [0.0, 0.0, 0.0, 1.0]])
+    projection = transforms.perspective(30.0, 1.0, 0.05, 8.0)
+
+    def scene(view):
+        return Scene(meshes=(mesh,), lights=(light,), camera=Camera(view=view, projection=projection))
+
+    diff, _, _ = color_diff(renderer, scene(view), options)
+    assert diff.max() == 247 and (diff > 0).sum() == 1
+    eye = np.linalg.inv(view)[:3, 3]
+    toward_light = -np.array(light.direction) / np.linalg.norm(light.direction)
+    assert np.linalg.norm(toward_light + eye / np.linalg.norm(eye)) < 1e-2   # v ≈ −l at the quad
+    assert color_diff(renderer, scene(view @ transforms.rotate_y(1.0)), options)[0].max() == 0
+
+
+def test_a_png_with_a_truncated_header_chunk_names_the_file(tmp_path):
+    """Shrunk from a mangled 16-bit PNG: Pillow raises a bare ValueError("Truncated IHDR
+    chunk") from Image.open, which Texture.load let through without the file's name."""
+    from shaderlab.reference.scene import Texture
+
+    path = tmp_path / "g16.png"
+    path.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\x00\x00IHDR\x00\x00\x00\x03\x00\x00\x00\x04\x10\x00\x00\x00\x00>"
+                     b"\xd6\x06\x98\x00\x00\x00\x14IDATx\x9cc\x9c\xe3\xc0\xc0\xc0\xc0\xc0\xc4\xc0\x80I\x01\x00\x17"
+                     b"\x80\x00\xe4@\xe1\x02F\x00\x00\x00\x00IEND\xaeB`\x82")
+    with pytest.raises(ValueError, match=rf"{path}: cannot read this texture image \(ValueError: Truncated IHDR"):
+        Texture.load(path)
+
+
+def test_a_float_image_with_nan_texels_names_the_file_and_the_problem(tmp_path):
+    """Shrunk from a mangled float TIFF: one texel became NaN, and the error named neither
+    the path nor the NaN ("image must be ... floats; got float32")."""
+    from PIL import Image
+
+    from shaderlab.reference.scene import Texture
+
+    values = np.full((3, 3), 0.25, np.float32)
+    values[1, 1] = np.nan
+    Image.fromarray(values).save(tmp_path / "f.tiff")
+    with pytest.raises(ValueError, match=rf"{tmp_path / 'f.tiff'}: texture 'f.tiff': 1 texel values are NaN"):
+        Texture.load(tmp_path / "f.tiff")
