@@ -166,6 +166,9 @@ def cmd_doctor(args) -> int:
 def cmd_fractal(args) -> int:
     """An escape-time fractal (reference.fractals.FractalView) on the GPU or the reference."""
     from ..reference import fractals
+    from ..reference.atomic import check_png_path
+
+    check_png_path(args.output)   # before the work, not after it
 
     w, h = args.size or (768, 576)
     view = fractals.FractalView(kind=args.kind, center=args.center, zoom=args.zoom, width=w, height=h,
@@ -287,7 +290,7 @@ def main(argv=None) -> int:
 
     args = parser().parse_args(argv)
     try:
-        if args.command != "doctor":
+        if hasattr(args, "subdivide"):   # the commands that render a scene
             _check_reshape(args)
         return args.run(args)
     except (MeshFileError, SceneFileError, ShaderError, ContextError, PrecisionUnavailable, ValueError, OSError,

@@ -45,7 +45,7 @@ def fractal_program(renderer, view: FractalView) -> moderngl.Program:
 def supports_precision(renderer, precision: str) -> bool:
     """Whether the driver compiles the fractal program in `precision` (a probe, cached by
     the renderer's program cache)."""
-    with renderer.ctx:
+    with renderer._current():   # the renderer's lock, then its context
         try:
             fractal_program(renderer, FractalView(precision=precision))
         except PrecisionUnavailable:
@@ -57,7 +57,7 @@ def render_fractal(renderer, view: FractalView) -> FractalImage:
     """Draw `view` on the GPU: a FractalImage with colour and iteration counts (row 0 at
     the top), no smooth values or ambiguity mask (those are the reference's)."""
     W, H = view.width, view.height
-    with renderer.ctx:
+    with renderer._current():
         ctx = renderer.ctx
         program = fractal_program(renderer, view)
         target = renderer.targets.frame(W, H)

@@ -18,7 +18,6 @@ the larger size.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
@@ -157,15 +156,12 @@ def write_png(path, image: np.ndarray) -> Path:
     partial file in place of a good one."""
     from PIL import Image
 
+    from ..reference.atomic import atomic_write
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        Image.fromarray(np.ascontiguousarray(image)).save(temporary, format="PNG")
-        os.replace(temporary, path)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
+    picture = Image.fromarray(np.ascontiguousarray(image))
+    atomic_write(path, lambda f: picture.save(f, format="PNG"))
     return path
 
 

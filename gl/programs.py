@@ -167,8 +167,8 @@ UNIFORMS = {
     "shadow_constant_bias": "float", "shadow_slope_bias": "float",
 }
 """Every uniform the renderer sets (gl/passes.py), with its GLSL type: the interface a
-replacement program must keep. tests/test_structure.py checks that our own programs
-declare exactly these types."""
+replacement program must keep. tests/test_program_interface.py checks that our own
+programs declare exactly these types."""
 
 GL_TYPE_NAMES = {0x1404: "int", 0x1406: "float", 0x8B50: "vec2", 0x8B51: "vec3", 0x8B52: "vec4",
                  0x8B53: "ivec2", 0x8B54: "ivec3", 0x8B55: "ivec4", 0x8B5A: "mat2", 0x8B5B: "mat3",
@@ -188,18 +188,27 @@ def _declaration(glsl_type: str, name: str) -> str:
                        for t in glsl_type.split("|"))
 
 
-def check_interface(program: moderngl.Program, name, required: tuple):
-    """Refuse a (replacement) program that lacks a uniform in `required`, or declares one
-    the renderer sets with another type than UNIFORMS says: either would otherwise fail
-    deep inside moderngl (a bare KeyError or struct.error) or draw garbage."""
+def _fits(declared: str, expected: str) -> bool:
+    """A declared uniform type the renderer can set as `expected` ("vec3[16]", "a|b"): the
+    same type, and for an array at most as many elements (the compiler shortens an array
+    indexed only by constants, and passes._set writes as many as it kept)."""
+    base, _, length = declared.partition("[")
+    for option in expected.split("|"):
+        option_base, _, option_length = option.partition("[")
+        if base == option_base and (int(length.rstrip("]") or 1) <= int(option_length.rstrip("]") or 1)):
+            return True
+    return False
+
+
+def check_interface(program: moderngl.Program, name):
+    """Refuse a (replacement) program that declares a uniform the renderer sets with
+    another type than UNIFORMS says, which would otherwise fail deep inside moderngl
+    (struct.error, a size mismatch) or draw garbage. Uniforms it does not use are left
+    out (gl/passes.py skips them: a lab exercise may compute its transform itself)."""
     where = _display(program_path(name))
-    for uniform in required:
-        if uniform not in program:
-            raise ShaderError(f"{where}: the program does not use `{_declaration(UNIFORMS[uniform], uniform)}`, which "
-                              f"the renderer sets (declared but unused uniforms are removed by the compiler: use it)")
     for uniform, expected in UNIFORMS.items():
         member = program.get(uniform, None)
-        if isinstance(member, moderngl.Uniform) and uniform_type(member) not in expected.split("|"):
+        if isinstance(member, moderngl.Uniform) and not _fits(uniform_type(member), expected):
             raise ShaderError(f"{where}: `{_declaration(uniform_type(member), uniform)}` should be "
                               f"`{_declaration(expected, uniform)}`: the renderer sets it as that")
 
@@ -214,7 +223,9 @@ class ProgramCache:
     def get(self, name, defines: dict | None = None) -> moderngl.Program:
         key = (str(name), tuple(sorted((defines or {}).items())))
         if key not in self.programs:
-            self.programs[key] = load_program(self.ctx, name, defines)
+            program = load_program(self.ctx, name, defines)
+            check_interface(program, name)   # a user's file, or ours (which always passes)
+            self.programs[key] = program
         return self.programs[key]
 
     def release(self):

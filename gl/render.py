@@ -14,7 +14,7 @@ from ..reference.scene import Frame, RenderOptions, Scene
 
 from . import passes
 from .context import create_context
-from .programs import ProgramCache, check_interface
+from .programs import ProgramCache
 from .resources import ShadowAtlasCache, TargetCache, TextureCache, check_frame_memory
 from .tessellation import PatchMeshCache, TessellationSupport
 
@@ -65,7 +65,6 @@ class Renderer:
         self._finalizer = weakref.finalize(self, _release_context, self.ctx)
         self.profile = conventions.profile_for_renderer(self.info.renderer).name
         self.programs = ProgramCache(self.ctx)
-        self._checked = set()   # replacement programs whose interface was checked
         self.meshes = PatchMeshCache(self.ctx, self.programs)   # PatchMeshes tessellated on the GPU
         self.textures = TextureCache(self.ctx)
         self.targets = TargetCache(self.ctx)
@@ -84,15 +83,10 @@ class Renderer:
 
     def program(self, key: str, defines: dict | None = None):
         """The compiled program for a shading mode or an auxiliary program, with `defines`:
-        the user's replacement if one was given (its interface checked once), else the
-        mode's own."""
-        replacement = self.replacements.get(key)
-        name = replacement or (SHADING_MODES[key].program if key in SHADING_MODES else key)
-        program = self.programs.get(name, defines)
-        if replacement and program.glo not in self._checked:
-            check_interface(program, replacement, ("mvp", "triangle_offset") if key in SHADING_MODES else ("mvp",))
-            self._checked.add(program.glo)
-        return program
+        the user's replacement if one was given (its uniforms checked when it is compiled,
+        programs.check_interface), else the mode's own."""
+        name = self.replacements.get(key) or (SHADING_MODES[key].program if key in SHADING_MODES else key)
+        return self.programs.get(name, defines)
 
     def render(self, scene: Scene, options: RenderOptions | None = None) -> Frame:
         options = options or RenderOptions()

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..reference.atomic import write_text
 from .baselines import safe_name
 from .imagediff import write_png
 
@@ -57,7 +58,7 @@ def prepare(directory: Path) -> None:
     for path in ours:
         shutil.rmtree(path) if path.is_dir() else path.unlink()
     directory.mkdir(parents=True, exist_ok=True)
-    (directory / MARKER).write_text("written by shaderlab's pytest plugin; cleared at the start of each run\n")
+    write_text(directory / MARKER, "written by shaderlab's pytest plugin; cleared at the start of each run\n")
 
 
 def write_images(directory: Path, nodeid: str, name: str, images: dict) -> dict:
@@ -105,13 +106,7 @@ def _relative(path: str, cwd: Path) -> str:
 
 
 def _write_text(path: Path, text: str) -> None:
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        temporary.write_text(text, encoding="utf-8")
-        os.replace(temporary, path)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
+    write_text(path, text)   # all or nothing (reference.atomic)
 
 
 # --- The page ---------------------------------------------------------------------------------

@@ -183,7 +183,7 @@ def gpu_tessellation(renderer, mesh: PatchMesh):
     where the driver has no tessellation stage."""
     if not isinstance(mesh, PatchMesh):
         raise TypeError(f"gpu_tessellation takes a PatchMesh, got {type(mesh).__name__}")
-    with renderer.ctx:
+    with renderer._current():   # the renderer's lock, then its context
         tessellator = renderer.meshes.tessellator
         if not tessellator.support.available:
             raise RuntimeError(f"this driver tessellates on the CPU: {tessellator.support.reason}")

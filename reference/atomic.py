@@ -1,7 +1,7 @@
 """Writing files so that a failure never leaves a partial file where a good one was.
 
-Every file shaderlab produces (rendered PNGs, the comparison images, point clouds) goes
-through `atomic_write`: the bytes go to a temporary file in the same directory, which is
+Every file shaderlab produces (rendered PNGs, the comparison images, point clouds, the
+image-diff baselines and reports, the lab's feedback) goes through `atomic_write`: the bytes go to a temporary file in the same directory, which is
 flushed to disk and then renamed over the target in one step (os.replace is atomic on
 POSIX and Windows within one file system). A write that fails halfway — a full disk, a
 killed process, an encoder error — removes the temporary file and leaves the previous
@@ -59,6 +59,12 @@ def atomic_write(path, write: Callable) -> str:
             os.unlink(temporary)
         raise
     return path
+
+
+def write_text(path, text: str) -> str:
+    """Write `text` as UTF-8, atomically."""
+    data = text.encode("utf-8")
+    return atomic_write(path, lambda f: f.write(data))
 
 
 def write_png(path, image) -> str:

@@ -131,10 +131,11 @@ class FractalImage:
     smooth: np.ndarray | None = None
     ambiguous: np.ndarray | None = None
 
-    def save(self, path) -> None:
-        from PIL import Image
+    def save(self, path) -> str:
+        """Write the colour image as an RGBA PNG, atomically (atomic.write_png)."""
+        from .atomic import write_png
 
-        Image.fromarray(np.ascontiguousarray(self.color), "RGBA").save(path)
+        return write_png(path, self.color)
 
 
 # --- Escape-time fractals: the arithmetic ----------------------------------------------------

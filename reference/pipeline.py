@@ -93,6 +93,7 @@ class Rasterized:
     zbuffer: raster.DepthBuffer
     visible: np.ndarray
     ambiguous: np.ndarray
+    covered: np.ndarray | None = None    # pixels some fragment covered, stored or not
 
     def visible_triangle(self) -> np.ndarray:
         """Scene triangle id of the visible fragment of each pixel, −1 where none."""
@@ -111,7 +112,9 @@ def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
     method = conventions.get_profile(options.profile).depth_interpolation
     zbuffer = raster.DepthBuffer.cleared(W, H)
     rivals = []
+    covered = np.zeros(W * H, bool)
     for frags in raster.fragment_batches(tris, W, H, options.traversal):
+        covered[(frags.j * W + frags.i)[frags.covered]] = True
         depth = raster.fragment_depth(tris, frags, method)
         order = tris.order[frags.t]
         zbuffer.test(frags, depth, order, W)
@@ -120,7 +123,7 @@ def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
     drawn = zbuffer.order
     visible = np.full(W * H, -1, dtype=np.int64)
     visible[drawn >= 0] = np.searchsorted(tris.order, drawn[drawn >= 0])   # order is increasing
-    return Rasterized(geometry, tris, zbuffer, visible, ambiguous)
+    return Rasterized(geometry, tris, zbuffer, visible, ambiguous, covered)
 
 
 def to_image(flat: np.ndarray, options: RenderOptions) -> np.ndarray:

@@ -312,10 +312,7 @@ def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
     if (ids >= 0).any():
         color[ids >= 0] = to_unorm8(shade(Surface(scene, options, r, ids)))
     depth = (r.zbuffer.depth / conventions.DEPTH_MAX).astype(np.float32)
-    f = r.fragments
-    lost = np.zeros(len(ids), bool)    # fragments here, none stored: all at the cleared depth
-    lost[(f.j * options.width + f.i)[f.covered]] = True
-    lost &= ids < 0
+    lost = r.covered & (ids < 0)    # fragments here, none stored: all at the cleared depth
     return Frame(color=to_image(color, options), depth=to_image(depth, options),
                  triangle_id=to_image(ids.astype(np.int32), options), ambiguous=to_image(r.ambiguous, options),
                  lost=to_image(lost, options))

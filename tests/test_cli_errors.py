@@ -7,8 +7,6 @@ from __future__ import annotations
 import errno
 import os
 
-import numpy as np
-import pytest
 from PIL import Image
 
 from shaderlab.gl import resources

@@ -1,6 +1,6 @@
 """The uniform interface a replacement program must keep (programs.UNIFORMS), checked
-when the program is first used: a missing or mistyped uniform is a ShaderError that
-names the file and the declaration, not a KeyError from moderngl."""
+when the program is first used: a mistyped uniform is a ShaderError that names the file
+and the declaration, not a struct.error from moderngl."""
 
 from __future__ import annotations
 
@@ -45,8 +45,6 @@ def replacement(tmp_path, name: str, text: str):
 
 
 @pytest.mark.parametrize("edit, message", [
-    (("frag_triangle_id = triangle_offset + gl_PrimitiveID;", "frag_triangle_id = gl_PrimitiveID;"),
-     r"the program does not use `uniform int triangle_offset`, which the renderer sets"),
     (("uniform vec4 color;", "uniform vec3 color;"), r"`uniform vec3 color` should be `uniform vec4 color`"),
     (("uniform vec4 color;", "uniform int color;"), r"`uniform int color` should be `uniform vec4 color`"),
     (("uniform mat4 mvp;", "uniform mat3 mvp;"), r"`uniform mat3 mvp` should be `uniform mat4 mvp`"),
@@ -65,12 +63,23 @@ def test_a_replacement_with_a_missing_or_mistyped_uniform_is_refused(tmp_path, e
         r.render(TRIANGLE, RenderOptions(width=4, height=4))
 
 
-def test_a_replacement_light_array_of_the_wrong_length_is_refused(tmp_path):
+def test_a_replacement_light_array_longer_than_the_renderer_sets_is_refused(tmp_path):
+    """A shorter one is fine (the compiler shortens arrays indexed by constants, and the
+    renderer writes what is kept); a longer one cannot be filled."""
     text = (SHADER_DIR / "gouraud.glsl").read_text()
     lighting = (SHADER_DIR / "include" / "lighting.glsl").read_text()
     (tmp_path / "lighting.glsl").write_text(lighting.replace("uniform int light_kind[MAX_LIGHTS];",
-                                                             "uniform int light_kind[4];"))
-    path = replacement(tmp_path, "gouraud4.glsl", text)   # its #include finds the edited lighting.glsl first
+                                                             "uniform int light_kind[32];"))
+    path = replacement(tmp_path, "gouraud32.glsl", text)   # its #include finds the edited lighting.glsl first
     with gl.Renderer(programs={"gouraud": path}) as r, \
-            pytest.raises(ShaderError, match=r"`uniform int light_kind\[4\]` should be `uniform int light_kind\[16\]`"):
+            pytest.raises(ShaderError, match=r"`uniform int light_kind\[32\]` should be `uniform int light_kind\[16\]`"):
         r.render(TRIANGLE, RenderOptions(width=4, height=4, shading="gouraud"))
+
+
+def test_a_replacement_may_leave_the_renderer_s_uniforms_unused(tmp_path):
+    """As the shader lab's starters do: no triangle_offset (ids from gl_PrimitiveID alone)."""
+    path = replacement(tmp_path, "plain.glsl", UNLIT.replace("frag_triangle_id = triangle_offset + gl_PrimitiveID;",
+                                                              "frag_triangle_id = gl_PrimitiveID;"))
+    with gl.Renderer(programs={"unlit": path}) as r:
+        frame = r.render(TRIANGLE, RenderOptions(width=4, height=4))
+    assert (frame.triangle_id == 0).all()

@@ -7,12 +7,12 @@ from __future__ import annotations
 
 import html
 import json
-import os
 import textwrap
 from pathlib import Path
 
 import numpy as np
 
+from ...reference.atomic import atomic_write as _atomic_write
 from .grading import FAIL, PASS, SKIPPED, Result
 from .model import Exercise
 
@@ -134,15 +134,11 @@ def write_json(result: Result, path, hidden_visibility: str = HIDDEN_VISIBILITY)
 
 
 def atomic_write(path: Path, data, binary: bool = False):
-    """Write the whole file or nothing: a partial file never replaces a good one."""
+    """Write the whole file or nothing (reference.atomic): a partial file never replaces a
+    good one."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        (tmp.write_bytes if binary else tmp.write_text)(data)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    content = data if binary else data.encode("utf-8")
+    _atomic_write(path, lambda f: f.write(content))
 
 
 # --- Pictures ---------------------------------------------------------------------------------------
@@ -236,9 +232,7 @@ def write_html(result: Result, directory) -> Path:
             for r in pictured_stages(result, scene):
                 name = f"scene{k}_{r.stage.name.replace(' ', '_')}.png"
                 picture = stage_picture(result, scene, r, hint_for(result, scene, r) if r.status == FAIL else None)
-                tmp = directory / f".{name}.{os.getpid()}.tmp"
-                picture.save(tmp, format="PNG")
-                os.replace(tmp, directory / name)
+                _atomic_write(directory / name, lambda f, picture=picture: picture.save(f, format="PNG"))
                 parts.append(f"<p><img src='{name}' alt='{esc(r.stage.name)}'></p>")
     page = directory / "index.html"
     atomic_write(page, "\n".join(parts) + "\n")

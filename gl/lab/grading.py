@@ -67,7 +67,7 @@ class LabRenderer(Renderer):
 
     def use(self, programs: dict):
         """Replace these programs ({key: path}) from now on, compiling every file afresh."""
-        with self.ctx:
+        with self._current():   # the renderer's lock, then its context
             self.programs.release()
         self.replacements = {key: str(path) for key, path in programs.items()}
 

@@ -160,9 +160,12 @@ def test_a_failed_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
     good = write_png(tmp_path / "b.png", gradient())
     before = good.read_bytes()
 
-    def full_disk(self, fp, *args, **kwargs):
-        with open(fp, "wb") as f:
-            f.write(b"\x89PNG partial")
+    def full_disk(self, fp, *args, **kwargs):   # fp: the temporary file reference.atomic opened
+        if hasattr(fp, "write"):
+            fp.write(b"\x89PNG partial")
+        else:
+            with open(fp, "wb") as f:
+                f.write(b"\x89PNG partial")
         raise OSError(28, "No space left on device")
     monkeypatch.setattr(Image.Image, "save", full_disk)
     with pytest.raises(OSError, match="No space left"):
