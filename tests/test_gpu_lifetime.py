@@ -111,7 +111,7 @@ def test_a_dropped_renderer_frees_its_context(views):
 
 def test_render_targets_are_bounded_and_memory_levels_off(views):
     """Random frame sizes: the target cache keeps TARGET_CACHE_SIZE targets, and RSS stays
-    within 10% from render 100 to 300 (measured +0.6% over 2,000 renders by
+    within 10% from render 100 to 300 (measured −1.1% from render 200 to 2,000 by
     benchmarks/memory.py; before the bound, +450 MB over 300)."""
     rng = np.random.default_rng(7)
     with gl.Renderer() as r:
