@@ -60,6 +60,9 @@ class Downstream:
         pytester.makepyprojecttoml("[project]\nname = 'downstream'\n")
         pytester.makepyfile(images=IMAGES)
         monkeypatch.delenv("DOWNSTREAM_SHIFT", raising=False)
+        # under CI=true (as .ci/run runs) pytest prints its short summary untruncated, which
+        # repeats each failure's message once more than the tests count
+        monkeypatch.delenv("CI", raising=False)
 
     def write(self, **modules):
         self.pytester.makepyfile(**modules)
