@@ -153,6 +153,66 @@ def load_program(ctx: moderngl.Context, name, defines: dict | None = None, varyi
                           f"{sources[stage].explain(message)}") from None
 
 
+UNIFORMS = {
+    "mvp": "mat4", "model": "mat4", "normal_matrix": "mat3", "triangle_offset": "int",
+    "color": "vec4", "material_color": "vec4", "material_ka": "float", "material_kd": "float",
+    "material_ks": "float", "material_shininess": "float",
+    "light_count": "int", "light_kind": "int[16]", "light_vector": "vec3[16]", "light_radiance": "vec3[16]",
+    "light_attenuation": "vec3[16]", "light_axis": "vec3[16]", "light_cone": "vec2[16]",
+    "eye_position": "vec3", "blinn_phong": "int", "srgb_output": "int",
+    "color_texture": "sampler2D", "color_texture_wrap": "int", "normal_texture": "sampler2D",
+    "normal_texture_wrap": "int",
+    "shadow_atlas": "sampler2D|sampler2DShadow", "shadow_face_first": "int[16]", "shadow_face_count": "int[16]",
+    "shadow_matrix": "mat4[24]", "shadow_tile": "ivec2[24]", "shadow_resolution": "int", "shadow_pcf_size": "int",
+    "shadow_constant_bias": "float", "shadow_slope_bias": "float",
+}
+"""Every uniform the renderer sets (gl/passes.py), with its GLSL type: the interface a
+replacement program must keep. tests/test_program_interface.py checks that our own
+programs declare exactly these types."""
+
+GL_TYPE_NAMES = {0x1404: "int", 0x1406: "float", 0x8B50: "vec2", 0x8B51: "vec3", 0x8B52: "vec4",
+                 0x8B53: "ivec2", 0x8B54: "ivec3", 0x8B55: "ivec4", 0x8B5A: "mat2", 0x8B5B: "mat3",
+                 0x8B5C: "mat4", 0x8B5E: "sampler2D", 0x8B62: "sampler2DShadow", 0x1405: "uint",
+                 0x8B56: "bool"}
+
+
+def uniform_type(uniform) -> str:
+    """A moderngl Uniform's GLSL type as written in UNIFORMS: "vec3", "int[16]", ..."""
+    name = GL_TYPE_NAMES.get(uniform.gl_type, f"GL type 0x{uniform.gl_type:04X}")
+    return name + (f"[{uniform.array_length}]" if uniform.array_length > 1 else "")
+
+
+def _declaration(glsl_type: str, name: str) -> str:
+    """"int[16]", "light_kind" -> "uniform int light_kind[16]" (alternatives joined by "or")."""
+    return " or ".join(f"uniform {t.split('[')[0]} {name}" + (f"[{t.split('[')[1]}" if "[" in t else "")
+                       for t in glsl_type.split("|"))
+
+
+def _fits(declared: str, expected: str) -> bool:
+    """A declared uniform type the renderer can set as `expected` ("vec3[16]", "a|b"): the
+    same type, and for an array at most as many elements (the compiler shortens an array
+    indexed only by constants, and passes._set writes as many as it kept)."""
+    base, _, length = declared.partition("[")
+    for option in expected.split("|"):
+        option_base, _, option_length = option.partition("[")
+        if base == option_base and (int(length.rstrip("]") or 1) <= int(option_length.rstrip("]") or 1)):
+            return True
+    return False
+
+
+def check_interface(program: moderngl.Program, name):
+    """Refuse a (replacement) program that declares a uniform the renderer sets with
+    another type than UNIFORMS says, which would otherwise fail deep inside moderngl
+    (struct.error, a size mismatch) or draw garbage. Uniforms it does not use are left
+    out (gl/passes.py skips them: a lab exercise may compute its transform itself)."""
+    where = _display(program_path(name))
+    for uniform, expected in UNIFORMS.items():
+        member = program.get(uniform, None)
+        if isinstance(member, moderngl.Uniform) and not _fits(uniform_type(member), expected):
+            raise ShaderError(f"{where}: `{_declaration(uniform_type(member), uniform)}` should be "
+                              f"`{_declaration(expected, uniform)}`: the renderer sets it as that")
+
+
 class ProgramCache:
     """Programs compiled once per (name, defines) for one context."""
 
@@ -163,7 +223,9 @@ class ProgramCache:
     def get(self, name, defines: dict | None = None) -> moderngl.Program:
         key = (str(name), tuple(sorted((defines or {}).items())))
         if key not in self.programs:
-            self.programs[key] = load_program(self.ctx, name, defines)
+            program = load_program(self.ctx, name, defines)
+            check_interface(program, name)   # a user's file, or ours (which always passes)
+            self.programs[key] = program
         return self.programs[key]
 
     def release(self):
