@@ -153,11 +153,19 @@ def unique_edges(faces):
     lexicographic order, and ``inverse`` (3F,) maps half-edge ``3*f+i`` to its edge.
     Each pair is encoded as the integer key lo * n + hi so one 1-D sort finds them.
     """
-    he = np.sort(half_edges(faces), axis=1).astype(np.int64)
-    n = int(he.max()) + 1 if len(he) else 1
-    keys, inverse = np.unique(he[:, 0] * n + he[:, 1], return_inverse=True)
+    he = half_edges(faces).astype(np.int64)
+    lo, hi = np.minimum(he[:, 0], he[:, 1]), np.maximum(he[:, 0], he[:, 1])
+    n = int(hi.max()) + 1 if len(he) else 1
+    keys = lo * n + hi
+    # np.unique(keys, return_inverse=True), by one (unstable, faster) argsort
+    order = np.argsort(keys)
+    ranked = keys[order]
+    new = np.r_[True, ranked[1:] != ranked[:-1]] if len(keys) else np.zeros(0, bool)
+    inverse = np.empty(len(keys), np.int64)
+    inverse[order] = np.cumsum(new) - 1
+    keys = ranked[new]
     edges = np.stack([keys // n, keys % n], axis=1)
-    return edges, inverse.reshape(-1).astype(np.int64)
+    return edges, inverse
 
 
 def edge_face_counts(faces, inverse=None, n_edges=None):
@@ -249,8 +257,8 @@ def vertex_fan_counts(faces, n_vertices=None, edges_and_inverse=None):
     h = np.arange(n_half)
     start_corner = h
     end_corner = 3 * (h // 3) + (h % 3 + 1) % 3
-    # pair the two half-edges of every interior edge
-    order = np.argsort(inverse, kind="stable")
+    # pair the two half-edges of every interior edge (in either order: the graph is undirected)
+    order = np.argsort(inverse)
     first = np.concatenate([[0], np.cumsum(counts)[:-1]])
     interior = counts == 2
     h1 = order[first[interior]]
