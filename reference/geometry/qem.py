@@ -22,7 +22,7 @@ NEEDLE_COS = 0.9999
 
 def face_quadrics(vertices, faces, area_weighted=True):
     """(F, 10) fundamental quadrics K = w p p^T of the face planes p = (n, d)."""
-    a, b, c = (vertices[faces[:, i]] for i in range(3))
+    a, b, c = (vertices.take(faces[:, i], axis=0) for i in range(3))
     normal = np.cross(b - a, c - a)
     length = np.linalg.norm(normal, axis=1, keepdims=True)
     normal = np.divide(normal, length, out=np.zeros_like(normal), where=length > 0)
@@ -40,10 +40,9 @@ def face_quadrics(vertices, faces, area_weighted=True):
 def vertex_quadrics(vertices, faces, area_weighted=True):
     """(N, 10) vertex quadrics: sum of the quadrics of the faces around each vertex."""
     k = face_quadrics(vertices, faces, area_weighted)
-    q = np.zeros((len(vertices), 10))
-    for corner in range(3):
-        np.add.at(q, faces[:, corner], k)
-    return q
+    # corner by corner, face by face: the order of np.add.at over the three corners
+    at = faces.T.ravel()
+    return np.column_stack([np.bincount(at, np.tile(k[:, j], 3), len(vertices)) for j in range(10)])
 
 
 def quadric_error(q, x, y, z):
@@ -142,10 +141,14 @@ def collapse_targets(positions, quadrics, boundary, u, v, preserve_boundary):
         allowed = ~(bu & bv)
         u, v = np.where(bv, v, u), np.where(bv, u, v)    # the boundary vertex survives
         pinned = bu | bv
-    q = quadrics[u] + quadrics[v]
+    # stored entry by entry (the transpose contiguous): the formulas below read whole rows
+    # (take: numpy 2 gathers rows several times faster so than by fancy indexing)
+    q = np.ascontiguousarray((quadrics.take(u, axis=0) + quadrics.take(v, axis=0)).T).T
     p, solved = optimal_points(q)
-    on_segment = ~solved & ~pinned
-    p[on_segment] = best_on_segments(q[on_segment], positions[u[on_segment]], positions[v[on_segment]])
-    p[pinned] = positions[u[pinned]]
+    pu = positions.take(u, axis=0)
+    # the segment minimiser for every edge: cheaper than selecting the ill-conditioned ones,
+    # which are most of them on a smooth surface (92% of the 235k bunny's edges)
+    p = np.where((solved & ~pinned)[:, None], p, best_on_segments(q, pu, positions.take(v, axis=0)))
+    p[pinned] = pu[pinned]
     cost = np.maximum(quadric_error(q.T, p[:, 0], p[:, 1], p[:, 2]), 0.0)
     return cost, p, u, v, allowed
