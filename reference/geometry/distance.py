@@ -201,9 +201,10 @@ class ClosestPointsNearVertex:
     def __init__(self, vertices, faces):
         self.v, self.f = validate_mesh(vertices, faces)
         corners = self.f.ravel()
-        order = np.argsort(corners, kind="stable")
+        order = np.argsort(corners)
         self.fan = order // 3                                   # faces, grouped by vertex
-        self.start = np.searchsorted(corners[order], np.arange(len(self.v) + 1))
+        self.start = np.concatenate([[0], np.cumsum(np.bincount(corners, minlength=len(self.v)))])
+        self.corners = [self.v.take(self.f[:, k], axis=0) for k in range(3)]   # of every face
         self.tree = cKDTree(self.v)
 
     def query(self, points):
@@ -214,11 +215,12 @@ class ClosestPointsNearVertex:
         first = np.cumsum(size) - size
         row = np.repeat(np.arange(len(p)), size)
         face = self.fan[np.repeat(self.start[nearest], size) + np.arange(size.sum()) - np.repeat(first, size)]
-        a, b, c = (self.v[self.f[face, k]] for k in range(3))
-        q = closest_point_on_triangles(p[row], a, b, c)
-        d = np.linalg.norm(p[row] - q, axis=1)
+        # rows gathered by take: several times faster than fancy indexing in numpy 2
+        pr = p.take(row, axis=0)
+        q = closest_point_on_triangles(pr, *(corner.take(face, axis=0) for corner in self.corners))
+        d = np.linalg.norm(pr - q, axis=1)
         best = first + _argmin_per_group(d, first, size)
-        return d[best], q[best], face[best]
+        return d[best], q.take(best, axis=0), face[best]
 
 
 def _argmin_per_group(values, first, size):

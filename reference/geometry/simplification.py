@@ -66,7 +66,7 @@ from scipy.sparse.linalg import splu
 
 from .batched_collapse import BatchedCollapse
 from .distance import ClosestPoints, ClosestPointsNearVertex, closest_point_on_mesh, closest_point_on_triangles
-from .mesh import boundary_vertices, check_manifold, remove_unreferenced_vertices, validate_mesh
+from .mesh import boundary_vertices, check_manifold, remove_unreferenced_vertices, unique_edges, validate_mesh
 from .qem import NEEDLE_COS, best_on_segment, face_quadrics, optimal_point, quadric_error, vertex_quadrics
 
 __all__ = ["simplify_qem", "face_quadrics", "vertex_quadrics", "quadric_error", "METHODS"]
@@ -300,7 +300,8 @@ def _input_normal_ok(on_input, n0, v, f, faces):
     return np.einsum("ij,ij->i", _cross(v, f[faces]), n0[nearest]) > 0
 
 
-def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, damping=1e-2, exact=True):
+def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, damping=1e-2, fast=False,
+                  reuse_ties=False):
     """Move the simplified vertices to reduce their two-sided distance to the input.
 
     Each iteration is one weighted linear least-squares step in the spirit of the
@@ -322,34 +323,58 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
     with the input normal nearest its centroid; the vertices of faces that fail
     are put back (repeated until none fails).  ``fixed`` vertices never move.
 
-    ``exact=False`` (the batched path) finds the same ties faster: on the input,
-    among the triangles around the nearest input vertex (the input is fine, see
-    :class:`ClosestPointsNearVertex`); on the simplified mesh, among the owners of
-    the 8 nearest cover points, once, and later iterations project each input
-    vertex onto the same face again (the vertices move little).  Measured on the
-    235k bunny from the same collapses: the same Hausdorff and mean distance.
+    ``fast=True`` (the batched path) finds the ties faster and weighs them so that
+    two iterations do on a large input what the heap's three do (the heap's fit stays
+    as it was, the baseline that ``benchmarks/geometry.py`` compares against):
+
+    * closest points on the input among the triangles around the nearest input
+      vertex (the input is fine, see :class:`ClosestPointsNearVertex`), and the input
+      face nearest each centroid from that same query also serves the normal check;
+      on the simplified mesh, among the owners of the 4 nearest cover points.  With
+      ``reuse_ties``, both once: later iterations project each point onto the same
+      face again (on the 235k bunny the moves are small against the faces: the same
+      distances either way);
+    * the two directions weigh alike, as in the mean distance that measures the
+      result: the rows tied to the input (vertices and centroids, n + F of them) are
+      scaled by m / (n + F) against the m input vertices.  Unscaled, the input's many
+      rows pull the simplified vertex at a sharp tip (the ear) out past the input's tip;
+    * damped reweighting: each iteration's weights are the geometric mean of the new
+      L^power weights and the last iteration's (starting from 1).  Undamped, the
+      reweighting swings between two states (on the 235k bunny the Hausdorff distance
+      alternates 0.0049, 0.0038, 0.0047, 0.0038, ... over iterations).
     """
     n = len(v)
     n_input = _cross(v0, f0)
     # the input never moves: one index for every query
-    on_input = ClosestPoints(v0, f0) if exact else ClosestPointsNearVertex(v0, f0)
-    forward = v0[np.unique(f0)]
+    on_input = ClosestPointsNearVertex(v0, f0) if fast else ClosestPoints(v0, f0)
+    forward = v0[np.bincount(f0.ravel(), minlength=len(v0)) > 0]       # the input's used vertices
     m = len(forward)
-    # faces already at odds with the input normal (rare) are exempt from that check
-    was_ok = _input_normal_ok(on_input, n_input, v, f, np.arange(len(f)))
-    face = None
-    for _ in range(iterations):
-        if exact:
+    k = len(_BACK_POINTS)
+    was_ok = None       # faces already at odds with the input normal (rare) are exempt from that check
+    if not fast:
+        was_ok = _input_normal_ok(on_input, n_input, v, f, np.arange(len(f)))
+    back_scale = m / (n + k * len(f)) if fast else 1.0
+    previous_weight = 1.0
+    for iteration in range(iterations):
+        fresh = iteration == 0 or not reuse_ties       # else: the same faces as before, moved
+        if not fast:
             d_fwd, closest, face = closest_point_on_mesh(v, f, forward)
-        elif face is None:
-            d_fwd, closest, face = ClosestPoints(v, f).query(forward, k_start=8, certified=False)
-        else:
-            closest = closest_point_on_triangles(forward, v[f[face, 0]], v[f[face, 1]], v[f[face, 2]])
+        elif fresh:
+            d_fwd, closest, face = ClosestPoints(v, f).query(forward, k_start=4, certified=False)
+        tied = [v.take(f[face, j], axis=0) for j in range(3)]      # the corners of each tied face
+        if not fresh:
+            closest = closest_point_on_triangles(forward, *tied)
             d_fwd = np.linalg.norm(forward - closest, axis=1)
-        w_fwd = _barycentric(closest, v[f[face, 0]], v[f[face, 1]], v[f[face, 2]])
+        w_fwd = _barycentric(closest, *tied)
         back = np.vstack([v, np.einsum("kj,fjd->fkd", _BACK_POINTS, v[f]).reshape(-1, 3)])
-        d_back, target_back, _ = on_input.query(back)
-        k = len(_BACK_POINTS)
+        if fresh:
+            d_back, target_back, input_face = on_input.query(back)
+        else:
+            target_back = closest_point_on_triangles(back, *(v0.take(f0[input_face, j], axis=0) for j in range(3)))
+            d_back = np.linalg.norm(back - target_back, axis=1)
+        nearest = input_face[n:].reshape(len(f), k)[:, 0]      # the input face nearest each face
+        if was_ok is None:
+            was_ok = np.einsum("ij,ij->i", _cross(v, f), n_input[nearest]) > 0
         rows = np.concatenate([np.repeat(np.arange(m), 3), m + np.arange(n),
                                m + n + np.repeat(np.arange(len(f) * k), 3)])
         cols = np.concatenate([f[face].ravel(), np.arange(n), np.repeat(f, k, axis=0).ravel()])
@@ -360,6 +385,10 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
         if not scale > 0:
             break  # already on the input
         weight = (np.maximum(d, 1e-3 * scale) / scale) ** (power - 2.0)
+        if fast:
+            weight = np.sqrt(weight * previous_weight)
+            previous_weight = weight
+            weight = weight * np.where(np.arange(len(d)) < m, 1.0, back_scale)
         a = sparse.csr_matrix((vals, (rows, cols)), shape=(len(target), n))
         normal = (a.T @ sparse.diags(weight) @ a).tocsc()
         lam = damping * normal.diagonal().mean()
@@ -369,14 +398,12 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
         # keep only moves that flip or squash nothing
         n_old = _cross(v, f)
         len_old = np.linalg.norm(n_old, axis=1)
-        if not exact:   # the input face nearest each moved centroid, once: moves are small
-            nearest = on_input.query(x[f].mean(axis=1))[2]
         for _round in range(100):
             n_new = _cross(x, f)
             turn = np.einsum("ij,ij->i", n_old, n_new)
             bad = ~(turn > min_normal_dot * len_old * np.linalg.norm(n_new, axis=1))
             moved = np.flatnonzero(~bad & was_ok & (x[f] != v[f]).any(axis=(1, 2)))
-            if len(moved) and exact:
+            if len(moved) and not fast:
                 bad[moved[~_input_normal_ok(on_input, n_input, x, f, moved)]] = True
             elif len(moved):
                 bad[moved[~(np.einsum("ij,ij->i", n_new[moved], n_input[nearest[moved]]) > 0)]] = True
@@ -417,8 +444,9 @@ def simplify_qem(
         so that cos(angle) <= this (0.2, as in Fast-Quadric-Mesh-Simplification;
         0 would only reject outright flips and degenerate faces)
     refine : number of fitting iterations after the collapses (module doc, step 5);
-        0 returns the plain greedy QEM result; None (default): 3 for "heap", 5 for
-        "batched", whose iterations cost a third as much (see `_fit_to_input`)
+        0 returns the plain greedy QEM result; None (default): 3 for "heap"; for
+        "batched", 2 from `LARGE_INPUT` faces on (each reusing the first's closest
+        points), else 4 (see `_fit_to_input`)
     method : "batched" (default): vectorised rounds of independent collapses and the
         faster fit (``batched_collapse.py``), 10x faster or more on large meshes at the
         same distances; "heap": the definition, one collapse at a time from a priority
@@ -432,7 +460,6 @@ def simplify_qem(
     The target may not be reached when every remaining collapse is forbidden.
     """
     v, f = validate_mesh(vertices, faces)
-    check_manifold(f, len(v))
     if target_faces is None:
         target_faces = len(f) // 2 if max_error is None else 0
     if int(target_faces) != target_faces or target_faces < 0:
@@ -445,6 +472,9 @@ def simplify_qem(
         raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}")
     target_faces = int(target_faces)
     max_error = None if max_error is None else float(max_error)
+    edges = unique_edges(f)
+    check_manifold(f, len(v), edges)
+    large = len(f) >= LARGE_INPUT
     bar = _ProgressBar(len(f), target_faces, progress)
     if method == "heap":
         simplifier = _Simplifier(v, f, bool(preserve_boundary), bool(area_weighted), float(min_normal_dot))
@@ -452,21 +482,29 @@ def simplify_qem(
         out_v, out_f, fixed = simplifier.result()
     else:
         batched = BatchedCollapse(v, f, vertex_quadrics(v, f, bool(area_weighted)), _unit_normals(v, f),
-                                  bool(preserve_boundary), float(min_normal_dot))
+                                  bool(preserve_boundary), float(min_normal_dot), edges_and_inverse=edges)
         batched.run(target_faces, max_error, bar)
         out_v, out_f, kept = remove_unreferenced_vertices(*batched.result()[:2])
         fixed = batched.boundary[kept] if preserve_boundary else np.zeros(len(out_v), bool)
     if refine is None:
-        refine = 3 if method == "heap" else 5
+        refine = 3 if method == "heap" else 2 if large else 4
     if refine and len(out_f) < len(f):
         bar.stage("fitting to the input")
-        out_v = _fit_to_input(v, f, out_v, out_f, fixed, int(refine), float(min_normal_dot), exact=method == "heap")
+        out_v = _fit_to_input(v, f, out_v, out_f, fixed, int(refine), float(min_normal_dot),
+                              fast=method != "heap", reuse_ties=method != "heap" and large)
     bar.close()
     return out_v, out_f
 
 
 METHODS = ("batched", "heap")
 """The two ways `simplify_qem` collapses edges, fastest first."""
+
+LARGE_INPUT = 50_000
+"""Input faces from which the batched fit takes its time-saving schedule: two iterations,
+the second reusing the first's closest-point ties.  Below it the fit costs little either
+way, and four iterations with fresh ties get closer: on the 3,674-face bunny to 366 faces
+the moves are large against the input's faces, and reused ties leave the Hausdorff
+distance at 0.188 where fresh ones reach 0.181 (fast-simplification: 0.187)."""
 
 
 class _ProgressBar:
