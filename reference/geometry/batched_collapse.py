@@ -9,11 +9,12 @@ loop does one edge at a time:
 
 1. the cost of every edge's collapse (the heap's formulas, ``qem.py``), kept from round to
    round and recomputed only for the edges at a vertex that moved;
-2. the cheapest edges, at most about ``fraction`` of the collapses still needed;
+2. the cheapest edges, at most ``fraction`` of the collapses still needed;
 3. among them an *independent set in cost order*: an edge is taken when it is the cheapest
    candidate whose endpoints are within one edge of its own (a local minimum of the cost
-   over that conflict graph), so no two taken edges share a vertex or a neighbour; a few
-   passes, each kept two edges away from what the passes before accepted;
+   over that conflict graph), so no two taken edges share a vertex or a neighbour; then
+   ``passes - 1`` more passes over the rest, each kept off the one-rings of the edges
+   accepted so far, so that a round's collapses stay at least two edges apart;
 4. the heap's checks for each taken edge (link condition, neighbour count, boundary rule,
    flipped, squashed or needle faces, the input normal), which read only its own
    neighbourhood: the faces with a corner at one of its two ends, each of which belongs to
@@ -25,13 +26,14 @@ loop does one edge at a time:
 
 Taken edges are independent, so the round equals doing its collapses one after another in
 cost order with the heap's checks; what it cannot see is an edge that one collapse of the
-round makes cheaper than a later one.  Keeping each round to the cheapest edges and
-blocking the two-ring of each accepted edge for the later passes keeps that rare (measured in
-``benchmarks/geometry.py``: before the fit, the same distances as the heap's).
+round makes cheaper than a later one.  Keeping each round to the cheapest edges keeps that
+rare.  On the 235k bunny to 10%, before the fit: mean distance 0.000902 against the heap's
+0.000905, Hausdorff distance 0.00433 against 0.00408 (a single worst point, which moves by
++-8% with the sizes of the rounds; ``benchmarks/geometry.py`` prints the row).
 
-Where the time goes (the 235k bunny to 10%, 105k collapses): the checks and the new costs,
-which grow with the collapses, and a few passes over all faces and edges per round.  The
-edge list is carried over rather than rebuilt, and nothing is sorted over all faces.
+Where the time goes there (105k collapses in 57 rounds): about half in the checks and the
+new costs, which grow with the collapses, the rest in a few passes over the edges and faces
+per round, restricted to those at a candidate's end.  Nothing is sorted over all faces.
 """
 
 from __future__ import annotations
@@ -68,7 +70,7 @@ class BatchedCollapse:
     with the cost of each one's collapse."""
 
     def __init__(self, vertices, faces, quadrics, input_normals, preserve_boundary, min_normal_dot,
-                 fraction=0.25, passes=2, edges_and_inverse=None):
+                 fraction=0.25, passes=3, edges_and_inverse=None):
         """edges_and_inverse: `mesh.unique_edges` of the faces, when already at hand."""
         self.n = len(vertices)
         self.pos = vertices.copy()
@@ -97,34 +99,37 @@ class BatchedCollapse:
         return cost, allowed
 
     # ---- 3. independent sets ----------------------------------------------------------------
-    def local_minima(self, cand):
+    def local_minima(self, cand, near):
         """Candidates (indices into the edges, in cost order) that are the cheapest candidate
         among all whose endpoints are within one edge of theirs: m1(x) is the cheapest
-        candidate at vertex x, m2(x) the cheapest at x or a neighbour."""
+        candidate at vertex x, m2(x) the cheapest at x or a neighbour (over ``near``, the
+        edges between two candidates' endpoints: no other edge can carry a candidate's rank)."""
         u, v = self.u, self.v
         rank = np.arange(len(cand))
         m1 = np.full(self.n, len(cand))
         np.minimum.at(m1, u[cand], rank)
         np.minimum.at(m1, v[cand], rank)
         m2 = m1.copy()
-        np.minimum.at(m2, u, m1[v])
-        np.minimum.at(m2, v, m1[u])
+        a, b = u[near], v[near]
+        np.minimum.at(m2, a, m1[b])
+        np.minimum.at(m2, b, m1[a])
         return rank == np.minimum(m2[u[cand]], m2[v[cand]])
 
     # ---- 4. the heap's checks, for independent collapses -------------------------------------
-    def valid(self, survivor, removed, p):
+    def valid(self, survivor, removed, p, near, near_tri):
         """Which of the independent collapses (removed merged into survivor at p, arrays of
         K) pass the heap's checks: (ok (K,), the faces around each (F',), their owner (F',),
-        the number of faces on each edge (K,))."""
+        the number of faces on each edge (K,)).  ``near``: the faces that may be around one,
+        ``near_tri`` their corners."""
         n, k = self.n, len(survivor)
         # the faces around an edge are those with a corner at one of its ends; independent
         # edges share no vertex and no neighbour, so each face has at most one owner
         owner_of = np.full(n, -1)
         owner_of[survivor] = owner_of[removed] = np.arange(k)
-        corner_owner = owner_of.take(self.faces)
+        corner_owner = owner_of.take(near_tri)
         owner = np.maximum(np.maximum(corner_owner[:, 0], corner_owner[:, 1]), corner_owner[:, 2])
-        around = np.flatnonzero(owner >= 0)
-        owner, tri = owner[around], _rows(self.faces, around)
+        mine = np.flatnonzero(owner >= 0)
+        around, owner, tri = near[mine], owner[mine], _rows(near_tri, mine)
         end_of = np.zeros(n, np.int64)
         end_of[survivor], end_of[removed] = 1, 2
         end = end_of.take(tri)                         # each corner: 1 at u, 2 at v, 0 elsewhere
@@ -153,8 +158,8 @@ class BatchedCollapse:
         keep = np.flatnonzero(~shared)
         o = owner[keep]
         first = np.argmax(_rows(moved, keep), axis=1)
-        t = np.take_along_axis(_rows(tri, keep), (first[:, None] + np.arange(3)) % 3, axis=1)
-        (a, b, c), q = (_rows(self.pos, t[:, j]) for j in range(3)), _rows(p, o)
+        corners, at = _rows(tri, keep).ravel(), 3 * np.arange(len(keep))
+        (a, b, c), q = (_rows(self.pos, corners.take(at + (first + j) % 3)) for j in range(3)), _rows(p, o)
         e1, e2 = b - q, c - q                          # the edges at the moved corner
         n0, n1 = _cross(b - a, c - a), _cross(e1, e2)
         good = _dot(n0, n1) > self.min_normal_dot * _norm(n0) * _norm(n1)
@@ -180,24 +185,30 @@ class BatchedCollapse:
             cand = cand[np.argpartition(cost[cand], limit)[:limit]]
         cand = cand[np.argsort(cost[cand])]            # ties in any fixed order: the ranks differ
 
+        # what the candidates can reach, once for the round: the edges between two of their
+        # endpoints (all that local minima compare) and the faces at their endpoints
+        at_cand = np.zeros(self.n, bool)
+        at_cand[u[cand]] = at_cand[v[cand]] = True
+        near_edges = np.flatnonzero(at_cand[u] & at_cand[v])
+        corner = at_cand.take(self.faces)
+        near_faces = np.flatnonzero(corner[:, 0] | corner[:, 1] | corner[:, 2])
+        near_tri = _rows(self.faces, near_faces)
+
         accepted = []                              # (edges, survivors, removed, positions, faces on each)
-        blocked = np.zeros(self.n, bool)           # within two edges of an accepted collapse
+        blocked = np.zeros(self.n, bool)           # the one-rings of the accepted collapses
         passes = 0
         while passes < self.passes or not accepted:   # until one is taken
             passes += 1
             cand = cand[~blocked[u[cand]] & ~blocked[v[cand]]]
             if not len(cand):
                 break
-            minima = self.local_minima(cand)
+            minima = self.local_minima(cand, near_edges)
             e, cand = cand[minima], cand[~minima]
             _, p, survivor, removed, _ = self.targets(e)
-            ok, around, owner, shared_count = self.valid(survivor, removed, p)
+            ok, around, owner, shared_count = self.valid(survivor, removed, p, near_faces, near_tri)
             if ok.any():
                 accepted.append((e[ok], survivor[ok], removed[ok], p[ok], shared_count[ok]))
-            ring = np.zeros(self.n, bool)          # the one-ring of the accepted ones ...
-            ring[_rows(self.faces, around[ok[owner]]).ravel()] = True
-            blocked |= ring
-            blocked[u[ring[v]]] = blocked[v[ring[u]]] = True    # ... grown by one edge
+            blocked[_rows(self.faces, around[ok[owner]]).ravel()] = True
         if not accepted:
             return 0, exhausted
         e, survivor, removed, p, removes = (np.concatenate(column) for column in zip(*accepted))
@@ -228,7 +239,9 @@ class BatchedCollapse:
         touched = changed[u] | changed[v]
         stale = np.flatnonzero(touched & (u != v))
         lo, hi = np.minimum(u[stale], v[stale]), np.maximum(u[stale], v[stale])
-        _, first = np.unique(lo * self.n + hi, return_index=True)
+        key = lo * self.n + hi
+        order = np.argsort(key)
+        first = order[np.flatnonzero(np.diff(key[order], prepend=-1))]     # one of each pair
         renew = np.zeros(len(u), bool)
         renew[stale[first]] = True
         u[stale[first]], v[stale[first]] = lo[first], hi[first]
