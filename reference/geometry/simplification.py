@@ -46,10 +46,12 @@ Algorithm
 The greedy loop over collapses is Python; each collapse touches only the
 adjacency sets (vertex -> faces, vertex -> neighbours) of its two vertices.
 This heap loop (``method="heap"``) is the definition.  The default,
-``method="batched"`` (``batched_collapse.py``), makes the same collapses with
-the same costs (``qem.py``) and checks in vectorised rounds of independent
-collapses, and fits with approximate closest points (five cheaper iterations);
-``benchmarks/geometry.py`` prints both, their speed and their distances.
+``method="batched"`` (``batched_collapse.py``), collapses by the same costs
+(``qem.py``) and checks in vectorised rounds of independent collapses, and fits
+with approximate closest points and damped, balanced weights that settle in two
+iterations on a large input (:func:`_fit_to_input`); ``benchmarks/geometry.py``
+prints both, their speed and their distances (on the 235k-face bunny to 10%, the
+batched path 12x faster, closer to the input on both measures).
 """
 
 from __future__ import annotations
@@ -293,6 +295,14 @@ def _cross(v, f):
     return np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
 
 
+def _solve_spd(a, b):
+    """x with a x = b, for a sparse symmetric positive definite a: SuperLU in its symmetric
+    mode (no pivoting off the diagonal, ordered on a + a^T), half the fill-in of its default
+    and two thirds of the time on the 235k bunny's fit, the same x to 1e-13."""
+    return splu(a.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                options=dict(SymmetricMode=True)).solve(b)
+
+
 def _input_normal_ok(on_input, n0, v, f, faces):
     """For the given faces of (v, f): normal agrees with the input face nearest its centroid
     (`on_input`: the ClosestPoints index of the input)."""
@@ -301,7 +311,7 @@ def _input_normal_ok(on_input, n0, v, f, faces):
 
 
 def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, damping=1e-2, fast=False,
-                  reuse_ties=False):
+                  reuse_ties=False, input_normals=None):
     """Move the simplified vertices to reduce their two-sided distance to the input.
 
     Each iteration is one weighted linear least-squares step in the spirit of the
@@ -344,7 +354,7 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
       alternates 0.0049, 0.0038, 0.0047, 0.0038, ... over iterations).
     """
     n = len(v)
-    n_input = _cross(v0, f0)
+    n_input = _cross(v0, f0) if input_normals is None else input_normals    # only their signs count
     # the input never moves: one index for every query
     on_input = ClosestPointsNearVertex(v0, f0) if fast else ClosestPoints(v0, f0)
     forward = v0[np.bincount(f0.ravel(), minlength=len(v0)) > 0]       # the input's used vertices
@@ -393,7 +403,7 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
         normal = (a.T @ sparse.diags(weight) @ a).tocsc()
         lam = damping * normal.diagonal().mean()
         rhs = a.T @ (weight[:, None] * target) + lam * v
-        x = splu((normal + lam * sparse.identity(n, format="csc")).tocsc()).solve(rhs)
+        x = _solve_spd(normal + lam * sparse.identity(n, format="csc"), rhs)
         x[fixed] = v[fixed]
         # keep only moves that flip or squash nothing
         n_old = _cross(v, f)
@@ -448,9 +458,9 @@ def simplify_qem(
         "batched", 2 from `LARGE_INPUT` faces on (each reusing the first's closest
         points), else 4 (see `_fit_to_input`)
     method : "batched" (default): vectorised rounds of independent collapses and the
-        faster fit (``batched_collapse.py``), 10x faster or more on large meshes at the
-        same distances; "heap": the definition, one collapse at a time from a priority
-        queue, pure Python
+        faster fit (``batched_collapse.py``), 12x faster than "heap" on the 235k-face
+        bunny and closer to the input there; "heap": the definition, one collapse at a
+        time from a priority queue, pure Python
     progress : a progress bar on stderr: True, False, or None (default) for one on
         a terminal once the run has taken a second
 
@@ -481,7 +491,8 @@ def simplify_qem(
         simplifier.run(target_faces, max_error, bar)
         out_v, out_f, fixed = simplifier.result()
     else:
-        batched = BatchedCollapse(v, f, vertex_quadrics(v, f, bool(area_weighted)), _unit_normals(v, f),
+        input_normals = _unit_normals(v, f)
+        batched = BatchedCollapse(v, f, vertex_quadrics(v, f, bool(area_weighted)), input_normals,
                                   bool(preserve_boundary), float(min_normal_dot), edges_and_inverse=edges)
         batched.run(target_faces, max_error, bar)
         out_v, out_f, kept = remove_unreferenced_vertices(*batched.result()[:2])
@@ -491,7 +502,8 @@ def simplify_qem(
     if refine and len(out_f) < len(f):
         bar.stage("fitting to the input")
         out_v = _fit_to_input(v, f, out_v, out_f, fixed, int(refine), float(min_normal_dot),
-                              fast=method != "heap", reuse_ties=method != "heap" and large)
+                              fast=method != "heap", reuse_ties=method != "heap" and large,
+                              input_normals=None if method == "heap" else input_normals)
     bar.close()
     return out_v, out_f
 
