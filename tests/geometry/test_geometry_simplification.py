@@ -52,10 +52,10 @@ def test_bunny_to_ten_percent(bunny):
     """No worse than fast_simplification on both measures, 3674 -> 366 faces.
 
     Strict: ours <= theirs on the sampled Hausdorff and the mean distance (50k
-    seeded samples per side).  Measured (the batched default): Hausdorff 0.1846 vs
-    0.1872, mean 0.02333 vs 0.03015 (the heap loop: 0.1737 / 0.02465).  The win comes from unweighted quadrics (which keep the ear tips)
-    and the least-squares refinement after the collapses; plain greedy QEM
-    (refine=0) is about 12 % worse on the Hausdorff distance here.
+    seeded samples per side).  Measured (the batched default): Hausdorff 0.1694 vs
+    0.1872, mean 0.02501 vs 0.03015 (the heap loop: 0.1737 / 0.02465).  The win comes
+    from unweighted quadrics (which keep the ear tips) and the least-squares refinement
+    after the collapses; plain greedy QEM (refine=0) is 0.1852 / 0.03085 here.
     """
     v, f = bunny
     ours, ref = compare_with_fast_simplification("bunny", v, f, n_samples=50000)
@@ -64,25 +64,34 @@ def test_bunny_to_ten_percent(bunny):
 
 
 def test_large_mesh_to_ten_percent(bunny):
-    """The batched rounds (the default) on the Loop-subdivided bunny x3, 235,136 -> 23,512
-    faces: no worse than the heap loop (the definition) measured on the same mesh with
-    the same samples, Hausdorff 0.004649 and mean 0.0004904 (its run takes ~25 s, too long
-    for the suite; benchmarks/geometry.py runs both).  Measured here: 0.004562 / 0.0004862."""
+    """The batched rounds (the default) on the Loop-subdivided bunny x3, 235,136 -> 23,513
+    faces (23,512 made): a closed manifold of the input's genus without flips, no further from the input
+    than the heap loop (the definition) measured on the same mesh with the same samples,
+    Hausdorff 0.004649 and mean 0.0004904 (its run takes 25-60 s here, too long for the
+    suite; benchmarks/geometry.py runs both, and fast_simplification, at 0.01004 /
+    0.00087 twice as far, so that these bounds imply its).  Measured here: 0.003761 /
+    0.0004825."""
     v, f = loop_subdivide(*bunny, iterations=3)
     assert len(f) == 235136
     t0 = time.perf_counter()
-    ours, ref = compare_with_fast_simplification("bunny x3 (Loop)", v, f, n_samples=20000)
+    target = len(f) // 10
+    V, F = simplify_qem(v, f, target_faces=target)
+    seconds = time.perf_counter() - t0
+    assert target - 2 <= len(F) <= target  # a collapse removes one or two faces
+    assert is_manifold(F) and is_watertight(F)
+    assert euler_characteristic(V, F) == euler_characteristic(v, f)
+    assert face_flip_count(v, f, V, F) == 0
+    ours = surface_distances(v, f, V, F, n_samples=20000, seed=0)
+    print(f"\nbunny x3 (Loop): {len(f)} -> {len(F)} faces in {seconds:.1f} s: "
+          f"Hausdorff {ours['hausdorff']:.6f}, mean {ours['mean']:.7f}")
     assert ours["hausdorff"] <= 0.004649
     assert ours["mean"] <= 0.0004904
-    assert ours["hausdorff"] <= ref["hausdorff"]
-    assert ours["mean"] <= ref["mean"]
-    print(f"  whole comparison {time.perf_counter() - t0:.1f} s")
 
 
 @pytest.mark.parametrize("method", METHODS)
 def test_both_methods_on_the_bunny(bunny, method):
     """Both ways of collapsing give a valid mesh at the target, close to each other.
-    Measured (50k samples): heap 0.1737 / 0.02465, batched 0.1846 / 0.02333 (Hausdorff /
+    Measured (50k samples): heap 0.1737 / 0.02465, batched 0.1694 / 0.02501 (Hausdorff /
     mean); each stays under fast_simplification's 0.1872 / 0.03015."""
     v, f = bunny
     V, F = simplify_qem(v, f, target_faces=366, method=method)
@@ -118,6 +127,34 @@ def test_batched_rounds_keep_their_collapses_independent(bunny):
     b.apply = apply
     b.run(1000, None)
     assert len(b.faces) <= 1000 and len(taken) > 3 and max(taken) > 50
+
+
+def test_batched_edges_carried_over_are_the_meshs_edges(bunny_half):
+    """The edge list that the rounds carry over (renamed through each merge, collapsed
+    edges dropped, the two edges of each collapsed face folded into one, costs renewed
+    at the survivors) is, after every round, exactly the edges of the faces left, with
+    the costs computed afresh: on the half bunny, so that boundary edges (which
+    preserve_boundary forbids) are among them."""
+    from shaderlab.reference.geometry import unique_edges
+    from shaderlab.reference.geometry.batched_collapse import BatchedCollapse
+    from shaderlab.reference.geometry.qem import vertex_quadrics
+
+    v, f = bunny_half
+    normals = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    b = BatchedCollapse(v, f, vertex_quadrics(v, f, False), normals, True, 0.2)
+    rounds, target = 0, len(f) // 10
+    while len(b.faces) > target:
+        made, exhausted = b.round(target, None, 1.0)
+        rounds += 1
+        edges, _ = unique_edges(b.faces)
+        order = np.argsort(b.u * b.n + b.v)
+        assert (b.u < b.v).all()
+        assert np.array_equal(np.column_stack([b.u, b.v])[order], edges)
+        cost, allowed = b.costs(np.arange(len(b.u)))
+        assert np.array_equal(b.cost, cost) and np.array_equal(b.allowed, allowed)
+        if not made:
+            break
+    assert rounds > 5 and len(b.faces) <= target + 2 and not b.allowed.all()
 
 
 def test_progress_bar_and_method_names(bunny, capsys):
