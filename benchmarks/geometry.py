@@ -5,6 +5,7 @@ trimesh.remesh.subdivide_loop, fast_simplification.simplify and
 skimage.measure.marching_cubes (benchmark-only dependencies).
 
     python benchmarks/geometry.py          # from the repository root
+    python benchmarks/geometry.py qem      # only some of: loop, qem, marching-cubes
 """
 
 import os
@@ -75,32 +76,35 @@ def bench_loop(v, f):
 def qem_rows(V0, F0, target, n_samples):
     """The definition (the heap loop), the batched rounds (the default) and
     fast_simplification at the same face count, one run each: one row each, then the
-    speed-up of the batched rounds over the definition."""
+    speed-up of the batched rounds over the definition in wall time and in CPU time (the
+    steadier of the two on a machine shared with other jobs)."""
     import fast_simplification
 
     def timed(fn):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         result = fn()
-        return time.perf_counter() - t0, result
+        return time.perf_counter() - t0, time.process_time() - c0, result
 
-    t_heap, (Vh, Fh) = timed(lambda: simplify_qem(V0, F0, target_faces=target, method="heap", progress=False))
-    t_ours, (V, F) = timed(lambda: simplify_qem(V0, F0, target_faces=target, progress=False))
-    t_plain, (Vp, Fp) = timed(lambda: simplify_qem(V0, F0, target_faces=target, refine=0, progress=False))
-    t_ref, (Vr, Fr) = timed(lambda: fast_simplification.simplify(V0.astype(np.float32), F0.astype(np.int32),
-                                                                 target_count=len(F)))
+    load = os.getloadavg()[0]
+    t_heap, c_heap, (Vh, Fh) = timed(lambda: simplify_qem(V0, F0, target_faces=target, method="heap", progress=False))
+    t_ours, c_ours, (V, F) = timed(lambda: simplify_qem(V0, F0, target_faces=target, progress=False))
+    t_plain, c_plain, (Vp, Fp) = timed(lambda: simplify_qem(V0, F0, target_faces=target, refine=0, progress=False))
+    t_ref, c_ref, (Vr, Fr) = timed(lambda: fast_simplification.simplify(V0.astype(np.float32), F0.astype(np.int32),
+                                                                       target_count=len(F)))
     Vr, Fr = Vr.astype(np.float64), Fr.astype(np.int64)
     rows = []
-    for name, vv, ff, t in (("heap (definition)", Vh, Fh, t_heap), ("batched (default)", V, F, t_ours),
-                            ("  batched, refine=0", Vp, Fp, t_plain), ("fast_simplification", Vr, Fr, t_ref)):
+    for name, vv, ff, t, c in (("heap (definition)", Vh, Fh, t_heap, c_heap), ("batched (default)", V, F, t_ours, c_ours),
+                               ("  batched, refine=0", Vp, Fp, t_plain, c_plain),
+                               ("fast_simplification", Vr, Fr, t_ref, c_ref)):
         d = surface_distances(V0, F0, vv, ff, n_samples=n_samples, seed=0)
-        rows.append((name, len(ff), t, len(F0) / t, d["hausdorff"], d["mean"],
-                     face_flip_count(V0, F0, vv, ff), is_watertight(ff)))
-    print(f"  {'':20s} {'faces':>7s} {'time s':>8s} {'in faces/s':>11s} {'hausdorff':>10s} "
+        rows.append((name, len(ff), t, c, d["hausdorff"], d["mean"], face_flip_count(V0, F0, vv, ff), is_watertight(ff)))
+    print(f"  {'':20s} {'faces':>7s} {'wall s':>8s} {'cpu s':>8s} {'hausdorff':>10s} "
           f"{'mean dist':>10s} {'flips':>6s} {'closed':>7s}")
-    for name, nf, t, rate, h, m, flips, closed in rows:
-        print(f"  {name:20s} {nf:7d} {t:8.2f} {rate:11.3e} {h:10.6f} {m:10.7f} {flips:6d} {str(closed):>7s}")
-    print(f"  batched / heap: {t_heap / t_ours:.1f}x faster; Hausdorff {rows[1][4] / rows[0][4]:.3f}, "
-          f"mean distance {rows[1][5] / rows[0][5]:.3f} of the definition's")
+    for name, nf, t, c, h, m, flips, closed in rows:
+        print(f"  {name:20s} {nf:7d} {t:8.2f} {c:8.2f} {h:10.6f} {m:10.7f} {flips:6d} {str(closed):>7s}")
+    print(f"  batched / heap: {t_heap / t_ours:.1f}x faster in wall time, {c_heap / c_ours:.1f}x in CPU time; "
+          f"Hausdorff {rows[1][4] / rows[0][4]:.3f}, mean distance {rows[1][5] / rows[0][5]:.3f} of the definition's "
+          f"(load average {load:.1f} before, {os.getloadavg()[0]:.1f} after)")
 
 
 def bench_qem(v, f):
@@ -133,15 +137,25 @@ def bench_marching_cubes():
               f"{area / (4 * np.pi * r * r) - 1:+9.5f}")
 
 
-def main():
+SECTIONS = ("loop", "qem", "marching-cubes")
+
+
+def main(argv):
+    sections = argv or SECTIONS
+    unknown = sorted(set(sections) - set(SECTIONS))
+    if unknown:
+        raise SystemExit(f"unknown section(s) {', '.join(unknown)}: choose from {', '.join(SECTIONS)}")
     t0 = time.perf_counter()
     print(machine_line())
     v, f = read_bunny()
-    bench_loop(v, f)
-    bench_qem(v, f)
-    bench_marching_cubes()
+    if "loop" in sections:
+        bench_loop(v, f)
+    if "qem" in sections:
+        bench_qem(v, f)
+    if "marching-cubes" in sections:
+        bench_marching_cubes()
     print(f"\ntotal benchmark time {time.perf_counter() - t0:.1f} s")
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])
