@@ -75,9 +75,10 @@ def bench_loop(v, f):
 
 def qem_rows(V0, F0, target, n_samples):
     """The definition (the heap loop), the batched rounds (the default) and
-    fast_simplification at the same face count, one run each: one row each, then the
-    speed-up of the batched rounds over the definition in wall time and in CPU time (the
-    steadier of the two on a machine shared with other jobs)."""
+    fast_simplification at the same face count, one run each: one row each (and each of
+    ours without its fit, refine=0: the collapses alone), then the speed-up of the batched
+    rounds over the definition in wall time and in CPU time (the steadier of the two on a
+    machine shared with other jobs)."""
     import fast_simplification
 
     def timed(fn):
@@ -88,12 +89,15 @@ def qem_rows(V0, F0, target, n_samples):
     load = os.getloadavg()[0]
     t_heap, c_heap, (Vh, Fh) = timed(lambda: simplify_qem(V0, F0, target_faces=target, method="heap", progress=False))
     t_ours, c_ours, (V, F) = timed(lambda: simplify_qem(V0, F0, target_faces=target, progress=False))
+    t_hplain, c_hplain, (Vhp, Fhp) = timed(lambda: simplify_qem(V0, F0, target_faces=target, method="heap", refine=0,
+                                                                progress=False))
     t_plain, c_plain, (Vp, Fp) = timed(lambda: simplify_qem(V0, F0, target_faces=target, refine=0, progress=False))
     t_ref, c_ref, (Vr, Fr) = timed(lambda: fast_simplification.simplify(V0.astype(np.float32), F0.astype(np.int32),
                                                                        target_count=len(F)))
     Vr, Fr = Vr.astype(np.float64), Fr.astype(np.int64)
     rows = []
     for name, vv, ff, t, c in (("heap (definition)", Vh, Fh, t_heap, c_heap), ("batched (default)", V, F, t_ours, c_ours),
+                               ("  heap, refine=0", Vhp, Fhp, t_hplain, c_hplain),
                                ("  batched, refine=0", Vp, Fp, t_plain, c_plain),
                                ("fast_simplification", Vr, Fr, t_ref, c_ref)):
         d = surface_distances(V0, F0, vv, ff, n_samples=n_samples, seed=0)
@@ -105,6 +109,8 @@ def qem_rows(V0, F0, target, n_samples):
     print(f"  batched / heap: {t_heap / t_ours:.1f}x faster in wall time, {c_heap / c_ours:.1f}x in CPU time; "
           f"Hausdorff {rows[1][4] / rows[0][4]:.3f}, mean distance {rows[1][5] / rows[0][5]:.3f} of the definition's "
           f"(load average {load:.1f} before, {os.getloadavg()[0]:.1f} after)")
+    print(f"  the collapses alone (refine=0), batched / heap: Hausdorff {rows[3][4] / rows[2][4]:.3f}, "
+          f"mean distance {rows[3][5] / rows[2][5]:.3f}")
 
 
 def bench_qem(v, f):
