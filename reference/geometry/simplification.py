@@ -311,7 +311,7 @@ def _input_normal_ok(on_input, n0, v, f, faces):
 
 
 def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, damping=1e-2, fast=False,
-                  reuse_ties=False, input_normals=None):
+                  input_normals=None):
     """Move the simplified vertices to reduce their two-sided distance to the input.
 
     Each iteration is one weighted linear least-squares step in the spirit of the
@@ -340,10 +340,11 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
     * closest points on the input among the triangles around the nearest input
       vertex (the input is fine, see :class:`ClosestPointsNearVertex`), and the input
       face nearest each centroid from that same query also serves the normal check;
-      on the simplified mesh, among the owners of the 4 nearest cover points.  With
-      ``reuse_ties``, both once: later iterations project each point onto the same
-      face again (on the 235k bunny the moves are small against the faces: the same
-      distances either way);
+      on the simplified mesh, among the owners of the 4 nearest cover points.  Both
+      once: later iterations project each point onto the same face again (on the 235k
+      bunny the same distances as with ties found anew, 0.39 s sooner; on the
+      3,674-face one, four iterations reach 0.1694 / 0.0250 anew and 0.1675 / 0.0251
+      so, Hausdorff / mean);
     * the two directions weigh alike, as in the mean distance that measures the
       result: the rows tied to the input (vertices and centroids, n + F of them) are
       scaled by m / (n + F) against the m input vertices.  Unscaled, the input's many
@@ -366,7 +367,7 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
     back_scale = m / (n + k * len(f)) if fast else 1.0
     previous_weight = 1.0
     for iteration in range(iterations):
-        fresh = iteration == 0 or not reuse_ties       # else: the same faces as before, moved
+        fresh = iteration == 0 or not fast         # else: the same faces as before, moved
         if not fast:
             d_fwd, closest, face = closest_point_on_mesh(v, f, forward)
         elif fresh:
@@ -455,8 +456,7 @@ def simplify_qem(
         0 would only reject outright flips and degenerate faces)
     refine : number of fitting iterations after the collapses (module doc, step 5);
         0 returns the plain greedy QEM result; None (default): 3 for "heap"; for
-        "batched", 2 from `LARGE_INPUT` faces on (each reusing the first's closest
-        points), else 4 (see `_fit_to_input`)
+        "batched", 2 from `LARGE_INPUT` input faces on, else 4 (see `_fit_to_input`)
     method : "batched" (default): vectorised rounds of independent collapses and the
         faster fit (``batched_collapse.py``), 12x faster than "heap" on the 235k-face
         bunny and closer to the input there; "heap": the definition, one collapse at a
@@ -502,7 +502,7 @@ def simplify_qem(
     if refine and len(out_f) < len(f):
         bar.stage("fitting to the input")
         out_v = _fit_to_input(v, f, out_v, out_f, fixed, int(refine), float(min_normal_dot),
-                              fast=method != "heap", reuse_ties=method != "heap" and large,
+                              fast=method != "heap",
                               input_normals=None if method == "heap" else input_normals)
     bar.close()
     return out_v, out_f
@@ -512,11 +512,11 @@ METHODS = ("batched", "heap")
 """The two ways `simplify_qem` collapses edges, fastest first."""
 
 LARGE_INPUT = 50_000
-"""Input faces from which the batched fit takes its time-saving schedule: two iterations,
-the second reusing the first's closest-point ties.  Below it the fit costs little either
-way, and four iterations with fresh ties get closer: on the 3,674-face bunny to 366 faces
-the moves are large against the input's faces, and reused ties leave the Hausdorff
-distance at 0.188 where fresh ones reach 0.181 (fast-simplification: 0.187)."""
+"""Input faces from which the batched fit stops after two iterations, which on the 235k
+bunny already beat the heap's three (a third: Hausdorff 0.00368 instead of 0.00376, mean
+0.000484 instead of 0.000483, for 0.17 s more).  Below it the fit costs little, and four
+get closer: on the 3,674-face bunny to 366 faces two leave the Hausdorff / mean distance
+at 0.1778 / 0.0257, four reach 0.1694 / 0.0250 (fast-simplification: 0.1872 / 0.0302)."""
 
 
 class _ProgressBar:
