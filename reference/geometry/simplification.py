@@ -343,8 +343,8 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
       on the simplified mesh, among the owners of the 4 nearest cover points.  Both
       once: later iterations project each point onto the same face again (on the 235k
       bunny the same distances as with ties found anew, 0.39 s sooner; on the
-      3,674-face one, four iterations reach 0.1694 / 0.0250 anew and 0.1675 / 0.0251
-      so, Hausdorff / mean);
+      3,674-face one, four iterations reach 0.1675 / 0.0251 so and 0.1694 / 0.0250 with
+      ties found anew, Hausdorff / mean);
     * the two directions weigh alike, as in the mean distance that measures the
       result: the rows tied to the input (vertices and centroids, n + F of them) are
       scaled by m / (n + F) against the m input vertices.  Unscaled, the input's many
@@ -516,7 +516,7 @@ LARGE_INPUT = 50_000
 bunny already beat the heap's three (a third: Hausdorff 0.00368 instead of 0.00376, mean
 0.000484 instead of 0.000483, for 0.17 s more).  Below it the fit costs little, and four
 get closer: on the 3,674-face bunny to 366 faces two leave the Hausdorff / mean distance
-at 0.1778 / 0.0257, four reach 0.1694 / 0.0250 (fast-simplification: 0.1872 / 0.0302)."""
+at 0.1778 / 0.0257, four reach 0.1675 / 0.0251 (fast-simplification: 0.1872 / 0.0302)."""
 
 
 class _ProgressBar:

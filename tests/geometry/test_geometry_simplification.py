@@ -52,8 +52,8 @@ def test_bunny_to_ten_percent(bunny):
     """No worse than fast_simplification on both measures, 3674 -> 366 faces.
 
     Strict: ours <= theirs on the sampled Hausdorff and the mean distance (50k
-    seeded samples per side).  Measured (the batched default): Hausdorff 0.1694 vs
-    0.1872, mean 0.02501 vs 0.03015 (the heap loop: 0.1737 / 0.02465).  The win comes
+    seeded samples per side).  Measured (the batched default): Hausdorff 0.1675 vs
+    0.1872, mean 0.02513 vs 0.03015 (the heap loop: 0.1737 / 0.02465).  The win comes
     from unweighted quadrics (which keep the ear tips) and the least-squares refinement
     after the collapses; plain greedy QEM (refine=0) is 0.1852 / 0.03085 here.
     """
@@ -91,7 +91,7 @@ def test_large_mesh_to_ten_percent(bunny):
 @pytest.mark.parametrize("method", METHODS)
 def test_both_methods_on_the_bunny(bunny, method):
     """Both ways of collapsing give a valid mesh at the target, close to each other.
-    Measured (50k samples): heap 0.1737 / 0.02465, batched 0.1694 / 0.02501 (Hausdorff /
+    Measured (50k samples): heap 0.1737 / 0.02465, batched 0.1675 / 0.02513 (Hausdorff /
     mean); each stays under fast_simplification's 0.1872 / 0.03015."""
     v, f = bunny
     V, F = simplify_qem(v, f, target_faces=366, method=method)
