@@ -111,7 +111,7 @@ def cmd_render(args) -> int:
     start = time.perf_counter()
     if args.backend == "gpu":
         with _renderer(args) as r:
-            frame = r.render(scene, options.with_(profile=args.profile or r.profile))
+            frame = r.render(scene, options.with_(profile=r.profile_named(args.profile) if args.profile else r.profile))
     else:
         frame = reference.render(scene, options.with_(profile=args.profile or options.profile))
     elapsed = time.perf_counter() - start
@@ -137,9 +137,9 @@ def cmd_compare(args) -> int:
                                  f"into a directory)")
     scene, options = _load(args)
     with _renderer(args) as r:
-        options = options.with_(profile=args.profile or r.profile)
+        options = options.with_(profile=r.profile_named(args.profile) if args.profile else r.profile)
         gpu = r.render(scene, options)
-        print(f"GPU: {r.info.renderer} ({r.info.backend}); reference profile: {options.profile}")
+        print(f"GPU: {r.info.renderer} ({r.info.backend}); reference profile: {options.profile.name}")
     ref = reference.render(scene, options)
     from ..reference.compare import color_bound
 
@@ -152,14 +152,13 @@ def cmd_compare(args) -> int:
 
 
 def cmd_doctor(args) -> int:
-    from ..reference import conventions
-
-    from .context import create_context
-
-    ctx, info = create_context(args.gl_backend, args.device)
-    print(info.describe())
-    print(f"conventions profile: {conventions.profile_for_renderer(info.renderer).name}")
-    ctx.release()
+    with _renderer(args) as r:    # runs the capability probes (gl/probes.py); a broken path is an error
+        print(r.info.describe())
+        print(f"conventions profile: {r.profile.name} (subpixel bits {r.profile.subpixel_bits}, "
+              f"fill rule {r.profile.fill_rule})")
+        print("probes:")
+        for result in r.probes:
+            print(f"  {result.line()}")
     return 0
 
 
@@ -243,7 +242,9 @@ def parser() -> argparse.ArgumentParser:
     q.add_argument("scene", help="a mesh file, a .toml scene file or 'demo'")
     q.add_argument("-o", "--output", default="compare", help="directory for the images (default %(default)s)")
     q.add_argument("--stem", default="compare", help="image name prefix")
-    q.add_argument("--depth-tolerance", type=int, default=1, help="24-bit depth units (default %(default)s)")
+    q.add_argument("--depth-tolerance", type=int, default=None,
+                   help="24-bit depth units (default: one unit, or the bound derived per pixel under the exact "
+                        "profile)")
     q.add_argument("--color-tolerance", type=int, default=None,
                    help="unorm8 units (default: the policy's bound for the shading mode and texture filters)")
     common(q)

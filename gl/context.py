@@ -15,6 +15,7 @@ from typing import Callable
 
 import moderngl
 
+from ..reference.conventions import DEPTH_BITS
 from ..reference.registry import Registry
 
 GL_VERSION_REQUIRED = 330
@@ -50,6 +51,8 @@ class ContextInfo:
     subpixel_bits: int
     max_texture_size: int
     max_samples: int
+    gl_version: int = 0     # e.g. 450 for OpenGL 4.5
+
 
     @property
     def software(self) -> bool:
@@ -106,7 +109,7 @@ class OSMesaLoader:
         lib.OSMesaGetProcAddress.restype = ctypes.c_void_p
         lib.OSMesaGetProcAddress.argtypes = [ctypes.c_char_p]
         lib.OSMesaDestroyContext.argtypes = [ctypes.c_void_p]
-        attribs = [OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 8,
+        attribs = [OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, DEPTH_BITS, OSMESA_STENCIL_BITS, 8,
                    OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                    OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0]
         self.handle = lib.OSMesaCreateContextAttribs((ctypes.c_int * len(attribs))(*attribs), None)
@@ -186,6 +189,7 @@ def describe(ctx: moderngl.Context, backend: str, device: int | None) -> Context
         subpixel_bits=int(info.get("GL_SUBPIXEL_BITS", 0)),
         max_texture_size=int(info.get("GL_MAX_TEXTURE_SIZE", 0)),
         max_samples=int(info.get("GL_MAX_SAMPLES", 0)),
+        gl_version=int(ctx.version_code),
     )
 
 

@@ -6,20 +6,28 @@ import moderngl
 import numpy as np
 
 from ..reference import transforms
+from ..reference.conventions import DEPTH_CONVENTIONS
 from ..reference.pipeline import eye_position, mvp_matrix
 from ..reference.registry import SHADOW_FILTERS, TEXTURE_FILTERS, WRAP_MODES
 from ..reference.scene import MAX_LIGHTS, Scene
 from ..reference.shading import LightArrays
 from ..reference.shadow import light_cameras
 
+from .context import gl_function
 from .resources import CountTarget, MeshCache, ShadowAtlas, ShadowAtlasCache, Target, TextureCache
 
 COLOR_UNIT, NORMAL_UNIT, SHADOW_UNIT = 0, 1, 2
 MAX_SHADOW_FACES = 24
+DEPTH_FUNCS = {"less": "<", "greater": ">"}
+GL_LOWER_LEFT = 0x8CA1
+GL_CLIP_DEPTH = {"negative_one_to_one": 0x935E, "zero_to_one": 0x935F}
 
 
 def _set_fixed_state(ctx: moderngl.Context, options, depth_test: bool):
-    """Every piece of GL state the conventions depend on, set explicitly."""
+    """Every piece of GL state the conventions depend on, set explicitly: the viewport,
+    the provoking vertex, culling, and the depth convention's test and clip depth range
+    (glClipControl, GL 4.5 or ARB_clip_control)."""
+    convention = DEPTH_CONVENTIONS[options.depth_convention]
     ctx.viewport = (0, 0, options.width, options.height)
     ctx.provoking_vertex = moderngl.LAST_VERTEX_CONVENTION
     ctx.front_face = "ccw"
@@ -27,8 +35,26 @@ def _set_fixed_state(ctx: moderngl.Context, options, depth_test: bool):
     flags = moderngl.CULL_FACE if options.cull_back_faces else moderngl.NOTHING
     if depth_test:
         flags |= moderngl.DEPTH_TEST
-        ctx.depth_func = "<"
+        ctx.depth_func = DEPTH_FUNCS[convention.func]
     ctx.enable_only(flags)
+    _clip_control(ctx, convention.gl_clip_depth)
+
+
+def _clip_control(ctx: moderngl.Context, depth_mode: str):
+    """glClipControl(GL_LOWER_LEFT, depth_mode), looked up once per context; the default
+    mode needs no call on a context that lacks the entry point."""
+    state = ctx.extra if isinstance(ctx.extra, dict) else {}
+    if state.get("clip_depth", "negative_one_to_one") == depth_mode:
+        return
+    if "clip_control" not in state:
+        if ctx.version_code < 450 and "GL_ARB_clip_control" not in ctx.extensions:
+            raise ValueError(f"depth_convention needs glClipControl (OpenGL 4.5 or GL_ARB_clip_control), which "
+                             f"this driver ({ctx.info.get('GL_RENDERER', '?')}) lacks")
+        import ctypes
+        state["clip_control"] = gl_function(ctx, "glClipControl", [ctypes.c_uint, ctypes.c_uint])
+    state["clip_control"](GL_LOWER_LEFT, GL_CLIP_DEPTH[depth_mode])
+    state["clip_depth"] = depth_mode
+    ctx.extra = state
 
 
 def _write_mvp(program: moderngl.Program, matrix: np.ndarray):
@@ -67,15 +93,26 @@ def set_lighting(program: moderngl.Program, scene, options):
     _set(program, "srgb_output", int(options.color_space == "srgb"))
 
 
-def texture_defines(material) -> dict:
+SHADER_TRILINEAR = {"GL_ARB_texture_query_lod": "require"}
+"""The extension the shader's own trilinear filter needs (textureQueryLOD)."""
+
+
+def texture_defines(material, shader_trilinear: bool = False) -> dict:
     """The program variant a material needs: COLOR_TEXTURE / NORMAL_MAP = 1 (the sampler's
-    filter) or 2 (filtered in the shader: bicubic); absent without one. Defines, not uniforms: a
-    shader branch on a uniform still costs llvmpipe the texture fetch (it halved the frame
-    rate of untextured scenes)."""
+    filter), 2 (filtered in the shader: bicubic) or 3 (trilinear filtered in the shader,
+    where a probe found the driver's sampler wrong: shader_trilinear); absent without one.
+    Defines, not uniforms: a shader branch on a uniform still costs llvmpipe the texture
+    fetch (it halved the frame rate of untextured scenes)."""
     defines = {}
     for name, texture in (("COLOR_TEXTURE", material.texture), ("NORMAL_MAP", material.normal_map)):
         if texture is not None:
-            defines[name] = 2 if TEXTURE_FILTERS[texture.filter].shader_filtered else 1
+            if TEXTURE_FILTERS[texture.filter].shader_filtered:
+                defines[name] = 2
+            elif shader_trilinear and texture.filter == "trilinear":
+                defines[name] = 3
+                defines.update(SHADER_TRILINEAR)
+            else:
+                defines[name] = 1
     return defines
 
 
@@ -99,15 +136,26 @@ def set_material(program: moderngl.Program, mesh):
     _set(program, "normal_matrix", np.ascontiguousarray(transforms.normal_matrix(mesh.model).T, np.float32))
 
 
+SHADER_PCF2X2 = 3
+"""The SHADOW_FILTER code of pcf2x2 weighted in the shader (include/shadow.glsl)."""
+
+
+def shadow_filter_code(options, shader_pcf2x2: bool = False) -> int:
+    """The SHADOW_FILTER define: the filter's own code, or SHADER_PCF2X2 where a probe found
+    the driver's comparison sampler wrong (shader_pcf2x2)."""
+    kind = SHADOW_FILTERS[options.shadow_filter]
+    return SHADER_PCF2X2 if kind.comparison_sampler and shader_pcf2x2 else kind.code
+
+
 def forward_pass(ctx: moderngl.Context, program_for, meshes: MeshCache, textures: TextureCache,
                  target: Target, scene, options, shadows=None):
     """Clear, then draw every mesh in scene order with GL_LESS depth testing, writing
     colour and triangle ids (triangle_offset + gl_PrimitiveID). program_for(mesh) gives
     the program variant for a mesh's material; `shadows`: the (atlas, faces, matrices) of
-    shadow_pass."""
+    shadow_pass and the SHADOW_FILTER code."""
     target.fbo.use()
     _set_fixed_state(ctx, options, depth_test=True)
-    target.fbo.clear(*options.background, depth=1.0)
+    target.fbo.clear(*options.background, depth=DEPTH_CONVENTIONS[options.depth_convention].clear)
     if target.ids is not None:
         target.ids.write(target.no_ids)
     prepared = set()   # programs whose per-frame uniforms are set
@@ -118,7 +166,7 @@ def forward_pass(ctx: moderngl.Context, program_for, meshes: MeshCache, textures
             set_lighting(program, scene, options)
             if shadows is not None:
                 set_shadows(program, *shadows, options)
-        _write_mvp(program, mvp_matrix(scene, mesh))
+        _write_mvp(program, mvp_matrix(scene, mesh, options))
         set_material(program, mesh)
         set_textures(program, textures, mesh)
         _set(program, "triangle_offset", int(offset))
@@ -135,7 +183,7 @@ def coverage_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: Mesh
     ctx.blend_equation = moderngl.FUNC_ADD
     target.fbo.clear(0.0, 0.0, 0.0, 0.0)
     for mesh in scene.meshes:
-        _write_mvp(program, mvp_matrix(scene, mesh))
+        _write_mvp(program, mvp_matrix(scene, mesh, options))
         meshes.vao(program, mesh).render(moderngl.TRIANGLES)
     ctx.disable(moderngl.BLEND)
 
@@ -158,7 +206,8 @@ def shadow_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCa
         faces.append((len(matrices), len(light_cameras_)))
         for camera in light_cameras_:
             atlas.face_fbo.use()
-            _set_fixed_state(ctx, options.with_(width=R, height=R, cull_back_faces=False), depth_test=True)
+            _set_fixed_state(ctx, options.with_(width=R, height=R, cull_back_faces=False,
+                                                depth_convention="standard"), depth_test=True)
             atlas.face_fbo.clear(depth=1.0)
             face_scene = Scene(meshes=scene.meshes, camera=camera)
             for mesh in scene.meshes:
@@ -169,9 +218,10 @@ def shadow_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCa
     return atlas, faces, matrices
 
 
-def set_shadows(program: moderngl.Program, atlas: ShadowAtlas, faces, matrices, options):
-    """Bind the atlas and set the uniforms of include/shadow.glsl."""
-    comparison = SHADOW_FILTERS[options.shadow_filter].comparison_sampler
+def set_shadows(program: moderngl.Program, atlas: ShadowAtlas, faces, matrices, code: int, options):
+    """Bind the atlas (as a comparison sampler for SHADOW_FILTER `code` 1) and set the
+    uniforms of include/shadow.glsl."""
+    comparison = code == SHADOW_FILTERS["pcf2x2"].code
     atlas.texture.compare_func = "<=" if comparison else ""
     atlas.texture.filter = (moderngl.LINEAR, moderngl.LINEAR) if comparison else (moderngl.NEAREST, moderngl.NEAREST)
     atlas.texture.repeat_x = atlas.texture.repeat_y = False

@@ -8,6 +8,11 @@ in #line's source-string number, which Mesa does not apply to every message.
 
 A program is named by its file stem ("unlit") or given as a path to a .glsl file: that is
 how a user's file replaces one of ours.
+
+On a driver that drops draws whose fragment stage reads gl_PrimitiveID without a geometry
+stage (softpipe; gl/probes.py finds out), programs without one get a pass-through
+geometry stage that copies every vertex output and writes gl_PrimitiveID
+(`passthrough_geometry_stage`).
 """
 
 from __future__ import annotations
@@ -37,6 +42,13 @@ _VERSION = re.compile(r"^\s*#\s*version\b")
 # Mesa: "0:12(5): error: ..."; NVIDIA: "0(12) : error C1234: ..."; others "ERROR: 0:12: ..."
 _LOG_LINE = re.compile(r"(?P<pre>^|ERROR:\s*|WARNING:\s*)(?P<file>\d+)[:(](?P<line>\d+)\)?(?P<rest>.*)$")
 
+
+_DIRECTIVE = re.compile(r"^\s*#\s*(if|ifdef|ifndef|elif|else|endif|define|undef)\b(.*)$")
+_OUT = re.compile(r"^\s*(?:layout\s*\((?P<layout>[^)]*)\)\s*)?(?P<pre>(?:(?:flat|smooth|noperspective|centroid|"
+                  r"invariant|highp|mediump|lowp)\s+)*)out\s+(?P<post>(?:(?:flat|smooth|noperspective|centroid|"
+                  r"highp|mediump|lowp)\s+)*)(?P<type>\w+)\s+(?P<names>[^;{}()]+);")
+_OUT_BLOCK = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?(?:\w+\s+)*out\s+\w+\s*\{")
+PASSTHROUGH_PREFIX = "shaderlab_vs_"
 
 _LOG_NOISE = {"", "GLSL Compiler failed", "GLSL Linker failed", "vertex_shader", "geometry_shader",
               "fragment_shader", "tess_control_shader", "tess_evaluation_shader"}
@@ -77,7 +89,9 @@ class Source:
         self.version = DEFAULT_VERSION
         body = self._expand(path, stack=())
         header = [self.version, f"#define {stage}"]
-        header += [f"#define {k} {v}".rstrip() for k, v in sorted(defines.items())]
+        # a define named after a GL extension is an #extension directive: GL_ARB_x = "require"
+        header += [f"#extension {k} : {v}" for k, v in sorted(defines.items()) if k.startswith("GL_")]
+        header += [f"#define {k} {v}".rstrip() for k, v in sorted(defines.items()) if not k.startswith("GL_")]
         self.text = "\n".join(header + body) + "\n"
 
     def _expand(self, path: Path, stack: tuple) -> list[str]:
@@ -124,9 +138,95 @@ class Source:
         return "\n".join(out)
 
 
-def load_program(ctx: moderngl.Context, name, defines: dict | None = None, varyings=()) -> moderngl.Program:
+def active_lines(text: str) -> list[str]:
+    """The lines of preprocessed GLSL `text` that its #if / #ifdef / #elif / #else / #endif
+    keep, given its #defines (what the compiler will see, comments and all)."""
+    defined: dict[str, str] = {}
+    stack: list[list[bool]] = []          # per open #if: [this branch taken, some branch taken]
+    out = []
+    for line in text.splitlines():
+        m = _DIRECTIVE.match(line)
+        live = all(taken for taken, _ in stack)
+        if not m:
+            if live:
+                out.append(line)
+            continue
+        word, rest = m.group(1), m.group(2).split("//")[0].strip()
+        if word in ("if", "ifdef", "ifndef"):
+            cond = live and (_evaluate(rest, defined) if word == "if" else (rest in defined) == (word == "ifdef"))
+            stack.append([cond, cond])
+        elif word == "elif":
+            outer = all(taken for taken, _ in stack[:-1])
+            cond = outer and not stack[-1][1] and _evaluate(rest, defined)
+            stack[-1] = [cond, stack[-1][1] or cond]
+        elif word == "else":
+            outer = all(taken for taken, _ in stack[:-1])
+            stack[-1] = [outer and not stack[-1][1], True]
+        elif word == "endif":
+            stack.pop()
+        elif live and word == "define":
+            name, _, value = rest.partition(" ")
+            defined[name] = value.strip()
+        elif live and word == "undef":
+            defined.pop(rest, None)
+    return out
+
+
+def _evaluate(expression: str, defined: dict) -> bool:
+    """A #if condition: defined X, integers, macros with integer values, ! && || == != < >."""
+    expression = re.sub(r"defined\s*\(\s*(\w+)\s*\)|defined\s+(\w+)",
+                        lambda m: "1" if (m.group(1) or m.group(2)) in defined else "0", expression)
+    expression = re.sub(r"[A-Za-z_]\w*", lambda m: defined.get(m.group(0), "0") or "0", expression)
+    expression = expression.replace("&&", " and ").replace("||", " or ")
+    expression = re.sub(r"!(?!=)", " not ", expression)
+    if not re.fullmatch(r"[\d\s()<>=!andortn]*", expression):
+        raise ShaderError(f"cannot evaluate the preprocessor condition {expression!r}")
+    return bool(eval(expression, {"__builtins__": {}}))   # digits and operators only, checked above
+
+
+def vertex_outputs(vertex_text: str) -> list[tuple[str, str, str, str]]:
+    """The vertex stage's global `out` variables, as (layout, qualifiers, type, name)."""
+    outputs, depth = [], 0
+    for line in active_lines(vertex_text):
+        code = line.split("//")[0]
+        if depth == 0:
+            if _OUT_BLOCK.match(code):
+                raise ShaderError("the vertex stage writes an output block; the pass-through geometry stage "
+                                  "copies plain `out` variables only")
+            m = _OUT.match(code)
+            if m:
+                qualifiers = " ".join((m.group("pre") + m.group("post")).split())
+                for name in m.group("names").split(","):
+                    name = name.strip()
+                    if not re.fullmatch(r"\w+", name):
+                        raise ShaderError(f"the vertex output {name!r} is an array or initialised; the pass-through "
+                                          f"geometry stage copies plain variables only")
+                    outputs.append((m.group("layout") or "", qualifiers, m.group("type"), name))
+        depth += code.count("{") - code.count("}")
+    return outputs
+
+
+def passthrough_geometry_stage(version: str, outputs) -> str:
+    """A geometry stage that emits each triangle unchanged, copies every vertex output
+    (renamed PASSTHROUGH_PREFIX + name on the vertex side) and writes gl_PrimitiveID."""
+    lines = [version, "// shaderlab: a pass-through geometry stage that writes gl_PrimitiveID (gl/probes.py)",
+             "layout(triangles) in;", "layout(triangle_strip, max_vertices = 3) out;"]
+    for layout, qualifiers, kind, name in outputs:
+        prefix = (f"layout({layout}) " if layout else "") + (qualifiers + " " if qualifiers else "")
+        lines += [f"{prefix}in {kind} {PASSTHROUGH_PREFIX}{name}[];", f"{prefix}out {kind} {name};"]
+    lines += ["void main() {", "    for (int i = 0; i < 3; ++i) {", "        gl_Position = gl_in[i].gl_Position;",
+              "        gl_PrimitiveID = gl_PrimitiveIDIn;"]
+    lines += [f"        {name} = {PASSTHROUGH_PREFIX}{name}[i];" for _, _, _, name in outputs]
+    lines += ["        EmitVertex();", "    }", "    EndPrimitive();", "}"]
+    return "\n".join(lines) + "\n"
+
+
+def load_program(ctx: moderngl.Context, name, defines: dict | None = None, varyings=(),
+                 geometry_passthrough: bool = False) -> moderngl.Program:
     """Compile and link program `name` with `defines` in `ctx`, which must be current
-    (`with ctx:`); raise ShaderError naming file and line."""
+    (`with ctx:`); raise ShaderError naming file and line. geometry_passthrough: give a
+    program with neither a geometry nor a tessellation stage, whose fragment stage reads
+    gl_PrimitiveID, a pass-through geometry stage (`passthrough_geometry_stage`)."""
     path = program_path(name)
     defines = dict(defines or {})
     text = path.read_text()
@@ -134,6 +234,16 @@ def load_program(ctx: moderngl.Context, name, defines: dict | None = None, varyi
         if stage not in text:
             raise ShaderError(f"{_display(path)}: no `#if defined {stage}` section")
     sources = {stage: Source(path, stage, defines) for stage in STAGES if stage in text}
+    geometry = None
+    if geometry_passthrough and set(sources) == set(REQUIRED_STAGES) and \
+            any("gl_PrimitiveID" in line.split("//")[0] for line in active_lines(sources["FRAGMENT_SHADER"].text)):
+        try:
+            outputs = vertex_outputs(sources["VERTEX_SHADER"].text)
+        except ShaderError as exc:
+            raise ShaderError(f"{_display(path)}: {exc}") from None
+        renames = {name: PASSTHROUGH_PREFIX + name for _, _, _, name in outputs}
+        sources["VERTEX_SHADER"] = Source(path, "VERTEX_SHADER", {**defines, **renames})
+        geometry = passthrough_geometry_stage(sources["VERTEX_SHADER"].version, outputs)
 
     def optional(stage):
         return sources[stage].text if stage in sources else None
@@ -142,11 +252,14 @@ def load_program(ctx: moderngl.Context, name, defines: dict | None = None, varyi
         return ctx.program(vertex_shader=sources["VERTEX_SHADER"].text,
                            tess_control_shader=optional("TESS_CONTROL_SHADER"),
                            tess_evaluation_shader=optional("TESS_EVALUATION_SHADER"),
-                           geometry_shader=optional("GEOMETRY_SHADER"),
+                           geometry_shader=geometry or optional("GEOMETRY_SHADER"),
                            fragment_shader=sources["FRAGMENT_SHADER"].text, varyings=varyings)
     except moderngl.Error as exc:
         message = str(exc)
         stage = next((s for s in STAGES if s.lower() in message.lower()), "VERTEX_SHADER")
+        if stage not in sources:
+            raise ShaderError(f"{_display(path)}: the pass-through geometry stage does not link with it:\n"
+                              f"{message.strip()}") from None
         if "link" in message.lower()[:200]:
             raise ShaderError(f"{_display(path)}: the program does not link:\n{sources[stage].explain(message)}") from None
         raise ShaderError(f"{_display(path)}: {STAGE_NAMES[stage]} stage does not compile:\n"
@@ -214,16 +327,18 @@ def check_interface(program: moderngl.Program, name):
 
 
 class ProgramCache:
-    """Programs compiled once per (name, defines) for one context."""
+    """Programs compiled once per (name, defines) for one context; geometry_passthrough
+    as for load_program (set when a probe found the driver needs it)."""
 
-    def __init__(self, ctx: moderngl.Context):
+    def __init__(self, ctx: moderngl.Context, geometry_passthrough: bool = False):
         self.ctx = ctx
+        self.geometry_passthrough = geometry_passthrough
         self.programs: dict = {}
 
     def get(self, name, defines: dict | None = None) -> moderngl.Program:
         key = (str(name), tuple(sorted((defines or {}).items())))
         if key not in self.programs:
-            program = load_program(self.ctx, name, defines)
+            program = load_program(self.ctx, name, defines, geometry_passthrough=self.geometry_passthrough)
             check_interface(program, name)   # a user's file, or ours (which always passes)
             self.programs[key] = program
         return self.programs[key]

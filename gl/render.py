@@ -8,11 +8,11 @@ import weakref
 import numpy as np
 
 from ..reference import conventions
-from ..reference.registry import SHADING_MODES, SHADOW_FILTERS
+from ..reference.registry import SHADING_MODES
 from ..reference.render import resolve_ssaa
 from ..reference.scene import Frame, RenderOptions, Scene
 
-from . import passes
+from . import passes, probes
 from .context import create_context
 from .programs import ProgramCache
 from .resources import ShadowAtlasCache, TargetCache, TextureCache, check_frame_memory
@@ -59,16 +59,48 @@ class Renderer:
             raise ValueError(f"programs={{...}}: {', '.join(map(repr, unknown))} is not a program to replace; "
                              f"the keys are shading modes ({', '.join(SHADING_MODES)}) or "
                              f"{', '.join(AUXILIARY_PROGRAMS)}")
-        self.replacements = programs
+        self.replacements = {}
         self.ctx, self.info = create_context(backend, device)
         self._lock = threading.Lock()
         self._finalizer = weakref.finalize(self, _release_context, self.ctx)
-        self.profile = conventions.profile_for_renderer(self.info.renderer).name
         self.programs = ProgramCache(self.ctx)
         self.meshes = PatchMeshCache(self.ctx, self.programs)   # PatchMeshes tessellated on the GPU
         self.textures = TextureCache(self.ctx)
         self.targets = TargetCache(self.ctx)
         self.shadow_atlases = ShadowAtlasCache(self.ctx)
+        self.fill_rule = conventions.FILL_RULE
+        self.shader_trilinear = False    # set by probes' workarounds (gl/probes.py)
+        self.shader_pcf2x2 = False
+        self.profile = self.profile_named(conventions.profile_for_renderer(self.info.renderer).name)
+        try:   # our own programs, before any replacement: they test the driver, not the user's files
+            self.probes = probes.run(self)
+        except Exception:
+            self.release()
+            raise
+        self.profile = self.profile_named(self.profile.name)    # with the probed fill rule
+        self.replacements = programs
+
+    def profile_named(self, name: str) -> conventions.Profile:
+        """The conventions profile `name` with what this context reports in place of the
+        registered values (conventions.Profile.for_context): `self.profile` is the one the
+        driver matches."""
+        return conventions.PROFILES[name].for_context(
+            driver=self.info.renderer, subpixel_bits=self.info.subpixel_bits, fill_rule=self.fill_rule,
+            gl_version=self.info.gl_version, stages=probes.stages(self.info.gl_version),
+            max_samples=self.info.max_samples)
+
+    def unavailable(self, feature: str) -> str | None:
+        """Why `feature` (a probe's feature, e.g. "msaa") does not work here, or None."""
+        for result in getattr(self, "probes", ()):
+            if probes.PROBES[result.name].feature == feature and result.outcome == probes.UNAVAILABLE:
+                return f"{result.path}: {result.detail}"
+        return None
+
+    def require(self, feature: str):
+        """Raise probes.ProbeError, naming the driver and what failed, unless `feature` works."""
+        reason = self.unavailable(feature)
+        if reason:
+            raise probes.ProbeError(f"{self.info.renderer} ({self.info.backend}) cannot do this: {reason}")
 
     def _current(self):
         """Hold the lock and make the context current for one call (see the class
@@ -117,29 +149,38 @@ class Renderer:
 
     def _draw(self, scene: Scene, options: RenderOptions, target):
         """Release what was collected, render the shadow maps if asked, then the frame."""
+        for mesh in scene.meshes:   # a filter whose probe failed with no alternative
+            for texture in (mesh.material.texture, mesh.material.normal_map):
+                if texture is not None:
+                    self.require(texture.filter)
         self.meshes.collect()
         self.textures.collect()
         defines, shadows = {}, None
         if options.shadows and scene.lights:
+            self.require(options.shadow_filter)
+            code = passes.shadow_filter_code(options, self.shader_pcf2x2)
             shadows = passes.shadow_pass(self.ctx, self.program("shadow_depth"), self.meshes,
-                                         self.shadow_atlases, scene, options)
-            defines = {"SHADOWS": 1, "SHADOW_FILTER": SHADOW_FILTERS[options.shadow_filter].code}
+                                         self.shadow_atlases, scene, options) + (code,)
+            defines = {"SHADOWS": 1, "SHADOW_FILTER": code}
 
         def program_for(mesh):
-            return self.program(options.shading, {**defines, **passes.texture_defines(mesh.material)})
+            return self.program(options.shading,
+                                {**defines, **passes.texture_defines(mesh.material, self.shader_trilinear)})
 
         passes.forward_pass(self.ctx, program_for, self.meshes, self.textures, target, scene, options, shadows)
 
     def _read(self, fbo, W: int, H: int) -> Frame:
         color = np.frombuffer(fbo.read(components=4, attachment=0, dtype="f1"), np.uint8).reshape(H, W, 4)
         ids = np.frombuffer(fbo.read(components=1, attachment=1, dtype="i4"), np.int32).reshape(H, W)
-        depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="u4"), np.uint32).reshape(H, W) >> 8
+        depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="u4"), np.uint32).reshape(H, W) \
+            >> (32 - conventions.DEPTH_BITS)
         return Frame(color=color[::-1].copy(), triangle_id=ids[::-1].copy(),
                      depth=(depth[::-1] / np.float32(conventions.DEPTH_MAX)).astype(np.float32))
 
     def _render_msaa(self, scene: Scene, options: RenderOptions) -> Frame:
         """Colour multisampled with n samples and resolved by the driver; depth and ids are
         those of the ordinary single-sample render (MSAA changes colour only)."""
+        self.require("msaa")
         if options.msaa > self.info.max_samples:
             raise ValueError(f"msaa={options.msaa}: this driver ({self.info.renderer}) offers at most "
                              f"{self.info.max_samples} samples")
@@ -167,7 +208,7 @@ class Renderer:
                 for face in range(first, first + count):
                     x, y = atlas.tile(face)
                     data = atlas.atlas_fbo.read(viewport=(x, y, R, R), components=1, attachment=-1, dtype="u4")
-                    maps.append(np.frombuffer(data, np.uint32).reshape(R, R) >> 8)
+                    maps.append(np.frombuffer(data, np.uint32).reshape(R, R) >> (32 - conventions.DEPTH_BITS))
                 out.append(np.stack(maps).astype(np.int64))
             return out
 

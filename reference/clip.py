@@ -68,23 +68,22 @@ def cohen_sutherland(p0, p1, rect):
 
 # --- Sutherland-Hodgman in clip space ------------------------------------------------------
 
-_PLANES = np.array(CLIP_PLANES, dtype=np.float32)
+def plane_distances(clip: np.ndarray, planes=CLIP_PLANES) -> np.ndarray:
+    """(..., 4) clip coordinates -> (..., P) signed distances a·x + b·y + c·z + d·w to the
+    view-volume planes (conventions.CLIP_PLANES, or a depth convention's), inside where
+    >= 0, in float32. Each plane has at most two non-zero coefficients of ±1, so every
+    distance is one float32 sum of two terms, whatever the order."""
+    c = np.asarray(clip, dtype=np.float32)[..., None, :]
+    return (c * np.asarray(planes, dtype=np.float32)).sum(axis=-1, dtype=np.float32)
 
 
-def plane_distances(clip: np.ndarray) -> np.ndarray:
-    """(..., 4) clip coordinates -> (..., 6) signed distances to the view-volume planes,
-    inside where >= 0. Each is a sum of two float32 terms (the others are exactly 0)."""
-    x, y, z, w = (clip[..., k].astype(np.float32) for k in range(4))
-    return np.stack([w - x, x + w, w - y, y + w, z + w, w - z], axis=-1)
+def outcodes(clip: np.ndarray, planes=CLIP_PLANES) -> np.ndarray:
+    """A bit mask per vertex: bit k set when the vertex is outside plane k."""
+    outside = plane_distances(clip, planes) < 0
+    return (outside * (1 << np.arange(len(planes)))).sum(axis=-1)
 
 
-def outcodes(clip: np.ndarray) -> np.ndarray:
-    """A 6-bit mask per vertex: bit k set when the vertex is outside plane k."""
-    outside = plane_distances(clip) < 0
-    return (outside * (1 << np.arange(6))).sum(axis=-1)
-
-
-def clip_polygon(vertices: np.ndarray, weights: np.ndarray, planes_mask: int = 0b111111):
+def clip_polygon(vertices: np.ndarray, weights: np.ndarray, planes_mask: int = 0b111111, planes=CLIP_PLANES):
     """Sutherland-Hodgman: clip a convex polygon, (n, 4) float32 clip coordinates with
     (n, k) attribute weights carried along, against each plane in `planes_mask` in turn.
 
@@ -98,10 +97,10 @@ def clip_polygon(vertices: np.ndarray, weights: np.ndarray, planes_mask: int = 0
     verts = [v for v in np.asarray(vertices, dtype=np.float32)]
     wts = [w for w in np.asarray(weights, dtype=np.float32)]
     made = [False] * len(verts)
-    for k, plane in enumerate(_PLANES):
+    for k in range(len(planes)):
         if not planes_mask & (1 << k) or not verts:
             continue
-        dist = [plane_distances(v)[k] for v in verts]
+        dist = [plane_distances(v, planes)[k] for v in verts]
         out_v, out_w, out_m = [], [], []
         prev = 0
         for cur in list(range(1, len(verts))) + [0]:  # edges v0→v1, v1→v2, ..., vn→v0, as Mesa walks them
@@ -134,8 +133,8 @@ class ClippedTriangles(NamedTuple):
     made: np.ndarray
 
 
-def clip_triangles(clip: np.ndarray) -> ClippedTriangles:
-    """Clip (T, 3, 4) float32 clip-space triangles to the view volume.
+def clip_triangles(clip: np.ndarray, planes=CLIP_PLANES) -> ClippedTriangles:
+    """Clip (T, 3, 4) float32 clip-space triangles to the view volume bounded by `planes`.
 
     Triangles wholly inside pass through untouched; those wholly outside one plane are
     dropped; the rest are clipped with Sutherland-Hodgman and fanned around the first
@@ -148,7 +147,7 @@ def clip_triangles(clip: np.ndarray) -> ClippedTriangles:
     vertices that clipping created. Output keeps input order.
     """
     clip = np.asarray(clip, dtype=np.float32)
-    codes = outcodes(clip)                                   # (T, 3)
+    codes = outcodes(clip, planes)                           # (T, 3)
     any_out = codes[:, 0] | codes[:, 1] | codes[:, 2]
     all_out = codes[:, 0] & codes[:, 1] & codes[:, 2]
     identity = np.eye(3, dtype=np.float32)
@@ -157,7 +156,7 @@ def clip_triangles(clip: np.ndarray) -> ClippedTriangles:
     straddle = np.flatnonzero((any_out != 0) & (all_out == 0))
     pieces = []  # (source index, triangles, weights), assembled in source order below
     for t in straddle:
-        poly, w, made = clip_polygon(clip[t], identity, int(any_out[t]))
+        poly, w, made = clip_polygon(clip[t], identity, int(any_out[t]), planes)
         if len(poly) < 3:
             continue
         fan = np.arange(1, len(poly) - 1)

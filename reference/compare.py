@@ -9,8 +9,57 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .conventions import DEPTH_MAX
 from .registry import SHADING_MODES, TEXTURE_FILTERS
 from .scene import Frame
+
+FLOAT32_UNIT = 2.0 ** -24
+"""float32's unit roundoff: the relative error of one correctly rounded operation."""
+
+EVALUATION_ULPS = 4
+"""How many roundings of each term's size a driver's float32 plane evaluation may add up:
+setting up the gradient, a0 and the two products and sums at the pixel."""
+
+
+def derived_depth_bound(window: np.ndarray, barycentrics: np.ndarray, px: np.ndarray, py: np.ndarray,
+                        subpixel_bits: int) -> np.ndarray:
+    """The depth difference (24-bit units) a conformant driver may show at pixel centres
+    (px, py) of triangles with unsnapped window corners `window` (N, 3, 3) and screen-space
+    barycentrics (N, 3), when its arithmetic is not modelled (the `exact` profile):
+
+        bound = ⌈D·(h·(|z_x| + |z_y|)·Σ_k|λ_k|  +  4u·(|z| + max_k|z_k| + (|z_x| + g_x)·(|px| + max_k|x_k|)
+                                                      + (|z_y| + g_y)·(|py| + max_k|y_k|)))⌉ + 1
+
+    with D = 2²⁴ − 1, z_x and z_y the plane's gradient per pixel, h half a subpixel at the
+    context's subpixel bits and u = 2⁻²⁴. The first term is how far the depth plane moves
+    at the pixel when each vertex moves by the driver's snapping error: moving vertex k by δ
+    moves z by −λ_k·∇z·δ. The second is float32 evaluation: a few roundings of each term of
+    z_0 + z_x·x + z_y·y (drivers evaluate the plane from the pixel origin, so the terms are
+    as large as the gradient times the coordinates), where the gradient itself carries the
+    rounding of its setup, g = (Σ|products in its numerator| + |z_x|·Σ|products in the area|)/|area|,
+    large for slivers. The last unit is the legal choice between the two nearest integers.
+    Degenerate triangles get the whole range."""
+    v = np.asarray(window, dtype=np.float64)
+    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    dx1, dy1, dz1 = x[:, 1] - x[:, 0], y[:, 1] - y[:, 0], z[:, 1] - z[:, 0]
+    dx2, dy2, dz2 = x[:, 2] - x[:, 0], y[:, 2] - y[:, 0], z[:, 2] - z[:, 0]
+    area = dx1 * dy2 - dx2 * dy1
+    area_terms = np.abs(dx1 * dy2) + np.abs(dx2 * dy1)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        zx = (dz1 * dy2 - dz2 * dy1) / area
+        zy = (dx1 * dz2 - dx2 * dz1) / area
+        gx = (np.abs(dz1 * dy2) + np.abs(dz2 * dy1) + np.abs(zx) * area_terms) / np.abs(area)
+        gy = (np.abs(dx1 * dz2) + np.abs(dx2 * dz1) + np.abs(zy) * area_terms) / np.abs(area)
+        lam = np.asarray(barycentrics, dtype=np.float64)
+        h = 0.5 / (1 << subpixel_bits)
+        snapping = h * (np.abs(zx) + np.abs(zy)) * np.abs(lam).sum(axis=1)
+        z_here = np.abs((lam * z).sum(axis=1))
+        evaluation = EVALUATION_ULPS * FLOAT32_UNIT * (
+            z_here + np.abs(z).max(axis=1)
+            + (np.abs(zx) + gx) * (np.abs(px) + np.abs(x).max(axis=1))
+            + (np.abs(zy) + gy) * (np.abs(py) + np.abs(y).max(axis=1)))
+        units = np.ceil(np.nan_to_num((snapping + evaluation) * DEPTH_MAX, nan=DEPTH_MAX, posinf=DEPTH_MAX))
+    return np.minimum(units, DEPTH_MAX).astype(np.int64) + 1
 
 
 def color_bound(scene, options, reference: Frame | None = None):
@@ -103,6 +152,7 @@ class Comparison:
     reference: Frame = field(repr=False)
     lost: int = 0          # the reference's pixels whose fragments all fell on the cleared depth
     drawn: int = 0         # pixels the reference drew
+    depth_tolerance_derived: bool = False
 
     @property
     def ambiguous_fraction(self) -> float:
@@ -136,7 +186,9 @@ class Comparison:
             f"coverage mismatches: {self.coverage_mismatch} outside ambiguous, {self.coverage_mismatch_ambiguous} inside",
             f"triangle_id mismatches: {self.id_mismatch} outside ambiguous, {self.id_mismatch_ambiguous} inside",
             f"depth (24-bit units) on {self.depth_compared} pixels: max |diff| {self.depth_max_diff}, "
-            f"{self.depth_over_tolerance} over tolerance {self.depth_tolerance}",
+            f"{self.depth_over_tolerance} over tolerance "
+            + (f"(derived per pixel, up to {self.depth_tolerance})" if self.depth_tolerance_derived
+               else f"{self.depth_tolerance}"),
             f"color (unorm8): max |diff| {self.color_max_diff}, {self.color_over_tolerance} pixels over bound "
             f"{self._bound_text()}, {100 * self.color_exact_fraction:.3f}% exactly equal",
             "PASSED" if self.passed else f"FAILED: first differing stage is {self.first_failure}",
@@ -161,7 +213,8 @@ class Comparison:
         image = np.repeat(np.clip(diff * DIFF_GAIN, 0, 255).astype(np.uint8)[..., None], 3, axis=2)
         amb = _ambiguous(b)
         image[amb] = np.maximum(image[amb], np.array(AMBIGUOUS_TINT, np.uint8))
-        masks = _mismatch_masks(a, b, self.depth_tolerance)
+        masks = _mismatch_masks(a, b, _depth_tolerance(b, None if self.depth_tolerance_derived
+                                                           else self.depth_tolerance))
         for stage in ("depth", "triangle_id", "coverage"):
             image[masks[stage]] = MISMATCH_COLORS[stage]
         return image
@@ -191,7 +244,17 @@ def _ambiguous(reference: Frame) -> np.ndarray:
     return reference.ambiguous
 
 
-def _mismatch_masks(a: Frame, b: Frame, depth_tolerance: int) -> dict:
+def _depth_tolerance(reference: Frame, depth_tolerance: int | None):
+    """The depth bound per pixel: the one given, or else the reference's derived bound
+    (profiles with depth_bound="derived"), or else one unit."""
+    if depth_tolerance is not None:
+        return depth_tolerance
+    if reference.depth_bound is not None:
+        return reference.depth_bound.astype(np.int64)
+    return 1
+
+
+def _mismatch_masks(a: Frame, b: Frame, depth_tolerance) -> dict:
     cov_a, cov_b = a.triangle_id >= 0, b.triangle_id >= 0
     both = cov_a & cov_b
     same = both & (a.triangle_id == b.triangle_id)
@@ -205,16 +268,24 @@ def _mismatch_masks(a: Frame, b: Frame, depth_tolerance: int) -> dict:
     }
 
 
-def compare(frame: Frame, reference: Frame, depth_tolerance: int = 1, color_tolerance: int = 0) -> Comparison:
+def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, color_tolerance: int = 0) -> Comparison:
     """Compare `frame` (usually the GPU's) with `reference` (whose `ambiguous` mask says
     where an exact match is not demanded). Depth is compared as 24-bit integers on pixels
-    where both drew the same triangle; colour per channel in unorm8 units, against
+    where both drew the same triangle, within `depth_tolerance` units, or where it is None
+    within the reference's per-pixel `depth_bound` (the `exact` profile:
+    `derived_depth_bound`), or else one unit; colour per channel in unorm8 units, against
     `color_tolerance`: one bound, or an (H, W, 4) array of them (color_bound)."""
     if frame.color.shape != reference.color.shape:
         raise ValueError(f"frames differ in size: {frame.color.shape[:2]} vs {reference.color.shape[:2]}")
+    if depth_tolerance is not None and (not isinstance(depth_tolerance, (int, np.integer)) or depth_tolerance < 0):
+        raise ValueError(f"depth_tolerance must be an integer >= 0 (24-bit units) or None, got {depth_tolerance!r}")
+    if not isinstance(color_tolerance, (int, np.integer)) or color_tolerance < 0:
+        raise ValueError(f"color_tolerance must be an integer >= 0 (unorm8 units), got {color_tolerance!r}")
     amb = _ambiguous(reference)
     clear = ~amb
-    m = _mismatch_masks(frame, reference, depth_tolerance)
+    tolerance = _depth_tolerance(reference, depth_tolerance)
+    derived = not np.isscalar(tolerance)
+    m = _mismatch_masks(frame, reference, tolerance)
     channel_diff = np.abs(frame.color.astype(np.int16) - reference.color.astype(np.int16))
     color_diff = channel_diff.max(axis=2)
     over = (channel_diff > np.broadcast_to(color_tolerance, channel_diff.shape)).any(axis=2)
@@ -231,10 +302,11 @@ def compare(frame: Frame, reference: Frame, depth_tolerance: int = 1, color_tole
         color_max_diff=int(color_diff[clear].max(initial=0)),
         color_over_tolerance=int((over & clear).sum()),
         color_exact_fraction=float((color_diff[clear] == 0).mean()) if clear.any() else 1.0,
-        depth_tolerance=depth_tolerance,
-        color_tolerance=color_tolerance,
+        depth_tolerance=int(tolerance[m["same"]].max(initial=1)) if derived else int(tolerance),
+        color_tolerance=int(color_tolerance),
         frame=frame,
         reference=reference,
         lost=0 if reference.lost is None else int(reference.lost.sum()),
         drawn=int(reference.covered.sum()),
+        depth_tolerance_derived=derived,
     )

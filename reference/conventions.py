@@ -10,7 +10,9 @@ profile its driver matches (`gl.Renderer.profile`); parity tests compare against
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
+from typing import Callable
 
 from .registry import Registry
 
@@ -20,7 +22,9 @@ PIXEL_CENTER = 0.5
 """Pixel (i, j) has its centre at window coordinates (i + 0.5, j + 0.5)."""
 
 SUBPIXEL_BITS = 8
-"""Window coordinates snap to 1/256 pixel, rounding to nearest (ties to even)."""
+"""The reference's integer grid: window coordinates are integers in 1/256 pixel. A profile
+snaps vertices to its own `subpixel_bits` (at most these), rounding to nearest (ties to
+even): 8 on llvmpipe, the GL_SUBPIXEL_BITS of the context under `exact`."""
 
 SUBPIXEL = 1 << SUBPIXEL_BITS
 
@@ -34,31 +38,96 @@ CLIP_PLANES = (
     (0.0, 0.0, -1.0, 1.0),  # z <= w  (far)
 )
 """Triangles are clipped in clip space against the view volume, with no guard band:
-llvmpipe clips to x, y = ±w as well as to the near and far planes."""
+llvmpipe and softpipe (one clipper, Mesa's draw module) clip to x, y = ±w as well as to
+the near and far planes. The reversed depth convention clips z to [0, w] instead
+(DEPTH_CONVENTIONS["reversed"].clip_planes)."""
+
+
+@dataclass(frozen=True)
+class FillRule:
+    """Which triangle owns a pixel centre that lies exactly on an edge shared by two.
+
+    owns(dx, dy) -> bool array: whether an edge running (dx, dy) in GL window space (y up)
+    of a counter-clockwise triangle owns the centres exactly on it. The name is D3D's, for
+    the image as read back (row 0 at the top, y down)."""
+
+    name: str
+    owns: Callable
+    description: str
+
+
+FILL_RULES: Registry[FillRule] = Registry("fill rule")
+FILL_RULES.register(FillRule(
+    "top-left", lambda dx, dy: (dy < 0) | ((dy == 0) & (dx > 0)),
+    "left edges (running down, y up) and bottom edges (running right) own their centres; llvmpipe, and D3D"))
+FILL_RULES.register(FillRule(
+    "top-right", lambda dx, dy: (dy > 0) | ((dy == 0) & (dx > 0)),
+    "right edges (running up, y up) and bottom edges (running right) own their centres; softpipe"))
 
 FILL_RULE = "top-left"
-"""A pixel centre exactly on an edge belongs to the triangle when, with the triangle
-counter-clockwise in GL window space (y up), the edge runs downward (dy < 0) or is
-horizontal and runs to the right (dy = 0, dx > 0): left edges and bottom edges in
-y-up terms, which is D3D's top-left rule in the row-0-at-y-0 array that GL reads back."""
+"""The default rule. The live profile takes the driver's own from a probe (gl/probes.py
+draws two pairs of rectangles sharing an edge through pixel centres). Measured: llvmpipe
+top-left; softpipe top-right (its scanline spans exclude a centre on the left edge and
+include one on the right)."""
 
 # --- Depth -------------------------------------------------------------------------------
 
 DEPTH_BITS = 24
 DEPTH_MAX = (1 << DEPTH_BITS) - 1
-"""Window depth z in [0, 1] is stored as round(z·(2²⁴−1)), the product taken in float32."""
+"""Window depth z in [0, 1] is stored as the integer nearest z·(2²⁴−1) (the product in
+float32), or, under a profile whose depth_rounding is "truncate", the one below it: the
+specification allows either of the two nearest, preferring the nearer."""
 
+
+@dataclass(frozen=True)
+class DepthConvention:
+    """Which way depth runs, on both sides.
+
+    remap: the 4×4 matrix put in front of the camera's projection (so both renderers get
+    the same mvp); clip_planes: the view volume (the clipper reads them); window_z: the
+    viewport's (scale, offset) for z_ndc, glClipControl's depth mode; func: the depth test
+    on stored integers ("less" or "greater"; ties keep the earlier fragment either way);
+    clear: the cleared depth, which a fragment must beat."""
+
+    name: str
+    remap: tuple
+    clip_planes: tuple
+    window_z: tuple
+    func: str
+    clear: float
+    gl_clip_depth: str
+    description: str
+
+
+DEPTH_CONVENTIONS: Registry[DepthConvention] = Registry("depth convention")
+DEPTH_CONVENTIONS.register(DepthConvention(
+    "standard", remap=((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1)),
+    clip_planes=CLIP_PLANES, window_z=(0.5, 0.5), func="less", clear=1.0, gl_clip_depth="negative_one_to_one",
+    description="GL's default: near plane at window depth 0, far at 1, z_ndc in [-1, 1], GL_LESS, clear to 1"))
+DEPTH_CONVENTIONS.register(DepthConvention(
+    "reversed",
+    # z' = (w − z)/2: z_ndc = −1 (near) -> 1, +1 (far) -> 0, kept in [0, 1] by glClipControl
+    remap=((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, -0.5, 0.5), (0, 0, 0, 1)),
+    clip_planes=CLIP_PLANES[:4] + ((0.0, 0.0, 1.0, 0.0), (0.0, 0.0, -1.0, 1.0)),   # 0 <= z <= w
+    window_z=(1.0, 0.0), func="greater", clear=0.0, gl_clip_depth="zero_to_one",
+    description="larger z is nearer (the course's z-buffer): near plane at 1, far at 0, z_ndc in [0, 1] "
+                "(glClipControl), GL_GREATER, clear to 0; float32 keeps its precision near 0, where far "
+                "surfaces are"))
+
+DEPTH_CONVENTION = "standard"
 DEPTH_CLEAR = DEPTH_MAX
-DEPTH_FUNC = "less"
+DEPTH_FUNC = DEPTH_CONVENTIONS[DEPTH_CONVENTION].func
 """GL_LESS on the stored integers: on equal depth the earlier triangle stays, and a
 fragment at exactly z = 1 never passes against the cleared buffer."""
 
 # --- Colour ------------------------------------------------------------------------------
 
 COLOR_BITS = 8
+COLOR_MAX = (1 << COLOR_BITS) - 1
 """Colours are clamped to [0, 1] and stored as round(c·255), the product in float32 and
 ties to even (178.5 -> 178, 127.5 -> 128): 1,511 of 1,512 channel values matched llvmpipe
-(the other is 1.002, out of range), floor(c·255 + ½) only 91.5%."""
+(the other is 1.002, out of range), floor(c·255 + ½) only 91.5%; softpipe the same
+(`python benchmarks/conventions.py` prints both)."""
 
 # --- Tessellation --------------------------------------------------------------------------
 
@@ -73,26 +142,46 @@ first recovers i = round(gl_TessCoord·n). See reference/curves/patches.py."""
 
 EDGE_AMBIGUITY_SUBPIXELS = 2.0
 """A pixel is ambiguous when a triangle edge passes within this many 1/256-pixel units
-of its centre: one unit of vertex snapping on either side, plus a unit of float error
-in the vertex transform."""
+of its centre, at 8 subpixel bits: one unit of vertex snapping on either side, plus a
+unit of float error in the vertex transform. At fewer bits the snapping term is one step
+of that grid (`Profile.edge_band`). An axis-aligned edge between two vertices that every
+arithmetic puts on the same grid point is exempt: the fill rule alone decides its
+centres, on every rasterizer (`raster.exact_corners`)."""
 
 DEPTH_AMBIGUITY_UNITS = 1
 """...or when another fragment's depth is within this many 24-bit units of the visible
-one, since both sides may round depth differently by one unit."""
+one, since both sides may round depth differently by one unit (under a profile with the
+derived depth bound, within the two fragments' bounds added)."""
 
 
 # --- Profiles ----------------------------------------------------------------------------
 
+RULES = {
+    "vertex_transform": ("correctly_rounded", "sequential_float32"),
+    "viewport_transform": ("exact", "llvmpipe", "separate"),
+    "coverage": ("edge_functions", "softpipe_scanline"),
+    "depth_interpolation": ("barycentric", "plane_fma", "plane_softpipe"),
+    "depth_rounding": ("nearest", "truncate"),
+    "texture_lod": ("exact", "fast_log2", "softpipe"),
+    "filter_weights": ("float", "unorm8"),
+    "depth_bound": ("derived", "one_unit"),
+    "shader_arithmetic": ("separate", "fused"),
+}
+"""Every rule a Profile chooses, and its alternatives (Profile documents each)."""
+
+
 @dataclass(frozen=True)
 class Profile:
-    """The implementation-defined arithmetic of one driver family.
+    """The implementation-defined arithmetic of one driver family, and what the live
+    context says about the driver (`for_context`).
 
     vertex_transform: how ``mat4 * vec4`` is evaluated.
         "correctly_rounded" - each clip coordinate is the exact dot product, rounded once
         to float32 (the mathematically nearest result).
         "sequential_float32" - ((c0·x + c1·y) + c2·z) + c3·w over the matrix columns,
-        every product and sum rounded to float32, no fused multiply-add. Measured on
-        llvmpipe with transform feedback: 200,000 of 200,000 random vertices bit-equal.
+        every product and sum rounded to float32, no fused multiply-add. Measured with
+        transform feedback, 200,000 random vertices: bit-equal at 100% on llvmpipe and
+        on softpipe (correctly rounded: 7.5% on softpipe).
 
     viewport_transform: how clip coordinates become window coordinates.
         "exact" - x_w = (x/w)·W/2 + W/2 in float64, rounded once to float32.
@@ -100,18 +189,35 @@ class Profile:
         multiply-add for vertices straight from a vertex shader, and as a separate float32
         multiply and add for the vertices its clipper made or a geometry shader emitted
         (ShadingMode.geometry_stage says which programs have one).
-        Measured: with "exact" instead, bunny depth is bit-equal at 65% of the pixels at
-        384×384 (max difference 47 units); treating the flat program's geometry-stage
-        vertices as fused leaves differences of up to 3 units on an icosphere.
+        "separate" - the separate form for every vertex: Mesa's draw module without LLVM
+        (softpipe), ((x·(1/w))·W/2) + W/2.
+        Measured: with "exact" instead, llvmpipe bunny depth is bit-equal at 65% of the
+        pixels at 384×384 (max difference 47 units); treating the flat program's
+        geometry-stage vertices as fused leaves differences of up to 3 units on an icosphere.
+
+    coverage: which pixel centres a triangle covers.
+        "edge_functions" - vertices snapped to `subpixel_bits`, integer edge functions,
+        ties by `fill_rule` (llvmpipe; every rasterizer with a fixed-point setup).
+        "softpipe_scanline" - softpipe's float32 scanline setup, no snapping at all
+        (`softpipe.rasterize`). Measured on the 1,000 random triangles: coverage equal
+        at every pixel; with edge functions at the 4 subpixel bits softpipe reports, 620
+        pixels differ.
 
     depth_interpolation: how window depth is interpolated at a pixel centre.
         "barycentric" - z = Σ λ_k z_k, float64 barycentrics of the unsnapped triangle.
         "plane_fma" - llvmpipe's float32 plane equation evaluated with two fused
         multiply-adds (`raster.depth_plane_llvmpipe` has the formula and its measurement).
+        "plane_softpipe" - softpipe's float32 plane through its y-sorted vertices, from
+        the origin, stepped across each 2×2 quad (`softpipe.fragment_depth`); measured
+        bit-equal on every pixel of the 1,000 random triangles.
 
-    texture_lod: how the level of detail λ is computed from ρ².
-        "exact" - λ = ½·log2 ρ². "fast_log2" - ½ times a piecewise-linear log2 that is
-        exact at powers of two (`texture.fast_log2`), as llvmpipe does.
+    depth_rounding: "nearest" (llvmpipe) or "truncate" (softpipe: the float32 product
+        z·(2²⁴−1) converted toward zero).
+
+    texture_lod: how the level of detail λ is computed from the derivatives.
+        "exact" - λ = ½·log2 ρ², ρ the longer side of the footprint. "fast_log2" - ½
+        times a piecewise-linear log2 that is exact at powers of two (`texture.fast_log2`),
+        as llvmpipe does. "softpipe" - see `texture.level_of_detail`.
 
     filter_weights: the arithmetic of bilinear and trilinear filtering of RGBA8 textures.
         "float" - exact weights. "unorm8" - llvmpipe's fixed point: texel coordinates
@@ -133,6 +239,18 @@ class Profile:
     no order to choose: two terms at a time, z² + c as (x + y)·(x − y) + c_x, or
     `precise` where GLSL 4 is available (tessellation).
 
+    depth_bound: what `compare` allows between the two depths of a pixel.
+        "one_unit" - the profile reproduces the driver's depth arithmetic: ±1 unit.
+        "derived" - a bound per pixel from its own triangle (`compare.derived_depth_bound`),
+        for drivers whose arithmetic the reference does not model.
+
+    From the context (`for_context`; the registered profiles carry llvmpipe's values):
+    subpixel_bits (GL_SUBPIXEL_BITS, at most SUBPIXEL_BITS), fill_rule (a name in
+    FILL_RULES, probed), and what is recorded for the probes and the report: driver
+    (GL_RENDERER), gl_version (e.g. 450), stages (the optional programmable stages the
+    version offers) and max_samples. `matches`: the GL_RENDERER substring of the driver
+    the profile models ("" for none).
+
     Every figure here is printed by `python benchmarks/conventions.py`.
     """
 
@@ -142,14 +260,64 @@ class Profile:
     depth_interpolation: str
     texture_lod: str
     filter_weights: str
+    coverage: str = "edge_functions"
+    depth_rounding: str = "nearest"
+    depth_bound: str = "derived"
     shader_arithmetic: str = "separate"
+    matches: str = ""
+    subpixel_bits: int = SUBPIXEL_BITS
+    fill_rule: str = FILL_RULE
+    driver: str = ""
+    gl_version: int = 0
+    stages: tuple = ()
+    max_samples: int = 0
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"a conventions profile needs a name, got {self.name!r}")
+        for rule, choices in RULES.items():
+            value = getattr(self, rule)
+            if value not in choices:
+                raise ValueError(f"profile {self.name!r}: {rule} must be one of {', '.join(choices)}; got {value!r}")
+        if not isinstance(self.subpixel_bits, int) or not 1 <= self.subpixel_bits <= SUBPIXEL_BITS:
+            raise ValueError(f"profile {self.name!r}: subpixel_bits must be an integer in 1..{SUBPIXEL_BITS} "
+                             f"(the reference's grid is 1/{SUBPIXEL} pixel); got {self.subpixel_bits!r}")
+        FILL_RULES.check(self.fill_rule, f"profile {self.name!r}: fill_rule")
+
+    @property
+    def edge_band(self) -> float:
+        """The ambiguity band around edges, in 1/256 pixel: one step of the profile's
+        subpixel grid plus one unit of float error (2 at 8 bits). softpipe_scanline models
+        the driver's coverage arithmetic itself, so only the float unit and one unit of
+        vertex rounding remain."""
+        if self.coverage == "softpipe_scanline":
+            return EDGE_AMBIGUITY_SUBPIXELS
+        return float(1 << (SUBPIXEL_BITS - self.subpixel_bits)) + EDGE_AMBIGUITY_SUBPIXELS - 1
+
+    def for_context(self, *, driver: str, subpixel_bits: int, fill_rule: str, gl_version: int,
+                    stages: tuple, max_samples: int) -> "Profile":
+        """This profile with what a live context reports in place of the registered
+        values. A driver reporting more subpixel bits than the reference's grid is
+        modelled at SUBPIXEL_BITS; one reporting none keeps the profile's."""
+        bits = min(subpixel_bits, SUBPIXEL_BITS) if subpixel_bits > 0 else self.subpixel_bits
+        return dataclasses.replace(self, driver=driver, subpixel_bits=bits, fill_rule=fill_rule,
+                                   gl_version=gl_version, stages=tuple(stages), max_samples=max_samples)
 
 
 PROFILES: Registry[Profile] = Registry("conventions profile")
-PROFILES.register(Profile(name="exact", vertex_transform="correctly_rounded", viewport_transform="exact",
-                          depth_interpolation="barycentric", texture_lod="exact", filter_weights="float"))
-PROFILES.register(Profile(name="llvmpipe", vertex_transform="sequential_float32", viewport_transform="llvmpipe",
-                          depth_interpolation="plane_fma", texture_lod="fast_log2", filter_weights="unorm8"))
+PROFILES.register(Profile(
+    name="exact", vertex_transform="correctly_rounded", viewport_transform="exact", coverage="edge_functions",
+    depth_interpolation="barycentric", depth_rounding="nearest", texture_lod="exact", filter_weights="float",
+    depth_bound="derived"))
+PROFILES.register(Profile(
+    name="llvmpipe", matches="llvmpipe", vertex_transform="sequential_float32", viewport_transform="llvmpipe",
+    coverage="edge_functions", depth_interpolation="plane_fma", depth_rounding="nearest", texture_lod="fast_log2",
+    filter_weights="unorm8", depth_bound="one_unit"))
+PROFILES.register(Profile(
+    name="softpipe", matches="softpipe", vertex_transform="sequential_float32", viewport_transform="separate",
+    coverage="softpipe_scanline", depth_interpolation="plane_softpipe", depth_rounding="truncate",
+    texture_lod="softpipe", filter_weights="float", depth_bound="one_unit", fill_rule="top-right",
+    subpixel_bits=4))
 
 DEFAULT_PROFILE = "exact"
 
@@ -162,7 +330,9 @@ def get_profile(profile: str | Profile) -> Profile:
 
 
 def profile_for_renderer(renderer: str) -> Profile:
-    """The profile whose rules a GL driver follows, from its GL_RENDERER string."""
-    if "llvmpipe" in renderer.lower():
-        return PROFILES["llvmpipe"]
-    return PROFILES["exact"]
+    """The profile whose rules a GL driver follows, from its GL_RENDERER string: the
+    first whose `matches` it contains, else `exact`."""
+    for profile in PROFILES.values():
+        if profile.matches and profile.matches in renderer.lower():
+            return profile
+    return PROFILES[DEFAULT_PROFILE]

@@ -12,8 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .conventions import (DEPTH_AMBIGUITY_UNITS, DEPTH_CLEAR, DEPTH_MAX,
-                          EDGE_AMBIGUITY_SUBPIXELS, PIXEL_CENTER, SUBPIXEL)
+from . import softpipe
+from .conventions import (DEFAULT_PROFILE, DEPTH_AMBIGUITY_UNITS, DEPTH_CONVENTION, DEPTH_CONVENTIONS, DEPTH_MAX,
+                          EDGE_AMBIGUITY_SUBPIXELS, FILL_RULE, FILL_RULES, PIXEL_CENTER, SUBPIXEL, SUBPIXEL_BITS,
+                          Profile, get_profile)
 from .registry import TRAVERSALS, Traversal
 
 MAX_CANDIDATES = 1 << 18
@@ -30,31 +32,51 @@ TILE = 32
 
 # --- Window transform and snapping -----------------------------------------------------------
 
-def window_coordinates(clip: np.ndarray, width: int, height: int, method: str = "exact") -> np.ndarray:
+def window_coordinates(clip: np.ndarray, width: int, height: int, method: str = "exact",
+                       depth_convention: str = DEPTH_CONVENTION) -> np.ndarray:
     """(..., 4) clip coordinates -> (..., 3) window coordinates (float32):
-    x_w = x_ndc·W/2 + W/2, y_w = y_ndc·H/2 + H/2, z_w = z_ndc·1/2 + 1/2, x_ndc = x/w.
+    x_w = x_ndc·W/2 + W/2, y_w = y_ndc·H/2 + H/2, z_w = z_ndc·s + o, x_ndc = x/w, with the
+    depth convention's (s, o): (½, ½) for GL's default, (1, 0) with z_ndc in [0, 1].
 
     "exact": computed in float64, rounded once. "fused" and "separate": as llvmpipe does,
     ndc = clip·(1/w) in float32, then the scale and offset as one fused multiply-add
     (its vertex stage) or as a float32 multiply and add (its clipper, for the vertices
-    clipping creates)."""
+    clipping creates; softpipe for every vertex)."""
     clip = np.asarray(clip, dtype=np.float32)
-    scale = np.array([width / 2, height / 2, 0.5], dtype=np.float32)
-    if method == "exact":
-        c = clip.astype(np.float64)
-        return (c[..., :3] / c[..., 3:4] * scale + scale).astype(np.float32)
-    ndc = clip[..., :3] * (np.float32(1) / clip[..., 3])[..., None]
+    z_scale, z_offset = DEPTH_CONVENTIONS[depth_convention].window_z
+    scale = np.array([width / 2, height / 2, z_scale], dtype=np.float32)
+    offset = np.array([width / 2, height / 2, z_offset], dtype=np.float32)
+    with np.errstate(divide="ignore", invalid="ignore"):   # w = 0 only behind the eye, never drawn
+        if method == "exact":
+            c = clip.astype(np.float64)
+            return (c[..., :3] / c[..., 3:4] * scale + offset).astype(np.float32)
+        ndc = clip[..., :3] * (np.float32(1) / clip[..., 3])[..., None]
     if method == "fused":
-        return fma32(ndc, scale, scale)
+        return fma32(ndc, scale, offset)
     if method == "separate":
-        return ndc * scale + scale
+        return ndc * scale + offset
     raise ValueError(f"unknown viewport transform {method!r}")
 
 
-def snap(window_xy: np.ndarray) -> np.ndarray:
-    """Window x or y -> integer subpixels: round((v − 0.5)·256), ties to even, in float32."""
+def snap(window_xy: np.ndarray, subpixel_bits: int = SUBPIXEL_BITS) -> np.ndarray:
+    """Window x or y -> integer subpixels of the reference's 1/256 grid: (v − 0.5) rounded
+    to the nearest multiple of 2^−bits pixel (ties to even, in float32), so a coarser
+    grid's points are every 2^(8 − bits)-th point of this one."""
     v = np.asarray(window_xy, dtype=np.float32) - np.float32(PIXEL_CENTER)
-    return np.rint(v * np.float32(SUBPIXEL)).astype(np.int64)
+    step = 1 << (SUBPIXEL_BITS - subpixel_bits)
+    return np.rint(v * np.float32(1 << subpixel_bits)).astype(np.int64) * step
+
+
+def exact_corners(window: np.ndarray, alternatives, made: np.ndarray, subpixel_bits: int) -> np.ndarray:
+    """(T, 3) bool: corners that every conformant arithmetic puts on the same grid point:
+    not made by the clipper, the same window x and y under each of `alternatives` (window
+    coordinates from the other vertex and viewport transforms), and exactly on the
+    2^−bits grid, so that no rounding in a driver's snapping can move them."""
+    x, y = window[..., 0], window[..., 1]
+    same = ~made & np.all([(a[..., 0] == x) & (a[..., 1] == y) for a in alternatives], axis=0)
+    on_grid = (snap(x, subpixel_bits) == (x.astype(np.float64) - PIXEL_CENTER) * SUBPIXEL) & \
+              (snap(y, subpixel_bits) == (y.astype(np.float64) - PIXEL_CENTER) * SUBPIXEL)
+    return same & on_grid
 
 
 # --- Triangle setup: edge functions and the fill rule ---------------------------------------------
@@ -75,6 +97,10 @@ class Triangles:
     for clockwise input). front (T,): counter-clockwise in window space as given.
     edge_length (T, 3): |(A_k, B_k)|, so that E_k / edge_length_k is the distance to edge k
     in subpixels.
+    exact_edge (T, 3): edge k is axis-aligned between two exact corners (`exact_corners`),
+    so no ambiguity band surrounds it. unsure (T,): the edge functions do not describe
+    the triangle the driver draws (softpipe draws it, but at 1/256 pixel it has no area or
+    the other orientation), so every pixel of it is ambiguous.
     """
 
     x: np.ndarray
@@ -88,9 +114,16 @@ class Triangles:
     slots: np.ndarray
     front: np.ndarray
     edge_length: np.ndarray
+    exact_edge: np.ndarray
+    unsure: np.ndarray
 
     def __len__(self):
         return len(self.order)
+
+    @property
+    def input_window(self) -> np.ndarray:
+        """The window coordinates with the corners in their input order (undoing the swap)."""
+        return np.take_along_axis(self.window, np.argsort(self.slots, axis=1)[..., None], axis=1)
 
     def edge_values(self, t: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
         """E_k of triangles t at the centres of pixels (i, j): (..., 3) int64."""
@@ -103,34 +136,47 @@ def signed_area2(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return (x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0])
 
 
-def edge_owned(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
-    """The fill rule for a counter-clockwise triangle in y-up window space: an edge owns
-    the pixel centres exactly on it when it runs downward, or is horizontal running right
-    (the triangle's left and bottom edges)."""
-    return (dy < 0) | ((dy == 0) & (dx > 0))
+def edge_owned(dx: np.ndarray, dy: np.ndarray, fill_rule: str = FILL_RULE) -> np.ndarray:
+    """The fill rule (conventions.FILL_RULES) for a counter-clockwise triangle in y-up
+    window space: whether an edge running (dx, dy) owns the pixel centres exactly on it.
+    "top-left": it runs downward, or is horizontal running right (the triangle's left
+    and bottom edges)."""
+    return FILL_RULES[fill_rule].owns(dx, dy)
 
 
-def setup_triangles(window: np.ndarray, cull_back_faces: bool = False) -> Triangles:
-    """(T, 3, 3) window coordinates -> Triangles. Zero-area triangles (after snapping)
-    produce no pixels, as in GL, and are dropped; so are clockwise ones when culling."""
-    x, y = snap(window[..., 0]), snap(window[..., 1])
+def setup_triangles(window: np.ndarray, cull_back_faces: bool = False, profile: str | Profile = DEFAULT_PROFILE,
+                    exact: np.ndarray | None = None) -> Triangles:
+    """(T, 3, 3) window coordinates -> Triangles, snapped to the profile's subpixel bits
+    with its fill rule. Zero-area triangles (after snapping) produce no pixels, as in GL,
+    and are dropped; so are clockwise ones when culling. Under softpipe_scanline coverage
+    the driver's own float32 setup decides which triangles are drawn and which face front
+    (`softpipe.setup`), and the edge functions (at 1/256 pixel) only serve the ambiguity
+    band. exact (T, 3): the corners `exact_corners` found exact (none if omitted)."""
+    profile = get_profile(profile)
+    scanline = profile.coverage == "softpipe_scanline"
+    bits = SUBPIXEL_BITS if scanline else profile.subpixel_bits
+    x, y = snap(window[..., 0], bits), snap(window[..., 1], bits)
     area = signed_area2(x, y)
-    front = area > 0
-    keep = (area != 0) & (front | (not cull_back_faces))
+    drawn, front = softpipe.setup(window) if scanline else (area != 0, area > 0)
+    keep = drawn & (front | (not cull_back_faces))
     order = np.flatnonzero(keep)
-    x, y, front = x[keep], y[keep], front[keep]
+    x, y, front, area = x[keep], y[keep], front[keep], area[keep]
     window = window[keep].astype(np.float32)
+    exact = np.zeros((len(order), 3), bool) if exact is None else np.asarray(exact, bool)[keep]
     slots = np.where(front[:, None], [0, 1, 2], [0, 2, 1])     # clockwise: swap corners 1 and 2
     x, y = np.take_along_axis(x, slots, axis=1), np.take_along_axis(y, slots, axis=1)
     window = np.take_along_axis(window, slots[..., None], axis=1)
+    exact = np.take_along_axis(exact, slots, axis=1)
 
     nxt, nxt2 = [1, 2, 0], [2, 0, 1]
     xa, ya, xb, yb = x[:, nxt], y[:, nxt], x[:, nxt2], y[:, nxt2]   # edge k: a → b
     A, B = -(yb - ya), xb - xa
     C = -(A * xa + B * ya)
-    bias = (~edge_owned(xb - xa, yb - ya)).astype(np.int64)
+    bias = (~edge_owned(xb - xa, yb - ya, profile.fill_rule)).astype(np.int64)
+    exact_edge = exact[:, nxt] & exact[:, nxt2] & ((xa == xb) | (ya == yb))
+    unsure = (area == 0) | ((area > 0) != front)
     return Triangles(x=x, y=y, A=A, B=B, C=C, bias=bias, window=window, order=order, slots=slots, front=front,
-                     edge_length=np.hypot(A, B))
+                     edge_length=np.hypot(A, B), exact_edge=exact_edge, unsure=unsure)
 
 
 def pixel_bounds(tris: Triangles, width: int, height: int, margin: float = 0.0):
@@ -187,9 +233,11 @@ def classify(tris: Triangles, t, i, j, band: float):
     covered = np.all(e - tris.bias[t] >= 0, axis=-1)
     if band <= 0:
         return covered, np.zeros_like(covered), covered
-    dist = e / tris.edge_length[t]                  # signed distance to each edge, in subpixels
-    within = np.all(dist > -band, axis=-1)
-    near = within & np.any(np.abs(dist) < band, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dist = e / tris.edge_length[t]              # signed distance to each edge, in subpixels
+    b = np.where(tris.exact_edge[t], 0.0, band)     # exact axis-aligned edges: the fill rule decides
+    within = np.all(dist > -b, axis=-1)
+    near = within & (np.any(np.abs(dist) < b, axis=-1) | tris.unsure[t])
     return covered, near, within | covered
 
 
@@ -238,9 +286,13 @@ def bounding_box_batches(tris: Triangles, width: int, height: int, band: float =
             bias = tris.bias[tm].T[..., None, None]
             covered = (e[0] >= bias[0]) & (e[1] >= bias[1]) & (e[2] >= bias[2])
             if band > 0:
-                dist = e / tris.edge_length[tm].T[..., None, None]   # signed distance to each edge, in subpixels
-                within = (dist[0] > -band) & (dist[1] > -band) & (dist[2] > -band)
-                near = within & ((np.abs(dist[0]) < band) | (np.abs(dist[1]) < band) | (np.abs(dist[2]) < band))
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    dist = e / tris.edge_length[tm].T[..., None, None]   # signed distance to each edge, in subpixels
+                # exact axis-aligned edges have no band: the fill rule alone decides their centres
+                b = np.where(tris.exact_edge[tm].T, 0.0, band)[..., None, None]
+                within = (dist[0] > -b[0]) & (dist[1] > -b[1]) & (dist[2] > -b[2])
+                near = within & ((np.abs(dist[0]) < b[0]) | (np.abs(dist[1]) < b[1]) | (np.abs(dist[2]) < b[2])
+                                 | tris.unsure[tm][:, None, None])
                 keep = inside & (within | covered)
             else:
                 near, keep = np.zeros_like(covered), inside & covered
@@ -326,16 +378,20 @@ TRAVERSALS.register(Traversal("quadtree", traverse_quadtree, "blocks split in fo
 
 
 def rasterize(tris: Triangles, width: int, height: int, traversal: str = "bbox",
-              band: float = EDGE_AMBIGUITY_SUBPIXELS) -> Fragments:
-    """Covered fragments from the chosen traversal, plus (with band > 0) the uncovered
-    fragments within `band` subpixels of an edge, which the ambiguity mask needs."""
-    return Fragments.concatenate(fragment_batches(tris, width, height, traversal, band))
+              band: float = EDGE_AMBIGUITY_SUBPIXELS, coverage: str = "edge_functions") -> Fragments:
+    """Covered fragments from the chosen traversal (or, under softpipe_scanline coverage,
+    from `softpipe.rasterize`), plus (with band > 0) the uncovered fragments within `band`
+    subpixels of an edge, which the ambiguity mask needs."""
+    return Fragments.concatenate(fragment_batches(tris, width, height, traversal, band, coverage))
 
 
 def fragment_batches(tris: Triangles, width: int, height: int, traversal: str = "bbox",
-                     band: float = EDGE_AMBIGUITY_SUBPIXELS):
+                     band: float = EDGE_AMBIGUITY_SUBPIXELS, coverage: str = "edge_functions"):
     """The fragments of `rasterize`, in batches of at most about BATCH (the bounding-box
     traversal streams its tiles; the others are cut into batches after traversal)."""
+    if coverage == "softpipe_scanline":
+        yield from _softpipe_batches(tris, width, height, band)
+        return
     if traversal == "bbox":   # finds the band's fragments in the same pass
         yield from _rebatch(bounding_box_batches(tris, width, height, band))
         return
@@ -347,6 +403,27 @@ def fragment_batches(tris: Triangles, width: int, height: int, traversal: str = 
     if band > 0:
         for ring in _rebatch(bounding_box_batches(tris, width, height, band)):
             yield ring.select(~ring.covered)
+
+
+def _softpipe_batches(tris: Triangles, width: int, height: int, band: float):
+    """softpipe's covered pixels, then the band's other fragments (those the bounding-box
+    traversal finds within `band` of an edge that softpipe does not cover)."""
+    t, i, j = softpipe.rasterize(tris.input_window, width, height)
+    none = np.zeros(len(t), bool)
+    covered = Fragments(t, i, j, ~none, none)
+    for start in range(0, len(covered), BATCH):
+        part = covered.slice(start, start + BATCH)
+        part.near_edge = classify(tris, part.t, part.i, part.j, band)[1]
+        yield part
+    if band > 0:
+        drawn = np.sort(t * (width * height) + j * width + i)
+        for ring in _rebatch(bounding_box_batches(tris, width, height, band)):
+            key = ring.t * (width * height) + ring.j * width + ring.i
+            found = np.searchsorted(drawn, key)
+            inside = (found < len(drawn)) & (drawn[np.minimum(found, len(drawn) - 1)] == key)
+            ring = ring.select(~inside)
+            ring.covered = np.zeros(len(ring), bool)
+            yield ring
 
 
 def _rebatch(batches):
@@ -389,21 +466,25 @@ def perspective_correct(screen_weights: np.ndarray, w: np.ndarray) -> np.ndarray
     return q / q.sum(axis=-1, keepdims=True)
 
 
-def fragment_depth(tris: Triangles, frags: Fragments, method: str = "barycentric") -> np.ndarray:
+def fragment_depth(tris: Triangles, frags: Fragments, method: str = "barycentric",
+                   rounding: str = "nearest") -> np.ndarray:
     """Window depth of each fragment as the stored 24-bit integers (see `depth_units`).
 
     "barycentric": z = Σ λ_k z_k with the float64 barycentrics of the unsnapped triangle,
     depth linear in window space as the specification says.
-    "plane_fma": llvmpipe's arithmetic, see `depth_plane_llvmpipe`."""
+    "plane_fma": llvmpipe's arithmetic, see `depth_plane_llvmpipe`.
+    "plane_softpipe": softpipe's, see `softpipe.fragment_depth`."""
     if method == "barycentric":
         z = (barycentrics(tris, frags) * tris.window[frags.t, :, 2]).sum(axis=1)
     elif method == "plane_fma":
         a0, dzdx, dzdy = depth_plane_llvmpipe(tris)
         i, j = frags.i.astype(np.float32), frags.j.astype(np.float32)
         z = np.minimum(fma32(dzdy[frags.t], j, fma32(dzdx[frags.t], i, a0[frags.t])), np.float32(1))
+    elif method == "plane_softpipe":
+        z = softpipe.fragment_depth(tris.input_window, frags.t, frags.i, frags.j)
     else:
         raise ValueError(f"unknown depth interpolation {method!r}")
-    return depth_units(z)
+    return depth_units(z, rounding)
 
 
 def fma32(a, b, c) -> np.ndarray:
@@ -434,9 +515,11 @@ def depth_plane_llvmpipe(tris: Triangles):
     return a0, dzdx, dzdy
 
 
-def depth_units(z) -> np.ndarray:
-    z = np.clip(np.asarray(z, dtype=np.float32), 0, 1)
-    return np.rint(z * np.float32(DEPTH_MAX)).astype(np.int64)
+def depth_units(z, rounding: str = "nearest") -> np.ndarray:
+    """Window depth in [0, 1] -> the stored integers: z·(2²⁴−1) in float32, rounded to
+    nearest (ties to even) or, with rounding="truncate", toward zero."""
+    z = np.clip(np.asarray(z, dtype=np.float32), 0, 1) * np.float32(DEPTH_MAX)
+    return (np.rint(z) if rounding == "nearest" else np.trunc(z)).astype(np.int64)
 
 
 # --- Hidden surfaces: the z-buffer ---------------------------------------------------------------
@@ -456,23 +539,45 @@ class DepthBuffer:
     of sequential GL_LESS tests (on equal depth the earlier stays), provided it beats the
     cleared value (a fragment at z = 1 never does: its key is above the clear key). A
     minimum does not depend on the order it is taken in, so fragments may arrive in
-    batches, in any order."""
+    batches, in any order. Under the reversed depth convention (GL_GREATER, cleared to 0)
+    the keys hold DEPTH_MAX − depth, for which GL_GREATER is GL_LESS.
+
+    bound: per pixel the derived depth bound of the visible fragment so far, kept when
+    fragments bring bounds (profiles with a derived depth bound), else None."""
 
     key: np.ndarray
+    reversed_: bool = False
+    bound: np.ndarray | None = None
 
     @classmethod
-    def cleared(cls, width: int, height: int) -> "DepthBuffer":
-        return cls(np.full(width * height, DEPTH_CLEAR << ORDER_BITS, dtype=np.int64))
+    def cleared(cls, width: int, height: int, convention: str = DEPTH_CONVENTION, bounds: bool = False) -> "DepthBuffer":
+        func = DEPTH_CONVENTIONS[convention].func
+        if func not in ("less", "greater"):
+            raise ValueError(f"unknown depth function {func!r}")
+        reversed_ = func == "greater"
+        clear = int(round(DEPTH_CONVENTIONS[convention].clear * DEPTH_MAX))
+        key = np.full(width * height, (DEPTH_MAX - clear if reversed_ else clear) << ORDER_BITS, dtype=np.int64)
+        return cls(key, reversed_, np.zeros(width * height, np.int64) if bounds else None)
 
-    def test(self, frags: Fragments, depth: np.ndarray, order: np.ndarray, width: int):
-        """Depth-test fragments with stored depths `depth` and draw orders `order`."""
+    def ordered(self, depth: np.ndarray) -> np.ndarray:
+        """Stored depths -> the order in which GL_LESS on them is this buffer's test."""
+        return DEPTH_MAX - depth if self.reversed_ else depth
+
+    def test(self, frags: Fragments, depth: np.ndarray, order: np.ndarray, width: int,
+             bound: np.ndarray | None = None):
+        """Depth-test fragments with stored depths `depth`, draw orders `order` and (with a
+        derived depth bound) their bounds."""
         c = frags.covered
-        np.minimum.at(self.key, frags.j[c] * width + frags.i[c], (depth[c] << ORDER_BITS) | (order[c] + 1))
+        pixel, key = frags.j[c] * width + frags.i[c], (self.ordered(depth[c]) << ORDER_BITS) | (order[c] + 1)
+        np.minimum.at(self.key, pixel, key)
+        if self.bound is not None:            # the fragments that hold their pixel now
+            won = self.key[pixel] == key
+            self.bound[pixel[won]] = bound[c][won]
 
     @property
     def depth(self) -> np.ndarray:
-        """The stored depth of each pixel (DEPTH_CLEAR where nothing passed)."""
-        return self.key >> ORDER_BITS
+        """The stored depth of each pixel (the cleared depth where nothing passed)."""
+        return self.ordered(self.key >> ORDER_BITS)
 
     @property
     def order(self) -> np.ndarray:
@@ -480,9 +585,10 @@ class DepthBuffer:
         return (self.key & ((1 << ORDER_BITS) - 1)) - 1
 
 
-def depth_test(frags: Fragments, depth: np.ndarray, order: np.ndarray, width: int, height: int) -> DepthBuffer:
+def depth_test(frags: Fragments, depth: np.ndarray, order: np.ndarray, width: int, height: int,
+               convention: str = DEPTH_CONVENTION) -> DepthBuffer:
     """The z-buffer after all `frags` (see DepthBuffer)."""
-    zbuffer = DepthBuffer.cleared(width, height)
+    zbuffer = DepthBuffer.cleared(width, height, convention)
     zbuffer.test(frags, depth, order, width)
     return zbuffer
 
@@ -491,38 +597,54 @@ def depth_test(frags: Fragments, depth: np.ndarray, order: np.ndarray, width: in
 class Rivals:
     """Fragments that may decide a pixel's ambiguity, gathered batch by batch while the
     z-buffer fills: each covered or near-edge fragment within DEPTH_AMBIGUITY_UNITS of the
-    pixel's depth so far (depths only fall, so no other can be a rival in the end)."""
+    pixel's depth so far (depths only fall, so no other can be a rival in the end). Under a
+    derived depth bound, within its own bound plus that of the pixel's visible fragment so
+    far (a later winner with a larger bound could have counted a rival dropped before it)."""
 
     pixel: np.ndarray
     order: np.ndarray
     depth: np.ndarray
     covered: np.ndarray
     near_edge: np.ndarray
+    bound: np.ndarray
 
     @classmethod
-    def of(cls, frags: Fragments, depth: np.ndarray, order: np.ndarray, zbuffer: DepthBuffer, width: int):
+    def of(cls, frags: Fragments, depth: np.ndarray, order: np.ndarray, zbuffer: DepthBuffer, width: int,
+           bound: np.ndarray | None = None):
         pixel = frags.j * width + frags.i
-        keep = (frags.covered | frags.near_edge) & (depth <= (zbuffer.key[pixel] >> ORDER_BITS) + DEPTH_AMBIGUITY_UNITS)
-        return cls(pixel[keep], order[keep], depth[keep], frags.covered[keep], frags.near_edge[keep])
+        bound = np.zeros(len(frags), np.int64) if bound is None else bound
+        margin = _margin(bound, zbuffer.bound[pixel] if zbuffer.bound is not None else 0)
+        keep = (frags.covered | frags.near_edge) & \
+            (zbuffer.ordered(depth) <= (zbuffer.key[pixel] >> ORDER_BITS) + margin)
+        return cls(pixel[keep], order[keep], depth[keep], frags.covered[keep], frags.near_edge[keep], bound[keep])
 
     @classmethod
     def concatenate(cls, parts) -> "Rivals":
         parts = list(parts)
         if not parts:
             z = np.zeros(0, np.int64)
-            return cls(z, z, z, z.astype(bool), z.astype(bool))
-        fields = ("pixel", "order", "depth", "covered", "near_edge")
+            return cls(z, z, z, z.astype(bool), z.astype(bool), z)
+        fields = ("pixel", "order", "depth", "covered", "near_edge", "bound")
         return cls(*(np.concatenate([getattr(p, f) for p in parts]) for f in fields))
+
+
+def _margin(rival_bound, winner_bound):
+    """How close in depth a rival must come to the visible fragment to make its pixel
+    ambiguous: DEPTH_AMBIGUITY_UNITS, or the two fragments' derived bounds added."""
+    return np.maximum(rival_bound + winner_bound, DEPTH_AMBIGUITY_UNITS)
 
 
 def ambiguity(rivals: Rivals, zbuffer: DepthBuffer, width: int, height: int) -> np.ndarray:
     """Pixels whose outcome a legal difference in rounding could change (row-major, y up):
     the visible fragment lies within the edge band, or another fragment (covered, or
     within the band outside its triangle) is within DEPTH_AMBIGUITY_UNITS of the visible
-    depth (or of the cleared depth, where nothing is visible)."""
+    depth (or of the cleared depth, where nothing is visible); under a derived depth bound,
+    within the two fragments' bounds added."""
     visible = rivals.covered & (zbuffer.order[rivals.pixel] == rivals.order)   # a triangle draws a pixel once
     ambiguous = np.zeros(width * height, bool)
     ambiguous[rivals.pixel[visible & rivals.near_edge]] = True
-    rival = ~visible & (rivals.depth <= zbuffer.depth[rivals.pixel] + DEPTH_AMBIGUITY_UNITS)
+    winner_bound = zbuffer.bound[rivals.pixel] if zbuffer.bound is not None else 0
+    rival = ~visible & (zbuffer.ordered(rivals.depth) <=
+                        zbuffer.ordered(zbuffer.depth[rivals.pixel]) + _margin(rivals.bound, winner_bound))
     ambiguous[rivals.pixel[rival]] = True
     return ambiguous

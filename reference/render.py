@@ -21,9 +21,10 @@ from .texture import level_of_detail, mesh_tangents, perturbed_normal, sample
 
 
 def to_unorm8(color) -> np.ndarray:
-    """Colours to 8-bit: round(clamp(c, 0, 1)·255) in float32, ties to even."""
+    """Colours to 8-bit: round(clamp(c, 0, 1)·255) in float32, ties to even
+    (conventions.COLOR_BITS)."""
     c = np.clip(np.asarray(color, dtype=np.float32), 0, 1)
-    return np.rint(c * np.float32(255)).astype(np.uint8)
+    return np.rint(c * np.float32(conventions.COLOR_MAX)).astype(np.uint8)
 
 
 @dataclass
@@ -200,7 +201,9 @@ def uv_derivatives(s: Surface, attribute: str, mipmapped_only: bool = False):
     d uv/dy (N, 2)), with −1 and NaN where there is no such texture (and NaN derivatives
     for unmipmapped ones if `mipmapped_only`: they cost three interpolations). The derivatives are
     coarse, per 2×2 quad, taken at the quad's lower-left pixel with the triangle's plane
-    extended to the helper pixels: du/dx = u(x0+1, y0) − u(x0, y0), du/dy = u(x0, y0+1) − u(x0, y0)."""
+    extended to the helper pixels: du/dx = u(x0+1, y0) − u(x0, y0), du/dy = u(x0, y0+1) − u(x0, y0);
+    softpipe takes du/dx on the quad's upper row instead, u(x0+1, y0+1) − u(x0, y0+1)
+    (Profile.texture_lod "softpipe")."""
     which = np.full(len(s), -1)
     uv, ddx, ddy = (np.full((len(s), 2), np.nan) for _ in range(3))
     for k, mesh in enumerate(s.scene.meshes):
@@ -214,8 +217,9 @@ def uv_derivatives(s: Surface, attribute: str, mipmapped_only: bool = False):
             continue
         t = s.fragment_t[sel]
         x0, y0 = s.i[sel] & ~1, s.j[sel] & ~1
+        row = 1 if conventions.get_profile(s.options.profile).texture_lod == "softpipe" else 0   # du/dx's row
         at = [interpolate(pixel_barycentrics(s.rasterized, t, x0 + dx, y0 + dy), s.world.uvs, faces)
-              for dx, dy in ((0, 0), (1, 0), (0, 1))]
+              for dx, dy in ((0, row), (1, row), (0, 1 - row))]
         ddx[sel], ddy[sel] = at[1] - at[0], at[2] - at[0]
     return which, uv, ddx, ddy
 
@@ -294,8 +298,10 @@ def resolve_ssaa(frame: Frame, k: int) -> Frame:
     pick = (slice(None), k // 2, slice(None), k // 2)
     ambiguous = None if frame.ambiguous is None else blocks(frame.ambiguous).any(axis=(1, 3))
     lost = None if frame.lost is None else blocks(frame.lost).any(axis=(1, 3))
+    bound = None if frame.depth_bound is None else np.ascontiguousarray(blocks(frame.depth_bound)[pick])
     return Frame(color=color, depth=np.ascontiguousarray(blocks(frame.depth)[pick]),
-                 triangle_id=np.ascontiguousarray(blocks(frame.triangle_id)[pick]), ambiguous=ambiguous, lost=lost)
+                 triangle_id=np.ascontiguousarray(blocks(frame.triangle_id)[pick]), ambiguous=ambiguous, lost=lost,
+                 depth_bound=bound)
 
 
 def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
@@ -313,9 +319,10 @@ def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
         color[ids >= 0] = to_unorm8(shade(Surface(scene, options, r, ids)))
     depth = (r.zbuffer.depth / conventions.DEPTH_MAX).astype(np.float32)
     lost = r.covered & (ids < 0)    # fragments here, none stored: all at the cleared depth
+    bound = r.visible_depth_bound()
     return Frame(color=to_image(color, options), depth=to_image(depth, options),
                  triangle_id=to_image(ids.astype(np.int32), options), ambiguous=to_image(r.ambiguous, options),
-                 lost=to_image(lost, options))
+                 lost=to_image(lost, options), depth_bound=None if bound is None else to_image(bound, options))
 
 
 def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.ndarray:
@@ -323,9 +330,11 @@ def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.nda
     the top. A closed or shared-edge mesh, drawn with the fill rule, covers each pixel
     of its interior exactly once per layer."""
     options = options or RenderOptions()
+    profile = conventions.get_profile(options.profile)
     geometry = vertex_stage(scene, options)
-    tris = raster.setup_triangles(geometry.window, options.cull_back_faces)
+    tris = raster.setup_triangles(geometry.window, options.cull_back_faces, profile, geometry.exact)
     counts = np.zeros(options.width * options.height, np.int64)
-    for frags in raster.fragment_batches(tris, options.width, options.height, options.traversal, band=0):
+    for frags in raster.fragment_batches(tris, options.width, options.height, options.traversal, band=0,
+                                         coverage=profile.coverage):
         counts += np.bincount(frags.j * options.width + frags.i, minlength=len(counts))
     return to_image(counts.astype(np.int32), options)

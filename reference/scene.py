@@ -569,7 +569,9 @@ class RenderOptions:
     back-face culling (off, as in GL); the reference's triangle traversal; the
     conventions profile the reference follows; ssaa = k renders k×k samples per pixel
     and averages them (`render.resolve_ssaa`, the same code on both sides); msaa = n
-    asks the GPU for n-sample multisampling instead (GPU only: compare it with SSAA).
+    asks the GPU for n-sample multisampling instead (GPU only: compare it with SSAA);
+    depth_convention, a name in conventions.DEPTH_CONVENTIONS: "standard" (GL's: near at
+    window depth 0, GL_LESS) or "reversed" (near at 1, far at 0, GL_GREATER, clear to 0).
 
     shadows: shadow maps for every light (Phong shading), shadow_resolution² texels per
     map (six maps for a point light); shadow_filter "hard" (one comparison), "pcf2x2"
@@ -592,6 +594,7 @@ class RenderOptions:
     profile: str = conventions.DEFAULT_PROFILE
     ssaa: int = 1
     msaa: int = 0
+    depth_convention: str = conventions.DEPTH_CONVENTION
     shadows: bool = False
     shadow_resolution: int = 1024
     shadow_filter: str = "hard"
@@ -612,6 +615,7 @@ class RenderOptions:
             raise ValueError(f"RenderOptions.color_space must be one of {COLOR_SPACES}, got {self.color_space!r}")
         TRAVERSALS.check(self.traversal, "RenderOptions.traversal")
         conventions.get_profile(self.profile)
+        conventions.DEPTH_CONVENTIONS.check(self.depth_convention, "RenderOptions.depth_convention")
         if not isinstance(self.ssaa, (int, np.integer)) or isinstance(self.ssaa, bool) or not 1 <= self.ssaa <= 8:
             raise ValueError(f"RenderOptions.ssaa must be an integer in 1..8, got {self.ssaa!r}")
         samples = self.width * self.height * self.ssaa ** 2
@@ -659,7 +663,9 @@ class Frame:
     visibility a legal difference in rounding could change; lost (H, W) bool, on
     reference frames only: pixels that fragments covered but none was stored, since all
     were at the largest depth, 2²⁴ − 1, the cleared value, which GL_LESS never passes (the
-    geometry is too far for the near plane, or on the far plane).
+    geometry is too far for the near plane, or on the far plane); depth_bound (H, W) int64,
+    on reference frames of profiles with a derived depth bound only: the depth difference
+    (24-bit units) `compare` allows at each pixel (compare.derived_depth_bound).
     """
 
     color: np.ndarray
@@ -667,6 +673,7 @@ class Frame:
     triangle_id: np.ndarray
     ambiguous: np.ndarray | None = None
     lost: np.ndarray | None = None
+    depth_bound: np.ndarray | None = None
 
     @property
     def depth_units(self) -> np.ndarray:

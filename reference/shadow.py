@@ -74,12 +74,15 @@ def light_cameras(light, scene: Scene) -> list:
 class ShadowMap:
     """A light's shadow buffer: depth (F, R, R) as stored 24-bit integers, row 0 at the
     bottom (GL's texel order); matrices (F, 4, 4) float32 projection·view of each face;
-    ambiguous (F, R, R) where the rasterizer marks the depth ambiguous."""
+    ambiguous (F, R, R) where the rasterizer marks the depth ambiguous; depth_bound
+    (F, R, R) the depth difference a driver may show at each texel (one unit, or the
+    derived bound under a profile that uses it: compare.derived_depth_bound)."""
 
     depth: np.ndarray
     matrices: np.ndarray
     ambiguous: np.ndarray
     point: bool
+    depth_bound: np.ndarray
 
     @property
     def resolution(self) -> int:
@@ -95,14 +98,17 @@ def shadow_options(options: RenderOptions) -> RenderOptions:
 def render_shadow_map(scene: Scene, light, options: RenderOptions) -> ShadowMap:
     """Render the depth buffer of every face of `light`'s map with the reference rasterizer."""
     R = options.shadow_resolution
-    depths, matrices, ambiguous = [], [], []
+    depths, matrices, ambiguous, bounds = [], [], [], []
     for camera in light_cameras(light, scene):
         face = Scene(meshes=scene.meshes, camera=camera)
         r = rasterize_scene(face, shadow_options(options))
         depths.append(r.zbuffer.depth.reshape(R, R))
         ambiguous.append(r.ambiguous.reshape(R, R))
+        bound = r.visible_depth_bound()
+        bounds.append(np.ones((R, R), np.int64) if bound is None else bound.reshape(R, R))
         matrices.append((camera.projection @ camera.view).astype(np.float32))
-    return ShadowMap(np.stack(depths), np.stack(matrices), np.stack(ambiguous), isinstance(light, PointLight))
+    return ShadowMap(np.stack(depths), np.stack(matrices), np.stack(ambiguous), isinstance(light, PointLight),
+                     np.stack(bounds))
 
 
 def cube_face(d: np.ndarray) -> np.ndarray:

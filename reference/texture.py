@@ -211,14 +211,41 @@ def fast_log2(x: np.ndarray) -> np.ndarray:
     return (e - 1) + (2 * m - 1)
 
 
+LOG2_TABLE_BITS = 8
+"""Mesa's util_fast_log2 (softpipe's λ) looks log2 of the mantissa up in a table of
+2^bits + 1 entries, log2(1 + i/2^bits), at the nearest entry: 8 bits in Mesa's current
+source, 16 in older ones; the two give the same pixels on every scene measured here."""
+
+
+def table_log2(x: np.ndarray, bits: int = LOG2_TABLE_BITS) -> np.ndarray:
+    """util_fast_log2: the float32 exponent of x plus log2 of its mantissa rounded to the
+    nearest of 2^bits steps (float32 table values)."""
+    x = np.asarray(x, dtype=np.float32)
+    raw = x.view(np.int32)
+    exponent = ((raw & 0x7F800000) >> 23) - 127
+    index = ((raw & 0x007FFFFF) + (1 << (22 - bits))) >> (23 - bits)
+    table = np.log2(1.0 + np.arange((1 << bits) + 1) / (1 << bits)).astype(np.float32)
+    return np.where(x > 0, exponent.astype(np.float32) + table[index], -np.inf).astype(np.float32)
+
+
 def level_of_detail(texture: Texture, dudx, dvdx, dudy, dvdy, method: str = "exact") -> np.ndarray:
     """λ = log2 ρ + bias, clamped to [min_lod, max_lod], with ρ the larger of the
     footprint's two side lengths in texels: ρ = max(|(du, dv)/dx|, |(du, dv)/dy|).
-    method "exact": λ = ½·log2 ρ²; "fast_log2": ½·fast_log2(ρ²), as llvmpipe computes it."""
+    method "exact": λ = ½·log2 ρ²; "fast_log2": ½·fast_log2(ρ²), as llvmpipe computes it;
+    "softpipe": the approximation the specification allows, ρ = max(m_u, m_v) with
+    m_u = max(|du/dx|, |du/dy|)·W, m_v = max(|dv/dx|, |dv/dy|)·H in float32, and
+    λ = table_log2(ρ), as softpipe computes it (from derivatives taken on the quad's
+    upper row: render.texture_lookups)."""
     w, h = texture.size
-    rho2 = np.maximum((dudx * w) ** 2 + (dvdx * h) ** 2, (dudy * w) ** 2 + (dvdy * h) ** 2)
     with np.errstate(divide="ignore"):
-        lam = 0.5 * (np.log2(rho2) if method == "exact" else fast_log2(rho2)) + texture.lod_bias
+        if method == "softpipe":
+            f = np.float32
+            m_u = np.maximum(np.abs(dudx).astype(f), np.abs(dudy).astype(f)) * f(w)
+            m_v = np.maximum(np.abs(dvdx).astype(f), np.abs(dvdy).astype(f)) * f(h)
+            lam = table_log2(np.maximum(m_u, m_v)).astype(np.float64) + texture.lod_bias
+        else:
+            rho2 = np.maximum((dudx * w) ** 2 + (dvdx * h) ** 2, (dudy * w) ** 2 + (dvdy * h) ** 2)
+            lam = 0.5 * (np.log2(rho2) if method == "exact" else fast_log2(rho2)) + texture.lod_bias
     return np.clip(lam, texture.min_lod, texture.max_lod)
 
 

@@ -20,7 +20,9 @@ def renderer():
     from shaderlab import gl
 
     r = gl.Renderer(backend=os.environ.get("SHADERLAB_BACKEND") or None)
-    print(f"\n{r.info.describe()}\nconventions profile: {r.profile}")
+    print(f"\n{r.info.describe()}\nconventions profile: {r.profile.name}")
+    for result in r.probes:
+        print(f"probe {result.line()}")
     yield r
     r.release()
 

@@ -20,7 +20,7 @@ def test_doctor_info(renderer):
     assert renderer.info.subpixel_bits == 8
     if "llvmpipe" in renderer.info.renderer:
         assert renderer.info.software and "software renderer" in text
-        assert renderer.profile == "llvmpipe"
+        assert renderer.profile.name == "llvmpipe"
 
 
 def test_osmesa_renders_the_same_frame_as_egl(renderer):

@@ -3,7 +3,9 @@
 // starts at texel shadow_tile[face].
 //
 // Defines: SHADOW_FILTER, registry.SHADOW_FILTERS' code: 0 hard, 1 pcf2x2 (comparison
-// sampler, linear), 2 pcf (N x N).
+// sampler, linear), 2 pcf (N x N); 3 is pcf2x2 weighted here, for drivers whose comparison
+// sampler compares the filtered depth instead of filtering the comparisons (softpipe:
+// gl/probes.py).
 // Uniforms (set by gl/passes.py):
 //   sampler2D / sampler2DShadow shadow_atlas
 //   int   shadow_face_first[MAX_LIGHTS]     first face of light k, -1 when it has no map
@@ -55,6 +57,22 @@ float texel_lit(int face, int i, int j, float reference_depth) {
 }
 #endif
 
+#if SHADOW_FILTER == 3
+// The four texels around (x - 1/2, y - 1/2) (kept inside the face), each compared, the
+// results weighted bilinearly: what a comparison sampler with linear filtering returns.
+// twin of shadow.pcf2x2_visibility
+float pcf2x2_visibility(int face, vec2 xy, float reference_depth) {
+    float R = float(shadow_resolution);
+    vec2 cell = clamp(xy, vec2(0.5), vec2(R - 0.5)) - 0.5;
+    vec2 base = floor(cell);
+    vec2 w = cell - base;
+    int i = int(base.x), j = int(base.y);
+    float bottom = mix(texel_lit(face, i, j, reference_depth), texel_lit(face, i + 1, j, reference_depth), w.x);
+    float top = mix(texel_lit(face, i, j + 1, reference_depth), texel_lit(face, i + 1, j + 1, reference_depth), w.x);
+    return mix(bottom, top, w.y);
+}
+#endif
+
 // How much of light k reaches point p (normal n, unit vector l towards the light).
 // twin of shadow.light_visibility
 float light_visibility(int k, vec3 p, vec3 n, vec3 l) {
@@ -87,6 +105,8 @@ float light_visibility(int k, vec3 p, vec3 n, vec3 l) {
         }
     }
     return lit / float(shadow_pcf_size * shadow_pcf_size);
+#elif SHADOW_FILTER == 3
+    return pcf2x2_visibility(face, xy, reference_depth);
 #else
     vec2 inside = clamp(xy, vec2(0.5), vec2(R - 0.5));   // keep the 2x2 footprint in the face
     vec2 uv = (vec2(shadow_tile[face]) + inside) / vec2(textureSize(shadow_atlas, 0));

@@ -1,10 +1,12 @@
 // Texture sampling. Twin of reference/texture.py (each function names its twin). Hardware
 // samplers do nearest, bilinear, nearest-mipmap and trilinear filtering with the state
 // gl/resources.py sets (registry.TEXTURE_FILTERS); bicubic (Catmull-Rom) is done here with
-// texelFetch, since GL has none.
+// texelFetch, since GL has none; so is trilinear on drivers whose sampler fetches wrong
+// texels (softpipe: gl/probes.py), with the sampler's own level of detail.
 //
 // Defines (chosen per material by gl/passes.py, so that untextured draws pay nothing):
-//   COLOR_TEXTURE, NORMAL_MAP   1: the sampler's own filter, 2: bicubic here (level 0)
+//   COLOR_TEXTURE, NORMAL_MAP   1: the sampler's own filter, 2: bicubic here (level 0),
+//                               3: trilinear here (needs GL_ARB_texture_query_lod)
 // Uniforms, for NAME in color (unit 0), normal (unit 1), when the define is set:
 //   sampler2D NAME_texture
 //   int       NAME_texture_wrap     0 repeat, 1 mirror, 2 clamp (for the bicubic taps)
@@ -63,6 +65,43 @@ vec4 sample_bicubic(sampler2D s, vec2 uv, int wrap) {
     return result;
 }
 
+#if COLOR_TEXTURE == 3 || NORMAL_MAP == 3
+// The four texels around (u*W - 1/2, v*H - 1/2) of one level, two lerps along s, one along t.
+// twin of texture.sample_bilinear
+vec4 sample_bilinear(sampler2D s, vec2 uv, int level, int wrap) {
+    ivec2 size = textureSize(s, level);
+    vec2 xy = uv * vec2(size) - 0.5;
+    vec2 base = floor(xy);
+    vec2 w = xy - base;
+    int i0 = wrap_index(int(base.x), size.x, wrap), i1 = wrap_index(int(base.x) + 1, size.x, wrap);
+    int j0 = wrap_index(int(base.y), size.y, wrap), j1 = wrap_index(int(base.y) + 1, size.y, wrap);
+    vec4 bottom = mix(texelFetch(s, ivec2(i0, j0), level), texelFetch(s, ivec2(i1, j0), level), w.x);
+    vec4 top = mix(texelFetch(s, ivec2(i0, j1), level), texelFetch(s, ivec2(i1, j1), level), w.x);
+    return mix(bottom, top, w.y);
+}
+
+// GL_LINEAR_MIPMAP_LINEAR with the sampler's own clamped level of detail (textureQueryLOD):
+// level 0 when it is <= 0, else levels floor(lod) and the next (the last one alone at the
+// end of the chain), blended by fract(lod).
+// twin of texture.filter_trilinear
+vec4 filter_trilinear(sampler2D s, vec2 uv, int wrap) {
+    float lod = textureQueryLOD(s, uv).x;
+    ivec2 size = textureSize(s, 0);
+    int last = 0;                       // the chain goes down to 1x1 (texture.mip_chain)
+    while ((max(size.x, size.y) >> last) > 1) {
+        ++last;
+    }
+    if (lod <= 0.0) {
+        return sample_bilinear(s, uv, 0, wrap);
+    }
+    int level = int(lod);
+    if (level >= last) {
+        return sample_bilinear(s, uv, last, wrap);
+    }
+    return mix(sample_bilinear(s, uv, level, wrap), sample_bilinear(s, uv, level + 1, wrap), fract(lod));
+}
+#endif
+
 // The material's colour texel at uv (white without a colour texture).
 // no twin: the reference samples every pixel's texel at once (render.sample_textures)
 vec4 sample_color_texture(vec2 uv) {
@@ -70,6 +109,8 @@ vec4 sample_color_texture(vec2 uv) {
     return vec4(1.0);
 #elif COLOR_TEXTURE == 2
     return sample_bicubic(color_texture, uv, color_texture_wrap);
+#elif COLOR_TEXTURE == 3
+    return filter_trilinear(color_texture, uv, color_texture_wrap);
 #else
     return texture(color_texture, uv);
 #endif
@@ -81,6 +122,8 @@ vec4 sample_color_texture(vec2 uv) {
 vec4 sample_normal_texture(vec2 uv) {
 #if NORMAL_MAP == 2
     return sample_bicubic(normal_texture, uv, normal_texture_wrap);
+#elif NORMAL_MAP == 3
+    return filter_trilinear(normal_texture, uv, normal_texture_wrap);
 #else
     return texture(normal_texture, uv);
 #endif

@@ -24,7 +24,7 @@ def test_random_triangles_ids_equal_at_every_pixel(renderer, options):
     """Stage 1, ids at every pixel (ambiguous ones included); stage 2, depth where both
     drew: on llvmpipe with its profile both are exact, clipped triangles included."""
     stats, failures = {}, []
-    exact_depth = renderer.profile == "llvmpipe"
+    exact_depth = renderer.profile.name == "llvmpipe"
     for k, (family, camera, p) in enumerate(families()):
         scene = Scene(meshes=(Mesh(positions=p, faces=[[0, 1, 2]]),), camera=camera)
         gpu, ref = renderer.render(scene, options), reference.render(scene, options)
