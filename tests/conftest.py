@@ -27,12 +27,37 @@ def renderer():
     r.release()
 
 
-def assert_parity(gpu, ref, name: str, depth_tolerance: int = 1, color_tolerance: int = 0):
+@pytest.fixture(scope="session", params=["driver", "exact"])
+def profile(request, renderer):
+    """The conventions profile a parity test compares against: the one the driver matches,
+    then `exact` (the specification's arithmetic, with the derived depth bound), each taken
+    from the live context (Renderer.profile_named)."""
+    if request.param == "exact" and renderer.profile.name == "exact":
+        pytest.skip(f"{renderer.info.renderer} has no profile of its own: its 'driver' run is the exact one")
+    return renderer.profile if request.param == "driver" else renderer.profile_named("exact")
+
+
+def assert_parity(gpu, ref, name: str, claim=None, depth_tolerance: int | None = None, color_tolerance: int = 0):
     """Compare stage by stage through shaderlab's pytest plugin: a failure names the first
     stage that differs, and its images (GPU, reference, amplified diff, ambiguity overlay)
     go into the plugin's report ([tool.shaderlab] report in pyproject.toml), which a
-    failing CI run uploads. Every comparison, passing too, is in its summary.json."""
+    failing CI run uploads. Every comparison, passing too, is in its summary.json. With a
+    parity.claims.Claim, colour is compared within its bound and its other figures are
+    asserted too; depth within one unit, or the derived bound under exact. Prints what was
+    measured (the claims and the README come from these lines)."""
     from shaderlab.gl.pytest_plugin import assert_frames_match
 
-    return assert_frames_match(gpu, ref, name=name, depth_tolerance=depth_tolerance,
-                               color_tolerance=color_tolerance)
+    if claim is not None:
+        color_tolerance = claim.color
+    report = assert_frames_match(gpu, ref, name=name, depth_tolerance=depth_tolerance,
+                                 color_tolerance=color_tolerance)
+    print(f"measured {name}: colour max {report.color_max_diff}, {100 * report.color_exact_fraction:.3f}% equal, "
+          f"ambiguous {100 * report.ambiguous_fraction:.3f}%, depth max {report.depth_max_diff} "
+          f"(bound {'derived, up to ' if report.depth_tolerance_derived else ''}{report.depth_tolerance}), "
+          f"ids {report.id_mismatch + report.coverage_mismatch} outside / "
+          f"{report.id_mismatch_ambiguous + report.coverage_mismatch_ambiguous} inside ambiguous")
+    if claim is not None:
+        from .parity.claims import check
+
+        check(report, claim, name)
+    return report

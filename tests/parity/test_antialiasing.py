@@ -17,9 +17,9 @@ from .test_texture_parity import BOUND, IMAGE, plane_scene
 
 @pytest.mark.parametrize("k", [2, 4])
 @pytest.mark.parametrize("mode", ["unlit", "phong"])
-def test_ssaa_passes_the_bound_of_the_mode(renderer, k, mode):
+def test_ssaa_passes_the_bound_of_the_mode(renderer, profile, k, mode):
     scene, options = scenefile.demo_scene(160 / 100)
-    options = options.with_(width=160, height=100, shading=mode, ssaa=k, profile=renderer.profile)
+    options = options.with_(width=160, height=100, shading=mode, ssaa=k, profile=profile)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     assert gpu.color.shape == (100, 160, 4)
     report = assert_parity(gpu, ref, f"ssaa{k}_{mode}", color_tolerance=color_bound(scene, options))
@@ -27,9 +27,9 @@ def test_ssaa_passes_the_bound_of_the_mode(renderer, k, mode):
 
 
 @pytest.mark.parametrize("k", [2, 4])
-def test_ssaa_with_trilinear_texture(renderer, k):
+def test_ssaa_with_trilinear_texture(renderer, profile, k):
     scene = plane_scene(Texture(image=IMAGE, filter="trilinear"))
-    options = RenderOptions(width=128, height=96, shading="unlit", ssaa=k, profile=renderer.profile)
+    options = RenderOptions(width=128, height=96, shading="unlit", ssaa=k, profile=profile)
     report = assert_parity(renderer.render(scene, options), reference.render(scene, options),
                            f"ssaa{k}_trilinear", color_tolerance=BOUND["trilinear"])
     print(f"ssaa {k} trilinear: max colour diff {report.color_max_diff}")
@@ -48,11 +48,11 @@ def test_resolve_averages_blocks_and_keeps_the_centre_sample():
     assert out.ambiguous.tolist() == [[True, False], [False, True]]
 
 
-def test_msaa_is_reported_against_ssaa(renderer):
+def test_msaa_is_reported_against_ssaa(renderer, profile):
     if renderer.info.max_samples < 4:
         pytest.skip(f"{renderer.info.renderer} offers {renderer.info.max_samples} samples")
     scene, options = scenefile.demo_scene(160 / 100)
-    options = options.with_(width=160, height=100, profile=renderer.profile)
+    options = options.with_(width=160, height=100, profile=profile)
     msaa = renderer.render(scene, options.with_(msaa=4))
     ssaa = renderer.render(scene, options.with_(ssaa=2))
     plain = renderer.render(scene, options)

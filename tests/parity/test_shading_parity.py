@@ -1,6 +1,7 @@
-"""Shading parity per mode: ids and depth exact (the raster core), then colour within the
-mode's bound outside ambiguous pixels: unlit 0, flat and Gouraud 1, Phong 2 (unorm8 units).
-Parametrised over every registered shading mode (registry.SHADING_MODES)."""
+"""Shading parity per mode: ids and depth (the raster core), then colour outside ambiguous
+pixels, each test asserting the figures measured for its mode, per profile (CLAIMS).
+Parametrised over every registered shading mode (registry.SHADING_MODES); a mode without
+figures of its own is held to the Phong mode's."""
 
 import numpy as np
 import pytest
@@ -13,7 +14,7 @@ from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, 
 from shaderlab.reference.registry import SHADING_MODES
 
 from ..conftest import assert_parity
-
+from .claims import Claim, claim_for
 
 
 def _scenes():
@@ -44,26 +45,55 @@ def _scenes():
 
 SCENES = dict(_scenes())
 
+MATCHED, EXACT_LLVMPIPE, EXACT = 0.5, 0.5, 4.0
+"""The ambiguous share (%) of these scenes: measured at most 0.45% with the driver's own
+profile or under exact on llvmpipe; 3.8% under exact on softpipe, whose 4 reported
+subpixel bits widen the edge band."""
+
+
+def _claims(color: int, equal: float) -> dict:
+    return {"llvmpipe": Claim(color, equal, MATCHED), "softpipe": Claim(color, equal, MATCHED),
+            "exact/llvmpipe": Claim(color, equal, EXACT_LLVMPIPE, depth=None),
+            "exact": Claim(color, equal, EXACT, depth=None)}
+
+
+CLAIMS = {
+    "unlit": _claims(0, 100.0),      # measured: every pixel equal, on every scene, driver and profile
+    "flat": _claims(0, 100.0),       # the same: lit once per triangle in float32 on both sides, equal
+    "gouraud": _claims(1, 99.99),    # max 1, at least 99.994% of the pixels equal
+    "phong": _claims(1, 99.99),      # max 1, at least 99.991% equal (the policy's bound is 2)
+}
+"""Per mode, the worst over the four scenes at 200×160, on llvmpipe (EGL, OSMesa) and
+softpipe, with their own profiles and with exact; ids and depth as in the raster tests
+(bit-equal with the driver's profile, within the derived bound under exact)."""
+
+
+def claims_of(mode: str) -> dict:
+    return CLAIMS.get(mode, CLAIMS["phong"])
+
 
 @pytest.mark.parametrize("mode", SHADING_MODES.names())
 @pytest.mark.parametrize("name", list(SCENES))
-def test_shading_parity(renderer, name, mode):
-    options = RenderOptions(width=200, height=160, shading=mode, profile=renderer.profile)
+def test_shading_parity(renderer, profile, name, mode):
+    options = RenderOptions(width=200, height=160, shading=mode, profile=profile)
     scene = SCENES[name]
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
-    report = assert_parity(gpu, ref, f"shading_{name}_{mode}", color_tolerance=SHADING_MODES[mode].color_bound)
-    print(f"{name:>12} {mode:>8}: max colour diff {report.color_max_diff}, "
-          f"{100 * report.color_exact_fraction:.3f}% exactly equal, ambiguous {report.ambiguous_fraction:.3%}")
+    assert_parity(gpu, ref, f"shading_{name}_{mode}_{profile.name}", claim_for(claims_of(mode), renderer, profile))
+
+
+VARIANTS = {"blinn-phong": _claims(1, 99.98), "srgb": _claims(1, 99.99)}
+"""Measured, Gouraud and Phong on the bunny: max 1 for both; at least 99.988% equal with
+Blinn-Phong (Phong on llvmpipe), 99.996% with sRGB output."""
 
 
 @pytest.mark.parametrize("variant", [{"specular": "blinn-phong"}, {"color_space": "srgb"}])
-def test_specular_model_and_srgb_parity(renderer, variant):
+def test_specular_model_and_srgb_parity(renderer, profile, variant):
     scene = SCENES["bunny"]
+    (value,) = variant.values()
     for mode in ("gouraud", "phong"):
-        options = RenderOptions(width=160, height=160, shading=mode, profile=renderer.profile, **variant)
+        options = RenderOptions(width=160, height=160, shading=mode, profile=profile, **variant)
         gpu, ref = renderer.render(scene, options), reference.render(scene, options)
-        report = assert_parity(gpu, ref, f"shading_{mode}_{'_'.join(variant.values())}", color_tolerance=SHADING_MODES[mode].color_bound)
-        print(f"{mode} {variant}: max colour diff {report.color_max_diff}, {100 * report.color_exact_fraction:.3f}% equal")
+        assert_parity(gpu, ref, f"shading_{mode}_{value}_{profile.name}", claim_for(VARIANTS[value], renderer, profile))
 
 
 def test_flat_one_colour_per_triangle_on_the_gpu(renderer):

@@ -1,6 +1,8 @@
 """Shadow parity, stage by stage: the shadow buffers themselves (24-bit, every texel outside
 ambiguous ones), then the in-shadow mask of hard shadows, then colour with PCF."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -32,14 +34,14 @@ def bunny_on_plane(light):
                  camera=Camera.look_at(eye=(0.3, 1.4, 2.6), target=(0, 0.3, 0), aspect=1.5))
 
 
-def options_for(renderer, **changes):
+def options_for(profile, **changes):
     return RenderOptions(width=240, height=160, shading="phong", shadows=True, shadow_resolution=512,
-                         profile=renderer.profile, **changes)
+                         profile=profile, **changes)
 
 
 @pytest.mark.parametrize("kind", list(LIGHTS))
-def test_shadow_buffers_equal(renderer, kind):
-    scene, options = bunny_on_plane(LIGHTS[kind]), options_for(renderer)
+def test_shadow_buffers_equal(renderer, profile, kind):
+    scene, options = bunny_on_plane(LIGHTS[kind]), options_for(profile)
     gpu = renderer.shadow_maps(scene, options)[0]
     ref = shadow.render_shadow_map(scene, LIGHTS[kind], options)
     assert gpu.shape == ref.depth.shape == ((6 if kind == "point" else 1), 512, 512)
@@ -55,9 +57,9 @@ def _shadow_mask(frame_with, frame_without):
 
 
 @pytest.mark.parametrize("kind", list(LIGHTS))
-def test_hard_shadow_masks_agree_and_differ_only_at_boundaries(renderer, kind):
+def test_hard_shadow_masks_agree_and_differ_only_at_boundaries(renderer, profile, kind):
     light = LIGHTS[kind]
-    scene, options = bunny_on_plane(light), options_for(renderer)
+    scene, options = bunny_on_plane(light), options_for(profile)
     unshadowed = options.with_(shadows=False)
     gpu = _shadow_mask(renderer.render(scene, options), renderer.render(scene, unshadowed))
     ref = _shadow_mask(reference.render(scene, options), reference.render(scene, unshadowed))
@@ -80,9 +82,9 @@ def test_hard_shadow_masks_agree_and_differ_only_at_boundaries(renderer, kind):
 
 @pytest.mark.parametrize("filter", [f for f in SHADOW_FILTERS if f != "hard"])
 @pytest.mark.parametrize("kind", list(LIGHTS))
-def test_pcf_colour_within_the_phong_bound_away_from_near_equal_comparisons(renderer, kind, filter):
+def test_pcf_colour_within_the_phong_bound_away_from_near_equal_comparisons(renderer, profile, kind, filter):
     light = LIGHTS[kind]
-    scene, options = bunny_on_plane(light), options_for(renderer, shadow_filter=filter)
+    scene, options = bunny_on_plane(light), options_for(profile, shadow_filter=filter)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     position, normal = surface_points(scene, options)
     hit = ~np.isnan(position[..., 0])
@@ -90,7 +92,7 @@ def test_pcf_colour_within_the_phong_bound_away_from_near_equal_comparisons(rend
     smap = shadow.render_shadow_map(scene, light, options)
     close = np.zeros(hit.shape, bool)
     close[hit] = shadow.comparison_margin(smap, light, position[hit], normal[hit], l, options) < MARGIN
-    excused = ref.__class__(ref.color, ref.depth, ref.triangle_id, ref.ambiguous | close)
+    excused = dataclasses.replace(ref, ambiguous=ref.ambiguous | close)
     report = assert_parity(gpu, excused, f"shadow_{kind}_{filter}", color_tolerance=SHADING_MODES["phong"].color_bound)
     worst = np.abs(gpu.color.astype(int) - ref.color.astype(int)).max()
     print(f"{kind} {filter}: max colour diff {report.color_max_diff} outside {int(close.sum())} pixels with a "

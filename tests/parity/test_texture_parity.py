@@ -3,6 +3,8 @@ nearest exactly equal outside ambiguous pixels and texel boundaries, bilinear an
 within 2, nearest-mipmap exact outside texel and mip-level boundaries, trilinear within 4
 (unorm8 units), against the profile the driver matches."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -67,15 +69,15 @@ def boundary_mask(scene, options, texture):
 
 @pytest.mark.parametrize("filter", TEXTURE_FILTERS.names())
 @pytest.mark.parametrize("scene_name", ["plane", "bunny"])
-def test_filter_parity(renderer, scene_name, filter):
+def test_filter_parity(renderer, profile, scene_name, filter):
     texture = Texture(image=IMAGE, filter=filter, wrap="repeat")
     scene = (plane_scene if scene_name == "plane" else bunny_scene)(texture)
-    options = RenderOptions(width=256, height=192, shading="unlit", profile=renderer.profile)
+    options = RenderOptions(width=256, height=192, shading="unlit", profile=profile)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     bound = BOUND[filter]
     if bound == 0:   # exact outside texel boundaries: fold those into the ambiguous mask
         excused = boundary_mask(scene, options, texture)
-        ref = ref.__class__(ref.color, ref.depth, ref.triangle_id, ref.ambiguous | excused)
+        ref = dataclasses.replace(ref, ambiguous=ref.ambiguous | excused)
     report = assert_parity(gpu, ref, f"texture_{scene_name}_{filter}", color_tolerance=bound)
     print(f"{scene_name:>6} {filter:>14}: max colour diff {report.color_max_diff} (bound {bound}), "
           f"{100 * report.color_exact_fraction:.3f}% exactly equal, excused {report.ambiguous_fraction:.3%}")
@@ -83,16 +85,16 @@ def test_filter_parity(renderer, scene_name, filter):
 
 @pytest.mark.parametrize("wrap", WRAP_MODES.names())
 @pytest.mark.parametrize("filter", ["nearest", "bilinear", "bicubic"])
-def test_wrap_modes(renderer, wrap, filter):
+def test_wrap_modes(renderer, profile, wrap, filter):
     texture = Texture(image=IMAGE[::4, ::4], filter=filter, wrap=wrap)   # 64x64
     p = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float) * 0.9
     uv = np.array([[-1.3, -0.7], [2.2, -0.7], [2.2, 1.6], [-1.3, 1.6]])
     scene = Scene(meshes=(Mesh(positions=p, faces=[[0, 1, 2], [0, 2, 3]], uvs=uv,
                                material=Material(color=(1, 1, 1), texture=texture)),))
-    options = RenderOptions(width=160, height=160, shading="unlit", profile=renderer.profile)
+    options = RenderOptions(width=160, height=160, shading="unlit", profile=profile)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     if BOUND[filter] == 0:
-        ref = ref.__class__(ref.color, ref.depth, ref.triangle_id, ref.ambiguous | boundary_mask(scene, options, texture))
+        ref = dataclasses.replace(ref, ambiguous=ref.ambiguous | boundary_mask(scene, options, texture))
     assert_parity(gpu, ref, f"wrap_{wrap}_{filter}", color_tolerance=BOUND[filter])
 
 
@@ -110,11 +112,11 @@ def test_mip_pyramid_read_back_from_the_gpu(renderer, size):
     print(f"{size}: {len(levels)} levels equal; storage overhead {tx.storage_overhead(levels):.4f}")
 
 
-def test_lod_bias_and_range(renderer):
+def test_lod_bias_and_range(renderer, profile):
     for change in ({"lod_bias": 1.5}, {"lod_bias": -0.75}, {"min_lod": 1.0, "max_lod": 2.5}):
         texture = Texture(image=IMAGE, filter="trilinear", **change)
         scene = plane_scene(texture)
-        options = RenderOptions(width=256, height=192, shading="unlit", profile=renderer.profile)
+        options = RenderOptions(width=256, height=192, shading="unlit", profile=profile)
         report = assert_parity(renderer.render(scene, options), reference.render(scene, options),
                                f"lod_{'_'.join(change)}", color_tolerance=BOUND["trilinear"])
         print(f"trilinear {change}: max colour diff {report.color_max_diff}")
@@ -130,7 +132,7 @@ def _bumps(size=128):
 
 
 @pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
-def test_textured_and_normal_mapped_shading(renderer, mode):
+def test_textured_and_normal_mapped_shading(renderer, profile, mode):
     from shaderlab.reference import shapes
 
     p, f = shapes.icosphere(4)
@@ -141,7 +143,7 @@ def test_textured_and_normal_mapped_shading(renderer, mode):
     scene = Scene(meshes=(mesh,), lights=(PointLight(position=(3, 2, 4)), DirectionalLight(direction=(-1, -0.2, -1),
                                                                                           intensity=0.4)),
                   camera=Camera.look_at(eye=(0.2, 0.5, 3.0), fov_y=45.0))
-    options = RenderOptions(width=192, height=192, shading=mode, profile=renderer.profile)
+    options = RenderOptions(width=192, height=192, shading=mode, profile=profile)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     bound = max(SHADING_MODES[mode].color_bound, BOUND["trilinear"])   # the looser of the shading's and the filter's
     report = assert_parity(gpu, ref, f"textured_{mode}", color_tolerance=bound)
@@ -149,7 +151,7 @@ def test_textured_and_normal_mapped_shading(renderer, mode):
           f"(bound {bound}), {100 * report.color_exact_fraction:.3f}% exactly equal")
 
 
-def test_normal_mapped_phong_passes_the_phong_bound(renderer):
+def test_normal_mapped_phong_passes_the_phong_bound(renderer, profile):
     from shaderlab.reference import shapes
 
     p, f = shapes.icosphere(4)
@@ -158,7 +160,7 @@ def test_normal_mapped_phong_passes_the_phong_bound(renderer):
                                   ks=0.5, shininess=32))
     scene = Scene(meshes=(mesh,), lights=(PointLight(position=(3, 2, 4)),),
                   camera=Camera.look_at(eye=(0.2, 0.5, 3.0), fov_y=45.0))
-    options = RenderOptions(width=192, height=192, shading="phong", profile=renderer.profile)
+    options = RenderOptions(width=192, height=192, shading="phong", profile=profile)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     flat = reference.render(Scene(meshes=(mesh.with_(material=Material(color=(0.8, 0.6, 0.4), ks=0.5,
                                                                        shininess=32)),),
