@@ -51,3 +51,9 @@ def check(report, claim: Claim, name: str):
     if claim.depth is not None and report.depth_max_diff > claim.depth:
         problems.append(f"depth max {report.depth_max_diff} > {claim.depth}")
     assert not problems, f"{name}: " + "; ".join(problems)
+
+
+def table(rows: dict) -> dict:
+    """{profile key: (color, equal, ambiguous)} -> {profile key: Claim}, depth bit-equal
+    (0) under a driver's own profile and within the derived bound under exact."""
+    return {key: Claim(c, e, a, depth=None if key.startswith("exact") else 0) for key, (c, e, a) in rows.items()}
