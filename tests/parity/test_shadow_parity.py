@@ -16,6 +16,7 @@ from shaderlab.reference.scene import (Camera, DirectionalLight, Material, Mesh,
                              SpotLight)
 
 from ..conftest import assert_parity
+from .claims import claim_for, table
 
 LIGHTS = {
     "directional": DirectionalLight(direction=(-0.5, -1.0, -0.3)),
@@ -23,6 +24,27 @@ LIGHTS = {
     "point": PointLight(position=(0.8, 1.4, 0.6)),
 }
 MARGIN = 1e-5   # window-depth units: a comparison this close may go either way in float32
+# (comparison_margin first takes off the depth difference a driver may show at the texel)
+
+SHADOW_AMBIGUOUS = {"llvmpipe": 0.1, "softpipe": 0.1, "exact": 0.8}
+"""% of shadow-map texels ambiguous: measured at most 0.085% with the driver's profile (and
+under exact on llvmpipe), 0.74% under exact on softpipe (its 4-bit edge band)."""
+MASK_AGREES = {"llvmpipe": 100.0, "softpipe": 100.0, "exact": 99.98}
+"""% of visible pixels where the hard in-shadow masks agree: every one with the driver's
+profile; under exact 99.990% on softpipe (2 of 20,491 pixels, in ambiguous pixels or at a
+shadow boundary), 100% on llvmpipe."""
+PCF = {
+    # (max colour difference, % equal, % ambiguous) outside the excused pixels, the worst of the three lights
+    "pcf": table({"llvmpipe": (1, 99.99, 1.25), "softpipe": (1, 99.99, 1.25), "exact/llvmpipe": (1, 99.99, 5.2),
+                  "exact": (11, 99.99, 8.0)}),
+    "pcf2x2": table({"llvmpipe": (1, 99.99, 0.35), "softpipe": (1, 99.99, 0.35), "exact/llvmpipe": (1, 99.99, 4.6),
+                     "exact": (9, 99.99, 6.0)}),
+}
+"""240×160 Phong, 512² maps. Under exact the stored depths differ from the driver's by up
+to the derived bound, so a lookup near a texel edge may compare against a neighbour on one
+side and not on the other: pixels within a texel of a shadow boundary are excused there
+(up to 4.6% of the pixels on llvmpipe, 7.9% on softpipe), and the rest differ by up to 11
+units on softpipe (a few pixels where one comparison of the footprint flipped)."""
 
 
 def bunny_on_plane(light):
@@ -45,10 +67,16 @@ def test_shadow_buffers_equal(renderer, profile, kind):
     gpu = renderer.shadow_maps(scene, options)[0]
     ref = shadow.render_shadow_map(scene, LIGHTS[kind], options)
     assert gpu.shape == ref.depth.shape == ((6 if kind == "point" else 1), 512, 512)
-    differ = gpu != ref.depth
-    assert not (differ & ~ref.ambiguous).any(), f"{int((differ & ~ref.ambiguous).sum())} texels differ"
-    print(f"{kind}: {gpu.size} texels, {int(differ.sum())} differ (all inside ambiguous), "
-          f"{int((ref.depth < 2**24 - 1).sum())} covered")
+    diff = np.abs(gpu - ref.depth)
+    # the driver's own profile: bit-equal outside ambiguous texels; exact: within the derived bound
+    allowed = 0 if profile.depth_bound == "one_unit" else ref.depth_bound
+    over = (diff > allowed) & ~ref.ambiguous
+    covered = int((ref.depth < 2**24 - 1).sum())
+    print(f"measured shadow buffer {kind} [{profile.name}]: {covered} texels covered, {int((diff > 0).sum())} differ "
+          f"(max {diff.max()}), {int(over.sum())} beyond the bound outside ambiguous; ambiguous "
+          f"{100 * ref.ambiguous.mean():.3f}%")
+    assert covered > 0.1 * gpu.size and not over.any()
+    assert 100 * ref.ambiguous.mean() <= SHADOW_AMBIGUOUS[profile.name if profile.name in SHADOW_AMBIGUOUS else "exact"]
 
 
 def _shadow_mask(frame_with, frame_without):
@@ -72,12 +100,14 @@ def test_hard_shadow_masks_agree_and_differ_only_at_boundaries(renderer, profile
     l, _ = shading.light_direction(shading.LightArrays.from_lights([light]), 0, p)
     smap = shadow.render_shadow_map(scene, light, options)
     near = shadow.near_shadow_boundary(smap, light, p, n, l, options)
-    print(f"{kind}: in-shadow mask agrees at {100 * agree:.3f}% of {int(visible.sum())} visible pixels "
-          f"({int(ref[visible].sum())} in shadow); {len(disagree)} disagree, all within a texel of a boundary: "
-          f"{bool(near.all())}")
+    close = shadow.comparison_margin(smap, light, p, n, l, options) < MARGIN
+    close |= reference.render(scene, options).ambiguous[tuple(disagree.T)]
+    print(f"measured hard shadow mask {kind} [{profile.name}]: agrees at {100 * agree:.3f}% of {int(visible.sum())} "
+          f"visible pixels ({int(ref[visible].sum())} in shadow); {len(disagree)} disagree, {int(near.sum())} within "
+          f"a texel of a boundary, {int((close & ~near).sum())} more within {MARGIN} of the threshold")
     assert ref[visible].sum() > 500
-    assert agree >= 0.999
-    assert near.all()
+    assert 100 * agree >= MASK_AGREES[profile.name if profile.name in MASK_AGREES else "exact"]
+    assert (near | close).all()
 
 
 @pytest.mark.parametrize("filter", [f for f in SHADOW_FILTERS if f != "hard"])
@@ -92,11 +122,12 @@ def test_pcf_colour_within_the_phong_bound_away_from_near_equal_comparisons(rend
     smap = shadow.render_shadow_map(scene, light, options)
     close = np.zeros(hit.shape, bool)
     close[hit] = shadow.comparison_margin(smap, light, position[hit], normal[hit], l, options) < MARGIN
+    if profile.depth_bound == "derived":   # its stored depths differ: so may the texel a lookup lands on
+        close[hit] |= shadow.near_shadow_boundary(smap, light, position[hit], normal[hit], l, options)
     excused = dataclasses.replace(ref, ambiguous=ref.ambiguous | close)
-    report = assert_parity(gpu, excused, f"shadow_{kind}_{filter}", color_tolerance=SHADING_MODES["phong"].color_bound)
-    worst = np.abs(gpu.color.astype(int) - ref.color.astype(int)).max()
-    print(f"{kind} {filter}: max colour diff {report.color_max_diff} outside {int(close.sum())} pixels with a "
-          f"comparison within {MARGIN} (max {worst} there); {100 * report.color_exact_fraction:.3f}% equal")
+    assert_parity(gpu, excused, f"shadow_{kind}_{filter}_{profile.name}", claim_for(PCF[filter], renderer, profile))
+    print(f"measured {kind} {filter} [{profile.name}]: {int(close.sum())} pixels with a comparison within "
+          f"{MARGIN} of its threshold excused")
 
 
 def _plane_and(occluder_positions, occluder_faces, light, resolution=256, **options):
