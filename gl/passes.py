@@ -93,14 +93,17 @@ def set_lighting(program: moderngl.Program, scene, options):
     _set(program, "srgb_output", int(options.color_space == "srgb"))
 
 
-SHADER_TRILINEAR = {"GL_ARB_texture_query_lod": "require"}
+SHADER_LINEAR = {"trilinear": 3, "bilinear": 4}
+"""The define values of the filters a shader does itself where the sampler is wrong."""
+SHADER_TRILINEAR_EXTENSION = {"GL_ARB_texture_query_lod": "require"}
 """The extension the shader's own trilinear filter needs (textureQueryLOD)."""
 
 
-def texture_defines(material, shader_trilinear: bool = False) -> dict:
+def texture_defines(material, shader_linear: bool = False) -> dict:
     """The program variant a material needs: COLOR_TEXTURE / NORMAL_MAP = 1 (the sampler's
-    filter), 2 (filtered in the shader: bicubic) or 3 (trilinear filtered in the shader,
-    where a probe found the driver's sampler wrong: shader_trilinear); absent without one.
+    filter), 2 (filtered in the shader: bicubic), or 3 and 4 (trilinear and bilinear filtered
+    in the shader, where a probe found the driver's sampler wrong: shader_linear); absent
+    without one.
     Defines, not uniforms: a shader branch on a uniform still costs llvmpipe the texture
     fetch (it halved the frame rate of untextured scenes)."""
     defines = {}
@@ -108,9 +111,10 @@ def texture_defines(material, shader_trilinear: bool = False) -> dict:
         if texture is not None:
             if TEXTURE_FILTERS[texture.filter].shader_filtered:
                 defines[name] = 2
-            elif shader_trilinear and texture.filter == "trilinear":
-                defines[name] = 3
-                defines.update(SHADER_TRILINEAR)
+            elif shader_linear and texture.filter in SHADER_LINEAR:
+                defines[name] = SHADER_LINEAR[texture.filter]
+                if texture.filter == "trilinear":
+                    defines.update(SHADER_TRILINEAR_EXTENSION)
             else:
                 defines[name] = 1
     return defines

@@ -216,23 +216,26 @@ def check_texture_levels(renderer) -> str | None:
     return None
 
 
-def check_trilinear(renderer) -> str | None:
-    """Trilinear filtering of a 256² repeat-wrapped texture at λ = ½ (min_lod = max_lod),
-    every pixel centre on a corner of the sampler's 2×2 footprint at u, v = (k + 1)/8, so
-    that footprints straddle texture tiles: within the trilinear bound of the reference.
-    softpipe's sampler returns texels from another tile there (up to 44 units off)."""
+def check_linear_filters(renderer) -> str | None:
+    """Bilinear, and trilinear at λ = ½ (min_lod = max_lod), of a 256² repeat-wrapped
+    texture, every pixel centre on a corner of the sampler's 2×2 footprint at
+    u, v = (k + 1)/8, so that footprints straddle the sampler's texture tiles: within the
+    filter's bound of the reference. softpipe's sampler returns texels from another tile
+    there (up to 58 units off)."""
     image = np.random.default_rng(5).integers(0, 256, (256, 256, 4), dtype=np.uint8)
-    texture = Texture(image=image, filter="trilinear", wrap="repeat", min_lod=0.5, max_lod=0.5)
     a, b = 0.5 / 8, (SIZE + 0.5) / 8
-    mesh = Mesh(positions=[[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], faces=[[0, 1, 2], [0, 2, 3]],
-                uvs=[[a, a], [b, a], [b, b], [a, b]], material=Material(color=(1, 1, 1), texture=texture))
-    scene = Scene(meshes=(mesh,), camera=Camera(view=np.eye(4), projection=np.eye(4)))
-    options = _options(renderer)
-    gpu, ref = renderer.render(scene, options), render_reference(scene, options)
-    bound = TEXTURE_FILTERS["trilinear"].color_bound
-    d = np.abs(gpu.color.astype(int) - ref.color.astype(int)).max(axis=2)
-    if (d > bound).any():
-        return f"{int((d > bound).sum())} of {d.size} pixels beyond the trilinear bound {bound} (max {d.max()})"
+    for texture in (Texture(image=image, filter="bilinear", wrap="repeat"),
+                    Texture(image=image, filter="trilinear", wrap="repeat", min_lod=0.5, max_lod=0.5)):
+        mesh = Mesh(positions=[[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], faces=[[0, 1, 2], [0, 2, 3]],
+                    uvs=[[a, a], [b, a], [b, b], [a, b]], material=Material(color=(1, 1, 1), texture=texture))
+        scene = Scene(meshes=(mesh,), camera=Camera(view=np.eye(4), projection=np.eye(4)))
+        options = _options(renderer)
+        gpu, ref = renderer.render(scene, options), render_reference(scene, options)
+        bound = TEXTURE_FILTERS[texture.filter].color_bound
+        d = np.abs(gpu.color.astype(int) - ref.color.astype(int)).max(axis=2)
+        if (d > bound).any():
+            return (f"{texture.filter}: {int((d > bound).sum())} of {d.size} pixels beyond the bound {bound} "
+                    f"(max {d.max()})")
     return None
 
 
@@ -328,13 +331,14 @@ OPTIONAL_STAGES = {"tessellation": 400, "compute": 430}
 (× 100) that brings each."""
 
 
-def _shader_trilinear(renderer):
-    renderer.shader_trilinear = True
+def _shader_linear(renderer):
+    renderer.shader_linear = True
 
 
-SHADER_TRILINEAR = Workaround(
-    "shader trilinear", _shader_trilinear,
-    "trilinear textures are filtered in the shader with texelFetch, at the sampler's own level of detail")
+SHADER_LINEAR = Workaround(
+    "shader filtering", _shader_linear,
+    "bilinear and trilinear textures are filtered in the shader with texelFetch, trilinear at the sampler's own "
+    "level of detail")
 
 
 def _shader_pcf2x2(renderer):
@@ -365,8 +369,8 @@ PROBES.register(Probe("ids, geometry stage", "gl_PrimitiveID from a geometry sta
 PROBES.register(Probe("shading modes", "every registered shading mode's program", check_every_shading_mode))
 PROBES.register(Probe("depth read-back", "24-bit depth attachment read back", check_depth))
 PROBES.register(Probe("texture levels", "upload and read-back of every mip level", check_texture_levels))
-PROBES.register(Probe("trilinear", "trilinear sampling across texture tiles (repeat wrap)", check_trilinear,
-                      required=False, workaround=SHADER_TRILINEAR, feature="trilinear"))
+PROBES.register(Probe("linear filters", "bilinear and trilinear sampling across texture tiles (repeat wrap)",
+                      check_linear_filters, required=False, workaround=SHADER_LINEAR, feature="linear filters"))
 PROBES.register(Probe("shadow atlas", "shadow-map face rendered, blitted into the atlas, read back",
                       check_shadow_atlas))
 PROBES.register(Probe("shadow filter", "comparison sampler with linear filtering (pcf2x2)", check_shadow_filter,

@@ -8,7 +8,7 @@ import weakref
 import numpy as np
 
 from ..reference import conventions
-from ..reference.registry import SHADING_MODES
+from ..reference.registry import SHADING_MODES, TEXTURE_FILTERS
 from ..reference.render import resolve_ssaa
 from ..reference.scene import Frame, RenderOptions, Scene
 
@@ -69,7 +69,7 @@ class Renderer:
         self.targets = TargetCache(self.ctx)
         self.shadow_atlases = ShadowAtlasCache(self.ctx)
         self.fill_rule = conventions.FILL_RULE
-        self.shader_trilinear = False    # set by probes' workarounds (gl/probes.py)
+        self.shader_linear = False       # set by probes' workarounds (gl/probes.py)
         self.shader_pcf2x2 = False
         self.profile = self.profile_named(conventions.profile_for_renderer(self.info.renderer).name)
         try:   # our own programs, before any replacement: they test the driver, not the user's files
@@ -149,10 +149,10 @@ class Renderer:
 
     def _draw(self, scene: Scene, options: RenderOptions, target):
         """Release what was collected, render the shadow maps if asked, then the frame."""
-        for mesh in scene.meshes:   # a filter whose probe failed with no alternative
+        for mesh in scene.meshes:   # the sampler's linear filtering, where its probe failed with no alternative
             for texture in (mesh.material.texture, mesh.material.normal_map):
-                if texture is not None:
-                    self.require(texture.filter)
+                if texture is not None and any("LINEAR" in f for f in TEXTURE_FILTERS[texture.filter].gl_filter):
+                    self.require("linear filters")
         self.meshes.collect()
         self.textures.collect()
         defines, shadows = {}, None
@@ -165,7 +165,7 @@ class Renderer:
 
         def program_for(mesh):
             return self.program(options.shading,
-                                {**defines, **passes.texture_defines(mesh.material, self.shader_trilinear)})
+                                {**defines, **passes.texture_defines(mesh.material, self.shader_linear)})
 
         passes.forward_pass(self.ctx, program_for, self.meshes, self.textures, target, scene, options, shadows)
 

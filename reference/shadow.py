@@ -246,14 +246,20 @@ def light_visibility(smap: ShadowMap, light, positions, normals, to_light, optio
 
 def comparison_margin(smap: ShadowMap, light, positions, normals, to_light, options: RenderOptions) -> np.ndarray:
     """The smallest |reference depth − stored depth| over the texels the filter compares
-    (N,), less the depth difference a driver may show at that texel (ShadowMap.depth_bound):
-    where it is within float rounding, the GPU may legitimately decide the other way."""
+    (N,), less the depth difference a driver may show at that texel (ShadowMap.depth_bound),
+    and, under a profile with a derived depth bound (one that does not model the driver's
+    rasterizer), −∞ where a compared texel is ambiguous: the driver may store another
+    triangle's depth there. Where the margin is within float rounding, the GPU may
+    legitimately decide the other way."""
     look, ref = reference_depth(smap, light, positions, normals, to_light, options)
     texels = SHADOW_FILTERS[options.shadow_filter].footprint(look, options)
     R = smap.resolution
+    modelled = conventions.get_profile(options.profile).depth_bound != "derived"
 
     def slack(i, j):
-        return smap.depth_bound[look.face, np.clip(j, 0, R - 1), np.clip(i, 0, R - 1)] / conventions.DEPTH_MAX
+        i, j = np.clip(i, 0, R - 1), np.clip(j, 0, R - 1)
+        bound = smap.depth_bound[look.face, j, i] / conventions.DEPTH_MAX
+        return bound if modelled else np.where(smap.ambiguous[look.face, j, i], np.inf, bound)
 
     margins = [np.abs(ref - stored_depth(smap, look.face, i, j)) - slack(i, j) for i, j in texels]
     return np.where(look.inside, np.min(margins, axis=0), np.inf)

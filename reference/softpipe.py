@@ -56,11 +56,17 @@ def setup(window: np.ndarray):
     return np.isfinite(one_over_area), det > 0
 
 
+def first_row(y):
+    """The first pixel row at or above y (offset by the pixel centre): a centre exactly on a
+    bottom edge is drawn, one exactly on a top edge is not (softpipe's rule for horizontal edges)."""
+    return np.ceil(y)
+
+
 def _edge(d, x0, y0, y_end):
     """An edge from (x0, y0) (already offset by the pixel centre) rising by d = (dx, dy):
     its first row sy, its number of rows up to y_end, its dx/dy and its x on row sy."""
-    sy = np.ceil(y0)
-    lines = np.ceil(y_end - sy).astype(np.int64)
+    sy = first_row(y0)
+    lines = (first_row(y_end) - sy).astype(np.int64)     # softpipe: ceil(y_end − sy), the same for integer sy
     with np.errstate(divide="ignore", invalid="ignore"):
         dxdy = np.where(d[:, 1] != 0, d[:, 0] / np.where(d[:, 1] != 0, d[:, 1], F(1)), F(0)).astype(F)
     return {"sy": sy, "lines": lines, "dxdy": dxdy, "sx": x0 + (sy - y0) * dxdy}

@@ -1,12 +1,13 @@
 // Texture sampling. Twin of reference/texture.py (each function names its twin). Hardware
 // samplers do nearest, bilinear, nearest-mipmap and trilinear filtering with the state
 // gl/resources.py sets (registry.TEXTURE_FILTERS); bicubic (Catmull-Rom) is done here with
-// texelFetch, since GL has none; so is trilinear on drivers whose sampler fetches wrong
-// texels (softpipe: gl/probes.py), with the sampler's own level of detail.
+// texelFetch, since GL has none; so are bilinear and trilinear on drivers whose sampler
+// fetches wrong texels (softpipe: gl/probes.py), trilinear at the sampler's own level of detail.
 //
 // Defines (chosen per material by gl/passes.py, so that untextured draws pay nothing):
 //   COLOR_TEXTURE, NORMAL_MAP   1: the sampler's own filter, 2: bicubic here (level 0),
-//                               3: trilinear here (needs GL_ARB_texture_query_lod)
+//                               3: trilinear here (needs GL_ARB_texture_query_lod),
+//                               4: bilinear here (level 0)
 // Uniforms, for NAME in color (unit 0), normal (unit 1), when the define is set:
 //   sampler2D NAME_texture
 //   int       NAME_texture_wrap     0 repeat, 1 mirror, 2 clamp (for the bicubic taps)
@@ -65,7 +66,7 @@ vec4 sample_bicubic(sampler2D s, vec2 uv, int wrap) {
     return result;
 }
 
-#if COLOR_TEXTURE == 3 || NORMAL_MAP == 3
+#if COLOR_TEXTURE >= 3 || NORMAL_MAP >= 3
 // The four texels around (u*W - 1/2, v*H - 1/2) of one level, two lerps along s, one along t.
 // twin of texture.sample_bilinear
 vec4 sample_bilinear(sampler2D s, vec2 uv, int level, int wrap) {
@@ -79,6 +80,9 @@ vec4 sample_bilinear(sampler2D s, vec2 uv, int level, int wrap) {
     vec4 top = mix(texelFetch(s, ivec2(i0, j1), level), texelFetch(s, ivec2(i1, j1), level), w.x);
     return mix(bottom, top, w.y);
 }
+#endif
+
+#if COLOR_TEXTURE == 3 || NORMAL_MAP == 3
 
 // GL_LINEAR_MIPMAP_LINEAR with the sampler's own clamped level of detail (textureQueryLOD):
 // level 0 when it is <= 0, else levels floor(lod) and the next (the last one alone at the
@@ -111,6 +115,8 @@ vec4 sample_color_texture(vec2 uv) {
     return sample_bicubic(color_texture, uv, color_texture_wrap);
 #elif COLOR_TEXTURE == 3
     return filter_trilinear(color_texture, uv, color_texture_wrap);
+#elif COLOR_TEXTURE == 4
+    return sample_bilinear(color_texture, uv, 0, color_texture_wrap);
 #else
     return texture(color_texture, uv);
 #endif
@@ -124,6 +130,8 @@ vec4 sample_normal_texture(vec2 uv) {
     return sample_bicubic(normal_texture, uv, normal_texture_wrap);
 #elif NORMAL_MAP == 3
     return filter_trilinear(normal_texture, uv, normal_texture_wrap);
+#elif NORMAL_MAP == 4
+    return sample_bilinear(normal_texture, uv, 0, normal_texture_wrap);
 #else
     return texture(normal_texture, uv);
 #endif

@@ -35,16 +35,17 @@ profile; under exact 99.990% on softpipe (2 of 20,491 pixels, in ambiguous pixel
 shadow boundary), 100% on llvmpipe."""
 PCF = {
     # (max colour difference, % equal, % ambiguous) outside the excused pixels, the worst of the three lights
-    "pcf": table({"llvmpipe": (1, 99.99, 1.25), "softpipe": (1, 99.99, 1.25), "exact/llvmpipe": (1, 99.99, 5.2),
-                  "exact": (11, 99.99, 8.0)}),
-    "pcf2x2": table({"llvmpipe": (1, 99.99, 0.35), "softpipe": (1, 99.99, 0.35), "exact/llvmpipe": (1, 99.99, 4.6),
-                     "exact": (9, 99.99, 6.0)}),
+    "pcf": table({"llvmpipe": (1, 99.99, 1.25), "softpipe": (1, 99.99, 1.25), "exact/llvmpipe": (1, 99.99, 3.2),
+                  "exact": (1, 99.99, 11.5)}),
+    "pcf2x2": table({"llvmpipe": (1, 99.99, 0.35), "softpipe": (1, 99.99, 0.35), "exact/llvmpipe": (1, 99.99, 1.2),
+                     "exact": (1, 99.99, 6.3)}),
 }
-"""240×160 Phong, 512² maps. Under exact the stored depths differ from the driver's by up
-to the derived bound, so a lookup near a texel edge may compare against a neighbour on one
-side and not on the other: pixels within a texel of a shadow boundary are excused there
-(up to 4.6% of the pixels on llvmpipe, 7.9% on softpipe), and the rest differ by up to 11
-units on softpipe (a few pixels where one comparison of the footprint flipped)."""
+"""240×160 Phong, 512² maps; excused as well as ambiguous pixels: those whose comparison is
+within MARGIN of its threshold (after the texel's own depth bound), and under exact those
+whose filter reads an ambiguous shadow-map texel (another triangle's depth may be stored
+there): up to 3.1% of the pixels on llvmpipe and 11.5% on softpipe, whose 4 subpixel bits
+make many texels ambiguous. Everywhere else the colour is within 1, on every driver and
+profile."""
 
 
 def bunny_on_plane(light):
@@ -122,8 +123,6 @@ def test_pcf_colour_within_the_phong_bound_away_from_near_equal_comparisons(rend
     smap = shadow.render_shadow_map(scene, light, options)
     close = np.zeros(hit.shape, bool)
     close[hit] = shadow.comparison_margin(smap, light, position[hit], normal[hit], l, options) < MARGIN
-    if profile.depth_bound == "derived":   # its stored depths differ: so may the texel a lookup lands on
-        close[hit] |= shadow.near_shadow_boundary(smap, light, position[hit], normal[hit], l, options)
     excused = dataclasses.replace(ref, ambiguous=ref.ambiguous | close)
     assert_parity(gpu, excused, f"shadow_{kind}_{filter}_{profile.name}", claim_for(PCF[filter], renderer, profile))
     print(f"measured {kind} {filter} [{profile.name}]: {int(close.sum())} pixels with a comparison within "
