@@ -13,6 +13,21 @@ pytest_plugins = ["pytester"]   # tests/plugin runs pytest on small downstream p
 ARTIFACTS = Path(os.environ.get("SHADERLAB_ARTIFACTS", Path(__file__).resolve().parent.parent / "test-artifacts"))
 
 
+def pytest_terminal_summary(terminalreporter):
+    """The per-driver parity runs (tests/test_drivers.py): what each got, passed and skipped."""
+    from . import test_drivers
+
+    if test_drivers.REPORTS:
+        terminalreporter.section("parity on the other drivers")
+        for line in test_drivers.REPORTS:
+            terminalreporter.write_line(line)
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "drivers: runs the parity suite on another GL driver in a subprocess "
+                                       "(tests/test_drivers.py)")
+
+
 @pytest.fixture(scope="session")
 def renderer():
     """The GL renderer under test: $SHADERLAB_BACKEND (egl or osmesa) or the first that works.
