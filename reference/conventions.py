@@ -63,6 +63,12 @@ FILL_RULES.register(FillRule(
 FILL_RULES.register(FillRule(
     "top-right", lambda dx, dy: (dy > 0) | ((dy == 0) & (dx > 0)),
     "right edges (running up, y up) and bottom edges (running right) own their centres; softpipe"))
+FILL_RULES.register(FillRule(
+    "bottom-left", lambda dx, dy: (dy < 0) | ((dy == 0) & (dx < 0)),
+    "left edges and top edges (y up, running left) own their centres"))
+FILL_RULES.register(FillRule(
+    "bottom-right", lambda dx, dy: (dy > 0) | ((dy == 0) & (dx < 0)),
+    "right edges and top edges (y up) own their centres"))
 
 FILL_RULE = "top-left"
 """The default rule. The live profile takes the driver's own from a probe (gl/probes.py

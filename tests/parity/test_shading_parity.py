@@ -104,3 +104,23 @@ def test_flat_one_colour_per_triangle_on_the_gpu(renderer):
     key = colors[:, 0] << 16 | colors[:, 1] << 8 | colors[:, 2]
     per_triangle = {t: np.unique(key[ids == t]) for t in np.unique(ids)}
     assert all(len(v) == 1 for v in per_triangle.values())
+
+
+TOE = _claims(0, 100.0)
+"""A dimly lit bunny (intensity 0.004) with sRGB output: most of it in the curve's linear
+toe (encoded values up to 12.92·0.0031308 = 0.0405, 10 units), where 12.92·c multiplies
+the float32 differences. Measured: 93.7% of the pixels in the toe, every pixel equal on
+llvmpipe and softpipe under either profile."""
+
+
+def test_srgb_linear_toe(renderer, profile):
+    bunny = SCENES["bunny"].meshes[0]
+    scene = Scene(meshes=(bunny,), lights=(PointLight(position=(6, 10, 12), intensity=0.004),),
+                  camera=SCENES["bunny"].camera)
+    options = RenderOptions(width=160, height=160, shading="phong", profile=profile, color_space="srgb")
+    gpu, ref = renderer.render(scene, options), reference.render(scene, options)
+    hit = ref.triangle_id >= 0
+    in_toe = (ref.color[..., :3].max(axis=2) <= 10)[hit].mean()
+    print(f"measured sRGB toe: {100 * in_toe:.1f}% of the bunny's pixels in the linear toe")
+    assert in_toe > 0.5
+    assert_parity(gpu, ref, f"srgb_toe_{profile.name}", claim_for(TOE, renderer, profile))

@@ -196,3 +196,30 @@ def test_no_peter_panning_beyond_the_stated_bias():
     allowed = bias_world / np.tan(np.radians(elevation)) + texel + (x[1] - x[0])
     print(f"peter-panning gap {gap:.4f} world units, allowed {allowed:.4f} (bias {bias_world:.4f}, texel {texel:.4f})")
     assert gap <= allowed
+
+
+def test_zero_bias_shadows_agree_away_from_ties(renderer, profile):
+    """No bias at all, constant or slope: surfaces shadow themselves (acne) wherever rounding
+    puts the stored depth below a point's own. The hard masks of both sides agree at every
+    visible pixel whose comparison is not within MARGIN of its threshold (with the texel's
+    own depth bound, and ambiguous texels under exact), and acne is there to be compared."""
+    light = LIGHTS["directional"]
+    scene = bunny_on_plane(light)
+    options = options_for(profile, shadow_bias=0.0, shadow_slope_bias=0.0)
+    unshadowed = options.with_(shadows=False)
+    gpu = _shadow_mask(renderer.render(scene, options), renderer.render(scene, unshadowed))
+    biased = _shadow_mask(reference.render(scene, options_for(profile)), reference.render(scene, unshadowed))
+    ref_frame = reference.render(scene, options)
+    ref = _shadow_mask(ref_frame, reference.render(scene, unshadowed))
+    visible = ref_frame.triangle_id >= 0
+    position, normal = surface_points(scene, options)
+    l, _ = shading.light_direction(shading.LightArrays.from_lights([light]), 0, position[visible])
+    smap = shadow.render_shadow_map(scene, light, options)
+    close = np.zeros(visible.shape, bool)
+    close[visible] = shadow.comparison_margin(smap, light, position[visible], normal[visible], l, options) < MARGIN
+    judged = visible & ~close & ~ref_frame.ambiguous
+    acne = ref & ~biased
+    print(f"measured zero bias [{profile.name}]: {int(acne.sum())} acne pixels, {int(close[visible].sum())} ties "
+          f"excused, masks disagree at {int((gpu != ref)[judged].sum())} of {int(judged.sum())} judged pixels")
+    assert acne.sum() > 100
+    assert (gpu == ref)[judged].all()
