@@ -65,3 +65,29 @@ def test_clip_triangles_drops_outside_and_keeps_order():
     straddle = [[0, 0, 0, 1], [3, 0, 0, 1], [0, 3, 0, 1]]
     tris, source, _, _ = clip.clip_triangles(np.array([straddle, outside, inside], np.float32))
     assert list(source) == sorted(source) and 1 not in source and {0, 2} <= set(source)
+
+
+def test_a_vertex_exactly_on_a_plane_is_kept_as_it_is():
+    """x = w exactly is inside (distance 0 >= 0): the vertex stays, unmade (the edge from
+    the outside vertex meets the plane there too, which makes a copy of it)."""
+    tri = np.array([[1, 0, 0, 1], [0, 0.5, 0, 1], [1.5, -0.5, 0, 1]], np.float32)
+    poly, _, made = clip.clip_polygon(tri, np.eye(3))
+    on_plane = np.all(poly == tri[0], axis=1)
+    assert (on_plane & ~made).sum() == 1
+    assert np.all(poly[:, 0] <= poly[:, 3])
+
+
+def test_clipped_fans_keep_the_orientation_of_their_triangle():
+    """Every triangle of a clipped polygon's fan winds the way its source did, so back-face
+    culling treats the pieces as it would the whole."""
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        tri = np.column_stack([rng.uniform(-3, 3, (3, 2)), np.zeros(3), np.ones(3)]).astype(np.float32)
+        tris, source, _, _ = clip.clip_triangles(tri[None])
+
+        def area(t):
+            return (t[1, 0] - t[0, 0]) * (t[2, 1] - t[0, 1]) - (t[2, 0] - t[0, 0]) * (t[1, 1] - t[0, 1])
+
+        for piece in tris:
+            if abs(area(piece)) > 1e-6:
+                assert np.sign(area(piece)) == np.sign(area(tri))

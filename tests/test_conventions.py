@@ -107,3 +107,15 @@ def test_every_registered_profile_is_valid_and_documented():
         for rule, choices in conventions.RULES.items():
             assert getattr(profile, rule) in choices
             assert f"{rule}:" in Profile.__doc__
+
+
+def test_exact_corners_need_agreement_the_grid_and_no_clipping():
+    window = np.array([[[10.5, 2.5, 0.5], [10.3, 2.5, 0.5], [3.5 + 1 / 256, 7.5, 0.5]]], np.float32)
+    made = np.array([[False, False, False]])
+    same = [window.copy(), window.copy()]
+    assert raster.exact_corners(window, same, made, 8).tolist() == [[True, False, True]]   # 10.3 is off the grid
+    assert raster.exact_corners(window, same, made, 4).tolist() == [[True, False, False]]  # 1/256 is off 1/16's
+    moved = window.copy()
+    moved[0, 0, 0] = np.nextafter(np.float32(10.5), np.float32(11))
+    assert raster.exact_corners(window, [window, moved], made, 8).tolist() == [[False, False, True]]
+    assert not raster.exact_corners(window, same, np.array([[True, False, True]]), 8)[0, 0]

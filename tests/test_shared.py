@@ -133,3 +133,17 @@ def test_srgb_curve_toe_and_knee():
     assert abs(12.92 * knee - (1.055 * knee ** (1 / 2.4) - 0.055)) < 1e-7
     assert shading.linear_to_srgb(np.array([0.5]))[0] == pytest.approx(0.735356983, abs=1e-9)
     assert np.allclose(shading.linear_to_srgb(np.array([-1.0, 2.0])), [0.0, 1.0], atol=1e-15)   # clamped first
+
+
+def test_shadow_comparison_ties_are_lit_at_zero_bias():
+    """reference depth <= stored depth: a point exactly at the stored depth is lit, one a
+    float32 step behind it is not (the test parity shares with shadow.glsl's texel_lit)."""
+    from shaderlab.reference import shadow
+
+    depth = np.full((1, 4, 4), 8388608, np.int64)
+    smap = shadow.ShadowMap(depth=depth, matrices=np.eye(4, dtype=np.float32)[None], ambiguous=np.zeros((1, 4, 4), bool),
+                            point=False, depth_bound=np.ones((1, 4, 4), np.int64))
+    stored = shadow.stored_depth(smap, np.array([0]), np.array([1]), np.array([2]))
+    behind = np.nextafter(stored, np.float32(1))
+    assert shadow.texel_lit(smap, np.array([0, 0]), np.array([1, 1]), np.array([2, 2]),
+                            np.concatenate([stored, behind])).tolist() == [1.0, 0.0]

@@ -12,7 +12,7 @@ import pytest
 from shaderlab import reference
 from shaderlab.reference.conventions import DEPTH_CONVENTIONS, DEPTH_MAX
 from shaderlab.reference.data import BUNNY
-from shaderlab.reference.scene import Camera, Mesh, RenderOptions, Scene
+from shaderlab.reference.scene import Camera, Material, Mesh, RenderOptions, Scene
 
 from ..conftest import assert_parity
 from .claims import claim_for, table
@@ -74,3 +74,20 @@ def test_both_sides_agree_on_depth_fighting(renderer):
         outside = ~ref.ambiguous
         assert np.array_equal(gpu.triangle_id[outside], ref.triangle_id[outside])
         assert bench.fighting(gpu)[0] > 0          # the scene does fight, under either convention
+
+
+@pytest.mark.parametrize("convention", DEPTH_CONVENTIONS.names())
+def test_equal_depths_keep_the_earlier_triangle(renderer, convention):
+    """Two coplanar squares overlapping by half, the red one drawn first: where their depths
+    are equal the first stays, under GL_LESS and GL_GREATER alike, on both sides."""
+    def square(x0, color):
+        p = [[x0, -0.5, 0.2], [x0 + 1, -0.5, 0.2], [x0 + 1, 0.5, 0.2], [x0, 0.5, 0.2]]
+        return Mesh(positions=p, faces=[[0, 1, 2], [0, 2, 3]], material=Material(color=color))
+
+    scene = Scene(meshes=(square(-0.8, (1, 0, 0)), square(-0.3, (0, 0, 1))),
+                  camera=Camera(view=np.eye(4), projection=np.eye(4)))
+    options = RenderOptions(width=32, height=32, profile=renderer.profile, depth_convention=convention)
+    for frame in (renderer.render(scene, options), reference.render(scene, options)):
+        overlap = frame.triangle_id[16, 12:16]                   # x in [-0.3, 0.2]: both squares
+        assert (overlap < 2).all(), f"the later square won a depth tie: ids {overlap.tolist()}"
+        assert (frame.triangle_id[16, 22:24] >= 2).all()         # beyond the red one: the blue one
