@@ -7,8 +7,9 @@
 """
 
 from .context import ContextError, create_context
+from .probes import ProbeError
 from .programs import ShaderError
 from .render import Renderer, coverage_count, default_renderer, render
 
 __all__ = ["Renderer", "render", "coverage_count", "default_renderer", "create_context", "ContextError",
-           "ShaderError"]
+           "ProbeError", "ShaderError"]
