@@ -93,7 +93,8 @@ def test_the_parity_parametrisation_collects_a_new_mode(tmp_path):
     assert result.returncode == 0, result.stdout + result.stderr
     collected = [line for line in result.stdout.splitlines() if "test_shading_parity[" in line]
     with_mode = [line for line in collected if "-normals]" in line]
-    assert len(with_mode) == 4 and len(collected) == 4 * len(SHADING_MODES) + 4   # 4 scenes per mode
+    # 4 scenes per mode, each under the driver's profile and exact (SHADING_MODES here lacks the plugin's mode)
+    assert len(with_mode) == 8 and len(collected) == 8 * len(SHADING_MODES) + 8
 
 
 def test_registry_behaviour():
