@@ -36,7 +36,6 @@ from ..reference.shading import LightArrays, light_direction
 from ..reference.registry import SHADING_MODES, TEXTURE_FILTERS, Registry
 from ..reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, Texture
 from .context import ContextError
-from .programs import ProgramCache
 
 SIZE = 16
 """Probe scenes are SIZE × SIZE pixels: big enough for every stage, cheap everywhere."""
@@ -351,8 +350,9 @@ SHADER_PCF2X2 = Workaround(
 
 
 def _passthrough(renderer):
-    renderer.programs.release()
-    renderer.programs = ProgramCache(renderer.ctx, geometry_passthrough=True)
+    with renderer.ctx:     # the same cache (others hold it), emptied: programs compile again with the stage
+        renderer.programs.release()
+    renderer.programs.geometry_passthrough = True
 
 
 PASSTHROUGH = Workaround(

@@ -419,8 +419,8 @@ def _softpipe_batches(tris: Triangles, width: int, height: int, band: float):
         drawn = np.sort(t * (width * height) + j * width + i)
         for ring in _rebatch(bounding_box_batches(tris, width, height, band)):
             key = ring.t * (width * height) + ring.j * width + ring.i
-            found = np.searchsorted(drawn, key)
-            inside = (found < len(drawn)) & (drawn[np.minimum(found, len(drawn) - 1)] == key)
+            found = np.minimum(np.searchsorted(drawn, key), max(len(drawn) - 1, 0))
+            inside = (drawn[found] == key) if len(drawn) else np.zeros(len(key), bool)
             ring = ring.select(~inside)
             ring.covered = np.zeros(len(ring), bool)
             yield ring

@@ -85,8 +85,9 @@ def test_depth_rounding_and_the_depth_function():
     frags = raster.Fragments(np.array([0, 1]), np.array([0, 0]), np.array([0, 0]), np.array([True, True]),
                              np.array([False, False]))
     depth = np.array([100, 200])
-    assert raster.depth_test(frags, depth, np.array([0, 1]), 1, 1, "standard").winner.tolist() == [0]
-    assert raster.depth_test(frags, depth, np.array([0, 1]), 1, 1, "reversed").winner.tolist() == [1]
+    assert raster.depth_test(frags, depth, np.array([0, 1]), 1, 1, "standard").order.tolist() == [0]
+    assert raster.depth_test(frags, depth, np.array([0, 1]), 1, 1, "reversed").order.tolist() == [1]
+    assert raster.depth_test(frags, depth, np.array([0, 1]), 1, 1, "reversed").depth.tolist() == [200]
 
 
 def test_the_clipper_reads_the_depth_conventions_planes():
@@ -119,3 +120,30 @@ def test_exact_corners_need_agreement_the_grid_and_no_clipping():
     moved[0, 0, 0] = np.nextafter(np.float32(10.5), np.float32(11))
     assert raster.exact_corners(window, [window, moved], made, 8).tolist() == [[False, False, True]]
     assert not raster.exact_corners(window, same, np.array([[True, False, True]]), 8)[0, 0]
+
+
+@pytest.mark.parametrize("profile", ["exact", "llvmpipe", "softpipe"])
+def test_axis_aligned_edges_between_exact_vertices_are_not_ambiguous(profile):
+    """A square with its corners on pixel centres (exact under every arithmetic): the centres
+    on its sides belong to it or not by the fill rule alone, so no pixel of it is ambiguous;
+    tilted by a hair, the same square's sides carry the band again."""
+    from shaderlab import reference
+    from shaderlab.reference.scene import Camera, Mesh, Scene
+
+    c = lambda i: (i + 0.5) * 2.0 / 16 - 1.0     # noqa: E731  pixel centre -> NDC, exact in float32
+    square = [[c(3), c(3), 0], [c(11), c(3), 0], [c(11), c(11), 0], [c(3), c(11), 0]]
+    options = RenderOptions(width=16, height=16, profile=profile)
+
+    def ambiguous(points):
+        scene = Scene(meshes=(Mesh(positions=points, faces=[[0, 1, 2], [0, 2, 3]]),),
+                      camera=Camera(view=np.eye(4), projection=np.eye(4)))
+        frame = reference.render(scene, options)
+        return frame.ambiguous, frame.triangle_id >= 0
+
+    amb, covered = ambiguous(square)
+    diagonal = np.eye(16, dtype=bool)[::-1]                       # the shared diagonal is not axis-aligned
+    assert covered.sum() == 64 and not (amb & ~diagonal).any()
+    tilted = [list(p) for p in square]
+    tilted[1][1] += 1e-3                                           # one corner off the grid: its sides are banded
+    amb, _ = ambiguous(tilted)
+    assert (amb & ~diagonal).sum() > 8

@@ -46,7 +46,7 @@ def modes(renderer):
 
 
 def parity(renderer, scene, options, name):
-    tolerance = DEPTH_TOLERANCE[renderer.profile if renderer.profile in DEPTH_TOLERANCE else "exact"]
+    tolerance = DEPTH_TOLERANCE[renderer.profile.name if renderer.profile.name in DEPTH_TOLERANCE else "exact"]
     gpu = renderer.render(scene, options)
     report = assert_parity(gpu, reference.render(scene, options), name, depth_tolerance=tolerance,
                            color_tolerance=SHADING_MODES[options.shading].color_bound)

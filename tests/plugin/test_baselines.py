@@ -15,7 +15,7 @@ def info(vendor, renderer, bits):
 
 @pytest.mark.parametrize("vendor, renderer, bits, slug", [
     ("Mesa/X.org", "llvmpipe (LLVM 15.0.6, 256 bits)", 8, "llvmpipe_profile-llvmpipe_sub8_llvmpipe-llvm-15.0.6-256-bits"),
-    ("Mesa/X.org", "softpipe", 4, "softpipe_profile-exact_sub4_softpipe"),
+    ("Mesa/X.org", "softpipe", 4, "softpipe_profile-softpipe_sub4_softpipe"),
     ("NVIDIA Corporation", "NVIDIA GeForce RTX 3080/PCIe/SSE2", 8,
      "nvidia_profile-exact_sub8_nvidia-geforce-rtx-3080-pcie-sse2"),
     ("AMD", "AMD Radeon RX 6800 (navi21, LLVM 15.0.7, DRM 3.49, 6.1.0)", 8,

@@ -1,11 +1,10 @@
-"""The plugin where the GPU renders: a baseline per driver key (llvmpipe and softpipe give
-different pixels for the same scene, so each needs its own), the reference renderer as
-the oracle (with the user's own programs), and pytest-xdist."""
+"""The plugin where the GPU renders: a baseline per driver key (drivers may give different
+pixels for the same scene, so each has its own), the reference renderer as the oracle
+(with the user's own programs), and pytest-xdist."""
 
 from __future__ import annotations
 
 import os
-import shutil
 
 import numpy as np
 
@@ -52,13 +51,17 @@ def test_a_different_driver_key_picks_its_own_baseline(downstream):
     theirs = downstream.baseline_dir(other_key, "test_gpu", "test_sphere") / "image.png"
 
     differing = int((np.abs(read_png(mine).astype(int) - read_png(theirs).astype(int)).max(axis=2) > 0).sum())
-    print(f"{key_of(first)} vs {other_key}: {differing} of 1600 pixels differ")
-    assert differing > 100     # measured: 1120, every covered pixel (softpipe draws nothing yet: issue 11)
+    print(f"{key_of(first)} vs {other_key}: {differing} of 1600 pixels differ")   # both draw it alike now
     downstream.run().assert_outcomes(passed=1)
     downstream.run(env=other).assert_outcomes(passed=1)
 
-    shutil.copy(mine, theirs)                   # the other driver really reads its own file
+    from PIL import Image
+
+    altered = read_png(theirs).copy()
+    altered[..., :3] = 255 - altered[..., :3]
+    Image.fromarray(altered).save(theirs)      # the other driver really reads its own file
     downstream.run(env=other).assert_outcomes(failed=1)
+    downstream.run().assert_outcomes(passed=1)
 
 
 def test_the_reference_is_the_oracle_with_the_users_programs(downstream, gpu_draws):
