@@ -132,8 +132,9 @@ def run(name, env, backend, device) -> dict | None:
     child = subprocess.run([sys.executable, __file__, "--child", backend, "" if device is None else str(device)],
                            env=environment, capture_output=True, text=True)
     if child.returncode != 0:
-        last = (child.stderr.strip().splitlines() or ["failed"])[-1]
-        return {"unreachable": last}
+        lines = child.stderr.strip().splitlines() or ["failed"]
+        reason = next((line.strip() for line in lines if line.strip().startswith(f"{backend}:")), lines[-1])
+        return {"unreachable": reason}
     return json.loads(child.stdout.strip().splitlines()[-1])
 
 

@@ -4,8 +4,9 @@ The reference rasterizer and the GL side follow these rules; each docstring cite
 rule was measured, and `python benchmarks/conventions.py` prints those measurements again.
 Choices on which drivers legitimately differ are grouped into profiles (a registry):
 `exact` follows the specification's formulas with correctly rounded arithmetic, and
-`llvmpipe` reproduces what Mesa's software rasterizer does. The GL side reports which
-profile its driver matches (`gl.Renderer.profile`); parity tests compare against it.
+`llvmpipe` and `softpipe` reproduce what Mesa's two software rasterizers do. The GL side
+reports which profile its driver matches (`gl.Renderer.profile`, filled in from the live
+context); parity tests compare against it and against `exact`.
 """
 
 from __future__ import annotations
@@ -72,9 +73,9 @@ FILL_RULES.register(FillRule(
 
 FILL_RULE = "top-left"
 """The default rule. The live profile takes the driver's own from a probe (gl/probes.py
-draws two pairs of rectangles sharing an edge through pixel centres). Measured: llvmpipe
+draws squares sharing edges through columns and rows of pixel centres). Measured: llvmpipe
 top-left; softpipe top-right (its scanline spans exclude a centre on the left edge and
-include one on the right)."""
+include one on the right); the other rules match 77–90% of the probe scene's pixels."""
 
 # --- Depth -------------------------------------------------------------------------------
 
@@ -132,8 +133,8 @@ COLOR_BITS = 8
 COLOR_MAX = (1 << COLOR_BITS) - 1
 """Colours are clamped to [0, 1] and stored as round(c·255), the product in float32 and
 ties to even (178.5 -> 178, 127.5 -> 128): 1,511 of 1,512 channel values matched llvmpipe
-(the other is 1.002, out of range), floor(c·255 + ½) only 91.5%; softpipe the same
-(`python benchmarks/conventions.py` prints both)."""
+(the other is 1.002, out of range), floor(c·255 + ½) only 91.5%; softpipe the same, 99.93%
+against 91.5% (`python benchmarks/conventions.py` prints both)."""
 
 # --- Tessellation --------------------------------------------------------------------------
 
@@ -196,7 +197,8 @@ class Profile:
         multiply and add for the vertices its clipper made or a geometry shader emitted
         (ShadingMode.geometry_stage says which programs have one).
         "separate" - the separate form for every vertex: Mesa's draw module without LLVM
-        (softpipe), ((x·(1/w))·W/2) + W/2.
+        (softpipe), ((x·(1/w))·W/2) + W/2; measured: 100% of the bunny's depth bit-equal on
+        softpipe at 384², llvmpipe's mix 84.2%, "exact" 59.7%.
         Measured: with "exact" instead, llvmpipe bunny depth is bit-equal at 65% of the
         pixels at 384×384 (max difference 47 units); treating the flat program's
         geometry-stage vertices as fused leaves differences of up to 3 units on an icosphere.
@@ -205,9 +207,9 @@ class Profile:
         "edge_functions" - vertices snapped to `subpixel_bits`, integer edge functions,
         ties by `fill_rule` (llvmpipe; every rasterizer with a fixed-point setup).
         "softpipe_scanline" - softpipe's float32 scanline setup, no snapping at all
-        (`softpipe.rasterize`). Measured on the 1,000 random triangles: coverage equal
-        at every pixel; with edge functions at the 4 subpixel bits softpipe reports, 620
-        pixels differ.
+        (`softpipe.rasterize`). Measured on 500 random triangles: every pixel's fragment
+        count equal; with edge functions at the 4 subpixel bits softpipe reports, 99.977%
+        (at 8 bits 99.999%); the parity tests' 1,000 triangles: ids equal at every pixel.
 
     depth_interpolation: how window depth is interpolated at a pixel centre.
         "barycentric" - z = Σ λ_k z_k, float64 barycentrics of the unsnapped triangle.
@@ -218,12 +220,15 @@ class Profile:
         bit-equal on every pixel of the 1,000 random triangles.
 
     depth_rounding: "nearest" (llvmpipe) or "truncate" (softpipe: the float32 product
-        z·(2²⁴−1) converted toward zero).
+        z·(2²⁴−1) converted toward zero). Measured on 182,502 pixels of random triangles:
+        truncation 100% on softpipe (rounding 86.3%), rounding 100% on llvmpipe (87.2%).
 
     texture_lod: how the level of detail λ is computed from the derivatives.
         "exact" - λ = ½·log2 ρ², ρ the longer side of the footprint. "fast_log2" - ½
         times a piecewise-linear log2 that is exact at powers of two (`texture.fast_log2`),
-        as llvmpipe does. "softpipe" - see `texture.level_of_detail`.
+        as llvmpipe does. "softpipe" - ρ = max of the components' largest derivatives, a
+        table log2, derivatives on the quad's upper row (`texture.level_of_detail`):
+        99.982% of a trilinear plane's pixels equal on softpipe, 82.2% with "exact".
 
     filter_weights: the arithmetic of bilinear and trilinear filtering of RGBA8 textures.
         "float" - exact weights. "unorm8" - llvmpipe's fixed point: texel coordinates
@@ -233,7 +238,9 @@ class Profile:
     Measured: a bilinearly filtered normal map under a sharp highlight differed from
     llvmpipe by up to 7 units with float weights and by 1 with these (99.99% of the
     pixels equal); a trilinear checkerboard plane at a grazing angle matched at 99.96% of
-    the pixels with fast_log2 and unorm8, 80.7% with the exact formulas (max 5).
+    the pixels with fast_log2 and unorm8, 80.7% with the exact formulas (max 5). softpipe
+    filters in float: the normal map equal at 100% of the pixels with float weights,
+    74.7% with unorm8.
 
     shader_arithmetic: how a shader evaluates a·b + c (the reference's fractals follow it).
         "separate" - the product rounded, then the sum: no fused multiply-add.
