@@ -4,7 +4,7 @@ shadows, compare or the GLSL; the script copies the package into a scratch direc
 applies one mutant, runs the tests that cover that code, and counts the mutant killed
 when they fail. The working tree is never touched.
 
-    python benchmarks/mutations.py                 # every mutant (about 15 minutes on 2 cores)
+    python benchmarks/mutations.py                 # every mutant (about 4 minutes on 2 cores)
     python benchmarks/mutations.py raster clip     # the mutants of some areas
     python benchmarks/mutations.py --list
 
@@ -145,8 +145,11 @@ MUTANTS = [
     Mutant("shadow", "reference/shadow.py", "    return 2 * axis + negative", "    return 2 * axis + ~negative", SHADOW),
     # --- compare --------------------------------------------------------------------------
     Mutant("compare", "reference/compare.py", "        return self.first_failure is None", "        return True", COMPARE),
-    Mutant("compare", "reference/compare.py", "        color_over_tolerance=int((color_diff[clear] > color_tolerance).sum()),",
-           "        color_over_tolerance=int((color_diff[clear] > color_tolerance + 1).sum()),", COMPARE),
+    Mutant("compare", "reference/compare.py",
+           "    over = (channel_diff > np.broadcast_to(color_tolerance, channel_diff.shape)).any(axis=2)",
+           "    over = (channel_diff > np.broadcast_to(color_tolerance + 1, channel_diff.shape)).any(axis=2)", COMPARE),
+    Mutant("compare", "reference/compare.py", "    e = linear_error / 255.0", "    e = 2 * linear_error / 255.0",
+           COMPARE + ["tests/parity/test_hardening_parity.py"]),
     Mutant("compare", "reference/compare.py", "        \"depth\": same & (depth_diff > depth_tolerance),",
            "        \"depth\": same & (depth_diff > depth_tolerance + 1),", COMPARE),
     Mutant("compare", "reference/compare.py", "        id_mismatch=int((m[\"triangle_id\"] & clear).sum()),",
@@ -229,6 +232,14 @@ def main(argv=None):
                                   cwd=directory, env={**os.environ, "PYTHONPATH": str(directory)},
                                   capture_output=True, text=True).stdout.strip()
         assert baseline.startswith(str(directory)), f"the scratch copy is not what gets imported: {baseline}"
+        # Unmutated, every test set must pass: then a failure (or an error, such as a probe
+        # refusing the context) under a mutant is the mutant's doing.
+        for tests, env in {(tuple(m.tests), tuple(sorted(m.env.items()))) for m in chosen}:
+            dead, seconds, last = run(Mutant("none", "pyproject.toml", "[project]", "[project]", list(tests),
+                                             dict(env)), directory)
+            if dead:
+                raise SystemExit(f"the unmutated tests fail in the scratch copy ({' '.join(tests)} {dict(env)}): {last}")
+        print(f"unmutated: every test set passes in the scratch copy", flush=True)
         for k, mutant in enumerate(chosen, 1):
             dead, seconds, last = run(mutant, directory)
             killed += dead

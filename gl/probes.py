@@ -195,7 +195,11 @@ def check_depth(renderer) -> str | None:
     if (gpu.depth[gpu.triangle_id < 0] != 1.0).any():
         return "the depth buffer is not 1.0 where nothing was drawn"
     report = compare(gpu, ref)
-    if report.depth_over_tolerance or not report.depth_compared:
+    if not report.depth_compared:
+        return (f"no pixel shows the reference's triangle (the reference drew {report.drawn} pixels, "
+                f"{report.coverage_mismatch + report.coverage_mismatch_ambiguous} differ in coverage and "
+                f"{report.id_mismatch + report.id_mismatch_ambiguous} in triangle id), so no depth could be compared")
+    if report.depth_over_tolerance:
         return (f"depth differs beyond the derived bound at {report.depth_over_tolerance} of "
                 f"{report.depth_compared} pixels (max {report.depth_max_diff} units)")
     return None

@@ -268,6 +268,26 @@ def _mismatch_masks(a: Frame, b: Frame, depth_tolerance) -> dict:
     }
 
 
+def _color_tolerance(tolerance, shape):
+    """A colour bound as compare takes it: an integer >= 0, or integers >= 0 per pixel and
+    channel (anything that broadcasts to the frame's (H, W, 4)); anything else is refused."""
+    if isinstance(tolerance, (bool, np.bool_)):
+        raise ValueError(f"color_tolerance must be an integer >= 0 (unorm8 units), got {tolerance!r}")
+    if isinstance(tolerance, (int, np.integer)):
+        if tolerance < 0:
+            raise ValueError(f"color_tolerance must be an integer >= 0 (unorm8 units), got {tolerance!r}")
+        return int(tolerance)
+    t = np.asarray(tolerance)
+    if t.dtype.kind not in "iu" or (t.size and t.min() < 0):
+        raise ValueError(f"color_tolerance must be integers >= 0 (unorm8 units), got {t.dtype} "
+                         f"from {t.min(initial=0)} to {t.max(initial=0)}")
+    try:
+        np.broadcast_to(t, shape)
+    except ValueError:
+        raise ValueError(f"color_tolerance of shape {t.shape} does not fit frames of shape {shape}") from None
+    return t
+
+
 def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, color_tolerance: int = 0) -> Comparison:
     """Compare `frame` (usually the GPU's) with `reference` (whose `ambiguous` mask says
     where an exact match is not demanded). Depth is compared as 24-bit integers on pixels
@@ -279,8 +299,7 @@ def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, 
         raise ValueError(f"frames differ in size: {frame.color.shape[:2]} vs {reference.color.shape[:2]}")
     if depth_tolerance is not None and (not isinstance(depth_tolerance, (int, np.integer)) or depth_tolerance < 0):
         raise ValueError(f"depth_tolerance must be an integer >= 0 (24-bit units) or None, got {depth_tolerance!r}")
-    if not isinstance(color_tolerance, (int, np.integer)) or color_tolerance < 0:
-        raise ValueError(f"color_tolerance must be an integer >= 0 (unorm8 units), got {color_tolerance!r}")
+    color_tolerance = _color_tolerance(color_tolerance, frame.color.shape)
     amb = _ambiguous(reference)
     clear = ~amb
     tolerance = _depth_tolerance(reference, depth_tolerance)
@@ -303,7 +322,7 @@ def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, 
         color_over_tolerance=int((over & clear).sum()),
         color_exact_fraction=float((color_diff[clear] == 0).mean()) if clear.any() else 1.0,
         depth_tolerance=int(tolerance[m["same"]].max(initial=1)) if derived else int(tolerance),
-        color_tolerance=int(color_tolerance),
+        color_tolerance=color_tolerance,
         frame=frame,
         reference=reference,
         lost=0 if reference.lost is None else int(reference.lost.sum()),

@@ -72,8 +72,10 @@ def exact_corners(window: np.ndarray, alternatives, made: np.ndarray, subpixel_b
     not made by the clipper, the same window x and y under each of `alternatives` (window
     coordinates from the other vertex and viewport transforms), and exactly on the
     2^−bits grid, so that no rounding in a driver's snapping can move them."""
-    x, y = window[..., 0], window[..., 1]
-    same = ~made & np.all([(a[..., 0] == x) & (a[..., 1] == y) for a in alternatives], axis=0)
+    # Vertices behind the eye or near w = 0 (clipped anyway) would not fit the integer grid.
+    finite = (np.abs(window[..., 0]) < 2.0 ** 40) & (np.abs(window[..., 1]) < 2.0 ** 40)
+    x, y = np.where(finite, window[..., 0], 0), np.where(finite, window[..., 1], 0)
+    same = finite & ~made & np.all([(a[..., 0] == x) & (a[..., 1] == y) for a in alternatives], axis=0)
     on_grid = (snap(x, subpixel_bits) == (x.astype(np.float64) - PIXEL_CENTER) * SUBPIXEL) & \
               (snap(y, subpixel_bits) == (y.astype(np.float64) - PIXEL_CENTER) * SUBPIXEL)
     return same & on_grid

@@ -104,6 +104,23 @@ def test_a_colour_bound_one_looser_is_caught(diff, tolerance):
     assert report.color_exact_fraction == pytest.approx((H * W - 2) / (H * W))
 
 
+def test_a_per_pixel_colour_bound_is_applied_where_it_stands():
+    """An (H, W, 4) bound, as color_bound returns for sRGB output: each pixel against its own."""
+    gpu = frame()
+    color = gpu.color.copy()
+    color[1, 1, 0] = 103
+    color[5, 7, 1] = 103
+    bounds = np.zeros((H, W, 4), np.int64)
+    bounds[1, 1] = 3                                  # enough here, not at (5, 7)
+    report = reference.compare(edited(gpu, color=color), frame(), color_tolerance=bounds)
+    assert report.first_failure == "color" and report.color_over_tolerance == 1
+    assert "0..3 (per pixel)" in report.summary()
+    bounds[5, 7, 1] = 3
+    assert reference.compare(edited(gpu, color=color), frame(), color_tolerance=bounds).passed
+    bounds[1, 1, 0] = 2                               # one tighter at the first pixel
+    assert reference.compare(edited(gpu, color=color), frame(), color_tolerance=bounds).color_over_tolerance == 1
+
+
 def test_colour_is_judged_outside_ambiguous_pixels_only():
     gpu = frame()
     color = gpu.color.copy()
@@ -129,6 +146,12 @@ def test_bad_arguments_are_refused():
         reference.compare(frame(), frame(), depth_tolerance=-1)
     with pytest.raises(ValueError, match="color_tolerance"):
         reference.compare(frame(), frame(), color_tolerance=1.5)
+    with pytest.raises(ValueError, match="color_tolerance"):
+        reference.compare(frame(), frame(), color_tolerance=np.full((H, W, 4), 1.5))
+    with pytest.raises(ValueError, match="color_tolerance"):
+        reference.compare(frame(), frame(), color_tolerance=np.full((H, W, 4), -1))
+    with pytest.raises(ValueError, match="does not fit"):
+        reference.compare(frame(), frame(), color_tolerance=np.ones((H + 1, W, 4), np.int64))
 
 
 def test_difference_image_paints_each_stage():

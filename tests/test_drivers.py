@@ -8,7 +8,8 @@ Each run prints the driver it got, its probes and its skips (features the driver
 found by a probe, with the reason), and its result line. A configuration whose driver is
 not there (no OSMesa library; a Mesa without softpipe) is skipped with what it got instead.
 The frames are the same size on every driver: softpipe takes about 1.6× llvmpipe's time
-(67 s against 42 s for tests/parity on the 2-core CI machine). Deselect with -m "not drivers".
+(53 s against 34 s for tests/parity on a 2-core machine; with start-up, the two runs add
+about two minutes to the suite). Deselect with -m "not drivers".
 """
 
 from __future__ import annotations

@@ -17,7 +17,7 @@ def test_doctor_info(renderer):
     text = renderer.info.describe()
     for field in ("backend", "vendor", "renderer", "GL version", "subpixel bits", "max texture size", "max samples"):
         assert field in text
-    assert renderer.info.subpixel_bits == 8
+    assert renderer.info.subpixel_bits == renderer.profile.subpixel_bits   # the profile reads the context
     if "llvmpipe" in renderer.info.renderer:
         assert renderer.info.software and "software renderer" in text
         assert renderer.profile.name == "llvmpipe"

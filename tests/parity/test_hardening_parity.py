@@ -1,6 +1,7 @@
-"""Parity cases that random scenes broke (issue 10), each pinned at what is measured on
-llvmpipe: bicubic wrapping where tap indices go negative, Phong under non-uniform scale
-and non-unit normals, and sRGB output of filtered textures."""
+"""Parity cases that random scenes broke (issue 10), each pinned at what is measured
+(on llvmpipe, and per profile where the figures differ): bicubic wrapping where tap
+indices go negative, Phong under non-uniform scale and non-unit normals, and sRGB output
+of filtered textures."""
 
 from __future__ import annotations
 
@@ -75,30 +76,42 @@ def textured_sphere(seed: int) -> Scene:
     return Scene(meshes=(mesh,), lights=(light,), camera=Camera.framing(mesh.bounds, direction=tuple(rng.normal(size=3))))
 
 
-@pytest.mark.parametrize("seed, measured", [(4, 3), (71, 4)])
-def test_srgb_output_of_a_filtered_texture_has_a_per_pixel_bound(renderer, seed, measured):
+# Measured per profile: the largest colour difference, and how many pixels the scalar
+# bound of 2 fails. Only llvmpipe's profile models its 8-bit filter; under exact the
+# reference filters in float, and so does softpipe (its shader filter, gl/probes.py).
+SRGB_MEASURED = {
+    "llvmpipe": {4: (3, 1), 71: (4, 1)},
+    "softpipe": {4: (0, 0), 71: (0, 0)},
+    "exact": {4: (0, 0), 71: (0, 0)},
+}
+
+
+@pytest.mark.parametrize("seed", [4, 71])
+def test_srgb_output_of_a_filtered_texture_has_a_per_pixel_bound(renderer, profile, seed):
     """The cause: llvmpipe's 8-bit bilinear filter rounds a texel one unit differently
     where a coordinate falls on a 1/256 boundary (legal: the filter's bound is 2). In
     linear output both frames are equal at 8 bits there (the difference is under one
     unit), but the sRGB curve's slope, up to 12.92 in its toe, turns it into 3 and 4
     units. So the bound is carried through the curve per pixel (compare.srgb_bounds): a
     linear error of one unit becomes up to 14 units in the darkest pixels, and stays the
-    flat bound of 2 above encoded 100."""
+    flat bound of 2 above encoded 100. On softpipe, and under exact, both frames are equal."""
+    measured, scalar_fails = SRGB_MEASURED[profile.name][seed]
     scene = textured_sphere(seed)
-    options = RenderOptions(width=64, height=64, shading="gouraud", color_space="srgb", profile=renderer.profile)
+    options = RenderOptions(width=64, height=64, shading="gouraud", color_space="srgb", profile=profile)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     linear = options.with_(color_space="linear")
     assert reference.compare(renderer.render(scene, linear), reference.render(scene, linear),
                              color_tolerance=2).color_max_diff <= 1
     flat_bound = color_bound(scene, options)
     assert flat_bound == 2
-    assert reference.compare(gpu, ref, color_tolerance=flat_bound).color_over_tolerance == 1   # the scalar bound fails
+    assert reference.compare(gpu, ref, color_tolerance=flat_bound).color_over_tolerance == scalar_fails
     bounds = color_bound(scene, options, ref)
     report = assert_parity(gpu, ref, f"srgb_bilinear_{seed}", color_tolerance=bounds)
     assert report.color_max_diff == measured
-    diff = np.abs(gpu.color.astype(int) - ref.color.astype(int))
-    at = np.unravel_index(np.argmax(diff), diff.shape)
-    assert diff[at] <= bounds[at] and bounds[at] >= 5           # the dark pixel gets the toe's allowance
+    if measured:
+        diff = np.abs(gpu.color.astype(int) - ref.color.astype(int))
+        at = np.unravel_index(np.argmax(diff), diff.shape)
+        assert diff[at] <= bounds[at] and bounds[at] >= 5       # the dark pixel gets the toe's allowance
     bright = ref.color[..., :3] >= 100                          # above encoded 100 the curve is flatter than 1
     assert (bounds[..., :3][bright] == flat_bound).all() and bounds.max() <= 14
     assert (bounds[~ref.covered] == flat_bound).all()
