@@ -74,12 +74,15 @@ def light_cameras(light, scene: Scene) -> list:
 class ShadowMap:
     """A light's shadow buffer: depth (F, R, R) as stored 24-bit integers, row 0 at the
     bottom (GL's texel order); matrices (F, 4, 4) float32 projection·view of each face;
-    ambiguous (F, R, R) where the rasterizer marks the depth ambiguous."""
+    ambiguous (F, R, R) where the rasterizer marks the depth ambiguous; depth_bound
+    (F, R, R) the depth difference a driver may show at each texel (one unit, or the
+    derived bound under a profile that uses it: compare.derived_depth_bound)."""
 
     depth: np.ndarray
     matrices: np.ndarray
     ambiguous: np.ndarray
     point: bool
+    depth_bound: np.ndarray
 
     @property
     def resolution(self) -> int:
@@ -95,14 +98,17 @@ def shadow_options(options: RenderOptions) -> RenderOptions:
 def render_shadow_map(scene: Scene, light, options: RenderOptions) -> ShadowMap:
     """Render the depth buffer of every face of `light`'s map with the reference rasterizer."""
     R = options.shadow_resolution
-    depths, matrices, ambiguous = [], [], []
+    depths, matrices, ambiguous, bounds = [], [], [], []
     for camera in light_cameras(light, scene):
         face = Scene(meshes=scene.meshes, camera=camera)
         r = rasterize_scene(face, shadow_options(options))
         depths.append(r.zbuffer.depth.reshape(R, R))
         ambiguous.append(r.ambiguous.reshape(R, R))
+        bound = r.visible_depth_bound()
+        bounds.append(np.ones((R, R), np.int64) if bound is None else bound.reshape(R, R))
         matrices.append((camera.projection @ camera.view).astype(np.float32))
-    return ShadowMap(np.stack(depths), np.stack(matrices), np.stack(ambiguous), isinstance(light, PointLight))
+    return ShadowMap(np.stack(depths), np.stack(matrices), np.stack(ambiguous), isinstance(light, PointLight),
+                     np.stack(bounds))
 
 
 def cube_face(d: np.ndarray) -> np.ndarray:
@@ -240,10 +246,22 @@ def light_visibility(smap: ShadowMap, light, positions, normals, to_light, optio
 
 def comparison_margin(smap: ShadowMap, light, positions, normals, to_light, options: RenderOptions) -> np.ndarray:
     """The smallest |reference depth − stored depth| over the texels the filter compares
-    (N,): where it is within float rounding, the GPU may legitimately decide the other way."""
+    (N,), less the depth difference a driver may show at that texel (ShadowMap.depth_bound),
+    and, under a profile with a derived depth bound (one that does not model the driver's
+    rasterizer), −∞ where a compared texel is ambiguous: the driver may store another
+    triangle's depth there. Where the margin is within float rounding, the GPU may
+    legitimately decide the other way."""
     look, ref = reference_depth(smap, light, positions, normals, to_light, options)
     texels = SHADOW_FILTERS[options.shadow_filter].footprint(look, options)
-    margins = [np.abs(ref - stored_depth(smap, look.face, i, j)) for i, j in texels]
+    R = smap.resolution
+    modelled = conventions.get_profile(options.profile).depth_bound != "derived"
+
+    def slack(i, j):
+        i, j = np.clip(i, 0, R - 1), np.clip(j, 0, R - 1)
+        bound = smap.depth_bound[look.face, j, i] / conventions.DEPTH_MAX
+        return bound if modelled else np.where(smap.ambiguous[look.face, j, i], np.inf, bound)
+
+    margins = [np.abs(ref - stored_depth(smap, look.face, i, j)) - slack(i, j) for i, j in texels]
     return np.where(look.inside, np.min(margins, axis=0), np.inf)
 
 

@@ -17,10 +17,10 @@ def test_doctor_info(renderer):
     text = renderer.info.describe()
     for field in ("backend", "vendor", "renderer", "GL version", "subpixel bits", "max texture size", "max samples"):
         assert field in text
-    assert renderer.info.subpixel_bits == 8
+    assert renderer.info.subpixel_bits == renderer.profile.subpixel_bits   # the profile reads the context
     if "llvmpipe" in renderer.info.renderer:
         assert renderer.info.software and "software renderer" in text
-        assert renderer.profile == "llvmpipe"
+        assert renderer.profile.name == "llvmpipe"
 
 
 def test_osmesa_renders_the_same_frame_as_egl(renderer):

@@ -1,6 +1,8 @@
 """Shadow parity, stage by stage: the shadow buffers themselves (24-bit, every texel outside
 ambiguous ones), then the in-shadow mask of hard shadows, then colour with PCF."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -14,6 +16,7 @@ from shaderlab.reference.scene import (Camera, DirectionalLight, Material, Mesh,
                              SpotLight)
 
 from ..conftest import assert_parity
+from .claims import claim_for, table
 
 LIGHTS = {
     "directional": DirectionalLight(direction=(-0.5, -1.0, -0.3)),
@@ -21,6 +24,28 @@ LIGHTS = {
     "point": PointLight(position=(0.8, 1.4, 0.6)),
 }
 MARGIN = 1e-5   # window-depth units: a comparison this close may go either way in float32
+# (comparison_margin first takes off the depth difference a driver may show at the texel)
+
+SHADOW_AMBIGUOUS = {"llvmpipe": 0.1, "softpipe": 0.1, "exact": 0.8}
+"""% of shadow-map texels ambiguous: measured at most 0.085% with the driver's profile (and
+under exact on llvmpipe), 0.74% under exact on softpipe (its 4-bit edge band)."""
+MASK_AGREES = {"llvmpipe": 100.0, "softpipe": 100.0, "exact": 99.98}
+"""% of visible pixels where the hard in-shadow masks agree: every one with the driver's
+profile; under exact 99.990% on softpipe (2 of 20,491 pixels, in ambiguous pixels or at a
+shadow boundary), 100% on llvmpipe."""
+PCF = {
+    # (max colour difference, % equal, % ambiguous) outside the excused pixels, the worst of the three lights
+    "pcf": table({"llvmpipe": (1, 99.99, 1.25), "softpipe": (1, 99.99, 1.25), "exact/llvmpipe": (1, 99.99, 3.2),
+                  "exact": (1, 99.99, 11.5)}),
+    "pcf2x2": table({"llvmpipe": (1, 99.99, 0.35), "softpipe": (1, 99.99, 0.35), "exact/llvmpipe": (1, 99.99, 1.2),
+                     "exact": (1, 99.99, 6.3)}),
+}
+"""240×160 Phong, 512² maps; excused as well as ambiguous pixels: those whose comparison is
+within MARGIN of its threshold (after the texel's own depth bound), and under exact those
+whose filter reads an ambiguous shadow-map texel (another triangle's depth may be stored
+there): up to 3.1% of the pixels on llvmpipe and 11.5% on softpipe, whose 4 subpixel bits
+make many texels ambiguous. Everywhere else the colour is within 1, on every driver and
+profile."""
 
 
 def bunny_on_plane(light):
@@ -32,21 +57,27 @@ def bunny_on_plane(light):
                  camera=Camera.look_at(eye=(0.3, 1.4, 2.6), target=(0, 0.3, 0), aspect=1.5))
 
 
-def options_for(renderer, **changes):
+def options_for(profile, **changes):
     return RenderOptions(width=240, height=160, shading="phong", shadows=True, shadow_resolution=512,
-                         profile=renderer.profile, **changes)
+                         profile=profile, **changes)
 
 
 @pytest.mark.parametrize("kind", list(LIGHTS))
-def test_shadow_buffers_equal(renderer, kind):
-    scene, options = bunny_on_plane(LIGHTS[kind]), options_for(renderer)
+def test_shadow_buffers_equal(renderer, profile, kind):
+    scene, options = bunny_on_plane(LIGHTS[kind]), options_for(profile)
     gpu = renderer.shadow_maps(scene, options)[0]
     ref = shadow.render_shadow_map(scene, LIGHTS[kind], options)
     assert gpu.shape == ref.depth.shape == ((6 if kind == "point" else 1), 512, 512)
-    differ = gpu != ref.depth
-    assert not (differ & ~ref.ambiguous).any(), f"{int((differ & ~ref.ambiguous).sum())} texels differ"
-    print(f"{kind}: {gpu.size} texels, {int(differ.sum())} differ (all inside ambiguous), "
-          f"{int((ref.depth < 2**24 - 1).sum())} covered")
+    diff = np.abs(gpu - ref.depth)
+    # the driver's own profile: bit-equal outside ambiguous texels; exact: within the derived bound
+    allowed = 0 if profile.depth_bound == "one_unit" else ref.depth_bound
+    over = (diff > allowed) & ~ref.ambiguous
+    covered = int((ref.depth < 2**24 - 1).sum())
+    print(f"measured shadow buffer {kind} [{profile.name}]: {covered} texels covered, {int((diff > 0).sum())} differ "
+          f"(max {diff.max()}), {int(over.sum())} beyond the bound outside ambiguous; ambiguous "
+          f"{100 * ref.ambiguous.mean():.3f}%")
+    assert covered > 0.1 * gpu.size and not over.any()
+    assert 100 * ref.ambiguous.mean() <= SHADOW_AMBIGUOUS[profile.name if profile.name in SHADOW_AMBIGUOUS else "exact"]
 
 
 def _shadow_mask(frame_with, frame_without):
@@ -55,9 +86,9 @@ def _shadow_mask(frame_with, frame_without):
 
 
 @pytest.mark.parametrize("kind", list(LIGHTS))
-def test_hard_shadow_masks_agree_and_differ_only_at_boundaries(renderer, kind):
+def test_hard_shadow_masks_agree_and_differ_only_at_boundaries(renderer, profile, kind):
     light = LIGHTS[kind]
-    scene, options = bunny_on_plane(light), options_for(renderer)
+    scene, options = bunny_on_plane(light), options_for(profile)
     unshadowed = options.with_(shadows=False)
     gpu = _shadow_mask(renderer.render(scene, options), renderer.render(scene, unshadowed))
     ref = _shadow_mask(reference.render(scene, options), reference.render(scene, unshadowed))
@@ -70,19 +101,21 @@ def test_hard_shadow_masks_agree_and_differ_only_at_boundaries(renderer, kind):
     l, _ = shading.light_direction(shading.LightArrays.from_lights([light]), 0, p)
     smap = shadow.render_shadow_map(scene, light, options)
     near = shadow.near_shadow_boundary(smap, light, p, n, l, options)
-    print(f"{kind}: in-shadow mask agrees at {100 * agree:.3f}% of {int(visible.sum())} visible pixels "
-          f"({int(ref[visible].sum())} in shadow); {len(disagree)} disagree, all within a texel of a boundary: "
-          f"{bool(near.all())}")
+    close = shadow.comparison_margin(smap, light, p, n, l, options) < MARGIN
+    close |= reference.render(scene, options).ambiguous[tuple(disagree.T)]
+    print(f"measured hard shadow mask {kind} [{profile.name}]: agrees at {100 * agree:.3f}% of {int(visible.sum())} "
+          f"visible pixels ({int(ref[visible].sum())} in shadow); {len(disagree)} disagree, {int(near.sum())} within "
+          f"a texel of a boundary, {int((close & ~near).sum())} more within {MARGIN} of the threshold")
     assert ref[visible].sum() > 500
-    assert agree >= 0.999
-    assert near.all()
+    assert 100 * agree >= MASK_AGREES[profile.name if profile.name in MASK_AGREES else "exact"]
+    assert (near | close).all()
 
 
 @pytest.mark.parametrize("filter", [f for f in SHADOW_FILTERS if f != "hard"])
 @pytest.mark.parametrize("kind", list(LIGHTS))
-def test_pcf_colour_within_the_phong_bound_away_from_near_equal_comparisons(renderer, kind, filter):
+def test_pcf_colour_within_the_phong_bound_away_from_near_equal_comparisons(renderer, profile, kind, filter):
     light = LIGHTS[kind]
-    scene, options = bunny_on_plane(light), options_for(renderer, shadow_filter=filter)
+    scene, options = bunny_on_plane(light), options_for(profile, shadow_filter=filter)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     position, normal = surface_points(scene, options)
     hit = ~np.isnan(position[..., 0])
@@ -90,11 +123,10 @@ def test_pcf_colour_within_the_phong_bound_away_from_near_equal_comparisons(rend
     smap = shadow.render_shadow_map(scene, light, options)
     close = np.zeros(hit.shape, bool)
     close[hit] = shadow.comparison_margin(smap, light, position[hit], normal[hit], l, options) < MARGIN
-    excused = ref.__class__(ref.color, ref.depth, ref.triangle_id, ref.ambiguous | close)
-    report = assert_parity(gpu, excused, f"shadow_{kind}_{filter}", color_tolerance=SHADING_MODES["phong"].color_bound)
-    worst = np.abs(gpu.color.astype(int) - ref.color.astype(int)).max()
-    print(f"{kind} {filter}: max colour diff {report.color_max_diff} outside {int(close.sum())} pixels with a "
-          f"comparison within {MARGIN} (max {worst} there); {100 * report.color_exact_fraction:.3f}% equal")
+    excused = dataclasses.replace(ref, ambiguous=ref.ambiguous | close)
+    assert_parity(gpu, excused, f"shadow_{kind}_{filter}_{profile.name}", claim_for(PCF[filter], renderer, profile))
+    print(f"measured {kind} {filter} [{profile.name}]: {int(close.sum())} pixels with a comparison within "
+          f"{MARGIN} of its threshold excused")
 
 
 def _plane_and(occluder_positions, occluder_faces, light, resolution=256, **options):
@@ -164,3 +196,30 @@ def test_no_peter_panning_beyond_the_stated_bias():
     allowed = bias_world / np.tan(np.radians(elevation)) + texel + (x[1] - x[0])
     print(f"peter-panning gap {gap:.4f} world units, allowed {allowed:.4f} (bias {bias_world:.4f}, texel {texel:.4f})")
     assert gap <= allowed
+
+
+def test_zero_bias_shadows_agree_away_from_ties(renderer, profile):
+    """No bias at all, constant or slope: surfaces shadow themselves (acne) wherever rounding
+    puts the stored depth below a point's own. The hard masks of both sides agree at every
+    visible pixel whose comparison is not within MARGIN of its threshold (with the texel's
+    own depth bound, and ambiguous texels under exact), and acne is there to be compared."""
+    light = LIGHTS["directional"]
+    scene = bunny_on_plane(light)
+    options = options_for(profile, shadow_bias=0.0, shadow_slope_bias=0.0)
+    unshadowed = options.with_(shadows=False)
+    gpu = _shadow_mask(renderer.render(scene, options), renderer.render(scene, unshadowed))
+    biased = _shadow_mask(reference.render(scene, options_for(profile)), reference.render(scene, unshadowed))
+    ref_frame = reference.render(scene, options)
+    ref = _shadow_mask(ref_frame, reference.render(scene, unshadowed))
+    visible = ref_frame.triangle_id >= 0
+    position, normal = surface_points(scene, options)
+    l, _ = shading.light_direction(shading.LightArrays.from_lights([light]), 0, position[visible])
+    smap = shadow.render_shadow_map(scene, light, options)
+    close = np.zeros(visible.shape, bool)
+    close[visible] = shadow.comparison_margin(smap, light, position[visible], normal[visible], l, options) < MARGIN
+    judged = visible & ~close & ~ref_frame.ambiguous
+    acne = ref & ~biased
+    print(f"measured zero bias [{profile.name}]: {int(acne.sum())} acne pixels, {int(close[visible].sum())} ties "
+          f"excused, masks disagree at {int((gpu != ref)[judged].sum())} of {int(judged.sum())} judged pixels")
+    assert acne.sum() > 100
+    assert (gpu == ref)[judged].all()
