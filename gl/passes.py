@@ -7,8 +7,8 @@ import numpy as np
 
 from ..reference import transforms
 from ..reference.conventions import DEPTH_CONVENTIONS
-from ..reference.pipeline import eye_position, mvp_matrix
-from ..reference.registry import SHADOW_FILTERS, TEXTURE_FILTERS, WRAP_MODES
+from ..reference.pipeline import casts_shadow, check_primitive_shading, eye_position, mvp_matrix
+from ..reference.registry import PRIMITIVES, SHADOW_FILTERS, TEXTURE_FILTERS, WRAP_MODES
 from ..reference.scene import MAX_LIGHTS, Scene
 from ..reference.shading import LightArrays
 from ..reference.shadow import light_cameras
@@ -36,8 +36,19 @@ def _set_fixed_state(ctx: moderngl.Context, options, depth_test: bool):
     if depth_test:
         flags |= moderngl.DEPTH_TEST
         ctx.depth_func = DEPTH_FUNCS[convention.func]
-    ctx.enable_only(flags)
+    ctx.enable_only(flags)                      # PROGRAM_POINT_SIZE off: glPointSize sizes points
+    ctx.polygon_offset = (0.0, 0.0)
+    ctx.point_size = 1.0
     _clip_control(ctx, convention.gl_clip_depth)
+
+
+def draw_mesh(ctx: moderngl.Context, vao: moderngl.VertexArray, mesh, depth_offset: bool = True):
+    """Draw a mesh as its primitive kind (Mesh.primitive): points at Mesh.point_size
+    (glPointSize), triangles with Mesh.depth_offset as glPolygonOffset (GL applies it to
+    filled triangles only) where `depth_offset`."""
+    ctx.point_size = mesh.point_size
+    ctx.polygon_offset = mesh.depth_offset if depth_offset and mesh.primitive == "triangles" else (0.0, 0.0)
+    vao.render(getattr(moderngl, PRIMITIVES[mesh.primitive].gl_mode))
 
 
 def _clip_control(ctx: moderngl.Context, depth_mode: str):
@@ -153,10 +164,12 @@ def shadow_filter_code(options, shader_pcf2x2: bool = False) -> int:
 
 def forward_pass(ctx: moderngl.Context, program_for, meshes: MeshCache, textures: TextureCache,
                  target: Target, scene, options, shadows=None):
-    """Clear, then draw every mesh in scene order with GL_LESS depth testing, writing
-    colour and triangle ids (triangle_offset + gl_PrimitiveID). program_for(mesh) gives
-    the program variant for a mesh's material; `shadows`: the (atlas, faces, matrices) of
-    shadow_pass and the SHADOW_FILTER code."""
+    """Clear, then draw every mesh in scene order, as its primitive kind, with the depth
+    convention's test, writing colour and primitive ids (triangle_offset + gl_PrimitiveID).
+    program_for(mesh) gives the program variant for a mesh's material, shading mode and
+    primitive kind; `shadows`: the (atlas, faces, matrices) of shadow_pass and the
+    SHADOW_FILTER code."""
+    check_primitive_shading(scene, options)
     target.fbo.use()
     _set_fixed_state(ctx, options, depth_test=True)
     target.fbo.clear(*options.background, depth=DEPTH_CONVENTIONS[options.depth_convention].clear)
@@ -174,7 +187,7 @@ def forward_pass(ctx: moderngl.Context, program_for, meshes: MeshCache, textures
         set_material(program, mesh)
         set_textures(program, textures, mesh)
         _set(program, "triangle_offset", int(offset))
-        meshes.vao(program, mesh).render(moderngl.TRIANGLES)
+        draw_mesh(ctx, meshes.vao(program, mesh), mesh)
 
 
 def coverage_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCache, target: CountTarget,
@@ -188,7 +201,7 @@ def coverage_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: Mesh
     target.fbo.clear(0.0, 0.0, 0.0, 0.0)
     for mesh in scene.meshes:
         _write_mvp(program, mvp_matrix(scene, mesh, options))
-        meshes.vao(program, mesh).render(moderngl.TRIANGLES)
+        draw_mesh(ctx, meshes.vao(program, mesh), mesh, depth_offset=False)
     ctx.disable(moderngl.BLEND)
 
 
@@ -215,8 +228,9 @@ def shadow_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCa
             atlas.face_fbo.clear(depth=1.0)
             face_scene = Scene(meshes=scene.meshes, camera=camera)
             for mesh in scene.meshes:
-                _write_mvp(program, mvp_matrix(face_scene, mesh))
-                meshes.vao(program, mesh).render(moderngl.TRIANGLES)
+                if casts_shadow(mesh):   # triangles, without their polygon offset (_set_fixed_state)
+                    _write_mvp(program, mvp_matrix(face_scene, mesh))
+                    meshes.vao(program, mesh).render(moderngl.TRIANGLES)
             atlases.blit_face(atlas, len(matrices))
             matrices.append((camera.projection @ camera.view).astype(np.float32))
     return atlas, faces, matrices

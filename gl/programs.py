@@ -25,6 +25,8 @@ from pathlib import Path
 import moderngl
 
 from .. import shaders
+from ..reference import primitives  # noqa: F401  (fills PRIMITIVES)
+from ..reference.registry import PRIMITIVES
 
 SHADER_DIR = Path(str(resources.files(shaders)))
 """shaderlab.shaders, a package of .glsl files (installed unzipped, so a directory)."""
@@ -206,15 +208,17 @@ def vertex_outputs(vertex_text: str) -> list[tuple[str, str, str, str]]:
     return outputs
 
 
-def passthrough_geometry_stage(version: str, outputs) -> str:
-    """A geometry stage that emits each triangle unchanged, copies every vertex output
+def passthrough_geometry_stage(version: str, outputs, primitive: str = "triangles") -> str:
+    """A geometry stage that emits each primitive of kind `primitive` (a PRIMITIVES name:
+    its input must be what the draw call draws) unchanged, copies every vertex output
     (renamed PASSTHROUGH_PREFIX + name on the vertex side) and writes gl_PrimitiveID."""
+    kind_in, kind_out, n = PRIMITIVES[primitive].geometry_layout
     lines = [version, "// shaderlab: a pass-through geometry stage that writes gl_PrimitiveID (gl/probes.py)",
-             "layout(triangles) in;", "layout(triangle_strip, max_vertices = 3) out;"]
+             f"layout({kind_in}) in;", f"layout({kind_out}, max_vertices = {n}) out;"]
     for layout, qualifiers, kind, name in outputs:
         prefix = (f"layout({layout}) " if layout else "") + (qualifiers + " " if qualifiers else "")
         lines += [f"{prefix}in {kind} {PASSTHROUGH_PREFIX}{name}[];", f"{prefix}out {kind} {name};"]
-    lines += ["void main() {", "    for (int i = 0; i < 3; ++i) {", "        gl_Position = gl_in[i].gl_Position;",
+    lines += ["void main() {", f"    for (int i = 0; i < {n}; ++i) {{", "        gl_Position = gl_in[i].gl_Position;",
               "        gl_PrimitiveID = gl_PrimitiveIDIn;"]
     lines += [f"        {name} = {PASSTHROUGH_PREFIX}{name}[i];" for _, _, _, name in outputs]
     lines += ["        EmitVertex();", "    }", "    EndPrimitive();", "}"]
@@ -222,11 +226,12 @@ def passthrough_geometry_stage(version: str, outputs) -> str:
 
 
 def load_program(ctx: moderngl.Context, name, defines: dict | None = None, varyings=(),
-                 geometry_passthrough: bool = False) -> moderngl.Program:
+                 geometry_passthrough: bool = False, primitive: str = "triangles") -> moderngl.Program:
     """Compile and link program `name` with `defines` in `ctx`, which must be current
     (`with ctx:`); raise ShaderError naming file and line. geometry_passthrough: give a
     program with neither a geometry nor a tessellation stage, whose fragment stage reads
-    gl_PrimitiveID, a pass-through geometry stage (`passthrough_geometry_stage`)."""
+    gl_PrimitiveID, a pass-through geometry stage (`passthrough_geometry_stage`) for the
+    kind of primitive it will draw (`primitive`, a PRIMITIVES name)."""
     path = program_path(name)
     defines = dict(defines or {})
     text = path.read_text()
@@ -243,7 +248,7 @@ def load_program(ctx: moderngl.Context, name, defines: dict | None = None, varyi
             raise ShaderError(f"{_display(path)}: {exc}") from None
         renames = {name: PASSTHROUGH_PREFIX + name for _, _, _, name in outputs}
         sources["VERTEX_SHADER"] = Source(path, "VERTEX_SHADER", {**defines, **renames})
-        geometry = passthrough_geometry_stage(sources["VERTEX_SHADER"].version, outputs)
+        geometry = passthrough_geometry_stage(sources["VERTEX_SHADER"].version, outputs, primitive)
 
     def optional(stage):
         return sources[stage].text if stage in sources else None
@@ -328,17 +333,20 @@ def check_interface(program: moderngl.Program, name):
 
 class ProgramCache:
     """Programs compiled once per (name, defines) for one context; geometry_passthrough
-    as for load_program (set when a probe found the driver needs it)."""
+    as for load_program (set when a probe found the driver needs it), and then once per
+    kind of primitive too (the pass-through stage's input is the draw mode's)."""
 
     def __init__(self, ctx: moderngl.Context, geometry_passthrough: bool = False):
         self.ctx = ctx
         self.geometry_passthrough = geometry_passthrough
         self.programs: dict = {}
 
-    def get(self, name, defines: dict | None = None) -> moderngl.Program:
-        key = (str(name), tuple(sorted((defines or {}).items())))
+    def get(self, name, defines: dict | None = None, primitive: str = "triangles") -> moderngl.Program:
+        PRIMITIVES.check(primitive, "primitive")
+        key = (str(name), tuple(sorted((defines or {}).items())), primitive if self.geometry_passthrough else None)
         if key not in self.programs:
-            program = load_program(self.ctx, name, defines, geometry_passthrough=self.geometry_passthrough)
+            program = load_program(self.ctx, name, defines, geometry_passthrough=self.geometry_passthrough,
+                                   primitive=primitive)
             check_interface(program, name)   # a user's file, or ours (which always passes)
             self.programs[key] = program
         return self.programs[key]

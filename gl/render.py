@@ -8,6 +8,7 @@ import weakref
 import numpy as np
 
 from ..reference import conventions
+from ..reference.pipeline import mesh_shading
 from ..reference.registry import SHADING_MODES, TEXTURE_FILTERS
 from ..reference.render import resolve_ssaa
 from ..reference.scene import Frame, RenderOptions, Scene
@@ -113,12 +114,13 @@ class Renderer:
         with self._current():
             return self.meshes.support
 
-    def program(self, key: str, defines: dict | None = None):
-        """The compiled program for a shading mode or an auxiliary program, with `defines`:
-        the user's replacement if one was given (its uniforms checked when it is compiled,
-        programs.check_interface), else the mode's own."""
+    def program(self, key: str, defines: dict | None = None, primitive: str = "triangles"):
+        """The compiled program for a shading mode or an auxiliary program, with `defines`,
+        for drawing `primitive`s (a PRIMITIVES name: the input of a pass-through geometry
+        stage, where the driver needs one): the user's replacement if one was given (its
+        uniforms checked when it is compiled, programs.check_interface), else the mode's own."""
         name = self.replacements.get(key) or (SHADING_MODES[key].program if key in SHADING_MODES else key)
-        return self.programs.get(name, defines)
+        return self.programs.get(name, defines, primitive)
 
     def render(self, scene: Scene, options: RenderOptions | None = None) -> Frame:
         options = options or RenderOptions()
@@ -164,8 +166,9 @@ class Renderer:
             defines = {"SHADOWS": 1, "SHADOW_FILTER": code}
 
         def program_for(mesh):
-            return self.program(options.shading,
-                                {**defines, **passes.texture_defines(mesh.material, self.shader_linear)})
+            return self.program(mesh_shading(mesh, options),
+                                {**defines, **passes.texture_defines(mesh.material, self.shader_linear)},
+                                mesh.primitive)
 
         passes.forward_pass(self.ctx, program_for, self.meshes, self.textures, target, scene, options, shadows)
 
@@ -250,11 +253,12 @@ class Renderer:
 
 
 def _drawable(scene: Scene) -> Scene:
-    """The scene without its meshes that have no faces (GL has no empty buffers); the
-    scene's triangle ids are unchanged, since those meshes have no triangles."""
-    if all(len(m.faces) for m in scene.meshes):
+    """The scene without its meshes that draw nothing (no faces, segments or points: GL
+    has no empty buffers); the scene's primitive ids are unchanged, since those meshes
+    have no primitives."""
+    if all(m.primitive_count for m in scene.meshes):
         return scene
-    return Scene(meshes=tuple(m for m in scene.meshes if len(m.faces)), lights=scene.lights, camera=scene.camera)
+    return Scene(meshes=tuple(m for m in scene.meshes if m.primitive_count), lights=scene.lights, camera=scene.camera)
 
 
 class _Current:

@@ -22,6 +22,12 @@ from .context import gl_function
 ATTRIBUTES = {"position": "3f", "normal": "3f", "uv": "2f", "tangent": "4f"}
 
 
+def mesh_elements(mesh) -> np.ndarray:
+    """The index buffer's contents: the vertices of each primitive the mesh draws
+    (faces, segments or points: registry.PRIMITIVES)."""
+    return np.ascontiguousarray(mesh.elements, np.uint32)
+
+
 def mesh_attribute(mesh, name: str) -> np.ndarray:
     """The per-vertex data behind each vertex attribute the programs use."""
     if name == "position":
@@ -57,7 +63,7 @@ class MeshCache:
         key = id(mesh)
         entry = self.entries.get(key)
         if entry is None:
-            entry = MeshBuffers(attributes={}, ibo=self.ctx.buffer(np.ascontiguousarray(mesh.faces, np.uint32)),
+            entry = MeshBuffers(attributes={}, ibo=self.ctx.buffer(mesh_elements(mesh)),
                                 vaos={})
             self.entries[key] = entry
             weakref.finalize(mesh, self._retire, key)

@@ -25,7 +25,7 @@ import numpy as np
 from ..reference.curves.patches import PatchMesh, bicubic_patch, check_level, check_patches, tessellate
 from .context import gl_function
 from .programs import ShaderError
-from .resources import ATTRIBUTES, MeshBuffers, MeshCache, mesh_attribute
+from .resources import ATTRIBUTES, MeshBuffers, MeshCache, mesh_attribute, mesh_elements
 
 PROGRAM = "bezier_patch"
 TESSELLATED = ("position", "normal", "uv")
@@ -156,7 +156,7 @@ class PatchMeshCache(MeshCache):
         entry = self.entries.get(key)
         if entry is None:
             entry = MeshBuffers(attributes=self.tessellator.run(mesh.patches, mesh.level),
-                                ibo=self.ctx.buffer(np.ascontiguousarray(mesh.faces, np.uint32)), vaos={})
+                                ibo=self.ctx.buffer(mesh_elements(mesh)), vaos={})
             self.entries[key] = entry
             weakref.finalize(mesh, self._retire, key)
         vao = entry.vaos.get(program.glo)

@@ -62,6 +62,38 @@ def derived_depth_bound(window: np.ndarray, barycentrics: np.ndarray, px: np.nda
     return np.minimum(units, DEPTH_MAX).astype(np.int64) + 1
 
 
+def derived_line_depth_bound(ends: np.ndarray, subpixel_bits: int) -> np.ndarray:
+    """The depth difference (24-bit units) a conformant driver may show on a line's
+    fragments, for segments with window ends `ends` (N, 2, 3), when its arithmetic is not
+    modelled (the `exact` profile):
+
+        bound = ⌈D·(s·(1 + 2h) + 4u·(2·max_k|z_k| + s·(max_k|x_k| + max_k|y_k|)))⌉ + 1
+
+    with s = |z₁ − z₀| / max(|x₁ − x₀|, |y₁ − y₀|) the depth change per pixel along the
+    major axis. Drivers choose the parameter of a pixel differently: the projection of its
+    centre (the specification), the major axis alone (llvmpipe) or a 2×2 quad's corner
+    (softpipe), which puts it up to a pixel apart along the segment: s. Snapping the ends
+    moves it by h (half a subpixel) at each end, and the rest is float32 evaluation, as in
+    `derived_depth_bound`."""
+    v = np.asarray(ends, dtype=np.float64)
+    dx, dy, dz = (np.abs(v[:, 1, k] - v[:, 0, k]) for k in range(3))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        slope = np.where(dz == 0, 0.0, dz / np.maximum(dx, dy))
+        h = 0.5 / (1 << subpixel_bits)
+        evaluation = EVALUATION_ULPS * FLOAT32_UNIT * (2 * np.abs(v[..., 2]).max(axis=1) + slope * (
+            np.abs(v[..., 0]).max(axis=1) + np.abs(v[..., 1]).max(axis=1)))
+        units = np.ceil(np.nan_to_num((slope * (1 + 2 * h) + evaluation) * DEPTH_MAX, nan=DEPTH_MAX,
+                                      posinf=DEPTH_MAX))
+    return np.minimum(units, DEPTH_MAX).astype(np.int64) + 1
+
+
+def derived_point_depth_bound(window: np.ndarray) -> np.ndarray:
+    """The same for points at window coordinates (N, 3): a point's depth is its vertex's,
+    so only the float32 evaluation of its window z and the last unit's rounding remain."""
+    z = np.abs(np.asarray(window, dtype=np.float64)[:, 2])
+    return np.ceil(EVALUATION_ULPS * FLOAT32_UNIT * z * DEPTH_MAX).astype(np.int64) + 1
+
+
 def color_bound(scene, options, reference: Frame | None = None):
     """The policy's per-channel colour bound (unorm8 units) for a scene and options: the
     looser of the shading mode's (ShadingMode.color_bound: exact where nothing is

@@ -173,6 +173,9 @@ RULES = {
     "filter_weights": ("float", "unorm8"),
     "depth_bound": ("derived", "one_unit"),
     "shader_arithmetic": ("separate", "fused"),
+    "line_rasterization": ("diamond_exit", "llvmpipe", "bresenham"),
+    "point_rasterization": ("square", "llvmpipe", "softpipe"),
+    "polygon_offset": ("exact", "llvmpipe"),
 }
 """Every rule a Profile chooses, and its alternatives (Profile documents each)."""
 
@@ -252,6 +255,55 @@ class Profile:
     no order to choose: two terms at a time, z² + c as (x + y)·(x − y) + c_x, or
     `precise` where GLSL 4 is available (tessellation).
 
+    line_rasterization: which pixels a one-pixel-wide line lights, and its depth and
+    attribute interpolation (reference/primitives.py implements each).
+        "diamond_exit" - the GL specification: a pixel is lit when the segment, its end
+        points moved by (−ε, −ε²), leaves the pixel's diamond |x − x_c| + |y − y_c| < ½ (so
+        the last pixel is dropped when the end lies in its diamond), decided exactly on the
+        end points snapped to SUBPIXEL_BITS; depth and attributes at t, the projection of
+        the pixel centre onto the segment (the specification's formula), perspective-
+        correct for attributes.
+        "llvmpipe" - Mesa's: the start and end pixels decided by a float32 diamond test
+        (ignoring the pixel-centre offset), each end moved half a pixel along the line
+        where the test disagrees with what the rectangle would draw, then a parallelogram
+        one pixel high along the minor axis, its corners snapped with round-half-away-from-
+        zero (not the triangles' ties-to-even), filled with the triangles' edge functions
+        and their bottom-left rule; depth and attributes on a plane along the major axis
+        only ("the preferred wide-lines formula"). Measured on llvmpipe (Mesa 22.3): 5,000
+        random segments with exactly representable window coordinates (ties, pixel-centre
+        and half-integer end points among them) and 3,000 in random clip coordinates (all
+        octants, outside the viewport, w < 0, across the near and far planes) light the
+        same pixels and store the same depth, bit for bit; the diamond-exit rule matches
+        at most pixels but not all (benchmarks/lines.py prints where they part).
+        "bresenham" - softpipe's: the end points truncated to integers, Bresenham's
+        error term stepping the minor axis on ties too, the last pixel dropped; depth on
+        the projection plane, evaluated from each 2×2 quad's corner and truncated to 24
+        bits (a fragment with z < 0 fails the depth test). Measured on softpipe: 1,000
+        window-space and 1,500 clip-space segments match in pixels and depth.
+        Lines are clipped in clip space against the view volume on all three, as
+        triangles are (CLIP_PLANES, no guard band; Mesa's Liang-Barsky order: t₀ and t₁
+        the largest entry and exit parameters over the planes, in float32).
+
+    point_rasterization: which pixels a point of size s lights (depth: its vertex's).
+        "square" - the specification: the pixels whose centres lie in the square of side s
+        centred on the point, the left and bottom edges included.
+        "llvmpipe" - the same square with its corner and side snapped to 1/256 pixel,
+        round half away from zero, and a side of at least one pixel. Measured: 2,400
+        points of sizes 0.3 to 8 light the same pixels; 1,200 in clip space (outside the
+        viewport and behind the eye among them) are discarded exactly when their vertex is
+        outside the view volume, however large the point.
+        "softpipe" - two triangles of softpipe's rasterizer, the square moved by (⅛, −⅛)
+        pixel (Mesa's draw module for GL's point sprites): 1,598 of 1,600 points match,
+        the other two have a centre exactly on the square's edge.
+
+    polygon_offset: glPolygonOffset(factor, units) on filled triangles (Mesh.depth_offset).
+        "exact" - o = factor·max(|∂z/∂x|, |∂z/∂y|) + units·r, with the plane's exact
+        slopes and r = 1/(2²⁴ − 1), one depth unit, added before rounding.
+        "llvmpipe" - the slopes from the float32 cross product in setup order, r two
+        units (2/(2²⁴ − 1)), and o added in float32 to the interpolated depth in the
+        fragment stage, then clamped to [0, 1]: 289,536 of 289,536 offset pixels of 900
+        random triangles bit-equal (adding o to the vertices' z instead: 73%).
+
     depth_bound: what `compare` allows between the two depths of a pixel.
         "one_unit" - the profile reproduces the driver's depth arithmetic: ±1 unit.
         "derived" - a bound per pixel from its own triangle (`compare.derived_depth_bound`),
@@ -277,6 +329,9 @@ class Profile:
     depth_rounding: str = "nearest"
     depth_bound: str = "derived"
     shader_arithmetic: str = "separate"
+    line_rasterization: str = "diamond_exit"
+    point_rasterization: str = "square"
+    polygon_offset: str = "exact"
     matches: str = ""
     subpixel_bits: int = SUBPIXEL_BITS
     fill_rule: str = FILL_RULE
@@ -325,12 +380,13 @@ PROFILES.register(Profile(
 PROFILES.register(Profile(
     name="llvmpipe", matches="llvmpipe", vertex_transform="sequential_float32", viewport_transform="llvmpipe",
     coverage="edge_functions", depth_interpolation="plane_fma", depth_rounding="nearest", texture_lod="fast_log2",
-    filter_weights="unorm8", depth_bound="one_unit"))
+    filter_weights="unorm8", depth_bound="one_unit", line_rasterization="llvmpipe", point_rasterization="llvmpipe",
+    polygon_offset="llvmpipe"))
 PROFILES.register(Profile(
     name="softpipe", matches="softpipe", vertex_transform="sequential_float32", viewport_transform="separate",
     coverage="softpipe_scanline", depth_interpolation="plane_softpipe", depth_rounding="truncate",
     texture_lod="softpipe", filter_weights="float", depth_bound="one_unit", fill_rule="top-right",
-    subpixel_bits=4))
+    subpixel_bits=4, line_rasterization="bresenham", point_rasterization="softpipe"))
 
 DEFAULT_PROFILE = "exact"
 

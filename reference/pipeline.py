@@ -2,6 +2,10 @@
 space), clipping to the view volume, the window transform, rasterization with the fill
 rule, and the z-buffer. The image pass (render.py) shades what comes out of them; the
 shadow pass (shadow.py) keeps only the depth.
+
+Meshes drawn as lines or points (Mesh.primitive) go through the same stages, with the
+rasterization rules of primitives.py; every primitive of every kind takes its place in
+one draw order (meshes in scene order, each one's primitives in order), as GL draws them.
 """
 
 from __future__ import annotations
@@ -10,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import clip, conventions, raster, transforms
-from .compare import derived_depth_bound
+from . import clip, conventions, primitives, raster, transforms
+from .compare import derived_depth_bound, derived_line_depth_bound, derived_point_depth_bound
 from .registry import SHADING_MODES
 from .scene import RenderOptions, Scene
 
@@ -30,15 +34,67 @@ def mvp_matrix(scene: Scene, mesh, options: RenderOptions | None = None) -> np.n
             @ mesh.model).astype(np.float32)
 
 
+def mesh_shading(mesh, options: RenderOptions) -> str:
+    """The shading mode a mesh is drawn with: its own (Mesh.shading), else the frame's."""
+    return mesh.shading or options.shading
+
+
+def check_primitive_shading(scene: Scene, options: RenderOptions):
+    """Refuse, on both sides, lines or points drawn with a program that has a geometry
+    stage: it takes triangles (the flat mode lights whole faces)."""
+    for mesh in scene.meshes:
+        mode = mesh_shading(mesh, options)
+        if mesh.primitive != "triangles" and SHADING_MODES[mode].geometry_stage:
+            fit = [m.name for m in SHADING_MODES.values() if not m.geometry_stage]
+            raise ValueError(f"mesh {mesh.name!r} is drawn as {mesh.primitive}, which the {mode!r} shading mode "
+                             f"cannot draw (its program lights whole triangles, in a geometry stage); give the mesh "
+                             f"shading= one of {', '.join(fit)}, or render with one of those")
+
+
+def casts_shadow(mesh) -> bool:
+    """Shadow maps hold the meshes drawn as triangles, on both sides: lines and points
+    cast no shadow."""
+    return mesh.primitive == "triangles"
+
+
+def shadow_casters(meshes) -> tuple:
+    """The meshes a shadow map holds (casts_shadow), without their polygon offset
+    (Mesh.depth_offset is for the frame, where a wireframe lies on them)."""
+    return tuple(m if m.depth_offset == (0.0, 0.0) else m.with_(depth_offset=(0.0, 0.0))
+                 for m in meshes if casts_shadow(m))
+
+
+def window_transform(clip_coords: np.ndarray, made: np.ndarray, width: int, height: int, profile,
+                     depth_convention: str = conventions.DEPTH_CONVENTION, geometry_stage: bool = False) -> np.ndarray:
+    """Window coordinates of (..., 4) clip coordinates by the profile's viewport transform
+    and the depth convention's window z; made (...,) marks the vertices clipping created or
+    a geometry shader emitted (all of them with geometry_stage): llvmpipe fuses the
+    multiply-add only for vertices straight from a vertex shader
+    (conventions.Profile.viewport_transform)."""
+    def window_of(method):
+        return raster.window_coordinates(clip_coords, width, height, method, depth_convention)
+
+    if profile.viewport_transform != "llvmpipe":
+        return window_of(profile.viewport_transform)
+    made = np.broadcast_to(np.asarray(made, bool) | geometry_stage, np.shape(clip_coords)[:-1])
+    if not made.any():
+        return window_of("fused")
+    separate = window_of("separate")
+    if made.all():
+        return separate
+    return np.where(made[..., None], separate, window_of("fused"))
+
+
 @dataclass
 class Geometry:
     """The scene's triangles after the vertex stage and clipping.
 
     clipped (T', 3, 4): clip-space triangles that survive clipping, in draw order;
-    source (T',): each one's scene-wide triangle id; weights (T', 3, 3): each corner as
+    source (T',): each one's scene-wide primitive id; weights (T', 3, 3): each corner as
     weights of the source triangle's vertices; window (T', 3, 3) window coordinates;
-    exact (T', 3): corners every conformant arithmetic puts on the same subpixel
-    (`raster.exact_corners`).
+    mesh_of_triangle (scene.primitive_count,): the mesh of each scene-wide primitive id,
+    of every kind; exact (T', 3): corners every conformant arithmetic puts on the same
+    subpixel (`raster.exact_corners`).
     """
 
     clipped: np.ndarray
@@ -52,27 +108,36 @@ class Geometry:
 VIEWPORT_METHODS = ("exact", "fused", "separate")
 
 
+def scene_ids(scene: Scene, kind: str):
+    """For the meshes drawn as `kind`: (mesh index, scene-wide id of its first primitive)."""
+    return [(k, int(offset)) for k, (mesh, offset) in enumerate(zip(scene.meshes, scene.primitive_offsets))
+            if mesh.primitive == kind]
+
+
 def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
-    """Every mesh's vertices to clip space, its triangles clipped to the view volume, and
-    window coordinates. The per-vertex work is done once per vertex, not once per corner:
-    a triangle whose three vertices are inside every plane passes untouched (trivial
-    accept), and only the rest go through the clipper."""
+    """Every triangle mesh's vertices to clip space, its triangles clipped to the view
+    volume, and window coordinates. The per-vertex work is done once per vertex, not once
+    per corner: a triangle whose three vertices are inside every plane passes untouched
+    (trivial accept), and only the rest go through the clipper."""
     profile = conventions.get_profile(options.profile)
     planes = conventions.DEPTH_CONVENTIONS[options.depth_convention].clip_planes
     other_transform = next(m for m in conventions.RULES["vertex_transform"] if m != profile.vertex_transform)
-    vertices, alternates, faces, mesh_index, offset = [], [], [], [], 0
-    for k, mesh in enumerate(scene.meshes):
+    vertices, alternates, faces, ids, stage, offset = [], [], [], [], [], 0
+    for k, first in scene_ids(scene, "triangles"):
+        mesh = scene.meshes[k]
         mvp = mvp_matrix(scene, mesh, options)
         vertices.append(transforms.clip_coordinates(mvp, mesh.positions, profile.vertex_transform))
         alternates.append(transforms.clip_coordinates(mvp, mesh.positions, other_transform))
         faces.append(np.asarray(mesh.faces, dtype=np.int64) + offset)
-        mesh_index.append(np.full(len(mesh.faces), k))
+        ids.append(first + np.arange(len(mesh.faces)))
+        stage.append(np.full(len(mesh.positions), SHADING_MODES[mesh_shading(mesh, options)].geometry_stage))
         offset += len(mesh.positions)
     if not faces:
         vertices = alternates = [np.zeros((0, 4), np.float32)]
-        faces, mesh_index = [np.zeros((0, 3), np.int64)], [np.zeros(0, np.int64)]
-    vertices, faces = np.concatenate(vertices).astype(np.float32), np.concatenate(faces)
+        faces, ids, stage = [np.zeros((0, 3), np.int64)], [np.zeros(0, np.int64)], [np.zeros(0, bool)]
+    vertices, faces, ids = np.concatenate(vertices).astype(np.float32), np.concatenate(faces), np.concatenate(ids)
     alternates = np.concatenate(alternates).astype(np.float32)
+    stage = np.concatenate(stage)
 
     whole = (clip.outcodes(vertices, planes) == 0)[faces].all(axis=1)
     accepted, others = np.flatnonzero(whole), np.flatnonzero(~whole)
@@ -81,38 +146,94 @@ def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
     order = np.argsort(source, kind="stable")                      # draw order: by source triangle
     clipped = np.concatenate([vertices[faces[accepted]], cut.triangles])[order]
     weights = np.concatenate([np.broadcast_to(np.eye(3, dtype=np.float32), (len(accepted), 3, 3)), cut.weights])[order]
-    made = np.concatenate([np.zeros((len(accepted), 3), bool), cut.made])[order]
 
     W, H = options.width, options.height
+    made = cut.made | stage[faces[others[cut.source], 0]][:, None]   # or from a geometry stage
+    window = np.concatenate([window_transform(vertices, stage, W, H, profile, options.depth_convention)[faces[accepted]],
+                             window_transform(cut.triangles, made, W, H, profile, options.depth_convention)])
+    mesh_of = np.repeat(np.arange(len(scene.meshes)), [m.primitive_count for m in scene.meshes])
 
+    # Which vertices every arithmetic puts on the same grid point (per vertex, then per corner).
     def window_of(c, method):
         return raster.window_coordinates(c, W, H, method, options.depth_convention)
 
-    if profile.viewport_transform == "llvmpipe":
-        # Fused multiply-add only for vertices straight from a vertex shader.
-        direct = "separate" if SHADING_MODES[options.shading].geometry_stage else "fused"
-        window = np.concatenate([window_of(vertices, direct)[faces[accepted]],
-                                 np.where(cut.made[..., None], window_of(cut.triangles, "separate"),
-                                          window_of(cut.triangles, direct))])[order]
-    else:
-        window = np.concatenate([window_of(vertices, profile.viewport_transform)[faces[accepted]],
-                                 window_of(cut.triangles, profile.viewport_transform)])[order]
-    # Which vertices every arithmetic puts on the same grid point (per vertex, then per corner).
     mine = window_of(vertices, "exact" if profile.viewport_transform == "exact" else "separate")
     alternatives = [window_of(c, m) for c in (vertices, alternates) for m in VIEWPORT_METHODS]
     exact_vertex = raster.exact_corners(mine, alternatives, np.zeros(len(vertices), bool), profile.subpixel_bits)
     corner_vertex = np.concatenate([faces[accepted], np.take_along_axis(faces[others[cut.source]],
-                                                                        np.argmax(cut.weights, axis=2), axis=1)])[order]
-    exact = exact_vertex[corner_vertex] & ~made
-    return Geometry(clipped, source[order], weights, window, np.concatenate(mesh_index), exact)
+                                                                        np.argmax(cut.weights, axis=2), axis=1)])
+    exact = (exact_vertex[corner_vertex] & ~np.concatenate([np.zeros((len(accepted), 3), bool), cut.made]))[order]
+    return Geometry(clipped, ids[source[order]], weights, window[order], mesh_of, exact)
+
+
+@dataclass
+class Lines:
+    """The scene's line segments after the vertex stage and clipping, in draw order:
+    clipped (S, 2, 4) clip coordinates, source (S,) scene-wide primitive ids, weights
+    (S, 2, 2) each end as weights of its source segment's two vertices, window (S, 2, 3);
+    rule: the profile's line_rasterization, which also says how attributes vary along."""
+
+    clipped: np.ndarray
+    source: np.ndarray
+    weights: np.ndarray
+    window: np.ndarray
+    rule: str = "diamond_exit"
+
+
+@dataclass
+class Points:
+    """The scene's points inside the view volume, in draw order: clip (P, 4), source (P,)
+    scene-wide primitive ids, window (P, 3), size (P,) in pixels."""
+
+    clip: np.ndarray
+    source: np.ndarray
+    window: np.ndarray
+    size: np.ndarray
+
+
+def line_stage(scene: Scene, options: RenderOptions) -> Lines:
+    """The segments of every mesh drawn as lines, to clip space, clipped (primitives.
+    clip_segments) and to window coordinates."""
+    profile = conventions.get_profile(options.profile)
+    planes = conventions.DEPTH_CONVENTIONS[options.depth_convention].clip_planes
+    ends, ids = [np.zeros((0, 2, 4), np.float32)], [np.zeros(0, np.int64)]
+    for k, first in scene_ids(scene, "lines"):
+        mesh = scene.meshes[k]
+        v = transforms.clip_coordinates(mvp_matrix(scene, mesh, options), mesh.positions, profile.vertex_transform)
+        ends.append(v[mesh.lines])
+        ids.append(first + np.arange(len(mesh.lines)))
+    cut = primitives.clip_segments(np.concatenate(ends), planes)
+    window = window_transform(cut.segments, cut.made, options.width, options.height, profile, options.depth_convention)
+    return Lines(cut.segments, np.concatenate(ids)[cut.source], cut.weights, window, profile.line_rasterization)
+
+
+def point_stage(scene: Scene, options: RenderOptions) -> Points:
+    """The vertices of every mesh drawn as points, to clip space and window coordinates,
+    those outside the view volume dropped (primitives.points_inside)."""
+    profile = conventions.get_profile(options.profile)
+    planes = conventions.DEPTH_CONVENTIONS[options.depth_convention].clip_planes
+    clips, ids, sizes = [np.zeros((0, 4), np.float32)], [np.zeros(0, np.int64)], [np.zeros(0)]
+    for k, first in scene_ids(scene, "points"):
+        mesh = scene.meshes[k]
+        clips.append(transforms.clip_coordinates(mvp_matrix(scene, mesh, options), mesh.positions,
+                                                 profile.vertex_transform))
+        ids.append(first + np.arange(len(mesh.positions)))
+        sizes.append(np.full(len(mesh.positions), mesh.point_size))
+    clip_coords, ids, sizes = np.concatenate(clips).astype(np.float32), np.concatenate(ids), np.concatenate(sizes)
+    keep = primitives.points_inside(clip_coords, planes)
+    window = window_transform(clip_coords[keep], np.zeros(int(keep.sum()), bool), options.width, options.height,
+                              profile, options.depth_convention)
+    return Points(clip_coords[keep], ids[keep], window, sizes[keep])
 
 
 @dataclass
 class Rasterized:
     """Everything the pipeline knows after the z-buffer (arrays over pixels are
     row-major with row 0 at the bottom, as in GL window space): the z-buffer, the
-    rasterized triangle visible at each pixel (an index into `triangles`, −1 where
-    none) and the ambiguity mask."""
+    rasterized primitive visible at each pixel and the ambiguity mask.
+
+    visible (W·H,): a handle per pixel, −1 where none: 0..T−1 index `triangles`, then
+    T..T+S−1 the segments of `lines`, then the points of `points` (see `kind_of`)."""
 
     geometry: Geometry
     triangles: raster.Triangles
@@ -120,6 +241,20 @@ class Rasterized:
     visible: np.ndarray
     ambiguous: np.ndarray
     covered: np.ndarray | None = None    # pixels some fragment covered, stored or not
+    lines: Lines | None = None
+    points: Points | None = None
+
+    @property
+    def line_base(self) -> int:
+        return len(self.triangles)
+
+    @property
+    def point_base(self) -> int:
+        return len(self.triangles) + (len(self.lines.source) if self.lines is not None else 0)
+
+    def kind_of(self, handle: np.ndarray) -> np.ndarray:
+        """0 for triangle handles, 1 for lines, 2 for points."""
+        return (handle >= self.line_base).astype(np.int64) + (handle >= self.point_base)
 
     def visible_depth_bound(self) -> np.ndarray | None:
         """The derived depth bound of the visible fragment of each pixel (0 where none),
@@ -129,40 +264,118 @@ class Rasterized:
         return np.where(self.visible >= 0, self.zbuffer.bound, 0)
 
     def visible_triangle(self) -> np.ndarray:
-        """Scene triangle id of the visible fragment of each pixel, −1 where none."""
+        """Scene-wide primitive id (triangle, segment or point) of the visible fragment of
+        each pixel, −1 where none."""
         ids = np.full(len(self.visible), -1, dtype=np.int64)
         hit = self.visible >= 0
-        ids[hit] = self.geometry.source[self.triangles.order[self.visible[hit]]]
+        h = self.visible[hit]
+        kind = self.kind_of(h)
+        out = np.empty(len(h), np.int64)
+        t = kind == 0
+        out[t] = self.geometry.source[self.triangles.order[h[t]]]
+        if self.lines is not None:
+            out[kind == 1] = self.lines.source[h[kind == 1] - self.line_base]
+        if self.points is not None:
+            out[kind == 2] = self.points.source[h[kind == 2] - self.point_base]
+        ids[hit] = out
         return ids
+
+    visible_primitive = visible_triangle
+
+
+def triangle_offsets(tris: raster.Triangles, geometry: Geometry, scene: Scene, profile):
+    """Each rasterized triangle's polygon offset (its mesh's Mesh.depth_offset, by the
+    profile's rule), or None when no mesh has one."""
+    if all(m.depth_offset == (0.0, 0.0) for m in scene.meshes):
+        return None
+    factor_units = np.array([m.depth_offset for m in scene.meshes], np.float64)
+    mesh = geometry.mesh_of_triangle[geometry.source[tris.order]]
+    offset = primitives.polygon_offset(tris, factor_units[mesh, 0], factor_units[mesh, 1], profile.polygon_offset)
+    return np.where((factor_units[mesh] != 0).any(axis=1), offset, 0).astype(offset.dtype)
+
+
+def draw_order(*sources: np.ndarray) -> list:
+    """Each list's place in the one draw order (by scene-wide id, stable: the pieces of a
+    clipped primitive in their order): the ranks the z-buffer keeps, one array per list."""
+    ids = np.concatenate(sources)
+    rank = np.empty(len(ids), np.int64)
+    rank[np.argsort(ids, kind="stable")] = np.arange(len(ids))
+    return np.split(rank, np.cumsum([len(s) for s in sources])[:-1])
+
+
+def primitive_fragments(scene: Scene, options: RenderOptions, band: float = conventions.EDGE_AMBIGUITY_SUBPIXELS):
+    """Lines and points after their vertex stages: (lines, points, batches), batches
+    yielding (kind, fragments, stored depth) with fragments.t indexing lines or points."""
+    profile = conventions.get_profile(options.profile)
+    lines, points = line_stage(scene, options), point_stage(scene, options)
+    W, H = options.width, options.height
+
+    def batches():
+        step = max(raster.BATCH // 64, 1)
+        for start in range(0, len(lines.source), step):
+            part = lines.window[start:start + step]
+            frags = primitives.rasterize_lines(part, W, H, profile.line_rasterization, band)
+            depth = primitives.line_depth(part, frags, profile.line_rasterization)
+            frags.t = frags.t + start
+            yield 1, frags, depth
+        for start in range(0, len(points.source), step):
+            part = points.window[start:start + step]
+            frags = primitives.rasterize_points(part, points.size[start:start + step], W, H,
+                                                profile.point_rasterization, band)
+            depth = primitives.point_depth(part, frags, profile.point_rasterization)
+            frags.t = frags.t + start
+            yield 2, frags, depth
+
+    return lines, points, batches()
 
 
 def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
     """Vertex stage, clipping, setup, then fragments in batches through depth
-    interpolation and the z-buffer, so that memory follows the pixels, not the overdraw."""
+    interpolation and the z-buffer, so that memory follows the pixels, not the overdraw.
+    Triangles, lines and points share the z-buffer in one draw order."""
+    check_primitive_shading(scene, options)
     profile = conventions.get_profile(options.profile)
     geometry = vertex_stage(scene, options)
     tris = raster.setup_triangles(geometry.window, options.cull_back_faces, profile, geometry.exact)
+    lines, points, line_point_batches = primitive_fragments(scene, options)
+    tri_rank, line_rank, point_rank = draw_order(geometry.source, lines.source, points.source)
     W, H = options.width, options.height
     derived = profile.depth_bound == "derived"
     zbuffer = raster.DepthBuffer.cleared(W, H, options.depth_convention, bounds=derived)
     rivals = []
     covered = np.zeros(W * H, bool)
-    for frags in raster.fragment_batches(tris, W, H, options.traversal, profile.edge_band, profile.coverage):
+
+    def test(frags, depth, order, bound):
         covered[(frags.j * W + frags.i)[frags.covered]] = True
-        depth = raster.fragment_depth(tris, frags, profile.depth_interpolation, profile.depth_rounding)
+        zbuffer.test(frags, depth, order, W, bound)
+        rivals.append(raster.Rivals.of(frags, depth, order, zbuffer, W, bound))
+
+    offset = triangle_offsets(tris, geometry, scene, profile)
+    for frags in raster.fragment_batches(tris, W, H, options.traversal, profile.edge_band, profile.coverage):
+        depth = raster.fragment_depth(tris, frags, profile.depth_interpolation, profile.depth_rounding,
+                                      None if offset is None else offset[frags.t])
         bound = None
         if derived:
             bound = derived_depth_bound(tris.window[frags.t], raster.barycentrics(tris, frags),
                                         frags.i + conventions.PIXEL_CENTER, frags.j + conventions.PIXEL_CENTER,
                                         profile.subpixel_bits)
-        order = tris.order[frags.t]
-        zbuffer.test(frags, depth, order, W, bound)
-        rivals.append(raster.Rivals.of(frags, depth, order, zbuffer, W, bound))
+        test(frags, depth, tri_rank[tris.order[frags.t]], bound)
+    for kind, frags, depth in line_point_batches:
+        bound = None
+        if derived and kind == 1:
+            bound = derived_line_depth_bound(lines.window[frags.t], profile.subpixel_bits)
+        elif derived:
+            bound = derived_point_depth_bound(points.window[frags.t])
+        test(frags, depth, (line_rank if kind == 1 else point_rank)[frags.t], bound)
     ambiguous = raster.ambiguity(raster.Rivals.concatenate(rivals), zbuffer, W, H)
+    handle_of_rank = np.full(len(tri_rank) + len(line_rank) + len(point_rank), -1, np.int64)
+    handle_of_rank[tri_rank[tris.order]] = np.arange(len(tris))
+    handle_of_rank[line_rank] = len(tris) + np.arange(len(line_rank))
+    handle_of_rank[point_rank] = len(tris) + len(line_rank) + np.arange(len(point_rank))
     drawn = zbuffer.order
     visible = np.full(W * H, -1, dtype=np.int64)
-    visible[drawn >= 0] = np.searchsorted(tris.order, drawn[drawn >= 0])   # order is increasing
-    return Rasterized(geometry, tris, zbuffer, visible, ambiguous, covered)
+    visible[drawn >= 0] = handle_of_rank[drawn[drawn >= 0]]
+    return Rasterized(geometry, tris, zbuffer, visible, ambiguous, covered, lines, points)
 
 
 def to_image(flat: np.ndarray, options: RenderOptions) -> np.ndarray:

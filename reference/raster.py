@@ -469,13 +469,15 @@ def perspective_correct(screen_weights: np.ndarray, w: np.ndarray) -> np.ndarray
 
 
 def fragment_depth(tris: Triangles, frags: Fragments, method: str = "barycentric",
-                   rounding: str = "nearest") -> np.ndarray:
+                   rounding: str = "nearest", offset=None) -> np.ndarray:
     """Window depth of each fragment as the stored 24-bit integers (see `depth_units`).
 
     "barycentric": z = Σ λ_k z_k with the float64 barycentrics of the unsnapped triangle,
     depth linear in window space as the specification says.
     "plane_fma": llvmpipe's arithmetic, see `depth_plane_llvmpipe`.
-    "plane_softpipe": softpipe's, see `softpipe.fragment_depth`."""
+    "plane_softpipe": softpipe's, see `softpipe.fragment_depth`.
+    offset (N,): a polygon offset per fragment (primitives.polygon_offset), added to the
+    interpolated depth before it is clamped and stored (in float32 after plane_fma)."""
     if method == "barycentric":
         z = (barycentrics(tris, frags) * tris.window[frags.t, :, 2]).sum(axis=1)
     elif method == "plane_fma":
@@ -486,6 +488,8 @@ def fragment_depth(tris: Triangles, frags: Fragments, method: str = "barycentric
         z = softpipe.fragment_depth(tris.input_window, frags.t, frags.i, frags.j)
     else:
         raise ValueError(f"unknown depth interpolation {method!r}")
+    if offset is not None:
+        z = z + np.asarray(offset, z.dtype)
     return depth_units(z, rounding)
 
 

@@ -1,8 +1,8 @@
 """One record per vocabulary, and the registry that holds each vocabulary's records.
 
 Every name a user can pass (a shading mode, a texture filter, a wrap mode, a shadow
-filter, a traversal, a conventions profile, a curve kind, a fractal and its precision, an
-L-system; on the GPU side, a GL backend) is one record
+filter, a traversal, a primitive kind, a conventions profile, a curve kind, a fractal and
+its precision, an L-system; on the GPU side, a GL backend) is one record
 in one registry, which the reference, the GPU side, `compare`, the command line, scene
 files and the test parametrisation all read. Adding a shading mode is one GLSL file, one
 reference function and one `SHADING_MODES.register(ShadingMode(...))` (see
@@ -10,7 +10,7 @@ docs/ARCHITECTURE.md).
 
 The records are defined here, with no dependencies; each registry is filled by the
 module that implements its vocabulary (shading.py, texture.py, shadow.py, raster.py,
-conventions.py, curves/__init__.py, fractals.py, gl/context.py), which the package
+primitives.py, conventions.py, curves/__init__.py, fractals.py, gl/context.py), which the package
 imports before any of them is used.
 """
 
@@ -175,11 +175,34 @@ class Traversal:
     description: str = ""
 
 
+@dataclass(frozen=True)
+class PrimitiveKind:
+    """How a mesh is drawn, on both sides (primitives.py fills PRIMITIVES).
+
+    gl_mode: the name of the moderngl draw mode ("TRIANGLES", "LINES", "POINTS");
+    elements(mesh) -> the index array GL draws, (P, k) with k vertices per primitive;
+    corners(mesh) -> (P, 3) vertex indices per primitive, padded by repeating the last one
+    (a line a–b is (a, b, b), a point v is (v, v, v)): the rows the reference's Surface
+    interpolates over, so that every shading mode reads lines and points as it reads
+    triangles. Primitive k of a mesh has the scene-wide id offset + k (Frame.triangle_id
+    holds these ids, whatever the kind). geometry_layout: the GLSL layout qualifiers of
+    a geometry stage that passes such primitives through, (input, output, vertices per
+    primitive), e.g. ("lines", "line_strip", 2): its input must match the draw mode."""
+
+    name: str
+    gl_mode: str
+    elements: Callable
+    corners: Callable
+    geometry_layout: tuple
+    description: str = ""
+
+
 SHADING_MODES: Registry[ShadingMode] = Registry("shading mode")
 TEXTURE_FILTERS: Registry[TextureFilter] = Registry("texture filter")
 WRAP_MODES: Registry[WrapMode] = Registry("wrap mode")
 SHADOW_FILTERS: Registry[ShadowFilter] = Registry("shadow filter")
 TRAVERSALS: Registry[Traversal] = Registry("triangle traversal")
+PRIMITIVES: Registry[PrimitiveKind] = Registry("primitive kind")
 
 
 @dataclass(frozen=True)

@@ -13,9 +13,10 @@ from functools import cached_property
 
 import numpy as np
 
-from . import conventions, raster, shading, shadow, transforms
-from .pipeline import Rasterized, eye_position, rasterize_scene, to_image, vertex_stage
-from .registry import SHADING_MODES
+from . import conventions, primitives, raster, shading, shadow, transforms
+from .pipeline import (Rasterized, check_primitive_shading, eye_position, mesh_shading, primitive_fragments,
+                       rasterize_scene, to_image, vertex_stage)
+from .registry import PRIMITIVES, SHADING_MODES
 from .scene import Frame, RenderOptions, Scene
 from .texture import level_of_detail, mesh_tangents, perturbed_normal, sample
 
@@ -31,8 +32,9 @@ def to_unorm8(color) -> np.ndarray:
 class WorldGeometry:
     """All meshes in world space, concatenated: positions and unit normals (V, 3) float64,
     uvs (V, 2) (zeros for meshes without), tangents (V, 4) (xyz in world space, w the
-    handedness), faces (T, 3) indices into them (scene triangle ids index the rows), and
-    per-triangle material arrays."""
+    handedness), faces (P, 3) indices into them, one row per primitive of any kind
+    (PrimitiveKind.corners: a segment (a, b, b), a point (v, v, v); scene-wide primitive
+    ids index the rows), and per-primitive material arrays."""
 
     positions: np.ndarray
     normals: np.ndarray
@@ -53,9 +55,9 @@ class WorldGeometry:
             t = (mesh_tangents(mesh).astype(np.float64) if mesh.material.normal_map
                  else np.zeros((len(mesh.positions), 4)))
             tangents.append(np.column_stack([transforms.transform_vectors(mesh.model, t[:, :3]), t[:, 3]]))
-            faces.append(mesh.faces.astype(np.int64) + offset)
+            faces.append(np.asarray(PRIMITIVES[mesh.primitive].corners(mesh), np.int64) + offset)
             offset += len(mesh.positions)
-            m, n = mesh.material, len(mesh.faces)
+            m, n = mesh.material, mesh.primitive_count
             material["color"].append(np.tile(m.color[:3], (n, 1)))
             material["alpha"].append(np.full(n, m.color[3]))
             for k in ("ka", "kd", "ks", "shininess"):
@@ -66,13 +68,42 @@ class WorldGeometry:
 
 def pixel_barycentrics(r: Rasterized, t: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
     """Perspective-correct barycentric weights (N, 3) of the centres of pixels (i, j) with
-    respect to the scene triangle behind rasterized triangle t: screen-space weights of
-    the (possibly clipped) triangle, extended outside it where the pixel is (helper
-    pixels), made perspective-correct with its corners' clip w, then carried through the
-    clipper's weights back to the source triangle's vertices."""
+    respect to the scene primitive behind rasterized primitive t (a Rasterized handle):
+    for a triangle, screen-space weights of the (possibly clipped) triangle, extended
+    outside it where the pixel is (helper pixels), made perspective-correct with its
+    corners' clip w, then carried through the clipper's weights back to the source
+    triangle's vertices; for a segment, the same along it (`line_barycentrics`); for a
+    point, (1, 0, 0)."""
     if len(t) > raster.BATCH:   # in batches: the temporaries stay small (rows are independent)
         return np.concatenate([pixel_barycentrics(r, t[k:k + raster.BATCH], i[k:k + raster.BATCH],
                                                   j[k:k + raster.BATCH]) for k in range(0, len(t), raster.BATCH)])
+    kind = r.kind_of(t)
+    if kind.any():
+        out = np.zeros((len(t), 3))
+        out[kind == 2, 0] = 1.0
+        for k, select in ((0, kind == 0), (1, kind == 1)):
+            if select.any():
+                out[select] = (triangle_barycentrics if k == 0 else line_barycentrics)(r, t[select], i[select],
+                                                                                      j[select])
+        return out
+    return triangle_barycentrics(r, t, i, j)
+
+
+def line_barycentrics(r: Rasterized, t: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Weights (N, 3) of a segment's vertices (a, b, b) at the centres of pixels (i, j):
+    the screen-space parameter of the profile's line rule (primitives.line_parameter),
+    made perspective-correct with the ends' clip w, through the clipper's weights."""
+    lines, s = r.lines, t - r.line_base
+    screen = primitives.line_parameter(lines.window, s, i, j, lines.rule)
+    w = lines.clipped[s, :, 3].astype(np.float64)
+    q = np.column_stack([(1 - screen) / w[:, 0], screen / w[:, 1]])
+    ends = q / q.sum(axis=1, keepdims=True)
+    source = np.einsum("ne,nev->nv", ends, lines.weights[s].astype(np.float64))
+    return np.column_stack([source, np.zeros(len(s))])
+
+
+def triangle_barycentrics(r: Rasterized, t: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """pixel_barycentrics for triangle handles."""
     tris, g = r.triangles, r.geometry
     none = np.zeros(len(t), bool)
     screen = raster.barycentrics(tris, raster.Fragments(t, i, j, none, none))
@@ -102,7 +133,7 @@ class Surface:
     each light's shadow-map visibility, None without shadows."""
 
     def __init__(self, scene: Scene, options: RenderOptions, rasterized: Rasterized, ids: np.ndarray):
-        self.scene, self.options, self.rasterized = scene, options, rasterized
+        self.scene, self.options, self.rasterized, self.ids = scene, options, rasterized, ids
         self.hit = ids >= 0                                  # pixels with a visible surface
         self.triangle = ids[self.hit]
         pixel = np.flatnonzero(self.hit)                     # the visible fragments: rasterized
@@ -181,6 +212,15 @@ class Surface:
             l, _ = shading.light_direction(self.lights, k, self.position)
             out[:, k] = shadow.light_visibility(smap, light, self.position, self.shading_normal, l, self.options)
         return out
+
+    def subset(self, select: np.ndarray, shading: str) -> "Surface":
+        """The Surface of the pixels `select` (N,) picks, shaded with `shading` (a mesh's
+        own mode, Mesh.shading)."""
+        ids = np.full(len(self.ids), -1, np.int64)
+        pixel = np.flatnonzero(self.hit)[select]
+        ids[pixel] = self.ids[pixel]
+        options = self.options.with_(shading=shading, shadows=self.options.shadows and SHADING_MODES[shading].shadows)
+        return Surface(self.scene, options, self.rasterized, ids)
 
     def per_pixel(self, values: np.ndarray) -> np.ndarray:
         """Values of the visible pixels laid out as an image (row 0 at the top), NaN elsewhere."""
@@ -274,9 +314,18 @@ def texture_coordinates(scene: Scene, options: RenderOptions | None = None, attr
 
 
 def shade(s: Surface) -> np.ndarray:
-    """Colour (N, 4) in [0, 1] of the visible pixels by the options' shading mode:
-    deferred, so the cost follows the pixels, not the overdraw."""
-    rgb = SHADING_MODES[s.options.shading].shade(s)
+    """Colour (N, 4) in [0, 1] of the visible pixels by the options' shading mode, or the
+    mode of a pixel's mesh where it has its own (Mesh.shading): deferred, so the cost
+    follows the pixels, not the overdraw."""
+    modes = np.array([mesh_shading(m, s.options) for m in s.scene.meshes] or [s.options.shading])
+    if (modes == s.options.shading).all():
+        rgb = SHADING_MODES[s.options.shading].shade(s)
+    else:
+        rgb = np.zeros((len(s), 3))
+        per_pixel = modes[s.mesh]
+        for mode in np.unique(per_pixel):
+            select = per_pixel == mode
+            rgb[select] = SHADING_MODES[mode].shade(s.subset(select, str(mode)))
     alpha = s.material["alpha"] * s.texel[:, 3]
     return np.column_stack([rgb, alpha])
 
@@ -330,11 +379,14 @@ def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.nda
     the top. A closed or shared-edge mesh, drawn with the fill rule, covers each pixel
     of its interior exactly once per layer."""
     options = options or RenderOptions()
+    check_primitive_shading(scene, options)
     profile = conventions.get_profile(options.profile)
     geometry = vertex_stage(scene, options)
     tris = raster.setup_triangles(geometry.window, options.cull_back_faces, profile, geometry.exact)
     counts = np.zeros(options.width * options.height, np.int64)
     for frags in raster.fragment_batches(tris, options.width, options.height, options.traversal, band=0,
                                          coverage=profile.coverage):
+        counts += np.bincount(frags.j * options.width + frags.i, minlength=len(counts))
+    for _, frags, _ in primitive_fragments(scene, options, band=0)[2]:
         counts += np.bincount(frags.j * options.width + frags.i, minlength=len(counts))
     return to_image(counts.astype(np.int32), options)

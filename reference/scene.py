@@ -16,7 +16,7 @@ import numpy as np
 
 from . import conventions, transforms
 from .meshio import read_mesh
-from .registry import SHADING_MODES, SHADOW_FILTERS, TEXTURE_FILTERS, TRAVERSALS, WRAP_MODES
+from .registry import PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TEXTURE_FILTERS, TRAVERSALS, WRAP_MODES
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -264,10 +264,33 @@ def vertex_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return n.astype(np.float32)
 
 
+MAX_POINT_SIZE = 64.0
+"""The largest Mesh.point_size, in pixels (GL guarantees only 1; llvmpipe draws up to 255)."""
+
+
+def mesh_edges(faces: np.ndarray) -> np.ndarray:
+    """Each undirected edge of the faces once, (E, 2), in the order the faces first use
+    them (edge (a, b) of a face as it runs a → b): a mesh's wireframe."""
+    if not len(faces):
+        return np.zeros((0, 2), np.int32)
+    directed = np.stack([faces, np.roll(faces, -1, axis=1)], axis=-1).reshape(-1, 2)
+    _, first = np.unique(np.sort(directed, axis=1), axis=0, return_index=True)
+    return directed[np.sort(first)].astype(np.int32)
+
+
 @dataclass(frozen=True)
 class Mesh:
     """An indexed triangle mesh: positions (N, 3), faces (F, 3) indices into them,
     optional per-vertex normals (N, 3) and uvs (N, 2), a material and a model matrix.
+
+    primitive: how it is drawn, a name in registry.PRIMITIVES: "triangles" (its faces),
+    "lines" (one-pixel-wide segments: `lines`, (E, 2) vertex index pairs, by default the
+    faces' edges, its wireframe) or "points" (its vertices, squares of point_size pixels).
+    depth_offset: (factor, units) of a polygon offset on its triangles (glPolygonOffset),
+    pushing them back so that lines drawn over them win the depth test (a wireframe
+    overlay; conventions.Profile.polygon_offset). shading: a name in SHADING_MODES that
+    this mesh is drawn with instead of RenderOptions.shading (an unlit wire over a Phong
+    surface), or None. reference/primitives.py makes polylines, point clouds and overlays.
 
     Positions, normals and uvs are stored as float32 and faces as int32: exactly what the
     GPU receives, so both renderers start from the same numbers.
@@ -280,6 +303,11 @@ class Mesh:
     material: Material = field(default_factory=Material)
     model: np.ndarray = field(default_factory=lambda: np.eye(4))
     name: str = "mesh"
+    primitive: str = "triangles"
+    lines: np.ndarray | None = None
+    point_size: float = 1.0
+    depth_offset: tuple = (0.0, 0.0)
+    shading: str | None = None
 
     def __post_init__(self):
         where = f"mesh {self.name!r}"
@@ -348,6 +376,56 @@ class Mesh:
         object.__setattr__(self, "normals", _frozen(normals))
         object.__setattr__(self, "uvs", uvs)
         object.__setattr__(self, "model", _matrix(self.model, f"{where}: model"))
+        self._check_primitive(where)
+
+    def _check_primitive(self, where: str):
+        """The primitive fields: a known kind, its lines, point size, depth offset and shading."""
+        PRIMITIVES.check(self.primitive, f"{where}: primitive")
+        lines = self.lines
+        if lines is None and self.primitive == "lines":
+            lines = mesh_edges(self.faces)
+            if not len(lines):
+                raise ValueError(f"{where}: primitive 'lines' needs lines=(E, 2) vertex index pairs, or faces whose "
+                                 f"edges it draws")
+        if lines is not None:
+            if self.primitive != "lines":
+                raise ValueError(f"{where}: lines= are drawn only with primitive='lines', not {self.primitive!r}")
+            lines = np.asarray(lines)
+            if lines.ndim != 2 or lines.shape[1] != 2 or (lines.size and not np.issubdtype(lines.dtype, np.integer)):
+                raise ValueError(f"{where}: lines must be (E, 2) integer vertex indices, got shape {lines.shape} "
+                                 f"and dtype {lines.dtype}")
+            bad = (lines < 0) | (lines >= len(self.positions))
+            if bad.any():
+                e = int(np.flatnonzero(bad.any(axis=1))[0])
+                raise ValueError(f"{where}: line {e} = {lines[e].tolist()} indexes a vertex out of range "
+                                 f"(the mesh has {len(self.positions)} vertices)")
+            if (lines[:, 0] == lines[:, 1]).any():
+                e = int(np.flatnonzero(lines[:, 0] == lines[:, 1])[0])
+                raise ValueError(f"{where}: line {e} = {lines[e].tolist()} joins a vertex to itself")
+            lines = _frozen(lines.astype(np.int32))
+        object.__setattr__(self, "lines", lines)
+        size = self.point_size
+        if isinstance(size, bool) or not isinstance(size, (int, float, np.integer, np.floating)) or \
+                not 0 < size <= MAX_POINT_SIZE:
+            raise ValueError(f"{where}: point_size must be a number in (0, {MAX_POINT_SIZE:g}] pixels, got {size!r}")
+        object.__setattr__(self, "point_size", float(size))
+        offset = np.asarray(self.depth_offset, dtype=np.float64).ravel()
+        if offset.shape != (2,) or not np.all(np.isfinite(offset)):
+            raise ValueError(f"{where}: depth_offset must be (factor, units), two finite numbers, "
+                             f"got {self.depth_offset!r}")
+        object.__setattr__(self, "depth_offset", (float(offset[0]), float(offset[1])))
+        if self.shading is not None:
+            SHADING_MODES.check(self.shading, f"{where}: shading")
+
+    @property
+    def elements(self) -> np.ndarray:
+        """The vertex indices GL draws, (P, k): faces, lines, or each vertex (P, 1)."""
+        return PRIMITIVES[self.primitive].elements(self)
+
+    @property
+    def primitive_count(self) -> int:
+        """How many primitives (triangles, segments or points) the mesh draws."""
+        return len(self.elements)
 
     # Identity is by object: two meshes with equal arrays are still two uploads.
     __hash__ = object.__hash__
@@ -544,13 +622,23 @@ class Scene:
 
     @property
     def triangle_offsets(self) -> np.ndarray:
-        """The scene-wide id of each mesh's first triangle (meshes in order)."""
-        counts = [len(m.faces) for m in self.meshes]
+        """The scene-wide id of each mesh's first primitive (meshes in order; a mesh of
+        triangles, lines or points counts its triangles, segments or points): the ids
+        Frame.triangle_id holds."""
+        counts = [m.primitive_count for m in self.meshes]
         return np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64) if counts else np.zeros(0, np.int64)
+
+    primitive_offsets = triangle_offsets
+
+    @property
+    def primitive_count(self) -> int:
+        """Primitives of every kind (the scene-wide ids run 0..primitive_count − 1)."""
+        return sum(m.primitive_count for m in self.meshes)
 
     @property
     def triangle_count(self) -> int:
-        return sum(len(m.faces) for m in self.meshes)
+        """Triangles drawn (of the meshes drawn as triangles)."""
+        return sum(len(m.faces) for m in self.meshes if m.primitive == "triangles")
 
     @property
     def bounds(self) -> np.ndarray:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import conventions, transforms
-from .pipeline import rasterize_scene
+from .pipeline import rasterize_scene, shadow_casters
 from .registry import SHADOW_FILTERS, ShadowFilter
 from .scene import Camera, DirectionalLight, PointLight, RenderOptions, Scene, SpotLight
 
@@ -100,7 +100,7 @@ def render_shadow_map(scene: Scene, light, options: RenderOptions) -> ShadowMap:
     R = options.shadow_resolution
     depths, matrices, ambiguous, bounds = [], [], [], []
     for camera in light_cameras(light, scene):
-        face = Scene(meshes=scene.meshes, camera=camera)
+        face = Scene(meshes=shadow_casters(scene.meshes), camera=camera)
         r = rasterize_scene(face, shadow_options(options))
         depths.append(r.zbuffer.depth.reshape(R, R))
         ambiguous.append(r.ambiguous.reshape(R, R))
