@@ -107,7 +107,8 @@ def color_bound(scene, options, reference: Frame | None = None):
     the filter's bound less the one unit of its own final rounding (a texel one unit off,
     for bilinear), and that is carried through the sRGB curve, whose slope reaches 12.92."""
     filters = [t.filter for m in scene.meshes for t in (m.material.texture, m.material.normal_map) if t is not None]
-    bound = max([SHADING_MODES[options.shading].color_bound] + [TEXTURE_FILTERS[f].color_bound for f in filters])
+    modes = {options.shading} | {m.shading for m in scene.meshes if m.shading}     # a mesh's own mode too
+    bound = max([SHADING_MODES[m].color_bound for m in modes] + [TEXTURE_FILTERS[f].color_bound for f in filters])
     texture_bound = max([TEXTURE_FILTERS[f].color_bound for f in filters], default=0)
     encoded = options.color_space == "srgb" and SHADING_MODES[options.shading].lit
     if reference is None or not encoded or texture_bound == 0:

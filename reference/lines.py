@@ -18,6 +18,8 @@ tests/test_lines.py).
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 
 from .clip import cohen_sutherland
@@ -97,6 +99,24 @@ def bresenham(x0, y0, x1, y1) -> np.ndarray:
             error -= b
         major += s_major
     return np.array(pixels)
+
+
+def ties(x0, y0, x1, y1) -> set:
+    """The pixels where the true line from (x0, y0) to (x1, y1) passes exactly half-way
+    between the two candidates at a major coordinate: both candidates, as (x, y). The
+    algorithms above may differ only here (tests/test_lines.py)."""
+    x0, y0, x1, y1 = _ints(x0, y0, x1, y1)
+    steep = abs(y1 - y0) > abs(x1 - x0)
+    m0, m1, n0, n1 = (y0, y1, x0, x1) if steep else (x0, x1, y0, y1)
+    out = set()
+    if m0 == m1:
+        return out
+    for m in range(min(m0, m1), max(m0, m1) + 1):
+        minor = Fraction(n0) + Fraction((m - m0) * (n1 - n0), m1 - m0)
+        low = minor.numerator // minor.denominator
+        if minor - low == Fraction(1, 2):
+            out.update({(low, m), (low + 1, m)} if steep else {(m, low), (m, low + 1)})
+    return out
 
 
 ALGORITHMS = {"dda": dda, "midpoint": midpoint, "bresenham": bresenham}

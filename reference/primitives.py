@@ -613,15 +613,22 @@ def polylines(parts, **mesh_fields):
                 **{"name": "polylines", **mesh_fields})
 
 
-def point_cloud(points, colors=None, size: float = 1.0, **mesh_fields):
-    """A Mesh drawing `points` ((N, 2) or (N, 3)) as squares of `size` pixels. colors:
-    (N, 3) or (N, 4) per point (floats in [0, 1] or uint8), carried by a palette texture,
-    sampled nearest at each point's own texel: every shading mode multiplies the material
-    colour (white by default) by it, as by any texture; 8 bits per channel."""
+def point_cloud(points, colors=None, size: float = 1.0, normals=None, **mesh_fields):
+    """A Mesh drawing `points` ((N, 2) or (N, 3), or a geometry.PointCloud with its
+    normals and colours) as squares of `size` pixels. colors: (N, 3) or (N, 4) per point
+    (floats in [0, 1] or uint8), carried by a palette texture sampled nearest at each
+    point's own texel: every shading mode multiplies the material colour (white by
+    default) by it, as by any texture; 8 bits per channel. normals (N, 3): for the lit
+    modes (default (0, 0, 1))."""
     from .scene import Material, Mesh, Texture
 
+    if hasattr(points, "points"):     # a geometry.PointCloud
+        cloud = points
+        points = cloud.points
+        colors = cloud.colors if colors is None else colors
+        normals = cloud.normals if normals is None else normals
     p = _points3(points, "point_cloud")
-    fields = {"name": "points", **mesh_fields}
+    fields = {"name": "points", "normals": normals, **mesh_fields}
     if colors is None:
         return Mesh(positions=p, faces=np.zeros((0, 3), np.int32), primitive="points", point_size=size, **fields)
     colors = np.asarray(colors)
