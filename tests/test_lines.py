@@ -62,3 +62,84 @@ def test_draw_line_clips_to_the_image():
     assert lines.draw_line(img, (-10, -5), (-1, -1), 255).sum() == 0
     with pytest.raises(ValueError, match="algorithm"):
         lines.draw_line(img, (0, 0), (1, 1), 1, algorithm="wu")
+
+
+# --- The course's algorithms beside GL's rule (reference.primitives, the diamond-exit rule) ------
+
+def _gl(x0, y0, x1, y1, reverse=False) -> set:
+    """GL's diamond-exit rule on the segment between the centres of pixels (x0, y0) and
+    (x1, y1): the course's pixel (x, y) is GL's pixel centred on (x + ½, y + ½)."""
+    from shaderlab.reference import primitives
+
+    ends = np.array([[[x0 + 0.5, y0 + 0.5, 0.5], [x1 + 0.5, y1 + 0.5, 0.5]]], np.float32)
+    f = primitives.rasterize_lines(ends[:, ::-1] if reverse else ends, 128, 128, "diamond_exit", band=0)
+    return set(zip(f.i.tolist(), f.j.tolist()))
+
+
+def _centred_ends():
+    """Segments inside a 128² frame, many with ties (Δminor/Δmajor with an even Δmajor)."""
+    rng = np.random.default_rng(9)
+    out = [(x0 + 60, y0 + 60, x1 + 60, y1 + 60) for x0, y0, x1, y1 in _ends() if (x0, y0) != (x1, y1)]
+    for _ in range(300):
+        d = np.array([2 * rng.integers(1, 12), rng.integers(-11, 12)]) * rng.choice([-1, 1])
+        d = d[::-1] if rng.random() < 0.5 else d
+        x0, y0 = rng.integers(30, 98, 2)
+        out.append((int(x0), int(y0), int(x0 + d[0]), int(y0 + d[1])))
+    return out
+
+
+def test_the_diamond_rule_is_bresenham_without_its_last_pixel_except_at_ties():
+    """Between pixel centres GL's rule lights max(|Δx|, |Δy|) pixels, one per column (or
+    row), the first and not the last (so a strip lights each shared end once); with the
+    last added back it is Bresenham's set at every pixel but ties (measured on the README's
+    2,000 segments: 678 pixels in 124 segments differ, all at ties)."""
+    tied = 0
+    for x0, y0, x1, y1 in _centred_ends():
+        gl = _gl(x0, y0, x1, y1)
+        assert len(gl) == max(abs(x1 - x0), abs(y1 - y0)) and (x0, y0) in gl and (x1, y1) not in gl
+        bresenham = set(map(tuple, lines.bresenham(x0, y0, x1, y1).tolist()))
+        differ = (gl | {(x1, y1)}) ^ bresenham
+        assert differ <= lines.ties(x0, y0, x1, y1), (x0, y0, x1, y1)
+        tied += bool(differ)
+    assert tied > 100          # the set has ties where the rules choose differently
+
+
+def test_at_a_tie_each_rule_takes_its_own_side():
+    """Where the line passes half-way between two pixels: Bresenham (and the midpoint
+    method) keeps the minor coordinate of the pixel before, the start's side; GL's rule
+    (its end points moved by (−ε, −ε²)) takes the left pixel of a steep line and, of a
+    shallow one, the upper where the slope is positive, the lower where it is negative,
+    whichever way the segment runs."""
+    checked = 0
+    for x0, y0, x1, y1 in _centred_ends():
+        steep = abs(y1 - y0) > abs(x1 - x0)
+        gl = _gl(x0, y0, x1, y1) | {(x1, y1)}
+        bresenham = set(map(tuple, lines.bresenham(x0, y0, x1, y1).tolist()))
+        tie = lines.ties(x0, y0, x1, y1)
+        for p in tie:
+            q = next(q for q in tie if q != p and q[int(steep)] == p[int(steep)])
+            if q < p:          # each pair once: p has the smaller minor coordinate, q the larger
+                continue
+            minor_step = np.sign(y1 - y0) if not steep else np.sign(x1 - x0)
+            assert (p if minor_step > 0 else q) in bresenham
+            slope_up = (y1 - y0) * (x1 - x0) > 0
+            assert (q if not steep and slope_up else p) in gl
+            checked += 1
+    assert checked > 200
+
+
+def test_the_diamond_rule_is_the_same_both_ways_bresenham_is_not():
+    """Reversing a segment swaps which end GL's rule leaves out, nothing else; Bresenham's
+    ties make it draw a reversed segment differently (measured: 249 of 600 segments)."""
+    asymmetric = 0
+    for x0, y0, x1, y1 in _centred_ends():
+        assert _gl(x0, y0, x1, y1) | {(x1, y1)} == _gl(x0, y0, x1, y1, reverse=True) | {(x0, y0)}
+        forward = set(map(tuple, lines.bresenham(x0, y0, x1, y1).tolist()))
+        asymmetric += forward != set(map(tuple, lines.bresenham(x1, y1, x0, y0).tolist()))
+    assert asymmetric > 50
+
+
+def test_ties_are_where_the_true_line_is_half_way():
+    assert lines.ties(0, 0, 4, 2) == {(1, 0), (1, 1), (3, 1), (3, 2)}
+    assert lines.ties(0, 0, 5, 2) == set() and lines.ties(2, 3, 2, 9) == set()
+    assert lines.ties(0, 0, 2, 4) == {(0, 1), (1, 1), (1, 3), (2, 3)}
