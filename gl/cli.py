@@ -45,7 +45,7 @@ def _load(args):
         w, h = args.size or (options.width, options.height)
         camera = Camera.framing(mesh.bounds, aspect=w / h)
         scene = Scene(meshes=(mesh,), lights=(_default_light(camera, mesh.bounds.mean(axis=0)),), camera=camera)
-    meshes = tuple(_reshape(m, args) for m in scene.meshes)
+    meshes = _drawn_as(tuple(_reshape(m, args) for m in scene.meshes), args)
     if meshes != scene.meshes:
         scene = Scene(meshes=meshes, lights=scene.lights, camera=scene.camera)
     changes = {k: v for k, v in (("shading", args.shading), ("traversal", args.traversal),
@@ -58,6 +58,22 @@ def _load(args):
     if args.max_pixels is not None:
         changes["max_pixels"] = args.max_pixels
     return scene, options.with_(**changes)
+
+
+def _drawn_as(meshes: tuple, args) -> tuple:
+    """Apply --primitive / --points (how every mesh is drawn), then --wireframe (each
+    surface's edges over it: reference.primitives.wireframe_overlay)."""
+    from ..reference import primitives
+
+    kind = "points" if args.points is not None else args.primitive
+    if kind is not None:
+        meshes = tuple(m if m.primitive == kind and args.points is None else
+                       m.with_(primitive=kind, lines=None, **({"point_size": args.points} if args.points else {}))
+                       for m in meshes)
+    if args.wireframe:
+        meshes = tuple(part for m in meshes
+                       for part in (primitives.wireframe_overlay(m) if m.primitive == "triangles" else (m,)))
+    return meshes
 
 
 def _default_light(camera, centre):
@@ -84,6 +100,10 @@ def _check_reshape(args):
         raise ValueError(f"--simplify takes the fraction of faces to keep, in (0, 1], got {args.simplify}")
     if args.subdivide < 0:
         raise ValueError(f"--subdivide takes a number of levels >= 0, got {args.subdivide}")
+    from ..reference.scene import MAX_POINT_SIZE
+
+    if getattr(args, "points", None) is not None and not 0 < args.points <= MAX_POINT_SIZE:
+        raise ValueError(f"--points takes a point size in pixels, in (0, {MAX_POINT_SIZE:g}], got {args.points:g}")
 
 
 def _reshape(mesh, args):
@@ -117,7 +137,10 @@ def cmd_render(args) -> int:
     elapsed = time.perf_counter() - start
     frame.save(args.output)
     covered = int((frame.triangle_id >= 0).sum())
-    print(f"{args.output}: {options.width}x{options.height} {options.shading}, {scene.triangle_count} triangles, "
+    drawn = f"{scene.triangle_count} triangles"
+    if scene.primitive_count != scene.triangle_count:
+        drawn += f", {scene.primitive_count - scene.triangle_count} lines and points"
+    print(f"{args.output}: {options.width}x{options.height} {options.shading}, {drawn}, "
           f"{covered} pixels covered, {args.backend} in {elapsed:.3f} s")
     return 0
 
@@ -192,7 +215,7 @@ def cmd_fractal(args) -> int:
 
 def parser() -> argparse.ArgumentParser:
     from ..reference.conventions import PROFILES
-    from ..reference.registry import SHADING_MODES, SHADOW_FILTERS, TRAVERSALS
+    from ..reference.registry import PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TRAVERSALS
     from ..reference.scene import COLOR_SPACES, MAX_PIXELS
     from .context import BACKENDS
 
@@ -224,6 +247,13 @@ def parser() -> argparse.ArgumentParser:
         q.add_argument("--cull", action="store_true", help="cull back faces")
         q.add_argument("--profile", choices=PROFILES.names(), default=None,
                        help="reference conventions profile (default: the one the GL driver matches)")
+        drawn = q.add_mutually_exclusive_group()
+        drawn.add_argument("--primitive", choices=PRIMITIVES.names(), default=None,
+                           help="draw every mesh as this (lines: its edges; points: its vertices)")
+        drawn.add_argument("--points", type=float, nargs="?", const=2.0, default=None, metavar="SIZE",
+                           help="draw every mesh as its vertices, squares of SIZE pixels (default 2)")
+        q.add_argument("--wireframe", action="store_true",
+                       help="draw each surface's edges over it, unlit black (a polygon offset pushes it back)")
 
     q = sub.add_parser("render", help="render a mesh or scene file to a PNG")
     q.add_argument("scene", help="a mesh file (OBJ, PLY, STL, OFF, glTF/GLB), a .toml scene file or 'demo'")

@@ -21,6 +21,15 @@ transforms, lights and render defaults, in TOML.
                                  # "teapot" (level = 8) | "bezier_patch" (control_points = 4×4 nested [x, y, z]
                                  # lists, degree <= 3 each way; level = 16) | "terrain" (diamond-square:
                                  # levels = 6, roughness = 0.5, seed = 0, size = 2.0, height = 0.4)
+                                 # lines and points: "curve" (kind = "bezier" | "bspline" | "nurbs" |
+                                 # "catmull_rom" | "hermite", control_points = [[x, y(, z)], ...], samples = 200,
+                                 # and the kind's own keys: knots, degree, weights, alpha, tangents) |
+                                 # "koch_snowflake" (level = 4, size = 1.0) | "lsystem" (system = "plant", iterations)
+                                 # | "fern" (count = 20000, seed = 0: Barnsley's, as points)
+    primitive = "triangles"      # or "lines" (the faces' edges) | "points" (the vertices); point_size = 1.0
+    wireframe = true             # also draw the edges over the surface: true, or { color = [0, 0, 0],
+                                 # shading = "unlit", offset = [1.0, 1.0] } (primitives.wireframe_overlay)
+    # shading = "unlit"          # this mesh's own shading mode; depth_offset = [factor, units] (glPolygonOffset)
     scale = 0.1                  # a number or [sx, sy, sz]
     rotate = [0.0, 30.0, 0.0]    # degrees about x, then y, then z
     translate = [0.0, 0.0, 0.0]
@@ -45,8 +54,11 @@ from __future__ import annotations
 import os
 import tomllib
 
-from . import fractals, shapes, texture, transforms
+import numpy as np
+
+from . import curves, fractals, primitives, shapes, texture, transforms
 from .curves.patches import PatchMesh, bicubic_patch, teapot_patches
+from .registry import CURVES
 from .data import DATA_DIR
 from .scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, SpotLight, Texture
 
@@ -61,14 +73,38 @@ def _bezier_patch(control_points=None, level: int = 16):
     return PatchMesh(patches=bicubic_patch(control_points), level=level)
 
 
+def _curve(kind: str = "bezier", control_points=None, samples: int = 200, **params):
+    if control_points is None:
+        raise ValueError("shape 'curve' needs control_points = [[x, y], ...] (or [x, y, z] rows)")
+    return primitives.polyline(curves.polyline(kind, np.asarray(control_points, np.float64), samples, **params))
+
+
+def _koch_snowflake(level: int = 4, size: float = 1.0):
+    return primitives.polyline(fractals.koch_snowflake(level, size))
+
+
+def _lsystem(system: str = "plant", iterations: int | None = None):
+    return primitives.polylines(fractals.lsystem(system, iterations))
+
+
+def _fern(count: int = 20_000, seed: int = 0):
+    return primitives.point_cloud(fractals.barnsley_fern(count, seed))
+
+
 SHAPES = {"icosphere": shapes.icosphere, "cube": shapes.cube, "grid": shapes.grid, "fan": shapes.fan,
-          "teapot": _teapot, "bezier_patch": _bezier_patch, "terrain": fractals.terrain}
+          "teapot": _teapot, "bezier_patch": _bezier_patch, "terrain": fractals.terrain, "curve": _curve,
+          "koch_snowflake": _koch_snowflake, "lsystem": _lsystem, "fern": _fern}
 """Built-in shapes: each makes (positions, faces), or a Mesh (the patch shapes make
-PatchMeshes, which the GPU tessellates itself where it can)."""
+PatchMeshes, which the GPU tessellates itself where it can; the curve and fractal figures
+make meshes of lines or points)."""
 SHAPE_KEYS = {"icosphere": {"subdivisions", "radius"}, "cube": {"size"}, "grid": {"nx", "ny", "size"},
               "fan": {"segments", "radius"}, "teapot": {"level"}, "bezier_patch": {"control_points", "level"},
-              "terrain": {"levels", "roughness", "seed", "size", "height"}}
-MESH_KEYS = {"file", "shape", "name", "scale", "rotate", "translate", "material", "uvs", "uv_scale"}
+              "terrain": {"levels", "roughness", "seed", "size", "height"},
+              "curve": {"kind", "control_points", "samples"} | {p for c in CURVES.values() for p in c.params},
+              "koch_snowflake": {"level", "size"}, "lsystem": {"system", "iterations"}, "fern": {"count", "seed"}}
+MESH_KEYS = {"file", "shape", "name", "scale", "rotate", "translate", "material", "uvs", "uv_scale", "primitive",
+             "point_size", "depth_offset", "shading", "wireframe"}
+WIREFRAME_KEYS = {"color", "shading", "offset"}
 TEXTURE_KEYS = {"file", "filter", "wrap", "lod_bias", "min_lod", "max_lod"}
 CAMERA_KEYS = {"eye", "target", "up", "fov_y", "near", "far"}
 RENDER_KEYS = {"width", "height", "shading", "specular", "color_space", "background", "cull_back_faces", "traversal",
@@ -86,7 +122,7 @@ class SceneFileError(ValueError):
 
 
 STRING_KEYS = {"file", "shape", "name", "uvs", "type", "shading", "specular", "color_space", "traversal",
-               "shadow_filter", "filter", "wrap"}
+               "shadow_filter", "filter", "wrap", "primitive", "kind", "system"}
 
 
 def _check_keys(table: dict, allowed: set, where: str):
@@ -136,6 +172,32 @@ def _texture(spec, base: str, where: str) -> Texture:
     _check_keys(spec, TEXTURE_KEYS, where)
     options = {k: v for k, v in spec.items() if k != "file"}
     return Texture.load(os.path.join(base, spec["file"]), **options)
+
+
+def _primitive_fields(entry: dict, mesh, where: str) -> dict:
+    """The [[mesh]] keys that say how it is drawn."""
+    fields = {k: entry[k] for k in ("primitive", "point_size", "depth_offset", "shading") if k in entry}
+    if "primitive" in fields and fields["primitive"] != mesh.primitive:
+        fields["lines"] = None                      # a lines mesh from its faces' edges
+    if "depth_offset" in fields and not isinstance(fields["depth_offset"], list):
+        raise SceneFileError(f"{where}: depth_offset must be [factor, units], got {fields['depth_offset']!r}")
+    return fields
+
+
+def _with_wireframe(mesh, spec, where: str) -> list:
+    """The mesh, and with `wireframe = true` (or a table) its edges over it."""
+    if spec is False:
+        return [mesh]
+    if spec is True:
+        spec = {}
+    if not isinstance(spec, dict):
+        raise SceneFileError(f"{where}: wireframe must be true, false or a table {{ color, shading, offset }}, "
+                             f"got {spec!r}")
+    _check_keys(spec, WIREFRAME_KEYS, f"{where} wireframe")
+    if mesh.primitive != "triangles":
+        raise SceneFileError(f"{where}: wireframe draws a surface's edges over it; this mesh is drawn as "
+                             f"{mesh.primitive}")
+    return list(primitives.wireframe_overlay(mesh, **spec))
 
 
 def load_scene(path, aspect: float | None = None):
@@ -190,7 +252,8 @@ def load_scene(path, aspect: float | None = None):
             uvs = UV_MAPS[generate](mesh.positions) if generate else mesh.uvs
             if uvs is not None and "uv_scale" in entry:
                 uvs = uvs * entry["uv_scale"]
-            meshes.append(mesh.with_(uvs=uvs, material=material))
+            mesh = mesh.with_(uvs=uvs, material=material, **_primitive_fields(entry, mesh, where))
+            meshes.extend(_with_wireframe(mesh, entry.get("wireframe", False), where))
         if not meshes:
             raise SceneFileError(f"{path}: no [[mesh]] tables: a scene needs at least one mesh")
 
