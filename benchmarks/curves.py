@@ -14,6 +14,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 from raster import machine_line, timed  # noqa: E402
 
 from scipy.interpolate import BPoly, BSpline, CubicHermiteSpline, make_interp_spline  # noqa: E402
@@ -77,25 +78,6 @@ def tessellation(renderer):
                   f"GPU: {renderer.tessellation.describe()}")
 
 
-def draw_polylines(lines, size: int, margin: int = 6, shades=None) -> np.ndarray:
-    """Polylines scaled into a size × size image and drawn with the reference's Bresenham,
-    each in its grey (default: dark)."""
-    from shaderlab.reference.lines import bresenham
-
-    everything = np.concatenate(lines)
-    lo, hi = everything.min(axis=0), everything.max(axis=0)
-    scale = (size - 2 * margin) / max(hi - lo)
-    offset = (size - (hi - lo) * scale) / 2
-    image = np.full((size, size), 255, np.uint8)
-    for polyline, shade in zip(lines, shades or [40] * len(lines)):
-        q = np.rint((polyline - lo) * scale + offset).astype(int)
-        for (x0, y0), (x1, y1) in zip(q[:-1], q[1:]):
-            pixels = bresenham(int(x0), int(y0), int(x1), int(y1))
-            image[size - 1 - pixels[:, 1], pixels[:, 0]] = np.minimum(image[size - 1 - pixels[:, 1], pixels[:, 0]],
-                                                                      shade)
-    return image
-
-
 def pictures(renderer, directory):
     from PIL import Image
 
@@ -115,21 +97,20 @@ def pictures(renderer, directory):
                             shadow_resolution=2048, background=(0.62, 0.74, 0.88, 1.0), profile=renderer.profile)
     renderer.render(scene, options).save(os.path.join(directory, "teapot.png"))
 
-    size = 240
-    panels = [draw_polylines([fractals.koch_snowflake(4)], size),
-              draw_polylines(fractals.lsystem("plant", iterations=5), size),
-              draw_polylines(fractals.lsystem("dragon", iterations=11), size)]
-    fern = fractals.barnsley_fern(60000, seed=1)
-    lo, hi = fern.min(axis=0), fern.max(axis=0)
-    image = np.full((size, size), 255, np.uint8)
-    q = np.rint((fern - lo) * (size - 12) / max(hi - lo) + [(size - (hi - lo)[0] * (size - 12) / max(hi - lo)) / 2, 6])
-    image[size - 1 - q[:, 1].astype(int), q[:, 0].astype(int)] = 40
-    panels.append(image)
-    points = np.array([[0, 0], [1, 2], [3, 2.5], [4, 0.5], [6, 1], [7, 3]], float)
-    knots = curves.open_uniform_knots(len(points), 3)
-    splines = [points, curves.polyline("bezier", points, 200), curves.polyline("bspline", points, 200, knots=knots),
-               curves.polyline("catmull_rom", points, 200)]
-    panels.append(draw_polylines(splines, size, shades=[200, 150, 90, 0]))
+    # the figures, drawn by the GPU through the line and point twins, each checked against the reference
+    from shaderlab import reference
+    from tests.parity.figures import PICTURE, figure
+
+    panels = []
+    for name in PICTURE:
+        scene, options = figure(name)
+        options = options.with_(profile=renderer.profile)
+        gpu = renderer.render(scene, options)
+        c = reference.compare(gpu, reference.render(scene, options))
+        print(f"    {name:<8} {scene.primitive_count:>6} primitives: ids differ at {c.id_mismatch} pixels, depth by at "
+              f"most {c.depth_max_diff}, colour by at most {c.color_max_diff} ({c.drawn} pixels drawn)")
+        panels.append(gpu.color[..., 0])
+    size = panels[0].shape[0]
     gap = np.full((size, 4), 255, np.uint8)
     strip = np.concatenate([x for p in panels for x in (p, gap)][:-1], axis=1)
     Image.fromarray(strip).save(os.path.join(directory, "curve_figures.png"))

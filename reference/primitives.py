@@ -648,6 +648,24 @@ def point_cloud(points, colors=None, size: float = 1.0, normals=None, **mesh_fie
                 point_size=size, **fields)
 
 
+def plane_camera(points, aspect: float = 1.0, margin: float = 0.04):
+    """A camera for figures in the z = 0 plane: looking down −z, an orthographic
+    projection that frames `points` ((N, 2) or (N, 3), or a list of such arrays), centred,
+    with `margin` of the frame's height around them."""
+    from .scene import Camera
+    from .transforms import orthographic
+
+    p = np.concatenate([_points3(q, "plane_camera") for q in (points if isinstance(points, list) else [points])])
+    lo, hi = p[:, :2].min(axis=0), p[:, :2].max(axis=0)
+    centre, half = (lo + hi) / 2, np.maximum((hi - lo) / 2, 1e-9)
+    half_h = max(half[1], half[0] / aspect) * (1 + 2 * margin)
+    half_w = half_h * aspect
+    depth = max(float(np.abs(p[:, 2]).max()), 1.0) * 2
+    view = np.eye(4)
+    view[:2, 3] = -centre
+    return Camera(view=view, projection=orthographic(-half_w, half_w, -half_h, half_h, -depth, depth))
+
+
 WIREFRAME_OFFSET = (1.0, 1.0)
 """The depth offset (factor, units) `wireframe_overlay` gives the surface: one slope and
 one r behind, which is what lets the lines on it win the depth test everywhere on
