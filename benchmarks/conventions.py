@@ -19,6 +19,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.dirname(__file__))
 from shaderlab import gl  # noqa: E402
 from shaderlab import reference  # noqa: E402
 from shaderlab.reference import conventions, transforms  # noqa: E402
@@ -179,6 +180,9 @@ def measure():
     fill_rule(renderer, profile)
     color_rounding(renderer, profile)
     texture_rules(renderer, profile)
+    from lines import line_and_point_rules   # benchmarks/lines.py, beside this file
+
+    line_and_point_rules(renderer)
     renderer.release()
 
 

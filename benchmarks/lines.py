@@ -121,10 +121,11 @@ def course_table(renderer, n: int):
     pixels[gpu_name] = [g | {s[2:]} for g, s in zip(gpu_raw, segs)]
     ties = [tie_pixels(s) for s in segs]
     total = sum(len(p) for p in pixels["Bresenham"])
-    print(f"[1] {n} segments between pixel centres, all octants ({total} Bresenham pixels; GL's sets with the "
-          f"last pixel added back):")
+    print(f"[1] {n} segments between pixel centres, all octants ({total} Bresenham pixels; GL's sets with their "
+          f"last pixel added back). Pixels / segments that differ (segments whose differences are all at ties):\n")
     names = list(pixels)
-    print("    pixels differing (segments)   " + "".join(f"{m[:22]:>24}" for m in names[1:]))
+    print("| | " + " | ".join(names[1:]) + " |")
+    print("|---" * len(names) + "|")
     for a in names[:-1]:
         cells = []
         for b in names[1:]:
@@ -132,19 +133,24 @@ def course_table(renderer, n: int):
                 cells.append("")
                 continue
             d = [len(p ^ q) for p, q in zip(pixels[a], pixels[b])]
-            at_ties = sum(len((p ^ q) - t) == 0 for p, q, t in zip(pixels[a], pixels[b], ties) if p != q)
-            cells.append(f"{sum(d)} ({sum(x > 0 for x in d)}, {at_ties} ties only)")
-        print(f"    {a[:30]:<30}" + "".join(f"{c:>24}" for c in cells))
+            at_ties = sum(not ((p ^ q) - t) for p, q, t in zip(pixels[a], pixels[b], ties) if p != q)
+            cells.append(f"{sum(d)} / {sum(x > 0 for x in d)} ({at_ties})")
+        print(f"| {a} | " + " | ".join(cells) + " |")
+    first = [s for g, s in zip(gpu_raw, segs) if s[:2] not in g]
+    down = [s for s in segs if abs(s[3] - s[1]) > abs(s[2] - s[0]) and s[3] < s[1]]
     last = sum(s[2:] in g for g, s in zip(gpu_raw, segs))
-    first = sum(s[:2] not in g for g, s in zip(gpu_raw, segs))
-    counts = sum(len(g) == max(abs(s[2] - s[0]), abs(s[3] - s[1])) for g, s in zip(gpu_raw, segs))
-    print(f"    end-point rule: the GPU lit the last pixel of {last} segments, missed the first of {first}; "
-          f"{counts} of {n} light max(|Δx|, |Δy|) pixels, one per column (or row)")
+    print(f"\n    end-point rule: GL lights the first pixel and not the last (the GPU lit the last of {last}); the GPU "
+          f"left out the first pixel of {len(first)} segments, {sum(s in down for s in first)} of them y-major and "
+          f"running downwards ({len(down)} such segments in all)")
+    unexplained = sum(bool((g ^ diamond_pixels(s)) - {s[:2]} - t) for g, s, t in zip(gpu_raw, segs, ties))
+    print(f"    the GPU against the diamond-exit rule: {unexplained} segments differ anywhere but at ties and that "
+          f"first pixel")
     forward = [diamond_pixels(s) for s in segs]
     backward = [diamond_pixels(s, reverse=True) for s in segs]
     same = sum((f | {s[2:]}) == (b | {s[:2]}) for f, b, s in zip(forward, backward, segs))
-    print(f"    octant symmetry: the diamond-exit rule lights the same pixels both ways (end points aside) for "
-          f"{same} of {n} segments; Bresenham {sum(course_pixels('bresenham', s) == course_pixels('bresenham', s[2:] + s[:2]) for s in segs)}")
+    symmetric = sum(course_pixels("bresenham", s) == course_pixels("bresenham", s[2:] + s[:2]) for s in segs)
+    print(f"    symmetry: reversed, the diamond-exit rule lights the same pixels (end points aside) for {same} of {n} "
+          f"segments, Bresenham for {symmetric}")
     return segs, pixels
 
 
@@ -176,43 +182,188 @@ def driver_table(renderer, n: int):
         print(f"    {family:<12}{n_seg:>9}{px:>12}" + "".join(f"{c:>22}" for c in cells))
 
 
-def picture(renderer, path: str, segs_pixels=None):
-    """A fan of segments from one pixel drawn by DDA, midpoint, Bresenham and the GPU."""
-    from PIL import Image
+def picture(renderer, path: str):
+    """A fan of 32 segments from one pixel, 28 pixels along the major axis and 0, 6, 14,
+    22 or 28 across (every slope but 0 and 1 has ties), drawn by DDA, the midpoint method,
+    Bresenham and the GPU (GL's rule), each pixel a 4×4 block: dark where the rule lights
+    it; red where it lights a pixel the diamond-exit rule does not, blue where it misses
+    one that rule lights (GL's sets count their last pixel as lit, as in the table)."""
+    from PIL import Image, ImageDraw
 
-    centre = (31, 31)
-    ends = [(31 + int(round(28 * np.cos(a))), 31 + int(round(28 * np.sin(a)))) for a in np.linspace(0, np.pi / 2, 7)]
+    c = SIZE // 2 - 1
+    offsets = {(sx * a, sy * b) for a, b in [(28, m) for m in (0, 6, 14, 22, 28)] + [(m, 28) for m in (6, 14, 22)]
+               for sx in (-1, 1) for sy in (-1, 1)}
+    ends = [(c + dx, c + dy) for dx, dy in sorted(offsets)]
     options = RenderOptions(width=SIZE, height=SIZE, profile=renderer.profile)
+    scale, label = 4, 14
     panels = []
-    scale = 5
-    for name in ("dda", "midpoint", "bresenham", "gpu"):
-        image = np.full((SIZE, SIZE, 3), 255, np.uint8)
-        for x1, y1 in ends:
-            seg = centre + (x1, y1)
+    for name, title in (("dda", "DDA"), ("midpoint", "midpoint"), ("bresenham", "Bresenham"),
+                        ("gpu", f"GL: {renderer.info.renderer.split(' (')[0]}")):
+        lit_here, spec = set(), set()
+        for end in ends:
+            seg = (c, c) + end
+            spec |= diamond_pixels(seg) | {end}
             if name == "gpu":
-                px = lit(renderer.render(Scene(meshes=(segment_mesh(np.array(seg, float).reshape(2, 2) + 0.5),)),
-                                         options))
+                lit_here |= lit(renderer.render(Scene(meshes=(segment_mesh(np.array(seg, float).reshape(2, 2) + 0.5),)),
+                                                options)) | {end}
             else:
-                px = course_pixels(name, seg)
-            for x, y in px:
-                image[SIZE - 1 - y, x] = (40, 40, 40)
+                lit_here |= course_pixels(name, seg)
+        image = np.full((SIZE, SIZE, 3), 255, np.uint8)
+        for pixels, colour in ((lit_here & spec, (45, 45, 45)), (lit_here - spec, (220, 40, 40)),
+                               (spec - lit_here, (60, 110, 230))):
+            for x, y in pixels:
+                image[SIZE - 1 - y, x] = colour
         big = np.kron(image, np.ones((scale, scale, 1), np.uint8))
-        big[::scale] = np.minimum(big[::scale], 225)
-        big[:, ::scale] = np.minimum(big[:, ::scale], 225)
-        panels.append(big[(SIZE // 2 - 2) * scale:, (SIZE // 2 - 2) * scale:])
-    gap = np.full((panels[0].shape[0], 6, 3), 255, np.uint8)
+        big[::scale] = np.minimum(big[::scale], 232)
+        big[:, ::scale] = np.minimum(big[:, ::scale], 232)
+        panel = Image.fromarray(np.concatenate([np.full((label, big.shape[1], 3), 255, np.uint8), big]))
+        ImageDraw.Draw(panel).text((2, 1), title, fill=(0, 0, 0))
+        panels.append(np.asarray(panel))
+    gap = np.full((panels[0].shape[0], 8, 3), 255, np.uint8)
     Image.fromarray(np.concatenate([x for p in panels for x in (p, gap)][:-1], axis=1)).save(path)
     print(f"\nwrote {path}")
+
+
+# --- The measurements behind conventions.Profile's line, point and polygon-offset rules ---------
+
+PROBE_VS = """#version 330 core
+layout(location = 0) in vec3 position;
+uniform mat4 mvp;
+flat out int id;
+void main() { gl_Position = mvp * vec4(position, 1.0); id = gl_VertexID; }"""
+PROBE_FS = """#version 330 core
+flat in int id;
+layout(location = 0) out int frag_id;
+void main() { frag_id = id; }"""
+
+
+class Probe:
+    """Draws one primitive at a time into a SIZE × SIZE R32I + 24-bit depth target and reads
+    back which pixels it lit and the depth stored. Its id comes from a flat vertex output,
+    not gl_PrimitiveID, which softpipe's fragment stage does not provide (with it, softpipe
+    draws nothing at all): so the probe measures softpipe too."""
+
+    def __init__(self, ctx):
+        import moderngl
+
+        self.ctx, self.moderngl = ctx, moderngl
+        self.program = ctx.program(vertex_shader=PROBE_VS, fragment_shader=PROBE_FS)
+        self.ids = ctx.texture((SIZE, SIZE), 1, dtype="i4")
+        self.depth = ctx.depth_renderbuffer((SIZE, SIZE))
+        self.fbo = ctx.framebuffer([self.ids], self.depth)
+        self.clear = np.full(SIZE * SIZE, -1, np.int32).tobytes()
+
+    def draw(self, positions, mvp, mode: str, point_size: float = 1.0):
+        """(lit (H, W) bool, depth (H, W) stored 24-bit units), row 0 at the bottom."""
+        ctx = self.ctx
+        self.fbo.use()
+        ctx.viewport = (0, 0, SIZE, SIZE)
+        ctx.enable_only(self.moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        ctx.point_size = point_size
+        self.fbo.clear(depth=1.0)
+        self.ids.write(self.clear)
+        self.program["mvp"].write(np.ascontiguousarray(np.asarray(mvp, np.float32).T))
+        vbo = ctx.buffer(np.ascontiguousarray(positions, np.float32))
+        vao = ctx.vertex_array(self.program, [(vbo, "3f", "position")])
+        vao.render(getattr(self.moderngl, mode))
+        lit = np.frombuffer(self.fbo.read(components=1, attachment=0, dtype="i4"), np.int32).reshape(SIZE, SIZE) >= 0
+        depth = np.frombuffer(self.fbo.read(components=1, attachment=-1, dtype="u4"), np.uint32).reshape(SIZE, SIZE) >> 8
+        vao.release()
+        vbo.release()
+        return lit, depth.astype(np.int64)
+
+
+def line_and_point_rules(renderer, n: int = 2000):
+    """Each line, point and polygon-offset rule against the driver: the random segments of
+    the parity tests, drawn one at a time by the probe (so softpipe too), points of eight
+    sizes, and triangles with glPolygonOffset through the renderer."""
+    from shaderlab.reference import pipeline
+    from tests.parity.random_segments import families
+
+    profile = conventions.get_profile(renderer.profile)
+    with renderer.ctx:
+        probe = Probe(renderer.ctx)
+        base = RenderOptions(width=SIZE, height=SIZE, profile=profile)
+        rules = ("diamond_exit", "llvmpipe", "bresenham")
+        pixels_equal, depth_equal = dict.fromkeys(rules, 0), dict.fromkeys(rules, 0)
+        drawn = 0
+        for family, camera, positions in families(n):
+            scene = Scene(meshes=(Mesh(positions=positions, faces=np.zeros((0, 3), int), primitive="lines",
+                                       lines=[[0, 1]]),), camera=camera)
+            lit, depth = probe.draw(positions, camera.projection @ camera.view, "LINES")
+            drawn += int(lit.sum())
+            for rule in rules:
+                lines_ = pipeline.line_stage(scene, base)
+                f = primitives.rasterize_lines(lines_.window, SIZE, SIZE, rule, band=0)
+                stored = primitives.line_depth(lines_.window, f, rule)
+                mine = np.zeros((SIZE, SIZE), bool)
+                keep = stored < conventions.DEPTH_MAX
+                mine[f.j[keep], f.i[keep]] = True
+                same = np.array_equal(mine, lit)
+                pixels_equal[rule] += same
+                depth_equal[rule] += same and np.array_equal(stored[keep], depth[f.j[keep], f.i[keep]])
+        print(f"  lines ({n} random segments, {drawn} pixels: every octant, ties, sub-pixel, outside the viewport, "
+              f"across the near plane):")
+        for rule in rules:
+            print(f"    line_rasterization={rule:<13} {pixels_equal[rule]:>5} of {n} light the same pixels, "
+                  f"{depth_equal[rule]:>5} of them store the same depth")
+        rng = np.random.default_rng(3)
+        counts = {r: 0 for r in primitives.POINT_RULES}
+        total = 0
+        for size in (0.3, 1, 1.5, 2, 2.7, 3, 5.5, 8):
+            for _ in range(150):
+                grid = rng.choice([2, 4, 256, 1024])
+                xy = np.round(rng.uniform(8, SIZE - 8, 2) * grid) / grid
+                lit, _ = probe.draw(np.array([[*(xy * (2 / SIZE) - 1), 0.0]]), np.eye(4), "POINTS", size)
+                total += 1
+                for rule in counts:
+                    f = primitives.rasterize_points(np.array([[*xy, 0.5]]), size, SIZE, SIZE, rule, band=0)
+                    mine = np.zeros((SIZE, SIZE), bool)
+                    mine[f.j, f.i] = True
+                    counts[rule] += np.array_equal(mine, lit)
+        print(f"  points ({total}, sizes 0.3 to 8, on the 1/2 to 1/1024 pixel grid):")
+        for rule, same in counts.items():
+            print(f"    point_rasterization={rule:<9} {same:>5} of {total} light the same pixels")
+    polygon_offset_rule(renderer)
+
+
+def polygon_offset_rule(renderer):
+    """900 random triangles with glPolygonOffset (factor, units) through the renderer."""
+    rng = np.random.default_rng(2)
+    options = RenderOptions(width=SIZE, height=SIZE)
+    equal = {"exact": 0, "llvmpipe": 0}
+    total = 0
+    for factor, units in ((0, 1), (1, 0), (1, 1), (2.5, 3), (0, 100), (-1, -1)):
+        for _ in range(150):
+            p = np.column_stack([rng.uniform(-1, 1, (3, 2)), rng.uniform(-0.9, 0.9, 3)])
+            scene = Scene(meshes=(Mesh(positions=p, faces=[[0, 1, 2]], depth_offset=(factor, units)),))
+            gpu = renderer.render(scene, options.with_(profile=renderer.profile))
+            covered = gpu.triangle_id >= 0
+            total += int(covered.sum())
+            for rule in equal:
+                profile = dataclasses.replace(conventions.get_profile(renderer.profile), name=f"offset {rule}",
+                                              polygon_offset=rule)
+                ref = reference.render(scene, options.with_(profile=profile))
+                equal[rule] += int(((ref.depth_units == gpu.depth_units) & covered).sum())
+    print(f"  polygon offset (900 random triangles, 6 (factor, units) settings, {total} pixels):")
+    for rule, same in equal.items():
+        print(f"    polygon_offset={rule:<9} {same:>7} of {total} pixels store the same depth")
 
 
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--picture", help="write the four rules on a segment fan to this PNG")
     parser.add_argument("--segments", type=int, default=2000)
+    parser.add_argument("--rules", action="store_true",
+                        help="only the measurements behind the profiles' line and point rules (any driver)")
     args = parser.parse_args()
     print(machine_line())
     with gl.Renderer() as renderer:
         print(f"GPU: {renderer.info.renderer} ({renderer.info.backend}), profile {renderer.profile}\n")
+        if args.rules:
+            line_and_point_rules(renderer, args.segments)
+            return
         course_table(renderer, args.segments)
         driver_table(renderer, args.segments)
         if args.picture:

@@ -269,17 +269,20 @@ class Profile:
         one pixel high along the minor axis, its corners snapped with round-half-away-from-
         zero (not the triangles' ties-to-even), filled with the triangles' edge functions
         and their bottom-left rule; depth and attributes on a plane along the major axis
-        only ("the preferred wide-lines formula"). Measured on llvmpipe (Mesa 22.3): 5,000
-        random segments with exactly representable window coordinates (ties, pixel-centre
-        and half-integer end points among them) and 3,000 in random clip coordinates (all
-        octants, outside the viewport, w < 0, across the near and far planes) light the
-        same pixels and store the same depth, bit for bit; the diamond-exit rule matches
-        at most pixels but not all (benchmarks/lines.py prints where they part).
+        only ("the preferred wide-lines formula"). Measured on llvmpipe (Mesa 22.3) with the
+        2,000 random segments of the parity tests (every octant, ties, sub-pixel, outside
+        the viewport, w < 0, across the near plane; 35,046 pixels), drawn one at a time:
+        2,000 light the same pixels and store the same depth, bit for bit; with the
+        diamond-exit rule 1,869 light the same pixels (where they part: benchmarks/
+        lines.py; above all, llvmpipe leaves out the first pixel of a y-major line running
+        downwards from a pixel centre).
         "bresenham" - softpipe's: the end points truncated to integers, Bresenham's
         error term stepping the minor axis on ties too, the last pixel dropped; depth on
         the projection plane, evaluated from each 2×2 quad's corner and truncated to 24
-        bits (a fragment with z < 0 fails the depth test). Measured on softpipe: 1,000
-        window-space and 1,500 clip-space segments match in pixels and depth.
+        bits (a fragment with z < 0 fails the depth test). Measured on softpipe: the same
+        2,000 segments, with softpipe's vertex and viewport arithmetic (sequential float32,
+        fused multiply-add for vertices from the vertex shader, as llvmpipe's), 2,000
+        light the same pixels and store the same depth.
         Lines are clipped in clip space against the view volume on all three, as
         triangles are (CLIP_PLANES, no guard band; Mesa's Liang-Barsky order: t₀ and t₁
         the largest entry and exit parameters over the planes, in float32).
@@ -288,13 +291,13 @@ class Profile:
         "square" - the specification: the pixels whose centres lie in the square of side s
         centred on the point, the left and bottom edges included.
         "llvmpipe" - the same square with its corner and side snapped to 1/256 pixel,
-        round half away from zero, and a side of at least one pixel. Measured: 2,400
-        points of sizes 0.3 to 8 light the same pixels; 1,200 in clip space (outside the
-        viewport and behind the eye among them) are discarded exactly when their vertex is
-        outside the view volume, however large the point.
+        round half away from zero, and a side of at least one pixel. Measured: 1,200
+        points of sizes 0.3 to 8 on grids of 1/2 to 1/1024 pixel light the same pixels
+        (the square rule: 1,065); in clip space (tests/parity/test_line_parity.py) points
+        are discarded exactly when their vertex is outside the view volume, however large.
         "softpipe" - two triangles of softpipe's rasterizer, the square moved by (⅛, −⅛)
-        pixel (Mesa's draw module for GL's point sprites): 1,598 of 1,600 points match,
-        the other two have a centre exactly on the square's edge.
+        pixel (Mesa's draw module for GL's point sprites): 1,197 of the 1,200 points match,
+        the other three have a pixel centre exactly on the square's edge.
 
     polygon_offset: glPolygonOffset(factor, units) on filled triangles (Mesh.depth_offset).
         "exact" - o = factor·max(|∂z/∂x|, |∂z/∂y|) + units·r, with the plane's exact
@@ -302,7 +305,7 @@ class Profile:
         "llvmpipe" - the slopes from the float32 cross product in setup order, r two
         units (2/(2²⁴ − 1)), and o added in float32 to the interpolated depth in the
         fragment stage, then clamped to [0, 1]: 289,536 of 289,536 offset pixels of 900
-        random triangles bit-equal (adding o to the vertices' z instead: 73%).
+        random triangles (six (factor, units) settings) bit-equal; with "exact", 65,402.
 
     depth_bound: what `compare` allows between the two depths of a pixel.
         "one_unit" - the profile reproduces the driver's depth arithmetic: ±1 unit.
