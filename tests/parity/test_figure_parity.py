@@ -23,5 +23,6 @@ def test_figure_at_parity(renderer, name):
     c = assert_parity(gpu, ref, f"figure_{name}", color_tolerance=bound)
     assert c.id_mismatch == c.coverage_mismatch == 0 and c.color_max_diff <= bound
     if renderer.profile == "llvmpipe":
+        assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == 0
         assert c.depth_max_diff == 0 and c.color_max_diff == 0       # measured: exact, the terrain too
     assert c.drawn > 600                                             # the figure is in the frame

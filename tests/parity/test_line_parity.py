@@ -127,6 +127,8 @@ def test_points_of_each_size(renderer, size):
     exact = renderer.profile == "llvmpipe"
     c = assert_parity(gpu, ref, f"points_{size}", depth_tolerance=0 if exact else 1)
     assert c.coverage_mismatch == c.id_mismatch == 0 and c.depth_max_diff <= (0 if exact else 1)
+    if exact:       # the target on llvmpipe: none inside the ambiguous mask either
+        assert c.coverage_mismatch_ambiguous == c.id_mismatch_ambiguous == 0
     drawn = set(np.unique(ref.triangle_id).tolist()) - {-1}
     assert set(range(len(p))) <= drawn                     # every point of the grid shows, whole:
     side = ref.triangle_id[ref.triangle_id >= 0]
@@ -148,6 +150,7 @@ def test_ten_thousand_point_cloud_with_colours(renderer):
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     c = assert_parity(gpu, ref, "point_cloud_10k", depth_tolerance=0, color_tolerance=0)
     assert c.id_mismatch == c.coverage_mismatch == c.depth_max_diff == c.color_max_diff == 0
+    assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == 0
     assert len(np.unique(ref.triangle_id)) - 1 > 3_500        # thousands of the points show (measured: 4,152)
     visible = ref.triangle_id >= 0
     expected = np.rint(colors[ref.triangle_id[visible]] * 255)
@@ -170,6 +173,7 @@ def test_wireframe_over_phong_bunny(renderer):
     c = assert_parity(gpu, ref, "wireframe_over_phong", color_tolerance=bound)
     assert c.id_mismatch == c.coverage_mismatch == 0 and c.color_max_diff <= bound
     if renderer.profile == "llvmpipe":
+        assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == 0
         assert c.depth_max_diff == 0 and c.color_max_diff == 0
     lines = ref.triangle_id >= len(bunny.faces)
     assert lines.sum() > 0.15 * (ref.triangle_id >= 0).sum()           # the wire shows
@@ -195,6 +199,8 @@ def test_mixed_primitives_in_one_frame(renderer):
         gpu, ref = renderer.render(scene, options), reference.render(scene, options)
         c = assert_parity(gpu, ref, f"mixed_{shading}", color_tolerance=color_bound(scene, options))
         assert c.id_mismatch == c.coverage_mismatch == 0
+        if renderer.profile == "llvmpipe":
+            assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == c.depth_max_diff == 0
         offsets = scene.primitive_offsets
         kinds = np.searchsorted(offsets, ref.triangle_id[ref.triangle_id >= 0], side="right") - 1
         assert set(kinds.tolist()) == {0, 1, 2, 3}                   # every mesh shows
