@@ -149,7 +149,9 @@ def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
 
     W, H = options.width, options.height
     made = cut.made | stage[faces[others[cut.source], 0]][:, None]   # or from a geometry stage
-    window = np.concatenate([window_transform(vertices, stage, W, H, profile, options.depth_convention)[faces[accepted]],
+    with np.errstate(divide="ignore", invalid="ignore"):    # vertices at w = 0 are outside: never used as they are
+        whole_window = window_transform(vertices, stage, W, H, profile, options.depth_convention)
+    window = np.concatenate([whole_window[faces[accepted]],
                              window_transform(cut.triangles, made, W, H, profile, options.depth_convention)])
     mesh_of = np.repeat(np.arange(len(scene.meshes)), [m.primitive_count for m in scene.meshes])
 
