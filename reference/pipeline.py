@@ -313,22 +313,32 @@ def primitive_fragments(scene: Scene, options: RenderOptions, band: float = conv
     W, H = options.width, options.height
 
     def batches():
-        step = max(raster.BATCH // 64, 1)
-        for start in range(0, len(lines.source), step):
-            part = lines.window[start:start + step]
-            frags = primitives.rasterize_lines(part, W, H, profile.line_rasterization, band)
-            depth = primitives.line_depth(part, frags, profile.line_rasterization)
-            frags.t = frags.t + start
+        # batches of about raster.BATCH candidate pixels, however long the lines or large the points
+        extent = np.abs(lines.window[:, 1, :2] - lines.window[:, 0, :2]).max(axis=1) if len(lines.source) else []
+        for part in _cut(3 * (np.minimum(extent, max(W, H)) + 3)):
+            window = lines.window[part]
+            frags = primitives.rasterize_lines(window, W, H, profile.line_rasterization, band)
+            depth = primitives.line_depth(window, frags, profile.line_rasterization)
+            frags.t = frags.t + part.start
             yield 1, frags, depth
-        for start in range(0, len(points.source), step):
-            part = points.window[start:start + step]
-            frags = primitives.rasterize_points(part, points.size[start:start + step], W, H,
-                                                profile.point_rasterization, band)
-            depth = primitives.point_depth(part, frags, profile.point_rasterization)
-            frags.t = frags.t + start
+        for part in _cut((np.ceil(points.size) + 3) ** 2):
+            window = points.window[part]
+            frags = primitives.rasterize_points(window, points.size[part], W, H, profile.point_rasterization, band)
+            depth = primitives.point_depth(window, frags, profile.point_rasterization)
+            frags.t = frags.t + part.start
             yield 2, frags, depth
 
     return lines, points, batches()
+
+
+def _cut(costs) -> list:
+    """Consecutive slices of items whose costs sum to about raster.BATCH each."""
+    total = np.cumsum(np.asarray(costs, np.float64))
+    if not len(total):
+        return []
+    ends = np.searchsorted(total, np.arange(raster.BATCH, total[-1], raster.BATCH), side="right")
+    bounds = np.unique(np.concatenate([[0], ends, [len(total)]]))
+    return [slice(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]
 
 
 def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:

@@ -13,6 +13,7 @@ from shaderlab.reference import clip, conventions, lines, primitives
 from shaderlab.reference.compare import color_bound
 from shaderlab.reference.data import BUNNY
 from shaderlab.reference.geometry import sample_points
+from shaderlab.reference.registry import PRIMITIVES
 from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
 
 from ..conftest import ARTIFACTS, assert_parity
@@ -204,6 +205,24 @@ def test_mixed_primitives_in_one_frame(renderer):
         offsets = scene.primitive_offsets
         kinds = np.searchsorted(offsets, ref.triangle_id[ref.triangle_id >= 0], side="right") - 1
         assert set(kinds.tolist()) == {0, 1, 2, 3}                   # every mesh shows
+
+
+@pytest.mark.parametrize("kind", PRIMITIVES.names())
+@pytest.mark.parametrize("shading", ["unlit", "phong"])
+def test_a_mesh_drawn_as_each_primitive_kind(renderer, kind, shading):
+    """The bunny as its faces, its edges or its vertices (registry.PRIMITIVES), unlit and
+    lit per pixel: ids, depth and colour at parity."""
+    bunny = Mesh.load(BUNNY, material=Material(color=(0.8, 0.7, 0.6))).with_(primitive=kind, point_size=2)
+    scene = Scene(meshes=(bunny,), lights=(PointLight(position=(0.3, 0.6, 0.8)),), camera=Camera.framing(bunny.bounds))
+    options = RenderOptions(width=120, height=120, shading=shading, profile=renderer.profile)
+    gpu, ref = renderer.render(scene, options), reference.render(scene, options)
+    bound = color_bound(scene, options)
+    c = assert_parity(gpu, ref, f"bunny_as_{kind}_{shading}", color_tolerance=bound)
+    assert c.id_mismatch == c.coverage_mismatch == 0 and c.color_max_diff <= bound
+    if renderer.profile == "llvmpipe":
+        assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == c.depth_max_diff == 0
+    assert set(np.unique(ref.triangle_id)) - {-1} <= set(range(bunny.primitive_count))
+    assert c.drawn > 1000
 
 
 def test_coverage_counts_of_lines_and_points(renderer):
