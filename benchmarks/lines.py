@@ -231,6 +231,12 @@ layout(location = 0) in vec3 position;
 uniform mat4 mvp;
 flat out int id;
 void main() { gl_Position = mvp * vec4(position, 1.0); id = gl_VertexID; }"""
+PROBE_SIZED_VS = """#version 330 core
+layout(location = 0) in vec3 position;
+uniform mat4 mvp;
+uniform float size;
+flat out int id;
+void main() { gl_Position = mvp * vec4(position, 1.0); id = gl_VertexID; gl_PointSize = size; }"""
 PROBE_FS = """#version 330 core
 flat in int id;
 layout(location = 0) out int frag_id;
@@ -248,24 +254,28 @@ class Probe:
 
         self.ctx, self.moderngl = ctx, moderngl
         self.program = ctx.program(vertex_shader=PROBE_VS, fragment_shader=PROBE_FS)
+        self.sized = ctx.program(vertex_shader=PROBE_SIZED_VS, fragment_shader=PROBE_FS)
         self.ids = ctx.texture((SIZE, SIZE), 1, dtype="i4")
         self.depth = ctx.depth_renderbuffer((SIZE, SIZE))
         self.fbo = ctx.framebuffer([self.ids], self.depth)
         self.clear = np.full(SIZE * SIZE, -1, np.int32).tobytes()
 
-    def draw(self, positions, mvp, mode: str, point_size: float = 1.0):
-        """(lit (H, W) bool, depth (H, W) stored 24-bit units), row 0 at the bottom."""
-        ctx = self.ctx
+    def draw(self, positions, mvp, mode: str, point_size: float = 1.0, shader_size: bool = False):
+        """(lit (H, W) bool, depth (H, W) stored 24-bit units), row 0 at the bottom; points
+        sized by glPointSize, or with shader_size by gl_PointSize (GL_PROGRAM_POINT_SIZE)."""
+        ctx, program = self.ctx, self.sized if shader_size else self.program
         self.fbo.use()
         ctx.viewport = (0, 0, SIZE, SIZE)
-        ctx.enable_only(self.moderngl.DEPTH_TEST)
+        ctx.enable_only(self.moderngl.DEPTH_TEST | (self.moderngl.PROGRAM_POINT_SIZE if shader_size else 0))
         ctx.depth_func = "<"
-        ctx.point_size = point_size
+        ctx.point_size = 1.0 if shader_size else point_size
+        if shader_size:
+            program["size"].value = point_size
         self.fbo.clear(depth=1.0)
         self.ids.write(self.clear)
-        self.program["mvp"].write(np.ascontiguousarray(np.asarray(mvp, np.float32).T))
+        program["mvp"].write(np.ascontiguousarray(np.asarray(mvp, np.float32).T))
         vbo = ctx.buffer(np.ascontiguousarray(positions, np.float32))
-        vao = ctx.vertex_array(self.program, [(vbo, "3f", "position")])
+        vao = ctx.vertex_array(program, [(vbo, "3f", "position")])
         vao.render(getattr(self.moderngl, mode))
         lit = np.frombuffer(self.fbo.read(components=1, attachment=0, dtype="i4"), np.int32).reshape(SIZE, SIZE) >= 0
         depth = np.frombuffer(self.fbo.read(components=1, attachment=-1, dtype="u4"), np.uint32).reshape(SIZE, SIZE) >> 8
@@ -310,12 +320,14 @@ def line_and_point_rules(renderer, n: int = 2000):
                   f"{depth_equal[rule]:>5} of them store the same depth")
         rng = np.random.default_rng(3)
         counts = {r: 0 for r in primitives.POINT_RULES}
-        total = 0
+        total = by_shader = 0
         for size in (0.3, 1, 1.5, 2, 2.7, 3, 5.5, 8):
             for _ in range(150):
                 grid = rng.choice([2, 4, 256, 1024])
                 xy = np.round(rng.uniform(8, SIZE - 8, 2) * grid) / grid
-                lit, _ = probe.draw(np.array([[*(xy * (2 / SIZE) - 1), 0.0]]), np.eye(4), "POINTS", size)
+                position = np.array([[*(xy * (2 / SIZE) - 1), 0.0]])
+                lit, _ = probe.draw(position, np.eye(4), "POINTS", size)
+                by_shader += np.array_equal(lit, probe.draw(position, np.eye(4), "POINTS", size, shader_size=True)[0])
                 total += 1
                 for rule in counts:
                     f = primitives.rasterize_points(np.array([[*xy, 0.5]]), size, SIZE, SIZE, rule, band=0)
@@ -325,6 +337,7 @@ def line_and_point_rules(renderer, n: int = 2000):
         print(f"  points ({total}, sizes 0.3 to 8, on the 1/2 to 1/1024 pixel grid):")
         for rule, same in counts.items():
             print(f"    point_rasterization={rule:<9} {same:>5} of {total} light the same pixels")
+        print(f"    sized by gl_PointSize instead of glPointSize: {by_shader} of {total} light the same pixels")
     polygon_offset_rule(renderer)
 
 

@@ -287,7 +287,11 @@ class Profile:
         triangles are (CLIP_PLANES, no guard band; Mesa's Liang-Barsky order: t₀ and t₁
         the largest entry and exit parameters over the planes, in float32).
 
-    point_rasterization: which pixels a point of size s lights (depth: its vertex's).
+    point_rasterization: which pixels a point of size s lights (depth: its vertex's). The
+        renderer sizes points with glPointSize (Mesh.point_size) and leaves
+        GL_PROGRAM_POINT_SIZE off, so a program's gl_PointSize is ignored; measured, a
+        point sized by gl_PointSize lights the same pixels (1,200 of 1,200, llvmpipe and
+        softpipe).
         "square" - the specification: the pixels whose centres lie in the square of side s
         centred on the point, the left and bottom edges included.
         "llvmpipe" - the same square with its corner and side snapped to 1/256 pixel,
