@@ -746,8 +746,9 @@ class Frame:
     """One rendered image. Row 0 of every array is the top of the image.
 
     color (H, W, 4) uint8; depth (H, W) float32, window depth as stored in the 24-bit
-    buffer (1.0 where nothing was drawn); triangle_id (H, W) int32, −1 where nothing was
-    drawn; ambiguous (H, W) bool, on reference frames only: pixels whose coverage or
+    buffer (1.0 where nothing was drawn); triangle_id (H, W) int32, the scene-wide id of
+    the primitive drawn (a triangle, or a segment or point of a mesh drawn as lines or
+    points: Scene.primitive_offsets), −1 where nothing was drawn; ambiguous (H, W) bool, on reference frames only: pixels whose coverage or
     visibility a legal difference in rounding could change; lost (H, W) bool, on
     reference frames only: pixels that fragments covered but none was stored, since all
     were at the largest depth, 2²⁴ − 1, the cleared value, which GL_LESS never passes (the

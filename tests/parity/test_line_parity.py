@@ -207,6 +207,38 @@ def test_mixed_primitives_in_one_frame(renderer):
         assert set(kinds.tolist()) == {0, 1, 2, 3}                   # every mesh shows
 
 
+def test_each_mesh_with_its_own_shading_mode(renderer):
+    """Mesh.shading: a flat-shaded sphere (its geometry stage changes llvmpipe's viewport
+    arithmetic for its vertices only), a Gouraud one, an unlit wire, in a Phong frame:
+    ids and depth exact, colour within the loosest of their bounds."""
+    from shaderlab.reference import shapes
+
+    p, f = shapes.icosphere(2)
+    left = Mesh(positions=p, faces=f, model=np.diag([0.6, 0.6, 0.6, 1.0]) @ _shift(-0.7), shading="flat",
+                material=Material(color=(0.9, 0.4, 0.3)))
+    right = Mesh(positions=p, faces=f, model=np.diag([0.6, 0.6, 0.6, 1.0]) @ _shift(0.7), shading="gouraud")
+    surface, wire = primitives.wireframe_overlay(right, color=(0.1, 0.9, 0.2))
+    middle = Mesh(positions=p * 0.3, faces=f)
+    scene = Scene(meshes=(left, surface, wire, middle), lights=(PointLight(position=(1, 2, 3)),),
+                  camera=Camera.look_at(eye=(0, 0, 3.2), fov_y=45, near=1, far=6))
+    options = RenderOptions(width=128, height=96, shading="phong", profile=renderer.profile)
+    gpu, ref = renderer.render(scene, options), reference.render(scene, options)
+    bound = color_bound(scene, options)
+    assert bound == 2
+    c = assert_parity(gpu, ref, "own_shading_modes", color_tolerance=bound)
+    assert c.id_mismatch == c.coverage_mismatch == 0 and c.color_max_diff <= bound
+    if renderer.profile == "llvmpipe":
+        assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == c.depth_max_diff == 0
+    drawn = np.searchsorted(scene.primitive_offsets, ref.triangle_id[ref.triangle_id >= 0], side="right") - 1
+    assert set(drawn.tolist()) == {0, 1, 2, 3}
+
+
+def _shift(x: float) -> np.ndarray:
+    m = np.eye(4)
+    m[0, 3] = x / 0.6
+    return m
+
+
 @pytest.mark.parametrize("kind", PRIMITIVES.names())
 @pytest.mark.parametrize("shading", ["unlit", "phong"])
 def test_a_mesh_drawn_as_each_primitive_kind(renderer, kind, shading):
