@@ -91,8 +91,8 @@ def _centred_ends():
 def test_the_diamond_rule_is_bresenham_without_its_last_pixel_except_at_ties():
     """Between pixel centres GL's rule lights max(|Δx|, |Δy|) pixels, one per column (or
     row), the first and not the last (so a strip lights each shared end once); with the
-    last added back it is Bresenham's set at every pixel but ties (measured on the README's
-    2,000 segments: 678 pixels in 124 segments differ, all at ties)."""
+    last added back it is Bresenham's set at every pixel but ties (benchmarks/lines.py, on
+    2,000 segments: 1,946 pixels in 381 segments differ, all at ties)."""
     tied = 0
     for x0, y0, x1, y1 in _centred_ends():
         gl = _gl(x0, y0, x1, y1)
@@ -130,7 +130,7 @@ def test_at_a_tie_each_rule_takes_its_own_side():
 
 def test_the_diamond_rule_is_the_same_both_ways_bresenham_is_not():
     """Reversing a segment swaps which end GL's rule leaves out, nothing else; Bresenham's
-    ties make it draw a reversed segment differently (measured: 249 of 600 segments)."""
+    ties make it draw a reversed segment differently (benchmarks/lines.py: 752 of 2,000)."""
     asymmetric = 0
     for x0, y0, x1, y1 in _centred_ends():
         assert _gl(x0, y0, x1, y1) | {(x1, y1)} == _gl(x0, y0, x1, y1, reverse=True) | {(x0, y0)}
