@@ -90,7 +90,7 @@ def test_course_segments_on_the_gpu_follow_the_diamond_rule_but_for_two_measured
         rest = (gpu ^ spec) - {(int(x0), int(y0))} if down else gpu ^ spec
         if rest - lines.ties(x0, y0, x1, y1):
             elsewhere.append((k, sorted(rest)))
-    assert missing_first == downward_y_major > 100       # measured: 136 of 600, all of them
+    assert missing_first == downward_y_major == 144      # measured: all 144 of the 600
     assert not elsewhere, elsewhere[:5]
 
 
