@@ -364,9 +364,46 @@ def polygon_offset_rule(renderer):
         print(f"    polygon_offset={rule:<9} {same:>7} of {total} pixels store the same depth")
 
 
+def primitives_picture(renderer, path: str):
+    """The bunny (QEM-simplified to 900 faces) in Phong with its wireframe over it, the same
+    edges alone (unlit), and a 10,000-point cloud sampled on the full bunny, coloured by
+    position, each checked against the reference as it is drawn."""
+    from PIL import Image
+
+    from shaderlab.reference.data import BUNNY
+    from shaderlab.reference.geometry import sample_points, simplify_qem
+    from shaderlab.reference.scene import DirectionalLight, Material
+
+    full = Mesh.load(BUNNY)
+    v, f = simplify_qem(full.positions.astype(float), full.faces.astype(int), target_faces=900)
+    bunny = Mesh(positions=v, faces=f, material=Material(color=(0.85, 0.72, 0.6)), name="bunny")
+    surface, wire = primitives.wireframe_overlay(bunny, color=(0.15, 0.1, 0.08))
+    bunny = full
+    cloud = sample_points(bunny.positions, bunny.faces, 10_000, seed=4)
+    lo, hi = cloud.points.min(axis=0), cloud.points.max(axis=0)
+    dots = primitives.point_cloud(cloud, colors=0.15 + 0.8 * (cloud.points - lo) / (hi - lo), size=2)
+    camera = Camera.framing(bunny.bounds)
+    light = (DirectionalLight(direction=(-0.4, -0.5, -1.0)),)
+    panels = []
+    alone = wire.with_(material=Material(color=(0.45, 0.3, 0.2)))
+    for meshes, shading in (((surface, wire), "phong"), ((alone,), "unlit"), ((dots,), "unlit")):
+        scene = Scene(meshes=meshes, lights=light, camera=camera)
+        options = RenderOptions(width=320, height=320, shading=shading, background=(1, 1, 1, 1),
+                                profile=renderer.profile)
+        gpu = renderer.render(scene, options)
+        c = reference.compare(gpu, reference.render(scene, options))
+        print(f"    {' + '.join(m.name for m in meshes):<34} ids differ at {c.id_mismatch} pixels, depth by at most "
+              f"{c.depth_max_diff}, colour by at most {c.color_max_diff}")
+        panels.append(gpu.color[40:290, 20:300, :3])
+    gap = np.full((panels[0].shape[0], 6, 3), 255, np.uint8)
+    Image.fromarray(np.concatenate([x for p in panels for x in (p, gap)][:-1], axis=1)).save(path)
+    print(f"wrote {path}")
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--picture", help="write the four rules on a segment fan to this PNG")
+    parser.add_argument("--primitives-picture", help="write the wireframe and point-cloud picture to this PNG")
     parser.add_argument("--segments", type=int, default=2000)
     parser.add_argument("--rules", action="store_true",
                         help="only the measurements behind the profiles' line and point rules (any driver)")
@@ -381,6 +418,8 @@ def main():
         driver_table(renderer, args.segments)
         if args.picture:
             picture(renderer, args.picture)
+        if args.primitives_picture:
+            primitives_picture(renderer, args.primitives_picture)
 
 
 if __name__ == "__main__":
