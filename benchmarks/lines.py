@@ -284,6 +284,31 @@ class Probe:
         return lit, depth.astype(np.int64)
 
 
+def _line_matches(probe, segments, profile, rules, count_pixels=False):
+    """For each rule, how many of the segments light the probe's pixels, and store its
+    depth too, with the profile's vertex and viewport arithmetic."""
+    from shaderlab.reference import pipeline
+
+    options = RenderOptions(width=SIZE, height=SIZE, profile=profile)
+    pixels_equal, depth_equal, drawn = dict.fromkeys(rules, 0), dict.fromkeys(rules, 0), 0
+    for family, camera, positions in segments:
+        scene = Scene(meshes=(Mesh(positions=positions, faces=np.zeros((0, 3), int), primitive="lines",
+                                   lines=[[0, 1]]),), camera=camera)
+        lit, depth = probe.draw(positions, camera.projection @ camera.view, "LINES")
+        drawn += int(lit.sum())
+        window = pipeline.line_stage(scene, options).window
+        for rule in rules:
+            f = primitives.rasterize_lines(window, SIZE, SIZE, rule, band=0)
+            stored = primitives.line_depth(window, f, rule)
+            keep = stored < conventions.DEPTH_MAX
+            mine = np.zeros((SIZE, SIZE), bool)
+            mine[f.j[keep], f.i[keep]] = True
+            same = np.array_equal(mine, lit)
+            pixels_equal[rule] += same
+            depth_equal[rule] += same and np.array_equal(stored[keep], depth[f.j[keep], f.i[keep]])
+    return (pixels_equal, depth_equal, drawn) if count_pixels else (pixels_equal, depth_equal)
+
+
 def line_and_point_rules(renderer, n: int = 2000):
     """Each line, point and polygon-offset rule against the driver: the random segments of
     the parity tests, drawn one at a time by the probe (so softpipe too), points of eight
@@ -296,28 +321,21 @@ def line_and_point_rules(renderer, n: int = 2000):
         probe = Probe(renderer.ctx)
         base = RenderOptions(width=SIZE, height=SIZE, profile=profile)
         rules = ("diamond_exit", "llvmpipe", "bresenham")
-        pixels_equal, depth_equal = dict.fromkeys(rules, 0), dict.fromkeys(rules, 0)
-        drawn = 0
-        for family, camera, positions in families(n):
-            scene = Scene(meshes=(Mesh(positions=positions, faces=np.zeros((0, 3), int), primitive="lines",
-                                       lines=[[0, 1]]),), camera=camera)
-            lit, depth = probe.draw(positions, camera.projection @ camera.view, "LINES")
-            drawn += int(lit.sum())
-            for rule in rules:
-                lines_ = pipeline.line_stage(scene, base)
-                f = primitives.rasterize_lines(lines_.window, SIZE, SIZE, rule, band=0)
-                stored = primitives.line_depth(lines_.window, f, rule)
-                mine = np.zeros((SIZE, SIZE), bool)
-                keep = stored < conventions.DEPTH_MAX
-                mine[f.j[keep], f.i[keep]] = True
-                same = np.array_equal(mine, lit)
-                pixels_equal[rule] += same
-                depth_equal[rule] += same and np.array_equal(stored[keep], depth[f.j[keep], f.i[keep]])
+        pixels_equal, depth_equal, drawn = _line_matches(probe, families(n), profile, rules, count_pixels=True)
         print(f"  lines ({n} random segments, {drawn} pixels: every octant, ties, sub-pixel, outside the viewport, "
               f"across the near plane):")
         for rule in rules:
             print(f"    line_rasterization={rule:<13} {pixels_equal[rule]:>5} of {n} light the same pixels, "
                   f"{depth_equal[rule]:>5} of them store the same depth")
+        if profile.vertex_transform != "sequential_float32" or profile.viewport_transform != "llvmpipe":
+            print(f"    (the vertex and viewport arithmetic are the {profile.name} profile's; with llvmpipe's, "
+                  f"sequential float32 and fused viewport multiply-adds:)")
+            arithmetic = dataclasses.replace(profile, name="float32 arithmetic", vertex_transform="sequential_float32",
+                                             viewport_transform="llvmpipe")
+            pixels, depth_same = _line_matches(probe, families(n), arithmetic, rules)
+            for rule in rules:
+                print(f"    line_rasterization={rule:<13} {pixels[rule]:>5} of {n} light the same pixels, "
+                      f"{depth_same[rule]:>5} of them store the same depth")
         rng = np.random.default_rng(3)
         counts = {r: 0 for r in primitives.POINT_RULES}
         total = by_shader = 0
