@@ -103,7 +103,7 @@ def tie_pixels(seg) -> set:
 
 def rule_profile(renderer, rule: str):
     """The renderer's profile with another line rule."""
-    return dataclasses.replace(conventions.get_profile(renderer.profile), name=f"{renderer.profile}+{rule}",
+    return dataclasses.replace(conventions.get_profile(renderer.profile), name=f"{renderer.profile.name}+{rule}",
                                line_rasterization=rule)
 
 
@@ -284,9 +284,10 @@ class Probe:
         return lit, depth.astype(np.int64)
 
 
-def _line_matches(probe, segments, profile, rules, count_pixels=False):
+def _line_matches(probe, segments, profile, rules):
     """For each rule, how many of the segments light the probe's pixels, and store its
-    depth too, with the profile's vertex and viewport arithmetic."""
+    depth too, with the profile's vertex and viewport arithmetic; and how many pixels the
+    probe lit."""
     from shaderlab.reference import pipeline
 
     options = RenderOptions(width=SIZE, height=SIZE, profile=profile)
@@ -306,36 +307,25 @@ def _line_matches(probe, segments, profile, rules, count_pixels=False):
             same = np.array_equal(mine, lit)
             pixels_equal[rule] += same
             depth_equal[rule] += same and np.array_equal(stored[keep], depth[f.j[keep], f.i[keep]])
-    return (pixels_equal, depth_equal, drawn) if count_pixels else (pixels_equal, depth_equal)
+    return pixels_equal, depth_equal, drawn
 
 
 def line_and_point_rules(renderer, n: int = 2000):
     """Each line, point and polygon-offset rule against the driver: the random segments of
     the parity tests, drawn one at a time by the probe (so softpipe too), points of eight
     sizes, and triangles with glPolygonOffset through the renderer."""
-    from shaderlab.reference import pipeline
     from tests.parity.random_segments import families
 
     profile = conventions.get_profile(renderer.profile)
     with renderer.ctx:
         probe = Probe(renderer.ctx)
-        base = RenderOptions(width=SIZE, height=SIZE, profile=profile)
-        rules = ("diamond_exit", "llvmpipe", "bresenham")
-        pixels_equal, depth_equal, drawn = _line_matches(probe, families(n), profile, rules, count_pixels=True)
+        rules = conventions.RULES["line_rasterization"]
+        pixels_equal, depth_equal, drawn = _line_matches(probe, families(n), profile, rules)
         print(f"  lines ({n} random segments, {drawn} pixels: every octant, ties, sub-pixel, outside the viewport, "
               f"across the near plane):")
         for rule in rules:
             print(f"    line_rasterization={rule:<13} {pixels_equal[rule]:>5} of {n} light the same pixels, "
                   f"{depth_equal[rule]:>5} of them store the same depth")
-        if profile.vertex_transform != "sequential_float32" or profile.viewport_transform != "llvmpipe":
-            print(f"    (the vertex and viewport arithmetic are the {profile.name} profile's; with llvmpipe's, "
-                  f"sequential float32 and fused viewport multiply-adds:)")
-            arithmetic = dataclasses.replace(profile, name="float32 arithmetic", vertex_transform="sequential_float32",
-                                             viewport_transform="llvmpipe")
-            pixels, depth_same = _line_matches(probe, families(n), arithmetic, rules)
-            for rule in rules:
-                print(f"    line_rasterization={rule:<13} {pixels[rule]:>5} of {n} light the same pixels, "
-                      f"{depth_same[rule]:>5} of them store the same depth")
         rng = np.random.default_rng(3)
         counts = {r: 0 for r in primitives.POINT_RULES}
         total = by_shader = 0
@@ -363,7 +353,7 @@ def polygon_offset_rule(renderer):
     """900 random triangles with glPolygonOffset (factor, units) through the renderer."""
     rng = np.random.default_rng(2)
     options = RenderOptions(width=SIZE, height=SIZE)
-    equal = {"exact": 0, "llvmpipe": 0}
+    equal = {rule: 0 for rule in conventions.RULES["polygon_offset"]}
     total = 0
     for factor, units in ((0, 1), (1, 0), (1, 1), (2.5, 3), (0, 100), (-1, -1)):
         for _ in range(150):
@@ -428,7 +418,7 @@ def main():
     args = parser.parse_args()
     print(machine_line())
     with gl.Renderer() as renderer:
-        print(f"GPU: {renderer.info.renderer} ({renderer.info.backend}), profile {renderer.profile}\n")
+        print(f"GPU: {renderer.info.renderer} ({renderer.info.backend}), profile {renderer.profile.name}\n")
         if args.rules:
             line_and_point_rules(renderer, args.segments)
             return

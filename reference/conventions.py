@@ -175,7 +175,7 @@ RULES = {
     "shader_arithmetic": ("separate", "fused"),
     "line_rasterization": ("diamond_exit", "llvmpipe", "bresenham"),
     "point_rasterization": ("square", "llvmpipe", "softpipe"),
-    "polygon_offset": ("exact", "llvmpipe"),
+    "polygon_offset": ("exact", "llvmpipe", "softpipe"),
 }
 """Every rule a Profile chooses, and its alternatives (Profile documents each)."""
 
@@ -280,9 +280,9 @@ class Profile:
         error term stepping the minor axis on ties too, the last pixel dropped; depth on
         the projection plane, evaluated from each 2×2 quad's corner and truncated to 24
         bits (a fragment with z < 0 fails the depth test). Measured on softpipe: the same
-        2,000 segments, with softpipe's vertex and viewport arithmetic (sequential float32,
-        fused multiply-add for vertices from the vertex shader, as llvmpipe's), 2,000
-        light the same pixels and store the same depth.
+        2,000 segments (34,823 pixels) under the softpipe profile's vertex and viewport
+        arithmetic, 2,000 light the same pixels and store the same depth (the diamond-exit
+        rule: 698).
         Lines are clipped in clip space against the view volume on all three, as
         triangles are (CLIP_PLANES, no guard band; Mesa's Liang-Barsky order: t₀ and t₁
         the largest entry and exit parameters over the planes, in float32).
@@ -310,6 +310,11 @@ class Profile:
         units (2/(2²⁴ − 1)), and o added in float32 to the interpolated depth in the
         fragment stage, then clamped to [0, 1]: 289,536 of 289,536 offset pixels of 900
         random triangles (six (factor, units) settings) bit-equal; with "exact", 65,402.
+        "softpipe" - Mesa's draw module: the same o, its slopes from the float32 cross
+        product of the edges from the third vertex, added to the three vertices' window z
+        before rasterization and clamped to [0, 1] (primitives.offset_vertices); the depth
+        plane then goes through the moved vertices. Measured on softpipe: 289,922 of
+        289,922 offset pixels bit-equal (with "llvmpipe", 200,137; "exact", 42,240).
 
     depth_bound: what `compare` allows between the two depths of a pixel.
         "one_unit" - the profile reproduces the driver's depth arithmetic: ±1 unit.
@@ -393,7 +398,7 @@ PROFILES.register(Profile(
     name="softpipe", matches="softpipe", vertex_transform="sequential_float32", viewport_transform="separate",
     coverage="softpipe_scanline", depth_interpolation="plane_softpipe", depth_rounding="truncate",
     texture_lod="softpipe", filter_weights="float", depth_bound="one_unit", fill_rule="top-right",
-    subpixel_bits=4, line_rasterization="bresenham", point_rasterization="softpipe"))
+    subpixel_bits=4, line_rasterization="bresenham", point_rasterization="softpipe", polygon_offset="softpipe"))
 
 DEFAULT_PROFILE = "exact"
 

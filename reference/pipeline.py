@@ -285,10 +285,21 @@ class Rasterized:
     visible_primitive = visible_triangle
 
 
+def offset_window(geometry: Geometry, scene: Scene, profile) -> np.ndarray:
+    """The triangles' window coordinates, with the polygon offset added to their vertices'
+    z where the profile's rule does that (softpipe's, primitives.offset_vertices)."""
+    if profile.polygon_offset != "softpipe" or all(m.depth_offset == (0.0, 0.0) for m in scene.meshes):
+        return geometry.window
+    factor_units = np.array([m.depth_offset for m in scene.meshes], np.float64)
+    mesh = geometry.mesh_of_triangle[geometry.source]
+    return primitives.offset_vertices(geometry.window, factor_units[mesh, 0], factor_units[mesh, 1])
+
+
 def triangle_offsets(tris: raster.Triangles, geometry: Geometry, scene: Scene, profile):
-    """Each rasterized triangle's polygon offset (its mesh's Mesh.depth_offset, by the
-    profile's rule), or None when no mesh has one."""
-    if all(m.depth_offset == (0.0, 0.0) for m in scene.meshes):
+    """Each rasterized triangle's polygon offset to add to its fragments (its mesh's
+    Mesh.depth_offset, by the profile's rule), or None when no mesh has one or the rule
+    offsets the vertices instead (`offset_window`)."""
+    if profile.polygon_offset == "softpipe" or all(m.depth_offset == (0.0, 0.0) for m in scene.meshes):
         return None
     factor_units = np.array([m.depth_offset for m in scene.meshes], np.float64)
     mesh = geometry.mesh_of_triangle[geometry.source[tris.order]]
@@ -348,7 +359,8 @@ def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
     check_primitive_shading(scene, options)
     profile = conventions.get_profile(options.profile)
     geometry = vertex_stage(scene, options)
-    tris = raster.setup_triangles(geometry.window, options.cull_back_faces, profile, geometry.exact)
+    tris = raster.setup_triangles(offset_window(geometry, scene, profile), options.cull_back_faces, profile,
+                                  geometry.exact)
     lines, points, line_point_batches = primitive_fragments(scene, options)
     tri_rank, line_rank, point_rank = draw_order(geometry.source, lines.source, points.source)
     W, H = options.width, options.height

@@ -30,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .clip import outcodes, plane_distances
-from .conventions import CLIP_PLANES, DEPTH_MAX, EDGE_AMBIGUITY_SUBPIXELS, PIXEL_CENTER, SUBPIXEL
+from .conventions import CLIP_PLANES, DEPTH_MAX, RULES, EDGE_AMBIGUITY_SUBPIXELS, PIXEL_CENTER, SUBPIXEL
 from .raster import Fragments, depth_units, fma32, snap
 from .registry import PRIMITIVES, PrimitiveKind
 
@@ -372,7 +372,7 @@ def bresenham_pixels(window: np.ndarray, width: int, height: int, band: float) -
 
 # --- Lines: rasterization, depth and the attribute parameter -----------------------------------
 
-LINE_RULES = ("diamond_exit", "llvmpipe", "bresenham")
+LINE_RULES = RULES["line_rasterization"]
 """The values of conventions.Profile.line_rasterization."""
 
 
@@ -475,7 +475,7 @@ def softpipe_line_depth(window: np.ndarray, frags: Fragments) -> np.ndarray:
 
 # --- Points --------------------------------------------------------------------------------------
 
-POINT_RULES = ("square", "llvmpipe", "softpipe")
+POINT_RULES = RULES["point_rasterization"]
 """The values of conventions.Profile.point_rasterization."""
 
 
@@ -535,10 +535,6 @@ def point_depth(window: np.ndarray, frags: Fragments, rule: str) -> np.ndarray:
 
 # --- Polygon offset ------------------------------------------------------------------------------
 
-POLYGON_OFFSET_RULES = ("exact", "llvmpipe")
-"""The values of conventions.Profile.polygon_offset."""
-
-
 def polygon_offset(tris, factor: np.ndarray, units: np.ndarray, rule: str) -> np.ndarray:
     """glPolygonOffset(factor, units) of each rasterized triangle (raster.Triangles) as
     a window depth to add to its fragments: factor·max(|∂z/∂x|, |∂z/∂y|) + units·r.
@@ -556,7 +552,7 @@ def polygon_offset(tris, factor: np.ndarray, units: np.ndarray, rule: str) -> np
             slope = np.nan_to_num(np.maximum(np.abs(n[:, 0] / n[:, 2]), np.abs(n[:, 1] / n[:, 2])))
         return factor * slope + units / DEPTH_MAX
     if rule != "llvmpipe":
-        raise ValueError(f"unknown polygon offset {rule!r}; choose one of {', '.join(POLYGON_OFFSET_RULES)}")
+        raise ValueError(f"polygon offset {rule!r} is not added to fragments; choose one of exact, llvmpipe")
     order = np.where(tris.front[:, None], [1, 0, 2], [0, 2, 1])
     v = np.take_along_axis(tris.window, order[..., None], axis=1).astype(np.float32)
     (x0, y0, z0), (x1, y1, z1), (x2, y2, z2) = (v[:, k].T for k in range(3))
@@ -569,6 +565,25 @@ def polygon_offset(tris, factor: np.ndarray, units: np.ndarray, rule: str) -> np
     steepest = np.where(dzdx > dzdy, dzdx, dzdy)
     unit = (units * (2 / DEPTH_MAX)).astype(np.float32)
     return (unit + steepest * factor.astype(np.float32)).astype(np.float32)
+
+
+def offset_vertices(window: np.ndarray, factor: np.ndarray, units: np.ndarray) -> np.ndarray:
+    """softpipe's glPolygonOffset (Mesa's draw module, before rasterization): window
+    coordinates (T, 3, 3) of triangles in their input order with o = m·factor + units·r
+    added to every vertex's z and clamped to [0, 1], in float32; m = max(|∂z/∂x|, |∂z/∂y|)
+    from the cross product of the edges from the third vertex, r = 2/(2²⁴ − 1)."""
+    v = np.asarray(window, np.float32)
+    e, f = v[:, 0] - v[:, 2], v[:, 1] - v[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        det = e[:, 0] * f[:, 1] - e[:, 1] * f[:, 0]
+        inv = f32(1) / det
+        dzdx = np.abs((e[:, 1] * f[:, 2] - e[:, 2] * f[:, 1]) * inv)
+        dzdy = np.abs((e[:, 2] * f[:, 0] - e[:, 0] * f[:, 2]) * inv)
+    steepest = np.nan_to_num(np.maximum(dzdx, dzdy), nan=0, posinf=0)
+    o = (np.asarray(units, np.float64) * (2 / DEPTH_MAX)).astype(np.float32) + steepest * np.asarray(factor, np.float32)
+    out = v.copy()
+    out[..., 2] = np.clip(v[..., 2] + o.astype(np.float32)[:, None], f32(0), f32(1))
+    return out
 
 
 # --- Meshes made of lines and points ------------------------------------------------------------

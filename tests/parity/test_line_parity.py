@@ -1,7 +1,10 @@
 """Lines and points, GPU against the reference, stage by stage: the pixels each primitive
-lights (its id) first, then the depth it stores, then colour. On llvmpipe its profile
-is expected to be exact at every pixel, ambiguous ones included (conventions.Profile
-.line_rasterization, .point_rasterization, .polygon_offset)."""
+lights (its id) first, then the depth it stores, then colour. On llvmpipe and softpipe,
+under the driver's own profile (conventions.Profile .line_rasterization,
+.point_rasterization, .polygon_offset), the reference is expected to be exact at every
+pixel, ambiguous ones included (measured: so on both, but for the two softpipe pixels in
+test_points_of_each_size); a driver without a profile of its own is held to no difference
+outside the ambiguous mask."""
 
 from __future__ import annotations
 
@@ -27,6 +30,17 @@ def options(renderer):
     return RenderOptions(width=SIZE, height=SIZE, profile=renderer.profile)
 
 
+def modelled(renderer) -> bool:
+    """The driver has a profile of its own, which models its line, point and offset rules."""
+    return bool(renderer.profile.matches)
+
+
+POINTS_INSIDE_AMBIGUOUS = {("softpipe", 1): 2}
+"""Point pixels that differ inside the ambiguous mask, measured per (driver profile, size):
+softpipe's squares are two of its triangles, and a pixel centre exactly on their edge goes
+either way."""
+
+
 def segment(positions) -> Mesh:
     return Mesh(positions=positions, faces=NO_FACES, primitive="lines", lines=[[0, 1]], name="segment")
 
@@ -37,7 +51,7 @@ def test_random_segments_light_the_same_pixels_and_store_the_same_depth(renderer
     every pixel outside the reference's ambiguous mask, depth equal where both drew; on
     llvmpipe, with its profile, both at every pixel, ambiguous ones included
     (measured: 0 differing pixels, 0 depth units)."""
-    exact = conventions.get_profile(renderer.profile).line_rasterization == "llvmpipe"
+    exact = modelled(renderer)
     stats, failures = {}, []
     for k, (family, camera, p) in enumerate(families(2000)):
         scene = Scene(meshes=(segment(p),), camera=camera)
@@ -68,7 +82,7 @@ def test_course_segments_on_the_gpu_follow_the_diamond_rule_but_for_two_measured
     centres: at ties (the line half-way between two pixels) and, always, the first
     pixel of a y-major line running downwards, which llvmpipe leaves out (its float test
     of the start, lp_setup_line.c). Nowhere else (benchmarks/lines.py prints the table)."""
-    if renderer.profile != "llvmpipe":
+    if renderer.profile.name != "llvmpipe":
         pytest.skip("the measured relationship is llvmpipe's")
     rng = np.random.default_rng(3)
     missing_first, downward_y_major, elsewhere = 0, 0, []
@@ -125,11 +139,12 @@ def test_points_of_each_size(renderer, size):
     options = RenderOptions(width=frame, height=frame, profile=renderer.profile)
     scene = Scene(meshes=(mesh,))
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
-    exact = renderer.profile == "llvmpipe"
+    exact = modelled(renderer)
     c = assert_parity(gpu, ref, f"points_{size}", depth_tolerance=0 if exact else 1)
     assert c.coverage_mismatch == c.id_mismatch == 0 and c.depth_max_diff <= (0 if exact else 1)
-    if exact:       # the target on llvmpipe: none inside the ambiguous mask either
-        assert c.coverage_mismatch_ambiguous == c.id_mismatch_ambiguous == 0
+    if exact:       # the target: none inside the ambiguous mask either, but where measured
+        inside = POINTS_INSIDE_AMBIGUOUS.get((renderer.profile.name, size), 0)
+        assert c.coverage_mismatch_ambiguous + c.id_mismatch_ambiguous <= inside
     drawn = set(np.unique(ref.triangle_id).tolist()) - {-1}
     assert set(range(len(p))) <= drawn                     # every point of the grid shows, whole:
     side = ref.triangle_id[ref.triangle_id >= 0]
@@ -173,7 +188,7 @@ def test_wireframe_over_phong_bunny(renderer):
     assert bound == 2
     c = assert_parity(gpu, ref, "wireframe_over_phong", color_tolerance=bound)
     assert c.id_mismatch == c.coverage_mismatch == 0 and c.color_max_diff <= bound
-    if renderer.profile == "llvmpipe":
+    if modelled(renderer):
         assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == 0
         assert c.depth_max_diff == 0 and c.color_max_diff == 0
     lines = ref.triangle_id >= len(bunny.faces)
@@ -200,7 +215,7 @@ def test_mixed_primitives_in_one_frame(renderer):
         gpu, ref = renderer.render(scene, options), reference.render(scene, options)
         c = assert_parity(gpu, ref, f"mixed_{shading}", color_tolerance=color_bound(scene, options))
         assert c.id_mismatch == c.coverage_mismatch == 0
-        if renderer.profile == "llvmpipe":
+        if modelled(renderer):
             assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == c.depth_max_diff == 0
         offsets = scene.primitive_offsets
         kinds = np.searchsorted(offsets, ref.triangle_id[ref.triangle_id >= 0], side="right") - 1
@@ -227,7 +242,7 @@ def test_each_mesh_with_its_own_shading_mode(renderer):
     assert bound == 2
     c = assert_parity(gpu, ref, "own_shading_modes", color_tolerance=bound)
     assert c.id_mismatch == c.coverage_mismatch == 0 and c.color_max_diff <= bound
-    if renderer.profile == "llvmpipe":
+    if modelled(renderer):
         assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == c.depth_max_diff == 0
     drawn = np.searchsorted(scene.primitive_offsets, ref.triangle_id[ref.triangle_id >= 0], side="right") - 1
     assert set(drawn.tolist()) == {0, 1, 2, 3}
@@ -251,19 +266,19 @@ def test_a_mesh_drawn_as_each_primitive_kind(renderer, kind, shading):
     bound = color_bound(scene, options)
     c = assert_parity(gpu, ref, f"bunny_as_{kind}_{shading}", color_tolerance=bound)
     assert c.id_mismatch == c.coverage_mismatch == 0 and c.color_max_diff <= bound
-    if renderer.profile == "llvmpipe":
+    if modelled(renderer):
         assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == c.depth_max_diff == 0
     assert set(np.unique(ref.triangle_id)) - {-1} <= set(range(bunny.primitive_count))
     assert c.drawn > 1000
 
 
 def test_coverage_counts_of_lines_and_points(renderer):
-    """Fragments per pixel with no depth test: a line strip lights each shared end once,
-    and counts agree with the GPU's."""
+    """Fragments per pixel with no depth test, under the driver's profile: a line strip
+    lights each shared end once, and counts agree with the GPU's."""
     t = np.linspace(0, 2 * np.pi, 41)
     strip = primitives.polyline(np.column_stack([0.8 * np.cos(t), 0.6 * np.sin(3 * t)]))
     dots = primitives.point_cloud(np.random.default_rng(2).uniform(-0.9, 0.9, (300, 2)), size=3)
-    options = RenderOptions(width=80, height=80)
+    options = RenderOptions(width=80, height=80, profile=renderer.profile)
     for mesh in (strip, dots):
         scene = Scene(meshes=(mesh,))
         gpu, ref = renderer.coverage_count(scene, options), reference.coverage_count(scene, options)
@@ -323,3 +338,27 @@ def _icosahedron():
     from shaderlab.reference import shapes
 
     return shapes.icosphere(0)
+
+
+def test_pass_through_geometry_stage_takes_each_primitive_kind(renderer):
+    """Where a probe finds that the fragment stage has no gl_PrimitiveID of its own
+    (softpipe), programs get a pass-through geometry stage, whose input must be what the
+    draw call draws: forced on here, a frame of triangles, lines and points is the same
+    as without it, ids, depth and colour (gl/programs.passthrough_geometry_stage)."""
+    from shaderlab import gl
+
+    p, f = _icosahedron()
+    scene = Scene(meshes=(Mesh(positions=p, faces=f), Mesh(positions=p * 1.05, faces=f, primitive="lines"),
+                          Mesh(positions=p * 1.2, faces=f, primitive="points", point_size=3)),
+                  lights=(PointLight(position=(2, 3, 4)),),
+                  camera=Camera.look_at(eye=(0.4, 0.6, 3.2), target=(0, 0, 0), fov_y=50, near=0.5, far=10))
+    options = RenderOptions(width=64, height=64, shading="phong", profile=renderer.profile)
+    with gl.Renderer(backend=renderer.info.backend) as forced:
+        forced.programs.geometry_passthrough = True
+        with_stage = forced.render(scene, options)
+        assert any(program.geometry_vertices for program in forced.programs.programs.values())
+    plain = renderer.render(scene, options)
+    for stage in ("triangle_id", "depth", "color"):
+        assert np.array_equal(getattr(with_stage, stage), getattr(plain, stage)), stage
+    kinds = np.searchsorted(scene.primitive_offsets, plain.triangle_id[plain.triangle_id >= 0], side="right") - 1
+    assert set(kinds.tolist()) == {0, 1, 2}
