@@ -1,6 +1,6 @@
 """A mutation check: does the test suite notice wrong code? Each mutant is one deliberate
-one-line bug in the rasterizer, the clipper, the depth arithmetic, shading, textures,
-shadows, compare or the GLSL; the script copies the package into a scratch directory,
+one-line bug in the rasterizer, the clipper, the depth arithmetic, lines and points,
+shading, textures, shadows, compare or the GLSL; the script copies the package into a scratch directory,
 applies one mutant, runs the tests that cover that code, and counts the mutant killed
 when they fail. The working tree is never touched.
 
@@ -34,6 +34,7 @@ SHADING = ["tests/test_shading.py", "tests/test_shared.py", "tests/parity/test_s
 TEXTURE = ["tests/test_texture.py", "tests/test_shared.py", "tests/parity/test_texture_parity.py"]
 SHADOW = ["tests/test_shared.py", "tests/parity/test_shadow_parity.py", "tests/parity/test_faults.py"]
 COMPARE = ["tests/test_compare.py", "tests/parity/test_faults.py"]
+LINES = ["tests/test_primitives.py", "tests/test_lines.py", "tests/parity/test_line_parity.py"]
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,21 @@ class Mutant:
 SOFTPIPE = {"GALLIUM_DRIVER": "softpipe"}
 
 MUTANTS = [
+    # --- lines and points -------------------------------------------------------------------
+    Mutant("lines", "reference/primitives.py", "on_x = np.where(dx > 0, (ax <= cx) & (cx < bx)",
+           "on_x = np.where(dx > 0, (ax < cx) & (cx <= bx)", LINES),
+    Mutant("lines", "reference/primitives.py",
+           "    return np.where(p >= 0, np.trunc(p + f32(0.5)), np.trunc(p - f32(0.5))).astype(np.int64)",
+           "    return np.rint(p).astype(np.int64)", LINES),
+    Mutant("lines", "reference/primitives.py", "numerator, denominator = 2 * k * dmin[s] + dmaj[s], 2 * dmaj[s]",
+           "numerator, denominator = 2 * k * dmin[s] + dmaj[s] - 1, 2 * dmaj[s]", LINES, SOFTPIPE),
+    Mutant("lines", "reference/primitives.py",
+           "x, y = x.astype(np.float32) + f32(0.125), y.astype(np.float32) - f32(0.125)",
+           "x, y = x.astype(np.float32) + f32(0.125), y.astype(np.float32) + f32(0.125)", LINES, SOFTPIPE),
+    Mutant("lines", "reference/primitives.py", "o = (np.asarray(units, np.float64) * (2 / DEPTH_MAX))",
+           "o = (np.asarray(units, np.float64) * (1 / DEPTH_MAX))", LINES, SOFTPIPE),
+    Mutant("lines", "reference/primitives.py", 'geometry_layout=("lines", "line_strip", 2)',
+           'geometry_layout=("triangles", "line_strip", 2)', LINES),
     # --- raster ---------------------------------------------------------------------------
     Mutant("raster", "reference/raster.py", "np.rint(v * np.float32(1 << subpixel_bits))",
            "np.floor(v * np.float32(1 << subpixel_bits))", RASTER),
