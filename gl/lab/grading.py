@@ -71,10 +71,10 @@ class LabRenderer(Renderer):
             self.programs.release()
         self.replacements = {key: str(path) for key, path in programs.items()}
 
-    def program(self, key: str, defines: dict | None = None):
+    def program(self, key: str, defines: dict | None = None, primitive: str = "triangles"):
         if key not in self.replacements:
-            return super().program(key, defines)
-        program = super().program(key, {**(defines or {}), **self.extra_defines})
+            return super().program(key, defines, primitive)
+        program = super().program(key, {**(defines or {}), **self.extra_defines}, primitive)
         for name, value in self.extra_uniforms.items():
             if name in program:
                 if isinstance(value, np.ndarray):
