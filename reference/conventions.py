@@ -173,6 +173,9 @@ RULES = {
     "filter_weights": ("float", "unorm8"),
     "depth_bound": ("derived", "one_unit"),
     "shader_arithmetic": ("separate", "fused"),
+    "line_rasterization": ("diamond_exit", "llvmpipe", "bresenham"),
+    "point_rasterization": ("square", "llvmpipe", "softpipe"),
+    "polygon_offset": ("exact", "llvmpipe", "softpipe"),
 }
 """Every rule a Profile chooses, and its alternatives (Profile documents each)."""
 
@@ -252,6 +255,67 @@ class Profile:
     no order to choose: two terms at a time, z² + c as (x + y)·(x − y) + c_x, or
     `precise` where GLSL 4 is available (tessellation).
 
+    line_rasterization: which pixels a one-pixel-wide line lights, and its depth and
+    attribute interpolation (reference/primitives.py implements each).
+        "diamond_exit" - the GL specification: a pixel is lit when the segment, its end
+        points moved by (−ε, −ε²), leaves the pixel's diamond |x − x_c| + |y − y_c| < ½ (so
+        the last pixel is dropped when the end lies in its diamond), decided exactly on the
+        end points snapped to SUBPIXEL_BITS; depth and attributes at t, the projection of
+        the pixel centre onto the segment (the specification's formula), perspective-
+        correct for attributes.
+        "llvmpipe" - Mesa's: the start and end pixels decided by a float32 diamond test
+        (ignoring the pixel-centre offset), each end moved half a pixel along the line
+        where the test disagrees with what the rectangle would draw, then a parallelogram
+        one pixel high along the minor axis, its corners snapped with round-half-away-from-
+        zero (not the triangles' ties-to-even), filled with the triangles' edge functions
+        and their bottom-left rule; depth and attributes on a plane along the major axis
+        only ("the preferred wide-lines formula"). Measured on llvmpipe (Mesa 22.3) with the
+        2,000 random segments of the parity tests (every octant, ties, sub-pixel, outside
+        the viewport, w < 0, across the near plane; 35,046 pixels), drawn one at a time:
+        2,000 light the same pixels and store the same depth, bit for bit; with the
+        diamond-exit rule 1,869 light the same pixels (where they part: benchmarks/
+        lines.py; above all, llvmpipe leaves out the first pixel of a y-major line running
+        downwards from a pixel centre).
+        "bresenham" - softpipe's: the end points truncated to integers, Bresenham's
+        error term stepping the minor axis on ties too, the last pixel dropped; depth on
+        the projection plane, evaluated from each 2×2 quad's corner and truncated to 24
+        bits (a fragment with z < 0 fails the depth test). Measured on softpipe: the same
+        2,000 segments (34,823 pixels) under the softpipe profile's vertex and viewport
+        arithmetic, 2,000 light the same pixels and store the same depth (the diamond-exit
+        rule: 698).
+        Lines are clipped in clip space against the view volume on all three, as
+        triangles are (CLIP_PLANES, no guard band; Mesa's Liang-Barsky order: t₀ and t₁
+        the largest entry and exit parameters over the planes, in float32).
+
+    point_rasterization: which pixels a point of size s lights (depth: its vertex's). The
+        renderer sizes points with glPointSize (Mesh.point_size) and leaves
+        GL_PROGRAM_POINT_SIZE off, so a program's gl_PointSize is ignored; measured, a
+        point sized by gl_PointSize lights the same pixels (1,200 of 1,200, llvmpipe and
+        softpipe).
+        "square" - the specification: the pixels whose centres lie in the square of side s
+        centred on the point, the left and bottom edges included.
+        "llvmpipe" - the same square with its corner and side snapped to 1/256 pixel,
+        round half away from zero, and a side of at least one pixel. Measured: 1,200
+        points of sizes 0.3 to 8 on grids of 1/2 to 1/1024 pixel light the same pixels
+        (the square rule: 1,065); in clip space (tests/parity/test_line_parity.py) points
+        are discarded exactly when their vertex is outside the view volume, however large.
+        "softpipe" - two triangles of softpipe's rasterizer, the square moved by (⅛, −⅛)
+        pixel (Mesa's draw module for GL's point sprites): 1,197 of the 1,200 points match,
+        the other three have a pixel centre exactly on the square's edge.
+
+    polygon_offset: glPolygonOffset(factor, units) on filled triangles (Mesh.depth_offset).
+        "exact" - o = factor·max(|∂z/∂x|, |∂z/∂y|) + units·r, with the plane's exact
+        slopes and r = 1/(2²⁴ − 1), one depth unit, added before rounding.
+        "llvmpipe" - the slopes from the float32 cross product in setup order, r two
+        units (2/(2²⁴ − 1)), and o added in float32 to the interpolated depth in the
+        fragment stage, then clamped to [0, 1]: 289,536 of 289,536 offset pixels of 900
+        random triangles (six (factor, units) settings) bit-equal; with "exact", 65,402.
+        "softpipe" - Mesa's draw module: the same o, its slopes from the float32 cross
+        product of the edges from the third vertex, added to the three vertices' window z
+        before rasterization and clamped to [0, 1] (primitives.offset_vertices); the depth
+        plane then goes through the moved vertices. Measured on softpipe: 289,922 of
+        289,922 offset pixels bit-equal (with "llvmpipe", 200,137; "exact", 42,240).
+
     depth_bound: what `compare` allows between the two depths of a pixel.
         "one_unit" - the profile reproduces the driver's depth arithmetic: ±1 unit.
         "derived" - a bound per pixel from its own triangle (`compare.derived_depth_bound`),
@@ -277,6 +341,9 @@ class Profile:
     depth_rounding: str = "nearest"
     depth_bound: str = "derived"
     shader_arithmetic: str = "separate"
+    line_rasterization: str = "diamond_exit"
+    point_rasterization: str = "square"
+    polygon_offset: str = "exact"
     matches: str = ""
     subpixel_bits: int = SUBPIXEL_BITS
     fill_rule: str = FILL_RULE
@@ -325,12 +392,13 @@ PROFILES.register(Profile(
 PROFILES.register(Profile(
     name="llvmpipe", matches="llvmpipe", vertex_transform="sequential_float32", viewport_transform="llvmpipe",
     coverage="edge_functions", depth_interpolation="plane_fma", depth_rounding="nearest", texture_lod="fast_log2",
-    filter_weights="unorm8", depth_bound="one_unit"))
+    filter_weights="unorm8", depth_bound="one_unit", line_rasterization="llvmpipe", point_rasterization="llvmpipe",
+    polygon_offset="llvmpipe"))
 PROFILES.register(Profile(
     name="softpipe", matches="softpipe", vertex_transform="sequential_float32", viewport_transform="separate",
     coverage="softpipe_scanline", depth_interpolation="plane_softpipe", depth_rounding="truncate",
     texture_lod="softpipe", filter_weights="float", depth_bound="one_unit", fill_rule="top-right",
-    subpixel_bits=4))
+    subpixel_bits=4, line_rasterization="bresenham", point_rasterization="softpipe", polygon_offset="softpipe"))
 
 DEFAULT_PROFILE = "exact"
 
