@@ -1,7 +1,7 @@
 """The shaderlab command.
 
     shaderlab demo [-o demo.png]                            the built-in scene
-    shaderlab render SCENE -o out.png [--backend gpu|reference] [--size WxH] [--shading MODE]
+    shaderlab render SCENE -o out.png [--backend gpu|reference|egl|native|osmesa] [--size WxH] [--shading MODE]
     shaderlab compare SCENE [-o DIR]                        GPU vs reference: report and images
     shaderlab doctor                                        which GL driver this machine has
     shaderlab fractal mandelbrot|julia -o m.png [--center X Y] [--zoom Z] [--iterations N]
@@ -175,6 +175,15 @@ def cmd_compare(args) -> int:
 
 
 def cmd_doctor(args) -> int:
+    from .context import survey
+    from .fractal import supports_precision
+
+    print("backends, in the default order:")
+    for backend, info, failure in survey(args.device):
+        state = f"works: {info.renderer}, {info.version}" if info else f"failed: {failure}"
+        print(f"  {backend.name:<7} {state}")
+        if not info:
+            print(f"          fix: {backend.install_hint}")
     with _renderer(args) as r:    # runs the capability probes (gl/probes.py); a broken path is an error
         print(r.info.describe())
         print(f"conventions profile: {r.profile.name} (subpixel bits {r.profile.subpixel_bits}, "
@@ -182,6 +191,9 @@ def cmd_doctor(args) -> int:
         print("probes:")
         for result in r.probes:
             print(f"  {result.line()}")
+        print(f"patches tessellated on: {r.tessellation.describe()}")
+        fp64 = supports_precision(r, "float64")
+        print(f"float64 fractals:       {'available' if fp64 else 'unavailable (needs GL 4.0 or ARB_gpu_shader_fp64)'}")
     return 0
 
 
@@ -255,16 +267,21 @@ def parser() -> argparse.ArgumentParser:
         q.add_argument("--wireframe", action="store_true",
                        help="draw each surface's edges over it, unlit black (a polygon offset pushes it back)")
 
+    def backend_choice(q):
+        q.add_argument("--backend", choices=["gpu", "reference", *BACKENDS.names()], default="gpu",
+                       help="gpu (the first GL backend that works), reference (numpy), or the GPU through this "
+                            "GL backend (the same as --gl-backend)")
+
     q = sub.add_parser("render", help="render a mesh or scene file to a PNG")
     q.add_argument("scene", help="a mesh file (OBJ, PLY, STL, OFF, glTF/GLB), a .toml scene file or 'demo'")
     q.add_argument("-o", "--output", default="render.png")
-    q.add_argument("--backend", choices=["gpu", "reference"], default="gpu")
+    backend_choice(q)
     common(q)
     q.set_defaults(run=cmd_render)
 
     q = sub.add_parser("demo", help="render the built-in scene to a PNG")
     q.add_argument("-o", "--output", default="demo.png")
-    q.add_argument("--backend", choices=["gpu", "reference"], default="gpu")
+    backend_choice(q)
     common(q)
     q.set_defaults(run=cmd_demo)
 
@@ -295,7 +312,7 @@ def parser() -> argparse.ArgumentParser:
                    help="Julia's constant c (default -0.8 0.156)")
     q.add_argument("--bands", action="store_true", help="colour by the integer iteration count, not smoothly")
     q.add_argument("--size", type=_size, default=None, help="WxH in pixels (default 768x576)")
-    q.add_argument("--backend", choices=["gpu", "reference"], default="gpu")
+    backend_choice(q)
     q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None)
     q.add_argument("--device", type=int, default=None)
     q.set_defaults(run=cmd_fractal)
@@ -319,7 +336,12 @@ def main(argv=None) -> int:
     from .fractal import PrecisionUnavailable
     from .programs import ShaderError
 
-    args = parser().parse_args(argv)
+    p = parser()
+    args = p.parse_args(argv)
+    if getattr(args, "backend", None) not in (None, "gpu", "reference"):   # --backend egl|native|osmesa
+        if args.gl_backend not in (None, args.backend):
+            p.error(f"--backend {args.backend} and --gl-backend {args.gl_backend} name different GL backends")
+        args.backend, args.gl_backend = "gpu", args.backend
     try:
         if hasattr(args, "subdivide"):   # the commands that render a scene
             _check_reshape(args)

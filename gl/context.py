@@ -1,15 +1,21 @@
-"""The only place a GL context is made: headless EGL (with a device choice) or OSMesa.
+"""The only place a GL context is made: headless EGL (with a device choice), the platform's
+native context (GLX on Linux, WGL on Windows, CGL on macOS, through moderngl's default), or
+OSMesa.
 
-    ctx, info = create_context(backend="egl" | "osmesa" | None, device=None)
+    ctx, info = create_context(backend="egl" | "native" | "osmesa" | None, device=None)
 
-`None` tries EGL, then OSMesa. When nothing works, ContextError names every backend
-tried, why it failed and what to install.
+`None` tries them in that order (BACKENDS' registration order) and records in
+info.failures why each one before the winner failed. When nothing works, ContextError
+names every backend tried, why it failed and what to install.
 """
 
 from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import os
+import platform
+import socket
 from dataclasses import dataclass
 from typing import Callable
 
@@ -21,15 +27,20 @@ from ..reference.registry import Registry
 GL_VERSION_REQUIRED = 330
 
 
+def _exit(ctx: moderngl.Context):
+    ctx.__exit__(None, None, None)   # EGL's and OSMesa's exit release the context
+
+
 @dataclass(frozen=True)
 class Backend:
-    """A way to make a headless GL context: create(device) -> moderngl.Context, and what
-    to install when it fails."""
+    """A way to make a GL context: create(device) -> moderngl.Context (current), what to
+    install when it fails, and release(ctx), which leaves the new context not current."""
 
     name: str
     create: Callable
     install_hint: str
     devices: bool = False    # takes a device index
+    release: Callable = _exit
 
 
 BACKENDS: Registry[Backend] = Registry("GL backend")
@@ -52,7 +63,7 @@ class ContextInfo:
     max_texture_size: int
     max_samples: int
     gl_version: int = 0     # e.g. 450 for OpenGL 4.5
-
+    failures: tuple = ()    # "name: why" for each backend tried before this one, in order
 
     @property
     def software(self) -> bool:
@@ -137,6 +148,105 @@ class OSMesaLoader:
             self.handle = None
 
 
+def native_api() -> str:
+    """The window-system API of moderngl's platform default (glcontext.default_backend):
+    WGL on Windows, CGL on macOS, GLX (through Xlib) everywhere else."""
+    system = platform.system().lower()
+    return "WGL" if system.startswith("windows") else "CGL" if system.startswith("darwin") else "GLX"
+
+
+NATIVE_VERSIONS = (460, 450, 440, 430, 420, 410, 400)
+"""Versions (× 100) asked for, highest first, when a native context gives exactly the 3.3
+that was asked: a driver may return just the version requested (GLX and WGL pass it to
+glXCreateContextAttribsARB / wglCreateContextAttribsARB). Mesa's GLX returns its highest
+core version for a 3.3 request (4.5 on llvmpipe), CGL ignores the request (glcontext asks for
+its GL4_Core profile: 4.1 on macOS). What the context then offers is for the probes to judge."""
+
+DISPLAY_TIMEOUT_S = 3.0
+"""How long the native backend waits for a remote X server's TCP port before giving up
+(XOpenDisplay itself would wait for the system's connect timeout, minutes)."""
+
+
+def _check_display():
+    """GLX needs an X server, and glcontext falls back to :0.0 whenever XOpenDisplay fails
+    on $DISPLAY, which may be another session's server. So: refuse when $DISPLAY is unset
+    or names no server (its local socket, /tmp/.X11-unix/XN or the abstract one, refuses; a
+    remote host's port 6000 + N does not answer within DISPLAY_TIMEOUT_S, where XOpenDisplay
+    would wait minutes). A server without GLX fails fast in glXChooseFBConfig itself."""
+    display = os.environ.get("DISPLAY", "")
+    if not display:
+        raise OSError("GLX needs an X server and $DISPLAY is not set (a desktop session sets it; on a machine "
+                      "without a screen use egl or osmesa, or run under a virtual X server: xvfb-run)")
+    host, _, number = display.rpartition(":")
+    if host.startswith("/"):     # a socket path (XQuartz's launchd display): Xlib's own business
+        return
+    try:
+        number = int(number.split(".")[0])
+    except ValueError:
+        raise OSError(f"$DISPLAY={display!r} is not [host]:display[.screen]") from None
+    if host in ("", "unix"):
+        path = f"/tmp/.X11-unix/X{number}"
+        for address in ("\0" + path, path):        # the abstract socket, then the file
+            try:
+                with socket.socket(socket.AF_UNIX) as s:
+                    s.settimeout(DISPLAY_TIMEOUT_S)
+                    s.connect(address)
+                return
+            except OSError:
+                continue
+        raise OSError(f"no X server answers at $DISPLAY={display!r} (nothing listens on {path})")
+    try:
+        socket.create_connection((host, 6000 + number), timeout=DISPLAY_TIMEOUT_S).close()
+    except OSError as exc:
+        raise OSError(f"the X server of $DISPLAY={display!r} does not answer on port {6000 + number} "
+                      f"within {DISPLAY_TIMEOUT_S:g} s ({exc})") from None
+
+
+def _create_native(device: int | None) -> moderngl.Context:
+    if device is not None:
+        raise ValueError(f"the native backend ({native_api()}) takes the window system's GPU and has no device "
+                         f"index; pass device=None, or use egl to choose a device")
+    api = native_api()
+    if api == "GLX":
+        _check_display()
+    try:
+        ctx = moderngl.create_context(standalone=True, require=GL_VERSION_REQUIRED)
+    except Exception as exc:     # glcontext raises a bare Exception naming the call that failed
+        raise OSError(f"{api}: {str(exc).strip() or type(exc).__name__}") from None
+    if ctx.version_code == GL_VERSION_REQUIRED:     # the driver may have more than it was asked for
+        for version in NATIVE_VERSIONS:
+            try:
+                higher = moderngl.create_context(standalone=True, require=version)
+            except Exception:    # not offered: try the next lower one
+                continue
+            ctx.release()
+            return higher
+    return ctx
+
+
+def _release_native(ctx: moderngl.Context):
+    """Make no context current in this thread, through the window system's own call.
+    glcontext's GLX, WGL and CGL contexts restore on __exit__ whatever was current at their
+    __enter__, so an exit without an enter (what EGL and OSMesa get) reads fields that were
+    never set: on GLX a segfault, measured. Once released, every `with ctx:` saves "none
+    current" and restores it, so EGL and OSMesa contexts can be entered after it, and another
+    thread can enter it (WGL forbids a context current in two threads). The WGL and CGL calls
+    are the documented ones (wglMakeCurrent(NULL, NULL), CGLSetCurrentContext(NULL)); only
+    the GLX one runs on this project's CI."""
+    api = native_api()
+    if api == "WGL":
+        ctypes.WinDLL("opengl32").wglMakeCurrent(None, None)
+    elif api == "CGL":
+        ctypes.CDLL("/System/Library/Frameworks/OpenGL.framework/OpenGL").CGLSetCurrentContext(None)
+    else:
+        libgl = ctypes.CDLL(ctypes.util.find_library("GL") or "libGL.so.1")
+        libgl.glXGetCurrentDisplay.restype = ctypes.c_void_p
+        libgl.glXMakeCurrent.argtypes = [ctypes.c_void_p, ctypes.c_ulong, ctypes.c_void_p]
+        display = libgl.glXGetCurrentDisplay()
+        if display:
+            libgl.glXMakeCurrent(display, 0, None)
+
+
 def _create_egl(device: int | None) -> moderngl.Context:
     settings = {} if device is None else {"device_index": int(device)}
     return moderngl.create_context(standalone=True, backend="egl", require=GL_VERSION_REQUIRED, **settings)
@@ -158,6 +268,17 @@ BACKENDS.register(Backend(
     "egl", _create_egl, devices=True,
     install_hint="install Mesa's EGL driver (Debian/Ubuntu: apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri), "
                  "or on an NVIDIA machine the driver's EGL library (libEGL_nvidia)"))
+NATIVE_INSTALL_HINTS = {
+    "GLX": "an X server (a desktop session; without a screen, Xvfb: apt-get install xvfb, then xvfb-run) with "
+           "Mesa's GLX driver (Debian/Ubuntu: apt-get install libgl1 libglx-mesa0 libgl1-mesa-dri) or the GPU "
+           "vendor's",
+    "WGL": "the GPU vendor's OpenGL driver (moderngl's WGL context comes from opengl32.dll; $GLCONTEXT_WIN_LIBGL "
+           "names another opengl32.dll, such as a Mesa build with llvmpipe)",
+    "CGL": "nothing to install (CGL is part of macOS; its core profile stops at OpenGL 4.1)",
+}
+
+BACKENDS.register(Backend(
+    "native", _create_native, release=_release_native, install_hint=NATIVE_INSTALL_HINTS[native_api()]))
 BACKENDS.register(Backend(
     "osmesa", _create_osmesa,
     install_hint="install OSMesa (Debian/Ubuntu: apt-get install libosmesa6; Fedora: mesa-libOSMesa)"))
@@ -165,22 +286,19 @@ BACKENDS.register(Backend(
 
 def gl_function(ctx: moderngl.Context, name: str, argtypes, restype=None):
     """A GL entry point that moderngl does not wrap (e.g. glTexParameteri for
-    GL_MIRRORED_REPEAT), looked up through the context's own backend; call it only while
-    the context is current."""
-    loader = getattr(ctx, "_osmesa_loader", None)
-    if loader is not None:
-        address = loader.load_opengl_function(name)
-    else:
-        egl = ctypes.CDLL(ctypes.util.find_library("EGL") or "libEGL.so.1")
-        egl.eglGetProcAddress.restype = ctypes.c_void_p
-        egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
-        address = egl.eglGetProcAddress(name.encode())
+    GL_MIRRORED_REPEAT), looked up through the loader the context was made with
+    (eglGetProcAddress, glXGetProcAddress, wglGetProcAddress, CGL's dlsym, or OSMesa's);
+    call it only while the context is current."""
+    loader = getattr(ctx.mglo, "_context", None)   # moderngl keeps the loader there (5.8 to 5.13)
+    if loader is None:
+        raise ContextError(f"cannot look up {name}: this moderngl keeps no loader on its context")
+    address = loader.load_opengl_function(name)
     if not address:
         raise ContextError(f"the GL driver has no {name}")
     return ctypes.CFUNCTYPE(restype, *argtypes)(address)
 
 
-def describe(ctx: moderngl.Context, backend: str, device: int | None) -> ContextInfo:
+def describe(ctx: moderngl.Context, backend: str, device: int | None, failures: tuple = ()) -> ContextInfo:
     info = ctx.info
     return ContextInfo(
         backend=backend, device=device,
@@ -189,16 +307,17 @@ def describe(ctx: moderngl.Context, backend: str, device: int | None) -> Context
         subpixel_bits=int(info.get("GL_SUBPIXEL_BITS", 0)),
         max_texture_size=int(info.get("GL_MAX_TEXTURE_SIZE", 0)),
         max_samples=int(info.get("GL_MAX_SAMPLES", 0)),
-        gl_version=int(ctx.version_code),
+        gl_version=int(ctx.version_code), failures=failures,
     )
 
 
 def create_context(backend: str | None = None, device: int | None = None):
-    """A new headless context and its ContextInfo. backend: "egl", "osmesa", or None
-    for the first that works; device: the EGL device index (None: the default one).
+    """A new context and its ContextInfo. backend: "egl", "native", "osmesa", or None for
+    the first that works (info.failures says why the ones before it did not); device: the
+    EGL device index (None: the default one).
 
     The context is returned not current: use it inside `with ctx:` (not nested), so that
-    EGL and OSMesa contexts can live side by side in one process."""
+    EGL, native and OSMesa contexts can live side by side in one process."""
     if backend is not None and backend not in BACKENDS:
         raise ValueError(f"unknown GL backend {backend!r}; choose one of {', '.join(BACKENDS)} "
                          f"(or None for the first that works)")
@@ -211,12 +330,36 @@ def create_context(backend: str | None = None, device: int | None = None):
         try:
             ctx = candidate.create(device)
         except Exception as exc:  # each backend fails in its own way; all are reported below
-            failures.append(f"  {candidate.name}: {type(exc).__name__}: {str(exc).strip() or 'failed'}\n"
-                            f"    fix: {candidate.install_hint}")
+            failures.append((candidate, _reason(exc)))
             continue
-        name = candidate.name
-        info = describe(ctx, name, device)
-        ctx.__exit__(None, None, None)
+        info = describe(ctx, candidate.name, device,
+                        failures=tuple(f"{b.name}: {reason}" for b, reason in failures))
+        candidate.release(ctx)
         return ctx, info
-    raise ContextError("no usable OpenGL driver; tried:\n" + "\n".join(failures) +
+    raise ContextError("no usable OpenGL driver; tried:\n" +
+                       "\n".join(f"  {b.name}: {reason}\n    fix: {b.install_hint}" for b, reason in failures) +
                        "\nThe reference renderer (reference.render, --backend reference) needs no GL at all.")
+
+
+def _reason(exc: Exception) -> str:
+    return f"{type(exc).__name__}: {str(exc).strip() or 'failed'}"
+
+
+def survey(device: int | None = None) -> list:
+    """Every backend in the default order, each tried on its own: (Backend, ContextInfo or
+    None, why it failed or ""). For `shaderlab doctor`; each context is released at once."""
+    rows = []
+    for candidate in BACKENDS.values():
+        if device is not None and not candidate.devices:
+            rows.append((candidate, None, f"takes no device index (--device {device})"))
+            continue
+        try:
+            ctx = candidate.create(device)
+        except Exception as exc:  # reported, like create_context's failures
+            rows.append((candidate, None, _reason(exc)))
+            continue
+        info = describe(ctx, candidate.name, device)
+        candidate.release(ctx)
+        ctx.release()
+        rows.append((candidate, info, ""))
+    return rows

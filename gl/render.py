@@ -38,7 +38,8 @@ class Renderer:
     """One GL context with its compiled programs, uploaded meshes and render targets,
     kept for repeated renders.
 
-    backend: a name in context.BACKENDS ("egl", "osmesa") or None (the first that works);
+    backend: a name in context.BACKENDS ("egl", "native", "osmesa") or None (the first that
+    works, in that order);
     device: the EGL device index. programs: replace programs by a .glsl path (or the name
     of another program in shaders/), keyed by shading mode (registry.SHADING_MODES) or by
     one of AUXILIARY_PROGRAMS, e.g. {"unlit": "my_unlit.glsl"}.

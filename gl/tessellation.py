@@ -73,7 +73,9 @@ class Tessellator:
         try:
             self.programs.get(PROGRAM)
         except ShaderError as exc:
-            first = next((line for line in str(exc).splitlines()[1:] if line.strip()), str(exc)).strip()
+            lines = [line.strip() for line in str(exc).splitlines()[1:] if line.strip()]
+            # the first error line (Mesa heads a link log with a bare "Program")
+            first = next((line for line in lines if "error" in line.lower()), lines[0] if lines else str(exc))
             return TessellationSupport(False, f"the driver cannot compile tessellation shaders: "
                                               f"{first.split('. ')[0].rstrip('.')}")
         patch = bicubic_patch()

@@ -30,7 +30,7 @@ def pytest_configure(config):
 
 @pytest.fixture(scope="session")
 def renderer():
-    """The GL renderer under test: $SHADERLAB_BACKEND (egl or osmesa) or the first that works.
+    """The GL renderer under test: $SHADERLAB_BACKEND (egl, native or osmesa) or the first that works.
     No GL at all is an error, not a skip: the parity suite is the point of the project."""
     from shaderlab import gl
 
@@ -40,6 +40,19 @@ def renderer():
         print(f"probe {result.line()}")
     yield r
     r.release()
+
+
+@pytest.fixture(scope="session")
+def x_display():
+    """The DISPLAY of a virtual X server started for the session (tests/xvfb.py), for the
+    native backend's GLX; stopped at the end. Skipped, saying so, only where Xvfb is not
+    installed (CI installs it)."""
+    from . import xvfb
+
+    if not xvfb.installed():
+        pytest.skip(xvfb.NOT_INSTALLED)
+    with xvfb.virtual_display() as display:
+        yield display
 
 
 @pytest.fixture(scope="session", params=["driver", "exact"])

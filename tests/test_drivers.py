@@ -1,15 +1,21 @@
 """The parity suite on the other drivers this machine has, each in its own process (so that
 the environment variables choosing the driver take effect before any GL library loads):
-llvmpipe over OSMesa, and softpipe over EGL. The main run covers llvmpipe over EGL (or
-whatever driver $SHADERLAB_BACKEND and $GALLIUM_DRIVER give it). Every run compares under
-the driver's own profile and under exact, and runs the fault-injection tests.
+llvmpipe over OSMesa, softpipe over EGL, and llvmpipe and softpipe over GLX (the native
+backend) under the session's virtual X server (conftest.x_display). The main run covers
+llvmpipe over EGL (or whatever driver $SHADERLAB_BACKEND and $GALLIUM_DRIVER give it).
+Every run compares under the driver's own profile and under exact, with the same bounds
+as every other run (the bounds live at the test sites, not per backend), and runs the
+fault-injection tests.
 
 Each run prints the driver it got, its probes and its skips (features the driver lacks,
 found by a probe, with the reason), and its result line. A configuration whose driver is
-not there (no OSMesa library; a Mesa without softpipe) is skipped with what it got instead.
-The frames are the same size on every driver: softpipe takes about 1.6× llvmpipe's time
-(53 s against 34 s for tests/parity on a 2-core machine; with start-up, the two runs add
-about two minutes to the suite). Deselect with -m "not drivers".
+not there (no OSMesa library; a Mesa without softpipe; no Xvfb) is skipped with what it
+got instead. The frames are the same size on every driver: softpipe takes about 1.6×
+llvmpipe's time (53 s against 34 s for tests/parity on a 2-core machine). GLX and EGL
+differ only in how the context is made and made current, not in the driver that draws,
+so softpipe over GLX runs a subset (SOFTPIPE_GLX_SUBSET: every stage, the texture paths
+softpipe's workarounds take, the depth conventions' glClipControl, the fault injection),
+and llvmpipe over GLX the whole suite. Deselect with -m "not drivers".
 """
 
 from __future__ import annotations
@@ -17,18 +23,34 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
+from . import xvfb
 from .conftest import ARTIFACTS
 
 ROOT = Path(__file__).resolve().parent.parent
 
+@dataclass(frozen=True)
+class Configuration:
+    environment: dict         # the variables that choose the backend and driver
+    renderer: str             # the GL_RENDERER substring the run must get
+    tests: tuple = ("tests/parity",)
+    x_server: bool = False    # needs $DISPLAY: the session's virtual X server
+
+
+SOFTPIPE_GLX_SUBSET = tuple(f"tests/parity/{name}.py" for name in (
+    "test_raster_parity", "test_shading_parity", "test_surface_parity", "test_texture_parity",
+    "test_depth_conventions", "test_hardening_parity", "test_faults"))
+
 CONFIGURATIONS = {
-    # name: (environment, the GL_RENDERER substring the run must get)
-    "llvmpipe-osmesa": ({"SHADERLAB_BACKEND": "osmesa"}, "llvmpipe"),
-    "softpipe-egl": ({"SHADERLAB_BACKEND": "egl", "GALLIUM_DRIVER": "softpipe"}, "softpipe"),
+    "llvmpipe-osmesa": Configuration({"SHADERLAB_BACKEND": "osmesa"}, "llvmpipe"),
+    "softpipe-egl": Configuration({"SHADERLAB_BACKEND": "egl", "GALLIUM_DRIVER": "softpipe"}, "softpipe"),
+    "llvmpipe-glx": Configuration({"SHADERLAB_BACKEND": "native"}, "llvmpipe", x_server=True),
+    "softpipe-glx": Configuration({"SHADERLAB_BACKEND": "native", "GALLIUM_DRIVER": "softpipe"}, "softpipe",
+                                  tests=SOFTPIPE_GLX_SUBSET, x_server=True),
 }
 
 REPORTS: list = []
@@ -40,15 +62,21 @@ WHICH_DRIVER = ("from shaderlab import gl; from shaderlab.gl.context import crea
 
 
 def _environment(changes: dict) -> dict:
-    env = {k: v for k, v in os.environ.items() if k not in ("GALLIUM_DRIVER", "SHADERLAB_BACKEND")}
+    env = {k: v for k, v in os.environ.items() if k not in ("GALLIUM_DRIVER", "SHADERLAB_BACKEND", "DISPLAY")}
     env.update(changes)
     return env
 
 
 @pytest.mark.drivers
 @pytest.mark.parametrize("name", list(CONFIGURATIONS))
-def test_parity_suite_on_driver(name):
-    changes, expected = CONFIGURATIONS[name]
+def test_parity_suite_on_driver(name, request):
+    configuration = CONFIGURATIONS[name]
+    changes, expected = dict(configuration.environment), configuration.renderer
+    if configuration.x_server:
+        if not xvfb.installed():
+            REPORTS.append(f"{name}: skipped, {xvfb.NOT_INSTALLED}")
+            pytest.skip(REPORTS[-1])
+        changes["DISPLAY"] = request.getfixturevalue("x_display")
     env = _environment(changes)
     found = subprocess.run([sys.executable, "-c", WHICH_DRIVER], env=env, cwd=ROOT, capture_output=True, text=True)
     if found.returncode != 0 or expected not in found.stdout.lower():
@@ -56,11 +84,12 @@ def test_parity_suite_on_driver(name):
         REPORTS.append(f"{name}: skipped, this machine gives {detail!r} for {changes}, not {expected}")
         pytest.skip(REPORTS[-1])
     env["SHADERLAB_ARTIFACTS"] = str(ARTIFACTS / name)
-    run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "tests/parity"],
-                         env=env, cwd=ROOT, capture_output=True, text=True)
+    run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider",
+                          *configuration.tests], env=env, cwd=ROOT, capture_output=True, text=True)
     lines = run.stdout.strip().splitlines()
     skips = [line for line in lines if line.startswith("SKIPPED")]
-    REPORTS.append(f"{name} ({found.stdout.strip()}): {lines[-1] if lines else run.stderr.strip()}")
+    which = "" if configuration.tests == ("tests/parity",) else f", {len(configuration.tests)} parity files"
+    REPORTS.append(f"{name} ({found.stdout.strip()}{which}): {lines[-1] if lines else run.stderr.strip()}")
     REPORTS.extend(f"  {line}" for line in skips)
     print("\n" + "\n".join(REPORTS[-1 - len(skips):]))
     assert run.returncode == 0, f"{name}: the parity suite failed:\n" + "\n".join(lines[-60:]) + run.stderr[-2000:]

@@ -42,12 +42,18 @@ def test_no_backend_error_names_each_backend_and_the_fix():
     def fail_osmesa(device):
         raise OSError("libOSMesa not found")
 
+    def fail_native(device):
+        raise OSError("GLX: (standalone) XOpenDisplay: cannot open display")
+
     egl = dataclasses.replace(glcontext.BACKENDS["egl"], create=fail_egl)
+    native = dataclasses.replace(glcontext.BACKENDS["native"], create=fail_native)
     osmesa = dataclasses.replace(glcontext.BACKENDS["osmesa"], create=fail_osmesa)
-    with glcontext.BACKENDS.replaced(egl), glcontext.BACKENDS.replaced(osmesa), pytest.raises(gl.ContextError) as e:
+    with glcontext.BACKENDS.replaced(egl), glcontext.BACKENDS.replaced(native), glcontext.BACKENDS.replaced(osmesa), \
+            pytest.raises(gl.ContextError) as e:
         gl.Renderer()
     message = str(e.value)
     assert "egl: OSError: libEGL.so.1" in message and "osmesa: OSError: libOSMesa not found" in message
+    assert "native: OSError: GLX: (standalone) XOpenDisplay" in message
     assert "apt-get install libegl1" in message and "apt-get install libosmesa6" in message
 
 
