@@ -204,7 +204,7 @@ def pytest_addoption(parser):
     group.addoption("--shaderlab-report-passing", action="store_true",
                     help="include the images of passing comparisons in the report")
     group.addoption("--shaderlab-backend", metavar="NAME",
-                    help="GL backend for the fixtures: egl or osmesa (default: $SHADERLAB_BACKEND, "
+                    help="GL backend for the fixtures: egl, native or osmesa (default: $SHADERLAB_BACKEND, "
                          "else the first that works)")
 
 

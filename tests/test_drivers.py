@@ -13,9 +13,8 @@ not there (no OSMesa library; a Mesa without softpipe; no Xvfb) is skipped with 
 got instead. The frames are the same size on every driver: softpipe takes about 1.6×
 llvmpipe's time (53 s against 34 s for tests/parity on a 2-core machine). GLX and EGL
 differ only in how the context is made and made current, not in the driver that draws,
-so softpipe over GLX runs a subset (SOFTPIPE_GLX_SUBSET: every stage, the texture paths
-softpipe's workarounds take, the depth conventions' glClipControl, the fault injection),
-and llvmpipe over GLX the whole suite. Deselect with -m "not drivers".
+so softpipe over GLX runs a subset (SOFTPIPE_GLX_SUBSET) and llvmpipe over GLX the whole
+suite: together about a minute on a 2-core machine (33 s and 22 s of tests). Deselect with -m "not drivers".
 """
 
 from __future__ import annotations
@@ -42,8 +41,12 @@ class Configuration:
 
 
 SOFTPIPE_GLX_SUBSET = tuple(f"tests/parity/{name}.py" for name in (
-    "test_raster_parity", "test_shading_parity", "test_surface_parity", "test_texture_parity",
-    "test_depth_conventions", "test_hardening_parity", "test_faults"))
+    "test_raster_parity", "test_shading_parity", "test_depth_conventions", "test_hardening_parity", "test_faults"))
+"""Coverage and ids, depth, every shading mode (through the pass-through geometry stage that
+softpipe's probe switches on), glClipControl through the context's own loader, and the
+fault injection. Texture, shadow, antialiasing, surface and fractal parity run on softpipe
+over EGL and on llvmpipe over GLX; what differs between GLX and EGL is the context, which
+both of those runs and llvmpipe-glx exercise."""
 
 CONFIGURATIONS = {
     "llvmpipe-osmesa": Configuration({"SHADERLAB_BACKEND": "osmesa"}, "llvmpipe"),
