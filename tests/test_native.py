@@ -159,3 +159,22 @@ def test_doctor_for_native_under_the_virtual_x_server(x_display, monkeypatch, ca
     assert main(["doctor", "--gl-backend", "native"]) == 0
     out = capsys.readouterr().out
     assert "  native  works: " in out and "backend:          native" in out and "probes:" in out
+
+
+def test_native_context_is_returned_not_current(x_display, monkeypatch):
+    """As EGL's and OSMesa's: so that any backend's context can be entered after it, in any
+    thread. glcontext's own __exit__ cannot release a context never entered (_release_native)."""
+    import ctypes
+    import ctypes.util
+
+    libgl = ctypes.CDLL(ctypes.util.find_library("GL") or "libGL.so.1")
+    libgl.glXGetCurrentContext.restype = ctypes.c_void_p
+    monkeypatch.setenv("DISPLAY", x_display)
+    ctx, _ = glcontext.create_context("native")
+    try:
+        assert libgl.glXGetCurrentContext() is None
+        with ctx:
+            assert libgl.glXGetCurrentContext() is not None
+        assert libgl.glXGetCurrentContext() is None
+    finally:
+        ctx.release()
