@@ -14,7 +14,7 @@ got instead. The frames are the same size on every driver: softpipe takes about 
 llvmpipe's time (53 s against 34 s for tests/parity on a 2-core machine). GLX and EGL
 differ only in how the context is made and made current, not in the driver that draws,
 so softpipe over GLX runs a subset (SOFTPIPE_GLX_SUBSET) and llvmpipe over GLX the whole
-suite: together about a minute on a 2-core machine (33 s and 22 s of tests). Deselect with -m "not drivers".
+suite: together about a minute on a 2-core machine (40 s and 13 s of tests). Deselect with -m "not drivers".
 """
 
 from __future__ import annotations
