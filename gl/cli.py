@@ -128,6 +128,7 @@ def cmd_render(args) -> int:
 
     check_png_path(args.output)   # before the work, not after it
     scene, options = _load(args)
+    options = options.with_(outputs=("color", "triangle_id"))    # the PNG, and the pixels covered it reports
     start = time.perf_counter()
     if args.backend == "gpu":
         with _renderer(args) as r:

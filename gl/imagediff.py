@@ -106,9 +106,11 @@ def _is_number(v) -> bool:
 def as_image(image, what: str = "image") -> np.ndarray:
     """A copy of `image` as an (H, W, 3|4) uint8 array: an array of that shape, a Frame
     (its colour) or a PIL image. Anything else is refused with what to do instead."""
-    color = getattr(image, "color", None)
-    if isinstance(color, np.ndarray):                  # a Frame
-        image = color
+    if hasattr(image, "outputs") and hasattr(image, "color"):   # a Frame: its colour
+        if image.color is None:
+            raise ValueError(f"{what}: the Frame has no color (its outputs: {', '.join(image.outputs)}); render it "
+                             f"with 'color' in RenderOptions.outputs")
+        image = image.color
     elif hasattr(image, "mode") and hasattr(image, "convert") and not isinstance(image, np.ndarray):
         image = np.asarray(image.convert("RGBA" if "A" in image.mode else "RGB"))
     if not isinstance(image, np.ndarray):

@@ -8,7 +8,7 @@ import numpy as np
 from ..reference import transforms
 from ..reference.conventions import DEPTH_CONVENTIONS
 from ..reference.pipeline import casts_shadow, check_primitive_shading, eye_position, mvp_matrix
-from ..reference.registry import PRIMITIVES, SHADOW_FILTERS, TEXTURE_FILTERS, WRAP_MODES
+from ..reference.registry import OUTPUTS, PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TEXTURE_FILTERS, WRAP_MODES
 from ..reference.scene import MAX_LIGHTS, Scene
 from ..reference.shading import LightArrays
 from ..reference.shadow import light_cameras
@@ -131,6 +131,27 @@ def texture_defines(material, shader_linear: bool = False) -> dict:
     return defines
 
 
+def output_defines(outputs) -> dict:
+    """The defines under which our programs compute and write the outputs asked for
+    (registry.Output.define): what nobody asked for is not computed."""
+    return {OUTPUTS[name].define: 1 for name in outputs if OUTPUTS[name].define}
+
+
+def lighting_defines(scene, options, mode: str | None = None) -> dict:
+    """The frame's lights, specular model and colour space compiled into the program of a
+    lit mode (`mode`, by default options.shading; include/lighting.glsl documents them);
+    {} for unlit modes, which have none. The uniforms stay set as well, for replacement
+    programs, which get no such defines."""
+    if not SHADING_MODES[mode or options.shading].lit:
+        return {}
+    kinds = LightArrays.from_lights(scene.lights).kind
+    defines = {"LIGHT_COUNT": len(kinds), "BLINN_PHONG": int(options.specular == "blinn-phong"),
+               "SRGB_OUTPUT": int(options.color_space == "srgb")}
+    if len(kinds):
+        defines["LIGHT_KINDS"] = ", ".join(str(int(k)) for k in kinds)
+    return defines
+
+
 def set_textures(program: moderngl.Program, textures: TextureCache, mesh):
     """Bind the material's colour texture and normal map (units 0 and 1)."""
     for name, texture, unit in (("color", mesh.material.texture, COLOR_UNIT),
@@ -165,16 +186,14 @@ def shadow_filter_code(options, shader_pcf2x2: bool = False) -> int:
 def forward_pass(ctx: moderngl.Context, program_for, meshes: MeshCache, textures: TextureCache,
                  target: Target, scene, options, shadows=None):
     """Clear, then draw every mesh in scene order, as its primitive kind, with the depth
-    convention's test, writing colour and primitive ids (triangle_offset + gl_PrimitiveID).
-    program_for(mesh) gives the program variant for a mesh's material, shading mode and
-    primitive kind; `shadows`: the (atlas, faces, matrices) of shadow_pass and the
-    SHADOW_FILTER code."""
+    convention's test, writing the target's outputs (colour; primitive ids, triangle_offset
+    + gl_PrimitiveID). program_for(mesh) gives the program variant for a mesh's material,
+    shading mode, primitive kind and the outputs asked for; `shadows`: the (atlas, faces,
+    matrices) of shadow_pass and the SHADOW_FILTER code."""
     check_primitive_shading(scene, options)
-    target.fbo.use()
+    target.use()
     _set_fixed_state(ctx, options, depth_test=True)
-    target.fbo.clear(*options.background, depth=DEPTH_CONVENTIONS[options.depth_convention].clear)
-    if target.ids is not None:
-        target.ids.write(target.no_ids)
+    target.clear(options.background, depth=DEPTH_CONVENTIONS[options.depth_convention].clear)
     prepared = set()   # programs whose per-frame uniforms are set
     for mesh, offset in zip(scene.meshes, scene.triangle_offsets):
         program = program_for(mesh)
@@ -215,10 +234,7 @@ def shadow_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCa
         raise ValueError(f"{total} shadow-map faces (a point light has 6); at most {MAX_SHADOW_FACES}")
     atlas = atlases.get(options.shadow_resolution, total)
     R = options.shadow_resolution
-    atlas.atlas_fbo.use()
-    ctx.viewport = (0, 0) + atlas.texture.size
-    atlas.atlas_fbo.clear(depth=1.0)
-    faces, matrices = [], []
+    faces, matrices = [], []   # every face's tile is overwritten whole: the atlas needs no clear
     for light_cameras_ in cameras:
         faces.append((len(matrices), len(light_cameras_)))
         for camera in light_cameras_:
@@ -231,7 +247,8 @@ def shadow_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCa
                 if casts_shadow(mesh):   # triangles, without their polygon offset (_set_fixed_state)
                     _write_mvp(program, mvp_matrix(face_scene, mesh))
                     meshes.vao(program, mesh).render(moderngl.TRIANGLES)
-            atlases.blit_face(atlas, len(matrices))
+            if not atlas.direct:
+                atlases.blit_face(atlas, len(matrices))
             matrices.append((camera.projection @ camera.view).astype(np.float32))
     return atlas, faces, matrices
 

@@ -600,14 +600,19 @@ def ambiguity_overlay(comparison):
     pixels that fail outside the ambiguous mask (any stage) in red."""
     import numpy as np
 
+    from ..reference.compare import _mismatch_masks, picture
+
     a, b = comparison.frame, comparison.reference
-    amb = b.ambiguous if b.ambiguous is not None else np.zeros(b.triangle_id.shape, bool)
-    image = (b.color[..., :3].astype(np.uint16) * 2 // 5).astype(np.uint8)
-    same = (a.triangle_id == b.triangle_id) & (a.triangle_id >= 0)
-    depth = np.abs(a.depth_units.astype(np.int64) - b.depth_units.astype(np.int64))
-    color = np.abs(a.color.astype(np.int16) - b.color.astype(np.int16)).max(axis=2)
-    failing = (a.triangle_id != b.triangle_id) | (same & (depth > comparison.depth_tolerance)) | \
-              (color > comparison.color_tolerance)
+    amb = b.ambiguous if b.ambiguous is not None else np.zeros(b.shape, bool)
+    image = (picture(b).astype(np.uint16) * 2 // 5).astype(np.uint8)
+    masks = _mismatch_masks(a, b, comparison.depth_tolerance)
+    failing = np.zeros(b.shape, bool)
+    for stage in ("coverage", "triangle_id", "depth"):
+        if masks[stage] is not None:
+            failing |= masks[stage]
+    if "color" not in comparison.unchecked:
+        diff = np.abs(a.color.astype(np.int16) - b.color.astype(np.int16))
+        failing |= (diff > np.broadcast_to(comparison.color_tolerance, diff.shape)).any(axis=2)
     image[amb] = (0, 230, 255)
     image[failing & ~amb] = (255, 0, 0)
     return image
@@ -619,6 +624,7 @@ def check_frames(item, frame, reference_frame, *, name: str = "reference", depth
     fail with the stage report when it differs."""
     __tracebackhide__ = True
     from .. import reference
+    from ..reference.compare import picture
 
     state = _state(item.config)
     try:
@@ -639,9 +645,11 @@ def check_frames(item, frame, reference_frame, *, name: str = "reference", depth
                                                         f"(outside ambiguous pixels)",
               "status": "passed" if comparison.passed else "failed", "summary": comparison.summary(),
               "metrics": {**metrics, "first_failure": comparison.first_failure,
+                          "unchecked": list(comparison.unchecked),
                           "ambiguous_fraction": comparison.ambiguous_fraction},
               "baselines": [], "written": [], "removed": [], "update_command": None, "add_command": None}
-    images = {"reference": reference_frame.color, "gpu": frame.color}
+    images = {"reference": reference_frame.color if reference_frame.color is not None else picture(reference_frame),
+              "gpu": frame.color if frame.color is not None else picture(frame)}   # depth in grey without colour
     if not comparison.passed or state.settings.report_passing:
         images.update(diff=comparison.diff_image(), ambiguity=ambiguity_overlay(comparison))
     _record(item, record, images, keep_images=not comparison.passed)
@@ -676,8 +684,9 @@ def shaderlab_renderer(request):
 def assert_matches_reference(request):
     """assert_matches_reference(scene, options=None, *, programs=None, name=None,
     depth_tolerance=1, color_tolerance=None, profile=None): render on the GPU (with the
-    user's programs={...} if given) and on the reference, compare stage by stage; the
-    colour bound defaults to the policy's (reference.compare.color_bound), the profile
+    user's programs={...} if given) and on the reference, compare stage by stage (the
+    stages the options' outputs allow: RenderOptions(outputs=("color",)) checks colour
+    alone, and the report says so); the colour bound defaults to the policy's (reference.compare.color_bound), the profile
     to the driver's. Returns the Comparison."""
     item = request.node
     state = _state(request.config)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 import weakref
 
@@ -16,7 +17,7 @@ from ..reference.scene import Frame, RenderOptions, Scene
 from . import passes, probes
 from .context import create_context
 from .programs import ProgramCache
-from .resources import ShadowAtlasCache, TargetCache, TextureCache, check_frame_memory
+from .resources import ShadowAtlasCache, TargetCache, TextureCache
 from .tessellation import PatchMeshCache, TessellationSupport
 
 AUXILIARY_PROGRAMS = ("shadow_depth", "coverage_count")
@@ -70,6 +71,7 @@ class Renderer:
         self.textures = TextureCache(self.ctx)
         self.targets = TargetCache(self.ctx)
         self.shadow_atlases = ShadowAtlasCache(self.ctx)
+        self._max_side = int(self.ctx.info.get("GL_MAX_RENDERBUFFER_SIZE", 0)) or None
         self.fill_rule = conventions.FILL_RULE
         self.shader_linear = False       # set by probes' workarounds (gl/probes.py)
         self.shader_pcf2x2 = False
@@ -130,77 +132,78 @@ class Renderer:
             return self._render(_drawable(scene), options)
 
     def _check_frame(self, options: RenderOptions):
-        """Refuse, before anything is allocated, a frame this driver or this machine cannot
-        hold: sides over GL_MAX_RENDERBUFFER_SIZE, or more memory than is available."""
+        """Refuse, before anything is allocated, a frame this driver cannot hold: sides
+        over GL_MAX_RENDERBUFFER_SIZE. (Its memory is checked when its target is made,
+        resources.TargetCache.)"""
         grid = options.sample_grid if options.ssaa > 1 else options
-        limit = int(self.ctx.info.get("GL_MAX_RENDERBUFFER_SIZE", 0)) or None
-        if limit and max(grid.width, grid.height) > limit:
+        if self._max_side and max(grid.width, grid.height) > self._max_side:
             samples = f" ({options.ssaa}×{options.ssaa} samples per pixel)" if options.ssaa > 1 else ""
             raise ValueError(f"a {grid.width}×{grid.height} render target{samples} is larger than this driver "
-                             f"({self.info.renderer}) allows: at most {limit} pixels per side "
+                             f"({self.info.renderer}) allows: at most {self._max_side} pixels per side "
                              f"(GL_MAX_RENDERBUFFER_SIZE)")
-        check_frame_memory(grid.width, grid.height, max(options.msaa, 1))
 
     def _render(self, scene: Scene, options: RenderOptions) -> Frame:
         if options.ssaa > 1:
             return resolve_ssaa(self._render(scene, options.sample_grid), options.ssaa)
         if options.msaa:
             return self._render_msaa(scene, options)
-        target = self.targets.frame(options.width, options.height)
+        target = self.targets.frame(options.width, options.height, options.outputs)
         self._draw(scene, options, target)
-        return self._read(target.fbo, options.width, options.height)
+        return Frame(**target.read(options.outputs, options.width, options.height),
+                     depth_clear=conventions.DEPTH_CONVENTIONS[options.depth_convention].clear)
 
     def _draw(self, scene: Scene, options: RenderOptions, target):
-        """Release what was collected, render the shadow maps if asked, then the frame."""
+        """Release what was collected, render the shadow maps if asked, then the frame
+        with the program variants for the outputs asked for and the frame's lighting."""
         for mesh in scene.meshes:   # the sampler's linear filtering, where its probe failed with no alternative
             for texture in (mesh.material.texture, mesh.material.normal_map):
                 if texture is not None and any("LINEAR" in f for f in TEXTURE_FILTERS[texture.filter].gl_filter):
                     self.require("linear filters")
         self.meshes.collect()
         self.textures.collect()
-        defines, shadows = {}, None
+        defines, shadows = passes.output_defines(options.outputs), None
         if options.shadows and scene.lights:
             self.require(options.shadow_filter)
             code = passes.shadow_filter_code(options, self.shader_pcf2x2)
             shadows = passes.shadow_pass(self.ctx, self.program("shadow_depth"), self.meshes,
                                          self.shadow_atlases, scene, options) + (code,)
-            defines = {"SHADOWS": 1, "SHADOW_FILTER": code}
+            defines.update(SHADOWS=1, SHADOW_FILTER=code)
+        ours, lighting = {}, {}   # for our own programs only: the frame's layout; each mode's lighting
 
         def program_for(mesh):
-            return self.program(mesh_shading(mesh, options),
-                                {**defines, **passes.texture_defines(mesh.material, self.shader_linear)},
+            mode = mesh_shading(mesh, options)
+            own = mode not in self.replacements
+            if own and mode not in lighting:
+                lighting[mode] = passes.lighting_defines(scene, options, mode)
+            return self.program(mode, {**defines, **(ours if own else {}), **(lighting[mode] if own else {}),
+                                       **passes.texture_defines(mesh.material, self.shader_linear)},
                                 mesh.primitive)
 
         passes.forward_pass(self.ctx, program_for, self.meshes, self.textures, target, scene, options, shadows)
 
-    def _read(self, fbo, W: int, H: int) -> Frame:
-        color = np.frombuffer(fbo.read(components=4, attachment=0, dtype="f1"), np.uint8).reshape(H, W, 4)
-        ids = np.frombuffer(fbo.read(components=1, attachment=1, dtype="i4"), np.int32).reshape(H, W)
-        depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="u4"), np.uint32).reshape(H, W) \
-            >> (32 - conventions.DEPTH_BITS)
-        return Frame(color=color[::-1].copy(), triangle_id=ids[::-1].copy(),
-                     depth=(depth[::-1] / np.float32(conventions.DEPTH_MAX)).astype(np.float32))
-
     def _render_msaa(self, scene: Scene, options: RenderOptions) -> Frame:
-        """Colour multisampled with n samples and resolved by the driver; depth and ids are
-        those of the ordinary single-sample render (MSAA changes colour only)."""
+        """Colour multisampled with n samples and resolved by the driver; depth and ids (if
+        asked for) are those of the ordinary single-sample render (MSAA changes colour only)."""
         self.require("msaa")
         if options.msaa > self.info.max_samples:
             raise ValueError(f"msaa={options.msaa}: this driver ({self.info.renderer}) offers at most "
                              f"{self.info.max_samples} samples")
-        single = self._render(scene, options.with_(msaa=0))
         W, H = options.width, options.height
+        others = tuple(name for name in options.outputs if name != "color")
+        single = self._render(scene, options.with_(msaa=0, outputs=others)) if others else Frame()
+        if "color" not in options.outputs:
+            return single
         target = self.targets.multisampled(W, H, options.msaa)
-        self._draw(scene, options, target)
+        self._draw(scene, options.with_(outputs=("color",)), target)
         resolved = self.targets.resolved(W, H)
-        self.ctx.copy_framebuffer(resolved, target.fbo)
-        color = np.frombuffer(resolved.read(components=4, attachment=0), np.uint8).reshape(H, W, 4)
-        return Frame(color=color[::-1].copy(), depth=single.depth, triangle_id=single.triangle_id)
+        self.ctx.copy_framebuffer(resolved.fbo, target.fbo)
+        return dataclasses.replace(single, **resolved.read(("color",), W, H))
 
     def shadow_maps(self, scene: Scene, options: RenderOptions) -> list:
-        """Each light's shadow-map faces as rendered here: a list of (F, R, R) arrays of
-        stored 24-bit depths, row 0 at the bottom (texel order): the twin of
-        reference.shadow.render_shadow_map(...).depth."""
+        """Each light's shadow-map faces as rendered here: a list of (F, R, R) int64 arrays
+        of stored 24-bit depths, row 0 at the bottom (texel order): the twin of
+        reference.shadow.render_shadow_map(...).depth. (A frame never reads its maps back;
+        this does, on request.)"""
         with self._current():
             self.meshes.collect()
             atlas, faces, _ = passes.shadow_pass(self.ctx, self.program("shadow_depth"), self.meshes,
@@ -208,12 +211,11 @@ class Renderer:
             R = options.shadow_resolution
             out = []
             for first, count in faces:
-                maps = []
-                for face in range(first, first + count):
-                    x, y = atlas.tile(face)
-                    data = atlas.atlas_fbo.read(viewport=(x, y, R, R), components=1, attachment=-1, dtype="u4")
-                    maps.append(np.frombuffer(data, np.uint32).reshape(R, R) >> (32 - conventions.DEPTH_BITS))
-                out.append(np.stack(maps).astype(np.int64))
+                maps = np.empty((count, R, R), np.uint32)
+                for k in range(count):
+                    x, y = atlas.tile(first + k)
+                    atlas.atlas_fbo.read_into(maps[k], viewport=(x, y, R, R), attachment=-1, dtype="u4")
+                out.append((maps >> (32 - conventions.DEPTH_BITS)).astype(np.int64))
             return out
 
     def coverage_count(self, scene: Scene, options: RenderOptions | None = None) -> np.ndarray:

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from ..reference.registry import TEXTURE_FILTERS, WRAP_MODES
+from ..reference.registry import OUTPUTS, TEXTURE_FILTERS, WRAP_MODES
+from ..reference.scene import DEFAULT_OUTPUTS
 from ..reference.texture import mesh_tangents, texture_levels
 from .context import gl_function
 
@@ -100,19 +101,85 @@ class MeshCache:
         self.collect()
 
 
+GL_NONE, GL_COLOR, GL_DEPTH, GL_COLOR_ATTACHMENT0 = 0, 0x1800, 0x1801, 0x8CE0
+GL_PACK_INVERT_MESA = 0x8758
+
+
+class FramebufferCalls:
+    """The GL entry points moderngl does not wrap that frames need (looked up once per
+    context): draw buffers with gaps, per-buffer clears (glClear is undefined on integer
+    buffers) and GL_MESA_pack_invert, under which glReadPixels writes rows top first, so
+    a Frame's arrays are read into directly, with no flipped copy."""
+
+    def __init__(self, ctx: moderngl.Context):
+        self.draw_buffers = gl_function(ctx, "glDrawBuffers", [ctypes.c_int, ctypes.POINTER(ctypes.c_uint)])
+        self.clear_iv = gl_function(ctx, "glClearBufferiv", [ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_int)])
+        self.clear_fv = gl_function(ctx, "glClearBufferfv",
+                                    [ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_float)])
+        self.pixel_store = gl_function(ctx, "glPixelStorei", [ctypes.c_uint, ctypes.c_int])
+        self.pack_invert = "GL_MESA_pack_invert" in ctx.extensions
+
+
 @dataclass
 class Target:
-    """An FBO with an RGBA8 colour, an R32I triangle-id and a 24-bit depth attachment,
-    and a buffer of −1s that resets the ids (glClear is undefined on integer buffers)."""
+    """An FBO with one attachment per output asked for that a fragment shader writes
+    (registry.Output.location: the RGBA8 colour, the R32I triangle ids), the 24-bit
+    depth buffer every frame has for its depth test, and the draw buffers that send each
+    fragment output location to its attachment, GL_NONE where that output was not asked
+    for (so a program may write it: the write goes nowhere)."""
 
     fbo: moderngl.Framebuffer
-    color: moderngl.Renderbuffer
-    ids: moderngl.Texture
-    depth: moderngl.Renderbuffer
-    no_ids: moderngl.Buffer
+    attachments: dict          # output name -> (renderbuffer, index among the FBO's colour attachments)
+    depth: moderngl.Renderbuffer | None
+    draw_buffers: tuple        # per fragment output location: GL_COLOR_ATTACHMENTi or GL_NONE
+    gl: FramebufferCalls
+
+    @property
+    def color(self):
+        return self.attachments["color"][0] if "color" in self.attachments else None
+
+    def use(self):
+        """Bind it for drawing, each fragment output location to its attachment."""
+        self.fbo.use()   # which sets moderngl's own draw buffers, one per attachment in order
+        self.gl.draw_buffers(len(self.draw_buffers), (ctypes.c_uint * len(self.draw_buffers))(*self.draw_buffers))
+
+    def clear(self, background, depth: float = 1.0):
+        """Each attachment to its output's `empty` value (the colour to `background`) and
+        the depth to `depth` (the depth convention's clear value); the target must be bound (use())."""
+        for name in self.attachments:
+            output = OUTPUTS[name]
+            if output.read[1][0] in "iu":   # an integer attachment (moderngl's "f1" is normalised)
+                self.gl.clear_iv(GL_COLOR, output.location, (ctypes.c_int * 4)(*[int(output.empty)] * 4))
+            else:
+                value = background if output.empty == "background" else [float(output.empty)] * 4
+                self.gl.clear_fv(GL_COLOR, output.location, (ctypes.c_float * 4)(*value))
+        if self.depth is not None:
+            self.gl.clear_fv(GL_DEPTH, 0, (ctypes.c_float * 1)(depth))
+
+    def read(self, outputs, width: int, height: int) -> dict:
+        """Each output named in `outputs` read into a new (H, W) + shape array, row 0 at
+        the top: straight from glReadPixels (rows top first under GL_MESA_pack_invert;
+        flipped after where a driver lacks it). Depth is read as GL_FLOAT, which Mesa
+        converts exactly as d / (2²⁴ − 1) rounded to float32 (checked for all 2²⁴ values by
+        tests/test_outputs.py)."""
+        frames = {}
+        if self.gl.pack_invert:
+            self.gl.pixel_store(GL_PACK_INVERT_MESA, 1)
+        try:
+            for name in outputs:
+                output = OUTPUTS[name]
+                out = np.empty((height, width) + tuple(output.shape), output.dtype)
+                components, dtype = output.read
+                attachment = -1 if output.location is None else self.attachments[name][1]
+                self.fbo.read_into(out, components=components, attachment=attachment, dtype=dtype)
+                frames[name] = out if self.gl.pack_invert else np.flipud(out).copy()
+        finally:
+            if self.gl.pack_invert:
+                self.gl.pixel_store(GL_PACK_INVERT_MESA, 0)
+        return frames
 
     def release(self):
-        for r in (self.fbo, self.color, self.ids, self.depth, self.no_ids):
+        for r in [self.fbo, self.depth] + [a for a, _ in self.attachments.values()]:
             if r is not None:
                 r.release()
 
@@ -161,9 +228,8 @@ so this keeps the targets of two recent sizes of every kind."""
 
 BYTES_PER_SAMPLE = 64
 """Host memory one frame costs per pixel (per sample under SSAA) on a software driver,
-measured from the buffers involved: RGBA8 colour, R32I ids, 24/8 depth-stencil and the
-id-reset buffer (16 bytes), the read-back (12) and its flipped, converted copies (24),
-and SSAA's float resolve; rounded up."""
+counted from the buffers involved: RGBA8 colour, R32I ids and 24/8 depth-stencil (12
+bytes), the Frame's arrays read into (12), and SSAA's float resolve (32); rounded up."""
 
 BYTES_PER_MSAA_SAMPLE = 8
 """Per pixel and sample of a multisampled colour and depth target."""
@@ -222,23 +288,33 @@ def check_frame_memory(width: int, height: int, msaa_samples: int = 1):
 
 
 class TargetCache:
-    """Render targets per (kind, size), the TARGET_CACHE_SIZE used last."""
+    """Render targets per (kind, size, outputs), the TARGET_CACHE_SIZE used last. A target
+    is made only after check_frame_memory says it fits: a software driver that runs out
+    while allocating one crashes the process. (Once made, a frame allocates only its
+    numpy arrays, which raise MemoryError like any other.)"""
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         self.targets = LRUCache(TARGET_CACHE_SIZE)
+        self.gl = FramebufferCalls(ctx)
 
-    def frame(self, width: int, height: int) -> Target:
-        key = ("frame", width, height)
+    def frame(self, width: int, height: int, outputs=DEFAULT_OUTPUTS) -> Target:
+        """The target for `outputs` (names in registry.OUTPUTS): an attachment for each
+        that a shader writes, in location order, and the depth buffer."""
+        located = tuple(sorted((OUTPUTS[name] for name in outputs if OUTPUTS[name].location is not None),
+                               key=lambda output: output.location))
+        key = ("frame", width, height, tuple(output.name for output in located))
         if key not in self.targets:
+            check_frame_memory(width, height)
             size = (width, height)
-            color = self.ctx.renderbuffer(size, 4, dtype="f1")
-            ids = self.ctx.texture(size, 1, dtype="i4")
-            ids.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            attachments = {output.name: (self.ctx.renderbuffer(size, output.read[0], dtype=output.read[1]), k)
+                           for k, output in enumerate(located)}
             depth = self.ctx.depth_renderbuffer(size)
-            fbo = self.ctx.framebuffer(color_attachments=[color, ids], depth_attachment=depth)
-            no_ids = self.ctx.buffer(np.full(width * height, -1, np.int32))
-            self.targets[key] = Target(fbo, color, ids, depth, no_ids)
+            fbo = self.ctx.framebuffer(color_attachments=[a for a, _ in attachments.values()], depth_attachment=depth)
+            draw_buffers = [GL_NONE] * (max((o.location for o in located), default=-1) + 1)
+            for output in located:
+                draw_buffers[output.location] = GL_COLOR_ATTACHMENT0 + attachments[output.name][1]
+            self.targets[key] = Target(fbo, attachments, depth, tuple(draw_buffers), self.gl)
         return self.targets[key]
 
     def multisampled(self, width: int, height: int, samples: int) -> Target:
@@ -246,23 +322,26 @@ class TargetCache:
         key = ("msaa", width, height, samples)
         if key not in self.targets:
             size = (width, height)
+            check_frame_memory(width, height, samples)
             color = self.ctx.renderbuffer(size, 4, samples=samples, dtype="f1")
             depth = self.ctx.depth_renderbuffer(size, samples=samples)
             fbo = self.ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
-            self.targets[key] = Target(fbo, color, None, depth, None)
+            self.targets[key] = Target(fbo, {"color": (color, 0)}, depth, (GL_COLOR_ATTACHMENT0,), self.gl)
         return self.targets[key]
 
-    def resolved(self, width: int, height: int) -> moderngl.Framebuffer:
+    def resolved(self, width: int, height: int) -> Target:
         """A single-sample colour-only FBO that a multisampled one resolves into."""
         key = ("resolved", width, height)
         if key not in self.targets:
             color = self.ctx.renderbuffer((width, height), 4, dtype="f1")
-            self.targets[key] = Target(self.ctx.framebuffer(color_attachments=[color]), color, None, None, None)
-        return self.targets[key].fbo
+            self.targets[key] = Target(self.ctx.framebuffer(color_attachments=[color]), {"color": (color, 0)}, None,
+                                       (GL_COLOR_ATTACHMENT0,), self.gl)
+        return self.targets[key]
 
     def counts(self, width: int, height: int) -> CountTarget:
         key = ("counts", width, height)
         if key not in self.targets:
+            check_frame_memory(width, height)
             counts = self.ctx.texture((width, height), 1, dtype="f4")
             self.targets[key] = CountTarget(self.ctx.framebuffer(color_attachments=[counts]), counts)
         return self.targets[key]
@@ -345,7 +424,8 @@ MAX_ATLAS = 16384
 class ShadowAtlas:
     """All shadow-map faces of a frame as tiles of one depth texture, and the R×R depth
     FBO each face is rendered into first (its viewport at the origin, exactly as the
-    reference rasterizes it) before its depth is blitted, unchanged, into its tile."""
+    reference rasterizes it) before its depth is blitted, unchanged, into its tile. An
+    atlas of one face is its own face FBO: rendered into directly, nothing blitted."""
 
     resolution: int
     faces: int
@@ -358,8 +438,13 @@ class ShadowAtlas:
     def tile(self, face: int) -> tuple:
         return (face % self.columns) * self.resolution, (face // self.columns) * self.resolution
 
+    @property
+    def direct(self) -> bool:
+        """One face: the atlas is the face buffer, no blit."""
+        return self.face_fbo is self.atlas_fbo
+
     def release(self):
-        for r in (self.atlas_fbo, self.texture, self.face_fbo, self.face_depth):
+        for r in (self.atlas_fbo, self.texture) + (() if self.direct else (self.face_fbo, self.face_depth)):
             r.release()
 
 
@@ -384,10 +469,13 @@ class ShadowAtlasCache:
                 raise ValueError(f"{faces} shadow-map faces of {resolution}² do not fit a {MAX_ATLAS}² atlas; "
                                  f"lower shadow_resolution")
             texture = self.ctx.depth_texture((columns * resolution, rows * resolution))
-            face_depth = self.ctx.depth_texture((resolution, resolution))
-            self.atlases[key] = ShadowAtlas(resolution, faces, columns, texture,
-                                            self.ctx.framebuffer(depth_attachment=texture), face_depth,
-                                            self.ctx.framebuffer(depth_attachment=face_depth))
+            atlas_fbo = self.ctx.framebuffer(depth_attachment=texture)
+            if faces == 1:
+                face_depth, face_fbo = texture, atlas_fbo
+            else:
+                face_depth = self.ctx.depth_texture((resolution, resolution))
+                face_fbo = self.ctx.framebuffer(depth_attachment=face_depth)
+            self.atlases[key] = ShadowAtlas(resolution, faces, columns, texture, atlas_fbo, face_depth, face_fbo)
         return self.atlases[key]
 
     def blit_face(self, atlas: ShadowAtlas, face: int):

@@ -162,10 +162,19 @@ MISMATCH_COLORS = {
 AMBIGUOUS_TINT = (0, 70, 160)
 
 
+STAGES = ("coverage", "triangle_id", "depth", "color")
+"""The comparison's stages, in the order a failure is reported."""
+
+STAGE_NEEDS = {"coverage": "triangle_id or depth", "triangle_id": "triangle_id", "depth": "depth",
+               "color": "color"}
+"""The outputs (RenderOptions.outputs) each stage needs in both frames."""
+
+
 @dataclass(frozen=True)
 class Comparison:
     """The outcome of compare(); counts are pixels. "outside" means outside the
-    reference's ambiguous mask, where the rules demand an exact match."""
+    reference's ambiguous mask, where the rules demand an exact match. A stage whose
+    outputs are not in both frames is in `unchecked`, its counts 0."""
 
     pixels: int
     ambiguous: int
@@ -184,20 +193,25 @@ class Comparison:
     frame: Frame = field(repr=False)
     reference: Frame = field(repr=False)
     lost: int = 0          # the reference's pixels whose fragments all fell on the cleared depth
-    drawn: int = 0         # pixels the reference drew
-    depth_tolerance_derived: bool = False
+    drawn: int | None = 0  # pixels the reference drew (None: unknown, it has neither ids nor depth)
+    depth_tolerance_derived: bool = False   # depth_tolerance is the largest of the reference's per-pixel bounds
+    unchecked: tuple = ()  # stages (STAGES) that could not be checked: their outputs are not in both frames
 
     @property
     def ambiguous_fraction(self) -> float:
         return self.ambiguous / self.pixels
 
     @property
+    def checked(self) -> tuple:
+        return tuple(stage for stage in STAGES if stage not in self.unchecked)
+
+    @property
     def first_failure(self) -> str | None:
-        """The earliest stage that differs outside ambiguous pixels, or None. Before them:
-        "depth range", when the reference drew nothing although fragments covered pixels,
-        all at the cleared depth (the near/far range cannot hold the scene): two empty
-        frames agree, but nothing was tested, so that is no pass."""
-        if self.lost and not self.drawn:
+        """The earliest checked stage that differs outside ambiguous pixels, or None.
+        Before them: "depth range", when the reference drew nothing although fragments
+        covered pixels, all at the cleared depth (the near/far range cannot hold the
+        scene): two empty frames agree, but nothing was tested, so that is no pass."""
+        if self.lost and self.drawn == 0:
             return "depth range"
         if self.coverage_mismatch:
             return "coverage"
@@ -211,57 +225,82 @@ class Comparison:
 
     @property
     def passed(self) -> bool:
+        """No checked stage differs (see `unchecked` for those that were not checked)."""
         return self.first_failure is None
 
     def summary(self) -> str:
-        lines = [
-            f"pixels {self.pixels}, ambiguous {self.ambiguous} ({100 * self.ambiguous_fraction:.2f}%)",
-            f"coverage mismatches: {self.coverage_mismatch} outside ambiguous, {self.coverage_mismatch_ambiguous} inside",
-            f"triangle_id mismatches: {self.id_mismatch} outside ambiguous, {self.id_mismatch_ambiguous} inside",
-            f"depth (24-bit units) on {self.depth_compared} pixels: max |diff| {self.depth_max_diff}, "
-            f"{self.depth_over_tolerance} over tolerance "
-            + (f"(derived per pixel, up to {self.depth_tolerance})" if self.depth_tolerance_derived
-               else f"{self.depth_tolerance}"),
-            f"color (unorm8): max |diff| {self.color_max_diff}, {self.color_over_tolerance} pixels over bound "
-            f"{self._bound_text()}, {100 * self.color_exact_fraction:.3f}% exactly equal",
-            "PASSED" if self.passed else f"FAILED: first differing stage is {self.first_failure}",
-        ]
+        lines = [f"pixels {self.pixels}, ambiguous {self.ambiguous} ({100 * self.ambiguous_fraction:.2f}%)"]
+        stage_lines = {
+            "coverage": f"coverage mismatches: {self.coverage_mismatch} outside ambiguous, "
+                        f"{self.coverage_mismatch_ambiguous} inside",
+            "triangle_id": f"triangle_id mismatches: {self.id_mismatch} outside ambiguous, "
+                           f"{self.id_mismatch_ambiguous} inside",
+            "depth": f"depth (24-bit units) on {self.depth_compared} pixels: max |diff| {self.depth_max_diff}, "
+                     f"{self.depth_over_tolerance} over tolerance "
+                     + (f"(derived per pixel, up to {self.depth_tolerance})" if self.depth_tolerance_derived
+                        else f"{self.depth_tolerance}"),
+            "color": f"color (unorm8): max |diff| {self.color_max_diff}, {self.color_over_tolerance} pixels over bound "
+                     f"{self._bound_text()}, {100 * self.color_exact_fraction:.3f}% exactly equal",
+        }
+        for stage in STAGES:
+            if stage in self.unchecked:
+                lines.append(f"{stage}: not checked ({self._missing(stage)})")
+            else:
+                lines.append(stage_lines[stage])
         if self.lost:
-            lines.insert(-1, f"lost to the depth range: {self.lost} pixels had fragments, all at the cleared depth "
-                             f"2^24-1 (never stored): raise the camera's near plane, or bring the far plane in")
+            lines.append(f"lost to the depth range: {self.lost} pixels had fragments, all at the cleared depth "
+                         f"2^24-1 (never stored): raise the camera's near plane, or bring the far plane in")
         if self.first_failure == "depth range":
-            lines[-1] = ("FAILED: nothing was drawn: every fragment fell at the far end of the 24-bit depth range; "
+            lines.append("FAILED: nothing was drawn: every fragment fell at the far end of the 24-bit depth range; "
                          "raise the camera's near plane")
+        elif self.passed:
+            lines.append("PASSED" + (f" (checked: {', '.join(self.checked)}; not checked: "
+                                     f"{', '.join(self.unchecked)})" if self.unchecked else ""))
+        else:
+            lines.append(f"FAILED: first differing stage is {self.first_failure}")
         return "\n".join(lines)
+
+    def _missing(self, stage: str) -> str:
+        """Which frame lacks what `stage` needs."""
+        need = STAGE_NEEDS[stage]
+        names = need.split(" or ")
+        lacking = [side for side, frame in (("GPU", self.frame), ("reference", self.reference))
+                   if not any(getattr(frame, name) is not None for name in names)]
+        return f"{' and '.join(lacking)} frame{'s have' if len(lacking) > 1 else ' has'} no {need}"
 
     def _bound_text(self) -> str:
         t = np.asarray(self.color_tolerance)
         return str(int(t)) if t.ndim == 0 else f"{int(t.min())}..{int(t.max())} (per pixel)"
 
     def diff_image(self) -> np.ndarray:
-        """(H, W, 3) uint8: the colour difference amplified DIFF_GAIN times in grey,
-        ambiguous pixels tinted blue, and mismatches painted in MISMATCH_COLORS."""
+        """(H, W, 3) uint8: the colour difference amplified DIFF_GAIN times in grey (black
+        without colour in both frames), ambiguous pixels tinted blue, and mismatches of the
+        checked stages painted in MISMATCH_COLORS."""
         a, b = self.frame, self.reference
-        diff = np.abs(a.color.astype(np.int16) - b.color.astype(np.int16)).max(axis=2)
-        image = np.repeat(np.clip(diff * DIFF_GAIN, 0, 255).astype(np.uint8)[..., None], 3, axis=2)
+        image = np.zeros(b.shape + (3,), np.uint8)
+        if "color" not in self.unchecked:
+            diff = np.abs(a.color.astype(np.int16) - b.color.astype(np.int16)).max(axis=2)
+            image[:] = np.clip(diff * DIFF_GAIN, 0, 255).astype(np.uint8)[..., None]
         amb = _ambiguous(b)
         image[amb] = np.maximum(image[amb], np.array(AMBIGUOUS_TINT, np.uint8))
         masks = _mismatch_masks(a, b, _depth_tolerance(b, None if self.depth_tolerance_derived
                                                            else self.depth_tolerance))
         for stage in ("depth", "triangle_id", "coverage"):
-            image[masks[stage]] = MISMATCH_COLORS[stage]
+            if masks[stage] is not None:
+                image[masks[stage]] = MISMATCH_COLORS[stage]
         return image
 
     def write_images(self, directory, stem: str = "compare") -> list[str]:
         """Write <stem>_gpu.png, <stem>_reference.png, <stem>_diff.png and
         <stem>_side_by_side.png (the three next to each other) into `directory` (made if
-        missing), each atomically (atomic.write_png). `stem` is a file-name prefix: one
-        with a path separator or a leading dot-dot would write elsewhere and is refused."""
+        missing), each atomically (atomic.write_png); a frame without colour is shown by
+        its depth in grey (near is bright), or its coverage. `stem` is a file-name prefix:
+        one with a path separator or a leading dot-dot would write elsewhere and is refused."""
         from .atomic import check_stem, write_png
 
         check_stem(stem)
         os.makedirs(directory, exist_ok=True)
-        rgb = [self.frame.color[..., :3], self.reference.color[..., :3], self.diff_image()]
+        rgb = [picture(self.frame), picture(self.reference), self.diff_image()]
         gap = np.full((rgb[0].shape[0], 4, 3), 255, np.uint8)
         images = {"gpu": rgb[0], "reference": rgb[1], "diff": rgb[2],
                   "side_by_side": np.concatenate([rgb[0], gap, rgb[1], gap, rgb[2]], axis=1)}
@@ -271,9 +310,22 @@ class Comparison:
         return paths
 
 
+def picture(frame: Frame) -> np.ndarray:
+    """(H, W, 3) uint8 to look at: the colour; without it the depth in grey (|depth −
+    depth_clear|, so near is bright and nothing drawn is black); without that, the covered
+    pixels white."""
+    if frame.color is not None:
+        return np.ascontiguousarray(frame.color[..., :3])
+    if frame.depth is not None:
+        grey = np.rint(np.abs(frame.depth_clear - frame.depth.astype(np.float64)) * 255).astype(np.uint8)
+    else:
+        grey = np.where(frame.covered, 255, 0).astype(np.uint8)
+    return np.repeat(grey[..., None], 3, axis=2)
+
+
 def _ambiguous(reference: Frame) -> np.ndarray:
     if reference.ambiguous is None:
-        return np.zeros(reference.triangle_id.shape, bool)
+        return np.zeros(reference.shape, bool)
     return reference.ambiguous
 
 
@@ -288,17 +340,27 @@ def _depth_tolerance(reference: Frame, depth_tolerance: int | None):
 
 
 def _mismatch_masks(a: Frame, b: Frame, depth_tolerance) -> dict:
-    cov_a, cov_b = a.triangle_id >= 0, b.triangle_id >= 0
-    both = cov_a & cov_b
-    same = both & (a.triangle_id == b.triangle_id)
-    depth_diff = np.abs(a.depth_units.astype(np.int64) - b.depth_units.astype(np.int64))
-    return {
-        "coverage": cov_a != cov_b,
-        "triangle_id": both & ~same,
-        "depth": same & (depth_diff > depth_tolerance),
-        "depth_diff": np.where(same, depth_diff, 0),
-        "same": same,
-    }
+    """Per stage, the pixels that differ (None where the stage cannot be checked), and the
+    depth differences on the pixels where depth is compared: where both drew the same
+    triangle, or without ids in both, where both drew. depth_tolerance: one bound, or one
+    per pixel (_depth_tolerance)."""
+    have = {name: getattr(a, name) is not None and getattr(b, name) is not None
+            for name in ("triangle_id", "depth", "color")}
+    coverage_known = all(f.triangle_id is not None or f.depth is not None for f in (a, b))
+    cov_a, cov_b = (a.covered, b.covered) if coverage_known else (None, None)
+    masks = {"coverage": cov_a != cov_b if coverage_known else None, "triangle_id": None, "depth": None,
+             "depth_diff": None, "same": None}
+    if have["triangle_id"]:
+        both = cov_a & cov_b
+        masks["same"] = both & (a.triangle_id == b.triangle_id)
+        masks["triangle_id"] = both & ~masks["same"]
+    elif coverage_known:
+        masks["same"] = cov_a & cov_b
+    if have["depth"]:
+        depth_diff = np.abs(a.depth_units.astype(np.int64) - b.depth_units.astype(np.int64))
+        masks["depth_diff"] = np.where(masks["same"], depth_diff, 0)
+        masks["depth"] = masks["same"] & (depth_diff > depth_tolerance)
+    return masks
 
 
 def _color_tolerance(tolerance, shape):
@@ -323,42 +385,65 @@ def _color_tolerance(tolerance, shape):
 
 def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, color_tolerance: int = 0) -> Comparison:
     """Compare `frame` (usually the GPU's) with `reference` (whose `ambiguous` mask says
-    where an exact match is not demanded). Depth is compared as 24-bit integers on pixels
-    where both drew the same triangle, within `depth_tolerance` units, or where it is None
-    within the reference's per-pixel `depth_bound` (the `exact` profile:
-    `derived_depth_bound`), or else one unit; colour per channel in unorm8 units, against
-    `color_tolerance`: one bound, or an (H, W, 4) array of them (color_bound)."""
-    if frame.color.shape != reference.color.shape:
-        raise ValueError(f"frames differ in size: {frame.color.shape[:2]} vs {reference.color.shape[:2]}")
+    where an exact match is not demanded), stage by stage, on the outputs both hold:
+    coverage (from ids, or from depth without them), triangle ids, then depth as 24-bit
+    integers on pixels where both drew the same triangle (without ids in both: where both
+    drew) within `depth_tolerance` units, or where it is None within the reference's
+    per-pixel `depth_bound` (the `exact` profile: `derived_depth_bound`), or else one
+    unit; then colour per channel in unorm8 units against `color_tolerance`: one bound,
+    or an (H, W, 4) array of them (color_bound). A stage whose outputs are not in both
+    frames is reported as not checked (Comparison.unchecked); frames that share no
+    output are refused."""
+    if frame.shape != reference.shape:
+        raise ValueError(f"frames differ in size: {frame.shape} vs {reference.shape}")
     if depth_tolerance is not None and (not isinstance(depth_tolerance, (int, np.integer)) or depth_tolerance < 0):
         raise ValueError(f"depth_tolerance must be an integer >= 0 (24-bit units) or None, got {depth_tolerance!r}")
-    color_tolerance = _color_tolerance(color_tolerance, frame.color.shape)
-    amb = _ambiguous(reference)
-    clear = ~amb
+    color_tolerance = _color_tolerance(color_tolerance, reference.shape + (4,))
     tolerance = _depth_tolerance(reference, depth_tolerance)
     derived = not np.isscalar(tolerance)
     m = _mismatch_masks(frame, reference, tolerance)
-    channel_diff = np.abs(frame.color.astype(np.int16) - reference.color.astype(np.int16))
-    color_diff = channel_diff.max(axis=2)
-    over = (channel_diff > np.broadcast_to(color_tolerance, channel_diff.shape)).any(axis=2)
+    has_color = frame.color is not None and reference.color is not None
+    unchecked = tuple(stage for stage in STAGES if (not has_color if stage == "color" else m[stage] is None))
+    if len(unchecked) == len(STAGES):
+        raise ValueError(f"nothing to compare: the GPU frame holds {', '.join(frame.outputs)}, the reference "
+                         f"{', '.join(reference.outputs)}; render both with the outputs to compare")
+    amb = _ambiguous(reference)
+    clear = ~amb
+
+    def count(mask):
+        return (0, 0) if mask is None else (int((mask & clear).sum()), int((mask & amb).sum()))
+
+    color_max = color_over = 0
+    color_exact = 1.0
+    if "color" not in unchecked:
+        channel_diff = np.abs(frame.color.astype(np.int16) - reference.color.astype(np.int16))
+        color_diff = channel_diff.max(axis=2)
+        over = (channel_diff > np.broadcast_to(color_tolerance, channel_diff.shape)).any(axis=2)
+        color_max = int(color_diff[clear].max(initial=0))
+        color_over = int((over & clear).sum())
+        color_exact = float((color_diff[clear] == 0).mean()) if clear.any() else 1.0
+    (coverage, coverage_amb), (ids, ids_amb) = count(m["coverage"]), count(m["triangle_id"])
+    compared = m["same"] if m["depth"] is not None else np.zeros(amb.shape, bool)
     return Comparison(
         pixels=int(amb.size),
         ambiguous=int(amb.sum()),
-        coverage_mismatch=int((m["coverage"] & clear).sum()),
-        coverage_mismatch_ambiguous=int((m["coverage"] & amb).sum()),
-        id_mismatch=int((m["triangle_id"] & clear).sum()),
-        id_mismatch_ambiguous=int((m["triangle_id"] & amb).sum()),
-        depth_compared=int(m["same"].sum()),
-        depth_max_diff=int(m["depth_diff"].max(initial=0)),
-        depth_over_tolerance=int((m["depth"] & clear).sum()),
-        color_max_diff=int(color_diff[clear].max(initial=0)),
-        color_over_tolerance=int((over & clear).sum()),
-        color_exact_fraction=float((color_diff[clear] == 0).mean()) if clear.any() else 1.0,
-        depth_tolerance=int(tolerance[m["same"]].max(initial=1)) if derived else int(tolerance),
+        coverage_mismatch=coverage,
+        coverage_mismatch_ambiguous=coverage_amb,
+        id_mismatch=ids,
+        id_mismatch_ambiguous=ids_amb,
+        depth_compared=int(compared.sum()),
+        depth_max_diff=0 if m["depth"] is None else int(m["depth_diff"].max(initial=0)),
+        depth_over_tolerance=count(m["depth"])[0],
+        color_max_diff=color_max,
+        color_over_tolerance=color_over,
+        color_exact_fraction=color_exact,
+        depth_tolerance=int(tolerance[compared].max(initial=1)) if derived else int(tolerance),
         color_tolerance=color_tolerance,
         frame=frame,
         reference=reference,
         lost=0 if reference.lost is None else int(reference.lost.sum()),
-        drawn=int(reference.covered.sum()),
+        drawn=int(reference.covered.sum()) if reference.triangle_id is not None or reference.depth is not None
+        else None,
         depth_tolerance_derived=derived,
+        unchecked=unchecked,
     )

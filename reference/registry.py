@@ -1,8 +1,8 @@
 """One record per vocabulary, and the registry that holds each vocabulary's records.
 
 Every name a user can pass (a shading mode, a texture filter, a wrap mode, a shadow
-filter, a traversal, a primitive kind, a conventions profile, a curve kind, a fractal and
-its precision, an L-system; on the GPU side, a GL backend) is one record
+filter, a traversal, a primitive kind, an output, a conventions profile, a curve kind, a
+fractal and its precision, an L-system; on the GPU side, a GL backend) is one record
 in one registry, which the reference, the GPU side, `compare`, the command line, scene
 files and the test parametrisation all read. Adding a shading mode is one GLSL file, one
 reference function and one `SHADING_MODES.register(ShadingMode(...))` (see
@@ -10,8 +10,8 @@ docs/ARCHITECTURE.md).
 
 The records are defined here, with no dependencies; each registry is filled by the
 module that implements its vocabulary (shading.py, texture.py, shadow.py, raster.py,
-primitives.py, conventions.py, curves/__init__.py, fractals.py, gl/context.py), which the package
-imports before any of them is used.
+primitives.py, render.py (OUTPUTS), conventions.py, curves/__init__.py, fractals.py,
+gl/context.py), which the package imports before any of them is used.
 """
 
 from __future__ import annotations
@@ -197,7 +197,42 @@ class PrimitiveKind:
     description: str = ""
 
 
+@dataclass(frozen=True)
+class Output:
+    """A per-pixel output a render can be asked for (RenderOptions.outputs), held in the
+    Frame field of the same name. An output nobody asked for is not made: its Frame field
+    is None, the GPU neither attaches, writes nor reads it, and the reference skips the
+    work only it needs (shading, for colour).
+
+    dtype, shape: the field is an (H, W) + shape array of numpy dtype `dtype`.
+    empty: its value where nothing was drawn, what the GPU clears its attachment to;
+    "background" for RenderOptions.background (as unorm8); for depth, the value under the
+    standard depth convention (the frame's own is Frame.depth_clear).
+    reference(surface) -> the whole frame's values, (W·H,) + shape in raster order (row 0
+    at the bottom), given the render.Surface of the visible pixels (render.py).
+    location: the fragment shader output that writes it (the programs' interface: the
+    target's draw buffer `location` is its attachment, GL_NONE where not asked for), None
+    for the depth buffer, which every frame has for the depth test. define: the GLSL
+    define under which our programs compute and write it (a replacement program may write
+    it regardless: with no attachment behind it the write is dropped). read: (components,
+    moderngl dtype) of its attachment and of glReadPixels.
+    ssaa: how render.resolve_ssaa makes a pixel from its k×k samples: "mean" (rounded to
+    nearest) or "centre" (the sample nearest the pixel centre)."""
+
+    name: str
+    dtype: str
+    shape: tuple
+    empty: object
+    reference: Callable
+    location: int | None
+    define: str | None
+    read: tuple
+    ssaa: str = "centre"
+    description: str = ""
+
+
 SHADING_MODES: Registry[ShadingMode] = Registry("shading mode")
+OUTPUTS: Registry[Output] = Registry("output")
 TEXTURE_FILTERS: Registry[TextureFilter] = Registry("texture filter")
 WRAP_MODES: Registry[WrapMode] = Registry("wrap mode")
 SHADOW_FILTERS: Registry[ShadowFilter] = Registry("shadow filter")

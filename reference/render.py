@@ -16,7 +16,7 @@ import numpy as np
 from . import conventions, primitives, raster, shading, shadow, transforms
 from .pipeline import (Rasterized, check_primitive_shading, eye_position, mesh_shading, primitive_fragments,
                        rasterize_scene, to_image, vertex_stage)
-from .registry import PRIMITIVES, SHADING_MODES
+from .registry import OUTPUTS, PRIMITIVES, SHADING_MODES, Output
 from .scene import Frame, RenderOptions, Scene
 from .texture import level_of_detail, mesh_tangents, perturbed_normal, sample
 
@@ -331,30 +331,39 @@ def shade(s: Surface) -> np.ndarray:
 
 
 def resolve_ssaa(frame: Frame, k: int) -> Frame:
-    """Average k×k blocks of samples into pixels: colour is the mean of the block's 8-bit
-    samples rounded to nearest (ties to even); depth and triangle_id are those of the
-    block's sample (k//2, k//2) counted from its top-left, the one nearest the pixel centre
-    (just below and right of it for even k); a pixel is ambiguous if any of its samples
-    is. Both renderers resolve with this function."""
+    """Average k×k blocks of samples into pixels, each output as its Output.ssaa says:
+    colour ("mean") is the mean of the block's 8-bit samples rounded to nearest (ties to
+    even); depth and triangle_id ("centre") are those of the block's sample (k//2, k//2)
+    counted from its top-left, the one nearest the pixel centre (just below and right of
+    it for even k); a pixel is ambiguous (or lost) if any of its samples is. Outputs the
+    frame does not hold stay None. Both renderers resolve with this function."""
     if k == 1:
         return frame
-    h, w = frame.triangle_id.shape[0] // k, frame.triangle_id.shape[1] // k
+    h, w = (n // k for n in frame.shape)
 
     def blocks(a):
         return a.reshape((h, k, w, k) + a.shape[2:])
 
-    color = np.rint(blocks(frame.color.astype(np.float64)).mean(axis=(1, 3))).astype(np.uint8)
-    pick = (slice(None), k // 2, slice(None), k // 2)
-    ambiguous = None if frame.ambiguous is None else blocks(frame.ambiguous).any(axis=(1, 3))
-    lost = None if frame.lost is None else blocks(frame.lost).any(axis=(1, 3))
-    bound = None if frame.depth_bound is None else np.ascontiguousarray(blocks(frame.depth_bound)[pick])
-    return Frame(color=color, depth=np.ascontiguousarray(blocks(frame.depth)[pick]),
-                 triangle_id=np.ascontiguousarray(blocks(frame.triangle_id)[pick]), ambiguous=ambiguous, lost=lost,
-                 depth_bound=bound)
+    def centre(a):
+        return None if a is None else np.ascontiguousarray(blocks(a)[:, k // 2, :, k // 2])
+
+    def resolved(name):
+        a = getattr(frame, name)
+        if a is not None and OUTPUTS[name].ssaa == "mean":
+            return np.rint(blocks(a.astype(np.float64)).mean(axis=(1, 3))).astype(a.dtype)
+        return centre(a)
+
+    def any_sample(a):
+        return None if a is None else blocks(a).any(axis=(1, 3))
+
+    return Frame(**{name: resolved(name) for name in OUTPUTS}, ambiguous=any_sample(frame.ambiguous),
+                 lost=any_sample(frame.lost), depth_bound=centre(frame.depth_bound), depth_clear=frame.depth_clear)
 
 
 def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
-    """Render `scene` with the reference rasterizer."""
+    """Render `scene` with the reference rasterizer: the outputs RenderOptions.outputs asks
+    for (the others None; without colour nothing is shaded), and always the ambiguity
+    mask and the lost pixels, which the comparison needs."""
     options = options or RenderOptions()
     if options.msaa:
         raise ValueError("MSAA is the GPU's own multisampling and has no reference; use ssaa=k (supersampling), "
@@ -363,15 +372,41 @@ def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
         return resolve_ssaa(render(scene, options.sample_grid), options.ssaa)
     r = rasterize_scene(scene, options)
     ids = r.visible_triangle()
-    color = np.tile(to_unorm8(options.background), (len(ids), 1))
-    if (ids >= 0).any():
-        color[ids >= 0] = to_unorm8(shade(Surface(scene, options, r, ids)))
-    depth = (r.zbuffer.depth / conventions.DEPTH_MAX).astype(np.float32)
+    surface = Surface(scene, options, r, ids)
     lost = r.covered & (ids < 0)    # fragments here, none stored: all at the cleared depth
-    bound = r.visible_depth_bound()
-    return Frame(color=to_image(color, options), depth=to_image(depth, options),
-                 triangle_id=to_image(ids.astype(np.int32), options), ambiguous=to_image(r.ambiguous, options),
-                 lost=to_image(lost, options), depth_bound=None if bound is None else to_image(bound, options))
+    outputs = {name: to_image(OUTPUTS[name].reference(surface), options) for name in options.outputs}
+    bound = r.visible_depth_bound() if "depth" in options.outputs else None   # compare's, for depth only
+    return Frame(**outputs, ambiguous=to_image(r.ambiguous, options), lost=to_image(lost, options),
+                 depth_bound=None if bound is None else to_image(bound, options),
+                 depth_clear=conventions.DEPTH_CONVENTIONS[options.depth_convention].clear)
+
+
+def color_output(s: Surface) -> np.ndarray:
+    """The background, and the shading mode's colour at the visible pixels, as unorm8."""
+    color = np.tile(to_unorm8(s.options.background), (len(s.hit), 1))
+    if len(s):
+        color[s.hit] = to_unorm8(shade(s))
+    return color
+
+
+def depth_output(s: Surface) -> np.ndarray:
+    """The z-buffer's 24-bit depths as window depth in [0, 1] (float32)."""
+    return (s.rasterized.zbuffer.depth / conventions.DEPTH_MAX).astype(np.float32)
+
+
+def triangle_id_output(s: Surface) -> np.ndarray:
+    return s.ids.astype(np.int32)
+
+
+OUTPUTS.register(Output("color", dtype="uint8", shape=(4,), empty="background", reference=color_output,
+                        location=0, define="OUTPUT_COLOR", read=(4, "f1"), ssaa="mean",
+                        description="RGBA8, the shading mode's colour over the background"))
+OUTPUTS.register(Output("depth", dtype="float32", shape=(), empty=1.0, reference=depth_output,
+                        location=None, define=None, read=(1, "f4"),
+                        description="window depth as stored in the 24-bit depth buffer"))
+OUTPUTS.register(Output("triangle_id", dtype="int32", shape=(), empty=-1, reference=triangle_id_output,
+                        location=1, define="OUTPUT_TRIANGLE_ID", read=(1, "i4"),
+                        description="the scene-wide index of the visible triangle"))
 
 
 def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.ndarray:

@@ -16,7 +16,7 @@ import numpy as np
 
 from . import conventions, transforms
 from .meshio import read_mesh
-from .registry import PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TEXTURE_FILTERS, TRAVERSALS, WRAP_MODES
+from .registry import OUTPUTS, PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TEXTURE_FILTERS, TRAVERSALS, WRAP_MODES
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -583,10 +583,29 @@ class Camera:
 SPECULAR_MODELS = ("phong", "blinn-phong")
 COLOR_SPACES = ("linear", "srgb")
 MAX_LIGHTS = 16
+DEFAULT_OUTPUTS = ("color", "depth", "triangle_id")
+"""What a render makes unless RenderOptions.outputs says otherwise."""
 MAX_PIXELS = 4096 * 4096
 """The default of RenderOptions.max_pixels: frames up to 4096² samples (pixels times
 ssaa²) are accepted as they are; a larger one needs max_pixels raised explicitly, since it
 costs gigabytes (about 64 bytes per sample on the GPU path, more on the reference's)."""
+
+
+def _outputs(outputs) -> tuple:
+    """RenderOptions.outputs as a tuple of distinct registered names (a single name is one)."""
+    names = (outputs,) if isinstance(outputs, str) else outputs
+    try:
+        names = tuple(names)
+    except TypeError:
+        raise ValueError(f"RenderOptions.outputs must be names of outputs ({', '.join(OUTPUTS.names())}), "
+                         f"got {outputs!r}") from None
+    if not names:
+        raise ValueError(f"RenderOptions.outputs is empty: ask for at least one of {', '.join(OUTPUTS.names())}")
+    for name in names:
+        OUTPUTS.check(name, "RenderOptions.outputs")
+    if len(set(names)) != len(names):
+        raise ValueError(f"RenderOptions.outputs names an output twice: {names!r}")
+    return names
 
 
 @dataclass(frozen=True)
@@ -669,7 +688,11 @@ class RenderOptions:
     is at most the stored depth (window depth units, 0..1). See reference/shadow.py.
 
     max_pixels: the largest frame accepted, in samples (width·height·ssaa²); the default,
-    MAX_PIXELS, is 4096²: raise it to render larger frames on purpose."""
+    MAX_PIXELS, is 4096²: raise it to render larger frames on purpose.
+
+    outputs: the per-pixel outputs to make, names in registry.OUTPUTS ("color", "depth",
+    "triangle_id"); the Frame's other fields are None and neither renderer makes them (on
+    the GPU no attachment, shader output or read-back; ask for less, pay for less)."""
 
     width: int = 256
     height: int = 256
@@ -690,6 +713,7 @@ class RenderOptions:
     shadow_bias: float = 0.0005
     shadow_slope_bias: float = 0.002
     max_pixels: int = MAX_PIXELS
+    outputs: tuple = DEFAULT_OUTPUTS
 
     def __post_init__(self):
         for name in ("width", "height", "max_pixels"):
@@ -731,6 +755,7 @@ class RenderOptions:
             if not math.isfinite(getattr(self, name)) or getattr(self, name) < 0:
                 raise ValueError(f"RenderOptions.{name} must be a finite number >= 0")
         object.__setattr__(self, "background", _rgba(self.background, "RenderOptions.background"))
+        object.__setattr__(self, "outputs", _outputs(self.outputs))
 
     @property
     def sample_grid(self) -> "RenderOptions":
@@ -745,37 +770,69 @@ class RenderOptions:
 class Frame:
     """One rendered image. Row 0 of every array is the top of the image.
 
+    The outputs (registry.OUTPUTS), each None unless RenderOptions.outputs asked for it:
     color (H, W, 4) uint8; depth (H, W) float32, window depth as stored in the 24-bit
-    buffer (1.0 where nothing was drawn); triangle_id (H, W) int32, the scene-wide id of
-    the primitive drawn (a triangle, or a segment or point of a mesh drawn as lines or
-    points: Scene.primitive_offsets), −1 where nothing was drawn; ambiguous (H, W) bool, on reference frames only: pixels whose coverage or
-    visibility a legal difference in rounding could change; lost (H, W) bool, on
-    reference frames only: pixels that fragments covered but none was stored, since all
-    were at the largest depth, 2²⁴ − 1, the cleared value, which GL_LESS never passes (the
+    buffer (depth_clear where nothing was drawn); triangle_id (H, W) int32, the scene-wide
+    id of the primitive drawn (a triangle, or a segment or point of a mesh drawn as lines
+    or points: Scene.primitive_offsets), −1 where nothing was drawn. depth_clear: the depth
+    convention's cleared depth, which no stored fragment has (1.0 under "standard", 0.0
+    under "reversed"). Then ambiguous (H, W) bool, on reference frames only: pixels whose
+    coverage or visibility a legal difference in rounding could change; lost (H, W) bool,
+    on reference frames only: pixels that fragments covered but none was stored, since
+    all were at the cleared depth, which the depth test never passes (the
     geometry is too far for the near plane, or on the far plane); depth_bound (H, W) int64,
     on reference frames of profiles with a derived depth bound only: the depth difference
     (24-bit units) `compare` allows at each pixel (compare.derived_depth_bound).
     """
 
-    color: np.ndarray
-    depth: np.ndarray
-    triangle_id: np.ndarray
+    color: np.ndarray | None = None
+    depth: np.ndarray | None = None
+    triangle_id: np.ndarray | None = None
     ambiguous: np.ndarray | None = None
     lost: np.ndarray | None = None
     depth_bound: np.ndarray | None = None
+    depth_clear: float = 1.0
+
+    @property
+    def outputs(self) -> tuple:
+        """The names of the outputs this frame holds, in registry order."""
+        return tuple(name for name in OUTPUTS if getattr(self, name) is not None)
+
+    def output(self, name: str) -> np.ndarray:
+        """The output `name`, or a ValueError saying how to ask for it."""
+        value = getattr(self, OUTPUTS[name].name)
+        if value is None:
+            raise ValueError(f"this frame has no {name} (its outputs: {', '.join(self.outputs) or 'none'}); "
+                             f"render with RenderOptions(outputs=(..., {name!r}))")
+        return value
+
+    @property
+    def shape(self) -> tuple:
+        """(H, W), from whichever outputs it holds."""
+        present = [getattr(self, name) for name in self.outputs]
+        if not present:
+            raise ValueError("this frame holds no outputs")
+        return present[0].shape[:2]
 
     @property
     def depth_units(self) -> np.ndarray:
         """Depth as the stored 24-bit integers (uint32)."""
-        return np.rint(self.depth.astype(np.float64) * conventions.DEPTH_MAX).astype(np.uint32)
+        return np.rint(self.output("depth").astype(np.float64) * conventions.DEPTH_MAX).astype(np.uint32)
 
     @property
     def covered(self) -> np.ndarray:
-        return self.triangle_id >= 0
+        """Where something was drawn: triangle_id ≥ 0, or without ids, depth ≠ depth_clear
+        (GL_LESS never stores a fragment at the cleared depth 1.0, nor GL_GREATER at 0.0)."""
+        if self.triangle_id is not None:
+            return self.triangle_id >= 0
+        if self.depth is not None:
+            return self.depth != np.float32(self.depth_clear)
+        raise ValueError(f"this frame has neither triangle_id nor depth (its outputs: "
+                         f"{', '.join(self.outputs) or 'none'}), so which pixels were drawn is unknown")
 
     def save(self, path) -> str:
         """Write the colour image as an RGBA PNG, atomically (atomic.write_png): a failed
         write leaves any previous file at `path` as it was. Returns the path."""
         from .atomic import write_png
 
-        return write_png(path, self.color)
+        return write_png(path, self.output("color"))

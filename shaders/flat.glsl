@@ -58,12 +58,16 @@ uniform int triangle_offset;
 flat in vec3 g_lit;
 in vec2 g_uv;
 layout(location = 0) out vec4 frag_color;
+#if defined OUTPUT_TRIANGLE_ID
 layout(location = 1) out int frag_triangle_id;
+#endif
 
 void main() {
     vec4 texel = sample_color_texture(g_uv);
     frag_color = output_color(clamp(g_lit, 0.0, 1.0) * texel.rgb, material_color.a * texel.a);
+#if defined OUTPUT_TRIANGLE_ID
     frag_triangle_id = triangle_offset + gl_PrimitiveID;
+#endif
 }
 
 #endif

@@ -46,7 +46,9 @@ in vec3 v_normal;
 in vec2 v_uv;
 in vec4 v_tangent;
 layout(location = 0) out vec4 frag_color;
+#if defined OUTPUT_TRIANGLE_ID
 layout(location = 1) out int frag_triangle_id;
+#endif
 
 // n' = normalize(m.x T + m.y B + m.z n), m = 2 texel - 1, B = w (n x T): tangent space to world.
 // twin of texture.perturbed_normal
@@ -65,7 +67,9 @@ void main() {
     vec4 texel = sample_color_texture(v_uv);
     vec3 lit = phong_lighting(v_world, n, material_color.rgb * texel.rgb);
     frag_color = output_color(lit, material_color.a * texel.a);
+#if defined OUTPUT_TRIANGLE_ID
     frag_triangle_id = triangle_offset + gl_PrimitiveID;
+#endif
 }
 
 #endif

@@ -31,11 +31,15 @@ uniform vec4 color;
 uniform int triangle_offset;
 in vec2 v_uv;
 layout(location = 0) out vec4 frag_color;
+#if defined OUTPUT_TRIANGLE_ID
 layout(location = 1) out int frag_triangle_id;
+#endif
 
 void main() {
     frag_color = color * sample_color_texture(v_uv);
+#if defined OUTPUT_TRIANGLE_ID
     frag_triangle_id = triangle_offset + gl_PrimitiveID;
+#endif
 }
 
 #endif

@@ -17,6 +17,14 @@
 //   float material_ka, material_kd, material_ks, material_shininess
 //   int   blinn_phong                       1: specular from n.h instead of r.v
 //   int   srgb_output                       1: encode the final colour with the sRGB curve
+//
+// Defines that compile the frame's lighting in (gl/passes.lighting_defines sets them for the
+// project's own programs; a program compiled without them reads the uniforms above): with
+// the loop's length and each light's kind known, the loop is unrolled and its branches
+// resolved, and the specular model and colour space are fixed; the same arithmetic, bit for
+// bit, in 20-25% less time per Phong frame on llvmpipe (benchmarks/peers.py).
+//   LIGHT_COUNT, LIGHT_KINDS    the number of lights and their kinds in order, e.g. 2 and 1, 0
+//   BLINN_PHONG, SRGB_OUTPUT    0 or 1, as the uniforms
 
 #define MAX_LIGHTS 16
 #define POINT_LIGHT 0
@@ -39,6 +47,29 @@ uniform float material_shininess;
 uniform int blinn_phong;
 uniform int srgb_output;
 
+#if defined LIGHT_COUNT
+#define LIGHTS LIGHT_COUNT
+#if LIGHT_COUNT > 0
+const int light_kinds[LIGHT_COUNT] = int[](LIGHT_KINDS);
+#define LIGHT_KIND(k) light_kinds[k]
+#else
+#define LIGHT_KIND(k) POINT_LIGHT   // no light to loop over
+#endif
+#else
+#define LIGHTS light_count
+#define LIGHT_KIND(k) light_kind[k]
+#endif
+#if defined BLINN_PHONG
+#define USE_BLINN_PHONG (BLINN_PHONG == 1)
+#else
+#define USE_BLINN_PHONG (blinn_phong == 1)
+#endif
+#if defined SRGB_OUTPUT
+#define USE_SRGB_OUTPUT (SRGB_OUTPUT == 1)
+#else
+#define USE_SRGB_OUTPUT (srgb_output == 1)
+#endif
+
 // 1 inside the inner cone, 0 outside the outer one, linear in cos(angle) between.
 // twin of shading.spot_factor
 float spot_factor(float cos_angle, float cos_inner, float cos_outer) {
@@ -49,7 +80,7 @@ float spot_factor(float cos_angle, float cos_inner, float cos_outer) {
 // (times a spot light's cone factor).
 // twin of shading.light_direction
 vec3 light_direction(int k, vec3 p, out float attenuation) {
-    if (light_kind[k] == DIRECTIONAL_LIGHT) {
+    if (LIGHT_KIND(k) == DIRECTIONAL_LIGHT) {
         attenuation = 1.0;
         return normalize(-light_vector[k]);
     }
@@ -58,7 +89,7 @@ vec3 light_direction(int k, vec3 p, out float attenuation) {
     vec3 a = light_attenuation[k];
     vec3 l = to_light / d;
     attenuation = 1.0 / (a.x + a.y * d + a.z * d * d);
-    if (light_kind[k] == SPOT_LIGHT) {
+    if (LIGHT_KIND(k) == SPOT_LIGHT) {
         attenuation *= spot_factor(dot(-l, light_axis[k]), light_cone[k].x, light_cone[k].y);
     }
     return l;
@@ -86,7 +117,7 @@ vec3 specular_term(float ks, float shininess, vec3 radiance, vec3 n, vec3 l, vec
     if (n_dot_l <= 0.0) {
         return vec3(0.0);
     }
-    float cosine = blinn_phong == 1 ? dot(n, normalize(l + v)) : dot(2.0 * n_dot_l * n - l, v);
+    float cosine = USE_BLINN_PHONG ? dot(n, normalize(l + v)) : dot(2.0 * n_dot_l * n - l, v);
     return ks * pow(max(cosine, 0.0), shininess) * radiance;
 }
 
@@ -97,7 +128,7 @@ vec3 specular_term(float ks, float shininess, vec3 radiance, vec3 n, vec3 l, vec
 vec3 phong_lighting(vec3 p, vec3 n, vec3 color) {
     vec3 v = normalize(eye_position - p);
     vec3 total = vec3(0.0);
-    for (int k = 0; k < light_count; ++k) {
+    for (int k = 0; k < LIGHTS; ++k) {
         float attenuation;
         vec3 l = light_direction(k, p, attenuation);
         vec3 radiance = light_radiance[k] * attenuation;
@@ -123,5 +154,5 @@ vec3 linear_to_srgb(vec3 c) {
 // twin of shading.output_color
 vec4 output_color(vec3 lit, float alpha) {
     vec3 c = clamp(lit, 0.0, 1.0);
-    return vec4(srgb_output == 1 ? linear_to_srgb(c) : c, alpha);
+    return vec4(USE_SRGB_OUTPUT ? linear_to_srgb(c) : c, alpha);
 }
