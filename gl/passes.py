@@ -75,12 +75,13 @@ def _write_mvp(program: moderngl.Program, matrix: np.ndarray):
 def _set(program: moderngl.Program, name: str, value):
     """Set a uniform if the program uses it (the compiler removes unused ones, and shortens
     an array that is only indexed by constants: as many elements as it kept are written)."""
-    if name in program:
-        if isinstance(value, np.ndarray):
-            uniform = program[name]
-            program[name].write(np.ascontiguousarray(value).reshape(-1)[:uniform.dimension * uniform.array_length])
-        else:
-            program[name].value = value
+    uniform = program.get(name, None)   # (`name in program` would walk every member)
+    if uniform is None:
+        return
+    if isinstance(value, np.ndarray):
+        uniform.write(np.ascontiguousarray(value).reshape(-1)[:uniform.dimension * uniform.array_length])
+    else:
+        uniform.value = value
 
 
 def _padded(a: np.ndarray, dtype) -> np.ndarray:
@@ -251,6 +252,16 @@ def shadow_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCa
                 atlases.blit_face(atlas, len(matrices))
             matrices.append((camera.projection @ camera.view).astype(np.float32))
     return atlas, faces, matrices
+
+
+def shadow_defines(faces, options) -> dict:
+    """The frame's shadow layout compiled into our lit programs (include/shadow.glsl):
+    each light's first face and face count (shadow_pass's `faces`), and the PCF size."""
+    defines = {"SHADOW_FACE_FIRST": ", ".join(str(first) for first, _ in faces),
+               "SHADOW_FACE_COUNT": ", ".join(str(count) for _, count in faces)}
+    if options.shadow_filter == "pcf":
+        defines["SHADOW_PCF_SIZE"] = options.shadow_pcf_size
+    return defines
 
 
 def set_shadows(program: moderngl.Program, atlas: ShadowAtlas, faces, matrices, code: int, options):

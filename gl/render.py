@@ -162,13 +162,14 @@ class Renderer:
         self.meshes.collect()
         self.textures.collect()
         defines, shadows = passes.output_defines(options.outputs), None
+        ours, lighting = {}, {}   # for our own programs only: the frame's shadow layout; each mode's lighting
         if options.shadows and scene.lights:
             self.require(options.shadow_filter)
             code = passes.shadow_filter_code(options, self.shader_pcf2x2)
             shadows = passes.shadow_pass(self.ctx, self.program("shadow_depth"), self.meshes,
                                          self.shadow_atlases, scene, options) + (code,)
             defines.update(SHADOWS=1, SHADOW_FILTER=code)
-        ours, lighting = {}, {}   # for our own programs only: the frame's layout; each mode's lighting
+            ours.update(passes.shadow_defines(shadows[1], options))
 
         def program_for(mesh):
             mode = mesh_shading(mesh, options)

@@ -7,6 +7,7 @@ ever modified and a scene cannot change behind a renderer's cache.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
 import struct
@@ -456,11 +457,12 @@ class Mesh:
         """The largest |coordinate| of the positions (before the model matrix)."""
         return self._extent
 
-    @property
+    @functools.cached_property
     def bounds(self) -> np.ndarray:
-        """(2, 3): the minimum and maximum corner of the positions after the model matrix."""
+        """(2, 3): the minimum and maximum corner of the positions after the model matrix
+        (computed once: a mesh is immutable; every shadowed frame fits its maps to it)."""
         p = transforms.transform_points(self.model, self.positions)
-        return np.stack([p.min(axis=0), p.max(axis=0)])
+        return _frozen(np.stack([p.min(axis=0), p.max(axis=0)]))
 
 
 def _vector3(v, name: str, nonzero: bool = False) -> tuple:

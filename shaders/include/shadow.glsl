@@ -5,7 +5,11 @@
 // Defines: SHADOW_FILTER, registry.SHADOW_FILTERS' code: 0 hard, 1 pcf2x2 (comparison
 // sampler, linear), 2 pcf (N x N); 3 is pcf2x2 weighted here, for drivers whose comparison
 // sampler compares the filtered depth instead of filtering the comparisons (softpipe:
-// gl/probes.py).
+// gl/probes.py). For the project's own programs (gl/passes.shadow_defines) also the
+// frame's layout, as include/lighting.glsl's LIGHT_KINDS: SHADOW_FACE_FIRST and
+// SHADOW_FACE_COUNT, per light, and SHADOW_PCF_SIZE, N: the PCF loop unrolled, each light's
+// matrix and tile read at a fixed index (the same bits; 20% of a shadowed 1024^2 frame on
+// llvmpipe). Without them the uniforms below say the same at run time.
 // Uniforms (set by gl/passes.py):
 //   sampler2D / sampler2DShadow shadow_atlas
 //   int   shadow_face_first[MAX_LIGHTS]     first face of light k, -1 when it has no map
@@ -31,6 +35,21 @@ uniform int shadow_resolution;
 uniform int shadow_pcf_size;
 uniform float shadow_constant_bias;
 uniform float shadow_slope_bias;
+
+#if defined SHADOW_FACE_FIRST
+const int shadow_faces_first[] = int[](SHADOW_FACE_FIRST);
+const int shadow_faces_count[] = int[](SHADOW_FACE_COUNT);
+#define FACE_FIRST(k) shadow_faces_first[k]
+#define FACE_COUNT(k) shadow_faces_count[k]
+#else
+#define FACE_FIRST(k) shadow_face_first[k]
+#define FACE_COUNT(k) shadow_face_count[k]
+#endif
+#if defined SHADOW_PCF_SIZE
+#define PCF_SIZE SHADOW_PCF_SIZE
+#else
+#define PCF_SIZE shadow_pcf_size
+#endif
 
 // The cube face (0..5: +x, -x, +y, -y, +z, -z) direction d points through.
 // twin of shadow.cube_face
@@ -76,11 +95,11 @@ float pcf2x2_visibility(int face, vec2 xy, float reference_depth) {
 // How much of light k reaches point p (normal n, unit vector l towards the light).
 // twin of shadow.light_visibility
 float light_visibility(int k, vec3 p, vec3 n, vec3 l) {
-    int face = shadow_face_first[k];
+    int face = FACE_FIRST(k);
     if (face < 0) {
         return 1.0;
     }
-    if (shadow_face_count[k] == 6) {
+    if (FACE_COUNT(k) == 6) {
         face += cube_face(p - light_vector[k]);
     }
     vec4 clip = shadow_matrix[face] * vec4(p, 1.0);
@@ -97,14 +116,14 @@ float light_visibility(int k, vec3 p, vec3 n, vec3 l) {
 #if SHADOW_FILTER == 0
     return texel_lit(face, int(floor(xy.x)), int(floor(xy.y)), reference_depth);
 #elif SHADOW_FILTER == 2
-    int half_size = shadow_pcf_size / 2;
+    int half_size = PCF_SIZE / 2;
     float lit = 0.0;
     for (int dj = -half_size; dj <= half_size; ++dj) {
         for (int di = -half_size; di <= half_size; ++di) {
             lit += texel_lit(face, int(floor(xy.x)) + di, int(floor(xy.y)) + dj, reference_depth);
         }
     }
-    return lit / float(shadow_pcf_size * shadow_pcf_size);
+    return lit / float(PCF_SIZE * PCF_SIZE);
 #elif SHADOW_FILTER == 3
     return pcf2x2_visibility(face, xy, reference_depth);
 #else
