@@ -12,7 +12,8 @@ and 1024², lit by one directional light, and shadowed (2048² map, 3×3 PCF).
 Each frame every contestant renders once, in a rotating order; the medians of the times and
 of the per-frame ratios (same frame, same machine load) are printed. Then the read-back
 paths (straight into the arrays, or through a pixel-pack buffer) and the shadow path's
-parts: the map pass, the PCF filter, the atlas blit, a point light's six faces.
+parts: the map pass, the PCF filter, the atlas blit, a point light's six faces; and the
+programs compiled for the frame against the same programs driven by uniforms.
 
     python benchmarks/peers.py [--frames 15] [--rows 58k-512-lit,...]
 """
@@ -363,7 +364,7 @@ def read_back(renderer, frames: int):
     same through a pixel-pack buffer, and against the previous path (unsigned depth shifted
     and divided in numpy, rows flipped by a copy)."""
     ctx = renderer.ctx
-    print("\n[2] read-back of colour + depth + ids (median ms; what gl.Renderer does first):")
+    print("\n[2] reading colour, depth and ids back (median ms; gl.Renderer reads straight into the Frame's arrays):")
     for size in SIZES:
         with ctx:
             target = renderer.targets.frame(size, size)
@@ -439,6 +440,28 @@ def shadow_parts(renderer, pyrender, frames: int):
           f"{statistics.median(times['maps']) * 1000:.1f} (a frame never reads its maps)")
 
 
+def specialisation(renderer, frames: int):
+    """Our programs as compiled for the frame (its lights, specular model, colour space,
+    shadow layout and PCF size as defines) against the same files as a replacement program
+    gets them (no such defines: the uniforms decide at run time)."""
+    print("\n[4] programs compiled for the frame against the same programs reading it from uniforms, "
+          "58,784 triangles at 1024² (median ms; CPU time in brackets):")
+    generic = gl.Renderer(backend=renderer.info.backend, programs={"phong": "phong"})
+    scene = scene_of(bunny(2))
+    for kind in KINDS:
+        options = options_for(renderer, 1024, kind, ("color", "depth"))
+        equal = np.array_equal(renderer.render(scene, options).color, generic.render(scene, options).color)
+        cpu = {}
+        times = interleaved({"compiled": lambda: renderer.render(scene, options),
+                             "uniforms": lambda: generic.render(scene, options)}, frames, cpu=cpu)
+        ms = {k: statistics.median(v) * 1000 for k, v in times.items()}
+        cpu_ms = {k: statistics.median(v) * 1000 for k, v in cpu.items()}
+        print(f"  {kind:>8}: compiled {ms['compiled']:6.1f} ({cpu_ms['compiled']:6.1f})   uniforms "
+              f"{ms['uniforms']:6.1f} ({cpu_ms['uniforms']:6.1f})   per-frame ratio {ratio(times, 'compiled', 'uniforms'):4.2f} "
+              f"({ratio(cpu, 'compiled', 'uniforms'):4.2f}); images {'bit-equal' if equal else 'DIFFER'}")
+    generic.release()
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--frames", type=int, default=15, help="interleaved frames per row (default 15)")
@@ -457,6 +480,7 @@ def main():
     if not args.matrix_only:
         read_back(renderer, args.frames)
         shadow_parts(renderer, pyrender, args.frames)
+        specialisation(renderer, args.frames)
     print(f"\nload average at the end {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     renderer.release()
 

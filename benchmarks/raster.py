@@ -63,8 +63,13 @@ def bunny_scene(iterations: int) -> Scene:
 
 
 def bare_moderngl(ctx: moderngl.Context, scene: Scene, width: int, height: int):
-    """The same work with no shaderlab around it: one program, the same buffers, the
-    same three attachments read back."""
+    """The same work with no shaderlab around it: one program, the same buffers, the same
+    three outputs read back into numpy as a bare script would (flipped views, depth as
+    float, the ids cleared to −1 with glClearBufferiv)."""
+    import ctypes
+
+    from shaderlab.gl.context import gl_function
+
     mesh = scene.meshes[0]
     prog = ctx.program(vertex_shader="""#version 330 core
         layout(location = 0) in vec3 position; uniform mat4 mvp;
@@ -75,22 +80,23 @@ def bare_moderngl(ctx: moderngl.Context, scene: Scene, width: int, height: int):
     ibo = ctx.buffer(mesh.faces.astype(np.uint32))
     vao = ctx.vertex_array(prog, [(vbo, "3f", "position")], index_buffer=ibo, index_element_size=4)
     color = ctx.renderbuffer((width, height), 4)
-    ids = ctx.texture((width, height), 1, dtype="i4")
+    ids = ctx.renderbuffer((width, height), 1, dtype="i4")
     depth = ctx.depth_renderbuffer((width, height))
     fbo = ctx.framebuffer([color, ids], depth)
-    no_ids = ctx.buffer(np.full(width * height, -1, np.int32))
+    clear_ids = gl_function(ctx, "glClearBufferiv", [ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_int)])
     prog["mvp"].write(np.ascontiguousarray(mvp_matrix(scene, mesh).T))
     prog["color"].value = mesh.material.color
 
     def draw():
-        fbo.use()
-        ctx.enable_only(moderngl.DEPTH_TEST)
-        fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
-        ids.write(no_ids)
-        vao.render(moderngl.TRIANGLES)
-        c = np.frombuffer(fbo.read(components=4, attachment=0), np.uint8)
-        i = np.frombuffer(fbo.read(components=1, attachment=1, dtype="i4"), np.int32)
-        d = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="u4"), np.uint32)
+        with ctx:
+            fbo.use()
+            ctx.enable_only(moderngl.DEPTH_TEST)
+            fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+            clear_ids(0x1800, 1, (ctypes.c_int * 4)(-1, -1, -1, -1))
+            vao.render(moderngl.TRIANGLES)
+            c = np.frombuffer(fbo.read(components=4, attachment=0), np.uint8).reshape(height, width, 4)[::-1]
+            i = np.frombuffer(fbo.read(components=1, attachment=1, dtype="i4"), np.int32).reshape(height, width)[::-1]
+            d = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(height, width)[::-1]
         return c, i, d
 
     return draw
@@ -135,13 +141,19 @@ def main():
                   faces=np.concatenate([f + k * len(p) for k in range(5)]))
     scene = Scene(meshes=(merged,), camera=Camera.look_at(eye=(0, 0, 3.2), fov_y=45.0))
     options = RenderOptions(width=1024, height=1024, profile=renderer.profile)
-    ours = timed(lambda: renderer.render(scene, options), 20)
-    with renderer.ctx:
-        draw = bare_moderngl(renderer.ctx, scene, 1024, 1024)
-        bare = timed(draw, 20)
-    print(f"\n[3] {scene.triangle_count} triangles at 1024x1024, repeated renders (median of 20):")
-    print(f"    gl.Renderer.render {ours * 1000:8.1f} ms   bare moderngl {bare * 1000:8.1f} ms   "
-          f"ratio {ours / bare:5.2f}")
+    bare_ctx = moderngl.create_context(standalone=True, backend="egl")
+    with bare_ctx:
+        draw = bare_moderngl(bare_ctx, scene, 1024, 1024)
+    from peers import interleaved, ratio
+
+    cpu = {}
+    times = interleaved({"ours": lambda: renderer.render(scene, options), "bare": draw}, 20, cpu=cpu)
+    print(f"\n[3] {scene.triangle_count} triangles at 1024x1024, unlit, colour + depth + ids, 20 renders "
+          f"interleaved with a bare moderngl script's (medians; benchmarks/peers.py has the lit and shadowed matrix):")
+    print(f"    gl.Renderer.render {statistics.median(times['ours']) * 1000:8.1f} ms   bare moderngl "
+          f"{statistics.median(times['bare']) * 1000:8.1f} ms   per-frame ratio {ratio(times, 'ours', 'bare'):5.2f} "
+          f"(CPU time {ratio(cpu, 'ours', 'bare'):4.2f})")
+    bare_ctx.release()
     renderer.release()
 
 

@@ -216,7 +216,8 @@ class Renderer:
                 for k in range(count):
                     x, y = atlas.tile(first + k)
                     atlas.atlas_fbo.read_into(maps[k], viewport=(x, y, R, R), attachment=-1, dtype="u4")
-                out.append((maps >> (32 - conventions.DEPTH_BITS)).astype(np.int64))
+                np.right_shift(maps, 32 - conventions.DEPTH_BITS, out=maps)   # the 32-bit unorm to the stored bits
+                out.append(maps.astype(np.int64))
             return out
 
     def coverage_count(self, scene: Scene, options: RenderOptions | None = None) -> np.ndarray:

@@ -9,7 +9,8 @@
 //   attribute  location 0  vec3 position;  location 2  vec2 uv
 //   uniform    mat4 mvp, mat4 model; int triangle_offset; the uniforms of include/lighting.glsl
 //              and include/texture.glsl
-//   output     location 0  vec4 frag_color;  location 1  int frag_triangle_id
+//   output     location 0  vec4 frag_color;  location 1  int frag_triangle_id, each written under
+//              its define, OUTPUT_COLOR, OUTPUT_TRIANGLE_ID, set for the outputs asked for (registry.OUTPUTS)
 
 #if defined VERTEX_SHADER
 
@@ -57,14 +58,18 @@ void main() {
 uniform int triangle_offset;
 flat in vec3 g_lit;
 in vec2 g_uv;
+#if defined OUTPUT_COLOR
 layout(location = 0) out vec4 frag_color;
+#endif
 #if defined OUTPUT_TRIANGLE_ID
 layout(location = 1) out int frag_triangle_id;
 #endif
 
 void main() {
+#if defined OUTPUT_COLOR
     vec4 texel = sample_color_texture(g_uv);
     frag_color = output_color(clamp(g_lit, 0.0, 1.0) * texel.rgb, material_color.a * texel.a);
+#endif
 #if defined OUTPUT_TRIANGLE_ID
     frag_triangle_id = triangle_offset + gl_PrimitiveID;
 #endif

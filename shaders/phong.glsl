@@ -9,7 +9,8 @@
 //              location 3  vec4 tangent (xyz along increasing u, w = handedness)
 //   uniform    mat4 mvp, mat4 model, mat3 normal_matrix; int triangle_offset;
 //              the uniforms of include/lighting.glsl and include/texture.glsl
-//   output     location 0  vec4 frag_color;  location 1  int frag_triangle_id
+//   output     location 0  vec4 frag_color;  location 1  int frag_triangle_id, each written under
+//              its define, OUTPUT_COLOR, OUTPUT_TRIANGLE_ID, set for the outputs asked for (registry.OUTPUTS)
 
 #if defined VERTEX_SHADER
 
@@ -45,7 +46,9 @@ in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
 in vec4 v_tangent;
+#if defined OUTPUT_COLOR
 layout(location = 0) out vec4 frag_color;
+#endif
 #if defined OUTPUT_TRIANGLE_ID
 layout(location = 1) out int frag_triangle_id;
 #endif
@@ -60,6 +63,7 @@ vec3 perturbed_normal(vec3 n, vec4 tangent, vec3 texel) {
 }
 
 void main() {
+#if defined OUTPUT_COLOR
     vec3 n = normalize(v_normal);
 #if defined NORMAL_MAP
     n = perturbed_normal(n, v_tangent, sample_normal_texture(v_uv).rgb);
@@ -67,6 +71,7 @@ void main() {
     vec4 texel = sample_color_texture(v_uv);
     vec3 lit = phong_lighting(v_world, n, material_color.rgb * texel.rgb);
     frag_color = output_color(lit, material_color.a * texel.a);
+#endif
 #if defined OUTPUT_TRIANGLE_ID
     frag_triangle_id = triangle_offset + gl_PrimitiveID;
 #endif

@@ -11,6 +11,9 @@
 //   uniforms of include/texture.glsl         the colour texture
 //   output     location 0  vec4 frag_color       RGBA8 colour attachment
 //   output     location 1  int  frag_triangle_id R32I attachment: triangle_offset + gl_PrimitiveID
+//   each output computed and written under its define, OUTPUT_COLOR and OUTPUT_TRIANGLE_ID, which
+//   the renderer sets for the outputs asked for (registry.OUTPUTS; a replacement program may write
+//   both regardless: an output with no attachment behind it goes nowhere)
 
 #if defined VERTEX_SHADER
 
@@ -30,13 +33,17 @@ void main() {
 uniform vec4 color;
 uniform int triangle_offset;
 in vec2 v_uv;
+#if defined OUTPUT_COLOR
 layout(location = 0) out vec4 frag_color;
+#endif
 #if defined OUTPUT_TRIANGLE_ID
 layout(location = 1) out int frag_triangle_id;
 #endif
 
 void main() {
+#if defined OUTPUT_COLOR
     frag_color = color * sample_color_texture(v_uv);
+#endif
 #if defined OUTPUT_TRIANGLE_ID
     frag_triangle_id = triangle_offset + gl_PrimitiveID;
 #endif

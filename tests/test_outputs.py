@@ -124,10 +124,16 @@ def test_outputs_not_asked_for_are_not_computed_nor_read(renderer, scene, monkey
     reads.clear()
     renderer.render(scene, options.with_(outputs=("depth", "triangle_id")))
     assert reads == [-1, 0]                      # depth, then the ids: the target's only colour attachment
-    defines = {**passes.output_defines(("color",)), **passes.lighting_defines(scene, options)}
+    lighting = passes.lighting_defines(scene, options)
     with renderer.ctx:
-        assert "triangle_offset" not in renderer.program("phong", defines)     # no id computed
-        assert "triangle_offset" in renderer.program("phong", {**defines, "OUTPUT_TRIANGLE_ID": 1})
+        def uniforms(outputs):
+            program = renderer.program("phong", {**passes.output_defines(outputs), **lighting})
+            return {name for name in program if type(program[name]).__name__ == "Uniform"}
+
+        assert "triangle_offset" not in uniforms(("color",))                 # no id computed
+        assert "triangle_offset" in uniforms(("color", "triangle_id"))
+        assert uniforms(("depth",)) == {"mvp"}                               # no lighting, no id: depth alone
+        assert uniforms(("depth", "triangle_id")) == {"mvp", "triangle_offset"}
 
 
 def test_msaa_renders_only_what_its_outputs_need(renderer, scene, monkeypatch):

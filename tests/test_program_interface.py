@@ -15,8 +15,9 @@ from shaderlab.reference.scene import DEFAULT_OUTPUTS, Mesh, RenderOptions, Scen
 TRIANGLE = Scene(meshes=(Mesh(positions=[[-1, -1, 0], [3, -1, 0], [-1, 3, 0]], faces=[[0, 1, 2]]),))
 UNLIT = (SHADER_DIR / "unlit.glsl").read_text()
 
-VARIANTS = [{}, passes.output_defines(DEFAULT_OUTPUTS), {"COLOR_TEXTURE": 1}, {"COLOR_TEXTURE": 2, "NORMAL_MAP": 2}] + \
-    [{"SHADOWS": 1, "SHADOW_FILTER": f.code, "COLOR_TEXTURE": 1, "NORMAL_MAP": 1} for f in SHADOW_FILTERS.values()]
+VARIANTS = [{**passes.output_defines(DEFAULT_OUTPUTS), **v} for v in
+            [{}, {"COLOR_TEXTURE": 1}, {"COLOR_TEXTURE": 2, "NORMAL_MAP": 2}]
+            + [{"SHADOWS": 1, "SHADOW_FILTER": f.code, "COLOR_TEXTURE": 1, "NORMAL_MAP": 1} for f in SHADOW_FILTERS.values()]]
 
 
 def test_our_programs_declare_the_interface_the_renderer_sets(renderer):
