@@ -9,7 +9,7 @@ and 1024², lit by one directional light, and shadowed (2048² map, 3×3 PCF).
   pyrender   pyrender 0.1.45 when installed (PYOPENGL_PLATFORM=egl), with its default
              4× MSAA and with MSAA patched off (its colour and depth read back).
 
-Each frame every contestant renders once, in a rotating order; the medians of the times and
+Each frame every contestant renders once, in a shuffled order; the medians of the times and
 of the per-frame ratios (same frame, same machine load) are printed. Then the read-back
 paths (straight into the arrays, or through a pixel-pack buffer) and the shadow path's
 parts: the map pass, the PCF filter, the atlas blit, a point light's six faces; and the
@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import ctypes
 import os
+import random
 import statistics
 import sys
 import time
@@ -284,18 +285,21 @@ class Pyrender:
 
 def interleaved(contestants: dict, frames: int, warmup: int = 2, cpu: dict | None = None) -> dict:
     """Wall times per contestant (seconds), frame by frame: each frame runs every contestant
-    once, the order rotating from frame to frame. With `cpu` (a dict), the process's CPU
-    time of each call goes there too: the work done, which other jobs on the machine
+    once, in an order shuffled from frame to frame (seeded), so that none always follows the
+    same other: what ran before changes a frame's time (caches, a context switch), and a
+    fixed order would give each contestant its own bias. With `cpu` (a dict), the process's
+    CPU time of each call goes there too: the work done, which other jobs on the machine
     disturb less than the wall time (llvmpipe's threads count, the idle contexts' do not)."""
     names = list(contestants)
+    rng = random.Random(12)
     for _ in range(warmup):
         for name in names:
             contestants[name]()
     times = {name: [] for name in names}
     if cpu is not None:
         cpu.update({name: [] for name in names})
-    for k in range(frames):
-        for name in names[k % len(names):] + names[:k % len(names)]:
+    for _ in range(frames):
+        for name in rng.sample(names, len(names)):
             start, start_cpu = time.perf_counter(), time.process_time()
             contestants[name]()
             times[name].append(time.perf_counter() - start)
@@ -310,6 +314,10 @@ def ratio(times: dict, a: str, b: str) -> float:
 
 
 def matrix(renderer, pyrender, rows, frames: int):
+    """Each contestant in a context of its own, as each bare script and pyrender renderer
+    has: colour + depth and colour + depth + ids from two Renderers (one renderer
+    alternating between two targets would pay for switching them every frame)."""
+    renderer_ids = gl.Renderer(backend=renderer.info.backend)
     print(f"[1] median ms per frame over {frames} interleaved frames; ratio: the median of the per-frame ratios "
           f"of wall time, then (in brackets) of CPU time")
     header = (f"{'row':>22} | {'shaderlab':>9} {'bare':>6} {'ratio':>12} | {'+ids':>6} {'bare+ids':>8} {'ratio':>12}"
@@ -328,7 +336,7 @@ def matrix(renderer, pyrender, rows, frames: int):
         with_ids = color_depth.with_(outputs=("color", "depth", "triangle_id"))
         bare, bare_ids = Bare(scene, size, kind == "shadowed", False), Bare(scene, size, kind == "shadowed", True)
         contestants = {"shaderlab": lambda: renderer.render(scene, color_depth), "bare": bare.frame,
-                       "shaderlab+ids": lambda: renderer.render(scene, with_ids), "bare+ids": bare_ids.frame}
+                       "shaderlab+ids": lambda: renderer_ids.render(scene, with_ids), "bare+ids": bare_ids.frame}
         peers = []
         if pyrender:
             peers = [Pyrender(pyrender, scene, size, kind == "shadowed", msaa) for msaa in (True, False)]
@@ -347,13 +355,18 @@ def matrix(renderer, pyrender, rows, frames: int):
         if pyrender:
             line += (f" | {ms['pyrender']:10.1f} {both('pyrender', 'shaderlab')} | "
                      f"{ms['pyrender-1x']:6.1f} {both('pyrender-1x', 'shaderlab')}")
-        print(line + f"   images within {same}", flush=True)
+        floor = (f"; pyrender / bare {ratio(times, 'pyrender', 'bare'):4.2f}, {ratio(times, 'pyrender-1x', 'bare'):4.2f}"
+                 if pyrender else "")
+        print(line + f"   images within {same}{floor}", flush=True)
         results.append((label, times, cpu))
         for contestant in [bare, bare_ids] + peers:
             contestant.release()
     print("  ratio: shaderlab / bare for the same outputs (colour + depth; + triangle ids); "
           + ("x: pyrender / shaderlab (colour + depth)" if pyrender else "pyrender not installed")
-          + "; images within: the largest colour difference between shaderlab's frame and bare's")
+          + "; images within: the largest colour difference between shaderlab's frame and bare's"
+          + ("; pyrender / bare: the most any renderer could gain on pyrender (4× MSAA, 1×) while doing the "
+             "bare script's work" if pyrender else ""))
+    renderer_ids.release()
     return results
 
 
