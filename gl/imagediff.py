@@ -106,9 +106,10 @@ def _is_number(v) -> bool:
 def as_image(image, what: str = "image") -> np.ndarray:
     """A copy of `image` as an (H, W, 3|4) uint8 array: an array of that shape, a Frame
     (its colour) or a PIL image. Anything else is refused with what to do instead."""
-    if hasattr(image, "outputs") and hasattr(image, "color"):   # a Frame: its colour
+    if hasattr(image, "color") and not isinstance(image, np.ndarray):   # a Frame (or alike): its colour
         if image.color is None:
-            raise ValueError(f"{what}: the Frame has no color (its outputs: {', '.join(image.outputs)}); render it "
+            outputs = ", ".join(getattr(image, "outputs", ())) or "none"
+            raise ValueError(f"{what}: the Frame has no color (its outputs: {outputs}); render it "
                              f"with 'color' in RenderOptions.outputs")
         image = image.color
     elif hasattr(image, "mode") and hasattr(image, "convert") and not isinstance(image, np.ndarray):

@@ -50,7 +50,7 @@ def options_for(renderer, **changes):
 
 def test_every_output_is_a_frame_field_and_the_default_makes_the_three():
     fields = {f.name for f in dataclasses.fields(Frame)}
-    assert set(OUTPUTS) <= fields and fields - set(OUTPUTS) == {"ambiguous", "lost"}
+    assert set(OUTPUTS) <= fields and fields - set(OUTPUTS) == {"ambiguous", "lost", "depth_bound", "depth_clear"}
     assert RenderOptions().outputs == DEFAULT_OUTPUTS == ("color", "depth", "triangle_id")
     for output in OUTPUTS.values():
         assert output.ssaa in ("mean", "centre") and output.read[1] in ("f1", "f4", "i4", "u4")
@@ -138,6 +138,14 @@ def test_outputs_not_asked_for_are_not_computed_nor_read(renderer, scene, monkey
 
 def test_msaa_renders_only_what_its_outputs_need(renderer, scene, monkeypatch):
     options = options_for(renderer, msaa=4)
+    if renderer.unavailable("msaa"):     # softpipe: GL_MAX_SAMPLES 1; refused whatever the outputs, nothing drawn
+        from shaderlab.gl.probes import ProbeError
+
+        monkeypatch.setattr(renderer.targets, "frame", lambda *a: pytest.fail("a target was made"))
+        for subset in SUBSETS:
+            with pytest.raises(ProbeError, match=r"cannot do this: multisampled colour .*GL_MAX_SAMPLES"):
+                renderer.render(scene, options.with_(outputs=subset))
+        return
     full = renderer.render(scene, options)
     made = []
     for kind in ("frame", "multisampled"):
@@ -191,6 +199,50 @@ def test_depth_read_as_float_is_exact_for_every_24_bit_value(renderer):
     assert np.array_equal(stored.ravel() >> 8, z)                          # every value is there
     expected = (z / np.float32(conventions.DEPTH_MAX)).astype(np.float32)  # the Frame's definition
     assert np.array_equal(depth.view(np.uint32), expected.view(np.uint32))
+
+
+@pytest.mark.parametrize("convention", conventions.DEPTH_CONVENTIONS.names())
+def test_depth_without_ids_gives_the_coverage_under_each_depth_convention(renderer, scene, convention):
+    """Without ids, coverage comes from depth: every pixel whose depth is not the
+    convention's cleared one (1.0 standard, 0.0 reversed). Both sides say so, and compare
+    pairs a depth-only GPU frame with the reference on coverage and depth."""
+    options = options_for(renderer, depth_convention=convention, shading="unlit")
+    full = renderer.render(scene, options)
+    ref = reference.render(scene, options.with_(outputs=("depth",)))
+    gpu = renderer.render(scene, options.with_(outputs=("depth",)))
+    clear = conventions.DEPTH_CONVENTIONS[convention].clear
+    assert gpu.depth_clear == ref.depth_clear == clear
+    assert np.array_equal(gpu.covered, full.triangle_id >= 0) and gpu.covered.mean() > 0.5
+    assert ref.depth_bound is not None or renderer.profile.depth_bound != "derived"
+    report = compare(gpu, ref)
+    assert report.unchecked == ("triangle_id", "color") and report.depth_compared > 0.5 * gpu.depth.size
+    assert report.coverage_mismatch == 0 and report.depth_over_tolerance == 0, report.summary()
+    assert np.array_equal(resolve_ssaa(gpu, 1).covered, gpu.covered)
+
+
+def test_the_pass_through_geometry_stage_comes_only_with_ids(renderer, scene, monkeypatch):
+    """Where the driver needs a geometry stage to write gl_PrimitiveID (softpipe's probe;
+    forced here), only programs that compute ids get it: a render without ids reads no
+    gl_PrimitiveID and runs vertex and fragment stages alone, with the same bits."""
+    from shaderlab.gl import programs
+
+    made = []
+    original = programs.passthrough_geometry_stage
+    monkeypatch.setattr(programs, "passthrough_geometry_stage", lambda *a: made.append(a) or original(*a))
+    forced = gl.Renderer(backend=renderer.info.backend)
+    try:
+        with forced.ctx:
+            forced.programs.release()
+        forced.programs.geometry_passthrough = True
+        made.clear()
+        options = options_for(renderer, shading="phong")
+        with_ids = forced.render(scene, options)
+        assert len(made) == 1 and np.array_equal(with_ids.triangle_id, renderer.render(scene, options).triangle_id)
+        made.clear()
+        without = forced.render(scene, options.with_(outputs=("color", "depth")))
+        assert made == [] and np.array_equal(without.color, with_ids.color)
+    finally:
+        forced.release()
 
 
 # --- the specialised programs --------------------------------------------------------------------
@@ -293,6 +345,11 @@ def test_the_command_line_asks_for_colour_only(tmp_path, monkeypatch, capsys):
 
     asked = []
     original = gl.Renderer.render
-    monkeypatch.setattr(gl.Renderer, "render", lambda self, s, o=None: asked.append(o.outputs) or original(self, s, o))
+    def render(self, s, o=None):   # the CLI's frame (32×24), not the probes of a Renderer new to this process
+        if (o.width, o.height) == (32, 24):
+            asked.append(o.outputs)
+        return original(self, s, o)
+
+    monkeypatch.setattr(gl.Renderer, "render", render)
     assert cli.main(["render", str(BUNNY), "-o", str(tmp_path / "b.png"), "--size", "32x24"]) == 0
     assert asked == [("color",)] and (tmp_path / "b.png").exists()
