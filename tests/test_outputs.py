@@ -26,7 +26,11 @@ from shaderlab.reference.render import resolve_ssaa
 from shaderlab.reference.scene import (DEFAULT_OUTPUTS, Camera, DirectionalLight, Frame, Material, Mesh, PointLight,
                                        RenderOptions, Scene, SpotLight)
 
-SUBSETS = [s for n in range(1, len(OUTPUTS) + 1) for s in itertools.combinations(OUTPUTS.names(), n)]
+SUBSETS = sorted({tuple(n for n in OUTPUTS.names() if n in chosen)
+                  for chosen in [{n} for n in OUTPUTS.names()] + [set(OUTPUTS.names()) - {n} for n in OUTPUTS.names()]
+                  + [set(OUTPUTS.names())]}, key=lambda s: (len(s), s))
+"""Each output alone, all but each one, and all of them: every subset while there are three
+outputs, and a number that grows linearly (not 2^n) as G-buffer outputs are added."""
 
 
 @pytest.fixture(scope="module")
@@ -54,6 +58,29 @@ def test_every_output_is_a_frame_field_and_the_default_makes_the_three():
     assert RenderOptions().outputs == DEFAULT_OUTPUTS == ("color", "depth", "triangle_id")
     for output in OUTPUTS.values():
         assert output.ssaa in ("mean", "centre") and output.read[1] in ("f1", "f4", "i4", "u4")
+
+
+def test_every_shading_program_writes_each_output_at_its_location_under_its_define():
+    """An output a fragment shader writes (Output.location) is declared by every shading
+    mode's own program as `layout(location = N) out` inside `#if defined DEFINE`: a new
+    output record without its GLSL fails here, naming the file."""
+    import re
+
+    from shaderlab.gl.programs import active_lines, program_path
+
+    for mode in SHADING_MODES.values():
+        text = program_path(mode.program).read_text()
+        for output in OUTPUTS.values():
+            if output.location is None:
+                continue
+            pattern = rf"layout\(location = {output.location}\) out \w+ \w+;"
+            assert re.search(pattern, text), f"{mode.program}: no `layout(location = {output.location}) out`"
+            for defines, present in (({"FRAGMENT_SHADER": 1, output.define: 1}, True), ({"FRAGMENT_SHADER": 1}, False)):
+                lines = "\n".join(active_lines("\n".join(f"#define {k} {v}" for k, v in defines.items()) + "\n" + text))
+                assert bool(re.search(pattern, lines)) == present, (mode.program, output.name, defines)
+    assert len({o.location for o in OUTPUTS.values() if o.location is not None}) == \
+        sum(o.location is not None for o in OUTPUTS.values())          # one location per output
+    assert len({o.define for o in OUTPUTS.values() if o.define}) == sum(bool(o.define) for o in OUTPUTS.values())
 
 
 def test_outputs_are_checked_with_the_known_names():
