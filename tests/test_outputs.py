@@ -367,7 +367,7 @@ def test_ssaa_resolves_the_outputs_a_frame_holds():
     assert np.array_equal(full.depth, big.depth[1::2, 1::2]) and full.color.dtype == np.uint8
 
 
-def test_the_command_line_asks_for_colour_only(tmp_path, monkeypatch, capsys):
+def test_the_command_line_asks_for_colour_and_ids_only(tmp_path, monkeypatch, capsys):
     from shaderlab.gl import cli
 
     asked = []
@@ -379,4 +379,5 @@ def test_the_command_line_asks_for_colour_only(tmp_path, monkeypatch, capsys):
 
     monkeypatch.setattr(gl.Renderer, "render", render)
     assert cli.main(["render", str(BUNNY), "-o", str(tmp_path / "b.png"), "--size", "32x24"]) == 0
-    assert asked == [("color",)] and (tmp_path / "b.png").exists()
+    assert asked == [("color", "triangle_id")] and (tmp_path / "b.png").exists()   # the PNG, the pixels covered
+    assert "pixels covered" in capsys.readouterr().out
