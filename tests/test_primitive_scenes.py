@@ -105,12 +105,13 @@ def test_cli_flags_read_the_registry():
     assert tuple(render.choices) == PRIMITIVES.names()
 
 
-def test_wireframe_and_points_flags(tmp_path, capsys):
+def test_wireframe_and_points_flags(tmp_path, capsys, renderer):
     """--wireframe overlays the edges on the surface (both renderers draw the same
-    picture), --points draws the vertices, --primitive lines the edges alone."""
+    picture: the reference under the driver's profile, as the GPU side picks it),
+    --points draws the vertices, --primitive lines the edges alone."""
     for backend in ("gpu", "reference"):
         assert main(["render", str(BUNNY), "-o", str(tmp_path / f"{backend}.png"), "--size", "80x80",
-                     "--wireframe", "--backend", backend]) == 0
+                     "--wireframe", "--backend", backend, "--profile", renderer.profile.name]) == 0
         assert "3674 triangles, 5511 lines and points" in capsys.readouterr().out
     a, b = (np.asarray(Image.open(tmp_path / f"{k}.png")) for k in ("gpu", "reference"))
     assert np.abs(a.astype(int) - b.astype(int)).max() <= 2          # the Phong bound
