@@ -55,7 +55,7 @@ def test_the_specular_cutoff_at_n_dot_l_zero_is_a_knife_edge(renderer):
 def test_blinn_phong_is_undefined_where_the_light_is_straight_behind_the_eye(renderer):
     """Shrunk from a random scene: a quad seen from below along the very line a directional
     light shines along from above, so l + v ≈ 0 and the half vector h = normalize(l + v)
-    is noise in float32 (247 units at one pixel). Moving the eye a degree off that line
+    is noise in float32 (247 units at one pixel on llvmpipe). Moving the eye a degree off that line
     makes both sides equal."""
     p = np.array([[-0.5, -0.5, 0.0], [0.5, -0.5, 0.0], [-0.5, 0.5, 0.0], [0.5, 0.5, 0.0]])
     mesh = Mesh(positions=p, faces=[[0, 1, 3], [0, 3, 2]], material=SPECULAR_ONLY,
@@ -75,7 +75,10 @@ def test_blinn_phong_is_undefined_where_the_light_is_straight_behind_the_eye(ren
         return Scene(meshes=(mesh,), lights=(light,), camera=Camera(view=view, projection=projection))
 
     diff, _, _ = color_diff(renderer, scene(view), options)
-    assert diff.max() == 247 and (diff > 0).sum() == 1
+    # The noise's size is the driver's float32 rounding: 247 on llvmpipe, 239 on softpipe
+    # (measured); on any other driver, one pixel far off.
+    measured = {"llvmpipe": 247, "softpipe": 239}.get(renderer.profile.name)
+    assert (diff > 0).sum() == 1 and (diff.max() == measured if measured else diff.max() > 100)
     eye = np.linalg.inv(view)[:3, 3]
     toward_light = -np.array(light.direction) / np.linalg.norm(light.direction)
     assert np.linalg.norm(toward_light + eye / np.linalg.norm(eye)) < 1e-2   # v ≈ −l at the quad
