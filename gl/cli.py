@@ -6,6 +6,7 @@
     shaderlab doctor                                        which GL driver this machine has
     shaderlab fractal mandelbrot|julia -o m.png [--center X Y] [--zoom Z] [--iterations N]
     shaderlab lab list | start | check | grade | selftest   shader-lab exercises (gl/lab/cli.py)
+    shaderlab batch MANIFEST -o DIR [--workers N] [--dask ADDRESS]   many renders, resumable (gl/batch/cli.py)
 
 SCENE is a mesh file (a camera frames it), a .toml scene file, or "demo".
 """
@@ -322,6 +323,10 @@ def parser() -> argparse.ArgumentParser:
 
     add_lab_parser(sub)
 
+    from .batch.cli import add_parser as add_batch_parser
+
+    add_batch_parser(sub)
+
     q = sub.add_parser("doctor", help="print the GL backend, driver, version and limits")
     q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None)
     q.add_argument("--device", type=int, default=None)
@@ -333,6 +338,7 @@ def main(argv=None) -> int:
     from ..reference.meshio import MeshFileError
     from ..reference.scenefile import SceneFileError
 
+    from .batch.run import WorkerStartError
     from .context import ContextError
     from .fractal import PrecisionUnavailable
     from .programs import ShaderError
@@ -347,8 +353,8 @@ def main(argv=None) -> int:
         if hasattr(args, "subdivide"):   # the commands that render a scene
             _check_reshape(args)
         return args.run(args)
-    except (MeshFileError, SceneFileError, ShaderError, ContextError, PrecisionUnavailable, ValueError, OSError,
-            MemoryError) as exc:
+    except (MeshFileError, SceneFileError, ShaderError, ContextError, PrecisionUnavailable, WorkerStartError,
+            ValueError, OSError, MemoryError) as exc:
         message = str(exc) or ("out of memory" if isinstance(exc, MemoryError) else type(exc).__name__)
         if isinstance(exc, OSError) and exc.strerror and exc.filename:   # e.g. a full disk while writing
             message = f"{exc.filename}: {exc.strerror}"

@@ -36,9 +36,15 @@ def check_png_path(path) -> str:
     return path
 
 
-def atomic_write(path, write: Callable) -> str:
+def atomic_write(path, write: Callable, durable: bool = True) -> str:
     """Create or replace the file `path` with what `write(f)` writes to the binary file
-    object f, all or nothing. Returns the path."""
+    object f, all or nothing. Returns the path.
+
+    durable=False leaves out the fsync before the rename: the write is still all or nothing
+    for a process that crashes or is killed (the rename comes only after the last byte),
+    but after a power loss the file may be found empty or torn. Only for callers that
+    check what they find before trusting it (batch jobs compare each file's SHA-256 with
+    their manifest's), for whom an fsync per file would cost more than the render."""
     path = check_writable(path)
     directory = os.path.dirname(path) or "."
     fd, temporary = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=".partial", dir=directory)
@@ -46,7 +52,8 @@ def atomic_write(path, write: Callable) -> str:
         with os.fdopen(fd, "wb") as f:
             write(f)
             f.flush()
-            os.fsync(f.fileno())
+            if durable:
+                os.fsync(f.fileno())
         if os.path.exists(path):   # keep the permissions of the file being replaced
             os.chmod(temporary, os.stat(path).st_mode & 0o7777)
         else:
