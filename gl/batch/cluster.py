@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import time
 
+from .job import check_names
 from .run import OutputStore, SceneHolder, Summary, _progress, _sink, prepare
 from .worker import RenderWorker, Result, WorkerConfig
 
@@ -69,6 +70,7 @@ def run_dask(items, directory, client, *, backend: str | None = None, devices=No
     (run.run's arguments, less workers and recycle: Dask owns the worker processes)."""
     devices = list(devices) if devices else [None]
     start = time.perf_counter()
+    items = check_names(items)            # before the directory is made
     with OutputStore(directory) as store:
         items, pending, skipped = prepare(items, store, redo)
         summary = Summary(total=len(items), skipped=skipped)

@@ -311,11 +311,12 @@ def load_manifest(path) -> list:
             raise ManifestError(f"{path}: '{kind}' must be a list of tables, written [[{kind}]]")
         for k, entry in enumerate(entries):
             where = f"{path}: [[{kind}]] #{k + 1}"
+            if isinstance(entry.get("name"), str):
+                where += f" ({entry['name']!r})"
             _check_keys(entry, allowed, where)
             for key in ("name", "scene"):
                 if not isinstance(entry.get(key), str) or not entry[key]:
                     raise ManifestError(f"{where}: needs {key} = \"...\" (a string)")
-            where = f"{where} ({entry['name']!r})"
             render = entry.get("render", {})
             if not isinstance(render, dict):
                 raise ManifestError(f"{where}: render must be a table, e.g. render = {{ width = 128 }}")
@@ -330,7 +331,7 @@ def load_manifest(path) -> list:
             formats = _strings(entry.get("formats", data.get("formats", list(DEFAULT_FORMATS))), "formats", where)
             try:
                 _, scene_options = scenes.get(entry["scene"], None)
-                options = scene_options.with_(**defaults, **render)
+                options = scene_options.with_(**{**defaults, **render})
                 aspect = options.width / options.height
                 scene, _ = scenes.get(entry["scene"], aspect)
                 check_request(outputs, formats, where)

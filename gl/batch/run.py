@@ -261,6 +261,7 @@ def run(items, directory, *, workers: int = 1, recycle: int = DEFAULT_RECYCLE, b
     if threads is None and workers and "LP_NUM_THREADS" not in os.environ:
         threads = default_threads(workers)
     start = time.perf_counter()
+    items = check_names(items)            # before the directory is made
     with OutputStore(directory) as store:
         items, pending, skipped = prepare(items, store, redo)
         summary = Summary(total=len(items), skipped=skipped)
