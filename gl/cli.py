@@ -45,7 +45,8 @@ def _load(args):
         options = RenderOptions(width=512, height=512, shading="phong")
         w, h = args.size or (options.width, options.height)
         camera = Camera.framing(mesh.bounds, aspect=w / h)
-        scene = Scene(meshes=(mesh,), lights=(_default_light(camera, mesh.bounds.mean(axis=0)),), camera=camera)
+        scene = Scene(meshes=(mesh,), lights=(scenefile.default_light(camera, mesh.bounds.mean(axis=0)),),
+                      camera=camera)
     meshes = _drawn_as(tuple(_reshape(m, args) for m in scene.meshes), args)
     if meshes != scene.meshes:
         scene = Scene(meshes=meshes, lights=scene.lights, camera=scene.camera)
@@ -75,18 +76,6 @@ def _drawn_as(meshes: tuple, args) -> tuple:
         meshes = tuple(part for m in meshes
                        for part in (primitives.wireframe_overlay(m) if m.primitive == "triangles" else (m,)))
     return meshes
-
-
-def _default_light(camera, centre):
-    """A light above and to the right of a camera looking at `centre`."""
-    import numpy as np
-
-    from ..reference.scene import PointLight
-
-    inverse = np.linalg.inv(camera.view)   # its columns: the camera's right, up, backward axes and position
-    eye, right, up = inverse[:3, 3], inverse[:3, 0], inverse[:3, 1]
-    distance = float(np.linalg.norm(eye - centre))
-    return PointLight(position=tuple(eye + (right + up) * 0.5 * distance))
 
 
 def _renderer(args):

@@ -262,12 +262,10 @@ class _Scenes:
         path = os.path.join(self.base, name)
         if name.lower().endswith(".toml"):
             return scenefile.load_scene(path, aspect)
-        from ..cli import _default_light   # a mesh file is lit as `shaderlab render` lights it
-
-        mesh = Mesh.load(path, material=Material(color=(0.8, 0.72, 0.62)))
+        mesh = Mesh.load(path, material=Material(color=(0.8, 0.72, 0.62)))   # as `shaderlab render` does
         options = RenderOptions(width=512, height=512, shading="phong")
         camera = Camera.framing(mesh.bounds, aspect=aspect or options.width / options.height)
-        return Scene(meshes=(mesh,), lights=(_default_light(camera, mesh.bounds.mean(axis=0)),),
+        return Scene(meshes=(mesh,), lights=(scenefile.default_light(camera, mesh.bounds.mean(axis=0)),),
                      camera=camera), options
 
 
