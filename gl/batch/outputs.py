@@ -18,34 +18,15 @@ from __future__ import annotations
 import hashlib
 import io
 import zipfile
-from dataclasses import dataclass
 
 import numpy as np
 
-from ...reference.registry import Registry
 
 
-@dataclass(frozen=True)
-class Output:
-    """A per-pixel output: the Frame field `name`, an (H, W) + shape array of `dtype`,
-    `empty` where nothing was drawn. (The fields batch reads from registry.Output.)"""
-
-    name: str
-    dtype: str
-    shape: tuple
-    empty: object
-    description: str = ""
-
-
-# The one list of outputs a batch item may ask for: today, the Frame's three fields. When
-# registry.OUTPUTS lands (issue 12: outputs on request), replace these four statements with
-#     from ...reference.registry import OUTPUTS
-# (its records carry the same name, dtype, shape and empty), and every output it registers,
-# the G-buffer's included, can be asked for and is saved by its kind.
-OUTPUTS: Registry[Output] = Registry("output")
-OUTPUTS.register(Output("color", "uint8", (4,), "background", "RGBA8, row 0 at the top"))
-OUTPUTS.register(Output("depth", "float32", (), 1.0, "window depth as stored in the 24-bit depth buffer"))
-OUTPUTS.register(Output("triangle_id", "int32", (), -1, "the scene-wide index of the visible triangle"))
+# The outputs a batch item may ask for are the render's own (registry.OUTPUTS, registered
+# beside their reference producers in render.py): every output registered there, the
+# G-buffer's included, can be asked for and is saved by its kind.
+from ...reference.render import OUTPUTS  # noqa: E402  (populated by render.py)
 
 FORMATS = ("png", "npz")
 """How an item's outputs are saved: "png" (each output with a PNG form, by its kind) and

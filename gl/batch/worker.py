@@ -184,13 +184,8 @@ class RenderWorker:
 
 
 def _request(options, outputs):
-    """The options with `outputs` asked for, where RenderOptions has the field (issue 12's
-    outputs on request: then unrequested outputs cost nothing); today's frames hold all."""
-    from dataclasses import fields
-
-    if "outputs" in {f.name for f in fields(options)}:
-        return options.with_(outputs=tuple(outputs))
-    return options
+    """The options with exactly `outputs` asked for: the rest cost nothing (RenderOptions.outputs)."""
+    return options.with_(outputs=tuple(outputs))
 
 
 def _describe_error(exc: BaseException) -> str:

@@ -76,11 +76,13 @@ def test_requests_are_checked():
 
 
 def test_an_output_without_png_form_needs_npz():
-    from shaderlab.gl.batch.outputs import Output
+    from shaderlab.reference.registry import Output
 
-    with OUTPUTS.registered(Output("normal", "float32", (3,), 0.0)):
-        assert png_kind("normal") is None
-        with pytest.raises(ValueError, match="'normal' has no PNG form.*add \"npz\""):
-            check_request(("color", "normal"), ("png",), "item 'x'")
-        assert check_request(("color", "normal"), ("png", "npz"), "x")[0] == ("color", "normal")
-        assert file_names("a", ("color", "normal"), ("png", "npz")) == ["a.color.png", "a.npz"]
+    vector = Output("a_vector", "float32", (3,), 0.0, reference=lambda surface: None,
+                    location=None, define=None, read=(3, "f4"))
+    with OUTPUTS.registered(vector):
+        assert png_kind("a_vector") is None
+        with pytest.raises(ValueError, match="'a_vector' has no PNG form.*add \"npz\""):
+            check_request(("color", "a_vector"), ("png",), "item 'x'")
+        assert check_request(("color", "a_vector"), ("png", "npz"), "x")[0] == ("color", "a_vector")
+        assert file_names("a", ("color", "a_vector"), ("png", "npz")) == ["a.color.png", "a.npz"]
