@@ -6,6 +6,7 @@
     shaderlab doctor                                        which GL driver this machine has
     shaderlab fractal mandelbrot|julia -o m.png [--center X Y] [--zoom Z] [--iterations N]
     shaderlab lab list | start | check | grade | selftest   shader-lab exercises (gl/lab/cli.py)
+    shaderlab batch MANIFEST -o DIR [--workers N] [--dask ADDRESS]   many renders, resumable (gl/batch/cli.py)
 
 SCENE is a mesh file (a camera frames it), a .toml scene file, or "demo".
 """
@@ -44,7 +45,8 @@ def _load(args):
         options = RenderOptions(width=512, height=512, shading="phong")
         w, h = args.size or (options.width, options.height)
         camera = Camera.framing(mesh.bounds, aspect=w / h)
-        scene = Scene(meshes=(mesh,), lights=(_default_light(camera, mesh.bounds.mean(axis=0)),), camera=camera)
+        scene = Scene(meshes=(mesh,), lights=(scenefile.default_light(camera, mesh.bounds.mean(axis=0)),),
+                      camera=camera)
     meshes = _drawn_as(tuple(_reshape(m, args) for m in scene.meshes), args)
     if meshes != scene.meshes:
         scene = Scene(meshes=meshes, lights=scene.lights, camera=scene.camera)
@@ -74,18 +76,6 @@ def _drawn_as(meshes: tuple, args) -> tuple:
         meshes = tuple(part for m in meshes
                        for part in (primitives.wireframe_overlay(m) if m.primitive == "triangles" else (m,)))
     return meshes
-
-
-def _default_light(camera, centre):
-    """A light above and to the right of a camera looking at `centre`."""
-    import numpy as np
-
-    from ..reference.scene import PointLight
-
-    inverse = np.linalg.inv(camera.view)   # its columns: the camera's right, up, backward axes and position
-    eye, right, up = inverse[:3, 3], inverse[:3, 0], inverse[:3, 1]
-    distance = float(np.linalg.norm(eye - centre))
-    return PointLight(position=tuple(eye + (right + up) * 0.5 * distance))
 
 
 def _renderer(args):
@@ -322,6 +312,10 @@ def parser() -> argparse.ArgumentParser:
 
     add_lab_parser(sub)
 
+    from .batch.cli import add_parser as add_batch_parser
+
+    add_batch_parser(sub)
+
     q = sub.add_parser("doctor", help="print the GL backend, driver, version and limits")
     q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None)
     q.add_argument("--device", type=int, default=None)
@@ -333,6 +327,7 @@ def main(argv=None) -> int:
     from ..reference.meshio import MeshFileError
     from ..reference.scenefile import SceneFileError
 
+    from .batch.run import WorkerStartError
     from .context import ContextError
     from .fractal import PrecisionUnavailable
     from .programs import ShaderError
@@ -347,8 +342,8 @@ def main(argv=None) -> int:
         if hasattr(args, "subdivide"):   # the commands that render a scene
             _check_reshape(args)
         return args.run(args)
-    except (MeshFileError, SceneFileError, ShaderError, ContextError, PrecisionUnavailable, ValueError, OSError,
-            MemoryError) as exc:
+    except (MeshFileError, SceneFileError, ShaderError, ContextError, PrecisionUnavailable, WorkerStartError,
+            ValueError, OSError, MemoryError) as exc:
         message = str(exc) or ("out of memory" if isinstance(exc, MemoryError) else type(exc).__name__)
         if isinstance(exc, OSError) and exc.strerror and exc.filename:   # e.g. a full disk while writing
             message = f"{exc.filename}: {exc.strerror}"
