@@ -233,6 +233,17 @@ class Renderer:
             counts = np.frombuffer(target.fbo.read(components=1, dtype="f4"), np.float32).reshape(H, W)
         return np.rint(counts[::-1]).astype(np.int32)
 
+    def forget(self, meshes):
+        """Free the GPU copies of these meshes and their textures now, though the caller
+        keeps them alive (a job holding many scenes, done with some): drawn again, they are
+        uploaded again. Meshes are otherwise kept uploaded for as long as they live."""
+        with self._lock:
+            for mesh in meshes:
+                self.meshes.forget(mesh)
+                for texture in (mesh.material.texture, mesh.material.normal_map):
+                    if texture is not None:
+                        self.textures.forget(texture)
+
     @property
     def released(self) -> bool:
         return not self._finalizer.alive

@@ -48,26 +48,63 @@ class MeshBuffers:
     ibo: moderngl.Buffer
     vaos: dict
 
+    def release(self):
+        for vao in self.vaos.values():
+            vao.release()
+        for buffer in list(self.attributes.values()) + [self.ibo]:
+            buffer.release()
 
-class MeshCache:
-    """Vertex and index buffers per Mesh. Meshes are immutable, so identity is a safe key.
-    When a Mesh is garbage-collected its entry leaves the cache at once (its id may be
-    reused by the next object) and its buffers are released at the next collect(), inside
-    the renderer's current context."""
+
+class ObjectCache:
+    """GL objects per immutable Python object (a Mesh, a Texture), keyed by identity. When
+    the object is garbage-collected its entry leaves the cache at once (its id may be
+    reused by the next object) and its GL objects are released at the next collect(),
+    inside the renderer's current context; forget() does the same for an object that is
+    still alive (drawn again, it is uploaded again)."""
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
-        self.entries: dict[int, MeshBuffers] = {}
-        self.dead: list[MeshBuffers] = []
+        self.entries: dict = {}
+        self.dead: list = []
+        self.finalizers: dict[int, weakref.finalize] = {}
+
+    def _keep(self, obj, entry):
+        key = id(obj)
+        self.entries[key] = entry
+        self.finalizers[key] = weakref.finalize(obj, self._retire, key)
+
+    def _retire(self, key: int):
+        self.finalizers.pop(key, None)
+        entry = self.entries.pop(key, None)
+        if entry is not None:
+            self.dead.append(entry)
+
+    def forget(self, obj):
+        """Release `obj`'s GL objects at the next collect(), though `obj` lives on."""
+        finalizer = self.finalizers.get(id(obj))
+        if finalizer is not None:
+            finalizer.detach()   # one finalizer per upload: none piles up on a long-lived object
+            self._retire(id(obj))
+
+    def collect(self):
+        """Release the GL objects of collected or forgotten entries (the context must be current)."""
+        while self.dead:
+            self.dead.pop().release()
+
+    def release(self):
+        for key in list(self.entries):
+            self._retire(key)
+        self.collect()
+
+
+class MeshCache(ObjectCache):
+    """Vertex and index buffers per Mesh (meshes are immutable, so identity is a safe key)."""
 
     def vao(self, program: moderngl.Program, mesh) -> moderngl.VertexArray:
-        key = id(mesh)
-        entry = self.entries.get(key)
+        entry = self.entries.get(id(mesh))
         if entry is None:
-            entry = MeshBuffers(attributes={}, ibo=self.ctx.buffer(mesh_elements(mesh)),
-                                vaos={})
-            self.entries[key] = entry
-            weakref.finalize(mesh, self._retire, key)
+            entry = MeshBuffers(attributes={}, ibo=self.ctx.buffer(mesh_elements(mesh)), vaos={})
+            self._keep(mesh, entry)
         vao = entry.vaos.get(program.glo)
         if vao is None:
             content = []
@@ -80,25 +117,6 @@ class MeshCache:
             vao = self.ctx.vertex_array(program, content, index_buffer=entry.ibo, index_element_size=4)
             entry.vaos[program.glo] = vao
         return vao
-
-    def _retire(self, key: int):
-        entry = self.entries.pop(key, None)
-        if entry is not None:
-            self.dead.append(entry)
-
-    def collect(self):
-        """Release the buffers of collected meshes (the context must be current)."""
-        while self.dead:
-            entry = self.dead.pop()
-            for vao in entry.vaos.values():
-                vao.release()
-            for buffer in list(entry.attributes.values()) + [entry.ibo]:
-                buffer.release()
-
-    def release(self):
-        for key in list(self.entries):
-            self._retire(key)
-        self.collect()
 
 
 GL_NONE, GL_COLOR, GL_DEPTH, GL_COLOR_ATTACHMENT0 = 0, 0x1800, 0x1801, 0x8CE0
@@ -357,15 +375,13 @@ GL_TEXTURE_BASE_LEVEL, GL_TEXTURE_MAX_LEVEL = 0x813C, 0x813D
 SCRATCH_UNIT = 15
 
 
-class TextureCache:
+class TextureCache(ObjectCache):
     """GL textures per Texture object, with every mip level uploaded from the reference's
     own pyramid (never glGenerateMipmap's, whose filter is up to the driver), and the
     sampling state (filter, wrap, LOD bias and range) set explicitly."""
 
     def __init__(self, ctx: moderngl.Context):
-        self.ctx = ctx
-        self.entries: dict = {}
-        self.dead: list = []
+        super().__init__(ctx)
         self._parameteri = gl_function(ctx, "glTexParameteri", [ctypes.c_uint, ctypes.c_uint, ctypes.c_int])
         self._parameterf = gl_function(ctx, "glTexParameterf", [ctypes.c_uint, ctypes.c_uint, ctypes.c_float])
 
@@ -395,24 +411,8 @@ class TextureCache:
         self._parameterf(GL_TEXTURE_2D, GL_TEXTURE_MIN_LOD, texture.min_lod)
         self._parameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_LOD, texture.max_lod)
         self._parameterf(GL_TEXTURE_2D, GL_TEXTURE_LOD_BIAS, texture.lod_bias)
-        self.entries[key] = tex
-        weakref.finalize(texture, self._retire, key)
+        self._keep(texture, tex)
         return tex
-
-    def _retire(self, key: int):
-        tex = self.entries.pop(key, None)   # at once: the id may be reused by the next object
-        if tex is not None:
-            self.dead.append(tex)
-
-    def collect(self):
-        """Release the GL textures of collected Textures (the context must be current)."""
-        while self.dead:
-            self.dead.pop().release()
-
-    def release(self):
-        for key in list(self.entries):
-            self._retire(key)
-        self.collect()
 
 
 GL_READ_FRAMEBUFFER, GL_DRAW_FRAMEBUFFER = 0x8CA8, 0x8CA9

@@ -16,7 +16,6 @@ only its points: point_mode, with the rasterizer off.
 from __future__ import annotations
 
 import ctypes
-import weakref
 from dataclasses import dataclass
 
 import moderngl
@@ -154,13 +153,11 @@ class PatchMeshCache(MeshCache):
     def vao(self, program: moderngl.Program, mesh) -> moderngl.VertexArray:
         if not isinstance(mesh, PatchMesh) or not self.support.available:
             return super().vao(program, mesh)
-        key = id(mesh)
-        entry = self.entries.get(key)
+        entry = self.entries.get(id(mesh))
         if entry is None:
             entry = MeshBuffers(attributes=self.tessellator.run(mesh.patches, mesh.level),
                                 ibo=self.ctx.buffer(mesh_elements(mesh)), vaos={})
-            self.entries[key] = entry
-            weakref.finalize(mesh, self._retire, key)
+            self._keep(mesh, entry)
         vao = entry.vaos.get(program.glo)
         if vao is None:
             content = []

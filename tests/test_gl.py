@@ -137,6 +137,38 @@ def test_uploads_are_cached_per_mesh(renderer):
     assert key not in renderer.meshes.entries
 
 
+def test_forget_frees_a_live_mesh_and_its_texture(renderer):
+    """Renderer.forget: the buffers and texture of a mesh the caller keeps go at the next
+    render; drawn again, it is uploaded again and renders the same bytes; forgetting it
+    over and over piles no finalizers on it (a batch job alternating scenes does that)."""
+    from shaderlab.reference.texture import Texture, spherical_uvs
+
+    texture = Texture(np.full((4, 4, 4), 200, np.uint8), filter="nearest")
+    mesh = Mesh.load(BUNNY)
+    mesh = dataclasses.replace(mesh, uvs=spherical_uvs(mesh.positions),
+                               material=dataclasses.replace(mesh.material, texture=texture))
+    scene = Scene(meshes=(mesh,), camera=Camera.framing(mesh.bounds))
+    options = RenderOptions(width=32, height=32, profile=renderer.profile)
+    first = renderer.render(scene, options)
+    assert id(mesh) in renderer.meshes.entries and id(texture) in renderer.textures.entries
+    finalizers = len(renderer.meshes.finalizers)
+    for _ in range(5):
+        renderer.forget(scene.meshes)
+        assert id(mesh) not in renderer.meshes.entries and id(texture) not in renderer.textures.entries
+        assert renderer.meshes.dead and renderer.textures.dead        # released inside the next render
+        again = renderer.render(scene, options)
+        assert not renderer.textures.dead
+        assert np.array_equal(again.color, first.color) and np.array_equal(again.triangle_id, first.triangle_id)
+    assert len(renderer.meshes.finalizers) == finalizers
+    assert len(weakref_finalizers_on(mesh)) == 1
+
+
+def weakref_finalizers_on(obj) -> list:
+    import weakref
+
+    return [f for f in weakref.finalize._registry.values() if f.weakref() is obj]
+
+
 def test_frame_layout_row_zero_is_the_top(renderer):
     # a triangle covering only the upper half of NDC appears in the top rows of the frame
     scene = Scene(meshes=(Mesh(positions=[[-1, 0.1, 0], [1, 0.1, 0], [0, 1, 0]], faces=[[0, 1, 2]]),))

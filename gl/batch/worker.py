@@ -166,6 +166,9 @@ class RenderWorker:
 
         start = time.perf_counter()
         if task.scene is not None:
+            if self.scene is not None:   # done with it: its meshes may live on in the caller (workers=0)
+                kept = {id(m) for m in task.scene.meshes}
+                self.renderer.forget([m for m in self.scene.meshes if id(m) not in kept])
             self.scene_key, self.scene = task.scene_key, task.scene
         elif task.scene_key != self.scene_key:
             raise SceneMissing(f"{task.name}: sent without its scene, which this worker does not hold")

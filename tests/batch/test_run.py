@@ -187,3 +187,27 @@ def test_bad_arguments(tmp_path, bunny_scene):
         batch.run(items, tmp_path / "file", workers=0)
     with pytest.raises(TypeError, match="not a batch Item"):
         batch.run([RenderOptions()], tmp_path, workers=0)
+
+
+def test_a_worker_done_with_a_scene_frees_its_uploads(bunny_scene):
+    """In the calling process (workers=0) the job's scenes live on in its items; the worker
+    drops the GPU copies of each scene it is done with, so a job over many scenes keeps one
+    scene uploaded, not all (RSS over 2,000 items of 200 scenes: benchmarks/batch.py)."""
+    from shaderlab.gl.batch.worker import RenderWorker, Task, WorkerConfig
+    from shaderlab.reference.scene import Mesh, Scene
+
+    triangle = Mesh(positions=[[-1, -1, 0], [1, -1, 0], [0, 1, 0]], faces=[[0, 1, 2]])
+    other = Scene(meshes=(triangle,), lights=bunny_scene.lights, camera=bunny_scene.camera)
+    shared = Scene(meshes=(bunny_scene.meshes[0], other.meshes[0]), lights=bunny_scene.lights,
+                   camera=bunny_scene.camera)
+    options = RenderOptions(width=16, height=16)
+    worker = RenderWorker(WorkerConfig())
+    try:
+        uploaded = worker.renderer.meshes.entries
+        for key, scene, expect in (("a", bunny_scene, {bunny_scene.meshes[0]}), ("b", other, {other.meshes[0]}),
+                                   ("c", shared, set(shared.meshes)), ("a", bunny_scene, {bunny_scene.meshes[0]})):
+            result = worker.render(Task(f"item_{key}", key, scene, None, options, ("color",), ("png",)))
+            assert result.error is None
+            assert set(uploaded) == {id(m) for m in expect}, key
+    finally:
+        worker.release()
