@@ -119,7 +119,7 @@ def main():
         t = timed(lambda: reference.render(scene, options.with_(traversal=traversal)), 3)
         print(f"    reference with {traversal} traversal {t * 1000:8.1f} ms")
 
-    print(f"\n[2] the reference against the frame size, same mesh and camera ({options.profile} profile):")
+    print(f"\n[2] the reference against the frame size, same mesh and camera ({options.profile.name} profile):")
     previous = None
     for n in (512, 1024, 2048, 4096):
         sized = options.with_(width=n, height=n)
