@@ -200,17 +200,27 @@ def _with_wireframe(mesh, spec, where: str) -> list:
     return list(primitives.wireframe_overlay(mesh, **spec))
 
 
+def read_toml(path, what: str = "scene file", error: type = None) -> dict:
+    """The tables of the TOML file `path`; FileNotFoundError naming `what` when it is not
+    a file, `error` (default SceneFileError) naming the file for bad TOML or bad UTF-8."""
+    error = error or SceneFileError
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"{what} not found: {path}")
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{path}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+
+
 def load_scene(path, aspect: float | None = None):
     """(Scene, RenderOptions) from a TOML scene file. The camera's aspect is the render
     size's unless `aspect` is given."""
     path = os.fspath(path)
-    if not os.path.exists(path):
-        raise FileNotFoundError(f"scene file not found: {path}")
-    try:
-        with open(path, "rb") as f:
-            data = tomllib.load(f)
-    except tomllib.TOMLDecodeError as exc:
-        raise SceneFileError(f"{path}: not valid TOML: {exc}") from None
+    data = read_toml(path)
     _check_keys(data, {"camera", "render", "mesh", "light"}, path)
     base = os.path.dirname(os.path.abspath(path))
     try:

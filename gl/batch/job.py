@@ -40,7 +40,6 @@ import dataclasses
 import hashlib
 import math
 import os
-import tomllib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -281,18 +280,10 @@ def load_manifest(path) -> list:
     """The items of a TOML batch manifest (module docstring), in file order: [[item]]
     tables, then [[turntable]], then [[grid]]."""
     from ...reference.meshio import MeshFileError
-    from ...reference.scenefile import CAMERA_KEYS, RENDER_KEYS, SceneFileError
+    from ...reference.scenefile import CAMERA_KEYS, RENDER_KEYS, SceneFileError, read_toml
 
     path = os.fspath(path)
-    if not os.path.isfile(path):
-        raise FileNotFoundError(f"batch manifest not found: {path}")
-    try:
-        with open(path, "rb") as f:
-            data = tomllib.load(f)
-    except tomllib.TOMLDecodeError as exc:
-        raise ManifestError(f"{path}: not valid TOML: {exc}") from None
-    except UnicodeDecodeError as exc:
-        raise ManifestError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+    data = read_toml(path, "batch manifest", ManifestError)
     _check_keys(data, TOP_KEYS, path)
     defaults = data.get("render", {})
     if not isinstance(defaults, dict):
