@@ -206,9 +206,11 @@ def sample_bicubic(level: np.ndarray, u, v, wrap: str) -> np.ndarray:
 
 def fast_log2(x: np.ndarray) -> np.ndarray:
     """Piecewise-linear log2, exact at powers of two: with x = 2^e·m, m in [1, 2),
-    log2 x ≈ e + (m − 1). Its error is at most 0.086 (at m = 1/ln 2)."""
+    log2 x ≈ e + (m − 1). Its error is at most 0.086 (at m = 1/ln 2). log2 0 = −∞: where
+    the footprint has no extent (uv constant over the quad) llvmpipe magnifies whatever
+    the bias (measured up to the largest bias GL allows); frexp's 0 would read as −2."""
     m, e = np.frexp(x)                    # x = m·2^e with m in [½, 1)
-    return (e - 1) + (2 * m - 1)
+    return np.where(x > 0, (e - 1) + (2 * m - 1), -np.inf)
 
 
 LOG2_TABLE_BITS = 8

@@ -1,10 +1,10 @@
 """Cases the fuzz found and shrank, kept as explicit tests.
 
-Both so far are legal differences, not bugs: places where the lighting model itself is
+The first two are legal differences, not bugs: places where the lighting model itself is
 discontinuous or undefined, so a float32 and a float64 evaluation of the same formula may
 land on opposite sides. Each test pins that the difference is confined to the
 singularity (the same scene moved off it by a hair matches), which is why the random
-scenes are drawn in general position (scenes.GENERIC)."""
+scenes are drawn in general position (scenes.GENERIC). The third was a reference bug."""
 
 from __future__ import annotations
 
@@ -110,3 +110,23 @@ def test_a_float_image_with_nan_texels_names_the_file_and_the_problem(tmp_path):
     Image.fromarray(values).save(tmp_path / "f.tiff")
     with pytest.raises(ValueError, match=rf"{tmp_path / 'f.tiff'}: texture 'f.tiff': 1 texel values are NaN"):
         Texture.load(tmp_path / "f.tiff")
+
+
+@pytest.mark.parametrize("bias", [0.0, 1.5, 16.0])
+def test_a_footprint_of_no_extent_magnifies_whatever_the_bias(renderer, bias):
+    """Shrunk from a random scene (a reference bug): a trilinear texture whose uvs are
+    the same at every vertex, so du/dx = dv/dy = 0 and λ = log2 0 + bias = −∞. The
+    reference's fast_log2 read 0 as −2, so a bias of 1.5 blended in level 1 (205 against
+    the GPU's 194 in blue); both drivers magnify (bilinear on level 0) for every bias."""
+    from shaderlab.reference.texture import Texture
+
+    texture = Texture(image=np.array([[[95, 130, 194, 255], [217, 207, 235, 255]]], np.uint8),
+                      filter="trilinear", wrap="mirror", lod_bias=bias)
+    mesh = Mesh(positions=[[0, 0, 0], [0, 0, 1], [1, 0, 0]], faces=[[0, 1, 2]], uvs=[[0, 0]] * 3,
+                material=Material(color=(0, 0, 1), ka=0, kd=0, ks=0, texture=texture))
+    camera = Camera.look_at(eye=(0.3, 3.0, 0.3), target=(0.3, 0.0, 0.3), up=(0, 0, 1), fov_y=30.0)
+    options = RenderOptions(width=4, height=4, shading="unlit", profile=renderer.profile)
+    diff, gpu, _ = color_diff(renderer, Scene(meshes=(mesh,), camera=camera), options)
+    drawn = gpu.triangle_id >= 0
+    assert drawn.sum() == 3 and diff.max() == 0
+    assert (gpu.color[drawn][:, 2] == 194).all()        # level 0's texel, unblended
