@@ -11,11 +11,9 @@ Each run prints the driver it got, its probes and its skips (features the driver
 found by a probe, with the reason), and its result line. A configuration whose driver is
 not there (no OSMesa library; a Mesa without softpipe; no Xvfb) is skipped with what it
 got instead. The frames are the same size on every driver: softpipe takes about 1.6×
-llvmpipe's time (53 s against 34 s for tests/parity on a 2-core machine). GLX and EGL
-differ only in how the context is made and made current, not in the driver that draws,
-so softpipe over GLX runs a subset (SOFTPIPE_GLX_SUBSET) and llvmpipe over GLX the whole
-suite: together about a minute on a 2-core machine (40 s and 13 s of tests). Deselect with -m "not drivers".
-"""
+llvmpipe's time (53 s against 34 s for tests/parity on a 2-core machine). Every
+configuration runs the whole parity suite: the four runs take about three and a half
+minutes on a 2-core machine. Deselect with -m "not drivers"."""
 
 from __future__ import annotations
 
@@ -40,20 +38,12 @@ class Configuration:
     x_server: bool = False    # needs $DISPLAY: the session's virtual X server
 
 
-SOFTPIPE_GLX_SUBSET = tuple(f"tests/parity/{name}.py" for name in (
-    "test_raster_parity", "test_shading_parity", "test_depth_conventions", "test_hardening_parity", "test_faults"))
-"""Coverage and ids, depth, every shading mode (through the pass-through geometry stage that
-softpipe's probe switches on), glClipControl through the context's own loader, and the
-fault injection. Texture, shadow, antialiasing, surface and fractal parity run on softpipe
-over EGL and on llvmpipe over GLX; what differs between GLX and EGL is the context, which
-both of those runs and llvmpipe-glx exercise."""
-
 CONFIGURATIONS = {
     "llvmpipe-osmesa": Configuration({"SHADERLAB_BACKEND": "osmesa"}, "llvmpipe"),
     "softpipe-egl": Configuration({"SHADERLAB_BACKEND": "egl", "GALLIUM_DRIVER": "softpipe"}, "softpipe"),
     "llvmpipe-glx": Configuration({"SHADERLAB_BACKEND": "native"}, "llvmpipe", x_server=True),
     "softpipe-glx": Configuration({"SHADERLAB_BACKEND": "native", "GALLIUM_DRIVER": "softpipe"}, "softpipe",
-                                  tests=SOFTPIPE_GLX_SUBSET, x_server=True),
+                                  x_server=True),
 }
 
 REPORTS: list = []
