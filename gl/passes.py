@@ -185,18 +185,20 @@ def shadow_filter_code(options, shader_pcf2x2: bool = False) -> int:
 
 
 def forward_pass(ctx: moderngl.Context, program_for, meshes: MeshCache, textures: TextureCache,
-                 target: Target, scene, options, shadows=None):
+                 target: Target, scene, options, shadows=None, mesh_ids=None):
     """Clear, then draw every mesh in scene order, as its primitive kind, with the depth
     convention's test, writing the target's outputs (colour; primitive ids, triangle_offset
     + gl_PrimitiveID). program_for(mesh) gives the program variant for a mesh's material,
     shading mode, primitive kind and the outputs asked for; `shadows`: the (atlas, faces,
-    matrices) of shadow_pass and the SHADOW_FILTER code."""
+    matrices) of shadow_pass and the SHADOW_FILTER code; mesh_ids: each mesh's index in the
+    scene as the user gave it (the mesh_id output; by default their order here)."""
     check_primitive_shading(scene, options)
     target.use()
     _set_fixed_state(ctx, options, depth_test=True)
     target.clear(options.background, depth=DEPTH_CONVENTIONS[options.depth_convention].clear)
     prepared = set()   # programs whose per-frame uniforms are set
-    for mesh, offset in zip(scene.meshes, scene.triangle_offsets):
+    mesh_ids = range(len(scene.meshes)) if mesh_ids is None else mesh_ids
+    for mesh, offset, mesh_id in zip(scene.meshes, scene.triangle_offsets, mesh_ids):
         program = program_for(mesh)
         if program.glo not in prepared:
             prepared.add(program.glo)
@@ -207,6 +209,7 @@ def forward_pass(ctx: moderngl.Context, program_for, meshes: MeshCache, textures
         set_material(program, mesh)
         set_textures(program, textures, mesh)
         _set(program, "triangle_offset", int(offset))
+        _set(program, "mesh_id", int(mesh_id))
         draw_mesh(ctx, meshes.vao(program, mesh), mesh)
 
 

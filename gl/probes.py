@@ -33,7 +33,7 @@ from ..reference.compare import compare
 from ..reference.render import render as render_reference
 from ..reference.render import surface_points, to_unorm8
 from ..reference.shading import LightArrays, light_direction
-from ..reference.registry import SHADING_MODES, TEXTURE_FILTERS, Registry
+from ..reference.registry import OUTPUTS, SHADING_MODES, TEXTURE_FILTERS, Registry
 from ..reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, Texture
 from .context import ContextError
 
@@ -319,6 +319,31 @@ def check_msaa(renderer) -> str | None:
     return None
 
 
+def check_float_outputs(renderer) -> str | None:
+    """The G-buffer outputs (registry.OUTPUTS of kind "float", RGBA32F or RG32F
+    attachments cleared to NaN, and mesh_id): every one drawn by every shading program,
+    NaN where nothing was drawn, and within 10⁻³ of the reference where both drew the
+    same triangle: a broken path (no float attachment, a missing write) misses by far more."""
+    scene = probe_scene()
+    names = ("triangle_id",) + tuple(name for name in OUTPUTS if OUTPUTS[name].kind == "float") + ("mesh_id",)
+    for mode in SHADING_MODES:
+        options = _options(renderer, shading=mode, outputs=names)
+        gpu, ref = renderer.render(scene, options), render_reference(scene, options)
+        same = (gpu.triangle_id == ref.triangle_id) & (ref.triangle_id >= 0) & ~ref.ambiguous
+        if not same.any():
+            return f"{mode}: nothing was drawn"
+        if (gpu.mesh_id[same] != 0).any() or (gpu.mesh_id[gpu.triangle_id < 0] != -1).any():
+            return f"{mode}: mesh_id is not 0 where drawn and -1 elsewhere"
+        for name in names[1:-1]:
+            a, b = getattr(gpu, name), getattr(ref, name)
+            if not np.isnan(a[gpu.triangle_id < 0]).all():
+                return f"{mode}: {name} is not NaN where nothing was drawn"
+            worst = float(np.abs(a[same] - b[same]).max())
+            if not worst <= 1e-3:
+                return f"{mode}: {name} differs from the reference by up to {worst:.3g}"
+    return None
+
+
 def check_stages(renderer) -> str | None:
     """Which optional programmable stages the GL version offers (recorded, not drawn:
     no program of the project uses them)."""
@@ -381,6 +406,8 @@ PROBES.register(Probe("shadow filter", "comparison sampler with linear filtering
                       required=False, workaround=SHADER_PCF2X2, feature="pcf2x2"))
 PROBES.register(Probe("msaa", "multisampled colour resolved by the driver", check_msaa, required=False,
                       feature="msaa", found=lambda r: f"up to {r.info.max_samples} samples"))
+PROBES.register(Probe("float outputs", "G-buffer outputs: float32 attachments (NaN clear) and mesh ids, every "
+                      "shading program", check_float_outputs, required=False, feature="float outputs"))
 PROBES.register(Probe("optional stages", "GL 4.x tessellation and compute stages", check_stages, required=False,
                       feature="gl4_stages", found=lambda r: ", ".join(stages(r.info.gl_version))))
 

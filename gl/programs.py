@@ -272,7 +272,7 @@ def load_program(ctx: moderngl.Context, name, defines: dict | None = None, varyi
 
 
 UNIFORMS = {
-    "mvp": "mat4", "model": "mat4", "normal_matrix": "mat3", "triangle_offset": "int",
+    "mvp": "mat4", "model": "mat4", "normal_matrix": "mat3", "triangle_offset": "int", "mesh_id": "int",
     "color": "vec4", "material_color": "vec4", "material_ka": "float", "material_kd": "float",
     "material_ks": "float", "material_shininess": "float",
     "light_count": "int", "light_kind": "int[16]", "light_vector": "vec3[16]", "light_radiance": "vec3[16]",

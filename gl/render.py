@@ -10,7 +10,7 @@ import numpy as np
 
 from ..reference import conventions
 from ..reference.pipeline import mesh_shading
-from ..reference.registry import SHADING_MODES, TEXTURE_FILTERS
+from ..reference.registry import OUTPUTS, SHADING_MODES, TEXTURE_FILTERS
 from ..reference.render import resolve_ssaa
 from ..reference.scene import Frame, RenderOptions, Scene
 
@@ -129,7 +129,7 @@ class Renderer:
         options = options or RenderOptions()
         with self._current():
             self._check_frame(options)
-            return self._render(_drawable(scene), options)
+            return self._render(_drawable(scene), options, _mesh_ids(scene))
 
     def _check_frame(self, options: RenderOptions):
         """Refuse, before anything is allocated, a frame this driver cannot hold: sides
@@ -142,17 +142,19 @@ class Renderer:
                              f"({self.info.renderer}) allows: at most {self._max_side} pixels per side "
                              f"(GL_MAX_RENDERBUFFER_SIZE)")
 
-    def _render(self, scene: Scene, options: RenderOptions) -> Frame:
+    def _render(self, scene: Scene, options: RenderOptions, mesh_ids) -> Frame:
         if options.ssaa > 1:
-            return resolve_ssaa(self._render(scene, options.sample_grid), options.ssaa)
+            return resolve_ssaa(self._render(scene, options.sample_grid, mesh_ids), options.ssaa)
         if options.msaa:
-            return self._render_msaa(scene, options)
+            return self._render_msaa(scene, options, mesh_ids)
+        if any(OUTPUTS[name].kind == "float" for name in options.outputs):
+            self.require("float outputs")
         target = self.targets.frame(options.width, options.height, options.outputs)
-        self._draw(scene, options, target)
+        self._draw(scene, options, target, mesh_ids)
         return Frame(**target.read(options.outputs, options.width, options.height),
                      depth_clear=conventions.DEPTH_CONVENTIONS[options.depth_convention].clear)
 
-    def _draw(self, scene: Scene, options: RenderOptions, target):
+    def _draw(self, scene: Scene, options: RenderOptions, target, mesh_ids):
         """Release what was collected, render the shadow maps if asked, then the frame
         with the program variants for the outputs asked for and the frame's lighting."""
         for mesh in scene.meshes:   # the sampler's linear filtering, where its probe failed with no alternative
@@ -180,9 +182,10 @@ class Renderer:
                                        **passes.texture_defines(mesh.material, self.shader_linear)},
                                 mesh.primitive)
 
-        passes.forward_pass(self.ctx, program_for, self.meshes, self.textures, target, scene, options, shadows)
+        passes.forward_pass(self.ctx, program_for, self.meshes, self.textures, target, scene, options, shadows,
+                            mesh_ids)
 
-    def _render_msaa(self, scene: Scene, options: RenderOptions) -> Frame:
+    def _render_msaa(self, scene: Scene, options: RenderOptions, mesh_ids) -> Frame:
         """Colour multisampled with n samples and resolved by the driver; depth and ids (if
         asked for) are those of the ordinary single-sample render (MSAA changes colour only)."""
         self.require("msaa")
@@ -191,11 +194,11 @@ class Renderer:
                              f"{self.info.max_samples} samples")
         W, H = options.width, options.height
         others = tuple(name for name in options.outputs if name != "color")
-        single = self._render(scene, options.with_(msaa=0, outputs=others)) if others else Frame()
+        single = self._render(scene, options.with_(msaa=0, outputs=others), mesh_ids) if others else Frame()
         if "color" not in options.outputs:
             return single
         target = self.targets.multisampled(W, H, options.msaa)
-        self._draw(scene, options.with_(outputs=("color",)), target)
+        self._draw(scene, options.with_(outputs=("color",)), target, mesh_ids)
         resolved = self.targets.resolved(W, H)
         self.ctx.copy_framebuffer(resolved.fbo, target.fbo)
         return dataclasses.replace(single, **resolved.read(("color",), W, H))
@@ -275,6 +278,11 @@ def _drawable(scene: Scene) -> Scene:
     if all(m.primitive_count for m in scene.meshes):
         return scene
     return Scene(meshes=tuple(m for m in scene.meshes if m.primitive_count), lights=scene.lights, camera=scene.camera)
+
+
+def _mesh_ids(scene: Scene) -> tuple:
+    """The index in scene.meshes of each mesh _drawable(scene) keeps (the mesh_id output)."""
+    return tuple(k for k, m in enumerate(scene.meshes) if m.primitive_count)
 
 
 class _Current:

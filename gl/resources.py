@@ -20,7 +20,12 @@ from ..reference.scene import DEFAULT_OUTPUTS
 from ..reference.texture import mesh_tangents, texture_levels
 from .context import gl_function
 
-ATTRIBUTES = {"position": "3f", "normal": "3f", "uv": "2f", "tangent": "4f"}
+ATTRIBUTES = {"position": "3f", "normal": "3f", "uv": "2f", "tangent": "4f", "corner": "3f"}
+"""The vertex attributes the programs may declare. `corner` is the unit weight of a
+primitive's vertex, (1, 0, 0), (0, 1, 0) or (0, 0, 1): a program that declares it (for
+the barycentrics output) draws the mesh de-indexed, each primitive with its own vertices,
+so that interpolating `corner` gives the perspective-correct barycentrics of the visible
+primitive, clipped as every other attribute is."""
 
 
 def mesh_elements(mesh) -> np.ndarray:
@@ -39,7 +44,18 @@ def mesh_attribute(mesh, name: str) -> np.ndarray:
         return mesh.uvs if mesh.uvs is not None else np.zeros((len(mesh.positions), 2))
     if name == "tangent":
         return mesh_tangents(mesh)
+    if name == "corner":   # per de-indexed vertex: k-th vertex of its primitive -> unit vector k
+        k = mesh.elements.shape[1]
+        return np.eye(3)[np.tile(np.arange(k), len(mesh.elements))]
     raise KeyError(name)
+
+
+def expanded_attribute(mesh, name: str) -> np.ndarray:
+    """An attribute per vertex of each primitive in turn (no index buffer): what a program
+    that declares `corner` draws from."""
+    if name == "corner":
+        return mesh_attribute(mesh, name)
+    return np.asarray(mesh_attribute(mesh, name))[np.asarray(mesh.elements).ravel()]
 
 
 @dataclass
@@ -47,11 +63,12 @@ class MeshBuffers:
     attributes: dict   # name -> moderngl.Buffer, made when a program first needs it
     ibo: moderngl.Buffer
     vaos: dict
+    expanded: dict = None   # name -> moderngl.Buffer de-indexed (ATTRIBUTES' corner), on first need
 
     def release(self):
         for vao in self.vaos.values():
             vao.release()
-        for buffer in list(self.attributes.values()) + [self.ibo]:
+        for buffer in list(self.attributes.values()) + list((self.expanded or {}).values()) + [self.ibo]:
             buffer.release()
 
 
@@ -107,14 +124,19 @@ class MeshCache(ObjectCache):
             self._keep(mesh, entry)
         vao = entry.vaos.get(program.glo)
         if vao is None:
+            expanded = "corner" in program   # the barycentrics output: every primitive its own vertices
+            buffers = entry.expanded if expanded else entry.attributes
+            if buffers is None:
+                buffers = entry.expanded = {}
             content = []
             for name, fmt in ATTRIBUTES.items():
                 if name in program:  # attributes a program does not use are optimised away
-                    if name not in entry.attributes:
-                        data = np.ascontiguousarray(mesh_attribute(mesh, name), np.float32)
-                        entry.attributes[name] = self.ctx.buffer(data)
-                    content.append((entry.attributes[name], fmt, name))
-            vao = self.ctx.vertex_array(program, content, index_buffer=entry.ibo, index_element_size=4)
+                    if name not in buffers:
+                        data = (expanded_attribute if expanded else mesh_attribute)(mesh, name)
+                        buffers[name] = self.ctx.buffer(np.ascontiguousarray(data, np.float32))
+                    content.append((buffers[name], fmt, name))
+            vao = (self.ctx.vertex_array(program, content) if expanded else
+                   self.ctx.vertex_array(program, content, index_buffer=entry.ibo, index_element_size=4))
             entry.vaos[program.glo] = vao
         return vao
 
@@ -325,7 +347,8 @@ class TargetCache:
         if key not in self.targets:
             check_frame_memory(width, height)
             size = (width, height)
-            attachments = {output.name: (self.ctx.renderbuffer(size, output.read[0], dtype=output.read[1]), k)
+            attachments = {output.name: (self.ctx.renderbuffer(size, output.attached or output.read[0],
+                                                               dtype=output.read[1]), k)
                            for k, output in enumerate(located)}
             depth = self.ctx.depth_renderbuffer(size)
             fbo = self.ctx.framebuffer(color_attachments=[a for a, _ in attachments.values()], depth_attachment=depth)

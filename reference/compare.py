@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .conventions import DEPTH_MAX
-from .registry import SHADING_MODES, TEXTURE_FILTERS
+from .registry import OUTPUTS, SHADING_MODES, TEXTURE_FILTERS
 from .scene import Frame
 
 FLOAT32_UNIT = 2.0 ** -24
@@ -170,6 +170,48 @@ STAGE_NEEDS = {"coverage": "triangle_id or depth", "triangle_id": "triangle_id",
 """The outputs (RenderOptions.outputs) each stage needs in both frames."""
 
 
+CORE_OUTPUTS = ("color", "depth", "triangle_id")
+"""The outputs STAGES check; every other registered output is its own stage (output_stages)."""
+
+
+def output_stages() -> tuple:
+    """The stages of the other outputs (the G-buffer's), in registry order: an "id" output
+    is checked exactly where both frames drew (right after triangle ids in first_failure),
+    a "float" one within its Output.bound where both drew the same triangle (after colour)."""
+    return tuple(name for name in OUTPUTS if name not in CORE_OUTPUTS)
+
+
+@dataclass(frozen=True)
+class OutputCheck:
+    """One G-buffer output's stage: on `compared` pixels (both drew, the same triangle
+    where both have ids, outside the reference's ambiguous mask), the largest difference
+    per component, how many pixels exceed the bound, and the bound itself (0 for ids;
+    for floats absolute + relative · scale, `scale` the largest |reference value| drawn:
+    output_bound)."""
+
+    name: str
+    compared: int
+    max_diff: float
+    over: int
+    bound: float
+
+    def line(self) -> str:
+        if OUTPUTS[self.name].kind == "id":
+            return f"{self.name} mismatches: {self.over} of {self.compared} pixels both drew"
+        return (f"{self.name} on {self.compared} pixels: max |diff| {self.max_diff:.3g}, {self.over} over bound "
+                f"{self.bound:.3g}")
+
+
+def output_bound(name: str, reference: np.ndarray, select: np.ndarray) -> float:
+    """The bound a float output's components must meet: Output.bound.absolute +
+    Output.bound.relative · (the largest |component| of the reference on `select`), the
+    second term for outputs in world or texture units (position, uv), whose rounding
+    scales with the scene."""
+    bound = OUTPUTS[name].bound
+    scale = float(np.abs(reference[select]).max(initial=0.0))
+    return bound.absolute + bound.relative * scale
+
+
 @dataclass(frozen=True)
 class Comparison:
     """The outcome of compare(); counts are pixels. "outside" means outside the
@@ -196,6 +238,7 @@ class Comparison:
     drawn: int | None = 0  # pixels the reference drew (None: unknown, it has neither ids nor depth)
     depth_tolerance_derived: bool = False   # depth_tolerance is the largest of the reference's per-pixel bounds
     unchecked: tuple = ()  # stages (STAGES) that could not be checked: their outputs are not in both frames
+    outputs: dict = field(default_factory=dict)   # G-buffer output name -> OutputCheck, where both frames hold it
 
     @property
     def ambiguous_fraction(self) -> float:
@@ -203,7 +246,7 @@ class Comparison:
 
     @property
     def checked(self) -> tuple:
-        return tuple(stage for stage in STAGES if stage not in self.unchecked)
+        return tuple(stage for stage in STAGES if stage not in self.unchecked) + tuple(self.outputs)
 
     @property
     def first_failure(self) -> str | None:
@@ -217,10 +260,16 @@ class Comparison:
             return "coverage"
         if self.id_mismatch:
             return "triangle_id"
+        for name, check in self.outputs.items():
+            if check.over and OUTPUTS[name].kind == "id":
+                return name
         if self.depth_over_tolerance:
             return "depth"
         if self.color_over_tolerance:
             return "color"
+        for name, check in self.outputs.items():
+            if check.over:
+                return name
         return None
 
     @property
@@ -247,6 +296,9 @@ class Comparison:
                 lines.append(f"{stage}: not checked ({self._missing(stage)})")
             else:
                 lines.append(stage_lines[stage])
+        lines += [check.line() for check in self.outputs.values()]
+        lines += [f"{name}: not checked ({self._missing(name)})" for name in output_stages()
+                  if name not in self.outputs and name in self.frame.outputs + self.reference.outputs]
         if self.lost:
             lines.append(f"lost to the depth range: {self.lost} pixels had fragments, all at the cleared depth "
                          f"2^24-1 (never stored): raise the camera's near plane, or bring the far plane in")
@@ -262,7 +314,7 @@ class Comparison:
 
     def _missing(self, stage: str) -> str:
         """Which frame lacks what `stage` needs."""
-        need = STAGE_NEEDS[stage]
+        need = STAGE_NEEDS.get(stage, stage)
         names = need.split(" or ")
         lacking = [side for side, frame in (("GPU", self.frame), ("reference", self.reference))
                    if not any(getattr(frame, name) is not None for name in names)]
@@ -404,9 +456,6 @@ def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, 
     m = _mismatch_masks(frame, reference, tolerance)
     has_color = frame.color is not None and reference.color is not None
     unchecked = tuple(stage for stage in STAGES if (not has_color if stage == "color" else m[stage] is None))
-    if len(unchecked) == len(STAGES):
-        raise ValueError(f"nothing to compare: the GPU frame holds {', '.join(frame.outputs)}, the reference "
-                         f"{', '.join(reference.outputs)}; render both with the outputs to compare")
     amb = _ambiguous(reference)
     clear = ~amb
 
@@ -424,6 +473,10 @@ def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, 
         color_exact = float((color_diff[clear] == 0).mean()) if clear.any() else 1.0
     (coverage, coverage_amb), (ids, ids_amb) = count(m["coverage"]), count(m["triangle_id"])
     compared = m["same"] if m["depth"] is not None else np.zeros(amb.shape, bool)
+    checks = _output_checks(frame, reference, m, clear)
+    if len(unchecked) == len(STAGES) and not checks:
+        raise ValueError(f"nothing to compare: the GPU frame holds {', '.join(frame.outputs)}, the reference "
+                         f"{', '.join(reference.outputs)}; render both with the outputs to compare")
     return Comparison(
         pixels=int(amb.size),
         ambiguous=int(amb.sum()),
@@ -446,4 +499,32 @@ def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, 
         else None,
         depth_tolerance_derived=derived,
         unchecked=unchecked,
+        outputs=checks,
     )
+
+
+def _output_checks(a: Frame, b: Frame, masks: dict, clear: np.ndarray) -> dict:
+    """OutputCheck per G-buffer output both frames hold (output_stages), on the pixels
+    outside the ambiguous mask where both drew (the same triangle, where ids say so; a
+    frame with neither ids nor depth: where the reference's output is not empty)."""
+    checks = {}
+    for name in output_stages():
+        x, y = getattr(a, name), getattr(b, name)
+        if x is None or y is None:
+            continue
+        if masks["same"] is not None:
+            where = masks["same"] & clear
+        elif OUTPUTS[name].kind == "id":
+            where = (x >= 0) & (y >= 0) & clear
+        else:
+            where = ~np.isnan(x).any(axis=-1) & ~np.isnan(y).any(axis=-1) & clear
+        if OUTPUTS[name].kind == "id":
+            differ = x[where] != y[where]
+            checks[name] = OutputCheck(name, int(where.sum()), float(differ.any()), int(differ.sum()), 0.0)
+            continue
+        diff = np.abs(x[where].astype(np.float64) - y[where].astype(np.float64))
+        bound = output_bound(name, y, where)
+        over = ~(diff <= bound).all(axis=-1)     # NaN on one side only counts as over
+        checks[name] = OutputCheck(name, int(where.sum()), float(np.nan_to_num(diff, nan=np.inf).max(initial=0.0)),
+                                   int(over.sum()), bound)
+    return checks

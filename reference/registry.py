@@ -102,7 +102,9 @@ class ShadingMode:
     color_bound: the comparison policy's per-channel bound, in unorm8 units.
     geometry_stage: the program has a geometry shader (on llvmpipe this changes the
     viewport arithmetic of its vertices: conventions.Profile.viewport_transform).
-    lit: reads the scene's lights. shadows: lights per pixel, so shadow maps apply."""
+    lit: reads the scene's lights. shadows: lights per pixel, so shadow maps apply.
+    normal(surface) -> (N, 3): the unit world normal the mode shades with, the "normal"
+    output's reference (None: the interpolated vertex normal, renormalised, Surface.normal)."""
 
     name: str
     program: object
@@ -111,6 +113,7 @@ class ShadingMode:
     geometry_stage: bool = False
     lit: bool = True
     shadows: bool = False
+    normal: Callable | None = None
     description: str = ""
 
 
@@ -217,7 +220,15 @@ class Output:
     it regardless: with no attachment behind it the write is dropped). read: (components,
     moderngl dtype) of its attachment and of glReadPixels.
     ssaa: how render.resolve_ssaa makes a pixel from its k×k samples: "mean" (rounded to
-    nearest) or "centre" (the sample nearest the pixel centre)."""
+    nearest) or "centre" (the sample nearest the pixel centre).
+    attached: the components of its attachment where they differ from read's (RGB32F
+    need not be colour-renderable: a 3-vector is attached as RGBA32F and read as RGB).
+    kind: what it holds, which a saver chooses a file format by: "color" (RGBA8: PNG),
+    "id" (an integer per pixel, −1 where nothing was drawn: 16-bit PNG of id + 1),
+    "depth" (window depth in [0, 1]: 16-bit PNG) or "float" (float32 vectors: NPZ only).
+    bound: for "float" outputs, the comparison's bound (compare.output_bound documents
+    it): |GPU − reference| per component ≤ bound.absolute + bound.relative · scale, where
+    scale is the output's per-pixel magnitude (compare.output_scale)."""
 
     name: str
     dtype: str
@@ -228,7 +239,19 @@ class Output:
     define: str | None
     read: tuple
     ssaa: str = "centre"
+    attached: int | None = None
+    kind: str = "float"
+    bound: "FloatBound | None" = None
     description: str = ""
+
+
+@dataclass(frozen=True)
+class FloatBound:
+    """A float output's comparison bound per component: absolute + relative · scale (see
+    Output.bound), with why at its registration (reference/render.py)."""
+
+    absolute: float
+    relative: float
 
 
 SHADING_MODES: Registry[ShadingMode] = Registry("shading mode")

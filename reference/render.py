@@ -16,7 +16,7 @@ import numpy as np
 from . import conventions, primitives, raster, shading, shadow, transforms
 from .pipeline import (Rasterized, check_primitive_shading, eye_position, mesh_shading, primitive_fragments,
                        rasterize_scene, to_image, vertex_stage)
-from .registry import OUTPUTS, PRIMITIVES, SHADING_MODES, Output
+from .registry import OUTPUTS, PRIMITIVES, SHADING_MODES, FloatBound, Output
 from .scene import Frame, RenderOptions, Scene
 from .texture import level_of_detail, mesh_tangents, perturbed_normal, sample
 
@@ -399,14 +399,95 @@ def triangle_id_output(s: Surface) -> np.ndarray:
 
 
 OUTPUTS.register(Output("color", dtype="uint8", shape=(4,), empty="background", reference=color_output,
-                        location=0, define="OUTPUT_COLOR", read=(4, "f1"), ssaa="mean",
+                        location=0, define="OUTPUT_COLOR", read=(4, "f1"), ssaa="mean", kind="color",
                         description="RGBA8, the shading mode's colour over the background"))
 OUTPUTS.register(Output("depth", dtype="float32", shape=(), empty=1.0, reference=depth_output,
-                        location=None, define=None, read=(1, "f4"),
+                        location=None, define=None, read=(1, "f4"), kind="depth",
                         description="window depth as stored in the 24-bit depth buffer"))
 OUTPUTS.register(Output("triangle_id", dtype="int32", shape=(), empty=-1, reference=triangle_id_output,
-                        location=1, define="OUTPUT_TRIANGLE_ID", read=(1, "i4"),
+                        location=1, define="OUTPUT_TRIANGLE_ID", read=(1, "i4"), kind="id",
                         description="the scene-wide index of the visible triangle"))
+
+
+def _per_pixel(s: Surface, values: np.ndarray, empty) -> np.ndarray:
+    """The visible pixels' values as the whole frame (W·H,) + shape, `empty` elsewhere."""
+    out = np.full((len(s.hit),) + values.shape[1:], empty, values.dtype)
+    out[s.hit] = values
+    return out
+
+
+def shading_normal(s: Surface) -> np.ndarray:
+    """(N, 3) the unit world normal each visible pixel was shaded with: its shading mode's
+    (ShadingMode.normal: flat's face normal, Phong's interpolated normal perturbed by a
+    normal map), by default the interpolated vertex normal, renormalised (Gouraud, unlit)."""
+    modes = np.array([mesh_shading(m, s.options) for m in s.scene.meshes] or [s.options.shading])[s.mesh]
+    out = np.empty((len(s), 3))
+    for mode in np.unique(modes):
+        select = modes == mode
+        normal = SHADING_MODES[str(mode)].normal
+        sub = s if select.all() else s.subset(select, str(mode))
+        out[select] = s.normal[select] if normal is None else normal(sub)
+    return out
+
+
+def position_output(s: Surface) -> np.ndarray:
+    """The world position of the pixel centre on the visible surface, interpolated
+    perspective-correct, float32; NaN where nothing was drawn."""
+    return _per_pixel(s, s.position.astype(np.float32), np.nan)
+
+
+def normal_output(s: Surface) -> np.ndarray:
+    return _per_pixel(s, shading_normal(s).astype(np.float32), np.nan)
+
+
+def uv_output(s: Surface) -> np.ndarray:
+    """The interpolated texture coordinates (zeros on meshes without), float32."""
+    return _per_pixel(s, s.interpolate(s.world.uvs).astype(np.float32), np.nan)
+
+
+def barycentrics_output(s: Surface) -> np.ndarray:
+    """The perspective-correct weights of the pixel centre with respect to the visible
+    primitive's vertices (a segment's (1 − t, t, 0), a point's (1, 0, 0)), float32."""
+    return _per_pixel(s, s.barycentrics.astype(np.float32), np.nan)
+
+
+def mesh_id_output(s: Surface) -> np.ndarray:
+    """The index in scene.meshes of the visible mesh (the scene model has no instancing:
+    a mesh drawn twice is two entries, with two ids), −1 where nothing was drawn."""
+    return _per_pixel(s, s.mesh.astype(np.int32), -1)
+
+
+# The float outputs' comparison bounds (compare.output_bound: absolute + relative · the
+# frame's largest |reference value|). The GPU interpolates in float32 from plane equations
+# evaluated at pixel coordinates: a weight's error grows with its gradient times the
+# coordinate (u = 2⁻²⁴ per rounding, up to a few hundred pixels, steep gradients on
+# pixel-sized triangles), then the perspective division. Measured (benchmarks/gbuffer.py,
+# demo scene at 320×200, four modes): llvmpipe barycentrics up to 1.8e-4, normals 4.7e-5,
+# positions 1.7e-6 and uvs 3e-7 of the frame's largest value; softpipe, which sets its
+# planes up from vertices snapped to 1/16 pixel, positions 1.6e-5 and uvs 9e-6 of it (the
+# large ground triangles: snapping moves a weight by ~h·|∇λ|, times a 6-unit edge). The
+# bounds hold those with 2.7× to 5× to spare, and stay far below what a wrong attribute,
+# a missing perspective division or another triangle's values give (10⁻² and up).
+BARYCENTRIC_BOUND = FloatBound(absolute=2.0 ** -11, relative=0.0)
+NORMAL_BOUND = FloatBound(absolute=2.0 ** -12, relative=0.0)
+SCALED_BOUND = FloatBound(absolute=0.0, relative=2.0 ** -14)   # position, uv: relative to the scene's extent
+OUTPUTS.register(Output("position", bound=SCALED_BOUND, dtype="float32", shape=(3,), empty=np.nan, reference=position_output,
+                        location=2, define="OUTPUT_POSITION", read=(3, "f4"), attached=4, kind="float",
+                        description="world-space position of the visible surface at the pixel centre"))
+OUTPUTS.register(Output("normal", bound=NORMAL_BOUND, dtype="float32", shape=(3,), empty=np.nan, reference=normal_output,
+                        location=3, define="OUTPUT_NORMAL", read=(3, "f4"), attached=4, kind="float",
+                        description="the unit world normal the shading mode used (flat: the face's; "
+                                    "Phong: interpolated, renormalised, normal-mapped; Gouraud, unlit: "
+                                    "the interpolated vertex normal, renormalised)"))
+OUTPUTS.register(Output("uv", bound=SCALED_BOUND, dtype="float32", shape=(2,), empty=np.nan, reference=uv_output,
+                        location=4, define="OUTPUT_UV", read=(2, "f4"), kind="float",
+                        description="interpolated texture coordinates (zeros on meshes without)"))
+OUTPUTS.register(Output("barycentrics", bound=BARYCENTRIC_BOUND, dtype="float32", shape=(3,), empty=np.nan, reference=barycentrics_output,
+                        location=5, define="OUTPUT_BARYCENTRICS", read=(3, "f4"), attached=4, kind="float",
+                        description="perspective-correct weights of the visible primitive's vertices"))
+OUTPUTS.register(Output("mesh_id", dtype="int32", shape=(), empty=-1, reference=mesh_id_output,
+                        location=6, define="OUTPUT_MESH_ID", read=(1, "i4"), kind="id",
+                        description="index of the visible mesh in scene.meshes (no instancing)"))
 
 
 def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.ndarray:

@@ -776,7 +776,10 @@ class Frame:
     color (H, W, 4) uint8; depth (H, W) float32, window depth as stored in the 24-bit
     buffer (depth_clear where nothing was drawn); triangle_id (H, W) int32, the scene-wide
     id of the primitive drawn (a triangle, or a segment or point of a mesh drawn as lines
-    or points: Scene.primitive_offsets), −1 where nothing was drawn. depth_clear: the depth
+    or points: Scene.primitive_offsets), −1 where nothing was drawn; the G-buffer outputs
+    position, normal (H, W, 3), uv (H, W, 2), barycentrics (H, W, 3) float32, NaN where
+    nothing was drawn, and mesh_id (H, W) int32, −1 there (registry.OUTPUTS describes
+    each). depth_clear: the depth
     convention's cleared depth, which no stored fragment has (1.0 under "standard", 0.0
     under "reversed"). Then ambiguous (H, W) bool, on reference frames only: pixels whose
     coverage or visibility a legal difference in rounding could change; lost (H, W) bool,
@@ -790,6 +793,11 @@ class Frame:
     color: np.ndarray | None = None
     depth: np.ndarray | None = None
     triangle_id: np.ndarray | None = None
+    position: np.ndarray | None = None
+    normal: np.ndarray | None = None
+    uv: np.ndarray | None = None
+    barycentrics: np.ndarray | None = None
+    mesh_id: np.ndarray | None = None
     ambiguous: np.ndarray | None = None
     lost: np.ndarray | None = None
     depth_bound: np.ndarray | None = None
@@ -823,10 +831,12 @@ class Frame:
 
     @property
     def covered(self) -> np.ndarray:
-        """Where something was drawn: triangle_id ≥ 0, or without ids, depth ≠ depth_clear
+        """Where something was drawn: triangle_id ≥ 0 (or mesh_id ≥ 0), or without ids, depth ≠ depth_clear
         (GL_LESS never stores a fragment at the cleared depth 1.0, nor GL_GREATER at 0.0)."""
         if self.triangle_id is not None:
             return self.triangle_id >= 0
+        if self.mesh_id is not None:
+            return self.mesh_id >= 0
         if self.depth is not None:
             return self.depth != np.float32(self.depth_clear)
         raise ValueError(f"this frame has neither triangle_id nor depth (its outputs: "

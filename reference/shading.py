@@ -183,6 +183,17 @@ def shade_flat(s) -> np.ndarray:
     return output_color(np.clip(lit, 0.0, 1.0) * s.texel[:, :3], s.options.color_space)
 
 
+def flat_normal(s) -> np.ndarray:
+    """The normal flat shading lights with: each visible pixel's face normal."""
+    return face_normals(s.world.positions, s.faces)
+
+
+def phong_normal(s) -> np.ndarray:
+    """The normal Phong shading lights with: interpolated, renormalised, perturbed by the
+    material's normal map where it has one."""
+    return s.shading_normal
+
+
 def shade_gouraud(s) -> np.ndarray:
     """Lighting at the three vertices of each pixel's triangle (vertex normals), the colours
     interpolated perspective-correct, then modulated by the texel."""
@@ -206,8 +217,10 @@ def shade_phong(s) -> np.ndarray:
 SHADING_MODES.register(ShadingMode("unlit", program="unlit", shade=shade_unlit, color_bound=0, lit=False,
                                    description="the material colour (times its texture), no lighting"))
 SHADING_MODES.register(ShadingMode("flat", program="flat", shade=shade_flat, color_bound=1, geometry_stage=True,
+                                   normal=flat_normal,
                                    description="lit once per triangle, in a geometry shader"))
 SHADING_MODES.register(ShadingMode("gouraud", program="gouraud", shade=shade_gouraud, color_bound=1,
                                    description="lit at the vertices, colours interpolated"))
 SHADING_MODES.register(ShadingMode("phong", program="phong", shade=shade_phong, color_bound=2, shadows=True,
+                                   normal=phong_normal,
                                    description="lit at every pixel, normals interpolated"))

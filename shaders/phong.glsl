@@ -9,8 +9,12 @@
 //              location 3  vec4 tangent (xyz along increasing u, w = handedness)
 //   uniform    mat4 mvp, mat4 model, mat3 normal_matrix; int triangle_offset;
 //              the uniforms of include/lighting.glsl and include/texture.glsl
-//   output     location 0  vec4 frag_color;  location 1  int frag_triangle_id, each written under
-//              its define, OUTPUT_COLOR, OUTPUT_TRIANGLE_ID, set for the outputs asked for (registry.OUTPUTS)
+//   output     location 0  vec4 frag_color;  location 1  int frag_triangle_id;  location 2  vec4
+//              frag_position;  3  vec4 frag_normal;  4  vec2 frag_uv;  5  vec4 frag_barycentrics;
+//              6  int frag_mesh_id (uniform int mesh_id), each written under its define, OUTPUT_COLOR,
+//              OUTPUT_TRIANGLE_ID, OUTPUT_POSITION, ..., set for the outputs asked for (registry.OUTPUTS)
+//   attribute  location 4  vec3 corner, under OUTPUT_BARYCENTRICS: the mesh drawn de-indexed
+//              (gl/resources.ATTRIBUTES)
 
 #if defined VERTEX_SHADER
 
@@ -25,6 +29,10 @@ out vec3 v_world;
 out vec3 v_normal;
 out vec2 v_uv;
 out vec4 v_tangent;
+#if defined OUTPUT_BARYCENTRICS
+layout(location = 4) in vec3 corner;
+out vec3 v_corner;
+#endif
 
 void main() {
     gl_Position = mvp * vec4(position, 1.0);
@@ -32,6 +40,9 @@ void main() {
     v_normal = normalize(normal_matrix * normal);   // unit at the vertices, as the reference interpolates
     v_uv = uv;
     v_tangent = vec4(mat3(model) * tangent.xyz, tangent.w);
+#if defined OUTPUT_BARYCENTRICS
+    v_corner = corner;
+#endif
 }
 
 #elif defined FRAGMENT_SHADER
@@ -46,11 +57,30 @@ in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
 in vec4 v_tangent;
+#if defined OUTPUT_BARYCENTRICS
+in vec3 v_corner;
+#endif
 #if defined OUTPUT_COLOR
 layout(location = 0) out vec4 frag_color;
 #endif
 #if defined OUTPUT_TRIANGLE_ID
 layout(location = 1) out int frag_triangle_id;
+#endif
+#if defined OUTPUT_POSITION
+layout(location = 2) out vec4 frag_position;
+#endif
+#if defined OUTPUT_NORMAL
+layout(location = 3) out vec4 frag_normal;
+#endif
+#if defined OUTPUT_UV
+layout(location = 4) out vec2 frag_uv;
+#endif
+#if defined OUTPUT_BARYCENTRICS
+layout(location = 5) out vec4 frag_barycentrics;
+#endif
+#if defined OUTPUT_MESH_ID
+uniform int mesh_id;
+layout(location = 6) out int frag_mesh_id;
 #endif
 
 // n' = normalize(m.x T + m.y B + m.z n), m = 2 texel - 1, B = w (n x T): tangent space to world.
@@ -63,17 +93,34 @@ vec3 perturbed_normal(vec3 n, vec4 tangent, vec3 texel) {
 }
 
 void main() {
-#if defined OUTPUT_COLOR
+#if defined OUTPUT_COLOR || defined OUTPUT_NORMAL
     vec3 n = normalize(v_normal);
 #if defined NORMAL_MAP
     n = perturbed_normal(n, v_tangent, sample_normal_texture(v_uv).rgb);
 #endif
+#endif
+#if defined OUTPUT_COLOR
     vec4 texel = sample_color_texture(v_uv);
     vec3 lit = phong_lighting(v_world, n, material_color.rgb * texel.rgb);
     frag_color = output_color(lit, material_color.a * texel.a);
 #endif
 #if defined OUTPUT_TRIANGLE_ID
     frag_triangle_id = triangle_offset + gl_PrimitiveID;
+#endif
+#if defined OUTPUT_POSITION
+    frag_position = vec4(v_world, 1.0);
+#endif
+#if defined OUTPUT_NORMAL
+    frag_normal = vec4(n, 0.0);
+#endif
+#if defined OUTPUT_UV
+    frag_uv = v_uv;
+#endif
+#if defined OUTPUT_BARYCENTRICS
+    frag_barycentrics = vec4(v_corner, 0.0);
+#endif
+#if defined OUTPUT_MESH_ID
+    frag_mesh_id = mesh_id;
 #endif
 }
 

@@ -86,9 +86,9 @@ def test_every_shading_program_writes_each_output_at_its_location_under_its_defi
 def test_outputs_are_checked_with_the_known_names():
     assert RenderOptions(outputs="depth").outputs == ("depth",)          # one name is one output
     assert RenderOptions(outputs=["depth", "color"]).outputs == ("depth", "color")
-    with pytest.raises(ValueError, match="RenderOptions.outputs must be one of color, depth, triangle_id; "
-                                         "got 'normal'"):
-        RenderOptions(outputs=("color", "normal"))
+    with pytest.raises(ValueError, match="RenderOptions.outputs must be one of color, depth, triangle_id, "
+                                         "position, normal, uv, barycentrics, mesh_id; got 'normals'"):
+        RenderOptions(outputs=("color", "normals"))
     with pytest.raises(ValueError, match="RenderOptions.outputs is empty"):
         RenderOptions(outputs=())
     with pytest.raises(ValueError, match="names an output twice"):
@@ -101,7 +101,7 @@ def test_outputs_are_checked_with_the_known_names():
 
 def test_the_reference_makes_what_was_asked_and_shades_only_for_colour(renderer, scene):
     options = options_for(renderer, width=48, height=32)
-    full = reference.render(scene, options)
+    full = reference.render(scene, options.with_(outputs=tuple(OUTPUTS)))
     for subset in SUBSETS:
         frame = reference.render(scene, options.with_(outputs=subset))
         assert frame.outputs == tuple(n for n in OUTPUTS if n in subset)
@@ -109,7 +109,8 @@ def test_the_reference_makes_what_was_asked_and_shades_only_for_colour(renderer,
             value = getattr(frame, name)
             assert (value is None) == (name not in subset)
             if value is not None:
-                assert value.dtype == getattr(full, name).dtype and np.array_equal(value, getattr(full, name))
+                assert value.dtype == getattr(full, name).dtype
+                assert np.array_equal(value, getattr(full, name), equal_nan=value.dtype.kind == "f")
         assert np.array_equal(frame.ambiguous, full.ambiguous) and np.array_equal(frame.lost, full.lost)
 
     def refuse(surface):
@@ -124,7 +125,7 @@ def test_the_reference_makes_what_was_asked_and_shades_only_for_colour(renderer,
 @pytest.mark.parametrize("shadows", [False, True], ids=["lit", "shadowed"])
 def test_the_gpu_makes_what_was_asked_bit_equal_to_the_full_render(renderer, scene, shadows):
     options = options_for(renderer, shadows=shadows, shadow_resolution=256, shadow_filter="pcf")
-    full = renderer.render(scene, options)
+    full = renderer.render(scene, options.with_(outputs=tuple(OUTPUTS)))
     for subset in SUBSETS:
         frame = renderer.render(scene, options.with_(outputs=subset))
         assert frame.outputs == tuple(n for n in OUTPUTS if n in subset)
@@ -359,11 +360,15 @@ def test_a_frame_says_what_it_lacks(tmp_path):
 def test_ssaa_resolves_the_outputs_a_frame_holds():
     rng = np.random.default_rng(1)
     big = Frame(color=rng.integers(0, 256, (6, 8, 4), dtype=np.uint8), depth=rng.random((6, 8), np.float32),
-                triangle_id=rng.integers(-1, 9, (6, 8), dtype=np.int32))
+                triangle_id=rng.integers(-1, 9, (6, 8), dtype=np.int32),
+                **{n: rng.random((6, 8) + OUTPUTS[n].shape).astype(OUTPUTS[n].dtype) for n in OUTPUTS
+                   if n not in ("color", "depth", "triangle_id")})
     full = resolve_ssaa(big, 2)
     for name in OUTPUTS:
         part = resolve_ssaa(dataclasses.replace(big, **{n: None for n in OUTPUTS if n != name}), 2)
         assert part.outputs == (name,) and np.array_equal(getattr(part, name), getattr(full, name))
+        if OUTPUTS[name].ssaa == "centre":   # the G-buffer's too: nothing blends across a silhouette
+            assert np.array_equal(getattr(full, name), getattr(big, name)[1::2, 1::2])
     assert np.array_equal(full.depth, big.depth[1::2, 1::2]) and full.color.dtype == np.uint8
 
 

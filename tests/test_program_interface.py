@@ -9,7 +9,7 @@ import pytest
 from shaderlab import gl
 from shaderlab.gl import passes
 from shaderlab.gl.programs import SHADER_DIR, UNIFORMS, ShaderError, uniform_type
-from shaderlab.reference.registry import SHADING_MODES, SHADOW_FILTERS
+from shaderlab.reference.registry import OUTPUTS, SHADING_MODES, SHADOW_FILTERS
 from shaderlab.reference.scene import DEFAULT_OUTPUTS, Mesh, RenderOptions, Scene
 
 TRIANGLE = Scene(meshes=(Mesh(positions=[[-1, -1, 0], [3, -1, 0], [-1, 3, 0]], faces=[[0, 1, 2]]),))
@@ -17,7 +17,8 @@ UNLIT = (SHADER_DIR / "unlit.glsl").read_text()
 
 VARIANTS = [{**passes.output_defines(DEFAULT_OUTPUTS), **v} for v in
             [{}, {"COLOR_TEXTURE": 1}, {"COLOR_TEXTURE": 2, "NORMAL_MAP": 2}]
-            + [{"SHADOWS": 1, "SHADOW_FILTER": f.code, "COLOR_TEXTURE": 1, "NORMAL_MAP": 1} for f in SHADOW_FILTERS.values()]]
+            + [{"SHADOWS": 1, "SHADOW_FILTER": f.code, "COLOR_TEXTURE": 1, "NORMAL_MAP": 1} for f in SHADOW_FILTERS.values()]
+            + [{**passes.output_defines(OUTPUTS), "NORMAL_MAP": 1}]]   # the G-buffer's: every output
 
 
 def test_our_programs_declare_the_interface_the_renderer_sets(renderer):
