@@ -23,7 +23,12 @@ def frame(ids=None):
 
 
 def test_each_output_has_its_kind():
-    assert [png_kind(name) for name in OUTPUTS] == ["png8", "png16", "png16"]
+    assert {name: png_kind(name) for name in OUTPUTS} == {
+        "color": "png8", "depth": "png16", "triangle_id": "png16", "position": None, "normal": None, "uv": None,
+        "barycentrics": None, "mesh_id": "png16"}   # the G-buffer's floats go to the NPZ only
+    assert file_names("a", ("mesh_id", "normal"), ("png", "npz")) == ["a.mesh_id.png", "a.npz"]
+    with pytest.raises(ValueError, match="output 'normal' has no PNG form.*add \"npz\""):
+        outputs.check_request(("mesh_id", "normal"), ("png",), "item 3")
     assert file_names("a", ("color", "depth", "triangle_id"), ("png", "npz")) == \
         ["a.color.png", "a.depth.png", "a.triangle_id.png", "a.npz"]
 
@@ -67,7 +72,7 @@ def test_ids_past_16_bits_are_refused_with_the_fix():
 
 def test_requests_are_checked():
     assert check_request("color", "png", "x") == (("color",), ("png",))
-    for outputs_, formats, message in ((("normal",), ("png",), "unknown output 'normal'"),
+    for outputs_, formats, message in ((("normals",), ("png",), "unknown output 'normals'"),
                                        ((), ("png",), "outputs is empty"),
                                        (("color", "color"), ("png",), "names one twice"),
                                        (("color",), ("jpeg",), "unknown format 'jpeg'")):
