@@ -220,7 +220,8 @@ def read_with_trimesh(path: str) -> MeshData:
     positions, faces, normals, uvs, offset = [], [], [], [], 0
     for transform, part in parts:
         v = np.asarray(part.vertices, dtype=np.float64)
-        positions.append(v @ transform[:3, :3].T + transform[:3, 3])
+        with np.errstate(invalid="ignore", over="ignore"):   # NaN or huge vertices: Mesh's check names them
+            positions.append(v @ transform[:3, :3].T + transform[:3, 3])
         faces.append(np.asarray(part.faces, dtype=np.int64) + offset)
         offset += len(v)
         stored = part._cache.cache.get("vertex_normals")   # only normals the file itself supplied
