@@ -112,13 +112,44 @@ def _reshape(mesh, args):
     return mesh.with_(positions=v, faces=f, normals=None, uvs=None)
 
 
+def _other_outputs(args) -> tuple:
+    """--outputs as distinct names beside colour (always drawn: the PNG -o names)."""
+    from ..reference.render import OUTPUTS
+
+    names = [n.strip() for n in (args.outputs or "").split(",") if n.strip()]
+    for n in names:
+        if n not in OUTPUTS:
+            raise ValueError(f"--outputs: unknown output {n!r}; choose from {', '.join(OUTPUTS.names())}")
+    return tuple(dict.fromkeys(n for n in names if n != "color"))
+
+
+def _save_other_outputs(frame, png_path: str, names: tuple, npz: bool) -> list:
+    """Write the outputs asked for beside the colour PNG out.png, each by its kind
+    (gl.batch.outputs): out.<name>.png (8- or 16-bit), and out.npz holding every output
+    asked for, exactly, when --npz is given or an output has no PNG form. Each file is
+    written whole or not at all. Returns the paths written."""
+    from ..reference.atomic import atomic_write
+    from .batch.outputs import encode, png_kind
+
+    directory, stem = os.path.split(os.path.splitext(png_path)[0])
+    formats = ("png", "npz") if npz or any(png_kind(n) is None for n in names) else ("png",)
+    files = encode(frame, stem, (("color",) if "npz" in formats else ()) + names, formats)
+    files.pop(f"{stem}.color.png", None)   # colour is the PNG -o names
+    written = []
+    for name, data in files.items():
+        written.append(atomic_write(os.path.join(directory, name), lambda f, data=data: f.write(data)))
+    return written
+
+
 def cmd_render(args) -> int:
     from .. import reference
     from ..reference.atomic import check_png_path
 
     check_png_path(args.output)   # before the work, not after it
+    others = _other_outputs(args)
     scene, options = _load(args)
-    options = options.with_(outputs=("color", "triangle_id"))    # the PNG, and the pixels covered it reports
+    # the PNG, the pixels covered it reports, and the outputs asked for
+    options = options.with_(outputs=tuple(dict.fromkeys(("color", "triangle_id") + others)))
     start = time.perf_counter()
     if args.backend == "gpu":
         with _renderer(args) as r:
@@ -127,12 +158,15 @@ def cmd_render(args) -> int:
         frame = reference.render(scene, options.with_(profile=args.profile or options.profile))
     elapsed = time.perf_counter() - start
     frame.save(args.output)
+    beside = _save_other_outputs(frame, args.output, others, args.npz) if others or args.npz else []
     covered = int((frame.triangle_id >= 0).sum())
     drawn = f"{scene.triangle_count} triangles"
     if scene.primitive_count != scene.triangle_count:
         drawn += f", {scene.primitive_count - scene.triangle_count} lines and points"
     print(f"{args.output}: {options.width}x{options.height} {options.shading}, {drawn}, "
           f"{covered} pixels covered, {args.backend} in {elapsed:.3f} s")
+    for path in beside:
+        print(f"  {path}")
     return 0
 
 
@@ -258,6 +292,13 @@ def parser() -> argparse.ArgumentParser:
         q.add_argument("--wireframe", action="store_true",
                        help="draw each surface's edges over it, unlit black (a polygon offset pushes it back)")
 
+    def outputs_choice(q):
+        q.add_argument("--outputs", default=None, metavar="NAME,...",
+                       help="outputs to write beside the colour PNG out.png: out.<name>.png for colour-like, id "
+                            "and depth outputs (16-bit), out.npz for the rest (position, normal, uv, "
+                            "barycentrics); names as in RenderOptions.outputs")
+        q.add_argument("--npz", action="store_true", help="also write out.npz with every output asked for, exactly")
+
     def backend_choice(q):
         q.add_argument("--backend", choices=["gpu", "reference", *BACKENDS.names()], default="gpu",
                        help="gpu (the first GL backend that works), reference (numpy), or the GPU through this "
@@ -267,12 +308,14 @@ def parser() -> argparse.ArgumentParser:
     q.add_argument("scene", help="a mesh file (OBJ, PLY, STL, OFF, glTF/GLB), a .toml scene file or 'demo'")
     q.add_argument("-o", "--output", default="render.png")
     backend_choice(q)
+    outputs_choice(q)
     common(q)
     q.set_defaults(run=cmd_render)
 
     q = sub.add_parser("demo", help="render the built-in scene to a PNG")
     q.add_argument("-o", "--output", default="demo.png")
     backend_choice(q)
+    outputs_choice(q)
     common(q)
     q.set_defaults(run=cmd_demo)
 

@@ -54,3 +54,29 @@ def test_errors_are_one_line_with_exit_code_2(tmp_path, capsys):
 def test_shadows_and_ssaa_flags(tmp_path, capsys):
     assert main(["compare", "demo", "-o", str(tmp_path), "--size", "96x64", "--shadows", "pcf", "--ssaa", "2"]) == 0
     assert "PASSED" in capsys.readouterr().out
+
+
+def test_render_writes_the_outputs_asked_for_beside_the_png(tmp_path, capsys, renderer):
+    """--outputs: id and depth outputs as 16-bit PNGs beside the colour PNG, the float
+    outputs (no PNG form) in out.npz with every output asked for; the same mesh ids from
+    the GPU and the reference; an unknown name refused before any work, nothing written."""
+    for backend in ("gpu", "reference"):
+        assert main(["demo", "-o", str(tmp_path / f"{backend}.png"), "--size", "64x40", "--backend", backend,
+                     "--profile", renderer.profile.name, "--outputs", "mesh_id,depth,normal"]) == 0
+        printed = capsys.readouterr().out
+        for suffix in (".mesh_id.png", ".depth.png", ".npz"):
+            assert f"{backend}{suffix}" in printed
+    ids = [np.asarray(Image.open(tmp_path / f"{b}.mesh_id.png")) for b in ("gpu", "reference")]
+    assert ids[0].dtype == np.uint16 and set(np.unique(ids[0])) == {0, 1, 2, 3, 4}   # id + 1: the floor, cube, bunny, sphere
+    assert np.array_equal(ids[0], ids[1])
+    with np.load(tmp_path / "gpu.npz") as npz:
+        assert sorted(npz) == ["color", "depth", "mesh_id", "normal"]
+        assert npz["normal"].shape == (40, 64, 3) and npz["normal"].dtype == np.float32
+        assert np.array_equal(npz["mesh_id"] + 1, ids[0])
+        assert np.array_equal(npz["color"], np.asarray(Image.open(tmp_path / "gpu.png")))
+    assert main(["demo", "-o", str(tmp_path / "x.png"), "--outputs", "depth,normals"]) == 2
+    assert "--outputs: unknown output 'normals'; choose from color, depth" in capsys.readouterr().err
+    assert not list(tmp_path.glob("x*"))
+    assert main(["demo", "-o", str(tmp_path / "n.png"), "--size", "8x8", "--npz"]) == 0
+    with np.load(tmp_path / "n.npz") as npz:
+        assert sorted(npz) == ["color"]
