@@ -30,6 +30,7 @@ PACKAGE = {"shaderlab": "shaderlab", "gl": "shaderlab/gl", "reference": "shaderl
 
 RASTER = ["tests/test_raster.py", "tests/test_conventions.py", "tests/parity/test_raster_parity.py"]
 DEPTH = ["tests/parity/test_raster_parity.py", "tests/parity/test_depth_conventions.py", "tests/parity/test_faults.py"]
+GBUFFER = ["tests/test_gbuffer.py", "tests/parity/test_gbuffer_parity.py", "tests/parity/test_probe_outcomes.py"]
 SHADING = ["tests/test_shading.py", "tests/test_shared.py", "tests/parity/test_shading_parity.py"]
 TEXTURE = ["tests/test_texture.py", "tests/test_shared.py", "tests/parity/test_texture_parity.py"]
 SHADOW = ["tests/test_shared.py", "tests/parity/test_shadow_parity.py", "tests/parity/test_faults.py"]
@@ -190,6 +191,11 @@ MUTANTS = [
            "    return m < n ? m : 2 * n - m;", TEXTURE),
     Mutant("glsl", "shaders/include/shadow.glsl", "    return reference_depth <= texelFetch(shadow_atlas, texel, 0).r ? 1.0 : 0.0;",
            "    return reference_depth < texelFetch(shadow_atlas, texel, 0).r ? 1.0 : 0.0;", SHADOW),
+    Mutant("glsl", "shaders/phong.glsl", "    frag_barycentrics = vec4(v_corner, 0.0);",
+           "    frag_barycentrics = vec4(v_corner.yxz, 0.0);", GBUFFER),
+    Mutant("glsl", "shaders/gouraud.glsl", "    frag_mesh_id = mesh_id;", "    frag_mesh_id = mesh_id + 1;", GBUFFER),
+    Mutant("glsl", "shaders/flat.glsl", "    frag_position = vec4(g_world, 1.0);",
+           "    frag_position = vec4(g_world * 1.001, 1.0);", GBUFFER),
     Mutant("glsl", "shaders/include/lighting.glsl", "    return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, greaterThan(c, vec3(0.0031308)));",
            "    return mix(12.0 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, greaterThan(c, vec3(0.0031308)));", SHADING),
 ]
