@@ -68,28 +68,7 @@ in vec3 v_normal;
 #if defined OUTPUT_BARYCENTRICS
 in vec3 v_corner;
 #endif
-#if defined OUTPUT_COLOR
-layout(location = 0) out vec4 frag_color;
-#endif
-#if defined OUTPUT_TRIANGLE_ID
-layout(location = 1) out int frag_triangle_id;
-#endif
-#if defined OUTPUT_POSITION
-layout(location = 2) out vec4 frag_position;
-#endif
-#if defined OUTPUT_NORMAL
-layout(location = 3) out vec4 frag_normal;
-#endif
-#if defined OUTPUT_UV
-layout(location = 4) out vec2 frag_uv;
-#endif
-#if defined OUTPUT_BARYCENTRICS
-layout(location = 5) out vec4 frag_barycentrics;
-#endif
-#if defined OUTPUT_MESH_ID
-uniform int mesh_id;
-layout(location = 6) out int frag_mesh_id;
-#endif
+#include "outputs.glsl"
 
 void main() {
 #if defined OUTPUT_COLOR

@@ -62,20 +62,21 @@ def test_every_output_is_a_frame_field_and_the_default_makes_the_three():
 
 def test_every_shading_program_writes_each_output_at_its_location_under_its_define():
     """An output a fragment shader writes (Output.location) is declared by every shading
-    mode's own program as `layout(location = N) out` inside `#if defined DEFINE`: a new
-    output record without its GLSL fails here, naming the file."""
+    mode's own program (its includes expanded: they share include/outputs.glsl) as
+    `layout(location = N) out` inside `#if defined DEFINE`: a new output record without its
+    GLSL fails here, naming the file."""
     import re
 
-    from shaderlab.gl.programs import active_lines, program_path
+    from shaderlab.gl.programs import Source, active_lines, program_path
 
     for mode in SHADING_MODES.values():
-        text = program_path(mode.program).read_text()
+        text = Source(program_path(mode.program), "FRAGMENT_SHADER", {}).text
         for output in OUTPUTS.values():
             if output.location is None:
                 continue
             pattern = rf"layout\(location = {output.location}\) out \w+ \w+;"
             assert re.search(pattern, text), f"{mode.program}: no `layout(location = {output.location}) out`"
-            for defines, present in (({"FRAGMENT_SHADER": 1, output.define: 1}, True), ({"FRAGMENT_SHADER": 1}, False)):
+            for defines, present in (({output.define: 1}, True), ({}, False)):
                 lines = "\n".join(active_lines("\n".join(f"#define {k} {v}" for k, v in defines.items()) + "\n" + text))
                 assert bool(re.search(pattern, lines)) == present, (mode.program, output.name, defines)
     assert len({o.location for o in OUTPUTS.values() if o.location is not None}) == \
