@@ -123,27 +123,32 @@ def _other_outputs(args) -> tuple:
     return tuple(dict.fromkeys(n for n in names if n != "color"))
 
 
-def _save_other_outputs(frame, png_path: str, names: tuple, npz: bool) -> list:
-    """Write the outputs asked for beside the colour PNG out.png, each by its kind
-    (gl.batch.outputs): out.<name>.png (8- or 16-bit), and out.npz holding every output
-    asked for, exactly, when --npz is given or an output has no PNG form. Each file is
-    written whole or not at all. Returns the paths written."""
-    from ..reference.atomic import atomic_write
-    from .batch.outputs import encode, png_kind
+def _other_output_files(frame, png_path: str, names: tuple, npz: bool) -> dict:
+    """{path: bytes} of the outputs asked for beside the colour PNG out.png, each by its
+    kind (gl.batch.outputs): out.<name>.png (8- or 16-bit), and out.npz holding every
+    output asked for, exactly, when --npz is given or an output has no PNG form. Encoded
+    before anything is written, so a refusal leaves no file behind."""
+    from .batch.outputs import encode_npz, encode_png, png_kind
 
     directory, stem = os.path.split(os.path.splitext(png_path)[0])
-    formats = ("png", "npz") if npz or any(png_kind(n) is None for n in names) else ("png",)
-    files = encode(frame, stem, (("color",) if "npz" in formats else ()) + names, formats)
-    files.pop(f"{stem}.color.png", None)   # colour is the PNG -o names
-    written = []
-    for name, data in files.items():
-        written.append(atomic_write(os.path.join(directory, name), lambda f, data=data: f.write(data)))
-    return written
+    npz = npz or any(png_kind(n) is None for n in names)
+    files = {}
+    for name in (n for n in names if png_kind(n)):
+        try:
+            files[os.path.join(directory, f"{stem}.{name}.png")] = encode_png(name, frame.output(name))
+        except ValueError as exc:    # more ids than a 16-bit PNG holds
+            reason = exc.args[0].split("; ")[0]
+            if not npz:
+                raise ValueError(f"{reason}; add --npz to write it to {stem}.npz") from None
+            print(f"  {name}: no 16-bit PNG ({reason}), in {stem}.npz only")
+    if npz:
+        files[os.path.join(directory, f"{stem}.npz")] = encode_npz({n: frame.output(n) for n in ("color",) + names})
+    return files
 
 
 def cmd_render(args) -> int:
     from .. import reference
-    from ..reference.atomic import check_png_path
+    from ..reference.atomic import atomic_write, check_png_path
 
     check_png_path(args.output)   # before the work, not after it
     others = _other_outputs(args)
@@ -157,8 +162,10 @@ def cmd_render(args) -> int:
     else:
         frame = reference.render(scene, options.with_(profile=args.profile or options.profile))
     elapsed = time.perf_counter() - start
+    beside = _other_output_files(frame, args.output, others, args.npz) if others or args.npz else {}
     frame.save(args.output)
-    beside = _save_other_outputs(frame, args.output, others, args.npz) if others or args.npz else []
+    for path, data in beside.items():   # each whole or not at all
+        atomic_write(path, lambda f, data=data: f.write(data))
     covered = int((frame.triangle_id >= 0).sum())
     drawn = f"{scene.triangle_count} triangles"
     if scene.primitive_count != scene.triangle_count:

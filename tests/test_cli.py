@@ -80,3 +80,18 @@ def test_render_writes_the_outputs_asked_for_beside_the_png(tmp_path, capsys, re
     assert main(["demo", "-o", str(tmp_path / "n.png"), "--size", "8x8", "--npz"]) == 0
     with np.load(tmp_path / "n.npz") as npz:
         assert sorted(npz) == ["color"]
+
+
+def test_ids_beyond_a_16_bit_png_need_npz(tmp_path, capsys):
+    """235,136 triangles: their ids do not fit a 16-bit PNG. Without --npz the command is
+    refused before any file is written; with it the ids go to the NPZ only, and it says so."""
+    args = ["render", str(BUNNY), "--subdivide", "3", "--size", "32x32", "-o", str(tmp_path / "b.png"),
+            "--outputs", "triangle_id"]
+    assert main(args) == 2
+    assert "output 'triangle_id' reaches" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
+    assert main(args + ["--npz"]) == 0
+    assert "triangle_id: no 16-bit PNG" in capsys.readouterr().out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["b.npz", "b.png"]
+    with np.load(tmp_path / "b.npz") as npz:
+        assert npz["triangle_id"].max() > 65534

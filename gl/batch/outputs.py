@@ -86,7 +86,7 @@ def png16_values(name: str, array: np.ndarray) -> np.ndarray:
     stored = array.astype(np.int64) - int(record.empty)
     if stored.size and (stored.min() < 0 or stored.max() > PNG16_MAX):
         raise ValueError(f"output {name!r} reaches {int(array.max())}, more than a 16-bit PNG holds "
-                         f"({PNG16_MAX} + {record.empty}); save it as npz (formats = [\"npz\"])")
+                         f"({PNG16_MAX + int(record.empty)} at most); save it as npz (formats = [\"npz\"])")
     return stored.astype(np.uint16)
 
 
