@@ -46,10 +46,15 @@ def renderer():
 def x_display():
     """The DISPLAY of a virtual X server started for the session (tests/xvfb.py), for the
     native backend's GLX; stopped at the end. Skipped, saying so, only where Xvfb is not
-    installed (CI installs it)."""
+    installed; a failure under CI, which installs it (.ci/run), so that the GLX runs
+    cannot quietly go missing there."""
+    import os
+
     from . import xvfb
 
     if not xvfb.installed():
+        if os.environ.get("CI"):
+            pytest.fail(xvfb.NOT_INSTALLED + " (CI installs it: .ci/run)")
         pytest.skip(xvfb.NOT_INSTALLED)
     with xvfb.virtual_display() as display:
         yield display
