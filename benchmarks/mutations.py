@@ -251,7 +251,7 @@ def main(argv=None):
             print(m.label)
         print(f"{len(chosen)} mutants")
         return 0
-    survivors, killed = [], 0
+    survivors, killed, start = [], 0, time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="shaderlab-mutants-") as tmp:
         directory = Path(tmp)
         scratch_copy(directory)
@@ -274,7 +274,8 @@ def main(argv=None):
                   f"          {last}", flush=True)
             if not dead:
                 survivors.append(mutant)
-    print(f"\n{killed} of {len(chosen)} mutants killed ({100 * killed / len(chosen):.1f}%)")
+    print(f"\n{killed} of {len(chosen)} mutants killed ({100 * killed / len(chosen):.1f}%) in "
+          f"{(time.perf_counter() - start) / 60:.1f} minutes, the unmutated runs included")
     for m in survivors:
         print(f"  survived: {m.label}")
     return 0

@@ -301,9 +301,9 @@ def parser() -> argparse.ArgumentParser:
 
     def outputs_choice(q):
         q.add_argument("--outputs", default=None, metavar="NAME,...",
-                       help="outputs to write beside the colour PNG out.png: out.<name>.png for colour-like, id "
-                            "and depth outputs (16-bit), out.npz for the rest (position, normal, uv, "
-                            "barycentrics); names as in RenderOptions.outputs")
+                       help="outputs to write beside the colour PNG out.png, named as in RenderOptions.outputs "
+                            "(registry.OUTPUTS): out.<name>.png for those with a PNG form (ids and depth as "
+                            "16-bit), out.npz holding every one asked for where one has none")
         q.add_argument("--npz", action="store_true", help="also write out.npz with every output asked for, exactly")
 
     def backend_choice(q):

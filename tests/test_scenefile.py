@@ -43,6 +43,15 @@ def test_errors_name_the_file_and_the_place(tmp_path, text, message):
     assert "scene.toml" in str(e.value) or "missing.obj" in str(e.value)
 
 
+def test_a_scene_file_that_is_not_utf8_or_not_a_file_is_named(tmp_path):
+    latin1 = tmp_path / "latin1.toml"
+    latin1.write_bytes('[[mesh]]\nshape = "cube"\nname = "caf\u00e9"\n'.encode("latin-1"))
+    with pytest.raises(SceneFileError, match=r"latin1.toml: not a UTF-8 text file \(invalid continuation byte at byte 35\)"):
+        load_scene(latin1)
+    with pytest.raises(FileNotFoundError, match="scene file not found: .*"):
+        load_scene(tmp_path)          # a directory
+
+
 def test_textures_and_generated_uvs_in_scene_files(tmp_path):
     from PIL import Image
 

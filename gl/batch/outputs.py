@@ -21,12 +21,10 @@ import zipfile
 
 import numpy as np
 
-
-
-# The outputs a batch item may ask for are the render's own (registry.OUTPUTS, registered
-# beside their reference producers in render.py): every output registered there, the
-# G-buffer's included, can be asked for and is saved by its kind.
-from ...reference.render import OUTPUTS  # noqa: E402  (populated by render.py)
+# The outputs a batch item may ask for are the render's own (registry.OUTPUTS, filled
+# beside their reference producers in render.py, hence imported from there): every output
+# registered, the G-buffer's included, can be asked for and is saved by its kind.
+from ...reference.render import OUTPUTS
 
 FORMATS = ("png", "npz")
 """How an item's outputs are saved: "png" (each output with a PNG form, by its kind) and
