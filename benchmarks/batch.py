@@ -1,4 +1,4 @@
-"""Batch rendering: items/s of a plain loop against shaderlab.gl.batch in this process and
+"""Batch rendering: items/s of a plain loop against shaderlab.batch in this process and
 with 1 and 2 worker processes; resident memory after 200 and after 2,000 items; the
 500-view bunny turntable on a Dask LocalCluster against the local run, byte for byte.
 
@@ -24,9 +24,9 @@ import time
 import numpy as np
 
 from shaderlab import gl
-from shaderlab.gl import batch
-from shaderlab.reference.data import BUNNY, DATA_DIR
-from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab import batch
+from shaderlab.data import BUNNY, DATA_DIR
+from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
 
 OUTPUTS = ("color", "depth", "triangle_id")
 

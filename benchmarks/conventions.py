@@ -22,11 +22,11 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 sys.path.insert(0, os.path.dirname(__file__))
 from shaderlab import gl  # noqa: E402
 from shaderlab import reference  # noqa: E402
-from shaderlab.reference import conventions, transforms  # noqa: E402
-from shaderlab.reference import texture as tx  # noqa: E402
-from shaderlab.reference.data import BUNNY  # noqa: E402
-from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene, Texture  # noqa: E402
-from shaderlab.reference import shapes  # noqa: E402
+from shaderlab import conventions  # noqa: E402
+from shaderlab import transforms
+from shaderlab.data import BUNNY  # noqa: E402
+from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene, Texture  # noqa: E402
+from shaderlab import shapes  # noqa: E402
 from tests.parity.random_triangles import SIZE, families  # noqa: E402
 from tests.parity.test_texture_parity import _bumps, plane_scene, uv_grid  # noqa: E402
 
@@ -156,7 +156,7 @@ def texture_rules(renderer, profile):
             print(f"  {mark} texture_lod={lod:<9} filter_weights={weights:<6} {100 * (d == 0).mean():8.3f}%  "
                   f"of the trilinear plane's pixels equal, max diff {d.max()}")
     p, f = shapes.icosphere(4)
-    mesh = Mesh(positions=p, faces=f, uvs=tx.spherical_uvs(p),
+    mesh = Mesh(positions=p, faces=f, uvs=shapes.spherical_uvs(p),
                 material=Material(color=(0.8, 0.6, 0.4), normal_map=Texture(image=_bumps(), filter="bilinear"),
                                   ks=0.5, shininess=32))
     scene = Scene(meshes=(mesh,), lights=(PointLight(position=(3, 2, 4)),), camera=Camera.look_at(eye=(0.2, 0.5, 3.0)))

@@ -20,7 +20,8 @@ from raster import machine_line, timed  # noqa: E402
 from scipy.interpolate import BPoly, BSpline, CubicHermiteSpline, make_interp_spline  # noqa: E402
 
 from shaderlab import gl  # noqa: E402
-from shaderlab.reference import curves, fractals  # noqa: E402
+from shaderlab import fractals  # noqa: E402
+from shaderlab import curves
 
 SAMPLES = 1_000_000
 
@@ -81,7 +82,7 @@ def tessellation(renderer):
 def pictures(renderer, directory):
     from PIL import Image
 
-    from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
+    from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
 
     os.makedirs(directory, exist_ok=True)
     teapot = curves.PatchMesh(patches=curves.teapot_patches(), level=12,

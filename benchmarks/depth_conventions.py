@@ -19,9 +19,9 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 from shaderlab import gl, reference  # noqa: E402
-from shaderlab.reference import transforms  # noqa: E402
-from shaderlab.reference.conventions import DEPTH_CONVENTIONS  # noqa: E402
-from shaderlab.reference.scene import Camera, Material, Mesh, RenderOptions, Scene  # noqa: E402
+from shaderlab import transforms  # noqa: E402
+from shaderlab.conventions import DEPTH_CONVENTIONS  # noqa: E402
+from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene  # noqa: E402
 
 NEAR, FAR = 0.01, 10_000.0
 SIZE = 384

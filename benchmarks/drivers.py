@@ -41,9 +41,10 @@ def configurations() -> dict:
 
 def scenes():
     """The parity scenes, smaller: (name, scene, options, colour-bound key)."""
-    from shaderlab.reference import scenefile, shapes, transforms
-    from shaderlab.reference.data import BUNNY
-    from shaderlab.reference.scene import (Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions,
+    from shaderlab.io import scenefile
+    from shaderlab import transforms
+    from shaderlab.data import BUNNY
+    from shaderlab.scene import (Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions,
                                            Scene, Texture)
     from tests.parity.test_shadow_parity import LIGHTS, bunny_on_plane
     from tests.parity.test_texture_parity import IMAGE, plane_scene
@@ -72,7 +73,7 @@ def scenes():
 
 def random_triangles(renderer, profile):
     from shaderlab import reference
-    from shaderlab.reference.scene import Mesh, RenderOptions, Scene
+    from shaderlab.scene import Mesh, RenderOptions, Scene
     from tests.parity.random_triangles import SIZE, families
 
     options = RenderOptions(width=SIZE, height=SIZE, profile=profile)
@@ -96,7 +97,7 @@ def random_triangles(renderer, profile):
 
 def measure(backend, device):
     from shaderlab import gl, reference
-    from shaderlab.reference.compare import color_bound
+    from shaderlab.comparison import color_bound
 
     renderer = gl.Renderer(backend=backend, device=device)
     out = {"driver": renderer.info.renderer, "backend": renderer.info.backend, "device": device,

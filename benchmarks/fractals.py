@@ -18,8 +18,10 @@ from raster import machine_line, timed  # noqa: E402
 
 from shaderlab import gl  # noqa: E402
 from shaderlab.gl.fractal import render_fractal, supports_precision  # noqa: E402
-from shaderlab.reference import conventions, fractals  # noqa: E402
-from shaderlab.reference.fractals import FractalView  # noqa: E402
+from shaderlab import fractals  # noqa: E402
+from shaderlab.reference import fractals as ref_fractals  # noqa: E402
+from shaderlab import conventions
+from shaderlab.fractals import FractalView  # noqa: E402
 
 DEEP = (-0.743643887037151, 0.131825904205330)
 """A point in the Mandelbrot set's seahorse valley, where zooms go deep."""
@@ -33,8 +35,8 @@ def speed(renderer):
             continue
         view = FractalView(width=1024, height=768, iterations=256, precision=precision, profile=renderer.profile)
         gpu_time = timed(lambda: render_fractal(renderer, view), 10)
-        ref_time = timed(lambda: fractals.render_fractal(view), 3)
-        report = fractals.compare_fractals(render_fractal(renderer, view), fractals.render_fractal(view),
+        ref_time = timed(lambda: ref_fractals.render_fractal(view), 3)
+        report = fractals.compare_fractals(render_fractal(renderer, view), ref_fractals.render_fractal(view),
                                            precision=precision)
         print(f"    {precision}: reference {ref_time * 1000:7.1f} ms   GPU {gpu_time * 1000:6.1f} ms   "
               f"ratio {ref_time / gpu_time:5.1f}x   iteration mismatches {report.iteration_mismatch}, "
@@ -52,7 +54,7 @@ def fused_sensitivity():
     for name, view in (("whole set", FractalView(width=256, height=192)),
                        ("zoom 60", FractalView(center=(-0.7453, 0.1127), zoom=60.0, width=256, height=192)),
                        ("zoom 2000", FractalView(center=DEEP, zoom=2000.0, width=256, height=192, iterations=400))):
-        a, b = fractals.escape_time(view), fractals.escape_time(view.with_(profile=fused))
+        a, b = ref_fractals.escape_time(view), ref_fractals.escape_time(view.with_(profile=fused))
         differ = a.iterations != b.iterations
         print(f"    {name:>9}: {differ.mean():6.2%} of pixels differ, ambiguous mask {a.ambiguous.mean():.3%}")
 

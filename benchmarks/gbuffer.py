@@ -15,9 +15,10 @@ import time
 import numpy as np
 
 from shaderlab import gl, reference
-from shaderlab.reference import gbuffer, scenefile
-from shaderlab.reference.compare import color_bound, compare, output_stages
-from shaderlab.reference.registry import SHADING_MODES
+from shaderlab import gbuffer
+from shaderlab.io import scenefile
+from shaderlab.comparison import color_bound, compare, output_stages
+from shaderlab.registry import SHADING_MODES
 
 GBUFFER = ("triangle_id",) + output_stages()
 
@@ -53,7 +54,7 @@ def cost(renderer, scene, options, repeats=7):
 
 def figure(renderer, scene, options, path):
     """One panel per G-buffer output, rendered on the GPU and checked against the reference."""
-    from shaderlab.reference.atomic import write_png
+    from shaderlab.io.atomic import write_png
     o = options.with_(outputs=("color", "depth") + GBUFFER, profile=renderer.profile)
     gpu = renderer.render(scene, o)
     c = compare(gpu, reference.render(scene, o), color_tolerance=color_bound(scene, o))

@@ -19,8 +19,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from shaderlab.reference.data import BUNNY  # noqa: E402
-from shaderlab.reference.geometry import (  # noqa: E402
+from shaderlab.data import BUNNY  # noqa: E402
+from shaderlab.geometry import (  # noqa: E402
     euler_characteristic,
     evaluate_on_grid,
     face_flip_count,
@@ -35,7 +35,7 @@ from shaderlab.reference.geometry import (  # noqa: E402
 
 def read_bunny():
     """The bunny as float64 vertices and int64 faces, through the project's own reader."""
-    from shaderlab.reference.meshio import read_mesh
+    from shaderlab.io.meshio import read_mesh
 
     data = read_mesh(BUNNY)
     return data.positions.astype(np.float64), data.faces.astype(np.int64)

@@ -12,9 +12,9 @@ import numpy as np
 from PIL import Image
 
 from shaderlab import gl
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.geometry import loop_subdivide, simplify_qem
-from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab.data import BUNNY
+from shaderlab.geometry import loop_subdivide, simplify_qem
+from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
 
 
 def main(path: str):

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shaderlab.gl.lab import EXERCISES, Grader
+from shaderlab.lab import EXERCISES, Grader
 
 SOLUTIONS = Path(__file__).resolve().parents[1] / "tests" / "lab" / "solutions"
 LIMIT = 10.0
@@ -38,7 +38,7 @@ def cli_seconds(name: str, *extra: str, repeat: int = 3) -> float:
     times = []
     for _ in range(repeat):
         start = time.perf_counter()
-        done = subprocess.run([sys.executable, "-m", "shaderlab.gl.cli", "lab", "check", name,
+        done = subprocess.run([sys.executable, "-m", "shaderlab.cli.main", "lab", "check", name,
                                str(SOLUTIONS / f"{name}.glsl"), "--quiet", *extra], capture_output=True, text=True)
         times.append(time.perf_counter() - start)
         if done.returncode != 0:
@@ -59,7 +59,7 @@ def in_process(name: str):
 
 
 def picture(path: str):
-    from shaderlab.gl.lab.feedback import hint_for, stage_picture, text_report
+    from shaderlab.lab.feedback import hint_for, stage_picture, text_report
 
     text = (SOLUTIONS / "shadow.glsl").read_text().replace("vec3 ndc = clip.xyz / clip.w;", "vec3 ndc = clip.xyz;")
     with tempfile.TemporaryDirectory() as tmp, Grader(EXERCISES["shadow"]) as grader:

@@ -26,9 +26,11 @@ sys.path.insert(0, os.path.dirname(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 from raster import machine_line  # noqa: E402
 
+from shaderlab import shapes
 from shaderlab import gl, reference  # noqa: E402
-from shaderlab.reference import conventions, lines, primitives  # noqa: E402
-from shaderlab.reference.scene import Camera, Mesh, RenderOptions, Scene  # noqa: E402
+from shaderlab.reference import lines, primitives  # noqa: E402
+from shaderlab import conventions
+from shaderlab.scene import Camera, Mesh, RenderOptions, Scene  # noqa: E402
 
 SIZE = 64
 """Frames of 64×64: a power of two, so that window coordinates on a 1/1024 grid pass the
@@ -378,18 +380,18 @@ def primitives_picture(renderer, path: str):
     position, each checked against the reference as it is drawn."""
     from PIL import Image
 
-    from shaderlab.reference.data import BUNNY
-    from shaderlab.reference.geometry import sample_points, simplify_qem
-    from shaderlab.reference.scene import DirectionalLight, Material
+    from shaderlab.data import BUNNY
+    from shaderlab.geometry import sample_points, simplify_qem
+    from shaderlab.scene import DirectionalLight, Material
 
     full = Mesh.load(BUNNY)
     v, f = simplify_qem(full.positions.astype(float), full.faces.astype(int), target_faces=900)
     bunny = Mesh(positions=v, faces=f, material=Material(color=(0.85, 0.72, 0.6)), name="bunny")
-    surface, wire = primitives.wireframe_overlay(bunny, color=(0.15, 0.1, 0.08))
+    surface, wire = shapes.wireframe_overlay(bunny, color=(0.15, 0.1, 0.08))
     bunny = full
     cloud = sample_points(bunny.positions, bunny.faces, 10_000, seed=4)
     lo, hi = cloud.points.min(axis=0), cloud.points.max(axis=0)
-    dots = primitives.point_cloud(cloud, colors=0.15 + 0.8 * (cloud.points - lo) / (hi - lo), size=2)
+    dots = shapes.point_cloud(cloud, colors=0.15 + 0.8 * (cloud.points - lo) / (hi - lo), size=2)
     camera = Camera.framing(bunny.bounds)
     light = (DirectionalLight(direction=(-0.4, -0.5, -1.0)),)
     panels = []

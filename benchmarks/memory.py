@@ -15,8 +15,8 @@ import gc
 import numpy as np
 
 from shaderlab import gl
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.scene import Camera, Mesh, PointLight, RenderOptions, Scene
+from shaderlab.data import BUNNY
+from shaderlab.scene import Camera, Mesh, PointLight, RenderOptions, Scene
 
 
 def rss_mib() -> float:

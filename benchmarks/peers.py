@@ -38,11 +38,11 @@ from raster import machine_line  # noqa: E402
 
 from shaderlab import gl  # noqa: E402
 from shaderlab.gl.context import gl_function  # noqa: E402
-from shaderlab.reference.data import BUNNY  # noqa: E402
-from shaderlab.reference.geometry import loop_subdivide  # noqa: E402
-from shaderlab.reference.pipeline import eye_position, mvp_matrix  # noqa: E402
-from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene  # noqa: E402
-from shaderlab.reference.shadow import light_cameras  # noqa: E402
+from shaderlab.data import BUNNY  # noqa: E402
+from shaderlab.geometry import loop_subdivide  # noqa: E402
+from shaderlab.derived import eye_position, mvp_matrix
+from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene  # noqa: E402
+from shaderlab.derived import light_cameras
 
 SIZES = (512, 1024)
 LEVELS = {"58k": 2, "235k": 3}

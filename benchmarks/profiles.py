@@ -17,9 +17,9 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 from shaderlab import gl  # noqa: E402
 from shaderlab import reference  # noqa: E402
-from shaderlab.reference import scenefile  # noqa: E402
-from shaderlab.reference.registry import SHADING_MODES  # noqa: E402
-from shaderlab.reference.scene import Mesh, RenderOptions, Scene  # noqa: E402
+from shaderlab.io import scenefile  # noqa: E402
+from shaderlab.registry import SHADING_MODES  # noqa: E402
+from shaderlab.scene import Mesh, RenderOptions, Scene  # noqa: E402
 from tests.parity.random_triangles import SIZE, families  # noqa: E402
 
 

@@ -18,11 +18,11 @@ import numpy as np
 
 from shaderlab import gl
 from shaderlab import reference
-from shaderlab.reference import shapes
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.geometry import loop_subdivide
-from shaderlab.reference.pipeline import mvp_matrix
-from shaderlab.reference.scene import Camera, Mesh, RenderOptions, Scene
+from shaderlab import shapes
+from shaderlab.data import BUNNY
+from shaderlab.geometry import loop_subdivide
+from shaderlab.derived import mvp_matrix
+from shaderlab.scene import Camera, Mesh, RenderOptions, Scene
 
 
 def timed(fn, repeat: int) -> float:
@@ -44,7 +44,7 @@ def machine_line() -> str:
 def reference_vs_gpu(renderer, scene: Scene, options: RenderOptions, ref_repeat: int = 3, gpu_repeat: int = 10) -> str:
     """Both renderers timed on the same frame and compared under the policy's colour bound,
     as one line of figures."""
-    from shaderlab.reference.compare import color_bound
+    from shaderlab.comparison import color_bound
 
     ref_time = timed(lambda: reference.render(scene, options), ref_repeat)
     gpu_time = timed(lambda: renderer.render(scene, options), gpu_repeat)

@@ -17,7 +17,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 from raster import bunny_scene, machine_line, reference_vs_gpu  # noqa: E402
 
 from shaderlab import gl  # noqa: E402
-from shaderlab.reference.scene import DirectionalLight, Material, PointLight, RenderOptions, Scene  # noqa: E402
+from shaderlab.scene import DirectionalLight, Material, PointLight, RenderOptions, Scene  # noqa: E402
 
 
 def lit(scene: Scene) -> Scene:

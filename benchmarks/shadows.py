@@ -18,10 +18,11 @@ from raster import machine_line, timed  # noqa: E402
 
 from shaderlab import gl  # noqa: E402
 from shaderlab import reference  # noqa: E402
-from shaderlab.reference import shadow, shapes  # noqa: E402
-from shaderlab.reference import transforms as T  # noqa: E402
-from shaderlab.reference.data import BUNNY  # noqa: E402
-from shaderlab.reference.scene import (Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene,  # noqa: E402
+from shaderlab.reference import shadow  # noqa: E402
+from shaderlab import shapes
+from shaderlab import transforms as T  # noqa: E402
+from shaderlab.data import BUNNY  # noqa: E402
+from shaderlab.scene import (Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene,  # noqa: E402
                              SpotLight)
 
 LIGHTS = {

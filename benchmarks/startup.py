@@ -16,7 +16,7 @@ import sys
 import tempfile
 import time
 
-from shaderlab.reference.data import BUNNY
+from shaderlab.data import BUNNY
 
 
 def wall(command: list) -> float:
@@ -32,7 +32,7 @@ def main():
     print(f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}")
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "x.png")
-        render = [sys.executable, "-m", "shaderlab.gl.cli", "render", str(BUNNY), "-o", out]
+        render = [sys.executable, "-m", "shaderlab.cli.main", "render", str(BUNNY), "-o", out]
         wall(render)   # warm the file cache
         times = [wall(render) for _ in range(args.runs)]
         print(f"shaderlab render bunny.obj -o x.png: median {statistics.median(times):.3f} s "

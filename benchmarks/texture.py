@@ -18,9 +18,9 @@ sys.path.insert(0, os.path.dirname(__file__))
 from raster import machine_line, reference_vs_gpu  # noqa: E402
 
 from shaderlab import gl  # noqa: E402
-from shaderlab.reference.data import BRICK  # noqa: E402
-from shaderlab.reference.registry import TEXTURE_FILTERS  # noqa: E402
-from shaderlab.reference.scene import Camera, Material, Mesh, RenderOptions, Scene, Texture  # noqa: E402
+from shaderlab.data import BRICK  # noqa: E402
+from shaderlab.registry import TEXTURE_FILTERS  # noqa: E402
+from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene, Texture  # noqa: E402
 
 FILTERS = TEXTURE_FILTERS.names()
 

@@ -6,10 +6,10 @@
         frame = r.render(scene, options)
 """
 
-from .context import ContextError, create_context
-from .probes import ProbeError
-from .programs import ShaderError
-from .render import Renderer, coverage_count, default_renderer, render
+from shaderlab.gl.context import ContextError, create_context
+from shaderlab.gl.probes import ProbeError
+from shaderlab.gl.programs import ShaderError
+from shaderlab.gl.render import Renderer, coverage_count, default_renderer, render
 
 __all__ = ["Renderer", "render", "coverage_count", "default_renderer", "create_context", "ContextError",
            "ProbeError", "ShaderError"]

@@ -21,8 +21,8 @@ from typing import Callable
 
 import moderngl
 
-from ..reference.conventions import DEPTH_BITS
-from ..reference.registry import Registry
+from shaderlab.conventions import DEPTH_BITS
+from shaderlab.registry import Registry
 
 GL_VERSION_REQUIRED = 330
 

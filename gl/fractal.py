@@ -13,9 +13,9 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from ..reference.fractals import PALETTE_PERIOD, FractalImage, FractalView
-from ..reference.registry import FRACTAL_PRECISIONS, FRACTALS
-from .programs import ShaderError
+from shaderlab.fractals import PALETTE_PERIOD, FractalImage, FractalView
+from shaderlab.registry import FRACTAL_PRECISIONS, FRACTALS
+from shaderlab.gl.programs import ShaderError
 
 PROGRAM = "fractal"
 COVER = np.array([-1.0, -1.0, 3.0, -1.0, -1.0, 3.0], np.float32)

@@ -5,16 +5,16 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from ..reference import transforms
-from ..reference.conventions import DEPTH_CONVENTIONS
-from ..reference.pipeline import casts_shadow, check_primitive_shading, eye_position, mvp_matrix
-from ..reference.registry import OUTPUTS, PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TEXTURE_FILTERS, WRAP_MODES
-from ..reference.scene import MAX_LIGHTS, Scene
-from ..reference.shading import LightArrays
-from ..reference.shadow import light_cameras
+from shaderlab import transforms
+from shaderlab.conventions import DEPTH_CONVENTIONS
+from shaderlab.derived import casts_shadow, check_primitive_shading, eye_position, mvp_matrix
+from shaderlab.registry import OUTPUTS, PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TEXTURE_FILTERS, WRAP_MODES
+from shaderlab.scene import MAX_LIGHTS, Scene
+from shaderlab.derived import LightArrays
+from shaderlab.derived import light_cameras
 
-from .context import gl_function
-from .resources import CountTarget, MeshCache, ShadowAtlas, ShadowAtlasCache, Target, TextureCache
+from shaderlab.gl.context import gl_function
+from shaderlab.gl.resources import CountTarget, MeshCache, ShadowAtlas, ShadowAtlasCache, Target, TextureCache
 
 COLOR_UNIT, NORMAL_UNIT, SHADOW_UNIT = 0, 1, 2
 MAX_SHADOW_FACES = 24

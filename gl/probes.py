@@ -27,15 +27,19 @@ from typing import Callable
 
 import numpy as np
 
-from ..reference import conventions, shadow
-from ..reference import texture as tx
-from ..reference.compare import compare
-from ..reference.render import render as render_reference
-from ..reference.render import surface_points, to_unorm8
-from ..reference.shading import LightArrays, light_direction
-from ..reference.registry import OUTPUTS, SHADING_MODES, TEXTURE_FILTERS, Registry
-from ..reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, Texture
-from .context import ContextError
+from shaderlab import derived
+from shaderlab.reference import shadow
+
+from shaderlab import conventions
+from shaderlab.comparison import compare
+from shaderlab.reference.render import render as render_reference
+from shaderlab.reference.render import surface_points
+from shaderlab.conventions import to_unorm8
+from shaderlab.reference.shading import light_direction
+from shaderlab.derived import LightArrays
+from shaderlab.registry import OUTPUTS, SHADING_MODES, TEXTURE_FILTERS, Registry
+from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, Texture
+from shaderlab.gl.context import ContextError
 
 SIZE = 16
 """Probe scenes are SIZE × SIZE pixels: big enough for every stage, cheap everywhere."""
@@ -211,7 +215,7 @@ def check_texture_levels(renderer) -> str | None:
     texture = Texture(image=image, filter="trilinear")
     with renderer.ctx:
         gl_texture = renderer.textures.get(texture)
-        for k, level in enumerate(tx.texture_levels(texture)):
+        for k, level in enumerate(derived.texture_levels(texture)):
             h, w = level.shape[:2]
             data = np.frombuffer(gl_texture.read(level=k), np.uint8).reshape(h, w, 4)
             if not np.array_equal(data, level):

@@ -24,9 +24,8 @@ from pathlib import Path
 
 import moderngl
 
-from .. import shaders
-from ..reference import primitives  # noqa: F401  (fills PRIMITIVES)
-from ..reference.registry import PRIMITIVES
+from shaderlab import shaders
+from shaderlab.registry import PRIMITIVES
 
 SHADER_DIR = Path(str(resources.files(shaders)))
 """shaderlab.shaders, a package of .glsl files (installed unzipped, so a directory)."""

@@ -8,17 +8,17 @@ import weakref
 
 import numpy as np
 
-from ..reference import conventions
-from ..reference.pipeline import mesh_shading
-from ..reference.registry import OUTPUTS, SHADING_MODES, TEXTURE_FILTERS
-from ..reference.render import resolve_ssaa
-from ..reference.scene import Frame, RenderOptions, Scene
+from shaderlab import conventions
+from shaderlab.derived import mesh_shading
+from shaderlab.registry import OUTPUTS, SHADING_MODES, TEXTURE_FILTERS
+from shaderlab.derived import resolve_ssaa
+from shaderlab.scene import Frame, RenderOptions, Scene
 
-from . import passes, probes
-from .context import create_context
-from .programs import ProgramCache
-from .resources import ShadowAtlasCache, TargetCache, TextureCache
-from .tessellation import PatchMeshCache, TessellationSupport
+from shaderlab.gl import passes, probes
+from shaderlab.gl.context import create_context
+from shaderlab.gl.programs import ProgramCache
+from shaderlab.gl.resources import ShadowAtlasCache, TargetCache, TextureCache
+from shaderlab.gl.tessellation import PatchMeshCache, TessellationSupport
 
 AUXILIARY_PROGRAMS = ("shadow_depth", "coverage_count")
 """Programs that are not a shading mode's: the shadow pass's and the fragment counter's."""

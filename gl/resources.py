@@ -15,10 +15,10 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from ..reference.registry import OUTPUTS, TEXTURE_FILTERS, WRAP_MODES
-from ..reference.scene import DEFAULT_OUTPUTS
-from ..reference.texture import mesh_tangents, texture_levels
-from .context import gl_function
+from shaderlab.registry import OUTPUTS, TEXTURE_FILTERS, WRAP_MODES
+from shaderlab.scene import DEFAULT_OUTPUTS
+from shaderlab.derived import mesh_tangents, texture_levels
+from shaderlab.gl.context import gl_function
 
 ATTRIBUTES = {"position": "3f", "normal": "3f", "uv": "2f", "tangent": "4f", "corner": "3f"}
 """The vertex attributes the programs may declare. `corner` is the unit weight of a

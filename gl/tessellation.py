@@ -21,10 +21,10 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from ..reference.curves.patches import PatchMesh, bicubic_patch, check_level, check_patches, tessellate
-from .context import gl_function
-from .programs import ShaderError
-from .resources import ATTRIBUTES, MeshBuffers, MeshCache, mesh_attribute, mesh_elements
+from shaderlab.curves.patches import PatchMesh, bicubic_patch, check_level, check_patches, tessellate
+from shaderlab.gl.context import gl_function
+from shaderlab.gl.programs import ShaderError
+from shaderlab.gl.resources import ATTRIBUTES, MeshBuffers, MeshCache, mesh_attribute, mesh_elements
 
 PROGRAM = "bezier_patch"
 TESSELLATED = ("position", "normal", "uv")

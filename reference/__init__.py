@@ -5,10 +5,9 @@
     report = reference.compare(gpu_frame, frame)
 """
 
-from . import curves, fractals  # noqa: F401  (fill the CURVES, FRACTALS and LSYSTEMS registries)
-from .compare import Comparison, compare
-from .render import coverage_count, render
-from .scene import (Camera, DirectionalLight, Frame, Material, Mesh, PointLight, RenderOptions,
+from shaderlab.comparison import Comparison, compare
+from shaderlab.reference.render import coverage_count, render
+from shaderlab.scene import (Camera, DirectionalLight, Frame, Material, Mesh, PointLight, RenderOptions,
                     Scene)
 
 __all__ = ["render", "coverage_count", "compare", "Comparison", "Scene", "Mesh", "Material",

@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .conventions import CLIP_PLANES
+from shaderlab.conventions import CLIP_PLANES
 
 # --- Cohen-Sutherland ---------------------------------------------------------------------
 

@@ -22,7 +22,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from .clip import cohen_sutherland
+from shaderlab.reference.clip import cohen_sutherland
 
 
 def _octant(x0, y0, x1, y1):

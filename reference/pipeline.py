@@ -14,54 +14,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import clip, conventions, primitives, raster, transforms
-from .compare import derived_depth_bound, derived_line_depth_bound, derived_point_depth_bound
-from .registry import SHADING_MODES
-from .scene import RenderOptions, Scene
+from shaderlab.reference import clip, primitives, raster
 
+from shaderlab import conventions
 
-def eye_position(scene: Scene) -> np.ndarray:
-    """The camera's position in world space: the translation of the inverse view matrix."""
-    return np.linalg.inv(scene.camera.view)[:3, 3]
-
-
-def mvp_matrix(scene: Scene, mesh, options: RenderOptions | None = None) -> np.ndarray:
-    """remap · projection · view · model, composed in float64 and rounded once to float32:
-    the matrix both renderers receive. remap is the depth convention's (the identity for
-    the standard one; reversed depth maps near to 1 and far to 0)."""
-    convention = conventions.DEPTH_CONVENTIONS[options.depth_convention if options else conventions.DEPTH_CONVENTION]
-    return (np.array(convention.remap, np.float64) @ scene.camera.projection @ scene.camera.view
-            @ mesh.model).astype(np.float32)
-
-
-def mesh_shading(mesh, options: RenderOptions) -> str:
-    """The shading mode a mesh is drawn with: its own (Mesh.shading), else the frame's."""
-    return mesh.shading or options.shading
-
-
-def check_primitive_shading(scene: Scene, options: RenderOptions):
-    """Refuse, on both sides, lines or points drawn with a program that has a geometry
-    stage: it takes triangles (the flat mode lights whole faces)."""
-    for mesh in scene.meshes:
-        mode = mesh_shading(mesh, options)
-        if mesh.primitive != "triangles" and SHADING_MODES[mode].geometry_stage:
-            fit = [m.name for m in SHADING_MODES.values() if not m.geometry_stage]
-            raise ValueError(f"mesh {mesh.name!r} is drawn as {mesh.primitive}, which the {mode!r} shading mode "
-                             f"cannot draw (its program lights whole triangles, in a geometry stage); give the mesh "
-                             f"shading= one of {', '.join(fit)}, or render with one of those")
-
-
-def casts_shadow(mesh) -> bool:
-    """Shadow maps hold the meshes drawn as triangles, on both sides: lines and points
-    cast no shadow."""
-    return mesh.primitive == "triangles"
-
-
-def shadow_casters(meshes) -> tuple:
-    """The meshes a shadow map holds (casts_shadow), without their polygon offset
-    (Mesh.depth_offset is for the frame, where a wireframe lies on them)."""
-    return tuple(m if m.depth_offset == (0.0, 0.0) else m.with_(depth_offset=(0.0, 0.0))
-                 for m in meshes if casts_shadow(m))
+from shaderlab import transforms
+from shaderlab.derived import check_primitive_shading, mesh_shading, mvp_matrix
+from shaderlab.comparison import derived_depth_bound, derived_line_depth_bound, derived_point_depth_bound
+from shaderlab.registry import SHADING_MODES
+from shaderlab.scene import RenderOptions, Scene
 
 
 def window_transform(clip_coords: np.ndarray, made: np.ndarray, width: int, height: int, profile,

@@ -29,10 +29,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .clip import outcodes, plane_distances
-from .conventions import CLIP_PLANES, DEPTH_MAX, RULES, EDGE_AMBIGUITY_SUBPIXELS, PIXEL_CENTER, SUBPIXEL
-from .raster import Fragments, depth_units, fma32, snap
-from .registry import PRIMITIVES, PrimitiveKind
+from shaderlab.reference.clip import outcodes, plane_distances
+from shaderlab.conventions import CLIP_PLANES, DEPTH_MAX, RULES, EDGE_AMBIGUITY_SUBPIXELS, PIXEL_CENTER, SUBPIXEL
+from shaderlab.reference.raster import Fragments, depth_units, fma32, snap
 
 f32 = np.float32
 HALF = SUBPIXEL // 2
@@ -40,19 +39,6 @@ HALF = SUBPIXEL // 2
 
 
 # --- The vocabulary: how a mesh is drawn ------------------------------------------------------------
-
-def _each_vertex(mesh) -> np.ndarray:
-    return np.arange(len(mesh.positions), dtype=np.int32)[:, None]
-
-
-PRIMITIVES.register(PrimitiveKind("triangles", "TRIANGLES", elements=lambda m: m.faces, corners=lambda m: m.faces,
-                                  geometry_layout=("triangles", "triangle_strip", 3), description="the mesh's faces, filled"))
-PRIMITIVES.register(PrimitiveKind("lines", "LINES", elements=lambda m: m.lines,
-                                  corners=lambda m: m.lines[:, [0, 1, 1]],
-                                  geometry_layout=("lines", "line_strip", 2), description="one-pixel-wide segments: Mesh.lines, by default the faces' edges"))
-PRIMITIVES.register(PrimitiveKind("points", "POINTS", elements=_each_vertex,
-                                  corners=lambda m: np.repeat(_each_vertex(m), 3, axis=1),
-                                  geometry_layout=("points", "points", 1), description="each vertex, a square of Mesh.point_size pixels"))
 
 
 # --- Clipping in clip space -------------------------------------------------------------------------
@@ -588,115 +574,3 @@ def offset_vertices(window: np.ndarray, factor: np.ndarray, units: np.ndarray) -
 
 # --- Meshes made of lines and points ------------------------------------------------------------
 
-def _points3(points, where: str) -> np.ndarray:
-    p = np.asarray(points, dtype=np.float64)
-    if p.ndim != 2 or p.shape[1] not in (2, 3) or not len(p):
-        raise ValueError(f"{where}: points must be (N, 2) or (N, 3) with N > 0, got shape {p.shape}")
-    return np.column_stack([p, np.zeros(len(p))]) if p.shape[1] == 2 else p
-
-
-def polyline(points, closed: bool = False, **mesh_fields):
-    """A Mesh drawing the polyline through `points` ((N, 2) in the z = 0 plane, or
-    (N, 3)) as N − 1 segments (N if closed), one pixel wide; other Mesh fields as
-    keywords (material, model, name, ...)."""
-    from .scene import Mesh
-
-    p = _points3(points, "polyline")
-    if len(p) < 2:
-        raise ValueError(f"polyline: needs at least 2 points, got {len(p)}")
-    k = np.arange(len(p))
-    lines = np.column_stack([k, (k + 1) % len(p)]) if closed else np.column_stack([k[:-1], k[1:]])
-    lines = lines[(p[lines[:, 0]] != p[lines[:, 1]]).any(axis=1)]    # repeated points draw nothing
-    return Mesh(positions=p, faces=np.zeros((0, 3), np.int32), primitive="lines", lines=lines,
-                **{"name": "polyline", **mesh_fields})
-
-
-def polylines(parts, **mesh_fields):
-    """One Mesh drawing several polylines (a list of (N_k, 2|3) arrays, e.g. an L-system's
-    branches), each open."""
-    from .scene import Mesh
-
-    parts = [_points3(p, "polylines") for p in parts]
-    if not parts:
-        raise ValueError("polylines: no polylines given")
-    offsets = np.cumsum([0] + [len(p) for p in parts])
-    p = np.concatenate(parts)
-    lines = np.concatenate([np.column_stack([np.arange(a, b - 1), np.arange(a + 1, b)])
-                            for a, b in zip(offsets[:-1], offsets[1:]) if b - a >= 2] or [np.zeros((0, 2), int)])
-    lines = lines[(p[lines[:, 0]] != p[lines[:, 1]]).any(axis=1)]
-    return Mesh(positions=p, faces=np.zeros((0, 3), np.int32), primitive="lines", lines=lines,
-                **{"name": "polylines", **mesh_fields})
-
-
-def point_cloud(points, colors=None, size: float = 1.0, normals=None, **mesh_fields):
-    """A Mesh drawing `points` ((N, 2) or (N, 3), or a geometry.PointCloud with its
-    normals and colours) as squares of `size` pixels. colors: (N, 3) or (N, 4) per point
-    (floats in [0, 1] or uint8), carried by a palette texture sampled nearest at each
-    point's own texel: every shading mode multiplies the material colour (white by
-    default) by it, as by any texture; 8 bits per channel. normals (N, 3): for the lit
-    modes (default (0, 0, 1))."""
-    from .scene import Material, Mesh, Texture
-
-    if hasattr(points, "points"):     # a geometry.PointCloud
-        cloud = points
-        points = cloud.points
-        colors = cloud.colors if colors is None else colors
-        normals = cloud.normals if normals is None else normals
-    p = _points3(points, "point_cloud")
-    fields = {"name": "points", "normals": normals, **mesh_fields}
-    if colors is None:
-        return Mesh(positions=p, faces=np.zeros((0, 3), np.int32), primitive="points", point_size=size, **fields)
-    colors = np.asarray(colors)
-    if colors.shape not in ((len(p), 3), (len(p), 4)):
-        raise ValueError(f"point_cloud: colors must be ({len(p)}, 3) or ({len(p)}, 4), got shape {colors.shape}")
-    w = int(np.ceil(np.sqrt(len(p))))
-    h = -(-len(p) // w)
-    palette = np.zeros((h * w, colors.shape[1]), colors.dtype)
-    palette[:len(p)] = colors
-    image = palette.reshape(h, w, -1)[::-1]               # row 0 of an image is its top: v = 1
-    k = np.arange(len(p))
-    uvs = np.column_stack([(k % w + 0.5) / w, (k // w + 0.5) / h])
-    base = fields.pop("material", Material(color=(1.0, 1.0, 1.0)))
-    material = Material(**{**{f: getattr(base, f) for f in ("color", "ka", "kd", "ks", "shininess")},
-                           "texture": Texture(image, filter="nearest", wrap="clamp", name="point colours")})
-    return Mesh(positions=p, faces=np.zeros((0, 3), np.int32), uvs=uvs, material=material, primitive="points",
-                point_size=size, **fields)
-
-
-def plane_camera(points, aspect: float = 1.0, margin: float = 0.04):
-    """A camera for figures in the z = 0 plane: looking down −z, an orthographic
-    projection that frames `points` ((N, 2) or (N, 3), or a list of such arrays), centred,
-    with `margin` of the frame's height around them."""
-    from .scene import Camera
-    from .transforms import orthographic
-
-    p = np.concatenate([_points3(q, "plane_camera") for q in (points if isinstance(points, list) else [points])])
-    lo, hi = p[:, :2].min(axis=0), p[:, :2].max(axis=0)
-    centre, half = (lo + hi) / 2, np.maximum((hi - lo) / 2, 1e-9)
-    half_h = max(half[1], half[0] / aspect) * (1 + 2 * margin)
-    half_w = half_h * aspect
-    depth = max(float(np.abs(p[:, 2]).max()), 1.0) * 2
-    view = np.eye(4)
-    view[:2, 3] = -centre
-    return Camera(view=view, projection=orthographic(-half_w, half_w, -half_h, half_h, -depth, depth))
-
-
-WIREFRAME_OFFSET = (1.0, 1.0)
-"""The depth offset (factor, units) `wireframe_overlay` gives the surface: one slope and
-one r behind, which is what lets the lines on it win the depth test everywhere on
-llvmpipe (a line's depth, interpolated along it, and the triangle's plane at the same
-pixel differ by up to the slope times half a pixel)."""
-
-
-def wireframe_overlay(mesh, color=(0.0, 0.0, 0.0), shading: str | None = "unlit",
-                      offset=WIREFRAME_OFFSET):
-    """(surface, wire): the mesh pushed back by a polygon offset, and its edges as lines
-    in `color` drawn with `shading` (unlit by default: the wire's colour, whatever the
-    lights). Put both in the scene, surface first."""
-    from .scene import Material
-
-    source = mesh.as_mesh() if hasattr(mesh, "as_mesh") else mesh
-    surface = mesh.with_(depth_offset=tuple(offset))
-    wire = source.with_(primitive="lines", lines=None, material=Material(color=color, ks=0.0),
-                        shading=shading, name=f"{mesh.name} wireframe")
-    return surface, wire

@@ -12,11 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import softpipe
-from .conventions import (DEFAULT_PROFILE, DEPTH_AMBIGUITY_UNITS, DEPTH_CONVENTION, DEPTH_CONVENTIONS, DEPTH_MAX,
+from shaderlab.reference import softpipe
+from shaderlab.conventions import (DEFAULT_PROFILE, DEPTH_AMBIGUITY_UNITS, DEPTH_CONVENTION, DEPTH_CONVENTIONS, DEPTH_MAX,
                           EDGE_AMBIGUITY_SUBPIXELS, FILL_RULE, FILL_RULES, PIXEL_CENTER, SUBPIXEL, SUBPIXEL_BITS,
                           Profile, get_profile)
-from .registry import TRAVERSALS, Traversal
+from shaderlab.registry import TRAVERSALS, Traversal
 
 MAX_CANDIDATES = 1 << 18
 """Pixels tested at once by the bounding-box traversal: bounds its memory (~25 MB) and keeps

@@ -8,24 +8,28 @@ mode's function (registry.SHADING_MODES) of the pixel's `Surface`.
 
 from __future__ import annotations
 
+import sys
+
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
-from . import conventions, primitives, raster, shading, shadow, transforms
-from .pipeline import (Rasterized, check_primitive_shading, eye_position, mesh_shading, primitive_fragments,
-                       rasterize_scene, to_image, vertex_stage)
-from .registry import OUTPUTS, PRIMITIVES, SHADING_MODES, FloatBound, Output
-from .scene import Frame, RenderOptions, Scene
-from .texture import level_of_detail, mesh_tangents, perturbed_normal, sample
+from shaderlab import derived
+from shaderlab.reference import primitives, raster, shading, shadow
 
+from shaderlab import conventions
 
-def to_unorm8(color) -> np.ndarray:
-    """Colours to 8-bit: round(clamp(c, 0, 1)·255) in float32, ties to even
-    (conventions.COLOR_BITS)."""
-    c = np.clip(np.asarray(color, dtype=np.float32), 0, 1)
-    return np.rint(c * np.float32(conventions.COLOR_MAX)).astype(np.uint8)
+from shaderlab import transforms
+from shaderlab.reference.pipeline import Rasterized, primitive_fragments, rasterize_scene, to_image, vertex_stage
+from shaderlab.derived import check_primitive_shading, eye_position, mesh_shading
+from shaderlab.conventions import to_unorm8
+from shaderlab.derived import resolve_ssaa
+from shaderlab.reference.twins import twin
+from shaderlab.registry import OUTPUTS, PRIMITIVES, SHADING_MODES, FloatBound, Output
+from shaderlab.scene import Frame, RenderOptions, Scene
+from shaderlab.reference.texture import level_of_detail, perturbed_normal, sample
+from shaderlab.derived import mesh_tangents
 
 
 @dataclass
@@ -191,8 +195,8 @@ class Surface:
         return sample_textures(self, "texture")
 
     @cached_property
-    def lights(self) -> shading.LightArrays:
-        return shading.LightArrays.from_lights(self.scene.lights)
+    def lights(self) -> derived.LightArrays:
+        return derived.LightArrays.from_lights(self.scene.lights)
 
     @cached_property
     def eye(self) -> np.ndarray:
@@ -319,45 +323,15 @@ def shade(s: Surface) -> np.ndarray:
     follows the pixels, not the overdraw."""
     modes = np.array([mesh_shading(m, s.options) for m in s.scene.meshes] or [s.options.shading])
     if (modes == s.options.shading).all():
-        rgb = SHADING_MODES[s.options.shading].shade(s)
+        rgb = twin(SHADING_MODES[s.options.shading].shade, shading)(s)
     else:
         rgb = np.zeros((len(s), 3))
         per_pixel = modes[s.mesh]
         for mode in np.unique(per_pixel):
             select = per_pixel == mode
-            rgb[select] = SHADING_MODES[mode].shade(s.subset(select, str(mode)))
+            rgb[select] = twin(SHADING_MODES[mode].shade, shading)(s.subset(select, str(mode)))
     alpha = s.material["alpha"] * s.texel[:, 3]
     return np.column_stack([rgb, alpha])
-
-
-def resolve_ssaa(frame: Frame, k: int) -> Frame:
-    """Average k×k blocks of samples into pixels, each output as its Output.ssaa says:
-    colour ("mean") is the mean of the block's 8-bit samples rounded to nearest (ties to
-    even); depth and triangle_id ("centre") are those of the block's sample (k//2, k//2)
-    counted from its top-left, the one nearest the pixel centre (just below and right of
-    it for even k); a pixel is ambiguous (or lost) if any of its samples is. Outputs the
-    frame does not hold stay None. Both renderers resolve with this function."""
-    if k == 1:
-        return frame
-    h, w = (n // k for n in frame.shape)
-
-    def blocks(a):
-        return a.reshape((h, k, w, k) + a.shape[2:])
-
-    def centre(a):
-        return None if a is None else np.ascontiguousarray(blocks(a)[:, k // 2, :, k // 2])
-
-    def resolved(name):
-        a = getattr(frame, name)
-        if a is not None and OUTPUTS[name].ssaa == "mean":
-            return np.rint(blocks(a.astype(np.float64)).mean(axis=(1, 3))).astype(a.dtype)
-        return centre(a)
-
-    def any_sample(a):
-        return None if a is None else blocks(a).any(axis=(1, 3))
-
-    return Frame(**{name: resolved(name) for name in OUTPUTS}, ambiguous=any_sample(frame.ambiguous),
-                 lost=any_sample(frame.lost), depth_bound=centre(frame.depth_bound), depth_clear=frame.depth_clear)
 
 
 def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
@@ -374,7 +348,8 @@ def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
     ids = r.visible_triangle()
     surface = Surface(scene, options, r, ids)
     lost = r.covered & (ids < 0)    # fragments here, none stored: all at the cleared depth
-    outputs = {name: to_image(OUTPUTS[name].reference(surface), options) for name in options.outputs}
+    this = sys.modules[__name__]
+    outputs = {name: to_image(twin(OUTPUTS[name].reference, this)(surface), options) for name in options.outputs}
     bound = r.visible_depth_bound() if "depth" in options.outputs else None   # compare's, for depth only
     return Frame(**outputs, ambiguous=to_image(r.ambiguous, options), lost=to_image(lost, options),
                  depth_bound=None if bound is None else to_image(bound, options),
@@ -398,17 +373,6 @@ def triangle_id_output(s: Surface) -> np.ndarray:
     return s.ids.astype(np.int32)
 
 
-OUTPUTS.register(Output("color", dtype="uint8", shape=(4,), empty="background", reference=color_output,
-                        location=0, define="OUTPUT_COLOR", read=(4, "f1"), ssaa="mean", kind="color",
-                        description="RGBA8, the shading mode's colour over the background"))
-OUTPUTS.register(Output("depth", dtype="float32", shape=(), empty=1.0, reference=depth_output,
-                        location=None, define=None, read=(1, "f4"), kind="depth",
-                        description="window depth as stored in the 24-bit depth buffer"))
-OUTPUTS.register(Output("triangle_id", dtype="int32", shape=(), empty=-1, reference=triangle_id_output,
-                        location=1, define="OUTPUT_TRIANGLE_ID", read=(1, "i4"), kind="id",
-                        description="the scene-wide index of the visible triangle"))
-
-
 def _per_pixel(s: Surface, values: np.ndarray, empty) -> np.ndarray:
     """The visible pixels' values as the whole frame (W·H,) + shape, `empty` elsewhere."""
     out = np.full((len(s.hit),) + values.shape[1:], empty, values.dtype)
@@ -424,7 +388,7 @@ def shading_normal(s: Surface) -> np.ndarray:
     out = np.empty((len(s), 3))
     for mode in np.unique(modes):
         select = modes == mode
-        normal = SHADING_MODES[str(mode)].normal
+        normal = twin(SHADING_MODES[str(mode)].normal, shading)
         sub = s if select.all() else s.subset(select, str(mode))
         out[select] = s.normal[select] if normal is None else normal(sub)
     return out
@@ -455,39 +419,6 @@ def mesh_id_output(s: Surface) -> np.ndarray:
     """The index in scene.meshes of the visible mesh (the scene model has no instancing:
     a mesh drawn twice is two entries, with two ids), −1 where nothing was drawn."""
     return _per_pixel(s, s.mesh.astype(np.int32), -1)
-
-
-# The float outputs' comparison bounds (compare.output_bound: absolute + relative · the
-# frame's largest |reference value|). The GPU interpolates in float32 from plane equations
-# evaluated at pixel coordinates: a weight's error grows with its gradient times the
-# coordinate (u = 2⁻²⁴ per rounding, up to a few hundred pixels, steep gradients on
-# pixel-sized triangles), then the perspective division. Measured (benchmarks/gbuffer.py,
-# demo scene at 320×200, four modes): llvmpipe barycentrics up to 1.8e-4, normals 4.7e-5,
-# positions 1.7e-6 and uvs 3e-7 of the frame's largest value; softpipe, which sets its
-# planes up from vertices snapped to 1/16 pixel, positions 1.6e-5 and uvs 9e-6 of it (the
-# large ground triangles: snapping moves a weight by ~h·|∇λ|, times a 6-unit edge). The
-# bounds hold those with 2.7× to 5× to spare, and stay far below what a wrong attribute,
-# a missing perspective division or another triangle's values give (10⁻² and up).
-BARYCENTRIC_BOUND = FloatBound(absolute=2.0 ** -11, relative=0.0)
-NORMAL_BOUND = FloatBound(absolute=2.0 ** -12, relative=0.0)
-SCALED_BOUND = FloatBound(absolute=0.0, relative=2.0 ** -14)   # position, uv: relative to the scene's extent
-OUTPUTS.register(Output("position", bound=SCALED_BOUND, dtype="float32", shape=(3,), empty=np.nan, reference=position_output,
-                        location=2, define="OUTPUT_POSITION", read=(3, "f4"), attached=4, kind="float",
-                        description="world-space position of the visible surface at the pixel centre"))
-OUTPUTS.register(Output("normal", bound=NORMAL_BOUND, dtype="float32", shape=(3,), empty=np.nan, reference=normal_output,
-                        location=3, define="OUTPUT_NORMAL", read=(3, "f4"), attached=4, kind="float",
-                        description="the unit world normal the shading mode used (flat: the face's; "
-                                    "Phong: interpolated, renormalised, normal-mapped; Gouraud, unlit: "
-                                    "the interpolated vertex normal, renormalised)"))
-OUTPUTS.register(Output("uv", bound=SCALED_BOUND, dtype="float32", shape=(2,), empty=np.nan, reference=uv_output,
-                        location=4, define="OUTPUT_UV", read=(2, "f4"), kind="float",
-                        description="interpolated texture coordinates (zeros on meshes without)"))
-OUTPUTS.register(Output("barycentrics", bound=BARYCENTRIC_BOUND, dtype="float32", shape=(3,), empty=np.nan, reference=barycentrics_output,
-                        location=5, define="OUTPUT_BARYCENTRICS", read=(3, "f4"), attached=4, kind="float",
-                        description="perspective-correct weights of the visible primitive's vertices"))
-OUTPUTS.register(Output("mesh_id", dtype="int32", shape=(), empty=-1, reference=mesh_id_output,
-                        location=6, define="OUTPUT_MESH_ID", read=(1, "i4"), kind="id",
-                        description="index of the visible mesh in scene.meshes (no instancing)"))
 
 
 def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.ndarray:

@@ -17,52 +17,11 @@ registered with the GLSL program it is the twin of.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import numpy as np
 
-from .registry import SHADING_MODES, ShadingMode
-from .scene import DirectionalLight, PointLight, SpotLight
-
-POINT, DIRECTIONAL, SPOT = 0, 1, 2
-
-
-@dataclass
-class LightArrays:
-    """The scene's lights as arrays, in the layout the GLSL uniforms use."""
-
-    kind: np.ndarray          # (L,) POINT, DIRECTIONAL or SPOT
-    vector: np.ndarray        # (L, 3) position (point, spot) or direction travelled (directional)
-    radiance: np.ndarray      # (L, 3) colour · intensity: I_a = I_d = I_s
-    attenuation: np.ndarray   # (L, 3) constant, linear, quadratic (point and spot lights)
-    axis: np.ndarray          # (L, 3) unit direction of a spot light's cone
-    cone: np.ndarray          # (L, 2) cos(inner angle), cos(outer angle) of a spot light
-
-    @classmethod
-    def from_lights(cls, lights) -> "LightArrays":
-        kind, vector, radiance, attenuation, axis, cone = [], [], [], [], [], []
-        for light in lights:
-            if isinstance(light, (PointLight, SpotLight)):
-                kind.append(SPOT if isinstance(light, SpotLight) else POINT)
-                vector.append(light.position)
-                attenuation.append(light.attenuation)
-            elif isinstance(light, DirectionalLight):
-                kind.append(DIRECTIONAL)
-                vector.append(light.direction)
-                attenuation.append((1.0, 0.0, 0.0))
-            else:
-                raise TypeError(f"not a light: {light!r}")
-            if isinstance(light, SpotLight):
-                axis.append(np.asarray(light.direction) / np.linalg.norm(light.direction))
-                cone.append((np.cos(np.radians(light.inner_angle)), np.cos(np.radians(light.outer_angle))))
-            else:
-                axis.append((0.0, 0.0, -1.0))
-                cone.append((-2.0, -3.0))   # no cone: every direction is inside
-            radiance.append(np.asarray(light.color) * light.intensity)
-        shape = (len(kind), 3)
-        return cls(np.array(kind, int), np.array(vector, float).reshape(shape),
-                   np.array(radiance, float).reshape(shape), np.array(attenuation, float).reshape(shape),
-                   np.array(axis, float).reshape(shape), np.array(cone, float).reshape(len(kind), 2))
+from shaderlab.derived import DIRECTIONAL, SPOT, LightArrays
+from shaderlab.registry import SHADING_MODES, ShadingMode
 
 
 def normalize(v: np.ndarray) -> np.ndarray:
@@ -214,13 +173,3 @@ def shade_phong(s) -> np.ndarray:
     return output_color(lit, s.options.color_space)
 
 
-SHADING_MODES.register(ShadingMode("unlit", program="unlit", shade=shade_unlit, color_bound=0, lit=False,
-                                   description="the material colour (times its texture), no lighting"))
-SHADING_MODES.register(ShadingMode("flat", program="flat", shade=shade_flat, color_bound=1, geometry_stage=True,
-                                   normal=flat_normal,
-                                   description="lit once per triangle, in a geometry shader"))
-SHADING_MODES.register(ShadingMode("gouraud", program="gouraud", shade=shade_gouraud, color_bound=1,
-                                   description="lit at the vertices, colours interpolated"))
-SHADING_MODES.register(ShadingMode("phong", program="phong", shade=shade_phong, color_bound=2, shadows=True,
-                                   normal=phong_normal,
-                                   description="lit at every pixel, normals interpolated"))

@@ -10,64 +10,24 @@ these first. Twin of shaders/include/shadow.glsl, function by function.
 
 from __future__ import annotations
 
+import sys
+
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import conventions, transforms
-from .pipeline import rasterize_scene, shadow_casters
-from .registry import SHADOW_FILTERS, ShadowFilter
-from .scene import Camera, DirectionalLight, PointLight, RenderOptions, Scene, SpotLight
+from shaderlab import conventions
 
-CUBE_FACES = (  # (forward, up) of the six faces of a point light, GL's cube-map orientation
-    ((1, 0, 0), (0, -1, 0)), ((-1, 0, 0), (0, -1, 0)),
-    ((0, 1, 0), (0, 0, 1)), ((0, -1, 0), (0, 0, -1)),
-    ((0, 0, 1), (0, -1, 0)), ((0, 0, -1), (0, -1, 0)),
-)
+from shaderlab import transforms
+from shaderlab.reference.pipeline import rasterize_scene
+from shaderlab.derived import shadow_casters
+from shaderlab.derived import light_cameras
+from shaderlab.reference.twins import twin
+from shaderlab.registry import SHADOW_FILTERS, ShadowFilter
+from shaderlab.scene import Camera, DirectionalLight, PointLight, RenderOptions, Scene, SpotLight
+
 MAX_SLOPE = 10.0
 """tan θ in the slope-scaled bias is capped here (θ is 84° there)."""
-
-
-def bounding_sphere(scene: Scene):
-    lo, hi = scene.bounds
-    return (lo + hi) / 2, max(float(np.linalg.norm(hi - lo)) / 2, 1e-6)
-
-
-def _up_for(forward) -> tuple:
-    f = np.asarray(forward, float) / np.linalg.norm(forward)
-    return (0.0, 0.0, 1.0) if abs(f[1]) > 0.99 else (0.0, 1.0, 0.0)
-
-
-NEAR_FRACTION = 0.05
-"""A perspective map's near plane is at least this fraction of the scene's bounding radius
-from the light: depth precision is spent between near and far, so a near plane at the
-light itself would leave none (occluders nearer than it cast no shadow)."""
-
-
-def _near_far(eye, centre, radius):
-    distance = float(np.linalg.norm(np.asarray(centre) - np.asarray(eye)))
-    return max(NEAR_FRACTION * radius, distance - radius * 1.01), distance + radius * 1.01
-
-
-def light_cameras(light, scene: Scene) -> list:
-    """The camera(s) of a light's shadow map: one, or six for a point light."""
-    centre, radius = bounding_sphere(scene)
-    if isinstance(light, DirectionalLight):
-        d = np.asarray(light.direction) / np.linalg.norm(light.direction)
-        eye = centre - 2 * radius * d
-        view = transforms.look_at(eye, centre, _up_for(d))
-        return [Camera(view=view, projection=transforms.orthographic(-radius, radius, -radius, radius,
-                                                                     radius * 0.99, radius * 3.01))]
-    near, far = _near_far(light.position, centre, radius)
-    if isinstance(light, SpotLight):
-        d = np.asarray(light.direction) / np.linalg.norm(light.direction)
-        view = transforms.look_at(light.position, np.asarray(light.position) + d, _up_for(d))
-        return [Camera(view=view, projection=transforms.perspective(2 * light.outer_angle + 2.0, 1.0, near, far))]
-    if isinstance(light, PointLight):
-        p = np.asarray(light.position)
-        return [Camera(view=transforms.look_at(p, p + np.asarray(f), up),
-                       projection=transforms.perspective(90.0, 1.0, near, far)) for f, up in CUBE_FACES]
-    raise TypeError(f"not a light: {light!r}")
 
 
 @dataclass
@@ -222,14 +182,6 @@ def pcf2x2_visibility(smap: ShadowMap, look: ShadowLookup, reference_depth, opti
     return (1 - b) * ((1 - a) * lit(0, 0) + a * lit(1, 0)) + b * ((1 - a) * lit(0, 1) + a * lit(1, 1))
 
 
-SHADOW_FILTERS.register(ShadowFilter("hard", hard_footprint, hard_visibility, code=0,
-                                     description="one comparison"))
-SHADOW_FILTERS.register(ShadowFilter("pcf2x2", pcf2x2_footprint, pcf2x2_visibility, code=1, comparison_sampler=True,
-                                     description="the comparison sampler's bilinearly weighted 2×2"))
-SHADOW_FILTERS.register(ShadowFilter("pcf", pcf_footprint, pcf_visibility, code=2,
-                                     description="the mean of shadow_pcf_size² comparisons"))
-
-
 def reference_depth(smap: ShadowMap, light, positions, normals, to_light, options: RenderOptions):
     """Where the points fall in the map, and their biased light-space depths."""
     look = shadow_lookup(smap, light, positions)
@@ -240,7 +192,7 @@ def light_visibility(smap: ShadowMap, light, positions, normals, to_light, optio
     """How much of `light` reaches each point (N,) in [0, 1], by the options' shadow filter;
     points the map does not cover are lit."""
     look, ref = reference_depth(smap, light, positions, normals, to_light, options)
-    lit = SHADOW_FILTERS[options.shadow_filter].visibility(smap, look, ref, options)
+    lit = twin(SHADOW_FILTERS[options.shadow_filter].visibility, sys.modules[__name__])(smap, look, ref, options)
     return np.where(look.inside, lit, 1.0)
 
 
@@ -252,7 +204,7 @@ def comparison_margin(smap: ShadowMap, light, positions, normals, to_light, opti
     triangle's depth there. Where the margin is within float rounding, the GPU may
     legitimately decide the other way."""
     look, ref = reference_depth(smap, light, positions, normals, to_light, options)
-    texels = SHADOW_FILTERS[options.shadow_filter].footprint(look, options)
+    texels = twin(SHADOW_FILTERS[options.shadow_filter].footprint, sys.modules[__name__])(look, options)
     R = smap.resolution
     modelled = conventions.get_profile(options.profile).depth_bound != "derived"
 

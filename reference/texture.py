@@ -9,93 +9,20 @@ Samples are float RGBA in [0, 1] (texel / 255).
 
 from __future__ import annotations
 
-import weakref
+import sys
+
 
 import numpy as np
 
-from .registry import TEXTURE_FILTERS, WRAP_MODES, TextureFilter, WrapMode
-from .scene import Texture
+from shaderlab.derived import texture_levels
+from shaderlab.reference.twins import twin
+from shaderlab.registry import TEXTURE_FILTERS, WRAP_MODES
+from shaderlab.scene import Texture
 
 # --- Parameterisations, for meshes without uvs -------------------------------------------------
 
 
-def _centred(positions, centre):
-    p = np.asarray(positions, dtype=np.float64)
-    c = (p.min(axis=0) + p.max(axis=0)) / 2 if centre is None else np.asarray(centre, dtype=np.float64)
-    return p - c
-
-
-def planar_uvs(positions, axis: int = 2) -> np.ndarray:
-    """Project onto the plane normal to `axis` (0, 1, 2 = x, y, z); the bounding
-    rectangle maps to [0, 1]²."""
-    p = np.asarray(positions, dtype=np.float64)
-    a, b = [k for k in range(3) if k != axis]
-    uv = p[:, [a, b]]
-    lo, hi = uv.min(axis=0), uv.max(axis=0)
-    return (uv - lo) / np.where(hi > lo, hi - lo, 1.0)
-
-
-def spherical_uvs(positions, centre=None) -> np.ndarray:
-    """Longitude and latitude about `centre` (default: the bounding-box centre), y up:
-    u = ½ + atan2(x, z)/2π, v = ½ + asin(y/r)/π."""
-    p = _centred(positions, centre)
-    r = np.maximum(np.linalg.norm(p, axis=1), 1e-12)
-    return np.column_stack([0.5 + np.arctan2(p[:, 0], p[:, 2]) / (2 * np.pi),
-                            0.5 + np.arcsin(np.clip(p[:, 1] / r, -1, 1)) / np.pi])
-
-
-def cylindrical_uvs(positions, centre=None) -> np.ndarray:
-    """Angle about the y axis through `centre`, and height scaled to [0, 1]:
-    u = ½ + atan2(x, z)/2π, v = (y − y_min)/(y_max − y_min)."""
-    p = _centred(positions, centre)
-    y = p[:, 1]
-    span = y.max() - y.min()
-    return np.column_stack([0.5 + np.arctan2(p[:, 0], p[:, 2]) / (2 * np.pi),
-                            (y - y.min()) / (span if span > 0 else 1.0)])
-
-
 # --- Mip chains ----------------------------------------------------------------------------------
-
-
-def mip_chain(texels: np.ndarray) -> list:
-    """The mip pyramid of (H, W, 4) uint8 texels down to 1×1. Each level is the 2×2 box
-    average of the one above, rounded to nearest: (a + b + c + d + 2) // 4. Sizes halve
-    rounding down, as GL's do (a 300×200 level is followed by 150×100, 75×50, 37×25, ...):
-    with an odd size the last row or column of the level above is left out of the
-    average, so every level is an exact 2×2 box filter of texels that exist."""
-    levels = [np.asarray(texels, dtype=np.uint8)]
-    while levels[-1].shape[0] > 1 or levels[-1].shape[1] > 1:
-        above = levels[-1].astype(np.uint16)
-        h, w = max(above.shape[0] // 2, 1), max(above.shape[1] // 2, 1)
-        rows = [0, 0] if above.shape[0] == 1 else [0, 1]   # a 1-texel side is averaged with itself
-        cols = [0, 0] if above.shape[1] == 1 else [0, 1]
-        total = sum(above[r::2][:h][:, c::2][:, :w] for r in rows for c in cols)
-        levels.append(((total + 2) // 4).astype(np.uint8))
-    return levels
-
-
-def storage_overhead(levels) -> float:
-    """Texels of all levels below the base, as a fraction of the base: → 1/3 for squares."""
-    base = levels[0].shape[0] * levels[0].shape[1]
-    return sum(l.shape[0] * l.shape[1] for l in levels[1:]) / base
-
-
-_CACHE: dict = {}
-"""Derived data per Texture or Mesh (mip chains, tangents), dropped when the object dies."""
-
-
-def _cached(kind: str, owner, compute):
-    key = (kind, id(owner))
-    if key not in _CACHE:
-        _CACHE[key] = compute()
-        weakref.finalize(owner, _CACHE.pop, key, None)
-    return _CACHE[key]
-
-
-def texture_levels(texture: Texture) -> list:
-    """The mip chain of a Texture (level 0 only for unmipmapped filters), cached per Texture."""
-    return _cached("levels", texture, lambda: mip_chain(texture.texels) if texture.mipmapped
-                   else [np.asarray(texture.texels)])
 
 
 # --- Wrap modes ---------------------------------------------------------------------------------
@@ -117,14 +44,9 @@ def wrap_clamp(i: np.ndarray, n: int) -> np.ndarray:
     return np.clip(i, 0, n - 1)
 
 
-WRAP_MODES.register(WrapMode("repeat", wrap_repeat, gl_enum=0x2901, code=0, description="GL_REPEAT"))
-WRAP_MODES.register(WrapMode("mirror", wrap_mirror, gl_enum=0x8370, code=1, description="GL_MIRRORED_REPEAT"))
-WRAP_MODES.register(WrapMode("clamp", wrap_clamp, gl_enum=0x812F, code=2, description="GL_CLAMP_TO_EDGE"))
-
-
 def wrap_index(i: np.ndarray, n: int, mode: str) -> np.ndarray:
     """Texel index i (any integer) into 0..n−1 by the wrap mode named `mode`."""
-    return WRAP_MODES[mode].index(i, n)
+    return twin(WRAP_MODES[mode].index, sys.modules[__name__])(i, n)
 
 
 def _fetch(level: np.ndarray, i, j, wrap: str) -> np.ndarray:
@@ -299,18 +221,6 @@ def filter_trilinear(levels, u, v, lod, wrap: str, weights: str) -> np.ndarray:
     return out
 
 
-TEXTURE_FILTERS.register(TextureFilter("nearest", filter_nearest, mipmapped=False, gl_filter=("NEAREST", "NEAREST"),
-                                       color_bound=0))
-TEXTURE_FILTERS.register(TextureFilter("bilinear", filter_bilinear, mipmapped=False, gl_filter=("LINEAR", "LINEAR"),
-                                       color_bound=2))
-TEXTURE_FILTERS.register(TextureFilter("bicubic", filter_bicubic, mipmapped=False, gl_filter=("NEAREST", "NEAREST"),
-                                       color_bound=2, shader_filtered=True))
-TEXTURE_FILTERS.register(TextureFilter("nearest_mipmap", filter_nearest_mipmap, mipmapped=True,
-                                       gl_filter=("NEAREST_MIPMAP_NEAREST", "NEAREST"), color_bound=0))
-TEXTURE_FILTERS.register(TextureFilter("trilinear", filter_trilinear, mipmapped=True,
-                                       gl_filter=("LINEAR_MIPMAP_LINEAR", "LINEAR"), color_bound=4))
-
-
 def sample(texture: Texture, u, v, lod=None, weights: str = "float") -> np.ndarray:
     """Sample `texture` at (u, v) with its filter (registry.TEXTURE_FILTERS), (N, 4) RGBA in
     [0, 1]; mipmapped filters need `lod` (λ, from `level_of_detail`). weights: "float", or
@@ -319,48 +229,10 @@ def sample(texture: Texture, u, v, lod=None, weights: str = "float") -> np.ndarr
     kind = TEXTURE_FILTERS[texture.filter]
     if kind.mipmapped and lod is None:
         raise ValueError(f"filter {texture.filter!r} needs the level of detail")
-    return kind.sample(texture_levels(texture), u, v, lod, texture.wrap, weights)
+    return twin(kind.sample, sys.modules[__name__])(texture_levels(texture), u, v, lod, texture.wrap, weights)
 
 
 # --- Normal maps ----------------------------------------------------------------------------------
-
-
-def vertex_tangents(positions, normals, uvs, faces) -> np.ndarray:
-    """Per-vertex tangents (N, 4) for tangent-space normal maps: the direction of
-    increasing u on each face, T = (e1·Δv2 − e2·Δv1) / (Δu1·Δv2 − Δu2·Δv1), summed over
-    the faces of a vertex, made orthogonal to the normal (Gram-Schmidt) and normalised;
-    w = ±1 is the handedness, so that the bitangent is B = w·(n × T)."""
-    p = np.asarray(positions, np.float64)
-    n = np.asarray(normals, np.float64)
-    uv = np.asarray(uvs, np.float64)
-    f = np.asarray(faces)
-    e1, e2 = p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]]
-    d1, d2 = uv[f[:, 1]] - uv[f[:, 0]], uv[f[:, 2]] - uv[f[:, 0]]
-    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
-    r = np.divide(1.0, det, out=np.zeros_like(det), where=np.abs(det) > 1e-20)[:, None]
-    t_face = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * r
-    b_face = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * r
-    t, b = np.zeros_like(p), np.zeros_like(p)
-    for k in range(3):
-        np.add.at(t, f[:, k], t_face)
-        np.add.at(b, f[:, k], b_face)
-    t -= n * np.einsum("ij,ij->i", n, t)[:, None]
-    length = np.linalg.norm(t, axis=1, keepdims=True)
-    fallback = np.cross(n, np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]]))
-    t = np.where(length > 1e-12, t / np.maximum(length, 1e-300), fallback / np.linalg.norm(fallback, axis=1,
-                                                                                             keepdims=True))
-    w = np.where(np.einsum("ij,ij->i", np.cross(n, t), b) < 0, -1.0, 1.0)
-    return np.column_stack([t, w])
-
-
-def mesh_tangents(mesh) -> np.ndarray:
-    """Tangents of a Mesh (float32 (N, 4)), cached per Mesh; zeros if it has no uvs."""
-    def compute():
-        if mesh.uvs is None:
-            return np.zeros((len(mesh.positions), 4), np.float32)
-        return vertex_tangents(mesh.positions, mesh.normals, mesh.uvs, mesh.faces).astype(np.float32)
-
-    return _cached("tangents", mesh, compute)
 
 
 def perturbed_normal(normal, tangent, texel) -> np.ndarray:

@@ -78,7 +78,7 @@ def assert_parity(gpu, ref, name: str, claim=None, depth_tolerance: int | None =
     parity.claims.Claim, colour is compared within its bound and its other figures are
     asserted too; depth within one unit, or the derived bound under exact. Prints what was
     measured (the claims and the README come from these lines)."""
-    from shaderlab.gl.pytest_plugin import assert_frames_match
+    from shaderlab.testing.plugin import assert_frames_match
 
     if claim is not None:
         color_tolerance = claim.color

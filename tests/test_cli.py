@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from shaderlab.gl.cli import main
-from shaderlab.reference.data import BUNNY
+from shaderlab.cli.main import main
+from shaderlab.data import BUNNY
 
 
 def test_demo_writes_a_png(tmp_path, capsys):

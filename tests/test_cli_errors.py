@@ -10,8 +10,8 @@ import os
 from PIL import Image
 
 from shaderlab.gl import resources
-from shaderlab.gl.cli import main
-from shaderlab.reference.data import BUNNY
+from shaderlab.cli.main import main
+from shaderlab.data import BUNNY
 
 from .test_input_files import png_header_only
 
@@ -85,7 +85,7 @@ def test_bad_input_files(tmp_path, capsys):
 
 
 def test_replacement_program_errors_are_one_line(tmp_path, capsys, monkeypatch):
-    from shaderlab.gl import cli
+    from shaderlab.cli import main as cli
     from shaderlab.gl.programs import SHADER_DIR
     from shaderlab.gl.render import Renderer
 

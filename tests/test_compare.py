@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from shaderlab import reference
-from shaderlab.reference.compare import (AMBIGUOUS_TINT, EVALUATION_ULPS, FLOAT32_UNIT, MISMATCH_COLORS,
+from shaderlab.comparison import (AMBIGUOUS_TINT, EVALUATION_ULPS, FLOAT32_UNIT, MISMATCH_COLORS,
                                          derived_depth_bound)
-from shaderlab.reference.conventions import DEPTH_MAX
-from shaderlab.reference.scene import Frame
+from shaderlab.conventions import DEPTH_MAX
+from shaderlab.scene import Frame
 
 H, W = 6, 8
 

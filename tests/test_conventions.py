@@ -9,9 +9,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from shaderlab.reference import clip, conventions, raster
-from shaderlab.reference.conventions import PROFILES, Profile
-from shaderlab.reference.scene import RenderOptions
+from shaderlab.reference import clip, raster
+
+from shaderlab import conventions
+from shaderlab.conventions import PROFILES, Profile
+from shaderlab.scene import RenderOptions
 
 EXACT = PROFILES["exact"]
 
@@ -128,7 +130,7 @@ def test_axis_aligned_edges_between_exact_vertices_are_not_ambiguous(profile):
     on its sides belong to it or not by the fill rule alone, so no pixel of it is ambiguous;
     tilted by a hair, the same square's sides carry the band again."""
     from shaderlab import reference
-    from shaderlab.reference.scene import Camera, Mesh, Scene
+    from shaderlab.scene import Camera, Mesh, Scene
 
     c = lambda i: (i + 0.5) * 2.0 / 16 - 1.0     # noqa: E731  pixel centre -> NDC, exact in float32
     square = [[c(3), c(3), 0], [c(11), c(3), 0], [c(11), c(11), 0], [c(3), c(11), 0]]

@@ -4,7 +4,7 @@ with a reason, not a traceback."""
 import numpy as np
 from PIL import Image
 
-from shaderlab.gl.cli import main
+from shaderlab.cli.main import main
 
 
 def test_fractal_on_both_backends(tmp_path, capsys):

@@ -9,9 +9,13 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from shaderlab.reference import conventions, fractals
-from shaderlab.reference.fractals import FractalView
-from shaderlab.reference.registry import FRACTALS, LSYSTEMS
+from shaderlab import fractals
+
+from shaderlab.reference import fractals as ref_fractals
+
+from shaderlab import conventions
+from shaderlab.fractals import FractalView
+from shaderlab.registry import FRACTALS, LSYSTEMS
 
 FUSED = conventions.Profile(name="fused", vertex_transform="correctly_rounded", viewport_transform="exact",
                             depth_interpolation="barycentric", texture_lod="exact", filter_weights="float",
@@ -24,7 +28,7 @@ def test_fma32_is_correctly_rounded():
     rng = np.random.default_rng(0)
     a, b, c = ((rng.standard_normal(3000) * 10.0 ** rng.integers(-3, 4, 3000)).astype(np.float32) for _ in range(3))
     c[:1000] = -(a[:1000].astype(np.float64) * b[:1000]).astype(np.float32)     # near cancellation
-    got = fractals.fma32(a, b, c)
+    got = ref_fractals.fma32(a, b, c)
     for k in range(0, 3000, 7):
         exact = Fraction(float(a[k])) * Fraction(float(b[k])) + Fraction(float(c[k]))
         candidates = [np.float32(got[k]), np.nextafter(got[k], np.float32(np.inf)), np.nextafter(got[k], np.float32(-np.inf))]
@@ -36,7 +40,7 @@ def test_fma32_is_correctly_rounded():
 
 def test_pixel_points_put_the_centre_between_the_middle_pixels():
     view = FractalView(center=(0.25, -0.5), zoom=2.0, width=4, height=2)
-    x, y = fractals.pixel_points(view)
+    x, y = ref_fractals.pixel_points(view)
     step = np.float32(view.step)
     assert x.dtype == np.float32 and x.shape == (2, 4)
     assert np.array_equal(x[0], np.float32(0.25) + np.array([-1.5, -0.5, 0.5, 1.5], np.float32) * step)
@@ -47,38 +51,38 @@ def test_escape_times_of_known_orbits():
     # one pixel each: its point is the centre. c = 0, −2 and i stay bounded (i: 0, i, −1 + i, −i, −1 + i, ...);
     # c = 1 gives 0, 1, 2, 5, 26, 677 > 256
     for c, n in [((0.0, 0.0), 100), ((-2.0, 0.0), 100), ((0.0, 1.0), 100), ((1.0, 0.0), 5)]:
-        e = fractals.escape_time(FractalView(center=c, width=1, height=1, iterations=100))
+        e = ref_fractals.escape_time(FractalView(center=c, width=1, height=1, iterations=100))
         assert int(e.iterations[0, 0]) == n, c
     # Julia at c = 0 squares: z = 2, 4, 16, 256, 65536: |z_3|² = 256² is R² itself, which does not
     # escape (so the pixel is ambiguous), and z_4 does
-    e = fractals.escape_time(FractalView(kind="julia", center=(2.0, 0.0), parameter=(0.0, 0.0), width=1, height=1))
+    e = ref_fractals.escape_time(FractalView(kind="julia", center=(2.0, 0.0), parameter=(0.0, 0.0), width=1, height=1))
     assert int(e.iterations[0, 0]) == 4 and e.magnitude2[0, 0] == np.float32(2.0 ** 32) and e.ambiguous[0, 0]
 
 
 def test_an_orbit_exactly_on_the_escape_radius_is_ambiguous():
-    on = fractals.escape_time(FractalView(kind="julia", center=(256.0, 0.0), parameter=(0.0, 0.0), width=1, height=1))
+    on = ref_fractals.escape_time(FractalView(kind="julia", center=(256.0, 0.0), parameter=(0.0, 0.0), width=1, height=1))
     assert on.ambiguous[0, 0] and on.iterations[0, 0] == 1        # |z0|² = R² does not escape; z1 does
-    off = fractals.escape_time(FractalView(kind="julia", center=(255.0, 0.0), parameter=(0.0, 0.0), width=1, height=1))
+    off = ref_fractals.escape_time(FractalView(kind="julia", center=(255.0, 0.0), parameter=(0.0, 0.0), width=1, height=1))
     assert not off.ambiguous[0, 0]
 
 
 @pytest.mark.parametrize("kind", FRACTALS.names())
 def test_smooth_iteration_lies_between_whole_counts(kind):
     view = FractalView(kind=kind, width=96, height=72, iterations=128)
-    e = fractals.escape_time(view)
+    e = ref_fractals.escape_time(view)
     escaped = e.iterations < view.iterations
-    nu = fractals.smooth_iteration(e.iterations[escaped], e.magnitude2[escaped])
+    nu = ref_fractals.smooth_iteration(e.iterations[escaped], e.magnitude2[escaped])
     n = e.iterations[escaped]
     # R = 256 < |z_n| <= R²: log2 log2 |z_n| in (3, 4], so ν in [n − 3, n − 2)
     assert (nu >= n - 3).all() and (nu < n - 2).all()
-    image = fractals.render_fractal(view)
+    image = ref_fractals.render_fractal(view)
     assert image.color.shape == (72, 96, 4) and (image.color[~escaped[::-1], :3] == 0).all()   # black inside
 
 
 def test_fused_arithmetic_changes_counts_only_where_orbits_are_chaotic():
     view = FractalView(center=(-0.743643887037151, 0.131825904205330), zoom=2000.0, width=128, height=96,
                        iterations=400)
-    separate, fused = fractals.escape_time(view), fractals.escape_time(view.with_(profile=FUSED))
+    separate, fused = ref_fractals.escape_time(view), ref_fractals.escape_time(view.with_(profile=FUSED))
     differ = separate.iterations != fused.iterations
     print(f"\nfused vs separate float32 arithmetic at zoom 2000: {differ.mean():.2%} of pixels count differently")
     assert 0 < differ.mean() < 0.2
@@ -90,7 +94,7 @@ def test_float32_runs_out_of_distinct_points_when_zooming():
     center = (-0.743643887037151, 0.131825904205330)
 
     def distinct(zoom, precision):
-        x, _ = fractals.pixel_points(FractalView(center=center, zoom=zoom, width=64, height=64, precision=precision))
+        x, _ = ref_fractals.pixel_points(FractalView(center=center, zoom=zoom, width=64, height=64, precision=precision))
         return len(np.unique(x[0])) / 64
 
     assert distinct(1e3, "float32") == 1.0

@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 from shaderlab import reference
-from shaderlab.reference import conventions, gbuffer, scenefile
+from shaderlab import conventions
+from shaderlab import gbuffer
+from shaderlab.io import scenefile
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +54,7 @@ def test_linear_depth_and_point_cloud_agree_with_the_position_output(demo, conve
 
 
 def test_linear_depth_is_exact_for_known_planes():
-    from shaderlab.reference.scene import Camera, Material, Mesh, RenderOptions, Scene
+    from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
     square = Mesh(positions=[[-5, -5, -3.0], [5, -5, -3.0], [5, 5, -3.0], [-5, 5, -3.0]], faces=[[0, 1, 2], [0, 2, 3]],
                   material=Material())
     camera = Camera.look_at(eye=(0, 0, 0), target=(0, 0, -1), near=0.5, far=10.0)

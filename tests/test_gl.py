@@ -9,8 +9,8 @@ from shaderlab import gl
 from shaderlab import reference
 from shaderlab.gl import context as glcontext
 from shaderlab.gl.programs import ShaderError, load_program
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.scene import Camera, Mesh, RenderOptions, Scene
+from shaderlab.data import BUNNY
+from shaderlab.scene import Camera, Mesh, RenderOptions, Scene
 
 
 def test_doctor_info(renderer):
@@ -141,7 +141,8 @@ def test_forget_frees_a_live_mesh_and_its_texture(renderer):
     """Renderer.forget: the buffers and texture of a mesh the caller keeps go at the next
     render; drawn again, it is uploaded again and renders the same bytes; forgetting it
     over and over piles no finalizers on it (a batch job alternating scenes does that)."""
-    from shaderlab.reference.texture import Texture, spherical_uvs
+    from shaderlab.reference.texture import Texture
+    from shaderlab.shapes import spherical_uvs
 
     texture = Texture(np.full((4, 4, 4), 200, np.uint8), filter="nearest")
     mesh = Mesh.load(BUNNY)

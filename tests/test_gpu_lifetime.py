@@ -14,8 +14,8 @@ import pytest
 from shaderlab import gl
 from shaderlab.gl import resources
 from shaderlab.gl.render import RendererReleased
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene, Texture
+from shaderlab.data import BUNNY
+from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene, Texture
 
 
 def rss_mib() -> float:

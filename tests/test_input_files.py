@@ -13,9 +13,9 @@ import trimesh
 from PIL import Image
 
 from shaderlab import reference
-from shaderlab.reference.meshio import MeshFileError, read_mesh
-from shaderlab.reference.scene import MAX_TEXTURE_SIZE, Mesh, RenderOptions, Scene, Texture
-from shaderlab.reference.scenefile import SceneFileError, load_scene
+from shaderlab.io.meshio import MeshFileError, read_mesh
+from shaderlab.scene import MAX_TEXTURE_SIZE, Mesh, RenderOptions, Scene, Texture
+from shaderlab.io.scenefile import SceneFileError, load_scene
 
 
 # --- Textures -----------------------------------------------------------------------------------

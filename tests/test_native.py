@@ -15,9 +15,9 @@ import pytest
 
 from shaderlab import gl
 from shaderlab.gl import context as glcontext
-from shaderlab.gl.cli import main
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.scene import Camera, Material, Mesh, RenderOptions, Scene
+from shaderlab.cli.main import main
+from shaderlab.data import BUNNY
+from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
 
 from . import xvfb
 

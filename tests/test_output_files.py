@@ -12,8 +12,8 @@ import pytest
 from PIL import Image
 
 from shaderlab import reference
-from shaderlab.reference import atomic
-from shaderlab.reference.scene import Frame
+from shaderlab.io import atomic
+from shaderlab.scene import Frame
 
 
 def frame(seed: int, size: int = 32) -> Frame:

@@ -17,13 +17,14 @@ from shaderlab import gl, reference
 from shaderlab.gl import passes
 from shaderlab.gl.context import gl_function
 from shaderlab.gl.resources import FramebufferCalls, Target
-from shaderlab.reference import conventions, shapes
-from shaderlab.reference import transforms as T
-from shaderlab.reference.compare import STAGES, compare
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.registry import OUTPUTS, SHADING_MODES
-from shaderlab.reference.render import resolve_ssaa
-from shaderlab.reference.scene import (DEFAULT_OUTPUTS, Camera, DirectionalLight, Frame, Material, Mesh, PointLight,
+from shaderlab import conventions
+from shaderlab import shapes
+from shaderlab import transforms as T
+from shaderlab.comparison import STAGES, compare
+from shaderlab.data import BUNNY
+from shaderlab.registry import OUTPUTS, SHADING_MODES
+from shaderlab.derived import resolve_ssaa
+from shaderlab.scene import (DEFAULT_OUTPUTS, Camera, DirectionalLight, Frame, Material, Mesh, PointLight,
                                        RenderOptions, Scene, SpotLight)
 
 SUBSETS = sorted({tuple(n for n in OUTPUTS.names() if n in chosen)
@@ -351,7 +352,7 @@ def test_a_frame_says_what_it_lacks(tmp_path):
         Frame(color=gpu.color).covered
     with pytest.raises(ValueError, match="no depth"):
         Frame(color=gpu.color).depth_units
-    from shaderlab.gl.imagediff import as_image
+    from shaderlab.testing.imagediff import as_image
 
     with pytest.raises(ValueError, match="the Frame has no color .* 'color' in RenderOptions.outputs"):
         as_image(depth_only)
@@ -374,7 +375,7 @@ def test_ssaa_resolves_the_outputs_a_frame_holds():
 
 
 def test_the_command_line_asks_for_colour_and_ids_only(tmp_path, monkeypatch, capsys):
-    from shaderlab.gl import cli
+    from shaderlab.cli import main as cli
 
     asked = []
     original = gl.Renderer.render

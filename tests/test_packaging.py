@@ -43,10 +43,10 @@ def test_the_wheel_installs_exactly_one_top_level_package(tmp_path):
         assert expected in names, f"{expected} is not installed"
     assert not [n for n in names if "solutions" in n or "mistakes.toml" in n], "the lab's solutions are installed"
     entry = next(e for e in dist.entry_points if e.name == "shaderlab")
-    assert entry.value == "shaderlab.gl.cli:main"
+    assert entry.value == "shaderlab.cli.main:main"
 
     # the installed copy runs on its own: shaders and data are found through the package
-    code = ("from shaderlab.gl.programs import SHADER_DIR; from shaderlab.reference.data import BUNNY;"
+    code = ("from shaderlab.gl.programs import SHADER_DIR; from shaderlab.data import BUNNY;"
             "print(SHADER_DIR.is_dir(), BUNNY.is_file(), SHADER_DIR.as_posix())")
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env={"PYTHONPATH": str(target)},
                          check=True, capture_output=True, text=True).stdout.split()

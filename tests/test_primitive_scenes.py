@@ -9,10 +9,10 @@ import pytest
 from PIL import Image
 
 from shaderlab import reference
-from shaderlab.gl.cli import main, parser
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.registry import PRIMITIVES
-from shaderlab.reference.scenefile import SceneFileError, load_scene
+from shaderlab.cli.main import main, parser
+from shaderlab.data import BUNNY
+from shaderlab.registry import PRIMITIVES
+from shaderlab.io.scenefile import SceneFileError, load_scene
 
 SCENE = """
 [render]

@@ -10,10 +10,11 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from shaderlab import reference
-from shaderlab.reference import conventions, primitives, raster
-from shaderlab.reference.registry import PRIMITIVES
-from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab import reference, shapes
+from shaderlab.reference import primitives, raster
+from shaderlab import conventions
+from shaderlab.registry import PRIMITIVES
+from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
 
 NO_FACES = np.zeros((0, 3), int)
 
@@ -166,7 +167,7 @@ def test_bad_primitive_fields_are_refused_by_name(fields, message):
 
 
 def test_flat_shading_refuses_lines_and_points_on_both_sides():
-    wire = primitives.polyline([[0, 0], [0.5, 0.5]])
+    wire = shapes.polyline([[0, 0], [0.5, 0.5]])
     scene = Scene(meshes=(wire,))
     with pytest.raises(ValueError, match="cannot draw.*shading= one of"):
         reference.render(scene, RenderOptions(width=8, height=8, shading="flat"))
@@ -176,14 +177,14 @@ def test_flat_shading_refuses_lines_and_points_on_both_sides():
 # --- Meshes of lines and points ----------------------------------------------------------------------
 
 def test_polyline_and_polylines():
-    closed = primitives.polyline([[0, 0], [1, 0], [1, 1], [1, 1]], closed=True)
+    closed = shapes.polyline([[0, 0], [1, 0], [1, 1], [1, 1]], closed=True)
     assert closed.lines.tolist() == [[0, 1], [1, 2], [3, 0]] and closed.positions[:, 2].tolist() == [0] * 4
-    many = primitives.polylines([np.zeros((1, 2)), [[0, 0], [1, 1], [2, 0]], [[5, 5, 5], [6, 6, 6]]])
+    many = shapes.polylines([np.zeros((1, 2)), [[0, 0], [1, 1], [2, 0]], [[5, 5, 5], [6, 6, 6]]])
     assert many.lines.tolist() == [[1, 2], [2, 3], [4, 5]]
     with pytest.raises(ValueError, match="at least 2 points"):
-        primitives.polyline([[0, 0]])
+        shapes.polyline([[0, 0]])
     with pytest.raises(ValueError, match=r"\(N, 2\) or \(N, 3\)"):
-        primitives.polyline(np.zeros((4, 5)))
+        shapes.polyline(np.zeros((4, 5)))
 
 
 def test_point_cloud_colours_each_point_exactly():
@@ -191,25 +192,25 @@ def test_point_cloud_colours_each_point_exactly():
     point's pixels have its own colour, to the unit (7 points: a 3×3 palette)."""
     points = np.column_stack([np.linspace(-0.8, 0.8, 7), np.zeros(7)])
     colors = np.random.default_rng(1).random((7, 3))
-    cloud = primitives.point_cloud(points, colors=colors, size=3)
+    cloud = shapes.point_cloud(points, colors=colors, size=3)
     frame = reference.render(Scene(meshes=(cloud,)), RenderOptions(width=40, height=40))
     hit = frame.triangle_id >= 0
     assert len(np.unique(frame.triangle_id[hit])) == 7
     assert np.array_equal(frame.color[hit][:, :3], np.rint(colors[frame.triangle_id[hit]] * 255))
     with pytest.raises(ValueError, match=r"colors must be \(7, 3\) or \(7, 4\)"):
-        primitives.point_cloud(points, colors=colors[:5])
+        shapes.point_cloud(points, colors=colors[:5])
 
 
 def test_wireframe_overlay_wins_the_depth_test_on_its_own_surface():
     """Without the polygon offset a coplanar wire loses about half its pixels to the
-    surface it lies on; with primitives.wireframe_overlay's, under either profile, the
+    surface it lies on; with shapes.wireframe_overlay's, under either profile, the
     wire is seen wherever it is in front."""
-    from shaderlab.reference import shapes
+    from shaderlab import shapes
 
     p, f = shapes.icosphere(2)
     sphere = Mesh(positions=p, faces=f, material=Material(color=(0.9, 0.5, 0.2)))
-    surface, wire = primitives.wireframe_overlay(sphere, color=(1, 1, 1))
-    assert surface.depth_offset == primitives.WIREFRAME_OFFSET and wire.shading == "unlit"
+    surface, wire = shapes.wireframe_overlay(sphere, color=(1, 1, 1))
+    assert surface.depth_offset == shapes.WIREFRAME_OFFSET and wire.shading == "unlit"
     camera = Camera.look_at(eye=(0, 0, 3), fov_y=40, near=1, far=5)
     lit = (PointLight(position=(2, 2, 3)),)
     for profile in ("exact", "llvmpipe"):
@@ -244,8 +245,8 @@ def test_ids_count_every_kind_in_scene_order():
     """Frame.triangle_id holds scene-wide primitive ids: a mesh's are its offset plus the
     index of its face, segment or point; the z-buffer keeps the one draw order."""
     tri = Mesh(positions=[[-0.9, -0.9, 0.5], [0.9, -0.9, 0.5], [0, 0.9, 0.5]], faces=[[0, 1, 2]])
-    line = primitives.polyline([[-0.8, 0.0, 0.0], [0.8, 0.05, 0.0]])
-    dots = primitives.point_cloud([[0.0, -0.5, -0.5], [0.5, -0.5, 0.9]], size=5)
+    line = shapes.polyline([[-0.8, 0.0, 0.0], [0.8, 0.05, 0.0]])
+    dots = shapes.point_cloud([[0.0, -0.5, -0.5], [0.5, -0.5, 0.9]], size=5)
     frame = reference.render(Scene(meshes=(tri, line, dots)), RenderOptions(width=64, height=64))
     ids = set(np.unique(frame.triangle_id).tolist())
     assert ids == {-1, 0, 1, 2}          # the second point is behind the triangle (z = 0.9 > 0.5)

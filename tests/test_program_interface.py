@@ -9,8 +9,8 @@ import pytest
 from shaderlab import gl
 from shaderlab.gl import passes
 from shaderlab.gl.programs import SHADER_DIR, UNIFORMS, ShaderError, uniform_type
-from shaderlab.reference.registry import OUTPUTS, SHADING_MODES, SHADOW_FILTERS
-from shaderlab.reference.scene import DEFAULT_OUTPUTS, Mesh, RenderOptions, Scene
+from shaderlab.registry import OUTPUTS, SHADING_MODES, SHADOW_FILTERS
+from shaderlab.scene import DEFAULT_OUTPUTS, Mesh, RenderOptions, Scene
 
 TRIANGLE = Scene(meshes=(Mesh(positions=[[-1, -1, 0], [3, -1, 0], [-1, 3, 0]], faces=[[0, 1, 2]]),))
 UNLIT = (SHADER_DIR / "unlit.glsl").read_text()

@@ -3,7 +3,7 @@ import numpy as np
 from shaderlab import reference
 from shaderlab.reference import raster
 from shaderlab.reference.render import vertex_stage
-from shaderlab.reference.scene import Mesh, RenderOptions, Scene
+from shaderlab.scene import Mesh, RenderOptions, Scene
 
 from .parity.random_triangles import SIZE, families
 
@@ -90,7 +90,7 @@ def test_depth_test_keeps_the_earlier_triangle_on_ties_and_never_passes_at_far()
 def test_perspective_correct_barycentrics_follow_the_3d_point():
     """The perspective-correct weights at a pixel are the barycentrics of the 3D point
     that the pixel's ray hits."""
-    from shaderlab.reference import transforms as T
+    from shaderlab import transforms as T
     proj = T.perspective(60, 1, 0.1, 10)
     tri = np.array([[-1.0, -1.0, -2.0], [1.5, -0.5, -6.0], [-0.5, 1.0, -3.0]])
     clip_v = (T.point(tri) @ proj.T).astype(np.float32)

@@ -12,12 +12,12 @@ from pathlib import Path
 
 import pytest
 
-from shaderlab.gl import cli
-from shaderlab.reference import scenefile
-from shaderlab.reference.compare import color_bound
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.registry import SHADING_MODES, Registry
-from shaderlab.reference.scene import Scene
+from shaderlab.cli import main as cli
+from shaderlab.io import scenefile
+from shaderlab.comparison import color_bound
+from shaderlab.data import BUNNY
+from shaderlab.registry import SHADING_MODES, Registry
+from shaderlab.scene import Scene
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -74,7 +74,7 @@ def test_the_cli_compare_and_both_renderers_pick_up_a_new_mode(normals_mode, tmp
 def test_an_unknown_mode_is_refused_with_the_known_ones():
     with pytest.raises(SystemExit):
         cli.parser().parse_args(["render", "demo", "--shading", "normals"])
-    from shaderlab.reference.scene import RenderOptions
+    from shaderlab.scene import RenderOptions
 
     with pytest.raises(ValueError, match="RenderOptions.shading must be one of unlit, flat, gouraud, phong; "
                                          "got 'normals'"):

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from shaderlab.reference.meshio import MeshFileError
-from shaderlab.reference.scene import Camera, Material, Mesh, RenderOptions, Scene
-from shaderlab.reference.data import BUNNY
+from shaderlab.io.meshio import MeshFileError
+from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
+from shaderlab.data import BUNNY
 
 TRI = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
 
@@ -120,7 +120,7 @@ def test_missing_normals_are_the_average_of_adjacent_face_normals():
 
 
 def test_camera_framing_sees_the_whole_mesh():
-    from shaderlab.reference import transforms as T
+    from shaderlab import transforms as T
     m = Mesh.load(BUNNY)
     cam = Camera.framing(m.bounds, aspect=1.5)
     ndc = T.transform_points(cam.projection @ cam.view, m.positions)

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from shaderlab.reference.data import DATA_DIR
-from shaderlab.reference.scene import DirectionalLight, PointLight
-from shaderlab.reference.scenefile import SceneFileError, load_scene
+from shaderlab.data import DATA_DIR
+from shaderlab.scene import DirectionalLight, PointLight
+from shaderlab.io.scenefile import SceneFileError, load_scene
 
 
 def test_demo_scene_file():

@@ -3,10 +3,13 @@
 import numpy as np
 import pytest
 
+from shaderlab import derived
 from shaderlab import reference
-from shaderlab.reference import shading, shapes, transforms as T
-from shaderlab.reference.render import to_unorm8
-from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab.reference import shading
+from shaderlab import shapes
+from shaderlab import transforms as T
+from shaderlab.conventions import to_unorm8
+from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
 
 
 def _sphere_facing_camera(material, lights, size=101, subdivisions=4):
@@ -46,7 +49,7 @@ def test_surface_facing_away_gets_ambient_only():
 
 def test_no_specular_when_the_light_is_behind():
     n = np.array([[0, 0, 1.0]])
-    lights = shading.LightArrays.from_lights([DirectionalLight(direction=(0, 0, 1))])
+    lights = derived.LightArrays.from_lights([DirectionalLight(direction=(0, 0, 1))])
     material = {"color": np.ones((1, 3)), "ka": np.zeros(1), "kd": np.zeros(1), "ks": np.ones(1),
                 "shininess": np.ones(1)}
     # the eye sits exactly where the mirror direction would point if the light counted
@@ -73,7 +76,7 @@ def test_highlight_sits_where_r_dot_v_is_one(specular):
 
 
 def test_point_light_attenuation():
-    lights = shading.LightArrays.from_lights([PointLight(position=(0, 0, 2), attenuation=(1, 0.5, 0.25))])
+    lights = derived.LightArrays.from_lights([PointLight(position=(0, 0, 2), attenuation=(1, 0.5, 0.25))])
     material = {"color": np.ones((1, 3)), "ka": np.ones(1), "kd": np.zeros(1), "ks": np.zeros(1),
                 "shininess": np.ones(1)}
     lit = shading.phong_lighting([[0, 0, 0]], [[0, 0, 1.0]], (0, 0, 5), material, lights)

@@ -10,11 +10,13 @@ import hashlib
 import numpy as np
 import pytest
 
-from shaderlab.reference import shading, transforms
-from shaderlab.reference import texture as tx
-from shaderlab.reference.pipeline import mvp_matrix
-from shaderlab.reference.render import resolve_ssaa
-from shaderlab.reference.scene import (Camera, DirectionalLight, Frame, Mesh, PointLight, RenderOptions, Scene,
+from shaderlab import derived
+from shaderlab.reference import shading
+
+from shaderlab import transforms
+from shaderlab.derived import mvp_matrix
+from shaderlab.derived import resolve_ssaa
+from shaderlab.scene import (Camera, DirectionalLight, Frame, Mesh, PointLight, RenderOptions, Scene,
                                        SpotLight)
 
 
@@ -51,18 +53,18 @@ def test_mvp_is_the_product_rounded_once_and_reversed_depth_remaps_its_z_row():
 
 
 def test_light_arrays_hold_what_the_glsl_uniforms_expect():
-    lights = shading.LightArrays.from_lights([
+    lights = derived.LightArrays.from_lights([
         PointLight(position=(1, 2, 3), color=(1, 0.5, 0.25), intensity=2, attenuation=(1, 0.1, 0.01)),
         DirectionalLight(direction=(0, -2, 0), intensity=0.5),
         SpotLight(position=(0, 4, 0), direction=(0, -3, 0), inner_angle=20, outer_angle=30)])
-    assert lights.kind.tolist() == [shading.POINT, shading.DIRECTIONAL, shading.SPOT]
+    assert lights.kind.tolist() == [derived.POINT, derived.DIRECTIONAL, derived.SPOT]
     assert np.allclose(lights.vector, [[1, 2, 3], [0, -2, 0], [0, 4, 0]])
     assert np.allclose(lights.radiance, [[2, 1, 0.5], [0.5, 0.5, 0.5], [1, 1, 1]])
     assert np.allclose(lights.attenuation, [[1, 0.1, 0.01], [1, 0, 0], [1, 0, 0]])
     assert np.allclose(lights.axis[2], [0, -1, 0])
     assert np.allclose(lights.cone[2], [np.cos(np.radians(20)), np.cos(np.radians(30))])
     assert (lights.cone[:2] < -1).all()      # not spot lights: every direction is inside the "cone"
-    assert shading.LightArrays.from_lights([]).vector.shape == (0, 3)
+    assert derived.LightArrays.from_lights([]).vector.shape == (0, 3)
 
 
 def test_spot_factor_is_linear_in_cos_between_the_cones():
@@ -90,25 +92,25 @@ def test_tangents_follow_increasing_u_and_flip_with_a_mirrored_map():
     p = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0]], float)
     faces = [[0, 1, 2], [0, 2, 3]]
     uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
-    t = tx.mesh_tangents(Mesh(positions=p, faces=faces, uvs=uv))
+    t = derived.mesh_tangents(Mesh(positions=p, faces=faces, uvs=uv))
     assert np.allclose(t, [[1, 0, 0, 1]] * 4)
-    rotated = tx.mesh_tangents(Mesh(positions=p, faces=faces, uvs=uv[:, ::-1] * [1, 1]))   # u along y
+    rotated = derived.mesh_tangents(Mesh(positions=p, faces=faces, uvs=uv[:, ::-1] * [1, 1]))   # u along y
     assert np.allclose(rotated[:, :3], [[0, 1, 0]] * 4) and np.allclose(rotated[:, 3], -1)
-    mirrored = tx.mesh_tangents(Mesh(positions=p, faces=faces, uvs=uv * [-1, 1]))          # u runs to −x
+    mirrored = derived.mesh_tangents(Mesh(positions=p, faces=faces, uvs=uv * [-1, 1]))          # u runs to −x
     assert np.allclose(mirrored, [[-1, 0, 0, -1]] * 4)
 
 
 def test_mip_pyramid_by_hand():
     texels = np.zeros((2, 4, 4), np.uint8)
     texels[..., 0] = [[0, 4, 8, 12], [2, 6, 10, 15]]
-    levels = tx.mip_chain(texels)
+    levels = derived.mip_chain(texels)
     assert [level.shape[:2] for level in levels] == [(2, 4), (1, 2), (1, 1)]
     assert levels[1][..., 0].tolist() == [[3, 11]]            # (0+4+2+6+2)//4 = 3, (8+12+10+15+2)//4 = 11
     assert levels[2][..., 0].tolist() == [[7]]                # a 1-texel side averaged with itself
     odd = np.zeros((3, 3, 4), np.uint8)
     odd[..., 1] = [[1, 2, 99], [3, 5, 99], [99, 99, 99]]       # the last row and column are left out
-    assert tx.mip_chain(odd)[1][..., 1].tolist() == [[3]]     # (1+2+3+5+2)//4
-    assert tx.storage_overhead(tx.mip_chain(np.zeros((512, 512, 4), np.uint8))) == pytest.approx(1 / 3, abs=1e-5)
+    assert derived.mip_chain(odd)[1][..., 1].tolist() == [[3]]     # (1+2+3+5+2)//4
+    assert derived.storage_overhead(derived.mip_chain(np.zeros((512, 512, 4), np.uint8))) == pytest.approx(1 / 3, abs=1e-5)
 
 
 MIP_HASH = "62a4f112751bda2856a9092a9d9097a97f307e0e269bd8272c4349a213b56f37"
@@ -118,7 +120,7 @@ reference computed it when the GPU read-back test (test_texture_parity) passed."
 
 def test_mip_pyramid_of_a_large_texture_matches_its_stored_hash():
     image = np.random.default_rng(2026).integers(0, 256, (200, 300, 4), dtype=np.uint8)
-    levels = tx.mip_chain(image)
+    levels = derived.mip_chain(image)
     assert [level.shape[:2] for level in levels] == [(200, 300), (100, 150), (50, 75), (25, 37), (12, 18), (6, 9),
                                                      (3, 4), (1, 2), (1, 1)]
     digest = hashlib.sha256(b"".join(np.ascontiguousarray(level).tobytes() for level in levels)).hexdigest()

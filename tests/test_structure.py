@@ -1,6 +1,6 @@
-"""The project's structure, checked: no import circles, one arrow (gl imports reference,
-never the reverse), and every GLSL function declares its reference twin, which exists
-under the same name."""
+"""The project's structure, checked: no import circles, the three floors (the model below,
+the twins gl and reference beside each other, the applications above), CPU-only paths free
+of moderngl, and every GLSL function declaring its reference twin under the same name."""
 
 from __future__ import annotations
 
@@ -105,15 +105,101 @@ def test_no_import_circles():
 
 def test_the_cycle_finder_finds_a_cycle():
     graph = import_graph()
-    graph["shaderlab.reference.scene"] = graph["shaderlab.reference.scene"] | {"shaderlab.reference.render"}
-    assert any("shaderlab.reference.scene" in c and "shaderlab.reference.render" in c for c in cycles(graph))
+    graph["shaderlab.scene"] = graph["shaderlab.scene"] | {"shaderlab.reference.render"}
+    assert any("shaderlab.scene" in c and "shaderlab.reference.render" in c for c in cycles(graph))
 
 
-def test_reference_never_imports_the_gpu_side():
+# --- The floors --------------------------------------------------------------------------------
+# Below: the model both twins read (plain data, policy and geometry). Middle: the two twins,
+# which never import each other. Above: the applications, which nothing below imports.
+
+FLOORS = {
+    "model": ("shaderlab.scene", "shaderlab.conventions", "shaderlab.registry", "shaderlab.comparison",
+              "shaderlab.transforms", "shaderlab.shapes", "shaderlab.gbuffer", "shaderlab.derived",
+              "shaderlab.capabilities", "shaderlab.fractals", "shaderlab.extras", "shaderlab.io", "shaderlab.geometry",
+              "shaderlab.curves", "shaderlab.data", "shaderlab.shaders"),
+    "gl": ("shaderlab.gl",),
+    "reference": ("shaderlab.reference",),
+    "application": ("shaderlab", "shaderlab.cli", "shaderlab.lab", "shaderlab.batch", "shaderlab.testing",
+                    "shaderlab.probes"),
+}
+MAY_IMPORT = {"model": {"model"}, "gl": {"model", "gl"}, "reference": {"model", "reference"},
+              "application": {"model", "gl", "reference", "application"}}
+
+
+def floor_of(module: str) -> str | None:
+    """The floor a module lives on: the floor of the longest prefix listed in FLOORS."""
+    best = None
+    for floor, prefixes in FLOORS.items():
+        for prefix in prefixes:
+            if module == prefix or module.startswith(prefix + "."):
+                if best is None or len(prefix) > len(best[1]):
+                    best = (floor, prefix)
+    return best and best[0]
+
+
+def floor_violations(graph: dict) -> list:
+    problems = []
+    for name, targets in graph.items():
+        floor = floor_of(name)
+        if floor is None:
+            problems.append(f"{name} is on no floor: add it to FLOORS")
+            continue
+        for target in sorted(t for t in targets if not t.startswith("!")):
+            if floor_of(target) not in MAY_IMPORT[floor]:
+                problems.append(f"{name} ({floor}) imports {target} ({floor_of(target)})")
+    return problems
+
+
+def test_every_module_keeps_to_its_floor():
+    graph = import_graph()
+    assert {floor_of(name) for name in graph} == set(FLOORS)
+    assert floor_violations(graph) == []
+
+
+def test_the_floor_check_catches_a_twin_importing_the_other_or_an_application():
+    graph = import_graph()
+    graph["shaderlab.gl.render"] = graph["shaderlab.gl.render"] | {"shaderlab.reference.render"}
+    graph["shaderlab.reference.render"] = graph["shaderlab.reference.render"] | {"shaderlab.gl.render"}
+    graph["shaderlab.scene"] = graph["shaderlab.scene"] | {"shaderlab.reference.shading", "shaderlab.cli.main"}
+    graph["shaderlab.comparison"] = graph["shaderlab.comparison"] | {"shaderlab.testing.imagediff"}
+    assert sorted(floor_violations(graph)) == [
+        "shaderlab.comparison (model) imports shaderlab.testing.imagediff (application)",
+        "shaderlab.gl.render (gl) imports shaderlab.reference.render (reference)",
+        "shaderlab.reference.render (reference) imports shaderlab.gl.render (gl)",
+        "shaderlab.scene (model) imports shaderlab.cli.main (application)",
+        "shaderlab.scene (model) imports shaderlab.reference.shading (reference)",
+    ]
+
+
+def test_only_the_gpu_twin_and_the_applications_import_moderngl():
     for name, targets in import_graph().items():
-        if name.startswith("shaderlab.reference"):
-            bad = {t for t in targets if t.startswith("shaderlab.gl") or t in ("!moderngl", "!glcontext")}
-            assert not bad, f"{name} imports {sorted(bad)}: reference must stay numpy-only"
+        if floor_of(name) in ("model", "reference"):
+            bad = {t for t in targets if t in ("!moderngl", "!glcontext")}
+            assert not bad, f"{name} imports {sorted(bad)}: only shaderlab.gl talks to the driver"
+
+
+CPU_ONLY = {
+    "a reference render": "from shaderlab import Scene, RenderOptions, reference\n"
+                          "from shaderlab.shapes import icosphere\n"
+                          "from shaderlab.scene import Mesh\n"
+                          "v, f = icosphere(1)\n"
+                          "reference.render(Scene(meshes=(Mesh(positions=v, faces=f),)), RenderOptions(width=16, height=16))",
+    "the plugin's image_baseline on a numpy image": None,   # tests/plugin/test_cpu_only.py runs it under pytester
+    "import shaderlab and the model": "import shaderlab, shaderlab.scene, shaderlab.comparison, shaderlab.io.scenefile\n"
+                                      "shaderlab.Scene, shaderlab.Mesh, shaderlab.compare",
+}
+
+
+@pytest.mark.parametrize("what", [k for k, v in CPU_ONLY.items() if v])
+def test_cpu_only_paths_load_no_moderngl(what):
+    import subprocess
+    import sys
+
+    code = CPU_ONLY[what] + "\nimport sys\nassert 'moderngl' not in sys.modules, 'moderngl was loaded'\n" \
+                           "assert not any(m.startswith('shaderlab.gl') for m in sys.modules), 'shaderlab.gl was loaded'"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
 
 
 # --- Twins ---------------------------------------------------------------------------------------
@@ -129,8 +215,9 @@ def glsl_files() -> dict:
 
 def twin_problems(files: dict) -> list:
     """Every GLSL function except main must be preceded (in the comment lines right above
-    it) by `// twin of MODULE.NAME`, where shaderlab.reference.MODULE defines NAME and NAME
-    is the GLSL function's own name, or by `// no twin: why`."""
+    it) by `// twin of MODULE.NAME`, where shaderlab.reference.MODULE (or the model's
+    shaderlab.MODULE) defines NAME and NAME is the GLSL function's own name, or by
+    `// no twin: why`."""
     problems = []
     for path, text in files.items():
         lines = text.splitlines()
@@ -151,13 +238,21 @@ def twin_problems(files: dict) -> list:
             module, name = twins[0].groups()
             if name != function:
                 problems.append(f"{where}: its twin {module}.{name} has another name")
-            try:
-                defined = hasattr(importlib.import_module(f"shaderlab.reference.{module}"), name)
-            except ImportError:
-                defined = False
-            if not defined:
-                problems.append(f"{where}: shaderlab.reference.{module} defines no {name}")
+            if not any(hasattr(found, name) for found in _twin_modules(module)):
+                problems.append(f"{where}: neither shaderlab.reference.{module} nor shaderlab.{module} defines {name}")
     return problems
+
+
+def _twin_modules(module: str) -> list:
+    """Where a GLSL function's twin may live: the reference twin's module, or the shared
+    model's (where both twins use one function, e.g. the CPU tessellation of curves.patches)."""
+    found = []
+    for prefix in ("shaderlab.reference.", "shaderlab."):
+        try:
+            found.append(importlib.import_module(prefix + module))
+        except ImportError:
+            pass
+    return found
 
 
 def test_every_glsl_function_has_its_twin():
@@ -178,7 +273,7 @@ def test_renaming_a_twin_on_either_side_is_caught(monkeypatch):
     from shaderlab.reference import shading
 
     monkeypatch.delattr(shading, "specular_term")
-    assert any("defines no specular_term" in p for p in twin_problems(files))
+    assert any("defines specular_term" in p for p in twin_problems(files))
 
 
 def test_an_undeclared_function_is_caught():
@@ -196,6 +291,6 @@ def _line_of(text: str, needle: str) -> int:
 @pytest.mark.parametrize("registry_name", ["SHADING_MODES", "TEXTURE_FILTERS", "WRAP_MODES", "SHADOW_FILTERS",
                                            "TRAVERSALS", "CURVES", "FRACTALS", "FRACTAL_PRECISIONS", "LSYSTEMS"])
 def test_registries_are_filled_on_import(registry_name):
-    from shaderlab.reference import registry
+    from shaderlab import registry
 
     assert len(getattr(registry, registry_name)) >= 2

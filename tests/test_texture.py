@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
+from shaderlab import derived
 from shaderlab.reference import texture as tx
-from shaderlab.reference.scene import Material, Mesh, Texture
+from shaderlab.scene import Material, Mesh, Texture
 
 RNG = np.random.default_rng(8)
 
@@ -16,7 +17,7 @@ def _image(h, w):
 @pytest.mark.parametrize("size, expected", [((512, 512), [(512, 512), (256, 256), (128, 128)]),
                                             ((200, 300), [(200, 300), (100, 150), (50, 75), (25, 37), (12, 18)])])
 def test_mip_chain_sizes_and_box_average(size, expected):
-    levels = tx.mip_chain(_image(*size))
+    levels = derived.mip_chain(_image(*size))
     assert [l.shape[:2] for l in levels[:len(expected)]] == expected
     assert levels[-1].shape[:2] == (1, 1)
     a = levels[0].astype(int)
@@ -27,10 +28,10 @@ def test_mip_chain_sizes_and_box_average(size, expected):
 
 
 def test_storage_overhead_approaches_one_third():
-    overhead = tx.storage_overhead(tx.mip_chain(_image(512, 512)))
+    overhead = derived.storage_overhead(derived.mip_chain(_image(512, 512)))
     print(f"mip storage overhead 512x512: {overhead:.6f} (1/3 = {1 / 3:.6f})")
     assert abs(overhead - 1 / 3) < 1e-5
-    assert 0.3 < tx.storage_overhead(tx.mip_chain(_image(200, 300))) < 0.34
+    assert 0.3 < derived.storage_overhead(derived.mip_chain(_image(200, 300))) < 0.34
 
 
 def test_wrap_modes():
@@ -82,7 +83,7 @@ def test_level_of_detail_and_fast_log2():
 def test_trilinear_blends_levels_and_nearest_mipmap_picks_one():
     image = np.zeros((4, 4, 4), np.uint8)
     t = Texture(image=image, filter="trilinear")
-    levels = tx.texture_levels(t)
+    levels = derived.texture_levels(t)
     assert len(levels) == 3
     u = v = np.full(3, 0.5)
     assert np.allclose(tx.sample(t, u, v, np.array([-1.0, 0.5, 7.0])), 0)
@@ -91,21 +92,21 @@ def test_trilinear_blends_levels_and_nearest_mipmap_picks_one():
 
 
 def test_uv_parameterisations_cover_the_unit_square():
-    from shaderlab.reference import shapes
+    from shaderlab import shapes
 
     p, _ = shapes.icosphere(3)
-    for uv in (tx.spherical_uvs(p), tx.cylindrical_uvs(p), tx.planar_uvs(p)):
+    for uv in (shapes.spherical_uvs(p), shapes.cylindrical_uvs(p), shapes.planar_uvs(p)):
         assert uv.min() >= 0 and uv.max() <= 1 and uv.std(axis=0).min() > 0.1
 
 
 def test_tangents_are_unit_and_orthogonal_to_normals():
-    from shaderlab.reference import shapes
-    from shaderlab.reference.scene import vertex_normals
+    from shaderlab import shapes
+    from shaderlab.scene import vertex_normals
 
     p, f = shapes.grid(4, 4)
-    uv = tx.planar_uvs(p)
+    uv = shapes.planar_uvs(p)
     n = vertex_normals(p.astype(np.float32), f)
-    t = tx.vertex_tangents(p, n, uv, f)
+    t = derived.vertex_tangents(p, n, uv, f)
     assert np.allclose(t[:, :3], [1, 0, 0]) and np.allclose(t[:, 3], 1)   # u grows along x on a z-facing grid
     flat = np.tile([0.5, 0.5, 1.0, 1.0], (len(p), 1))                    # the "straight up" texel
     assert np.allclose(tx.perturbed_normal(n.astype(float), t, flat), n, atol=1e-6)

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from shaderlab.reference import transforms as T
+from shaderlab import transforms as T
 
 
 def test_homogeneous_points_and_vectors():

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from shaderlab.gl import batch
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab import batch
+from shaderlab.data import BUNNY
+from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
 
 ALL_OUTPUTS = ("color", "depth", "triangle_id")
 

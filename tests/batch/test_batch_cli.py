@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import json
 
-from shaderlab.gl.cli import main
-from shaderlab.reference.data import BUNNY
+from shaderlab.cli.main import main
+from shaderlab.data import BUNNY
 
 MANIFEST = """
 outputs = ["color", "triangle_id"]

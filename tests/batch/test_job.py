@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from shaderlab.gl import batch
-from shaderlab.gl.batch.job import ManifestError
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.scene import RenderOptions
+from shaderlab import batch
+from shaderlab.batch.job import ManifestError
+from shaderlab.data import BUNNY
+from shaderlab.scene import RenderOptions
 
 from .conftest import small_job
 
@@ -52,7 +52,7 @@ def test_item_keys_follow_the_content(bunny_scene):
                       formats=a.formats) | change
         assert batch.item_key(batch.Item(**fields)) != key, change
     # the same content loaded twice is the same scene
-    from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, Scene
+    from shaderlab.scene import Camera, Material, Mesh, PointLight, Scene
 
     mesh = Mesh.load(BUNNY, material=Material(color=(0.8, 0.7, 0.6)))
     again = Scene(meshes=(mesh,), lights=(PointLight(position=(0.3, 0.4, 0.5)),), camera=Camera.framing(mesh.bounds))

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from shaderlab.gl.batch import outputs
-from shaderlab.gl.batch.outputs import OUTPUTS, check_request, encode, file_names, png_kind
-from shaderlab.reference.scene import Frame
+from shaderlab.batch import outputs
+from shaderlab.io.outputs import OUTPUTS, check_request, encode, file_names, png_kind
+from shaderlab.scene import Frame
 
 
 def frame(ids=None):
@@ -81,7 +81,7 @@ def test_requests_are_checked():
 
 
 def test_an_output_without_png_form_needs_npz():
-    from shaderlab.reference.registry import Output
+    from shaderlab.registry import Output
 
     vector = Output("a_vector", "float32", (3,), 0.0, reference=lambda surface: None,
                     location=None, define=None, read=(3, "f4"))

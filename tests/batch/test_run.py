@@ -10,8 +10,8 @@ import time
 
 import pytest
 
-from shaderlab.gl import batch
-from shaderlab.reference.scene import RenderOptions
+from shaderlab import batch
+from shaderlab.scene import RenderOptions
 
 from .conftest import read_all, small_job
 
@@ -193,8 +193,8 @@ def test_a_worker_done_with_a_scene_frees_its_uploads(bunny_scene):
     """In the calling process (workers=0) the job's scenes live on in its items; the worker
     drops the GPU copies of each scene it is done with, so a job over many scenes keeps one
     scene uploaded, not all (RSS over 2,000 items of 200 scenes: benchmarks/batch.py)."""
-    from shaderlab.gl.batch.worker import RenderWorker, Task, WorkerConfig
-    from shaderlab.reference.scene import Mesh, Scene
+    from shaderlab.batch.worker import RenderWorker, Task, WorkerConfig
+    from shaderlab.scene import Mesh, Scene
 
     triangle = Mesh(positions=[[-1, -1, 0], [1, -1, 0], [0, 1, 0]], faces=[[0, 1, 2]])
     other = Scene(meshes=(triangle,), lights=bunny_scene.lights, camera=bunny_scene.camera)

@@ -13,8 +13,8 @@ import time
 import pytest
 from PIL import Image
 
-from shaderlab.gl import batch
-from shaderlab.reference.data import DATA_DIR
+from shaderlab import batch
+from shaderlab.data import DATA_DIR
 
 MANIFEST = DATA_DIR / "bunny_turntable.toml"
 VIEWS = 500
@@ -37,7 +37,7 @@ def killed_and_resumed(tmp_path_factory):
     """Run `shaderlab batch` on the manifest, SIGKILL it once half the views are in its
     journal, look at what it left, then run it again."""
     out = tmp_path_factory.mktemp("turntable")
-    command = [sys.executable, "-m", "shaderlab.gl.cli", "batch", str(MANIFEST), "-o", str(out), "--no-progress"]
+    command = [sys.executable, "-m", "shaderlab.cli.main", "batch", str(MANIFEST), "-o", str(out), "--no-progress"]
     first = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 120
     while len(journal_entries(out)) < VIEWS // 2:

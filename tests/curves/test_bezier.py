@@ -7,7 +7,7 @@ import pytest
 from scipy.interpolate import BPoly
 from scipy.spatial import Delaunay
 
-from shaderlab.reference import curves
+from shaderlab import curves
 
 TOL = 1e-12
 

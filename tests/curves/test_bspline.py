@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import BSpline, insert, make_interp_spline
 
-from shaderlab.reference import curves
+from shaderlab import curves
 
 TOL = 1e-12
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.interpolate import BSpline, CubicHermiteSpline
 
-from shaderlab.reference import curves
-from shaderlab.reference.registry import CURVES
+from shaderlab import curves
+from shaderlab.registry import CURVES
 
 TOL = 1e-12
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from shaderlab.reference.curves import PatchMesh
-from shaderlab.reference.scenefile import SceneFileError, load_scene
+from shaderlab.curves import PatchMesh
+from shaderlab.io.scenefile import SceneFileError, load_scene
 
 
 def scene(tmp_path, text):

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from scipy.interpolate import NdBSpline
 
-from shaderlab.reference import curves
-from shaderlab.reference.curves import patches
-from shaderlab.reference.scene import Material
+from shaderlab import curves
+from shaderlab.curves import patches
+from shaderlab.scene import Material
 
 TOL = 1e-12
 

@@ -7,9 +7,11 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import strategies as st
 
-from shaderlab.reference import shapes, transforms
-from shaderlab.reference.registry import SHADING_MODES, WRAP_MODES
-from shaderlab.reference.scene import (COLOR_SPACES, SPECULAR_MODELS, Camera, DirectionalLight, Material, Mesh,
+from shaderlab import shapes
+
+from shaderlab import transforms
+from shaderlab.registry import SHADING_MODES, WRAP_MODES
+from shaderlab.scene import (COLOR_SPACES, SPECULAR_MODELS, Camera, DirectionalLight, Material, Mesh,
                                        PointLight, RenderOptions, Scene, SpotLight, Texture)
 
 GENERIC = np.array([0.0131, 0.0173, 0.0097])

@@ -15,11 +15,11 @@ from hypothesis import given
 from hypothesis import strategies as st
 from PIL import Image
 
-from shaderlab.gl.cli import main
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.meshio import MeshFileError
-from shaderlab.reference.scene import Mesh, Texture
-from shaderlab.reference.scenefile import SceneFileError, load_scene
+from shaderlab.cli.main import main
+from shaderlab.data import BUNNY
+from shaderlab.io.meshio import MeshFileError
+from shaderlab.scene import Mesh, Texture
+from shaderlab.io.scenefile import SceneFileError, load_scene
 
 from .budget import run
 

@@ -9,8 +9,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from shaderlab import reference
-from shaderlab.reference.compare import color_bound
-from shaderlab.reference.scene import Camera, Material, Mesh, RenderOptions, Scene
+from shaderlab.comparison import color_bound
+from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
 
 from .budget import run
 from .scenes import cases

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from shaderlab import reference
-from shaderlab.reference import shapes, transforms
-from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab import shapes
+from shaderlab import transforms
+from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
 
 SPECULAR_ONLY = Material(color=(0.0, 0.0, 0.0), ka=0.0, kd=0.0, ks=1.0, shininess=1.0)
 
@@ -88,7 +89,7 @@ def test_blinn_phong_is_undefined_where_the_light_is_straight_behind_the_eye(ren
 def test_a_png_with_a_truncated_header_chunk_names_the_file(tmp_path):
     """Shrunk from a mangled 16-bit PNG: Pillow raises a bare ValueError("Truncated IHDR
     chunk") from Image.open, which Texture.load let through without the file's name."""
-    from shaderlab.reference.scene import Texture
+    from shaderlab.scene import Texture
 
     path = tmp_path / "g16.png"
     path.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\x00\x00IHDR\x00\x00\x00\x03\x00\x00\x00\x04\x10\x00\x00\x00\x00>"
@@ -103,7 +104,7 @@ def test_a_float_image_with_nan_texels_names_the_file_and_the_problem(tmp_path):
     the path nor the NaN ("image must be ... floats; got float32")."""
     from PIL import Image
 
-    from shaderlab.reference.scene import Texture
+    from shaderlab.scene import Texture
 
     values = np.full((3, 3), 0.25, np.float32)
     values[1, 1] = np.nan

@@ -12,12 +12,12 @@ if str(HERE) not in sys.path:  # `import geometry_meshes` in any import mode
 
 from geometry_meshes import half_bunny, icosahedron  # noqa: E402
 
-from shaderlab.reference.data import BUNNY  # noqa: E402
+from shaderlab.data import BUNNY  # noqa: E402
 
 
 @pytest.fixture(scope="session")
 def bunny():
-    from shaderlab.reference.meshio import read_mesh
+    from shaderlab.io.meshio import read_mesh
 
     data = read_mesh(BUNNY)
     v, f = data.positions.astype(np.float64), data.faces.astype(np.int64)

@@ -30,7 +30,7 @@ def grid_mesh(n=6, noise=0.0, seed=0):
 
 def half_bunny(vertices, faces):
     """Bunny cut open: drop faces whose centroid z exceeds the median centroid z."""
-    from shaderlab.reference.geometry import remove_unreferenced_vertices
+    from shaderlab.geometry import remove_unreferenced_vertices
 
     cz = vertices[faces].mean(axis=1)[:, 2]
     keep = faces[cz <= np.median(cz)]

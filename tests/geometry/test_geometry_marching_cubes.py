@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from shaderlab.reference.geometry import (
+from shaderlab.geometry import (
     euler_characteristic,
     evaluate_on_grid,
     is_manifold,
@@ -13,7 +13,7 @@ from shaderlab.reference.geometry import (
     signed_volume,
     surface_area,
 )
-from shaderlab.reference.geometry.marching_cubes import TRIANGLE_COUNT, TRIANGLE_TABLE
+from shaderlab.geometry.marching_cubes import TRIANGLE_COUNT, TRIANGLE_TABLE
 
 
 def sphere_grid(n, radius=0.8):
@@ -86,7 +86,7 @@ def test_case_table_symmetry():
     assert TRIANGLE_COUNT[0] == TRIANGLE_COUNT[255] == 0
     assert TRIANGLE_COUNT[1] == 1 and TRIANGLE_COUNT.max() <= 5
     # single-corner cases: one triangle cutting the three edges at that corner
-    from shaderlab.reference.geometry.marching_cubes import CUBE_EDGES
+    from shaderlab.geometry.marching_cubes import CUBE_EDGES
 
     for corner in range(8):
         tri = set(TRIANGLE_TABLE[1 << corner, 0].tolist())

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from geometry_meshes import grid_mesh
-from shaderlab.reference.geometry import (
+from shaderlab.geometry import (
     boundary_edges,
     boundary_vertices,
     check_manifold,

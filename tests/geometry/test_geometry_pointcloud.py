@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from shaderlab.reference.geometry import (
+from shaderlab.geometry import (
     PointCloud,
     closest_point_on_mesh,
     face_normals,

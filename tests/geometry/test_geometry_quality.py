@@ -1,7 +1,7 @@
 import numpy as np
 
 from geometry_meshes import icosahedron
-from shaderlab.reference.geometry import (
+from shaderlab.geometry import (
     face_flip_count,
     hausdorff_distance,
     loop_subdivide,

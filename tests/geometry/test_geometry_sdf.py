@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from shaderlab.reference.geometry import (
+from shaderlab.geometry import (
     contains,
     evaluate_on_grid,
     grid_points,

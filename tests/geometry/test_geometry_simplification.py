@@ -3,7 +3,7 @@ import time
 import numpy as np
 import pytest
 
-from shaderlab.reference.geometry import (
+from shaderlab.geometry import (
     boundary_edges,
     euler_characteristic,
     face_flip_count,
@@ -14,7 +14,7 @@ from shaderlab.reference.geometry import (
     surface_area,
     surface_distances,
 )
-from shaderlab.reference.geometry.simplification import METHODS
+from shaderlab.geometry.simplification import METHODS
 
 
 def fast_simplify(v, f, target):
@@ -103,8 +103,8 @@ def test_both_methods_on_the_bunny(bunny, method):
 def test_batched_rounds_keep_their_collapses_independent(bunny):
     """Every round's collapses are at least two edges apart, so each passes the heap's
     checks on the mesh as it is: no round may take two edges that share a neighbour."""
-    from shaderlab.reference.geometry.batched_collapse import BatchedCollapse
-    from shaderlab.reference.geometry.qem import vertex_quadrics
+    from shaderlab.geometry.batched_collapse import BatchedCollapse
+    from shaderlab.geometry.qem import vertex_quadrics
 
     v, f = bunny
     normals = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
@@ -135,9 +135,9 @@ def test_batched_edges_carried_over_are_the_meshs_edges(bunny_half):
     at the survivors) is, after every round, exactly the edges of the faces left, with
     the costs computed afresh: on the half bunny, so that boundary edges (which
     preserve_boundary forbids) are among them."""
-    from shaderlab.reference.geometry import unique_edges
-    from shaderlab.reference.geometry.batched_collapse import BatchedCollapse
-    from shaderlab.reference.geometry.qem import vertex_quadrics
+    from shaderlab.geometry import unique_edges
+    from shaderlab.geometry.batched_collapse import BatchedCollapse
+    from shaderlab.geometry.qem import vertex_quadrics
 
     v, f = bunny_half
     normals = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
@@ -238,7 +238,7 @@ def test_collapsing_all_the_way_stops_at_a_valid_closed_mesh(bunny, method, shap
     """Asked for no faces at all, the link condition and the three-neighbour rule stop the
     collapses at a small closed manifold of the input's genus: the bunny at a tetrahedron,
     a torus (Euler characteristic 0) before its hole closes."""
-    from shaderlab.reference.geometry import evaluate_on_grid, marching_cubes, sdf_torus
+    from shaderlab.geometry import evaluate_on_grid, marching_cubes, sdf_torus
 
     if shape == "bunny":
         v, f = bunny

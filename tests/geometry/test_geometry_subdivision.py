@@ -4,7 +4,7 @@ import trimesh
 from scipy.spatial import cKDTree
 
 from geometry_meshes import grid_mesh
-from shaderlab.reference.geometry import (
+from shaderlab.geometry import (
     boundary_edges,
     boundary_vertices,
     euler_characteristic,

@@ -14,7 +14,7 @@ SOLUTIONS = Path(__file__).resolve().parent / "solutions"
 
 @pytest.fixture(scope="session")
 def lab_renderer():
-    from shaderlab.gl.lab import LabRenderer
+    from shaderlab.lab import LabRenderer
 
     r = LabRenderer(backend=os.environ.get("SHADERLAB_BACKEND") or None)
     yield r
@@ -24,8 +24,8 @@ def lab_renderer():
 @pytest.fixture(scope="session")
 def graders(lab_renderer):
     """graders(exercise name, hidden seed or None) -> a Grader kept for the session."""
-    from shaderlab.gl.lab import EXERCISES, Grader
-    from shaderlab.gl.lab.staff import hidden_scenes
+    from shaderlab.lab import EXERCISES, Grader
+    from shaderlab.lab.staff import hidden_scenes
 
     made = {}
 
@@ -44,7 +44,7 @@ def pytest_runtest_makereport(item, call):
     """A test that meets a driver which cannot draw an exercise's scene even with
     shaderlab's own program (grading.DriverProblem: the lab refuses to grade there) is
     reported as skipped with the lab's message, not as a failure of the lab."""
-    from shaderlab.gl.lab import DriverProblem
+    from shaderlab.lab import DriverProblem
 
     outcome = yield
     report = outcome.get_result()

@@ -8,8 +8,8 @@ import json
 
 import pytest
 
-from shaderlab.gl.cli import main
-from shaderlab.gl.lab import EXERCISES
+from shaderlab.cli.main import main
+from shaderlab.lab import EXERCISES
 
 from .conftest import SOLUTIONS
 

@@ -10,8 +10,8 @@ import re
 
 import pytest
 
-from shaderlab.gl.lab import EXERCISES
-from shaderlab.gl.lab.staff import STARTER_MAX, load_mistakes
+from shaderlab.lab import EXERCISES
+from shaderlab.lab.staff import STARTER_MAX, load_mistakes
 
 from .conftest import SOLUTIONS
 

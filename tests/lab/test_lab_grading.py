@@ -8,13 +8,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from shaderlab import derived
 from shaderlab import reference
-from shaderlab.gl.lab import EXERCISES, DriverProblem, Grader
-from shaderlab.gl.lab.exercises import bilinear, common, flat, gouraud, mipmap, normalmap, shadow, transform
-from shaderlab.gl.lab.grading import Case
+from shaderlab.lab import EXERCISES, DriverProblem, Grader
+from shaderlab.lab.exercises import bilinear, common, flat, gouraud, mipmap, normalmap, shadow, transform
+from shaderlab.lab.grading import Case
 from shaderlab.reference import shading, texture
 from shaderlab.reference.render import texture_lookups
-from shaderlab.reference.scene import Frame
+from shaderlab.scene import Frame
 
 from .conftest import SOLUTIONS
 
@@ -44,7 +45,7 @@ def test_bilinear_and_nearest_are_the_reference_filters():
         s = ctx.exact
         which, uv, _ = texture_lookups(s, "texture")
         t = ctx.scene.meshes[0].material.texture
-        level = texture.texture_levels(t)[0]
+        level = derived.texture_levels(t)[0]
         assert np.allclose(bilinear.bilinear(level, uv[:, 0], uv[:, 1], t.wrap),
                            texture.sample_bilinear(level, uv[:, 0], uv[:, 1], t.wrap), atol=1e-12)
         assert np.array_equal(bilinear.nearest(level, uv[:, 0], uv[:, 1], t.wrap),
@@ -126,7 +127,7 @@ def test_a_driver_that_cannot_draw_is_not_blamed_on_the_student(lab_renderer, mo
 
 
 def test_a_missing_file_is_a_clear_error(graders, tmp_path):
-    from shaderlab.gl.lab import LabError
+    from shaderlab.lab import LabError
 
     with pytest.raises(LabError, match="no such file"):
         graders("flat").grade(tmp_path / "nope.glsl")

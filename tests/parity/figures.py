@@ -8,8 +8,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from shaderlab.reference import curves, fractals, primitives
-from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, RenderOptions, Scene
+from shaderlab import shapes
+from shaderlab.reference import primitives
+
+from shaderlab import fractals
+
+from shaderlab import curves
+from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, RenderOptions, Scene
 
 WHITE = (1.0, 1.0, 1.0, 1.0)
 SPLINE_POINTS = np.array([[0, 0], [1, 2], [3, 2.5], [4, 0.5], [6, 1], [7, 3]], float)
@@ -21,29 +26,29 @@ def _ink(grey: float) -> Material:
 
 def _flat(meshes, size: int):
     parts = [m.positions for m in meshes]
-    return Scene(meshes=tuple(meshes), camera=primitives.plane_camera(parts)), \
+    return Scene(meshes=tuple(meshes), camera=shapes.plane_camera(parts)), \
         RenderOptions(width=size, height=size, background=WHITE)
 
 
 def figure(name: str, size: int = 240, fern_points: int = 60_000):
     """(Scene, RenderOptions) of one figure, unlit on white (the terrain: Phong-lit)."""
     if name == "koch":
-        return _flat([primitives.polyline(fractals.koch_snowflake(4), material=_ink(0.16), name="koch")], size)
+        return _flat([shapes.polyline(fractals.koch_snowflake(4), material=_ink(0.16), name="koch")], size)
     if name == "plant":
-        return _flat([primitives.polylines(fractals.lsystem("plant", iterations=5), material=_ink(0.16),
+        return _flat([shapes.polylines(fractals.lsystem("plant", iterations=5), material=_ink(0.16),
                                            name="plant")], size)
     if name == "dragon":
-        return _flat([primitives.polylines(fractals.lsystem("dragon", iterations=11), material=_ink(0.16),
+        return _flat([shapes.polylines(fractals.lsystem("dragon", iterations=11), material=_ink(0.16),
                                            name="dragon")], size)
     if name == "fern":
-        return _flat([primitives.point_cloud(fractals.barnsley_fern(fern_points, seed=1), material=_ink(0.16),
+        return _flat([shapes.point_cloud(fractals.barnsley_fern(fern_points, seed=1), material=_ink(0.16),
                                              name="fern")], size)
     if name == "splines":
         knots = curves.open_uniform_knots(len(SPLINE_POINTS), 3)
         lines = [(curves.polyline("catmull_rom", SPLINE_POINTS, 200), 0.0),      # darkest first: it wins ties
                  (curves.polyline("bspline", SPLINE_POINTS, 200, knots=knots), 0.35),
                  (curves.polyline("bezier", SPLINE_POINTS, 200), 0.59), (SPLINE_POINTS, 0.78)]
-        return _flat([primitives.polyline(p, material=_ink(g), name=f"spline {k}") for k, (p, g) in enumerate(lines)],
+        return _flat([shapes.polyline(p, material=_ink(g), name=f"spline {k}") for k, (p, g) in enumerate(lines)],
                      size)
     if name == "terrain":
         positions, faces = fractals.terrain(levels=6, roughness=0.55, seed=4, size=2.0, height=0.5)

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from shaderlab.reference import transforms
-from shaderlab.reference.scene import Camera
+from shaderlab import transforms
+from shaderlab.scene import Camera
 
 SIZE = 64  # a power of two, so that window coordinates on a 1/1024 grid are exact in float32
 

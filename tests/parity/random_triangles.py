@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from shaderlab.reference import transforms
-from shaderlab.reference.scene import Camera
+from shaderlab import transforms
+from shaderlab.scene import Camera
 
 SIZE = 64  # a power of two, so that grid-aligned NDC values are exact in float32
 

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from shaderlab import reference
-from shaderlab.reference import scenefile
-from shaderlab.reference.render import resolve_ssaa
-from shaderlab.reference.scene import Frame, RenderOptions, Texture
+from shaderlab.io import scenefile
+from shaderlab.derived import resolve_ssaa
+from shaderlab.scene import Frame, RenderOptions, Texture
 
 from ..conftest import assert_parity
 from .claims import claim_for, table

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from shaderlab import reference
-from shaderlab.reference.conventions import DEPTH_CONVENTIONS, DEPTH_MAX
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.scene import Camera, Material, Mesh, RenderOptions, Scene
+from shaderlab.conventions import DEPTH_CONVENTIONS, DEPTH_MAX
+from shaderlab.data import BUNNY
+from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
 
 from ..conftest import assert_parity
 from .claims import claim_for, table

@@ -15,12 +15,15 @@ import dataclasses
 import numpy as np
 import pytest
 
+from shaderlab import derived
 from shaderlab import reference
-from shaderlab.reference import conventions, softpipe
-from shaderlab.reference import shading, shadow, shapes
-from shaderlab.reference.data import BUNNY
+from shaderlab.reference import softpipe
+from shaderlab import conventions
+from shaderlab.reference import shading, shadow
+from shaderlab import shapes
+from shaderlab.data import BUNNY
 from shaderlab.reference.render import surface_points
-from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, RenderOptions, Scene, Texture
+from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, RenderOptions, Scene, Texture
 
 from .test_shadow_parity import MARGIN, _plane_and
 from .test_texture_parity import IMAGE, plane_scene
@@ -155,7 +158,7 @@ def test_shadow_bias_doubled_fails_at_colour(renderer, profile):
     options = options.with_(width=200, height=200, profile=profile)
     position, normal = surface_points(scene, options)
     hit = ~np.isnan(position[..., 0])
-    to_light, _ = shading.light_direction(shading.LightArrays.from_lights([light]), 0, position[hit])
+    to_light, _ = shading.light_direction(derived.LightArrays.from_lights([light]), 0, position[hit])
     smap = shadow.render_shadow_map(scene, light, options)
     close = np.zeros(hit.shape, bool)
     close[hit] = shadow.comparison_margin(smap, light, position[hit], normal[hit], to_light, options) < MARGIN

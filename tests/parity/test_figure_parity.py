@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 
 from shaderlab import reference
-from shaderlab.reference.compare import color_bound
+from shaderlab.comparison import color_bound
 
 from ..conftest import assert_parity
 from .figures import figure

@@ -9,9 +9,10 @@ import pytest
 
 from shaderlab.gl.fractal import PrecisionUnavailable, render_fractal, supports_precision
 from shaderlab.gl.programs import ShaderError
-from shaderlab.reference import fractals
-from shaderlab.reference.fractals import FractalView
-from shaderlab.reference.registry import FRACTAL_PRECISIONS
+from shaderlab import fractals
+from shaderlab.reference import fractals as ref_fractals
+from shaderlab.fractals import FractalView
+from shaderlab.registry import FRACTAL_PRECISIONS
 
 DEEP = (-0.743643887037151, 0.131825904205330)
 VIEWS = {   # name: (kind, centre, zoom); the deepest float32 one is where float32 still resolves pixels
@@ -27,7 +28,7 @@ MAX_AMBIGUOUS = 0.005
 
 
 def check(renderer, view, name):
-    gpu, ref = render_fractal(renderer, view), fractals.render_fractal(view)
+    gpu, ref = render_fractal(renderer, view), ref_fractals.render_fractal(view)
     report = fractals.compare_fractals(gpu, ref, precision=view.precision)
     print(f"{name:>18} {view.precision}: {report.summary()}")
     assert report.ambiguous_fraction < MAX_AMBIGUOUS
@@ -66,7 +67,7 @@ def test_float64_resolves_what_float32_cannot(renderer):
     view = FractalView(center=DEEP, zoom=1e7, width=96, height=72, iterations=2000, profile=renderer.profile)
     f32 = render_fractal(renderer, view)
     f64, _ = check(renderer, view.with_(precision="float64"), "deep_float64")
-    assert np.array_equal(f32.iterations, fractals.render_fractal(view).iterations)   # float32 is wrong, equally
+    assert np.array_equal(f32.iterations, ref_fractals.render_fractal(view).iterations)   # float32 is wrong, equally
 
     def runs(image):    # mean length of runs of equal counts along the rows
         change = np.diff(image.iterations, axis=1) != 0
@@ -98,7 +99,7 @@ def test_a_wrong_reference_is_caught(renderer, monkeypatch):
     gpu = render_fractal(renderer, view)
 
     def wrong_escape_time(v):
-        cx, cy = fractals.pixel_points(v)
+        cx, cy = ref_fractals.pixel_points(v)
         t = np.float32
         x, y, n = np.zeros_like(cx), np.zeros_like(cy), np.full(cx.shape, v.iterations, np.int32)
         m2_out = np.full(cx.shape, np.nan, np.float32)
@@ -108,8 +109,8 @@ def test_a_wrong_reference_is_caught(renderer, monkeypatch):
             out = alive & (m2 > t(v.escape_radius) ** 2)
             n[out], m2_out[out], alive = k, m2[out], alive & ~out
             x, y = np.where(alive, x * x - y * y + cx, x), np.where(alive, t(2) * x * y + cy, y)
-        return fractals.EscapeTime(n, m2_out, np.zeros(cx.shape, bool))
+        return ref_fractals.EscapeTime(n, m2_out, np.zeros(cx.shape, bool))
 
     monkeypatch.setattr(fractals, "escape_time", wrong_escape_time)
-    report = fractals.compare_fractals(gpu, fractals.render_fractal(view))
+    report = fractals.compare_fractals(gpu, ref_fractals.render_fractal(view))
     assert not report.passed and report.iteration_mismatch > 50

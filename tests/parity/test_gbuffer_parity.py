@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from shaderlab import reference
-from shaderlab.reference import scenefile
-from shaderlab.reference.compare import compare, output_stages
-from shaderlab.reference.registry import OUTPUTS, SHADING_MODES
+from shaderlab.io import scenefile
+from shaderlab.comparison import compare, output_stages
+from shaderlab.registry import OUTPUTS, SHADING_MODES
 
 GBUFFER = ("triangle_id",) + output_stages()
 

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from shaderlab import reference
-from shaderlab.reference import shapes, transforms
-from shaderlab.reference import texture as tx
-from shaderlab.reference.compare import color_bound
-from shaderlab.reference.registry import SHADING_MODES, TEXTURE_FILTERS
-from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene, Texture
+from shaderlab import shapes
+from shaderlab import transforms
+from shaderlab.comparison import color_bound
+from shaderlab.registry import SHADING_MODES, TEXTURE_FILTERS
+from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene, Texture
 
 from ..conftest import assert_parity
 
@@ -68,7 +68,7 @@ def textured_sphere(seed: int) -> Scene:
     p, f = shapes.icosphere(subdivisions=2)
     image = rng.integers(0, 256, (int(rng.integers(2, 40)), int(rng.integers(2, 40)), 3), dtype=np.uint8)
     texture = Texture(image, filter="bilinear", wrap=str(rng.choice(["repeat", "mirror", "clamp"])))
-    uvs = tx.spherical_uvs(p) * rng.uniform(0.5, 4)
+    uvs = shapes.spherical_uvs(p) * rng.uniform(0.5, 4)
     material = Material(texture=texture, color=tuple(rng.uniform(0, 1, 3)), ka=rng.uniform(0, 0.3),
                         kd=rng.uniform(0, 1), ks=rng.uniform(0, 1), shininess=rng.uniform(1, 64))
     mesh = Mesh(positions=p, faces=f, uvs=uvs, material=material)

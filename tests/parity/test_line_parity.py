@@ -11,13 +11,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shaderlab import reference
-from shaderlab.reference import clip, conventions, lines, primitives
-from shaderlab.reference.compare import color_bound
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.geometry import sample_points
-from shaderlab.reference.registry import PRIMITIVES
-from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab import reference, shapes
+from shaderlab.reference import clip, lines, primitives
+from shaderlab import conventions
+from shaderlab.comparison import color_bound
+from shaderlab.data import BUNNY
+from shaderlab.geometry import sample_points
+from shaderlab.registry import PRIMITIVES
+from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
 
 from ..conftest import ARTIFACTS, assert_parity
 from .random_segments import SHARES, SIZE, families
@@ -160,7 +161,7 @@ def test_ten_thousand_point_cloud_with_colours(renderer):
     bunny = Mesh.load(BUNNY)
     cloud = sample_points(bunny.positions, bunny.faces, 10_000, seed=4)
     colors = np.random.default_rng(5).random((10_000, 3))
-    mesh = primitives.point_cloud(cloud, colors=colors, size=2)
+    mesh = shapes.point_cloud(cloud, colors=colors, size=2)
     scene = Scene(meshes=(mesh,), camera=Camera.framing(mesh.bounds))
     options = RenderOptions(width=200, height=200, profile=renderer.profile)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
@@ -175,11 +176,11 @@ def test_ten_thousand_point_cloud_with_colours(renderer):
 
 def test_wireframe_over_phong_bunny(renderer):
     """The bunny shaded with Phong, its 5,000-odd edges drawn over it unlit in black,
-    the surface pushed back by glPolygonOffset(1, 1) (primitives.wireframe_overlay; the
+    the surface pushed back by glPolygonOffset(1, 1) (shapes.wireframe_overlay; the
     llvmpipe profile models the offset, Profile.polygon_offset): ids and depth equal at
     every pixel, colour within the Phong bound of 2 (measured: equal everywhere)."""
     bunny = Mesh.load(BUNNY, material=Material(color=(0.85, 0.72, 0.6)))
-    surface, wire = primitives.wireframe_overlay(bunny)
+    surface, wire = shapes.wireframe_overlay(bunny)
     camera = Camera.framing(bunny.bounds)
     scene = Scene(meshes=(surface, wire), lights=(PointLight(position=(0.3, 0.6, 0.8)),), camera=camera)
     options = RenderOptions(width=256, height=256, shading="phong", profile=renderer.profile)
@@ -207,7 +208,7 @@ def test_mixed_primitives_in_one_frame(renderer):
     wire = Mesh(positions=ico_p * 1.02, faces=ico_f, primitive="lines", material=Material(color=(1, 1, 0)))
     dots = Mesh(positions=ico_p * 1.1, faces=ico_f, primitive="points", point_size=4,
                 material=Material(color=(1, 0.2, 0.2)))
-    axes = primitives.polyline([[-1.5, -1.5, -0.5], [1.5, 1.4, 0.7], [1.5, -1.3, 0.2]], closed=True)
+    axes = shapes.polyline([[-1.5, -1.5, -0.5], [1.5, 1.4, 0.7], [1.5, -1.3, 0.2]], closed=True)
     scene = Scene(meshes=(solid, wire, dots, axes), lights=(PointLight(position=(2, 3, 4)),),
                   camera=Camera.look_at(eye=(0.4, 0.6, 3.2), target=(0, 0, 0), fov_y=50, near=0.5, far=10))
     for shading in ("unlit", "gouraud", "phong"):
@@ -226,13 +227,13 @@ def test_each_mesh_with_its_own_shading_mode(renderer):
     """Mesh.shading: a flat-shaded sphere (its geometry stage changes llvmpipe's viewport
     arithmetic for its vertices only), a Gouraud one, an unlit wire, in a Phong frame:
     ids and depth exact, colour within the loosest of their bounds."""
-    from shaderlab.reference import shapes
+    from shaderlab import shapes
 
     p, f = shapes.icosphere(2)
     left = Mesh(positions=p, faces=f, model=np.diag([0.6, 0.6, 0.6, 1.0]) @ _shift(-0.7), shading="flat",
                 material=Material(color=(0.9, 0.4, 0.3)))
     right = Mesh(positions=p, faces=f, model=np.diag([0.6, 0.6, 0.6, 1.0]) @ _shift(0.7), shading="gouraud")
-    surface, wire = primitives.wireframe_overlay(right, color=(0.1, 0.9, 0.2))
+    surface, wire = shapes.wireframe_overlay(right, color=(0.1, 0.9, 0.2))
     middle = Mesh(positions=p * 0.3, faces=f)
     scene = Scene(meshes=(left, surface, wire, middle), lights=(PointLight(position=(1, 2, 3)),),
                   camera=Camera.look_at(eye=(0, 0, 3.2), fov_y=45, near=1, far=6))
@@ -276,8 +277,8 @@ def test_coverage_counts_of_lines_and_points(renderer):
     """Fragments per pixel with no depth test, under the driver's profile: a line strip
     lights each shared end once, and counts agree with the GPU's."""
     t = np.linspace(0, 2 * np.pi, 41)
-    strip = primitives.polyline(np.column_stack([0.8 * np.cos(t), 0.6 * np.sin(3 * t)]))
-    dots = primitives.point_cloud(np.random.default_rng(2).uniform(-0.9, 0.9, (300, 2)), size=3)
+    strip = shapes.polyline(np.column_stack([0.8 * np.cos(t), 0.6 * np.sin(3 * t)]))
+    dots = shapes.point_cloud(np.random.default_rng(2).uniform(-0.9, 0.9, (300, 2)), size=3)
     options = RenderOptions(width=80, height=80, profile=renderer.profile)
     for mesh in (strip, dots):
         scene = Scene(meshes=(mesh,))
@@ -335,7 +336,7 @@ def _lit(frame) -> set:
 
 
 def _icosahedron():
-    from shaderlab.reference import shapes
+    from shaderlab import shapes
 
     return shapes.icosphere(0)
 

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from shaderlab import reference
-from shaderlab.reference import shapes, transforms
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.scene import Camera, Material, Mesh, RenderOptions, Scene
+from shaderlab import shapes
+from shaderlab import transforms
+from shaderlab.data import BUNNY
+from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
 
 from ..conftest import ARTIFACTS, assert_parity
 from .claims import Claim, claim_for

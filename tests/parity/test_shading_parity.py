@@ -7,11 +7,12 @@ import numpy as np
 import pytest
 
 from shaderlab import reference
-from shaderlab.reference import shapes, transforms as T
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab import shapes
+from shaderlab import transforms as T
+from shaderlab.data import BUNNY
+from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
 
-from shaderlab.reference.registry import SHADING_MODES
+from shaderlab.registry import SHADING_MODES
 
 from ..conftest import assert_parity
 from .claims import Claim, claim_for

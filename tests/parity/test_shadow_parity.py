@@ -6,13 +6,15 @@ import dataclasses
 import numpy as np
 import pytest
 
+from shaderlab import derived
 from shaderlab import reference
-from shaderlab.reference import shading, shadow, shapes
-from shaderlab.reference import transforms as T
-from shaderlab.reference.registry import SHADING_MODES, SHADOW_FILTERS
-from shaderlab.reference.data import BUNNY
+from shaderlab.reference import shading, shadow
+from shaderlab import shapes
+from shaderlab import transforms as T
+from shaderlab.registry import SHADING_MODES, SHADOW_FILTERS
+from shaderlab.data import BUNNY
 from shaderlab.reference.render import surface_points
-from shaderlab.reference.scene import (Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene,
+from shaderlab.scene import (Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene,
                              SpotLight)
 
 from ..conftest import assert_parity
@@ -98,7 +100,7 @@ def test_hard_shadow_masks_agree_and_differ_only_at_boundaries(renderer, profile
     # every disagreement lies within one shadow-map texel of a shadow boundary
     position, normal = surface_points(scene, options)
     p, n = position[tuple(disagree.T)], normal[tuple(disagree.T)]
-    l, _ = shading.light_direction(shading.LightArrays.from_lights([light]), 0, p)
+    l, _ = shading.light_direction(derived.LightArrays.from_lights([light]), 0, p)
     smap = shadow.render_shadow_map(scene, light, options)
     near = shadow.near_shadow_boundary(smap, light, p, n, l, options)
     close = shadow.comparison_margin(smap, light, p, n, l, options) < MARGIN
@@ -119,7 +121,7 @@ def test_pcf_colour_within_the_phong_bound_away_from_near_equal_comparisons(rend
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     position, normal = surface_points(scene, options)
     hit = ~np.isnan(position[..., 0])
-    l, _ = shading.light_direction(shading.LightArrays.from_lights([light]), 0, position[hit])
+    l, _ = shading.light_direction(derived.LightArrays.from_lights([light]), 0, position[hit])
     smap = shadow.render_shadow_map(scene, light, options)
     close = np.zeros(hit.shape, bool)
     close[hit] = shadow.comparison_margin(smap, light, position[hit], normal[hit], l, options) < MARGIN
@@ -142,7 +144,7 @@ def _ground_visibility(scene, options, light, extent=2.0, samples=400):
     X, Z = np.meshgrid(xs, xs)
     P = np.column_stack([X.ravel(), np.zeros(X.size), Z.ravel()])
     N = np.tile([0.0, 1.0, 0.0], (len(P), 1))
-    l, _ = shading.light_direction(shading.LightArrays.from_lights([light]), 0, P)
+    l, _ = shading.light_direction(derived.LightArrays.from_lights([light]), 0, P)
     smap = shadow.render_shadow_map(scene, light, options)
     return X, Z, shadow.light_visibility(smap, light, P, N, l, options).reshape(X.shape), smap
 
@@ -154,7 +156,7 @@ def test_square_occluder_casts_its_projected_square():
     sq = np.array([[-0.5, 1.0, -0.5], [0.5, 1.0, -0.5], [0.5, 1.0, 0.5], [-0.5, 1.0, 0.5]])
     scene, options = _plane_and(sq, [[0, 2, 1], [0, 3, 2]], light)
     X, Z, vis, smap = _ground_visibility(scene, options, light)
-    _, radius = shadow.bounding_sphere(scene)
+    _, radius = derived.bounding_sphere(scene)
     texel = 2 * radius / options.shadow_resolution             # world size of a texel of the fitted map
     inside = (np.abs(X) < 0.5 - texel) & (np.abs(Z) < 0.5 - texel)
     outside = (np.abs(X) > 0.5 + texel) | (np.abs(Z) > 0.5 + texel)
@@ -189,7 +191,7 @@ def test_no_peter_panning_beyond_the_stated_bias():
     x = X[0]
     behind = (x > 0.3) & (row == 0)                          # shadow falls towards +x
     gap = x[behind].min() - 0.3 if behind.any() else np.inf
-    _, radius = shadow.bounding_sphere(scene)
+    _, radius = derived.bounding_sphere(scene)
     texel = 2 * radius / options.shadow_resolution
     depth_range = radius * 3.01 - radius * 0.99              # the fitted ortho map's far − near
     bias_world = (options.shadow_bias + options.shadow_slope_bias * np.tan(np.radians(90 - elevation))) * depth_range
@@ -213,7 +215,7 @@ def test_zero_bias_shadows_agree_away_from_ties(renderer, profile):
     ref = _shadow_mask(ref_frame, reference.render(scene, unshadowed))
     visible = ref_frame.triangle_id >= 0
     position, normal = surface_points(scene, options)
-    l, _ = shading.light_direction(shading.LightArrays.from_lights([light]), 0, position[visible])
+    l, _ = shading.light_direction(derived.LightArrays.from_lights([light]), 0, position[visible])
     smap = shadow.render_shadow_map(scene, light, options)
     close = np.zeros(visible.shape, bool)
     close[visible] = shadow.comparison_margin(smap, light, position[visible], normal[visible], l, options) < MARGIN

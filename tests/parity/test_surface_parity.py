@@ -13,10 +13,11 @@ import pytest
 from shaderlab import reference
 from shaderlab.gl.render import Renderer
 from shaderlab.gl.tessellation import TessellationSupport, gpu_tessellation
-from shaderlab.reference import curves, fractals
-from shaderlab.reference.curves import patches
-from shaderlab.reference.registry import SHADING_MODES
-from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab import fractals
+from shaderlab import curves
+from shaderlab.curves import patches
+from shaderlab.registry import SHADING_MODES
+from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
 
 from ..conftest import assert_parity
 

@@ -10,13 +10,13 @@ import dataclasses
 import numpy as np
 import pytest
 
+from shaderlab import derived, shapes
 from shaderlab import reference
-from shaderlab.reference import texture as tx
-from shaderlab.reference.data import BUNNY
+from shaderlab.data import BUNNY
 from shaderlab.reference.render import texture_coordinates
-from shaderlab.reference.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, Texture
+from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, Texture
 
-from shaderlab.reference.registry import TEXTURE_FILTERS, WRAP_MODES
+from shaderlab.registry import TEXTURE_FILTERS, WRAP_MODES
 
 from ..conftest import assert_parity
 from .claims import claim_for, table
@@ -47,7 +47,7 @@ def plane_scene(texture, shading_material=None):
 
 def bunny_scene(texture):
     bunny = Mesh.load(BUNNY)
-    m = bunny.with_(uvs=tx.spherical_uvs(bunny.positions), material=Material(color=(1, 1, 1), texture=texture))
+    m = bunny.with_(uvs=shapes.spherical_uvs(bunny.positions), material=Material(color=(1, 1, 1), texture=texture))
     return Scene(meshes=(m,), camera=Camera.framing(bunny.bounds, direction=(0.2, 0.3, 1.0), aspect=256 / 192))
 
 
@@ -57,7 +57,7 @@ def boundary_mask(scene, options, texture):
     level = np.zeros(lod.shape, int)
     near_switch = np.zeros(lod.shape, bool)
     if texture.filter == "nearest_mipmap":
-        last = len(tx.texture_levels(texture)) - 1
+        last = len(derived.texture_levels(texture)) - 1
         with np.errstate(invalid="ignore"):
             level = np.where(lod > 0.5, np.clip(np.ceil(lod + 0.5) - 1, 0, last), 0).astype(int)
             near_switch = np.abs(lod - 0.5 - np.round(lod - 0.5)) < LEVEL_EPSILON
@@ -145,14 +145,14 @@ def test_wrap_modes(renderer, profile, wrap, filter):
 def test_mip_pyramid_read_back_from_the_gpu(renderer, size):
     image = np.random.default_rng(1).integers(0, 256, (size[1], size[0], 4), dtype=np.uint8)
     texture = Texture(image=image, filter="trilinear")
-    levels = tx.texture_levels(texture)
+    levels = derived.texture_levels(texture)
     with renderer.ctx:
         gl_texture = renderer.textures.get(texture)
         for k, level in enumerate(levels):
             h, w = level.shape[:2]
             data = np.frombuffer(gl_texture.read(level=k), np.uint8).reshape(h, w, 4)
             assert np.array_equal(data, level), f"level {k} ({w}x{h}) differs"
-    print(f"{size}: {len(levels)} levels equal; storage overhead {tx.storage_overhead(levels):.4f}")
+    print(f"{size}: {len(levels)} levels equal; storage overhead {derived.storage_overhead(levels):.4f}")
 
 
 def test_lod_bias_and_range(renderer, profile):
@@ -175,12 +175,12 @@ def _bumps(size=128):
 
 @pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
 def test_textured_and_normal_mapped_shading(renderer, profile, mode):
-    from shaderlab.reference import shapes
+    from shaderlab import shapes
 
     p, f = shapes.icosphere(4)
     color = Texture(image=IMAGE, filter="trilinear")
     normal_map = Texture(image=_bumps(), filter="bilinear") if mode == "phong" else None
-    mesh = Mesh(positions=p, faces=f, uvs=tx.spherical_uvs(p),
+    mesh = Mesh(positions=p, faces=f, uvs=shapes.spherical_uvs(p),
                 material=Material(color=(1, 1, 1), texture=color, normal_map=normal_map, ks=0.5, shininess=32))
     scene = Scene(meshes=(mesh,), lights=(PointLight(position=(3, 2, 4)), DirectionalLight(direction=(-1, -0.2, -1),
                                                                                           intensity=0.4)),
@@ -191,10 +191,10 @@ def test_textured_and_normal_mapped_shading(renderer, profile, mode):
 
 
 def test_normal_mapped_phong_passes_the_phong_bound(renderer, profile):
-    from shaderlab.reference import shapes
+    from shaderlab import shapes
 
     p, f = shapes.icosphere(4)
-    mesh = Mesh(positions=p, faces=f, uvs=tx.spherical_uvs(p),
+    mesh = Mesh(positions=p, faces=f, uvs=shapes.spherical_uvs(p),
                 material=Material(color=(0.8, 0.6, 0.4), normal_map=Texture(image=_bumps(), filter="bilinear"),
                                   ks=0.5, shininess=32))
     scene = Scene(meshes=(mesh,), lights=(PointLight(position=(3, 2, 4)),),

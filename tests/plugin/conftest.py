@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import skimage.metrics  # noqa: F401  test imports, and numpy.fft's extension cannot load twice
 
-from shaderlab.gl.imagediff import read_png, write_png
+from shaderlab.testing.imagediff import read_png, write_png
 
 IMAGES = '''
 """Images the downstream tests compare; the outer test makes the same ones."""
@@ -108,7 +108,7 @@ def downstream(pytester, monkeypatch):
 def key() -> str:
     """This machine's environment key, as the downstream runs (which inherit our
     environment: $SHADERLAB_BACKEND, $GALLIUM_DRIVER) compute it."""
-    from shaderlab.gl.baselines import EnvironmentKey
+    from shaderlab.testing.baselines import EnvironmentKey
     from shaderlab.gl.context import create_context
 
     ctx, info = create_context(os.environ.get("SHADERLAB_BACKEND") or None)
@@ -121,7 +121,7 @@ def gpu_draws() -> bool:
     """Whether this driver draws the project's scenes at all: on softpipe the GPU side draws
     nothing yet (issue 11), so comparisons with the reference fail there at coverage."""
     from shaderlab import gl
-    from shaderlab.reference.scene import Camera, Mesh, RenderOptions, Scene
+    from shaderlab.scene import Camera, Mesh, RenderOptions, Scene
 
     triangle = Mesh(positions=[[-0.9, -0.9, 0], [0.9, -0.9, 0], [0, 0.9, 0]], faces=[[0, 1, 2]])
     with gl.Renderer(backend=os.environ.get("SHADERLAB_BACKEND") or None) as renderer:
@@ -137,7 +137,7 @@ def needs_a_drawing_gpu(gpu_draws: bool) -> None:
 
 def command_prefix() -> str:
     """What the printed commands start with here: the variables that chose the driver."""
-    from shaderlab.gl.pytest_plugin import KEY_ENVIRONMENT
+    from shaderlab.testing.plugin import KEY_ENVIRONMENT
 
     return "".join(f"{name}={shlex.quote(os.environ[name])} " for name in KEY_ENVIRONMENT if os.environ.get(name))
 

@@ -21,9 +21,9 @@ from .chromium import screenshot
 TESTS = '''
 from pathlib import Path
 
-from shaderlab.reference import shapes
-from shaderlab.reference.data import BUNNY
-from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab import shapes
+from shaderlab.data import BUNNY
+from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
 
 SHININESS = {shininess}
 

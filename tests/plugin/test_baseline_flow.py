@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from shaderlab.gl.imagediff import Tolerance, compare_images
+from shaderlab.testing.imagediff import Tolerance, compare_images
 
 from .conftest import (command_prefix, gradient, key_of, needs_a_drawing_gpu, output, printed_command,
                        read_png, variant)
@@ -372,7 +372,7 @@ def test_a_foreign_report_folder_is_refused_and_a_failed_report_write_fails_the_
     assert downstream.run("--shaderlab-report", "report").ret == 0      # its own folder: cleared and rewritten
 
     (downstream.path / "conftest.py").write_text(
-        "import shaderlab.gl.report as report\n\n"
+        "import shaderlab.testing.report as report\n\n"
         "def full_disk(*args, **kwargs):\n"
         "    raise OSError(28, 'No space left on device')\n\n"
         "report.write = full_disk\n")

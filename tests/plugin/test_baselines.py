@@ -1,10 +1,10 @@
-"""Environment keys, file names and the baseline folders (shaderlab.gl.baselines)."""
+"""Environment keys, file names and the baseline folders (shaderlab.testing.baselines)."""
 
 from pathlib import Path
 
 import pytest
 
-from shaderlab.gl.baselines import EnvironmentKey, Layout, accepted, check_key_fields, next_alternative, safe_name
+from shaderlab.testing.baselines import EnvironmentKey, Layout, accepted, check_key_fields, next_alternative, safe_name
 from shaderlab.gl.context import ContextInfo
 
 
@@ -75,4 +75,4 @@ def test_installing_shaderlab_registers_the_plugin():
     from importlib import metadata
 
     plugins = {e.name: e.value for e in metadata.entry_points(group="pytest11")}
-    assert plugins.get("shaderlab") == "shaderlab.gl.pytest_plugin"
+    assert plugins.get("shaderlab") == "shaderlab.testing.plugin"

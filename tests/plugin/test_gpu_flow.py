@@ -11,8 +11,8 @@ import numpy as np
 from .conftest import key_of, needs_a_drawing_gpu, output, printed_command, read_png
 
 SPHERE = """
-from shaderlab.reference import shapes
-from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
+from shaderlab import shapes
+from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
 
 
 def sphere():
@@ -77,7 +77,7 @@ def test_the_reference_is_the_oracle_with_the_users_programs(downstream, gpu_dra
         from pathlib import Path
 
         from shaderlab import reference
-        from shaderlab.gl.pytest_plugin import assert_frames_match
+        from shaderlab.testing.plugin import assert_frames_match
         from scenes import sphere, RenderOptions
 
         MINE = {"unlit": str(Path(__file__).parent / "my_unlit.glsl")}

@@ -1,11 +1,11 @@
-"""Tolerances, the image comparison and PNG input/output (shaderlab.gl.imagediff)."""
+"""Tolerances, the image comparison and PNG input/output (shaderlab.testing.imagediff)."""
 
 import numpy as np
 import pytest
 from PIL import Image
 
-from shaderlab.gl import imagediff
-from shaderlab.gl.imagediff import Tolerance, as_image, compare_images, read_png, write_png
+from shaderlab.testing import imagediff
+from shaderlab.testing.imagediff import Tolerance, as_image, compare_images, read_png, write_png
 
 
 def gradient(h=32, w=48):

@@ -1,0 +1,171 @@
+"""`shaderlab lab`: the shader lab's commands.
+
+    shaderlab lab list                                   the exercises
+    shaderlab lab start NAME [DIR]                       copy an exercise's starter and instructions
+    shaderlab lab check NAME FILE.glsl [--json OUT] [--html DIR] [--hidden SEED] [--scenes PATH ...]
+    shaderlab lab grade NAME SUBMISSIONS -o OUT [--hidden SEED] [--scenes PATH ...]    (staff)
+    shaderlab lab selftest [NAME ...] --solutions DIR [--hidden SEED]                  (staff)
+
+`check` exits 0 at 100 points, 1 below, 2 on a usage error (an unknown exercise, a missing
+file) and 3 when the GL driver cannot draw the exercise even with shaderlab's own program.
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+from pathlib import Path
+
+EXIT_FULL, EXIT_PARTIAL, EXIT_USAGE, EXIT_DRIVER = 0, 1, 2, 3
+
+
+def add_parser(sub):
+    """Add `lab` and its subcommands to the shaderlab command's subparsers."""
+    from shaderlab.lab.model import EXERCISES
+    from shaderlab.gl.context import BACKENDS
+    from shaderlab.lab.feedback import HIDDEN_VISIBILITY, VISIBILITIES
+
+    lab = sub.add_parser("lab", help="shader-lab exercises: start one, check your GLSL against the reference",
+                         description="Shader-lab exercises: start one, check your GLSL against the reference.")
+    lab.set_defaults(run=run)
+    commands = lab.add_subparsers(dest="lab_command", required=True)
+    names = EXERCISES.names()
+
+    def hidden(q):
+        q.add_argument("--hidden", type=int, default=None, metavar="SEED",
+                       help="staff: add the exercise's hidden scenes, drawn with this seed")
+        q.add_argument("--scenes", action="append", default=[], metavar="PATH",
+                       help="staff: add hidden scenes from a .toml scene file or a folder of them (repeatable)")
+        q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None, help="headless GL backend")
+
+    q = commands.add_parser("list", help="the exercises")
+    q.set_defaults(lab_run=cmd_list)
+
+    q = commands.add_parser("start", help="copy an exercise's starter GLSL and instructions into a folder")
+    q.add_argument("name", choices=names, metavar="NAME", help=f"the exercise: {', '.join(names)}")
+    q.add_argument("directory", nargs="?", default=None, help="where to put them (default: ./NAME)")
+    q.add_argument("--force", action="store_true", help="overwrite files that are already there")
+    q.set_defaults(lab_run=cmd_start)
+
+    q = commands.add_parser("check", help="grade a GLSL file, stage by stage, against the reference")
+    q.add_argument("name", choices=names, metavar="NAME", help=f"the exercise: {', '.join(names)}")
+    q.add_argument("file", help="your GLSL file")
+    q.add_argument("--json", default=None, metavar="OUT", help="write Gradescope's results.json here")
+    q.add_argument("--html", default=None, metavar="DIR", help="write the report with pictures into DIR/index.html")
+    q.add_argument("--hidden-visibility", choices=VISIBILITIES, default=HIDDEN_VISIBILITY,
+                   help="Gradescope visibility of the hidden scenes' tests (default %(default)s)")
+    q.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    hidden(q)
+    q.set_defaults(lab_run=cmd_check)
+
+    q = commands.add_parser("grade", help="staff: grade a folder of submissions, one result each and a summary")
+    q.add_argument("name", choices=names, metavar="NAME", help=f"the exercise: {', '.join(names)}")
+    q.add_argument("submissions", help="a folder of STUDENT.glsl files, or of STUDENT/ folders with one .glsl each")
+    q.add_argument("-o", "--output", required=True, help="folder for STUDENT/results.json, feedback and summary.csv")
+    q.add_argument("--timeout", type=float, default=60.0, help="seconds per submission (default %(default)s)")
+    hidden(q)
+    q.set_defaults(lab_run=cmd_grade)
+
+    q = commands.add_parser("selftest", help="staff: check the lab on this driver against a folder of solutions")
+    q.add_argument("names", nargs="*", metavar="NAME", help="exercises (default: all)")
+    q.add_argument("--solutions", required=True, metavar="DIR",
+                   help="NAME.glsl solutions and mistakes.toml (the project's: tests/lab/solutions)")
+    hidden(q)
+    q.set_defaults(lab_run=cmd_selftest, hidden=0)
+    return lab
+
+
+def run(args) -> int:
+    from shaderlab.lab.grading import DriverProblem, LabError
+
+    try:
+        return args.lab_run(args)
+    except DriverProblem as exc:
+        print(f"shaderlab lab: {exc}", file=sys.stderr)
+        return EXIT_DRIVER
+    except (LabError, OSError) as exc:
+        print(f"shaderlab lab: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+def cmd_list(args) -> int:
+    from shaderlab.lab.model import EXERCISES
+
+    width = max(len(n) for n in EXERCISES)
+    for ex in EXERCISES.values():
+        print(f"{ex.name.ljust(width)}  {ex.title}\n{' ' * width}  {ex.summary}; replaces: {', '.join(ex.programs)}")
+    print("\nStart one with `shaderlab lab start NAME`, check it with `shaderlab lab check NAME FILE.glsl`.")
+    return 0
+
+
+def cmd_start(args) -> int:
+    from shaderlab.lab.grading import LabError
+    from shaderlab.lab.model import EXERCISES
+
+    ex = EXERCISES[args.name]
+    target = Path(args.directory or ex.name)
+    files = {ex.starter: target / ex.starter.name, ex.instructions: target / "README.md"}
+    missing = [str(f) for f in files if not f.is_file()]
+    if missing:
+        raise LabError(f"the installed exercise is incomplete: {', '.join(missing)} missing; reinstall shaderlab")
+    existing = [str(t) for t in files.values() if t.exists()]
+    if existing and not args.force:
+        raise LabError(f"{', '.join(existing)} already exist{'s' if len(existing) == 1 else ''}; "
+                       f"choose another folder, or --force to overwrite")
+    target.mkdir(parents=True, exist_ok=True)
+    for source, destination in files.items():
+        shutil.copyfile(source, destination)
+    print(f"{ex.title}: wrote {files[ex.starter]} and {files[ex.instructions]}.\n"
+          f"Read the instructions, fill in the TODOs, then run:\n"
+          f"  shaderlab lab check {ex.name} {files[ex.starter]}")
+    return 0
+
+
+def _scenes(ex, args):
+    from shaderlab.lab.staff import hidden_scenes
+
+    return ex.scenes() + hidden_scenes(ex, args.hidden, args.scenes)
+
+
+def cmd_check(args) -> int:
+    from shaderlab.lab.feedback import text_report, write_html, write_json
+    from shaderlab.lab.grading import Grader
+    from shaderlab.lab.model import EXERCISES
+
+    ex = EXERCISES[args.name]
+    with Grader(ex, _scenes(ex, args), backend=args.gl_backend) as grader:
+        result = grader.grade(args.file)
+    if not args.quiet:
+        print(text_report(result))
+    if args.json:
+        write_json(result, args.json, args.hidden_visibility)
+    if args.html:
+        page = write_html(result, args.html)
+        if not args.quiet:
+            print(f"\nPictures: {page}")
+    elif not args.quiet and not result.error and result.score < 100:
+        print("\nFor pictures of each failing stage (yours, the reference's, the difference): add --html DIR")
+    return EXIT_FULL if result.score == 100 else EXIT_PARTIAL
+
+
+def cmd_grade(args) -> int:
+    from shaderlab.lab.model import EXERCISES
+    from shaderlab.lab.staff import grade_folder
+
+    rows = grade_folder(EXERCISES[args.name], args.submissions, args.output, args.hidden, args.scenes,
+                        timeout=args.timeout, backend=args.gl_backend)
+    print(f"{len(rows)} submissions; summary: {Path(args.output) / 'summary.csv'}")
+    return 0
+
+
+def cmd_selftest(args) -> int:
+    from shaderlab.lab.model import EXERCISES
+    from shaderlab.lab.staff import selftest
+
+    ok = True
+    for name in args.names or EXERCISES.names():
+        result = selftest(EXERCISES[name], args.solutions, seed=args.hidden, backend=args.gl_backend,
+                          scene_files=args.scenes)
+        print(result.report())
+        ok &= result.ok
+    return 0 if ok else 1

@@ -1,0 +1,108 @@
+"""shaderlab geometry: explicit and implicit surface representations and algorithms.
+
+Meshes are arrays as in trimesh / libigl: vertices (N, 3) float64, faces (F, 3)
+int64 (counter-clockwise seen from outside).  Runtime dependencies: numpy and
+scipy only (trimesh is imported lazily for point-cloud PLY input/output).
+"""
+
+from shaderlab.geometry.distance import closest_point_on_mesh, closest_point_on_triangles, point_triangle_distance
+from shaderlab.geometry.marching_cubes import marching_cubes
+from shaderlab.geometry.mesh import (
+    boundary_edges,
+    boundary_vertices,
+    check_manifold,
+    edge_face_counts,
+    edge_faces,
+    euler_characteristic,
+    face_areas,
+    face_normals,
+    half_edges,
+    is_consistently_oriented,
+    is_manifold,
+    is_watertight,
+    remove_unreferenced_vertices,
+    signed_volume,
+    surface_area,
+    unique_edges,
+    validate_mesh,
+    vertex_fan_counts,
+    vertex_one_rings,
+)
+from shaderlab.geometry.pointcloud import PointCloud, load_point_cloud, sample_points, sample_surface, save_point_cloud
+from shaderlab.geometry.quality import face_flip_count, hausdorff_distance, mean_surface_distance, surface_distances
+from shaderlab.geometry.sdf import (
+    contains,
+    evaluate_on_grid,
+    grid_points,
+    mesh_sdf,
+    ray_parity_inside,
+    sdf_box,
+    sdf_capsule,
+    sdf_difference,
+    sdf_intersection,
+    sdf_plane,
+    sdf_smooth_difference,
+    sdf_smooth_intersection,
+    sdf_smooth_union,
+    sdf_sphere,
+    sdf_torus,
+    sdf_union,
+    winding_number,
+)
+from shaderlab.geometry.simplification import simplify_qem
+from shaderlab.geometry.subdivision import loop_subdivide, loop_vertex_weight
+
+__all__ = [
+    "PointCloud",
+    "boundary_edges",
+    "boundary_vertices",
+    "check_manifold",
+    "closest_point_on_mesh",
+    "closest_point_on_triangles",
+    "contains",
+    "edge_face_counts",
+    "edge_faces",
+    "euler_characteristic",
+    "evaluate_on_grid",
+    "face_areas",
+    "face_flip_count",
+    "face_normals",
+    "grid_points",
+    "half_edges",
+    "hausdorff_distance",
+    "is_consistently_oriented",
+    "is_manifold",
+    "is_watertight",
+    "load_point_cloud",
+    "loop_subdivide",
+    "loop_vertex_weight",
+    "marching_cubes",
+    "mean_surface_distance",
+    "mesh_sdf",
+    "point_triangle_distance",
+    "ray_parity_inside",
+    "remove_unreferenced_vertices",
+    "sample_points",
+    "sample_surface",
+    "save_point_cloud",
+    "sdf_box",
+    "sdf_capsule",
+    "sdf_difference",
+    "sdf_intersection",
+    "sdf_plane",
+    "sdf_smooth_difference",
+    "sdf_smooth_intersection",
+    "sdf_smooth_union",
+    "sdf_sphere",
+    "sdf_torus",
+    "sdf_union",
+    "signed_volume",
+    "simplify_qem",
+    "surface_area",
+    "surface_distances",
+    "unique_edges",
+    "validate_mesh",
+    "vertex_fan_counts",
+    "vertex_one_rings",
+    "winding_number",
+]
