@@ -23,8 +23,7 @@ import time
 
 import numpy as np
 
-from shaderlab import gl
-from shaderlab import batch
+from shaderlab import batch, gl
 from shaderlab.data import BUNNY, DATA_DIR
 from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
 
@@ -46,9 +45,11 @@ def plain_loop(items, directory) -> float:
             frame = renderer.render(scene, item.options.with_(profile=renderer.profile))
             Image.fromarray(frame.color).save(os.path.join(directory, f"{item.name}.color.png"))
             Image.fromarray(np.rint(frame.depth * 65535.0).astype(np.uint16)).save(
-                os.path.join(directory, f"{item.name}.depth.png"))
+                os.path.join(directory, f"{item.name}.depth.png")
+            )
             Image.fromarray((frame.triangle_id + 1).astype(np.uint16)).save(
-                os.path.join(directory, f"{item.name}.triangle_id.png"))
+                os.path.join(directory, f"{item.name}.triangle_id.png")
+            )
     return time.perf_counter() - start
 
 
@@ -121,56 +122,81 @@ def main():
     root = tempfile.mkdtemp(prefix="shaderlab-batch-bench-")
     try:
         items = batch.turntable("bunny", bunny_scene(), views=args.items, options=options, outputs=OUTPUTS)
-        print(f"[1] {args.items} views of the bunny at {args.size}², colour + depth + ids as PNG "
-              f"({os.cpu_count()} CPUs)")
+        print(
+            f"[1] {args.items} views of the bunny at {args.size}², colour + depth + ids as PNG ({os.cpu_count()} CPUs)"
+        )
         os.makedirs(os.path.join(root, "plain"))
         plain = plain_loop(items, os.path.join(root, "plain"))
         print(f"  plain loop (one Renderer, PIL saves)   {args.items / plain:6.1f} items/s   1.00×")
         for workers in (0, 1, 2):
             summary = batch.run(items, os.path.join(root, f"w{workers}"), workers=workers)
             rate = summary.rendered / summary.seconds
-            label = "batch, in this process (workers=0)" if workers == 0 else f"batch, {workers} worker process" + \
-                ("es" if workers > 1 else "")
+            label = (
+                "batch, in this process (workers=0)"
+                if workers == 0
+                else f"batch, {workers} worker process" + ("es" if workers > 1 else "")
+            )
             print(f"  {label:<39}{rate:6.1f} items/s   {plain / summary.seconds:.2f}×   (start-up included)")
         reference = batch.outputs.file_names
-        same = all(open(os.path.join(root, "w0", f), "rb").read() == open(os.path.join(root, d, f), "rb").read()
-                   for d in ("w1", "w2") for item in items for f in reference(item.name, item.outputs, item.formats))
+        same = all(
+            open(os.path.join(root, "w0", f), "rb").read() == open(os.path.join(root, d, f), "rb").read()
+            for d in ("w1", "w2")
+            for item in items
+            for f in reference(item.name, item.outputs, item.formats)
+        )
         print(f"  files byte-identical across workers=0, 1, 2: {'yes' if same else 'NO'}")
         print(f"  a worker's start (spawn, imports, context, probes): {worker_start():.2f} s")
 
         n = args.memory_items
         scenes = [bunny_scene(k) for k in range(max(1, n // 10))]
-        mem_items = [batch.Item(f"item_{k:05d}", scenes[k // 10], batch.orbit_camera(scenes[0].bounds, 7.3 * k, 20.0),
-                                options, OUTPUTS) for k in range(n)]
+        mem_items = [
+            batch.Item(
+                f"item_{k:05d}", scenes[k // 10], batch.orbit_camera(scenes[0].bounds, 7.3 * k, 20.0), options, OUTPUTS
+            )
+            for k in range(n)
+        ]
         print(f"[2] RSS over {n} items ({len(scenes)} scenes, 10 views each), this process and its workers")
-        for k, (label, run) in enumerate((("in this process", dict(workers=0)),
-                                          ("1 worker, never recycled", dict(workers=1, recycle=10 ** 9)),
-                                          ("2 workers, never recycled", dict(workers=2, recycle=10 ** 9)),
-                                          ("2 workers, recycled every 500 items", dict(workers=2, recycle=500)))):
+        for k, (label, run) in enumerate(
+            (
+                ("in this process", dict(workers=0)),
+                ("1 worker, never recycled", dict(workers=1, recycle=10**9)),
+                ("2 workers, never recycled", dict(workers=2, recycle=10**9)),
+                ("2 workers, recycled every 500 items", dict(workers=2, recycle=500)),
+            )
+        ):
             marks = memory(mem_items, os.path.join(root, f"mem-{k}"), **run)
             first, last = marks.get(200), marks.get(n)
-            print(f"  {label:<36} after 200: {first:6.1f} MiB   after {n}: {last:6.1f} MiB   "
-                  f"({100 * (last / first - 1):+.1f}%)   {marks['rate']:5.1f} items/s")
+            print(
+                f"  {label:<36} after 200: {first:6.1f} MiB   after {n}: {last:6.1f} MiB   "
+                f"({100 * (last / first - 1):+.1f}%)   {marks['rate']:5.1f} items/s"
+            )
 
         if not args.no_cluster:
             from distributed import Client, LocalCluster
 
             manifest = DATA_DIR / "bunny_turntable.toml"
             job = batch.load_manifest(manifest)
-            print(f"[3] {manifest.name}: {len(job)} views, the local run against a Dask LocalCluster "
-                  f"(2 worker processes)")
+            print(
+                f"[3] {manifest.name}: {len(job)} views, the local run against a Dask LocalCluster (2 worker processes)"
+            )
             local = batch.run(job, os.path.join(root, "local"), workers=1)
             print(f"  local, 1 worker:  {local.rendered / local.seconds:6.1f} items/s")
             start = time.perf_counter()
-            with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-                    Client(cluster) as client:
+            with (
+                LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+                Client(cluster) as client,
+            ):
                 up = time.perf_counter() - start
                 dask = batch.run_dask(job, os.path.join(root, "dask"), client)
-            print(f"  Dask, 2 actors:   {dask.rendered / dask.seconds:6.1f} items/s (the cluster's start, "
-                  f"{up:.1f} s, not included)")
+            print(
+                f"  Dask, 2 actors:   {dask.rendered / dask.seconds:6.1f} items/s (the cluster's start, "
+                f"{up:.1f} s, not included)"
+            )
             files = [f for item in job for f in reference(item.name, item.outputs, item.formats)]
-            differ = sum(open(os.path.join(root, "local", f), "rb").read() !=
-                         open(os.path.join(root, "dask", f), "rb").read() for f in files)
+            differ = sum(
+                open(os.path.join(root, "local", f), "rb").read() != open(os.path.join(root, "dask", f), "rb").read()
+                for f in files
+            )
             print(f"  {len(files)} files, {differ} differ")
     finally:
         shutil.rmtree(root, ignore_errors=True)

@@ -18,8 +18,11 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
-from shaderlab import gl, reference  # noqa: E402
-from shaderlab import transforms  # noqa: E402
+from shaderlab import (  # noqa: E402
+    gl,
+    reference,
+    transforms,  # noqa: E402
+)
 from shaderlab.conventions import DEPTH_CONVENTIONS  # noqa: E402
 from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene  # noqa: E402
 
@@ -32,10 +35,10 @@ def fighting_scene(gap: float) -> tuple[Scene, np.ndarray]:
     """The quads, and for each the id of its front triangle pair (to tell who shows)."""
     distances = np.geomspace(2.0, 5000.0, PAIRS)
     meshes, front_ids = [], []
-    half = np.tan(np.radians(30.0))            # the half-width of the view at distance 1
+    half = np.tan(np.radians(30.0))  # the half-width of the view at distance 1
     for k, d in enumerate(distances):
         y0, y1 = -half + 2 * half * k / PAIRS, -half + 2 * half * (k + 1) / PAIRS
-        for depth, color in ((d * (1 + gap), (0.9, 0.2, 0.2)), (d, (0.2, 0.8, 0.3))):   # back first, then front
+        for depth, color in ((d * (1 + gap), (0.9, 0.2, 0.2)), (d, (0.2, 0.8, 0.3))):  # back first, then front
             p = np.array([[-half, y0, -1], [half, y0, -1], [half, y1, -1], [-half, y1, -1]]) * depth
             meshes.append(Mesh(positions=p, faces=[[0, 1, 2], [0, 2, 3]], material=Material(color=color)))
         front_ids.append(4 * k + 2)
@@ -56,25 +59,36 @@ def fighting(frame) -> tuple:
 def main():
     print(f"machine: {platform.platform()}, {os.cpu_count()} CPUs")
     renderer = gl.Renderer()
-    print(f"GPU: {renderer.info.renderer} ({renderer.info.backend}); {SIZE}x{SIZE}, near {NEAR}, far {FAR}, "
-          f"{PAIRS} quad pairs from 2 to 5,000 units\n")
-    print(f"{'gap':>8} {'convention':<10} {'GPU fighting pixels':>20} {'from distance':>14} {'reference':>10} "
-          f"{'from distance':>14}")
+    print(
+        f"GPU: {renderer.info.renderer} ({renderer.info.backend}); {SIZE}x{SIZE}, near {NEAR}, far {FAR}, "
+        f"{PAIRS} quad pairs from 2 to 5,000 units\n"
+    )
+    print(
+        f"{'gap':>8} {'convention':<10} {'GPU fighting pixels':>20} {'from distance':>14} {'reference':>10} "
+        f"{'from distance':>14}"
+    )
     totals = {name: [0, 0] for name in DEPTH_CONVENTIONS}
     for gap in (1e-2, 3e-3, 1e-3, 3e-4, 1e-4):
         scene, _ = fighting_scene(gap)
         for name in DEPTH_CONVENTIONS:
             options = RenderOptions(width=SIZE, height=SIZE, profile=renderer.profile, depth_convention=name)
-            (g, g_from), (r, r_from) = fighting(renderer.render(scene, options)), fighting(reference.render(scene, options))
+            (g, g_from), (r, r_from) = (
+                fighting(renderer.render(scene, options)),
+                fighting(reference.render(scene, options)),
+            )
             totals[name][0] += g
             totals[name][1] += r
             print(f"{gap:>8.0e} {name:<10} {g:>20} {g_from:>14} {r:>10} {r_from:>14}")
     print(f"\n{'all gaps':>8} " + "; ".join(f"{name}: GPU {g}, reference {r}" for name, (g, r) in totals.items()))
     standard, reversed_ = totals["standard"][0], totals["reversed"][0]
-    print(f"reversed depth removes {standard - reversed_} of {standard} fighting pixels on the GPU "
-          f"({100 * (standard - reversed_) / max(standard, 1):.1f}%)")
-    print("\nA fighting pixel shows the back quad of a pair; the gap is a fraction of the pair's distance;"
-          "\n'from distance' is the nearest pair that fights. Both conventions store depth in 24 bits.")
+    print(
+        f"reversed depth removes {standard - reversed_} of {standard} fighting pixels on the GPU "
+        f"({100 * (standard - reversed_) / max(standard, 1):.1f}%)"
+    )
+    print(
+        "\nA fighting pixel shows the back quad of a pair; the gap is a fraction of the pair's distance;"
+        "\n'from distance' is the nearest pair that fights. Both conventions store depth in 24 bits."
+    )
     renderer.release()
 
 

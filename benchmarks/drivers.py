@@ -30,29 +30,37 @@ MAX_DEVICES = 8
 
 def configurations() -> dict:
     """name -> environment and backend/device, for every driver this machine offers."""
-    configs = {"llvmpipe-egl": ({}, "egl", None), "llvmpipe-osmesa": ({}, "osmesa", None),
-               "softpipe-egl": ({"GALLIUM_DRIVER": "softpipe"}, "egl", None)}
-    for k in range(MAX_DEVICES):   # every EGL device, by index (the same driver may come twice)
+    configs = {
+        "llvmpipe-egl": ({}, "egl", None),
+        "llvmpipe-osmesa": ({}, "osmesa", None),
+        "softpipe-egl": ({"GALLIUM_DRIVER": "softpipe"}, "egl", None),
+    }
+    for k in range(MAX_DEVICES):  # every EGL device, by index (the same driver may come twice)
         configs[f"egl-device-{k}"] = ({}, "egl", k)
     return configs
 
 
 # --- In the child: one driver --------------------------------------------------------------------
 
+
 def scenes():
     """The parity scenes, smaller: (name, scene, options, colour-bound key)."""
-    from shaderlab.io import scenefile
     from shaderlab import transforms
     from shaderlab.data import BUNNY
-    from shaderlab.scene import (Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions,
-                                           Scene, Texture)
+    from shaderlab.io import scenefile
+    from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, Texture
     from tests.parity.test_shadow_parity import LIGHTS, bunny_on_plane
     from tests.parity.test_texture_parity import IMAGE, plane_scene
 
     bunny = Mesh.load(BUNNY, material=Material(color=(0.85, 0.7, 0.55), ks=0.4, shininess=24))
-    lit = Scene(meshes=(bunny,), lights=(PointLight(position=(6, 10, 12), intensity=0.9),
-                                         DirectionalLight(direction=(1, -0.3, -0.6), intensity=0.5)),
-                camera=Camera.framing(bunny.bounds, direction=(0.2, 0.3, 1.0)))
+    lit = Scene(
+        meshes=(bunny,),
+        lights=(
+            PointLight(position=(6, 10, 12), intensity=0.9),
+            DirectionalLight(direction=(1, -0.3, -0.6), intensity=0.5),
+        ),
+        camera=Camera.framing(bunny.bounds, direction=(0.2, 0.3, 1.0)),
+    )
     for mode in ("unlit", "flat", "gouraud", "phong"):
         yield f"bunny {mode}", lit, RenderOptions(width=200, height=160, shading=mode)
     rng = np.random.default_rng(11)
@@ -60,15 +68,27 @@ def scenes():
     for _ in range(24):
         centre = rng.uniform(-0.6, 0.6, 3) * [1, 1, 0.5] + [0, 0, -3]
         meshes.append(Mesh(positions=centre + rng.normal(size=(3, 3)) * [1.0, 1.0, 0.8], faces=[[0, 1, 2]]))
-    yield "interpenetrating", Scene(meshes=tuple(meshes), camera=Camera(
-        view=np.eye(4), projection=transforms.perspective(60.0, 4 / 3, 0.5, 10.0))), RenderOptions(width=200, height=150)
+    yield (
+        "interpenetrating",
+        Scene(
+            meshes=tuple(meshes),
+            camera=Camera(view=np.eye(4), projection=transforms.perspective(60.0, 4 / 3, 0.5, 10.0)),
+        ),
+        RenderOptions(width=200, height=150),
+    )
     demo, options = scenefile.demo_scene(1.6)
     yield "demo (textured, phong)", demo, options.with_(width=320, height=200)
     for filt in ("bilinear", "trilinear"):
-        yield f"plane {filt}", plane_scene(Texture(image=IMAGE, filter=filt)), \
-            RenderOptions(width=256, height=192, shading="unlit")
-    yield "shadows pcf", bunny_on_plane(LIGHTS["spot"]), RenderOptions(
-        width=240, height=160, shading="phong", shadows=True, shadow_resolution=512, shadow_filter="pcf")
+        yield (
+            f"plane {filt}",
+            plane_scene(Texture(image=IMAGE, filter=filt)),
+            RenderOptions(width=256, height=192, shading="unlit"),
+        )
+    yield (
+        "shadows pcf",
+        bunny_on_plane(LIGHTS["spot"]),
+        RenderOptions(width=240, height=160, shading="phong", shadows=True, shadow_resolution=512, shadow_filter="pcf"),
+    )
 
 
 def random_triangles(renderer, profile):
@@ -77,8 +97,16 @@ def random_triangles(renderer, profile):
     from tests.parity.random_triangles import SIZE, families
 
     options = RenderOptions(width=SIZE, height=SIZE, profile=profile)
-    row = {"scene": "500 random triangles", "ids_out": 0, "ids_in": 0, "depth_max": 0, "depth_over": 0,
-           "color_max": 0, "equal": 100.0, "ambiguous": 0.0}
+    row = {
+        "scene": "500 random triangles",
+        "ids_out": 0,
+        "ids_in": 0,
+        "depth_max": 0,
+        "depth_over": 0,
+        "color_max": 0,
+        "equal": 100.0,
+        "ambiguous": 0.0,
+    }
     ambiguous = pixels = 0
     for k, (_, camera, p) in enumerate(families()):
         if k % 2:
@@ -100,10 +128,17 @@ def measure(backend, device):
     from shaderlab.comparison import color_bound
 
     renderer = gl.Renderer(backend=backend, device=device)
-    out = {"driver": renderer.info.renderer, "backend": renderer.info.backend, "device": device,
-           "version": renderer.info.version, "profile": renderer.profile.name,
-           "subpixel_bits": renderer.info.subpixel_bits, "fill_rule": renderer.fill_rule,
-           "probes": [r.line() for r in renderer.probes], "rows": {}}
+    out = {
+        "driver": renderer.info.renderer,
+        "backend": renderer.info.backend,
+        "device": device,
+        "version": renderer.info.version,
+        "profile": renderer.profile.name,
+        "subpixel_bits": renderer.info.subpixel_bits,
+        "fill_rule": renderer.fill_rule,
+        "probes": [r.line() for r in renderer.probes],
+        "rows": {},
+    }
     for name in dict.fromkeys([renderer.profile.name, "exact"]):
         profile = renderer.profile_named(name)
         rows = [random_triangles(renderer, profile)]
@@ -111,15 +146,22 @@ def measure(backend, device):
             options = options.with_(profile=profile)
             try:
                 gpu = renderer.render(scene, options)
-            except gl.ProbeError as exc:       # a path this driver lacks: say so, not a row of zeros
+            except gl.ProbeError as exc:  # a path this driver lacks: say so, not a row of zeros
                 rows.append({"scene": label, "unavailable": str(exc)})
                 continue
             r = reference.compare(gpu, reference.render(scene, options), color_tolerance=color_bound(scene, options))
-            rows.append({"scene": label, "ids_out": r.coverage_mismatch + r.id_mismatch,
-                         "ids_in": r.coverage_mismatch_ambiguous + r.id_mismatch_ambiguous,
-                         "depth_max": r.depth_max_diff, "depth_over": r.depth_over_tolerance,
-                         "color_max": r.color_max_diff, "equal": 100 * r.color_exact_fraction,
-                         "ambiguous": 100 * r.ambiguous_fraction})
+            rows.append(
+                {
+                    "scene": label,
+                    "ids_out": r.coverage_mismatch + r.id_mismatch,
+                    "ids_in": r.coverage_mismatch_ambiguous + r.id_mismatch_ambiguous,
+                    "depth_max": r.depth_max_diff,
+                    "depth_over": r.depth_over_tolerance,
+                    "color_max": r.color_max_diff,
+                    "equal": 100 * r.color_exact_fraction,
+                    "ambiguous": 100 * r.ambiguous_fraction,
+                }
+            )
         out["rows"][name] = rows
     renderer.release()
     print(json.dumps(out))
@@ -127,11 +169,16 @@ def measure(backend, device):
 
 # --- In the parent: every driver -----------------------------------------------------------------
 
+
 def run(name, env, backend, device) -> dict | None:
     environment = {k: v for k, v in os.environ.items() if k not in ("GALLIUM_DRIVER", "SHADERLAB_BACKEND")}
     environment.update(env)
-    child = subprocess.run([sys.executable, __file__, "--child", backend, "" if device is None else str(device)],
-                           env=environment, capture_output=True, text=True)
+    child = subprocess.run(
+        [sys.executable, __file__, "--child", backend, "" if device is None else str(device)],
+        env=environment,
+        capture_output=True,
+        text=True,
+    )
     if child.returncode != 0:
         lines = child.stderr.strip().splitlines() or ["failed"]
         reason = next((line.strip() for line in lines if line.strip().startswith(f"{backend}:")), lines[-1])
@@ -157,32 +204,40 @@ def main(argv=None):
         if "unreachable" in result:
             print(f"\n{name}: not reachable here ({result['unreachable']})")
             if device is not None:
-                break                          # no more EGL devices
+                break  # no more EGL devices
             continue
         key = (result["driver"], result["backend"])
-        if key in seen:                        # an EGL device that is the default driver again
+        if key in seen:  # an EGL device that is the default driver again
             print(f"\n{name}: {result['driver']}, the same driver as above")
             continue
         seen.add(key)
         results[name] = result
-        print(f"\n{name}: {result['driver']} ({result['backend']}{'' if device is None else f', device {device}'}), "
-              f"{result['version']}; profile {result['profile']}, {result['subpixel_bits']} subpixel bits, "
-              f"fill rule {result['fill_rule']}")
+        print(
+            f"\n{name}: {result['driver']} ({result['backend']}{'' if device is None else f', device {device}'}), "
+            f"{result['version']}; profile {result['profile']}, {result['subpixel_bits']} subpixel bits, "
+            f"fill rule {result['fill_rule']}"
+        )
         for line in result["probes"]:
             print(f"  probe {line}")
         for profile, rows in result["rows"].items():
             print(f"  under {profile}:")
-            print(f"    {'scene':<24}{'ids out/in':>12}{'depth max':>10}{'> bound':>8}{'colour max':>11}"
-                  f"{'equal %':>9}{'ambig. %':>9}")
+            print(
+                f"    {'scene':<24}{'ids out/in':>12}{'depth max':>10}{'> bound':>8}{'colour max':>11}"
+                f"{'equal %':>9}{'ambig. %':>9}"
+            )
             for row in rows:
                 if "unavailable" in row:
                     print(f"    {row['scene']:<24}unavailable: {row['unavailable']}")
                     continue
-                print(f"    {row['scene']:<24}{str(row['ids_out']) + '/' + str(row['ids_in']):>12}"
-                      f"{row['depth_max']:>10}{row['depth_over']:>8}{row['color_max']:>11}{row['equal']:>9.3f}"
-                      f"{row['ambiguous']:>9.2f}")
-    print("\n| driver | profile | id mismatches outside / inside ambiguous | max depth diff (beyond bound) "
-          "| max colour diff | pixels equal |")
+                print(
+                    f"    {row['scene']:<24}{str(row['ids_out']) + '/' + str(row['ids_in']):>12}"
+                    f"{row['depth_max']:>10}{row['depth_over']:>8}{row['color_max']:>11}{row['equal']:>9.3f}"
+                    f"{row['ambiguous']:>9.2f}"
+                )
+    print(
+        "\n| driver | profile | id mismatches outside / inside ambiguous | max depth diff (beyond bound) "
+        "| max colour diff | pixels equal |"
+    )
     print("| --- | --- | --- | --- | --- | --- |")
     for name, result in results.items():
         for profile, rows in result["rows"].items():
@@ -191,8 +246,10 @@ def main(argv=None):
             depth, over = max(r["depth_max"] for r in rows), sum(r["depth_over"] for r in rows)
             color = max(r["color_max"] for r in rows[1:])
             equal = min(r["equal"] for r in rows[1:])
-            print(f"| {name} ({result['driver'].split(' (')[0]}) | {profile} | {out} / {inside} | {depth} ({over}) "
-                  f"| {color} | ≥ {equal:.2f}% |")
+            print(
+                f"| {name} ({result['driver'].split(' (')[0]}) | {profile} | {out} / {inside} | {depth} ({over}) "
+                f"| {color} | ≥ {equal:.2f}% |"
+            )
     return 0
 
 

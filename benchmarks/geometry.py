@@ -54,23 +54,29 @@ def best_time(fn, repeat):
 def machine_line():
     import scipy
 
-    return (f"machine: {platform.platform()} | {platform.processor() or platform.machine()} | "
-            f"cpu_count={os.cpu_count()} | python {platform.python_version()} | "
-            f"numpy {np.__version__} | scipy {scipy.__version__}")
+    return (
+        f"machine: {platform.platform()} | {platform.processor() or platform.machine()} | "
+        f"cpu_count={os.cpu_count()} | python {platform.python_version()} | "
+        f"numpy {np.__version__} | scipy {scipy.__version__}"
+    )
 
 
 def bench_loop(v, f):
     import trimesh
 
     print("\nLoop subdivision (bunny, Loop weights), output faces per second, best of 3")
-    print(f"  {'levels':>6s} {'out faces':>10s} {'ours s':>8s} {'trimesh s':>10s} "
-          f"{'ours faces/s':>13s} {'trimesh faces/s':>16s} {'speed-up':>9s}")
+    print(
+        f"  {'levels':>6s} {'out faces':>10s} {'ours s':>8s} {'trimesh s':>10s} "
+        f"{'ours faces/s':>13s} {'trimesh faces/s':>16s} {'speed-up':>9s}"
+    )
     for levels in (1, 2, 3):
         t_ours, (V, F) = best_time(lambda: loop_subdivide(v, f, levels), 3)
         t_ref, (Vt, Ft) = best_time(lambda: trimesh.remesh.subdivide_loop(v, f, iterations=levels), 3)
         assert len(F) == len(Ft)
-        print(f"  {levels:6d} {len(F):10d} {t_ours:8.3f} {t_ref:10.3f} {len(F) / t_ours:13.3e} "
-              f"{len(Ft) / t_ref:16.3e} {t_ref / t_ours:8.2f}x")
+        print(
+            f"  {levels:6d} {len(F):10d} {t_ours:8.3f} {t_ref:10.3f} {len(F) / t_ours:13.3e} "
+            f"{len(Ft) / t_ref:16.3e} {t_ref / t_ours:8.2f}x"
+        )
 
 
 def qem_rows(V0, F0, target, n_samples):
@@ -89,28 +95,41 @@ def qem_rows(V0, F0, target, n_samples):
     load = os.getloadavg()[0]
     t_heap, c_heap, (Vh, Fh) = timed(lambda: simplify_qem(V0, F0, target_faces=target, method="heap", progress=False))
     t_ours, c_ours, (V, F) = timed(lambda: simplify_qem(V0, F0, target_faces=target, progress=False))
-    t_hplain, c_hplain, (Vhp, Fhp) = timed(lambda: simplify_qem(V0, F0, target_faces=target, method="heap", refine=0,
-                                                                progress=False))
+    t_hplain, c_hplain, (Vhp, Fhp) = timed(
+        lambda: simplify_qem(V0, F0, target_faces=target, method="heap", refine=0, progress=False)
+    )
     t_plain, c_plain, (Vp, Fp) = timed(lambda: simplify_qem(V0, F0, target_faces=target, refine=0, progress=False))
-    t_ref, c_ref, (Vr, Fr) = timed(lambda: fast_simplification.simplify(V0.astype(np.float32), F0.astype(np.int32),
-                                                                       target_count=len(F)))
+    t_ref, c_ref, (Vr, Fr) = timed(
+        lambda: fast_simplification.simplify(V0.astype(np.float32), F0.astype(np.int32), target_count=len(F))
+    )
     Vr, Fr = Vr.astype(np.float64), Fr.astype(np.int64)
     rows = []
-    for name, vv, ff, t, c in (("heap (definition)", Vh, Fh, t_heap, c_heap), ("batched (default)", V, F, t_ours, c_ours),
-                               ("  heap, refine=0", Vhp, Fhp, t_hplain, c_hplain),
-                               ("  batched, refine=0", Vp, Fp, t_plain, c_plain),
-                               ("fast_simplification", Vr, Fr, t_ref, c_ref)):
+    for name, vv, ff, t, c in (
+        ("heap (definition)", Vh, Fh, t_heap, c_heap),
+        ("batched (default)", V, F, t_ours, c_ours),
+        ("  heap, refine=0", Vhp, Fhp, t_hplain, c_hplain),
+        ("  batched, refine=0", Vp, Fp, t_plain, c_plain),
+        ("fast_simplification", Vr, Fr, t_ref, c_ref),
+    ):
         d = surface_distances(V0, F0, vv, ff, n_samples=n_samples, seed=0)
-        rows.append((name, len(ff), t, c, d["hausdorff"], d["mean"], face_flip_count(V0, F0, vv, ff), is_watertight(ff)))
-    print(f"  {'':20s} {'faces':>7s} {'wall s':>8s} {'cpu s':>8s} {'hausdorff':>10s} "
-          f"{'mean dist':>10s} {'flips':>6s} {'closed':>7s}")
+        rows.append(
+            (name, len(ff), t, c, d["hausdorff"], d["mean"], face_flip_count(V0, F0, vv, ff), is_watertight(ff))
+        )
+    print(
+        f"  {'':20s} {'faces':>7s} {'wall s':>8s} {'cpu s':>8s} {'hausdorff':>10s} "
+        f"{'mean dist':>10s} {'flips':>6s} {'closed':>7s}"
+    )
     for name, nf, t, c, h, m, flips, closed in rows:
         print(f"  {name:20s} {nf:7d} {t:8.2f} {c:8.2f} {h:10.6f} {m:10.7f} {flips:6d} {str(closed):>7s}")
-    print(f"  batched / heap: {t_heap / t_ours:.1f}x faster in wall time, {c_heap / c_ours:.1f}x in CPU time; "
-          f"Hausdorff {rows[1][4] / rows[0][4]:.3f}, mean distance {rows[1][5] / rows[0][5]:.3f} of the definition's "
-          f"(load average {load:.1f} before, {os.getloadavg()[0]:.1f} after)")
-    print(f"  the collapses alone (refine=0), batched / heap: Hausdorff {rows[3][4] / rows[2][4]:.3f}, "
-          f"mean distance {rows[3][5] / rows[2][5]:.3f}")
+    print(
+        f"  batched / heap: {t_heap / t_ours:.1f}x faster in wall time, {c_heap / c_ours:.1f}x in CPU time; "
+        f"Hausdorff {rows[1][4] / rows[0][4]:.3f}, mean distance {rows[1][5] / rows[0][5]:.3f} of the definition's "
+        f"(load average {load:.1f} before, {os.getloadavg()[0]:.1f} after)"
+    )
+    print(
+        f"  the collapses alone (refine=0), batched / heap: Hausdorff {rows[3][4] / rows[2][4]:.3f}, "
+        f"mean distance {rows[3][5] / rows[2][5]:.3f}"
+    )
 
 
 def bench_qem(v, f):
@@ -128,19 +147,24 @@ def bench_marching_cubes():
     from skimage.measure import marching_cubes as sk_marching_cubes
 
     print("\nMarching cubes, sphere SDF r=0.8 in [-1, 1]^3, best of 3")
-    print(f"  {'grid':>6s} {'faces':>8s} {'ours s':>8s} {'skimage s':>10s} {'ratio':>7s} "
-          f"{'closed':>7s} {'euler':>6s} {'area err':>9s}")
+    print(
+        f"  {'grid':>6s} {'faces':>8s} {'ours s':>8s} {'skimage s':>10s} {'ratio':>7s} "
+        f"{'closed':>7s} {'euler':>6s} {'area err':>9s}"
+    )
     r = 0.8
     for n in (128, 256):
-        values, spacing = evaluate_on_grid(sdf_sphere((0, 0, 0), r), (-1, -1, -1), (1, 1, 1), (n, n, n),
-                                           batch_size=1 << 20)
+        values, spacing = evaluate_on_grid(
+            sdf_sphere((0, 0, 0), r), (-1, -1, -1), (1, 1, 1), (n, n, n), batch_size=1 << 20
+        )
         t_ours, (V, F) = best_time(lambda: marching_cubes(values, 0.0, spacing=spacing), 3)
         t_ref, _ = best_time(lambda: sk_marching_cubes(values, 0.0, spacing=tuple(spacing)), 3)
         a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
         area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum()
-        print(f"  {n:4d}^3 {len(F):8d} {t_ours:8.3f} {t_ref:10.3f} {t_ours / t_ref:6.2f}x "
-              f"{str(is_watertight(F)):>7s} {euler_characteristic(V, F):6d} "
-              f"{area / (4 * np.pi * r * r) - 1:+9.5f}")
+        print(
+            f"  {n:4d}^3 {len(F):8d} {t_ours:8.3f} {t_ref:10.3f} {t_ours / t_ref:6.2f}x "
+            f"{str(is_watertight(F)):>7s} {euler_characteristic(V, F):6d} "
+            f"{area / (4 * np.pi * r * r) - 1:+9.5f}"
+        )
 
 
 SECTIONS = ("loop", "qem", "marching-cubes")

@@ -20,11 +20,18 @@ from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight
 def main(path: str):
     bunny = Mesh.load(BUNNY, material=Material(color=(0.85, 0.72, 0.55), ks=0.25, shininess=16))
     v, f = bunny.positions.astype(float), bunny.faces.astype(int)
-    levels = [simplify_qem(v, f, target_faces=len(f) // 10), simplify_qem(v, f, target_faces=len(f) * 3 // 10),
-              (v, f), loop_subdivide(v, f, 1), loop_subdivide(v, f, 2)]
+    levels = [
+        simplify_qem(v, f, target_faces=len(f) // 10),
+        simplify_qem(v, f, target_faces=len(f) * 3 // 10),
+        (v, f),
+        loop_subdivide(v, f, 1),
+        loop_subdivide(v, f, 2),
+    ]
     camera = Camera.framing(bunny.bounds, direction=(0.2, 0.3, 1.0), fov_y=30.0)
-    lights = (PointLight(position=(8.0, 12.0, 14.0), intensity=0.9),
-              DirectionalLight(direction=(1.0, -0.3, -0.6), color=(0.35, 0.45, 0.9), intensity=0.5))
+    lights = (
+        PointLight(position=(8.0, 12.0, 14.0), intensity=0.9),
+        DirectionalLight(direction=(1.0, -0.3, -0.6), color=(0.35, 0.45, 0.9), intensity=0.5),
+    )
     tiles = []
     with gl.Renderer() as renderer:
         for lv, lf in levels:

@@ -29,8 +29,10 @@ LIMIT = 10.0
 
 
 def machine_line() -> str:
-    return (f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
-            f"numpy {np.__version__}")
+    return (
+        f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
+        f"numpy {np.__version__}"
+    )
 
 
 def cli_seconds(name: str, *extra: str, repeat: int = 3) -> float:
@@ -38,8 +40,21 @@ def cli_seconds(name: str, *extra: str, repeat: int = 3) -> float:
     times = []
     for _ in range(repeat):
         start = time.perf_counter()
-        done = subprocess.run([sys.executable, "-m", "shaderlab.cli.main", "lab", "check", name,
-                               str(SOLUTIONS / f"{name}.glsl"), "--quiet", *extra], capture_output=True, text=True)
+        done = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "shaderlab.cli.main",
+                "lab",
+                "check",
+                name,
+                str(SOLUTIONS / f"{name}.glsl"),
+                "--quiet",
+                *extra,
+            ],
+            capture_output=True,
+            text=True,
+        )
         times.append(time.perf_counter() - start)
         if done.returncode != 0:
             raise SystemExit(f"{name}: the solution did not score 100:\n{done.stdout}{done.stderr}")
@@ -78,16 +93,16 @@ def main():
     parser.add_argument("--picture", default=None, help="write the README's feedback picture here")
     args = parser.parse_args()
     print(machine_line())
-    print(f"{'exercise':10}  {'check (public)':>15}  {'with --hidden':>14}  {'in process: first':>18}  "
-          f"{'again':>6}")
+    print(f"{'exercise':10}  {'check (public)':>15}  {'with --hidden':>14}  {'in process: first':>18}  {'again':>6}")
     worst = 0.0
     for name in EXERCISES:
         public, hidden = cli_seconds(name), cli_seconds(name, "--hidden", "1")
         first, again, driver = in_process(name)
         worst = max(worst, public, hidden)
         print(f"{name:10}  {public:13.2f} s  {hidden:12.2f} s  {first:16.2f} s  {again:4.2f} s")
-    print(f"driver: {driver}; slowest check {worst:.2f} s ({'under' if worst < LIMIT else 'OVER'} the "
-          f"{LIMIT:g} s bound)")
+    print(
+        f"driver: {driver}; slowest check {worst:.2f} s ({'under' if worst < LIMIT else 'OVER'} the {LIMIT:g} s bound)"
+    )
     if args.picture:
         picture(args.picture)
 

@@ -26,10 +26,8 @@ sys.path.insert(0, os.path.dirname(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 from raster import machine_line  # noqa: E402
 
-from shaderlab import shapes
-from shaderlab import gl, reference  # noqa: E402
+from shaderlab import conventions, gl, reference, shapes  # noqa: E402
 from shaderlab.reference import lines, primitives  # noqa: E402
-from shaderlab import conventions
 from shaderlab.scene import Camera, Mesh, RenderOptions, Scene  # noqa: E402
 
 SIZE = 64
@@ -105,26 +103,34 @@ def tie_pixels(seg) -> set:
 
 def rule_profile(renderer, rule: str):
     """The renderer's profile with another line rule."""
-    return dataclasses.replace(conventions.get_profile(renderer.profile), name=f"{renderer.profile.name}+{rule}",
-                               line_rasterization=rule)
+    return dataclasses.replace(
+        conventions.get_profile(renderer.profile), name=f"{renderer.profile.name}+{rule}", line_rasterization=rule
+    )
 
 
 def course_table(renderer, n: int):
     """[1]: the four rules on n segments between pixel centres."""
     segs = integer_segments(n)
     options = RenderOptions(width=SIZE, height=SIZE, profile=renderer.profile)
-    rules = {"DDA": lambda s: course_pixels("dda", s), "midpoint": lambda s: course_pixels("midpoint", s),
-             "Bresenham": lambda s: course_pixels("bresenham", s),
-             "GL, exact (diamond exit)": lambda s: diamond_pixels(s) | {s[2:]}}
+    rules = {
+        "DDA": lambda s: course_pixels("dda", s),
+        "midpoint": lambda s: course_pixels("midpoint", s),
+        "Bresenham": lambda s: course_pixels("bresenham", s),
+        "GL, exact (diamond exit)": lambda s: diamond_pixels(s) | {s[2:]},
+    }
     pixels = {name: [rule(s) for s in segs] for name, rule in rules.items()}
-    gpu_raw = [lit(renderer.render(Scene(meshes=(segment_mesh(np.array(s, float).reshape(2, 2) + 0.5),)), options))
-               for s in segs]
+    gpu_raw = [
+        lit(renderer.render(Scene(meshes=(segment_mesh(np.array(s, float).reshape(2, 2) + 0.5),)), options))
+        for s in segs
+    ]
     gpu_name = f"GPU ({renderer.info.renderer.split(' (')[0]})"
     pixels[gpu_name] = [g | {s[2:]} for g, s in zip(gpu_raw, segs)]
     ties = [tie_pixels(s) for s in segs]
     total = sum(len(p) for p in pixels["Bresenham"])
-    print(f"[1] {n} segments between pixel centres, all octants ({total} Bresenham pixels; GL's sets with their "
-          f"last pixel added back). Pixels / segments that differ (segments whose differences are all at ties):\n")
+    print(
+        f"[1] {n} segments between pixel centres, all octants ({total} Bresenham pixels; GL's sets with their "
+        f"last pixel added back). Pixels / segments that differ (segments whose differences are all at ties):\n"
+    )
     names = list(pixels)
     print("| | " + " | ".join(names[1:]) + " |")
     print("|---" * len(names) + "|")
@@ -141,18 +147,24 @@ def course_table(renderer, n: int):
     first = [s for g, s in zip(gpu_raw, segs) if s[:2] not in g]
     down = [s for s in segs if abs(s[3] - s[1]) > abs(s[2] - s[0]) and s[3] < s[1]]
     last = sum(s[2:] in g for g, s in zip(gpu_raw, segs))
-    print(f"\n    end-point rule: GL lights the first pixel and not the last (the GPU lit the last of {last}); the GPU "
-          f"left out the first pixel of {len(first)} segments, {sum(s in down for s in first)} of them y-major and "
-          f"running downwards ({len(down)} such segments in all)")
+    print(
+        f"\n    end-point rule: GL lights the first pixel and not the last (the GPU lit the last of {last}); the GPU "
+        f"left out the first pixel of {len(first)} segments, {sum(s in down for s in first)} of them y-major and "
+        f"running downwards ({len(down)} such segments in all)"
+    )
     unexplained = sum(bool((g ^ diamond_pixels(s)) - {s[:2]} - t) for g, s, t in zip(gpu_raw, segs, ties))
-    print(f"    the GPU against the diamond-exit rule: {unexplained} segments differ anywhere but at ties and that "
-          f"first pixel")
+    print(
+        f"    the GPU against the diamond-exit rule: {unexplained} segments differ anywhere but at ties and that "
+        f"first pixel"
+    )
     forward = [diamond_pixels(s) for s in segs]
     backward = [diamond_pixels(s, reverse=True) for s in segs]
     same = sum((f | {s[2:]}) == (b | {s[:2]}) for f, b, s in zip(forward, backward, segs))
     symmetric = sum(course_pixels("bresenham", s) == course_pixels("bresenham", s[2:] + s[:2]) for s in segs)
-    print(f"    symmetry: reversed, the diamond-exit rule lights the same pixels (end points aside) for {same} of {n} "
-          f"segments, Bresenham for {symmetric}")
+    print(
+        f"    symmetry: reversed, the diamond-exit rule lights the same pixels (end points aside) for {same} of {n} "
+        f"segments, Bresenham for {symmetric}"
+    )
     return segs, pixels
 
 
@@ -163,8 +175,10 @@ def driver_table(renderer, n: int):
     options = RenderOptions(width=SIZE, height=SIZE, profile=renderer.profile)
     stats = {}
     for family, camera, positions in families(n):
-        scene = Scene(meshes=(Mesh(positions=positions, faces=np.zeros((0, 3), int), primitive="lines",
-                                   lines=[[0, 1]]),), camera=camera)
+        scene = Scene(
+            meshes=(Mesh(positions=positions, faces=np.zeros((0, 3), int), primitive="lines", lines=[[0, 1]]),),
+            camera=camera,
+        )
         gpu = renderer.render(scene, options)
         for rule in ("llvmpipe", "diamond_exit", "bresenham"):
             ref = reference.render(scene, options.with_(profile=rule_profile(renderer, rule)))
@@ -174,13 +188,19 @@ def driver_table(renderer, n: int):
             s[1] += int((gpu.triangle_id >= 0).sum())
             s[2] += int(diff.sum())
             s[3] += int((diff & ~ref.ambiguous).sum())
-    print(f"\n[2] {n} segments anywhere ({renderer.info.renderer}), pixels where each line rule differs from the "
-          f"GPU (outside the reference's ambiguous mask):")
-    print(f"    {'family':<12}{'segments':>9}{'GPU pixels':>12}" + "".join(f"{r:>22}" for r in ("llvmpipe", "diamond_exit",
-                                                                                                  "bresenham")))
+    print(
+        f"\n[2] {n} segments anywhere ({renderer.info.renderer}), pixels where each line rule differs from the "
+        f"GPU (outside the reference's ambiguous mask):"
+    )
+    print(
+        f"    {'family':<12}{'segments':>9}{'GPU pixels':>12}"
+        + "".join(f"{r:>22}" for r in ("llvmpipe", "diamond_exit", "bresenham"))
+    )
     for family in dict.fromkeys(f for f, _ in stats):
         n_seg, px = stats[(family, "llvmpipe")][:2]
-        cells = [f"{stats[(family, r)][2]} ({stats[(family, r)][3]})" for r in ("llvmpipe", "diamond_exit", "bresenham")]
+        cells = [
+            f"{stats[(family, r)][2]} ({stats[(family, r)][3]})" for r in ("llvmpipe", "diamond_exit", "bresenham")
+        ]
         print(f"    {family:<12}{n_seg:>9}{px:>12}" + "".join(f"{c:>22}" for c in cells))
 
 
@@ -193,26 +213,38 @@ def picture(renderer, path: str):
     from PIL import Image, ImageDraw
 
     c = SIZE // 2 - 1
-    offsets = {(sx * a, sy * b) for a, b in [(28, m) for m in (0, 6, 14, 22, 28)] + [(m, 28) for m in (6, 14, 22)]
-               for sx in (-1, 1) for sy in (-1, 1)}
+    offsets = {
+        (sx * a, sy * b)
+        for a, b in [(28, m) for m in (0, 6, 14, 22, 28)] + [(m, 28) for m in (6, 14, 22)]
+        for sx in (-1, 1)
+        for sy in (-1, 1)
+    }
     ends = [(c + dx, c + dy) for dx, dy in sorted(offsets)]
     options = RenderOptions(width=SIZE, height=SIZE, profile=renderer.profile)
     scale, label = 4, 14
     panels = []
-    for name, title in (("dda", "DDA"), ("midpoint", "midpoint"), ("bresenham", "Bresenham"),
-                        ("gpu", f"GL: {renderer.info.renderer.split(' (')[0]}")):
+    for name, title in (
+        ("dda", "DDA"),
+        ("midpoint", "midpoint"),
+        ("bresenham", "Bresenham"),
+        ("gpu", f"GL: {renderer.info.renderer.split(' (')[0]}"),
+    ):
         lit_here, spec = set(), set()
         for end in ends:
             seg = (c, c) + end
             spec |= diamond_pixels(seg) | {end}
             if name == "gpu":
-                lit_here |= lit(renderer.render(Scene(meshes=(segment_mesh(np.array(seg, float).reshape(2, 2) + 0.5),)),
-                                                options)) | {end}
+                lit_here |= lit(
+                    renderer.render(Scene(meshes=(segment_mesh(np.array(seg, float).reshape(2, 2) + 0.5),)), options)
+                ) | {end}
             else:
                 lit_here |= course_pixels(name, seg)
         image = np.full((SIZE, SIZE, 3), 255, np.uint8)
-        for pixels, colour in ((lit_here & spec, (45, 45, 45)), (lit_here - spec, (220, 40, 40)),
-                               (spec - lit_here, (60, 110, 230))):
+        for pixels, colour in (
+            (lit_here & spec, (45, 45, 45)),
+            (lit_here - spec, (220, 40, 40)),
+            (spec - lit_here, (60, 110, 230)),
+        ):
             for x, y in pixels:
                 image[SIZE - 1 - y, x] = colour
         big = np.kron(image, np.ones((scale, scale, 1), np.uint8))
@@ -280,7 +312,9 @@ class Probe:
         vao = ctx.vertex_array(program, [(vbo, "3f", "position")])
         vao.render(getattr(self.moderngl, mode))
         lit = np.frombuffer(self.fbo.read(components=1, attachment=0, dtype="i4"), np.int32).reshape(SIZE, SIZE) >= 0
-        depth = np.frombuffer(self.fbo.read(components=1, attachment=-1, dtype="u4"), np.uint32).reshape(SIZE, SIZE) >> 8
+        depth = (
+            np.frombuffer(self.fbo.read(components=1, attachment=-1, dtype="u4"), np.uint32).reshape(SIZE, SIZE) >> 8
+        )
         vao.release()
         vbo.release()
         return lit, depth.astype(np.int64)
@@ -294,9 +328,11 @@ def _line_matches(probe, segments, profile, rules):
 
     options = RenderOptions(width=SIZE, height=SIZE, profile=profile)
     pixels_equal, depth_equal, drawn = dict.fromkeys(rules, 0), dict.fromkeys(rules, 0), 0
-    for family, camera, positions in segments:
-        scene = Scene(meshes=(Mesh(positions=positions, faces=np.zeros((0, 3), int), primitive="lines",
-                                   lines=[[0, 1]]),), camera=camera)
+    for _family, camera, positions in segments:
+        scene = Scene(
+            meshes=(Mesh(positions=positions, faces=np.zeros((0, 3), int), primitive="lines", lines=[[0, 1]]),),
+            camera=camera,
+        )
         lit, depth = probe.draw(positions, camera.projection @ camera.view, "LINES")
         drawn += int(lit.sum())
         window = pipeline.line_stage(scene, options).window
@@ -323,11 +359,15 @@ def line_and_point_rules(renderer, n: int = 2000):
         probe = Probe(renderer.ctx)
         rules = conventions.RULES["line_rasterization"]
         pixels_equal, depth_equal, drawn = _line_matches(probe, families(n), profile, rules)
-        print(f"  lines ({n} random segments, {drawn} pixels: every octant, ties, sub-pixel, outside the viewport, "
-              f"across the near plane):")
+        print(
+            f"  lines ({n} random segments, {drawn} pixels: every octant, ties, sub-pixel, outside the viewport, "
+            f"across the near plane):"
+        )
         for rule in rules:
-            print(f"    line_rasterization={rule:<13} {pixels_equal[rule]:>5} of {n} light the same pixels, "
-                  f"{depth_equal[rule]:>5} of them store the same depth")
+            print(
+                f"    line_rasterization={rule:<13} {pixels_equal[rule]:>5} of {n} light the same pixels, "
+                f"{depth_equal[rule]:>5} of them store the same depth"
+            )
         rng = np.random.default_rng(3)
         counts = {r: 0 for r in primitives.POINT_RULES}
         total = by_shader = 0
@@ -365,8 +405,9 @@ def polygon_offset_rule(renderer):
             covered = gpu.triangle_id >= 0
             total += int(covered.sum())
             for rule in equal:
-                profile = dataclasses.replace(conventions.get_profile(renderer.profile), name=f"offset {rule}",
-                                              polygon_offset=rule)
+                profile = dataclasses.replace(
+                    conventions.get_profile(renderer.profile), name=f"offset {rule}", polygon_offset=rule
+                )
                 ref = reference.render(scene, options.with_(profile=profile))
                 equal[rule] += int(((ref.depth_units == gpu.depth_units) & covered).sum())
     print(f"  polygon offset (900 random triangles, 6 (factor, units) settings, {total} pixels):")
@@ -398,12 +439,15 @@ def primitives_picture(renderer, path: str):
     alone = wire.with_(material=Material(color=(0.45, 0.3, 0.2)))
     for meshes, shading in (((surface, wire), "phong"), ((alone,), "unlit"), ((dots,), "unlit")):
         scene = Scene(meshes=meshes, lights=light, camera=camera)
-        options = RenderOptions(width=320, height=320, shading=shading, background=(1, 1, 1, 1),
-                                profile=renderer.profile)
+        options = RenderOptions(
+            width=320, height=320, shading=shading, background=(1, 1, 1, 1), profile=renderer.profile
+        )
         gpu = renderer.render(scene, options)
         c = reference.compare(gpu, reference.render(scene, options))
-        print(f"    {' + '.join(m.name for m in meshes):<34} ids differ at {c.id_mismatch} pixels, depth by at most "
-              f"{c.depth_max_diff}, colour by at most {c.color_max_diff}")
+        print(
+            f"    {' + '.join(m.name for m in meshes):<34} ids differ at {c.id_mismatch} pixels, depth by at most "
+            f"{c.depth_max_diff}, colour by at most {c.color_max_diff}"
+        )
         panels.append(gpu.color[40:290, 20:300, :3])
     gap = np.full((panels[0].shape[0], 6, 3), 255, np.uint8)
     Image.fromarray(np.concatenate([x for p in panels for x in (p, gap)][:-1], axis=1)).save(path)
@@ -415,8 +459,11 @@ def main():
     parser.add_argument("--picture", help="write the four rules on a segment fan to this PNG")
     parser.add_argument("--primitives-picture", help="write the wireframe and point-cloud picture to this PNG")
     parser.add_argument("--segments", type=int, default=2000)
-    parser.add_argument("--rules", action="store_true",
-                        help="only the measurements behind the profiles' line and point rules (any driver)")
+    parser.add_argument(
+        "--rules",
+        action="store_true",
+        help="only the measurements behind the profiles' line and point rules (any driver)",
+    )
     args = parser.parse_args()
     print(machine_line())
     with gl.Renderer() as renderer:

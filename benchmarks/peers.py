@@ -28,7 +28,7 @@ import statistics
 import sys
 import time
 
-os.environ.setdefault("PYOPENGL_PLATFORM", "egl")   # pyrender's headless platform, before it is imported
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")  # pyrender's headless platform, before it is imported
 
 import moderngl  # noqa: E402
 import numpy as np  # noqa: E402
@@ -37,12 +37,11 @@ sys.path.insert(0, os.path.dirname(__file__))
 from raster import machine_line  # noqa: E402
 
 from shaderlab import gl  # noqa: E402
-from shaderlab.gl.context import gl_function  # noqa: E402
 from shaderlab.data import BUNNY  # noqa: E402
+from shaderlab.derived import eye_position, light_cameras, mvp_matrix
 from shaderlab.geometry import loop_subdivide  # noqa: E402
-from shaderlab.derived import eye_position, mvp_matrix
+from shaderlab.gl.context import gl_function  # noqa: E402
 from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene  # noqa: E402
-from shaderlab.derived import light_cameras
 
 SIZES = (512, 1024)
 LEVELS = {"58k": 2, "235k": 3}
@@ -59,14 +58,23 @@ def bunny(level: int) -> Mesh:
 
 
 def scene_of(mesh: Mesh) -> Scene:
-    return Scene(meshes=(mesh,), lights=(LIGHT,),
-                 camera=Camera.framing(mesh.bounds, direction=(0.2, 0.3, 1.0), fov_y=30.0))
+    return Scene(
+        meshes=(mesh,), lights=(LIGHT,), camera=Camera.framing(mesh.bounds, direction=(0.2, 0.3, 1.0), fov_y=30.0)
+    )
 
 
 def options_for(renderer, size: int, kind: str, outputs) -> RenderOptions:
-    return RenderOptions(width=size, height=size, shading="phong", profile=renderer.profile, outputs=outputs,
-                         shadows=kind == "shadowed", shadow_resolution=SHADOW_RESOLUTION, shadow_filter="pcf",
-                         shadow_pcf_size=3)
+    return RenderOptions(
+        width=size,
+        height=size,
+        shading="phong",
+        profile=renderer.profile,
+        outputs=outputs,
+        shadows=kind == "shadowed",
+        shadow_resolution=SHADOW_RESOLUTION,
+        shadow_filter="pcf",
+        shadow_pcf_size=3,
+    )
 
 
 # --- the floor ---------------------------------------------------------------------------------
@@ -147,14 +155,19 @@ class Bare:
         self.size, self.shadowed, self.ids = size, shadowed, ids
         mesh = scene.meshes[0]
         defines = "".join(f"#define {d}\n" for d, on in (("SHADOWED", shadowed), ("IDS", ids)) if on)
-        self.program = ctx.program(vertex_shader=BARE_VERTEX,
-                                   fragment_shader=BARE_FRAGMENT.replace("#version 330 core\n",
-                                                                         "#version 330 core\n" + defines))
+        self.program = ctx.program(
+            vertex_shader=BARE_VERTEX,
+            fragment_shader=BARE_FRAGMENT.replace("#version 330 core\n", "#version 330 core\n" + defines),
+        )
         positions = ctx.buffer(np.ascontiguousarray(mesh.positions, np.float32))
         normals = ctx.buffer(np.ascontiguousarray(mesh.normals, np.float32))
         faces = ctx.buffer(np.ascontiguousarray(mesh.faces, np.uint32))
-        self.vao = ctx.vertex_array(self.program, [(positions, "3f", "position"), (normals, "3f", "normal")],
-                                    index_buffer=faces, index_element_size=4)
+        self.vao = ctx.vertex_array(
+            self.program,
+            [(positions, "3f", "position"), (normals, "3f", "normal")],
+            index_buffer=faces,
+            index_element_size=4,
+        )
         p = self.program
         p["mvp"].write(np.ascontiguousarray(mvp_matrix(scene, mesh).T))
         p["light_direction"].value = tuple(LIGHT.direction)
@@ -166,15 +179,18 @@ class Bare:
         color = ctx.renderbuffer((size, size), 4)
         attachments = [color] + ([ctx.renderbuffer((size, size), 1, dtype="i4")] if ids else [])
         self.fbo = ctx.framebuffer(attachments, ctx.depth_renderbuffer((size, size)))
-        self.clear_int = gl_function(ctx, "glClearBufferiv", [ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_int)])
+        self.clear_int = gl_function(
+            ctx, "glClearBufferiv", [ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_int)]
+        )
         if shadowed:
             options = RenderOptions(shading="phong", shadows=True, shadow_resolution=SHADOW_RESOLUTION)
             camera = light_cameras(LIGHT, scene)[0]
             light_scene = Scene(meshes=scene.meshes, camera=camera)
             self.depth_program = ctx.program(vertex_shader=DEPTH_VERTEX, fragment_shader=DEPTH_FRAGMENT)
             self.depth_program["mvp"].write(np.ascontiguousarray(mvp_matrix(light_scene, mesh).T))
-            self.depth_vao = ctx.vertex_array(self.depth_program, [(positions, "3f", "position")],
-                                              index_buffer=faces, index_element_size=4)
+            self.depth_vao = ctx.vertex_array(
+                self.depth_program, [(positions, "3f", "position")], index_buffer=faces, index_element_size=4
+            )
             self.shadow_map = ctx.depth_texture((SHADOW_RESOLUTION, SHADOW_RESOLUTION))
             self.shadow_fbo = ctx.framebuffer(depth_attachment=self.shadow_map)
             p["light_matrix"].write(np.ascontiguousarray((camera.projection @ camera.view).astype(np.float32).T))
@@ -194,13 +210,18 @@ class Bare:
             ctx.enable_only(moderngl.DEPTH_TEST)
             self.fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
             if self.ids:
-                self.clear_int(0x1800, 1, (ctypes.c_int * 4)(-1, -1, -1, -1))   # GL_COLOR, draw buffer 1
+                self.clear_int(0x1800, 1, (ctypes.c_int * 4)(-1, -1, -1, -1))  # GL_COLOR, draw buffer 1
             self.vao.render(moderngl.TRIANGLES)
-            out = {"color": np.frombuffer(self.fbo.read(components=4), np.uint8).reshape(N, N, 4)[::-1],
-                   "depth": np.frombuffer(self.fbo.read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(N, N)[::-1]}
+            out = {
+                "color": np.frombuffer(self.fbo.read(components=4), np.uint8).reshape(N, N, 4)[::-1],
+                "depth": np.frombuffer(self.fbo.read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(
+                    N, N
+                )[::-1],
+            }
             if self.ids:
-                out["triangle_id"] = np.frombuffer(self.fbo.read(components=1, attachment=1, dtype="i4"),
-                                                   np.int32).reshape(N, N)[::-1]
+                out["triangle_id"] = np.frombuffer(
+                    self.fbo.read(components=1, attachment=1, dtype="i4"), np.int32
+                ).reshape(N, N)[::-1]
         return out
 
     def release(self):
@@ -208,6 +229,7 @@ class Bare:
 
 
 # --- pyrender ----------------------------------------------------------------------------------
+
 
 def import_pyrender():
     """pyrender 0.1.45 with the two fixes it needs here: NumPy 2 removed np.infty, which
@@ -225,6 +247,7 @@ def import_pyrender():
 
     def delete_context(self):
         from OpenGL.EGL import eglDestroyContext
+
         if self._egl_display is not None and self._egl_context is not None:
             eglDestroyContext(self._egl_display, self._egl_context)
         self._egl_context = self._egl_display = None
@@ -245,15 +268,16 @@ class Pyrender:
         mesh = scene.meshes[0]
         self.pyrender, self.msaa = pyrender, msaa
         tm = trimesh.Trimesh(vertices=mesh.positions, faces=mesh.faces, vertex_normals=mesh.normals, process=False)
-        material = pyrender.MetallicRoughnessMaterial(baseColorFactor=MATERIAL.color, metallicFactor=0.0,
-                                                      roughnessFactor=0.6)
+        material = pyrender.MetallicRoughnessMaterial(
+            baseColorFactor=MATERIAL.color, metallicFactor=0.0, roughnessFactor=0.6
+        )
         self.scene = pyrender.Scene(ambient_light=np.full(3, MATERIAL.ka), bg_color=(0, 0, 0, 1))
         self.scene.add(pyrender.Mesh.from_trimesh(tm, material=material, smooth=True))
         camera = scene.camera
         fov_y = 2 * np.arctan(1 / camera.projection[1, 1])
         near, far = (camera.projection[2, 3] / (camera.projection[2, 2] + s) for s in (-1, 1))
         self.scene.add(pyrender.PerspectiveCamera(yfov=fov_y, znear=near, zfar=far), pose=np.linalg.inv(camera.view))
-        d = -np.asarray(LIGHT.direction, float) / np.linalg.norm(LIGHT.direction)   # the light looks along -z
+        d = -np.asarray(LIGHT.direction, float) / np.linalg.norm(LIGHT.direction)  # the light looks along -z
         x = np.cross((0.0, 1.0, 0.0), d)
         x /= np.linalg.norm(x)
         pose = np.eye(4)
@@ -264,8 +288,9 @@ class Pyrender:
         self.first = True
 
     def frame(self):
-        if self.first and not self.msaa:   # the framebuffer is made on the first render
+        if self.first and not self.msaa:  # the framebuffer is made on the first render
             import pyrender.renderer as pr
+
             original = pr.glRenderbufferStorageMultisample
             pr.glRenderbufferStorageMultisample = lambda target, samples, fmt, w, h: original(target, 0, fmt, w, h)
             try:
@@ -278,10 +303,11 @@ class Pyrender:
         return out
 
     def release(self):
-        self.renderer.delete()   # safe with delete_context patched (import_pyrender)
+        self.renderer.delete()  # safe with delete_context patched (import_pyrender)
 
 
 # --- the matrix --------------------------------------------------------------------------------
+
 
 def interleaved(contestants: dict, frames: int, warmup: int = 2, cpu: dict | None = None) -> dict:
     """Wall times per contestant (seconds), frame by frame: each frame runs every contestant
@@ -318,10 +344,13 @@ def matrix(renderer, pyrender, rows, frames: int):
     has: colour + depth and colour + depth + ids from two Renderers (one renderer
     alternating between two targets would pay for switching them every frame)."""
     renderer_ids = gl.Renderer(backend=renderer.info.backend)
-    print(f"[1] median ms per frame over {frames} interleaved frames; ratio: the median of the per-frame ratios "
-          f"of wall time, then (in brackets) of CPU time")
-    header = (f"{'row':>22} | {'shaderlab':>9} {'bare':>6} {'ratio':>12} | {'+ids':>6} {'bare+ids':>8} {'ratio':>12}"
-              + (f" | {'pyr 4xMSAA':>10} {'x':>12} | {'pyr 1x':>6} {'x':>12}" if pyrender else ""))
+    print(
+        f"[1] median ms per frame over {frames} interleaved frames; ratio: the median of the per-frame ratios "
+        f"of wall time, then (in brackets) of CPU time"
+    )
+    header = f"{'row':>22} | {'shaderlab':>9} {'bare':>6} {'ratio':>12} | {'+ids':>6} {'bare+ids':>8} {'ratio':>12}" + (
+        f" | {'pyr 4xMSAA':>10} {'x':>12} | {'pyr 1x':>6} {'x':>12}" if pyrender else ""
+    )
     print(header)
     print("-" * len(header))
     meshes = {}
@@ -335,8 +364,12 @@ def matrix(renderer, pyrender, rows, frames: int):
         color_depth = options_for(renderer, size, kind, ("color", "depth"))
         with_ids = color_depth.with_(outputs=("color", "depth", "triangle_id"))
         bare, bare_ids = Bare(scene, size, kind == "shadowed", False), Bare(scene, size, kind == "shadowed", True)
-        contestants = {"shaderlab": lambda: renderer.render(scene, color_depth), "bare": bare.frame,
-                       "shaderlab+ids": lambda: renderer_ids.render(scene, with_ids), "bare+ids": bare_ids.frame}
+        contestants = {
+            "shaderlab": lambda: renderer.render(scene, color_depth),
+            "bare": bare.frame,
+            "shaderlab+ids": lambda: renderer_ids.render(scene, with_ids),
+            "bare+ids": bare_ids.frame,
+        }
         peers = []
         if pyrender:
             peers = [Pyrender(pyrender, scene, size, kind == "shadowed", msaa) for msaa in (True, False)]
@@ -349,28 +382,42 @@ def matrix(renderer, pyrender, rows, frames: int):
         def both(a, b):
             return f"{ratio(times, a, b):5.2f} ({ratio(cpu, a, b):4.2f})"
 
-        line = (f"{scene.triangle_count:>7,} {size}² {kind:>8} | {ms['shaderlab']:9.1f} {ms['bare']:6.1f} "
-                f"{both('shaderlab', 'bare')} | {ms['shaderlab+ids']:6.1f} {ms['bare+ids']:8.1f} "
-                f"{both('shaderlab+ids', 'bare+ids')}")
+        line = (
+            f"{scene.triangle_count:>7,} {size}² {kind:>8} | {ms['shaderlab']:9.1f} {ms['bare']:6.1f} "
+            f"{both('shaderlab', 'bare')} | {ms['shaderlab+ids']:6.1f} {ms['bare+ids']:8.1f} "
+            f"{both('shaderlab+ids', 'bare+ids')}"
+        )
         if pyrender:
-            line += (f" | {ms['pyrender']:10.1f} {both('pyrender', 'shaderlab')} | "
-                     f"{ms['pyrender-1x']:6.1f} {both('pyrender-1x', 'shaderlab')}")
-        floor = (f"; pyrender / bare {ratio(times, 'pyrender', 'bare'):4.2f}, {ratio(times, 'pyrender-1x', 'bare'):4.2f}"
-                 if pyrender else "")
+            line += (
+                f" | {ms['pyrender']:10.1f} {both('pyrender', 'shaderlab')} | "
+                f"{ms['pyrender-1x']:6.1f} {both('pyrender-1x', 'shaderlab')}"
+            )
+        floor = (
+            f"; pyrender / bare {ratio(times, 'pyrender', 'bare'):4.2f}, {ratio(times, 'pyrender-1x', 'bare'):4.2f}"
+            if pyrender
+            else ""
+        )
         print(line + f"   images within {same}{floor}", flush=True)
         results.append((label, times, cpu))
         for contestant in [bare, bare_ids] + peers:
             contestant.release()
-    print("  ratio: shaderlab / bare for the same outputs (colour + depth; + triangle ids); "
-          + ("x: pyrender / shaderlab (colour + depth)" if pyrender else "pyrender not installed")
-          + "; images within: the largest colour difference between shaderlab's frame and bare's"
-          + ("; pyrender / bare: the most any renderer could gain on pyrender (4× MSAA, 1×) while doing the "
-             "bare script's work" if pyrender else ""))
+    print(
+        "  ratio: shaderlab / bare for the same outputs (colour + depth; + triangle ids); "
+        + ("x: pyrender / shaderlab (colour + depth)" if pyrender else "pyrender not installed")
+        + "; images within: the largest colour difference between shaderlab's frame and bare's"
+        + (
+            "; pyrender / bare: the most any renderer could gain on pyrender (4× MSAA, 1×) while doing the "
+            "bare script's work"
+            if pyrender
+            else ""
+        )
+    )
     renderer_ids.release()
     return results
 
 
 # --- read-back and shadow figures --------------------------------------------------------------
+
 
 def read_back(renderer, frames: int):
     """glReadPixels straight into the Frame's arrays (what gl.Renderer does) against the
@@ -388,8 +435,11 @@ def read_back(renderer, frames: int):
 
             def through_pbo():
                 out = {}
-                for name, (components, attachment, dtype) in (("color", (4, 0, "f1")), ("depth", (1, -1, "f4")),
-                                                              ("ids", (1, 1, "i4"))):
+                for name, (components, attachment, dtype) in (
+                    ("color", (4, 0, "f1")),
+                    ("depth", (1, -1, "f4")),
+                    ("ids", (1, 1, "i4")),
+                ):
                     target.fbo.read_into(pbo, components=components, attachment=attachment, dtype=dtype)
                     out[name] = np.frombuffer(pbo.read(), np.uint8)
                 return out
@@ -398,14 +448,18 @@ def read_back(renderer, frames: int):
                 fbo = target.fbo
                 color = np.frombuffer(fbo.read(components=4, attachment=0), np.uint8).reshape(size, size, 4)
                 ids = np.frombuffer(fbo.read(components=1, attachment=1, dtype="i4"), np.int32).reshape(size, size)
-                depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="u4"), np.uint32).reshape(size, size) >> 8
+                depth = (
+                    np.frombuffer(fbo.read(components=1, attachment=-1, dtype="u4"), np.uint32).reshape(size, size) >> 8
+                )
                 return color[::-1].copy(), ids[::-1].copy(), (depth[::-1] / np.float32(2**24 - 1)).astype(np.float32)
 
             times = interleaved({"direct": direct, "pbo": through_pbo, "previous": previous}, frames * 2)
             pbo.release()
         ms = {k: statistics.median(v) * 1000 for k, v in times.items()}
-        print(f"  {size}²: straight into the arrays {ms['direct']:6.2f}   through a PBO {ms['pbo']:6.2f}   "
-              f"previous (numpy conversion and flipped copies) {ms['previous']:6.2f}")
+        print(
+            f"  {size}²: straight into the arrays {ms['direct']:6.2f}   through a PBO {ms['pbo']:6.2f}   "
+            f"previous (numpy conversion and flipped copies) {ms['previous']:6.2f}"
+        )
 
 
 def shadow_parts(renderer, pyrender, frames: int):
@@ -414,22 +468,31 @@ def shadow_parts(renderer, pyrender, frames: int):
     scene = scene_of(bunny(2))
     lit = options_for(renderer, 1024, "lit", ("color", "depth"))
     pcf = lit.with_(shadows=True)
-    contestants = {"lit": lambda: renderer.render(scene, lit), "hard": lambda: renderer.render(scene, pcf.with_(
-        shadow_filter="hard")), "pcf": lambda: renderer.render(scene, pcf),
-        "pcf2x2": lambda: renderer.render(scene, pcf.with_(shadow_filter="pcf2x2"))}
+    contestants = {
+        "lit": lambda: renderer.render(scene, lit),
+        "hard": lambda: renderer.render(scene, pcf.with_(shadow_filter="hard")),
+        "pcf": lambda: renderer.render(scene, pcf),
+        "pcf2x2": lambda: renderer.render(scene, pcf.with_(shadow_filter="pcf2x2")),
+    }
     if pyrender:
-        peers = {name: Pyrender(pyrender, scene, 1024, shadowed, True) for name, shadowed in
-                 (("pyrender lit", False), ("pyrender shadowed", True))}
+        peers = {
+            name: Pyrender(pyrender, scene, 1024, shadowed, True)
+            for name, shadowed in (("pyrender lit", False), ("pyrender shadowed", True))
+        }
         contestants.update({name: p.frame for name, p in peers.items()})
     times = interleaved(contestants, frames)
     ms = {k: statistics.median(v) * 1000 for k, v in times.items()}
-    print(f"  shaderlab: lit {ms['lit']:.1f}; shadowed, hard {ms['hard']:.1f}, 3×3 PCF {ms['pcf']:.1f}, "
-          f"sampler's 2×2 {ms['pcf2x2']:.1f}: the map pass and one comparison {ms['hard'] - ms['lit']:.1f}, "
-          f"3×3 PCF {ms['pcf'] - ms['hard']:.1f} more")
+    print(
+        f"  shaderlab: lit {ms['lit']:.1f}; shadowed, hard {ms['hard']:.1f}, 3×3 PCF {ms['pcf']:.1f}, "
+        f"sampler's 2×2 {ms['pcf2x2']:.1f}: the map pass and one comparison {ms['hard'] - ms['lit']:.1f}, "
+        f"3×3 PCF {ms['pcf'] - ms['hard']:.1f} more"
+    )
     if pyrender:
-        print(f"  pyrender (4× MSAA): lit {ms['pyrender lit']:.1f}, shadowed {ms['pyrender shadowed']:.1f}: its "
-              f"shadow path {ms['pyrender shadowed'] - ms['pyrender lit']:.1f} (3×3 PCF of bilinear 2×2 "
-              f"comparisons: 36 texel reads a pixel, against 9)")
+        print(
+            f"  pyrender (4× MSAA): lit {ms['pyrender lit']:.1f}, shadowed {ms['pyrender shadowed']:.1f}: its "
+            f"shadow path {ms['pyrender shadowed'] - ms['pyrender lit']:.1f} (3×3 PCF of bilinear 2×2 "
+            f"comparisons: 36 texel reads a pixel, against 9)"
+        )
         for p in peers.values():
             p.release()
     ctx = renderer.ctx
@@ -442,36 +505,52 @@ def shadow_parts(renderer, pyrender, frames: int):
 
         blit_ms = statistics.median(interleaved({"blit": blit}, frames)["blit"]) * 1000
     point = scene_of(bunny(2))
-    point = Scene(meshes=point.meshes, camera=point.camera, lights=(PointLight(position=tuple(
-        point.meshes[0].bounds.mean(axis=0) + (0.1, 0.15, 0.1))),))
-    times = interleaved({"frame": lambda: renderer.render(point, pcf),
-                         "maps": lambda: renderer.shadow_maps(point, pcf)}, max(3, frames // 3))
-    print(f"  atlas: a one-face map is rendered into the atlas itself; with more faces each is rendered into "
-          f"an R×R buffer and blitted into its tile: {blit_ms:.2f} ms per 2048² face")
-    print(f"  a point light (six 2048² faces): frame {statistics.median(times['frame']) * 1000:.1f}; "
-          f"Renderer.shadow_maps(), the passes and reading the six faces back, "
-          f"{statistics.median(times['maps']) * 1000:.1f} (a frame never reads its maps)")
+    point = Scene(
+        meshes=point.meshes,
+        camera=point.camera,
+        lights=(PointLight(position=tuple(point.meshes[0].bounds.mean(axis=0) + (0.1, 0.15, 0.1))),),
+    )
+    times = interleaved(
+        {"frame": lambda: renderer.render(point, pcf), "maps": lambda: renderer.shadow_maps(point, pcf)},
+        max(3, frames // 3),
+    )
+    print(
+        f"  atlas: a one-face map is rendered into the atlas itself; with more faces each is rendered into "
+        f"an R×R buffer and blitted into its tile: {blit_ms:.2f} ms per 2048² face"
+    )
+    print(
+        f"  a point light (six 2048² faces): frame {statistics.median(times['frame']) * 1000:.1f}; "
+        f"Renderer.shadow_maps(), the passes and reading the six faces back, "
+        f"{statistics.median(times['maps']) * 1000:.1f} (a frame never reads its maps)"
+    )
 
 
 def specialisation(renderer, frames: int):
     """Our programs as compiled for the frame (its lights, specular model, colour space,
     shadow layout and PCF size as defines) against the same files as a replacement program
     gets them (no such defines: the uniforms decide at run time)."""
-    print("\n[4] programs compiled for the frame against the same programs reading it from uniforms, "
-          "58,784 triangles at 1024² (median ms; CPU time in brackets):")
+    print(
+        "\n[4] programs compiled for the frame against the same programs reading it from uniforms, "
+        "58,784 triangles at 1024² (median ms; CPU time in brackets):"
+    )
     generic = gl.Renderer(backend=renderer.info.backend, programs={"phong": "phong"})
     scene = scene_of(bunny(2))
     for kind in KINDS:
         options = options_for(renderer, 1024, kind, ("color", "depth"))
         equal = np.array_equal(renderer.render(scene, options).color, generic.render(scene, options).color)
         cpu = {}
-        times = interleaved({"compiled": lambda: renderer.render(scene, options),
-                             "uniforms": lambda: generic.render(scene, options)}, frames, cpu=cpu)
+        times = interleaved(
+            {"compiled": lambda: renderer.render(scene, options), "uniforms": lambda: generic.render(scene, options)},
+            frames,
+            cpu=cpu,
+        )
         ms = {k: statistics.median(v) * 1000 for k, v in times.items()}
         cpu_ms = {k: statistics.median(v) * 1000 for k, v in cpu.items()}
-        print(f"  {kind:>8}: compiled {ms['compiled']:6.1f} ({cpu_ms['compiled']:6.1f})   uniforms "
-              f"{ms['uniforms']:6.1f} ({cpu_ms['uniforms']:6.1f})   per-frame ratio {ratio(times, 'compiled', 'uniforms'):4.2f} "
-              f"({ratio(cpu, 'compiled', 'uniforms'):4.2f}); images {'bit-equal' if equal else 'DIFFER'}")
+        print(
+            f"  {kind:>8}: compiled {ms['compiled']:6.1f} ({cpu_ms['compiled']:6.1f})   uniforms "
+            f"{ms['uniforms']:6.1f} ({cpu_ms['uniforms']:6.1f})   per-frame ratio {ratio(times, 'compiled', 'uniforms'):4.2f} "
+            f"({ratio(cpu, 'compiled', 'uniforms'):4.2f}); images {'bit-equal' if equal else 'DIFFER'}"
+        )
     generic.release()
 
 
@@ -486,9 +565,11 @@ def main():
     pyrender = None if args.no_pyrender else import_pyrender()
     print(machine_line())
     renderer = gl.Renderer(backend="egl")
-    print(f"GPU: {renderer.info.renderer} ({renderer.info.backend}); load average "
-          f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}; pyrender "
-          f"{getattr(pyrender, '__version__', 'not installed') if pyrender else 'not installed'}\n")
+    print(
+        f"GPU: {renderer.info.renderer} ({renderer.info.backend}); load average "
+        f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}; pyrender "
+        f"{getattr(pyrender, '__version__', 'not installed') if pyrender else 'not installed'}\n"
+    )
     matrix(renderer, pyrender, rows, args.frames)
     if not args.matrix_only:
         read_back(renderer, args.frames)

@@ -13,10 +13,11 @@ import os
 import platform
 import sys
 
-
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
-from shaderlab import gl  # noqa: E402
-from shaderlab import reference  # noqa: E402
+from shaderlab import (
+    gl,  # noqa: E402
+    reference,  # noqa: E402
+)
 from shaderlab.io import scenefile  # noqa: E402
 from shaderlab.registry import SHADING_MODES  # noqa: E402
 from shaderlab.scene import Mesh, RenderOptions, Scene  # noqa: E402
@@ -30,8 +31,12 @@ def random_triangles(renderer, profile):
         scene = Scene(meshes=(Mesh(positions=p, faces=[[0, 1, 2]]),), camera=camera)
         gpu, ref = renderer.render(scene, options), reference.render(scene, options)
         report = reference.compare(gpu, ref)
-        ids += report.id_mismatch + report.id_mismatch_ambiguous + report.coverage_mismatch \
+        ids += (
+            report.id_mismatch
+            + report.id_mismatch_ambiguous
+            + report.coverage_mismatch
             + report.coverage_mismatch_ambiguous
+        )
         depth_max = max(depth_max, report.depth_max_diff)
         depth_over += report.depth_over_tolerance
         beyond_one += reference.compare(gpu, ref, depth_tolerance=1).depth_over_tolerance
@@ -43,12 +48,16 @@ def main():
     print(f"machine: {platform.platform()}, {os.cpu_count()} CPUs")
     renderer = gl.Renderer()
     print(f"GPU: {renderer.info.renderer} ({renderer.info.backend}); matches profile '{renderer.profile.name}'\n")
-    print(f"{'scene':<28}{'profile':<10}{'id/coverage':>12}{'depth max':>10}{'> bound':>9}{'depth >1':>10}"
-          f"{'colour max':>11}{'colour =':>10}")
+    print(
+        f"{'scene':<28}{'profile':<10}{'id/coverage':>12}{'depth max':>10}{'> bound':>9}{'depth >1':>10}"
+        f"{'colour max':>11}{'colour =':>10}"
+    )
     names = list(dict.fromkeys([renderer.profile.name, "exact"]))
     for name in names:
         ids, dmax, dover, beyond_one, pixels = random_triangles(renderer, renderer.profile_named(name))
-        print(f"{'1,000 random triangles':<28}{name:<10}{ids:>12}{dmax:>10}{dover:>9}{beyond_one:>10}{'-':>11}{'-':>10}")
+        print(
+            f"{'1,000 random triangles':<28}{name:<10}{ids:>12}{dmax:>10}{dover:>9}{beyond_one:>10}{'-':>11}{'-':>10}"
+        )
     scene, demo_options = scenefile.demo_scene(320 / 200)
     for mode in SHADING_MODES:
         for name in names:
@@ -56,11 +65,15 @@ def main():
             gpu, ref = renderer.render(scene, options), reference.render(scene, options)
             r = reference.compare(gpu, ref, color_tolerance=SHADING_MODES[mode].color_bound)
             beyond_one = reference.compare(gpu, ref, depth_tolerance=1).depth_over_tolerance
-            print(f"{'demo scene, ' + mode:<28}{name:<10}{r.id_mismatch + r.coverage_mismatch:>12}"
-                  f"{r.depth_max_diff:>10}{r.depth_over_tolerance:>9}{beyond_one:>10}{r.color_max_diff:>11}"
-                  f"{100 * r.color_exact_fraction:>9.3f}%")
-    print("\nid/coverage: pixels whose triangle differs (outside `ambiguous` for the demo, all pixels for the"
-          "\nrandom set); depth in 24-bit units where both drew the same triangle; colour in unorm8 units.")
+            print(
+                f"{'demo scene, ' + mode:<28}{name:<10}{r.id_mismatch + r.coverage_mismatch:>12}"
+                f"{r.depth_max_diff:>10}{r.depth_over_tolerance:>9}{beyond_one:>10}{r.color_max_diff:>11}"
+                f"{100 * r.color_exact_fraction:>9.3f}%"
+            )
+    print(
+        "\nid/coverage: pixels whose triangle differs (outside `ambiguous` for the demo, all pixels for the"
+        "\nrandom set); depth in 24-bit units where both drew the same triangle; colour in unorm8 units."
+    )
     renderer.release()
 
 

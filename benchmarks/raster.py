@@ -16,12 +16,10 @@ import tracemalloc
 import moderngl
 import numpy as np
 
-from shaderlab import gl
-from shaderlab import reference
-from shaderlab import shapes
+from shaderlab import gl, reference, shapes
 from shaderlab.data import BUNNY
-from shaderlab.geometry import loop_subdivide
 from shaderlab.derived import mvp_matrix
+from shaderlab.geometry import loop_subdivide
 from shaderlab.scene import Camera, Mesh, RenderOptions, Scene
 
 
@@ -37,8 +35,10 @@ def timed(fn, repeat: int) -> float:
 
 
 def machine_line() -> str:
-    return (f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
-            f"numpy {np.__version__}")
+    return (
+        f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
+        f"numpy {np.__version__}"
+    )
 
 
 def reference_vs_gpu(renderer, scene: Scene, options: RenderOptions, ref_repeat: int = 3, gpu_repeat: int = 10) -> str:
@@ -48,10 +48,13 @@ def reference_vs_gpu(renderer, scene: Scene, options: RenderOptions, ref_repeat:
 
     ref_time = timed(lambda: reference.render(scene, options), ref_repeat)
     gpu_time = timed(lambda: renderer.render(scene, options), gpu_repeat)
-    report = reference.compare(renderer.render(scene, options), reference.render(scene, options),
-                               color_tolerance=color_bound(scene, options))
-    return (f"reference {ref_time * 1000:7.1f} ms   GPU {gpu_time * 1000:6.1f} ms   ratio {ref_time / gpu_time:5.1f}x"
-            f"   max colour diff {report.color_max_diff}, {100 * report.color_exact_fraction:.3f}% exactly equal")
+    report = reference.compare(
+        renderer.render(scene, options), reference.render(scene, options), color_tolerance=color_bound(scene, options)
+    )
+    return (
+        f"reference {ref_time * 1000:7.1f} ms   GPU {gpu_time * 1000:6.1f} ms   ratio {ref_time / gpu_time:5.1f}x"
+        f"   max colour diff {report.color_max_diff}, {100 * report.color_exact_fraction:.3f}% exactly equal"
+    )
 
 
 def bunny_scene(iterations: int) -> Scene:
@@ -71,11 +74,14 @@ def bare_moderngl(ctx: moderngl.Context, scene: Scene, width: int, height: int):
     from shaderlab.gl.context import gl_function
 
     mesh = scene.meshes[0]
-    prog = ctx.program(vertex_shader="""#version 330 core
+    prog = ctx.program(
+        vertex_shader="""#version 330 core
         layout(location = 0) in vec3 position; uniform mat4 mvp;
-        void main() { gl_Position = mvp * vec4(position, 1.0); }""", fragment_shader="""#version 330 core
+        void main() { gl_Position = mvp * vec4(position, 1.0); }""",
+        fragment_shader="""#version 330 core
         uniform vec4 color; layout(location = 0) out vec4 c; layout(location = 1) out int id;
-        void main() { c = color; id = gl_PrimitiveID; }""")
+        void main() { c = color; id = gl_PrimitiveID; }""",
+    )
     vbo = ctx.buffer(mesh.positions.astype(np.float32))
     ibo = ctx.buffer(mesh.faces.astype(np.uint32))
     vao = ctx.vertex_array(prog, [(vbo, "3f", "position")], index_buffer=ibo, index_element_size=4)
@@ -96,7 +102,9 @@ def bare_moderngl(ctx: moderngl.Context, scene: Scene, width: int, height: int):
             vao.render(moderngl.TRIANGLES)
             c = np.frombuffer(fbo.read(components=4, attachment=0), np.uint8).reshape(height, width, 4)[::-1]
             i = np.frombuffer(fbo.read(components=1, attachment=1, dtype="i4"), np.int32).reshape(height, width)[::-1]
-            d = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(height, width)[::-1]
+            d = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(height, width)[
+                ::-1
+            ]
         return c, i, d
 
     return draw
@@ -113,8 +121,10 @@ def main():
     gpu_time = timed(lambda: renderer.render(scene, options), 10)
     covered = int((reference.render(scene, options).triangle_id >= 0).sum())
     print(f"[1] {scene.triangle_count} triangles at 512x512 ({covered} pixels covered):")
-    print(f"    reference {ref_time * 1000:8.1f} ms   GPU {gpu_time * 1000:8.1f} ms   "
-          f"reference/GPU {ref_time / gpu_time:6.1f}x")
+    print(
+        f"    reference {ref_time * 1000:8.1f} ms   GPU {gpu_time * 1000:8.1f} ms   "
+        f"reference/GPU {ref_time / gpu_time:6.1f}x"
+    )
     for traversal in ("scanline", "quadtree"):
         t = timed(lambda: reference.render(scene, options.with_(traversal=traversal)), 3)
         print(f"    reference with {traversal} traversal {t * 1000:8.1f} ms")
@@ -129,16 +139,20 @@ def main():
         peak = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
         ratio = f"   {t / previous:4.2f}x the time of {n // 2}x{n // 2}" if previous else ""
-        print(f"    {n}x{n}: {t * 1000:8.1f} ms   {t * 1e9 / (n * n):5.0f} ns/pixel   "
-              f"peak traced memory {peak / 2**20:6.0f} MiB{ratio}")
+        print(
+            f"    {n}x{n}: {t * 1000:8.1f} ms   {t * 1e9 / (n * n):5.0f} ns/pixel   "
+            f"peak traced memory {peak / 2**20:6.0f} MiB{ratio}"
+        )
         previous = t
 
-    p, f = shapes.icosphere(5)                       # 20,480 triangles ...
+    p, f = shapes.icosphere(5)  # 20,480 triangles ...
     rng = np.random.default_rng(0)
     meshes = [Mesh(positions=p * 0.35, faces=f, model=np.eye(4)) for _ in range(5)]  # ... × 5 = 102,400
     offsets = rng.uniform(-0.6, 0.6, (5, 3))
-    merged = Mesh(positions=np.concatenate([m.positions + o for m, o in zip(meshes, offsets)]),
-                  faces=np.concatenate([f + k * len(p) for k in range(5)]))
+    merged = Mesh(
+        positions=np.concatenate([m.positions + o for m, o in zip(meshes, offsets)]),
+        faces=np.concatenate([f + k * len(p) for k in range(5)]),
+    )
     scene = Scene(meshes=(merged,), camera=Camera.look_at(eye=(0, 0, 3.2), fov_y=45.0))
     options = RenderOptions(width=1024, height=1024, profile=renderer.profile)
     bare_ctx = moderngl.create_context(standalone=True, backend="egl")
@@ -148,11 +162,15 @@ def main():
 
     cpu = {}
     times = interleaved({"ours": lambda: renderer.render(scene, options), "bare": draw}, 20, cpu=cpu)
-    print(f"\n[3] {scene.triangle_count} triangles at 1024x1024, unlit, colour + depth + ids, 20 renders "
-          f"interleaved with a bare moderngl script's (medians; benchmarks/peers.py has the lit and shadowed matrix):")
-    print(f"    gl.Renderer.render {statistics.median(times['ours']) * 1000:8.1f} ms   bare moderngl "
-          f"{statistics.median(times['bare']) * 1000:8.1f} ms   per-frame ratio {ratio(times, 'ours', 'bare'):5.2f} "
-          f"(CPU time {ratio(cpu, 'ours', 'bare'):4.2f})")
+    print(
+        f"\n[3] {scene.triangle_count} triangles at 1024x1024, unlit, colour + depth + ids, 20 renders "
+        f"interleaved with a bare moderngl script's (medians; benchmarks/peers.py has the lit and shadowed matrix):"
+    )
+    print(
+        f"    gl.Renderer.render {statistics.median(times['ours']) * 1000:8.1f} ms   bare moderngl "
+        f"{statistics.median(times['bare']) * 1000:8.1f} ms   per-frame ratio {ratio(times, 'ours', 'bare'):5.2f} "
+        f"(CPU time {ratio(cpu, 'ours', 'bare'):4.2f})"
+    )
     bare_ctx.release()
     renderer.release()
 

@@ -22,8 +22,10 @@ from shaderlab.scene import DirectionalLight, Material, PointLight, RenderOption
 
 def lit(scene: Scene) -> Scene:
     mesh = scene.meshes[0].with_(material=Material(color=(0.85, 0.72, 0.55), ks=0.4, shininess=24))
-    lights = (PointLight(position=(8.0, 12.0, 14.0), intensity=0.9),
-              DirectionalLight(direction=(1.0, -0.3, -0.6), color=(0.35, 0.45, 0.9), intensity=0.5))
+    lights = (
+        PointLight(position=(8.0, 12.0, 14.0), intensity=0.9),
+        DirectionalLight(direction=(1.0, -0.3, -0.6), color=(0.35, 0.45, 0.9), intensity=0.5),
+    )
     return Scene(meshes=(mesh,), lights=lights, camera=scene.camera)
 
 

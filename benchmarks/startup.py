@@ -33,15 +33,16 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "x.png")
         render = [sys.executable, "-m", "shaderlab.cli.main", "render", str(BUNNY), "-o", out]
-        wall(render)   # warm the file cache
+        wall(render)  # warm the file cache
         times = [wall(render) for _ in range(args.runs)]
-        print(f"shaderlab render bunny.obj -o x.png: median {statistics.median(times):.3f} s "
-              f"(min {min(times):.3f}, max {max(times):.3f}, {args.runs} runs)")
+        print(
+            f"shaderlab render bunny.obj -o x.png: median {statistics.median(times):.3f} s "
+            f"(min {min(times):.3f}, max {max(times):.3f}, {args.runs} runs)"
+        )
         bare = [wall([sys.executable, "-c", "pass"]) for _ in range(args.runs)]
         print(f"python -c pass: median {statistics.median(bare):.3f} s")
         with_trimesh = [wall([sys.executable, "-c", "import trimesh"]) for _ in range(args.runs)]
-        print(f"python -c 'import trimesh': median {statistics.median(with_trimesh):.3f} s "
-              f"(not paid for OBJ and STL)")
+        print(f"python -c 'import trimesh': median {statistics.median(with_trimesh):.3f} s (not paid for OBJ and STL)")
 
 
 if __name__ == "__main__":

@@ -29,8 +29,9 @@ def plane(texture: Texture, repeats: float = 6.0, aspect: float = 1.0) -> Scene:
     p = np.array([[-4, 0, -4], [4, 0, -4], [4, 0, 4], [-4, 0, 4]], float)
     uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float) * repeats
     mesh = Mesh(positions=p, faces=[[0, 1, 2], [0, 2, 3]], uvs=uv, material=Material(color=(1, 1, 1), texture=texture))
-    return Scene(meshes=(mesh,), camera=Camera.look_at(eye=(0, 0.45, 3.9), target=(0, 0, -1.0), fov_y=45.0,
-                                                       aspect=aspect))
+    return Scene(
+        meshes=(mesh,), camera=Camera.look_at(eye=(0, 0.45, 3.9), target=(0, 0, -1.0), fov_y=45.0, aspect=aspect)
+    )
 
 
 def checker(size=256, cells=32) -> np.ndarray:
@@ -58,22 +59,30 @@ def main():
         def strip(frames, name):
             gap = np.full((frames[0].shape[0], 4, 3), 255, np.uint8)
             Image.fromarray(np.concatenate(sum([[f[..., :3], gap] for f in frames], [])[:-1], axis=1)).save(
-                os.path.join(args.pictures, name))
+                os.path.join(args.pictures, name)
+            )
             print(f"wrote {os.path.join(args.pictures, name)}")
 
-        crop = (slice(120, 300), slice(100, 280))     # a close-up of the far, minified part
+        crop = (slice(120, 300), slice(100, 280))  # a close-up of the far, minified part
         frames = []
         for f in ("nearest", "bilinear", "bicubic", "trilinear"):
-            frame = renderer.render(plane(brick.with_(filter=f), repeats=12.0),
-                                    RenderOptions(width=400, height=400, shading="unlit"))
+            frame = renderer.render(
+                plane(brick.with_(filter=f), repeats=12.0), RenderOptions(width=400, height=400, shading="unlit")
+            )
             frames.append(np.asarray(Image.fromarray(frame.color[crop]).resize((240, 240), Image.NEAREST)))
         strip(frames, "texture_filters.png")
         fine = Texture(image=checker())
-        variants = [(fine.with_(filter="bilinear"), 1), (fine.with_(filter="trilinear"), 1),
-                    (fine.with_(filter="bilinear"), 4)]
-        frames = [renderer.render(plane(t, repeats=8.0, aspect=1.5),
-                                  RenderOptions(width=300, height=200, shading="unlit", ssaa=k)).color
-                  for t, k in variants]
+        variants = [
+            (fine.with_(filter="bilinear"), 1),
+            (fine.with_(filter="trilinear"), 1),
+            (fine.with_(filter="bilinear"), 4),
+        ]
+        frames = [
+            renderer.render(
+                plane(t, repeats=8.0, aspect=1.5), RenderOptions(width=300, height=200, shading="unlit", ssaa=k)
+            ).color
+            for t, k in variants
+        ]
         strip(frames, "texture_aliasing.png")
     renderer.release()
 

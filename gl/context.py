@@ -16,8 +16,8 @@ import ctypes.util
 import os
 import platform
 import socket
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import moderngl
 
@@ -28,7 +28,7 @@ GL_VERSION_REQUIRED = 330
 
 
 def _exit(ctx: moderngl.Context):
-    ctx.__exit__(None, None, None)   # EGL's and OSMesa's exit release the context
+    ctx.__exit__(None, None, None)  # EGL's and OSMesa's exit release the context
 
 
 @dataclass(frozen=True)
@@ -39,7 +39,7 @@ class Backend:
     name: str
     create: Callable
     install_hint: str
-    devices: bool = False    # takes a device index
+    devices: bool = False  # takes a device index
     release: Callable = _exit
 
 
@@ -62,8 +62,8 @@ class ContextInfo:
     subpixel_bits: int
     max_texture_size: int
     max_samples: int
-    gl_version: int = 0     # e.g. 450 for OpenGL 4.5
-    failures: tuple = ()    # "name: why" for each backend tried before this one, in order
+    gl_version: int = 0  # e.g. 450 for OpenGL 4.5
+    failures: tuple = ()  # "name: why" for each backend tried before this one, in order
 
     @property
     def software(self) -> bool:
@@ -72,20 +72,22 @@ class ContextInfo:
     def describe(self) -> str:
         kind = "a software renderer (runs on the CPU)" if self.software else "a hardware driver"
         device = "" if self.device is None else f" (device {self.device})"
-        return "\n".join([
-            f"backend:          {self.backend}{device}",
-            f"vendor:           {self.vendor}",
-            f"renderer:         {self.renderer}: {kind}",
-            f"GL version:       {self.version}",
-            f"subpixel bits:    {self.subpixel_bits}",
-            f"max texture size: {self.max_texture_size}",
-            f"max samples:      {self.max_samples}",
-        ])
+        return "\n".join(
+            [
+                f"backend:          {self.backend}{device}",
+                f"vendor:           {self.vendor}",
+                f"renderer:         {self.renderer}: {kind}",
+                f"GL version:       {self.version}",
+                f"subpixel bits:    {self.subpixel_bits}",
+                f"max texture size: {self.max_texture_size}",
+                f"max samples:      {self.max_samples}",
+            ]
+        )
 
 
 # --- OSMesa through moderngl's loader interface -------------------------------------------------
 
-OSMESA_RGBA = 0x1908            # GL_RGBA
+OSMESA_RGBA = 0x1908  # GL_RGBA
 GL_UNSIGNED_BYTE = 0x1401
 OSMESA_FORMAT = 0x22
 OSMESA_DEPTH_BITS = 0x30
@@ -120,9 +122,21 @@ class OSMesaLoader:
         lib.OSMesaGetProcAddress.restype = ctypes.c_void_p
         lib.OSMesaGetProcAddress.argtypes = [ctypes.c_char_p]
         lib.OSMesaDestroyContext.argtypes = [ctypes.c_void_p]
-        attribs = [OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, DEPTH_BITS, OSMESA_STENCIL_BITS, 8,
-                   OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                   OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0]
+        attribs = [
+            OSMESA_FORMAT,
+            OSMESA_RGBA,
+            OSMESA_DEPTH_BITS,
+            DEPTH_BITS,
+            OSMESA_STENCIL_BITS,
+            8,
+            OSMESA_PROFILE,
+            OSMESA_CORE_PROFILE,
+            OSMESA_CONTEXT_MAJOR_VERSION,
+            3,
+            OSMESA_CONTEXT_MINOR_VERSION,
+            3,
+            0,
+        ]
         self.handle = lib.OSMesaCreateContextAttribs((ctypes.c_int * len(attribs))(*attribs), None)
         if not self.handle:
             raise OSError("OSMesaCreateContextAttribs failed to make an OpenGL 3.3 core context")
@@ -140,7 +154,7 @@ class OSMesaLoader:
         self.make_current()
 
     def __exit__(self, *args):
-        self.lib.OSMesaMakeCurrent(None, None, GL_UNSIGNED_BYTE, 0, 0)   # release, as EGL's exit does
+        self.lib.OSMesaMakeCurrent(None, None, GL_UNSIGNED_BYTE, 0, 0)  # release, as EGL's exit does
 
     def release(self):
         if self.handle:
@@ -175,10 +189,12 @@ def _check_display():
     would wait minutes). A server without GLX fails fast in glXChooseFBConfig itself."""
     display = os.environ.get("DISPLAY", "")
     if not display:
-        raise OSError("GLX needs an X server and $DISPLAY is not set (a desktop session sets it; on a machine "
-                      "without a screen use egl or osmesa, or run under a virtual X server: xvfb-run)")
+        raise OSError(
+            "GLX needs an X server and $DISPLAY is not set (a desktop session sets it; on a machine "
+            "without a screen use egl or osmesa, or run under a virtual X server: xvfb-run)"
+        )
     host, _, number = display.rpartition(":")
-    if host.startswith("/"):     # a socket path (XQuartz's launchd display): Xlib's own business
+    if host.startswith("/"):  # a socket path (XQuartz's launchd display): Xlib's own business
         return
     try:
         number = int(number.split(".")[0])
@@ -186,7 +202,7 @@ def _check_display():
         raise OSError(f"$DISPLAY={display!r} is not [host]:display[.screen]") from None
     if host in ("", "unix"):
         path = f"/tmp/.X11-unix/X{number}"
-        for address in ("\0" + path, path):        # the abstract socket, then the file
+        for address in ("\0" + path, path):  # the abstract socket, then the file
             try:
                 with socket.socket(socket.AF_UNIX) as s:
                     s.settimeout(DISPLAY_TIMEOUT_S)
@@ -198,26 +214,30 @@ def _check_display():
     try:
         socket.create_connection((host, 6000 + number), timeout=DISPLAY_TIMEOUT_S).close()
     except OSError as exc:
-        raise OSError(f"the X server of $DISPLAY={display!r} does not answer on port {6000 + number} "
-                      f"within {DISPLAY_TIMEOUT_S:g} s ({exc})") from None
+        raise OSError(
+            f"the X server of $DISPLAY={display!r} does not answer on port {6000 + number} "
+            f"within {DISPLAY_TIMEOUT_S:g} s ({exc})"
+        ) from None
 
 
 def _create_native(device: int | None) -> moderngl.Context:
     if device is not None:
-        raise ValueError(f"the native backend ({native_api()}) takes the window system's GPU and has no device "
-                         f"index; pass device=None, or use egl to choose a device")
+        raise ValueError(
+            f"the native backend ({native_api()}) takes the window system's GPU and has no device "
+            f"index; pass device=None, or use egl to choose a device"
+        )
     api = native_api()
     if api == "GLX":
         _check_display()
     try:
         ctx = moderngl.create_context(standalone=True, require=GL_VERSION_REQUIRED)
-    except Exception as exc:     # glcontext raises a bare Exception naming the call that failed
+    except Exception as exc:  # glcontext raises a bare Exception naming the call that failed
         raise OSError(f"{api}: {str(exc).strip() or type(exc).__name__}") from None
-    if ctx.version_code == GL_VERSION_REQUIRED:     # the driver may have more than it was asked for
+    if ctx.version_code == GL_VERSION_REQUIRED:  # the driver may have more than it was asked for
         for version in NATIVE_VERSIONS:
             try:
                 higher = moderngl.create_context(standalone=True, require=version)
-            except Exception:    # not offered: try the next lower one
+            except Exception:  # not offered: try the next lower one
                 continue
             ctx.release()
             return higher
@@ -264,24 +284,34 @@ def _create_osmesa(device: int | None) -> moderngl.Context:
     return ctx
 
 
-BACKENDS.register(Backend(
-    "egl", _create_egl, devices=True,
-    install_hint="install Mesa's EGL driver (Debian/Ubuntu: apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri), "
-                 "or on an NVIDIA machine the driver's EGL library (libEGL_nvidia)"))
+BACKENDS.register(
+    Backend(
+        "egl",
+        _create_egl,
+        devices=True,
+        install_hint="install Mesa's EGL driver (Debian/Ubuntu: apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri), "
+        "or on an NVIDIA machine the driver's EGL library (libEGL_nvidia)",
+    )
+)
 NATIVE_INSTALL_HINTS = {
     "GLX": "an X server (a desktop session; without a screen, Xvfb: apt-get install xvfb, then xvfb-run) with "
-           "Mesa's GLX driver (Debian/Ubuntu: apt-get install libgl1 libglx-mesa0 libgl1-mesa-dri) or the GPU "
-           "vendor's",
+    "Mesa's GLX driver (Debian/Ubuntu: apt-get install libgl1 libglx-mesa0 libgl1-mesa-dri) or the GPU "
+    "vendor's",
     "WGL": "the GPU vendor's OpenGL driver (moderngl's WGL context comes from opengl32.dll; $GLCONTEXT_WIN_LIBGL "
-           "names another opengl32.dll, such as a Mesa build with llvmpipe)",
+    "names another opengl32.dll, such as a Mesa build with llvmpipe)",
     "CGL": "nothing to install (CGL is part of macOS; its core profile stops at OpenGL 4.1)",
 }
 
-BACKENDS.register(Backend(
-    "native", _create_native, release=_release_native, install_hint=NATIVE_INSTALL_HINTS[native_api()]))
-BACKENDS.register(Backend(
-    "osmesa", _create_osmesa,
-    install_hint="install OSMesa (Debian/Ubuntu: apt-get install libosmesa6; Fedora: mesa-libOSMesa)"))
+BACKENDS.register(
+    Backend("native", _create_native, release=_release_native, install_hint=NATIVE_INSTALL_HINTS[native_api()])
+)
+BACKENDS.register(
+    Backend(
+        "osmesa",
+        _create_osmesa,
+        install_hint="install OSMesa (Debian/Ubuntu: apt-get install libosmesa6; Fedora: mesa-libOSMesa)",
+    )
+)
 
 
 def gl_function(ctx: moderngl.Context, name: str, argtypes, restype=None):
@@ -289,7 +319,7 @@ def gl_function(ctx: moderngl.Context, name: str, argtypes, restype=None):
     GL_MIRRORED_REPEAT), looked up through the loader the context was made with
     (eglGetProcAddress, glXGetProcAddress, wglGetProcAddress, CGL's dlsym, or OSMesa's);
     call it only while the context is current."""
-    loader = getattr(ctx.mglo, "_context", None)   # moderngl keeps the loader there (5.8 to 5.13)
+    loader = getattr(ctx.mglo, "_context", None)  # moderngl keeps the loader there (5.8 to 5.13)
     if loader is None:
         raise ContextError(f"cannot look up {name}: this moderngl keeps no loader on its context")
     address = loader.load_opengl_function(name)
@@ -301,13 +331,16 @@ def gl_function(ctx: moderngl.Context, name: str, argtypes, restype=None):
 def describe(ctx: moderngl.Context, backend: str, device: int | None, failures: tuple = ()) -> ContextInfo:
     info = ctx.info
     return ContextInfo(
-        backend=backend, device=device,
-        vendor=str(info.get("GL_VENDOR", "?")), renderer=str(info.get("GL_RENDERER", "?")),
+        backend=backend,
+        device=device,
+        vendor=str(info.get("GL_VENDOR", "?")),
+        renderer=str(info.get("GL_RENDERER", "?")),
         version=str(info.get("GL_VERSION", "?")),
         subpixel_bits=int(info.get("GL_SUBPIXEL_BITS", 0)),
         max_texture_size=int(info.get("GL_MAX_TEXTURE_SIZE", 0)),
         max_samples=int(info.get("GL_MAX_SAMPLES", 0)),
-        gl_version=int(ctx.version_code), failures=failures,
+        gl_version=int(ctx.version_code),
+        failures=failures,
     )
 
 
@@ -319,11 +352,12 @@ def create_context(backend: str | None = None, device: int | None = None):
     The context is returned not current: use it inside `with ctx:` (not nested), so that
     EGL, native and OSMesa contexts can live side by side in one process."""
     if backend is not None and backend not in BACKENDS:
-        raise ValueError(f"unknown GL backend {backend!r}; choose one of {', '.join(BACKENDS)} "
-                         f"(or None for the first that works)")
+        raise ValueError(
+            f"unknown GL backend {backend!r}; choose one of {', '.join(BACKENDS)} (or None for the first that works)"
+        )
     if backend:
         tried = [BACKENDS[backend]]
-    else:   # in registration order; only backends with devices can honour a device index
+    else:  # in registration order; only backends with devices can honour a device index
         tried = [b for b in BACKENDS.values() if b.devices or device is None]
     failures = []
     for candidate in tried:
@@ -332,13 +366,14 @@ def create_context(backend: str | None = None, device: int | None = None):
         except Exception as exc:  # each backend fails in its own way; all are reported below
             failures.append((candidate, _reason(exc)))
             continue
-        info = describe(ctx, candidate.name, device,
-                        failures=tuple(f"{b.name}: {reason}" for b, reason in failures))
+        info = describe(ctx, candidate.name, device, failures=tuple(f"{b.name}: {reason}" for b, reason in failures))
         candidate.release(ctx)
         return ctx, info
-    raise ContextError("no usable OpenGL driver; tried:\n" +
-                       "\n".join(f"  {b.name}: {reason}\n    fix: {b.install_hint}" for b, reason in failures) +
-                       "\nThe reference renderer (reference.render, --backend reference) needs no GL at all.")
+    raise ContextError(
+        "no usable OpenGL driver; tried:\n"
+        + "\n".join(f"  {b.name}: {reason}\n    fix: {b.install_hint}" for b, reason in failures)
+        + "\nThe reference renderer (reference.render, --backend reference) needs no GL at all."
+    )
 
 
 def _reason(exc: Exception) -> str:

@@ -14,8 +14,8 @@ import moderngl
 import numpy as np
 
 from shaderlab.fractals import PALETTE_PERIOD, FractalImage, FractalView
-from shaderlab.registry import FRACTAL_PRECISIONS, FRACTALS
 from shaderlab.gl.programs import ShaderError
+from shaderlab.registry import FRACTAL_PRECISIONS, FRACTALS
 
 PROGRAM = "fractal"
 COVER = np.array([-1.0, -1.0, 3.0, -1.0, -1.0, 3.0], np.float32)
@@ -37,15 +37,17 @@ def fractal_program(renderer, view: FractalView) -> moderngl.Program:
         if precision.define is None:
             raise
         first = next((line for line in str(exc).splitlines()[1:] if line.strip()), str(exc))
-        raise PrecisionUnavailable(f"precision {view.precision!r} is not available on this driver "
-                                   f"({renderer.info.renderer}, GL {renderer.info.version}): {first.strip()}; "
-                                   f"it needs GL 4.0 or ARB_gpu_shader_fp64. Use precision 'float32'.") from None
+        raise PrecisionUnavailable(
+            f"precision {view.precision!r} is not available on this driver "
+            f"({renderer.info.renderer}, GL {renderer.info.version}): {first.strip()}; "
+            f"it needs GL 4.0 or ARB_gpu_shader_fp64. Use precision 'float32'."
+        ) from None
 
 
 def supports_precision(renderer, precision: str) -> bool:
     """Whether the driver compiles the fractal program in `precision` (a probe, cached by
     the renderer's program cache)."""
-    with renderer._current():   # the renderer's lock, then its context
+    with renderer._current():  # the renderer's lock, then its context
         try:
             fractal_program(renderer, FractalView(precision=precision))
         except PrecisionUnavailable:
@@ -66,11 +68,16 @@ def render_fractal(renderer, view: FractalView) -> FractalImage:
         ctx.enable_only(moderngl.NOTHING)
         target.fbo.clear(0.0, 0.0, 0.0, 1.0)
         dtype = view.dtype
-        uniforms = {"center": tuple(float(dtype(v)) for v in view.center), "pixel_step": float(dtype(view.step)),
-                    "half_size": (W / 2, H / 2), "parameter": tuple(float(dtype(v)) for v in view.parameter),
-                    "escape_radius2": float(dtype(view.escape_radius) * dtype(view.escape_radius)),
-                    "max_iterations": int(view.iterations), "smooth_coloring": int(view.smooth),
-                    "palette_period": float(PALETTE_PERIOD)}
+        uniforms = {
+            "center": tuple(float(dtype(v)) for v in view.center),
+            "pixel_step": float(dtype(view.step)),
+            "half_size": (W / 2, H / 2),
+            "parameter": tuple(float(dtype(v)) for v in view.parameter),
+            "escape_radius2": float(dtype(view.escape_radius) * dtype(view.escape_radius)),
+            "max_iterations": int(view.iterations),
+            "smooth_coloring": int(view.smooth),
+            "palette_period": float(PALETTE_PERIOD),
+        }
         for name, value in uniforms.items():
             if name in program:
                 program[name].value = value

@@ -15,10 +15,10 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from shaderlab.registry import OUTPUTS, TEXTURE_FILTERS, WRAP_MODES
-from shaderlab.scene import DEFAULT_OUTPUTS
 from shaderlab.derived import mesh_tangents, texture_levels
 from shaderlab.gl.context import gl_function
+from shaderlab.registry import OUTPUTS, TEXTURE_FILTERS, WRAP_MODES
+from shaderlab.scene import DEFAULT_OUTPUTS
 
 ATTRIBUTES = {"position": "3f", "normal": "3f", "uv": "2f", "tangent": "4f", "corner": "3f"}
 """The vertex attributes the programs may declare. `corner` is the unit weight of a
@@ -44,7 +44,7 @@ def mesh_attribute(mesh, name: str) -> np.ndarray:
         return mesh.uvs if mesh.uvs is not None else np.zeros((len(mesh.positions), 2))
     if name == "tangent":
         return mesh_tangents(mesh)
-    if name == "corner":   # per de-indexed vertex: k-th vertex of its primitive -> unit vector k
+    if name == "corner":  # per de-indexed vertex: k-th vertex of its primitive -> unit vector k
         k = mesh.elements.shape[1]
         return np.eye(3)[np.tile(np.arange(k), len(mesh.elements))]
     raise KeyError(name)
@@ -60,10 +60,10 @@ def expanded_attribute(mesh, name: str) -> np.ndarray:
 
 @dataclass
 class MeshBuffers:
-    attributes: dict   # name -> moderngl.Buffer, made when a program first needs it
+    attributes: dict  # name -> moderngl.Buffer, made when a program first needs it
     ibo: moderngl.Buffer
     vaos: dict
-    expanded: dict = None   # name -> moderngl.Buffer de-indexed (ATTRIBUTES' corner), on first need
+    expanded: dict = None  # name -> moderngl.Buffer de-indexed (ATTRIBUTES' corner), on first need
 
     def release(self):
         for vao in self.vaos.values():
@@ -100,7 +100,7 @@ class ObjectCache:
         """Release `obj`'s GL objects at the next collect(), though `obj` lives on."""
         finalizer = self.finalizers.get(id(obj))
         if finalizer is not None:
-            finalizer.detach()   # one finalizer per upload: none piles up on a long-lived object
+            finalizer.detach()  # one finalizer per upload: none piles up on a long-lived object
             self._retire(id(obj))
 
     def collect(self):
@@ -124,7 +124,7 @@ class MeshCache(ObjectCache):
             self._keep(mesh, entry)
         vao = entry.vaos.get(program.glo)
         if vao is None:
-            expanded = "corner" in program   # the barycentrics output: every primitive its own vertices
+            expanded = "corner" in program  # the barycentrics output: every primitive its own vertices
             buffers = entry.expanded if expanded else entry.attributes
             if buffers is None:
                 buffers = entry.expanded = {}
@@ -135,8 +135,11 @@ class MeshCache(ObjectCache):
                         data = (expanded_attribute if expanded else mesh_attribute)(mesh, name)
                         buffers[name] = self.ctx.buffer(np.ascontiguousarray(data, np.float32))
                     content.append((buffers[name], fmt, name))
-            vao = (self.ctx.vertex_array(program, content) if expanded else
-                   self.ctx.vertex_array(program, content, index_buffer=entry.ibo, index_element_size=4))
+            vao = (
+                self.ctx.vertex_array(program, content)
+                if expanded
+                else self.ctx.vertex_array(program, content, index_buffer=entry.ibo, index_element_size=4)
+            )
             entry.vaos[program.glo] = vao
         return vao
 
@@ -154,8 +157,9 @@ class FramebufferCalls:
     def __init__(self, ctx: moderngl.Context):
         self.draw_buffers = gl_function(ctx, "glDrawBuffers", [ctypes.c_int, ctypes.POINTER(ctypes.c_uint)])
         self.clear_iv = gl_function(ctx, "glClearBufferiv", [ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_int)])
-        self.clear_fv = gl_function(ctx, "glClearBufferfv",
-                                    [ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_float)])
+        self.clear_fv = gl_function(
+            ctx, "glClearBufferfv", [ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_float)]
+        )
         self.pixel_store = gl_function(ctx, "glPixelStorei", [ctypes.c_uint, ctypes.c_int])
         self.pack_invert = "GL_MESA_pack_invert" in ctx.extensions
 
@@ -169,9 +173,9 @@ class Target:
     for (so a program may write it: the write goes nowhere)."""
 
     fbo: moderngl.Framebuffer
-    attachments: dict          # output name -> (renderbuffer, index among the FBO's colour attachments)
+    attachments: dict  # output name -> (renderbuffer, index among the FBO's colour attachments)
     depth: moderngl.Renderbuffer | None
-    draw_buffers: tuple        # per fragment output location: GL_COLOR_ATTACHMENTi or GL_NONE
+    draw_buffers: tuple  # per fragment output location: GL_COLOR_ATTACHMENTi or GL_NONE
     gl: FramebufferCalls
 
     @property
@@ -180,7 +184,7 @@ class Target:
 
     def use(self):
         """Bind it for drawing, each fragment output location to its attachment."""
-        self.fbo.use()   # which sets moderngl's own draw buffers, one per attachment in order
+        self.fbo.use()  # which sets moderngl's own draw buffers, one per attachment in order
         self.gl.draw_buffers(len(self.draw_buffers), (ctypes.c_uint * len(self.draw_buffers))(*self.draw_buffers))
 
     def clear(self, background, depth: float = 1.0):
@@ -188,7 +192,7 @@ class Target:
         the depth to `depth` (the depth convention's clear value); the target must be bound (use())."""
         for name in self.attachments:
             output = OUTPUTS[name]
-            if output.read[1][0] in "iu":   # an integer attachment (moderngl's "f1" is normalised)
+            if output.read[1][0] in "iu":  # an integer attachment (moderngl's "f1" is normalised)
                 self.gl.clear_iv(GL_COLOR, output.location, (ctypes.c_int * 4)(*[int(output.empty)] * 4))
             else:
                 value = background if output.empty == "background" else [float(output.empty)] * 4
@@ -322,9 +326,11 @@ def check_frame_memory(width: int, height: int, msaa_samples: int = 1):
     need = pixels * BYTES_PER_SAMPLE + (pixels * msaa_samples * BYTES_PER_MSAA_SAMPLE if msaa_samples > 1 else 0)
     free, limit = available_memory()
     if free is not None and need > free:
-        raise MemoryError(f"a {width}×{height} frame needs about {need / 2**30:.2f} GiB, but only "
-                          f"{max(free, 0) / 2**30:.2f} GiB can be allocated, limited by {limit}: render a "
-                          f"smaller frame, or free memory or raise that limit")
+        raise MemoryError(
+            f"a {width}×{height} frame needs about {need / 2**30:.2f} GiB, but only "
+            f"{max(free, 0) / 2**30:.2f} GiB can be allocated, limited by {limit}: render a "
+            f"smaller frame, or free memory or raise that limit"
+        )
 
 
 class TargetCache:
@@ -341,15 +347,20 @@ class TargetCache:
     def frame(self, width: int, height: int, outputs=DEFAULT_OUTPUTS) -> Target:
         """The target for `outputs` (names in registry.OUTPUTS): an attachment for each
         that a shader writes, in location order, and the depth buffer."""
-        located = tuple(sorted((OUTPUTS[name] for name in outputs if OUTPUTS[name].location is not None),
-                               key=lambda output: output.location))
+        located = tuple(
+            sorted(
+                (OUTPUTS[name] for name in outputs if OUTPUTS[name].location is not None),
+                key=lambda output: output.location,
+            )
+        )
         key = ("frame", width, height, tuple(output.name for output in located))
         if key not in self.targets:
             check_frame_memory(width, height)
             size = (width, height)
-            attachments = {output.name: (self.ctx.renderbuffer(size, output.attached or output.read[0],
-                                                               dtype=output.read[1]), k)
-                           for k, output in enumerate(located)}
+            attachments = {
+                output.name: (self.ctx.renderbuffer(size, output.attached or output.read[0], dtype=output.read[1]), k)
+                for k, output in enumerate(located)
+            }
             depth = self.ctx.depth_renderbuffer(size)
             fbo = self.ctx.framebuffer(color_attachments=[a for a, _ in attachments.values()], depth_attachment=depth)
             draw_buffers = [GL_NONE] * (max((o.location for o in located), default=-1) + 1)
@@ -375,8 +386,13 @@ class TargetCache:
         key = ("resolved", width, height)
         if key not in self.targets:
             color = self.ctx.renderbuffer((width, height), 4, dtype="f1")
-            self.targets[key] = Target(self.ctx.framebuffer(color_attachments=[color]), {"color": (color, 0)}, None,
-                                       (GL_COLOR_ATTACHMENT0,), self.gl)
+            self.targets[key] = Target(
+                self.ctx.framebuffer(color_attachments=[color]),
+                {"color": (color, 0)},
+                None,
+                (GL_COLOR_ATTACHMENT0,),
+                self.gl,
+            )
         return self.targets[key]
 
     def counts(self, width: int, height: int) -> CountTarget:
@@ -414,19 +430,21 @@ class TextureCache(ObjectCache):
             return self.entries[key]
         limit = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE", 0))
         if limit and max(texture.size) > limit:
-            raise ValueError(f"texture {texture.name!r} is {texture.size[0]}×{texture.size[1]} texels; this driver "
-                             f"({self.ctx.info.get('GL_RENDERER', '?')}) takes at most {limit} per side "
-                             f"(GL_MAX_TEXTURE_SIZE): scale it down")
+            raise ValueError(
+                f"texture {texture.name!r} is {texture.size[0]}×{texture.size[1]} texels; this driver "
+                f"({self.ctx.info.get('GL_RENDERER', '?')}) takes at most {limit} per side "
+                f"(GL_MAX_TEXTURE_SIZE): scale it down"
+            )
         levels = texture_levels(texture)
         base = levels[0]
         tex = self.ctx.texture((base.shape[1], base.shape[0]), 4, np.ascontiguousarray(base))
         if len(levels) > 1:
-            tex.build_mipmaps(0, len(levels) - 1)   # allocates the levels; each is overwritten below
+            tex.build_mipmaps(0, len(levels) - 1)  # allocates the levels; each is overwritten below
             for k, level in enumerate(levels[1:], start=1):
                 tex.write(np.ascontiguousarray(level), level=k)
         tex.filter = tuple(getattr(moderngl, name) for name in TEXTURE_FILTERS[texture.filter].gl_filter)
         tex.anisotropy = 1.0
-        tex.use(SCRATCH_UNIT)   # glTexParameter acts on the active unit; keep the drawing units' bindings
+        tex.use(SCRATCH_UNIT)  # glTexParameter acts on the active unit; keep the drawing units' bindings
         self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, WRAP_MODES[texture.wrap].gl_enum)
         self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, WRAP_MODES[texture.wrap].gl_enum)
         self._parameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0)
@@ -489,8 +507,10 @@ class ShadowAtlasCache:
             columns = max(1, min(faces, MAX_ATLAS // resolution))
             rows = -(-faces // columns)
             if rows * resolution > MAX_ATLAS:
-                raise ValueError(f"{faces} shadow-map faces of {resolution}² do not fit a {MAX_ATLAS}² atlas; "
-                                 f"lower shadow_resolution")
+                raise ValueError(
+                    f"{faces} shadow-map faces of {resolution}² do not fit a {MAX_ATLAS}² atlas; "
+                    f"lower shadow_resolution"
+                )
             texture = self.ctx.depth_texture((columns * resolution, rows * resolution))
             atlas_fbo = self.ctx.framebuffer(depth_attachment=texture)
             if faces == 1:

@@ -75,8 +75,9 @@ class Tessellator:
             lines = [line.strip() for line in str(exc).splitlines()[1:] if line.strip()]
             # the first error line (Mesa heads a link log with a bare "Program")
             first = next((line for line in lines if "error" in line.lower()), lines[0] if lines else str(exc))
-            return TessellationSupport(False, f"the driver cannot compile tessellation shaders: "
-                                              f"{first.split('. ')[0].rstrip('.')}")
+            return TessellationSupport(
+                False, f"the driver cannot compile tessellation shaders: {first.split('. ')[0].rstrip('.')}"
+            )
         patch = bicubic_patch()
         positions, _, _ = self.read(patch, 2)
         if not np.allclose(positions, tessellate(patch, 2).positions, rtol=1e-5, atol=1e-6):
@@ -106,12 +107,12 @@ class Tessellator:
             program["level"].value = level
             program["inverse_level"].value = float(np.float32(1) / np.float32(level))
             ctx.patch_vertices = 16
-            ctx.enable(moderngl.RASTERIZER_DISCARD)     # only this flag: the other state is the caller's
+            ctx.enable(moderngl.RASTERIZER_DISCARD)  # only this flag: the other state is the caller's
             try:
                 vao.render(moderngl.PATCHES, vertices=16 * len(control))
             finally:
                 ctx.disable(moderngl.RASTERIZER_DISCARD)
-            ctx.memory_barrier()     # the buffers are read as vertex attributes next
+            ctx.memory_barrier()  # the buffers are read as vertex attributes next
         finally:
             if bound.value == 0:
                 self._bind_framebuffer(GL_DRAW_FRAMEBUFFER, 0)
@@ -123,8 +124,10 @@ class Tessellator:
         """run(), read back: (positions, normals, uvs) float32 arrays."""
         buffers = self.run(patches, level)
         try:
-            return tuple(np.frombuffer(buffers[name].read(), np.float32).reshape(-1, COMPONENTS[name]).copy()
-                         for name in TESSELLATED)
+            return tuple(
+                np.frombuffer(buffers[name].read(), np.float32).reshape(-1, COMPONENTS[name]).copy()
+                for name in TESSELLATED
+            )
         finally:
             for b in buffers.values():
                 b.release()
@@ -155,15 +158,18 @@ class PatchMeshCache(MeshCache):
             return super().vao(program, mesh)
         entry = self.entries.get(id(mesh))
         if entry is None:
-            entry = MeshBuffers(attributes=self.tessellator.run(mesh.patches, mesh.level),
-                                ibo=self.ctx.buffer(mesh_elements(mesh)), vaos={})
+            entry = MeshBuffers(
+                attributes=self.tessellator.run(mesh.patches, mesh.level),
+                ibo=self.ctx.buffer(mesh_elements(mesh)),
+                vaos={},
+            )
             self._keep(mesh, entry)
         vao = entry.vaos.get(program.glo)
         if vao is None:
             content = []
             for name, fmt in ATTRIBUTES.items():
                 if name in program:
-                    if name not in entry.attributes:   # not tessellated (the tangent): from the CPU's vertices
+                    if name not in entry.attributes:  # not tessellated (the tangent): from the CPU's vertices
                         data = np.ascontiguousarray(mesh_attribute(mesh, name), np.float32)
                         entry.attributes[name] = self.ctx.buffer(data)
                     content.append((entry.attributes[name], fmt, name))
@@ -182,7 +188,7 @@ def gpu_tessellation(renderer, mesh: PatchMesh):
     where the driver has no tessellation stage."""
     if not isinstance(mesh, PatchMesh):
         raise TypeError(f"gpu_tessellation takes a PatchMesh, got {type(mesh).__name__}")
-    with renderer._current():   # the renderer's lock, then its context
+    with renderer._current():  # the renderer's lock, then its context
         tessellator = renderer.meshes.tessellator
         if not tessellator.support.available:
             raise RuntimeError(f"this driver tessellates on the CPU: {tessellator.support.reason}")

@@ -68,6 +68,7 @@ def cohen_sutherland(p0, p1, rect):
 
 # --- Sutherland-Hodgman in clip space ------------------------------------------------------
 
+
 def plane_distances(clip: np.ndarray, planes=CLIP_PLANES) -> np.ndarray:
     """(..., 4) clip coordinates -> (..., P) signed distances a·x + b·y + c·z + d·w to the
     view-volume planes (conventions.CLIP_PLANES, or a depth convention's), inside where
@@ -121,8 +122,11 @@ def clip_polygon(vertices: np.ndarray, weights: np.ndarray, planes_mask: int = 0
             prev = cur
         verts, wts, made = out_v, out_w, out_m
     if not verts:
-        return (np.zeros((0, 4), np.float32), np.zeros((0, np.asarray(weights).shape[1]), np.float32),
-                np.zeros(0, bool))
+        return (
+            np.zeros((0, 4), np.float32),
+            np.zeros((0, np.asarray(weights).shape[1]), np.float32),
+            np.zeros(0, bool),
+        )
     return np.array(verts, dtype=np.float32), np.array(wts, dtype=np.float32), np.array(made)
 
 
@@ -147,12 +151,12 @@ def clip_triangles(clip: np.ndarray, planes=CLIP_PLANES) -> ClippedTriangles:
     vertices that clipping created. Output keeps input order.
     """
     clip = np.asarray(clip, dtype=np.float32)
-    codes = outcodes(clip, planes)                           # (T, 3)
+    codes = outcodes(clip, planes)  # (T, 3)
     any_out = codes[:, 0] | codes[:, 1] | codes[:, 2]
     all_out = codes[:, 0] & codes[:, 1] & codes[:, 2]
     identity = np.eye(3, dtype=np.float32)
 
-    keep = (any_out == 0)
+    keep = any_out == 0
     straddle = np.flatnonzero((any_out != 0) & (all_out == 0))
     pieces = []  # (source index, triangles, weights), assembled in source order below
     for t in straddle:
@@ -160,7 +164,7 @@ def clip_triangles(clip: np.ndarray, planes=CLIP_PLANES) -> ClippedTriangles:
         if len(poly) < 3:
             continue
         fan = np.arange(1, len(poly) - 1)
-        corners = np.stack([fan, fan + 1, np.zeros_like(fan)], axis=1)   # (v_k, v_k+1, v_0)
+        corners = np.stack([fan, fan + 1, np.zeros_like(fan)], axis=1)  # (v_k, v_k+1, v_0)
         pieces.append((t, poly[corners], w[corners], made[corners]))
 
     inside = np.flatnonzero(keep)
@@ -170,5 +174,9 @@ def clip_triangles(clip: np.ndarray, planes=CLIP_PLANES) -> ClippedTriangles:
     made = [np.zeros((len(inside), 3), bool)] + [p[3] for p in pieces]
     source = np.concatenate(source).astype(np.int64)
     order = np.argsort(source, kind="stable")
-    return ClippedTriangles(np.concatenate(triangles)[order], source[order],
-                            np.concatenate(weights).astype(np.float32)[order], np.concatenate(made)[order])
+    return ClippedTriangles(
+        np.concatenate(triangles)[order],
+        source[order],
+        np.concatenate(weights).astype(np.float32)[order],
+        np.concatenate(made)[order],
+    )

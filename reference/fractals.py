@@ -53,8 +53,10 @@ def _multiply_add(profile, dtype):
     """a·b + c as the profile's shader arithmetic evaluates it."""
     if conventions.get_profile(profile).shader_arithmetic == "fused":
         if dtype is not np.float32:
-            raise ValueError("no float64 reference for fused multiply-add arithmetic; use a profile with "
-                             "shader_arithmetic='separate' or float32")
+            raise ValueError(
+                "no float64 reference for fused multiply-add arithmetic; use a profile with "
+                "shader_arithmetic='separate' or float32"
+            )
         return fma32
     return lambda a, b, c: a * b + c
 
@@ -69,7 +71,9 @@ def pixel_points(view: FractalView):
     dx = np.arange(view.width, dtype=t) + t(0.5) - t(view.width / 2)
     dy = np.arange(view.height, dtype=t) + t(0.5) - t(view.height / 2)
     x, y = madd(dx, step, cx), madd(dy, step, cy)
-    return np.broadcast_to(x, (view.height, view.width)).copy(), np.broadcast_to(y[:, None], (view.height, view.width)).copy()
+    return np.broadcast_to(x, (view.height, view.width)).copy(), np.broadcast_to(
+        y[:, None], (view.height, view.width)
+    ).copy()
 
 
 @dataclass(frozen=True)
@@ -142,5 +146,9 @@ def render_fractal(view: FractalView) -> FractalImage:
     rgb = np.where(escaped[..., None], palette(value / np.float32(PALETTE_PERIOD)), np.float32(0))
     color = np.concatenate([to_unorm8(rgb), np.full(rgb.shape[:2] + (1,), 255, np.uint8)], axis=2)
     flip = (slice(None, None, -1),)
-    return FractalImage(color=np.ascontiguousarray(color[flip]), iterations=np.ascontiguousarray(e.iterations[flip]),
-                        smooth=np.ascontiguousarray(smooth[flip]), ambiguous=np.ascontiguousarray(e.ambiguous[flip]))
+    return FractalImage(
+        color=np.ascontiguousarray(color[flip]),
+        iterations=np.ascontiguousarray(e.iterations[flip]),
+        smooth=np.ascontiguousarray(smooth[flip]),
+        ambiguous=np.ascontiguousarray(e.ambiguous[flip]),
+    )

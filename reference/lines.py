@@ -63,7 +63,7 @@ def midpoint(x0, y0, x1, y1) -> np.ndarray:
     the line passes beyond the midpoint (d > 0 in the direction of travel)."""
     x0, y0, x1, y1 = _ints(x0, y0, x1, y1)
     steep, sx, sy, dx, dy = _octant(x0, y0, x1, y1)
-    a, b = (abs(dy), abs(dx)) if not steep else (abs(dx), abs(dy))   # |Δminor|, |Δmajor|
+    a, b = (abs(dy), abs(dx)) if not steep else (abs(dx), abs(dy))  # |Δminor|, |Δmajor|
     pixels = []
     major, minor = (x0, y0) if not steep else (y0, x0)
     s_major, s_minor = (sx, sy) if not steep else (sy, sx)

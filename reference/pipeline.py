@@ -14,24 +14,29 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shaderlab.reference import clip, primitives, raster
-
-from shaderlab import conventions
-
-from shaderlab import transforms
-from shaderlab.derived import check_primitive_shading, mesh_shading, mvp_matrix
+from shaderlab import conventions, transforms
 from shaderlab.comparison import derived_depth_bound, derived_line_depth_bound, derived_point_depth_bound
+from shaderlab.derived import check_primitive_shading, mesh_shading, mvp_matrix
+from shaderlab.reference import clip, primitives, raster
 from shaderlab.registry import SHADING_MODES
 from shaderlab.scene import RenderOptions, Scene
 
 
-def window_transform(clip_coords: np.ndarray, made: np.ndarray, width: int, height: int, profile,
-                     depth_convention: str = conventions.DEPTH_CONVENTION, geometry_stage: bool = False) -> np.ndarray:
+def window_transform(
+    clip_coords: np.ndarray,
+    made: np.ndarray,
+    width: int,
+    height: int,
+    profile,
+    depth_convention: str = conventions.DEPTH_CONVENTION,
+    geometry_stage: bool = False,
+) -> np.ndarray:
     """Window coordinates of (..., 4) clip coordinates by the profile's viewport transform
     and the depth convention's window z; made (...,) marks the vertices clipping created or
     a geometry shader emitted (all of them with geometry_stage): llvmpipe fuses the
     multiply-add only for vertices straight from a vertex shader
     (conventions.Profile.viewport_transform)."""
+
     def window_of(method):
         return raster.window_coordinates(clip_coords, width, height, method, depth_convention)
 
@@ -71,8 +76,11 @@ VIEWPORT_METHODS = ("exact", "fused", "separate")
 
 def scene_ids(scene: Scene, kind: str):
     """For the meshes drawn as `kind`: (mesh index, scene-wide id of its first primitive)."""
-    return [(k, int(offset)) for k, (mesh, offset) in enumerate(zip(scene.meshes, scene.primitive_offsets))
-            if mesh.primitive == kind]
+    return [
+        (k, int(offset))
+        for k, (mesh, offset) in enumerate(zip(scene.meshes, scene.primitive_offsets))
+        if mesh.primitive == kind
+    ]
 
 
 def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
@@ -104,16 +112,17 @@ def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
     accepted, others = np.flatnonzero(whole), np.flatnonzero(~whole)
     cut = clip.clip_triangles(vertices[faces[others]], planes)
     source = np.concatenate([accepted, others[cut.source]])
-    order = np.argsort(source, kind="stable")                      # draw order: by source triangle
+    order = np.argsort(source, kind="stable")  # draw order: by source triangle
     clipped = np.concatenate([vertices[faces[accepted]], cut.triangles])[order]
     weights = np.concatenate([np.broadcast_to(np.eye(3, dtype=np.float32), (len(accepted), 3, 3)), cut.weights])[order]
 
     W, H = options.width, options.height
-    made = cut.made | stage[faces[others[cut.source], 0]][:, None]   # or from a geometry stage
-    with np.errstate(divide="ignore", invalid="ignore"):    # vertices at w = 0 are outside: never used as they are
+    made = cut.made | stage[faces[others[cut.source], 0]][:, None]  # or from a geometry stage
+    with np.errstate(divide="ignore", invalid="ignore"):  # vertices at w = 0 are outside: never used as they are
         whole_window = window_transform(vertices, stage, W, H, profile, options.depth_convention)
-    window = np.concatenate([whole_window[faces[accepted]],
-                             window_transform(cut.triangles, made, W, H, profile, options.depth_convention)])
+    window = np.concatenate(
+        [whole_window[faces[accepted]], window_transform(cut.triangles, made, W, H, profile, options.depth_convention)]
+    )
     mesh_of = np.repeat(np.arange(len(scene.meshes)), [m.primitive_count for m in scene.meshes])
 
     # Which vertices every arithmetic puts on the same grid point (per vertex, then per corner).
@@ -123,8 +132,9 @@ def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
     mine = window_of(vertices, "exact" if profile.viewport_transform == "exact" else "separate")
     alternatives = [window_of(c, m) for c in (vertices, alternates) for m in VIEWPORT_METHODS]
     exact_vertex = raster.exact_corners(mine, alternatives, np.zeros(len(vertices), bool), profile.subpixel_bits)
-    corner_vertex = np.concatenate([faces[accepted], np.take_along_axis(faces[others[cut.source]],
-                                                                        np.argmax(cut.weights, axis=2), axis=1)])
+    corner_vertex = np.concatenate(
+        [faces[accepted], np.take_along_axis(faces[others[cut.source]], np.argmax(cut.weights, axis=2), axis=1)]
+    )
     exact = (exact_vertex[corner_vertex] & ~np.concatenate([np.zeros((len(accepted), 3), bool), cut.made]))[order]
     return Geometry(clipped, ids[source[order]], weights, window[order], mesh_of, exact)
 
@@ -178,14 +188,21 @@ def point_stage(scene: Scene, options: RenderOptions) -> Points:
     clips, ids, sizes = [np.zeros((0, 4), np.float32)], [np.zeros(0, np.int64)], [np.zeros(0)]
     for k, first in scene_ids(scene, "points"):
         mesh = scene.meshes[k]
-        clips.append(transforms.clip_coordinates(mvp_matrix(scene, mesh, options), mesh.positions,
-                                                 profile.vertex_transform))
+        clips.append(
+            transforms.clip_coordinates(mvp_matrix(scene, mesh, options), mesh.positions, profile.vertex_transform)
+        )
         ids.append(first + np.arange(len(mesh.positions)))
         sizes.append(np.full(len(mesh.positions), mesh.point_size))
     clip_coords, ids, sizes = np.concatenate(clips).astype(np.float32), np.concatenate(ids), np.concatenate(sizes)
     keep = primitives.points_inside(clip_coords, planes)
-    window = window_transform(clip_coords[keep], np.zeros(int(keep.sum()), bool), options.width, options.height,
-                              profile, options.depth_convention)
+    window = window_transform(
+        clip_coords[keep],
+        np.zeros(int(keep.sum()), bool),
+        options.width,
+        options.height,
+        profile,
+        options.depth_convention,
+    )
     return Points(clip_coords[keep], ids[keep], window, sizes[keep])
 
 
@@ -203,7 +220,7 @@ class Rasterized:
     zbuffer: raster.DepthBuffer
     visible: np.ndarray
     ambiguous: np.ndarray
-    covered: np.ndarray | None = None    # pixels some fragment covered, stored or not
+    covered: np.ndarray | None = None  # pixels some fragment covered, stored or not
     lines: Lines | None = None
     points: Points | None = None
 
@@ -320,8 +337,9 @@ def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
     check_primitive_shading(scene, options)
     profile = conventions.get_profile(options.profile)
     geometry = vertex_stage(scene, options)
-    tris = raster.setup_triangles(offset_window(geometry, scene, profile), options.cull_back_faces, profile,
-                                  geometry.exact)
+    tris = raster.setup_triangles(
+        offset_window(geometry, scene, profile), options.cull_back_faces, profile, geometry.exact
+    )
     lines, points, line_point_batches = primitive_fragments(scene, options)
     tri_rank, line_rank, point_rank = draw_order(geometry.source, lines.source, points.source)
     W, H = options.width, options.height
@@ -337,13 +355,22 @@ def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
 
     offset = triangle_offsets(tris, geometry, scene, profile)
     for frags in raster.fragment_batches(tris, W, H, options.traversal, profile.edge_band, profile.coverage):
-        depth = raster.fragment_depth(tris, frags, profile.depth_interpolation, profile.depth_rounding,
-                                      None if offset is None else offset[frags.t])
+        depth = raster.fragment_depth(
+            tris,
+            frags,
+            profile.depth_interpolation,
+            profile.depth_rounding,
+            None if offset is None else offset[frags.t],
+        )
         bound = None
         if derived:
-            bound = derived_depth_bound(tris.window[frags.t], raster.barycentrics(tris, frags),
-                                        frags.i + conventions.PIXEL_CENTER, frags.j + conventions.PIXEL_CENTER,
-                                        profile.subpixel_bits)
+            bound = derived_depth_bound(
+                tris.window[frags.t],
+                raster.barycentrics(tris, frags),
+                frags.i + conventions.PIXEL_CENTER,
+                frags.j + conventions.PIXEL_CENTER,
+                profile.subpixel_bits,
+            )
         test(frags, depth, tri_rank[tris.order[frags.t]], bound)
     for kind, frags, depth in line_point_batches:
         bound = None

@@ -29,8 +29,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from shaderlab.conventions import CLIP_PLANES, DEPTH_MAX, EDGE_AMBIGUITY_SUBPIXELS, PIXEL_CENTER, RULES, SUBPIXEL
 from shaderlab.reference.clip import outcodes, plane_distances
-from shaderlab.conventions import CLIP_PLANES, DEPTH_MAX, RULES, EDGE_AMBIGUITY_SUBPIXELS, PIXEL_CENTER, SUBPIXEL
 from shaderlab.reference.raster import Fragments, depth_units, fma32, snap
 
 f32 = np.float32
@@ -42,6 +42,7 @@ HALF = SUBPIXEL // 2
 
 
 # --- Clipping in clip space -------------------------------------------------------------------------
+
 
 class ClippedSegments(NamedTuple):
     """segments (S, 2, 4) float32 clip coordinates that survive clipping, in input order;
@@ -82,12 +83,15 @@ def clip_segments(clip: np.ndarray, planes=CLIP_PLANES) -> ClippedSegments:
     start = np.where(made[:, :1], a + t0 * (b - a), a).astype(np.float32)
     end = np.where(made[:, 1:], b + t1 * (a - b), b).astype(np.float32)
     one, zero = np.float32(1), np.float32(0)
-    w_start = np.where(made[:, :1], np.column_stack([one + t0[:, 0] * (zero - one), zero + t0[:, 0] * (one - zero)]),
-                       [[1, 0]])
-    w_end = np.where(made[:, 1:], np.column_stack([zero + t1[:, 0] * (one - zero), one + t1[:, 0] * (zero - one)]),
-                     [[0, 1]])
-    return ClippedSegments(np.stack([start, end], axis=1), source,
-                           np.stack([w_start, w_end], axis=1).astype(np.float32), made)
+    w_start = np.where(
+        made[:, :1], np.column_stack([one + t0[:, 0] * (zero - one), zero + t0[:, 0] * (one - zero)]), [[1, 0]]
+    )
+    w_end = np.where(
+        made[:, 1:], np.column_stack([zero + t1[:, 0] * (one - zero), one + t1[:, 0] * (zero - one)]), [[0, 1]]
+    )
+    return ClippedSegments(
+        np.stack([start, end], axis=1), source, np.stack([w_start, w_end], axis=1).astype(np.float32), made
+    )
 
 
 def points_inside(clip: np.ndarray, planes=CLIP_PLANES) -> np.ndarray:
@@ -99,6 +103,7 @@ def points_inside(clip: np.ndarray, planes=CLIP_PLANES) -> np.ndarray:
 
 
 # --- Lines: candidates --------------------------------------------------------------------------------
+
 
 @dataclass
 class Candidates:
@@ -137,6 +142,7 @@ def line_candidates(window: np.ndarray, width: int, height: int) -> Candidates:
 
 
 # --- Lines: the diamond-exit rule (the specification) ----------------------------------------------
+
 
 def _lex_negative(a, b, c):
     """a + b·ε + c·ε² < 0 for an infinitesimal ε > 0."""
@@ -194,14 +200,17 @@ def segment_l1_distance(ax, ay, bx, by, cx, cy) -> np.ndarray:
     dx, dy = bx - ax, by - ay
     best = np.minimum(np.abs(ax - cx) + np.abs(ay - cy), np.abs(bx - cx) + np.abs(by - cy))
     with np.errstate(divide="ignore", invalid="ignore"):
-        for t, other in (((cx - ax) / dx, lambda t: np.abs(ay + t * dy - cy)),
-                         ((cy - ay) / dy, lambda t: np.abs(ax + t * dx - cx))):
+        for t, other in (
+            ((cx - ax) / dx, lambda t: np.abs(ay + t * dy - cy)),
+            ((cy - ay) / dy, lambda t: np.abs(ax + t * dx - cx)),
+        ):
             ok = np.isfinite(t) & (t >= 0) & (t <= 1)
             best = np.where(ok, np.minimum(best, np.where(ok, other(np.where(ok, t, 0)), np.inf)), best)
     return best
 
 
 # --- Lines: llvmpipe's parallelogram ---------------------------------------------------------------
+
 
 def snap_half_away(v) -> np.ndarray:
     """v·SUBPIXEL rounded half away from zero, in float32 (Mesa's util_iround: the
@@ -247,8 +256,8 @@ def llvmpipe_quads(window: np.ndarray) -> Quads:
 
     x_major = np.abs(dx) >= np.abs(dy)
     with np.errstate(divide="ignore", invalid="ignore"):
-        slope = np.where(x_major, dy / dx, dx / dy).astype(np.float32)     # dy/dx or dx/dy
-    slope = np.where(valid, slope, f32(0))                                  # zero length: drawn by nothing
+        slope = np.where(x_major, dy / dx, dx / dy).astype(np.float32)  # dy/dx or dx/dy
+    slope = np.where(valid, slope, f32(0))  # zero length: drawn by nothing
     # Work in (major, minor) coordinates: for a y-major line swap the roles of x and y.
     md1, nd1 = np.where(x_major, x1d, y1d), np.where(x_major, y1d, x1d)
     md2, nd2 = np.where(x_major, x2d, y2d), np.where(x_major, y2d, x2d)
@@ -264,20 +273,24 @@ def llvmpipe_quads(window: np.ndarray) -> Quads:
     inter1 = frac(n1) + md1 * slope
     inter1 = (inter1 < 1) & (inter1 > 0)
     draw_start = inside1 | np.where(
-        x_major, ~(sign(md1) == sign(-dmaj)) & ((sign(-nd1) != sign(dmin)) | inter1),
-        ~(sign(-md1) == sign(dmaj)) & ((sign(nd1) != sign(-dmin)) | inter1))
+        x_major,
+        ~(sign(md1) == sign(-dmaj)) & ((sign(-nd1) != sign(dmin)) | inter1),
+        ~(sign(-md1) == sign(dmaj)) & ((sign(nd1) != sign(-dmin)) | inter1),
+    )
     inside2 = (np.abs(x2d) + np.abs(y2d)) < half
     inter2 = frac(n2) + md2 * slope
     draw_end = ~inside2 & np.where(
-        x_major, (sign(md2) == sign(-dmaj)) & ((sign(-nd2) == sign(dmin)) | ((inter2 < 1) & (inter2 > 0))),
-        (sign(-md2) == sign(dmaj)) & ((sign(nd2) == sign(-dmin)) | ((inter2 < 1) & (inter2 >= 0))))
+        x_major,
+        (sign(md2) == sign(-dmaj)) & ((sign(-nd2) == sign(dmin)) | ((inter2 < 1) & (inter2 > 0))),
+        (sign(-md2) == sign(dmaj)) & ((sign(nd2) == sign(-dmin)) | ((inter2 < 1) & (inter2 >= 0))),
+    )
     # what the parallelogram draws without moving its ends
     will_start = np.where(x_major, sign(-x1d) != sign(dx), sign(y1d) == sign(dy))
     will_end = np.where(x_major, (sign(x2d) == sign(-dx)) | (x2d == 0), (sign(-y2d) == sign(dy)) | (y2d == 0))
     # the rectangle runs from the end with the larger major coordinate (x-major) or the
     # smaller one (y-major); Mesa swaps the vertices so, and moves them by ±½ major
     swap = np.where(x_major, dx < 0, dy > 0)
-    sgn = np.where(x_major, f32(1), f32(-1))           # +½ towards the far end for x-major, −½ for y-major
+    sgn = np.where(x_major, f32(1), f32(-1))  # +½ towards the far end for x-major, −½ for y-major
     fix_start, fix_end = will_start != draw_start, will_end != draw_end
     off_start = np.where(fix_start, np.where(swap, -md1 - sgn * half, -md1 + sgn * half), f32(0)).astype(np.float32)
     off_end = np.where(fix_end, np.where(swap, -md2 - sgn * half, -md2 + sgn * half), f32(0)).astype(np.float32)
@@ -298,7 +311,7 @@ def llvmpipe_quads(window: np.ndarray) -> Quads:
     nxt = [1, 2, 3, 0]
     dcdy, dcdx = X - X[:, nxt], Y - Y[:, nxt]
     c = dcdx * X - dcdy * Y
-    c = c + ((dcdx < 0) | ((dcdx == 0) & (dcdy > 0)))       # edges that own the centres on them
+    c = c + ((dcdx < 0) | ((dcdx == 0) & (dcdy > 0)))  # edges that own the centres on them
     return Quads(X, Y, dcdx, dcdy, c, valid)
 
 
@@ -310,13 +323,14 @@ def quad_coverage(quads: Quads, c: Candidates, band: float):
     covered = np.all(e > 0, axis=1) & quads.valid[c.s]
     near = np.zeros_like(covered)
     if band > 0:
-        with np.errstate(divide="ignore", invalid="ignore"):     # zero-length segments: not valid anyway
+        with np.errstate(divide="ignore", invalid="ignore"):  # zero-length segments: not valid anyway
             dist = (e - 0.5) / np.hypot(quads.dcdx[c.s], quads.dcdy[c.s])
         near = quads.valid[c.s] & np.all(dist > -band, axis=1) & np.any(np.abs(dist) < band, axis=1)
     return covered, near
 
 
 # --- Lines: softpipe's Bresenham -------------------------------------------------------------------
+
 
 def bresenham_pixels(window: np.ndarray, width: int, height: int, band: float) -> Fragments:
     """softpipe's lines: both ends truncated to integers (x₀, y₀), (x₁, y₁), then
@@ -362,8 +376,9 @@ LINE_RULES = RULES["line_rasterization"]
 """The values of conventions.Profile.line_rasterization."""
 
 
-def rasterize_lines(window: np.ndarray, width: int, height: int, rule: str,
-                    band: float = EDGE_AMBIGUITY_SUBPIXELS) -> Fragments:
+def rasterize_lines(
+    window: np.ndarray, width: int, height: int, rule: str, band: float = EDGE_AMBIGUITY_SUBPIXELS
+) -> Fragments:
     """(S, 2, 3) window-space segments -> Fragments (t: the segment) by `rule`, with the
     uncovered ones within `band` of being lit (for the ambiguity mask) when band > 0."""
     window = np.asarray(window, dtype=np.float32).reshape(-1, 2, 3)
@@ -475,7 +490,7 @@ def point_bounds(window: np.ndarray, size: np.ndarray, rule: str):
         y0 = snap_half_away(y.astype(np.float32) - f32(PIXEL_CENTER)) - side // 2
         return x0, x0 + side, y0, y0 + side
     h = np.asarray(size, np.float64) / 2
-    if rule == "softpipe":   # Mesa's draw module: two triangles, moved by (1/8, −1/8)
+    if rule == "softpipe":  # Mesa's draw module: two triangles, moved by (1/8, −1/8)
         x, y = x.astype(np.float32) + f32(0.125), y.astype(np.float32) - f32(0.125)
     elif rule != "square":
         raise ValueError(f"unknown point rasterization {rule!r}; choose one of {', '.join(POINT_RULES)}")
@@ -483,8 +498,9 @@ def point_bounds(window: np.ndarray, size: np.ndarray, rule: str):
     return (x - h) * SUBPIXEL, (x + h) * SUBPIXEL, (y - h) * SUBPIXEL, (y + h) * SUBPIXEL
 
 
-def rasterize_points(window: np.ndarray, size: np.ndarray, width: int, height: int, rule: str,
-                     band: float = EDGE_AMBIGUITY_SUBPIXELS) -> Fragments:
+def rasterize_points(
+    window: np.ndarray, size: np.ndarray, width: int, height: int, rule: str, band: float = EDGE_AMBIGUITY_SUBPIXELS
+) -> Fragments:
     """(P, 3) window-space points of sizes (P,) -> Fragments (t: the point): the pixels
     whose centres lie in each point's square (left and bottom edges included), and, with
     band > 0, those within `band` subpixels of an edge (near)."""
@@ -520,6 +536,7 @@ def point_depth(window: np.ndarray, frags: Fragments, rule: str) -> np.ndarray:
 
 
 # --- Polygon offset ------------------------------------------------------------------------------
+
 
 def polygon_offset(tris, factor: np.ndarray, units: np.ndarray, rule: str) -> np.ndarray:
     """glPolygonOffset(factor, units) of each rasterized triangle (raster.Triangles) as
@@ -573,4 +590,3 @@ def offset_vertices(window: np.ndarray, factor: np.ndarray, units: np.ndarray) -
 
 
 # --- Meshes made of lines and points ------------------------------------------------------------
-

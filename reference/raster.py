@@ -12,10 +12,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shaderlab.conventions import (
+    DEFAULT_PROFILE,
+    DEPTH_AMBIGUITY_UNITS,
+    DEPTH_CONVENTION,
+    DEPTH_CONVENTIONS,
+    DEPTH_MAX,
+    EDGE_AMBIGUITY_SUBPIXELS,
+    FILL_RULE,
+    FILL_RULES,
+    PIXEL_CENTER,
+    SUBPIXEL,
+    SUBPIXEL_BITS,
+    Profile,
+    get_profile,
+)
 from shaderlab.reference import softpipe
-from shaderlab.conventions import (DEFAULT_PROFILE, DEPTH_AMBIGUITY_UNITS, DEPTH_CONVENTION, DEPTH_CONVENTIONS, DEPTH_MAX,
-                          EDGE_AMBIGUITY_SUBPIXELS, FILL_RULE, FILL_RULES, PIXEL_CENTER, SUBPIXEL, SUBPIXEL_BITS,
-                          Profile, get_profile)
 from shaderlab.registry import TRAVERSALS, Traversal
 
 MAX_CANDIDATES = 1 << 18
@@ -32,8 +44,10 @@ TILE = 32
 
 # --- Window transform and snapping -----------------------------------------------------------
 
-def window_coordinates(clip: np.ndarray, width: int, height: int, method: str = "exact",
-                       depth_convention: str = DEPTH_CONVENTION) -> np.ndarray:
+
+def window_coordinates(
+    clip: np.ndarray, width: int, height: int, method: str = "exact", depth_convention: str = DEPTH_CONVENTION
+) -> np.ndarray:
     """(..., 4) clip coordinates -> (..., 3) window coordinates (float32):
     x_w = x_ndc·W/2 + W/2, y_w = y_ndc·H/2 + H/2, z_w = z_ndc·s + o, x_ndc = x/w, with the
     depth convention's (s, o): (½, ½) for GL's default, (1, 0) with z_ndc in [0, 1].
@@ -46,7 +60,7 @@ def window_coordinates(clip: np.ndarray, width: int, height: int, method: str = 
     z_scale, z_offset = DEPTH_CONVENTIONS[depth_convention].window_z
     scale = np.array([width / 2, height / 2, z_scale], dtype=np.float32)
     offset = np.array([width / 2, height / 2, z_offset], dtype=np.float32)
-    with np.errstate(divide="ignore", invalid="ignore"):   # w = 0 only behind the eye, never drawn
+    with np.errstate(divide="ignore", invalid="ignore"):  # w = 0 only behind the eye, never drawn
         if method == "exact":
             c = clip.astype(np.float64)
             return (c[..., :3] / c[..., 3:4] * scale + offset).astype(np.float32)
@@ -73,15 +87,17 @@ def exact_corners(window: np.ndarray, alternatives, made: np.ndarray, subpixel_b
     coordinates from the other vertex and viewport transforms), and exactly on the
     2^−bits grid, so that no rounding in a driver's snapping can move them."""
     # Vertices behind the eye or near w = 0 (clipped anyway) would not fit the integer grid.
-    finite = (np.abs(window[..., 0]) < 2.0 ** 40) & (np.abs(window[..., 1]) < 2.0 ** 40)
+    finite = (np.abs(window[..., 0]) < 2.0**40) & (np.abs(window[..., 1]) < 2.0**40)
     x, y = np.where(finite, window[..., 0], 0), np.where(finite, window[..., 1], 0)
     same = finite & ~made & np.all([(a[..., 0] == x) & (a[..., 1] == y) for a in alternatives], axis=0)
-    on_grid = (snap(x, subpixel_bits) == (x.astype(np.float64) - PIXEL_CENTER) * SUBPIXEL) & \
-              (snap(y, subpixel_bits) == (y.astype(np.float64) - PIXEL_CENTER) * SUBPIXEL)
+    on_grid = (snap(x, subpixel_bits) == (x.astype(np.float64) - PIXEL_CENTER) * SUBPIXEL) & (
+        snap(y, subpixel_bits) == (y.astype(np.float64) - PIXEL_CENTER) * SUBPIXEL
+    )
     return same & on_grid
 
 
 # --- Triangle setup: edge functions and the fill rule ---------------------------------------------
+
 
 @dataclass
 class Triangles:
@@ -146,8 +162,12 @@ def edge_owned(dx: np.ndarray, dy: np.ndarray, fill_rule: str = FILL_RULE) -> np
     return FILL_RULES[fill_rule].owns(dx, dy)
 
 
-def setup_triangles(window: np.ndarray, cull_back_faces: bool = False, profile: str | Profile = DEFAULT_PROFILE,
-                    exact: np.ndarray | None = None) -> Triangles:
+def setup_triangles(
+    window: np.ndarray,
+    cull_back_faces: bool = False,
+    profile: str | Profile = DEFAULT_PROFILE,
+    exact: np.ndarray | None = None,
+) -> Triangles:
     """(T, 3, 3) window coordinates -> Triangles, snapped to the profile's subpixel bits
     with its fill rule. Zero-area triangles (after snapping) produce no pixels, as in GL,
     and are dropped; so are clockwise ones when culling. Under softpipe_scanline coverage
@@ -165,20 +185,33 @@ def setup_triangles(window: np.ndarray, cull_back_faces: bool = False, profile: 
     x, y, front, area = x[keep], y[keep], front[keep], area[keep]
     window = window[keep].astype(np.float32)
     exact = np.zeros((len(order), 3), bool) if exact is None else np.asarray(exact, bool)[keep]
-    slots = np.where(front[:, None], [0, 1, 2], [0, 2, 1])     # clockwise: swap corners 1 and 2
+    slots = np.where(front[:, None], [0, 1, 2], [0, 2, 1])  # clockwise: swap corners 1 and 2
     x, y = np.take_along_axis(x, slots, axis=1), np.take_along_axis(y, slots, axis=1)
     window = np.take_along_axis(window, slots[..., None], axis=1)
     exact = np.take_along_axis(exact, slots, axis=1)
 
     nxt, nxt2 = [1, 2, 0], [2, 0, 1]
-    xa, ya, xb, yb = x[:, nxt], y[:, nxt], x[:, nxt2], y[:, nxt2]   # edge k: a → b
+    xa, ya, xb, yb = x[:, nxt], y[:, nxt], x[:, nxt2], y[:, nxt2]  # edge k: a → b
     A, B = -(yb - ya), xb - xa
     C = -(A * xa + B * ya)
     bias = (~edge_owned(xb - xa, yb - ya, profile.fill_rule)).astype(np.int64)
     exact_edge = exact[:, nxt] & exact[:, nxt2] & ((xa == xb) | (ya == yb))
     unsure = (area == 0) | ((area > 0) != front)
-    return Triangles(x=x, y=y, A=A, B=B, C=C, bias=bias, window=window, order=order, slots=slots, front=front,
-                     edge_length=np.hypot(A, B), exact_edge=exact_edge, unsure=unsure)
+    return Triangles(
+        x=x,
+        y=y,
+        A=A,
+        B=B,
+        C=C,
+        bias=bias,
+        window=window,
+        order=order,
+        slots=slots,
+        front=front,
+        edge_length=np.hypot(A, B),
+        exact_edge=exact_edge,
+        unsure=unsure,
+    )
 
 
 def pixel_bounds(tris: Triangles, width: int, height: int, margin: float = 0.0):
@@ -186,7 +219,7 @@ def pixel_bounds(tris: Triangles, width: int, height: int, margin: float = 0.0):
     subpixels of each triangle, clamped to the viewport (empty where i0 > i1)."""
     m = int(np.ceil(margin))
     x, y = tris.x.T, tris.y.T
-    i0 = np.maximum(-((-(np.minimum(np.minimum(x[0], x[1]), x[2]) - m)) // SUBPIXEL), 0)   # ceil division
+    i0 = np.maximum(-((-(np.minimum(np.minimum(x[0], x[1]), x[2]) - m)) // SUBPIXEL), 0)  # ceil division
     i1 = np.minimum((np.maximum(np.maximum(x[0], x[1]), x[2]) + m) // SUBPIXEL, width - 1)
     j0 = np.maximum(-((-(np.minimum(np.minimum(y[0], y[1]), y[2]) - m)) // SUBPIXEL), 0)
     j1 = np.minimum((np.maximum(np.maximum(y[0], y[1]), y[2]) + m) // SUBPIXEL, height - 1)
@@ -207,25 +240,27 @@ class Fragments:
     def __len__(self):
         return len(self.t)
 
-    def select(self, which) -> "Fragments":
+    def select(self, which) -> Fragments:
         return Fragments(*(getattr(self, f)[which] for f in ("t", "i", "j", "covered", "near_edge")))
 
-    def slice(self, start: int, stop: int) -> "Fragments":
+    def slice(self, start: int, stop: int) -> Fragments:
         return self.select(slice(start, stop))
 
     @staticmethod
-    def concatenate(parts) -> "Fragments":
+    def concatenate(parts) -> Fragments:
         parts = list(parts)
         if not parts:
             z = np.zeros(0, np.int64)
             return Fragments(z, z, z, z.astype(bool), z.astype(bool))
         if len(parts) == 1:
             return parts[0]
-        return Fragments(*(np.concatenate([getattr(p, f) for p in parts])
-                           for f in ("t", "i", "j", "covered", "near_edge")))
+        return Fragments(
+            *(np.concatenate([getattr(p, f) for p in parts]) for f in ("t", "i", "j", "covered", "near_edge"))
+        )
 
 
 # --- Traversal 1: bounding box ------------------------------------------------------------------
+
 
 def classify(tris: Triangles, t, i, j, band: float):
     """Inside test for triangles t at pixels (i, j): (covered, near_edge, within_band).
@@ -236,8 +271,8 @@ def classify(tris: Triangles, t, i, j, band: float):
     if band <= 0:
         return covered, np.zeros_like(covered), covered
     with np.errstate(divide="ignore", invalid="ignore"):
-        dist = e / tris.edge_length[t]              # signed distance to each edge, in subpixels
-    b = np.where(tris.exact_edge[t], 0.0, band)     # exact axis-aligned edges: the fill rule decides
+        dist = e / tris.edge_length[t]  # signed distance to each edge, in subpixels
+    b = np.where(tris.exact_edge[t], 0.0, band)  # exact axis-aligned edges: the fill rule decides
     within = np.all(dist > -b, axis=-1)
     near = within & (np.any(np.abs(dist) < b, axis=-1) | tris.unsure[t])
     return covered, near, within | covered
@@ -265,7 +300,7 @@ def bounding_box_batches(tris: Triangles, width: int, height: int, band: float =
     tiles_x, tiles_y = -(-nx // TILE), -(-ny // TILE)
     count = tiles_x * tiles_y
     t = np.repeat(np.arange(len(tris)), count)
-    k = np.arange(len(t)) - np.repeat(np.cumsum(count) - count, count)   # tile index within its triangle
+    k = np.arange(len(t)) - np.repeat(np.cumsum(count) - count, count)  # tile index within its triangle
     tx, ty = k % np.repeat(tiles_x, count), k // np.repeat(tiles_x, count)
     x0, y0 = i0[t] + tx * TILE, j0[t] + ty * TILE
     w = np.minimum(i1[t] - x0 + 1, TILE)
@@ -279,22 +314,26 @@ def bounding_box_batches(tris: Triangles, width: int, height: int, band: float =
         per_batch = max(MAX_CANDIDATES // (pw * ph), 1)
         di, dj = np.arange(pw), np.arange(ph)[:, None]
         for start in range(0, len(members), per_batch):
-            m = members[start:start + per_batch]
+            m = members[start : start + per_batch]
             tm, xm, ym = t[m], x0[m], y0[m]
-            A, B = tris.A[tm].T[..., None, None], tris.B[tm].T[..., None, None]        # (3, M, 1, 1)
-            corner = tris.edge_values(tm, xm, ym).T[..., None, None]                  # E at (x0, y0)
-            e = corner + A * (SUBPIXEL * di) + B * (SUBPIXEL * dj)                     # (3, M, ph, pw)
+            A, B = tris.A[tm].T[..., None, None], tris.B[tm].T[..., None, None]  # (3, M, 1, 1)
+            corner = tris.edge_values(tm, xm, ym).T[..., None, None]  # E at (x0, y0)
+            e = corner + A * (SUBPIXEL * di) + B * (SUBPIXEL * dj)  # (3, M, ph, pw)
             inside = (di < w[m, None, None]) & (dj < h[m, None, None])
             bias = tris.bias[tm].T[..., None, None]
             covered = (e[0] >= bias[0]) & (e[1] >= bias[1]) & (e[2] >= bias[2])
             if band > 0:
                 with np.errstate(divide="ignore", invalid="ignore"):
-                    dist = e / tris.edge_length[tm].T[..., None, None]   # signed distance to each edge, in subpixels
+                    dist = e / tris.edge_length[tm].T[..., None, None]  # signed distance to each edge, in subpixels
                 # exact axis-aligned edges have no band: the fill rule alone decides their centres
                 b = np.where(tris.exact_edge[tm].T, 0.0, band)[..., None, None]
                 within = (dist[0] > -b[0]) & (dist[1] > -b[1]) & (dist[2] > -b[2])
-                near = within & ((np.abs(dist[0]) < b[0]) | (np.abs(dist[1]) < b[1]) | (np.abs(dist[2]) < b[2])
-                                 | tris.unsure[tm][:, None, None])
+                near = within & (
+                    (np.abs(dist[0]) < b[0])
+                    | (np.abs(dist[1]) < b[1])
+                    | (np.abs(dist[2]) < b[2])
+                    | tris.unsure[tm][:, None, None]
+                )
                 keep = inside & (within | covered)
             else:
                 near, keep = np.zeros_like(covered), inside & covered
@@ -303,6 +342,7 @@ def bounding_box_batches(tris: Triangles, width: int, height: int, band: float =
 
 
 # --- Traversal 2: scanline ----------------------------------------------------------------------
+
 
 def traverse_scanline(tris: Triangles, width: int, height: int) -> Fragments:
     """For each pixel row, intersect the row with the three edges to get the span of
@@ -314,12 +354,12 @@ def traverse_scanline(tris: Triangles, width: int, height: int) -> Fragments:
     j = j0[t] + np.arange(len(t)) - np.repeat(np.cumsum(rows) - rows, rows)
     lo, hi = i0[t].copy(), i1[t].copy()
     for k in range(3):
-        a = tris.A[t, k] * SUBPIXEL                       # E = a·i + K along the row
+        a = tris.A[t, k] * SUBPIXEL  # E = a·i + K along the row
         K = tris.B[t, k] * (j * SUBPIXEL) + tris.C[t, k] - tris.bias[t, k]
         pos, neg = a > 0, a < 0
-        lo[pos] = np.maximum(lo[pos], -(K[pos] // a[pos]))     # i >= ceil(−K / a)
-        hi[neg] = np.minimum(hi[neg], K[neg] // -a[neg])       # i <= floor(K / −a)
-        hi[(a == 0) & (K < 0)] = -1                            # the row misses this half-plane
+        lo[pos] = np.maximum(lo[pos], -(K[pos] // a[pos]))  # i >= ceil(−K / a)
+        hi[neg] = np.minimum(hi[neg], K[neg] // -a[neg])  # i <= floor(K / −a)
+        hi[(a == 0) & (K < 0)] = -1  # the row misses this half-plane
     span = np.maximum(hi - lo + 1, 0)
     ft = np.repeat(t, span)
     fi = np.repeat(lo, span) + np.arange(len(ft)) - np.repeat(np.cumsum(span) - span, span)
@@ -329,6 +369,7 @@ def traverse_scanline(tris: Triangles, width: int, height: int) -> Fragments:
 
 
 # --- Traversal 3: quadtree ----------------------------------------------------------------------
+
 
 def traverse_quadtree(tris: Triangles, width: int, height: int) -> Fragments:
     """Recursive subdivision of each bounding box: a block is discarded when one edge is
@@ -343,8 +384,7 @@ def traverse_quadtree(tris: Triangles, width: int, height: int) -> Fragments:
     parts = []
     while len(t):
         ex, ey = np.minimum(bx + size - 1, i1[t]), np.minimum(by + size - 1, j1[t])  # clamp to bbox
-        corners = [tris.edge_values(t, ci, cj) - tris.bias[t] for ci, cj in
-                   ((bx, by), (ex, by), (bx, ey), (ex, ey))]
+        corners = [tris.edge_values(t, ci, cj) - tris.bias[t] for ci, cj in ((bx, by), (ex, by), (bx, ey), (ex, ey))]
         lo = np.minimum(np.minimum(corners[0], corners[1]), np.minimum(corners[2], corners[3]))
         hi = np.maximum(np.maximum(corners[0], corners[1]), np.maximum(corners[2], corners[3]))
         outside = np.any(hi < 0, axis=1)
@@ -379,22 +419,34 @@ TRAVERSALS.register(Traversal("scanline", traverse_scanline, "the span of covere
 TRAVERSALS.register(Traversal("quadtree", traverse_quadtree, "blocks split in four until inside or outside"))
 
 
-def rasterize(tris: Triangles, width: int, height: int, traversal: str = "bbox",
-              band: float = EDGE_AMBIGUITY_SUBPIXELS, coverage: str = "edge_functions") -> Fragments:
+def rasterize(
+    tris: Triangles,
+    width: int,
+    height: int,
+    traversal: str = "bbox",
+    band: float = EDGE_AMBIGUITY_SUBPIXELS,
+    coverage: str = "edge_functions",
+) -> Fragments:
     """Covered fragments from the chosen traversal (or, under softpipe_scanline coverage,
     from `softpipe.rasterize`), plus (with band > 0) the uncovered fragments within `band`
     subpixels of an edge, which the ambiguity mask needs."""
     return Fragments.concatenate(fragment_batches(tris, width, height, traversal, band, coverage))
 
 
-def fragment_batches(tris: Triangles, width: int, height: int, traversal: str = "bbox",
-                     band: float = EDGE_AMBIGUITY_SUBPIXELS, coverage: str = "edge_functions"):
+def fragment_batches(
+    tris: Triangles,
+    width: int,
+    height: int,
+    traversal: str = "bbox",
+    band: float = EDGE_AMBIGUITY_SUBPIXELS,
+    coverage: str = "edge_functions",
+):
     """The fragments of `rasterize`, in batches of at most about BATCH (the bounding-box
     traversal streams its tiles; the others are cut into batches after traversal)."""
     if coverage == "softpipe_scanline":
         yield from _softpipe_batches(tris, width, height, band)
         return
-    if traversal == "bbox":   # finds the band's fragments in the same pass
+    if traversal == "bbox":  # finds the band's fragments in the same pass
         yield from _rebatch(bounding_box_batches(tris, width, height, band))
         return
     covered = TRAVERSALS[traversal].traverse(tris, width, height)
@@ -443,12 +495,13 @@ def _rebatch(batches):
 
 # --- Interpolation --------------------------------------------------------------------------------
 
+
 def barycentrics(tris: Triangles, frags: Fragments) -> np.ndarray:
     """Screen-space barycentric weights (N, 3) of each fragment's pixel centre with respect
     to the unsnapped triangle: λ_k = area(p, next, next-next) / area(triangle), in float64.
     Where the unsnapped triangle has (nearly) no area, the snapped one's exact edge
     functions are used instead."""
-    v = tris.window[frags.t].astype(np.float64)                       # (N, 3, 3)
+    v = tris.window[frags.t].astype(np.float64)  # (N, 3, 3)
     px = frags.i + PIXEL_CENTER
     py = frags.j + PIXEL_CENTER
     a, b = v[:, [1, 2, 0]], v[:, [2, 0, 1]]
@@ -468,8 +521,9 @@ def perspective_correct(screen_weights: np.ndarray, w: np.ndarray) -> np.ndarray
     return q / q.sum(axis=-1, keepdims=True)
 
 
-def fragment_depth(tris: Triangles, frags: Fragments, method: str = "barycentric",
-                   rounding: str = "nearest", offset=None) -> np.ndarray:
+def fragment_depth(
+    tris: Triangles, frags: Fragments, method: str = "barycentric", rounding: str = "nearest", offset=None
+) -> np.ndarray:
     """Window depth of each fragment as the stored 24-bit integers (see `depth_units`).
 
     "barycentric": z = Σ λ_k z_k with the float64 barycentrics of the unsnapped triangle,
@@ -507,7 +561,7 @@ def depth_plane_llvmpipe(tris: Triangles):
     Its setup order is (v1, v0, v2) of a counter-clockwise triangle, (v0, v1, v2) of a
     clockwise one. Measured: 13,739 of 13,739 bunny pixels bit-equal, where the
     barycentric form matched 64%."""
-    setup_order = np.where(tris.front[:, None], [1, 0, 2], [0, 2, 1])   # undo our swap, then llvmpipe's
+    setup_order = np.where(tris.front[:, None], [1, 0, 2], [0, 2, 1])  # undo our swap, then llvmpipe's
     v = np.take_along_axis(tris.window, setup_order[..., None], axis=1).astype(np.float32)
     (x0, y0, z0), (x1, y1, z1), (x2, y2, z2) = (v[:, k].T for k in range(3))
     dx01, dy01, dx20, dy20 = x0 - x1, y0 - y1, x2 - x0, y2 - y0
@@ -556,7 +610,7 @@ class DepthBuffer:
     bound: np.ndarray | None = None
 
     @classmethod
-    def cleared(cls, width: int, height: int, convention: str = DEPTH_CONVENTION, bounds: bool = False) -> "DepthBuffer":
+    def cleared(cls, width: int, height: int, convention: str = DEPTH_CONVENTION, bounds: bool = False) -> DepthBuffer:
         func = DEPTH_CONVENTIONS[convention].func
         if func not in ("less", "greater"):
             raise ValueError(f"unknown depth function {func!r}")
@@ -569,14 +623,13 @@ class DepthBuffer:
         """Stored depths -> the order in which GL_LESS on them is this buffer's test."""
         return DEPTH_MAX - depth if self.reversed_ else depth
 
-    def test(self, frags: Fragments, depth: np.ndarray, order: np.ndarray, width: int,
-             bound: np.ndarray | None = None):
+    def test(self, frags: Fragments, depth: np.ndarray, order: np.ndarray, width: int, bound: np.ndarray | None = None):
         """Depth-test fragments with stored depths `depth`, draw orders `order` and (with a
         derived depth bound) their bounds."""
         c = frags.covered
         pixel, key = frags.j[c] * width + frags.i[c], (self.ordered(depth[c]) << ORDER_BITS) | (order[c] + 1)
         np.minimum.at(self.key, pixel, key)
-        if self.bound is not None:            # the fragments that hold their pixel now
+        if self.bound is not None:  # the fragments that hold their pixel now
             won = self.key[pixel] == key
             self.bound[pixel[won]] = bound[c][won]
 
@@ -591,8 +644,9 @@ class DepthBuffer:
         return (self.key & ((1 << ORDER_BITS) - 1)) - 1
 
 
-def depth_test(frags: Fragments, depth: np.ndarray, order: np.ndarray, width: int, height: int,
-               convention: str = DEPTH_CONVENTION) -> DepthBuffer:
+def depth_test(
+    frags: Fragments, depth: np.ndarray, order: np.ndarray, width: int, height: int, convention: str = DEPTH_CONVENTION
+) -> DepthBuffer:
     """The z-buffer after all `frags` (see DepthBuffer)."""
     zbuffer = DepthBuffer.cleared(width, height, convention)
     zbuffer.test(frags, depth, order, width)
@@ -615,17 +669,25 @@ class Rivals:
     bound: np.ndarray
 
     @classmethod
-    def of(cls, frags: Fragments, depth: np.ndarray, order: np.ndarray, zbuffer: DepthBuffer, width: int,
-           bound: np.ndarray | None = None):
+    def of(
+        cls,
+        frags: Fragments,
+        depth: np.ndarray,
+        order: np.ndarray,
+        zbuffer: DepthBuffer,
+        width: int,
+        bound: np.ndarray | None = None,
+    ):
         pixel = frags.j * width + frags.i
         bound = np.zeros(len(frags), np.int64) if bound is None else bound
         margin = _margin(bound, zbuffer.bound[pixel] if zbuffer.bound is not None else 0)
-        keep = (frags.covered | frags.near_edge) & \
-            (zbuffer.ordered(depth) <= (zbuffer.key[pixel] >> ORDER_BITS) + margin)
+        keep = (frags.covered | frags.near_edge) & (
+            zbuffer.ordered(depth) <= (zbuffer.key[pixel] >> ORDER_BITS) + margin
+        )
         return cls(pixel[keep], order[keep], depth[keep], frags.covered[keep], frags.near_edge[keep], bound[keep])
 
     @classmethod
-    def concatenate(cls, parts) -> "Rivals":
+    def concatenate(cls, parts) -> Rivals:
         parts = list(parts)
         if not parts:
             z = np.zeros(0, np.int64)
@@ -646,11 +708,13 @@ def ambiguity(rivals: Rivals, zbuffer: DepthBuffer, width: int, height: int) -> 
     within the band outside its triangle) is within DEPTH_AMBIGUITY_UNITS of the visible
     depth (or of the cleared depth, where nothing is visible); under a derived depth bound,
     within the two fragments' bounds added."""
-    visible = rivals.covered & (zbuffer.order[rivals.pixel] == rivals.order)   # a triangle draws a pixel once
+    visible = rivals.covered & (zbuffer.order[rivals.pixel] == rivals.order)  # a triangle draws a pixel once
     ambiguous = np.zeros(width * height, bool)
     ambiguous[rivals.pixel[visible & rivals.near_edge]] = True
     winner_bound = zbuffer.bound[rivals.pixel] if zbuffer.bound is not None else 0
-    rival = ~visible & (zbuffer.ordered(rivals.depth) <=
-                        zbuffer.ordered(zbuffer.depth[rivals.pixel]) + _margin(rivals.bound, winner_bound))
+    rival = ~visible & (
+        zbuffer.ordered(rivals.depth)
+        <= zbuffer.ordered(zbuffer.depth[rivals.pixel]) + _margin(rivals.bound, winner_bound)
+    )
     ambiguous[rivals.pixel[rival]] = True
     return ambiguous

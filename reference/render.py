@@ -9,27 +9,20 @@ mode's function (registry.SHADING_MODES) of the pixel's `Surface`.
 from __future__ import annotations
 
 import sys
-
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
-from shaderlab import derived
-from shaderlab.reference import primitives, raster, shading, shadow
-
-from shaderlab import conventions
-
-from shaderlab import transforms
-from shaderlab.reference.pipeline import Rasterized, primitive_fragments, rasterize_scene, to_image, vertex_stage
-from shaderlab.derived import check_primitive_shading, eye_position, mesh_shading
+from shaderlab import conventions, derived, transforms
 from shaderlab.conventions import to_unorm8
-from shaderlab.derived import resolve_ssaa
-from shaderlab.reference.twins import twin
-from shaderlab.registry import OUTPUTS, PRIMITIVES, SHADING_MODES, FloatBound, Output
-from shaderlab.scene import Frame, RenderOptions, Scene
+from shaderlab.derived import check_primitive_shading, eye_position, mesh_shading, mesh_tangents, resolve_ssaa
+from shaderlab.reference import primitives, raster, shading, shadow
+from shaderlab.reference.pipeline import Rasterized, primitive_fragments, rasterize_scene, to_image, vertex_stage
 from shaderlab.reference.texture import level_of_detail, perturbed_normal, sample
-from shaderlab.derived import mesh_tangents
+from shaderlab.reference.twins import twin
+from shaderlab.registry import OUTPUTS, PRIMITIVES, SHADING_MODES
+from shaderlab.scene import Frame, RenderOptions, Scene
 
 
 @dataclass
@@ -48,7 +41,7 @@ class WorldGeometry:
     material: dict
 
     @classmethod
-    def of(cls, scene: Scene) -> "WorldGeometry":
+    def of(cls, scene: Scene) -> WorldGeometry:
         positions, normals, uvs, tangents, faces, offset = [], [], [], [], [], 0
         material = {k: [] for k in ("color", "alpha", "ka", "kd", "ks", "shininess")}
         for mesh in scene.meshes:
@@ -56,8 +49,11 @@ class WorldGeometry:
             normals.append(shading.normalize(mesh.normals.astype(np.float64) @ transforms.normal_matrix(mesh.model).T))
             uvs.append(np.zeros((len(mesh.positions), 2)) if mesh.uvs is None else mesh.uvs.astype(np.float64))
             # tangents only matter under a normal map; skip the work for every other mesh
-            t = (mesh_tangents(mesh).astype(np.float64) if mesh.material.normal_map
-                 else np.zeros((len(mesh.positions), 4)))
+            t = (
+                mesh_tangents(mesh).astype(np.float64)
+                if mesh.material.normal_map
+                else np.zeros((len(mesh.positions), 4))
+            )
             tangents.append(np.column_stack([transforms.transform_vectors(mesh.model, t[:, :3]), t[:, 3]]))
             faces.append(np.asarray(PRIMITIVES[mesh.primitive].corners(mesh), np.int64) + offset)
             offset += len(mesh.positions)
@@ -66,8 +62,10 @@ class WorldGeometry:
             material["alpha"].append(np.full(n, m.color[3]))
             for k in ("ka", "kd", "ks", "shininess"):
                 material[k].append(np.full(n, getattr(m, k)))
-        return cls(*(np.concatenate(a) for a in (positions, normals, uvs, tangents, faces)),
-                   {k: np.concatenate(v) for k, v in material.items()})
+        return cls(
+            *(np.concatenate(a) for a in (positions, normals, uvs, tangents, faces)),
+            {k: np.concatenate(v) for k, v in material.items()},
+        )
 
 
 def pixel_barycentrics(r: Rasterized, t: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -78,17 +76,22 @@ def pixel_barycentrics(r: Rasterized, t: np.ndarray, i: np.ndarray, j: np.ndarra
     corners' clip w, then carried through the clipper's weights back to the source
     triangle's vertices; for a segment, the same along it (`line_barycentrics`); for a
     point, (1, 0, 0)."""
-    if len(t) > raster.BATCH:   # in batches: the temporaries stay small (rows are independent)
-        return np.concatenate([pixel_barycentrics(r, t[k:k + raster.BATCH], i[k:k + raster.BATCH],
-                                                  j[k:k + raster.BATCH]) for k in range(0, len(t), raster.BATCH)])
+    if len(t) > raster.BATCH:  # in batches: the temporaries stay small (rows are independent)
+        return np.concatenate(
+            [
+                pixel_barycentrics(r, t[k : k + raster.BATCH], i[k : k + raster.BATCH], j[k : k + raster.BATCH])
+                for k in range(0, len(t), raster.BATCH)
+            ]
+        )
     kind = r.kind_of(t)
     if kind.any():
         out = np.zeros((len(t), 3))
         out[kind == 2, 0] = 1.0
         for k, select in ((0, kind == 0), (1, kind == 1)):
             if select.any():
-                out[select] = (triangle_barycentrics if k == 0 else line_barycentrics)(r, t[select], i[select],
-                                                                                      j[select])
+                out[select] = (triangle_barycentrics if k == 0 else line_barycentrics)(
+                    r, t[select], i[select], j[select]
+                )
         return out
     return triangle_barycentrics(r, t, i, j)
 
@@ -138,10 +141,10 @@ class Surface:
 
     def __init__(self, scene: Scene, options: RenderOptions, rasterized: Rasterized, ids: np.ndarray):
         self.scene, self.options, self.rasterized, self.ids = scene, options, rasterized, ids
-        self.hit = ids >= 0                                  # pixels with a visible surface
+        self.hit = ids >= 0  # pixels with a visible surface
         self.triangle = ids[self.hit]
-        pixel = np.flatnonzero(self.hit)                     # the visible fragments: rasterized
-        self.fragment_t = rasterized.visible[pixel]          # triangle and pixel (i, j)
+        pixel = np.flatnonzero(self.hit)  # the visible fragments: rasterized
+        self.fragment_t = rasterized.visible[pixel]  # triangle and pixel (i, j)
         self.i, self.j = pixel % options.width, pixel // options.width
 
     def __len__(self):
@@ -217,7 +220,7 @@ class Surface:
             out[:, k] = shadow.light_visibility(smap, light, self.position, self.shading_normal, l, self.options)
         return out
 
-    def subset(self, select: np.ndarray, shading: str) -> "Surface":
+    def subset(self, select: np.ndarray, shading: str) -> Surface:
         """The Surface of the pixels `select` (N,) picks, shaded with `shading` (a mesh's
         own mode, Mesh.shading)."""
         ids = np.full(len(self.ids), -1, np.int64)
@@ -261,9 +264,11 @@ def uv_derivatives(s: Surface, attribute: str, mipmapped_only: bool = False):
             continue
         t = s.fragment_t[sel]
         x0, y0 = s.i[sel] & ~1, s.j[sel] & ~1
-        row = 1 if conventions.get_profile(s.options.profile).texture_lod == "softpipe" else 0   # du/dx's row
-        at = [interpolate(pixel_barycentrics(s.rasterized, t, x0 + dx, y0 + dy), s.world.uvs, faces)
-              for dx, dy in ((0, row), (1, row), (0, 1 - row))]
+        row = 1 if conventions.get_profile(s.options.profile).texture_lod == "softpipe" else 0  # du/dx's row
+        at = [
+            interpolate(pixel_barycentrics(s.rasterized, t, x0 + dx, y0 + dy), s.world.uvs, faces)
+            for dx, dy in ((0, row), (1, row), (0, 1 - row))
+        ]
         ddx[sel], ddy[sel] = at[1] - at[0], at[2] - at[0]
     return which, uv, ddx, ddy
 
@@ -340,20 +345,26 @@ def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
     mask and the lost pixels, which the comparison needs."""
     options = options or RenderOptions()
     if options.msaa:
-        raise ValueError("MSAA is the GPU's own multisampling and has no reference; use ssaa=k (supersampling), "
-                         "which both renderers do identically")
+        raise ValueError(
+            "MSAA is the GPU's own multisampling and has no reference; use ssaa=k (supersampling), "
+            "which both renderers do identically"
+        )
     if options.ssaa > 1:
         return resolve_ssaa(render(scene, options.sample_grid), options.ssaa)
     r = rasterize_scene(scene, options)
     ids = r.visible_triangle()
     surface = Surface(scene, options, r, ids)
-    lost = r.covered & (ids < 0)    # fragments here, none stored: all at the cleared depth
+    lost = r.covered & (ids < 0)  # fragments here, none stored: all at the cleared depth
     this = sys.modules[__name__]
     outputs = {name: to_image(twin(OUTPUTS[name].reference, this)(surface), options) for name in options.outputs}
-    bound = r.visible_depth_bound() if "depth" in options.outputs else None   # compare's, for depth only
-    return Frame(**outputs, ambiguous=to_image(r.ambiguous, options), lost=to_image(lost, options),
-                 depth_bound=None if bound is None else to_image(bound, options),
-                 depth_clear=conventions.DEPTH_CONVENTIONS[options.depth_convention].clear)
+    bound = r.visible_depth_bound() if "depth" in options.outputs else None  # compare's, for depth only
+    return Frame(
+        **outputs,
+        ambiguous=to_image(r.ambiguous, options),
+        lost=to_image(lost, options),
+        depth_bound=None if bound is None else to_image(bound, options),
+        depth_clear=conventions.DEPTH_CONVENTIONS[options.depth_convention].clear,
+    )
 
 
 def color_output(s: Surface) -> np.ndarray:
@@ -431,8 +442,9 @@ def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.nda
     geometry = vertex_stage(scene, options)
     tris = raster.setup_triangles(geometry.window, options.cull_back_faces, profile, geometry.exact)
     counts = np.zeros(options.width * options.height, np.int64)
-    for frags in raster.fragment_batches(tris, options.width, options.height, options.traversal, band=0,
-                                         coverage=profile.coverage):
+    for frags in raster.fragment_batches(
+        tris, options.width, options.height, options.traversal, band=0, coverage=profile.coverage
+    ):
         counts += np.bincount(frags.j * options.width + frags.i, minlength=len(counts))
     for _, frags, _ in primitive_fragments(scene, options, band=0)[2]:
         counts += np.bincount(frags.j * options.width + frags.i, minlength=len(counts))

@@ -17,11 +17,9 @@ registered with the GLSL program it is the twin of.
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from shaderlab.derived import DIRECTIONAL, SPOT, LightArrays
-from shaderlab.registry import SHADING_MODES, ShadingMode
 
 
 def normalize(v: np.ndarray) -> np.ndarray:
@@ -78,8 +76,9 @@ def specular_term(ks, shininess, radiance, normal, l, v, n_dot_l, blinn: bool):
     return (ks * np.where(n_dot_l > 0, highlight, 0.0))[:, None] * radiance
 
 
-def phong_lighting(position, normal, eye, material, lights: LightArrays, blinn: bool = False,
-                   visibility=None) -> np.ndarray:
+def phong_lighting(
+    position, normal, eye, material, lights: LightArrays, blinn: bool = False, visibility=None
+) -> np.ndarray:
     """The local illumination (N, 3) of N points with unit normals, seen from `eye`.
     `material` holds per-point arrays: color (N, 3), ka, kd, ks, shininess (N,).
     visibility (N, L) in [0, 1], from shadow maps, scales each light's diffuse and
@@ -92,10 +91,11 @@ def phong_lighting(position, normal, eye, material, lights: LightArrays, blinn: 
         l, attenuation = light_direction(lights, k, position)
         radiance = lights.radiance[k] * attenuation[:, None]
         n_dot_l = dot(normal, l)
-        lit = diffuse_term(material["kd"], material["color"], radiance, n_dot_l) + \
-            specular_term(material["ks"], material["shininess"], radiance, normal, l, v, n_dot_l, blinn)
+        lit = diffuse_term(material["kd"], material["color"], radiance, n_dot_l) + specular_term(
+            material["ks"], material["shininess"], radiance, normal, l, v, n_dot_l, blinn
+        )
         if visibility is not None:
-            lit = lit * visibility[:, k:k + 1]
+            lit = lit * visibility[:, k : k + 1]
         total += ambient_term(material["ka"], material["color"], radiance) + lit
     return total
 
@@ -126,6 +126,7 @@ def face_centroids(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
 
 # --- Shading modes: what colours each visible pixel ---------------------------------------------
 
+
 def shade_unlit(s) -> np.ndarray:
     """The material colour times its texel: no lighting, no output encoding."""
     return s.material["color"] * s.texel[:, :3]
@@ -137,8 +138,14 @@ def shade_flat(s) -> np.ndarray:
     visible, inverse = np.unique(s.triangle, return_inverse=True)
     faces = s.world.faces[visible]
     material = {k: v[visible] for k, v in s.world.material.items()}
-    lit = phong_lighting(face_centroids(s.world.positions, faces), face_normals(s.world.positions, faces),
-                         s.eye, material, s.lights, s.blinn)[inverse]
+    lit = phong_lighting(
+        face_centroids(s.world.positions, faces),
+        face_normals(s.world.positions, faces),
+        s.eye,
+        material,
+        s.lights,
+        s.blinn,
+    )[inverse]
     return output_color(np.clip(lit, 0.0, 1.0) * s.texel[:, :3], s.options.color_space)
 
 
@@ -158,8 +165,9 @@ def shade_gouraud(s) -> np.ndarray:
     interpolated perspective-correct, then modulated by the texel."""
     corners = s.faces.ravel()
     material = {k: np.repeat(v, 3, axis=0) for k, v in s.material.items()}
-    vertex_colors = phong_lighting(s.world.positions[corners], s.world.normals[corners], s.eye, material,
-                                   s.lights, s.blinn).reshape(-1, 3, 3)
+    vertex_colors = phong_lighting(
+        s.world.positions[corners], s.world.normals[corners], s.eye, material, s.lights, s.blinn
+    ).reshape(-1, 3, 3)
     lit = np.clip(np.einsum("nv,nvc->nc", s.barycentrics, vertex_colors), 0.0, 1.0) * s.texel[:, :3]
     return output_color(lit, s.options.color_space)
 
@@ -171,5 +179,3 @@ def shade_phong(s) -> np.ndarray:
     material = dict(s.material, color=s.material["color"] * s.texel[:, :3])
     lit = phong_lighting(s.position, s.shading_normal, s.eye, material, s.lights, s.blinn, s.visibility())
     return output_color(lit, s.options.color_space)
-
-

@@ -11,20 +11,16 @@ these first. Twin of shaders/include/shadow.glsl, function by function.
 from __future__ import annotations
 
 import sys
-
 from dataclasses import dataclass
 
 import numpy as np
 
-from shaderlab import conventions
-
-from shaderlab import transforms
+from shaderlab import conventions, transforms
+from shaderlab.derived import light_cameras, shadow_casters
 from shaderlab.reference.pipeline import rasterize_scene
-from shaderlab.derived import shadow_casters
-from shaderlab.derived import light_cameras
 from shaderlab.reference.twins import twin
-from shaderlab.registry import SHADOW_FILTERS, ShadowFilter
-from shaderlab.scene import Camera, DirectionalLight, PointLight, RenderOptions, Scene, SpotLight
+from shaderlab.registry import SHADOW_FILTERS
+from shaderlab.scene import PointLight, RenderOptions, Scene
 
 MAX_SLOPE = 10.0
 """tan θ in the slope-scaled bias is capped here (θ is 84° there)."""
@@ -51,8 +47,12 @@ class ShadowMap:
 
 def shadow_options(options: RenderOptions) -> RenderOptions:
     """How a shadow map is rendered: square, unlit, no culling, the same profile."""
-    return RenderOptions(width=options.shadow_resolution, height=options.shadow_resolution,
-                         profile=options.profile, traversal=options.traversal)
+    return RenderOptions(
+        width=options.shadow_resolution,
+        height=options.shadow_resolution,
+        profile=options.profile,
+        traversal=options.traversal,
+    )
 
 
 def render_shadow_map(scene: Scene, light, options: RenderOptions) -> ShadowMap:
@@ -67,8 +67,9 @@ def render_shadow_map(scene: Scene, light, options: RenderOptions) -> ShadowMap:
         bound = r.visible_depth_bound()
         bounds.append(np.ones((R, R), np.int64) if bound is None else bound.reshape(R, R))
         matrices.append((camera.projection @ camera.view).astype(np.float32))
-    return ShadowMap(np.stack(depths), np.stack(matrices), np.stack(ambiguous), isinstance(light, PointLight),
-                     np.stack(bounds))
+    return ShadowMap(
+        np.stack(depths), np.stack(matrices), np.stack(ambiguous), isinstance(light, PointLight), np.stack(bounds)
+    )
 
 
 def cube_face(d: np.ndarray) -> np.ndarray:
@@ -135,6 +136,7 @@ def hard_test(smap: ShadowMap, look: ShadowLookup, reference_depth, di=0, dj=0) 
 
 
 # --- Shadow filters: which texels are compared, and how the comparisons are combined ----------
+
 
 def hard_footprint(look: ShadowLookup, options: RenderOptions) -> list:
     return [(np.floor(look.x).astype(int), np.floor(look.y).astype(int))]

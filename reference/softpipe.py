@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 F = np.float32
-HALF = F(0.5)    # the pixel-centre offset softpipe adds (GL's half-pixel centres)
+HALF = F(0.5)  # the pixel-centre offset softpipe adds (GL's half-pixel centres)
 
 
 def _sorted(window: np.ndarray) -> np.ndarray:
@@ -28,8 +28,8 @@ def _sorted(window: np.ndarray) -> np.ndarray:
     with its own comparisons, so that ties break as they do there."""
     y0, y1, y2 = window[:, 0, 1], window[:, 1, 1], window[:, 2, 1]
     order = np.select(
-        [(y0 <= y1) & (y1 <= y2), (y0 <= y1) & (y2 <= y0), y0 <= y1, y0 <= y2, y2 <= y1],
-        [0, 1, 2, 3, 4], 5)
+        [(y0 <= y1) & (y1 <= y2), (y0 <= y1) & (y2 <= y0), y0 <= y1, y0 <= y2, y2 <= y1], [0, 1, 2, 3, 4], 5
+    )
     table = np.array([[0, 1, 2], [2, 0, 1], [0, 2, 1], [1, 0, 2], [2, 1, 0], [1, 2, 0]])
     return np.take_along_axis(window, table[order][..., None], axis=1).astype(F)
 
@@ -66,7 +66,7 @@ def _edge(d, x0, y0, y_end):
     """An edge from (x0, y0) (already offset by the pixel centre) rising by d = (dx, dy):
     its first row sy, its number of rows up to y_end, its dx/dy and its x on row sy."""
     sy = first_row(y0)
-    lines = (first_row(y_end) - sy).astype(np.int64)     # softpipe: ceil(y_end − sy), the same for integer sy
+    lines = (first_row(y_end) - sy).astype(np.int64)  # softpipe: ceil(y_end − sy), the same for integer sy
     with np.errstate(divide="ignore", invalid="ignore"):
         dxdy = np.where(d[:, 1] != 0, d[:, 0] / np.where(d[:, 1] != 0, d[:, 1], F(1)), F(0)).astype(F)
     return {"sy": sy, "lines": lines, "dxdy": dxdy, "sx": x0 + (sy - y0) * dxdy}
@@ -103,7 +103,7 @@ def rasterize(window: np.ndarray, width: int, height: int):
     maj = _edge(maj_d, x_min, y_min, y_max)
     top = _edge(top_d, x_mid, y_mid, y_max)
     bot = _edge(bot_d, x_min, y_min, y_mid)
-    maj_left = one_over_area < 0          # the major edge is on the left
+    maj_left = one_over_area < 0  # the major edge is on the left
 
     def pick(a, b):
         return {key: np.where(maj_left, a[key], b[key]) for key in a}

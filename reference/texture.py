@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import sys
 
-
 import numpy as np
 
 from shaderlab.derived import texture_levels
@@ -97,18 +96,19 @@ def _bilinear(level: np.ndarray, u, v, wrap: str, weights: str) -> np.ndarray:
         texel = lambda di, dj: level[wrap_index(j + dj, h, wrap), wrap_index(i + di, w, wrap)].astype(np.int64)  # noqa: E731,E501
     bottom = lerp(texel(0, 0), texel(1, 0), a, weights)
     top = lerp(texel(0, 1), texel(1, 1), a, weights)
-    return lerp(bottom, top, b, weights)   # floats in [0, 1], or 8-bit integers for unorm8
+    return lerp(bottom, top, b, weights)  # floats in [0, 1], or 8-bit integers for unorm8
 
 
 def cubic_weights(t: np.ndarray, a: float = -0.5) -> np.ndarray:
     """Keys' cubic convolution weights (Catmull-Rom for a = −½) of the four taps at
     distances 1 + t, t, 1 − t, 2 − t from the sample:
     k(x) = (a+2)|x|³ − (a+3)|x|² + 1 for |x| <= 1, a|x|³ − 5a|x|² + 8a|x| − 4a for 1 < |x| < 2."""
+
     def near(x):
-        return (a + 2) * x ** 3 - (a + 3) * x ** 2 + 1
+        return (a + 2) * x**3 - (a + 3) * x**2 + 1
 
     def far(x):
-        return a * x ** 3 - 5 * a * x ** 2 + 8 * a * x - 4 * a
+        return a * x**3 - 5 * a * x**2 + 8 * a * x - 4 * a
 
     return np.stack([far(1 + t), near(t), near(1 - t), far(2 - t)], axis=-1)
 
@@ -131,7 +131,7 @@ def fast_log2(x: np.ndarray) -> np.ndarray:
     log2 x ≈ e + (m − 1). Its error is at most 0.086 (at m = 1/ln 2). log2 0 = −∞: where
     the footprint has no extent (uv constant over the quad) llvmpipe magnifies whatever
     the bias (measured up to the largest bias GL allows); frexp's 0 would read as −2."""
-    m, e = np.frexp(x)                    # x = m·2^e with m in [½, 1)
+    m, e = np.frexp(x)  # x = m·2^e with m in [½, 1)
     return np.where(x > 0, (e - 1) + (2 * m - 1), -np.inf)
 
 

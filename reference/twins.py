@@ -4,8 +4,8 @@ run time by that name or by the callable itself. The reference resolves them her
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from types import ModuleType
-from typing import Callable
 
 
 def twin(field: Callable | str | None, module: ModuleType) -> Callable | None:
@@ -15,5 +15,7 @@ def twin(field: Callable | str | None, module: ModuleType) -> Callable | None:
         return field
     found = getattr(module, field, None)
     if not callable(found):
-        raise LookupError(f"{module.__name__} has no function {field!r}: a registry record names it as its reference twin")
+        raise LookupError(
+            f"{module.__name__} has no function {field!r}: a registry record names it as its reference twin"
+        )
     return found

@@ -26,11 +26,20 @@ from typing import TYPE_CHECKING, Any
 __version__ = "0.1.0"
 
 _FACE = {
-    "Scene": "shaderlab.scene", "Mesh": "shaderlab.scene", "Material": "shaderlab.scene",
-    "Camera": "shaderlab.scene", "Texture": "shaderlab.scene", "PointLight": "shaderlab.scene",
-    "DirectionalLight": "shaderlab.scene", "SpotLight": "shaderlab.scene", "RenderOptions": "shaderlab.scene",
-    "Frame": "shaderlab.scene", "compare": "shaderlab.comparison", "Comparison": "shaderlab.comparison",
-    "render": "shaderlab.gl.render", "Renderer": "shaderlab.gl.render",
+    "Scene": "shaderlab.scene",
+    "Mesh": "shaderlab.scene",
+    "Material": "shaderlab.scene",
+    "Camera": "shaderlab.scene",
+    "Texture": "shaderlab.scene",
+    "PointLight": "shaderlab.scene",
+    "DirectionalLight": "shaderlab.scene",
+    "SpotLight": "shaderlab.scene",
+    "RenderOptions": "shaderlab.scene",
+    "Frame": "shaderlab.scene",
+    "compare": "shaderlab.comparison",
+    "Comparison": "shaderlab.comparison",
+    "render": "shaderlab.gl.render",
+    "Renderer": "shaderlab.gl.render",
 }
 """Each public name and the module that defines it."""
 
@@ -41,8 +50,18 @@ __all__ = sorted(_FACE) + list(_SUBPACKAGES)
 if TYPE_CHECKING:
     from shaderlab.comparison import Comparison, compare
     from shaderlab.gl.render import Renderer, render
-    from shaderlab.scene import (Camera, DirectionalLight, Frame, Material, Mesh, PointLight, RenderOptions, Scene,
-                                 SpotLight, Texture)
+    from shaderlab.scene import (
+        Camera,
+        DirectionalLight,
+        Frame,
+        Material,
+        Mesh,
+        PointLight,
+        RenderOptions,
+        Scene,
+        SpotLight,
+        Texture,
+    )
 
 
 def __getattr__(name: str) -> Any:
@@ -52,7 +71,7 @@ def __getattr__(name: str) -> Any:
         value = importlib.import_module(f"shaderlab.{name}")
     else:
         raise AttributeError(f"module 'shaderlab' has no attribute {name!r}")
-    globals()[name] = value     # looked up once
+    globals()[name] = value  # looked up once
     return value
 
 

@@ -13,7 +13,7 @@ from shaderlab.conventions import DEPTH_MAX
 from shaderlab.registry import OUTPUTS, SHADING_MODES, TEXTURE_FILTERS
 from shaderlab.scene import Frame
 
-FLOAT32_UNIT = 2.0 ** -24
+FLOAT32_UNIT = 2.0**-24
 """float32's unit roundoff: the relative error of one correctly rounded operation."""
 
 EVALUATION_ULPS = 4
@@ -21,8 +21,9 @@ EVALUATION_ULPS = 4
 setting up the gradient, a0 and the two products and sums at the pixel."""
 
 
-def derived_depth_bound(window: np.ndarray, barycentrics: np.ndarray, px: np.ndarray, py: np.ndarray,
-                        subpixel_bits: int) -> np.ndarray:
+def derived_depth_bound(
+    window: np.ndarray, barycentrics: np.ndarray, px: np.ndarray, py: np.ndarray, subpixel_bits: int
+) -> np.ndarray:
     """The depth difference (24-bit units) a conformant driver may show at pixel centres
     (px, py) of triangles with unsnapped window corners `window` (N, 3, 3) and screen-space
     barycentrics (N, 3), when its arithmetic is not modelled (the `exact` profile):
@@ -54,10 +55,16 @@ def derived_depth_bound(window: np.ndarray, barycentrics: np.ndarray, px: np.nda
         h = 0.5 / (1 << subpixel_bits)
         snapping = h * (np.abs(zx) + np.abs(zy)) * np.abs(lam).sum(axis=1)
         z_here = np.abs((lam * z).sum(axis=1))
-        evaluation = EVALUATION_ULPS * FLOAT32_UNIT * (
-            z_here + np.abs(z).max(axis=1)
-            + (np.abs(zx) + gx) * (np.abs(px) + np.abs(x).max(axis=1))
-            + (np.abs(zy) + gy) * (np.abs(py) + np.abs(y).max(axis=1)))
+        evaluation = (
+            EVALUATION_ULPS
+            * FLOAT32_UNIT
+            * (
+                z_here
+                + np.abs(z).max(axis=1)
+                + (np.abs(zx) + gx) * (np.abs(px) + np.abs(x).max(axis=1))
+                + (np.abs(zy) + gy) * (np.abs(py) + np.abs(y).max(axis=1))
+            )
+        )
         units = np.ceil(np.nan_to_num((snapping + evaluation) * DEPTH_MAX, nan=DEPTH_MAX, posinf=DEPTH_MAX))
     return np.minimum(units, DEPTH_MAX).astype(np.int64) + 1
 
@@ -80,10 +87,15 @@ def derived_line_depth_bound(ends: np.ndarray, subpixel_bits: int) -> np.ndarray
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         slope = np.where(dz == 0, 0.0, dz / np.maximum(dx, dy))
         h = 0.5 / (1 << subpixel_bits)
-        evaluation = EVALUATION_ULPS * FLOAT32_UNIT * (2 * np.abs(v[..., 2]).max(axis=1) + slope * (
-            np.abs(v[..., 0]).max(axis=1) + np.abs(v[..., 1]).max(axis=1)))
-        units = np.ceil(np.nan_to_num((slope * (1 + 2 * h) + evaluation) * DEPTH_MAX, nan=DEPTH_MAX,
-                                      posinf=DEPTH_MAX))
+        evaluation = (
+            EVALUATION_ULPS
+            * FLOAT32_UNIT
+            * (
+                2 * np.abs(v[..., 2]).max(axis=1)
+                + slope * (np.abs(v[..., 0]).max(axis=1) + np.abs(v[..., 1]).max(axis=1))
+            )
+        )
+        units = np.ceil(np.nan_to_num((slope * (1 + 2 * h) + evaluation) * DEPTH_MAX, nan=DEPTH_MAX, posinf=DEPTH_MAX))
     return np.minimum(units, DEPTH_MAX).astype(np.int64) + 1
 
 
@@ -107,14 +119,14 @@ def color_bound(scene, options, reference: Frame | None = None):
     the filter's bound less the one unit of its own final rounding (a texel one unit off,
     for bilinear), and that is carried through the sRGB curve, whose slope reaches 12.92."""
     filters = [t.filter for m in scene.meshes for t in (m.material.texture, m.material.normal_map) if t is not None]
-    modes = {options.shading} | {m.shading for m in scene.meshes if m.shading}     # a mesh's own mode too
+    modes = {options.shading} | {m.shading for m in scene.meshes if m.shading}  # a mesh's own mode too
     bound = max([SHADING_MODES[m].color_bound for m in modes] + [TEXTURE_FILTERS[f].color_bound for f in filters])
     texture_bound = max([TEXTURE_FILTERS[f].color_bound for f in filters], default=0)
     encoded = options.color_space == "srgb" and SHADING_MODES[options.shading].lit
     if reference is None or not encoded or texture_bound == 0:
         return bound
     bounds = srgb_bounds(reference.color, bound, texture_bound - 1)
-    bounds[~reference.covered] = bound   # the background is written as given, not encoded
+    bounds[~reference.covered] = bound  # the background is written as given, not encoded
     return bounds
 
 
@@ -155,9 +167,9 @@ DIFF_GAIN = 64
 """The amplified difference image shows a colour difference of d units as d·64 grey."""
 
 MISMATCH_COLORS = {
-    "coverage": (255, 0, 0),       # one side drew the pixel, the other did not
+    "coverage": (255, 0, 0),  # one side drew the pixel, the other did not
     "triangle_id": (255, 0, 255),  # both drew it, with different triangles
-    "depth": (255, 255, 0),        # same triangle, depth beyond the tolerance
+    "depth": (255, 255, 0),  # same triangle, depth beyond the tolerance
 }
 AMBIGUOUS_TINT = (0, 70, 160)
 
@@ -165,8 +177,7 @@ AMBIGUOUS_TINT = (0, 70, 160)
 STAGES = ("coverage", "triangle_id", "depth", "color")
 """The comparison's stages, in the order a failure is reported."""
 
-STAGE_NEEDS = {"coverage": "triangle_id or depth", "triangle_id": "triangle_id", "depth": "depth",
-               "color": "color"}
+STAGE_NEEDS = {"coverage": "triangle_id or depth", "triangle_id": "triangle_id", "depth": "depth", "color": "color"}
 """The outputs (RenderOptions.outputs) each stage needs in both frames."""
 
 
@@ -198,8 +209,10 @@ class OutputCheck:
     def line(self) -> str:
         if OUTPUTS[self.name].kind == "id":
             return f"{self.name} mismatches: {self.over} of {self.compared} pixels both drew"
-        return (f"{self.name} on {self.compared} pixels: max |diff| {self.max_diff:.3g}, {self.over} over bound "
-                f"{self.bound:.3g}")
+        return (
+            f"{self.name} on {self.compared} pixels: max |diff| {self.max_diff:.3g}, {self.over} over bound "
+            f"{self.bound:.3g}"
+        )
 
 
 def output_bound(name: str, reference: np.ndarray, select: np.ndarray) -> float:
@@ -231,14 +244,14 @@ class Comparison:
     color_over_tolerance: int
     color_exact_fraction: float
     depth_tolerance: int
-    color_tolerance: int | np.ndarray   # a bound, or one per pixel and channel (color_bound)
+    color_tolerance: int | np.ndarray  # a bound, or one per pixel and channel (color_bound)
     frame: Frame = field(repr=False)
     reference: Frame = field(repr=False)
-    lost: int = 0          # the reference's pixels whose fragments all fell on the cleared depth
+    lost: int = 0  # the reference's pixels whose fragments all fell on the cleared depth
     drawn: int | None = 0  # pixels the reference drew (None: unknown, it has neither ids nor depth)
-    depth_tolerance_derived: bool = False   # depth_tolerance is the largest of the reference's per-pixel bounds
+    depth_tolerance_derived: bool = False  # depth_tolerance is the largest of the reference's per-pixel bounds
     unchecked: tuple = ()  # stages (STAGES) that could not be checked: their outputs are not in both frames
-    outputs: dict = field(default_factory=dict)   # G-buffer output name -> OutputCheck, where both frames hold it
+    outputs: dict = field(default_factory=dict)  # G-buffer output name -> OutputCheck, where both frames hold it
 
     @property
     def ambiguous_fraction(self) -> float:
@@ -281,15 +294,18 @@ class Comparison:
         lines = [f"pixels {self.pixels}, ambiguous {self.ambiguous} ({100 * self.ambiguous_fraction:.2f}%)"]
         stage_lines = {
             "coverage": f"coverage mismatches: {self.coverage_mismatch} outside ambiguous, "
-                        f"{self.coverage_mismatch_ambiguous} inside",
+            f"{self.coverage_mismatch_ambiguous} inside",
             "triangle_id": f"triangle_id mismatches: {self.id_mismatch} outside ambiguous, "
-                           f"{self.id_mismatch_ambiguous} inside",
+            f"{self.id_mismatch_ambiguous} inside",
             "depth": f"depth (24-bit units) on {self.depth_compared} pixels: max |diff| {self.depth_max_diff}, "
-                     f"{self.depth_over_tolerance} over tolerance "
-                     + (f"(derived per pixel, up to {self.depth_tolerance})" if self.depth_tolerance_derived
-                        else f"{self.depth_tolerance}"),
+            f"{self.depth_over_tolerance} over tolerance "
+            + (
+                f"(derived per pixel, up to {self.depth_tolerance})"
+                if self.depth_tolerance_derived
+                else f"{self.depth_tolerance}"
+            ),
             "color": f"color (unorm8): max |diff| {self.color_max_diff}, {self.color_over_tolerance} pixels over bound "
-                     f"{self._bound_text()}, {100 * self.color_exact_fraction:.3f}% exactly equal",
+            f"{self._bound_text()}, {100 * self.color_exact_fraction:.3f}% exactly equal",
         }
         for stage in STAGES:
             if stage in self.unchecked:
@@ -297,17 +313,30 @@ class Comparison:
             else:
                 lines.append(stage_lines[stage])
         lines += [check.line() for check in self.outputs.values()]
-        lines += [f"{name}: not checked ({self._missing(name)})" for name in output_stages()
-                  if name not in self.outputs and name in self.frame.outputs + self.reference.outputs]
+        lines += [
+            f"{name}: not checked ({self._missing(name)})"
+            for name in output_stages()
+            if name not in self.outputs and name in self.frame.outputs + self.reference.outputs
+        ]
         if self.lost:
-            lines.append(f"lost to the depth range: {self.lost} pixels had fragments, all at the cleared depth "
-                         f"2^24-1 (never stored): raise the camera's near plane, or bring the far plane in")
+            lines.append(
+                f"lost to the depth range: {self.lost} pixels had fragments, all at the cleared depth "
+                f"2^24-1 (never stored): raise the camera's near plane, or bring the far plane in"
+            )
         if self.first_failure == "depth range":
-            lines.append("FAILED: nothing was drawn: every fragment fell at the far end of the 24-bit depth range; "
-                         "raise the camera's near plane")
+            lines.append(
+                "FAILED: nothing was drawn: every fragment fell at the far end of the 24-bit depth range; "
+                "raise the camera's near plane"
+            )
         elif self.passed:
-            lines.append("PASSED" + (f" (checked: {', '.join(self.checked)}; not checked: "
-                                     f"{', '.join(self.unchecked)})" if self.unchecked else ""))
+            lines.append(
+                "PASSED"
+                + (
+                    f" (checked: {', '.join(self.checked)}; not checked: {', '.join(self.unchecked)})"
+                    if self.unchecked
+                    else ""
+                )
+            )
         else:
             lines.append(f"FAILED: first differing stage is {self.first_failure}")
         return "\n".join(lines)
@@ -316,8 +345,11 @@ class Comparison:
         """Which frame lacks what `stage` needs."""
         need = STAGE_NEEDS.get(stage, stage)
         names = need.split(" or ")
-        lacking = [side for side, frame in (("GPU", self.frame), ("reference", self.reference))
-                   if not any(getattr(frame, name) is not None for name in names)]
+        lacking = [
+            side
+            for side, frame in (("GPU", self.frame), ("reference", self.reference))
+            if not any(getattr(frame, name) is not None for name in names)
+        ]
         return f"{' and '.join(lacking)} frame{'s have' if len(lacking) > 1 else ' has'} no {need}"
 
     def _bound_text(self) -> str:
@@ -335,8 +367,9 @@ class Comparison:
             image[:] = np.clip(diff * DIFF_GAIN, 0, 255).astype(np.uint8)[..., None]
         amb = _ambiguous(b)
         image[amb] = np.maximum(image[amb], np.array(AMBIGUOUS_TINT, np.uint8))
-        masks = _mismatch_masks(a, b, _depth_tolerance(b, None if self.depth_tolerance_derived
-                                                           else self.depth_tolerance))
+        masks = _mismatch_masks(
+            a, b, _depth_tolerance(b, None if self.depth_tolerance_derived else self.depth_tolerance)
+        )
         for stage in ("depth", "triangle_id", "coverage"):
             if masks[stage] is not None:
                 image[masks[stage]] = MISMATCH_COLORS[stage]
@@ -354,8 +387,12 @@ class Comparison:
         os.makedirs(directory, exist_ok=True)
         rgb = [picture(self.frame), picture(self.reference), self.diff_image()]
         gap = np.full((rgb[0].shape[0], 4, 3), 255, np.uint8)
-        images = {"gpu": rgb[0], "reference": rgb[1], "diff": rgb[2],
-                  "side_by_side": np.concatenate([rgb[0], gap, rgb[1], gap, rgb[2]], axis=1)}
+        images = {
+            "gpu": rgb[0],
+            "reference": rgb[1],
+            "diff": rgb[2],
+            "side_by_side": np.concatenate([rgb[0], gap, rgb[1], gap, rgb[2]], axis=1),
+        }
         paths = []
         for name, img in images.items():
             paths.append(write_png(os.path.join(os.fspath(directory), f"{stem}_{name}.png"), img))
@@ -396,12 +433,19 @@ def _mismatch_masks(a: Frame, b: Frame, depth_tolerance) -> dict:
     depth differences on the pixels where depth is compared: where both drew the same
     triangle, or without ids in both, where both drew. depth_tolerance: one bound, or one
     per pixel (_depth_tolerance)."""
-    have = {name: getattr(a, name) is not None and getattr(b, name) is not None
-            for name in ("triangle_id", "depth", "color")}
+    have = {
+        name: getattr(a, name) is not None and getattr(b, name) is not None
+        for name in ("triangle_id", "depth", "color")
+    }
     coverage_known = all(f.triangle_id is not None or f.depth is not None for f in (a, b))
     cov_a, cov_b = (a.covered, b.covered) if coverage_known else (None, None)
-    masks = {"coverage": cov_a != cov_b if coverage_known else None, "triangle_id": None, "depth": None,
-             "depth_diff": None, "same": None}
+    masks = {
+        "coverage": cov_a != cov_b if coverage_known else None,
+        "triangle_id": None,
+        "depth": None,
+        "depth_diff": None,
+        "same": None,
+    }
     if have["triangle_id"]:
         both = cov_a & cov_b
         masks["same"] = both & (a.triangle_id == b.triangle_id)
@@ -426,8 +470,10 @@ def _color_tolerance(tolerance, shape):
         return int(tolerance)
     t = np.asarray(tolerance)
     if t.dtype.kind not in "iu" or (t.size and t.min() < 0):
-        raise ValueError(f"color_tolerance must be integers >= 0 (unorm8 units), got {t.dtype} "
-                         f"from {t.min(initial=0)} to {t.max(initial=0)}")
+        raise ValueError(
+            f"color_tolerance must be integers >= 0 (unorm8 units), got {t.dtype} "
+            f"from {t.min(initial=0)} to {t.max(initial=0)}"
+        )
     try:
         np.broadcast_to(t, shape)
     except ValueError:
@@ -475,8 +521,10 @@ def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, 
     compared = m["same"] if m["depth"] is not None else np.zeros(amb.shape, bool)
     checks = _output_checks(frame, reference, m, clear)
     if len(unchecked) == len(STAGES) and not checks:
-        raise ValueError(f"nothing to compare: the GPU frame holds {', '.join(frame.outputs)}, the reference "
-                         f"{', '.join(reference.outputs)}; render both with the outputs to compare")
+        raise ValueError(
+            f"nothing to compare: the GPU frame holds {', '.join(frame.outputs)}, the reference "
+            f"{', '.join(reference.outputs)}; render both with the outputs to compare"
+        )
     return Comparison(
         pixels=int(amb.size),
         ambiguous=int(amb.sum()),
@@ -495,7 +543,8 @@ def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, 
         frame=frame,
         reference=reference,
         lost=0 if reference.lost is None else int(reference.lost.sum()),
-        drawn=int(reference.covered.sum()) if reference.triangle_id is not None or reference.depth is not None
+        drawn=int(reference.covered.sum())
+        if reference.triangle_id is not None or reference.depth is not None
         else None,
         depth_tolerance_derived=derived,
         unchecked=unchecked,
@@ -524,7 +573,8 @@ def _output_checks(a: Frame, b: Frame, masks: dict, clear: np.ndarray) -> dict:
             continue
         diff = np.abs(x[where].astype(np.float64) - y[where].astype(np.float64))
         bound = output_bound(name, y, where)
-        over = ~(diff <= bound).all(axis=-1)     # NaN on one side only counts as over
-        checks[name] = OutputCheck(name, int(where.sum()), float(np.nan_to_num(diff, nan=np.inf).max(initial=0.0)),
-                                   int(over.sum()), bound)
+        over = ~(diff <= bound).all(axis=-1)  # NaN on one side only counts as over
+        checks[name] = OutputCheck(
+            name, int(where.sum()), float(np.nan_to_num(diff, nan=np.inf).max(initial=0.0)), int(over.sum()), bound
+        )
     return checks

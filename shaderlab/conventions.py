@@ -12,8 +12,8 @@ context); parity tests compare against it and against `exact`.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -34,10 +34,10 @@ SUBPIXEL = 1 << SUBPIXEL_BITS
 CLIP_PLANES = (
     # (a, b, c, d): a vertex is inside when a·x + b·y + c·z + d·w >= 0.  Mesa's order.
     (-1.0, 0.0, 0.0, 1.0),  # x <= w
-    (1.0, 0.0, 0.0, 1.0),   # x >= -w
+    (1.0, 0.0, 0.0, 1.0),  # x >= -w
     (0.0, -1.0, 0.0, 1.0),  # y <= w
-    (0.0, 1.0, 0.0, 1.0),   # y >= -w
-    (0.0, 0.0, 1.0, 1.0),   # z >= -w (near)
+    (0.0, 1.0, 0.0, 1.0),  # y >= -w
+    (0.0, 0.0, 1.0, 1.0),  # z >= -w (near)
     (0.0, 0.0, -1.0, 1.0),  # z <= w  (far)
 )
 """Triangles are clipped in clip space against the view volume, with no guard band:
@@ -60,18 +60,34 @@ class FillRule:
 
 
 FILL_RULES: Registry[FillRule] = Registry("fill rule")
-FILL_RULES.register(FillRule(
-    "top-left", lambda dx, dy: (dy < 0) | ((dy == 0) & (dx > 0)),
-    "left edges (running down, y up) and bottom edges (running right) own their centres; llvmpipe, and D3D"))
-FILL_RULES.register(FillRule(
-    "top-right", lambda dx, dy: (dy > 0) | ((dy == 0) & (dx > 0)),
-    "right edges (running up, y up) and bottom edges (running right) own their centres; softpipe"))
-FILL_RULES.register(FillRule(
-    "bottom-left", lambda dx, dy: (dy < 0) | ((dy == 0) & (dx < 0)),
-    "left edges and top edges (y up, running left) own their centres"))
-FILL_RULES.register(FillRule(
-    "bottom-right", lambda dx, dy: (dy > 0) | ((dy == 0) & (dx < 0)),
-    "right edges and top edges (y up) own their centres"))
+FILL_RULES.register(
+    FillRule(
+        "top-left",
+        lambda dx, dy: (dy < 0) | ((dy == 0) & (dx > 0)),
+        "left edges (running down, y up) and bottom edges (running right) own their centres; llvmpipe, and D3D",
+    )
+)
+FILL_RULES.register(
+    FillRule(
+        "top-right",
+        lambda dx, dy: (dy > 0) | ((dy == 0) & (dx > 0)),
+        "right edges (running up, y up) and bottom edges (running right) own their centres; softpipe",
+    )
+)
+FILL_RULES.register(
+    FillRule(
+        "bottom-left",
+        lambda dx, dy: (dy < 0) | ((dy == 0) & (dx < 0)),
+        "left edges and top edges (y up, running left) own their centres",
+    )
+)
+FILL_RULES.register(
+    FillRule(
+        "bottom-right",
+        lambda dx, dy: (dy > 0) | ((dy == 0) & (dx < 0)),
+        "right edges and top edges (y up) own their centres",
+    )
+)
 
 FILL_RULE = "top-left"
 """The default rule. The live profile takes the driver's own from a probe (gl/probes.py
@@ -109,19 +125,33 @@ class DepthConvention:
 
 
 DEPTH_CONVENTIONS: Registry[DepthConvention] = Registry("depth convention")
-DEPTH_CONVENTIONS.register(DepthConvention(
-    "standard", remap=((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1)),
-    clip_planes=CLIP_PLANES, window_z=(0.5, 0.5), func="less", clear=1.0, gl_clip_depth="negative_one_to_one",
-    description="GL's default: near plane at window depth 0, far at 1, z_ndc in [-1, 1], GL_LESS, clear to 1"))
-DEPTH_CONVENTIONS.register(DepthConvention(
-    "reversed",
-    # z' = (w − z)/2: z_ndc = −1 (near) -> 1, +1 (far) -> 0, kept in [0, 1] by glClipControl
-    remap=((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, -0.5, 0.5), (0, 0, 0, 1)),
-    clip_planes=CLIP_PLANES[:4] + ((0.0, 0.0, 1.0, 0.0), (0.0, 0.0, -1.0, 1.0)),   # 0 <= z <= w
-    window_z=(1.0, 0.0), func="greater", clear=0.0, gl_clip_depth="zero_to_one",
-    description="larger z is nearer (the course's z-buffer): near plane at 1, far at 0, z_ndc in [0, 1] "
-                "(glClipControl), GL_GREATER, clear to 0; float32 keeps its precision near 0, where far "
-                "surfaces are"))
+DEPTH_CONVENTIONS.register(
+    DepthConvention(
+        "standard",
+        remap=((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1)),
+        clip_planes=CLIP_PLANES,
+        window_z=(0.5, 0.5),
+        func="less",
+        clear=1.0,
+        gl_clip_depth="negative_one_to_one",
+        description="GL's default: near plane at window depth 0, far at 1, z_ndc in [-1, 1], GL_LESS, clear to 1",
+    )
+)
+DEPTH_CONVENTIONS.register(
+    DepthConvention(
+        "reversed",
+        # z' = (w − z)/2: z_ndc = −1 (near) -> 1, +1 (far) -> 0, kept in [0, 1] by glClipControl
+        remap=((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, -0.5, 0.5), (0, 0, 0, 1)),
+        clip_planes=CLIP_PLANES[:4] + ((0.0, 0.0, 1.0, 0.0), (0.0, 0.0, -1.0, 1.0)),  # 0 <= z <= w
+        window_z=(1.0, 0.0),
+        func="greater",
+        clear=0.0,
+        gl_clip_depth="zero_to_one",
+        description="larger z is nearer (the course's z-buffer): near plane at 1, far at 0, z_ndc in [0, 1] "
+        "(glClipControl), GL_GREATER, clear to 0; float32 keeps its precision near 0, where far "
+        "surfaces are",
+    )
+)
 
 DEPTH_CONVENTION = "standard"
 DEPTH_CLEAR = DEPTH_MAX
@@ -362,8 +392,10 @@ class Profile:
             if value not in choices:
                 raise ValueError(f"profile {self.name!r}: {rule} must be one of {', '.join(choices)}; got {value!r}")
         if not isinstance(self.subpixel_bits, int) or not 1 <= self.subpixel_bits <= SUBPIXEL_BITS:
-            raise ValueError(f"profile {self.name!r}: subpixel_bits must be an integer in 1..{SUBPIXEL_BITS} "
-                             f"(the reference's grid is 1/{SUBPIXEL} pixel); got {self.subpixel_bits!r}")
+            raise ValueError(
+                f"profile {self.name!r}: subpixel_bits must be an integer in 1..{SUBPIXEL_BITS} "
+                f"(the reference's grid is 1/{SUBPIXEL} pixel); got {self.subpixel_bits!r}"
+            )
         FILL_RULES.check(self.fill_rule, f"profile {self.name!r}: fill_rule")
 
     @property
@@ -376,31 +408,74 @@ class Profile:
             return EDGE_AMBIGUITY_SUBPIXELS
         return float(1 << (SUBPIXEL_BITS - self.subpixel_bits)) + EDGE_AMBIGUITY_SUBPIXELS - 1
 
-    def for_context(self, *, driver: str, subpixel_bits: int, fill_rule: str, gl_version: int,
-                    stages: tuple, max_samples: int) -> "Profile":
+    def for_context(
+        self, *, driver: str, subpixel_bits: int, fill_rule: str, gl_version: int, stages: tuple, max_samples: int
+    ) -> Profile:
         """This profile with what a live context reports in place of the registered
         values. A driver reporting more subpixel bits than the reference's grid is
         modelled at SUBPIXEL_BITS; one reporting none keeps the profile's."""
         bits = min(subpixel_bits, SUBPIXEL_BITS) if subpixel_bits > 0 else self.subpixel_bits
-        return dataclasses.replace(self, driver=driver, subpixel_bits=bits, fill_rule=fill_rule,
-                                   gl_version=gl_version, stages=tuple(stages), max_samples=max_samples)
+        return dataclasses.replace(
+            self,
+            driver=driver,
+            subpixel_bits=bits,
+            fill_rule=fill_rule,
+            gl_version=gl_version,
+            stages=tuple(stages),
+            max_samples=max_samples,
+        )
 
 
 PROFILES: Registry[Profile] = Registry("conventions profile")
-PROFILES.register(Profile(
-    name="exact", vertex_transform="correctly_rounded", viewport_transform="exact", coverage="edge_functions",
-    depth_interpolation="barycentric", depth_rounding="nearest", texture_lod="exact", filter_weights="float",
-    depth_bound="derived"))
-PROFILES.register(Profile(
-    name="llvmpipe", matches="llvmpipe", vertex_transform="sequential_float32", viewport_transform="llvmpipe",
-    coverage="edge_functions", depth_interpolation="plane_fma", depth_rounding="nearest", texture_lod="fast_log2",
-    filter_weights="unorm8", depth_bound="one_unit", line_rasterization="llvmpipe", point_rasterization="llvmpipe",
-    polygon_offset="llvmpipe"))
-PROFILES.register(Profile(
-    name="softpipe", matches="softpipe", vertex_transform="sequential_float32", viewport_transform="separate",
-    coverage="softpipe_scanline", depth_interpolation="plane_softpipe", depth_rounding="truncate",
-    texture_lod="softpipe", filter_weights="float", depth_bound="one_unit", fill_rule="top-right",
-    subpixel_bits=4, line_rasterization="bresenham", point_rasterization="softpipe", polygon_offset="softpipe"))
+PROFILES.register(
+    Profile(
+        name="exact",
+        vertex_transform="correctly_rounded",
+        viewport_transform="exact",
+        coverage="edge_functions",
+        depth_interpolation="barycentric",
+        depth_rounding="nearest",
+        texture_lod="exact",
+        filter_weights="float",
+        depth_bound="derived",
+    )
+)
+PROFILES.register(
+    Profile(
+        name="llvmpipe",
+        matches="llvmpipe",
+        vertex_transform="sequential_float32",
+        viewport_transform="llvmpipe",
+        coverage="edge_functions",
+        depth_interpolation="plane_fma",
+        depth_rounding="nearest",
+        texture_lod="fast_log2",
+        filter_weights="unorm8",
+        depth_bound="one_unit",
+        line_rasterization="llvmpipe",
+        point_rasterization="llvmpipe",
+        polygon_offset="llvmpipe",
+    )
+)
+PROFILES.register(
+    Profile(
+        name="softpipe",
+        matches="softpipe",
+        vertex_transform="sequential_float32",
+        viewport_transform="separate",
+        coverage="softpipe_scanline",
+        depth_interpolation="plane_softpipe",
+        depth_rounding="truncate",
+        texture_lod="softpipe",
+        filter_weights="float",
+        depth_bound="one_unit",
+        fill_rule="top-right",
+        subpixel_bits=4,
+        line_rasterization="bresenham",
+        point_rasterization="softpipe",
+        polygon_offset="softpipe",
+    )
+)
 
 DEFAULT_PROFILE = "exact"
 

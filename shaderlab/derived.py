@@ -12,7 +12,7 @@ import numpy as np
 
 from shaderlab import conventions, transforms
 from shaderlab.registry import OUTPUTS, SHADING_MODES
-from shaderlab.scene import Camera, Frame, DirectionalLight, PointLight, RenderOptions, Scene, SpotLight, Texture
+from shaderlab.scene import Camera, DirectionalLight, Frame, PointLight, RenderOptions, Scene, SpotLight, Texture
 
 
 def eye_position(scene: Scene) -> np.ndarray:
@@ -25,8 +25,9 @@ def mvp_matrix(scene: Scene, mesh, options: RenderOptions | None = None) -> np.n
     the matrix both renderers receive. remap is the depth convention's (the identity for
     the standard one; reversed depth maps near to 1 and far to 0)."""
     convention = conventions.DEPTH_CONVENTIONS[options.depth_convention if options else conventions.DEPTH_CONVENTION]
-    return (np.array(convention.remap, np.float64) @ scene.camera.projection @ scene.camera.view
-            @ mesh.model).astype(np.float32)
+    return (np.array(convention.remap, np.float64) @ scene.camera.projection @ scene.camera.view @ mesh.model).astype(
+        np.float32
+    )
 
 
 def mesh_shading(mesh, options: RenderOptions) -> str:
@@ -41,9 +42,11 @@ def check_primitive_shading(scene: Scene, options: RenderOptions):
         mode = mesh_shading(mesh, options)
         if mesh.primitive != "triangles" and SHADING_MODES[mode].geometry_stage:
             fit = [m.name for m in SHADING_MODES.values() if not m.geometry_stage]
-            raise ValueError(f"mesh {mesh.name!r} is drawn as {mesh.primitive}, which the {mode!r} shading mode "
-                             f"cannot draw (its program lights whole triangles, in a geometry stage); give the mesh "
-                             f"shading= one of {', '.join(fit)}, or render with one of those")
+            raise ValueError(
+                f"mesh {mesh.name!r} is drawn as {mesh.primitive}, which the {mode!r} shading mode "
+                f"cannot draw (its program lights whole triangles, in a geometry stage); give the mesh "
+                f"shading= one of {', '.join(fit)}, or render with one of those"
+            )
 
 
 def casts_shadow(mesh) -> bool:
@@ -55,8 +58,9 @@ def casts_shadow(mesh) -> bool:
 def shadow_casters(meshes) -> tuple:
     """The meshes a shadow map holds (casts_shadow), without their polygon offset
     (Mesh.depth_offset is for the frame, where a wireframe lies on them)."""
-    return tuple(m if m.depth_offset == (0.0, 0.0) else m.with_(depth_offset=(0.0, 0.0))
-                 for m in meshes if casts_shadow(m))
+    return tuple(
+        m if m.depth_offset == (0.0, 0.0) else m.with_(depth_offset=(0.0, 0.0)) for m in meshes if casts_shadow(m)
+    )
 
 
 POINT, DIRECTIONAL, SPOT = 0, 1, 2
@@ -67,15 +71,15 @@ POINT, DIRECTIONAL, SPOT = 0, 1, 2
 class LightArrays:
     """The scene's lights as arrays, in the layout the GLSL uniforms use."""
 
-    kind: np.ndarray          # (L,) POINT, DIRECTIONAL or SPOT
-    vector: np.ndarray        # (L, 3) position (point, spot) or direction travelled (directional)
-    radiance: np.ndarray      # (L, 3) colour · intensity: I_a = I_d = I_s
-    attenuation: np.ndarray   # (L, 3) constant, linear, quadratic (point and spot lights)
-    axis: np.ndarray          # (L, 3) unit direction of a spot light's cone
-    cone: np.ndarray          # (L, 2) cos(inner angle), cos(outer angle) of a spot light
+    kind: np.ndarray  # (L,) POINT, DIRECTIONAL or SPOT
+    vector: np.ndarray  # (L, 3) position (point, spot) or direction travelled (directional)
+    radiance: np.ndarray  # (L, 3) colour · intensity: I_a = I_d = I_s
+    attenuation: np.ndarray  # (L, 3) constant, linear, quadratic (point and spot lights)
+    axis: np.ndarray  # (L, 3) unit direction of a spot light's cone
+    cone: np.ndarray  # (L, 2) cos(inner angle), cos(outer angle) of a spot light
 
     @classmethod
-    def from_lights(cls, lights) -> "LightArrays":
+    def from_lights(cls, lights) -> LightArrays:
         kind, vector, radiance, attenuation, axis, cone = [], [], [], [], [], []
         for light in lights:
             if isinstance(light, (PointLight, SpotLight)):
@@ -93,18 +97,26 @@ class LightArrays:
                 cone.append((np.cos(np.radians(light.inner_angle)), np.cos(np.radians(light.outer_angle))))
             else:
                 axis.append((0.0, 0.0, -1.0))
-                cone.append((-2.0, -3.0))   # no cone: every direction is inside
+                cone.append((-2.0, -3.0))  # no cone: every direction is inside
             radiance.append(np.asarray(light.color) * light.intensity)
         shape = (len(kind), 3)
-        return cls(np.array(kind, int), np.array(vector, float).reshape(shape),
-                   np.array(radiance, float).reshape(shape), np.array(attenuation, float).reshape(shape),
-                   np.array(axis, float).reshape(shape), np.array(cone, float).reshape(len(kind), 2))
+        return cls(
+            np.array(kind, int),
+            np.array(vector, float).reshape(shape),
+            np.array(radiance, float).reshape(shape),
+            np.array(attenuation, float).reshape(shape),
+            np.array(axis, float).reshape(shape),
+            np.array(cone, float).reshape(len(kind), 2),
+        )
 
 
 CUBE_FACES = (  # (forward, up) of the six faces of a point light, GL's cube-map orientation
-    ((1, 0, 0), (0, -1, 0)), ((-1, 0, 0), (0, -1, 0)),
-    ((0, 1, 0), (0, 0, 1)), ((0, -1, 0), (0, 0, -1)),
-    ((0, 0, 1), (0, -1, 0)), ((0, 0, -1), (0, -1, 0)),
+    ((1, 0, 0), (0, -1, 0)),
+    ((-1, 0, 0), (0, -1, 0)),
+    ((0, 1, 0), (0, 0, 1)),
+    ((0, -1, 0), (0, 0, -1)),
+    ((0, 0, 1), (0, -1, 0)),
+    ((0, 0, -1), (0, -1, 0)),
 )
 
 
@@ -136,8 +148,12 @@ def light_cameras(light, scene: Scene) -> list:
         d = np.asarray(light.direction) / np.linalg.norm(light.direction)
         eye = centre - 2 * radius * d
         view = transforms.look_at(eye, centre, _up_for(d))
-        return [Camera(view=view, projection=transforms.orthographic(-radius, radius, -radius, radius,
-                                                                     radius * 0.99, radius * 3.01))]
+        return [
+            Camera(
+                view=view,
+                projection=transforms.orthographic(-radius, radius, -radius, radius, radius * 0.99, radius * 3.01),
+            )
+        ]
     near, far = _near_far(light.position, centre, radius)
     if isinstance(light, SpotLight):
         d = np.asarray(light.direction) / np.linalg.norm(light.direction)
@@ -145,8 +161,13 @@ def light_cameras(light, scene: Scene) -> list:
         return [Camera(view=view, projection=transforms.perspective(2 * light.outer_angle + 2.0, 1.0, near, far))]
     if isinstance(light, PointLight):
         p = np.asarray(light.position)
-        return [Camera(view=transforms.look_at(p, p + np.asarray(f), up),
-                       projection=transforms.perspective(90.0, 1.0, near, far)) for f, up in CUBE_FACES]
+        return [
+            Camera(
+                view=transforms.look_at(p, p + np.asarray(f), up),
+                projection=transforms.perspective(90.0, 1.0, near, far),
+            )
+            for f, up in CUBE_FACES
+        ]
     raise TypeError(f"not a light: {light!r}")
 
 
@@ -160,7 +181,7 @@ def mip_chain(texels: np.ndarray) -> list:
     while levels[-1].shape[0] > 1 or levels[-1].shape[1] > 1:
         above = levels[-1].astype(np.uint16)
         h, w = max(above.shape[0] // 2, 1), max(above.shape[1] // 2, 1)
-        rows = [0, 0] if above.shape[0] == 1 else [0, 1]   # a 1-texel side is averaged with itself
+        rows = [0, 0] if above.shape[0] == 1 else [0, 1]  # a 1-texel side is averaged with itself
         cols = [0, 0] if above.shape[1] == 1 else [0, 1]
         total = sum(above[r::2][:h][:, c::2][:, :w] for r in rows for c in cols)
         levels.append(((total + 2) // 4).astype(np.uint8))
@@ -187,8 +208,9 @@ def _cached(kind: str, owner, compute):
 
 def texture_levels(texture: Texture) -> list:
     """The mip chain of a Texture (level 0 only for unmipmapped filters), cached per Texture."""
-    return _cached("levels", texture, lambda: mip_chain(texture.texels) if texture.mipmapped
-                   else [np.asarray(texture.texels)])
+    return _cached(
+        "levels", texture, lambda: mip_chain(texture.texels) if texture.mipmapped else [np.asarray(texture.texels)]
+    )
 
 
 def vertex_tangents(positions, normals, uvs, faces) -> np.ndarray:
@@ -213,14 +235,16 @@ def vertex_tangents(positions, normals, uvs, faces) -> np.ndarray:
     t -= n * np.einsum("ij,ij->i", n, t)[:, None]
     length = np.linalg.norm(t, axis=1, keepdims=True)
     fallback = np.cross(n, np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]]))
-    t = np.where(length > 1e-12, t / np.maximum(length, 1e-300), fallback / np.linalg.norm(fallback, axis=1,
-                                                                                             keepdims=True))
+    t = np.where(
+        length > 1e-12, t / np.maximum(length, 1e-300), fallback / np.linalg.norm(fallback, axis=1, keepdims=True)
+    )
     w = np.where(np.einsum("ij,ij->i", np.cross(n, t), b) < 0, -1.0, 1.0)
     return np.column_stack([t, w])
 
 
 def mesh_tangents(mesh) -> np.ndarray:
     """Tangents of a Mesh (float32 (N, 4)), cached per Mesh; zeros if it has no uvs."""
+
     def compute():
         if mesh.uvs is None:
             return np.zeros((len(mesh.positions), 4), np.float32)
@@ -255,5 +279,10 @@ def resolve_ssaa(frame: Frame, k: int) -> Frame:
     def any_sample(a):
         return None if a is None else blocks(a).any(axis=(1, 3))
 
-    return Frame(**{name: resolved(name) for name in OUTPUTS}, ambiguous=any_sample(frame.ambiguous),
-                 lost=any_sample(frame.lost), depth_bound=centre(frame.depth_bound), depth_clear=frame.depth_clear)
+    return Frame(
+        **{name: resolved(name) for name in OUTPUTS},
+        ambiguous=any_sample(frame.ambiguous),
+        lost=any_sample(frame.lost),
+        depth_bound=centre(frame.depth_bound),
+        depth_clear=frame.depth_clear,
+    )

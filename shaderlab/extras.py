@@ -28,5 +28,7 @@ def require(module: str, extra: str) -> ModuleType:
     except ImportError as exc:
         if exc.name not in (module, module.split(".")[0]):
             raise
-        raise MissingExtra(f"{module} is not installed; it comes with shaderlab's {extra!r} extra "
-                           f"({EXTRAS[extra].split(': ')[0]}): pip install 'shaderlab[{extra}]'") from None
+        raise MissingExtra(
+            f"{module} is not installed; it comes with shaderlab's {extra!r} extra "
+            f"({EXTRAS[extra].split(': ')[0]}): pip install 'shaderlab[{extra}]'"
+        ) from None

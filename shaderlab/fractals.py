@@ -34,18 +34,43 @@ def _julia_start(x, y, parameter):
     return x, y, cx, cy
 
 
-FRACTALS.register(FractalKind("mandelbrot", code=0, start=_mandelbrot_start, center=(-0.6, 0.0), extent=2.6,
-                              description="z <- z² + c from z = 0, c the pixel's point"))
-FRACTALS.register(FractalKind("julia", code=1, start=_julia_start, center=(0.0, 0.0), extent=2.4,
-                              parameter=(-0.8, 0.156), description="z <- z² + c from z = the pixel's point, c fixed"))
-FRACTAL_PRECISIONS.register(FractalPrecision("float32", dtype="float32", define=None, color_bound=1,
-                                             description="GLSL float (every driver)"))
-FRACTAL_PRECISIONS.register(FractalPrecision("float64", dtype="float64", define="FLOAT64", color_bound=1,
-                                             description="GLSL double, dvec2 (GL 4.0 or ARB_gpu_shader_fp64)"))
+FRACTALS.register(
+    FractalKind(
+        "mandelbrot",
+        code=0,
+        start=_mandelbrot_start,
+        center=(-0.6, 0.0),
+        extent=2.6,
+        description="z <- z² + c from z = 0, c the pixel's point",
+    )
+)
+FRACTALS.register(
+    FractalKind(
+        "julia",
+        code=1,
+        start=_julia_start,
+        center=(0.0, 0.0),
+        extent=2.4,
+        parameter=(-0.8, 0.156),
+        description="z <- z² + c from z = the pixel's point, c fixed",
+    )
+)
+FRACTAL_PRECISIONS.register(
+    FractalPrecision("float32", dtype="float32", define=None, color_bound=1, description="GLSL float (every driver)")
+)
+FRACTAL_PRECISIONS.register(
+    FractalPrecision(
+        "float64",
+        dtype="float64",
+        define="FLOAT64",
+        color_bound=1,
+        description="GLSL double, dvec2 (GL 4.0 or ARB_gpu_shader_fp64)",
+    )
+)
 
 ESCAPE_RADIUS = 256.0
 """R: large, so that the smooth iteration count ν is smooth (its error falls like 1/log R)."""
-ESCAPE_AMBIGUITY = {"float32": 2.0 ** -20, "float64": 2.0 ** -49}
+ESCAPE_AMBIGUITY = {"float32": 2.0**-20, "float64": 2.0**-49}
 """A pixel is ambiguous when |z|² came within this fraction of R² at some step: sixteen
 units of the last place, several times what rounding x·x + y·y differently can change."""
 PALETTE_PERIOD = 48.0
@@ -104,7 +129,7 @@ class FractalView:
         """The distance between pixel centres in the complex plane (float64)."""
         return FRACTALS[self.kind].extent / (self.zoom * self.height)
 
-    def with_(self, **changes) -> "FractalView":
+    def with_(self, **changes) -> FractalView:
         return dataclasses.replace(self, **changes)
 
 
@@ -127,6 +152,7 @@ class FractalImage:
 
 
 # --- Escape-time fractals: the arithmetic ----------------------------------------------------
+
 
 @dataclass(frozen=True)
 class FractalComparison:
@@ -152,15 +178,18 @@ class FractalComparison:
         return self.iteration_mismatch == 0 and self.color_over_tolerance == 0
 
     def summary(self) -> str:
-        return (f"{'PASSED' if self.passed else 'FAILED'}: {self.pixels} pixels, ambiguous "
-                f"{self.ambiguous} ({self.ambiguous_fraction:.3%}); iteration mismatches {self.iteration_mismatch} "
-                f"outside the mask, {self.iteration_mismatch_ambiguous} inside (max {self.iteration_max_diff}); "
-                f"colour max diff {self.color_max_diff} (tolerance {self.color_tolerance}), "
-                f"{self.color_over_tolerance} over, {100 * self.color_exact_fraction:.3f}% exactly equal")
+        return (
+            f"{'PASSED' if self.passed else 'FAILED'}: {self.pixels} pixels, ambiguous "
+            f"{self.ambiguous} ({self.ambiguous_fraction:.3%}); iteration mismatches {self.iteration_mismatch} "
+            f"outside the mask, {self.iteration_mismatch_ambiguous} inside (max {self.iteration_max_diff}); "
+            f"colour max diff {self.color_max_diff} (tolerance {self.color_tolerance}), "
+            f"{self.color_over_tolerance} over, {100 * self.color_exact_fraction:.3f}% exactly equal"
+        )
 
 
-def compare_fractals(image: FractalImage, reference: FractalImage, color_tolerance: int | None = None,
-                     precision: str = "float32") -> FractalComparison:
+def compare_fractals(
+    image: FractalImage, reference: FractalImage, color_tolerance: int | None = None, precision: str = "float32"
+) -> FractalComparison:
     """Compare a GPU image with the reference's (which carries the ambiguous mask)."""
     if image.iterations.shape != reference.iterations.shape:
         raise ValueError(f"images differ in size: {image.iterations.shape} and {reference.iterations.shape}")
@@ -170,16 +199,20 @@ def compare_fractals(image: FractalImage, reference: FractalImage, color_toleran
     color_diff = np.abs(image.color.astype(np.int16) - reference.color.astype(np.int16)).max(axis=2)
     judged = ~differ & ~amb
     return FractalComparison(
-        pixels=int(differ.size), ambiguous=int(amb.sum()),
-        iteration_mismatch=int((differ & ~amb).sum()), iteration_mismatch_ambiguous=int((differ & amb).sum()),
+        pixels=int(differ.size),
+        ambiguous=int(amb.sum()),
+        iteration_mismatch=int((differ & ~amb).sum()),
+        iteration_mismatch_ambiguous=int((differ & amb).sum()),
         iteration_max_diff=int(np.abs(image.iterations.astype(np.int64) - reference.iterations).max()),
         color_max_diff=int(color_diff[judged].max(initial=0)),
         color_over_tolerance=int((color_diff[judged] > tolerance).sum()),
         color_exact_fraction=float((color_diff[judged] == 0).mean()) if judged.any() else 1.0,
-        color_tolerance=int(tolerance))
+        color_tolerance=int(tolerance),
+    )
 
 
 # --- Koch curve and snowflake --------------------------------------------------------------------
+
 
 def koch_step(polyline: np.ndarray, outward: float = -1.0) -> np.ndarray:
     """Replace every segment a→b by four: a, a + d, the peak, a + 2d, b with d = (b − a)/3
@@ -229,18 +262,60 @@ def polyline_length(polyline: np.ndarray) -> float:
 
 MAX_SYMBOLS = 5_000_000
 
-LSYSTEMS.register(LSystem("koch_curve", axiom="F", rules=(("F", "F+F--F+F"),), angle=60.0, iterations=4,
-                          description="the Koch curve"))
-LSYSTEMS.register(LSystem("koch_snowflake", axiom="F--F--F", rules=(("F", "F+F--F+F"),), angle=60.0, iterations=4,
-                          description="the Koch snowflake, drawn clockwise from the origin"))
-LSYSTEMS.register(LSystem("plant", axiom="X", rules=(("X", "F+[[X]-X]-F[-FX]+X"), ("F", "FF")), angle=25.0,
-                          iterations=5, heading=65.0, description="Lindenmayer's fractal plant"))
-LSYSTEMS.register(LSystem("dragon", axiom="FX", rules=(("X", "X+YF+"), ("Y", "-FX-Y")), angle=90.0, iterations=10,
-                          description="the Heighway dragon"))
-LSYSTEMS.register(LSystem("sierpinski", axiom="F-G-G", rules=(("F", "F-G+F+G-F"), ("G", "GG")), angle=120.0,
-                          iterations=5, description="the Sierpiński triangle"))
-LSYSTEMS.register(LSystem("hilbert", axiom="A", rules=(("A", "+BF-AFA-FB+"), ("B", "-AF+BFB+FA-")), angle=90.0,
-                          iterations=5, description="the Hilbert curve"))
+LSYSTEMS.register(
+    LSystem("koch_curve", axiom="F", rules=(("F", "F+F--F+F"),), angle=60.0, iterations=4, description="the Koch curve")
+)
+LSYSTEMS.register(
+    LSystem(
+        "koch_snowflake",
+        axiom="F--F--F",
+        rules=(("F", "F+F--F+F"),),
+        angle=60.0,
+        iterations=4,
+        description="the Koch snowflake, drawn clockwise from the origin",
+    )
+)
+LSYSTEMS.register(
+    LSystem(
+        "plant",
+        axiom="X",
+        rules=(("X", "F+[[X]-X]-F[-FX]+X"), ("F", "FF")),
+        angle=25.0,
+        iterations=5,
+        heading=65.0,
+        description="Lindenmayer's fractal plant",
+    )
+)
+LSYSTEMS.register(
+    LSystem(
+        "dragon",
+        axiom="FX",
+        rules=(("X", "X+YF+"), ("Y", "-FX-Y")),
+        angle=90.0,
+        iterations=10,
+        description="the Heighway dragon",
+    )
+)
+LSYSTEMS.register(
+    LSystem(
+        "sierpinski",
+        axiom="F-G-G",
+        rules=(("F", "F-G+F+G-F"), ("G", "GG")),
+        angle=120.0,
+        iterations=5,
+        description="the Sierpiński triangle",
+    )
+)
+LSYSTEMS.register(
+    LSystem(
+        "hilbert",
+        axiom="A",
+        rules=(("A", "+BF-AFA-FB+"), ("B", "-AF+BFB+FA-")),
+        angle=90.0,
+        iterations=5,
+        description="the Hilbert curve",
+    )
+)
 
 
 def rewrite(axiom: str, rules, iterations: int) -> str:
@@ -250,8 +325,9 @@ def rewrite(axiom: str, rules, iterations: int) -> str:
     for _ in range(iterations):
         s = "".join(table.get(ch, ch) for ch in s)
         if len(s) > MAX_SYMBOLS:
-            raise ValueError(f"the L-system string exceeds {MAX_SYMBOLS:,} symbols after this many iterations; "
-                             f"use fewer")
+            raise ValueError(
+                f"the L-system string exceeds {MAX_SYMBOLS:,} symbols after this many iterations; use fewer"
+            )
     return s
 
 
@@ -308,10 +384,10 @@ def lsystem(system, iterations: int | None = None, step: float = 1.0) -> list:
 
 BARNSLEY_FERN = (
     # (a, b, c, d, e, f, probability): (x, y) -> (a x + b y + e, c x + d y + f)
-    (0.00, 0.00, 0.00, 0.16, 0.0, 0.00, 0.01),    # the stem
-    (0.85, 0.04, -0.04, 0.85, 0.0, 1.60, 0.85),   # ever smaller leaflets
-    (0.20, -0.26, 0.23, 0.22, 0.0, 1.60, 0.07),   # the largest left leaflet
-    (-0.15, 0.28, 0.26, 0.24, 0.0, 0.44, 0.07),   # the largest right leaflet
+    (0.00, 0.00, 0.00, 0.16, 0.0, 0.00, 0.01),  # the stem
+    (0.85, 0.04, -0.04, 0.85, 0.0, 1.60, 0.85),  # ever smaller leaflets
+    (0.20, -0.26, 0.23, 0.22, 0.0, 1.60, 0.07),  # the largest left leaflet
+    (-0.15, 0.28, 0.26, 0.24, 0.0, 0.44, 0.07),  # the largest right leaflet
 )
 """Barnsley's four affine maps and their probabilities."""
 
@@ -347,6 +423,7 @@ def barnsley_fern(count: int = 100_000, seed: int = 0) -> np.ndarray:
 
 # --- Fractal terrain -----------------------------------------------------------------------------
 
+
 def midpoint_displacement(levels: int, roughness: float = 0.5, seed: int = 0, amplitude: float = 1.0) -> np.ndarray:
     """A fractal profile: 2^levels + 1 heights, the ends 0, each pass setting the midpoints
     of the current segments to their ends' mean plus a uniform offset in ±amplitude, the
@@ -354,13 +431,13 @@ def midpoint_displacement(levels: int, roughness: float = 0.5, seed: int = 0, am
     _check_level(levels, 24)
     _check_roughness(roughness)
     rng = np.random.default_rng(seed)
-    h = np.zeros(2 ** levels + 1)
-    step = 2 ** levels
+    h = np.zeros(2**levels + 1)
+    step = 2**levels
     while step > 1:
         half = step // 2
         mid = np.arange(half, len(h), step)
         h[mid] = (h[mid - half] + h[mid + half]) / 2 + rng.uniform(-amplitude, amplitude, len(mid))
-        amplitude *= 2.0 ** -roughness
+        amplitude *= 2.0**-roughness
         step = half
     return h
 
@@ -376,16 +453,20 @@ def diamond_square(levels: int, roughness: float = 0.5, seed: int = 0, amplitude
     _check_level(levels, 12)
     _check_roughness(roughness)
     rng = np.random.default_rng(seed)
-    n = 2 ** levels + 1
+    n = 2**levels + 1
     h = np.zeros((n, n))
-    h[::n - 1, ::n - 1] = rng.uniform(-amplitude, amplitude, (2, 2))
+    h[:: n - 1, :: n - 1] = rng.uniform(-amplitude, amplitude, (2, 2))
     step = n - 1
     while step > 1:
         half = step // 2
         # diamond: centres of the squares
         c = np.arange(half, n, step)
-        corners = h[c[:, None] - half, c - half] + h[c[:, None] - half, c + half] + \
-            h[c[:, None] + half, c - half] + h[c[:, None] + half, c + half]
+        corners = (
+            h[c[:, None] - half, c - half]
+            + h[c[:, None] - half, c + half]
+            + h[c[:, None] + half, c - half]
+            + h[c[:, None] + half, c + half]
+        )
         h[np.ix_(c, c)] = corners / 4 + rng.uniform(-amplitude, amplitude, (len(c), len(c)))
         # square: edge midpoints, where (row + column) / half is odd
         rows, cols = np.meshgrid(np.arange(0, n, half), np.arange(0, n, half), indexing="ij")
@@ -398,14 +479,16 @@ def diamond_square(levels: int, roughness: float = 0.5, seed: int = 0, amplitude
             total[inside] += h[rr[inside], qq[inside]]
             count[inside] += 1
         h[r, q] = total / count + rng.uniform(-amplitude, amplitude, len(r))
-        amplitude *= 2.0 ** -roughness
+        amplitude *= 2.0**-roughness
         step = half
     return h
 
 
 def _check_roughness(roughness):
     if not math.isfinite(roughness) or not 0 <= roughness <= 4:
-        raise ValueError(f"roughness must be in [0, 4] (each pass scales the offsets by 2^-roughness), got {roughness!r}")
+        raise ValueError(
+            f"roughness must be in [0, 4] (each pass scales the offsets by 2^-roughness), got {roughness!r}"
+        )
 
 
 def terrain_mesh(heights: np.ndarray, size: float = 2.0, height: float = 0.4):
@@ -423,7 +506,7 @@ def terrain_mesh(heights: np.ndarray, size: float = 2.0, height: float = 0.4):
     positions = np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1)
     i, j = np.meshgrid(np.arange(cols - 1), np.arange(rows - 1))
     a = (j * cols + i).ravel()
-    b, c, d = a + 1, a + cols + 1, a + cols        # b: +x, d: +z
+    b, c, d = a + 1, a + cols + 1, a + cols  # b: +x, d: +z
     faces = np.concatenate([np.stack([a, d, c], 1), np.stack([a, c, b], 1)])
     return positions, faces
 

@@ -38,8 +38,10 @@ def linear_depth(frame: Frame, camera: Camera, options: RenderOptions) -> np.nda
     which grows as z²/near for a perspective camera."""
     P = _clip_from_eye(camera, options)
     if np.any(P[2:, :2] != 0):
-        raise ValueError("linear_depth needs a projection whose depth does not depend on eye x and y "
-                         "(perspective or orthographic, as Camera.look_at makes)")
+        raise ValueError(
+            "linear_depth needs a projection whose depth does not depend on eye x and y "
+            "(perspective or orthographic, as Camera.look_at makes)"
+        )
     z_ndc = _ndc_z(frame, options)
     with np.errstate(divide="ignore", invalid="ignore"):
         z_eye = (P[2, 3] - z_ndc * P[3, 3]) / (z_ndc * P[3, 2] - P[2, 2])
@@ -56,7 +58,7 @@ def point_cloud(frame: Frame, camera: Camera, options: RenderOptions, colors: bo
     z_ndc = _ndc_z(frame, options)
     rows, cols = np.nonzero(frame.covered)
     x = (cols + 0.5) * 2.0 / W - 1.0
-    y = 1.0 - (rows + 0.5) * 2.0 / H          # row 0 is the top of the image
+    y = 1.0 - (rows + 0.5) * 2.0 / H  # row 0 is the top of the image
     ndc = np.column_stack([x, y, z_ndc[rows, cols], np.ones(len(rows))])
     world = ndc @ np.linalg.inv(_clip_from_eye(camera, options) @ camera.view).T
     points = world[:, :3] / world[:, 3:]

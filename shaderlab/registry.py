@@ -16,11 +16,12 @@ gl/context.py), which the package imports before any of them is used.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-import numpy as np
+from typing import Generic, TypeVar
 
-from typing import Callable, Generic, Iterator, TypeVar
+import numpy as np
 
 T = TypeVar("T")
 
@@ -243,7 +244,7 @@ class Output:
     ssaa: str = "centre"
     attached: int | None = None
     kind: str = "float"
-    bound: "FloatBound | None" = None
+    bound: FloatBound | None = None
     description: str = ""
 
 
@@ -342,16 +343,47 @@ LSYSTEMS: Registry[LSystem] = Registry("L-system")
 
 # --- Shading modes (the reference twins: functions of shaderlab.reference.shading) ---
 
-SHADING_MODES.register(ShadingMode("unlit", program="unlit", shade="shade_unlit", color_bound=0, lit=False,
-                                   description="the material colour (times its texture), no lighting"))
-SHADING_MODES.register(ShadingMode("flat", program="flat", shade="shade_flat", color_bound=1, geometry_stage=True,
-                                   normal="flat_normal",
-                                   description="lit once per triangle, in a geometry shader"))
-SHADING_MODES.register(ShadingMode("gouraud", program="gouraud", shade="shade_gouraud", color_bound=1,
-                                   description="lit at the vertices, colours interpolated"))
-SHADING_MODES.register(ShadingMode("phong", program="phong", shade="shade_phong", color_bound=2, shadows=True,
-                                   normal="phong_normal",
-                                   description="lit at every pixel, normals interpolated"))
+SHADING_MODES.register(
+    ShadingMode(
+        "unlit",
+        program="unlit",
+        shade="shade_unlit",
+        color_bound=0,
+        lit=False,
+        description="the material colour (times its texture), no lighting",
+    )
+)
+SHADING_MODES.register(
+    ShadingMode(
+        "flat",
+        program="flat",
+        shade="shade_flat",
+        color_bound=1,
+        geometry_stage=True,
+        normal="flat_normal",
+        description="lit once per triangle, in a geometry shader",
+    )
+)
+SHADING_MODES.register(
+    ShadingMode(
+        "gouraud",
+        program="gouraud",
+        shade="shade_gouraud",
+        color_bound=1,
+        description="lit at the vertices, colours interpolated",
+    )
+)
+SHADING_MODES.register(
+    ShadingMode(
+        "phong",
+        program="phong",
+        shade="shade_phong",
+        color_bound=2,
+        shadows=True,
+        normal="phong_normal",
+        description="lit at every pixel, normals interpolated",
+    )
+)
 
 
 # --- Wrap modes and texture filters (twins: functions of shaderlab.reference.texture) ---
@@ -359,39 +391,103 @@ SHADING_MODES.register(ShadingMode("phong", program="phong", shade="shade_phong"
 WRAP_MODES.register(WrapMode("repeat", "wrap_repeat", gl_enum=0x2901, code=0, description="GL_REPEAT"))
 WRAP_MODES.register(WrapMode("mirror", "wrap_mirror", gl_enum=0x8370, code=1, description="GL_MIRRORED_REPEAT"))
 WRAP_MODES.register(WrapMode("clamp", "wrap_clamp", gl_enum=0x812F, code=2, description="GL_CLAMP_TO_EDGE"))
-TEXTURE_FILTERS.register(TextureFilter("nearest", "filter_nearest", mipmapped=False, gl_filter=("NEAREST", "NEAREST"),
-                                       color_bound=0))
-TEXTURE_FILTERS.register(TextureFilter("bilinear", "filter_bilinear", mipmapped=False, gl_filter=("LINEAR", "LINEAR"),
-                                       color_bound=2))
-TEXTURE_FILTERS.register(TextureFilter("bicubic", "filter_bicubic", mipmapped=False, gl_filter=("NEAREST", "NEAREST"),
-                                       color_bound=2, shader_filtered=True))
-TEXTURE_FILTERS.register(TextureFilter("nearest_mipmap", "filter_nearest_mipmap", mipmapped=True,
-                                       gl_filter=("NEAREST_MIPMAP_NEAREST", "NEAREST"), color_bound=0))
-TEXTURE_FILTERS.register(TextureFilter("trilinear", "filter_trilinear", mipmapped=True,
-                                       gl_filter=("LINEAR_MIPMAP_LINEAR", "LINEAR"), color_bound=4))
+TEXTURE_FILTERS.register(
+    TextureFilter("nearest", "filter_nearest", mipmapped=False, gl_filter=("NEAREST", "NEAREST"), color_bound=0)
+)
+TEXTURE_FILTERS.register(
+    TextureFilter("bilinear", "filter_bilinear", mipmapped=False, gl_filter=("LINEAR", "LINEAR"), color_bound=2)
+)
+TEXTURE_FILTERS.register(
+    TextureFilter(
+        "bicubic",
+        "filter_bicubic",
+        mipmapped=False,
+        gl_filter=("NEAREST", "NEAREST"),
+        color_bound=2,
+        shader_filtered=True,
+    )
+)
+TEXTURE_FILTERS.register(
+    TextureFilter(
+        "nearest_mipmap",
+        "filter_nearest_mipmap",
+        mipmapped=True,
+        gl_filter=("NEAREST_MIPMAP_NEAREST", "NEAREST"),
+        color_bound=0,
+    )
+)
+TEXTURE_FILTERS.register(
+    TextureFilter(
+        "trilinear", "filter_trilinear", mipmapped=True, gl_filter=("LINEAR_MIPMAP_LINEAR", "LINEAR"), color_bound=4
+    )
+)
 
 
 # --- Shadow filters (twins: functions of shaderlab.reference.shadow) ---
 
-SHADOW_FILTERS.register(ShadowFilter("hard", "hard_footprint", "hard_visibility", code=0,
-                                     description="one comparison"))
-SHADOW_FILTERS.register(ShadowFilter("pcf2x2", "pcf2x2_footprint", "pcf2x2_visibility", code=1, comparison_sampler=True,
-                                     description="the comparison sampler's bilinearly weighted 2×2"))
-SHADOW_FILTERS.register(ShadowFilter("pcf", "pcf_footprint", "pcf_visibility", code=2,
-                                     description="the mean of shadow_pcf_size² comparisons"))
+SHADOW_FILTERS.register(ShadowFilter("hard", "hard_footprint", "hard_visibility", code=0, description="one comparison"))
+SHADOW_FILTERS.register(
+    ShadowFilter(
+        "pcf2x2",
+        "pcf2x2_footprint",
+        "pcf2x2_visibility",
+        code=1,
+        comparison_sampler=True,
+        description="the comparison sampler's bilinearly weighted 2×2",
+    )
+)
+SHADOW_FILTERS.register(
+    ShadowFilter(
+        "pcf", "pcf_footprint", "pcf_visibility", code=2, description="the mean of shadow_pcf_size² comparisons"
+    )
+)
 
 
 # --- Outputs (twins: functions of shaderlab.reference.render) ---
 
-OUTPUTS.register(Output("color", dtype="uint8", shape=(4,), empty="background", reference="color_output",
-                        location=0, define="OUTPUT_COLOR", read=(4, "f1"), ssaa="mean", kind="color",
-                        description="RGBA8, the shading mode's colour over the background"))
-OUTPUTS.register(Output("depth", dtype="float32", shape=(), empty=1.0, reference="depth_output",
-                        location=None, define=None, read=(1, "f4"), kind="depth",
-                        description="window depth as stored in the 24-bit depth buffer"))
-OUTPUTS.register(Output("triangle_id", dtype="int32", shape=(), empty=-1, reference="triangle_id_output",
-                        location=1, define="OUTPUT_TRIANGLE_ID", read=(1, "i4"), kind="id",
-                        description="the scene-wide index of the visible triangle"))
+OUTPUTS.register(
+    Output(
+        "color",
+        dtype="uint8",
+        shape=(4,),
+        empty="background",
+        reference="color_output",
+        location=0,
+        define="OUTPUT_COLOR",
+        read=(4, "f1"),
+        ssaa="mean",
+        kind="color",
+        description="RGBA8, the shading mode's colour over the background",
+    )
+)
+OUTPUTS.register(
+    Output(
+        "depth",
+        dtype="float32",
+        shape=(),
+        empty=1.0,
+        reference="depth_output",
+        location=None,
+        define=None,
+        read=(1, "f4"),
+        kind="depth",
+        description="window depth as stored in the 24-bit depth buffer",
+    )
+)
+OUTPUTS.register(
+    Output(
+        "triangle_id",
+        dtype="int32",
+        shape=(),
+        empty=-1,
+        reference="triangle_id_output",
+        location=1,
+        define="OUTPUT_TRIANGLE_ID",
+        read=(1, "i4"),
+        kind="id",
+        description="the scene-wide index of the visible triangle",
+    )
+)
 # The float outputs' comparison bounds (compare.output_bound: absolute + relative · the
 # frame's largest |reference value|). The GPU interpolates in float32 from plane equations
 # evaluated at pixel coordinates: a weight's error grows with its gradient times the
@@ -403,37 +499,124 @@ OUTPUTS.register(Output("triangle_id", dtype="int32", shape=(), empty=-1, refere
 # large ground triangles: snapping moves a weight by ~h·|∇λ|, times a 6-unit edge). The
 # bounds hold those with 2.7× to 5× to spare, and stay far below what a wrong attribute,
 # a missing perspective division or another triangle's values give (10⁻² and up).
-BARYCENTRIC_BOUND = FloatBound(absolute=2.0 ** -11, relative=0.0)
-NORMAL_BOUND = FloatBound(absolute=2.0 ** -12, relative=0.0)
-SCALED_BOUND = FloatBound(absolute=0.0, relative=2.0 ** -14)   # position, uv: relative to the scene's extent
-OUTPUTS.register(Output("position", bound=SCALED_BOUND, dtype="float32", shape=(3,), empty=np.nan, reference="position_output",
-                        location=2, define="OUTPUT_POSITION", read=(3, "f4"), attached=4, kind="float",
-                        description="world-space position of the visible surface at the pixel centre"))
-OUTPUTS.register(Output("normal", bound=NORMAL_BOUND, dtype="float32", shape=(3,), empty=np.nan, reference="normal_output",
-                        location=3, define="OUTPUT_NORMAL", read=(3, "f4"), attached=4, kind="float",
-                        description="the unit world normal the shading mode used (flat: the face's; "
-                                    "Phong: interpolated, renormalised, normal-mapped; Gouraud, unlit: "
-                                    "the interpolated vertex normal, renormalised)"))
-OUTPUTS.register(Output("uv", bound=SCALED_BOUND, dtype="float32", shape=(2,), empty=np.nan, reference="uv_output",
-                        location=4, define="OUTPUT_UV", read=(2, "f4"), kind="float",
-                        description="interpolated texture coordinates (zeros on meshes without)"))
-OUTPUTS.register(Output("barycentrics", bound=BARYCENTRIC_BOUND, dtype="float32", shape=(3,), empty=np.nan, reference="barycentrics_output",
-                        location=5, define="OUTPUT_BARYCENTRICS", read=(3, "f4"), attached=4, kind="float",
-                        description="perspective-correct weights of the visible primitive's vertices"))
-OUTPUTS.register(Output("mesh_id", dtype="int32", shape=(), empty=-1, reference="mesh_id_output",
-                        location=6, define="OUTPUT_MESH_ID", read=(1, "i4"), kind="id",
-                        description="index of the visible mesh in scene.meshes (no instancing)"))
+BARYCENTRIC_BOUND = FloatBound(absolute=2.0**-11, relative=0.0)
+NORMAL_BOUND = FloatBound(absolute=2.0**-12, relative=0.0)
+SCALED_BOUND = FloatBound(absolute=0.0, relative=2.0**-14)  # position, uv: relative to the scene's extent
+OUTPUTS.register(
+    Output(
+        "position",
+        bound=SCALED_BOUND,
+        dtype="float32",
+        shape=(3,),
+        empty=np.nan,
+        reference="position_output",
+        location=2,
+        define="OUTPUT_POSITION",
+        read=(3, "f4"),
+        attached=4,
+        kind="float",
+        description="world-space position of the visible surface at the pixel centre",
+    )
+)
+OUTPUTS.register(
+    Output(
+        "normal",
+        bound=NORMAL_BOUND,
+        dtype="float32",
+        shape=(3,),
+        empty=np.nan,
+        reference="normal_output",
+        location=3,
+        define="OUTPUT_NORMAL",
+        read=(3, "f4"),
+        attached=4,
+        kind="float",
+        description="the unit world normal the shading mode used (flat: the face's; "
+        "Phong: interpolated, renormalised, normal-mapped; Gouraud, unlit: "
+        "the interpolated vertex normal, renormalised)",
+    )
+)
+OUTPUTS.register(
+    Output(
+        "uv",
+        bound=SCALED_BOUND,
+        dtype="float32",
+        shape=(2,),
+        empty=np.nan,
+        reference="uv_output",
+        location=4,
+        define="OUTPUT_UV",
+        read=(2, "f4"),
+        kind="float",
+        description="interpolated texture coordinates (zeros on meshes without)",
+    )
+)
+OUTPUTS.register(
+    Output(
+        "barycentrics",
+        bound=BARYCENTRIC_BOUND,
+        dtype="float32",
+        shape=(3,),
+        empty=np.nan,
+        reference="barycentrics_output",
+        location=5,
+        define="OUTPUT_BARYCENTRICS",
+        read=(3, "f4"),
+        attached=4,
+        kind="float",
+        description="perspective-correct weights of the visible primitive's vertices",
+    )
+)
+OUTPUTS.register(
+    Output(
+        "mesh_id",
+        dtype="int32",
+        shape=(),
+        empty=-1,
+        reference="mesh_id_output",
+        location=6,
+        define="OUTPUT_MESH_ID",
+        read=(1, "i4"),
+        kind="id",
+        description="index of the visible mesh in scene.meshes (no instancing)",
+    )
+)
 
 
 # --- Primitive kinds (used by both twins as they are) ---
 
+
 def _each_vertex(mesh) -> np.ndarray:
     return np.arange(len(mesh.positions), dtype=np.int32)[:, None]
-PRIMITIVES.register(PrimitiveKind("triangles", "TRIANGLES", elements=lambda m: m.faces, corners=lambda m: m.faces,
-                                  geometry_layout=("triangles", "triangle_strip", 3), description="the mesh's faces, filled"))
-PRIMITIVES.register(PrimitiveKind("lines", "LINES", elements=lambda m: m.lines,
-                                  corners=lambda m: m.lines[:, [0, 1, 1]],
-                                  geometry_layout=("lines", "line_strip", 2), description="one-pixel-wide segments: Mesh.lines, by default the faces' edges"))
-PRIMITIVES.register(PrimitiveKind("points", "POINTS", elements=_each_vertex,
-                                  corners=lambda m: np.repeat(_each_vertex(m), 3, axis=1),
-                                  geometry_layout=("points", "points", 1), description="each vertex, a square of Mesh.point_size pixels"))
+
+
+PRIMITIVES.register(
+    PrimitiveKind(
+        "triangles",
+        "TRIANGLES",
+        elements=lambda m: m.faces,
+        corners=lambda m: m.faces,
+        geometry_layout=("triangles", "triangle_strip", 3),
+        description="the mesh's faces, filled",
+    )
+)
+PRIMITIVES.register(
+    PrimitiveKind(
+        "lines",
+        "LINES",
+        elements=lambda m: m.lines,
+        corners=lambda m: m.lines[:, [0, 1, 1]],
+        geometry_layout=("lines", "line_strip", 2),
+        description="one-pixel-wide segments: Mesh.lines, by default the faces' edges",
+    )
+)
+PRIMITIVES.register(
+    PrimitiveKind(
+        "points",
+        "POINTS",
+        elements=_each_vertex,
+        corners=lambda m: np.repeat(_each_vertex(m), 3, axis=1),
+        geometry_layout=("points", "points", 1),
+        description="each vertex, a square of Mesh.point_size pixels",
+    )
+)

@@ -15,12 +15,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from shaderlab import conventions
-
-from shaderlab import transforms
+from shaderlab import conventions, transforms
 from shaderlab.extras import require
 from shaderlab.io.meshio import read_mesh
-from shaderlab.registry import OUTPUTS, PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TEXTURE_FILTERS, TRAVERSALS, WRAP_MODES
+from shaderlab.registry import (
+    OUTPUTS,
+    PRIMITIVES,
+    SHADING_MODES,
+    SHADOW_FILTERS,
+    TEXTURE_FILTERS,
+    TRAVERSALS,
+    WRAP_MODES,
+)
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -75,7 +81,7 @@ def _pil_pixels(img, where: str) -> np.ndarray:
     convert("RGBA") would clip 16-bit values to 255 and floats to 0 or 1)."""
     if img.mode.startswith("I;16"):
         return np.asarray(img).astype(np.uint16)
-    if img.mode == "I":   # 32-bit integers: PNG's 16-bit greyscale in some Pillow versions
+    if img.mode == "I":  # 32-bit integers: PNG's 16-bit greyscale in some Pillow versions
         a = np.asarray(img)
         if a.min(initial=0) < 0 or a.max(initial=0) > 65535:
             raise ValueError(f"{where}: 32-bit integer pixels outside 0..65535; save it as 8 or 16 bits per channel")
@@ -104,7 +110,7 @@ class Texture:
     filter: str = "bilinear"
     wrap: str = "repeat"
     lod_bias: float = 0.0
-    min_lod: float = -1000.0      # GL's defaults
+    min_lod: float = -1000.0  # GL's defaults
     max_lod: float = 1000.0
     name: str = "texture"
     max_size: int = MAX_TEXTURE_SIZE
@@ -140,7 +146,7 @@ class Texture:
     __eq__ = object.__eq__
 
     @classmethod
-    def load(cls, path, **options) -> "Texture":
+    def load(cls, path, **options) -> Texture:
         """Read a PNG, JPEG or any image Pillow reads (16-bit greyscale and float images
         at their full depth, rounded to 8 bits); options as for Texture. The size is
         checked against max_size before the pixels are decoded."""
@@ -157,20 +163,24 @@ class Texture:
         unreadable = (UnidentifiedImageError, OSError, SyntaxError, EOFError, ValueError, struct.error)
         try:
             with warnings.catch_warnings():
-                warnings.simplefilter("ignore", Image.DecompressionBombWarning)   # our own limit applies
-                warnings.simplefilter("ignore", UserWarning)                      # e.g. "Corrupt EXIF data"
+                warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # our own limit applies
+                warnings.simplefilter("ignore", UserWarning)  # e.g. "Corrupt EXIF data"
                 img = Image.open(path)
                 with img:
                     _check_texture_size(img.size[0], img.size[1], max_size, path)
                     image = _pil_pixels(img, path)
-        except Image.DecompressionBombError as exc:   # Pillow checks the header against its own limit first
-            if max_size ** 2 < 2 * (Image.MAX_IMAGE_PIXELS or 0):
-                raise ValueError(f"{path}: the image is over the texture size limit of {max_size} per side "
-                                 f"(Texture max_size, default MAX_TEXTURE_SIZE), refused before decoding: {exc}") from None
-            raise ValueError(f"{path}: {exc} (Pillow's limit, twice PIL.Image.MAX_IMAGE_PIXELS = "
-                             f"{Image.MAX_IMAGE_PIXELS}: raise it too, besides max_size, for images this large)") from None
-        except unreadable as exc:   # Pillow's many ways of failing on a damaged file
-            if str(exc).startswith(path):   # ours: it names the file already
+        except Image.DecompressionBombError as exc:  # Pillow checks the header against its own limit first
+            if max_size**2 < 2 * (Image.MAX_IMAGE_PIXELS or 0):
+                raise ValueError(
+                    f"{path}: the image is over the texture size limit of {max_size} per side "
+                    f"(Texture max_size, default MAX_TEXTURE_SIZE), refused before decoding: {exc}"
+                ) from None
+            raise ValueError(
+                f"{path}: {exc} (Pillow's limit, twice PIL.Image.MAX_IMAGE_PIXELS = "
+                f"{Image.MAX_IMAGE_PIXELS}: raise it too, besides max_size, for images this large)"
+            ) from None
+        except unreadable as exc:  # Pillow's many ways of failing on a damaged file
+            if str(exc).startswith(path):  # ours: it names the file already
                 raise
             raise ValueError(f"{path}: cannot read this texture image ({type(exc).__name__}: {exc})") from None
         try:
@@ -178,7 +188,7 @@ class Texture:
         except ValueError as exc:
             raise ValueError(f"{path}: {exc}") from None
 
-    def with_(self, **changes) -> "Texture":
+    def with_(self, **changes) -> Texture:
         """A copy with some fields replaced (e.g. texture.with_(filter="nearest"))."""
         return dataclasses.replace(self, **changes)
 
@@ -234,9 +244,11 @@ class Material:
 
 def _check_texture_size(width: int, height: int, max_size: int, where: str):
     if max(width, height) > max_size:
-        raise ValueError(f"{where}: {width}×{height} texels is over the texture size limit of {max_size} per side "
-                         f"(Texture max_size, default MAX_TEXTURE_SIZE); scale the image down, or pass "
-                         f"max_size={max(width, height)} to use it as it is")
+        raise ValueError(
+            f"{where}: {width}×{height} texels is over the texture size limit of {max_size} per side "
+            f"(Texture max_size, default MAX_TEXTURE_SIZE); scale the image down, or pass "
+            f"max_size={max(width, height)} to use it as it is"
+        )
 
 
 MAX_COORDINATE = 1e15
@@ -323,36 +335,47 @@ class Mesh:
         bad = ~np.all(np.isfinite(positions), axis=1)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            raise ValueError(f"{where}: {int(bad.sum())} vertices are NaN or infinite "
-                             f"(first: vertex {i} = {positions[i].tolist()})")
+            raise ValueError(
+                f"{where}: {int(bad.sum())} vertices are NaN or infinite (first: vertex {i} = {positions[i].tolist()})"
+            )
         extent = np.abs(positions).max(axis=1)
         object.__setattr__(self, "_extent", float(extent.max()))
         big = extent > MAX_COORDINATE
         if big.any():
             i = int(np.flatnonzero(big)[0])
-            raise ValueError(f"{where}: vertex {i} = {positions[i].tolist()} is beyond ±{MAX_COORDINATE:g} "
-                             f"(MAX_COORDINATE: the GPU computes in float32, where such coordinates overflow); "
-                             f"scale the mesh down, with a model matrix if need be")
+            raise ValueError(
+                f"{where}: vertex {i} = {positions[i].tolist()} is beyond ±{MAX_COORDINATE:g} "
+                f"(MAX_COORDINATE: the GPU computes in float32, where such coordinates overflow); "
+                f"scale the mesh down, with a model matrix if need be"
+            )
 
         faces = np.asarray(self.faces)
         if faces.ndim != 2 or faces.shape[1] != 3:
             raise ValueError(f"{where}: faces must have shape (F, 3), got {faces.shape}")
         if faces.size and not np.issubdtype(faces.dtype, np.integer):
-            if not np.issubdtype(faces.dtype, np.number) or not np.all(np.isfinite(faces)) or \
-                    not np.all(np.mod(faces, 1) == 0) or np.abs(faces).max() >= 2**31:
+            if (
+                not np.issubdtype(faces.dtype, np.number)
+                or not np.all(np.isfinite(faces))
+                or not np.all(np.mod(faces, 1) == 0)
+                or np.abs(faces).max() >= 2**31
+            ):
                 raise ValueError(f"{where}: faces must be integer vertex indices, got dtype {faces.dtype}")
         faces = faces.astype(np.int64)
         out_of_range = (faces < 0) | (faces >= len(positions))
         if out_of_range.any():
             f = int(np.flatnonzero(out_of_range.any(axis=1))[0])
-            raise ValueError(f"{where}: face {f} = {faces[f].tolist()} indexes a vertex out of range "
-                             f"(the mesh has {len(positions)} vertices, indices 0..{len(positions) - 1})")
+            raise ValueError(
+                f"{where}: face {f} = {faces[f].tolist()} indexes a vertex out of range "
+                f"(the mesh has {len(positions)} vertices, indices 0..{len(positions) - 1})"
+            )
         repeated = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (faces[:, 0] == faces[:, 2])
         if repeated.any():
             f = int(np.flatnonzero(repeated)[0])
-            raise ValueError(f"{where}: {int(repeated.sum())} degenerate faces repeat a vertex "
-                             f"(first: face {f} = {faces[f].tolist()}); remove them, e.g. with "
-                             f"Mesh.without_degenerate_faces(positions, faces)")
+            raise ValueError(
+                f"{where}: {int(repeated.sum())} degenerate faces repeat a vertex "
+                f"(first: face {f} = {faces[f].tolist()}); remove them, e.g. with "
+                f"Mesh.without_degenerate_faces(positions, faces)"
+            )
 
         positions = positions.astype(np.float32)
         faces = faces.astype(np.int32)
@@ -372,8 +395,10 @@ class Mesh:
         if not isinstance(self.material, Material):
             raise TypeError(f"{where}: material must be a Material, got {type(self.material).__name__}")
         if uvs is None and (self.material.texture or self.material.normal_map):
-            raise ValueError(f"{where}: its material has a texture but the mesh has no uvs; give uvs, or generate "
-                             f"them with reference.texture.spherical_uvs / planar_uvs / cylindrical_uvs")
+            raise ValueError(
+                f"{where}: its material has a texture but the mesh has no uvs; give uvs, or generate "
+                f"them with reference.texture.spherical_uvs / planar_uvs / cylindrical_uvs"
+            )
 
         object.__setattr__(self, "positions", _frozen(positions))
         object.__setattr__(self, "faces", _frozen(faces))
@@ -389,34 +414,43 @@ class Mesh:
         if lines is None and self.primitive == "lines":
             lines = mesh_edges(self.faces)
             if not len(lines):
-                raise ValueError(f"{where}: primitive 'lines' needs lines=(E, 2) vertex index pairs, or faces whose "
-                                 f"edges it draws")
+                raise ValueError(
+                    f"{where}: primitive 'lines' needs lines=(E, 2) vertex index pairs, or faces whose edges it draws"
+                )
         if lines is not None:
             if self.primitive != "lines":
                 raise ValueError(f"{where}: lines= are drawn only with primitive='lines', not {self.primitive!r}")
             lines = np.asarray(lines)
             if lines.ndim != 2 or lines.shape[1] != 2 or (lines.size and not np.issubdtype(lines.dtype, np.integer)):
-                raise ValueError(f"{where}: lines must be (E, 2) integer vertex indices, got shape {lines.shape} "
-                                 f"and dtype {lines.dtype}")
+                raise ValueError(
+                    f"{where}: lines must be (E, 2) integer vertex indices, got shape {lines.shape} "
+                    f"and dtype {lines.dtype}"
+                )
             bad = (lines < 0) | (lines >= len(self.positions))
             if bad.any():
                 e = int(np.flatnonzero(bad.any(axis=1))[0])
-                raise ValueError(f"{where}: line {e} = {lines[e].tolist()} indexes a vertex out of range "
-                                 f"(the mesh has {len(self.positions)} vertices)")
+                raise ValueError(
+                    f"{where}: line {e} = {lines[e].tolist()} indexes a vertex out of range "
+                    f"(the mesh has {len(self.positions)} vertices)"
+                )
             if (lines[:, 0] == lines[:, 1]).any():
                 e = int(np.flatnonzero(lines[:, 0] == lines[:, 1])[0])
                 raise ValueError(f"{where}: line {e} = {lines[e].tolist()} joins a vertex to itself")
             lines = _frozen(lines.astype(np.int32))
         object.__setattr__(self, "lines", lines)
         size = self.point_size
-        if isinstance(size, bool) or not isinstance(size, (int, float, np.integer, np.floating)) or \
-                not 0 < size <= MAX_POINT_SIZE:
+        if (
+            isinstance(size, bool)
+            or not isinstance(size, (int, float, np.integer, np.floating))
+            or not 0 < size <= MAX_POINT_SIZE
+        ):
             raise ValueError(f"{where}: point_size must be a number in (0, {MAX_POINT_SIZE:g}] pixels, got {size!r}")
         object.__setattr__(self, "point_size", float(size))
         offset = np.asarray(self.depth_offset, dtype=np.float64).ravel()
         if offset.shape != (2,) or not np.all(np.isfinite(offset)):
-            raise ValueError(f"{where}: depth_offset must be (factor, units), two finite numbers, "
-                             f"got {self.depth_offset!r}")
+            raise ValueError(
+                f"{where}: depth_offset must be (factor, units), two finite numbers, got {self.depth_offset!r}"
+            )
         object.__setattr__(self, "depth_offset", (float(offset[0]), float(offset[1])))
         if self.shading is not None:
             SHADING_MODES.check(self.shading, f"{where}: shading")
@@ -443,34 +477,48 @@ class Mesh:
         return faces[keep].copy()
 
     @classmethod
-    def load(cls, path, material: Material | None = None, model=None) -> "Mesh":
+    def load(cls, path, material: Material | None = None, model=None) -> Mesh:
         """Read OBJ, PLY, STL, OFF or glTF/GLB (through trimesh). All geometry in the file
         is merged into one mesh, with the file's node transforms applied."""
         data = read_mesh(path)
-        return cls(positions=data.positions, faces=data.faces, normals=data.normals, uvs=data.uvs,
-                   material=material or Material(), model=np.eye(4) if model is None else model,
-                   name=os.path.basename(str(path)))
+        return cls(
+            positions=data.positions,
+            faces=data.faces,
+            normals=data.normals,
+            uvs=data.uvs,
+            material=material or Material(),
+            model=np.eye(4) if model is None else model,
+            name=os.path.basename(str(path)),
+        )
 
     @classmethod
-    def from_trimesh(cls, mesh, material: Material | None = None, model=None, name: str | None = None) -> "Mesh":
+    def from_trimesh(cls, mesh, material: Material | None = None, model=None, name: str | None = None) -> Mesh:
         """A Mesh from a trimesh.Trimesh: its vertices, faces, vertex normals and (where
         it has a texture visual) uvs, copied; the trimesh object is not kept or changed."""
         uvs = getattr(getattr(mesh, "visual", None), "uv", None)
-        return cls(positions=np.array(mesh.vertices, dtype=np.float64), faces=np.array(mesh.faces, dtype=np.int64),
-                   normals=np.array(mesh.vertex_normals, dtype=np.float64),
-                   uvs=None if uvs is None or len(uvs) != len(mesh.vertices) else np.array(uvs, dtype=np.float64),
-                   material=material or Material(), model=np.eye(4) if model is None else model,
-                   name=name or str(getattr(mesh, "metadata", {}).get("name", "") or "trimesh"))
+        return cls(
+            positions=np.array(mesh.vertices, dtype=np.float64),
+            faces=np.array(mesh.faces, dtype=np.int64),
+            normals=np.array(mesh.vertex_normals, dtype=np.float64),
+            uvs=None if uvs is None or len(uvs) != len(mesh.vertices) else np.array(uvs, dtype=np.float64),
+            material=material or Material(),
+            model=np.eye(4) if model is None else model,
+            name=name or str(getattr(mesh, "metadata", {}).get("name", "") or "trimesh"),
+        )
 
     def to_trimesh(self):
         """This mesh as a trimesh.Trimesh (positions, faces and normals as given, before
         the model matrix; trimesh's processing off, so nothing is merged or reordered).
         Needs trimesh: pip install 'shaderlab[formats]'."""
         trimesh = require("trimesh", "formats")
-        return trimesh.Trimesh(vertices=np.array(self.positions), faces=np.array(self.faces),
-                               vertex_normals=np.array(self.normals), process=False)
+        return trimesh.Trimesh(
+            vertices=np.array(self.positions),
+            faces=np.array(self.faces),
+            vertex_normals=np.array(self.normals),
+            process=False,
+        )
 
-    def with_(self, **changes) -> "Mesh":
+    def with_(self, **changes) -> Mesh:
         """A copy with some fields replaced (e.g. mesh.with_(model=...))."""
         return dataclasses.replace(self, **changes)
 
@@ -516,8 +564,10 @@ class PointLight:
         _light_fields(self, "PointLight")
         att = _vector3(self.attenuation, "PointLight.attenuation")
         if min(att) < 0 or max(att) == 0:
-            raise ValueError(f"PointLight.attenuation (constant, linear, quadratic) must be >= 0 and not all 0, "
-                             f"got {self.attenuation!r}")
+            raise ValueError(
+                f"PointLight.attenuation (constant, linear, quadratic) must be >= 0 and not all 0, "
+                f"got {self.attenuation!r}"
+            )
         object.__setattr__(self, "attenuation", att)
 
 
@@ -558,8 +608,10 @@ class SpotLight:
             raise ValueError(f"SpotLight.attenuation must be >= 0 and not all 0, got {self.attenuation!r}")
         object.__setattr__(self, "attenuation", att)
         if not 0 <= self.inner_angle < self.outer_angle < 90:
-            raise ValueError(f"SpotLight angles must satisfy 0 <= inner < outer < 90 degrees, "
-                             f"got inner={self.inner_angle}, outer={self.outer_angle}")
+            raise ValueError(
+                f"SpotLight angles must satisfy 0 <= inner < outer < 90 degrees, "
+                f"got inner={self.inner_angle}, outer={self.outer_angle}"
+            )
 
 
 @dataclass(frozen=True)
@@ -575,22 +627,32 @@ class Camera:
         object.__setattr__(self, "view", _matrix(self.view, "Camera.view"))
         object.__setattr__(self, "projection", _matrix(self.projection, "Camera.projection"))
         if abs(np.linalg.det(self.view)) < 1e-12:
-            raise ValueError("Camera.view must be invertible (it maps world to eye space, and lighting needs the "
-                             "eye's position back)")
+            raise ValueError(
+                "Camera.view must be invertible (it maps world to eye space, and lighting needs the "
+                "eye's position back)"
+            )
 
     __hash__ = object.__hash__
     __eq__ = object.__eq__
 
     @classmethod
-    def look_at(cls, eye, target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0), fov_y: float = 45.0,
-                near: float = 0.1, far: float = 100.0, aspect: float = 1.0) -> "Camera":
+    def look_at(
+        cls,
+        eye,
+        target=(0.0, 0.0, 0.0),
+        up=(0.0, 1.0, 0.0),
+        fov_y: float = 45.0,
+        near: float = 0.1,
+        far: float = 100.0,
+        aspect: float = 1.0,
+    ) -> Camera:
         """A perspective camera at `eye` looking at `target`; aspect = width / height."""
-        return cls(view=transforms.look_at(eye, target, up),
-                   projection=transforms.perspective(fov_y, aspect, near, far))
+        return cls(
+            view=transforms.look_at(eye, target, up), projection=transforms.perspective(fov_y, aspect, near, far)
+        )
 
     @classmethod
-    def framing(cls, bounds, aspect: float = 1.0, fov_y: float = 40.0,
-                direction=(0.35, 0.45, 1.0)) -> "Camera":
+    def framing(cls, bounds, aspect: float = 1.0, fov_y: float = 40.0, direction=(0.35, 0.45, 1.0)) -> Camera:
         """A perspective camera that looks at `bounds` from `direction` and fits its
         bounding sphere into the view. `bounds`: a Mesh or a Scene (their `bounds`), or a
         (2, 3) box: min and max corner."""
@@ -601,8 +663,14 @@ class Camera:
         distance = radius / np.sin(half_fov) * 1.05
         d = np.asarray(direction, dtype=np.float64)
         eye = centre + d / np.linalg.norm(d) * distance
-        return cls.look_at(eye, centre, fov_y=fov_y, near=max(distance - radius * 1.5, distance * 1e-3),
-                           far=distance + radius * 1.5, aspect=aspect)
+        return cls.look_at(
+            eye,
+            centre,
+            fov_y=fov_y,
+            near=max(distance - radius * 1.5, distance * 1e-3),
+            far=distance + radius * 1.5,
+            aspect=aspect,
+        )
 
 
 SPECULAR_MODELS = ("phong", "blinn-phong")
@@ -622,8 +690,9 @@ def _outputs(outputs) -> tuple:
     try:
         names = tuple(names)
     except TypeError:
-        raise ValueError(f"RenderOptions.outputs must be names of outputs ({', '.join(OUTPUTS.names())}), "
-                         f"got {outputs!r}") from None
+        raise ValueError(
+            f"RenderOptions.outputs must be names of outputs ({', '.join(OUTPUTS.names())}), got {outputs!r}"
+        ) from None
     if not names:
         raise ValueError(f"RenderOptions.outputs is empty: ask for at least one of {', '.join(OUTPUTS.names())}")
     for name in names:
@@ -648,8 +717,9 @@ class Scene:
         lights = tuple(self.lights)
         for light in lights:
             if not isinstance(light, (PointLight, DirectionalLight, SpotLight)):
-                raise TypeError(f"Scene.lights must hold PointLight, DirectionalLight or SpotLight, "
-                                f"got {type(light).__name__}")
+                raise TypeError(
+                    f"Scene.lights must hold PointLight, DirectionalLight or SpotLight, got {type(light).__name__}"
+                )
         if len(lights) > MAX_LIGHTS:
             raise ValueError(f"a scene may have at most {MAX_LIGHTS} lights, got {len(lights)}")
         object.__setattr__(self, "lights", lights)
@@ -660,9 +730,11 @@ class Scene:
             # |clip coordinate| <= Σ_j |mvp_ij|·max(|p|, 1): what the float32 vertex stage must hold
             largest = float(np.abs(view_projection @ m.model).sum(axis=1).max()) * max(m.extent, 1.0)
             if not largest <= MAX_CLIP_COORDINATE:
-                raise ValueError(f"mesh {m.name!r}: its clip coordinates reach {largest:.3g}, beyond "
-                                 f"MAX_CLIP_COORDINATE = {MAX_CLIP_COORDINATE:g}: the float32 vertex stage and "
-                                 f"clipper overflow there; scale the scene or the camera's matrices down")
+                raise ValueError(
+                    f"mesh {m.name!r}: its clip coordinates reach {largest:.3g}, beyond "
+                    f"MAX_CLIP_COORDINATE = {MAX_CLIP_COORDINATE:g}: the float32 vertex stage and "
+                    f"clipper overflow there; scale the scene or the camera's matrices down"
+                )
 
     @property
     def triangle_offsets(self) -> np.ndarray:
@@ -755,25 +827,33 @@ class RenderOptions:
         conventions.DEPTH_CONVENTIONS.check(self.depth_convention, "RenderOptions.depth_convention")
         if not isinstance(self.ssaa, (int, np.integer)) or isinstance(self.ssaa, bool) or not 1 <= self.ssaa <= 8:
             raise ValueError(f"RenderOptions.ssaa must be an integer in 1..8, got {self.ssaa!r}")
-        samples = self.width * self.height * self.ssaa ** 2
+        samples = self.width * self.height * self.ssaa**2
         if samples > self.max_pixels:
-            grid = f" with ssaa={self.ssaa} ({self.width * self.ssaa}×{self.height * self.ssaa} samples)" \
-                if self.ssaa > 1 else ""
-            raise ValueError(f"a {self.width}×{self.height} frame{grid} is {samples:,} samples, over "
-                             f"RenderOptions.max_pixels = {self.max_pixels:,}; to render it anyway, raise the "
-                             f"limit: RenderOptions(..., max_pixels={samples}) (--max-pixels {samples})")
+            grid = (
+                f" with ssaa={self.ssaa} ({self.width * self.ssaa}×{self.height * self.ssaa} samples)"
+                if self.ssaa > 1
+                else ""
+            )
+            raise ValueError(
+                f"a {self.width}×{self.height} frame{grid} is {samples:,} samples, over "
+                f"RenderOptions.max_pixels = {self.max_pixels:,}; to render it anyway, raise the "
+                f"limit: RenderOptions(..., max_pixels={samples}) (--max-pixels {samples})"
+            )
         if not isinstance(self.msaa, (int, np.integer)) or self.msaa not in (0, 2, 4, 8, 16):
             raise ValueError(f"RenderOptions.msaa must be 0 (off), 2, 4, 8 or 16, got {self.msaa!r}")
         if self.msaa and self.ssaa > 1:
             raise ValueError("RenderOptions: choose ssaa or msaa, not both")
         if self.shadows and not SHADING_MODES[self.shading].shadows:
             with_shadows = [m.name for m in SHADING_MODES.values() if m.shadows]
-            raise ValueError(f"RenderOptions.shadows needs a shading mode that lights per pixel "
-                             f"({', '.join(with_shadows)}), got shading={self.shading!r}")
+            raise ValueError(
+                f"RenderOptions.shadows needs a shading mode that lights per pixel "
+                f"({', '.join(with_shadows)}), got shading={self.shading!r}"
+            )
         SHADOW_FILTERS.check(self.shadow_filter, "RenderOptions.shadow_filter")
         if not isinstance(self.shadow_resolution, (int, np.integer)) or not 16 <= self.shadow_resolution <= 4096:
-            raise ValueError(f"RenderOptions.shadow_resolution must be an integer in 16..4096, "
-                             f"got {self.shadow_resolution!r}")
+            raise ValueError(
+                f"RenderOptions.shadow_resolution must be an integer in 16..4096, got {self.shadow_resolution!r}"
+            )
         if not isinstance(self.shadow_pcf_size, (int, np.integer)) or self.shadow_pcf_size not in (1, 3, 5, 7, 9):
             raise ValueError(f"RenderOptions.shadow_pcf_size must be odd, 1..9, got {self.shadow_pcf_size!r}")
         for name in ("shadow_bias", "shadow_slope_bias"):
@@ -783,11 +863,11 @@ class RenderOptions:
         object.__setattr__(self, "outputs", _outputs(self.outputs))
 
     @property
-    def sample_grid(self) -> "RenderOptions":
+    def sample_grid(self) -> RenderOptions:
         """The options of the supersampled render behind an ssaa > 1 frame."""
         return dataclasses.replace(self, width=self.width * self.ssaa, height=self.height * self.ssaa, ssaa=1)
 
-    def with_(self, **changes) -> "RenderOptions":
+    def with_(self, **changes) -> RenderOptions:
         return dataclasses.replace(self, **changes)
 
 
@@ -835,8 +915,10 @@ class Frame:
         """The output `name`, or a ValueError saying how to ask for it."""
         value = getattr(self, OUTPUTS[name].name)
         if value is None:
-            raise ValueError(f"this frame has no {name} (its outputs: {', '.join(self.outputs) or 'none'}); "
-                             f"render with RenderOptions(outputs=(..., {name!r}))")
+            raise ValueError(
+                f"this frame has no {name} (its outputs: {', '.join(self.outputs) or 'none'}); "
+                f"render with RenderOptions(outputs=(..., {name!r}))"
+            )
         return value
 
     @property
@@ -862,8 +944,10 @@ class Frame:
             return self.mesh_id >= 0
         if self.depth is not None:
             return self.depth != np.float32(self.depth_clear)
-        raise ValueError(f"this frame has neither triangle_id nor depth (its outputs: "
-                         f"{', '.join(self.outputs) or 'none'}), so which pixels were drawn is unknown")
+        raise ValueError(
+            f"this frame has neither triangle_id nor depth (its outputs: "
+            f"{', '.join(self.outputs) or 'none'}), so which pixels were drawn is unknown"
+        )
 
     def save(self, path) -> str:
         """Write the colour image as an RGBA PNG, atomically (atomic.write_png): a failed

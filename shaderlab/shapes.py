@@ -8,24 +8,66 @@ import numpy as np
 def icosphere(subdivisions: int = 2, radius: float = 1.0):
     """A sphere from an icosahedron whose faces are split into four `subdivisions` times,
     new vertices pushed onto the sphere. 20·4^s faces, closed."""
-    t = (1 + 5 ** 0.5) / 2
-    v = np.array([[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t],
-                  [0, -1, -t], [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]], float)
-    f = np.array([[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
-                  [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
-                  [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]])
+    t = (1 + 5**0.5) / 2
+    v = np.array(
+        [
+            [-1, t, 0],
+            [1, t, 0],
+            [-1, -t, 0],
+            [1, -t, 0],
+            [0, -1, t],
+            [0, 1, t],
+            [0, -1, -t],
+            [0, 1, -t],
+            [t, 0, -1],
+            [t, 0, 1],
+            [-t, 0, -1],
+            [-t, 0, 1],
+        ],
+        float,
+    )
+    f = np.array(
+        [
+            [0, 11, 5],
+            [0, 5, 1],
+            [0, 1, 7],
+            [0, 7, 10],
+            [0, 10, 11],
+            [1, 5, 9],
+            [5, 11, 4],
+            [11, 10, 2],
+            [10, 7, 6],
+            [7, 1, 8],
+            [3, 9, 4],
+            [3, 4, 2],
+            [3, 2, 6],
+            [3, 6, 8],
+            [3, 8, 9],
+            [4, 9, 5],
+            [2, 4, 11],
+            [6, 2, 10],
+            [8, 6, 7],
+            [9, 8, 1],
+        ]
+    )
     v /= np.linalg.norm(v, axis=1, keepdims=True)
     for _ in range(subdivisions):
         edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
         unique, inverse = np.unique(edges, axis=0, return_inverse=True)
         mid = v[unique].mean(axis=1)
         mid /= np.linalg.norm(mid, axis=1, keepdims=True)
-        m = inverse.reshape(3, -1).T + len(v)          # midpoints of edges (01, 12, 20) per face
+        m = inverse.reshape(3, -1).T + len(v)  # midpoints of edges (01, 12, 20) per face
         v = np.concatenate([v, mid])
         a, b, c = f.T
         m01, m12, m20 = m.T
-        f = np.concatenate([np.stack([a, m01, m20], 1), np.stack([b, m12, m01], 1),
-                            np.stack([c, m20, m12], 1), np.stack([m01, m12, m20], 1)])
+        f = np.concatenate(
+            [
+                np.stack([a, m01, m20], 1),
+                np.stack([b, m12, m01], 1),
+                np.stack([c, m20, m12], 1),
+                np.stack([m01, m12, m20], 1),
+            ]
+        )
     return v * radius, f
 
 
@@ -38,7 +80,7 @@ def cube(size: float = 1.0):
         for sign in (-1.0, 1.0):
             n = np.zeros(3)
             n[axis] = sign
-            u = np.roll(n, 1) if sign > 0 else np.roll(n, 2)   # u × v = n: counter-clockwise from outside
+            u = np.roll(n, 1) if sign > 0 else np.roll(n, 2)  # u × v = n: counter-clockwise from outside
             u = np.abs(u)
             v = np.cross(n, u)
             base = len(positions)
@@ -62,8 +104,9 @@ def grid(nx: int = 16, ny: int = 16, size: float = 2.0):
 def fan(segments: int = 24, radius: float = 1.0, centre=(0.0, 0.0)):
     """A disc of `segments` triangles sharing the centre vertex, in the z = 0 plane."""
     angles = np.linspace(0, 2 * np.pi, segments, endpoint=False)
-    rim = np.stack([centre[0] + radius * np.cos(angles), centre[1] + radius * np.sin(angles),
-                    np.zeros(segments)], axis=1)
+    rim = np.stack(
+        [centre[0] + radius * np.cos(angles), centre[1] + radius * np.sin(angles), np.zeros(segments)], axis=1
+    )
     positions = np.concatenate([[[centre[0], centre[1], 0.0]], rim])
     k = np.arange(segments)
     faces = np.stack([np.zeros(segments, int), 1 + k, 1 + (k + 1) % segments], axis=1)
@@ -91,8 +134,9 @@ def spherical_uvs(positions, centre=None) -> np.ndarray:
     u = ½ + atan2(x, z)/2π, v = ½ + asin(y/r)/π."""
     p = _centred(positions, centre)
     r = np.maximum(np.linalg.norm(p, axis=1), 1e-12)
-    return np.column_stack([0.5 + np.arctan2(p[:, 0], p[:, 2]) / (2 * np.pi),
-                            0.5 + np.arcsin(np.clip(p[:, 1] / r, -1, 1)) / np.pi])
+    return np.column_stack(
+        [0.5 + np.arctan2(p[:, 0], p[:, 2]) / (2 * np.pi), 0.5 + np.arcsin(np.clip(p[:, 1] / r, -1, 1)) / np.pi]
+    )
 
 
 def cylindrical_uvs(positions, centre=None) -> np.ndarray:
@@ -101,8 +145,9 @@ def cylindrical_uvs(positions, centre=None) -> np.ndarray:
     p = _centred(positions, centre)
     y = p[:, 1]
     span = y.max() - y.min()
-    return np.column_stack([0.5 + np.arctan2(p[:, 0], p[:, 2]) / (2 * np.pi),
-                            (y - y.min()) / (span if span > 0 else 1.0)])
+    return np.column_stack(
+        [0.5 + np.arctan2(p[:, 0], p[:, 2]) / (2 * np.pi), (y - y.min()) / (span if span > 0 else 1.0)]
+    )
 
 
 def _points3(points, where: str) -> np.ndarray:
@@ -123,9 +168,14 @@ def polyline(points, closed: bool = False, **mesh_fields):
         raise ValueError(f"polyline: needs at least 2 points, got {len(p)}")
     k = np.arange(len(p))
     lines = np.column_stack([k, (k + 1) % len(p)]) if closed else np.column_stack([k[:-1], k[1:]])
-    lines = lines[(p[lines[:, 0]] != p[lines[:, 1]]).any(axis=1)]    # repeated points draw nothing
-    return Mesh(positions=p, faces=np.zeros((0, 3), np.int32), primitive="lines", lines=lines,
-                **{"name": "polyline", **mesh_fields})
+    lines = lines[(p[lines[:, 0]] != p[lines[:, 1]]).any(axis=1)]  # repeated points draw nothing
+    return Mesh(
+        positions=p,
+        faces=np.zeros((0, 3), np.int32),
+        primitive="lines",
+        lines=lines,
+        **{"name": "polyline", **mesh_fields},
+    )
 
 
 def polylines(parts, **mesh_fields):
@@ -138,11 +188,22 @@ def polylines(parts, **mesh_fields):
         raise ValueError("polylines: no polylines given")
     offsets = np.cumsum([0] + [len(p) for p in parts])
     p = np.concatenate(parts)
-    lines = np.concatenate([np.column_stack([np.arange(a, b - 1), np.arange(a + 1, b)])
-                            for a, b in zip(offsets[:-1], offsets[1:]) if b - a >= 2] or [np.zeros((0, 2), int)])
+    lines = np.concatenate(
+        [
+            np.column_stack([np.arange(a, b - 1), np.arange(a + 1, b)])
+            for a, b in zip(offsets[:-1], offsets[1:])
+            if b - a >= 2
+        ]
+        or [np.zeros((0, 2), int)]
+    )
     lines = lines[(p[lines[:, 0]] != p[lines[:, 1]]).any(axis=1)]
-    return Mesh(positions=p, faces=np.zeros((0, 3), np.int32), primitive="lines", lines=lines,
-                **{"name": "polylines", **mesh_fields})
+    return Mesh(
+        positions=p,
+        faces=np.zeros((0, 3), np.int32),
+        primitive="lines",
+        lines=lines,
+        **{"name": "polylines", **mesh_fields},
+    )
 
 
 def point_cloud(points, colors=None, size: float = 1.0, normals=None, **mesh_fields):
@@ -154,7 +215,7 @@ def point_cloud(points, colors=None, size: float = 1.0, normals=None, **mesh_fie
     modes (default (0, 0, 1))."""
     from shaderlab.scene import Material, Mesh, Texture
 
-    if hasattr(points, "points"):     # a geometry.PointCloud
+    if hasattr(points, "points"):  # a geometry.PointCloud
         cloud = points
         points = cloud.points
         colors = cloud.colors if colors is None else colors
@@ -169,15 +230,26 @@ def point_cloud(points, colors=None, size: float = 1.0, normals=None, **mesh_fie
     w = int(np.ceil(np.sqrt(len(p))))
     h = -(-len(p) // w)
     palette = np.zeros((h * w, colors.shape[1]), colors.dtype)
-    palette[:len(p)] = colors
-    image = palette.reshape(h, w, -1)[::-1]               # row 0 of an image is its top: v = 1
+    palette[: len(p)] = colors
+    image = palette.reshape(h, w, -1)[::-1]  # row 0 of an image is its top: v = 1
     k = np.arange(len(p))
     uvs = np.column_stack([(k % w + 0.5) / w, (k // w + 0.5) / h])
     base = fields.pop("material", Material(color=(1.0, 1.0, 1.0)))
-    material = Material(**{**{f: getattr(base, f) for f in ("color", "ka", "kd", "ks", "shininess")},
-                           "texture": Texture(image, filter="nearest", wrap="clamp", name="point colours")})
-    return Mesh(positions=p, faces=np.zeros((0, 3), np.int32), uvs=uvs, material=material, primitive="points",
-                point_size=size, **fields)
+    material = Material(
+        **{
+            **{f: getattr(base, f) for f in ("color", "ka", "kd", "ks", "shininess")},
+            "texture": Texture(image, filter="nearest", wrap="clamp", name="point colours"),
+        }
+    )
+    return Mesh(
+        positions=p,
+        faces=np.zeros((0, 3), np.int32),
+        uvs=uvs,
+        material=material,
+        primitive="points",
+        point_size=size,
+        **fields,
+    )
 
 
 def plane_camera(points, aspect: float = 1.0, margin: float = 0.04):
@@ -205,8 +277,7 @@ llvmpipe (a line's depth, interpolated along it, and the triangle's plane at the
 pixel differ by up to the slope times half a pixel)."""
 
 
-def wireframe_overlay(mesh, color=(0.0, 0.0, 0.0), shading: str | None = "unlit",
-                      offset=WIREFRAME_OFFSET):
+def wireframe_overlay(mesh, color=(0.0, 0.0, 0.0), shading: str | None = "unlit", offset=WIREFRAME_OFFSET):
     """(surface, wire): the mesh pushed back by a polygon offset, and its edges as lines
     in `color` drawn with `shading` (unlit by default: the wire's colour, whatever the
     lights). Put both in the scene, surface first."""
@@ -214,6 +285,11 @@ def wireframe_overlay(mesh, color=(0.0, 0.0, 0.0), shading: str | None = "unlit"
 
     source = mesh.as_mesh() if hasattr(mesh, "as_mesh") else mesh
     surface = mesh.with_(depth_offset=tuple(offset))
-    wire = source.with_(primitive="lines", lines=None, material=Material(color=color, ks=0.0),
-                        shading=shading, name=f"{mesh.name} wireframe")
+    wire = source.with_(
+        primitive="lines",
+        lines=None,
+        material=Material(color=color, ks=0.0),
+        shading=shading,
+        name=f"{mesh.name} wireframe",
+    )
     return surface, wire

@@ -19,6 +19,7 @@ def _vec3(v, name: str) -> np.ndarray:
 
 # --- Homogeneous coordinates -------------------------------------------------------------
 
+
 def point(p) -> np.ndarray:
     """A point (x, y, z) as homogeneous coordinates (x, y, z, 1); works on (..., 3) arrays."""
     p = np.asarray(p, dtype=np.float64)
@@ -53,6 +54,7 @@ def normal_matrix(matrix) -> np.ndarray:
 
 
 # --- Affine transforms -------------------------------------------------------------------
+
 
 def identity() -> np.ndarray:
     return np.eye(4)
@@ -98,8 +100,9 @@ def rotate_z(degrees: float) -> np.ndarray:
     return rotate((0, 0, 1), degrees)
 
 
-def shear(xy: float = 0.0, xz: float = 0.0, yx: float = 0.0, yz: float = 0.0,
-          zx: float = 0.0, zy: float = 0.0) -> np.ndarray:
+def shear(
+    xy: float = 0.0, xz: float = 0.0, yx: float = 0.0, yz: float = 0.0, zx: float = 0.0, zy: float = 0.0
+) -> np.ndarray:
     """Shear: x' = x + xy·y + xz·z, y' = y + yx·x + yz·z, z' = z + zx·x + zy·y."""
     m = np.eye(4)
     m[0, 1], m[0, 2] = xy, xz
@@ -117,6 +120,7 @@ def compose(*matrices) -> np.ndarray:
 
 
 # --- Camera ------------------------------------------------------------------------------
+
 
 def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:
     """The view matrix of a camera at `eye` looking at `target`: the rows of its rotation
@@ -173,8 +177,7 @@ def orthographic(left: float, right: float, bottom: float, top: float, near: flo
     m[0, 0] = 2 / (right - left)
     m[1, 1] = 2 / (top - bottom)
     m[2, 2] = -2 / (far - near)
-    m[:3, 3] = (-(right + left) / (right - left), -(top + bottom) / (top - bottom),
-                -(far + near) / (far - near))
+    m[:3, 3] = (-(right + left) / (right - left), -(top + bottom) / (top - bottom), -(far + near) / (far - near))
     return m
 
 
@@ -188,6 +191,7 @@ def viewport(x: float, y: float, width: float, height: float) -> np.ndarray:
 
 
 # --- The vertex stage ----------------------------------------------------------------------
+
 
 def clip_coordinates(mvp, positions, method: str = "correctly_rounded") -> np.ndarray:
     """Clip coordinates mvp·(x, y, z, 1) of (N, 3) positions, as (N, 4) float32.

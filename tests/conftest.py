@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-pytest_plugins = ["pytester"]   # tests/plugin runs pytest on small downstream projects
+pytest_plugins = ["pytester"]  # tests/plugin runs pytest on small downstream projects
 
 ARTIFACTS = Path(os.environ.get("SHADERLAB_ARTIFACTS", Path(__file__).resolve().parent.parent / "test-artifacts"))
 
@@ -24,8 +24,9 @@ def pytest_terminal_summary(terminalreporter):
 
 
 def pytest_configure(config):
-    config.addinivalue_line("markers", "drivers: runs the parity suite on another GL driver in a subprocess "
-                                       "(tests/test_drivers.py)")
+    config.addinivalue_line(
+        "markers", "drivers: runs the parity suite on another GL driver in a subprocess (tests/test_drivers.py)"
+    )
 
 
 @pytest.fixture(scope="session")
@@ -82,13 +83,14 @@ def assert_parity(gpu, ref, name: str, claim=None, depth_tolerance: int | None =
 
     if claim is not None:
         color_tolerance = claim.color
-    report = assert_frames_match(gpu, ref, name=name, depth_tolerance=depth_tolerance,
-                                 color_tolerance=color_tolerance)
-    print(f"measured {name}: colour max {report.color_max_diff}, {100 * report.color_exact_fraction:.3f}% equal, "
-          f"ambiguous {100 * report.ambiguous_fraction:.3f}%, depth max {report.depth_max_diff} "
-          f"(bound {'derived, up to ' if report.depth_tolerance_derived else ''}{report.depth_tolerance}), "
-          f"ids {report.id_mismatch + report.coverage_mismatch} outside / "
-          f"{report.id_mismatch_ambiguous + report.coverage_mismatch_ambiguous} inside ambiguous")
+    report = assert_frames_match(gpu, ref, name=name, depth_tolerance=depth_tolerance, color_tolerance=color_tolerance)
+    print(
+        f"measured {name}: colour max {report.color_max_diff}, {100 * report.color_exact_fraction:.3f}% equal, "
+        f"ambiguous {100 * report.ambiguous_fraction:.3f}%, depth max {report.depth_max_diff} "
+        f"(bound {'derived, up to ' if report.depth_tolerance_derived else ''}{report.depth_tolerance}), "
+        f"ids {report.id_mismatch + report.coverage_mismatch} outside / "
+        f"{report.id_mismatch_ambiguous + report.coverage_mismatch_ambiguous} inside ambiguous"
+    )
     if claim is not None:
         from .parity.claims import check
 

@@ -16,8 +16,23 @@ def test_demo_writes_a_png(tmp_path, capsys):
 
 def test_render_mesh_on_both_backends_gives_the_same_ids_picture(tmp_path):
     for backend in ("gpu", "reference"):
-        assert main(["render", str(BUNNY), "-o", str(tmp_path / f"{backend}.png"), "--size", "96x96",
-                     "--backend", backend, "--shading", "unlit"]) == 0
+        assert (
+            main(
+                [
+                    "render",
+                    str(BUNNY),
+                    "-o",
+                    str(tmp_path / f"{backend}.png"),
+                    "--size",
+                    "96x96",
+                    "--backend",
+                    backend,
+                    "--shading",
+                    "unlit",
+                ]
+            )
+            == 0
+        )
     a, b = (np.asarray(Image.open(tmp_path / f"{k}.png")) for k in ("gpu", "reference"))
     assert np.array_equal(a, b)
 
@@ -35,7 +50,7 @@ def test_simplify_and_subdivide(tmp_path, capsys):
     import re
 
     faces = int(re.search(r"3674 -> (\d+) faces", capsys.readouterr().out).group(1))
-    assert 330 <= faces <= 367    # 10% of the faces, or a few fewer where a collapse removes two
+    assert 330 <= faces <= 367  # 10% of the faces, or a few fewer where a collapse removes two
     assert main(["render", str(BUNNY), "-o", str(tmp_path / "d.png"), "--size", "64x64", "--subdivide", "1"]) == 0
     assert "3674 -> 14696 faces" in capsys.readouterr().out
 
@@ -61,13 +76,35 @@ def test_render_writes_the_outputs_asked_for_beside_the_png(tmp_path, capsys, re
     outputs (no PNG form) in out.npz with every output asked for; the same mesh ids from
     the GPU and the reference; an unknown name refused before any work, nothing written."""
     for backend in ("gpu", "reference"):
-        assert main(["demo", "-o", str(tmp_path / f"{backend}.png"), "--size", "64x40", "--backend", backend,
-                     "--profile", renderer.profile.name, "--outputs", "mesh_id,depth,normal"]) == 0
+        assert (
+            main(
+                [
+                    "demo",
+                    "-o",
+                    str(tmp_path / f"{backend}.png"),
+                    "--size",
+                    "64x40",
+                    "--backend",
+                    backend,
+                    "--profile",
+                    renderer.profile.name,
+                    "--outputs",
+                    "mesh_id,depth,normal",
+                ]
+            )
+            == 0
+        )
         printed = capsys.readouterr().out
         for suffix in (".mesh_id.png", ".depth.png", ".npz"):
             assert f"{backend}{suffix}" in printed
     ids = [np.asarray(Image.open(tmp_path / f"{b}.mesh_id.png")) for b in ("gpu", "reference")]
-    assert ids[0].dtype == np.uint16 and set(np.unique(ids[0])) == {0, 1, 2, 3, 4}   # id + 1: the floor, cube, bunny, sphere
+    assert ids[0].dtype == np.uint16 and set(np.unique(ids[0])) == {
+        0,
+        1,
+        2,
+        3,
+        4,
+    }  # id + 1: the floor, cube, bunny, sphere
     assert np.array_equal(ids[0], ids[1])
     with np.load(tmp_path / "gpu.npz") as npz:
         assert sorted(npz) == ["color", "depth", "mesh_id", "normal"]
@@ -85,8 +122,18 @@ def test_render_writes_the_outputs_asked_for_beside_the_png(tmp_path, capsys, re
 def test_ids_beyond_a_16_bit_png_need_npz(tmp_path, capsys):
     """235,136 triangles: their ids do not fit a 16-bit PNG. Without --npz the command is
     refused before any file is written; with it the ids go to the NPZ only, and it says so."""
-    args = ["render", str(BUNNY), "--subdivide", "3", "--size", "32x32", "-o", str(tmp_path / "b.png"),
-            "--outputs", "triangle_id"]
+    args = [
+        "render",
+        str(BUNNY),
+        "--subdivide",
+        "3",
+        "--size",
+        "32x32",
+        "-o",
+        str(tmp_path / "b.png"),
+        "--outputs",
+        "triangle_id",
+    ]
     assert main(args) == 2
     assert "output 'triangle_id' reaches" in capsys.readouterr().err
     assert not list(tmp_path.iterdir())

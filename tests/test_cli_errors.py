@@ -9,9 +9,9 @@ import os
 
 from PIL import Image
 
-from shaderlab.gl import resources
 from shaderlab.cli.main import main
 from shaderlab.data import BUNNY
+from shaderlab.gl import resources
 
 from .test_input_files import png_header_only
 
@@ -43,8 +43,11 @@ def test_output_names_checked_before_rendering(tmp_path, capsys):
 def test_compare_stem_cannot_escape_the_output_directory(tmp_path, capsys):
     out = tmp_path / "out"
     for stem in ("../x", "sub/x", "/tmp/x"):
-        fails(capsys, ["compare", "demo", "-o", out, "--stem", stem, "--size", "16x16"],
-              "must be a plain file-name prefix")
+        fails(
+            capsys,
+            ["compare", "demo", "-o", out, "--stem", stem, "--size", "16x16"],
+            "must be a plain file-name prefix",
+        )
     assert os.listdir(tmp_path) == []
 
 
@@ -53,22 +56,32 @@ def test_reshaping_flags(tmp_path, capsys):
     fails(capsys, ["render", BUNNY, "-o", out, "--simplify", "0"], "--simplify takes the fraction of faces", "got 0.0")
     fails(capsys, ["render", BUNNY, "-o", out, "--simplify", "1.5"], "in (0, 1]")
     fails(capsys, ["render", BUNNY, "-o", out, "--subdivide", "-1"], "--subdivide takes a number of levels >= 0")
-    fails(capsys, ["render", BUNNY, "-o", out, "--subdivide", "10"],
-          "3,674 faces subdivided 10 times make 3,852,468,224 faces", "over max_faces = 5,000,000")
+    fails(
+        capsys,
+        ["render", BUNNY, "-o", out, "--subdivide", "10"],
+        "3,674 faces subdivided 10 times make 3,852,468,224 faces",
+        "over max_faces = 5,000,000",
+    )
     fails(capsys, ["render", BUNNY, "-o", out, "--subdivide", "2", "--max-faces", "1000"], "over max_faces = 1,000")
     assert not out.exists()
-    assert main(["render", str(BUNNY), "-o", str(out), "--simplify", "1", "--size", "16x16"]) == 0   # 1 is allowed
+    assert main(["render", str(BUNNY), "-o", str(out), "--simplify", "1", "--size", "16x16"]) == 0  # 1 is allowed
 
 
 def test_frame_limits(tmp_path, capsys, monkeypatch):
     out = tmp_path / "x.png"
-    fails(capsys, ["render", BUNNY, "-o", out, "--size", "16384x16384"],
-          "a 16384×16384 frame is 268,435,456 samples, over RenderOptions.max_pixels = 16,777,216",
-          "--max-pixels 268435456")
+    fails(
+        capsys,
+        ["render", BUNNY, "-o", out, "--size", "16384x16384"],
+        "a 16384×16384 frame is 268,435,456 samples, over RenderOptions.max_pixels = 16,777,216",
+        "--max-pixels 268435456",
+    )
     monkeypatch.setattr(resources, "available_memory", lambda: (2**30, "the process's RLIMIT_AS limit (ulimit -v)"))
-    fails(capsys, ["render", BUNNY, "-o", out, "--size", "8192x8192", "--max-pixels", str(8192 ** 2)],
-          "a 8192×8192 frame needs about 4.00 GiB, but only 1.00 GiB can be allocated",
-          "limited by the process's RLIMIT_AS limit (ulimit -v)")
+    fails(
+        capsys,
+        ["render", BUNNY, "-o", out, "--size", "8192x8192", "--max-pixels", str(8192**2)],
+        "a 8192×8192 frame needs about 4.00 GiB, but only 1.00 GiB can be allocated",
+        "limited by the process's RLIMIT_AS limit (ulimit -v)",
+    )
     assert not out.exists()
 
 
@@ -90,11 +103,18 @@ def test_replacement_program_errors_are_one_line(tmp_path, capsys, monkeypatch):
     from shaderlab.gl.render import Renderer
 
     path = tmp_path / "mine.glsl"
-    path.write_text((SHADER_DIR / "unlit.glsl").read_text().replace("uniform vec4 color;", "uniform vec3 color;")
-                    .replace("frag_color = color * sample_color_texture(v_uv);", "frag_color = vec4(color, 1);"))
+    path.write_text(
+        (SHADER_DIR / "unlit.glsl")
+        .read_text()
+        .replace("uniform vec4 color;", "uniform vec3 color;")
+        .replace("frag_color = color * sample_color_texture(v_uv);", "frag_color = vec4(color, 1);")
+    )
     monkeypatch.setattr(cli, "_renderer", lambda args: Renderer(programs={"unlit": path}))
-    fails(capsys, ["render", BUNNY, "-o", tmp_path / "x.png", "--shading", "unlit", "--size", "8x8"],
-          "mine.glsl: `uniform vec3 color` should be `uniform vec4 color`")
+    fails(
+        capsys,
+        ["render", BUNNY, "-o", tmp_path / "x.png", "--shading", "unlit", "--size", "8x8"],
+        "mine.glsl: `uniform vec3 color` should be `uniform vec4 color`",
+    )
 
 
 def test_a_full_disk_keeps_the_previous_png(tmp_path, capsys, monkeypatch):
@@ -117,8 +137,10 @@ def test_compare_of_a_scene_lost_to_the_depth_range_fails(tmp_path, capsys):
     """near = 1e-9 with the bunny 9 units away: every fragment rounds to the cleared depth,
     both frames are empty and equal, and that must not be reported as a pass."""
     scene = tmp_path / "far.toml"
-    scene.write_text(f'[camera]\neye = [0.0, 2.0, 12.0]\ntarget = [0.0, 1.0, 0.0]\nnear = 1e-9\nfar = 100.0\n'
-                     f'[[mesh]]\nfile = "{BUNNY}"\n')
+    scene.write_text(
+        f"[camera]\neye = [0.0, 2.0, 12.0]\ntarget = [0.0, 1.0, 0.0]\nnear = 1e-9\nfar = 100.0\n"
+        f'[[mesh]]\nfile = "{BUNNY}"\n'
+    )
     assert main(["compare", str(scene), "-o", str(tmp_path / "out"), "--size", "48x48"]) == 1
     out = capsys.readouterr().out
     assert "lost to the depth range:" in out and "FAILED: nothing was drawn" in out and "PASSED" not in out

@@ -6,12 +6,12 @@ RECT = (0, 0, 10, 10)
 
 
 def test_cohen_sutherland_accepts_rejects_and_clips():
-    assert clip.cohen_sutherland((1, 1), (9, 9), RECT) == ((1, 1), (9, 9))          # both 0000: accept
-    assert clip.cohen_sutherland((-5, -1), (-1, 20), RECT) is None                  # both LEFT: reject
+    assert clip.cohen_sutherland((1, 1), (9, 9), RECT) == ((1, 1), (9, 9))  # both 0000: accept
+    assert clip.cohen_sutherland((-5, -1), (-1, 20), RECT) is None  # both LEFT: reject
     assert clip.cohen_sutherland((-5, 5), (15, 5), RECT) == ((0, 5), (10, 5))
     assert clip.cohen_sutherland((-2, -2), (12, 12), RECT) == ((0, 0), (10, 10))
-    assert clip.cohen_sutherland((-5, 8), (8, -5), RECT) == ((0, 3), (3, 0))        # cuts the corner
-    assert clip.cohen_sutherland((-5, 12), (12, 20), RECT) is None                  # codes differ but miss
+    assert clip.cohen_sutherland((-5, 8), (8, -5), RECT) == ((0, 3), (3, 0))  # cuts the corner
+    assert clip.cohen_sutherland((-5, 12), (12, 20), RECT) is None  # codes differ but miss
     assert clip.cohen_sutherland((5, 5), (5, 5), RECT) == ((5, 5), (5, 5))
 
 

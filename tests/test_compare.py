@@ -10,8 +10,7 @@ import numpy as np
 import pytest
 
 from shaderlab import reference
-from shaderlab.comparison import (AMBIGUOUS_TINT, EVALUATION_ULPS, FLOAT32_UNIT, MISMATCH_COLORS,
-                                         derived_depth_bound)
+from shaderlab.comparison import AMBIGUOUS_TINT, EVALUATION_ULPS, FLOAT32_UNIT, MISMATCH_COLORS, derived_depth_bound
 from shaderlab.conventions import DEPTH_MAX
 from shaderlab.scene import Frame
 
@@ -21,8 +20,13 @@ H, W = 6, 8
 def frame(color=100, depth_units=1000, ids=3, ambiguous=None, bound=None) -> Frame:
     color = np.full((H, W, 4), color, np.uint8)
     color[..., 3] = 255
-    return Frame(color=color, depth=np.full((H, W), depth_units / DEPTH_MAX, np.float32),
-                 triangle_id=np.full((H, W), ids, np.int32), ambiguous=ambiguous, depth_bound=bound)
+    return Frame(
+        color=color,
+        depth=np.full((H, W), depth_units / DEPTH_MAX, np.float32),
+        triangle_id=np.full((H, W), ids, np.int32),
+        ambiguous=ambiguous,
+        depth_bound=bound,
+    )
 
 
 def edited(f: Frame, **arrays) -> Frame:
@@ -60,11 +64,13 @@ def test_ids_fail_after_coverage_and_before_depth():
     depth[3, 3] += 50 / DEPTH_MAX
     report = reference.compare(edited(gpu, triangle_id=ids, depth=depth), frame())
     assert report.id_mismatch == 1 and report.depth_over_tolerance == 1 and report.first_failure == "triangle_id"
-    assert report.depth_compared == H * W - 1          # depth only where both drew the same triangle
+    assert report.depth_compared == H * W - 1  # depth only where both drew the same triangle
 
 
-@pytest.mark.parametrize("diff, tolerance, passes", [(1, 1, True), (2, 1, False), (0, 0, True), (1, 0, False),
-                                                     (40, 39, False), (40, 40, True)])
+@pytest.mark.parametrize(
+    "diff, tolerance, passes",
+    [(1, 1, True), (2, 1, False), (0, 0, True), (1, 0, False), (40, 39, False), (40, 40, True)],
+)
 def test_depth_bound_is_inclusive_and_exact(diff, tolerance, passes):
     gpu = frame()
     depth = gpu.depth.copy()
@@ -79,16 +85,16 @@ def test_derived_bound_per_pixel_from_the_reference_frame():
     bound[0, 0] = 9
     gpu = frame()
     depth = gpu.depth.copy()
-    depth[0, 0] = np.float32(1009 / DEPTH_MAX)      # 9 units: inside its pixel's bound
-    depth[0, 1] = np.float32(1005 / DEPTH_MAX)      # 5: on the edge of its own
+    depth[0, 0] = np.float32(1009 / DEPTH_MAX)  # 9 units: inside its pixel's bound
+    depth[0, 1] = np.float32(1005 / DEPTH_MAX)  # 5: on the edge of its own
     ref = frame(bound=bound)
     report = reference.compare(edited(gpu, depth=depth), ref)
     assert report.passed and report.depth_tolerance_derived and report.depth_tolerance == 9
-    depth[0, 1] = np.float32(1006 / DEPTH_MAX)      # one unit over
+    depth[0, 1] = np.float32(1006 / DEPTH_MAX)  # one unit over
     report = reference.compare(edited(gpu, depth=depth), ref)
     assert report.depth_over_tolerance == 1 and report.first_failure == "depth"
     assert "derived per pixel" in report.summary()
-    explicit = reference.compare(edited(gpu, depth=depth), ref, depth_tolerance=9)   # an explicit bound wins
+    explicit = reference.compare(edited(gpu, depth=depth), ref, depth_tolerance=9)  # an explicit bound wins
     assert explicit.passed and not explicit.depth_tolerance_derived
 
 
@@ -97,7 +103,7 @@ def test_a_colour_bound_one_looser_is_caught(diff, tolerance):
     gpu = frame()
     color = gpu.color.copy()
     color[4, 1, 2] = 100 + diff
-    color[2, 6, 0] = 100 - diff                      # either sign
+    color[2, 6, 0] = 100 - diff  # either sign
     report = reference.compare(edited(gpu, color=color), frame(), color_tolerance=tolerance)
     assert report.first_failure == "color" and report.color_over_tolerance == 2 and report.color_max_diff == diff
     assert reference.compare(edited(gpu, color=color), frame(), color_tolerance=tolerance + 1).passed
@@ -111,13 +117,13 @@ def test_a_per_pixel_colour_bound_is_applied_where_it_stands():
     color[1, 1, 0] = 103
     color[5, 7, 1] = 103
     bounds = np.zeros((H, W, 4), np.int64)
-    bounds[1, 1] = 3                                  # enough here, not at (5, 7)
+    bounds[1, 1] = 3  # enough here, not at (5, 7)
     report = reference.compare(edited(gpu, color=color), frame(), color_tolerance=bounds)
     assert report.first_failure == "color" and report.color_over_tolerance == 1
     assert "0..3 (per pixel)" in report.summary()
     bounds[5, 7, 1] = 3
     assert reference.compare(edited(gpu, color=color), frame(), color_tolerance=bounds).passed
-    bounds[1, 1, 0] = 2                               # one tighter at the first pixel
+    bounds[1, 1, 0] = 2  # one tighter at the first pixel
     assert reference.compare(edited(gpu, color=color), frame(), color_tolerance=bounds).color_over_tolerance == 1
 
 
@@ -140,8 +146,14 @@ def test_alpha_counts_as_a_channel():
 
 def test_bad_arguments_are_refused():
     with pytest.raises(ValueError, match="differ in size"):
-        reference.compare(frame(), Frame(color=np.zeros((2, 2, 4), np.uint8), depth=np.zeros((2, 2), np.float32),
-                                         triangle_id=np.zeros((2, 2), np.int32)))
+        reference.compare(
+            frame(),
+            Frame(
+                color=np.zeros((2, 2, 4), np.uint8),
+                depth=np.zeros((2, 2), np.float32),
+                triangle_id=np.zeros((2, 2), np.int32),
+            ),
+        )
     with pytest.raises(ValueError, match="depth_tolerance"):
         reference.compare(frame(), frame(), depth_tolerance=-1)
     with pytest.raises(ValueError, match="color_tolerance"):
@@ -157,10 +169,10 @@ def test_bad_arguments_are_refused():
 def test_difference_image_paints_each_stage():
     gpu = frame()
     ids, depth, color = gpu.triangle_id.copy(), gpu.depth.copy(), gpu.color.copy()
-    ids[0, 0] = -1                      # coverage
-    ids[1, 1] = 9                       # triangle id
+    ids[0, 0] = -1  # coverage
+    ids[1, 1] = 9  # triangle id
     depth[2, 2] = np.float32(1100 / DEPTH_MAX)
-    color[3, 3, 0] = 102                # 2 units: 2·64 grey
+    color[3, 3, 0] = 102  # 2 units: 2·64 grey
     amb = np.zeros((H, W), bool)
     amb[4, 4] = True
     image = reference.compare(edited(gpu, triangle_id=ids, depth=depth, color=color), frame(ambiguous=amb)).diff_image()
@@ -170,6 +182,7 @@ def test_difference_image_paints_each_stage():
 
 
 # --- The derived depth bound, worked by hand ----------------------------------------------------
+
 
 def test_derived_bound_of_a_flat_triangle_is_float_error_plus_one():
     """z = 0.5 everywhere: no gradient, so no snapping term; 4 ulps of the terms |z| + max|z_k|
@@ -190,17 +203,17 @@ def test_derived_bound_of_a_sloped_triangle():
     lam = np.array([[1 - 0.105 - 0.205, 0.105, 0.205]])
     b = derived_depth_bound(window, lam, px, py, 4)
     snapping = (1 / 32) * 1e-3
-    evaluation = 4 * 2.0 ** -24 * (0.2605 + 0.35 + 3e-3 * (10.5 + 100) + 0 * (20.5 + 100))
+    evaluation = 4 * 2.0**-24 * (0.2605 + 0.35 + 3e-3 * (10.5 + 100) + 0 * (20.5 + 100))
     assert b.tolist() == [int(np.ceil((snapping + evaluation) * DEPTH_MAX)) + 1] == [530]
-    finer = derived_depth_bound(window, lam, px, py, 8)       # 16× finer snapping
+    finer = derived_depth_bound(window, lam, px, py, 8)  # 16× finer snapping
     assert finer[0] == int(np.ceil((snapping / 16 + evaluation) * DEPTH_MAX)) + 1 == 38
 
 
 def test_derived_bound_grows_outside_the_triangle_and_saturates_when_degenerate():
     window = np.array([[[0, 0, 0.25], [100, 0, 0.35], [0, 100, 0.25]]] * 2, np.float64)
-    window[1, 2] = window[1, 1]                              # no area
-    inside = derived_depth_bound(window[:1], np.array([[0.5, 0.25, 0.25]]), np.array([25.]), np.array([25.]), 4)
-    outside = derived_depth_bound(window[:1], np.array([[1.5, -0.25, -0.25]]), np.array([-25.]), np.array([-25.]), 4)
-    assert outside[0] > inside[0]                            # Σ|λ| > 1 beyond the edges
-    flat = derived_depth_bound(window[1:], np.array([[1 / 3] * 3]), np.array([5.]), np.array([5.]), 8)
+    window[1, 2] = window[1, 1]  # no area
+    inside = derived_depth_bound(window[:1], np.array([[0.5, 0.25, 0.25]]), np.array([25.0]), np.array([25.0]), 4)
+    outside = derived_depth_bound(window[:1], np.array([[1.5, -0.25, -0.25]]), np.array([-25.0]), np.array([-25.0]), 4)
+    assert outside[0] > inside[0]  # Σ|λ| > 1 beyond the edges
+    flat = derived_depth_bound(window[1:], np.array([[1 / 3] * 3]), np.array([5.0]), np.array([5.0]), 8)
     assert flat[0] == DEPTH_MAX + 1

@@ -30,28 +30,32 @@ from .conftest import ARTIFACTS
 
 ROOT = Path(__file__).resolve().parent.parent
 
+
 @dataclass(frozen=True)
 class Configuration:
-    environment: dict         # the variables that choose the backend and driver
-    renderer: str             # the GL_RENDERER substring the run must get
+    environment: dict  # the variables that choose the backend and driver
+    renderer: str  # the GL_RENDERER substring the run must get
     tests: tuple = ("tests/parity",)
-    x_server: bool = False    # needs $DISPLAY: the session's virtual X server
+    x_server: bool = False  # needs $DISPLAY: the session's virtual X server
 
 
 CONFIGURATIONS = {
     "llvmpipe-osmesa": Configuration({"SHADERLAB_BACKEND": "osmesa"}, "llvmpipe"),
     "softpipe-egl": Configuration({"SHADERLAB_BACKEND": "egl", "GALLIUM_DRIVER": "softpipe"}, "softpipe"),
     "llvmpipe-glx": Configuration({"SHADERLAB_BACKEND": "native"}, "llvmpipe", x_server=True),
-    "softpipe-glx": Configuration({"SHADERLAB_BACKEND": "native", "GALLIUM_DRIVER": "softpipe"}, "softpipe",
-                                  x_server=True),
+    "softpipe-glx": Configuration(
+        {"SHADERLAB_BACKEND": "native", "GALLIUM_DRIVER": "softpipe"}, "softpipe", x_server=True
+    ),
 }
 
 REPORTS: list = []
 """Each run's result and skips, printed at the end of the session (conftest.pytest_terminal_summary)."""
 
-WHICH_DRIVER = ("from shaderlab import gl; from shaderlab.gl.context import create_context; "
-                "import os; ctx, info = create_context(os.environ.get('SHADERLAB_BACKEND') or None); "
-                "print(info.renderer); ctx.release()")
+WHICH_DRIVER = (
+    "from shaderlab import gl; from shaderlab.gl.context import create_context; "
+    "import os; ctx, info = create_context(os.environ.get('SHADERLAB_BACKEND') or None); "
+    "print(info.renderer); ctx.release()"
+)
 
 
 def _environment(changes: dict) -> dict:
@@ -77,12 +81,17 @@ def test_parity_suite_on_driver(name, request):
         REPORTS.append(f"{name}: skipped, this machine gives {detail!r} for {changes}, not {expected}")
         pytest.skip(REPORTS[-1])
     env["SHADERLAB_ARTIFACTS"] = str(ARTIFACTS / name)
-    run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider",
-                          *configuration.tests], env=env, cwd=ROOT, capture_output=True, text=True)
+    run = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", *configuration.tests],
+        env=env,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
     lines = run.stdout.strip().splitlines()
     skips = [line for line in lines if line.startswith("SKIPPED")]
     which = "" if configuration.tests == ("tests/parity",) else f", {len(configuration.tests)} parity files"
     REPORTS.append(f"{name} ({found.stdout.strip()}{which}): {lines[-1] if lines else run.stderr.strip()}")
     REPORTS.extend(f"  {line}" for line in skips)
-    print("\n" + "\n".join(REPORTS[-1 - len(skips):]))
+    print("\n" + "\n".join(REPORTS[-1 - len(skips) :]))
     assert run.returncode == 0, f"{name}: the parity suite failed:\n" + "\n".join(lines[-60:]) + run.stderr[-2000:]

@@ -68,7 +68,7 @@ def test_a_missing_extra_is_named_with_its_pip_command(monkeypatch):
     from shaderlab.data import BUNNY
     from shaderlab.extras import MissingExtra
 
-    monkeypatch.setitem(sys.modules, "trimesh", None)     # as if not installed: importing it fails
+    monkeypatch.setitem(sys.modules, "trimesh", None)  # as if not installed: importing it fails
     with pytest.raises(MissingExtra, match=r"shaderlab\[formats\]") as caught:
         Mesh.load(BUNNY).to_trimesh()
     assert "\n" not in str(caught.value)

@@ -7,9 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shaderlab import reference
-from shaderlab import conventions
-from shaderlab import gbuffer
+from shaderlab import conventions, gbuffer, reference
 from shaderlab.io import scenefile
 
 
@@ -40,28 +38,32 @@ def test_linear_depth_and_point_cloud_agree_with_the_position_output(demo, conve
     # f = 20 here). The position output itself is float32 (u·|p|).
     near, far = 0.1, 20.0
     scale = conventions.DEPTH_CONVENTIONS[convention].window_z[0]
-    dz_dd = expected ** 2 * (far - near) / (far * near) / (2 * scale)
-    bound = 1.5 / conventions.DEPTH_MAX * dz_dd + 2.0 ** -22 * np.abs(expected)
+    dz_dd = expected**2 * (far - near) / (far * near) / (2 * scale)
+    bound = 1.5 / conventions.DEPTH_MAX * dz_dd + 2.0**-22 * np.abs(expected)
     error = np.abs(depth[drawn] - expected)
     assert (error <= bound).all(), (error / bound).max()
-    assert 1e-3 < (error / bound).max() <= 1.0      # the bound is tight enough to mean something
+    assert 1e-3 < (error / bound).max() <= 1.0  # the bound is tight enough to mean something
     points, colors = gbuffer.point_cloud(frame, scene.camera, options, colors=True)
     assert points.shape == (int(drawn.sum()), 3) and colors.shape == (len(points), 4)
     assert np.array_equal(colors, frame.color[drawn])
     # each point lies on the pixel's view ray, off along it by the depth error above
     along = np.linalg.norm(points - frame.position[drawn], axis=1)
-    assert (along <= bound * 2).all()   # |ray| / |view-axis component| ≤ 2 at a 40° field of view
+    assert (along <= bound * 2).all()  # |ray| / |view-axis component| ≤ 2 at a 40° field of view
 
 
 def test_linear_depth_is_exact_for_known_planes():
     from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
-    square = Mesh(positions=[[-5, -5, -3.0], [5, -5, -3.0], [5, 5, -3.0], [-5, 5, -3.0]], faces=[[0, 1, 2], [0, 2, 3]],
-                  material=Material())
+
+    square = Mesh(
+        positions=[[-5, -5, -3.0], [5, -5, -3.0], [5, 5, -3.0], [-5, 5, -3.0]],
+        faces=[[0, 1, 2], [0, 2, 3]],
+        material=Material(),
+    )
     camera = Camera.look_at(eye=(0, 0, 0), target=(0, 0, -1), near=0.5, far=10.0)
     for convention in conventions.DEPTH_CONVENTIONS:
         options = RenderOptions(width=8, height=8, depth_convention=convention, outputs=("depth",))
         frame = reference.render(Scene(meshes=(square,), camera=camera), options)
-        assert np.allclose(gbuffer.linear_depth(frame, camera, options), 3.0, rtol=0, atol=3.0 ** 2 * 2e-6)
+        assert np.allclose(gbuffer.linear_depth(frame, camera, options), 3.0, rtol=0, atol=3.0**2 * 2e-6)
 
 
 def test_linear_depth_asks_for_depth(demo):

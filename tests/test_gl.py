@@ -5,11 +5,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from shaderlab import gl
-from shaderlab import reference
+from shaderlab import gl, reference
+from shaderlab.data import BUNNY
 from shaderlab.gl import context as glcontext
 from shaderlab.gl.programs import ShaderError, load_program
-from shaderlab.data import BUNNY
 from shaderlab.scene import Camera, Mesh, RenderOptions, Scene
 
 
@@ -17,7 +16,7 @@ def test_doctor_info(renderer):
     text = renderer.info.describe()
     for field in ("backend", "vendor", "renderer", "GL version", "subpixel bits", "max texture size", "max samples"):
         assert field in text
-    assert renderer.info.subpixel_bits == renderer.profile.subpixel_bits   # the profile reads the context
+    assert renderer.info.subpixel_bits == renderer.profile.subpixel_bits  # the profile reads the context
     if "llvmpipe" in renderer.info.renderer:
         assert renderer.info.software and "software renderer" in text
         assert renderer.profile.name == "llvmpipe"
@@ -48,8 +47,12 @@ def test_no_backend_error_names_each_backend_and_the_fix():
     egl = dataclasses.replace(glcontext.BACKENDS["egl"], create=fail_egl)
     native = dataclasses.replace(glcontext.BACKENDS["native"], create=fail_native)
     osmesa = dataclasses.replace(glcontext.BACKENDS["osmesa"], create=fail_osmesa)
-    with glcontext.BACKENDS.replaced(egl), glcontext.BACKENDS.replaced(native), glcontext.BACKENDS.replaced(osmesa), \
-            pytest.raises(gl.ContextError) as e:
+    with (
+        glcontext.BACKENDS.replaced(egl),
+        glcontext.BACKENDS.replaced(native),
+        glcontext.BACKENDS.replaced(osmesa),
+        pytest.raises(gl.ContextError) as e,
+    ):
         gl.Renderer()
     message = str(e.value)
     assert "egl: OSError: libEGL.so.1" in message and "osmesa: OSError: libOSMesa not found" in message
@@ -102,21 +105,24 @@ def test_error_inside_an_include_names_the_include(renderer, tmp_path):
 
 def test_missing_program_and_include(renderer, tmp_path):
     with pytest.raises(ShaderError, match="no shader program named 'nonexistent'.*available: .*unlit"):
-        load_program(renderer.ctx, "nonexistent")   # found missing before any GL call
+        load_program(renderer.ctx, "nonexistent")  # found missing before any GL call
     (tmp_path / "inc.glsl").write_text(BROKEN.replace("out vec4 frag_color;", '#include "missing.glsl"'))
     with pytest.raises(ShaderError, match=r'inc\.glsl:7: #include "missing.glsl" not found'):
-        load_program(renderer.ctx, tmp_path / "inc.glsl")   # found missing before any GL call
+        load_program(renderer.ctx, tmp_path / "inc.glsl")  # found missing before any GL call
 
 
 def test_a_user_program_replaces_one_of_ours(tmp_path):
-    text = (gl.programs.SHADER_DIR / "unlit.glsl").read_text().replace("frag_color = color * sample_color_texture(v_uv);",
-                                                                         "frag_color = vec4(1.0) - color;")
+    text = (
+        (gl.programs.SHADER_DIR / "unlit.glsl")
+        .read_text()
+        .replace("frag_color = color * sample_color_texture(v_uv);", "frag_color = vec4(1.0) - color;")
+    )
     path = tmp_path / "inverted.glsl"
     path.write_text(text)
     scene = Scene(meshes=(Mesh(positions=[[-1, -1, 0], [3, -1, 0], [-1, 3, 0]], faces=[[0, 1, 2]]),))
     with gl.Renderer(programs={"unlit": path}) as r:
         frame = r.render(scene, RenderOptions(width=4, height=4))
-    assert (frame.color[..., :3] == 255 - 204).all()   # 1 − 0.8
+    assert (frame.color[..., :3] == 255 - 204).all()  # 1 − 0.8
 
 
 def test_uploads_are_cached_per_mesh(renderer):
@@ -125,15 +131,14 @@ def test_uploads_are_cached_per_mesh(renderer):
     options = RenderOptions(width=32, height=32)
     renderer.render(scene, options)
     buffers = len(renderer.meshes.entries)
-    renderer.render(scene.__class__(meshes=(bunny,), camera=Camera.framing(bunny.bounds, direction=(1, 0, 0))),
-                    options)
+    renderer.render(scene.__class__(meshes=(bunny,), camera=Camera.framing(bunny.bounds, direction=(1, 0, 0))), options)
     assert len(renderer.meshes.entries) == buffers
     key = id(bunny)
     del bunny, scene
     import gc
 
     gc.collect()
-    renderer.render(Scene(), options)            # releases happen inside the renderer's context
+    renderer.render(Scene(), options)  # releases happen inside the renderer's context
     assert key not in renderer.meshes.entries
 
 
@@ -146,8 +151,9 @@ def test_forget_frees_a_live_mesh_and_its_texture(renderer):
 
     texture = Texture(np.full((4, 4, 4), 200, np.uint8), filter="nearest")
     mesh = Mesh.load(BUNNY)
-    mesh = dataclasses.replace(mesh, uvs=spherical_uvs(mesh.positions),
-                               material=dataclasses.replace(mesh.material, texture=texture))
+    mesh = dataclasses.replace(
+        mesh, uvs=spherical_uvs(mesh.positions), material=dataclasses.replace(mesh.material, texture=texture)
+    )
     scene = Scene(meshes=(mesh,), camera=Camera.framing(mesh.bounds))
     options = RenderOptions(width=32, height=32, profile=renderer.profile)
     first = renderer.render(scene, options)
@@ -156,7 +162,7 @@ def test_forget_frees_a_live_mesh_and_its_texture(renderer):
     for _ in range(5):
         renderer.forget(scene.meshes)
         assert id(mesh) not in renderer.meshes.entries and id(texture) not in renderer.textures.entries
-        assert renderer.meshes.dead and renderer.textures.dead        # released inside the next render
+        assert renderer.meshes.dead and renderer.textures.dead  # released inside the next render
         again = renderer.render(scene, options)
         assert not renderer.textures.dead
         assert np.array_equal(again.color, first.color) and np.array_equal(again.triangle_id, first.triangle_id)
@@ -188,17 +194,18 @@ def test_a_new_mesh_never_gets_a_collected_mesh_buffers(renderer):
     options = RenderOptions(width=24, height=24, profile=renderer.profile)
     for k in range(40):
         size = 0.2 + 0.02 * k
-        scene = Scene(meshes=(Mesh(positions=[[-size, -size, 0], [size, -size, 0], [0, size, 0]],
-                                   faces=[[0, 1, 2]]),))
+        scene = Scene(meshes=(Mesh(positions=[[-size, -size, 0], [size, -size, 0], [0, size, 0]], faces=[[0, 1, 2]]),))
         assert np.array_equal(renderer.coverage_count(scene, options), reference.coverage_count(scene, options))
-        assert np.array_equal(renderer.render(scene, options).triangle_id,
-                              reference.render(scene, options).triangle_id)
+        assert np.array_equal(renderer.render(scene, options).triangle_id, reference.render(scene, options).triangle_id)
         del scene
         gc.collect()
 
 
 def test_an_unknown_program_key_is_refused_before_any_context_is_made():
-    with pytest.raises(ValueError, match=r"programs=\{...\}: 'phong_typo' is not a program to replace; "
-                                         r"the keys are shading modes \(unlit, flat, gouraud, phong\) or "
-                                         r"shadow_depth, coverage_count"):
+    with pytest.raises(
+        ValueError,
+        match=r"programs=\{...\}: 'phong_typo' is not a program to replace; "
+        r"the keys are shading modes \(unlit, flat, gouraud, phong\) or "
+        r"shadow_depth, coverage_count",
+    ):
         gl.Renderer(programs={"phong_typo": "x.glsl"})

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 from shaderlab import gl
+from shaderlab.data import BUNNY
 from shaderlab.gl import resources
 from shaderlab.gl.render import RendererReleased
-from shaderlab.data import BUNNY
 from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene, Texture
 
 
@@ -27,9 +27,14 @@ def rss_mib() -> float:
 def views():
     """Six views of the bunny, each a different frame."""
     bunny = Mesh.load(BUNNY)
-    return [Scene(meshes=(bunny,), lights=(PointLight(position=(2, 3, 4)),),
-                  camera=Camera.framing(bunny.bounds, direction=(np.cos(a), 0.4, np.sin(a))))
-            for a in np.linspace(0, 2 * np.pi, 6, endpoint=False)]
+    return [
+        Scene(
+            meshes=(bunny,),
+            lights=(PointLight(position=(2, 3, 4)),),
+            camera=Camera.framing(bunny.bounds, direction=(np.cos(a), 0.4, np.sin(a))),
+        )
+        for a in np.linspace(0, 2 * np.pi, 6, endpoint=False)
+    ]
 
 
 OPTIONS = RenderOptions(width=48, height=40, shading="phong")
@@ -51,7 +56,7 @@ def test_one_renderer_shared_by_a_thread_pool_gives_the_serial_frames(renderer, 
     with ThreadPoolExecutor(6) as pool:
         frames = list(pool.map(lambda k: renderer.render(views[k], OPTIONS), jobs))
     assert_same_frames(frames, [serial[k] for k in jobs])
-    with ThreadPoolExecutor(4) as pool:   # the other entry points hold the same lock
+    with ThreadPoolExecutor(4) as pool:  # the other entry points hold the same lock
         counts = list(pool.map(lambda k: renderer.coverage_count(views[k], OPTIONS), jobs[:12]))
     for k, c in zip(jobs[:12], counts):
         assert np.array_equal(c > 0, serial[k].triangle_id >= 0)
@@ -81,9 +86,12 @@ def test_calls_after_release_say_so(views):
     r = gl.Renderer()
     r.render(views[0], OPTIONS)
     r.release()
-    r.release()   # a second release does nothing
-    for call in (lambda: r.render(views[0], OPTIONS), lambda: r.coverage_count(views[0], OPTIONS),
-                 lambda: r.shadow_maps(views[0], OPTIONS.with_(shadows=True))):
+    r.release()  # a second release does nothing
+    for call in (
+        lambda: r.render(views[0], OPTIONS),
+        lambda: r.coverage_count(views[0], OPTIONS),
+        lambda: r.shadow_maps(views[0], OPTIONS.with_(shadows=True)),
+    ):
         with pytest.raises(RendererReleased, match="this Renderer has been released"):
             call()
     with gl.Renderer() as r:
@@ -124,7 +132,7 @@ def test_render_targets_are_bounded_and_memory_levels_off(views):
             assert len(r.targets.targets) <= resources.TARGET_CACHE_SIZE
         gc.collect()
         assert rss_mib() < at_100 * 1.10
-        frame = r.render(views[0], OPTIONS)   # evicted sizes come back correctly
+        frame = r.render(views[0], OPTIONS)  # evicted sizes come back correctly
         assert np.array_equal(frame.triangle_id, gl.render(views[0], OPTIONS).triangle_id)
 
 
@@ -136,12 +144,15 @@ def test_shadow_atlases_are_bounded(renderer, views):
 
 def test_a_frame_larger_than_the_memory_is_refused_before_allocating(renderer, views, monkeypatch):
     monkeypatch.setattr(resources, "available_memory", lambda: (2**30, "the cgroup's memory.max"))
-    options = RenderOptions(width=8192, height=8192, max_pixels=8192 ** 2)
-    with pytest.raises(MemoryError, match=r"a 8192×8192 frame needs about 4\.00 GiB, but only 1\.00 GiB can be "
-                                          r"allocated, limited by the cgroup's memory.max"):
+    options = RenderOptions(width=8192, height=8192, max_pixels=8192**2)
+    with pytest.raises(
+        MemoryError,
+        match=r"a 8192×8192 frame needs about 4\.00 GiB, but only 1\.00 GiB can be "
+        r"allocated, limited by the cgroup's memory.max",
+    ):
         renderer.render(views[0], options)
-    with pytest.raises(MemoryError, match="a 5000×5000 frame needs about 1.49 GiB"):   # SSAA's samples count
-        renderer.render(views[0], RenderOptions(width=1000, height=1000, ssaa=5, max_pixels=5000 ** 2))
+    with pytest.raises(MemoryError, match="a 5000×5000 frame needs about 1.49 GiB"):  # SSAA's samples count
+        renderer.render(views[0], RenderOptions(width=1000, height=1000, ssaa=5, max_pixels=5000**2))
 
 
 def test_the_process_limits_are_read():
@@ -162,16 +173,26 @@ def test_the_process_limits_are_read():
 
 def test_a_frame_over_the_driver_limit_is_refused(renderer, views):
     side = renderer.ctx.info["GL_MAX_RENDERBUFFER_SIZE"] + 1
-    with pytest.raises(ValueError, match=rf"a {side}×1 render target is larger than this driver .* at most "
-                                         rf"{side - 1} pixels per side \(GL_MAX_RENDERBUFFER_SIZE\)"):
+    with pytest.raises(
+        ValueError,
+        match=rf"a {side}×1 render target is larger than this driver .* at most "
+        rf"{side - 1} pixels per side \(GL_MAX_RENDERBUFFER_SIZE\)",
+    ):
         renderer.render(views[0], RenderOptions(width=side, height=1))
 
 
 def test_a_texture_wider_than_the_driver_takes_is_refused(renderer):
     limit = renderer.ctx.info["GL_MAX_TEXTURE_SIZE"]
     wide = Texture(np.full((1, limit + 8, 3), 200, np.uint8), max_size=limit + 8, name="wide.png")
-    mesh = Mesh(positions=[[-1, -1, 0], [1, -1, 0], [0, 1, 0]], faces=[[0, 1, 2]], uvs=np.zeros((3, 2)),
-                material=Material(texture=wide))
-    with pytest.raises(ValueError, match=rf"texture 'wide.png' is {limit + 8}×1 texels; this driver .* takes at "
-                                         rf"most {limit} per side \(GL_MAX_TEXTURE_SIZE\)"):
+    mesh = Mesh(
+        positions=[[-1, -1, 0], [1, -1, 0], [0, 1, 0]],
+        faces=[[0, 1, 2]],
+        uvs=np.zeros((3, 2)),
+        material=Material(texture=wide),
+    )
+    with pytest.raises(
+        ValueError,
+        match=rf"texture 'wide.png' is {limit + 8}×1 texels; this driver .* takes at "
+        rf"most {limit} per side \(GL_MAX_TEXTURE_SIZE\)",
+    ):
         renderer.render(Scene(meshes=(mesh,)), RenderOptions(width=8, height=8))

@@ -14,18 +14,18 @@ from PIL import Image
 
 from shaderlab import reference
 from shaderlab.io.meshio import MeshFileError, read_mesh
-from shaderlab.scene import MAX_TEXTURE_SIZE, Mesh, RenderOptions, Scene, Texture
 from shaderlab.io.scenefile import SceneFileError, load_scene
-
+from shaderlab.scene import MAX_TEXTURE_SIZE, Mesh, RenderOptions, Scene, Texture
 
 # --- Textures -----------------------------------------------------------------------------------
+
 
 def test_16_bit_greyscale_keeps_its_levels(tmp_path):
     values = np.array([[0, 0x8000, 0xFFFF, 0x0101 * 37]], np.uint16)
     Image.fromarray(values).save(tmp_path / "g16.png")
     assert Image.open(tmp_path / "g16.png").mode.startswith("I")
     texture = Texture.load(tmp_path / "g16.png")
-    assert texture.image[0, :, 0].tolist() == [0, 128, 255, 37]       # 0x8000 -> 128, not 255
+    assert texture.image[0, :, 0].tolist() == [0, 128, 255, 37]  # 0x8000 -> 128, not 255
     assert (texture.image[..., 3] == 255).all()
     assert Texture(values).image[0, :, 0].tolist() == [0, 128, 255, 37]
 
@@ -47,20 +47,25 @@ def test_palette_and_grey_alpha_images(tmp_path):
 def png_header_only(path, width: int, height: int):
     """A PNG that declares width × height but holds almost no data: a decompression bomb
     as far as its header goes."""
+
     def chunk(kind: bytes, data: bytes) -> bytes:
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
 
     ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
-    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(b"\0" * 64)) +
-                     chunk(b"IEND", b""))
+    path.write_bytes(
+        b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(b"\0" * 64)) + chunk(b"IEND", b"")
+    )
 
 
 def test_a_decompression_bomb_is_refused_from_its_header(tmp_path):
-    png_header_only(tmp_path / "big.png", 9000, 9000)           # under Pillow's own limit, over ours
-    with pytest.raises(ValueError, match=r"big\.png: 9000×9000 texels is over the texture size limit of 8192 "
-                                         r"per side .* pass max_size=9000"):
+    png_header_only(tmp_path / "big.png", 9000, 9000)  # under Pillow's own limit, over ours
+    with pytest.raises(
+        ValueError,
+        match=r"big\.png: 9000×9000 texels is over the texture size limit of 8192 "
+        r"per side .* pass max_size=9000",
+    ):
         Texture.load(tmp_path / "big.png")
-    png_header_only(tmp_path / "bomb.png", 100_000, 100_000)    # over Pillow's
+    png_header_only(tmp_path / "bomb.png", 100_000, 100_000)  # over Pillow's
     with pytest.raises(ValueError, match=r"bomb\.png: .*decompression bomb.*MAX_IMAGE_PIXELS"):
         Texture.load(tmp_path / "bomb.png", max_size=100_000)
     with pytest.raises(ValueError, match=r"bomb\.png: the image is over the texture size limit of 8192 per side"):
@@ -107,21 +112,24 @@ f 1/1/1 2/2/2 3/3/3
 def test_obj_normals_and_uvs_in_the_file_are_used(tmp_path):
     (tmp_path / "t.obj").write_text(TRIANGLE_OBJ)
     mesh = Mesh.load(tmp_path / "t.obj")
-    assert np.allclose(mesh.normals, [[0.6, 0, 0.8], [0, 0.6, 0.8], [0, 0, 1]])   # not the face normal (0, 0, 1)
+    assert np.allclose(mesh.normals, [[0.6, 0, 0.8], [0, 0.6, 0.8], [0, 0, 1]])  # not the face normal (0, 0, 1)
     assert np.allclose(mesh.uvs, [[0, 0], [1, 0], [0, 1]])
 
 
 def test_obj_corners_with_their_own_normals_become_vertices(tmp_path):
     """A cube corner shared by faces with different normals (v//vn) is one vertex per normal."""
-    text = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nvn 0 0 -1\nvn 0 -1 0\n" \
-           "f 1//1 3//1 2//1\nf 1//1 4//1 3//1\nf 1//2 2//2 5//2\n"
+    text = (
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nvn 0 0 -1\nvn 0 -1 0\n"
+        "f 1//1 3//1 2//1\nf 1//1 4//1 3//1\nf 1//2 2//2 5//2\n"
+    )
     (tmp_path / "c.obj").write_text(text)
     data = read_mesh(tmp_path / "c.obj")
-    assert len(data.positions) == 7 and len(data.faces) == 3        # vertices 1 and 2 each twice
+    assert len(data.positions) == 7 and len(data.faces) == 3  # vertices 1 and 2 each twice
     assert np.allclose(data.normals[data.faces[2]], [0, -1, 0])
-    assert np.allclose(data.positions[data.faces], [[[0, 0, 0], [1, 1, 0], [1, 0, 0]],
-                                                    [[0, 0, 0], [0, 1, 0], [1, 1, 0]],
-                                                    [[0, 0, 0], [1, 0, 0], [0, 0, 1]]])
+    assert np.allclose(
+        data.positions[data.faces],
+        [[[0, 0, 0], [1, 1, 0], [1, 0, 0]], [[0, 0, 0], [0, 1, 0], [1, 1, 0]], [[0, 0, 0], [1, 0, 0], [0, 0, 1]]],
+    )
 
 
 def test_obj_polygons_are_fanned_and_negative_indices_count_back(tmp_path):
@@ -129,16 +137,19 @@ def test_obj_polygons_are_fanned_and_negative_indices_count_back(tmp_path):
     assert read_mesh(tmp_path / "q.obj").faces.tolist() == [[0, 1, 2], [0, 2, 3]]
 
 
-@pytest.mark.parametrize("text, message", [
-    ("v 0 0 0\nv 1 0\nf 1 2 3\n", r":2: vertex needs 3 coordinates"),
-    ("v 0 0 0\nv 1 0 nan\n", r":2: vertex is NaN or infinite"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", r":4: face index 'x' is not an integer"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2/1 3/1\n", r":4: face index 1 is out of range .* 0 texture coordinates"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/2/3/4 2 3\n", r":4: face corner '1/2/3/4' is not v, v/vt, v//vn or v/vt/vn"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 x\n", r":4: normal is not numeric"),
-    ("# nothing\n", r"no vertices \('v' lines\)"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\n", r"the file holds no triangles"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("v 0 0 0\nv 1 0\nf 1 2 3\n", r":2: vertex needs 3 coordinates"),
+        ("v 0 0 0\nv 1 0 nan\n", r":2: vertex is NaN or infinite"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", r":4: face index 'x' is not an integer"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2/1 3/1\n", r":4: face index 1 is out of range .* 0 texture coordinates"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/2/3/4 2 3\n", r":4: face corner '1/2/3/4' is not v, v/vt, v//vn or v/vt/vn"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 x\n", r":4: normal is not numeric"),
+        ("# nothing\n", r"no vertices \('v' lines\)"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\n", r"the file holds no triangles"),
+    ],
+)
 def test_bad_obj_lines_are_named(tmp_path, text, message):
     (tmp_path / "bad.obj").write_text(text)
     with pytest.raises(MeshFileError, match=rf"bad\.obj{message}" if message.startswith(":") else message):
@@ -152,10 +163,10 @@ def test_ply_and_gltf_normals_are_kept_and_transformed(tmp_path):
     ply.export(tmp_path / "s.ply")
     assert np.allclose(read_mesh(tmp_path / "s.ply").normals, normals, atol=1e-6)
     scene = trimesh.Scene()
-    scene.add_geometry(sphere, transform=np.diag([2.0, 1.0, 1.0, 1.0]))   # stretched along x
+    scene.add_geometry(sphere, transform=np.diag([2.0, 1.0, 1.0, 1.0]))  # stretched along x
     scene.export(tmp_path / "s.glb")
     data = read_mesh(tmp_path / "s.glb")
-    expected = data.positions * [0.25, 1, 1]     # the normal of x²/4 + y² + z² = 1
+    expected = data.positions * [0.25, 1, 1]  # the normal of x²/4 + y² + z² = 1
     expected /= np.linalg.norm(expected, axis=1, keepdims=True)
     assert np.allclose(data.normals, expected, atol=1e-5)
 
@@ -164,13 +175,16 @@ def test_stl_binary_ascii_and_truncated(tmp_path):
     box = trimesh.creation.box()
     box.export(tmp_path / "b.stl")
     data = read_mesh(tmp_path / "b.stl")
-    assert len(data.positions) == 8 and len(data.faces) == 12        # corners merged: a closed box
+    assert len(data.positions) == 8 and len(data.faces) == 12  # corners merged: a closed box
     (tmp_path / "a.stl").write_text(trimesh.exchange.stl.export_stl_ascii(box))
     assert len(read_mesh(tmp_path / "a.stl").faces) == 12
     raw = (tmp_path / "b.stl").read_bytes()
-    (tmp_path / "cut.stl").write_bytes(raw[:len(raw) // 2])
-    with pytest.raises(MeshFileError, match=r"cut\.stl: binary STL declares 12 triangles \(684 bytes\) but the "
-                                            r"file has 342 bytes: it is truncated"):
+    (tmp_path / "cut.stl").write_bytes(raw[: len(raw) // 2])
+    with pytest.raises(
+        MeshFileError,
+        match=r"cut\.stl: binary STL declares 12 triangles \(684 bytes\) but the "
+        r"file has 342 bytes: it is truncated",
+    ):
         read_mesh(tmp_path / "cut.stl")
     (tmp_path / "tiny.stl").write_bytes(b"\x00" * 10)
     with pytest.raises(MeshFileError, match=r"tiny\.stl: 10 bytes is too short"):
@@ -182,15 +196,19 @@ def test_stl_binary_ascii_and_truncated(tmp_path):
 
 # --- Scenes -------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("text, message", [
-    ('[mesh]\nshape = "cube"\n', r"\[mesh\] is a single table; write \[\[mesh\]\] \(double brackets\)"),
-    ('[[mesh]]\nshape = "cube"\n[light]\ntype = "point"\n', r"\[light\] is a single table; write \[\[light\]\]"),
-    ('camera = 3\n[[mesh]]\nshape = "cube"\n', r"'camera' must be a table"),
-    ('mesh = [1, 2]\n', r"'mesh' must be a list of tables"),
-    ('[[mesh]]\nshape = 7\n', r"\[\[mesh\]\] #1: shape must be a string, got 7"),
-    ('[[mesh]]\nshape = "cube"\nmaterial = 3\n', r"\[\[mesh\]\] #1: 'material' must be a table"),
-    ('[render]\nshading = ["phong"]\n[[mesh]]\nshape = "cube"\n', r"\[render\]: shading must be a string"),
-])
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ('[mesh]\nshape = "cube"\n', r"\[mesh\] is a single table; write \[\[mesh\]\] \(double brackets\)"),
+        ('[[mesh]]\nshape = "cube"\n[light]\ntype = "point"\n', r"\[light\] is a single table; write \[\[light\]\]"),
+        ('camera = 3\n[[mesh]]\nshape = "cube"\n', r"'camera' must be a table"),
+        ("mesh = [1, 2]\n", r"'mesh' must be a list of tables"),
+        ("[[mesh]]\nshape = 7\n", r"\[\[mesh\]\] #1: shape must be a string, got 7"),
+        ('[[mesh]]\nshape = "cube"\nmaterial = 3\n', r"\[\[mesh\]\] #1: 'material' must be a table"),
+        ('[render]\nshading = ["phong"]\n[[mesh]]\nshape = "cube"\n', r"\[render\]: shading must be a string"),
+    ],
+)
 def test_scene_files_of_the_wrong_shape_say_how_to_fix_them(tmp_path, text, message):
     (tmp_path / "s.toml").write_text(text)
     with pytest.raises(SceneFileError, match=rf"s\.toml: {message}"):
@@ -199,18 +217,20 @@ def test_scene_files_of_the_wrong_shape_say_how_to_fix_them(tmp_path, text, mess
 
 # --- Degenerate scenes on both sides ------------------------------------------------------------
 
+
 def test_empty_meshes_and_empty_scenes_render_the_background_on_both_sides(renderer):
     empty = Mesh(positions=[[0, 0, 0]], faces=np.zeros((0, 3), int))
     triangle = Mesh(positions=[[-1, -1, 0], [1, -1, 0], [0, 1, 0]], faces=[[0, 1, 2]])
     for scene in (Scene(), Scene(meshes=(empty,)), Scene(meshes=(empty, triangle, empty))):
         for shading in ("unlit", "phong"):
-            options = RenderOptions(width=16, height=16, shading=shading, profile=renderer.profile,
-                                    background=(0.2, 0.4, 0.6, 1.0))
+            options = RenderOptions(
+                width=16, height=16, shading=shading, profile=renderer.profile, background=(0.2, 0.4, 0.6, 1.0)
+            )
             gpu, ref = renderer.render(scene, options), reference.render(scene, options)
             assert reference.compare(gpu, ref, color_tolerance=2).passed
             if scene.triangle_count == 0:
                 assert (ref.color == [51, 102, 153, 255]).all() and (ref.triangle_id == -1).all()
                 assert (gpu.triangle_id == -1).all()
-            else:   # the triangle keeps id 0: empty meshes have no triangles to count
+            else:  # the triangle keeps id 0: empty meshes have no triangles to count
                 assert np.array_equal(gpu.triangle_id, ref.triangle_id) and (ref.triangle_id == 0).any()
         assert np.array_equal(renderer.coverage_count(scene, options), reference.coverage_count(scene, options))

@@ -66,6 +66,7 @@ def test_draw_line_clips_to_the_image():
 
 # --- The course's algorithms beside GL's rule (reference.primitives, the diamond-exit rule) ------
 
+
 def _gl(x0, y0, x1, y1, reverse=False) -> set:
     """GL's diamond-exit rule on the segment between the centres of pixels (x0, y0) and
     (x1, y1): the course's pixel (x, y) is GL's pixel centred on (x + ½, y + ½)."""
@@ -101,7 +102,7 @@ def test_the_diamond_rule_is_bresenham_without_its_last_pixel_except_at_ties():
         differ = (gl | {(x1, y1)}) ^ bresenham
         assert differ <= lines.ties(x0, y0, x1, y1), (x0, y0, x1, y1)
         tied += bool(differ)
-    assert tied > 100          # the set has ties where the rules choose differently
+    assert tied > 100  # the set has ties where the rules choose differently
 
 
 def test_at_a_tie_each_rule_takes_its_own_side():
@@ -118,7 +119,7 @@ def test_at_a_tie_each_rule_takes_its_own_side():
         tie = lines.ties(x0, y0, x1, y1)
         for p in tie:
             q = next(q for q in tie if q != p and q[int(steep)] == p[int(steep)])
-            if q < p:          # each pair once: p has the smaller minor coordinate, q the larger
+            if q < p:  # each pair once: p has the smaller minor coordinate, q the larger
                 continue
             minor_step = np.sign(y1 - y0) if not steep else np.sign(x1 - x0)
             assert (p if minor_step > 0 else q) in bresenham

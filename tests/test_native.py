@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from shaderlab import gl
-from shaderlab.gl import context as glcontext
 from shaderlab.cli.main import main
 from shaderlab.data import BUNNY
+from shaderlab.gl import context as glcontext
 from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
 
 from . import xvfb
@@ -44,8 +44,7 @@ def test_native_draws_what_the_session_renderer_draws(renderer, x_display, monke
 def test_demo_over_native_writes_the_same_bytes_as_over_egl(tmp_path, x_display, monkeypatch, capsys):
     monkeypatch.setenv("DISPLAY", x_display)
     for backend in ("egl", "native"):
-        assert main(["demo", "-o", str(tmp_path / f"{backend}.png"), "--size", "160x120",
-                     "--backend", backend]) == 0
+        assert main(["demo", "-o", str(tmp_path / f"{backend}.png"), "--size", "160x120", "--backend", backend]) == 0
     assert (tmp_path / "native.png").read_bytes() == (tmp_path / "egl.png").read_bytes()
     assert "160x120 phong" in capsys.readouterr().out
 
@@ -72,12 +71,15 @@ def _closed_tcp_display() -> str:
     return f"127.0.0.1:{port - 6000}"
 
 
-@pytest.mark.parametrize("display, message", [
-    ("", r"GLX needs an X server and \$DISPLAY is not set"),
-    ("free", r"no X server answers at \$DISPLAY=':\d+' \(nothing listens on /tmp/.X11-unix/X\d+\)"),
-    ("closed-tcp", r"the X server of \$DISPLAY='127.0.0.1:\d+' does not answer on port \d+ within 3 s"),
-    ("127.0.0.1:x", r"\$DISPLAY='127.0.0.1:x' is not \[host\]:display\[\.screen\]"),
-])
+@pytest.mark.parametrize(
+    "display, message",
+    [
+        ("", r"GLX needs an X server and \$DISPLAY is not set"),
+        ("free", r"no X server answers at \$DISPLAY=':\d+' \(nothing listens on /tmp/.X11-unix/X\d+\)"),
+        ("closed-tcp", r"the X server of \$DISPLAY='127.0.0.1:\d+' does not answer on port \d+ within 3 s"),
+        ("127.0.0.1:x", r"\$DISPLAY='127.0.0.1:x' is not \[host\]:display\[\.screen\]"),
+    ],
+)
 def test_native_without_an_x_server_fails_clearly(display, message, monkeypatch):
     if display == "free":
         display = f":{_free_display_number()}"
@@ -110,6 +112,7 @@ def test_native_takes_no_device_index(x_display, monkeypatch):
 def _failing(name: str, error: str):
     def create(device):
         raise OSError(error)
+
     return dataclasses.replace(glcontext.BACKENDS[name], create=create)
 
 
@@ -131,8 +134,11 @@ def test_default_order_is_egl_then_native_then_osmesa(x_display, monkeypatch):
 
 def test_no_backend_error_names_all_three_in_order(monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
-    with glcontext.BACKENDS.replaced(_failing("egl", "no EGL")), \
-            glcontext.BACKENDS.replaced(_failing("osmesa", "no OSMesa")), pytest.raises(gl.ContextError) as e:
+    with (
+        glcontext.BACKENDS.replaced(_failing("egl", "no EGL")),
+        glcontext.BACKENDS.replaced(_failing("osmesa", "no OSMesa")),
+        pytest.raises(gl.ContextError) as e,
+    ):
         gl.Renderer()
     lines = str(e.value).splitlines()
     tried = [line.strip() for line in lines if line.startswith("  ") and not line.startswith("    ")]
@@ -146,11 +152,11 @@ def test_doctor_lists_every_backend_with_the_reason_for_each_failure(monkeypatch
     assert main(["doctor"]) == 0
     out = capsys.readouterr().out.splitlines()
     start = out.index("backends, in the default order:")
-    rows = out[start + 1:start + 5]
+    rows = out[start + 1 : start + 5]
     assert rows[0].startswith("  egl     works: ") and rows[3].startswith("  osmesa  works: ")
     assert rows[1].startswith("  native  failed: OSError: GLX needs an X server and $DISPLAY is not set")
     assert rows[2].startswith("          fix: ") and "xvfb" in rows[2]
-    assert "backend:          egl" in out       # the default order's first that works
+    assert "backend:          egl" in out  # the default order's first that works
     assert any(line.startswith("patches tessellated on: ") for line in out)
 
 

@@ -18,8 +18,11 @@ from shaderlab.scene import Frame
 
 def frame(seed: int, size: int = 32) -> Frame:
     rng = np.random.default_rng(seed)
-    return Frame(color=rng.integers(0, 256, (size, size, 4), dtype=np.uint8),
-                 depth=np.ones((size, size), np.float32), triangle_id=np.full((size, size), -1, np.int32))
+    return Frame(
+        color=rng.integers(0, 256, (size, size, 4), dtype=np.uint8),
+        depth=np.ones((size, size), np.float32),
+        triangle_id=np.full((size, size), -1, np.int32),
+    )
 
 
 def listing(directory) -> list:
@@ -39,7 +42,7 @@ class FullDisk:
             buffer = io.BytesIO()
             real(image, buffer, format=format or "PNG", **kw)
             data = buffer.getvalue()
-            fp.write(data[:len(data) // 2])
+            fp.write(data[: len(data) // 2])
             raise OSError(errno.ENOSPC, "No space left on device")
 
         monkeypatch.setattr(Image.Image, "save", save)
@@ -55,7 +58,7 @@ def test_a_failed_save_leaves_the_previous_png_intact(tmp_path, monkeypatch):
         frame(2).save(path)
     assert path.read_bytes() == before
     assert np.array_equal(np.asarray(Image.open(path)), good.color)
-    assert listing(tmp_path) == ["render.png"]      # no temporary left behind
+    assert listing(tmp_path) == ["render.png"]  # no temporary left behind
 
 
 def test_a_failed_comparison_write_leaves_the_previous_images_intact(tmp_path, monkeypatch):
@@ -74,8 +77,10 @@ def tiny_disk(tmp_path):
     """A 64 KiB tmpfs (needs root, as CI has; skipped where mounting is not allowed)."""
     mount = tmp_path / "tiny"
     mount.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(mount)],
-                      capture_output=True).returncode != 0:
+    if (
+        subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(mount)], capture_output=True).returncode
+        != 0
+    ):
         pytest.skip("cannot mount a tmpfs here (not root)")
     yield mount
     subprocess.run(["umount", str(mount)], check=True)
@@ -87,7 +92,7 @@ def test_a_really_full_disk_keeps_the_previous_png(tiny_disk):
     small.save(path)
     before = path.read_bytes()
     with pytest.raises(OSError) as e:
-        frame(2, size=256).save(path)      # ~260 KB of noise: does not fit
+        frame(2, size=256).save(path)  # ~260 KB of noise: does not fit
     assert e.value.errno == errno.ENOSPC
     assert path.read_bytes() == before and listing(tiny_disk) == ["render.png"]
 
@@ -98,9 +103,13 @@ def test_the_comparison_stem_cannot_leave_the_directory(tmp_path):
     for stem in ("../x", "a/b", "/tmp/x", "", ".hidden", "..", "x\0y"):
         with pytest.raises(ValueError, match="must be a plain file-name prefix"):
             report.write_images(out, stem)
-    assert listing(tmp_path) == []          # nothing written, not even the directory
-    assert [os.path.basename(p) for p in report.write_images(out, "ok")] == \
-        ["ok_gpu.png", "ok_reference.png", "ok_diff.png", "ok_side_by_side.png"]
+    assert listing(tmp_path) == []  # nothing written, not even the directory
+    assert [os.path.basename(p) for p in report.write_images(out, "ok")] == [
+        "ok_gpu.png",
+        "ok_reference.png",
+        "ok_diff.png",
+        "ok_side_by_side.png",
+    ]
 
 
 def test_saving_to_a_directory_or_a_missing_one_or_not_png(tmp_path):

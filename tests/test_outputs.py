@@ -7,29 +7,42 @@ from __future__ import annotations
 
 import ctypes
 import dataclasses
-import itertools
 
 import moderngl
 import numpy as np
 import pytest
 
-from shaderlab import gl, reference
+from shaderlab import conventions, gl, reference, shapes
+from shaderlab import transforms as T
+from shaderlab.comparison import compare
+from shaderlab.data import BUNNY
+from shaderlab.derived import resolve_ssaa
 from shaderlab.gl import passes
 from shaderlab.gl.context import gl_function
 from shaderlab.gl.resources import FramebufferCalls, Target
-from shaderlab import conventions
-from shaderlab import shapes
-from shaderlab import transforms as T
-from shaderlab.comparison import STAGES, compare
-from shaderlab.data import BUNNY
 from shaderlab.registry import OUTPUTS, SHADING_MODES
-from shaderlab.derived import resolve_ssaa
-from shaderlab.scene import (DEFAULT_OUTPUTS, Camera, DirectionalLight, Frame, Material, Mesh, PointLight,
-                                       RenderOptions, Scene, SpotLight)
+from shaderlab.scene import (
+    DEFAULT_OUTPUTS,
+    Camera,
+    DirectionalLight,
+    Frame,
+    Material,
+    Mesh,
+    PointLight,
+    RenderOptions,
+    Scene,
+    SpotLight,
+)
 
-SUBSETS = sorted({tuple(n for n in OUTPUTS.names() if n in chosen)
-                  for chosen in [{n} for n in OUTPUTS.names()] + [set(OUTPUTS.names()) - {n} for n in OUTPUTS.names()]
-                  + [set(OUTPUTS.names())]}, key=lambda s: (len(s), s))
+SUBSETS = sorted(
+    {
+        tuple(n for n in OUTPUTS.names() if n in chosen)
+        for chosen in [{n} for n in OUTPUTS.names()]
+        + [set(OUTPUTS.names()) - {n} for n in OUTPUTS.names()]
+        + [set(OUTPUTS.names())]
+    },
+    key=lambda s: (len(s), s),
+)
 """Each output alone, all but each one, and all of them: every subset while there are three
 outputs, and a number that grows linearly (not 2^n) as G-buffer outputs are added."""
 
@@ -41,10 +54,16 @@ def scene():
     bunny = Mesh.load(BUNNY, material=Material(color=(0.85, 0.72, 0.55), ks=0.4), model=T.scale(0.1))
     p, f = shapes.grid(1, 1, 3.0)
     ground = Mesh(positions=p, faces=f, model=T.rotate_x(-90), material=Material(color=(0.6, 0.6, 0.6)))
-    lights = (SpotLight(position=(1.0, 2.0, 1.0), direction=(-0.5, -1.0, -0.5), outer_angle=35.0),
-              PointLight(position=(0.8, 1.4, 0.6), intensity=0.6), DirectionalLight(direction=(-0.5, -1.0, -0.3)))
-    return Scene(meshes=(bunny, ground), lights=lights, camera=Camera.look_at(eye=(0.3, 1.4, 2.6),
-                                                                            target=(0, 0.3, 0), aspect=1.5))
+    lights = (
+        SpotLight(position=(1.0, 2.0, 1.0), direction=(-0.5, -1.0, -0.5), outer_angle=35.0),
+        PointLight(position=(0.8, 1.4, 0.6), intensity=0.6),
+        DirectionalLight(direction=(-0.5, -1.0, -0.3)),
+    )
+    return Scene(
+        meshes=(bunny, ground),
+        lights=lights,
+        camera=Camera.look_at(eye=(0.3, 1.4, 2.6), target=(0, 0.3, 0), aspect=1.5),
+    )
 
 
 def options_for(renderer, **changes):
@@ -52,6 +71,7 @@ def options_for(renderer, **changes):
 
 
 # --- the vocabulary ----------------------------------------------------------------------------
+
 
 def test_every_output_is_a_frame_field_and_the_default_makes_the_three():
     fields = {f.name for f in dataclasses.fields(Frame)}
@@ -80,16 +100,20 @@ def test_every_shading_program_writes_each_output_at_its_location_under_its_defi
             for defines, present in (({output.define: 1}, True), ({}, False)):
                 lines = "\n".join(active_lines("\n".join(f"#define {k} {v}" for k, v in defines.items()) + "\n" + text))
                 assert bool(re.search(pattern, lines)) == present, (mode.program, output.name, defines)
-    assert len({o.location for o in OUTPUTS.values() if o.location is not None}) == \
-        sum(o.location is not None for o in OUTPUTS.values())          # one location per output
+    assert len({o.location for o in OUTPUTS.values() if o.location is not None}) == sum(
+        o.location is not None for o in OUTPUTS.values()
+    )  # one location per output
     assert len({o.define for o in OUTPUTS.values() if o.define}) == sum(bool(o.define) for o in OUTPUTS.values())
 
 
 def test_outputs_are_checked_with_the_known_names():
-    assert RenderOptions(outputs="depth").outputs == ("depth",)          # one name is one output
+    assert RenderOptions(outputs="depth").outputs == ("depth",)  # one name is one output
     assert RenderOptions(outputs=["depth", "color"]).outputs == ("depth", "color")
-    with pytest.raises(ValueError, match="RenderOptions.outputs must be one of color, depth, triangle_id, "
-                                         "position, normal, uv, barycentrics, mesh_id; got 'normals'"):
+    with pytest.raises(
+        ValueError,
+        match="RenderOptions.outputs must be one of color, depth, triangle_id, "
+        "position, normal, uv, barycentrics, mesh_id; got 'normals'",
+    ):
         RenderOptions(outputs=("color", "normals"))
     with pytest.raises(ValueError, match="RenderOptions.outputs is empty"):
         RenderOptions(outputs=())
@@ -100,6 +124,7 @@ def test_outputs_are_checked_with_the_known_names():
 
 
 # --- both renderers make exactly what was asked ------------------------------------------------
+
 
 def test_the_reference_makes_what_was_asked_and_shades_only_for_colour(renderer, scene):
     options = options_for(renderer, width=48, height=32)
@@ -137,8 +162,9 @@ def test_the_gpu_makes_what_was_asked_bit_equal_to_the_full_render(renderer, sce
             assert value.flags.c_contiguous and value.flags.writeable
             assert np.array_equal(value.view(np.uint8), expected.view(np.uint8)), (subset, name)
         # the target holds an attachment for each asked-for output a shader writes, nothing else
-        target = renderer.targets.targets[("frame", 96, 64, tuple(n for n in OUTPUTS if n in subset
-                                                                   and OUTPUTS[n].location is not None))]
+        target = renderer.targets.targets[
+            ("frame", 96, 64, tuple(n for n in OUTPUTS if n in subset and OUTPUTS[n].location is not None))
+        ]
         assert set(target.attachments) == {n for n in subset if OUTPUTS[n].location is not None}
     assert full.triangle_id.min() == -1 and (full.triangle_id >= 0).mean() > 0.5
 
@@ -147,28 +173,32 @@ def test_outputs_not_asked_for_are_not_computed_nor_read(renderer, scene, monkey
     options = options_for(renderer, outputs=("color",))
     reads = []
     original = moderngl.Framebuffer.read_into
-    monkeypatch.setattr(moderngl.Framebuffer, "read_into",
-                        lambda self, *a, **k: reads.append(k.get("attachment", 0)) or original(self, *a, **k))
+    monkeypatch.setattr(
+        moderngl.Framebuffer,
+        "read_into",
+        lambda self, *a, **k: reads.append(k.get("attachment", 0)) or original(self, *a, **k),
+    )
     renderer.render(scene, options.with_(shadows=True, shadow_resolution=128))
-    assert reads == [0]                          # the colour alone; never the shadow map, never the depth
+    assert reads == [0]  # the colour alone; never the shadow map, never the depth
     reads.clear()
     renderer.render(scene, options.with_(outputs=("depth", "triangle_id")))
-    assert reads == [-1, 0]                      # depth, then the ids: the target's only colour attachment
+    assert reads == [-1, 0]  # depth, then the ids: the target's only colour attachment
     lighting = passes.lighting_defines(scene, options)
     with renderer.ctx:
+
         def uniforms(outputs):
             program = renderer.program("phong", {**passes.output_defines(outputs), **lighting})
             return {name for name in program if type(program[name]).__name__ == "Uniform"}
 
-        assert "triangle_offset" not in uniforms(("color",))                 # no id computed
+        assert "triangle_offset" not in uniforms(("color",))  # no id computed
         assert "triangle_offset" in uniforms(("color", "triangle_id"))
-        assert uniforms(("depth",)) == {"mvp"}                               # no lighting, no id: depth alone
+        assert uniforms(("depth",)) == {"mvp"}  # no lighting, no id: depth alone
         assert uniforms(("depth", "triangle_id")) == {"mvp", "triangle_offset"}
 
 
 def test_msaa_renders_only_what_its_outputs_need(renderer, scene, monkeypatch):
     options = options_for(renderer, msaa=4)
-    if renderer.unavailable("msaa"):     # softpipe: GL_MAX_SAMPLES 1; refused whatever the outputs, nothing drawn
+    if renderer.unavailable("msaa"):  # softpipe: GL_MAX_SAMPLES 1; refused whatever the outputs, nothing drawn
         from shaderlab.gl.probes import ProbeError
 
         monkeypatch.setattr(renderer.targets, "frame", lambda *a: pytest.fail("a target was made"))
@@ -194,7 +224,7 @@ def test_rows_come_out_the_same_without_pack_invert(renderer, scene):
     options = options_for(renderer)
     frame = renderer.render(scene, options)
     calls = renderer.targets.gl
-    assert calls.pack_invert          # Mesa has it: llvmpipe and softpipe, EGL and OSMesa
+    assert calls.pack_invert  # Mesa has it: llvmpipe and softpipe, EGL and OSMesa
     calls.pack_invert = False
     try:
         flipped = renderer.render(scene, options)
@@ -202,7 +232,7 @@ def test_rows_come_out_the_same_without_pack_invert(renderer, scene):
         calls.pack_invert = True
     for name in DEFAULT_OUTPUTS:
         assert np.array_equal(getattr(flipped, name), getattr(frame, name))
-    assert frame.triangle_id[-1].max() >= 0 > frame.triangle_id[0].min()   # the ground at the bottom, sky on top
+    assert frame.triangle_id[-1].max() >= 0 > frame.triangle_id[0].min()  # the ground at the bottom, sky on top
 
 
 def test_depth_read_as_float_is_exact_for_every_24_bit_value(renderer):
@@ -213,20 +243,21 @@ def test_depth_read_as_float_is_exact_for_every_24_bit_value(renderer):
         ctx = renderer.ctx
         texture = ctx.depth_texture((N, N))
         z = np.arange(N * N, dtype=np.uint32)
-        unorm32 = (z << 8) | 0x80                    # the 24-bit value z as a 32-bit unorm, rounding to z
+        unorm32 = (z << 8) | 0x80  # the 24-bit value z as a 32-bit unorm, rounding to z
         texture.use(0)
-        gl_function(ctx, "glTexSubImage2D", [ctypes.c_uint] + [ctypes.c_int] * 5 + [ctypes.c_uint] * 2 + [ctypes.c_void_p])(
-            0x0DE1, 0, 0, 0, N, N, 0x1902, 0x1405, unorm32.ctypes.data)   # GL_DEPTH_COMPONENT, GL_UNSIGNED_INT
+        gl_function(
+            ctx, "glTexSubImage2D", [ctypes.c_uint] + [ctypes.c_int] * 5 + [ctypes.c_uint] * 2 + [ctypes.c_void_p]
+        )(0x0DE1, 0, 0, 0, N, N, 0x1902, 0x1405, unorm32.ctypes.data)  # GL_DEPTH_COMPONENT, GL_UNSIGNED_INT
         fbo = ctx.framebuffer(depth_attachment=texture)
         try:
             target = Target(fbo, {}, None, (), FramebufferCalls(ctx))
-            depth = target.read(("depth",), N, N)["depth"][::-1].ravel()     # back to texel order
+            depth = target.read(("depth",), N, N)["depth"][::-1].ravel()  # back to texel order
             stored = np.empty((N, N), np.uint32)
             fbo.read_into(stored, attachment=-1, dtype="u4")
         finally:
             fbo.release()
             texture.release()
-    assert np.array_equal(stored.ravel() >> 8, z)                          # every value is there
+    assert np.array_equal(stored.ravel() >> 8, z)  # every value is there
     expected = (z / np.float32(conventions.DEPTH_MAX)).astype(np.float32)  # the Frame's definition
     assert np.array_equal(depth.view(np.uint32), expected.view(np.uint32))
 
@@ -277,10 +308,18 @@ def test_the_pass_through_geometry_stage_comes_only_with_ids(renderer, scene, mo
 
 # --- the specialised programs --------------------------------------------------------------------
 
-@pytest.mark.parametrize("changes", [{}, {"specular": "blinn-phong", "color_space": "srgb"},
-                                     {"shadows": True, "shadow_filter": "pcf", "shadow_pcf_size": 5},
-                                     {"shading": "gouraud"}, {"shading": "flat"}],
-                         ids=["phong", "blinn-srgb", "shadowed", "gouraud", "flat"])
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {},
+        {"specular": "blinn-phong", "color_space": "srgb"},
+        {"shadows": True, "shadow_filter": "pcf", "shadow_pcf_size": 5},
+        {"shading": "gouraud"},
+        {"shading": "flat"},
+    ],
+    ids=["phong", "blinn-srgb", "shadowed", "gouraud", "flat"],
+)
 def test_programs_compiled_for_the_frame_give_the_same_bits_as_the_uniform_driven_ones(renderer, scene, changes):
     """Our programs get the frame's lights, specular model, colour space and shadow layout
     as defines; a replacement program (here: our own files, given as replacements) reads
@@ -297,6 +336,7 @@ def test_programs_compiled_for_the_frame_give_the_same_bits_as_the_uniform_drive
 
 # --- frames without some outputs ---------------------------------------------------------------
 
+
 def _frames():
     """A GPU-like and a reference-like frame, 4×3, one triangle covering the left half."""
     ids = np.full((3, 4), -1, np.int32)
@@ -304,8 +344,9 @@ def _frames():
     depth = np.where(ids >= 0, np.float32(0.5), np.float32(1.0)).astype(np.float32)
     color = np.zeros((3, 4, 4), np.uint8)
     color[ids >= 0] = (200, 100, 50, 255)
-    ref = Frame(color=color, depth=depth, triangle_id=ids, ambiguous=np.zeros((3, 4), bool),
-                lost=np.zeros((3, 4), bool))
+    ref = Frame(
+        color=color, depth=depth, triangle_id=ids, ambiguous=np.zeros((3, 4), bool), lost=np.zeros((3, 4), bool)
+    )
     return Frame(color=color.copy(), depth=depth.copy(), triangle_id=ids.copy()), ref
 
 
@@ -336,16 +377,19 @@ def test_compare_checks_what_both_frames_hold_and_says_what_it_could_not():
         compare(Frame(color=gpu.color), Frame(depth=ref.depth))
     # images of a comparison without colour: depth in grey
     images = compare(Frame(depth=moved), ref).diff_image()
-    assert images.shape == (3, 4, 3) and tuple(images[0, 0]) == (255, 255, 0)   # the depth mismatch
+    assert images.shape == (3, 4, 3) and tuple(images[0, 0]) == (255, 255, 0)  # the depth mismatch
 
 
 def test_a_frame_says_what_it_lacks(tmp_path):
     gpu, _ = _frames()
     depth_only = Frame(depth=gpu.depth)
     assert depth_only.outputs == ("depth",) and depth_only.shape == (3, 4)
-    assert np.array_equal(depth_only.covered, gpu.triangle_id >= 0)      # drawn: depth < 1
-    with pytest.raises(ValueError, match=r"this frame has no color \(its outputs: depth\); render with "
-                                         r"RenderOptions\(outputs=\(\.\.\., 'color'\)\)"):
+    assert np.array_equal(depth_only.covered, gpu.triangle_id >= 0)  # drawn: depth < 1
+    with pytest.raises(
+        ValueError,
+        match=r"this frame has no color \(its outputs: depth\); render with "
+        r"RenderOptions\(outputs=\(\.\.\., 'color'\)\)",
+    ):
         depth_only.save(tmp_path / "x.png")
     assert not (tmp_path / "x.png").exists()
     with pytest.raises(ValueError, match="neither triangle_id nor depth"):
@@ -361,15 +405,21 @@ def test_a_frame_says_what_it_lacks(tmp_path):
 
 def test_ssaa_resolves_the_outputs_a_frame_holds():
     rng = np.random.default_rng(1)
-    big = Frame(color=rng.integers(0, 256, (6, 8, 4), dtype=np.uint8), depth=rng.random((6, 8), np.float32),
-                triangle_id=rng.integers(-1, 9, (6, 8), dtype=np.int32),
-                **{n: rng.random((6, 8) + OUTPUTS[n].shape).astype(OUTPUTS[n].dtype) for n in OUTPUTS
-                   if n not in ("color", "depth", "triangle_id")})
+    big = Frame(
+        color=rng.integers(0, 256, (6, 8, 4), dtype=np.uint8),
+        depth=rng.random((6, 8), np.float32),
+        triangle_id=rng.integers(-1, 9, (6, 8), dtype=np.int32),
+        **{
+            n: rng.random((6, 8) + OUTPUTS[n].shape).astype(OUTPUTS[n].dtype)
+            for n in OUTPUTS
+            if n not in ("color", "depth", "triangle_id")
+        },
+    )
     full = resolve_ssaa(big, 2)
     for name in OUTPUTS:
         part = resolve_ssaa(dataclasses.replace(big, **{n: None for n in OUTPUTS if n != name}), 2)
         assert part.outputs == (name,) and np.array_equal(getattr(part, name), getattr(full, name))
-        if OUTPUTS[name].ssaa == "centre":   # the G-buffer's too: nothing blends across a silhouette
+        if OUTPUTS[name].ssaa == "centre":  # the G-buffer's too: nothing blends across a silhouette
             assert np.array_equal(getattr(full, name), getattr(big, name)[1::2, 1::2])
     assert np.array_equal(full.depth, big.depth[1::2, 1::2]) and full.color.dtype == np.uint8
 
@@ -379,12 +429,13 @@ def test_the_command_line_asks_for_colour_and_ids_only(tmp_path, monkeypatch, ca
 
     asked = []
     original = gl.Renderer.render
-    def render(self, s, o=None):   # the CLI's frame (32×24), not the probes of a Renderer new to this process
+
+    def render(self, s, o=None):  # the CLI's frame (32×24), not the probes of a Renderer new to this process
         if (o.width, o.height) == (32, 24):
             asked.append(o.outputs)
         return original(self, s, o)
 
     monkeypatch.setattr(gl.Renderer, "render", render)
     assert cli.main(["render", str(BUNNY), "-o", str(tmp_path / "b.png"), "--size", "32x24"]) == 0
-    assert asked == [("color", "triangle_id")] and (tmp_path / "b.png").exists()   # the PNG, the pixels covered
+    assert asked == [("color", "triangle_id")] and (tmp_path / "b.png").exists()  # the PNG, the pixels covered
     assert "pixels covered" in capsys.readouterr().out

@@ -11,8 +11,8 @@ from PIL import Image
 from shaderlab import reference
 from shaderlab.cli.main import main, parser
 from shaderlab.data import BUNNY
-from shaderlab.registry import PRIMITIVES
 from shaderlab.io.scenefile import SceneFileError, load_scene
+from shaderlab.registry import PRIMITIVES
 
 SCENE = """
 [render]
@@ -69,28 +69,36 @@ def test_scene_file_keys_make_lines_and_points(tmp_path):
     path.write_text(SCENE)
     scene, options = load_scene(path)
     drawn = [(m.name, m.primitive, m.primitive_count, m.shading) for m in scene.meshes]
-    assert drawn == [("icosphere", "triangles", 80, None), ("icosphere wireframe", "lines", 120, "unlit"),
-                     ("curve", "lines", 49, "unlit"), ("fern", "points", 500, "unlit"),
-                     ("koch_snowflake", "lines", 48, "unlit"), ("lsystem", "lines", 18, "gouraud"),
-                     ("cube", "points", 24, None)]
+    assert drawn == [
+        ("icosphere", "triangles", 80, None),
+        ("icosphere wireframe", "lines", 120, "unlit"),
+        ("curve", "lines", 49, "unlit"),
+        ("fern", "points", 500, "unlit"),
+        ("koch_snowflake", "lines", 48, "unlit"),
+        ("lsystem", "lines", 18, "gouraud"),
+        ("cube", "points", 24, None),
+    ]
     assert scene.meshes[0].depth_offset == (1.0, 1.0) and scene.meshes[-1].depth_offset == (2.0, 1.0)
     assert scene.meshes[1].material.color[:3] == (1.0, 1.0, 0.0)
     frame = reference.render(scene, options)
     assert len(np.unique(frame.triangle_id)) > 50
 
 
-@pytest.mark.parametrize("entry, message", [
-    ('shape = "cube"\nprimitive = "strips"', "primitive must be one of triangles, lines, points"),
-    ('shape = "curve"', "needs control_points"),
-    ('shape = "curve"\nkind = "spiral"\ncontrol_points = [[0, 0], [1, 1]]', "unknown curve kind 'spiral'"),
-    ('shape = "curve"\ncontrol_points = [[0, 0], [1, 1]]\nalpha = 0.5', "takes no parameters; got alpha"),
-    ('shape = "cube"\nwireframe = "yes"', "wireframe must be true, false or a table"),
-    ('shape = "cube"\nwireframe = { colour = [1, 0, 0] }', "unknown key colour"),
-    ('shape = "fern"\nwireframe = true', "drawn as points"),
-    ('shape = "cube"\ndepth_offset = 1.0', r"depth_offset must be \[factor, units\]"),
-    ('shape = "cube"\nprimitive = "points"\npoint_size = 0', "point_size"),
-    ('shape = "lsystem"\nsystem = "tree"', "unknown L-system 'tree'"),
-])
+@pytest.mark.parametrize(
+    "entry, message",
+    [
+        ('shape = "cube"\nprimitive = "strips"', "primitive must be one of triangles, lines, points"),
+        ('shape = "curve"', "needs control_points"),
+        ('shape = "curve"\nkind = "spiral"\ncontrol_points = [[0, 0], [1, 1]]', "unknown curve kind 'spiral'"),
+        ('shape = "curve"\ncontrol_points = [[0, 0], [1, 1]]\nalpha = 0.5', "takes no parameters; got alpha"),
+        ('shape = "cube"\nwireframe = "yes"', "wireframe must be true, false or a table"),
+        ('shape = "cube"\nwireframe = { colour = [1, 0, 0] }', "unknown key colour"),
+        ('shape = "fern"\nwireframe = true', "drawn as points"),
+        ('shape = "cube"\ndepth_offset = 1.0', r"depth_offset must be \[factor, units\]"),
+        ('shape = "cube"\nprimitive = "points"\npoint_size = 0', "point_size"),
+        ('shape = "lsystem"\nsystem = "tree"', "unknown L-system 'tree'"),
+    ],
+)
 def test_scene_file_errors_name_the_mesh(tmp_path, entry, message):
     path = tmp_path / "bad.toml"
     path.write_text(f"[[mesh]]\n{entry}\n")
@@ -100,8 +108,7 @@ def test_scene_file_errors_name_the_mesh(tmp_path, entry, message):
 
 
 def test_cli_flags_read_the_registry():
-    render = next(a for a in parser()._subparsers._group_actions[0].choices["render"]._actions
-                  if a.dest == "primitive")
+    render = next(a for a in parser()._subparsers._group_actions[0].choices["render"]._actions if a.dest == "primitive")
     assert tuple(render.choices) == PRIMITIVES.names()
 
 
@@ -110,18 +117,50 @@ def test_wireframe_and_points_flags(tmp_path, capsys, renderer):
     picture: the reference under the driver's profile, as the GPU side picks it),
     --points draws the vertices, --primitive lines the edges alone."""
     for backend in ("gpu", "reference"):
-        assert main(["render", str(BUNNY), "-o", str(tmp_path / f"{backend}.png"), "--size", "80x80",
-                     "--wireframe", "--backend", backend, "--profile", renderer.profile.name]) == 0
+        assert (
+            main(
+                [
+                    "render",
+                    str(BUNNY),
+                    "-o",
+                    str(tmp_path / f"{backend}.png"),
+                    "--size",
+                    "80x80",
+                    "--wireframe",
+                    "--backend",
+                    backend,
+                    "--profile",
+                    renderer.profile.name,
+                ]
+            )
+            == 0
+        )
         assert "3674 triangles, 5511 lines and points" in capsys.readouterr().out
     a, b = (np.asarray(Image.open(tmp_path / f"{k}.png")) for k in ("gpu", "reference"))
-    assert np.abs(a.astype(int) - b.astype(int)).max() <= 2          # the Phong bound
-    assert main(["compare", str(BUNNY), "-o", str(tmp_path), "--size", "64x64", "--points", "3",
-                 "--simplify", "0.2"]) == 0
+    assert np.abs(a.astype(int) - b.astype(int)).max() <= 2  # the Phong bound
+    assert (
+        main(["compare", str(BUNNY), "-o", str(tmp_path), "--size", "64x64", "--points", "3", "--simplify", "0.2"]) == 0
+    )
     assert "PASSED" in capsys.readouterr().out
-    assert main(["render", "demo", "-o", str(tmp_path / "l.png"), "--size", "64x64", "--primitive", "lines",
-                 "--shading", "unlit"]) == 0
+    assert (
+        main(
+            [
+                "render",
+                "demo",
+                "-o",
+                str(tmp_path / "l.png"),
+                "--size",
+                "64x64",
+                "--primitive",
+                "lines",
+                "--shading",
+                "unlit",
+            ]
+        )
+        == 0
+    )
     plain = np.asarray(Image.open(tmp_path / "l.png"))
-    assert 0.02 < (plain != plain[0, 0]).any(axis=2).mean() < 0.6        # thin lines over the background
+    assert 0.02 < (plain != plain[0, 0]).any(axis=2).mean() < 0.6  # thin lines over the background
 
 
 def test_flags_refuse_clearly(tmp_path, capsys):

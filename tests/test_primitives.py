@@ -10,9 +10,8 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from shaderlab import reference, shapes
+from shaderlab import conventions, reference, shapes
 from shaderlab.reference import primitives, raster
-from shaderlab import conventions
 from shaderlab.registry import PRIMITIVES
 from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
 
@@ -21,7 +20,7 @@ NO_FACES = np.zeros((0, 3), int)
 
 # --- The diamond-exit rule, against the specification's words ------------------------------------
 
-EPSILON = Fraction(1, 2 ** 40)   # in subpixels: far below anything the snapped coordinates can resolve
+EPSILON = Fraction(1, 2**40)  # in subpixels: far below anything the snapped coordinates can resolve
 
 
 def _brute_force(a, b, i, j) -> bool:
@@ -105,18 +104,19 @@ def test_a_line_strip_lights_each_shared_end_once(rule):
         by = [s for s in (k - 1, k) if pixel in set(zip(f.i[f.t == s].tolist(), f.j[f.t == s].tolist()))]
         d = ends[k + 1, :2] - ends[k, :2]
         hole = rule == "llvmpipe" and abs(d[1]) > abs(d[0]) and d[1] < 0
-        assert by == ([] if hole else [k]), (k, by)          # the segment that starts there
+        assert by == ([] if hole else [k]), (k, by)  # the segment that starts there
     same = primitives.rasterize_lines(np.stack([ends[:1], ends[:1]], axis=1), 64, 64, rule, band=0)
     assert len(same) == 0
 
 
 # --- Clipping --------------------------------------------------------------------------------------
 
+
 def test_clip_segments_like_mesa():
     """A segment from inside to behind the near plane ends on z = −w; one wholly outside
     a plane is dropped; one inside passes untouched; the clipped end carries weights."""
     inside = [[0.1, 0.1, 0.0, 1.0], [0.3, -0.2, 0.5, 1.0]]
-    crossing = [[0.0, 0.0, 0.0, 1.0], [0.0, 0.0, -3.0, 1.0]]        # z = −w at t = 1/3
+    crossing = [[0.0, 0.0, 0.0, 1.0], [0.0, 0.0, -3.0, 1.0]]  # z = −w at t = 1/3
     outside = [[2.0, 0.0, 0.0, 1.0], [3.0, 0.5, 0.0, 1.0]]
     behind = [[0.0, 0.0, 0.5, -1.0], [0.1, 0.1, 0.2, -0.5]]
     c = primitives.clip_segments(np.array([inside, crossing, outside, behind], np.float32))
@@ -125,11 +125,15 @@ def test_clip_segments_like_mesa():
     end = c.segments[1, 1]
     assert end[2] == pytest.approx(-end[3]) and c.made[1].tolist() == [False, True]
     assert c.weights[1, 1] == pytest.approx([2 / 3, 1 / 3], abs=1e-6)
-    assert primitives.points_inside(np.array([[0, 0, 0, 1], [0, 0, 1.5, 1], [0, 0, 0, -1]],
-                                             np.float32)).tolist() == [True, False, False]
+    assert primitives.points_inside(np.array([[0, 0, 0, 1], [0, 0, 1.5, 1], [0, 0, 0, -1]], np.float32)).tolist() == [
+        True,
+        False,
+        False,
+    ]
 
 
 # --- The scene model ---------------------------------------------------------------------------------
+
 
 def test_primitive_kinds_are_a_registry():
     assert PRIMITIVES.names() == ("triangles", "lines", "points")
@@ -140,7 +144,7 @@ def test_primitive_kinds_are_a_registry():
 def test_a_lines_mesh_draws_its_faces_edges_by_default():
     p, f = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], float), [[0, 1, 2], [1, 3, 2]]
     wire = Mesh(positions=p, faces=f, primitive="lines")
-    assert wire.lines.tolist() == [[0, 1], [1, 2], [2, 0], [1, 3], [3, 2]]      # each edge once, in face order
+    assert wire.lines.tolist() == [[0, 1], [1, 2], [2, 0], [1, 3], [3, 2]]  # each edge once, in face order
     assert wire.primitive_count == 5 and wire.elements.shape == (5, 2)
     points = Mesh(positions=p, faces=f, primitive="points", point_size=3)
     assert points.primitive_count == 4 and PRIMITIVES["points"].corners(points)[2].tolist() == [2, 2, 2]
@@ -149,17 +153,20 @@ def test_a_lines_mesh_draws_its_faces_edges_by_default():
     assert scene.triangle_count == 2
 
 
-@pytest.mark.parametrize("fields, message", [
-    ({"primitive": "lines", "faces": NO_FACES}, "needs lines="),
-    ({"primitive": "lines", "lines": [[0, 3]]}, "out of range"),
-    ({"primitive": "lines", "lines": [[1, 1]]}, "joins a vertex to itself"),
-    ({"primitive": "lines", "lines": [[0, 1, 2]]}, r"\(E, 2\)"),
-    ({"lines": [[0, 1]]}, "only with primitive='lines'"),
-    ({"primitive": "points", "point_size": 0}, "point_size"),
-    ({"primitive": "points", "point_size": 100}, "point_size"),
-    ({"depth_offset": (1.0, float("nan"))}, "depth_offset"),
-    ({"shading": "cartoon"}, "shading must be one of"),
-])
+@pytest.mark.parametrize(
+    "fields, message",
+    [
+        ({"primitive": "lines", "faces": NO_FACES}, "needs lines="),
+        ({"primitive": "lines", "lines": [[0, 3]]}, "out of range"),
+        ({"primitive": "lines", "lines": [[1, 1]]}, "joins a vertex to itself"),
+        ({"primitive": "lines", "lines": [[0, 1, 2]]}, r"\(E, 2\)"),
+        ({"lines": [[0, 1]]}, "only with primitive='lines'"),
+        ({"primitive": "points", "point_size": 0}, "point_size"),
+        ({"primitive": "points", "point_size": 100}, "point_size"),
+        ({"depth_offset": (1.0, float("nan"))}, "depth_offset"),
+        ({"shading": "cartoon"}, "shading must be one of"),
+    ],
+)
 def test_bad_primitive_fields_are_refused_by_name(fields, message):
     base = {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "faces": [[0, 1, 2]], "name": "m"}
     with pytest.raises(ValueError, match=message):
@@ -175,6 +182,7 @@ def test_flat_shading_refuses_lines_and_points_on_both_sides():
 
 
 # --- Meshes of lines and points ----------------------------------------------------------------------
+
 
 def test_polyline_and_polylines():
     closed = shapes.polyline([[0, 0], [1, 0], [1, 1], [1, 1]], closed=True)
@@ -237,8 +245,9 @@ def test_polygon_offset_rules():
     n = np.cross(window[0, 1] - window[0, 0], window[0, 2] - window[0, 0]).astype(np.float64)
     slope = max(abs(n[0] / n[2]), abs(n[1] / n[2]))
     for rule in ("exact", "llvmpipe"):
-        assert primitives.polygon_offset(tris, np.array([2.0]), np.array([0.0]), rule)[0] == \
-            pytest.approx(2 * slope, rel=1e-5)
+        assert primitives.polygon_offset(tris, np.array([2.0]), np.array([0.0]), rule)[0] == pytest.approx(
+            2 * slope, rel=1e-5
+        )
 
 
 def test_ids_count_every_kind_in_scene_order():
@@ -249,4 +258,4 @@ def test_ids_count_every_kind_in_scene_order():
     dots = shapes.point_cloud([[0.0, -0.5, -0.5], [0.5, -0.5, 0.9]], size=5)
     frame = reference.render(Scene(meshes=(tri, line, dots)), RenderOptions(width=64, height=64))
     ids = set(np.unique(frame.triangle_id).tolist())
-    assert ids == {-1, 0, 1, 2}          # the second point is behind the triangle (z = 0.9 > 0.5)
+    assert ids == {-1, 0, 1, 2}  # the second point is behind the triangle (z = 0.9 > 0.5)

@@ -15,10 +15,12 @@ from shaderlab.scene import DEFAULT_OUTPUTS, Mesh, RenderOptions, Scene
 TRIANGLE = Scene(meshes=(Mesh(positions=[[-1, -1, 0], [3, -1, 0], [-1, 3, 0]], faces=[[0, 1, 2]]),))
 UNLIT = (SHADER_DIR / "unlit.glsl").read_text()
 
-VARIANTS = [{**passes.output_defines(DEFAULT_OUTPUTS), **v} for v in
-            [{}, {"COLOR_TEXTURE": 1}, {"COLOR_TEXTURE": 2, "NORMAL_MAP": 2}]
-            + [{"SHADOWS": 1, "SHADOW_FILTER": f.code, "COLOR_TEXTURE": 1, "NORMAL_MAP": 1} for f in SHADOW_FILTERS.values()]
-            + [{**passes.output_defines(OUTPUTS), "NORMAL_MAP": 1}]]   # the G-buffer's: every output
+VARIANTS = [
+    {**passes.output_defines(DEFAULT_OUTPUTS), **v}
+    for v in [{}, {"COLOR_TEXTURE": 1}, {"COLOR_TEXTURE": 2, "NORMAL_MAP": 2}]
+    + [{"SHADOWS": 1, "SHADOW_FILTER": f.code, "COLOR_TEXTURE": 1, "NORMAL_MAP": 1} for f in SHADOW_FILTERS.values()]
+    + [{**passes.output_defines(OUTPUTS), "NORMAL_MAP": 1}]
+]  # the G-buffer's: every output
 
 
 def test_our_programs_declare_the_interface_the_renderer_sets(renderer):
@@ -47,11 +49,14 @@ def replacement(tmp_path, name: str, text: str):
     return path
 
 
-@pytest.mark.parametrize("edit, message", [
-    (("uniform vec4 color;", "uniform vec3 color;"), r"`uniform vec3 color` should be `uniform vec4 color`"),
-    (("uniform vec4 color;", "uniform int color;"), r"`uniform int color` should be `uniform vec4 color`"),
-    (("uniform mat4 mvp;", "uniform mat3 mvp;"), r"`uniform mat3 mvp` should be `uniform mat4 mvp`"),
-])
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (("uniform vec4 color;", "uniform vec3 color;"), r"`uniform vec3 color` should be `uniform vec4 color`"),
+        (("uniform vec4 color;", "uniform int color;"), r"`uniform int color` should be `uniform vec4 color`"),
+        (("uniform mat4 mvp;", "uniform mat3 mvp;"), r"`uniform mat3 mvp` should be `uniform mat4 mvp`"),
+    ],
+)
 def test_a_replacement_with_a_missing_or_mistyped_uniform_is_refused(tmp_path, edit, message):
     old, new = edit
     text = UNLIT.replace(old, new)
@@ -71,18 +76,24 @@ def test_a_replacement_light_array_longer_than_the_renderer_sets_is_refused(tmp_
     renderer writes what is kept); a longer one cannot be filled."""
     text = (SHADER_DIR / "gouraud.glsl").read_text()
     lighting = (SHADER_DIR / "include" / "lighting.glsl").read_text()
-    (tmp_path / "lighting.glsl").write_text(lighting.replace("uniform int light_kind[MAX_LIGHTS];",
-                                                             "uniform int light_kind[32];"))
-    path = replacement(tmp_path, "gouraud32.glsl", text)   # its #include finds the edited lighting.glsl first
-    with gl.Renderer(programs={"gouraud": path}) as r, \
-            pytest.raises(ShaderError, match=r"`uniform int light_kind\[32\]` should be `uniform int light_kind\[16\]`"):
+    (tmp_path / "lighting.glsl").write_text(
+        lighting.replace("uniform int light_kind[MAX_LIGHTS];", "uniform int light_kind[32];")
+    )
+    path = replacement(tmp_path, "gouraud32.glsl", text)  # its #include finds the edited lighting.glsl first
+    with (
+        gl.Renderer(programs={"gouraud": path}) as r,
+        pytest.raises(ShaderError, match=r"`uniform int light_kind\[32\]` should be `uniform int light_kind\[16\]`"),
+    ):
         r.render(TRIANGLE, RenderOptions(width=4, height=4, shading="gouraud"))
 
 
 def test_a_replacement_may_leave_the_renderer_s_uniforms_unused(tmp_path):
     """As the shader lab's starters do: no triangle_offset (ids from gl_PrimitiveID alone)."""
-    path = replacement(tmp_path, "plain.glsl", UNLIT.replace("frag_triangle_id = triangle_offset + gl_PrimitiveID;",
-                                                              "frag_triangle_id = gl_PrimitiveID;"))
+    path = replacement(
+        tmp_path,
+        "plain.glsl",
+        UNLIT.replace("frag_triangle_id = triangle_offset + gl_PrimitiveID;", "frag_triangle_id = gl_PrimitiveID;"),
+    )
     with gl.Renderer(programs={"unlit": path}) as r:
         frame = r.render(TRIANGLE, RenderOptions(width=4, height=4))
     assert (frame.triangle_id == 0).all()

@@ -16,7 +16,7 @@ def _fragment_set(f: raster.Fragments):
 def _setups():
     """The random-triangle set, one Triangles per camera, for raster-level checks."""
     groups = {}
-    for family, camera, p in families():
+    for _family, camera, p in families():
         groups.setdefault(id(camera), (camera, []))[1].append(p)
     options = RenderOptions(width=SIZE, height=SIZE)
     for camera, tris in groups.values():
@@ -59,18 +59,18 @@ def test_fill_rule_left_and_bottom_edges_own_their_centres():
     # A square split along its diagonal, edges through pixel centres (x = 1.5, 4.5; y = 1.5, 4.5).
     lower = _coverage([(1.5, 1.5), (4.5, 1.5), (4.5, 4.5)])
     upper = _coverage([(1.5, 1.5), (4.5, 4.5), (1.5, 4.5)])
-    assert not lower & upper                                   # the shared diagonal goes to one side
+    assert not lower & upper  # the shared diagonal goes to one side
     assert lower | upper == {(i, j) for i in range(1, 4) for j in range(1, 4)}
-    assert (1, 1) in lower                                     # bottom edge (y = 1.5) owned
-    assert (4, 2) not in lower                                 # right edge (x = 4.5) not owned
-    assert (1, 2) in upper and (2, 4) not in upper             # left edge owned, top edge not
+    assert (1, 1) in lower  # bottom edge (y = 1.5) owned
+    assert (4, 2) not in lower  # right edge (x = 4.5) not owned
+    assert (1, 2) in upper and (2, 4) not in upper  # left edge owned, top edge not
     # orientation does not change coverage
     assert _coverage([(1.5, 1.5), (4.5, 4.5), (4.5, 1.5)]) == lower
 
 
 def test_snapping_rounds_to_the_nearest_256th():
     v = np.array([0.5, 0.5 + 1 / 512, 0.5 + 1 / 511, 1.0, 0.5 - 1 / 512], np.float32)
-    assert raster.snap(v).tolist() == [0, 0, 1, 128, 0]        # ties to even
+    assert raster.snap(v).tolist() == [0, 0, 1, 128, 0]  # ties to even
 
 
 def test_zero_area_triangles_produce_nothing():
@@ -80,10 +80,13 @@ def test_zero_area_triangles_produce_nothing():
 def test_depth_test_keeps_the_earlier_triangle_on_ties_and_never_passes_at_far():
     flat = np.array([[-1, -1, 0.25], [3, -1, 0.25], [-1, 3, 0.25]])
     far = np.array([[-1, -1, 1.0], [3, -1, 1.0], [-1, 3, 1.0]])
-    meshes = (Mesh(positions=far, faces=[[0, 1, 2]]), Mesh(positions=flat, faces=[[0, 1, 2]]),
-              Mesh(positions=flat, faces=[[0, 1, 2]]))
+    meshes = (
+        Mesh(positions=far, faces=[[0, 1, 2]]),
+        Mesh(positions=flat, faces=[[0, 1, 2]]),
+        Mesh(positions=flat, faces=[[0, 1, 2]]),
+    )
     frame = reference.render(Scene(meshes=meshes), RenderOptions(width=4, height=4))
-    assert (frame.triangle_id == 1).all()   # the far one fails GL_LESS against 1.0; of the ties the first stays
+    assert (frame.triangle_id == 1).all()  # the far one fails GL_LESS against 1.0; of the ties the first stays
     assert (frame.depth_units == round(0.625 * (2**24 - 1))).all()
 
 
@@ -91,6 +94,7 @@ def test_perspective_correct_barycentrics_follow_the_3d_point():
     """The perspective-correct weights at a pixel are the barycentrics of the 3D point
     that the pixel's ray hits."""
     from shaderlab import transforms as T
+
     proj = T.perspective(60, 1, 0.1, 10)
     tri = np.array([[-1.0, -1.0, -2.0], [1.5, -0.5, -6.0], [-0.5, 1.0, -3.0]])
     clip_v = (T.point(tri) @ proj.T).astype(np.float32)

@@ -13,9 +13,9 @@ from pathlib import Path
 import pytest
 
 from shaderlab.cli import main as cli
-from shaderlab.io import scenefile
 from shaderlab.comparison import color_bound
 from shaderlab.data import BUNNY
+from shaderlab.io import scenefile
 from shaderlab.registry import SHADING_MODES, Registry
 from shaderlab.scene import Scene
 
@@ -50,15 +50,19 @@ def test_the_cli_compare_and_both_renderers_pick_up_a_new_mode(normals_mode, tmp
     scene, options = scenefile.demo_scene(96 / 60)
     untextured = Scene(meshes=scene.meshes[:1], camera=scene.camera)
     assert color_bound(untextured, options.with_(shading="normals")) == 1
-    assert color_bound(scene, options.with_(shading="normals")) == 4    # the demo's ground is trilinear
+    assert color_bound(scene, options.with_(shading="normals")) == 4  # the demo's ground is trilinear
 
     bunny = str(BUNNY)
     assert cli.main(["compare", bunny, "--shading", "normals", "--size", "96x60", "-o", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
     assert "PASSED" in out and "over bound 1" in out
     ref_png, gpu_png = tmp_path / "ref.png", tmp_path / "gpu.png"
-    assert cli.main(["render", bunny, "--shading", "normals", "--size", "96x60", "--backend", "reference",
-                     "-o", str(ref_png)]) == 0
+    assert (
+        cli.main(
+            ["render", bunny, "--shading", "normals", "--size", "96x60", "--backend", "reference", "-o", str(ref_png)]
+        )
+        == 0
+    )
     assert cli.main(["render", bunny, "--shading", "normals", "--size", "96x60", "-o", str(gpu_png)]) == 0
 
     import numpy as np
@@ -76,8 +80,9 @@ def test_an_unknown_mode_is_refused_with_the_known_ones():
         cli.parser().parse_args(["render", "demo", "--shading", "normals"])
     from shaderlab.scene import RenderOptions
 
-    with pytest.raises(ValueError, match="RenderOptions.shading must be one of unlit, flat, gouraud, phong; "
-                                         "got 'normals'"):
+    with pytest.raises(
+        ValueError, match="RenderOptions.shading must be one of unlit, flat, gouraud, phong; got 'normals'"
+    ):
         RenderOptions(shading="normals")
 
 
@@ -86,10 +91,22 @@ def test_the_parity_parametrisation_collects_a_new_mode(tmp_path):
     shading parity tests collect a case for it on every parity scene."""
     (tmp_path / "normals.glsl").write_text(example("normals.glsl"))
     (tmp_path / "normals_mode.py").write_text(example("register"))
-    result = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "normals_mode",
-                             "tests/parity/test_shading_parity.py"],
-                            cwd=ROOT, env={**__import__("os").environ, "PYTHONPATH": str(tmp_path)},
-                            capture_output=True, text=True)
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pytest",
+            "--collect-only",
+            "-q",
+            "-p",
+            "normals_mode",
+            "tests/parity/test_shading_parity.py",
+        ],
+        cwd=ROOT,
+        env={**__import__("os").environ, "PYTHONPATH": str(tmp_path)},
+        capture_output=True,
+        text=True,
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     collected = [line for line in result.stdout.splitlines() if "test_shading_parity[" in line]
     with_mode = [line for line in collected if "-normals]" in line]

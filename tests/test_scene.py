@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
+from shaderlab.data import BUNNY
 from shaderlab.io.meshio import MeshFileError
 from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
-from shaderlab.data import BUNNY
 
 TRI = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
 
@@ -32,13 +32,16 @@ def test_missing_file(tmp_path):
         Mesh.load(tmp_path / "nope.obj")
 
 
-@pytest.mark.parametrize("text, message", [
-    ("v 0 0 0\nv 1 abc 0\nv 0 1 0\nf 1 2 3\n", r"bad\.obj:2: vertex is not numeric"),
-    ("v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n", r"bad\.obj:2: vertex is NaN or infinite"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\n# comment\nf 1 2 7\n", r"bad\.obj:5: face index 7 is out of range"),
-    ("v 0 0 0\nv 1 0 0\nf 1 2\n", r"bad\.obj:3: a face needs at least three vertices"),
-    ("hello\n", r"bad\.obj: no vertices"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("v 0 0 0\nv 1 abc 0\nv 0 1 0\nf 1 2 3\n", r"bad\.obj:2: vertex is not numeric"),
+        ("v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n", r"bad\.obj:2: vertex is NaN or infinite"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\n# comment\nf 1 2 7\n", r"bad\.obj:5: face index 7 is out of range"),
+        ("v 0 0 0\nv 1 0 0\nf 1 2\n", r"bad\.obj:3: a face needs at least three vertices"),
+        ("hello\n", r"bad\.obj: no vertices"),
+    ],
+)
 def test_malformed_obj_names_file_and_line(tmp_path, text, message):
     path = tmp_path / "bad.obj"
     path.write_text(text)
@@ -74,7 +77,9 @@ def test_out_of_range_and_negative_indices():
 
 
 def test_degenerate_faces_are_refused_with_the_fix():
-    with pytest.raises(ValueError, match=r"degenerate faces repeat a vertex \(first: face 1 .*without_degenerate_faces"):
+    with pytest.raises(
+        ValueError, match=r"degenerate faces repeat a vertex \(first: face 1 .*without_degenerate_faces"
+    ):
         Mesh(positions=TRI, faces=[[0, 1, 2], [0, 0, 2]])
     faces = np.array([[0, 1, 2], [0, 0, 2]])
     assert Mesh.without_degenerate_faces(TRI, faces).tolist() == [[0, 1, 2]]
@@ -121,6 +126,7 @@ def test_missing_normals_are_the_average_of_adjacent_face_normals():
 
 def test_camera_framing_sees_the_whole_mesh():
     from shaderlab import transforms as T
+
     m = Mesh.load(BUNNY)
     cam = Camera.framing(m.bounds, aspect=1.5)
     ndc = T.transform_points(cam.projection @ cam.view, m.positions)

@@ -12,11 +12,16 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = {"shaderlab": ROOT / "shaderlab", "shaderlab.gl": ROOT / "gl",
-            "shaderlab.reference": ROOT / "reference", "shaderlab.shaders": ROOT / "shaders"}
+PACKAGES = {
+    "shaderlab": ROOT / "shaderlab",
+    "shaderlab.gl": ROOT / "gl",
+    "shaderlab.reference": ROOT / "reference",
+    "shaderlab.shaders": ROOT / "shaders",
+}
 
 
 # --- The import graph ----------------------------------------------------------------------------
+
 
 def modules() -> dict:
     """{module name: path} for every Python file installed as part of shaderlab."""
@@ -40,7 +45,7 @@ def imports_of(name: str, path: Path, known: dict) -> set:
             targets = [(alias.name, None) for alias in node.names]
         elif isinstance(node, ast.ImportFrom):
             if node.level:
-                base = package.split(".")[:len(package.split(".")) - node.level + 1]
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
                 module = ".".join(base + ([node.module] if node.module else []))
             else:
                 module = node.module
@@ -49,7 +54,7 @@ def imports_of(name: str, path: Path, known: dict) -> set:
             continue
         for module, attribute in targets:
             if attribute and f"{module}.{attribute}" in known:
-                found.add(f"{module}.{attribute}")      # from package import submodule
+                found.add(f"{module}.{attribute}")  # from package import submodule
             elif module in known:
                 found.add(module)
             elif not module.startswith("shaderlab"):
@@ -114,17 +119,41 @@ def test_the_cycle_finder_finds_a_cycle():
 # which never import each other. Above: the applications, which nothing below imports.
 
 FLOORS = {
-    "model": ("shaderlab.scene", "shaderlab.conventions", "shaderlab.registry", "shaderlab.comparison",
-              "shaderlab.transforms", "shaderlab.shapes", "shaderlab.gbuffer", "shaderlab.derived",
-              "shaderlab.capabilities", "shaderlab.fractals", "shaderlab.extras", "shaderlab.io", "shaderlab.geometry",
-              "shaderlab.curves", "shaderlab.data", "shaderlab.shaders"),
+    "model": (
+        "shaderlab.scene",
+        "shaderlab.conventions",
+        "shaderlab.registry",
+        "shaderlab.comparison",
+        "shaderlab.transforms",
+        "shaderlab.shapes",
+        "shaderlab.gbuffer",
+        "shaderlab.derived",
+        "shaderlab.capabilities",
+        "shaderlab.fractals",
+        "shaderlab.extras",
+        "shaderlab.io",
+        "shaderlab.geometry",
+        "shaderlab.curves",
+        "shaderlab.data",
+        "shaderlab.shaders",
+    ),
     "gl": ("shaderlab.gl",),
     "reference": ("shaderlab.reference",),
-    "application": ("shaderlab", "shaderlab.cli", "shaderlab.lab", "shaderlab.batch", "shaderlab.testing",
-                    "shaderlab.probes"),
+    "application": (
+        "shaderlab",
+        "shaderlab.cli",
+        "shaderlab.lab",
+        "shaderlab.batch",
+        "shaderlab.testing",
+        "shaderlab.probes",
+    ),
 }
-MAY_IMPORT = {"model": {"model"}, "gl": {"model", "gl"}, "reference": {"model", "reference"},
-              "application": {"model", "gl", "reference", "application"}}
+MAY_IMPORT = {
+    "model": {"model"},
+    "gl": {"model", "gl"},
+    "reference": {"model", "reference"},
+    "application": {"model", "gl", "reference", "application"},
+}
 
 
 def floor_of(module: str) -> str | None:
@@ -181,13 +210,13 @@ def test_only_the_gpu_twin_and_the_applications_import_moderngl():
 
 CPU_ONLY = {
     "a reference render": "from shaderlab import Scene, RenderOptions, reference\n"
-                          "from shaderlab.shapes import icosphere\n"
-                          "from shaderlab.scene import Mesh\n"
-                          "v, f = icosphere(1)\n"
-                          "reference.render(Scene(meshes=(Mesh(positions=v, faces=f),)), RenderOptions(width=16, height=16))",
-    "the plugin's image_baseline on a numpy image": None,   # tests/plugin/test_cpu_only.py runs it under pytester
+    "from shaderlab.shapes import icosphere\n"
+    "from shaderlab.scene import Mesh\n"
+    "v, f = icosphere(1)\n"
+    "reference.render(Scene(meshes=(Mesh(positions=v, faces=f),)), RenderOptions(width=16, height=16))",
+    "the plugin's image_baseline on a numpy image": None,  # tests/plugin/test_cpu_only.py runs it under pytester
     "import shaderlab and the model": "import shaderlab, shaderlab.scene, shaderlab.comparison, shaderlab.io.scenefile\n"
-                                      "shaderlab.Scene, shaderlab.Mesh, shaderlab.compare",
+    "shaderlab.Scene, shaderlab.Mesh, shaderlab.compare",
 }
 
 
@@ -196,15 +225,19 @@ def test_cpu_only_paths_load_no_moderngl(what):
     import subprocess
     import sys
 
-    code = CPU_ONLY[what] + "\nimport sys\nassert 'moderngl' not in sys.modules, 'moderngl was loaded'\n" \
-                           "assert not any(m.startswith('shaderlab.gl') for m in sys.modules), 'shaderlab.gl was loaded'"
+    code = (
+        CPU_ONLY[what] + "\nimport sys\nassert 'moderngl' not in sys.modules, 'moderngl was loaded'\n"
+        "assert not any(m.startswith('shaderlab.gl') for m in sys.modules), 'shaderlab.gl was loaded'"
+    )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
 
 
 # --- Twins ---------------------------------------------------------------------------------------
 
-GLSL_FUNCTION = re.compile(r"^(?:void|bool|u?int|float|double|[biud]?vec[234]|mat[234](?:x[234])?)\s+(\w+)\s*\(([^;]*)$")
+GLSL_FUNCTION = re.compile(
+    r"^(?:void|bool|u?int|float|double|[biud]?vec[234]|mat[234](?:x[234])?)\s+(\w+)\s*\(([^;]*)$"
+)
 TWIN = re.compile(r"//\s*twin of\s+([\w.]+)\.(\w+)\s*$")
 NO_TWIN = re.compile(r"//\s*no twin:\s*\S")
 
@@ -258,8 +291,8 @@ def _twin_modules(module: str) -> list:
 def test_every_glsl_function_has_its_twin():
     files = glsl_files()
     assert twin_problems(files) == []
-    lab = {p for p in files if p.relative_to(ROOT / "shaders").parts[0] == "lab"}   # the shader lab's starters
-    assert sum(text.count("// twin of ") for p, text in files.items() if p not in lab) == 31   # the twins declared today
+    lab = {p for p in files if p.relative_to(ROOT / "shaders").parts[0] == "lab"}  # the shader lab's starters
+    assert sum(text.count("// twin of ") for p, text in files.items() if p not in lab) == 31  # the twins declared today
     assert sum(files[p].count("// twin of ") for p in lab) == 18
 
 
@@ -268,8 +301,10 @@ def test_renaming_a_twin_on_either_side_is_caught(monkeypatch):
     lighting = next(p for p in files if p.name == "lighting.glsl")
     renamed = dict(files)
     renamed[lighting] = files[lighting].replace("vec3 ambient_term(", "vec3 ambient(")
-    assert twin_problems(renamed) == [f"lighting.glsl:{_line_of(files[lighting], 'vec3 ambient_term(')}: ambient: "
-                                      f"its twin shading.ambient_term has another name"]
+    assert twin_problems(renamed) == [
+        f"lighting.glsl:{_line_of(files[lighting], 'vec3 ambient_term(')}: ambient: "
+        f"its twin shading.ambient_term has another name"
+    ]
     from shaderlab.reference import shading
 
     monkeypatch.delattr(shading, "specular_term")
@@ -288,8 +323,20 @@ def _line_of(text: str, needle: str) -> int:
     return next(k for k, line in enumerate(text.splitlines(), start=1) if needle in line)
 
 
-@pytest.mark.parametrize("registry_name", ["SHADING_MODES", "TEXTURE_FILTERS", "WRAP_MODES", "SHADOW_FILTERS",
-                                           "TRAVERSALS", "CURVES", "FRACTALS", "FRACTAL_PRECISIONS", "LSYSTEMS"])
+@pytest.mark.parametrize(
+    "registry_name",
+    [
+        "SHADING_MODES",
+        "TEXTURE_FILTERS",
+        "WRAP_MODES",
+        "SHADOW_FILTERS",
+        "TRAVERSALS",
+        "CURVES",
+        "FRACTALS",
+        "FRACTAL_PRECISIONS",
+        "LSYSTEMS",
+    ],
+)
 def test_registries_are_filled_on_import(registry_name):
     from shaderlab import registry
 

@@ -14,17 +14,29 @@ def _image(h, w):
     return RNG.integers(0, 256, (h, w, 4), dtype=np.uint8)
 
 
-@pytest.mark.parametrize("size, expected", [((512, 512), [(512, 512), (256, 256), (128, 128)]),
-                                            ((200, 300), [(200, 300), (100, 150), (50, 75), (25, 37), (12, 18)])])
+@pytest.mark.parametrize(
+    "size, expected",
+    [
+        ((512, 512), [(512, 512), (256, 256), (128, 128)]),
+        ((200, 300), [(200, 300), (100, 150), (50, 75), (25, 37), (12, 18)]),
+    ],
+)
 def test_mip_chain_sizes_and_box_average(size, expected):
     levels = derived.mip_chain(_image(*size))
-    assert [l.shape[:2] for l in levels[:len(expected)]] == expected
+    assert [l.shape[:2] for l in levels[: len(expected)]] == expected
     assert levels[-1].shape[:2] == (1, 1)
     a = levels[0].astype(int)
-    assert np.array_equal(levels[1].astype(int), (a[0::2, 0::2][:levels[1].shape[0], :levels[1].shape[1]] +
-                                                  a[1::2, 0::2][:levels[1].shape[0], :levels[1].shape[1]] +
-                                                  a[0::2, 1::2][:levels[1].shape[0], :levels[1].shape[1]] +
-                                                  a[1::2, 1::2][:levels[1].shape[0], :levels[1].shape[1]] + 2) // 4)
+    assert np.array_equal(
+        levels[1].astype(int),
+        (
+            a[0::2, 0::2][: levels[1].shape[0], : levels[1].shape[1]]
+            + a[1::2, 0::2][: levels[1].shape[0], : levels[1].shape[1]]
+            + a[0::2, 1::2][: levels[1].shape[0], : levels[1].shape[1]]
+            + a[1::2, 1::2][: levels[1].shape[0], : levels[1].shape[1]]
+            + 2
+        )
+        // 4,
+    )
 
 
 def test_storage_overhead_approaches_one_third():
@@ -53,7 +65,7 @@ def test_filters_reproduce_texels_at_their_centres(filter):
 
 def test_bilinear_is_two_lerps_along_s_then_one_along_t():
     image = np.zeros((2, 2, 4), np.uint8)
-    image[1, 0], image[1, 1], image[0, 0], image[0, 1] = 0, 100, 50, 250   # row 1 is v = 0 (bottom)
+    image[1, 0], image[1, 1], image[0, 0], image[0, 1] = 0, 100, 50, 250  # row 1 is v = 0 (bottom)
     t = Texture(image=image, filter="bilinear", wrap="clamp")
     got = tx.sample(t, np.array([0.5]), np.array([0.5]))[0, 0] * 255
     assert np.isclose(got, (0 + 100 + 50 + 250) / 4)
@@ -72,10 +84,11 @@ def test_level_of_detail_and_fast_log2():
     t = Texture(image=_image(64, 64), filter="trilinear")
     d = np.array([0.5, 1, 2, 4, 3]) / 64
     assert np.allclose(tx.level_of_detail(t, d, 0 * d, 0 * d, d), [-1, 0, 1, 2, np.log2(3)])
-    assert tx.level_of_detail(t.with_(lod_bias=1.0, max_lod=2.5), d, 0 * d, 0 * d, d).tolist() == \
-        pytest.approx([0, 1, 2, 2.5, 2.5])
+    assert tx.level_of_detail(t.with_(lod_bias=1.0, max_lod=2.5), d, 0 * d, 0 * d, d).tolist() == pytest.approx(
+        [0, 1, 2, 2.5, 2.5]
+    )
     x = 2.0 ** np.arange(-6, 7)
-    assert np.array_equal(tx.fast_log2(x), np.log2(x))                   # exact at powers of two
+    assert np.array_equal(tx.fast_log2(x), np.log2(x))  # exact at powers of two
     grid = np.linspace(1, 2, 100001)
     assert 0.085 < np.max(np.log2(grid) - tx.fast_log2(grid)) < 0.087
 
@@ -107,8 +120,8 @@ def test_tangents_are_unit_and_orthogonal_to_normals():
     uv = shapes.planar_uvs(p)
     n = vertex_normals(p.astype(np.float32), f)
     t = derived.vertex_tangents(p, n, uv, f)
-    assert np.allclose(t[:, :3], [1, 0, 0]) and np.allclose(t[:, 3], 1)   # u grows along x on a z-facing grid
-    flat = np.tile([0.5, 0.5, 1.0, 1.0], (len(p), 1))                    # the "straight up" texel
+    assert np.allclose(t[:, :3], [1, 0, 0]) and np.allclose(t[:, 3], 1)  # u grows along x on a z-facing grid
+    flat = np.tile([0.5, 0.5, 1.0, 1.0], (len(p), 1))  # the "straight up" texel
     assert np.allclose(tx.perturbed_normal(n.astype(float), t, flat), n, atol=1e-6)
 
 
@@ -134,4 +147,4 @@ def test_texture_load_and_orientation(tmp_path):
     path = tmp_path / "t.png"
     Image.fromarray(image).save(path)
     t = Texture.load(path, filter="nearest")
-    assert t.size == (6, 4) and np.array_equal(t.texels[0], image[-1])   # v = 0 is the picture's bottom row
+    assert t.size == (6, 4) and np.array_equal(t.texels[0], image[-1])  # v = 0 is the picture's bottom row

@@ -8,7 +8,7 @@ def test_homogeneous_points_and_vectors():
     m = T.translate(1, 2, 3)
     assert np.allclose(T.point([1, 1, 1]), [1, 1, 1, 1])
     assert np.allclose(m @ T.point([1, 1, 1]), [2, 3, 4, 1])
-    assert np.allclose(m @ T.vector([1, 1, 1]), [1, 1, 1, 0])   # directions ignore translation
+    assert np.allclose(m @ T.vector([1, 1, 1]), [1, 1, 1, 0])  # directions ignore translation
     assert np.allclose(T.to_cartesian([2, 4, 6, 2]), [1, 2, 3])
 
 
@@ -28,8 +28,7 @@ def test_rotation_is_orthonormal_and_inverse_round_trips():
         r = T.rotate(rng.normal(size=3), rng.uniform(-360, 360))
         assert np.allclose(r[:3, :3] @ r[:3, :3].T, np.eye(3))
         assert np.isclose(np.linalg.det(r[:3, :3]), 1)
-        m = T.compose(T.translate(*rng.normal(size=3)), r, T.scale(*rng.uniform(0.5, 2, 3)),
-                      T.shear(xy=0.3, zx=-0.2))
+        m = T.compose(T.translate(*rng.normal(size=3)), r, T.scale(*rng.uniform(0.5, 2, 3)), T.shear(xy=0.3, zx=-0.2))
         assert np.allclose(np.linalg.inv(m) @ m, np.eye(4))
         p = rng.normal(size=(5, 3))
         assert np.allclose(T.transform_points(np.linalg.inv(m), T.transform_points(m, p)), p)
@@ -45,8 +44,10 @@ def test_look_at_is_orthonormal_and_puts_target_on_the_minus_z_axis():
         T.look_at(eye=(0, 5, 0), target=(0, 0, 0), up=(0, 1, 0))
 
 
-@pytest.mark.parametrize("projection", [
-    T.perspective(60, 1.5, 0.5, 20), T.frustum(-0.3, 0.5, -0.2, 0.4, 0.5, 20), T.orthographic(-2, 3, -1, 4, 0.5, 20)])
+@pytest.mark.parametrize(
+    "projection",
+    [T.perspective(60, 1.5, 0.5, 20), T.frustum(-0.3, 0.5, -0.2, 0.4, 0.5, 20), T.orthographic(-2, 3, -1, 4, 0.5, 20)],
+)
 def test_near_maps_to_minus_one_and_far_to_plus_one(projection):
     near, far = 0.5, 20
     assert np.isclose(T.transform_points(projection, [[0.1, 0.1, -near]])[0, 2], -1)

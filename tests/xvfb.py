@@ -30,15 +30,19 @@ def virtual_display(*extra: str):
     if not installed():
         raise FileNotFoundError(NOT_INSTALLED)
     read, write = os.pipe()
-    server = subprocess.Popen(["Xvfb", "-displayfd", str(write), "-screen", "0", "640x480x24", "-nolisten", "tcp",
-                               *extra], pass_fds=(write,), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    server = subprocess.Popen(
+        ["Xvfb", "-displayfd", str(write), "-screen", "0", "640x480x24", "-nolisten", "tcp", *extra],
+        pass_fds=(write,),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
     os.close(write)
     try:
         number = b""
         while not number.endswith(b"\n"):
             ready, _, _ = select.select([read], [], [], START_TIMEOUT_S)
             chunk = os.read(read, 16) if ready else b""
-            if not chunk:   # timed out, or Xvfb exited before naming its display
+            if not chunk:  # timed out, or Xvfb exited before naming its display
                 server.kill()
                 raise RuntimeError(f"Xvfb did not start: {server.communicate()[1].decode(errors='replace')[-500:]}")
             number += chunk

@@ -12,11 +12,19 @@ manifest) and local workers; worker.py: the GL context in the rendering process,
 devices; cluster.py: Dask actors. `shaderlab batch MANIFEST -o DIR` is cli.py.
 """
 
-from shaderlab.batch.job import (Item, ManifestError, camera_grid, item_key, load_manifest, orbit_camera, scene_key,
-                  turntable)
-from shaderlab.io.outputs import FORMATS, OUTPUTS, read_png16
+from shaderlab.batch.job import (
+    Item,
+    ManifestError,
+    camera_grid,
+    item_key,
+    load_manifest,
+    orbit_camera,
+    scene_key,
+    turntable,
+)
 from shaderlab.batch.run import OutputStore, Summary, WorkerStartError, run
 from shaderlab.batch.worker import EGLDevice, RenderWorker, WorkerConfig, egl_devices, egl_index_for_cuda
+from shaderlab.io.outputs import FORMATS, OUTPUTS, read_png16
 
 
 def run_dask(*args, **kwargs):
@@ -26,6 +34,26 @@ def run_dask(*args, **kwargs):
     return run_on_dask(*args, **kwargs)
 
 
-__all__ = ["Item", "ManifestError", "camera_grid", "item_key", "load_manifest", "orbit_camera", "scene_key",
-           "turntable", "FORMATS", "OUTPUTS", "read_png16", "OutputStore", "Summary", "WorkerStartError", "run",
-           "run_dask", "EGLDevice", "RenderWorker", "WorkerConfig", "egl_devices", "egl_index_for_cuda"]
+__all__ = [
+    "Item",
+    "ManifestError",
+    "camera_grid",
+    "item_key",
+    "load_manifest",
+    "orbit_camera",
+    "scene_key",
+    "turntable",
+    "FORMATS",
+    "OUTPUTS",
+    "read_png16",
+    "OutputStore",
+    "Summary",
+    "WorkerStartError",
+    "run",
+    "run_dask",
+    "EGLDevice",
+    "RenderWorker",
+    "WorkerConfig",
+    "egl_devices",
+    "egl_index_for_cuda",
+]

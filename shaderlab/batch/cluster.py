@@ -64,13 +64,23 @@ def _configs(client, backend, devices, threads) -> dict:
     return configs
 
 
-def run_dask(items, directory, client, *, backend: str | None = None, devices=None, threads: int | None = None,
-             progress: bool = False, redo: bool = False, progress_file=None) -> Summary:
+def run_dask(
+    items,
+    directory,
+    client,
+    *,
+    backend: str | None = None,
+    devices=None,
+    threads: int | None = None,
+    progress: bool = False,
+    redo: bool = False,
+    progress_file=None,
+) -> Summary:
     """Render `items` into `directory` with one RenderActor on each of `client`'s workers
     (run.run's arguments, less workers and recycle: Dask owns the worker processes)."""
     devices = list(devices) if devices else [None]
     start = time.perf_counter()
-    items = check_names(items)            # before the directory is made
+    items = check_names(items)  # before the directory is made
     with OutputStore(directory) as store:
         items, pending, skipped = prepare(items, store, redo)
         summary = Summary(total=len(items), skipped=skipped)
@@ -80,9 +90,12 @@ def run_dask(items, directory, client, *, backend: str | None = None, devices=No
                 configs = _configs(client, backend, devices, threads)
                 if not configs:
                     raise RuntimeError("the Dask cluster has no workers")
-                futures = [client.submit(RenderActor, config, actor=True, workers=[address],
-                                         allow_other_workers=False, pure=False)
-                           for address, config in configs.items()]
+                futures = [
+                    client.submit(
+                        RenderActor, config, actor=True, workers=[address], allow_other_workers=False, pure=False
+                    )
+                    for address, config in configs.items()
+                ]
                 actors = [f.result() for f in futures]
                 try:
                     client.sync(_drive, actors, iter(pending), store, summary, bar)
@@ -110,9 +123,10 @@ async def _drive(actors, pending, store, summary, bar):
         for item, key, digest in pending:
             try:
                 result = await actor.render(holder.task(item, digest))
-            except Exception as exc:   # the actor's worker was lost: this item fails, the others go on
-                result = Result(item.name, error=f"the Dask worker was lost while rendering it: "
-                                                 f"{type(exc).__name__}: {exc}")
+            except Exception as exc:  # the actor's worker was lost: this item fails, the others go on
+                result = Result(
+                    item.name, error=f"the Dask worker was lost while rendering it: {type(exc).__name__}: {exc}"
+                )
                 _sink(store, summary, bar, item, key, result, info)
                 return
             _sink(store, summary, bar, item, key, result, info)

@@ -45,8 +45,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from shaderlab.io.atomic import check_stem
-from shaderlab.scene import Camera, RenderOptions, Scene
 from shaderlab.io.outputs import check_request
+from shaderlab.scene import Camera, RenderOptions, Scene
 
 DEFAULT_OUTPUTS = ("color",)
 DEFAULT_FORMATS = ("png",)
@@ -71,8 +71,9 @@ class Item:
         try:
             check_stem(self.name)
         except ValueError:
-            raise ValueError(f"item name {self.name!r} must be a plain file-name prefix (no path separator, "
-                             f"not starting with '.')") from None
+            raise ValueError(
+                f"item name {self.name!r} must be a plain file-name prefix (no path separator, not starting with '.')"
+            ) from None
         if not isinstance(self.scene, Scene):
             raise TypeError(f"item {self.name!r}: scene must be a Scene, got {type(self.scene).__name__}")
         if self.camera is not None and not isinstance(self.camera, Camera):
@@ -96,16 +97,27 @@ def check_names(items) -> list:
         if not isinstance(item, Item):
             raise TypeError(f"job entry #{k + 1} is a {type(item).__name__}, not a batch Item")
         if item.name in seen:
-            raise ValueError(f"two items are named {item.name!r} (#{seen[item.name] + 1} and #{k + 1}); "
-                             f"their files would overwrite each other")
+            raise ValueError(
+                f"two items are named {item.name!r} (#{seen[item.name] + 1} and #{k + 1}); "
+                f"their files would overwrite each other"
+            )
         seen[item.name] = k
     return items
 
 
 # --- cameras around a scene ---------------------------------------------------------------------
 
-def orbit_camera(bounds, azimuth: float, elevation: float, *, aspect: float = 1.0, fov_y: float = 40.0,
-                 distance: float | None = None, target=None) -> Camera:
+
+def orbit_camera(
+    bounds,
+    azimuth: float,
+    elevation: float,
+    *,
+    aspect: float = 1.0,
+    fov_y: float = 40.0,
+    distance: float | None = None,
+    target=None,
+) -> Camera:
     """A perspective camera looking at `target` (default: the centre of `bounds`, a (2, 3)
     box) from `azimuth` degrees about the y axis (0: from +z, 90: from +x) and `elevation`
     degrees above it, at `distance` (default: fitting the box's bounding sphere into the
@@ -124,8 +136,14 @@ def orbit_camera(bounds, azimuth: float, elevation: float, *, aspect: float = 1.
         raise ValueError(f"distance must be a positive number, got {distance}")
     a, e = math.radians(azimuth), math.radians(elevation)
     eye = centre + distance * np.array([math.sin(a) * math.cos(e), math.sin(e), math.cos(a) * math.cos(e)])
-    return Camera.look_at(eye, centre, fov_y=fov_y, near=max(distance - radius * 1.5, distance * 1e-3),
-                          far=distance + radius * 1.5, aspect=aspect)
+    return Camera.look_at(
+        eye,
+        centre,
+        fov_y=fov_y,
+        near=max(distance - radius * 1.5, distance * 1e-3),
+        far=distance + radius * 1.5,
+        aspect=aspect,
+    )
 
 
 def _views(name: str, scene: Scene, angles, options: RenderOptions, outputs, formats, **camera) -> list:
@@ -133,26 +151,57 @@ def _views(name: str, scene: Scene, angles, options: RenderOptions, outputs, for
         raise TypeError(f"{name}: scene must be a Scene, got {type(scene).__name__}")
     digits = max(3, len(str(len(angles) - 1)))
     aspect = options.width / options.height
-    return [Item(f"{name}_{k:0{digits}d}", scene, orbit_camera(scene.bounds, a, e, aspect=aspect, **camera),
-                 options, outputs, formats, meta={"azimuth": a, "elevation": e})
-            for k, (a, e) in enumerate(angles)]
+    return [
+        Item(
+            f"{name}_{k:0{digits}d}",
+            scene,
+            orbit_camera(scene.bounds, a, e, aspect=aspect, **camera),
+            options,
+            outputs,
+            formats,
+            meta={"azimuth": a, "elevation": e},
+        )
+        for k, (a, e) in enumerate(angles)
+    ]
 
 
-def turntable(name: str, scene: Scene, views: int, *, elevation: float = 20.0, start: float = 0.0,
-              options: RenderOptions | None = None, outputs=DEFAULT_OUTPUTS, formats=DEFAULT_FORMATS,
-              distance: float | None = None, target=None, fov_y: float = 40.0) -> list:
+def turntable(
+    name: str,
+    scene: Scene,
+    views: int,
+    *,
+    elevation: float = 20.0,
+    start: float = 0.0,
+    options: RenderOptions | None = None,
+    outputs=DEFAULT_OUTPUTS,
+    formats=DEFAULT_FORMATS,
+    distance: float | None = None,
+    target=None,
+    fov_y: float = 40.0,
+) -> list:
     """`views` items name_000, name_001, ... around the y axis at equal steps of azimuth,
     from `start` degrees, at `elevation` (orbit_camera has the rest)."""
     if not isinstance(views, int) or isinstance(views, bool) or views < 1:
         raise ValueError(f"{name}: views must be a positive integer, got {views!r}")
     angles = [(start + 360.0 * k / views, float(elevation)) for k in range(views)]
-    return _views(name, scene, angles, options or RenderOptions(), outputs, formats,
-                  distance=distance, target=target, fov_y=fov_y)
+    return _views(
+        name, scene, angles, options or RenderOptions(), outputs, formats, distance=distance, target=target, fov_y=fov_y
+    )
 
 
-def camera_grid(name: str, scene: Scene, azimuths, elevations, *, options: RenderOptions | None = None,
-                outputs=DEFAULT_OUTPUTS, formats=DEFAULT_FORMATS, distance: float | None = None, target=None,
-                fov_y: float = 40.0) -> list:
+def camera_grid(
+    name: str,
+    scene: Scene,
+    azimuths,
+    elevations,
+    *,
+    options: RenderOptions | None = None,
+    outputs=DEFAULT_OUTPUTS,
+    formats=DEFAULT_FORMATS,
+    distance: float | None = None,
+    target=None,
+    fov_y: float = 40.0,
+) -> list:
     """An item for every azimuth at every elevation (elevation by elevation); `azimuths`
     is a count (evenly spaced from 0 degrees) or a list of degrees, `elevations` a list."""
     if isinstance(azimuths, int) and not isinstance(azimuths, bool):
@@ -163,8 +212,9 @@ def camera_grid(name: str, scene: Scene, azimuths, elevations, *, options: Rende
     if not azimuths or not elevations:
         raise ValueError(f"{name}: the grid needs at least one azimuth and one elevation")
     angles = [(a, e) for e in elevations for a in azimuths]
-    return _views(name, scene, angles, options or RenderOptions(), outputs, formats,
-                  distance=distance, target=target, fov_y=fov_y)
+    return _views(
+        name, scene, angles, options or RenderOptions(), outputs, formats, distance=distance, target=target, fov_y=fov_y
+    )
 
 
 # --- what makes an item the same item -------------------------------------------------------------
@@ -220,23 +270,28 @@ def item_key(item: Item, scene_digest: str | None = None) -> str:
 
 # --- manifests ------------------------------------------------------------------------------------
 
+
 class ManifestError(ValueError):
     """A batch manifest that cannot be used; the message names the file and where."""
 
 
 COMMON_KEYS = {"name", "scene", "render", "outputs", "formats"}
 ORBIT_KEYS = {"distance", "target", "fov_y"}
-ENTRY_KEYS = {"item": COMMON_KEYS | {"camera"},
-              "turntable": COMMON_KEYS | ORBIT_KEYS | {"views", "elevation", "start"},
-              "grid": COMMON_KEYS | ORBIT_KEYS | {"azimuths", "elevations"}}
+ENTRY_KEYS = {
+    "item": COMMON_KEYS | {"camera"},
+    "turntable": COMMON_KEYS | ORBIT_KEYS | {"views", "elevation", "start"},
+    "grid": COMMON_KEYS | ORBIT_KEYS | {"azimuths", "elevations"},
+}
 TOP_KEYS = {"outputs", "formats", "render"} | set(ENTRY_KEYS)
 
 
 def _check_keys(table: dict, allowed: set, where: str):
     unknown = sorted(set(table) - allowed)
     if unknown:
-        raise ManifestError(f"{where}: unknown key{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}; "
-                            f"allowed: {', '.join(sorted(allowed))}")
+        raise ManifestError(
+            f"{where}: unknown key{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}; "
+            f"allowed: {', '.join(sorted(allowed))}"
+        )
 
 
 class _Scenes:
@@ -261,11 +316,12 @@ class _Scenes:
         path = os.path.join(self.base, name)
         if name.lower().endswith(".toml"):
             return scenefile.load_scene(path, aspect)
-        mesh = Mesh.load(path, material=Material(color=(0.8, 0.72, 0.62)))   # as `shaderlab render` does
+        mesh = Mesh.load(path, material=Material(color=(0.8, 0.72, 0.62)))  # as `shaderlab render` does
         options = RenderOptions(width=512, height=512, shading="phong")
         camera = Camera.framing(mesh.bounds, aspect=aspect or options.width / options.height)
-        return Scene(meshes=(mesh,), lights=(scenefile.default_light(camera, mesh.bounds.mean(axis=0)),),
-                     camera=camera), options
+        return Scene(
+            meshes=(mesh,), lights=(scenefile.default_light(camera, mesh.bounds.mean(axis=0)),), camera=camera
+        ), options
 
 
 def _strings(value, key: str, where: str) -> list:
@@ -294,8 +350,9 @@ def load_manifest(path) -> list:
     for kind, allowed in ENTRY_KEYS.items():
         entries = data.get(kind, [])
         if isinstance(entries, dict):
-            raise ManifestError(f"{path}: [{kind}] is a single table; write [[{kind}]] (double brackets), once "
-                                f"for each {kind}")
+            raise ManifestError(
+                f"{path}: [{kind}] is a single table; write [[{kind}]] (double brackets), once for each {kind}"
+            )
         if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
             raise ManifestError(f"{path}: '{kind}' must be a list of tables, written [[{kind}]]")
         for k, entry in enumerate(entries):
@@ -305,7 +362,7 @@ def load_manifest(path) -> list:
             _check_keys(entry, allowed, where)
             for key in ("name", "scene"):
                 if not isinstance(entry.get(key), str) or not entry[key]:
-                    raise ManifestError(f"{where}: needs {key} = \"...\" (a string)")
+                    raise ManifestError(f'{where}: needs {key} = "..." (a string)')
             render = entry.get("render", {})
             if not isinstance(render, dict):
                 raise ManifestError(f"{where}: render must be a table, e.g. render = {{ width = 128 }}")
@@ -313,8 +370,10 @@ def load_manifest(path) -> list:
             camera = entry.get("camera")
             if camera is not None:
                 if not isinstance(camera, dict) or "eye" not in camera:
-                    raise ManifestError(f"{where}: camera must be a table with eye (and target, up, fov_y, near, "
-                                        f"far), e.g. camera = {{ eye = [0, 0, 3] }}")
+                    raise ManifestError(
+                        f"{where}: camera must be a table with eye (and target, up, fov_y, near, "
+                        f"far), e.g. camera = {{ eye = [0, 0, 3] }}"
+                    )
                 _check_keys(camera, CAMERA_KEYS, f"{where} camera")
             outputs = _strings(entry.get("outputs", data.get("outputs", list(DEFAULT_OUTPUTS))), "outputs", where)
             formats = _strings(entry.get("formats", data.get("formats", list(DEFAULT_FORMATS))), "formats", where)
@@ -330,15 +389,33 @@ def load_manifest(path) -> list:
                     continue
                 orbit = {key: entry[key] for key in ORBIT_KEYS & set(entry)}
                 if kind == "turntable":
-                    items += turntable(entry["name"], scene, entry.get("views", 36),
-                                       elevation=entry.get("elevation", 20.0), start=entry.get("start", 0.0),
-                                       options=options, outputs=tuple(outputs), formats=tuple(formats), **orbit)
+                    items += turntable(
+                        entry["name"],
+                        scene,
+                        entry.get("views", 36),
+                        elevation=entry.get("elevation", 20.0),
+                        start=entry.get("start", 0.0),
+                        options=options,
+                        outputs=tuple(outputs),
+                        formats=tuple(formats),
+                        **orbit,
+                    )
                 else:
                     if "elevations" not in entry or "azimuths" not in entry:
-                        raise ManifestError(f"{where}: a grid needs azimuths (a count or a list of degrees) and "
-                                            f"elevations (a list of degrees)")
-                    items += camera_grid(entry["name"], scene, entry["azimuths"], entry["elevations"],
-                                         options=options, outputs=tuple(outputs), formats=tuple(formats), **orbit)
+                        raise ManifestError(
+                            f"{where}: a grid needs azimuths (a count or a list of degrees) and "
+                            f"elevations (a list of degrees)"
+                        )
+                    items += camera_grid(
+                        entry["name"],
+                        scene,
+                        entry["azimuths"],
+                        entry["elevations"],
+                        options=options,
+                        outputs=tuple(outputs),
+                        formats=tuple(formats),
+                        **orbit,
+                    )
             except ManifestError:
                 raise
             except (SceneFileError, MeshFileError, FileNotFoundError) as exc:

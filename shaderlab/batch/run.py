@@ -35,10 +35,10 @@ import time
 from dataclasses import dataclass, field
 from multiprocessing import connection as mp_connection
 
-from shaderlab.io.atomic import atomic_write, write_text
 from shaderlab.batch.job import check_names, item_key, scene_key
-from shaderlab.io.outputs import file_names, file_sha256, sha256
 from shaderlab.batch.worker import RenderWorker, Result, Task, WorkerConfig, process_main
+from shaderlab.io.atomic import atomic_write, write_text
+from shaderlab.io.outputs import file_names, file_sha256, sha256
 
 MANIFEST = "manifest.json"
 JOURNAL = "manifest.journal"
@@ -71,8 +71,10 @@ class Summary:
     def line(self) -> str:
         rate = f" ({self.rendered / self.seconds:.1f} items/s)" if self.rendered and self.seconds > 0 else ""
         failed = f", {len(self.failed)} failed" if self.failed else ""
-        return (f"{self.total} items: {self.skipped} already done, {self.rendered} rendered in "
-                f"{self.seconds:.1f} s{rate}{failed}; {self.manifest}")
+        return (
+            f"{self.total} items: {self.skipped} already done, {self.rendered} rendered in "
+            f"{self.seconds:.1f} s{rate}{failed}; {self.manifest}"
+        )
 
 
 class OutputStore:
@@ -81,8 +83,8 @@ class OutputStore:
 
     def __init__(self, directory):
         self.directory = os.fspath(directory)
-        self.previous = {}      # name -> entry, from the manifest and the journal
-        self.entries = {}       # name -> entry written by this run
+        self.previous = {}  # name -> entry, from the manifest and the journal
+        self.entries = {}  # name -> entry written by this run
         self._lock = self._journal = None
 
     def __enter__(self):
@@ -94,15 +96,17 @@ class OutputStore:
             fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             self._lock.close()
-            raise OSError(f"{self.directory}: another shaderlab batch run is writing there (it holds "
-                          f"{LOCK}); wait for it or choose another directory") from None
+            raise OSError(
+                f"{self.directory}: another shaderlab batch run is writing there (it holds "
+                f"{LOCK}); wait for it or choose another directory"
+            ) from None
         self.previous = self._read_previous()
         self._journal = open(os.path.join(self.directory, JOURNAL), "a", encoding="utf-8")
         return self
 
     def __exit__(self, *exc):
         self._journal.close()
-        self._lock.close()   # releases the flock
+        self._lock.close()  # releases the flock
 
     def path(self, name: str) -> str:
         return os.path.join(self.directory, name)
@@ -116,8 +120,10 @@ class OutputStore:
                     for entry in json.load(f)["items"]:
                         entries[entry["name"]] = entry
             except (ValueError, KeyError, TypeError) as exc:
-                raise ValueError(f"{manifest}: not a shaderlab batch output manifest ({exc}); move it away or "
-                                 f"choose another directory") from None
+                raise ValueError(
+                    f"{manifest}: not a shaderlab batch output manifest ({exc}); move it away or "
+                    f"choose another directory"
+                ) from None
         journal = self.path(JOURNAL)
         if os.path.exists(journal):
             with open(journal, encoding="utf-8", errors="replace") as f:
@@ -126,15 +132,19 @@ class OutputStore:
                         entry = json.loads(line)
                         entries[entry["name"]] = entry
                     except (ValueError, KeyError, TypeError):
-                        continue   # the torn last line of a killed run: that item is rendered again
+                        continue  # the torn last line of a killed run: that item is rendered again
         return entries
 
     def done(self, item, key: str) -> bool:
         """Whether `item` (whose key is `key`) is finished here: its entry has the key and
         no error, and every file it lists is present with the hash it lists."""
         entry = self.previous.get(item.name)
-        if not entry or entry.get("key") != key or entry.get("error") or \
-                sorted(entry.get("files", {})) != sorted(file_names(item.name, item.outputs, item.formats)):
+        if (
+            not entry
+            or entry.get("key") != key
+            or entry.get("error")
+            or sorted(entry.get("files", {})) != sorted(file_names(item.name, item.outputs, item.formats))
+        ):
             return False
         for name, digest in entry["files"].items():
             path = self.path(name)
@@ -148,7 +158,7 @@ class OutputStore:
         wanted = {f for item in items for f in file_names(item.name, item.outputs, item.formats)}
         for entry in os.scandir(self.directory):
             if entry.name.startswith(".") and entry.name.endswith(".partial"):
-                target = entry.name[1:-len(".partial")].rsplit(".", 1)[0]
+                target = entry.name[1 : -len(".partial")].rsplit(".", 1)[0]
                 if target in wanted:
                     os.unlink(entry.path)
 
@@ -168,7 +178,7 @@ class OutputStore:
         if item.meta:
             entry["meta"] = item.meta
         self._journal.write(json.dumps(entry) + "\n")
-        self._journal.flush()     # survives a killed process; after a power loss the hashes decide
+        self._journal.flush()  # survives a killed process; after a power loss the hashes decide
         self.entries[item.name] = entry
 
     def write_manifest(self, items) -> str:
@@ -179,13 +189,22 @@ class OutputStore:
         listed = [self.entries.get(i.name) or self.previous.get(i.name) for i in items]
         listed = [e for e in listed if e]
         ok = [e for e in listed if not e.get("error")]
-        count = lambda key: {v: sum(1 for e in ok if e.get(key) == v) for v in sorted({e.get(key) for e in ok},
-                                                                                   key=str)}
-        manifest = {"shaderlab": __version__, "manifest_version": MANIFEST_VERSION, "items_total": len(items),
-                    "done": len(ok), "failed": len(listed) - len(ok),
-                    "drivers": count("driver"), "profiles": count("profile"), "items": listed}
+
+        def count(key):
+            return {v: sum(1 for e in ok if e.get(key) == v) for v in sorted({e.get(key) for e in ok}, key=str)}
+
+        manifest = {
+            "shaderlab": __version__,
+            "manifest_version": MANIFEST_VERSION,
+            "items_total": len(items),
+            "done": len(ok),
+            "failed": len(listed) - len(ok),
+            "drivers": count("driver"),
+            "profiles": count("profile"),
+            "items": listed,
+        }
         head = json.dumps({k: v for k, v in manifest.items() if k != "items"}, indent=1)[:-2]
-        body = ",\n".join("  " + json.dumps(e) for e in listed)   # one line per item
+        body = ",\n".join("  " + json.dumps(e) for e in listed)  # one line per item
         path = write_text(self.path(MANIFEST), f'{head},\n "items": [\n{body}\n ]\n}}\n')
         self._journal.truncate(0)
         return path
@@ -194,8 +213,15 @@ class OutputStore:
 def _progress(total: int, initial: int, enabled: bool, file=None):
     from tqdm import tqdm
 
-    return tqdm(total=total, initial=initial, unit="item", disable=not enabled, file=file or sys.stderr,
-                dynamic_ncols=True, desc="batch")
+    return tqdm(
+        total=total,
+        initial=initial,
+        unit="item",
+        disable=not enabled,
+        file=file or sys.stderr,
+        dynamic_ncols=True,
+        desc="batch",
+    )
 
 
 class SceneHolder:
@@ -245,9 +271,19 @@ def default_threads(workers: int) -> int:
     return max(1, cores // max(workers, 1))
 
 
-def run(items, directory, *, workers: int = 1, recycle: int = DEFAULT_RECYCLE, backend: str | None = None,
-        devices=None, threads: int | None = None, progress: bool = False, redo: bool = False,
-        progress_file=None) -> Summary:
+def run(
+    items,
+    directory,
+    *,
+    workers: int = 1,
+    recycle: int = DEFAULT_RECYCLE,
+    backend: str | None = None,
+    devices=None,
+    threads: int | None = None,
+    progress: bool = False,
+    redo: bool = False,
+    progress_file=None,
+) -> Summary:
     """Render `items` into `directory` (see the module docstring) with `workers` processes
     (0: in this process), each recycled after `recycle` items. devices: EGL device indices,
     dealt to the workers in turn (worker k renders on devices[k % len(devices)]); threads:
@@ -261,7 +297,7 @@ def run(items, directory, *, workers: int = 1, recycle: int = DEFAULT_RECYCLE, b
     if threads is None and workers and "LP_NUM_THREADS" not in os.environ:
         threads = default_threads(workers)
     start = time.perf_counter()
-    items = check_names(items)            # before the directory is made
+    items = check_names(items)  # before the directory is made
     with OutputStore(directory) as store:
         items, pending, skipped = prepare(items, store, redo)
         summary = Summary(total=len(items), skipped=skipped)
@@ -303,8 +339,9 @@ class _Slot(SceneHolder):
 
     def start(self):
         ours, theirs = self.context.Pipe()
-        self.process = self.context.Process(target=process_main, args=(theirs, self.config, self.recycle),
-                                            daemon=True, name="shaderlab-batch-worker")
+        self.process = self.context.Process(
+            target=process_main, args=(theirs, self.config, self.recycle), daemon=True, name="shaderlab-batch-worker"
+        )
         self.process.start()
         theirs.close()
         self.connection, self.info, self.item, self.sent, self.scene_key = ours, None, None, 0, None
@@ -341,13 +378,13 @@ def _run_processes(pending, configs, recycle: int, sink):
     import multiprocessing
 
     context = multiprocessing.get_context("spawn")
-    queue = list(reversed(pending))       # pop() takes the next item in job order
-    slots = [_Slot(config, recycle, context) for config in configs[:max(1, min(len(configs), len(pending)))]]
+    queue = list(reversed(pending))  # pop() takes the next item in job order
+    slots = [_Slot(config, recycle, context) for config in configs[: max(1, min(len(configs), len(pending)))]]
     for slot in slots:
         slot.start()
     try:
         while queue or any(s.item for s in slots):
-            for slot in slots:            # give every idle, ready worker its next item
+            for slot in slots:  # give every idle, ready worker its next item
                 if slot.info is not None and slot.item is None and queue:
                     slot.send(*queue.pop())
             live = [s for s in slots if s.process is not None]
@@ -358,7 +395,7 @@ def _run_processes(pending, configs, recycle: int, sink):
                 waitables[s.connection] = waitables[s.process.sentinel] = (s, s.process)
             for ready in mp_connection.wait(list(waitables)):
                 slot, process = waitables[ready]
-                if slot.process is not process:    # stopped (and maybe restarted) earlier in this round
+                if slot.process is not process:  # stopped (and maybe restarted) earlier in this round
                     continue
                 if ready is slot.connection or slot.connection.poll():
                     try:
@@ -374,17 +411,18 @@ def _run_processes(pending, configs, recycle: int, sink):
                 elif kind == "result":
                     (item, key), slot.item = slot.item, None
                     sink(item, key, payload, slot.info)
-                    if slot.sent >= recycle:          # it exits by itself: a fresh one takes over
+                    if slot.sent >= recycle:  # it exits by itself: a fresh one takes over
                         slot.stop()
                         if queue:
                             slot.start()
-                else:                                 # the process ended without a word
+                else:  # the process ended without a word
                     if slot.item is None and slot.info is None:
                         raise WorkerStartError(
                             f"a worker process exited with status {slot.process.exitcode} before its GL context "
                             f"was made (its error is above); workers are started with spawn, which imports the "
                             f"main module again: a script must start the run under "
-                            f"`if __name__ == \"__main__\":`, and code from stdin needs workers=0")
+                            f'`if __name__ == "__main__":`, and code from stdin needs workers=0'
+                        )
                     if slot.item is not None:
                         (item, key), slot.item = slot.item, None
                         sink(item, key, Result(item.name, error=slot.died()), slot.info or {})

@@ -57,11 +57,17 @@ def egl_devices() -> list:
             raise OSError(f"this EGL library has no {name.decode()} (EGL_EXT_device_enumeration)")
         return ctypes.CFUNCTYPE(restype, *argtypes)(address)
 
-    query_devices = entry(b"eglQueryDevicesEXT", ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_void_p),
-                          ctypes.POINTER(ctypes.c_int))
+    query_devices = entry(
+        b"eglQueryDevicesEXT",
+        ctypes.c_uint,
+        ctypes.c_int,
+        ctypes.POINTER(ctypes.c_void_p),
+        ctypes.POINTER(ctypes.c_int),
+    )
     query_string = entry(b"eglQueryDeviceStringEXT", ctypes.c_char_p, ctypes.c_void_p, ctypes.c_int)
-    query_attrib = entry(b"eglQueryDeviceAttribEXT", ctypes.c_uint, ctypes.c_void_p, ctypes.c_int,
-                         ctypes.POINTER(ctypes.c_ssize_t))
+    query_attrib = entry(
+        b"eglQueryDeviceAttribEXT", ctypes.c_uint, ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_ssize_t)
+    )
     count = ctypes.c_int(0)
     if not query_devices(0, None, ctypes.byref(count)):
         raise OSError("eglQueryDevicesEXT failed")
@@ -71,8 +77,10 @@ def egl_devices() -> list:
     for index in range(count.value):
         extensions = tuple((query_string(handles[index], EGL_EXTENSIONS) or b"").decode().split())
         drm = None
-        for ext, name in (("EGL_EXT_device_drm_render_node", EGL_DRM_RENDER_NODE_FILE_EXT),
-                          ("EGL_EXT_device_drm", EGL_DRM_DEVICE_FILE_EXT)):
+        for ext, name in (
+            ("EGL_EXT_device_drm_render_node", EGL_DRM_RENDER_NODE_FILE_EXT),
+            ("EGL_EXT_device_drm", EGL_DRM_DEVICE_FILE_EXT),
+        ):
             if drm is None and ext in extensions:
                 value = query_string(handles[index], name)
                 drm = value.decode() if value else None
@@ -93,9 +101,14 @@ def egl_index_for_cuda(ordinal: int, devices=None) -> int:
         if d.cuda_device == ordinal:
             return d.index
     reported = [d.cuda_device for d in devices if d.cuda_device is not None]
-    raise ValueError(f"no EGL device is CUDA device {ordinal}: "
-                     + (f"EGL reports CUDA devices {reported}" if reported else
-                        f"none of the {len(devices)} EGL devices has EGL_NV_device_cuda (NVIDIA's driver)"))
+    raise ValueError(
+        f"no EGL device is CUDA device {ordinal}: "
+        + (
+            f"EGL reports CUDA devices {reported}"
+            if reported
+            else f"none of the {len(devices)} EGL devices has EGL_NV_device_cuda (NVIDIA's driver)"
+        )
+    )
 
 
 @dataclass(frozen=True)
@@ -149,36 +162,45 @@ class RenderWorker:
         threads_before = _thread_count()
         self.config = config
         self.renderer = Renderer(backend=config.backend, device=config.device)
-        self.context_threads = _thread_count() - threads_before   # the driver's own threads
+        self.context_threads = _thread_count() - threads_before  # the driver's own threads
         self.scene_key, self.scene = None, None
 
     def describe(self) -> dict:
         """Who rendered: the driver, backend, device and profile (the output manifest keeps them)."""
         info = self.renderer.info
-        return {"driver": info.renderer, "gl_version": info.version, "backend": info.backend,
-                "device": info.device, "profile": self.renderer.profile.name,
-                "lp_num_threads": os.environ.get("LP_NUM_THREADS"), "context_threads": self.context_threads,
-                "pid": os.getpid()}
+        return {
+            "driver": info.renderer,
+            "gl_version": info.version,
+            "backend": info.backend,
+            "device": info.device,
+            "profile": self.renderer.profile.name,
+            "lp_num_threads": os.environ.get("LP_NUM_THREADS"),
+            "context_threads": self.context_threads,
+            "pid": os.getpid(),
+        }
 
     def render(self, task: Task) -> Result:
-        from shaderlab.scene import Scene
         from shaderlab.io.outputs import encode
+        from shaderlab.scene import Scene
 
         start = time.perf_counter()
         if task.scene is not None:
-            if self.scene is not None:   # done with it: its meshes may live on in the caller (workers=0)
+            if self.scene is not None:  # done with it: its meshes may live on in the caller (workers=0)
                 kept = {id(m) for m in task.scene.meshes}
                 self.renderer.forget([m for m in self.scene.meshes if id(m) not in kept])
             self.scene_key, self.scene = task.scene_key, task.scene
         elif task.scene_key != self.scene_key:
             raise SceneMissing(f"{task.name}: sent without its scene, which this worker does not hold")
         try:
-            scene = self.scene if task.camera is None else \
-                Scene(meshes=self.scene.meshes, lights=self.scene.lights, camera=task.camera)
+            scene = (
+                self.scene
+                if task.camera is None
+                else Scene(meshes=self.scene.meshes, lights=self.scene.lights, camera=task.camera)
+            )
             options = task.options.with_(profile=self.renderer.profile)
             frame = self.renderer.render(scene, _request(options, task.outputs))
             files = encode(frame, task.name, task.outputs, task.formats)
-        except Exception as exc:   # reported as this item's failure; the worker goes on
+        except Exception as exc:  # reported as this item's failure; the worker goes on
             return Result(task.name, error=_describe_error(exc), seconds=time.perf_counter() - start)
         return Result(task.name, files=files, seconds=time.perf_counter() - start)
 
@@ -222,6 +244,6 @@ def process_main(connection, config: WorkerConfig, recycle: int):
                 break
             connection.send(("result", worker.render(task)))
             done += 1
-    except (EOFError, BrokenPipeError):   # the parent is gone (killed): nobody wants the rest
+    except (EOFError, BrokenPipeError):  # the parent is gone (killed): nobody wants the rest
         return
     worker.release()

@@ -15,39 +15,64 @@ def _indices(text: str) -> list:
     try:
         values = [int(v) for v in text.split(",")]
     except ValueError:
-        raise argparse.ArgumentTypeError(f"give device indices separated by commas, e.g. 0,1; got {text!r}") \
-            from None
+        raise argparse.ArgumentTypeError(f"give device indices separated by commas, e.g. 0,1; got {text!r}") from None
     if not values or min(values) < 0:
         raise argparse.ArgumentTypeError(f"device indices are integers >= 0, got {text!r}")
     return values
 
 
 def add_parser(sub):
-    from shaderlab.gl.context import BACKENDS
     from shaderlab.batch.run import DEFAULT_RECYCLE
+    from shaderlab.gl.context import BACKENDS
 
-    q = sub.add_parser("batch", help="render a batch manifest (TOML) into a directory; a rerun resumes",
-                       description="Render every item of a batch manifest into DIR: each item's files, written "
-                                   "atomically, and DIR/manifest.json with their hashes, the driver and profile. "
-                                   "A rerun skips the items already done.")
+    q = sub.add_parser(
+        "batch",
+        help="render a batch manifest (TOML) into a directory; a rerun resumes",
+        description="Render every item of a batch manifest into DIR: each item's files, written "
+        "atomically, and DIR/manifest.json with their hashes, the driver and profile. "
+        "A rerun skips the items already done.",
+    )
     q.add_argument("manifest", help="a TOML batch manifest ([[item]], [[turntable]], [[grid]] tables)")
     q.add_argument("-o", "--output", required=True, metavar="DIR", help="the output directory")
-    q.add_argument("--workers", type=int, default=1, metavar="N",
-                   help="worker processes, one GL context each (0: render in this process; default %(default)s)")
-    q.add_argument("--recycle", type=int, default=DEFAULT_RECYCLE, metavar="N",
-                   help="replace each worker process after N items (default %(default)s)")
-    q.add_argument("--threads", type=int, default=None, metavar="N",
-                   help="llvmpipe threads per worker, LP_NUM_THREADS (default: the cores shared out among the "
-                        "workers)")
+    q.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="worker processes, one GL context each (0: render in this process; default %(default)s)",
+    )
+    q.add_argument(
+        "--recycle",
+        type=int,
+        default=DEFAULT_RECYCLE,
+        metavar="N",
+        help="replace each worker process after N items (default %(default)s)",
+    )
+    q.add_argument(
+        "--threads",
+        type=int,
+        default=None,
+        metavar="N",
+        help="llvmpipe threads per worker, LP_NUM_THREADS (default: the cores shared out among the workers)",
+    )
     q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None, help="headless GL backend")
     devices = q.add_mutually_exclusive_group()
-    devices.add_argument("--devices", type=_indices, default=None, metavar="I,J",
-                         help="EGL device indices, dealt to the workers in turn")
-    devices.add_argument("--cuda-devices", type=_indices, default=None, metavar="I,J",
-                         help="the same by CUDA device ordinal (NVIDIA's EGL_NV_device_cuda maps them)")
-    q.add_argument("--dask", default=None, metavar="ADDRESS",
-                   help="run on a Dask cluster: a scheduler address, or 'local' for a LocalCluster of --workers "
-                        "processes")
+    devices.add_argument(
+        "--devices", type=_indices, default=None, metavar="I,J", help="EGL device indices, dealt to the workers in turn"
+    )
+    devices.add_argument(
+        "--cuda-devices",
+        type=_indices,
+        default=None,
+        metavar="I,J",
+        help="the same by CUDA device ordinal (NVIDIA's EGL_NV_device_cuda maps them)",
+    )
+    q.add_argument(
+        "--dask",
+        default=None,
+        metavar="ADDRESS",
+        help="run on a Dask cluster: a scheduler address, or 'local' for a LocalCluster of --workers processes",
+    )
     q.add_argument("--redo", action="store_true", help="render every item, done or not")
     q.add_argument("--no-progress", action="store_true", help="no progress bar")
     q.set_defaults(run=cmd_batch)
@@ -62,16 +87,20 @@ def cmd_batch(args) -> int:
     devices = args.devices
     if args.cuda_devices:
         devices = [egl_index_for_cuda(c) for c in args.cuda_devices]
-    common = dict(backend=args.gl_backend, devices=devices, threads=args.threads, progress=not args.no_progress,
-                  redo=args.redo)
+    common = dict(
+        backend=args.gl_backend, devices=devices, threads=args.threads, progress=not args.no_progress, redo=args.redo
+    )
     if args.dask:
         summary = _run_dask(items, args, common)
     else:
         summary = run(items, args.output, workers=args.workers, recycle=args.recycle, **common)
     print(summary.line())
     if len(summary.drivers) > 1:
-        print(f"note: these outputs come from {len(summary.drivers)} drivers ({', '.join(summary.drivers)}); "
-              f"--redo renders them all on this one", file=sys.stderr)
+        print(
+            f"note: these outputs come from {len(summary.drivers)} drivers ({', '.join(summary.drivers)}); "
+            f"--redo renders them all on this one",
+            file=sys.stderr,
+        )
     for name, error in summary.failed:
         print(f"shaderlab: {name} failed: {error}", file=sys.stderr)
     return 0 if summary.ok else 1
@@ -87,8 +116,12 @@ def _run_dask(items, args, common):
     if args.dask == "local":
         if args.workers < 1:
             raise ValueError("--dask local needs --workers 1 or more")
-        with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                          dashboard_address=None) as cluster, Client(cluster) as client:
+        with (
+            LocalCluster(
+                n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None
+            ) as cluster,
+            Client(cluster) as client,
+        ):
             return run_dask(items, args.output, client, **common)
     with Client(args.dask) as client:
         return run_dask(items, args.output, client, **common)

@@ -21,21 +21,34 @@ EXIT_FULL, EXIT_PARTIAL, EXIT_USAGE, EXIT_DRIVER = 0, 1, 2, 3
 
 def add_parser(sub):
     """Add `lab` and its subcommands to the shaderlab command's subparsers."""
-    from shaderlab.lab.model import EXERCISES
     from shaderlab.gl.context import BACKENDS
     from shaderlab.lab.feedback import HIDDEN_VISIBILITY, VISIBILITIES
+    from shaderlab.lab.model import EXERCISES
 
-    lab = sub.add_parser("lab", help="shader-lab exercises: start one, check your GLSL against the reference",
-                         description="Shader-lab exercises: start one, check your GLSL against the reference.")
+    lab = sub.add_parser(
+        "lab",
+        help="shader-lab exercises: start one, check your GLSL against the reference",
+        description="Shader-lab exercises: start one, check your GLSL against the reference.",
+    )
     lab.set_defaults(run=run)
     commands = lab.add_subparsers(dest="lab_command", required=True)
     names = EXERCISES.names()
 
     def hidden(q):
-        q.add_argument("--hidden", type=int, default=None, metavar="SEED",
-                       help="staff: add the exercise's hidden scenes, drawn with this seed")
-        q.add_argument("--scenes", action="append", default=[], metavar="PATH",
-                       help="staff: add hidden scenes from a .toml scene file or a folder of them (repeatable)")
+        q.add_argument(
+            "--hidden",
+            type=int,
+            default=None,
+            metavar="SEED",
+            help="staff: add the exercise's hidden scenes, drawn with this seed",
+        )
+        q.add_argument(
+            "--scenes",
+            action="append",
+            default=[],
+            metavar="PATH",
+            help="staff: add hidden scenes from a .toml scene file or a folder of them (repeatable)",
+        )
         q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None, help="headless GL backend")
 
     q = commands.add_parser("list", help="the exercises")
@@ -52,8 +65,12 @@ def add_parser(sub):
     q.add_argument("file", help="your GLSL file")
     q.add_argument("--json", default=None, metavar="OUT", help="write Gradescope's results.json here")
     q.add_argument("--html", default=None, metavar="DIR", help="write the report with pictures into DIR/index.html")
-    q.add_argument("--hidden-visibility", choices=VISIBILITIES, default=HIDDEN_VISIBILITY,
-                   help="Gradescope visibility of the hidden scenes' tests (default %(default)s)")
+    q.add_argument(
+        "--hidden-visibility",
+        choices=VISIBILITIES,
+        default=HIDDEN_VISIBILITY,
+        help="Gradescope visibility of the hidden scenes' tests (default %(default)s)",
+    )
     q.add_argument("--quiet", action="store_true", help="print nothing but errors")
     hidden(q)
     q.set_defaults(lab_run=cmd_check)
@@ -68,8 +85,12 @@ def add_parser(sub):
 
     q = commands.add_parser("selftest", help="staff: check the lab on this driver against a folder of solutions")
     q.add_argument("names", nargs="*", metavar="NAME", help="exercises (default: all)")
-    q.add_argument("--solutions", required=True, metavar="DIR",
-                   help="NAME.glsl solutions and mistakes.toml (the project's: tests/lab/solutions)")
+    q.add_argument(
+        "--solutions",
+        required=True,
+        metavar="DIR",
+        help="NAME.glsl solutions and mistakes.toml (the project's: tests/lab/solutions)",
+    )
     hidden(q)
     q.set_defaults(lab_run=cmd_selftest, hidden=0)
     return lab
@@ -110,14 +131,18 @@ def cmd_start(args) -> int:
         raise LabError(f"the installed exercise is incomplete: {', '.join(missing)} missing; reinstall shaderlab")
     existing = [str(t) for t in files.values() if t.exists()]
     if existing and not args.force:
-        raise LabError(f"{', '.join(existing)} already exist{'s' if len(existing) == 1 else ''}; "
-                       f"choose another folder, or --force to overwrite")
+        raise LabError(
+            f"{', '.join(existing)} already exist{'s' if len(existing) == 1 else ''}; "
+            f"choose another folder, or --force to overwrite"
+        )
     target.mkdir(parents=True, exist_ok=True)
     for source, destination in files.items():
         shutil.copyfile(source, destination)
-    print(f"{ex.title}: wrote {files[ex.starter]} and {files[ex.instructions]}.\n"
-          f"Read the instructions, fill in the TODOs, then run:\n"
-          f"  shaderlab lab check {ex.name} {files[ex.starter]}")
+    print(
+        f"{ex.title}: wrote {files[ex.starter]} and {files[ex.instructions]}.\n"
+        f"Read the instructions, fill in the TODOs, then run:\n"
+        f"  shaderlab lab check {ex.name} {files[ex.starter]}"
+    )
     return 0
 
 
@@ -152,8 +177,15 @@ def cmd_grade(args) -> int:
     from shaderlab.lab.model import EXERCISES
     from shaderlab.lab.staff import grade_folder
 
-    rows = grade_folder(EXERCISES[args.name], args.submissions, args.output, args.hidden, args.scenes,
-                        timeout=args.timeout, backend=args.gl_backend)
+    rows = grade_folder(
+        EXERCISES[args.name],
+        args.submissions,
+        args.output,
+        args.hidden,
+        args.scenes,
+        timeout=args.timeout,
+        backend=args.gl_backend,
+    )
     print(f"{len(rows)} submissions; summary: {Path(args.output) / 'summary.csv'}")
     return 0
 
@@ -164,8 +196,9 @@ def cmd_selftest(args) -> int:
 
     ok = True
     for name in args.names or EXERCISES.names():
-        result = selftest(EXERCISES[name], args.solutions, seed=args.hidden, backend=args.gl_backend,
-                          scene_files=args.scenes)
+        result = selftest(
+            EXERCISES[name], args.solutions, seed=args.hidden, backend=args.gl_backend, scene_files=args.scenes
+        )
         print(result.report())
         ok &= result.ok
     return 0 if ok else 1

@@ -26,14 +26,14 @@ def _size(text: str):
         raise argparse.ArgumentTypeError(f"size must look like 512x384, got {text!r}") from None
     if w < 1 or h < 1:
         raise argparse.ArgumentTypeError(f"size must be at least 1x1, got {text!r}")
-    return w, h   # the limit on the pixel count is RenderOptions.max_pixels (--max-pixels)
+    return w, h  # the limit on the pixel count is RenderOptions.max_pixels (--max-pixels)
 
 
 def _load(args):
     """(Scene, RenderOptions) for the SCENE argument, with the command-line flags applied."""
     from shaderlab.io import scenefile
-    from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
     from shaderlab.io.scenefile import load_scene
+    from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
 
     aspect = args.size[0] / args.size[1] if args.size else None
     if args.scene == "demo":
@@ -45,16 +45,25 @@ def _load(args):
         options = RenderOptions(width=512, height=512, shading="phong")
         w, h = args.size or (options.width, options.height)
         camera = Camera.framing(mesh.bounds, aspect=w / h)
-        scene = Scene(meshes=(mesh,), lights=(scenefile.default_light(camera, mesh.bounds.mean(axis=0)),),
-                      camera=camera)
+        scene = Scene(
+            meshes=(mesh,), lights=(scenefile.default_light(camera, mesh.bounds.mean(axis=0)),), camera=camera
+        )
     meshes = _drawn_as(tuple(_reshape(m, args) for m in scene.meshes), args)
     if meshes != scene.meshes:
         scene = Scene(meshes=meshes, lights=scene.lights, camera=scene.camera)
-    changes = {k: v for k, v in (("shading", args.shading), ("traversal", args.traversal),
-                                 ("cull_back_faces", args.cull or None), ("color_space", args.color_space),
-                                 ("ssaa", args.ssaa), ("shadow_filter", args.shadows),
-                                 ("shadows", True if args.shadows else None))
-               if v is not None}
+    changes = {
+        k: v
+        for k, v in (
+            ("shading", args.shading),
+            ("traversal", args.traversal),
+            ("cull_back_faces", args.cull or None),
+            ("color_space", args.color_space),
+            ("ssaa", args.ssaa),
+            ("shadow_filter", args.shadows),
+            ("shadows", True if args.shadows else None),
+        )
+        if v is not None
+    }
     if args.size:
         changes["width"], changes["height"] = args.size
     if args.max_pixels is not None:
@@ -69,12 +78,16 @@ def _drawn_as(meshes: tuple, args) -> tuple:
 
     kind = "points" if args.points is not None else args.primitive
     if kind is not None:
-        meshes = tuple(m if m.primitive == kind and args.points is None else
-                       m.with_(primitive=kind, lines=None, **({"point_size": args.points} if args.points else {}))
-                       for m in meshes)
+        meshes = tuple(
+            m
+            if m.primitive == kind and args.points is None
+            else m.with_(primitive=kind, lines=None, **({"point_size": args.points} if args.points else {}))
+            for m in meshes
+        )
     if args.wireframe:
-        meshes = tuple(part for m in meshes
-                       for part in (shapes.wireframe_overlay(m) if m.primitive == "triangles" else (m,)))
+        meshes = tuple(
+            part for m in meshes for part in (shapes.wireframe_overlay(m) if m.primitive == "triangles" else (m,))
+        )
     return meshes
 
 
@@ -136,7 +149,7 @@ def _other_output_files(frame, png_path: str, names: tuple, npz: bool) -> dict:
     for name in (n for n in names if png_kind(n)):
         try:
             files[os.path.join(directory, f"{stem}.{name}.png")] = encode_png(name, frame.output(name))
-        except ValueError as exc:    # more ids than a 16-bit PNG holds
+        except ValueError as exc:  # more ids than a 16-bit PNG holds
             reason = exc.args[0].split("; ")[0]
             if not npz:
                 raise ValueError(f"{reason}; add --npz to write it to {stem}.npz") from None
@@ -150,7 +163,7 @@ def cmd_render(args) -> int:
     from shaderlab import reference
     from shaderlab.io.atomic import atomic_write, check_png_path
 
-    check_png_path(args.output)   # before the work, not after it
+    check_png_path(args.output)  # before the work, not after it
     others = _other_outputs(args)
     scene, options = _load(args)
     # the PNG, the pixels covered it reports, and the outputs asked for
@@ -164,14 +177,16 @@ def cmd_render(args) -> int:
     elapsed = time.perf_counter() - start
     beside = _other_output_files(frame, args.output, others, args.npz) if others or args.npz else {}
     frame.save(args.output)
-    for path, data in beside.items():   # each whole or not at all
+    for path, data in beside.items():  # each whole or not at all
         atomic_write(path, lambda f, data=data: f.write(data))
     covered = int((frame.triangle_id >= 0).sum())
     drawn = f"{scene.triangle_count} triangles"
     if scene.primitive_count != scene.triangle_count:
         drawn += f", {scene.primitive_count - scene.triangle_count} lines and points"
-    print(f"{args.output}: {options.width}x{options.height} {options.shading}, {drawn}, "
-          f"{covered} pixels covered, {args.backend} in {elapsed:.3f} s")
+    print(
+        f"{args.output}: {options.width}x{options.height} {options.shading}, {drawn}, "
+        f"{covered} pixels covered, {args.backend} in {elapsed:.3f} s"
+    )
     for path in beside:
         print(f"  {path}")
     return 0
@@ -188,8 +203,9 @@ def cmd_compare(args) -> int:
 
     check_stem(args.stem)
     if os.path.exists(args.output) and not os.path.isdir(args.output):
-        raise NotADirectoryError(f"-o {args.output}: exists and is not a directory (compare writes its images "
-                                 f"into a directory)")
+        raise NotADirectoryError(
+            f"-o {args.output}: exists and is not a directory (compare writes its images into a directory)"
+        )
     scene, options = _load(args)
     with _renderer(args) as r:
         options = options.with_(profile=r.profile_named(args.profile) if args.profile else r.profile)
@@ -216,10 +232,12 @@ def cmd_doctor(args) -> int:
         print(f"  {backend.name:<7} {state}")
         if not info:
             print(f"          fix: {backend.install_hint}")
-    with _renderer(args) as r:    # runs the capability probes (gl/probes.py); a broken path is an error
+    with _renderer(args) as r:  # runs the capability probes (gl/probes.py); a broken path is an error
         print(r.info.describe())
-        print(f"conventions profile: {r.profile.name} (subpixel bits {r.profile.subpixel_bits}, "
-              f"fill rule {r.profile.fill_rule})")
+        print(
+            f"conventions profile: {r.profile.name} (subpixel bits {r.profile.subpixel_bits}, "
+            f"fill rule {r.profile.fill_rule})"
+        )
         print("probes:")
         for result in r.probes:
             print(f"  {result.line()}")
@@ -232,15 +250,23 @@ def cmd_doctor(args) -> int:
 def cmd_fractal(args) -> int:
     """An escape-time fractal (reference.fractals.FractalView) on the GPU or the reference."""
     from shaderlab import fractals
-    from shaderlab.reference import fractals as ref_fractals
     from shaderlab.io.atomic import check_png_path
+    from shaderlab.reference import fractals as ref_fractals
 
-    check_png_path(args.output)   # before the work, not after it
+    check_png_path(args.output)  # before the work, not after it
 
     w, h = args.size or (768, 576)
-    view = fractals.FractalView(kind=args.kind, center=args.center, zoom=args.zoom, width=w, height=h,
-                                iterations=args.iterations, precision=args.precision, parameter=args.parameter,
-                                smooth=not args.bands)
+    view = fractals.FractalView(
+        kind=args.kind,
+        center=args.center,
+        zoom=args.zoom,
+        width=w,
+        height=h,
+        iterations=args.iterations,
+        precision=args.precision,
+        parameter=args.parameter,
+        smooth=not args.bands,
+    )
     start = time.perf_counter()
     if args.backend == "gpu":
         from shaderlab.gl.fractal import render_fractal
@@ -252,65 +278,123 @@ def cmd_fractal(args) -> int:
     elapsed = time.perf_counter() - start
     image.save(args.output)
     inside = int((image.iterations >= view.iterations).sum())
-    print(f"{args.output}: {w}x{h} {view.kind} at {view.center[0]}{view.center[1]:+}i, zoom {view.zoom:g}, "
-          f"{view.iterations} iterations in {view.precision}; {inside} pixels never escaped; "
-          f"{args.backend} in {elapsed:.3f} s")
+    print(
+        f"{args.output}: {w}x{h} {view.kind} at {view.center[0]}{view.center[1]:+}i, zoom {view.zoom:g}, "
+        f"{view.iterations} iterations in {view.precision}; {inside} pixels never escaped; "
+        f"{args.backend} in {elapsed:.3f} s"
+    )
     return 0
 
 
 def parser() -> argparse.ArgumentParser:
     from shaderlab.conventions import PROFILES
+    from shaderlab.gl.context import BACKENDS
     from shaderlab.registry import PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TRAVERSALS
     from shaderlab.scene import COLOR_SPACES, MAX_PIXELS
-    from shaderlab.gl.context import BACKENDS
 
-    p = argparse.ArgumentParser(prog="shaderlab", description="Render offscreen on the GPU and with a numpy "
-                                "reference rasterizer, and compare them pixel by pixel.")
+    p = argparse.ArgumentParser(
+        prog="shaderlab",
+        description="Render offscreen on the GPU and with a numpy "
+        "reference rasterizer, and compare them pixel by pixel.",
+    )
     sub = p.add_subparsers(dest="command", required=True)
 
     def common(q):
-        q.add_argument("--size", type=_size, default=None,
-                       help="WxH in pixels (default: the scene file's, or 512x512)")
-        q.add_argument("--shading", choices=SHADING_MODES.names(), default=None,
-                       help="shading mode (default: the scene file's, or phong)")
+        q.add_argument("--size", type=_size, default=None, help="WxH in pixels (default: the scene file's, or 512x512)")
+        q.add_argument(
+            "--shading",
+            choices=SHADING_MODES.names(),
+            default=None,
+            help="shading mode (default: the scene file's, or phong)",
+        )
         q.add_argument("--color-space", choices=COLOR_SPACES, default=None, help="colour output encoding")
-        q.add_argument("--shadows", choices=SHADOW_FILTERS.names(), default=None,
-                       help="shadow maps for every light, with this filter (Phong shading)")
+        q.add_argument(
+            "--shadows",
+            choices=SHADOW_FILTERS.names(),
+            default=None,
+            help="shadow maps for every light, with this filter (Phong shading)",
+        )
         q.add_argument("--ssaa", type=int, default=None, metavar="K", help="K×K supersampling")
         q.add_argument("--subdivide", type=int, default=0, metavar="N", help="Loop-subdivide meshes N times")
-        q.add_argument("--simplify", type=float, default=None, metavar="F",
-                       help="QEM-simplify meshes to this fraction of their faces")
-        q.add_argument("--max-faces", type=int, default=None, metavar="N",
-                       help="refuse to subdivide beyond N faces (default: geometry.subdivision.MAX_FACES)")
-        q.add_argument("--max-pixels", type=int, default=None, metavar="N",
-                       help=f"refuse frames of more than N samples (default {MAX_PIXELS}, i.e. 4096x4096)")
-        q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None,
-                       help="headless GL backend (default: the first that works, in this order)")
+        q.add_argument(
+            "--simplify",
+            type=float,
+            default=None,
+            metavar="F",
+            help="QEM-simplify meshes to this fraction of their faces",
+        )
+        q.add_argument(
+            "--max-faces",
+            type=int,
+            default=None,
+            metavar="N",
+            help="refuse to subdivide beyond N faces (default: geometry.subdivision.MAX_FACES)",
+        )
+        q.add_argument(
+            "--max-pixels",
+            type=int,
+            default=None,
+            metavar="N",
+            help=f"refuse frames of more than N samples (default {MAX_PIXELS}, i.e. 4096x4096)",
+        )
+        q.add_argument(
+            "--gl-backend",
+            choices=BACKENDS.names(),
+            default=None,
+            help="headless GL backend (default: the first that works, in this order)",
+        )
         q.add_argument("--device", type=int, default=None, help="EGL device index on machines with several GPUs")
-        q.add_argument("--traversal", choices=TRAVERSALS.names(), default="bbox",
-                       help="the reference's triangle traversal")
+        q.add_argument(
+            "--traversal", choices=TRAVERSALS.names(), default="bbox", help="the reference's triangle traversal"
+        )
         q.add_argument("--cull", action="store_true", help="cull back faces")
-        q.add_argument("--profile", choices=PROFILES.names(), default=None,
-                       help="reference conventions profile (default: the one the GL driver matches)")
+        q.add_argument(
+            "--profile",
+            choices=PROFILES.names(),
+            default=None,
+            help="reference conventions profile (default: the one the GL driver matches)",
+        )
         drawn = q.add_mutually_exclusive_group()
-        drawn.add_argument("--primitive", choices=PRIMITIVES.names(), default=None,
-                           help="draw every mesh as this (lines: its edges; points: its vertices)")
-        drawn.add_argument("--points", type=float, nargs="?", const=2.0, default=None, metavar="SIZE",
-                           help="draw every mesh as its vertices, squares of SIZE pixels (default 2)")
-        q.add_argument("--wireframe", action="store_true",
-                       help="draw each surface's edges over it, unlit black (a polygon offset pushes it back)")
+        drawn.add_argument(
+            "--primitive",
+            choices=PRIMITIVES.names(),
+            default=None,
+            help="draw every mesh as this (lines: its edges; points: its vertices)",
+        )
+        drawn.add_argument(
+            "--points",
+            type=float,
+            nargs="?",
+            const=2.0,
+            default=None,
+            metavar="SIZE",
+            help="draw every mesh as its vertices, squares of SIZE pixels (default 2)",
+        )
+        q.add_argument(
+            "--wireframe",
+            action="store_true",
+            help="draw each surface's edges over it, unlit black (a polygon offset pushes it back)",
+        )
 
     def outputs_choice(q):
-        q.add_argument("--outputs", default=None, metavar="NAME,...",
-                       help="outputs to write beside the colour PNG out.png, named as in RenderOptions.outputs "
-                            "(registry.OUTPUTS): out.<name>.png for those with a PNG form (ids and depth as "
-                            "16-bit), out.npz holding every one asked for where one has none")
+        q.add_argument(
+            "--outputs",
+            default=None,
+            metavar="NAME,...",
+            help="outputs to write beside the colour PNG out.png, named as in RenderOptions.outputs "
+            "(registry.OUTPUTS): out.<name>.png for those with a PNG form (ids and depth as "
+            "16-bit), out.npz holding every one asked for where one has none",
+        )
         q.add_argument("--npz", action="store_true", help="also write out.npz with every output asked for, exactly")
 
     def backend_choice(q):
-        q.add_argument("--backend", choices=["gpu", "reference", *BACKENDS.names()], default="gpu",
-                       help="gpu (the first GL backend that works), reference (numpy), or the GPU through this "
-                            "GL backend (the same as --gl-backend)")
+        q.add_argument(
+            "--backend",
+            choices=["gpu", "reference", *BACKENDS.names()],
+            default="gpu",
+            help="gpu (the first GL backend that works), reference (numpy), or the GPU through this "
+            "GL backend (the same as --gl-backend)",
+        )
 
     q = sub.add_parser("render", help="render a mesh or scene file to a PNG")
     q.add_argument("scene", help="a mesh file (OBJ, PLY, STL, OFF, glTF/GLB), a .toml scene file or 'demo'")
@@ -331,11 +415,18 @@ def parser() -> argparse.ArgumentParser:
     q.add_argument("scene", help="a mesh file, a .toml scene file or 'demo'")
     q.add_argument("-o", "--output", default="compare", help="directory for the images (default %(default)s)")
     q.add_argument("--stem", default="compare", help="image name prefix")
-    q.add_argument("--depth-tolerance", type=int, default=None,
-                   help="24-bit depth units (default: one unit, or the bound derived per pixel under the exact "
-                        "profile)")
-    q.add_argument("--color-tolerance", type=int, default=None,
-                   help="unorm8 units (default: the policy's bound for the shading mode and texture filters)")
+    q.add_argument(
+        "--depth-tolerance",
+        type=int,
+        default=None,
+        help="24-bit depth units (default: one unit, or the bound derived per pixel under the exact profile)",
+    )
+    q.add_argument(
+        "--color-tolerance",
+        type=int,
+        default=None,
+        help="unorm8 units (default: the policy's bound for the shading mode and texture filters)",
+    )
     common(q)
     q.set_defaults(run=cmd_compare)
 
@@ -344,14 +435,30 @@ def parser() -> argparse.ArgumentParser:
     q = sub.add_parser("fractal", help="render an escape-time fractal to a PNG")
     q.add_argument("kind", choices=FRACTALS.names())
     q.add_argument("-o", "--output", default="fractal.png")
-    q.add_argument("--center", type=float, nargs=2, metavar=("X", "Y"), default=None,
-                   help="the image centre in the complex plane (default: the fractal's own)")
+    q.add_argument(
+        "--center",
+        type=float,
+        nargs=2,
+        metavar=("X", "Y"),
+        default=None,
+        help="the image centre in the complex plane (default: the fractal's own)",
+    )
     q.add_argument("--zoom", type=float, default=1.0, help="magnification (1: the whole set)")
     q.add_argument("--iterations", type=int, default=256, help="iteration limit (default %(default)s)")
-    q.add_argument("--precision", choices=FRACTAL_PRECISIONS.names(), default="float32",
-                   help="float32, or float64 (dvec2; needs GL 4.0 or ARB_gpu_shader_fp64)")
-    q.add_argument("--parameter", type=float, nargs=2, metavar=("RE", "IM"), default=None,
-                   help="Julia's constant c (default -0.8 0.156)")
+    q.add_argument(
+        "--precision",
+        choices=FRACTAL_PRECISIONS.names(),
+        default="float32",
+        help="float32, or float64 (dvec2; needs GL 4.0 or ARB_gpu_shader_fp64)",
+    )
+    q.add_argument(
+        "--parameter",
+        type=float,
+        nargs=2,
+        metavar=("RE", "IM"),
+        default=None,
+        help="Julia's constant c (default -0.8 0.156)",
+    )
     q.add_argument("--bands", action="store_true", help="colour by the integer iteration count, not smoothly")
     q.add_argument("--size", type=_size, default=None, help="WxH in pixels (default 768x576)")
     backend_choice(q)
@@ -375,28 +482,36 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    from shaderlab.io.meshio import MeshFileError
-    from shaderlab.io.scenefile import SceneFileError
-
     from shaderlab.batch.run import WorkerStartError
     from shaderlab.gl.context import ContextError
     from shaderlab.gl.fractal import PrecisionUnavailable
     from shaderlab.gl.programs import ShaderError
+    from shaderlab.io.meshio import MeshFileError
+    from shaderlab.io.scenefile import SceneFileError
 
     p = parser()
     args = p.parse_args(argv)
-    if getattr(args, "backend", None) not in (None, "gpu", "reference"):   # --backend egl|native|osmesa
+    if getattr(args, "backend", None) not in (None, "gpu", "reference"):  # --backend egl|native|osmesa
         if args.gl_backend not in (None, args.backend):
             p.error(f"--backend {args.backend} and --gl-backend {args.gl_backend} name different GL backends")
         args.backend, args.gl_backend = "gpu", args.backend
     try:
-        if hasattr(args, "subdivide"):   # the commands that render a scene
+        if hasattr(args, "subdivide"):  # the commands that render a scene
             _check_reshape(args)
         return args.run(args)
-    except (MeshFileError, SceneFileError, ShaderError, ContextError, PrecisionUnavailable, WorkerStartError,
-            ValueError, OSError, MemoryError) as exc:
+    except (
+        MeshFileError,
+        SceneFileError,
+        ShaderError,
+        ContextError,
+        PrecisionUnavailable,
+        WorkerStartError,
+        ValueError,
+        OSError,
+        MemoryError,
+    ) as exc:
         message = str(exc) or ("out of memory" if isinstance(exc, MemoryError) else type(exc).__name__)
-        if isinstance(exc, OSError) and exc.strerror and exc.filename:   # e.g. a full disk while writing
+        if isinstance(exc, OSError) and exc.strerror and exc.filename:  # e.g. a full disk while writing
             message = f"{exc.filename}: {exc.strerror}"
         print(f"shaderlab: error: {message}", file=sys.stderr)
         return 2

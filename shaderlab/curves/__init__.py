@@ -18,18 +18,57 @@ from __future__ import annotations
 
 import numpy as np
 
-from shaderlab.registry import CURVES, CurveKind
-from shaderlab.curves.bezier import (bernstein, bernstein_basis, bezier_bernstein, bezier_derivative, de_casteljau, de_casteljau_triangle,
-                     derivative_control_points, elevate_degree, subdivide)
-from shaderlab.curves.bspline import (averaged_knots, basis_functions, bspline_basis_sum, bspline_derivative, check_knots, chord_parameters,
-                      de_boor, derivative, domain, find_span, insert_knot, interpolate, not_a_knot_knots,
-                      open_uniform_knots, to_bezier, uniform_knots)
-from shaderlab.curves.hermite import (barry_goldman, catmull_rom, catmull_rom_knots, catmull_rom_tangents, hermite, hermite_basis,
-                      hermite_spline)
+from shaderlab.curves.bezier import (
+    bernstein,
+    bernstein_basis,
+    bezier_bernstein,
+    bezier_derivative,
+    de_casteljau,
+    de_casteljau_triangle,
+    derivative_control_points,
+    elevate_degree,
+    subdivide,
+)
+from shaderlab.curves.bspline import (
+    averaged_knots,
+    basis_functions,
+    bspline_basis_sum,
+    bspline_derivative,
+    check_knots,
+    chord_parameters,
+    de_boor,
+    derivative,
+    domain,
+    find_span,
+    insert_knot,
+    interpolate,
+    not_a_knot_knots,
+    open_uniform_knots,
+    to_bezier,
+    uniform_knots,
+)
+from shaderlab.curves.hermite import (
+    barry_goldman,
+    catmull_rom,
+    catmull_rom_knots,
+    catmull_rom_tangents,
+    hermite,
+    hermite_basis,
+    hermite_spline,
+)
 from shaderlab.curves.nurbs import circle, nurbs
 from shaderlab.curves.patches import PatchMesh, Tessellation, bicubic_patch, example_patch, teapot_patches, tessellate
-from shaderlab.curves.surfaces import (bezier_surface, bezier_surface_derivatives, bezier_surface_normals, bspline_surface,
-                       bspline_surface_derivatives, bspline_surface_normals, to_bezier_patches, to_bicubic)
+from shaderlab.curves.surfaces import (
+    bezier_surface,
+    bezier_surface_derivatives,
+    bezier_surface_normals,
+    bspline_surface,
+    bspline_surface_derivatives,
+    bspline_surface_normals,
+    to_bezier_patches,
+    to_bicubic,
+)
+from shaderlab.registry import CURVES, CurveKind
 
 
 def _bspline_knots(control, knots=None, degree=3):
@@ -64,17 +103,50 @@ def _domain_catmull_rom(control, alpha=0.0):
     return 0.0, float(catmull_rom_knots(control, alpha)[-1])
 
 
-CURVES.register(CurveKind("bezier", evaluate=de_casteljau, domain=lambda control: (0.0, 1.0),
-                          description="Bézier curve of degree n through n + 1 control points (de Casteljau)"))
-CURVES.register(CurveKind("bspline", evaluate=_eval_bspline, domain=_domain_bspline, params=("knots", "degree"),
-                          description="B-spline (de Boor); knots default to open-uniform, degree to 3"))
-CURVES.register(CurveKind("nurbs", evaluate=_eval_nurbs, domain=_domain_nurbs, params=("weights", "knots", "degree"),
-                          description="rational B-spline with a weight per control point"))
-CURVES.register(CurveKind("catmull_rom", evaluate=lambda control, t, alpha=0.0: catmull_rom(control, t, alpha),
-                          domain=_domain_catmull_rom, params=("alpha",),
-                          description="interpolating spline through the points (alpha 0 uniform, 0.5 centripetal)"))
-CURVES.register(CurveKind("hermite", evaluate=_eval_hermite, domain=_domain_hermite, params=("tangents", "knots"),
-                          description="piecewise cubic Hermite through the points with the given tangents"))
+CURVES.register(
+    CurveKind(
+        "bezier",
+        evaluate=de_casteljau,
+        domain=lambda control: (0.0, 1.0),
+        description="Bézier curve of degree n through n + 1 control points (de Casteljau)",
+    )
+)
+CURVES.register(
+    CurveKind(
+        "bspline",
+        evaluate=_eval_bspline,
+        domain=_domain_bspline,
+        params=("knots", "degree"),
+        description="B-spline (de Boor); knots default to open-uniform, degree to 3",
+    )
+)
+CURVES.register(
+    CurveKind(
+        "nurbs",
+        evaluate=_eval_nurbs,
+        domain=_domain_nurbs,
+        params=("weights", "knots", "degree"),
+        description="rational B-spline with a weight per control point",
+    )
+)
+CURVES.register(
+    CurveKind(
+        "catmull_rom",
+        evaluate=lambda control, t, alpha=0.0: catmull_rom(control, t, alpha),
+        domain=_domain_catmull_rom,
+        params=("alpha",),
+        description="interpolating spline through the points (alpha 0 uniform, 0.5 centripetal)",
+    )
+)
+CURVES.register(
+    CurveKind(
+        "hermite",
+        evaluate=_eval_hermite,
+        domain=_domain_hermite,
+        params=("tangents", "knots"),
+        description="piecewise cubic Hermite through the points with the given tangents",
+    )
+)
 
 
 def polyline(kind: str, control, samples: int = 64, **params) -> np.ndarray:

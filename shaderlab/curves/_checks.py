@@ -9,7 +9,7 @@ def control_points(control, name: str = "control points", minimum: int = 1) -> n
     """Control points as a float64 (n, d) array: at least `minimum` finite points."""
     p = np.asarray(control, dtype=np.float64)
     if p.ndim == 1:
-        p = p[:, None]            # scalar-valued curves: one coordinate per point
+        p = p[:, None]  # scalar-valued curves: one coordinate per point
     if p.ndim != 2 or p.shape[1] == 0:
         raise ValueError(f"{name} must have shape (n, d), got {np.shape(control)}")
     if len(p) < minimum:

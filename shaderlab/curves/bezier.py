@@ -25,7 +25,7 @@ def bernstein(n: int, i: int, t) -> np.ndarray:
     t = parameters(t)
     if not 0 <= i <= n:
         return np.zeros_like(t)
-    return comb(n, i) * t ** i * (1 - t) ** (n - i)
+    return comb(n, i) * t**i * (1 - t) ** (n - i)
 
 
 def bernstein_basis(n: int, t) -> np.ndarray:
@@ -82,8 +82,8 @@ def elevate_degree(control, times: int = 1) -> np.ndarray:
     for _ in range(times):
         n = len(p) - 1
         a = (np.arange(n + 2) / (n + 1))[:, None]
-        padded_before = np.vstack([p[:1] * 0, p])   # P_−1 (weight 0 at i = 0)
-        padded_after = np.vstack([p, p[:1] * 0])    # P_n+1 (weight 0 at i = n + 1)
+        padded_before = np.vstack([p[:1] * 0, p])  # P_−1 (weight 0 at i = 0)
+        padded_after = np.vstack([p, p[:1] * 0])  # P_n+1 (weight 0 at i = n + 1)
         p = a * padded_before + (1 - a) * padded_after
     return p
 

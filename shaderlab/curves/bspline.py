@@ -25,8 +25,8 @@ import numpy as np
 
 from shaderlab.curves._checks import control_points, parameters
 
-
 # --- Knot vectors ------------------------------------------------------------------------------
+
 
 def uniform_knots(count: int, degree: int) -> np.ndarray:
     """Equally spaced knots for `count` control points, scaled so the domain [t_p, t_n]
@@ -54,8 +54,10 @@ def check_knots(knots, count: int, degree: int) -> np.ndarray:
     _check_count(count, degree)
     t = np.asarray(knots, dtype=np.float64)
     if t.ndim != 1 or len(t) != count + degree + 1:
-        raise ValueError(f"{count} control points of degree {degree} need {count + degree + 1} knots, "
-                         f"got {t.shape[0] if t.ndim == 1 else np.shape(knots)}")
+        raise ValueError(
+            f"{count} control points of degree {degree} need {count + degree + 1} knots, "
+            f"got {t.shape[0] if t.ndim == 1 else np.shape(knots)}"
+        )
     if not np.all(np.isfinite(t)):
         raise ValueError("knots must be finite")
     if np.any(np.diff(t) < 0):
@@ -80,11 +82,12 @@ def find_span(knots: np.ndarray, degree: int, t: np.ndarray) -> np.ndarray:
         bad = t[(t < lo) | (t > hi)].ravel()[0]
         raise ValueError(f"t = {bad} is outside the B-spline's domain [{lo}, {hi}]")
     k = np.searchsorted(knots, t, side="right") - 1
-    last = np.searchsorted(knots, hi, side="left") - 1      # the last span with t_k < t_n
+    last = np.searchsorted(knots, hi, side="left") - 1  # the last span with t_k < t_n
     return np.clip(k, degree, last)
 
 
 # --- Evaluation --------------------------------------------------------------------------------
+
 
 def basis_functions(knots, degree: int, t) -> np.ndarray:
     """N_i,p(t) for every i by the Cox–de Boor recursion: shape t.shape + (n,), each row
@@ -96,10 +99,10 @@ def basis_functions(knots, degree: int, t) -> np.ndarray:
     # Degree 0: the indicator of the span t is in (the right end included in the last span).
     N = (np.arange(len(knots) - 1) == span[..., None]).astype(np.float64)
     for q in range(1, degree + 1):
-        left = knots[:len(knots) - q - 1]           # t_i
-        right = knots[q:len(knots) - 1]             # t_i+q
-        right1 = knots[q + 1:]                      # t_i+q+1
-        left1 = knots[1:len(knots) - q]             # t_i+1
+        left = knots[: len(knots) - q - 1]  # t_i
+        right = knots[q : len(knots) - 1]  # t_i+q
+        right1 = knots[q + 1 :]  # t_i+q+1
+        left1 = knots[1 : len(knots) - q]  # t_i+1
         a = _ratio(t[..., None] - left, right - left)
         b = _ratio(right1 - t[..., None], right1 - left1)
         N = a * N[..., :-1] + b * N[..., 1:]
@@ -128,16 +131,17 @@ def de_boor(control, knots, degree: int, t) -> np.ndarray:
     t = parameters(t)
     k = find_span(knots, degree, t)
     offsets = np.arange(degree + 1)
-    d = p_[k[..., None] - degree + offsets]                         # t.shape + (p + 1, dim)
+    d = p_[k[..., None] - degree + offsets]  # t.shape + (p + 1, dim)
     for r in range(1, degree + 1):
-        j = k[..., None] - degree + offsets[r:]                     # indices of the points that change
+        j = k[..., None] - degree + offsets[r:]  # indices of the points that change
         alpha = (t[..., None] - knots[j]) / (knots[j + degree + 1 - r] - knots[j])
         d = d.copy()
-        d[..., r:, :] = (1 - alpha[..., None]) * d[..., r - 1:-1, :] + alpha[..., None] * d[..., r:, :]
+        d[..., r:, :] = (1 - alpha[..., None]) * d[..., r - 1 : -1, :] + alpha[..., None] * d[..., r:, :]
     return d[..., degree, :]
 
 
 # --- Knot insertion, derivatives, Bézier segments ------------------------------------------------
+
 
 def insert_knot(control, knots, degree: int, t: float, times: int = 1):
     """Boehm's algorithm: the same curve with the knot t inserted `times` times:
@@ -152,12 +156,14 @@ def insert_knot(control, knots, degree: int, t: float, times: int = 1):
     for _ in range(times):
         multiplicity = int(np.sum(knots == t))
         if multiplicity >= degree + 1 or (multiplicity >= degree and lo < t < hi):
-            raise ValueError(f"insert_knot: t = {t} already has multiplicity {multiplicity}; "
-                             f"a degree-{degree} curve allows at most {degree} inside the domain")
+            raise ValueError(
+                f"insert_knot: t = {t} already has multiplicity {multiplicity}; "
+                f"a degree-{degree} curve allows at most {degree} inside the domain"
+            )
         k = int(find_span(knots, degree, np.float64(t)))
         q = np.empty((len(p) + 1, p.shape[1]))
-        q[:k - degree + 1] = p[:k - degree + 1]
-        q[k + 1:] = p[k:]
+        q[: k - degree + 1] = p[: k - degree + 1]
+        q[k + 1 :] = p[k:]
         for i in range(k - degree + 1, k + 1):
             a = (t - knots[i]) / (knots[i + degree] - knots[i])
             q[i] = (1 - a) * p[i - 1] + a * p[i]
@@ -173,7 +179,7 @@ def derivative(control, knots, degree: int):
     knots = check_knots(knots, len(p), degree)
     if degree == 0:
         return np.zeros_like(p), knots, 0
-    span = knots[degree + 1:degree + len(p)] - knots[1:len(p)]
+    span = knots[degree + 1 : degree + len(p)] - knots[1 : len(p)]
     q = degree * _ratio(np.diff(p, axis=0), span[:, None])
     return q, knots[1:-1], degree - 1
 
@@ -200,11 +206,12 @@ def to_bezier(control, knots, degree: int) -> np.ndarray:
     # Drop what lies outside the clamped domain, then cut into spans of p + 1 points.
     first = int(np.searchsorted(knots, lo, side="left"))
     n_spans = len(np.unique(knots[(knots >= lo) & (knots <= hi)])) - 1
-    p = p[first:first + degree * n_spans + 1]
-    return np.stack([p[s * degree:s * degree + degree + 1] for s in range(n_spans)])
+    p = p[first : first + degree * n_spans + 1]
+    return np.stack([p[s * degree : s * degree + degree + 1] for s in range(n_spans)])
 
 
 # --- Interpolation -----------------------------------------------------------------------------
+
 
 def chord_parameters(points) -> np.ndarray:
     """Parameters for interpolation, proportional to cumulative chord length, on [0, 1]."""
@@ -221,7 +228,7 @@ def averaged_knots(parameters_: np.ndarray, degree: int) -> np.ndarray:
     interior knots t_j+p = (1/p) Σ_{i=j}^{j+p−1} u_i, j = 1 … n − p − 1."""
     u = np.asarray(parameters_, dtype=np.float64)
     n = len(u)
-    interior = [u[j:j + degree].mean() for j in range(1, n - degree)]
+    interior = [u[j : j + degree].mean() for j in range(1, n - degree)]
     return np.concatenate([np.full(degree + 1, u[0]), interior, np.full(degree + 1, u[-1])])
 
 
@@ -232,7 +239,7 @@ def not_a_knot_knots(parameters_: np.ndarray, degree: int) -> np.ndarray:
         raise ValueError("not-a-knot knots need an odd degree")
     u = np.asarray(parameters_, dtype=np.float64)
     m = (degree - 1) // 2
-    return np.concatenate([np.full(degree + 1, u[0]), u[m + 1:len(u) - m - 1], np.full(degree + 1, u[-1])])
+    return np.concatenate([np.full(degree + 1, u[0]), u[m + 1 : len(u) - m - 1], np.full(degree + 1, u[-1])])
 
 
 def interpolate(points, degree: int = 3, parameters_=None, knots="averaging"):
@@ -253,6 +260,8 @@ def interpolate(points, degree: int = 3, parameters_=None, knots="averaging"):
     try:
         control = np.linalg.solve(N, q)
     except np.linalg.LinAlgError:
-        raise ValueError("interpolate: the collocation matrix is singular (Schoenberg-Whitney "
-                         "fails: each basis function must be non-zero at some parameter)") from None
+        raise ValueError(
+            "interpolate: the collocation matrix is singular (Schoenberg-Whitney "
+            "fails: each basis function must be non-zero at some parameter)"
+        ) from None
     return control, knots

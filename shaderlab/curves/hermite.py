@@ -53,8 +53,12 @@ def hermite_spline(points, tangents, t, knots=None) -> np.ndarray:
     i = np.clip(np.searchsorted(u, t, side="right") - 1, 0, len(u) - 2)
     h = u[i + 1] - u[i]
     b = hermite_basis((t - u[i]) / h)
-    return (b[..., 0:1] * p[i] + (b[..., 1] * h)[..., None] * m[i]
-            + b[..., 2:3] * p[i + 1] + (b[..., 3] * h)[..., None] * m[i + 1])
+    return (
+        b[..., 0:1] * p[i]
+        + (b[..., 1] * h)[..., None] * m[i]
+        + b[..., 2:3] * p[i + 1]
+        + (b[..., 3] * h)[..., None] * m[i + 1]
+    )
 
 
 def catmull_rom_knots(points, alpha: float = 0.0) -> np.ndarray:
@@ -65,7 +69,7 @@ def catmull_rom_knots(points, alpha: float = 0.0) -> np.ndarray:
     step = np.linalg.norm(np.diff(p, axis=0), axis=1)
     if np.any(step == 0):
         raise ValueError("catmull_rom: consecutive points coincide; remove duplicates")
-    return np.concatenate([[0.0], np.cumsum(step ** alpha)])
+    return np.concatenate([[0.0], np.cumsum(step**alpha)])
 
 
 def catmull_rom_tangents(points, knots) -> np.ndarray:

@@ -33,17 +33,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shaderlab.curves.surfaces import control_net, to_bicubic
 from shaderlab.data import TEAPOT
 from shaderlab.scene import Mesh
-from shaderlab.curves.surfaces import control_net, to_bicubic
 
 F = np.float32
 MAX_LEVEL = 64
 """GL_MAX_TESS_GEN_LEVEL is at least 64 on every driver."""
-DEGENERATE = F(2.0 ** -24)
+DEGENERATE = F(2.0**-24)
 """A normal is degenerate when |n|² <= DEGENERATE·|S_u|²|S_v|² (parallel derivatives) or
 one of |S_u|², |S_v|² is at most DEGENERATE times the other (a vanishing derivative)."""
-NUDGE = F(2.0 ** -8)
+NUDGE = F(2.0**-8)
 """...and is then taken at (u + (½ − u)·NUDGE, v + (½ − v)·NUDGE)."""
 
 
@@ -70,15 +70,18 @@ def patch_columns(control: np.ndarray, bu: np.ndarray) -> np.ndarray:
     """Σ_i B_i(u) P_ij for each j, left to right: control (…, 4, 4, 3) [i, j], bu (…, 4)
     -> (…, 4, 3) (the leading dimensions broadcast)."""
     b = bu[..., :, None, None]
-    return ((b[..., 0, :, :] * control[..., 0, :, :] + b[..., 1, :, :] * control[..., 1, :, :])
-            + b[..., 2, :, :] * control[..., 2, :, :]) + b[..., 3, :, :] * control[..., 3, :, :]
+    return (
+        (b[..., 0, :, :] * control[..., 0, :, :] + b[..., 1, :, :] * control[..., 1, :, :])
+        + b[..., 2, :, :] * control[..., 2, :, :]
+    ) + b[..., 3, :, :] * control[..., 3, :, :]
 
 
 def patch_point(columns: np.ndarray, bv: np.ndarray) -> np.ndarray:
     """Σ_j B_j(v) column_j, left to right: columns (…, 4, 3), bv (…, 4) -> (…, 3)."""
     b = bv[..., :, None]
-    return ((b[..., 0, :] * columns[..., 0, :] + b[..., 1, :] * columns[..., 1, :]) + b[..., 2, :] * columns[..., 2, :]) \
-        + b[..., 3, :] * columns[..., 3, :]
+    return (
+        (b[..., 0, :] * columns[..., 0, :] + b[..., 1, :] * columns[..., 1, :]) + b[..., 2, :] * columns[..., 2, :]
+    ) + b[..., 3, :] * columns[..., 3, :]
 
 
 def patch_derivatives(control: np.ndarray, u: np.ndarray, v: np.ndarray):
@@ -91,8 +94,14 @@ def patch_derivatives(control: np.ndarray, u: np.ndarray, v: np.ndarray):
 
 def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a × b written out: (a.y b.z − a.z b.y, a.z b.x − a.x b.z, a.x b.y − a.y b.x)."""
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+    return np.stack(
+        [
+            a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+            a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+            a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0],
+        ],
+        axis=-1,
+    )
 
 
 def dot3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -157,11 +166,11 @@ def tessellate(patches, level: int) -> Tessellation:
     level = check_level(level)
     t = grid_parameters(level)
     side, P = level + 1, len(control)
-    b, db = bernstein3(t), bernstein3_derivative(t)              # (side, 4): rows for u and for v alike
-    grid = control[:, None]                                      # (P, 1, 4, 4, 3)
-    columns, d_columns = patch_columns(grid, b[None]), patch_columns(grid, db[None])   # (P, side (u), 4, 3)
-    at = (slice(None), None, slice(None))                        # columns for every v: (P, 1, side (u), 4, 3)
-    positions = patch_point(columns[at], b[None, :, None])      # (P, side (v), side (u), 3)
+    b, db = bernstein3(t), bernstein3_derivative(t)  # (side, 4): rows for u and for v alike
+    grid = control[:, None]  # (P, 1, 4, 4, 3)
+    columns, d_columns = patch_columns(grid, b[None]), patch_columns(grid, db[None])  # (P, side (u), 4, 3)
+    at = (slice(None), None, slice(None))  # columns for every v: (P, 1, side (u), 4, 3)
+    positions = patch_point(columns[at], b[None, :, None])  # (P, side (v), side (u), 3)
     su = patch_point(d_columns[at], b[None, :, None])
     sv = patch_point(columns[at], db[None, :, None])
     # vertex k = p·side² + j·side + i  ->  u = t[i], v = t[j]
@@ -188,8 +197,10 @@ def check_patches(patches) -> np.ndarray:
     if a.ndim == 3:
         a = a[None]
     if a.ndim != 4 or a.shape[1:] != (4, 4, 3) or len(a) == 0:
-        raise ValueError(f"patches must have shape (P, 4, 4, 3): bicubic Bézier control points [patch, i (u), "
-                         f"j (v), xyz]; got {np.shape(patches)} (surfaces.to_bicubic converts lower degrees)")
+        raise ValueError(
+            f"patches must have shape (P, 4, 4, 3): bicubic Bézier control points [patch, i (u), "
+            f"j (v), xyz]; got {np.shape(patches)} (surfaces.to_bicubic converts lower degrees)"
+        )
     with np.errstate(over="ignore", invalid="ignore"):
         a = np.ascontiguousarray(a, dtype=F)
     if not np.all(np.isfinite(a)):
@@ -215,7 +226,7 @@ class PatchMesh(Mesh):
     The vertices follow from the patches: passing other positions, faces, normals or uvs
     is an error (convert with .as_mesh() to edit them)."""
 
-    positions: np.ndarray = None      # computed from the patches
+    positions: np.ndarray = None  # computed from the patches
     faces: np.ndarray = None
     patches: np.ndarray = None
     level: int = 8
@@ -230,19 +241,29 @@ class PatchMesh(Mesh):
         for field_name in ("positions", "faces", "normals", "uvs"):
             given = getattr(self, field_name)
             if given is not None and not np.array_equal(np.asarray(given), getattr(t, field_name)):
-                raise ValueError(f"mesh {self.name!r}: a PatchMesh's {field_name} come from its patches and level; "
-                                 f"change those, or edit mesh.as_mesh()")
+                raise ValueError(
+                    f"mesh {self.name!r}: a PatchMesh's {field_name} come from its patches and level; "
+                    f"change those, or edit mesh.as_mesh()"
+                )
             object.__setattr__(self, field_name, getattr(t, field_name))
         object.__setattr__(self, "patches", control)
         super().__post_init__()
 
     def as_mesh(self) -> Mesh:
         """The tessellation as a plain Mesh (drawn as triangles everywhere)."""
-        return Mesh(positions=self.positions, faces=self.faces, normals=self.normals, uvs=self.uvs,
-                    material=self.material, model=self.model, name=self.name)
+        return Mesh(
+            positions=self.positions,
+            faces=self.faces,
+            normals=self.normals,
+            uvs=self.uvs,
+            material=self.material,
+            model=self.model,
+            name=self.name,
+        )
 
 
 # --- Built-in patch sets -----------------------------------------------------------------------
+
 
 def read_patch_file(path) -> np.ndarray:
     """Patches in the layout of Newell's teapot file: a line with the patch count, one line
@@ -252,13 +273,19 @@ def read_patch_file(path) -> np.ndarray:
     lines = [line.strip() for line in open(path, encoding="ascii") if line.strip()]
     try:
         count = int(lines[0])
-        indices = np.array([[int(x) for x in line.split(",")] for line in lines[1:count + 1]])
+        indices = np.array([[int(x) for x in line.split(",")] for line in lines[1 : count + 1]])
         vertex_count = int(lines[count + 1])
-        vertices = np.array([[float(x) for x in line.split(",")] for line in lines[count + 2:count + 2 + vertex_count]])
+        vertices = np.array(
+            [[float(x) for x in line.split(",")] for line in lines[count + 2 : count + 2 + vertex_count]]
+        )
     except (ValueError, IndexError) as exc:
         raise ValueError(f"{path}: not a patch file ({exc})") from None
-    if indices.shape != (count, 16) or vertices.shape != (vertex_count, 3) or indices.min() < 1 \
-            or indices.max() > vertex_count:
+    if (
+        indices.shape != (count, 16)
+        or vertices.shape != (vertex_count, 3)
+        or indices.min() < 1
+        or indices.max() > vertex_count
+    ):
         raise ValueError(f"{path}: expected {count} patches of 16 indices into {vertex_count} vertices")
     return vertices[indices - 1].reshape(count, 4, 4, 3)
 
@@ -269,8 +296,8 @@ def teapot_patches() -> np.ndarray:
     teapot stands on y = 0 with its spout towards +x (x, y, z) -> (x, z, −y). In the file
     a patch's rows run down the surface and its columns around it, so u is the column and
     v the row, and S_u × S_v points out of the pot."""
-    rows = read_patch_file(TEAPOT)                      # [patch, row, column]
-    control = rows.transpose(0, 2, 1, 3)                # [patch, column (u), row (v)]
+    rows = read_patch_file(TEAPOT)  # [patch, row, column]
+    control = rows.transpose(0, 2, 1, 3)  # [patch, column (u), row (v)]
     x, y, z = control[..., 0], control[..., 1], control[..., 2]
     return np.stack([x, z, -y], axis=-1).astype(F)
 

@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from shaderlab.curves.bspline import basis_functions, check_knots, derivative, to_bezier
-from shaderlab.curves.bezier import bernstein_basis, elevate_degree
 from shaderlab.curves._checks import parameters
+from shaderlab.curves.bezier import bernstein_basis, elevate_degree
+from shaderlab.curves.bspline import basis_functions, check_knots, derivative, to_bezier
 
 
 def control_net(control, name: str = "control net") -> np.ndarray:
@@ -43,6 +43,7 @@ def tensor_product(basis_u: np.ndarray, basis_v: np.ndarray, control: np.ndarray
 
 
 # --- Bézier patches ----------------------------------------------------------------------------
+
 
 def bezier_surface(control, u, v) -> np.ndarray:
     """S(u, v) of a Bézier patch of degree (m, n)."""
@@ -81,8 +82,10 @@ def to_bicubic(control) -> np.ndarray:
     degree elevation along u, then along v."""
     p = control_net(control)
     if max(p.shape[:2]) > 4:
-        raise ValueError(f"to_bicubic: a patch of degree {p.shape[0] - 1}×{p.shape[1] - 1} has no bicubic "
-                         f"form; the GPU evaluates degree 3 at most")
+        raise ValueError(
+            f"to_bicubic: a patch of degree {p.shape[0] - 1}×{p.shape[1] - 1} has no bicubic "
+            f"form; the GPU evaluates degree 3 at most"
+        )
     m1, n1, d = p.shape
     p = elevate_degree(p.reshape(m1, n1 * d), 4 - m1).reshape(4, n1, d)
     p = elevate_degree(p.transpose(1, 0, 2).reshape(n1, 4 * d), 4 - n1).reshape(4, 4, d)
@@ -90,6 +93,7 @@ def to_bicubic(control) -> np.ndarray:
 
 
 # --- B-spline surfaces -------------------------------------------------------------------------
+
 
 def bspline_surface(control, knots_u, knots_v, degree_u: int, degree_v: int, u, v) -> np.ndarray:
     """S(u, v) = Σ_i Σ_j N_i,p(u) N_j,q(v) P_ij."""
@@ -122,10 +126,10 @@ def to_bezier_patches(control, knots_u, knots_v, degree_u: int, degree_v: int) -
     the net, then along v on every row of the result."""
     p = control_net(control)
     m1, n1, d = p.shape
-    along_u = to_bezier(p.reshape(m1, n1 * d), knots_u, degree_u)      # (Su, p + 1, n1·d)
+    along_u = to_bezier(p.reshape(m1, n1 * d), knots_u, degree_u)  # (Su, p + 1, n1·d)
     su = along_u.shape[0]
     rows = along_u.reshape(su * (degree_u + 1), n1, d).transpose(1, 0, 2).reshape(n1, -1)
-    along_v = to_bezier(rows, knots_v, degree_v)                       # (Sv, q + 1, Su·(p + 1)·d)
+    along_v = to_bezier(rows, knots_v, degree_v)  # (Sv, q + 1, Su·(p + 1)·d)
     sv = along_v.shape[0]
     patches = along_v.reshape(sv, degree_v + 1, su, degree_u + 1, d)
     return patches.transpose(2, 0, 3, 1, 4).reshape(su * sv, degree_u + 1, degree_v + 1, d)

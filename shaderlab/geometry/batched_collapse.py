@@ -51,9 +51,13 @@ def _rows(a, index):
 
 
 def _cross(a, b):
-    return np.column_stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-                            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]])
+    return np.column_stack(
+        [
+            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
+        ]
+    )
 
 
 def _dot(a, b):
@@ -69,14 +73,24 @@ class BatchedCollapse:
     surviving faces with the normal of the input face each descends from, and the edges
     with the cost of each one's collapse."""
 
-    def __init__(self, vertices, faces, quadrics, input_normals, preserve_boundary, min_normal_dot,
-                 fraction=0.25, passes=3, edges_and_inverse=None):
+    def __init__(
+        self,
+        vertices,
+        faces,
+        quadrics,
+        input_normals,
+        preserve_boundary,
+        min_normal_dot,
+        fraction=0.25,
+        passes=3,
+        edges_and_inverse=None,
+    ):
         """edges_and_inverse: `mesh.unique_edges` of the faces, when already at hand."""
         self.n = len(vertices)
         self.pos = vertices.copy()
         self.quadric = quadrics.copy()
         self.faces = faces.copy()
-        self.input_normal = input_normals.copy()      # row i: of the input face faces[i] descends from
+        self.input_normal = input_normals.copy()  # row i: of the input face faces[i] descends from
         edges, inverse = unique_edges(faces) if edges_and_inverse is None else edges_and_inverse
         self.boundary = np.zeros(self.n, bool)
         self.boundary[edges[edge_face_counts(faces, inverse, len(edges)) == 1]] = True
@@ -91,8 +105,7 @@ class BatchedCollapse:
     # ---- 1. collapse targets ------------------------------------------------------------------
     def targets(self, e):
         """(cost, position, survivor, removed, allowed) of collapsing the edges e."""
-        return collapse_targets(self.pos, self.quadric, self.boundary, self.u[e], self.v[e],
-                                self.preserve_boundary)
+        return collapse_targets(self.pos, self.quadric, self.boundary, self.u[e], self.v[e], self.preserve_boundary)
 
     def costs(self, e):
         cost, _, _, _, allowed = self.targets(e)
@@ -132,15 +145,15 @@ class BatchedCollapse:
         around, owner, tri = near[mine], owner[mine], _rows(near_tri, mine)
         end_of = np.zeros(n, np.int64)
         end_of[survivor], end_of[removed] = 1, 2
-        end = end_of.take(tri)                         # each corner: 1 at u, 2 at v, 0 elsewhere
+        end = end_of.take(tri)  # each corner: 1 at u, 2 at v, 0 elsewhere
         moved = end > 0
-        ends = end[:, 0] | end[:, 1] | end[:, 2]       # the face's: 1 or 2, or 3 on the edge
+        ends = end[:, 0] | end[:, 1] | end[:, 2]  # the face's: 1 or 2, or 3 on the edge
         shared = ends == 3
         shared_count = np.bincount(owner[shared], minlength=k)
 
         # link condition: a vertex w next to both u and v must be opposite the edge in a
         # shared face; the merged vertex keeps at least three neighbours
-        side = np.where(shared, 4, ends)               # bits of each other corner: by u, by v, shared
+        side = np.where(shared, 4, ends)  # bits of each other corner: by u, by v, shared
         others = ~moved.ravel()
         w = tri.ravel()[others]
         packed = np.sort((np.repeat(owner, 3)[others] * n + w) * 8 + np.repeat(side, 3)[others])
@@ -149,7 +162,7 @@ class BatchedCollapse:
         seen = np.bitwise_or.reduceat(bits, group) if len(group) else np.zeros(0, np.int64)
         edge_of = key[group] // n
         ok = np.ones(k, bool)
-        ok[edge_of[seen == 3]] = False                 # next to u and to v, in no shared face
+        ok[edge_of[seen == 3]] = False  # next to u and to v, in no shared face
         ok &= np.bincount(edge_of, minlength=k) >= 3
         ok &= ~(self.boundary[survivor] & self.boundary[removed] & (shared_count != 1))
 
@@ -160,7 +173,7 @@ class BatchedCollapse:
         first = np.argmax(_rows(moved, keep), axis=1)
         corners, at = _rows(tri, keep).ravel(), 3 * np.arange(len(keep))
         (a, b, c), q = (_rows(self.pos, corners.take(at + (first + j) % 3)) for j in range(3)), _rows(p, o)
-        e1, e2 = b - q, c - q                          # the edges at the moved corner
+        e1, e2 = b - q, c - q  # the edges at the moved corner
         n0, n1 = _cross(b - a, c - a), _cross(e1, e2)
         good = _dot(n0, n1) > self.min_normal_dot * _norm(n0) * _norm(n1)
         good &= _dot(_rows(self.input_normal, around[keep]), n1) > 0.0
@@ -183,7 +196,7 @@ class BatchedCollapse:
         exhausted = len(cand) <= limit
         if not exhausted:
             cand = cand[np.argpartition(cost[cand], limit)[:limit]]
-        cand = cand[np.argsort(cost[cand])]            # ties in any fixed order: the ranks differ
+        cand = cand[np.argsort(cost[cand])]  # ties in any fixed order: the ranks differ
 
         # what the candidates can reach, once for the round: the edges between two of their
         # endpoints (all that local minima compare) and the faces at their endpoints
@@ -194,10 +207,10 @@ class BatchedCollapse:
         near_faces = np.flatnonzero(corner[:, 0] | corner[:, 1] | corner[:, 2])
         near_tri = _rows(self.faces, near_faces)
 
-        accepted = []                              # (edges, survivors, removed, positions, faces on each)
-        blocked = np.zeros(self.n, bool)           # the one-rings of the accepted collapses
+        accepted = []  # (edges, survivors, removed, positions, faces on each)
+        blocked = np.zeros(self.n, bool)  # the one-rings of the accepted collapses
         passes = 0
-        while passes < self.passes or not accepted:   # until one is taken
+        while passes < self.passes or not accepted:  # until one is taken
             passes += 1
             cand = cand[~blocked[u[cand]] & ~blocked[v[cand]]]
             if not len(cand):
@@ -227,8 +240,9 @@ class BatchedCollapse:
         merged = np.arange(self.n)
         merged[removed] = survivor
         faces = merged.take(self.faces)
-        alive = np.flatnonzero((faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2])
-                               & (faces[:, 2] != faces[:, 0]))
+        alive = np.flatnonzero(
+            (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 2] != faces[:, 0])
+        )
         self.faces, self.input_normal = _rows(faces, alive), _rows(self.input_normal, alive)
 
         # the edges: renamed, the collapsed ones dropped; at a survivor, the edges (r, w) and
@@ -241,7 +255,7 @@ class BatchedCollapse:
         lo, hi = np.minimum(u[stale], v[stale]), np.maximum(u[stale], v[stale])
         key = lo * self.n + hi
         order = np.argsort(key)
-        first = order[np.flatnonzero(np.diff(key[order], prepend=-1))]     # one of each pair
+        first = order[np.flatnonzero(np.diff(key[order], prepend=-1))]  # one of each pair
         renew = np.zeros(len(u), bool)
         renew[stale[first]] = True
         u[stale[first]], v[stale[first]] = lo[first], hi[first]
@@ -259,9 +273,9 @@ class BatchedCollapse:
             if made:
                 boost = 1.0
             elif exhausted:
-                break                          # every remaining collapse is forbidden
+                break  # every remaining collapse is forbidden
             else:
-                boost *= 4                     # look further down the cost order
+                boost *= 4  # look further down the cost order
 
     def result(self):
         return self.pos, self.faces, self.boundary

@@ -7,8 +7,13 @@ from scipy.spatial import cKDTree
 
 from shaderlab.geometry.mesh import validate_mesh
 
-__all__ = ["closest_point_on_triangles", "point_triangle_distance", "closest_point_on_mesh", "ClosestPoints",
-           "ClosestPointsNearVertex"]
+__all__ = [
+    "closest_point_on_triangles",
+    "point_triangle_distance",
+    "closest_point_on_mesh",
+    "ClosestPoints",
+    "ClosestPointsNearVertex",
+]
 
 
 def _dot(a, b):
@@ -32,28 +37,33 @@ def closest_point_on_triangles(points, a, b, c):
     d5, d6 = _dot(ab, cp), _dot(ac, cp)
     va, vb, vc = d3 * d6 - d5 * d4, d5 * d2 - d1 * d6, d1 * d4 - d3 * d2
     regions = (
-        (d1 <= 0) & (d2 <= 0),                          # vertex A
-        (d3 >= 0) & (d4 <= d3),                         # vertex B
-        (d6 >= 0) & (d5 <= d6),                         # vertex C
-        (vc <= 0) & (d1 >= 0) & (d3 <= 0),              # edge AB
-        (vb <= 0) & (d2 >= 0) & (d6 <= 0),              # edge AC
-        (va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0),    # edge BC
+        (d1 <= 0) & (d2 <= 0),  # vertex A
+        (d3 >= 0) & (d4 <= d3),  # vertex B
+        (d6 >= 0) & (d5 <= d6),  # vertex C
+        (vc <= 0) & (d1 >= 0) & (d3 <= 0),  # edge AB
+        (vb <= 0) & (d2 >= 0) & (d6 <= 0),  # edge AC
+        (va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0),  # edge BC
     )
-    region = np.select(regions, np.arange(len(regions)), len(regions))   # the first that applies; 6: the face
+    region = np.select(regions, np.arange(len(regions)), len(regions))  # the first that applies; 6: the face
 
     result = np.empty_like(p)
     with np.errstate(divide="ignore", invalid="ignore"):
-        for k, value in enumerate((
-            lambda s: a[s],
-            lambda s: b[s],
-            lambda s: c[s],
-            lambda s: a[s] + (d1[s] / (d1[s] - d3[s]))[:, None] * ab[s],
-            lambda s: a[s] + (d2[s] / (d2[s] - d6[s]))[:, None] * ac[s],
-            lambda s: b[s] + ((d4[s] - d3[s]) / ((d4[s] - d3[s]) + (d5[s] - d6[s])))[:, None] * (c[s] - b[s]),
-            # the face: barycentric (u, v, w) = (va, vb, vc) / (va + vb + vc)
-            lambda s: (a[s] + (vb[s] / (va[s] + vb[s] + vc[s]))[:, None] * ab[s]
-                       + (vc[s] / (va[s] + vb[s] + vc[s]))[:, None] * ac[s]),
-        )):
+        for k, value in enumerate(
+            (
+                lambda s: a[s],
+                lambda s: b[s],
+                lambda s: c[s],
+                lambda s: a[s] + (d1[s] / (d1[s] - d3[s]))[:, None] * ab[s],
+                lambda s: a[s] + (d2[s] / (d2[s] - d6[s]))[:, None] * ac[s],
+                lambda s: b[s] + ((d4[s] - d3[s]) / ((d4[s] - d3[s]) + (d5[s] - d6[s])))[:, None] * (c[s] - b[s]),
+                # the face: barycentric (u, v, w) = (va, vb, vc) / (va + vb + vc)
+                lambda s: (
+                    a[s]
+                    + (vb[s] / (va[s] + vb[s] + vc[s]))[:, None] * ab[s]
+                    + (vc[s] / (va[s] + vb[s] + vc[s]))[:, None] * ac[s]
+                ),
+            )
+        ):
             s = np.flatnonzero(region == k)
             if len(s):
                 result[s] = value(s)
@@ -202,10 +212,10 @@ class ClosestPointsNearVertex:
         self.v, self.f = validate_mesh(vertices, faces)
         corners = self.f.ravel()
         order = np.argsort(corners)
-        self.fan = order // 3                                   # faces, grouped by vertex
+        self.fan = order // 3  # faces, grouped by vertex
         self.start = np.concatenate([[0], np.cumsum(np.bincount(corners, minlength=len(self.v)))])
-        self.corners = [self.v.take(self.f[:, k], axis=0) for k in range(3)]   # of every face
-        self.tree = cKDTree(self.v, balanced_tree=False)     # built in 2/3 of the time, queried as fast
+        self.corners = [self.v.take(self.f[:, k], axis=0) for k in range(3)]  # of every face
+        self.tree = cKDTree(self.v, balanced_tree=False)  # built in 2/3 of the time, queried as fast
 
     def query(self, points):
         """``(distances, closest_points, face_index)`` of each point (M, 3)."""

@@ -41,9 +41,7 @@ __all__ = ["marching_cubes", "build_case_table", "CUBE_EDGES"]
 CORNER_OFFSETS = np.array([[c & 1, (c >> 1) & 1, (c >> 2) & 1] for c in range(8)])
 
 # the 12 cube edges as (corner a, corner b, axis) with b = a + unit step along axis
-CUBE_EDGES = [
-    (a, a | (1 << axis), axis) for axis in range(3) for a in range(8) if not a & (1 << axis)
-]
+CUBE_EDGES = [(a, a | (1 << axis), axis) for axis in range(3) for a in range(8) if not a & (1 << axis)]
 _EDGE_INDEX = {frozenset((a, b)): e for e, (a, b, _) in enumerate(CUBE_EDGES)}
 
 
@@ -63,14 +61,9 @@ def _cube_faces():
 
 
 _CUBE_FACES = _cube_faces()
-_EDGE_MIDPOINTS = np.array(
-    [(CORNER_OFFSETS[a] + CORNER_OFFSETS[b]) / 2.0 for a, b, _ in CUBE_EDGES]
-)
+_EDGE_MIDPOINTS = np.array([(CORNER_OFFSETS[a] + CORNER_OFFSETS[b]) / 2.0 for a, b, _ in CUBE_EDGES])
 # the two cube faces each cube edge lies on
-_EDGE_ON_FACES = [
-    {fi for fi, (_, ring) in enumerate(_CUBE_FACES) if a in ring and b in ring}
-    for a, b, _ in CUBE_EDGES
-]
+_EDGE_ON_FACES = [{fi for fi, (_, ring) in enumerate(_CUBE_FACES) if a in ring and b in ring} for a, b, _ in CUBE_EDGES]
 
 
 def _face_segments(case, normal, ring):
@@ -128,7 +121,7 @@ def _triangulate_loop(loop):
         return [tuple(loop)]
     # the triangle on side (loop[0], loop[1]) has apex loop[k]; recurse on both sides
     for k in range(2, len(loop)):
-        left, right = loop[1:k + 1], [loop[0]] + loop[k:]
+        left, right = loop[1 : k + 1], [loop[0]] + loop[k:]
         diagonals = []
         if len(left) > 2:
             diagonals.append((loop[1], loop[k]))

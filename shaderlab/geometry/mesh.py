@@ -50,6 +50,7 @@ __all__ = [
 # validation
 # --------------------------------------------------------------------------
 
+
 def validate_vertices(vertices, name="vertices"):
     """Return a float64 copy of ``vertices`` after checking shape and finiteness."""
     v = np.asarray(vertices)
@@ -61,9 +62,7 @@ def validate_vertices(vertices, name="vertices"):
     bad = ~np.isfinite(v).all(axis=1)
     if bad.any():
         first = int(np.flatnonzero(bad)[0])
-        raise ValueError(
-            f"{name} contain {int(bad.sum())} non-finite row(s); first at index {first}: {v[first]}"
-        )
+        raise ValueError(f"{name} contain {int(bad.sum())} non-finite row(s); first at index {first}: {v[first]}")
     return v
 
 
@@ -88,9 +87,7 @@ def validate_faces(faces, n_vertices, allow_degenerate=False, allow_empty=False)
         deg = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 2] == f[:, 0])
         if deg.any():
             row = int(np.flatnonzero(deg)[0])
-            raise ValueError(
-                f"{int(deg.sum())} face(s) repeat a vertex index; first is face {row} = {f[row].tolist()}"
-            )
+            raise ValueError(f"{int(deg.sum())} face(s) repeat a vertex index; first is face {row} = {f[row].tolist()}")
     return f
 
 
@@ -104,6 +101,7 @@ def validate_mesh(vertices, faces, allow_degenerate=False, allow_empty=False):
 # --------------------------------------------------------------------------
 # per-face measures
 # --------------------------------------------------------------------------
+
 
 def _face_cross(vertices, faces):
     # (B - A) x (C - A): twice the area times the unit normal
@@ -139,6 +137,7 @@ def signed_volume(vertices, faces):
 # --------------------------------------------------------------------------
 # edges and adjacency
 # --------------------------------------------------------------------------
+
 
 def half_edges(faces):
     """(3F, 2) directed half-edges; row 3*f+i goes from corner i to corner i+1 of face f."""
@@ -227,6 +226,7 @@ def vertex_one_rings(faces, n_vertices=None):
 # --------------------------------------------------------------------------
 # manifoldness
 # --------------------------------------------------------------------------
+
 
 def _refuse_non_manifold_edges(edges, counts):
     bad = np.flatnonzero(counts > 2)

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shaderlab.io.atomic import atomic_write
 from shaderlab.geometry.mesh import face_areas, face_normals, validate_mesh, validate_vertices
+from shaderlab.io.atomic import atomic_write
 
 __all__ = ["PointCloud", "sample_points", "sample_surface", "save_point_cloud", "load_point_cloud"]
 
@@ -127,7 +127,7 @@ def save_point_cloud(path, cloud, encoding="binary"):
             process=False,
         )
         data = trimesh.exchange.ply.export_ply(carrier, encoding=encoding, vertex_normal=True)
-    atomic_write(path, lambda f: f.write(data))   # all or nothing
+    atomic_write(path, lambda f: f.write(data))  # all or nothing
 
 
 def load_point_cloud(path):

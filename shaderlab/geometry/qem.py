@@ -49,9 +49,15 @@ def quadric_error(q, x, y, z):
     """v^T Q v for v = (x, y, z, 1)."""
     a11, a12, a13, b1, a22, a23, b2, a33, b3, c = q
     return (
-        a11 * x * x + 2 * a12 * x * y + 2 * a13 * x * z + 2 * b1 * x
-        + a22 * y * y + 2 * a23 * y * z + 2 * b2 * y
-        + a33 * z * z + 2 * b3 * z
+        a11 * x * x
+        + 2 * a12 * x * y
+        + 2 * a13 * x * z
+        + 2 * b1 * x
+        + a22 * y * y
+        + 2 * a23 * y * z
+        + 2 * b2 * y
+        + a33 * z * z
+        + 2 * b3 * z
         + c
     )
 
@@ -85,8 +91,7 @@ def best_on_segment(q, pu, pv):
     gy = a12 * pu[0] + a22 * pu[1] + a23 * pu[2] + b2
     gz = a13 * pu[0] + a23 * pu[1] + a33 * pu[2] + b3
     slope = gx * dx + gy * dy + gz * dz
-    curvature = (a11 * dx * dx + a22 * dy * dy + a33 * dz * dz
-                 + 2 * (a12 * dx * dy + a13 * dx * dz + a23 * dy * dz))
+    curvature = a11 * dx * dx + a22 * dy * dy + a33 * dz * dz + 2 * (a12 * dx * dy + a13 * dx * dz + a23 * dy * dz)
     if curvature > 0:
         t = min(1.0, max(0.0, -slope / curvature))
     else:  # flat along the edge: the cost is linear (or constant) in t
@@ -123,8 +128,7 @@ def best_on_segments(q, pu, pv):
     gy = a12 * ux + a22 * uy + a23 * uz + b2
     gz = a13 * ux + a23 * uy + a33 * uz + b3
     slope = gx * dx + gy * dy + gz * dz
-    curvature = (a11 * dx * dx + a22 * dy * dy + a33 * dz * dz
-                 + 2 * (a12 * dx * dy + a13 * dx * dz + a23 * dy * dz))
+    curvature = a11 * dx * dx + a22 * dy * dy + a33 * dz * dz + 2 * (a12 * dx * dy + a13 * dx * dz + a23 * dy * dz)
     with np.errstate(divide="ignore", invalid="ignore"):
         flat = np.where(slope == 0, 0.5, np.where(slope > 0, 0.0, 1.0))
         t = np.where(curvature > 0, np.minimum(1.0, np.maximum(0.0, -slope / curvature)), flat)
@@ -135,11 +139,11 @@ def collapse_targets(positions, quadrics, boundary, u, v, preserve_boundary):
     """The heap's `collapse_target` over arrays of edges (u, v): (cost, position, survivor,
     removed, allowed), allowed false where preserve_boundary forbids the collapse."""
     allowed = np.ones(len(u), bool)
-    pinned = np.zeros(len(u), bool)            # one end on the boundary: it stays in place
+    pinned = np.zeros(len(u), bool)  # one end on the boundary: it stays in place
     if preserve_boundary:
         bu, bv = boundary[u], boundary[v]
         allowed = ~(bu & bv)
-        u, v = np.where(bv, v, u), np.where(bv, u, v)    # the boundary vertex survives
+        u, v = np.where(bv, v, u), np.where(bv, u, v)  # the boundary vertex survives
         pinned = bu | bv
     # stored entry by entry (the transpose contiguous): the formulas below read whole rows
     # (take: numpy 2 gathers rows several times faster so than by fancy indexing)

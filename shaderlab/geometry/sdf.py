@@ -58,6 +58,7 @@ def _positive(x, name):
 # primitives
 # --------------------------------------------------------------------------
 
+
 def sdf_sphere(center=(0.0, 0.0, 0.0), radius=1.0):
     """Sphere: |p - c| - r."""
     c, r = _vec3(center, "center"), _positive(radius, "radius")
@@ -119,6 +120,7 @@ def sdf_capsule(a=(0.0, 0.0, -0.5), b=(0.0, 0.0, 0.5), radius=0.25):
 # constructive solid geometry
 # --------------------------------------------------------------------------
 
+
 def sdf_union(*sdfs):
     """min(d1, d2, ...) (exact outside, a bound inside)."""
     return lambda points: np.min([f(points) for f in sdfs], axis=0)
@@ -162,6 +164,7 @@ def sdf_smooth_difference(first, second, k=0.1):
 # grids
 # --------------------------------------------------------------------------
 
+
 def _grid_axes(lower, upper, shape):
     lo, hi = _vec3(lower, "lower"), _vec3(upper, "upper")
     shape = tuple(int(s) for s in shape)
@@ -203,6 +206,7 @@ def evaluate_on_grid(sdf, lower, upper, shape, batch_size=65536):
 # --------------------------------------------------------------------------
 # inside / outside and the signed distance field of a closed mesh
 # --------------------------------------------------------------------------
+
 
 def _batches(n_points, n_faces, budget=500_000):
     step = max(1, budget // max(1, n_faces))

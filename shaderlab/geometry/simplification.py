@@ -67,9 +67,27 @@ import scipy.sparse as sparse
 from scipy.sparse.linalg import splu
 
 from shaderlab.geometry.batched_collapse import BatchedCollapse
-from shaderlab.geometry.distance import ClosestPoints, ClosestPointsNearVertex, closest_point_on_mesh, closest_point_on_triangles
-from shaderlab.geometry.mesh import boundary_vertices, check_manifold, remove_unreferenced_vertices, unique_edges, validate_mesh
-from shaderlab.geometry.qem import NEEDLE_COS, best_on_segment, face_quadrics, optimal_point, quadric_error, vertex_quadrics
+from shaderlab.geometry.distance import (
+    ClosestPoints,
+    ClosestPointsNearVertex,
+    closest_point_on_mesh,
+    closest_point_on_triangles,
+)
+from shaderlab.geometry.mesh import (
+    boundary_vertices,
+    check_manifold,
+    remove_unreferenced_vertices,
+    unique_edges,
+    validate_mesh,
+)
+from shaderlab.geometry.qem import (
+    NEEDLE_COS,
+    best_on_segment,
+    face_quadrics,
+    optimal_point,
+    quadric_error,
+    vertex_quadrics,
+)
 
 __all__ = ["simplify_qem", "face_quadrics", "vertex_quadrics", "quadric_error", "METHODS"]
 
@@ -239,9 +257,7 @@ class _Simplifier:
 
     def result(self):
         """(vertices, faces, fixed): compacted mesh and its vertices that must not move."""
-        faces = np.array(
-            [f for f, ok in zip(self.faces, self.face_alive) if ok], dtype=np.int64
-        ).reshape(-1, 3)
+        faces = np.array([f for f, ok in zip(self.faces, self.face_alive) if ok], dtype=np.int64).reshape(-1, 3)
         vertices = np.array(self.pos, dtype=np.float64)
         v, f, kept = remove_unreferenced_vertices(vertices, faces)
         fixed = np.array(self.boundary, dtype=bool)[kept] if self.preserve_boundary else np.zeros(len(v), bool)
@@ -299,8 +315,7 @@ def _solve_spd(a, b):
     """x with a x = b, for a sparse symmetric positive definite a: SuperLU in its symmetric
     mode (no pivoting off the diagonal, ordered on a + a^T), half the fill-in of its default
     and two thirds of the time on the 235k bunny's fit, the same x to 1e-13."""
-    return splu(a.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                options=dict(SymmetricMode=True)).solve(b)
+    return splu(a.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True)).solve(b)
 
 
 def _input_normal_ok(on_input, n0, v, f, faces):
@@ -310,8 +325,9 @@ def _input_normal_ok(on_input, n0, v, f, faces):
     return np.einsum("ij,ij->i", _cross(v, f[faces]), n0[nearest]) > 0
 
 
-def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, damping=1e-2, fast=False,
-                  input_normals=None):
+def _fit_to_input(
+    v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, damping=1e-2, fast=False, input_normals=None
+):
     """Move the simplified vertices to reduce their two-sided distance to the input.
 
     Each iteration is one weighted linear least-squares step in the spirit of the
@@ -355,24 +371,24 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
       alternates 0.0049, 0.0038, 0.0047, 0.0038, ... over iterations).
     """
     n = len(v)
-    n_input = _cross(v0, f0) if input_normals is None else input_normals    # only their signs count
+    n_input = _cross(v0, f0) if input_normals is None else input_normals  # only their signs count
     # the input never moves: one index for every query
     on_input = ClosestPointsNearVertex(v0, f0) if fast else ClosestPoints(v0, f0)
-    forward = v0[np.bincount(f0.ravel(), minlength=len(v0)) > 0]       # the input's used vertices
+    forward = v0[np.bincount(f0.ravel(), minlength=len(v0)) > 0]  # the input's used vertices
     m = len(forward)
     k = len(_BACK_POINTS)
-    was_ok = None       # faces already at odds with the input normal (rare) are exempt from that check
+    was_ok = None  # faces already at odds with the input normal (rare) are exempt from that check
     if not fast:
         was_ok = _input_normal_ok(on_input, n_input, v, f, np.arange(len(f)))
     back_scale = m / (n + k * len(f)) if fast else 1.0
     previous_weight = 1.0
     for iteration in range(iterations):
-        fresh = iteration == 0 or not fast         # else: the same faces as before, moved
+        fresh = iteration == 0 or not fast  # else: the same faces as before, moved
         if not fast:
             d_fwd, closest, face = closest_point_on_mesh(v, f, forward)
         elif fresh:
             d_fwd, closest, face = ClosestPoints(v, f).query(forward, k_start=4, certified=False)
-        tied = [v.take(f[face, j], axis=0) for j in range(3)]      # the corners of each tied face
+        tied = [v.take(f[face, j], axis=0) for j in range(3)]  # the corners of each tied face
         if not fresh:
             closest = closest_point_on_triangles(forward, *tied)
             d_fwd = np.linalg.norm(forward - closest, axis=1)
@@ -383,11 +399,12 @@ def _fit_to_input(v0, f0, v, f, fixed, iterations, min_normal_dot, power=3.0, da
         else:
             target_back = closest_point_on_triangles(back, *(v0.take(f0[input_face, j], axis=0) for j in range(3)))
             d_back = np.linalg.norm(back - target_back, axis=1)
-        nearest = input_face[n:].reshape(len(f), k)[:, 0]      # the input face nearest each face
+        nearest = input_face[n:].reshape(len(f), k)[:, 0]  # the input face nearest each face
         if was_ok is None:
             was_ok = np.einsum("ij,ij->i", _cross(v, f), n_input[nearest]) > 0
-        rows = np.concatenate([np.repeat(np.arange(m), 3), m + np.arange(n),
-                               m + n + np.repeat(np.arange(len(f) * k), 3)])
+        rows = np.concatenate(
+            [np.repeat(np.arange(m), 3), m + np.arange(n), m + n + np.repeat(np.arange(len(f) * k), 3)]
+        )
         cols = np.concatenate([f[face].ravel(), np.arange(n), np.repeat(f, k, axis=0).ravel()])
         vals = np.concatenate([w_fwd.ravel(), np.ones(n), np.tile(_BACK_POINTS, (len(f), 1)).ravel()])
         target = np.vstack([forward, target_back])
@@ -492,8 +509,15 @@ def simplify_qem(
         out_v, out_f, fixed = simplifier.result()
     else:
         input_normals = _unit_normals(v, f)
-        batched = BatchedCollapse(v, f, vertex_quadrics(v, f, bool(area_weighted)), input_normals,
-                                  bool(preserve_boundary), float(min_normal_dot), edges_and_inverse=edges)
+        batched = BatchedCollapse(
+            v,
+            f,
+            vertex_quadrics(v, f, bool(area_weighted)),
+            input_normals,
+            bool(preserve_boundary),
+            float(min_normal_dot),
+            edges_and_inverse=edges,
+        )
         batched.run(target_faces, max_error, bar)
         out_v, out_f, kept = remove_unreferenced_vertices(*batched.result()[:2])
         fixed = batched.boundary[kept] if preserve_boundary else np.zeros(len(out_v), bool)
@@ -501,9 +525,17 @@ def simplify_qem(
         refine = 3 if method == "heap" else 2 if large else 4
     if refine and len(out_f) < len(f):
         bar.stage("fitting to the input")
-        out_v = _fit_to_input(v, f, out_v, out_f, fixed, int(refine), float(min_normal_dot),
-                              fast=method != "heap",
-                              input_normals=None if method == "heap" else input_normals)
+        out_v = _fit_to_input(
+            v,
+            f,
+            out_v,
+            out_f,
+            fixed,
+            int(refine),
+            float(min_normal_dot),
+            fast=method != "heap",
+            input_normals=None if method == "heap" else input_normals,
+        )
     bar.close()
     return out_v, out_f
 
@@ -535,8 +567,10 @@ class _ProgressBar:
             return
         done = (self.faces - faces_left) / max(self.faces - self.target, 1)
         bar = "#" * int(24 * min(done, 1.0))
-        sys.stderr.write(f"\rsimplify_qem {self.faces} -> {self.target} faces [{bar:<24}] "
-                         f"{faces_left} left, {self.note}, {now:.1f} s ")
+        sys.stderr.write(
+            f"\rsimplify_qem {self.faces} -> {self.target} faces [{bar:<24}] "
+            f"{faces_left} left, {self.note}, {now:.1f} s "
+        )
         sys.stderr.flush()
         self.drawn, self.last = True, now
 

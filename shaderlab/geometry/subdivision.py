@@ -155,9 +155,11 @@ def loop_subdivide(vertices, faces, iterations=1, weights="loop", max_faces=MAX_
     v, f = validate_mesh(vertices, faces)
     result = len(f) * 4 ** int(iterations)
     if result > max_faces:
-        raise ValueError(f"{len(f):,} faces subdivided {int(iterations)} times make {result:,} faces (about "
-                         f"{result * BYTES_PER_FACE / 2**30:,.1f} GiB while subdividing), over max_faces = "
-                         f"{max_faces:,}; raise max_faces to go ahead")
+        raise ValueError(
+            f"{len(f):,} faces subdivided {int(iterations)} times make {result:,} faces (about "
+            f"{result * BYTES_PER_FACE / 2**30:,.1f} GiB while subdividing), over max_faces = "
+            f"{max_faces:,}; raise max_faces to go ahead"
+        )
     for level in range(int(iterations)):
         v, f = loop_subdivide_once(v, f, weights, check=level == 0)
     return v, f

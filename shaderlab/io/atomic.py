@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from typing import Callable
+from collections.abc import Callable
 
 
 def check_writable(path) -> str:
@@ -54,7 +54,7 @@ def atomic_write(path, write: Callable, durable: bool = True) -> str:
             f.flush()
             if durable:
                 os.fsync(f.fileno())
-        if os.path.exists(path):   # keep the permissions of the file being replaced
+        if os.path.exists(path):  # keep the permissions of the file being replaced
             os.chmod(temporary, os.stat(path).st_mode & 0o7777)
         else:
             umask = os.umask(0)
@@ -88,8 +88,15 @@ def check_stem(stem: str) -> str:
     """A file-name prefix that keeps files in the directory they are written to: not
     empty, no path separator, not starting with a dot (no '..', no hidden files)."""
     separators = [s for s in (os.sep, os.altsep, "/") if s]
-    if not isinstance(stem, str) or not stem or stem.startswith(".") or any(s in stem for s in separators) \
-            or "\0" in stem:
-        raise ValueError(f"stem {stem!r} must be a plain file-name prefix (no path separators, not starting "
-                         f"with '.'), so that the images stay in the output directory")
+    if (
+        not isinstance(stem, str)
+        or not stem
+        or stem.startswith(".")
+        or any(s in stem for s in separators)
+        or "\0" in stem
+    ):
+        raise ValueError(
+            f"stem {stem!r} must be a plain file-name prefix (no path separators, not starting "
+            f"with '.'), so that the images stay in the output directory"
+        )
     return stem

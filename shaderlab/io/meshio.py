@@ -41,16 +41,18 @@ def read_mesh(path) -> MeshData:
         raise MeshFileError(f"{path}: is a directory, not a mesh file")
     ext = os.path.splitext(path)[1].lower()
     if ext not in FORMATS:
-        raise MeshFileError(f"{path}: unsupported mesh format {ext or '(no extension)'!r}; "
-                            f"shaderlab reads {', '.join(FORMATS)}")
+        raise MeshFileError(
+            f"{path}: unsupported mesh format {ext or '(no extension)'!r}; shaderlab reads {', '.join(FORMATS)}"
+        )
     reader = {".obj": read_obj, ".stl": read_stl}.get(ext, read_with_trimesh)
     data = reader(path)
     if len(data.faces) == 0:
         raise MeshFileError(f"{path}: the file holds no triangles")
     bad = ~np.all(np.isfinite(data.positions), axis=1)
     if bad.any():
-        raise MeshFileError(f"{path}: vertex {int(np.flatnonzero(bad)[0])} is NaN or infinite "
-                            f"({int(bad.sum())} such vertices)")
+        raise MeshFileError(
+            f"{path}: vertex {int(np.flatnonzero(bad)[0])} is NaN or infinite ({int(bad.sum())} such vertices)"
+        )
     if data.normals is not None and not np.all(np.isfinite(data.normals)):
         raise MeshFileError(f"{path}: the file's vertex normals include NaN or infinite values")
     return data
@@ -80,8 +82,10 @@ def _index(word: str, count: int, kind: str, where: str) -> int:
         raise MeshFileError(f"{where}: face index {word!r} is not an integer") from None
     resolved = index - 1 if index > 0 else count + index
     if index == 0 or not 0 <= resolved < count:
-        raise MeshFileError(f"{where}: face index {index} is out of range (1..{count} or -1..-{count} with "
-                            f"{count} {kind} defined so far)")
+        raise MeshFileError(
+            f"{where}: face index {index} is out of range (1..{count} or -1..-{count} with "
+            f"{count} {kind} defined so far)"
+        )
     return resolved
 
 
@@ -92,7 +96,7 @@ def read_obj(path: str) -> MeshData:
     refer to texture coordinates or normals, each distinct (v, vt, vn) corner becomes a
     vertex; uvs and normals are kept when every corner has one."""
     positions, uvs, normals, corners = [], [], [], []
-    with open(path, "r", errors="replace") as f:
+    with open(path, errors="replace") as f:
         for number, line in enumerate(f, start=1):
             words = (line.split("#", 1)[0] if "#" in line else line).split()
             if not words:
@@ -114,8 +118,7 @@ def read_obj(path: str) -> MeshData:
                     if len(parts) > 3:
                         raise MeshFileError(f"{where}: face corner {word!r} is not v, v/vt, v//vn or v/vt/vn")
                     v = _index(parts[0], len(positions), "vertices", where)
-                    vt = _index(parts[1], len(uvs), "texture coordinates", where) \
-                        if len(parts) > 1 and parts[1] else -1
+                    vt = _index(parts[1], len(uvs), "texture coordinates", where) if len(parts) > 1 and parts[1] else -1
                     vn = _index(parts[2], len(normals), "normals", where) if len(parts) > 2 and parts[2] else -1
                     polygon.append((v, vt, vn))
                 corners += [(polygon[0], polygon[k], polygon[k + 1]) for k in range(1, len(polygon) - 1)]
@@ -123,7 +126,7 @@ def read_obj(path: str) -> MeshData:
         raise MeshFileError(f"{path}: no vertices ('v' lines) in this OBJ file")
     if not corners:
         return MeshData(np.asarray(positions, np.float64), np.zeros((0, 3), np.int64), None, None)
-    corners = np.asarray(corners, np.int64)                          # (T, 3, 3): v, vt, vn
+    corners = np.asarray(corners, np.int64)  # (T, 3, 3): v, vt, vn
     has_uv, has_normal = bool((corners[..., 1] >= 0).all()), bool((corners[..., 2] >= 0).all())
     positions = np.asarray(positions, np.float64)
     if not (has_uv or has_normal):
@@ -131,9 +134,12 @@ def read_obj(path: str) -> MeshData:
     columns = [0] + [1] * has_uv + [2] * has_normal
     keys = corners[..., columns].reshape(-1, len(columns))
     unique, inverse = np.unique(keys, axis=0, return_inverse=True)
-    return MeshData(positions=positions[unique[:, 0]], faces=inverse.reshape(-1, 3),
-                    normals=np.asarray(normals, np.float64)[unique[:, -1]] if has_normal else None,
-                    uvs=np.asarray(uvs, np.float64)[unique[:, 1]] if has_uv else None)
+    return MeshData(
+        positions=positions[unique[:, 0]],
+        faces=inverse.reshape(-1, 3),
+        normals=np.asarray(normals, np.float64)[unique[:, -1]] if has_normal else None,
+        uvs=np.asarray(uvs, np.float64)[unique[:, 1]] if has_uv else None,
+    )
 
 
 # --- STL ----------------------------------------------------------------------------------------
@@ -150,16 +156,24 @@ def read_stl(path: str) -> MeshData:
         data = f.read()
     binary = _is_binary_stl(data)
     if binary and len(data) < STL_HEADER:
-        raise MeshFileError(f"{path}: {len(data)} bytes is too short for a binary STL ({STL_HEADER}-byte header) "
-                            f"and it is not ASCII STL ('solid ... facet ... endsolid')")
+        raise MeshFileError(
+            f"{path}: {len(data)} bytes is too short for a binary STL ({STL_HEADER}-byte header) "
+            f"and it is not ASCII STL ('solid ... facet ... endsolid')"
+        )
     if binary:
         count = struct.unpack_from("<I", data, 80)[0]
         expected = STL_HEADER + STL_RECORD * count
         if len(data) < expected:
-            raise MeshFileError(f"{path}: binary STL declares {count:,} triangles ({expected:,} bytes) but the file "
-                                f"has {len(data):,} bytes: it is truncated")
-        records = np.frombuffer(data, dtype=np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)),
-                                                      ("attribute", "<u2")]), count=count, offset=STL_HEADER)
+            raise MeshFileError(
+                f"{path}: binary STL declares {count:,} triangles ({expected:,} bytes) but the file "
+                f"has {len(data):,} bytes: it is truncated"
+            )
+        records = np.frombuffer(
+            data,
+            dtype=np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)), ("attribute", "<u2")]),
+            count=count,
+            offset=STL_HEADER,
+        )
         triangles = records["corners"].astype(np.float64)
     else:
         triangles = _ascii_stl_triangles(data, path)
@@ -195,8 +209,9 @@ def _ascii_stl_triangles(data: bytes, path: str) -> np.ndarray:
                 raise MeshFileError(f"{path}:{number}: vertex needs three coordinates: {line.strip()!r}")
             vertices.append(xyz)
     if len(vertices) % 3:
-        raise MeshFileError(f"{path}: ASCII STL has {len(vertices)} vertices, not a multiple of three: "
-                            f"the last facet is incomplete")
+        raise MeshFileError(
+            f"{path}: ASCII STL has {len(vertices)} vertices, not a multiple of three: the last facet is incomplete"
+        )
     return np.asarray(vertices, np.float64).reshape(-1, 3, 3)
 
 
@@ -220,15 +235,15 @@ def read_with_trimesh(path: str) -> MeshData:
     positions, faces, normals, uvs, offset = [], [], [], [], 0
     for transform, part in parts:
         v = np.asarray(part.vertices, dtype=np.float64)
-        with np.errstate(invalid="ignore", over="ignore"):   # NaN or huge vertices: Mesh's check names them
+        with np.errstate(invalid="ignore", over="ignore"):  # NaN or huge vertices: Mesh's check names them
             positions.append(v @ transform[:3, :3].T + transform[:3, 3])
         faces.append(np.asarray(part.faces, dtype=np.int64) + offset)
         offset += len(v)
-        stored = part._cache.cache.get("vertex_normals")   # only normals the file itself supplied
+        stored = part._cache.cache.get("vertex_normals")  # only normals the file itself supplied
         if stored is None or len(stored) != len(v):
             normals.append(None)
         else:
-            n = np.asarray(stored, np.float64) @ np.linalg.inv(transform[:3, :3])   # (M⁻ᵀ n)ᵀ = nᵀ M⁻¹
+            n = np.asarray(stored, np.float64) @ np.linalg.inv(transform[:3, :3])  # (M⁻ᵀ n)ᵀ = nᵀ M⁻¹
             length = np.linalg.norm(n, axis=1, keepdims=True)
             normals.append(np.divide(n, length, out=np.zeros_like(n), where=length > 0))
         uv = getattr(getattr(part, "visual", None), "uv", None)

@@ -31,7 +31,7 @@ PNG16_MAX = 65535
 
 
 def png_kind(name: str) -> str | None:
-    """"png8", "png16" or None (no PNG form: save it as NPZ) for the output `name`."""
+    """ "png8", "png16" or None (no PNG form: save it as NPZ) for the output `name`."""
     record = OUTPUTS[name]
     dtype, shape = np.dtype(record.dtype), tuple(record.shape)
     if dtype == np.uint8 and shape in ((), (1,), (3,), (4,)):
@@ -57,8 +57,10 @@ def check_request(outputs, formats, where: str) -> tuple[tuple, tuple]:
     if "npz" not in formats:
         for n in outputs:
             if png_kind(n) is None:
-                raise ValueError(f"{where}: output {n!r} has no PNG form ({OUTPUTS[n].dtype} × "
-                                 f"{OUTPUTS[n].shape} per pixel); add \"npz\" to formats")
+                raise ValueError(
+                    f"{where}: output {n!r} has no PNG form ({OUTPUTS[n].dtype} × "
+                    f'{OUTPUTS[n].shape} per pixel); add "npz" to formats'
+                )
     return outputs, formats
 
 
@@ -75,13 +77,17 @@ def png16_values(name: str, array: np.ndarray) -> np.ndarray:
     record = OUTPUTS[name]
     if np.issubdtype(array.dtype, np.floating):
         if array.size and not (np.all(np.isfinite(array)) and array.min() >= 0 and array.max() <= 1):
-            raise ValueError(f"output {name!r} has values outside [0, 1] (from {array.min():g} to "
-                             f"{array.max():g}); a 16-bit PNG holds [0, 1]: save it as npz")
+            raise ValueError(
+                f"output {name!r} has values outside [0, 1] (from {array.min():g} to "
+                f"{array.max():g}); a 16-bit PNG holds [0, 1]: save it as npz"
+            )
         return np.rint(array.astype(np.float64) * PNG16_MAX).astype(np.uint16)
     stored = array.astype(np.int64) - int(record.empty)
     if stored.size and (stored.min() < 0 or stored.max() > PNG16_MAX):
-        raise ValueError(f"output {name!r} reaches {int(array.max())}, more than a 16-bit PNG holds "
-                         f"({PNG16_MAX + int(record.empty)} at most); save it as npz (formats = [\"npz\"])")
+        raise ValueError(
+            f"output {name!r} reaches {int(array.max())}, more than a 16-bit PNG holds "
+            f'({PNG16_MAX + int(record.empty)} at most); save it as npz (formats = ["npz"])'
+        )
     return stored.astype(np.uint16)
 
 
@@ -91,7 +97,7 @@ def encode_png(name: str, array: np.ndarray) -> bytes:
     if png_kind(name) == "png8":
         image = Image.fromarray(np.ascontiguousarray(array.squeeze(), dtype=np.uint8))
     else:
-        image = Image.fromarray(png16_values(name, array))   # mode I;16: 16-bit greyscale
+        image = Image.fromarray(png16_values(name, array))  # mode I;16: 16-bit greyscale
     buffer = io.BytesIO()
     image.save(buffer, format="PNG")
     return buffer.getvalue()

@@ -56,21 +56,28 @@ import tomllib
 
 import numpy as np
 
-
-from shaderlab import fractals
-
-from shaderlab import curves
-
-from shaderlab import shapes
-
-from shaderlab import transforms
+from shaderlab import curves, fractals, shapes, transforms
 from shaderlab.curves.patches import PatchMesh, bicubic_patch, teapot_patches
-from shaderlab.registry import CURVES
 from shaderlab.data import DATA_DIR
-from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, SpotLight, Texture
+from shaderlab.registry import CURVES
+from shaderlab.scene import (
+    Camera,
+    DirectionalLight,
+    Material,
+    Mesh,
+    PointLight,
+    RenderOptions,
+    Scene,
+    SpotLight,
+    Texture,
+)
 
-UV_MAPS = {"spherical": shapes.spherical_uvs, "cylindrical": shapes.cylindrical_uvs,
-           "planar": lambda p: shapes.planar_uvs(p, axis=2)}
+UV_MAPS = {
+    "spherical": shapes.spherical_uvs,
+    "cylindrical": shapes.cylindrical_uvs,
+    "planar": lambda p: shapes.planar_uvs(p, axis=2),
+}
+
 
 def _teapot(level: int = 8):
     return PatchMesh(patches=teapot_patches(), level=level)
@@ -98,29 +105,76 @@ def _fern(count: int = 20_000, seed: int = 0):
     return shapes.point_cloud(fractals.barnsley_fern(count, seed))
 
 
-SHAPES = {"icosphere": shapes.icosphere, "cube": shapes.cube, "grid": shapes.grid, "fan": shapes.fan,
-          "teapot": _teapot, "bezier_patch": _bezier_patch, "terrain": fractals.terrain, "curve": _curve,
-          "koch_snowflake": _koch_snowflake, "lsystem": _lsystem, "fern": _fern}
+SHAPES = {
+    "icosphere": shapes.icosphere,
+    "cube": shapes.cube,
+    "grid": shapes.grid,
+    "fan": shapes.fan,
+    "teapot": _teapot,
+    "bezier_patch": _bezier_patch,
+    "terrain": fractals.terrain,
+    "curve": _curve,
+    "koch_snowflake": _koch_snowflake,
+    "lsystem": _lsystem,
+    "fern": _fern,
+}
 """Built-in shapes: each makes (positions, faces), or a Mesh (the patch shapes make
 PatchMeshes, which the GPU tessellates itself where it can; the curve and fractal figures
 make meshes of lines or points)."""
-SHAPE_KEYS = {"icosphere": {"subdivisions", "radius"}, "cube": {"size"}, "grid": {"nx", "ny", "size"},
-              "fan": {"segments", "radius"}, "teapot": {"level"}, "bezier_patch": {"control_points", "level"},
-              "terrain": {"levels", "roughness", "seed", "size", "height"},
-              "curve": {"kind", "control_points", "samples"} | {p for c in CURVES.values() for p in c.params},
-              "koch_snowflake": {"level", "size"}, "lsystem": {"system", "iterations"}, "fern": {"count", "seed"}}
-MESH_KEYS = {"file", "shape", "name", "scale", "rotate", "translate", "material", "uvs", "uv_scale", "primitive",
-             "point_size", "depth_offset", "shading", "wireframe"}
+SHAPE_KEYS = {
+    "icosphere": {"subdivisions", "radius"},
+    "cube": {"size"},
+    "grid": {"nx", "ny", "size"},
+    "fan": {"segments", "radius"},
+    "teapot": {"level"},
+    "bezier_patch": {"control_points", "level"},
+    "terrain": {"levels", "roughness", "seed", "size", "height"},
+    "curve": {"kind", "control_points", "samples"} | {p for c in CURVES.values() for p in c.params},
+    "koch_snowflake": {"level", "size"},
+    "lsystem": {"system", "iterations"},
+    "fern": {"count", "seed"},
+}
+MESH_KEYS = {
+    "file",
+    "shape",
+    "name",
+    "scale",
+    "rotate",
+    "translate",
+    "material",
+    "uvs",
+    "uv_scale",
+    "primitive",
+    "point_size",
+    "depth_offset",
+    "shading",
+    "wireframe",
+}
 WIREFRAME_KEYS = {"color", "shading", "offset"}
 TEXTURE_KEYS = {"file", "filter", "wrap", "lod_bias", "min_lod", "max_lod"}
 CAMERA_KEYS = {"eye", "target", "up", "fov_y", "near", "far"}
-RENDER_KEYS = {"width", "height", "shading", "specular", "color_space", "background", "cull_back_faces", "traversal",
-               "ssaa", "shadows", "shadow_resolution", "shadow_filter", "shadow_pcf_size", "shadow_bias",
-               "shadow_slope_bias"}
-LIGHT_KEYS = {"point": {"type", "position", "color", "intensity", "attenuation"},
-              "directional": {"type", "direction", "color", "intensity"},
-              "spot": {"type", "position", "direction", "color", "intensity", "attenuation", "inner_angle",
-                       "outer_angle"}}
+RENDER_KEYS = {
+    "width",
+    "height",
+    "shading",
+    "specular",
+    "color_space",
+    "background",
+    "cull_back_faces",
+    "traversal",
+    "ssaa",
+    "shadows",
+    "shadow_resolution",
+    "shadow_filter",
+    "shadow_pcf_size",
+    "shadow_bias",
+    "shadow_slope_bias",
+}
+LIGHT_KEYS = {
+    "point": {"type", "position", "color", "intensity", "attenuation"},
+    "directional": {"type", "direction", "color", "intensity"},
+    "spot": {"type", "position", "direction", "color", "intensity", "attenuation", "inner_angle", "outer_angle"},
+}
 LIGHT_TYPES = {"point": PointLight, "directional": DirectionalLight, "spot": SpotLight}
 
 
@@ -128,15 +182,32 @@ class SceneFileError(ValueError):
     """A scene file that cannot be used; the message names the file and where."""
 
 
-STRING_KEYS = {"file", "shape", "name", "uvs", "type", "shading", "specular", "color_space", "traversal",
-               "shadow_filter", "filter", "wrap", "primitive", "kind", "system"}
+STRING_KEYS = {
+    "file",
+    "shape",
+    "name",
+    "uvs",
+    "type",
+    "shading",
+    "specular",
+    "color_space",
+    "traversal",
+    "shadow_filter",
+    "filter",
+    "wrap",
+    "primitive",
+    "kind",
+    "system",
+}
 
 
 def _check_keys(table: dict, allowed: set, where: str):
     unknown = sorted(set(table) - allowed)
     if unknown:
-        raise SceneFileError(f"{where}: unknown key{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}; "
-                             f"allowed: {', '.join(sorted(allowed))}")
+        raise SceneFileError(
+            f"{where}: unknown key{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}; "
+            f"allowed: {', '.join(sorted(allowed))}"
+        )
     for key in sorted(STRING_KEYS & set(table)):
         if not isinstance(table[key], str):
             raise SceneFileError(f"{where}: {key} must be a string, got {table[key]!r}")
@@ -146,8 +217,9 @@ def _table(data: dict, key: str, where: str) -> dict:
     """data[key] as a table ({} if absent): `[key]` in the file."""
     value = data.get(key, {})
     if not isinstance(value, dict):
-        raise SceneFileError(f"{where}: '{key}' must be a table ([{key}] with keys under it), got "
-                             f"{type(value).__name__} {value!r}")
+        raise SceneFileError(
+            f"{where}: '{key}' must be a table ([{key}] with keys under it), got {type(value).__name__} {value!r}"
+        )
     return dict(value)
 
 
@@ -155,8 +227,9 @@ def _tables(data: dict, key: str, where: str) -> list:
     """data[key] as a list of tables ([] if absent): `[[key]]` in the file, once per entry."""
     value = data.get(key, [])
     if isinstance(value, dict):
-        raise SceneFileError(f"{where}: [{key}] is a single table; write [[{key}]] (double brackets), once for "
-                             f"each {key}")
+        raise SceneFileError(
+            f"{where}: [{key}] is a single table; write [[{key}]] (double brackets), once for each {key}"
+        )
     if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
         raise SceneFileError(f"{where}: '{key}' must be a list of tables, written [[{key}]] once for each {key}")
     return value
@@ -166,9 +239,13 @@ def _model(entry: dict):
     s = entry.get("scale", 1.0)
     sx, sy, sz = (s, s, s) if isinstance(s, (int, float)) else s
     rx, ry, rz = entry.get("rotate", (0.0, 0.0, 0.0))
-    return transforms.compose(transforms.translate(*entry.get("translate", (0.0, 0.0, 0.0))),
-                              transforms.rotate_z(rz), transforms.rotate_y(ry), transforms.rotate_x(rx),
-                              transforms.scale(sx, sy, sz))
+    return transforms.compose(
+        transforms.translate(*entry.get("translate", (0.0, 0.0, 0.0))),
+        transforms.rotate_z(rz),
+        transforms.rotate_y(ry),
+        transforms.rotate_x(rx),
+        transforms.scale(sx, sy, sz),
+    )
 
 
 def _texture(spec, base: str, where: str) -> Texture:
@@ -185,7 +262,7 @@ def _primitive_fields(entry: dict, mesh, where: str) -> dict:
     """The [[mesh]] keys that say how it is drawn."""
     fields = {k: entry[k] for k in ("primitive", "point_size", "depth_offset", "shading") if k in entry}
     if "primitive" in fields and fields["primitive"] != mesh.primitive:
-        fields["lines"] = None                      # a lines mesh from its faces' edges
+        fields["lines"] = None  # a lines mesh from its faces' edges
     if "depth_offset" in fields and not isinstance(fields["depth_offset"], list):
         raise SceneFileError(f"{where}: depth_offset must be [factor, units], got {fields['depth_offset']!r}")
     return fields
@@ -198,12 +275,14 @@ def _with_wireframe(mesh, spec, where: str) -> list:
     if spec is True:
         spec = {}
     if not isinstance(spec, dict):
-        raise SceneFileError(f"{where}: wireframe must be true, false or a table {{ color, shading, offset }}, "
-                             f"got {spec!r}")
+        raise SceneFileError(
+            f"{where}: wireframe must be true, false or a table {{ color, shading, offset }}, got {spec!r}"
+        )
     _check_keys(spec, WIREFRAME_KEYS, f"{where} wireframe")
     if mesh.primitive != "triangles":
-        raise SceneFileError(f"{where}: wireframe draws a surface's edges over it; this mesh is drawn as "
-                             f"{mesh.primitive}")
+        raise SceneFileError(
+            f"{where}: wireframe draws a surface's edges over it; this mesh is drawn as {mesh.primitive}"
+        )
     return list(shapes.wireframe_overlay(mesh, **spec))
 
 
@@ -241,7 +320,9 @@ def load_scene(path, aspect: float | None = None):
             shape = entry.get("shape")
             _check_keys(entry, MESH_KEYS | SHAPE_KEYS.get(shape if isinstance(shape, str) else None, set()), where)
             material = _table(entry, "material", where)
-            _check_keys(material, {"color", "ka", "kd", "ks", "shininess", "texture", "normal_map"}, f"{where} material")
+            _check_keys(
+                material, {"color", "ka", "kd", "ks", "shininess", "texture", "normal_map"}, f"{where} material"
+            )
             for slot in ("texture", "normal_map"):
                 if slot in material:
                     material[slot] = _texture(material[slot], base, f"{where} material.{slot}")
@@ -264,8 +345,13 @@ def load_scene(path, aspect: float | None = None):
                     mesh = made.with_(material=untextured, model=_model(entry), name=entry.get("name", shape))
                 else:
                     positions, faces = made
-                    mesh = Mesh(positions=positions, faces=faces, material=untextured, model=_model(entry),
-                                name=entry.get("name", shape))
+                    mesh = Mesh(
+                        positions=positions,
+                        faces=faces,
+                        material=untextured,
+                        model=_model(entry),
+                        name=entry.get("name", shape),
+                    )
             uvs = UV_MAPS[generate](mesh.positions) if generate else mesh.uvs
             if uvs is not None and "uv_scale" in entry:
                 uvs = uvs * entry["uv_scale"]
@@ -288,8 +374,7 @@ def load_scene(path, aspect: float | None = None):
         scene = Scene(meshes=tuple(meshes), lights=tuple(lights))
         aspect = aspect or options.width / options.height
         if "eye" in camera:
-            scene = Scene(meshes=scene.meshes, lights=scene.lights,
-                          camera=Camera.look_at(aspect=aspect, **camera))
+            scene = Scene(meshes=scene.meshes, lights=scene.lights, camera=Camera.look_at(aspect=aspect, **camera))
         else:
             if camera:
                 raise SceneFileError(f"{path}: [camera] needs 'eye' (or leave the table out to frame the scene)")
@@ -306,7 +391,7 @@ def default_light(camera: Camera, centre) -> PointLight:
     file is lit by `shaderlab render` and by batch manifests)."""
     import numpy as np
 
-    inverse = np.linalg.inv(camera.view)   # its columns: the camera's right, up, backward axes and position
+    inverse = np.linalg.inv(camera.view)  # its columns: the camera's right, up, backward axes and position
     eye, right, up = inverse[:3, 3], inverse[:3, 0], inverse[:3, 1]
     distance = float(np.linalg.norm(eye - centre))
     return PointLight(position=tuple(eye + (right + up) * 0.5 * distance))

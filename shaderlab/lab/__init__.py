@@ -13,9 +13,20 @@ submissions, cli.py the `shaderlab lab` commands. The starters and their instruc
 in shaders/lab/NAME/.
 """
 
-from shaderlab.lab.model import EXERCISES, Exercise, LabScene, Mistake, Stage, View
 from shaderlab.lab import exercises  # noqa: F401  (registers the exercises)
 from shaderlab.lab.grading import DriverProblem, Grader, LabError, LabRenderer, Result
+from shaderlab.lab.model import EXERCISES, Exercise, LabScene, Mistake, Stage, View
 
-__all__ = ["EXERCISES", "Exercise", "LabScene", "Mistake", "Stage", "View", "Grader", "LabRenderer", "Result",
-           "LabError", "DriverProblem"]
+__all__ = [
+    "EXERCISES",
+    "Exercise",
+    "LabScene",
+    "Mistake",
+    "Stage",
+    "View",
+    "Grader",
+    "LabRenderer",
+    "Result",
+    "LabError",
+    "DriverProblem",
+]

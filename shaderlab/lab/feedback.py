@@ -26,6 +26,7 @@ SCALE = 2
 
 # --- Text -----------------------------------------------------------------------------------------
 
+
 def _cell(stage_result) -> str:
     r = stage_result
     if r.status == SKIPPED:
@@ -43,7 +44,7 @@ def summary_table(result: Result) -> str:
     cols = [max(len(name), 6) for name in stages]
     lines = [" " * (width + 2) + "  ".join(n.rjust(c) for n, c in zip(stages, cols))]
     for name, scene in zip(names, result.scenes):
-        label = name if len(name) <= width else name[:width - 1] + "…"
+        label = name if len(name) <= width else name[: width - 1] + "…"
         lines.append(f"  {label.ljust(width)}" + "  ".join(_cell(r).rjust(c) for r, c in zip(scene.stages, cols)))
     return "\n".join(lines)
 
@@ -83,6 +84,7 @@ def text_report(result: Result) -> str:
 
 # --- Gradescope --------------------------------------------------------------------------------------
 
+
 def gradescope_results(result: Result, hidden_visibility: str = HIDDEN_VISIBILITY) -> dict:
     """The result in the format of Gradescope's results.json: the score out of 100 at the
     top, one test per scene and stage (points as the score shows them; the unscored checks
@@ -97,22 +99,38 @@ def gradescope_results(result: Result, hidden_visibility: str = HIDDEN_VISIBILIT
         "output_format": "text",
         "visibility": "visible",
         "stdout_visibility": "hidden",
-        "extra_data": {"exercise": ex.name, "driver": result.driver,
-                       "first_failing_stage": (result.first_failure or (None,))[0],
-                       "mistakes": result.mistakes},
+        "extra_data": {
+            "exercise": ex.name,
+            "driver": result.driver,
+            "first_failing_stage": (result.first_failure or (None,))[0],
+            "mistakes": result.mistakes,
+        },
     }
     if result.error:
-        data["tests"] = [{"name": "compile", "number": "0", "score": 0.0, "max_score": 100.0, "status": "failed",
-                          "output": result.error, "visibility": "visible"}]
+        data["tests"] = [
+            {
+                "name": "compile",
+                "number": "0",
+                "score": 0.0,
+                "max_score": 100.0,
+                "status": "failed",
+                "output": result.error,
+                "visibility": "visible",
+            }
+        ]
         return data
     total = result.possible
     tests = []
     for i, scene in enumerate(result.scenes, start=1):
         for j, r in enumerate(scene.stages, start=1):
-            test = {"name": f"{'hidden scene' if scene.hidden else 'scene'} {i} ({scene.name}): {r.stage.name}",
-                    "number": f"{i}.{j}", "status": "passed" if r.passed else "failed",
-                    "output": r.describe() + ("" if r.passed else f"\nIt checks {r.stage.what}."),
-                    "tags": [r.stage.name], "visibility": hidden_visibility if scene.hidden else "visible"}
+            test = {
+                "name": f"{'hidden scene' if scene.hidden else 'scene'} {i} ({scene.name}): {r.stage.name}",
+                "number": f"{i}.{j}",
+                "status": "passed" if r.passed else "failed",
+                "output": r.describe() + ("" if r.passed else f"\nIt checks {r.stage.what}."),
+                "tags": [r.stage.name],
+                "visibility": hidden_visibility if scene.hidden else "visible",
+            }
             if r.possible:
                 test["score"] = round(100.0 * r.points / total, 4)
                 test["max_score"] = round(100.0 * r.possible / total, 4)
@@ -123,10 +141,23 @@ def gradescope_results(result: Result, hidden_visibility: str = HIDDEN_VISIBILIT
 
 def failure_results(exercise: Exercise, message: str) -> dict:
     """results.json for a submission that could not be graded."""
-    return {"score": 0.0, "output": message, "visibility": "visible", "stdout_visibility": "hidden",
-            "tests": [{"name": "graded", "score": 0.0, "max_score": 100.0, "status": "failed", "output": message,
-                       "visibility": "visible"}],
-            "extra_data": {"exercise": exercise.name, "first_failing_stage": None, "mistakes": []}}
+    return {
+        "score": 0.0,
+        "output": message,
+        "visibility": "visible",
+        "stdout_visibility": "hidden",
+        "tests": [
+            {
+                "name": "graded",
+                "score": 0.0,
+                "max_score": 100.0,
+                "status": "failed",
+                "output": message,
+                "visibility": "visible",
+            }
+        ],
+        "extra_data": {"exercise": exercise.name, "first_failing_stage": None, "mistakes": []},
+    }
 
 
 def write_json(result: Result, path, hidden_visibility: str = HIDDEN_VISIBILITY):
@@ -143,11 +174,13 @@ def atomic_write(path: Path, data, binary: bool = False):
 
 # --- Pictures ---------------------------------------------------------------------------------------
 
+
 def _font(size: int):
     from PIL import ImageFont
+
     try:
         return ImageFont.load_default(size=size)
-    except TypeError:          # Pillow < 10.1: one bitmap size
+    except TypeError:  # Pillow < 10.1: one bitmap size
         return ImageFont.load_default()
 
 
@@ -158,8 +191,10 @@ def stage_picture(result: Result, scene, stage_result, hint: str | None = None):
     if given, the hint."""
     from PIL import Image, ImageDraw
 
-    images = [np.repeat(np.repeat(stage_result.images[k], SCALE, axis=0), SCALE, axis=1)
-              for k in ("student", "reference", "heat")]
+    images = [
+        np.repeat(np.repeat(stage_result.images[k], SCALE, axis=0), SCALE, axis=1)
+        for k in ("student", "reference", "heat")
+    ]
     h, w = images[0].shape[:2]
     gap, margin, title_h = 8, 10, 44
     wrapped = textwrap.wrap(hint, 100) if hint else []
@@ -170,8 +205,12 @@ def stage_picture(result: Result, scene, stage_result, hint: str | None = None):
     k = result.scenes.index(scene) + 1
     status = {PASS: "ok", FAIL: "fails", SKIPPED: "not graded"}[stage_result.status]
     draw.text((margin, 6), f"scene {k}: {scene.name}", fill=(20, 20, 20), font=_font(15))
-    draw.text((margin, 25), f"stage \"{stage_result.stage.name}\" {status}: {stage_result.describe().split(': ', 1)[1]}",
-              fill=(150, 20, 20) if stage_result.status == FAIL else (20, 110, 20), font=_font(13))
+    draw.text(
+        (margin, 25),
+        f'stage "{stage_result.stage.name}" {status}: {stage_result.describe().split(": ", 1)[1]}',
+        fill=(150, 20, 20) if stage_result.status == FAIL else (20, 110, 20),
+        font=_font(13),
+    )
     for n, (image, label) in enumerate(zip(images, ("your program", "the reference", "difference"))):
         x = margin + n * (w + gap)
         canvas.paste(Image.fromarray(np.ascontiguousarray(image)), (x, title_h))
@@ -201,15 +240,18 @@ def write_html(result: Result, directory) -> Path:
     directory.mkdir(parents=True, exist_ok=True)
     ex = result.exercise
     esc = html.escape
-    parts = [f"<!doctype html><meta charset='utf-8'><title>{esc(ex.name)}: {result.score:g}/100</title>",
-             "<style>body{font:15px/1.45 system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
-             "td,th{padding:3px 9px;text-align:right}td:first-child,th:first-child{text-align:left}"
-             ".pass{color:#176b17}.fail{color:#a01010;font-weight:600}.skipped{color:#888}"
-             "pre{background:#f4f4f0;padding:1em;white-space:pre-wrap}img{max-width:100%}</style>",
-             f"<h1>{esc(ex.title)}</h1><p>{esc(str(result.path))}, on {esc(result.driver)}</p>"]
+    parts = [
+        f"<!doctype html><meta charset='utf-8'><title>{esc(ex.name)}: {result.score:g}/100</title>",
+        "<style>body{font:15px/1.45 system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+        "td,th{padding:3px 9px;text-align:right}td:first-child,th:first-child{text-align:left}"
+        ".pass{color:#176b17}.fail{color:#a01010;font-weight:600}.skipped{color:#888}"
+        "pre{background:#f4f4f0;padding:1em;white-space:pre-wrap}img{max-width:100%}</style>",
+        f"<h1>{esc(ex.title)}</h1><p>{esc(str(result.path))}, on {esc(result.driver)}</p>",
+    ]
     if result.error:
-        parts.append(f"<h2>Score: 0 / 100</h2><p class='fail'>The program does not compile.</p>"
-                     f"<pre>{esc(result.error)}</pre>")
+        parts.append(
+            f"<h2>Score: 0 / 100</h2><p class='fail'>The program does not compile.</p><pre>{esc(result.error)}</pre>"
+        )
     else:
         parts.append(f"<h2>Score: {result.score:g} / 100</h2><p>{esc(first_failure_text(result))}</p>")
         header = "".join(f"<th>{esc(s.name)}</th>" for s in ex.stages)
@@ -219,16 +261,24 @@ def write_html(result: Result, directory) -> Path:
             rows.append(f"<tr><td>{k}. {esc(scene.name)}</td>{cells}</tr>")
         parts.append(f"<table><tr><th>scene</th>{header}</tr>{''.join(rows)}</table>")
         if result.diagnoses:
-            parts.append("<h2>What to do</h2><ul>" + "".join(
-                f"<li><b>{esc(d.stage)}</b>: {esc(d.hint)}</li>" for d in result.diagnoses) + "</ul>")
-        parts.append("<p>In each picture: your program, the reference, and where they differ: the reference "
-                     "dimmed, pixels over the tolerance from yellow (just over) to red, another triangle or none "
-                     "magenta, and in blue the pixels that are not compared (on an edge, or where a comparison is within rounding).</p>")
+            parts.append(
+                "<h2>What to do</h2><ul>"
+                + "".join(f"<li><b>{esc(d.stage)}</b>: {esc(d.hint)}</li>" for d in result.diagnoses)
+                + "</ul>"
+            )
+        parts.append(
+            "<p>In each picture: your program, the reference, and where they differ: the reference "
+            "dimmed, pixels over the tolerance from yellow (just over) to red, another triangle or none "
+            "magenta, and in blue the pixels that are not compared (on an edge, or where a comparison is within rounding).</p>"
+        )
         for k, scene in enumerate(result.scenes, start=1):
             if scene.hidden:
                 continue
-            parts.append(f"<h3>Scene {k}: {esc(scene.name)}</h3><ul>" + "".join(
-                f"<li class='{r.status}'>{esc(r.describe())}</li>" for r in scene.stages) + "</ul>")
+            parts.append(
+                f"<h3>Scene {k}: {esc(scene.name)}</h3><ul>"
+                + "".join(f"<li class='{r.status}'>{esc(r.describe())}</li>" for r in scene.stages)
+                + "</ul>"
+            )
             for r in pictured_stages(result, scene):
                 name = f"scene{k}_{r.stage.name.replace(' ', '_')}.png"
                 picture = stage_picture(result, scene, r, hint_for(result, scene, r) if r.status == FAIL else None)

@@ -23,14 +23,14 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from shaderlab.reference import shading
-from shaderlab.reference.pipeline import rasterize_scene, to_image
-from shaderlab.reference.render import Surface
 from shaderlab.conventions import to_unorm8
-from shaderlab.reference.shadow import light_visibility, render_shadow_map
 from shaderlab.gl.programs import ShaderError
 from shaderlab.gl.render import Renderer
 from shaderlab.lab.model import COVERAGE, DEPTH, VALUES, Exercise, LabScene, Mistake, Stage, View
+from shaderlab.reference import shading
+from shaderlab.reference.pipeline import rasterize_scene, to_image
+from shaderlab.reference.render import Surface
+from shaderlab.reference.shadow import light_visibility, render_shadow_map
 
 PIXEL_BUDGET = 0.002
 """A stage passes when at most this fraction of its compared pixels (and never more than
@@ -68,7 +68,7 @@ class LabRenderer(Renderer):
 
     def use(self, programs: dict):
         """Replace these programs ({key: path}) from now on, compiling every file afresh."""
-        with self._current():   # the renderer's lock, then its context
+        with self._current():  # the renderer's lock, then its context
             self.programs.release()
         self.replacements = {key: str(path) for key, path in programs.items()}
 
@@ -86,6 +86,7 @@ class LabRenderer(Renderer):
 
 
 # --- The reference side of one scene ---------------------------------------------------------------
+
 
 class LabSurface(Surface):
     """A render.Surface whose shadow visibility is computed from shadow maps rendered once
@@ -108,8 +109,9 @@ class LabSurface(Surface):
             out = np.ones((len(self), len(self.scene.lights)))
             for k, light in enumerate(self.scene.lights):
                 l, _ = shading.light_direction(self.lights, k, self.position)
-                out[:, k] = light_visibility(self.shadow_map(k), light, self.position, self.shading_normal, l,
-                                             self.options)
+                out[:, k] = light_visibility(
+                    self.shadow_map(k), light, self.position, self.shading_normal, l, self.options
+                )
             self.__dict__["_visibility"] = out
         return self.__dict__["_visibility"]
 
@@ -120,7 +122,7 @@ class ViewContext:
     profile (the arithmetic the GPU's samplers and fixed stages follow) and `exact` under
     the exact profile (float arithmetic, which is what a student's own GLSL does)."""
 
-    def __init__(self, case: "Case", view: View):
+    def __init__(self, case: Case, view: View):
         self.case, self.view = case, view
         self.scene = view.scene(case.scene) if view.scene else case.scene
         self.options = case.view_options(view)
@@ -239,9 +241,9 @@ class StageResult:
     failing: int = 0
     max_error: float = 0.0
     images: dict = field(default_factory=dict, repr=False)
-    frame: object = field(default=None, repr=False)      # the student's Frame of the stage's view
-    bad: np.ndarray | None = field(default=None, repr=False)   # (H, W): the pixels over the tolerance
-    considered: np.ndarray | None = field(default=None, repr=False)   # (H, W): the pixels compared
+    frame: object = field(default=None, repr=False)  # the student's Frame of the stage's view
+    bad: np.ndarray | None = field(default=None, repr=False)  # (H, W): the pixels over the tolerance
+    considered: np.ndarray | None = field(default=None, repr=False)  # (H, W): the pixels compared
 
     @property
     def passed(self) -> bool:
@@ -256,10 +258,14 @@ class StageResult:
             return f"{s.name}: ok, {self.compared:,} pixels compared{extra}"
         share = 100 * self.failing / max(self.compared, 1)
         if s.check == COVERAGE:
-            return (f"{s.name}: {self.failing:,} of {self.compared:,} pixels ({share:.1f}%) show another triangle, "
-                    f"or nothing, where the reference draws something else")
-        return (f"{s.name}: {self.failing:,} of {self.compared:,} pixels ({share:.1f}%) differ by more than "
-                f"{s.amount(s.tolerance)}; the largest difference is {s.amount(self.max_error)}")
+            return (
+                f"{s.name}: {self.failing:,} of {self.compared:,} pixels ({share:.1f}%) show another triangle, "
+                f"or nothing, where the reference draws something else"
+            )
+        return (
+            f"{s.name}: {self.failing:,} of {self.compared:,} pixels ({share:.1f}%) differ by more than "
+            f"{s.amount(s.tolerance)}; the largest difference is {s.amount(self.max_error)}"
+        )
 
 
 @dataclass
@@ -292,7 +298,7 @@ class Diagnosis:
     hint: str
     stage: str
     mistake: str | None
-    where: list           # scene names
+    where: list  # scene names
 
 
 @dataclass
@@ -302,7 +308,7 @@ class Result:
     scenes: list
     driver: str
     seconds: float = 0.0
-    error: str | None = None          # the compile (or interface) error, with file and line
+    error: str | None = None  # the compile (or interface) error, with file and line
     diagnoses: list = field(default_factory=list)
 
     @property
@@ -336,6 +342,7 @@ class Result:
 
 # --- Grading -----------------------------------------------------------------------------------------
 
+
 def _budget(compared: int) -> int:
     return int(PIXEL_BUDGET * compared)
 
@@ -348,8 +355,13 @@ class Grader:
     """Grades submissions of one exercise. The GL context (a LabRenderer) and every
     reference result are made once and reused for each file graded."""
 
-    def __init__(self, exercise: Exercise, scenes: list | None = None, backend: str | None = None,
-                 renderer: LabRenderer | None = None):
+    def __init__(
+        self,
+        exercise: Exercise,
+        scenes: list | None = None,
+        backend: str | None = None,
+        renderer: LabRenderer | None = None,
+    ):
         self.exercise = exercise
         self.renderer = renderer or LabRenderer(backend)
         self._own_renderer = renderer is None
@@ -387,7 +399,7 @@ class Grader:
         """Grade the GLSL file at `path` on every scene: the score, each stage of each
         scene, and the hints."""
         start = time.perf_counter()
-        if self._starter is None:    # what the untouched starter gives: nothing to diagnose there
+        if self._starter is None:  # what the untouched starter gives: nothing to diagnose there
             self._starter = self.evaluate(self.exercise.starter)
         starter = Path(path).resolve() == self.exercise.starter.resolve()
         result = Result(**{**self._starter.__dict__, "diagnoses": []}) if starter else self.evaluate(path)
@@ -408,7 +420,9 @@ class Grader:
         try:
             path.read_text()
         except UnicodeDecodeError as exc:
-            result.error = f"{path}: not a text file (GLSL source must be UTF-8 or ASCII): {exc.reason} at byte {exc.start}"
+            result.error = (
+                f"{path}: not a text file (GLSL source must be UTF-8 or ASCII): {exc.reason} at byte {exc.start}"
+            )
             return result
         self.renderer.use({key: path for key in self.exercise.programs})
         try:
@@ -417,9 +431,11 @@ class Grader:
             result.error = str(exc)
             return result
         except (moderngl.Error, KeyError, ValueError, TypeError) as exc:
-            result.error = (f"{path}: the program compiled but could not be used: {exc}. Keep the interface "
-                            f"written at the top of the starter file (attribute locations, uniform types, "
-                            f"the outputs frag_color and frag_triangle_id).")
+            result.error = (
+                f"{path}: the program compiled but could not be used: {exc}. Keep the interface "
+                f"written at the top of the starter file (attribute locations, uniform types, "
+                f"the outputs frag_color and frag_triangle_id)."
+            )
             return result
         for case, views in zip(self.cases, frames):
             result.scenes.append(SceneResult(case, self.compare_scene(case, views)))
@@ -466,8 +482,15 @@ class Grader:
         bad = considered & (error > tolerance)
         compared, failing = int(considered.sum()), int(bad.sum())
         passed = compared > 0 and failing <= _budget(compared)
-        result = StageResult(stage, PASS if passed else FAIL, stage.weight if passed else 0.0, stage.weight,
-                             compared, failing, float(error[considered].max(initial=0)))
+        result = StageResult(
+            stage,
+            PASS if passed else FAIL,
+            stage.weight if passed else 0.0,
+            stage.weight,
+            compared,
+            failing,
+            float(error[considered].max(initial=0)),
+        )
         result.images = self.stage_images(stage, case, view, frame, bad, considered, error)
         result.frame, result.bad, result.considered = frame, bad, considered
         return result
@@ -477,7 +500,7 @@ class Grader:
         if stage.check == VALUES:
             expected, _ = case.expected(view)
             reference = to_unorm8(np.nan_to_num(expected))[..., :3]
-            student = frame.color[..., :min(view.channels, 3)]
+            student = frame.color[..., : min(view.channels, 3)]
             if view.channels == 1:
                 reference, student = (np.repeat(a, 3, axis=2) for a in (reference, student))
             background = ~np.all(np.isfinite(expected), axis=2)
@@ -501,8 +524,9 @@ class Grader:
                 reference = np.repeat(reference, 3, axis=2)
             student = frame.color[..., :3]
         not_compared = case.ambiguous(view) | (case.expected(view)[1] if stage.check == VALUES else False)
-        heat = heat_map(reference, bad, considered, error, stage, not_compared, frame.triangle_id,
-                        case.reference_ids(view))
+        heat = heat_map(
+            reference, bad, considered, error, stage, not_compared, frame.triangle_id, case.reference_ids(view)
+        )
         return {"student": np.ascontiguousarray(student), "reference": np.ascontiguousarray(reference), "heat": heat}
 
     def check_driver(self, result: Result):
@@ -527,10 +551,11 @@ class Grader:
                     f"this GL driver ({self.driver}) does not draw scene {case.name!r} of exercise "
                     f"{self.exercise.name!r} as the reference does even with shaderlab's own "
                     f"{'/'.join(self.exercise.programs)} program, so grading on it would blame the student for the "
-                    f"driver. Run `shaderlab doctor`, and grade on another driver (llvmpipe: unset GALLIUM_DRIVER).")
+                    f"driver. Run `shaderlab doctor`, and grade on another driver (llvmpipe: unset GALLIUM_DRIVER)."
+                )
 
     # --- Diagnosis ---------------------------------------------------------------------------------
-    def mistake_match(self, mistake: Mistake, scene: SceneResult, k: int) -> "MistakeMatch | None":
+    def mistake_match(self, mistake: Mistake, scene: SceneResult, k: int) -> MistakeMatch | None:
         """How a program with `mistake` would do in stage k of a scene, against the student's
         image; None where the mistake does not apply to the stage (or it was not graded)."""
         stage = self.exercise.stages[k]
@@ -562,16 +587,20 @@ class Grader:
                 considered = ((ref_ids >= 0) | (mistaken >= 0)) & clear
                 shows = considered & (mistaken != ref_ids)
                 match = ids == mistaken
-                informative = (ids >= 0) | (mistaken >= 0)   # where both draw nothing, nothing is told...
-                if not informative.any():                       # ...unless neither draws anything at all
+                informative = (ids >= 0) | (mistaken >= 0)  # where both draw nothing, nothing is told...
+                if not informative.any():  # ...unless neither draws anything at all
                     informative = considered
             else:
                 considered = (ref_ids >= 0) & clear
                 shows = considered & (np.abs(mistaken - case.reference_depth(view)) > stage.tolerance)
                 match = np.abs(frame.depth_units.astype(np.int64) - mistaken) <= stage.tolerance
                 informative = considered
-        return MistakeMatch(int(shows.sum()) > _budget(int(considered.sum())), shows & informative, match,
-                            (result.bad if result.bad is not None else np.zeros_like(match)) & informative)
+        return MistakeMatch(
+            int(shows.sum()) > _budget(int(considered.sum())),
+            shows & informative,
+            match,
+            (result.bad if result.bad is not None else np.zeros_like(match)) & informative,
+        )
 
     def diagnose(self, result: Result) -> list:
         """Hints, most specific first. A known mistake explains a failing stage when the
@@ -593,26 +622,37 @@ class Grader:
                 if m is not None and m.explains:
                     covers.add((i, k))
                 elif m is not None and not m.present:
-                    unexplained = True      # it would show here, and the student's image does not
+                    unexplained = True  # it would show here, and the student's image does not
             # a scene the student has not yet changed from the starter's cannot name a mistake
-            if any(i in started for i, _ in covers) and not unexplained \
-                    and not self._contradicted(mistake, result):
+            if any(i in started for i, _ in covers) and not unexplained and not self._contradicted(mistake, result):
                 explained[mistake.name] = covers
-        kept = [name for name, covers in explained.items()
-                if not any(covers < other for o, other in explained.items() if o != name)]
+        kept = [
+            name
+            for name, covers in explained.items()
+            if not any(covers < other for o, other in explained.items() if o != name)
+        ]
         order = [m.name for m in self.exercise.mistakes]
         kept.sort(key=lambda name: (-len(explained[name]), order.index(name)))
         out = []
         for name in kept:
             covers = explained[name]
             first = min(k for _, k in covers)
-            out.append(Diagnosis(self.exercise.mistake(name).hint, self.exercise.stages[first].name, name,
-                                 [result.scenes[i].name for i in sorted({i for i, _ in covers})]))
+            out.append(
+                Diagnosis(
+                    self.exercise.mistake(name).hint,
+                    self.exercise.stages[first].name,
+                    name,
+                    [result.scenes[i].name for i in sorted({i for i, _ in covers})],
+                )
+            )
         covered = {f for name in kept for f in explained[name]}
         first_failing = {i: min(k for ii, k in failures if ii == i) for i, _ in failures}
-        for k, stage in enumerate(self.exercise.stages):   # a stage's own hint where it fails first
-            where = [result.scenes[i].name for i, kk in failures
-                     if kk == k and (i, kk) not in covered and first_failing[i] == k]
+        for k, stage in enumerate(self.exercise.stages):  # a stage's own hint where it fails first
+            where = [
+                result.scenes[i].name
+                for i, kk in failures
+                if kk == k and (i, kk) not in covered and first_failing[i] == k
+            ]
             if where:
                 out.append(Diagnosis(stage.hint, stage.name, None, where))
         return out
@@ -669,8 +709,12 @@ class MistakeMatch:
     @property
     def explains(self) -> bool:
         bad, shows = int(self.bad.sum()), int(self.shows.sum())
-        return (bad > 0 and shows > 0 and (self.match & self.bad).sum() >= EXPLAINED * bad
-                and (self.match & self.shows).sum() >= EXPLAINED * shows)
+        return (
+            bad > 0
+            and shows > 0
+            and (self.match & self.bad).sum() >= EXPLAINED * bad
+            and (self.match & self.shows).sum() >= EXPLAINED * shows
+        )
 
 
 def heat_map(reference, bad, considered, error, stage: Stage, ambiguous, student_ids, reference_ids) -> np.ndarray:

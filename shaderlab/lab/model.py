@@ -13,13 +13,13 @@ when a stage fails and the student's image matches a mistake's image, its hint i
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
+from shaderlab.gl.programs import SHADER_DIR
 from shaderlab.registry import Registry
 from shaderlab.scene import RenderOptions, Scene
-from shaderlab.gl.programs import SHADER_DIR
 
 LAB_DIR = SHADER_DIR / "lab"
 """shaderlab/shaders/lab: one folder per exercise, the starter and its instructions."""
@@ -77,7 +77,7 @@ class Stage:
     name: str
     weight: float
     check: str
-    view: str | None = None      # the view it reads; None: the exercise's first
+    view: str | None = None  # the view it reads; None: the exercise's first
     tolerance: float = 0
     unit: float = 1 / 255
     unit_name: str = ""
@@ -156,8 +156,9 @@ class Exercise:
         for m in self.mistakes:
             if m.name == name:
                 return m
-        raise ValueError(f"exercise {self.name!r} has no mistake {name!r}; "
-                         f"known: {', '.join(m.name for m in self.mistakes)}")
+        raise ValueError(
+            f"exercise {self.name!r} has no mistake {name!r}; known: {', '.join(m.name for m in self.mistakes)}"
+        )
 
 
 EXERCISES: Registry[Exercise] = Registry("lab exercise")

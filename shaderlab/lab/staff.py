@@ -32,6 +32,7 @@ STARTER_MAX = 10.0
 
 # --- Scenes ----------------------------------------------------------------------------------------
 
+
 def hidden_scenes(exercise: Exercise, seed: int | None = None, scene_files=()) -> list:
     """The hidden scenes: the exercise's variations drawn with a staff seed (cameras, lights,
     materials), and staff scene files (.toml, see reference/scenefile.py, or folders of
@@ -65,6 +66,7 @@ def scene_paths(items) -> list:
 
 # --- Mistakes as one-line changes ---------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class MistakeEdit:
     """A typical mistake applied to a solution: the one line containing `find` gets
@@ -79,8 +81,10 @@ class MistakeEdit:
         lines = solution.splitlines(keepends=True)
         hits = [k for k, line in enumerate(lines) if self.find in line]
         if len(hits) != 1 or lines[hits[0]].count(self.find) != 1:
-            raise LabError(f"mistake {self.exercise}/{self.mistake}: {self.find!r} must occur exactly once in "
-                           f"{where}, on one line; it occurs on {len(hits)} lines")
+            raise LabError(
+                f"mistake {self.exercise}/{self.mistake}: {self.find!r} must occur exactly once in "
+                f"{where}, on one line; it occurs on {len(hits)} lines"
+            )
         k = hits[0]
         lines[k] = lines[k].replace(self.find, self.replace)
         return "".join(lines)
@@ -102,12 +106,13 @@ def load_mistakes(path) -> dict:
         for k, entry in enumerate(entries):
             if set(entry) != {"mistake", "find", "replace"}:
                 raise LabError(f"{path}: [[{name}]] #{k + 1} needs exactly the keys mistake, find, replace")
-            EXERCISES[name].mistake(entry["mistake"])   # known?
+            EXERCISES[name].mistake(entry["mistake"])  # known?
             out.setdefault(name, []).append(MistakeEdit(name, entry["mistake"], entry["find"], entry["replace"]))
     return out
 
 
 # --- Self-test -------------------------------------------------------------------------------------
+
 
 @dataclass
 class Check:
@@ -134,8 +139,9 @@ class SelfTest:
         return "\n".join(lines)
 
 
-def selftest(exercise: Exercise, solutions, seed: int = 0, backend: str | None = None, tmp=None,
-             scene_files=()) -> SelfTest:
+def selftest(
+    exercise: Exercise, solutions, seed: int = 0, backend: str | None = None, tmp=None, scene_files=()
+) -> SelfTest:
     """Check an exercise end to end on this machine's driver: the starter scores at most
     STARTER_MAX and its first hint is its first failing stage's; the solution scores 100
     on the public and hidden scenes; every typical mistake, applied to the solution,
@@ -152,13 +158,20 @@ def selftest(exercise: Exercise, solutions, seed: int = 0, backend: str | None =
     with Grader(exercise, public, backend=backend) as grader:
         starter = grader.grade(exercise.starter)
         first = starter.first_failure
-        test.add("starter scores low", starter.error is None and starter.score <= STARTER_MAX,
-                 f"{starter.score:g}/100" + (f", {starter.error}" if starter.error else ""))
-        test.add("starter's first hint says what to do first",
-                 bool(starter.diagnoses) and first is not None and starter.diagnoses[0].stage == first[0]
-                 and starter.diagnoses[0].mistake is None,
-                 f"first failing stage {first and first[0]!r}; first hint: "
-                 f"{starter.diagnoses[0].hint if starter.diagnoses else None!r}")
+        test.add(
+            "starter scores low",
+            starter.error is None and starter.score <= STARTER_MAX,
+            f"{starter.score:g}/100" + (f", {starter.error}" if starter.error else ""),
+        )
+        test.add(
+            "starter's first hint says what to do first",
+            bool(starter.diagnoses)
+            and first is not None
+            and starter.diagnoses[0].stage == first[0]
+            and starter.diagnoses[0].mistake is None,
+            f"first failing stage {first and first[0]!r}; first hint: "
+            f"{starter.diagnoses[0].hint if starter.diagnoses else None!r}",
+        )
         result = grader.grade(solution)
         test.add("solution scores 100 on the public scenes", result.score == 100.0, _summary(result))
         hidden = Grader(exercise, hidden_scenes(exercise, seed, scene_files), renderer=grader.renderer)
@@ -166,17 +179,23 @@ def selftest(exercise: Exercise, solutions, seed: int = 0, backend: str | None =
         test.add(f"solution scores 100 on the hidden scenes (seed {seed})", result.score == 100.0, _summary(result))
         listed = {e.mistake for e in edits}
         missing = [m.name for m in exercise.mistakes if m.name not in listed]
-        test.add("every typical mistake has a one-line change in mistakes.toml", not missing,
-                 f"missing: {', '.join(missing)}" if missing else f"{len(listed)} mistakes")
+        test.add(
+            "every typical mistake has a one-line change in mistakes.toml",
+            not missing,
+            f"missing: {', '.join(missing)}" if missing else f"{len(listed)} mistakes",
+        )
         text = solution.read_text()
         for k, edit in enumerate(edits):
             path = tmp / f"{exercise.name}_{k}_{edit.mistake}.glsl"
             path.write_text(edit.apply(text, str(solution)))
             r = grader.grade(path)
             ok = edit.mistake in r.mistakes and starter.score < r.score < 100.0
-            test.add(f"mistake {edit.mistake}", ok,
-                     f"{r.score:g}/100, hints for: {', '.join(d.mistake or d.stage for d in r.diagnoses) or 'none'}"
-                     + (f"; {r.error}" if r.error else ""))
+            test.add(
+                f"mistake {edit.mistake}",
+                ok,
+                f"{r.score:g}/100, hints for: {', '.join(d.mistake or d.stage for d in r.diagnoses) or 'none'}"
+                + (f"; {r.error}" if r.error else ""),
+            )
             path.unlink()
     return test
 
@@ -189,6 +208,7 @@ def _summary(result) -> str:
 
 
 # --- Grading a folder of submissions -------------------------------------------------------------------
+
 
 def submissions(folder) -> list:
     """(student, GLSL file) for every submission in `folder`: each .glsl file directly in
@@ -210,8 +230,16 @@ def submissions(folder) -> list:
     return out + problems
 
 
-def grade_folder(exercise: Exercise, folder, output, hidden_seed: int | None = None, scene_files=(),
-                 timeout: float = 60.0, backend: str | None = None, echo=print) -> list:
+def grade_folder(
+    exercise: Exercise,
+    folder,
+    output,
+    hidden_seed: int | None = None,
+    scene_files=(),
+    timeout: float = 60.0,
+    backend: str | None = None,
+    echo=print,
+) -> list:
     """Grade every submission in `folder`, each in its own process (a shader that loops
     forever or crashes the driver costs that student a zero, not the batch), writing
     OUTPUT/STUDENT/results.json (Gradescope's format) and feedback.html, and
@@ -228,8 +256,20 @@ def grade_folder(exercise: Exercise, folder, output, hidden_seed: int | None = N
             _write_failure(results, exercise, f"submission not graded: {entry[2]}")
             rows.append(_row(student, path, results, "no file"))
             continue
-        command = [sys.executable, "-m", "shaderlab.cli.main", "lab", "check", exercise.name, str(path),
-                   "--json", str(results), "--html", str(target), "--quiet"]
+        command = [
+            sys.executable,
+            "-m",
+            "shaderlab.cli.main",
+            "lab",
+            "check",
+            exercise.name,
+            str(path),
+            "--json",
+            str(results),
+            "--html",
+            str(target),
+            "--quiet",
+        ]
         if hidden_seed is not None:
             command += ["--hidden", str(hidden_seed)]
         for scene in scene_files:
@@ -263,9 +303,14 @@ def _safe(name: str) -> str:
 def _row(student, path, results: Path, status: str) -> dict:
     data = json.loads(results.read_text()) if results.is_file() else {}
     extra = data.get("extra_data", {})
-    return {"student": student, "file": str(path), "score": data.get("score", 0.0), "status": status,
-            "first_failing_stage": extra.get("first_failing_stage") or "",
-            "mistakes": " ".join(extra.get("mistakes", []))}
+    return {
+        "student": student,
+        "file": str(path),
+        "score": data.get("score", 0.0),
+        "status": status,
+        "first_failing_stage": extra.get("first_failing_stage") or "",
+        "mistakes": " ".join(extra.get("mistakes", [])),
+    }
 
 
 def _write_failure(results: Path, exercise: Exercise, message: str):

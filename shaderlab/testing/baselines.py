@@ -48,7 +48,7 @@ class EnvironmentKey:
     fields: tuple = KEY_FIELDS
 
     @classmethod
-    def of(cls, info, fields=KEY_FIELDS) -> "EnvironmentKey":
+    def of(cls, info, fields=KEY_FIELDS) -> EnvironmentKey:
         from shaderlab import conventions
         from shaderlab.gl.context import SOFTWARE_RENDERERS
 
@@ -56,25 +56,43 @@ class EnvironmentKey:
         family = next((s for s in SOFTWARE_RENDERERS if s in renderer), None)
         if family is None:
             family = _slug(info.vendor.split()[0] if info.vendor.split() else info.vendor)
-        return cls(family=family, profile=conventions.profile_for_renderer(info.renderer).name,
-                   subpixel_bits=int(info.subpixel_bits), renderer=info.renderer, fields=tuple(fields))
+        return cls(
+            family=family,
+            profile=conventions.profile_for_renderer(info.renderer).name,
+            subpixel_bits=int(info.subpixel_bits),
+            renderer=info.renderer,
+            fields=tuple(fields),
+        )
 
     @property
     def slug(self) -> str:
         """The folder name, e.g. llvmpipe_profile-llvmpipe_sub8_llvmpipe-llvm-15.0.6-256-bits."""
-        parts = {"family": _slug(self.family), "profile": f"profile-{_slug(self.profile)}",
-                 "subpixel_bits": f"sub{self.subpixel_bits}", "renderer": _slug(self.renderer)}
+        parts = {
+            "family": _slug(self.family),
+            "profile": f"profile-{_slug(self.profile)}",
+            "subpixel_bits": f"sub{self.subpixel_bits}",
+            "renderer": _slug(self.renderer),
+        }
         return "_".join(parts[f] for f in KEY_FIELDS if f in self.fields)
 
     def describe(self) -> str:
-        parts = {"family": f"driver {self.family}", "profile": f"profile {self.profile}",
-                 "subpixel_bits": f"{self.subpixel_bits} subpixel bits",
-                 "renderer": f"GL_RENDERER {self.renderer!r}"}
+        parts = {
+            "family": f"driver {self.family}",
+            "profile": f"profile {self.profile}",
+            "subpixel_bits": f"{self.subpixel_bits} subpixel bits",
+            "renderer": f"GL_RENDERER {self.renderer!r}",
+        }
         return ", ".join(parts[f] for f in KEY_FIELDS if f in self.fields)
 
     def as_dict(self) -> dict:
-        return {"slug": self.slug, "family": self.family, "profile": self.profile,
-                "subpixel_bits": self.subpixel_bits, "renderer": self.renderer, "fields": list(self.fields)}
+        return {
+            "slug": self.slug,
+            "family": self.family,
+            "profile": self.profile,
+            "subpixel_bits": self.subpixel_bits,
+            "renderer": self.renderer,
+            "fields": list(self.fields),
+        }
 
 
 def check_key_fields(fields, where: str) -> tuple:
@@ -104,7 +122,7 @@ class Layout:
         root, base = self._bases(module)
         try:
             relative = module.with_suffix("").relative_to(base)
-        except ValueError:      # a module outside the rootdir: keep it apart by its full path
+        except ValueError:  # a module outside the rootdir: keep it apart by its full path
             relative = Path(safe_name(module.with_suffix("").as_posix()))
         return root / key / relative
 
@@ -134,8 +152,7 @@ def accepted(test_dir: Path, name: str) -> list:
 
 
 def next_alternative(test_dir: Path, name: str) -> Path:
-    numbers = [1] + [int(ALTERNATIVE.match(p.name)["n"]) for p in accepted(test_dir, name)
-                     if ALTERNATIVE.match(p.name)]
+    numbers = [1] + [int(ALTERNATIVE.match(p.name)["n"]) for p in accepted(test_dir, name) if ALTERNATIVE.match(p.name)]
     return test_dir / f"{name}@{max(numbers) + 1}.png"
 
 
@@ -159,7 +176,7 @@ def unused(layout: Layout, key: str, modules: dict, tests: dict, used: set) -> l
         for png in key_dir.rglob("*.png"):
             test_dir = png.parent
             if png.resolve() in used or test_dir.parent == key_dir:
-                continue        # used, or not in a test's folder: not ours to judge
+                continue  # used, or not in a test's folder: not ours to judge
             if test_dir in tests:
                 if tests[test_dir]:
                     found.add(png)

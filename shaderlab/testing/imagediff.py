@@ -28,10 +28,10 @@ from shaderlab.comparison import DIFF_GAIN
 TOLERANCE_FIELDS = ("max_diff", "fuzzy", "ssim", "flip")
 
 # Colours of the diff image, beside the amplified grey of differences within max_diff.
-BUDGETED = (255, 176, 0)     # counted against a fuzzy budget
-BEYOND = (255, 0, 0)         # beyond every bound: always a failure
-ONE_SIDE = (255, 0, 255)     # size mismatch: only one of the images covers the pixel
-NEITHER = (40, 40, 40)       # size mismatch: neither image covers it
+BUDGETED = (255, 176, 0)  # counted against a fuzzy budget
+BEYOND = (255, 0, 0)  # beyond every bound: always a failure
+ONE_SIDE = (255, 0, 255)  # size mismatch: only one of the images covers the pixel
+NEITHER = (40, 40, 40)  # size mismatch: neither image covers it
 
 
 @dataclass(frozen=True)
@@ -53,8 +53,10 @@ class Tolerance:
         previous = self.max_diff
         for d, n in budgets:
             if not _is_int(d) or not previous < d <= 255:
-                raise ValueError(f"fuzzy: each bound must be an integer above the one before it (max_diff "
-                                 f"{self.max_diff} first) and at most 255; got {d!r} after {previous}")
+                raise ValueError(
+                    f"fuzzy: each bound must be an integer above the one before it (max_diff "
+                    f"{self.max_diff} first) and at most 255; got {d!r} after {previous}"
+                )
             if not _is_int(n) or n < 0:
                 raise ValueError(f"fuzzy: the pixel budget for {d} must be a non-negative integer, got {n!r}")
             previous = d
@@ -63,15 +65,19 @@ class Tolerance:
         if self.ssim is not None and (not _is_number(self.ssim) or not 0 < self.ssim <= 1):
             raise ValueError(f"ssim must be a number in (0, 1] (the least mean SSIM accepted), got {self.ssim!r}")
         if self.flip is not None and (not _is_number(self.flip) or not 0 <= self.flip <= 1):
-            raise ValueError(f"flip must be a number in [0, 1] (the largest mean FLIP error accepted), got {self.flip!r}")
+            raise ValueError(
+                f"flip must be a number in [0, 1] (the largest mean FLIP error accepted), got {self.flip!r}"
+            )
 
-    def updated(self, values: dict, where: str) -> "Tolerance":
+    def updated(self, values: dict, where: str) -> Tolerance:
         """This tolerance with the fields in `values` replaced; `where` names their source
         in the error for an unknown or invalid one."""
         unknown = sorted(set(values) - set(TOLERANCE_FIELDS))
         if unknown:
-            raise ValueError(f"{where}: unknown tolerance {', '.join(map(repr, unknown))}; "
-                             f"the tolerances are {', '.join(TOLERANCE_FIELDS)}")
+            raise ValueError(
+                f"{where}: unknown tolerance {', '.join(map(repr, unknown))}; "
+                f"the tolerances are {', '.join(TOLERANCE_FIELDS)}"
+            )
         try:
             return replace(self, **values)
         except ValueError as exc:
@@ -103,28 +109,33 @@ def _is_number(v) -> bool:
 
 # --- Images in and out ----------------------------------------------------------------------------
 
+
 def as_image(image, what: str = "image") -> np.ndarray:
     """A copy of `image` as an (H, W, 3|4) uint8 array: an array of that shape, a Frame
     (its colour) or a PIL image. Anything else is refused with what to do instead."""
-    if hasattr(image, "color") and not isinstance(image, np.ndarray):   # a Frame (or alike): its colour
+    if hasattr(image, "color") and not isinstance(image, np.ndarray):  # a Frame (or alike): its colour
         if image.color is None:
             outputs = ", ".join(getattr(image, "outputs", ())) or "none"
-            raise ValueError(f"{what}: the Frame has no color (its outputs: {outputs}); render it "
-                             f"with 'color' in RenderOptions.outputs")
+            raise ValueError(
+                f"{what}: the Frame has no color (its outputs: {outputs}); render it "
+                f"with 'color' in RenderOptions.outputs"
+            )
         image = image.color
     elif hasattr(image, "mode") and hasattr(image, "convert") and not isinstance(image, np.ndarray):
         image = np.asarray(image.convert("RGBA" if "A" in image.mode else "RGB"))
     if not isinstance(image, np.ndarray):
-        raise TypeError(f"{what}: expected an (H, W, 3|4) uint8 array, a Frame or a PIL image, "
-                        f"got {type(image).__name__}")
+        raise TypeError(
+            f"{what}: expected an (H, W, 3|4) uint8 array, a Frame or a PIL image, got {type(image).__name__}"
+        )
     if image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] not in (3, 4) or 0 in image.shape:
         hint = ""
         if image.dtype.kind == "f":
             hint = "; for floats in [0, 1] pass np.round(np.clip(a, 0, 1) * 255).astype(np.uint8)"
         elif image.ndim == 2:
             hint = "; for a grey image pass np.repeat(a[..., None], 3, axis=2)"
-        raise ValueError(f"{what}: expected an (H, W, 3|4) uint8 array, got shape {image.shape} "
-                         f"dtype {image.dtype}{hint}")
+        raise ValueError(
+            f"{what}: expected an (H, W, 3|4) uint8 array, got shape {image.shape} dtype {image.dtype}{hint}"
+        )
     return np.array(image, copy=True)
 
 
@@ -170,6 +181,7 @@ def write_png(path, image: np.ndarray) -> Path:
 
 # --- Comparison -----------------------------------------------------------------------------------
 
+
 @dataclass
 class ImageDiff:
     """The outcome of compare_images(). Sizes are (width, height); `histogram[d]` counts
@@ -212,18 +224,22 @@ class ImageDiff:
         """Orders the comparisons with several baselines: the closest first."""
         if self.histogram is None:
             return (1, 0, 0)
-        over = int(self.histogram[self.tolerance.max_diff + 1:].sum())
+        over = int(self.histogram[self.tolerance.max_diff + 1 :].sum())
         return (0, over, self.max_diff)
 
     def summary(self) -> str:
         lines = []
         if self.size_mismatch:
             (ow, oh), (ew, eh) = self.obtained_size, self.expected_size
-            lines.append(f"size differs: obtained {ow}×{oh}, baseline {ew}×{eh} (width×height); "
-                         f"the diff is padded to {max(ow, ew)}×{max(oh, eh)}")
+            lines.append(
+                f"size differs: obtained {ow}×{oh}, baseline {ew}×{eh} (width×height); "
+                f"the diff is padded to {max(ow, ew)}×{max(oh, eh)}"
+            )
         else:
-            lines.append(f"max channel difference {self.max_diff}; {self.differing} of {self.pixels} pixels "
-                         f"differ ({100 * self.differing / self.pixels:.2f}%)")
+            lines.append(
+                f"max channel difference {self.max_diff}; {self.differing} of {self.pixels} pixels "
+                f"differ ({100 * self.differing / self.pixels:.2f}%)"
+            )
         if self.ssim is not None:
             lines.append(f"SSIM {self.ssim:.5f} (at least {self.tolerance.ssim:g} required)")
         if self.flip is not None:
@@ -233,21 +249,31 @@ class ImageDiff:
         return "\n".join(lines)
 
     def metrics(self) -> dict:
-        return {"obtained_size": list(self.obtained_size), "expected_size": list(self.expected_size),
-                "max_diff": self.max_diff, "differing_pixels": self.differing, "pixels": self.pixels,
-                "ssim": self.ssim, "flip": self.flip, "tolerance": self.tolerance.as_dict(),
-                "failures": list(self.failures)}
+        return {
+            "obtained_size": list(self.obtained_size),
+            "expected_size": list(self.expected_size),
+            "max_diff": self.max_diff,
+            "differing_pixels": self.differing,
+            "pixels": self.pixels,
+            "ssim": self.ssim,
+            "flip": self.flip,
+            "tolerance": self.tolerance.as_dict(),
+            "failures": list(self.failures),
+        }
 
 
 def compare_images(obtained: np.ndarray, expected: np.ndarray, tolerance: Tolerance = Tolerance()) -> ImageDiff:
     """Compare two (H, W, 3|4) uint8 images (`expected` is the baseline) under `tolerance`."""
     a, b = rgba(obtained), rgba(expected)
-    out = ImageDiff(obtained_size=(a.shape[1], a.shape[0]), expected_size=(b.shape[1], b.shape[0]),
-                    tolerance=tolerance, histogram=None)
+    out = ImageDiff(
+        obtained_size=(a.shape[1], a.shape[0]),
+        expected_size=(b.shape[1], b.shape[0]),
+        tolerance=tolerance,
+        histogram=None,
+    )
     if out.size_mismatch:
         out.diff = _padded_diff(a, b)
-        out.failures.append(f"the sizes differ: obtained {a.shape[1]}×{a.shape[0]}, "
-                            f"baseline {b.shape[1]}×{b.shape[0]}")
+        out.failures.append(f"the sizes differ: obtained {a.shape[1]}×{a.shape[0]}, baseline {b.shape[1]}×{b.shape[0]}")
         return out
     d = np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=2)
     out.histogram = np.bincount(d.ravel(), minlength=256)
@@ -269,11 +295,11 @@ def _budget_failures(histogram: np.ndarray, tolerance: Tolerance) -> list:
     above the previous bound and up to its own; none may exceed the last bound."""
     failures, previous = [], tolerance.max_diff
     for bound, allowed in tolerance.fuzzy:
-        count = int(histogram[previous + 1:bound + 1].sum())
+        count = int(histogram[previous + 1 : bound + 1].sum())
         if count > allowed:
             failures.append(f"{count} pixels differ by {previous + 1}..{bound}, at most {allowed} allowed")
         previous = bound
-    beyond = int(histogram[previous + 1:].sum())
+    beyond = int(histogram[previous + 1 :].sum())
     if beyond:
         worst = int(np.flatnonzero(histogram).max())
         failures.append(f"{beyond} pixels differ by more than {previous} (up to {worst})")
@@ -299,9 +325,9 @@ def _padded_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     image = np.empty((H, W, 3), np.uint8)
     image[:] = NEITHER
     cover_a = np.zeros((H, W), bool)
-    cover_a[:a.shape[0], :a.shape[1]] = True
+    cover_a[: a.shape[0], : a.shape[1]] = True
     cover_b = np.zeros((H, W), bool)
-    cover_b[:b.shape[0], :b.shape[1]] = True
+    cover_b[: b.shape[0], : b.shape[1]] = True
     image[cover_a != cover_b] = ONE_SIDE
     h, w = min(a.shape[0], b.shape[0]), min(a.shape[1], b.shape[1])
     d = np.abs(a[:h, :w].astype(np.int16) - b[:h, :w].astype(np.int16)).max(axis=2)
@@ -311,6 +337,7 @@ def _padded_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 # --- Perceptual metrics (optional packages) ------------------------------------------------------
 
+
 def ssim(obtained_rgb: np.ndarray, expected_rgb: np.ndarray) -> float:
     """Mean structural similarity of two (H, W, 3) uint8 images (scikit-image, 7×7 window)."""
     try:
@@ -318,11 +345,14 @@ def ssim(obtained_rgb: np.ndarray, expected_rgb: np.ndarray) -> float:
     except ModuleNotFoundError as exc:
         if exc.name != "skimage":
             raise
-        raise ImportError("ssim= needs scikit-image: pip install scikit-image "
-                          "(or pip install 'shaderlab[perceptual]')") from None
+        raise ImportError(
+            "ssim= needs scikit-image: pip install scikit-image (or pip install 'shaderlab[perceptual]')"
+        ) from None
     if min(obtained_rgb.shape[:2]) < 7:
-        raise ValueError(f"ssim= needs images of at least 7×7 pixels (its window); got "
-                         f"{obtained_rgb.shape[1]}×{obtained_rgb.shape[0]}")
+        raise ValueError(
+            f"ssim= needs images of at least 7×7 pixels (its window); got "
+            f"{obtained_rgb.shape[1]}×{obtained_rgb.shape[0]}"
+        )
     return float(structural_similarity(expected_rgb, obtained_rgb, channel_axis=2, data_range=255))
 
 
@@ -334,8 +364,10 @@ def flip(obtained_rgb: np.ndarray, expected_rgb: np.ndarray) -> tuple:
     except ModuleNotFoundError as exc:
         if exc.name != "flip_evaluator":
             raise
-        raise ImportError("flip= needs NVIDIA FLIP: pip install flip-evaluator "
-                          "(or pip install 'shaderlab[perceptual]')") from None
-    error_map, mean, _ = flip_evaluator.evaluate(expected_rgb.astype(np.float32) / 255,
-                                                 obtained_rgb.astype(np.float32) / 255, "LDR")
+        raise ImportError(
+            "flip= needs NVIDIA FLIP: pip install flip-evaluator (or pip install 'shaderlab[perceptual]')"
+        ) from None
+    error_map, mean, _ = flip_evaluator.evaluate(
+        expected_rgb.astype(np.float32) / 255, obtained_rgb.astype(np.float32) / 255, "LDR"
+    )
     return float(mean), np.round(np.clip(error_map, 0, 1) * 255).astype(np.uint8)

@@ -44,6 +44,7 @@ MARKER = "shaderlab_tolerance"
 
 # --- Settings ---------------------------------------------------------------------------------
 
+
 @dataclass
 class Settings:
     """The plugin's configuration, from [tool.shaderlab] in pyproject.toml and the
@@ -59,7 +60,7 @@ class Settings:
     add: bool = False
     warn_unused: bool = False
     backend: str | None = None
-    command_options: tuple = ()        # options repeated in the update commands we print
+    command_options: tuple = ()  # options repeated in the update commands we print
     source: str = "defaults"
 
 
@@ -73,7 +74,7 @@ def _pyproject(config) -> Path | None:
 def _read_table(path: Path) -> dict:
     try:
         import tomllib
-    except ImportError:         # Python 3.10: pytest itself depends on tomli there
+    except ImportError:  # Python 3.10: pytest itself depends on tomli there
         import tomli as tomllib
     try:
         with open(path, "rb") as f:
@@ -91,11 +92,13 @@ def load_settings(config) -> Settings:
         where = f"{path} [tool.shaderlab]" if table else "defaults"
     unknown = sorted(set(table) - set(CONFIG_KEYS))
     if unknown:
-        raise pytest.UsageError(f"{where}: unknown key {', '.join(map(repr, unknown))}; "
-                                f"the keys are {', '.join(CONFIG_KEYS)}")
+        raise pytest.UsageError(
+            f"{where}: unknown key {', '.join(map(repr, unknown))}; the keys are {', '.join(CONFIG_KEYS)}"
+        )
     if not isinstance(table.get("tolerance", {}), dict):
-        raise pytest.UsageError(f"{where}: tolerance must be a table ([tool.shaderlab.tolerance]) of "
-                                f"{', '.join(TOLERANCE_FIELDS)}")
+        raise pytest.UsageError(
+            f"{where}: tolerance must be a table ([tool.shaderlab.tolerance]) of {', '.join(TOLERANCE_FIELDS)}"
+        )
     try:
         tolerance = Tolerance().updated(dict(table.get("tolerance", {})), f"{where} tolerance")
         key_fields = bl.check_key_fields(table.get("key", bl.KEY_FIELDS), where)
@@ -125,26 +128,36 @@ def load_settings(config) -> Settings:
     if option("shaderlab_backend"):
         command_options += ["--shaderlab-backend", option("shaderlab_backend")]
     if option("shaderlab_update") and option("shaderlab_add_baseline"):
-        raise pytest.UsageError("--shaderlab-update replaces a test's baselines, --shaderlab-add-baseline adds "
-                                "one beside them: choose one")
-    return Settings(rootdir=rootdir, layout=bl.Layout(rootdir=rootdir, root=root), key_fields=key_fields,
-                    tolerance=tolerance, report=report,
-                    report_passing=bool(option("shaderlab_report_passing") or table.get("report_passing", False)),
-                    update=bool(option("shaderlab_update")), add=bool(option("shaderlab_add_baseline")),
-                    warn_unused=bool(option("shaderlab_warn_unused")), backend=backend,
-                    command_options=tuple(command_options), source=where)
+        raise pytest.UsageError(
+            "--shaderlab-update replaces a test's baselines, --shaderlab-add-baseline adds one beside them: choose one"
+        )
+    return Settings(
+        rootdir=rootdir,
+        layout=bl.Layout(rootdir=rootdir, root=root),
+        key_fields=key_fields,
+        tolerance=tolerance,
+        report=report,
+        report_passing=bool(option("shaderlab_report_passing") or table.get("report_passing", False)),
+        update=bool(option("shaderlab_update")),
+        add=bool(option("shaderlab_add_baseline")),
+        warn_unused=bool(option("shaderlab_warn_unused")),
+        backend=backend,
+        command_options=tuple(command_options),
+        source=where,
+    )
 
 
 # --- Session state ----------------------------------------------------------------------------
+
 
 @dataclass
 class State:
     settings: Settings
     worker: bool
-    _key: object = None                   # EnvironmentKey, or the error that prevented one
+    _key: object = None  # EnvironmentKey, or the error that prevented one
     renderers: dict = field(default_factory=dict)
-    current: object = None                # the item running now (for assert_frames_match)
-    records: list = field(default_factory=list)      # the controller's: every comparison's record
+    current: object = None  # the item running now (for assert_frames_match)
+    records: list = field(default_factory=list)  # the controller's: every comparison's record
     unused: list = field(default_factory=list)
     report_paths: dict = field(default_factory=dict)
 
@@ -157,12 +170,14 @@ class State:
                 ctx, info = create_context(self.settings.backend)
                 ctx.release()
                 self._key = bl.EnvironmentKey.of(info, self.settings.key_fields)
-            except Exception as exc:   # no driver at all: say why wherever a key is needed
+            except Exception as exc:  # no driver at all: say why wherever a key is needed
                 self._key = exc
         if isinstance(self._key, Exception):
-            raise RuntimeError(f"shaderlab: no environment key, because no GL context could be made "
-                               f"({type(self._key).__name__}: {self._key}); image_baseline(..., key='name') "
-                               f"stores baselines that do not depend on the driver") from None
+            raise RuntimeError(
+                f"shaderlab: no environment key, because no GL context could be made "
+                f"({type(self._key).__name__}: {self._key}); image_baseline(..., key='name') "
+                f"stores baselines that do not depend on the driver"
+            ) from None
         return self._key
 
     def renderer(self, programs: dict | None = None):
@@ -176,8 +191,8 @@ class State:
 
 
 STATE = pytest.StashKey[State]()
-RECORDS = pytest.StashKey[list]()       # an item's comparisons, until its reports carry them
-NAMES = pytest.StashKey[set]()          # names an item has used
+RECORDS = pytest.StashKey[list]()  # an item's comparisons, until its reports carry them
+NAMES = pytest.StashKey[set]()  # names an item has used
 
 
 def _state(config) -> State:
@@ -186,32 +201,55 @@ def _state(config) -> State:
 
 # --- Hooks: options, configuration, header ----------------------------------------------------
 
+
 def pytest_addoption(parser):
     group = parser.getgroup("shaderlab", "shaderlab image comparisons (baselines and the reference oracle)")
-    group.addoption("--shaderlab-baselines", metavar="DIR",
-                    help="where baselines live (default: [tool.shaderlab] baselines, else 'baselines' beside "
-                         "each test module)")
-    group.addoption("--shaderlab-update", action="store_true",
-                    help="write the baselines that the selected tests miss or no longer match (replacing "
-                         "that image's baselines for this environment key); matching ones are left alone")
-    group.addoption("--shaderlab-add-baseline", action="store_true",
-                    help="where an image matches none of its baselines, keep them and add it as another "
-                         "accepted one (name@2.png, ...)")
-    group.addoption("--shaderlab-warn-unused", action="store_true",
-                    help="list the baselines of this environment key that no test used")
-    group.addoption("--shaderlab-report", metavar="DIR",
-                    help="write DIR/index.html (self-contained), DIR/summary.json and DIR/failed-images.txt")
-    group.addoption("--shaderlab-report-passing", action="store_true",
-                    help="include the images of passing comparisons in the report")
-    group.addoption("--shaderlab-backend", metavar="NAME",
-                    help="GL backend for the fixtures: egl, native or osmesa (default: $SHADERLAB_BACKEND, "
-                         "else the first that works)")
+    group.addoption(
+        "--shaderlab-baselines",
+        metavar="DIR",
+        help="where baselines live (default: [tool.shaderlab] baselines, else 'baselines' beside each test module)",
+    )
+    group.addoption(
+        "--shaderlab-update",
+        action="store_true",
+        help="write the baselines that the selected tests miss or no longer match (replacing "
+        "that image's baselines for this environment key); matching ones are left alone",
+    )
+    group.addoption(
+        "--shaderlab-add-baseline",
+        action="store_true",
+        help="where an image matches none of its baselines, keep them and add it as another "
+        "accepted one (name@2.png, ...)",
+    )
+    group.addoption(
+        "--shaderlab-warn-unused",
+        action="store_true",
+        help="list the baselines of this environment key that no test used",
+    )
+    group.addoption(
+        "--shaderlab-report",
+        metavar="DIR",
+        help="write DIR/index.html (self-contained), DIR/summary.json and DIR/failed-images.txt",
+    )
+    group.addoption(
+        "--shaderlab-report-passing",
+        action="store_true",
+        help="include the images of passing comparisons in the report",
+    )
+    group.addoption(
+        "--shaderlab-backend",
+        metavar="NAME",
+        help="GL backend for the fixtures: egl, native or osmesa (default: $SHADERLAB_BACKEND, "
+        "else the first that works)",
+    )
 
 
 def pytest_configure(config):
     config.addinivalue_line(
-        "markers", f"{MARKER}(max_diff=0, fuzzy=(), ssim=None, flip=None): the tolerance of this module's, "
-                   f"class's or test's image_baseline comparisons (shaderlab)")
+        "markers",
+        f"{MARKER}(max_diff=0, fuzzy=(), ssim=None, flip=None): the tolerance of this module's, "
+        f"class's or test's image_baseline comparisons (shaderlab)",
+    )
     state = State(settings=load_settings(config), worker=hasattr(config, "workerinput"))
     config.stash[STATE] = state
     if not state.worker:
@@ -246,6 +284,7 @@ def pytest_report_header(config):
 
 # --- Hooks: tracking items, carrying records to the controller --------------------------------
 
+
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_protocol(item, nextitem):
     state = _state(item.config)
@@ -260,7 +299,7 @@ def pytest_runtest_protocol(item, nextitem):
 def pytest_runtest_makereport(item, call):
     outcome = yield
     records = item.stash.get(RECORDS, [])
-    if records:     # carried to the controller on the report: pytest-xdist serialises a report's extras
+    if records:  # carried to the controller on the report: pytest-xdist serialises a report's extras
         outcome.get_result().shaderlab_records = list(records)
         records.clear()
 
@@ -268,8 +307,11 @@ def pytest_runtest_makereport(item, call):
 def pytest_runtest_teardown(item):
     marked = any(True for _ in item.iter_markers(MARKER))
     if marked and not any(kind == "baseline" for kind, _ in item.stash.get(NAMES, set())):
-        item.warn(pytest.PytestWarning(f"@pytest.mark.{MARKER} has no effect here: the test made no "
-                                       f"image_baseline comparison"))
+        item.warn(
+            pytest.PytestWarning(
+                f"@pytest.mark.{MARKER} has no effect here: the test made no image_baseline comparison"
+            )
+        )
 
 
 class Controller:
@@ -311,10 +353,14 @@ class Controller:
             from shaderlab.testing import report
 
             try:
-                self.state.report_paths = report.write(s.report, self.state.records, _environment(self.state),
-                                                       unused=self.state.unused,
-                                                       cwd=Path(self.config.invocation_params.dir))
-            except OSError as exc:        # a full disk, a read-only folder: the run fails, saying why
+                self.state.report_paths = report.write(
+                    s.report,
+                    self.state.records,
+                    _environment(self.state),
+                    unused=self.state.unused,
+                    cwd=Path(self.config.invocation_params.dir),
+                )
+            except OSError as exc:  # a full disk, a read-only folder: the run fails, saying why
                 self.report_error = f"could not write the report into {s.report}: {exc}"
                 if session.exitstatus == 0:
                     session.exitstatus = pytest.ExitCode.TESTS_FAILED
@@ -330,9 +376,11 @@ class Controller:
         if records:
             counts = {s: sum(r["status"] == s for r in records) for s in ("passed", "failed", "missing", "written")}
             keys = sorted({r["key"] for r in records})
-            tr.write_line(f"{len(records)} image comparisons: "
-                          + ", ".join(f"{n} {s}" for s, n in counts.items() if n)
-                          + f"; environment key {', '.join(keys)}")
+            tr.write_line(
+                f"{len(records)} image comparisons: "
+                + ", ".join(f"{n} {s}" for s, n in counts.items() if n)
+                + f"; environment key {', '.join(keys)}"
+            )
         for r in records:
             for path in r.get("written", ()):
                 tr.write_line(f"wrote {_shown(path, config)}")
@@ -340,8 +388,11 @@ class Controller:
                 tr.write_line(f"removed {_shown(path, config)} (replaced by the one written)")
         if state.settings.warn_unused:
             if state.unused:
-                tr.write_line(f"{len(state.unused)} unused baselines (no test of this run used them; "
-                              f"other environment keys are not judged):", yellow=True)
+                tr.write_line(
+                    f"{len(state.unused)} unused baselines (no test of this run used them; "
+                    f"other environment keys are not judged):",
+                    yellow=True,
+                )
                 for path in state.unused:
                     tr.write_line(f"  {_shown(path, config)}", yellow=True)
             else:
@@ -389,6 +440,7 @@ def _environment(state: State) -> dict:
 
 # --- Commands ---------------------------------------------------------------------------------
 
+
 def _command(item, flag: str) -> str:
     """The exact command that reruns `item` with `flag`, from where pytest was invoked,
     with the environment variables that choose the driver."""
@@ -405,12 +457,14 @@ def _command(item, flag: str) -> str:
 
 # --- Recording --------------------------------------------------------------------------------
 
+
 def _unique_name(item, name: str, kind: str) -> str:
     names = item.stash.setdefault(NAMES, set())
     if (kind, name) in names:
         if kind == "baseline":
-            raise ValueError(f"image_baseline: the name {name!r} is already used in this test; give each "
-                             f"comparison its own name=")
+            raise ValueError(
+                f"image_baseline: the name {name!r} is already used in this test; give each comparison its own name="
+            )
         n = 2
         while (kind, f"{name}-{n}") in names:
             n += 1
@@ -451,12 +505,14 @@ def _fail(message: str):
 
 # --- image_baseline ---------------------------------------------------------------------------
 
+
 def _marker_tolerance(item, base: Tolerance) -> Tolerance:
     tolerance = base
-    for mark in reversed(list(item.iter_markers(MARKER))):      # farthest (module) first
+    for mark in reversed(list(item.iter_markers(MARKER))):  # farthest (module) first
         if mark.args:
-            raise ValueError(f"@pytest.mark.{MARKER} on {item.nodeid}: give the tolerances by name "
-                             f"({', '.join(TOLERANCE_FIELDS)})")
+            raise ValueError(
+                f"@pytest.mark.{MARKER} on {item.nodeid}: give the tolerances by name ({', '.join(TOLERANCE_FIELDS)})"
+            )
         tolerance = tolerance.updated(dict(mark.kwargs), f"@pytest.mark.{MARKER} on {item.nodeid}")
     return tolerance
 
@@ -468,7 +524,7 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
 
     state = _state(item.config)
     s = state.settings
-    try:        # the user's mistakes, raised from here so that the traceback ends at their call
+    try:  # the user's mistakes, raised from here so that the traceback ends at their call
         obtained = as_image(image, "image_baseline")
         name = _unique_name(item, bl.safe_name(name) if name else "image", "baseline")
         merged = _marker_tolerance(item, s.tolerance).updated(tolerance, f"image_baseline(...) in {item.nodeid}")
@@ -487,27 +543,41 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
         key_slug, key_text = bl.safe_name(str(key)), f"given by the test: key={key!r}"
     test_dir = s.layout.test_dir(Path(item.path), item.nodeid.partition("::")[2], key_slug)
     existing = bl.accepted(test_dir, name)
-    record = {"nodeid": item.nodeid, "name": name, "kind": "baseline", "key": key_slug,
-              "key_description": key_text, "tolerance": merged.describe(), "baselines": [str(p) for p in existing],
-              "written": [], "removed": [], "metrics": {},
-              "update_command": _command(item, "--shaderlab-update"),
-              "add_command": _command(item, "--shaderlab-add-baseline")}
+    record = {
+        "nodeid": item.nodeid,
+        "name": name,
+        "kind": "baseline",
+        "key": key_slug,
+        "key_description": key_text,
+        "tolerance": merged.describe(),
+        "baselines": [str(p) for p in existing],
+        "written": [],
+        "removed": [],
+        "metrics": {},
+        "update_command": _command(item, "--shaderlab-update"),
+        "add_command": _command(item, "--shaderlab-add-baseline"),
+    }
     where = f"{item.nodeid} · {name}\n  environment key: {key_slug} ({key_text})"
 
     if not existing:
         target = test_dir / f"{name}.png"
         if s.update or s.add:
             write_png(target, obtained)
-            record.update(status="written", written=[str(target)],
-                          summary=f"new baseline {_shown(target, item.config)}")
+            record.update(
+                status="written", written=[str(target)], summary=f"new baseline {_shown(target, item.config)}"
+            )
             _record(item, record, {"obtained": obtained}, keep_images=False)
             return None
-        record.update(status="missing", summary=f"no baseline for this environment key: "
-                                                f"{_shown(target, item.config)} does not exist")
+        record.update(
+            status="missing",
+            summary=f"no baseline for this environment key: {_shown(target, item.config)} does not exist",
+        )
         record["add_command"] = None
         _record(item, record, {"obtained": obtained}, keep_images=True)
-        _fail(f"shaderlab: no baseline for {where}\n  expected at: {_shown(target, item.config)}\n"
-              f"  create it with: {record['update_command']}{_image_lines(item, record)}")
+        _fail(
+            f"shaderlab: no baseline for {where}\n  expected at: {_shown(target, item.config)}\n"
+            f"  create it with: {record['update_command']}{_image_lines(item, record)}"
+        )
 
     diffs, unreadable = [], []
     for path in existing:
@@ -518,7 +588,7 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
             continue
         try:
             diff = compare_images(obtained, expected, merged)
-        except (ValueError, ImportError) as exc:        # e.g. ssim= on an image under 7×7 pixels
+        except (ValueError, ImportError) as exc:  # e.g. ssim= on an image under 7×7 pixels
             raise type(exc)(f"image_baseline in {item.nodeid}: {exc}") from None
         diffs.append((diff, path, expected))
         if diff.passed:
@@ -526,16 +596,23 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
     if unreadable and not s.update:
         record.update(status="failed", summary="\n".join(unreadable))
         _record(item, record, {"obtained": obtained}, keep_images=True)
-        _fail(f"shaderlab: unreadable baseline for {where}\n  " + "\n  ".join(unreadable)
-              + f"\n  replace it with: {record['update_command']}")
+        _fail(
+            f"shaderlab: unreadable baseline for {where}\n  "
+            + "\n  ".join(unreadable)
+            + f"\n  replace it with: {record['update_command']}"
+        )
 
     best = expected = None
     if diffs:
-        best, best_path, expected = next(((d, p, e) for d, p, e in diffs if d.passed),
-                                         min(diffs, key=lambda t: t[0].badness))
+        best, best_path, expected = next(
+            ((d, p, e) for d, p, e in diffs if d.passed), min(diffs, key=lambda t: t[0].badness)
+        )
         closest = f" (the closest of {len(existing)})" if not best.passed and len(existing) > 1 else ""
-        record.update(closest=str(best_path), metrics=best.metrics(),
-                      summary=f"compared with {_shown(best_path, item.config)}{closest}\n{best.summary()}")
+        record.update(
+            closest=str(best_path),
+            metrics=best.metrics(),
+            summary=f"compared with {_shown(best_path, item.config)}{closest}\n{best.summary()}",
+        )
     images = {"expected": expected, "obtained": obtained}
     if best is not None:
         images.update(diff=best.diff, flip=best.flip_map)
@@ -544,7 +621,7 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
         _record(item, record, images, keep_images=False)
         return best
 
-    if s.update or s.add:       # replace this image's baselines, or add one beside them
+    if s.update or s.add:  # replace this image's baselines, or add one beside them
         target = test_dir / f"{name}.png" if s.update else bl.next_alternative(test_dir, name)
         write_png(target, obtained)
         if s.update:
@@ -558,11 +635,13 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
     record["status"] = "failed"
     _record(item, record, images, keep_images=True)
     others = "".join(f"\n               {_shown(p, item.config)}" for p in existing if p != best_path)
-    _fail(f"shaderlab: image differs from its baseline: {where}\n  baseline:    {_shown(best_path, item.config)}"
-          f"{' (the closest)' if len(existing) > 1 else ''}{others}\n"
-          + "\n".join("  " + line for line in best.summary().splitlines())
-          + f"{_image_lines(item, record)}\n  update:      {record['update_command']}"
-          f"\n  or accept it as another baseline: {record['add_command']}")
+    _fail(
+        f"shaderlab: image differs from its baseline: {where}\n  baseline:    {_shown(best_path, item.config)}"
+        f"{' (the closest)' if len(existing) > 1 else ''}{others}\n"
+        + "\n".join("  " + line for line in best.summary().splitlines())
+        + f"{_image_lines(item, record)}\n  update:      {record['update_command']}"
+        f"\n  or accept it as another baseline: {record['add_command']}"
+    )
 
 
 def _image_lines(item, record: dict) -> str:
@@ -595,6 +674,7 @@ def image_baseline(request):
 
 # --- The reference as the oracle --------------------------------------------------------------
 
+
 def ambiguity_overlay(comparison):
     """(H, W, 3): the reference's colour dimmed, its ambiguous pixels in cyan and the
     pixels that fail outside the ambiguous mask (any stage) in red."""
@@ -618,8 +698,9 @@ def ambiguity_overlay(comparison):
     return image
 
 
-def check_frames(item, frame, reference_frame, *, name: str = "reference", depth_tolerance: int = 1,
-                 color_tolerance: int = 0):
+def check_frames(
+    item, frame, reference_frame, *, name: str = "reference", depth_tolerance: int = 1, color_tolerance: int = 0
+):
     """Compare a GPU frame with its reference stage by stage for `item`; record it and
     fail with the stage report when it differs."""
     __tracebackhide__ = True
@@ -628,9 +709,10 @@ def check_frames(item, frame, reference_frame, *, name: str = "reference", depth
 
     state = _state(item.config)
     try:
-        comparison = reference.compare(frame, reference_frame, depth_tolerance=depth_tolerance,
-                                       color_tolerance=color_tolerance)
-    except ValueError as exc:       # frames of different sizes: the caller's mistake, raised at their call
+        comparison = reference.compare(
+            frame, reference_frame, depth_tolerance=depth_tolerance, color_tolerance=color_tolerance
+        )
+    except ValueError as exc:  # frames of different sizes: the caller's mistake, raised at their call
         raise ValueError(f"{item.nodeid}: {exc}") from None
     try:
         env = state.key()
@@ -638,39 +720,69 @@ def check_frames(item, frame, reference_frame, *, name: str = "reference", depth
     except RuntimeError as exc:
         key_slug, key_text = "none", str(exc)
     name = _unique_name(item, bl.safe_name(name), "reference")
-    metrics = {k: v for k, v in vars(comparison).items()      # the counts and maxima: JSON-ready values only
-               if isinstance(v, (int, float, str, bool)) or v is None}
-    record = {"nodeid": item.nodeid, "name": name, "kind": "reference", "key": key_slug,
-              "key_description": key_text, "tolerance": f"depth {depth_tolerance}, colour {color_tolerance} "
-                                                        f"(outside ambiguous pixels)",
-              "status": "passed" if comparison.passed else "failed", "summary": comparison.summary(),
-              "metrics": {**metrics, "first_failure": comparison.first_failure,
-                          "unchecked": list(comparison.unchecked),
-                          "ambiguous_fraction": comparison.ambiguous_fraction},
-              "baselines": [], "written": [], "removed": [], "update_command": None, "add_command": None}
-    images = {"reference": reference_frame.color if reference_frame.color is not None else picture(reference_frame),
-              "gpu": frame.color if frame.color is not None else picture(frame)}   # depth in grey without colour
+    metrics = {
+        k: v
+        for k, v in vars(comparison).items()  # the counts and maxima: JSON-ready values only
+        if isinstance(v, (int, float, str, bool)) or v is None
+    }
+    record = {
+        "nodeid": item.nodeid,
+        "name": name,
+        "kind": "reference",
+        "key": key_slug,
+        "key_description": key_text,
+        "tolerance": f"depth {depth_tolerance}, colour {color_tolerance} (outside ambiguous pixels)",
+        "status": "passed" if comparison.passed else "failed",
+        "summary": comparison.summary(),
+        "metrics": {
+            **metrics,
+            "first_failure": comparison.first_failure,
+            "unchecked": list(comparison.unchecked),
+            "ambiguous_fraction": comparison.ambiguous_fraction,
+        },
+        "baselines": [],
+        "written": [],
+        "removed": [],
+        "update_command": None,
+        "add_command": None,
+    }
+    images = {
+        "reference": reference_frame.color if reference_frame.color is not None else picture(reference_frame),
+        "gpu": frame.color if frame.color is not None else picture(frame),
+    }  # depth in grey without colour
     if not comparison.passed or state.settings.report_passing:
         images.update(diff=comparison.diff_image(), ambiguity=ambiguity_overlay(comparison))
     _record(item, record, images, keep_images=not comparison.passed)
     if not comparison.passed:
-        _fail(f"shaderlab: GPU and reference differ: {item.nodeid} · {name}\n"
-              f"  environment key: {key_slug} ({key_text})\n"
-              + "\n".join("  " + line for line in comparison.summary().splitlines()) + _image_lines(item, record))
+        _fail(
+            f"shaderlab: GPU and reference differ: {item.nodeid} · {name}\n"
+            f"  environment key: {key_slug} ({key_text})\n"
+            + "\n".join("  " + line for line in comparison.summary().splitlines())
+            + _image_lines(item, record)
+        )
     return comparison
 
 
-def assert_frames_match(frame, reference_frame, *, name: str = "reference", depth_tolerance: int = 1,
-                        color_tolerance: int = 0):
+def assert_frames_match(
+    frame, reference_frame, *, name: str = "reference", depth_tolerance: int = 1, color_tolerance: int = 0
+):
     """check_frames for the test running now, from any helper (the project's parity
     tests call it through tests/conftest.py's assert_parity)."""
     __tracebackhide__ = True
     state = _ACTIVE[-1].stash[STATE] if _ACTIVE else None
     if state is None or state.current is None:
-        raise RuntimeError("assert_frames_match() works only while a test runs, with shaderlab's pytest "
-                           "plugin enabled (it is, once shaderlab is installed, unless -p no:shaderlab)")
-    return check_frames(state.current, frame, reference_frame, name=name, depth_tolerance=depth_tolerance,
-                        color_tolerance=color_tolerance)
+        raise RuntimeError(
+            "assert_frames_match() works only while a test runs, with shaderlab's pytest "
+            "plugin enabled (it is, once shaderlab is installed, unless -p no:shaderlab)"
+        )
+    return check_frames(
+        state.current,
+        frame,
+        reference_frame,
+        name=name,
+        depth_tolerance=depth_tolerance,
+        color_tolerance=color_tolerance,
+    )
 
 
 @pytest.fixture(scope="session")
@@ -691,8 +803,7 @@ def assert_matches_reference(request):
     item = request.node
     state = _state(request.config)
 
-    def check(scene, options=None, *, programs=None, name=None, depth_tolerance=1, color_tolerance=None,
-              profile=None):
+    def check(scene, options=None, *, programs=None, name=None, depth_tolerance=1, color_tolerance=None, profile=None):
         __tracebackhide__ = True
         from shaderlab import reference
         from shaderlab.comparison import color_bound
@@ -703,7 +814,13 @@ def assert_matches_reference(request):
         if color_tolerance is None:
             color_tolerance = color_bound(scene, options)
         gpu, ref = renderer.render(scene, options), reference.render(scene, options)
-        return check_frames(item, gpu, ref, name=name or ("programs" if programs else "reference"),
-                            depth_tolerance=depth_tolerance, color_tolerance=color_tolerance)
+        return check_frames(
+            item,
+            gpu,
+            ref,
+            name=name or ("programs" if programs else "reference"),
+            depth_tolerance=depth_tolerance,
+            color_tolerance=color_tolerance,
+        )
 
     return check

@@ -17,7 +17,7 @@ import html
 import json
 import os
 import shutil
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -32,16 +32,20 @@ MARKER = ".shaderlab-report"
 """Marks a folder as a report's, so that a later run may clear what an earlier one wrote."""
 
 CAPTIONS = {
-    "expected": "baseline (expected)", "obtained": "obtained", "diff": "amplified difference",
-    "flip": "FLIP error map", "reference": "reference renderer", "gpu": "GPU",
+    "expected": "baseline (expected)",
+    "obtained": "obtained",
+    "diff": "amplified difference",
+    "flip": "FLIP error map",
+    "reference": "reference renderer",
+    "gpu": "GPU",
     "ambiguity": "ambiguity overlay",
 }
 LEGENDS = {
     "baseline": "Difference: grey = d·64 within max_diff, amber = counted against a fuzzy budget, "
-                "red = beyond every bound; size mismatch: magenta = only one image has the pixel.",
+    "red = beyond every bound; size mismatch: magenta = only one image has the pixel.",
     "reference": "Difference: grey = colour d·64, blue tint = ambiguous, red = coverage, magenta = "
-                 "triangle id, yellow = depth mismatch. Overlay: the reference dimmed, ambiguous pixels in "
-                 "cyan, pixels that fail outside the ambiguous mask in red.",
+    "triangle id, yellow = depth mismatch. Overlay: the reference dimmed, ambiguous pixels in "
+    "cyan, pixels that fail outside the ambiguous mask in red.",
 }
 STATUS_ORDER = {"failed": 0, "missing": 1, "written": 2, "passed": 3}
 
@@ -53,8 +57,10 @@ def prepare(directory: Path) -> None:
     directory = Path(directory)
     ours = [directory / n for n in OWN_FILES + OWN_DIRS if (directory / n).exists()]
     if ours and not (directory / MARKER).exists():
-        raise FileExistsError(f"{directory} holds {', '.join(p.name for p in ours)} but is not a shaderlab report "
-                              f"folder; choose an empty folder (or one an earlier report wrote) for the report")
+        raise FileExistsError(
+            f"{directory} holds {', '.join(p.name for p in ours)} but is not a shaderlab report "
+            f"folder; choose an empty folder (or one an earlier report wrote) for the report"
+        )
     for path in ours:
         shutil.rmtree(path) if path.is_dir() else path.unlink()
     directory.mkdir(parents=True, exist_ok=True)
@@ -65,8 +71,11 @@ def write_images(directory: Path, nodeid: str, name: str, images: dict) -> dict:
     """Write {role: (H, W, 3|4) uint8} as <directory>/<test>/<name>-<role>.png; return
     {role: path}."""
     folder = Path(directory) / safe_name(nodeid.replace("::", ".").replace("/", "."), limit=120)
-    return {role: str(write_png(folder / f"{safe_name(name)}-{role}.png", image))
-            for role, image in images.items() if image is not None}
+    return {
+        role: str(write_png(folder / f"{safe_name(name)}-{role}.png", image))
+        for role, image in images.items()
+        if image is not None
+    }
 
 
 def write(directory: Path, records: list, environment: dict, *, unused: list = (), cwd: Path | None = None) -> dict:
@@ -79,11 +88,19 @@ def write(directory: Path, records: list, environment: dict, *, unused: list = (
     cwd = Path(cwd or os.getcwd())
     listed = [_relative(p, cwd) for p in failed]
     totals = {s: sum(r["status"] == s for r in records) for s in STATUS_ORDER}
-    summary = {"created": datetime.now(timezone.utc).isoformat(timespec="seconds"), "environment": environment,
-               "totals": {"comparisons": len(records), **totals}, "comparisons": records,
-               "failed_images": listed, "unused_baselines": [str(p) for p in unused]}
-    paths = {"html": directory / "index.html", "json": directory / "summary.json",
-             "failed": directory / "failed-images.txt"}
+    summary = {
+        "created": datetime.now(UTC).isoformat(timespec="seconds"),
+        "environment": environment,
+        "totals": {"comparisons": len(records), **totals},
+        "comparisons": records,
+        "failed_images": listed,
+        "unused_baselines": [str(p) for p in unused],
+    }
+    paths = {
+        "html": directory / "index.html",
+        "json": directory / "summary.json",
+        "failed": directory / "failed-images.txt",
+    }
     _write_text(paths["json"], json.dumps(summary, indent=2, default=_json_default) + "\n")
     _write_text(paths["failed"], "".join(f"{p}\n" for p in listed))
     _write_text(paths["html"], render_html(records, environment, totals, unused, cwd))
@@ -106,7 +123,7 @@ def _relative(path: str, cwd: Path) -> str:
 
 
 def _write_text(path: Path, text: str) -> None:
-    write_text(path, text)   # all or nothing (reference.atomic)
+    write_text(path, text)  # all or nothing (reference.atomic)
 
 
 # --- The page ---------------------------------------------------------------------------------
@@ -142,13 +159,19 @@ def render_html(records: list, environment: dict, totals: dict, unused=(), cwd: 
     first) with its images embedded; paths are shown relative to `cwd`."""
     cwd = Path(cwd or os.getcwd())
     e = html.escape
-    head = (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>shaderlab image comparisons"
-            f"</title><style>{STYLE}</style></head><body>")
-    parts = [head, "<h1>shaderlab image comparisons</h1>",
-             f"<div class='meta'>environment key <code>{e(environment.get('slug', '?'))}</code>: "
-             f"{e(environment.get('description', ''))}</div>",
-             "<div class='totals'>" + "".join(f"<span>{e(status)}: <b>{n}</b></span>"
-                                              for status, n in totals.items()) + "</div>"]
+    head = (
+        f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>shaderlab image comparisons"
+        f"</title><style>{STYLE}</style></head><body>"
+    )
+    parts = [
+        head,
+        "<h1>shaderlab image comparisons</h1>",
+        f"<div class='meta'>environment key <code>{e(environment.get('slug', '?'))}</code>: "
+        f"{e(environment.get('description', ''))}</div>",
+        "<div class='totals'>"
+        + "".join(f"<span>{e(status)}: <b>{n}</b></span>" for status, n in totals.items())
+        + "</div>",
+    ]
     if not records:
         parts.append("<p>No image comparisons ran.</p>")
     for r in records:
@@ -178,9 +201,11 @@ def _section(r: dict, cwd: Path) -> str:
         rows.append(("accept as another baseline", f"<code>{e(r['add_command'])}</code>"))
     dl = "<dl>" + "".join(f"<dt>{k}</dt><dd>{v}</dd>" for k, v in rows) + "</dl>"
     legend = f"<div class='legend'>{e(LEGENDS[r['kind']])}</div>" if figures else ""
-    return (f"<section class='{e(r['status'])}'><h2><span class='status'>{e(r['status'])}</span>"
-            f"{e(r['nodeid'])} · {e(r['name'])}</h2>{dl}"
-            f"<div class='images'>{''.join(figures)}</div>{legend}<pre>{e(r['summary'])}</pre></section>")
+    return (
+        f"<section class='{e(r['status'])}'><h2><span class='status'>{e(r['status'])}</span>"
+        f"{e(r['nodeid'])} · {e(r['name'])}</h2>{dl}"
+        f"<div class='images'>{''.join(figures)}</div>{legend}<pre>{e(r['summary'])}</pre></section>"
+    )
 
 
 def _figure(path: str, caption: str, role: str) -> str:
@@ -191,6 +216,8 @@ def _figure(path: str, caption: str, role: str) -> str:
         w, h = img.size
     zoom = max(1, DISPLAY // max(w, h))
     src = "data:image/png;base64," + base64.b64encode(data).decode("ascii")
-    return (f"<figure><img class='{html.escape(role)}' src='{src}' width='{w * zoom}' height='{h * zoom}' "
-            f"alt='{html.escape(caption)}'><figcaption>{html.escape(caption)} · {w}×{h}"
-            f"{f' · ×{zoom}' if zoom > 1 else ''}</figcaption></figure>")
+    return (
+        f"<figure><img class='{html.escape(role)}' src='{src}' width='{w * zoom}' height='{h * zoom}' "
+        f"alt='{html.escape(caption)}'><figcaption>{html.escape(caption)} · {w}×{h}"
+        f"{f' · ×{zoom}' if zoom > 1 else ''}</figcaption></figure>"
+    )

@@ -18,14 +18,22 @@ def bunny_scene():
 
 
 def small_job(scene, views: int = 6, formats=("png", "npz"), size: int = 32, **options):
-    return batch.turntable("bunny", scene, views=views,
-                           options=RenderOptions(width=size, height=size, shading="phong", **options),
-                           outputs=ALL_OUTPUTS, formats=formats)
+    return batch.turntable(
+        "bunny",
+        scene,
+        views=views,
+        options=RenderOptions(width=size, height=size, shading="phong", **options),
+        outputs=ALL_OUTPUTS,
+        formats=formats,
+    )
 
 
 def read_all(directory) -> dict:
     """{file name: bytes} of an output directory's item files (not its manifest)."""
     import os
 
-    return {name: open(os.path.join(directory, name), "rb").read() for name in sorted(os.listdir(directory))
-            if name.startswith("bunny") or name.startswith("item")}
+    return {
+        name: open(os.path.join(directory, name), "rb").read()
+        for name in sorted(os.listdir(directory))
+        if name.startswith("bunny") or name.startswith("item")
+    }

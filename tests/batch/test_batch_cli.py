@@ -44,7 +44,8 @@ def test_exit_status_and_messages(tmp_path, capsys):
     assert main(["batch", str(job), "-o", str(out), "--workers", "0"]) == 2
     assert capsys.readouterr().err.strip() == (
         f"shaderlab: error: {job}: [[turntable]] #1 ('spin'): unknown key speed; allowed: distance, elevation, "
-        f"formats, fov_y, name, outputs, render, scene, start, target, views")
+        f"formats, fov_y, name, outputs, render, scene, start, target, views"
+    )
     assert main(["batch", str(tmp_path / "missing.toml"), "-o", str(out)]) == 2
     assert "batch manifest not found" in capsys.readouterr().err
     (tmp_path / "plain").write_text("")

@@ -8,29 +8,42 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from shaderlab.batch import outputs
+from shaderlab.io import outputs
 from shaderlab.io.outputs import OUTPUTS, check_request, encode, file_names, png_kind
 from shaderlab.scene import Frame
 
 
 def frame(ids=None):
     rng = np.random.default_rng(7)
-    depth_units = rng.integers(0, 2 ** 24, size=(5, 7))
-    depth_units[0, 0], depth_units[0, 1] = 0, 2 ** 24 - 1
-    return Frame(color=rng.integers(0, 256, size=(5, 7, 4), dtype=np.uint8),
-                 depth=(depth_units / np.float32(2 ** 24 - 1)).astype(np.float32),
-                 triangle_id=np.array(ids if ids is not None else rng.integers(-1, 5000, size=(5, 7)), np.int32))
+    depth_units = rng.integers(0, 2**24, size=(5, 7))
+    depth_units[0, 0], depth_units[0, 1] = 0, 2**24 - 1
+    return Frame(
+        color=rng.integers(0, 256, size=(5, 7, 4), dtype=np.uint8),
+        depth=(depth_units / np.float32(2**24 - 1)).astype(np.float32),
+        triangle_id=np.array(ids if ids is not None else rng.integers(-1, 5000, size=(5, 7)), np.int32),
+    )
 
 
 def test_each_output_has_its_kind():
     assert {name: png_kind(name) for name in OUTPUTS} == {
-        "color": "png8", "depth": "png16", "triangle_id": "png16", "position": None, "normal": None, "uv": None,
-        "barycentrics": None, "mesh_id": "png16"}   # the G-buffer's floats go to the NPZ only
+        "color": "png8",
+        "depth": "png16",
+        "triangle_id": "png16",
+        "position": None,
+        "normal": None,
+        "uv": None,
+        "barycentrics": None,
+        "mesh_id": "png16",
+    }  # the G-buffer's floats go to the NPZ only
     assert file_names("a", ("mesh_id", "normal"), ("png", "npz")) == ["a.mesh_id.png", "a.npz"]
     with pytest.raises(ValueError, match="output 'normal' has no PNG form.*add \"npz\""):
         outputs.check_request(("mesh_id", "normal"), ("png",), "item 3")
-    assert file_names("a", ("color", "depth", "triangle_id"), ("png", "npz")) == \
-        ["a.color.png", "a.depth.png", "a.triangle_id.png", "a.npz"]
+    assert file_names("a", ("color", "depth", "triangle_id"), ("png", "npz")) == [
+        "a.color.png",
+        "a.depth.png",
+        "a.triangle_id.png",
+        "a.npz",
+    ]
 
 
 def test_png_files_read_back(tmp_path):
@@ -42,7 +55,7 @@ def test_png_files_read_back(tmp_path):
     assert color.mode == "RGBA" and np.array_equal(np.asarray(color), f.color)
     ids = outputs.read_png16(tmp_path / "a.triangle_id.png", "triangle_id")
     assert Image.open(tmp_path / "a.triangle_id.png").mode.startswith("I;16")
-    assert ids.dtype == np.int32 and np.array_equal(ids, f.triangle_id)          # ids exactly, -1 included
+    assert ids.dtype == np.int32 and np.array_equal(ids, f.triangle_id)  # ids exactly, -1 included
     depth = outputs.read_png16(tmp_path / "a.depth.png", "depth")
     # 16 of the 24 bits: within half a 16-bit step, and the extremes exact
     assert np.abs(depth.astype(np.float64) - f.depth).max() <= 0.5 / 65535 + 1e-7
@@ -72,10 +85,12 @@ def test_ids_past_16_bits_are_refused_with_the_fix():
 
 def test_requests_are_checked():
     assert check_request("color", "png", "x") == (("color",), ("png",))
-    for outputs_, formats, message in ((("normals",), ("png",), "unknown output 'normals'"),
-                                       ((), ("png",), "outputs is empty"),
-                                       (("color", "color"), ("png",), "names one twice"),
-                                       (("color",), ("jpeg",), "unknown format 'jpeg'")):
+    for outputs_, formats, message in (
+        (("normals",), ("png",), "unknown output 'normals'"),
+        ((), ("png",), "outputs is empty"),
+        (("color", "color"), ("png",), "names one twice"),
+        (("color",), ("jpeg",), "unknown format 'jpeg'"),
+    ):
         with pytest.raises(ValueError, match=message):
             check_request(outputs_, formats, "item 'x'")
 
@@ -83,8 +98,9 @@ def test_requests_are_checked():
 def test_an_output_without_png_form_needs_npz():
     from shaderlab.registry import Output
 
-    vector = Output("a_vector", "float32", (3,), 0.0, reference=lambda surface: None,
-                    location=None, define=None, read=(3, "f4"))
+    vector = Output(
+        "a_vector", "float32", (3,), 0.0, reference=lambda surface: None, location=None, define=None, read=(3, "f4")
+    )
     with OUTPUTS.registered(vector):
         assert png_kind("a_vector") is None
         with pytest.raises(ValueError, match="'a_vector' has no PNG form.*add \"npz\""):

@@ -25,13 +25,13 @@ def test_a_rerun_renders_only_what_is_not_done(tmp_path, bunny_scene):
     first = batch.run(items, tmp_path, workers=0)
     assert (first.total, first.skipped, first.rendered, first.failed) == (4, 0, 4, [])
     files = read_all(tmp_path)
-    assert len(files) == 16                          # three PNGs and an NPZ per item
+    assert len(files) == 16  # three PNGs and an NPZ per item
     m = manifest(tmp_path)
     assert m["done"] == 4 and m["failed"] == 0 and list(m["drivers"].values()) == [4]
     entry = m["items"][0]
     assert entry["profile"] in m["profiles"] and entry["driver"] in m["drivers"]
     assert entry["files"] == {name: batch.outputs.sha256(files[name]) for name in entry["files"]}
-    assert not (tmp_path / "manifest.journal").stat().st_size    # all of it is in the manifest
+    assert not (tmp_path / "manifest.journal").stat().st_size  # all of it is in the manifest
 
     again = batch.run(items, tmp_path, workers=0)
     assert (again.skipped, again.rendered) == (4, 0) and read_all(tmp_path) == files
@@ -42,18 +42,17 @@ def test_a_rerun_renders_only_what_is_not_done(tmp_path, bunny_scene):
     mtime = (tmp_path / "bunny_000.color.png").stat().st_mtime_ns
     repaired = batch.run(items, tmp_path, workers=0)
     assert (repaired.skipped, repaired.rendered) == (2, 2) and read_all(tmp_path) == files
-    assert (tmp_path / "bunny_000.color.png").stat().st_mtime_ns == mtime     # a done item is not rewritten
+    assert (tmp_path / "bunny_000.color.png").stat().st_mtime_ns == mtime  # a done item is not rewritten
 
     # other options are another item under the same name: rendered again
-    flat = [batch.Item(i.name, i.scene, i.camera, i.options.with_(shading="flat"), i.outputs, i.formats)
-            for i in items]
+    flat = [batch.Item(i.name, i.scene, i.camera, i.options.with_(shading="flat"), i.outputs, i.formats) for i in items]
     assert batch.run(flat, tmp_path, workers=0).rendered == 4
     assert read_all(tmp_path)["bunny_000.color.png"] != files["bunny_000.color.png"]
 
 
 def test_a_failing_item_is_reported_and_the_rest_go_on(tmp_path, bunny_scene):
     items = small_job(bunny_scene, views=3, formats=("png",))
-    too_wide = items[1].options.with_(width=20000, height=1)   # over llvmpipe's and softpipe's render target side
+    too_wide = items[1].options.with_(width=20000, height=1)  # over llvmpipe's and softpipe's render target side
     items[1] = batch.Item(items[1].name, items[1].scene, items[1].camera, too_wide, items[1].outputs, items[1].formats)
     summary = batch.run(items, tmp_path, workers=0)
     assert summary.rendered == 2 and [name for name, _ in summary.failed] == ["bunny_001"]
@@ -61,16 +60,16 @@ def test_a_failing_item_is_reported_and_the_rest_go_on(tmp_path, bunny_scene):
     m = manifest(tmp_path)
     assert m["done"] == 2 and m["failed"] == 1 and "larger than this driver" in m["items"][1]["error"]
     assert not any(name.startswith("bunny_001") for name in os.listdir(tmp_path))
-    assert batch.run(items, tmp_path, workers=0).failed    # a failed item is tried again, and fails again
+    assert batch.run(items, tmp_path, workers=0).failed  # a failed item is tried again, and fails again
 
 
 def test_leftovers_of_a_killed_run_are_removed_and_the_directory_is_locked(tmp_path, bunny_scene):
     items = small_job(bunny_scene, views=1, formats=("png",))
     stale = tmp_path / ".bunny_000.color.png.abc123.partial"
     stale.write_bytes(b"half")
-    foreign = tmp_path / ".notes.txt.partial"                 # not one of the job's files: left alone
+    foreign = tmp_path / ".notes.txt.partial"  # not one of the job's files: left alone
     foreign.write_bytes(b"mine")
-    (tmp_path / "manifest.journal").write_text('{"name": "bunny_000", "key": "torn')   # a torn last line
+    (tmp_path / "manifest.journal").write_text('{"name": "bunny_000", "key": "torn')  # a torn last line
     assert batch.run(items, tmp_path, workers=0).rendered == 1
     assert not stale.exists() and foreign.exists()
 
@@ -102,8 +101,7 @@ def test_each_worker_caps_llvmpipe_threads(bunny_scene):
     def context_threads(n):
         context = multiprocessing.get_context("spawn")
         ours, theirs = context.Pipe()
-        process = context.Process(target=batch.worker.process_main,
-                                  args=(theirs, batch.WorkerConfig(threads=n), 1))
+        process = context.Process(target=batch.worker.process_main, args=(theirs, batch.WorkerConfig(threads=n), 1))
         process.start()
         kind, info = ours.recv()
         ours.send(None)
@@ -131,8 +129,11 @@ def test_a_worker_that_dies_costs_only_its_item(tmp_path, bunny_scene):
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
             if journal.exists() and journal.read_text().count("\n") >= 2:
-                worker = next(p for p in psutil.Process().children()   # not multiprocessing's resource tracker
-                              if "spawn_main" in " ".join(p.cmdline()))
+                worker = next(
+                    p
+                    for p in psutil.Process().children()  # not multiprocessing's resource tracker
+                    if "spawn_main" in " ".join(p.cmdline())
+                )
                 os.kill(worker.pid, signal.SIGSTOP)
                 time.sleep(0.3)
                 os.kill(worker.pid, signal.SIGKILL)
@@ -173,13 +174,15 @@ def test_progress_bar_counts_items(tmp_path, bunny_scene):
     assert "2/2" in out.getvalue()
     out = io.StringIO()
     batch.run(small_job(bunny_scene, views=3, formats=("png",)), tmp_path, workers=0, progress=True, progress_file=out)
-    assert "3/3" in out.getvalue()    # started at 2 done
+    assert "3/3" in out.getvalue()  # started at 2 done
 
 
 def test_bad_arguments(tmp_path, bunny_scene):
     items = small_job(bunny_scene, views=1)
-    for kwargs, message in ((dict(workers=-1), "workers must be an integer >= 0"),
-                            (dict(recycle=0), "recycle must be a positive number")):
+    for kwargs, message in (
+        (dict(workers=-1), "workers must be an integer >= 0"),
+        (dict(recycle=0), "recycle must be a positive number"),
+    ):
         with pytest.raises(ValueError, match=message):
             batch.run(items, tmp_path, **kwargs)
     (tmp_path / "file").write_text("")
@@ -198,14 +201,19 @@ def test_a_worker_done_with_a_scene_frees_its_uploads(bunny_scene):
 
     triangle = Mesh(positions=[[-1, -1, 0], [1, -1, 0], [0, 1, 0]], faces=[[0, 1, 2]])
     other = Scene(meshes=(triangle,), lights=bunny_scene.lights, camera=bunny_scene.camera)
-    shared = Scene(meshes=(bunny_scene.meshes[0], other.meshes[0]), lights=bunny_scene.lights,
-                   camera=bunny_scene.camera)
+    shared = Scene(
+        meshes=(bunny_scene.meshes[0], other.meshes[0]), lights=bunny_scene.lights, camera=bunny_scene.camera
+    )
     options = RenderOptions(width=16, height=16)
     worker = RenderWorker(WorkerConfig())
     try:
         uploaded = worker.renderer.meshes.entries
-        for key, scene, expect in (("a", bunny_scene, {bunny_scene.meshes[0]}), ("b", other, {other.meshes[0]}),
-                                   ("c", shared, set(shared.meshes)), ("a", bunny_scene, {bunny_scene.meshes[0]})):
+        for key, scene, expect in (
+            ("a", bunny_scene, {bunny_scene.meshes[0]}),
+            ("b", other, {other.meshes[0]}),
+            ("c", shared, set(shared.meshes)),
+            ("a", bunny_scene, {bunny_scene.meshes[0]}),
+        ):
             result = worker.render(Task(f"item_{key}", key, scene, None, options, ("color",), ("png",)))
             assert result.error is None
             assert set(uploaded) == {id(m) for m in expect}, key

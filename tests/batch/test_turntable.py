@@ -46,9 +46,12 @@ def killed_and_resumed(tmp_path_factory):
         time.sleep(0.01)
     first.send_signal(signal.SIGKILL)
     first.wait()
-    left = {"journal": journal_entries(out), "files": sorted(os.listdir(out)),
-            "mtimes": {f: (out / f).stat().st_mtime_ns for f in os.listdir(out)}}
-    for name in left["files"]:          # whatever stands under a final name is a whole file
+    left = {
+        "journal": journal_entries(out),
+        "files": sorted(os.listdir(out)),
+        "mtimes": {f: (out / f).stat().st_mtime_ns for f in os.listdir(out)},
+    }
+    for name in left["files"]:  # whatever stands under a final name is a whole file
         if name.endswith(".png") and not name.startswith("."):
             Image.open(out / name).load()
     second = subprocess.run(command, capture_output=True, text=True, timeout=300)
@@ -68,7 +71,7 @@ def test_a_killed_run_resumes_without_redoing_finished_items(killed_and_resumed)
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["done"] == VIEWS and manifest["failed"] == 0 and len(manifest["items"]) == VIEWS
     names = sorted(os.listdir(out))
-    assert not [n for n in names if n.endswith(".partial")]            # the kill's temporary files are gone
+    assert not [n for n in names if n.endswith(".partial")]  # the kill's temporary files are gone
     assert len([n for n in names if n.startswith("bunny_")]) == 3 * VIEWS
     for entry in manifest["items"]:
         for file, digest in entry["files"].items():
@@ -83,8 +86,10 @@ def test_the_same_manifest_on_a_dask_local_cluster_gives_the_same_bytes(killed_a
     out, _, second = killed_and_resumed
     assert second.returncode == 0
     items = batch.load_manifest(MANIFEST)[::25]
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) \
-            as cluster, distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         summary = batch.run_dask(items, tmp_path, client)
         assert summary.rendered == 20 and summary.ok
         again = batch.run_dask(items, tmp_path, client)

@@ -25,7 +25,7 @@ def test_de_casteljau_bernstein_and_scipy_agree(degree):
     casteljau, bernstein = curves.de_casteljau(p, t), curves.bezier_bernstein(p, t)
     assert np.abs(casteljau - reference).max() < TOL
     assert np.abs(bernstein - reference).max() < TOL
-    assert np.array_equal(casteljau[0], p[0]) and np.array_equal(casteljau[1], p[-1])   # endpoints, exactly
+    assert np.array_equal(casteljau[0], p[0]) and np.array_equal(casteljau[1], p[-1])  # endpoints, exactly
 
 
 def test_vectorised_over_any_shape_of_parameters():
@@ -76,8 +76,8 @@ def test_derivatives_match_scipy(order):
     p = random_curve(np.random.default_rng(4), 5)
     t = np.linspace(0, 1, 257)
     reference = BPoly(p[:, None, :], [0.0, 1.0]).derivative(order)(t)
-    assert np.abs(curves.bezier_derivative(p, t, order) - reference).max() < 1e-10 * 10 ** order
-    assert np.allclose(curves.bezier_derivative(p, 0.0), 5 * (p[1] - p[0]), atol=TOL)   # end tangents
+    assert np.abs(curves.bezier_derivative(p, t, order) - reference).max() < 1e-10 * 10**order
+    assert np.allclose(curves.bezier_derivative(p, 0.0), 5 * (p[1] - p[0]), atol=TOL)  # end tangents
 
 
 def test_bad_input_is_refused_with_a_reason():

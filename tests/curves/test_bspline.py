@@ -14,9 +14,12 @@ TOL = 1e-12
 
 def knot_vectors(count, degree, rng):
     arbitrary = np.sort(rng.uniform(0, 3, count + degree + 1))
-    arbitrary[degree + 2] = arbitrary[degree + 1]           # a double interior knot
-    return {"uniform": curves.uniform_knots(count, degree), "open_uniform": curves.open_uniform_knots(count, degree),
-            "arbitrary": arbitrary}
+    arbitrary[degree + 2] = arbitrary[degree + 1]  # a double interior knot
+    return {
+        "uniform": curves.uniform_knots(count, degree),
+        "open_uniform": curves.open_uniform_knots(count, degree),
+        "arbitrary": arbitrary,
+    }
 
 
 def parameters(knots, degree, rng, n=400):
@@ -36,7 +39,7 @@ def test_de_boor_and_basis_sum_agree_with_scipy(kind, degree):
     assert np.abs(curves.de_boor(p, knots, degree, t) - reference).max() < TOL
     assert np.abs(curves.bspline_basis_sum(p, knots, degree, t) - reference).max() < TOL
     basis = curves.basis_functions(knots, degree, t)
-    assert (basis >= -TOL).all() and np.abs(basis.sum(axis=1) - 1).max() < TOL    # a partition of unity
+    assert (basis >= -TOL).all() and np.abs(basis.sum(axis=1) - 1).max() < TOL  # a partition of unity
 
 
 def test_open_uniform_curves_start_and_end_at_their_end_points():
@@ -70,14 +73,14 @@ def test_knot_insertion_keeps_the_curve_and_matches_scipy(kind):
     assert np.abs(curves.de_boor(q, k2, 3, t) - curves.de_boor(p, knots, 3, t)).max() < TOL
     scipy_t, scipy_c, _ = insert(where, (knots, p.T, 3), m=2)
     assert np.abs(scipy_t - k2).max() == 0
-    assert np.abs(np.asarray(scipy_c).T[:len(q)] - q).max() < TOL
+    assert np.abs(np.asarray(scipy_c).T[: len(q)] - q).max() < TOL
 
 
 def test_knot_insertion_refuses_a_knot_it_cannot_hold():
     knots = curves.open_uniform_knots(6, 3)
     p = np.zeros((6, 2))
     q, k = curves.insert_knot(p, knots, 3, 0.5, times=2)
-    q, k = curves.insert_knot(q, k, 3, 0.5)          # multiplicity 3 = the degree: still continuous
+    q, k = curves.insert_knot(q, k, 3, 0.5)  # multiplicity 3 = the degree: still continuous
     with pytest.raises(ValueError, match="multiplicity 3"):
         curves.insert_knot(q, k, 3, 0.5)
     with pytest.raises(ValueError, match="outside the domain"):
@@ -118,8 +121,8 @@ def test_interpolation_matches_make_interp_spline():
     assert np.array_equal(knots, scipy_spline.t)
     assert np.abs(curves.de_boor(control, knots, 3, xx) - scipy_spline(xx)).max() < TOL
     for degree in (2, 3, 5):
-        control, knots = curves.interpolate(y, degree, x)        # knots by averaging (Piegl and Tiller)
-        assert np.abs(curves.de_boor(control, knots, degree, x) - y).max() < 1e-12   # through the points
+        control, knots = curves.interpolate(y, degree, x)  # knots by averaging (Piegl and Tiller)
+        assert np.abs(curves.de_boor(control, knots, degree, x) - y).max() < 1e-12  # through the points
         scipy_spline = make_interp_spline(x, y, k=degree, t=knots)
         assert np.abs(curves.de_boor(control, knots, degree, xx) - scipy_spline(xx)).max() < TOL
 

@@ -55,10 +55,10 @@ def test_catmull_rom_is_its_barry_goldman_definition_through_the_points(alpha):
     rng = np.random.default_rng(2)
     p = rng.standard_normal((7, 2))
     u = curves.catmull_rom_knots(p, alpha)
-    assert np.abs(curves.catmull_rom(p, u, alpha) - p).max() < TOL          # through every point
-    for i in range(1, len(p) - 2):                                           # interior segments
+    assert np.abs(curves.catmull_rom(p, u, alpha) - p).max() < TOL  # through every point
+    for i in range(1, len(p) - 2):  # interior segments
         t = np.linspace(u[i], u[i + 1], 64)
-        pyramid = curves.barry_goldman(p[i - 1], p[i], p[i + 1], p[i + 2], u[i - 1:i + 3], t)
+        pyramid = curves.barry_goldman(p[i - 1], p[i], p[i + 1], p[i + 2], u[i - 1 : i + 3], t)
         assert np.abs(curves.catmull_rom(p, t, alpha) - pyramid).max() < 1e-11
     if alpha == 0.0:
         m = curves.catmull_rom_tangents(p, u)
@@ -82,7 +82,7 @@ def test_every_curve_kind_samples_to_a_polyline(kind):
     params = {"nurbs": {"weights": rng.uniform(0.5, 2, 6)}, "hermite": {"tangents": rng.standard_normal((6, 2))}}
     line = curves.polyline(kind, p, samples=33, **params.get(kind, {}))
     assert line.shape == (33, 2) and np.all(np.isfinite(line))
-    assert np.abs(line[0] - p[0]).max() < TOL      # each kind starts at its first point (bspline: clamped knots)
+    assert np.abs(line[0] - p[0]).max() < TOL  # each kind starts at its first point (bspline: clamped knots)
     with pytest.raises(ValueError, match="takes"):
         curves.polyline(kind, p, samples=8, colour=1)
     with pytest.raises(ValueError, match="samples"):

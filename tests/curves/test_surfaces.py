@@ -61,8 +61,12 @@ def test_a_bspline_surface_is_its_bezier_patches():
         for b in range(2):
             u = su_breaks[a] + s * (su_breaks[a + 1] - su_breaks[a])
             v = sv_breaks[b] + t * (sv_breaks[b + 1] - sv_breaks[b])
-            assert np.abs(curves.bezier_surface(pieces[a * 2 + b], s, t)
-                          - curves.bspline_surface(p, ku, kv, 3, 3, u, v)).max() < 1e-11
+            assert (
+                np.abs(
+                    curves.bezier_surface(pieces[a * 2 + b], s, t) - curves.bspline_surface(p, ku, kv, 3, 3, u, v)
+                ).max()
+                < 1e-11
+            )
 
 
 def test_degree_elevation_to_bicubic_keeps_the_patch():
@@ -82,7 +86,7 @@ def test_normals_of_a_plane_and_of_a_bump():
     bump = plane.copy()
     bump[1:3, 1:3, 2] = 1.0
     n = curves.bezier_surface_normals(bump, np.array([0.25]), np.array([0.5]))[0]
-    assert n[0] < 0 and n[2] > 0 and abs(np.linalg.norm(n) - 1) < TOL      # the left flank leans to −x
+    assert n[0] < 0 and n[2] > 0 and abs(np.linalg.norm(n) - 1) < TOL  # the left flank leans to −x
 
 
 def test_the_float32_tessellation_is_the_surface_to_float32_rounding():
@@ -93,7 +97,7 @@ def test_the_float32_tessellation_is_the_surface_to_float32_rounding():
     u, v = np.tile(grid, side), np.repeat(grid, side)
     exact = np.concatenate([curves.bezier_surface(c.astype(np.float64), u, v) for c in control])
     scale = np.abs(exact).max()
-    assert np.abs(t.positions - exact).max() < 3 * np.finfo(np.float32).eps * scale      # measured: 2.1
+    assert np.abs(t.positions - exact).max() < 3 * np.finfo(np.float32).eps * scale  # measured: 2.1
     normals = np.concatenate([curves.bezier_surface_normals(c.astype(np.float64), u, v) for c in control])
     regular = np.isfinite(normals).all(axis=1)
     # the float64 normal is undefined at the poles of the lid and the bottom (4 + 4 patches,
@@ -101,7 +105,7 @@ def test_the_float32_tessellation_is_the_surface_to_float32_rounding():
     assert (~regular).sum() == 80
     assert np.abs(np.linalg.norm(t.normals, axis=1) - 1).max() < 1e-6
     angle = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", t.normals[regular], normals[regular]), -1, 1)))
-    assert angle.max() < 0.05                                                           # measured: 0.026°
+    assert angle.max() < 0.05  # measured: 0.026°
     assert (t.normals[~regular, 1] > 0.99).sum() == 40 and (t.normals[~regular, 1] < -0.99).sum() == 40
 
 
@@ -111,7 +115,7 @@ def test_the_teapot_data():
     lines = patches.TEAPOT.read_text().split()
     assert lines[0] == "32" and lines[33] == "306" and len(lines) == 1 + 32 + 1 + 306
     used = {int(i) for line in lines[1:33] for i in line.split(",")}
-    assert len(used) == 302 and max(used) == 306                        # four vertices no patch uses
+    assert len(used) == 302 and max(used) == 306  # four vertices no patch uses
     lo, hi = control.reshape(-1, 3).min(axis=0), control.reshape(-1, 3).max(axis=0)
     assert np.allclose(lo, [-3.0, 0.0, -2.0]) and np.allclose(hi, [3.525, 3.15, 2.0])
     t = curves.tessellate(control, 6)
@@ -119,9 +123,9 @@ def test_the_teapot_data():
     axis = np.zeros_like(p)
     axis[..., 1] = p[..., 1]
     outward = np.einsum("pij,pij->pi", n, p - axis) > 0
-    assert outward[4:12].all()                                   # the body faces out
-    assert (n[24:28, :, 1] >= 0).all() and n[24:28, :, 1].mean() > 0.7      # the lid faces up
-    assert (n[28:32, :, 1] <= 0).all() and n[28:32, :, 1].mean() < -0.7    # the bottom down
+    assert outward[4:12].all()  # the body faces out
+    assert (n[24:28, :, 1] >= 0).all() and n[24:28, :, 1].mean() > 0.7  # the lid faces up
+    assert (n[28:32, :, 1] <= 0).all() and n[28:32, :, 1].mean() < -0.7  # the bottom down
 
 
 def test_grid_faces_are_counter_clockwise_about_the_normal():
@@ -156,9 +160,9 @@ def test_degenerate_points_get_the_nudged_normal():
     x, y = np.meshgrid(np.linspace(-1, 1, 4), np.linspace(0, 1, 4), indexing="ij")
     cone = np.stack([x * y, np.ones_like(x) - y, y], axis=-1).astype(np.float32)
     t = curves.tessellate(cone, 4)
-    pole = t.normals[:5]                                           # the five vertices of row v = 0
+    pole = t.normals[:5]  # the five vertices of row v = 0
     assert np.isfinite(pole).all() and np.abs(np.linalg.norm(pole, axis=1) - 1).max() < 1e-6
-    interior = t.normals[5:10]                                     # the next row, not nudged
+    interior = t.normals[5:10]  # the next row, not nudged
     assert np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", pole, interior), -1, 1))).max() < 30
     point = curves.tessellate(np.ones((4, 4, 3), np.float32), 2)  # a patch that is a single point
     assert np.array_equal(point.normals, np.tile([0, 0, 1], (9, 1)).astype(np.float32))

@@ -7,12 +7,21 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import strategies as st
 
-from shaderlab import shapes
-
-from shaderlab import transforms
+from shaderlab import shapes, transforms
 from shaderlab.registry import SHADING_MODES, WRAP_MODES
-from shaderlab.scene import (COLOR_SPACES, SPECULAR_MODELS, Camera, DirectionalLight, Material, Mesh,
-                                       PointLight, RenderOptions, Scene, SpotLight, Texture)
+from shaderlab.scene import (
+    COLOR_SPACES,
+    SPECULAR_MODELS,
+    Camera,
+    DirectionalLight,
+    Material,
+    Mesh,
+    PointLight,
+    RenderOptions,
+    Scene,
+    SpotLight,
+    Texture,
+)
 
 GENERIC = np.array([0.0131, 0.0173, 0.0097])
 """Added to every drawn angle and direction. The lighting model is discontinuous where
@@ -43,14 +52,24 @@ def textures(draw):
     h, w = draw(st.integers(1, 12)), draw(st.integers(1, 12))
     seed = draw(st.integers(0, 2**16))
     image = np.random.default_rng(seed).integers(0, 256, (h, w, 3), dtype=np.uint8)
-    return Texture(image, filter=draw(st.sampled_from(FILTERS)), wrap=draw(st.sampled_from(WRAP_MODES.names())),
-                   lod_bias=draw(st.sampled_from([0.0, 0.0, -0.5, 1.5])))
+    return Texture(
+        image,
+        filter=draw(st.sampled_from(FILTERS)),
+        wrap=draw(st.sampled_from(WRAP_MODES.names())),
+        lod_bias=draw(st.sampled_from([0.0, 0.0, -0.5, 1.5])),
+    )
 
 
 @st.composite
 def materials(draw, textured: bool):
-    return Material(color=draw(vec3(0, 1)), ka=draw(unit(0, 0.4)), kd=draw(unit(0, 1)), ks=draw(unit(0, 1)),
-                    shininess=draw(unit(1, 96)), texture=draw(textures()) if textured else None)
+    return Material(
+        color=draw(vec3(0, 1)),
+        ka=draw(unit(0, 0.4)),
+        kd=draw(unit(0, 1)),
+        ks=draw(unit(0, 1)),
+        shininess=draw(unit(1, 96)),
+        texture=draw(textures()) if textured else None,
+    )
 
 
 @st.composite
@@ -71,21 +90,42 @@ def geometry(draw):
 def models(draw):
     scale = draw(st.sampled_from(["uniform", "non-uniform", "mirror"]))
     s = draw(unit(0.4, 1.6))
-    sx, sy, sz = {"uniform": (s, s, s), "non-uniform": (s, draw(unit(0.3, 2)), draw(unit(0.3, 2))),
-                  "mirror": (-s, s, s)}[scale]
+    sx, sy, sz = {
+        "uniform": (s, s, s),
+        "non-uniform": (s, draw(unit(0.3, 2)), draw(unit(0.3, 2))),
+        "mirror": (-s, s, s),
+    }[scale]
     rx, ry, rz = np.array(draw(vec3(-180, 180))) + 100 * GENERIC
-    return transforms.compose(transforms.translate(*draw(vec3(-0.8, 0.8))), transforms.rotate_z(rz),
-                              transforms.rotate_y(ry), transforms.rotate_x(rx), transforms.scale(sx, sy, sz))
+    return transforms.compose(
+        transforms.translate(*draw(vec3(-0.8, 0.8))),
+        transforms.rotate_z(rz),
+        transforms.rotate_y(ry),
+        transforms.rotate_x(rx),
+        transforms.scale(sx, sy, sz),
+    )
 
 
 @st.composite
 def meshes(draw, index: int):
     positions, faces = draw(geometry())
     textured = draw(st.booleans())
-    uvs = np.array(draw(st.lists(st.tuples(unit(-1.5, 2.5), unit(-1.5, 2.5)), min_size=len(positions),
-                                 max_size=len(positions)))) if textured else None
-    return Mesh(positions=positions, faces=faces, uvs=uvs, material=draw(materials(textured)), model=draw(models()),
-                name=f"fuzz{index}")
+    uvs = (
+        np.array(
+            draw(
+                st.lists(st.tuples(unit(-1.5, 2.5), unit(-1.5, 2.5)), min_size=len(positions), max_size=len(positions))
+            )
+        )
+        if textured
+        else None
+    )
+    return Mesh(
+        positions=positions,
+        faces=faces,
+        uvs=uvs,
+        material=draw(materials(textured)),
+        model=draw(models()),
+        name=f"fuzz{index}",
+    )
 
 
 @st.composite
@@ -100,8 +140,15 @@ def lights(draw):
     if kind == "point":
         return PointLight(position=position, color=color, intensity=intensity, attenuation=attenuation)
     inner = draw(unit(5, 40))
-    return SpotLight(position=position, direction=tuple(-np.asarray(position)), color=color, intensity=intensity,
-                     attenuation=attenuation, inner_angle=inner, outer_angle=inner + draw(unit(2, 30)))
+    return SpotLight(
+        position=position,
+        direction=tuple(-np.asarray(position)),
+        color=color,
+        intensity=intensity,
+        attenuation=attenuation,
+        inner_angle=inner,
+        outer_angle=inner + draw(unit(2, 30)),
+    )
 
 
 @st.composite
@@ -110,9 +157,15 @@ def cameras(draw, aspect: float):
     distance = draw(unit(2.5, 7))
     eye = direction / np.linalg.norm(direction) * distance
     up = (0.0, 0.0, 1.0) if abs(eye[0]) < 1e-3 and abs(eye[2]) < 1e-3 else (0.0, 1.0, 0.0)
-    return Camera.look_at(eye=tuple(eye), target=(0.0, 0.0, 0.0), up=up, fov_y=draw(unit(30, 70)),
-                          near=draw(st.sampled_from([0.05, 0.5, 1.5])), far=draw(st.sampled_from([8.0, 50.0])),
-                          aspect=aspect)
+    return Camera.look_at(
+        eye=tuple(eye),
+        target=(0.0, 0.0, 0.0),
+        up=up,
+        fov_y=draw(unit(30, 70)),
+        near=draw(st.sampled_from([0.05, 0.5, 1.5])),
+        far=draw(st.sampled_from([8.0, 50.0])),
+        aspect=aspect,
+    )
 
 
 @st.composite
@@ -120,15 +173,26 @@ def cases(draw, profile: str, shadows: bool = False):
     """(Scene, RenderOptions) with the reference following `profile`."""
     width, height = draw(st.integers(4, 40)), draw(st.integers(4, 40))
     shading = draw(st.sampled_from(SHADING_MODES.names()))
-    scene = Scene(meshes=tuple(draw(meshes(k)) for k in range(draw(st.integers(1, 3)))),
-                  lights=tuple(draw(st.lists(lights(), min_size=0, max_size=3))),
-                  camera=draw(cameras(width / height)))
-    options = RenderOptions(width=width, height=height, shading=shading, profile=profile,
-                            specular=draw(st.sampled_from(SPECULAR_MODELS)),
-                            color_space=draw(st.sampled_from(COLOR_SPACES)),
-                            background=draw(st.tuples(unit(), unit(), unit(), st.just(1.0))),
-                            cull_back_faces=draw(st.booleans()), ssaa=draw(st.sampled_from([1, 1, 1, 2])))
+    scene = Scene(
+        meshes=tuple(draw(meshes(k)) for k in range(draw(st.integers(1, 3)))),
+        lights=tuple(draw(st.lists(lights(), min_size=0, max_size=3))),
+        camera=draw(cameras(width / height)),
+    )
+    options = RenderOptions(
+        width=width,
+        height=height,
+        shading=shading,
+        profile=profile,
+        specular=draw(st.sampled_from(SPECULAR_MODELS)),
+        color_space=draw(st.sampled_from(COLOR_SPACES)),
+        background=draw(st.tuples(unit(), unit(), unit(), st.just(1.0))),
+        cull_back_faces=draw(st.booleans()),
+        ssaa=draw(st.sampled_from([1, 1, 1, 2])),
+    )
     if shadows and SHADING_MODES[shading].shadows and scene.lights:
-        options = options.with_(shadows=True, shadow_resolution=draw(st.sampled_from([16, 32, 64])),
-                                shadow_filter=draw(st.sampled_from(["hard", "pcf2x2", "pcf"])))
+        options = options.with_(
+            shadows=True,
+            shadow_resolution=draw(st.sampled_from([16, 32, 64])),
+            shadow_filter=draw(st.sampled_from(["hard", "pcf2x2", "pcf"])),
+        )
     return scene, options

@@ -18,16 +18,18 @@ from PIL import Image
 from shaderlab.cli.main import main
 from shaderlab.data import BUNNY
 from shaderlab.io.meshio import MeshFileError
-from shaderlab.scene import Mesh, Texture
 from shaderlab.io.scenefile import SceneFileError, load_scene
+from shaderlab.scene import Mesh, Texture
 
 from .budget import run
 
 
 def _mesh_files() -> dict:
     box = trimesh.creation.box()
-    out = {".obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\n"
-                   "f 1/1/1 2/2/1 3/3/1\nf 2/2/1 4/2/1 3/3/1\n".encode()}
+    out = {
+        ".obj": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\n"
+        b"f 1/1/1 2/2/1 3/3/1\nf 2/2/1 4/2/1 3/3/1\n"
+    }
     for ext in (".stl", ".ply", ".off"):
         data = box.export(file_type=ext[1:])
         out[ext] = data if isinstance(data, bytes) else data.encode()
@@ -50,11 +52,31 @@ def mangled(draw, original: bytes) -> bytes:
         elif how == "flip" and data:
             data[at] = draw(st.integers(0, 255))
         elif how == "insert":
-            token = draw(st.sampled_from([b"nan", b"-1", b"0", b"1e400", b"/", b"//", b"f ", b"v ", b"\n", b" ",
-                                          b"\x00", b"\xff\xfe", b"99999999999", b"inf", b"solid", b"endsolid"]))
+            token = draw(
+                st.sampled_from(
+                    [
+                        b"nan",
+                        b"-1",
+                        b"0",
+                        b"1e400",
+                        b"/",
+                        b"//",
+                        b"f ",
+                        b"v ",
+                        b"\n",
+                        b" ",
+                        b"\x00",
+                        b"\xff\xfe",
+                        b"99999999999",
+                        b"inf",
+                        b"solid",
+                        b"endsolid",
+                    ]
+                )
+            )
             data[at:at] = token
         else:
-            data[at:at] = data[at:at + draw(st.integers(1, 64))]
+            data[at:at] = data[at : at + draw(st.integers(1, 64))]
     return bytes(data)
 
 
@@ -75,7 +97,7 @@ def test_mangled_mesh_files_load_or_say_what_is_wrong():
                 mesh = Mesh.load(path)
             except MeshFileError as exc:
                 assert path in str(exc), str(exc)
-            except ValueError as exc:   # the file parsed, the scene model refused it (e.g. a degenerate face)
+            except ValueError as exc:  # the file parsed, the scene model refused it (e.g. a degenerate face)
                 assert "mesh 'm." in str(exc), str(exc)
             else:
                 assert len(mesh.faces) > 0 and np.all(np.isfinite(mesh.positions))
@@ -85,8 +107,11 @@ def test_mangled_mesh_files_load_or_say_what_is_wrong():
 
 def _image_files() -> dict:
     out = {}
-    for name, array in (("rgb.png", np.random.default_rng(0).integers(0, 256, (6, 5, 3), dtype=np.uint8)),
-                        ("g16.png", np.full((4, 3), 40000, np.uint16)), ("f.tiff", np.full((3, 3), 0.25, np.float32))):
+    for name, array in (
+        ("rgb.png", np.random.default_rng(0).integers(0, 256, (6, 5, 3), dtype=np.uint8)),
+        ("g16.png", np.full((4, 3), 40000, np.uint16)),
+        ("f.tiff", np.full((3, 3), 0.25, np.float32)),
+    ):
         buffer = io.BytesIO()
         Image.fromarray(array).save(buffer, format="PNG" if name.endswith("png") else "TIFF")
         out[name] = buffer.getvalue()
@@ -112,15 +137,64 @@ def test_mangled_images_load_or_say_what_is_wrong():
     run(check, examples=200)
 
 
-KEYS = ["camera", "render", "mesh", "light", "eye", "target", "fov_y", "near", "far", "width", "height", "shading",
-        "file", "shape", "scale", "rotate", "translate", "material", "uvs", "uv_scale", "type", "position",
-        "direction", "color", "intensity", "texture", "filter", "ssaa", "shadows", "subdivisions", "size", "bogus"]
+KEYS = [
+    "camera",
+    "render",
+    "mesh",
+    "light",
+    "eye",
+    "target",
+    "fov_y",
+    "near",
+    "far",
+    "width",
+    "height",
+    "shading",
+    "file",
+    "shape",
+    "scale",
+    "rotate",
+    "translate",
+    "material",
+    "uvs",
+    "uv_scale",
+    "type",
+    "position",
+    "direction",
+    "color",
+    "intensity",
+    "texture",
+    "filter",
+    "ssaa",
+    "shadows",
+    "subdivisions",
+    "size",
+    "bogus",
+]
 VALUES = st.recursive(
-    st.one_of(st.integers(-3, 5000), st.floats(allow_nan=True, allow_infinity=True), st.booleans(),
-              st.sampled_from(["phong", "cube", "icosphere", "point", "spot", "spherical", "x.png", "missing.obj",
-                               "bunny.obj", "", "nearest"])),
+    st.one_of(
+        st.integers(-3, 5000),
+        st.floats(allow_nan=True, allow_infinity=True),
+        st.booleans(),
+        st.sampled_from(
+            [
+                "phong",
+                "cube",
+                "icosphere",
+                "point",
+                "spot",
+                "spherical",
+                "x.png",
+                "missing.obj",
+                "bunny.obj",
+                "",
+                "nearest",
+            ]
+        ),
+    ),
     lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(st.sampled_from(KEYS), inner, max_size=4)),
-    max_leaves=12)
+    max_leaves=12,
+)
 
 
 def _toml(data: dict) -> str:
@@ -141,8 +215,10 @@ def _toml(data: dict) -> str:
 
 
 def test_random_scene_files_load_or_name_the_problem():
-    @given(st.dictionaries(st.sampled_from(KEYS), VALUES, max_size=5),
-           st.sampled_from(["", '[[mesh]]\nshape = "cube"\n', f'[[mesh]]\nfile = "{BUNNY}"\n']))
+    @given(
+        st.dictionaries(st.sampled_from(KEYS), VALUES, max_size=5),
+        st.sampled_from(["", '[[mesh]]\nshape = "cube"\n', f'[[mesh]]\nfile = "{BUNNY}"\n']),
+    )
     def check(data, tail):
         with tempfile.TemporaryDirectory() as tmp:
             path = _within(tmp, "s.toml", (_toml(data) + tail).encode())
@@ -150,7 +226,7 @@ def test_random_scene_files_load_or_name_the_problem():
                 scene, options = load_scene(path)
             except SceneFileError as exc:
                 assert str(exc).startswith(path), str(exc)
-            except FileNotFoundError as exc:    # a mesh or texture the file names does not exist
+            except FileNotFoundError as exc:  # a mesh or texture the file names does not exist
                 assert "not found" in str(exc), str(exc)
             else:
                 assert scene.meshes and options.width > 0
@@ -158,35 +234,66 @@ def test_random_scene_files_load_or_name_the_problem():
     run(check, examples=300)
 
 
-FLAGS = st.sampled_from([["--size", "8x8"], ["--size", "0x4"], ["--size", "axb"], ["--shading", "phong"],
-                         ["--shading", "nope"], ["--simplify", "0"], ["--simplify", "0.5"], ["--subdivide", "1"],
-                         ["--subdivide", "-2"], ["--subdivide", "12"], ["--ssaa", "2"], ["--ssaa", "0"],
-                         ["--color-space", "srgb"], ["--shadows", "pcf"], ["--cull"], ["--max-pixels", "10"],
-                         ["--max-faces", "5"], ["--stem", "../up"], ["--profile", "exact"],
-                         ["--backend", "reference"], ["--traversal", "quadtree"], ["--depth-tolerance", "-1"]])
+FLAGS = st.sampled_from(
+    [
+        ["--size", "8x8"],
+        ["--size", "0x4"],
+        ["--size", "axb"],
+        ["--shading", "phong"],
+        ["--shading", "nope"],
+        ["--simplify", "0"],
+        ["--simplify", "0.5"],
+        ["--subdivide", "1"],
+        ["--subdivide", "-2"],
+        ["--subdivide", "12"],
+        ["--ssaa", "2"],
+        ["--ssaa", "0"],
+        ["--color-space", "srgb"],
+        ["--shadows", "pcf"],
+        ["--cull"],
+        ["--max-pixels", "10"],
+        ["--max-faces", "5"],
+        ["--stem", "../up"],
+        ["--profile", "exact"],
+        ["--backend", "reference"],
+        ["--traversal", "quadtree"],
+        ["--depth-tolerance", "-1"],
+    ]
+)
 
 
 def test_random_command_lines_end_in_a_status_and_at_most_one_error_line(capsys):
-    @given(st.sampled_from(["render", "compare", "demo"]),
-           st.sampled_from(["demo", str(BUNNY), "missing.obj", "scene.toml", "dir", "notes.txt"]),
-           st.lists(FLAGS, max_size=4), st.sampled_from(["out.png", "dir", "sub/out.png", "out.jpg"]))
+    @given(
+        st.sampled_from(["render", "compare", "demo"]),
+        st.sampled_from(["demo", str(BUNNY), "missing.obj", "scene.toml", "dir", "notes.txt"]),
+        st.lists(FLAGS, max_size=4),
+        st.sampled_from(["out.png", "dir", "sub/out.png", "out.jpg"]),
+    )
     def check(command, scene, flags, output):
         with tempfile.TemporaryDirectory() as tmp:
             os.mkdir(os.path.join(tmp, "dir"))
             _within(tmp, "scene.toml", b'[[mesh]]\nshape = "icosphere"\nsubdivisions = 1\n')
             _within(tmp, "notes.txt", b"hello")
-            argv = [command] + ([] if command == "demo" else [os.path.join(tmp, scene) if scene != "demo" and
-                                                             not os.path.isabs(scene) else scene])
+            argv = [command] + (
+                []
+                if command == "demo"
+                else [os.path.join(tmp, scene) if scene != "demo" and not os.path.isabs(scene) else scene]
+            )
             argv += ["-o", os.path.join(tmp, output)]
-            argv += [word for flag in flags for word in flag if not (flag[0] == "--stem" and command != "compare")
-                     and not (flag[0] == "--depth-tolerance" and command != "compare")
-                     and not (flag[0] == "--backend" and command == "compare")]
+            argv += [
+                word
+                for flag in flags
+                for word in flag
+                if not (flag[0] == "--stem" and command != "compare")
+                and not (flag[0] == "--depth-tolerance" and command != "compare")
+                and not (flag[0] == "--backend" and command == "compare")
+            ]
             if "--size" not in argv:
                 argv += ["--size", "12x10"]
             capsys.readouterr()
             try:
                 status = main(argv)
-            except SystemExit as exc:   # argparse: a usage error, exit 2 with its usage lines
+            except SystemExit as exc:  # argparse: a usage error, exit 2 with its usage lines
                 assert exc.code == 2
                 return
             err = capsys.readouterr().err.strip().splitlines()

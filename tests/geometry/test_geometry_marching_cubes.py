@@ -33,8 +33,10 @@ def test_sphere_is_closed_outward_and_accurate(n):
     radial_error = np.abs(np.linalg.norm(v, axis=1) - r)
     assert radial_error.max() < voxel_diagonal
     area = surface_area(v, f)
-    print(f"\nsphere {n}^3: {len(f)} faces, area error {area / (4 * np.pi * r * r) - 1:+.5f}, "
-          f"max radial error {radial_error.max() / voxel_diagonal:.4f} voxel diagonals")
+    print(
+        f"\nsphere {n}^3: {len(f)} faces, area error {area / (4 * np.pi * r * r) - 1:+.5f}, "
+        f"max radial error {radial_error.max() / voxel_diagonal:.4f} voxel diagonals"
+    )
     if n == 128:
         assert abs(area / (4 * np.pi * r * r) - 1) < 0.01
         assert abs(signed_volume(v, f) / (4 / 3 * np.pi * r**3) - 1) < 0.01

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
-
 from geometry_meshes import grid_mesh
+
 from shaderlab.geometry import (
     boundary_edges,
     boundary_vertices,
@@ -31,14 +31,15 @@ TETRA_F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
 def test_tetrahedron_adjacency():
     edges, inverse = unique_edges(TETRA_F)
     assert edges.tolist() == [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]]
-    assert np.array_equal(np.sort(edges[inverse], axis=1),
-                          np.sort(np.stack([TETRA_F, np.roll(TETRA_F, -1, 1)], 2).reshape(-1, 2), axis=1))
+    assert np.array_equal(
+        np.sort(edges[inverse], axis=1), np.sort(np.stack([TETRA_F, np.roll(TETRA_F, -1, 1)], 2).reshape(-1, 2), axis=1)
+    )
     e, ef = edge_faces(TETRA_F)
     assert (ef >= 0).all()
     for (a, b), (f0, f1) in zip(e, ef):
         assert {a, b} <= set(TETRA_F[f0]) and {a, b} <= set(TETRA_F[f1]) and f0 != f1
     indptr, indices = vertex_one_rings(TETRA_F)
-    assert indices[indptr[0]:indptr[1]].tolist() == [1, 2, 3]
+    assert indices[indptr[0] : indptr[1]].tolist() == [1, 2, 3]
     assert is_watertight(TETRA_F) and euler_characteristic(TETRA_V, TETRA_F) == 2
     assert np.isclose(signed_volume(TETRA_V, TETRA_F), 1 / 6)
     assert boundary_edges(TETRA_F).shape == (0, 2)

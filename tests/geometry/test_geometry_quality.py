@@ -1,6 +1,6 @@
 import numpy as np
-
 from geometry_meshes import icosahedron
+
 from shaderlab.geometry import (
     face_flip_count,
     hausdorff_distance,

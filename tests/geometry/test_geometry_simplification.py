@@ -43,8 +43,10 @@ def compare_with_fast_simplification(name, v, f, n_samples):
     print(f"\n{name}: {len(f)} -> {len(F)} faces (fast_simplification: {len(Fr)})")
     print(f"  {'':22s}{'hausdorff':>12s}{'mean':>12s}{'time s':>9s}{'flips':>7s}")
     print(f"  {'simplify_qem':22s}{ours['hausdorff']:12.6f}{ours['mean']:12.7f}{ours_time:9.2f}{0:7d}")
-    print(f"  {'fast_simplification':22s}{ref['hausdorff']:12.6f}{ref['mean']:12.7f}{ref_time:9.2f}"
-          f"{face_flip_count(v, f, Vr, Fr):7d}")
+    print(
+        f"  {'fast_simplification':22s}{ref['hausdorff']:12.6f}{ref['mean']:12.7f}{ref_time:9.2f}"
+        f"{face_flip_count(v, f, Vr, Fr):7d}"
+    )
     return ours, ref
 
 
@@ -82,8 +84,10 @@ def test_large_mesh_to_ten_percent(bunny):
     assert euler_characteristic(V, F) == euler_characteristic(v, f)
     assert face_flip_count(v, f, V, F) == 0
     ours = surface_distances(v, f, V, F, n_samples=20000, seed=0)
-    print(f"\nbunny x3 (Loop): {len(f)} -> {len(F)} faces in {seconds:.1f} s: "
-          f"Hausdorff {ours['hausdorff']:.6f}, mean {ours['mean']:.7f}")
+    print(
+        f"\nbunny x3 (Loop): {len(f)} -> {len(F)} faces in {seconds:.1f} s: "
+        f"Hausdorff {ours['hausdorff']:.6f}, mean {ours['mean']:.7f}"
+    )
     assert ours["hausdorff"] <= 0.004649
     assert ours["mean"] <= 0.0004904
 
@@ -115,10 +119,12 @@ def test_batched_rounds_keep_their_collapses_independent(bunny):
     def apply(survivor, removed, p):
         neighbours = [set() for _ in range(len(v))]
         for a, c, d in b.faces:
-            neighbours[a] |= {c, d}; neighbours[c] |= {a, d}; neighbours[d] |= {a, c}
+            neighbours[a] |= {c, d}
+            neighbours[c] |= {a, d}
+            neighbours[d] |= {a, c}
         ends = list(zip(survivor.tolist(), removed.tolist()))
         near = [set(x) | neighbours[x[0]] | neighbours[x[1]] for x in ends]
-        for k, (x, y) in enumerate(ends):
+        for k, (_x, _y) in enumerate(ends):
             for m in range(k + 1, len(ends)):
                 assert not {ends[m][0], ends[m][1]} & near[k], "two collapses of one round touch"
         taken.append(len(ends))

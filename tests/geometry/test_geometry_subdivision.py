@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 import trimesh
+from geometry_meshes import grid_mesh
 from scipy.spatial import cKDTree
 
-from geometry_meshes import grid_mesh
 from shaderlab.geometry import (
     boundary_edges,
     boundary_vertices,
@@ -63,7 +63,7 @@ def test_warren_weights_differ_from_trimesh_and_follow_formula(ico):
     # icosahedron: valence 5, Warren u = 3 / (8 n)
     indptr, indices = vertex_one_rings(f)
     u = 3.0 / 40.0
-    expected = (1 - 5 * u) * v[0] + u * v[indices[indptr[0]:indptr[1]]].sum(axis=0)
+    expected = (1 - 5 * u) * v[0] + u * v[indices[indptr[0] : indptr[1]]].sum(axis=0)
     assert np.allclose(V[0], expected, atol=1e-12)
 
 
@@ -94,7 +94,7 @@ def test_interior_masks_directly(bunny):
     # even vertex: (1 - n u) p + u sum
     indptr, indices = vertex_one_rings(f)
     for i in [0, 100, 1838]:
-        ring = indices[indptr[i]:indptr[i + 1]]
+        ring = indices[indptr[i] : indptr[i + 1]]
         k = len(ring)
         u = (5 / 8 - (3 / 8 + np.cos(2 * np.pi / k) / 4) ** 2) / k
         assert np.allclose(V[i], (1 - k * u) * v[i] + u * v[ring].sum(axis=0), atol=1e-12)

@@ -17,11 +17,32 @@ from .conftest import SOLUTIONS
 # https://gradescope-autograders.readthedocs.io/en/latest/specs/ ("Output format").
 VISIBILITY = {"hidden", "after_due_date", "after_published", "visible"}
 FORMATS = {"text", "html", "simple_format", "md", "ansi"}
-TOP_LEVEL = {"score": (int, float), "execution_time": (int, float), "output": str, "output_format": str,
-             "test_output_format": str, "test_name_format": str, "visibility": str, "stdout_visibility": str,
-             "extra_data": dict, "tests": list, "leaderboard": list}
-TEST = {"score": (int, float), "max_score": (int, float), "status": str, "name": str, "name_format": str,
-        "number": str, "output": str, "output_format": str, "tags": list, "visibility": str, "extra_data": dict}
+TOP_LEVEL = {
+    "score": (int, float),
+    "execution_time": (int, float),
+    "output": str,
+    "output_format": str,
+    "test_output_format": str,
+    "test_name_format": str,
+    "visibility": str,
+    "stdout_visibility": str,
+    "extra_data": dict,
+    "tests": list,
+    "leaderboard": list,
+}
+TEST = {
+    "score": (int, float),
+    "max_score": (int, float),
+    "status": str,
+    "name": str,
+    "name_format": str,
+    "number": str,
+    "output": str,
+    "output_format": str,
+    "tags": list,
+    "visibility": str,
+    "extra_data": dict,
+}
 
 
 def gradescope_problems(data) -> list:
@@ -61,10 +82,15 @@ def gradescope_problems(data) -> list:
 
 def test_the_validator_catches_departures():
     assert gradescope_problems({"score": 1.0, "tests": []}) == []
-    assert gradescope_problems({"score": "1", "tests": [{"status": "ok", "visibility": "public", "mark": 1,
-                                                         "score": 3, "max_score": 2}]}) == [
-        "score has type str", "tests[0]: unknown key 'mark'", "tests[0].status 'ok'",
-        "tests[0].visibility 'public'", "tests[0]: score 3 outside 0..2"]
+    assert gradescope_problems(
+        {"score": "1", "tests": [{"status": "ok", "visibility": "public", "mark": 1, "score": 3, "max_score": 2}]}
+    ) == [
+        "score has type str",
+        "tests[0]: unknown key 'mark'",
+        "tests[0].status 'ok'",
+        "tests[0].visibility 'public'",
+        "tests[0]: score 3 outside 0..2",
+    ]
 
 
 def test_list_names_every_exercise(capsys):
@@ -89,22 +115,40 @@ def test_start_copies_the_starter_and_instructions_and_never_overwrites(tmp_path
 
 def test_check_reports_writes_html_and_gradescope_json(tmp_path, capsys):
     mistaken = tmp_path / "flat.glsl"
-    mistaken.write_text((SOLUTIONS / "flat.glsl").read_text().replace(
-        "vec3 centre = (v_world[0] + v_world[1] + v_world[2]) / 3.0;", "vec3 centre = v_world[0];"))
+    mistaken.write_text(
+        (SOLUTIONS / "flat.glsl")
+        .read_text()
+        .replace("vec3 centre = (v_world[0] + v_world[1] + v_world[2]) / 3.0;", "vec3 centre = v_world[0];")
+    )
     out_json = tmp_path / "results" / "results.json"
-    assert main(["lab", "check", "flat", str(mistaken), "--json", str(out_json), "--html", str(tmp_path / "html"),
-                 "--hidden", "3"]) == 1
+    assert (
+        main(
+            [
+                "lab",
+                "check",
+                "flat",
+                str(mistaken),
+                "--json",
+                str(out_json),
+                "--html",
+                str(tmp_path / "html"),
+                "--hidden",
+                "3",
+            ]
+        )
+        == 1
+    )
     text = capsys.readouterr().out
     assert "Score: 33.3 / 100" in text and "First failing stage: centroid" in text and "first vertex" in text
     data = json.loads(out_json.read_text())
     assert gradescope_problems(data) == []
     assert data["score"] == 33.3 and data["extra_data"]["mistakes"] == ["vertex-0"]
-    assert sum(t.get("score", 0) for t in data["tests"]) == pytest.approx(33.33, abs=0.01)   # 4 decimals each
+    assert sum(t.get("score", 0) for t in data["tests"]) == pytest.approx(33.33, abs=0.01)  # 4 decimals each
     assert sum(t.get("max_score", 0) for t in data["tests"]) == pytest.approx(100.0, abs=0.01)
     hidden = [t for t in data["tests"] if t["name"].startswith("hidden")]
     assert len(hidden) == 3 * 5 and {t["visibility"] for t in hidden} == {"after_published"}
     assert {t["visibility"] for t in data["tests"] if t not in hidden} == {"visible"}
-    assert {t["status"] for t in data["tests"] if "max_score" not in t} == {"passed"}   # coverage, depth: checks
+    assert {t["status"] for t in data["tests"] if "max_score" not in t} == {"passed"}  # coverage, depth: checks
     page = (tmp_path / "html" / "index.html").read_text()
     assert "Score: 33.3 / 100" in page and "scene1_centroid.png" in page and "Scene 4" not in page
     assert (tmp_path / "html" / "scene1_centroid.png").stat().st_size > 1000
@@ -126,12 +170,28 @@ def test_check_exit_codes(tmp_path, capsys):
 
 def test_staff_scene_files_become_hidden_scenes(tmp_path, capsys):
     scene = tmp_path / "spot.toml"
-    scene.write_text('[camera]\neye = [0.0, 2.0, 4.0]\n[render]\nwidth = 96\nheight = 72\n'
-                     '[[mesh]]\nshape = "icosphere"\nsubdivisions = 1\n[[light]]\ntype = "point"\n'
-                     'position = [2.0, 3.0, 2.0]\n')
+    scene.write_text(
+        "[camera]\neye = [0.0, 2.0, 4.0]\n[render]\nwidth = 96\nheight = 72\n"
+        '[[mesh]]\nshape = "icosphere"\nsubdivisions = 1\n[[light]]\ntype = "point"\n'
+        "position = [2.0, 3.0, 2.0]\n"
+    )
     out_json = tmp_path / "r.json"
-    assert main(["lab", "check", "flat", str(SOLUTIONS / "flat.glsl"), "--scenes", str(tmp_path), "--json",
-                 str(out_json), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "lab",
+                "check",
+                "flat",
+                str(SOLUTIONS / "flat.glsl"),
+                "--scenes",
+                str(tmp_path),
+                "--json",
+                str(out_json),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     names = [t["name"] for t in json.loads(out_json.read_text())["tests"]]
     assert any(n.startswith("hidden scene 4 (hidden spot)") for n in names)
     (tmp_path / "dark.toml").write_text('[[mesh]]\nshape = "cube"\n')
@@ -144,12 +204,15 @@ def test_grade_a_folder_one_result_each_and_a_summary(tmp_path):
     (submissions / "bob").mkdir(parents=True)
     (submissions / "alice.glsl").write_text((SOLUTIONS / "flat.glsl").read_text())
     (submissions / "bob" / "flat.glsl").write_text(EXERCISES["flat"].starter.read_text())
-    (submissions / "carol").mkdir()          # nothing submitted
+    (submissions / "carol").mkdir()  # nothing submitted
     out = tmp_path / "out"
     assert main(["lab", "grade", "flat", str(submissions), "-o", str(out)]) == 0
     rows = {r["student"]: r for r in csv.DictReader((out / "summary.csv").open())}
     assert {k: (float(r["score"]), r["status"]) for k, r in rows.items()} == {
-        "alice": (100.0, "graded"), "bob": (0.0, "graded"), "carol": (0.0, "no file")}
+        "alice": (100.0, "graded"),
+        "bob": (0.0, "graded"),
+        "carol": (0.0, "no file"),
+    }
     assert rows["bob"]["first_failing_stage"] == "face normal"
     for student in rows:
         assert gradescope_problems(json.loads((out / student / "results.json").read_text())) == []

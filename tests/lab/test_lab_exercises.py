@@ -24,12 +24,12 @@ def test_the_starter_scores_low_and_says_what_to_do_first(graders, name):
     result = graders(name).grade(EXERCISES[name].starter)
     assert result.error is None
     assert result.score <= STARTER_MAX
-    assert result.score == 0.0                       # measured: every starter scores 0
+    assert result.score == 0.0  # measured: every starter scores 0
     first = result.first_failure[0]
-    assert first == next(s.name for s in EXERCISES[name].stages if s.weight)   # the first stage with points
+    assert first == next(s.name for s in EXERCISES[name].stages if s.weight)  # the first stage with points
     hint = result.diagnoses[0]
     assert hint.stage == first and hint.mistake is None and re.match(r"TODO \d", hint.hint)
-    assert result.mistakes == []                     # no mistake is guessed from an untouched starter
+    assert result.mistakes == []  # no mistake is guessed from an untouched starter
 
 
 @pytest.mark.parametrize("name", EXERCISES.names())
@@ -67,7 +67,7 @@ def test_each_mistake_gets_its_own_hint_and_a_score_in_between(graders, tmp_path
     result = grader.grade(path)
     assert result.error is None
     assert edit.mistake in result.mistakes, [d.hint for d in result.diagnoses]
-    assert result.mistakes == [edit.mistake]         # and no other
+    assert result.mistakes == [edit.mistake]  # and no other
     assert starter < result.score < 100.0
     hint = EXERCISES[name].mistake(edit.mistake).hint
     assert any(d.hint == hint for d in result.diagnoses)
@@ -96,6 +96,6 @@ def test_instructions_starter_and_solution_agree(name):
     todos = todo_numbers(starter)
     assert todos == set(range(1, len(todos) + 1)) and len(todos) >= 3
     assert todo_numbers(readme) == todos == todo_numbers(solution)
-    assert interface(starter) == interface(solution)    # the same interface, the same given code
-    for view in ex.views:                                # every define the grader sets is read by the file
+    assert interface(starter) == interface(solution)  # the same interface, the same given code
+    for view in ex.views:  # every define the grader sets is read by the file
         assert all(f"defined {d}" in starter for d in view.defines)

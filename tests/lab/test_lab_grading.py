@@ -8,8 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shaderlab import derived
-from shaderlab import reference
+from shaderlab import derived, reference
 from shaderlab.lab import EXERCISES, DriverProblem, Grader
 from shaderlab.lab.exercises import bilinear, common, flat, gouraud, mipmap, normalmap, shadow, transform
 from shaderlab.lab.grading import Case
@@ -27,6 +26,7 @@ def contexts(name: str, view: str, profile: str = "llvmpipe"):
 
 # --- The reproductions are the reference's own arithmetic when no mistake is made --------------------
 
+
 def test_lighting_is_the_reference_phong_model():
     for ctx in contexts("phong", "colour"):
         s = ctx.surface
@@ -34,8 +34,10 @@ def test_lighting_is_the_reference_phong_model():
 
 
 def test_gouraud_and_phong_outputs_are_the_reference_modes():
-    for view, shade, variant in (("gouraud", shading.shade_gouraud, gouraud.gouraud_variant),
-                                 ("phong", shading.shade_phong, gouraud.phong_variant)):
+    for view, shade, variant in (
+        ("gouraud", shading.shade_gouraud, gouraud.gouraud_variant),
+        ("phong", shading.shade_phong, gouraud.phong_variant),
+    ):
         for ctx in contexts("gouraud", view):
             assert np.allclose(variant(ctx.surface), shade(ctx.surface), atol=1e-12)
 
@@ -46,10 +48,15 @@ def test_bilinear_and_nearest_are_the_reference_filters():
         which, uv, _ = texture_lookups(s, "texture")
         t = ctx.scene.meshes[0].material.texture
         level = derived.texture_levels(t)[0]
-        assert np.allclose(bilinear.bilinear(level, uv[:, 0], uv[:, 1], t.wrap),
-                           texture.sample_bilinear(level, uv[:, 0], uv[:, 1], t.wrap), atol=1e-12)
-        assert np.array_equal(bilinear.nearest(level, uv[:, 0], uv[:, 1], t.wrap),
-                              texture.sample_nearest(level, uv[:, 0], uv[:, 1], t.wrap))
+        assert np.allclose(
+            bilinear.bilinear(level, uv[:, 0], uv[:, 1], t.wrap),
+            texture.sample_bilinear(level, uv[:, 0], uv[:, 1], t.wrap),
+            atol=1e-12,
+        )
+        assert np.array_equal(
+            bilinear.nearest(level, uv[:, 0], uv[:, 1], t.wrap),
+            texture.sample_nearest(level, uv[:, 0], uv[:, 1], t.wrap),
+        )
 
 
 def test_level_of_detail_and_trilinear_are_the_reference_ones():
@@ -79,20 +86,23 @@ def test_camera_parameters_round_trip():
     for lab_scene in EXERCISES["transform"].scenes():
         cam = lab_scene.scene.camera
         c = transform.camera_parameters(cam)
-        again = reference.scene.Camera.look_at(c["eye"], c["target"], c["up"], c["fov_y"], c["near"], c["far"],
-                                               c["aspect"])
-        assert np.allclose(again.view, cam.view, atol=1e-12) and np.allclose(again.projection, cam.projection,
-                                                                             atol=1e-12)
+        again = reference.scene.Camera.look_at(
+            c["eye"], c["target"], c["up"], c["fov_y"], c["near"], c["far"], c["aspect"]
+        )
+        assert np.allclose(again.view, cam.view, atol=1e-12) and np.allclose(
+            again.projection, cam.projection, atol=1e-12
+        )
     with pytest.raises(ValueError, match="perspective camera"):
         transform.camera_parameters(reference.scene.Camera())
 
 
 # --- Errors ---------------------------------------------------------------------------------------------
 
+
 def test_a_compile_error_names_the_students_file_and_line(graders, tmp_path):
     lines = (SOLUTIONS / "phong.glsl").read_text().splitlines()
     k = next(i for i, line in enumerate(lines) if "return ka * color * radiance;" in line)
-    lines[k] = "    return ka * colour * radiance;"          # an undeclared name
+    lines[k] = "    return ka * colour * radiance;"  # an undeclared name
     path = tmp_path / "my_phong.glsl"
     path.write_text("\n".join(lines) + "\n")
     result = graders("phong").grade(path)
@@ -104,9 +114,11 @@ def test_a_compile_error_names_the_students_file_and_line(graders, tmp_path):
 def test_a_broken_interface_is_reported_not_raised(graders, tmp_path):
     text = (SOLUTIONS / "phong.glsl").read_text()
     path = tmp_path / "phong.glsl"
-    path.write_text(text.replace("layout(location = 1) out int frag_triangle_id;", "layout(location = 1) out float "
-                                 "frag_triangle_id;").replace("frag_triangle_id = triangle_offset + gl_PrimitiveID;",
-                                                              "frag_triangle_id = 0.0;"))
+    path.write_text(
+        text.replace(
+            "layout(location = 1) out int frag_triangle_id;", "layout(location = 1) out float frag_triangle_id;"
+        ).replace("frag_triangle_id = triangle_offset + gl_PrimitiveID;", "frag_triangle_id = 0.0;")
+    )
     result = graders("phong").grade(path)
     assert result.score == 0.0
     assert result.first_failure[0] == "coverage"
@@ -118,8 +130,9 @@ def test_a_driver_that_cannot_draw_is_not_blamed_on_the_student(lab_renderer, mo
 
     def draws_nothing(scene, options):
         n = (options.height, options.width)
-        return Frame(color=np.zeros(n + (4,), np.uint8), depth=np.ones(n, np.float32),
-                     triangle_id=np.full(n, -1, np.int32))
+        return Frame(
+            color=np.zeros(n + (4,), np.uint8), depth=np.ones(n, np.float32), triangle_id=np.full(n, -1, np.int32)
+        )
 
     monkeypatch.setattr(lab_renderer, "render", draws_nothing)
     with pytest.raises(DriverProblem, match="does not draw scene"):
@@ -135,6 +148,7 @@ def test_a_missing_file_is_a_clear_error(graders, tmp_path):
 
 # --- Hints are given where the evidence is, and only there ------------------------------------------------
 
+
 def edited(tmp_path, name, *changes):
     text = (SOLUTIONS / f"{name}.glsl").read_text()
     for old, new in changes:
@@ -148,21 +162,31 @@ def edited(tmp_path, name, *changes):
 def test_an_unwritten_term_gets_its_todo_not_a_mistake(graders, tmp_path):
     """The specular term still the starter's (zero) looks like v pointing the wrong way in a
     Phong scene; the headlight scene and the Blinn-Phong scene rule that out."""
-    path = edited(tmp_path, "phong", ("    if (n_dot_l <= 0.0) return vec3(0.0);   // the light is behind the surface\n"
-                                      "    vec3 r = reflect(-l, n);\n    vec3 h = normalize(l + v);\n"
-                                      "    float cosine = blinn_phong == 1 ? dot(n, h) : dot(r, v);\n"
-                                      "    return ks * pow(max(cosine, 0.0), shininess) * radiance;",
-                                      "    return vec3(0.0);"))
+    path = edited(
+        tmp_path,
+        "phong",
+        (
+            "    if (n_dot_l <= 0.0) return vec3(0.0);   // the light is behind the surface\n"
+            "    vec3 r = reflect(-l, n);\n    vec3 h = normalize(l + v);\n"
+            "    float cosine = blinn_phong == 1 ? dot(n, h) : dot(r, v);\n"
+            "    return ks * pow(max(cosine, 0.0), shininess) * radiance;",
+            "    return vec3(0.0);",
+        ),
+    )
     result = graders("phong").grade(path)
     assert result.score == 40.0 and result.mistakes == []
     assert [d.stage for d in result.diagnoses] == ["specular"] and result.diagnoses[0].hint.startswith("TODO 3")
 
 
 def test_two_mistakes_the_first_is_named_first(graders, tmp_path):
-    path = edited(tmp_path, "phong", ("vec3 r = reflect(-l, n);", "vec3 r = reflect(l, n);"),
-                  ("return kd * color * radiance * max(n_dot_l, 0.0);", "return kd * color * radiance * n_dot_l;"))
+    path = edited(
+        tmp_path,
+        "phong",
+        ("vec3 r = reflect(-l, n);", "vec3 r = reflect(l, n);"),
+        ("return kd * color * radiance * max(n_dot_l, 0.0);", "return kd * color * radiance * n_dot_l;"),
+    )
     result = graders("phong").grade(path)
-    assert result.mistakes == ["diffuse-max"]           # the specular one comes when diffuse is fixed
+    assert result.mistakes == ["diffuse-max"]  # the specular one comes when diffuse is fixed
     assert 0 < result.score < 40
 
 

@@ -34,8 +34,9 @@ def claim_for(table: dict, renderer, profile) -> Claim:
     for key in (f"{profile.name}/{renderer.profile.name}", profile.name):
         if key in table:
             return table[key]
-    raise KeyError(f"no claim for profile {profile.name!r} on {renderer.info.renderer}; the table has "
-                   f"{', '.join(table)}")
+    raise KeyError(
+        f"no claim for profile {profile.name!r} on {renderer.info.renderer}; the table has {', '.join(table)}"
+    )
 
 
 def check(report, claim: Claim, name: str):

@@ -52,8 +52,9 @@ def families(n: int = 2000, seed: int = 15):
     for k in range(counts["axis"]):
         a = np.round(rng.uniform(4, SIZE - 4, 2) * 4) / 4
         length = rng.integers(1, 30) * rng.choice([-1, 1])
-        d = [np.array([length, 0]), np.array([0, length]), np.array([length, length]),
-             np.array([length, -length])][k % 4]
+        d = [np.array([length, 0]), np.array([0, length]), np.array([length, length]), np.array([length, -length])][
+            k % 4
+        ]
         b = np.clip(a + d, 0.25, SIZE - 0.25)
         yield "axis", clip_camera, np.column_stack([_ndc(np.stack([a, b])), z()])
     for _ in range(counts["subpixel"]):
@@ -68,7 +69,7 @@ def families(n: int = 2000, seed: int = 15):
     near, far = 0.5, 10.0
     perspective = Camera(view=np.eye(4), projection=transforms.perspective(70.0, 1.0, near, far))
     for _ in range(counts["near-plane"]):
-        depth = np.array([rng.uniform(-9.0, -0.6), rng.uniform(-0.8, 0.8)])   # one end in front, one near or behind
+        depth = np.array([rng.uniform(-9.0, -0.6), rng.uniform(-0.8, 0.8)])  # one end in front, one near or behind
         rng.shuffle(depth)
         xy = rng.uniform(-1.4, 1.4, (2, 2)) * np.maximum(np.abs(depth), 0.3)[:, None]
         yield "near-plane", perspective, np.column_stack([xy, depth])

@@ -17,8 +17,14 @@ from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
 from ..conftest import assert_parity
 from .claims import claim_for, table
 
-BUNNY_CLAIMS = table({"llvmpipe": (0, 100.0, 0.5), "softpipe": (0, 100.0, 0.5), "exact/llvmpipe": (0, 100.0, 0.5),
-                      "exact": (0, 100.0, 4.0)})
+BUNNY_CLAIMS = table(
+    {
+        "llvmpipe": (0, 100.0, 0.5),
+        "softpipe": (0, 100.0, 0.5),
+        "exact/llvmpipe": (0, 100.0, 0.5),
+        "exact": (0, 100.0, 4.0),
+    }
+)
 """Unlit bunny at 160²: ids and depth bit-equal with the driver's profile under either
 convention; measured 0.44% ambiguous (3.5% under exact on softpipe), depth within the
 derived bound under exact (at most 11 units apart)."""
@@ -53,7 +59,7 @@ def test_reversed_depth_mirrors_the_standard_one(renderer):
         assert np.array_equal(standard.triangle_id, reversed_.triangle_id)
         mirror = np.abs(standard.depth_units.astype(np.int64) + reversed_.depth_units - DEPTH_MAX)[hit]
         assert mirror.max() <= MIRROR_UNITS, f"{side.__module__}: depths are no mirror images ({mirror.max()} units)"
-        nearest = np.argmin(np.where(hit, standard.depth, 2))    # larger z is nearer under reversed depth
+        nearest = np.argmin(np.where(hit, standard.depth, 2))  # larger z is nearer under reversed depth
         assert reversed_.depth.flat[nearest] >= reversed_.depth[hit].max() - MIRROR_UNITS / DEPTH_MAX
 
 
@@ -73,21 +79,23 @@ def test_both_sides_agree_on_depth_fighting(renderer):
         gpu, ref = renderer.render(scene, options), reference.render(scene, options)
         outside = ~ref.ambiguous
         assert np.array_equal(gpu.triangle_id[outside], ref.triangle_id[outside])
-        assert bench.fighting(gpu)[0] > 0          # the scene does fight, under either convention
+        assert bench.fighting(gpu)[0] > 0  # the scene does fight, under either convention
 
 
 @pytest.mark.parametrize("convention", DEPTH_CONVENTIONS.names())
 def test_equal_depths_keep_the_earlier_triangle(renderer, convention):
     """Two coplanar squares overlapping by half, the red one drawn first: where their depths
     are equal the first stays, under GL_LESS and GL_GREATER alike, on both sides."""
+
     def square(x0, color):
         p = [[x0, -0.5, 0.2], [x0 + 1, -0.5, 0.2], [x0 + 1, 0.5, 0.2], [x0, 0.5, 0.2]]
         return Mesh(positions=p, faces=[[0, 1, 2], [0, 2, 3]], material=Material(color=color))
 
-    scene = Scene(meshes=(square(-0.8, (1, 0, 0)), square(-0.3, (0, 0, 1))),
-                  camera=Camera(view=np.eye(4), projection=np.eye(4)))
+    scene = Scene(
+        meshes=(square(-0.8, (1, 0, 0)), square(-0.3, (0, 0, 1))), camera=Camera(view=np.eye(4), projection=np.eye(4))
+    )
     options = RenderOptions(width=32, height=32, profile=renderer.profile, depth_convention=convention)
     for frame in (renderer.render(scene, options), reference.render(scene, options)):
-        overlap = frame.triangle_id[16, 12:16]                   # x in [-0.3, 0.2]: both squares
+        overlap = frame.triangle_id[16, 12:16]  # x in [-0.3, 0.2]: both squares
         assert (overlap < 2).all(), f"the later square won a depth tie: ids {overlap.tolist()}"
-        assert (frame.triangle_id[16, 22:24] >= 2).all()         # beyond the red one: the blue one
+        assert (frame.triangle_id[16, 22:24] >= 2).all()  # beyond the red one: the blue one

@@ -15,13 +15,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from shaderlab import derived
-from shaderlab import reference
-from shaderlab.reference import softpipe
-from shaderlab import conventions
-from shaderlab.reference import shading, shadow
-from shaderlab import shapes
+from shaderlab import conventions, derived, reference, shapes
 from shaderlab.data import BUNNY
+from shaderlab.reference import shading, shadow, softpipe
 from shaderlab.reference.render import surface_points
 from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, RenderOptions, Scene, Texture
 
@@ -58,7 +54,7 @@ def _assert_fault_caught(renderer, render_gpu, render_clean, render_faulty, stag
 def squares_scene() -> Scene:
     """A 3×3 grid of squares, 12 pixels on a side, vertices on pixel centres (exact under
     every arithmetic), so whole rows and columns of centres lie on shared edges."""
-    c = lambda i: (i + 0.5) * 2.0 / SIZE - 1.0          # noqa: E731  pixel centre -> NDC, exact in float32
+    c = lambda i: (i + 0.5) * 2.0 / SIZE - 1.0  # noqa: E731  pixel centre -> NDC, exact in float32
     points = [[c(8 + 12 * i), c(8 + 12 * j), 0.0] for j in range(4) for i in range(4)]
     faces = []
     for j in range(3):
@@ -74,6 +70,7 @@ def flipped_fill_rule(monkeypatch, profile):
     """The reference's rule for horizontal edges reversed: under edge functions the top
     edge owns its centres instead of the bottom one; under softpipe's scanlines a centre
     exactly on a bottom edge is no longer drawn."""
+
     def flip():
         if profile.coverage == "softpipe_scanline":
             monkeypatch.setattr(softpipe, "first_row", lambda y: np.floor(y) + 1)
@@ -82,6 +79,7 @@ def flipped_fill_rule(monkeypatch, profile):
         owns = rule.owns
         flipped = dataclasses.replace(rule, owns=lambda dx, dy: np.where(dy == 0, dx < 0, owns(dx, dy)))
         monkeypatch.setitem(conventions.FILL_RULES._entries, rule.name, flipped)
+
     return flip
 
 
@@ -93,9 +91,14 @@ def test_fill_rule_flipped_for_horizontal_edges_fails_at_coverage(renderer, prof
         flipped_fill_rule()
         return reference.render(scene, options)
 
-    report = _assert_fault_caught(renderer, lambda: renderer.render(scene, options),
-                                  lambda: reference.render(scene, options), faulty, ("coverage", "triangle_id"))
-    assert report.coverage_mismatch + report.id_mismatch >= 36     # a row of centres along each horizontal edge
+    report = _assert_fault_caught(
+        renderer,
+        lambda: renderer.render(scene, options),
+        lambda: reference.render(scene, options),
+        faulty,
+        ("coverage", "triangle_id"),
+    )
+    assert report.coverage_mismatch + report.id_mismatch >= 36  # a row of centres along each horizontal edge
 
 
 def test_depth_bias_of_1e5_fails_at_depth(renderer, profile):
@@ -108,9 +111,13 @@ def test_depth_bias_of_1e5_fails_at_depth(renderer, profile):
     scene = Scene(meshes=(bunny,), camera=camera)
     faulty_scene = Scene(meshes=(bunny,), camera=Camera(view=camera.view, projection=biased))
     options = RenderOptions(width=128, height=128, profile=profile)
-    report = _assert_fault_caught(renderer, lambda: renderer.render(scene, options),
-                                  lambda: reference.render(scene, options),
-                                  lambda: reference.render(faulty_scene, options), "depth")
+    report = _assert_fault_caught(
+        renderer,
+        lambda: renderer.render(scene, options),
+        lambda: reference.render(scene, options),
+        lambda: reference.render(faulty_scene, options),
+        "depth",
+    )
     print(f"depth bias: {report.depth_over_tolerance} of {report.depth_compared} pixels beyond the bound")
 
 
@@ -119,8 +126,9 @@ def _triangles(colors):
     meshes = []
     for k, color in enumerate(colors):
         p = rng.uniform(-0.9, 0.9, (3, 2))
-        meshes.append(Mesh(positions=np.column_stack([p, [0.1 * k] * 3]), faces=[[0, 1, 2]],
-                           material=Material(color=color)))
+        meshes.append(
+            Mesh(positions=np.column_stack([p, [0.1 * k] * 3]), faces=[[0, 1, 2]], material=Material(color=color))
+        )
     return Scene(meshes=tuple(meshes), camera=Camera(view=np.eye(4), projection=np.eye(4)))
 
 
@@ -130,10 +138,14 @@ def test_colour_plus_3_on_one_triangle_fails_at_colour(renderer, profile):
     brighter[1] = tuple(c + 3 / 255 for c in colors[1])
     options = RenderOptions(width=SIZE, height=SIZE, shading="unlit", profile=profile)
     scene = _triangles(colors)
-    report = _assert_fault_caught(renderer, lambda: renderer.render(scene, options),
-                                  lambda: reference.render(scene, options),
-                                  lambda: reference.render(_triangles(brighter), options), "color")
-    assert report.color_max_diff >= 3    # 3/255 added before rounding: 3, or 4 where it crosses a half
+    report = _assert_fault_caught(
+        renderer,
+        lambda: renderer.render(scene, options),
+        lambda: reference.render(scene, options),
+        lambda: reference.render(_triangles(brighter), options),
+        "color",
+    )
+    assert report.color_max_diff >= 3  # 3/255 added before rounding: 3, or 4 where it crosses a half
 
 
 def test_texcoords_offset_by_half_a_texel_fail_at_colour(renderer, profile):
@@ -142,8 +154,14 @@ def test_texcoords_offset_by_half_a_texel_fail_at_colour(renderer, profile):
     mesh = scene.meshes[0]
     shifted = Scene(meshes=(mesh.with_(uvs=mesh.uvs + 0.5 / IMAGE.shape[1]),), camera=scene.camera)
     options = RenderOptions(width=128, height=96, shading="unlit", profile=profile)
-    _assert_fault_caught(renderer, lambda: renderer.render(scene, options), lambda: reference.render(scene, options),
-                         lambda: reference.render(shifted, options), "color", TEXTURE_BOUND)
+    _assert_fault_caught(
+        renderer,
+        lambda: renderer.render(scene, options),
+        lambda: reference.render(scene, options),
+        lambda: reference.render(shifted, options),
+        "color",
+        TEXTURE_BOUND,
+    )
 
 
 def test_shadow_bias_doubled_fails_at_colour(renderer, profile):
@@ -167,7 +185,11 @@ def test_shadow_bias_doubled_fails_at_colour(renderer, profile):
         return dataclasses.replace(frame, ambiguous=frame.ambiguous | close)
 
     report = _assert_fault_caught(
-        renderer, lambda: renderer.render(scene, options), lambda: excused(reference.render(scene, options)),
-        lambda: excused(reference.render(scene, options.with_(shadow_bias=2 * options.shadow_bias))), "color",
-        color_tolerance=SHADOW_BOUND)
+        renderer,
+        lambda: renderer.render(scene, options),
+        lambda: excused(reference.render(scene, options)),
+        lambda: excused(reference.render(scene, options.with_(shadow_bias=2 * options.shadow_bias))),
+        "color",
+        color_tolerance=SHADOW_BOUND,
+    )
     print(f"shadow bias doubled: {report.color_over_tolerance} pixels beyond the bound")

@@ -14,7 +14,6 @@ from shaderlab.comparison import color_bound
 from ..conftest import assert_parity
 from .figures import figure
 
-
 COLOR_MEASURED = {("softpipe", "terrain"): 1}
 """The largest colour difference measured under a driver's own profile where it is not 0
 (softpipe's terrain: 1 unit at 0.016% of its pixels; Phong's bound is 2)."""
@@ -28,7 +27,7 @@ def test_figure_at_parity(renderer, name):
     bound = color_bound(scene, options)
     c = assert_parity(gpu, ref, f"figure_{name}", color_tolerance=bound)
     assert c.id_mismatch == c.coverage_mismatch == 0 and c.color_max_diff <= bound
-    if renderer.profile.matches:                                     # a profile of the driver's own
+    if renderer.profile.matches:  # a profile of the driver's own
         assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == 0
         assert c.depth_max_diff == 0 and c.color_max_diff <= COLOR_MEASURED.get((renderer.profile.name, name), 0)
-    assert c.drawn > 600                                             # the figure is in the frame
+    assert c.drawn > 600  # the figure is in the frame

@@ -7,15 +7,15 @@ softpipe: equal at every pixel, mask empty. Colour within the precision's bound 
 import numpy as np
 import pytest
 
+from shaderlab import fractals
+from shaderlab.fractals import FractalView
 from shaderlab.gl.fractal import PrecisionUnavailable, render_fractal, supports_precision
 from shaderlab.gl.programs import ShaderError
-from shaderlab import fractals
 from shaderlab.reference import fractals as ref_fractals
-from shaderlab.fractals import FractalView
 from shaderlab.registry import FRACTAL_PRECISIONS
 
 DEEP = (-0.743643887037151, 0.131825904205330)
-VIEWS = {   # name: (kind, centre, zoom); the deepest float32 one is where float32 still resolves pixels
+VIEWS = {  # name: (kind, centre, zoom); the deepest float32 one is where float32 still resolves pixels
     "mandelbrot_whole": ("mandelbrot", None, 1.0),
     "mandelbrot_valley": ("mandelbrot", (-0.7453, 0.1127), 60.0),
     "mandelbrot_deep": ("mandelbrot", DEEP, 2.0e4),
@@ -33,7 +33,7 @@ def check(renderer, view, name):
     print(f"{name:>18} {view.precision}: {report.summary()}")
     assert report.ambiguous_fraction < MAX_AMBIGUOUS
     assert report.iteration_mismatch == 0, report.summary()
-    assert report.iteration_mismatch_ambiguous == 0          # measured: none even inside the mask
+    assert report.iteration_mismatch_ambiguous == 0  # measured: none even inside the mask
     assert report.color_over_tolerance == 0 and report.color_max_diff <= FRACTAL_PRECISIONS[view.precision].color_bound
     assert report.color_exact_fraction > 0.999
     return gpu, ref
@@ -42,11 +42,12 @@ def check(renderer, view, name):
 @pytest.mark.parametrize("name", list(VIEWS))
 def test_float32_iteration_counts_are_equal(renderer, name):
     kind, center, zoom = VIEWS[name]
-    view = FractalView(kind=kind, center=center, zoom=zoom, width=SIZE[0], height=SIZE[1], iterations=256,
-                       profile=renderer.profile)
+    view = FractalView(
+        kind=kind, center=center, zoom=zoom, width=SIZE[0], height=SIZE[1], iterations=256, profile=renderer.profile
+    )
     gpu, ref = check(renderer, view, name)
     escaped = ref.iterations < view.iterations
-    assert escaped.mean() > 0.05 and len(np.unique(ref.iterations)) > 20     # a picture, not a flat field
+    assert escaped.mean() > 0.05 and len(np.unique(ref.iterations)) > 20  # a picture, not a flat field
 
 
 @pytest.mark.parametrize("name", ["mandelbrot_whole", "julia_arm", "mandelbrot_deep"])
@@ -54,8 +55,16 @@ def test_float64_iteration_counts_are_equal(renderer, name):
     if not supports_precision(renderer, "float64"):
         pytest.skip(f"{renderer.info.renderer} compiles no dvec2 shaders")
     kind, center, zoom = VIEWS[name]
-    view = FractalView(kind=kind, center=center, zoom=zoom, width=SIZE[0], height=SIZE[1], iterations=256,
-                       precision="float64", profile=renderer.profile)
+    view = FractalView(
+        kind=kind,
+        center=center,
+        zoom=zoom,
+        width=SIZE[0],
+        height=SIZE[1],
+        iterations=256,
+        precision="float64",
+        profile=renderer.profile,
+    )
     check(renderer, view, name)
 
 
@@ -67,21 +76,23 @@ def test_float64_resolves_what_float32_cannot(renderer):
     view = FractalView(center=DEEP, zoom=1e7, width=96, height=72, iterations=2000, profile=renderer.profile)
     f32 = render_fractal(renderer, view)
     f64, _ = check(renderer, view.with_(precision="float64"), "deep_float64")
-    assert np.array_equal(f32.iterations, ref_fractals.render_fractal(view).iterations)   # float32 is wrong, equally
+    assert np.array_equal(f32.iterations, ref_fractals.render_fractal(view).iterations)  # float32 is wrong, equally
 
-    def runs(image):    # mean length of runs of equal counts along the rows
+    def runs(image):  # mean length of runs of equal counts along the rows
         change = np.diff(image.iterations, axis=1) != 0
         return image.iterations.shape[1] / (change.sum(axis=1).mean() + 1)
 
     assert runs(f32) > 3 * runs(f64)
-    assert len(np.unique(f32.iterations)) < 0.1 * len(np.unique(f64.iterations))    # measured: 38 against 894
+    assert len(np.unique(f32.iterations)) < 0.1 * len(np.unique(f64.iterations))  # measured: 38 against 894
 
 
 def test_a_driver_without_float64_refuses_clearly(renderer, monkeypatch):
     def no_doubles(name, defines=None):
         if defines and "FLOAT64" in defines:
-            raise ShaderError("shaders/fractal.glsl: fragment stage does not compile:\n0:1(10): error: "
-                              "extension `GL_ARB_gpu_shader_fp64' unsupported")
+            raise ShaderError(
+                "shaders/fractal.glsl: fragment stage does not compile:\n0:1(10): error: "
+                "extension `GL_ARB_gpu_shader_fp64' unsupported"
+            )
         return original(name, defines)
 
     original = renderer.programs.get

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from shaderlab import reference
-from shaderlab.io import scenefile
 from shaderlab.comparison import compare, output_stages
+from shaderlab.io import scenefile
 from shaderlab.registry import OUTPUTS, SHADING_MODES
 
 GBUFFER = ("triangle_id",) + output_stages()
@@ -72,6 +72,7 @@ def test_a_wrong_output_is_the_first_failure(renderer, demo):
         pytest.skip(renderer.unavailable("float outputs"))
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     import dataclasses
+
     bent = dataclasses.replace(gpu, normal=gpu.normal + np.float32(1e-3))
     assert compare(bent, ref).first_failure == "normal"
     shifted = dataclasses.replace(gpu, mesh_id=np.where(gpu.mesh_id == 1, 2, gpu.mesh_id).astype(np.int32))

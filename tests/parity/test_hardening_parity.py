@@ -8,9 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shaderlab import reference
-from shaderlab import shapes
-from shaderlab import transforms
+from shaderlab import reference, shapes, transforms
 from shaderlab.comparison import color_bound
 from shaderlab.registry import SHADING_MODES, TEXTURE_FILTERS
 from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene, Texture
@@ -27,13 +25,20 @@ def test_bicubic_wraps_negative_tap_indices_like_the_reference(renderer, wrap, s
     (the fixed-point weights), 99.91% to 100% of pixels exactly equal."""
     w, h = size
     image = np.random.default_rng(w).integers(0, 256, (h, w, 3), dtype=np.uint8)
-    quad = Mesh(positions=[[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], faces=[[0, 1, 2], [0, 2, 3]],
-                uvs=[[-1.3, -2.2], [1.7, -2.2], [1.7, 0.9], [-1.3, 0.9]],
-                material=Material(texture=Texture(image, filter="bicubic", wrap=wrap)))
+    quad = Mesh(
+        positions=[[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]],
+        faces=[[0, 1, 2], [0, 2, 3]],
+        uvs=[[-1.3, -2.2], [1.7, -2.2], [1.7, 0.9], [-1.3, 0.9]],
+        material=Material(texture=Texture(image, filter="bicubic", wrap=wrap)),
+    )
     scene = Scene(meshes=(quad,))
     options = RenderOptions(width=96, height=96, profile=renderer.profile)
-    report = assert_parity(renderer.render(scene, options), reference.render(scene, options),
-                           f"bicubic_negative_{wrap}_{w}x{h}", color_tolerance=TEXTURE_FILTERS["bicubic"].color_bound)
+    report = assert_parity(
+        renderer.render(scene, options),
+        reference.render(scene, options),
+        f"bicubic_negative_{wrap}_{w}x{h}",
+        color_tolerance=TEXTURE_FILTERS["bicubic"].color_bound,
+    )
     assert report.color_max_diff <= 1 and report.color_exact_fraction >= 0.999
 
 
@@ -49,15 +54,25 @@ def test_phong_interpolates_unit_vertex_normals_on_both_sides(renderer, case):
     of length 0.2..5. Measured now: max 0 in both cases."""
     p, f = shapes.icosphere(subdivisions=2)
     if case == "non-uniform scale":
-        mesh = Mesh(positions=p, faces=f, model=transforms.scale(3.0, 0.4, 1.0), material=Material(ks=0.8, shininess=40))
+        mesh = Mesh(
+            positions=p, faces=f, model=transforms.scale(3.0, 0.4, 1.0), material=Material(ks=0.8, shininess=40)
+        )
     else:
         unit = Mesh(positions=p, faces=f).normals
-        mesh = Mesh(positions=p, faces=f, normals=unit * np.linspace(0.2, 5, len(p))[:, None],
-                    material=Material(ks=0.8, shininess=40))
+        mesh = Mesh(
+            positions=p,
+            faces=f,
+            normals=unit * np.linspace(0.2, 5, len(p))[:, None],
+            material=Material(ks=0.8, shininess=40),
+        )
     scene = _sphere_scene(mesh)
     options = RenderOptions(width=160, height=120, shading="phong", profile=renderer.profile)
-    report = assert_parity(renderer.render(scene, options), reference.render(scene, options),
-                           f"phong_{case.replace(' ', '_')}", color_tolerance=SHADING_MODES["phong"].color_bound)
+    report = assert_parity(
+        renderer.render(scene, options),
+        reference.render(scene, options),
+        f"phong_{case.replace(' ', '_')}",
+        color_tolerance=SHADING_MODES["phong"].color_bound,
+    )
     assert report.color_max_diff == 0
 
 
@@ -69,11 +84,19 @@ def textured_sphere(seed: int) -> Scene:
     image = rng.integers(0, 256, (int(rng.integers(2, 40)), int(rng.integers(2, 40)), 3), dtype=np.uint8)
     texture = Texture(image, filter="bilinear", wrap=str(rng.choice(["repeat", "mirror", "clamp"])))
     uvs = shapes.spherical_uvs(p) * rng.uniform(0.5, 4)
-    material = Material(texture=texture, color=tuple(rng.uniform(0, 1, 3)), ka=rng.uniform(0, 0.3),
-                        kd=rng.uniform(0, 1), ks=rng.uniform(0, 1), shininess=rng.uniform(1, 64))
+    material = Material(
+        texture=texture,
+        color=tuple(rng.uniform(0, 1, 3)),
+        ka=rng.uniform(0, 0.3),
+        kd=rng.uniform(0, 1),
+        ks=rng.uniform(0, 1),
+        shininess=rng.uniform(1, 64),
+    )
     mesh = Mesh(positions=p, faces=f, uvs=uvs, material=material)
     light = PointLight(position=tuple(rng.uniform(-5, 5, 3)), intensity=rng.uniform(0.1, 2))
-    return Scene(meshes=(mesh,), lights=(light,), camera=Camera.framing(mesh.bounds, direction=tuple(rng.normal(size=3))))
+    return Scene(
+        meshes=(mesh,), lights=(light,), camera=Camera.framing(mesh.bounds, direction=tuple(rng.normal(size=3)))
+    )
 
 
 # Measured per profile: the largest colour difference, and how many pixels the scalar
@@ -100,8 +123,12 @@ def test_srgb_output_of_a_filtered_texture_has_a_per_pixel_bound(renderer, profi
     options = RenderOptions(width=64, height=64, shading="gouraud", color_space="srgb", profile=profile)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     linear = options.with_(color_space="linear")
-    assert reference.compare(renderer.render(scene, linear), reference.render(scene, linear),
-                             color_tolerance=2).color_max_diff <= 1
+    assert (
+        reference.compare(
+            renderer.render(scene, linear), reference.render(scene, linear), color_tolerance=2
+        ).color_max_diff
+        <= 1
+    )
     flat_bound = color_bound(scene, options)
     assert flat_bound == 2
     assert reference.compare(gpu, ref, color_tolerance=flat_bound).color_over_tolerance == scalar_fails
@@ -111,7 +138,7 @@ def test_srgb_output_of_a_filtered_texture_has_a_per_pixel_bound(renderer, profi
     if measured:
         diff = np.abs(gpu.color.astype(int) - ref.color.astype(int))
         at = np.unravel_index(np.argmax(diff), diff.shape)
-        assert diff[at] <= bounds[at] and bounds[at] >= 5       # the dark pixel gets the toe's allowance
-    bright = ref.color[..., :3] >= 100                          # above encoded 100 the curve is flatter than 1
+        assert diff[at] <= bounds[at] and bounds[at] >= 5  # the dark pixel gets the toe's allowance
+    bright = ref.color[..., :3] >= 100  # above encoded 100 the curve is flatter than 1
     assert (bounds[..., :3][bright] == flat_bound).all() and bounds.max() <= 14
     assert (bounds[~ref.covered] == flat_bound).all()

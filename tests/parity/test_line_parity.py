@@ -11,12 +11,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shaderlab import reference, shapes
-from shaderlab.reference import clip, lines, primitives
-from shaderlab import conventions
+from shaderlab import conventions, reference, shapes
 from shaderlab.comparison import color_bound
 from shaderlab.data import BUNNY
 from shaderlab.geometry import sample_points
+from shaderlab.reference import clip, lines, primitives
 from shaderlab.registry import PRIMITIVES
 from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
 
@@ -71,10 +70,12 @@ def test_random_segments_light_the_same_pixels_and_store_the_same_depth(renderer
             failures.append((k, family, int(differ.sum()), int(depth.max(initial=0))))
             reference.compare(gpu, ref).write_images(ARTIFACTS, f"random_segment_{k}")
     for family, (n, drawn, ambiguous, differing, depth) in stats.items():
-        print(f"{family:>10}: {n} segments, {drawn} pixels, {ambiguous} ambiguous, {differing} differing, "
-              f"max depth diff {depth}")
+        print(
+            f"{family:>10}: {n} segments, {drawn} pixels, {ambiguous} ambiguous, {differing} differing, "
+            f"max depth diff {depth}"
+        )
     assert {f: s[0] for f, s in stats.items()} == {f: round(share * 2000) for f, share in SHARES.items()}
-    assert sum(s[1] for s in stats.values()) > 30_000     # the set draws: 35,046 pixels on llvmpipe
+    assert sum(s[1] for s in stats.values()) > 30_000  # the set draws: 35,046 pixels on llvmpipe
     assert not failures, f"differs (index, family, pixels, max depth diff): {failures}"
 
 
@@ -105,7 +106,7 @@ def test_course_segments_on_the_gpu_follow_the_diamond_rule_but_for_two_measured
         rest = (gpu ^ spec) - {(int(x0), int(y0))} if down else gpu ^ spec
         if rest - lines.ties(x0, y0, x1, y1):
             elsewhere.append((k, sorted(rest)))
-    assert missing_first == downward_y_major == 144      # measured: all 144 of the 600
+    assert missing_first == downward_y_major == 144  # measured: all 144 of the 600
     assert not elsewhere, elsewhere[:5]
 
 
@@ -117,8 +118,8 @@ def _point_grid(rng, size: float, spacing: int, frame: int):
     xy = np.stack(np.meshgrid(cells, cells), axis=-1).reshape(-1, 2).astype(float)
     jitter = rng.uniform(-1.0, 1.0, xy.shape)
     kind = rng.integers(0, 4, len(xy))
-    jitter[kind == 1] = np.round(jitter[kind == 1]) + 0.5          # a pixel centre
-    jitter[kind == 2] = np.round(jitter[kind == 2])                # a pixel corner
+    jitter[kind == 1] = np.round(jitter[kind == 1]) + 0.5  # a pixel centre
+    jitter[kind == 2] = np.round(jitter[kind == 2])  # a pixel corner
     jitter[kind == 3] = np.round(jitter[kind == 3] * 2) / 2
     xy = np.round((xy + jitter) * 1024) / 1024
     return np.column_stack([xy * (2.0 / frame) - 1.0, rng.uniform(-0.95, 0.95, len(xy))])
@@ -134,7 +135,7 @@ def test_points_of_each_size(renderer, size):
     frame = 128
     p = _point_grid(rng, size, int(np.ceil(size)) + 4, frame)
     edge = rng.uniform(-1.02, 1.02, (40, 3))
-    edge[:20, 0] = rng.choice([-1.0, 1.0], 20) * rng.uniform(0.97, 1.02, 20)       # near the left and right edges
+    edge[:20, 0] = rng.choice([-1.0, 1.0], 20) * rng.uniform(0.97, 1.02, 20)  # near the left and right edges
     edge[20:, 1] = rng.choice([-1.0, 1.0], 20) * rng.uniform(0.97, 1.02, 20)
     mesh = Mesh(positions=np.concatenate([p, edge]), faces=NO_FACES, primitive="points", point_size=size)
     options = RenderOptions(width=frame, height=frame, profile=renderer.profile)
@@ -143,15 +144,15 @@ def test_points_of_each_size(renderer, size):
     exact = modelled(renderer)
     c = assert_parity(gpu, ref, f"points_{size}", depth_tolerance=0 if exact else 1)
     assert c.coverage_mismatch == c.id_mismatch == 0 and c.depth_max_diff <= (0 if exact else 1)
-    if exact:       # the target: none inside the ambiguous mask either, but where measured
+    if exact:  # the target: none inside the ambiguous mask either, but where measured
         inside = POINTS_INSIDE_AMBIGUOUS.get((renderer.profile.name, size), 0)
         assert c.coverage_mismatch_ambiguous + c.id_mismatch_ambiguous <= inside
     drawn = set(np.unique(ref.triangle_id).tolist()) - {-1}
-    assert set(range(len(p))) <= drawn                     # every point of the grid shows, whole:
+    assert set(range(len(p))) <= drawn  # every point of the grid shows, whole:
     side = ref.triangle_id[ref.triangle_id >= 0]
     per_point = np.bincount(side[side < len(p)], minlength=len(p))
     assert per_point.min() >= int(size) ** 2 and per_point.max() <= int(np.ceil(size)) ** 2
-    assert 0 < len(drawn - set(range(len(p)))) < 40         # some of the edge points are discarded
+    assert 0 < len(drawn - set(range(len(p)))) < 40  # some of the edge points are discarded
 
 
 def test_ten_thousand_point_cloud_with_colours(renderer):
@@ -168,10 +169,10 @@ def test_ten_thousand_point_cloud_with_colours(renderer):
     c = assert_parity(gpu, ref, "point_cloud_10k", depth_tolerance=0, color_tolerance=0)
     assert c.id_mismatch == c.coverage_mismatch == c.depth_max_diff == c.color_max_diff == 0
     assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == 0
-    assert len(np.unique(ref.triangle_id)) - 1 > 3_500        # thousands of the points show (measured: 4,152)
+    assert len(np.unique(ref.triangle_id)) - 1 > 3_500  # thousands of the points show (measured: 4,152)
     visible = ref.triangle_id >= 0
     expected = np.rint(colors[ref.triangle_id[visible]] * 255)
-    assert np.array_equal(ref.color[visible][:, :3], expected)   # each pixel has its point's own colour
+    assert np.array_equal(ref.color[visible][:, :3], expected)  # each pixel has its point's own colour
 
 
 def test_wireframe_over_phong_bunny(renderer):
@@ -193,7 +194,7 @@ def test_wireframe_over_phong_bunny(renderer):
         assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == 0
         assert c.depth_max_diff == 0 and c.color_max_diff == 0
     lines = ref.triangle_id >= len(bunny.faces)
-    assert lines.sum() > 0.15 * (ref.triangle_id >= 0).sum()           # the wire shows
+    assert lines.sum() > 0.15 * (ref.triangle_id >= 0).sum()  # the wire shows
     assert (ref.color[lines][:, :3] == 0).all()
     # without the offset the surface hides much of its own wireframe (measured: 42% of it)
     plain = Scene(meshes=(bunny, wire), lights=scene.lights, camera=camera)
@@ -206,11 +207,15 @@ def test_mixed_primitives_in_one_frame(renderer):
     ico_p, ico_f = _icosahedron()
     solid = Mesh(positions=ico_p, faces=ico_f, material=Material(color=(0.3, 0.6, 0.9)), name="solid")
     wire = Mesh(positions=ico_p * 1.02, faces=ico_f, primitive="lines", material=Material(color=(1, 1, 0)))
-    dots = Mesh(positions=ico_p * 1.1, faces=ico_f, primitive="points", point_size=4,
-                material=Material(color=(1, 0.2, 0.2)))
+    dots = Mesh(
+        positions=ico_p * 1.1, faces=ico_f, primitive="points", point_size=4, material=Material(color=(1, 0.2, 0.2))
+    )
     axes = shapes.polyline([[-1.5, -1.5, -0.5], [1.5, 1.4, 0.7], [1.5, -1.3, 0.2]], closed=True)
-    scene = Scene(meshes=(solid, wire, dots, axes), lights=(PointLight(position=(2, 3, 4)),),
-                  camera=Camera.look_at(eye=(0.4, 0.6, 3.2), target=(0, 0, 0), fov_y=50, near=0.5, far=10))
+    scene = Scene(
+        meshes=(solid, wire, dots, axes),
+        lights=(PointLight(position=(2, 3, 4)),),
+        camera=Camera.look_at(eye=(0.4, 0.6, 3.2), target=(0, 0, 0), fov_y=50, near=0.5, far=10),
+    )
     for shading in ("unlit", "gouraud", "phong"):
         options = RenderOptions(width=96, height=96, shading=shading, profile=renderer.profile)
         gpu, ref = renderer.render(scene, options), reference.render(scene, options)
@@ -220,7 +225,7 @@ def test_mixed_primitives_in_one_frame(renderer):
             assert c.id_mismatch_ambiguous == c.coverage_mismatch_ambiguous == c.depth_max_diff == 0
         offsets = scene.primitive_offsets
         kinds = np.searchsorted(offsets, ref.triangle_id[ref.triangle_id >= 0], side="right") - 1
-        assert set(kinds.tolist()) == {0, 1, 2, 3}                   # every mesh shows
+        assert set(kinds.tolist()) == {0, 1, 2, 3}  # every mesh shows
 
 
 def test_each_mesh_with_its_own_shading_mode(renderer):
@@ -230,13 +235,21 @@ def test_each_mesh_with_its_own_shading_mode(renderer):
     from shaderlab import shapes
 
     p, f = shapes.icosphere(2)
-    left = Mesh(positions=p, faces=f, model=np.diag([0.6, 0.6, 0.6, 1.0]) @ _shift(-0.7), shading="flat",
-                material=Material(color=(0.9, 0.4, 0.3)))
+    left = Mesh(
+        positions=p,
+        faces=f,
+        model=np.diag([0.6, 0.6, 0.6, 1.0]) @ _shift(-0.7),
+        shading="flat",
+        material=Material(color=(0.9, 0.4, 0.3)),
+    )
     right = Mesh(positions=p, faces=f, model=np.diag([0.6, 0.6, 0.6, 1.0]) @ _shift(0.7), shading="gouraud")
     surface, wire = shapes.wireframe_overlay(right, color=(0.1, 0.9, 0.2))
     middle = Mesh(positions=p * 0.3, faces=f)
-    scene = Scene(meshes=(left, surface, wire, middle), lights=(PointLight(position=(1, 2, 3)),),
-                  camera=Camera.look_at(eye=(0, 0, 3.2), fov_y=45, near=1, far=6))
+    scene = Scene(
+        meshes=(left, surface, wire, middle),
+        lights=(PointLight(position=(1, 2, 3)),),
+        camera=Camera.look_at(eye=(0, 0, 3.2), fov_y=45, near=1, far=6),
+    )
     options = RenderOptions(width=128, height=96, shading="phong", profile=renderer.profile)
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     bound = color_bound(scene, options)
@@ -326,8 +339,10 @@ def _diamond(ends: np.ndarray, crop: int, band: float = 0.0):
     pixels within `band` of changing)."""
     window = np.array([[[*ends[0], 0.5], [*ends[1], 0.5]]], np.float32)
     f = primitives.rasterize_lines(window, crop, crop, "diamond_exit", band=band)
-    return (set(zip(f.i[f.covered].tolist(), f.j[f.covered].tolist())),
-            set(zip(f.i[f.near_edge].tolist(), f.j[f.near_edge].tolist())))
+    return (
+        set(zip(f.i[f.covered].tolist(), f.j[f.covered].tolist())),
+        set(zip(f.i[f.near_edge].tolist(), f.j[f.near_edge].tolist())),
+    )
 
 
 def _lit(frame) -> set:
@@ -349,10 +364,15 @@ def test_pass_through_geometry_stage_takes_each_primitive_kind(renderer):
     from shaderlab import gl
 
     p, f = _icosahedron()
-    scene = Scene(meshes=(Mesh(positions=p, faces=f), Mesh(positions=p * 1.05, faces=f, primitive="lines"),
-                          Mesh(positions=p * 1.2, faces=f, primitive="points", point_size=3)),
-                  lights=(PointLight(position=(2, 3, 4)),),
-                  camera=Camera.look_at(eye=(0.4, 0.6, 3.2), target=(0, 0, 0), fov_y=50, near=0.5, far=10))
+    scene = Scene(
+        meshes=(
+            Mesh(positions=p, faces=f),
+            Mesh(positions=p * 1.05, faces=f, primitive="lines"),
+            Mesh(positions=p * 1.2, faces=f, primitive="points", point_size=3),
+        ),
+        lights=(PointLight(position=(2, 3, 4)),),
+        camera=Camera.look_at(eye=(0.4, 0.6, 3.2), target=(0, 0, 0), fov_y=50, near=0.5, far=10),
+    )
     options = RenderOptions(width=64, height=64, shading="phong", profile=renderer.profile)
     with gl.Renderer(backend=renderer.info.backend) as forced:
         forced.programs.geometry_passthrough = True

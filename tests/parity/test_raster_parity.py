@@ -6,9 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shaderlab import reference
-from shaderlab import shapes
-from shaderlab import transforms
+from shaderlab import reference, shapes, transforms
 from shaderlab.data import BUNNY
 from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
 
@@ -28,7 +26,7 @@ RANDOM = {
     "llvmpipe": {"ids_inside": 0, "ambiguous": 0.8, "depth": 0},
     "softpipe": {"ids_inside": 0, "ambiguous": 0.8, "depth": 0},
     "exact/llvmpipe": {"ids_inside": 0, "ambiguous": 2.0, "depth": None},
-    "exact/softpipe": {"ids_inside": 800, "ambiguous": 4.5, "depth": None},   # snapped at 4 bits; softpipe snaps not
+    "exact/softpipe": {"ids_inside": 800, "ambiguous": 4.5, "depth": None},  # snapped at 4 bits; softpipe snaps not
     "exact": {"ids_inside": 800, "ambiguous": 4.5, "depth": None},
 }
 """Measured: with their own profiles llvmpipe and softpipe draw every one of the 1,000
@@ -61,13 +59,17 @@ def test_random_triangles_ids_equal_at_every_pixel(renderer, profile, options):
             failures.append((k, family, report.first_failure or "depth", report.depth_max_diff))
             report.write_images(ARTIFACTS, f"random_triangle_{k}")
     for family, (n, covered, ambiguous, inside, depth, bound) in stats.items():
-        print(f"{family:>10}: {n} triangles, {covered} covered pixels, {ambiguous} ambiguous, "
-              f"{inside} id mismatches inside ambiguous, max depth diff {depth} (bound up to {bound})")
+        print(
+            f"{family:>10}: {n} triangles, {covered} covered pixels, {ambiguous} ambiguous, "
+            f"{inside} id mismatches inside ambiguous, max depth diff {depth} (bound up to {bound})"
+        )
     covered = sum(s[1] for s in stats.values())
     ambiguous = sum(s[2] for s in stats.values())
     inside = sum(s[3] for s in stats.values())
-    print(f"measured random triangles [{profile.name}]: ambiguous {100 * ambiguous / covered:.3f}% of {covered} "
-          f"covered, {inside} id mismatches inside ambiguous")
+    print(
+        f"measured random triangles [{profile.name}]: ambiguous {100 * ambiguous / covered:.3f}% of {covered} "
+        f"covered, {inside} id mismatches inside ambiguous"
+    )
     assert sum(s[0] for s in stats.values()) == 1000
     assert not failures, f"differs (index, family, stage, max depth diff): {failures}"
     assert inside <= claim["ids_inside"]
@@ -102,7 +104,7 @@ def test_closed_icosphere_covered_twice_or_once_culled(renderer):
     scene = Scene(meshes=(Mesh(positions=p, faces=f),), camera=camera)
     options = RenderOptions(width=120, height=120, profile=renderer.profile)
     counts = _count_parity(renderer, scene, options)
-    assert set(np.unique(counts)) == {0, 2}          # front and back layer, each exactly once
+    assert set(np.unique(counts)) == {0, 2}  # front and back layer, each exactly once
     culled = _count_parity(renderer, scene, options.with_(cull_back_faces=True))
     assert set(np.unique(culled)) == {0, 1}
     assert np.array_equal(culled * 2, counts)
@@ -126,7 +128,7 @@ def test_bunny_ids_and_depth(renderer, profile):
         options = RenderOptions(width=size, height=size, profile=profile)
         gpu, ref = renderer.render(scene, options), reference.render(scene, options)
         report = assert_parity(gpu, ref, f"bunny_{size}_{profile.name}", claim)
-        if profile.depth_bound == "one_unit":    # the driver's own arithmetic: ids equal everywhere
+        if profile.depth_bound == "one_unit":  # the driver's own arithmetic: ids equal everywhere
             assert report.id_mismatch_ambiguous == report.coverage_mismatch_ambiguous == 0
 
 
@@ -142,7 +144,7 @@ INTERPENETRATING = {
 def test_interpenetrating_triangles(renderer, profile):
     rng = np.random.default_rng(11)
     meshes = []
-    for k in range(24):  # large triangles crossing one another at random angles
+    for _k in range(24):  # large triangles crossing one another at random angles
         centre = rng.uniform(-0.6, 0.6, 3) * [1, 1, 0.5] + [0, 0, -3]
         p = centre + rng.normal(size=(3, 3)) * [1.0, 1.0, 0.8]
         meshes.append(Mesh(positions=p, faces=[[0, 1, 2]], material=Material(color=rng.uniform(0.2, 1, 3))))

@@ -6,13 +6,11 @@ figures of its own is held to the Phong mode's."""
 import numpy as np
 import pytest
 
-from shaderlab import reference
-from shaderlab import shapes
+from shaderlab import reference, shapes
 from shaderlab import transforms as T
 from shaderlab.data import BUNNY
-from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
-
 from shaderlab.registry import SHADING_MODES
+from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene
 
 from ..conftest import assert_parity
 from .claims import Claim, claim_for
@@ -22,25 +20,52 @@ def _scenes():
     bunny = Mesh.load(BUNNY, material=Material(color=(0.85, 0.7, 0.55), ks=0.4, shininess=24))
     key = PointLight(position=(6, 10, 12), intensity=0.9)
     fill = DirectionalLight(direction=(1, -0.3, -0.6), color=(0.35, 0.45, 0.9), intensity=0.6)
-    yield "bunny", Scene(meshes=(bunny,), lights=(key, fill),
-                         camera=Camera.framing(bunny.bounds, direction=(0.2, 0.3, 1.0)))
+    yield (
+        "bunny",
+        Scene(meshes=(bunny,), lights=(key, fill), camera=Camera.framing(bunny.bounds, direction=(0.2, 0.3, 1.0))),
+    )
     p, f = shapes.icosphere(3)
     sphere = Mesh(positions=p, faces=f, material=Material(color=(0.3, 0.6, 0.9), ks=0.6, shininess=64))
-    yield "icosphere", Scene(meshes=(sphere,), lights=(PointLight(position=(2, 3, 4)),),
-                             camera=Camera.look_at(eye=(0.4, 0.3, 3.2)))
+    yield (
+        "icosphere",
+        Scene(meshes=(sphere,), lights=(PointLight(position=(2, 3, 4)),), camera=Camera.look_at(eye=(0.4, 0.3, 3.2))),
+    )
     p, f = shapes.cube(1.2)
-    cube = Mesh(positions=p, faces=f, material=Material(color=(0.9, 0.4, 0.3), ks=0.5, shininess=16),
-                model=T.compose(T.rotate_y(35), T.rotate_x(25)))
-    yield "cube", Scene(meshes=(cube,), lights=(PointLight(position=(3, 2, 5), attenuation=(1, 0.05, 0.01)),),
-                        camera=Camera.look_at(eye=(0.0, 0.5, 3.5)))
+    cube = Mesh(
+        positions=p,
+        faces=f,
+        material=Material(color=(0.9, 0.4, 0.3), ks=0.5, shininess=16),
+        model=T.compose(T.rotate_y(35), T.rotate_x(25)),
+    )
+    yield (
+        "cube",
+        Scene(
+            meshes=(cube,),
+            lights=(PointLight(position=(3, 2, 5), attenuation=(1, 0.05, 0.01)),),
+            camera=Camera.look_at(eye=(0.0, 0.5, 3.5)),
+        ),
+    )
     rng = np.random.default_rng(4)
-    lights = tuple(PointLight(position=rng.uniform(-5, 5, 3) + [0, 3, 3], color=rng.uniform(0.2, 1, 3),
-                              intensity=0.35, attenuation=(1, 0.02, 0.01)) for _ in range(7))
+    lights = tuple(
+        PointLight(
+            position=rng.uniform(-5, 5, 3) + [0, 3, 3],
+            color=rng.uniform(0.2, 1, 3),
+            intensity=0.35,
+            attenuation=(1, 0.02, 0.01),
+        )
+        for _ in range(7)
+    )
     lights += (DirectionalLight(direction=(0, -1, -0.2), intensity=0.3),)
     p, f = shapes.icosphere(3, 0.6)
-    meshes = (Mesh(positions=p, faces=f, material=Material(color=(0.8, 0.8, 0.8), ks=0.5, shininess=40),
-                   model=T.translate(-0.7, 0, 0)),
-              bunny.with_(model=T.compose(T.translate(0.7, -0.5, 0), T.scale(0.12))))
+    meshes = (
+        Mesh(
+            positions=p,
+            faces=f,
+            material=Material(color=(0.8, 0.8, 0.8), ks=0.5, shininess=40),
+            model=T.translate(-0.7, 0, 0),
+        ),
+        bunny.with_(model=T.compose(T.translate(0.7, -0.5, 0), T.scale(0.12))),
+    )
     yield "eight_lights", Scene(meshes=meshes, lights=lights, camera=Camera.look_at(eye=(0, 0.4, 3.4)))
 
 
@@ -53,16 +78,19 @@ subpixel bits widen the edge band."""
 
 
 def _claims(color: int, equal: float) -> dict:
-    return {"llvmpipe": Claim(color, equal, MATCHED), "softpipe": Claim(color, equal, MATCHED),
-            "exact/llvmpipe": Claim(color, equal, EXACT_LLVMPIPE, depth=None),
-            "exact": Claim(color, equal, EXACT, depth=None)}
+    return {
+        "llvmpipe": Claim(color, equal, MATCHED),
+        "softpipe": Claim(color, equal, MATCHED),
+        "exact/llvmpipe": Claim(color, equal, EXACT_LLVMPIPE, depth=None),
+        "exact": Claim(color, equal, EXACT, depth=None),
+    }
 
 
 CLAIMS = {
-    "unlit": _claims(0, 100.0),      # measured: every pixel equal, on every scene, driver and profile
-    "flat": _claims(0, 100.0),       # the same: lit once per triangle in float32 on both sides, equal
-    "gouraud": _claims(1, 99.99),    # max 1, at least 99.994% of the pixels equal
-    "phong": _claims(1, 99.99),      # max 1, at least 99.991% equal (the policy's bound is 2)
+    "unlit": _claims(0, 100.0),  # measured: every pixel equal, on every scene, driver and profile
+    "flat": _claims(0, 100.0),  # the same: lit once per triangle in float32 on both sides, equal
+    "gouraud": _claims(1, 99.99),  # max 1, at least 99.994% of the pixels equal
+    "phong": _claims(1, 99.99),  # max 1, at least 99.991% equal (the policy's bound is 2)
 }
 """Per mode, the worst over the four scenes at 200×160, on llvmpipe (EGL, OSMesa) and
 softpipe, with their own profiles and with exact; ids and depth as in the raster tests
@@ -116,8 +144,9 @@ llvmpipe and softpipe under either profile."""
 
 def test_srgb_linear_toe(renderer, profile):
     bunny = SCENES["bunny"].meshes[0]
-    scene = Scene(meshes=(bunny,), lights=(PointLight(position=(6, 10, 12), intensity=0.004),),
-                  camera=SCENES["bunny"].camera)
+    scene = Scene(
+        meshes=(bunny,), lights=(PointLight(position=(6, 10, 12), intensity=0.004),), camera=SCENES["bunny"].camera
+    )
     options = RenderOptions(width=160, height=160, shading="phong", profile=profile, color_space="srgb")
     gpu, ref = renderer.render(scene, options), reference.render(scene, options)
     hit = ref.triangle_id >= 0

@@ -6,16 +6,13 @@ import dataclasses
 import numpy as np
 import pytest
 
-from shaderlab import derived
-from shaderlab import reference
-from shaderlab.reference import shading, shadow
-from shaderlab import shapes
+from shaderlab import derived, reference, shapes
 from shaderlab import transforms as T
-from shaderlab.registry import SHADING_MODES, SHADOW_FILTERS
 from shaderlab.data import BUNNY
+from shaderlab.reference import shading, shadow
 from shaderlab.reference.render import surface_points
-from shaderlab.scene import (Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene,
-                             SpotLight)
+from shaderlab.registry import SHADOW_FILTERS
+from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight, RenderOptions, Scene, SpotLight
 
 from ..conftest import assert_parity
 from .claims import claim_for, table
@@ -25,7 +22,7 @@ LIGHTS = {
     "spot": SpotLight(position=(1.0, 2.0, 1.0), direction=(-0.5, -1.0, -0.5), outer_angle=35.0),
     "point": PointLight(position=(0.8, 1.4, 0.6)),
 }
-MARGIN = 1e-5   # window-depth units: a comparison this close may go either way in float32
+MARGIN = 1e-5  # window-depth units: a comparison this close may go either way in float32
 # (comparison_margin first takes off the depth difference a driver may show at the texel)
 
 SHADOW_AMBIGUOUS = {"llvmpipe": 0.1, "softpipe": 0.1, "exact": 0.8}
@@ -37,10 +34,22 @@ profile; under exact 99.990% on softpipe (2 of 20,491 pixels, in ambiguous pixel
 shadow boundary), 100% on llvmpipe."""
 PCF = {
     # (max colour difference, % equal, % ambiguous) outside the excused pixels, the worst of the three lights
-    "pcf": table({"llvmpipe": (1, 99.99, 1.25), "softpipe": (1, 99.99, 1.25), "exact/llvmpipe": (1, 99.99, 3.2),
-                  "exact": (1, 99.99, 11.5)}),
-    "pcf2x2": table({"llvmpipe": (1, 99.99, 0.35), "softpipe": (1, 99.99, 0.35), "exact/llvmpipe": (1, 99.99, 1.2),
-                     "exact": (1, 99.99, 6.3)}),
+    "pcf": table(
+        {
+            "llvmpipe": (1, 99.99, 1.25),
+            "softpipe": (1, 99.99, 1.25),
+            "exact/llvmpipe": (1, 99.99, 3.2),
+            "exact": (1, 99.99, 11.5),
+        }
+    ),
+    "pcf2x2": table(
+        {
+            "llvmpipe": (1, 99.99, 0.35),
+            "softpipe": (1, 99.99, 0.35),
+            "exact/llvmpipe": (1, 99.99, 1.2),
+            "exact": (1, 99.99, 6.3),
+        }
+    ),
 }
 """240×160 Phong, 512² maps; excused as well as ambiguous pixels: those whose comparison is
 within MARGIN of its threshold (after the texel's own depth bound), and under exact those
@@ -53,15 +62,20 @@ profile."""
 def bunny_on_plane(light):
     bunny = Mesh.load(BUNNY, material=Material(color=(0.85, 0.72, 0.55)), model=T.scale(0.1))
     p, f = shapes.grid(1, 1, 3.0)
-    ground = Mesh(positions=p, faces=f, model=T.rotate_x(-90), material=Material(color=(0.6, 0.6, 0.6), ks=0.0),
-                  name="ground")
-    return Scene(meshes=(bunny, ground), lights=(light,),
-                 camera=Camera.look_at(eye=(0.3, 1.4, 2.6), target=(0, 0.3, 0), aspect=1.5))
+    ground = Mesh(
+        positions=p, faces=f, model=T.rotate_x(-90), material=Material(color=(0.6, 0.6, 0.6), ks=0.0), name="ground"
+    )
+    return Scene(
+        meshes=(bunny, ground),
+        lights=(light,),
+        camera=Camera.look_at(eye=(0.3, 1.4, 2.6), target=(0, 0.3, 0), aspect=1.5),
+    )
 
 
 def options_for(profile, **changes):
-    return RenderOptions(width=240, height=160, shading="phong", shadows=True, shadow_resolution=512,
-                         profile=profile, **changes)
+    return RenderOptions(
+        width=240, height=160, shading="phong", shadows=True, shadow_resolution=512, profile=profile, **changes
+    )
 
 
 @pytest.mark.parametrize("kind", list(LIGHTS))
@@ -75,9 +89,11 @@ def test_shadow_buffers_equal(renderer, profile, kind):
     allowed = 0 if profile.depth_bound == "one_unit" else ref.depth_bound
     over = (diff > allowed) & ~ref.ambiguous
     covered = int((ref.depth < 2**24 - 1).sum())
-    print(f"measured shadow buffer {kind} [{profile.name}]: {covered} texels covered, {int((diff > 0).sum())} differ "
-          f"(max {diff.max()}), {int(over.sum())} beyond the bound outside ambiguous; ambiguous "
-          f"{100 * ref.ambiguous.mean():.3f}%")
+    print(
+        f"measured shadow buffer {kind} [{profile.name}]: {covered} texels covered, {int((diff > 0).sum())} differ "
+        f"(max {diff.max()}), {int(over.sum())} beyond the bound outside ambiguous; ambiguous "
+        f"{100 * ref.ambiguous.mean():.3f}%"
+    )
     assert covered > 0.1 * gpu.size and not over.any()
     assert 100 * ref.ambiguous.mean() <= SHADOW_AMBIGUOUS[profile.name if profile.name in SHADOW_AMBIGUOUS else "exact"]
 
@@ -105,9 +121,11 @@ def test_hard_shadow_masks_agree_and_differ_only_at_boundaries(renderer, profile
     near = shadow.near_shadow_boundary(smap, light, p, n, l, options)
     close = shadow.comparison_margin(smap, light, p, n, l, options) < MARGIN
     close |= reference.render(scene, options).ambiguous[tuple(disagree.T)]
-    print(f"measured hard shadow mask {kind} [{profile.name}]: agrees at {100 * agree:.3f}% of {int(visible.sum())} "
-          f"visible pixels ({int(ref[visible].sum())} in shadow); {len(disagree)} disagree, {int(near.sum())} within "
-          f"a texel of a boundary, {int((close & ~near).sum())} more within {MARGIN} of the threshold")
+    print(
+        f"measured hard shadow mask {kind} [{profile.name}]: agrees at {100 * agree:.3f}% of {int(visible.sum())} "
+        f"visible pixels ({int(ref[visible].sum())} in shadow); {len(disagree)} disagree, {int(near.sum())} within "
+        f"a texel of a boundary, {int((close & ~near).sum())} more within {MARGIN} of the threshold"
+    )
     assert ref[visible].sum() > 500
     assert 100 * agree >= MASK_AGREES[profile.name if profile.name in MASK_AGREES else "exact"]
     assert (near | close).all()
@@ -127,8 +145,10 @@ def test_pcf_colour_within_the_phong_bound_away_from_near_equal_comparisons(rend
     close[hit] = shadow.comparison_margin(smap, light, position[hit], normal[hit], l, options) < MARGIN
     excused = dataclasses.replace(ref, ambiguous=ref.ambiguous | close)
     assert_parity(gpu, excused, f"shadow_{kind}_{filter}_{profile.name}", claim_for(PCF[filter], renderer, profile))
-    print(f"measured {kind} {filter} [{profile.name}]: {int(close.sum())} pixels with a comparison within "
-          f"{MARGIN} of its threshold excused")
+    print(
+        f"measured {kind} {filter} [{profile.name}]: {int(close.sum())} pixels with a comparison within "
+        f"{MARGIN} of its threshold excused"
+    )
 
 
 def _plane_and(occluder_positions, occluder_faces, light, resolution=256, **options):
@@ -157,7 +177,7 @@ def test_square_occluder_casts_its_projected_square():
     scene, options = _plane_and(sq, [[0, 2, 1], [0, 3, 2]], light)
     X, Z, vis, smap = _ground_visibility(scene, options, light)
     _, radius = derived.bounding_sphere(scene)
-    texel = 2 * radius / options.shadow_resolution             # world size of a texel of the fitted map
+    texel = 2 * radius / options.shadow_resolution  # world size of a texel of the fitted map
     inside = (np.abs(X) < 0.5 - texel) & (np.abs(Z) < 0.5 - texel)
     outside = (np.abs(X) > 0.5 + texel) | (np.abs(Z) > 0.5 + texel)
     assert (vis[inside] == 0).all() and (vis[outside] == 1).all()
@@ -172,7 +192,7 @@ def test_no_acne_at_grazing_light_angles():
     for elevation in (10.0, 30.0, 60.0):
         d = (np.cos(np.radians(elevation)), -np.sin(np.radians(elevation)), 0.0)
         light = DirectionalLight(direction=d)
-        far = np.array([[5, 3, 5], [5.1, 3, 5], [5, 3, 5.1]])   # a speck far outside the view
+        far = np.array([[5, 3, 5], [5.1, 3, 5], [5, 3, 5.1]])  # a speck far outside the view
         scene, options = _plane_and(far, [[0, 1, 2]], light)
         _, _, vis, _ = _ground_visibility(scene, options, light, extent=1.5)
         assert (vis == 1).all(), f"acne at elevation {elevation}°: {int((vis < 1).sum())} samples shadowed"
@@ -187,13 +207,13 @@ def test_no_peter_panning_beyond_the_stated_bias():
     p = p + [0, 0.3, 0]
     scene, options = _plane_and(p, f, light)
     X, Z, vis, smap = _ground_visibility(scene, options, light, extent=1.2, samples=480)
-    row = vis[np.argmin(np.abs(Z[:, 0])), :]                 # the line z = 0 through the box
+    row = vis[np.argmin(np.abs(Z[:, 0])), :]  # the line z = 0 through the box
     x = X[0]
-    behind = (x > 0.3) & (row == 0)                          # shadow falls towards +x
+    behind = (x > 0.3) & (row == 0)  # shadow falls towards +x
     gap = x[behind].min() - 0.3 if behind.any() else np.inf
     _, radius = derived.bounding_sphere(scene)
     texel = 2 * radius / options.shadow_resolution
-    depth_range = radius * 3.01 - radius * 0.99              # the fitted ortho map's far − near
+    depth_range = radius * 3.01 - radius * 0.99  # the fitted ortho map's far − near
     bias_world = (options.shadow_bias + options.shadow_slope_bias * np.tan(np.radians(90 - elevation))) * depth_range
     allowed = bias_world / np.tan(np.radians(elevation)) + texel + (x[1] - x[0])
     print(f"peter-panning gap {gap:.4f} world units, allowed {allowed:.4f} (bias {bias_world:.4f}, texel {texel:.4f})")
@@ -221,7 +241,9 @@ def test_zero_bias_shadows_agree_away_from_ties(renderer, profile):
     close[visible] = shadow.comparison_margin(smap, light, position[visible], normal[visible], l, options) < MARGIN
     judged = visible & ~close & ~ref_frame.ambiguous
     acne = ref & ~biased
-    print(f"measured zero bias [{profile.name}]: {int(acne.sum())} acne pixels, {int(close[visible].sum())} ties "
-          f"excused, masks disagree at {int((gpu != ref)[judged].sum())} of {int(judged.sum())} judged pixels")
+    print(
+        f"measured zero bias [{profile.name}]: {int(acne.sum())} acne pixels, {int(close[visible].sum())} ties "
+        f"excused, masks disagree at {int((gpu != ref)[judged].sum())} of {int(judged.sum())} judged pixels"
+    )
     assert acne.sum() > 100
     assert (gpu == ref)[judged].all()

@@ -10,9 +10,19 @@ from pathlib import Path
 
 import pytest
 
-FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--force-color-profile=srgb", "--hide-scrollbars", "--force-device-scale-factor=1")
+FLAGS = (
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--force-color-profile=srgb",
+    "--hide-scrollbars",
+    "--force-device-scale-factor=1",
+)
 
 
 def executable() -> str:
@@ -30,8 +40,14 @@ def screenshot(page: Path, out: Path, size=(1200, 1000), browser: str | None = N
     """Open `page` (a local file) in a fresh profile and save a `size` screenshot as `out`."""
     browser = browser or executable()
     with tempfile.TemporaryDirectory(prefix="shaderlab-chromium-") as profile:
-        command = [browser, *FLAGS, f"--user-data-dir={profile}", f"--window-size={size[0]},{size[1]}",
-                   f"--screenshot={out}", Path(page).resolve().as_uri()]
+        command = [
+            browser,
+            *FLAGS,
+            f"--user-data-dir={profile}",
+            f"--window-size={size[0]},{size[1]}",
+            f"--screenshot={out}",
+            Path(page).resolve().as_uri(),
+        ]
         done = subprocess.run(command, capture_output=True, text=True, timeout=120)
     if done.returncode != 0 or not Path(out).is_file():
         raise RuntimeError(f"chromium failed ({done.returncode}): {done.stderr[-2000:]}")

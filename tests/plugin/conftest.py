@@ -108,8 +108,8 @@ def downstream(pytester, monkeypatch):
 def key() -> str:
     """This machine's environment key, as the downstream runs (which inherit our
     environment: $SHADERLAB_BACKEND, $GALLIUM_DRIVER) compute it."""
-    from shaderlab.testing.baselines import EnvironmentKey
     from shaderlab.gl.context import create_context
+    from shaderlab.testing.baselines import EnvironmentKey
 
     ctx, info = create_context(os.environ.get("SHADERLAB_BACKEND") or None)
     ctx.release()
@@ -125,8 +125,10 @@ def gpu_draws() -> bool:
 
     triangle = Mesh(positions=[[-0.9, -0.9, 0], [0.9, -0.9, 0], [0, 0.9, 0]], faces=[[0, 1, 2]])
     with gl.Renderer(backend=os.environ.get("SHADERLAB_BACKEND") or None) as renderer:
-        frame = renderer.render(Scene(meshes=(triangle,), camera=Camera(view=np.eye(4), projection=np.eye(4))),
-                                RenderOptions(width=8, height=8))
+        frame = renderer.render(
+            Scene(meshes=(triangle,), camera=Camera(view=np.eye(4), projection=np.eye(4))),
+            RenderOptions(width=8, height=8),
+        )
     return bool((frame.triangle_id >= 0).any())
 
 
@@ -171,4 +173,15 @@ def variant(k):
     return image
 
 
-__all__ = ["Downstream", "command_prefix", "gradient", "needs_a_drawing_gpu", "key_of", "output", "printed_command", "read_png", "variant", "write_png"]
+__all__ = [
+    "Downstream",
+    "command_prefix",
+    "gradient",
+    "needs_a_drawing_gpu",
+    "key_of",
+    "output",
+    "printed_command",
+    "read_png",
+    "variant",
+    "write_png",
+]

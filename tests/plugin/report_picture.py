@@ -18,7 +18,7 @@ from shaderlab.gl.programs import SHADER_DIR
 
 from .chromium import screenshot
 
-TESTS = '''
+TESTS = """
 from pathlib import Path
 
 from shaderlab import shapes
@@ -42,7 +42,7 @@ def test_my_unlit(assert_matches_reference):
                   camera=Camera.look_at(eye=(0.4, 0.3, 3.2)))
     mine = {{"unlit": str(Path(__file__).parent / "my_unlit.glsl")}}
     assert_matches_reference(scene, RenderOptions(width=128, height=128, shading="unlit"), programs=mine)
-'''
+"""
 
 
 def main(out: str) -> None:
@@ -50,9 +50,12 @@ def main(out: str) -> None:
         project = Path(tmp)
         (project / "pyproject.toml").write_text("[project]\nname = 'downstream'\n")
         unlit = (SHADER_DIR / "unlit.glsl").read_text()
-        (project / "my_unlit.glsl").write_text(unlit.replace(
-            "frag_color = color * sample_color_texture(v_uv);",
-            "frag_color = color * sample_color_texture(v_uv) * (gl_FragCoord.x < 64.0 ? 1.0 : 0.98);"))
+        (project / "my_unlit.glsl").write_text(
+            unlit.replace(
+                "frag_color = color * sample_color_texture(v_uv);",
+                "frag_color = color * sample_color_texture(v_uv) * (gl_FragCoord.x < 64.0 ? 1.0 : 0.98);",
+            )
+        )
         run = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider"]
         (project / "test_scenes.py").write_text(textwrap.dedent(TESTS.format(shininess=24)))
         subprocess.run(run + ["--shaderlab-update", "-k", "bunny"], cwd=project, check=True)

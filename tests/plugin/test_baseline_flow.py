@@ -9,12 +9,12 @@ import numpy as np
 
 from shaderlab.testing.imagediff import Tolerance, compare_images
 
-from .conftest import (command_prefix, gradient, key_of, needs_a_drawing_gpu, output, printed_command,
-                       read_png, variant)
+from .conftest import command_prefix, gradient, key_of, needs_a_drawing_gpu, output, printed_command, read_png, variant
 
 
 def test_missing_baseline_gives_the_command_and_update_writes_only_what_is_missing_or_changed(downstream, key):
-    downstream.write(test_render="""
+    downstream.write(
+        test_render="""
         from images import gradient, shift
 
         def test_a(image_baseline):
@@ -24,18 +24,22 @@ def test_missing_baseline_gives_the_command_and_update_writes_only_what_is_missi
 
         def test_b(image_baseline):
             image_baseline(gradient()[::-1].copy(), name="flipped")
-    """)
+    """
+    )
     a_png = downstream.baseline_dir(key, "test_render", "test_a") / "image.png"
     b_png = downstream.baseline_dir(key, "test_render", "test_b") / "flipped.png"
 
     first = downstream.run()
     first.assert_outcomes(failed=2)
     assert key_of(first) == key
-    first.stdout.fnmatch_lines(["*no baseline for test_render.py::test_a · image",
-                                f"  environment key: {key} (driver *",
-                                "  expected at: baselines/*/test_render/test_a/image.png",
-                                f"  create it with: {command_prefix()}python -m pytest --shaderlab-update "
-                                "test_render.py::test_a"])
+    first.stdout.fnmatch_lines(
+        [
+            "*no baseline for test_render.py::test_a · image",
+            f"  environment key: {key} (driver *",
+            "  expected at: baselines/*/test_render/test_a/image.png",
+            f"  create it with: {command_prefix()}python -m pytest --shaderlab-update test_render.py::test_a",
+        ]
+    )
     assert not a_png.exists() and not b_png.exists()
 
     # the printed command, as printed, writes test_a's baseline only
@@ -48,23 +52,28 @@ def test_missing_baseline_gives_the_command_and_update_writes_only_what_is_missi
     update = downstream.run("--shaderlab-update")
     update.assert_outcomes(passed=2)
     assert (read_png(b_png) == gradient()[::-1]).all()
-    assert a_png.read_bytes() == a_bytes and a_png.stat().st_mtime_ns == a_time      # matched: left alone
+    assert a_png.read_bytes() == a_bytes and a_png.stat().st_mtime_ns == a_time  # matched: left alone
     assert "wrote baselines/" in output(update) and "test_a/image.png" not in output(update)
 
     # a changed image fails, and the update rewrites that one only
     b_time = b_png.stat().st_mtime_ns
     changed = downstream.run(env={"DOWNSTREAM_SHIFT": 3})
     changed.assert_outcomes(passed=1, failed=1)
-    changed.stdout.fnmatch_lines(["*image differs from its baseline: test_render.py::test_a · image",
-                                  "  max channel difference 3; 1 of 1536 pixels differ (0.07%)",
-                                  "  FAILED: 1 pixels differ by more than 0 (up to 3)"])
+    changed.stdout.fnmatch_lines(
+        [
+            "*image differs from its baseline: test_render.py::test_a · image",
+            "  max channel difference 3; 1 of 1536 pixels differ (0.07%)",
+            "  FAILED: 1 pixels differ by more than 0 (up to 3)",
+        ]
+    )
     downstream.run("--shaderlab-update", env={"DOWNSTREAM_SHIFT": 3}).assert_outcomes(passed=2)
     assert read_png(a_png)[0, 0, 0] == 3 and b_png.stat().st_mtime_ns == b_time
     downstream.run(env={"DOWNSTREAM_SHIFT": 3}).assert_outcomes(passed=2)
 
 
 def test_a_failure_reports_the_right_images_and_sizes_that_differ(downstream, key):
-    downstream.write(test_report="""
+    downstream.write(
+        test_report="""
         from images import gradient
 
         def test_changed(image_baseline):
@@ -77,16 +86,18 @@ def test_a_failure_reports_the_right_images_and_sizes_that_differ(downstream, ke
 
         def test_same(image_baseline):
             image_baseline(gradient())
-    """)
+    """
+    )
     for test in ("test_changed", "test_same"):
         downstream.baseline(key, "test_report", test, gradient())
     downstream.baseline(key, "test_report", "test_resized", gradient(32, 48))
 
     result = downstream.run("--shaderlab-report", "report")
     result.assert_outcomes(passed=1, failed=2)
-    assert output(result).count(f"environment key: {key} (") == 2                   # in every failure
-    result.stdout.fnmatch_lines(["*size differs: obtained 40×30, baseline 48×32 (width×height); "
-                                 "the diff is padded to 48×32"])
+    assert output(result).count(f"environment key: {key} (") == 2  # in every failure
+    result.stdout.fnmatch_lines(
+        ["*size differs: obtained 40×30, baseline 48×32 (width×height); the diff is padded to 48×32"]
+    )
 
     summary = downstream.summary()
     records = {r["nodeid"].split("::")[1]: r for r in summary["comparisons"]}
@@ -117,7 +128,8 @@ def test_a_failure_reports_the_right_images_and_sizes_that_differ(downstream, ke
 
 
 def test_several_accepted_baselines_for_one_key(downstream, key):
-    downstream.write(test_alternatives="""
+    downstream.write(
+        test_alternatives="""
         from images import variant
 
         def test_first(image_baseline):
@@ -131,7 +143,8 @@ def test_several_accepted_baselines_for_one_key(downstream, key):
 
         def test_fourth(image_baseline):
             image_baseline(variant(4), name="v")
-    """)
+    """
+    )
     for test in ("test_first", "test_second", "test_third"):
         downstream.baseline(key, "test_alternatives", test, variant(1), "v.png")
         downstream.baseline(key, "test_alternatives", test, variant(2), "v@2.png")
@@ -141,10 +154,14 @@ def test_several_accepted_baselines_for_one_key(downstream, key):
 
     result = downstream.run()
     result.assert_outcomes(passed=2, failed=2)
-    result.stdout.fnmatch_lines(["*image differs from its baseline: test_alternatives.py::test_third · v",
-                                 "  baseline:    baselines/*/test_third/v@2.png (the closest)",
-                                 "               baselines/*/test_third/v.png",
-                                 "  max channel difference 40; 64 of 1536 pixels differ (4.17%)"])
+    result.stdout.fnmatch_lines(
+        [
+            "*image differs from its baseline: test_alternatives.py::test_third · v",
+            "  baseline:    baselines/*/test_third/v@2.png (the closest)",
+            "               baselines/*/test_third/v.png",
+            "  max channel difference 40; 64 of 1536 pixels differ (4.17%)",
+        ]
+    )
 
     added = downstream.run("--shaderlab-add-baseline", "-k", "third")
     added.assert_outcomes(passed=1)
@@ -155,15 +172,20 @@ def test_several_accepted_baselines_for_one_key(downstream, key):
     replaced = downstream.run("--shaderlab-update")
     replaced.assert_outcomes(passed=4)
     assert sorted(p.name for p in fourth.iterdir()) == ["v.png"] and (read_png(fourth / "v.png") == variant(4)).all()
-    replaced.stdout.fnmatch_lines(["*removed baselines/*/test_fourth/v@2.png (replaced by the one written)",
-                                   "*removed baselines/*/test_fourth/v@5.png (replaced by the one written)"])
-    assert len(list(third.iterdir())) == 3                          # matched: left alone
+    replaced.stdout.fnmatch_lines(
+        [
+            "*removed baselines/*/test_fourth/v@2.png (replaced by the one written)",
+            "*removed baselines/*/test_fourth/v@5.png (replaced by the one written)",
+        ]
+    )
+    assert len(list(third.iterdir())) == 3  # matched: left alone
     downstream.run().assert_outcomes(passed=4)
 
 
 def test_tolerances_from_pyproject_then_markers_then_arguments(downstream, key):
     downstream.pyproject("[tool.shaderlab.tolerance]\nmax_diff = 1\n")
-    downstream.write(test_tolerance="""
+    downstream.write(
+        test_tolerance="""
         import pytest
         from images import bumped
 
@@ -181,18 +203,28 @@ def test_tolerances_from_pyproject_then_markers_then_arguments(downstream, key):
 
         def test_argument_budget(image_baseline):
             image_baseline(bumped(3, pixels=10), fuzzy=[(4, 9)])
-    """)
-    for test in ("test_project_allows_one", "test_marker_makes_it_exact", "test_module_budget",
-                 "test_argument_budget"):
+    """
+    )
+    for test in ("test_project_allows_one", "test_marker_makes_it_exact", "test_module_budget", "test_argument_budget"):
         downstream.baseline(key, "test_tolerance", test, gradient())
     result = downstream.run("-rA")
     result.assert_outcomes(passed=2, failed=2)
-    result.stdout.fnmatch_lines(["*test_marker_makes_it_exact · image",
-                                 "*  tolerance: exact",
-                                 "*  FAILED: 1536 pixels differ by more than 0 (up to 1)"], consecutive=False)
-    result.stdout.fnmatch_lines(["*test_argument_budget · image",
-                                 "*  tolerance: every pixel within 1, at most 9 pixels by 2..4",
-                                 "*  FAILED: 10 pixels differ by 2..4, at most 9 allowed"], consecutive=False)
+    result.stdout.fnmatch_lines(
+        [
+            "*test_marker_makes_it_exact · image",
+            "*  tolerance: exact",
+            "*  FAILED: 1536 pixels differ by more than 0 (up to 1)",
+        ],
+        consecutive=False,
+    )
+    result.stdout.fnmatch_lines(
+        [
+            "*test_argument_budget · image",
+            "*  tolerance: every pixel within 1, at most 9 pixels by 2..4",
+            "*  FAILED: 10 pixels differ by 2..4, at most 9 allowed",
+        ],
+        consecutive=False,
+    )
     assert "settings: " in output(result) and "[tool.shaderlab]" in output(result)
 
     downstream.pyproject("[tool.shaderlab.tolerance]\nmax_diff = 300\n")
@@ -206,7 +238,8 @@ def test_tolerances_from_pyproject_then_markers_then_arguments(downstream, key):
 
 
 def test_ssim_and_flip_thresholds(downstream, key):
-    downstream.write(test_perceptual="""
+    downstream.write(
+        test_perceptual="""
         import numpy as np
         from images import gradient
 
@@ -230,9 +263,14 @@ def test_ssim_and_flip_thresholds(downstream, key):
 
         def test_flip_refuses_a_square(image_baseline):
             image_baseline(square(), max_diff=255, flip=0.03)
-    """)
-    for test in ("test_ssim_accepts_noise", "test_ssim_refuses_a_square", "test_flip_accepts_noise",
-                 "test_flip_refuses_a_square"):
+    """
+    )
+    for test in (
+        "test_ssim_accepts_noise",
+        "test_ssim_refuses_a_square",
+        "test_flip_accepts_noise",
+        "test_flip_refuses_a_square",
+    ):
         downstream.baseline(key, "test_perceptual", test, gradient(64, 64))
     result = downstream.run("--shaderlab-report", "report")
     result.assert_outcomes(passed=2, failed=2)
@@ -250,7 +288,8 @@ def test_ssim_and_flip_thresholds(downstream, key):
 
 
 def test_unused_baselines_are_listed_but_never_those_a_run_cannot_judge(downstream, key):
-    downstream.write(test_unused="""
+    downstream.write(
+        test_unused="""
         import pytest
         from images import gradient
 
@@ -263,9 +302,15 @@ def test_unused_baselines_are_listed_but_never_those_a_run_cannot_judge(downstre
 
         def test_failing(image_baseline):
             assert False, "before its comparisons"
-    """)
-    for test, name in (("test_used", "image.png"), ("test_used", "old.png"), ("test_renamed", "image.png"),
-                       ("test_skipped", "image.png"), ("test_failing", "extra.png")):
+    """
+    )
+    for test, name in (
+        ("test_used", "image.png"),
+        ("test_used", "old.png"),
+        ("test_renamed", "image.png"),
+        ("test_skipped", "image.png"),
+        ("test_failing", "extra.png"),
+    ):
         downstream.baseline(key, "test_unused", test, gradient(), name)
     downstream.baseline("some-other-driver", "test_unused", "test_renamed", gradient())
     downstream.baseline(key, "test_deleted_module", "test_x", gradient())
@@ -275,9 +320,11 @@ def test_unused_baselines_are_listed_but_never_those_a_run_cannot_judge(downstre
     lines = [line.strip() for line in output(result).splitlines()]
     start = next(k for k, line in enumerate(lines) if "unused baselines" in line)
     assert lines[start].startswith("3 unused baselines")
-    assert lines[start + 1:start + 4] == [f"baselines/{key}/test_deleted_module/test_x/image.png",
-                                          f"baselines/{key}/test_unused/test_renamed/image.png",
-                                          f"baselines/{key}/test_unused/test_used/old.png"]
+    assert lines[start + 1 : start + 4] == [
+        f"baselines/{key}/test_deleted_module/test_x/image.png",
+        f"baselines/{key}/test_unused/test_renamed/image.png",
+        f"baselines/{key}/test_unused/test_used/old.png",
+    ]
 
     # one test selected: test_renamed's module was not collected in full, so it is not judged
     partial = downstream.run("--shaderlab-warn-unused", "test_unused.py::test_used")
@@ -285,7 +332,8 @@ def test_unused_baselines_are_listed_but_never_those_a_run_cannot_judge(downstre
 
 
 def test_misuse_is_refused_clearly_and_a_disabled_plugin_fails_loudly(downstream):
-    downstream.write(test_misuse="""
+    downstream.write(
+        test_misuse="""
         import numpy as np
         import pytest
         from images import gradient
@@ -300,16 +348,21 @@ def test_misuse_is_refused_clearly_and_a_disabled_plugin_fails_loudly(downstream
         @pytest.mark.shaderlab_tolerance(max_diff=1)
         def test_marker_without_comparison():
             pass
-    """)
+    """
+    )
     result = downstream.run("--shaderlab-update")
     result.assert_outcomes(passed=1, failed=2, warnings=1)
     text = output(result)
-    assert ("ValueError: image_baseline: expected an (H, W, 3|4) uint8 array, got shape (4, 4, 3) dtype float32; "
-            "for floats in [0, 1] pass np.round(np.clip(a, 0, 1) * 255).astype(np.uint8)") in text
+    assert (
+        "ValueError: image_baseline: expected an (H, W, 3|4) uint8 array, got shape (4, 4, 3) dtype float32; "
+        "for floats in [0, 1] pass np.round(np.clip(a, 0, 1) * 255).astype(np.uint8)"
+    ) in text
     assert "ValueError: image_baseline: the name 'image' is already used in this test" in text
     assert "shaderlab_tolerance has no effect here: the test made no image_baseline comparison" in text
-    assert "def as_image" not in text                   # the traceback ends at the user's call
-    assert (downstream.path / "baselines" / "reference" / "test_misuse" / "test_same_name_twice" / "image.png").is_file()
+    assert "def as_image" not in text  # the traceback ends at the user's call
+    assert (
+        downstream.path / "baselines" / "reference" / "test_misuse" / "test_same_name_twice" / "image.png"
+    ).is_file()
     disabled = downstream.run("-p", "no:shaderlab")
     disabled.stdout.fnmatch_lines(["*fixture 'image_baseline' not found*"])
     assert disabled.ret != 0
@@ -322,8 +375,8 @@ def test_the_readme_example_runs(downstream, gpu_draws):
     from shaderlab.gl.programs import SHADER_DIR
 
     readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    section = readme[readme.index("## Image-diff tests in CI"):]
-    example = section[section.index("```python\n") + len("```python\n"):section.index("```\n", 10)]
+    section = readme[readme.index("## Image-diff tests in CI") :]
+    example = section[section.index("```python\n") + len("```python\n") : section.index("```\n", 10)]
     assert len([line for line in example.splitlines() if line.strip()]) <= 10
     downstream.write(test_readme=example)
     (downstream.path / "my_unlit.glsl").write_text((SHADER_DIR / "unlit.glsl").read_text())
@@ -332,12 +385,14 @@ def test_the_readme_example_runs(downstream, gpu_draws):
 
 
 def test_an_unreadable_baseline_fails_naming_it_and_the_update_replaces_it(downstream, key):
-    downstream.write(test_corrupt="""
+    downstream.write(
+        test_corrupt="""
         from images import gradient
 
         def test_corrupt(image_baseline):
             image_baseline(gradient())
-    """)
+    """
+    )
     broken = downstream.baseline_dir(key, "test_corrupt", "test_corrupt") / "image.png"
     broken.parent.mkdir(parents=True)
     broken.write_bytes(b"\x89PNG\r\n\x1a\n truncated by a full disk")
@@ -346,36 +401,41 @@ def test_an_unreadable_baseline_fails_naming_it_and_the_update_replaces_it(downs
     text = output(result)
     assert "shaderlab: unreadable baseline for test_corrupt.py::test_corrupt · image" in text
     assert "image.png: is not a readable PNG" in text
-    assert f"replace it with: {command_prefix()}python -m pytest --shaderlab-update test_corrupt.py::test_corrupt" in text
+    assert (
+        f"replace it with: {command_prefix()}python -m pytest --shaderlab-update test_corrupt.py::test_corrupt" in text
+    )
     downstream.run("--shaderlab-update").assert_outcomes(passed=1)
     assert (read_png(broken) == gradient()).all()
     downstream.run().assert_outcomes(passed=1)
 
 
 def test_a_foreign_report_folder_is_refused_and_a_failed_report_write_fails_the_run(downstream, key):
-    downstream.write(test_one="""
+    downstream.write(
+        test_one="""
         from images import gradient
 
         def test_one(image_baseline):
             image_baseline(gradient())
-    """)
+    """
+    )
     downstream.baseline(key, "test_one", "test_one", gradient())
     site = downstream.path / "site"
     site.mkdir()
     (site / "index.html").write_text("<p>the user's own page</p>")
     refused = downstream.run("--shaderlab-report", "site")
-    assert refused.ret == 4                                  # a usage error, before any test ran
+    assert refused.ret == 4  # a usage error, before any test ran
     assert "site holds index.html but is not a shaderlab report folder" in output(refused)
     assert (site / "index.html").read_text() == "<p>the user's own page</p>"
 
     downstream.run("--shaderlab-report", "report").assert_outcomes(passed=1)
-    assert downstream.run("--shaderlab-report", "report").ret == 0      # its own folder: cleared and rewritten
+    assert downstream.run("--shaderlab-report", "report").ret == 0  # its own folder: cleared and rewritten
 
     (downstream.path / "conftest.py").write_text(
         "import shaderlab.testing.report as report\n\n"
         "def full_disk(*args, **kwargs):\n"
         "    raise OSError(28, 'No space left on device')\n\n"
-        "report.write = full_disk\n")
+        "report.write = full_disk\n"
+    )
     full = downstream.run("--shaderlab-report", "report")
     full.assert_outcomes(passed=1)
     assert full.ret == 1
@@ -383,7 +443,8 @@ def test_a_foreign_report_folder_is_refused_and_a_failed_report_write_fails_the_
 
 
 def test_without_gl_the_header_says_why_and_a_named_key_still_works(downstream):
-    downstream.write(test_nogl="""
+    downstream.write(
+        test_nogl="""
         from images import gradient
 
         def test_driver_keyed(image_baseline):
@@ -391,11 +452,12 @@ def test_without_gl_the_header_says_why_and_a_named_key_still_works(downstream):
 
         def test_named_key(image_baseline):
             image_baseline(gradient(), key="reference")
-    """)
+    """
+    )
     downstream.baseline("reference", "test_nogl", "test_named_key", gradient())
     result = downstream.run(env={"SHADERLAB_BACKEND": "no-such-backend"})
     result.assert_outcomes(passed=1, failed=1)
     text = output(result)
     header = "shaderlab: no environment key, because no GL context could be made (ValueError: unknown GL backend"
-    assert text.count(header) == 2                      # the header, and the failure of the driver-keyed test
+    assert text.count(header) == 2  # the header, and the failure of the driver-keyed test
     assert "image_baseline(..., key='name') stores baselines that do not depend on the driver" in text

@@ -4,23 +4,47 @@ from pathlib import Path
 
 import pytest
 
-from shaderlab.testing.baselines import EnvironmentKey, Layout, accepted, check_key_fields, next_alternative, safe_name
 from shaderlab.gl.context import ContextInfo
+from shaderlab.testing.baselines import EnvironmentKey, Layout, accepted, check_key_fields, next_alternative, safe_name
 
 
 def info(vendor, renderer, bits):
-    return ContextInfo(backend="egl", device=None, vendor=vendor, renderer=renderer, version="4.5",
-                       subpixel_bits=bits, max_texture_size=16384, max_samples=4)
+    return ContextInfo(
+        backend="egl",
+        device=None,
+        vendor=vendor,
+        renderer=renderer,
+        version="4.5",
+        subpixel_bits=bits,
+        max_texture_size=16384,
+        max_samples=4,
+    )
 
 
-@pytest.mark.parametrize("vendor, renderer, bits, slug", [
-    ("Mesa/X.org", "llvmpipe (LLVM 15.0.6, 256 bits)", 8, "llvmpipe_profile-llvmpipe_sub8_llvmpipe-llvm-15.0.6-256-bits"),
-    ("Mesa/X.org", "softpipe", 4, "softpipe_profile-softpipe_sub4_softpipe"),
-    ("NVIDIA Corporation", "NVIDIA GeForce RTX 3080/PCIe/SSE2", 8,
-     "nvidia_profile-exact_sub8_nvidia-geforce-rtx-3080-pcie-sse2"),
-    ("AMD", "AMD Radeon RX 6800 (navi21, LLVM 15.0.7, DRM 3.49, 6.1.0)", 8,
-     "amd_profile-exact_sub8_amd-radeon-rx-6800-navi21-llvm-15.0.7-drm-3.49-6.1.0"),
-])
+@pytest.mark.parametrize(
+    "vendor, renderer, bits, slug",
+    [
+        (
+            "Mesa/X.org",
+            "llvmpipe (LLVM 15.0.6, 256 bits)",
+            8,
+            "llvmpipe_profile-llvmpipe_sub8_llvmpipe-llvm-15.0.6-256-bits",
+        ),
+        ("Mesa/X.org", "softpipe", 4, "softpipe_profile-softpipe_sub4_softpipe"),
+        (
+            "NVIDIA Corporation",
+            "NVIDIA GeForce RTX 3080/PCIe/SSE2",
+            8,
+            "nvidia_profile-exact_sub8_nvidia-geforce-rtx-3080-pcie-sse2",
+        ),
+        (
+            "AMD",
+            "AMD Radeon RX 6800 (navi21, LLVM 15.0.7, DRM 3.49, 6.1.0)",
+            8,
+            "amd_profile-exact_sub8_amd-radeon-rx-6800-navi21-llvm-15.0.7-drm-3.49-6.1.0",
+        ),
+    ],
+)
 def test_the_key_names_family_profile_subpixel_bits_and_renderer(vendor, renderer, bits, slug):
     key = EnvironmentKey.of(info(vendor, renderer, bits))
     assert key.slug == slug
@@ -28,18 +52,23 @@ def test_the_key_names_family_profile_subpixel_bits_and_renderer(vendor, rendere
 
 
 def test_the_key_can_leave_the_renderer_string_out():
-    key = EnvironmentKey.of(info("Mesa/X.org", "llvmpipe (LLVM 16.0.1, 256 bits)", 8),
-                            check_key_fields(["family", "subpixel_bits", "profile"], "pyproject.toml"))
+    key = EnvironmentKey.of(
+        info("Mesa/X.org", "llvmpipe (LLVM 16.0.1, 256 bits)", 8),
+        check_key_fields(["family", "subpixel_bits", "profile"], "pyproject.toml"),
+    )
     assert key.slug == "llvmpipe_profile-llvmpipe_sub8"
     with pytest.raises(ValueError, match=r"pyproject.toml: key must be a non-empty list of family, profile"):
         check_key_fields(["family", "gpu"], "pyproject.toml")
 
 
-@pytest.mark.parametrize("text, expected", [
-    ("test_plain", "test_plain"),
-    ("test_x[phong-2]", "test_x[phong-2]"),
-    ("Class.test_y[a=1,b=+2.5]", "Class.test_y[a=1,b=+2.5]"),
-])
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("test_plain", "test_plain"),
+        ("test_x[phong-2]", "test_x[phong-2]"),
+        ("Class.test_y[a=1,b=+2.5]", "Class.test_y[a=1,b=+2.5]"),
+    ],
+)
 def test_names_that_are_already_safe_are_kept(text, expected):
     assert safe_name(text) == expected
 
@@ -62,8 +91,10 @@ def test_accepted_baselines_in_numeric_order(tmp_path):
 def test_layout_beside_the_module_or_under_one_root(tmp_path):
     module = tmp_path / "tests" / "render" / "test_scene.py"
     beside = Layout(rootdir=tmp_path)
-    assert beside.test_dir(module, "TestA::test_b[1]", "k") == \
-        tmp_path / "tests" / "render" / "baselines" / "k" / "test_scene" / "TestA.test_b[1]"
+    assert (
+        beside.test_dir(module, "TestA::test_b[1]", "k")
+        == tmp_path / "tests" / "render" / "baselines" / "k" / "test_scene" / "TestA.test_b[1]"
+    )
     one = Layout(rootdir=tmp_path, root=tmp_path / "golden")
     folder = one.test_dir(module, "test_b", "k")
     assert folder == tmp_path / "golden" / "k" / "tests" / "render" / "test_scene" / "test_b"

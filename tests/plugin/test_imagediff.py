@@ -20,7 +20,7 @@ def with_differences(image, counts: dict):
     flat = out.reshape(-1, 3)
     k = 0
     for d, n in counts.items():
-        flat[k:k + n, 0] += np.uint8(d)
+        flat[k : k + n, 0] += np.uint8(d)
         k += n
     return out
 
@@ -43,8 +43,9 @@ def test_max_diff_is_free_and_budgets_count_above_it():
     a = gradient()
     b = with_differences(a, {1: 500, 3: 10})
     assert compare_images(b, a, Tolerance(max_diff=1, fuzzy=[(3, 10)])).passed
-    assert compare_images(b, a, Tolerance(max_diff=1, fuzzy=[(3, 9)])).failures == \
-        ["10 pixels differ by 2..3, at most 9 allowed"]
+    assert compare_images(b, a, Tolerance(max_diff=1, fuzzy=[(3, 9)])).failures == [
+        "10 pixels differ by 2..3, at most 9 allowed"
+    ]
     exact = compare_images(b, a)
     assert exact.max_diff == 3 and exact.differing == 510
     assert exact.failures == ["510 pixels differ by more than 0 (up to 3)"]
@@ -54,9 +55,9 @@ def test_the_diff_image_colours_each_tier():
     a = gradient()
     b = with_differences(a, {1: 2, 3: 2, 9: 2})
     diff = compare_images(b, a, Tolerance(max_diff=1, fuzzy=[(4, 5)])).diff.reshape(-1, 3)
-    assert diff[:2].tolist() == [[64, 64, 64]] * 2                 # within max_diff: 1 · DIFF_GAIN
-    assert diff[2:4].tolist() == [list(imagediff.BUDGETED)] * 2    # counted against the budget
-    assert diff[4:6].tolist() == [list(imagediff.BEYOND)] * 2      # beyond every bound
+    assert diff[:2].tolist() == [[64, 64, 64]] * 2  # within max_diff: 1 · DIFF_GAIN
+    assert diff[2:4].tolist() == [list(imagediff.BUDGETED)] * 2  # counted against the budget
+    assert diff[4:6].tolist() == [list(imagediff.BEYOND)] * 2  # beyond every bound
     assert (diff[6:] == 0).all()
 
 
@@ -66,9 +67,9 @@ def test_sizes_that_differ_fail_with_both_sizes_and_a_padded_diff():
     assert not diff.passed and diff.size_mismatch
     assert diff.failures == ["the sizes differ: obtained 40×30, baseline 36×32"]
     assert diff.diff.shape == (32, 40, 3)
-    assert (diff.diff[:30, :36] == 0).all()                          # the overlap is equal
-    assert (diff.diff[:30, 36:] == imagediff.ONE_SIDE).all()         # only the obtained image
-    assert (diff.diff[30:, :36] == imagediff.ONE_SIDE).all()         # only the baseline
+    assert (diff.diff[:30, :36] == 0).all()  # the overlap is equal
+    assert (diff.diff[:30, 36:] == imagediff.ONE_SIDE).all()  # only the obtained image
+    assert (diff.diff[30:, :36] == imagediff.ONE_SIDE).all()  # only the baseline
     assert (diff.diff[30:, 36:] == imagediff.NEITHER).all()
     assert "size differs: obtained 40×30, baseline 36×32" in diff.summary()
 
@@ -90,24 +91,27 @@ def test_ssim_and_flip_measure_and_bound():
     loose = Tolerance(max_diff=255, ssim=0.9, flip=0.05)
     good, bad = compare_images(noisy, a, loose), compare_images(broken, a, loose)
     print(f"noise ±2: SSIM {good.ssim:.4f} FLIP {good.flip:.4f}; white square: SSIM {bad.ssim:.4f} FLIP {bad.flip:.4f}")
-    assert good.passed and 0.985 < good.ssim < 0.995 and 0.015 < good.flip < 0.025   # measured 0.9911, 0.0205
-    assert bad.ssim < 0.7 and bad.flip > 0.3                                          # measured 0.6627, 0.3154
+    assert good.passed and 0.985 < good.ssim < 0.995 and 0.015 < good.flip < 0.025  # measured 0.9911, 0.0205
+    assert bad.ssim < 0.7 and bad.flip > 0.3  # measured 0.6627, 0.3154
     assert bad.failures == [f"SSIM {bad.ssim:.5f} is below 0.9", f"FLIP mean error {bad.flip:.5f} is above 0.05"]
     assert bad.flip_map.shape == (64, 64, 3) and bad.flip_map.dtype == np.uint8
     assert compare_images(a, a, Tolerance(ssim=1.0, flip=0.0)).passed
 
 
-@pytest.mark.parametrize("values, message", [
-    ({"max_diff": 256}, "max_diff must be an integer in 0..255"),
-    ({"max_diff": 1.5}, "max_diff must be an integer in 0..255"),
-    ({"fuzzy": [(4, 10), (3, 5)]}, "each bound must be an integer above the one before it"),
-    ({"max_diff": 4, "fuzzy": [(4, 10)]}, "each bound must be an integer above the one before it"),
-    ({"fuzzy": [(4, -1)]}, "the pixel budget for 4 must be a non-negative integer"),
-    ({"fuzzy": 3}, "fuzzy must be a list of (max difference, pixels) pairs"),
-    ({"ssim": 1.5}, "ssim must be a number in (0, 1]"),
-    ({"flip": "low"}, "flip must be a number in [0, 1]"),
-    ({"maxdiff": 1}, "unknown tolerance 'maxdiff'; the tolerances are max_diff, fuzzy, ssim, flip"),
-])
+@pytest.mark.parametrize(
+    "values, message",
+    [
+        ({"max_diff": 256}, "max_diff must be an integer in 0..255"),
+        ({"max_diff": 1.5}, "max_diff must be an integer in 0..255"),
+        ({"fuzzy": [(4, 10), (3, 5)]}, "each bound must be an integer above the one before it"),
+        ({"max_diff": 4, "fuzzy": [(4, 10)]}, "each bound must be an integer above the one before it"),
+        ({"fuzzy": [(4, -1)]}, "the pixel budget for 4 must be a non-negative integer"),
+        ({"fuzzy": 3}, "fuzzy must be a list of (max difference, pixels) pairs"),
+        ({"ssim": 1.5}, "ssim must be a number in (0, 1]"),
+        ({"flip": "low"}, "flip must be a number in [0, 1]"),
+        ({"maxdiff": 1}, "unknown tolerance 'maxdiff'; the tolerances are max_diff, fuzzy, ssim, flip"),
+    ],
+)
 def test_bad_tolerances_are_refused_naming_their_source(values, message):
     with pytest.raises(ValueError) as error:
         Tolerance().updated(values, "pyproject.toml [tool.shaderlab] tolerance")
@@ -123,18 +127,22 @@ def test_as_image_takes_arrays_frames_and_pil_images_and_never_aliases_them():
 
     class Frame:
         color = np.zeros((4, 5, 4), np.uint8)
+
     assert as_image(Frame()).shape == (4, 5, 4)
     assert as_image(Image.fromarray(a)).shape == (32, 48, 3)
-    assert as_image(Image.fromarray(a[..., 0])).shape == (32, 48, 3)   # grey: as RGB
+    assert as_image(Image.fromarray(a[..., 0])).shape == (32, 48, 3)  # grey: as RGB
 
 
-@pytest.mark.parametrize("bad, message", [
-    (np.zeros((4, 4, 3), np.float32), "np.round(np.clip(a, 0, 1) * 255).astype(np.uint8)"),
-    (np.zeros((4, 4), np.uint8), "np.repeat(a[..., None], 3, axis=2)"),
-    (np.zeros((4, 4, 2), np.uint8), "got shape (4, 4, 2)"),
-    (np.zeros((0, 4, 3), np.uint8), "got shape (0, 4, 3)"),
-    ([[1, 2, 3]], "got list"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        (np.zeros((4, 4, 3), np.float32), "np.round(np.clip(a, 0, 1) * 255).astype(np.uint8)"),
+        (np.zeros((4, 4), np.uint8), "np.repeat(a[..., None], 3, axis=2)"),
+        (np.zeros((4, 4, 2), np.uint8), "got shape (4, 4, 2)"),
+        (np.zeros((0, 4, 3), np.uint8), "got shape (0, 4, 3)"),
+        ([[1, 2, 3]], "got list"),
+    ],
+)
 def test_as_image_refuses_other_inputs_saying_what_to_pass(bad, message):
     with pytest.raises((TypeError, ValueError)) as error:
         as_image(bad, "image_baseline")
@@ -160,18 +168,19 @@ def test_a_failed_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
     good = write_png(tmp_path / "b.png", gradient())
     before = good.read_bytes()
 
-    def full_disk(self, fp, *args, **kwargs):   # fp: the temporary file reference.atomic opened
+    def full_disk(self, fp, *args, **kwargs):  # fp: the temporary file reference.atomic opened
         if hasattr(fp, "write"):
             fp.write(b"\x89PNG partial")
         else:
             with open(fp, "wb") as f:
                 f.write(b"\x89PNG partial")
         raise OSError(28, "No space left on device")
+
     monkeypatch.setattr(Image.Image, "save", full_disk)
     with pytest.raises(OSError, match="No space left"):
         write_png(good, np.zeros((8, 8, 3), np.uint8))
     assert good.read_bytes() == before
-    assert [p.name for p in tmp_path.iterdir()] == ["b.png"]        # no temporary left behind
+    assert [p.name for p in tmp_path.iterdir()] == ["b.png"]  # no temporary left behind
 
 
 def test_ssim_refuses_images_smaller_than_its_window():

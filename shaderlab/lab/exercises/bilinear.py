@@ -5,15 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from shaderlab import shapes
-
-from shaderlab import transforms
-from shaderlab.reference.render import texture_lookups
-from shaderlab.scene import Material, Mesh, Scene, Texture
-from shaderlab.reference.texture import wrap_index
+from shaderlab import shapes, transforms
 from shaderlab.derived import texture_levels
-from shaderlab.lab.model import EXERCISES, VALUES, Exercise, LabScene, Mistake, Stage, View
 from shaderlab.lab.exercises.common import COLOUR_TOLERANCE, camera, given_stages, options, orbit
+from shaderlab.lab.model import EXERCISES, VALUES, Exercise, LabScene, Mistake, Stage, View
+from shaderlab.reference.render import texture_lookups
+from shaderlab.reference.texture import wrap_index
+from shaderlab.scene import Material, Mesh, Scene, Texture
 
 EDGE_MARGIN = 2e-3
 """Nearest sampling is compared only where the sample point is more than this many texels
@@ -45,9 +43,14 @@ def textured_cube(material, uv_lo, uv_hi, model) -> Mesh:
 
 
 def with_filter(scene: Scene, filter: str) -> Scene:
-    meshes = tuple(m.with_(material=m.material.__class__(**{**m.material.__dict__,
-                                                            "texture": m.material.texture.with_(filter=filter)}))
-                   if m.material.texture is not None else m for m in scene.meshes)
+    meshes = tuple(
+        m.with_(
+            material=m.material.__class__(**{**m.material.__dict__, "texture": m.material.texture.with_(filter=filter)})
+        )
+        if m.material.texture is not None
+        else m
+        for m in scene.meshes
+    )
     return Scene(meshes=meshes, lights=scene.lights, camera=scene.camera)
 
 
@@ -115,28 +118,58 @@ def _mistake(name: str, hint: str) -> Mistake:
         if (ctx.view.name == "nearest") != (name in NEAREST_MISTAKES):
             return None
         return filtered(ctx.surface, nearest if name in NEAREST_MISTAKES else bilinear, name)
+
     return Mistake(name, hint, shade=shade)
 
 
 def bilinear_scenes() -> list:
     white = dict(ka=0.0, kd=0.0, ks=0.0)
     return [
-        LabScene("a magnified 8x6 texture, uvs from -0.25 to 1.25, repeated",
-                 Scene(meshes=(quad(Material(color=(1, 1, 1), texture=palette_texture("repeat"), **white),
-                                    (-0.25, -0.25), (1.25, 1.25), transforms.rotate_z(8)),),
-                       camera=camera((0.0, 0.0, 3.3))),
-                 options(shading="unlit")),
-        LabScene("a plane tilted away, uvs from -1 to 2, mirrored repeat",
-                 Scene(meshes=(quad(Material(color=(0.9, 1.0, 0.8), texture=palette_texture("mirror", seed=11), **white),
-                                    (-1.0, -1.0), (2.0, 2.0), transforms.rotate_x(-55)),),
-                       camera=camera((0.0, 0.6, 2.6), (0.0, 0.1, 0.0))),
-                 options(shading="unlit")),
-        LabScene("a cube, uvs from -0.5 to 1.5 on every face, clamped to the edge",
-                 Scene(meshes=(textured_cube(Material(color=(1, 1, 1), texture=palette_texture("clamp", 3, (5, 7)),
-                                                      **white), (-0.5, -0.5), (1.5, 1.5),
-                                             transforms.rotate((1, 1, 0), 35)),),
-                       camera=camera((0.0, 0.0, 4.0))),
-                 options(shading="unlit")),
+        LabScene(
+            "a magnified 8x6 texture, uvs from -0.25 to 1.25, repeated",
+            Scene(
+                meshes=(
+                    quad(
+                        Material(color=(1, 1, 1), texture=palette_texture("repeat"), **white),
+                        (-0.25, -0.25),
+                        (1.25, 1.25),
+                        transforms.rotate_z(8),
+                    ),
+                ),
+                camera=camera((0.0, 0.0, 3.3)),
+            ),
+            options(shading="unlit"),
+        ),
+        LabScene(
+            "a plane tilted away, uvs from -1 to 2, mirrored repeat",
+            Scene(
+                meshes=(
+                    quad(
+                        Material(color=(0.9, 1.0, 0.8), texture=palette_texture("mirror", seed=11), **white),
+                        (-1.0, -1.0),
+                        (2.0, 2.0),
+                        transforms.rotate_x(-55),
+                    ),
+                ),
+                camera=camera((0.0, 0.6, 2.6), (0.0, 0.1, 0.0)),
+            ),
+            options(shading="unlit"),
+        ),
+        LabScene(
+            "a cube, uvs from -0.5 to 1.5 on every face, clamped to the edge",
+            Scene(
+                meshes=(
+                    textured_cube(
+                        Material(color=(1, 1, 1), texture=palette_texture("clamp", 3, (5, 7)), **white),
+                        (-0.5, -0.5),
+                        (1.5, 1.5),
+                        transforms.rotate((1, 1, 0), 35),
+                    ),
+                ),
+                camera=camera((0.0, 0.0, 4.0)),
+            ),
+            options(shading="unlit"),
+        ),
     ]
 
 
@@ -146,10 +179,20 @@ def bilinear_hidden(rng) -> list:
         size = tuple(int(n) for n in rng.integers(3, 12, 2))
         texture = palette_texture(wrap, int(rng.integers(1000)), size)
         lo = rng.uniform(-1.0, 0.2, 2)
-        mesh = quad(Material(color=(1, 1, 1), texture=texture), tuple(lo), tuple(lo + rng.uniform(1.0, 2.5, 2)),
-                    transforms.compose(transforms.rotate_z(rng.uniform(-30, 30)), transforms.rotate_x(rng.uniform(-50, 0))))
-        out.append(LabScene(f"hidden {k + 1}", Scene(meshes=(mesh,), camera=camera(orbit(rng, 3.0, 10, 0, jitter=20))),
-                            options(shading="unlit"), hidden=True))
+        mesh = quad(
+            Material(color=(1, 1, 1), texture=texture),
+            tuple(lo),
+            tuple(lo + rng.uniform(1.0, 2.5, 2)),
+            transforms.compose(transforms.rotate_z(rng.uniform(-30, 30)), transforms.rotate_x(rng.uniform(-50, 0))),
+        )
+        out.append(
+            LabScene(
+                f"hidden {k + 1}",
+                Scene(meshes=(mesh,), camera=camera(orbit(rng, 3.0, 10, 0, jitter=20))),
+                options(shading="unlit"),
+                hidden=True,
+            )
+        )
     return out
 
 
@@ -158,45 +201,84 @@ def prepare_textured(filter: str):
         if not any(m.material.texture is not None for m in scene.meshes):
             raise ValueError("the exercise needs a mesh with a colour texture (material.texture)")
         return with_filter(scene, filter), opts.with_(shading="unlit", ssaa=1, msaa=0)
+
     return prepare
 
 
-EXERCISES.register(Exercise(
-    name="bilinear",
-    title="Texture mapping: nearest and bilinear filtering with texelFetch",
-    summary="find the texel under uv, then blend the four nearest texel centres",
-    programs=("unlit",),
-    views=(View("bilinear", lambda ctx: filtered(ctx.exact, bilinear)),
-           View("nearest", lambda ctx: filtered(ctx.exact, nearest), defines={"LAB_NEAREST": 1},
-                excused=near_texel_edge)),
-    stages=given_stages() + (
-        Stage("nearest", 30, VALUES, view="nearest", tolerance=1,
-              what="sample_nearest: the texel under each pixel's uv (LAB_NEAREST defined)",
-              hint="TODO 1, sample_nearest: texel (i, j) = floor(uv * size) covers uv; wrap both indices, then "
-                   "texelFetch."),
-        Stage("bilinear", 70, VALUES, view="bilinear", tolerance=COLOUR_TOLERANCE,
-              what="sample_bilinear: the four texels around uv, blended",
-              hint="TODO 2-5, sample_bilinear: xy = uv * size - 0.5 measures from texel centres; the four texels "
-                   "are floor(xy) + (0 or 1) (wrapped); blend along x with the weight fract(xy).x, then along y."),
-    ),
-    mistakes=(
-        _mistake("nearest-round", "Your nearest texel is off by half a texel: texel i covers [i, i + 1) in texel "
-                                  "units, so i = floor(u * width), not round()."),
-        _mistake("centre-offset", "Your bilinear image is shifted by half a texel: texel centres are at i + 0.5, so "
-                                  "measure from them, xy = uv * size - 0.5."),
-        _mistake("truncation", "Where uv * size - 0.5 is negative your texels are wrong: int() and ivec2() round "
-                               "towards zero; use floor() for the lower-left texel."),
-        _mistake("weights-swapped", "Your blend weights are the wrong way round: the right (upper) texel's weight is "
-                                    "how far xy is past the left (lower) one, f = xy - floor(xy), and "
-                                    "mix(left, right, f.x)."),
-        _mistake("no-interpolation", "Your bilinear filter does not blend: its weights are 0 or 1, so it picks a "
-                                     "texel. The weights are the fractions f = xy - floor(xy)."),
-        _mistake("v-flipped", "Your texture is upside down: v = 0 is the BOTTOM row of texels (texel row 0), as "
-                              "texelFetch counts them; do not flip v."),
-        _mistake("wrap-ignored", "Your bilinear filter ignores the wrap mode outside [0, 1]: pass color_texture_wrap "
-                                 "on to wrap_index."),
-    ),
-    scenes=bilinear_scenes,
-    hidden=bilinear_hidden,
-    prepare=prepare_textured("nearest"),
-))
+EXERCISES.register(
+    Exercise(
+        name="bilinear",
+        title="Texture mapping: nearest and bilinear filtering with texelFetch",
+        summary="find the texel under uv, then blend the four nearest texel centres",
+        programs=("unlit",),
+        views=(
+            View("bilinear", lambda ctx: filtered(ctx.exact, bilinear)),
+            View(
+                "nearest", lambda ctx: filtered(ctx.exact, nearest), defines={"LAB_NEAREST": 1}, excused=near_texel_edge
+            ),
+        ),
+        stages=given_stages()
+        + (
+            Stage(
+                "nearest",
+                30,
+                VALUES,
+                view="nearest",
+                tolerance=1,
+                what="sample_nearest: the texel under each pixel's uv (LAB_NEAREST defined)",
+                hint="TODO 1, sample_nearest: texel (i, j) = floor(uv * size) covers uv; wrap both indices, then "
+                "texelFetch.",
+            ),
+            Stage(
+                "bilinear",
+                70,
+                VALUES,
+                view="bilinear",
+                tolerance=COLOUR_TOLERANCE,
+                what="sample_bilinear: the four texels around uv, blended",
+                hint="TODO 2-5, sample_bilinear: xy = uv * size - 0.5 measures from texel centres; the four texels "
+                "are floor(xy) + (0 or 1) (wrapped); blend along x with the weight fract(xy).x, then along y.",
+            ),
+        ),
+        mistakes=(
+            _mistake(
+                "nearest-round",
+                "Your nearest texel is off by half a texel: texel i covers [i, i + 1) in texel "
+                "units, so i = floor(u * width), not round().",
+            ),
+            _mistake(
+                "centre-offset",
+                "Your bilinear image is shifted by half a texel: texel centres are at i + 0.5, so "
+                "measure from them, xy = uv * size - 0.5.",
+            ),
+            _mistake(
+                "truncation",
+                "Where uv * size - 0.5 is negative your texels are wrong: int() and ivec2() round "
+                "towards zero; use floor() for the lower-left texel.",
+            ),
+            _mistake(
+                "weights-swapped",
+                "Your blend weights are the wrong way round: the right (upper) texel's weight is "
+                "how far xy is past the left (lower) one, f = xy - floor(xy), and "
+                "mix(left, right, f.x).",
+            ),
+            _mistake(
+                "no-interpolation",
+                "Your bilinear filter does not blend: its weights are 0 or 1, so it picks a "
+                "texel. The weights are the fractions f = xy - floor(xy).",
+            ),
+            _mistake(
+                "v-flipped",
+                "Your texture is upside down: v = 0 is the BOTTOM row of texels (texel row 0), as "
+                "texelFetch counts them; do not flip v.",
+            ),
+            _mistake(
+                "wrap-ignored",
+                "Your bilinear filter ignores the wrap mode outside [0, 1]: pass color_texture_wrap on to wrap_index.",
+            ),
+        ),
+        scenes=bilinear_scenes,
+        hidden=bilinear_hidden,
+        prepare=prepare_textured("nearest"),
+    )
+)

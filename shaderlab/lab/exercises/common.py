@@ -8,14 +8,11 @@ import dataclasses
 
 import numpy as np
 
-from shaderlab.reference import shading
-
-from shaderlab import shapes
-
-from shaderlab import transforms
-from shaderlab.scene import Camera, Mesh, RenderOptions, Scene
-from shaderlab.reference.shading import dot, normalize
+from shaderlab import shapes, transforms
 from shaderlab.lab.model import COVERAGE, DEPTH, VALUES, Stage
+from shaderlab.reference import shading
+from shaderlab.reference.shading import dot, normalize
+from shaderlab.scene import Camera, Mesh, RenderOptions, Scene
 
 WIDTH, HEIGHT = 160, 120
 """Every built-in scene is rendered at this size: big enough for each mistake to show on
@@ -32,6 +29,7 @@ arithmetic (tens of units)."""
 
 
 # --- Scene helpers -------------------------------------------------------------------------------
+
 
 def camera(eye, target=(0.0, 0.0, 0.0), fov_y=40.0, near=0.5, far=30.0, up=(0.0, 1.0, 0.0)) -> Camera:
     return Camera.look_at(eye=eye, target=target, up=up, fov_y=fov_y, near=near, far=far, aspect=WIDTH / HEIGHT)
@@ -88,13 +86,13 @@ def random_color(rng, lo=0.3):
 
 def prepare_mode(mode: str, **forced):
     """A staff scene file's (scene, options) with the exercise's shading mode and size."""
+
     def prepare(scene: Scene, opts: RenderOptions):
         if not scene.lights:
             raise ValueError("the exercise needs at least one light")
         return scene, opts.with_(shading=mode, color_space="linear", ssaa=1, msaa=0, **forced)
+
     return prepare
-
-
 
 
 # --- The lighting model, and its typical mistakes ---------------------------------------------------
@@ -102,8 +100,9 @@ def prepare_mode(mode: str, **forced):
 LIGHTING_MISTAKES = ("view-vector", "reflect-sign", "half-vector", "diffuse-max", "back-specular", "ambient-color")
 
 
-def lighting(position, normal, eye, material, lights, blinn: bool, mistake: str | None = None,
-             visibility=None) -> np.ndarray:
+def lighting(
+    position, normal, eye, material, lights, blinn: bool, mistake: str | None = None, visibility=None
+) -> np.ndarray:
     """shading.phong_lighting, term by term, except that the normal is used as given (the
     GLSL twin does not normalise it either) and that `mistake` (one of LIGHTING_MISTAKES,
     or another, which changes nothing here) changes the one thing it names."""
@@ -134,7 +133,7 @@ def lighting(position, normal, eye, material, lights, blinn: bool, mistake: str 
             highlight = np.where(n_dot_l > 0, highlight, 0.0)
         lit = diffuse + (material["ks"] * highlight)[:, None] * radiance
         if visibility is not None:
-            lit = lit * visibility[:, k:k + 1]
+            lit = lit * visibility[:, k : k + 1]
         total += ambient + lit
     return total
 
@@ -143,8 +142,16 @@ def phong_shade(s, normal=None, position=None, mistake=None, color=None, visibil
     """What a Phong fragment program writes at the pixels of Surface s: `lighting` of the
     position and normal (s.position and s.shading_normal unless given), clamped."""
     material = s.material if color is None else dict(s.material, color=color)
-    lit = lighting(s.position if position is None else position, s.shading_normal if normal is None else normal,
-                   s.eye, material, s.lights, s.blinn, mistake, visibility)
+    lit = lighting(
+        s.position if position is None else position,
+        s.shading_normal if normal is None else normal,
+        s.eye,
+        material,
+        s.lights,
+        s.blinn,
+        mistake,
+        visibility,
+    )
     return np.clip(lit, 0.0, 1.0)
 
 
@@ -156,26 +163,41 @@ def only(term: str):
 
 
 def coverage_stage(hint: str, weight: float = 0, view: str | None = None) -> Stage:
-    return Stage("coverage", weight, COVERAGE, view=view, what="the triangle drawn at every pixel (given code)",
-                 hint=hint)
+    return Stage(
+        "coverage", weight, COVERAGE, view=view, what="the triangle drawn at every pixel (given code)", hint=hint
+    )
 
 
-GIVEN_COVERAGE = ("Coverage comes from the vertex stage and frag_triangle_id, which are given: restore "
-                  "gl_Position = mvp * vec4(position, 1.0) and frag_triangle_id = triangle_offset + gl_PrimitiveID.")
+GIVEN_COVERAGE = (
+    "Coverage comes from the vertex stage and frag_triangle_id, which are given: restore "
+    "gl_Position = mvp * vec4(position, 1.0) and frag_triangle_id = triangle_offset + gl_PrimitiveID."
+)
 GIVEN_DEPTH = "Depth comes from gl_Position, which is given: restore gl_Position = mvp * vec4(position, 1.0)."
 
 
 def given_stages() -> tuple:
     """The coverage and depth checks of an exercise whose vertex stage is given: no points,
     but a failure stops the grading of what depends on it."""
-    return (coverage_stage(GIVEN_COVERAGE),
-            Stage("depth", 0, DEPTH, tolerance=DEPTH_TOLERANCE, what="window depth (given code)", hint=GIVEN_DEPTH))
+    return (
+        coverage_stage(GIVEN_COVERAGE),
+        Stage("depth", 0, DEPTH, tolerance=DEPTH_TOLERANCE, what="window depth (given code)", hint=GIVEN_DEPTH),
+    )
 
 
 def term_stages(weights=(15, 25, 25), hints=None) -> tuple:
     """Stages comparing the images lit by one term of the Phong model each."""
     hints = hints or {}
-    return tuple(Stage(term, w, VALUES, view=term, tolerance=COLOUR_TOLERANCE,
-                       what=f"the image lit by the {term} term only ({others})", hint=hints.get(term, ""))
-                 for term, w, others in zip(("ambient", "diffuse", "specular"), weights,
-                                            ("k_d = k_s = 0", "k_a = k_s = 0", "k_a = k_d = 0")))
+    return tuple(
+        Stage(
+            term,
+            w,
+            VALUES,
+            view=term,
+            tolerance=COLOUR_TOLERANCE,
+            what=f"the image lit by the {term} term only ({others})",
+            hint=hints.get(term, ""),
+        )
+        for term, w, others in zip(
+            ("ambient", "diffuse", "specular"), weights, ("k_d = k_s = 0", "k_a = k_s = 0", "k_a = k_d = 0")
+        )
+    )

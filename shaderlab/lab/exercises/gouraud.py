@@ -5,15 +5,26 @@ from __future__ import annotations
 
 import numpy as np
 
-from shaderlab.reference import shading
-
 from shaderlab import transforms
 from shaderlab.data import BUNNY
-from shaderlab.scene import DirectionalLight, Material, Mesh, PointLight, Scene
-from shaderlab.reference.shading import normalize
+from shaderlab.lab.exercises.common import (
+    COLOUR_TOLERANCE,
+    baked,
+    camera,
+    cube,
+    floor,
+    given_stages,
+    lighting,
+    options,
+    orbit,
+    prepare_mode,
+    random_color,
+    sphere,
+)
 from shaderlab.lab.model import EXERCISES, VALUES, Exercise, LabScene, Mistake, Stage, View
-from shaderlab.lab.exercises.common import (COLOUR_TOLERANCE, baked, camera, cube, floor, given_stages, lighting, options, orbit, prepare_mode,
-                     random_color, sphere)
+from shaderlab.reference import shading
+from shaderlab.reference.shading import normalize
+from shaderlab.scene import DirectionalLight, Material, Mesh, PointLight, Scene
 
 
 def vertex_outputs(s, mistake: str | None = None):
@@ -60,12 +71,16 @@ def _mistake(name: str, hint: str, views=("gouraud", "phong")) -> Mistake:
         if ctx.view.name not in views:
             return None
         return (gouraud_variant if ctx.view.name == "gouraud" else phong_variant)(ctx.surface, name)
+
     return Mistake(name, hint, shade=shade)
 
 
 def placed(mesh: Mesh, translate, rotate_axis, degrees, scale) -> Mesh:
-    return mesh.with_(model=transforms.compose(transforms.translate(*translate), transforms.rotate(rotate_axis, degrees),
-                                               transforms.scale(*scale)))
+    return mesh.with_(
+        model=transforms.compose(
+            transforms.translate(*translate), transforms.rotate(rotate_axis, degrees), transforms.scale(*scale)
+        )
+    )
 
 
 def gouraud_scenes() -> list:
@@ -74,75 +89,143 @@ def gouraud_scenes() -> list:
     bunny = Mesh.load(BUNNY, material=Material(color=(0.8, 0.75, 0.7), ks=0.4, shininess=24.0))
     lo, hi = bunny.bounds
     return [
-        LabScene("a cube lit by a point light close to its face: a highlight no vertex sees",
-                 Scene(meshes=(placed(cube(shiny), (0.0, 0.0, 0.0), (0, 1, 0), 20.0, (1.6, 1.2, 1.0)),),
-                       lights=(PointLight((0.4, 0.5, 1.6), intensity=0.9), DirectionalLight((-0.5, -0.6, -1.0),
-                                                                                          intensity=0.3)),
-                       camera=camera((0.8, 1.2, 4.2))),
-                 options(shading="gouraud")),
-        LabScene("a coarse ellipsoid, turned and stretched, under two lights",
-                 Scene(meshes=(placed(sphere(warm, subdivisions=1), (0.3, 0.0, 0.0), (1, 0, 1), 30.0,
-                                      (1.5, 0.8, 1.0)),),
-                       lights=(PointLight((3.0, 3.0, 3.0)), DirectionalLight((1.0, -0.2, -0.4), intensity=0.4)),
-                       camera=camera((0.0, 0.8, 4.5))),
-                 options(shading="gouraud")),
-        LabScene("the bunny on a floor, both already in world space (model matrices: the identity)",
-                 Scene(meshes=(baked(bunny.with_(model=transforms.compose(
-                     transforms.rotate_y(-20), transforms.scale(1.8 / np.max(hi - lo)),
-                     transforms.translate(*(-(lo + hi) / 2))))),
-                               baked(floor(Material(color=(0.5, 0.55, 0.5), ks=0.1), y=-0.8))),
-                       lights=(PointLight((2.0, 3.0, 2.5)),),
-                       camera=camera((0.5, 1.0, 3.6), (0.0, -0.1, 0.0))),
-                 options(shading="gouraud")),
+        LabScene(
+            "a cube lit by a point light close to its face: a highlight no vertex sees",
+            Scene(
+                meshes=(placed(cube(shiny), (0.0, 0.0, 0.0), (0, 1, 0), 20.0, (1.6, 1.2, 1.0)),),
+                lights=(
+                    PointLight((0.4, 0.5, 1.6), intensity=0.9),
+                    DirectionalLight((-0.5, -0.6, -1.0), intensity=0.3),
+                ),
+                camera=camera((0.8, 1.2, 4.2)),
+            ),
+            options(shading="gouraud"),
+        ),
+        LabScene(
+            "a coarse ellipsoid, turned and stretched, under two lights",
+            Scene(
+                meshes=(placed(sphere(warm, subdivisions=1), (0.3, 0.0, 0.0), (1, 0, 1), 30.0, (1.5, 0.8, 1.0)),),
+                lights=(PointLight((3.0, 3.0, 3.0)), DirectionalLight((1.0, -0.2, -0.4), intensity=0.4)),
+                camera=camera((0.0, 0.8, 4.5)),
+            ),
+            options(shading="gouraud"),
+        ),
+        LabScene(
+            "the bunny on a floor, both already in world space (model matrices: the identity)",
+            Scene(
+                meshes=(
+                    baked(
+                        bunny.with_(
+                            model=transforms.compose(
+                                transforms.rotate_y(-20),
+                                transforms.scale(1.8 / np.max(hi - lo)),
+                                transforms.translate(*(-(lo + hi) / 2)),
+                            )
+                        )
+                    ),
+                    baked(floor(Material(color=(0.5, 0.55, 0.5), ks=0.1), y=-0.8)),
+                ),
+                lights=(PointLight((2.0, 3.0, 2.5)),),
+                camera=camera((0.5, 1.0, 3.6), (0.0, -0.1, 0.0)),
+            ),
+            options(shading="gouraud"),
+        ),
     ]
 
 
 def gouraud_hidden(rng) -> list:
     out = []
     for k in range(3):
-        material = Material(color=random_color(rng), ka=0.15, kd=rng.uniform(0.5, 0.8), ks=rng.uniform(0.4, 0.9),
-                            shininess=float(rng.choice([16.0, 32.0, 64.0])))
+        material = Material(
+            color=random_color(rng),
+            ka=0.15,
+            kd=rng.uniform(0.5, 0.8),
+            ks=rng.uniform(0.4, 0.9),
+            shininess=float(rng.choice([16.0, 32.0, 64.0])),
+        )
         shape = cube(material) if k == 0 else sphere(material, subdivisions=1 + k % 2)
-        mesh = placed(shape, tuple(rng.uniform(-0.3, 0.3, 3)), tuple(rng.uniform(-1, 1, 3) + (0, 0, 0.1)),
-                      rng.uniform(0, 90), tuple(rng.uniform(0.7, 1.5, 3)))
+        mesh = placed(
+            shape,
+            tuple(rng.uniform(-0.3, 0.3, 3)),
+            tuple(rng.uniform(-1, 1, 3) + (0, 0, 0.1)),
+            rng.uniform(0, 90),
+            tuple(rng.uniform(0.7, 1.5, 3)),
+        )
         lights = (PointLight(orbit(rng, 2.5, 30, 360 * rng.uniform(), jitter=0), color=random_color(rng, 0.7)),)
-        out.append(LabScene(f"hidden {k + 1}", Scene(meshes=(mesh,), lights=lights,
-                                                    camera=camera(orbit(rng, 4.5, 20, 360 * rng.uniform()))),
-                            options(shading="gouraud", specular=("phong", "blinn-phong")[k % 2]), hidden=True))
+        out.append(
+            LabScene(
+                f"hidden {k + 1}",
+                Scene(meshes=(mesh,), lights=lights, camera=camera(orbit(rng, 4.5, 20, 360 * rng.uniform()))),
+                options(shading="gouraud", specular=("phong", "blinn-phong")[k % 2]),
+                hidden=True,
+            )
+        )
     return out
 
 
-EXERCISES.register(Exercise(
-    name="gouraud",
-    title="Gouraud versus Phong shading",
-    summary="the same lighting per vertex (colours interpolated) and per pixel (normals interpolated)",
-    programs=("gouraud", "phong"),
-    views=(View("gouraud", lambda ctx: shading.shade_gouraud(ctx.surface), defines={"PER_VERTEX": 1}),
-           View("phong", lambda ctx: shading.shade_phong(ctx.surface), shading="phong")),
-    stages=given_stages() + (
-        Stage("gouraud", 45, VALUES, view="gouraud", tolerance=COLOUR_TOLERANCE,
-              what="lit at the vertices, colours interpolated (PER_VERTEX defined)",
-              hint="TODO 1-3, in the vertex shader: world = (model * vec4(position, 1.0)).xyz, "
-                   "n = normalize(normal_matrix * normal), then v_color = phong_lighting(world, n, material_color.rgb); "
-                   "the rasterizer interpolates v_color."),
-        Stage("phong", 55, VALUES, view="phong", tolerance=COLOUR_TOLERANCE,
-              what="lit at every pixel, positions and normals interpolated",
-              hint="TODO 4, in the fragment shader: phong_lighting(v_world, normalize(v_normal), material_color.rgb), "
-                   "with the vertex shader passing the world position and normal on."),
-    ),
-    mistakes=(
-        _mistake("model-position", "Your lighting uses the vertex in model space: lights and the eye are in world space, "
-                                   "so transform it, (model * vec4(position, 1.0)).xyz."),
-        _mistake("untransformed-normal", "Your normals are still in model space: turn them with the object, "
-                                         "normal_matrix * normal."),
-        _mistake("normal-matrix", "Your normals are transformed with mat3(model), which tilts them on a stretched "
-                                  "object: normals take the inverse transpose, normal_matrix * normal."),
-        _mistake("vertex-unnormalised", "normal_matrix * normal is not a unit vector when the object is scaled: "
-                                        "normalize it in the vertex shader."),
-        _mistake("pixel-unnormalised", "The interpolated normal is shorter than 1 between the vertices: normalize "
-                                       "v_normal before lighting the pixel.", views=("phong",)),
-    ),
-    scenes=gouraud_scenes,
-    hidden=gouraud_hidden,
-    prepare=prepare_mode("gouraud", shadows=False),
-))
+EXERCISES.register(
+    Exercise(
+        name="gouraud",
+        title="Gouraud versus Phong shading",
+        summary="the same lighting per vertex (colours interpolated) and per pixel (normals interpolated)",
+        programs=("gouraud", "phong"),
+        views=(
+            View("gouraud", lambda ctx: shading.shade_gouraud(ctx.surface), defines={"PER_VERTEX": 1}),
+            View("phong", lambda ctx: shading.shade_phong(ctx.surface), shading="phong"),
+        ),
+        stages=given_stages()
+        + (
+            Stage(
+                "gouraud",
+                45,
+                VALUES,
+                view="gouraud",
+                tolerance=COLOUR_TOLERANCE,
+                what="lit at the vertices, colours interpolated (PER_VERTEX defined)",
+                hint="TODO 1-3, in the vertex shader: world = (model * vec4(position, 1.0)).xyz, "
+                "n = normalize(normal_matrix * normal), then v_color = phong_lighting(world, n, material_color.rgb); "
+                "the rasterizer interpolates v_color.",
+            ),
+            Stage(
+                "phong",
+                55,
+                VALUES,
+                view="phong",
+                tolerance=COLOUR_TOLERANCE,
+                what="lit at every pixel, positions and normals interpolated",
+                hint="TODO 4, in the fragment shader: phong_lighting(v_world, normalize(v_normal), material_color.rgb), "
+                "with the vertex shader passing the world position and normal on.",
+            ),
+        ),
+        mistakes=(
+            _mistake(
+                "model-position",
+                "Your lighting uses the vertex in model space: lights and the eye are in world space, "
+                "so transform it, (model * vec4(position, 1.0)).xyz.",
+            ),
+            _mistake(
+                "untransformed-normal",
+                "Your normals are still in model space: turn them with the object, normal_matrix * normal.",
+            ),
+            _mistake(
+                "normal-matrix",
+                "Your normals are transformed with mat3(model), which tilts them on a stretched "
+                "object: normals take the inverse transpose, normal_matrix * normal.",
+            ),
+            _mistake(
+                "vertex-unnormalised",
+                "normal_matrix * normal is not a unit vector when the object is scaled: "
+                "normalize it in the vertex shader.",
+            ),
+            _mistake(
+                "pixel-unnormalised",
+                "The interpolated normal is shorter than 1 between the vertices: normalize "
+                "v_normal before lighting the pixel.",
+                views=("phong",),
+            ),
+        ),
+        scenes=gouraud_scenes,
+        hidden=gouraud_hidden,
+        prepare=prepare_mode("gouraud", shadows=False),
+    )
+)

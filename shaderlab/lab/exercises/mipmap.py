@@ -5,17 +5,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from shaderlab.reference import shading
-
 from shaderlab import transforms
 from shaderlab.data import BRICK
-from shaderlab.reference.render import uv_derivatives
-from shaderlab.scene import Material, Scene, Texture
-from shaderlab.reference.texture import sample_bilinear
 from shaderlab.derived import texture_levels
-from shaderlab.lab.model import EXERCISES, VALUES, Exercise, LabScene, Mistake, Stage, View
 from shaderlab.lab.exercises.bilinear import prepare_textured, quad
 from shaderlab.lab.exercises.common import camera, floor, given_stages, options, orbit, random_color
+from shaderlab.lab.model import EXERCISES, VALUES, Exercise, LabScene, Mistake, Stage, View
+from shaderlab.reference import shading
+from shaderlab.reference.render import uv_derivatives
+from shaderlab.reference.texture import sample_bilinear
+from shaderlab.scene import Material, Scene, Texture
 
 LOD_SCALE = 16.0
 """The level view writes clamp(λ, 0, 16) / 16 as a colour: one unorm8 unit is 1/16 of a level."""
@@ -43,8 +42,9 @@ def lod(texture: Texture, ddx, ddy, mistake: str | None = None) -> np.ndarray:
     """λ = ½·log2 ρ², ρ the longer side of the footprint in texels (texture.level_of_detail
     with the exact log2), or with `mistake`."""
     w, h = texture.size
-    size = {"level-1-size": (max(w >> 1, 1), max(h >> 1, 1)), "size-swapped": (h, w), "no-size": (1, 1)}.get(mistake,
-                                                                                                          (w, h))
+    size = {"level-1-size": (max(w >> 1, 1), max(h >> 1, 1)), "size-swapped": (h, w), "no-size": (1, 1)}.get(
+        mistake, (w, h)
+    )
     a, b = ((ddx * size) ** 2).sum(axis=1), ((ddy * size) ** 2).sum(axis=1)
     rho2 = np.minimum(a, b) if mistake == "min-axis" else np.maximum(a, b)
     with np.errstate(divide="ignore"):
@@ -118,26 +118,54 @@ def _mistake(name: str, hint: str) -> Mistake:
         if ctx.view.name == "filter":
             return filter_view(ctx, name) if name in BLEND_MISTAKES else None
         return colour_view(ctx.exact, name)
+
     return Mistake(name, hint, shade=shade)
 
 
 def mipmap_scenes() -> list:
     tan = Material(color=(1.0, 0.85, 0.7), texture=brick())
     return [
-        LabScene("a brick floor receding to the horizon",
-                 Scene(meshes=(floor(tan, size=16.0, y=-0.5, uv_scale=10.0),),
-                       camera=camera((0.0, 0.35, 4.0), (0.0, 0.0, -4.0), near=0.1, far=40.0)),
-                 options(shading="unlit"), parameters={"lod": 1.3}),
-        LabScene("a wall seen from the side: footprints long in one direction",
-                 Scene(meshes=(quad(Material(color=(0.8, 0.9, 1.0), texture=brick("mirror")), (0.0, 0.0), (4.0, 3.0),
-                                    transforms.compose(transforms.rotate_y(-72), transforms.scale(3.0, 1.2, 1.0))),),
-                       camera=camera((0.0, 0.2, 3.5))),
-                 options(shading="unlit"), parameters={"lod": 3.7}),
-        LabScene("a tilted square, magnified in front and minified behind",
-                 Scene(meshes=(quad(Material(color=(1.0, 1.0, 1.0), texture=brick()), (0.0, 0.0), (1.5, 3.0),
-                                    transforms.compose(transforms.rotate_x(-70), transforms.scale(1.6, 3.0, 1.0))),),
-                       camera=camera((0.0, 0.9, 2.3), (0.0, -0.3, 0.0), near=0.1)),
-                 options(shading="unlit"), parameters={"lod": 12.0}),
+        LabScene(
+            "a brick floor receding to the horizon",
+            Scene(
+                meshes=(floor(tan, size=16.0, y=-0.5, uv_scale=10.0),),
+                camera=camera((0.0, 0.35, 4.0), (0.0, 0.0, -4.0), near=0.1, far=40.0),
+            ),
+            options(shading="unlit"),
+            parameters={"lod": 1.3},
+        ),
+        LabScene(
+            "a wall seen from the side: footprints long in one direction",
+            Scene(
+                meshes=(
+                    quad(
+                        Material(color=(0.8, 0.9, 1.0), texture=brick("mirror")),
+                        (0.0, 0.0),
+                        (4.0, 3.0),
+                        transforms.compose(transforms.rotate_y(-72), transforms.scale(3.0, 1.2, 1.0)),
+                    ),
+                ),
+                camera=camera((0.0, 0.2, 3.5)),
+            ),
+            options(shading="unlit"),
+            parameters={"lod": 3.7},
+        ),
+        LabScene(
+            "a tilted square, magnified in front and minified behind",
+            Scene(
+                meshes=(
+                    quad(
+                        Material(color=(1.0, 1.0, 1.0), texture=brick()),
+                        (0.0, 0.0),
+                        (1.5, 3.0),
+                        transforms.compose(transforms.rotate_x(-70), transforms.scale(1.6, 3.0, 1.0)),
+                    ),
+                ),
+                camera=camera((0.0, 0.9, 2.3), (0.0, -0.3, 0.0), near=0.1),
+            ),
+            options(shading="unlit"),
+            parameters={"lod": 12.0},
+        ),
     ]
 
 
@@ -147,53 +175,109 @@ def mipmap_hidden(rng) -> list:
         material = Material(color=random_color(rng, 0.6), texture=brick(("repeat", "mirror", "repeat")[k]))
         mesh = floor(material, size=16.0, y=-0.5, uv_scale=float(rng.uniform(4, 16)))
         mesh = mesh.with_(model=transforms.rotate_y(rng.uniform(0, 90)) @ mesh.model)
-        out.append(LabScene(f"hidden {k + 1}", Scene(meshes=(mesh,), camera=camera(
-            orbit(rng, 3.0, 12, 360 * rng.uniform(), jitter=0), (0.0, -0.3, 0.0), near=0.1, far=40.0)),
-            options(shading="unlit"), hidden=True, parameters={"lod": float(rng.uniform(-1, 9))}))
+        out.append(
+            LabScene(
+                f"hidden {k + 1}",
+                Scene(
+                    meshes=(mesh,),
+                    camera=camera(
+                        orbit(rng, 3.0, 12, 360 * rng.uniform(), jitter=0), (0.0, -0.3, 0.0), near=0.1, far=40.0
+                    ),
+                ),
+                options(shading="unlit"),
+                hidden=True,
+                parameters={"lod": float(rng.uniform(-1, 9))},
+            )
+        )
     return out
 
 
-EXERCISES.register(Exercise(
-    name="mipmap",
-    title="Mipmapping: the level of detail from derivatives, and trilinear blending",
-    summary="choose the mip level from how many texels a pixel covers, and blend the two levels around it",
-    programs=("unlit",),
-    views=(View("colour", lambda ctx: shading.shade_unlit(ctx.exact)),
-           View("level", lambda ctx: level_view(ctx.exact), defines={"LAB_SHOW_LOD": 1}, channels=1),
-           View("filter", filter_view, defines={"LAB_CHECK_FILTER": 1})),
-    uniforms=lambda ctx: {"lab_lod": filter_lod(ctx)},
-    stages=given_stages() + (
-        Stage("texture level", 35, VALUES, view="level", tolerance=LOD_TOLERANCE, unit=LOD_SCALE / 255,
-              unit_name="levels", what="your level of detail lambda at every pixel (LAB_SHOW_LOD defined)",
-              hint="TODO 1-4, level_of_detail: lambda = log2(rho) with rho the longer of |dFdx(uv * size)| and "
-                   "|dFdy(uv * size)|, size = textureSize(color_texture, 0): the footprint in texels of level 0. "
-                   "With rho squared, lambda = 0.5 * log2(rho^2)."),
-        Stage("filter", 35, VALUES, view="filter", tolerance=TRILINEAR_TOLERANCE,
-              what="your filter_trilinear alone, at the grader's lambda (LAB_CHECK_FILTER defined)",
-              hint="TODO 5-7, filter_trilinear: clamp lambda to [0, last level], sample the levels floor(lambda) and "
-                   "floor(lambda) + 1 with textureLod, and mix them by lambda - floor(lambda)."),
-        Stage("colour", 30, VALUES, tolerance=TRILINEAR_TOLERANCE,
-              what="the trilinear colour at your own lambda",
-              hint="The level and the filter each pass but not together: filter_trilinear must be given the lambda "
-                   "of level_of_detail, for the same uv."),
-    ),
-    mistakes=(
-        _mistake("level-1-size", "Your lambda is one level too low: rho must be measured in texels of level 0, "
-                                 "textureSize(color_texture, 0)."),
-        _mistake("size-swapped", "Your lambda uses the texture's width for v and its height for u: size.x is the "
-                                 "width (along u), size.y the height (along v)."),
-        _mistake("no-size", "Your lambda measures the footprint in texture coordinates, not in texels: multiply uv "
-                            "by the texture's size before taking dFdx and dFdy."),
-        _mistake("log2-rho2", "Your lambda is twice what it should be: it is log2(rho), and from rho squared "
-                              "that is 0.5 * log2(rho^2)."),
-        _mistake("min-axis", "Your lambda takes the shorter side of the footprint: where it is long and thin the "
-                             "texture aliases. Take the longer one, max(dot(dx, dx), dot(dy, dy))."),
-        _mistake("blend-reversed", "Your blend between the levels is reversed: lambda just above a whole number k "
-                                   "should look like level k, mix(level k, level k + 1, lambda - k)."),
-        _mistake("no-blend", "Your filter does not blend between the two levels, so the level changes show as "
-                             "bands: mix the lower and upper level by lambda - floor(lambda)."),
-    ),
-    scenes=mipmap_scenes,
-    hidden=mipmap_hidden,
-    prepare=prepare_textured("trilinear"),
-))
+EXERCISES.register(
+    Exercise(
+        name="mipmap",
+        title="Mipmapping: the level of detail from derivatives, and trilinear blending",
+        summary="choose the mip level from how many texels a pixel covers, and blend the two levels around it",
+        programs=("unlit",),
+        views=(
+            View("colour", lambda ctx: shading.shade_unlit(ctx.exact)),
+            View("level", lambda ctx: level_view(ctx.exact), defines={"LAB_SHOW_LOD": 1}, channels=1),
+            View("filter", filter_view, defines={"LAB_CHECK_FILTER": 1}),
+        ),
+        uniforms=lambda ctx: {"lab_lod": filter_lod(ctx)},
+        stages=given_stages()
+        + (
+            Stage(
+                "texture level",
+                35,
+                VALUES,
+                view="level",
+                tolerance=LOD_TOLERANCE,
+                unit=LOD_SCALE / 255,
+                unit_name="levels",
+                what="your level of detail lambda at every pixel (LAB_SHOW_LOD defined)",
+                hint="TODO 1-4, level_of_detail: lambda = log2(rho) with rho the longer of |dFdx(uv * size)| and "
+                "|dFdy(uv * size)|, size = textureSize(color_texture, 0): the footprint in texels of level 0. "
+                "With rho squared, lambda = 0.5 * log2(rho^2).",
+            ),
+            Stage(
+                "filter",
+                35,
+                VALUES,
+                view="filter",
+                tolerance=TRILINEAR_TOLERANCE,
+                what="your filter_trilinear alone, at the grader's lambda (LAB_CHECK_FILTER defined)",
+                hint="TODO 5-7, filter_trilinear: clamp lambda to [0, last level], sample the levels floor(lambda) and "
+                "floor(lambda) + 1 with textureLod, and mix them by lambda - floor(lambda).",
+            ),
+            Stage(
+                "colour",
+                30,
+                VALUES,
+                tolerance=TRILINEAR_TOLERANCE,
+                what="the trilinear colour at your own lambda",
+                hint="The level and the filter each pass but not together: filter_trilinear must be given the lambda "
+                "of level_of_detail, for the same uv.",
+            ),
+        ),
+        mistakes=(
+            _mistake(
+                "level-1-size",
+                "Your lambda is one level too low: rho must be measured in texels of level 0, "
+                "textureSize(color_texture, 0).",
+            ),
+            _mistake(
+                "size-swapped",
+                "Your lambda uses the texture's width for v and its height for u: size.x is the "
+                "width (along u), size.y the height (along v).",
+            ),
+            _mistake(
+                "no-size",
+                "Your lambda measures the footprint in texture coordinates, not in texels: multiply uv "
+                "by the texture's size before taking dFdx and dFdy.",
+            ),
+            _mistake(
+                "log2-rho2",
+                "Your lambda is twice what it should be: it is log2(rho), and from rho squared "
+                "that is 0.5 * log2(rho^2).",
+            ),
+            _mistake(
+                "min-axis",
+                "Your lambda takes the shorter side of the footprint: where it is long and thin the "
+                "texture aliases. Take the longer one, max(dot(dx, dx), dot(dy, dy)).",
+            ),
+            _mistake(
+                "blend-reversed",
+                "Your blend between the levels is reversed: lambda just above a whole number k "
+                "should look like level k, mix(level k, level k + 1, lambda - k).",
+            ),
+            _mistake(
+                "no-blend",
+                "Your filter does not blend between the two levels, so the level changes show as "
+                "bands: mix the lower and upper level by lambda - floor(lambda).",
+            ),
+        ),
+        scenes=mipmap_scenes,
+        hidden=mipmap_hidden,
+        prepare=prepare_textured("trilinear"),
+    )
+)
