@@ -1,4 +1,4 @@
-"""The measurements behind reference/conventions.py: for each rule a Profile chooses, how
+"""The measurements behind shaderlab/conventions.py: for each rule a Profile chooses, how
 often the reference matches the GPU with each alternative, on llvmpipe and on softpipe
 (each in its own process, so that GALLIUM_DRIVER takes effect). The profile's own choice
 is marked with *.

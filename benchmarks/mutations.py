@@ -193,7 +193,7 @@ MUTANTS = [
     ),
     Mutant(
         "clip",
-        "reference/conventions.py",
+        "shaderlab/conventions.py",
         "    (0.0, 0.0, 1.0, 1.0),   # z >= -w (near)",
         "    (0.0, 0.0, 1.0, 2.0),   # z >= -w (near)",
         ["tests/test_clip.py"] + RASTER,
@@ -252,7 +252,7 @@ MUTANTS = [
     ),
     Mutant(
         "depth",
-        "reference/compare.py",
+        "shaderlab/comparison.py",
         "        snapping = h * (np.abs(zx) + np.abs(zy)) * np.abs(lam).sum(axis=1)",
         "        snapping = 16 * h * (np.abs(zx) + np.abs(zy)) * np.abs(lam).sum(axis=1)",
         COMPARE,
@@ -399,37 +399,37 @@ MUTANTS = [
     ),
     # --- compare --------------------------------------------------------------------------
     Mutant(
-        "compare", "reference/compare.py", "        return self.first_failure is None", "        return True", COMPARE
+        "compare", "shaderlab/comparison.py", "        return self.first_failure is None", "        return True", COMPARE
     ),
     Mutant(
         "compare",
-        "reference/compare.py",
+        "shaderlab/comparison.py",
         "    over = (channel_diff > np.broadcast_to(color_tolerance, channel_diff.shape)).any(axis=2)",
         "    over = (channel_diff > np.broadcast_to(color_tolerance + 1, channel_diff.shape)).any(axis=2)",
         COMPARE,
     ),
     Mutant(
         "compare",
-        "reference/compare.py",
+        "shaderlab/comparison.py",
         "    e = linear_error / 255.0",
         "    e = 2 * linear_error / 255.0",
         COMPARE + ["tests/parity/test_hardening_parity.py"],
     ),
     Mutant(
         "compare",
-        "reference/compare.py",
+        "shaderlab/comparison.py",
         '        masks["depth"] = masks["same"] & (depth_diff > depth_tolerance)',
         '        masks["depth"] = masks["same"] & (depth_diff > depth_tolerance + 1)',
         COMPARE,
     ),
     Mutant(
         "compare",
-        "reference/compare.py",
+        "shaderlab/comparison.py",
         '    (coverage, coverage_amb), (ids, ids_amb) = count(m["coverage"]), count(m["triangle_id"])',
         '    (coverage, coverage_amb), (ids_amb, ids) = count(m["coverage"]), count(m["triangle_id"])',
         COMPARE,
     ),
-    Mutant("compare", "reference/compare.py", "    if reference.depth_bound is not None:", "    if False:", COMPARE),
+    Mutant("compare", "shaderlab/comparison.py", "    if reference.depth_bound is not None:", "    if False:", COMPARE),
     # --- GLSL -----------------------------------------------------------------------------
     Mutant(
         "glsl",

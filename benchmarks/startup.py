@@ -1,5 +1,5 @@
 """Start-up: wall time of `shaderlab render bunny.obj -o x.png` from a fresh process to
-the PNG on disk (the bunny shipped in reference/data), the median of several runs, and
+the PNG on disk (the bunny shipped in shaderlab/data), the median of several runs, and
 what importing trimesh alone would add (it is imported only for PLY, OFF and glTF).
 
     python benchmarks/startup.py [--runs 7]

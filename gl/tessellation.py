@@ -1,6 +1,6 @@
 """Bézier patches tessellated on the GPU: the twin of reference.curves.patches.tessellate.
 
-A PatchMesh (reference/curves/patches.py) is drawn like any mesh, with its own faces, so
+A PatchMesh (shaderlab/curves/patches.py) is drawn like any mesh, with its own faces, so
 triangle ids, draw order, every shading mode, the shadow pass and the fragment counter
 treat it as they treat the others. What changes is where its vertices come from: where the
 driver has a tessellation stage, the patches' control points are uploaded and

@@ -8,6 +8,7 @@ the centre of pixel (i, j) is the integer point (256·i, 256·j).
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,7 +29,8 @@ from shaderlab.conventions import (
     get_profile,
 )
 from shaderlab.reference import softpipe
-from shaderlab.registry import TRAVERSALS, Traversal
+from shaderlab.reference.twins import twin
+from shaderlab.registry import TRAVERSALS
 
 MAX_CANDIDATES = 1 << 18
 """Pixels tested at once by the bounding-box traversal: bounds its memory (~25 MB) and keeps
@@ -414,9 +416,6 @@ def _block_pixels(t, bx, by, ex, ey) -> Fragments:
     return Fragments(ft, fi, fj, ones, ~ones)
 
 
-TRAVERSALS.register(Traversal("bbox", traverse_bounding_box, "every pixel centre of the bounding box, in tiles"))
-TRAVERSALS.register(Traversal("scanline", traverse_scanline, "the span of covered centres of each pixel row"))
-TRAVERSALS.register(Traversal("quadtree", traverse_quadtree, "blocks split in four until inside or outside"))
 
 
 def rasterize(
@@ -449,7 +448,7 @@ def fragment_batches(
     if traversal == "bbox":  # finds the band's fragments in the same pass
         yield from _rebatch(bounding_box_batches(tris, width, height, band))
         return
-    covered = TRAVERSALS[traversal].traverse(tris, width, height)
+    covered = twin(TRAVERSALS[traversal].traverse, sys.modules[__name__])(tris, width, height)
     for start in range(0, len(covered), BATCH):
         part = covered.slice(start, start + BATCH)
         part.near_edge = classify(tris, part.t, part.i, part.j, band)[1]

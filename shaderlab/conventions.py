@@ -174,7 +174,7 @@ TESSELLATION_GRID = "index_times_reciprocal"
 """A patch tessellated at level n is evaluated at u_i = float32(i)·float32(1/n) (and v_j
 likewise) on both sides. Mesa's tessellator hands the evaluation shader gl_TessCoord in
 16.16 fixed point (measured: 1/7 arrives as 0.14285278, not 0.14285715), so the shader
-first recovers i = round(gl_TessCoord·n). See reference/curves/patches.py."""
+first recovers i = round(gl_TessCoord·n). See shaderlab/curves/patches.py."""
 
 
 # --- Ambiguity (where a different but legal rounding could change the answer) -----------

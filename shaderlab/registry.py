@@ -583,6 +583,13 @@ OUTPUTS.register(
 )
 
 
+# --- Triangle traversals (twins: functions of shaderlab.reference.raster; the GPU has its own) ---
+
+TRAVERSALS.register(Traversal("bbox", "traverse_bounding_box", "every pixel centre of the bounding box, in tiles"))
+TRAVERSALS.register(Traversal("scanline", "traverse_scanline", "the span of covered centres of each pixel row"))
+TRAVERSALS.register(Traversal("quadtree", "traverse_quadtree", "blocks split in four until inside or outside"))
+
+
 # --- Primitive kinds (used by both twins as they are) ---
 
 

@@ -44,15 +44,16 @@ def test_native_draws_what_the_session_renderer_draws(renderer, x_display, monke
 def test_demo_over_native_writes_the_same_bytes_as_over_egl(tmp_path, x_display, monkeypatch, capsys):
     monkeypatch.setenv("DISPLAY", x_display)
     for backend in ("egl", "native"):
-        assert main(["demo", "-o", str(tmp_path / f"{backend}.png"), "--size", "160x120", "--backend", backend]) == 0
+        assert main(["demo", "-o", str(tmp_path / f"{backend}.png"), "--size", "160x120", "--gl-backend", backend]) == 0
     assert (tmp_path / "native.png").read_bytes() == (tmp_path / "egl.png").read_bytes()
     assert "160x120 phong" in capsys.readouterr().out
 
 
-def test_backend_and_gl_backend_must_agree(tmp_path):
+def test_a_gl_backend_given_as_the_side_is_refused_with_the_option_that_takes_it(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_:
-        main(["demo", "-o", str(tmp_path / "x.png"), "--backend", "native", "--gl-backend", "egl"])
+        main(["demo", "-o", str(tmp_path / "x.png"), "--backend", "native"])
     assert exit_.value.code == 2 and not (tmp_path / "x.png").exists()
+    assert "--gl-backend native" in capsys.readouterr().err
 
 
 def _free_display_number() -> int:

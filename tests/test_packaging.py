@@ -38,29 +38,35 @@ def test_the_wheel_installs_exactly_one_top_level_package(tmp_path):
     top = {f.parts[0] for f in installed if not f.parts[0].endswith(".dist-info") and f.parts[0] != ".."}
     assert top == {"shaderlab"}, f"top-level names installed: {sorted(top)}"
     names = {f.as_posix() for f in installed}
+    # every Python module of the source tree is installed, at its place in the one namespace
+    for folder, package in (("shaderlab", "shaderlab"), ("gl", "shaderlab/gl"), ("reference", "shaderlab/reference")):
+        for module in (ROOT / folder).rglob("*.py"):
+            expected = f"{package}/{module.relative_to(ROOT / folder).as_posix()}"
+            assert expected in names, f"{expected} is not installed (a package missing from pyproject's packages?)"
     for expected in (
-        "shaderlab/__init__.py",
-        "shaderlab/gl/render.py",
-        "shaderlab/reference/render.py",
-        "shaderlab/reference/geometry/__init__.py",
         "shaderlab/shaders/phong.glsl",
         "shaderlab/shaders/include/lighting.glsl",
-        "shaderlab/reference/data/bunny.obj",
-        "shaderlab/reference/data/demo.toml",
-        "shaderlab/reference/data/teapot.txt",
-        "shaderlab/reference/curves/patches.py",
-        "shaderlab/reference/fractals.py",
+        "shaderlab/shaders/include/outputs.glsl",
+        "shaderlab/data/bunny.obj",
+        "shaderlab/data/demo.toml",
+        "shaderlab/data/teapot.txt",
         "shaderlab/shaders/bezier_patch.glsl",
         "shaderlab/shaders/fractal.glsl",
-        "shaderlab/gl/lab/grading.py",
-        "shaderlab/gl/lab/exercises/phong.py",
         "shaderlab/shaders/lab/phong/phong.glsl",
         "shaderlab/shaders/lab/phong/README.md",
     ):
         assert expected in names, f"{expected} is not installed"
-    assert not [n for n in names if "solutions" in n or "mistakes.toml" in n], "the lab's solutions are installed"
-    entry = next(e for e in dist.entry_points if e.name == "shaderlab")
+    assert "shaderlab/py.typed" in names, "the package does not say it is typed (PEP 561)"
+    # the core needs three packages; everything else comes with an extra
+    core = sorted(r.split(">")[0].split("=")[0].strip() for r in dist.requires or [] if "extra ==" not in r)
+    assert core == ["moderngl", "numpy", "pillow"]
+    extras = set(dist.metadata.get_all("Provides-Extra") or [])
+    assert {"formats", "geometry", "batch", "cluster", "perceptual", "all", "test"} <= extras
+    entry = next(e for e in dist.entry_points if e.name == "shaderlab" and e.group == "console_scripts")
     assert entry.value == "shaderlab.cli.main:main"
+    plugin = next(e for e in dist.entry_points if e.group == "pytest11")
+    assert plugin.value == "shaderlab.testing.plugin"
+    assert not [n for n in names if "solutions" in n or "mistakes.toml" in n], "the lab's solutions are installed"
 
     # the installed copy runs on its own: shaders and data are found through the package
     code = (

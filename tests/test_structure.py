@@ -220,6 +220,51 @@ CPU_ONLY = {
 }
 
 
+def test_a_gpu_only_process_knows_every_vocabulary_without_the_reference():
+    """The registries the model validates against are full with only the GPU twin loaded:
+    their built-in records live in the model, naming each twin."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "import shaderlab.gl\n"
+        "from shaderlab import registry\n"
+        "from shaderlab.scene import RenderOptions\n"
+        "for name in ('SHADING_MODES', 'OUTPUTS', 'TEXTURE_FILTERS', 'WRAP_MODES', 'SHADOW_FILTERS', 'TRAVERSALS',\n"
+        "             'PRIMITIVES'):\n"
+        "    assert len(getattr(registry, name)) >= 2, name\n"
+        "RenderOptions(shading='phong', traversal='quadtree', shadows=True)\n"
+        "assert not any(m.startswith('shaderlab.reference') for m in sys.modules), 'the reference was loaded'\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+
+
+def test_every_built_in_record_names_a_reference_twin_that_exists():
+    from shaderlab import registry
+
+    raster, render, shading, shadow, texture = (
+        importlib.import_module(f"shaderlab.reference.{m}")
+        for m in ("raster", "render", "shading", "shadow", "texture")
+    )
+    fields = {
+        "SHADING_MODES": (shading, ("shade", "normal")),
+        "TEXTURE_FILTERS": (texture, ("sample",)),
+        "WRAP_MODES": (texture, ("index",)),
+        "SHADOW_FILTERS": (shadow, ("footprint", "visibility")),
+        "TRAVERSALS": (raster, ("traverse",)),
+        "OUTPUTS": (render, ("reference",)),
+    }
+    for name, (module, names) in fields.items():
+        for record in getattr(registry, name).values():
+            for field in names:
+                value = getattr(record, field)
+                assert value is None or callable(value) or callable(getattr(module, value, None)), (
+                    f"{name}[{record.name!r}].{field} = {value!r}: {module.__name__} has no such function"
+                )
+
+
 @pytest.mark.parametrize("what", [k for k, v in CPU_ONLY.items() if v])
 def test_cpu_only_paths_load_no_moderngl(what):
     import subprocess

@@ -23,7 +23,8 @@ from shaderlab.batch.job import (
     turntable,
 )
 from shaderlab.batch.run import OutputStore, Summary, WorkerStartError, run
-from shaderlab.batch.worker import EGLDevice, RenderWorker, WorkerConfig, egl_devices, egl_index_for_cuda
+from shaderlab.batch.worker import RenderWorker, WorkerConfig
+from shaderlab.gl.context import EGLDevice, egl_devices, egl_index_for_cuda
 from shaderlab.io.outputs import FORMATS, OUTPUTS, read_png16
 
 

@@ -46,6 +46,7 @@ import numpy as np
 
 from shaderlab.io.atomic import check_stem
 from shaderlab.io.outputs import check_request
+from shaderlab.io.tomlfile import check_keys, read_toml, table, tables
 from shaderlab.scene import Camera, RenderOptions, Scene
 
 DEFAULT_OUTPUTS = ("color",)
@@ -286,12 +287,7 @@ TOP_KEYS = {"outputs", "formats", "render"} | set(ENTRY_KEYS)
 
 
 def _check_keys(table: dict, allowed: set, where: str):
-    unknown = sorted(set(table) - allowed)
-    if unknown:
-        raise ManifestError(
-            f"{where}: unknown key{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}; "
-            f"allowed: {', '.join(sorted(allowed))}"
-        )
+    check_keys(table, allowed, where, ManifestError)
 
 
 class _Scenes:
@@ -336,26 +332,17 @@ def load_manifest(path) -> list:
     """The items of a TOML batch manifest (module docstring), in file order: [[item]]
     tables, then [[turntable]], then [[grid]]."""
     from shaderlab.io.meshio import MeshFileError
-    from shaderlab.io.scenefile import CAMERA_KEYS, RENDER_KEYS, SceneFileError, read_toml
+    from shaderlab.io.scenefile import CAMERA_KEYS, RENDER_KEYS, SceneFileError
 
     path = os.fspath(path)
     data = read_toml(path, "batch manifest", ManifestError)
     _check_keys(data, TOP_KEYS, path)
-    defaults = data.get("render", {})
-    if not isinstance(defaults, dict):
-        raise ManifestError(f"{path}: 'render' must be a table ([render] with keys under it)")
+    defaults = table(data, "render", path, ManifestError)
     _check_keys(defaults, RENDER_KEYS, f"{path}: [render]")
     scenes = _Scenes(os.path.dirname(os.path.abspath(path)))
     items = []
     for kind, allowed in ENTRY_KEYS.items():
-        entries = data.get(kind, [])
-        if isinstance(entries, dict):
-            raise ManifestError(
-                f"{path}: [{kind}] is a single table; write [[{kind}]] (double brackets), once for each {kind}"
-            )
-        if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
-            raise ManifestError(f"{path}: '{kind}' must be a list of tables, written [[{kind}]]")
-        for k, entry in enumerate(entries):
+        for k, entry in enumerate(tables(data, kind, path, ManifestError)):
             where = f"{path}: [[{kind}]] #{k + 1}"
             if isinstance(entry.get("name"), str):
                 where += f" ({entry['name']!r})"

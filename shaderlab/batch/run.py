@@ -37,6 +37,7 @@ from multiprocessing import connection as mp_connection
 
 from shaderlab.batch.job import check_names, item_key, scene_key
 from shaderlab.batch.worker import RenderWorker, Result, Task, WorkerConfig, process_main
+from shaderlab.extras import require
 from shaderlab.io.atomic import atomic_write, write_text
 from shaderlab.io.outputs import file_names, file_sha256, sha256
 
@@ -210,14 +211,27 @@ class OutputStore:
         return path
 
 
-def _progress(total: int, initial: int, enabled: bool, file=None):
-    from tqdm import tqdm
+class _NoProgress:
+    """The bar when none is shown: no tqdm needed."""
 
+    def set_postfix(self, **_):
+        pass
+
+    def update(self, _):
+        pass
+
+    def close(self):
+        pass
+
+
+def _progress(total: int, initial: int, enabled: bool, file=None):
+    if not enabled:
+        return _NoProgress()
+    tqdm = require("tqdm", "batch").tqdm
     return tqdm(
         total=total,
         initial=initial,
         unit="item",
-        disable=not enabled,
         file=file or sys.stderr,
         dynamic_ncols=True,
         desc="batch",

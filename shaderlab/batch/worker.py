@@ -17,98 +17,10 @@ egl_index_for_cuda(ordinal) finds the EGL index of a CUDA device.
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import os
 import time
 import traceback
 from dataclasses import dataclass, field
-
-EGL_EXTENSIONS = 0x3055
-EGL_CUDA_DEVICE_NV = 0x323A
-EGL_DRM_DEVICE_FILE_EXT = 0x3233
-EGL_DRM_RENDER_NODE_FILE_EXT = 0x3377
-
-
-@dataclass(frozen=True)
-class EGLDevice:
-    """One entry of eglQueryDevicesEXT's list: its index (what Renderer(device=...) takes),
-    its extensions, its DRM node where it has one, its CUDA ordinal on NVIDIA's driver."""
-
-    index: int
-    extensions: tuple
-    drm_node: str | None = None
-    cuda_device: int | None = None
-
-    @property
-    def software(self) -> bool:
-        return "EGL_MESA_device_software" in self.extensions
-
-
-def egl_devices() -> list:
-    """The EGL devices this process sees, in the order device indices count them."""
-    egl = ctypes.CDLL(ctypes.util.find_library("EGL") or "libEGL.so.1")
-    egl.eglGetProcAddress.restype = ctypes.c_void_p
-    egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
-
-    def entry(name, restype, *argtypes):
-        address = egl.eglGetProcAddress(name)
-        if not address:
-            raise OSError(f"this EGL library has no {name.decode()} (EGL_EXT_device_enumeration)")
-        return ctypes.CFUNCTYPE(restype, *argtypes)(address)
-
-    query_devices = entry(
-        b"eglQueryDevicesEXT",
-        ctypes.c_uint,
-        ctypes.c_int,
-        ctypes.POINTER(ctypes.c_void_p),
-        ctypes.POINTER(ctypes.c_int),
-    )
-    query_string = entry(b"eglQueryDeviceStringEXT", ctypes.c_char_p, ctypes.c_void_p, ctypes.c_int)
-    query_attrib = entry(
-        b"eglQueryDeviceAttribEXT", ctypes.c_uint, ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_ssize_t)
-    )
-    count = ctypes.c_int(0)
-    if not query_devices(0, None, ctypes.byref(count)):
-        raise OSError("eglQueryDevicesEXT failed")
-    handles = (ctypes.c_void_p * max(count.value, 1))()
-    query_devices(count.value, handles, ctypes.byref(count))
-    devices = []
-    for index in range(count.value):
-        extensions = tuple((query_string(handles[index], EGL_EXTENSIONS) or b"").decode().split())
-        drm = None
-        for ext, name in (
-            ("EGL_EXT_device_drm_render_node", EGL_DRM_RENDER_NODE_FILE_EXT),
-            ("EGL_EXT_device_drm", EGL_DRM_DEVICE_FILE_EXT),
-        ):
-            if drm is None and ext in extensions:
-                value = query_string(handles[index], name)
-                drm = value.decode() if value else None
-        cuda = None
-        if "EGL_NV_device_cuda" in extensions:
-            ordinal = ctypes.c_ssize_t(-1)
-            if query_attrib(handles[index], EGL_CUDA_DEVICE_NV, ctypes.byref(ordinal)):
-                cuda = int(ordinal.value)
-        devices.append(EGLDevice(index, extensions, drm, cuda))
-    return devices
-
-
-def egl_index_for_cuda(ordinal: int, devices=None) -> int:
-    """The EGL device index of CUDA device `ordinal` (as this process's CUDA counts them),
-    from EGL_NV_device_cuda; a ValueError where no EGL device reports it."""
-    devices = egl_devices() if devices is None else devices
-    for d in devices:
-        if d.cuda_device == ordinal:
-            return d.index
-    reported = [d.cuda_device for d in devices if d.cuda_device is not None]
-    raise ValueError(
-        f"no EGL device is CUDA device {ordinal}: "
-        + (
-            f"EGL reports CUDA devices {reported}"
-            if reported
-            else f"none of the {len(devices)} EGL devices has EGL_NV_device_cuda (NVIDIA's driver)"
-        )
-    )
 
 
 @dataclass(frozen=True)

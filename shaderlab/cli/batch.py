@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import sys
 
+from shaderlab.extras import MissingExtra, require
+
 
 def _indices(text: str) -> list:
     import argparse
@@ -81,7 +83,7 @@ def add_parser(sub):
 def cmd_batch(args) -> int:
     from shaderlab.batch.job import load_manifest
     from shaderlab.batch.run import run
-    from shaderlab.batch.worker import egl_index_for_cuda
+    from shaderlab.gl.context import egl_index_for_cuda
 
     items = load_manifest(args.manifest)
     devices = args.devices
@@ -108,9 +110,10 @@ def cmd_batch(args) -> int:
 
 def _run_dask(items, args, common):
     try:
-        from distributed import Client, LocalCluster
-    except ImportError:
-        raise ValueError("--dask needs Dask distributed: pip install 'shaderlab[cluster]'") from None
+        distributed = require("distributed", "cluster")
+    except MissingExtra as exc:
+        raise ValueError(f"--dask: {exc}") from None
+    Client, LocalCluster = distributed.Client, distributed.LocalCluster
     from shaderlab.batch.cluster import run_dask
 
     if args.dask == "local":

@@ -1,12 +1,12 @@
 """The shaderlab command.
 
     shaderlab demo [-o demo.png]                            the built-in scene
-    shaderlab render SCENE -o out.png [--backend gpu|reference|egl|native|osmesa] [--size WxH] [--shading MODE]
+    shaderlab render SCENE -o out.png [--backend gpu|reference] [--gl-backend egl|native|osmesa] [--size WxH] [--shading MODE]
     shaderlab compare SCENE [-o DIR]                        GPU vs reference: report and images
     shaderlab doctor                                        which GL driver this machine has
     shaderlab fractal mandelbrot|julia -o m.png [--center X Y] [--zoom Z] [--iterations N]
-    shaderlab lab list | start | check | grade | selftest   shader-lab exercises (gl/lab/cli.py)
-    shaderlab batch MANIFEST -o DIR [--workers N] [--dask ADDRESS]   many renders, resumable (gl/batch/cli.py)
+    shaderlab lab list | start | check | grade | selftest   shader-lab exercises (shaderlab/cli/lab.py)
+    shaderlab batch MANIFEST -o DIR [--workers N] [--dask ADDRESS]   many renders, resumable (shaderlab/cli/batch.py)
 
 SCENE is a mesh file (a camera frames it), a .toml scene file, or "demo".
 """
@@ -387,13 +387,19 @@ def parser() -> argparse.ArgumentParser:
         )
         q.add_argument("--npz", action="store_true", help="also write out.npz with every output asked for, exactly")
 
+    def side(value: str) -> str:
+        if value in ("gpu", "reference"):
+            return value
+        hint = f"; the GL backend is chosen with --gl-backend {value}" if value in BACKENDS else ""
+        raise argparse.ArgumentTypeError(f"{value!r} is not gpu or reference{hint}")
+
     def backend_choice(q):
         q.add_argument(
             "--backend",
-            choices=["gpu", "reference", *BACKENDS.names()],
+            type=side,
             default="gpu",
-            help="gpu (the first GL backend that works), reference (numpy), or the GPU through this "
-            "GL backend (the same as --gl-backend)",
+            metavar="gpu|reference",
+            help="gpu (through --gl-backend, by default the first GL backend that works) or reference (numpy)",
         )
 
     q = sub.add_parser("render", help="render a mesh or scene file to a PNG")
@@ -491,10 +497,6 @@ def main(argv=None) -> int:
 
     p = parser()
     args = p.parse_args(argv)
-    if getattr(args, "backend", None) not in (None, "gpu", "reference"):  # --backend egl|native|osmesa
-        if args.gl_backend not in (None, args.backend):
-            p.error(f"--backend {args.backend} and --gl-backend {args.gl_backend} name different GL backends")
-        args.backend, args.gl_backend = "gpu", args.backend
     try:
         if hasattr(args, "subdivide"):  # the commands that render a scene
             _check_reshape(args)

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
+from shaderlab.extras import require
 from shaderlab.geometry.mesh import validate_mesh
+
+cKDTree = require("scipy.spatial", "geometry").cKDTree
 
 __all__ = [
     "closest_point_on_triangles",

@@ -18,8 +18,12 @@ half-edge ``3 * f + i`` starts at corner ``i`` and its *opposite corner* is
 from __future__ import annotations
 
 import numpy as np
-from scipy import sparse
-from scipy.sparse import csgraph
+
+from shaderlab.extras import require
+
+sparse = require("scipy.sparse", "geometry")
+csgraph = require("scipy.sparse.csgraph", "geometry")
+
 
 __all__ = [
     "validate_vertices",

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shaderlab.extras import require
 from shaderlab.geometry.mesh import face_areas, face_normals, validate_mesh, validate_vertices
 from shaderlab.io.atomic import atomic_write
 
@@ -103,7 +104,7 @@ def sample_points(vertices, faces, count, seed=None, vertex_colors=None, face_co
 
 def save_point_cloud(path, cloud, encoding="binary"):
     """Write a PointCloud as PLY through trimesh: float32 x/y/z and nx/ny/nz, uint8 RGBA colours."""
-    import trimesh
+    trimesh = require("trimesh", "geometry")
 
     colors = None
     if cloud.colors is not None:
@@ -132,7 +133,7 @@ def save_point_cloud(path, cloud, encoding="binary"):
 
 def load_point_cloud(path):
     """Read a PLY point cloud (positions, optional nx/ny/nz normals and colours) through trimesh."""
-    import trimesh
+    trimesh = require("trimesh", "geometry")
 
     loaded = trimesh.load(path, process=False)
     points = np.asarray(loaded.vertices, dtype=np.float64)

@@ -63,9 +63,8 @@ import sys
 import time
 
 import numpy as np
-import scipy.sparse as sparse
-from scipy.sparse.linalg import splu
 
+from shaderlab.extras import require
 from shaderlab.geometry.batched_collapse import BatchedCollapse
 from shaderlab.geometry.distance import (
     ClosestPoints,
@@ -88,6 +87,9 @@ from shaderlab.geometry.qem import (
     quadric_error,
     vertex_quadrics,
 )
+
+sparse = require("scipy.sparse", "geometry")
+splu = require("scipy.sparse.linalg", "geometry").splu
 
 __all__ = ["simplify_qem", "face_quadrics", "vertex_quadrics", "quadric_error", "METHODS"]
 

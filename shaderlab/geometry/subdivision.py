@@ -25,9 +25,11 @@ per unique edge in the order of :func:`reference.geometry.mesh.unique_edges`.
 from __future__ import annotations
 
 import numpy as np
-from scipy import sparse
 
+from shaderlab.extras import require
 from shaderlab.geometry.mesh import check_manifold, edge_face_counts, unique_edges, validate_mesh
+
+sparse = require("scipy.sparse", "geometry")
 
 __all__ = ["loop_subdivide", "loop_vertex_weight", "loop_subdivide_once"]
 

@@ -36,15 +36,17 @@ def check_png_path(path) -> str:
     return path
 
 
-def atomic_write(path, write: Callable, durable: bool = True) -> str:
+def atomic_write(path, write: Callable, durable: bool = True, parents: bool = False) -> str:
     """Create or replace the file `path` with what `write(f)` writes to the binary file
-    object f, all or nothing. Returns the path.
+    object f, all or nothing. Returns the path. parents: create its missing folders first.
 
     durable=False leaves out the fsync before the rename: the write is still all or nothing
     for a process that crashes or is killed (the rename comes only after the last byte),
     but after a power loss the file may be found empty or torn. Only for callers that
     check what they find before trusting it (batch jobs compare each file's SHA-256 with
     their manifest's), for whom an fsync per file would cost more than the render."""
+    if parents:
+        _make_parents(path)
     path = check_writable(path)
     directory = os.path.dirname(path) or "."
     fd, temporary = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=".partial", dir=directory)
@@ -68,20 +70,30 @@ def atomic_write(path, write: Callable, durable: bool = True) -> str:
     return path
 
 
-def write_text(path, text: str) -> str:
+def _make_parents(path) -> None:
+    os.makedirs(os.path.dirname(os.path.abspath(os.fspath(path))), exist_ok=True)
+
+
+def write_bytes(path, data: bytes, parents: bool = False) -> str:
+    """Write `data`, atomically."""
+    return atomic_write(path, lambda f: f.write(data), parents=parents)
+
+
+def write_text(path, text: str, parents: bool = False) -> str:
     """Write `text` as UTF-8, atomically."""
-    data = text.encode("utf-8")
-    return atomic_write(path, lambda f: f.write(data))
+    return write_bytes(path, text.encode("utf-8"), parents=parents)
 
 
-def write_png(path, image) -> str:
+def write_png(path, image, parents: bool = False) -> str:
     """Write an (H, W), (H, W, 3) or (H, W, 4) uint8 array as a PNG (grey, RGB, RGBA), atomically."""
     import numpy as np
     from PIL import Image
 
+    if parents:
+        _make_parents(path)
     path = check_png_path(path)
     picture = Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8))
-    return atomic_write(path, lambda f: picture.save(f, format="PNG"))
+    return atomic_write(path, lambda f: picture.save(f, format="PNG"), parents=parents)
 
 
 def check_stem(stem: str) -> str:

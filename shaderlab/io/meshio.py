@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shaderlab.extras import require
+
 FORMATS = (".obj", ".ply", ".stl", ".off", ".gltf", ".glb")
 
 
@@ -222,9 +224,8 @@ def read_with_trimesh(path: str) -> MeshData:
     """PLY, OFF, glTF/GLB. Each geometry node's vertices are moved by its transform, and
     its normals by the transform's inverse transpose (then renormalised)."""
     ext = os.path.splitext(path)[1].lower()
+    trimesh = require("trimesh", "formats")
     try:
-        import trimesh
-
         scene = trimesh.load(path, force="scene", process=False)
         nodes = [scene.graph[node] for node in scene.graph.nodes_geometry]
         parts = [(np.asarray(transform, np.float64), scene.geometry[name]) for transform, name in nodes]

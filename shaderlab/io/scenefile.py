@@ -52,13 +52,13 @@ Every error names the file and the offending table or key.
 from __future__ import annotations
 
 import os
-import tomllib
 
 import numpy as np
 
 from shaderlab import curves, fractals, shapes, transforms
 from shaderlab.curves.patches import PatchMesh, bicubic_patch, teapot_patches
 from shaderlab.data import DATA_DIR
+from shaderlab.io.tomlfile import check_keys, read_toml, table, tables
 from shaderlab.registry import CURVES
 from shaderlab.scene import (
     Camera,
@@ -202,37 +202,15 @@ STRING_KEYS = {
 
 
 def _check_keys(table: dict, allowed: set, where: str):
-    unknown = sorted(set(table) - allowed)
-    if unknown:
-        raise SceneFileError(
-            f"{where}: unknown key{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}; "
-            f"allowed: {', '.join(sorted(allowed))}"
-        )
-    for key in sorted(STRING_KEYS & set(table)):
-        if not isinstance(table[key], str):
-            raise SceneFileError(f"{where}: {key} must be a string, got {table[key]!r}")
+    check_keys(table, allowed, where, SceneFileError, STRING_KEYS)
 
 
 def _table(data: dict, key: str, where: str) -> dict:
-    """data[key] as a table ({} if absent): `[key]` in the file."""
-    value = data.get(key, {})
-    if not isinstance(value, dict):
-        raise SceneFileError(
-            f"{where}: '{key}' must be a table ([{key}] with keys under it), got {type(value).__name__} {value!r}"
-        )
-    return dict(value)
+    return table(data, key, where, SceneFileError)
 
 
 def _tables(data: dict, key: str, where: str) -> list:
-    """data[key] as a list of tables ([] if absent): `[[key]]` in the file, once per entry."""
-    value = data.get(key, [])
-    if isinstance(value, dict):
-        raise SceneFileError(
-            f"{where}: [{key}] is a single table; write [[{key}]] (double brackets), once for each {key}"
-        )
-    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
-        raise SceneFileError(f"{where}: '{key}' must be a list of tables, written [[{key}]] once for each {key}")
-    return value
+    return tables(data, key, where, SceneFileError)
 
 
 def _model(entry: dict):
@@ -286,27 +264,11 @@ def _with_wireframe(mesh, spec, where: str) -> list:
     return list(shapes.wireframe_overlay(mesh, **spec))
 
 
-def read_toml(path, what: str = "scene file", error: type = None) -> dict:
-    """The tables of the TOML file `path`; FileNotFoundError naming `what` when it is not
-    a file, `error` (default SceneFileError) naming the file for bad TOML or bad UTF-8."""
-    error = error or SceneFileError
-    path = os.fspath(path)
-    if not os.path.isfile(path):
-        raise FileNotFoundError(f"{what} not found: {path}")
-    try:
-        with open(path, "rb") as f:
-            return tomllib.load(f)
-    except tomllib.TOMLDecodeError as exc:
-        raise error(f"{path}: not valid TOML: {exc}") from None
-    except UnicodeDecodeError as exc:
-        raise error(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
-
-
 def load_scene(path, aspect: float | None = None):
     """(Scene, RenderOptions) from a TOML scene file. The camera's aspect is the render
     size's unless `aspect` is given."""
     path = os.fspath(path)
-    data = read_toml(path)
+    data = read_toml(path, "scene file", SceneFileError)
     _check_keys(data, {"camera", "render", "mesh", "light"}, path)
     base = os.path.dirname(os.path.abspath(path))
     try:
@@ -398,5 +360,5 @@ def default_light(camera: Camera, centre) -> PointLight:
 
 
 def demo_scene(aspect: float | None = None):
-    """The built-in scene (reference/data/demo.toml): (Scene, RenderOptions)."""
+    """The built-in scene (shaderlab/data/demo.toml): (Scene, RenderOptions)."""
     return load_scene(DATA_DIR / "demo.toml", aspect=aspect)

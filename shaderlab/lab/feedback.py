@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shaderlab.io.atomic import atomic_write as _atomic_write
+from shaderlab.io.atomic import atomic_write, write_text
 from shaderlab.lab.grading import FAIL, PASS, SKIPPED, Result
 from shaderlab.lab.model import Exercise
 
@@ -161,15 +161,7 @@ def failure_results(exercise: Exercise, message: str) -> dict:
 
 
 def write_json(result: Result, path, hidden_visibility: str = HIDDEN_VISIBILITY):
-    atomic_write(Path(path), json.dumps(gradescope_results(result, hidden_visibility), indent=2) + "\n")
-
-
-def atomic_write(path: Path, data, binary: bool = False):
-    """Write the whole file or nothing (reference.atomic): a partial file never replaces a
-    good one."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    content = data if binary else data.encode("utf-8")
-    _atomic_write(path, lambda f: f.write(content))
+    write_text(path, json.dumps(gradescope_results(result, hidden_visibility), indent=2) + "\n", parents=True)
 
 
 # --- Pictures ---------------------------------------------------------------------------------------
@@ -282,8 +274,8 @@ def write_html(result: Result, directory) -> Path:
             for r in pictured_stages(result, scene):
                 name = f"scene{k}_{r.stage.name.replace(' ', '_')}.png"
                 picture = stage_picture(result, scene, r, hint_for(result, scene, r) if r.status == FAIL else None)
-                _atomic_write(directory / name, lambda f, picture=picture: picture.save(f, format="PNG"))
+                atomic_write(directory / name, lambda f, picture=picture: picture.save(f, format="PNG"), parents=True)
                 parts.append(f"<p><img src='{name}' alt='{esc(r.stage.name)}'></p>")
     page = directory / "index.html"
-    atomic_write(page, "\n".join(parts) + "\n")
+    write_text(page, "\n".join(parts) + "\n", parents=True)
     return page

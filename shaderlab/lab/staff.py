@@ -21,8 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
+from shaderlab.io.atomic import write_text
 from shaderlab.io.scenefile import SceneFileError, load_scene
-from shaderlab.lab.feedback import atomic_write, failure_results
+from shaderlab.lab.feedback import failure_results
 from shaderlab.lab.grading import Grader, LabError
 from shaderlab.lab.model import EXERCISES, Exercise, LabScene
 
@@ -35,7 +36,7 @@ STARTER_MAX = 10.0
 
 def hidden_scenes(exercise: Exercise, seed: int | None = None, scene_files=()) -> list:
     """The hidden scenes: the exercise's variations drawn with a staff seed (cameras, lights,
-    materials), and staff scene files (.toml, see reference/scenefile.py, or folders of
+    materials), and staff scene files (.toml, see shaderlab/io/scenefile.py, or folders of
     them) made fit for the exercise by its prepare()."""
     out = list(exercise.hidden(np.random.default_rng(seed))) if seed is not None else []
     for path in scene_paths(scene_files):
@@ -292,7 +293,7 @@ def grade_folder(
     writer = csv.DictWriter(buffer, fieldnames=list(rows[0]) if rows else ["student"])
     writer.writeheader()
     writer.writerows(rows)
-    atomic_write(summary, buffer.getvalue())
+    write_text(summary, buffer.getvalue(), parents=True)
     return rows
 
 
@@ -314,4 +315,4 @@ def _row(student, path, results: Path, status: str) -> dict:
 
 
 def _write_failure(results: Path, exercise: Exercise, message: str):
-    atomic_write(results, json.dumps(failure_results(exercise, message), indent=2) + "\n")
+    write_text(results, json.dumps(failure_results(exercise, message), indent=2) + "\n", parents=True)

@@ -19,11 +19,11 @@ the larger size.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
-from pathlib import Path
 
 import numpy as np
 
 from shaderlab.comparison import DIFF_GAIN
+from shaderlab.extras import require
 
 TOLERANCE_FIELDS = ("max_diff", "fuzzy", "ssim", "flip")
 
@@ -162,21 +162,6 @@ def read_png(path) -> np.ndarray:
             return np.array(img)
     except (UnidentifiedImageError, OSError, SyntaxError) as exc:
         raise ValueError(f"{path}: is not a readable PNG ({exc})") from None
-
-
-def write_png(path, image: np.ndarray) -> Path:
-    """Write an (H, W, 3|4) uint8 image as a PNG atomically: into a temporary file beside
-    `path`, then renamed over it, so that a full disk or an interruption never leaves a
-    partial file in place of a good one."""
-    from PIL import Image
-
-    from shaderlab.io.atomic import atomic_write
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    picture = Image.fromarray(np.ascontiguousarray(image))
-    atomic_write(path, lambda f: picture.save(f, format="PNG"))
-    return path
 
 
 # --- Comparison -----------------------------------------------------------------------------------
@@ -340,14 +325,7 @@ def _padded_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def ssim(obtained_rgb: np.ndarray, expected_rgb: np.ndarray) -> float:
     """Mean structural similarity of two (H, W, 3) uint8 images (scikit-image, 7×7 window)."""
-    try:
-        from skimage.metrics import structural_similarity
-    except ModuleNotFoundError as exc:
-        if exc.name != "skimage":
-            raise
-        raise ImportError(
-            "ssim= needs scikit-image: pip install scikit-image (or pip install 'shaderlab[perceptual]')"
-        ) from None
+    structural_similarity = require("skimage.metrics", "perceptual").structural_similarity
     if min(obtained_rgb.shape[:2]) < 7:
         raise ValueError(
             f"ssim= needs images of at least 7×7 pixels (its window); got "
@@ -359,14 +337,7 @@ def ssim(obtained_rgb: np.ndarray, expected_rgb: np.ndarray) -> float:
 def flip(obtained_rgb: np.ndarray, expected_rgb: np.ndarray) -> tuple:
     """(mean FLIP error, (H, W, 3) uint8 error map in the magma colour map) of two
     (H, W, 3) uint8 sRGB images: NVIDIA's LDR-FLIP at its default 67 pixels per degree."""
-    try:
-        import flip_evaluator
-    except ModuleNotFoundError as exc:
-        if exc.name != "flip_evaluator":
-            raise
-        raise ImportError(
-            "flip= needs NVIDIA FLIP: pip install flip-evaluator (or pip install 'shaderlab[perceptual]')"
-        ) from None
+    flip_evaluator = require("flip_evaluator", "perceptual")
     error_map, mean, _ = flip_evaluator.evaluate(
         expected_rgb.astype(np.float32) / 255, obtained_rgb.astype(np.float32) / 255, "LDR"
     )

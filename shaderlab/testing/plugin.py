@@ -520,7 +520,8 @@ def _marker_tolerance(item, base: Tolerance) -> Tolerance:
 def check_baseline(item, image, name: str | None = None, *, key=None, **tolerance):
     """image_baseline's comparison for `item` (see the fixture)."""
     __tracebackhide__ = True
-    from shaderlab.testing.imagediff import as_image, compare_images, read_png, write_png
+    from shaderlab.io.atomic import write_png
+    from shaderlab.testing.imagediff import as_image, compare_images, read_png
 
     state = _state(item.config)
     s = state.settings
@@ -562,7 +563,7 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
     if not existing:
         target = test_dir / f"{name}.png"
         if s.update or s.add:
-            write_png(target, obtained)
+            write_png(target, obtained, parents=True)
             record.update(
                 status="written", written=[str(target)], summary=f"new baseline {_shown(target, item.config)}"
             )
@@ -623,7 +624,7 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
 
     if s.update or s.add:  # replace this image's baselines, or add one beside them
         target = test_dir / f"{name}.png" if s.update else bl.next_alternative(test_dir, name)
-        write_png(target, obtained)
+        write_png(target, obtained, parents=True)
         if s.update:
             record["removed"] = [str(p) for p in existing if p != target]
             for p in record["removed"]:

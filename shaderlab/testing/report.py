@@ -22,9 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from shaderlab.io.atomic import write_text
+from shaderlab.io.atomic import write_png, write_text
 from shaderlab.testing.baselines import safe_name
-from shaderlab.testing.imagediff import write_png
 
 OWN_FILES = ("index.html", "summary.json", "failed-images.txt")
 OWN_DIRS = ("images",)
@@ -72,7 +71,7 @@ def write_images(directory: Path, nodeid: str, name: str, images: dict) -> dict:
     {role: path}."""
     folder = Path(directory) / safe_name(nodeid.replace("::", ".").replace("/", "."), limit=120)
     return {
-        role: str(write_png(folder / f"{safe_name(name)}-{role}.png", image))
+        role: str(write_png(folder / f"{safe_name(name)}-{role}.png", image, parents=True))
         for role, image in images.items()
         if image is not None
     }

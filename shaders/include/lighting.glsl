@@ -1,6 +1,6 @@
 // The Phong local lighting model. Twin of reference/shading.py: each function below names
 // its twin ("// twin of shading.NAME", the same name) and does the same arithmetic
-// (float32 here); tests/test_twins.py checks that both sides define each name.
+// (float32 here); tests/test_structure.py checks that both sides define each name.
 //
 //   I = sum over lights of  k_a*C*I_a + k_d*C*I_d*max(n.l, 0) + k_s*I_s*max(r.v, 0)^p
 //

@@ -11,6 +11,7 @@ import time
 import pytest
 
 from shaderlab import batch
+from shaderlab.io import outputs
 from shaderlab.scene import RenderOptions
 
 from .conftest import read_all, small_job
@@ -30,7 +31,7 @@ def test_a_rerun_renders_only_what_is_not_done(tmp_path, bunny_scene):
     assert m["done"] == 4 and m["failed"] == 0 and list(m["drivers"].values()) == [4]
     entry = m["items"][0]
     assert entry["profile"] in m["profiles"] and entry["driver"] in m["drivers"]
-    assert entry["files"] == {name: batch.outputs.sha256(files[name]) for name in entry["files"]}
+    assert entry["files"] == {name: outputs.sha256(files[name]) for name in entry["files"]}
     assert not (tmp_path / "manifest.journal").stat().st_size  # all of it is in the manifest
 
     again = batch.run(items, tmp_path, workers=0)

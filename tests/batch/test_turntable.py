@@ -1,4 +1,4 @@
-"""The 500-view bunny turntable (reference/data/bunny_turntable.toml): `shaderlab batch`
+"""The 500-view bunny turntable (shaderlab/data/bunny_turntable.toml): `shaderlab batch`
 killed halfway and resumed, then the same manifest's views on a Dask LocalCluster."""
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from PIL import Image
 
 from shaderlab import batch
 from shaderlab.data import DATA_DIR
+from shaderlab.io import outputs
 
 MANIFEST = DATA_DIR / "bunny_turntable.toml"
 VIEWS = 500
@@ -75,7 +76,7 @@ def test_a_killed_run_resumes_without_redoing_finished_items(killed_and_resumed)
     assert len([n for n in names if n.startswith("bunny_")]) == 3 * VIEWS
     for entry in manifest["items"]:
         for file, digest in entry["files"].items():
-            assert batch.outputs.file_sha256(out / file) == digest
+            assert outputs.file_sha256(out / file) == digest
     assert manifest["drivers"] and manifest["profiles"]
 
 
@@ -94,7 +95,7 @@ def test_the_same_manifest_on_a_dask_local_cluster_gives_the_same_bytes(killed_a
         assert summary.rendered == 20 and summary.ok
         again = batch.run_dask(items, tmp_path, client)
         assert (again.skipped, again.rendered) == (20, 0)
-    files = [f for item in items for f in batch.outputs.file_names(item.name, item.outputs, item.formats)]
+    files = [f for item in items for f in outputs.file_names(item.name, item.outputs, item.formats)]
     assert len(files) == 60
     for name in files:
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name

@@ -8,13 +8,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shaderlab import derived, reference
+from shaderlab import derived
 from shaderlab.lab import EXERCISES, DriverProblem, Grader
 from shaderlab.lab.exercises import bilinear, common, flat, gouraud, mipmap, normalmap, shadow, transform
 from shaderlab.lab.grading import Case
 from shaderlab.reference import shading, texture
 from shaderlab.reference.render import texture_lookups
-from shaderlab.scene import Frame
+from shaderlab.scene import Camera, Frame
 
 from .conftest import SOLUTIONS
 
@@ -86,14 +86,14 @@ def test_camera_parameters_round_trip():
     for lab_scene in EXERCISES["transform"].scenes():
         cam = lab_scene.scene.camera
         c = transform.camera_parameters(cam)
-        again = reference.scene.Camera.look_at(
+        again = Camera.look_at(
             c["eye"], c["target"], c["up"], c["fov_y"], c["near"], c["far"], c["aspect"]
         )
         assert np.allclose(again.view, cam.view, atol=1e-12) and np.allclose(
             again.projection, cam.projection, atol=1e-12
         )
     with pytest.raises(ValueError, match="perspective camera"):
-        transform.camera_parameters(reference.scene.Camera())
+        transform.camera_parameters(Camera())
 
 
 # --- Errors ---------------------------------------------------------------------------------------------

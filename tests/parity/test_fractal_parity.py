@@ -122,6 +122,6 @@ def test_a_wrong_reference_is_caught(renderer, monkeypatch):
             x, y = np.where(alive, x * x - y * y + cx, x), np.where(alive, t(2) * x * y + cy, y)
         return ref_fractals.EscapeTime(n, m2_out, np.zeros(cx.shape, bool))
 
-    monkeypatch.setattr(fractals, "escape_time", wrong_escape_time)
+    monkeypatch.setattr(ref_fractals, "escape_time", wrong_escape_time)
     report = fractals.compare_fractals(gpu, ref_fractals.render_fractal(view))
     assert not report.passed and report.iteration_mismatch > 50

@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 import skimage.metrics  # noqa: F401  test imports, and numpy.fft's extension cannot load twice
 
-from shaderlab.testing.imagediff import read_png, write_png
+from shaderlab.io.atomic import write_png
+from shaderlab.testing.imagediff import read_png
 
 IMAGES = '''
 """Images the downstream tests compare; the outer test makes the same ones."""
@@ -74,7 +75,7 @@ class Downstream:
         return self.path / "baselines" / key / module / test
 
     def baseline(self, key: str, module: str, test: str, image: np.ndarray, name: str = "image.png") -> Path:
-        return write_png(self.baseline_dir(key, module, test) / name, image)
+        return write_png(self.baseline_dir(key, module, test) / name, image, parents=True)
 
     def run(self, *args, env: dict | None = None):
         with self.monkeypatch.context() as m:

@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from shaderlab.io.atomic import write_png
 from shaderlab.testing import imagediff
-from shaderlab.testing.imagediff import Tolerance, as_image, compare_images, read_png, write_png
+from shaderlab.testing.imagediff import Tolerance, as_image, compare_images, read_png
 
 
 def gradient(h=32, w=48):
@@ -151,7 +152,7 @@ def test_as_image_refuses_other_inputs_saying_what_to_pass(bad, message):
 
 def test_png_round_trip_and_refusals(tmp_path):
     a = gradient()
-    assert (read_png(write_png(tmp_path / "deep" / "a.png", a)) == a).all()
+    assert (read_png(write_png(tmp_path / "deep" / "a.png", a, parents=True)) == a).all()
     Image.fromarray(a).save(tmp_path / "a.jpg")
     (tmp_path / "a.jpg").rename(tmp_path / "jpeg.png")
     with pytest.raises(ValueError, match=r"jpeg.png: is a JPEG file, not a PNG"):
