@@ -7,14 +7,19 @@ import numpy as np
 
 from shaderlab import transforms
 from shaderlab.conventions import DEPTH_CONVENTIONS
-from shaderlab.derived import casts_shadow, check_primitive_shading, eye_position, mvp_matrix
+from shaderlab.derived import (
+    LightArrays,
+    casts_shadow,
+    check_primitive_shading,
+    eye_position,
+    light_cameras,
+    mvp_matrix,
+)
+from shaderlab.gl.context import gl_function
+from shaderlab.gl.probes import Capabilities
+from shaderlab.gl.resources import CountTarget, MeshCache, ShadowAtlas, ShadowAtlasCache, Target, TextureCache
 from shaderlab.registry import OUTPUTS, PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TEXTURE_FILTERS, WRAP_MODES
 from shaderlab.scene import MAX_LIGHTS, Scene
-from shaderlab.derived import LightArrays
-from shaderlab.derived import light_cameras
-
-from shaderlab.gl.context import gl_function
-from shaderlab.gl.resources import CountTarget, MeshCache, ShadowAtlas, ShadowAtlasCache, Target, TextureCache
 
 COLOR_UNIT, NORMAL_UNIT, SHADOW_UNIT = 0, 1, 2
 MAX_SHADOW_FACES = 24
@@ -36,7 +41,7 @@ def _set_fixed_state(ctx: moderngl.Context, options, depth_test: bool):
     if depth_test:
         flags |= moderngl.DEPTH_TEST
         ctx.depth_func = DEPTH_FUNCS[convention.func]
-    ctx.enable_only(flags)                      # PROGRAM_POINT_SIZE off: glPointSize sizes points
+    ctx.enable_only(flags)  # PROGRAM_POINT_SIZE off: glPointSize sizes points
     ctx.polygon_offset = (0.0, 0.0)
     ctx.point_size = 1.0
     _clip_control(ctx, convention.gl_clip_depth)
@@ -59,9 +64,12 @@ def _clip_control(ctx: moderngl.Context, depth_mode: str):
         return
     if "clip_control" not in state:
         if ctx.version_code < 450 and "GL_ARB_clip_control" not in ctx.extensions:
-            raise ValueError(f"depth_convention needs glClipControl (OpenGL 4.5 or GL_ARB_clip_control), which "
-                             f"this driver ({ctx.info.get('GL_RENDERER', '?')}) lacks")
+            raise ValueError(
+                f"depth_convention needs glClipControl (OpenGL 4.5 or GL_ARB_clip_control), which "
+                f"this driver ({ctx.info.get('GL_RENDERER', '?')}) lacks"
+            )
         import ctypes
+
         state["clip_control"] = gl_function(ctx, "glClipControl", [ctypes.c_uint, ctypes.c_uint])
     state["clip_control"](GL_LOWER_LEFT, GL_CLIP_DEPTH[depth_mode])
     state["clip_depth"] = depth_mode
@@ -75,18 +83,18 @@ def _write_mvp(program: moderngl.Program, matrix: np.ndarray):
 def _set(program: moderngl.Program, name: str, value):
     """Set a uniform if the program uses it (the compiler removes unused ones, and shortens
     an array that is only indexed by constants: as many elements as it kept are written)."""
-    uniform = program.get(name, None)   # (`name in program` would walk every member)
+    uniform = program.get(name, None)  # (`name in program` would walk every member)
     if uniform is None:
         return
     if isinstance(value, np.ndarray):
-        uniform.write(np.ascontiguousarray(value).reshape(-1)[:uniform.dimension * uniform.array_length])
+        uniform.write(np.ascontiguousarray(value).reshape(-1)[: uniform.dimension * uniform.array_length])
     else:
         uniform.value = value
 
 
 def _padded(a: np.ndarray, dtype) -> np.ndarray:
     out = np.zeros((MAX_LIGHTS,) + a.shape[1:], dtype)
-    out[:len(a)] = a
+    out[: len(a)] = a
     return out
 
 
@@ -111,13 +119,15 @@ SHADER_TRILINEAR_EXTENSION = {"GL_ARB_texture_query_lod": "require"}
 """The extension the shader's own trilinear filter needs (textureQueryLOD)."""
 
 
-def texture_defines(material, shader_linear: bool = False) -> dict:
+def texture_defines(material, capabilities: Capabilities | None = None) -> dict:
     """The program variant a material needs: COLOR_TEXTURE / NORMAL_MAP = 1 (the sampler's
     filter), 2 (filtered in the shader: bicubic), or 3 and 4 (trilinear and bilinear filtered
-    in the shader, where a probe found the driver's sampler wrong: shader_linear); absent
-    without one.
+    in the shader, where a probe found the driver's sampler wrong: capabilities.shader_linear);
+    absent without one. capabilities: the renderer's (gl/probes.py), by default none
+    switched on.
     Defines, not uniforms: a shader branch on a uniform still costs llvmpipe the texture
     fetch (it halved the frame rate of untextured scenes)."""
+    shader_linear = capabilities is not None and capabilities.shader_linear
     defines = {}
     for name, texture in (("COLOR_TEXTURE", material.texture), ("NORMAL_MAP", material.normal_map)):
         if texture is not None:
@@ -146,8 +156,11 @@ def lighting_defines(scene, options, mode: str | None = None) -> dict:
     if not SHADING_MODES[mode or options.shading].lit:
         return {}
     kinds = LightArrays.from_lights(scene.lights).kind
-    defines = {"LIGHT_COUNT": len(kinds), "BLINN_PHONG": int(options.specular == "blinn-phong"),
-               "SRGB_OUTPUT": int(options.color_space == "srgb")}
+    defines = {
+        "LIGHT_COUNT": len(kinds),
+        "BLINN_PHONG": int(options.specular == "blinn-phong"),
+        "SRGB_OUTPUT": int(options.color_space == "srgb"),
+    }
     if len(kinds):
         defines["LIGHT_KINDS"] = ", ".join(str(int(k)) for k in kinds)
     return defines
@@ -155,8 +168,10 @@ def lighting_defines(scene, options, mode: str | None = None) -> dict:
 
 def set_textures(program: moderngl.Program, textures: TextureCache, mesh):
     """Bind the material's colour texture and normal map (units 0 and 1)."""
-    for name, texture, unit in (("color", mesh.material.texture, COLOR_UNIT),
-                                ("normal", mesh.material.normal_map, NORMAL_UNIT)):
+    for name, texture, unit in (
+        ("color", mesh.material.texture, COLOR_UNIT),
+        ("normal", mesh.material.normal_map, NORMAL_UNIT),
+    ):
         if texture is not None:
             textures.get(texture).use(unit)
             _set(program, f"{name}_texture", unit)
@@ -177,15 +192,25 @@ SHADER_PCF2X2 = 3
 """The SHADOW_FILTER code of pcf2x2 weighted in the shader (include/shadow.glsl)."""
 
 
-def shadow_filter_code(options, shader_pcf2x2: bool = False) -> int:
+def shadow_filter_code(options, capabilities: Capabilities | None = None) -> int:
     """The SHADOW_FILTER define: the filter's own code, or SHADER_PCF2X2 where a probe found
-    the driver's comparison sampler wrong (shader_pcf2x2)."""
+    the driver's comparison sampler wrong (capabilities.shader_pcf2x2; by default not)."""
     kind = SHADOW_FILTERS[options.shadow_filter]
+    shader_pcf2x2 = capabilities is not None and capabilities.shader_pcf2x2
     return SHADER_PCF2X2 if kind.comparison_sampler and shader_pcf2x2 else kind.code
 
 
-def forward_pass(ctx: moderngl.Context, program_for, meshes: MeshCache, textures: TextureCache,
-                 target: Target, scene, options, shadows=None, mesh_ids=None):
+def forward_pass(
+    ctx: moderngl.Context,
+    program_for,
+    meshes: MeshCache,
+    textures: TextureCache,
+    target: Target,
+    scene,
+    options,
+    shadows=None,
+    mesh_ids=None,
+):
     """Clear, then draw every mesh in scene order, as its primitive kind, with the depth
     convention's test, writing the target's outputs (colour; primitive ids, triangle_offset
     + gl_PrimitiveID). program_for(mesh) gives the program variant for a mesh's material,
@@ -196,7 +221,7 @@ def forward_pass(ctx: moderngl.Context, program_for, meshes: MeshCache, textures
     target.use()
     _set_fixed_state(ctx, options, depth_test=True)
     target.clear(options.background, depth=DEPTH_CONVENTIONS[options.depth_convention].clear)
-    prepared = set()   # programs whose per-frame uniforms are set
+    prepared = set()  # programs whose per-frame uniforms are set
     mesh_ids = range(len(scene.meshes)) if mesh_ids is None else mesh_ids
     for mesh, offset, mesh_id in zip(scene.meshes, scene.triangle_offsets, mesh_ids):
         program = program_for(mesh)
@@ -213,8 +238,9 @@ def forward_pass(ctx: moderngl.Context, program_for, meshes: MeshCache, textures
         draw_mesh(ctx, meshes.vao(program, mesh), mesh)
 
 
-def coverage_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCache, target: CountTarget,
-                  scene, options):
+def coverage_pass(
+    ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCache, target: CountTarget, scene, options
+):
     """Every fragment of every mesh, no depth test, summed with additive blending."""
     target.fbo.use()
     _set_fixed_state(ctx, options, depth_test=False)
@@ -228,8 +254,9 @@ def coverage_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: Mesh
     ctx.disable(moderngl.BLEND)
 
 
-def shadow_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCache, atlases: ShadowAtlasCache,
-                scene, options):
+def shadow_pass(
+    ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCache, atlases: ShadowAtlasCache, scene, options
+):
     """Render every light's shadow-map faces (reference.shadow.light_cameras) into one
     atlas. Returns (atlas, per-light (first face, face count), per-face matrices)."""
     cameras = [light_cameras(light, scene) for light in scene.lights]
@@ -238,17 +265,20 @@ def shadow_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCa
         raise ValueError(f"{total} shadow-map faces (a point light has 6); at most {MAX_SHADOW_FACES}")
     atlas = atlases.get(options.shadow_resolution, total)
     R = options.shadow_resolution
-    faces, matrices = [], []   # every face's tile is overwritten whole: the atlas needs no clear
+    faces, matrices = [], []  # every face's tile is overwritten whole: the atlas needs no clear
     for light_cameras_ in cameras:
         faces.append((len(matrices), len(light_cameras_)))
         for camera in light_cameras_:
             atlas.face_fbo.use()
-            _set_fixed_state(ctx, options.with_(width=R, height=R, cull_back_faces=False,
-                                                depth_convention="standard"), depth_test=True)
+            _set_fixed_state(
+                ctx,
+                options.with_(width=R, height=R, cull_back_faces=False, depth_convention="standard"),
+                depth_test=True,
+            )
             atlas.face_fbo.clear(depth=1.0)
             face_scene = Scene(meshes=scene.meshes, camera=camera)
             for mesh in scene.meshes:
-                if casts_shadow(mesh):   # triangles, without their polygon offset (_set_fixed_state)
+                if casts_shadow(mesh):  # triangles, without their polygon offset (_set_fixed_state)
                     _write_mvp(program, mvp_matrix(face_scene, mesh))
                     meshes.vao(program, mesh).render(moderngl.TRIANGLES)
             if not atlas.direct:
@@ -260,8 +290,10 @@ def shadow_pass(ctx: moderngl.Context, program: moderngl.Program, meshes: MeshCa
 def shadow_defines(faces, options) -> dict:
     """The frame's shadow layout compiled into our lit programs (include/shadow.glsl):
     each light's first face and face count (shadow_pass's `faces`), and the PCF size."""
-    defines = {"SHADOW_FACE_FIRST": ", ".join(str(first) for first, _ in faces),
-               "SHADOW_FACE_COUNT": ", ".join(str(count) for _, count in faces)}
+    defines = {
+        "SHADOW_FACE_FIRST": ", ".join(str(first) for first, _ in faces),
+        "SHADOW_FACE_COUNT": ", ".join(str(count) for _, count in faces),
+    }
     if options.shadow_filter == "pcf":
         defines["SHADOW_PCF_SIZE"] = options.shadow_pcf_size
     return defines
@@ -285,7 +317,7 @@ def set_shadows(program: moderngl.Program, atlas: ShadowAtlas, faces, matrices, 
     m = np.zeros((MAX_SHADOW_FACES, 4, 4), np.float32)
     tiles = np.zeros((MAX_SHADOW_FACES, 2), np.int32)
     for k, matrix in enumerate(matrices):
-        m[k] = matrix.T   # column-major
+        m[k] = matrix.T  # column-major
         tiles[k] = atlas.tile(k)
     _set(program, "shadow_matrix", m)
     _set(program, "shadow_tile", tiles)

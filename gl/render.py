@@ -9,16 +9,14 @@ import weakref
 import numpy as np
 
 from shaderlab import conventions
-from shaderlab.derived import mesh_shading
-from shaderlab.registry import OUTPUTS, SHADING_MODES, TEXTURE_FILTERS
-from shaderlab.derived import resolve_ssaa
-from shaderlab.scene import Frame, RenderOptions, Scene
-
+from shaderlab.derived import mesh_shading, resolve_ssaa
 from shaderlab.gl import passes, probes
 from shaderlab.gl.context import create_context
 from shaderlab.gl.programs import ProgramCache
 from shaderlab.gl.resources import ShadowAtlasCache, TargetCache, TextureCache
 from shaderlab.gl.tessellation import PatchMeshCache, TessellationSupport
+from shaderlab.registry import OUTPUTS, SHADING_MODES, TEXTURE_FILTERS
+from shaderlab.scene import Frame, RenderOptions, Scene
 
 AUXILIARY_PROGRAMS = ("shadow_depth", "coverage_count")
 """Programs that are not a shading mode's: the shadow pass's and the fragment counter's."""
@@ -59,46 +57,65 @@ class Renderer:
         programs = dict(programs or {})
         unknown = sorted(set(programs) - set(SHADING_MODES) - set(AUXILIARY_PROGRAMS))
         if unknown:
-            raise ValueError(f"programs={{...}}: {', '.join(map(repr, unknown))} is not a program to replace; "
-                             f"the keys are shading modes ({', '.join(SHADING_MODES)}) or "
-                             f"{', '.join(AUXILIARY_PROGRAMS)}")
+            raise ValueError(
+                f"programs={{...}}: {', '.join(map(repr, unknown))} is not a program to replace; "
+                f"the keys are shading modes ({', '.join(SHADING_MODES)}) or "
+                f"{', '.join(AUXILIARY_PROGRAMS)}"
+            )
         self.replacements = {}
         self.ctx, self.info = create_context(backend, device)
         self._lock = threading.Lock()
         self._finalizer = weakref.finalize(self, _release_context, self.ctx)
-        self.programs = ProgramCache(self.ctx)
-        self.meshes = PatchMeshCache(self.ctx, self.programs)   # PatchMeshes tessellated on the GPU
+        self._capabilities = probes.Capabilities()  # what is assumed until the probes say otherwise
+        self.programs = ProgramCache(self.ctx, self._capabilities)
+        self.meshes = PatchMeshCache(self.ctx, self.programs)  # PatchMeshes tessellated on the GPU
         self.textures = TextureCache(self.ctx)
         self.targets = TargetCache(self.ctx)
         self.shadow_atlases = ShadowAtlasCache(self.ctx)
         self._max_side = int(self.ctx.info.get("GL_MAX_RENDERBUFFER_SIZE", 0)) or None
-        self.fill_rule = conventions.FILL_RULE
-        self.shader_linear = False       # set by probes' workarounds (gl/probes.py)
-        self.shader_pcf2x2 = False
         self.profile = self.profile_named(conventions.profile_for_renderer(self.info.renderer).name)
-        try:   # our own programs, before any replacement: they test the driver, not the user's files
-            self.probes = probes.run(self)
+        try:  # our own programs, before any replacement: they test the driver, not the user's files
+            self.capabilities = probes.run(self)
         except Exception:
             self.release()
             raise
-        self.profile = self.profile_named(self.profile.name)    # with the probed fill rule
+        self.profile = self.profile_named(self.profile.name)  # with the probed fill rule
         self.replacements = programs
+
+    @property
+    def capabilities(self) -> probes.Capabilities:
+        """What the probes found on this driver and the workarounds they switched on
+        (gl/probes.py): what frames are drawn by. Set by probes.run, as it goes; the
+        program cache is handed each new record."""
+        return self._capabilities
+
+    @capabilities.setter
+    def capabilities(self, capabilities: probes.Capabilities):
+        self._capabilities = self.programs.capabilities = capabilities
+
+    @property
+    def probes(self) -> tuple:
+        """capabilities.results, read-only: the ProbeResult of each probe, in probes.PROBES
+        order (what `shaderlab doctor` prints and the tests' session renderer reports)."""
+        return self._capabilities.results
 
     def profile_named(self, name: str) -> conventions.Profile:
         """The conventions profile `name` with what this context reports in place of the
         registered values (conventions.Profile.for_context): `self.profile` is the one the
         driver matches."""
         return conventions.PROFILES[name].for_context(
-            driver=self.info.renderer, subpixel_bits=self.info.subpixel_bits, fill_rule=self.fill_rule,
-            gl_version=self.info.gl_version, stages=probes.stages(self.info.gl_version),
-            max_samples=self.info.max_samples)
+            driver=self.info.renderer,
+            subpixel_bits=self.info.subpixel_bits,
+            fill_rule=self._capabilities.fill_rule,
+            gl_version=self.info.gl_version,
+            stages=probes.stages(self.info.gl_version),
+            max_samples=self.info.max_samples,
+        )
 
     def unavailable(self, feature: str) -> str | None:
-        """Why `feature` (a probe's feature, e.g. "msaa") does not work here, or None."""
-        for result in getattr(self, "probes", ()):
-            if probes.PROBES[result.name].feature == feature and result.outcome == probes.UNAVAILABLE:
-                return f"{result.path}: {result.detail}"
-        return None
+        """Why `feature` (a probe's feature, e.g. "msaa") does not work here, or None
+        (also while probing: nothing is unavailable before its probe has said so)."""
+        return self._capabilities.unavailable.get(feature)
 
     def require(self, feature: str):
         """Raise probes.ProbeError, naming the driver and what failed, unless `feature` works."""
@@ -138,9 +155,11 @@ class Renderer:
         grid = options.sample_grid if options.ssaa > 1 else options
         if self._max_side and max(grid.width, grid.height) > self._max_side:
             samples = f" ({options.ssaa}×{options.ssaa} samples per pixel)" if options.ssaa > 1 else ""
-            raise ValueError(f"a {grid.width}×{grid.height} render target{samples} is larger than this driver "
-                             f"({self.info.renderer}) allows: at most {self._max_side} pixels per side "
-                             f"(GL_MAX_RENDERBUFFER_SIZE)")
+            raise ValueError(
+                f"a {grid.width}×{grid.height} render target{samples} is larger than this driver "
+                f"({self.info.renderer}) allows: at most {self._max_side} pixels per side "
+                f"(GL_MAX_RENDERBUFFER_SIZE)"
+            )
 
     def _render(self, scene: Scene, options: RenderOptions, mesh_ids) -> Frame:
         if options.ssaa > 1:
@@ -151,25 +170,28 @@ class Renderer:
             self.require("float outputs")
         target = self.targets.frame(options.width, options.height, options.outputs)
         self._draw(scene, options, target, mesh_ids)
-        return Frame(**target.read(options.outputs, options.width, options.height),
-                     depth_clear=conventions.DEPTH_CONVENTIONS[options.depth_convention].clear)
+        return Frame(
+            **target.read(options.outputs, options.width, options.height),
+            depth_clear=conventions.DEPTH_CONVENTIONS[options.depth_convention].clear,
+        )
 
     def _draw(self, scene: Scene, options: RenderOptions, target, mesh_ids):
         """Release what was collected, render the shadow maps if asked, then the frame
         with the program variants for the outputs asked for and the frame's lighting."""
-        for mesh in scene.meshes:   # the sampler's linear filtering, where its probe failed with no alternative
+        for mesh in scene.meshes:  # the sampler's linear filtering, where its probe failed with no alternative
             for texture in (mesh.material.texture, mesh.material.normal_map):
                 if texture is not None and any("LINEAR" in f for f in TEXTURE_FILTERS[texture.filter].gl_filter):
                     self.require("linear filters")
         self.meshes.collect()
         self.textures.collect()
         defines, shadows = passes.output_defines(options.outputs), None
-        ours, lighting = {}, {}   # for our own programs only: the frame's shadow layout; each mode's lighting
+        ours, lighting = {}, {}  # for our own programs only: the frame's shadow layout; each mode's lighting
         if options.shadows and scene.lights:
             self.require(options.shadow_filter)
-            code = passes.shadow_filter_code(options, self.shader_pcf2x2)
-            shadows = passes.shadow_pass(self.ctx, self.program("shadow_depth"), self.meshes,
-                                         self.shadow_atlases, scene, options) + (code,)
+            code = passes.shadow_filter_code(options, self._capabilities)
+            shadows = passes.shadow_pass(
+                self.ctx, self.program("shadow_depth"), self.meshes, self.shadow_atlases, scene, options
+            ) + (code,)
             defines.update(SHADOWS=1, SHADOW_FILTER=code)
             ours.update(passes.shadow_defines(shadows[1], options))
 
@@ -178,20 +200,30 @@ class Renderer:
             own = mode not in self.replacements
             if own and mode not in lighting:
                 lighting[mode] = passes.lighting_defines(scene, options, mode)
-            return self.program(mode, {**defines, **(ours if own else {}), **(lighting[mode] if own else {}),
-                                       **passes.texture_defines(mesh.material, self.shader_linear)},
-                                mesh.primitive)
+            return self.program(
+                mode,
+                {
+                    **defines,
+                    **(ours if own else {}),
+                    **(lighting[mode] if own else {}),
+                    **passes.texture_defines(mesh.material, self._capabilities),
+                },
+                mesh.primitive,
+            )
 
-        passes.forward_pass(self.ctx, program_for, self.meshes, self.textures, target, scene, options, shadows,
-                            mesh_ids)
+        passes.forward_pass(
+            self.ctx, program_for, self.meshes, self.textures, target, scene, options, shadows, mesh_ids
+        )
 
     def _render_msaa(self, scene: Scene, options: RenderOptions, mesh_ids) -> Frame:
         """Colour multisampled with n samples and resolved by the driver; depth and ids (if
         asked for) are those of the ordinary single-sample render (MSAA changes colour only)."""
         self.require("msaa")
         if options.msaa > self.info.max_samples:
-            raise ValueError(f"msaa={options.msaa}: this driver ({self.info.renderer}) offers at most "
-                             f"{self.info.max_samples} samples")
+            raise ValueError(
+                f"msaa={options.msaa}: this driver ({self.info.renderer}) offers at most "
+                f"{self.info.max_samples} samples"
+            )
         W, H = options.width, options.height
         others = tuple(name for name in options.outputs if name != "color")
         single = self._render(scene, options.with_(msaa=0, outputs=others), mesh_ids) if others else Frame()
@@ -210,8 +242,9 @@ class Renderer:
         this does, on request.)"""
         with self._current():
             self.meshes.collect()
-            atlas, faces, _ = passes.shadow_pass(self.ctx, self.program("shadow_depth"), self.meshes,
-                                                 self.shadow_atlases, _drawable(scene), options)
+            atlas, faces, _ = passes.shadow_pass(
+                self.ctx, self.program("shadow_depth"), self.meshes, self.shadow_atlases, _drawable(scene), options
+            )
             R = options.shadow_resolution
             out = []
             for first, count in faces:
@@ -219,7 +252,7 @@ class Renderer:
                 for k in range(count):
                     x, y = atlas.tile(first + k)
                     atlas.atlas_fbo.read_into(maps[k], viewport=(x, y, R, R), attachment=-1, dtype="u4")
-                np.right_shift(maps, 32 - conventions.DEPTH_BITS, out=maps)   # the 32-bit unorm to the stored bits
+                np.right_shift(maps, 32 - conventions.DEPTH_BITS, out=maps)  # the 32-bit unorm to the stored bits
                 out.append(maps.astype(np.int64))
             return out
 
@@ -231,8 +264,9 @@ class Renderer:
             self._check_frame(options.with_(ssaa=1, msaa=0))
             self.meshes.collect()
             target = self.targets.counts(W, H)
-            passes.coverage_pass(self.ctx, self.program("coverage_count"), self.meshes, target, _drawable(scene),
-                                 options)
+            passes.coverage_pass(
+                self.ctx, self.program("coverage_count"), self.meshes, target, _drawable(scene), options
+            )
             counts = np.frombuffer(target.fbo.read(components=1, dtype="f4"), np.float32).reshape(H, W)
         return np.rint(counts[::-1]).astype(np.int32)
 
@@ -262,7 +296,7 @@ class Renderer:
                 self.targets.release()
                 self.shadow_atlases.release()
                 self.programs.release()
-            self._finalizer()   # releases the context, once
+            self._finalizer()  # releases the context, once
 
     def __enter__(self):
         return self
@@ -296,8 +330,9 @@ class _Current:
         r._lock.acquire()
         if r.released:
             r._lock.release()
-            raise RendererReleased("this Renderer has been released (release() or the end of its `with` block); "
-                                   "make a new one")
+            raise RendererReleased(
+                "this Renderer has been released (release() or the end of its `with` block); make a new one"
+            )
         try:
             r.ctx.__enter__()
         except BaseException:
