@@ -166,7 +166,8 @@ def test_png_round_trip_and_refusals(tmp_path):
 
 
 def test_a_failed_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
-    good = write_png(tmp_path / "b.png", gradient())
+    good = tmp_path / "b.png"
+    write_png(good, gradient())
     before = good.read_bytes()
 
     def full_disk(self, fp, *args, **kwargs):  # fp: the temporary file reference.atomic opened
