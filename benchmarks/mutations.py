@@ -399,7 +399,11 @@ MUTANTS = [
     ),
     # --- compare --------------------------------------------------------------------------
     Mutant(
-        "compare", "shaderlab/comparison.py", "        return self.first_failure is None", "        return True", COMPARE
+        "compare",
+        "shaderlab/comparison.py",
+        "        return self.first_failure is None",
+        "        return True",
+        COMPARE,
     ),
     Mutant(
         "compare",

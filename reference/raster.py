@@ -416,8 +416,6 @@ def _block_pixels(t, bx, by, ex, ey) -> Fragments:
     return Fragments(ft, fi, fj, ones, ~ones)
 
 
-
-
 def rasterize(
     tris: Triangles,
     width: int,

@@ -29,32 +29,47 @@ def run_without(blocked: set, code: str, tmp_path):
 
 
 FEATURES = {
-    "formats": ({"trimesh"}, """
+    "formats": (
+        {"trimesh"},
+        """
         import numpy as np
         from shaderlab.scene import Mesh
         open("tri.ply", "w").write("ply\\nformat ascii 1.0\\nelement vertex 3\\nproperty float x\\nproperty float y\\n"
                                    "property float z\\nelement face 1\\nproperty list uchar int vertex_indices\\n"
                                    "end_header\\n0 0 0\\n1 0 0\\n0 1 0\\n3 0 1 2\\n")
         Mesh.load("tri.ply")
-    """),
-    "geometry": ({"scipy"}, """
+    """,
+    ),
+    "geometry": (
+        {"scipy"},
+        """
         from shaderlab.geometry import loop_subdivide
-    """),
-    "batch": ({"tqdm"}, """
+    """,
+    ),
+    "batch": (
+        {"tqdm"},
+        """
         from shaderlab.batch.run import _progress
         _progress(10, 0, enabled=True)
-    """),
-    "cluster": ({"distributed", "dask"}, """
+    """,
+    ),
+    "cluster": (
+        {"distributed", "dask"},
+        """
         from shaderlab.cli.main import main
         from shaderlab.data import BUNNY
         open("job.toml", "w").write(f'[[turntable]]\\nname = "b"\\nscene = "{BUNNY.as_posix()}"\\nviews = 2\\n')
         raise SystemExit(main(["batch", "job.toml", "-o", "out", "--dask", "local"]))
-    """),
-    "perceptual": ({"skimage", "flip_evaluator"}, """
+    """,
+    ),
+    "perceptual": (
+        {"skimage", "flip_evaluator"},
+        """
         import numpy as np
         from shaderlab.testing.imagediff import ssim
         ssim(np.zeros((8, 8, 3), np.uint8), np.zeros((8, 8, 3), np.uint8))
-    """),
+    """,
+    ),
 }
 
 
@@ -70,7 +85,9 @@ def test_a_feature_without_its_extra_names_it_in_one_line(extra, tmp_path):
 
 def test_the_core_renders_compares_and_reads_scene_files_with_no_extra(tmp_path):
     blocked = {"trimesh", "scipy", "tqdm", "distributed", "dask", "skimage", "flip_evaluator"}
-    result = run_without(blocked, """
+    result = run_without(
+        blocked,
+        """
         from shaderlab import Camera, Mesh, PointLight, RenderOptions, Scene, compare, reference, render
         from shaderlab.data import BUNNY
         from shaderlab.io.scenefile import demo_scene
@@ -80,6 +97,8 @@ def test_the_core_renders_compares_and_reads_scene_files_with_no_extra(tmp_path)
         assert compare(render(scene, options), reference.render(scene, options)).passed
         scene, options = demo_scene()
         print("ok")
-    """, tmp_path)
+    """,
+        tmp_path,
+    )
     assert result.returncode == 0, result.stderr[-3000:]
     assert result.stdout.strip().endswith("ok")

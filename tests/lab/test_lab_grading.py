@@ -86,9 +86,7 @@ def test_camera_parameters_round_trip():
     for lab_scene in EXERCISES["transform"].scenes():
         cam = lab_scene.scene.camera
         c = transform.camera_parameters(cam)
-        again = Camera.look_at(
-            c["eye"], c["target"], c["up"], c["fov_y"], c["near"], c["far"], c["aspect"]
-        )
+        again = Camera.look_at(c["eye"], c["target"], c["up"], c["fov_y"], c["near"], c["far"], c["aspect"])
         assert np.allclose(again.view, cam.view, atol=1e-12) and np.allclose(
             again.projection, cam.projection, atol=1e-12
         )
