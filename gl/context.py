@@ -255,7 +255,7 @@ def _release_native(ctx: moderngl.Context):
     the GLX one runs on this project's CI."""
     api = native_api()
     if api == "WGL":
-        ctypes.WinDLL("opengl32").wglMakeCurrent(None, None)
+        ctypes.WinDLL("opengl32")  # type: ignore[attr-defined]  # Windows only.wglMakeCurrent(None, None)
     elif api == "CGL":
         ctypes.CDLL("/System/Library/Frameworks/OpenGL.framework/OpenGL").CGLSetCurrentContext(None)
     else:
@@ -383,7 +383,7 @@ def _reason(exc: Exception) -> str:
 def survey(device: int | None = None) -> list:
     """Every backend in the default order, each tried on its own: (Backend, ContextInfo or
     None, why it failed or ""). For `shaderlab doctor`; each context is released at once."""
-    rows = []
+    rows: list[tuple[Backend, ContextInfo | None, str]] = []
     for candidate in BACKENDS.values():
         if device is not None and not candidate.devices:
             rows.append((candidate, None, f"takes no device index (--device {device})"))

@@ -68,6 +68,7 @@ def render_fractal(renderer, view: FractalView) -> FractalImage:
         ctx.enable_only(moderngl.NOTHING)
         target.fbo.clear(0.0, 0.0, 0.0, 1.0)
         dtype = view.dtype
+        assert view.center is not None and view.parameter is not None  # FractalView.__post_init__ fills both
         uniforms = {
             "center": tuple(float(dtype(v)) for v in view.center),
             "pixel_step": float(dtype(view.step)),

@@ -128,7 +128,7 @@ def texture_defines(material, capabilities: Capabilities | None = None) -> dict:
     Defines, not uniforms: a shader branch on a uniform still costs llvmpipe the texture
     fetch (it halved the frame rate of untextured scenes)."""
     shader_linear = capabilities is not None and capabilities.shader_linear
-    defines = {}
+    defines: dict[str, int | str] = {}
     for name, texture in (("COLOR_TEXTURE", material.texture), ("NORMAL_MAP", material.normal_map)):
         if texture is not None:
             if TEXTURE_FILTERS[texture.filter].shader_filtered:
@@ -156,7 +156,7 @@ def lighting_defines(scene, options, mode: str | None = None) -> dict:
     if not SHADING_MODES[mode or options.shading].lit:
         return {}
     kinds = LightArrays.from_lights(scene.lights).kind
-    defines = {
+    defines: dict[str, int | str] = {
         "LIGHT_COUNT": len(kinds),
         "BLINN_PHONG": int(options.specular == "blinn-phong"),
         "SRGB_OUTPUT": int(options.color_space == "srgb"),
@@ -208,7 +208,7 @@ def forward_pass(
     target: Target,
     scene,
     options,
-    shadows=None,
+    shadows: tuple | None = None,
     mesh_ids=None,
 ):
     """Clear, then draw every mesh in scene order, as its primitive kind, with the depth
@@ -229,7 +229,8 @@ def forward_pass(
             prepared.add(program.glo)
             set_lighting(program, scene, options)
             if shadows is not None:
-                set_shadows(program, *shadows, options)
+                atlas, faces, matrices, code = shadows
+                set_shadows(program, atlas, faces, matrices, code, options)
         _write_mvp(program, mvp_matrix(scene, mesh, options))
         set_material(program, mesh)
         set_textures(program, textures, mesh)
@@ -265,7 +266,8 @@ def shadow_pass(
         raise ValueError(f"{total} shadow-map faces (a point light has 6); at most {MAX_SHADOW_FACES}")
     atlas = atlases.get(options.shadow_resolution, total)
     R = options.shadow_resolution
-    faces, matrices = [], []  # every face's tile is overwritten whole: the atlas needs no clear
+    faces: list[tuple[int, int]] = []
+    matrices: list[np.ndarray] = []  # every face's tile is overwritten whole: the atlas needs no clear
     for light_cameras_ in cameras:
         faces.append((len(matrices), len(light_cameras_)))
         for camera in light_cameras_:

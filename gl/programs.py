@@ -152,7 +152,7 @@ class Source:
                 continue
             m = _LOG_LINE.match(raw.strip())
             index, line = divmod(int(m.group("line")), LINE_BASE) if m else (len(self.files), 0)
-            if index < len(self.files):
+            if m and index < len(self.files):
                 out.append(f"{_display(self.files[index])}:{line}{m.group('rest')}")
             else:
                 out.append(raw)

@@ -63,7 +63,7 @@ class MeshBuffers:
     attributes: dict  # name -> moderngl.Buffer, made when a program first needs it
     ibo: moderngl.Buffer
     vaos: dict
-    expanded: dict = None  # name -> moderngl.Buffer de-indexed (ATTRIBUTES' corner), on first need
+    expanded: dict | None = None  # name -> moderngl.Buffer de-indexed (ATTRIBUTES' corner), on first need
 
     def release(self):
         for vao in self.vaos.values():
@@ -347,12 +347,8 @@ class TargetCache:
     def frame(self, width: int, height: int, outputs=DEFAULT_OUTPUTS) -> Target:
         """The target for `outputs` (names in registry.OUTPUTS): an attachment for each
         that a shader writes, in location order, and the depth buffer."""
-        located = tuple(
-            sorted(
-                (OUTPUTS[name] for name in outputs if OUTPUTS[name].location is not None),
-                key=lambda output: output.location,
-            )
-        )
+        at = {o.location: o for o in (OUTPUTS[name] for name in outputs) if o.location is not None}
+        located = tuple(at[location] for location in sorted(at))
         key = ("frame", width, height, tuple(output.name for output in located))
         if key not in self.targets:
             check_frame_memory(width, height)
@@ -363,9 +359,9 @@ class TargetCache:
             }
             depth = self.ctx.depth_renderbuffer(size)
             fbo = self.ctx.framebuffer(color_attachments=[a for a, _ in attachments.values()], depth_attachment=depth)
-            draw_buffers = [GL_NONE] * (max((o.location for o in located), default=-1) + 1)
-            for output in located:
-                draw_buffers[output.location] = GL_COLOR_ATTACHMENT0 + attachments[output.name][1]
+            draw_buffers = [GL_NONE] * (max(at, default=-1) + 1)
+            for location, output in at.items():
+                draw_buffers[location] = GL_COLOR_ATTACHMENT0 + attachments[output.name][1]
             self.targets[key] = Target(fbo, attachments, depth, tuple(draw_buffers), self.gl)
         return self.targets[key]
 

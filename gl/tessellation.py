@@ -53,7 +53,7 @@ class Tessellator:
         self.ctx = ctx
         self.programs = programs
         self._support: TessellationSupport | None = None
-        self._scratch = None
+        self._scratch: moderngl.Framebuffer | None = None
         self._get_integer = gl_function(ctx, "glGetIntegerv", [ctypes.c_uint, ctypes.POINTER(ctypes.c_int)])
         self._bind_framebuffer = gl_function(ctx, "glBindFramebuffer", [ctypes.c_uint, ctypes.c_uint])
 

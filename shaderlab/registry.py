@@ -8,10 +8,12 @@ files and the test parametrisation all read. Adding a shading mode is one GLSL f
 reference function and one `SHADING_MODES.register(ShadingMode(...))` (see
 docs/ARCHITECTURE.md).
 
-The records are defined here, with no dependencies; each registry is filled by the
-module that implements its vocabulary (shading.py, texture.py, shadow.py, raster.py,
-primitives.py, render.py (OUTPUTS), conventions.py, curves/__init__.py, fractals.py,
-gl/context.py), which the package imports before any of them is used.
+The records are defined here, with no dependencies, and the built-in vocabulary is
+registered here too, as plain records: each names its GPU twin (a program, a GL constant)
+and its reference twin by the name of a function (a `Twin`), which the reference resolves
+(reference/twins.py), so that a process that only renders on the GPU knows every name
+without importing the reference. The other vocabularies are filled by the module that
+implements them (conventions.py, curves/, fractals.py, gl/context.py).
 """
 
 from __future__ import annotations
@@ -19,11 +21,21 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Generic, TypeVar
+from typing import Generic, Protocol, TypeVar
 
 import numpy as np
 
-T = TypeVar("T")
+
+class Named(Protocol):
+    @property
+    def name(self) -> str: ...
+
+
+T = TypeVar("T", bound=Named)
+
+Twin = Callable | str
+"""A record's reference twin: the function, or the name of a function in the reference
+module that implements the vocabulary (resolved by reference/twins.py)."""
 
 
 class Registry(Generic[T]):
@@ -111,12 +123,12 @@ class ShadingMode:
 
     name: str
     program: object
-    shade: Callable
+    shade: Twin
     color_bound: int
     geometry_stage: bool = False
     lit: bool = True
     shadows: bool = False
-    normal: Callable | None = None
+    normal: Twin | None = None
     description: str = ""
 
 
@@ -133,7 +145,7 @@ class TextureFilter:
     from texel (and mip-level) boundaries, which callers excuse themselves."""
 
     name: str
-    sample: Callable
+    sample: Twin
     mipmapped: bool
     gl_filter: tuple
     color_bound: int
@@ -148,7 +160,7 @@ class WrapMode:
     integer the GLSL `wrap_index` takes (for the bicubic taps)."""
 
     name: str
-    index: Callable
+    index: Twin
     gl_enum: int
     code: int
     description: str = ""
@@ -164,8 +176,8 @@ class ShadowFilter:
     with a comparison sampler and linear filtering (its own bilinear 2×2)."""
 
     name: str
-    footprint: Callable
-    visibility: Callable
+    footprint: Twin
+    visibility: Twin
     code: int
     comparison_sampler: bool = False
     description: str = ""
@@ -177,7 +189,7 @@ class Traversal:
     fragments. traverse(triangles, width, height) -> covered Fragments."""
 
     name: str
-    traverse: Callable
+    traverse: Twin
     description: str = ""
 
 
@@ -236,8 +248,8 @@ class Output:
     name: str
     dtype: str
     shape: tuple
-    empty: object
-    reference: Callable
+    empty: float | str
+    reference: Twin
     location: int | None
     define: str | None
     read: tuple
