@@ -1,0 +1,274 @@
+"""The documentation's examples run, and the site builds.
+
+Every ```python, ```bash, ```sh and ```console block of README.md and docs/*.md is one
+test case, id `docs/shadows.md:42` (the line of its opening fence): a python block runs as
+a script in a fresh interpreter, a shell block with `bash -e` (console blocks: their `$ `
+lines), each in a temporary directory of its own with this interpreter's bin first on PATH,
+within TIMEOUT seconds. HTML comments on the line before a fence say how:
+
+    <!-- not run: REASON -->   the block cannot run in a test (it installs packages, needs a
+                               display, takes minutes); a skipped case whose reason is REASON
+    <!-- file: NAME -->        a python block that is a file (a test module, a script): it is
+                               written as NAME into the directory of the other blocks of the
+                               same page that name it (NAME, or its module name), and its own
+                               case checks that it compiles and that one of them does
+    <!-- exit status: N -->    the block is expected to end with status N (a check that fails)
+
+The blocks run SHADERLAB_DOCS_JOBS at a time (default: 2, or 1 under pytest-xdist), started
+when the first of them is reached, so their processes overlap; each case reports its own.
+Blocks alike (the same code, the same files beside them: README's examples are copies of
+the manual's) run once, and each of their cases reports that run.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import re
+import signal
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+RUNNABLE = {"python": "python", "py": "python", "bash": "shell", "sh": "shell", "console": "console"}
+TIMEOUT = 120
+"""Seconds one block may run (each is meant to take a few)."""
+
+FENCE = re.compile(r"^(?P<indent> *)(?P<fence>`{3,}|~{3,})\s*(?P<lang>[\w+-]*)")
+MARKER = re.compile(r"^\s*<!--\s*(?P<kind>not run|file|exit status)\b\s*(?P<colon>:?)\s*(?P<value>.*?)\s*-->\s*$")
+ANY_MARKER = re.compile(r"<!--\s*(not run|file|exit status)\b")
+
+
+@dataclass(frozen=True)
+class Block:
+    page: Path
+    line: int                   # 1-based line of the opening fence
+    lang: str                   # the info string's first word
+    code: str
+    not_run: str | None = None  # the reason, "" when the marker gives none
+    file: str | None = None
+    exit_status: int = 0
+
+    @property
+    def id(self) -> str:
+        return f"{self.page.relative_to(ROOT).as_posix()}:{self.line}"
+
+    @property
+    def kind(self) -> str | None:
+        return RUNNABLE.get(self.lang)
+
+
+def parse(page: Path) -> tuple[list[Block], list[str]]:
+    """The fenced blocks of a page (nested fences inside a longer fence are content), and
+    the problems with its markers: one that is not on the line right before a fence of a
+    runnable block, a not-run marker without a reason, a bad value."""
+    lines = page.read_text(encoding="utf-8").splitlines()
+    rel = page.relative_to(ROOT).as_posix()
+    blocks, problems, i = [], [], 0
+    attached = set()
+    while i < len(lines):
+        m = FENCE.match(lines[i])
+        if not m:
+            i += 1
+            continue
+        indent, fence, lang = len(m["indent"]), m["fence"], m["lang"].lower()
+        body, j = [], i + 1
+        while j < len(lines) and not re.match(rf"^ *{re.escape(fence[0])}{{{len(fence)},}}\s*$", lines[j]):
+            body.append(lines[j][indent:] if lines[j][:indent].strip() == "" else lines[j])
+            j += 1
+        fields = {}
+        k = i - 1
+        while k >= 0 and MARKER.match(lines[k]):
+            mk = MARKER.match(lines[k])
+            attached.add(k)
+            where = f"{rel}:{k + 1}"
+            if RUNNABLE.get(lang) is None:
+                problems.append(f"{where}: a {mk['kind']!r} marker before a block that is not run anyway "
+                                f"(```{lang or '(no language)'})")
+            if mk["kind"] == "not run":
+                if not mk["colon"] or not mk["value"]:
+                    problems.append(f"{where}: 'not run' without a reason (<!-- not run: REASON -->)")
+                fields["not_run"] = mk["value"]
+            elif mk["kind"] == "file":
+                if lang not in ("python", "py") or not re.fullmatch(r"[\w.-]+\.py", mk["value"]):
+                    problems.append(f"{where}: 'file: NAME.py' names a python block's file, got {mk['value']!r}")
+                fields["file"] = mk["value"]
+            elif not mk["value"].isdigit():
+                problems.append(f"{where}: 'exit status: N' needs a number, got {mk['value']!r}")
+            else:
+                fields["exit_status"] = int(mk["value"])
+            k -= 1
+        blocks.append(Block(page, i + 1, lang, "\n".join(body) + "\n", **fields))
+        i = j + 1
+    for n, line in enumerate(lines):
+        if ANY_MARKER.search(line) and n not in attached:
+            problems.append(f"{rel}:{n + 1}: a marker that is not on the line right before a code fence: {line.strip()}")
+    return blocks, problems
+
+
+ALL = [b for page in PAGES for b in parse(page)[0] if b.kind]
+
+
+def missing_front_door(block: Block) -> list[str]:
+    """Names a block imports from `shaderlab` that this checkout's package lacks (the
+    front door of issue 24 is being added beside this test)."""
+    import shaderlab
+
+    names = []
+    for m in re.finditer(r"^from shaderlab import \(?([^)\n]*(?:\n[^)\n]*)*?)\)?$", block.code, re.M):
+        names += [n.split(" as ")[0].strip() for n in m[1].replace("\n", ",").split(",") if n.strip()]
+    return [n for n in names if not hasattr(shaderlab, n) and importlib.util.find_spec(f"shaderlab.{n}") is None]
+
+
+def why_not_run(block: Block) -> str | None:
+    if block.not_run is not None:
+        return f"not run: {block.not_run}"
+    if block.file:
+        return None
+    missing = missing_front_door(block)
+    if missing:
+        return f"needs shaderlab.{', '.join(missing)}: the front door (issue 24) is not in this checkout yet"
+    return None
+
+
+def command(block: Block) -> list[str]:
+    if block.kind == "python":
+        return [sys.executable, "_docs_example.py"]
+    code = block.code
+    if block.kind == "console":
+        code = "\n".join(line[2:] for line in code.splitlines() if line.startswith("$ ")) + "\n"
+    return ["bash", "-e", "-o", "pipefail", "-c", code]
+
+
+def run(block: Block, directory: Path) -> tuple[int | None, str]:
+    """Run the block in `directory`: (exit status, or None on a timeout; the output)."""
+    directory.mkdir(parents=True, exist_ok=True)
+    for name, code in files(block):
+        (directory / name).write_text(code)
+    if block.kind == "python":
+        (directory / "_docs_example.py").write_text(block.code)
+    env = dict(os.environ, PATH=os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""))
+    env.pop("PYTEST_ADDOPTS", None)
+    env.pop("PYTEST_XDIST_WORKER", None)
+    process = subprocess.Popen(command(block), cwd=directory, env=env, stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    try:
+        output, _ = process.communicate(timeout=TIMEOUT)
+        return process.returncode, output
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        output, _ = process.communicate()
+        return None, output
+
+
+def files(block: Block) -> tuple:
+    """The file blocks written beside `block`: those of its page that it names (the file,
+    or the module it is)."""
+    return tuple((b.file, b.code) for b in ALL if b.page == block.page and b.file and b is not block
+                 and re.search(rf"\b{re.escape(Path(b.file).stem)}\b", block.code))
+
+
+def same(block: Block) -> tuple:
+    """What decides a block's outcome: two blocks alike in this run once."""
+    return block.kind, block.code, block.exit_status, files(block)
+
+
+def jobs() -> int:
+    if os.environ.get("SHADERLAB_DOCS_JOBS"):
+        return max(1, int(os.environ["SHADERLAB_DOCS_JOBS"]))
+    return 1 if os.environ.get("PYTEST_XDIST_WORKER") else 2
+
+
+@pytest.fixture(scope="module")
+def runs(request, tmp_path_factory):
+    """block id -> a future of run(block): the selected runnable blocks, started together."""
+    selected = [item.callspec.params["block"] for item in request.session.items
+                if getattr(item, "originalname", None) == "test_example_runs" and item.module.__name__ == __name__]
+    pool = ThreadPoolExecutor(max_workers=jobs())
+    futures, by_key = {}, {}
+    for block in selected:
+        if why_not_run(block) is None and not block.file:
+            if same(block) not in by_key:      # README's examples repeat the manual's: run each once
+                directory = tmp_path_factory.mktemp(re.sub(r"\W+", "_", block.id))
+                by_key[same(block)] = pool.submit(run, block, directory)
+            futures[block.id] = by_key[same(block)]
+    yield futures
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
+@pytest.mark.parametrize("block", ALL, ids=[b.id for b in ALL])
+def test_example_runs(block, runs, tmp_path):
+    reason = why_not_run(block)
+    if reason and block.not_run is not None:
+        pytest.skip(reason)
+    if reason:
+        pytest.xfail(reason)
+    if block.file:
+        compile(block.code, f"{block.id} ({block.file})", "exec")
+        users = [b.id for b in ALL if (block.file, block.code) in files(b) and not b.file]
+        assert users, f"{block.id}: the file {block.file} is used by no other block of {block.page.name}"
+        return
+    status, output = runs[block.id].result() if block.id in runs else run(block, tmp_path)
+    numbered = "\n".join(f"{block.line + n:5}  {line}" for n, line in enumerate(block.code.splitlines(), 1))
+    if status is None:
+        pytest.fail(f"{block.id} ran past {TIMEOUT} s:\n{numbered}\n--- output ---\n{output[-4000:]}", pytrace=False)
+    if status != block.exit_status:
+        pytest.fail(f"{block.id} ended with exit status {status}, expected {block.exit_status}:\n{numbered}\n"
+                    f"--- output ---\n{output[-4000:]}", pytrace=False)
+
+
+def test_markers_say_why_and_sit_on_runnable_blocks():
+    """Every marker is on the line right before a runnable block's fence, every not-run
+    marker gives its reason; and how many blocks are not run, of how many."""
+    problems = [p for page in PAGES for p in parse(page)[1]]
+    assert not problems, "\n".join(problems)
+    not_run = [b for b in ALL if b.not_run is not None]
+    print(f"\n{len(ALL)} code blocks in {len(PAGES)} pages: {len(not_run)} not run, "
+          f"{sum(1 for b in ALL if b.file)} files, {len(ALL) - len(not_run) - sum(1 for b in ALL if b.file)} run")
+    for b in not_run:
+        print(f"  {b.id}: {b.not_run}")
+    assert len(not_run) <= len(ALL) // 4, (f"{len(not_run)} of {len(ALL)} blocks are marked not run: an "
+                                           f"example that cannot run should be the exception")
+
+
+def test_readme_links_resolve():
+    """README.md's relative links (the manual's pages, pictures, files) point at files."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    targets = re.findall(r"\]\((?!https?://|#|mailto:)([^)\s#]+)(?:#[^)]*)?\)", text)
+    assert targets
+    missing = [t for t in targets if not (ROOT / t).exists()]
+    assert not missing, f"README.md links to files that do not exist: {missing}"
+
+
+def test_every_page_is_in_the_nav():
+    yaml = pytest.importorskip("yaml")
+    config = yaml.safe_load((ROOT / "mkdocs.yml").read_text())
+
+    def pages(nav):
+        for entry in nav:
+            value = next(iter(entry.values())) if isinstance(entry, dict) else entry
+            yield from pages(value) if isinstance(value, list) else [value]
+
+    listed = set(pages(config["nav"]))
+    on_disk = {p.name for p in (ROOT / "docs").glob("*.md")}
+    assert on_disk - listed == set(), f"docs pages missing from mkdocs.yml's nav: {sorted(on_disk - listed)}"
+    assert listed - on_disk == set(), f"nav entries without a page: {sorted(listed - on_disk)}"
+
+
+def test_the_site_builds_strict(tmp_path):
+    """`mkdocs build --strict`, as .ci/run does: a broken link, a page outside the nav or an
+    API reference that names a missing module fails."""
+    for module, extra in (("mkdocs", "docs"), ("material", "docs"), ("mkdocstrings_handlers.python", "docs")):
+        if importlib.util.find_spec(module.split(".")[0]) is None or importlib.util.find_spec(module) is None:
+            pytest.skip(f"{module} is not installed (pip install -e '.[{extra}]')")
+    result = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(tmp_path / "site")],
+                            cwd=ROOT, capture_output=True, text=True, timeout=300,
+                            env=dict(os.environ, NO_MKDOCS_2_WARNING="1"))
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert (tmp_path / "site" / "index.html").is_file()
