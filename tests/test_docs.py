@@ -48,8 +48,8 @@ ANY_MARKER = re.compile(r"<!--\s*(not run|file|exit status)\b")
 @dataclass(frozen=True)
 class Block:
     page: Path
-    line: int                   # 1-based line of the opening fence
-    lang: str                   # the info string's first word
+    line: int  # 1-based line of the opening fence
+    lang: str  # the info string's first word
     code: str
     not_run: str | None = None  # the reason, "" when the marker gives none
     file: str | None = None
@@ -89,8 +89,10 @@ def parse(page: Path) -> tuple[list[Block], list[str]]:
             attached.add(k)
             where = f"{rel}:{k + 1}"
             if RUNNABLE.get(lang) is None:
-                problems.append(f"{where}: a {mk['kind']!r} marker before a block that is not run anyway "
-                                f"(```{lang or '(no language)'})")
+                problems.append(
+                    f"{where}: a {mk['kind']!r} marker before a block that is not run anyway "
+                    f"(```{lang or '(no language)'})"
+                )
             if mk["kind"] == "not run":
                 if not mk["colon"] or not mk["value"]:
                     problems.append(f"{where}: 'not run' without a reason (<!-- not run: REASON -->)")
@@ -108,33 +110,17 @@ def parse(page: Path) -> tuple[list[Block], list[str]]:
         i = j + 1
     for n, line in enumerate(lines):
         if ANY_MARKER.search(line) and n not in attached:
-            problems.append(f"{rel}:{n + 1}: a marker that is not on the line right before a code fence: {line.strip()}")
+            problems.append(
+                f"{rel}:{n + 1}: a marker that is not on the line right before a code fence: {line.strip()}"
+            )
     return blocks, problems
 
 
 ALL = [b for page in PAGES for b in parse(page)[0] if b.kind]
 
 
-def missing_front_door(block: Block) -> list[str]:
-    """Names a block imports from `shaderlab` that this checkout's package lacks (the
-    front door of issue 24 is being added beside this test)."""
-    import shaderlab
-
-    names = []
-    for m in re.finditer(r"^from shaderlab import \(?([^)\n]*(?:\n[^)\n]*)*?)\)?$", block.code, re.M):
-        names += [n.split(" as ")[0].strip() for n in m[1].replace("\n", ",").split(",") if n.strip()]
-    return [n for n in names if not hasattr(shaderlab, n) and importlib.util.find_spec(f"shaderlab.{n}") is None]
-
-
 def why_not_run(block: Block) -> str | None:
-    if block.not_run is not None:
-        return f"not run: {block.not_run}"
-    if block.file:
-        return None
-    missing = missing_front_door(block)
-    if missing:
-        return f"needs shaderlab.{', '.join(missing)}: the front door (issue 24) is not in this checkout yet"
-    return None
+    return None if block.not_run is None else f"not run: {block.not_run}"
 
 
 def command(block: Block) -> list[str]:
@@ -156,8 +142,15 @@ def run(block: Block, directory: Path) -> tuple[int | None, str]:
     env = dict(os.environ, PATH=os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""))
     env.pop("PYTEST_ADDOPTS", None)
     env.pop("PYTEST_XDIST_WORKER", None)
-    process = subprocess.Popen(command(block), cwd=directory, env=env, stdout=subprocess.PIPE,
-                               stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    process = subprocess.Popen(
+        command(block),
+        cwd=directory,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
     try:
         output, _ = process.communicate(timeout=TIMEOUT)
         return process.returncode, output
@@ -170,8 +163,14 @@ def run(block: Block, directory: Path) -> tuple[int | None, str]:
 def files(block: Block) -> tuple:
     """The file blocks written beside `block`: those of its page that it names (the file,
     or the module it is)."""
-    return tuple((b.file, b.code) for b in ALL if b.page == block.page and b.file and b is not block
-                 and re.search(rf"\b{re.escape(Path(b.file).stem)}\b", block.code))
+    return tuple(
+        (b.file, b.code)
+        for b in ALL
+        if b.page == block.page
+        and b.file
+        and b is not block
+        and re.search(rf"\b{re.escape(Path(b.file).stem)}\b", block.code)
+    )
 
 
 def same(block: Block) -> tuple:
@@ -188,13 +187,16 @@ def jobs() -> int:
 @pytest.fixture(scope="module")
 def runs(request, tmp_path_factory):
     """block id -> a future of run(block): the selected runnable blocks, started together."""
-    selected = [item.callspec.params["block"] for item in request.session.items
-                if getattr(item, "originalname", None) == "test_example_runs" and item.module.__name__ == __name__]
+    selected = [
+        item.callspec.params["block"]
+        for item in request.session.items
+        if getattr(item, "originalname", None) == "test_example_runs" and item.module.__name__ == __name__
+    ]
     pool = ThreadPoolExecutor(max_workers=jobs())
     futures, by_key = {}, {}
     for block in selected:
         if why_not_run(block) is None and not block.file:
-            if same(block) not in by_key:      # README's examples repeat the manual's: run each once
+            if same(block) not in by_key:  # README's examples repeat the manual's: run each once
                 directory = tmp_path_factory.mktemp(re.sub(r"\W+", "_", block.id))
                 by_key[same(block)] = pool.submit(run, block, directory)
             futures[block.id] = by_key[same(block)]
@@ -205,10 +207,8 @@ def runs(request, tmp_path_factory):
 @pytest.mark.parametrize("block", ALL, ids=[b.id for b in ALL])
 def test_example_runs(block, runs, tmp_path):
     reason = why_not_run(block)
-    if reason and block.not_run is not None:
-        pytest.skip(reason)
     if reason:
-        pytest.xfail(reason)
+        pytest.skip(reason)
     if block.file:
         compile(block.code, f"{block.id} ({block.file})", "exec")
         users = [b.id for b in ALL if (block.file, block.code) in files(b) and not b.file]
@@ -219,8 +219,11 @@ def test_example_runs(block, runs, tmp_path):
     if status is None:
         pytest.fail(f"{block.id} ran past {TIMEOUT} s:\n{numbered}\n--- output ---\n{output[-4000:]}", pytrace=False)
     if status != block.exit_status:
-        pytest.fail(f"{block.id} ended with exit status {status}, expected {block.exit_status}:\n{numbered}\n"
-                    f"--- output ---\n{output[-4000:]}", pytrace=False)
+        pytest.fail(
+            f"{block.id} ended with exit status {status}, expected {block.exit_status}:\n{numbered}\n"
+            f"--- output ---\n{output[-4000:]}",
+            pytrace=False,
+        )
 
 
 def test_markers_say_why_and_sit_on_runnable_blocks():
@@ -229,12 +232,15 @@ def test_markers_say_why_and_sit_on_runnable_blocks():
     problems = [p for page in PAGES for p in parse(page)[1]]
     assert not problems, "\n".join(problems)
     not_run = [b for b in ALL if b.not_run is not None]
-    print(f"\n{len(ALL)} code blocks in {len(PAGES)} pages: {len(not_run)} not run, "
-          f"{sum(1 for b in ALL if b.file)} files, {len(ALL) - len(not_run) - sum(1 for b in ALL if b.file)} run")
+    print(
+        f"\n{len(ALL)} code blocks in {len(PAGES)} pages: {len(not_run)} not run, "
+        f"{sum(1 for b in ALL if b.file)} files, {len(ALL) - len(not_run) - sum(1 for b in ALL if b.file)} run"
+    )
     for b in not_run:
         print(f"  {b.id}: {b.not_run}")
-    assert len(not_run) <= len(ALL) // 4, (f"{len(not_run)} of {len(ALL)} blocks are marked not run: an "
-                                           f"example that cannot run should be the exception")
+    assert len(not_run) <= len(ALL) // 4, (
+        f"{len(not_run)} of {len(ALL)} blocks are marked not run: an example that cannot run should be the exception"
+    )
 
 
 def test_readme_links_resolve():
@@ -244,6 +250,32 @@ def test_readme_links_resolve():
     assert targets
     missing = [t for t in targets if not (ROOT / t).exists()]
     assert not missing, f"README.md links to files that do not exist: {missing}"
+
+
+def readme_commands() -> list[Block]:
+    """The shell blocks of README.md's "Two commands" section."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
+    start = text.index("## Two commands") + 1
+    end = next(n for n in range(start, len(text)) if text[n].startswith("## "))
+    return [b for b in parse(ROOT / "README.md")[0] if b.kind == "shell" and start < b.line <= end]
+
+
+def test_readme_commands_are_what_ci_runs():
+    """README's two commands (the demo, the tests) are lines .ci/run runs as written, and
+    the Debian packages README asks for are among those .ci/run installs."""
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    ci_lines = {line.strip() for line in ci.splitlines() if not line.strip().startswith("#")}  # run, not quoted
+    ci_packages = set(re.search(r"apt-get install ([^\n]*(?:\\\n[^\n]*)*)", ci)[1].replace("\\", " ").split())
+    blocks = readme_commands()
+    assert len(blocks) == 2, f"README's Two commands section has {len(blocks)} shell blocks, expected 2"
+    assert "shaderlab demo" in blocks[0].code and "pytest" in blocks[1].code
+    for block in blocks:
+        for line in filter(None, map(str.strip, block.code.splitlines())):
+            if line.startswith("sudo apt-get install"):
+                asked = {w for w in line.split()[3:] if not w.startswith("-")}
+                assert asked <= ci_packages, f"{block.id}: .ci/run does not install {sorted(asked - ci_packages)}"
+            else:
+                assert line in ci_lines, f"{block.id}: .ci/run does not run README's command as written: {line}"
 
 
 def test_every_page_is_in_the_nav():
@@ -267,8 +299,13 @@ def test_the_site_builds_strict(tmp_path):
     for module, extra in (("mkdocs", "docs"), ("material", "docs"), ("mkdocstrings_handlers.python", "docs")):
         if importlib.util.find_spec(module.split(".")[0]) is None or importlib.util.find_spec(module) is None:
             pytest.skip(f"{module} is not installed (pip install -e '.[{extra}]')")
-    result = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(tmp_path / "site")],
-                            cwd=ROOT, capture_output=True, text=True, timeout=300,
-                            env=dict(os.environ, NO_MKDOCS_2_WARNING="1"))
+    result = subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(tmp_path / "site")],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=dict(os.environ, NO_MKDOCS_2_WARNING="1"),
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     assert (tmp_path / "site" / "index.html").is_file()

@@ -32,9 +32,17 @@ def _attach(parent: griffe.Module, name: str, path: Path, agent) -> None:
     filepath = path / "__init__.py" if path.is_dir() else path
     code = filepath.read_text(encoding="utf-8")
     agent.lines_collection[filepath] = code.splitlines()
-    module = griffe.visit(name, filepath, code, parent=parent, extensions=agent.extensions,
-                          docstring_parser=agent.docstring_parser, docstring_options=agent.docstring_options,
-                          lines_collection=agent.lines_collection, modules_collection=agent.modules_collection)
+    module = griffe.visit(
+        name,
+        filepath,
+        code,
+        parent=parent,
+        extensions=agent.extensions,
+        docstring_parser=agent.docstring_parser,
+        docstring_options=agent.docstring_options,
+        lines_collection=agent.lines_collection,
+        modules_collection=agent.modules_collection,
+    )
     parent.set_member(name, module)
     if path.is_dir():
         for child in sorted(path.iterdir()):
