@@ -293,6 +293,20 @@ def test_every_page_is_in_the_nav():
     assert listed - on_disk == set(), f"nav entries without a page: {sorted(listed - on_disk)}"
 
 
+def test_the_api_page_documents_modules_where_they_live():
+    """Every `::: NAME` of docs/api.md is a module under its own name: mkdocstrings reads the
+    source statically, so an old deep path kept as an alias (shaderlab.reference.scene is
+    shaderlab.scene) would render its one-line docstring and none of the API, and still build."""
+    names = re.findall(r"^::: *([\w.]+)", (ROOT / "docs" / "api.md").read_text(encoding="utf-8"), re.M)
+    assert names
+    moved = {}
+    for name in names:
+        module = importlib.import_module(name)
+        if module.__name__ != name:
+            moved[name] = module.__name__
+    assert not moved, f"docs/api.md documents aliases; name the modules themselves: {moved}"
+
+
 def test_the_site_builds_strict(tmp_path):
     """`mkdocs build --strict`, as .ci/run does: a broken link, a page outside the nav or an
     API reference that names a missing module fails."""
