@@ -307,6 +307,19 @@ def test_the_api_page_documents_modules_where_they_live():
     assert not moved, f"docs/api.md documents aliases; name the modules themselves: {moved}"
 
 
+def test_examples_import_modules_not_their_old_aliases():
+    """The examples import each module by the name it lives under: the old deep paths
+    (shaderlab.reference.scene, .conventions, ...) still work as aliases of the moved
+    modules, so an example written against them would run, and teach the old layout."""
+    aliased = []
+    for block in ALL:
+        for name in re.findall(r"^\s*(?:from|import)\s+(shaderlab[\w.]*)", block.code, re.M):
+            module = importlib.import_module(name)
+            if module.__name__ != name:
+                aliased.append(f"{block.id}: {name} is {module.__name__}")
+    assert not aliased, "examples import old aliases:\n" + "\n".join(aliased)
+
+
 def test_the_site_builds_strict(tmp_path):
     """`mkdocs build --strict`, as .ci/run does: a broken link, a page outside the nav or an
     API reference that names a missing module fails."""
