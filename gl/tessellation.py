@@ -1,4 +1,4 @@
-"""Bézier patches tessellated on the GPU: the twin of reference.curves.patches.tessellate.
+"""Bézier patches tessellated on the GPU: the GPU twin of shaderlab.curves.patches.tessellate.
 
 A PatchMesh (shaderlab/curves/patches.py) is drawn like any mesh, with its own faces, so
 triangle ids, draw order, every shading mode, the shadow pass and the fragment counter

@@ -9,7 +9,8 @@ with a pure-numpy reference rasterizer that follows the same rules, and diff the
     options = RenderOptions(width=256, height=256, shading="phong")
     gpu = render(scene, options)                  # the GPU twin (moderngl over EGL, GLX or OSMesa)
     ref = reference.render(scene, options)        # the reference twin (numpy only)
-    report = compare(gpu, ref)                    # stage by stage: coverage, ids, depth, colour
+    report = compare(gpu, ref, color_tolerance=2) # stage by stage: coverage, ids, depth, colour
+                                                  # (2 units: Phong's bound, float32 lighting)
 
 The house has three floors (docs/ARCHITECTURE.md): the model both twins read (scene,
 conventions, registry, compare, ...: modules of this package), the twins `shaderlab.gl` and
@@ -43,7 +44,25 @@ _FACE = {
 }
 """Each public name and the module that defines it."""
 
-_SUBPACKAGES = ("gl", "reference", "geometry", "curves", "data", "io", "lab", "batch", "testing")
+_SUBPACKAGES = (
+    "gl",
+    "reference",
+    "geometry",
+    "curves",
+    "data",
+    "io",
+    "lab",
+    "batch",
+    "testing",
+    "shapes",
+    "fractals",
+    "gbuffer",
+    "transforms",
+    "conventions",
+    "registry",
+    "derived",
+    "comparison",
+)
 
 __all__ = sorted(_FACE) + list(_SUBPACKAGES)
 

@@ -18,7 +18,7 @@ scene = Scene(meshes=(mesh,), lights=(PointLight(position=(2, 3, 4)),), camera=C
 options = RenderOptions(width=128, height=128, shading="phong")
 gpu = render(scene, options)
 ref = reference.render(scene, options)
-report = compare(gpu, ref)
+report = compare(gpu, ref, color_tolerance=2)  # Phong's bound: float32 lighting may round either way
 """
 
 
