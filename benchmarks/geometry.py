@@ -5,7 +5,11 @@ trimesh.remesh.subdivide_loop, fast_simplification.simplify and
 skimage.measure.marching_cubes (benchmark-only dependencies).
 
     python benchmarks/geometry.py          # from the repository root
-    python benchmarks/geometry.py qem      # only some of: loop, qem, marching-cubes
+    python benchmarks/geometry.py qem      # only some of: loop, qem, qem-speed, marching-cubes
+
+``qem-speed`` leaves out the heap loop (25-60 s) and times the default path against
+fast_simplification on the 235k bunny several times, alternating, for a median of each and
+the ratio within each run (the machine is shared: compare within a run).
 """
 
 import os
@@ -143,6 +147,48 @@ def bench_qem(v, f):
     print("  (distances: two-sided, 20k area-weighted samples per side + vertices, exact point-triangle)")
 
 
+def bench_qem_speed(v, f, runs=5):
+    """The default path and fast_simplification on the Loop-subdivided bunny x3 to 10%,
+    alternating ``runs`` times: each run's wall and CPU times and their ratio, the medians,
+    and the distances of both results (those of every run are the same: both are
+    deterministic)."""
+    import fast_simplification
+
+    V0, F0 = loop_subdivide(v, f, 3)
+    target = len(F0) // 10
+    print(f"\nQEM speed: Loop-subdivided bunny x3, {len(F0)} -> {target} faces, {runs} runs, alternating")
+    print(
+        f"  {'run':>4s} {'ours s':>8s} {'fast_s. s':>10s} {'ratio':>7s} {'ours cpu':>9s} {'fast_s. cpu':>12s} {'ratio':>7s} {'load':>5s}"
+    )
+    rows = []
+    for run in range(runs):
+        t0, c0 = time.perf_counter(), time.process_time()
+        V, F = simplify_qem(V0, F0, target_faces=target, progress=False)
+        t1, c1 = time.perf_counter(), time.process_time()
+        Vr, Fr = fast_simplification.simplify(V0.astype(np.float32), F0.astype(np.int32), target_count=len(F))
+        t2, c2 = time.perf_counter(), time.process_time()
+        rows.append((t1 - t0, t2 - t1, c1 - c0, c2 - c1))
+        ours, ref, ours_cpu, ref_cpu = rows[-1]
+        print(
+            f"  {run + 1:4d} {ours:8.3f} {ref:10.3f} {ours / ref:6.2f}x {ours_cpu:9.3f} {ref_cpu:12.3f} "
+            f"{ours_cpu / ref_cpu:6.2f}x {os.getloadavg()[0]:5.1f}"
+        )
+    ours, ref, ours_cpu, ref_cpu = np.median(rows, axis=0)
+    ratios = [r[0] / r[1] for r in rows]
+    print(
+        f"  median: ours {ours:.3f} s, fast_simplification {ref:.3f} s (wall), {ours_cpu:.3f} s / {ref_cpu:.3f} s (CPU); "
+        f"ratio within a run: median {np.median(ratios):.2f}x, range {min(ratios):.2f}-{max(ratios):.2f}x"
+    )
+    Vr, Fr = Vr.astype(np.float64), Fr.astype(np.int64)
+    for name, vv, ff in (("ours", V, F), ("fast_simplification", Vr, Fr)):
+        d = surface_distances(V0, F0, vv, ff, n_samples=20000, seed=0)
+        print(
+            f"  {name:20s} {len(ff):7d} faces, Hausdorff {d['hausdorff']:.6f}, mean distance {d['mean']:.7f}, "
+            f"flips {face_flip_count(V0, F0, vv, ff)}, closed {is_watertight(ff)}"
+        )
+    print("  (distances: two-sided, 20k area-weighted samples per side + vertices, exact point-triangle)")
+
+
 def bench_marching_cubes():
     from skimage.measure import marching_cubes as sk_marching_cubes
 
@@ -167,7 +213,7 @@ def bench_marching_cubes():
         )
 
 
-SECTIONS = ("loop", "qem", "marching-cubes")
+SECTIONS = ("loop", "qem", "qem-speed", "marching-cubes")
 
 
 def main(argv):
@@ -182,6 +228,8 @@ def main(argv):
         bench_loop(v, f)
     if "qem" in sections:
         bench_qem(v, f)
+    if "qem-speed" in sections:
+        bench_qem_speed(v, f)
     if "marching-cubes" in sections:
         bench_marching_cubes()
     print(f"\ntotal benchmark time {time.perf_counter() - t0:.1f} s")
