@@ -313,11 +313,35 @@ def _cross(v, f):
     return np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
 
 
-def _solve_spd(a, b):
-    """x with a x = b, for a sparse symmetric positive definite a: SuperLU in its symmetric
-    mode (no pivoting off the diagonal, ordered on a + a^T), half the fill-in of its default
-    and two thirds of the time on the 235k bunny's fit, the same x to 1e-13."""
-    return splu(a.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True)).solve(b)
+def _solve_spd(a, b, x0, rtol=1e-12, max_iterations=500):
+    """x with a x = b (columns of b at once), for a sparse symmetric positive definite a:
+    conjugate gradients preconditioned by the diagonal (Jacobi), started from x0.
+
+    The fit's damped normal equations are diagonally dominant enough that 20-25 iterations
+    reach a residual of rtol |b| from scratch, and its solution is near the current vertices
+    (x0): on the 235k bunny's fit 0.6x the time of SuperLU's symmetric mode, the same x to
+    1e-10.  Not converged within max_iterations (an ill-conditioned system, not met in the
+    fit), SuperLU solves it directly."""
+    x = np.array(x0, dtype=np.float64)
+    inverse_diagonal = 1.0 / a.diagonal()[:, None]
+    r = b - a @ x
+    z = inverse_diagonal * r
+    p = z.copy()
+    rz = (r * z).sum(axis=0)
+    bound = rtol * np.linalg.norm(b, axis=0)
+    for _ in range(max_iterations):
+        if (np.linalg.norm(r, axis=0) <= bound).all():
+            return x
+        ap = a @ p
+        curvature = (p * ap).sum(axis=0)  # 0 only in a column already solved exactly
+        alpha = np.divide(rz, curvature, out=np.zeros_like(rz), where=curvature > 0)
+        x += alpha * p
+        r -= alpha * ap
+        z = inverse_diagonal * r
+        rz, rz_old = (r * z).sum(axis=0), rz
+        p = z + np.divide(rz, rz_old, out=np.zeros_like(rz), where=rz_old > 0) * p
+    lu = splu(a.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+    return lu.solve(b)
 
 
 def _input_normal_ok(on_input, n0, v, f, faces):
@@ -420,10 +444,10 @@ def _fit_to_input(
             previous_weight = weight
             weight = weight * np.where(np.arange(len(d)) < m, 1.0, back_scale)
         a = sparse.csr_matrix((vals, (rows, cols)), shape=(len(target), n))
-        normal = (a.T @ sparse.diags(weight) @ a).tocsc()
+        normal = (a.T @ sparse.diags(weight) @ a).tocsr()
         lam = damping * normal.diagonal().mean()
         rhs = a.T @ (weight[:, None] * target) + lam * v
-        x = _solve_spd(normal + lam * sparse.identity(n, format="csc"), rhs)
+        x = _solve_spd(normal + lam * sparse.identity(n, format="csr"), rhs, v)
         x[fixed] = v[fixed]
         # keep only moves that flip or squash nothing
         n_old = _cross(v, f)

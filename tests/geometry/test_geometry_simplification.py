@@ -255,3 +255,38 @@ def test_collapsing_all_the_way_stops_at_a_valid_closed_mesh(bunny, method, shap
     assert len(F) < 60
     assert is_manifold(F) and is_watertight(F)
     assert euler_characteristic(V, F) == euler_characteristic(v, f) == (2 if shape == "bunny" else 0)
+
+
+def test_fit_solver_matches_a_direct_solve(monkeypatch):
+    """The fit's conjugate gradients solve its damped normal equations as a direct solve
+    does: on a system of the same kind (the normal matrix of rows tying points to
+    triangles' corners, weighted, damped by 1e-2 of its mean diagonal; three right-hand
+    sides at once), within 1e-9 of the solution's size, from zero and from a start far from
+    it, without falling back to the direct solve; and that fallback, forced by allowing no
+    iteration, gives the same x."""
+    scipy_sparse = pytest.importorskip("scipy.sparse")
+    from geometry_meshes import grid_mesh
+    from scipy.sparse.linalg import spsolve
+
+    from shaderlab.geometry import simplification
+    from shaderlab.geometry.simplification import _solve_spd
+
+    direct = simplification.splu
+    v, f = grid_mesh(20)
+    rng = np.random.default_rng(1)
+    rows = np.repeat(np.arange(len(f)), 3)
+    a = scipy_sparse.csr_matrix((rng.random(3 * len(f)), (rows, f.ravel())), shape=(len(f), len(v)))
+    normal = (a.T @ scipy_sparse.diags(rng.random(len(f)) + 0.1) @ a).tocsr()
+    system = (normal + 1e-2 * normal.diagonal().mean() * scipy_sparse.identity(len(v))).tocsr()
+    b = rng.normal(size=(len(v), 3))
+    exact = np.column_stack([spsolve(system.tocsc(), b[:, j]) for j in range(3)])
+    size = np.abs(exact).max()
+
+    def no_fallback(*args, **kwargs):
+        raise AssertionError("conjugate gradients did not converge")
+
+    monkeypatch.setattr(simplification, "splu", no_fallback)
+    assert np.abs(_solve_spd(system, b, np.zeros_like(b)) - exact).max() <= 1e-9 * size
+    assert np.abs(_solve_spd(system, b, exact + 10 * size) - exact).max() <= 1e-9 * size
+    monkeypatch.setattr(simplification, "splu", direct)
+    assert np.abs(_solve_spd(system, b, np.zeros_like(b), max_iterations=0) - exact).max() <= 1e-9 * size
