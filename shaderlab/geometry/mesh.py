@@ -108,8 +108,9 @@ def validate_mesh(vertices, faces, allow_degenerate=False, allow_empty=False):
 
 
 def _face_cross(vertices, faces):
-    # (B - A) x (C - A): twice the area times the unit normal
-    a, b, c = (vertices[faces[:, i]] for i in range(3))
+    # (B - A) x (C - A): twice the area times the unit normal (rows gathered by take: several
+    # times faster than fancy indexing in numpy 2)
+    a, b, c = (vertices.take(faces[:, i], axis=0) for i in range(3))
     return np.cross(b - a, c - a)
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from shaderlab.geometry.mesh import face_areas
+from shaderlab.geometry.mesh import face_areas, face_normals
 
 # Q is stored as its 10 distinct entries: (a11, a12, a13, b1, a22, a23, b2, a33, b3, c)
 CONDITION = 1e-6
@@ -20,13 +20,11 @@ CONDITION = 1e-6
 NEEDLE_COS = 0.9999
 
 
-def face_quadrics(vertices, faces, area_weighted=True):
-    """(F, 10) fundamental quadrics K = w p p^T of the face planes p = (n, d)."""
-    a, b, c = (vertices.take(faces[:, i], axis=0) for i in range(3))
-    normal = np.cross(b - a, c - a)
-    length = np.linalg.norm(normal, axis=1, keepdims=True)
-    normal = np.divide(normal, length, out=np.zeros_like(normal), where=length > 0)
-    d = -np.einsum("ij,ij->i", normal, a)
+def face_quadrics(vertices, faces, area_weighted=True, normals=None):
+    """(F, 10) fundamental quadrics K = w p p^T of the face planes p = (n, d); ``normals``:
+    the faces' unit normals (`mesh.face_normals`), when already at hand."""
+    normal = face_normals(vertices, faces) if normals is None else normals
+    d = -np.einsum("ij,ij->i", normal, vertices.take(faces[:, 0], axis=0))
     plane = np.column_stack([normal, d])  # (F, 4)
     if area_weighted:
         area = face_areas(vertices, faces)
@@ -37,9 +35,9 @@ def face_quadrics(vertices, faces, area_weighted=True):
     return weight[:, None] * plane[:, rows] * plane[:, cols]
 
 
-def vertex_quadrics(vertices, faces, area_weighted=True):
+def vertex_quadrics(vertices, faces, area_weighted=True, normals=None):
     """(N, 10) vertex quadrics: sum of the quadrics of the faces around each vertex."""
-    k = face_quadrics(vertices, faces, area_weighted)
+    k = face_quadrics(vertices, faces, area_weighted, normals)
     # corner by corner, face by face: the order of np.add.at over the three corners
     at = faces.T.ravel()
     return np.column_stack([np.bincount(at, np.tile(k[:, j], 3), len(vertices)) for j in range(10)])

@@ -75,6 +75,7 @@ from shaderlab.geometry.distance import (
 from shaderlab.geometry.mesh import (
     boundary_vertices,
     check_manifold,
+    face_normals,
     remove_unreferenced_vertices,
     unique_edges,
     validate_mesh,
@@ -103,11 +104,12 @@ class _Simplifier:
 
     def __init__(self, vertices, faces, preserve_boundary, area_weighted, min_normal_dot):
         self.pos = [tuple(p) for p in vertices.tolist()]
-        self.quadric = [tuple(q) for q in vertex_quadrics(vertices, faces, area_weighted).tolist()]
+        normals = face_normals(vertices, faces)
+        self.quadric = [tuple(q) for q in vertex_quadrics(vertices, faces, area_weighted, normals).tolist()]
         self.faces = faces.tolist()
         # unit input normal of every face: a face keeps its index through collapses, so a
         # surviving face can be checked against its ancestor (no slow drift into a flip)
-        self.input_normal = [tuple(n) for n in _unit_normals(vertices, faces).tolist()]
+        self.input_normal = [tuple(n) for n in normals.tolist()]
         self.face_alive = [True] * len(faces)
         self.n_faces = len(faces)
         n = len(vertices)
@@ -264,12 +266,6 @@ class _Simplifier:
         v, f, kept = remove_unreferenced_vertices(vertices, faces)
         fixed = np.array(self.boundary, dtype=bool)[kept] if self.preserve_boundary else np.zeros(len(v), bool)
         return v, f, fixed
-
-
-def _unit_normals(vertices, faces):
-    n = np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]], vertices[faces[:, 2]] - vertices[faces[:, 0]])
-    length = np.linalg.norm(n, axis=1, keepdims=True)
-    return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
 
 
 def _abs_cos(p, q, r):
@@ -534,11 +530,11 @@ def simplify_qem(
         simplifier.run(target_faces, max_error, bar)
         out_v, out_f, fixed = simplifier.result()
     else:
-        input_normals = _unit_normals(v, f)
+        input_normals = face_normals(v, f)
         batched = BatchedCollapse(
             v,
             f,
-            vertex_quadrics(v, f, bool(area_weighted)),
+            vertex_quadrics(v, f, bool(area_weighted), input_normals),
             input_normals,
             bool(preserve_boundary),
             float(min_normal_dot),
