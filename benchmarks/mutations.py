@@ -451,7 +451,7 @@ MUTANTS = [
     ),
     Mutant(
         "glsl",
-        "shaders/unlit.glsl",
+        "shaders/include/outputs.glsl",
         "    frag_triangle_id = triangle_offset + gl_PrimitiveID;",
         "    frag_triangle_id = triangle_offset + gl_PrimitiveID + 1;",
         RASTER,
@@ -480,17 +480,23 @@ MUTANTS = [
     ),
     Mutant(
         "glsl",
-        "shaders/phong.glsl",
+        "shaders/include/outputs.glsl",
         "    frag_barycentrics = vec4(v_corner, 0.0);",
         "    frag_barycentrics = vec4(v_corner.yxz, 0.0);",
         GBUFFER,
     ),
-    Mutant("glsl", "shaders/gouraud.glsl", "    frag_mesh_id = mesh_id;", "    frag_mesh_id = mesh_id + 1;", GBUFFER),
     Mutant(
         "glsl",
-        "shaders/flat.glsl",
-        "    frag_position = vec4(g_world, 1.0);",
-        "    frag_position = vec4(g_world * 1.001, 1.0);",
+        "shaders/include/outputs.glsl",
+        "    frag_mesh_id = mesh_id;",
+        "    frag_mesh_id = mesh_id + 1;",
+        GBUFFER,
+    ),
+    Mutant(
+        "glsl",
+        "shaders/include/outputs.glsl",
+        "    frag_position = vec4(world, 1.0);",
+        "    frag_position = vec4(world * 1.001, 1.0);",
         GBUFFER,
     ),
     Mutant(

@@ -7,14 +7,10 @@
 // Interface:
 //   attribute  location 0  vec3 position;  location 1  vec3 normal;  location 2  vec2 uv;
 //              location 3  vec4 tangent (xyz along increasing u, w = handedness)
-//   uniform    mat4 mvp, mat4 model, mat3 normal_matrix; int triangle_offset;
-//              the uniforms of include/lighting.glsl and include/texture.glsl
-//   output     location 0  vec4 frag_color;  location 1  int frag_triangle_id;  location 2  vec4
-//              frag_position;  3  vec4 frag_normal;  4  vec2 frag_uv;  5  vec4 frag_barycentrics;
-//              6  int frag_mesh_id (uniform int mesh_id), each written under its define, OUTPUT_COLOR,
-//              OUTPUT_TRIANGLE_ID, OUTPUT_POSITION, ..., set for the outputs asked for (registry.OUTPUTS)
-//   attribute  location 4  vec3 corner, under OUTPUT_BARYCENTRICS: the mesh drawn de-indexed
-//              (gl/resources.ATTRIBUTES)
+//   uniform    mat4 mvp, mat4 model, mat3 normal_matrix; the uniforms of include/lighting.glsl
+//              and include/texture.glsl (and of include/shadow.glsl under SHADOWS)
+//   the outputs of include/outputs.glsl (unlit.glsl lists them), each under its define; the
+//   normal output is the one it lit with (renormalised, normal-mapped)
 
 #if defined VERTEX_SHADER
 
@@ -29,10 +25,7 @@ out vec3 v_world;
 out vec3 v_normal;
 out vec2 v_uv;
 out vec4 v_tangent;
-#if defined OUTPUT_BARYCENTRICS
-layout(location = 4) in vec3 corner;
-out vec3 v_corner;
-#endif
+#include "outputs.glsl"
 
 void main() {
     gl_Position = mvp * vec4(position, 1.0);
@@ -40,9 +33,7 @@ void main() {
     v_normal = normalize(normal_matrix * normal);   // unit at the vertices, as the reference interpolates
     v_uv = uv;
     v_tangent = vec4(mat3(model) * tangent.xyz, tangent.w);
-#if defined OUTPUT_BARYCENTRICS
-    v_corner = corner;
-#endif
+    pass_outputs();
 }
 
 #elif defined FRAGMENT_SHADER
@@ -52,14 +43,10 @@ void main() {
 #if defined SHADOWS
 #include "shadow.glsl"
 #endif
-uniform int triangle_offset;
 in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
 in vec4 v_tangent;
-#if defined OUTPUT_BARYCENTRICS
-in vec3 v_corner;
-#endif
 #include "outputs.glsl"
 
 // n' = normalize(m.x T + m.y B + m.z n), m = 2 texel - 1, B = w (n x T): tangent space to world.
@@ -72,35 +59,16 @@ vec3 perturbed_normal(vec3 n, vec4 tangent, vec3 texel) {
 }
 
 void main() {
-#if defined OUTPUT_COLOR || defined OUTPUT_NORMAL
     vec3 n = normalize(v_normal);
 #if defined NORMAL_MAP
     n = perturbed_normal(n, v_tangent, sample_normal_texture(v_uv).rgb);
 #endif
-#endif
+    vec4 shaded = vec4(0.0);
 #if defined OUTPUT_COLOR
     vec4 texel = sample_color_texture(v_uv);
-    vec3 lit = phong_lighting(v_world, n, material_color.rgb * texel.rgb);
-    frag_color = output_color(lit, material_color.a * texel.a);
+    shaded = output_color(phong_lighting(v_world, n, material_color.rgb * texel.rgb), material_color.a * texel.a);
 #endif
-#if defined OUTPUT_TRIANGLE_ID
-    frag_triangle_id = triangle_offset + gl_PrimitiveID;
-#endif
-#if defined OUTPUT_POSITION
-    frag_position = vec4(v_world, 1.0);
-#endif
-#if defined OUTPUT_NORMAL
-    frag_normal = vec4(n, 0.0);
-#endif
-#if defined OUTPUT_UV
-    frag_uv = v_uv;
-#endif
-#if defined OUTPUT_BARYCENTRICS
-    frag_barycentrics = vec4(v_corner, 0.0);
-#endif
-#if defined OUTPUT_MESH_ID
-    frag_mesh_id = mesh_id;
-#endif
+    write_outputs(v_world, n, v_uv, shaded);
 }
 
 #endif

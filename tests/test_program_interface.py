@@ -61,9 +61,9 @@ def test_a_replacement_with_a_missing_or_mistyped_uniform_is_refused(tmp_path, e
     old, new = edit
     text = UNLIT.replace(old, new)
     if "vec3 color" in new:
-        text = text.replace("frag_color = color * sample_color_texture(v_uv);", "frag_color = vec4(color, 1.0);")
+        text = text.replace("shaded = color * sample_color_texture(v_uv);", "shaded = vec4(color, 1.0);")
     if "int color" in new:
-        text = text.replace("frag_color = color * sample_color_texture(v_uv);", "frag_color = vec4(float(color));")
+        text = text.replace("shaded = color * sample_color_texture(v_uv);", "shaded = vec4(float(color));")
     if "mat3 mvp" in new:
         text = text.replace("gl_Position = mvp * vec4(position, 1.0);", "gl_Position = vec4(mvp * position, 1.0);")
     path = replacement(tmp_path, "mine.glsl", text)
@@ -88,12 +88,15 @@ def test_a_replacement_light_array_longer_than_the_renderer_sets_is_refused(tmp_
 
 
 def test_a_replacement_may_leave_the_renderer_s_uniforms_unused(tmp_path):
-    """As the shader lab's starters do: no triangle_offset (ids from gl_PrimitiveID alone)."""
-    path = replacement(
-        tmp_path,
-        "plain.glsl",
-        UNLIT.replace("frag_triangle_id = triangle_offset + gl_PrimitiveID;", "frag_triangle_id = gl_PrimitiveID;"),
+    """As the shader lab's starters do: no triangle_offset (ids from gl_PrimitiveID alone),
+    here in the replacement's own include/outputs.glsl (its #include finds it first)."""
+    outputs = (SHADER_DIR / "include" / "outputs.glsl").read_text()
+    edited = outputs.replace("uniform int triangle_offset;", "").replace(
+        "frag_triangle_id = triangle_offset + gl_PrimitiveID;", "frag_triangle_id = gl_PrimitiveID;"
     )
+    assert edited.count("triangle_offset") == 0 and edited != outputs
+    (tmp_path / "outputs.glsl").write_text(edited)
+    path = replacement(tmp_path, "plain.glsl", UNLIT)
     with gl.Renderer(programs={"unlit": path}) as r:
         frame = r.render(TRIANGLE, RenderOptions(width=4, height=4))
     assert (frame.triangle_id == 0).all()
