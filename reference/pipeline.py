@@ -260,8 +260,6 @@ class Rasterized:
         ids[hit] = out
         return ids
 
-    visible_primitive = visible_triangle
-
 
 def offset_window(geometry: Geometry, scene: Scene, profile) -> np.ndarray:
     """The triangles' window coordinates, with the polygon offset added to their vertices'
@@ -273,7 +271,7 @@ def offset_window(geometry: Geometry, scene: Scene, profile) -> np.ndarray:
     return primitives.offset_vertices(geometry.window, factor_units[mesh, 0], factor_units[mesh, 1])
 
 
-def triangle_offsets(tris: raster.Triangles, geometry: Geometry, scene: Scene, profile):
+def polygon_offsets(tris: raster.Triangles, geometry: Geometry, scene: Scene, profile):
     """Each rasterized triangle's polygon offset to add to its fragments (its mesh's
     Mesh.depth_offset, by the profile's rule), or None when no mesh has one or the rule
     offsets the vertices instead (`offset_window`)."""
@@ -353,7 +351,7 @@ def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
         zbuffer.test(frags, depth, order, W, bound)
         rivals.append(raster.Rivals.of(frags, depth, order, zbuffer, W, bound))
 
-    offset = triangle_offsets(tris, geometry, scene, profile)
+    offset = polygon_offsets(tris, geometry, scene, profile)
     for frags in raster.fragment_batches(tris, W, H, options.traversal, profile.edge_band, profile.coverage):
         depth = raster.fragment_depth(
             tris,

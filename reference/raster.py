@@ -264,20 +264,18 @@ class Fragments:
 # --- Traversal 1: bounding box ------------------------------------------------------------------
 
 
-def classify(tris: Triangles, t, i, j, band: float):
-    """Inside test for triangles t at pixels (i, j): (covered, near_edge, within_band).
-    near_edge: some edge passes within `band` subpixels of the centre; within_band: the
-    centre is inside the triangle grown by `band`."""
-    e = tris.edge_values(t, i, j)
-    covered = np.all(e - tris.bias[t] >= 0, axis=-1)
+def near_edge(tris: Triangles, t, i, j, band: float) -> np.ndarray:
+    """Whether the centres of pixels (i, j) lie in the ambiguity band of triangles t: inside
+    the triangle grown by `band` subpixels, and within `band` of one of its edges (every
+    pixel of an `unsure` triangle). The fragments' near_edge, for the traversals that find
+    only the covered ones."""
     if band <= 0:
-        return covered, np.zeros_like(covered), covered
+        return np.zeros(np.shape(t), bool)
     with np.errstate(divide="ignore", invalid="ignore"):
-        dist = e / tris.edge_length[t]  # signed distance to each edge, in subpixels
+        dist = tris.edge_values(t, i, j) / tris.edge_length[t]  # signed distance to each edge, in subpixels
     b = np.where(tris.exact_edge[t], 0.0, band)  # exact axis-aligned edges: the fill rule decides
     within = np.all(dist > -b, axis=-1)
-    near = within & (np.any(np.abs(dist) < b, axis=-1) | tris.unsure[t])
-    return covered, near, within | covered
+    return within & (np.any(np.abs(dist) < b, axis=-1) | tris.unsure[t])
 
 
 def traverse_bounding_box(tris: Triangles, width: int, height: int, band: float = 0.0) -> Fragments:
@@ -449,7 +447,7 @@ def fragment_batches(
     covered = twin(TRAVERSALS[traversal].traverse, sys.modules[__name__])(tris, width, height)
     for start in range(0, len(covered), BATCH):
         part = covered.slice(start, start + BATCH)
-        part.near_edge = classify(tris, part.t, part.i, part.j, band)[1]
+        part.near_edge = near_edge(tris, part.t, part.i, part.j, band)
         yield part
     if band > 0:
         for ring in _rebatch(bounding_box_batches(tris, width, height, band)):
@@ -464,7 +462,7 @@ def _softpipe_batches(tris: Triangles, width: int, height: int, band: float):
     covered = Fragments(t, i, j, ~none, none)
     for start in range(0, len(covered), BATCH):
         part = covered.slice(start, start + BATCH)
-        part.near_edge = classify(tris, part.t, part.i, part.j, band)[1]
+        part.near_edge = near_edge(tris, part.t, part.i, part.j, band)
         yield part
     if band > 0:
         drawn = np.sort(t * (width * height) + j * width + i)

@@ -154,10 +154,9 @@ DEPTH_CONVENTIONS.register(
 )
 
 DEPTH_CONVENTION = "standard"
-DEPTH_CLEAR = DEPTH_MAX
-DEPTH_FUNC = DEPTH_CONVENTIONS[DEPTH_CONVENTION].func
-"""GL_LESS on the stored integers: on equal depth the earlier triangle stays, and a
-fragment at exactly z = 1 never passes against the cleared buffer."""
+"""The default convention: GL_LESS on the stored integers, cleared to 1, so that on equal
+depth the earlier triangle stays, and a fragment at exactly z = 1 never passes against the
+cleared buffer."""
 
 # --- Colour ------------------------------------------------------------------------------
 

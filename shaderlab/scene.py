@@ -737,14 +737,16 @@ class Scene:
                 )
 
     @property
-    def triangle_offsets(self) -> np.ndarray:
+    def primitive_offsets(self) -> np.ndarray:
         """The scene-wide id of each mesh's first primitive (meshes in order; a mesh of
         triangles, lines or points counts its triangles, segments or points): the ids
         Frame.triangle_id holds."""
         counts = [m.primitive_count for m in self.meshes]
         return np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64) if counts else np.zeros(0, np.int64)
 
-    primitive_offsets = triangle_offsets
+    triangle_offsets = primitive_offsets
+    """The old name of primitive_offsets, kept while gl/passes.py reads it (the GPU twin's
+    rewrite moves to primitive_offsets; then this goes)."""
 
     @property
     def primitive_count(self) -> int:
