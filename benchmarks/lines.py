@@ -325,8 +325,9 @@ def _line_matches(probe, segments, profile, rules):
     depth too, with the profile's vertex and viewport arithmetic; and how many pixels the
     probe lit."""
     from shaderlab.reference import pipeline
+    from shaderlab.reference.state import RasterState
 
-    options = RenderOptions(width=SIZE, height=SIZE, profile=profile)
+    state = RasterState.of(RenderOptions(width=SIZE, height=SIZE, profile=profile))
     pixels_equal, depth_equal, drawn = dict.fromkeys(rules, 0), dict.fromkeys(rules, 0), 0
     for _family, camera, positions in segments:
         scene = Scene(
@@ -335,7 +336,7 @@ def _line_matches(probe, segments, profile, rules):
         )
         lit, depth = probe.draw(positions, camera.projection @ camera.view, "LINES")
         drawn += int(lit.sum())
-        window = pipeline.line_stage(scene, options).window
+        window = pipeline.line_stage(scene, state).window
         for rule in rules:
             f = primitives.rasterize_lines(window, SIZE, SIZE, rule, band=0)
             stored = primitives.line_depth(window, f, rule)

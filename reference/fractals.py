@@ -22,11 +22,13 @@ the shared model's (shaderlab/fractals.py).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from shaderlab import conventions
+from shaderlab.conventions import RuleTable
 from shaderlab.fractals import ESCAPE_AMBIGUITY, PALETTE_PERIOD, FractalImage, FractalView
 from shaderlab.registry import FRACTALS
 
@@ -49,24 +51,51 @@ def fma32(a, b, c) -> np.ndarray:
     return s.astype(np.float32)
 
 
+def multiply_add(a, b, c):
+    """a·b + c, the product rounded, then the sum: no fused multiply-add."""
+    return a * b + c
+
+
+@dataclass(frozen=True)
+class ShaderArithmetic:
+    """A shader arithmetic rule (conventions.Profile.shader_arithmetic): multiply_add(a, b,
+    c) as the driver's compiler evaluates a·b + c, in the precisions (numpy type names) the
+    reference models it in."""
+
+    multiply_add: Callable
+    precisions: tuple
+
+
+SHADER_ARITHMETIC = RuleTable(
+    "shader_arithmetic",
+    {
+        "separate": ShaderArithmetic(multiply_add, ("float32", "float64")),
+        "fused": ShaderArithmetic(fma32, ("float32",)),  # no float64 reference for a fused multiply-add
+    },
+)
+
+
 def _multiply_add(profile, dtype):
-    """a·b + c as the profile's shader arithmetic evaluates it."""
-    if conventions.get_profile(profile).shader_arithmetic == "fused":
-        if dtype is not np.float32:
-            raise ValueError(
-                "no float64 reference for fused multiply-add arithmetic; use a profile with "
-                "shader_arithmetic='separate' or float32"
-            )
-        return fma32
-    return lambda a, b, c: a * b + c
+    """a·b + c as the profile's shader arithmetic evaluates it (SHADER_ARITHMETIC)."""
+    p = conventions.get_profile(profile)
+    arithmetic = SHADER_ARITHMETIC[p.shader_arithmetic]
+    if np.dtype(dtype).name not in arithmetic.precisions:
+        usable = [name for name, a in SHADER_ARITHMETIC.items() if np.dtype(dtype).name in a.precisions]
+        raise ValueError(
+            f"no {np.dtype(dtype).name} reference for {p.shader_arithmetic} shader arithmetic; use a profile with "
+            f"shader_arithmetic {' or '.join(map(repr, usable))} or another precision "
+            f"({', '.join(arithmetic.precisions)})"
+        )
+    return arithmetic.multiply_add
 
 
-def pixel_points(view: FractalView):
+def pixel_points(view: FractalView, madd=None):
     """The complex point of every pixel centre, (x, y) arrays (H, W) in the view's precision
     with row 0 at the bottom (GL window order): center + (i + ½ − W/2, j + ½ − H/2)·step,
-    the offsets exact, the product and the sum each rounded."""
+    the offsets exact, the product and the sum each rounded (by `madd`, the view's
+    profile's multiply-add unless given)."""
     t = view.dtype
-    madd = _multiply_add(view.profile, t)
+    madd = madd or _multiply_add(view.profile, t)
     step, (cx, cy) = t(view.step), (t(v) for v in view.center)
     dx = np.arange(view.width, dtype=t) + t(0.5) - t(view.width / 2)
     dy = np.arange(view.height, dtype=t) + t(0.5) - t(view.height / 2)
@@ -91,8 +120,8 @@ def escape_time(view: FractalView) -> EscapeTime:
     stop if |z|² > R²; else z <- ((x + y)(x − y) + c_x, (2x)·y + c_y). Only the pixels
     still iterating are carried from one step to the next."""
     t = view.dtype
-    madd = _multiply_add(view.profile, t)
-    px, py = pixel_points(view)
+    madd = _multiply_add(view.profile, t)  # the profile resolved once for the whole image
+    px, py = pixel_points(view, madd)
     x, y, cx, cy = (a.ravel() for a in FRACTALS[view.kind].start(px, py, tuple(t(v) for v in view.parameter)))
     r2 = t(view.escape_radius) * t(view.escape_radius)
     band = ESCAPE_AMBIGUITY[view.precision] * float(r2)

@@ -6,6 +6,9 @@ shadow pass (shadow.py) keeps only the depth.
 Meshes drawn as lines or points (Mesh.primitive) go through the same stages, with the
 rasterization rules of primitives.py; every primitive of every kind takes its place in
 one draw order (meshes in scene order, each one's primitives in order), as GL draws them.
+
+Every stage reads the pass's state (state.RasterState: the options and each rule of their
+conventions profile as its implementation), which rasterize_scene resolves once.
 """
 
 from __future__ import annotations
@@ -14,41 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shaderlab import conventions, transforms
-from shaderlab.comparison import derived_depth_bound, derived_line_depth_bound, derived_point_depth_bound
+from shaderlab import conventions
 from shaderlab.derived import check_primitive_shading, mesh_shading, mvp_matrix
 from shaderlab.reference import clip, primitives, raster
+from shaderlab.reference.state import RasterState
 from shaderlab.registry import SHADING_MODES
 from shaderlab.scene import RenderOptions, Scene
-
-
-def window_transform(
-    clip_coords: np.ndarray,
-    made: np.ndarray,
-    width: int,
-    height: int,
-    profile,
-    depth_convention: str = conventions.DEPTH_CONVENTION,
-    geometry_stage: bool = False,
-) -> np.ndarray:
-    """Window coordinates of (..., 4) clip coordinates by the profile's viewport transform
-    and the depth convention's window z; made (...,) marks the vertices clipping created or
-    a geometry shader emitted (all of them with geometry_stage): llvmpipe fuses the
-    multiply-add only for vertices straight from a vertex shader
-    (conventions.Profile.viewport_transform)."""
-
-    def window_of(method):
-        return raster.window_coordinates(clip_coords, width, height, method, depth_convention)
-
-    if profile.viewport_transform != "llvmpipe":
-        return window_of(profile.viewport_transform)
-    made = np.broadcast_to(np.asarray(made, bool) | geometry_stage, np.shape(clip_coords)[:-1])
-    if not made.any():
-        return window_of("fused")
-    separate = window_of("separate")
-    if made.all():
-        return separate
-    return np.where(made[..., None], separate, window_of("fused"))
 
 
 @dataclass
@@ -71,9 +45,6 @@ class Geometry:
     exact: np.ndarray
 
 
-VIEWPORT_METHODS = ("exact", "fused", "separate")
-
-
 def scene_ids(scene: Scene, kind: str):
     """For the meshes drawn as `kind`: (mesh index, scene-wide id of its first primitive)."""
     return [
@@ -83,29 +54,30 @@ def scene_ids(scene: Scene, kind: str):
     ]
 
 
-def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
+def vertex_stage(scene: Scene, state: RasterState) -> Geometry:
     """Every triangle mesh's vertices to clip space, its triangles clipped to the view
     volume, and window coordinates. The per-vertex work is done once per vertex, not once
     per corner: a triangle whose three vertices are inside every plane passes untouched
     (trivial accept), and only the rest go through the clipper."""
-    profile = conventions.get_profile(options.profile)
-    planes = conventions.DEPTH_CONVENTIONS[options.depth_convention].clip_planes
-    other_transform = next(m for m in conventions.RULES["vertex_transform"] if m != profile.vertex_transform)
+    options, planes = state.options, state.clip_planes
     vertices, alternates, faces, ids, stage, offset = [], [], [], [], [], 0
     for k, first in scene_ids(scene, "triangles"):
         mesh = scene.meshes[k]
         mvp = mvp_matrix(scene, mesh, options)
-        vertices.append(transforms.clip_coordinates(mvp, mesh.positions, profile.vertex_transform))
-        alternates.append(transforms.clip_coordinates(mvp, mesh.positions, other_transform))
+        vertices.append(state.vertex_transform(mvp, mesh.positions))
+        alternates.append([other(mvp, mesh.positions) for other in state.other_vertex_transforms])
         faces.append(np.asarray(mesh.faces, dtype=np.int64) + offset)
         ids.append(first + np.arange(len(mesh.faces)))
         stage.append(np.full(len(mesh.positions), SHADING_MODES[mesh_shading(mesh, options)].geometry_stage))
         offset += len(mesh.positions)
     if not faces:
-        vertices = alternates = [np.zeros((0, 4), np.float32)]
+        vertices, alternates = (
+            [np.zeros((0, 4), np.float32)],
+            [[np.zeros((0, 4), np.float32)] * len(state.other_vertex_transforms)],
+        )
         faces, ids, stage = [np.zeros((0, 3), np.int64)], [np.zeros(0, np.int64)], [np.zeros(0, bool)]
     vertices, faces, ids = np.concatenate(vertices).astype(np.float32), np.concatenate(faces), np.concatenate(ids)
-    alternates = np.concatenate(alternates).astype(np.float32)
+    alternates = [np.concatenate(a).astype(np.float32) for a in zip(*alternates)]
     stage = np.concatenate(stage)
 
     whole = (clip.outcodes(vertices, planes) == 0)[faces].all(axis=1)
@@ -116,22 +88,23 @@ def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
     clipped = np.concatenate([vertices[faces[accepted]], cut.triangles])[order]
     weights = np.concatenate([np.broadcast_to(np.eye(3, dtype=np.float32), (len(accepted), 3, 3)), cut.weights])[order]
 
-    W, H = options.width, options.height
-    made = cut.made | stage[faces[others[cut.source], 0]][:, None]  # or from a geometry stage
+    # the vertices clipping made, or a geometry stage emitted (Profile.viewport_transform)
+    made = cut.made | stage[faces[others[cut.source], 0]][:, None]
     with np.errstate(divide="ignore", invalid="ignore"):  # vertices at w = 0 are outside: never used as they are
-        whole_window = window_transform(vertices, stage, W, H, profile, options.depth_convention)
-    window = np.concatenate(
-        [whole_window[faces[accepted]], window_transform(cut.triangles, made, W, H, profile, options.depth_convention)]
-    )
+        whole_window = state.window(vertices, stage)
+    window = np.concatenate([whole_window[faces[accepted]], state.window(cut.triangles, made)])
     mesh_of = np.repeat(np.arange(len(scene.meshes)), [m.primitive_count for m in scene.meshes])
 
-    # Which vertices every arithmetic puts on the same grid point (per vertex, then per corner).
-    def window_of(c, method):
-        return raster.window_coordinates(c, W, H, method, options.depth_convention)
-
-    mine = window_of(vertices, "exact" if profile.viewport_transform == "exact" else "separate")
-    alternatives = [window_of(c, m) for c in (vertices, alternates) for m in VIEWPORT_METHODS]
-    exact_vertex = raster.exact_corners(mine, alternatives, np.zeros(len(vertices), bool), profile.subpixel_bits)
+    # Which vertices every arithmetic puts on the same grid point (per vertex, then per corner):
+    # window coordinates under every vertex transform and every viewport arithmetic.
+    alternatives = [
+        raster.window_coordinates(c, state.width, state.height, method, options.depth_convention)
+        for c in [vertices] + alternates
+        for method in raster.WINDOW_ARITHMETIC
+    ]
+    exact_vertex = raster.exact_corners(
+        alternatives[0], alternatives, np.zeros(len(vertices), bool), state.subpixel_bits
+    )
     corner_vertex = np.concatenate(
         [faces[accepted], np.take_along_axis(faces[others[cut.source]], np.argmax(cut.weights, axis=2), axis=1)]
     )
@@ -143,14 +116,13 @@ def vertex_stage(scene: Scene, options: RenderOptions) -> Geometry:
 class Lines:
     """The scene's line segments after the vertex stage and clipping, in draw order:
     clipped (S, 2, 4) clip coordinates, source (S,) scene-wide primitive ids, weights
-    (S, 2, 2) each end as weights of its source segment's two vertices, window (S, 2, 3);
-    rule: the profile's line_rasterization, which also says how attributes vary along."""
+    (S, 2, 2) each end as weights of its source segment's two vertices, window (S, 2, 3)
+    (the state's line rule says how they are drawn and how attributes vary along them)."""
 
     clipped: np.ndarray
     source: np.ndarray
     weights: np.ndarray
     window: np.ndarray
-    rule: str = "diamond_exit"
 
 
 @dataclass
@@ -164,45 +136,31 @@ class Points:
     size: np.ndarray
 
 
-def line_stage(scene: Scene, options: RenderOptions) -> Lines:
+def line_stage(scene: Scene, state: RasterState) -> Lines:
     """The segments of every mesh drawn as lines, to clip space, clipped (primitives.
     clip_segments) and to window coordinates."""
-    profile = conventions.get_profile(options.profile)
-    planes = conventions.DEPTH_CONVENTIONS[options.depth_convention].clip_planes
     ends, ids = [np.zeros((0, 2, 4), np.float32)], [np.zeros(0, np.int64)]
     for k, first in scene_ids(scene, "lines"):
         mesh = scene.meshes[k]
-        v = transforms.clip_coordinates(mvp_matrix(scene, mesh, options), mesh.positions, profile.vertex_transform)
+        v = state.vertex_transform(mvp_matrix(scene, mesh, state.options), mesh.positions)
         ends.append(v[mesh.lines])
         ids.append(first + np.arange(len(mesh.lines)))
-    cut = primitives.clip_segments(np.concatenate(ends), planes)
-    window = window_transform(cut.segments, cut.made, options.width, options.height, profile, options.depth_convention)
-    return Lines(cut.segments, np.concatenate(ids)[cut.source], cut.weights, window, profile.line_rasterization)
+    cut = primitives.clip_segments(np.concatenate(ends), state.clip_planes)
+    return Lines(cut.segments, np.concatenate(ids)[cut.source], cut.weights, state.window(cut.segments, cut.made))
 
 
-def point_stage(scene: Scene, options: RenderOptions) -> Points:
+def point_stage(scene: Scene, state: RasterState) -> Points:
     """The vertices of every mesh drawn as points, to clip space and window coordinates,
     those outside the view volume dropped (primitives.points_inside)."""
-    profile = conventions.get_profile(options.profile)
-    planes = conventions.DEPTH_CONVENTIONS[options.depth_convention].clip_planes
     clips, ids, sizes = [np.zeros((0, 4), np.float32)], [np.zeros(0, np.int64)], [np.zeros(0)]
     for k, first in scene_ids(scene, "points"):
         mesh = scene.meshes[k]
-        clips.append(
-            transforms.clip_coordinates(mvp_matrix(scene, mesh, options), mesh.positions, profile.vertex_transform)
-        )
+        clips.append(state.vertex_transform(mvp_matrix(scene, mesh, state.options), mesh.positions))
         ids.append(first + np.arange(len(mesh.positions)))
         sizes.append(np.full(len(mesh.positions), mesh.point_size))
     clip_coords, ids, sizes = np.concatenate(clips).astype(np.float32), np.concatenate(ids), np.concatenate(sizes)
-    keep = primitives.points_inside(clip_coords, planes)
-    window = window_transform(
-        clip_coords[keep],
-        np.zeros(int(keep.sum()), bool),
-        options.width,
-        options.height,
-        profile,
-        options.depth_convention,
-    )
+    keep = primitives.points_inside(clip_coords, state.clip_planes)
+    window = state.window(clip_coords[keep], np.zeros(int(keep.sum()), bool))
     return Points(clip_coords[keep], ids[keep], window, sizes[keep])
 
 
@@ -213,8 +171,10 @@ class Rasterized:
     rasterized primitive visible at each pixel and the ambiguity mask.
 
     visible (W·H,): a handle per pixel, −1 where none: 0..T−1 index `triangles`, then
-    T..T+S−1 the segments of `lines`, then the points of `points` (see `kind_of`)."""
+    T..T+S−1 the segments of `lines`, then the points of `points` (see `kind_of`).
+    state: the pass's RasterState, which the Surface shading these pixels reads on."""
 
+    state: RasterState
     geometry: Geometry
     triangles: raster.Triangles
     zbuffer: raster.DepthBuffer
@@ -261,25 +221,27 @@ class Rasterized:
         return ids
 
 
-def offset_window(geometry: Geometry, scene: Scene, profile) -> np.ndarray:
+def offset_window(geometry: Geometry, scene: Scene, state: RasterState) -> np.ndarray:
     """The triangles' window coordinates, with the polygon offset added to their vertices'
     z where the profile's rule does that (softpipe's, primitives.offset_vertices)."""
-    if profile.polygon_offset != "softpipe" or all(m.depth_offset == (0.0, 0.0) for m in scene.meshes):
+    add = state.polygon_offset.vertices
+    if add is None or all(m.depth_offset == (0.0, 0.0) for m in scene.meshes):
         return geometry.window
     factor_units = np.array([m.depth_offset for m in scene.meshes], np.float64)
     mesh = geometry.mesh_of_triangle[geometry.source]
-    return primitives.offset_vertices(geometry.window, factor_units[mesh, 0], factor_units[mesh, 1])
+    return add(geometry.window, factor_units[mesh, 0], factor_units[mesh, 1])
 
 
-def polygon_offsets(tris: raster.Triangles, geometry: Geometry, scene: Scene, profile):
+def polygon_offsets(tris: raster.Triangles, geometry: Geometry, scene: Scene, state: RasterState):
     """Each rasterized triangle's polygon offset to add to its fragments (its mesh's
     Mesh.depth_offset, by the profile's rule), or None when no mesh has one or the rule
     offsets the vertices instead (`offset_window`)."""
-    if profile.polygon_offset == "softpipe" or all(m.depth_offset == (0.0, 0.0) for m in scene.meshes):
+    add = state.polygon_offset.fragments
+    if add is None or all(m.depth_offset == (0.0, 0.0) for m in scene.meshes):
         return None
     factor_units = np.array([m.depth_offset for m in scene.meshes], np.float64)
     mesh = geometry.mesh_of_triangle[geometry.source[tris.order]]
-    offset = primitives.polygon_offset(tris, factor_units[mesh, 0], factor_units[mesh, 1], profile.polygon_offset)
+    offset = add(tris, factor_units[mesh, 0], factor_units[mesh, 1])
     return np.where((factor_units[mesh] != 0).any(axis=1), offset, 0).astype(offset.dtype)
 
 
@@ -292,26 +254,25 @@ def draw_order(*sources: np.ndarray) -> list:
     return np.split(rank, np.cumsum([len(s) for s in sources])[:-1])
 
 
-def primitive_fragments(scene: Scene, options: RenderOptions, band: float = conventions.EDGE_AMBIGUITY_SUBPIXELS):
+def primitive_fragments(scene: Scene, state: RasterState, band: float = conventions.EDGE_AMBIGUITY_SUBPIXELS):
     """Lines and points after their vertex stages: (lines, points, batches), batches
     yielding (kind, fragments, stored depth) with fragments.t indexing lines or points."""
-    profile = conventions.get_profile(options.profile)
-    lines, points = line_stage(scene, options), point_stage(scene, options)
-    W, H = options.width, options.height
+    lines, points = line_stage(scene, state), point_stage(scene, state)
+    W, H = state.width, state.height
 
     def batches():
         # batches of about raster.BATCH candidate pixels, however long the lines or large the points
         extent = np.abs(lines.window[:, 1, :2] - lines.window[:, 0, :2]).max(axis=1) if len(lines.source) else []
         for part in _cut(3 * (np.minimum(extent, max(W, H)) + 3)):
             window = lines.window[part]
-            frags = primitives.rasterize_lines(window, W, H, profile.line_rasterization, band)
-            depth = primitives.line_depth(window, frags, profile.line_rasterization)
+            frags = state.lines.rasterize(window, W, H, band)
+            depth = state.lines.depth(window, frags)
             frags.t = frags.t + part.start
             yield 1, frags, depth
         for part in _cut((np.ceil(points.size) + 3) ** 2):
             window = points.window[part]
-            frags = primitives.rasterize_points(window, points.size[part], W, H, profile.point_rasterization, band)
-            depth = primitives.point_depth(window, frags, profile.point_rasterization)
+            frags = state.points.rasterize(window, points.size[part], W, H, band)
+            depth = state.points.depth_units(window[frags.t, 2])
             frags.t = frags.t + part.start
             yield 2, frags, depth
 
@@ -328,21 +289,20 @@ def _cut(costs) -> list:
     return [slice(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]
 
 
-def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
+def rasterize_scene(scene: Scene, options: RenderOptions | RasterState) -> Rasterized:
     """Vertex stage, clipping, setup, then fragments in batches through depth
     interpolation and the z-buffer, so that memory follows the pixels, not the overdraw.
-    Triangles, lines and points share the z-buffer in one draw order."""
+    Triangles, lines and points share the z-buffer in one draw order. The pass's state is
+    resolved here, once (`options` may be one already: a shadow map's faces share theirs)."""
+    state = RasterState.of(options)
+    options = state.options
     check_primitive_shading(scene, options)
-    profile = conventions.get_profile(options.profile)
-    geometry = vertex_stage(scene, options)
-    tris = raster.setup_triangles(
-        offset_window(geometry, scene, profile), options.cull_back_faces, profile, geometry.exact
-    )
-    lines, points, line_point_batches = primitive_fragments(scene, options)
+    geometry = vertex_stage(scene, state)
+    tris = state.setup(offset_window(geometry, scene, state), options.cull_back_faces, geometry.exact)
+    lines, points, line_point_batches = primitive_fragments(scene, state)
     tri_rank, line_rank, point_rank = draw_order(geometry.source, lines.source, points.source)
-    W, H = options.width, options.height
-    derived = profile.depth_bound == "derived"
-    zbuffer = raster.DepthBuffer.cleared(W, H, options.depth_convention, bounds=derived)
+    W, H, bits, bounds = state.width, state.height, state.subpixel_bits, state.depth_bounds
+    zbuffer = raster.DepthBuffer.cleared(W, H, options.depth_convention, bounds=bounds.per_fragment)
     rivals = []
     covered = np.zeros(W * H, bool)
 
@@ -351,32 +311,16 @@ def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
         zbuffer.test(frags, depth, order, W, bound)
         rivals.append(raster.Rivals.of(frags, depth, order, zbuffer, W, bound))
 
-    offset = polygon_offsets(tris, geometry, scene, profile)
-    for frags in raster.fragment_batches(tris, W, H, options.traversal, profile.edge_band, profile.coverage):
-        depth = raster.fragment_depth(
-            tris,
-            frags,
-            profile.depth_interpolation,
-            profile.depth_rounding,
-            None if offset is None else offset[frags.t],
-        )
-        bound = None
-        if derived:
-            bound = derived_depth_bound(
-                tris.window[frags.t],
-                raster.barycentrics(tris, frags),
-                frags.i + conventions.PIXEL_CENTER,
-                frags.j + conventions.PIXEL_CENTER,
-                profile.subpixel_bits,
-            )
-        test(frags, depth, tri_rank[tris.order[frags.t]], bound)
+    offset = polygon_offsets(tris, geometry, scene, state)
+    for frags in state.coverage.batches(tris, W, H, options.traversal, state.edge_band):
+        z = state.depth_interpolation(tris, frags)
+        depth = raster.depth_units_by(z, state.depth_rounding, None if offset is None else offset[frags.t])
+        test(frags, depth, tri_rank[tris.order[frags.t]], bounds.triangles(tris, frags, bits))
     for kind, frags, depth in line_point_batches:
-        bound = None
-        if derived and kind == 1:
-            bound = derived_line_depth_bound(lines.window[frags.t], profile.subpixel_bits)
-        elif derived:
-            bound = derived_point_depth_bound(points.window[frags.t])
-        test(frags, depth, (line_rank if kind == 1 else point_rank)[frags.t], bound)
+        if kind == 1:
+            test(frags, depth, line_rank[frags.t], bounds.lines(lines.window, frags, bits))
+        else:
+            test(frags, depth, point_rank[frags.t], bounds.points(points.window, frags, bits))
     ambiguous = raster.ambiguity(raster.Rivals.concatenate(rivals), zbuffer, W, H)
     handle_of_rank = np.full(len(tri_rank) + len(line_rank) + len(point_rank), -1, np.int64)
     handle_of_rank[tri_rank[tris.order]] = np.arange(len(tris))
@@ -385,7 +329,7 @@ def rasterize_scene(scene: Scene, options: RenderOptions) -> Rasterized:
     drawn = zbuffer.order
     visible = np.full(W * H, -1, dtype=np.int64)
     visible[drawn >= 0] = handle_of_rank[drawn[drawn >= 0]]
-    return Rasterized(geometry, tris, zbuffer, visible, ambiguous, covered, lines, points)
+    return Rasterized(state, geometry, tris, zbuffer, visible, ambiguous, covered, lines, points)
 
 
 def to_image(flat: np.ndarray, options: RenderOptions) -> np.ndarray:

@@ -24,12 +24,13 @@ Coordinates are GL window coordinates (y up). Snapped coordinates are integers i
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from shaderlab.conventions import CLIP_PLANES, DEPTH_MAX, EDGE_AMBIGUITY_SUBPIXELS, PIXEL_CENTER, RULES, SUBPIXEL
+from shaderlab.conventions import CLIP_PLANES, DEPTH_MAX, EDGE_AMBIGUITY_SUBPIXELS, PIXEL_CENTER, SUBPIXEL, RuleTable
 from shaderlab.reference.clip import outcodes, plane_distances
 from shaderlab.reference.raster import Fragments, depth_units, fma32, snap
 
@@ -372,26 +373,36 @@ def bresenham_pixels(window: np.ndarray, width: int, height: int, band: float) -
 
 # --- Lines: rasterization, depth and the attribute parameter -----------------------------------
 
-LINE_RULES = RULES["line_rasterization"]
-"""The values of conventions.Profile.line_rasterization."""
-
 
 def rasterize_lines(
     window: np.ndarray, width: int, height: int, rule: str, band: float = EDGE_AMBIGUITY_SUBPIXELS
 ) -> Fragments:
-    """(S, 2, 3) window-space segments -> Fragments (t: the segment) by `rule`, with the
-    uncovered ones within `band` of being lit (for the ambiguity mask) when band > 0."""
+    """(S, 2, 3) window-space segments -> Fragments (t: the segment) by `rule` (LINE_RULES),
+    with the uncovered ones within `band` of being lit (for the ambiguity mask) when band > 0."""
     window = np.asarray(window, dtype=np.float32).reshape(-1, 2, 3)
-    if rule == "bresenham":
-        frags = bresenham_pixels(window, width, height, band)
-        return frags if band > 0 else frags.select(frags.covered)
-    if rule not in LINE_RULES:
-        raise ValueError(f"unknown line rasterization {rule!r}; choose one of {', '.join(LINE_RULES)}")
+    return LINE_RULES[rule].rasterize(window, width, height, band)
+
+
+def diamond_exit_lines(window: np.ndarray, width: int, height: int, band: float) -> Fragments:
+    """The specification's rule: the pixels whose diamond the segment leaves (`diamond_exit`)."""
     c = line_candidates(window, width, height)
-    if rule == "diamond_exit":
-        covered, near = diamond_exit(window, c, band)
-    else:
-        covered, near = quad_coverage(llvmpipe_quads(window), c, band)
+    return _lit(c, *diamond_exit(window, c, band))
+
+
+def llvmpipe_lines(window: np.ndarray, width: int, height: int, band: float) -> Fragments:
+    """llvmpipe's rule: its parallelogram (`llvmpipe_quads`) filled with edge functions."""
+    c = line_candidates(window, width, height)
+    return _lit(c, *quad_coverage(llvmpipe_quads(window), c, band))
+
+
+def bresenham_lines(window: np.ndarray, width: int, height: int, band: float) -> Fragments:
+    """softpipe's rule: Bresenham from the truncated end points (`bresenham_pixels`)."""
+    frags = bresenham_pixels(window, width, height, band)
+    return frags if band > 0 else frags.select(frags.covered)
+
+
+def _lit(c: Candidates, covered: np.ndarray, near: np.ndarray) -> Fragments:
+    """The candidate pixels that are lit or near being lit."""
     keep = covered | near
     return Fragments(c.s[keep], c.i[keep], c.j[keep], covered[keep], near[keep] & True)
 
@@ -418,33 +429,53 @@ def line_depth_plane_llvmpipe(window: np.ndarray):
 
 def line_parameter(window: np.ndarray, s: np.ndarray, i: np.ndarray, j: np.ndarray, rule: str) -> np.ndarray:
     """t along segment s (0 at its first end, 1 at its second) at the centres of pixels
-    (i, j), in float64: the projection of the centre onto the segment (the
-    specification's formula, softpipe's), or, for llvmpipe, its major coordinate alone."""
+    (i, j), in float64, as the line rule `rule` varies attributes along it (LINE_RULES)."""
+    return along(window, s, i, j, LINE_RULES[rule].parameter)
+
+
+def along(window: np.ndarray, s, i, j, parameter: Callable) -> np.ndarray:
+    """t along segments s at the centres of pixels (i, j) by a line rule's `parameter`
+    (LineRule.parameter), in float64."""
     a = window[s, 0, :2].astype(np.float64)
     d = window[s, 1, :2].astype(np.float64) - a
     p = np.column_stack([i + PIXEL_CENTER, j + PIXEL_CENTER]) - a
     with np.errstate(divide="ignore", invalid="ignore"):
-        if rule == "llvmpipe":
-            x_major = np.abs(d[:, 0]) >= np.abs(d[:, 1])
-            t = np.where(x_major, p[:, 0] / d[:, 0], p[:, 1] / d[:, 1])
-        else:
-            t = (p * d).sum(axis=1) / (d * d).sum(axis=1)
-    return np.nan_to_num(t)
+        return np.nan_to_num(parameter(p, d))
+
+
+def projected_parameter(p: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """The projection of the centre p onto the segment d (both from its first end): the
+    specification's formula, softpipe's."""
+    return (p * d).sum(axis=1) / (d * d).sum(axis=1)
+
+
+def major_axis_parameter(p: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """llvmpipe's: the centre's major coordinate alone."""
+    x_major = np.abs(d[:, 0]) >= np.abs(d[:, 1])
+    return np.where(x_major, p[:, 0] / d[:, 0], p[:, 1] / d[:, 1])
 
 
 def line_depth(window: np.ndarray, frags: Fragments, rule: str) -> np.ndarray:
-    """The stored 24-bit depth of line fragments (DEPTH_MAX, never stored, where GL_LESS
-    would fail whatever the buffer holds)."""
+    """The stored 24-bit depth of line fragments by the line rule `rule` (LINE_RULES;
+    DEPTH_MAX, never stored, where GL_LESS would fail whatever the buffer holds)."""
+    return LINE_RULES[rule].depth(window, frags)
+
+
+def projected_line_depth(window: np.ndarray, frags: Fragments) -> np.ndarray:
+    """The specification's: z interpolated linearly at t, the centre's projection."""
     s = frags.t
-    if rule == "llvmpipe":
-        a0, dzdx, dzdy = line_depth_plane_llvmpipe(window)
-        z = fma32(dzdy[s], frags.j.astype(np.float32), fma32(dzdx[s], frags.i.astype(np.float32), a0[s]))
-        return depth_units(np.minimum(z, f32(1)))
-    if rule == "bresenham":
-        return softpipe_line_depth(window, frags)
-    t = line_parameter(window, s, frags.i, frags.j, rule)
+    t = along(window, s, frags.i, frags.j, projected_parameter)
     z = window[s, 0, 2].astype(np.float64) * (1 - t) + window[s, 1, 2].astype(np.float64) * t
     return depth_units(z)
+
+
+def llvmpipe_line_depth(window: np.ndarray, frags: Fragments) -> np.ndarray:
+    """llvmpipe's: its plane along the major axis (`line_depth_plane_llvmpipe`), two fused
+    multiply-adds, rounded to nearest."""
+    s = frags.t
+    a0, dzdx, dzdy = line_depth_plane_llvmpipe(window)
+    z = fma32(dzdy[s], frags.j.astype(np.float32), fma32(dzdx[s], frags.i.astype(np.float32), a0[s]))
+    return depth_units(np.minimum(z, f32(1)))
 
 
 def softpipe_depth_units(z) -> np.ndarray:
@@ -476,37 +507,50 @@ def softpipe_line_depth(window: np.ndarray, frags: Fragments) -> np.ndarray:
 
 # --- Points --------------------------------------------------------------------------------------
 
-POINT_RULES = RULES["point_rasterization"]
-"""The values of conventions.Profile.point_rasterization."""
-
 
 def point_bounds(window: np.ndarray, size: np.ndarray, rule: str):
     """Each point's square as (x0, x1, y0, y1) in subpixels relative to pixel centres
-    (a centre p is inside when x0 <= p < x1, likewise y), float64 or int64."""
-    x, y = window[:, 0], window[:, 1]
-    if rule == "llvmpipe":
-        side = np.maximum(SUBPIXEL, snap_half_away(np.asarray(size, np.float32)))
-        x0 = snap_half_away(x.astype(np.float32) - f32(PIXEL_CENTER)) - side // 2
-        y0 = snap_half_away(y.astype(np.float32) - f32(PIXEL_CENTER)) - side // 2
-        return x0, x0 + side, y0, y0 + side
+    (a centre p is inside when x0 <= p < x1, likewise y), float64 or int64, by the point
+    rule `rule` (POINT_RULES)."""
+    return POINT_RULES[rule].square(window[:, 0], window[:, 1], size)
+
+
+def square_bounds(x: np.ndarray, y: np.ndarray, size: np.ndarray):
+    """The specification's square of side `size` centred on the point, in float64."""
     h = np.asarray(size, np.float64) / 2
-    if rule == "softpipe":  # Mesa's draw module: two triangles, moved by (1/8, −1/8)
-        x, y = x.astype(np.float32) + f32(0.125), y.astype(np.float32) - f32(0.125)
-    elif rule != "square":
-        raise ValueError(f"unknown point rasterization {rule!r}; choose one of {', '.join(POINT_RULES)}")
     x, y = x.astype(np.float64) - PIXEL_CENTER, y.astype(np.float64) - PIXEL_CENTER
     return (x - h) * SUBPIXEL, (x + h) * SUBPIXEL, (y - h) * SUBPIXEL, (y + h) * SUBPIXEL
+
+
+def llvmpipe_point_bounds(x: np.ndarray, y: np.ndarray, size: np.ndarray):
+    """The square with its corner and side snapped to 1/256 pixel, round half away from
+    zero, and a side of at least one pixel."""
+    side = np.maximum(SUBPIXEL, snap_half_away(np.asarray(size, np.float32)))
+    x0 = snap_half_away(x.astype(np.float32) - f32(PIXEL_CENTER)) - side // 2
+    y0 = snap_half_away(y.astype(np.float32) - f32(PIXEL_CENTER)) - side // 2
+    return x0, x0 + side, y0, y0 + side
+
+
+def softpipe_point_bounds(x: np.ndarray, y: np.ndarray, size: np.ndarray):
+    """Mesa's draw module: two triangles of the square, moved by (1/8, −1/8) pixel."""
+    return square_bounds(x.astype(np.float32) + f32(0.125), y.astype(np.float32) - f32(0.125), size)
 
 
 def rasterize_points(
     window: np.ndarray, size: np.ndarray, width: int, height: int, rule: str, band: float = EDGE_AMBIGUITY_SUBPIXELS
 ) -> Fragments:
     """(P, 3) window-space points of sizes (P,) -> Fragments (t: the point): the pixels
-    whose centres lie in each point's square (left and bottom edges included), and, with
-    band > 0, those within `band` subpixels of an edge (near)."""
+    whose centres lie in each point's square by the point rule `rule` (POINT_RULES; left
+    and bottom edges included), and, with band > 0, those within `band` subpixels of an
+    edge (near)."""
+    return POINT_RULES[rule].rasterize(window, size, width, height, band)
+
+
+def square_fragments(window: np.ndarray, size: np.ndarray, width: int, height: int, square, band: float) -> Fragments:
+    """rasterize_points with the rule's square(x, y, size) (PointRule.square)."""
     window = np.asarray(window, dtype=np.float32).reshape(-1, 3)
     size = np.broadcast_to(np.asarray(size, np.float64), (len(window),))
-    x0, x1, y0, y1 = point_bounds(window, size, rule)
+    x0, x1, y0, y1 = square(window[:, 0], window[:, 1], size)
     m = int(np.ceil(band)) + 1
     i0 = np.maximum(np.floor((x0 - m) / SUBPIXEL).astype(np.int64), 0)
     i1 = np.minimum(np.floor((x1 + m) / SUBPIXEL).astype(np.int64), width - 1)
@@ -530,9 +574,9 @@ def rasterize_points(
 
 
 def point_depth(window: np.ndarray, frags: Fragments, rule: str) -> np.ndarray:
-    """A point's fragments all have its vertex's window depth."""
-    z = np.asarray(window, np.float32)[frags.t, 2]
-    return softpipe_depth_units(z) if rule == "softpipe" else depth_units(z)
+    """A point's fragments all have its vertex's window depth, stored as the point rule
+    `rule` stores it (POINT_RULES)."""
+    return POINT_RULES[rule].depth_units(np.asarray(window, np.float32)[frags.t, 2])
 
 
 # --- Polygon offset ------------------------------------------------------------------------------
@@ -540,22 +584,29 @@ def point_depth(window: np.ndarray, frags: Fragments, rule: str) -> np.ndarray:
 
 def polygon_offset(tris, factor: np.ndarray, units: np.ndarray, rule: str) -> np.ndarray:
     """glPolygonOffset(factor, units) of each rasterized triangle (raster.Triangles) as
-    a window depth to add to its fragments: factor·max(|∂z/∂x|, |∂z/∂y|) + units·r.
+    a window depth to add to its fragments, o = factor·max(|∂z/∂x|, |∂z/∂y|) + units·r,
+    by the polygon offset rule `rule` (POLYGON_OFFSETS), which must add it to fragments."""
+    add = POLYGON_OFFSETS[rule].fragments
+    if add is None:
+        adding = ", ".join(name for name, o in POLYGON_OFFSETS.items() if o.fragments is not None)
+        raise ValueError(f"polygon offset {rule!r} is not added to fragments; choose one of {adding}")
+    return add(tris, np.asarray(factor, np.float64), np.asarray(units, np.float64))
 
-    "exact": the slopes of the plane through the unsnapped vertices in float64, r one
-    depth unit. "llvmpipe": the slopes from the float32 cross product of the edges in its
-    setup order (as raster.depth_plane_llvmpipe), r = 2/(2²⁴ − 1), o = r·units + m·factor
-    in float32 (Mesa adds it to the interpolated depth)."""
-    factor, units = np.asarray(factor, np.float64), np.asarray(units, np.float64)
-    if rule == "exact":
-        v = tris.window.astype(np.float64)
-        e, f = v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]
-        n = np.cross(e, f)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            slope = np.nan_to_num(np.maximum(np.abs(n[:, 0] / n[:, 2]), np.abs(n[:, 1] / n[:, 2])))
-        return factor * slope + units / DEPTH_MAX
-    if rule != "llvmpipe":
-        raise ValueError(f"polygon offset {rule!r} is not added to fragments; choose one of exact, llvmpipe")
+
+def exact_polygon_offset(tris, factor: np.ndarray, units: np.ndarray) -> np.ndarray:
+    """The slopes of the plane through the unsnapped vertices in float64, r one depth unit."""
+    v = tris.window.astype(np.float64)
+    e, f = v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]
+    n = np.cross(e, f)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = np.nan_to_num(np.maximum(np.abs(n[:, 0] / n[:, 2]), np.abs(n[:, 1] / n[:, 2])))
+    return factor * slope + units / DEPTH_MAX
+
+
+def llvmpipe_polygon_offset(tris, factor: np.ndarray, units: np.ndarray) -> np.ndarray:
+    """The slopes from the float32 cross product of the edges in llvmpipe's setup order (as
+    raster.depth_plane_llvmpipe), r = 2/(2²⁴ − 1), o = r·units + m·factor in float32 (Mesa
+    adds it to the interpolated depth)."""
     order = np.where(tris.front[:, None], [1, 0, 2], [0, 2, 1])
     v = np.take_along_axis(tris.window, order[..., None], axis=1).astype(np.float32)
     (x0, y0, z0), (x1, y1, z1), (x2, y2, z2) = (v[:, k].T for k in range(3))
@@ -587,6 +638,76 @@ def offset_vertices(window: np.ndarray, factor: np.ndarray, units: np.ndarray) -
     out = v.copy()
     out[..., 2] = np.clip(v[..., 2] + o.astype(np.float32)[:, None], f32(0), f32(1))
     return out
+
+
+# --- The rules, by name ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class LineRule:
+    """A line rule (conventions.Profile.line_rasterization): rasterize(window (S, 2, 3),
+    width, height, band) -> Fragments; depth(window, frags) -> the stored depths;
+    parameter(p, d) -> t along each segment d at the centres p (both from its first end),
+    how attributes vary along it (render.line_barycentrics)."""
+
+    rasterize: Callable
+    depth: Callable
+    parameter: Callable
+
+
+LINE_RULES = RuleTable(
+    "line_rasterization",
+    {
+        "diamond_exit": LineRule(diamond_exit_lines, projected_line_depth, projected_parameter),
+        "llvmpipe": LineRule(llvmpipe_lines, llvmpipe_line_depth, major_axis_parameter),
+        "bresenham": LineRule(bresenham_lines, softpipe_line_depth, projected_parameter),
+    },
+)
+
+
+@dataclass(frozen=True)
+class PointRule:
+    """A point rule (conventions.Profile.point_rasterization): square(x, y, size) -> the
+    square (x0, x1, y0, y1) in subpixels relative to pixel centres; depth_units(z) -> the
+    stored depths of its window z."""
+
+    square: Callable
+    depth_units: Callable
+
+    def rasterize(self, window, size, width: int, height: int, band: float = EDGE_AMBIGUITY_SUBPIXELS) -> Fragments:
+        """The fragments of points (P, 3) of sizes (P,) (`rasterize_points`)."""
+        return square_fragments(window, size, width, height, self.square, band)
+
+
+POINT_RULES = RuleTable(
+    "point_rasterization",
+    {
+        "square": PointRule(square_bounds, depth_units),
+        "llvmpipe": PointRule(llvmpipe_point_bounds, depth_units),
+        "softpipe": PointRule(softpipe_point_bounds, softpipe_depth_units),
+    },
+)
+
+
+@dataclass(frozen=True)
+class PolygonOffset:
+    """A polygon offset rule (conventions.Profile.polygon_offset): where glPolygonOffset's
+    o is added. fragments(tris, factor, units) -> o per rasterized triangle, added to its
+    fragments' depth; vertices(window (T, 3, 3), factor, units) -> the window coordinates
+    with o added to the vertices' z before rasterization. One of them is None."""
+
+    fragments: Callable | None
+    vertices: Callable | None
+
+
+POLYGON_OFFSETS = RuleTable(
+    "polygon_offset",
+    {
+        "exact": PolygonOffset(exact_polygon_offset, None),
+        "llvmpipe": PolygonOffset(llvmpipe_polygon_offset, None),
+        "softpipe": PolygonOffset(None, offset_vertices),
+    },
+)
 
 
 # --- Meshes made of lines and points ------------------------------------------------------------

@@ -9,10 +9,12 @@ the centre of pixel (i, j) is the integer point (256·i, 256·j).
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from shaderlab.comparison import derived_depth_bound, derived_line_depth_bound, derived_point_depth_bound
 from shaderlab.conventions import (
     DEFAULT_PROFILE,
     DEPTH_AMBIGUITY_UNITS,
@@ -26,6 +28,7 @@ from shaderlab.conventions import (
     SUBPIXEL,
     SUBPIXEL_BITS,
     Profile,
+    RuleTable,
     get_profile,
 )
 from shaderlab.reference import softpipe
@@ -52,26 +55,74 @@ def window_coordinates(
 ) -> np.ndarray:
     """(..., 4) clip coordinates -> (..., 3) window coordinates (float32):
     x_w = x_ndc·W/2 + W/2, y_w = y_ndc·H/2 + H/2, z_w = z_ndc·s + o, x_ndc = x/w, with the
-    depth convention's (s, o): (½, ½) for GL's default, (1, 0) with z_ndc in [0, 1].
-
-    "exact": computed in float64, rounded once. "fused" and "separate": as llvmpipe does,
-    ndc = clip·(1/w) in float32, then the scale and offset as one fused multiply-add
-    (its vertex stage) or as a float32 multiply and add (its clipper, for the vertices
-    clipping creates; softpipe for every vertex)."""
+    depth convention's (s, o): (½, ½) for GL's default, (1, 0) with z_ndc in [0, 1]; in the
+    arithmetic `method` names (WINDOW_ARITHMETIC): "exact", "fused" or "separate"."""
     clip = np.asarray(clip, dtype=np.float32)
     z_scale, z_offset = DEPTH_CONVENTIONS[depth_convention].window_z
     scale = np.array([width / 2, height / 2, z_scale], dtype=np.float32)
     offset = np.array([width / 2, height / 2, z_offset], dtype=np.float32)
+    arithmetic = WINDOW_ARITHMETIC.get(method)
+    if arithmetic is None:
+        raise ValueError(f"unknown viewport arithmetic {method!r}; choose one of {', '.join(WINDOW_ARITHMETIC)}")
     with np.errstate(divide="ignore", invalid="ignore"):  # w = 0 only behind the eye, never drawn
-        if method == "exact":
-            c = clip.astype(np.float64)
-            return (c[..., :3] / c[..., 3:4] * scale + offset).astype(np.float32)
-        ndc = clip[..., :3] * (np.float32(1) / clip[..., 3])[..., None]
-    if method == "fused":
-        return fma32(ndc, scale, offset)
-    if method == "separate":
-        return ndc * scale + offset
-    raise ValueError(f"unknown viewport transform {method!r}")
+        return arithmetic(clip, scale, offset)
+
+
+def window_exact(clip: np.ndarray, scale: np.ndarray, offset: np.ndarray) -> np.ndarray:
+    """(x/w)·scale + offset computed in float64, rounded once to float32."""
+    c = clip.astype(np.float64)
+    return (c[..., :3] / c[..., 3:4] * scale + offset).astype(np.float32)
+
+
+def _ndc(clip: np.ndarray) -> np.ndarray:
+    """x·(1/w) in float32, as Mesa divides."""
+    return clip[..., :3] * (np.float32(1) / clip[..., 3])[..., None]
+
+
+def window_fused(clip: np.ndarray, scale: np.ndarray, offset: np.ndarray) -> np.ndarray:
+    """ndc = x·(1/w) in float32, then ndc·scale + offset as one fused multiply-add
+    (llvmpipe's vertex stage)."""
+    return fma32(_ndc(clip), scale, offset)
+
+
+def window_separate(clip: np.ndarray, scale: np.ndarray, offset: np.ndarray) -> np.ndarray:
+    """ndc = x·(1/w), then a float32 multiply and a float32 add (llvmpipe's clipper, for
+    the vertices clipping creates; softpipe for every vertex)."""
+    return _ndc(clip) * scale + offset
+
+
+WINDOW_ARITHMETIC = {"exact": window_exact, "fused": window_fused, "separate": window_separate}
+"""The arithmetics of the viewport transform that the profiles' rules combine
+(VIEWPORT_TRANSFORMS), f(clip, scale, offset) -> window coordinates."""
+
+
+def viewport_exact(clip, made, width, height, depth_convention=DEPTH_CONVENTION) -> np.ndarray:
+    """The specification's formula, correctly rounded, for every vertex."""
+    return window_coordinates(clip, width, height, "exact", depth_convention)
+
+
+def viewport_separate(clip, made, width, height, depth_convention=DEPTH_CONVENTION) -> np.ndarray:
+    """Mesa's draw module without LLVM (softpipe): the separate form for every vertex."""
+    return window_coordinates(clip, width, height, "separate", depth_convention)
+
+
+def viewport_llvmpipe(clip, made, width, height, depth_convention=DEPTH_CONVENTION) -> np.ndarray:
+    """llvmpipe: fused for the vertices straight from a vertex shader, separate for those
+    `made` (...,) marks, which its clipper made or a geometry shader emitted."""
+    made = np.broadcast_to(np.asarray(made, bool), np.shape(clip)[:-1])
+    if not made.any():
+        return window_coordinates(clip, width, height, "fused", depth_convention)
+    separate = window_coordinates(clip, width, height, "separate", depth_convention)
+    if made.all():
+        return separate
+    return np.where(made[..., None], separate, window_coordinates(clip, width, height, "fused", depth_convention))
+
+
+VIEWPORT_TRANSFORMS = RuleTable(
+    "viewport_transform", {"exact": viewport_exact, "llvmpipe": viewport_llvmpipe, "separate": viewport_separate}
+)
+"""conventions.Profile.viewport_transform: f(clip (..., 4), made (...,), width, height,
+depth convention) -> window coordinates (..., 3) float32."""
 
 
 def snap(window_xy: np.ndarray, subpixel_bits: int = SUBPIXEL_BITS) -> np.ndarray:
@@ -177,11 +228,25 @@ def setup_triangles(
     (`softpipe.setup`), and the edge functions (at 1/256 pixel) only serve the ambiguity
     band. exact (T, 3): the corners `exact_corners` found exact (none if omitted)."""
     profile = get_profile(profile)
-    scanline = profile.coverage == "softpipe_scanline"
-    bits = SUBPIXEL_BITS if scanline else profile.subpixel_bits
+    return setup_by(
+        window, cull_back_faces, COVERAGES[profile.coverage], profile.subpixel_bits, profile.fill_rule, exact
+    )
+
+
+def setup_by(
+    window: np.ndarray,
+    cull_back_faces: bool,
+    coverage: Coverage,
+    subpixel_bits: int,
+    fill_rule: str,
+    exact: np.ndarray | None = None,
+) -> Triangles:
+    """`setup_triangles` by a coverage rule's implementation (COVERAGES), the subpixel bits
+    and the fill rule, as a pass's RasterState holds them."""
+    bits = coverage.grid_bits(subpixel_bits)
     x, y = snap(window[..., 0], bits), snap(window[..., 1], bits)
     area = signed_area2(x, y)
-    drawn, front = softpipe.setup(window) if scanline else (area != 0, area > 0)
+    drawn, front = coverage.orientation(window, area)
     keep = drawn & (front | (not cull_back_faces))
     order = np.flatnonzero(keep)
     x, y, front, area = x[keep], y[keep], front[keep], area[keep]
@@ -196,7 +261,7 @@ def setup_triangles(
     xa, ya, xb, yb = x[:, nxt], y[:, nxt], x[:, nxt2], y[:, nxt2]  # edge k: a → b
     A, B = -(yb - ya), xb - xa
     C = -(A * xa + B * ya)
-    bias = (~edge_owned(xb - xa, yb - ya, profile.fill_rule)).astype(np.int64)
+    bias = (~edge_owned(xb - xa, yb - ya, fill_rule)).astype(np.int64)
     exact_edge = exact[:, nxt] & exact[:, nxt2] & ((xa == xb) | (ya == yb))
     unsure = (area == 0) | ((area > 0) != front)
     return Triangles(
@@ -436,11 +501,14 @@ def fragment_batches(
     band: float = EDGE_AMBIGUITY_SUBPIXELS,
     coverage: str = "edge_functions",
 ):
-    """The fragments of `rasterize`, in batches of at most about BATCH (the bounding-box
-    traversal streams its tiles; the others are cut into batches after traversal)."""
-    if coverage == "softpipe_scanline":
-        yield from _softpipe_batches(tris, width, height, band)
-        return
+    """The fragments of `rasterize`, in batches of at most about BATCH, by the coverage rule
+    (COVERAGES)."""
+    yield from COVERAGES[coverage].batches(tris, width, height, traversal, band)
+
+
+def edge_function_batches(tris: Triangles, width: int, height: int, traversal: str, band: float):
+    """The traversal's covered fragments and (band > 0) the band's: the bounding-box
+    traversal streams its tiles, the others are cut into batches after traversal."""
     if traversal == "bbox":  # finds the band's fragments in the same pass
         yield from _rebatch(bounding_box_batches(tris, width, height, band))
         return
@@ -454,9 +522,10 @@ def fragment_batches(
             yield ring.select(~ring.covered)
 
 
-def _softpipe_batches(tris: Triangles, width: int, height: int, band: float):
-    """softpipe's covered pixels, then the band's other fragments (those the bounding-box
-    traversal finds within `band` of an edge that softpipe does not cover)."""
+def softpipe_batches(tris: Triangles, width: int, height: int, traversal: str, band: float):
+    """softpipe's covered pixels (`softpipe.rasterize`, whatever the traversal), then the
+    band's other fragments (those the bounding-box traversal finds within `band` of an edge
+    that softpipe does not cover)."""
     t, i, j = softpipe.rasterize(tris.input_window, width, height)
     none = np.zeros(len(t), bool)
     covered = Fragments(t, i, j, ~none, none)
@@ -473,6 +542,51 @@ def _softpipe_batches(tris: Triangles, width: int, height: int, band: float):
             ring = ring.select(~inside)
             ring.covered = np.zeros(len(ring), bool)
             yield ring
+
+
+def snapped_orientation(window: np.ndarray, area: np.ndarray):
+    """(drawn, front) from the snapped triangle: it has area, and it is counter-clockwise."""
+    return area != 0, area > 0
+
+
+def softpipe_orientation(window: np.ndarray, area: np.ndarray):
+    """(drawn, front) as softpipe's float32 setup decides them (`softpipe.setup`)."""
+    return softpipe.setup(window)
+
+
+def profile_grid(subpixel_bits: int) -> int:
+    """Edge functions on the profile's own subpixel grid."""
+    return subpixel_bits
+
+
+def reference_grid(subpixel_bits: int) -> int:
+    """Edge functions on the reference's 1/256 grid, whatever the profile's."""
+    return SUBPIXEL_BITS
+
+
+@dataclass(frozen=True)
+class Coverage:
+    """A coverage rule (conventions.Profile.coverage) as the stages call it.
+
+    grid_bits(subpixel_bits) -> the bits vertices are snapped to for the edge functions;
+    orientation(window (T, 3, 3), snapped area (T,)) -> (drawn, front), which triangles are
+    drawn and which face front; batches(tris, width, height, traversal, band) -> the
+    covered fragments and the band's, in batches."""
+
+    grid_bits: Callable
+    orientation: Callable
+    batches: Callable
+
+
+COVERAGES = RuleTable(
+    "coverage",
+    {
+        # vertices snapped to the profile's subpixel bits, integer edge functions, the fill rule
+        "edge_functions": Coverage(profile_grid, snapped_orientation, edge_function_batches),
+        # softpipe's float32 scanline setup decides; the edge functions, at 1/256 pixel, serve the band
+        "softpipe_scanline": Coverage(reference_grid, softpipe_orientation, softpipe_batches),
+    },
+)
 
 
 def _rebatch(batches):
@@ -519,27 +633,47 @@ def perspective_correct(screen_weights: np.ndarray, w: np.ndarray) -> np.ndarray
 def fragment_depth(
     tris: Triangles, frags: Fragments, method: str = "barycentric", rounding: str = "nearest", offset=None
 ) -> np.ndarray:
-    """Window depth of each fragment as the stored 24-bit integers (see `depth_units`).
+    """Window depth of each fragment as the stored 24-bit integers (see `depth_units`),
+    interpolated by the rule `method` names (DEPTH_INTERPOLATIONS). offset (N,): a polygon
+    offset per fragment (primitives.polygon_offset), added to the interpolated depth
+    before it is clamped and stored (in float32 after plane_fma)."""
+    return depth_units_by(DEPTH_INTERPOLATIONS[method](tris, frags), DEPTH_ROUNDINGS[rounding], offset)
 
-    "barycentric": z = Σ λ_k z_k with the float64 barycentrics of the unsnapped triangle,
-    depth linear in window space as the specification says.
-    "plane_fma": llvmpipe's arithmetic, see `depth_plane_llvmpipe`.
-    "plane_softpipe": softpipe's, see `softpipe.fragment_depth`.
-    offset (N,): a polygon offset per fragment (primitives.polygon_offset), added to the
-    interpolated depth before it is clamped and stored (in float32 after plane_fma)."""
-    if method == "barycentric":
-        z = (barycentrics(tris, frags) * tris.window[frags.t, :, 2]).sum(axis=1)
-    elif method == "plane_fma":
-        a0, dzdx, dzdy = depth_plane_llvmpipe(tris)
-        i, j = frags.i.astype(np.float32), frags.j.astype(np.float32)
-        z = np.minimum(fma32(dzdy[frags.t], j, fma32(dzdx[frags.t], i, a0[frags.t])), np.float32(1))
-    elif method == "plane_softpipe":
-        z = softpipe.fragment_depth(tris.input_window, frags.t, frags.i, frags.j)
-    else:
-        raise ValueError(f"unknown depth interpolation {method!r}")
+
+def depth_units_by(z, round_to_integer: Callable = np.rint, offset=None) -> np.ndarray:
+    """Interpolated window depths in [0, 1] -> the stored integers: z·(2²⁴−1) in float32,
+    rounded by round_to_integer (a DEPTH_ROUNDINGS entry), with a polygon offset per
+    fragment added to z first, in the precision of z."""
     if offset is not None:
         z = z + np.asarray(offset, z.dtype)
-    return depth_units(z, rounding)
+    z = np.clip(np.asarray(z, dtype=np.float32), 0, 1) * np.float32(DEPTH_MAX)
+    return round_to_integer(z).astype(np.int64)
+
+
+def depth_barycentric(tris: Triangles, frags: Fragments) -> np.ndarray:
+    """z = Σ λ_k z_k with the float64 barycentrics of the unsnapped triangle: depth linear
+    in window space, as the specification says."""
+    return (barycentrics(tris, frags) * tris.window[frags.t, :, 2]).sum(axis=1)
+
+
+def depth_plane_fma(tris: Triangles, frags: Fragments) -> np.ndarray:
+    """llvmpipe's arithmetic: its float32 plane (`depth_plane_llvmpipe`) evaluated with two
+    fused multiply-adds, clamped to 1."""
+    a0, dzdx, dzdy = depth_plane_llvmpipe(tris)
+    i, j = frags.i.astype(np.float32), frags.j.astype(np.float32)
+    return np.minimum(fma32(dzdy[frags.t], j, fma32(dzdx[frags.t], i, a0[frags.t])), np.float32(1))
+
+
+def depth_plane_softpipe(tris: Triangles, frags: Fragments) -> np.ndarray:
+    """softpipe's arithmetic: see `softpipe.fragment_depth`."""
+    return softpipe.fragment_depth(tris.input_window, frags.t, frags.i, frags.j)
+
+
+DEPTH_INTERPOLATIONS = RuleTable(
+    "depth_interpolation",
+    {"barycentric": depth_barycentric, "plane_fma": depth_plane_fma, "plane_softpipe": depth_plane_softpipe},
+)
+"""conventions.Profile.depth_interpolation: f(triangles, fragments) -> window depth (N,)."""
 
 
 def fma32(a, b, c) -> np.ndarray:
@@ -570,11 +704,14 @@ def depth_plane_llvmpipe(tris: Triangles):
     return a0, dzdx, dzdy
 
 
+DEPTH_ROUNDINGS = RuleTable("depth_rounding", {"nearest": np.rint, "truncate": np.trunc})
+"""conventions.Profile.depth_rounding: to nearest (ties to even), or toward zero."""
+
+
 def depth_units(z, rounding: str = "nearest") -> np.ndarray:
-    """Window depth in [0, 1] -> the stored integers: z·(2²⁴−1) in float32, rounded to
-    nearest (ties to even) or, with rounding="truncate", toward zero."""
-    z = np.clip(np.asarray(z, dtype=np.float32), 0, 1) * np.float32(DEPTH_MAX)
-    return (np.rint(z) if rounding == "nearest" else np.trunc(z)).astype(np.int64)
+    """Window depth in [0, 1] -> the stored integers (`depth_units_by`), rounded by the rule
+    `rounding` names (DEPTH_ROUNDINGS)."""
+    return depth_units_by(z, DEPTH_ROUNDINGS[rounding])
 
 
 # --- Hidden surfaces: the z-buffer ---------------------------------------------------------------
@@ -637,6 +774,52 @@ class DepthBuffer:
     def order(self) -> np.ndarray:
         """The draw order of each pixel's visible fragment, −1 where none."""
         return (self.key & ((1 << ORDER_BITS) - 1)) - 1
+
+
+@dataclass(frozen=True)
+class DepthBounds:
+    """conventions.Profile.depth_bound as the stages call it: whether the z-buffer keeps a
+    bound per pixel (per_fragment), and the bound (24-bit units) of each fragment of each
+    kind of primitive: triangles(tris, frags, subpixel_bits), lines(window (S, 2, 3), frags,
+    subpixel_bits), points(window (P, 3), frags, subpixel_bits) -> (N,) int64, or None."""
+
+    per_fragment: bool
+    triangles: Callable
+    lines: Callable
+    points: Callable
+
+
+def derived_triangle_bounds(tris: Triangles, frags: Fragments, subpixel_bits: int) -> np.ndarray:
+    """compare.derived_depth_bound of each triangle fragment, from its own triangle."""
+    return derived_depth_bound(
+        tris.window[frags.t],
+        barycentrics(tris, frags),
+        frags.i + PIXEL_CENTER,
+        frags.j + PIXEL_CENTER,
+        subpixel_bits,
+    )
+
+
+def derived_line_bounds(window: np.ndarray, frags: Fragments, subpixel_bits: int) -> np.ndarray:
+    return derived_line_depth_bound(window[frags.t], subpixel_bits)
+
+
+def derived_point_bounds(window: np.ndarray, frags: Fragments, subpixel_bits: int) -> np.ndarray:
+    return derived_point_depth_bound(window[frags.t])
+
+
+def no_bounds(*_) -> None:
+    """The profile reproduces the driver's depth arithmetic: compare allows one unit."""
+    return None
+
+
+DEPTH_BOUNDS = RuleTable(
+    "depth_bound",
+    {
+        "derived": DepthBounds(True, derived_triangle_bounds, derived_line_bounds, derived_point_bounds),
+        "one_unit": DepthBounds(False, no_bounds, no_bounds, no_bounds),
+    },
+)
 
 
 def depth_test(

@@ -19,7 +19,8 @@ from shaderlab.conventions import to_unorm8
 from shaderlab.derived import check_primitive_shading, eye_position, mesh_shading, mesh_tangents, resolve_ssaa
 from shaderlab.reference import primitives, raster, shading, shadow
 from shaderlab.reference.pipeline import Rasterized, primitive_fragments, rasterize_scene, to_image, vertex_stage
-from shaderlab.reference.texture import level_of_detail, perturbed_normal, sample
+from shaderlab.reference.state import RasterState
+from shaderlab.reference.texture import perturbed_normal, sample
 from shaderlab.reference.twins import twin
 from shaderlab.registry import OUTPUTS, PRIMITIVES, SHADING_MODES
 from shaderlab.scene import Frame, RenderOptions, Scene
@@ -98,10 +99,10 @@ def pixel_barycentrics(r: Rasterized, t: np.ndarray, i: np.ndarray, j: np.ndarra
 
 def line_barycentrics(r: Rasterized, t: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
     """Weights (N, 3) of a segment's vertices (a, b, b) at the centres of pixels (i, j):
-    the screen-space parameter of the profile's line rule (primitives.line_parameter),
-    made perspective-correct with the ends' clip w, through the clipper's weights."""
+    the screen-space parameter of the profile's line rule (LineRule.parameter), made
+    perspective-correct with the ends' clip w, through the clipper's weights."""
     lines, s = r.lines, t - r.line_base
-    screen = primitives.line_parameter(lines.window, s, i, j, lines.rule)
+    screen = primitives.along(lines.window, s, i, j, r.state.lines.parameter)
     w = lines.clipped[s, :, 3].astype(np.float64)
     q = np.column_stack([(1 - screen) / w[:, 0], screen / w[:, 1]])
     ends = q / q.sum(axis=1, keepdims=True)
@@ -137,10 +138,12 @@ class Surface:
     (the normal renormalised), shading_normal the normal perturbed by a normal map;
     material: per-pixel material arrays; texel (N, 4): the colour texture's sample (ones
     without one); lights, eye, blinn: what the lighting model needs; visibility() (N, L):
-    each light's shadow-map visibility, None without shadows."""
+    each light's shadow-map visibility, None without shadows; state: the RasterState whose
+    texture rules its lookups follow (the rasterizer's, under the same profile)."""
 
     def __init__(self, scene: Scene, options: RenderOptions, rasterized: Rasterized, ids: np.ndarray):
         self.scene, self.options, self.rasterized, self.ids = scene, options, rasterized, ids
+        self.state = rasterized.state.for_options(options)
         self.hit = ids >= 0  # pixels with a visible surface
         self.triangle = ids[self.hit]
         pixel = np.flatnonzero(self.hit)  # the visible fragments: rasterized
@@ -250,7 +253,7 @@ def uv_derivatives(s: Surface, attribute: str, mipmapped_only: bool = False):
     coarse, per 2×2 quad, taken at the quad's lower-left pixel with the triangle's plane
     extended to the helper pixels: du/dx = u(x0+1, y0) − u(x0, y0), du/dy = u(x0, y0+1) − u(x0, y0);
     softpipe takes du/dx on the quad's upper row instead, u(x0+1, y0+1) − u(x0, y0+1)
-    (Profile.texture_lod "softpipe")."""
+    (the level-of-detail rule's derivative_row, texture.TEXTURE_LODS)."""
     which = np.full(len(s), -1)
     uv, ddx, ddy = (np.full((len(s), 2), np.nan) for _ in range(3))
     for k, mesh in enumerate(s.scene.meshes):
@@ -264,7 +267,7 @@ def uv_derivatives(s: Surface, attribute: str, mipmapped_only: bool = False):
             continue
         t = s.fragment_t[sel]
         x0, y0 = s.i[sel] & ~1, s.j[sel] & ~1
-        row = 1 if conventions.get_profile(s.options.profile).texture_lod == "softpipe" else 0  # du/dx's row
+        row = s.state.texture_lod.derivative_row  # du/dx's row of the quad
         at = [
             interpolate(pixel_barycentrics(s.rasterized, t, x0 + dx, y0 + dy), s.world.uvs, faces)
             for dx, dy in ((0, row), (1, row), (0, 1 - row))
@@ -277,15 +280,14 @@ def texture_lookups(s: Surface, attribute: str):
     """Where each visible pixel samples its material's texture (`attribute` "texture" or
     "normal_map"): (mesh index (N,), uv (N, 2), λ (N,)), with −1, NaN, NaN where there is
     no such texture and λ NaN for unmipmapped filters. λ comes from the coarse derivatives
-    of `uv_derivatives`."""
-    profile = conventions.get_profile(s.options.profile)
+    of `uv_derivatives`, by the state's level-of-detail rule."""
     which, uv, ddx, ddy = uv_derivatives(s, attribute, mipmapped_only=True)
     lod = np.full(len(s), np.nan)
     for k in np.unique(which[which >= 0]):
         texture = getattr(s.scene.meshes[k].material, attribute)
         sel = which == k
         if texture.mipmapped:
-            lod[sel] = level_of_detail(texture, ddx[sel, 0], ddx[sel, 1], ddy[sel, 0], ddy[sel, 1], profile.texture_lod)
+            lod[sel] = s.state.texture_lod.level(texture, ddx[sel, 0], ddx[sel, 1], ddy[sel, 0], ddy[sel, 1])
     return which, uv, lod
 
 
@@ -295,7 +297,7 @@ def sample_textures(s: Surface, attribute: str) -> np.ndarray:
     out = np.ones((len(s), 4))
     if not any(getattr(m.material, attribute) is not None for m in s.scene.meshes):
         return out
-    weights = conventions.get_profile(s.options.profile).filter_weights
+    weights = s.state.filter_weights
     which, uv, lod = texture_lookups(s, attribute)
     for k in np.unique(which[which >= 0]):
         sel = which == k
@@ -438,14 +440,12 @@ def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.nda
     of its interior exactly once per layer."""
     options = options or RenderOptions()
     check_primitive_shading(scene, options)
-    profile = conventions.get_profile(options.profile)
-    geometry = vertex_stage(scene, options)
-    tris = raster.setup_triangles(geometry.window, options.cull_back_faces, profile, geometry.exact)
+    state = RasterState.of(options)
+    geometry = vertex_stage(scene, state)
+    tris = state.setup(geometry.window, options.cull_back_faces, geometry.exact)
     counts = np.zeros(options.width * options.height, np.int64)
-    for frags in raster.fragment_batches(
-        tris, options.width, options.height, options.traversal, band=0, coverage=profile.coverage
-    ):
+    for frags in state.coverage.batches(tris, options.width, options.height, options.traversal, 0):
         counts += np.bincount(frags.j * options.width + frags.i, minlength=len(counts))
-    for _, frags, _ in primitive_fragments(scene, options, band=0)[2]:
+    for _, frags, _ in primitive_fragments(scene, state, band=0)[2]:
         counts += np.bincount(frags.j * options.width + frags.i, minlength=len(counts))
     return to_image(counts.astype(np.int32), options)

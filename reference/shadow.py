@@ -18,6 +18,7 @@ import numpy as np
 from shaderlab import conventions, transforms
 from shaderlab.derived import light_cameras, shadow_casters
 from shaderlab.reference.pipeline import rasterize_scene
+from shaderlab.reference.state import RasterState
 from shaderlab.reference.twins import twin
 from shaderlab.registry import SHADOW_FILTERS
 from shaderlab.scene import PointLight, RenderOptions, Scene
@@ -32,13 +33,16 @@ class ShadowMap:
     bottom (GL's texel order); matrices (F, 4, 4) float32 projection·view of each face;
     ambiguous (F, R, R) where the rasterizer marks the depth ambiguous; depth_bound
     (F, R, R) the depth difference a driver may show at each texel (one unit, or the
-    derived bound under a profile that uses it: compare.derived_depth_bound)."""
+    derived bound under a profile that uses it: compare.derived_depth_bound); derived:
+    the bounds are derived, the profile does not model the driver's rasterizer (its
+    depth_bound rule keeps a bound per fragment: raster.DEPTH_BOUNDS)."""
 
     depth: np.ndarray
     matrices: np.ndarray
     ambiguous: np.ndarray
     point: bool
     depth_bound: np.ndarray
+    derived: bool = False
 
     @property
     def resolution(self) -> int:
@@ -58,17 +62,23 @@ def shadow_options(options: RenderOptions) -> RenderOptions:
 def render_shadow_map(scene: Scene, light, options: RenderOptions) -> ShadowMap:
     """Render the depth buffer of every face of `light`'s map with the reference rasterizer."""
     R = options.shadow_resolution
+    state = RasterState.of(shadow_options(options))  # one pass's state for every face
     depths, matrices, ambiguous, bounds = [], [], [], []
     for camera in light_cameras(light, scene):
         face = Scene(meshes=shadow_casters(scene.meshes), camera=camera)
-        r = rasterize_scene(face, shadow_options(options))
+        r = rasterize_scene(face, state)
         depths.append(r.zbuffer.depth.reshape(R, R))
         ambiguous.append(r.ambiguous.reshape(R, R))
         bound = r.visible_depth_bound()
         bounds.append(np.ones((R, R), np.int64) if bound is None else bound.reshape(R, R))
         matrices.append((camera.projection @ camera.view).astype(np.float32))
     return ShadowMap(
-        np.stack(depths), np.stack(matrices), np.stack(ambiguous), isinstance(light, PointLight), np.stack(bounds)
+        np.stack(depths),
+        np.stack(matrices),
+        np.stack(ambiguous),
+        isinstance(light, PointLight),
+        np.stack(bounds),
+        derived=state.depth_bounds.per_fragment,
     )
 
 
@@ -208,12 +218,11 @@ def comparison_margin(smap: ShadowMap, light, positions, normals, to_light, opti
     look, ref = reference_depth(smap, light, positions, normals, to_light, options)
     texels = twin(SHADOW_FILTERS[options.shadow_filter].footprint, sys.modules[__name__])(look, options)
     R = smap.resolution
-    modelled = conventions.get_profile(options.profile).depth_bound != "derived"
 
     def slack(i, j):
         i, j = np.clip(i, 0, R - 1), np.clip(j, 0, R - 1)
         bound = smap.depth_bound[look.face, j, i] / conventions.DEPTH_MAX
-        return bound if modelled else np.where(smap.ambiguous[look.face, j, i], np.inf, bound)
+        return np.where(smap.ambiguous[look.face, j, i], np.inf, bound) if smap.derived else bound
 
     margins = [np.abs(ref - stored_depth(smap, look.face, i, j)) - slack(i, j) for i, j in texels]
     return np.where(look.inside, np.min(margins, axis=0), np.inf)

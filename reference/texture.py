@@ -10,9 +10,12 @@ Samples are float RGBA in [0, 1] (texel / 255).
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
+from shaderlab.conventions import RuleTable
 from shaderlab.derived import texture_levels
 from shaderlab.reference.twins import twin
 from shaderlab.registry import TEXTURE_FILTERS, WRAP_MODES
@@ -62,41 +65,75 @@ def sample_nearest(level: np.ndarray, u, v, wrap: str) -> np.ndarray:
     return _fetch(level, np.floor(u * w).astype(np.int64), np.floor(v * h).astype(np.int64), wrap)
 
 
-def lerp(a, b, w, weights: str = "float"):
-    """a + w·(b − a). With weights="unorm8" (llvmpipe's arithmetic on RGBA8 textures) a and
-    b are integers 0..255 and w an 8-bit weight w8 in 0..255 (already integer), and the
-    result is the integer a + ((b − a)·w8 + 128) >> 8."""
-    if weights == "float":
-        return a + w * (b - a)
-    return a + (((b - a) * w + 128) >> 8)
+def lerp(a, b, w):
+    """a + w·(b − a), in float."""
+    return a + w * (b - a)
 
 
-def sample_bilinear(level: np.ndarray, u, v, wrap: str, weights: str = "float") -> np.ndarray:
-    """Bilinear filtering (see `_bilinear`), as floats in [0, 1]."""
-    result = _bilinear(level, u, v, wrap, weights)
-    return result if weights == "float" else result / 255.0
+def lerp_unorm8(a, b, w8):
+    """llvmpipe's lerp on RGBA8 textures: a and b integers 0..255, w8 an 8-bit weight in
+    0..255, the result the integer a + ((b − a)·w8 + 128) >> 8."""
+    return a + (((b - a) * w8 + 128) >> 8)
 
 
-def _bilinear(level: np.ndarray, u, v, wrap: str, weights: str) -> np.ndarray:
+def bilinear_float(level: np.ndarray, u, v, wrap: str) -> np.ndarray:
     """The four texels around (x, y) = (u·W − ½, v·H − ½): two lerps along s, then one
-    along t, with weights frac(x) and frac(y).
-
-    weights="unorm8" is llvmpipe's fixed-point version: x and y are rounded to 1/256 of a
-    texel, (x·256 rounded) >> 8 is the texel and its low 8 bits the weight, and the lerps
-    are integer (see `lerp`); the result is an 8-bit value."""
+    along t, with weights frac(x) and frac(y); floats in [0, 1]."""
     h, w = level.shape[:2]
     x, y = u * w - 0.5, v * h - 0.5
-    if weights == "float":
-        i, j = np.floor(x).astype(np.int64), np.floor(y).astype(np.int64)
-        a, b = (x - i)[:, None], (y - j)[:, None]
-        texel = lambda di, dj: _fetch(level, i + di, j + dj, wrap)  # noqa: E731
-    else:
-        xf, yf = np.rint(x * 256).astype(np.int64), np.rint(y * 256).astype(np.int64)
-        i, j, a, b = xf >> 8, yf >> 8, (xf & 255)[:, None], (yf & 255)[:, None]
-        texel = lambda di, dj: level[wrap_index(j + dj, h, wrap), wrap_index(i + di, w, wrap)].astype(np.int64)  # noqa: E731,E501
-    bottom = lerp(texel(0, 0), texel(1, 0), a, weights)
-    top = lerp(texel(0, 1), texel(1, 1), a, weights)
-    return lerp(bottom, top, b, weights)  # floats in [0, 1], or 8-bit integers for unorm8
+    i, j = np.floor(x).astype(np.int64), np.floor(y).astype(np.int64)
+    a, b = (x - i)[:, None], (y - j)[:, None]
+
+    def texel(di, dj):
+        return _fetch(level, i + di, j + dj, wrap)
+
+    bottom = lerp(texel(0, 0), texel(1, 0), a)
+    top = lerp(texel(0, 1), texel(1, 1), a)
+    return lerp(bottom, top, b)
+
+
+def bilinear_unorm8(level: np.ndarray, u, v, wrap: str) -> np.ndarray:
+    """llvmpipe's fixed-point `bilinear_float`: x and y rounded to 1/256 of a texel,
+    (x·256 rounded) >> 8 the texel and its low 8 bits the weight, integer lerps
+    (`lerp_unorm8`) on the 8-bit texels; 8-bit results."""
+    h, w = level.shape[:2]
+    x, y = u * w - 0.5, v * h - 0.5
+    xf, yf = np.rint(x * 256).astype(np.int64), np.rint(y * 256).astype(np.int64)
+    i, j, a, b = xf >> 8, yf >> 8, (xf & 255)[:, None], (yf & 255)[:, None]
+
+    def texel(di, dj):
+        return level[wrap_index(j + dj, h, wrap), wrap_index(i + di, w, wrap)].astype(np.int64)
+
+    bottom = lerp_unorm8(texel(0, 0), texel(1, 0), a)
+    top = lerp_unorm8(texel(0, 1), texel(1, 1), a)
+    return lerp_unorm8(bottom, top, b)
+
+
+def blend_unorm8(a, b, frac):
+    """Two mip levels' 8-bit results blended with the weight ⌊256·frac(λ)⌋."""
+    return lerp_unorm8(a, b, np.floor(frac * 256).astype(np.int64))
+
+
+@dataclass(frozen=True)
+class FilterArithmetic:
+    """The arithmetic of bilinear and trilinear filtering of RGBA8 textures
+    (conventions.Profile.filter_weights): bilinear(level, u, v, wrap) -> the 2×2 blend and
+    blend(a, b, frac) -> two mip levels' results blended by frac(λ), both in `units` per 1."""
+
+    bilinear: Callable
+    blend: Callable
+    units: float
+
+
+FLOAT_WEIGHTS = FilterArithmetic(bilinear_float, lerp, 1.0)
+FILTER_WEIGHTS = RuleTable(
+    "filter_weights", {"float": FLOAT_WEIGHTS, "unorm8": FilterArithmetic(bilinear_unorm8, blend_unorm8, 255.0)}
+)
+
+
+def sample_bilinear(level: np.ndarray, u, v, wrap: str, weights: FilterArithmetic = FLOAT_WEIGHTS) -> np.ndarray:
+    """Bilinear filtering in the arithmetic `weights` (FILTER_WEIGHTS), as floats in [0, 1]."""
+    return weights.bilinear(level, u, v, wrap) / weights.units
 
 
 def cubic_weights(t: np.ndarray, a: float = -0.5) -> np.ndarray:
@@ -154,41 +191,79 @@ def table_log2(x: np.ndarray, bits: int = LOG2_TABLE_BITS) -> np.ndarray:
 
 def level_of_detail(texture: Texture, dudx, dvdx, dudy, dvdy, method: str = "exact") -> np.ndarray:
     """λ = log2 ρ + bias, clamped to [min_lod, max_lod], with ρ the larger of the
-    footprint's two side lengths in texels: ρ = max(|(du, dv)/dx|, |(du, dv)/dy|).
-    method "exact": λ = ½·log2 ρ²; "fast_log2": ½·fast_log2(ρ²), as llvmpipe computes it;
-    "softpipe": the approximation the specification allows, ρ = max(m_u, m_v) with
-    m_u = max(|du/dx|, |du/dy|)·W, m_v = max(|dv/dx|, |dv/dy|)·H in float32, and
-    λ = table_log2(ρ), as softpipe computes it (from derivatives taken on the quad's
-    upper row: render.texture_lookups)."""
-    w, h = texture.size
-    with np.errstate(divide="ignore"):
-        if method == "softpipe":
-            f = np.float32
-            m_u = np.maximum(np.abs(dudx).astype(f), np.abs(dudy).astype(f)) * f(w)
-            m_v = np.maximum(np.abs(dvdx).astype(f), np.abs(dvdy).astype(f)) * f(h)
-            lam = table_log2(np.maximum(m_u, m_v)).astype(np.float64) + texture.lod_bias
-        else:
-            rho2 = np.maximum((dudx * w) ** 2 + (dvdx * h) ** 2, (dudy * w) ** 2 + (dvdy * h) ** 2)
-            lam = 0.5 * (np.log2(rho2) if method == "exact" else fast_log2(rho2)) + texture.lod_bias
-    return np.clip(lam, texture.min_lod, texture.max_lod)
+    footprint's two side lengths in texels, log2 ρ as the rule `method` computes it
+    (TEXTURE_LODS)."""
+    return TEXTURE_LODS[method].level(texture, dudx, dvdx, dudy, dvdy)
 
 
-def filter_nearest(levels, u, v, lod, wrap: str, weights: str) -> np.ndarray:
+def _rho2(w, h, dudx, dvdx, dudy, dvdy) -> np.ndarray:
+    """ρ² = max(|(du, dv)/dx|², |(du, dv)/dy|²), in texels."""
+    return np.maximum((dudx * w) ** 2 + (dvdx * h) ** 2, (dudy * w) ** 2 + (dvdy * h) ** 2)
+
+
+def log2_rho_exact(w, h, dudx, dvdx, dudy, dvdy) -> np.ndarray:
+    """½·log2 ρ²."""
+    return 0.5 * np.log2(_rho2(w, h, dudx, dvdx, dudy, dvdy))
+
+
+def log2_rho_fast(w, h, dudx, dvdx, dudy, dvdy) -> np.ndarray:
+    """½·fast_log2(ρ²), as llvmpipe computes it."""
+    return 0.5 * fast_log2(_rho2(w, h, dudx, dvdx, dudy, dvdy))
+
+
+def log2_rho_softpipe(w, h, dudx, dvdx, dudy, dvdy) -> np.ndarray:
+    """The approximation the specification allows, ρ = max(m_u, m_v) with m_u =
+    max(|du/dx|, |du/dy|)·W, m_v = max(|dv/dx|, |dv/dy|)·H in float32, and table_log2(ρ),
+    as softpipe computes it."""
+    f = np.float32
+    m_u = np.maximum(np.abs(dudx).astype(f), np.abs(dudy).astype(f)) * f(w)
+    m_v = np.maximum(np.abs(dvdx).astype(f), np.abs(dvdy).astype(f)) * f(h)
+    return table_log2(np.maximum(m_u, m_v)).astype(np.float64)
+
+
+@dataclass(frozen=True)
+class LevelOfDetail:
+    """A level-of-detail rule (conventions.Profile.texture_lod): log2_rho(W, H, du/dx,
+    dv/dx, du/dy, dv/dy) -> log2 ρ; derivative_row: the row of each 2×2 quad du/dx is
+    taken on, 0 its lower, 1 its upper (softpipe; render.uv_derivatives)."""
+
+    log2_rho: Callable
+    derivative_row: int = 0
+
+    def level(self, texture: Texture, dudx, dvdx, dudy, dvdy) -> np.ndarray:
+        """λ = log2 ρ + bias, clamped to [min_lod, max_lod] (`level_of_detail`)."""
+        w, h = texture.size
+        with np.errstate(divide="ignore"):
+            lam = self.log2_rho(w, h, dudx, dvdx, dudy, dvdy) + texture.lod_bias
+        return np.clip(lam, texture.min_lod, texture.max_lod)
+
+
+TEXTURE_LODS = RuleTable(
+    "texture_lod",
+    {
+        "exact": LevelOfDetail(log2_rho_exact),
+        "fast_log2": LevelOfDetail(log2_rho_fast),
+        "softpipe": LevelOfDetail(log2_rho_softpipe, derivative_row=1),
+    },
+)
+
+
+def filter_nearest(levels, u, v, lod, wrap: str, weights: FilterArithmetic) -> np.ndarray:
     """GL_NEAREST on level 0."""
     return sample_nearest(levels[0], u, v, wrap)
 
 
-def filter_bilinear(levels, u, v, lod, wrap: str, weights: str) -> np.ndarray:
+def filter_bilinear(levels, u, v, lod, wrap: str, weights: FilterArithmetic) -> np.ndarray:
     """GL_LINEAR on level 0."""
     return sample_bilinear(levels[0], u, v, wrap, weights)
 
 
-def filter_bicubic(levels, u, v, lod, wrap: str, weights: str) -> np.ndarray:
+def filter_bicubic(levels, u, v, lod, wrap: str, weights: FilterArithmetic) -> np.ndarray:
     """Catmull-Rom on level 0 (in the shader on the GPU: GL has no bicubic filter)."""
     return sample_bicubic(levels[0], u, v, wrap)
 
 
-def filter_nearest_mipmap(levels, u, v, lod, wrap: str, weights: str) -> np.ndarray:
+def filter_nearest_mipmap(levels, u, v, lod, wrap: str, weights: FilterArithmetic) -> np.ndarray:
     """GL_NEAREST_MIPMAP_NEAREST: λ <= ½ magnifies or barely minifies, level 0; otherwise
     level ⌈λ + ½⌉ − 1, the nearest one, clamped to the last."""
     last = len(levels) - 1
@@ -201,10 +276,10 @@ def filter_nearest_mipmap(levels, u, v, lod, wrap: str, weights: str) -> np.ndar
     return out
 
 
-def filter_trilinear(levels, u, v, lod, wrap: str, weights: str) -> np.ndarray:
+def filter_trilinear(levels, u, v, lod, wrap: str, weights: FilterArithmetic) -> np.ndarray:
     """GL_LINEAR_MIPMAP_LINEAR: λ <= 0, bilinear on level 0; otherwise bilinear on levels
     ⌊λ⌋ and ⌊λ⌋ + 1 (clamped to the last), blended by frac(λ); with unorm8 weights the two
-    levels' 8-bit results are blended with the weight ⌊256·frac(λ)⌋."""
+    levels' 8-bit results are blended with the weight ⌊256·frac(λ)⌋ (FILTER_WEIGHTS)."""
     last = len(levels) - 1
     d1 = np.clip(np.floor(np.maximum(lod, 0)), 0, last).astype(int)
     d2 = np.minimum(d1 + 1, last)
@@ -212,19 +287,17 @@ def filter_trilinear(levels, u, v, lod, wrap: str, weights: str) -> np.ndarray:
     out = np.zeros((len(u), 4))
     for k1 in np.unique(d1):
         sel = d1 == k1
-        a = _bilinear(levels[k1], u[sel], v[sel], wrap, weights)
-        b = _bilinear(levels[d2[sel][0]], u[sel], v[sel], wrap, weights)
-        if weights == "unorm8":
-            out[sel] = lerp(a, b, np.floor(frac[sel] * 256).astype(np.int64), weights) / 255.0
-        else:
-            out[sel] = lerp(a, b, frac[sel])
+        a = weights.bilinear(levels[k1], u[sel], v[sel], wrap)
+        b = weights.bilinear(levels[d2[sel][0]], u[sel], v[sel], wrap)
+        out[sel] = weights.blend(a, b, frac[sel]) / weights.units
     return out
 
 
-def sample(texture: Texture, u, v, lod=None, weights: str = "float") -> np.ndarray:
+def sample(texture: Texture, u, v, lod=None, weights: FilterArithmetic = FLOAT_WEIGHTS) -> np.ndarray:
     """Sample `texture` at (u, v) with its filter (registry.TEXTURE_FILTERS), (N, 4) RGBA in
-    [0, 1]; mipmapped filters need `lod` (λ, from `level_of_detail`). weights: "float", or
-    "unorm8" for llvmpipe's fixed-point filtering (`sample_bilinear`, `lerp`)."""
+    [0, 1]; mipmapped filters need `lod` (λ, from `level_of_detail`). weights: the filter
+    arithmetic (FILTER_WEIGHTS: "float", or "unorm8" for llvmpipe's fixed point), as a
+    pass's RasterState holds it."""
     u, v = np.asarray(u, np.float64), np.asarray(v, np.float64)
     kind = TEXTURE_FILTERS[texture.filter]
     if kind.mipmapped and lod is None:

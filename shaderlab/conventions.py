@@ -12,7 +12,7 @@ context); parity tests compare against it and against `exact`.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -208,7 +208,74 @@ RULES = {
     "point_rasterization": ("square", "llvmpipe", "softpipe"),
     "polygon_offset": ("exact", "llvmpipe", "softpipe"),
 }
-"""Every rule a Profile chooses, and its alternatives (Profile documents each)."""
+"""Every rule a Profile chooses, and its alternatives (Profile documents each). Each rule
+is implemented by a table of named implementations next to its functions (`RuleTable`):
+the reference's in reference/, vertex_transform's in transforms.py, coverage's edge band
+here; a Profile naming anything else is refused when it is made."""
+
+
+class RuleTable(Mapping):
+    """The implementations of one rule a Profile chooses, by name: a read-only table from
+    each alternative RULES lists to what implements it (a function, or a record of the
+    functions the rule's stages call), so that code dispatches on the rule through the
+    table instead of comparing its name. A table must implement exactly the alternatives
+    RULES lists, and looking up another name is an error naming them. Every table made is
+    listed in RULE_TABLES under its rule."""
+
+    def __init__(self, rule: str, implementations: dict):
+        if rule not in RULES:
+            raise ValueError(f"{rule!r} is not a profile rule; the rules are {', '.join(RULES)}")
+        names = RULES[rule]
+        missing = [n for n in names if n not in implementations]
+        unknown = [n for n in implementations if n not in names]
+        if missing or unknown:
+            raise ValueError(
+                f"a {rule} table implements exactly {', '.join(names)}"
+                + (f"; missing {', '.join(missing)}" if missing else "")
+                + (f"; {', '.join(map(repr, unknown))} is not one of them" if unknown else "")
+            )
+        self.rule = rule
+        self._table = {name: implementations[name] for name in names}
+        RULE_TABLES.setdefault(rule, []).append(self)
+
+    def __getitem__(self, name: str):
+        try:
+            return self._table[name]
+        except (KeyError, TypeError):
+            raise ValueError(f"unknown {self.rule} {name!r}; choose one of {', '.join(self._table)}") from None
+
+    def __contains__(self, name) -> bool:
+        return isinstance(name, str) and name in self._table
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._table)
+
+    def __len__(self) -> int:
+        return len(self._table)
+
+    def __repr__(self) -> str:
+        return f"RuleTable({self.rule!r}: {', '.join(self._table)})"
+
+
+RULE_TABLES: dict[str, list[RuleTable]] = {}
+"""rule -> the RuleTables that implement it (filled as the modules that hold them load)."""
+
+
+def snapped_edge_band(subpixel_bits: int) -> float:
+    """Coverage from snapped vertices: one step of the profile's subpixel grid plus one unit
+    of float error, in 1/256 pixel (2 at 8 bits)."""
+    return float(1 << (SUBPIXEL_BITS - subpixel_bits)) + EDGE_AMBIGUITY_SUBPIXELS - 1
+
+
+def modelled_edge_band(subpixel_bits: int) -> float:
+    """Coverage whose arithmetic the reference models (softpipe's scanline setup): only the
+    float unit and one unit of vertex rounding remain, whatever the grid."""
+    return EDGE_AMBIGUITY_SUBPIXELS
+
+
+EDGE_BANDS = RuleTable("coverage", {"edge_functions": snapped_edge_band, "softpipe_scanline": modelled_edge_band})
+"""The ambiguity band around edges under each coverage rule (Profile.edge_band); the
+rasterization itself is reference.raster.COVERAGES."""
 
 
 @dataclass(frozen=True)
@@ -268,7 +335,7 @@ class Profile:
         "float" - exact weights. "unorm8" - llvmpipe's fixed point: texel coordinates
         rounded to 1/256 texel, 8-bit weights, integer lerps a + ((b − a)·w8 + 128) >> 8
         on 8-bit values, and the two mip levels blended with the weight ⌊256·frac(λ)⌋
-        (`texture.sample_bilinear`, `texture.lerp`).
+        (`texture.FILTER_WEIGHTS`, `texture.lerp_unorm8`).
     Measured: a bilinearly filtered normal map under a sharp highlight differed from
     llvmpipe by up to 7 units with float weights and by 1 with these (99.99% of the
     pixels equal); a trilinear checkerboard plane at a grazing angle matched at 99.96% of
@@ -399,13 +466,11 @@ class Profile:
 
     @property
     def edge_band(self) -> float:
-        """The ambiguity band around edges, in 1/256 pixel: one step of the profile's
-        subpixel grid plus one unit of float error (2 at 8 bits). softpipe_scanline models
-        the driver's coverage arithmetic itself, so only the float unit and one unit of
-        vertex rounding remain."""
-        if self.coverage == "softpipe_scanline":
-            return EDGE_AMBIGUITY_SUBPIXELS
-        return float(1 << (SUBPIXEL_BITS - self.subpixel_bits)) + EDGE_AMBIGUITY_SUBPIXELS - 1
+        """The ambiguity band around edges, in 1/256 pixel, by the coverage rule
+        (EDGE_BANDS): one step of the profile's subpixel grid plus one unit of float error
+        (2 at 8 bits); softpipe_scanline models the driver's coverage arithmetic itself, so
+        only the float unit and one unit of vertex rounding remain."""
+        return EDGE_BANDS[self.coverage](self.subpixel_bits)
 
     def for_context(
         self, *, driver: str, subpixel_bits: int, fill_rule: str, gl_version: int, stages: tuple, max_samples: int

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from shaderlab.conventions import RuleTable
+
 
 def _vec3(v, name: str) -> np.ndarray:
     a = np.asarray(v, dtype=np.float64)
@@ -193,20 +195,33 @@ def viewport(x: float, y: float, width: float, height: float) -> np.ndarray:
 # --- The vertex stage ----------------------------------------------------------------------
 
 
-def clip_coordinates(mvp, positions, method: str = "correctly_rounded") -> np.ndarray:
-    """Clip coordinates mvp·(x, y, z, 1) of (N, 3) positions, as (N, 4) float32.
+def clip_correctly_rounded(mvp, positions) -> np.ndarray:
+    """mvp·(x, y, z, 1) of the float32 matrix and positions, each clip coordinate the exact
+    dot product (float64 holds the float32 products and their sum closely enough), rounded
+    once to float32."""
+    m, p = np.asarray(mvp, dtype=np.float32), np.asarray(positions, dtype=np.float32)
+    return (point(p) @ m.astype(np.float64).T).astype(np.float32)
 
-    The float32 result depends on how the product is evaluated (see
-    `conventions.Profile.vertex_transform`): "correctly_rounded" rounds the exact dot
-    products once; "sequential_float32" sums the four column products in order with
-    float32 rounding after each step, as llvmpipe does."""
-    m = np.asarray(mvp, dtype=np.float32)
-    p = np.asarray(positions, dtype=np.float32)
-    if method == "correctly_rounded":
-        return (point(p) @ m.astype(np.float64).T).astype(np.float32)
-    if method == "sequential_float32":
-        acc = m[:, 0] * p[:, 0:1]
-        acc = acc + m[:, 1] * p[:, 1:2]
-        acc = acc + m[:, 2] * p[:, 2:3]
-        return acc + m[:, 3]
-    raise ValueError(f"unknown vertex transform {method!r}")
+
+def clip_sequential_float32(mvp, positions) -> np.ndarray:
+    """mvp·(x, y, z, 1) as ((c0·x + c1·y) + c2·z) + c3 over the matrix columns, every
+    product and sum rounded to float32, no fused multiply-add (llvmpipe, softpipe)."""
+    m, p = np.asarray(mvp, dtype=np.float32), np.asarray(positions, dtype=np.float32)
+    acc = m[:, 0] * p[:, 0:1]
+    acc = acc + m[:, 1] * p[:, 1:2]
+    acc = acc + m[:, 2] * p[:, 2:3]
+    return acc + m[:, 3]
+
+
+VERTEX_TRANSFORMS = RuleTable(
+    "vertex_transform", {"correctly_rounded": clip_correctly_rounded, "sequential_float32": clip_sequential_float32}
+)
+"""conventions.Profile.vertex_transform: how ``mat4 * vec4`` is evaluated, f(mvp (4, 4),
+positions (N, 3)) -> (N, 4) float32, both taken as float32."""
+
+
+def clip_coordinates(mvp, positions, method: str = "correctly_rounded") -> np.ndarray:
+    """Clip coordinates mvp·(x, y, z, 1) of (N, 3) positions, as (N, 4) float32, by the
+    vertex transform `method` (VERTEX_TRANSFORMS, `conventions.Profile.vertex_transform`):
+    the float32 result depends on how the product is evaluated."""
+    return VERTEX_TRANSFORMS[method](mvp, positions)

@@ -3,6 +3,7 @@ import numpy as np
 from shaderlab import reference
 from shaderlab.reference import raster
 from shaderlab.reference.render import vertex_stage
+from shaderlab.reference.state import RasterState
 from shaderlab.scene import Mesh, RenderOptions, Scene
 
 from .parity.random_triangles import SIZE, families
@@ -18,11 +19,11 @@ def _setups():
     groups = {}
     for _family, camera, p in families():
         groups.setdefault(id(camera), (camera, []))[1].append(p)
-    options = RenderOptions(width=SIZE, height=SIZE)
+    state = RasterState.of(RenderOptions(width=SIZE, height=SIZE))
     for camera, tris in groups.values():
         positions = np.concatenate(tris)
         faces = np.arange(len(positions)).reshape(-1, 3)
-        g = vertex_stage(Scene(meshes=(Mesh(positions=positions, faces=faces),), camera=camera), options)
+        g = vertex_stage(Scene(meshes=(Mesh(positions=positions, faces=faces),), camera=camera), state)
         yield raster.setup_triangles(g.window)
 
 
@@ -39,7 +40,7 @@ def test_three_traversals_give_identical_fragments():
 def test_traversals_on_large_triangles_and_tiles():
     p = np.array([[-0.99, -0.97, 0], [0.98, -0.5, 0], [-0.3, 0.99, 0]])
     scene = Scene(meshes=(Mesh(positions=p, faces=[[0, 1, 2]]),))
-    g = vertex_stage(scene, RenderOptions(width=300, height=200))
+    g = vertex_stage(scene, RasterState.of(RenderOptions(width=300, height=200)))
     tris = raster.setup_triangles(g.window)
     bbox = _fragment_set(raster.traverse_bounding_box(tris, 300, 200))
     assert len(bbox) > 20_000
