@@ -223,7 +223,7 @@ def forward_pass(
     target.clear(options.background, depth=DEPTH_CONVENTIONS[options.depth_convention].clear)
     prepared = set()  # programs whose per-frame uniforms are set
     mesh_ids = range(len(scene.meshes)) if mesh_ids is None else mesh_ids
-    for mesh, offset, mesh_id in zip(scene.meshes, scene.triangle_offsets, mesh_ids):
+    for mesh, offset, mesh_id in zip(scene.meshes, scene.primitive_offsets, mesh_ids):
         program = program_for(mesh)
         if program.glo not in prepared:
             prepared.add(program.glo)

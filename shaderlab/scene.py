@@ -745,8 +745,8 @@ class Scene:
         return np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64) if counts else np.zeros(0, np.int64)
 
     triangle_offsets = primitive_offsets
-    """The old name of primitive_offsets, kept while gl/passes.py reads it (the GPU twin's
-    rewrite moves to primitive_offsets; then this goes)."""
+    """The old name of primitive_offsets, kept only while gl/probes.py (being rewritten
+    elsewhere) reads it; then this goes."""
 
     @property
     def primitive_count(self) -> int:
