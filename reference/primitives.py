@@ -32,7 +32,7 @@ import numpy as np
 
 from shaderlab.conventions import CLIP_PLANES, DEPTH_MAX, EDGE_AMBIGUITY_SUBPIXELS, PIXEL_CENTER, SUBPIXEL, RuleTable
 from shaderlab.reference.clip import outcodes, plane_distances
-from shaderlab.reference.raster import Fragments, depth_units, fma32, snap
+from shaderlab.reference.raster import Fragments, depth_units_by, fma32, snap
 
 f32 = np.float32
 HALF = SUBPIXEL // 2
@@ -466,7 +466,7 @@ def projected_line_depth(window: np.ndarray, frags: Fragments) -> np.ndarray:
     s = frags.t
     t = along(window, s, frags.i, frags.j, projected_parameter)
     z = window[s, 0, 2].astype(np.float64) * (1 - t) + window[s, 1, 2].astype(np.float64) * t
-    return depth_units(z)
+    return depth_units_by(z)
 
 
 def llvmpipe_line_depth(window: np.ndarray, frags: Fragments) -> np.ndarray:
@@ -475,7 +475,7 @@ def llvmpipe_line_depth(window: np.ndarray, frags: Fragments) -> np.ndarray:
     s = frags.t
     a0, dzdx, dzdy = line_depth_plane_llvmpipe(window)
     z = fma32(dzdy[s], frags.j.astype(np.float32), fma32(dzdx[s], frags.i.astype(np.float32), a0[s]))
-    return depth_units(np.minimum(z, f32(1)))
+    return depth_units_by(np.minimum(z, f32(1)))
 
 
 def softpipe_depth_units(z) -> np.ndarray:
@@ -682,8 +682,8 @@ class PointRule:
 POINT_RULES = RuleTable(
     "point_rasterization",
     {
-        "square": PointRule(square_bounds, depth_units),
-        "llvmpipe": PointRule(llvmpipe_point_bounds, depth_units),
+        "square": PointRule(square_bounds, depth_units_by),
+        "llvmpipe": PointRule(llvmpipe_point_bounds, depth_units_by),
         "softpipe": PointRule(softpipe_point_bounds, softpipe_depth_units),
     },
 )

@@ -29,7 +29,8 @@ class RasterState:
 
     vertex_transform(mvp, positions) -> clip coordinates, and other_vertex_transforms, the
     alternatives (which `raster.exact_corners` compares against); viewport(clip, made,
-    width, height, depth convention) -> window coordinates; coverage: raster.Coverage;
+    width, height, depth convention) -> window coordinates; coverage: raster.Coverage,
+    and edge_band its ambiguity band (Profile.edge_band);
     depth_interpolation(tris, frags) -> window depth; depth_rounding(z) -> integers
     (raster.depth_units_by); depth_bounds: raster.DepthBounds; lines: primitives.LineRule;
     points: primitives.PointRule; polygon_offset: primitives.PolygonOffset; texture_lod:
@@ -43,6 +44,7 @@ class RasterState:
     other_vertex_transforms: tuple
     viewport: Callable
     coverage: raster.Coverage
+    edge_band: float
     depth_interpolation: Callable
     depth_rounding: Callable
     depth_bounds: raster.DepthBounds
@@ -68,6 +70,7 @@ class RasterState:
             ),
             viewport=raster.VIEWPORT_TRANSFORMS[p.viewport_transform],
             coverage=raster.COVERAGES[p.coverage],
+            edge_band=p.edge_band,
             depth_interpolation=raster.DEPTH_INTERPOLATIONS[p.depth_interpolation],
             depth_rounding=raster.DEPTH_ROUNDINGS[p.depth_rounding],
             depth_bounds=raster.DEPTH_BOUNDS[p.depth_bound],
@@ -95,10 +98,6 @@ class RasterState:
     @property
     def clip_planes(self) -> tuple:
         return self.depth_convention.clip_planes
-
-    @property
-    def edge_band(self) -> float:
-        return self.profile.edge_band
 
     @property
     def subpixel_bits(self) -> int:

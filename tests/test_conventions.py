@@ -162,3 +162,28 @@ def test_axis_aligned_edges_between_exact_vertices_are_not_ambiguous(profile):
     tilted[1][1] += 1e-3  # one corner off the grid: its sides are banded
     amb, _ = ambiguous(tilted)
     assert (amb & ~diagonal).sum() > 8
+
+
+def test_every_rule_has_a_table_that_implements_exactly_its_alternatives():
+    from shaderlab.reference import fractals, render  # noqa: F401  (the modules that hold the reference's tables)
+
+    assert set(conventions.RULE_TABLES) == set(conventions.RULES)
+    for rule, tables in conventions.RULE_TABLES.items():
+        for table in tables:
+            assert tuple(table) == conventions.RULES[rule] and all(table[name] is not None for name in table)
+
+
+def test_a_rule_table_refuses_a_missing_or_unknown_alternative_and_names_the_known_ones():
+    from shaderlab.reference import raster
+
+    made = {rule: len(tables) for rule, tables in conventions.RULE_TABLES.items()}
+    with pytest.raises(ValueError, match="a coverage table implements exactly edge_functions, softpipe_scanline; "):
+        conventions.RuleTable("coverage", {"edge_functions": abs})
+    with pytest.raises(ValueError, match="missing softpipe_scanline; 'nvidia' is not one of them"):
+        conventions.RuleTable("coverage", {"edge_functions": abs, "nvidia": abs})
+    with pytest.raises(ValueError, match="'shading' is not a profile rule; the rules are vertex_transform, "):
+        conventions.RuleTable("shading", {})
+    assert {rule: len(tables) for rule, tables in conventions.RULE_TABLES.items()} == made  # none was listed
+    with pytest.raises(ValueError, match="unknown coverage 'nvidia'; choose one of edge_functions, softpipe_scanline"):
+        raster.COVERAGES["nvidia"]
+    assert "nvidia" not in raster.COVERAGES and None not in raster.COVERAGES
