@@ -208,6 +208,78 @@ def test_only_the_gpu_twin_and_the_applications_import_moderngl():
             assert not bad, f"{name} imports {sorted(bad)}: only shaderlab.gl talks to the driver"
 
 
+# --- Behaviour dispatches on typed records ----------------------------------------------------
+
+GENERIC_RULE_NAMES = ("rule", "method", "weights", "rounding")
+"""The parameter names the standalone rule functions take a rule's name under."""
+
+
+def rule_comparisons(source: str) -> list:
+    """(line, code) of every comparison of a conventions profile rule with the names of its
+    alternatives: a variable or attribute named for a rule of conventions.RULES (or one of
+    GENERIC_RULE_NAMES, against any rule's alternatives) compared (==, !=, in, not in) with
+    a string, or a tuple of strings, among them. Code dispatches through the rule's table
+    (conventions.RuleTable) instead."""
+    from shaderlab.conventions import RULES
+
+    every = {v for values in RULES.values() for v in values}
+
+    def rule_of(node):
+        name = node.id if isinstance(node, ast.Name) else node.attr if isinstance(node, ast.Attribute) else None
+        return set(RULES[name]) if name in RULES else every if name in GENERIC_RULE_NAMES else None
+
+    def names_in(node) -> set:
+        if isinstance(node, ast.Constant) and isinstance(node.value, str):
+            return {node.value}
+        if isinstance(node, (ast.Tuple, ast.List, ast.Set)):
+            return set().union(*map(names_in, node.elts)) if node.elts else set()
+        return set()
+
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if not isinstance(node, ast.Compare):
+            continue
+        operands = [node.left, *node.comparators]
+        for a, op, b in zip(operands, node.ops, operands[1:]):
+            if not isinstance(op, (ast.Eq, ast.NotEq, ast.In, ast.NotIn)):
+                continue
+            for rule_side, other in ((a, b), (b, a)):
+                alternatives = rule_of(rule_side)
+                if alternatives and names_in(other) & alternatives:
+                    found.append((node.lineno, ast.get_source_segment(source, node)))
+                    break
+    return sorted(set(found))
+
+
+def test_no_code_compares_a_profile_rule_with_its_alternatives_names():
+    found = {
+        f"{path.relative_to(ROOT)}:{line}: {code}"
+        for path in modules().values()
+        for line, code in rule_comparisons(path.read_text())
+    }
+    assert not found, "dispatch through the rule's conventions.RuleTable instead:\n" + "\n".join(sorted(found))
+
+
+def test_the_rule_comparison_finder_finds_each_form():
+    source = (
+        'if profile.coverage == "softpipe_scanline":\n    pass\n'
+        'row = 1 if p.texture_lod != "softpipe" else 0\n'
+        'scanline = rule in ("llvmpipe", "bresenham")\n'
+        'fast = "fused" == profile.shader_arithmetic\n'
+        'if method == "exact":\n    pass\n'
+        'kept = 0 < depth_bound == "derived"\n'
+    )
+    assert [line for line, _ in rule_comparisons(source)] == [1, 3, 4, 5, 6, 8]
+    # not rules: another vocabulary's names, a rule compared with a name it does not have, a table lookup
+    others = (
+        'if OUTPUTS[name].kind == "float":\n    pass\n'
+        'if texture.filter == "nearest":\n    pass\n'
+        'odd = profile.coverage == "nearest"\n'
+        "band = EDGE_BANDS[profile.coverage](bits)\n"
+    )
+    assert rule_comparisons(others) == []
+
+
 CPU_ONLY = {
     "a reference render": "from shaderlab import Scene, RenderOptions, reference\n"
     "from shaderlab.shapes import icosphere\n"
