@@ -56,6 +56,9 @@ def test_the_cli_compare_and_both_renderers_pick_up_a_new_mode(normals_mode, tmp
     assert cli.main(["compare", bunny, "--shading", "normals", "--size", "96x60", "-o", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
     assert "PASSED" in out and "over bound 1" in out
+    assert cli.main(["compare", "demo", "--shading", "normals", "--size", "96x60", "-o", str(tmp_path / "out")]) == 0
+    out = capsys.readouterr().out
+    assert "PASSED" in out and "over bound 4" in out  # the demo's trilinear ground
     ref_png, gpu_png = tmp_path / "ref.png", tmp_path / "gpu.png"
     assert (
         cli.main(
@@ -73,6 +76,51 @@ def test_the_cli_compare_and_both_renderers_pick_up_a_new_mode(normals_mode, tmp
     assert np.abs(ref - gpu).max() <= 1
     # it is the normal: up-facing surfaces are green, n·(0, 1, 0) > 0.9 somewhere
     assert (ref[covered][:, 1] > 0.95 * 255).any()
+
+
+def test_every_output_of_a_new_mode_comes_out_of_both_renderers(normals_mode, tmp_path, capsys):
+    """`shaderlab render --outputs` with every registered output, the G-buffer included, on
+    the GPU and the reference: both write each one, with no NaN where they drew (on the
+    GPU, include/outputs.glsl wrote them) and NaN where they did not, and where both drew the
+    same triangle they agree within each output's bound (comparison.output_bound; the
+    parity test, tests/parity/test_runtime_mode_parity.py, judges them stage by stage)."""
+    import numpy as np
+
+    from shaderlab.comparison import output_bound
+    from shaderlab.registry import OUTPUTS
+
+    frames = {}
+    for backend in ("gpu", "reference"):
+        out = tmp_path / f"{backend}.png"
+        args = ["render", "demo", "--shading", "normals", "--size", "96x60", "--outputs", ",".join(OUTPUTS)]
+        assert cli.main([*args, "--npz", "--backend", backend, "-o", str(out)]) == 0
+        with np.load(tmp_path / f"{backend}.npz") as npz:
+            frames[backend] = dict(npz)
+    capsys.readouterr()
+    gpu, ref = frames["gpu"], frames["reference"]
+    assert set(gpu) == set(ref) == set(OUTPUTS)
+    drawn = gpu["triangle_id"] >= 0
+    same = drawn & (gpu["triangle_id"] == ref["triangle_id"])
+    assert same.mean() > 0.5 and drawn.sum() - same.sum() < 0.02 * drawn.sum()  # edges aside, the same triangles
+    for name in OUTPUTS:
+        if OUTPUTS[name].kind != "float":
+            continue
+        for side, frame in frames.items():  # values where it drew, NaN elsewhere
+            hit = frame["triangle_id"] >= 0
+            assert not np.isnan(frame[name][hit]).any(), f"{name}: NaN on the {side} side where it drew"
+            assert np.isnan(frame[name][~hit]).all(), name
+        bound = output_bound(name, ref[name], same)
+        assert np.abs(gpu[name][same] - ref[name][same]).max() <= bound, name
+    assert (gpu["mesh_id"][same] == ref["mesh_id"][same]).all()
+
+
+def test_a_scene_file_accepts_a_new_mode(normals_mode, tmp_path):
+    from shaderlab.io.scenefile import load_scene
+
+    path = tmp_path / "normals.toml"
+    path.write_text(f'[render]\nshading = "normals"\n\n[[mesh]]\nfile = "{BUNNY.as_posix()}"\n')
+    _, options = load_scene(path)
+    assert options.shading == "normals"
 
 
 def test_an_unknown_mode_is_refused_with_the_known_ones():

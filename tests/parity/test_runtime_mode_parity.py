@@ -85,7 +85,7 @@ def test_a_mode_registered_at_run_time_makes_every_output_on_both_sides(renderer
     # depth within its bound, colour within the mode's and the filters' bound
     assert report.depth_over_tolerance == 0 and report.depth_compared > 5000
     assert report.color_over_tolerance == 0 and report.color_max_diff <= bound
-    # each float output within its bound, on the same pixels; NaN on each side where it drew nothing
+    # each float output within its bound, on the same pixels; values where each side drew, NaN elsewhere
     floats = [n for n in output_stages() if OUTPUTS[n].kind == "float"]
     assert set(floats) == {"position", "normal", "uv", "barycentrics"}
     for name in floats:
@@ -93,7 +93,8 @@ def test_a_mode_registered_at_run_time_makes_every_output_on_both_sides(renderer
         assert check.compared == report.outputs["mesh_id"].compared
         assert check.over == 0 and check.max_diff <= check.bound, report.summary()
         for frame in (gpu, ref):
-            assert np.isnan(getattr(frame, name)[frame.triangle_id < 0]).all()
+            assert not np.isnan(getattr(frame, name)[frame.triangle_id >= 0]).any(), name
+            assert np.isnan(getattr(frame, name)[frame.triangle_id < 0]).all(), name
     # the colour is the normal output, as the mode says: n/2 + 1/2
     drawn = ~np.isnan(gpu.normal).any(axis=2) & ~ref.ambiguous
     expected = np.rint(np.clip(gpu.normal[drawn] * 0.5 + 0.5, 0, 1) * 255)
