@@ -117,8 +117,8 @@ MUTANTS = [
     Mutant(
         "raster",
         "reference/raster.py",
-        "bias = (~edge_owned(xb - xa, yb - ya, profile.fill_rule))",
-        "bias = (edge_owned(xb - xa, yb - ya, profile.fill_rule))",
+        "bias = (~edge_owned(xb - xa, yb - ya, fill_rule))",
+        "bias = (edge_owned(xb - xa, yb - ya, fill_rule))",
         RASTER,
     ),
     Mutant(
