@@ -6,8 +6,11 @@
     shaderlab lab grade NAME SUBMISSIONS -o OUT [--hidden SEED] [--scenes PATH ...]    (staff)
     shaderlab lab selftest [NAME ...] --solutions DIR [--hidden SEED]                  (staff)
 
-`check` exits 0 at 100 points, 1 below, 2 on a usage error (an unknown exercise, a missing
-file) and 3 when the GL driver cannot draw the exercise even with shaderlab's own program.
+`check` grades in a child process with a wall-clock and a memory limit (--timeout,
+--memory; lab/sandbox.py) and writes --json whatever happens. It exits 0 at 100 points, 1
+below (a compile error, a timeout or a crash included), 2 when the file cannot be graded
+(missing, a link, not text, an include outside the exercise's; an unknown exercise) and 3
+when the GL driver cannot draw the exercise even with shaderlab's own program.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ def add_parser(sub):
     from shaderlab.gl.context import BACKENDS
     from shaderlab.lab.feedback import HIDDEN_VISIBILITY, VISIBILITIES
     from shaderlab.lab.model import EXERCISES
+    from shaderlab.lab.sandbox import MEMORY_MB, SECONDS
 
     lab = sub.add_parser(
         "lab",
@@ -50,6 +54,20 @@ def add_parser(sub):
             help="staff: add hidden scenes from a .toml scene file or a folder of them (repeatable)",
         )
         q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None, help="headless GL backend")
+        q.add_argument(
+            "--timeout",
+            type=float,
+            default=SECONDS,
+            metavar="S",
+            help="seconds a check may take before its process is stopped (default %(default)g)",
+        )
+        q.add_argument(
+            "--memory",
+            type=int,
+            default=MEMORY_MB,
+            metavar="MB",
+            help="address-space limit of the grading process in MiB, 0 for none (default %(default)s)",
+        )
 
     q = commands.add_parser("list", help="the exercises")
     q.set_defaults(lab_run=cmd_list)
@@ -62,7 +80,10 @@ def add_parser(sub):
 
     q = commands.add_parser("check", help="grade a GLSL file, stage by stage, against the reference")
     q.add_argument("name", choices=names, metavar="NAME", help=f"the exercise: {', '.join(names)}")
-    q.add_argument("file", help="your GLSL file")
+    q.add_argument(
+        "file",
+        help="your GLSL file, or a folder holding one (or NAME.glsl among several): Gradescope's submission folder",
+    )
     q.add_argument("--json", default=None, metavar="OUT", help="write Gradescope's results.json here")
     q.add_argument("--html", default=None, metavar="DIR", help="write the report with pictures into DIR/index.html")
     q.add_argument(
@@ -79,7 +100,6 @@ def add_parser(sub):
     q.add_argument("name", choices=names, metavar="NAME", help=f"the exercise: {', '.join(names)}")
     q.add_argument("submissions", help="a folder of STUDENT.glsl files, or of STUDENT/ folders with one .glsl each")
     q.add_argument("-o", "--output", required=True, help="folder for STUDENT/results.json, feedback and summary.csv")
-    q.add_argument("--timeout", type=float, default=60.0, help="seconds per submission (default %(default)s)")
     hidden(q)
     q.set_defaults(lab_run=cmd_grade)
 
@@ -146,31 +166,34 @@ def cmd_start(args) -> int:
     return 0
 
 
-def _scenes(ex, args):
-    from shaderlab.lab.staff import hidden_scenes
+def _limits(args):
+    from shaderlab.lab.sandbox import Limits
 
-    return ex.scenes() + hidden_scenes(ex, args.hidden, args.scenes)
+    return Limits(seconds=args.timeout, memory_mb=args.memory)
 
 
 def cmd_check(args) -> int:
-    from shaderlab.lab.feedback import text_report, write_html, write_json
-    from shaderlab.lab.grading import Grader
     from shaderlab.lab.model import EXERCISES
+    from shaderlab.lab.sandbox import DRIVER, REFUSED, Worker
+    from shaderlab.lab.staff import submissions
 
     ex = EXERCISES[args.name]
-    with Grader(ex, _scenes(ex, args), backend=args.gl_backend) as grader:
-        result = grader.grade(args.file)
+    path = Path(args.file)
+    if path.is_dir() and not path.is_symlink():  # Gradescope's /autograder/submission
+        found = submissions(path)
+        path = found[0][1] if len(found) == 1 and len(found[0]) == 2 else path / f"{ex.name}.glsl"
+    with Worker(ex, _limits(args), args.hidden, args.scenes, args.gl_backend) as worker:
+        outcome = worker.check(path, args.json, args.html, args.hidden_visibility)
+    if outcome.status in (REFUSED, DRIVER):
+        print(f"shaderlab lab: {outcome.text}", file=sys.stderr)
+        return EXIT_USAGE if outcome.status == REFUSED else EXIT_DRIVER
     if not args.quiet:
-        print(text_report(result))
-    if args.json:
-        write_json(result, args.json, args.hidden_visibility)
-    if args.html:
-        page = write_html(result, args.html)
-        if not args.quiet:
-            print(f"\nPictures: {page}")
-    elif not args.quiet and not result.error and result.score < 100:
-        print("\nFor pictures of each failing stage (yours, the reference's, the difference): add --html DIR")
-    return EXIT_FULL if result.score == 100 else EXIT_PARTIAL
+        print(outcome.text)
+        if args.html:
+            print(f"\nPictures: {Path(args.html) / 'index.html'}")
+        elif outcome.graded and 0 < outcome.score < 100:
+            print("\nFor pictures of each failing stage (yours, the reference's, the difference): add --html DIR")
+    return EXIT_FULL if outcome.score == 100 else EXIT_PARTIAL
 
 
 def cmd_grade(args) -> int:
@@ -183,7 +206,7 @@ def cmd_grade(args) -> int:
         args.output,
         args.hidden,
         args.scenes,
-        timeout=args.timeout,
+        limits=_limits(args),
         backend=args.gl_backend,
     )
     print(f"{len(rows)} submissions; summary: {Path(args.output) / 'summary.csv'}")

@@ -144,6 +144,7 @@ def failure_results(exercise: Exercise, message: str) -> dict:
     return {
         "score": 0.0,
         "output": message,
+        "output_format": "text",
         "visibility": "visible",
         "stdout_visibility": "hidden",
         "tests": [

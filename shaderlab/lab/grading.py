@@ -26,7 +26,8 @@ import numpy as np
 from shaderlab.conventions import to_unorm8
 from shaderlab.gl.programs import ShaderError
 from shaderlab.gl.render import Renderer
-from shaderlab.lab.model import COVERAGE, DEPTH, VALUES, Exercise, LabScene, Mistake, Stage, View
+from shaderlab.lab.model import COVERAGE, DEPTH, VALUES, Exercise, LabError, LabScene, Mistake, Stage, View
+from shaderlab.lab.submission import Staged, allowed_includes, read_submission
 from shaderlab.reference import shading
 from shaderlab.reference.pipeline import rasterize_scene, to_image
 from shaderlab.reference.render import Surface
@@ -43,10 +44,6 @@ least this fraction of the pixels that fail."""
 
 DRAWN_SCALE = 0.35
 """The heat map shows the reference's image at this brightness under the differences."""
-
-
-class LabError(RuntimeError):
-    """An exercise, scene file or submission that cannot be graded (not the student's score)."""
 
 
 class DriverProblem(LabError):
@@ -369,6 +366,7 @@ class Grader:
         self.cases = [Case(exercise, s, self.profile) for s in (scenes if scenes is not None else exercise.scenes())]
         self._builtin_ok: dict = {}
         self._starter: Result | None = None
+        self._includes = allowed_includes(exercise.starter)
 
     @property
     def driver(self) -> str:
@@ -412,31 +410,29 @@ class Grader:
         return result
 
     def evaluate(self, path) -> Result:
-        """Render the file's views and compare every stage (no hints yet)."""
+        """Render the file's views and compare every stage (no hints yet). A file that
+        cannot be graded at all (missing, a link, not text, an include outside the
+        exercise's) raises SubmissionError; one that does not compile or link gets
+        result.error."""
         path = Path(path)
-        if not path.is_file():
-            raise LabError(f"{path}: no such file (the GLSL file to grade)")
+        text = read_submission(path, self._includes)
         result = Result(self.exercise, path, [], self.driver)
-        try:
-            path.read_text()
-        except UnicodeDecodeError as exc:
-            result.error = (
-                f"{path}: not a text file (GLSL source must be UTF-8 or ASCII): {exc.reason} at byte {exc.start}"
-            )
-            return result
-        self.renderer.use({key: path for key in self.exercise.programs})
+        staged = Staged(path, text)
+        self.renderer.use({key: staged.path for key in self.exercise.programs})
         try:
             frames = [self.render_views(case) for case in self.cases]
         except ShaderError as exc:
-            result.error = str(exc)
+            result.error = staged.shown(str(exc))
             return result
         except (moderngl.Error, KeyError, ValueError, TypeError) as exc:
-            result.error = (
+            result.error = staged.shown(
                 f"{path}: the program compiled but could not be used: {exc}. Keep the interface "
                 f"written at the top of the starter file (attribute locations, uniform types, "
                 f"the outputs frag_color and frag_triangle_id)."
             )
             return result
+        finally:
+            staged.remove()
         for case, views in zip(self.cases, frames):
             result.scenes.append(SceneResult(case, self.compare_scene(case, views)))
         return result

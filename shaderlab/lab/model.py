@@ -21,6 +21,11 @@ from shaderlab.gl.programs import SHADER_DIR
 from shaderlab.registry import Registry
 from shaderlab.scene import RenderOptions, Scene
 
+
+class LabError(RuntimeError):
+    """An exercise, scene file or submission that cannot be graded (not the student's score)."""
+
+
 LAB_DIR = SHADER_DIR / "lab"
 """shaderlab/shaders/lab: one folder per exercise, the starter and its instructions."""
 

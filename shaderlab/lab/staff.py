@@ -13,8 +13,6 @@ import csv
 import io
 import json
 import os
-import subprocess
-import sys
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,6 +24,7 @@ from shaderlab.io.scenefile import SceneFileError, load_scene
 from shaderlab.lab.feedback import failure_results
 from shaderlab.lab.grading import Grader, LabError
 from shaderlab.lab.model import EXERCISES, Exercise, LabScene
+from shaderlab.lab.sandbox import TIMEOUT, Limits, Worker
 
 STARTER_MAX = 10.0
 """An untouched starter must score at most this (out of 100)."""
@@ -212,23 +211,45 @@ def _summary(result) -> str:
 
 
 def submissions(folder) -> list:
-    """(student, GLSL file) for every submission in `folder`: each .glsl file directly in
+    """(student, GLSL file) for every submission in `folder`: each .glsl entry directly in
     it (the student is the file's stem), and each sub-folder holding one .glsl file (the
-    student is the folder's name). A sub-folder with none or several is reported."""
+    student is the folder's name); (student, entry, problem) for a sub-folder with none or
+    several, or one that is a symbolic link. Links and special files named .glsl are listed
+    too: grading refuses them with the reason (submission.read_submission)."""
     folder = Path(folder)
     if not folder.is_dir():
         raise LabError(f"{folder}: no such folder of submissions")
     out, problems = [], []
     for entry in sorted(folder.iterdir()):
-        if entry.is_file() and entry.suffix == ".glsl":
+        if entry.suffix == ".glsl" and not (entry.is_dir() and not entry.is_symlink()):
             out.append((entry.stem, entry))
+        elif entry.is_symlink() and entry.is_dir():
+            problems.append(
+                (entry.name, entry, f"{entry} is a symbolic link to a folder (submit the files themselves)")
+            )
         elif entry.is_dir():
-            files = sorted(entry.rglob("*.glsl"))
+            files = sorted(
+                Path(root) / name
+                for root, _, names in os.walk(entry)  # links to folders are not followed
+                for name in names
+                if name.endswith(".glsl")
+            )
             if len(files) == 1:
                 out.append((entry.name, files[0]))
             else:
                 problems.append((entry.name, entry, f"{len(files)} .glsl files in {entry} (one expected)"))
     return out + problems
+
+
+def student_folder(student: str) -> str:
+    """The folder name of a student's results: injective (every byte outside [A-Za-z0-9_-]
+    is written %XX, '%' itself included), so "a b" and "a_b" never share one, and never
+    '.', '..' or a path, so it stays inside -o."""
+    return "".join(c if c.isascii() and (c.isalnum() or c in "-_") else _escape(c) for c in student)
+
+
+def _escape(c: str) -> str:
+    return "".join(f"%{b:02X}" for b in c.encode("utf-8", "surrogateescape"))
 
 
 def grade_folder(
@@ -237,57 +258,33 @@ def grade_folder(
     output,
     hidden_seed: int | None = None,
     scene_files=(),
-    timeout: float = 60.0,
+    limits: Limits | None = None,
     backend: str | None = None,
     echo=print,
 ) -> list:
-    """Grade every submission in `folder`, each in its own process (a shader that loops
-    forever or crashes the driver costs that student a zero, not the batch), writing
-    OUTPUT/STUDENT/results.json (Gradescope's format) and feedback.html, and
-    OUTPUT/summary.csv. Returns the summary rows."""
+    """Grade every submission in `folder` in a child process (sandbox.Worker: a shader that
+    loops forever, allocates without end or crashes the driver costs that student a zero,
+    not the batch), writing OUTPUT/STUDENT/results.json (Gradescope's format) and
+    index.html, and OUTPUT/summary.csv. Returns the summary rows."""
+    limits = limits or Limits()
     output = Path(output)
     output.mkdir(parents=True, exist_ok=True)
     rows = []
-    for entry in submissions(folder):
-        student, path = entry[0], entry[1]
-        target = output / _safe(student)
-        target.mkdir(exist_ok=True)
-        results = target / "results.json"
-        if len(entry) == 3:
-            _write_failure(results, exercise, f"submission not graded: {entry[2]}")
-            rows.append(_row(student, path, results, "no file"))
-            continue
-        command = [
-            sys.executable,
-            "-m",
-            "shaderlab.cli.main",
-            "lab",
-            "check",
-            exercise.name,
-            str(path),
-            "--json",
-            str(results),
-            "--html",
-            str(target),
-            "--quiet",
-        ]
-        if hidden_seed is not None:
-            command += ["--hidden", str(hidden_seed)]
-        for scene in scene_files:
-            command += ["--scenes", str(scene)]
-        if backend:
-            command += ["--gl-backend", backend]
-        try:
-            done = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
-            status = {0: "graded", 1: "graded"}.get(done.returncode, f"error {done.returncode}")
-            if done.returncode not in (0, 1):
-                _write_failure(results, exercise, f"the grader failed on this submission:\n{done.stderr.strip()}")
-        except subprocess.TimeoutExpired:
-            status = f"timed out after {timeout:g} s"
-            _write_failure(results, exercise, f"grading stopped after {timeout:g} s: does the shader loop forever?")
-        row = _row(student, path, results, status)
-        rows.append(row)
-        echo(f"{student}: {row['score']} ({status})")
+    with Worker(exercise, limits, hidden_seed, scene_files, backend) as worker:
+        for entry in submissions(folder):
+            student, path = entry[0], entry[1]
+            target = output / student_folder(student)
+            target.mkdir(exist_ok=True)
+            results = target / "results.json"
+            if len(entry) == 3:
+                _write_failure(results, exercise, f"submission not graded: {entry[2]}")
+                rows.append(_row(student, path, results, "no file"))
+                continue
+            outcome = worker.check(path, results, target)
+            status = outcome.status if outcome.status != TIMEOUT else f"timed out after {limits.seconds:g} s"
+            row = _row(student, path, results, status)
+            rows.append(row)
+            echo(f"{student}: {row['score']} ({status})")
     summary = output / "summary.csv"
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=list(rows[0]) if rows else ["student"])
@@ -297,15 +294,12 @@ def grade_folder(
     return rows
 
 
-def _safe(name: str) -> str:
-    return "".join(c if c.isalnum() or c in "-_." else "_" for c in name) or "_"
-
-
 def _row(student, path, results: Path, status: str) -> dict:
     data = json.loads(results.read_text()) if results.is_file() else {}
     extra = data.get("extra_data", {})
     return {
         "student": student,
+        "folder": results.parent.name,
         "file": str(path),
         "score": data.get("score", 0.0),
         "status": status,
