@@ -36,21 +36,22 @@ def _cell(stage_result) -> str:
     return f"{r.points:g}/{r.possible:g}"
 
 
-def summary_table(result: Result) -> str:
+def summary_table(result: Result, scenes=None) -> str:
     """Scenes down, stages across: the points of each (or ok / FAIL for the unscored checks)."""
+    scenes = result.scenes if scenes is None else scenes
     stages = [s.name for s in result.exercise.stages]
-    names = [f"{k + 1}. {s.name}" for k, s in enumerate(result.scenes)]
-    width = min(max(len(n) for n in names), 46)
+    names = [f"{result.scenes.index(s) + 1}. {s.name}" for s in scenes]
+    width = min(max((len(n) for n in names), default=6), 46)
     cols = [max(len(name), 6) for name in stages]
     lines = [" " * (width + 2) + "  ".join(n.rjust(c) for n, c in zip(stages, cols))]
-    for name, scene in zip(names, result.scenes):
+    for name, scene in zip(names, scenes):
         label = name if len(name) <= width else name[: width - 1] + "…"
         lines.append(f"  {label.ljust(width)}" + "  ".join(_cell(r).rjust(c) for r, c in zip(scene.stages, cols)))
     return "\n".join(lines)
 
 
-def first_failure_text(result: Result) -> str:
-    first = result.first_failure
+def first_failure_text(result: Result, scenes=None) -> str:
+    first = result.first_failure if scenes is None else result.first_failure_in(scenes)
     if first is None:
         return "Every stage of every scene matches the reference."
     if first[0] == "compile":
@@ -60,25 +61,42 @@ def first_failure_text(result: Result) -> str:
     return f"First failing stage: {name}, in scene {k} ({scene.name}): {stage.describe().split(': ', 1)[1]}."
 
 
-def hints_text(result: Result, width: int = 100) -> str:
+def hints_text(result: Result, width: int = 100, scenes=None) -> str:
+    """The hints, each with the scenes it is about; only those about `scenes` (default
+    all), naming only those."""
     lines = []
-    number = {s.name: k + 1 for k, s in enumerate(result.scenes)}
+    shown = {s.name: k + 1 for k, s in enumerate(result.scenes) if scenes is None or s in scenes}
     for d in result.diagnoses:
-        where = f" (scene {', '.join(str(number[w]) for w in d.where)})" if d.where else ""
+        where = [shown[w] for w in d.where if w in shown]
+        if d.where and not where:
+            continue
+        at = f" (scene {', '.join(str(k) for k in where)})" if where else ""
         body = textwrap.fill(d.hint, width, initial_indent="    ", subsequent_indent="    ")
-        lines.append(f"  * {d.stage}{where}:\n{body}")
+        lines.append(f"  * {d.stage}{at}:\n{body}")
     return "\n".join(lines)
 
 
-def text_report(result: Result) -> str:
+def text_report(result: Result, public_only: bool = False) -> str:
+    """The report a student reads. public_only: what the visible tests show, no row or
+    hint of a hidden scene (Gradescope's top-level output, which students always see)."""
     ex = result.exercise
     out = [f'Exercise "{ex.name}": {ex.title}', f"  {result.path}, on {result.driver}, in {result.seconds:.1f} s", ""]
     if result.error:
         out += ["Score: 0 / 100: the program does not compile (or cannot be used).", "", result.error]
         return "\n".join(out)
-    out += [f"Score: {result.score:g} / 100", "", summary_table(result), "", first_failure_text(result)]
-    if result.diagnoses:
-        out += ["", "What to do:", hints_text(result)]
+    scenes = [s for s in result.scenes if not s.hidden] if public_only else None
+    hidden = len(result.scenes) - len(scenes) if public_only else 0
+    if hidden:
+        out += [f"Score: {result.score:g} / 100, hidden scenes included"]
+    else:
+        out += [f"Score: {result.score:g} / 100"]
+    out += ["", summary_table(result, scenes)]
+    if hidden:
+        out += [f"  and {hidden} hidden scene{'s' if hidden > 1 else ''}: shown when staff publish them"]
+    out += ["", first_failure_text(result, scenes)]
+    hints = hints_text(result, scenes=scenes)
+    if hints:
+        out += ["", "What to do:", hints]
     return "\n".join(out)
 
 
@@ -95,7 +113,7 @@ def gradescope_results(result: Result, hidden_visibility: str = HIDDEN_VISIBILIT
     data = {
         "score": result.score,
         "execution_time": round(result.seconds, 3),
-        "output": text_report(result),
+        "output": text_report(result, public_only=hidden_visibility != "visible"),
         "output_format": "text",
         "visibility": "visible",
         "stdout_visibility": "hidden",
@@ -127,7 +145,7 @@ def gradescope_results(result: Result, hidden_visibility: str = HIDDEN_VISIBILIT
                 "name": f"{'hidden scene' if scene.hidden else 'scene'} {i} ({scene.name}): {r.stage.name}",
                 "number": f"{i}.{j}",
                 "status": "passed" if r.passed else "failed",
-                "output": r.describe() + ("" if r.passed else f"\nIt checks {r.stage.what}."),
+                "output": _test_output(result, scene, r),
                 "tags": [r.stage.name],
                 "visibility": hidden_visibility if scene.hidden else "visible",
             }
@@ -137,6 +155,15 @@ def gradescope_results(result: Result, hidden_visibility: str = HIDDEN_VISIBILIT
             tests.append(test)
     data["tests"] = tests
     return data
+
+
+def _test_output(result: Result, scene, r) -> str:
+    """A test's own text: the stage's outcome, what it checks and, where it fails, the hint
+    about it (so a hidden scene's hint is seen only with its hidden test)."""
+    if r.passed or r.status == SKIPPED:
+        return r.describe()
+    hint = next((d.hint for d in result.diagnoses if d.stage == r.stage.name and scene.name in d.where), None)
+    return r.describe() + f"\nIt checks {r.stage.what}." + (f"\n{hint}" if hint else "")
 
 
 def failure_results(exercise: Exercise, message: str) -> dict:

@@ -323,10 +323,14 @@ class Result:
     def first_failure(self) -> tuple | None:
         """(stage name, SceneResult, StageResult) of the earliest failing stage, in the
         exercise's stage order, of the first scene where it fails; "compile" for an error."""
+        return self.first_failure_in(self.scenes)
+
+    def first_failure_in(self, scenes) -> tuple | None:
+        """first_failure among these scenes only."""
         if self.error:
             return ("compile", None, None)
         for k, stage in enumerate(self.exercise.stages):
-            for scene in self.scenes:
+            for scene in scenes:
                 if scene.stages[k].status == FAIL:
                     return (stage.name, scene, scene.stages[k])
         return None

@@ -149,6 +149,31 @@ def test_check_reports_writes_html_and_gradescope_json(tmp_path, capsys):
     assert len(hidden) == 3 * 5 and {t["visibility"] for t in hidden} == {"after_published"}
     assert {t["visibility"] for t in data["tests"] if t not in hidden} == {"visible"}
     assert {t["status"] for t in data["tests"] if "max_score" not in t} == {"passed"}  # coverage, depth: checks
+    # the top-level output, which students always see, shows what the visible tests show
+    output = data["output"]
+    assert "first vertex" in output and "3 hidden scenes" in output
+    for k in (1, 2, 3):
+        assert f"hidden {k}" not in output and f"\n  {3 + k}. " not in output
+    assert all("first vertex" in t["output"] for t in hidden if t["tags"] == ["centroid"])  # hints live there
+    assert (
+        main(
+            [
+                "lab",
+                "check",
+                "flat",
+                str(mistaken),
+                "--json",
+                str(out_json),
+                "--hidden",
+                "3",
+                "--hidden-visibility",
+                "visible",
+                "--quiet",
+            ]
+        )
+        == 1
+    )
+    assert "hidden 1" in json.loads(out_json.read_text())["output"]  # the control: shown when visible
     page = (tmp_path / "html" / "index.html").read_text()
     assert "Score: 33.3 / 100" in page and "scene1_centroid.png" in page and "Scene 4" not in page
     assert (tmp_path / "html" / "scene1_centroid.png").stat().st_size > 1000
