@@ -344,6 +344,19 @@ class Result:
 # --- Grading -----------------------------------------------------------------------------------------
 
 
+GRADER_OWNED = "lab_"
+"""Uniforms named lab_* hold the grader's own answers (its matrices, its lambda)."""
+
+
+def view_uniforms(exercise: Exercise, ctx) -> dict:
+    """The exercise's uniforms for a view, the grader-owned ones it does not need zeroed."""
+    out = exercise.uniforms(ctx) if exercise.uniforms else {}
+    return {
+        name: value if not name.startswith(GRADER_OWNED) or name in ctx.view.answers else np.zeros_like(value)
+        for name, value in out.items()
+    }
+
+
 def _budget(compared: int) -> int:
     return int(PIXEL_BUDGET * compared)
 
@@ -393,7 +406,7 @@ class Grader:
         for view in self.exercise.views:
             ctx = case.context(view)
             self.renderer.extra_defines = dict(view.defines)
-            self.renderer.extra_uniforms = self.exercise.uniforms(ctx) if self.exercise.uniforms else {}
+            self.renderer.extra_uniforms = view_uniforms(self.exercise, ctx)
             frames[view.name] = self.renderer.render(ctx.scene, ctx.options)
         return frames
 

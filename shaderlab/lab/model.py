@@ -53,7 +53,10 @@ class View:
     of the replaced program) drawn, default the exercise's first; defines: added to the
     student's program, e.g. {"LAB_SHOW_LOD": 1}, where the file writes an intermediate
     quantity into frag_color; channels: 3 (RGB) or 1 (a scalar in frag_color.r);
-    excused(ctx) -> (N,) bool: pixels where a legal rounding difference may flip the answer."""
+    excused(ctx) -> (N,) bool: pixels where a legal rounding difference may flip the answer;
+    answers: the grader-owned uniforms (the exercise's uniforms() named lab_*) this view's
+    given code needs. In every other view the grader binds them as zeros, so a program
+    cannot read the grader's answer where it is the student's to compute."""
 
     name: str
     expected: Callable
@@ -62,6 +65,7 @@ class View:
     defines: dict = field(default_factory=dict)
     channels: int = 3
     excused: Callable | None = None
+    answers: tuple = ()
 
 
 COVERAGE, DEPTH, VALUES = "coverage", "depth", "values"

@@ -63,7 +63,7 @@ def test_level_of_detail_and_trilinear_are_the_reference_ones():
     for ctx in contexts("mipmap", "colour"):
         s = ctx.exact
         _, lod = texture_lookups(s, "texture")[1:]
-        assert np.allclose(mipmap.level_view(s)[:, 0], np.clip(lod, 0, 16) / 16, atol=1e-12)
+        assert np.allclose(mipmap.level_view(s)[:, 0], (np.clip(lod, -4, 12) + 4) / 16, atol=1e-12)
         assert np.allclose(mipmap.colour_view(s), shading.shade_unlit(s), atol=1e-12)
 
 

@@ -16,8 +16,9 @@ from shaderlab.reference.render import uv_derivatives
 from shaderlab.reference.texture import sample_bilinear
 from shaderlab.scene import Material, Scene, Texture
 
-LOD_SCALE = 16.0
-"""The level view writes clamp(λ, 0, 16) / 16 as a colour: one unorm8 unit is 1/16 of a level."""
+LOD_SCALE, LOD_LOW = 16.0, -4.0
+"""The level view writes (clamp(λ, -4, 12) + 4) / 16 as a colour: one unorm8 unit is 1/16
+of a level, and λ below 0 (a magnified texture) is seen too."""
 
 LOD_TOLERANCE = 2
 """λ may differ by 2/255 · 16 = 0.125 of a level: a student's log2 and derivatives in
@@ -75,13 +76,13 @@ def trilinear(texture: Texture, u, v, lam, mistake: str | None = None) -> np.nda
 
 
 def level_view(s, mistake: str | None = None) -> np.ndarray:
-    """clamp(λ, 0, 16) / 16 at every pixel of Surface s (the colour the level view writes)."""
+    """(clamp(λ, -4, 12) + 4) / 16 at every pixel of Surface s (the colour the level view writes)."""
     which, _, ddx, ddy = uv_derivatives(s, "texture")
     out = np.zeros(len(s))
     for k in np.unique(which[which >= 0]):
         sel = which == k
         out[sel] = lod(s.scene.meshes[k].material.texture, ddx[sel], ddy[sel], mistake)
-    return (np.clip(out, 0, LOD_SCALE) / LOD_SCALE)[:, None]
+    return ((np.clip(out, LOD_LOW, LOD_LOW + LOD_SCALE) - LOD_LOW) / LOD_SCALE)[:, None]
 
 
 def colour_view(s, mistake: str | None = None, fixed_lod: float | None = None) -> np.ndarray:
@@ -128,7 +129,7 @@ def mipmap_scenes() -> list:
         LabScene(
             "a brick floor receding to the horizon",
             Scene(
-                meshes=(floor(tan, size=16.0, y=-0.5, uv_scale=10.0),),
+                meshes=(floor(tan, size=16.0, y=-0.5, uv_scale=40.0),),
                 camera=camera((0.0, 0.35, 4.0), (0.0, 0.0, -4.0), near=0.1, far=40.0),
             ),
             options(shading="unlit"),
@@ -157,11 +158,11 @@ def mipmap_scenes() -> list:
                     quad(
                         Material(color=(1.0, 1.0, 1.0), texture=brick()),
                         (0.0, 0.0),
-                        (1.5, 3.0),
-                        transforms.compose(transforms.rotate_x(-70), transforms.scale(1.6, 3.0, 1.0)),
+                        (0.5, 1.5),
+                        transforms.compose(transforms.rotate_x(-80), transforms.scale(1.6, 3.0, 1.0)),
                     ),
                 ),
-                camera=camera((0.0, 0.9, 2.3), (0.0, -0.3, 0.0), near=0.1),
+                camera=camera((0.0, 0.5, 2.3), (0.0, -0.3, 0.0), near=0.1),
             ),
             options(shading="unlit"),
             parameters={"lod": 12.0},
@@ -171,9 +172,12 @@ def mipmap_scenes() -> list:
 
 def mipmap_hidden(rng) -> list:
     out = []
+    # magnified (lambda < 0), in between, and beyond the last level at the horizon; the
+    # filter alone at a lambda below 0, in between and past the last level
+    uv_scales, lods = ((0.3, 0.8), (4, 16), (40, 80)), ((-2.0, -0.2), (0.2, 8.8), (9.2, 14.0))
     for k in range(3):
         material = Material(color=random_color(rng, 0.6), texture=brick(("repeat", "mirror", "repeat")[k]))
-        mesh = floor(material, size=16.0, y=-0.5, uv_scale=float(rng.uniform(4, 16)))
+        mesh = floor(material, size=16.0, y=-0.5, uv_scale=float(rng.uniform(*uv_scales[k])))
         mesh = mesh.with_(model=transforms.rotate_y(rng.uniform(0, 90)) @ mesh.model)
         out.append(
             LabScene(
@@ -186,7 +190,7 @@ def mipmap_hidden(rng) -> list:
                 ),
                 options(shading="unlit"),
                 hidden=True,
-                parameters={"lod": float(rng.uniform(-1, 9))},
+                parameters={"lod": float(rng.uniform(*lods[k]))},
             )
         )
     return out
@@ -201,7 +205,7 @@ EXERCISES.register(
         views=(
             View("colour", lambda ctx: shading.shade_unlit(ctx.exact)),
             View("level", lambda ctx: level_view(ctx.exact), defines={"LAB_SHOW_LOD": 1}, channels=1),
-            View("filter", filter_view, defines={"LAB_CHECK_FILTER": 1}),
+            View("filter", filter_view, defines={"LAB_CHECK_FILTER": 1}, answers=("lab_lod",)),
         ),
         uniforms=lambda ctx: {"lab_lod": filter_lod(ctx)},
         stages=given_stages()

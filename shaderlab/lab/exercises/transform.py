@@ -26,12 +26,25 @@ def camera_parameters(cam: Camera) -> dict:
     return {
         "eye": eye,
         "target": eye - view[2, :3],
-        "up": view[1, :3],
+        "up": world_up(view),
         "fov_y": float(np.degrees(2 * np.arctan(1 / f))),
         "aspect": float(f / p[0, 0]),
         "near": float(p[2, 3] / (p[2, 2] - 1)),
         "far": float(p[2, 3] / (p[2, 2] + 1)),
     }
+
+
+UP_TILT, UP_LENGTH = 0.8, 1.7
+"""The `up` handed to the student: any vector in the half-plane of the camera's v and w
+axes (v side) gives the same look-at matrix, so the grader passes one tilted towards w
+and longer than 1: a look_at that uses `up` as v, or leaves u unnormalised, then fails
+(with up perpendicular to the view and of length 1, as a matrix read back gives, both
+would pass)."""
+
+
+def world_up(view) -> np.ndarray:
+    v, w = np.asarray(view, float)[1, :3], np.asarray(view, float)[2, :3]
+    return UP_LENGTH * (v + UP_TILT * w) / np.linalg.norm(v + UP_TILT * w)
 
 
 def transform_uniforms(ctx) -> dict:
@@ -200,8 +213,18 @@ EXERCISES.register(
         programs=("unlit",),
         views=(
             View("colour", lambda ctx: shading.shade_unlit(ctx.surface)),
-            View("look_at", lambda ctx: shading.shade_unlit(ctx.surface), defines={"LAB_CHECK_LOOK_AT": 1}),
-            View("perspective", lambda ctx: shading.shade_unlit(ctx.surface), defines={"LAB_CHECK_PERSPECTIVE": 1}),
+            View(
+                "look_at",
+                lambda ctx: shading.shade_unlit(ctx.surface),
+                defines={"LAB_CHECK_LOOK_AT": 1},
+                answers=("lab_projection",),
+            ),
+            View(
+                "perspective",
+                lambda ctx: shading.shade_unlit(ctx.surface),
+                defines={"LAB_CHECK_PERSPECTIVE": 1},
+                answers=("lab_view",),
+            ),
         ),
         stages=(
             Stage(
