@@ -1,0 +1,106 @@
+"""No wrong program scores 100: mutants of each solution (shaderlab/lab/mutants.py), a
+fixed-seed sample per exercise graded on the public and hidden scenes, and a hand-written
+corpus of typical student mistakes (corpus.toml, written against the starters), each of
+which must lose points on the public scenes and on the hidden ones.
+benchmarks/lab_mutants.py runs every mutant and prints the kill rate."""
+
+from __future__ import annotations
+
+import tomllib
+
+import pytest
+
+from shaderlab.lab import EXERCISES
+from shaderlab.lab.mutants import EQUIVALENT, KILLED, STILLBORN, SURVIVED, Mutant, judge, mutants, run, todo_lines
+from shaderlab.lab.staff import hidden_scenes
+
+from .conftest import SOLUTIONS
+
+HIDDEN_SEED = 2024
+SAMPLE, SEED = 5, 1
+"""5 mutants per exercise at seed 1: 40 in all, about 15 s on llvmpipe."""
+
+CORPUS = tomllib.loads((SOLUTIONS / "corpus.toml").read_text())
+
+
+@pytest.mark.parametrize("name", EXERCISES.names())
+def test_every_observable_mutant_of_a_sample_is_killed(lab_renderer, name):
+    ex = EXERCISES[name]
+    verdicts = run(
+        ex,
+        SOLUTIONS / f"{name}.glsl",
+        ex.scenes() + hidden_scenes(ex, HIDDEN_SEED),
+        renderer=lab_renderer,
+        sample=SAMPLE,
+        seed=SEED,
+    )
+    assert len(verdicts) == SAMPLE
+    survivors = [f"{v.mutant.describe()}: {v.detail}" for v in verdicts if v.kind == SURVIVED]
+    assert survivors == []
+    assert any(v.kind == KILLED for v in verdicts)  # the sample is not all stillborn or equivalent
+
+
+def test_mutants_are_made_only_where_the_student_writes():
+    ex = EXERCISES["phong"]
+    solution = (SOLUTIONS / "phong.glsl").read_text()
+    written = {j + 1 for j in todo_lines(ex.starter.read_text(), solution)}
+    found = mutants(ex, solution)
+    assert {m.line for m in found} <= written and len(written) >= 5
+    operators = {m.operator for m in found}
+    assert {"operator swap", "sign flip", "constant off by one", "normalize removed", "wrong variable"} <= operators
+    assert all(m.text != solution for m in found) and len({m.text for m in found}) == len(found)
+
+
+def test_the_judge_tells_survivors_from_equivalents(graders, tmp_path):
+    """The judge itself: a mutant that changes nothing is equivalent, one that does not
+    compile stillborn, one that fails killed, and a real difference the grader lets
+    through a survivor."""
+    text = (SOLUTIONS / "mipmap.glsl").read_text()
+    grader = graders("mipmap")
+    solution = grader.evaluate(SOLUTIONS / "mipmap.glsl").scenes
+
+    def mutant(old, new):
+        assert text.count(old) == 1
+        return Mutant(0, "test", old, new, text.replace(old, new))
+
+    same = judge(grader, mutant("max(dot(dx, dx), dot(dy, dy))", "max(dot(dy, dy), dot(dx, dx))"), solution, tmp_path)
+    assert same.kind == EQUIVALENT and same.detail == "identical image"
+    broken = judge(grader, mutant("float rho2 = max(", "float rho2 = max(("), solution, tmp_path)
+    assert broken.kind == STILLBORN
+    killed = judge(grader, mutant("return mix(a, b, l - lower);", "return mix(b, a, l - lower);"), solution, tmp_path)
+    assert killed.kind == KILLED
+    # a difference on a few pixels, within the grader's pixel budget, scores 100: a survivor
+    corner = mutant(
+        "    frag_color = color * filter_trilinear(v_uv, lod);\n",
+        "    frag_color = color * filter_trilinear(v_uv, lod) + (gl_FragCoord.x + gl_FragCoord.y < 4.0 ? 0.5 : 0.0);\n",
+    )
+    survivor = judge(grader, corner, solution, tmp_path)
+    assert survivor.kind == SURVIVED and survivor.score == 100.0
+
+
+CASES = [(name, entry) for name, entries in CORPUS.items() for entry in entries]
+
+
+def corpus_program(name: str, entry: dict) -> str:
+    """The starter with the student's edits: each `find` occurs exactly once."""
+    text = EXERCISES[name].starter.read_text()
+    for find, replace in entry["edits"]:
+        assert text.count(find) == 1, (entry["name"], find)
+        text = text.replace(find, replace)
+    return text
+
+
+@pytest.mark.parametrize("name, entry", CASES, ids=[f"{n}-{e['name']}" for n, e in CASES])
+def test_each_typical_mistake_of_the_corpus_loses_points(graders, tmp_path, name, entry):
+    path = tmp_path / f"{name}.glsl"
+    path.write_text(corpus_program(name, entry))
+    for seed in (None, HIDDEN_SEED):
+        result = graders(name, seed).grade(path)
+        assert result.error is None, result.error
+        assert result.score < 100.0, (entry["name"], "hidden" if seed else "public")
+
+
+def test_the_corpus_is_beyond_the_one_line_mistakes():
+    assert len(CASES) >= 10 and {n for n, _ in CASES} >= {"transform", "mipmap", "phong"}
+    for _, entry in CASES:
+        assert entry["why"] and entry["edits"]
