@@ -5,6 +5,7 @@
     shaderlab lab check NAME FILE.glsl [--json OUT] [--html DIR] [--hidden SEED] [--scenes PATH ...]
     shaderlab lab grade NAME SUBMISSIONS -o OUT [--hidden SEED] [--scenes PATH ...]    (staff)
     shaderlab lab selftest [NAME ...] --solutions DIR [--hidden SEED]                  (staff)
+    shaderlab lab autograder NAME -o DIR [--hidden SEED]   the zip a course uploads to Gradescope (staff)
 
 `check` grades in a child process with a wall-clock and a memory limit (--timeout,
 --memory; lab/sandbox.py) and writes --json whatever happens. It exits 0 at 100 points, 1
@@ -102,6 +103,19 @@ def add_parser(sub):
     q.add_argument("-o", "--output", required=True, help="folder for STUDENT/results.json, feedback and summary.csv")
     hidden(q)
     q.set_defaults(lab_run=cmd_grade)
+
+    q = commands.add_parser("autograder", help="staff: write the Gradescope autograder zip of an exercise")
+    q.add_argument("name", choices=names, metavar="NAME", help=f"the exercise: {', '.join(names)}")
+    q.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for NAME-autograder.zip")
+    q.add_argument(
+        "--hidden", type=int, default=None, metavar="SEED", help="grade on the hidden scenes drawn with this seed too"
+    )
+    q.add_argument(
+        "--requirement",
+        default=None,
+        help="what setup.sh installs with pip (default: shaderlab==this version; a wheel's URL for a fork)",
+    )
+    q.set_defaults(lab_run=cmd_autograder)
 
     q = commands.add_parser("selftest", help="staff: check the lab on this driver against a folder of solutions")
     q.add_argument("names", nargs="*", metavar="NAME", help="exercises (default: all)")
@@ -210,6 +224,19 @@ def cmd_grade(args) -> int:
         backend=args.gl_backend,
     )
     print(f"{len(rows)} submissions; summary: {Path(args.output) / 'summary.csv'}")
+    return 0
+
+
+def cmd_autograder(args) -> int:
+    from shaderlab.lab.autograder import pinned_version, write_zip
+    from shaderlab.lab.model import EXERCISES
+
+    path = write_zip(EXERCISES[args.name], args.output, args.hidden, args.requirement)
+    print(
+        f"{path}: setup.sh installs {args.requirement or f'shaderlab=={pinned_version()}'}; run_autograder grades "
+        f"/autograder/submission{f' with hidden seed {args.hidden}' if args.hidden is not None else ''}. "
+        f"Upload it as the assignment's autograder (Ubuntu base image)."
+    )
     return 0
 
 
