@@ -661,13 +661,12 @@ class Grader:
         covered = {f for name in kept for f in explained[name]}
         first_failing = {i: min(k for ii, k in failures if ii == i) for i, _ in failures}
         for k, stage in enumerate(self.exercise.stages):  # a stage's own hint where it fails first
-            where = [
-                result.scenes[i].name
-                for i, kk in failures
-                if kk == k and (i, kk) not in covered and first_failing[i] == k
-            ]
-            if where:
-                out.append(Diagnosis(stage.hint, stage.name, None, where))
+            hints: dict = {}  # unless the image says more plainly what is wrong (symptom_hint)
+            for i, kk in failures:
+                if kk == k and (i, kk) not in covered and first_failing[i] == k:
+                    hint = symptom_hint(result.scenes[i], k) or stage.hint
+                    hints.setdefault(hint, []).append(result.scenes[i].name)
+            out += [Diagnosis(hint, stage.name, None, where) for hint, where in hints.items()]
         return out
 
     def _contradicted(self, mistake: Mistake, result: Result) -> bool:
@@ -699,6 +698,40 @@ class Grader:
             elif not np.array_equal(r.frame.triangle_id, s.frame.triangle_id):
                 return True
         return False
+
+
+NOTHING_DRAWN = (
+    "Your program draws nothing at all in this scene: every fragment is discarded, or every vertex lands "
+    "outside the view. Look for a `discard` (or a return before the outputs are written) that every fragment "
+    "reaches, and keep the given code that writes gl_Position, frag_color and frag_triangle_id."
+)
+BLACK_WHERE_LIT = (
+    "Your program writes black where the reference is lit: most often a NaN, which the framebuffer stores as 0. "
+    "pow(x, p) with x < 0 is undefined in GLSL (write pow(max(x, 0.0), p)); so are normalize of a zero vector, "
+    "0.0 / 0.0, sqrt and log2 of a negative number. Write the suspect value as the colour to find it."
+)
+
+
+LIT_ELSEWHERE = 0.05
+"""Black on the failing pixels reads as a NaN only where at least this fraction of the
+compared pixels is not black: an image black all over is a term not yet written."""
+
+
+def symptom_hint(scene: SceneResult, k: int) -> str | None:
+    """A hint read off the student's image where it says what is wrong more plainly than
+    the stage's own hint would (which points at the stage's TODO): nothing drawn at all,
+    or black (a NaN, as the framebuffer stores it) on most of the failing pixels of an image
+    lit elsewhere."""
+    r = scene.stages[k]
+    if r.frame is None or r.bad is None or not r.bad.any():
+        return None
+    if r.stage.check == COVERAGE:
+        return NOTHING_DRAWN if (r.frame.triangle_id < 0).all() else None
+    if r.stage.check == VALUES:
+        black = (r.frame.color[..., :3] == 0).all(axis=2)
+        lit_elsewhere = (~black & r.considered).sum() >= LIT_ELSEWHERE * r.considered.sum()  # not an unwritten term
+        return BLACK_WHERE_LIT if lit_elsewhere and (black & r.bad).sum() >= EXPLAINED * r.bad.sum() else None
+    return None
 
 
 @dataclass

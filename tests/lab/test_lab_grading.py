@@ -192,3 +192,31 @@ def test_scores_add_up_per_scene_and_stage(graders):
     result = graders("shadow").grade(SOLUTIONS / "shadow.glsl")
     assert result.possible == 100 * len(result.scenes)
     assert [s.points for s in result.scenes] == [100.0] * len(result.scenes)
+
+
+def test_hints_outside_the_known_mistakes_point_at_the_symptom(graders, tmp_path):
+    """pow of a negative base (a NaN, stored as black) is not blamed on the ambient term's
+    TODO, a program that discards everything is not told to restore gl_Position; the
+    starter, black all over, still gets its TODO."""
+    from shaderlab.lab.grading import BLACK_WHERE_LIT, NOTHING_DRAWN
+
+    grader = graders("phong")
+    nan = grader.grade(
+        edited(
+            tmp_path,
+            "phong",
+            ("pow(max(cosine, 0.0), shininess)", "pow(cosine, shininess)"),
+        )
+    )
+    assert nan.score < 100 and nan.diagnoses and nan.diagnoses[0].hint == BLACK_WHERE_LIT
+    (tmp_path / "d").mkdir()
+    nothing = grader.grade(
+        edited(
+            tmp_path / "d",
+            "phong",
+            ("    frag_color = vec4(clamp(lit", "    discard;\n    frag_color = vec4(clamp(lit"),
+        )
+    )
+    assert nothing.score == 0 and nothing.diagnoses[0].hint == NOTHING_DRAWN
+    starter = grader.grade(EXERCISES["phong"].starter)
+    assert all(d.hint not in (BLACK_WHERE_LIT, NOTHING_DRAWN) for d in starter.diagnoses)
