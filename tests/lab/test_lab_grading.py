@@ -33,6 +33,13 @@ def test_lighting_is_the_reference_phong_model():
         assert np.allclose(common.phong_shade(s), shading.shade_phong(s), atol=1e-12)
 
 
+def test_an_unknown_lighting_mistake_is_an_error_not_the_correct_image():
+    s = contexts("phong", "colour")[0].surface
+    with pytest.raises(ValueError, match="no lighting mistake 'reflect-sgn'"):
+        common.phong_shade(s, mistake="reflect-sgn")
+    assert not np.allclose(common.phong_shade(s, mistake="reflect-sign"), common.phong_shade(s))
+
+
 def test_gouraud_and_phong_outputs_are_the_reference_modes():
     for view, shade, variant in (
         ("gouraud", shading.shade_gouraud, gouraud.gouraud_variant),

@@ -104,8 +104,11 @@ def lighting(
     position, normal, eye, material, lights, blinn: bool, mistake: str | None = None, visibility=None
 ) -> np.ndarray:
     """shading.phong_lighting, term by term, except that the normal is used as given (the
-    GLSL twin does not normalise it either) and that `mistake` (one of LIGHTING_MISTAKES,
-    or another, which changes nothing here) changes the one thing it names."""
+    GLSL twin does not normalise it either) and that `mistake` (None or one of
+    LIGHTING_MISTAKES; any other name is an error, not a silent no-op) changes the one
+    thing it names."""
+    if mistake is not None and mistake not in LIGHTING_MISTAKES:
+        raise ValueError(f"no lighting mistake {mistake!r}; known: {', '.join(LIGHTING_MISTAKES)}")
     p, n = np.asarray(position, float), np.asarray(normal, float)
     v = normalize(np.asarray(eye, float) - p)
     if mistake == "view-vector":

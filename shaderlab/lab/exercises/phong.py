@@ -6,6 +6,7 @@ import numpy as np
 
 from shaderlab.lab.exercises.common import (
     COLOUR_TOLERANCE,
+    LIGHTING_MISTAKES,
     camera,
     floor,
     given_stages,
@@ -26,7 +27,7 @@ from shaderlab.scene import DirectionalLight, Material, PointLight, Scene, SpotL
 def phong_variant(s, mistake: str | None = None) -> np.ndarray:
     """What the exercise's program writes at the pixels of Surface s with `mistake`."""
     normal = s.interpolate(s.world.normals) if mistake == "unnormalised-normal" else s.normal
-    return phong_shade(s, normal=normal, mistake=mistake)
+    return phong_shade(s, normal=normal, mistake=mistake if mistake in LIGHTING_MISTAKES else None)
 
 
 def _phong_mistake(name: str, hint: str) -> Mistake:
