@@ -36,7 +36,9 @@ def main():
     args = parser.parse_args()
     renderer = LabRenderer()
     print(f"driver: {renderer.info.renderer} ({renderer.info.backend}); hidden seed {args.hidden}")
-    print(f"{'exercise':<10} {'mutants':>7} {'stillborn':>9} {'killed':>6} {'equiv.':>6} {'survived':>8}  kill rate   time")
+    print(
+        f"{'exercise':<10} {'mutants':>7} {'stillborn':>9} {'killed':>6} {'equiv.':>6} {'survived':>8}  kill rate   time"
+    )
     totals = Counter()
     start_all = time.perf_counter()
     for name in args.names or EXERCISES.names():
