@@ -7,9 +7,11 @@
 
 model.py holds the records (Exercise, LabScene, View, Stage, Mistake; the EXERCISES
 registry), exercises/ one module per exercise, grading.py the comparison and the
-diagnosis, feedback.py the text, pictures, HTML and Gradescope's results.json, staff.py
-hidden scenes, the self-test against a folder of solutions and grading a folder of
-submissions, cli.py the `shaderlab lab` commands. The starters and their instructions are
+diagnosis, feedback.py the text, pictures, HTML and Gradescope's results.json, scenes.py
+the hidden scenes, submission.py reading a submission as untrusted data, sandbox.py grading
+in a spawned child under time and memory limits, staff.py the self-test against a folder of
+solutions and grading a folder of submissions, mutants.py the graders' mutation test,
+autograder.py the Gradescope zip; shaderlab/cli/lab.py has the `shaderlab lab` commands. The starters and their instructions are
 in shaders/lab/NAME/.
 """
 

@@ -84,7 +84,7 @@ def _serve(conn, exercise_name: str, seed, scene_files, backend, memory_mb: int)
     from shaderlab.lab import feedback
     from shaderlab.lab.grading import DriverProblem, Grader
     from shaderlab.lab.model import EXERCISES
-    from shaderlab.lab.staff import hidden_scenes
+    from shaderlab.lab.scenes import hidden_scenes
     from shaderlab.lab.submission import SubmissionError
 
     exercise = EXERCISES[exercise_name]
