@@ -26,7 +26,8 @@ import numpy as np
 from shaderlab.conventions import to_unorm8
 from shaderlab.gl.programs import ShaderError
 from shaderlab.gl.render import Renderer
-from shaderlab.lab.model import COVERAGE, DEPTH, VALUES, Exercise, LabScene, Mistake, Stage, View
+from shaderlab.lab.model import COVERAGE, DEPTH, VALUES, Exercise, LabError, LabScene, Mistake, Stage, View
+from shaderlab.lab.submission import Staged, allowed_includes, read_submission
 from shaderlab.reference import shading
 from shaderlab.reference.pipeline import rasterize_scene, to_image
 from shaderlab.reference.render import Surface
@@ -43,10 +44,6 @@ least this fraction of the pixels that fail."""
 
 DRAWN_SCALE = 0.35
 """The heat map shows the reference's image at this brightness under the differences."""
-
-
-class LabError(RuntimeError):
-    """An exercise, scene file or submission that cannot be graded (not the student's score)."""
 
 
 class DriverProblem(LabError):
@@ -326,10 +323,14 @@ class Result:
     def first_failure(self) -> tuple | None:
         """(stage name, SceneResult, StageResult) of the earliest failing stage, in the
         exercise's stage order, of the first scene where it fails; "compile" for an error."""
+        return self.first_failure_in(self.scenes)
+
+    def first_failure_in(self, scenes) -> tuple | None:
+        """first_failure among these scenes only."""
         if self.error:
             return ("compile", None, None)
         for k, stage in enumerate(self.exercise.stages):
-            for scene in self.scenes:
+            for scene in scenes:
                 if scene.stages[k].status == FAIL:
                     return (stage.name, scene, scene.stages[k])
         return None
@@ -341,6 +342,19 @@ class Result:
 
 
 # --- Grading -----------------------------------------------------------------------------------------
+
+
+GRADER_OWNED = "lab_"
+"""Uniforms named lab_* hold the grader's own answers (its matrices, its lambda)."""
+
+
+def view_uniforms(exercise: Exercise, ctx) -> dict:
+    """The exercise's uniforms for a view, the grader-owned ones it does not need zeroed."""
+    out = exercise.uniforms(ctx) if exercise.uniforms else {}
+    return {
+        name: value if not name.startswith(GRADER_OWNED) or name in ctx.view.answers else np.zeros_like(value)
+        for name, value in out.items()
+    }
 
 
 def _budget(compared: int) -> int:
@@ -369,6 +383,7 @@ class Grader:
         self.cases = [Case(exercise, s, self.profile) for s in (scenes if scenes is not None else exercise.scenes())]
         self._builtin_ok: dict = {}
         self._starter: Result | None = None
+        self._includes = allowed_includes(exercise.starter)
 
     @property
     def driver(self) -> str:
@@ -391,7 +406,7 @@ class Grader:
         for view in self.exercise.views:
             ctx = case.context(view)
             self.renderer.extra_defines = dict(view.defines)
-            self.renderer.extra_uniforms = self.exercise.uniforms(ctx) if self.exercise.uniforms else {}
+            self.renderer.extra_uniforms = view_uniforms(self.exercise, ctx)
             frames[view.name] = self.renderer.render(ctx.scene, ctx.options)
         return frames
 
@@ -412,31 +427,29 @@ class Grader:
         return result
 
     def evaluate(self, path) -> Result:
-        """Render the file's views and compare every stage (no hints yet)."""
+        """Render the file's views and compare every stage (no hints yet). A file that
+        cannot be graded at all (missing, a link, not text, an include outside the
+        exercise's) raises SubmissionError; one that does not compile or link gets
+        result.error."""
         path = Path(path)
-        if not path.is_file():
-            raise LabError(f"{path}: no such file (the GLSL file to grade)")
+        text = read_submission(path, self._includes)
         result = Result(self.exercise, path, [], self.driver)
-        try:
-            path.read_text()
-        except UnicodeDecodeError as exc:
-            result.error = (
-                f"{path}: not a text file (GLSL source must be UTF-8 or ASCII): {exc.reason} at byte {exc.start}"
-            )
-            return result
-        self.renderer.use({key: path for key in self.exercise.programs})
+        staged = Staged(path, text)
+        self.renderer.use({key: staged.path for key in self.exercise.programs})
         try:
             frames = [self.render_views(case) for case in self.cases]
         except ShaderError as exc:
-            result.error = str(exc)
+            result.error = staged.shown(str(exc))
             return result
         except (moderngl.Error, KeyError, ValueError, TypeError) as exc:
-            result.error = (
+            result.error = staged.shown(
                 f"{path}: the program compiled but could not be used: {exc}. Keep the interface "
                 f"written at the top of the starter file (attribute locations, uniform types, "
                 f"the outputs frag_color and frag_triangle_id)."
             )
             return result
+        finally:
+            staged.remove()
         for case, views in zip(self.cases, frames):
             result.scenes.append(SceneResult(case, self.compare_scene(case, views)))
         return result
@@ -648,13 +661,12 @@ class Grader:
         covered = {f for name in kept for f in explained[name]}
         first_failing = {i: min(k for ii, k in failures if ii == i) for i, _ in failures}
         for k, stage in enumerate(self.exercise.stages):  # a stage's own hint where it fails first
-            where = [
-                result.scenes[i].name
-                for i, kk in failures
-                if kk == k and (i, kk) not in covered and first_failing[i] == k
-            ]
-            if where:
-                out.append(Diagnosis(stage.hint, stage.name, None, where))
+            hints: dict = {}  # unless the image says more plainly what is wrong (symptom_hint)
+            for i, kk in failures:
+                if kk == k and (i, kk) not in covered and first_failing[i] == k:
+                    hint = symptom_hint(result.scenes[i], k) or stage.hint
+                    hints.setdefault(hint, []).append(result.scenes[i].name)
+            out += [Diagnosis(hint, stage.name, None, where) for hint, where in hints.items()]
         return out
 
     def _contradicted(self, mistake: Mistake, result: Result) -> bool:
@@ -686,6 +698,40 @@ class Grader:
             elif not np.array_equal(r.frame.triangle_id, s.frame.triangle_id):
                 return True
         return False
+
+
+NOTHING_DRAWN = (
+    "Your program draws nothing at all in this scene: every fragment is discarded, or every vertex lands "
+    "outside the view. Look for a `discard` (or a return before the outputs are written) that every fragment "
+    "reaches, and keep the given code that writes gl_Position, frag_color and frag_triangle_id."
+)
+BLACK_WHERE_LIT = (
+    "Your program writes black where the reference is lit: most often a NaN, which the framebuffer stores as 0. "
+    "pow(x, p) with x < 0 is undefined in GLSL (write pow(max(x, 0.0), p)); so are normalize of a zero vector, "
+    "0.0 / 0.0, sqrt and log2 of a negative number. Write the suspect value as the colour to find it."
+)
+
+
+LIT_ELSEWHERE = 0.05
+"""Black on the failing pixels reads as a NaN only where at least this fraction of the
+compared pixels is not black: an image black all over is a term not yet written."""
+
+
+def symptom_hint(scene: SceneResult, k: int) -> str | None:
+    """A hint read off the student's image where it says what is wrong more plainly than
+    the stage's own hint would (which points at the stage's TODO): nothing drawn at all,
+    or black (a NaN, as the framebuffer stores it) on most of the failing pixels of an image
+    lit elsewhere."""
+    r = scene.stages[k]
+    if r.frame is None or r.bad is None or not r.bad.any():
+        return None
+    if r.stage.check == COVERAGE:
+        return NOTHING_DRAWN if (r.frame.triangle_id < 0).all() else None
+    if r.stage.check == VALUES:
+        black = (r.frame.color[..., :3] == 0).all(axis=2)
+        lit_elsewhere = (~black & r.considered).sum() >= LIT_ELSEWHERE * r.considered.sum()  # not an unwritten term
+        return BLACK_WHERE_LIT if lit_elsewhere and (black & r.bad).sum() >= EXPLAINED * r.bad.sum() else None
+    return None
 
 
 @dataclass

@@ -21,6 +21,11 @@ from shaderlab.gl.programs import SHADER_DIR
 from shaderlab.registry import Registry
 from shaderlab.scene import RenderOptions, Scene
 
+
+class LabError(RuntimeError):
+    """An exercise, scene file or submission that cannot be graded (not the student's score)."""
+
+
 LAB_DIR = SHADER_DIR / "lab"
 """shaderlab/shaders/lab: one folder per exercise, the starter and its instructions."""
 
@@ -48,7 +53,10 @@ class View:
     of the replaced program) drawn, default the exercise's first; defines: added to the
     student's program, e.g. {"LAB_SHOW_LOD": 1}, where the file writes an intermediate
     quantity into frag_color; channels: 3 (RGB) or 1 (a scalar in frag_color.r);
-    excused(ctx) -> (N,) bool: pixels where a legal rounding difference may flip the answer."""
+    excused(ctx) -> (N,) bool: pixels where a legal rounding difference may flip the answer;
+    answers: the grader-owned uniforms (the exercise's uniforms() named lab_*) this view's
+    given code needs. In every other view the grader binds them as zeros, so a program
+    cannot read the grader's answer where it is the student's to compute."""
 
     name: str
     expected: Callable
@@ -57,6 +65,7 @@ class View:
     defines: dict = field(default_factory=dict)
     channels: int = 3
     excused: Callable | None = None
+    answers: tuple = ()
 
 
 COVERAGE, DEPTH, VALUES = "coverage", "depth", "values"

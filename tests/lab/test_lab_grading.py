@@ -33,6 +33,13 @@ def test_lighting_is_the_reference_phong_model():
         assert np.allclose(common.phong_shade(s), shading.shade_phong(s), atol=1e-12)
 
 
+def test_an_unknown_lighting_mistake_is_an_error_not_the_correct_image():
+    s = contexts("phong", "colour")[0].surface
+    with pytest.raises(ValueError, match="no lighting mistake 'reflect-sgn'"):
+        common.phong_shade(s, mistake="reflect-sgn")
+    assert not np.allclose(common.phong_shade(s, mistake="reflect-sign"), common.phong_shade(s))
+
+
 def test_gouraud_and_phong_outputs_are_the_reference_modes():
     for view, shade, variant in (
         ("gouraud", shading.shade_gouraud, gouraud.gouraud_variant),
@@ -63,7 +70,7 @@ def test_level_of_detail_and_trilinear_are_the_reference_ones():
     for ctx in contexts("mipmap", "colour"):
         s = ctx.exact
         _, lod = texture_lookups(s, "texture")[1:]
-        assert np.allclose(mipmap.level_view(s)[:, 0], np.clip(lod, 0, 16) / 16, atol=1e-12)
+        assert np.allclose(mipmap.level_view(s)[:, 0], (np.clip(lod, -4, 12) + 4) / 16, atol=1e-12)
         assert np.allclose(mipmap.colour_view(s), shading.shade_unlit(s), atol=1e-12)
 
 
@@ -192,3 +199,31 @@ def test_scores_add_up_per_scene_and_stage(graders):
     result = graders("shadow").grade(SOLUTIONS / "shadow.glsl")
     assert result.possible == 100 * len(result.scenes)
     assert [s.points for s in result.scenes] == [100.0] * len(result.scenes)
+
+
+def test_hints_outside_the_known_mistakes_point_at_the_symptom(graders, tmp_path):
+    """pow of a negative base (a NaN, stored as black) is not blamed on the ambient term's
+    TODO, a program that discards everything is not told to restore gl_Position; the
+    starter, black all over, still gets its TODO."""
+    from shaderlab.lab.grading import BLACK_WHERE_LIT, NOTHING_DRAWN
+
+    grader = graders("phong")
+    nan = grader.grade(
+        edited(
+            tmp_path,
+            "phong",
+            ("pow(max(cosine, 0.0), shininess)", "pow(cosine, shininess)"),
+        )
+    )
+    assert nan.score < 100 and nan.diagnoses and nan.diagnoses[0].hint == BLACK_WHERE_LIT
+    (tmp_path / "d").mkdir()
+    nothing = grader.grade(
+        edited(
+            tmp_path / "d",
+            "phong",
+            ("    frag_color = vec4(clamp(lit", "    discard;\n    frag_color = vec4(clamp(lit"),
+        )
+    )
+    assert nothing.score == 0 and nothing.diagnoses[0].hint == NOTHING_DRAWN
+    starter = grader.grade(EXERCISES["phong"].starter)
+    assert all(d.hint not in (BLACK_WHERE_LIT, NOTHING_DRAWN) for d in starter.diagnoses)
