@@ -16,6 +16,8 @@ import shutil
 import sys
 from pathlib import Path
 
+from shaderlab.cli import course
+
 EXIT_FULL, EXIT_PARTIAL, EXIT_USAGE, EXIT_DRIVER = 0, 1, 2, 3
 
 
@@ -32,7 +34,7 @@ def add_parser(sub):
     )
     lab.set_defaults(run=run)
     commands = lab.add_subparsers(dest="lab_command", required=True)
-    names = EXERCISES.names()
+    names = EXERCISES.names() + course.names()  # the course's Python exercises: cli/course.py
 
     def hidden(q):
         q.add_argument(
@@ -115,11 +117,16 @@ def cmd_list(args) -> int:
     width = max(len(n) for n in EXERCISES)
     for ex in EXERCISES.values():
         print(f"{ex.name.ljust(width)}  {ex.title}\n{' ' * width}  {ex.summary}; replaces: {', '.join(ex.programs)}")
-    print("\nStart one with `shaderlab lab start NAME`, check it with `shaderlab lab check NAME FILE.glsl`.")
+    print("\n" + "\n".join(course.list_lines()))
+    print(
+        "\nStart one with `shaderlab lab start NAME`, check it with `shaderlab lab check NAME FILE.glsl` (or FILE.py)."
+    )
     return 0
 
 
 def cmd_start(args) -> int:
+    if course.is_course(args.name):
+        return course.start(args)
     from shaderlab.lab.grading import LabError
     from shaderlab.lab.model import EXERCISES
 
@@ -153,6 +160,8 @@ def _scenes(ex, args):
 
 
 def cmd_check(args) -> int:
+    if course.is_course(args.name):
+        return course.check(args)
     from shaderlab.lab.feedback import text_report, write_html, write_json
     from shaderlab.lab.grading import Grader
     from shaderlab.lab.model import EXERCISES

@@ -13,6 +13,7 @@ something that is not numbers.
 
 import io
 import json
+import linecache
 import os
 import resource
 import signal
@@ -121,6 +122,8 @@ def call(function, args):
         return {"status": "error", "message": "MemoryError: the submission ran out of its memory limit"}, []
     except RecursionError:
         return {"status": "error", "message": "RecursionError: maximum recursion depth exceeded"}, []
+    except NotImplementedError:
+        return {"status": "error", "message": "not written yet (the starter's TODO: NotImplementedError)"}, []
     except BaseException as exc:  # the submission's own exceptions, SystemExit and all
         frames = [f for f in traceback.extract_tb(exc.__traceback__) if f.filename == SUBMISSION]
         where = f" (line {frames[-1].lineno}: {frames[-1].line})" if frames else ""
@@ -142,6 +145,7 @@ def main():
     sys.meta_path.insert(0, guard)
     sys.stdout = sys.stderr  # prints go to the captured log, not into the answers
     SUBMISSION = request["filename"]
+    linecache.cache[SUBMISSION] = (len(request["source"]), None, request["source"].splitlines(True), SUBMISSION)
     module = types.ModuleType("submission")
     module.__file__ = SUBMISSION
     sys.modules["submission"] = module  # dataclasses and pickle look their module up here

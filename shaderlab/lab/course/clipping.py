@@ -137,6 +137,7 @@ def _clip_cases(rng, hidden):
         ],
         "behind the eye": [[[0.2, 0.1, -0.5, -1.0], [0.4, 0.3, -0.5, -1.0], [0.3, 0.6, -0.4, -0.9]]],
         "outside": [[[1.5, 0.0, 0.0, 1.0], [2.5, 0.5, 0.0, 1.0], [1.8, 0.9, 0.0, 1.0]]],
+        "on a plane": [[[1.0, 0.0, 0.0, 1.0], [-0.5, -0.5, 0.0, 1.0], [-0.5, 0.5, 0.0, 1.0]]],  # a vertex on x = w
         "corner": [[[-3.0, -3.0, 0.0, 1.0], [3.0, -3.0, 0.0, 1.0], [0.0, 3.0, 0.0, 1.0]]],  # larger than the volume
     }
     cases = [Case(k, (np.array(v, float),)) for k, vs in fixed.items() for v in vs]

@@ -498,7 +498,11 @@ COURSE.register(
                         "count the iterations before |z| first exceeds R: a point outside the radius at z_0 = 0 ... c has count 0 when |z_0| > R, else the n of the first z_n with |z_n|² > R²",
                         _mandelbrot_shifted,
                     ),  # noqa: E501
-                    Mistake("radius not squared", "compare |z|² with R², or |z| with R", _mandelbrot_radius_unsquared),  # noqa: E501
+                    Mistake(
+                        "radius not squared",
+                        "the radius is not squared: compare |z|² with R², or |z| with R",
+                        _mandelbrot_radius_unsquared,
+                    ),  # noqa: E501
                 ),
             ),
         ),

@@ -191,11 +191,11 @@ def _hints(function, cases, judged) -> list:
             if j.passed or j.answer is None:
                 continue
             try:
-                wrong = mistake.answer(*case.parent_args)
+                wrong = _as_answer(mistake.answer(*case.parent_args))
                 expected = function.expect(*case.parent_args)
                 if function.judge(wrong, expected, case.args) is None:
                     continue  # the mistake does not show on this case
-                if function.judge(j.answer, _as_answer(wrong), case.args) is None:
+                if function.judge(j.answer, _as_expected(wrong, expected), case.args) is None:
                     hints.append(mistake.hint)
                     break
             except Exception:
@@ -205,6 +205,14 @@ def _hints(function, cases, judged) -> list:
         if any("Error" in m or "limit" in m or "defines no" in m for m in messages):
             hints.append(next(m for m in messages if "Error" in m or "limit" in m or "defines no" in m))
     return hints
+
+
+def _as_expected(wrong, expected):
+    """A mistake's answer in the form of an expectation: where the expectation carries what
+    the judge needs beside the values (pixels not judged, an ambiguity mask), keep that."""
+    if isinstance(expected, tuple) and not isinstance(wrong, tuple):
+        return (wrong,) + expected[1:]
+    return wrong
 
 
 def _as_answer(value):

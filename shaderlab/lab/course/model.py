@@ -141,7 +141,8 @@ def close(rtol: float, atol: float):
         if problem:
             return problem
         a = answer.astype(np.float64)
-        bad = ~(np.abs(a - expected) <= atol + rtol * np.abs(expected))
+        with np.errstate(invalid="ignore"):  # equal infinities (log2 0) are equal; NaN never is
+            bad = ~((a == expected) | (np.abs(a - expected) <= atol + rtol * np.abs(expected)))
         if bad.any():
             k = tuple(int(i) for i in np.argwhere(bad)[0])
             return f"{int(bad.sum())} of {bad.size} values differ by more than {atol:g} + {rtol:g}·|expected|; first at {k}: {a[k]!r}, expected {expected[k]!r}"  # noqa: E501

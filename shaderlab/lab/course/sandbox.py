@@ -118,7 +118,7 @@ def run(path, groups: list, time_limit: float = TIME_LIMIT, memory_limit: int = 
     pending = list(groups)
     while pending:
         names = [g[0] for g in pending]
-        finished, reason, log = _run_once(source, str(path), pending, time_limit, memory_limit, result)
+        finished, reason, log = _run_once(source, str(Path(path).resolve()), pending, time_limit, memory_limit, result)
         result.log = (result.log + log)[-LOG_LIMIT:]
         if result.load_error is not None:
             for name in names:

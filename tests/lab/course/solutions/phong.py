@@ -7,7 +7,7 @@ def _unit(v):
 
 def phong(position, normal, eye, light, material):
     color, (ka, kd, ks, p) = np.asarray(material[:3]), material[3:]
-    n = _unit(np.asarray(normal, float))
+    n = np.asarray(normal, float)  # unit normals, as the README promises
     l = _unit(light - position)
     v = _unit(eye - position)
     n_dot_l = np.sum(n * l, axis=1)
