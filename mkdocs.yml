@@ -74,6 +74,7 @@ nav:
       - The pytest plugin: pytest-plugin.md
       - Batch rendering: batch.md
       - Shader lab: lab.md
+      - The course in Python: course.md
       - Backends and drivers: backends.md
       - What the reference does: comparison.md
       - Performance: performance.md

@@ -127,7 +127,7 @@ def exact(answer, expected, args) -> str | None:
     wrong = answer != expected
     if wrong.any():
         k = np.argwhere(wrong)[0]
-        return f"{int(wrong.sum())} of {wrong.size} values differ; first at {tuple(int(i) for i in k)}: {answer[tuple(k)]!r}, expected {expected[tuple(k)]!r}"  # noqa: E501
+        return f"{int(wrong.sum())} of {wrong.size} values differ; first at {tuple(int(i) for i in k)}: {answer[tuple(k)].item()!r}, expected {expected[tuple(k)].item()!r}"  # noqa: E501
     return None
 
 
@@ -145,7 +145,7 @@ def close(rtol: float, atol: float):
             bad = ~((a == expected) | (np.abs(a - expected) <= atol + rtol * np.abs(expected)))
         if bad.any():
             k = tuple(int(i) for i in np.argwhere(bad)[0])
-            return f"{int(bad.sum())} of {bad.size} values differ by more than {atol:g} + {rtol:g}·|expected|; first at {k}: {a[k]!r}, expected {expected[k]!r}"  # noqa: E501
+            return f"{int(bad.sum())} of {bad.size} values differ by more than {atol:g} + {rtol:g}·|expected|; first at {k}: {a[k].item()!r}, expected {expected[k].item()!r}"  # noqa: E501
         return None
 
     return judge
