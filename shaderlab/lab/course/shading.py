@@ -358,8 +358,8 @@ def _trilinear_cases(rng, hidden):
 def trilinear_expect(texels, u, v, lod):
     levels = derived.mip_chain(texels)
     return texture.filter_trilinear(
-        levels, np.asarray(u, float), np.asarray(v, float), np.asarray(lod, float), "repeat", "float"
-    )  # noqa: E501
+        levels, np.asarray(u, float), np.asarray(v, float), np.asarray(lod, float), "repeat", texture.FLOAT_WEIGHTS
+    )
 
 
 def _trilinear_nearest_level(texels, u, v, lod):
