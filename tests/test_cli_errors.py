@@ -107,7 +107,7 @@ def test_replacement_program_errors_are_one_line(tmp_path, capsys, monkeypatch):
         (SHADER_DIR / "unlit.glsl")
         .read_text()
         .replace("uniform vec4 color;", "uniform vec3 color;")
-        .replace("frag_color = color * sample_color_texture(v_uv);", "frag_color = vec4(color, 1);")
+        .replace("shaded = color * sample_color_texture(v_uv);", "shaded = vec4(color, 1);")
     )
     monkeypatch.setattr(cli, "_renderer", lambda args: Renderer(programs={"unlit": path}))
     fails(

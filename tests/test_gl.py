@@ -115,7 +115,7 @@ def test_a_user_program_replaces_one_of_ours(tmp_path):
     text = (
         (gl.programs.SHADER_DIR / "unlit.glsl")
         .read_text()
-        .replace("frag_color = color * sample_color_texture(v_uv);", "frag_color = vec4(1.0) - color;")
+        .replace("shaded = color * sample_color_texture(v_uv);", "shaded = vec4(1.0) - color;")
     )
     path = tmp_path / "inverted.glsl"
     path.write_text(text)

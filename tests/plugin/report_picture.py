@@ -52,8 +52,8 @@ def main(out: str) -> None:
         unlit = (SHADER_DIR / "unlit.glsl").read_text()
         (project / "my_unlit.glsl").write_text(
             unlit.replace(
-                "frag_color = color * sample_color_texture(v_uv);",
-                "frag_color = color * sample_color_texture(v_uv) * (gl_FragCoord.x < 64.0 ? 1.0 : 0.98);",
+                "shaded = color * sample_color_texture(v_uv);",
+                "shaded = color * sample_color_texture(v_uv) * (gl_FragCoord.x < 64.0 ? 1.0 : 0.98);",
             )
         )
         run = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider"]

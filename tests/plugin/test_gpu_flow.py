@@ -75,8 +75,8 @@ def test_the_reference_is_the_oracle_with_the_users_programs(downstream, gpu_dra
 
     source = (SHADER_DIR / "unlit.glsl").read_text()
     buggy = source.replace(
-        "frag_color = color * sample_color_texture(v_uv);",
-        "frag_color = color * sample_color_texture(v_uv) * (gl_FragCoord.x < 24.0 ? 1.0 : 0.97);",
+        "shaded = color * sample_color_texture(v_uv);",
+        "shaded = color * sample_color_texture(v_uv) * (gl_FragCoord.x < 24.0 ? 1.0 : 0.97);",
     )
     assert buggy != source
     (downstream.path / "my_unlit.glsl").write_text(buggy)

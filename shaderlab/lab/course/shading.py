@@ -159,7 +159,7 @@ COLOUR = close(1e-9, 1e-9)
 
 COURSE.register(
     Exercise(
-        "phong",
+        "shading",
         "The Phong lighting model, and flat, Gouraud and Phong shading in software",
         "ambient + diffuse + specular for one point light, evaluated per face, per vertex or per point",
         (
@@ -536,7 +536,7 @@ def _lit_transposed(depth, x, y, z, bias):
 
 COURSE.register(
     Exercise(
-        "shadow",
+        "shadow_buffer",
         "The shadow-buffer test",
         "project into the light's map, then compare the biased depth with the stored one",
         (

@@ -77,7 +77,7 @@ MISTAKES = {
         ),  # noqa: E501
         ("[0, 0, 1, 1], [0, 0, -1, 1]]", "[0, 0, 1, 0], [0, 0, -1, 1]]", None),
     ],
-    "phong": [
+    "shading": [
         (
             "specular = np.where(n_dot_l > 0, ks * np.maximum(np.sum(r * v, axis=1), 0) ** p, 0.0)",
             "specular = ks * np.maximum(np.sum(r * v, axis=1), 0) ** p",
@@ -101,7 +101,7 @@ MISTAKES = {
         ("rho2 = np.maximum(", "rho2 = np.minimum(", "longer"),
         ("        out[n] = a + f * (b - a)", "        out[n] = a", None),
     ],
-    "shadow": [
+    "shadow_buffer": [
         ("    return (z - bias <= stored).astype(float)", "    return (z <= stored).astype(float)", "bias"),
         ("    stored = depth[j, i] /", "    stored = depth[i, j] /", "row"),
         ("    ndc = clip[:, :3] / clip[:, 3:]", "    ndc = clip[:, :3]", "divide"),
@@ -333,3 +333,12 @@ def test_start_then_check_from_a_scratch_directory(tmp_path):
     assert second.returncode == 0 and "Score: 100 / 100" in second.stdout, second.stdout + second.stderr
     data = json.loads((tmp_path / "results.json").read_text())
     assert data["score"] == 100 and any("hidden" in t["name"] for t in data["tests"])
+
+
+def test_no_course_exercise_shares_a_name_with_a_shader_lab_exercise():
+    # `lab check NAME FILE` picks the lab by NAME: a shared name would hand a student's GLSL
+    # to the Python grader (the course's shadow and phong exercises once did exactly that)
+    from shaderlab.lab.course import COURSE
+    from shaderlab.lab.model import EXERCISES
+
+    assert not set(COURSE.names()) & set(EXERCISES.names())

@@ -1,4 +1,4 @@
-"""The shadow-buffer test. Read README.md; check with `shaderlab lab check shadow THIS_FILE`."""
+"""The shadow-buffer test. Read README.md; check with `shaderlab lab check shadow_buffer THIS_FILE`."""
 
 import numpy as np  # noqa: F401  (yours to use)
 

@@ -1,5 +1,5 @@
 """Phong lighting and shading in software. Read README.md; check with
-`shaderlab lab check phong THIS_FILE`.
+`shaderlab lab check shading THIS_FILE`.
 
 material = (r, g, b, ka, kd, ks, shininess); one white point light at `light`, radiance 1.
 """
