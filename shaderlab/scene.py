@@ -17,6 +17,7 @@ import numpy as np
 
 from shaderlab import conventions, transforms
 from shaderlab.extras import require
+from shaderlab.io.files import MAX_FILE_BYTES
 from shaderlab.io.meshio import read_mesh
 from shaderlab.registry import (
     OUTPUTS,
@@ -146,26 +147,26 @@ class Texture:
     __eq__ = object.__eq__
 
     @classmethod
-    def load(cls, path, **options) -> Texture:
+    def load(cls, path, max_bytes: int | None = MAX_FILE_BYTES, **options) -> Texture:
         """Read a PNG, JPEG or any image Pillow reads (16-bit greyscale and float images
-        at their full depth, rounded to 8 bits); options as for Texture. The size is
-        checked against max_size before the pixels are decoded."""
+        at their full depth, rounded to 8 bits); options as for Texture. Only a regular
+        file of at most max_bytes bytes is opened (io.files), and the size is checked
+        against max_size before the pixels are decoded."""
         import warnings
 
         from PIL import Image, UnidentifiedImageError
 
+        from shaderlab.io.files import open_regular
+
         path = os.fspath(path)
-        if not os.path.exists(path):
-            raise FileNotFoundError(f"texture file not found: {path}")
-        if os.path.isdir(path):
-            raise ValueError(f"{path}: is a directory, not a texture image")
         max_size = options.get("max_size", MAX_TEXTURE_SIZE)
+        file = open_regular(path, "texture file", ValueError, max_bytes=max_bytes)  # no FIFO, device, directory
         unreadable = (UnidentifiedImageError, OSError, SyntaxError, EOFError, ValueError, struct.error)
         try:
-            with warnings.catch_warnings():
+            with file, warnings.catch_warnings():
                 warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # our own limit applies
                 warnings.simplefilter("ignore", UserWarning)  # e.g. "Corrupt EXIF data"
-                img = Image.open(path)
+                img = Image.open(file)
                 with img:
                     _check_texture_size(img.size[0], img.size[1], max_size, path)
                     image = _pil_pixels(img, path)
@@ -405,6 +406,7 @@ class Mesh:
         object.__setattr__(self, "normals", _frozen(normals))
         object.__setattr__(self, "uvs", uvs)
         object.__setattr__(self, "model", _matrix(self.model, f"{where}: model"))
+        _check_invertible(self.model, f"{where}: model")
         self._check_primitive(where)
 
     def _check_primitive(self, where: str):
@@ -533,6 +535,18 @@ class Mesh:
         (computed once: a mesh is immutable; every shadowed frame fits its maps to it)."""
         p = transforms.transform_points(self.model, self.positions)
         return _frozen(np.stack([p.min(axis=0), p.max(axis=0)]))
+
+
+def _check_invertible(model: np.ndarray, where: str):
+    """Refuse a model matrix whose linear part (upper 3×3) has no inverse: both renderers
+    transform normals by its inverse transpose, and a scale of 0 flattens the mesh."""
+    singular = np.linalg.svd(model[:3, :3], compute_uv=False)
+    if not singular[-1] > singular[0] * 8 * np.finfo(np.float64).eps:
+        raise ValueError(
+            f"{where}: the matrix is singular (its 3×3 part has no inverse, singular values "
+            f"{', '.join(f'{v:.3g}' for v in singular)}): a scale of 0 along some axis flattens the mesh "
+            f"and leaves its normals undefined; give every axis a non-zero scale"
+        )
 
 
 def _vector3(v, name: str, nonzero: bool = False) -> tuple:

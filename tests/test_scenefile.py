@@ -54,7 +54,9 @@ def test_a_scene_file_that_is_not_utf8_or_not_a_file_is_named(tmp_path):
     ):
         load_scene(latin1)
     with pytest.raises(FileNotFoundError, match="scene file not found: .*"):
-        load_scene(tmp_path)  # a directory
+        load_scene(tmp_path / "missing.toml")
+    with pytest.raises(SceneFileError, match=rf"{tmp_path}: is a directory, not a scene file"):
+        load_scene(tmp_path)
 
 
 def test_textures_and_generated_uvs_in_scene_files(tmp_path):

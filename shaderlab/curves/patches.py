@@ -270,7 +270,10 @@ def read_patch_file(path) -> np.ndarray:
     of 16 comma-separated 1-based vertex indices per patch (4 rows of 4), a line with the
     vertex count, one line "x,y,z" per vertex. Returns (P, 4, 4, 3) float64 indexed
     [patch, row, column]."""
-    lines = [line.strip() for line in open(path, encoding="ascii") if line.strip()]
+    from shaderlab.io.files import read_regular
+
+    text = read_regular(path, "patch file", ValueError, max_bytes=64 << 20).decode("ascii", errors="replace")
+    lines = [line.strip() for line in text.splitlines() if line.strip()]
     try:
         count = int(lines[0])
         indices = np.array([[int(x) for x in line.split(",")] for line in lines[1 : count + 1]])

@@ -10,9 +10,41 @@ file, if there was one, exactly as it was.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import tempfile
 from collections.abc import Callable
+
+from shaderlab.io.files import check_name_length, kind_of
+
+NAME_MAX = 255
+"""The longest file name most file systems take (bytes); temporary names are kept within it."""
+PARTIAL = ".partial"
+RANDOM = 8
+"""The length of the random part tempfile.mkstemp puts in a name."""
+
+
+def partial_prefix(name: str) -> str:
+    """The prefix of the temporary files atomic_write makes for the file `name` (the random
+    part and ".partial" follow): ".NAME." while that fits in NAME_MAX bytes, else the name
+    cut short and a digest of the whole (".NAM~0123456789abcdef."), so that a file with a
+    long, legal name can still be written atomically and its leftovers still be found."""
+    prefix = f".{name}."
+    if len(os.fsencode(prefix)) + RANDOM + len(PARTIAL) <= NAME_MAX:
+        return prefix
+    digest = hashlib.sha256(os.fsencode(name)).hexdigest()[:16]
+    room = NAME_MAX - RANDOM - len(PARTIAL) - len(digest) - 3  # ".", "~" and "."
+    cut = name
+    while len(os.fsencode(cut)) > room:
+        cut = cut[: max(len(cut) - max(len(os.fsencode(cut)) - room, 1), 0)]
+    return f".{cut}~{digest}."
+
+
+def partial_target_prefix(entry: str) -> str | None:
+    """The partial_prefix of a temporary file's name `entry`, or None if it is not one."""
+    if not (entry.startswith(".") and entry.endswith(PARTIAL)) or len(entry) < 2 + RANDOM + len(PARTIAL):
+        return None
+    return entry[: -(RANDOM + len(PARTIAL))]
 
 
 def check_writable(path) -> str:
@@ -25,6 +57,9 @@ def check_writable(path) -> str:
     directory = os.path.dirname(path) or "."
     if not os.path.isdir(directory):
         raise FileNotFoundError(f"cannot write {path}: no directory {directory}")
+    if os.path.exists(path) and not os.path.isfile(path):
+        raise OSError(f"cannot write {path}: it is {kind_of(os.stat(path).st_mode)}, not a file; move it away")
+    check_name_length(path)
     return path
 
 
@@ -49,7 +84,7 @@ def atomic_write(path, write: Callable, durable: bool = True, parents: bool = Fa
         _make_parents(path)
     path = check_writable(path)
     directory = os.path.dirname(path) or "."
-    fd, temporary = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=".partial", dir=directory)
+    fd, temporary = tempfile.mkstemp(prefix=partial_prefix(os.path.basename(path)), suffix=PARTIAL, dir=directory)
     try:
         with os.fdopen(fd, "wb") as f:
             write(f)

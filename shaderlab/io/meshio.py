@@ -9,6 +9,7 @@ only where the file has none.
 
 from __future__ import annotations
 
+import io
 import math
 import os
 import struct
@@ -17,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shaderlab.extras import require
+from shaderlab.io.files import MAX_FILE_BYTES, BoundedReader, check_regular, open_regular, read_regular
 
 FORMATS = (".obj", ".ply", ".stl", ".off", ".gltf", ".glb")
 
@@ -33,21 +35,19 @@ class MeshData:
     uvs: np.ndarray | None
 
 
-def read_mesh(path) -> MeshData:
+def read_mesh(path, max_bytes: int | None = MAX_FILE_BYTES) -> MeshData:
     """The triangles of a mesh file (polygons fanned), all its parts merged into one mesh
-    with the file's node transforms applied."""
+    with the file's node transforms applied. Only a regular file of at most `max_bytes`
+    bytes is read (io.files: a FIFO, a device or a directory is refused with its path)."""
     path = os.fspath(path)
-    if not os.path.exists(path):
-        raise FileNotFoundError(f"mesh file not found: {path}")
-    if os.path.isdir(path):
-        raise MeshFileError(f"{path}: is a directory, not a mesh file")
+    check_regular(path, "mesh file", MeshFileError, max_bytes)
     ext = os.path.splitext(path)[1].lower()
     if ext not in FORMATS:
         raise MeshFileError(
             f"{path}: unsupported mesh format {ext or '(no extension)'!r}; shaderlab reads {', '.join(FORMATS)}"
         )
     reader = {".obj": read_obj, ".stl": read_stl}.get(ext, read_with_trimesh)
-    data = reader(path)
+    data = reader(path, max_bytes=max_bytes)
     if len(data.faces) == 0:
         raise MeshFileError(f"{path}: the file holds no triangles")
     bad = ~np.all(np.isfinite(data.positions), axis=1)
@@ -91,14 +91,19 @@ def _index(word: str, count: int, kind: str, where: str) -> int:
     return resolved
 
 
-def read_obj(path: str) -> MeshData:
+def read_obj(path: str, max_bytes: int | None = MAX_FILE_BYTES) -> MeshData:
     """Wavefront OBJ: `v x y z`, `vt u v`, `vn x y z` and `f` with corners `v`, `v/vt`,
     `v//vn` or `v/vt/vn` (1-based, negative counting back); polygons are fanned from their
     first corner; other statements (o, g, s, usemtl, l, ...) are ignored. Where faces
     refer to texture coordinates or normals, each distinct (v, vt, vn) corner becomes a
     vertex; uvs and normals are kept when every corner has one."""
     positions, uvs, normals, corners = [], [], [], []
-    with open(path, errors="replace") as f:
+
+    def too_long():
+        return MeshFileError(f"{path}: holds more than the size limit of {max_bytes:,} bytes for a mesh file")
+
+    raw = BoundedReader(open_regular(path, "mesh file", MeshFileError, max_bytes), max_bytes, too_long)
+    with io.TextIOWrapper(io.BufferedReader(raw), encoding="utf-8", errors="replace") as f:
         for number, line in enumerate(f, start=1):
             words = (line.split("#", 1)[0] if "#" in line else line).split()
             if not words:
@@ -149,13 +154,12 @@ def read_obj(path: str) -> MeshData:
 STL_HEADER, STL_RECORD = 84, 50
 
 
-def read_stl(path: str) -> MeshData:
+def read_stl(path: str, max_bytes: int | None = MAX_FILE_BYTES) -> MeshData:
     """STL, binary or ASCII. STL stores each triangle's corners separately; corners at
     exactly the same position are merged into one vertex, so that the mesh is connected
     and its normals are smooth (the file's facet normals are per face: not used), and
     facets left with two corners at one point are dropped."""
-    with open(path, "rb") as f:
-        data = f.read()
+    data = read_regular(path, "mesh file", MeshFileError, max_bytes)
     binary = _is_binary_stl(data)
     if binary and len(data) < STL_HEADER:
         raise MeshFileError(
@@ -220,9 +224,10 @@ def _ascii_stl_triangles(data: bytes, path: str) -> np.ndarray:
 # --- Everything else, through trimesh ------------------------------------------------------------
 
 
-def read_with_trimesh(path: str) -> MeshData:
+def read_with_trimesh(path: str, max_bytes: int | None = MAX_FILE_BYTES) -> MeshData:
     """PLY, OFF, glTF/GLB. Each geometry node's vertices are moved by its transform, and
     its normals by the transform's inverse transpose (then renormalised)."""
+    check_regular(path, "mesh file", MeshFileError, max_bytes)
     ext = os.path.splitext(path)[1].lower()
     trimesh = require("trimesh", "formats")
     try:

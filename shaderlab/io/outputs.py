@@ -152,7 +152,10 @@ def read_png16(path, name: str) -> np.ndarray:
     v / 65535 (float32), integers with the empty value restored (ids: -1 where nothing)."""
     from PIL import Image
 
-    stored = np.asarray(Image.open(path)).astype(np.int64)
+    from shaderlab.io.files import open_regular
+
+    with open_regular(path, "16-bit PNG") as f, Image.open(f) as image:
+        stored = np.asarray(image).astype(np.int64)
     record = OUTPUTS[name]
     if np.issubdtype(np.dtype(record.dtype), np.floating):
         return (stored / PNG16_MAX).astype(np.float32)

@@ -5,22 +5,86 @@ class (SceneFileError, ManifestError), so that each kind of file fails in its ow
 from __future__ import annotations
 
 import os
+import re
 import tomllib
 
+from shaderlab.io.files import read_regular
 
-def read_toml(path, what: str, error: type[Exception]) -> dict:
-    """The tables of the TOML file `path`; FileNotFoundError naming `what` when it is not
-    a file, `error` naming the file for bad TOML or bad UTF-8."""
+MAX_TOML_BYTES = 64 << 20
+"""The largest scene file or manifest read (64 MiB: a manifest of a million items is less)."""
+MAX_TOML_DEPTH = 32
+"""How deeply arrays and tables may nest in a TOML file (a scene's deepest, a Bézier
+patch's control points, is 5). Python's TOML reader recurses once per level and fails with
+a RecursionError past a few hundred, so the depth is checked before it runs."""
+
+_TOKENS = re.compile(
+    r'"""(?:[^\\]|\\.)*?"""'  # multi-line basic string
+    r"|'''.*?'''"  # multi-line literal string
+    r'|"(?:[^"\\\n]|\\.)*"'  # basic string
+    r"|'[^'\n]*'"  # literal string
+    r"|#[^\n]*"  # comment
+    r"|[\[\]{}]",
+    re.DOTALL,
+)
+
+
+def nesting(text: str, limit: int = MAX_TOML_DEPTH):
+    """(line, depth) where the brackets of the TOML `text` (arrays, inline tables, table
+    headers; strings and comments skipped) first nest more than `limit` deep, or None."""
+    depth = 0
+    for token in _TOKENS.finditer(text):
+        c = token.group()
+        if c in "[{":
+            depth += 1
+            if depth > limit:
+                return text.count("\n", 0, token.start()) + 1, depth
+        elif c in "]}":
+            depth = max(depth - 1, 0)
+    return None
+
+
+def check_depth(data, path: str, error: type[Exception], limit: int = MAX_TOML_DEPTH) -> None:
+    """Refuse parsed tables nested more than `limit` deep (dotted keys a.b.c... nest
+    without brackets), naming the key path; iterative, so no depth exhausts the stack."""
+    stack = [(data, ())]
+    while stack:
+        value, keys = stack.pop()
+        if len(keys) > limit:
+            shown = ".".join(str(k) for k in keys[:6])
+            raise error(
+                f"{path}: {shown}...: tables and arrays nest more than {limit} deep (MAX_TOML_DEPTH); "
+                f"a scene or manifest needs at most a few levels"
+            )
+        if isinstance(value, dict):
+            stack.extend((v, keys + (k,)) for k, v in value.items())
+        elif isinstance(value, list):
+            stack.extend((v, keys + (i,)) for i, v in enumerate(value))
+
+
+def read_toml(path, what: str, error: type[Exception], max_bytes: int | None = MAX_TOML_BYTES) -> dict:
+    """The tables of the TOML file `path`; FileNotFoundError naming `what` when nothing is
+    there, `error` naming the file for anything but a regular file of at most max_bytes
+    (io.files), bad UTF-8, bad TOML, or nesting deeper than MAX_TOML_DEPTH (with its line)."""
     path = os.fspath(path)
-    if not os.path.isfile(path):
-        raise FileNotFoundError(f"{what} not found: {path}")
+    raw = read_regular(path, what, error, max_bytes)
     try:
-        with open(path, "rb") as f:
-            return tomllib.load(f)
-    except tomllib.TOMLDecodeError as exc:
-        raise error(f"{path}: not valid TOML: {exc}") from None
+        text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise error(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+    deep = nesting(text)
+    if deep:
+        raise error(
+            f"{path}:{deep[0]}: arrays and tables nest more than {MAX_TOML_DEPTH} deep here "
+            f"(MAX_TOML_DEPTH); a scene or manifest needs at most a few levels"
+        )
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:  # the scan above keeps the reader far from this: never a traceback
+        raise error(f"{path}: nests too deeply for the TOML reader (over {MAX_TOML_DEPTH} levels)") from None
+    check_depth(data, path, error)
+    return data
 
 
 def check_keys(table: dict, allowed: set, where: str, error: type[Exception], strings: set = frozenset()) -> None:
