@@ -21,6 +21,7 @@ import numpy as np
 
 from shaderlab import conventions
 from shaderlab.registry import FRACTAL_PRECISIONS, FRACTALS, LSYSTEMS, FractalKind, FractalPrecision, LSystem
+from shaderlab.shapes import check_count, check_length
 
 # --- Escape-time fractals: the records -------------------------------------------------------
 
@@ -249,9 +250,9 @@ def koch_snowflake(level: int, size: float = 1.0) -> np.ndarray:
     return p
 
 
-def _check_level(level, most: int):
-    if not isinstance(level, (int, np.integer)) or not 0 <= level <= most:
-        raise ValueError(f"level must be an integer in 0..{most}, got {level!r}")
+def _check_level(level, most: int, name: str = "level"):
+    if isinstance(level, bool) or not isinstance(level, (int, np.integer)) or not 0 <= level <= most:
+        raise ValueError(f"{name} must be an integer in 0..{most}, got {level!r}")
 
 
 def polyline_length(polyline: np.ndarray) -> float:
@@ -261,6 +262,9 @@ def polyline_length(polyline: np.ndarray) -> float:
 # --- L-systems ---------------------------------------------------------------------------------
 
 MAX_SYMBOLS = 5_000_000
+MAX_ITERATIONS = 64
+"""An L-system rewritten more often than this is refused (a system that does not grow would
+otherwise loop for as long as it is told); the growing ones reach MAX_SYMBOLS long before."""
 
 LSYSTEMS.register(
     LSystem("koch_curve", axiom="F", rules=(("F", "F+F--F+F"),), angle=60.0, iterations=4, description="the Koch curve")
@@ -375,12 +379,15 @@ def lsystem(system, iterations: int | None = None, step: float = 1.0) -> list:
     if not isinstance(s, LSystem):
         raise TypeError(f"lsystem takes a name in LSYSTEMS or an LSystem, got {type(system).__name__}")
     n = s.iterations if iterations is None else iterations
-    if not isinstance(n, (int, np.integer)) or n < 0:
-        raise ValueError(f"iterations must be an integer >= 0, got {n!r}")
+    check_count(n, "iterations", 0, MAX_ITERATIONS, "lsystem", "MAX_ITERATIONS")
     return turtle(rewrite(s.axiom, s.rules, n), s.angle, step, s.heading)
 
 
 # --- Iterated function systems -------------------------------------------------------------------
+
+MAX_POINTS = 5_000_000
+"""The most points ifs (and the fern) makes: 5,000,000 points are 80 MB of float64."""
+MAX_SEED = 2**63 - 1
 
 BARNSLEY_FERN = (
     # (a, b, c, d, e, f, probability): (x, y) -> (a x + b y + e, c x + d y + f)
@@ -396,8 +403,10 @@ def ifs(maps, count: int, seed: int = 0, chains: int = 256, burn_in: int = 32) -
     """The chaos game: `count` points (N, 2) of the attractor of the affine maps ((a, b, c,
     d, e, f, probability) rows), from `chains` independent orbits started at the origin,
     each after `burn_in` discarded steps. Deterministic for a seed."""
-    if not isinstance(count, (int, np.integer)) or count < 1:
-        raise ValueError(f"ifs: count must be a positive integer, got {count!r}")
+    count = check_count(count, "count", 1, MAX_POINTS, "ifs", "MAX_POINTS")
+    seed = check_count(seed, "seed", 0, MAX_SEED, "ifs")
+    chains = check_count(chains, "chains", 1, MAX_POINTS, "ifs")
+    burn_in = check_count(burn_in, "burn_in", 0, 10_000, "ifs")
     m = np.asarray(maps, dtype=np.float64)
     if m.ndim != 2 or m.shape[1] != 7 or not np.all(np.isfinite(m)) or np.any(m[:, 6] < 0) or m[:, 6].sum() <= 0:
         raise ValueError("ifs: maps must be rows (a, b, c, d, e, f, probability) with probabilities >= 0")
@@ -417,7 +426,9 @@ def ifs(maps, count: int, seed: int = 0, chains: int = 256, burn_in: int = 32) -
 
 
 def barnsley_fern(count: int = 100_000, seed: int = 0) -> np.ndarray:
-    """Points of Barnsley's fern (about x in [−2.18, 2.66], y in [0, 10])."""
+    """Points of Barnsley's fern (about x in [−2.18, 2.66], y in [0, 10]); count in 1..MAX_POINTS."""
+    count = check_count(count, "count", 1, MAX_POINTS, "fern", "MAX_POINTS")
+    seed = check_count(seed, "seed", 0, MAX_SEED, "fern")
     return ifs(BARNSLEY_FERN, count, seed)
 
 
@@ -428,9 +439,9 @@ def midpoint_displacement(levels: int, roughness: float = 0.5, seed: int = 0, am
     """A fractal profile: 2^levels + 1 heights, the ends 0, each pass setting the midpoints
     of the current segments to their ends' mean plus a uniform offset in ±amplitude, the
     amplitude multiplied by 2^−roughness after each pass."""
-    _check_level(levels, 24)
+    _check_level(levels, 24, "levels")
     _check_roughness(roughness)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(check_count(seed, "seed", 0, MAX_SEED, "midpoint_displacement"))
     h = np.zeros(2**levels + 1)
     step = 2**levels
     while step > 1:
@@ -450,9 +461,9 @@ def diamond_square(levels: int, roughness: float = 0.5, seed: int = 0, amplitude
     offset; the amplitude is multiplied by 2^−roughness after each pass. Offsets are
     uniform in ±amplitude, drawn in row-major order of the points a step sets, from
     numpy's default_rng(seed): the same seed gives the same terrain."""
-    _check_level(levels, 12)
+    _check_level(levels, 12, "levels")
     _check_roughness(roughness)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(check_count(seed, "seed", 0, MAX_SEED, "diamond_square"))
     n = 2**levels + 1
     h = np.zeros((n, n))
     h[:: n - 1, :: n - 1] = rng.uniform(-amplitude, amplitude, (2, 2))
@@ -485,6 +496,8 @@ def diamond_square(levels: int, roughness: float = 0.5, seed: int = 0, amplitude
 
 
 def _check_roughness(roughness):
+    if isinstance(roughness, bool) or not isinstance(roughness, (int, float, np.integer, np.floating)):
+        raise ValueError(f"roughness must be a number in [0, 4], got {roughness!r}")
     if not math.isfinite(roughness) or not 0 <= roughness <= 4:
         raise ValueError(
             f"roughness must be in [0, 4] (each pass scales the offsets by 2^-roughness), got {roughness!r}"
@@ -511,6 +524,14 @@ def terrain_mesh(heights: np.ndarray, size: float = 2.0, height: float = 0.4):
     return positions, faces
 
 
+MAX_TERRAIN_LEVELS = 10
+"""terrain: (2^10 + 1)² = 1,050,625 vertices and 2,097,152 triangles."""
+
+
 def terrain(levels: int = 6, roughness: float = 0.5, seed: int = 0, size: float = 2.0, height: float = 0.4):
-    """A diamond-square terrain as (positions, faces) (the scene files' "terrain" shape)."""
+    """A diamond-square terrain as (positions, faces) (the scene files' "terrain" shape);
+    levels in 0..MAX_TERRAIN_LEVELS."""
+    levels = check_count(levels, "levels", 0, MAX_TERRAIN_LEVELS, "terrain", "MAX_TERRAIN_LEVELS")
+    size = check_length(size, "size", "terrain")
+    height = check_length(height, "height", "terrain", positive=False)
     return terrain_mesh(diamond_square(levels, roughness, seed), size, height)

@@ -1,13 +1,46 @@
-"""Built-in meshes as (positions, faces) arrays, counter-clockwise seen from outside."""
+"""Built-in meshes as (positions, faces) arrays, counter-clockwise seen from outside.
+
+Every parameter that sets how much is made is bounded (the MAX_ constants), so that a
+scene file's `subdivisions = 20` is refused at once, with the key and the limit, rather
+than allocating until numpy fails with an error that names neither."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+MAX_SUBDIVISIONS = 8
+"""icosphere: 20·4^8 = 1,310,720 faces."""
+MAX_GRID_SIDE = 2048
+"""grid: nx and ny each; 2048² squares are 8,388,608 triangles."""
+MAX_FAN_SEGMENTS = 1_000_000
+
+
+def check_count(value, name: str, low: int, high: int, where: str, constant: str = "") -> int:
+    """`value` as an int after checking it is an integer (not a bool, not a float) in
+    low..high; the ValueError names `where`, the parameter and the limit."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not low <= value <= high:
+        limit = f" ({constant})" if constant else ""
+        raise ValueError(f"{where}: {name} must be an integer in {low}..{high:,}{limit}, got {value!r}")
+    return int(value)
+
+
+def check_length(value, name: str, where: str, positive: bool = True) -> float:
+    """`value` as a finite float (> 0 when `positive`); the ValueError names the parameter."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{where}: {name} must be a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value) or (positive and value <= 0):
+        raise ValueError(f"{where}: {name} must be a finite number{' > 0' if positive else ''}, got {value!r}")
+    return value
 
 
 def icosphere(subdivisions: int = 2, radius: float = 1.0):
     """A sphere from an icosahedron whose faces are split into four `subdivisions` times,
-    new vertices pushed onto the sphere. 20·4^s faces, closed."""
+    new vertices pushed onto the sphere. 20·4^s faces, closed; s in 0..MAX_SUBDIVISIONS."""
+    subdivisions = check_count(subdivisions, "subdivisions", 0, MAX_SUBDIVISIONS, "icosphere", "MAX_SUBDIVISIONS")
+    radius = check_length(radius, "radius", "icosphere")
     t = (1 + 5**0.5) / 2
     v = np.array(
         [
@@ -74,6 +107,7 @@ def icosphere(subdivisions: int = 2, radius: float = 1.0):
 def cube(size: float = 1.0):
     """An axis-aligned cube centred at the origin with 24 vertices (hard edges: each face
     has its own four) and 12 triangles."""
+    size = check_length(size, "size", "cube")
     h = size / 2
     positions, faces = [], []
     for axis in range(3):
@@ -90,7 +124,11 @@ def cube(size: float = 1.0):
 
 
 def grid(nx: int = 16, ny: int = 16, size: float = 2.0):
-    """A flat nx × ny grid of squares (two triangles each) in the z = 0 plane, facing +z."""
+    """A flat nx × ny grid of squares (two triangles each) in the z = 0 plane, facing +z;
+    nx and ny in 1..MAX_GRID_SIDE."""
+    nx = check_count(nx, "nx", 1, MAX_GRID_SIDE, "grid", "MAX_GRID_SIDE")
+    ny = check_count(ny, "ny", 1, MAX_GRID_SIDE, "grid", "MAX_GRID_SIDE")
+    size = check_length(size, "size", "grid")
     xs, ys = np.linspace(-size / 2, size / 2, nx + 1), np.linspace(-size / 2, size / 2, ny + 1)
     X, Y = np.meshgrid(xs, ys)
     positions = np.stack([X.ravel(), Y.ravel(), np.zeros(X.size)], axis=1)
@@ -102,7 +140,9 @@ def grid(nx: int = 16, ny: int = 16, size: float = 2.0):
 
 
 def fan(segments: int = 24, radius: float = 1.0, centre=(0.0, 0.0)):
-    """A disc of `segments` triangles sharing the centre vertex, in the z = 0 plane."""
+    """A disc of `segments` triangles (3..MAX_FAN_SEGMENTS) sharing the centre vertex, in the z = 0 plane."""
+    segments = check_count(segments, "segments", 3, MAX_FAN_SEGMENTS, "fan", "MAX_FAN_SEGMENTS")
+    radius = check_length(radius, "radius", "fan")
     angles = np.linspace(0, 2 * np.pi, segments, endpoint=False)
     rim = np.stack(
         [centre[0] + radius * np.cos(angles), centre[1] + radius * np.sin(angles), np.zeros(segments)], axis=1

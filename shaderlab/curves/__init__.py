@@ -149,6 +149,10 @@ CURVES.register(
 )
 
 
+MAX_SAMPLES = 1_000_000
+"""The most points polyline samples a curve at."""
+
+
 def polyline(kind: str, control, samples: int = 64, **params) -> np.ndarray:
     """The curve of kind `kind` (a name in registry.CURVES) sampled at `samples` equally
     spaced parameter values over its domain, ends included: an (samples, d) array of
@@ -157,8 +161,8 @@ def polyline(kind: str, control, samples: int = 64, **params) -> np.ndarray:
     unknown = sorted(set(params) - set(curve.params))
     if unknown:
         raise ValueError(f"curve {kind!r} takes {', '.join(curve.params) or 'no parameters'}; got {', '.join(unknown)}")
-    if not isinstance(samples, (int, np.integer)) or samples < 2:
-        raise ValueError(f"polyline: samples must be an integer >= 2, got {samples!r}")
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not 2 <= samples <= MAX_SAMPLES:
+        raise ValueError(f"polyline: samples must be an integer in 2..{MAX_SAMPLES:,} (MAX_SAMPLES), got {samples!r}")
     t0, t1 = curve.domain(control, **params)
     return curve.evaluate(control, np.linspace(t0, t1, samples), **params)
 

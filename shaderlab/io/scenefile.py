@@ -213,12 +213,31 @@ def _tables(data: dict, key: str, where: str) -> list:
     return tables(data, key, where, SceneFileError)
 
 
-def _model(entry: dict):
-    s = entry.get("scale", 1.0)
-    sx, sy, sz = (s, s, s) if isinstance(s, (int, float)) else s
-    rx, ry, rz = entry.get("rotate", (0.0, 0.0, 0.0))
+def _numbers(entry: dict, key: str, default: tuple, where: str) -> tuple:
+    """entry[key] as three finite numbers (a single number for each axis where `key` is scale)."""
+    value = entry.get(key, default)
+    if key == "scale" and isinstance(value, (int, float)) and not isinstance(value, bool):
+        value = (value, value, value)
+    if (
+        not isinstance(value, (list, tuple))
+        or len(value) != 3
+        or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in value)
+    ):
+        what = "a number or [sx, sy, sz]" if key == "scale" else "[x, y, z]"
+        raise SceneFileError(f"{where}: {key} must be {what}, finite numbers, got {value!r}")
+    return tuple(float(v) for v in value)
+
+
+def _model(entry: dict, where: str):
+    sx, sy, sz = _numbers(entry, "scale", (1.0, 1.0, 1.0), where)
+    if 0.0 in (sx, sy, sz):
+        raise SceneFileError(
+            f"{where}: scale = {entry['scale']!r} is 0 along some axis: that flattens the mesh to nothing "
+            f"and leaves its normals undefined; give every axis a non-zero scale"
+        )
+    rx, ry, rz = _numbers(entry, "rotate", (0.0, 0.0, 0.0), where)
     return transforms.compose(
-        transforms.translate(*entry.get("translate", (0.0, 0.0, 0.0))),
+        transforms.translate(*_numbers(entry, "translate", (0.0, 0.0, 0.0), where)),
         transforms.rotate_z(rz),
         transforms.rotate_y(ry),
         transforms.rotate_x(rx),
@@ -296,22 +315,28 @@ def load_scene(path, aspect: float | None = None):
                 raise SceneFileError(f"{where}: uvs must be one of {sorted(UV_MAPS)}, got {generate!r}")
             untextured = Material(**{k: getattr(material, k) for k in ("color", "ka", "kd", "ks", "shininess")})
             if "file" in entry:
-                mesh = Mesh.load(os.path.join(base, entry["file"]), material=untextured, model=_model(entry))
+                mesh = Mesh.load(os.path.join(base, entry["file"]), material=untextured, model=_model(entry, where))
             else:
                 shape = entry["shape"]
                 if shape not in SHAPES:
                     raise SceneFileError(f"{where}: unknown shape {shape!r}; choose one of {sorted(SHAPES)}")
                 params = {key: entry.pop(key) for key in list(entry) if key in SHAPE_KEYS[shape]}
-                made = SHAPES[shape](**params)
+                try:
+                    made = SHAPES[shape](**params)
+                except (TypeError, ValueError) as exc:  # a parameter out of range names itself and its limit
+                    message = str(exc)
+                    for prefix in (f"{shape}: ", "polyline: "):
+                        message = message.removeprefix(prefix)
+                    raise SceneFileError(f"{where}: shape {shape!r}: {message}") from None
                 if isinstance(made, Mesh):
-                    mesh = made.with_(material=untextured, model=_model(entry), name=entry.get("name", shape))
+                    mesh = made.with_(material=untextured, model=_model(entry, where), name=entry.get("name", shape))
                 else:
                     positions, faces = made
                     mesh = Mesh(
                         positions=positions,
                         faces=faces,
                         material=untextured,
-                        model=_model(entry),
+                        model=_model(entry, where),
                         name=entry.get("name", shape),
                     )
             uvs = UV_MAPS[generate](mesh.positions) if generate else mesh.uvs
