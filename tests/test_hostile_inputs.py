@@ -21,6 +21,7 @@ from shaderlab.io.meshio import MeshFileError, read_mesh
 from shaderlab.io.scenefile import SceneFileError, load_scene
 from shaderlab.io.tomlfile import MAX_TOML_DEPTH
 from shaderlab.scene import Mesh, RenderOptions, Scene, Texture
+from shaderlab.testing.imagediff import read_png
 
 from .test_input_files import png_header_only
 
@@ -259,3 +260,10 @@ def test_an_image_header_over_the_limit_is_refused_before_decoding(tmp_path):
     os.mkfifo(tmp_path / "pipe.png")
     with pytest.raises(ValueError, match=r"pipe\.png: is a FIFO"):
         promptly(lambda: open_image(tmp_path / "pipe.png").__enter__(), tmp_path / "pipe.png")
+    # the baselines' reader goes through it
+    with pytest.raises(ValueError, match=r"wide\.png: its header declares 13000×13000 = 169,000,000 pixels"):
+        read_png(tmp_path / "wide.png")
+    with pytest.raises(ValueError, match=r"bomb\.png: declares more pixels than Pillow will decode"):
+        read_png(tmp_path / "bomb.png", max_pixels=None)
+    with pytest.raises(ValueError, match=r"pipe\.png: is a FIFO"):
+        promptly(lambda: read_png(tmp_path / "pipe.png"), tmp_path / "pipe.png")

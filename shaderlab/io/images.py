@@ -45,8 +45,10 @@ def open_image(
             raise error(
                 f"{path}: declares more pixels than Pillow will decode ({exc}); refused before decoding"
             ) from None
-        except (UnidentifiedImageError, OSError, SyntaxError, EOFError, ValueError) as exc:
-            raise error(f"{path}: not a readable {what} ({type(exc).__name__}: {exc})") from None
+        except UnidentifiedImageError:  # its own message names a file descriptor, not the file
+            raise error(f"{path}: is not a readable {what} (no image format Pillow knows)") from None
+        except (OSError, SyntaxError, EOFError, ValueError) as exc:
+            raise error(f"{path}: is not a readable {what} ({type(exc).__name__}: {exc})") from None
         with image:
             width, height = image.size
             if max_pixels is not None and width * height > max_pixels:

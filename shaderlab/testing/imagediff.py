@@ -24,6 +24,7 @@ import numpy as np
 
 from shaderlab.comparison import DIFF_GAIN
 from shaderlab.extras import require
+from shaderlab.io.images import MAX_IMAGE_PIXELS
 
 TOLERANCE_FIELDS = ("max_diff", "fuzzy", "ssim", "flip")
 
@@ -146,22 +147,24 @@ def rgba(image: np.ndarray) -> np.ndarray:
     return np.concatenate([image, np.full(image.shape[:2] + (1,), 255, np.uint8)], axis=2)
 
 
-def read_png(path) -> np.ndarray:
+def read_png(path, max_pixels: int | None = MAX_IMAGE_PIXELS) -> np.ndarray:
     """An 8-bit PNG as (H, W, 3|4) uint8. Grey and palette images become RGB(A); 16-bit
-    images and files that are not PNGs are refused, naming the file."""
-    from PIL import Image, UnidentifiedImageError
+    images, files that are not PNGs, special files and a header declaring more than
+    `max_pixels` (a decompression bomb: refused before a pixel is decoded) are refused,
+    naming the file (io.images.open_image)."""
+    from shaderlab.io.images import open_image
 
-    try:
-        with Image.open(path) as img:
-            if img.format != "PNG":
-                raise ValueError(f"{path}: is a {img.format} file, not a PNG")
-            if img.mode in ("I", "I;16", "I;16B", "F"):
-                raise ValueError(f"{path}: is a {img.mode} (16-bit or float) PNG; baselines are 8-bit RGB or RGBA")
+    with open_image(path, "PNG", max_pixels) as img:
+        if img.format != "PNG":
+            raise ValueError(f"{path}: is a {img.format} file, not a PNG")
+        if img.mode in ("I", "I;16", "I;16B", "F"):
+            raise ValueError(f"{path}: is a {img.mode} (16-bit or float) PNG; baselines are 8-bit RGB or RGBA")
+        try:
             if img.mode not in ("RGB", "RGBA"):
                 img = img.convert("RGBA" if "A" in img.mode or "transparency" in img.info else "RGB")
             return np.array(img)
-    except (UnidentifiedImageError, OSError, SyntaxError) as exc:
-        raise ValueError(f"{path}: is not a readable PNG ({exc})") from None
+        except (OSError, SyntaxError, ValueError) as exc:  # truncated or corrupt pixel data
+            raise ValueError(f"{path}: is not a readable PNG ({exc})") from None
 
 
 # --- Comparison -----------------------------------------------------------------------------------

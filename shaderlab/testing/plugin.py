@@ -521,6 +521,7 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
     """image_baseline's comparison for `item` (see the fixture)."""
     __tracebackhide__ = True
     from shaderlab.io.atomic import write_png
+    from shaderlab.io.images import MAX_IMAGE_PIXELS
     from shaderlab.testing.imagediff import as_image, compare_images, read_png
 
     state = _state(item.config)
@@ -583,7 +584,8 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
     diffs, unreadable = [], []
     for path in existing:
         try:
-            expected = read_png(path)
+            # a baseline larger than the image cannot match it: its header is enough to say so
+            expected = read_png(path, max_pixels=max(obtained.shape[0] * obtained.shape[1], MAX_IMAGE_PIXELS))
         except ValueError as exc:
             unreadable.append(str(exc))
             continue
