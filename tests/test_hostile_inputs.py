@@ -267,3 +267,19 @@ def test_an_image_header_over_the_limit_is_refused_before_decoding(tmp_path):
         read_png(tmp_path / "bomb.png", max_pixels=None)
     with pytest.raises(ValueError, match=r"pipe\.png: is a FIFO"):
         promptly(lambda: read_png(tmp_path / "pipe.png"), tmp_path / "pipe.png")
+
+
+# --- long names -----------------------------------------------------------------------------------
+
+
+def test_a_long_legal_output_name_is_written_and_an_illegal_one_refused_before_rendering(tmp_path, capsys):
+    """`render -o` with a 249-character name (legal: NAME_MAX is 255) failed after rendering,
+    because its temporary name `.NAME.random.partial` was too long."""
+    legal = tmp_path / ("r" * 245 + ".png")
+    assert main(["render", "demo", "-o", str(legal), "--backend", "reference", "--size", "8x8"]) == 0
+    assert legal.is_file() and [p.name for p in tmp_path.iterdir()] == [legal.name]
+    capsys.readouterr()
+    too_long = tmp_path / ("r" * 252 + ".png")
+    assert main(["render", "demo", "-o", str(too_long), "--backend", "reference", "--size", "8x8"]) == 2
+    err = capsys.readouterr()
+    assert "the file name is 256 bytes long, over this file system's limit" in err.err and not err.out

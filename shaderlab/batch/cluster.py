@@ -12,6 +12,12 @@ client's event loop, all drawing from one iterator), and writes what comes back 
 the same OutputStore as a local run: the same resume rule, the same atomic files, the same
 output manifest, and the same bytes.
 
+A lost worker costs the item its actor was rendering (recorded failed, with Dask's error);
+the other actors go on with the rest. When none is left, new actors are made on the
+workers the cluster has then (a LocalCluster's nanny restarts a killed worker process), up
+to `replacements` times; if the cluster has no worker for them, the items left are counted
+`unrendered` in the summary and the manifest, never dropped without a word.
+
 Dask's worker processes are started with its default `spawn` method
 (distributed.worker.multiprocessing-method). On a machine with several GPUs, the actors on
 one host are dealt `devices` in turn, by their rank among that host's workers.
@@ -19,10 +25,11 @@ one host are dealt `devices` in turn, by their rank among that host's workers.
 
 from __future__ import annotations
 
+import collections
 import time
 
 from shaderlab.batch.job import check_names
-from shaderlab.batch.run import OutputStore, SceneHolder, Summary, _progress, _sink, prepare
+from shaderlab.batch.run import OutputStore, SceneHolder, Summary, _progress, _sink, finish, prepare
 from shaderlab.batch.worker import RenderWorker, Result, WorkerConfig
 
 
@@ -64,6 +71,13 @@ def _configs(client, backend, devices, threads) -> dict:
     return configs
 
 
+DEFAULT_REPLACEMENTS = 3
+"""How many times run_dask makes new actors after losing all of them (a driver that kills
+its worker on every item must not loop for ever)."""
+WORKER_WAIT = 60.0
+"""Seconds run_dask waits for a worker to make an actor on (a restarted one takes a few)."""
+
+
 def run_dask(
     items,
     directory,
@@ -75,52 +89,79 @@ def run_dask(
     progress: bool = False,
     redo: bool = False,
     progress_file=None,
+    replacements: int = DEFAULT_REPLACEMENTS,
 ) -> Summary:
     """Render `items` into `directory` with one RenderActor on each of `client`'s workers
-    (run.run's arguments, less workers and recycle: Dask owns the worker processes)."""
+    (run.run's arguments, less workers and recycle: Dask owns the worker processes), making
+    new actors up to `replacements` times when every actor was lost (module docstring)."""
     devices = list(devices) if devices else [None]
     start = time.perf_counter()
     items = check_names(items)  # before the directory is made
     with OutputStore(directory) as store:
         items, pending, skipped = prepare(items, store, redo)
-        summary = Summary(total=len(items), skipped=skipped)
+        summary = Summary(total=len(items), skipped=skipped, kept=len(store.others(items)))
         bar = _progress(len(items), skipped, progress, progress_file)
+        queue = collections.deque(pending)
         try:
-            if pending:
-                configs = _configs(client, backend, devices, threads)
-                if not configs:
-                    raise RuntimeError("the Dask cluster has no workers")
-                futures = [
-                    client.submit(
-                        RenderActor, config, actor=True, workers=[address], allow_other_workers=False, pure=False
-                    )
-                    for address, config in configs.items()
-                ]
-                actors = [f.result() for f in futures]
+            for attempt in range(replacements + 1):
+                if not queue:
+                    break
+                actors = _actors(client, backend, devices, threads, first=attempt == 0)
+                if not actors:  # no worker came back: what is left is reported unrendered
+                    break
                 try:
-                    client.sync(_drive, actors, iter(pending), store, summary, bar)
+                    client.sync(_drive, actors, queue, store, summary, bar)
                 finally:
                     for actor in actors:
                         try:
                             actor.release().result()
                         except Exception:  # a lost worker's actor cannot be reached; its context went with it
                             pass
-                    del actors, futures
+                    del actors
         finally:
-            bar.close()
-            summary.manifest = store.write_manifest(items)
-            summary.seconds = time.perf_counter() - start
+            finish(store, summary, bar, items, pending, start)
     return summary
 
 
-async def _drive(actors, pending, store, summary, bar):
-    """One coroutine per actor, each taking the next pending item when its last returns."""
+def _actors(client, backend, devices, threads, first: bool) -> list:
+    """One RenderActor on each of the cluster's workers; [] when, after a loss, no worker
+    appears within WORKER_WAIT seconds or none can hold an actor."""
+    if not first:
+        try:
+            client.wait_for_workers(1, timeout=WORKER_WAIT)
+        except Exception:  # a TimeoutError (or the scheduler itself is gone)
+            return []
+    configs = _configs(client, backend, devices, threads)
+    if not configs and first:
+        raise RuntimeError("the Dask cluster has no workers")
+    futures = [
+        client.submit(RenderActor, config, actor=True, workers=[address], allow_other_workers=False, pure=False)
+        for address, config in configs.items()
+    ]
+    if first:
+        return [f.result() for f in futures]
+    actors = []
+    for future in futures:  # a worker listed a moment ago may be gone again
+        try:
+            actors.append(future.result(timeout=WORKER_WAIT))
+        except Exception:
+            future.cancel()
+    return actors
+
+
+async def _drive(actors, queue, store, summary, bar):
+    """One coroutine per actor, each taking the next pending item off `queue` when its last
+    returns; an actor whose worker is lost fails its item and stops."""
     import asyncio
 
     async def feed(actor):
-        info = await actor.describe()
+        try:
+            info = await actor.describe()
+        except Exception:  # lost before its first item: the others (or the next round) take them
+            return
         holder = SceneHolder()
-        for item, key, digest in pending:
+        while queue:
+            item, key, digest = queue.popleft()
             try:
                 result = await actor.render(holder.task(item, digest))
             except Exception as exc:  # the actor's worker was lost: this item fails, the others go on

@@ -13,6 +13,16 @@ file renamed over the name once complete), so no partial file ever stands under 
 name; the temporary files a killed run leaves (`.NAME.*.partial`) are removed by the next
 run. A lock (`.batch.lock`, flock) keeps two runs out of one directory.
 
+A directory keeps every job's records side by side: manifest.json lists this run's items
+(in job order) and then, as they were, the records of every other item found there, so a
+second job run into the same directory leaves the first job's files listed and a rerun of
+the first job skips them. An item is known by its name alone: an item of the same name
+with other settings (another key) is rendered again and replaces the old record, and the
+summary counts those (`replaced`). No item is silently left out: one whose render, write or
+worker failed is recorded with its error, and one that got no record at all (its worker or
+Dask actor lost with none left to take it) is counted `unrendered` in the summary, the
+manifest and the exit status.
+
 Local workers are processes started with `spawn` (no GL state, lock or thread is ever
 inherited from the parent), each making its own context after setting LP_NUM_THREADS
 (worker.RenderWorker) and exiting after `recycle` items, when a fresh one takes its place,
@@ -38,7 +48,7 @@ from multiprocessing import connection as mp_connection
 from shaderlab.batch.job import check_names, item_key, scene_key
 from shaderlab.batch.worker import RenderWorker, Result, Task, WorkerConfig, process_main
 from shaderlab.extras import require
-from shaderlab.io.atomic import atomic_write, write_text
+from shaderlab.io.atomic import PARTIAL, atomic_write, partial_prefix, partial_target_prefix, write_text
 from shaderlab.io.outputs import file_names, file_sha256, sha256
 
 MANIFEST = "manifest.json"
@@ -54,27 +64,35 @@ class WorkerStartError(RuntimeError):
 
 @dataclass
 class Summary:
-    """What a run did: items done before it (skipped), rendered now, and those that failed
-    (name, error)."""
+    """What a run did: items done before it (skipped), rendered now, those that failed
+    (name, error), those that got no record at all (unrendered: names), those whose earlier
+    record under the same name had other settings (replaced: names), and how many other
+    items' records the directory keeps beside this job's (kept)."""
 
     total: int
     skipped: int = 0
     rendered: int = 0
     failed: list = field(default_factory=list)
+    unrendered: list = field(default_factory=list)
+    replaced: list = field(default_factory=list)
+    kept: int = 0
     seconds: float = 0.0
     drivers: dict = field(default_factory=dict)
     manifest: str = ""
 
     @property
     def ok(self) -> bool:
-        return not self.failed
+        return not self.failed and not self.unrendered
 
     def line(self) -> str:
         rate = f" ({self.rendered / self.seconds:.1f} items/s)" if self.rendered and self.seconds > 0 else ""
         failed = f", {len(self.failed)} failed" if self.failed else ""
+        unrendered = f", {len(self.unrendered)} NOT rendered" if self.unrendered else ""
+        replaced = f" ({len(self.replaced)} replacing records of other settings)" if self.replaced else ""
+        kept = f" ({self.kept} other items' records kept beside them)" if self.kept else ""
         return (
-            f"{self.total} items: {self.skipped} already done, {self.rendered} rendered in "
-            f"{self.seconds:.1f} s{rate}{failed}; {self.manifest}"
+            f"{self.total} items: {self.skipped} already done, {self.rendered} rendered{replaced} in "
+            f"{self.seconds:.1f} s{rate}{failed}{unrendered}; {self.manifest}{kept}"
         )
 
 
@@ -156,19 +174,42 @@ class OutputStore:
     def remove_partials(self, items):
         """The temporary files (atomic_write's `.NAME.*.partial`) of these items' files that a
         killed run left behind."""
-        wanted = {f for item in items for f in file_names(item.name, item.outputs, item.formats)}
+        wanted = {partial_prefix(f) for item in items for f in file_names(item.name, item.outputs, item.formats)}
         for entry in os.scandir(self.directory):
-            if entry.name.startswith(".") and entry.name.endswith(".partial"):
-                target = entry.name[1 : -len(".partial")].rsplit(".", 1)[0]
-                if target in wanted:
-                    os.unlink(entry.path)
+            if entry.name.endswith(PARTIAL) and partial_target_prefix(entry.name) in wanted:
+                os.unlink(entry.path)
 
-    def record(self, item, key: str, result: Result, worker: dict):
-        """Write an item's files (each atomically), then its journal line."""
+    def replaces(self, item, key: str) -> bool:
+        """Whether rendering `item` replaces a record of the same name made with other settings."""
+        entry = self.previous.get(item.name)
+        return bool(entry) and entry.get("key") != key
+
+    def _write_files(self, files: dict) -> str | None:
+        """Write an item's files, each atomically; on a failure (a name too long for the file
+        system, a folder in the way, a full disk) remove the ones this call wrote and return
+        the error, so that the item fails alone and leaves nothing of itself behind."""
+        written = []
+        try:
+            for name, data in files.items():
+                atomic_write(self.path(name), lambda f, data=data: f.write(data), durable=False)
+                written.append(name)
+        except OSError as exc:
+            for done in written:
+                os.unlink(self.path(done))
+            if isinstance(exc, IsADirectoryError):
+                return f"OSError: cannot write {self.path(name)}: a directory stands at this output name; move it away"
+            return f"OSError: {exc.filename}: {exc.strerror}" if exc.filename and exc.strerror else f"OSError: {exc}"
+        return None
+
+    def record(self, item, key: str, result: Result, worker: dict) -> Result:
+        """Write an item's files (each atomically), then its journal line. Returns the
+        result, with the write's error in it if the files could not be written."""
         entry = {"name": item.name, "key": key}
         if result.error is None:
-            for name, data in result.files.items():
-                atomic_write(self.path(name), lambda f, data=data: f.write(data), durable=False)
+            error = self._write_files(result.files)
+            if error is not None:
+                result = Result(item.name, error=error, seconds=result.seconds)
+        if result.error is None:
             entry["files"] = {name: sha256(data) for name, data in result.files.items()}
         else:
             entry["error"] = result.error
@@ -181,14 +222,21 @@ class OutputStore:
         self._journal.write(json.dumps(entry) + "\n")
         self._journal.flush()  # survives a killed process; after a power loss the hashes decide
         self.entries[item.name] = entry
+        return result
 
-    def write_manifest(self, items) -> str:
-        """manifest.json for the job's items (those never rendered are left out), then the
-        journal is emptied: everything in it is in the manifest."""
+    def others(self, items) -> list:
+        """The records found here of items that are not among `items` (other jobs')."""
+        names = {i.name for i in items}
+        return [e for name, e in self.previous.items() if name not in names]
+
+    def write_manifest(self, items, unrendered: int = 0) -> str:
+        """manifest.json: the job's items in job order (those with no record left out and
+        counted in `unrendered`), then every other item's record as it was found (module
+        docstring); then the journal is emptied: everything in it is in the manifest."""
         from shaderlab import __version__
 
         listed = [self.entries.get(i.name) or self.previous.get(i.name) for i in items]
-        listed = [e for e in listed if e]
+        listed = [e for e in listed if e] + self.others(items)
         ok = [e for e in listed if not e.get("error")]
 
         def count(key):
@@ -197,9 +245,10 @@ class OutputStore:
         manifest = {
             "shaderlab": __version__,
             "manifest_version": MANIFEST_VERSION,
-            "items_total": len(items),
+            "items_total": len(items) + len(self.others(items)),
             "done": len(ok),
             "failed": len(listed) - len(ok),
+            "unrendered": unrendered,
             "drivers": count("driver"),
             "profiles": count("profile"),
             "items": listed,
@@ -269,7 +318,9 @@ def prepare(items, store: OutputStore, redo: bool = False):
 
 def _sink(store, summary, bar, item, key, result, worker: dict):
     """Record one result and count it."""
-    store.record(item, key, result, worker)
+    if store.replaces(item, key):
+        summary.replaced.append(item.name)
+    result = store.record(item, key, result, worker)
     if result.error is None:
         summary.rendered += 1
         summary.drivers[worker.get("driver")] = summary.drivers.get(worker.get("driver"), 0) + 1
@@ -314,7 +365,7 @@ def run(
     items = check_names(items)  # before the directory is made
     with OutputStore(directory) as store:
         items, pending, skipped = prepare(items, store, redo)
-        summary = Summary(total=len(items), skipped=skipped)
+        summary = Summary(total=len(items), skipped=skipped, kept=len(store.others(items)))
         bar = _progress(len(items), skipped, progress, progress_file)
 
         def sink(item, key, result, worker):
@@ -327,10 +378,17 @@ def run(
                 configs = [WorkerConfig(backend, devices[k % len(devices)], threads) for k in range(workers)]
                 _run_processes(pending, configs, recycle, sink)
         finally:
-            bar.close()
-            summary.manifest = store.write_manifest(items)
-            summary.seconds = time.perf_counter() - start
+            finish(store, summary, bar, items, pending, start)
     return summary
+
+
+def finish(store, summary, bar, items, pending, start):
+    """The end of every run, however it ends: the items that got no record are named
+    unrendered, and the manifest is written."""
+    bar.close()
+    summary.unrendered = [item.name for item, _, _ in pending if item.name not in store.entries]
+    summary.manifest = store.write_manifest(items, len(summary.unrendered))
+    summary.seconds = time.perf_counter() - start
 
 
 def _run_here(pending, config: WorkerConfig, sink):

@@ -1,7 +1,9 @@
 """`shaderlab batch MANIFEST -o DIR`: render a manifest's items, resuming what is done.
 
-Exit status: 0 when every item is done, 1 when some failed (each is listed with its error),
-2 for a bad manifest, flag or directory (one line, `shaderlab: error: ...`).
+Exit status: 0 when every item is done, 1 when some failed (each is listed with its error)
+or were not rendered at all (every worker lost; named), 2 for a bad manifest, flag or
+directory (one line, `shaderlab: error: ...`). A directory keeps other jobs' records beside
+this one's (run.py).
 """
 
 from __future__ import annotations
@@ -105,6 +107,13 @@ def cmd_batch(args) -> int:
         )
     for name, error in summary.failed:
         print(f"shaderlab: {name} failed: {error}", file=sys.stderr)
+    if summary.unrendered:
+        shown = ", ".join(summary.unrendered[:5]) + (", ..." if len(summary.unrendered) > 5 else "")
+        print(
+            f"shaderlab: {len(summary.unrendered)} items were NOT rendered (their workers were lost and none "
+            f"could take their place): {shown}; run the same command again to render them",
+            file=sys.stderr,
+        )
     return 0 if summary.ok else 1
 
 

@@ -41,10 +41,12 @@ def partial_prefix(name: str) -> str:
 
 
 def partial_target_prefix(entry: str) -> str | None:
-    """The partial_prefix of a temporary file's name `entry`, or None if it is not one."""
-    if not (entry.startswith(".") and entry.endswith(PARTIAL)) or len(entry) < 2 + RANDOM + len(PARTIAL):
+    """The partial_prefix of a temporary file's name `entry`, or None if it is not one (the
+    random part mkstemp inserts has no dot)."""
+    if not (entry.startswith(".") and entry.endswith(PARTIAL)):
         return None
-    return entry[: -(RANDOM + len(PARTIAL))]
+    head, dot, _ = entry[: -len(PARTIAL)].rpartition(".")
+    return head + dot if head else None
 
 
 def check_writable(path) -> str:
