@@ -76,10 +76,32 @@ def _unorm8(image: np.ndarray, where: str) -> np.ndarray:
     raise ValueError(f"{where}: image must be uint8, uint16, or finite floats in [0, 1]; got {image.dtype}")
 
 
-def _pil_pixels(img, where: str) -> np.ndarray:
-    """A Pillow image's pixels at their full depth: 16-bit greyscale as uint16, 32-bit
-    float as float32 (values in [0, 1]), everything else converted to RGBA8 (Pillow's
-    convert("RGBA") would clip 16-bit values to 255 and floats to 0 or 1)."""
+def _png16_samples(img, reopen) -> np.ndarray | None:
+    """The samples of a 16-bit RGB or RGBA PNG as uint16, or None for any other image.
+    Pillow decodes those to 8 bits by keeping each sample's high byte (truncating, where
+    16-bit grey is kept whole and rounded like every other depth); decoded a second time
+    with the little-endian unpacker, the same big-endian bytes give the low bytes. A
+    colour key (tRNS) is left to Pillow's own conversion."""
+    rawmode = f"{img.mode};16B"
+    if img.format != "PNG" or img.mode not in ("RGB", "RGBA") or "transparency" in img.info:
+        return None
+    if not img.tile or any(t.args != rawmode for t in img.tile):
+        return None
+    high = np.asarray(img).astype(np.uint16)
+    with reopen() as again:
+        again.tile = [t._replace(args=f"{img.mode};16L") for t in again.tile]
+        low = np.asarray(again).astype(np.uint16)
+    return (high << 8) | low
+
+
+def _pil_pixels(img, where: str, reopen=None) -> np.ndarray:
+    """A Pillow image's pixels at their full depth: 16-bit greyscale and (given `reopen`,
+    which opens the file again) 16-bit RGB(A) PNGs as uint16, 32-bit float as float32
+    (values in [0, 1]), everything else converted to RGBA8 (Pillow's convert("RGBA") would
+    clip 16-bit values to 255 and floats to 0 or 1)."""
+    deep = _png16_samples(img, reopen) if reopen is not None else None
+    if deep is not None:
+        return deep
     if img.mode.startswith("I;16"):
         return np.asarray(img).astype(np.uint16)
     if img.mode == "I":  # 32-bit integers: PNG's 16-bit greyscale in some Pillow versions
@@ -169,7 +191,7 @@ class Texture:
                 img = Image.open(file)
                 with img:
                     _check_texture_size(img.size[0], img.size[1], max_size, path)
-                    image = _pil_pixels(img, path)
+                    image = _pil_pixels(img, path, reopen=lambda: (file.seek(0), Image.open(file))[1])
         except Image.DecompressionBombError as exc:  # Pillow checks the header against its own limit first
             if max_size**2 < 2 * (Image.MAX_IMAGE_PIXELS or 0):
                 raise ValueError(
@@ -232,6 +254,8 @@ class Material:
 
     def __post_init__(self):
         object.__setattr__(self, "color", _rgba(self.color, "Material.color"))
+        if max(abs(c) for c in self.color) > MAX_MATERIAL:
+            raise ValueError(f"Material.color {self.color!r} is beyond ±{MAX_MATERIAL:g} (MAX_MATERIAL: float32)")
         for name in ("texture", "normal_map"):
             t = getattr(self, name)
             if t is not None and not isinstance(t, Texture):
@@ -240,6 +264,12 @@ class Material:
             v = getattr(self, name)
             if not isinstance(v, (int, float, np.floating, np.integer)) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"Material.{name} must be a finite number >= 0, got {v!r}")
+            if v > MAX_MATERIAL or (name == "shininess" and 0 < v < MIN_SHININESS):
+                low = f"0 or {MIN_SHININESS:g}" if name == "shininess" else "0"
+                raise ValueError(
+                    f"Material.{name} must be within [{low}, {MAX_MATERIAL:g}] (MAX_MATERIAL: the GPU "
+                    f"lights in float32, which overflows past these and flushes tinier values to 0), got {v!r}"
+                )
             object.__setattr__(self, name, float(v))
 
 
@@ -258,6 +288,26 @@ lighting squares distances (overflowing past 1.8e19) and llvmpipe's clipper drop
 triangles with coordinates near 1e38 that the float64 reference draws (measured: a
 vertex at 1e37 renders alike, one at 8.5e37 does not). 1e15 leaves room for model
 matrices that scale up."""
+
+# The GPU lights in float32 (largest 3.4e38; below the smallest normal, 1.2e-38, drivers flush
+# to 0), the reference in float64. A lighting value past float32's range becomes inf or 0 on
+# the GPU, and inf·0 = NaN: measured, intensity = 1e308 or attenuation = (1e-308, 0, 0)
+# rendered black on llvmpipe where the reference was white. Within the bounds below the
+# largest product the lighting forms, MAX_LIGHTS × radiance × 1/attenuation × (ka + kd + ks)
+# × colour, is 16 · 1e12 · 1e12 · 3e6 · 1e6 ≈ 5e37, inside float32, and no non-zero value
+# is flushed to 0. (Only a light with no constant term, at a distance of ~0 from the surface,
+# can still overflow: 1/(l·d + q·d²) itself is infinite there, on both sides.)
+MAX_RADIANCE = 1e12
+"""The largest colour · intensity of a light, per channel."""
+ATTENUATION_RANGE = (1e-12, 1e12)
+"""Where each non-zero attenuation coefficient (constant, linear, quadratic) must lie."""
+MAX_MATERIAL = 1e6
+"""The largest Material ka, kd, ks, shininess and |colour| component."""
+MIN_SHININESS = 1e-12
+"""The smallest non-zero shininess (0 itself is allowed: max(r·v, 0)^0 is 1 on both sides)."""
+MIN_SPOT_FADE = 1e-4
+"""The smallest cos(inner) − cos(outer) of a spot light: float32 cosines closer than this
+(an ulp of 1 is 6e-8) make the GLSL fade 0/0 where the reference divides exactly."""
 
 
 MAX_CLIP_COORDINATE = 1e30
@@ -561,6 +611,26 @@ def _light_fields(light, kind: str):
     if not math.isfinite(light.intensity) or light.intensity < 0:
         raise ValueError(f"{kind}.intensity must be a finite number >= 0, got {light.intensity!r}")
     object.__setattr__(light, "intensity", float(light.intensity))
+    radiance = max(abs(c) * light.intensity for c in light.color)
+    if radiance > MAX_RADIANCE:
+        raise ValueError(
+            f"{kind}: color × intensity reaches {radiance:.3g}, over MAX_RADIANCE = {MAX_RADIANCE:g}: the GPU "
+            f"lights in float32, where such values overflow (and render black); scale the light down"
+        )
+
+
+def _attenuation(value, kind: str) -> tuple:
+    att = _vector3(value, f"{kind}.attenuation")
+    low, high = ATTENUATION_RANGE
+    if min(att) < 0 or max(att) == 0:
+        raise ValueError(f"{kind}.attenuation (constant, linear, quadratic) must be >= 0 and not all 0, got {value!r}")
+    if any(a and not low <= a <= high for a in att):
+        raise ValueError(
+            f"{kind}.attenuation {value!r}: each non-zero coefficient must be within [{low:g}, {high:g}] "
+            f"(ATTENUATION_RANGE): the GPU lights in float32, which flushes smaller values to 0 and "
+            f"overflows on larger products; use 0 for a term you do not want"
+        )
+    return att
 
 
 @dataclass(frozen=True)
@@ -576,13 +646,7 @@ class PointLight:
     def __post_init__(self):
         object.__setattr__(self, "position", _vector3(self.position, "PointLight.position"))
         _light_fields(self, "PointLight")
-        att = _vector3(self.attenuation, "PointLight.attenuation")
-        if min(att) < 0 or max(att) == 0:
-            raise ValueError(
-                f"PointLight.attenuation (constant, linear, quadratic) must be >= 0 and not all 0, "
-                f"got {self.attenuation!r}"
-            )
-        object.__setattr__(self, "attenuation", att)
+        object.__setattr__(self, "attenuation", _attenuation(self.attenuation, "PointLight"))
 
 
 @dataclass(frozen=True)
@@ -617,14 +681,18 @@ class SpotLight:
         object.__setattr__(self, "position", _vector3(self.position, "SpotLight.position"))
         object.__setattr__(self, "direction", _vector3(self.direction, "SpotLight.direction", nonzero=True))
         _light_fields(self, "SpotLight")
-        att = _vector3(self.attenuation, "SpotLight.attenuation")
-        if min(att) < 0 or max(att) == 0:
-            raise ValueError(f"SpotLight.attenuation must be >= 0 and not all 0, got {self.attenuation!r}")
-        object.__setattr__(self, "attenuation", att)
+        object.__setattr__(self, "attenuation", _attenuation(self.attenuation, "SpotLight"))
         if not 0 <= self.inner_angle < self.outer_angle < 90:
             raise ValueError(
                 f"SpotLight angles must satisfy 0 <= inner < outer < 90 degrees, "
                 f"got inner={self.inner_angle}, outer={self.outer_angle}"
+            )
+        fade = math.cos(math.radians(self.inner_angle)) - math.cos(math.radians(self.outer_angle))
+        if fade < MIN_SPOT_FADE:
+            raise ValueError(
+                f"SpotLight angles inner={self.inner_angle}, outer={self.outer_angle} are too close: "
+                f"cos(inner) - cos(outer) = {fade:.2g} is under MIN_SPOT_FADE = {MIN_SPOT_FADE:g}, which "
+                f"float32 cannot divide by; widen the fade"
             )
 
 

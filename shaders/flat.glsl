@@ -53,7 +53,13 @@ out vec3 v_corner;
 #endif
 
 void main() {
-    vec3 n = normalize(cross(v_world[1] - v_world[0], v_world[2] - v_world[0]));
+    // the face normal, twin of shading.face_normals: the edges are scaled to at most 1 first, as the
+    // cross product of edges of ~1e10 overflows float32 (its length squared, 1e40, is inf)
+    vec3 e1 = v_world[1] - v_world[0];
+    vec3 e2 = v_world[2] - v_world[0];
+    vec3 m = max(abs(e1), abs(e2));
+    float s = max(max(m.x, m.y), m.z);  // 0 only for a triangle of no extent, which is never drawn
+    vec3 n = normalize(cross(e1 / s, e2 / s));
     vec3 center = (v_world[0] + v_world[1] + v_world[2]) / 3.0;
     vec3 lit = phong_lighting(center, n, material_color.rgb);
     for (int i = 0; i < 3; ++i) {

@@ -30,6 +30,50 @@ def test_16_bit_greyscale_keeps_its_levels(tmp_path):
     assert Texture(values).image[0, :, 0].tolist() == [0, 128, 255, 37]
 
 
+def png16(path, samples: np.ndarray, interlace: bool = False):
+    """A 16-bit RGB or RGBA PNG of `samples` (H, W, 3|4) uint16, written by hand (Pillow
+    writes none): each row with PNG's Sub filter, which subtracts the sample one pixel
+    (6 or 8 bytes) to the left, so a decoder with the wrong pixel size decodes garbage."""
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    def rows(image):
+        out = b""
+        for row in image:
+            raw = np.frombuffer(row.astype(">u2").tobytes(), np.uint8).astype(np.int64)
+            bpp = 2 * image.shape[2]
+            out += b"\x01" + bytes(((raw - np.concatenate([np.zeros(bpp, np.int64), raw[:-bpp]])) % 256).tolist())
+        return out
+
+    h, w, c = samples.shape
+    passes = ((0, 0, 8, 8), (4, 0, 8, 8), (0, 4, 4, 8), (2, 0, 4, 4), (0, 2, 2, 4), (1, 0, 2, 2), (0, 1, 1, 2))
+    parts = [samples[y::dy, x::dx] for x, y, dx, dy in passes] if interlace else [samples]  # Adam7
+    data = b"".join(rows(p) for p in parts if p.size)
+    ihdr = struct.pack(">IIBBBBB", w, h, 16, {3: 2, 4: 6}[c], 0, 0, int(interlace))
+    path.write_bytes(
+        b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(data)) + chunk(b"IEND", b"")
+    )
+
+
+@pytest.mark.parametrize("channels", [3, 4])
+@pytest.mark.parametrize("interlace", [False, True])
+def test_16_bit_rgb_and_rgba_pngs_are_rounded_like_grey_not_truncated(tmp_path, channels, interlace):
+    """Pillow decodes 16-bit RGB(A) PNGs to their high bytes: 0x34FF became 52 where grey's
+    rounding (and Texture's of a uint16 array) gives 53. Now every depth rounds alike."""
+    samples = np.random.default_rng(channels).integers(0, 65536, (9, 11, channels)).astype(np.uint16)
+    samples[0, 0, :3] = [0x34FF, 0x8000, 0x0180]  # round: 53, 128, 1; the high byte: 52, 128, 1
+    png16(tmp_path / "c16.png", samples, interlace)
+    assert Image.open(tmp_path / "c16.png").mode == ("RGB", "RGBA")[channels - 3]
+    loaded = Texture.load(tmp_path / "c16.png").image
+    assert loaded[0, 0, :3].tolist() == [53, 128, 1]
+    assert np.array_equal(loaded, Texture(samples).image)
+    Image.fromarray(samples[..., 0]).save(tmp_path / "g16.png")  # the same samples as grey
+    assert np.array_equal(Texture.load(tmp_path / "g16.png").image[..., 0], loaded[..., 0])
+    truncated = (samples >> 8).astype(np.uint8)
+    assert not np.array_equal(loaded[..., :channels], truncated)  # the judge tells the two apart
+
+
 def test_float_images_are_scaled_not_clipped_to_black(tmp_path):
     values = np.array([[0.0, 0.25, 0.5, 1.0, 1.7, -0.3]], np.float32)
     Image.fromarray(values).save(tmp_path / "f.tiff")

@@ -118,7 +118,9 @@ vec3 specular_term(float ks, float shininess, vec3 radiance, vec3 n, vec3 l, vec
         return vec3(0.0);
     }
     float cosine = USE_BLINN_PHONG ? dot(n, normalize(l + v)) : dot(2.0 * n_dot_l * n - l, v);
-    return ks * pow(max(cosine, 0.0), shininess) * radiance;
+    // pow(0, 0) is undefined in GLSL (llvmpipe gave 31/255); x^0 is 1 for every x, as in numpy
+    float highlight = shininess == 0.0 ? 1.0 : pow(max(cosine, 0.0), shininess);
+    return ks * highlight * radiance;
 }
 
 // The local illumination at world position p with unit normal n and surface colour C.
