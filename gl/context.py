@@ -52,6 +52,33 @@ class ContextError(RuntimeError):
     """No usable OpenGL driver; the message lists each backend tried and how to fix it."""
 
 
+class ForkedContextError(ContextError):
+    """A GL call in a process forked from one that had made a GL context."""
+
+
+_made_in: int | None = None
+"""The process that made this process's first GL context (os.getpid() then). A child made
+by os.fork() inherits it and so knows that its parent's driver state came along: the
+driver's threads did not (fork copies only the forking thread), its locks may be held for
+ever, and a render there, even in a fresh context, hangs inside the driver (Mesa llvmpipe,
+measured: multiprocessing's default start method on Linux did exactly this)."""
+
+
+def check_process(made_in: int | None = None) -> None:
+    """Raise ForkedContextError at once when this process was forked after `made_in` (by
+    default, the process that made the first GL context here) had made a context, instead
+    of calling into a driver that would hang."""
+    owner = _made_in if made_in is None else made_in
+    if owner is not None and owner != os.getpid():
+        raise ForkedContextError(
+            f"this process (pid {os.getpid()}) was forked from pid {owner} after that process had made a GL "
+            f"context: the driver's threads and locks do not survive a fork, and a render here would hang. "
+            f"Start worker processes with the spawn start method: multiprocessing.get_context('spawn') "
+            f"(or multiprocessing.set_start_method('spawn'), or concurrent.futures.ProcessPoolExecutor("
+            f"mp_context=multiprocessing.get_context('spawn'))), or fork before the first context is made"
+        )
+
+
 @dataclass(frozen=True)
 class ContextInfo:
     backend: str
@@ -351,10 +378,12 @@ def create_context(backend: str | None = None, device: int | None = None):
 
     The context is returned not current: use it inside `with ctx:` (not nested), so that
     EGL, native and OSMesa contexts can live side by side in one process."""
+    global _made_in
     if backend is not None and backend not in BACKENDS:
         raise ValueError(
             f"unknown GL backend {backend!r}; choose one of {', '.join(BACKENDS)} (or None for the first that works)"
         )
+    check_process()
     if backend:
         tried = [BACKENDS[backend]]
     else:  # in registration order; only backends with devices can honour a device index
@@ -368,6 +397,8 @@ def create_context(backend: str | None = None, device: int | None = None):
             continue
         info = describe(ctx, candidate.name, device, failures=tuple(f"{b.name}: {reason}" for b, reason in failures))
         candidate.release(ctx)
+        if _made_in is None:
+            _made_in = os.getpid()
         return ctx, info
     raise ContextError(
         "no usable OpenGL driver; tried:\n"

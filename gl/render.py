@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import os
 import threading
 import weakref
 
@@ -11,7 +12,7 @@ import numpy as np
 from shaderlab import conventions
 from shaderlab.derived import mesh_shading, resolve_ssaa
 from shaderlab.gl import passes, probes
-from shaderlab.gl.context import create_context
+from shaderlab.gl.context import check_process, create_context
 from shaderlab.gl.programs import ProgramCache
 from shaderlab.gl.resources import ShadowAtlasCache, TargetCache, TextureCache
 from shaderlab.gl.tessellation import PatchMeshCache, TessellationSupport
@@ -26,11 +27,13 @@ class RendererReleased(RuntimeError):
     """A call on a Renderer after its release()."""
 
 
-def _release_context(ctx):
+def _release_context(ctx, pid: int):
     """Destroy a GL context and, with it, every object made in it (a Renderer's finalizer:
     it may run in any thread, while another context is current there; destroying a
-    context that is not current changes nothing else)."""
-    ctx.release()
+    context that is not current changes nothing else). Not in a forked child (process
+    `pid` made it): the driver would hang there, and the parent still owns the context."""
+    if os.getpid() == pid:
+        ctx.release()
 
 
 class Renderer:
@@ -64,8 +67,9 @@ class Renderer:
             )
         self.replacements = {}
         self.ctx, self.info = create_context(backend, device)
+        self._pid = os.getpid()  # a forked child refuses to use it (context.check_process)
         self._lock = threading.Lock()
-        self._finalizer = weakref.finalize(self, _release_context, self.ctx)
+        self._finalizer = weakref.finalize(self, _release_context, self.ctx, self._pid)
         self._capabilities = probes.Capabilities()  # what is assumed until the probes say otherwise
         self.programs = ProgramCache(self.ctx, self._capabilities)
         self.meshes = PatchMeshCache(self.ctx, self.programs)  # PatchMeshes tessellated on the GPU
@@ -286,7 +290,12 @@ class Renderer:
         return not self._finalizer.alive
 
     def release(self):
-        """Free the context and everything made in it; calling it again does nothing."""
+        """Free the context and everything made in it; calling it again does nothing. In
+        a forked child it only forgets the context (its parent's, which the driver there
+        cannot touch without hanging)."""
+        if os.getpid() != self._pid:
+            self._finalizer.detach()
+            return
         with self._lock:
             if self.released:
                 return
@@ -327,6 +336,7 @@ class _Current:
 
     def __enter__(self):
         r = self.renderer
+        check_process(r._pid)  # before the lock, which a parent's thread may have held at the fork
         r._lock.acquire()
         if r.released:
             r._lock.release()
@@ -354,6 +364,7 @@ def default_renderer() -> Renderer:
     """The Renderer that gl.render and gl.coverage_count share (made on first use, once,
     whichever thread asks first; a released one is replaced)."""
     global _default
+    check_process()  # a forked child: the error, not a wait on a lock held at the fork
     with _default_lock:
         if _default is None or _default.released:
             _default = Renderer()

@@ -128,7 +128,10 @@ def _run_dask(items, args, common):
     if args.dask == "local":
         if args.workers < 1:
             raise ValueError("--dask local needs --workers 1 or more")
+        import dask
+
         with (
+            dask.config.set({"distributed.worker.multiprocessing-method": "spawn"}),  # whatever a user's config says
             LocalCluster(
                 n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None
             ) as cluster,
