@@ -37,9 +37,11 @@ cpython issue 115634.)
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import json
 import os
+import signal
 import sys
 import time
 from dataclasses import dataclass, field
@@ -414,7 +416,8 @@ class _Slot(SceneHolder):
         self.process = self.context.Process(
             target=process_main, args=(theirs, self.config, self.recycle), daemon=True, name="shaderlab-batch-worker"
         )
-        self.process.start()
+        with _interrupts_ignored():
+            self.process.start()
         theirs.close()
         self.connection, self.info, self.item, self.sent, self.scene_key = ours, None, None, 0, None
 
@@ -444,6 +447,23 @@ class _Slot(SceneHolder):
         code = self.process.exitcode
         how = f"was killed by signal {-code}" if code is not None and code < 0 else f"exited with status {code}"
         return f"the worker process (pid {self.process.pid}) {how} while rendering it"
+
+
+@contextlib.contextmanager
+def _interrupts_ignored():
+    """SIGINT ignored while a worker starts: the spawned interpreter inherits it ignored
+    (kept across exec, and Python then installs no KeyboardInterrupt handler), so a Ctrl-C at
+    the terminal, which reaches the whole process group, is this process's alone to handle
+    (it stops the workers) and no worker prints a traceback, even while it is importing."""
+    try:
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except ValueError:  # not the main thread: the signal disposition is not ours to change
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _run_processes(pending, configs, recycle: int, sink):

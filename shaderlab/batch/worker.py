@@ -141,21 +141,26 @@ def _thread_count() -> int:
 
 def process_main(connection, config: WorkerConfig, recycle: int):
     """A local worker process (started with spawn): make the context here, say who we are,
-    then render what arrives until `recycle` items are done or None arrives."""
+    then render what arrives until `recycle` items are done or None arrives. Ctrl-C is the
+    parent's to handle (it stops its workers): ignored here. When the parent is gone (its
+    end of the pipe closed: EOF, a broken pipe, a reset connection), the worker just exits."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        worker = RenderWorker(config)
-    except BaseException as exc:
-        connection.send(("failed", _describe_error(exc)))
-        return
-    connection.send(("ready", worker.describe()))
-    done = 0
-    try:
+        try:
+            worker = RenderWorker(config)
+        except BaseException as exc:
+            connection.send(("failed", _describe_error(exc)))
+            return
+        connection.send(("ready", worker.describe()))
+        done = 0
         while done < recycle:
             task = connection.recv()
             if task is None:
                 break
             connection.send(("result", worker.render(task)))
             done += 1
-    except (EOFError, BrokenPipeError):  # the parent is gone (killed): nobody wants the rest
+    except (EOFError, OSError):  # the parent is gone (killed): nobody wants the rest
         return
     worker.release()

@@ -487,7 +487,21 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+INTERRUPTED = 130
+"""The exit status after Ctrl-C: 128 + SIGINT, as shells report a process ended by it."""
+
+
 def main(argv=None) -> int:
+    """The command line. Ctrl-C ends every command with one line and status 130; every file
+    is written whole or not at all (io.atomic), and a batch job's manifest lists what was done."""
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        print("shaderlab: interrupted", file=sys.stderr)
+        return INTERRUPTED
+
+
+def _main(argv=None) -> int:
     from shaderlab.batch.run import WorkerStartError
     from shaderlab.gl.context import ContextError
     from shaderlab.gl.fractal import PrecisionUnavailable
