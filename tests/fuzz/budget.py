@@ -19,7 +19,7 @@ from hypothesis import HealthCheck, settings
 
 LONG = os.environ.get("SHADERLAB_FUZZ") == "long"
 CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
-FUZZ_TESTS = 7
+FUZZ_TESTS = 10
 """The fuzz tests in this package: each gets an equal share of the long run."""
 LONG_SECONDS = float(os.environ.get("SHADERLAB_FUZZ_SECONDS", 600))
 
