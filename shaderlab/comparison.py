@@ -163,6 +163,104 @@ def srgb_bounds(reference_color: np.ndarray, bound: int, linear_error: int) -> n
     return bounds
 
 
+# --- The bias stage --------------------------------------------------------------------------
+
+BIAS_K = 3.0
+"""How many worst-case standard errors the mean signed colour difference may reach (see
+`bias_bound`)."""
+
+BIAS_FLOOR = 0.1
+"""The least bias bound, in unorm8 units (see `bias_bound`): a tenth of a unit, about twice
+the largest mean a scene that passes every other stage shows on llvmpipe or softpipe
+(+0.054, benchmarks/bias.py)."""
+
+
+def bias_bound(color_tolerance, judged: np.ndarray) -> np.ndarray:
+    """The bound (unorm8 units, one per channel R, G, B, A) on the mean signed colour
+    difference, GPU − reference, over the `judged` pixels ((H, W) bool), when each pixel
+    and channel may differ by up to `color_tolerance` (one bound b, or b_i per pixel and
+    channel):
+
+        bound = max(BIAS_FLOOR, BIAS_K · √(Σ_i b_i²) / N)      (= max(floor, 3·b/√N) for one b)
+
+    Why. A legal difference d_i = G_i − R_i, |d_i| ≤ b_i, is a rounding difference: both
+    sides compute nearly the same value (float32 there, float64 or a modelled arithmetic
+    here) and round it to the nearest unorm8; which way a value near a rounding boundary
+    goes depends on the last bits of the arithmetic, which have no preferred sign. So the
+    mean of legal differences over N pixels is 0 up to its standard error, and a variable
+    confined to ±b_i has a variance of at most b_i² (Popoviciu's inequality), so that error
+    is at most √(Σ b_i²)/N. Three of those leave room for what independence does not
+    cover: neighbouring pixels see nearly the same unrounded values, so their differences
+    come in runs.
+
+    The floor is what the model leaves out, where 3·b/√N falls to hundredths on large
+    frames: an arithmetic that errs the same way everywhere by a small ε shows as a mean
+    of about ε (rounding keeps the mean of an offset), e.g. llvmpipe's 8-bit texture
+    filter weights under the `exact` profile (+0.054 on the trilinear plane with a LOD
+    bias), and a half unit that a resolve or filter may legally round either way (+0.030
+    for llvmpipe's 2×2 SSAA resolve of the unlit demo scene). benchmarks/bias.py prints
+    every measured mean against this bound, per scene and driver: at most 0.54 of it on
+    llvmpipe and 0.08 on softpipe, where every other stage passes.
+
+    What it catches: a change by a fraction δ on a share f of the judged pixels, whose
+    mean value in a channel is v̄, moves that channel's mean by about δ·f·v̄: darkening
+    half of a sphere of mean value 130 by 1% moves it by 0.65 units, against a bound of
+    0.19 on 48×48 pixels (N ≈ 1,000, b = 2) and 0.1 on larger frames, which a per-pixel
+    bound of 2 units cannot see."""
+    t = np.asarray(color_tolerance, dtype=np.float64)
+    n = int(judged.sum())
+    if n == 0:
+        return np.full(4, BIAS_FLOOR)
+    b = np.broadcast_to(t, judged.shape + (4,))[judged] if t.ndim else np.full((n, 4), float(t))
+    return np.maximum(BIAS_FLOOR, BIAS_K * np.sqrt((b**2).sum(axis=0)) / n)
+
+
+def judged_pixels(frame: Frame, reference: Frame) -> np.ndarray:
+    """The pixels the bias stage takes its mean over: outside the reference's ambiguous
+    mask, where both frames drew the same triangle (where both have ids; where both drew,
+    with depth alone); every pixel outside the mask when neither tells coverage."""
+    clear = ~_ambiguous(reference)
+    same = _mismatch_masks(frame, reference, 1)["same"]
+    return clear if same is None else same & clear
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """The comparison policy's bounds for one scene (policy_bounds): colour per channel in
+    unorm8 units (one, or one per pixel and channel), depth in 24-bit units (None: the
+    reference's per-pixel Frame.depth_bound, derived_depth_bound) and the bias bound per
+    channel R, G, B, A (bias_bound)."""
+
+    color: int | np.ndarray
+    depth: int | None
+    bias: np.ndarray
+
+    def compare(self, frame: Frame, reference: Frame) -> Comparison:
+        return compare(
+            frame, reference, depth_tolerance=self.depth, color_tolerance=self.color, bias_tolerance=self.bias
+        )
+
+
+def policy_bounds(scene, options, reference: Frame, *, color=None, depth=None, bias=None) -> Bounds:
+    """The bounds a GPU frame of `scene` rendered with `options` must meet against its
+    `reference` frame: the one policy that `shaderlab compare` and the pytest plugin's
+    assert_matches_reference use, so the same frames get the same verdict.
+
+    colour: color_bound(scene, options, reference) (per pixel under sRGB output of
+    filtered textures); depth: the reference's per-pixel derived bound where it carries
+    one (profiles whose depth_bound is "derived", i.e. `exact`), else one unit (both sides
+    may round depth to either nearest unit); bias: bias_bound of the colour bound in force
+    over the pixels the reference drew outside its ambiguous mask.
+
+    color=, depth=, bias=: a caller's own bound replaces the policy's (a stated bound
+    replaces, it never merges); the bias bound then follows the colour bound in force."""
+    color = color_bound(scene, options, reference) if color is None else _color_tolerance(color, reference.shape + (4,))
+    if depth is None and reference.depth_bound is None:
+        depth = 1
+    bias = bias_bound(color, judged_pixels(reference, reference)) if bias is None else _bias_tolerance(bias)
+    return Bounds(color=color, depth=depth, bias=bias)
+
+
 DIFF_GAIN = 64
 """The amplified difference image shows a colour difference of d units as d·64 grey."""
 
@@ -174,10 +272,16 @@ MISMATCH_COLORS = {
 AMBIGUOUS_TINT = (0, 70, 160)
 
 
-STAGES = ("coverage", "triangle_id", "depth", "color")
+STAGES = ("coverage", "triangle_id", "depth", "color", "bias")
 """The comparison's stages, in the order a failure is reported."""
 
-STAGE_NEEDS = {"coverage": "triangle_id or depth", "triangle_id": "triangle_id", "depth": "depth", "color": "color"}
+STAGE_NEEDS = {
+    "coverage": "triangle_id or depth",
+    "triangle_id": "triangle_id",
+    "depth": "depth",
+    "color": "color",
+    "bias": "color",
+}
 """The outputs (RenderOptions.outputs) each stage needs in both frames."""
 
 
@@ -252,6 +356,24 @@ class Comparison:
     depth_tolerance_derived: bool = False  # depth_tolerance is the largest of the reference's per-pixel bounds
     unchecked: tuple = ()  # stages (STAGES) that could not be checked: their outputs are not in both frames
     outputs: dict = field(default_factory=dict)  # G-buffer output name -> OutputCheck, where both frames hold it
+    bias: tuple = (0.0, 0.0, 0.0, 0.0)  # mean signed colour difference, GPU − reference, per channel (RGBA)
+    bias_tolerance: tuple = (BIAS_FLOOR,) * 4  # its bound per channel (bias_bound, or the caller's)
+    bias_compared: int = 0  # the pixels it is the mean over (judged_pixels)
+
+    @property
+    def bias_max(self) -> float:
+        """The mean signed difference of the channel farthest from 0 (signed)."""
+        return float(max(self.bias, key=abs))
+
+    @property
+    def bias_over(self) -> tuple:
+        """The channels (of "RGBA") whose mean signed difference exceeds its bound."""
+        return tuple("RGBA"[c] for c in range(4) if abs(self.bias[c]) > self.bias_tolerance[c])
+
+    @property
+    def bias_ratio(self) -> float:
+        """max over channels of |mean signed difference| / its bound: over 1 fails."""
+        return float(max(abs(m) / t for m, t in zip(self.bias, self.bias_tolerance, strict=True)))
 
     @property
     def ambiguous_fraction(self) -> float:
@@ -280,6 +402,8 @@ class Comparison:
             return "depth"
         if self.color_over_tolerance:
             return "color"
+        if "bias" not in self.unchecked and self.bias_over:
+            return "bias"
         for name, check in self.outputs.items():
             if check.over:
                 return name
@@ -306,6 +430,10 @@ class Comparison:
             ),
             "color": f"color (unorm8): max |diff| {self.color_max_diff}, {self.color_over_tolerance} pixels over bound "
             f"{self._bound_text()}, {100 * self.color_exact_fraction:.3f}% exactly equal",
+            "bias": f"bias (mean signed colour difference, GPU − reference, on {self.bias_compared} pixels): "
+            + " ".join(f"{c} {m:+.3f}" for c, m in zip("RGBA", self.bias, strict=True))
+            + f"; bound ±{self._bias_bound_text()}"
+            + (f"; over in {', '.join(self.bias_over)}" if self.bias_over else ""),
         }
         for stage in STAGES:
             if stage in self.unchecked:
@@ -351,6 +479,10 @@ class Comparison:
             if not any(getattr(frame, name) is not None for name in names)
         ]
         return f"{' and '.join(lacking)} frame{'s have' if len(lacking) > 1 else ' has'} no {need}"
+
+    def _bias_bound_text(self) -> str:
+        t = self.bias_tolerance
+        return f"{t[0]:.3f}" if len(set(t)) == 1 else " ".join(f"{c} {v:.3f}" for c, v in zip("RGBA", t, strict=True))
 
     def _bound_text(self) -> str:
         t = np.asarray(self.color_tolerance)
@@ -481,7 +613,27 @@ def _color_tolerance(tolerance, shape):
     return t
 
 
-def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, color_tolerance: int = 0) -> Comparison:
+def _bias_tolerance(tolerance) -> np.ndarray:
+    """A bias bound as compare takes it: a number > 0, or four (R, G, B, A), in unorm8 units."""
+    t = np.asarray(tolerance, dtype=object)
+    values = [t.item()] * 4 if t.ndim == 0 else list(t.ravel()) if t.shape == (4,) else None
+    if values is None or not all(
+        isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_)) and v > 0
+        for v in values
+    ):
+        raise ValueError(
+            f"bias_tolerance must be a number > 0 (unorm8 units), or four of them (R, G, B, A), got {tolerance!r}"
+        )
+    return np.array(values, dtype=np.float64)
+
+
+def compare(
+    frame: Frame,
+    reference: Frame,
+    depth_tolerance: int | None = None,
+    color_tolerance: int = 0,
+    bias_tolerance: float | None = None,
+) -> Comparison:
     """Compare `frame` (usually the GPU's) with `reference` (whose `ambiguous` mask says
     where an exact match is not demanded), stage by stage, on the outputs both hold:
     coverage (from ids, or from depth without them), triangle ids, then depth as 24-bit
@@ -489,9 +641,12 @@ def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, 
     drew) within `depth_tolerance` units, or where it is None within the reference's
     per-pixel `depth_bound` (the `exact` profile: `derived_depth_bound`), or else one
     unit; then colour per channel in unorm8 units against `color_tolerance`: one bound,
-    or an (H, W, 4) array of them (color_bound). A stage whose outputs are not in both
+    or an (H, W, 4) array of them (color_bound); then the bias: the mean signed colour
+    difference per channel over the judged pixels (judged_pixels) against
+    `bias_tolerance` (one bound, or four, per channel), or where it is None against
+    bias_bound(color_tolerance, those pixels). A stage whose outputs are not in both
     frames is reported as not checked (Comparison.unchecked); frames that share no
-    output are refused."""
+    output are refused. policy_bounds gives all three bounds for a scene."""
     if frame.shape != reference.shape:
         raise ValueError(f"frames differ in size: {frame.shape} vs {reference.shape}")
     if depth_tolerance is not None and (not isinstance(depth_tolerance, (int, np.integer)) or depth_tolerance < 0):
@@ -501,15 +656,19 @@ def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, 
     derived = not np.isscalar(tolerance)
     m = _mismatch_masks(frame, reference, tolerance)
     has_color = frame.color is not None and reference.color is not None
-    unchecked = tuple(stage for stage in STAGES if (not has_color if stage == "color" else m[stage] is None))
+    unchecked = tuple(stage for stage in STAGES if (not has_color if stage in ("color", "bias") else m[stage] is None))
     amb = _ambiguous(reference)
     clear = ~amb
 
     def count(mask):
         return (0, 0) if mask is None else (int((mask & clear).sum()), int((mask & amb).sum()))
 
-    color_max = color_over = 0
+    color_max = color_over = bias_compared = 0
     color_exact = 1.0
+    bias = (0.0,) * 4
+    if bias_tolerance is not None:
+        bias_tolerance = _bias_tolerance(bias_tolerance)
+    bias_bounds = bias_tolerance if bias_tolerance is not None else np.full(4, BIAS_FLOOR)
     if "color" not in unchecked:
         channel_diff = np.abs(frame.color.astype(np.int16) - reference.color.astype(np.int16))
         color_diff = channel_diff.max(axis=2)
@@ -517,6 +676,11 @@ def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, 
         color_max = int(color_diff[clear].max(initial=0))
         color_over = int((over & clear).sum())
         color_exact = float((color_diff[clear] == 0).mean()) if clear.any() else 1.0
+        judged = clear if m["same"] is None else m["same"] & clear
+        signed = frame.color[judged].astype(np.float64) - reference.color[judged].astype(np.float64)
+        bias_compared = int(judged.sum())
+        bias = tuple(float(v) for v in signed.mean(axis=0)) if bias_compared else (0.0,) * 4
+        bias_bounds = bias_bound(color_tolerance, judged) if bias_tolerance is None else bias_tolerance
     (coverage, coverage_amb), (ids, ids_amb) = count(m["coverage"]), count(m["triangle_id"])
     compared = m["same"] if m["depth"] is not None else np.zeros(amb.shape, bool)
     checks = _output_checks(frame, reference, m, clear)
@@ -549,6 +713,9 @@ def compare(frame: Frame, reference: Frame, depth_tolerance: int | None = None, 
         depth_tolerance_derived=derived,
         unchecked=unchecked,
         outputs=checks,
+        bias=bias,
+        bias_tolerance=tuple(float(v) for v in bias_bounds),
+        bias_compared=bias_compared,
     )
 
 

@@ -276,7 +276,7 @@ def test_depth_without_ids_gives_the_coverage_under_each_depth_convention(render
     assert np.array_equal(gpu.covered, full.triangle_id >= 0) and gpu.covered.mean() > 0.5
     assert ref.depth_bound is not None or renderer.profile.depth_bound != "derived"
     report = compare(gpu, ref)
-    assert report.unchecked == ("triangle_id", "color") and report.depth_compared > 0.5 * gpu.depth.size
+    assert report.unchecked == ("triangle_id", "color", "bias") and report.depth_compared > 0.5 * gpu.depth.size
     assert report.coverage_mismatch == 0 and report.depth_over_tolerance == 0, report.summary()
     assert np.array_equal(resolve_ssaa(gpu, 1).covered, gpu.covered)
 
@@ -357,13 +357,13 @@ def test_compare_checks_what_both_frames_hold_and_says_what_it_could_not():
     summary = colour_only.summary()
     assert "coverage: not checked (GPU frame has no triangle_id or depth)" in summary
     assert "depth: not checked (GPU frame has no depth)" in summary
-    assert summary.endswith("PASSED (checked: color; not checked: coverage, triangle_id, depth)")
+    assert summary.endswith("PASSED (checked: color, bias; not checked: coverage, triangle_id, depth)")
 
     # coverage from depth alone, and a depth fault found without ids
     moved = gpu.depth.copy()
     moved[0, 0] = np.float32(0.6)
     report = compare(Frame(depth=moved), ref)
-    assert report.unchecked == ("triangle_id", "color") and report.first_failure == "depth"
+    assert report.unchecked == ("triangle_id", "color", "bias") and report.first_failure == "depth"
     assert report.depth_over_tolerance == 1 and report.depth_compared == 6
     grown = gpu.depth.copy()
     grown[0, 2] = np.float32(0.5)

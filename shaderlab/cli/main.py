@@ -212,10 +212,12 @@ def cmd_compare(args) -> int:
         gpu = r.render(scene, options)
         print(f"GPU: {r.info.renderer} ({r.info.backend}); reference profile: {options.profile.name}")
     ref = reference.render(scene, options)
-    from shaderlab.comparison import color_bound
+    from shaderlab.comparison import policy_bounds
 
-    color_tolerance = color_bound(scene, options, ref) if args.color_tolerance is None else args.color_tolerance
-    report = reference.compare(gpu, ref, depth_tolerance=args.depth_tolerance, color_tolerance=color_tolerance)
+    bounds = policy_bounds(
+        scene, options, ref, color=args.color_tolerance, depth=args.depth_tolerance, bias=args.bias_tolerance
+    )
+    report = bounds.compare(gpu, ref)
     print(report.summary())
     for path in report.write_images(args.output, args.stem):
         print(f"wrote {path}")
@@ -432,6 +434,13 @@ def parser() -> argparse.ArgumentParser:
         type=int,
         default=None,
         help="unorm8 units (default: the policy's bound for the shading mode and texture filters)",
+    )
+    q.add_argument(
+        "--bias-tolerance",
+        type=float,
+        default=None,
+        help="unorm8 units, the bound on the mean signed colour difference per channel (default: "
+        "derived from the colour bound and the pixels judged, comparison.bias_bound)",
     )
     common(q)
     q.set_defaults(run=cmd_compare)
