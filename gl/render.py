@@ -63,6 +63,8 @@ class Renderer:
                 f"{', '.join(AUXILIARY_PROGRAMS)}"
             )
         self.replacements = {}
+        self._drawn_with: set = set()  # program keys requested since the last render began
+        self.last_programs: frozenset = frozenset()
         self.ctx, self.info = create_context(backend, device)
         self._lock = threading.Lock()
         self._finalizer = weakref.finalize(self, _release_context, self.ctx)
@@ -140,13 +142,19 @@ class Renderer:
         stage, where the driver needs one): the user's replacement if one was given (its
         uniforms checked when it is compiled, programs.check_interface), else the mode's own."""
         name = self.replacements.get(key) or (SHADING_MODES[key].program if key in SHADING_MODES else key)
+        self._drawn_with.add(key)
         return self.programs.get(name, defines, primitive)
 
     def render(self, scene: Scene, options: RenderOptions | None = None) -> Frame:
+        """The frame of `scene`; `last_programs` then holds the program keys it drew with
+        (so a caller can tell a replacement that was never compiled: the scene has no use for it)."""
         options = options or RenderOptions()
         with self._current():
             self._check_frame(options)
-            return self._render(_drawable(scene), options, _mesh_ids(scene))
+            self._drawn_with = set()
+            frame = self._render(_drawable(scene), options, _mesh_ids(scene))
+            self.last_programs = frozenset(self._drawn_with)
+            return frame
 
     def _check_frame(self, options: RenderOptions):
         """Refuse, before anything is allocated, a frame this driver cannot hold: sides

@@ -23,13 +23,17 @@ ALTERNATIVE = re.compile(r"^(?P<name>.+)@(?P<n>[0-9]+)\.png$")
 _UNSAFE = re.compile(r"[^A-Za-z0-9_.,=+\-\[\]]")
 
 
-def safe_name(text: str, limit: int = 100) -> str:
-    """`text` as a file name that is the same on every OS: characters other than letters,
-    digits and _.,=+-[] become '_', and then (or when it is long) a short hash of the
-    original keeps two different texts apart."""
-    safe = _UNSAFE.sub("_", text).strip(".") or "_"
-    if safe != text or len(safe) > limit:
-        safe = f"{safe[:limit]}~{hashlib.sha1(text.encode()).hexdigest()[:6]}"
+def safe_name(text: str, limit: int = 100, readable: str | None = None) -> str:
+    """`text` as a file name that is the same on every OS, and that no other text shares,
+    even on a case-insensitive file system: `readable` (default `text`) with characters
+    other than letters, digits and _.,=+-[] made '_'; where that is not `text` itself, or
+    holds a capital letter, or is long, a hash of `text` follows a '~'. So a name without
+    '~' is its text, lowercase; names with one differ in their hashes ('Test' and 'test',
+    'x::y' and 'x.y' never share a folder)."""
+    shown = text if readable is None else readable
+    safe = _UNSAFE.sub("_", shown).strip(".") or "_"
+    if safe != text or safe != safe.lower() or len(safe) > limit:
+        safe = f"{safe[:limit]}~{hashlib.sha1(text.encode()).hexdigest()[:8]}"
     return safe
 
 
@@ -128,7 +132,7 @@ class Layout:
 
     def test_dir(self, module: Path, test: str, key: str) -> Path:
         """`test` is the part of the node id after the module: Class::test_name[param]."""
-        return self.module_dir(module, key) / safe_name(test.replace("::", "."))
+        return self.module_dir(module, key) / safe_name(test, readable=test.replace("::", "."))
 
     def module_of(self, module_dir: Path, key_dir: Path, module_hint: Path) -> Path:
         """The test module a module folder under `key_dir` belongs to (it may no longer exist)."""

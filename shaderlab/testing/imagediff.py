@@ -8,9 +8,13 @@ RGB images count as opaque RGBA). A Tolerance allows, in tiers:
 - fuzzy: budgets above that, as WebRender's reftest ranges: ((4, 100), (16, 5)) lets at
   most 100 pixels differ by more than max_diff and at most 4, and at most 5 by 5..16;
   no pixel may differ by more than the last bound;
-- ssim: the mean structural similarity (scikit-image, RGB) must be at least this;
-- flip: the mean NVIDIA FLIP error (flip-evaluator, LDR, RGB) must be at most this.
+- ssim: the mean structural similarity (scikit-image) must be at least this;
+- flip: the mean NVIDIA FLIP error (flip-evaluator, LDR) must be at most this.
 
+Every tier compares alpha: the pixel tiers take it as a fourth channel; SSIM and FLIP,
+which see colour, judge both images composited over black and over white (what a viewer
+sees on a dark or a light page) and keep the worse score, so that an image whose colour
+is right but which is transparent fails. For opaque images both composites are the image.
 Every tier that is set must hold. To judge by a perceptual metric alone, lift the pixel
 tiers with max_diff=255. Images of different sizes never match; their diff is padded to
 the larger size.
@@ -146,12 +150,31 @@ def rgba(image: np.ndarray) -> np.ndarray:
     return np.concatenate([image, np.full(image.shape[:2] + (1,), 255, np.uint8)], axis=2)
 
 
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def png_bit_depth(path) -> int | None:
+    """The bits per sample in a PNG's header (IHDR), or None if `path` is not a PNG."""
+    with open(path, "rb") as f:
+        head = f.read(26)
+    if len(head) < 26 or head[:8] != PNG_SIGNATURE or head[12:16] != b"IHDR":
+        return None
+    return head[24]
+
+
 def read_png(path) -> np.ndarray:
     """An 8-bit PNG as (H, W, 3|4) uint8. Grey and palette images become RGB(A); 16-bit
-    images and files that are not PNGs are refused, naming the file."""
+    images (which Pillow would silently cut to their high bytes) and files that are not
+    PNGs are refused, naming the file and the fix."""
     from PIL import Image, UnidentifiedImageError
 
     try:
+        if png_bit_depth(path) == 16:
+            raise ValueError(
+                f"{path}: is a 16-bit PNG; baselines are compared as 8-bit RGB or RGBA: save it with "
+                f"8 bits per channel (e.g. np.round(a / 257).astype(np.uint8)), or rerun with "
+                f"--shaderlab-update to replace it with the image the test makes"
+            )
         with Image.open(path) as img:
             if img.format != "PNG":
                 raise ValueError(f"{path}: is a {img.format} file, not a PNG")
@@ -265,11 +288,11 @@ def compare_images(obtained: np.ndarray, expected: np.ndarray, tolerance: Tolera
     out.failures += _budget_failures(out.histogram, tolerance)
     out.diff = _diff_image(d, tolerance)
     if tolerance.ssim is not None:
-        out.ssim = ssim(a[..., :3], b[..., :3])
+        out.ssim = min(ssim(over(a, bg), over(b, bg)) for bg in BACKGROUNDS)
         if out.ssim < tolerance.ssim:
             out.failures.append(f"SSIM {out.ssim:.5f} is below {tolerance.ssim:g}")
     if tolerance.flip is not None:
-        out.flip, out.flip_map = flip(a[..., :3], b[..., :3])
+        out.flip, out.flip_map = max((flip(over(a, bg), over(b, bg)) for bg in BACKGROUNDS), key=lambda t: t[0])
         if out.flip > tolerance.flip:
             out.failures.append(f"FLIP mean error {out.flip:.5f} is above {tolerance.flip:g}")
     return out
@@ -322,23 +345,32 @@ def _padded_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 # --- Perceptual metrics (optional packages) ------------------------------------------------------
 
+BACKGROUNDS = (0.0, 1.0)
+"""What SSIM and FLIP see an RGBA image on: black, then white (the worse score counts)."""
+
+
+def over(image: np.ndarray, background: float) -> np.ndarray:
+    """(H, W, 3) float64 in [0, 1]: an (H, W, 4) uint8 image composited over a grey."""
+    rgb, alpha = image[..., :3] / 255.0, image[..., 3:] / 255.0
+    return rgb * alpha + background * (1.0 - alpha)
+
 
 def ssim(obtained_rgb: np.ndarray, expected_rgb: np.ndarray) -> float:
-    """Mean structural similarity of two (H, W, 3) uint8 images (scikit-image, 7×7 window)."""
+    """Mean structural similarity of two (H, W, 3) images in [0, 1] (scikit-image, 7×7 window)."""
     structural_similarity = require("skimage.metrics", "perceptual").structural_similarity
     if min(obtained_rgb.shape[:2]) < 7:
         raise ValueError(
             f"ssim= needs images of at least 7×7 pixels (its window); got "
             f"{obtained_rgb.shape[1]}×{obtained_rgb.shape[0]}"
         )
-    return float(structural_similarity(expected_rgb, obtained_rgb, channel_axis=2, data_range=255))
+    return float(structural_similarity(expected_rgb, obtained_rgb, channel_axis=2, data_range=1.0))
 
 
 def flip(obtained_rgb: np.ndarray, expected_rgb: np.ndarray) -> tuple:
     """(mean FLIP error, (H, W, 3) uint8 error map in the magma colour map) of two
-    (H, W, 3) uint8 sRGB images: NVIDIA's LDR-FLIP at its default 67 pixels per degree."""
+    (H, W, 3) sRGB images in [0, 1]: NVIDIA's LDR-FLIP at its default 67 pixels per degree."""
     flip_evaluator = require("flip_evaluator", "perceptual")
     error_map, mean, _ = flip_evaluator.evaluate(
-        expected_rgb.astype(np.float32) / 255, obtained_rgb.astype(np.float32) / 255, "LDR"
+        expected_rgb.astype(np.float32), obtained_rgb.astype(np.float32), "LDR"
     )
     return float(mean), np.round(np.clip(error_map, 0, 1) * 255).astype(np.uint8)

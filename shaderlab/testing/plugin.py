@@ -6,27 +6,33 @@ Fixtures:
     image_baseline(image, name=None, *, key=None, **tolerance)
         compare an (H, W, 3|4) uint8 array, a Frame or a PIL image with its stored PNG
         baselines for this environment key (several may be accepted); tolerances as in
-        gl.imagediff (max_diff, fuzzy, ssim, flip).
+        shaderlab.testing.imagediff (max_diff, fuzzy, ssim, flip), every tier alpha too.
     assert_matches_reference(scene, options=None, *, programs=None, name=None,
-                             depth_tolerance=1, color_tolerance=None, profile=None)
+                             depth_tolerance=None, color_tolerance=None,
+                             bias_tolerance=None, profile=None)
         render on the GPU and on the reference and compare stage by stage (coverage and
-        ids, depth, colour) with the policy's bounds; no stored image: the reference is
-        the oracle and its ambiguity mask replaces a global tolerance. programs={...}
-        renders with the user's own GLSL (gl.Renderer(programs=...)).
+        ids, depth, colour, bias) with the policy's bounds (comparison.policy_bounds, as
+        `shaderlab compare`); no stored image: the reference is the oracle and its
+        ambiguity mask replaces a global tolerance. programs={...} renders with the
+        user's own GLSL (gl.Renderer(programs=...)), relative paths from the test's file.
     shaderlab_renderer
         the session's gl.Renderer (--shaderlab-backend, else $SHADERLAB_BACKEND).
 
-Tolerances come, each overriding the one before, from pyproject.toml
-([tool.shaderlab.tolerance]), from @pytest.mark.shaderlab_tolerance(...) on the module,
-class or test, and from the fixture's arguments. assert_frames_match() is the same
-comparison as assert_matches_reference for frames rendered elsewhere, callable from any
-helper while a test runs.
+An image_baseline tolerance is taken whole from ONE place, the nearest that states one:
+the call's arguments, else the nearest @pytest.mark.shaderlab_tolerance(...) (test, class,
+then module), else pyproject.toml's [tool.shaderlab.tolerance], else exact. Tolerances
+replace, they never merge: image_baseline(img, max_diff=0) is exact whatever the project
+allows, and fields the chosen one leaves out are the defaults (exact, no SSIM, no FLIP).
+The failure message says where the tolerance in force came from.
+assert_frames_match() is the same comparison as assert_matches_reference for frames
+rendered elsewhere, callable from any helper while a test runs.
 """
 
 from __future__ import annotations
 
 import os
 import shlex
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -54,6 +60,7 @@ class Settings:
     layout: bl.Layout
     key_fields: tuple = bl.KEY_FIELDS
     tolerance: Tolerance = Tolerance()
+    tolerance_source: str = "the default: exact"
     report: Path | None = None
     report_passing: bool = False
     update: bool = False
@@ -100,7 +107,7 @@ def load_settings(config) -> Settings:
             f"{where}: tolerance must be a table ([tool.shaderlab.tolerance]) of {', '.join(TOLERANCE_FIELDS)}"
         )
     try:
-        tolerance = Tolerance().updated(dict(table.get("tolerance", {})), f"{where} tolerance")
+        tolerance = Tolerance().updated(dict(table.get("tolerance", {})), f"{path} [tool.shaderlab.tolerance]")
         key_fields = bl.check_key_fields(table.get("key", bl.KEY_FIELDS), where)
     except (ValueError, TypeError) as exc:
         raise pytest.UsageError(str(exc)) from None
@@ -136,6 +143,7 @@ def load_settings(config) -> Settings:
         layout=bl.Layout(rootdir=rootdir, root=root),
         key_fields=key_fields,
         tolerance=tolerance,
+        tolerance_source=f"{path} [tool.shaderlab.tolerance]" if "tolerance" in table else Settings.tolerance_source,
         report=report,
         report_passing=bool(option("shaderlab_report_passing") or table.get("report_passing", False)),
         update=bool(option("shaderlab_update")),
@@ -248,7 +256,7 @@ def pytest_configure(config):
     config.addinivalue_line(
         "markers",
         f"{MARKER}(max_diff=0, fuzzy=(), ssim=None, flip=None): the tolerance of this module's, "
-        f"class's or test's image_baseline comparisons (shaderlab)",
+        f"class's or test's image_baseline comparisons, replacing the project's whole (shaderlab)",
     )
     state = State(settings=load_settings(config), worker=hasattr(config, "workerinput"))
     config.stash[STATE] = state
@@ -323,11 +331,14 @@ class Controller:
         self.config, self.state = config, state
         self.collected: list = []
         self.outcomes: dict = {}
+        self.failed: dict = {}  # node id -> True, in the order pytest reported them failed
         self.report_error: str | None = None
 
     def pytest_runtest_logreport(self, report):
         self.state.records.extend(getattr(report, "shaderlab_records", ()))
         self.outcomes[report.nodeid] = self.outcomes.get(report.nodeid, True) and report.passed
+        if report.failed:
+            self.failed[report.nodeid] = True
 
     def pytest_collection_finish(self, session):
         self.collected = [item.nodeid for item in session.items]
@@ -359,6 +370,7 @@ class Controller:
                     _environment(self.state),
                     unused=self.state.unused,
                     cwd=Path(self.config.invocation_params.dir),
+                    failed_tests=list(self.failed),
                 )
             except OSError as exc:  # a full disk, a read-only folder: the run fails, saying why
                 self.report_error = f"could not write the report into {s.report}: {exc}"
@@ -374,7 +386,9 @@ class Controller:
         if self.report_error:
             tr.write_line(f"ERROR: {self.report_error}", red=True)
         if records:
-            counts = {s: sum(r["status"] == s for r in records) for s in ("passed", "failed", "missing", "written")}
+            counts = {
+                s: sum(r["status"] == s for r in records) for s in ("passed", "failed", "error", "missing", "written")
+            }
             keys = sorted({r["key"] for r in records})
             tr.write_line(
                 f"{len(records)} image comparisons: "
@@ -490,12 +504,50 @@ def _images_dir(item) -> Path:
 def _record(item, record: dict, images: dict, keep_images: bool) -> dict:
     from shaderlab.testing import report
 
+    __tracebackhide__ = True
     s = _state(item.config).settings
     record["images"] = {}
     if keep_images or s.report_passing:
-        record["images"] = report.write_images(_images_dir(item), item.nodeid, record["name"], images)
+        try:
+            record["images"] = report.write_images(_images_dir(item), item.nodeid, record["name"], images)
+        except OSError as exc:
+            _io_failure(item, record, f"cannot write its images into {_shown(_images_dir(item), item.config)}", exc)
     item.stash.setdefault(RECORDS, []).append(record)
     return record
+
+
+@contextmanager
+def _counted(item, kind: str, name: str | None):
+    """Count a comparison that raises (the caller's mistake, a missing driver) in the
+    report as an error, so the report's failures are pytest's."""
+    try:
+        yield
+    except Exception as exc:
+        _error_record(item, kind, name, f"{type(exc).__name__}: {exc}")
+        raise
+
+
+def _error_record(item, kind: str, name: str | None, summary: str) -> None:
+    """Record a comparison that could not be made, with why."""
+    item.stash.setdefault(RECORDS, []).append(
+        {
+            "nodeid": item.nodeid,
+            "name": name or kind,
+            "kind": kind,
+            "key": "none",
+            "key_description": "the comparison did not run",
+            "tolerance": "",
+            "status": "error",
+            "summary": summary,
+            "metrics": {},
+            "images": {},
+            "baselines": [],
+            "written": [],
+            "removed": [],
+            "update_command": None,
+            "add_command": None,
+        }
+    )
 
 
 def _fail(message: str):
@@ -506,21 +558,27 @@ def _fail(message: str):
 # --- image_baseline ---------------------------------------------------------------------------
 
 
-def _marker_tolerance(item, base: Tolerance) -> Tolerance:
-    tolerance = base
-    for mark in reversed(list(item.iter_markers(MARKER))):  # farthest (module) first
-        if mark.args:
-            raise ValueError(
-                f"@pytest.mark.{MARKER} on {item.nodeid}: give the tolerances by name ({', '.join(TOLERANCE_FIELDS)})"
-            )
-        tolerance = tolerance.updated(dict(mark.kwargs), f"@pytest.mark.{MARKER} on {item.nodeid}")
-    return tolerance
+def _tolerance(item, project: Tolerance, source: str, arguments: dict) -> tuple:
+    """(Tolerance, where it came from) for an image_baseline call: the nearest source that
+    states one replaces all the others, fields it leaves out taking the defaults (exact,
+    no SSIM or FLIP): the call's arguments, else the nearest @pytest.mark.shaderlab_tolerance
+    (test, class, module), else the project's [tool.shaderlab.tolerance]. Nothing merges,
+    so a strict call is never loosened by the project, and each error names one source."""
+    if arguments:
+        where = f"image_baseline(...) in {item.nodeid}"
+        return Tolerance().updated(arguments, where), where
+    mark = item.get_closest_marker(MARKER)
+    if mark is None:
+        return project, source
+    where = f"@pytest.mark.{MARKER} on {item.nodeid}"
+    if mark.args:
+        raise ValueError(f"{where}: give the tolerances by name ({', '.join(TOLERANCE_FIELDS)})")
+    return Tolerance().updated(dict(mark.kwargs), where), where
 
 
 def check_baseline(item, image, name: str | None = None, *, key=None, **tolerance):
     """image_baseline's comparison for `item` (see the fixture)."""
     __tracebackhide__ = True
-    from shaderlab.io.atomic import write_png
     from shaderlab.testing.imagediff import as_image, compare_images, read_png
 
     state = _state(item.config)
@@ -528,7 +586,7 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
     try:  # the user's mistakes, raised from here so that the traceback ends at their call
         obtained = as_image(image, "image_baseline")
         name = _unique_name(item, bl.safe_name(name) if name else "image", "baseline")
-        merged = _marker_tolerance(item, s.tolerance).updated(tolerance, f"image_baseline(...) in {item.nodeid}")
+        merged, tolerance_source = _tolerance(item, s.tolerance, s.tolerance_source, tolerance)
     except (TypeError, ValueError) as exc:
         raise type(exc)(str(exc)) from None
     if key is None:
@@ -538,6 +596,7 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
         except RuntimeError as exc:
             problem = str(exc)
         if problem:
+            _error_record(item, "baseline", name, problem)
             _fail(problem)
         key_slug, key_text = env.slug, env.describe()
     else:
@@ -550,7 +609,7 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
         "kind": "baseline",
         "key": key_slug,
         "key_description": key_text,
-        "tolerance": merged.describe(),
+        "tolerance": f"{merged.describe()} (from {tolerance_source})",
         "baselines": [str(p) for p in existing],
         "written": [],
         "removed": [],
@@ -563,7 +622,7 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
     if not existing:
         target = test_dir / f"{name}.png"
         if s.update or s.add:
-            write_png(target, obtained, parents=True)
+            _write_baseline(item, record, target, obtained)
             record.update(
                 status="written", written=[str(target)], summary=f"new baseline {_shown(target, item.config)}"
             )
@@ -624,11 +683,14 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
 
     if s.update or s.add:  # replace this image's baselines, or add one beside them
         target = test_dir / f"{name}.png" if s.update else bl.next_alternative(test_dir, name)
-        write_png(target, obtained, parents=True)
+        _write_baseline(item, record, target, obtained)
         if s.update:
             record["removed"] = [str(p) for p in existing if p != target]
             for p in record["removed"]:
-                Path(p).unlink(missing_ok=True)
+                try:
+                    Path(p).unlink(missing_ok=True)
+                except OSError as exc:
+                    _io_failure(item, record, f"cannot remove the replaced baseline {_shown(p, item.config)}", exc)
         record.update(status="written", written=[str(target)])
         record.setdefault("summary", f"replaced unreadable baselines with {_shown(target, item.config)}")
         _record(item, record, images, keep_images=False)
@@ -640,9 +702,29 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
         f"shaderlab: image differs from its baseline: {where}\n  baseline:    {_shown(best_path, item.config)}"
         f"{' (the closest)' if len(existing) > 1 else ''}{others}\n"
         + "\n".join("  " + line for line in best.summary().splitlines())
+        + f"\n  tolerance from: {tolerance_source}"
         + f"{_image_lines(item, record)}\n  update:      {record['update_command']}"
         f"\n  or accept it as another baseline: {record['add_command']}"
     )
+
+
+def _write_baseline(item, record: dict, target: Path, image) -> None:
+    from shaderlab.io.atomic import write_png
+
+    try:
+        write_png(target, image, parents=True)
+    except OSError as exc:
+        _io_failure(item, record, f"cannot write the baseline {_shown(target, item.config)}", exc)
+
+
+def _io_failure(item, record: dict, what: str, exc: OSError):
+    """Fail the test in one line, naming the file and the system's reason (a read-only
+    folder, a full disk), and count it in the report as an error."""
+    __tracebackhide__ = True
+    message = f"shaderlab: {item.nodeid} · {record['name']}: {what}: {exc.strerror or exc}"
+    record.update(status="error", summary=message, images={})
+    item.stash.setdefault(RECORDS, []).append(record)
+    _fail(message)
 
 
 def _image_lines(item, record: dict) -> str:
@@ -668,7 +750,8 @@ def image_baseline(request):
 
     def check(image, name=None, *, key=None, **tolerance):
         __tracebackhide__ = True
-        return check_baseline(item, image, name, key=key, **tolerance)
+        with _counted(item, "baseline", name):
+            return check_baseline(item, image, name, key=key, **tolerance)
 
     return check
 
@@ -700,7 +783,14 @@ def ambiguity_overlay(comparison):
 
 
 def check_frames(
-    item, frame, reference_frame, *, name: str = "reference", depth_tolerance: int = 1, color_tolerance: int = 0
+    item,
+    frame,
+    reference_frame,
+    *,
+    name: str = "reference",
+    depth_tolerance: int | None = None,
+    color_tolerance=0,
+    bias_tolerance=None,
 ):
     """Compare a GPU frame with its reference stage by stage for `item`; record it and
     fail with the stage report when it differs."""
@@ -711,7 +801,11 @@ def check_frames(
     state = _state(item.config)
     try:
         comparison = reference.compare(
-            frame, reference_frame, depth_tolerance=depth_tolerance, color_tolerance=color_tolerance
+            frame,
+            reference_frame,
+            depth_tolerance=depth_tolerance,
+            color_tolerance=color_tolerance,
+            bias_tolerance=bias_tolerance,
         )
     except ValueError as exc:  # frames of different sizes: the caller's mistake, raised at their call
         raise ValueError(f"{item.nodeid}: {exc}") from None
@@ -732,7 +826,7 @@ def check_frames(
         "kind": "reference",
         "key": key_slug,
         "key_description": key_text,
-        "tolerance": f"depth {depth_tolerance}, colour {color_tolerance} (outside ambiguous pixels)",
+        "tolerance": _reference_tolerance(comparison),
         "status": "passed" if comparison.passed else "failed",
         "summary": comparison.summary(),
         "metrics": {
@@ -740,6 +834,9 @@ def check_frames(
             "first_failure": comparison.first_failure,
             "unchecked": list(comparison.unchecked),
             "ambiguous_fraction": comparison.ambiguous_fraction,
+            "bias": list(comparison.bias),
+            "bias_tolerance": list(comparison.bias_tolerance),
+            "bias_ratio": comparison.bias_ratio,
         },
         "baselines": [],
         "written": [],
@@ -764,8 +861,26 @@ def check_frames(
     return comparison
 
 
+def _reference_tolerance(comparison) -> str:
+    depth = (
+        f"derived per pixel, up to {comparison.depth_tolerance}"
+        if comparison.depth_tolerance_derived
+        else f"{comparison.depth_tolerance}"
+    )
+    return (
+        f"depth {depth}, colour {comparison._bound_text()}, bias ±{comparison._bias_bound_text()} "
+        f"(outside ambiguous pixels)"
+    )
+
+
 def assert_frames_match(
-    frame, reference_frame, *, name: str = "reference", depth_tolerance: int = 1, color_tolerance: int = 0
+    frame,
+    reference_frame,
+    *,
+    name: str = "reference",
+    depth_tolerance: int | None = None,
+    color_tolerance=0,
+    bias_tolerance=None,
 ):
     """check_frames for the test running now, from any helper (the project's parity
     tests call it through tests/conftest.py's assert_parity)."""
@@ -776,14 +891,16 @@ def assert_frames_match(
             "assert_frames_match() works only while a test runs, with shaderlab's pytest "
             "plugin enabled (it is, once shaderlab is installed, unless -p no:shaderlab)"
         )
-    return check_frames(
-        state.current,
-        frame,
-        reference_frame,
-        name=name,
-        depth_tolerance=depth_tolerance,
-        color_tolerance=color_tolerance,
-    )
+    with _counted(state.current, "reference", name):
+        return check_frames(
+            state.current,
+            frame,
+            reference_frame,
+            name=name,
+            depth_tolerance=depth_tolerance,
+            color_tolerance=color_tolerance,
+            bias_tolerance=bias_tolerance,
+        )
 
 
 @pytest.fixture(scope="session")
@@ -796,32 +913,81 @@ def shaderlab_renderer(request):
 @pytest.fixture
 def assert_matches_reference(request):
     """assert_matches_reference(scene, options=None, *, programs=None, name=None,
-    depth_tolerance=1, color_tolerance=None, profile=None): render on the GPU (with the
-    user's programs={...} if given) and on the reference, compare stage by stage (the
-    stages the options' outputs allow: RenderOptions(outputs=("color",)) checks colour
-    alone, and the report says so); the colour bound defaults to the policy's (reference.compare.color_bound), the profile
-    to the driver's. Returns the Comparison."""
+    depth_tolerance=None, color_tolerance=None, bias_tolerance=None, profile=None): render
+    on the GPU (with the user's programs={...} if given) and on the reference, and compare
+    stage by stage (the stages the options' outputs allow: RenderOptions(outputs=("color",))
+    checks colour alone, and the report says so). The bounds are the policy's
+    (comparison.policy_bounds, the same as `shaderlab compare`); a tolerance given here
+    replaces the policy's. The profile defaults to the driver's. programs: a relative path
+    is taken from the test's file; a replacement the scene does not draw with is an error.
+    Returns the Comparison."""
     item = request.node
     state = _state(request.config)
 
-    def check(scene, options=None, *, programs=None, name=None, depth_tolerance=1, color_tolerance=None, profile=None):
+    def check(
+        scene,
+        options=None,
+        *,
+        programs=None,
+        name=None,
+        depth_tolerance=None,
+        color_tolerance=None,
+        bias_tolerance=None,
+        profile=None,
+    ):
         __tracebackhide__ = True
         from shaderlab import reference
-        from shaderlab.comparison import color_bound
+        from shaderlab.comparison import policy_bounds
         from shaderlab.scene import RenderOptions
 
-        renderer = state.renderer(programs)
-        options = (options or RenderOptions()).with_(profile=profile or renderer.profile)
-        if color_tolerance is None:
-            color_tolerance = color_bound(scene, options)
-        gpu, ref = renderer.render(scene, options), reference.render(scene, options)
-        return check_frames(
-            item,
-            gpu,
-            ref,
-            name=name or ("programs" if programs else "reference"),
-            depth_tolerance=depth_tolerance,
-            color_tolerance=color_tolerance,
-        )
+        name = name or ("programs" if programs else "reference")
+        with _counted(item, "reference", name):
+            programs = _resolve_programs(item, programs)
+            renderer = state.renderer(programs)
+            options = (options or RenderOptions()).with_(profile=profile or renderer.profile)
+            gpu = renderer.render(scene, options)
+            unused = sorted(set(programs) - renderer.last_programs)
+            if unused:
+                drawn = ", ".join(sorted(renderer.last_programs)) or "none"
+                raise ValueError(
+                    f"{item.nodeid}: programs={{...}} replaces {', '.join(map(repr, unused))}, which this scene "
+                    f"and these options do not draw with (they use: {drawn}); the file was never compiled. "
+                    f"Remove it, or render with the mode it replaces (RenderOptions(shading=...))"
+                )
+            ref = reference.render(scene, options)
+            bounds = policy_bounds(
+                scene, options, ref, color=color_tolerance, depth=depth_tolerance, bias=bias_tolerance
+            )
+            return check_frames(
+                item,
+                gpu,
+                ref,
+                name=name,
+                depth_tolerance=bounds.depth,
+                color_tolerance=bounds.color,
+                bias_tolerance=bounds.bias,
+            )
 
     return check
+
+
+def _resolve_programs(item, programs) -> dict:
+    """programs={...} with relative .glsl paths taken from the test's folder; a file that
+    is not there is refused naming where it was looked for."""
+    from shaderlab.gl.programs import program_path
+
+    resolved = {}
+    for key, value in dict(programs or {}).items():
+        path = Path(value)
+        if path.suffix == ".glsl" or os.sep in str(value) or "/" in str(value):
+            path = path if path.is_absolute() else Path(item.path).parent / path
+            if not path.is_file():
+                raise FileNotFoundError(
+                    f"{item.nodeid}: programs={{{key!r}: {str(value)!r}}}: no file {path} "
+                    f"(a relative path is taken from the test's folder, {Path(item.path).parent})"
+                )
+            value = str(path)
+        else:
+            program_path(value)  # a program of shaders/ by name: refused here, naming those there are
+        resolved[key] = value
+    return resolved

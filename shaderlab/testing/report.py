@@ -46,7 +46,8 @@ LEGENDS = {
     "triangle id, yellow = depth mismatch. Overlay: the reference dimmed, ambiguous pixels in "
     "cyan, pixels that fail outside the ambiguous mask in red.",
 }
-STATUS_ORDER = {"failed": 0, "missing": 1, "written": 2, "passed": 3}
+STATUS_ORDER = {"failed": 0, "error": 1, "missing": 2, "written": 3, "passed": 4}
+FAILING = ("failed", "error", "missing")
 
 
 def prepare(directory: Path) -> None:
@@ -69,7 +70,7 @@ def prepare(directory: Path) -> None:
 def write_images(directory: Path, nodeid: str, name: str, images: dict) -> dict:
     """Write {role: (H, W, 3|4) uint8} as <directory>/<test>/<name>-<role>.png; return
     {role: path}."""
-    folder = Path(directory) / safe_name(nodeid.replace("::", ".").replace("/", "."), limit=120)
+    folder = Path(directory) / safe_name(nodeid, limit=120, readable=nodeid.replace("::", ".").replace("/", "."))
     return {
         role: str(write_png(folder / f"{safe_name(name)}-{role}.png", image, parents=True))
         for role, image in images.items()
@@ -77,21 +78,33 @@ def write_images(directory: Path, nodeid: str, name: str, images: dict) -> dict:
     }
 
 
-def write(directory: Path, records: list, environment: dict, *, unused: list = (), cwd: Path | None = None) -> dict:
+def write(
+    directory: Path,
+    records: list,
+    environment: dict,
+    *,
+    unused: list = (),
+    cwd: Path | None = None,
+    failed_tests: list = (),
+) -> dict:
     """Write the page, the summary and the failed-image list into `directory`; return
-    their paths."""
+    their paths. failed_tests: every test pytest reported failed (in any phase); those
+    without a failing comparison are listed apart, so the report counts what pytest does."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     records = sorted(records, key=lambda r: (STATUS_ORDER.get(r["status"], 9), r["nodeid"], r["name"]))
-    failed = [p for r in records if r["status"] in ("failed", "missing") for p in r["images"].values()]
+    failed = [p for r in records if r["status"] in FAILING for p in r["images"].values()]
+    compared = {r["nodeid"] for r in records if r["status"] in FAILING}
+    elsewhere = [n for n in failed_tests if n not in compared]
     cwd = Path(cwd or os.getcwd())
     listed = [_relative(p, cwd) for p in failed]
     totals = {s: sum(r["status"] == s for r in records) for s in STATUS_ORDER}
     summary = {
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
         "environment": environment,
-        "totals": {"comparisons": len(records), **totals},
+        "totals": {"comparisons": len(records), **totals, "tests_failed": len(failed_tests)},
         "comparisons": records,
+        "failed_elsewhere": elsewhere,
         "failed_images": listed,
         "unused_baselines": [str(p) for p in unused],
     }
@@ -102,7 +115,7 @@ def write(directory: Path, records: list, environment: dict, *, unused: list = (
     }
     _write_text(paths["json"], json.dumps(summary, indent=2, default=_json_default) + "\n")
     _write_text(paths["failed"], "".join(f"{p}\n" for p in listed))
-    _write_text(paths["html"], render_html(records, environment, totals, unused, cwd))
+    _write_text(paths["html"], render_html(records, environment, totals, unused, cwd, elsewhere, len(failed_tests)))
     return paths
 
 
@@ -133,11 +146,11 @@ h1 { font-size: 20px; margin: 0 0 4px; }
 .meta { color: #555; margin-bottom: 12px; }
 .totals span { display: inline-block; margin-right: 12px; }
 section { border: 1px solid #ccc; border-left: 6px solid #999; margin: 12px 0; padding: 8px 12px; }
-section.failed { border-left-color: #c62828; } section.missing { border-left-color: #ef6c00; }
+section.failed, section.error { border-left-color: #c62828; } section.missing { border-left-color: #ef6c00; }
 section.passed { border-left-color: #2e7d32; } section.written { border-left-color: #1565c0; }
 h2 { font-size: 15px; margin: 0 0 6px; word-break: break-all; }
 .status { font-weight: bold; text-transform: uppercase; margin-right: 8px; }
-.failed .status { color: #c62828; } .missing .status { color: #ef6c00; }
+.failed .status, .error .status { color: #c62828; } .missing .status { color: #ef6c00; }
 .passed .status { color: #2e7d32; } .written .status { color: #1565c0; }
 .images { display: flex; flex-wrap: wrap; gap: 12px; margin: 8px 0; }
 figure { margin: 0; } figcaption { font-size: 12px; color: #444; }
@@ -153,9 +166,18 @@ DISPLAY = 256
 """Images are shown at an integer zoom that makes the longer side about this many CSS pixels."""
 
 
-def render_html(records: list, environment: dict, totals: dict, unused=(), cwd: Path | None = None) -> str:
-    """The page: the environment, the totals, then one section per comparison (failed
-    first) with its images embedded; paths are shown relative to `cwd`."""
+def render_html(
+    records: list,
+    environment: dict,
+    totals: dict,
+    unused=(),
+    cwd: Path | None = None,
+    elsewhere=(),
+    tests_failed: int = 0,
+) -> str:
+    """The page: the environment, the totals, the tests that failed outside any image
+    comparison, then one section per comparison (failed first) with its images embedded;
+    paths are shown relative to `cwd`."""
     cwd = Path(cwd or os.getcwd())
     e = html.escape
     head = (
@@ -169,8 +191,15 @@ def render_html(records: list, environment: dict, totals: dict, unused=(), cwd: 
         f"{e(environment.get('description', ''))}</div>",
         "<div class='totals'>"
         + "".join(f"<span>{e(status)}: <b>{n}</b></span>" for status, n in totals.items())
+        + f"<span>tests failed: <b>{tests_failed}</b></span>"
         + "</div>",
     ]
+    if elsewhere:
+        listed = "\n".join(elsewhere)
+        parts.append(
+            f"<section class='failed'><h2>{len(elsewhere)} tests failed outside an image comparison</h2>"
+            f"<pre>{e(listed)}</pre></section>"
+        )
     if not records:
         parts.append("<p>No image comparisons ran.</p>")
     for r in records:
@@ -184,7 +213,7 @@ def render_html(records: list, environment: dict, totals: dict, unused=(), cwd: 
 
 def _section(r: dict, cwd: Path) -> str:
     e = html.escape
-    failing = r["status"] in ("failed", "missing")
+    failing = r["status"] in FAILING
     figures = []
     for role, path in r["images"].items():
         figures.append(_figure(path, CAPTIONS.get(role, role), role))

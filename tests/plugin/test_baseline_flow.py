@@ -101,7 +101,16 @@ def test_a_failure_reports_the_right_images_and_sizes_that_differ(downstream, ke
 
     summary = downstream.summary()
     records = {r["nodeid"].split("::")[1]: r for r in summary["comparisons"]}
-    assert summary["totals"] == {"comparisons": 3, "failed": 2, "missing": 0, "written": 0, "passed": 1}
+    assert summary["totals"] == {
+        "comparisons": 3,
+        "failed": 2,
+        "error": 0,
+        "missing": 0,
+        "written": 0,
+        "passed": 1,
+        "tests_failed": 2,
+    }
+    assert summary["failed_elsewhere"] == []
     assert summary["environment"]["slug"] == key
     changed = records["test_changed"]
     command = f"{command_prefix()}python -m pytest --shaderlab-update test_report.py::test_changed"
@@ -182,55 +191,102 @@ def test_several_accepted_baselines_for_one_key(downstream, key):
     downstream.run().assert_outcomes(passed=4)
 
 
-def test_tolerances_from_pyproject_then_markers_then_arguments(downstream, key):
-    downstream.pyproject("[tool.shaderlab.tolerance]\nmax_diff = 1\n")
+def test_the_nearest_tolerance_replaces_the_others_whole(downstream, key):
+    """A call's tolerance, else the nearest marker's, else the project's: taken whole, never
+    merged field by field, so a strict call cannot be loosened by the project (issue 22:
+    max_diff=0 under a project fuzzy = [[8, 50]] passed 10 pixels off by 5)."""
+    downstream.pyproject("[tool.shaderlab.tolerance]\nmax_diff = 1\nfuzzy = [[8, 50]]\n")
     downstream.write(
         test_tolerance="""
         import pytest
         from images import bumped
 
-        pytestmark = pytest.mark.shaderlab_tolerance(fuzzy=[(4, 10)])
+        def test_project_allows_it(image_baseline):
+            image_baseline(bumped(5, pixels=10))
 
-        def test_project_allows_one(image_baseline):
-            image_baseline(bumped(1))
+        def test_strict_call_is_not_loosened(image_baseline):
+            image_baseline(bumped(5, pixels=10), max_diff=0)
 
-        @pytest.mark.shaderlab_tolerance(max_diff=0, fuzzy=[])
-        def test_marker_makes_it_exact(image_baseline):
-            image_baseline(bumped(1))
+        def test_call_fields_left_out_are_the_defaults(image_baseline):
+            image_baseline(bumped(1), fuzzy=[(8, 50)])
 
-        def test_module_budget(image_baseline):
-            image_baseline(bumped(3, pixels=10))
+        def test_perceptual_call_under_a_fuzzy_project(image_baseline):
+            image_baseline(bumped(5, pixels=10), max_diff=255, ssim=0.98)
 
-        def test_argument_budget(image_baseline):
-            image_baseline(bumped(3, pixels=10), fuzzy=[(4, 9)])
+        @pytest.mark.shaderlab_tolerance(max_diff=0)
+        def test_marker_replaces_the_project(image_baseline):
+            image_baseline(bumped(5, pixels=10))
+
+        @pytest.mark.shaderlab_tolerance(max_diff=0)
+        def test_call_replaces_the_marker(image_baseline):
+            image_baseline(bumped(5, pixels=10), max_diff=5)
+
+        class TestNearest:
+            pytestmark = pytest.mark.shaderlab_tolerance(max_diff=5)
+
+            @pytest.mark.shaderlab_tolerance(fuzzy=[(5, 9)])
+            def test_nearest_marker_wins(self, image_baseline):
+                image_baseline(bumped(5, pixels=10))
     """
     )
-    for test in ("test_project_allows_one", "test_marker_makes_it_exact", "test_module_budget", "test_argument_budget"):
-        downstream.baseline(key, "test_tolerance", test, gradient())
+    tests = (
+        "test_project_allows_it",
+        "test_strict_call_is_not_loosened",
+        "test_call_fields_left_out_are_the_defaults",
+        "test_perceptual_call_under_a_fuzzy_project",
+        "test_marker_replaces_the_project",
+        "test_call_replaces_the_marker",
+    )
+    from shaderlab.testing.baselines import Layout
+
+    layout = Layout(rootdir=downstream.path)
+    for test in tests + ("TestNearest::test_nearest_marker_wins",):
+        folder = layout.test_dir(downstream.path / "test_tolerance.py", test, key)
+        downstream.baseline(key, "test_tolerance", folder.name, gradient())
     result = downstream.run("-rA")
-    result.assert_outcomes(passed=2, failed=2)
+    outcomes = {
+        line.split("::")[-1].split(" ")[0]: line.split(" ")[0]
+        for line in result.outlines
+        if line.startswith(("PASSED ", "FAILED "))
+    }
+    assert outcomes == {
+        "test_project_allows_it": "PASSED",
+        "test_strict_call_is_not_loosened": "FAILED",
+        "test_call_fields_left_out_are_the_defaults": "FAILED",  # max_diff 0, not the project's 1
+        "test_perceptual_call_under_a_fuzzy_project": "PASSED",  # no merge, so no conflict with fuzzy
+        "test_marker_replaces_the_project": "FAILED",
+        "test_call_replaces_the_marker": "PASSED",
+        "test_nearest_marker_wins": "FAILED",  # the test's budget of 9, not the class's max_diff 5
+    }, output(result)
     result.stdout.fnmatch_lines(
         [
-            "*test_marker_makes_it_exact · image",
+            "*test_strict_call_is_not_loosened · image",
             "*  tolerance: exact",
-            "*  FAILED: 1536 pixels differ by more than 0 (up to 1)",
+            "*  FAILED: 10 pixels differ by more than 0 (up to 5)",
         ],
         consecutive=False,
     )
     result.stdout.fnmatch_lines(
         [
-            "*test_argument_budget · image",
-            "*  tolerance: every pixel within 1, at most 9 pixels by 2..4",
-            "*  FAILED: 10 pixels differ by 2..4, at most 9 allowed",
+            "*test_nearest_marker_wins · image",
+            "*  tolerance: exact, at most 9 pixels by 1..5",
+            "*  FAILED: 10 pixels differ by 1..5, at most 9 allowed",
         ],
         consecutive=False,
     )
-    assert "settings: " in output(result) and "[tool.shaderlab]" in output(result)
+    text = output(result)
+    assert "settings: " in text and "[tool.shaderlab]" in text
+    assert "  tolerance from: image_baseline(...) in test_tolerance.py::test_strict_call_is_not_loosened" in text
+    assert "  tolerance from: @pytest.mark.shaderlab_tolerance on test_tolerance.py::test_marker_replaces" in text
 
     downstream.pyproject("[tool.shaderlab.tolerance]\nmax_diff = 300\n")
     bad = downstream.run()
     assert bad.ret != 0
-    assert "pyproject.toml [tool.shaderlab] tolerance: max_diff must be an integer in 0..255" in output(bad)
+    assert "pyproject.toml [tool.shaderlab.tolerance]: max_diff must be an integer in 0..255" in output(bad)
+    downstream.pyproject("[tool.shaderlab.tolerance]\nmax_diff = 8\nfuzzy = [[8, 50]]\n")
+    conflict = downstream.run()
+    assert conflict.ret != 0
+    assert "pyproject.toml [tool.shaderlab.tolerance]: fuzzy: each bound must be an integer above" in output(conflict)
     downstream.pyproject("[tool.shaderlab]\nbaseline = 'x'\n")
     typo = downstream.run()
     assert typo.ret != 0

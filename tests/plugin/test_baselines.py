@@ -66,7 +66,7 @@ def test_the_key_can_leave_the_renderer_string_out():
     [
         ("test_plain", "test_plain"),
         ("test_x[phong-2]", "test_x[phong-2]"),
-        ("Class.test_y[a=1,b=+2.5]", "Class.test_y[a=1,b=+2.5]"),
+        ("class.test_y[a=1,b=+2.5]", "class.test_y[a=1,b=+2.5]"),
     ],
 )
 def test_names_that_are_already_safe_are_kept(text, expected):
@@ -77,6 +77,39 @@ def test_unsafe_names_are_replaced_and_kept_apart_by_a_hash():
     a, b = safe_name("test_x[a/b]"), safe_name("test_x[a b]")
     assert a.startswith("test_x[a_b]~") and b.startswith("test_x[a_b]~") and a != b
     assert "@" not in safe_name("name@2") and len(safe_name("x" * 500)) < 120
+
+
+IDS = [
+    "test_x",
+    "test_X",
+    "TEST_x",
+    "A::test_y",
+    "A.test_y",
+    "a.test_y",
+    "A::B::test_y",
+    "A.B::test_y",
+    "test_z[a/b]",
+    "test_z[a b]",
+    "test_z[a_b]",
+    "test_z[a:b]",
+    "test_z[.5]",
+    "test_z[5]",
+    ".test_z",
+    "test_z.",
+    "x" * 150,
+    "x" * 151,
+]
+
+
+def test_folder_names_are_injective_even_ignoring_case(tmp_path):
+    """Ids that differ only by punctuation or case never share a baseline folder, on a
+    case-sensitive file system or not."""
+    layout = Layout(rootdir=tmp_path)
+    module = tmp_path / "test_m.py"
+    folders = [layout.test_dir(module, test, "k").name for test in IDS]
+    assert len({f.lower() for f in folders}) == len(IDS), sorted(folders)
+    assert layout.test_dir(module, "test_x", "k").name == "test_x"  # a plain lowercase id is its own name
+    assert layout.test_dir(module, "A::test_y", "k").name.startswith("A.test_y~")  # readable, kept apart
 
 
 def test_accepted_baselines_in_numeric_order(tmp_path):
@@ -91,10 +124,12 @@ def test_accepted_baselines_in_numeric_order(tmp_path):
 def test_layout_beside_the_module_or_under_one_root(tmp_path):
     module = tmp_path / "tests" / "render" / "test_scene.py"
     beside = Layout(rootdir=tmp_path)
-    assert (
-        beside.test_dir(module, "TestA::test_b[1]", "k")
-        == tmp_path / "tests" / "render" / "baselines" / "k" / "test_scene" / "TestA.test_b[1]"
+    assert beside.test_dir(
+        module, "TestA::test_b[1]", "k"
+    ) == tmp_path / "tests" / "render" / "baselines" / "k" / "test_scene" / safe_name(
+        "TestA::test_b[1]", readable="TestA.test_b[1]"
     )
+    assert beside.test_dir(module, "TestA::test_b[1]", "k").name.startswith("TestA.test_b[1]~")
     one = Layout(rootdir=tmp_path, root=tmp_path / "golden")
     folder = one.test_dir(module, "test_b", "k")
     assert folder == tmp_path / "golden" / "k" / "tests" / "render" / "test_scene" / "test_b"

@@ -1,5 +1,8 @@
 """Tolerances, the image comparison and PNG input/output (shaderlab.testing.imagediff)."""
 
+import struct
+import zlib
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -99,6 +102,26 @@ def test_ssim_and_flip_measure_and_bound():
     assert compare_images(a, a, Tolerance(ssim=1.0, flip=0.0)).passed
 
 
+def test_ssim_and_flip_see_alpha():
+    """A transparent image with the baseline's colours is not the baseline: SSIM and FLIP
+    judge both composited over black and over white, and keep the worse."""
+    rng = np.random.default_rng(5)
+    a = np.concatenate([gradient(64, 64), np.full((64, 64, 1), 255, np.uint8)], axis=2)
+    transparent = a.copy()
+    transparent[..., 3] = 0
+    half = a.copy()
+    half[:, 32:, 3] = 128
+    noisy = a.copy()
+    noisy[..., :3] = np.clip(a[..., :3].astype(int) + rng.integers(-2, 3, (64, 64, 3)), 0, 255)
+    perceptual = Tolerance(max_diff=255, ssim=0.98, flip=0.05)
+    for wrong in (transparent, half):
+        d = compare_images(wrong, a, perceptual)
+        assert not d.passed and d.ssim < 0.98 and d.flip > 0.05, (d.ssim, d.flip)
+    assert compare_images(noisy, a, perceptual).passed  # the same tolerance passes what it should
+    rgb = compare_images(a[..., :3], a, Tolerance(ssim=1.0, flip=0.0))  # RGB is opaque RGBA
+    assert rgb.passed and rgb.ssim == 1.0 and rgb.flip == 0.0
+
+
 @pytest.mark.parametrize(
     "values, message",
     [
@@ -161,8 +184,34 @@ def test_png_round_trip_and_refusals(tmp_path):
     with pytest.raises(ValueError, match=r"junk.png: is not a readable PNG"):
         read_png(tmp_path / "junk.png")
     Image.fromarray(np.zeros((4, 4), np.uint16)).save(tmp_path / "deep16.png")
-    with pytest.raises(ValueError, match=r"deep16.png: is a I;16 .* baselines are 8-bit"):
+    with pytest.raises(ValueError, match=r"deep16.png: is a 16-bit PNG; .* 8 bits per channel .*--shaderlab-update"):
         read_png(tmp_path / "deep16.png")
+
+
+def png16(path, rgb: np.ndarray):
+    """A 16-bit RGB PNG (which Pillow reads as 8-bit RGB, keeping only the high bytes)."""
+    h, w, _ = rgb.shape
+    rows = b"".join(b"\x00" + row.astype(">u2").tobytes() for row in rgb)
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    ihdr = struct.pack(">IIBBBBB", w, h, 16, 2, 0, 0, 0)
+    path.write_bytes(
+        b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b"")
+    )
+    return path
+
+
+def test_a_16_bit_rgb_baseline_is_refused_not_cut_to_its_high_bytes(tmp_path):
+    deep = gradient().astype(np.uint16) * 257 + 100  # the low bytes carry information Pillow drops
+    path = png16(tmp_path / "rgb16.png", deep)
+    with Image.open(path) as img:
+        assert img.mode == "RGB"  # what made it pass for 8-bit before: Pillow says nothing
+    with pytest.raises(ValueError, match=r"rgb16.png: is a 16-bit PNG; .* 8 bits per channel"):
+        read_png(path)
+    eight = write_png(tmp_path / "rgb8.png", gradient())
+    assert (read_png(eight) == gradient()).all()  # the same picture at 8 bits is read as ever
 
 
 def test_a_failed_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
