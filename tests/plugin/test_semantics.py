@@ -258,3 +258,43 @@ def test_the_report_counts_every_failure_pytest_counts(downstream, key):
     page = (downstream.path / "report" / "index.html").read_text()
     assert "tests failed: <b>5</b>" in page and "1 tests failed outside an image comparison" in page
     assert "6 image comparisons: 2 passed, 1 failed, 2 error, 1 missing" in output(result)
+
+
+def test_assert_matches_reference_uses_the_policy_and_catches_a_darker_half(downstream, gpu_draws):
+    """The fixture's bounds are policy_bounds' (as `shaderlab compare`'s): the derived depth
+    bound under exact, and the bias stage, which a replacement 1.5% darker on half the
+    image fails although every pixel is within the colour bound (issue 22)."""
+    needs_a_drawing_gpu(gpu_draws)
+    from shaderlab.gl.programs import SHADER_DIR
+
+    source = (SHADER_DIR / "phong.glsl").read_text()
+    line = "frag_color = output_color(lit, material_color.a * texel.a);"
+    darker = "frag_color = output_color(lit * (gl_FragCoord.x < 24.0 ? 1.0 : 0.985), material_color.a * texel.a);"
+    assert line in source
+    (downstream.path / "darker.glsl").write_text(source.replace(line, darker))
+    downstream.write(
+        scenes=SPHERE.replace("color=(0.9, 0.5, 0.2)", "color=(0.5, 0.4, 0.3), ks=0.1"),
+        test_policy="""
+        from shaderlab import reference
+        from shaderlab.comparison import policy_bounds
+        from scenes import sphere, RenderOptions
+
+        OPTIONS = RenderOptions(width=48, height=48, shading="phong")
+
+        def test_policy(assert_matches_reference, shaderlab_renderer):
+            report = assert_matches_reference(sphere(), OPTIONS, profile=shaderlab_renderer.profile_named("exact"))
+            ref = reference.render(sphere(), OPTIONS.with_(profile=shaderlab_renderer.profile_named("exact")))
+            bounds = policy_bounds(sphere(), OPTIONS, ref)
+            assert report.depth_tolerance_derived and report.color_tolerance == bounds.color
+            assert report.bias_tolerance == tuple(bounds.bias)
+
+        def test_darker_half(assert_matches_reference):
+            assert_matches_reference(sphere(), OPTIONS, programs={"phong": "darker.glsl"})
+    """,
+    )
+    result = downstream.run("-rA")
+    assert _outcomes(result) == {"test_policy": "PASSED", "test_darker_half": "FAILED"}, output(result)
+    result.stdout.fnmatch_lines(
+        ["*color (unorm8): max |diff| *, 0 pixels over bound 2*", "*over in R, G*", "*first differing stage is bias"],
+        consecutive=False,
+    )
