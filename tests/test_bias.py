@@ -132,7 +132,8 @@ def test_policy_bounds_derive_the_bias_from_the_colour_bound_in_force():
     assert bounds.compare(ref, ref).passed and bounds.compare(darker, ref).first_failure == "bias"
 
 
-DARKER = "frag_color = output_color(lit * (gl_FragCoord.x < 24.0 ? 1.0 : FACTOR), material_color.a * texel.a);"
+LIT = "phong_lighting(v_world, n, material_color.rgb * texel.rgb)"
+"""The lit colour in shaders/phong.glsl, before output_color clamps and encodes it."""
 
 
 @pytest.mark.parametrize("factor", ["0.99", "1.01"])
@@ -145,10 +146,9 @@ def test_a_gpu_program_one_percent_off_on_half_the_image_fails_at_bias(renderer,
     from shaderlab.scene import Camera, Material, Mesh, PointLight, RenderOptions, Scene
 
     source = (SHADER_DIR / "phong.glsl").read_text()
-    line = "frag_color = output_color(lit, material_color.a * texel.a);"
-    assert line in source
+    assert source.count(LIT) == 1
     path = tmp_path / "phong_off.glsl"
-    path.write_text(source.replace(line, DARKER.replace("FACTOR", factor)))
+    path.write_text(source.replace(LIT, f"({LIT} * (gl_FragCoord.x < 24.0 ? 1.0 : {factor}))"))
     p, f = shapes.icosphere(2)
     scene = Scene(
         meshes=(Mesh(positions=p, faces=f, material=Material(color=(0.45, 0.35, 0.3), ks=0.1)),),

@@ -268,10 +268,11 @@ def test_assert_matches_reference_uses_the_policy_and_catches_a_darker_half(down
     from shaderlab.gl.programs import SHADER_DIR
 
     source = (SHADER_DIR / "phong.glsl").read_text()
-    line = "frag_color = output_color(lit, material_color.a * texel.a);"
-    darker = "frag_color = output_color(lit * (gl_FragCoord.x < 24.0 ? 1.0 : 0.985), material_color.a * texel.a);"
-    assert line in source
-    (downstream.path / "darker.glsl").write_text(source.replace(line, darker))
+    lit = "phong_lighting(v_world, n, material_color.rgb * texel.rgb)"  # before output_color encodes it
+    assert source.count(lit) == 1
+    (downstream.path / "darker.glsl").write_text(
+        source.replace(lit, f"({lit} * (gl_FragCoord.x < 24.0 ? 1.0 : 0.985))")
+    )
     downstream.write(
         scenes=SPHERE.replace("color=(0.9, 0.5, 0.2)", "color=(0.5, 0.4, 0.3), ks=0.1"),
         test_policy="""
