@@ -212,10 +212,12 @@ def cmd_compare(args) -> int:
         gpu = r.render(scene, options)
         print(f"GPU: {r.info.renderer} ({r.info.backend}); reference profile: {options.profile.name}")
     ref = reference.render(scene, options)
-    from shaderlab.comparison import color_bound
+    from shaderlab.comparison import policy_bounds
 
-    color_tolerance = color_bound(scene, options, ref) if args.color_tolerance is None else args.color_tolerance
-    report = reference.compare(gpu, ref, depth_tolerance=args.depth_tolerance, color_tolerance=color_tolerance)
+    bounds = policy_bounds(
+        scene, options, ref, color=args.color_tolerance, depth=args.depth_tolerance, bias=args.bias_tolerance
+    )
+    report = bounds.compare(gpu, ref)
     print(report.summary())
     for path in report.write_images(args.output, args.stem):
         print(f"wrote {path}")
@@ -433,6 +435,13 @@ def parser() -> argparse.ArgumentParser:
         default=None,
         help="unorm8 units (default: the policy's bound for the shading mode and texture filters)",
     )
+    q.add_argument(
+        "--bias-tolerance",
+        type=float,
+        default=None,
+        help="unorm8 units, the bound on the mean signed colour difference per channel (default: "
+        "derived from the colour bound and the pixels judged, comparison.bias_bound)",
+    )
     common(q)
     q.set_defaults(run=cmd_compare)
 
@@ -487,7 +496,21 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+INTERRUPTED = 130
+"""The exit status after Ctrl-C: 128 + SIGINT, as shells report a process ended by it."""
+
+
 def main(argv=None) -> int:
+    """The command line. Ctrl-C ends every command with one line and status 130; every file
+    is written whole or not at all (io.atomic), and a batch job's manifest lists what was done."""
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        print("shaderlab: interrupted", file=sys.stderr)
+        return INTERRUPTED
+
+
+def _main(argv=None) -> int:
     from shaderlab.batch.run import WorkerStartError
     from shaderlab.gl.context import ContextError
     from shaderlab.gl.fractal import PrecisionUnavailable
