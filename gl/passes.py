@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import ctypes
+
 import moderngl
 import numpy as np
 
@@ -10,6 +12,7 @@ from shaderlab.conventions import DEPTH_CONVENTIONS
 from shaderlab.derived import (
     LightArrays,
     casts_shadow,
+    check_global_terms,
     check_primitive_shading,
     eye_position,
     light_cameras,
@@ -17,11 +20,22 @@ from shaderlab.derived import (
 )
 from shaderlab.gl.context import gl_function
 from shaderlab.gl.probes import Capabilities
-from shaderlab.gl.resources import CountTarget, MeshCache, ShadowAtlas, ShadowAtlasCache, Target, TextureCache
+from shaderlab.gl.resources import (
+    GL_COLOR_ATTACHMENT0,
+    GL_NONE,
+    CountTarget,
+    CubeMapCache,
+    MeshCache,
+    ShadowAtlas,
+    ShadowAtlasCache,
+    Target,
+    TextureCache,
+)
 from shaderlab.registry import OUTPUTS, PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TEXTURE_FILTERS, WRAP_MODES
 from shaderlab.scene import MAX_LIGHTS, Scene
 
-COLOR_UNIT, NORMAL_UNIT, SHADOW_UNIT = 0, 1, 2
+COLOR_UNIT, NORMAL_UNIT, SHADOW_UNIT, ENVIRONMENT_UNIT = 0, 1, 2, 3
+GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 MAX_SHADOW_FACES = 24
 DEPTH_FUNCS = {"less": "<", "greater": ">"}
 GL_LOWER_LEFT = 0x8CA1
@@ -178,11 +192,58 @@ def set_textures(program: moderngl.Program, textures: TextureCache, mesh):
             _set(program, f"{name}_texture_wrap", WRAP_MODES[texture.wrap].code)
 
 
+def environment_defines(scene, material=None) -> dict:
+    """The program variant of a reflective or transmissive material (GLOBAL_TERMS), or of
+    the skybox (material None), with the scene's environment (include/environment.glsl):
+    ENVIRONMENT 0 without a cube map (the terms see the background), 1 its level 0,
+    2 mipmapped, at the level of detail computed in the shader. {} for other materials."""
+    if material is not None and not material.global_terms:
+        return {}
+    cube = scene.environment
+    defines = {"ENVIRONMENT": 0 if cube is None else 2 if cube.mipmapped else 1}
+    if material is not None:
+        defines["GLOBAL_TERMS"] = 1
+    return defines
+
+
+def set_environment(ctx: moderngl.Context, program: moderngl.Program, cubes: CubeMapCache, scene, options):
+    """Bind the scene's cube map (unit 3), seamless, and set the environment's uniforms."""
+    if scene.environment is not None:
+        ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)
+        cubes.get(scene.environment).use(ENVIRONMENT_UNIT)
+        _set(program, "environment_map", ENVIRONMENT_UNIT)
+    _set(program, "environment_background", tuple(float(c) for c in options.background[:3]))
+
+
+def skybox_pass(ctx: moderngl.Context, program: moderngl.Program, cubes: CubeMapCache, target: Target, scene, options):
+    """The environment over the whole viewport (shaders/skybox.glsl), before the meshes: no
+    depth test or write, and colour the only draw buffer (the program writes nothing else,
+    and an unwritten output's attachment would be undefined)."""
+    if "color" not in target.attachments:
+        return
+    _set_fixed_state(ctx, options, depth_test=False)
+    buffers = [GL_NONE] * len(target.draw_buffers)
+    buffers[0] = GL_COLOR_ATTACHMENT0 + target.attachments["color"][1]
+    target.gl.draw_buffers(len(buffers), (ctypes.c_uint * len(buffers))(*buffers))
+    set_lighting(program, scene, options)
+    set_environment(ctx, program, cubes, scene, options)
+    inverse = np.linalg.inv(scene.camera.projection @ scene.camera.view)
+    _set(program, "inverse_view_projection", np.ascontiguousarray(inverse.T, np.float32))
+    _set(program, "viewport_size", (float(options.width), float(options.height)))
+    vertices = ctx.buffer(np.array([[-1, -1], [3, -1], [-1, 3]], np.float32))
+    vao = ctx.vertex_array(program, [(vertices, "2f", "ndc")])
+    vao.render(moderngl.TRIANGLES)
+    vao.release()
+    vertices.release()
+    target.use()  # every output's draw buffer again
+    _set_fixed_state(ctx, options, depth_test=True)
+
+
 def set_material(program: moderngl.Program, mesh):
     m = mesh.material
     _set(program, "color", m.color)
     _set(program, "material_color", m.color)
-    for name in ("ka", "kd", "ks", "shininess"):
+    for name in ("ka", "kd", "ks", "shininess", "reflectivity", "transmission", "ior"):
         _set(program, f"material_{name}", getattr(m, name))
     _set(program, "model", np.ascontiguousarray(mesh.model.T, np.float32))
     _set(program, "normal_matrix", np.ascontiguousarray(transforms.normal_matrix(mesh.model).T, np.float32))
@@ -210,17 +271,24 @@ def forward_pass(
     options,
     shadows: tuple | None = None,
     mesh_ids=None,
+    environment=None,
 ):
     """Clear, then draw every mesh in scene order, as its primitive kind, with the depth
     convention's test, writing the target's outputs (colour; primitive ids, triangle_offset
     + gl_PrimitiveID). program_for(mesh) gives the program variant for a mesh's material,
     shading mode, primitive kind and the outputs asked for; `shadows`: the (atlas, faces,
     matrices) of shadow_pass and the SHADOW_FILTER code; mesh_ids: each mesh's index in the
-    scene as the user gave it (the mesh_id output; by default their order here)."""
+    scene as the user gave it (the mesh_id output; by default their order here);
+    environment: (the CubeMapCache, the skybox program), for the skybox drawn first and the
+    cube map of reflective and transmissive materials."""
     check_primitive_shading(scene, options)
+    check_global_terms(scene, options)
     target.use()
     _set_fixed_state(ctx, options, depth_test=True)
     target.clear(options.background, depth=DEPTH_CONVENTIONS[options.depth_convention].clear)
+    if environment is not None and scene.environment is not None and options.skybox:
+        cubes, skybox = environment
+        skybox_pass(ctx, skybox, cubes, target, scene, options)
     prepared = set()  # programs whose per-frame uniforms are set
     mesh_ids = range(len(scene.meshes)) if mesh_ids is None else mesh_ids
     for mesh, offset, mesh_id in zip(scene.meshes, scene.primitive_offsets, mesh_ids):
@@ -234,6 +302,8 @@ def forward_pass(
         _write_mvp(program, mvp_matrix(scene, mesh, options))
         set_material(program, mesh)
         set_textures(program, textures, mesh)
+        if mesh.material.global_terms and environment is not None:
+            set_environment(ctx, program, environment[0], scene, options)
         _set(program, "triangle_offset", int(offset))
         _set(program, "mesh_id", int(mesh_id))
         draw_mesh(ctx, meshes.vao(program, mesh), mesh)

@@ -14,13 +14,14 @@ from shaderlab.derived import mesh_shading, resolve_ssaa
 from shaderlab.gl import passes, probes
 from shaderlab.gl.context import check_process, create_context
 from shaderlab.gl.programs import ProgramCache
-from shaderlab.gl.resources import ShadowAtlasCache, TargetCache, TextureCache
+from shaderlab.gl.resources import CubeMapCache, ShadowAtlasCache, TargetCache, TextureCache
 from shaderlab.gl.tessellation import PatchMeshCache, TessellationSupport
-from shaderlab.registry import OUTPUTS, SHADING_MODES, TEXTURE_FILTERS
+from shaderlab.registry import ILLUMINATIONS, OUTPUTS, SHADING_MODES, TEXTURE_FILTERS
 from shaderlab.scene import Frame, RenderOptions, Scene
 
-AUXILIARY_PROGRAMS = ("shadow_depth", "coverage_count")
-"""Programs that are not a shading mode's: the shadow pass's and the fragment counter's."""
+AUXILIARY_PROGRAMS = ("shadow_depth", "coverage_count", "skybox")
+"""Programs that are not a shading mode's: the shadow pass's, the fragment counter's and the
+skybox's."""
 
 
 class RendererReleased(RuntimeError):
@@ -76,6 +77,7 @@ class Renderer:
         self.programs = ProgramCache(self.ctx, self._capabilities)
         self.meshes = PatchMeshCache(self.ctx, self.programs)  # PatchMeshes tessellated on the GPU
         self.textures = TextureCache(self.ctx)
+        self.cube_maps = CubeMapCache(self.ctx)
         self.targets = TargetCache(self.ctx)
         self.shadow_atlases = ShadowAtlasCache(self.ctx)
         self._max_side = int(self.ctx.info.get("GL_MAX_RENDERBUFFER_SIZE", 0)) or None
@@ -153,6 +155,13 @@ class Renderer:
         """The frame of `scene`; `last_programs` then holds the program keys it drew with
         (so a caller can tell a replacement that was never compiled: the scene has no use for it)."""
         options = options or RenderOptions()
+        illumination = ILLUMINATIONS[options.illumination]
+        if not illumination.gpu:
+            raise ValueError(
+                f"RenderOptions.illumination={options.illumination!r} is not rendered on the GPU: "
+                f"{illumination.description}; render it with shaderlab.reference.render, or use "
+                f"{', '.join(repr(m.name) for m in ILLUMINATIONS.values() if m.gpu)} here"
+            )
         with self._current():
             self._check_frame(options)
             self._drawn_with = set()
@@ -196,6 +205,7 @@ class Renderer:
                     self.require("linear filters")
         self.meshes.collect()
         self.textures.collect()
+        self.cube_maps.collect()
         defines, shadows = passes.output_defines(options.outputs), None
         ours, lighting = {}, {}  # for our own programs only: the frame's shadow layout; each mode's lighting
         if options.shadows and scene.lights:
@@ -219,12 +229,17 @@ class Renderer:
                     **(ours if own else {}),
                     **(lighting[mode] if own else {}),
                     **passes.texture_defines(mesh.material, self._capabilities),
+                    **passes.environment_defines(scene, mesh.material),
                 },
                 mesh.primitive,
             )
 
+        environment = None
+        if scene.environment is not None or any(m.material.global_terms for m in scene.meshes):
+            sky = self.program("skybox", passes.environment_defines(scene)) if scene.environment is not None else None
+            environment = (self.cube_maps, sky)
         passes.forward_pass(
-            self.ctx, program_for, self.meshes, self.textures, target, scene, options, shadows, mesh_ids
+            self.ctx, program_for, self.meshes, self.textures, target, scene, options, shadows, mesh_ids, environment
         )
 
     def _render_msaa(self, scene: Scene, options: RenderOptions, mesh_ids) -> Frame:
@@ -310,6 +325,7 @@ class Renderer:
             with self.ctx:
                 self.meshes.release()
                 self.textures.release()
+                self.cube_maps.release()
                 self.targets.release()
                 self.shadow_atlases.release()
                 self.programs.release()
@@ -328,7 +344,12 @@ def _drawable(scene: Scene) -> Scene:
     have no primitives."""
     if all(m.primitive_count for m in scene.meshes):
         return scene
-    return Scene(meshes=tuple(m for m in scene.meshes if m.primitive_count), lights=scene.lights, camera=scene.camera)
+    return Scene(
+        meshes=tuple(m for m in scene.meshes if m.primitive_count),
+        lights=scene.lights,
+        camera=scene.camera,
+        environment=scene.environment,
+    )
 
 
 def _mesh_ids(scene: Scene) -> tuple:

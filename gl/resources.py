@@ -15,9 +15,9 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from shaderlab.derived import mesh_tangents, texture_levels
+from shaderlab.derived import cube_levels, mesh_tangents, texture_levels
 from shaderlab.gl.context import gl_function
-from shaderlab.registry import OUTPUTS, TEXTURE_FILTERS, WRAP_MODES
+from shaderlab.registry import CUBE_FACES, OUTPUTS, TEXTURE_FILTERS, WRAP_MODES
 from shaderlab.scene import DEFAULT_OUTPUTS
 
 ATTRIBUTES = {"position": "3f", "normal": "3f", "uv": "2f", "tangent": "4f", "corner": "3f"}
@@ -527,3 +527,54 @@ class ShadowAtlasCache:
 
     def release(self):
         self.atlases.release()
+
+
+GL_TEXTURE_CUBE_MAP = 0x8513
+GL_TEXTURE_WRAP_R = 0x8072
+GL_CLAMP_TO_EDGE = 0x812F
+GL_RGBA, GL_UNSIGNED_BYTE = 0x1908, 0x1401
+
+
+class CubeMapCache(ObjectCache):
+    """GL cube-map textures per CubeMap object: every face's mip levels uploaded from the
+    model's own chain (derived.cube_levels), faces in registry.CUBE_FACES order, the
+    filter of the CubeMap, clamped to the edge (seamless filtering, which the renderer
+    switches on, reads across the edges instead)."""
+
+    def __init__(self, ctx: moderngl.Context):
+        super().__init__(ctx)
+        self._parameteri = gl_function(ctx, "glTexParameteri", [ctypes.c_uint, ctypes.c_uint, ctypes.c_int])
+        self._sub_image = gl_function(
+            ctx,
+            "glTexSubImage2D",
+            [ctypes.c_uint, ctypes.c_int] + [ctypes.c_int] * 4 + [ctypes.c_uint] * 2 + [ctypes.c_void_p],
+        )
+
+    def get(self, cube) -> moderngl.TextureCube:
+        key = id(cube)
+        if key in self.entries:
+            return self.entries[key]
+        limit = int(self.ctx.info.get("GL_MAX_CUBE_MAP_TEXTURE_SIZE", 0))
+        if limit and cube.size > limit:
+            raise ValueError(
+                f"cube map {cube.name!r} has {cube.size}² faces; this driver ({self.ctx.info.get('GL_RENDERER', '?')}) "
+                f"takes at most {limit} (GL_MAX_CUBE_MAP_TEXTURE_SIZE): make it smaller"
+            )
+        levels = cube_levels(cube)
+        tex = self.ctx.texture_cube((cube.size, cube.size), 4, np.ascontiguousarray(levels[0]))
+        tex.use(SCRATCH_UNIT)  # glTexParameter and glTexSubImage2D act on the active unit's binding
+        if len(levels) > 1:
+            tex.build_mipmaps(0, len(levels) - 1)  # allocates the levels; each is overwritten below
+            for k, level in enumerate(levels[1:], start=1):
+                for face, record in enumerate(CUBE_FACES.values()):
+                    data = np.ascontiguousarray(level[face])
+                    n = data.shape[0]
+                    self._sub_image(record.target, k, 0, 0, n, n, GL_RGBA, GL_UNSIGNED_BYTE, data.ctypes.data)
+        tex.filter = tuple(getattr(moderngl, name) for name in TEXTURE_FILTERS[cube.filter].gl_filter)
+        tex.anisotropy = 1.0
+        for wrap in (GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R):
+            self._parameteri(GL_TEXTURE_CUBE_MAP, wrap, GL_CLAMP_TO_EDGE)
+        self._parameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_BASE_LEVEL, 0)
+        self._parameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAX_LEVEL, len(levels) - 1)
+        self._keep(cube, tex)
+        return tex

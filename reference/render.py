@@ -16,14 +16,23 @@ import numpy as np
 
 from shaderlab import conventions, derived, transforms
 from shaderlab.conventions import to_unorm8
-from shaderlab.derived import check_primitive_shading, eye_position, mesh_shading, mesh_tangents, resolve_ssaa
-from shaderlab.reference import primitives, raster, shading, shadow
+from shaderlab.derived import (
+    check_global_terms,
+    check_primitive_shading,
+    eye_position,
+    mesh_shading,
+    mesh_tangents,
+    resolve_ssaa,
+)
+from shaderlab.reference import environment, primitives, raster, shading, shadow
 from shaderlab.reference.pipeline import Rasterized, primitive_fragments, rasterize_scene, to_image, vertex_stage
 from shaderlab.reference.state import RasterState
 from shaderlab.reference.texture import perturbed_normal, sample
 from shaderlab.reference.twins import twin
 from shaderlab.registry import OUTPUTS, PRIMITIVES, SHADING_MODES
 from shaderlab.scene import Frame, RenderOptions, Scene
+
+MATERIAL_SCALARS = ("ka", "kd", "ks", "shininess", "reflectivity", "transmission", "ior")
 
 
 @dataclass
@@ -44,7 +53,7 @@ class WorldGeometry:
     @classmethod
     def of(cls, scene: Scene) -> WorldGeometry:
         positions, normals, uvs, tangents, faces, offset = [], [], [], [], [], 0
-        material = {k: [] for k in ("color", "alpha", "ka", "kd", "ks", "shininess")}
+        material = {k: [] for k in ("color", "alpha") + MATERIAL_SCALARS}
         for mesh in scene.meshes:
             positions.append(transforms.transform_points(mesh.model, mesh.positions))
             normals.append(shading.normalize(mesh.normals.astype(np.float64) @ transforms.normal_matrix(mesh.model).T))
@@ -61,7 +70,7 @@ class WorldGeometry:
             m, n = mesh.material, mesh.primitive_count
             material["color"].append(np.tile(m.color[:3], (n, 1)))
             material["alpha"].append(np.full(n, m.color[3]))
-            for k in ("ka", "kd", "ks", "shininess"):
+            for k in MATERIAL_SCALARS:
                 material[k].append(np.full(n, getattr(m, k)))
         return cls(
             *(np.concatenate(a) for a in (positions, normals, uvs, tangents, faces)),
@@ -212,6 +221,12 @@ class Surface:
     def blinn(self) -> bool:
         return self.options.specular == "blinn-phong"
 
+    @cached_property
+    def global_terms(self) -> EnvironmentTerms | None:
+        """The environment's terms at each pixel (`environment_terms`), None where no
+        visible material reflects or transmits."""
+        return environment_terms(self)
+
     def visibility(self) -> np.ndarray | None:
         """(N, L): how much of each light reaches each pixel's point, from its shadow map."""
         if not self.options.shadows:
@@ -237,6 +252,103 @@ class Surface:
         out = np.full((len(self.hit),) + values.shape[1:], np.nan)
         out[self.hit] = values
         return to_image(out, self.options)
+
+
+@dataclass
+class EnvironmentTerms:
+    """The global model's weights and terms at each visible pixel (Material): w_local (N,),
+    the factor of the local model; reflected and transmitted (N, 3), the environment
+    along the mirror and refracted directions times their weights. For the ambiguity of
+    the lookups (`environment_ambiguous`): lookups, {"r": ..., "t": ...}, each (d, lod,
+    ddx, ddy, error), the direction, its level of detail and coarse differences (None
+    unless the cube map is mipmapped) and `environment.direction_error`'s bound (N,);
+    k (N,) the refraction's discriminant; select_t (N,), the pixels that refract."""
+
+    w_local: np.ndarray
+    reflected: np.ndarray
+    transmitted: np.ndarray
+    lookups: dict
+    k: np.ndarray
+    select_t: np.ndarray
+
+
+def quad_differences(s: Surface, direction_at) -> tuple:
+    """GLSL's (dFdx, dFdy) of a lookup direction at the visible pixels, by the profile's
+    rule (environment.SHADER_DERIVATIVES), the triangle's plane extended to the helper
+    pixels. direction_at(position, normal) -> (N, 3)."""
+
+    def at(x, y):
+        b = pixel_barycentrics(s.rasterized, s.fragment_t, x, y)
+        position = interpolate(b, s.world.positions, s.faces)
+        return direction_at(position, shading.normalize(interpolate(b, s.world.normals, s.faces)))
+
+    return environment.differences(s.state.shader_derivatives, at, s.i, s.j)
+
+
+def environment_terms(s: Surface) -> EnvironmentTerms | None:
+    """The reflected and transmitted terms of each visible pixel's material
+    (environment.environment_directions, environment_weights), the environment looked up
+    with the cube map's filter; None where no visible material has them."""
+    m = s.material
+    if not len(s) or not (m["reflectivity"] > 0).any() and not (m["transmission"] > 0).any():
+        return None
+    cube, background = s.scene.environment, s.options.background
+    r, t, fresnel, k = environment.environment_directions(s.position, s.shading_normal, s.eye, m["ior"])
+    w_local, w_r, w_t = environment.environment_weights(m["reflectivity"], m["transmission"], fresnel)
+    v = shading.normalize(s.eye - s.position)
+    facing, eta, _ = environment.refraction_setup(s.shading_normal, v, m["ior"])
+    gains = {"r": np.full(len(s), 2.0), "t": environment.refraction_gain(shading.dot(facing, v), eta, k)}
+    lookups = {}
+    for which, d in (("r", r), ("t", t)):
+        lod = ddx = ddy = None
+        if cube is not None and cube.mipmapped:
+            index = 0 if which == "r" else 1
+
+            def direction_at(position, normal, index=index):
+                return environment.environment_directions(position, normal, s.eye, m["ior"])[index]
+
+            ddx, ddy = quad_differences(s, direction_at)
+            lod = environment.cube_lod(d, ddx, ddy, cube.size)
+        lookups[which] = (d, lod, ddx, ddy, environment.direction_error(gains[which]))
+    reflected = w_r[:, None] * environment.environment_radiance(cube, background, r, lookups["r"][1])
+    transmitted = np.zeros_like(reflected)
+    through = (w_t > 0) & (k >= 0)
+    if through.any():
+        lod = None if lookups["t"][1] is None else lookups["t"][1][through]
+        transmitted[through] = w_t[through, None] * environment.environment_radiance(cube, background, t[through], lod)
+    return EnvironmentTerms(w_local, reflected, transmitted, lookups, k, through)
+
+
+def environment_ambiguous(s: Surface) -> np.ndarray:
+    """(W·H,) the pixels whose colour reads the environment where a legal float32
+    difference could change the lookup (environment.lookup_ambiguous): the skybox's rays,
+    and each reflective or transmissive pixel's mirror and refracted directions, with the
+    refractions at the critical angle (|k| < TIR_BAND)."""
+    out = np.zeros(len(s.hit), bool)
+    cube = s.scene.environment
+    if cube is not None and s.options.skybox:
+        empty = np.flatnonzero(~s.hit)
+        x, y = empty % s.options.width, empty // s.options.width
+        d, lod, ddx, ddy = environment.skybox_lookups(s.scene, s.options, x, y, s.state.shader_derivatives)
+        error = np.full(len(d), environment.VIEW_ERROR)
+        out[empty] = environment.lookup_ambiguous(
+            cube, d / np.linalg.norm(d, axis=1, keepdims=True), error, lod, ddx, ddy
+        )
+    terms = s.global_terms if len(s) else None
+    if terms is None:
+        return out
+    here = np.abs(terms.k) < environment.TIR_BAND
+    if cube is not None:
+        m = s.material
+        for which, select in (("r", (m["reflectivity"] > 0) | (m["transmission"] > 0)), ("t", terms.select_t)):
+            d, lod, ddx, ddy, error = terms.lookups[which]
+            pick = np.flatnonzero(select)
+            if len(pick):
+                part = [None if a is None else a[pick] for a in (lod, ddx, ddy)]
+                d_unit = shading.normalize(d[pick])
+                here[pick] |= environment.lookup_ambiguous(cube, d_unit, error[pick], *part)
+    out[np.flatnonzero(s.hit)] |= here & ((s.material["reflectivity"] > 0) | (s.material["transmission"] > 0))
+    return out
 
 
 def visible_surface(scene: Scene, options: RenderOptions) -> Surface:
@@ -353,16 +465,20 @@ def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
         )
     if options.ssaa > 1:
         return resolve_ssaa(render(scene, options.sample_grid), options.ssaa)
+    check_global_terms(scene, options)
     r = rasterize_scene(scene, options)
     ids = r.visible_triangle()
     surface = Surface(scene, options, r, ids)
     lost = r.covered & (ids < 0)  # fragments here, none stored: all at the cleared depth
     this = sys.modules[__name__]
     outputs = {name: to_image(twin(OUTPUTS[name].reference, this)(surface), options) for name in options.outputs}
+    ambiguous = r.ambiguous
+    if "color" in options.outputs:  # the environment's lookups near a face edge, texel or level boundary
+        ambiguous = ambiguous | environment_ambiguous(surface)
     bound = r.visible_depth_bound() if "depth" in options.outputs else None  # compare's, for depth only
     return Frame(
         **outputs,
-        ambiguous=to_image(r.ambiguous, options),
+        ambiguous=to_image(ambiguous, options),
         lost=to_image(lost, options),
         depth_bound=None if bound is None else to_image(bound, options),
         depth_clear=conventions.DEPTH_CONVENTIONS[options.depth_convention].clear,
@@ -370,8 +486,14 @@ def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
 
 
 def color_output(s: Surface) -> np.ndarray:
-    """The background, and the shading mode's colour at the visible pixels, as unorm8."""
+    """The background (the skybox where the scene has an environment and the options ask
+    for it), and the shading mode's colour at the visible pixels, as unorm8."""
     color = np.tile(to_unorm8(s.options.background), (len(s.hit), 1))
+    if s.scene.environment is not None and s.options.skybox:
+        empty = np.flatnonzero(~s.hit)
+        x, y = empty % s.options.width, empty // s.options.width
+        sky = environment.skybox_colors(s.scene, s.options, x, y, s.state.shader_derivatives)
+        color[empty] = to_unorm8(sky)
     if len(s):
         color[s.hit] = to_unorm8(shade(s))
     return color

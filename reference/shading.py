@@ -175,7 +175,11 @@ def shade_gouraud(s) -> np.ndarray:
 def shade_phong(s) -> np.ndarray:
     """World position and normal interpolated perspective-correct, the normal renormalised
     (and perturbed by a normal map), the surface colour C·texel lit at every pixel, each
-    light's diffuse and specular terms scaled by its shadow-map visibility."""
+    light's diffuse and specular terms scaled by its shadow-map visibility; a reflective
+    or transmissive material adds the environment's terms (render.environment_terms)."""
     material = dict(s.material, color=s.material["color"] * s.texel[:, :3])
     lit = phong_lighting(s.position, s.shading_normal, s.eye, material, s.lights, s.blinn, s.visibility())
+    terms = s.global_terms  # a reflective or transmissive material's environment (Material)
+    if terms is not None:
+        lit = terms.w_local[:, None] * lit + terms.reflected + terms.transmitted
     return output_color(lit, s.options.color_space)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from shaderlab import conventions, transforms
 from shaderlab.conventions import DepthConvention, Profile
-from shaderlab.reference import primitives, raster, texture
+from shaderlab.reference import environment, primitives, raster, texture
 from shaderlab.scene import RenderOptions
 
 
@@ -35,7 +35,8 @@ class RasterState:
     (raster.depth_units_by); depth_bounds: raster.DepthBounds; lines: primitives.LineRule;
     points: primitives.PointRule; polygon_offset: primitives.PolygonOffset; texture_lod:
     texture.LevelOfDetail; filter_weights: texture.FilterArithmetic, which the texture
-    filters of registry.TEXTURE_FILTERS take (TextureFilter.sample)."""
+    filters of registry.TEXTURE_FILTERS take (TextureFilter.sample); shader_derivatives:
+    environment.DerivativeRule, GLSL's dFdx and dFdy."""
 
     options: RenderOptions
     profile: Profile
@@ -53,6 +54,7 @@ class RasterState:
     polygon_offset: primitives.PolygonOffset
     texture_lod: texture.LevelOfDetail
     filter_weights: texture.FilterArithmetic
+    shader_derivatives: environment.DerivativeRule
 
     @classmethod
     def of(cls, options: RenderOptions | RasterState) -> RasterState:
@@ -79,6 +81,7 @@ class RasterState:
             polygon_offset=primitives.POLYGON_OFFSETS[p.polygon_offset],
             texture_lod=texture.TEXTURE_LODS[p.texture_lod],
             filter_weights=texture.FILTER_WEIGHTS[p.filter_weights],
+            shader_derivatives=environment.SHADER_DERIVATIVES[p.shader_derivatives],
         )
 
     def for_options(self, options: RenderOptions) -> RasterState:

@@ -123,11 +123,32 @@ class FilterArithmetic:
     bilinear: Callable
     blend: Callable
     units: float
+    split: Callable  # x -> (⌊x⌋ as the texel, the weight of the next one), as `bilinear` splits it
+    texel: Callable  # uint8 texels -> values in units
+    lerp: Callable  # (a, b, weight from split) -> a + weight·(b − a) in units
 
 
-FLOAT_WEIGHTS = FilterArithmetic(bilinear_float, lerp, 1.0)
+def split_float(x):
+    """x -> (⌊x⌋, frac x)."""
+    i = np.floor(x).astype(np.int64)
+    return i, x - i
+
+
+def split_unorm8(x):
+    """x rounded to 1/256: (its integer part, its low 8 bits), as `bilinear_unorm8`."""
+    xf = np.rint(x * 256).astype(np.int64)
+    return xf >> 8, xf & 255
+
+
+FLOAT_WEIGHTS = FilterArithmetic(bilinear_float, lerp, 1.0, split_float, lambda t: t.astype(np.float64) / 255.0, lerp)
 FILTER_WEIGHTS = RuleTable(
-    "filter_weights", {"float": FLOAT_WEIGHTS, "unorm8": FilterArithmetic(bilinear_unorm8, blend_unorm8, 255.0)}
+    "filter_weights",
+    {
+        "float": FLOAT_WEIGHTS,
+        "unorm8": FilterArithmetic(
+            bilinear_unorm8, blend_unorm8, 255.0, split_unorm8, lambda t: t.astype(np.int64), lerp_unorm8
+        ),
+    },
 )
 
 

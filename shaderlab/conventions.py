@@ -207,6 +207,7 @@ RULES = {
     "line_rasterization": ("diamond_exit", "llvmpipe", "bresenham"),
     "point_rasterization": ("square", "llvmpipe", "softpipe"),
     "polygon_offset": ("exact", "llvmpipe", "softpipe"),
+    "shader_derivatives": ("fine", "coarse_upper"),
 }
 """Every rule a Profile chooses, and its alternatives (Profile documents each). Each rule
 is implemented by a table of named implementations next to its functions (`RuleTable`):
@@ -343,6 +344,13 @@ class Profile:
     filters in float: the normal map equal at 100% of the pixels with float weights,
     74.7% with unorm8.
 
+    shader_derivatives: GLSL's dFdx and dFdy (which the environment's level of detail
+        reads: reference.environment.SHADER_DERIVATIVES). "fine" - per pixel, along its
+        own row and column of the 2×2 quad (llvmpipe). "coarse_upper" - one pair per quad,
+        dFdx on its upper row, dFdy on its left column (softpipe). Measured (a mirror and
+        a glass sphere in a trilinear 32² cube, 200×150): llvmpipe 0 pixels over 1 unit
+        with fine, 71 with coarse; softpipe 0 with coarse_upper, 73 with fine.
+
     shader_arithmetic: how a shader evaluates a·b + c (the reference's fractals follow it).
         "separate" - the product rounded, then the sum: no fused multiply-add.
         "fused" - contracted into one rounding (drivers may do so without `precise`).
@@ -442,6 +450,7 @@ class Profile:
     line_rasterization: str = "diamond_exit"
     point_rasterization: str = "square"
     polygon_offset: str = "exact"
+    shader_derivatives: str = "fine"
     matches: str = ""
     subpixel_bits: int = SUBPIXEL_BITS
     fill_rule: str = FILL_RULE
@@ -533,6 +542,7 @@ PROFILES.register(
         texture_lod="softpipe",
         filter_weights="float",
         depth_bound="one_unit",
+        shader_derivatives="coarse_upper",
         fill_rule="top-right",
         subpixel_bits=4,
         line_rasterization="bresenham",

@@ -49,6 +49,20 @@ def check_primitive_shading(scene: Scene, options: RenderOptions):
             )
 
 
+def check_global_terms(scene: Scene, options: RenderOptions):
+    """Refuse a reflective or transmissive material (Material.global_terms) on a mesh shaded
+    by a mode that does not light per pixel: its terms follow the normal at every pixel."""
+    for mesh in scene.meshes:
+        mode = mesh_shading(mesh, options)
+        if mesh.material.global_terms and not SHADING_MODES[mode].shadows:
+            per_pixel = [m.name for m in SHADING_MODES.values() if m.shadows]
+            raise ValueError(
+                f"mesh {mesh.name!r}: its material reflects or transmits (reflectivity "
+                f"{mesh.material.reflectivity:g}, transmission {mesh.material.transmission:g}), which needs "
+                f"a shading mode that lights per pixel ({', '.join(per_pixel)}), not {mode!r}"
+            )
+
+
 def casts_shadow(mesh) -> bool:
     """Shadow maps hold the meshes drawn as triangles, on both sides: lines and points
     cast no shadow."""
@@ -211,6 +225,20 @@ def texture_levels(texture: Texture) -> list:
     return _cached(
         "levels", texture, lambda: mip_chain(texture.texels) if texture.mipmapped else [np.asarray(texture.texels)]
     )
+
+
+def cube_levels(cube) -> list:
+    """The mip chain of a CubeMap, each level (6, s, s, 4): every face's own mip_chain
+    (faces are filtered separately, as the 2-D levels are), level 0 only for unmipmapped
+    filters; cached per CubeMap."""
+
+    def compute():
+        if not cube.mipmapped:
+            return [np.asarray(cube.faces)]
+        chains = [mip_chain(face) for face in cube.faces]
+        return [np.stack([chain[k] for chain in chains]) for k in range(len(chains[0]))]
+
+    return _cached("cube levels", cube, compute)
 
 
 def vertex_tangents(positions, normals, uvs, faces) -> np.ndarray:

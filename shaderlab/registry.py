@@ -269,6 +269,42 @@ class FloatBound:
     relative: float
 
 
+@dataclass(frozen=True)
+class CubeFace:
+    """A face of a cube map, as the GL specification's major-axis table gives it (OpenGL
+    4.6 table 8.19; shaderlab/environment.py): the face shows the directions whose
+    component `axis` (0 x, 1 y, 2 z) has the largest magnitude and the sign `sign`;
+    sc and tc are (axis, sign): sc = sign·r[axis] (and tc likewise), ma = r[axis];
+    s = (sc/|ma| + 1)/2, t = (tc/|ma| + 1)/2. target: its GL_TEXTURE_CUBE_MAP_* constant,
+    the face order of glTexImage2D and of CubeMap.faces (+x, −x, +y, −y, +z, −z)."""
+
+    name: str
+    target: int
+    axis: int
+    sign: int
+    sc: tuple
+    tc: tuple
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class Illumination:
+    """An illumination model a frame is rendered with (RenderOptions.illumination).
+
+    render: the reference twin, render(scene, options) -> Frame: the rasterizer's
+    (reference.render.render_local: the local lighting model, with environment-mapped
+    reflection and refraction) or the ray tracer's (reference.raytrace.render_global:
+    Whitted's recursive rays). gpu: whether the GPU renders it (a GPU-only model would
+    name its program); a model it does not render is refused there with this record's
+    description. max_depth: whether RenderOptions.max_depth (the recursion depth) applies."""
+
+    name: str
+    render: Twin
+    gpu: bool
+    max_depth: bool
+    description: str = ""
+
+
 SHADING_MODES: Registry[ShadingMode] = Registry("shading mode")
 OUTPUTS: Registry[Output] = Registry("output")
 TEXTURE_FILTERS: Registry[TextureFilter] = Registry("texture filter")
@@ -276,6 +312,8 @@ WRAP_MODES: Registry[WrapMode] = Registry("wrap mode")
 SHADOW_FILTERS: Registry[ShadowFilter] = Registry("shadow filter")
 TRAVERSALS: Registry[Traversal] = Registry("triangle traversal")
 PRIMITIVES: Registry[PrimitiveKind] = Registry("primitive kind")
+CUBE_FACES: Registry[CubeFace] = Registry("cube-map face")
+ILLUMINATIONS: Registry[Illumination] = Registry("illumination model")
 
 
 @dataclass(frozen=True)
@@ -637,5 +675,52 @@ PRIMITIVES.register(
         corners=lambda m: np.repeat(_each_vertex(m), 3, axis=1),
         geometry_layout=("points", "points", 1),
         description="each vertex, a square of Mesh.point_size pixels",
+    )
+)
+
+
+# --- Cube-map faces (plain data both twins read: the specification's table) ---
+
+for _name, _target, _axis, _sign, _sc, _tc in (
+    ("+x", 0x8515, 0, +1, (2, -1), (1, -1)),  # sc = −rz, tc = −ry, ma = rx
+    ("-x", 0x8516, 0, -1, (2, +1), (1, -1)),  # sc = +rz, tc = −ry
+    ("+y", 0x8517, 1, +1, (0, +1), (2, +1)),  # sc = +rx, tc = +rz
+    ("-y", 0x8518, 1, -1, (0, +1), (2, -1)),  # sc = +rx, tc = −rz
+    ("+z", 0x8519, 2, +1, (0, +1), (1, -1)),  # sc = +rx, tc = −ry
+    ("-z", 0x851A, 2, -1, (0, -1), (1, -1)),  # sc = −rx, tc = −ry
+):
+    CUBE_FACES.register(
+        CubeFace(
+            _name,
+            _target,
+            _axis,
+            _sign,
+            _sc,
+            _tc,
+            description=f"GL_TEXTURE_CUBE_MAP_{'POSITIVE' if _sign > 0 else 'NEGATIVE'}_{'XYZ'[_axis]}",
+        )
+    )
+
+
+# --- Illumination models (twins: functions of shaderlab.reference.render and .raytrace) ---
+
+ILLUMINATIONS.register(
+    Illumination(
+        "local",
+        render="render_local",
+        gpu=True,
+        max_depth=False,
+        description="the local lighting model, rasterized; reflection and refraction look the "
+        "environment map up (no inter-reflection, no shadows from the environment)",
+    )
+)
+ILLUMINATIONS.register(
+    Illumination(
+        "global",
+        render="render_global",
+        gpu=False,
+        max_depth=True,
+        description="Whitted ray tracing on the reference (numpy) side: shadow rays, mirror "
+        "reflection and refraction to RenderOptions.max_depth, the environment where a ray escapes",
     )
 )

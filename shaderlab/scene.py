@@ -20,6 +20,8 @@ from shaderlab.extras import require
 from shaderlab.io.files import MAX_FILE_BYTES
 from shaderlab.io.meshio import read_mesh
 from shaderlab.registry import (
+    CUBE_FACES,
+    ILLUMINATIONS,
     OUTPUTS,
     PRIMITIVES,
     SHADING_MODES,
@@ -230,6 +232,113 @@ class Texture:
         return TEXTURE_FILTERS[self.filter].mipmapped
 
 
+CUBE_FILTERS = ("nearest", "bilinear", "nearest_mipmap", "trilinear")
+"""The filters a CubeMap takes: the sampler's (bicubic is filtered in the shader, for 2-D
+textures only)."""
+
+
+@dataclass(frozen=True)
+class CubeMap:
+    """An environment: six square RGBA8 faces, (6, S, S, 4) uint8, in GL's order (+x, −x,
+    +y, −y, +z, −z: registry.CUBE_FACES), each as glTexImage2D receives it: row j is
+    t = (j + ½)/S, column i is s = (i + ½)/S, with s and t as the specification's
+    major-axis table gives them (shaderlab/environment.py). Faces may be given as any
+    image Texture accepts (grey, RGB, uint16, floats in [0, 1]), all the same square size.
+    filter: a name in CUBE_FILTERS; the mipmapped ones read the mip chain
+    (derived.cube_levels) at the level of detail both twins compute alike
+    (reference.environment.cube_lod). Sampling is seamless: GL_TEXTURE_CUBE_MAP_SEAMLESS
+    (core since GL 3.2), a bilinear footprint that crosses an edge reads the next face."""
+
+    faces: np.ndarray
+    filter: str = "bilinear"
+    name: str = "environment"
+    max_size: int = MAX_TEXTURE_SIZE
+
+    def __post_init__(self):
+        where = f"cube map {self.name!r}"
+        faces = self.faces
+        if isinstance(faces, np.ndarray) and faces.ndim in (3, 4) and len(faces) == 6:
+            faces = list(faces)
+        if not isinstance(faces, (list, tuple)) or len(faces) != 6:
+            raise ValueError(f"{where}: faces must be six images (+x, -x, +y, -y, +z, -z), got {type(faces).__name__}")
+        images = []
+        for k, face in enumerate(faces):
+            image = np.asarray(face)
+            # each face through Texture's checks and conversions (channels, depth, size limit)
+            label = CUBE_FACE_NAMES[k]
+            image = Texture(
+                image=image[::-1] if image.ndim >= 2 else image, name=f"{self.name} {label}", max_size=self.max_size
+            ).texels
+            if image.shape[0] != image.shape[1]:
+                raise ValueError(
+                    f"{where}: face {label} is {image.shape[1]}×{image.shape[0]}; cube-map faces are square"
+                )
+            images.append(image)
+        sizes = {im.shape[0] for im in images}
+        if len(sizes) != 1:
+            raise ValueError(f"{where}: the faces differ in size ({', '.join(f'{im.shape[0]}²' for im in images)})")
+        if self.filter not in CUBE_FILTERS:
+            raise ValueError(f"{where}: filter must be one of {', '.join(CUBE_FILTERS)}; got {self.filter!r}")
+        object.__setattr__(self, "faces", _frozen(np.stack(images)))
+
+    __hash__ = object.__hash__
+    __eq__ = object.__eq__
+
+    @property
+    def size(self) -> int:
+        """S, texels per side of each face."""
+        return self.faces.shape[1]
+
+    @property
+    def mipmapped(self) -> bool:
+        return TEXTURE_FILTERS[self.filter].mipmapped
+
+    def with_(self, **changes) -> CubeMap:
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def load(cls, paths, **options) -> CubeMap:
+        """Six image files, in GL's order (+x, −x, +y, −y, +z, −z), each read as
+        Texture.load reads one and used as stored (row 0 of the file is t = 0)."""
+        paths = [os.fspath(p) for p in paths]
+        if len(paths) != 6:
+            raise ValueError(f"CubeMap.load takes six files (+x, -x, +y, -y, +z, -z), got {len(paths)}")
+        max_size = options.get("max_size", MAX_TEXTURE_SIZE)
+        faces = [Texture.load(p, filter="nearest", max_size=max_size).image for p in paths]
+        try:
+            return cls(faces=faces, name=options.pop("name", os.path.basename(paths[0])), **options)
+        except ValueError as exc:
+            raise ValueError(f"{', '.join(paths)}: {exc}") from None
+
+    @classmethod
+    def from_equirectangular(cls, image, size: int | None = None, **options) -> CubeMap:
+        """A cube of S² faces from an equirectangular (latitude-longitude) picture, an
+        image array (row 0 at the top) or a file: each texel is the picture bilinearly
+        filtered at its direction (environment.cube_from_equirectangular: the picture's
+        centre looks down −z, its top is +y). size: S, by default a quarter of the
+        picture's width (the cube then has about as many texels around its equator)."""
+        if isinstance(image, (str, os.PathLike)):
+            options.setdefault("name", os.path.basename(os.fspath(image)))
+            image = Texture.load(image, filter="nearest", max_size=options.get("max_size", MAX_TEXTURE_SIZE)).image
+        else:
+            image = Texture(image=image, name=options.get("name", "environment")).image
+        size = max(image.shape[1] // 4, 1) if size is None else size
+        if (
+            not isinstance(size, (int, np.integer))
+            or isinstance(size, bool)
+            or not 1 <= size <= options.get("max_size", MAX_TEXTURE_SIZE)
+        ):
+            raise ValueError(
+                f"CubeMap.from_equirectangular: size must be a positive integer (texels per face side), got {size!r}"
+            )
+        from shaderlab.environment import cube_from_equirectangular
+
+        return cls(faces=cube_from_equirectangular(image, int(size)), **options)
+
+
+CUBE_FACE_NAMES = tuple(CUBE_FACES)
+
+
 @dataclass(frozen=True)
 class Material:
     """Surface appearance for the Phong model: a colour C (RGB or RGBA, linear, 0..1) and
@@ -242,7 +351,15 @@ class Material:
     with C·texel; flat and Gouraud shading, whose lighting is not per pixel, multiply the
     lit colour by the texel (as fixed-function GL_MODULATE does).
     normal_map: a tangent-space normal map (RGB = (n + 1) / 2) perturbing the normal in
-    Phong shading."""
+    Phong shading.
+
+    reflectivity k_r, transmission k_t (each in [0, 1], k_r + k_t <= 1) and ior (the
+    index of refraction, in [1/4, 4], relative to the medium the camera is in): the
+    global model's mirror and refraction terms (reference/environment.py; Phong shading
+    only). With F Schlick's Fresnel weight, E(d) the light arriving along d (the
+    environment map, or a traced ray) and I_local the Phong model above:
+    I = (1 − k_r − k_t)·I_local + (k_r + k_t·F)·E(reflect(−v, n)) + k_t·(1 − F)·E(refract(−v, n, 1/ior)),
+    the three terms the direct, reflected and transmitted components."""
 
     color: tuple = (0.8, 0.8, 0.8, 1.0)
     ka: float = 0.15
@@ -251,6 +368,9 @@ class Material:
     shininess: float = 32.0
     texture: Texture | None = None
     normal_map: Texture | None = None
+    reflectivity: float = 0.0
+    transmission: float = 0.0
+    ior: float = 1.5
 
     def __post_init__(self):
         object.__setattr__(self, "color", _rgba(self.color, "Material.color"))
@@ -271,6 +391,21 @@ class Material:
                     f"lights in float32, which overflows past these and flushes tinier values to 0), got {v!r}"
                 )
             object.__setattr__(self, name, float(v))
+        for name, low, high in (("reflectivity", 0.0, 1.0), ("transmission", 0.0, 1.0), ("ior", 0.25, 4.0)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) or not low <= v <= high:
+                raise ValueError(f"Material.{name} must be a number in [{low:g}, {high:g}], got {v!r}")
+            object.__setattr__(self, name, float(v))
+        if self.reflectivity + self.transmission > 1.0:
+            raise ValueError(
+                f"Material: reflectivity + transmission must be at most 1 (what is left lights "
+                f"locally), got {self.reflectivity:g} + {self.transmission:g}"
+            )
+
+    @property
+    def global_terms(self) -> bool:
+        """Whether it reflects or transmits (reflectivity or transmission above 0)."""
+        return self.reflectivity > 0 or self.transmission > 0
 
 
 def _check_texture_size(width: int, height: int, max_size: int, where: str):
@@ -758,6 +893,9 @@ class Camera:
 SPECULAR_MODELS = ("phong", "blinn-phong")
 COLOR_SPACES = ("linear", "srgb")
 MAX_LIGHTS = 16
+MAX_DEPTH = 8
+"""The deepest RenderOptions.max_depth: a ray split at every glass surface makes up to
+2^depth rays per pixel."""
 DEFAULT_OUTPUTS = ("color", "depth", "triangle_id")
 """What a render makes unless RenderOptions.outputs says otherwise."""
 MAX_PIXELS = 4096 * 4096
@@ -786,11 +924,18 @@ def _outputs(outputs) -> tuple:
 
 @dataclass(frozen=True)
 class Scene:
+    """Meshes, lights and a camera; environment: a CubeMap, the light arriving from every
+    direction far away, which reflective and transmissive materials see and the skybox
+    draws behind everything (RenderOptions.skybox), or None (they see the background)."""
+
     meshes: tuple = ()
     lights: tuple = ()
     camera: Camera = field(default_factory=Camera)
+    environment: CubeMap | None = None
 
     def __post_init__(self):
+        if self.environment is not None and not isinstance(self.environment, CubeMap):
+            raise TypeError(f"Scene.environment must be a CubeMap or None, got {type(self.environment).__name__}")
         meshes = tuple(self.meshes)
         for m in meshes:
             if not isinstance(m, Mesh):
@@ -873,7 +1018,13 @@ class RenderOptions:
 
     outputs: the per-pixel outputs to make, names in registry.OUTPUTS ("color", "depth",
     "triangle_id"); the Frame's other fields are None and neither renderer makes them (on
-    the GPU no attachment, shader output or read-back; ask for less, pay for less)."""
+    the GPU no attachment, shader output or read-back; ask for less, pay for less).
+
+    illumination: a name in registry.ILLUMINATIONS: "local" (rasterized, the local model;
+    reflective and transmissive materials look the environment map up) or "global"
+    (Whitted ray tracing, reference side only); max_depth: how many reflections and
+    refractions a traced ray follows (1..MAX_DEPTH; the global model's); skybox: draw the
+    scene's environment where nothing was drawn, instead of the background."""
 
     width: int = 256
     height: int = 256
@@ -895,8 +1046,20 @@ class RenderOptions:
     shadow_slope_bias: float = 0.002
     max_pixels: int = MAX_PIXELS
     outputs: tuple = DEFAULT_OUTPUTS
+    illumination: str = "local"
+    max_depth: int = 3
+    skybox: bool = True
 
     def __post_init__(self):
+        ILLUMINATIONS.check(self.illumination, "RenderOptions.illumination")
+        if (
+            not isinstance(self.max_depth, (int, np.integer))
+            or isinstance(self.max_depth, bool)
+            or not 1 <= self.max_depth <= MAX_DEPTH
+        ):
+            raise ValueError(f"RenderOptions.max_depth must be an integer in 1..{MAX_DEPTH}, got {self.max_depth!r}")
+        if not isinstance(self.skybox, (bool, np.bool_)):
+            raise ValueError(f"RenderOptions.skybox must be True or False, got {self.skybox!r}")
         for name in ("width", "height", "max_pixels"):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1:

@@ -1,7 +1,8 @@
 #version 330 core
 // Program "phong": world position and normal interpolated perspective-correct,
 // the normal renormalised (and perturbed by a normal map), lighting per pixel with the
-// surface colour C·texel; with SHADOWS defined, shadow-mapped (include/shadow.glsl).
+// surface colour C·texel; with SHADOWS defined, shadow-mapped (include/shadow.glsl); with
+// GLOBAL_TERMS, a reflective or transmissive material's environment terms (include/environment.glsl).
 // Twin: reference.shading.shade_phong (the "phong" entry of registry.SHADING_MODES).
 //
 // Interface:
@@ -43,6 +44,7 @@ void main() {
 #if defined SHADOWS
 #include "shadow.glsl"
 #endif
+#include "environment.glsl"
 in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
@@ -66,7 +68,11 @@ void main() {
     vec4 shaded = vec4(0.0);
 #if defined OUTPUT_COLOR
     vec4 texel = sample_color_texture(v_uv);
-    shaded = output_color(phong_lighting(v_world, n, material_color.rgb * texel.rgb), material_color.a * texel.a);
+    vec3 lit = phong_lighting(v_world, n, material_color.rgb * texel.rgb);
+#if defined GLOBAL_TERMS
+    lit = with_environment(v_world, n, lit);
+#endif
+    shaded = output_color(lit, material_color.a * texel.a);
 #endif
     write_outputs(v_world, n, v_uv, shaded);
 }

@@ -19,8 +19,10 @@ VARIANTS = [
     {**passes.output_defines(DEFAULT_OUTPUTS), **v}
     for v in [{}, {"COLOR_TEXTURE": 1}, {"COLOR_TEXTURE": 2, "NORMAL_MAP": 2}]
     + [{"SHADOWS": 1, "SHADOW_FILTER": f.code, "COLOR_TEXTURE": 1, "NORMAL_MAP": 1} for f in SHADOW_FILTERS.values()]
-    + [{**passes.output_defines(OUTPUTS), "NORMAL_MAP": 1}]
-]  # the G-buffer's: every output
+    + [{**passes.output_defines(OUTPUTS), "NORMAL_MAP": 1}]  # the G-buffer's: every output
+    + [{"GLOBAL_TERMS": 1, "ENVIRONMENT": e} for e in (0, 2)]  # reflective materials, without and with a cube
+]
+AUXILIARY_VARIANTS = {"skybox": [{"ENVIRONMENT": 1}, {"ENVIRONMENT": 2}]}
 
 
 def test_our_programs_declare_the_interface_the_renderer_sets(renderer):
@@ -28,10 +30,10 @@ def test_our_programs_declare_the_interface_the_renderer_sets(renderer):
     programs must be in it with the same type, so the table cannot drift."""
     seen = set()
     with renderer.ctx:
-        for key in list(SHADING_MODES) + ["shadow_depth", "coverage_count"]:
-            shadows = key in SHADING_MODES and SHADING_MODES[key].shadows
-            for defines in VARIANTS if key in SHADING_MODES else [{}]:
-                if "SHADOWS" in defines and not shadows:
+        for key in list(SHADING_MODES) + ["shadow_depth", "coverage_count", "skybox"]:
+            shadows = key in SHADING_MODES and SHADING_MODES[key].shadows  # per pixel: shadows, global terms
+            for defines in VARIANTS if key in SHADING_MODES else AUXILIARY_VARIANTS.get(key, [{}]):
+                if ("SHADOWS" in defines or "GLOBAL_TERMS" in defines) and not shadows:
                     continue
                 program = renderer.program(key, defines)
                 for name in program:
