@@ -214,6 +214,7 @@ def sample_cube(cube, d: np.ndarray, lod=None, weights: FilterArithmetic = FLOAT
     if lod is None:
         raise ValueError(f"filter {cube.filter!r} needs the level of detail")
     last = len(levels) - 1
+    lod = np.nan_to_num(lod, nan=0.0)  # a footprint with no extent anywhere (lookup_ambiguous marks it)
     out = np.zeros((len(d), 4))
     if not linear:  # nearest_mipmap
         level = np.where(lod <= 0.5, 0, np.clip(np.ceil(lod + 0.5) - 1, 0, last)).astype(int)
@@ -372,6 +373,9 @@ def lookup_ambiguous(cube, d: np.ndarray, error: np.ndarray, lod=None, ddx=None,
     face, s, t, _ = cube_coordinates(d)
     ambiguous = edge_distance(d) < 2 * np.sqrt(3) * error
     kind = TEXTURE_FILTERS[cube.filter]
+    if kind.mipmapped:
+        ambiguous |= np.isnan(lod)
+        lod = np.nan_to_num(lod, nan=0.0)
     if "LINEAR" in kind.gl_filter[1]:  # linear taps move continuously with d, except at corners
         last = len(cube_levels(cube)) - 1
         low = np.zeros(len(d), int) if lod is None else np.clip(np.floor(np.maximum(lod, 0)), 0, last).astype(int)

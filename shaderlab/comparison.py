@@ -110,7 +110,7 @@ def color_bound(scene, options, reference: Frame | None = None):
     """The policy's per-channel colour bound (unorm8 units) for a scene and options: the
     looser of the shading mode's (ShadingMode.color_bound: exact where nothing is
     interpolated, then one or two units for float32 arithmetic on the GPU against float64
-    here) and those of the texture filters its materials use (TextureFilter.color_bound;
+    here) and those of the texture filters its materials and environment use (TextureFilter.color_bound;
     nearest filters are exact only away from texel and mip-level boundaries, which
     callers excuse themselves, see reference.render.texture_coordinates).
 
@@ -119,6 +119,8 @@ def color_bound(scene, options, reference: Frame | None = None):
     the filter's bound less the one unit of its own final rounding (a texel one unit off,
     for bilinear), and that is carried through the sRGB curve, whose slope reaches 12.92."""
     filters = [t.filter for m in scene.meshes for t in (m.material.texture, m.material.normal_map) if t is not None]
+    if scene.environment is not None:  # the skybox and reflective materials sample it
+        filters.append(scene.environment.filter)
     modes = {options.shading} | {m.shading for m in scene.meshes if m.shading}  # a mesh's own mode too
     bound = max([SHADING_MODES[m].color_bound for m in modes] + [TEXTURE_FILTERS[f].color_bound for f in filters])
     texture_bound = max([TEXTURE_FILTERS[f].color_bound for f in filters], default=0)
