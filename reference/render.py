@@ -29,7 +29,7 @@ from shaderlab.reference.pipeline import Rasterized, primitive_fragments, raster
 from shaderlab.reference.state import RasterState
 from shaderlab.reference.texture import perturbed_normal, sample
 from shaderlab.reference.twins import twin
-from shaderlab.registry import OUTPUTS, PRIMITIVES, SHADING_MODES
+from shaderlab.registry import ILLUMINATIONS, OUTPUTS, PRIMITIVES, SHADING_MODES
 from shaderlab.scene import Frame, RenderOptions, Scene
 
 MATERIAL_SCALARS = ("ka", "kd", "ks", "shininess", "reflectivity", "transmission", "ior")
@@ -454,6 +454,18 @@ def shade(s: Surface) -> np.ndarray:
 
 
 def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
+    """Render `scene` by the options' illumination model (registry.ILLUMINATIONS): the
+    rasterizer's local model (`render_local`) or the ray tracer's global one
+    (raytrace.render_global)."""
+    from shaderlab.reference import raytrace  # which builds on this module's WorldGeometry
+
+    options = options or RenderOptions()
+    name = ILLUMINATIONS[options.illumination].render
+    module = raytrace if isinstance(name, str) and hasattr(raytrace, name) else sys.modules[__name__]
+    return twin(name, module)(scene, options)
+
+
+def render_local(scene: Scene, options: RenderOptions | None = None) -> Frame:
     """Render `scene` with the reference rasterizer: the outputs RenderOptions.outputs asks
     for (the others None; without colour nothing is shaded), and always the ambiguity
     mask and the lost pixels, which the comparison needs."""
