@@ -27,7 +27,7 @@ import numpy as np
 from shaderlab import conventions
 from shaderlab.derived import LightArrays
 from shaderlab.reference import environment, shading
-from shaderlab.reference.render import WorldGeometry
+from shaderlab.reference.world import WorldGeometry
 from shaderlab.scene import Frame, RenderOptions, Scene
 
 LEAF_SIZE = 8

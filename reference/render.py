@@ -14,68 +14,23 @@ from functools import cached_property
 
 import numpy as np
 
-from shaderlab import conventions, derived, transforms
+from shaderlab import conventions, derived
 from shaderlab.conventions import to_unorm8
 from shaderlab.derived import (
     check_global_terms,
     check_primitive_shading,
     eye_position,
     mesh_shading,
-    mesh_tangents,
     resolve_ssaa,
 )
-from shaderlab.reference import environment, primitives, raster, shading, shadow
+from shaderlab.reference import environment, primitives, raster, raytrace, shading, shadow
 from shaderlab.reference.pipeline import Rasterized, primitive_fragments, rasterize_scene, to_image, vertex_stage
 from shaderlab.reference.state import RasterState
 from shaderlab.reference.texture import perturbed_normal, sample
 from shaderlab.reference.twins import twin
-from shaderlab.registry import ILLUMINATIONS, OUTPUTS, PRIMITIVES, SHADING_MODES
+from shaderlab.reference.world import MATERIAL_SCALARS, WorldGeometry  # noqa: F401 (WorldGeometry: its old home)
+from shaderlab.registry import ILLUMINATIONS, OUTPUTS, SHADING_MODES
 from shaderlab.scene import Frame, RenderOptions, Scene
-
-MATERIAL_SCALARS = ("ka", "kd", "ks", "shininess", "reflectivity", "transmission", "ior")
-
-
-@dataclass
-class WorldGeometry:
-    """All meshes in world space, concatenated: positions and unit normals (V, 3) float64,
-    uvs (V, 2) (zeros for meshes without), tangents (V, 4) (xyz in world space, w the
-    handedness), faces (P, 3) indices into them, one row per primitive of any kind
-    (PrimitiveKind.corners: a segment (a, b, b), a point (v, v, v); scene-wide primitive
-    ids index the rows), and per-primitive material arrays."""
-
-    positions: np.ndarray
-    normals: np.ndarray
-    uvs: np.ndarray
-    tangents: np.ndarray
-    faces: np.ndarray
-    material: dict
-
-    @classmethod
-    def of(cls, scene: Scene) -> WorldGeometry:
-        positions, normals, uvs, tangents, faces, offset = [], [], [], [], [], 0
-        material = {k: [] for k in ("color", "alpha") + MATERIAL_SCALARS}
-        for mesh in scene.meshes:
-            positions.append(transforms.transform_points(mesh.model, mesh.positions))
-            normals.append(shading.normalize(mesh.normals.astype(np.float64) @ transforms.normal_matrix(mesh.model).T))
-            uvs.append(np.zeros((len(mesh.positions), 2)) if mesh.uvs is None else mesh.uvs.astype(np.float64))
-            # tangents only matter under a normal map; skip the work for every other mesh
-            t = (
-                mesh_tangents(mesh).astype(np.float64)
-                if mesh.material.normal_map
-                else np.zeros((len(mesh.positions), 4))
-            )
-            tangents.append(np.column_stack([transforms.transform_vectors(mesh.model, t[:, :3]), t[:, 3]]))
-            faces.append(np.asarray(PRIMITIVES[mesh.primitive].corners(mesh), np.int64) + offset)
-            offset += len(mesh.positions)
-            m, n = mesh.material, mesh.primitive_count
-            material["color"].append(np.tile(m.color[:3], (n, 1)))
-            material["alpha"].append(np.full(n, m.color[3]))
-            for k in MATERIAL_SCALARS:
-                material[k].append(np.full(n, getattr(m, k)))
-        return cls(
-            *(np.concatenate(a) for a in (positions, normals, uvs, tangents, faces)),
-            {k: np.concatenate(v) for k, v in material.items()},
-        )
 
 
 def pixel_barycentrics(r: Rasterized, t: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -457,8 +412,6 @@ def render(scene: Scene, options: RenderOptions | None = None) -> Frame:
     """Render `scene` by the options' illumination model (registry.ILLUMINATIONS): the
     rasterizer's local model (`render_local`) or the ray tracer's global one
     (raytrace.render_global)."""
-    from shaderlab.reference import raytrace  # which builds on this module's WorldGeometry
-
     options = options or RenderOptions()
     name = ILLUMINATIONS[options.illumination].render
     module = raytrace if isinstance(name, str) and hasattr(raytrace, name) else sys.modules[__name__]
