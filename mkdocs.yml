@@ -67,6 +67,7 @@ nav:
       - Lighting and shading: shading.md
       - Textures and anti-aliasing: textures.md
       - Shadows: shadows.md
+      - Local and global illumination: global.md
       - Geometry: geometry.md
       - Curves, surfaces and fractals: curves.md
   - Using it:

@@ -27,6 +27,7 @@ import numpy as np
 from shaderlab import conventions
 from shaderlab.derived import LightArrays
 from shaderlab.reference import environment, shading
+from shaderlab.reference.texture import sample
 from shaderlab.reference.world import WorldGeometry
 from shaderlab.scene import Frame, RenderOptions, Scene
 
@@ -200,6 +201,7 @@ def shade_hits(ts: TracedScene, origins, directions, triangle, t, u, v, depth, o
     position = origins + t[:, None] * directions
     normal = shading.normalize(np.einsum("nv,nvc->nc", b, world.normals[faces]))
     material = {k: a[triangle] for k, a in world.material.items()}
+    material["color"] = material["color"] * hit_texels(ts, triangle, b)[:, :3]
     eye = origins  # the viewer of this hit is where its ray came from
     visibility = shadow_visibility(ts, position)
     local = shading.phong_lighting(
@@ -219,6 +221,21 @@ def shade_hits(ts: TracedScene, origins, directions, triangle, t, u, v, depth, o
     if through.any():
         kt = k[through]
         out[kt] += w_t[through, None] * bounce(ts, position[kt], tr[through], depth, options)
+    return out
+
+
+def hit_texels(ts: TracedScene, triangle, b) -> np.ndarray:
+    """The colour texture's texel (N, 4) at each hit (ones without one), at the hit's
+    interpolated uv; mipmapped filters read level 0 (a ray carries no footprint here)."""
+    out = np.ones((len(triangle), 4))
+    mesh = np.searchsorted(ts.scene.primitive_offsets, triangle, side="right") - 1
+    for k in np.unique(mesh):
+        texture = ts.scene.meshes[k].material.texture
+        if texture is None:
+            continue
+        sel = mesh == k
+        uv = np.einsum("nv,nvc->nc", b[sel], ts.world.uvs[ts.world.faces[triangle[sel]]])
+        out[sel] = sample(texture, uv[:, 0], uv[:, 1], np.zeros(sel.sum()) if texture.mipmapped else None)
     return out
 
 

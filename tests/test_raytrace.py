@@ -163,3 +163,73 @@ def test_the_tracer_refuses_what_it_does_not_make():
         RenderOptions(max_depth=0)
     with pytest.raises(ValueError, match="illumination must be one of"):
         RenderOptions(illumination="radiosity")
+
+
+SCENE_FILE = """
+[camera]
+eye = [0.0, 0.5, 4.0]
+target = [0.0, 0.0, 0.0]
+
+[render]
+width = 48
+height = 36
+shading = "phong"
+max_depth = 2
+
+[environment]
+faces = ["f.png", "f.png", "f.png", "f.png", "f.png", "f.png"]
+filter = "nearest"
+
+[[mesh]]
+shape = "icosphere"
+material = { reflectivity = 0.5, transmission = 0.5, ior = 1.33 }
+
+[[light]]
+position = [2.0, 3.0, 4.0]
+"""
+
+
+def test_the_command_line_and_scene_files_render_the_global_model(tmp_path):
+    import subprocess
+    import sys
+
+    from PIL import Image
+
+    from shaderlab.io.scenefile import SceneFileError, load_scene
+
+    Image.fromarray(np.full((8, 8, 3), 200, np.uint8)).save(tmp_path / "f.png")
+    path = tmp_path / "scene.toml"
+    path.write_text(SCENE_FILE)
+    scene, options = load_scene(path)
+    assert scene.environment.size == 8 and options.max_depth == 2 and scene.meshes[0].material.ior == 1.33
+    shaderlab = [sys.executable, "-m", "shaderlab.cli.main"]
+    run = subprocess.run(
+        [*shaderlab, "render", str(path), "--illumination", "global", "-o", str(tmp_path / "g.png")],
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 0, run.stderr
+    assert "reference" in run.stdout and (tmp_path / "g.png").exists()
+    refused = subprocess.run(
+        [
+            *shaderlab,
+            "render",
+            str(path),
+            "--illumination",
+            "global",
+            "--backend",
+            "gpu",
+            "-o",
+            str(tmp_path / "x.png"),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert refused.returncode != 0 and "reference side only" in refused.stderr + refused.stdout
+    assert not (tmp_path / "x.png").exists()
+    path.write_text(SCENE_FILE.replace('faces = ["f.png"', 'size = 4\nfaces = ["f.png"'))
+    with pytest.raises(SceneFileError, match="'size' goes with 'equirectangular'"):
+        load_scene(path)
+    path.write_text(SCENE_FILE.replace("ior = 1.33", "ior = 9.0"))
+    with pytest.raises(SceneFileError, match=r"scene.toml: Material.ior must be a number in"):
+        load_scene(path)

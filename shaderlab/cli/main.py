@@ -50,7 +50,7 @@ def _load(args):
         )
     meshes = _drawn_as(tuple(_reshape(m, args) for m in scene.meshes), args)
     if meshes != scene.meshes:
-        scene = Scene(meshes=meshes, lights=scene.lights, camera=scene.camera)
+        scene = Scene(meshes=meshes, lights=scene.lights, camera=scene.camera, environment=scene.environment)
     changes = {
         k: v
         for k, v in (
@@ -61,6 +61,8 @@ def _load(args):
             ("ssaa", args.ssaa),
             ("shadow_filter", args.shadows),
             ("shadows", True if args.shadows else None),
+            ("illumination", args.illumination),
+            ("max_depth", args.max_depth),
         )
         if v is not None
     }
@@ -162,6 +164,7 @@ def _other_output_files(frame, png_path: str, names: tuple, npz: bool) -> dict:
 def cmd_render(args) -> int:
     from shaderlab import reference
     from shaderlab.io.atomic import atomic_write, check_png_path
+    from shaderlab.registry import ILLUMINATIONS
 
     check_png_path(args.output)  # before the work, not after it
     others = _other_outputs(args)
@@ -169,7 +172,14 @@ def cmd_render(args) -> int:
     # the PNG, the pixels covered it reports, and the outputs asked for
     options = options.with_(outputs=tuple(dict.fromkeys(("color", "triangle_id") + others)))
     start = time.perf_counter()
-    if args.backend == "gpu":
+    traced = not ILLUMINATIONS[options.illumination].gpu
+    if traced and args.backend == "gpu":
+        raise SystemExit(
+            f"shaderlab render: --illumination {options.illumination} renders on the reference side only "
+            f"({ILLUMINATIONS[options.illumination].description}); leave out --backend gpu"
+        )
+    args.backend = args.backend or ("reference" if traced else "gpu")
+    if (args.backend or "gpu") == "gpu":
         with _renderer(args) as r:
             frame = r.render(scene, options.with_(profile=r.profile_named(args.profile) if args.profile else r.profile))
     else:
@@ -270,6 +280,7 @@ def cmd_fractal(args) -> int:
         smooth=not args.bands,
     )
     start = time.perf_counter()
+    args.backend = args.backend or "gpu"
     if args.backend == "gpu":
         from shaderlab.gl.fractal import render_fractal
 
@@ -291,7 +302,7 @@ def cmd_fractal(args) -> int:
 def parser() -> argparse.ArgumentParser:
     from shaderlab.conventions import PROFILES
     from shaderlab.gl.context import BACKENDS
-    from shaderlab.registry import PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TRAVERSALS
+    from shaderlab.registry import ILLUMINATIONS, PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TRAVERSALS
     from shaderlab.scene import COLOR_SPACES, MAX_PIXELS
 
     p = argparse.ArgumentParser(
@@ -315,6 +326,16 @@ def parser() -> argparse.ArgumentParser:
             choices=SHADOW_FILTERS.names(),
             default=None,
             help="shadow maps for every light, with this filter (Phong shading)",
+        )
+        q.add_argument(
+            "--illumination",
+            choices=ILLUMINATIONS.names(),
+            default=None,
+            help="local (rasterized; the environment map for reflections) or global (Whitted ray tracing, "
+            "on the reference side)",
+        )
+        q.add_argument(
+            "--max-depth", type=int, default=None, metavar="N", help="reflections and refractions a traced ray follows"
         )
         q.add_argument("--ssaa", type=int, default=None, metavar="K", help="K×K supersampling")
         q.add_argument("--subdivide", type=int, default=0, metavar="N", help="Loop-subdivide meshes N times")
@@ -399,9 +420,10 @@ def parser() -> argparse.ArgumentParser:
         q.add_argument(
             "--backend",
             type=side,
-            default="gpu",
+            default=None,
             metavar="gpu|reference",
-            help="gpu (through --gl-backend, by default the first GL backend that works) or reference (numpy)",
+            help="gpu (through --gl-backend, by default the first GL backend that works) or reference (numpy); "
+            "by default gpu, or reference where the illumination model is the reference's only",
         )
 
     q = sub.add_parser("render", help="render a mesh or scene file to a PNG")

@@ -15,6 +15,12 @@ transforms, lights and render defaults, in TOML.
     background = [0.05, 0.05, 0.08, 1.0]
     shadows = true               # shadow maps (phong); shadow_resolution, shadow_filter = "hard" |
                                  # "pcf2x2" | "pcf", shadow_pcf_size, shadow_bias, shadow_slope_bias
+    illumination = "local"       # or "global" (ray traced, reference side); max_depth = 3; skybox = true
+
+    [environment]                # optional: a cube map the scene sits in (Scene.environment)
+    equirectangular = "sky.png"  # relative to this file, with size = 256 (texels per face); or
+                                 # faces = ["px.png", "nx.png", "py.png", "ny.png", "pz.png", "nz.png"]
+    filter = "bilinear"          # nearest | bilinear | nearest_mipmap | trilinear
 
     [[mesh]]
     file = "bunny.obj"           # relative to this file; or shape = "icosphere" | "cube" | "grid" | "fan" |
@@ -34,6 +40,7 @@ transforms, lights and render defaults, in TOML.
     rotate = [0.0, 30.0, 0.0]    # degrees about x, then y, then z
     translate = [0.0, 0.0, 0.0]
     material = { color = [0.85, 0.7, 0.55], ka = 0.15, kd = 0.75, ks = 0.35, shininess = 32.0 }
+    # reflectivity, transmission (0..1, summing to at most 1) and ior: the global model's terms
     # textures: material.texture / material.normal_map = "file.png" or
     #   { file = "file.png", filter = "trilinear", wrap = "repeat", lod_bias = 0.0 }
     # uvs = "spherical" | "cylindrical" | "planar" generates texture coordinates; uv_scale = 4.0 repeats them
@@ -62,6 +69,7 @@ from shaderlab.io.tomlfile import check_keys, read_toml, table, tables
 from shaderlab.registry import CURVES
 from shaderlab.scene import (
     Camera,
+    CubeMap,
     DirectionalLight,
     Material,
     Mesh,
@@ -169,7 +177,12 @@ RENDER_KEYS = {
     "shadow_pcf_size",
     "shadow_bias",
     "shadow_slope_bias",
+    "illumination",
+    "max_depth",
+    "skybox",
 }
+ENVIRONMENT_KEYS = {"equirectangular", "size", "faces", "filter"}
+MATERIAL_KEYS = {"color", "ka", "kd", "ks", "shininess", "texture", "normal_map", "reflectivity", "transmission", "ior"}
 LIGHT_KEYS = {
     "point": {"type", "position", "color", "intensity", "attenuation"},
     "directional": {"type", "direction", "color", "intensity"},
@@ -198,6 +211,8 @@ STRING_KEYS = {
     "primitive",
     "kind",
     "system",
+    "illumination",
+    "equirectangular",
 }
 
 
@@ -283,12 +298,30 @@ def _with_wireframe(mesh, spec, where: str) -> list:
     return list(shapes.wireframe_overlay(mesh, **spec))
 
 
+def _environment(entry: dict, base: str, where: str):
+    """The [environment] table: a CubeMap from an equirectangular picture or six face files."""
+    if not entry:
+        return None
+    _check_keys(entry, ENVIRONMENT_KEYS, where)
+    if ("equirectangular" in entry) == ("faces" in entry):
+        raise SceneFileError(f"{where}: give exactly one of 'equirectangular' (a file) or 'faces' (six files)")
+    options = {"filter": entry["filter"]} if "filter" in entry else {}
+    if "faces" in entry:
+        faces = entry["faces"]
+        if "size" in entry:
+            raise SceneFileError(f"{where}: 'size' goes with 'equirectangular'; six faces have their own")
+        if not isinstance(faces, list) or len(faces) != 6 or not all(isinstance(f, str) for f in faces):
+            raise SceneFileError(f"{where}: faces must be six file names (+x, -x, +y, -y, +z, -z), got {faces!r}")
+        return CubeMap.load([os.path.join(base, f) for f in faces], **options)
+    return CubeMap.from_equirectangular(os.path.join(base, entry["equirectangular"]), entry.get("size"), **options)
+
+
 def load_scene(path, aspect: float | None = None):
     """(Scene, RenderOptions) from a TOML scene file. The camera's aspect is the render
     size's unless `aspect` is given."""
     path = os.fspath(path)
     data = read_toml(path, "scene file", SceneFileError)
-    _check_keys(data, {"camera", "render", "mesh", "light"}, path)
+    _check_keys(data, {"camera", "render", "mesh", "light", "environment"}, path)
     base = os.path.dirname(os.path.abspath(path))
     try:
         render = _table(data, "render", path)
@@ -301,9 +334,7 @@ def load_scene(path, aspect: float | None = None):
             shape = entry.get("shape")
             _check_keys(entry, MESH_KEYS | SHAPE_KEYS.get(shape if isinstance(shape, str) else None, set()), where)
             material = _table(entry, "material", where)
-            _check_keys(
-                material, {"color", "ka", "kd", "ks", "shininess", "texture", "normal_map"}, f"{where} material"
-            )
+            _check_keys(material, MATERIAL_KEYS, f"{where} material")
             for slot in ("texture", "normal_map"):
                 if slot in material:
                     material[slot] = _texture(material[slot], base, f"{where} material.{slot}")
@@ -358,14 +389,25 @@ def load_scene(path, aspect: float | None = None):
 
         camera = _table(data, "camera", path)
         _check_keys(camera, CAMERA_KEYS, f"{path}: [camera]")
-        scene = Scene(meshes=tuple(meshes), lights=tuple(lights))
+        environment = _environment(_table(data, "environment", path), base, f"{path}: [environment]")
+        scene = Scene(meshes=tuple(meshes), lights=tuple(lights), environment=environment)
         aspect = aspect or options.width / options.height
         if "eye" in camera:
-            scene = Scene(meshes=scene.meshes, lights=scene.lights, camera=Camera.look_at(aspect=aspect, **camera))
+            scene = Scene(
+                meshes=scene.meshes,
+                lights=scene.lights,
+                camera=Camera.look_at(aspect=aspect, **camera),
+                environment=environment,
+            )
         else:
             if camera:
                 raise SceneFileError(f"{path}: [camera] needs 'eye' (or leave the table out to frame the scene)")
-            scene = Scene(meshes=scene.meshes, lights=scene.lights, camera=Camera.framing(scene.bounds, aspect=aspect))
+            scene = Scene(
+                meshes=scene.meshes,
+                lights=scene.lights,
+                camera=Camera.framing(scene.bounds, aspect=aspect),
+                environment=environment,
+            )
     except (TypeError, ValueError) as exc:
         if isinstance(exc, SceneFileError):
             raise

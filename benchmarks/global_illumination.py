@@ -1,0 +1,93 @@
+"""Local against global illumination on one scene: a mirror sphere and a glass sphere over
+a brick floor, in a sky made from an equirectangular picture. Prints what each render
+costs (wall time and pixels per second, this machine, one process), and with --picture
+writes local (the GPU's environment-mapped approximation) beside global (the Whitted
+tracer) as one PNG.
+
+    python benchmarks/global_illumination.py [--size 240x180] [--picture docs/global.png]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from shaderlab import gl, reference, shapes
+from shaderlab.data import BRICK
+from shaderlab.io.atomic import write_png
+from shaderlab.scene import Camera, CubeMap, Material, Mesh, PointLight, RenderOptions, Scene, Texture
+
+
+def sky(size: int = 48) -> CubeMap:
+    """A sky: blue deepening towards the zenith, warm at the horizon, a dark ground, and
+    a row of bright columns around it so that reflections show where they look."""
+    h, w = 128, 256
+    y, x = np.mgrid[0:h, 0:w] / np.array([h, w])[:, None, None]
+    up = np.clip(1 - 2 * y, 0, 1)[..., None]
+    image = up * np.array([0.25, 0.45, 0.95]) + (1 - up) * np.array([0.95, 0.75, 0.5])
+    image[y >= 0.5] = (0.22, 0.2, 0.18)
+    columns = (np.abs((x * 12) % 1 - 0.5) < 0.08) & (y > 0.3) & (y < 0.5)
+    image[columns] = (1.0, 1.0, 0.9)
+    return CubeMap.from_equirectangular(np.dstack([image, np.ones((h, w))]), size=size, filter="bilinear")
+
+
+def scene() -> Scene:
+    p, f = shapes.icosphere(3)
+    mirror = Mesh(
+        positions=p * 0.7 + [-0.8, 0, 0],
+        faces=f,
+        material=Material(color=(0.9, 0.9, 0.9), reflectivity=0.85),
+        name="mirror",
+    )
+    glass = Mesh(
+        positions=p * 0.7 + [0.8, 0, 0.2], faces=f, material=Material(transmission=0.9, ior=1.5, ks=0.6), name="glass"
+    )
+    floor = Mesh(
+        positions=[[-4, -0.7, -4], [4, -0.7, -4], [4, -0.7, 4], [-4, -0.7, 4]],
+        faces=[[0, 2, 1], [0, 3, 2]],
+        uvs=[[0, 0], [4, 0], [4, 4], [0, 4]],
+        material=Material(color=(0.9, 0.8, 0.7), texture=Texture.load(BRICK, filter="bilinear")),
+        name="floor",
+    )
+    return Scene(
+        meshes=(mirror, glass, floor),
+        lights=(PointLight(position=(3, 4, 3)),),
+        camera=Camera.look_at(eye=(0, 0.9, 3.6), target=(0, -0.1, 0), fov_y=45, aspect=4 / 3),
+        environment=sky(),
+    )
+
+
+def timed(render, *args):
+    start = time.perf_counter()
+    frame = render(*args)
+    return frame, time.perf_counter() - start
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--size", default="240x180")
+    parser.add_argument("--picture", default=None)
+    args = parser.parse_args()
+    w, h = (int(v) for v in args.size.split("x"))
+    s = scene()
+    options = RenderOptions(width=w, height=h, shading="phong")
+    renderer = gl.Renderer()
+    renderer.render(s, options)  # compile and upload first: the figure is a frame's
+    local, t_gpu = timed(renderer.render, s, options.with_(profile=renderer.profile.name))
+    _, t_ref = timed(reference.render, s, options)
+    print(f"{w}x{h}, {s.triangle_count} triangles, on {renderer.info.renderer}")
+    print(f"  local, GPU:       {t_gpu:7.3f} s  {w * h / t_gpu:12,.0f} pixels/s")
+    print(f"  local, reference: {t_ref:7.3f} s  {w * h / t_ref:12,.0f} pixels/s")
+    traced = None
+    for depth in (1, 2, 3):
+        traced, t = timed(reference.render, s, options.with_(illumination="global", max_depth=depth))
+        print(f"  global, depth {depth}:  {t:7.3f} s  {w * h / t:12,.0f} pixels/s")
+    if args.picture:
+        write_png(args.picture, np.concatenate([local.color, traced.color], axis=1))
+        print(f"wrote {args.picture}: local (left) and global, depth 3 (right)")
+
+
+if __name__ == "__main__":
+    main()
