@@ -12,6 +12,8 @@ EXTRAS = {
     "batch": "progress bars for batch jobs: tqdm",
     "cluster": "batch jobs on Dask: distributed",
     "perceptual": "SSIM and FLIP in the pytest plugin: scikit-image, flip-evaluator",
+    "studio": "the lab in the browser (shaderlab lab serve): starlette, uvicorn",
+    "notebook": "the orbit and flip widget in Jupyter: anywidget",
     "docs": "the documentation site: mkdocs, mkdocs-material, mkdocstrings",
 }
 """Each extra and what it brings (pyproject.toml's [project.optional-dependencies])."""

@@ -6,6 +6,7 @@
     shaderlab lab grade NAME SUBMISSIONS -o OUT [--hidden SEED] [--scenes PATH ...]    (staff)
     shaderlab lab selftest [NAME ...] --solutions DIR [--hidden SEED]                  (staff)
     shaderlab lab autograder NAME -o DIR [--hidden SEED]   the zip a course uploads to Gradescope (staff)
+    shaderlab lab serve [NAME] [FILE] [--port N]         the studio: the lab live in the browser
 
 `check` grades in a child process with a wall-clock and a memory limit (--timeout,
 --memory; lab/sandbox.py) and writes --json whatever happens. It exits 0 at 100 points, 1
@@ -129,6 +130,8 @@ def add_parser(sub):
     )
     hidden(q)
     q.set_defaults(lab_run=cmd_selftest, hidden=0)
+
+    add_serve(commands, names, BACKENDS.names())
     return lab
 
 
@@ -261,3 +264,62 @@ def cmd_selftest(args) -> int:
         print(result.report())
         ok &= result.ok
     return 0 if ok else 1
+
+
+# --- `lab serve`: the studio (shaderlab/lab/studio) ------------------------------------------------
+
+
+def add_serve(commands, names, backends):
+    q = commands.add_parser(
+        "serve",
+        help="the studio: your file graded live in the browser, with pictures, a pixel inspector and orbiting",
+        description="Serve the studio on 127.0.0.1: every save of FILE is graded as `lab check` does, and the "
+        "page shows the score, the hints and, per scene, your image, the reference and the difference.",
+    )
+    q.add_argument("name", nargs="?", default=None, metavar="NAME", help=f"the exercise: {', '.join(names)}")
+    q.add_argument("file", nargs="?", default=None, help="your file (default: NAME/NAME.glsl, as `lab start` made it)")
+    q.add_argument("--port", type=int, default=None, help="port on 127.0.0.1 (default: the last one, or any free one)")
+    q.add_argument("--timeout", type=float, default=None, metavar="S", help="seconds one check may take")
+    q.add_argument("--gl-backend", choices=backends, default=None, help="headless GL backend")
+    q.set_defaults(lab_run=cmd_serve)
+
+
+def serve_target(name, file) -> tuple:
+    """(exercise, file) from `lab serve`'s arguments: NAME FILE; FILE alone (NAME from its
+    name); NAME alone (NAME/NAME.glsl, or NAME.glsl here)."""
+    from shaderlab.lab.grading import LabError
+    from shaderlab.lab.model import EXERCISES
+
+    if name is not None and file is None and name not in EXERCISES and Path(name).is_file():
+        name, file = None, name
+    if name is None:
+        if file is None:
+            raise LabError(f"name the exercise ({', '.join(EXERCISES.names())}) or your file")
+        name = Path(file).stem
+        if name not in EXERCISES:
+            raise LabError(f"{file}: which exercise is it? Give its name first: shaderlab lab serve NAME {file}")
+    if name not in EXERCISES:
+        raise LabError(f"no exercise {name!r}; known: {', '.join(EXERCISES.names())}")
+    ex = EXERCISES[name]
+    if file is None:
+        found = [p for p in (Path(name) / ex.starter.name, Path(ex.starter.name)) if p.is_file()]
+        if not found:
+            raise LabError(
+                f"no {name}/{ex.starter.name} here; make it with `shaderlab lab start {name}`, or name your file"
+            )
+        file = found[0]
+    if not Path(file).is_file():
+        raise LabError(f"{file}: no such file (the file to grade)")
+    return ex, Path(file)
+
+
+def cmd_serve(args) -> int:
+    from shaderlab.extras import MissingExtra
+    from shaderlab.lab.studio import serve
+
+    exercise, file = serve_target(args.name, args.file)
+    try:
+        return serve(exercise, file, port=args.port, backend=args.gl_backend, seconds=args.timeout)
+    except MissingExtra as exc:
+        print(f"shaderlab lab serve: {exc}", file=sys.stderr)
+        return EXIT_USAGE
