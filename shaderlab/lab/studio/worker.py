@@ -77,12 +77,13 @@ class Snapshot:
 
 def error_lines(error: str, path: Path) -> list:
     """(line, message) of each compiler message that names the student's file, so that the
-    editor can mark it: "phong.glsl:12(5): error: ..." -> (12, "(5): error: ...")."""
+    editor can mark it: "phong.glsl:12(5): error: ..." -> (12, "column 5: error: ...")."""
     out = []
     for raw in error.splitlines():
         m = re.match(r"(?P<file>[^:\n]+):(?P<line>\d+)(?P<rest>.*)", raw.strip())
         if m and Path(m.group("file")).name == path.name:
-            out.append((int(m.group("line")), m.group("rest").lstrip(": ")))
+            rest = re.sub(r"^\((\d+)\)", r"column \1", m.group("rest")).lstrip(": ")
+            out.append((int(m.group("line")), rest))
     return out
 
 

@@ -64,6 +64,7 @@ function markErrors(lines) {
     note.textContent = `line ${line}${message ? ": " + message : ""}`;
     marks.push(editor.addLineWidget(at, note));
   }
+  if (lines && lines.length) editor.scrollIntoView({ line: lines[0][0] - 1, ch: 0 }, 120);
 }
 
 // --- the grade ------------------------------------------------------------------------------
@@ -225,8 +226,8 @@ async function refresh() {
   const s = await api("/api/state");
   if (s.version === shown && state) return;
   shown = s.version;
+  await loadSource(); // first: setValue drops the editor's marks, which renderState sets
   renderState(s);
-  await loadSource();
 }
 
 function follow() {
