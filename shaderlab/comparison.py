@@ -530,6 +530,43 @@ class Comparison:
             paths.append(write_png(os.path.join(os.fspath(directory), f"{stem}_{name}.png"), img))
         return paths
 
+    def _repr_html_(self) -> str:
+        """How Jupyter shows a comparison: the verdict, the GPU image, the reference and the
+        amplified difference (PNG data URIs at an integer zoom, pixelated), and a table of
+        the stage counts (the lines of `summary`)."""
+        import base64
+        import html
+
+        from shaderlab.io.outputs import encode_png
+
+        lines = self.summary().splitlines()
+        verdict, counts = lines[-1], lines[:-1]
+        h, w = self.reference.shape
+        zoom = max(1, 256 // max(h, w))
+        figures = []
+        for caption, image in (
+            ("GPU", picture(self.frame)),
+            ("reference", picture(self.reference)),
+            (f"difference ×{DIFF_GAIN}", self.diff_image()),
+        ):
+            data = base64.b64encode(encode_png("color", image)).decode("ascii")
+            figures.append(
+                f"<figure style='margin:0 8px 0 0'><img src='data:image/png;base64,{data}' width='{w * zoom}' "
+                f"height='{h * zoom}' style='image-rendering:pixelated' alt='{caption}'>"
+                f"<figcaption>{caption}</figcaption></figure>"
+            )
+        rows = "".join(
+            "<tr>"
+            + "".join(f"<td style='text-align:left'>{html.escape(c)}</td>" for c in line.split(": ", 1))
+            + "</tr>"
+            for line in counts
+        )
+        colour = "#176b17" if self.passed else "#a01010"
+        return (
+            f"<div class='shaderlab-comparison'><p style='color:{colour};font-weight:600'>{html.escape(verdict)}</p>"
+            f"<div style='display:flex'>{''.join(figures)}</div><table>{rows}</table></div>"
+        )
+
 
 def picture(frame: Frame) -> np.ndarray:
     """(H, W, 3) uint8 to look at: the colour; without it the depth in grey (|depth −

@@ -1039,3 +1039,11 @@ class Frame:
         from shaderlab.io.atomic import write_png
 
         return write_png(path, self.output("color"))
+
+    def _repr_png_(self) -> bytes:
+        """How Jupyter shows a Frame: its picture (comparison.picture: the colour; without
+        it the depth in grey, near bright; without that the covered pixels), as PNG."""
+        from shaderlab.comparison import picture
+        from shaderlab.io.outputs import encode_png
+
+        return encode_png("color", picture(self))

@@ -13,7 +13,6 @@ pictures as PNG bytes and the per-pixel values both sides hold, for the page's i
 
 from __future__ import annotations
 
-import io
 import multiprocessing
 import re
 import threading
@@ -111,11 +110,9 @@ def orbit_centre(scene) -> np.ndarray:
 
 
 def _png(image: np.ndarray) -> bytes:
-    from PIL import Image
+    from shaderlab.io.outputs import encode_png
 
-    buffer = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(image)).save(buffer, format="PNG")
-    return buffer.getvalue()
+    return encode_png("color", image)
 
 
 def _cell(r) -> dict:
