@@ -569,16 +569,8 @@ class Comparison:
 
 
 def picture(frame: Frame) -> np.ndarray:
-    """(H, W, 3) uint8 to look at: the colour; without it the depth in grey (|depth −
-    depth_clear|, so near is bright and nothing drawn is black); without that, the covered
-    pixels white."""
-    if frame.color is not None:
-        return np.ascontiguousarray(frame.color[..., :3])
-    if frame.depth is not None:
-        grey = np.rint(np.abs(frame.depth_clear - frame.depth.astype(np.float64)) * 255).astype(np.uint8)
-    else:
-        grey = np.where(frame.covered, 255, 0).astype(np.uint8)
-    return np.repeat(grey[..., None], 3, axis=2)
+    """(H, W, 3) uint8 to look at: Frame.picture (the colour, else the depth in grey, else coverage)."""
+    return frame.picture()
 
 
 def _ambiguous(reference: Frame) -> np.ndarray:

@@ -1040,10 +1040,20 @@ class Frame:
 
         return write_png(path, self.output("color"))
 
+    def picture(self) -> np.ndarray:
+        """(H, W, 3) uint8 to look at: the colour; without it the depth in grey (|depth −
+        depth_clear|, so near is bright and nothing drawn is black); without that, the
+        covered pixels white."""
+        if self.color is not None:
+            return np.ascontiguousarray(self.color[..., :3])
+        if self.depth is not None:
+            grey = np.rint(np.abs(self.depth_clear - self.depth.astype(np.float64)) * 255).astype(np.uint8)
+        else:
+            grey = np.where(self.covered, 255, 0).astype(np.uint8)
+        return np.repeat(grey[..., None], 3, axis=2)
+
     def _repr_png_(self) -> bytes:
-        """How Jupyter shows a Frame: its picture (comparison.picture: the colour; without
-        it the depth in grey, near bright; without that the covered pixels), as PNG."""
-        from shaderlab.comparison import picture
+        """How Jupyter shows a Frame: its picture, as PNG."""
         from shaderlab.io.outputs import encode_png
 
-        return encode_png("color", picture(self))
+        return encode_png("color", self.picture())

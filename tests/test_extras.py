@@ -70,6 +70,24 @@ FEATURES = {
         ssim(np.zeros((8, 8, 3), np.uint8), np.zeros((8, 8, 3), np.uint8))
     """,
     ),
+    "studio": (
+        {"starlette", "uvicorn"},
+        """
+        import shutil
+        from shaderlab.cli.main import main
+        from shaderlab.lab import EXERCISES
+        shutil.copyfile(EXERCISES["phong"].starter, "phong.glsl")
+        raise SystemExit(main(["lab", "serve", "phong", "phong.glsl"]))
+    """,
+    ),
+    "notebook": (
+        {"anywidget"},
+        """
+        from shaderlab.io.scenefile import demo_scene
+        from shaderlab.lab.studio.notebook import orbit_widget
+        orbit_widget(*demo_scene())
+    """,
+    ),
 }
 
 
@@ -84,7 +102,8 @@ def test_a_feature_without_its_extra_names_it_in_one_line(extra, tmp_path):
 
 
 def test_the_core_renders_compares_and_reads_scene_files_with_no_extra(tmp_path):
-    blocked = {"trimesh", "scipy", "tqdm", "distributed", "dask", "skimage", "flip_evaluator"}
+    blocked = {"trimesh", "scipy", "tqdm", "distributed", "dask", "skimage", "flip_evaluator", "starlette", "uvicorn"}
+    blocked |= {"anywidget"}
     result = run_without(
         blocked,
         """

@@ -54,6 +54,12 @@ def test_the_wheel_installs_exactly_one_top_level_package(tmp_path):
         "shaderlab/shaders/fractal.glsl",
         "shaderlab/shaders/lab/phong/phong.glsl",
         "shaderlab/shaders/lab/phong/README.md",
+        # the studio's page and its vendored editor, with the editor's licence
+        "shaderlab/lab/studio/static/index.html",
+        "shaderlab/lab/studio/static/studio.js",
+        "shaderlab/lab/studio/static/codemirror/codemirror.js",
+        "shaderlab/lab/studio/static/codemirror/mode/clike.js",
+        "shaderlab/lab/studio/static/codemirror/LICENSE",
     ):
         assert expected in names, f"{expected} is not installed"
     assert "shaderlab/py.typed" in names, "the package does not say it is typed (PEP 561)"
@@ -61,7 +67,7 @@ def test_the_wheel_installs_exactly_one_top_level_package(tmp_path):
     core = sorted(r.split(">")[0].split("=")[0].strip() for r in dist.requires or [] if "extra ==" not in r)
     assert core == ["moderngl", "numpy", "pillow"]
     extras = set(dist.metadata.get_all("Provides-Extra") or [])
-    assert {"formats", "geometry", "batch", "cluster", "perceptual", "all", "test"} <= extras
+    assert {"formats", "geometry", "batch", "cluster", "perceptual", "studio", "notebook", "all", "test"} <= extras
     entry = next(e for e in dist.entry_points if e.name == "shaderlab" and e.group == "console_scripts")
     assert entry.value == "shaderlab.cli.main:main"
     plugin = next(e for e in dist.entry_points if e.group == "pytest11")

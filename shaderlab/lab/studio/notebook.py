@@ -105,7 +105,7 @@ def orbit_widget(scene, options, zoom: int = 2, renderer=None):
     import traitlets
 
     from shaderlab import gl, reference
-    from shaderlab.comparison import color_bound, compare, picture
+    from shaderlab.comparison import color_bound, compare
     from shaderlab.io.outputs import encode_png
     from shaderlab.lab.studio.worker import orbit_centre, orbited_camera
 
@@ -152,6 +152,6 @@ def orbit_widget(scene, options, zoom: int = 2, renderer=None):
             self._show()
 
         def _show(self):
-            self.png = encode_png("color", np.ascontiguousarray(picture(self.frames[self.side])))
+            self.png = encode_png("color", self.frames[self.side].picture())
 
     return OrbitWidget()
