@@ -14,8 +14,6 @@ from __future__ import annotations
 import base64
 import html
 
-import numpy as np
-
 
 def _data_uri(png: bytes) -> str:
     return "data:image/png;base64," + base64.b64encode(png).decode("ascii")
