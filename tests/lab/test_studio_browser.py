@@ -160,9 +160,18 @@ def test_the_studio_follows_the_students_file(studio, graders, tmp_path):
     page.keyboard.press("f")
     assert first.get_attribute("data-kind") == "student"
 
+    # the page as a student sees it, at 2x and pointing at the sphere (README.md and docs/lab.md show it)
+    from tests.conftest import ARTIFACTS
+
+    x, y = 80, 60
+    first.hover(position={"x": x * 2 + 1, "y": y * 2 + 1})
+    page.wait_for_selector(f"#inspector b:text('pixel ({x}, {y})')", timeout=WAIT_MS)
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(ARTIFACTS / "studio.png"))
+
     # the inspector at the sphere's centre: the reference's value, triangle and depth there, and the student's
     page.select_option("#zoom", "4")
-    x, y = 80, 60
+    x, y = 76, 57  # another pixel of the sphere: the pointer's pixel at 4x, not the last one read
     first.hover(position={"x": x * 4 + 2, "y": y * 4 + 2})
     page.wait_for_selector(f"#inspector b:text('pixel ({x}, {y})')", timeout=WAIT_MS)
     scene = expected.scenes[0]
