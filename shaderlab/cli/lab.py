@@ -286,28 +286,34 @@ def add_serve(commands, names, backends):
 
 def serve_target(name, file) -> tuple:
     """(exercise, file) from `lab serve`'s arguments: NAME FILE; FILE alone (NAME from its
-    name); NAME alone (NAME/NAME.glsl, or NAME.glsl here)."""
+    name); NAME alone (NAME/NAME.glsl or NAME/NAME.py, as `lab start` made it, or the file here).
+    A GLSL exercise or a Python one of the course."""
+    from shaderlab.lab.course import COURSE
     from shaderlab.lab.grading import LabError
     from shaderlab.lab.model import EXERCISES
 
-    if name is not None and file is None and name not in EXERCISES and Path(name).is_file():
+    known = EXERCISES.names() + COURSE.names()
+    if name is not None and file is None and name not in known and Path(name).is_file():
         name, file = None, name
     if name is None:
         if file is None:
-            raise LabError(f"name the exercise ({', '.join(EXERCISES.names())}) or your file")
+            raise LabError(f"name the exercise ({', '.join(known)}) or your file")
         name = Path(file).stem
-        if name not in EXERCISES:
+        if name not in known:
             raise LabError(f"{file}: which exercise is it? Give its name first: shaderlab lab serve NAME {file}")
-    if name not in EXERCISES:
-        raise LabError(f"no exercise {name!r}; known: {', '.join(EXERCISES.names())}")
-    ex = EXERCISES[name]
+    if name not in known:
+        raise LabError(f"no exercise {name!r}; known: {', '.join(known)}")
+    # phong and shadow are both a GLSL exercise and a Python one: the file's suffix says which
+    candidates = [r[name] for r in (EXERCISES, COURSE) if name in r]
     if file is None:
-        found = [p for p in (Path(name) / ex.starter.name, Path(ex.starter.name)) if p.is_file()]
+        found = [
+            (ex, p) for ex in candidates for p in (Path(name) / ex.starter.name, Path(ex.starter.name)) if p.is_file()
+        ]
         if not found:
-            raise LabError(
-                f"no {name}/{ex.starter.name} here; make it with `shaderlab lab start {name}`, or name your file"
-            )
-        file = found[0]
+            starters = " or ".join(f"{name}/{ex.starter.name}" for ex in candidates)
+            raise LabError(f"no {starters} here; make it with `shaderlab lab start {name}`, or name your file")
+        return found[0][0], found[0][1]
+    ex = next((ex for ex in candidates if ex.starter.suffix == Path(file).suffix), candidates[0])
     if not Path(file).is_file():
         raise LabError(f"{file}: no such file (the file to grade)")
     return ex, Path(file)

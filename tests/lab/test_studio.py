@@ -73,3 +73,16 @@ def test_the_orbited_camera_turns_about_the_centre_and_keeps_its_distance():
         # still looking at the centre
         assert np.allclose(np.cross(centre - new_eye, -np.asarray(turned.view)[2, :3]), 0, atol=1e-9)
         assert np.array_equal(turned.projection, camera.projection)
+
+
+def test_serve_tells_a_glsl_exercise_from_the_python_one_of_the_same_name(tmp_path, monkeypatch):
+    from shaderlab.cli.lab import serve_target
+    from shaderlab.lab import EXERCISES
+    from shaderlab.lab.course import COURSE
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "mine.glsl").write_text("x")
+    (tmp_path / "mine.py").write_text("x")
+    assert serve_target("phong", "mine.glsl")[0] is EXERCISES["phong"]
+    assert serve_target("phong", "mine.py")[0] is COURSE["phong"]
+    assert serve_target("lines", "mine.py")[0] is COURSE["lines"]

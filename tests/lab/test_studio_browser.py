@@ -40,15 +40,15 @@ def command() -> list:
 
 
 class Server:
-    def __init__(self, file: Path, runtime: Path):
-        self.file, self.runtime = file, runtime
+    def __init__(self, file: Path, runtime: Path, exercise: str = EXERCISE):
+        self.file, self.runtime, self.exercise = file, runtime, exercise
         self.process = None
         self.url = ""
 
     def start(self):
         env = {**os.environ, "XDG_RUNTIME_DIR": str(self.runtime)}
         self.process = subprocess.Popen(
-            command() + ["lab", "serve", EXERCISE, str(self.file), "--timeout", str(TIMEOUT_S)],
+            command() + ["lab", "serve", self.exercise, str(self.file), "--timeout", str(TIMEOUT_S)],
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
             text=True,
@@ -283,3 +283,28 @@ def test_without_the_token_or_outside_the_exercise_nothing_is_served(studio):
             url = httpx.URL(origin + path + f"?token={token}")
             response = client.send(client.build_request("GET", url))
             assert response.status_code == 404, (path, response.status_code)
+
+
+def test_a_python_exercise_is_served_too(studio, tmp_path):
+    """The course's Python exercises: the same page, functions down and case classes across,
+    no pictures (the functions return arrays); the traceback's line marked in the editor."""
+    from shaderlab.lab.course import COURSE
+
+    _, page, errors = studio
+    file = tmp_path / "lines.py"
+    shutil.copyfile(COURSE["lines"].starter, file)
+    server = Server(file, tmp_path / "runtime", exercise="lines").start()
+    try:
+        page.goto(server.url)
+        wait_status(page, "graded")
+        assert page.inner_text("#score") != "100 / 100" and page.locator(".scene").count() == 0
+        assert "function" in page.inner_text("#table") and "dda" in page.inner_text("#table")
+        solution = (SOLUTIONS / "../course/solutions/lines.py").resolve().read_text()
+        write(file, solution)
+        wait_score(page, "100 / 100")
+        write(file, solution + "\n\ndef broken(:\n    pass\n")
+        wait_status(page, "compile error")
+        page.wait_for_selector("#editor .cm-error-line", timeout=WAIT_MS)
+    finally:
+        server.stop()
+    assert not errors, errors

@@ -26,6 +26,7 @@ def _bind(port: int) -> socket.socket:
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
     sock.bind(("127.0.0.1", port))
+    sock.listen(128)  # from now on: a browser opened on the printed URL waits for the app, not refused
     sock.set_inheritable(True)
     return sock
 
@@ -64,12 +65,11 @@ def serve(exercise, path, port: int | None = None, backend: str | None = None, s
     require("starlette", "studio")
     uvicorn = require("uvicorn", "studio")
     from shaderlab.lab.studio.app import Studio, create_app
-    from shaderlab.lab.studio.worker import SECONDS
 
     path = Path(path).resolve()
     sock, token = listen(path, port)
     port = sock.getsockname()[1]
-    studio = Studio(exercise, path, backend, SECONDS if seconds is None else seconds)
+    studio = Studio(exercise, path, backend, seconds)
     app = create_app(studio, token, port)
     print(
         f"{exercise.title}: the studio of {path}\n"

@@ -29,7 +29,7 @@ from pathlib import Path
 
 from shaderlab.extras import require
 from shaderlab.io.atomic import write_text
-from shaderlab.lab.studio.worker import GRADED, SECONDS, Worker
+from shaderlab.lab.studio.worker import GRADED, CourseWorker, Worker
 
 STATIC = Path(__file__).parent / "static"
 POLL = 0.25
@@ -55,10 +55,15 @@ class Studio:
     """One exercise and one student's file: the latest grade, the orbited cameras, and the
     version the page follows."""
 
-    def __init__(self, exercise, path: Path, backend: str | None = None, seconds: float = SECONDS):
+    def __init__(self, exercise, path: Path, backend: str | None = None, seconds: float | None = None):
+        from shaderlab.lab.model import EXERCISES
+
         self.exercise = exercise
         self.path = Path(path).resolve()  # the file itself, also when given through a link
-        self.worker = Worker(exercise.name, backend, seconds)
+        if exercise.name in EXERCISES and EXERCISES[exercise.name] is exercise:
+            self.worker = Worker(exercise.name, backend, *([seconds] if seconds else []))
+        else:  # a Python exercise of the course
+            self.worker = CourseWorker(exercise.name, seconds)
         self.version = 0
         self.busy = False
         self.snapshot = None
@@ -158,6 +163,7 @@ class Studio:
             }
         )
         out["first_failure"] = snap.first_failure
+        out["rows"] = snap.rows
         out["scenes"] = []
         for k in range(len(snap.scenes)):
             v = self.scene_view(k)

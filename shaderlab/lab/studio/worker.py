@@ -22,9 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-SECONDS = 60.0
-"""How long one check may take before its process is stopped: the limit `lab check` gives a
-submission (a loop that never ends stops here, and the page says so)."""
+from shaderlab.lab.sandbox import SECONDS  # lab check's limit: a loop stops there, and the page says so
 
 START_SECONDS = 120.0
 """How long the child may take to start: a fresh interpreter, a GL context and its probes
@@ -67,6 +65,7 @@ class Snapshot:
     stages: list = field(default_factory=list)  # [{"name", "what"}]
     hints: list = field(default_factory=list)  # [{"stage", "hint", "where": [scene index]}]
     first_failure: str = ""
+    rows: list = field(default_factory=list)  # the stage table: [{"name", "cells"}], scenes (or functions) down
     scenes: list = field(default_factory=list)  # SceneView, at each scene's own camera
     orbited: dict = field(default_factory=dict)  # {index: SceneView} where the camera was turned
 
@@ -192,8 +191,71 @@ def snapshot(result) -> Snapshot:
         stages=[{"name": s.name, "what": s.what} for s in ex.stages],
         hints=[{"stage": d.stage, "hint": d.hint, "where": [number[w] for w in d.where]} for d in result.diagnoses],
         first_failure=first_failure_text(result),
+        rows=[{"name": s.name, "cells": [_cell(r) for r in s.stages]} for s in result.scenes],
         scenes=[scene_view(ex, k, s) for k, s in enumerate(result.scenes)],
     )
+
+
+def course_snapshot(result) -> Snapshot:
+    """A Python exercise's result (lab.course): functions down, case classes across; no
+    pictures (its functions return arrays, not images). An error's lines are the
+    traceback's in the student's file."""
+    path = Path(result.path)
+    kinds = list(dict.fromkeys(c.kind for f in result.functions for c in f.cases))
+    rows = []
+    for f in result.functions:
+        counts = f.by_kind()
+        cells = []
+        for k in kinds:
+            ok, total = counts.get(k, (0, 0))
+            status = "skipped" if not total else ("pass" if ok == total else "fail")
+            cells.append({"stage": k, "status": status, "shown": f"{ok}/{total}" if total else "--", "text": ""})
+        rows.append({"name": f"{f.name} ({f.score:.1f}/{f.points:g})", "cells": cells})
+    failing = [(f, c) for f in result.functions for c in f.cases if not c.passed]
+    name = re.escape(path.name)  # a traceback's 'File ".../lines.py", line 12' or a SyntaxError's '(lines.py, line 12)'
+    pattern = rf'File "[^"]*{name}", line (\d+)|\({name}, line (\d+)\)'
+    lines = [(int(m.group(1) or m.group(2)), "") for m in re.finditer(pattern, result.error or "")]
+    return Snapshot(
+        status=COMPILE if result.error else GRADED,
+        text=result.text(),
+        score=result.score,
+        error=result.error,
+        error_lines=lines or error_lines(result.error or "", path),
+        driver="Python",
+        seconds=result.seconds,
+        stages=[{"name": k, "what": f"the {k} cases"} for k in kinds],
+        hints=[{"stage": f.name, "hint": h, "where": []} for f in result.functions for h in f.hints],
+        first_failure=(
+            f"First failing: {failing[0][0].name}, a {failing[0][1].kind} case: {failing[0][1].message}"
+            if failing
+            else ("" if result.error else "Every case of every function matches the reference.")
+        ),
+        rows=rows,
+    )
+
+
+class CourseWorker:
+    """A Python exercise's grader (lab.course.grade, which runs the file in a contained child
+    process with its own time limit), behind the Worker's interface."""
+
+    def __init__(self, name: str, seconds: float | None = None):
+        from shaderlab.lab.course import COURSE
+
+        self.exercise, self.seconds, self.driver = COURSE[name], seconds, "Python"  # None: the exercise's own limit
+
+    def grade(self, path, orbits: dict) -> Snapshot:
+        from shaderlab.lab.course import grade
+
+        try:
+            return course_snapshot(grade(self.exercise, path, time_limit=self.seconds))
+        except OSError as exc:
+            return Snapshot(status=REFUSED, text=f"{path}: {exc.strerror or exc}")
+
+    def orbit(self, path, orbits: dict) -> tuple:
+        return REFUSED, "a Python exercise has no camera to turn"
+
+    def stop(self):
+        pass
 
 
 class _Child:

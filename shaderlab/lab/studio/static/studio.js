@@ -88,10 +88,12 @@ function renderState(s) {
   if (scoreChanged) for (const k in chosen) delete chosen[k];
   const scenes = s.scenes || [];
   const stages = s.stages || [];
-  $("table").innerHTML = scenes.length
-    ? `<tr><th>scene</th>${stages.map((t) => `<th title="${esc(t.what)}">${esc(t.name)}</th>`).join("")}</tr>` +
-      scenes.map((sc) => `<tr><td>${sc.index + 1}. ${esc(sc.name)}</td>` +
-        sc.cells.map((c) => `<td class="${c.status}" title="${esc(c.text)}">${esc(c.shown)}</td>`).join("") + "</tr>").join("")
+  const rows = s.rows || [];
+  const head = s.language === "python" ? "function" : "scene";
+  $("table").innerHTML = rows.length
+    ? `<tr><th>${head}</th>${stages.map((t) => `<th title="${esc(t.what)}">${esc(t.name)}</th>`).join("")}</tr>` +
+      rows.map((row, k) => `<tr><td>${head === "scene" ? k + 1 + ". " : ""}${esc(row.name)}</td>` +
+        row.cells.map((c) => `<td class="${c.status}" title="${esc(c.text)}">${esc(c.shown)}</td>`).join("") + "</tr>").join("")
     : "";
   $("hints").innerHTML = (s.hints || []).map((h) =>
     `<li><b>${esc(h.stage)}</b>${h.where.length ? ` (scene ${h.where.map((w) => w + 1).join(", ")})` : ""}: ${esc(h.hint)}</li>`).join("");
