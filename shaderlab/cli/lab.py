@@ -303,17 +303,13 @@ def serve_target(name, file) -> tuple:
             raise LabError(f"{file}: which exercise is it? Give its name first: shaderlab lab serve NAME {file}")
     if name not in known:
         raise LabError(f"no exercise {name!r}; known: {', '.join(known)}")
-    # phong and shadow are both a GLSL exercise and a Python one: the file's suffix says which
-    candidates = [r[name] for r in (EXERCISES, COURSE) if name in r]
+    ex = EXERCISES[name] if name in EXERCISES else COURSE[name]  # the two labs' names are apart
     if file is None:
-        found = [
-            (ex, p) for ex in candidates for p in (Path(name) / ex.starter.name, Path(ex.starter.name)) if p.is_file()
-        ]
+        mine = f"{name}{ex.starter.suffix}"  # what `lab start` writes: NAME/NAME.glsl or NAME/NAME.py
+        found = [p for p in (Path(name) / mine, Path(mine)) if p.is_file()]
         if not found:
-            starters = " or ".join(f"{name}/{ex.starter.name}" for ex in candidates)
-            raise LabError(f"no {starters} here; make it with `shaderlab lab start {name}`, or name your file")
-        return found[0][0], found[0][1]
-    ex = next((ex for ex in candidates if ex.starter.suffix == Path(file).suffix), candidates[0])
+            raise LabError(f"no {name}/{mine} here; make it with `shaderlab lab start {name}`, or name your file")
+        file = found[0]
     if not Path(file).is_file():
         raise LabError(f"{file}: no such file (the file to grade)")
     return ex, Path(file)

@@ -3,6 +3,8 @@ error's lines in the student's file, the orbited camera, and the child's limits.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -75,14 +77,14 @@ def test_the_orbited_camera_turns_about_the_centre_and_keeps_its_distance():
         assert np.array_equal(turned.projection, camera.projection)
 
 
-def test_serve_tells_a_glsl_exercise_from_the_python_one_of_the_same_name(tmp_path, monkeypatch):
+def test_serve_takes_a_glsl_exercise_and_a_python_one(tmp_path, monkeypatch):
     from shaderlab.cli.lab import serve_target
     from shaderlab.lab import EXERCISES
     from shaderlab.lab.course import COURSE
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "mine.glsl").write_text("x")
-    (tmp_path / "mine.py").write_text("x")
+    (tmp_path / "shading").mkdir()
+    (tmp_path / "shading" / "shading.py").write_text("x")
     assert serve_target("phong", "mine.glsl")[0] is EXERCISES["phong"]
-    assert serve_target("phong", "mine.py")[0] is COURSE["phong"]
-    assert serve_target("lines", "mine.py")[0] is COURSE["lines"]
+    assert serve_target("shading", None) == (COURSE["shading"], Path("shading/shading.py"))
