@@ -7,6 +7,8 @@ from __future__ import annotations
 import ast
 import importlib
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -442,20 +444,21 @@ def _line_of(text: str, needle: str) -> int:
 
 
 @pytest.mark.parametrize(
-    "registry_name",
+    "registry_name, filled_by",
     [
-        "SHADING_MODES",
-        "TEXTURE_FILTERS",
-        "WRAP_MODES",
-        "SHADOW_FILTERS",
-        "TRAVERSALS",
-        "CURVES",
-        "FRACTALS",
-        "FRACTAL_PRECISIONS",
-        "LSYSTEMS",
+        ("SHADING_MODES", "shaderlab.registry"),
+        ("TEXTURE_FILTERS", "shaderlab.registry"),
+        ("WRAP_MODES", "shaderlab.registry"),
+        ("SHADOW_FILTERS", "shaderlab.registry"),
+        ("TRAVERSALS", "shaderlab.registry"),
+        ("CURVES", "shaderlab.curves"),
+        ("FRACTALS", "shaderlab.fractals"),
+        ("FRACTAL_PRECISIONS", "shaderlab.fractals"),
+        ("LSYSTEMS", "shaderlab.fractals"),
     ],
 )
-def test_registries_are_filled_on_import(registry_name):
-    from shaderlab import registry
-
-    assert len(getattr(registry, registry_name)) >= 2
+def test_registries_are_filled_on_import(registry_name, filled_by):
+    # in a fresh interpreter: in this one, whichever test ran first may have filled it
+    code = f"import {filled_by}; from shaderlab import registry; print(len(registry.{registry_name}))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert int(out) >= 2
