@@ -5,6 +5,7 @@ separately rather than hidden under a loose global threshold."""
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -125,7 +126,7 @@ def color_bound(scene, options, reference: Frame | None = None):
     bound = max([SHADING_MODES[m].color_bound for m in modes] + [TEXTURE_FILTERS[f].color_bound for f in filters])
     texture_bound = max([TEXTURE_FILTERS[f].color_bound for f in filters], default=0)
     encoded = options.color_space == "srgb" and SHADING_MODES[options.shading].lit
-    if reference is None or not encoded or texture_bound == 0:
+    if reference is None or reference.color is None or not encoded or texture_bound == 0:
         return bound
     bounds = srgb_bounds(reference.color, bound, texture_bound - 1)
     bounds[~reference.covered] = bound  # the background is written as given, not encoded
@@ -327,6 +328,8 @@ def output_bound(name: str, reference: np.ndarray, select: np.ndarray) -> float:
     second term for outputs in world or texture units (position, uv), whose rounding
     scales with the scene."""
     bound = OUTPUTS[name].bound
+    if bound is None:
+        raise ValueError(f"output {name!r} is not a float output: it has no registered bound")
     scale = float(np.abs(reference[select]).max(initial=0.0))
     return bound.absolute + bound.relative * scale
 
@@ -496,7 +499,7 @@ class Comparison:
         checked stages painted in MISMATCH_COLORS."""
         a, b = self.frame, self.reference
         image = np.zeros(b.shape + (3,), np.uint8)
-        if "color" not in self.unchecked:
+        if a.color is not None and b.color is not None:  # "color" not in self.unchecked
             diff = np.abs(a.color.astype(np.int16) - b.color.astype(np.int16)).max(axis=2)
             image[:] = np.clip(diff * DIFF_GAIN, 0, 255).astype(np.uint8)[..., None]
         amb = _ambiguous(b)
@@ -600,25 +603,21 @@ def _mismatch_masks(a: Frame, b: Frame, depth_tolerance) -> dict:
         name: getattr(a, name) is not None and getattr(b, name) is not None
         for name in ("triangle_id", "depth", "color")
     }
-    coverage_known = all(f.triangle_id is not None or f.depth is not None for f in (a, b))
-    cov_a, cov_b = (a.covered, b.covered) if coverage_known else (None, None)
-    masks = {
-        "coverage": cov_a != cov_b if coverage_known else None,
-        "triangle_id": None,
-        "depth": None,
-        "depth_diff": None,
-        "same": None,
-    }
+    masks: dict[str, np.ndarray | None] = dict.fromkeys(("coverage", "triangle_id", "depth", "depth_diff", "same"))
+    if not all(f.triangle_id is not None or f.depth is not None for f in (a, b)):
+        return masks  # coverage unknown, and so every stage after it (ids and depth need it)
+    cov_a, cov_b = a.covered, b.covered
+    masks["coverage"] = cov_a != cov_b
+    same = cov_a & cov_b
     if have["triangle_id"]:
-        both = cov_a & cov_b
-        masks["same"] = both & (a.triangle_id == b.triangle_id)
-        masks["triangle_id"] = both & ~masks["same"]
-    elif coverage_known:
-        masks["same"] = cov_a & cov_b
+        same_id = same & (a.triangle_id == b.triangle_id)
+        masks["triangle_id"] = same & ~same_id
+        same = same_id
+    masks["same"] = same
     if have["depth"]:
         depth_diff = np.abs(a.depth_units.astype(np.int64) - b.depth_units.astype(np.int64))
-        masks["depth_diff"] = np.where(masks["same"], depth_diff, 0)
-        masks["depth"] = masks["same"] & (depth_diff > depth_tolerance)
+        masks["depth_diff"] = np.where(same, depth_diff, 0)
+        masks["depth"] = same & (depth_diff > depth_tolerance)
     return masks
 
 
@@ -662,8 +661,8 @@ def compare(
     frame: Frame,
     reference: Frame,
     depth_tolerance: int | None = None,
-    color_tolerance: int = 0,
-    bias_tolerance: float | None = None,
+    color_tolerance: int | np.ndarray = 0,
+    bias_tolerance: float | Sequence[float] | np.ndarray | None = None,
 ) -> Comparison:
     """Compare `frame` (usually the GPU's) with `reference` (whose `ambiguous` mask says
     where an exact match is not demanded), stage by stage, on the outputs both hold:
@@ -696,11 +695,10 @@ def compare(
 
     color_max = color_over = bias_compared = 0
     color_exact = 1.0
-    bias = (0.0,) * 4
-    if bias_tolerance is not None:
-        bias_tolerance = _bias_tolerance(bias_tolerance)
-    bias_bounds = bias_tolerance if bias_tolerance is not None else np.full(4, BIAS_FLOOR)
-    if "color" not in unchecked:
+    bias: tuple[float, ...] = (0.0,) * 4
+    stated_bias = None if bias_tolerance is None else _bias_tolerance(bias_tolerance)
+    bias_bounds = stated_bias if stated_bias is not None else np.full(4, BIAS_FLOOR)
+    if frame.color is not None and reference.color is not None:  # "color" not in unchecked
         channel_diff = np.abs(frame.color.astype(np.int16) - reference.color.astype(np.int16))
         color_diff = channel_diff.max(axis=2)
         over = (channel_diff > np.broadcast_to(color_tolerance, channel_diff.shape)).any(axis=2)
@@ -711,7 +709,7 @@ def compare(
         signed = frame.color[judged].astype(np.float64) - reference.color[judged].astype(np.float64)
         bias_compared = int(judged.sum())
         bias = tuple(float(v) for v in signed.mean(axis=0)) if bias_compared else (0.0,) * 4
-        bias_bounds = bias_bound(color_tolerance, judged) if bias_tolerance is None else bias_tolerance
+        bias_bounds = bias_bound(color_tolerance, judged) if stated_bias is None else stated_bias
     (coverage, coverage_amb), (ids, ids_amb) = count(m["coverage"]), count(m["triangle_id"])
     compared = m["same"] if m["depth"] is not None else np.zeros(amb.shape, bool)
     checks = _output_checks(frame, reference, m, clear)

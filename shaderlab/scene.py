@@ -306,7 +306,8 @@ class CubeMap:
         max_size = options.get("max_size", MAX_TEXTURE_SIZE)
         faces = [Texture.load(p, filter="nearest", max_size=max_size).image for p in paths]
         try:
-            return cls(faces=faces, name=options.pop("name", os.path.basename(paths[0])), **options)
+            name = options.pop("name", os.path.basename(paths[0]))
+            return cls(faces=faces, name=name, **options)  # type: ignore[arg-type]  # six arrays: stacked in __post_init__
         except ValueError as exc:
             raise ValueError(f"{', '.join(paths)}: {exc}") from None
 
@@ -525,7 +526,7 @@ class Mesh:
                 f"{where}: {int(bad.sum())} vertices are NaN or infinite (first: vertex {i} = {positions[i].tolist()})"
             )
         extent = np.abs(positions).max(axis=1)
-        object.__setattr__(self, "_extent", float(extent.max()))
+        self.__dict__["extent"] = float(extent.max())  # the cached property's value, already at hand
         big = extent > MAX_COORDINATE
         if big.any():
             i = int(np.flatnonzero(big)[0])
@@ -709,10 +710,11 @@ class Mesh:
         """A copy with some fields replaced (e.g. mesh.with_(model=...))."""
         return dataclasses.replace(self, **changes)
 
-    @property
+    @functools.cached_property
     def extent(self) -> float:
-        """The largest |coordinate| of the positions (before the model matrix)."""
-        return self._extent
+        """The largest |coordinate| of the positions (before the model matrix); found while
+        validating them (__post_init__), so this is only the fallback."""
+        return float(np.abs(self.positions).max())
 
     @functools.cached_property
     def bounds(self) -> np.ndarray:

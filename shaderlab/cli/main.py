@@ -291,6 +291,7 @@ def cmd_fractal(args) -> int:
     elapsed = time.perf_counter() - start
     image.save(args.output)
     inside = int((image.iterations >= view.iterations).sum())
+    assert view.center is not None  # FractalView.__post_init__ fills in the kind's default
     print(
         f"{args.output}: {w}x{h} {view.kind} at {view.center[0]}{view.center[1]:+}i, zoom {view.zoom:g}, "
         f"{view.iterations} iterations in {view.precision}; {inside} pixels never escaped; "
