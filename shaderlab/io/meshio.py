@@ -97,7 +97,10 @@ def read_obj(path: str, max_bytes: int | None = MAX_FILE_BYTES) -> MeshData:
     first corner; other statements (o, g, s, usemtl, l, ...) are ignored. Where faces
     refer to texture coordinates or normals, each distinct (v, vt, vn) corner becomes a
     vertex; uvs and normals are kept when every corner has one."""
-    positions, uvs, normals, corners = [], [], [], []
+    positions: list[list[float]] = []
+    uvs: list[list[float]] = []
+    normals: list[list[float]] = []
+    corners: list[tuple[tuple[int, int, int], ...]] = []
 
     def too_long():
         return MeshFileError(f"{path}: holds more than the size limit of {max_bytes:,} bytes for a mesh file")
@@ -119,7 +122,7 @@ def read_obj(path: str, max_bytes: int | None = MAX_FILE_BYTES) -> MeshData:
                 where = f"{path}:{number}"
                 if len(words) < 4:
                     raise MeshFileError(f"{where}: a face needs at least three vertices: {line.strip()!r}")
-                polygon = []
+                polygon: list[tuple[int, int, int]] = []
                 for word in words[1:]:
                     parts = word.split("/")
                     if len(parts) > 3:
@@ -133,16 +136,16 @@ def read_obj(path: str, max_bytes: int | None = MAX_FILE_BYTES) -> MeshData:
         raise MeshFileError(f"{path}: no vertices ('v' lines) in this OBJ file")
     if not corners:
         return MeshData(np.asarray(positions, np.float64), np.zeros((0, 3), np.int64), None, None)
-    corners = np.asarray(corners, np.int64)  # (T, 3, 3): v, vt, vn
-    has_uv, has_normal = bool((corners[..., 1] >= 0).all()), bool((corners[..., 2] >= 0).all())
-    positions = np.asarray(positions, np.float64)
+    triangles = np.asarray(corners, np.int64)  # (T, 3, 3): v, vt, vn
+    has_uv, has_normal = bool((triangles[..., 1] >= 0).all()), bool((triangles[..., 2] >= 0).all())
+    points = np.asarray(positions, np.float64)
     if not (has_uv or has_normal):
-        return MeshData(positions, corners[..., 0], None, None)
+        return MeshData(points, triangles[..., 0], None, None)
     columns = [0] + [1] * has_uv + [2] * has_normal
-    keys = corners[..., columns].reshape(-1, len(columns))
+    keys = triangles[..., columns].reshape(-1, len(columns))
     unique, inverse = np.unique(keys, axis=0, return_inverse=True)
     return MeshData(
-        positions=positions[unique[:, 0]],
+        positions=points[unique[:, 0]],
         faces=inverse.reshape(-1, 3),
         normals=np.asarray(normals, np.float64)[unique[:, -1]] if has_normal else None,
         uvs=np.asarray(uvs, np.float64)[unique[:, 1]] if has_uv else None,
@@ -238,7 +241,11 @@ def read_with_trimesh(path: str, max_bytes: int | None = MAX_FILE_BYTES) -> Mesh
         raise MeshFileError(f"{path}: not a readable {ext[1:].upper()} mesh ({type(exc).__name__}: {exc})") from exc
     parts = [(t, p) for t, p in parts if hasattr(p, "faces") and len(p.faces)]
 
-    positions, faces, normals, uvs, offset = [], [], [], [], 0
+    positions: list[np.ndarray] = []
+    faces: list[np.ndarray] = []
+    normals: list[np.ndarray | None] = []  # None: a part whose file supplied no normals
+    uvs: list[np.ndarray | None] = []
+    offset = 0
     for transform, part in parts:
         v = np.asarray(part.vertices, dtype=np.float64)
         with np.errstate(invalid="ignore", over="ignore"):  # NaN or huge vertices: Mesh's check names them
@@ -259,6 +266,13 @@ def read_with_trimesh(path: str, max_bytes: int | None = MAX_FILE_BYTES) -> Mesh
     return MeshData(
         positions=np.concatenate(positions),
         faces=np.concatenate(faces),
-        normals=None if any(n is None for n in normals) else np.concatenate(normals),
-        uvs=None if any(u is None for u in uvs) else np.concatenate(uvs),
+        normals=_joined(normals),
+        uvs=_joined(uvs),
     )
+
+
+def _joined(arrays: list[np.ndarray | None]) -> np.ndarray | None:
+    """The per-part arrays end to end, or None where any part has none (a per-vertex
+    attribute is kept only when every vertex has it)."""
+    present = [a for a in arrays if a is not None]
+    return np.concatenate(present) if len(present) == len(arrays) else None

@@ -59,6 +59,8 @@ Every error names the file and the offending table or key.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
+from collections.abc import Set as AbstractSet
 
 import numpy as np
 
@@ -113,7 +115,7 @@ def _fern(count: int = 20_000, seed: int = 0):
     return shapes.point_cloud(fractals.barnsley_fern(count, seed))
 
 
-SHAPES = {
+SHAPES: dict[str, Callable[..., Mesh | tuple[np.ndarray, np.ndarray]]] = {
     "icosphere": shapes.icosphere,
     "cube": shapes.cube,
     "grid": shapes.grid,
@@ -216,7 +218,7 @@ STRING_KEYS = {
 }
 
 
-def _check_keys(table: dict, allowed: set, where: str):
+def _check_keys(table: dict, allowed: AbstractSet[str], where: str) -> None:
     check_keys(table, allowed, where, SceneFileError, STRING_KEYS)
 
 
@@ -332,13 +334,13 @@ def load_scene(path, aspect: float | None = None):
         for k, entry in enumerate(_tables(data, "mesh", path)):
             where = f"{path}: [[mesh]] #{k + 1}"
             shape = entry.get("shape")
-            _check_keys(entry, MESH_KEYS | SHAPE_KEYS.get(shape if isinstance(shape, str) else None, set()), where)
-            material = _table(entry, "material", where)
-            _check_keys(material, MATERIAL_KEYS, f"{where} material")
+            _check_keys(entry, MESH_KEYS | (SHAPE_KEYS.get(shape, set()) if isinstance(shape, str) else set()), where)
+            material_spec = _table(entry, "material", where)
+            _check_keys(material_spec, MATERIAL_KEYS, f"{where} material")
             for slot in ("texture", "normal_map"):
-                if slot in material:
-                    material[slot] = _texture(material[slot], base, f"{where} material.{slot}")
-            material = Material(**material)
+                if slot in material_spec:
+                    material_spec[slot] = _texture(material_spec[slot], base, f"{where} material.{slot}")
+            material = Material(**material_spec)
             if ("file" in entry) == ("shape" in entry):
                 raise SceneFileError(f"{where}: give exactly one of 'file' or 'shape'")
             generate = entry.get("uvs")

@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import re
 import tomllib
+from collections.abc import Set as AbstractSet
 
 from shaderlab.io.files import read_regular
 
@@ -28,7 +29,7 @@ _TOKENS = re.compile(
 )
 
 
-def nesting(text: str, limit: int = MAX_TOML_DEPTH):
+def nesting(text: str, limit: int = MAX_TOML_DEPTH) -> tuple[int, int] | None:
     """(line, depth) where the brackets of the TOML `text` (arrays, inline tables, table
     headers; strings and comments skipped) first nest more than `limit` deep, or None."""
     depth = 0
@@ -43,10 +44,10 @@ def nesting(text: str, limit: int = MAX_TOML_DEPTH):
     return None
 
 
-def check_depth(data, path: str, error: type[Exception], limit: int = MAX_TOML_DEPTH) -> None:
+def check_depth(data: object, path: str, error: type[Exception], limit: int = MAX_TOML_DEPTH) -> None:
     """Refuse parsed tables nested more than `limit` deep (dotted keys a.b.c... nest
     without brackets), naming the key path; iterative, so no depth exhausts the stack."""
-    stack = [(data, ())]
+    stack: list[tuple[object, tuple[str | int, ...]]] = [(data, ())]
     while stack:
         value, keys = stack.pop()
         if len(keys) > limit:
@@ -87,7 +88,9 @@ def read_toml(path, what: str, error: type[Exception], max_bytes: int | None = M
     return data
 
 
-def check_keys(table: dict, allowed: set, where: str, error: type[Exception], strings: set = frozenset()) -> None:
+def check_keys(
+    table: dict, allowed: AbstractSet[str], where: str, error: type[Exception], strings: AbstractSet[str] = frozenset()
+) -> None:
     """Refuse keys of `table` outside `allowed`, listing the allowed ones; the keys in
     `strings` that are present must hold strings."""
     unknown = sorted(set(table) - allowed)
