@@ -318,7 +318,7 @@ def _environment(entry: dict, base: str, where: str):
     return CubeMap.from_equirectangular(os.path.join(base, entry["equirectangular"]), entry.get("size"), **options)
 
 
-def load_scene(path, aspect: float | None = None):
+def load_scene(path, aspect: float | None = None) -> tuple[Scene, RenderOptions]:
     """(Scene, RenderOptions) from a TOML scene file. The camera's aspect is the render
     size's unless `aspect` is given."""
     path = os.fspath(path)
@@ -428,6 +428,6 @@ def default_light(camera: Camera, centre) -> PointLight:
     return PointLight(position=tuple(eye + (right + up) * 0.5 * distance))
 
 
-def demo_scene(aspect: float | None = None):
+def demo_scene(aspect: float | None = None) -> tuple[Scene, RenderOptions]:
     """The built-in scene (shaderlab/data/demo.toml): (Scene, RenderOptions)."""
     return load_scene(DATA_DIR / "demo.toml", aspect=aspect)
