@@ -62,7 +62,8 @@ def _configs(client, backend, devices, threads) -> dict:
     hosts = {address: info.get("host", address) for address, info in workers.items()}
     per_host = {h: sum(1 for v in hosts.values() if v == h) for h in hosts.values()}
     cores = client.run(_cores) if threads is None else {}
-    ranks, configs = {}, {}
+    ranks: dict[str, int] = {}  # host: the rank of its last worker seen
+    configs: dict[str, WorkerConfig] = {}
     for address in sorted(workers):
         host = hosts[address]
         rank = ranks[host] = ranks.get(host, -1) + 1

@@ -93,7 +93,7 @@ class Item:
 def check_names(items) -> list:
     """The items as a list, after checking that no two share a name (their files would)."""
     items = list(items)
-    seen = {}
+    seen: dict[str, int] = {}  # name: its index
     for k, item in enumerate(items):
         if not isinstance(item, Item):
             raise TypeError(f"job entry #{k + 1} is a {type(item).__name__}, not a batch Item")
@@ -295,15 +295,15 @@ class _Scenes:
 
     def __init__(self, base: str):
         self.base = base
-        self.loaded = {}
+        self.loaded: dict[tuple[str, float | None], tuple[Scene, RenderOptions]] = {}
 
-    def get(self, name: str, aspect: float | None):
+    def get(self, name: str, aspect: float | None) -> tuple[Scene, RenderOptions]:
         key = (name, aspect)
         if key not in self.loaded:
             self.loaded[key] = self._load(name, aspect)
         return self.loaded[key]
 
-    def _load(self, name: str, aspect: float | None):
+    def _load(self, name: str, aspect: float | None) -> tuple[Scene, RenderOptions]:
         from shaderlab.io import scenefile
         from shaderlab.scene import Material, Mesh
 

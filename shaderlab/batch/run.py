@@ -46,8 +46,10 @@ import sys
 import time
 from dataclasses import dataclass, field
 from multiprocessing import connection as mp_connection
+from multiprocessing.process import BaseProcess
+from typing import Any, cast
 
-from shaderlab.batch.job import check_names, item_key, scene_key
+from shaderlab.batch.job import Item, check_names, item_key, scene_key
 from shaderlab.batch.worker import RenderWorker, Result, Task, WorkerConfig, process_main
 from shaderlab.extras import require
 from shaderlab.io.atomic import PARTIAL, atomic_write, partial_prefix, partial_target_prefix, write_text
@@ -58,6 +60,8 @@ JOURNAL = "manifest.journal"
 LOCK = ".batch.lock"
 MANIFEST_VERSION = 1
 DEFAULT_RECYCLE = 1000
+
+_Waitable = mp_connection.Connection | int  # a worker's pipe, or its process's sentinel (an fd)
 
 
 class WorkerStartError(RuntimeError):
@@ -292,9 +296,9 @@ def _progress(total: int, initial: int, enabled: bool, file=None):
 class SceneHolder:
     """The scene a worker holds: a task carries its scene only when it changes."""
 
-    scene_key = None
+    scene_key: str | None = None
 
-    def task(self, item, digest: str) -> Task:
+    def task(self, item: Item, digest: str) -> Task:
         scene = None if digest == self.scene_key else item.scene
         self.scene_key = digest
         return Task(item.name, digest, scene, item.camera, item.options, item.outputs, item.formats)
@@ -303,7 +307,7 @@ class SceneHolder:
 def prepare(items, store: OutputStore, redo: bool = False):
     """(pending [(item, key, scene digest)], skipped count) after checking names and what is done."""
     items = check_names(items)
-    digests = {}
+    digests: dict[int, str] = {}  # id(scene): its digest, each scene hashed once
     pending, skipped = [], 0
     for item in items:
         digest = digests.get(id(item.scene))
@@ -408,45 +412,71 @@ class _Slot(SceneHolder):
 
     def __init__(self, config: WorkerConfig, recycle: int, context):
         self.config, self.recycle, self.context = config, recycle, context
-        self.process = self.connection = self.info = self.item = None
+        self.process: BaseProcess | None = None
+        # our end of the worker's pipe: tasks (None: exit) go out, (kind, payload) comes back
+        self.connection: mp_connection.Connection[Task | None, tuple[str, Any]] | None = None
+        self.info: dict | None = None  # the worker's describe(), once it is ready
+        self.item: tuple[Item, str] | None = None  # (item, key) being rendered
         self.sent = 0
+
+    def running(self) -> tuple[BaseProcess, mp_connection.Connection[Task | None, tuple[str, Any]]]:
+        """The process and our end of its pipe, which a started slot has until stop()."""
+        if self.process is None or self.connection is None:
+            raise RuntimeError("a batch worker slot was used while no process was running (a dispatch bug)")
+        return self.process, self.connection
+
+    def take(self) -> tuple[Item, str]:
+        """The (item, key) the worker was rendering, which it is done with now."""
+        if self.item is None:
+            raise RuntimeError("a batch worker answered while it was given nothing to render (a dispatch bug)")
+        taken, self.item = self.item, None
+        return taken
 
     def start(self):
         ours, theirs = self.context.Pipe()
-        self.process = self.context.Process(
+        process = self.context.Process(
             target=process_main, args=(theirs, self.config, self.recycle), daemon=True, name="shaderlab-batch-worker"
         )
-        with _interrupts_ignored():
-            self.process.start()
-        theirs.close()
-        self.connection, self.info, self.item, self.sent, self.scene_key = ours, None, None, 0, None
+        try:
+            with _interrupts_ignored():
+                process.start()
+        except BaseException:  # not started: the slot stays empty, so stop() has nothing to join
+            ours.close()
+            raise
+        finally:
+            theirs.close()
+        self.process, self.connection = process, ours
+        self.info, self.item, self.sent, self.scene_key = None, None, 0, None
 
-    def send(self, item, key, digest):
+    def send(self, item: Item, key: str, digest: str):
+        _, connection = self.running()
         self.item = (item, key)
         self.sent += 1
-        self.connection.send(self.task(item, digest))
+        connection.send(self.task(item, digest))
 
     def stop(self, graceful: bool = True):
         """End the process: asked to (None) when it is ready and idle, else killed."""
         if self.process is None:
             return
-        if graceful and self.process.is_alive() and self.item is None and self.info is not None:
+        process, connection = self.running()
+        if graceful and process.is_alive() and self.item is None and self.info is not None:
             try:
-                self.connection.send(None)
+                connection.send(None)
             except OSError:
                 pass
-            self.process.join(5.0)
-        if self.process.is_alive():
-            self.process.kill()
-        self.process.join()
-        self.connection.close()
-        self.process = None
+            process.join(5.0)
+        if process.is_alive():
+            process.kill()
+        process.join()
+        connection.close()
+        self.process = self.connection = None
 
     def died(self) -> str:
-        self.process.join()
-        code = self.process.exitcode
+        process, _ = self.running()
+        process.join()
+        code = process.exitcode
         how = f"was killed by signal {-code}" if code is not None and code < 0 else f"exited with status {code}"
-        return f"the worker process (pid {self.process.pid}) {how} while rendering it"
+        return f"the worker process (pid {process.pid}) {how} while rendering it"
 
 
 @contextlib.contextmanager
@@ -482,16 +512,18 @@ def _run_processes(pending, configs, recycle: int, sink):
             live = [s for s in slots if s.process is not None]
             if not live:
                 break
-            waitables = {}
+            waitables: dict[_Waitable, tuple[_Slot, BaseProcess, mp_connection.Connection]] = {}
             for s in live:
-                waitables[s.connection] = waitables[s.process.sentinel] = (s, s.process)
-            for ready in mp_connection.wait(list(waitables)):
-                slot, process = waitables[ready]
+                process, connection = s.running()
+                waitables[connection] = waitables[process.sentinel] = (s, process, connection)
+            # wait() returns those of the objects it was given that are ready (typeshed: any waitable)
+            for ready in cast(list[_Waitable], mp_connection.wait(list(waitables))):
+                slot, process, connection = waitables[ready]
                 if slot.process is not process:  # stopped (and maybe restarted) earlier in this round
                     continue
-                if ready is slot.connection or slot.connection.poll():
+                if ready is connection or connection.poll():
                     try:
-                        kind, payload = slot.connection.recv()
+                        kind, payload = connection.recv()
                     except (EOFError, OSError):
                         kind, payload = "died", None
                 else:
@@ -501,7 +533,7 @@ def _run_processes(pending, configs, recycle: int, sink):
                 elif kind == "failed":
                     raise WorkerStartError(f"a worker could not start: {payload}")
                 elif kind == "result":
-                    (item, key), slot.item = slot.item, None
+                    item, key = slot.take()
                     sink(item, key, payload, slot.info)
                     if slot.sent >= recycle:  # it exits by itself: a fresh one takes over
                         slot.stop()
@@ -510,13 +542,13 @@ def _run_processes(pending, configs, recycle: int, sink):
                 else:  # the process ended without a word
                     if slot.item is None and slot.info is None:
                         raise WorkerStartError(
-                            f"a worker process exited with status {slot.process.exitcode} before its GL context "
+                            f"a worker process exited with status {process.exitcode} before its GL context "
                             f"was made (its error is above); workers are started with spawn, which imports the "
                             f"main module again: a script must start the run under "
                             f'`if __name__ == "__main__":`, and code from stdin needs workers=0'
                         )
                     if slot.item is not None:
-                        (item, key), slot.item = slot.item, None
+                        item, key = slot.take()
                         sink(item, key, Result(item.name, error=slot.died()), slot.info or {})
                     slot.stop(graceful=False)
                     if queue:

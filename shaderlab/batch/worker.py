@@ -21,6 +21,10 @@ import os
 import time
 import traceback
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # the scene model is imported where it is used: a worker process starts light
+    from shaderlab.scene import Camera, RenderOptions, Scene
 
 
 @dataclass(frozen=True)
@@ -41,11 +45,11 @@ class Task:
 
     name: str
     scene_key: str
-    scene: object
-    camera: object
-    options: object
-    outputs: tuple
-    formats: tuple
+    scene: Scene | None
+    camera: Camera | None
+    options: RenderOptions
+    outputs: tuple[str, ...]
+    formats: tuple[str, ...]
 
 
 @dataclass
@@ -75,7 +79,8 @@ class RenderWorker:
         self.config = config
         self.renderer = Renderer(backend=config.backend, device=config.device)
         self.context_threads = _thread_count() - threads_before  # the driver's own threads
-        self.scene_key, self.scene = None, None
+        self.scene_key: str | None = None
+        self.scene: Scene | None = None
 
     def describe(self) -> dict:
         """Who rendered: the driver, backend, device and profile (the output manifest keeps them)."""
@@ -101,14 +106,11 @@ class RenderWorker:
                 kept = {id(m) for m in task.scene.meshes}
                 self.renderer.forget([m for m in self.scene.meshes if id(m) not in kept])
             self.scene_key, self.scene = task.scene_key, task.scene
-        elif task.scene_key != self.scene_key:
+        held = self.scene
+        if held is None or task.scene_key != self.scene_key:
             raise SceneMissing(f"{task.name}: sent without its scene, which this worker does not hold")
         try:
-            scene = (
-                self.scene
-                if task.camera is None
-                else Scene(meshes=self.scene.meshes, lights=self.scene.lights, camera=task.camera)
-            )
+            scene = held if task.camera is None else Scene(meshes=held.meshes, lights=held.lights, camera=task.camera)
             options = task.options.with_(profile=self.renderer.profile)
             frame = self.renderer.render(scene, _request(options, task.outputs))
             files = encode(frame, task.name, task.outputs, task.formats)

@@ -220,3 +220,32 @@ def test_a_worker_done_with_a_scene_frees_its_uploads(bunny_scene):
             assert set(uploaded) == {id(m) for m in expect}, key
     finally:
         worker.release()
+
+
+def test_a_worker_that_cannot_start_leaves_nothing_to_stop():
+    """A worker process that fails to start (fork limit, out of file descriptors) leaves its
+    slot empty: run()'s cleanup then stops the other workers and the start's own error is what
+    the user sees, not an AssertionError from joining a process that never started."""
+    import multiprocessing
+    from types import SimpleNamespace
+
+    from shaderlab.batch.run import _Slot
+    from shaderlab.batch.worker import WorkerConfig
+
+    spawn = multiprocessing.get_context("spawn")
+    pipes = []
+
+    def pipe():
+        pipes.append(spawn.Pipe())
+        return pipes[-1]
+
+    class Refused(spawn.Process):
+        def start(self):
+            raise OSError(24, "Too many open files")
+
+    slot = _Slot(WorkerConfig(), 1, SimpleNamespace(Pipe=pipe, Process=Refused))
+    with pytest.raises(OSError, match="Too many open files"):
+        slot.start()
+    slot.stop()  # what run()'s cleanup does for every slot
+    assert slot.process is None and slot.connection is None
+    assert all(end.closed for ends in pipes for end in ends), "the pipe to a worker that never ran is closed"
