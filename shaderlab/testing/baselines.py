@@ -156,7 +156,8 @@ def accepted(test_dir: Path, name: str) -> list:
 
 
 def next_alternative(test_dir: Path, name: str) -> Path:
-    numbers = [1] + [int(ALTERNATIVE.match(p.name)["n"]) for p in accepted(test_dir, name) if ALTERNATIVE.match(p.name)]
+    matches = (ALTERNATIVE.match(p.name) for p in accepted(test_dir, name))
+    numbers = [1] + [int(m["n"]) for m in matches if m]
     return test_dir / f"{name}@{max(numbers) + 1}.png"
 
 

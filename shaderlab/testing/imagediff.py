@@ -246,10 +246,12 @@ class ImageDiff:
                 f"size differs: obtained {ow}×{oh}, baseline {ew}×{eh} (width×height); "
                 f"the diff is padded to {max(ow, ew)}×{max(oh, eh)}"
             )
+        elif (differing := self.differing) is None:
+            raise ValueError("an ImageDiff of same-sized images needs its histogram (compare_images makes one)")
         else:
             lines.append(
-                f"max channel difference {self.max_diff}; {self.differing} of {self.pixels} pixels "
-                f"differ ({100 * self.differing / self.pixels:.2f}%)"
+                f"max channel difference {self.max_diff}; {differing} of {self.pixels} pixels "
+                f"differ ({100 * differing / self.pixels:.2f}%)"
             )
         if self.ssim is not None:
             lines.append(f"SSIM {self.ssim:.5f} (at least {self.tolerance.ssim:g} required)")

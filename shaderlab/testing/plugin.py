@@ -35,11 +35,17 @@ import shlex
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, NoReturn
 
 import pytest
 
 from shaderlab.testing import baselines as bl
 from shaderlab.testing.imagediff import TOLERANCE_FIELDS, Tolerance
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from shaderlab.testing.imagediff import ImageDiff
 
 CONFIG_KEYS = ("baselines", "key", "report", "report_passing", "tolerance")
 KEY_ENVIRONMENT = ("GALLIUM_DRIVER", "LIBGL_ALWAYS_SOFTWARE", "MESA_LOADER_DRIVER_OVERRIDE", "SHADERLAB_BACKEND")
@@ -79,10 +85,8 @@ def _pyproject(config) -> Path | None:
 
 
 def _read_table(path: Path) -> dict:
-    try:
-        import tomllib
-    except ImportError:  # Python 3.10: pytest itself depends on tomli there
-        import tomli as tomllib
+    import tomllib
+
     try:
         with open(path, "rb") as f:
             return tomllib.load(f).get("tool", {}).get("shaderlab", {})
@@ -162,7 +166,7 @@ def load_settings(config) -> Settings:
 class State:
     settings: Settings
     worker: bool
-    _key: object = None  # EnvironmentKey, or the error that prevented one
+    _key: bl.EnvironmentKey | Exception | None = None  # made on first use, or the error that prevented one
     renderers: dict = field(default_factory=dict)
     current: object = None  # the item running now (for assert_frames_match)
     records: list = field(default_factory=list)  # the controller's: every comparison's record
@@ -550,7 +554,7 @@ def _error_record(item, kind: str, name: str | None, summary: str) -> None:
     )
 
 
-def _fail(message: str):
+def _fail(message: str) -> NoReturn:
     __tracebackhide__ = True
     pytest.fail(message, pytrace=False)
 
@@ -591,14 +595,14 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
     except (TypeError, ValueError) as exc:
         raise type(exc)(str(exc)) from None
     if key is None:
-        env, problem = None, None
+        env: bl.EnvironmentKey | str
         try:
             env = state.key()
         except RuntimeError as exc:
-            problem = str(exc)
-        if problem:
-            _error_record(item, "baseline", name, problem)
-            _fail(problem)
+            env = str(exc)  # failed outside the except block: the report shows no chained traceback
+        if isinstance(env, str):
+            _error_record(item, "baseline", name, env)
+            _fail(env)
         key_slug, key_text = env.slug, env.describe()
     else:
         key_slug, key_text = bl.safe_name(str(key)), f"given by the test: key={key!r}"
@@ -664,9 +668,10 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
             + f"\n  replace it with: {record['update_command']}"
         )
 
-    best = expected = None
+    best: ImageDiff | None = None
+    closest_image: np.ndarray | None = None
     if diffs:
-        best, best_path, expected = next(
+        best, best_path, closest_image = next(
             ((d, p, e) for d, p, e in diffs if d.passed), min(diffs, key=lambda t: t[0].badness)
         )
         closest = f" (the closest of {len(existing)})" if not best.passed and len(existing) > 1 else ""
@@ -675,7 +680,7 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
             metrics=best.metrics(),
             summary=f"compared with {_shown(best_path, item.config)}{closest}\n{best.summary()}",
         )
-    images = {"expected": expected, "obtained": obtained}
+    images: dict[str, np.ndarray | None] = {"expected": closest_image, "obtained": obtained}
     if best is not None:
         images.update(diff=best.diff, flip=best.flip_map)
     if best is not None and best.passed and not unreadable:
@@ -697,6 +702,8 @@ def check_baseline(item, image, name: str | None = None, *, key=None, **toleranc
         record.setdefault("summary", f"replaced unreadable baselines with {_shown(target, item.config)}")
         _record(item, record, images, keep_images=False)
         return None
+    if best is None:  # no baseline could be read: refused above unless --shaderlab-update replaced them
+        raise RuntimeError(f"shaderlab: {where}: no baseline was compared (a plugin bug)")
     record["status"] = "failed"
     _record(item, record, images, keep_images=True)
     others = "".join(f"\n               {_shown(p, item.config)}" for p in existing if p != best_path)

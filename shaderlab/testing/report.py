@@ -17,6 +17,7 @@ import html
 import json
 import os
 import shutil
+from collections.abc import Sequence
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -83,9 +84,9 @@ def write(
     records: list,
     environment: dict,
     *,
-    unused: list = (),
+    unused: Sequence[Path] = (),
     cwd: Path | None = None,
-    failed_tests: list = (),
+    failed_tests: Sequence[str] = (),
 ) -> dict:
     """Write the page, the summary and the failed-image list into `directory`; return
     their paths. failed_tests: every test pytest reported failed (in any phase); those
