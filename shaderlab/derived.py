@@ -197,7 +197,10 @@ def mip_chain(texels: np.ndarray) -> list:
         h, w = max(above.shape[0] // 2, 1), max(above.shape[1] // 2, 1)
         rows = [0, 0] if above.shape[0] == 1 else [0, 1]  # a 1-texel side is averaged with itself
         cols = [0, 0] if above.shape[1] == 1 else [0, 1]
-        total = sum(above[r::2][:h][:, c::2][:, :w] for r in rows for c in cols)
+        total = np.zeros_like(above[:h, :w])  # uint16: four texels and the rounding fit
+        for r in rows:
+            for c in cols:
+                total += above[r::2][:h][:, c::2][:, :w]
         levels.append(((total + 2) // 4).astype(np.uint8))
     return levels
 

@@ -109,7 +109,8 @@ def cube(size: float = 1.0):
     has its own four) and 12 triangles."""
     size = check_length(size, "size", "cube")
     h = size / 2
-    positions, faces = [], []
+    positions: list[np.ndarray] = []
+    faces: list[list[int]] = []
     for axis in range(3):
         for sign in (-1.0, 1.0):
             n = np.zeros(3)

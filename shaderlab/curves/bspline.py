@@ -160,7 +160,7 @@ def insert_knot(control, knots, degree: int, t: float, times: int = 1):
                 f"insert_knot: t = {t} already has multiplicity {multiplicity}; "
                 f"a degree-{degree} curve allows at most {degree} inside the domain"
             )
-        k = int(find_span(knots, degree, np.float64(t)))
+        k = int(find_span(knots, degree, np.asarray(t, np.float64)))
         q = np.empty((len(p) + 1, p.shape[1]))
         q[: k - degree + 1] = p[: k - degree + 1]
         q[k + 1 :] = p[k:]

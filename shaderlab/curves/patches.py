@@ -84,7 +84,7 @@ def patch_point(columns: np.ndarray, bv: np.ndarray) -> np.ndarray:
     ) + b[..., 3, :] * columns[..., 3, :]
 
 
-def patch_derivatives(control: np.ndarray, u: np.ndarray, v: np.ndarray):
+def patch_derivatives(control: np.ndarray, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(S_u, S_v) at (u, v), float32, control (N, 4, 4, 3)."""
     bu, bv = bernstein3(u), bernstein3(v)
     su = patch_point(patch_columns(control, bernstein3_derivative(u)), bv)
@@ -115,7 +115,9 @@ def degenerate_normal(su: np.ndarray, sv: np.ndarray, n: np.ndarray) -> np.ndarr
     return (nn <= DEGENERATE * (su2 * sv2)) | (su2 <= DEGENERATE * sv2) | (sv2 <= DEGENERATE * su2)
 
 
-def unit_normal(su: np.ndarray, sv: np.ndarray, control: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+def unit_normal(
+    su: np.ndarray, sv: np.ndarray, control: np.ndarray | _PerVertex, u: np.ndarray, v: np.ndarray
+) -> np.ndarray:
     """S_u × S_v / |S_u × S_v| (N, 3) float32 from the derivatives at (u, v) (N,), with the
     nudge where the normal is degenerate (control (N, 4, 4, 3) is needed only there), and
     (0, 0, 1) where even that leaves nothing (a patch that is a single point)."""
@@ -226,9 +228,10 @@ class PatchMesh(Mesh):
     The vertices follow from the patches: passing other positions, faces, normals or uvs
     is an error (convert with .as_mesh() to edit them)."""
 
-    positions: np.ndarray = None  # computed from the patches
-    faces: np.ndarray = None
-    patches: np.ndarray = None
+    # None is only the constructor's "not given": __post_init__ sets the computed arrays
+    positions: np.ndarray = None  # type: ignore[assignment]
+    faces: np.ndarray = None  # type: ignore[assignment]
+    patches: np.ndarray = None  # type: ignore[assignment]
     level: int = 8
     name: str = "patches"
 
