@@ -14,7 +14,7 @@ from pathlib import Path
 EXIT_FULL, EXIT_PARTIAL, EXIT_USAGE = 0, 1, 2
 
 
-def names() -> list:
+def names() -> tuple[str, ...]:
     from shaderlab.lab.course import COURSE
 
     return COURSE.names()

@@ -85,7 +85,7 @@ def text_report(result: Result, public_only: bool = False) -> str:
         out += ["Score: 0 / 100: the program does not compile (or cannot be used).", "", result.error]
         return "\n".join(out)
     scenes = [s for s in result.scenes if not s.hidden] if public_only else None
-    hidden = len(result.scenes) - len(scenes) if public_only else 0
+    hidden = len(result.scenes) - len(scenes) if scenes is not None else 0
     if hidden:
         out += [f"Score: {result.score:g} / 100, hidden scenes included"]
     else:

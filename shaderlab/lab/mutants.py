@@ -71,12 +71,13 @@ def _tokens(code: str) -> list:
     return [(m.start(), m.end(), m.group()) for m in _TOKEN.finditer(code)]
 
 
-def _operand(tokens, k: int, step: int, tight: bool) -> int:
+def _operand(tokens, k: int, step: int, tight: bool) -> int | None:
     """The index of the last token of the operand beside operator k (step -1: left,
-    +1: right); tight: the operand of * or / (stops at + and - too)."""
+    +1: right), None where there is none; tight: the operand of * or / (stops at + and - too)."""
     stops = {",", ";", "=", "?", ":", "return", "+=", "-=", "*=", "/="}
     stops |= {"+", "-", "*", "/"} if tight else {"+", "-"}
-    depth, j, last = 0, k + step, None
+    depth, j = 0, k + step
+    last: int | None = None
     while 0 <= j < len(tokens):
         t = tokens[j][2]
         opening, closing = ("(", ")") if step > 0 else (")", "(")
@@ -167,7 +168,9 @@ def scope_types(lines: list, j: int) -> dict:
     """{variable: type} and {type: [variables]} of the variables in scope at line j: the
     globals of its shader stage's section and the parameters and locals of its function
     declared before it (a rough scope; a name out of scope makes a stillborn mutant)."""
-    globals_, locals_, depth = {}, {}, 0
+    globals_: dict[str, str] = {}  # variable: its GLSL type
+    locals_: dict[str, str] = {}
+    depth = 0
     for line in lines[:j]:
         code = line.split("//")[0]
         if re.match(r"^\s*#\s*(if|elif)\b", code):
@@ -183,7 +186,7 @@ def scope_types(lines: list, j: int) -> dict:
         if depth == 0:
             locals_ = {}
     names = {**globals_, **locals_}
-    by_type: dict = {}
+    by_type: dict[str, list[str]] = {}
     for name, t in names.items():
         by_type.setdefault(t, []).append(name)
     return {**names, **by_type}

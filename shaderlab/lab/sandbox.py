@@ -19,6 +19,9 @@ import json
 import multiprocessing
 import time
 from dataclasses import dataclass, field
+from multiprocessing.connection import Connection
+from multiprocessing.process import BaseProcess
+from typing import Any
 
 from shaderlab.io.atomic import write_text
 from shaderlab.lab.feedback import failure_results as failure
@@ -131,7 +134,9 @@ class Worker:
     def __init__(self, exercise: Exercise, limits: Limits = Limits(), hidden_seed=None, scene_files=(), backend=None):
         self.exercise, self.limits = exercise, limits
         self._args = (exercise.name, hidden_seed, [str(p) for p in scene_files], backend, limits.memory_mb)
-        self._process = None
+        self._process: BaseProcess | None = None
+        # our end of the child's pipe: (path, html, visibility) or None (exit) out, (kind, detail) back
+        self._conn: Connection[tuple[str, str | None, str] | None, tuple[str, Any]] | None = None
         self.driver = None
 
     def __enter__(self):
@@ -142,27 +147,41 @@ class Worker:
 
     def close(self):
         if self._process is not None:
+            process, conn = self._running()
             try:
-                self._conn.send(None)
+                conn.send(None)
             except OSError:
                 pass
-            self._process.join(2)
+            process.join(2)
             self._stop()
+
+    def _running(self) -> tuple[BaseProcess, Connection]:
+        """The child and our end of its pipe, which the sandbox has from _start to _stop."""
+        if self._process is None or self._conn is None:
+            raise RuntimeError("the lab sandbox has no grader process running (a sandbox bug)")
+        return self._process, self._conn
 
     def _stop(self):
         if self._process is not None:
-            if self._process.is_alive():
-                self._process.kill()
-            self._process.join()
-            self._conn.close()
-            self._process = None
+            process, conn = self._running()
+            if process.is_alive():
+                process.kill()
+            process.join()
+            conn.close()
+            self._process = self._conn = None
 
     def _start(self, deadline: float):
         context = multiprocessing.get_context("spawn")
-        self._conn, child = context.Pipe()
-        self._process = context.Process(target=_serve, args=(child, *self._args), daemon=True)
-        self._process.start()
-        child.close()
+        conn, child = context.Pipe()
+        process = context.Process(target=_serve, args=(child, *self._args), daemon=True)
+        try:
+            process.start()
+        except BaseException:  # not started: nothing for close() to join
+            conn.close()
+            raise
+        finally:
+            child.close()
+        self._process, self._conn = process, conn
         kind, detail = self._receive(deadline)
         if kind == "setup":
             self._stop()
@@ -175,18 +194,19 @@ class Worker:
     def _receive(self, deadline: float):
         """The child's answer, or (TIMEOUT, None) past the deadline, or (CRASHED, exit
         status) when it ended without one."""
+        process, conn = self._running()
         left = deadline - time.monotonic()
         try:
-            answered = left > 0 and self._conn.poll(left)  # poll is true at end of file too
+            answered = left > 0 and conn.poll(left)  # poll is true at end of file too
             if answered:
-                return self._conn.recv()
+                return conn.recv()
         except (EOFError, OSError):
             answered = True
         if not answered:
             self._stop()
             return TIMEOUT, None
-        self._process.join(1)
-        code = self._process.exitcode
+        process.join(1)
+        code = process.exitcode
         self._stop()
         return CRASHED, code
 
@@ -201,7 +221,8 @@ class Worker:
             self._write(json_path, failure(self.exercise, f"the grader cannot grade this exercise: {exc}"))
             raise
         if early is None:
-            self._conn.send((str(path), str(html) if html else None, hidden_visibility))
+            _, conn = self._running()
+            conn.send((str(path), str(html) if html else None, hidden_visibility))
             kind, detail = self._receive(deadline)
         else:
             kind, detail = early

@@ -63,7 +63,7 @@ def load_mistakes(path) -> dict:
         raise LabError(f"{path}: no such file (the typical mistakes, as one-line changes)") from None
     except tomllib.TOMLDecodeError as exc:
         raise LabError(f"{path}: not valid TOML: {exc}") from None
-    out = {}
+    out: dict[str, list[MistakeEdit]] = {}
     for name, entries in data.items():
         if name not in EXERCISES:
             raise LabError(f"{path}: [[{name}]] is not an exercise; known: {', '.join(EXERCISES)}")

@@ -83,8 +83,8 @@ def read_submission(path, allowed: frozenset = frozenset()) -> str:
         raise SubmissionError(
             f"{path}:{line}: not a text file (GLSL source must be UTF-8 or ASCII): {exc.reason} at byte {exc.start}"
         ) from None
-    for number, line in enumerate(text.splitlines(), start=1):
-        m = _ANY_INCLUDE.match(line)
+    for number, source_line in enumerate(text.splitlines(), start=1):
+        m = _ANY_INCLUDE.match(source_line)
         if m is None:
             continue
         q = _QUOTED.match(m.group(1))

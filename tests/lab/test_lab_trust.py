@@ -188,6 +188,34 @@ def test_a_crash_and_a_timeout_cost_the_student_a_zero_with_the_reason(tmp_path)
     assert (code, data["score"]) == (1, 0.0) and "stopped after 8 s" in data["output"]
 
 
+def test_a_grader_process_that_cannot_start_says_why(tmp_path, monkeypatch):
+    """Where the grader's process cannot be started (a fork limit, no file descriptors left)
+    that error is what the staff see: closing the worker does not join a process that never
+    ran (an AssertionError once hid it), and the pipe to it is closed."""
+    import multiprocessing
+    from types import SimpleNamespace
+
+    from shaderlab.lab import sandbox
+
+    spawn = multiprocessing.get_context("spawn")
+    pipes = []
+
+    def pipe():
+        pipes.append(spawn.Pipe())
+        return pipes[-1]
+
+    class Refused(spawn.Process):
+        def start(self):
+            raise OSError(11, "Resource temporarily unavailable")
+
+    context = SimpleNamespace(Pipe=pipe, Process=Refused)
+    monkeypatch.setattr(sandbox.multiprocessing, "get_context", lambda method: context)
+    with pytest.raises(OSError, match="Resource temporarily unavailable"):
+        with sandbox.Worker(EXERCISES["flat"]) as worker:
+            worker.check(SOLUTIONS / "flat.glsl", json_path=tmp_path / "results.json")
+    assert pipes and all(end.closed for ends in pipes for end in ends)
+
+
 def test_limits_are_checked():
     for bad in ({"seconds": 0}, {"seconds": float("nan")}, {"memory_mb": -1}):
         with pytest.raises(LabError, match="limit"):

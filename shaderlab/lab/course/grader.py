@@ -44,8 +44,9 @@ class FunctionResult:
     def score(self) -> float:
         return self.points * self.passed / len(self.cases) if self.cases else 0.0
 
-    def by_kind(self) -> dict:
-        out = {}
+    def by_kind(self) -> dict[str, tuple[int, int]]:
+        """{case kind: (cases passed, cases)}."""
+        out: dict[str, tuple[int, int]] = {}
         for c in self.cases:
             ok, total = out.get(c.kind, (0, 0))
             out[c.kind] = (ok + c.passed, total + 1)
@@ -116,7 +117,9 @@ def refused_imports(source: str, filename: str) -> list:
             "import_module",
         ):
             found += [
-                a.value for a in node.args if isinstance(a, ast.Constant) and str(a.value).startswith("shaderlab")
+                a.value
+                for a in node.args
+                if isinstance(a, ast.Constant) and isinstance(a.value, str) and a.value.startswith("shaderlab")
             ]
     return found
 

@@ -64,7 +64,8 @@ class Run:
 
 
 def _request(source: str, filename: str, groups: list, memory: int, cpu: int, results_fd: int) -> bytes:
-    arrays, manifest_groups = {}, []
+    arrays: dict[str, np.ndarray] = {}  # travel beside the JSON manifest, which names them
+    manifest_groups = []
     for function, calls in groups:
         encoded = []
         for args in calls:
@@ -87,7 +88,8 @@ def _request(source: str, filename: str, groups: list, memory: int, cpu: int, re
         "results_fd": results_fd,
     }
     buffer = io.BytesIO()
-    np.savez(buffer, manifest=np.frombuffer(json.dumps(manifest).encode(), np.uint8), **arrays)
+    # numpy's stub lets **kwds fill allow_pickle (a bool); these keys are manifest, a0, a1, ...
+    np.savez(buffer, manifest=np.frombuffer(json.dumps(manifest).encode(), np.uint8), **arrays)  # type: ignore[arg-type]
     payload = buffer.getvalue()
     return struct.pack("<Q", len(payload)) + payload
 

@@ -123,14 +123,16 @@ def _mistake(name: str, hint: str) -> Mistake:
 
 
 def bilinear_scenes() -> list:
-    white = dict(ka=0.0, kd=0.0, ks=0.0)
+    def unlit(color, texture: Texture) -> Material:
+        return Material(color=color, texture=texture, ka=0.0, kd=0.0, ks=0.0)
+
     return [
         LabScene(
             "a magnified 8x6 texture, uvs from -0.25 to 1.25, repeated",
             Scene(
                 meshes=(
                     quad(
-                        Material(color=(1, 1, 1), texture=palette_texture("repeat"), **white),
+                        unlit((1, 1, 1), palette_texture("repeat")),
                         (-0.25, -0.25),
                         (1.25, 1.25),
                         transforms.rotate_z(8),
@@ -145,7 +147,7 @@ def bilinear_scenes() -> list:
             Scene(
                 meshes=(
                     quad(
-                        Material(color=(0.9, 1.0, 0.8), texture=palette_texture("mirror", seed=11), **white),
+                        unlit((0.9, 1.0, 0.8), palette_texture("mirror", seed=11)),
                         (-1.0, -1.0),
                         (2.0, 2.0),
                         transforms.rotate_x(-55),
@@ -160,7 +162,7 @@ def bilinear_scenes() -> list:
             Scene(
                 meshes=(
                     textured_cube(
-                        Material(color=(1, 1, 1), texture=palette_texture("clamp", 3, (5, 7)), **white),
+                        unlit((1, 1, 1), palette_texture("clamp", 3, (5, 7))),
                         (-0.5, -0.5),
                         (1.5, 1.5),
                         transforms.rotate((1, 1, 0), 35),

@@ -44,8 +44,9 @@ def sphere(material, model=None, subdivisions=2, radius=1.0, name="sphere") -> M
     return Mesh(p, f, material=material, model=np.eye(4) if model is None else model, name=name)
 
 
-def floor(material, size=6.0, y=-1.0, uv_scale=1.0, n=4, name="floor") -> Mesh:
-    """A square in the plane y = `y`, facing up, uvs (x, −z) scaled."""
+def floor(material, size=6.0, y=-1.0, uv_scale: float | tuple[float, float] = 1.0, n=4, name="floor") -> Mesh:
+    """A square in the plane y = `y`, facing up, uvs (x, −z) scaled by `uv_scale`: one
+    factor, or one for u and one for v (a negative one mirrors that axis)."""
     p, f = shapes.grid(n, n, size)
     uv = (p[:, :2] / size + 0.5) * uv_scale
     model = transforms.compose(transforms.translate(0, y, 0), transforms.rotate_x(-90))
@@ -61,6 +62,8 @@ def baked(mesh: Mesh) -> Mesh:
     """The mesh with its model matrix applied to its vertices: the same surface, with the
     identity as model matrix (so a mistake in transforming vertices changes nothing)."""
     M = np.asarray(mesh.model, float)
+    if mesh.normals is None:  # a Mesh computes the normals it was not given: only a bug leaves none
+        raise ValueError(f"baked: mesh {mesh.name!r} has no normals to transform")
     normals = normalize(mesh.normals.astype(float) @ transforms.normal_matrix(M).T)
     return mesh.with_(positions=transforms.transform_points(M, mesh.positions), normals=normals, model=np.eye(4))
 

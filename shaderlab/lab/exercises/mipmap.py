@@ -43,9 +43,12 @@ def lod(texture: Texture, ddx, ddy, mistake: str | None = None) -> np.ndarray:
     """λ = ½·log2 ρ², ρ the longer side of the footprint in texels (texture.level_of_detail
     with the exact log2), or with `mistake`."""
     w, h = texture.size
-    size = {"level-1-size": (max(w >> 1, 1), max(h >> 1, 1)), "size-swapped": (h, w), "no-size": (1, 1)}.get(
-        mistake, (w, h)
-    )
+    sizes: dict[str | None, tuple[int, int]] = {
+        "level-1-size": (max(w >> 1, 1), max(h >> 1, 1)),
+        "size-swapped": (h, w),
+        "no-size": (1, 1),
+    }
+    size = sizes.get(mistake, (w, h))
     a, b = ((ddx * size) ** 2).sum(axis=1), ((ddy * size) ** 2).sum(axis=1)
     rho2 = np.minimum(a, b) if mistake == "min-axis" else np.maximum(a, b)
     with np.errstate(divide="ignore"):

@@ -101,8 +101,7 @@ def normalmap_scenes() -> list:
         uvs=spherical_uvs(ball.positions) * (2.0, 1.0),
         material=replace(stone, normal_map=bumps(), color=(0.5, 0.7, 0.9)),
     )
-    mirrored = floor(replace(stone, normal_map=bumps()), size=4.0, y=-0.6, uv_scale=1.5)
-    mirrored = mirrored.with_(uvs=mirrored.uvs * (-1.0, 1.0))
+    mirrored = floor(replace(stone, normal_map=bumps()), size=4.0, y=-0.6, uv_scale=(-1.5, 1.5))
     return [
         LabScene(
             "a ridged floor, turned, under a point light",
@@ -144,9 +143,9 @@ def normalmap_hidden(rng) -> list:
     out = []
     for k in range(3):
         material = Material(color=random_color(rng, 0.5), ks=rng.uniform(0.2, 0.6), normal_map=bumps())
-        mesh = floor(material, size=4.0, y=-0.6, uv_scale=float(rng.uniform(1, 3)))
-        flip = (-1.0, 1.0) if k == 1 else (1.0, 1.0)
-        mesh = mesh.with_(uvs=mesh.uvs * flip, model=transforms.rotate_y(rng.uniform(0, 360)) @ mesh.model)
+        scale = float(rng.uniform(1, 3))
+        mesh = floor(material, size=4.0, y=-0.6, uv_scale=(-scale if k == 1 else scale, scale))
+        mesh = mesh.with_(model=transforms.rotate_y(rng.uniform(0, 360)) @ mesh.model)
         out.append(
             LabScene(
                 f"hidden {k + 1}",
