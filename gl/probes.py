@@ -5,6 +5,9 @@ never imports the reference twin).
 
     capabilities = probes.run(renderer)     # a Capabilities record, also renderer.capabilities
 
+A Renderer takes its record from gl/probe_cache.py, which runs the probes once per driver and
+keeps what they found on disk.
+
 Each probe is one record of the PROBES registry. Its check draws on the renderer and
 returns None when the path works, or what went wrong. A probe that fails may have a
 workaround (another way to draw the same thing): it is switched on (a field of the
@@ -76,6 +79,7 @@ EDGE_MARGIN = 2.0
 least this far from every edge of the scene (the edge's line) that can show there."""
 
 PASSED, WORKED_AROUND, UNAVAILABLE = "passed", "worked around", "unavailable"
+OUTCOMES = (PASSED, WORKED_AROUND, UNAVAILABLE)
 
 
 class ProbeError(ContextError):
@@ -104,7 +108,9 @@ class Capabilities:
     and weighted in the shader, not by the comparison sampler. geometry_passthrough:
     programs whose fragment stage reads gl_PrimitiveID get a pass-through geometry stage.
     unavailable: feature (a Probe.feature) -> why it does not work here (read-only).
-    results: a ProbeResult per probe, in PROBES order.
+    results: a ProbeResult per probe, in PROBES order. origin: how this process got the
+    record (probed now, or read from the probe cache: gl/probe_cache.py), for `shaderlab
+    doctor`; not part of what was found, so two records that differ only there are equal.
 
     Capabilities() is what a renderer assumes before probing: the default fill rule, no
     workaround, everything available."""
@@ -115,6 +121,7 @@ class Capabilities:
     geometry_passthrough: bool = False
     unavailable: Mapping[str, str] = field(default_factory=dict)
     results: tuple[ProbeResult, ...] = ()
+    origin: str = field(default="", compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "unavailable", MappingProxyType(dict(self.unavailable)))
@@ -935,22 +942,14 @@ PROBES.register(
 )
 
 
-_FOUND: dict = {}
-"""Capabilities per driver (backend, device, GL_RENDERER, GL_VERSION), kept for the
-process: a second Renderer on the same driver takes them, workarounds and all, as found."""
-
-
 def run(renderer) -> Capabilities:
     """Run every probe on `renderer` in order, switching on workarounds where a probe
     fails; returns the Capabilities found (also set as renderer.capabilities, which the
     probes update as they go), or raises ProbeError for a required path that no
-    workaround mends. Once per driver and process."""
-    info = renderer.info
-    key = (info.backend, info.device, info.renderer, info.version)
-    if key not in _FOUND:
-        _FOUND[key] = _run(renderer)
-    renderer.capabilities = _FOUND[key]
-    return _FOUND[key]
+    workaround mends. A Renderer calls it through gl/probe_cache.py, which runs it once per
+    driver, not once per process."""
+    renderer.capabilities = _run(renderer)
+    return renderer.capabilities
 
 
 def stages(gl_version: int) -> tuple:

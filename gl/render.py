@@ -11,7 +11,7 @@ import numpy as np
 
 from shaderlab import conventions
 from shaderlab.derived import mesh_shading, resolve_ssaa
-from shaderlab.gl import passes, probes
+from shaderlab.gl import passes, probe_cache, probes
 from shaderlab.gl.context import check_process, create_context
 from shaderlab.gl.programs import ProgramCache
 from shaderlab.gl.resources import CubeMapCache, ShadowAtlasCache, TargetCache, TextureCache
@@ -45,7 +45,9 @@ class Renderer:
     works, in that order);
     device: the EGL device index. programs: replace programs by a .glsl path (or the name
     of another program in shaders/), keyed by shading mode (registry.SHADING_MODES) or by
-    one of AUXILIARY_PROGRAMS, e.g. {"unlit": "my_unlit.glsl"}.
+    one of AUXILIARY_PROGRAMS, e.g. {"unlit": "my_unlit.glsl"}. refresh_probes: run the
+    capability probes even where the probe cache holds this driver's record, and rewrite it
+    (gl/probe_cache.find; `shaderlab doctor --refresh`).
 
     Threads: a Renderer may be shared by threads. A GL context can be current in only one
     thread at a time, so every call holds the renderer's lock for its whole length: calls
@@ -57,7 +59,13 @@ class Renderer:
     Any call after release() raises RendererReleased.
     """
 
-    def __init__(self, backend: str | None = None, device: int | None = None, programs: dict | None = None):
+    def __init__(
+        self,
+        backend: str | None = None,
+        device: int | None = None,
+        programs: dict | None = None,
+        refresh_probes: bool = False,
+    ):
         programs = dict(programs or {})
         unknown = sorted(set(programs) - set(SHADING_MODES) - set(AUXILIARY_PROGRAMS))
         if unknown:
@@ -83,7 +91,7 @@ class Renderer:
         self._max_side = int(self.ctx.info.get("GL_MAX_RENDERBUFFER_SIZE", 0)) or None
         self.profile = self.profile_named(conventions.profile_for_renderer(self.info.renderer).name)
         try:  # our own programs, before any replacement: they test the driver, not the user's files
-            self.capabilities = probes.run(self)
+            self.capabilities = probe_cache.find(self, refresh=refresh_probes)
         except Exception:
             self.release()
             raise
@@ -93,8 +101,8 @@ class Renderer:
     @property
     def capabilities(self) -> probes.Capabilities:
         """What the probes found on this driver and the workarounds they switched on
-        (gl/probes.py): what frames are drawn by. Set by probes.run, as it goes; the
-        program cache is handed each new record."""
+        (gl/probes.py): what frames are drawn by. Set by probes.run, as it goes (or at once from
+        the probe cache); the program cache is handed each new record."""
         return self._capabilities
 
     @capabilities.setter

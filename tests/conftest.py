@@ -24,9 +24,30 @@ def pytest_terminal_summary(terminalreporter):
 
 
 def pytest_configure(config):
+    _isolate_probe_cache(config)
     config.addinivalue_line(
         "markers", "drivers: runs the parity suite on another GL driver in a subprocess (tests/test_drivers.py)"
     )
+
+
+PROBE_CACHE_OWNER = "_SHADERLAB_TEST_PROBE_CACHE_OWNER"
+
+
+def _isolate_probe_cache(config):
+    """Every test process, and every process a test starts (CLI runs, the other drivers'
+    parity runs, xdist workers, which inherit the environment), probes into one fresh
+    folder of this session, never the user's cache: a result must not depend on what an
+    earlier run or another checkout left there. Cold at the start of a session, warm after
+    the first renderer of each driver."""
+    import shutil
+    import tempfile
+
+    if os.environ.get(PROBE_CACHE_OWNER):  # an xdist worker or a nested pytest: its parent's folder
+        return
+    folder = tempfile.mkdtemp(prefix="shaderlab-probe-cache-")
+    os.environ["SHADERLAB_CACHE_DIR"] = folder
+    os.environ[PROBE_CACHE_OWNER] = str(os.getpid())
+    config.add_cleanup(lambda: shutil.rmtree(folder, ignore_errors=True))
 
 
 @pytest.fixture(scope="session")

@@ -63,9 +63,9 @@ def test_the_wheel_installs_exactly_one_top_level_package(tmp_path):
     ):
         assert expected in names, f"{expected} is not installed"
     assert "shaderlab/py.typed" in names, "the package does not say it is typed (PEP 561)"
-    # the core needs three packages; everything else comes with an extra
+    # the core needs four packages (platformdirs for the probe cache's folder); everything else comes with an extra
     core = sorted(r.split(">")[0].split("=")[0].strip() for r in dist.requires or [] if "extra ==" not in r)
-    assert core == ["moderngl", "numpy", "pillow"]
+    assert core == ["moderngl", "numpy", "pillow", "platformdirs"]
     extras = set(dist.metadata.get_all("Provides-Extra") or [])
     assert {"formats", "geometry", "batch", "cluster", "perceptual", "studio", "notebook", "all", "test"} <= extras
     entry = next(e for e in dist.entry_points if e.name == "shaderlab" and e.group == "console_scripts")

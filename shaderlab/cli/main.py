@@ -3,7 +3,7 @@
     shaderlab demo [-o demo.png]                            the built-in scene
     shaderlab render SCENE -o out.png [--backend gpu|reference] [--gl-backend egl|native|osmesa] [--size WxH] [--shading MODE]
     shaderlab compare SCENE [-o DIR]                        GPU vs reference: report and images
-    shaderlab doctor                                        which GL driver this machine has
+    shaderlab doctor [--refresh]                            which GL driver this machine has (--refresh: probe again)
     shaderlab fractal mandelbrot|julia -o m.png [--center X Y] [--zoom Z] [--iterations N]
     shaderlab lab list | start | check | grade | selftest   shader-lab exercises (shaderlab/cli/lab.py)
     shaderlab batch MANIFEST -o DIR [--workers N] [--dask ADDRESS]   many renders, resumable (shaderlab/cli/batch.py)
@@ -244,13 +244,16 @@ def cmd_doctor(args) -> int:
         print(f"  {backend.name:<7} {state}")
         if not info:
             print(f"          fix: {backend.install_hint}")
-    with _renderer(args) as r:  # runs the capability probes (gl/probes.py); a broken path is an error
+    from shaderlab.gl.render import Renderer
+
+    # runs the capability probes (gl/probes.py) unless the probe cache has this driver; a broken path is an error
+    with Renderer(backend=args.gl_backend, device=args.device, refresh_probes=args.refresh) as r:
         print(r.info.describe())
         print(
             f"conventions profile: {r.profile.name} (subpixel bits {r.profile.subpixel_bits}, "
             f"fill rule {r.profile.fill_rule})"
         )
-        print("probes:")
+        print(f"probes: {r.capabilities.origin}")
         for result in r.probes:
             print(f"  {result.line()}")
         print(f"patches tessellated on: {r.tessellation.describe()}")
@@ -515,6 +518,11 @@ def parser() -> argparse.ArgumentParser:
     q = sub.add_parser("doctor", help="print the GL backend, driver, version and limits")
     q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None)
     q.add_argument("--device", type=int, default=None)
+    q.add_argument(
+        "--refresh",
+        action="store_true",
+        help="run the capability probes even if the probe cache holds this driver's record, and rewrite it",
+    )
     q.set_defaults(run=cmd_doctor)
     return p
 
