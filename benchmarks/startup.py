@@ -1,48 +1,260 @@
-"""Start-up: wall time of `shaderlab render bunny.obj -o x.png` from a fresh process to
-the PNG on disk (the bunny shipped in shaderlab/data), the median of several runs, and
-what importing trimesh alone would add (it is imported only for PLY, OFF and glTF).
+"""Start-up: how long a fresh process takes to its first PNG, `shaderlab render bunny.obj -o
+x.png` (the bunny shipped in shaderlab/data, 512², Phong), with a warm probe cache and a cold
+one, phase by phase, and pyrender's script for the same picture in the same run.
 
-    python benchmarks/startup.py [--runs 7]
+Phases, timed inside a fresh process that runs the command's own code (shaderlab.cli.main)
+with a timer around each piece:
+
+  python    the interpreter's start and exit (the process's wall time less the script's)
+  imports   every module the command imports (the list taken from a run of the command)
+  context   the EGL context (gl/context.py)
+  probes    the capability probes: their record read from the cache (warm) or found (cold)
+  programs  compiling the frame's GLSL programs
+  load      reading the OBJ and framing the camera
+  render    the frame and its read-back, less compiling its programs
+  encode    the PNG encoded and written (atomically)
+  rest      argument parsing, the renderer's caches, messages
+
+then the command end to end (the `shaderlab` script), the median of --runs runs each. Every
+process gets bytecode compiled beforehand (PYTHONPYCACHEPREFIX in a temporary folder), as an
+installed package has, and a probe cache folder of its own: warm, written by a run before;
+cold, empty for each run. pyrender (pip install shaderlab[peers]) renders the same mesh,
+camera and directional light with its own OffscreenRenderer in a fresh process and saves
+the PNG with Pillow; its row is skipped, saying so, when it is not installed.
+
+    python benchmarks/startup.py [--runs 5]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
-from shaderlab.data import BUNNY
+sys.path.insert(0, os.path.dirname(__file__))
+from raster import machine_line  # noqa: E402
+
+from shaderlab.data import BUNNY  # noqa: E402
+
+PHASES = ("python", "imports", "context", "probes", "programs", "load", "render", "encode", "rest")
+
+# Runs `shaderlab render BUNNY -o OUT` through shaderlab.cli.main with timers around its
+# pieces; prints {phase: seconds} as JSON on its last line. argv: BUNNY OUT MODULES_FILE.
+PHASE_SCRIPT = r"""
+import time
+start = time.perf_counter()
+import importlib, json, sys
+bunny, out, modules_file = sys.argv[1:4]
+for name in json.load(open(modules_file)):
+    importlib.import_module(name)
+imported = time.perf_counter()
+
+from shaderlab.cli import main as cli
+from shaderlab.gl import probe_cache, programs
+gl_render = importlib.import_module("shaderlab.gl.render")  # the module, not gl.render the function
+from shaderlab.scene import Frame
+
+spent = dict.fromkeys(("context", "probes", "programs", "load", "render", "encode"), 0.0)
+active = []  # the phases running now, outermost first: each counts its time less its timed children's
+
+def timed(owner, attribute, phase):
+    original = getattr(owner, attribute)
+    def wrapper(*args, **kwargs):
+        if "probes" in active:  # the probes draw and compile: all of it is the probes' time
+            return original(*args, **kwargs)
+        active.append(phase)
+        t = time.perf_counter()
+        try:
+            return original(*args, **kwargs)
+        finally:
+            took = time.perf_counter() - t
+            active.pop()
+            spent[phase] += took
+            if active:
+                spent[active[-1]] -= took
+    setattr(owner, attribute, wrapper)
+
+timed(gl_render, "create_context", "context")
+timed(probe_cache, "find", "probes")
+timed(programs, "load_program", "programs")
+timed(cli, "_load", "load")
+timed(gl_render.Renderer, "render", "render")
+timed(Frame, "save", "encode")
+code = cli.main(["render", bunny, "-o", out])
+assert code == 0, code
+end = time.perf_counter()
+spent["imports"] = imported - start
+spent["rest"] = end - imported - sum(v for k, v in spent.items() if k != "imports")
+spent["in_process"] = end - start
+print(json.dumps(spent))
+"""
+
+# pyrender's equivalent: argv: BUNNY OUT CAMERA_JSON; prints its phases as JSON.
+PYRENDER_SCRIPT = r"""
+import time
+start = time.perf_counter()
+import json, os, sys
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+import numpy as np
+if not hasattr(np, "infty"):
+    np.infty = np.inf  # pyrender 0.1.45 still uses it; NumPy 2 removed it
+import pyrender, trimesh
+from PIL import Image
+imported = time.perf_counter()
+bunny, out, camera = sys.argv[1], sys.argv[2], json.loads(sys.argv[3])
+tm = trimesh.load(bunny, force="mesh", process=False)
+scene = pyrender.Scene(ambient_light=np.full(3, 0.1), bg_color=(0, 0, 0, 1))
+material = pyrender.MetallicRoughnessMaterial(baseColorFactor=(0.8, 0.72, 0.62, 1.0), metallicFactor=0.0)
+scene.add(pyrender.Mesh.from_trimesh(tm, material=material, smooth=True))
+scene.add(pyrender.PerspectiveCamera(yfov=camera["yfov"], znear=camera["near"], zfar=camera["far"]),
+          pose=np.array(camera["pose"]))
+scene.add(pyrender.DirectionalLight(intensity=3.0), pose=np.array(camera["pose"]))
+loaded = time.perf_counter()
+renderer = pyrender.OffscreenRenderer(512, 512)
+context = time.perf_counter()
+color, depth = renderer.render(scene)
+rendered = time.perf_counter()
+Image.fromarray(color).save(out)
+end = time.perf_counter()
+renderer.delete()
+print(json.dumps({"imports": imported - start, "load": loaded - imported, "context": context - loaded,
+                  "render": rendered - context, "encode": end - rendered, "in_process": end - start}))
+"""
 
 
-def wall(command: list) -> float:
+def environment(cache: str, pycache: str) -> dict:
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONDONTWRITEBYTECODE", "SHADERLAB_NO_CACHE")}
+    return {**env, "SHADERLAB_CACHE_DIR": cache, "PYTHONPYCACHEPREFIX": pycache}
+
+
+def run(command: list, env: dict) -> tuple:
+    """(wall seconds, the JSON of its last line or None)."""
     start = time.perf_counter()
-    subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - start
+    done = subprocess.run(command, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - start
+    if done.returncode:
+        sys.exit(f"{' '.join(command[:2])}... failed:\n{done.stderr}")
+    last = done.stdout.strip().splitlines()[-1] if done.stdout.strip() else ""
+    return wall, (json.loads(last) if last.startswith("{") else None)
+
+
+def phases_of(wall: float, spent: dict) -> dict:
+    return {**{k: v for k, v in spent.items() if k != "in_process"}, "python": wall - spent["in_process"], "wall": wall}
+
+
+def median_row(rows: list) -> dict:
+    return {k: statistics.median(r[k] for r in rows) for k in rows[0]}
+
+
+def ms(seconds: float) -> str:
+    return f"{1000 * seconds:7.0f}"
+
+
+def pyrender_installed(env: dict) -> str | None:
+    """None when pyrender imports in a fresh process, else why not."""
+    done = subprocess.run([sys.executable, "-c", "import pyrender"], env=env, capture_output=True, text=True)
+    return None if done.returncode == 0 else (done.stderr.strip().splitlines() or ["failed"])[-1]
+
+
+def pyrender_camera() -> str:
+    """The camera shaderlab frames the bunny with (Camera.framing), as pyrender takes it."""
+    import numpy as np
+
+    from shaderlab.scene import Camera, Mesh
+
+    camera = Camera.framing(Mesh.load(BUNNY).bounds, aspect=1.0)
+    p = camera.projection
+    near, far = (p[2, 3] / (p[2, 2] + s) for s in (-1, 1))
+    return json.dumps(
+        {
+            "yfov": float(2 * np.arctan(1 / p[1, 1])),
+            "near": float(near),
+            "far": float(far),
+            "pose": np.linalg.inv(camera.view).tolist(),
+        }
+    )
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=7)
+    parser.add_argument("--runs", type=int, default=5)
     args = parser.parse_args()
-    print(f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}")
+    print(machine_line())
+    shaderlab = Path(sys.executable).parent / "shaderlab"
     with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "x.png")
-        render = [sys.executable, "-m", "shaderlab.cli.main", "render", str(BUNNY), "-o", out]
-        wall(render)  # warm the file cache
-        times = [wall(render) for _ in range(args.runs)]
-        print(
-            f"shaderlab render bunny.obj -o x.png: median {statistics.median(times):.3f} s "
-            f"(min {min(times):.3f}, max {max(times):.3f}, {args.runs} runs)"
+        tmp = Path(tmp)
+        out, modules = str(tmp / "x.png"), tmp / "modules.json"
+        warm_cache, pycache = str(tmp / "warm"), str(tmp / "pycache")
+        env = environment(warm_cache, pycache)
+        # one run of the command lists what it imports, compiles the bytecode and warms the cache
+        listing = (
+            "import json, sys; from shaderlab.cli.main import main; main(sys.argv[1:]); "
+            "json.dump(sorted(m for m, v in list(sys.modules.items()) if m != '__main__' and "
+            f"getattr(v, '__spec__', None) is not None), open({str(modules)!r}, 'w'))"
         )
-        bare = [wall([sys.executable, "-c", "pass"]) for _ in range(args.runs)]
-        print(f"python -c pass: median {statistics.median(bare):.3f} s")
-        with_trimesh = [wall([sys.executable, "-c", "import trimesh"]) for _ in range(args.runs)]
-        print(f"python -c 'import trimesh': median {statistics.median(with_trimesh):.3f} s (not paid for OBJ and STL)")
+        subprocess.run(
+            [sys.executable, "-c", listing, "render", str(BUNNY), "-o", out], env=env, check=True, capture_output=True
+        )
+        phase_command = [sys.executable, "-c", PHASE_SCRIPT, str(BUNNY), out, str(modules)]
+        rows, ends = {}, {}
+        for state in ("warm", "cold"):
+            phases, walls = [], []
+            for i in range(args.runs):
+                cache = warm_cache if state == "warm" else str(tmp / f"cold-{i}")
+                wall, spent = run(phase_command, environment(cache, pycache))
+                phases.append(phases_of(wall, spent))
+                cache = warm_cache if state == "warm" else str(tmp / f"cold-end-{i}")
+                walls.append(run([str(shaderlab), "render", str(BUNNY), "-o", out], environment(cache, pycache))[0])
+            rows[state], ends[state] = median_row(phases), walls
+        floors = {
+            "python -c pass": [sys.executable, "-c", "pass"],
+            "python -c 'import numpy, moderngl, PIL.Image'": [
+                sys.executable,
+                "-c",
+                "import numpy, moderngl, PIL.Image",
+            ],
+        }
+        for name, command in floors.items():
+            run(command, env)
+            ends[name] = [run(command, env)[0] for _ in range(args.runs)]
+        missing = pyrender_installed(env)
+        if missing is None:
+            camera = pyrender_camera()
+            script = [sys.executable, "-c", PYRENDER_SCRIPT, str(BUNNY), str(tmp / "p.png"), camera]
+            run(script, env)  # its bytecode, its shader cache (none), the file cache
+            phases, walls = [], []
+            for _ in range(args.runs):
+                wall, spent = run(script, env)
+                phases.append(phases_of(wall, spent))
+                walls.append(wall)
+            rows["pyrender"], ends["pyrender"] = median_row(phases), walls
+
+    print(f"\nfirst PNG of the bunny (512², Phong) from a fresh process, ms, medians of {args.runs} runs")
+    print(f"{'':<18}" + "".join(f"{p:>9}" for p in PHASES) + f"{'sum':>9}")
+    for name, row in rows.items():
+        label = {"warm": "shaderlab, warm", "cold": "shaderlab, cold", "pyrender": "pyrender script"}[name]
+        cells = "".join(f"  {ms(row[p])}" if p in row else f"{'-':>9}" for p in PHASES)
+        print(f"{label:<18}{cells}  {ms(sum(row[p] for p in PHASES if p in row))}")
+    print(
+        "\nend to end, s: `shaderlab render bunny.obj -o x.png` (warm, cold), pyrender's script, and the floors "
+        "any such script stands on"
+    )
+    for name, walls in ends.items():
+        print(
+            f"  {name:<48} median {statistics.median(walls):.3f}  (min {min(walls):.3f}, max {max(walls):.3f}, "
+            f"{len(walls)} runs)"
+        )
+    if "pyrender" in ends:
+        ratio = statistics.median(ends["pyrender"]) / statistics.median(ends["warm"])
+        print(f"  pyrender / shaderlab warm: {ratio:.1f}×")
+    else:
+        print(f"  pyrender: skipped, not importable here ({missing}); pip install 'shaderlab[peers]'")
 
 
 if __name__ == "__main__":

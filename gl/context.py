@@ -12,10 +12,8 @@ names every backend tried, why it failed and what to install.
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import os
 import platform
-import socket
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -130,7 +128,9 @@ class OSMesaLoader:
     the `load_opengl_function` / context-manager interface moderngl.init_context wants."""
 
     def __init__(self):
-        name = ctypes.util.find_library("OSMesa")
+        from ctypes.util import find_library  # here, not at the top: it imports subprocess and tempfile
+
+        name = find_library("OSMesa")
         candidates = [name] if name else []
         candidates += ["libOSMesa.so.8", "libOSMesa.so.6", "libOSMesa.so"]
         errors = []
@@ -214,6 +214,8 @@ def _check_display():
     or names no server (its local socket, /tmp/.X11-unix/XN or the abstract one, refuses; a
     remote host's port 6000 + N does not answer within DISPLAY_TIMEOUT_S, where XOpenDisplay
     would wait minutes). A server without GLX fails fast in glXChooseFBConfig itself."""
+    import socket  # only the native backend asks
+
     display = os.environ.get("DISPLAY", "")
     if not display:
         raise OSError(
@@ -286,7 +288,9 @@ def _release_native(ctx: moderngl.Context):
     elif api == "CGL":
         ctypes.CDLL("/System/Library/Frameworks/OpenGL.framework/OpenGL").CGLSetCurrentContext(None)
     else:
-        libgl = ctypes.CDLL(ctypes.util.find_library("GL") or "libGL.so.1")
+        from ctypes.util import find_library
+
+        libgl = ctypes.CDLL(find_library("GL") or "libGL.so.1")
         libgl.glXGetCurrentDisplay.restype = ctypes.c_void_p
         libgl.glXMakeCurrent.argtypes = [ctypes.c_void_p, ctypes.c_ulong, ctypes.c_void_p]
         display = libgl.glXGetCurrentDisplay()
@@ -460,7 +464,9 @@ class EGLDevice:
 
 def egl_devices() -> list:
     """The EGL devices this process sees, in the order device indices count them."""
-    egl = ctypes.CDLL(ctypes.util.find_library("EGL") or "libEGL.so.1")
+    from ctypes.util import find_library
+
+    egl = ctypes.CDLL(find_library("EGL") or "libEGL.so.1")
     egl.eglGetProcAddress.restype = ctypes.c_void_p
     egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
 

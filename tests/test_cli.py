@@ -1,3 +1,6 @@
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -142,3 +145,31 @@ def test_ids_beyond_a_16_bit_png_need_npz(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["b.npz", "b.png"]
     with np.load(tmp_path / "b.npz") as npz:
         assert npz["triangle_id"].max() > 65534
+
+
+NOT_FOR_A_RENDER = ("shaderlab.lab", "shaderlab.batch", "shaderlab.reference", "shaderlab.testing", "trimesh", "scipy")
+"""What `shaderlab render mesh.obj` on the GPU does not need: every one would add to each
+fresh process's time to its first image (benchmarks/startup.py)."""
+
+
+def _modules_after(tmp_path, *argv) -> set:
+    """The modules a fresh process holds after running `shaderlab ARGV`."""
+    code = (
+        "import sys; from shaderlab.cli.main import main; assert main(sys.argv[1:]) == 0; print(*sorted(sys.modules))"
+    )
+    done = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    return set(done.stdout.strip().splitlines()[-1].split())
+
+
+def test_a_gpu_render_imports_neither_the_lab_nor_batch_nor_the_reference(tmp_path):
+    loaded = _modules_after(tmp_path, "render", str(BUNNY), "-o", "x.png", "--size", "32x32")
+    assert "shaderlab.gl.render" in loaded and (tmp_path / "x.png").is_file()
+    assert sorted(m for m in loaded if m.startswith(NOT_FOR_A_RENDER)) == []
+    # the check sees them where a command does need them
+    lab = _modules_after(tmp_path, "lab", "list")
+    assert any(m.startswith("shaderlab.lab") for m in lab)
+    reference = _modules_after(
+        tmp_path, "render", str(BUNNY), "-o", "y.png", "--size", "32x32", "--backend", "reference"
+    )
+    assert "shaderlab.reference.render" in reference

@@ -25,10 +25,9 @@ def _indices(text: str) -> list:
     return values
 
 
-def add_parser(sub):
-    from shaderlab.batch.run import DEFAULT_RECYCLE
-    from shaderlab.gl.context import BACKENDS
-
+def add_parser(sub, full: bool = True):
+    """Add `batch` to the shaderlab command's subparsers. full=False: its name and help
+    only, for another command's call, which need not import the batch machinery."""
     q = sub.add_parser(
         "batch",
         help="render a batch manifest (TOML) into a directory; a rerun resumes",
@@ -36,6 +35,11 @@ def add_parser(sub):
         "atomically, and DIR/manifest.json with their hashes, the driver and profile. "
         "A rerun skips the items already done.",
     )
+    if not full:
+        return
+    from shaderlab.batch.run import DEFAULT_RECYCLE
+    from shaderlab.gl.context import BACKENDS
+
     q.add_argument("manifest", help="a TOML batch manifest ([[item]], [[turntable]], [[grid]] tables)")
     q.add_argument("-o", "--output", required=True, metavar="DIR", help="the output directory")
     q.add_argument(

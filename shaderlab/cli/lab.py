@@ -26,19 +26,22 @@ from shaderlab.cli import course
 EXIT_FULL, EXIT_PARTIAL, EXIT_USAGE, EXIT_DRIVER = 0, 1, 2, 3
 
 
-def add_parser(sub):
-    """Add `lab` and its subcommands to the shaderlab command's subparsers."""
-    from shaderlab.gl.context import BACKENDS
-    from shaderlab.lab.feedback import HIDDEN_VISIBILITY, VISIBILITIES
-    from shaderlab.lab.model import EXERCISES
-    from shaderlab.lab.sandbox import MEMORY_MB, SECONDS
-
+def add_parser(sub, full: bool = True):
+    """Add `lab` and its subcommands to the shaderlab command's subparsers. full=False: its
+    name and help only, for another command's call, which need not import the lab."""
     lab = sub.add_parser(
         "lab",
         help="shader-lab exercises: start one, check your GLSL against the reference",
         description="Shader-lab exercises: start one, check your GLSL against the reference.",
     )
     lab.set_defaults(run=run)
+    if not full:
+        return
+    from shaderlab.gl.context import BACKENDS
+    from shaderlab.lab.feedback import HIDDEN_VISIBILITY, VISIBILITIES
+    from shaderlab.lab.model import EXERCISES
+    from shaderlab.lab.sandbox import MEMORY_MB, SECONDS
+
     commands = lab.add_subparsers(dest="lab_command", required=True)
     names = EXERCISES.names() + course.names()  # the course's Python exercises: cli/course.py
 

@@ -129,7 +129,7 @@ def _reshape(mesh, args):
 
 def _other_outputs(args) -> tuple:
     """--outputs as distinct names beside colour (always drawn: the PNG -o names)."""
-    from shaderlab.reference.render import OUTPUTS
+    from shaderlab.registry import OUTPUTS
 
     names = [n.strip() for n in (args.outputs or "").split(",") if n.strip()]
     for n in names:
@@ -162,7 +162,6 @@ def _other_output_files(frame, png_path: str, names: tuple, npz: bool) -> dict:
 
 
 def cmd_render(args) -> int:
-    from shaderlab import reference
     from shaderlab.io.atomic import atomic_write, check_png_path
     from shaderlab.registry import ILLUMINATIONS
 
@@ -183,6 +182,8 @@ def cmd_render(args) -> int:
         with _renderer(args) as r:
             frame = r.render(scene, options.with_(profile=r.profile_named(args.profile) if args.profile else r.profile))
     else:
+        from shaderlab import reference
+
         frame = reference.render(scene, options.with_(profile=args.profile or options.profile))
     elapsed = time.perf_counter() - start
     beside = _other_output_files(frame, args.output, others, args.npz) if others or args.npz else {}
@@ -303,7 +304,10 @@ def cmd_fractal(args) -> int:
     return 0
 
 
-def parser() -> argparse.ArgumentParser:
+def parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The shaderlab command's parser. command: the subcommand about to run, when known; the
+    lab's and batch's subcommands are then added only for themselves (their choices import
+    the lab and the batch machinery, 50-200 ms that a render does not need)."""
     from shaderlab.conventions import PROFILES
     from shaderlab.gl.context import BACKENDS
     from shaderlab.registry import ILLUMINATIONS, PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TRAVERSALS
@@ -509,11 +513,11 @@ def parser() -> argparse.ArgumentParser:
 
     from shaderlab.cli.lab import add_parser as add_lab_parser
 
-    add_lab_parser(sub)
+    add_lab_parser(sub, full=command in (None, "lab"))
 
     from shaderlab.cli.batch import add_parser as add_batch_parser
 
-    add_batch_parser(sub)
+    add_batch_parser(sub, full=command in (None, "batch"))
 
     q = sub.add_parser("doctor", help="print the GL backend, driver, version and limits")
     q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None)
@@ -541,31 +545,36 @@ def main(argv=None) -> int:
         return INTERRUPTED
 
 
-def _main(argv=None) -> int:
-    from shaderlab.batch.run import WorkerStartError
-    from shaderlab.gl.context import ContextError
-    from shaderlab.gl.fractal import PrecisionUnavailable
-    from shaderlab.gl.programs import ShaderError
-    from shaderlab.io.meshio import MeshFileError
-    from shaderlab.io.scenefile import SceneFileError
+USER_ERRORS = {
+    "shaderlab.io.meshio": "MeshFileError",
+    "shaderlab.io.scenefile": "SceneFileError",
+    "shaderlab.gl.programs": "ShaderError",
+    "shaderlab.gl.context": "ContextError",
+    "shaderlab.gl.fractal": "PrecisionUnavailable",
+    "shaderlab.batch.run": "WorkerStartError",
+}
+"""The errors a user's input or machine causes, reported in one line (with ValueError, OSError
+and MemoryError), by module: each is looked up only where its module was imported, since only
+code of that module raises it, so a command imports nothing for the errors it cannot meet."""
 
-    p = parser()
+
+def _user_error(exc: BaseException) -> bool:
+    errors = [getattr(sys.modules[m], name) for m, name in USER_ERRORS.items() if m in sys.modules]
+    return isinstance(exc, (ValueError, OSError, MemoryError, *errors))
+
+
+def _main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    p = parser(command)
     args = p.parse_args(argv)
     try:
         if hasattr(args, "subdivide"):  # the commands that render a scene
             _check_reshape(args)
         return args.run(args)
-    except (
-        MeshFileError,
-        SceneFileError,
-        ShaderError,
-        ContextError,
-        PrecisionUnavailable,
-        WorkerStartError,
-        ValueError,
-        OSError,
-        MemoryError,
-    ) as exc:
+    except Exception as exc:
+        if not _user_error(exc):
+            raise
         message = str(exc) or ("out of memory" if isinstance(exc, MemoryError) else type(exc).__name__)
         if isinstance(exc, OSError) and exc.strerror and exc.filename:  # e.g. a full disk while writing
             message = f"{exc.filename}: {exc.strerror}"
