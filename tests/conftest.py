@@ -13,40 +13,59 @@ pytest_plugins = ["pytester"]  # tests/plugin runs pytest on small downstream pr
 ARTIFACTS = Path(os.environ.get("SHADERLAB_ARTIFACTS", Path(__file__).resolve().parent.parent / "test-artifacts"))
 
 
+DRIVER_RUNS: list = []
+"""The lines of each per-driver parity run (tests/test_drivers.py), gathered from the test
+reports, which pytest-xdist carries from its workers with their user properties."""
+
+
+def pytest_runtest_logreport(report):
+    if report.when == "call":
+        DRIVER_RUNS.extend(
+            line for name, lines in report.user_properties if name == "driver parity run" for line in lines
+        )
+
+
 def pytest_terminal_summary(terminalreporter):
     """The per-driver parity runs (tests/test_drivers.py): what each got, passed and skipped."""
-    from . import test_drivers
-
-    if test_drivers.REPORTS:
+    if DRIVER_RUNS:
         terminalreporter.section("parity on the other drivers")
-        for line in test_drivers.REPORTS:
+        for line in DRIVER_RUNS:
             terminalreporter.write_line(line)
 
 
+def pytest_collection_modifyitems(items):
+    """The per-driver parity runs first: each takes about a minute in a process of its own, so
+    under pytest-xdist they start while the other tests fill the remaining worker, instead
+    of leaving one worker busy after the rest are done."""
+    items.sort(key=lambda item: item.get_closest_marker("drivers") is None)
+
+
 def pytest_configure(config):
-    _isolate_probe_cache(config)
+    _isolate_caches(config)
     config.addinivalue_line(
         "markers", "drivers: runs the parity suite on another GL driver in a subprocess (tests/test_drivers.py)"
     )
 
 
-PROBE_CACHE_OWNER = "_SHADERLAB_TEST_PROBE_CACHE_OWNER"
+CACHE_OWNER = "_SHADERLAB_TEST_CACHES_OWNER"
 
 
-def _isolate_probe_cache(config):
+def _isolate_caches(config):
     """Every test process, and every process a test starts (CLI runs, the other drivers'
     parity runs, xdist workers, which inherit the environment), probes into one fresh
     folder of this session, never the user's cache: a result must not depend on what an
     earlier run or another checkout left there. Cold at the start of a session, warm after
-    the first renderer of each driver."""
+    the first renderer of each driver. The parity runs share their reference frames in a
+    folder beside it (tests/parity/reference_cache.py)."""
     import shutil
     import tempfile
 
-    if os.environ.get(PROBE_CACHE_OWNER):  # an xdist worker or a nested pytest: its parent's folder
+    if os.environ.get(CACHE_OWNER):  # an xdist worker or a nested pytest: its parent's folders
         return
-    folder = tempfile.mkdtemp(prefix="shaderlab-probe-cache-")
+    folder = tempfile.mkdtemp(prefix="shaderlab-test-caches-")
     os.environ["SHADERLAB_CACHE_DIR"] = folder
-    os.environ[PROBE_CACHE_OWNER] = str(os.getpid())
+    os.environ["SHADERLAB_TEST_REFERENCE_FRAMES"] = os.path.join(folder, "reference-frames")
+    os.environ[CACHE_OWNER] = str(os.getpid())
     config.add_cleanup(lambda: shutil.rmtree(folder, ignore_errors=True))
 
 

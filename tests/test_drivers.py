@@ -48,8 +48,10 @@ CONFIGURATIONS = {
     ),
 }
 
-REPORTS: list = []
-"""Each run's result and skips, printed at the end of the session (conftest.pytest_terminal_summary)."""
+RUN_REPORT = "driver parity run"
+"""The name of the user property that carries each run's result and skips to the process that
+reports (pytest-xdist's controller too), which prints them at the end of the session
+(conftest.pytest_terminal_summary)."""
 
 WHICH_DRIVER = (
     "from shaderlab import gl; from shaderlab.gl.context import create_context; "
@@ -67,19 +69,21 @@ def _environment(changes: dict) -> dict:
 @pytest.mark.drivers
 @pytest.mark.parametrize("name", list(CONFIGURATIONS))
 def test_parity_suite_on_driver(name, request):
+    lines = []  # what the session's summary prints for this run
+    request.node.user_properties.append((RUN_REPORT, lines))
     configuration = CONFIGURATIONS[name]
     changes, expected = dict(configuration.environment), configuration.renderer
     if configuration.x_server:
         if not xvfb.installed():
-            REPORTS.append(f"{name}: skipped, {xvfb.NOT_INSTALLED}")
-            pytest.skip(REPORTS[-1])
+            lines.append(f"{name}: skipped, {xvfb.NOT_INSTALLED}")
+            pytest.skip(lines[-1])
         changes["DISPLAY"] = request.getfixturevalue("x_display")
     env = _environment(changes)
     found = subprocess.run([sys.executable, "-c", WHICH_DRIVER], env=env, cwd=ROOT, capture_output=True, text=True)
     if found.returncode != 0 or expected not in found.stdout.lower():
         detail = found.stdout.strip() or found.stderr.strip().splitlines()[-1:]
-        REPORTS.append(f"{name}: skipped, this machine gives {detail!r} for {changes}, not {expected}")
-        pytest.skip(REPORTS[-1])
+        lines.append(f"{name}: skipped, this machine gives {detail!r} for {changes}, not {expected}")
+        pytest.skip(lines[-1])
     env["SHADERLAB_ARTIFACTS"] = str(ARTIFACTS / name)
     run = subprocess.run(
         [sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", *configuration.tests],
@@ -88,10 +92,10 @@ def test_parity_suite_on_driver(name, request):
         capture_output=True,
         text=True,
     )
-    lines = run.stdout.strip().splitlines()
-    skips = [line for line in lines if line.startswith("SKIPPED")]
+    out = run.stdout.strip().splitlines()
+    skips = [line for line in out if line.startswith("SKIPPED")]
     which = "" if configuration.tests == ("tests/parity",) else f", {len(configuration.tests)} parity files"
-    REPORTS.append(f"{name} ({found.stdout.strip()}{which}): {lines[-1] if lines else run.stderr.strip()}")
-    REPORTS.extend(f"  {line}" for line in skips)
-    print("\n" + "\n".join(REPORTS[-1 - len(skips) :]))
-    assert run.returncode == 0, f"{name}: the parity suite failed:\n" + "\n".join(lines[-60:]) + run.stderr[-2000:]
+    lines.append(f"{name} ({found.stdout.strip()}{which}): {out[-1] if out else run.stderr.strip()}")
+    lines.extend(f"  {line}" for line in skips)
+    print("\n" + "\n".join(lines))
+    assert run.returncode == 0, f"{name}: the parity suite failed:\n" + "\n".join(out[-60:]) + run.stderr[-2000:]
