@@ -186,6 +186,11 @@ def main():
     parser.add_argument("--runs", type=int, default=5)
     args = parser.parse_args()
     print(machine_line())
+    print(
+        "load average at the start: {:.2f} {:.2f} {:.2f} (timings scale with it on a shared machine)".format(
+            *os.getloadavg()
+        )
+    )
     shaderlab = Path(sys.executable).parent / "shaderlab"
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -250,6 +255,7 @@ def main():
             f"  {name:<48} median {statistics.median(walls):.3f}  (min {min(walls):.3f}, max {max(walls):.3f}, "
             f"{len(walls)} runs)"
         )
+    print("load average at the end: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
     if "pyrender" in ends:
         ratio = statistics.median(ends["pyrender"]) / statistics.median(ends["warm"])
         print(f"  pyrender / shaderlab warm: {ratio:.1f}×")
