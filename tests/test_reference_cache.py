@@ -75,6 +75,7 @@ def test_everything_that_changes_the_frame_changes_the_key():
     flipped = dataclasses.replace(rule, owns=lambda dx, dy: np.where(dy == 0, dx < 0, owns(dx, dy)))
     with conventions.FILL_RULES.replaced(flipped):  # test_faults' fault, as a record
         others["a fill rule's lambda"] = reference_cache.key(scene(), OPTIONS)
+
     def scaled(k):
         return lambda s: s.normal * k
 
