@@ -121,7 +121,7 @@ def driver_libraries(backend: str) -> list:
             paths = {line.split(maxsplit=5)[5].strip() for line in maps if line.count(" ") >= 5 and "/" in line}
     except OSError:
         return []
-    found = []
+    found: list[list] = []
     names = DRIVER_LIBRARIES.get(backend) or re.compile(_DRIVER)
     for path in sorted(p for p in paths if ".so" in p and names.search(os.path.basename(p))):
         try:
@@ -145,7 +145,7 @@ def _code_digest() -> str:
     Once per process: these files do not change under a running program."""
     gl_dir = Path(__file__).parent
     model = ("conventions", "transforms", "comparison", "derived", "registry", "scene")
-    files = sorted(gl_dir.glob("*.py")) + [Path(sys.modules[f"shaderlab.{m}"].__file__) for m in model]
+    files = sorted(gl_dir.glob("*.py")) + [Path(str(sys.modules[f"shaderlab.{m}"].__file__)) for m in model]
     files += sorted(SHADER_DIR.glob("*.glsl")) + sorted((SHADER_DIR / "include").glob("*.glsl"))
     digest = hashlib.sha256()
     for path in files:
