@@ -3,7 +3,7 @@
     shaderlab demo [-o demo.png]                            the built-in scene
     shaderlab render SCENE -o out.png [--backend gpu|reference] [--gl-backend egl|native|osmesa] [--size WxH] [--shading MODE]
     shaderlab compare SCENE [-o DIR]                        GPU vs reference: report and images
-    shaderlab doctor                                        which GL driver this machine has
+    shaderlab doctor [--refresh]                            which GL driver this machine has (--refresh: probe again)
     shaderlab fractal mandelbrot|julia -o m.png [--center X Y] [--zoom Z] [--iterations N]
     shaderlab lab list | start | check | grade | selftest   shader-lab exercises (shaderlab/cli/lab.py)
     shaderlab batch MANIFEST -o DIR [--workers N] [--dask ADDRESS]   many renders, resumable (shaderlab/cli/batch.py)
@@ -129,7 +129,7 @@ def _reshape(mesh, args):
 
 def _other_outputs(args) -> tuple:
     """--outputs as distinct names beside colour (always drawn: the PNG -o names)."""
-    from shaderlab.reference.render import OUTPUTS
+    from shaderlab.registry import OUTPUTS
 
     names = [n.strip() for n in (args.outputs or "").split(",") if n.strip()]
     for n in names:
@@ -162,7 +162,6 @@ def _other_output_files(frame, png_path: str, names: tuple, npz: bool) -> dict:
 
 
 def cmd_render(args) -> int:
-    from shaderlab import reference
     from shaderlab.io.atomic import atomic_write, check_png_path
     from shaderlab.registry import ILLUMINATIONS
 
@@ -183,6 +182,8 @@ def cmd_render(args) -> int:
         with _renderer(args) as r:
             frame = r.render(scene, options.with_(profile=r.profile_named(args.profile) if args.profile else r.profile))
     else:
+        from shaderlab import reference
+
         frame = reference.render(scene, options.with_(profile=args.profile or options.profile))
     elapsed = time.perf_counter() - start
     beside = _other_output_files(frame, args.output, others, args.npz) if others or args.npz else {}
@@ -244,13 +245,16 @@ def cmd_doctor(args) -> int:
         print(f"  {backend.name:<7} {state}")
         if not info:
             print(f"          fix: {backend.install_hint}")
-    with _renderer(args) as r:  # runs the capability probes (gl/probes.py); a broken path is an error
+    from shaderlab.gl.render import Renderer
+
+    # runs the capability probes (gl/probes.py) unless the probe cache has this driver; a broken path is an error
+    with Renderer(backend=args.gl_backend, device=args.device, refresh_probes=args.refresh) as r:
         print(r.info.describe())
         print(
             f"conventions profile: {r.profile.name} (subpixel bits {r.profile.subpixel_bits}, "
             f"fill rule {r.profile.fill_rule})"
         )
-        print("probes:")
+        print(f"probes: {r.capabilities.origin}")
         for result in r.probes:
             print(f"  {result.line()}")
         print(f"patches tessellated on: {r.tessellation.describe()}")
@@ -300,7 +304,10 @@ def cmd_fractal(args) -> int:
     return 0
 
 
-def parser() -> argparse.ArgumentParser:
+def parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The shaderlab command's parser. command: the subcommand about to run, when known; the
+    lab's and batch's subcommands are then added only for themselves (their choices import
+    the lab and the batch machinery, 50-200 ms that a render does not need)."""
     from shaderlab.conventions import PROFILES
     from shaderlab.gl.context import BACKENDS
     from shaderlab.registry import ILLUMINATIONS, PRIMITIVES, SHADING_MODES, SHADOW_FILTERS, TRAVERSALS
@@ -506,15 +513,20 @@ def parser() -> argparse.ArgumentParser:
 
     from shaderlab.cli.lab import add_parser as add_lab_parser
 
-    add_lab_parser(sub)
+    add_lab_parser(sub, full=command in (None, "lab"))
 
     from shaderlab.cli.batch import add_parser as add_batch_parser
 
-    add_batch_parser(sub)
+    add_batch_parser(sub, full=command in (None, "batch"))
 
     q = sub.add_parser("doctor", help="print the GL backend, driver, version and limits")
     q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None)
     q.add_argument("--device", type=int, default=None)
+    q.add_argument(
+        "--refresh",
+        action="store_true",
+        help="run the capability probes even if the probe cache holds this driver's record, and rewrite it",
+    )
     q.set_defaults(run=cmd_doctor)
     return p
 
@@ -533,31 +545,36 @@ def main(argv=None) -> int:
         return INTERRUPTED
 
 
-def _main(argv=None) -> int:
-    from shaderlab.batch.run import WorkerStartError
-    from shaderlab.gl.context import ContextError
-    from shaderlab.gl.fractal import PrecisionUnavailable
-    from shaderlab.gl.programs import ShaderError
-    from shaderlab.io.meshio import MeshFileError
-    from shaderlab.io.scenefile import SceneFileError
+USER_ERRORS = {
+    "shaderlab.io.meshio": "MeshFileError",
+    "shaderlab.io.scenefile": "SceneFileError",
+    "shaderlab.gl.programs": "ShaderError",
+    "shaderlab.gl.context": "ContextError",
+    "shaderlab.gl.fractal": "PrecisionUnavailable",
+    "shaderlab.batch.run": "WorkerStartError",
+}
+"""The errors a user's input or machine causes, reported in one line (with ValueError, OSError
+and MemoryError), by module: each is looked up only where its module was imported, since only
+code of that module raises it, so a command imports nothing for the errors it cannot meet."""
 
-    p = parser()
+
+def _user_error(exc: BaseException) -> bool:
+    errors = [getattr(sys.modules[m], name) for m, name in USER_ERRORS.items() if m in sys.modules]
+    return isinstance(exc, (ValueError, OSError, MemoryError, *errors))
+
+
+def _main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    p = parser(command)
     args = p.parse_args(argv)
     try:
         if hasattr(args, "subdivide"):  # the commands that render a scene
             _check_reshape(args)
         return args.run(args)
-    except (
-        MeshFileError,
-        SceneFileError,
-        ShaderError,
-        ContextError,
-        PrecisionUnavailable,
-        WorkerStartError,
-        ValueError,
-        OSError,
-        MemoryError,
-    ) as exc:
+    except Exception as exc:
+        if not _user_error(exc):
+            raise
         message = str(exc) or ("out of memory" if isinstance(exc, MemoryError) else type(exc).__name__)
         if isinstance(exc, OSError) and exc.strerror and exc.filename:  # e.g. a full disk while writing
             message = f"{exc.filename}: {exc.strerror}"
