@@ -422,8 +422,8 @@ MUTANTS = [
     Mutant(
         "compare",
         "shaderlab/comparison.py",
-        '        masks["depth"] = masks["same"] & (depth_diff > depth_tolerance)',
-        '        masks["depth"] = masks["same"] & (depth_diff > depth_tolerance + 1)',
+        '        masks["depth"] = same & (depth_diff > depth_tolerance)',
+        '        masks["depth"] = same & (depth_diff > depth_tolerance + 1)',
         COMPARE,
     ),
     Mutant(

@@ -26,9 +26,11 @@ playwright = pytest.importorskip("playwright.sync_api")
 CHROMIUM = "/usr/bin/chromium"
 EXERCISE = "phong"
 MISTAKE = ("ambient-color", "return ka * color * radiance;", "return ka * radiance;")
-TIMEOUT_S = 4
-"""The studio's time limit per check in this test (a loop is stopped after it)."""
-WAIT_MS = 30_000
+TIMEOUT_S = 12
+"""The studio's time limit per check in this test (a loop is stopped after it). It must
+exceed an honest check's time on a loaded machine, or every check times out: 4 s did at a
+load average of 10 on 2 cores."""
+WAIT_MS = 60_000
 """How long the page may take to show a new grade: a re-grade takes 1-3 s on llvmpipe on a
 loaded 2-core machine; the start (a GL context, the reference of every scene) more."""
 
