@@ -170,7 +170,7 @@ class Rasterized:
     row-major with row 0 at the bottom, as in GL window space): the z-buffer, the
     rasterized primitive visible at each pixel and the ambiguity mask.
 
-    visible (W·H,): a handle per pixel, −1 where none: 0..T−1 index `triangles`, then
+    visible (W·H,) int32: a handle per pixel, −1 where none: 0..T−1 index `triangles`, then
     T..T+S−1 the segments of `lines`, then the points of `points` (see `kind_of`).
     state: the pass's RasterState, which the Surface shading these pixels reads on."""
 
@@ -203,21 +203,23 @@ class Rasterized:
             return None
         return np.where(self.visible >= 0, self.zbuffer.bound, 0)
 
+    def source_of(self, handle: np.ndarray) -> np.ndarray:
+        """Scene-wide primitive ids (triangle, segment or point) of rasterized handles (each >= 0)."""
+        kind = self.kind_of(handle)
+        out = np.empty(len(handle), np.int64)
+        t = kind == 0
+        out[t] = self.geometry.source[self.triangles.order[handle[t]]]
+        if self.lines is not None:
+            out[kind == 1] = self.lines.source[handle[kind == 1] - self.line_base]
+        if self.points is not None:
+            out[kind == 2] = self.points.source[handle[kind == 2] - self.point_base]
+        return out
+
     def visible_triangle(self) -> np.ndarray:
-        """Scene-wide primitive id (triangle, segment or point) of the visible fragment of
-        each pixel, −1 where none."""
+        """Scene-wide primitive id of the visible fragment of each pixel, −1 where none."""
         ids = np.full(len(self.visible), -1, dtype=np.int64)
         hit = self.visible >= 0
-        h = self.visible[hit]
-        kind = self.kind_of(h)
-        out = np.empty(len(h), np.int64)
-        t = kind == 0
-        out[t] = self.geometry.source[self.triangles.order[h[t]]]
-        if self.lines is not None:
-            out[kind == 1] = self.lines.source[h[kind == 1] - self.line_base]
-        if self.points is not None:
-            out[kind == 2] = self.points.source[h[kind == 2] - self.point_base]
-        ids[hit] = out
+        ids[hit] = self.source_of(self.visible[hit])
         return ids
 
 
@@ -321,14 +323,17 @@ def rasterize_scene(scene: Scene, options: RenderOptions | RasterState) -> Raste
             test(frags, depth, line_rank[frags.t], bounds.lines(lines.window, frags, bits))
         else:
             test(frags, depth, point_rank[frags.t], bounds.points(points.window, frags, bits))
-    ambiguous = raster.ambiguity(raster.Rivals.concatenate(rivals), zbuffer, W, H)
-    handle_of_rank = np.full(len(tri_rank) + len(line_rank) + len(point_rank), -1, np.int64)
-    handle_of_rank[tri_rank[tris.order]] = np.arange(len(tris))
-    handle_of_rank[line_rank] = len(tris) + np.arange(len(line_rank))
-    handle_of_rank[point_rank] = len(tris) + len(line_rank) + np.arange(len(point_rank))
-    drawn = zbuffer.order
-    visible = np.full(W * H, -1, dtype=np.int64)
-    visible[drawn >= 0] = handle_of_rank[drawn[drawn >= 0]]
+    candidates = raster.Rivals.concatenate(rivals)
+    rivals.clear()  # the batches' parts, now joined: not kept twice through ambiguity
+    ambiguous = raster.ambiguity(candidates, zbuffer, W, H)
+    del candidates
+    # the handle of each draw order + 1, the keys' low bits: −1 for 0, where nothing was drawn
+    handle_of_key = np.full(1 + len(tri_rank) + len(line_rank) + len(point_rank), -1, np.int32)
+    handle_of_key[1 + tri_rank[tris.order]] = np.arange(len(tris))
+    handle_of_key[1 + line_rank] = len(tris) + np.arange(len(line_rank))
+    handle_of_key[1 + point_rank] = len(tris) + len(line_rank) + np.arange(len(point_rank))
+    low = np.bitwise_and(zbuffer.key, raster.ORDER_MASK, out=np.empty(W * H, np.uint32), casting="unsafe")
+    visible = handle_of_key[low]
     return Rasterized(state, geometry, tris, zbuffer, visible, ambiguous, covered, lines, points)
 
 

@@ -35,13 +35,16 @@ from shaderlab.reference import softpipe
 from shaderlab.reference.twins import twin
 from shaderlab.registry import TRAVERSALS
 
-MAX_CANDIDATES = 1 << 18
-"""Pixels tested at once by the bounding-box traversal: bounds its memory (~25 MB) and keeps
+MAX_CANDIDATES = 1 << 15
+"""Pixels tested at once by the bounding-box traversal: bounds its memory (~3 MB) and keeps
 each batch's arrays in cache."""
 
-BATCH = 1 << 18
+BATCH = 1 << 15
 """Fragments that travel through depth interpolation and the z-buffer at once: the frame's
-memory is its per-pixel buffers plus one batch, whatever the size and the overdraw."""
+memory is its per-pixel buffers plus one batch, whatever the size and the overdraw. A
+fragment's temporaries (float64 barycentrics, the derived depth bound) take a few hundred
+bytes: batches of 2^18 made a 1024² bunny pass peak at 149 MiB, these at 43 MiB, and run
+faster, in cache (benchmarks/reference_memory.py)."""
 
 TILE = 32
 """Large bounding boxes are cut into tiles of at most TILE × TILE pixels."""
@@ -719,6 +722,7 @@ def depth_units(z, rounding: str = "nearest") -> np.ndarray:
 ORDER_BITS = 32
 """The z-buffer keeps (depth << ORDER_BITS) | (draw order + 1) per pixel: one integer whose
 minimum is the GL_LESS survivor (the nearer fragment; on equal depth the earlier one)."""
+ORDER_MASK = (1 << ORDER_BITS) - 1
 
 
 @dataclass
@@ -749,7 +753,7 @@ class DepthBuffer:
         reversed_ = func == "greater"
         clear = int(round(DEPTH_CONVENTIONS[convention].clear * DEPTH_MAX))
         key = np.full(width * height, (DEPTH_MAX - clear if reversed_ else clear) << ORDER_BITS, dtype=np.int64)
-        return cls(key, reversed_, np.zeros(width * height, np.int64) if bounds else None)
+        return cls(key, reversed_, np.zeros(width * height, np.int32) if bounds else None)
 
     def ordered(self, depth: np.ndarray) -> np.ndarray:
         """Stored depths -> the order in which GL_LESS on them is this buffer's test."""
@@ -767,13 +771,23 @@ class DepthBuffer:
 
     @property
     def depth(self) -> np.ndarray:
-        """The stored depth of each pixel (the cleared depth where nothing passed)."""
-        return self.ordered(self.key >> ORDER_BITS)
+        """The stored depth of each pixel (the cleared depth where nothing passed), int32:
+        shifted into it in numpy's small buffers, with no int64 copy of the frame."""
+        depth = np.right_shift(self.key, ORDER_BITS, out=np.empty(len(self.key), np.int32), casting="unsafe")
+        return self.ordered(depth)
 
     @property
     def order(self) -> np.ndarray:
         """The draw order of each pixel's visible fragment, −1 where none."""
-        return (self.key & ((1 << ORDER_BITS) - 1)) - 1
+        return self.order_at(slice(None))
+
+    def depth_at(self, pixel) -> np.ndarray:
+        """`depth` at the pixels `pixel` picks, with no temporary the size of the frame."""
+        return self.ordered(self.key[pixel] >> ORDER_BITS)
+
+    def order_at(self, pixel) -> np.ndarray:
+        """`order` at the pixels `pixel` picks."""
+        return (self.key[pixel] & ORDER_MASK) - 1
 
 
 @dataclass(frozen=True)
@@ -862,7 +876,9 @@ class Rivals:
         keep = (frags.covered | frags.near_edge) & (
             zbuffer.ordered(depth) <= (zbuffer.key[pixel] >> ORDER_BITS) + margin
         )
-        return cls(pixel[keep], order[keep], depth[keep], frags.covered[keep], frags.near_edge[keep], bound[keep])
+        # kept to the end of the pass, so in the smallest types that hold them (24-bit depths and bounds)
+        narrow = (order[keep].astype(np.int32), depth[keep].astype(np.int32))
+        return cls(pixel[keep], *narrow, frags.covered[keep], frags.near_edge[keep], bound[keep].astype(np.int32))
 
     @classmethod
     def concatenate(cls, parts) -> Rivals:
@@ -886,13 +902,13 @@ def ambiguity(rivals: Rivals, zbuffer: DepthBuffer, width: int, height: int) -> 
     within the band outside its triangle) is within DEPTH_AMBIGUITY_UNITS of the visible
     depth (or of the cleared depth, where nothing is visible); under a derived depth bound,
     within the two fragments' bounds added."""
-    visible = rivals.covered & (zbuffer.order[rivals.pixel] == rivals.order)  # a triangle draws a pixel once
+    visible = rivals.covered & (zbuffer.order_at(rivals.pixel) == rivals.order)  # a triangle draws a pixel once
     ambiguous = np.zeros(width * height, bool)
     ambiguous[rivals.pixel[visible & rivals.near_edge]] = True
     winner_bound = zbuffer.bound[rivals.pixel] if zbuffer.bound is not None else 0
     rival = ~visible & (
         zbuffer.ordered(rivals.depth)
-        <= zbuffer.ordered(zbuffer.depth[rivals.pixel]) + _margin(rivals.bound, winner_bound)
+        <= zbuffer.ordered(zbuffer.depth_at(rivals.pixel)) + _margin(rivals.bound, winner_bound)
     )
     ambiguous[rivals.pixel[rival]] = True
     return ambiguous

@@ -8,6 +8,7 @@ mode's function (registry.SHADING_MODES) of the pixel's `Surface`.
 
 from __future__ import annotations
 
+import copy
 import sys
 from dataclasses import dataclass
 from functools import cached_property
@@ -91,35 +92,98 @@ def interpolate(b: np.ndarray, vertex_values: np.ndarray, faces: np.ndarray) -> 
     return np.einsum("nv,nvc->nc", b, vertex_values[faces])
 
 
+SHADE_BATCH = 1 << 14
+"""Visible pixels shaded at once (`by_rows`): the shading's temporaries (about 450 bytes a
+pixel under Phong, so 7 MiB a batch) stay bounded, whatever the frame's size, as fast as
+2^16 at a time. Every row is shaded on its own, so the colours do not depend on it."""
+
+
+PER_FRAME = ("scene", "options", "rasterized", "state", "given_ids", "shared")
+"""What Surface.rows keeps of a Surface: everything but its pixels and their values."""
+
+
 class Surface:
     """The visible surface at the pixels being shaded, one row per pixel: what a shading
     mode's reference function reads, as a fragment shader reads its inputs. Everything is
-    computed on first use, so a mode pays only for what it reads.
+    computed on first use, so a mode (and an output) pays only for what it reads.
 
-    triangle (N,): the scene triangle visible at each pixel; world: the scene in world
-    space; faces (N, 3): its vertices (rows of world); barycentrics (N, 3): the
+    pixel (N,): the visible pixels, indices in raster order (row-major, row 0 at the
+    bottom); triangle (N,): the scene triangle visible at each pixel; world: the scene in
+    world space; faces (N, 3): its vertices (rows of world); barycentrics (N, 3): the
     perspective-correct weights of the pixel centre; position, normal (N, 3): interpolated
     (the normal renormalised), shading_normal the normal perturbed by a normal map;
     material: per-pixel material arrays; texel (N, 4): the colour texture's sample (ones
     without one); lights, eye, blinn: what the lighting model needs; visibility() (N, L):
     each light's shadow-map visibility, None without shadows; state: the RasterState whose
-    texture rules its lookups follow (the rasterizer's, under the same profile)."""
+    texture rules its lookups follow (the rasterizer's, under the same profile).
 
-    def __init__(self, scene: Scene, options: RenderOptions, rasterized: Rasterized, ids: np.ndarray):
-        self.scene, self.options, self.rasterized, self.ids = scene, options, rasterized, ids
+    ids (W·H,): the scene-wide id at every pixel, −1 where none; by default the
+    rasterization's visible ones, made only where read (a Surface of fewer pixels is
+    given its own). `rows` gives the Surface of some of the pixels, which shares what
+    every pixel of the frame reads alike (world, lights, eye, the shadow maps: `frame_wide`),
+    computed once for all of them."""
+
+    def __init__(self, scene: Scene, options: RenderOptions, rasterized: Rasterized, ids: np.ndarray | None = None):
+        self.scene, self.options, self.rasterized, self.given_ids = scene, options, rasterized, ids
         self.state = rasterized.state.for_options(options)
-        self.hit = ids >= 0  # pixels with a visible surface
-        self.triangle = ids[self.hit]
-        pixel = np.flatnonzero(self.hit)  # the visible fragments: rasterized
-        self.fragment_t = rasterized.visible[pixel]  # triangle and pixel (i, j)
-        self.i, self.j = pixel % options.width, pixel // options.width
+        self.shared: dict = {}  # frame_wide's values, one dict for this Surface and its rows
+
+    def frame_wide(self, name: str, make):
+        """The value `name` every pixel of the frame reads alike, made (make()) on first use."""
+        if name not in self.shared:
+            self.shared[name] = make()
+        return self.shared[name]
 
     def __len__(self):
-        return len(self.triangle)
+        return len(self.pixel)
 
     @cached_property
+    def ids(self) -> np.ndarray:
+        return self.rasterized.visible_triangle() if self.given_ids is None else self.given_ids
+
+    @cached_property
+    def pixel(self) -> np.ndarray:
+        return np.flatnonzero((self.rasterized.visible if self.given_ids is None else self.given_ids) >= 0)
+
+    @cached_property
+    def hit(self) -> np.ndarray:
+        """(W·H,) bool: this Surface's pixels."""
+        out = np.zeros(self.options.width * self.options.height, bool)
+        out[self.pixel] = True
+        return out
+
+    @cached_property
+    def fragment_t(self) -> np.ndarray:
+        """(N,) the rasterized primitive (a Rasterized handle) visible at each pixel."""
+        return self.rasterized.visible[self.pixel]
+
+    @cached_property
+    def triangle(self) -> np.ndarray:
+        if self.given_ids is None:
+            return self.rasterized.source_of(self.fragment_t)
+        return self.given_ids[self.pixel]
+
+    @cached_property
+    def i(self) -> np.ndarray:
+        return self.pixel % self.options.width
+
+    @cached_property
+    def j(self) -> np.ndarray:
+        return self.pixel // self.options.width
+
+    def rows(self, select, options: RenderOptions | None = None) -> Surface:
+        """The Surface of the pixels `select` (a slice, indices or a mask over these rows)
+        picks, shaded with `options` (by default these)."""
+        part = copy.copy(self)  # the same scene, rasterization and shared values; no per-pixel one
+        part.__dict__ = {k: v for k, v in self.__dict__.items() if k in PER_FRAME}
+        if options is not None:
+            part.options, part.state = options, self.rasterized.state.for_options(options)
+        part.pixel, part.fragment_t, part.triangle = self.pixel[select], self.fragment_t[select], self.triangle[select]
+        return part
+
+    @property
     def world(self) -> WorldGeometry:
-        return WorldGeometry.of(self.scene)
+        return self.frame_wide("world", lambda: WorldGeometry.of(self.scene))
 
     @cached_property
     def faces(self) -> np.ndarray:
@@ -164,13 +228,13 @@ class Surface:
     def texel(self) -> np.ndarray:
         return sample_textures(self, "texture")
 
-    @cached_property
+    @property
     def lights(self) -> derived.LightArrays:
-        return derived.LightArrays.from_lights(self.scene.lights)
+        return self.frame_wide("lights", lambda: derived.LightArrays.from_lights(self.scene.lights))
 
-    @cached_property
+    @property
     def eye(self) -> np.ndarray:
-        return eye_position(self.scene)
+        return self.frame_wide("eye", lambda: eye_position(self.scene))
 
     @property
     def blinn(self) -> bool:
@@ -182,30 +246,34 @@ class Surface:
         visible material reflects or transmits."""
         return environment_terms(self)
 
+    def shadow_map(self, k: int) -> shadow.ShadowMap:
+        """Light k's shadow map, rendered on first use, once for all rows."""
+        return self.frame_wide(
+            ("shadow map", k), lambda: shadow.render_shadow_map(self.scene, self.scene.lights[k], self.options)
+        )
+
     def visibility(self) -> np.ndarray | None:
         """(N, L): how much of each light reaches each pixel's point, from its shadow map."""
         if not self.options.shadows:
             return None
         out = np.ones((len(self), len(self.scene.lights)))
         for k, light in enumerate(self.scene.lights):
-            smap = shadow.render_shadow_map(self.scene, light, self.options)
             l, _ = shading.light_direction(self.lights, k, self.position)
-            out[:, k] = shadow.light_visibility(smap, light, self.position, self.shading_normal, l, self.options)
+            out[:, k] = shadow.light_visibility(
+                self.shadow_map(k), light, self.position, self.shading_normal, l, self.options
+            )
         return out
 
     def subset(self, select: np.ndarray, shading: str) -> Surface:
         """The Surface of the pixels `select` (N,) picks, shaded with `shading` (a mesh's
         own mode, Mesh.shading)."""
-        ids = np.full(len(self.ids), -1, np.int64)
-        pixel = np.flatnonzero(self.hit)[select]
-        ids[pixel] = self.ids[pixel]
         options = self.options.with_(shading=shading, shadows=self.options.shadows and SHADING_MODES[shading].shadows)
-        return Surface(self.scene, options, self.rasterized, ids)
+        return self.rows(select, options)
 
     def per_pixel(self, values: np.ndarray) -> np.ndarray:
         """Values of the visible pixels laid out as an image (row 0 at the top), NaN elsewhere."""
-        out = np.full((len(self.hit),) + values.shape[1:], np.nan)
-        out[self.hit] = values
+        out = np.full((self.options.width * self.options.height,) + values.shape[1:], np.nan)
+        out[self.pixel] = values
         return to_image(out, self.options)
 
 
@@ -278,8 +346,8 @@ def environment_ambiguous(s: Surface) -> np.ndarray:
     """(W·H,) the pixels whose colour reads the environment where a legal float32
     difference could change the lookup (environment.lookup_ambiguous): the skybox's rays,
     and each reflective or transmissive pixel's mirror and refracted directions, with the
-    refractions at the critical angle (|k| < TIR_BAND)."""
-    out = np.zeros(len(s.hit), bool)
+    refractions at the critical angle (|k| < TIR_BAND), SHADE_BATCH pixels at a time."""
+    out = by_rows(s, environment_ambiguous_rows, False, bool)
     cube = s.scene.environment
     if cube is not None and s.options.skybox:
         empty = np.flatnonzero(~s.hit)
@@ -289,10 +357,16 @@ def environment_ambiguous(s: Surface) -> np.ndarray:
         out[empty] = environment.lookup_ambiguous(
             cube, d / np.linalg.norm(d, axis=1, keepdims=True), error, lod, ddx, ddy
         )
+    return out
+
+
+def environment_ambiguous_rows(s: Surface) -> np.ndarray:
+    """(N,) `environment_ambiguous` at the visible pixels of s."""
     terms = s.global_terms if len(s) else None
     if terms is None:
-        return out
+        return np.zeros(len(s), bool)
     here = np.abs(terms.k) < environment.TIR_BAND
+    cube = s.scene.environment
     if cube is not None:
         m = s.material
         for which, select in (("r", (m["reflectivity"] > 0) | (m["transmission"] > 0)), ("t", terms.select_t)):
@@ -302,14 +376,13 @@ def environment_ambiguous(s: Surface) -> np.ndarray:
                 part = [None if a is None else a[pick] for a in (lod, ddx, ddy)]
                 d_unit = shading.normalize(d[pick])
                 here[pick] |= environment.lookup_ambiguous(cube, d_unit, error[pick], *part)
-    out[np.flatnonzero(s.hit)] |= here & ((s.material["reflectivity"] > 0) | (s.material["transmission"] > 0))
-    return out
+    return here & ((s.material["reflectivity"] > 0) | (s.material["transmission"] > 0))
 
 
 def visible_surface(scene: Scene, options: RenderOptions) -> Surface:
     """Rasterize `scene` and return the Surface of its visible pixels."""
     r = rasterize_scene(scene, options)
-    return Surface(scene, options, r, r.visible_triangle())
+    return Surface(scene, options, r)
 
 
 def uv_derivatives(s: Surface, attribute: str, mipmapped_only: bool = False):
@@ -432,9 +505,8 @@ def render_local(scene: Scene, options: RenderOptions | None = None) -> Frame:
         return resolve_ssaa(render(scene, options.sample_grid), options.ssaa)
     check_global_terms(scene, options)
     r = rasterize_scene(scene, options)
-    ids = r.visible_triangle()
-    surface = Surface(scene, options, r, ids)
-    lost = r.covered & (ids < 0)  # fragments here, none stored: all at the cleared depth
+    surface = Surface(scene, options, r)
+    lost = r.covered & (r.visible < 0)  # fragments here, none stored: all at the cleared depth
     this = sys.modules[__name__]
     outputs = {name: to_image(twin(OUTPUTS[name].reference, this)(surface), options) for name in options.outputs}
     ambiguous = r.ambiguous
@@ -450,34 +522,37 @@ def render_local(scene: Scene, options: RenderOptions | None = None) -> Frame:
     )
 
 
+def by_rows(s: Surface, values, empty, dtype, shape: tuple = ()) -> np.ndarray:
+    """The whole frame (W·H,) + shape of `dtype`: `empty` where nothing is visible, and
+    values(part) at the visible pixels, the Surface's rows taken SHADE_BATCH at a time."""
+    out = np.full((s.options.width * s.options.height,) + shape, empty, dtype)
+    for start in range(0, len(s), SHADE_BATCH):
+        rows = slice(start, start + SHADE_BATCH)
+        out[s.pixel[rows]] = values(s.rows(rows))
+    return out
+
+
 def color_output(s: Surface) -> np.ndarray:
     """The background (the skybox where the scene has an environment and the options ask
     for it), and the shading mode's colour at the visible pixels, as unorm8."""
-    color = np.tile(to_unorm8(s.options.background), (len(s.hit), 1))
+    color = by_rows(s, lambda part: to_unorm8(shade(part)), to_unorm8(s.options.background), np.uint8, (4,))
     if s.scene.environment is not None and s.options.skybox:
         empty = np.flatnonzero(~s.hit)
         x, y = empty % s.options.width, empty // s.options.width
         sky = environment.skybox_colors(s.scene, s.options, x, y, s.state.shader_derivatives)
         color[empty] = to_unorm8(sky)
-    if len(s):
-        color[s.hit] = to_unorm8(shade(s))
     return color
 
 
 def depth_output(s: Surface) -> np.ndarray:
     """The z-buffer's 24-bit depths as window depth in [0, 1] (float32)."""
-    return (s.rasterized.zbuffer.depth / conventions.DEPTH_MAX).astype(np.float32)
+    # in float32: the quotient of two integers below 2^24, correctly rounded, as the float64
+    # one rounded to float32 is (53 >= 2·24 + 2 bits); numpy casts the integers in small buffers
+    return np.divide(s.rasterized.zbuffer.depth, np.float32(conventions.DEPTH_MAX), dtype=np.float32)
 
 
 def triangle_id_output(s: Surface) -> np.ndarray:
-    return s.ids.astype(np.int32)
-
-
-def _per_pixel(s: Surface, values: np.ndarray, empty) -> np.ndarray:
-    """The visible pixels' values as the whole frame (W·H,) + shape, `empty` elsewhere."""
-    out = np.full((len(s.hit),) + values.shape[1:], empty, values.dtype)
-    out[s.hit] = values
-    return out
+    return by_rows(s, lambda part: part.triangle, -1, np.int32)
 
 
 def shading_normal(s: Surface) -> np.ndarray:
@@ -497,28 +572,28 @@ def shading_normal(s: Surface) -> np.ndarray:
 def position_output(s: Surface) -> np.ndarray:
     """The world position of the pixel centre on the visible surface, interpolated
     perspective-correct, float32; NaN where nothing was drawn."""
-    return _per_pixel(s, s.position.astype(np.float32), np.nan)
+    return by_rows(s, lambda part: part.position, np.nan, np.float32, (3,))
 
 
 def normal_output(s: Surface) -> np.ndarray:
-    return _per_pixel(s, shading_normal(s).astype(np.float32), np.nan)
+    return by_rows(s, shading_normal, np.nan, np.float32, (3,))
 
 
 def uv_output(s: Surface) -> np.ndarray:
     """The interpolated texture coordinates (zeros on meshes without), float32."""
-    return _per_pixel(s, s.interpolate(s.world.uvs).astype(np.float32), np.nan)
+    return by_rows(s, lambda part: part.interpolate(part.world.uvs), np.nan, np.float32, (2,))
 
 
 def barycentrics_output(s: Surface) -> np.ndarray:
     """The perspective-correct weights of the pixel centre with respect to the visible
     primitive's vertices (a segment's (1 − t, t, 0), a point's (1, 0, 0)), float32."""
-    return _per_pixel(s, s.barycentrics.astype(np.float32), np.nan)
+    return by_rows(s, lambda part: part.barycentrics, np.nan, np.float32, (3,))
 
 
 def mesh_id_output(s: Surface) -> np.ndarray:
     """The index in scene.meshes of the visible mesh (the scene model has no instancing:
     a mesh drawn twice is two entries, with two ids), −1 where nothing was drawn."""
-    return _per_pixel(s, s.mesh.astype(np.int32), -1)
+    return by_rows(s, lambda part: part.mesh, -1, np.int32)
 
 
 def coverage_count(scene: Scene, options: RenderOptions | None = None) -> np.ndarray:

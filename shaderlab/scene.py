@@ -1137,7 +1137,7 @@ class Frame:
     coverage or visibility a legal difference in rounding could change; lost (H, W) bool,
     on reference frames only: pixels that fragments covered but none was stored, since
     all were at the cleared depth, which the depth test never passes (the geometry is too
-    far for the near plane, or on the far plane); depth_bound (H, W) int64,
+    far for the near plane, or on the far plane); depth_bound (H, W) int32,
     on reference frames of profiles with a derived depth bound only: the depth difference
     (24-bit units) `compare` allows at each pixel (compare.derived_depth_bound).
     """
