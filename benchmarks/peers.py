@@ -6,8 +6,11 @@ and 1024², lit by one directional light, and shadowed (2048² map, 3×3 PCF).
   bare       the floor: a minimal moderngl Phong script, the same buffers uploaded once,
              the same lighting formula for one light, reading the same outputs into numpy
              (rows top first as flipped views, depth as float; ids cleared to −1).
-  pyrender   pyrender 0.1.45 when installed (PYOPENGL_PLATFORM=egl), with its default
-             4× MSAA and with MSAA patched off (its colour and depth read back).
+  pyrender   pyrender 0.1.45 when installed (PYOPENGL_PLATFORM=egl), its colour and depth
+             read back, two ways. Its defaults: 4× MSAA and back faces culled (its
+             materials are one-sided), against shaderlab's (no MSAA, nothing culled).
+             Equal work: both cull back faces, at 1× (pyrender's MSAA patched off) and at
+             4× MSAA (shaderlab's msaa=4: colour multisampled, depth from a 1× pass).
 
 Each frame every contestant renders once, in a shuffled order; the medians of the times and
 of the per-frame ratios (same frame, same machine load) are printed. Then the read-back
@@ -45,10 +48,13 @@ from shaderlab.scene import Camera, DirectionalLight, Material, Mesh, PointLight
 
 SIZES = (512, 1024)
 LEVELS = {"58k": 2, "235k": 3}
-KINDS = ("lit", "shadowed")
+KINDS = ("lit", "point", "shadowed")
 SHADOW_RESOLUTION = 2048
 MATERIAL = Material(color=(0.8, 0.7, 0.6), ka=0.1, kd=0.8, ks=0.4, shininess=32.0)
 LIGHT = DirectionalLight(direction=(-0.4, -1.0, -0.6), intensity=1.0)
+POINT = PointLight(position=(6.0, 16.0, 12.0), intensity=1.6, attenuation=(1.0, 0.02, 0.002))
+"""The "point" rows' light: above and in front of the bunny (which spans about 10 units),
+attenuated by 1 / (1 + 0.02·d + 0.002·d²), about 0.5 at the bunny."""
 
 
 def bunny(level: int) -> Mesh:
@@ -57,9 +63,12 @@ def bunny(level: int) -> Mesh:
     return Mesh(positions=v, faces=f, material=MATERIAL)
 
 
-def scene_of(mesh: Mesh) -> Scene:
+def scene_of(mesh: Mesh, kind: str = "lit") -> Scene:
+    """The bunny framed, lit by LIGHT (directional), or by POINT for the "point" rows."""
     return Scene(
-        meshes=(mesh,), lights=(LIGHT,), camera=Camera.framing(mesh.bounds, direction=(0.2, 0.3, 1.0), fov_y=30.0)
+        meshes=(mesh,),
+        lights=(POINT if kind == "point" else LIGHT,),
+        camera=Camera.framing(mesh.bounds, direction=(0.2, 0.3, 1.0), fov_y=30.0),
     )
 
 
@@ -95,6 +104,9 @@ void main() {
 BARE_FRAGMENT = """#version 330 core
 uniform vec3 light_direction, light_radiance, eye, color;
 uniform float ka, kd, ks, shininess;
+#if defined POINT_LIGHT
+uniform vec3 light_position, attenuation;
+#endif
 #if defined SHADOWED
 uniform sampler2D shadow_map;
 uniform mat4 light_matrix;
@@ -108,12 +120,20 @@ layout(location = 1) out int frag_id;
 #endif
 void main() {
     vec3 n = normalize(v_normal);
+#if defined POINT_LIGHT
+    vec3 to_light = light_position - v_position;
+    float d = length(to_light);
+    vec3 l = to_light / d;
+    vec3 radiance = light_radiance / (attenuation.x + attenuation.y * d + attenuation.z * d * d);
+#else
     vec3 l = normalize(-light_direction);
+    vec3 radiance = light_radiance;
+#endif
     vec3 v = normalize(eye - v_position);
     float nl = dot(n, l);
-    vec3 lit = kd * color * light_radiance * max(nl, 0.0);
+    vec3 lit = kd * color * radiance * max(nl, 0.0);
     if (nl > 0.0) {
-        lit += ks * pow(max(dot(2.0 * nl * n - l, v), 0.0), shininess) * light_radiance;
+        lit += ks * pow(max(dot(2.0 * nl * n - l, v), 0.0), shininess) * radiance;
     }
 #if defined SHADOWED
     vec4 clip = light_matrix * vec4(v_position, 1.0);
@@ -130,7 +150,7 @@ void main() {
     }
     lit *= visible / 9.0;
 #endif
-    frag_color = vec4(clamp(ka * color * light_radiance + lit, 0.0, 1.0), 1.0);
+    frag_color = vec4(clamp(ka * color * radiance + lit, 0.0, 1.0), 1.0);
 #if defined IDS
     frag_id = gl_PrimitiveID;
 #endif
@@ -153,8 +173,11 @@ class Bare:
     def __init__(self, scene: Scene, size: int, shadowed: bool, ids: bool):
         self.ctx = ctx = moderngl.create_context(standalone=True, backend="egl")
         self.size, self.shadowed, self.ids = size, shadowed, ids
-        mesh = scene.meshes[0]
-        defines = "".join(f"#define {d}\n" for d, on in (("SHADOWED", shadowed), ("IDS", ids)) if on)
+        mesh, light = scene.meshes[0], scene.lights[0]
+        point = isinstance(light, PointLight)
+        defines = "".join(
+            f"#define {d}\n" for d, on in (("SHADOWED", shadowed), ("IDS", ids), ("POINT_LIGHT", point)) if on
+        )
         self.program = ctx.program(
             vertex_shader=BARE_VERTEX,
             fragment_shader=BARE_FRAGMENT.replace("#version 330 core\n", "#version 330 core\n" + defines),
@@ -170,8 +193,11 @@ class Bare:
         )
         p = self.program
         p["mvp"].write(np.ascontiguousarray(mvp_matrix(scene, mesh).T))
-        p["light_direction"].value = tuple(LIGHT.direction)
-        p["light_radiance"].value = tuple(np.asarray(LIGHT.color[:3]) * LIGHT.intensity)
+        if point:
+            p["light_position"].value, p["attenuation"].value = tuple(light.position), tuple(light.attenuation)
+        else:
+            p["light_direction"].value = tuple(light.direction)
+        p["light_radiance"].value = tuple(np.asarray(light.color[:3]) * light.intensity)
         p["eye"].value = tuple(eye_position(scene))
         p["color"].value = tuple(MATERIAL.color[:3])
         for name in ("ka", "kd", "ks", "shininess"):
@@ -277,12 +303,17 @@ class Pyrender:
         fov_y = 2 * np.arctan(1 / camera.projection[1, 1])
         near, far = (camera.projection[2, 3] / (camera.projection[2, 2] + s) for s in (-1, 1))
         self.scene.add(pyrender.PerspectiveCamera(yfov=fov_y, znear=near, zfar=far), pose=np.linalg.inv(camera.view))
-        d = -np.asarray(LIGHT.direction, float) / np.linalg.norm(LIGHT.direction)  # the light looks along -z
-        x = np.cross((0.0, 1.0, 0.0), d)
-        x /= np.linalg.norm(x)
+        light = scene.lights[0]
         pose = np.eye(4)
-        pose[:3, :3] = np.column_stack([x, np.cross(d, x), d])
-        self.scene.add(pyrender.DirectionalLight(color=LIGHT.color[:3], intensity=3.0), pose=pose)
+        if isinstance(light, PointLight):  # pyrender's own falloff (inverse square), not ours
+            pose[:3, 3] = light.position
+            self.scene.add(pyrender.PointLight(color=light.color[:3], intensity=600.0), pose=pose)
+        else:
+            d = -np.asarray(light.direction, float) / np.linalg.norm(light.direction)  # the light looks along -z
+            x = np.cross((0.0, 1.0, 0.0), d)
+            x /= np.linalg.norm(x)
+            pose[:3, :3] = np.column_stack([x, np.cross(d, x), d])
+            self.scene.add(pyrender.DirectionalLight(color=light.color[:3], intensity=3.0), pose=pose)
         self.flags = pyrender.RenderFlags.SHADOWS_DIRECTIONAL if shadowed else pyrender.RenderFlags.NONE
         self.renderer = pyrender.OffscreenRenderer(size, size)
         self.first = True
@@ -349,7 +380,10 @@ def matrix(renderer, pyrender, rows, frames: int):
         f"of wall time, then (in brackets) of CPU time"
     )
     header = f"{'row':>22} | {'shaderlab':>9} {'bare':>6} {'ratio':>12} | {'+ids':>6} {'bare+ids':>8} {'ratio':>12}" + (
-        f" | {'pyr 4xMSAA':>10} {'x':>12} | {'pyr 1x':>6} {'x':>12}" if pyrender else ""
+        f" | {'pyr':>7} {'defaults x':>12} | {'culled':>6} {'pyr 1x':>6} {'equal 1x x':>12} | {'c. 4x':>6} "
+        f"{'equal 4x x':>12}"
+        if pyrender
+        else ""
     )
     print(header)
     print("-" * len(header))
@@ -360,7 +394,7 @@ def matrix(renderer, pyrender, rows, frames: int):
         size = int(size)
         if tris not in meshes:
             meshes[tris] = bunny(LEVELS[tris])
-        scene = scene_of(meshes[tris])
+        scene = scene_of(meshes[tris], kind)
         color_depth = options_for(renderer, size, kind, ("color", "depth"))
         with_ids = color_depth.with_(outputs=("color", "depth", "triangle_id"))
         bare, bare_ids = Bare(scene, size, kind == "shadowed", False), Bare(scene, size, kind == "shadowed", True)
@@ -373,7 +407,15 @@ def matrix(renderer, pyrender, rows, frames: int):
         peers = []
         if pyrender:
             peers = [Pyrender(pyrender, scene, size, kind == "shadowed", msaa) for msaa in (True, False)]
-            contestants.update({"pyrender": peers[0].frame, "pyrender-1x": peers[1].frame})
+            culled = color_depth.with_(cull_back_faces=True)
+            contestants.update(
+                {
+                    "pyrender": peers[0].frame,
+                    "pyrender-1x": peers[1].frame,
+                    "shaderlab-culled": lambda: renderer.render(scene, culled),
+                    "shaderlab-culled-4x": lambda: renderer.render(scene, culled.with_(msaa=4)),
+                }
+            )
         same = np.abs(renderer.render(scene, color_depth).color.astype(int) - bare.frame()["color"]).max()
         cpu = {}
         times = interleaved(contestants, frames, cpu=cpu)
@@ -389,8 +431,9 @@ def matrix(renderer, pyrender, rows, frames: int):
         )
         if pyrender:
             line += (
-                f" | {ms['pyrender']:10.1f} {both('pyrender', 'shaderlab')} | "
-                f"{ms['pyrender-1x']:6.1f} {both('pyrender-1x', 'shaderlab')}"
+                f" | {ms['pyrender']:7.1f} {both('pyrender', 'shaderlab')} | {ms['shaderlab-culled']:6.1f} "
+                f"{ms['pyrender-1x']:6.1f} {both('pyrender-1x', 'shaderlab-culled')} | "
+                f"{ms['shaderlab-culled-4x']:6.1f} {both('pyrender', 'shaderlab-culled-4x')}"
             )
         floor = (
             f"; pyrender / bare {ratio(times, 'pyrender', 'bare'):4.2f}, {ratio(times, 'pyrender-1x', 'bare'):4.2f}"
@@ -402,8 +445,14 @@ def matrix(renderer, pyrender, rows, frames: int):
         for contestant in [bare, bare_ids] + peers:
             contestant.release()
     print(
-        "  ratio: shaderlab / bare for the same outputs (colour + depth; + triangle ids); "
-        + ("x: pyrender / shaderlab (colour + depth)" if pyrender else "pyrender not installed")
+        "  ratio: shaderlab / bare for the same outputs (colour + depth; + triangle ids)"
+        + (
+            "; defaults x: pyrender as it comes (4× MSAA, back faces culled) / shaderlab as it comes (1×, "
+            "nothing culled); equal 1x x: pyrender with MSAA off / shaderlab, both culling back faces; "
+            "equal 4x x: pyrender 4× MSAA / shaderlab msaa=4, both culling (colour + depth throughout)"
+            if pyrender
+            else "; pyrender not installed"
+        )
         + "; images within: the largest colour difference between shaderlab's frame and bare's"
         + (
             "; pyrender / bare: the most any renderer could gain on pyrender (4× MSAA, 1×) while doing the "
