@@ -1,6 +1,7 @@
 """shaderlab's GPU path against its floor and its peer, interleaved frame by frame in one
 process: the bunny Loop-subdivided 2 and 3 times (58,784 and 235,136 triangles), at 512²
-and 1024², lit by one directional light, and shadowed (2048² map, 3×3 PCF).
+and 1024², lit by one directional light ("lit"), by one attenuated point light ("point"),
+and shadowed under the directional light (2048² map, 3×3 PCF).
 
   shaderlab  gl.Renderer.render, Phong, asking for colour and depth (and with ids).
   bare       the floor: a minimal moderngl Phong script, the same buffers uploaded once,
