@@ -18,7 +18,7 @@ from shaderlab import conventions, reference
 from shaderlab.io.scenefile import demo_scene
 from shaderlab.reference import pipeline, raster, shadow
 from shaderlab.registry import OUTPUTS
-from shaderlab.scene import PointLight, SpotLight
+from shaderlab.scene import PointLight, RenderOptions, SpotLight
 
 render_module = importlib.import_module("shaderlab.reference.render")  # `reference.render` is the function
 
@@ -129,3 +129,19 @@ def test_depth_in_float32_is_the_float64_quotient_rounded_for_every_24_bit_value
         zbuffer = raster.DepthBuffer(keys, reversed_)
         depth = render_module.depth_output(SimpleNamespace(rasterized=SimpleNamespace(zbuffer=zbuffer)))
         assert depth.dtype == np.float32 and np.array_equal(depth, expected), reversed_
+
+
+def test_batches_change_no_bit_under_an_environment(monkeypatch):
+    """A mirror and a glass sphere before a mipmapped cube map (the skybox behind them):
+    the environment's terms, their quad differences and the lookups' ambiguity come out of
+    97-pixel batches bit for bit as out of the default ones."""
+    from .parity.test_environment_parity import spheres_scene
+
+    scene = spheres_scene("trilinear")
+    options = RenderOptions(width=80, height=60, shading="phong")
+    default = reference.render(scene, options)
+    monkeypatch.setattr(render_module, "SHADE_BATCH", 97)
+    small = reference.render(scene, options)
+    for name in ("color", "depth", "triangle_id", "ambiguous", "lost", "depth_bound"):
+        assert np.array_equal(getattr(small, name), getattr(default, name)), name
+    assert default.ambiguous.any() and (default.triangle_id >= 0).mean() > 0.2
