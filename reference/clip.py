@@ -168,11 +168,11 @@ def clip_triangles(clip: np.ndarray, planes=CLIP_PLANES) -> ClippedTriangles:
         pieces.append((t, poly[corners], w[corners], made[corners]))
 
     inside = np.flatnonzero(keep)
-    source = [inside] + [np.full(len(p[1]), p[0]) for p in pieces]
+    sources = [inside] + [np.full(len(p[1]), p[0]) for p in pieces]
     triangles = [clip[inside]] + [p[1] for p in pieces]
     weights = [np.broadcast_to(identity, (len(inside), 3, 3))] + [p[2] for p in pieces]
     made = [np.zeros((len(inside), 3), bool)] + [p[3] for p in pieces]
-    source = np.concatenate(source).astype(np.int64)
+    source = np.concatenate(sources).astype(np.int64)
     order = np.argsort(source, kind="stable")
     return ClippedTriangles(
         np.concatenate(triangles)[order],

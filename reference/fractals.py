@@ -95,6 +95,7 @@ def pixel_points(view: FractalView, madd=None):
     the offsets exact, the product and the sum each rounded (by `madd`, the view's
     profile's multiply-add unless given)."""
     t = view.dtype
+    assert view.center is not None  # FractalView.__post_init__ fills in the kind's default
     madd = madd or _multiply_add(view.profile, t)
     step, (cx, cy) = t(view.step), (t(v) for v in view.center)
     dx = np.arange(view.width, dtype=t) + t(0.5) - t(view.width / 2)
@@ -120,6 +121,7 @@ def escape_time(view: FractalView) -> EscapeTime:
     stop if |z|² > R²; else z <- ((x + y)(x − y) + c_x, (2x)·y + c_y). Only the pixels
     still iterating are carried from one step to the next."""
     t = view.dtype
+    assert view.parameter is not None  # FractalView.__post_init__ fills in the kind's default
     madd = _multiply_add(view.profile, t)  # the profile resolved once for the whole image
     px, py = pixel_points(view, madd)
     x, y, cx, cy = (a.ravel() for a in FRACTALS[view.kind].start(px, py, tuple(t(v) for v in view.parameter)))

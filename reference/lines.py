@@ -108,7 +108,7 @@ def ties(x0, y0, x1, y1) -> set:
     x0, y0, x1, y1 = _ints(x0, y0, x1, y1)
     steep = abs(y1 - y0) > abs(x1 - x0)
     m0, m1, n0, n1 = (y0, y1, x0, x1) if steep else (x0, x1, y0, y1)
-    out = set()
+    out: set[tuple[int, int]] = set()
     if m0 == m1:
         return out
     for m in range(min(m0, m1), max(m0, m1) + 1):

@@ -60,25 +60,24 @@ def vertex_stage(scene: Scene, state: RasterState) -> Geometry:
     per corner: a triangle whose three vertices are inside every plane passes untouched
     (trivial accept), and only the rest go through the clipper."""
     options, planes = state.options, state.clip_planes
-    vertices, alternates, faces, ids, stage, offset = [], [], [], [], [], 0
+    # per mesh, then concatenated; each list starts with an empty part, so no mesh is no triangle
+    vertex_parts: list[np.ndarray] = [np.zeros((0, 4), np.float32)]
+    alternate_parts: list[list[np.ndarray]] = [[np.zeros((0, 4), np.float32)] * len(state.other_vertex_transforms)]
+    face_parts, id_parts = [np.zeros((0, 3), np.int64)], [np.zeros(0, np.int64)]
+    stage_parts, offset = [np.zeros(0, bool)], 0
     for k, first in scene_ids(scene, "triangles"):
         mesh = scene.meshes[k]
         mvp = mvp_matrix(scene, mesh, options)
-        vertices.append(state.vertex_transform(mvp, mesh.positions))
-        alternates.append([other(mvp, mesh.positions) for other in state.other_vertex_transforms])
-        faces.append(np.asarray(mesh.faces, dtype=np.int64) + offset)
-        ids.append(first + np.arange(len(mesh.faces)))
-        stage.append(np.full(len(mesh.positions), SHADING_MODES[mesh_shading(mesh, options)].geometry_stage))
+        vertex_parts.append(state.vertex_transform(mvp, mesh.positions))
+        alternate_parts.append([other(mvp, mesh.positions) for other in state.other_vertex_transforms])
+        face_parts.append(np.asarray(mesh.faces, dtype=np.int64) + offset)
+        id_parts.append(first + np.arange(len(mesh.faces)))
+        stage_parts.append(np.full(len(mesh.positions), SHADING_MODES[mesh_shading(mesh, options)].geometry_stage))
         offset += len(mesh.positions)
-    if not faces:
-        vertices, alternates = (
-            [np.zeros((0, 4), np.float32)],
-            [[np.zeros((0, 4), np.float32)] * len(state.other_vertex_transforms)],
-        )
-        faces, ids, stage = [np.zeros((0, 3), np.int64)], [np.zeros(0, np.int64)], [np.zeros(0, bool)]
-    vertices, faces, ids = np.concatenate(vertices).astype(np.float32), np.concatenate(faces), np.concatenate(ids)
-    alternates = [np.concatenate(a).astype(np.float32) for a in zip(*alternates)]
-    stage = np.concatenate(stage)
+    vertices = np.concatenate(vertex_parts).astype(np.float32)
+    faces, ids = np.concatenate(face_parts), np.concatenate(id_parts)
+    alternates = [np.concatenate(a).astype(np.float32) for a in zip(*alternate_parts)]
+    stage = np.concatenate(stage_parts)
 
     whole = (clip.outcodes(vertices, planes) == 0)[faces].all(axis=1)
     accepted, others = np.flatnonzero(whole), np.flatnonzero(~whole)
@@ -152,13 +151,14 @@ def line_stage(scene: Scene, state: RasterState) -> Lines:
 def point_stage(scene: Scene, state: RasterState) -> Points:
     """The vertices of every mesh drawn as points, to clip space and window coordinates,
     those outside the view volume dropped (primitives.points_inside)."""
-    clips, ids, sizes = [np.zeros((0, 4), np.float32)], [np.zeros(0, np.int64)], [np.zeros(0)]
+    clips, id_parts, size_parts = [np.zeros((0, 4), np.float32)], [np.zeros(0, np.int64)], [np.zeros(0)]
     for k, first in scene_ids(scene, "points"):
         mesh = scene.meshes[k]
         clips.append(state.vertex_transform(mvp_matrix(scene, mesh, state.options), mesh.positions))
-        ids.append(first + np.arange(len(mesh.positions)))
-        sizes.append(np.full(len(mesh.positions), mesh.point_size))
-    clip_coords, ids, sizes = np.concatenate(clips).astype(np.float32), np.concatenate(ids), np.concatenate(sizes)
+        id_parts.append(first + np.arange(len(mesh.positions)))
+        size_parts.append(np.full(len(mesh.positions), mesh.point_size))
+    clip_coords = np.concatenate(clips).astype(np.float32)
+    ids, sizes = np.concatenate(id_parts), np.concatenate(size_parts)
     keep = primitives.points_inside(clip_coords, state.clip_planes)
     window = state.window(clip_coords[keep], np.zeros(int(keep.sum()), bool))
     return Points(clip_coords[keep], ids[keep], window, sizes[keep])

@@ -765,7 +765,7 @@ class DepthBuffer:
         c = frags.covered
         pixel, key = frags.j[c] * width + frags.i[c], (self.ordered(depth[c]) << ORDER_BITS) | (order[c] + 1)
         np.minimum.at(self.key, pixel, key)
-        if self.bound is not None:  # the fragments that hold their pixel now
+        if self.bound is not None and bound is not None:  # the fragments that hold their pixel now
             won = self.key[pixel] == key
             self.bound[pixel[won]] = bound[c][won]
 

@@ -21,6 +21,7 @@ Möller and Trumbore's test, in float64.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -294,7 +295,7 @@ def render_global(scene: Scene, options: RenderOptions | None = None) -> Frame:
     ts = TracedScene.of(scene)
     origins, directions = primary_rays(scene, options)
     radiance, triangle, t = trace(ts, origins, directions, options.max_depth, options, first=True)
-    fields = {}
+    fields: dict[str, Any] = {}  # Frame(**fields): the outputs asked for
     if "color" in options.outputs:
         rgb = shading.output_color(radiance, options.color_space)
         color = np.column_stack([conventions.to_unorm8(rgb), np.full(len(rgb), 255, np.uint8)]).astype(np.uint8)

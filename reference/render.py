@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import sys
+from collections.abc import Hashable
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -128,7 +129,7 @@ class Surface:
         self.state = rasterized.state.for_options(options)
         self.shared: dict = {}  # frame_wide's values, one dict for this Surface and its rows
 
-    def frame_wide(self, name: str, make):
+    def frame_wide(self, name: Hashable, make):
         """The value `name` every pixel of the frame reads alike, made (make()) on first use."""
         if name not in self.shared:
             self.shared[name] = make()

@@ -166,7 +166,7 @@ def pcf_footprint(look: ShadowLookup, options: RenderOptions) -> list:
 def pcf_visibility(smap: ShadowMap, look: ShadowLookup, reference_depth, options: RenderOptions) -> np.ndarray:
     """Percentage-closer filtering: the mean of N×N comparisons with the texels around it."""
     texels = pcf_footprint(look, options)
-    return sum(texel_lit(smap, look.face, i, j, reference_depth) for i, j in texels) / len(texels)
+    return np.asarray(sum(texel_lit(smap, look.face, i, j, reference_depth) for i, j in texels)) / len(texels)
 
 
 def _pcf2x2_cell(look: ShadowLookup, options: RenderOptions):

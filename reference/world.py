@@ -34,7 +34,7 @@ class WorldGeometry:
     @classmethod
     def of(cls, scene: Scene) -> WorldGeometry:
         positions, normals, uvs, tangents, faces, offset = [], [], [], [], [], 0
-        material = {k: [] for k in ("color", "alpha") + MATERIAL_SCALARS}
+        material: dict[str, list[np.ndarray]] = {k: [] for k in ("color", "alpha") + MATERIAL_SCALARS}
         for mesh in scene.meshes:
             positions.append(transforms.transform_points(mesh.model, mesh.positions))
             normals.append(shading.normalize(mesh.normals.astype(np.float64) @ transforms.normal_matrix(mesh.model).T))
@@ -54,6 +54,10 @@ class WorldGeometry:
             for k in MATERIAL_SCALARS:
                 material[k].append(np.full(n, getattr(m, k)))
         return cls(
-            *(np.concatenate(a) for a in (positions, normals, uvs, tangents, faces)),
+            np.concatenate(positions),
+            np.concatenate(normals),
+            np.concatenate(uvs),
+            np.concatenate(tangents),
+            np.concatenate(faces),
             {k: np.concatenate(v) for k, v in material.items()},
         )
