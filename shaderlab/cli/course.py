@@ -79,3 +79,13 @@ def check(args) -> int:
     if args.json:
         write_results(result, args.json, visibility)
     return EXIT_FULL if result.score == 100 else EXIT_PARTIAL
+
+
+def grade(args) -> int:
+    """Staff: grade a folder of Python submissions (lab/course/staff.py)."""
+    from shaderlab.lab.course import COURSE
+    from shaderlab.lab.course.staff import grade_folder
+
+    rows = grade_folder(COURSE[args.name], args.submissions, args.output, args.hidden)
+    print(f"{len(rows)} submissions; summary: {Path(args.output) / 'summary.csv'}")
+    return EXIT_FULL

@@ -226,6 +226,8 @@ def cmd_check(args) -> int:
 
 
 def cmd_grade(args) -> int:
+    if course.is_course(args.name):
+        return course.grade(args)
     from shaderlab.lab.model import EXERCISES
     from shaderlab.lab.staff import grade_folder
 
