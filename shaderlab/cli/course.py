@@ -7,6 +7,7 @@ grader fault included, and exits 0 at 100 points, 1 below and 2 on a usage error
 
 from __future__ import annotations
 
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -55,6 +56,23 @@ def start(args) -> int:
     return EXIT_FULL
 
 
+HIDDEN_SEED_VARIABLE = "SHADERLAB_HIDDEN_SEED"
+
+
+def hidden_seed(args) -> int | None:
+    """--hidden SEED, else the SHADERLAB_HIDDEN_SEED variable: /proc/PID/cmdline is readable by
+    every user (the child as nobody included), /proc/PID/environ only by the same user."""
+    if args.hidden is not None:
+        return args.hidden
+    value = os.environ.get(HIDDEN_SEED_VARIABLE)
+    if value is None:
+        return None
+    try:
+        return int(value)
+    except ValueError:
+        raise OSError(f"{HIDDEN_SEED_VARIABLE}={value!r} is not an integer seed") from None
+
+
 def check(args) -> int:
     from shaderlab.lab.course import COURSE, grade, write_results
     from shaderlab.lab.course.grader import failure_results
@@ -68,7 +86,7 @@ def check(args) -> int:
         print(f"shaderlab lab: error: {message}", file=sys.stderr)
         return EXIT_USAGE
     try:
-        result = grade(ex, args.file, hidden=args.hidden)
+        result = grade(ex, args.file, hidden=hidden_seed(args))
     except Exception as exc:  # a grader fault: the student still gets a results.json saying so
         message = f"the grader failed on this submission ({type(exc).__name__}: {exc}); tell the course staff"
         if args.json:
@@ -86,6 +104,6 @@ def grade(args) -> int:
     from shaderlab.lab.course import COURSE
     from shaderlab.lab.course.staff import grade_folder
 
-    rows = grade_folder(COURSE[args.name], args.submissions, args.output, args.hidden)
+    rows = grade_folder(COURSE[args.name], args.submissions, args.output, hidden_seed(args))
     print(f"{len(rows)} submissions; summary: {Path(args.output) / 'summary.csv'}")
     return EXIT_FULL

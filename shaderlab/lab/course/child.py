@@ -141,6 +141,10 @@ def main():
     for name in PRELOADED:
         __import__(name)
     drop_privileges()
+    # No new process or thread from here on (fork and clone fail with EAGAIN): a child the
+    # submission starts in a new session would outlive the grader's kill of the group.
+    # Limit 0, not a count, since the count is per user and includes the user's others.
+    resource.setrlimit(resource.RLIMIT_NPROC, (0, 0))
     guard = RefuseImports()
     sys.meta_path.insert(0, guard)
     sys.stdout = sys.stderr  # prints go to the captured log, not into the answers

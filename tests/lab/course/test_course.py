@@ -263,6 +263,27 @@ def test_a_submission_cannot_write_files_outside_or_inside_its_folder(tmp_path):
     assert "Error" in result.functions[1].cases[0].message  # PermissionError as nobody, else EFBIG
 
 
+def test_a_submission_can_start_no_process_or_thread(tmp_path):
+    """RLIMIT_NPROC 0: a process started in a new session would outlive the kill of the
+    child's process group, so fork fails; the function scores nothing, the rest goes on."""
+    marker = tmp_path / "forked"
+    body = (
+        "    import os\n"
+        "    if os.fork() == 0:\n"
+        f"        os.mkdir({str(marker)!r})\n"
+        "        os._exit(0)\n"
+        "    os.wait()\n"
+        "    return control\n"
+    )
+    result = grade(COURSE["curves"], _curves_with(tmp_path, body))
+    assert result.score == 50, result.text()
+    assert "BlockingIOError" in result.functions[1].cases[0].message
+    assert not marker.exists()
+    body = "    import threading\n    threading.Thread(target=print).start()\n    return control\n"
+    result = grade(COURSE["curves"], _curves_with(tmp_path, body, "thread.py"))
+    assert "can't start new thread" in result.functions[1].cases[0].message
+
+
 @pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() != 0, reason="the child drops privileges only as root")
 def test_as_root_the_child_runs_as_nobody_and_cannot_read_staff_files(tmp_path):
     staff = tmp_path / "staff"
@@ -308,9 +329,40 @@ def test_a_missing_file_is_a_usage_error_with_a_results_json(tmp_path):
 # --- the command line -----------------------------------------------------------------------------------------
 
 
-def _cli(*args, cwd=None):
+def _cli(*args, cwd=None, env=None):
     shaderlab = Path(sys.executable).with_name("shaderlab")
-    return subprocess.run([str(shaderlab), "lab", *args], capture_output=True, text=True, cwd=cwd, timeout=300)
+    return subprocess.run([str(shaderlab), "lab", *args], capture_output=True, text=True, cwd=cwd, timeout=300, env=env)
+
+
+def test_the_seed_from_the_environment_grades_the_hidden_cases_off_the_command_line(tmp_path):
+    """SHADERLAB_HIDDEN_SEED instead of --hidden: the grader's /proc/PID/cmdline, which the
+    child may read, then holds no seed; as root, the child (nobody) cannot read its environ."""
+    body = (
+        "    import os\n"
+        "    proc = f'/proc/{os.getppid()}/'\n"
+        "    seen = open(proc + 'cmdline', 'rb').read().replace(bytes(1), b' ').decode()\n"
+        "    try:\n"
+        "        seen += ' ENVIRON ' + open(proc + 'environ', 'rb').read().replace(bytes(1), b' ').decode()\n"
+        "    except PermissionError:\n"
+        "        seen += ' ENVIRON DENIED'\n"
+        "    raise ValueError('SEEN ' + seen)\n"
+    )
+    out = tmp_path / "results.json"
+    seed = "918273645"
+    env = dict(os.environ, SHADERLAB_HIDDEN_SEED=seed)
+    run = _cli("check", "curves", str(_curves_with(tmp_path, body)), "--json", str(out), "--quiet", env=env)
+    assert run.returncode == 1, run.stderr
+    data = json.loads(out.read_text())
+    assert any("hidden" in t["name"] for t in data["tests"])  # the seed was used
+    seen = next(t["output"] for t in data["tests"] if "SEEN" in t["output"])
+    assert "check curves" in seen  # it did read the grader's cmdline
+    assert seed not in seen.split("ENVIRON")[0]
+    if os.geteuid() == 0:
+        assert "ENVIRON DENIED" in seen and seed not in seen
+    bad = _cli(
+        "check", "curves", str(SOLUTIONS / "curves.py"), "--quiet", env=dict(os.environ, SHADERLAB_HIDDEN_SEED="x")
+    )
+    assert bad.returncode == 2 and "SHADERLAB_HIDDEN_SEED" in bad.stderr
 
 
 def test_lab_list_shows_the_python_exercises_beside_the_glsl_ones():
