@@ -28,6 +28,8 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from shaderlab.lab.course.grader import _as_answer, _as_expected, draw_cases, grade
 from shaderlab.lab.course.model import Exercise
 
@@ -174,7 +176,16 @@ def _observable(functions, cases, baseline, result) -> str | None:
             if g.passed and not b.passed:
                 return f"{good.name}, a {case.kind} case: {b.message}"
             expected = _as_expected(_as_answer(g.answer), function.expect(*case.parent_args))
-            message = function.judge(b.answer, expected, case.args)
+            try:
+                message = function.judge(b.answer, expected, case.args)
+            except Exception:  # an answer in a form other than the expectation's, e.g. (position, cost)
+                message = None if _same(g.answer, b.answer) else "its values are not the solution's"
             if message is not None:
                 return f"{good.name}, a {case.kind} case: it differs from the solution: {message}"
     return None
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, tuple) or isinstance(b, tuple):
+        return isinstance(a, tuple) and isinstance(b, tuple) and len(a) == len(b) and all(map(_same, a, b))
+    return np.array_equal(a, b) if a is not None and b is not None else a is b
