@@ -18,19 +18,23 @@ from shaderlab.lab.course.grader import _as_answer, draw_cases
 SOLUTIONS = Path(__file__).resolve().parent / "solutions"
 HIDDEN = 4242
 
-# Two or more typical mistakes per exercise, each an edit of the solution: (old, new, a word
-# the hint that names it must contain, or None where no hint is modelled).
+# Five or more typical mistakes per exercise, each an edit of the solution as a student would
+# make it: (old, new, a word the hint that names it must contain, or None where no hint is
+# modelled). Each must lose points.
 MISTAKES = {
     "lines": [
         ("int(np.floor(x + 0.5)), int(np.floor(y + 0.5))", "int(round(x)), int(round(y))", "floor"),
         ("        if 2 * error > b:", "        if 2 * error >= b:", "strictly"),
         ("        if d > 0:", "        if d >= 0:", "tie"),
         ("and not _in_diamond(x1, y1, cx, cy)", "", "end point"),
+        ("int(np.floor(x + 0.5)), int(np.floor(y + 0.5))", "int(x), int(y)", None),
     ],
     "edges": [
         ("return dy < 0 or (dy == 0 and dx > 0)", "return dy > 0 or (dy == 0 and dx < 0)", "downward"),
         ("image &= (e > 0) | ((e == 0) & owns_edge(x1 - x0, y1 - y0))", "image &= e >= 0", "shared edge"),
         ("image &= (e > 0) | ((e == 0) & owns_edge(x1 - x0, y1 - y0))", "image &= e > 0", "neither"),
+        ("    px, py = i + 0.5, j + 0.5\n", "    px, py = i, j\n", None),
+        ("    if area < 0:  # make it counter-clockwise\n", "    if False:\n", None),
     ],
     "traversal": [
         (
@@ -44,6 +48,12 @@ MISTAKES = {
             "            if all(e <= 0 for e in es):",
             None,
         ),  # noqa: E501
+        (
+            "    for j in range(j0, j1 + 1):\n        for i in range(i0, i1 + 1):\n            visited += 1",
+            "    for j in range(j0, j1):\n        for i in range(i0, i1):\n            visited += 1",
+            None,
+        ),
+        ("        out += [(i, j) for i in range(lo, hi + 1)]", "        out += [(i, j) for i in range(lo, hi)]", None),
     ],
     "zbuffer": [
         ("        if z[k] < depth[j[k], i[k]]:", "        if z[k] <= depth[j[k], i[k]]:", "strictly"),
@@ -53,6 +63,16 @@ MISTAKES = {
             "    depth = np.full((height, width), -1, dtype=np.int64)",
             None,
         ),  # noqa: E501
+        (
+            "    depth = np.full((height, width), FAR, dtype=np.int64)",
+            "    depth = np.zeros((height, width), dtype=np.int64)",
+            None,
+        ),
+        (
+            "        if z[k] > depth[j[k], i[k]]:\n            depth[j[k], i[k]] = z[k]\n            index[j[k], i[k]] = k",
+            "        if z[k] > depth[i[k], j[k]]:\n            depth[i[k], j[k]] = z[k]\n            index[i[k], j[k]] = k",
+            None,
+        ),
     ],
     "barycentric": [
         (
@@ -62,11 +82,15 @@ MISTAKES = {
         ),  # noqa: E501
         ("return perspective_correct(barycentric(tri, i, j), w) @", "return barycentric(tri, i, j) @", "affine"),
         ("px, py = np.asarray(i) + 0.5, np.asarray(j) + 0.5", "px, py = np.asarray(i), np.asarray(j)", None),
+        ("    return np.stack([la, lb, lc], axis=1)", "    return np.stack([lc, lb, la], axis=1)", None),
+        ("    q = np.asarray(weights) / np.asarray(w)", "    q = np.asarray(weights) * np.asarray(w)", None),
     ],
     "cohen_sutherland": [
         ("        if c0 == 0 and c1 == 0:", "        if c0 == 0 or c1 == 0:", None),
         ("(ymax - y0) / (y1 - y0), ymax", "(ymin - y0) / (y1 - y0), ymax", None),
         ("        code |= BOTTOM", "        code |= TOP", None),
+        ("        if c0 & c1:", "        if c0 and c1:", None),
+        ("            x0, y0, c0 = x, y, outcode(x, y, rect)", "            x0, y0, c0 = x, y, 0", None),
     ],
     "clipping": [
         ("    for plane in PLANES:", "    for plane in PLANES[4:5]:", "six planes"),
@@ -76,6 +100,8 @@ MISTAKES = {
             None,
         ),  # noqa: E501
         ("[0, 0, 1, 1], [0, 0, -1, 1]]", "[0, 0, 1, 0], [0, 0, -1, 1]]", None),
+        ("                t = da / (da - db)", "                t = db / (db - da)", None),
+        ("            if (da >= 0) != (db >= 0):", "            if da >= 0 and db < 0:", None),
     ],
     "shading": [
         (
@@ -90,6 +116,8 @@ MISTAKES = {
             "        colour = colour + weights[:, k : k + 1] / 3 * phong(",
             None,
         ),  # noqa: E501
+        ("    r = 2 * n_dot_l[:, None] * n - l", "    r = l - 2 * n_dot_l[:, None] * n", None),
+        ("kd * color * np.maximum(n_dot_l, 0)[:, None]", "kd * color * n_dot_l[:, None]", None),
     ],
     "texture": [
         ("x, y = u * w - 0.5, v * h - 0.5", "x, y = u * w, v * h", "½"),
@@ -100,11 +128,19 @@ MISTAKES = {
         ),  # noqa: E501
         ("rho2 = np.maximum(", "rho2 = np.minimum(", "longer"),
         ("        out[n] = a + f * (b - a)", "        out[n] = a", None),
+        ("    a, b = (x - i)[:, None], (y - j)[:, None]", "    b, a = (x - i)[:, None], (y - j)[:, None]", None),
+        ("    return 0.5 * np.log2(rho2)", "    return np.log2(rho2)", None),
     ],
     "shadow_buffer": [
         ("    return (z - bias <= stored).astype(float)", "    return (z <= stored).astype(float)", "bias"),
         ("    stored = depth[j, i] /", "    stored = depth[i, j] /", "row"),
         ("    ndc = clip[:, :3] / clip[:, 3:]", "    ndc = clip[:, :3]", "divide"),
+        ("    z = ndc[:, 2] / 2 + 0.5", "    z = ndc[:, 2]", None),
+        (
+            "    i = np.clip(np.floor(x).astype(int), 0, r - 1)",
+            "    i = np.clip(np.round(x).astype(int), 0, r - 1)",
+            None,
+        ),
     ],
     "loop": [
         ("    return (5 / 8 - (3 / 8 + math.cos(2 * math.pi / n) / 4) ** 2) / n", "    return 3 / (8 * n)", None),
@@ -119,11 +155,15 @@ MISTAKES = {
             "new += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, ca, bc)]",
             None,
         ),  # noqa: E501
+        ("            out[k] = (1 - n * u) * p + u *", "            out[k] = (1 - u) * p + u *", None),
     ],
     "qem": [
         ("    n = n / np.linalg.norm(n)\n", "", "unit"),
         ("    if det > 1e-6 * trace**3:", "    if False:", None),
         ("            if best is None or cost < best[0]:", "            if best is None or cost > best[0]:", None),
+        ("    p = np.append(n, -n @ a)", "    p = np.append(n, n @ a)", None),
+        ("    v = np.append(x, 1.0)", "    v = np.append(x, 0.0)", None),
+        ("        quadrics[a] += quadrics[b]\n", "", None),
     ],
     "curves": [
         (
@@ -137,11 +177,27 @@ MISTAKES = {
             "alpha = (s - knots[i]) / (knots[i + p] - knots[i])",
             None,
         ),  # noqa: E501
+        ("            for j in range(p, r - 1, -1):", "            for j in range(r, p + 1):", None),
+        (
+            "alpha = (s - knots[i]) / (knots[i + p + 1 - r] - knots[i])",
+            "alpha = (s - knots[i]) / (knots[i + p + 1] - knots[i])",
+            None,
+        ),
     ],
     "mandelbrot": [
         ("        counts[escaped] = n\n", "        counts[escaped] = n + 1\n", "count"),
         ("(x * x + y * y > radius * radius)", "(x * x + y * y > radius)", "squared"),
         ("    x, y = np.zeros_like(cx), np.zeros_like(cy)", "    x, y = cx.copy(), cy.copy()", None),
+        (
+            "        x, y = np.where(alive, x * x - y * y + cx, x), np.where(alive, 2 * x * y + cy, y)",
+            "        x = np.where(alive, x * x - y * y + cx, x)\n        y = np.where(alive, 2 * x * y + cy, y)",
+            None,
+        ),
+        (
+            "    counts = np.full(cx.shape, iterations, dtype=np.int64)",
+            "    counts = np.zeros(cx.shape, dtype=np.int64)",
+            None,
+        ),
     ],
 }
 
@@ -151,7 +207,7 @@ def test_there_are_at_least_twelve_exercises_each_with_a_starter_a_readme_and_a_
     for ex in COURSE.values():
         assert ex.starter.is_file() and ex.instructions.is_file(), ex.name
         assert (SOLUTIONS / f"{ex.name}.py").is_file(), ex.name
-        assert ex.name in MISTAKES and len(MISTAKES[ex.name]) >= 2, ex.name
+        assert ex.name in MISTAKES and len(MISTAKES[ex.name]) >= 5, ex.name
 
 
 @pytest.mark.parametrize("name", COURSE.names())
