@@ -1,7 +1,8 @@
 """`shaderlab lab` for the course's Python exercises: list, start and check. cli/lab.py
 hands a NAME that is a course exercise to these functions and keeps the GLSL lab's own.
 
-`check` writes --json (Gradescope's results.json) on every path, a missing file and a
+`check --html DIR` also lets the student's functions draw the exercise's picture
+(lab/course/pictures.py) and writes DIR/index.html. `check` writes --json (Gradescope's results.json) on every path, a missing file and a
 grader fault included, and exits 0 at 100 points, 1 below and 2 on a usage error.
 """
 
@@ -86,14 +87,20 @@ def check(args) -> int:
         print(f"shaderlab lab: error: {message}", file=sys.stderr)
         return EXIT_USAGE
     try:
-        result = grade(ex, args.file, hidden=hidden_seed(args))
+        result = grade(ex, args.file, hidden=hidden_seed(args), picture=bool(getattr(args, "html", None)))
     except Exception as exc:  # a grader fault: the student still gets a results.json saying so
         message = f"the grader failed on this submission ({type(exc).__name__}: {exc}); tell the course staff"
         if args.json:
             write_results(failure_results(ex.name, message), args.json)
         raise
+    if getattr(args, "html", None):
+        from shaderlab.lab.course.report import write_html
+
+        write_html(result, args.html)
     if not args.quiet:
         print(result.text())
+        if getattr(args, "html", None):
+            print(f"\nPictures: {Path(args.html) / 'index.html'}")
     if args.json:
         write_results(result, args.json, visibility)
     return EXIT_FULL if result.score == 100 else EXIT_PARTIAL

@@ -61,6 +61,7 @@ class CourseResult:
     seconds: float
     error: str | None = None
     log: str = ""
+    picture: object = None  # pictures.PictureResult, when asked for and the exercise has one
 
     @property
     def score(self) -> float:
@@ -83,6 +84,8 @@ class CourseResult:
                 out += ["", "What to do:"] + [f"  * {name}: {hint}" for name, hint in hints]
         else:
             out += ["", "Every case of every function matches the reference."]
+        if self.picture is not None:
+            out += ["", self.picture.text()]
         return "\n".join(out)
 
     def table(self) -> str:
@@ -142,9 +145,11 @@ def grade(
     hidden: int | None = None,
     time_limit: float | None = None,
     memory_limit: int = sandbox.MEMORY_LIMIT,
+    picture: bool = False,
 ) -> CourseResult:
-    """Grade the submission at `path`. Never raises for what the submission does; a missing
-    or unreadable file is an OSError for the caller to report."""
+    """Grade the submission at `path`; with `picture`, also let its functions draw the
+    exercise's scene (pictures.py) in a child of its own. Never raises for what the
+    submission does; a missing or unreadable file is an OSError for the caller to report."""
     start = time.monotonic()
     path = Path(path)
     source = path.read_text(encoding="utf-8", errors="replace")
@@ -160,7 +165,18 @@ def grade(
         error = f"the file does not load: {run.load_error}"
         return CourseResult(exercise, str(path), [], time.monotonic() - start, error, run.log)
     results = [_judge(f, cases[f.name], run.answers[f.name]) for f in exercise.functions]
-    return CourseResult(exercise, str(path), results, time.monotonic() - start, None, run.log)
+    drawn = _picture(exercise, path, time_limit or exercise.time_limit, memory_limit) if picture else None
+    return CourseResult(exercise, str(path), results, time.monotonic() - start, None, run.log, drawn)
+
+
+def _picture(exercise, path, time_limit, memory_limit):
+    from shaderlab.lab.course.pictures import PICTURES, draw
+
+    if exercise.name not in PICTURES:
+        return None
+    p = PICTURES[exercise.name]
+    run = sandbox.run(path, [(p.function, p.calls())], time_limit, memory_limit)
+    return draw(p, run.answers[p.function])
 
 
 def _refusal(modules) -> str:

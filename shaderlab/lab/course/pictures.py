@@ -1,0 +1,273 @@
+"""Then as a picture: the student's functions draw a small scene, beside the reference's
+picture of it, the GPU's where the GPU draws the same thing, and the differences.
+
+A Picture names one of the exercise's functions, the calls that draw its scene (sent to
+the contained child like any case), how to turn the answers into an image, and, where a
+GPU twin exists, the scene as shaderlab.gl renders it. The pictures are feedback, not
+points: the function-by-function cases are the score.
+
+    edges       coverage: a fan of eight triangles whose shared edges pass through pixel
+                centres; each pixel must be drawn by exactly one (the GPU's triangle ids too)
+    zbuffer     zbuffer_gl: two overlapping triangles' fragments, the nearer kept (GPU: the
+                same triangles through the depth test)
+    lines       bresenham: a fan of segments in all eight octants
+    mandelbrot  escape_time: the public view of the set
+
+Images are [j, i] with row 0 at the bottom, as the exercises index them; the PNGs are
+flipped so that y points up on screen.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from shaderlab.conventions import DEPTH_MAX
+from shaderlab.lab.course.model import COURSE
+
+PALETTE = np.array(
+    [[230, 159, 0], [86, 180, 233], [0, 158, 115], [240, 228, 66], [0, 114, 178], [213, 94, 0], [204, 121, 167]]
+    + [[150, 150, 150]],
+    np.uint8,
+)
+OVERLAP, EMPTY = -2, -1
+"""Ids in a picture's id image: a pixel drawn more than once, a pixel drawn by none."""
+
+
+@dataclass(frozen=True)
+class Picture:
+    exercise: str
+    function: str
+    title: str
+    calls: Callable  # () -> [args tuple, ...]
+    reference: Callable  # () -> [answer, ...], the reference's answers to the calls
+    image: Callable  # [answer, ...] -> an id image (H, W) int ([j, i], row 0 at the bottom)
+    gpu: Callable | None = None  # () -> the GPU's id image of the same scene
+
+
+@dataclass
+class PictureResult:
+    title: str
+    student: np.ndarray | None  # id images
+    reference: np.ndarray
+    gpu: np.ndarray | None = None
+    message: str = ""  # why the student's or the GPU's picture is missing
+
+    @property
+    def differ(self) -> int | None:
+        return None if self.student is None else int((self.student != self.reference).sum())
+
+    @property
+    def differ_gpu(self) -> int | None:
+        return None if self.student is None or self.gpu is None else int((self.student != self.gpu).sum())
+
+    def text(self) -> str:
+        if self.student is None:
+            return f"Picture ({self.title}): not drawn: {self.message}"
+        out = f"Picture ({self.title}): {self.differ} of {self.reference.size} pixels differ from the reference's"
+        if self.gpu is not None:
+            out += f", {self.differ_gpu} from the GPU's"
+        return out + (f" ({self.message})" if self.message else "")
+
+
+PICTURES: dict = {}
+
+
+def _register(picture: Picture):
+    if picture.exercise not in COURSE or picture.function not in [f.name for f in COURSE[picture.exercise].functions]:
+        raise ValueError(f"picture of {picture.exercise}.{picture.function}: no such course function")
+    PICTURES[picture.exercise] = picture
+
+
+def _function(exercise, name):
+    return next(f for f in COURSE[exercise].functions if f.name == name)
+
+
+def draw(picture: Picture, answers: list, with_gpu: bool = True) -> PictureResult:
+    """The picture from the child's answers (sandbox.Answer per call)."""
+    reference = picture.image(picture.reference())
+    student, message = None, ""
+    failed = next((a for a in answers if a.status != "ok"), None)
+    if failed is not None:
+        message = failed.message
+    else:
+        try:
+            student = np.asarray(picture.image([a.value for a in answers]))
+            if student.shape != reference.shape:
+                student, message = None, f"the answers make a {student.shape} picture, not {reference.shape}"
+        except Exception as exc:  # the answers' shapes were wrong: say so, draw nothing
+            message = f"the answers do not make a picture ({type(exc).__name__}: {exc})"
+    result = PictureResult(picture.title, student, reference, message=message)
+    if with_gpu and picture.gpu is not None:
+        try:
+            result.gpu = picture.gpu()
+        except Exception as exc:  # no GL driver here: the picture goes on without the GPU's
+            result.message = (result.message + "; " if result.message else "") + f"no GPU picture: {exc}"
+    return result
+
+
+def rgb(ids: np.ndarray) -> np.ndarray:
+    """An id image as colours, flipped so that row 0 is the top: ids from the palette,
+    EMPTY black, OVERLAP white."""
+    out = np.zeros(ids.shape + (3,), np.uint8)
+    drawn = ids >= 0
+    out[drawn] = PALETTE[ids[drawn] % len(PALETTE)]
+    out[ids == OVERLAP] = 255
+    return out[::-1]
+
+
+def difference(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Red where the two id images differ, grey where they agree on something drawn."""
+    out = np.zeros(a.shape + (3,), np.uint8)
+    out[(a == b) & (a != EMPTY)] = 60
+    out[a != b] = (255, 40, 40)
+    return out[::-1]
+
+
+# --- the scenes ---------------------------------------------------------------------------------------------
+
+W, H = 64, 48
+
+
+def _fan():
+    """Eight counter-clockwise triangles around a pixel centre; the shared edges run
+    horizontally, vertically and diagonally through pixel centres (the fill rule decides)."""
+    c = np.array([32.5, 24.5])
+    ring = [c + r for r in ([20, 0], [14, 14], [0, 20], [-14, 14], [-20, 0], [-14, -14], [0, -20], [14, -14])]
+    return [np.array([c, ring[k], ring[(k + 1) % 8]]) for k in range(8)]
+
+
+def _ids_from_coverage(images):
+    count = np.sum([np.asarray(im, bool) for im in images], axis=0)
+    ids = np.argmax(np.array(images, bool), axis=0)
+    return np.where(count == 0, EMPTY, np.where(count > 1, OVERLAP, ids))
+
+
+def _gpu_ids(triangles, depths=None):
+    """shaderlab.gl's triangle ids of 2D triangles in window coordinates (y up), [j, i]."""
+    from shaderlab import gl
+    from shaderlab.reference.scene import Camera, Mesh, RenderOptions, Scene
+
+    positions = []
+    for k, tri in enumerate(triangles):
+        z = np.zeros(3) if depths is None else np.asarray(depths[k], float)
+        positions += [[2 * x / W - 1, 2 * y / H - 1, zz] for (x, y), zz in zip(tri, z)]
+    mesh = Mesh(positions=np.array(positions, float), faces=np.arange(len(positions)).reshape(-1, 3))
+    scene = Scene(meshes=(mesh,), lights=(), camera=Camera(view=np.eye(4), projection=np.eye(4)))
+    frame = gl.render(scene, RenderOptions(width=W, height=H, outputs=("triangle_id", "depth")))
+    return np.asarray(frame.triangle_id)[::-1].astype(int)
+
+
+_register(
+    Picture(
+        "edges",
+        "coverage",
+        "a fan of eight triangles sharing edges through pixel centres",
+        lambda: [(t, W, H) for t in _fan()],
+        lambda: [_function("edges", "coverage").expect(t, W, H) for t in _fan()],
+        _ids_from_coverage,
+        lambda: _gpu_ids(_fan()),
+    )
+)
+
+_PAIR = [np.array([[6.25, 4.5], [58.0, 10.75], [30.5, 44.0]]), np.array([[20.5, 30.25], [14.0, 6.0], [54.75, 26.5]])]
+_PAIR_Z = [np.array([0.5, 0.5, 0.5]), np.array([-0.4, 0.1, 0.3])]  # NDC z: the second is nearer everywhere
+
+
+def _pair_fragments():
+    """(i, j, z, triangle) of the pair's fragments, the far triangle's first: coverage by
+    the reference, z the NDC plane at the centre mapped to a 24-bit depth."""
+    expect = _function("edges", "coverage").expect
+    out = []
+    for k, (tri, z) in enumerate(zip(_PAIR, _PAIR_Z)):
+        j, i = np.nonzero(expect(tri, W, H))
+        a, b, c = tri
+        px, py = i + 0.5, j + 0.5
+
+        def edge(p, q):  # E(p, q) at the centres: twice the signed area of (p, q, centre)
+            return (q[0] - p[0]) * (py - p[1]) - (q[1] - p[1]) * (px - p[0])
+
+        area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        lb, lc = edge(c, a) / area, edge(a, b) / area  # the weights of b and c
+        zn = z[0] + lb * (z[1] - z[0]) + lc * (z[2] - z[0])
+        out.append((i, j, np.round((zn / 2 + 0.5) * DEPTH_MAX).astype(np.int64), np.full(len(i), k)))
+    return [np.concatenate(parts) for parts in zip(*out)]
+
+
+def _pair_ids(answers):
+    _, index = answers[0]
+    triangle = _pair_fragments()[3]
+    index = np.asarray(index)
+    return np.where(index >= 0, triangle[np.clip(index, 0, len(triangle) - 1)], EMPTY)
+
+
+def _pair_call():
+    i, j, z, _ = _pair_fragments()
+    return (i, j, z, W, H)
+
+
+_register(
+    Picture(
+        "zbuffer",
+        "zbuffer_gl",
+        "two overlapping triangles, the nearer kept",
+        lambda: [_pair_call()],
+        lambda: [_function("zbuffer", "zbuffer_gl").expect(*_pair_call())],
+        _pair_ids,
+        lambda: _gpu_ids(_PAIR, _PAIR_Z),
+    )
+)
+
+
+def _segments():
+    angles = np.arange(24) * 2 * np.pi / 24 + 0.1
+    return [(32, 24, int(round(32 + 22 * np.cos(a))), int(round(24 + 22 * np.sin(a)))) for a in angles]
+
+
+def _lit(answers):
+    ids = np.full((H, W), EMPTY)
+    for k, pixels in enumerate(answers):
+        p = np.asarray(pixels, int).reshape(-1, 2)
+        ids[p[:, 1], p[:, 0]] = np.where(ids[p[:, 1], p[:, 0]] == EMPTY, k % 8, 7)  # grey where segments meet
+    return ids
+
+
+_register(
+    Picture(
+        "lines",
+        "bresenham",
+        "a fan of 24 segments, every octant",
+        _segments,
+        lambda: [_function("lines", "bresenham").expect(*s) for s in _segments()],
+        _lit,
+    )
+)
+
+
+def _view_case():
+    from shaderlab.lab.course.grader import PUBLIC_SEED
+
+    ex = COURSE["mandelbrot"]
+    k = [f.name for f in ex.functions].index("escape_time")
+    cases = ex.functions[k].cases(np.random.default_rng([PUBLIC_SEED, k]), False)
+    return max(cases, key=lambda c: np.size(c.args[0]))
+
+
+def _bands(answers):
+    counts = np.asarray(answers[0])
+    iterations = _view_case().args[2]
+    return np.where(counts >= iterations, EMPTY, counts % 7)
+
+
+_register(
+    Picture(
+        "mandelbrot",
+        "escape_time",
+        "the public view of the Mandelbrot set, bands of escape time",
+        lambda: [_view_case().args],
+        lambda: [_function("mandelbrot", "escape_time").expect(*_view_case().parent_args)[0]],
+        _bands,
+    )
+)
