@@ -87,7 +87,13 @@ def check(args) -> int:
         print(f"shaderlab lab: error: {message}", file=sys.stderr)
         return EXIT_USAGE
     try:
-        result = grade(ex, args.file, hidden=hidden_seed(args), picture=bool(getattr(args, "html", None)))
+        result = grade(
+            ex,
+            args.file,
+            hidden=hidden_seed(args),
+            picture=bool(getattr(args, "html", None)),
+            gl_backend=getattr(args, "gl_backend", None),
+        )
     except Exception as exc:  # a grader fault: the student still gets a results.json saying so
         message = f"the grader failed on this submission ({type(exc).__name__}: {exc}); tell the course staff"
         if args.json:

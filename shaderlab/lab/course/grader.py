@@ -146,6 +146,7 @@ def grade(
     time_limit: float | None = None,
     memory_limit: int = sandbox.MEMORY_LIMIT,
     picture: bool = False,
+    gl_backend: str | None = None,
 ) -> CourseResult:
     """Grade the submission at `path`; with `picture`, also let its functions draw the
     exercise's scene (pictures.py) in a child of its own. Never raises for what the
@@ -165,18 +166,19 @@ def grade(
         error = f"the file does not load: {run.load_error}"
         return CourseResult(exercise, str(path), [], time.monotonic() - start, error, run.log)
     results = [_judge(f, cases[f.name], run.answers[f.name]) for f in exercise.functions]
-    drawn = _picture(exercise, path, time_limit or exercise.time_limit, memory_limit) if picture else None
+    limit = time_limit or exercise.time_limit
+    drawn = _picture(exercise, path, limit, memory_limit, gl_backend) if picture else None
     return CourseResult(exercise, str(path), results, time.monotonic() - start, None, run.log, drawn)
 
 
-def _picture(exercise, path, time_limit, memory_limit):
+def _picture(exercise, path, time_limit, memory_limit, gl_backend):
     from shaderlab.lab.course.pictures import PICTURES, draw
 
     if exercise.name not in PICTURES:
         return None
     p = PICTURES[exercise.name]
     run = sandbox.run(path, [(p.function, p.calls())], time_limit, memory_limit)
-    return draw(p, run.answers[p.function])
+    return draw(p, run.answers[p.function], backend=gl_backend)
 
 
 def _refusal(modules) -> str:

@@ -19,6 +19,7 @@ flipped so that y points up on screen.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -44,7 +45,7 @@ class Picture:
     calls: Callable  # () -> [args tuple, ...]
     reference: Callable  # () -> [answer, ...], the reference's answers to the calls
     image: Callable  # [answer, ...] -> an id image (H, W) int ([j, i], row 0 at the bottom)
-    gpu: Callable | None = None  # () -> the GPU's id image of the same scene
+    gpu: Callable | None = None  # (backend) -> the GPU's id image of the same scene, the ambiguous pixels
 
 
 @dataclass
@@ -53,6 +54,7 @@ class PictureResult:
     student: np.ndarray | None  # id images
     reference: np.ndarray
     gpu: np.ndarray | None = None
+    ambiguous: np.ndarray | None = None  # where the GPU may legally differ from the course's rules
     message: str = ""  # why the student's or the GPU's picture is missing
 
     @property
@@ -61,14 +63,17 @@ class PictureResult:
 
     @property
     def differ_gpu(self) -> int | None:
-        return None if self.student is None or self.gpu is None else int((self.student != self.gpu).sum())
+        """Pixels where the student's and the GPU's differ, outside the ambiguous ones."""
+        if self.student is None or self.gpu is None:
+            return None
+        return int(((self.student != self.gpu) & ~self.ambiguous).sum())
 
     def text(self) -> str:
         if self.student is None:
             return f"Picture ({self.title}): not drawn: {self.message}"
         out = f"Picture ({self.title}): {self.differ} of {self.reference.size} pixels differ from the reference's"
         if self.gpu is not None:
-            out += f", {self.differ_gpu} from the GPU's"
+            out += f", {self.differ_gpu} from the GPU's ({int(self.ambiguous.sum())} where the driver's rules may legally differ not judged)"
         return out + (f" ({self.message})" if self.message else "")
 
 
@@ -85,8 +90,9 @@ def _function(exercise, name):
     return next(f for f in COURSE[exercise].functions if f.name == name)
 
 
-def draw(picture: Picture, answers: list, with_gpu: bool = True) -> PictureResult:
-    """The picture from the child's answers (sandbox.Answer per call)."""
+def draw(picture: Picture, answers: list, with_gpu: bool = True, backend: str | None = None) -> PictureResult:
+    """The picture from the child's answers (sandbox.Answer per call); the GPU's on the
+    headless GL `backend` (the default one when None)."""
     reference = picture.image(picture.reference())
     student, message = None, ""
     failed = next((a for a in answers if a.status != "ok"), None)
@@ -102,7 +108,7 @@ def draw(picture: Picture, answers: list, with_gpu: bool = True) -> PictureResul
     result = PictureResult(picture.title, student, reference, message=message)
     if with_gpu and picture.gpu is not None:
         try:
-            result.gpu = picture.gpu()
+            result.gpu, result.ambiguous = picture.gpu(backend)
         except Exception as exc:  # no GL driver here: the picture goes on without the GPU's
             result.message = (result.message + "; " if result.message else "") + f"no GPU picture: {exc}"
     return result
@@ -145,9 +151,10 @@ def _ids_from_coverage(images):
     return np.where(count == 0, EMPTY, np.where(count > 1, OVERLAP, ids))
 
 
-def _gpu_ids(triangles, depths=None):
-    """shaderlab.gl's triangle ids of 2D triangles in window coordinates (y up), [j, i]."""
-    from shaderlab import gl
+def _gpu_ids(triangles, depths=None, backend=None):
+    """shaderlab.gl's triangle ids of 2D triangles in window coordinates (y up), [j, i], and
+    the pixels where the driver may legally differ from the course's rules."""
+    from shaderlab import gl, reference
     from shaderlab.reference.scene import Camera, Mesh, RenderOptions, Scene
 
     positions = []
@@ -156,8 +163,22 @@ def _gpu_ids(triangles, depths=None):
         positions += [[2 * x / W - 1, 2 * y / H - 1, zz] for (x, y), zz in zip(tri, z)]
     mesh = Mesh(positions=np.array(positions, float), faces=np.arange(len(positions)).reshape(-1, 3))
     scene = Scene(meshes=(mesh,), lights=(), camera=Camera(view=np.eye(4), projection=np.eye(4)))
-    frame = gl.render(scene, RenderOptions(width=W, height=H, outputs=("triangle_id", "depth")))
-    return np.asarray(frame.triangle_id)[::-1].astype(int)
+    renderer = gl.default_renderer() if backend is None else gl.Renderer(backend)
+    options = RenderOptions(width=W, height=H, outputs=("triangle_id", "depth"))
+    try:
+        frame = renderer.render(scene, options)
+        profile = renderer.profile
+    finally:
+        if backend is not None:
+            renderer.release()
+    # GL leaves to the driver which triangle owns a centre on a shared edge (softpipe's
+    # probed fill rule is top-right, the course's and llvmpipe's top-left): not judged are
+    # the pixels where the reference under the driver's profile differs from the course's
+    # rules, and those it marks ambiguous.
+    driver = reference.render(scene, dataclasses.replace(options, profile=profile))
+    course = reference.render(scene, options)
+    legal = np.asarray(driver.ambiguous) | (np.asarray(driver.triangle_id) != np.asarray(course.triangle_id))
+    return np.asarray(frame.triangle_id)[::-1].astype(int), legal[::-1]
 
 
 _register(
@@ -168,7 +189,7 @@ _register(
         lambda: [(t, W, H) for t in _fan()],
         lambda: [_function("edges", "coverage").expect(t, W, H) for t in _fan()],
         _ids_from_coverage,
-        lambda: _gpu_ids(_fan()),
+        lambda backend: _gpu_ids(_fan(), backend=backend),
     )
 )
 
@@ -216,7 +237,7 @@ _register(
         lambda: [_pair_call()],
         lambda: [_function("zbuffer", "zbuffer_gl").expect(*_pair_call())],
         _pair_ids,
-        lambda: _gpu_ids(_PAIR, _PAIR_Z),
+        lambda backend: _gpu_ids(_PAIR, _PAIR_Z, backend),
     )
 )
 

@@ -26,6 +26,7 @@ def test_the_solution_draws_the_reference_picture_and_the_gpu_draws_it_too(name)
     if PICTURES[name].gpu is not None:
         assert p.gpu is not None, p.message  # llvmpipe draws the same scene here
         assert p.differ_gpu == 0, p.text()
+        assert p.ambiguous.sum() < p.reference.size // 20  # the unjudged pixels are few: the judge can see
 
 
 def _mistaken(tmp_path, name, old, new) -> Path:
@@ -46,7 +47,7 @@ def test_no_fill_rule_draws_the_shared_edges_twice_and_differs_from_reference_an
     assert (p.student[24, 33:52] == OVERLAP).all() and (p.reference[24, 33:52] >= 0).all()
     assert twice.sum() > 20 and p.differ >= twice.sum()
     if p.gpu is not None:
-        assert p.differ_gpu == p.differ
+        assert p.differ_gpu > 0  # outside the pixels a driver may legally give either triangle
 
 
 def test_a_zbuffer_cleared_to_near_draws_nothing_and_the_picture_says_so(tmp_path):
