@@ -218,6 +218,8 @@ def _collapse_cases(rng, hidden):
     return [
         Case("singular", (flat, np.array([0.0, 0, 1]), np.array([1.0, 0, -1]))),
         Case("singular", (edge, np.array([0.5, 0.2, 0.1]), np.array([0.9, 0.4, -0.3]))),
+        # the edge parallel to the one plane: the cost is the same all along it, the midpoint is kept
+        Case("singular", (flat, np.array([0.0, 0, 0.5]), np.array([1.0, 2, 0.5]))),
     ] + [random("random") for _ in range(4)]
 
 
