@@ -11,7 +11,7 @@ points: the function-by-function cases are the score.
     zbuffer     zbuffer_gl: two overlapping triangles' fragments, the nearer kept (GPU: the
                 same triangles through the depth test)
     lines       bresenham: a fan of segments in all eight octants
-    mandelbrot  escape_time: the public view of the set
+    mandelbrot  escape_time: the largest public view of the set
 
 Images are [j, i] with row 0 at the bottom, as the exercises index them; the PNGs are
 flipped so that y points up on screen.
@@ -268,11 +268,8 @@ _register(
 
 
 def _view_case():
-    from shaderlab.lab.course.grader import PUBLIC_SEED
-
-    ex = COURSE["mandelbrot"]
-    k = [f.name for f in ex.functions].index("escape_time")
-    cases = ex.functions[k].cases(np.random.default_rng([PUBLIC_SEED, k]), False)
+    """The largest of escape_time's public kinds of view (drawn at a seed of the picture's own)."""
+    cases = _function("mandelbrot", "escape_time").cases(np.random.default_rng(0), False)
     return max(cases, key=lambda c: np.size(c.args[0]))
 
 
@@ -286,7 +283,7 @@ _register(
     Picture(
         "mandelbrot",
         "escape_time",
-        "the public view of the Mandelbrot set, bands of escape time",
+        "the largest public view of the Mandelbrot set, bands of escape time",
         lambda: [_view_case().args],
         lambda: [_function("mandelbrot", "escape_time").expect(*_view_case().parent_args)[0]],
         _bands,
