@@ -474,6 +474,25 @@ def _mandelbrot_shifted(cx, cy, iterations, radius, view):
     return np.where(counts < iterations, counts + 1, counts)
 
 
+def _mandelbrot_never_escaped_zero(cx, cy, iterations, radius, view):
+    counts, _ = mandelbrot_expect(cx, cy, iterations, radius, view)
+    return np.where(counts >= iterations, 0, counts)
+
+
+def _mandelbrot_sequential(cx, cy, iterations, radius, view):
+    """y ← 2xy + c_y computed from the x just updated, not the old one."""
+    counts = np.full(cx.shape, iterations, dtype=np.int64)
+    x, y = np.zeros_like(cx), np.zeros_like(cy)
+    alive = np.ones(cx.shape, bool)
+    for n in range(iterations):
+        escaped = alive & (x * x + y * y > radius * radius)
+        counts[escaped] = n
+        alive &= ~escaped
+        x = np.where(alive, x * x - y * y + cx, x)
+        y = np.where(alive, 2 * x * y + cy, y)
+    return counts
+
+
 def _mandelbrot_radius_unsquared(cx, cy, iterations, radius, view):
     """Compares |z|² with R instead of R² (R >= 2 is the smallest radius allowed, so |z| > √R)."""
     counts, _ = mandelbrot_expect(
@@ -505,6 +524,16 @@ COURSE.register(
                         "the radius is not squared: compare |z|² with R², or |z| with R",
                         _mandelbrot_radius_unsquared,
                     ),  # noqa: E501
+                    Mistake(
+                        "never escaped is 0",
+                        "a point that has not escaped after all the iterations (in the set) has count = iterations, not 0",
+                        _mandelbrot_never_escaped_zero,
+                    ),
+                    Mistake(
+                        "y from the new x",
+                        "update x and y together (x, y = x² − y² + c_x, 2·x·y + c_y): y must be computed from the old x",
+                        _mandelbrot_sequential,
+                    ),
                 ),
             ),
         ),

@@ -610,6 +610,11 @@ def _perspective_unnormalised(weights, w):
     return np.asarray(weights) / np.asarray(w)
 
 
+def _perspective_times_w(weights, w):
+    q = np.asarray(weights) * np.asarray(w)
+    return q / q.sum(axis=1, keepdims=True)
+
+
 COURSE.register(
     Exercise(
         "barycentric",
@@ -628,6 +633,11 @@ COURSE.register(
                         "not renormalised",
                         "after dividing each weight by its vertex's w, divide by their sum so that the weights add up to 1",
                         _perspective_unnormalised,
+                    ),
+                    Mistake(
+                        "times w",
+                        "the screen-space weights are divided by w (they interpolate 1/w linearly), not multiplied",
+                        _perspective_times_w,
                     ),
                 ),  # noqa: E501
             ),

@@ -66,7 +66,7 @@ MISTAKES = {
         (
             "    depth = np.full((height, width), FAR, dtype=np.int64)",
             "    depth = np.zeros((height, width), dtype=np.int64)",
-            None,
+            "far plane",
         ),
         (
             "        if z[k] > depth[j[k], i[k]]:\n            depth[j[k], i[k]] = z[k]\n            index[j[k], i[k]] = k",
@@ -83,7 +83,7 @@ MISTAKES = {
         ("return perspective_correct(barycentric(tri, i, j), w) @", "return barycentric(tri, i, j) @", "affine"),
         ("px, py = np.asarray(i) + 0.5, np.asarray(j) + 0.5", "px, py = np.asarray(i), np.asarray(j)", None),
         ("    return np.stack([la, lb, lc], axis=1)", "    return np.stack([lc, lb, la], axis=1)", None),
-        ("    q = np.asarray(weights) / np.asarray(w)", "    q = np.asarray(weights) * np.asarray(w)", None),
+        ("    q = np.asarray(weights) / np.asarray(w)", "    q = np.asarray(weights) * np.asarray(w)", "divided by w"),
     ],
     "cohen_sutherland": [
         ("        if c0 == 0 and c1 == 0:", "        if c0 == 0 or c1 == 0:", None),
@@ -191,12 +191,12 @@ MISTAKES = {
         (
             "        x, y = np.where(alive, x * x - y * y + cx, x), np.where(alive, 2 * x * y + cy, y)",
             "        x = np.where(alive, x * x - y * y + cx, x)\n        y = np.where(alive, 2 * x * y + cy, y)",
-            None,
+            "old x",
         ),
         (
             "    counts = np.full(cx.shape, iterations, dtype=np.int64)",
             "    counts = np.zeros(cx.shape, dtype=np.int64)",
-            None,
+            "count = iterations",
         ),
     ],
 }
