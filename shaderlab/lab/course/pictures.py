@@ -12,6 +12,8 @@ points: the function-by-function cases are the score.
                 same triangles through the depth test)
     lines       bresenham: a fan of segments in all eight octants
     mandelbrot  escape_time: the largest public view of the set
+    loop        subdivide: a bumpy icosphere subdivided once, flat-shaded (the student's mesh
+                drawn by the reference renderer; the GPU draws the reference's mesh)
 
 Images are [j, i] with row 0 at the bottom, as the exercises index them; the PNGs are
 flipped so that y points up on screen.
@@ -35,6 +37,16 @@ PALETTE = np.array(
 )
 OVERLAP, EMPTY = -2, -1
 """Ids in a picture's id image: a pixel drawn more than once, a pixel drawn by none."""
+COLOR_TOLERANCE = 2
+"""Colour pictures (H, W, 3): a pixel differs when a channel differs by more than this
+(unorm8 units; the twins' flat-shading bound is 1, and the student's arithmetic may round
+the last bit of a position the other way)."""
+
+
+def _differing(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    if a.ndim == 3:
+        return np.abs(a.astype(int) - b.astype(int)).max(axis=2) > COLOR_TOLERANCE
+    return a != b
 
 
 @dataclass(frozen=True)
@@ -59,19 +71,20 @@ class PictureResult:
 
     @property
     def differ(self) -> int | None:
-        return None if self.student is None else int((self.student != self.reference).sum())
+        return None if self.student is None else int(_differing(self.student, self.reference).sum())
 
     @property
     def differ_gpu(self) -> int | None:
         """Pixels where the student's and the GPU's differ, outside the ambiguous ones."""
         if self.student is None or self.gpu is None:
             return None
-        return int(((self.student != self.gpu) & ~self.ambiguous).sum())
+        return int((_differing(self.student, self.gpu) & ~self.ambiguous).sum())
 
     def text(self) -> str:
         if self.student is None:
             return f"Picture ({self.title}): not drawn: {self.message}"
-        out = f"Picture ({self.title}): {self.differ} of {self.reference.size} pixels differ from the reference's"
+        pixels = self.reference.shape[0] * self.reference.shape[1]
+        out = f"Picture ({self.title}): {self.differ} of {pixels} pixels differ from the reference's"
         if self.gpu is not None:
             out += f", {self.differ_gpu} from the GPU's ({int(self.ambiguous.sum())} where the driver's rules may legally differ not judged)"
         return out + (f" ({self.message})" if self.message else "")
@@ -116,7 +129,9 @@ def draw(picture: Picture, answers: list, with_gpu: bool = True, backend: str | 
 
 def rgb(ids: np.ndarray) -> np.ndarray:
     """An id image as colours, flipped so that row 0 is the top: ids from the palette,
-    EMPTY black, OVERLAP white."""
+    EMPTY black, OVERLAP white (a colour picture only flipped)."""
+    if ids.ndim == 3:
+        return ids[::-1]
     out = np.zeros(ids.shape + (3,), np.uint8)
     drawn = ids >= 0
     out[drawn] = PALETTE[ids[drawn] % len(PALETTE)]
@@ -125,10 +140,11 @@ def rgb(ids: np.ndarray) -> np.ndarray:
 
 
 def difference(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Red where the two id images differ, grey where they agree on something drawn."""
-    out = np.zeros(a.shape + (3,), np.uint8)
-    out[(a == b) & (a != EMPTY)] = 60
-    out[a != b] = (255, 40, 40)
+    """Red where the two pictures differ, grey where they agree on something drawn."""
+    wrong = _differing(a, b)
+    out = np.zeros(a.shape[:2] + (3,), np.uint8)
+    out[~wrong & ((a != EMPTY) if a.ndim == 2 else (a.max(axis=2) > 0))] = 60
+    out[wrong] = (255, 40, 40)
     return out[::-1]
 
 
@@ -287,5 +303,65 @@ _register(
         lambda: [_view_case().args],
         lambda: [_function("mandelbrot", "escape_time").expect(*_view_case().parent_args)[0]],
         _bands,
+    )
+)
+
+
+def _bumpy_ball():
+    """An icosphere with a fixed bump, closed: Loop's interior rules at valences 5 and 6."""
+    from shaderlab import shapes
+
+    v, f = shapes.icosphere(1)
+    return v * (1 + 0.25 * np.sin(3 * v[:, :1]) * np.cos(2 * v[:, 1:2])), f
+
+
+def _mesh_scene(vertices, faces):
+    from shaderlab.reference.scene import Camera, Material, Mesh, PointLight, Scene
+
+    v, f = np.asarray(vertices, float), np.asarray(faces)
+    if v.ndim != 2 or v.shape[1] != 3 or f.ndim != 2 or f.shape[1] != 3 or f.min() < 0 or f.max() >= len(v):
+        raise ValueError(f"not a triangle mesh: vertices {v.shape}, faces {f.shape}")
+    mesh = Mesh(positions=v, faces=f.astype(np.int64), material=Material(color=(0.8, 0.7, 0.6)))
+    camera = Camera.look_at(eye=(0.3, 0.4, 3.2), target=(0, 0, 0), fov_y=45.0, near=0.1, far=20.0)
+    return Scene(meshes=(mesh,), lights=(PointLight(position=(2, 3, 4)),), camera=camera)
+
+
+def _mesh_options():
+    from shaderlab.reference.scene import RenderOptions
+
+    return RenderOptions(width=W, height=W, shading="flat")
+
+
+def _shaded(answers):
+    from shaderlab import reference
+
+    frame = reference.render(_mesh_scene(*answers[0]), _mesh_options())
+    return np.asarray(frame.color)[::-1, :, :3]
+
+
+def _shaded_gpu(backend):
+    from shaderlab import gl, reference
+
+    renderer = gl.default_renderer() if backend is None else gl.Renderer(backend)
+    scene = _mesh_scene(*_function("loop", "subdivide").expect(*_bumpy_ball()))
+    try:
+        frame = renderer.render(scene, _mesh_options())
+        profile = renderer.profile
+    finally:
+        if backend is not None:
+            renderer.release()
+    ambiguous = reference.render(scene, dataclasses.replace(_mesh_options(), profile=profile)).ambiguous
+    return np.asarray(frame.color)[::-1, :, :3], np.asarray(ambiguous)[::-1]
+
+
+_register(
+    Picture(
+        "loop",
+        "subdivide",
+        "a bumpy icosphere subdivided once, flat-shaded by the reference renderer",
+        lambda: [_bumpy_ball()],
+        lambda: [_function("loop", "subdivide").expect(*_bumpy_ball())],
+        _shaded,
+        _shaded_gpu,
     )
 )

@@ -21,12 +21,28 @@ SOLUTIONS = Path(__file__).resolve().parent / "solutions"
 def test_the_solution_draws_the_reference_picture_and_the_gpu_draws_it_too(name):
     p = grade(COURSE[name], SOLUTIONS / f"{name}.py", picture=True).picture
     assert p is not None and p.student is not None, p and p.message
-    assert p.differ == 0, p.text()
-    assert (p.reference >= 0).sum() > p.reference.size // 10  # the scene draws something
+    pixels = p.reference.shape[0] * p.reference.shape[1]
+    if p.reference.ndim == 2:  # ids from integer arithmetic on the pixel grid: exact
+        assert p.differ == 0, p.text()
+    else:  # colours of a float mesh: the solution's sums may round a last bit the other way
+        assert p.differ <= pixels // 100, p.text()
+    assert _drawn(p.reference).sum() > pixels // 10  # the scene draws something
     if PICTURES[name].gpu is not None:
         assert p.gpu is not None, p.message  # llvmpipe draws the same scene here
-        assert p.differ_gpu == 0, p.text()
+        assert p.differ_gpu <= (0 if p.reference.ndim == 2 else pixels // 100), p.text()
         assert p.ambiguous.sum() < p.reference.size // 20  # the unjudged pixels are few: the judge can see
+
+
+def _drawn(image):
+    return image >= 0 if image.ndim == 2 else image.max(axis=2) > 0
+
+
+def test_loop_without_the_vertex_rule_shows_a_different_ball(tmp_path):
+    old = "            out[k] = (1 - n * u) * p + u * sum(vertices[q] for q in neighbours[k])"
+    p = grade(COURSE["loop"], _mistaken(tmp_path, "loop", old, "            out[k] = p"), picture=True).picture
+    assert p.differ > _drawn(p.reference).sum() // 20, p.text()
+    if p.gpu is not None:
+        assert p.differ_gpu > _drawn(p.reference).sum() // 20
 
 
 def _mistaken(tmp_path, name, old, new) -> Path:
