@@ -12,6 +12,8 @@ points: the function-by-function cases are the score.
                 same triangles through the depth test)
     lines       bresenham: a fan of segments in all eight octants
     mandelbrot  escape_time: the largest public view of the set
+    clipping    clip_triangle: a triangle across the near plane with a vertex behind the eye,
+                the student's polygon filled (the GPU clips and fills the triangle itself)
     loop        subdivide: a bumpy icosphere subdivided once, flat-shaded (the student's mesh
                 drawn by the reference renderer; the GPU draws the reference's mesh)
 
@@ -363,5 +365,73 @@ _register(
         lambda: [_function("loop", "subdivide").expect(*_bumpy_ball())],
         _shaded,
         _shaded_gpu,
+    )
+)
+
+
+# A triangle across the near plane with a vertex behind the eye (w < 0), and past the right
+# and top planes: what the GPU's clipper does before the divide by w.
+_CROSSING = np.array([[-0.6, -0.7, 0.3, 1.0], [1.6, -0.2, 0.6, 1.2], [0.1, 1.4, -1.8, -0.6]])
+
+
+def _polygon_scene(polygon):
+    from shaderlab.reference.scene import Camera, Mesh, Scene
+
+    p = np.asarray(polygon, float).reshape(-1, 4)
+    if len(p) < 3:
+        p = np.zeros((3, 4)) + [0, 0, 0, 1]  # nothing left: a point draws no pixel
+    fan = np.array([[0, k, k + 1] for k in range(1, len(p) - 1)])
+    # clip coordinates as positions: identity camera; w divided here, since Mesh positions are 3D
+    mesh = Mesh(positions=p[:, :3] / p[:, 3:], faces=fan)
+    return Scene(meshes=(mesh,), lights=(), camera=Camera(view=np.eye(4), projection=np.eye(4)))
+
+
+def _covered(answers):
+    from shaderlab import reference
+    from shaderlab.reference.scene import RenderOptions
+
+    frame = reference.render(_polygon_scene(answers[0]), RenderOptions(width=W, height=H, outputs=("triangle_id",)))
+    return np.where(np.asarray(frame.triangle_id)[::-1] >= 0, 0, EMPTY)
+
+
+def _crossing_scene():
+    """The unclipped triangle for the twins' own clippers: three points and the matrix
+    that takes them to _CROSSING's clip coordinates (w < 0 included)."""
+    from shaderlab.reference.scene import Camera, Mesh, Scene
+
+    points = np.array([[1.0, 0, 0, 1], [0, 1, 0, 1], [0, 0, 1, 1], [0, 0, 0, 1]]).T
+    clip = np.c_[_CROSSING.T, [0, 0, 0, 1]]  # the 4th point, the origin, goes to the eye's centre
+    projection = clip @ np.linalg.inv(points)
+    mesh = Mesh(positions=np.eye(3), faces=np.array([[0, 1, 2]]))
+    return Scene(meshes=(mesh,), lights=(), camera=Camera(view=np.eye(4), projection=projection))
+
+
+def _crossing_gpu(backend):
+    from shaderlab import gl, reference
+    from shaderlab.reference.scene import RenderOptions
+
+    renderer = gl.default_renderer() if backend is None else gl.Renderer(backend)
+    options = RenderOptions(width=W, height=H, outputs=("triangle_id",))
+    try:
+        frame = renderer.render(_crossing_scene(), options)
+        profile = renderer.profile
+    finally:
+        if backend is not None:
+            renderer.release()
+    # the clippers' intersection points may round differently from the student's: the
+    # pixels the reference twin marks ambiguous (under the driver's rules) are not judged
+    twin = reference.render(_crossing_scene(), dataclasses.replace(options, profile=profile))
+    return np.where(np.asarray(frame.triangle_id)[::-1] >= 0, 0, EMPTY), np.asarray(twin.ambiguous)[::-1]
+
+
+_register(
+    Picture(
+        "clipping",
+        "clip_triangle",
+        "a triangle across the near plane, one vertex behind the eye, clipped then filled",
+        lambda: [(_CROSSING,)],
+        lambda: [_function("clipping", "clip_triangle").expect(_CROSSING)],
+        _covered,
+        _crossing_gpu,
     )
 )

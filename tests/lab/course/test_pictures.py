@@ -45,6 +45,14 @@ def test_loop_without_the_vertex_rule_shows_a_different_ball(tmp_path):
         assert p.differ_gpu > _drawn(p.reference).sum() // 20
 
 
+def test_clipping_with_t_from_the_wrong_end_fills_the_wrong_polygon(tmp_path):
+    path = _mistaken(tmp_path, "clipping", "                t = da / (da - db)", "                t = db / (db - da)")
+    p = grade(COURSE["clipping"], path, picture=True).picture
+    assert p.differ > _drawn(p.reference).sum() // 10, p.text()
+    if p.gpu is not None:  # the GPU's own clipper agrees with the reference, not with the mistake
+        assert p.differ_gpu > _drawn(p.reference).sum() // 10
+
+
 def _mistaken(tmp_path, name, old, new) -> Path:
     source = (SOLUTIONS / f"{name}.py").read_text()
     assert source.count(old) == 1
