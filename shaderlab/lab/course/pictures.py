@@ -14,6 +14,7 @@ points: the function-by-function cases are the score.
     mandelbrot  escape_time: the largest public view of the set
     clipping    clip_triangle: a triangle across the near plane with a vertex behind the eye,
                 the student's polygon filled (the GPU clips and fills the triangle itself)
+    shading     phong_shading: a sphere, every pixel lit from its face and barycentric weights
     loop        subdivide: a bumpy icosphere subdivided once, flat-shaded (the student's mesh
                 drawn by the reference renderer; the GPU draws the reference's mesh)
 
@@ -433,5 +434,45 @@ _register(
         lambda: [_function("clipping", "clip_triangle").expect(_CROSSING)],
         _covered,
         _crossing_gpu,
+    )
+)
+
+
+_EYE, _LIGHT = np.array([0.3, 0.4, 3.2]), np.array([2.0, 3.0, 4.0])
+_MATERIAL = np.array([0.8, 0.5, 0.3, 0.1, 0.7, 0.5, 32.0])  # colour, ka, kd, ks, shininess
+
+
+def _sphere_call():
+    """phong_shading's arguments for every pixel of a sphere: its faces and barycentric
+    weights there, from the reference renderer's G-buffer."""
+    from shaderlab import reference, shapes
+    from shaderlab.reference.scene import Camera, Mesh, RenderOptions, Scene
+
+    v, f = shapes.icosphere(2)
+    normals = v / np.linalg.norm(v, axis=1, keepdims=True)
+    camera = Camera.look_at(eye=tuple(_EYE), target=(0, 0, 0), fov_y=45.0, near=0.1, far=20.0)
+    scene = Scene(meshes=(Mesh(positions=v, faces=f),), lights=(), camera=camera)
+    frame = reference.render(scene, RenderOptions(width=W, height=W, outputs=("triangle_id", "barycentrics")))
+    ids, weights = np.asarray(frame.triangle_id)[::-1], np.asarray(frame.barycentrics, np.float64)[::-1]
+    drawn = ids >= 0
+    return (v, normals, f, ids[drawn].astype(np.int64), weights[drawn], _EYE, _LIGHT, _MATERIAL), drawn
+
+
+def _sphere_image(answers):
+    _, drawn = _sphere_call()
+    colours = np.asarray(answers[0], float).reshape(-1, 3)
+    out = np.zeros(drawn.shape + (3,), np.uint8)
+    out[drawn] = np.rint(np.clip(colours, 0, 1) * 255).astype(np.uint8)
+    return out
+
+
+_register(
+    Picture(
+        "shading",
+        "phong_shading",
+        "a sphere, Phong-shaded at every pixel from the renderer's barycentric weights",
+        lambda: [_sphere_call()[0]],
+        lambda: [_function("shading", "phong_shading").expect(*_sphere_call()[0])],
+        _sphere_image,
     )
 )

@@ -53,6 +53,13 @@ def test_clipping_with_t_from_the_wrong_end_fills_the_wrong_polygon(tmp_path):
         assert p.differ_gpu > _drawn(p.reference).sum() // 10
 
 
+def test_phong_shading_with_the_unclamped_diffuse_term_shows_on_the_dark_side(tmp_path):
+    old = "kd * color * np.maximum(n_dot_l, 0)[:, None]"
+    path = _mistaken(tmp_path, "shading", old, "kd * color * n_dot_l[:, None]")
+    p = grade(COURSE["shading"], path, picture=True).picture
+    assert p.differ > 50, p.text()  # the rim facing away from the light (about 100 of the sphere's 1,900)
+
+
 def _mistaken(tmp_path, name, old, new) -> Path:
     source = (SOLUTIONS / f"{name}.py").read_text()
     assert source.count(old) == 1
