@@ -18,19 +18,23 @@ from shaderlab.lab.course.grader import _as_answer, draw_cases
 SOLUTIONS = Path(__file__).resolve().parent / "solutions"
 HIDDEN = 4242
 
-# Two or more typical mistakes per exercise, each an edit of the solution: (old, new, a word
-# the hint that names it must contain, or None where no hint is modelled).
+# Five or more typical mistakes per exercise, each an edit of the solution as a student would
+# make it: (old, new, a word the hint that names it must contain, or None where no hint is
+# modelled). Each must lose points.
 MISTAKES = {
     "lines": [
         ("int(np.floor(x + 0.5)), int(np.floor(y + 0.5))", "int(round(x)), int(round(y))", "floor"),
         ("        if 2 * error > b:", "        if 2 * error >= b:", "strictly"),
         ("        if d > 0:", "        if d >= 0:", "tie"),
         ("and not _in_diamond(x1, y1, cx, cy)", "", "end point"),
+        ("int(np.floor(x + 0.5)), int(np.floor(y + 0.5))", "int(x), int(y)", None),
     ],
     "edges": [
         ("return dy < 0 or (dy == 0 and dx > 0)", "return dy > 0 or (dy == 0 and dx < 0)", "downward"),
         ("image &= (e > 0) | ((e == 0) & owns_edge(x1 - x0, y1 - y0))", "image &= e >= 0", "shared edge"),
         ("image &= (e > 0) | ((e == 0) & owns_edge(x1 - x0, y1 - y0))", "image &= e > 0", "neither"),
+        ("    px, py = i + 0.5, j + 0.5\n", "    px, py = i, j\n", None),
+        ("    if area < 0:  # make it counter-clockwise\n", "    if False:\n", None),
     ],
     "traversal": [
         (
@@ -44,6 +48,12 @@ MISTAKES = {
             "            if all(e <= 0 for e in es):",
             None,
         ),  # noqa: E501
+        (
+            "    for j in range(j0, j1 + 1):\n        for i in range(i0, i1 + 1):\n            visited += 1",
+            "    for j in range(j0, j1):\n        for i in range(i0, i1):\n            visited += 1",
+            None,
+        ),
+        ("        out += [(i, j) for i in range(lo, hi + 1)]", "        out += [(i, j) for i in range(lo, hi)]", None),
     ],
     "zbuffer": [
         ("        if z[k] < depth[j[k], i[k]]:", "        if z[k] <= depth[j[k], i[k]]:", "strictly"),
@@ -53,6 +63,16 @@ MISTAKES = {
             "    depth = np.full((height, width), -1, dtype=np.int64)",
             None,
         ),  # noqa: E501
+        (
+            "    depth = np.full((height, width), FAR, dtype=np.int64)",
+            "    depth = np.zeros((height, width), dtype=np.int64)",
+            "far plane",
+        ),
+        (
+            "        if z[k] > depth[j[k], i[k]]:\n            depth[j[k], i[k]] = z[k]\n            index[j[k], i[k]] = k",
+            "        if z[k] > depth[i[k], j[k]]:\n            depth[i[k], j[k]] = z[k]\n            index[i[k], j[k]] = k",
+            None,
+        ),
     ],
     "barycentric": [
         (
@@ -62,11 +82,15 @@ MISTAKES = {
         ),  # noqa: E501
         ("return perspective_correct(barycentric(tri, i, j), w) @", "return barycentric(tri, i, j) @", "affine"),
         ("px, py = np.asarray(i) + 0.5, np.asarray(j) + 0.5", "px, py = np.asarray(i), np.asarray(j)", None),
+        ("    return np.stack([la, lb, lc], axis=1)", "    return np.stack([lc, lb, la], axis=1)", None),
+        ("    q = np.asarray(weights) / np.asarray(w)", "    q = np.asarray(weights) * np.asarray(w)", "divided by w"),
     ],
     "cohen_sutherland": [
         ("        if c0 == 0 and c1 == 0:", "        if c0 == 0 or c1 == 0:", None),
         ("(ymax - y0) / (y1 - y0), ymax", "(ymin - y0) / (y1 - y0), ymax", None),
         ("        code |= BOTTOM", "        code |= TOP", None),
+        ("        if c0 & c1:", "        if c0 and c1:", None),
+        ("            x0, y0, c0 = x, y, outcode(x, y, rect)", "            x0, y0, c0 = x, y, 0", None),
     ],
     "clipping": [
         ("    for plane in PLANES:", "    for plane in PLANES[4:5]:", "six planes"),
@@ -76,6 +100,8 @@ MISTAKES = {
             None,
         ),  # noqa: E501
         ("[0, 0, 1, 1], [0, 0, -1, 1]]", "[0, 0, 1, 0], [0, 0, -1, 1]]", None),
+        ("                t = da / (da - db)", "                t = db / (db - da)", None),
+        ("            if (da >= 0) != (db >= 0):", "            if da >= 0 and db < 0:", None),
     ],
     "shading": [
         (
@@ -90,6 +116,8 @@ MISTAKES = {
             "        colour = colour + weights[:, k : k + 1] / 3 * phong(",
             None,
         ),  # noqa: E501
+        ("    r = 2 * n_dot_l[:, None] * n - l", "    r = l - 2 * n_dot_l[:, None] * n", None),
+        ("kd * color * np.maximum(n_dot_l, 0)[:, None]", "kd * color * n_dot_l[:, None]", None),
     ],
     "texture": [
         ("x, y = u * w - 0.5, v * h - 0.5", "x, y = u * w, v * h", "½"),
@@ -100,11 +128,19 @@ MISTAKES = {
         ),  # noqa: E501
         ("rho2 = np.maximum(", "rho2 = np.minimum(", "longer"),
         ("        out[n] = a + f * (b - a)", "        out[n] = a", None),
+        ("    a, b = (x - i)[:, None], (y - j)[:, None]", "    b, a = (x - i)[:, None], (y - j)[:, None]", None),
+        ("    return 0.5 * np.log2(rho2)", "    return np.log2(rho2)", None),
     ],
     "shadow_buffer": [
         ("    return (z - bias <= stored).astype(float)", "    return (z <= stored).astype(float)", "bias"),
         ("    stored = depth[j, i] /", "    stored = depth[i, j] /", "row"),
         ("    ndc = clip[:, :3] / clip[:, 3:]", "    ndc = clip[:, :3]", "divide"),
+        ("    z = ndc[:, 2] / 2 + 0.5", "    z = ndc[:, 2]", None),
+        (
+            "    i = np.clip(np.floor(x).astype(int), 0, r - 1)",
+            "    i = np.clip(np.round(x).astype(int), 0, r - 1)",
+            None,
+        ),
     ],
     "loop": [
         ("    return (5 / 8 - (3 / 8 + math.cos(2 * math.pi / n) / 4) ** 2) / n", "    return 3 / (8 * n)", None),
@@ -119,11 +155,15 @@ MISTAKES = {
             "new += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, ca, bc)]",
             None,
         ),  # noqa: E501
+        ("            out[k] = (1 - n * u) * p + u *", "            out[k] = (1 - u) * p + u *", None),
     ],
     "qem": [
         ("    n = n / np.linalg.norm(n)\n", "", "unit"),
         ("    if det > 1e-6 * trace**3:", "    if False:", None),
         ("            if best is None or cost < best[0]:", "            if best is None or cost > best[0]:", None),
+        ("    p = np.append(n, -n @ a)", "    p = np.append(n, n @ a)", None),
+        ("    v = np.append(x, 1.0)", "    v = np.append(x, 0.0)", None),
+        ("        quadrics[a] += quadrics[b]\n", "", None),
     ],
     "curves": [
         (
@@ -137,11 +177,27 @@ MISTAKES = {
             "alpha = (s - knots[i]) / (knots[i + p] - knots[i])",
             None,
         ),  # noqa: E501
+        ("            for j in range(p, r - 1, -1):", "            for j in range(r, p + 1):", None),
+        (
+            "alpha = (s - knots[i]) / (knots[i + p + 1 - r] - knots[i])",
+            "alpha = (s - knots[i]) / (knots[i + p + 1] - knots[i])",
+            None,
+        ),
     ],
     "mandelbrot": [
         ("        counts[escaped] = n\n", "        counts[escaped] = n + 1\n", "count"),
         ("(x * x + y * y > radius * radius)", "(x * x + y * y > radius)", "squared"),
         ("    x, y = np.zeros_like(cx), np.zeros_like(cy)", "    x, y = cx.copy(), cy.copy()", None),
+        (
+            "        x, y = np.where(alive, x * x - y * y + cx, x), np.where(alive, 2 * x * y + cy, y)",
+            "        x = np.where(alive, x * x - y * y + cx, x)\n        y = np.where(alive, 2 * x * y + cy, y)",
+            "old x",
+        ),
+        (
+            "    counts = np.full(cx.shape, iterations, dtype=np.int64)",
+            "    counts = np.zeros(cx.shape, dtype=np.int64)",
+            "count = iterations",
+        ),
     ],
 }
 
@@ -151,7 +207,7 @@ def test_there_are_at_least_twelve_exercises_each_with_a_starter_a_readme_and_a_
     for ex in COURSE.values():
         assert ex.starter.is_file() and ex.instructions.is_file(), ex.name
         assert (SOLUTIONS / f"{ex.name}.py").is_file(), ex.name
-        assert ex.name in MISTAKES and len(MISTAKES[ex.name]) >= 2, ex.name
+        assert ex.name in MISTAKES and len(MISTAKES[ex.name]) >= 5, ex.name
 
 
 @pytest.mark.parametrize("name", COURSE.names())
@@ -263,6 +319,27 @@ def test_a_submission_cannot_write_files_outside_or_inside_its_folder(tmp_path):
     assert "Error" in result.functions[1].cases[0].message  # PermissionError as nobody, else EFBIG
 
 
+def test_a_submission_can_start_no_process_or_thread(tmp_path):
+    """RLIMIT_NPROC 0: a process started in a new session would outlive the kill of the
+    child's process group, so fork fails; the function scores nothing, the rest goes on."""
+    marker = tmp_path / "forked"
+    body = (
+        "    import os\n"
+        "    if os.fork() == 0:\n"
+        f"        os.mkdir({str(marker)!r})\n"
+        "        os._exit(0)\n"
+        "    os.wait()\n"
+        "    return control\n"
+    )
+    result = grade(COURSE["curves"], _curves_with(tmp_path, body))
+    assert result.score == 50, result.text()
+    assert "BlockingIOError" in result.functions[1].cases[0].message
+    assert not marker.exists()
+    body = "    import threading\n    threading.Thread(target=print).start()\n    return control\n"
+    result = grade(COURSE["curves"], _curves_with(tmp_path, body, "thread.py"))
+    assert "can't start new thread" in result.functions[1].cases[0].message
+
+
 @pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() != 0, reason="the child drops privileges only as root")
 def test_as_root_the_child_runs_as_nobody_and_cannot_read_staff_files(tmp_path):
     staff = tmp_path / "staff"
@@ -308,9 +385,40 @@ def test_a_missing_file_is_a_usage_error_with_a_results_json(tmp_path):
 # --- the command line -----------------------------------------------------------------------------------------
 
 
-def _cli(*args, cwd=None):
+def _cli(*args, cwd=None, env=None):
     shaderlab = Path(sys.executable).with_name("shaderlab")
-    return subprocess.run([str(shaderlab), "lab", *args], capture_output=True, text=True, cwd=cwd, timeout=300)
+    return subprocess.run([str(shaderlab), "lab", *args], capture_output=True, text=True, cwd=cwd, timeout=300, env=env)
+
+
+def test_the_seed_from_the_environment_grades_the_hidden_cases_off_the_command_line(tmp_path):
+    """SHADERLAB_HIDDEN_SEED instead of --hidden: the grader's /proc/PID/cmdline, which the
+    child may read, then holds no seed; as root, the child (nobody) cannot read its environ."""
+    body = (
+        "    import os\n"
+        "    proc = f'/proc/{os.getppid()}/'\n"
+        "    seen = open(proc + 'cmdline', 'rb').read().replace(bytes(1), b' ').decode()\n"
+        "    try:\n"
+        "        seen += ' ENVIRON ' + open(proc + 'environ', 'rb').read().replace(bytes(1), b' ').decode()\n"
+        "    except PermissionError:\n"
+        "        seen += ' ENVIRON DENIED'\n"
+        "    raise ValueError('SEEN ' + seen)\n"
+    )
+    out = tmp_path / "results.json"
+    seed = "918273645"
+    env = dict(os.environ, SHADERLAB_HIDDEN_SEED=seed)
+    run = _cli("check", "curves", str(_curves_with(tmp_path, body)), "--json", str(out), "--quiet", env=env)
+    assert run.returncode == 1, run.stderr
+    data = json.loads(out.read_text())
+    assert any("hidden" in t["name"] for t in data["tests"])  # the seed was used
+    seen = next(t["output"] for t in data["tests"] if "SEEN" in t["output"])
+    assert "check curves" in seen  # it did read the grader's cmdline
+    assert seed not in seen.split("ENVIRON")[0]
+    if os.geteuid() == 0:
+        assert "ENVIRON DENIED" in seen and seed not in seen
+    bad = _cli(
+        "check", "curves", str(SOLUTIONS / "curves.py"), "--quiet", env=dict(os.environ, SHADERLAB_HIDDEN_SEED="x")
+    )
+    assert bad.returncode == 2 and "SHADERLAB_HIDDEN_SEED" in bad.stderr
 
 
 def test_lab_list_shows_the_python_exercises_beside_the_glsl_ones():
