@@ -18,12 +18,16 @@ import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from shaderlab.io.atomic import write_text
 from shaderlab.lab.course import sandbox
 from shaderlab.lab.course.model import Case, Exercise, Judged
+
+if TYPE_CHECKING:
+    from shaderlab.lab.course.pictures import PictureResult
 
 PUBLIC_SEED = 2024
 """The seed of the public cases: fixed, so that every check of a file gives the same table."""
@@ -61,7 +65,7 @@ class CourseResult:
     seconds: float
     error: str | None = None
     log: str = ""
-    picture: object = None  # pictures.PictureResult, when asked for and the exercise has one
+    picture: PictureResult | None = None  # when asked for and the exercise has one
 
     @property
     def score(self) -> float:

@@ -38,9 +38,15 @@ TIME_LIMIT = 5.0
 """Seconds per function for a mutant: a solution answers in well under one, and a mutant
 that turns a loop endless then costs 5 s, not the exercise's 20."""
 
-_BINARY = {ast.Add: [ast.Sub], ast.Sub: [ast.Add], ast.Mult: [ast.Div], ast.Div: [ast.Mult], ast.FloorDiv: [ast.Div]}
+_BINARY: dict[type, list[type]] = {
+    ast.Add: [ast.Sub],
+    ast.Sub: [ast.Add],
+    ast.Mult: [ast.Div],
+    ast.Div: [ast.Mult],
+    ast.FloorDiv: [ast.Div],
+}
 _BINARY |= {ast.Pow: [ast.Mult]}
-_COMPARE = {
+_COMPARE: dict[type, list[type]] = {
     ast.Lt: [ast.LtE, ast.Gt],
     ast.LtE: [ast.Lt, ast.GtE],
     ast.Gt: [ast.GtE, ast.Lt],
@@ -65,9 +71,9 @@ class Mutant:
         return f"line {self.line}: {self.before} -> {self.after}"
 
 
-def _variants(node) -> list:
+def _variants(node) -> list[ast.AST]:
     """The mutated copies of one node (each a new node that replaces it)."""
-    out = []
+    out: list[ast.AST] = []
     if isinstance(node, ast.BinOp):
         for op in _BINARY.get(type(node.op), []):
             out.append(ast.BinOp(node.left, op(), node.right))
@@ -81,7 +87,7 @@ def _variants(node) -> list:
         out.append(ast.BoolOp(ast.Or() if isinstance(node.op, ast.And) else ast.And(), node.values))
     elif isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.Not)):
         out.append(node.operand)
-    elif isinstance(node, ast.Constant) and type(node.value) in (int, float):
+    elif isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
         out += [ast.Constant(node.value + 1), ast.Constant(node.value - 1)]
     elif isinstance(node, ast.Call):
         name = node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", None)
@@ -89,7 +95,7 @@ def _variants(node) -> list:
             func = copy.copy(node.func)
             if isinstance(func, ast.Attribute):
                 func.attr = _OPPOSITE[name]
-            else:
+            elif isinstance(func, ast.Name):
                 func.id = _OPPOSITE[name]
             out.append(ast.Call(func, node.args, node.keywords))
     return out

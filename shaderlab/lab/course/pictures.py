@@ -81,7 +81,8 @@ class PictureResult:
         """Pixels where the student's and the GPU's differ, outside the ambiguous ones."""
         if self.student is None or self.gpu is None:
             return None
-        return int((_differing(self.student, self.gpu) & ~self.ambiguous).sum())
+        judged = ~self.ambiguous if self.ambiguous is not None else True
+        return int((_differing(self.student, self.gpu) & judged).sum())
 
     def text(self) -> str:
         if self.student is None:
@@ -89,7 +90,8 @@ class PictureResult:
         pixels = self.reference.shape[0] * self.reference.shape[1]
         out = f"Picture ({self.title}): {self.differ} of {pixels} pixels differ from the reference's"
         if self.gpu is not None:
-            out += f", {self.differ_gpu} from the GPU's ({int(self.ambiguous.sum())} where the driver's rules may legally differ not judged)"
+            ambiguous = 0 if self.ambiguous is None else int(self.ambiguous.sum())
+            out += f", {self.differ_gpu} from the GPU's ({ambiguous} where the driver's rules may legally differ not judged)"
         return out + (f" ({self.message})" if self.message else "")
 
 
@@ -110,15 +112,18 @@ def draw(picture: Picture, answers: list, with_gpu: bool = True, backend: str | 
     """The picture from the child's answers (sandbox.Answer per call); the GPU's on the
     headless GL `backend` (the default one when None)."""
     reference = picture.image(picture.reference())
-    student, message = None, ""
+    student: np.ndarray | None = None
+    message = ""
     failed = next((a for a in answers if a.status != "ok"), None)
     if failed is not None:
         message = failed.message
     else:
         try:
-            student = np.asarray(picture.image([a.value for a in answers]))
-            if student.shape != reference.shape:
-                student, message = None, f"the answers make a {student.shape} picture, not {reference.shape}"
+            drawn = np.asarray(picture.image([a.value for a in answers]))
+            if drawn.shape == reference.shape:
+                student = drawn
+            else:
+                message = f"the answers make a {drawn.shape} picture, not {reference.shape}"
         except Exception as exc:  # the answers' shapes were wrong: say so, draw nothing
             message = f"the answers do not make a picture ({type(exc).__name__}: {exc})"
     result = PictureResult(picture.title, student, reference, message=message)

@@ -32,7 +32,7 @@ def submissions(folder, exercise: Exercise) -> list:
     folder = Path(folder)
     if not folder.is_dir():
         raise OSError(f"{folder}: no such folder of submissions")
-    out = []
+    out: list[tuple] = []  # (student, path) or (student, path, why it cannot be graded)
     for entry in sorted(folder.iterdir()):
         if entry.is_symlink() and entry.is_dir():
             out.append((entry.name, entry, f"{entry} is a symbolic link to a folder (submit the files themselves)"))
@@ -51,7 +51,8 @@ def submissions(folder, exercise: Exercise) -> list:
 def grade_folder(exercise: Exercise, folder, output, hidden: int | None = None, echo=print) -> list:
     """Grade every submission in `folder`; returns the summary rows (also in summary.csv)."""
     output = Path(output)
-    rows, seen = [], {}
+    rows: list = []
+    seen: dict[str, str] = {}
     for entry in submissions(folder, exercise):
         student, path = entry[0], entry[1]
         name = student_folder(student)
