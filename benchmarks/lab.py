@@ -1,10 +1,18 @@
-"""Shader-lab figures: how long `shaderlab lab check` takes on each exercise's solution, as
-a student runs it (a fresh process: imports, GL context, the reference's results, the
-starter's images for the diagnosis, then the student's), on the public scenes and with
-the hidden ones added (`--hidden 1`), and where an in-process check spends its time.
+"""Shader-lab figures: how long a student waits for a grade, per exercise.
+
+- cold: `shaderlab lab check NAME SOLUTION --quiet` in a fresh process (imports, the grading
+  child's start, GL context, probes, the reference's results, the starter's images), as a
+  student runs it from a shell;
+- warm: a grading process already started (`lab grade`'s sandbox.Worker, and the studio's
+  worker, which also encodes every picture and the inspector's values), re-grading the
+  same file, and each of the exercise's typical mistakes (tests/lab/solutions/mistakes.toml)
+  applied to the solution as an edit. The first edit is shown apart: it is when the
+  reference computes the mistakes' images for the hints, which later edits reuse.
+
+Each figure is the median of --repeat runs (the first edit: one run per started process).
 Optionally the README picture: the feedback on a shadow test that forgets the divide by w.
 
-    python benchmarks/lab.py [--picture docs/lab_feedback.png]
+    python benchmarks/lab.py [NAME ...] [--repeat 3] [--picture docs/lab_feedback.png]
 """
 
 from __future__ import annotations
@@ -21,37 +29,35 @@ from pathlib import Path
 
 import numpy as np
 
-from shaderlab.lab import EXERCISES, Grader
-
 SOLUTIONS = Path(__file__).resolve().parents[1] / "tests" / "lab" / "solutions"
-LIMIT = 10.0
-"""The issue's bound: a check of a correct solution under 10 s per exercise."""
+WARM_LIMIT = 1.0
+"""Issue 25's bound: a re-grade with a warm grading process under 1 s per exercise."""
 
 
 def machine_line() -> str:
+    try:
+        cpu = next(
+            line.split(":", 1)[1].strip()
+            for line in Path("/proc/cpuinfo").read_text().splitlines()
+            if line.startswith("model name")
+        )
+    except (OSError, StopIteration):
+        cpu = platform.processor() or "unknown CPU"
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     return (
-        f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
-        f"numpy {np.__version__}"
+        f"machine: {cpu}, {os.cpu_count()} CPUs (load {load:.1f}), {platform.platform()}, "
+        f"Python {platform.python_version()}, numpy {np.__version__}"
     )
 
 
-def cli_seconds(name: str, *extra: str, repeat: int = 3) -> float:
+def cold_seconds(name: str, repeat: int) -> float:
     """Median wall time of `shaderlab lab check NAME SOLUTION --quiet` in a fresh process."""
     times = []
     for _ in range(repeat):
         start = time.perf_counter()
         done = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "shaderlab.cli.main",
-                "lab",
-                "check",
-                name,
-                str(SOLUTIONS / f"{name}.glsl"),
-                "--quiet",
-                *extra,
-            ],
+            [sys.executable, "-m", "shaderlab.cli.main", "lab", "check", name, str(SOLUTIONS / f"{name}.glsl")]
+            + ["--quiet"],
             capture_output=True,
             text=True,
         )
@@ -61,19 +67,57 @@ def cli_seconds(name: str, *extra: str, repeat: int = 3) -> float:
     return statistics.median(times)
 
 
-def in_process(name: str):
-    """(first check, a further check) in seconds with one Grader: the first computes the
-    reference's results and the starter's images, which later checks reuse."""
-    with Grader(EXERCISES[name]) as grader:
+def edits(name: str, folder: Path) -> list:
+    """The solution with each typical mistake of the exercise, one file each."""
+    from shaderlab.lab.staff import load_mistakes
+
+    solution = (SOLUTIONS / f"{name}.glsl").read_text()
+    out = []
+    for k, edit in enumerate(load_mistakes(SOLUTIONS / "mistakes.toml").get(name, [])):
+        path = folder / f"edit{k}" / f"{name}.glsl"
+        path.parent.mkdir()
+        path.write_text(edit.apply(solution))
+        out.append(path)
+    return out
+
+
+def warm_seconds(grade, name: str, edited: list, repeat: int) -> tuple:
+    """(same file, first edit, later edits) in seconds, `grade(path)` having graded the
+    solution once already. Raises if a grade does not come back as a grade."""
+
+    def timed(path) -> float:
         start = time.perf_counter()
-        grader.grade(SOLUTIONS / f"{name}.glsl")
-        first = time.perf_counter() - start
-        start = time.perf_counter()
-        grader.grade(SOLUTIONS / f"{name}.glsl")
-        return first, time.perf_counter() - start, grader.driver
+        grade(path)
+        return time.perf_counter() - start
+
+    solution = SOLUTIONS / f"{name}.glsl"
+    grade(solution)  # the start: context, reference, starter
+    same = statistics.median(timed(solution) for _ in range(repeat))
+    first = timed(edited[0]) if edited else float("nan")
+    later = [timed(edited[1 + k % (len(edited) - 1)]) for k in range(repeat)] if len(edited) > 1 else [float("nan")]
+    return same, first, statistics.median(later)
+
+
+def sandbox_grade(worker, name):
+    def grade(path):
+        outcome = worker.check(path)
+        if not outcome.graded:
+            raise SystemExit(f"{name}: {path} was not graded: {outcome.text}")
+
+    return grade
+
+
+def studio_grade(worker, name):
+    def grade(path):
+        snapshot = worker.grade(path, {})
+        if snapshot.status != "graded":
+            raise SystemExit(f"{name}: {path} was not graded: {snapshot.text}")
+
+    return grade
 
 
 def picture(path: str):
+    from shaderlab.lab import EXERCISES, Grader
     from shaderlab.lab.feedback import hint_for, stage_picture, text_report
 
     text = (SOLUTIONS / "shadow.glsl").read_text().replace("vec3 ndc = clip.xyz / clip.w;", "vec3 ndc = clip.xyz;")
@@ -89,20 +133,40 @@ def picture(path: str):
 
 
 def main():
+    from shaderlab.lab import EXERCISES
+    from shaderlab.lab.sandbox import Worker
+    from shaderlab.lab.studio.worker import Worker as StudioWorker
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("names", nargs="*", help="exercises (default: all)")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per median (default 3)")
     parser.add_argument("--picture", default=None, help="write the README's feedback picture here")
     args = parser.parse_args()
+    names = args.names or list(EXERCISES)
     print(machine_line())
-    print(f"{'exercise':10}  {'check (public)':>15}  {'with --hidden':>14}  {'in process: first':>18}  {'again':>6}")
-    worst = 0.0
-    for name in EXERCISES:
-        public, hidden = cli_seconds(name), cli_seconds(name, "--hidden", "1")
-        first, again, driver = in_process(name)
-        worst = max(worst, public, hidden)
-        print(f"{name:10}  {public:13.2f} s  {hidden:12.2f} s  {first:16.2f} s  {again:4.2f} s")
+    print("seconds, median of", args.repeat, "runs; warm: a grading process already started")
+    print(f"{'':10}  {'cold':>6}  {'lab grade worker (warm)':^26}  {'studio worker (warm)':^26}")
     print(
-        f"driver: {driver}; slowest check {worst:.2f} s ({'under' if worst < LIMIT else 'OVER'} the {LIMIT:g} s bound)"
+        f"{'exercise':10}  {'check':>6}  {'same':>8}{'1st edit':>9}{'edits':>9}  {'same':>8}{'1st edit':>9}{'edits':>9}"
     )
+    worst, driver = 0.0, ""
+    for name in names:
+        cold = cold_seconds(name, args.repeat)
+        with tempfile.TemporaryDirectory() as tmp:
+            edited = edits(name, Path(tmp))
+            with Worker(EXERCISES[name]) as worker:
+                lab = warm_seconds(sandbox_grade(worker, name), name, edited, args.repeat)
+                driver = worker.driver
+            studio_worker = StudioWorker(name)
+            try:
+                studio = warm_seconds(studio_grade(studio_worker, name), name, edited, args.repeat)
+            finally:
+                studio_worker.stop()
+        worst = max(worst, *(t for t in lab + studio if t == t))
+        cells = "".join(f"{t:8.2f} " for t in lab) + " " + "".join(f"{t:8.2f} " for t in studio)
+        print(f"{name:10}  {cold:6.2f}  {cells}", flush=True)
+    verdict = "under" if worst < WARM_LIMIT else "OVER"
+    print(f"driver: {driver}; slowest warm re-grade {worst:.2f} s ({verdict} the {WARM_LIMIT:g} s bound)")
     if args.picture:
         picture(args.picture)
 

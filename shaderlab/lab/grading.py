@@ -154,8 +154,7 @@ class Case:
         self.shadow_maps: dict = {}
         self._rasterized: dict = {}
         self._contexts: dict = {}
-        self._expected: dict = {}
-        self._mistakes: dict = {}
+        self._kept_arrays: dict = {}
 
     @property
     def name(self) -> str:
@@ -178,46 +177,115 @@ class Case:
             self._contexts[view.name] = ViewContext(self, view)
         return self._contexts[view.name]
 
+    def _kept(self, key, make) -> np.ndarray:
+        """The reference's array under `key`, made once and read-only from then on: it
+        does not depend on the submission, so every file graded reuses it, and no code
+        that holds it (a stage's pictures, the inspector, a caller of Result) can write into
+        it and so change the verdict of the files graded after."""
+        if key not in self._kept_arrays:
+            value = make()
+            if value is not None:
+                value = np.asarray(value)
+                value.flags.writeable = False
+            self._kept_arrays[key] = value
+        return self._kept_arrays[key]
+
     def reference_ids(self, view: View) -> np.ndarray:
         options = self.view_options(view)
-        return to_image(self.rasterized(options).visible_triangle().astype(np.int64), options)
+        return self._kept(
+            ("ids", view.name), lambda: to_image(self.rasterized(options).visible_triangle().astype(np.int64), options)
+        )
 
     def reference_depth(self, view: View) -> np.ndarray:
         options = self.view_options(view)
-        return to_image(self.rasterized(options).zbuffer.depth.astype(np.int64), options)
+        return self._kept(
+            ("depth", view.name), lambda: to_image(self.rasterized(options).zbuffer.depth.astype(np.int64), options)
+        )
 
     def ambiguous(self, view: View) -> np.ndarray:
         options = self.view_options(view)
-        return to_image(self.rasterized(options).ambiguous, options)
+        return self._kept(("ambiguous", view.name), lambda: to_image(self.rasterized(options).ambiguous, options))
 
     def expected(self, view: View):
         """(values (H, W, C) in [0, 1], NaN where not drawn; excused (H, W) bool)."""
-        if view.name not in self._expected:
-            ctx = self.context(view)
-            values = ctx.image(view.expected(ctx))
-            excused = np.zeros(values.shape[:2], bool)
-            if view.excused is not None:
-                excused = np.nan_to_num(ctx.image(view.excused(ctx).astype(float))[..., 0]) > 0
-            self._expected[view.name] = (values, excused)
-        return self._expected[view.name]
+        ctx = self.context(view)
+        values = self._kept(("expected", view.name), lambda: ctx.image(view.expected(ctx)))
+
+        def excused():
+            if view.excused is None:
+                return np.zeros(values.shape[:2], bool)
+            return np.nan_to_num(ctx.image(view.excused(ctx).astype(float))[..., 0]) > 0
+
+        return values, self._kept(("excused", view.name), excused)
+
+    def expected_unorm8(self, view: View) -> np.ndarray:
+        """The expected values as the framebuffer stores them (unorm8, 0 where not drawn)."""
+        return self._kept(
+            ("expected unorm8", view.name), lambda: to_unorm8(np.nan_to_num(self.expected(view)[0])).astype(np.int64)
+        )
+
+    def judged(self, view: View) -> np.ndarray:
+        """(H, W): the pixels a values stage of `view` compares, before the student's ids
+        are known: drawn by the reference, not ambiguous, not excused, expected finite."""
+
+        def make():
+            expected, excused = self.expected(view)
+            clear = ~self.ambiguous(view)
+            return (self.reference_ids(view) >= 0) & clear & ~excused & np.all(np.isfinite(expected), axis=2)
+
+        return self._kept(("judged", view.name), make)
 
     def mistake_values(self, mistake: Mistake, view: View):
         """The (H, W, C) values a program with `mistake` gives in `view`, or None."""
-        key = (mistake.name, view.name)
-        if key not in self._mistakes:
+
+        def make():
             values = mistake.shade(self.context(view)) if mistake.shade else None
-            self._mistakes[key] = None if values is None else self.context(view).image(values)
-        return self._mistakes[key]
+            return None if values is None else self.context(view).image(values)
+
+        return self._kept(("mistake", mistake.name, view.name), make)
+
+    def mistake_unorm8(self, mistake: Mistake, view: View):
+        """mistake_values as the framebuffer stores them, or None."""
+
+        def make():
+            values = self.mistake_values(mistake, view)
+            return None if values is None else to_unorm8(np.nan_to_num(values)).astype(np.int64)
+
+        return self._kept(("mistake unorm8", mistake.name, view.name), make)
 
     def mistake_geometry(self, mistake: Mistake, kind: str, view: View):
         """The (H, W) ids (kind COVERAGE) or depth units (DEPTH) a program with `mistake`
         gives in `view`, or None."""
-        key = (mistake.name, kind, view.name)
-        if key not in self._mistakes:
-            make = mistake.ids if kind == COVERAGE else mistake.depth
-            value = None if make is None else make(self, view)
-            self._mistakes[key] = None if value is None else np.asarray(value, np.int64)
-        return self._mistakes[key]
+
+        def make():
+            make_it = mistake.ids if kind == COVERAGE else mistake.depth
+            value = None if make_it is None else make_it(self, view)
+            return None if value is None else np.asarray(value, np.int64)
+
+        return self._kept(("mistake", mistake.name, kind, view.name), make)
+
+    def prepare(self, exercise: Exercise):
+        """Compute, one piece per step (a generator), every reference array that grading
+        and diagnosing a file of `exercise` reads: what a grading process does while it
+        waits for the next file, so that a student's first failing save does not wait for
+        the mistakes' images."""
+        self.expected(exercise.views[0])  # the picture beside every stage's
+        yield
+        for stage in exercise.stages:
+            view = exercise.stage_view(stage)
+            for make in (self.reference_ids, self.ambiguous, self.reference_depth):
+                make(view)
+                yield
+            if stage.check == VALUES:
+                self.expected_unorm8(view)
+                self.judged(view)
+                yield
+            for mistake in exercise.mistakes:
+                if stage.check == VALUES:
+                    self.mistake_unorm8(mistake, view)
+                else:
+                    self.mistake_geometry(mistake, stage.check, view)
+                yield
 
 
 # --- Results -----------------------------------------------------------------------------------------
@@ -400,6 +468,13 @@ class Grader:
     def __exit__(self, *exc):
         self.release()
 
+    def prepare(self):
+        """Compute the reference's arrays for every scene ahead of need, one piece per step
+        (a generator: a grading process steps it while no file waits). They do not depend
+        on the submission; a file graded later reads them instead of computing them."""
+        for case in self.cases:
+            yield from case.prepare(self.exercise)
+
     # the student's side
     def render_views(self, case: Case) -> dict:
         frames = {}
@@ -487,10 +562,8 @@ class Grader:
             if stage.check == DEPTH:
                 error = np.abs(frame.depth_units.astype(np.int64) - case.reference_depth(view))
             else:
-                expected, excused = case.expected(view)
-                considered &= ~excused & np.all(np.isfinite(expected), axis=2)
-                reference = to_unorm8(np.nan_to_num(expected)).astype(np.int64)
-                error = np.abs(_student_values(frame, view.channels) - reference).max(axis=2)
+                considered &= case.judged(view)
+                error = np.abs(_student_values(frame, view.channels) - case.expected_unorm8(view)).max(axis=2)
         tolerance = 0 if stage.check == COVERAGE else stage.tolerance
         bad = considered & (error > tolerance)
         compared, failing = int(considered.sum()), int(bad.sum())
@@ -580,13 +653,11 @@ class Grader:
         clear = ~case.ambiguous(view)
         ref_ids = case.reference_ids(view)
         if stage.check == VALUES:
-            values = case.mistake_values(mistake, view)
-            if values is None:
+            mistaken = case.mistake_unorm8(mistake, view)
+            if mistaken is None:
                 return None
-            expected, excused = case.expected(view)
-            considered = (ref_ids >= 0) & clear & ~excused & np.all(np.isfinite(expected), axis=2)
-            mistaken = to_unorm8(np.nan_to_num(values)).astype(np.int64)
-            reference = to_unorm8(np.nan_to_num(expected)).astype(np.int64)
+            considered = case.judged(view)
+            reference = case.expected_unorm8(view)
             student = _student_values(frame, view.channels)
             shows = considered & (np.abs(mistaken - reference).max(axis=2) > stage.tolerance)
             match = np.abs(student - mistaken).max(axis=2) <= stage.tolerance

@@ -316,7 +316,14 @@ def _child_main(conn, name: str, backend: str | None):
         conn.send(("failed", f"{type(exc).__name__}: {exc}"))
         return
     conn.send(("ready", child.grader.driver))
+    steps, prepared = None, False  # after the first answer: the reference's arrays, while the student edits
     while True:
+        while steps is not None and not conn.poll(0):
+            try:
+                if next(steps, "done") == "done":
+                    steps = None
+            except Exception:  # grading computes it again on demand, and reports what fails there
+                steps = None
         try:
             request = conn.recv()
         except EOFError:
@@ -328,6 +335,8 @@ def _child_main(conn, name: str, backend: str | None):
             conn.send(("refused", str(exc)))
         except Exception as exc:  # the student's file must not end the process: say what happened
             conn.send(("refused", f"{type(exc).__name__}: {exc}"))
+        if not prepared:
+            steps, prepared = child.grader.prepare(), True
 
 
 # --- In the server ---------------------------------------------------------------------------------
