@@ -1,6 +1,6 @@
 """The reference's arrays a Grader keeps between files (grading.Case._kept): a warm grader,
 one that has graded other files and prepared every array ahead of need, gives each file
-the verdict a fresh grader gives it; no submission can change what is kept; and
+the verdict of a grader that computes every array anew at each read; no submission can change what is kept; and
 Grader.prepare computes everything a grade reads, so that a warm process's first failing
 save computes no reference array."""
 
@@ -9,6 +9,7 @@ from __future__ import annotations
 import pytest
 
 from shaderlab.lab import EXERCISES, Grader
+from shaderlab.lab.grading import Case
 from shaderlab.lab.model import DEPTH
 from shaderlab.lab.staff import load_mistakes
 
@@ -45,7 +46,7 @@ def kept(grader) -> dict:
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_a_warm_grader_gives_each_file_the_fresh_verdict(lab_renderer, tmp_path, name):
+def test_a_warm_grader_gives_each_file_the_fresh_verdict(lab_renderer, tmp_path, monkeypatch, name):
     ex = EXERCISES[name]
     paths = files(name, tmp_path)
     warm = Grader(ex, renderer=lab_renderer)
@@ -54,7 +55,9 @@ def test_a_warm_grader_gives_each_file_the_fresh_verdict(lab_renderer, tmp_path,
     for _ in warm.prepare():
         pass
     for path in reversed(paths):
-        fresh = verdict(Grader(ex, renderer=lab_renderer).grade(path))
+        with monkeypatch.context() as m:  # fresh: every reference array computed anew at each read
+            m.setattr(Case, "_kept", lambda self, key, make: make())
+            fresh = verdict(Grader(ex, renderer=lab_renderer).grade(path))
         assert verdict(warm.grade(path)) == fresh, path
     # the judge of this test is not foolable: a kept depth 1000 units off changes the verdict
     case, view = warm.cases[0], ex.stage_view(next(s for s in ex.stages if s.check == DEPTH))
