@@ -285,6 +285,13 @@ def add_serve(commands, names, backends):
     q.add_argument("file", nargs="?", default=None, help="your file (default: NAME/NAME.glsl, as `lab start` made it)")
     q.add_argument("--port", type=int, default=None, help="port on 127.0.0.1 (default: the last one, or any free one)")
     q.add_argument("--timeout", type=float, default=None, metavar="S", help="seconds one check may take")
+    q.add_argument(
+        "--memory",
+        type=int,
+        default=None,
+        metavar="MB",
+        help="address-space limit of the grading process in MiB, 0 for none (default: lab check's)",
+    )
     q.add_argument("--gl-backend", choices=backends, default=None, help="headless GL backend")
     q.set_defaults(lab_run=cmd_serve)
 
@@ -322,11 +329,16 @@ def serve_target(name, file) -> tuple:
 
 def cmd_serve(args) -> int:
     from shaderlab.extras import MissingExtra
+    from shaderlab.lab.grading import LabError
     from shaderlab.lab.studio import serve
 
     exercise, file = serve_target(args.name, args.file)
+    if args.memory is not None and args.memory < 0:
+        raise LabError(f"--memory must be a number of MiB >= 0 (0: none), got {args.memory}")
     try:
-        return serve(exercise, file, port=args.port, backend=args.gl_backend, seconds=args.timeout)
+        return serve(
+            exercise, file, port=args.port, backend=args.gl_backend, seconds=args.timeout, memory_mb=args.memory
+        )
     except MissingExtra as exc:
         print(f"shaderlab lab serve: {exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -73,7 +73,10 @@ class Outcome:
         return self.status in (GRADED, COMPILE)
 
 
-def _limit_memory(memory_mb: int):
+def limit_memory(memory_mb: int):
+    """Limit this process's address space to `memory_mb` MiB (0: no limit): the first thing
+    a grading child does, before it imports anything that allocates. `lab check`'s child
+    and the studio's both call it, so a huge array costs the same everywhere."""
     if memory_mb:
         import resource
 
@@ -83,7 +86,7 @@ def _limit_memory(memory_mb: int):
 
 def _serve(conn, exercise_name: str, seed, scene_files, backend, memory_mb: int):
     """The child: make the Grader, then grade what the parent sends until it sends None."""
-    _limit_memory(memory_mb)
+    limit_memory(memory_mb)
     from shaderlab.lab import feedback
     from shaderlab.lab.grading import DriverProblem, Grader
     from shaderlab.lab.model import EXERCISES

@@ -216,6 +216,31 @@ def test_a_grader_process_that_cannot_start_says_why(tmp_path, monkeypatch):
     assert pipes and all(end.closed for ends in pipes for end in ends)
 
 
+@pytest.mark.skipif(not os.path.exists("/proc/self/limits"), reason="reads the child's limits from /proc")
+def test_the_studio_grades_under_lab_checks_memory_limit(tmp_path):
+    from shaderlab.lab.sandbox import MEMORY_MB
+    from shaderlab.lab.studio.worker import Worker
+
+    def address_space_limit(worker) -> str:
+        limits = open(f"/proc/{worker._process.pid}/limits").read()
+        return next(line.split()[3] for line in limits.splitlines() if line.startswith("Max address space"))
+
+    default = Worker("transform")
+    try:
+        assert default.grade(SOLUTIONS / "transform.glsl", {}).score == 100.0
+        assert address_space_limit(default) == str(MEMORY_MB << 20)  # lab check's own default
+    finally:
+        default.stop()
+    worker = Worker("transform", memory_mb=1500)  # the bound of the lab check test above
+    try:
+        snapshot = worker.grade(huge_array(tmp_path), {})
+        assert snapshot.score == 0.0 and snapshot.status in ("crashed", "refused") and "memory" in snapshot.text
+        assert worker.grade(SOLUTIONS / "transform.glsl", {}).score == 100.0  # a fresh child, the same limit
+        assert address_space_limit(worker) == str(1500 << 20)
+    finally:
+        worker.stop()
+
+
 def test_limits_are_checked():
     for bad in ({"seconds": 0}, {"seconds": float("nan")}, {"memory_mb": -1}):
         with pytest.raises(LabError, match="limit"):

@@ -60,7 +60,14 @@ def listen(path: Path, port: int | None = None) -> tuple:
     return sock, token
 
 
-def serve(exercise, path, port: int | None = None, backend: str | None = None, seconds: float | None = None) -> int:
+def serve(
+    exercise,
+    path,
+    port: int | None = None,
+    backend: str | None = None,
+    seconds: float | None = None,
+    memory_mb: int | None = None,
+) -> int:
     """Run the studio for `exercise` on the student's file `path` until interrupted."""
     require("starlette", "studio")
     uvicorn = require("uvicorn", "studio")
@@ -69,7 +76,7 @@ def serve(exercise, path, port: int | None = None, backend: str | None = None, s
     path = Path(path).resolve()
     sock, token = listen(path, port)
     port = sock.getsockname()[1]
-    studio = Studio(exercise, path, backend, seconds)
+    studio = Studio(exercise, path, backend, seconds, memory_mb)
     app = create_app(studio, token, port)
     print(
         f"{exercise.title}: the studio of {path}\n"

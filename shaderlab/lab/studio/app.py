@@ -55,13 +55,21 @@ class Studio:
     """One exercise and one student's file: the latest grade, the orbited cameras, and the
     version the page follows."""
 
-    def __init__(self, exercise, path: Path, backend: str | None = None, seconds: float | None = None):
+    def __init__(
+        self,
+        exercise,
+        path: Path,
+        backend: str | None = None,
+        seconds: float | None = None,
+        memory_mb: int | None = None,
+    ):
         from shaderlab.lab.model import EXERCISES
 
         self.exercise = exercise
         self.path = Path(path).resolve()  # the file itself, also when given through a link
         if exercise.name in EXERCISES and EXERCISES[exercise.name] is exercise:
-            self.worker = Worker(exercise.name, backend, *([seconds] if seconds else []))
+            limits = {"seconds": seconds, "memory_mb": memory_mb}  # None: lab check's defaults
+            self.worker = Worker(exercise.name, backend, **{k: v for k, v in limits.items() if v is not None})
         else:  # a Python exercise of the course
             self.worker = CourseWorker(exercise.name, seconds)
         self.version = 0

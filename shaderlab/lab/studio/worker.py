@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shaderlab.lab.sandbox import SECONDS  # lab check's limit: a loop stops there, and the page says so
+from shaderlab.lab.sandbox import MEMORY_MB, SECONDS, limit_memory  # lab check's limits, and the page says so
 
 START_SECONDS = 120.0
 """How long the child may take to start: a fresh interpreter, a GL context and its probes
@@ -307,11 +307,15 @@ class _Refused(Exception):
     pass
 
 
-def _child_main(conn, name: str, backend: str | None):
+def _child_main(conn, name: str, backend: str | None, memory_mb: int = MEMORY_MB):
+    limit_memory(memory_mb)
     from shaderlab.lab.grading import LabError
 
     try:
         child = _Child(name, backend)
+    except MemoryError:
+        conn.send(("failed", f"the grader ran out of memory starting (limit {memory_mb} MiB): raise --memory"))
+        return
     except Exception as exc:  # no GL driver, an unknown exercise: the parent says so
         conn.send(("failed", f"{type(exc).__name__}: {exc}"))
         return
@@ -333,6 +337,14 @@ def _child_main(conn, name: str, backend: str | None):
             conn.send(("ok", getattr(child, kind)(*args)))
         except (LabError, _Refused, OSError) as exc:
             conn.send(("refused", str(exc)))
+        except MemoryError:  # what is left of the heap is not to be trusted: the next save starts afresh
+            conn.send(
+                (
+                    "refused",
+                    f"grading ran out of memory (the limit is {memory_mb} MiB): does the shader declare a huge array?",
+                )
+            )
+            return
         except Exception as exc:  # the student's file must not end the process: say what happened
             conn.send(("refused", f"{type(exc).__name__}: {exc}"))
         if not prepared:
@@ -346,8 +358,8 @@ class Worker:
     """The parent's handle on the grading child: one request at a time, each with a time
     limit; a child that overruns it or dies is replaced at the next request."""
 
-    def __init__(self, name: str, backend: str | None = None, seconds: float = SECONDS):
-        self.name, self.backend, self.seconds = name, backend, seconds
+    def __init__(self, name: str, backend: str | None = None, seconds: float = SECONDS, memory_mb: int = MEMORY_MB):
+        self.name, self.backend, self.seconds, self.memory_mb = name, backend, seconds, memory_mb
         self.driver = ""
         self._process = None
         self._conn = None
@@ -356,7 +368,9 @@ class Worker:
     def _start(self):
         ctx = multiprocessing.get_context("spawn")  # a fresh interpreter: no GL state shared
         parent, child = ctx.Pipe()
-        self._process = ctx.Process(target=_child_main, args=(child, self.name, self.backend), daemon=True)
+        self._process = ctx.Process(
+            target=_child_main, args=(child, self.name, self.backend, self.memory_mb), daemon=True
+        )
         self._process.start()
         child.close()
         self._conn = parent
@@ -395,7 +409,11 @@ class Worker:
             except (EOFError, OSError):
                 code = self._process.exitcode if self._process else None
                 self.stop()
-                return CRASHED, f"the grading process ended (exit code {code}) while drawing your program"
+                return CRASHED, (
+                    f"the grading process ended (exit code {code}) while drawing your program: the GL driver "
+                    f"crashed or it ran past the memory limit ({self.memory_mb} MiB). Look for a huge array or a "
+                    f"loop writing out of bounds."
+                )
             return ("ok", value) if kind == "ok" else (REFUSED, value)
 
     def grade(self, path, orbits: dict) -> Snapshot:
