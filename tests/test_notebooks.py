@@ -112,7 +112,7 @@ def test_the_lab_notebook_shows_the_score_rise_after_its_todo():
         for c in nb.cells
         if c.cell_type == "code"
         for o in c.outputs
-        for m in re.finditer(r": ([\d.]+) / 100</h3>", o.get("data", {}).get("text/html", ""))
+        for m in re.finditer(r"Score: ([\d.]+) / 100</h2>", o.get("data", {}).get("text/html", ""))
     ]
     assert len(scores) == 2 and scores[0] == 0 and 0 < scores[1] < 100, scores
 

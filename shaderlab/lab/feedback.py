@@ -254,18 +254,25 @@ def hint_for(result: Result, scene, stage_result) -> str | None:
     return next((d.hint for d in result.diagnoses if scene.name in d.where), None)
 
 
-def write_html(result: Result, directory) -> Path:
-    """DIRECTORY/index.html and its pictures (public scenes only). Returns the page's path."""
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
+STYLE = (
+    ".shaderlab-feedback td,.shaderlab-feedback th{padding:3px 9px;text-align:right}"
+    ".shaderlab-feedback td:first-child,.shaderlab-feedback th:first-child{text-align:left}"
+    ".shaderlab-feedback .pass{color:#176b17}.shaderlab-feedback .fail{color:#a01010;font-weight:600}"
+    ".shaderlab-feedback .skipped{color:#888}"
+    ".shaderlab-feedback pre{background:#f4f4f0;padding:1em;white-space:pre-wrap}.shaderlab-feedback img{max-width:100%}"
+)
+"""The feedback's style, scoped to its <div>: a notebook shows the same HTML inside its own page."""
+
+
+def feedback_html(result: Result, picture_src) -> str:
+    """A check's feedback as one <div> (its style scoped to it): the score, the stage table,
+    the hints, and each public scene's stages with the pictures worth showing.
+    picture_src(name, picture) gives an <img>'s src for a stage picture (a PIL image): a file
+    written beside the page (write_html) or the picture inline (Result._repr_html_)."""
     ex = result.exercise
     esc = html.escape
     parts = [
-        f"<!doctype html><meta charset='utf-8'><title>{esc(ex.name)}: {result.score:g}/100</title>",
-        "<style>body{font:15px/1.45 system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
-        "td,th{padding:3px 9px;text-align:right}td:first-child,th:first-child{text-align:left}"
-        ".pass{color:#176b17}.fail{color:#a01010;font-weight:600}.skipped{color:#888}"
-        "pre{background:#f4f4f0;padding:1em;white-space:pre-wrap}img{max-width:100%}</style>",
+        f"<div class='shaderlab-feedback'><style>{STYLE}</style>",
         f"<h1>{esc(ex.title)}</h1><p>{esc(str(result.path))}, on {esc(result.driver)}</p>",
     ]
     if result.error:
@@ -302,8 +309,41 @@ def write_html(result: Result, directory) -> Path:
             for r in pictured_stages(result, scene):
                 name = f"scene{k}_{r.stage.name.replace(' ', '_')}.png"
                 picture = stage_picture(result, scene, r, hint_for(result, scene, r) if r.status == FAIL else None)
-                atomic_write(directory / name, lambda f, picture=picture: picture.save(f, format="PNG"), parents=True)
-                parts.append(f"<p><img src='{name}' alt='{esc(r.stage.name)}'></p>")
+                parts.append(f"<p><img src='{esc(picture_src(name, picture))}' alt='{esc(r.stage.name)}'></p>")
+    parts.append("</div>")
+    return "\n".join(parts)
+
+
+def notebook_html(result: Result) -> str:
+    """feedback_html with the pictures inline (PNG data URIs): what Result._repr_html_ shows."""
+    import base64
+    import io
+
+    def inline(name, picture) -> str:
+        buffer = io.BytesIO()
+        picture.save(buffer, format="PNG")
+        return "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
+
+    return feedback_html(result, inline)
+
+
+def write_html(result: Result, directory) -> Path:
+    """DIRECTORY/index.html and its pictures (public scenes only). Returns the page's path."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+
+    def beside(name, picture) -> str:
+        atomic_write(directory / name, lambda f: picture.save(f, format="PNG"), parents=True)
+        return name
+
+    title = f"{result.exercise.name}: {result.score:g}/100"
     page = directory / "index.html"
-    write_text(page, "\n".join(parts) + "\n", parents=True)
+    write_text(
+        page,
+        f"<!doctype html><meta charset='utf-8'><title>{html.escape(title)}</title>"
+        "<style>body{font:15px/1.45 system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}</style>\n"
+        + feedback_html(result, beside)
+        + "\n",
+        parents=True,
+    )
     return page

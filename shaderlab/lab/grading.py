@@ -408,6 +408,12 @@ class Result:
         """Names of the diagnosed mistakes."""
         return [d.mistake for d in self.diagnoses if d.mistake]
 
+    def _repr_html_(self) -> str:
+        """In a notebook, the feedback `lab check --html` writes, its pictures inline."""
+        from shaderlab.lab.feedback import notebook_html  # feedback imports this module
+
+        return notebook_html(self)
+
 
 # --- Grading -----------------------------------------------------------------------------------------
 

@@ -227,3 +227,42 @@ def test_hints_outside_the_known_mistakes_point_at_the_symptom(graders, tmp_path
     assert nothing.score == 0 and nothing.diagnoses[0].hint == NOTHING_DRAWN
     starter = grader.grade(EXERCISES["phong"].starter)
     assert all(d.hint not in (BLACK_WHERE_LIT, NOTHING_DRAWN) for d in starter.diagnoses)
+
+
+def test_a_result_shows_in_a_notebook_as_its_feedback_page(graders, tmp_path):
+    import base64
+    import html
+    import io
+    import re
+
+    from PIL import Image
+
+    from shaderlab.lab.feedback import write_html
+    from shaderlab.lab.staff import load_mistakes
+
+    edit = load_mistakes(SOLUTIONS / "mistakes.toml")["phong"][0]
+    mine = tmp_path / "phong.glsl"
+    mine.write_text(edit.apply((SOLUTIONS / "phong.glsl").read_text()))
+    result = graders("phong").grade(mine)
+    shown = result._repr_html_()
+    assert f"Score: {result.score:g} / 100" in shown and 0 < result.score < 100
+    assert result.diagnoses and all(html.escape(d.hint) in shown for d in result.diagnoses)
+    # one implementation: the notebook's HTML is the page lab check --html writes, pictures inline
+    page = write_html(result, tmp_path / "page")
+    srcs = re.findall(r"<img src='([^']*)'", shown)
+    files = re.findall(r"<img src='([^']*)'", page.read_text())
+    assert len(srcs) == len(files) >= len(result.scenes)
+    unsourced = re.compile(r"<img src='[^']*'")
+    assert unsourced.sub("<img", shown) in unsourced.sub("<img", page.read_text())
+    for src, name in zip(srcs, files):
+        inline = Image.open(io.BytesIO(base64.b64decode(src.removeprefix("data:image/png;base64,"))))
+        assert np.array_equal(np.asarray(inline), np.asarray(Image.open(page.parent / name)))
+    # and it is this result's: the solution's says 100 and gives no hint, a compile error shows the error
+    solved = graders("phong").grade(SOLUTIONS / "phong.glsl")._repr_html_()
+    assert "Score: 100 / 100" in solved and not any(html.escape(d.hint) in solved for d in result.diagnoses)
+    broken = tmp_path / "broken" / "phong.glsl"
+    broken.parent.mkdir()
+    broken.write_text(mine.read_text().replace("void main()", "void main() { nonsense }", 1))
+    failed = graders("phong").grade(broken)
+    assert failed.error and html.escape(failed.error) in failed._repr_html_()
+    assert "does not compile" in failed._repr_html_()

@@ -1,71 +1,15 @@
-"""The lab and the twins in Jupyter: a lab check's feedback as HTML, and a widget to orbit a
-scene and flip between the GPU's render and the reference's.
+"""The twins in Jupyter: a widget to orbit a scene and flip between the GPU's render and
+the reference's.
 
-    from shaderlab.lab.studio.notebook import Feedback, orbit_widget
-    Feedback(grader.grade("phong.glsl"))        # shows as the feedback page, pictures inline
+    from shaderlab.lab.studio.notebook import orbit_widget
     orbit_widget(scene, RenderOptions(width=160, height=120))   # needs the `notebook` extra
 
-(A Frame shows as its picture and a Comparison as its three images and stage counts
-without importing anything: Frame._repr_png_, Comparison._repr_html_.)
+(A Frame shows as its picture, a Comparison as its three images and stage counts, and a
+lab check's Result as its feedback, without importing anything: Frame._repr_png_,
+Comparison._repr_html_, Result._repr_html_.)
 """
 
 from __future__ import annotations
-
-import base64
-import html
-
-
-def _data_uri(png: bytes) -> str:
-    return "data:image/png;base64," + base64.b64encode(png).decode("ascii")
-
-
-def feedback_html(result) -> str:
-    """A lab check's result as `lab check --html` shows it, on one page with its pictures
-    inline: the score, the stage table, the hints, each public scene's pictured stages."""
-    import io
-
-    from shaderlab.lab.feedback import _cell, first_failure_text, hint_for, pictured_stages, stage_picture
-
-    esc = html.escape
-    ex = result.exercise
-    parts = [f"<div class='shaderlab-feedback'><h3>{esc(ex.title)}: {result.score:g} / 100</h3>"]
-    if result.error:
-        parts.append(f"<p style='color:#a01010'>The program does not compile.</p><pre>{esc(result.error)}</pre></div>")
-        return "".join(parts)
-    parts.append(f"<p>{esc(first_failure_text(result))}</p>")
-    header = "".join(f"<th>{esc(s.name)}</th>" for s in ex.stages)
-    rows = "".join(
-        f"<tr><td style='text-align:left'>{k}. {esc(s.name)}</td>"
-        + "".join(f"<td>{esc(_cell(r))}</td>" for r in s.stages)
-        + "</tr>"
-        for k, s in enumerate(result.scenes, start=1)
-    )
-    parts.append(f"<table><tr><th>scene</th>{header}</tr>{rows}</table>")
-    if result.diagnoses:
-        parts.append(
-            "<ul>" + "".join(f"<li><b>{esc(d.stage)}</b>: {esc(d.hint)}</li>" for d in result.diagnoses) + "</ul>"
-        )
-    for scene in result.scenes:
-        if scene.hidden:
-            continue
-        for r in pictured_stages(result, scene):
-            picture = stage_picture(result, scene, r, hint_for(result, scene, r) if not r.passed else None)
-            buffer = io.BytesIO()
-            picture.save(buffer, format="PNG")
-            parts.append(f"<p><img src='{_data_uri(buffer.getvalue())}' alt='{esc(r.stage.name)}'></p>")
-    parts.append("</div>")
-    return "".join(parts)
-
-
-class Feedback:
-    """A lab check's result, shown by Jupyter as its feedback (feedback_html)."""
-
-    def __init__(self, result):
-        self.result = result
-
-    def _repr_html_(self) -> str:
-        return feedback_html(self.result)
-
 
 ESM = """
 export default {
