@@ -108,10 +108,19 @@ def orbit_centre(scene) -> np.ndarray:
     return eye + forward * max(float(np.dot(centre - eye, forward)), 1e-3)
 
 
-def _png(image: np.ndarray) -> bytes:
-    from shaderlab.io.outputs import encode_png
+PNG_LEVEL = 1
+"""zlib level of the pictures sent to the page: it is on this machine, and at PIL's default
+(6) encoding them took half of a warm re-grade (phong: 54 pictures, 0.17 of 0.35 s)."""
 
-    return encode_png("color", image)
+
+def _png(image: np.ndarray) -> bytes:
+    import io
+
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(image, np.uint8)).save(buffer, format="PNG", compress_level=PNG_LEVEL)
+    return buffer.getvalue()
 
 
 def _cell(r) -> dict:
