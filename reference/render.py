@@ -394,7 +394,19 @@ def uv_derivatives(s: Surface, attribute: str, mipmapped_only: bool = False):
     coarse, per 2×2 quad, taken at the quad's lower-left pixel with the triangle's plane
     extended to the helper pixels: du/dx = u(x0+1, y0) − u(x0, y0), du/dy = u(x0, y0+1) − u(x0, y0);
     softpipe takes du/dx on the quad's upper row instead, u(x0+1, y0+1) − u(x0, y0+1)
-    (the level-of-detail rule's derivative_row, texture.TEXTURE_LODS)."""
+    (the level-of-detail rule's derivative_row, texture.TEXTURE_LODS).
+
+    Kept on the Surface (read-only) for its next call: the lab asks for them again for every
+    view and every mistake of a level-of-detail exercise, and they are most of its cost."""
+    key = f"_uv_derivatives_{attribute}_{mipmapped_only}"
+    if key not in s.__dict__:
+        s.__dict__[key] = _uv_derivatives(s, attribute, mipmapped_only)
+        for array in s.__dict__[key]:
+            array.flags.writeable = False
+    return s.__dict__[key]
+
+
+def _uv_derivatives(s: Surface, attribute: str, mipmapped_only: bool):
     which = np.full(len(s), -1)
     uv, ddx, ddy = (np.full((len(s), 2), np.nan) for _ in range(3))
     for k, mesh in enumerate(s.scene.meshes):

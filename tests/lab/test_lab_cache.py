@@ -95,3 +95,23 @@ def test_prepare_computes_every_array_a_grade_reads(lab_renderer, tmp_path, name
     for path in files(name, tmp_path):
         grader.grade(path)
     assert set(kept(grader)) == prepared
+
+
+def test_the_kept_uv_derivatives_are_a_fresh_computations_and_read_only():
+    import numpy as np
+
+    from shaderlab.lab.grading import Case
+    from shaderlab.reference.render import uv_derivatives
+
+    ex = EXERCISES["mipmap"]
+    for lab_scene in ex.scenes():
+        ctx = Case(ex, lab_scene, "llvmpipe").context(ex.view("level"))
+        kept_once = uv_derivatives(ctx.exact, "texture")
+        assert uv_derivatives(ctx.exact, "texture") is kept_once  # kept for the next mistake
+        fresh = uv_derivatives(ctx.surface_for(ctx.scene, "exact"), "texture")  # another Surface
+        assert fresh is not kept_once
+        for a, b in zip(kept_once, fresh):
+            assert np.array_equal(a, b, equal_nan=True)
+        assert np.isfinite(kept_once[2][kept_once[0] >= 0]).all()  # derivatives where there is a texture
+        with pytest.raises(ValueError, match="read-only"):
+            kept_once[2][...] = 0.0
