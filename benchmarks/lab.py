@@ -7,7 +7,9 @@
   worker, which also encodes every picture and the inspector's values), re-grading the
   same file, and each of the exercise's typical mistakes (tests/lab/solutions/mistakes.toml)
   applied to the solution as an edit. The first edit is shown apart: it is when the
-  reference computes the mistakes' images for the hints, which later edits reuse.
+  reference computes the mistakes' images for the hints, which later edits reuse. The
+  studio's child computes them while the student edits; its first edit comes PAUSE s after
+  the last grade (a student's edit takes longer), lab grade's back to back.
 
 Each figure is the median of --repeat runs (the first edit: one run per started process).
 Optionally the README picture: the feedback on a shadow test that forgets the divide by w.
@@ -32,6 +34,9 @@ import numpy as np
 SOLUTIONS = Path(__file__).resolve().parents[1] / "tests" / "lab" / "solutions"
 WARM_LIMIT = 1.0
 """Issue 25's bound: a re-grade with a warm grading process under 1 s per exercise."""
+
+PAUSE = 3.0
+"""Seconds between the studio's last grade and its first edit."""
 
 
 def machine_line() -> str:
@@ -81,9 +86,9 @@ def edits(name: str, folder: Path) -> list:
     return out
 
 
-def warm_seconds(grade, name: str, edited: list, repeat: int) -> tuple:
-    """(same file, first edit, later edits) in seconds, `grade(path)` having graded the
-    solution once already. Raises if a grade does not come back as a grade."""
+def warm_seconds(grade, name: str, edited: list, repeat: int, pause: float = 0.0) -> tuple:
+    """(same file, first edit `pause` s after the last grade, later edits) in seconds, the
+    first grade of the solution not counted. Raises if a grade does not come back as a grade."""
 
     def timed(path) -> float:
         start = time.perf_counter()
@@ -93,6 +98,7 @@ def warm_seconds(grade, name: str, edited: list, repeat: int) -> tuple:
     solution = SOLUTIONS / f"{name}.glsl"
     grade(solution)  # the start: context, reference, starter
     same = statistics.median(timed(solution) for _ in range(repeat))
+    time.sleep(pause)
     first = timed(edited[0]) if edited else float("nan")
     later = [timed(edited[1 + k % (len(edited) - 1)]) for k in range(repeat)] if len(edited) > 1 else [float("nan")]
     return same, first, statistics.median(later)
@@ -144,7 +150,10 @@ def main():
     args = parser.parse_args()
     names = args.names or list(EXERCISES)
     print(machine_line())
-    print("seconds, median of", args.repeat, "runs; warm: a grading process already started")
+    print(
+        f"seconds, median of {args.repeat} runs; warm: a grading process already started "
+        f"(the studio's first edit {PAUSE:g} s after its last grade)"
+    )
     print(f"{'':10}  {'cold':>6}  {'lab grade worker (warm)':^26}  {'studio worker (warm)':^26}")
     print(
         f"{'exercise':10}  {'check':>6}  {'same':>8}{'1st edit':>9}{'edits':>9}  {'same':>8}{'1st edit':>9}{'edits':>9}"
@@ -159,7 +168,7 @@ def main():
                 driver = worker.driver
             studio_worker = StudioWorker(name)
             try:
-                studio = warm_seconds(studio_grade(studio_worker, name), name, edited, args.repeat)
+                studio = warm_seconds(studio_grade(studio_worker, name), name, edited, args.repeat, PAUSE)
             finally:
                 studio_worker.stop()
         worst = max(worst, *(t for t in lab + studio if t == t))
