@@ -1,6 +1,9 @@
 """What a check tells the student and the staff: the text report, the pictures (your
 program | the reference | where they differ), an HTML page, and Gradescope's results.json
 (https://gradescope-autograders.readthedocs.io/en/latest/specs/).
+
+Every `result` here is a grading.Result, which imports this module to show itself in a
+notebook (Result._repr_html_); so this module reads only the model, never grading.
 """
 
 from __future__ import annotations
@@ -13,8 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from shaderlab.io.atomic import atomic_write, write_text
-from shaderlab.lab.grading import FAIL, PASS, SKIPPED, Result
-from shaderlab.lab.model import Exercise
+from shaderlab.lab.model import FAIL, PASS, SKIPPED, Exercise
 
 HIDDEN_VISIBILITY = "after_published"
 """Gradescope visibility of the hidden scenes' tests: shown once staff publish the grades."""
@@ -36,7 +38,7 @@ def _cell(stage_result) -> str:
     return f"{r.points:g}/{r.possible:g}"
 
 
-def summary_table(result: Result, scenes=None) -> str:
+def summary_table(result, scenes=None) -> str:
     """Scenes down, stages across: the points of each (or ok / FAIL for the unscored checks)."""
     scenes = result.scenes if scenes is None else scenes
     stages = [s.name for s in result.exercise.stages]
@@ -50,7 +52,7 @@ def summary_table(result: Result, scenes=None) -> str:
     return "\n".join(lines)
 
 
-def first_failure_text(result: Result, scenes=None) -> str:
+def first_failure_text(result, scenes=None) -> str:
     first = result.first_failure if scenes is None else result.first_failure_in(scenes)
     if first is None:
         return "Every stage of every scene matches the reference."
@@ -61,7 +63,7 @@ def first_failure_text(result: Result, scenes=None) -> str:
     return f"First failing stage: {name}, in scene {k} ({scene.name}): {stage.describe().split(': ', 1)[1]}."
 
 
-def hints_text(result: Result, width: int = 100, scenes=None) -> str:
+def hints_text(result, width: int = 100, scenes=None) -> str:
     """The hints, each with the scenes it is about; only those about `scenes` (default
     all), naming only those."""
     lines = []
@@ -76,7 +78,7 @@ def hints_text(result: Result, width: int = 100, scenes=None) -> str:
     return "\n".join(lines)
 
 
-def text_report(result: Result, public_only: bool = False) -> str:
+def text_report(result, public_only: bool = False) -> str:
     """The report a student reads. public_only: what the visible tests show, no row or
     hint of a hidden scene (Gradescope's top-level output, which students always see)."""
     ex = result.exercise
@@ -103,7 +105,7 @@ def text_report(result: Result, public_only: bool = False) -> str:
 # --- Gradescope --------------------------------------------------------------------------------------
 
 
-def gradescope_results(result: Result, hidden_visibility: str = HIDDEN_VISIBILITY) -> dict:
+def gradescope_results(result, hidden_visibility: str = HIDDEN_VISIBILITY) -> dict:
     """The result in the format of Gradescope's results.json: the score out of 100 at the
     top, one test per scene and stage (points as the score shows them; the unscored checks
     as tests with no points and a passed/failed status), the hints as the output."""
@@ -157,7 +159,7 @@ def gradescope_results(result: Result, hidden_visibility: str = HIDDEN_VISIBILIT
     return data
 
 
-def _test_output(result: Result, scene, r) -> str:
+def _test_output(result, scene, r) -> str:
     """A test's own text: the stage's outcome, what it checks and, where it fails, the hint
     about it (so a hidden scene's hint is seen only with its hidden test)."""
     if r.passed or r.status == SKIPPED:
@@ -188,7 +190,7 @@ def failure_results(exercise: Exercise, message: str) -> dict:
     }
 
 
-def write_json(result: Result, path, hidden_visibility: str = HIDDEN_VISIBILITY):
+def write_json(result, path, hidden_visibility: str = HIDDEN_VISIBILITY):
     write_text(path, json.dumps(gradescope_results(result, hidden_visibility), indent=2) + "\n", parents=True)
 
 
@@ -204,7 +206,7 @@ def _font(size: int):
         return ImageFont.load_default()
 
 
-def stage_picture(result: Result, scene, stage_result, hint: str | None = None):
+def stage_picture(result, scene, stage_result, hint: str | None = None):
     """A PIL image: what the stage compares, your program | the reference | the difference
     (the reference dimmed, pixels over the tolerance from yellow to red, another triangle
     or none magenta, ambiguous pixels, which are not compared, blue), with a title and,
@@ -240,14 +242,14 @@ def stage_picture(result: Result, scene, stage_result, hint: str | None = None):
     return canvas
 
 
-def pictured_stages(result: Result, scene) -> list:
+def pictured_stages(result, scene) -> list:
     """The stages of a scene worth a picture: every failing one, or the last one (the
     full image) when all pass."""
     failing = [r for r in scene.stages if r.status == FAIL]
     return failing or [scene.stages[-1]]
 
 
-def hint_for(result: Result, scene, stage_result) -> str | None:
+def hint_for(result, scene, stage_result) -> str | None:
     for d in result.diagnoses:
         if d.stage == stage_result.stage.name and scene.name in d.where:
             return d.hint
@@ -264,7 +266,7 @@ STYLE = (
 """The feedback's style, scoped to its <div>: a notebook shows the same HTML inside its own page."""
 
 
-def feedback_html(result: Result, picture_src) -> str:
+def feedback_html(result, picture_src) -> str:
     """A check's feedback as one <div> (its style scoped to it): the score, the stage table,
     the hints, and each public scene's stages with the pictures worth showing.
     picture_src(name, picture) gives an <img>'s src for a stage picture (a PIL image): a file
@@ -314,7 +316,7 @@ def feedback_html(result: Result, picture_src) -> str:
     return "\n".join(parts)
 
 
-def notebook_html(result: Result) -> str:
+def notebook_html(result) -> str:
     """feedback_html with the pictures inline (PNG data URIs): what Result._repr_html_ shows."""
     import base64
     import io
@@ -327,7 +329,7 @@ def notebook_html(result: Result) -> str:
     return feedback_html(result, inline)
 
 
-def write_html(result: Result, directory) -> Path:
+def write_html(result, directory) -> Path:
     """DIRECTORY/index.html and its pictures (public scenes only). Returns the page's path."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)

@@ -26,7 +26,20 @@ import numpy as np
 from shaderlab.conventions import to_unorm8
 from shaderlab.gl.programs import ShaderError
 from shaderlab.gl.render import Renderer
-from shaderlab.lab.model import COVERAGE, DEPTH, VALUES, Exercise, LabError, LabScene, Mistake, Stage, View
+from shaderlab.lab.model import (
+    COVERAGE,
+    DEPTH,
+    FAIL,
+    PASS,
+    SKIPPED,
+    VALUES,
+    Exercise,
+    LabError,
+    LabScene,
+    Mistake,
+    Stage,
+    View,
+)
 from shaderlab.lab.submission import Staged, allowed_includes, read_submission
 from shaderlab.reference import shading
 from shaderlab.reference.pipeline import rasterize_scene, to_image
@@ -289,8 +302,6 @@ class Case:
 
 
 # --- Results -----------------------------------------------------------------------------------------
-
-PASS, FAIL, SKIPPED = "pass", "fail", "skipped"
 
 
 @dataclass

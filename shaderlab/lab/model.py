@@ -69,6 +69,7 @@ class View:
 
 
 COVERAGE, DEPTH, VALUES = "coverage", "depth", "values"
+PASS, FAIL, SKIPPED = "pass", "fail", "skipped"  # what a stage of a graded file came to
 
 
 @dataclass(frozen=True)
