@@ -29,6 +29,7 @@ from pathlib import Path
 
 from shaderlab.extras import require
 from shaderlab.io.atomic import write_text
+from shaderlab.lab.sandbox import MEMORY_MB, SECONDS
 from shaderlab.lab.studio.worker import GRADED, CourseWorker, Worker
 
 STATIC = Path(__file__).parent / "static"
@@ -68,8 +69,9 @@ class Studio:
         self.exercise = exercise
         self.path = Path(path).resolve()  # the file itself, also when given through a link
         if exercise.name in EXERCISES and EXERCISES[exercise.name] is exercise:
-            limits = {"seconds": seconds, "memory_mb": memory_mb}  # None: lab check's defaults
-            self.worker = Worker(exercise.name, backend, **{k: v for k, v in limits.items() if v is not None})
+            self.worker = Worker(  # None: lab check's defaults
+                exercise.name, backend, seconds or SECONDS, MEMORY_MB if memory_mb is None else memory_mb
+            )
         else:  # a Python exercise of the course
             self.worker = CourseWorker(exercise.name, seconds)
         self.version = 0
