@@ -29,6 +29,7 @@ from pathlib import Path
 
 from shaderlab.extras import require
 from shaderlab.io.atomic import write_text
+from shaderlab.lab.sandbox import MEMORY_MB, SECONDS
 from shaderlab.lab.studio.worker import GRADED, CourseWorker, Worker
 
 STATIC = Path(__file__).parent / "static"
@@ -55,13 +56,22 @@ class Studio:
     """One exercise and one student's file: the latest grade, the orbited cameras, and the
     version the page follows."""
 
-    def __init__(self, exercise, path: Path, backend: str | None = None, seconds: float | None = None):
+    def __init__(
+        self,
+        exercise,
+        path: Path,
+        backend: str | None = None,
+        seconds: float | None = None,
+        memory_mb: int | None = None,
+    ):
         from shaderlab.lab.model import EXERCISES
 
         self.exercise = exercise
         self.path = Path(path).resolve()  # the file itself, also when given through a link
         if exercise.name in EXERCISES and EXERCISES[exercise.name] is exercise:
-            self.worker = Worker(exercise.name, backend, *([seconds] if seconds else []))
+            self.worker = Worker(  # None: lab check's defaults
+                exercise.name, backend, seconds or SECONDS, MEMORY_MB if memory_mb is None else memory_mb
+            )
         else:  # a Python exercise of the course
             self.worker = CourseWorker(exercise.name, seconds)
         self.version = 0
