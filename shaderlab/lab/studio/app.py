@@ -30,7 +30,7 @@ from pathlib import Path
 from shaderlab.extras import require
 from shaderlab.io.atomic import write_text
 from shaderlab.lab.sandbox import MEMORY_MB, SECONDS
-from shaderlab.lab.studio.worker import GRADED, CourseWorker, Worker
+from shaderlab.lab.studio.worker import GRADED, CourseWorker, Snapshot, Worker
 
 STATIC = Path(__file__).parent / "static"
 POLL = 0.25
@@ -68,6 +68,7 @@ class Studio:
 
         self.exercise = exercise
         self.path = Path(path).resolve()  # the file itself, also when given through a link
+        self.worker: Worker | CourseWorker
         if exercise.name in EXERCISES and EXERCISES[exercise.name] is exercise:
             self.worker = Worker(  # None: lab check's defaults
                 exercise.name, backend, seconds or SECONDS, MEMORY_MB if memory_mb is None else memory_mb
@@ -76,7 +77,7 @@ class Studio:
             self.worker = CourseWorker(exercise.name, seconds)
         self.version = 0
         self.busy = False
-        self.snapshot = None
+        self.snapshot: Snapshot | None = None
         self.orbits: dict = {}  # {scene index: (azimuth, elevation)}
         self.orbit_error = ""
         self._wanted = False
@@ -151,11 +152,13 @@ class Studio:
     # --- what the page reads -----------------------------------------------------------------
     def scene_view(self, index: int):
         snap = self.snapshot
+        if snap is None:
+            raise LookupError("nothing has been graded yet")
         return snap.orbited.get(index, snap.scenes[index])
 
     def state(self) -> dict:
         ex = self.exercise
-        out = {
+        out: dict = {
             "version": self.version,
             "busy": self.busy,
             "exercise": {"name": ex.name, "title": ex.title, "summary": ex.summary},

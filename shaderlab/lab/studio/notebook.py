@@ -11,6 +11,8 @@ Comparison._repr_html_, Result._repr_html_.)
 
 from __future__ import annotations
 
+from typing import Any
+
 ESM = """
 export default {
   render({ model, el }) {
@@ -43,7 +45,7 @@ def orbit_widget(scene, options, zoom: int = 2, renderer=None):
     renders both again in the kernel (the same engines as everywhere else) and compares them."""
     from shaderlab.extras import require
 
-    anywidget = require("anywidget", "notebook")
+    anywidget: Any = require("anywidget", "notebook")
     import traitlets
 
     from shaderlab import gl, reference

@@ -135,7 +135,7 @@ def _probes(exercise, scene_result) -> dict:
     from shaderlab.conventions import to_unorm8
 
     case = scene_result.case
-    frames = {}
+    frames: dict = {}
     for r in scene_result.stages:
         if r.frame is not None:
             frames.setdefault(exercise.stage_view(r.stage).name, r.frame)
@@ -406,15 +406,17 @@ class Worker:
             if self._process is None or not self._process.is_alive():
                 self.stop()
                 self._start()
-            self._conn.send(request)
-            if not self._conn.poll(self.seconds):
+            conn = self._conn
+            assert conn is not None  # _start() made it, or raised
+            conn.send(request)
+            if not conn.poll(self.seconds):
                 self.stop()
                 return TIMEOUT, (
                     f"the check took more than {self.seconds:g} s and was stopped (the limit of `lab check`): "
                     f"a loop that never ends? Save again when it is fixed."
                 )
             try:
-                kind, value = self._conn.recv()
+                kind, value = conn.recv()
             except (EOFError, OSError):
                 code = self._process.exitcode if self._process else None
                 self.stop()
