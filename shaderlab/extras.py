@@ -1,4 +1,4 @@
-"""Optional dependencies: the core needs numpy, moderngl and pillow only; every other
+"""Optional dependencies: the core needs numpy, moderngl, pillow and platformdirs only; every other
 package belongs to an extra (pyproject.toml), and a feature that needs one says which."""
 
 from __future__ import annotations
