@@ -12,7 +12,7 @@ from shaderlab import shapes, transforms
 from shaderlab.lab.model import COVERAGE, DEPTH, VALUES, Stage
 from shaderlab.reference import shading
 from shaderlab.reference.shading import dot, normalize
-from shaderlab.scene import Camera, Mesh, RenderOptions, Scene
+from shaderlab.scene import Camera, DirectionalLight, Mesh, RenderOptions, Scene
 
 WIDTH, HEIGHT = 160, 120
 """Every built-in scene is rendered at this size: big enough for each mistake to show on
@@ -81,6 +81,22 @@ def orbit(rng, distance, elevation, azimuth, target=(0.0, 0.0, 0.0), jitter=15.0
     d = distance * rng.uniform(0.9, 1.1)
     t = np.asarray(target, float)
     return tuple(t + d * np.array([np.cos(el) * np.sin(az), np.sin(el), np.cos(el) * np.cos(az)]))
+
+
+def back_light(eye, target=(0.0, 0.0, 0.0), intensity=0.5) -> DirectionalLight:
+    """A directional light from behind the target, shining towards the eye (a little
+    downwards): the rims the camera sees are lit at grazing angles and the faces it sees
+    have n.l < 0, so a diffuse term without max(n.l, 0) or a highlight where n.l <= 0 shows."""
+    d = np.asarray(eye, float) - np.asarray(target, float)
+    return DirectionalLight(tuple(d / np.linalg.norm(d) + (0.0, -0.25, 0.0)), intensity=intensity)
+
+
+def grazing_light(azimuth: float, elevation: float = 7.0, intensity=0.5) -> DirectionalLight:
+    """A directional light from `azimuth` (degrees about +y), `elevation` degrees above the
+    horizon: on a floor facing +y, n.l = sin(elevation), a grazing light, and the floor's
+    bumps and slopes turned away from it have n.l < 0."""
+    az, el = np.radians(azimuth), np.radians(elevation)
+    return DirectionalLight((-np.cos(el) * np.sin(az), -np.sin(el), -np.cos(el) * np.cos(az)), intensity=intensity)
 
 
 def random_color(rng, lo=0.3):

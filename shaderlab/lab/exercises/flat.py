@@ -11,10 +11,12 @@ from shaderlab.lab.exercises.common import (
     DEPTH,
     DEPTH_TOLERANCE,
     GIVEN_DEPTH,
+    back_light,
     camera,
     coverage_stage,
     cube,
     floor,
+    grazing_light,
     lighting,
     options,
     orbit,
@@ -103,7 +105,7 @@ def flat_scenes() -> list:
                         model=transforms.compose(transforms.translate(0.0, -0.4, 0.0), transforms.scale(1.4, 0.6, 0.9)),
                     ),
                 ),
-                lights=(PointLight((0.5, 0.6, 1.2), intensity=0.9),),
+                lights=(PointLight((0.5, 0.6, 1.2), intensity=0.9), grazing_light(-120.0, intensity=0.5)),
                 camera=camera((0.0, 1.6, 3.8), (0.0, -0.6, 0.0)),
             ),
             options(shading="flat", specular="blinn-phong"),
@@ -122,14 +124,12 @@ def flat_hidden(rng) -> list:
                 transforms.scale(*rng.uniform(0.7, 1.3, 3)),
             ),
         )
+        light = PointLight(orbit(rng, 3.0, 40, 360 * rng.uniform(), jitter=0))
+        eye = orbit(rng, 4.0, 20, 360 * rng.uniform())
         out.append(
             LabScene(
                 f"hidden {k + 1}",
-                Scene(
-                    meshes=(mesh,),
-                    lights=(PointLight(orbit(rng, 3.0, 40, 360 * rng.uniform(), jitter=0)),),
-                    camera=camera(orbit(rng, 4.0, 20, 360 * rng.uniform())),
-                ),
+                Scene(meshes=(mesh,), lights=(light, back_light(eye, intensity=0.4)), camera=camera(eye)),
                 options(shading="flat"),
                 hidden=True,
             )

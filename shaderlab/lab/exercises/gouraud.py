@@ -9,11 +9,13 @@ from shaderlab import transforms
 from shaderlab.data import BUNNY
 from shaderlab.lab.exercises.common import (
     COLOUR_TOLERANCE,
+    back_light,
     baked,
     camera,
     cube,
     floor,
     given_stages,
+    grazing_light,
     lighting,
     options,
     orbit,
@@ -125,7 +127,7 @@ def gouraud_scenes() -> list:
                     ),
                     baked(floor(Material(color=(0.5, 0.55, 0.5), ks=0.1), y=-0.8)),
                 ),
-                lights=(PointLight((2.0, 3.0, 2.5)),),
+                lights=(PointLight((2.0, 3.0, 2.5)), grazing_light(-60.0, intensity=0.5)),
                 camera=camera((0.5, 1.0, 3.6), (0.0, -0.1, 0.0)),
             ),
             options(shading="gouraud"),
@@ -151,11 +153,12 @@ def gouraud_hidden(rng) -> list:
             rng.uniform(0, 90),
             tuple(rng.uniform(0.7, 1.5, 3)),
         )
-        lights = (PointLight(orbit(rng, 2.5, 30, 360 * rng.uniform(), jitter=0), color=random_color(rng, 0.7)),)
+        light = PointLight(orbit(rng, 2.5, 30, 360 * rng.uniform(), jitter=0), color=random_color(rng, 0.7))
+        eye = orbit(rng, 4.5, 20, 360 * rng.uniform())
         out.append(
             LabScene(
                 f"hidden {k + 1}",
-                Scene(meshes=(mesh,), lights=lights, camera=camera(orbit(rng, 4.5, 20, 360 * rng.uniform()))),
+                Scene(meshes=(mesh,), lights=(light, back_light(eye, intensity=0.4)), camera=camera(eye)),
                 options(shading="gouraud", specular=("phong", "blinn-phong")[k % 2]),
                 hidden=True,
             )

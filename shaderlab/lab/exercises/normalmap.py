@@ -13,6 +13,7 @@ from shaderlab.lab.exercises.common import (
     camera,
     floor,
     given_stages,
+    grazing_light,
     options,
     orbit,
     phong_shade,
@@ -113,7 +114,7 @@ def normalmap_scenes() -> list:
                         )
                     ),
                 ),
-                lights=(PointLight((1.5, 1.2, 1.0)),),
+                lights=(PointLight((1.5, 1.2, 1.0)), grazing_light(150.0, intensity=0.6)),
                 camera=camera((0.0, 2.0, 3.2), (0.0, -0.6, 0.0)),
             ),
             options(shading="phong"),
@@ -151,7 +152,10 @@ def normalmap_hidden(rng) -> list:
                 f"hidden {k + 1}",
                 Scene(
                     meshes=(mesh,),
-                    lights=(PointLight(orbit(rng, 2.0, 45, 360 * rng.uniform(), jitter=0)),),
+                    lights=(
+                        PointLight(orbit(rng, 2.0, 45, 360 * rng.uniform(), jitter=0)),
+                        grazing_light(360 * rng.uniform(), intensity=0.5),
+                    ),
                     camera=camera(orbit(rng, 3.5, 40, 360 * rng.uniform()), (0.0, -0.6, 0.0)),
                 ),
                 options(shading="phong"),

@@ -10,6 +10,7 @@ from shaderlab.lab.exercises.common import (
     camera,
     floor,
     given_stages,
+    grazing_light,
     only,
     options,
     orbit,
@@ -95,6 +96,7 @@ def phong_hidden(rng) -> list:
         lights = (
             PointLight(orbit(rng, 5.0, 40, 60 + 120 * k, jitter=30), color=random_color(rng, 0.6)),
             DirectionalLight(tuple(rng.uniform(-1, 1, 3) + (0, -0.5, 0)), intensity=rng.uniform(0.3, 0.7)),
+            grazing_light(360 * rng.uniform(), intensity=0.4),
         )
         scene = Scene(
             meshes=(sphere(material), floor(Material(color=random_color(rng), ks=0.2))),

@@ -142,13 +142,11 @@ def shadow_scenes() -> list:
             shadow_options(3),
         ),
         LabScene(
-            "two lights casting shadows, a spot and a directional light, 5x5 PCF",
+            "two lights casting shadows, a point light (six faces) and a directional light, 5x5 PCF",
             Scene(
                 meshes=blocks,
                 lights=(
-                    SpotLight(
-                        (-2.0, 3.0, 1.0), direction=(0.6, -1.0, -0.3), inner_angle=35.0, outer_angle=50.0, intensity=0.8
-                    ),
+                    PointLight((-2.0, 3.0, 1.0), intensity=0.8),
                     DirectionalLight((0.6, -1.0, -0.2), intensity=0.6),
                 ),
                 camera=camera((0.0, 3.0, 5.0), (0.0, -0.6, 0.0)),
