@@ -104,3 +104,19 @@ def test_the_corpus_is_beyond_the_one_line_mistakes():
     assert len(CASES) >= 10 and {n for n, _ in CASES} >= {"transform", "mipmap", "phong"}
     for _, entry in CASES:
         assert entry["why"] and entry["edits"]
+
+
+@pytest.mark.parametrize("name", EXERCISES.names())
+def test_each_readme_states_its_partial_credit_and_the_points_the_grader_gives(name):
+    """The README's table of points is the grader's: a student reading it knows what each
+    stage is worth, and the README says how the points are shared (per scene and stage)."""
+    ex = EXERCISES[name]
+    readme = ex.instructions.read_text()
+    assert "**Partial credit.**" in readme
+    rows = [line.split("|")[1:3] for line in readme.splitlines() if line.startswith("| ") and "---" not in line]
+    table = {stage.strip(): float(points) for stage, points in rows[1:]}  # rows[0]: the header
+    weights = {s.name: float(s.weight) for s in ex.stages}
+    for names, points in table.items():  # "coverage, depth | 0" names two stages
+        for stage in names.split(", "):
+            assert weights.pop(stage) == points, (name, stage)
+    assert weights == {}, f"{name}: stages missing from the README's table: {sorted(weights)}"

@@ -33,10 +33,13 @@ LOD_MISTAKES = ("level-1-size", "size-swapped", "no-size", "log2-rho2", "min-axi
 BLEND_MISTAKES = ("blend-reversed", "no-blend")
 
 
-def brick(wrap: str = "repeat") -> Texture:
-    """The brick picture, its lower half: 512 × 256 texels, so that width and height differ."""
-    image = Texture.load(BRICK).image[256:]
-    return Texture(image=image, filter="trilinear", wrap=wrap, name="brick 512x256")
+def brick(wrap: str = "repeat", size=(512, 256)) -> Texture:
+    """The brick picture's lower part, `size` texels: 512 × 256 so that width and height
+    differ, 300 × 200 so that they are not powers of two either (levels 150 × 100, 75 × 50,
+    37 × 25, ...: a level's size is not level 0's over 2^k)."""
+    w, h = size
+    image = Texture.load(BRICK).image[256 : 256 + h, :w]
+    return Texture(image=image, filter="trilinear", wrap=wrap, name=f"brick {w}x{h}")
 
 
 def lod(texture: Texture, ddx, ddy, mistake: str | None = None) -> np.ndarray:
@@ -143,7 +146,7 @@ def mipmap_scenes() -> list:
             Scene(
                 meshes=(
                     quad(
-                        Material(color=(0.8, 0.9, 1.0), texture=brick("mirror")),
+                        Material(color=(0.8, 0.9, 1.0), texture=brick("mirror", (300, 200))),
                         (0.0, 0.0),
                         (4.0, 3.0),
                         transforms.compose(transforms.rotate_y(-72), transforms.scale(3.0, 1.2, 1.0)),
@@ -179,7 +182,8 @@ def mipmap_hidden(rng) -> list:
     # filter alone at a lambda below 0, in between and past the last level
     uv_scales, lods = ((0.3, 0.8), (4, 16), (40, 80)), ((-2.0, -0.2), (0.2, 8.8), (9.2, 14.0))
     for k in range(3):
-        material = Material(color=random_color(rng, 0.6), texture=brick(("repeat", "mirror", "repeat")[k]))
+        size = (300, 200) if k == 1 else (512, 256)
+        material = Material(color=random_color(rng, 0.6), texture=brick(("repeat", "mirror", "repeat")[k], size))
         mesh = floor(material, size=16.0, y=-0.5, uv_scale=float(rng.uniform(*uv_scales[k])))
         mesh = mesh.with_(model=transforms.rotate_y(rng.uniform(0, 90)) @ mesh.model)
         out.append(
