@@ -5,7 +5,7 @@ max/min, floor/ceil, dFdx/dFdy, a variable of the same type) and every mutant is
 the public and hidden scenes. A mutant whose image differs from the solution's beyond a
 stage's tolerance at some judged pixel must score below 100; the kill rate is killed /
 (killed + survived). Equivalent mutants (no judged pixel beyond the tolerance) are listed
-with why with --list.
+with why with --list (survivors, and equivalents nobody has explained, always).
 
     python benchmarks/lab_mutants.py                       # every exercise, every mutant
     python benchmarks/lab_mutants.py transform --sample 40 # 40 mutants drawn at --seed
@@ -20,7 +20,7 @@ from collections import Counter
 from pathlib import Path
 
 from shaderlab.lab import EXERCISES, LabRenderer
-from shaderlab.lab.mutants import EQUIVALENT, KILLED, STILLBORN, SURVIVED, run
+from shaderlab.lab.mutants import EQUIVALENT, KILLED, STILLBORN, SURVIVED, run, why_equivalent
 from shaderlab.lab.staff import hidden_scenes
 
 SOLUTIONS = Path(__file__).resolve().parent.parent / "tests" / "lab" / "solutions"
@@ -61,10 +61,11 @@ def main():
             f"  {rate}   {time.perf_counter() - start:5.1f} s",
             flush=True,
         )
-        if args.list:
-            for v in verdicts:
-                if v.kind in (SURVIVED, EQUIVALENT):
-                    print(f"    {v.kind}: {v.mutant.describe()}\n        {v.detail}")
+        for v in verdicts:
+            why = why_equivalent(name, v.mutant) if v.kind == EQUIVALENT else None
+            if v.kind == SURVIVED or (v.kind == EQUIVALENT and (args.list or why is None)):
+                reason = v.detail if v.kind == SURVIVED else f"{v.detail}: {why or 'UNEXPLAINED'}"
+                print(f"    {v.kind}: {v.mutant.describe()}\n        {reason}")
     observable = totals[KILLED] + totals[SURVIVED]
     print(
         f"{'all':<10} {sum(totals.values()):>7} {totals[STILLBORN]:>9} {totals[KILLED]:>6} {totals[EQUIVALENT]:>6} "

@@ -51,6 +51,7 @@ class Mutant:
     original: str
     mutated: str
     text: str = field(repr=False)
+    token: str = ""  # the operator, function or variable it changed
 
     def describe(self) -> str:
         return f"line {self.line} ({self.operator}): {self.original.strip()}  ->  {self.mutated.strip()}"
@@ -96,12 +97,12 @@ def _operand(tokens, k: int, step: int, tight: bool) -> int | None:
 
 
 def line_mutants(code: str, types: dict) -> list:
-    """(operator, mutated code) for one line's code (its comment removed)."""
+    """(operator, mutated code, the token changed) for one line's code (its comment removed)."""
     tokens = _tokens(code)
     out = []
 
     def replace(a: int, b: int, new: str, op: str):
-        out.append((op, code[:a] + new + code[b:]))
+        out.append((op, code[:a] + new + code[b:], t))
 
     for k, (a, b, t) in enumerate(tokens):
         prev = tokens[k - 1][2] if k else ""
@@ -134,7 +135,7 @@ def line_mutants(code: str, types: dict) -> list:
                 if len(args) >= 2:
                     (a0, b0), (a1, b1) = args[0], args[1]
                     first, second = code[a0:b0].strip(), code[a1:b1].strip()
-                    out.append(("swapped arguments", code[:a0] + second + ", " + first + code[b1:]))
+                    out.append(("swapped arguments", code[:a0] + second + ", " + first + code[b1:], t))
             elif prev != "." and prev not in TYPES and nxt != "=" and t in types:
                 replace(a, b, f"(-{t})", "sign flip")
                 for other in types.get(types[t], ()):
@@ -200,13 +201,51 @@ def mutants(exercise: Exercise, solution: str) -> list:
     for j in todo_lines(starter, solution):
         line, types = lines[j], scope_types(lines, j)
         code, sep, comment = line.partition("//")
-        for op, new in line_mutants(code, types):
+        for op, new, token in line_mutants(code, types):
             mutated = new + sep + comment
             text = "".join(lines[:j] + [mutated] + lines[j + 1 :])
             if text not in seen:
                 seen.add(text)
-                out.append(Mutant(j + 1, op, line, mutated, text))
+                out.append(Mutant(j + 1, op, line, mutated, text, token))
     return out
+
+
+SYMMETRIC = {"max", "min", "dot"}
+
+EQUIVALENT_WHY = {
+    "bilinear": ((r"\bv_uv\b", "the function is only ever called with v_uv: its parameter uv is v_uv"),),
+    "flat": (
+        (
+            r"v_world\[2\] - v_world\[1\]",
+            "c - b = (c - a) - (b - a) and (b - a) x (b - a) = 0: the same cross product",
+        ),
+    ),
+    "mipmap": (
+        (r"\bv_uv\b", "the function is only ever called with v_uv: its parameter uv is v_uv"),
+        (r"dFd[xy]\(\(-uv\)|\(-size\)", "the footprint's side with its sign flipped: only dot(d, d) is used"),
+        (r"clamp\(0\.0, lod, last\)", "clamp(0, lod, last) = min(max(0, lod), last) = clamp(lod, 0, last)"),
+        (
+            r"clamp\(lod, \(-1\.0\), last\)|clamp\(lod, 0\.0, lod\)|floor\(lod\)",
+            "changes the level only outside [0, last], where textureLod clamps the level it reads into "
+            "[0, last]: both levels read are the same one, and mix() of a texel with itself is that texel",
+        ),
+    ),
+    "normalmap": ((r"v_tangent\.w", "tangent_frame is only ever called with v_tangent: tangent.w is v_tangent.w"),),
+}
+"""Why each equivalent mutant that no generic rule explains cannot be told from the
+solution: (regular expression found in the mutated line, why), per exercise. An equivalent
+mutant with no why is printed as unexplained: it is a hole in the scenes until someone
+shows that no scene could tell it apart."""
+
+
+def why_equivalent(exercise: str, mutant: Mutant) -> str | None:
+    """Why an equivalent mutant is one, or None where nobody has said."""
+    if mutant.operator == "swapped operands" and mutant.token in ("+", "*"):
+        return f"a {mutant.token} b = b {mutant.token} a"
+    if mutant.operator == "swapped arguments" and mutant.token in SYMMETRIC:
+        return f"{mutant.token}() is symmetric in its two arguments"
+    code = mutant.mutated.split("//")[0]
+    return next((why for pattern, why in EQUIVALENT_WHY.get(exercise, ()) if re.search(pattern, code)), None)
 
 
 @dataclass

@@ -97,7 +97,7 @@ def _mistake(name: str, hint: str) -> Mistake:
 
 def normalmap_scenes() -> list:
     stone = Material(color=(0.75, 0.72, 0.68), ka=0.15, kd=0.75, ks=0.35, shininess=24.0)
-    ball = sphere(stone, subdivisions=3)
+    ball = sphere(stone, subdivisions=1)  # coarse: v_normal is up to 5% short, so B needs the normalised n
     ball = ball.with_(
         uvs=spherical_uvs(ball.positions) * (2.0, 1.0),
         material=replace(stone, normal_map=bumps(), color=(0.5, 0.7, 0.9)),
@@ -120,7 +120,7 @@ def normalmap_scenes() -> list:
             options(shading="phong"),
         ),
         LabScene(
-            "a bumpy sphere, uvs from longitude and latitude",
+            "a coarse bumpy sphere, uvs from longitude and latitude",
             Scene(
                 meshes=(ball,),
                 lights=(PointLight((2.5, 2.0, 3.0)), DirectionalLight((0.5, 0.2, -1.0), intensity=0.4)),
