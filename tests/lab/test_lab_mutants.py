@@ -11,7 +11,18 @@ import tomllib
 import pytest
 
 from shaderlab.lab import EXERCISES
-from shaderlab.lab.mutants import EQUIVALENT, KILLED, STILLBORN, SURVIVED, Mutant, judge, mutants, run, todo_lines
+from shaderlab.lab.mutants import (
+    EQUIVALENT,
+    KILLED,
+    STILLBORN,
+    SURVIVED,
+    Mutant,
+    judge,
+    mutants,
+    run,
+    todo_lines,
+    why_equivalent,
+)
 from shaderlab.lab.staff import hidden_scenes
 
 from .conftest import SOLUTIONS
@@ -37,6 +48,8 @@ def test_every_observable_mutant_of_a_sample_is_killed(lab_renderer, name):
     assert len(verdicts) == SAMPLE
     survivors = [f"{v.mutant.describe()}: {v.detail}" for v in verdicts if v.kind == SURVIVED]
     assert survivors == []
+    unexplained = [v.mutant.describe() for v in verdicts if v.kind == EQUIVALENT and not why_equivalent(name, v.mutant)]
+    assert unexplained == []  # an equivalent nobody can say why of is a hole in the scenes
     assert any(v.kind == KILLED for v in verdicts)  # the sample is not all stillborn or equivalent
 
 
@@ -76,6 +89,26 @@ def test_the_judge_tells_survivors_from_equivalents(graders, tmp_path):
     )
     survivor = judge(grader, corner, solution, tmp_path)
     assert survivor.kind == SURVIVED and survivor.score == 100.0
+
+
+def test_an_equivalent_is_explained_only_by_a_reason_that_holds():
+    """Commutative swaps and symmetric functions explain themselves; a swap of a - b, a
+    max() turned into min(), or a line the table does not name, is not explained."""
+    ex = EXERCISES["mipmap"]
+    found = mutants(ex, (SOLUTIONS / "mipmap.glsl").read_text())
+
+    def one(operator, original, mutated):
+        (m,) = [m for m in found if m.operator == operator and original in m.original and mutated in m.mutated]
+        return why_equivalent("mipmap", m)
+
+    assert one("swapped operands", "0.5 * log2(rho2)", "log2(rho2) * 0.5") == "a * b = b * a"
+    assert one("swapped arguments", "max(dot(dx, dx)", "max(dot(dy, dy), dot(dx, dx))").startswith("max()")
+    assert one("swapped operands", "return mix(a, b, l - lower)", "lower - l") is None
+    assert one("function swap", "float rho2 = max(", "float rho2 = min(") is None
+    assert one("swapped arguments", "return mix(a, b, l - lower)", "mix(b, a,") is None
+    assert one("wrong variable", "float lower = floor(l)", "floor(lod)") is not None  # the table names it
+    (lod,) = [m for m in found if m.operator == "wrong variable" and "floor(lod)" in m.mutated]
+    assert why_equivalent("phong", lod) is None  # each exercise's table is its own
 
 
 CASES = [(name, entry) for name, entries in CORPUS.items() for entry in entries]
