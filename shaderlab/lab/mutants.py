@@ -231,6 +231,22 @@ EQUIVALENT_WHY = {
         ),
     ),
     "normalmap": ((r"v_tangent\.w", "tangent_frame is only ever called with v_tangent: tangent.w is v_tangent.w"),),
+    "phong": (
+        (
+            r"\bmaterial_(ka|kd|ks|shininess)\b",
+            "the term's function is only ever called with the material's uniform: the parameter is that uniform",
+        ),
+        (r"eye_position - v_world", "phong_lighting is only ever called with v_world: p is v_world"),
+        (r"reflect\(-l, \(-n\)\)", "reflect(I, N) = I - 2 dot(N, I) N is the same for -N: N appears twice"),
+    ),
+    "shadow": (
+        (r"vec4\(v_world, 1\.0\)", "shadow_lookup is only ever called with v_world: p is v_world"),
+        (r"ndc\.z / 2\.0 \+ 0\.5, 2\.0\)", "the lookup's alpha: the 8-bit framebuffer stores 2.0 as 1.0"),
+        (
+            r"\)\) - d[ij]|\(-d[ij]\)",
+            "the N x N window is symmetric about 0: summing over -di (or -dj) visits the same texels",
+        ),
+    ),
 }
 """Why each equivalent mutant that no generic rule explains cannot be told from the
 solution: (regular expression found in the mutated line, why), per exercise. An equivalent

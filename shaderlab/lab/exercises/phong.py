@@ -66,7 +66,9 @@ def phong_scenes() -> list:
             "Blinn-Phong: two coloured lights and a spot light",
             Scene(
                 meshes=(
-                    sphere(Material(color=(0.3, 0.55, 0.9), ka=0.15, kd=0.65, ks=0.8, shininess=40.0)),
+                    sphere(  # coarse: the interpolated normal is up to 5% short, so n.l needs the normalised n
+                        Material(color=(0.3, 0.55, 0.9), ka=0.15, kd=0.65, ks=0.8, shininess=40.0), subdivisions=1
+                    ),
                     floor(grey),
                 ),
                 lights=(

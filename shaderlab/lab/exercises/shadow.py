@@ -118,7 +118,7 @@ def shadow_scenes() -> list:
     blocks = (
         floor(ground, size=6.0, y=-1.0),
         cube(box, transforms.compose(transforms.translate(-0.6, -0.4, 0.0), transforms.rotate_y(25)), size=1.2),
-        sphere(ball, transforms.compose(transforms.translate(0.9, -0.35, 0.6), transforms.scale(0.65))),
+        sphere(ball, transforms.compose(transforms.translate(0.9, -0.35, 0.6), transforms.scale(0.65)), subdivisions=1),
     )
     return [
         LabScene(
