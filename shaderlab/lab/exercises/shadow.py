@@ -262,7 +262,7 @@ EXERCISES.register(
             ),
             _mistake(
                 "no-divide",
-                "Your spot light's shadows fall in the wrong places: a perspective map needs the "
+                "Your spot and point lights' shadows fall in the wrong places: a perspective map needs the "
                 "divide by w, ndc = clip.xyz / clip.w (a directional light's orthographic map has "
                 "w = 1).",
             ),
