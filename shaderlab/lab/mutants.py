@@ -239,6 +239,16 @@ EQUIVALENT_WHY = {
         (r"eye_position - v_world", "phong_lighting is only ever called with v_world: p is v_world"),
         (r"reflect\(-l, \(-n\)\)", "reflect(I, N) = I - 2 dot(N, I) N is the same for -N: N appears twice"),
     ),
+    "transform": (
+        (
+            r"\bcamera_(eye|target|up|fov_y|aspect|near|far)\b",
+            "look_at and perspective are only ever called with the camera_ uniforms: the parameter is that uniform",
+        ),
+        (
+            r"-dot\([uv], (camera_)?target\)",
+            "u and v are perpendicular to eye - target, so dot(u, target) = dot(u, eye) (and so for v)",
+        ),
+    ),
     "shadow": (
         (r"vec4\(v_world, 1\.0\)", "shadow_lookup is only ever called with v_world: p is v_world"),
         (r"ndc\.z / 2\.0 \+ 0\.5, 2\.0\)", "the lookup's alpha: the 8-bit framebuffer stores 2.0 as 1.0"),

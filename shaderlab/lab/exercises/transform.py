@@ -25,7 +25,7 @@ def camera_parameters(cam: Camera) -> dict:
     f = p[1, 1]
     return {
         "eye": eye,
-        "target": eye - view[2, :3],
+        "target": eye - TARGET_DISTANCE * view[2, :3],
         "up": world_up(view),
         "fov_y": float(np.degrees(2 * np.arctan(1 / f))),
         "aspect": float(f / p[0, 0]),
@@ -33,6 +33,10 @@ def camera_parameters(cam: Camera) -> dict:
         "far": float(p[2, 3] / (p[2, 2] + 1)),
     }
 
+
+TARGET_DISTANCE = 2.5
+"""How far in front of the eye the grader puts the `target` it hands the student: not 1,
+so that w = eye - target left unnormalised fails (at distance 1 it would pass)."""
 
 UP_TILT, UP_LENGTH = 0.8, 1.7
 """The `up` handed to the student: any vector in the half-plane of the camera's v and w
@@ -128,8 +132,10 @@ def _transform_mistake(name: str, hint: str) -> Mistake:
     return Mistake(name, hint, ids=_transform_geometry(name, COVERAGE), depth=_transform_geometry(name, DEPTH))
 
 
-def transform_scene(eye, target, fov_y, near, far, meshes) -> Scene:
-    return Scene(meshes=tuple(meshes), camera=camera(eye, target, fov_y=fov_y, near=near, far=far))
+def transform_scene(eye, target, fov_y, near, far, meshes, up=(0.0, 1.0, 0.0)) -> Scene:
+    """The meshes seen by a look-at camera; an `up` off the vertical rolls it, so that the
+    right axis u has a y component (upright, u.y = 0 and a mistake in it cannot show)."""
+    return Scene(meshes=tuple(meshes), camera=camera(eye, target, fov_y=fov_y, near=near, far=far, up=up))
 
 
 def transform_meshes(rng=None) -> list:
@@ -175,8 +181,8 @@ def transform_scenes() -> list:
             options(shading="unlit"),
         ),
         LabScene(
-            "from above and to the left, wide angle, near plane cutting the sphere",
-            transform_scene((-2.5, 3.0, 2.2), (0.2, -0.3, 0.0), 70.0, 2.9, 9.0, meshes),
+            "from above and to the left, rolled, wide angle, near plane cutting the sphere",
+            transform_scene((-2.5, 3.0, 2.2), (0.2, -0.3, 0.0), 70.0, 2.9, 9.0, meshes, up=(0.4, 1.0, 0.1)),
             options(shading="unlit"),
         ),
         LabScene(
@@ -197,7 +203,15 @@ def transform_hidden(rng) -> list:
         out.append(
             LabScene(
                 f"hidden {k + 1}",
-                transform_scene(eye, tuple(rng.uniform(-0.3, 0.3, 3)), fov, max(0.3, d - 2.5), d + 3.0, meshes),
+                transform_scene(
+                    eye,
+                    tuple(rng.uniform(-0.3, 0.3, 3)),
+                    fov,
+                    max(0.3, d - 2.5),
+                    d + 3.0,
+                    meshes,
+                    up=(rng.uniform(-0.4, 0.4), 1.0, rng.uniform(-0.4, 0.4)),  # rolled a little
+                ),
                 options(shading="unlit"),
                 hidden=True,
             )
