@@ -100,10 +100,14 @@ def phong_hidden(rng) -> list:
             DirectionalLight(tuple(rng.uniform(-1, 1, 3) + (0, -0.5, 0)), intensity=rng.uniform(0.3, 0.7)),
             grazing_light(360 * rng.uniform(), intensity=0.4),
         )
+        eye = orbit(rng, 5.0, 20, 360 * rng.uniform())
+        # a headlight: l = v, so r.v = cos 2θ reaches -1 at the silhouette, where n.l > 0
+        # still: pow(r.v, p) of that negative base shows there (NaN, or on softpipe |r.v|^p)
+        lights += (PointLight(eye, intensity=0.3),)
         scene = Scene(
             meshes=(sphere(material), floor(Material(color=random_color(rng), ks=0.2))),
             lights=lights,
-            camera=camera(orbit(rng, 5.0, 20, 360 * rng.uniform()), (0.0, -0.3, 0.0)),
+            camera=camera(eye, (0.0, -0.3, 0.0)),
         )
         out.append(
             LabScene(
