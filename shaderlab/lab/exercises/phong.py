@@ -95,7 +95,7 @@ def phong_hidden(rng) -> list:
             ks=rng.uniform(0.3, 0.8),
             shininess=float(rng.choice([8.0, 16.0, 32.0, 64.0])),
         )
-        lights = (
+        lights: tuple = (
             PointLight(orbit(rng, 5.0, 40, 60 + 120 * k, jitter=30), color=random_color(rng, 0.6)),
             DirectionalLight(tuple(rng.uniform(-1, 1, 3) + (0, -0.5, 0)), intensity=rng.uniform(0.3, 0.7)),
             grazing_light(360 * rng.uniform(), intensity=0.4),
