@@ -10,7 +10,7 @@ import tomllib
 
 import pytest
 
-from shaderlab.lab import EXERCISES
+from shaderlab.lab import EXERCISES, Grader
 from shaderlab.lab.mutants import (
     EQUIVALENT,
     KILLED,
@@ -19,6 +19,7 @@ from shaderlab.lab.mutants import (
     Mutant,
     judge,
     mutants,
+    reference_frames,
     run,
     todo_lines,
     why_equivalent,
@@ -51,6 +52,33 @@ def test_every_observable_mutant_of_a_sample_is_killed(lab_renderer, name):
     unexplained = [v.mutant.describe() for v in verdicts if v.kind == EQUIVALENT and not why_equivalent(name, v.mutant)]
     assert unexplained == []  # an equivalent nobody can say why of is a hole in the scenes
     assert any(v.kind == KILLED for v in verdicts)  # the sample is not all stillborn or equivalent
+
+
+HOLES = [
+    ("transform", "normalize removed", "vec3 w = (eye - target);"),  # a target 1 from the eye hid it
+    ("transform", "sign flip", "(-u).y, v.y, w.y, 0.0,"),  # upright cameras (u.y = 0) hid it
+    ("phong", "wrong variable", "float n_dot_l = dot(v_normal, l);"),  # fine spheres: within the budget
+    ("shadow", "wrong variable", "shadow_bias(dot(v_normal, l))"),
+    ("normalmap", "wrong variable", "cross(v_normal, t)"),
+]
+"""Mutants that survived or passed as equivalent in a full run of benchmarks/lab_mutants.py
+until the scenes changed (a target at 2.5, rolled cameras, coarse spheres): each stays killed."""
+
+
+@pytest.mark.parametrize("name, operator, mutated", HOLES, ids=[f"{n}-{m}" for n, _, m in HOLES])
+def test_the_holes_a_full_run_found_stay_closed(lab_renderer, tmp_path, name, operator, mutated):
+    ex = EXERCISES[name]
+    (mutant,) = [
+        m
+        for m in mutants(ex, (SOLUTIONS / f"{name}.glsl").read_text())
+        if m.operator == operator and mutated in m.mutated
+    ]
+    grader = Grader(ex, ex.scenes() + hidden_scenes(ex, HIDDEN_SEED), renderer=lab_renderer)
+    try:
+        verdict = judge(grader, mutant, reference_frames(grader, SOLUTIONS / f"{name}.glsl"), tmp_path)
+    finally:
+        grader.release()
+    assert verdict.kind == KILLED, (mutant.describe(), verdict.kind, verdict.detail)
 
 
 def test_mutants_are_made_only_where_the_student_writes():
