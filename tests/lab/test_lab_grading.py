@@ -215,7 +215,12 @@ def test_hints_outside_the_known_mistakes_point_at_the_symptom(graders, tmp_path
             ("pow(max(cosine, 0.0), shininess)", "pow(cosine, shininess)"),
         )
     )
-    assert nan.score < 100 and nan.diagnoses and nan.diagnoses[0].hint == BLACK_WHERE_LIT
+    assert nan.score < 100 and nan.diagnoses
+    first = nan.diagnoses[0]
+    # pow of a negative base is undefined in GLSL: llvmpipe gives NaN (stored as black), and
+    # the symptom's hint; softpipe gives |x|^y, a highlight on the dark side, and the hint of
+    # the TODO that computes it. Either way, never the ambient term's.
+    assert first.hint == BLACK_WHERE_LIT or (first.stage == "specular" and first.mistake is None), first
     (tmp_path / "d").mkdir()
     nothing = grader.grade(
         edited(
