@@ -26,25 +26,13 @@ the depth slope (README: up to 3 units on the demo, hundreds on the steepest ran
 triangles); measured on softpipe here: at most 17, at silhouette triangles of the teapot
 and the B-spline surface. compare has no slope-aware bound yet, so the bound is stated here."""
 
-_drawing_modes = {}
-
 
 def modes(renderer):
-    """The shading modes whose programs draw on this driver, found by drawing a square in
-    each. Softpipe (Mesa 22.3) writes no fragment output at all from a fragment shader
-    that reads gl_PrimitiveID without a geometry shader, which every program but flat's
-    does, so only flat shading draws there (the bunny's frames come back as empty)."""
-    if id(renderer) not in _drawing_modes:
-        square = Mesh(positions=[[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], faces=[[0, 1, 2], [0, 2, 3]])
-        scene = Scene(meshes=(square,), lights=(PointLight(position=(0, 0, 3)),))
-        found = [
-            m
-            for m in SHADING_MODES.names()
-            if renderer.render(scene, RenderOptions(width=8, height=8, shading=m)).covered.all()
-        ]
-        print(f"\nshading modes that draw on {renderer.info.renderer}: {', '.join(found)}")
-        _drawing_modes[id(renderer)] = found
-    return _drawing_modes[id(renderer)]
+    """Every shading mode. (Softpipe once drew nothing from a fragment shader that reads
+    gl_PrimitiveID without a geometry shader; the renderer's probes now switch on a
+    pass-through geometry stage there, or refuse the driver, so every mode must draw, and
+    a mode that stops drawing fails here instead of being skipped.)"""
+    return SHADING_MODES.names()
 
 
 def parity(renderer, scene, options, name):
@@ -198,8 +186,6 @@ def test_terrain_renders_at_parity(renderer):
 
 def test_a_teapot_on_terrain_casts_its_shadow_at_parity(renderer):
     """The shadow pass draws the patch mesh through the same cache: GPU-tessellated too."""
-    if "phong" not in modes(renderer):
-        pytest.skip(f"Phong shading does not draw on {renderer.info.renderer} (see modes())")
     positions, faces = fractals.terrain(levels=5, roughness=0.7, seed=2, size=8.0, height=0.25)
     ground = Mesh(
         positions=positions,

@@ -134,8 +134,8 @@ def gpu_draws() -> bool:
 
 
 def needs_a_drawing_gpu(gpu_draws: bool) -> None:
-    if not gpu_draws:
-        pytest.xfail("this driver draws none of the project's scenes yet (softpipe: issue 11)")
+    if not gpu_draws:  # the probes refuse a driver whose programs draw nothing: this is a bug
+        pytest.fail("this driver drew nothing of a triangle that fills the view, yet its probes passed")
 
 
 def command_prefix() -> str:
