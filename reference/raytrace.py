@@ -30,6 +30,7 @@ from shaderlab.derived import LightArrays
 from shaderlab.reference import environment, shading
 from shaderlab.reference.texture import sample
 from shaderlab.reference.world import WorldGeometry
+from shaderlab.registry import outputs_of
 from shaderlab.scene import Frame, RenderOptions, Scene
 
 LEAF_SIZE = 8
@@ -37,8 +38,6 @@ LEAF_SIZE = 8
 EPSILON = 1e-7
 """Secondary rays start this far (relative to the scene's extent) along their direction,
 so that they do not hit the surface they leave."""
-OUTPUTS_TRACED = ("color", "depth", "triangle_id")
-"""What a traced frame makes."""
 
 
 # --- The bounding-volume hierarchy -------------------------------------------------------------------
@@ -176,17 +175,26 @@ class TracedScene:
 
 
 def trace(ts: TracedScene, origins, directions, depth: int, options: RenderOptions, first: bool = False):
-    """Radiance (N, 3) along each ray, `depth` bounces left (and with `first`, the primary
-    hits: (triangle, t)). The local term's shadow rays, then the reflected and refracted rays
-    of materials that have them, traced as one batch each."""
+    """Radiance (N, 3) along each ray, `depth` bounces left (the environment where it
+    escapes); with `first` (primary rays) (radiance, components, triangle, t): also the
+    Whitted sum's three terms [direct, reflected, transmitted], each (N, 3) and NaN where
+    the ray escapes, and the hits. The local term's shadow rays, then the reflected and
+    refracted rays of materials that have them, traced as one batch each."""
     triangle, t, u, v = intersect(ts.bvh, origins, directions, t_min=0.0 if first else ts.offset)
     out = environment.environment_radiance(
         ts.scene.environment, options.background, directions, None if not _mipmapped(ts) else np.zeros(len(origins))
     )
     hit = np.flatnonzero(triangle >= 0)
+    parts = [np.zeros((0, 3))] * 3
     if len(hit):
-        out[hit] = shade_hits(ts, origins[hit], directions[hit], triangle[hit], t[hit], u[hit], v[hit], depth, options)
-    return (out, triangle, t) if first else out
+        parts = shade_hits(ts, origins[hit], directions[hit], triangle[hit], t[hit], u[hit], v[hit], depth, options)
+        out[hit] = parts[0] + parts[1] + parts[2]
+    if not first:
+        return out
+    components = [np.full((len(origins), 3), np.nan) for _ in parts]
+    for component, part in zip(components, parts):
+        component[hit] = part
+    return out, components, triangle, t
 
 
 def _mipmapped(ts: TracedScene) -> bool:
@@ -194,8 +202,9 @@ def _mipmapped(ts: TracedScene) -> bool:
 
 
 def shade_hits(ts: TracedScene, origins, directions, triangle, t, u, v, depth, options):
-    """The Whitted sum (module docstring) at the hits: the Phong model with shadow rays,
-    plus the reflected and transmitted rays' radiance."""
+    """The Whitted sum's three terms (module docstring) at the hits, each (N, 3): the
+    Phong model with shadow rays, weighted; the reflected and the transmitted rays'
+    radiance, weighted (zeros where the material has none)."""
     world = ts.world
     faces = world.faces[triangle]
     b = np.column_stack([1 - u - v, u, v])
@@ -209,20 +218,22 @@ def shade_hits(ts: TracedScene, origins, directions, triangle, t, u, v, depth, o
         position, normal, eye, material, ts.lights, options.specular == "blinn-phong", visibility
     )
     reflective = (material["reflectivity"] > 0) | (material["transmission"] > 0)
+    reflected, transmitted = np.zeros_like(local), np.zeros_like(local)
     if not reflective.any():
-        return local
-    out = local.copy()
+        return local, reflected, transmitted
+    direct = local.copy()
     k = np.flatnonzero(reflective)
     r, tr, fresnel, disc = environment.environment_directions(position[k], normal[k], eye[k], material["ior"][k])
     w_local, w_r, w_t = environment.environment_weights(
         material["reflectivity"][k], material["transmission"][k], fresnel
     )
-    out[k] = w_local[:, None] * local[k] + w_r[:, None] * bounce(ts, position[k], r, depth, options)
+    direct[k] = w_local[:, None] * local[k]
+    reflected[k] = w_r[:, None] * bounce(ts, position[k], r, depth, options)
     through = (w_t > 0) & (disc >= 0)
     if through.any():
         kt = k[through]
-        out[kt] += w_t[through, None] * bounce(ts, position[kt], tr[through], depth, options)
-    return out
+        transmitted[kt] = w_t[through, None] * bounce(ts, position[kt], tr[through], depth, options)
+    return direct, reflected, transmitted
 
 
 def hit_texels(ts: TracedScene, triangle, b) -> np.ndarray:
@@ -281,20 +292,21 @@ def primary_rays(scene: Scene, options: RenderOptions):
 
 def render_global(scene: Scene, options: RenderOptions | None = None) -> Frame:
     """The scene ray traced (the module docstring's model) at RenderOptions.max_depth:
-    color, depth (the first hit's window depth, rounded to the 24-bit buffer) and
-    triangle_id (the first hit's scene-wide id), each only if asked for."""
+    color, depth (the first hit's window depth, rounded to the 24-bit buffer),
+    triangle_id (the first hit's scene-wide id) and the components direct, reflected and
+    transmitted (linear radiance, summing to what color encodes), each only if asked for."""
     options = options or RenderOptions(illumination="global")
-    extra = [name for name in options.outputs if name not in OUTPUTS_TRACED]
+    extra = [name for name in options.outputs if name not in outputs_of("global")]
     if extra:
         raise ValueError(
-            f"illumination='global' makes {', '.join(OUTPUTS_TRACED)}, not {', '.join(extra)}; "
+            f"illumination='global' makes {', '.join(outputs_of('global'))}, not {', '.join(extra)}; "
             f"ask for those with illumination='local'"
         )
     if options.ssaa > 1 or options.msaa:
         raise ValueError("illumination='global' traces one ray per pixel: render with ssaa=1 and msaa=0")
     ts = TracedScene.of(scene)
     origins, directions = primary_rays(scene, options)
-    radiance, triangle, t = trace(ts, origins, directions, options.max_depth, options, first=True)
+    radiance, components, triangle, t = trace(ts, origins, directions, options.max_depth, options, first=True)
     fields: dict[str, Any] = {}  # Frame(**fields): the outputs asked for
     if "color" in options.outputs:
         rgb = shading.output_color(radiance, options.color_space)
@@ -307,6 +319,9 @@ def render_global(scene: Scene, options: RenderOptions | None = None) -> Frame:
         fields["triangle_id"] = triangle.astype(np.int32)
     if "depth" in options.outputs:
         fields["depth"] = window_depth(scene, origins + t[:, None] * directions, triangle >= 0)
+    for name, component in zip(("direct", "reflected", "transmitted"), components):
+        if name in options.outputs:
+            fields[name] = component.astype(np.float32)
     h, w = options.height, options.width
     fields = {k: v.reshape((h, w) + v.shape[1:])[::-1].copy() for k, v in fields.items()}
     return Frame(**fields)

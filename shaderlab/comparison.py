@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from shaderlab.conventions import DEPTH_MAX
-from shaderlab.registry import OUTPUTS, SHADING_MODES, TEXTURE_FILTERS
+from shaderlab.registry import OUTPUTS, SHADING_MODES, TEXTURE_FILTERS, outputs_of
 from shaderlab.scene import Frame
 
 FLOAT32_UNIT = 2.0**-24
@@ -295,8 +295,10 @@ CORE_OUTPUTS = ("color", "depth", "triangle_id")
 def output_stages() -> tuple:
     """The stages of the other outputs (the G-buffer's), in registry order: an "id" output
     is checked exactly where both frames drew (right after triangle ids in first_failure),
-    a "float" one within its Output.bound where both drew the same triangle (after colour)."""
-    return tuple(name for name in OUTPUTS if name not in CORE_OUTPUTS)
+    a "float" one within its Output.bound where both drew the same triangle (after colour).
+    The global model's components (direct, reflected, transmitted) have no GPU twin yet,
+    so no stage: their sum is the colour, which is judged."""
+    return tuple(name for name in outputs_of("local") if name not in CORE_OUTPUTS)
 
 
 @dataclass(frozen=True)

@@ -227,7 +227,8 @@ class Output:
     "background" for RenderOptions.background (as unorm8); for depth, the value under the
     standard depth convention (the frame's own is Frame.depth_clear).
     reference(surface) -> the whole frame's values, (W·H,) + shape in raster order (row 0
-    at the bottom), given the render.Surface of the visible pixels (render.py).
+    at the bottom), given the render.Surface of the visible pixels (render.py); None for
+    an output only the ray tracer makes (reference.raytrace.render_global).
     location: the fragment shader output that writes it (the programs' interface: the
     target's draw buffer `location` is its attachment, GL_NONE where not asked for), None
     for the depth buffer, which every frame has for the depth test. define: the GLSL
@@ -240,10 +241,13 @@ class Output:
     need not be colour-renderable: a 3-vector is attached as RGBA32F and read as RGB).
     kind: what it holds, which a saver chooses a file format by: "color" (RGBA8: PNG),
     "id" (an integer per pixel, −1 where nothing was drawn: 16-bit PNG of id + 1),
-    "depth" (window depth in [0, 1]: 16-bit PNG) or "float" (float32 vectors: NPZ only).
+    "depth" (window depth in [0, 1]: 16-bit PNG), "float" (float32 vectors: NPZ only) or
+    "radiance" (linear RGB float32: an 8-bit PNG to look at, exact in the NPZ).
     bound: for "float" outputs, the comparison's bound (compare.output_bound documents
     it): |GPU − reference| per component ≤ bound.absolute + bound.relative · scale, where
-    scale is the output's per-pixel magnitude (compare.output_scale)."""
+    scale is the output's per-pixel magnitude (compare.output_scale).
+    illuminations: the illumination models (ILLUMINATIONS) whose renders make it;
+    RenderOptions refuses an output its model does not make."""
 
     name: str
     dtype: str
@@ -257,6 +261,7 @@ class Output:
     attached: int | None = None
     kind: str = "float"
     bound: FloatBound | None = None
+    illuminations: tuple = ("local",)
     description: str = ""
 
 
@@ -498,6 +503,7 @@ SHADOW_FILTERS.register(
 OUTPUTS.register(
     Output(
         "color",
+        illuminations=("local", "global"),
         dtype="uint8",
         shape=(4,),
         empty="background",
@@ -513,6 +519,7 @@ OUTPUTS.register(
 OUTPUTS.register(
     Output(
         "depth",
+        illuminations=("local", "global"),
         dtype="float32",
         shape=(),
         empty=1.0,
@@ -527,6 +534,7 @@ OUTPUTS.register(
 OUTPUTS.register(
     Output(
         "triangle_id",
+        illuminations=("local", "global"),
         dtype="int32",
         shape=(),
         empty=-1,
@@ -631,6 +639,40 @@ OUTPUTS.register(
         description="index of the visible mesh in scene.meshes (no instancing)",
     )
 )
+
+
+# The global model's three components (reference.raytrace: the module docstring's sum) at
+# each pixel's first hit, linear radiance before the clamp and the colour space's encoding:
+# direct (the local model, weighted), reflected and transmitted (the radiance along the
+# mirror and refracted rays, weighted). They sum to the radiance `color` encodes. Made
+# by the tracer only (location None: no GPU attachment), NaN where the primary ray escapes.
+for _name, _what in (
+    ("direct", "(1 − k_r − k_t)·the Phong model with shadow rays"),
+    ("reflected", "(k_r + k_t·F)·the radiance along the mirror ray"),
+    ("transmitted", "k_t·(1 − F)·the radiance along the refracted ray (0 under total internal reflection)"),
+):
+    OUTPUTS.register(
+        Output(
+            _name,
+            dtype="float32",
+            shape=(3,),
+            empty=np.nan,
+            reference=None,  # the rasterizer has none: reference.raytrace makes them
+            location=None,
+            define=None,
+            read=(3, "f4"),
+            ssaa="mean",
+            kind="radiance",
+            illuminations=("global",),
+            description=f"the global model's {_name} component at the first hit, linear RGB: {_what}",
+        )
+    )
+
+
+def outputs_of(illumination: str) -> tuple:
+    """The names of the outputs an illumination model's renders make (Output.illuminations),
+    in registry order."""
+    return tuple(name for name in OUTPUTS if illumination in OUTPUTS[name].illuminations)
 
 
 # --- Triangle traversals (twins: functions of shaderlab.reference.raster; the GPU has its own) ---

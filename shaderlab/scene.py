@@ -29,6 +29,7 @@ from shaderlab.registry import (
     TEXTURE_FILTERS,
     TRAVERSALS,
     WRAP_MODES,
+    outputs_of,
 )
 
 
@@ -1020,7 +1021,9 @@ class RenderOptions:
 
     outputs: the per-pixel outputs to make, names in registry.OUTPUTS ("color", "depth",
     "triangle_id"); the Frame's other fields are None and neither renderer makes them (on
-    the GPU no attachment, shader output or read-back; ask for less, pay for less).
+    the GPU no attachment, shader output or read-back; ask for less, pay for less). Each
+    output names the illumination models that make it (Output.illuminations): direct,
+    reflected and transmitted are the ray tracer's (illumination="global").
 
     illumination: a name in registry.ILLUMINATIONS: "local" (rasterized, the local model;
     reflective and transmissive materials look the environment map up) or "global"
@@ -1110,6 +1113,14 @@ class RenderOptions:
                 raise ValueError(f"RenderOptions.{name} must be a finite number >= 0")
         object.__setattr__(self, "background", _rgba(self.background, "RenderOptions.background"))
         object.__setattr__(self, "outputs", _outputs(self.outputs))
+        other = [n for n in self.outputs if self.illumination not in OUTPUTS[n].illuminations]
+        if other:
+            made = outputs_of(self.illumination)
+            models = sorted({m for n in other for m in OUTPUTS[n].illuminations})
+            raise ValueError(
+                f"illumination={self.illumination!r} makes {', '.join(made)}, not {', '.join(other)}; "
+                f"ask for {'those' if len(other) > 1 else 'it'} with illumination={' or '.join(map(repr, models))}"
+            )
 
     @property
     def sample_grid(self) -> RenderOptions:
@@ -1130,7 +1141,9 @@ class Frame:
     id of the primitive drawn (a triangle, or a segment or point of a mesh drawn as lines
     or points: Scene.primitive_offsets), −1 where nothing was drawn; the G-buffer outputs
     position, normal (H, W, 3), uv (H, W, 2), barycentrics (H, W, 3) float32, NaN where
-    nothing was drawn, and mesh_id (H, W) int32, −1 there (registry.OUTPUTS describes
+    nothing was drawn, and mesh_id (H, W) int32, −1 there; the global model's components
+    direct, reflected, transmitted (H, W, 3) float32, linear radiance summing to what color
+    encodes, NaN where the primary ray escapes (registry.OUTPUTS describes
     each). depth_clear: the depth
     convention's cleared depth, which no stored fragment has (1.0 under "standard", 0.0
     under "reversed"). Then ambiguous (H, W) bool, on reference frames only: pixels whose
@@ -1150,6 +1163,9 @@ class Frame:
     uv: np.ndarray | None = None
     barycentrics: np.ndarray | None = None
     mesh_id: np.ndarray | None = None
+    direct: np.ndarray | None = None
+    reflected: np.ndarray | None = None
+    transmitted: np.ndarray | None = None
     ambiguous: np.ndarray | None = None
     lost: np.ndarray | None = None
     depth_bound: np.ndarray | None = None

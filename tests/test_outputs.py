@@ -20,7 +20,7 @@ from shaderlab.derived import resolve_ssaa
 from shaderlab.gl import passes
 from shaderlab.gl.context import gl_function
 from shaderlab.gl.resources import FramebufferCalls, Target
-from shaderlab.registry import OUTPUTS, SHADING_MODES
+from shaderlab.registry import OUTPUTS, SHADING_MODES, outputs_of
 from shaderlab.scene import (
     DEFAULT_OUTPUTS,
     Camera,
@@ -34,12 +34,12 @@ from shaderlab.scene import (
     SpotLight,
 )
 
+LOCAL = outputs_of("local")
+"""The outputs the rasterizers make (the tracer's components: tests/test_raytrace.py)."""
 SUBSETS = sorted(
     {
-        tuple(n for n in OUTPUTS.names() if n in chosen)
-        for chosen in [{n} for n in OUTPUTS.names()]
-        + [set(OUTPUTS.names()) - {n} for n in OUTPUTS.names()]
-        + [set(OUTPUTS.names())]
+        tuple(n for n in LOCAL if n in chosen)
+        for chosen in [{n} for n in LOCAL] + [set(LOCAL) - {n} for n in LOCAL] + [set(LOCAL)]
     },
     key=lambda s: (len(s), s),
 )
@@ -112,7 +112,7 @@ def test_outputs_are_checked_with_the_known_names():
     with pytest.raises(
         ValueError,
         match="RenderOptions.outputs must be one of color, depth, triangle_id, "
-        "position, normal, uv, barycentrics, mesh_id; got 'normals'",
+        "position, normal, uv, barycentrics, mesh_id, direct, reflected, transmitted; got 'normals'",
     ):
         RenderOptions(outputs=("color", "normals"))
     with pytest.raises(ValueError, match="RenderOptions.outputs is empty"):
@@ -128,11 +128,11 @@ def test_outputs_are_checked_with_the_known_names():
 
 def test_the_reference_makes_what_was_asked_and_shades_only_for_colour(renderer, scene):
     options = options_for(renderer, width=48, height=32)
-    full = reference.render(scene, options.with_(outputs=tuple(OUTPUTS)))
+    full = reference.render(scene, options.with_(outputs=LOCAL))
     for subset in SUBSETS:
         frame = reference.render(scene, options.with_(outputs=subset))
         assert frame.outputs == tuple(n for n in OUTPUTS if n in subset)
-        for name in OUTPUTS:
+        for name in LOCAL:
             value = getattr(frame, name)
             assert (value is None) == (name not in subset)
             if value is not None:
@@ -152,7 +152,7 @@ def test_the_reference_makes_what_was_asked_and_shades_only_for_colour(renderer,
 @pytest.mark.parametrize("shadows", [False, True], ids=["lit", "shadowed"])
 def test_the_gpu_makes_what_was_asked_bit_equal_to_the_full_render(renderer, scene, shadows):
     options = options_for(renderer, shadows=shadows, shadow_resolution=256, shadow_filter="pcf")
-    full = renderer.render(scene, options.with_(outputs=tuple(OUTPUTS)))
+    full = renderer.render(scene, options.with_(outputs=LOCAL))
     for subset in SUBSETS:
         frame = renderer.render(scene, options.with_(outputs=subset))
         assert frame.outputs == tuple(n for n in OUTPUTS if n in subset)

@@ -152,6 +152,37 @@ def test_depth_reaches_through_the_glass_and_shadows_fall():
     assert shadowed[40:, :].sum() > 50  # the spheres' shadows on the floor, below the horizon
 
 
+COMPONENTS = ("direct", "reflected", "transmitted")
+
+
+def test_the_three_components_sum_to_the_image_and_each_is_its_own_term():
+    scene = spheres_scene()
+    options = OPTIONS.with_(illumination="global", max_depth=2, outputs=("color", "triangle_id") + COMPONENTS)
+    frame = reference.render(scene, options)
+    direct, reflected, transmitted = (getattr(frame, n).astype(np.float64) for n in COMPONENTS)
+    hit = frame.triangle_id >= 0
+    assert all(getattr(frame, n).dtype == np.float32 for n in COMPONENTS)
+    assert np.isnan(direct[~hit]).all() and not np.isnan(direct[hit]).any()
+    # color rounds the float64 sum to nearest, so it lies within 0.5 unit of it; the float32
+    # components each add at most 2⁻²⁴ relative: 3 · 2⁻²⁴ · (their largest, < 4) · 255 < 1e-4 units
+    total = np.clip(direct + reflected + transmitted, 0, 1)[hit] * 255
+    assert np.abs(total - frame.color[hit][:, :3]).max() <= 0.5 + 1e-4
+    assert np.array_equal(reference.render(scene, options.with_(outputs=("color",))).color, frame.color)
+    mesh = np.searchsorted(scene.primitive_offsets, frame.triangle_id, side="right") - 1
+    mirror, glass, floor = (hit & (mesh == k) for k in range(3))
+    assert mirror.sum() > 200 and glass.sum() > 200 and floor.sum() > 200
+    # each term where its material has it, and nowhere else: a swapped or merged term fails
+    assert (reflected[mirror].sum(-1) > 0.05).mean() > 0.9 and (transmitted[mirror] == 0).all()
+    assert (transmitted[glass].sum(-1) > 0.05).mean() > 0.9 and (
+        reflected[glass].sum(-1) > 0
+    ).mean() > 0.5  # Fresnel: F >= F0
+    assert (reflected[floor] == 0).all() and (transmitted[floor] == 0).all()
+    # the mirror's k_r = 0.9 leaves a tenth of the local model: direct is that, not the sum
+    assert direct[mirror].sum(-1).mean() < 0.3 * reflected[mirror].sum(-1).mean()
+    with pytest.raises(ValueError, match="not reflected; ask for it with illumination='global'"):
+        RenderOptions(outputs=("color", "reflected"))
+
+
 def test_the_tracer_refuses_what_it_does_not_make():
     scene = spheres_scene()
     with pytest.raises(ValueError, match="not normal"):
@@ -210,6 +241,23 @@ def test_the_command_line_and_scene_files_render_the_global_model(tmp_path):
     )
     assert run.returncode == 0, run.stderr
     assert "reference" in run.stdout and (tmp_path / "g.png").exists()
+    # the three components beside it: a PNG each to look at, exact in the NPZ
+    run = subprocess.run(
+        [*shaderlab, "render", str(path), "--illumination", "global", "-o", str(tmp_path / "c.png"), "--npz"]
+        + ["--outputs", ",".join(COMPONENTS)],
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 0, run.stderr
+    expected = reference.render(scene, options.with_(illumination="global", outputs=("color",) + COMPONENTS))
+    with np.load(tmp_path / "c.npz") as npz:
+        assert set(npz) == {"color", *COMPONENTS}
+        for name in COMPONENTS:
+            assert np.array_equal(npz[name], getattr(expected, name), equal_nan=True), name
+            png = np.asarray(Image.open(tmp_path / f"c.{name}.png"))
+            linear = np.nan_to_num(getattr(expected, name).astype(np.float64))
+            assert png.shape == linear.shape and np.abs(png - np.clip(linear, 0, 1) * 255).max() <= 0.5 + 1e-3
+    assert np.asarray(Image.open(tmp_path / "c.reflected.png")).max() > 20  # the sphere does reflect
     refused = subprocess.run(
         [
             *shaderlab,

@@ -87,22 +87,22 @@ def test_every_output_of_a_new_mode_comes_out_of_both_renderers(normals_mode, tm
     import numpy as np
 
     from shaderlab.comparison import output_bound
-    from shaderlab.registry import OUTPUTS
+    from shaderlab.registry import OUTPUTS, outputs_of
 
     frames = {}
     for backend in ("gpu", "reference"):
         out = tmp_path / f"{backend}.png"
-        args = ["render", "demo", "--shading", "normals", "--size", "96x60", "--outputs", ",".join(OUTPUTS)]
+        args = ["render", "demo", "--shading", "normals", "--size", "96x60", "--outputs", ",".join(outputs_of("local"))]
         assert cli.main([*args, "--npz", "--backend", backend, "-o", str(out)]) == 0
         with np.load(tmp_path / f"{backend}.npz") as npz:
             frames[backend] = dict(npz)
     capsys.readouterr()
     gpu, ref = frames["gpu"], frames["reference"]
-    assert set(gpu) == set(ref) == set(OUTPUTS)
+    assert set(gpu) == set(ref) == set(outputs_of("local"))
     drawn = gpu["triangle_id"] >= 0
     same = drawn & (gpu["triangle_id"] == ref["triangle_id"])
     assert same.mean() > 0.5 and drawn.sum() - same.sum() < 0.02 * drawn.sum()  # edges aside, the same triangles
-    for name in OUTPUTS:
+    for name in outputs_of("local"):
         if OUTPUTS[name].kind != "float":
             continue
         for side, frame in frames.items():  # values where it drew, NaN elsewhere

@@ -2,7 +2,9 @@
 
 Saving follows the output's kind, read from its record (dtype, per-pixel shape, empty value):
 
-    8-bit PNG    uint8 outputs of 1, 3 or 4 channels (colour: RGBA)
+    8-bit PNG    uint8 outputs of 1, 3 or 4 channels (colour: RGBA); "radiance" outputs
+                 (the global model's components, linear RGB float32) as RGB round(clamp(v)·255),
+                 black where NaN (the ray escaped): to look at, the NPZ holds them exactly
     16-bit PNG   scalar outputs: floats in [0, 1] as round(v * 65535) (window depth: 16 of
                  its 24 bits), integers as v - empty, so the empty value is 0 (triangle ids:
                  id + 1, 0 where nothing was drawn; an id over 65534 is an error naming NPZ)
@@ -21,6 +23,7 @@ import zipfile
 
 import numpy as np
 
+from shaderlab.conventions import to_unorm8
 from shaderlab.registry import OUTPUTS
 
 FORMATS = ("png", "npz")
@@ -34,7 +37,7 @@ def png_kind(name: str) -> str | None:
     """ "png8", "png16" or None (no PNG form: save it as NPZ) for the output `name`."""
     record = OUTPUTS[name]
     dtype, shape = np.dtype(record.dtype), tuple(record.shape)
-    if dtype == np.uint8 and shape in ((), (1,), (3,), (4,)):
+    if record.kind == "radiance" or dtype == np.uint8 and shape in ((), (1,), (3,), (4,)):
         return "png8"
     if shape == () and (np.issubdtype(dtype, np.floating) or np.issubdtype(dtype, np.integer)):
         return "png16"
@@ -94,7 +97,9 @@ def png16_values(name: str, array: np.ndarray) -> np.ndarray:
 def encode_png(name: str, array: np.ndarray) -> bytes:
     from PIL import Image
 
-    if png_kind(name) == "png8":
+    if OUTPUTS[name].kind == "radiance":
+        image = Image.fromarray(to_unorm8(np.nan_to_num(array)))
+    elif png_kind(name) == "png8":
         image = Image.fromarray(np.ascontiguousarray(array.squeeze(), dtype=np.uint8))
     else:
         image = Image.fromarray(png16_values(name, array))  # mode I;16: 16-bit greyscale

@@ -34,7 +34,10 @@ def test_each_output_has_its_kind():
         "uv": None,
         "barycentrics": None,
         "mesh_id": "png16",
-    }  # the G-buffer's floats go to the NPZ only
+        "direct": "png8",
+        "reflected": "png8",
+        "transmitted": "png8",
+    }  # the G-buffer's floats go to the NPZ only; the tracer's components to look at, too
     assert file_names("a", ("mesh_id", "normal"), ("png", "npz")) == ["a.mesh_id.png", "a.npz"]
     with pytest.raises(ValueError, match="output 'normal' has no PNG form.*add \"npz\""):
         outputs.check_request(("mesh_id", "normal"), ("png",), "item 3")

@@ -1,6 +1,6 @@
 """A shading mode registered at run time is one file: docs/ARCHITECTURE.md's worked example
 (normals.glsl, one reference function, one registry entry), executed as written there,
-makes every output of registry.OUTPUTS on both sides, and the two agree stage by stage:
+makes every output of the local model (registry.outputs_of) on both sides, and the two agree stage by stage:
 coverage and triangle ids exactly outside the ambiguous pixels, mesh ids bit-equal, depth
 within its bound, colour within the mode's and the filters' bound, each float output
 within its Output.bound. The outputs come from include/outputs.glsl's write_outputs, which
@@ -19,7 +19,7 @@ import pytest
 from shaderlab import reference
 from shaderlab.comparison import color_bound, compare, output_stages
 from shaderlab.io import scenefile
-from shaderlab.registry import OUTPUTS, SHADING_MODES
+from shaderlab.registry import OUTPUTS, SHADING_MODES, outputs_of
 
 from ..test_registry import example
 
@@ -64,7 +64,7 @@ def frames(renderer, demo, profile):
     """Both renders of the demo scene in the registered "normals" mode, every output asked
     for, and the colour bound (the mode's 1, the ground's trilinear filter's 4)."""
     scene, options = demo
-    options = options.with_(width=160, height=100, shading="normals", outputs=tuple(OUTPUTS), profile=profile)
+    options = options.with_(width=160, height=100, shading="normals", outputs=outputs_of("local"), profile=profile)
     return renderer.render(scene, options), reference.render(scene, options), color_bound(scene, options)
 
 
@@ -75,7 +75,7 @@ def test_a_mode_registered_at_run_time_makes_every_output_on_both_sides(renderer
     assert program.count(WRITE_CALL) == 1 and "frag_" not in program  # the include writes every output
     with register(tmp_path, "normals.glsl", program):
         gpu, ref, bound = frames(renderer, demo, profile)
-    assert gpu.outputs == ref.outputs == tuple(OUTPUTS) and bound == 4
+    assert gpu.outputs == ref.outputs == outputs_of("local") and bound == 4
     report = compare(gpu, ref, color_tolerance=bound)
     assert report.passed and report.first_failure is None and not report.unchecked, report.summary()
     # coverage and ids exactly outside the ambiguous pixels; mesh ids bit-equal where both drew
