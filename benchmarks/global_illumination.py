@@ -2,9 +2,13 @@
 a brick floor, in a sky made from an equirectangular picture. Prints what each render
 costs (wall time and pixels per second, this machine, one process), and with --picture
 writes local (the GPU's environment-mapped approximation) beside global (the Whitted
-tracer) as one PNG.
+tracer) as one PNG. With --rays, the tracer's rays per second on the bunny instead: a
+glass bunny (k_t = 0.6, k_r = 0.3) on a mirror floor, at --size (512x512 for the issue's
+figure) and depths 1..--max-depth, every ray the tracer casts counted (primary, shadow,
+reflected, refracted: each passes through raytrace.intersect once).
 
     python benchmarks/global_illumination.py [--size 240x180] [--picture docs/global.png]
+    python benchmarks/global_illumination.py --rays [--size 512x512] [--max-depth 4]
 """
 
 from __future__ import annotations
@@ -15,8 +19,10 @@ import time
 import numpy as np
 
 from shaderlab import gl, reference, shapes
-from shaderlab.data import BRICK
+from shaderlab import transforms as T
+from shaderlab.data import BRICK, BUNNY
 from shaderlab.io.atomic import write_png
+from shaderlab.reference import raytrace
 from shaderlab.scene import Camera, CubeMap, Material, Mesh, PointLight, RenderOptions, Scene, Texture
 
 
@@ -59,6 +65,50 @@ def scene() -> Scene:
     )
 
 
+def bunny_scene(aspect: float) -> Scene:
+    bunny = Mesh.load(
+        BUNNY, material=Material(color=(0.85, 0.72, 0.55), reflectivity=0.3, transmission=0.6), model=T.scale(0.1)
+    )
+    lo = bunny.positions.min(axis=0) * 0.1
+    floor = Mesh(
+        positions=[[-2, lo[1], -2], [2, lo[1], -2], [2, lo[1], 2], [-2, lo[1], 2]],
+        faces=[[0, 2, 1], [0, 3, 2]],
+        material=Material(color=(0.6, 0.6, 0.6), reflectivity=0.5),
+    )
+    return Scene(
+        meshes=(bunny, floor),
+        lights=(PointLight(position=(1.5, 3.0, 2.0)),),
+        camera=Camera.look_at(eye=(0, 0.6, 2.2), target=(0, 0.42, 0), fov_y=40, aspect=aspect),
+        environment=sky(),
+    )
+
+
+def rays_per_second(w: int, h: int, max_depth: int) -> None:
+    """The reference tracer's rays per second on the bunny (module docstring)."""
+    s = bunny_scene(w / h)
+    counted = [0]
+    intersect = raytrace.intersect
+
+    def counting(bvh, origins, *args, **kwargs):
+        counted[0] += len(origins)
+        return intersect(bvh, origins, *args, **kwargs)
+
+    raytrace.intersect = counting
+    print(f"{w}x{h}, the bunny: {s.triangle_count} triangles, numpy reference tracer, one process")
+    for depth in range(1, max_depth + 1):
+        counted[0] = 0
+        frame, t = timed(
+            reference.render,
+            s,
+            RenderOptions(width=w, height=h, shading="phong", illumination="global", max_depth=depth),
+        )
+        covered = ((frame.triangle_id >= 0) & (frame.triangle_id < len(s.meshes[0].faces))).mean()
+        print(
+            f"  depth {depth}: {counted[0]:11,} rays in {t:7.2f} s  {counted[0] / t:12,.0f} rays/s  (the bunny covers {covered:.0%})"
+        )
+    raytrace.intersect = intersect
+
+
 def timed(render, *args):
     start = time.perf_counter()
     frame = render(*args)
@@ -69,8 +119,12 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", default="240x180")
     parser.add_argument("--picture", default=None)
+    parser.add_argument("--rays", action="store_true", help="the tracer's rays per second on the bunny")
+    parser.add_argument("--max-depth", type=int, default=4)
     args = parser.parse_args()
     w, h = (int(v) for v in args.size.split("x"))
+    if args.rays:
+        return rays_per_second(w, h, args.max_depth)
     s = scene()
     options = RenderOptions(width=w, height=h, shading="phong")
     renderer = gl.Renderer()
