@@ -4,11 +4,11 @@ costs (wall time and pixels per second, this machine, one process), and with --p
 writes local (the GPU's environment-mapped approximation) beside global (the Whitted
 tracer) as one PNG. With --rays, the tracer's rays per second on the bunny instead: a
 glass bunny (k_t = 0.6, k_r = 0.3) on a mirror floor, at --size (512x512 for the issue's
-figure) and depths 1..--max-depth, every ray the tracer casts counted (primary, shadow,
+figure) and --depths (1,2,3,4), every ray the tracer casts counted (primary, shadow,
 reflected, refracted: each passes through raytrace.intersect once).
 
     python benchmarks/global_illumination.py [--size 240x180] [--picture docs/global.png]
-    python benchmarks/global_illumination.py --rays [--size 512x512] [--max-depth 4]
+    python benchmarks/global_illumination.py --rays [--size 512x512] [--depths 1,2,3,4]
 """
 
 from __future__ import annotations
@@ -83,7 +83,7 @@ def bunny_scene(aspect: float) -> Scene:
     )
 
 
-def rays_per_second(w: int, h: int, max_depth: int) -> None:
+def rays_per_second(w: int, h: int, depths: list) -> None:
     """The reference tracer's rays per second on the bunny (module docstring)."""
     s = bunny_scene(w / h)
     counted = [0]
@@ -95,7 +95,7 @@ def rays_per_second(w: int, h: int, max_depth: int) -> None:
 
     raytrace.intersect = counting
     print(f"{w}x{h}, the bunny: {s.triangle_count} triangles, numpy reference tracer, one process")
-    for depth in range(1, max_depth + 1):
+    for depth in depths:
         counted[0] = 0
         frame, t = timed(
             reference.render,
@@ -120,11 +120,11 @@ def main():
     parser.add_argument("--size", default="240x180")
     parser.add_argument("--picture", default=None)
     parser.add_argument("--rays", action="store_true", help="the tracer's rays per second on the bunny")
-    parser.add_argument("--max-depth", type=int, default=4)
+    parser.add_argument("--depths", default="1,2,3,4", help="the tracer's max_depth values, comma-separated")
     args = parser.parse_args()
     w, h = (int(v) for v in args.size.split("x"))
     if args.rays:
-        return rays_per_second(w, h, args.max_depth)
+        return rays_per_second(w, h, [int(d) for d in args.depths.split(",")])
     s = scene()
     options = RenderOptions(width=w, height=h, shading="phong")
     renderer = gl.Renderer()
