@@ -253,7 +253,7 @@ class Output:
     dtype: str
     shape: tuple
     empty: float | str
-    reference: Twin
+    reference: Twin | None
     location: int | None
     define: str | None
     read: tuple
