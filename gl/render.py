@@ -11,7 +11,7 @@ import numpy as np
 
 from shaderlab import conventions
 from shaderlab.derived import mesh_shading, resolve_ssaa
-from shaderlab.gl import passes, probe_cache, probes
+from shaderlab.gl import passes, probe_cache, probes, raytrace
 from shaderlab.gl.context import check_process, create_context
 from shaderlab.gl.programs import ProgramCache
 from shaderlab.gl.resources import CubeMapCache, ShadowAtlasCache, TargetCache, TextureCache
@@ -164,6 +164,13 @@ class Renderer:
         (so a caller can tell a replacement that was never compiled: the scene has no use for it)."""
         options = options or RenderOptions()
         illumination = ILLUMINATIONS[options.illumination]
+        if illumination.max_depth:  # the global model: traced (gl/raytrace.py)
+            with self._current():
+                self._check_frame(options)
+                self._drawn_with = set()
+                frame = raytrace.render_traced(self, _drawable(scene), options)
+                self.last_programs = frozenset(self._drawn_with)
+                return frame
         if not illumination.gpu:
             raise ValueError(
                 f"RenderOptions.illumination={options.illumination!r} is not rendered on the GPU: "

@@ -13,8 +13,8 @@ environment (the cube map's level 0, or the background). Primary rays go through
 centres the rasterizer samples (environment.view_direction), so the first hit is the
 rasterizer's visible triangle wherever no edge passes near the centre.
 
-Triangles are found through a bounding-volume hierarchy (`build_bvh`: median splits on
-the longest axis), every ray of a node tested at once (`intersect`), each triangle by
+Triangles are found through a bounding-volume hierarchy (shaderlab.bvh, which the GPU's
+tracer reads too: median splits on the longest axis), every ray of a node tested at once (`intersect`), each triangle by
 Möller and Trumbore's test, in float64.
 """
 
@@ -26,64 +26,13 @@ from typing import Any
 import numpy as np
 
 from shaderlab import conventions
+from shaderlab.bvh import BVH, build_bvh, ray_offset
 from shaderlab.derived import LightArrays
 from shaderlab.reference import environment, shading
 from shaderlab.reference.texture import sample
 from shaderlab.reference.world import WorldGeometry
 from shaderlab.registry import outputs_of
 from shaderlab.scene import Frame, RenderOptions, Scene
-
-LEAF_SIZE = 8
-"""Triangles per BVH leaf at most."""
-EPSILON = 1e-7
-"""Secondary rays start this far (relative to the scene's extent) along their direction,
-so that they do not hit the surface they leave."""
-
-
-# --- The bounding-volume hierarchy -------------------------------------------------------------------
-
-
-@dataclass
-class BVH:
-    """Nodes in depth-first order: lo, hi (M, 3) their boxes; left, right (M,) the child
-    nodes (−1 at leaves); start, count (M,) a leaf's triangles, order[start:start+count];
-    triangles (T, 3, 3) the corners."""
-
-    lo: np.ndarray
-    hi: np.ndarray
-    left: np.ndarray
-    right: np.ndarray
-    start: np.ndarray
-    count: np.ndarray
-    order: np.ndarray
-    triangles: np.ndarray
-
-
-def build_bvh(triangles: np.ndarray) -> BVH:
-    """A BVH over triangles (T, 3, 3): each node's box bounds its triangles; a node of more
-    than LEAF_SIZE splits at the median of their centroids along its box's longest axis."""
-    centroids = triangles.mean(axis=1)
-    order = np.arange(len(triangles))
-    nodes: list = []
-
-    def build(indices: np.ndarray, start: int) -> int:
-        corners = triangles[indices].reshape(-1, 3)
-        node = len(nodes)
-        nodes.append([corners.min(axis=0), corners.max(axis=0), -1, -1, start, len(indices)])
-        if len(indices) > LEAF_SIZE:
-            axis = int(np.argmax(nodes[node][1] - nodes[node][0]))
-            indices = indices[np.argsort(centroids[indices, axis], kind="stable")]
-            half = len(indices) // 2
-            nodes[node][2] = build(indices[:half], start)
-            nodes[node][3] = build(indices[half:], start + half)
-            nodes[node][5] = 0
-        else:
-            order[start : start + len(indices)] = indices
-        return node
-
-    build(np.arange(len(triangles)), 0)
-    lo, hi, left, right, first, count = (np.array([n[k] for n in nodes]) for k in range(6))
-    return BVH(lo, hi, left, right, first, count, order, triangles)
 
 
 def ray_box(lo, hi, origins, inverse, t_max) -> np.ndarray:
@@ -170,8 +119,7 @@ class TracedScene:
                 )
         world = WorldGeometry.of(scene)
         corners = world.positions[world.faces]
-        extent = float(np.abs(corners).max()) if len(corners) else 1.0
-        return cls(world, build_bvh(corners), LightArrays.from_lights(scene.lights), scene, EPSILON * max(extent, 1.0))
+        return cls(world, build_bvh(corners), LightArrays.from_lights(scene.lights), scene, ray_offset(corners))
 
 
 def trace(ts: TracedScene, origins, directions, depth: int, options: RenderOptions, first: bool = False):

@@ -760,9 +760,10 @@ ILLUMINATIONS.register(
     Illumination(
         "global",
         render="render_global",
-        gpu=False,
+        gpu=True,
         max_depth=True,
-        description="Whitted ray tracing on the reference (numpy) side: shadow rays, mirror "
-        "reflection and refraction to RenderOptions.max_depth, the environment where a ray escapes",
+        description="Whitted ray tracing (reference/raytrace.py; on the GPU gl/raytrace.py, untextured "
+        "meshes): shadow rays, mirror reflection and refraction to RenderOptions.max_depth, the "
+        "environment where a ray escapes",
     )
 )

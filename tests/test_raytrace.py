@@ -235,7 +235,17 @@ def test_the_command_line_and_scene_files_render_the_global_model(tmp_path):
     assert scene.environment.size == 8 and options.max_depth == 2 and scene.meshes[0].material.ior == 1.33
     shaderlab = [sys.executable, "-m", "shaderlab.cli.main"]
     run = subprocess.run(
-        [*shaderlab, "render", str(path), "--illumination", "global", "-o", str(tmp_path / "g.png")],
+        [
+            *shaderlab,
+            "render",
+            str(path),
+            "--illumination",
+            "global",
+            "--backend",
+            "reference",
+            "-o",
+            str(tmp_path / "g.png"),
+        ],
         capture_output=True,
         text=True,
     )
@@ -243,7 +253,8 @@ def test_the_command_line_and_scene_files_render_the_global_model(tmp_path):
     assert "reference" in run.stdout and (tmp_path / "g.png").exists()
     # the three components beside it: a PNG each to look at, exact in the NPZ
     run = subprocess.run(
-        [*shaderlab, "render", str(path), "--illumination", "global", "-o", str(tmp_path / "c.png"), "--npz"]
+        [*shaderlab, "render", str(path), "--illumination", "global", "--backend", "reference"]
+        + ["-o", str(tmp_path / "c.png"), "--npz"]
         + ["--outputs", ",".join(COMPONENTS)],
         capture_output=True,
         text=True,
@@ -258,22 +269,13 @@ def test_the_command_line_and_scene_files_render_the_global_model(tmp_path):
             linear = np.nan_to_num(getattr(expected, name).astype(np.float64))
             assert png.shape == linear.shape and np.abs(png - np.clip(linear, 0, 1) * 255).max() <= 0.5 + 1e-3
     assert np.asarray(Image.open(tmp_path / "c.reflected.png")).max() > 20  # the sphere does reflect
-    refused = subprocess.run(
-        [
-            *shaderlab,
-            "render",
-            str(path),
-            "--illumination",
-            "global",
-            "--backend",
-            "gpu",
-            "-o",
-            str(tmp_path / "x.png"),
-        ],
+    refused = subprocess.run(  # the GPU tracer does not texture, nor make the components
+        [*shaderlab, "render", str(path), "--illumination", "global", "--backend", "gpu"]
+        + ["-o", str(tmp_path / "x.png"), "--outputs", "direct"],
         capture_output=True,
         text=True,
     )
-    assert refused.returncode != 0 and "reference side only" in refused.stderr + refused.stdout
+    assert refused.returncode != 0 and "GPU's ray tracer makes" in refused.stderr + refused.stdout
     assert not (tmp_path / "x.png").exists()
     path.write_text(SCENE_FILE.replace('faces = ["f.png"', 'size = 4\nfaces = ["f.png"'))
     with pytest.raises(SceneFileError, match="'size' goes with 'equirectangular'"):

@@ -340,7 +340,7 @@ def parser(command: str | None = None) -> argparse.ArgumentParser:
             choices=ILLUMINATIONS.names(),
             default=None,
             help="local (rasterized; the environment map for reflections) or global (Whitted ray tracing, "
-            "on the reference side)",
+            "on the GPU for untextured scenes on llvmpipe, or --backend reference)",
         )
         q.add_argument(
             "--max-depth", type=int, default=None, metavar="N", help="reflections and refractions a traced ray follows"

@@ -97,10 +97,8 @@ def test_a_wrong_face_table_fails(renderer, monkeypatch):
     assert not reference.compare(gpu, ref).passed
 
 
-def test_the_gpu_refuses_the_global_model_and_per_vertex_terms(renderer):
+def test_the_gpu_refuses_per_vertex_terms(renderer):
     scene = spheres_scene("nearest")
-    with pytest.raises(ValueError, match="not rendered on the GPU"):
-        renderer.render(scene, RenderOptions(width=16, height=16, shading="phong", illumination="global"))
     for render in (renderer.render, reference.render):
         with pytest.raises(ValueError, match="lights per pixel"):
             render(scene, RenderOptions(width=16, height=16, shading="gouraud"))

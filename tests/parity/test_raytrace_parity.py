@@ -1,0 +1,79 @@
+"""The GPU's Whitted tracer (gl/raytrace.py, shaders/raytrace.glsl) against the numpy one
+(reference/raytrace.py) on the same BVH (shaderlab.bvh): first-hit triangle ids equal
+outside the ambiguous band, depth and colour within bounds derived at each assertion."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from shaderlab import reference
+from shaderlab.reference import raytrace
+
+from ..test_raytrace import spheres_scene
+
+BAND = 1e-4
+"""A primary ray is ambiguous where its hit's smallest barycentric is below this: float32
+Möller–Trumbore errs by a few 2⁻²⁴ relative in u and v, amplified by 1/|det| on thin or
+grazing triangles; 1e-4 holds that with margin, and marks under 1% of pixels here."""
+
+
+def primary_band(scene, options) -> np.ndarray:
+    """(H, W): pixels whose primary ray passes within BAND of an edge of the hit triangle."""
+    ts = raytrace.TracedScene.of(scene)
+    origins, directions = raytrace.primary_rays(scene, options)
+    hit, _, u, v = raytrace.intersect(ts.bvh, origins, directions)
+    near = (hit >= 0) & (np.minimum(np.minimum(u, v), 1 - u - v) < BAND)
+    return near.reshape(options.height, options.width)[::-1]
+
+
+def skip_softpipe(renderer):
+    if renderer.info.renderer.startswith("softpipe"):
+        with pytest.raises(ValueError, match="interprets shaders"):
+            renderer.render(spheres_scene(), raytrace_options(1))
+        pytest.skip("softpipe refuses the GPU tracer (too slow, checked above)")
+
+
+@pytest.mark.parametrize("max_depth", [1, 3])
+def test_the_gpu_tracer_agrees_with_the_reference(renderer, max_depth):
+    skip_softpipe(renderer)
+    scene = spheres_scene()
+    options = raytrace_options(max_depth)
+    gpu = renderer.render(scene, options)
+    ref = reference.render(scene, options)
+    band = primary_band(scene, options)
+    hit = ref.triangle_id >= 0
+    assert hit.mean() > 0.4 and band.mean() < 0.01
+    assert np.array_equal(gpu.triangle_id[~band], ref.triangle_id[~band])
+    # depth: window z in float32, a few roundings of values near 1 (1 unit = 2⁻²⁴ each) plus
+    # the float32 hit point's error times dz/dt (< 1 here): within 6 units
+    same = hit & (gpu.triangle_id == ref.triangle_id)
+    assert np.abs(gpu.depth_units[same].astype(np.int64) - ref.depth_units[same]).max() <= 6
+    # colour: each level of the ray tree carries weights summing to at most 1, and each
+    # term is the same float32 arithmetic as the reference's float64 within half a unit
+    # (rounded to unorm8: one unit); so within max_depth + 1 units at every pixel
+    diff = np.abs(gpu.color.astype(int) - ref.color.astype(int)).max(axis=-1)
+    assert diff[~band].max() <= max_depth + 1
+    assert (diff[~band] == 0).mean() > 0.99  # measured 99.97% on llvmpipe at depth 2
+
+
+def raytrace_options(max_depth):
+    from ..test_raytrace import OPTIONS
+
+    return OPTIONS.with_(illumination="global", max_depth=max_depth, width=48, height=36, profile="exact")
+
+
+def test_the_gpu_tracer_refuses_what_it_does_not_trace(renderer):
+    from shaderlab.data import BRICK
+    from shaderlab.scene import Scene, Texture
+
+    scene = spheres_scene()
+    options = raytrace_options(1)
+    with pytest.raises(ValueError, match="GPU's ray tracer makes color, depth, triangle_id, not reflected"):
+        renderer.render(scene, options.with_(outputs=("color", "reflected")))
+    material = dataclasses.replace(scene.meshes[2].material, texture=Texture.load(BRICK))
+    floor = scene.meshes[2].with_(material=material, uvs=[[0, 0], [1, 0], [1, 1], [0, 1]])
+    with pytest.raises(ValueError, match="'floor' is textured"):
+        renderer.render(Scene(meshes=(floor,), camera=scene.camera), options)
