@@ -17,12 +17,12 @@ import pytest
 from shaderlab import conventions, reference
 from shaderlab.io.scenefile import demo_scene
 from shaderlab.reference import pipeline, raster, shadow
-from shaderlab.registry import OUTPUTS
+from shaderlab.registry import OUTPUTS, outputs_of
 from shaderlab.scene import PointLight, RenderOptions, SpotLight
 
 render_module = importlib.import_module("shaderlab.reference.render")  # `reference.render` is the function
 
-ALL = tuple(OUTPUTS)
+ALL = outputs_of("local")  # every output the rasterizer makes (the tracer's components are not)
 
 
 @pytest.fixture(scope="module")
