@@ -43,6 +43,14 @@ def _dda_round_half_even(x0, y0, x1, y1):
     return np.stack([np.rint(x0 + k * (x1 - x0) / steps), np.rint(y0 + k * (y1 - y0) / steps)], 1).astype(int)
 
 
+def _dda_truncated(x0, y0, x1, y1):
+    steps = max(abs(x1 - x0), abs(y1 - y0))
+    if steps == 0:
+        return np.array([[x0, y0]])
+    k = np.arange(steps + 1)
+    return np.stack([np.trunc(x0 + k * (x1 - x0) / steps), np.trunc(y0 + k * (y1 - y0) / steps)], 1).astype(int)
+
+
 def _first_octant_only(algorithm):
     """The algorithm written for 0 <= slope <= 1 only: steps x by +1 from the left end."""
 
@@ -140,6 +148,11 @@ COURSE.register(
                         "round with floor(v + 0.5), not round()/np.rint (which rounds halves to even)",
                         _dda_round_half_even,
                     ),  # noqa: E501
+                    Mistake(
+                        "truncated",
+                        "int() truncates toward zero: round to the nearest pixel with floor(v + 0.5)",
+                        _dda_truncated,
+                    ),
                     Mistake("first octant only", OCTANT_HINT, _first_octant_only("dda")),
                 ),
             ),
@@ -226,32 +239,44 @@ def coverage_expect(tri, width, height):
     return image
 
 
-def _coverage_inclusive(tri, width, height):
-    """Every centre on an edge counts as inside (E >= 0 for all edges, no fill rule)."""
-    (ax, ay), (bx, by), (cx, cy) = np.asarray(tri, np.float64)
-    area = (bx - ax) * (cy - ay) - (cx - ax) * (by - ay)
+def _coverage_rule(tri, width, height, on_edge):
+    """The pixel centres inside the triangle made counter-clockwise, a centre exactly on an
+    edge counting when on_edge(dx, dy) says so for that edge: the fill rule's mistakes."""
+    v = np.asarray(tri, np.float64)
+    area = (v[1, 0] - v[0, 0]) * (v[2, 1] - v[0, 1]) - (v[2, 0] - v[0, 0]) * (v[1, 1] - v[0, 1])
     if area == 0:
         return np.zeros((height, width), bool)
+    if area < 0:
+        v = v[[0, 2, 1]]
     jj, ii = np.mgrid[0:height, 0:width] + 0.5
-    s = np.sign(area)
-    e = [
-        s * ((q[0] - p[0]) * (jj - p[1]) - (q[1] - p[1]) * (ii - p[0]))
-        for p, q in (((ax, ay), (bx, by)), ((bx, by), (cx, cy)), ((cx, cy), (ax, ay)))
-    ]  # noqa: E501
-    return (e[0] >= 0) & (e[1] >= 0) & (e[2] >= 0)
+    image = np.ones((height, width), bool)
+    for (x0, y0), (x1, y1) in zip(v, np.roll(v, -1, axis=0)):
+        e = (x1 - x0) * (jj - y0) - (y1 - y0) * (ii - x0)
+        image &= (e > 0) | ((e == 0) & bool(on_edge(x1 - x0, y1 - y0)))
+    return image
+
+
+def _coverage_inclusive(tri, width, height):
+    """Every centre on an edge counts as inside (E >= 0 for all edges, no fill rule)."""
+    return _coverage_rule(tri, width, height, lambda dx, dy: True)
 
 
 def _coverage_exclusive(tri, width, height):
     """Every centre on an edge counts as outside (E > 0 for all edges)."""
+    return _coverage_rule(tri, width, height, lambda dx, dy: False)
+
+
+def _coverage_at_corners(tri, width, height):
+    """Sampled at (i, j) instead of the centre: the centres of the triangle moved by +½."""
+    return coverage_expect(np.asarray(tri, np.float64) + 0.5, width, height)
+
+
+def _coverage_clockwise_empty(tri, width, height):
+    """No counter-clockwise fix: inside a clockwise triangle every edge function is negative."""
     (ax, ay), (bx, by), (cx, cy) = np.asarray(tri, np.float64)
-    area = (bx - ax) * (cy - ay) - (cx - ax) * (by - ay)
-    jj, ii = np.mgrid[0:height, 0:width] + 0.5
-    s = np.sign(area)
-    e = [
-        s * ((q[0] - p[0]) * (jj - p[1]) - (q[1] - p[1]) * (ii - p[0]))
-        for p, q in (((ax, ay), (bx, by)), ((bx, by), (cx, cy)), ((cx, cy), (ax, ay)))
-    ]  # noqa: E501
-    return (e[0] > 0) & (e[1] > 0) & (e[2] > 0)
+    if (bx - ax) * (cy - ay) - (cx - ax) * (by - ay) < 0:
+        return np.zeros((height, width), bool)
+    return coverage_expect(tri, width, height)
 
 
 def _edge_cases(rng, hidden):
@@ -319,6 +344,16 @@ COURSE.register(
                         "a centre exactly on an edge belongs to the triangle when that edge is a top or left edge (owns_edge); with E > 0 everywhere a shared edge's pixels are drawn by neither triangle",
                         _coverage_exclusive,
                     ),  # noqa: E501
+                    Mistake(
+                        "pixel corner",
+                        "test each pixel at its centre (i + ½, j + ½), not at its corner (i, j)",
+                        _coverage_at_corners,
+                    ),
+                    Mistake(
+                        "clockwise",
+                        "a clockwise triangle has negative edge functions inside: swap two vertices when the area is negative",
+                        _coverage_clockwise_empty,
+                    ),  # noqa: E501
                 ),
             ),
         ),
@@ -347,13 +382,17 @@ def _traversal_cases(rng, hidden):
 def traversal_expect(tri, width, height):
     image = coverage_expect(tri, width, height)
     j, i = np.nonzero(image)
-    x = np.asarray(tri)[:, 0]
-    y = np.asarray(tri)[:, 1]
-    # the pixels whose centres the triangle's bounding box holds, within the viewport
+    i0, i1, j0, j1 = _box(tri, width, height)
+    return np.stack([i, j], 1), max(i1 - i0 + 1, 0) * max(j1 - j0 + 1, 0)
+
+
+def _box(tri, width, height):
+    """The first and last pixel columns and rows whose centres the triangle's bounding box
+    holds, within the viewport."""
+    x, y = np.asarray(tri)[:, 0], np.asarray(tri)[:, 1]
     i0, i1 = max(int(np.ceil(x.min() - 0.5)), 0), min(int(np.floor(x.max() - 0.5)), width - 1)
     j0, j1 = max(int(np.ceil(y.min() - 0.5)), 0), min(int(np.floor(y.max() - 0.5)), height - 1)
-    box = max(i1 - i0 + 1, 0) * max(j1 - j0 + 1, 0)
-    return np.stack([i, j], 1), box
+    return i0, i1, j0, j1
 
 
 def _traversal_judge(limit, floor):
@@ -396,6 +435,67 @@ def _full_frame(tri, width, height):
     return pixels, width * height
 
 
+def _box_last_left_out(tri, width, height):
+    """range(j0, j1) and range(i0, i1): the box's last row and column are never tested."""
+    pixels, _ = traversal_expect(tri, width, height)
+    i0, i1, j0, j1 = _box(tri, width, height)
+    keep = (pixels[:, 0] < i1) & (pixels[:, 1] < j1)
+    return pixels[keep], max(i1 - i0, 0) * max(j1 - j0, 0)
+
+
+def _span_end_left_out(tri, width, height):
+    """range(lo, hi) for a row's span [lo, hi]: the last pixel of every row is missing."""
+    pixels, _ = traversal_expect(tri, width, height)
+    last = {}
+    for i, j in pixels.tolist():
+        last[j] = max(last.get(j, i), i)
+    kept = np.array([p for p in pixels.tolist() if last[p[1]] != p[0]], int).reshape(-1, 2)
+    return kept, len(kept)
+
+
+def _right_edges_inclusive(tri, width, height):
+    """The scanline's right end (an edge running up, dy > 0) taken even where the edge is
+    not owned: a centre on a right edge counts."""
+    image = _coverage_rule(tri, width, height, lambda dx, dy: owns_expect(dx, dy) or dy > 0)
+    j, i = np.nonzero(image)
+    return np.stack([i, j], 1), len(i)
+
+
+def _quadtree_owned_rejected(tri, width, height):
+    """The quadtree with a block rejected when all its corners have E <= 0 for one edge,
+    the owned edges included: a block whose corners lie on an owned edge loses its pixels."""
+    v = np.asarray(tri, np.float64)
+    if (v[1, 0] - v[0, 0]) * (v[2, 1] - v[0, 1]) - (v[2, 0] - v[0, 0]) * (v[1, 1] - v[0, 1]) < 0:
+        v = v[[0, 2, 1]]
+    edges = list(zip(v, np.roll(v, -1, axis=0)))
+    i0, i1, j0, j1 = _box(v, width, height)
+    out: list = []
+    size = 1
+    while size < max(i1 - i0, j1 - j0) + 1:
+        size *= 2
+    stack = [(i0, j0, size)] if i0 <= i1 and j0 <= j1 else []
+    while stack:
+        bx, by, s = stack.pop()
+        if bx > i1 or by > j1:
+            continue
+        ex, ey = min(bx + s - 1, i1), min(by + s - 1, j1)
+        corners = [(bx, by), (ex, by), (bx, ey), (ex, ey)]
+        outside, full = False, True
+        for (x0, y0), (x1, y1) in edges:
+            owned = owns_expect(x1 - x0, y1 - y0)
+            es = [(x1 - x0) * (cj + 0.5 - y0) - (y1 - y0) * (ci + 0.5 - x0) for ci, cj in corners]
+            outside |= all(e <= 0 for e in es)
+            full &= all(e > 0 or (e == 0 and owned) for e in es)
+        if outside:
+            continue
+        if full:
+            out += [(i, j) for j in range(by, ey + 1) for i in range(bx, ex + 1)]
+        elif s > 1:
+            h = s // 2
+            stack += [(bx, by, h), (bx + h, by, h), (bx, by + h, h), (bx + h, by + h, h)]
+    return np.array(out, int).reshape(-1, 2), len(out)
+
+
 COURSE.register(
     Exercise(
         "traversal",
@@ -414,10 +514,46 @@ COURSE.register(
                         "test only the pixel centres inside the triangle's bounding box (clamped to the viewport), not the whole frame",
                         _full_frame,
                     ),
+                    Mistake(
+                        "last row and column",
+                        "the box runs from i0 to i1 and j0 to j1 inclusive: range(i0, i1 + 1), range(j0, j1 + 1)",
+                        _box_last_left_out,
+                    ),
                 ),
             ),  # noqa: E501
-            Function("scanline", 35, _traversal_cases, traversal_expect, _traversal_judge(_fewer_limit, lambda n: 0)),
-            Function("quadtree", 35, _traversal_cases, traversal_expect, _traversal_judge(_fewer_limit, lambda n: 0)),
+            Function(
+                "scanline",
+                35,
+                _traversal_cases,
+                traversal_expect,
+                _traversal_judge(_fewer_limit, lambda n: 0),
+                (
+                    Mistake(
+                        "span end",
+                        "a row's span [lo, hi] includes its last pixel: range(lo, hi + 1)",
+                        _span_end_left_out,
+                    ),
+                    Mistake(
+                        "right edges",
+                        "a centre exactly on a right edge (one running up) is not the triangle's: the fill rule applies at both ends of the span",
+                        _right_edges_inclusive,
+                    ),  # noqa: E501
+                ),
+            ),
+            Function(
+                "quadtree",
+                35,
+                _traversal_cases,
+                traversal_expect,
+                _traversal_judge(_fewer_limit, lambda n: 0),
+                (
+                    Mistake(
+                        "owned edges rejected",
+                        "a block is outside only when all its corners are outside one edge, a corner on an owned (top-left) edge counting as inside: E < 0, or E = 0 on an edge it does not own",
+                        _quadtree_owned_rejected,
+                    ),  # noqa: E501
+                ),
+            ),
         ),
     )
 )
@@ -463,16 +599,20 @@ def _zbuffer_judge(answer, expected, args):
     return None
 
 
-def _later_wins_ties(convention):
-    """The z-buffer replayed with <= (GL_LEQUAL; >= for the course's): an equal depth replaces."""
+def _replayed(convention, ties_replace=False, clear=None, transposed=False):
+    """The z-buffer replayed fragment by fragment with one mistake: an equal depth replacing
+    (<=, or >= for the course's), another clear value, or the images indexed [i, j] (where
+    that leaves the image, the student's code fails too and no hint is drawn from the case)."""
 
     def wrong(i, j, z, width, height):
         standard = convention == "standard"
-        depth = np.full((height, width), DEPTH_MAX if standard else 0, np.int64)
+        depth = np.full((height, width), (DEPTH_MAX if standard else 0) if clear is None else clear, np.int64)
         index = np.full((height, width), -1, np.int64)
         for k in range(len(i)):
-            if (z[k] <= depth[j[k], i[k]]) if standard else (z[k] >= depth[j[k], i[k]]):
-                depth[j[k], i[k]], index[j[k], i[k]] = z[k], k
+            at = (i[k], j[k]) if transposed else (j[k], i[k])
+            nearer = z[k] < depth[at] if standard else z[k] > depth[at]
+            if nearer or (ties_replace and z[k] == depth[at]):
+                depth[at], index[at] = z[k], k
         return depth, index
 
     return wrong
@@ -499,7 +639,7 @@ COURSE.register(
                     Mistake(
                         "<= instead of <",
                         "GL_LESS: a fragment passes only when strictly nearer; on an equal depth the earlier fragment stays",
-                        _later_wins_ties("standard"),
+                        _replayed("standard", ties_replace=True),
                     ),  # noqa: E501
                     Mistake(
                         "larger is nearer",
@@ -518,13 +658,23 @@ COURSE.register(
                     Mistake(
                         ">= instead of >",
                         "a fragment passes only when strictly nearer (larger z); on an equal depth the earlier fragment stays",
-                        _later_wins_ties("reversed"),
+                        _replayed("reversed", ties_replace=True),
                     ),  # noqa: E501
                     Mistake(
                         "smaller is nearer",
                         "the course's convention keeps the larger z and clears to the minimum, 0",
                         _wrong_convention("reversed"),
                     ),  # noqa: E501
+                    Mistake(
+                        "cleared below the minimum",
+                        "the course's z-buffer clears to the minimum, 0, not below it: a fragment at z = 0 is not nearer than the clear value and is not drawn",
+                        _replayed("reversed", clear=-1),
+                    ),  # noqa: E501
+                    Mistake(
+                        "[i, j]",
+                        "an image is indexed [j, i] (row j, column i): depth[j[k], i[k]]",
+                        _replayed("reversed", transposed=True),
+                    ),
                 ),
             ),
         ),
@@ -566,6 +716,15 @@ def barycentric_expect(tri, i, j):
     out = np.empty_like(weights)
     out[:, tris.slots[0]] = weights  # corner k of the set-up triangle is input vertex slots[k]
     return out
+
+
+def _barycentric_at_corners(tri, i, j):
+    """Weights at (i, j) instead of the centre: the reference's for the triangle moved by +½."""
+    return barycentric_expect(np.asarray(tri, np.float64) + 0.5, i, j)
+
+
+def _barycentric_reversed(tri, i, j):
+    return barycentric_expect(tri, i, j)[:, ::-1]
 
 
 def _perspective_cases(rng, hidden):
@@ -621,7 +780,25 @@ COURSE.register(
         "Barycentric coordinates and perspective-correct interpolation",
         "screen-space weights from edge functions, then corrected by 1/w",
         (
-            Function("barycentric", 35, _barycentric_cases, barycentric_expect, close(1e-9, 1e-9)),
+            Function(
+                "barycentric",
+                35,
+                _barycentric_cases,
+                barycentric_expect,
+                close(1e-9, 1e-9),
+                (
+                    Mistake(
+                        "pixel corner",
+                        "evaluate the weights at the pixel's centre (i + ½, j + ½), not its corner (i, j)",
+                        _barycentric_at_corners,
+                    ),
+                    Mistake(
+                        "vertex order",
+                        "weight k belongs to vertex k: the weight of a is the edge function of the edge opposite a (b → c) over the area",
+                        _barycentric_reversed,
+                    ),  # noqa: E501
+                ),
+            ),
             Function(
                 "perspective_correct",
                 30,

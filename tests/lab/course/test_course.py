@@ -27,14 +27,14 @@ MISTAKES = {
         ("        if 2 * error > b:", "        if 2 * error >= b:", "strictly"),
         ("        if d > 0:", "        if d >= 0:", "tie"),
         ("and not _in_diamond(x1, y1, cx, cy)", "", "end point"),
-        ("int(np.floor(x + 0.5)), int(np.floor(y + 0.5))", "int(x), int(y)", None),
+        ("int(np.floor(x + 0.5)), int(np.floor(y + 0.5))", "int(x), int(y)", "truncates"),
     ],
     "edges": [
         ("return dy < 0 or (dy == 0 and dx > 0)", "return dy > 0 or (dy == 0 and dx < 0)", "downward"),
         ("image &= (e > 0) | ((e == 0) & owns_edge(x1 - x0, y1 - y0))", "image &= e >= 0", "shared edge"),
         ("image &= (e > 0) | ((e == 0) & owns_edge(x1 - x0, y1 - y0))", "image &= e > 0", "neither"),
-        ("    px, py = i + 0.5, j + 0.5\n", "    px, py = i, j\n", None),
-        ("    if area < 0:  # make it counter-clockwise\n", "    if False:\n", None),
+        ("    px, py = i + 0.5, j + 0.5\n", "    px, py = i, j\n", "corner"),
+        ("    if area < 0:  # make it counter-clockwise\n", "    if False:\n", "clockwise"),
     ],
     "traversal": [
         (
@@ -42,18 +42,22 @@ MISTAKES = {
             "    i0, i1, j0, j1 = 0, width - 1, 0, height - 1\n    out, visited = [], 0",
             "bounding box",
         ),  # noqa: E501
-        ("                if last == bound and not owned:", "                if False:", None),
+        ("                if last == bound and not owned:", "                if False:", "right edge"),
         (
             "            if all(e < 0 or (e == 0 and not owned) for e in es):",
             "            if all(e <= 0 for e in es):",
-            None,
+            "owned",
         ),  # noqa: E501
         (
             "    for j in range(j0, j1 + 1):\n        for i in range(i0, i1 + 1):\n            visited += 1",
             "    for j in range(j0, j1):\n        for i in range(i0, i1):\n            visited += 1",
-            None,
+            "inclusive",
         ),
-        ("        out += [(i, j) for i in range(lo, hi + 1)]", "        out += [(i, j) for i in range(lo, hi)]", None),
+        (
+            "        out += [(i, j) for i in range(lo, hi + 1)]",
+            "        out += [(i, j) for i in range(lo, hi)]",
+            "hi + 1",
+        ),
     ],
     "zbuffer": [
         ("        if z[k] < depth[j[k], i[k]]:", "        if z[k] <= depth[j[k], i[k]]:", "strictly"),
@@ -61,7 +65,7 @@ MISTAKES = {
         (
             "    depth = np.zeros((height, width), dtype=np.int64)",
             "    depth = np.full((height, width), -1, dtype=np.int64)",
-            None,
+            "not below",
         ),  # noqa: E501
         (
             "    depth = np.full((height, width), FAR, dtype=np.int64)",
@@ -71,7 +75,7 @@ MISTAKES = {
         (
             "        if z[k] > depth[j[k], i[k]]:\n            depth[j[k], i[k]] = z[k]\n            index[j[k], i[k]] = k",
             "        if z[k] > depth[i[k], j[k]]:\n            depth[i[k], j[k]] = z[k]\n            index[i[k], j[k]] = k",
-            None,
+            "[j, i]",
         ),
     ],
     "barycentric": [
@@ -81,8 +85,8 @@ MISTAKES = {
             "sum",
         ),  # noqa: E501
         ("return perspective_correct(barycentric(tri, i, j), w) @", "return barycentric(tri, i, j) @", "affine"),
-        ("px, py = np.asarray(i) + 0.5, np.asarray(j) + 0.5", "px, py = np.asarray(i), np.asarray(j)", None),
-        ("    return np.stack([la, lb, lc], axis=1)", "    return np.stack([lc, lb, la], axis=1)", None),
+        ("px, py = np.asarray(i) + 0.5, np.asarray(j) + 0.5", "px, py = np.asarray(i), np.asarray(j)", "centre"),
+        ("    return np.stack([la, lb, lc], axis=1)", "    return np.stack([lc, lb, la], axis=1)", "opposite"),
         ("    q = np.asarray(weights) / np.asarray(w)", "    q = np.asarray(weights) * np.asarray(w)", "divided by w"),
     ],
     "cohen_sutherland": [
@@ -240,15 +244,21 @@ def test_each_typical_mistake_loses_points_and_the_modelled_ones_are_named(name,
 
 def test_every_modelled_mistake_is_observable_on_the_public_cases():
     """A hint can only be shown where its mistake changes an answer: each Mistake's answer
-    must fail the judge on at least one public case."""
+    must fail the judge on at least one public case (a case where the mistake's model raises,
+    as the mistaken code would, shows nothing)."""
+
+    def shows(f, mistake, c):
+        try:
+            wrong = _as_answer(mistake.answer(*c.parent_args))
+        except Exception:
+            return False
+        return f.judge(wrong, f.expect(*c.parent_args), c.args) is not None
+
     for ex in COURSE.values():
         cases = draw_cases(ex, None)
         for f in ex.functions:
             for mistake in f.mistakes:
-                failing = [
-                    c for c in cases[f.name]
-                    if f.judge(_as_answer(mistake.answer(*c.parent_args)), f.expect(*c.parent_args), c.args) is not None
-                ]  # fmt: skip
+                failing = [c for c in cases[f.name] if shows(f, mistake, c)]
                 assert failing, f"{ex.name}.{f.name}: mistake {mistake.name!r} passes every public case"
 
 
