@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from shaderlab.conventions import CLIP_PLANES
 from shaderlab.lab.course.model import COURSE, Case, Exercise, Function, Mistake, close, describe, exact
 from shaderlab.reference import clip
 
@@ -56,7 +57,9 @@ def segment_judge(answer, expected, args):
     if not isinstance(answer, tuple) or len(answer) != 2 or any(np.shape(q) != (2,) for q in answer):
         return f"return ((x0, y0), (x1, y1)), got {describe(answer)}"
     got, want = np.array(answer, float), np.array(expected, float)
-    if not np.allclose(got, want, rtol=1e-9, atol=1e-9):
+    # NaN (a division by zero) is never in an expectation, so equal_nan only lets a hint's
+    # model, which divides the same way, match such an answer
+    if not np.allclose(got, want, rtol=1e-9, atol=1e-9, equal_nan=True):
         return f"expected {np.round(want, 6).tolist()} (the end nearer p0 first), got {np.round(got, 6).tolist()}"
     return None
 
@@ -85,13 +88,65 @@ def _no_reject(p0, p1, rect):
     return tuple((min(max(p[0], xmin), xmax), min(max(p[1], ymin), ymax)) for p in (p0, p1))
 
 
+def _replayed(accept_one_inside=False, top_at_ymin=False, reject_both_outside=False, end_taken_as_inside=False):
+    """Cohen–Sutherland as the starter lays it out, with one mistake: accepting when one end
+    is inside, the top crossing's x computed at ymin, rejecting whenever both ends are
+    outside (`c0 and c1`), or a moved end taken as inside without recomputing its code."""
+
+    @np.errstate(divide="ignore", invalid="ignore")
+    def wrong(p0, p1, rect):
+        xmin, ymin, xmax, ymax = rect
+        # numpy floats, as the arrays a student is handed give: a division by zero is a NaN
+        (x0, y0), (x1, y1) = np.asarray(p0, np.float64), np.asarray(p1, np.float64)
+        c0, c1 = clip.outcode(x0, y0, rect), clip.outcode(x1, y1, rect)
+        for _ in range(8):  # each pass moves one end onto an edge: at most four per end
+            if (c0 == 0 or c1 == 0) if accept_one_inside else (c0 == 0 and c1 == 0):
+                return (x0, y0), (x1, y1)
+            if (c0 and c1) if reject_both_outside else (c0 & c1):
+                return None
+            c = c0 or c1
+            if c & clip.TOP:
+                x, y = x0 + (x1 - x0) * ((ymin if top_at_ymin else ymax) - y0) / (y1 - y0), ymax
+            elif c & clip.BOTTOM:
+                x, y = x0 + (x1 - x0) * (ymin - y0) / (y1 - y0), ymin
+            elif c & clip.RIGHT:
+                x, y = xmax, y0 + (y1 - y0) * (xmax - x0) / (x1 - x0)
+            else:
+                x, y = xmin, y0 + (y1 - y0) * (xmin - x0) / (x1 - x0)
+            if c == c0:
+                x0, y0, c0 = x, y, 0 if end_taken_as_inside else clip.outcode(x, y, rect)
+            else:
+                x1, y1, c1 = x, y, clip.outcode(x, y, rect)
+        raise RuntimeError("the mistaken loop does not end on this case")
+
+    return wrong
+
+
+def _outcode_bottom_as_top(x, y, rect):
+    code = clip.outcode(x, y, rect)
+    return code & ~clip.BOTTOM | clip.TOP if code & clip.BOTTOM else code
+
+
 COURSE.register(
     Exercise(
         "cohen_sutherland",
         "Cohen–Sutherland line clipping",
         "region codes, trivial accept and reject, and moving an end onto the edge its code names",
         (
-            Function("outcode", 30, _outcode_cases, outcode_expect, exact),
+            Function(
+                "outcode",
+                30,
+                _outcode_cases,
+                outcode_expect,
+                exact,
+                (
+                    Mistake(
+                        "bottom as top",
+                        "below the rectangle (y < ymin) is BOTTOM (4); TOP (8) is above it (y > ymax)",
+                        _outcode_bottom_as_top,
+                    ),
+                ),
+            ),
             Function(
                 "clip_segment",
                 70,
@@ -108,6 +163,26 @@ COURSE.register(
                         "no reject",
                         "a segment whose ends are outside (even in different regions) may still miss the rectangle: when the codes share a bit, return None",
                         _no_reject,
+                    ),  # noqa: E501
+                    Mistake(
+                        "accept with one end inside",
+                        "accept only when both ends are inside (c0 == 0 and c1 == 0): with one end inside, the other must still be clipped",
+                        _replayed(accept_one_inside=True),
+                    ),  # noqa: E501
+                    Mistake(
+                        "top crossing at ymin",
+                        "the crossing with the top edge is at y = ymax: x = x0 + (x1 − x0)(ymax − y0)/(y1 − y0), each edge with its own y",
+                        _replayed(top_at_ymin=True),
+                    ),  # noqa: E501
+                    Mistake(
+                        "logical and",
+                        "reject when the codes share a bit, c0 & c1 (bitwise): `c0 and c1` rejects every segment with both ends outside, even one that crosses the rectangle",
+                        _replayed(reject_both_outside=True),
+                    ),  # noqa: E501
+                    Mistake(
+                        "code not recomputed",
+                        "after moving an end onto an edge, recompute its code with outcode: it may still be outside another edge",
+                        _replayed(end_taken_as_inside=True),
                     ),  # noqa: E501
                 ),
             ),
@@ -191,6 +266,42 @@ def _near_only(vertices):
     return polygon.astype(np.float64)
 
 
+def _sutherland_hodgman(on_plane_kept=True, t_from_b=False, exits_only=False, near_at_z0=False):
+    """Sutherland–Hodgman as the starter lays it out, with one mistake: a vertex on a plane
+    dropped (d > 0), the crossing's t measured from the wrong end, only the crossings out of
+    the volume added, or the near plane at z = 0 instead of z = −w."""
+
+    def wrong(vertices):
+        planes = _planes(near_at_z0)
+        polygon = [np.asarray(v, np.float64) for v in vertices]
+        for plane in planes:
+            out = []
+            for k in range(len(polygon)):
+                a, b = polygon[k - 1], polygon[k]
+                da, db = a @ plane, b @ plane
+                if (da >= 0 and db < 0) if exits_only else ((da >= 0) != (db >= 0)):
+                    t = db / (db - da) if t_from_b else da / (da - db)
+                    out.append(a + t * (b - a))
+                if db >= 0 if on_plane_kept else db > 0:
+                    out.append(b)
+            polygon = out
+        return np.array(polygon).reshape(-1, 4)
+
+    return wrong
+
+
+def _planes(near_at_z0=False):
+    """The six planes as rows p with p·v >= 0 inside (conventions.CLIP_PLANES); row 4 is the near one."""
+    planes = np.array(CLIP_PLANES, np.float64)
+    if near_at_z0:
+        planes[4] = (0, 0, 1, 0)
+    return planes
+
+
+def _distances_near_at_z0(vertices):
+    return np.asarray(vertices, np.float64) @ _planes(near_at_z0=True).T
+
+
 def plane_expect(vertices):
     return clip.plane_distances(np.asarray(vertices, np.float32)).astype(np.float64)
 
@@ -206,7 +317,20 @@ COURSE.register(
         "View-volume clipping of triangles in homogeneous coordinates",
         "Sutherland–Hodgman against the six planes −w <= x, y, z <= w, before the divide",
         (
-            Function("plane_distances", 20, _distance_cases, plane_expect, close(1e-6, 1e-6)),
+            Function(
+                "plane_distances",
+                20,
+                _distance_cases,
+                plane_expect,
+                close(1e-6, 1e-6),
+                (
+                    Mistake(
+                        "near plane at z = 0",
+                        "the near plane is z >= −w: its distance is z + w, like every plane's ±coordinate + w",
+                        _distances_near_at_z0,
+                    ),
+                ),
+            ),
             Function(
                 "clip_triangle",
                 80,
@@ -224,6 +348,26 @@ COURSE.register(
                         "clip against all six planes (x, y and z against ±w), not only the near plane",
                         _near_only,
                     ),  # noqa: E501
+                    Mistake(
+                        "vertex on a plane dropped",
+                        "a vertex exactly on a plane (distance 0) is inside: keep it when d >= 0",
+                        _sutherland_hodgman(on_plane_kept=False),
+                    ),
+                    Mistake(
+                        "t from the wrong end",
+                        "the crossing of edge a → b is at t = d_a / (d_a − d_b), measured from a",
+                        _sutherland_hodgman(t_from_b=True),
+                    ),
+                    Mistake(
+                        "exits only",
+                        "add the crossing point for an edge entering the volume too, not only for one leaving it: whenever d_a and d_b differ in sign",
+                        _sutherland_hodgman(exits_only=True),
+                    ),  # noqa: E501
+                    Mistake(
+                        "near plane at z = 0",
+                        "the near plane is z >= −w (distance z + w), not z >= 0",
+                        _sutherland_hodgman(near_at_z0=True),
+                    ),
                 ),
             ),
         ),

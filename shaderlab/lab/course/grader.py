@@ -196,7 +196,7 @@ def _judge(function, cases, answers) -> FunctionResult:
     judged = []
     for case, answer in zip(cases, answers):
         if answer.status != "ok":
-            judged.append(Judged(case.kind, False, answer.message))
+            judged.append(Judged(case.kind, False, answer.message, returned=False))
             continue
         expected = function.expect(*case.parent_args)
         try:
@@ -213,7 +213,7 @@ def _hints(function, cases, judged) -> list:
     hints = []
     for mistake in function.mistakes:
         for case, j in zip(cases, judged):
-            if j.passed or j.answer is None:
+            if j.passed or not j.returned:
                 continue
             try:
                 wrong = _as_answer(mistake.answer(*case.parent_args))
@@ -235,7 +235,7 @@ def _hints(function, cases, judged) -> list:
 def _as_expected(wrong, expected):
     """A mistake's answer in the form of an expectation: where the expectation carries what
     the judge needs beside the values (pixels not judged, an ambiguity mask), keep that."""
-    if isinstance(expected, tuple) and not isinstance(wrong, tuple):
+    if isinstance(expected, tuple) and wrong is not None and not isinstance(wrong, tuple):
         return (wrong,) + expected[1:]
     return wrong
 

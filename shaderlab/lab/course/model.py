@@ -171,9 +171,11 @@ def pixel_set(answer, expected, args, ignore=()) -> str | None:
 
 @dataclass
 class Judged:
-    """One case's verdict."""
+    """One case's verdict; `returned` is False where the function raised or ran out of time
+    (its answer is then not a value, where None can be one)."""
 
     kind: str
     passed: bool
     message: str = ""
     answer: object = field(default=None, repr=False)
+    returned: bool = True

@@ -90,22 +90,22 @@ MISTAKES = {
         ("    q = np.asarray(weights) / np.asarray(w)", "    q = np.asarray(weights) * np.asarray(w)", "divided by w"),
     ],
     "cohen_sutherland": [
-        ("        if c0 == 0 and c1 == 0:", "        if c0 == 0 or c1 == 0:", None),
-        ("(ymax - y0) / (y1 - y0), ymax", "(ymin - y0) / (y1 - y0), ymax", None),
-        ("        code |= BOTTOM", "        code |= TOP", None),
-        ("        if c0 & c1:", "        if c0 and c1:", None),
-        ("            x0, y0, c0 = x, y, outcode(x, y, rect)", "            x0, y0, c0 = x, y, 0", None),
+        ("        if c0 == 0 and c1 == 0:", "        if c0 == 0 or c1 == 0:", "one end inside"),
+        ("(ymax - y0) / (y1 - y0), ymax", "(ymin - y0) / (y1 - y0), ymax", "own y"),
+        ("        code |= BOTTOM", "        code |= TOP", "BOTTOM (4)"),
+        ("        if c0 & c1:", "        if c0 and c1:", "bitwise"),
+        ("            x0, y0, c0 = x, y, outcode(x, y, rect)", "            x0, y0, c0 = x, y, 0", "another edge"),
     ],
     "clipping": [
         ("    for plane in PLANES:", "    for plane in PLANES[4:5]:", "six planes"),
         (
             "            if db >= 0:\n                out.append(b)",
             "            if db > 0:\n                out.append(b)",
-            None,
+            "exactly on a plane",
         ),  # noqa: E501
-        ("[0, 0, 1, 1], [0, 0, -1, 1]]", "[0, 0, 1, 0], [0, 0, -1, 1]]", None),
-        ("                t = da / (da - db)", "                t = db / (db - da)", None),
-        ("            if (da >= 0) != (db >= 0):", "            if da >= 0 and db < 0:", None),
+        ("[0, 0, 1, 1], [0, 0, -1, 1]]", "[0, 0, 1, 0], [0, 0, -1, 1]]", "z + w"),
+        ("                t = da / (da - db)", "                t = db / (db - da)", "measured from a"),
+        ("            if (da >= 0) != (db >= 0):", "            if da >= 0 and db < 0:", "entering"),
     ],
     "shading": [
         (
