@@ -61,19 +61,24 @@ def _phong_cases(rng, hidden):
     return [Case("light behind", (position, away, eye, light, material))] + [case("random") for _ in range(4)]
 
 
-def _phong_no_backface_check(position, normal, eye, light, material):
-    """A highlight where the light is behind the surface (n·l <= 0)."""
-    m = _material(material, len(position))
-    l = shading.normalize(np.asarray(light) - position)
-    v = shading.normalize(np.asarray(eye) - position)
-    n_dot_l = shading.dot(normal, l)
-    r = 2 * n_dot_l[:, None] * normal - l
-    spec = m["ks"] * np.power(np.maximum(shading.dot(r, v), 0), m["shininess"])
-    return (
-        m["ka"][:, None] * m["color"]
-        + m["kd"][:, None] * m["color"] * np.maximum(n_dot_l, 0)[:, None]
-        + spec[:, None] * np.ones((1, 3))
-    )
+def _phong_replayed(backface_check=True, mirrored=False, diffuse_clamped=True):
+    """The Phong model with one mistake: a highlight where the light is behind the surface
+    (n·l <= 0), r = l − 2(n·l)n (the mirror direction turned around), or an unclamped
+    diffuse term that subtracts light where n·l < 0."""
+
+    def wrong(position, normal, eye, light, material):
+        m = _material(material, len(position))
+        l = shading.normalize(np.asarray(light) - position)
+        v = shading.normalize(np.asarray(eye) - position)
+        n_dot_l = shading.dot(normal, l)
+        r = (2 * n_dot_l[:, None] * normal - l) * (-1 if mirrored else 1)
+        spec = m["ks"] * np.power(np.maximum(shading.dot(r, v), 0), m["shininess"])
+        if backface_check:
+            spec = np.where(n_dot_l > 0, spec, 0.0)
+        diffuse = np.maximum(n_dot_l, 0) if diffuse_clamped else n_dot_l
+        return m["ka"][:, None] * m["color"] + m["kd"][:, None] * m["color"] * diffuse[:, None] + spec[:, None]
+
+    return wrong
 
 
 def _phong_blinn(position, normal, eye, light, material):
@@ -151,6 +156,10 @@ def _phong_not_renormalised(vertices, normals, faces, face, weights, eye, light,
     return np.clip(lit, 0, 1)
 
 
+def _gouraud_thirds(vertices, normals, faces, face, weights, eye, light, material):
+    return gouraud_expect(vertices, normals, faces, face, np.asarray(weights) / 3, eye, light, material)
+
+
 def _gouraud_per_pixel(vertices, normals, faces, face, weights, eye, light, material):
     return phong_shading_expect(vertices, normals, faces, face, weights, eye, light, material)
 
@@ -173,12 +182,22 @@ COURSE.register(
                     Mistake(
                         "highlight from behind",
                         "no specular term where the light is behind the surface (n·l <= 0)",
-                        _phong_no_backface_check,
+                        _phong_replayed(backface_check=False),
                     ),  # noqa: E501
                     Mistake(
                         "Blinn's half vector",
                         "Phong's specular term uses the mirror direction r = 2(n·l)n − l and max(r·v, 0)^p, not Blinn's half vector",
                         _phong_blinn,
+                    ),  # noqa: E501
+                    Mistake(
+                        "mirror direction reversed",
+                        "the mirror direction is r = 2(n·l)n − l, l reflected about n: l − 2(n·l)n points into the surface",
+                        _phong_replayed(mirrored=True),
+                    ),  # noqa: E501
+                    Mistake(
+                        "diffuse not clamped",
+                        "clamp the diffuse term, max(n·l, 0): a light behind the surface adds nothing, it does not subtract",
+                        _phong_replayed(diffuse_clamped=False),
                     ),  # noqa: E501
                 ),
             ),
@@ -207,6 +226,11 @@ COURSE.register(
                         "per pixel",
                         "Gouraud lights the three vertices and interpolates the colours; interpolating the normal and lighting per point is Phong shading",
                         _gouraud_per_pixel,
+                    ),
+                    Mistake(
+                        "weights divided by 3",
+                        "the barycentric weights already add up to 1: weight corner k's colour by w_k, not w_k / 3",
+                        _gouraud_thirds,
                     ),
                 ),  # noqa: E501
             ),
@@ -261,6 +285,20 @@ def _bilinear_no_half(texels, u, v):
     """Texel corners taken as centres: x = u·W instead of u·W − ½."""
     h, w = texels.shape[:2]
     return bilinear_expect(texels, np.asarray(u) + 0.5 / w, np.asarray(v) + 0.5 / h)
+
+
+def _bilinear_weights_swapped(texels, u, v):
+    """The horizontal weight taken from y and the vertical one from x."""
+    h, w = texels.shape[:2]
+    x, y = np.asarray(u, float) * w - 0.5, np.asarray(v, float) * h - 0.5
+    i, j = np.floor(x).astype(int), np.floor(y).astype(int)
+    b, a = (x - i)[:, None], (y - j)[:, None]
+
+    def texel(di, dj):
+        return texels[(j + dj) % h, (i + di) % w] / 255.0
+
+    bottom = texel(0, 0) + a * (texel(1, 0) - texel(0, 0))
+    return bottom + b * (texel(0, 1) + a * (texel(1, 1) - texel(0, 1)) - bottom)
 
 
 def _bilinear_clamp(texels, u, v):
@@ -342,6 +380,10 @@ def _lod_no_size(dudx, dvdx, dudy, dvdy, width, height):
     return lod_expect(dudx, dvdx, dudy, dvdy, 1, 1)
 
 
+def _lod_not_halved(dudx, dvdx, dudy, dvdy, width, height):
+    return 2 * lod_expect(dudx, dvdx, dudy, dvdy, width, height)
+
+
 def _trilinear_cases(rng, hidden):
     def case(kind, n=40):
         return Case(kind, (_texels(rng, 16, 16), rng.uniform(0, 1, n), rng.uniform(0, 1, n), rng.uniform(-1, 5.5, n)))
@@ -365,6 +407,16 @@ def trilinear_expect(texels, u, v, lod):
 def _trilinear_nearest_level(texels, u, v, lod):
     levels = derived.mip_chain(texels)
     d = np.clip(np.rint(np.maximum(lod, 0)), 0, len(levels) - 1).astype(int)
+    out = np.zeros((len(u), 4))
+    for k in np.unique(d):
+        out[d == k] = texture.sample_bilinear(levels[k], u[d == k], v[d == k], "repeat")
+    return out
+
+
+def _trilinear_lower_level(texels, u, v, lod):
+    """Level ⌊λ⌋ alone, not blended with the next."""
+    levels = derived.mip_chain(texels)
+    d = np.clip(np.floor(np.maximum(lod, 0)), 0, len(levels) - 1).astype(int)
     out = np.zeros((len(u), 4))
     for k in np.unique(d):
         out[d == k] = texture.sample_bilinear(levels[k], u[d == k], v[d == k], "repeat")
@@ -396,6 +448,11 @@ COURSE.register(
                         "wrap the texel indices with repeat (i mod W), not clamp: the sample at u = 0.01 blends the last column with the first",
                         _bilinear_clamp,
                     ),  # noqa: E501
+                    Mistake(
+                        "weights swapped",
+                        "blend columns i and i + 1 by frac(x) and rows j and j + 1 by frac(y), not the other way round",
+                        _bilinear_weights_swapped,
+                    ),
                 ),
             ),
             Function(
@@ -429,6 +486,11 @@ COURSE.register(
                         "measure the footprint in texels: multiply du by the width and dv by the height",
                         _lod_no_size,
                     ),  # noqa: E501
+                    Mistake(
+                        "log of ρ²",
+                        "λ = log2 ρ = ½ log2 ρ²: halve the log of the squared length",
+                        _lod_not_halved,
+                    ),
                 ),
             ),
             Function(
@@ -442,6 +504,11 @@ COURSE.register(
                         "nearest level",
                         "trilinear blends two levels, ⌊λ⌋ and ⌊λ⌋ + 1, by frac(λ); rounding λ to one level is GL_LINEAR_MIPMAP_NEAREST",
                         _trilinear_nearest_level,
+                    ),
+                    Mistake(
+                        "no blend",
+                        "blend the two levels by frac(λ), a + frac(λ)(b − a): level ⌊λ⌋ alone jumps at every integer λ",
+                        _trilinear_lower_level,
                     ),
                 ),  # noqa: E501
             ),
@@ -484,6 +551,12 @@ def _coordinates_no_divide(matrix, positions, resolution):
     clip = np.c_[positions, np.ones(len(positions))] @ np.asarray(matrix, np.float64).T
     r = resolution
     return np.stack([(clip[:, 0] + 1) / 2 * r, (clip[:, 1] + 1) / 2 * r, clip[:, 2] / 2 + 0.5], 1)
+
+
+def _coordinates_z_unmapped(matrix, positions, resolution):
+    out = coordinates_expect(matrix, positions, resolution)
+    out[:, 2] = 2 * out[:, 2] - 1  # NDC z, left in [−1, 1]
+    return out
 
 
 def _lit_cases(rng, hidden):
@@ -530,6 +603,12 @@ def _lit_no_bias(depth, x, y, z, bias):
     return lit_expect(depth, x, y, z, 0.0)
 
 
+def _lit_rounded(depth, x, y, z, bias):
+    """The column found with round(x) (x given as the centre of the texel it picks)."""
+    r = np.asarray(depth).shape[0]
+    return lit_expect(depth, np.clip(np.round(x), 0, r - 1) + 0.5, y, z, bias)
+
+
 def _lit_transposed(depth, x, y, z, bias):
     return lit_expect(np.asarray(depth).T, x, y, z, bias)
 
@@ -552,6 +631,11 @@ COURSE.register(
                         "divide the light's clip coordinates by w before mapping x, y to texels and z to [0, 1]",
                         _coordinates_no_divide,
                     ),
+                    Mistake(
+                        "z not mapped",
+                        "map z from NDC's [−1, 1] to the map's [0, 1] as GL does: z/2 + ½",
+                        _coordinates_z_unmapped,
+                    ),
                 ),  # noqa: E501
             ),
             Function(
@@ -568,6 +652,11 @@ COURSE.register(
                     ),  # noqa: E501
                     Mistake(
                         "rows and columns swapped", "the map is indexed [row, column] = [⌊y⌋, ⌊x⌋]", _lit_transposed
+                    ),  # noqa: E501
+                    Mistake(
+                        "rounded",
+                        "texel i covers x in [i, i + 1): take ⌊x⌋, not round(x), which picks the next texel past the centre",
+                        _lit_rounded,
                     ),  # noqa: E501
                 ),
             ),

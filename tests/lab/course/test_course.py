@@ -118,10 +118,10 @@ MISTAKES = {
         (
             "        colour = colour + weights[:, k : k + 1] * phong(",
             "        colour = colour + weights[:, k : k + 1] / 3 * phong(",
-            None,
+            "add up to 1",
         ),  # noqa: E501
-        ("    r = 2 * n_dot_l[:, None] * n - l", "    r = l - 2 * n_dot_l[:, None] * n", None),
-        ("kd * color * np.maximum(n_dot_l, 0)[:, None]", "kd * color * n_dot_l[:, None]", None),
+        ("    r = 2 * n_dot_l[:, None] * n - l", "    r = l - 2 * n_dot_l[:, 'reflected about n'] * n", None),
+        ("kd * color * np.maximum(n_dot_l, 0)[:, None]", "kd * color * n_dot_l[:, 'does not subtract']", None),
     ],
     "texture": [
         ("x, y = u * w - 0.5, v * h - 0.5", "x, y = u * w, v * h", "½"),
@@ -131,19 +131,19 @@ MISTAKES = {
             "nearest",
         ),  # noqa: E501
         ("rho2 = np.maximum(", "rho2 = np.minimum(", "longer"),
-        ("        out[n] = a + f * (b - a)", "        out[n] = a", None),
-        ("    a, b = (x - i)[:, None], (y - j)[:, None]", "    b, a = (x - i)[:, None], (y - j)[:, None]", None),
-        ("    return 0.5 * np.log2(rho2)", "    return np.log2(rho2)", None),
+        ("        out[n] = a + f * (b - a)", "        out[n] = a", "alone"),
+        ("    a, b = (x - i)[:, None], (y - j)[:, None]", "    b, a = (x - i)[:, 'frac(x)'], (y - j)[:, None]", None),
+        ("    return 0.5 * np.log2(rho2)", "    return np.log2(rho2)", "½ log2"),
     ],
     "shadow_buffer": [
         ("    return (z - bias <= stored).astype(float)", "    return (z <= stored).astype(float)", "bias"),
         ("    stored = depth[j, i] /", "    stored = depth[i, j] /", "row"),
         ("    ndc = clip[:, :3] / clip[:, 3:]", "    ndc = clip[:, :3]", "divide"),
-        ("    z = ndc[:, 2] / 2 + 0.5", "    z = ndc[:, 2]", None),
+        ("    z = ndc[:, 2] / 2 + 0.5", "    z = ndc[:, 2]", "z/2 + ½"),
         (
             "    i = np.clip(np.floor(x).astype(int), 0, r - 1)",
             "    i = np.clip(np.round(x).astype(int), 0, r - 1)",
-            None,
+            "not round(x)",
         ),
     ],
     "loop": [
