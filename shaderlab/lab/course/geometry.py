@@ -108,6 +108,29 @@ def _vertex_points_unmoved(vertices, faces):
     return np.asarray(vertices, float)
 
 
+def _vertex_points_old_weight_one_minus_u(vertices, faces):
+    """An interior vertex kept with weight 1 − u instead of 1 − n·u: the reference's point
+    plus (n − 1)·u·p."""
+    out = vertex_points_expect(vertices, faces)
+    edges, inverse = meshes.unique_edges(faces)
+    on_boundary = np.zeros(len(vertices), bool)
+    on_boundary[edges[np.bincount(inverse, minlength=len(edges)) == 1].ravel()] = True
+    valence = np.bincount(edges.ravel(), minlength=len(vertices))
+    for k in np.flatnonzero(~on_boundary & (valence > 0)):
+        n = int(valence[k])
+        out[k] += (n - 1) * float(subdivision.loop_vertex_weight(n)) * np.asarray(vertices[k], float)
+    return out
+
+
+def _subdivide_middle_reversed(vertices, faces):
+    """The middle child listed (ab, ca, bc): turned the other way round from its parent."""
+    v, f = subdivide_expect(vertices, faces)
+    f = np.array(f)
+    middle = (f >= len(vertices)).all(axis=1)
+    f[middle] = f[middle][:, ::-1]
+    return v, f
+
+
 def _weight_cases(rng, hidden):
     if hidden:
         return [Case("hidden", (int(n),)) for n in rng.integers(3, 20, 6)]
@@ -170,9 +193,27 @@ COURSE.register(
                         "the old vertices move too: (1 − n·u) p + u·Σ q_j inside, 3/4 p + 1/8 (b0 + b1) on the boundary",
                         _vertex_points_unmoved,
                     ),  # noqa: E501
+                    Mistake(
+                        "old weight 1 − u",
+                        "an interior vertex keeps 1 − n·u of itself (each of its n neighbours takes u, so the weights add up to 1), not 1 − u",
+                        _vertex_points_old_weight_one_minus_u,
+                    ),  # noqa: E501
                 ),
             ),
-            Function("subdivide", 30, _mesh_cases, subdivide_expect, subdivide_judge),
+            Function(
+                "subdivide",
+                30,
+                _mesh_cases,
+                subdivide_expect,
+                subdivide_judge,
+                (
+                    Mistake(
+                        "middle child reversed",
+                        "list the middle child as (ab, bc, ca), the parent's orientation: (ab, ca, bc) faces the other way",
+                        _subdivide_middle_reversed,
+                    ),
+                ),
+            ),
         ),
     )
 )
@@ -203,6 +244,13 @@ def plane_expect(a, b, c):
 def _plane_unnormalised(a, b, c):
     n = np.cross(b - a, c - a)
     p = np.append(n, -n @ a)
+    return np.outer(p, p)
+
+
+def _plane_offset_sign(a, b, c):
+    n = np.cross(b - a, c - a)
+    n = n / np.linalg.norm(n)
+    p = np.append(n, n @ a)
     return np.outer(p, p)
 
 
@@ -237,9 +285,25 @@ def _collapse_midpoint(q, pu, pv):
     return np.array([*point, qem.quadric_error(q10, *point)])
 
 
+def _collapse_on_segment(q, pu, pv):
+    """The fallback always: the best point of the edge, even where A x = −b has a solution."""
+    q10 = np.asarray(q)[np.triu_indices(4)]
+    point = qem.best_on_segment(q10, pu, pv)
+    return np.asarray(point), qem.quadric_error(q10, *point)
+
+
+def _collapse_cost_at_w0(q, pu, pv):
+    """The right position, its cost computed with v = (x, 0): the plane offsets left out."""
+    e = collapse_expect(q, pu, pv)
+    v = np.append(e[:3], 0.0)
+    return e[:3], v @ np.asarray(q) @ v
+
+
 def _collapse_judge(answer, expected, args):
     if not isinstance(answer, tuple) or len(answer) != 2:
         return f"return (position, cost), got {describe(answer)}"
+    if isinstance(expected, tuple):  # a mistake's (position, cost), matched against the answer for its hint
+        expected = np.concatenate([np.ravel(expected[0]), np.ravel(expected[1])])
     got = np.concatenate([np.ravel(answer[0]), np.ravel(answer[1])])
     return close(1e-6, 1e-9)(got, expected, args)
 
@@ -272,6 +336,9 @@ def simplify_judge(answer, expected, args):
     if not isinstance(answer, tuple) or len(answer) != 2:
         return f"return (vertices, faces), got {describe(answer)}"
     v, f = answer
+    if isinstance(expected, tuple):  # a mistake's mesh, matched against the answer for its hint
+        same = v.shape == expected[0].shape and f.shape == expected[1].shape
+        return None if same and np.allclose(v, expected[0]) and np.array_equal(f, expected[1]) else "another mesh"
     if f.ndim != 2 or f.shape[1] != 3 or f.dtype.kind not in "iu" or v.ndim != 2 or v.shape[1] != 3:
         return f"expected (V, 3) vertices and (F, 3) integer faces, got {v.shape} and {f.shape}"
     if not target // 2 <= len(f) <= target:
@@ -284,6 +351,36 @@ def simplify_judge(answer, expected, args):
     if error > 2 * expected + 1e-3:
         return f"mean distance to the input {error:.4g}, more than 2× the reference's {expected:.4g} + 1e-3"
     return None
+
+
+def _simplify_replayed(costliest=False, merged=True):
+    """The greedy loop as the starter lays it out (edges in the order a set of them gives,
+    the first of equal costs kept), with one mistake: the costliest edge collapsed instead
+    of the cheapest, or the removed vertex's quadric not added to the kept one's."""
+
+    def wrong(vertices, faces, target):
+        v = np.array(vertices, float)
+        f = [tuple(t) for t in np.asarray(faces).tolist()]
+        quadrics = np.zeros((len(v), 4, 4))
+        for a, b, c in f:
+            quadrics[[a, b, c]] += plane_expect(v[a], v[b], v[c])
+        while len(f) > target:
+            edges = {(min(a, b), max(a, b)) for t in f for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))}
+            best = None
+            for a, b in edges:
+                e = collapse_expect(quadrics[a] + quadrics[b], v[a], v[b])
+                if best is None or (e[3] > best[0] if costliest else e[3] < best[0]):
+                    best = (e[3], a, b, e[:3])
+            _, a, b, x = best
+            v[a] = x
+            if merged:
+                quadrics[a] += quadrics[b]
+            f = [t for t in (tuple(a if i == b else i for i in t) for t in f) if len(set(t)) == 3]
+        used = sorted({i for t in f for i in t})
+        remap = {old: new for new, old in enumerate(used)}
+        return v[used], np.array([[remap[i] for i in t] for t in f])
+
+    return wrong
 
 
 def _simplify_shortest_edges(vertices, faces, target):
@@ -317,6 +414,11 @@ COURSE.register(
                         "the plane p = (n, d) needs a unit normal n, so that pᵀv is the distance",
                         _plane_unnormalised,
                     ),
+                    Mistake(
+                        "offset sign",
+                        "the plane's offset is d = −n·a, so that n·v + d = 0 for every point v of the plane",
+                        _plane_offset_sign,
+                    ),
                 ),  # noqa: E501
             ),
             Function(
@@ -331,9 +433,37 @@ COURSE.register(
                         "the best position solves A x = −b (the gradient of vᵀQv is zero); only when A is singular fall back to the best point on the edge",
                         _collapse_as_flat,
                     ),
+                    Mistake(
+                        "always on the edge",
+                        "where A is invertible, the optimal position solves A x = −b, off the edge if need be; the edge's best point is only the fallback",
+                        _collapse_on_segment,
+                    ),  # noqa: E501
+                    Mistake(
+                        "cost with w = 0",
+                        "the cost is vᵀQv with v = (x, y, z, 1), homogeneous with w = 1",
+                        _collapse_cost_at_w0,
+                    ),
                 ),  # noqa: E501
             ),
-            Function("simplify", 35, _simplify_cases, simplify_expect, simplify_judge),
+            Function(
+                "simplify",
+                35,
+                _simplify_cases,
+                simplify_expect,
+                simplify_judge,
+                (
+                    Mistake(
+                        "costliest first",
+                        "collapse the cheapest edge each time (the smallest cost), not the costliest",
+                        _simplify_replayed(costliest=True),
+                    ),
+                    Mistake(
+                        "quadrics not merged",
+                        "after collapsing (a, b) into a, add b's quadric to a's: the merged vertex answers for both vertices' planes",
+                        _simplify_replayed(merged=False),
+                    ),  # noqa: E501
+                ),
+            ),
         ),
         time_limit=60.0,
     )
@@ -381,6 +511,31 @@ def _de_boor_open_end(control, knots, degree, t):
     return out
 
 
+def _de_boor_replayed(denominator=lambda i, p, r: i + p + 1 - r, ascending=False, last_span=lambda n, p: n):
+    """de Boor's recurrence as the starter lays it out, with one mistake: the span search
+    going past the last non-empty span (at t_max it then reads past the control points,
+    an IndexError), another knot in alpha's denominator, or the points updated in ascending
+    j (each then reads a point already updated at this level)."""
+
+    def wrong(control, knots, degree, t):
+        p, n = degree, len(control) - 1
+        out = []
+        for s in t:
+            k = p
+            while k < last_span(n, p) and knots[k + 1] <= s:
+                k += 1
+            d = [np.array(control[j], float) for j in range(k - p, k + 1)]
+            for r in range(1, p + 1):
+                for j in range(r, p + 1) if ascending else range(p, r - 1, -1):
+                    i = k - p + j
+                    alpha = (s - knots[i]) / (knots[denominator(i, p, r)] - knots[i])
+                    d[j] = (1 - alpha) * d[j - 1] + alpha * d[j]
+            out.append(d[p])
+        return np.array(out)
+
+    return wrong
+
+
 COURSE.register(
     Exercise(
         "curves",
@@ -413,6 +568,26 @@ COURSE.register(
                         "at t = t_max, use the last non-empty span (k = n), so the curve ends at its last control point",
                         _de_boor_open_end,
                     ),
+                    Mistake(
+                        "span search past the end",
+                        "t_max lies in no half-open span [t_k, t_k+1): stop the span search at the last non-empty one, k = n (while k < n and ...)",
+                        _de_boor_replayed(last_span=lambda n, p: n + p - 1),
+                    ),  # noqa: E501
+                    Mistake(
+                        "denominator without r",
+                        "alpha's denominator at level r is t_(i+p+1−r) − t_i: it shrinks with r, it is not t_(i+p) − t_i",
+                        _de_boor_replayed(denominator=lambda i, p, r: i + p),
+                    ),  # noqa: E501
+                    Mistake(
+                        "denominator t_(i+p+1)",
+                        "alpha's denominator at level r is t_(i+p+1−r) − t_i, not t_(i+p+1) − t_i at every level",
+                        _de_boor_replayed(denominator=lambda i, p, r: i + p + 1),
+                    ),  # noqa: E501
+                    Mistake(
+                        "ascending update",
+                        "update d[j] from j = p down to r: going up, d[j − 1] is already this level's point when d[j] reads it",
+                        _de_boor_replayed(ascending=True),
+                    ),  # noqa: E501
                 ),  # noqa: E501
             ),
         ),
@@ -493,6 +668,13 @@ def _mandelbrot_sequential(cx, cy, iterations, radius, view):
     return counts
 
 
+def _mandelbrot_from_c(cx, cy, iterations, radius, view):
+    """The orbit started at z_0 = c, one step ahead: the reference's count for one more
+    iteration, less one."""
+    counts, _ = mandelbrot_expect(cx, cy, iterations, radius, dataclasses.replace(view, iterations=iterations + 1))
+    return counts - 1
+
+
 def _mandelbrot_radius_unsquared(cx, cy, iterations, radius, view):
     """Compares |z|² with R instead of R² (R >= 2 is the smallest radius allowed, so |z| > √R)."""
     counts, _ = mandelbrot_expect(
@@ -534,6 +716,11 @@ COURSE.register(
                         "update x and y together (x, y = x² − y² + c_x, 2·x·y + c_y): y must be computed from the old x",
                         _mandelbrot_sequential,
                     ),
+                    Mistake(
+                        "started at c",
+                        "start the orbit at z_0 = 0, not at c: starting at c is one iteration ahead, so every count comes out one short",
+                        _mandelbrot_from_c,
+                    ),  # noqa: E501
                 ),
             ),
         ),

@@ -209,14 +209,23 @@ def _judge(function, cases, answers) -> FunctionResult:
 
 def _hints(function, cases, judged) -> list:
     """The hints of the mistakes whose answers the failing answers match, on a case where
-    the mistake is observable (its answer differs from the reference's)."""
+    the mistake is observable (its answer differs from the reference's), or whose code
+    raises where the submission raised the same exception."""
     hints = []
     for mistake in function.mistakes:
         for case, j in zip(cases, judged):
-            if j.passed or not j.returned:
+            if j.passed:
                 continue
             try:
                 wrong = _as_answer(mistake.answer(*case.parent_args))
+            except Exception as exc:
+                if not j.returned and j.message.startswith(f"{type(exc).__name__}:"):
+                    hints.append(mistake.hint)
+                    break
+                continue
+            if not j.returned:
+                continue
+            try:
                 expected = function.expect(*case.parent_args)
                 if function.judge(wrong, expected, case.args) is None:
                     continue  # the mistake does not show on this case

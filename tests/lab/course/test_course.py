@@ -19,8 +19,8 @@ SOLUTIONS = Path(__file__).resolve().parent / "solutions"
 HIDDEN = 4242
 
 # Five or more typical mistakes per exercise, each an edit of the solution as a student would
-# make it: (old, new, a word the hint that names it must contain, or None where no hint is
-# modelled). Each must lose points.
+# make it: (old, new, a word of the hint that names it). Each must lose points, and the
+# grader's feedback must show that hint (the mistake modelled in the parent, lab/course/*.py).
 MISTAKES = {
     "lines": [
         ("int(np.floor(x + 0.5)), int(np.floor(y + 0.5))", "int(round(x)), int(round(y))", "floor"),
@@ -120,8 +120,8 @@ MISTAKES = {
             "        colour = colour + weights[:, k : k + 1] / 3 * phong(",
             "add up to 1",
         ),  # noqa: E501
-        ("    r = 2 * n_dot_l[:, None] * n - l", "    r = l - 2 * n_dot_l[:, 'reflected about n'] * n", None),
-        ("kd * color * np.maximum(n_dot_l, 0)[:, None]", "kd * color * n_dot_l[:, 'does not subtract']", None),
+        ("    r = 2 * n_dot_l[:, None] * n - l", "    r = l - 2 * n_dot_l[:, None] * n", "reflected about n"),
+        ("kd * color * np.maximum(n_dot_l, 0)[:, None]", "kd * color * n_dot_l[:, None]", "does not subtract"),
     ],
     "texture": [
         ("x, y = u * w - 0.5, v * h - 0.5", "x, y = u * w, v * h", "½"),
@@ -132,7 +132,7 @@ MISTAKES = {
         ),  # noqa: E501
         ("rho2 = np.maximum(", "rho2 = np.minimum(", "longer"),
         ("        out[n] = a + f * (b - a)", "        out[n] = a", "alone"),
-        ("    a, b = (x - i)[:, None], (y - j)[:, None]", "    b, a = (x - i)[:, 'frac(x)'], (y - j)[:, None]", None),
+        ("    a, b = (x - i)[:, None], (y - j)[:, None]", "    b, a = (x - i)[:, None], (y - j)[:, None]", "frac(x)"),
         ("    return 0.5 * np.log2(rho2)", "    return np.log2(rho2)", "½ log2"),
     ],
     "shadow_buffer": [
@@ -147,27 +147,31 @@ MISTAKES = {
         ),
     ],
     "loop": [
-        ("    return (5 / 8 - (3 / 8 + math.cos(2 * math.pi / n) / 4) ** 2) / n", "    return 3 / (8 * n)", None),
+        ("    return (5 / 8 - (3 / 8 + math.cos(2 * math.pi / n) / 4) ** 2) / n", "    return 3 / (8 * n)", "Warren"),
         (
             "        if len(opposite) == 1:\n            points.append((vertices[u] + vertices[v]) / 2)",
             "        if True:\n            points.append((vertices[u] + vertices[v]) / 2)",
             "3/8",
         ),  # noqa: E501
-        ("            out[k] = 3 / 4 * p + 1 / 8 * (vertices[b0] + vertices[b1])", "            out[k] = p", None),
+        ("            out[k] = 3 / 4 * p + 1 / 8 * (vertices[b0] + vertices[b1])", "            out[k] = p", "3/4 p"),
         (
             "new += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]",
             "new += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, ca, bc)]",
-            None,
+            "middle child",
         ),  # noqa: E501
-        ("            out[k] = (1 - n * u) * p + u *", "            out[k] = (1 - u) * p + u *", None),
+        ("            out[k] = (1 - n * u) * p + u *", "            out[k] = (1 - u) * p + u *", "add up to 1"),
     ],
     "qem": [
         ("    n = n / np.linalg.norm(n)\n", "", "unit"),
-        ("    if det > 1e-6 * trace**3:", "    if False:", None),
-        ("            if best is None or cost < best[0]:", "            if best is None or cost > best[0]:", None),
-        ("    p = np.append(n, -n @ a)", "    p = np.append(n, n @ a)", None),
-        ("    v = np.append(x, 1.0)", "    v = np.append(x, 0.0)", None),
-        ("        quadrics[a] += quadrics[b]\n", "", None),
+        ("    if det > 1e-6 * trace**3:", "    if False:", "where A is invertible"),
+        (
+            "            if best is None or cost < best[0]:",
+            "            if best is None or cost > best[0]:",
+            "cheapest",
+        ),
+        ("    p = np.append(n, -n @ a)", "    p = np.append(n, n @ a)", "d = −n·a"),
+        ("    v = np.append(x, 1.0)", "    v = np.append(x, 0.0)", "w = 1"),
+        ("        quadrics[a] += quadrics[b]\n", "", "add b's quadric"),
     ],
     "curves": [
         (
@@ -175,23 +179,27 @@ MISTAKES = {
             "            points = s * points[:-1] + (1 - s) * points[1:]",
             "P_0",
         ),  # noqa: E501
-        ("        while k < n and knots[k + 1] <= s:", "        while knots[k + 1] <= s and k < n + p - 1:", None),
+        (
+            "        while k < n and knots[k + 1] <= s:",
+            "        while knots[k + 1] <= s and k < n + p - 1:",
+            "stop the span search",
+        ),
         (
             "alpha = (s - knots[i]) / (knots[i + p + 1 - r] - knots[i])",
             "alpha = (s - knots[i]) / (knots[i + p] - knots[i])",
-            None,
+            "shrinks with r",
         ),  # noqa: E501
-        ("            for j in range(p, r - 1, -1):", "            for j in range(r, p + 1):", None),
+        ("            for j in range(p, r - 1, -1):", "            for j in range(r, p + 1):", "down to r"),
         (
             "alpha = (s - knots[i]) / (knots[i + p + 1 - r] - knots[i])",
             "alpha = (s - knots[i]) / (knots[i + p + 1] - knots[i])",
-            None,
+            "at every level",
         ),
     ],
     "mandelbrot": [
         ("        counts[escaped] = n\n", "        counts[escaped] = n + 1\n", "count"),
         ("(x * x + y * y > radius * radius)", "(x * x + y * y > radius)", "squared"),
-        ("    x, y = np.zeros_like(cx), np.zeros_like(cy)", "    x, y = cx.copy(), cy.copy()", None),
+        ("    x, y = np.zeros_like(cx), np.zeros_like(cy)", "    x, y = cx.copy(), cy.copy()", "not at c"),
         (
             "        x, y = np.where(alive, x * x - y * y + cx, x), np.where(alive, 2 * x * y + cy, y)",
             "        x = np.where(alive, x * x - y * y + cx, x)\n        y = np.where(alive, 2 * x * y + cy, y)",
@@ -227,7 +235,7 @@ def test_the_solution_scores_100_on_public_and_hidden_cases_and_the_starter_0(na
 
 
 @pytest.mark.parametrize("name", COURSE.names())
-def test_each_typical_mistake_loses_points_and_the_modelled_ones_are_named(name, tmp_path):
+def test_each_typical_mistake_loses_points_and_its_hint_names_it(name, tmp_path):
     source = (SOLUTIONS / f"{name}.py").read_text()
     for k, (old, new, hint) in enumerate(MISTAKES[name]):
         assert source.count(old) == 1, f"{name}: mistake {k} does not apply: {old!r}"
@@ -235,23 +243,21 @@ def test_each_typical_mistake_loses_points_and_the_modelled_ones_are_named(name,
         path.write_text(source.replace(old, new))
         result = grade(COURSE[name], path, time_limit=10.0)
         assert result.score < 100, f"{name}: mistake {k} ({new!r}) was not caught:\n{result.text()}"
-        if hint:
-            hints = " ".join(h for f in result.functions for h in f.hints)
-            assert hint in hints, (
-                f"{name}: mistake {k} lost points but its hint ({hint!r}) is missing:\n{result.text()}"
-            )
+        hints = " ".join(h for f in result.functions for h in f.hints)
+        assert hint in hints, f"{name}: mistake {k} lost points but its hint ({hint!r}) is missing:\n{result.text()}"
+        assert hint in result.text(), f"{name}: mistake {k}: the feedback a student reads lacks the hint"
 
 
 def test_every_modelled_mistake_is_observable_on_the_public_cases():
     """A hint can only be shown where its mistake changes an answer: each Mistake's answer
-    must fail the judge on at least one public case (a case where the mistake's model raises,
-    as the mistaken code would, shows nothing)."""
+    must fail the judge on at least one public case, or raise there as the mistaken code
+    would (the hint is then shown to a submission that raised the same exception)."""
 
     def shows(f, mistake, c):
         try:
             wrong = _as_answer(mistake.answer(*c.parent_args))
         except Exception:
-            return False
+            return True
         return f.judge(wrong, f.expect(*c.parent_args), c.args) is not None
 
     for ex in COURSE.values():
