@@ -208,33 +208,46 @@ def _judge(function, cases, answers) -> FunctionResult:
 
 
 def _hints(function, cases, judged) -> list:
-    """The hints of the mistakes whose answers the failing answers match, on a case where
-    the mistake is observable (its answer differs from the reference's), or whose code
-    raises where the submission raised the same exception."""
-    hints = []
+    """The hints of the mistakes that explain the failing answers: a mistake matches a case
+    where its answer differs from the reference's and the submission's equals it (or where
+    its code raises and the submission raised the same exception); it is contradicted where
+    it would show and the submission did otherwise (passed, or answered something else).
+    The mistakes that match and are never contradicted are shown, else those that match:
+    a submission with one mistake is not also told about another that happens to coincide
+    with it on one case."""
+    if all(j.passed for j in judged):
+        return []
+    expected: dict[int, object] = {}
+    matched, consistent = [], []
     for mistake in function.mistakes:
-        for case, j in zip(cases, judged):
-            if j.passed:
-                continue
+        hits = misses = 0
+        for k, (case, j) in enumerate(zip(cases, judged)):
             try:
                 wrong = _as_answer(mistake.answer(*case.parent_args))
             except Exception as exc:
                 if not j.returned and j.message.startswith(f"{type(exc).__name__}:"):
-                    hints.append(mistake.hint)
-                    break
+                    hits += 1
+                elif j.passed:
+                    misses += 1
                 continue
             if not j.returned:
                 continue
             try:
-                expected = function.expect(*case.parent_args)
-                if function.judge(wrong, expected, case.args) is None:
+                if k not in expected:
+                    expected[k] = function.expect(*case.parent_args)
+                if function.judge(wrong, expected[k], case.args) is None:
                     continue  # the mistake does not show on this case
-                if function.judge(j.answer, _as_expected(wrong, expected), case.args) is None:
-                    hints.append(mistake.hint)
-                    break
+                same = function.judge(j.answer, _as_expected(wrong, expected[k]), case.args) is None
             except Exception:
                 continue
-    if not hints and any(not j.passed for j in judged):
+            hits += same and not j.passed
+            misses += not same or j.passed
+        if hits:
+            matched.append(mistake.hint)
+            if not misses:
+                consistent.append(mistake.hint)
+    hints = consistent or matched
+    if not hints:
         messages = {j.message for j in judged if not j.passed}
         if any("Error" in m or "limit" in m or "defines no" in m for m in messages):
             hints.append(next(m for m in messages if "Error" in m or "limit" in m or "defines no" in m))

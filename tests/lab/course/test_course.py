@@ -248,6 +248,19 @@ def test_each_typical_mistake_loses_points_and_its_hint_names_it(name, tmp_path)
         assert hint in result.text(), f"{name}: mistake {k}: the feedback a student reads lacks the hint"
 
 
+def test_one_mistake_gets_its_own_hint_not_another_that_coincides_with_it_on_a_case(tmp_path):
+    """Bresenham stepping on ties also equals the first-octant-only model on the one tie case
+    where both step: the steep lines it gets right contradict that model, so only the
+    tie's hint is shown."""
+    source = (SOLUTIONS / "lines.py").read_text()
+    old, new, word = MISTAKES["lines"][1]
+    path = tmp_path / "lines.py"
+    path.write_text(source.replace(old, new))
+    result = grade(COURSE["lines"], path)
+    bresenham = next(f for f in result.functions if f.name == "bresenham")
+    assert len(bresenham.hints) == 1 and word in bresenham.hints[0], bresenham.hints
+
+
 def test_every_modelled_mistake_is_observable_on_the_public_cases():
     """A hint can only be shown where its mistake changes an answer: each Mistake's answer
     must fail the judge on at least one public case, or raise there as the mistaken code
