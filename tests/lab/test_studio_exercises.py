@@ -71,7 +71,8 @@ def test_every_glsl_exercise_starts_at_0_and_its_solution_scores_100_with_its_pi
     for client, state in run_studio(exercise, tmp_path, SOLUTIONS / f"{name}.glsl", ".glsl"):
         assert len(state["scenes"]) == len(exercise.scenes()) == len(state["rows"])
         for scene in state["scenes"]:
-            assert scene["pictured"], f"scene {scene['name']} has no pictures"
+            # every stage drawn has its three pictures: none missing, as the page would show a hole
+            assert scene["pictured"] == [c["stage"] for c in scene["cells"]], scene["name"]
             for stage in scene["pictured"]:
                 k = [c["stage"] for c in scene["cells"]].index(stage)
                 for kind in ("student", "reference", "heat"):
