@@ -88,3 +88,23 @@ def test_serve_takes_a_glsl_exercise_and_a_python_one(tmp_path, monkeypatch):
     (tmp_path / "shading" / "shading.py").write_text("x")
     assert serve_target("phong", "mine.glsl")[0] is EXERCISES["phong"]
     assert serve_target("shading", None) == (COURSE["shading"], Path("shading/shading.py"))
+
+
+def test_the_course_picture_is_a_scene_of_the_page_judged_against_the_reference_and_the_gpu():
+    from shaderlab.lab.course.pictures import PictureResult
+    from shaderlab.lab.studio.worker import picture_view
+
+    reference = np.full((3, 4), 1)
+    student = reference.copy()
+    student[0, 2] = 5  # one pixel wrong
+    gpu = student.copy()  # the GPU agrees with the student there
+    view = picture_view(PictureResult("a fan", student, reference, gpu))
+    assert view is not None and view.size == (4, 3) and view.focus == "picture"
+    assert [(c["stage"], c["status"], c["shown"]) for c in view.cells] == [
+        ("picture", "fail", "1 px"),
+        ("vs the GPU", "pass", "0 px"),
+    ]
+    for stage in ("picture", "vs the GPU"):
+        assert set(view.pictures[stage]) == {"student", "reference", "heat"}
+    assert picture_view(PictureResult("a fan", None, reference, message="it raised")) is None  # the table says why
+    assert picture_view(None) is None  # an exercise without a picture

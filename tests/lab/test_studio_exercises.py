@@ -17,6 +17,7 @@ pytest.importorskip("httpx")  # Starlette's TestClient
 
 from shaderlab.lab import EXERCISES  # noqa: E402
 from shaderlab.lab.course import COURSE  # noqa: E402
+from shaderlab.lab.course.pictures import PICTURES  # noqa: E402
 
 COURSE_SOLUTIONS = SOLUTIONS.parent / "course" / "solutions"
 PORT = 8765  # the Host the client sends; nothing listens there (the app runs in-process)
@@ -85,6 +86,16 @@ def test_every_glsl_exercise_starts_at_0_and_its_solution_scores_100_with_its_pi
 @pytest.mark.parametrize("name", sorted(COURSE))
 def test_every_python_exercise_starts_at_0_and_its_solution_scores_100_with_its_table(name, tmp_path):
     exercise = COURSE[name]
-    for _client, state in run_studio(exercise, tmp_path, COURSE_SOLUTIONS / f"{name}.py", ".py"):
+    for client, state in run_studio(exercise, tmp_path, COURSE_SOLUTIONS / f"{name}.py", ".py"):
         assert [row["name"].split(" (")[0] for row in state["rows"]] == [f.name for f in exercise.functions]
         assert all(c["status"] == "pass" for row in state["rows"] for c in row["cells"] if c["status"] != "skipped")
+        # the picture stage where the course has one: the solution draws the reference's picture
+        # (and the GPU's, where it draws the same scene), and the page gets its three pictures
+        assert len(state["scenes"]) == (name in PICTURES)
+        for scene in state["scenes"]:
+            assert scene["pictured"] == [c["stage"] for c in scene["cells"]] and "picture" in scene["pictured"]
+            assert all(c["status"] == "pass" for c in scene["cells"]), scene["cells"]
+            for k in range(len(scene["cells"])):
+                for kind in ("student", "reference", "heat"):
+                    png = client.get(f"/api/picture/{scene['index']}/{k}/{kind}.png")
+                    assert png.status_code == 200 and png.content[:8] == b"\x89PNG\r\n\x1a\n", (scene, k, kind)

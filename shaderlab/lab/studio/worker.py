@@ -205,10 +205,44 @@ def snapshot(result) -> Snapshot:
     )
 
 
+def picture_view(picture) -> SceneView | None:
+    """The course's picture stage (lab.course.pictures) as one scene of the page: the
+    student's picture against the reference's, and against the GPU's where it draws the
+    same scene. None where the student's functions drew nothing (the table says why). No
+    probes: the pictures are id images of the student's answers, not a renderer's outputs."""
+    from shaderlab.lab.course.pictures import difference, rgb
+
+    if picture is None or picture.student is None:
+        return None
+    pixels = picture.reference.shape[0] * picture.reference.shape[1]
+    pairs = [("picture", picture.reference, picture.differ, "the reference's")]
+    if picture.gpu is not None:
+        pairs.append(("vs the GPU", picture.gpu, picture.differ_gpu, "the GPU's (shaderlab.gl)"))
+    cells, pictures = [], {}
+    for stage, other, differ, whose in pairs:
+        text = f"{differ} of {pixels} pixels differ from {whose}"
+        cells.append(
+            {"stage": stage, "status": "pass" if not differ else "fail", "shown": f"{differ} px", "text": text}
+        )
+        images = {"student": rgb(picture.student), "reference": rgb(other), "heat": difference(picture.student, other)}
+        pictures[stage] = {k: _png(v) for k, v in images.items()}
+    failing = [c["stage"] for c in cells if c["status"] == "fail"]
+    return SceneView(
+        index=0,
+        name=picture.title,
+        azimuth=0.0,
+        elevation=0.0,
+        cells=cells,
+        pictures=pictures,
+        focus=(failing or ["picture"])[0],
+        size=(picture.reference.shape[1], picture.reference.shape[0]),
+    )
+
+
 def course_snapshot(result) -> Snapshot:
-    """A Python exercise's result (lab.course): functions down, case classes across; no
-    pictures (its functions return arrays, not images). An error's lines are the
-    traceback's in the student's file."""
+    """A Python exercise's result (lab.course): functions down, case classes across, and
+    where the exercise has one, the picture its functions draw (picture_view). An error's
+    lines are the traceback's in the student's file."""
     path = Path(result.path)
     kinds = list(dict.fromkeys(c.kind for f in result.functions for c in f.cases))
     rows = []
@@ -240,12 +274,14 @@ def course_snapshot(result) -> Snapshot:
             else ("" if result.error else "Every case of every function matches the reference.")
         ),
         rows=rows,
+        scenes=[v for v in [picture_view(result.picture)] if v is not None],
     )
 
 
 class CourseWorker:
     """A Python exercise's grader (lab.course.grade, which runs the file in a contained child
-    process with its own time limit), behind the Worker's interface."""
+    process with its own time limit, and draws the exercise's picture), behind the Worker's
+    interface."""
 
     def __init__(self, name: str, seconds: float | None = None):
         from shaderlab.lab.course import COURSE
@@ -256,7 +292,7 @@ class CourseWorker:
         from shaderlab.lab.course import grade
 
         try:
-            return course_snapshot(grade(self.exercise, path, time_limit=self.seconds))
+            return course_snapshot(grade(self.exercise, path, time_limit=self.seconds, picture=True))
         except OSError as exc:
             return Snapshot(status=REFUSED, text=f"{path}: {exc.strerror or exc}")
 
