@@ -289,7 +289,8 @@ def test_without_the_token_or_outside_the_exercise_nothing_is_served(studio):
 
 def test_a_python_exercise_is_served_too(studio, tmp_path):
     """The course's Python exercises: the same page, functions down and case classes across,
-    no pictures (the functions return arrays); the traceback's line marked in the editor."""
+    the course's picture once the functions draw it (the starter draws none); the
+    traceback's line marked in the editor."""
     from shaderlab.lab.course import COURSE
 
     _, page, errors = studio
@@ -304,6 +305,12 @@ def test_a_python_exercise_is_served_too(studio, tmp_path):
         solution = (SOLUTIONS / "../course/solutions/lines.py").resolve().read_text()
         write(file, solution)
         wait_score(page, "100 / 100")
+        assert page.locator(".scene").count() == 1  # the fan of segments: yours, the reference's, the difference
+        page.wait_for_function(
+            "() => { const imgs = [...document.querySelectorAll('.scene img')];"
+            " return imgs.length === 3 && imgs.every((i) => i.complete && i.naturalWidth > 0); }",
+            timeout=WAIT_MS,
+        )
         write(file, solution + "\n\ndef broken(:\n    pass\n")
         wait_status(page, "compile error")
         page.wait_for_selector("#editor .cm-error-line", timeout=WAIT_MS)
