@@ -91,6 +91,10 @@ def test_serve_takes_a_glsl_exercise_and_a_python_one(tmp_path, monkeypatch):
 
 
 def test_the_course_picture_is_a_scene_of_the_page_judged_against_the_reference_and_the_gpu():
+    import io
+
+    from PIL import Image
+
     from shaderlab.lab.course.pictures import PictureResult
     from shaderlab.lab.studio.worker import picture_view
 
@@ -98,7 +102,10 @@ def test_the_course_picture_is_a_scene_of_the_page_judged_against_the_reference_
     student = reference.copy()
     student[0, 2] = 5  # one pixel wrong
     gpu = student.copy()  # the GPU agrees with the student there
-    view = picture_view(PictureResult("a fan", student, reference, gpu))
+    gpu[2, 0] = 7  # and differs where its rules may legally differ
+    ambiguous = np.zeros(reference.shape, bool)
+    ambiguous[2, 0] = True
+    view = picture_view(PictureResult("a fan", student, reference, gpu, ambiguous))
     assert view is not None and view.size == (4, 3) and view.focus == "picture"
     assert [(c["stage"], c["status"], c["shown"]) for c in view.cells] == [
         ("picture", "fail", "1 px"),
@@ -106,5 +113,11 @@ def test_the_course_picture_is_a_scene_of_the_page_judged_against_the_reference_
     ]
     for stage in ("picture", "vs the GPU"):
         assert set(view.pictures[stage]) == {"student", "reference", "heat"}
+    red = [
+        (np.asarray(Image.open(io.BytesIO(view.pictures[s]["heat"]))) == (255, 40, 40)).all(axis=2)
+        for s in ("picture", "vs the GPU")
+    ]
+    assert red[0].sum() == 1 and red[0][2, 2]  # row 0 at the bottom: the PNG's last row
+    assert not red[1].any()  # the one difference from the GPU is excused, as its count says
     assert picture_view(PictureResult("a fan", None, reference, message="it raised")) is None  # the table says why
     assert picture_view(None) is None  # an exercise without a picture

@@ -215,16 +215,19 @@ def picture_view(picture) -> SceneView | None:
     if picture is None or picture.student is None:
         return None
     pixels = picture.reference.shape[0] * picture.reference.shape[1]
-    pairs = [("picture", picture.reference, picture.differ, "the reference's")]
+    pairs = [("picture", picture.reference, picture.differ, "the reference's", None)]
     if picture.gpu is not None:
-        pairs.append(("vs the GPU", picture.gpu, picture.differ_gpu, "the GPU's (shaderlab.gl)"))
+        pairs.append(("vs the GPU", picture.gpu, picture.differ_gpu, "the GPU's (shaderlab.gl)", picture.ambiguous))
     cells, pictures = [], {}
-    for stage, other, differ, whose in pairs:
+    for stage, other, differ, whose, excused in pairs:
         text = f"{differ} of {pixels} pixels differ from {whose}"
         cells.append(
             {"stage": stage, "status": "pass" if not differ else "fail", "shown": f"{differ} px", "text": text}
         )
-        images = {"student": rgb(picture.student), "reference": rgb(other), "heat": difference(picture.student, other)}
+        heat = difference(picture.student, other)
+        if excused is not None:  # where the driver's rules may legally differ: not red, as not counted
+            heat[excused[::-1] & (heat == (255, 40, 40)).all(axis=2)] = (120, 120, 120)
+        images = {"student": rgb(picture.student), "reference": rgb(other), "heat": heat}
         pictures[stage] = {k: _png(v) for k, v in images.items()}
     failing = [c["stage"] for c in cells if c["status"] == "fail"]
     return SceneView(
