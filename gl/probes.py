@@ -47,7 +47,8 @@ Gouraud and Phong programs drew nothing), which the pass-through geometry stage 
 gl/programs.py fixes; its sampler fetches texels from another tile where a bilinear
 footprint straddles its texture tiles (51 units off on the probe; filtered in the
 shader instead); its comparison sampler compares the filtered depth, so pcf2x2 penumbrae are hard
-(weighted in the shader instead); and it offers no multisampling (GL_MAX_SAMPLES 1).
+(weighted in the shader instead); it offers no multisampling (GL_MAX_SAMPLES 1); and its
+interpreter does not finish the ray tracer's 4×4 probe frame (TRACE_BUDGET_S).
 """
 
 from __future__ import annotations
@@ -814,6 +815,122 @@ def check_msaa(renderer) -> str | None:
     return judge_msaa(frame.color, split_expectation(renderer.info.subpixel_bits), samples)
 
 
+TRACE_SIZE = 4
+"""The ray-tracing probe's frames are TRACE_SIZE² pixels: cheap wherever the tracer runs."""
+
+TRACE_BUDGET_S = 20.0
+"""Seconds the ray-tracing probe's process may take, start-up, probes and both traces
+included. A draw call cannot be interrupted, so the trace runs in a child process
+(gl/trace_probe.py) that is killed at the budget. Measured on Mesa 22.3 (the child prints
+its time: `python -m shaderlab.gl.trace_probe`): llvmpipe finishes in about a second, the
+traces themselves in milliseconds; softpipe does not finish trace_scene()'s frame at all
+within minutes (2×3 pixels of a sphere over a floor ran past 150 s, while each 1×3 or 2×2
+part of it took 40 ms), so any real frame would not either."""
+
+TRACE_CHILD = "_SHADERLAB_TRACE_PROBE_CHILD"
+"""Set in the child's environment: there the probe traces in-process."""
+
+
+def trace_scene() -> Scene:
+    """A mirror sphere (an icosphere) over a floor triangle under the identity camera:
+    primary rays along −z whose hits are an edge test (visible()), and, within one 2×2
+    quad, rays that diverge (sphere, floor, background; reflected and shadow rays), which
+    softpipe's interpreter does not trace to the end."""
+    from shaderlab import shapes
+
+    p, f = shapes.icosphere(1)
+    sphere = Mesh(positions=p * 0.55 + [0.1, 0.15, 0.0], faces=f, material=Material(reflectivity=0.5), name="sphere")
+    floor = Mesh(
+        positions=np.array([[-0.95, -0.95, 0.5], [0.95, -0.95, 0.5], [-0.95, 0.95, 0.5]]),
+        faces=np.array([[0, 1, 2]]),
+        normals=np.tile([0.0, 0.0, 1.0], (3, 1)),
+        material=Material(color=(0.6, 0.6, 0.5, 1.0)),
+        name="floor",
+    )
+    return Scene(
+        meshes=(sphere, floor),
+        camera=Camera(view=np.eye(4), projection=np.eye(4)),
+        lights=(DirectionalLight(direction=(0.3, -0.4, 1.0)),),
+    )
+
+
+def judge_trace(frame) -> str | None:
+    """None when the traced frame's ids are trace_scene()'s wherever that is clear (a
+    quarter pixel from the edges: the tracer does not snap) and some rays hit something,
+    and the background's colour where nothing was hit; else what went wrong."""
+    window, ids, *_ = window_triangles(trace_scene(), TRACE_SIZE, TRACE_SIZE)
+    d1, d2 = window[:, 1, :2] - window[:, 0, :2], window[:, 2, :2] - window[:, 0, :2]
+    seen_edge_on = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) < 1e-9  # the sphere's rim: no ray hits them
+    window, ids = window[~seen_edge_on], ids[~seen_edge_on]
+    px, py = pixel_centres(TRACE_SIZE, TRACE_SIZE)
+    seen = visible(window, px, py, margin=0.25)
+    expected = np.where(seen.index >= 0, ids[np.maximum(seen.index, 0)], -1).reshape(TRACE_SIZE, TRACE_SIZE)
+    judged = seen.clear.reshape(TRACE_SIZE, TRACE_SIZE)
+    if not (frame.triangle_id >= 0).any():
+        return "no primary ray hit anything"
+    wrong = judged & (frame.triangle_id != expected)
+    if wrong.any():
+        return f"{int(wrong.sum())} of {int(judged.sum())} primary rays hit another triangle than the edge test gives"
+    if (frame.color[frame.triangle_id < 0] != to_unorm8((0.0, 0.0, 0.0, 1.0))).any():
+        return "a ray that hit nothing is not the background's colour"
+    return None
+
+
+def trace_options(renderer) -> RenderOptions:
+    return _options(
+        renderer,
+        width=TRACE_SIZE,
+        height=TRACE_SIZE,
+        illumination="global",
+        max_depth=1,
+        outputs=("color", "triangle_id"),
+        background=(0.0, 0.0, 0.0, 1.0),
+    )
+
+
+def check_ray_tracing(renderer) -> str | None:
+    """trace_scene() traced at depth 1 (illumination="global": gl/raytrace.py) in a child
+    process on the same backend and driver, killed after TRACE_BUDGET_S. Catches a tracer
+    whose rays miss or hit the wrong triangle (a wrong inverse camera, a BVH or
+    intersection read wrongly from its textures), that writes no background, and a driver
+    that does not finish a tiny frame in the budget (softpipe)."""
+    import os
+
+    if os.environ.get(TRACE_CHILD):  # the child itself (gl/trace_probe.py)
+        return judge_trace(renderer.render(trace_scene(), trace_options(renderer)))
+    return run_trace_child(renderer.info.backend, TRACE_BUDGET_S)
+
+
+def run_trace_child(backend: str, budget: float) -> str | None:
+    """The child's verdict: None when it traced the scene as expected within `budget`
+    seconds, else why not (its failure, its exit, or the time it ran before it was killed)."""
+    import json
+    import os
+    import subprocess
+    import sys
+    import time
+
+    # the child neither reads nor writes the probe cache (probe_cache.NO_CACHE; not imported: it imports this module)
+    env = {**os.environ, TRACE_CHILD: "1", "SHADERLAB_NO_CACHE": "1"}
+    command = [sys.executable, "-m", "shaderlab.gl.trace_probe", backend]
+    start = time.perf_counter()
+    try:
+        done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=budget)
+    except subprocess.TimeoutExpired:
+        return (
+            f"a {TRACE_SIZE}×{TRACE_SIZE} trace of a sphere over a floor at depth 1 did not finish "
+            f"in {budget:g} s (the probe's budget, start-up included): this driver is too slow to trace a frame"
+        )
+    lines = done.stdout.strip().splitlines()
+    if done.returncode != 0 or not lines:
+        tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
+        return f"the tracing child process exited with status {done.returncode}: {tail}"
+    result = json.loads(lines[-1])
+    if result["outcome"] != PASSED:
+        return result["detail"]
+    return None if time.perf_counter() - start <= budget else f"it took over {budget:g} s"
+
+
 FLOAT_OUTPUTS = tuple(name for name in OUTPUTS if OUTPUTS[name].kind == "float")
 
 
@@ -928,6 +1045,15 @@ PROBES.register(
         check_float_outputs,
         required=False,
         feature="float outputs",
+    )
+)
+PROBES.register(
+    Probe(
+        "ray tracing",
+        f"the Whitted tracer's fragment program (raytrace), {TRACE_SIZE}×{TRACE_SIZE} at depth 1, in a child process",
+        check_ray_tracing,
+        required=False,
+        feature="ray tracing",
     )
 )
 PROBES.register(

@@ -3,7 +3,9 @@
 their normals, the BVH (shaderlab.bvh, the same float64 build the reference walks) and
 the meshes' materials go up as RGBA32F textures read with texelFetch, which GL 3.3 has:
 softpipe compiles it, but its shader interpreter takes minutes a frame (an 8×6 frame of the
-mirror and glass spheres at depth 1 ran over 100 s), so it is refused there. What it does not trace yet it refuses: textured meshes, lines and
+mirror and glass spheres at depth 1 ran over 100 s): the "ray tracing" probe (gl/probes.py)
+times a tiny trace and marks the feature unavailable where it is too slow or wrong, and a
+render is refused with its reason. What it does not trace yet it refuses: textured meshes, lines and
 points, the reversed depth convention, and the model's components."""
 
 from __future__ import annotations
@@ -115,12 +117,7 @@ def render_traced(renderer, scene: Scene, options: RenderOptions) -> Frame:
     """The frame of `scene` traced on the renderer's context (module docstring): the
     outputs asked for, read back as the rasterized frame's are."""
     check_traceable(scene, options)
-    if renderer.info.renderer.startswith("softpipe"):
-        raise ValueError(
-            f"{renderer.info.renderer} interprets shaders: the GPU's ray tracer takes minutes a frame there "
-            f"(an 8×6 frame at depth 1 ran over 100 s); render illumination='global' with "
-            f"shaderlab.reference.render, or on llvmpipe (GALLIUM_DRIVER=llvmpipe)"
-        )
+    renderer.require("ray tracing")  # the probe's reason where it is too slow or wrong (gl/probes.py)
     if len(scene.primitive_offsets) and scene.triangle_count >= 2**24:
         raise ValueError("the GPU's ray tracer holds triangle ids in float32: at most 2^24 triangles")
     ctx = renderer.ctx

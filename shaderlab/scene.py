@@ -1028,7 +1028,7 @@ class RenderOptions:
     illumination: a name in registry.ILLUMINATIONS: "local" (rasterized, the local model;
     reflective and transmissive materials look the environment map up) or "global"
     (Whitted ray tracing: reference/raytrace.py, and gl/raytrace.py for untextured
-    triangle meshes, refused on softpipe); max_depth: how many reflections and
+    triangle meshes, where the "ray tracing" probe passes: not softpipe); max_depth: how many reflections and
     refractions a traced ray follows (1..MAX_DEPTH; the global model's); skybox: draw the
     scene's environment where nothing was drawn, instead of the background."""
 

@@ -270,3 +270,22 @@ def test_every_probe_docstring_says_what_it_catches():
 def test_the_probe_scenes_use_exact_colours():
     assert [tuple(to_unorm8(c)) for c in probes.SPLIT_COLORS] == [(255, 0, 0, 255), (0, 0, 255, 255)]
     assert set(probes.FLOAT_OUTPUTS) == {name for name in OUTPUTS if OUTPUTS[name].kind == "float"}
+
+
+def test_the_ray_tracing_probe_fails_wrong_ids_a_wrong_background_and_an_overrun(renderer, monkeypatch):
+    """judge_trace on the reference tracer's frame of trace_scene() (the expectation is the
+    edge test's, not the tracer's), then on broken copies of it; and the child process,
+    given a budget no start-up meets, reports that it did not finish."""
+    scene = probes.trace_scene()
+    good = reference.render(scene, probes.trace_options(renderer))
+    assert probes.judge_trace(good) is None
+    hit = good.triangle_id >= 0
+    assert 0 < hit.sum() < hit.size and len(np.unique(good.triangle_id[hit])) >= 3  # sphere, floor, background
+    other = np.where(hit, np.where(good.triangle_id == 80, 0, 80), -1)  # sphere and floor swapped
+    assert "primary rays hit another triangle" in probes.judge_trace(dataclasses.replace(good, triangle_id=other))
+    none = np.full_like(good.triangle_id, -1)
+    assert probes.judge_trace(dataclasses.replace(good, triangle_id=none)) == "no primary ray hit anything"
+    grey = good.color.copy()
+    grey[~hit] = 128
+    assert "background" in probes.judge_trace(dataclasses.replace(good, color=grey))
+    assert "did not finish in 0.01 s" in probes.run_trace_child(renderer.info.backend, 0.01)

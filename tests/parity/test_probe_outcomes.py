@@ -19,6 +19,7 @@ MEASURED = {
         "linear filters": WORKED_AROUND,  # its sampler's weights: filtered in the shader
         "shadow filter": WORKED_AROUND,  # its comparison sampler: PCF in the shader
         "msaa": UNAVAILABLE,  # GL_MAX_SAMPLES is 1
+        "ray tracing": UNAVAILABLE,  # the tracer does not finish the probe's 4×4 frame in its budget
         "optional stages": UNAVAILABLE,  # GL 3.3: no tessellation or compute
     },
 }

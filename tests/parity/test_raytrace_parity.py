@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from shaderlab import reference
+from shaderlab.gl.probes import ProbeError
 from shaderlab.reference import raytrace
 
 from ..test_raytrace import spheres_scene
@@ -30,10 +31,19 @@ def primary_band(scene, options) -> np.ndarray:
 
 
 def skip_softpipe(renderer):
+    """softpipe: the "ray tracing" probe marks the tracer unavailable (it does not finish
+    the probe's 4×4 frame in its budget), and a render refuses with that reason."""
     if renderer.info.renderer.startswith("softpipe"):
-        with pytest.raises(ValueError, match="interprets shaders"):
+        reason = renderer.unavailable("ray tracing")
+        assert reason and "did not finish" in reason
+        with pytest.raises(ProbeError, match="cannot do this: .*did not finish in"):
             renderer.render(spheres_scene(), raytrace_options(1))
-        pytest.skip("softpipe refuses the GPU tracer (too slow, checked above)")
+        pytest.skip("softpipe refuses the GPU tracer (the probe's reason, checked above)")
+
+
+def test_the_tracer_runs_where_its_probe_passes(renderer):
+    if renderer.info.renderer.startswith("llvmpipe"):
+        assert renderer.unavailable("ray tracing") is None
 
 
 @pytest.mark.parametrize("max_depth", [1, 3])
