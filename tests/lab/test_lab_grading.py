@@ -10,9 +10,9 @@ import pytest
 
 from shaderlab import derived
 from shaderlab.lab import EXERCISES, DriverProblem, Grader
-from shaderlab.lab.exercises import bilinear, common, flat, gouraud, mipmap, normalmap, shadow, transform
+from shaderlab.lab.exercises import bilinear, common, flat, gouraud, mipmap, normalmap, reflect, shadow, transform
 from shaderlab.lab.grading import Case
-from shaderlab.reference import shading, texture
+from shaderlab.reference import environment, shading, texture
 from shaderlab.reference.render import texture_lookups
 from shaderlab.scene import Camera, Frame
 
@@ -87,6 +87,22 @@ def test_normal_map_and_flat_reproductions_are_the_reference_ones():
         assert np.allclose(normalmap.perturbed(ctx.surface), ctx.surface.shading_normal, atol=1e-12)
     for ctx in contexts("flat", "colour"):
         assert np.allclose(flat.flat_variant(ctx.surface), shading.shade_flat(ctx.surface), atol=1e-12)
+
+
+def test_the_reflect_reproduction_is_the_reference_environment():
+    """The exercise's directions and image (which its mistakes vary) are reference/environment.py's
+    on every public scene, and those scenes reach inside the glass and past the critical angle."""
+    inside = tir = 0
+    for ctx in contexts("reflect", "colour"):
+        s = ctx.surface
+        r, t, fresnel, k = reflect.directions(s)
+        want = environment.environment_directions(s.position, s.shading_normal, s.eye, s.material["ior"])
+        for got, expected in zip((r, t, fresnel, k), want):
+            assert np.allclose(got, expected, atol=1e-12)
+        assert np.allclose(reflect.colour(s), shading.shade_phong(s), atol=1e-12)
+        inside += int((shading.dot(s.shading_normal, s.eye - s.position) < 0).sum())
+        tir += int((k < 0).sum())
+    assert inside > 1000 and tir > 1000
 
 
 def test_camera_parameters_round_trip():
