@@ -818,14 +818,16 @@ def check_msaa(renderer) -> str | None:
 TRACE_SIZE = 4
 """The ray-tracing probe's frames are TRACE_SIZE² pixels: cheap wherever the tracer runs."""
 
-TRACE_BUDGET_S = 20.0
+TRACE_BUDGET_S = 10.0
 """Seconds the ray-tracing probe's process may take, start-up, probes and both traces
 included. A draw call cannot be interrupted, so the trace runs in a child process
 (gl/trace_probe.py) that is killed at the budget. Measured on Mesa 22.3 (the child prints
 its time: `python -m shaderlab.gl.trace_probe`): llvmpipe finishes in about a second, the
 traces themselves in milliseconds; softpipe does not finish trace_scene()'s frame at all
 within minutes (2×3 pixels of a sphere over a floor ran past 150 s, while each 1×3 or 2×2
-part of it took 40 ms), so any real frame would not either."""
+part of it took 40 ms), so any real frame would not either. The budget is paid once per
+driver (the result is cached), but in full there (a first softpipe renderer waits for it):
+10 s is ten times llvmpipe's measured second, for a loaded machine."""
 
 TRACE_CHILD = "_SHADERLAB_TRACE_PROBE_CHILD"
 """Set in the child's environment: there the probe traces in-process."""
