@@ -1,4 +1,4 @@
-"""The documentation's examples run, and the site builds.
+"""The documentation's examples run, its map of the tree names what is there, and the site builds.
 
 Every ```python, ```bash, ```sh and ```console block of README.md and docs/*.md is one
 test case, id `docs/shadows.md:42` (the line of its opening fence): a python block runs as
@@ -22,6 +22,8 @@ the manual's) run once, and each of their cases reports that run.
 
 from __future__ import annotations
 
+import ast
+import fnmatch
 import importlib.util
 import os
 import re
@@ -250,6 +252,125 @@ def test_readme_links_resolve():
     assert targets
     missing = [t for t in targets if not (ROOT / t).exists()]
     assert not missing, f"README.md links to files that do not exist: {missing}"
+
+
+def test_readme_is_a_front_door():
+    """README.md stays a front door (issue 24: at most about 250 lines); the manual holds the rest."""
+    lines = (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
+    assert len(lines) <= 250, f"README.md has {len(lines)} lines: move detail into a page of docs/"
+
+
+ALIAS = "sys.modules[__name__] ="
+"""What an old deep path kept for old imports holds (reference/scene.py and its kind): the
+module is elsewhere, so a table that names it as a home is stale."""
+
+
+def split_row(line: str) -> list[str]:
+    """A markdown table row's cells; a | inside a code span is text, as Python-Markdown reads it."""
+    cells, cell, code = [], "", False
+    for ch in line.strip().strip("|"):
+        if ch == "`":
+            code = not code
+        if ch == "|" and not code:
+            cells.append(cell.strip())
+            cell = ""
+        else:
+            cell += ch
+    return [*cells, cell.strip()]
+
+
+def where_things_live() -> list[tuple[str, str, list[Path]]]:
+    """(row, cell, the folders its names are relative to) for every cell of the tables of
+    docs/ARCHITECTURE.md's "Where things live": the folders its column's header names, the
+    ones its row's first cell names (`cli/`), those named earlier in the cell (`io/`:
+    `files.py`), and the repository's root."""
+    text = (ROOT / "docs" / "ARCHITECTURE.md").read_text(encoding="utf-8")
+    section = text.split("\n## Where things live\n", 1)[1].split("\n## ", 1)[0]
+    cells, header = [], None
+    for line in section.splitlines():
+        if not line.startswith("|"):
+            header = None
+            continue
+        row = split_row(line)
+        if header is None:
+            header = [[ROOT / f for f in re.findall(r"[\w]+/", cell)] for cell in row]
+            continue
+        if set(line) <= set("|- "):
+            continue
+        firsts = [b / f for b in header[0] for f in re.findall(r"`([\w/]+/)`", row[0])]
+        for n, cell in enumerate(row):
+            bases = [*header[n], *(firsts if n else []), ROOT]
+            for token in re.findall(r"`([^`]+)`", cell):
+                if token.endswith("/"):
+                    bases += [b / token for b in list(bases)]
+            cells.append((row[0], cell, bases))
+    return cells
+
+
+def defines(path: Path, dotted: list[str]) -> bool:
+    """Whether the module at `path` defines dotted[0] at its top level, dotted[1] in that
+    class, and so on (placeholders such as <mode> match any name)."""
+    body = ast.parse(path.read_text(encoding="utf-8")).body
+    for name in dotted:
+        found = None
+        for node in body:
+            if isinstance(node, ast.ClassDef | ast.FunctionDef):
+                names = [node.name]
+            elif isinstance(node, ast.Assign):
+                names = [t.id for t in node.targets if isinstance(t, ast.Name)]
+            elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+                names = [node.target.id]
+            else:
+                continue
+            if any(fnmatch.fnmatch(n, re.sub(r"<\w+>", "*", name)) for n in names):
+                found = node
+        if found is None:
+            return False
+        body = found.body if isinstance(found, ast.ClassDef) else []
+    return True
+
+
+def misnamed(token: str, bases: list[Path]) -> str | None:
+    """Why a name of the table is wrong, or None. A path (ending in .py, .glsl or /) must be
+    a file or folder under one of `bases`, and not an alias; `module.name` must be defined
+    there (`render.Renderer.profile_named`: a method of that class); a capitalised name
+    (`RasterState`, `MAX_PIXELS`) must be defined in a module directly in one of them.
+    Anything else (a command, GL's own glPointSize) is not the project's to check."""
+    if re.fullmatch(r"[\w<>./-]+(\.py|\.glsl|/)", token):
+        pattern = re.sub(r"<\w+>|\b[A-Z]+\b", "*", token)
+        found = [p for b in bases for p in b.glob(pattern)]
+        if not found:
+            return "no such file or folder"
+        if all(p.suffix == ".py" and ALIAS in p.read_text(encoding="utf-8") for p in found):
+            return "an alias kept for old imports: name the module where it lives"
+        return None
+    if re.fullmatch(r"[A-Za-z_][\w<>]*(\.[A-Za-z_][\w<>]*)+", token):
+        module, *dotted = token.split(".")
+        files = [b / f"{module}.py" for b in bases if (b / f"{module}.py").is_file()]
+        if not files:
+            return f"no module {module}.py"
+        if not any(defines(f, dotted) for f in files if ALIAS not in f.read_text(encoding="utf-8")):
+            return f"{'.'.join(dotted)} is not defined in {module}.py"
+        return None
+    if re.fullmatch(r"[A-Z]\w*", token):
+        if not any(defines(f, [token]) for b in bases if b.is_dir() for f in b.glob("*.py")):
+            return "defined in no module of this column"
+    return None
+
+
+def test_where_things_live_names_what_is_there():
+    """Every file, folder and name of ARCHITECTURE.md's "Where things live" exists where its
+    column says, so the map cannot keep a module that moved (conventions.py under
+    reference/, where only its alias is) or miss a rename."""
+    cells = where_things_live()
+    assert len(cells) > 60, f"found only {len(cells)} cells: has the section's heading or layout changed?"
+    wrong = [
+        f"{row}: `{token}`: {why}"
+        for row, cell, bases in cells
+        for token in re.findall(r"`([^`]+)`", cell)
+        if (why := misnamed(token, bases))
+    ]
+    assert not wrong, "docs/ARCHITECTURE.md's Where things live names what is not there:\n" + "\n".join(wrong)
 
 
 def readme_commands() -> list[Block]:
