@@ -135,7 +135,7 @@ def measure(backend, device):
         "version": renderer.info.version,
         "profile": renderer.profile.name,
         "subpixel_bits": renderer.info.subpixel_bits,
-        "fill_rule": renderer.fill_rule,
+        "fill_rule": renderer.capabilities.fill_rule,
         "probes": [r.line() for r in renderer.probes],
         "rows": {},
     }
