@@ -3,7 +3,8 @@ and over OSMesa, softpipe (GALLIUM_DRIVER=softpipe), and every EGL device (an NV
 AMD or Intel GPU shows up here as one). For each, in its own process: the capability
 probes, the profile it matches, and on the parity scenes, under that profile and under
 exact, per stage the mismatches outside and inside `ambiguous` and the largest
-differences. Ends with the driver × profile table the README quotes.
+differences. Ends with the driver × profile table docs/backends.md quotes (the README
+quotes its demo row).
 
     python benchmarks/drivers.py
     python benchmarks/drivers.py --only egl-device-0      # one configuration
