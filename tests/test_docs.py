@@ -260,6 +260,26 @@ def test_readme_is_a_front_door():
     assert len(lines) <= 250, f"README.md has {len(lines)} lines: move detail into a page of docs/"
 
 
+FIGURE = re.compile(r"(?<![\w.])\d[\d,]*(?:\.\d+)?\s?(?:%|×|ms\b|s\b|[KMG]i?B\b|fps\b)")
+"""A measured figure in prose: a percentage, a ratio, a time, a size."""
+
+
+def test_readme_figures_name_the_script_that_prints_them():
+    """Each paragraph of README.md (outside code blocks) that quotes a measured figure names
+    the benchmarks/ script that prints it, and that script exists: a figure no script
+    prints cannot be checked again, and goes stale unseen."""
+    text = re.sub(r"^```.*?^```", "", (ROOT / "README.md").read_text(encoding="utf-8"), flags=re.S | re.M)
+    unsourced, missing = [], []
+    for paragraph in text.split("\n\n"):
+        figures = FIGURE.findall(paragraph)
+        scripts = re.findall(r"benchmarks/[\w-]+\.py", paragraph)
+        if figures and not scripts:
+            unsourced.append(f"{figures}: {paragraph.strip()[:120]}...")
+        missing += [s for s in scripts if not (ROOT / s).is_file()]
+    assert not unsourced, "README.md quotes figures without the script that prints them:\n" + "\n".join(unsourced)
+    assert not missing, f"README.md names benchmark scripts that do not exist: {missing}"
+
+
 ALIAS = "sys.modules[__name__] ="
 """What an old deep path kept for old imports holds (reference/scene.py and its kind): the
 module is elsewhere, so a table that names it as a home is stale."""
