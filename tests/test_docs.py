@@ -393,6 +393,35 @@ def test_where_things_live_names_what_is_there():
     assert not wrong, "docs/ARCHITECTURE.md's Where things live names what is not there:\n" + "\n".join(wrong)
 
 
+def modules(folder: Path) -> set[str]:
+    """The module and package names directly in `folder`, leaving out __init__ and the
+    aliases that keep old imports working."""
+    names = {f.stem for f in folder.glob("*.py") if f.stem != "__init__" and ALIAS not in f.read_text(encoding="utf-8")}
+    return names | {d.name for d in folder.iterdir() if (d / "__init__.py").is_file()}
+
+
+def test_the_house_names_every_module():
+    """ARCHITECTURE.md's picture of the three floors names every module where it lives: the
+    gl box gl/'s, the reference box reference/'s, the model and application rows the rest
+    of shaderlab/'s, and nothing that is not there."""
+    text = (ROOT / "docs" / "ARCHITECTURE.md").read_text(encoding="utf-8")
+    picture = text.split("\n## The house: three floors\n", 1)[1].split("```", 2)[1]
+    boxes: dict[str, set] = {"gl": set(), "reference": set()}
+    words = set()  # outside the boxes: the model's and the applications' rows
+    for line in picture.splitlines():
+        cells = line.split("│")
+        if len(cells) == 5:  # label │ gl box │ between │ reference box │
+            boxes["gl"] |= set(re.findall(r"\b\w+\b", cells[1]))
+            boxes["reference"] |= set(re.findall(r"\b\w+\b", cells[3]))
+        else:
+            words |= set(re.findall(r"\b\w+\b", line))
+    headings = {"gl", "shaderlab", "shaders", "GLSL", "reference"}
+    for twin, names in boxes.items():
+        assert names - headings == modules(ROOT / twin), f"the {twin} box names {sorted(names - headings)}"
+    missing = modules(ROOT / "shaderlab") - words
+    assert not missing, f"ARCHITECTURE.md's picture leaves out shaderlab/'s {sorted(missing)}"
+
+
 def readme_commands() -> list[Block]:
     """The shell blocks of README.md's "Two commands" section."""
     text = (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
