@@ -67,9 +67,13 @@ def load_mistakes(path) -> dict:
     for name, entries in data.items():
         if name not in EXERCISES:
             raise LabError(f"{path}: [[{name}]] is not an exercise; known: {', '.join(EXERCISES)}")
+        if not isinstance(entries, list):
+            raise LabError(f"{path}: {name} must be [[{name}]] tables (mistake, find, replace), not {entries!r}")
         for k, entry in enumerate(entries):
-            if set(entry) != {"mistake", "find", "replace"}:
+            if not isinstance(entry, dict) or set(entry) != {"mistake", "find", "replace"}:
                 raise LabError(f"{path}: [[{name}]] #{k + 1} needs exactly the keys mistake, find, replace")
+            if not all(isinstance(entry[key], str) for key in entry):
+                raise LabError(f"{path}: [[{name}]] #{k + 1}: mistake, find and replace must be strings")
             EXERCISES[name].mistake(entry["mistake"])  # known?
             out.setdefault(name, []).append(MistakeEdit(name, entry["mistake"], entry["find"], entry["replace"]))
     return out

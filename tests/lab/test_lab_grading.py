@@ -287,3 +287,22 @@ def test_a_result_shows_in_a_notebook_as_its_feedback_page(graders, tmp_path):
     failed = graders("phong").grade(broken)
     assert failed.error and html.escape(failed.error) in failed._repr_html_()
     assert "does not compile" in failed._repr_html_()
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("flat = 3\n", r"flat must be \[\[flat\]\] tables"),
+        ("flat = [1, 2]\n", r"\[\[flat\]\] #1 needs exactly the keys"),
+        ('[[flat]]\nmistake = "x"\nfind = 1\nreplace = "y"\n', r"#1: mistake, find and replace must be strings"),
+    ],
+)
+def test_a_malformed_mistakes_file_is_refused_naming_the_file(tmp_path, text, message):
+    # a value where the tables belong used to escape as a bare TypeError
+    from shaderlab.lab.grading import LabError
+    from shaderlab.lab.staff import load_mistakes
+
+    path = tmp_path / "mistakes.toml"
+    path.write_text(text)
+    with pytest.raises(LabError, match=f"mistakes.toml: .*{message}"):
+        load_mistakes(path)
