@@ -138,24 +138,9 @@ def coverage_and_depth(renderer, profile):
 def fill_rule(renderer, profile):
     """Two pairs of squares sharing edges through pixel centres (the probe's scene), per rule."""
     from shaderlab.gl.probes import SIZE as PROBE
-    from shaderlab.gl.probes import _pixel_centre as c
+    from shaderlab.gl.probes import fill_rule_scene
 
-    p = np.array(
-        [
-            [c(2), c(3), 0],
-            [c(7), c(3), 0],
-            [c(7), c(8), 0],
-            [c(2), c(8), 0],
-            [c(12), c(3), 0],
-            [c(12), c(8), 0],
-            [c(7), c(13), 0],
-            [c(2), c(13), 0],
-        ]
-    )
-    scene = Scene(
-        meshes=(Mesh(positions=p, faces=[[0, 1, 2], [0, 2, 3], [1, 4, 5], [1, 5, 2], [3, 2, 6], [3, 6, 7]]),),
-        camera=Camera(view=np.eye(4), projection=np.eye(4)),
-    )
+    scene = fill_rule_scene()
     options = RenderOptions(width=PROBE, height=PROBE)
     gpu = renderer.render(scene, options).triangle_id
     for rule in conventions.FILL_RULES:

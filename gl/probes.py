@@ -482,12 +482,9 @@ def fill_rule_of(counts: np.ndarray) -> tuple:
     return name, None
 
 
-def check_fill_rule(renderer) -> str | None:
+def fill_rule_scene() -> Scene:
     """Two pairs of squares sharing an edge through a column and a row of pixel centres
-    (vertices at pixel centres, so exact everywhere): which square owns the shared
-    centres names the rule; every centre must be drawn exactly once. Catches a driver
-    that draws a shared edge twice or not at all (cracks, double blending), or follows no
-    rule. Records the rule in renderer.capabilities.fill_rule."""
+    (vertices at pixel centres, so exact everywhere), under the identity camera."""
     c = _pixel_centre
     p = np.array(
         [
@@ -503,8 +500,15 @@ def check_fill_rule(renderer) -> str | None:
     )
     # left square, right square (sharing x = 7), top square (sharing y = 8 with the left one)
     faces = np.array([[0, 1, 2], [0, 2, 3], [1, 4, 5], [1, 5, 2], [3, 2, 6], [3, 6, 7]])
-    scene = Scene(meshes=(Mesh(positions=p, faces=faces),), camera=Camera(view=np.eye(4), projection=np.eye(4)))
-    name, failure = fill_rule_of(renderer.coverage_count(scene, _options(renderer)))
+    return Scene(meshes=(Mesh(positions=p, faces=faces),), camera=Camera(view=np.eye(4), projection=np.eye(4)))
+
+
+def check_fill_rule(renderer) -> str | None:
+    """fill_rule_scene(): which square owns the shared centres names the rule; every
+    centre must be drawn exactly once. Catches a driver that draws a shared edge twice or
+    not at all (cracks, double blending), or follows no rule. Records the rule in
+    renderer.capabilities.fill_rule."""
+    name, failure = fill_rule_of(renderer.coverage_count(fill_rule_scene(), _options(renderer)))
     if failure:
         return failure
     renderer.capabilities = dataclasses.replace(renderer.capabilities, fill_rule=name)
