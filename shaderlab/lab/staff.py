@@ -23,6 +23,7 @@ from shaderlab.lab.grading import Grader, LabError
 from shaderlab.lab.model import EXERCISES, Exercise
 from shaderlab.lab.sandbox import TIMEOUT, Limits, Worker
 from shaderlab.lab.scenes import hidden_scenes, scene_paths  # noqa: F401  (staff's face)
+from shaderlab.lab.submission import student_folder
 
 STARTER_MAX = 10.0
 """An untouched starter must score at most this (out of 100)."""
@@ -207,17 +208,6 @@ def submissions(folder) -> list:
             else:
                 problems.append((entry.name, entry, f"{len(files)} .glsl files in {entry} (one expected)"))
     return out + problems
-
-
-def student_folder(student: str) -> str:
-    """The folder name of a student's results: injective (every byte outside [A-Za-z0-9_-]
-    is written %XX, '%' itself included), so "a b" and "a_b" never share one, and never
-    '.', '..' or a path, so it stays inside -o."""
-    return "".join(c if c.isascii() and (c.isalnum() or c in "-_") else _escape(c) for c in student)
-
-
-def _escape(c: str) -> str:
-    return "".join(f"%{b:02X}" for b in c.encode("utf-8", "surrogateescape"))
 
 
 def grade_folder(

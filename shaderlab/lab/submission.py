@@ -113,3 +113,14 @@ class Staged:
 
     def remove(self):
         shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def student_folder(student: str) -> str:
+    """The folder name of a student's results: injective (every byte outside [A-Za-z0-9_-]
+    is written %XX, '%' itself included), so "a b" and "a_b" never share one, and never
+    '.', '..' or a path, so it stays inside -o."""
+    return "".join(c if c.isascii() and (c.isalnum() or c in "-_") else _escape(c) for c in student)
+
+
+def _escape(c: str) -> str:
+    return "".join(f"%{b:02X}" for b in c.encode("utf-8", "surrogateescape"))

@@ -5,7 +5,7 @@ The folder holds STUDENT.py files, or STUDENT/ folders each with one .py file (N
 among several), as Gradescope's bulk export does. Each is graded in its own contained
 child (sandbox.py), so a submission that loops or allocates without end costs that
 student a zero with the reason, not the batch. Results folders are named with the shader
-lab's injective encoding (lab/staff.py: student_folder).
+lab's injective encoding (lab/submission.py: student_folder).
 """
 
 from __future__ import annotations
@@ -18,12 +18,7 @@ from pathlib import Path
 from shaderlab.io.atomic import write_text
 from shaderlab.lab.course.grader import CourseResult, failure_results, grade, write_results
 from shaderlab.lab.course.model import Exercise
-
-
-def student_folder(student: str) -> str:
-    from shaderlab.lab.staff import student_folder as encode  # one encoding for both labs
-
-    return encode(student)
+from shaderlab.lab.submission import student_folder  # one encoding for both labs
 
 
 def submissions(folder, exercise: Exercise) -> list:
