@@ -12,6 +12,20 @@ import pytest
 SOLUTIONS = Path(__file__).resolve().parent / "solutions"
 
 
+def endless_loop(step: str, never: str, repeats: int = 64) -> str:
+    """A GLSL loop that ends only when `never` (a condition that is false, though the
+    compiler cannot know it) holds, for the tests of time limits.
+
+    llvmpipe does not run it forever: it stops all of one invocation's loops after 65,535
+    iterations in all (measured: an endless loop, or two nested ones, counts exactly 65,535
+    and the draw returns; softpipe runs on). So the body repeats `step` (which the compiler
+    cannot fold away: each feeds the next and the output) `repeats` times, making even the
+    cut loop last minutes, far past any limit a test sets, on any machine. With one step the
+    phong check took 11 s here: a 12 s limit was met or missed by the machine's load."""
+    body = " ".join([step] * repeats)
+    return f"for (int i = 0; i < 1; i += int({never})) {{ {body} }}"
+
+
 @pytest.fixture(scope="session")
 def lab_renderer():
     from shaderlab.lab import LabRenderer

@@ -18,7 +18,7 @@ from shaderlab.lab.sandbox import Limits
 from shaderlab.lab.staff import student_folder
 from shaderlab.lab.submission import MAX_BYTES, SubmissionError, allowed_includes, read_submission
 
-from .conftest import SOLUTIONS
+from .conftest import SOLUTIONS, endless_loop
 from .test_lab_cli import gradescope_problems
 
 SECRET = "hunter2_API_KEY"
@@ -170,7 +170,7 @@ def long_loop(tmp_path):
         .read_text()
         .replace(
             "void main() {\n    frag_color = color;",
-            "void main() {\n    float a = 0.0;\n    for (int i = 0; i < 2000000000; i++) { a += sin(a + float(i)); }\n"
+            "void main() {\n    float a = 0.0;\n    " + endless_loop("a += sin(a + 1.0);", never="a > 1e30") + "\n"
             "    frag_color = color + vec4(a * 1e-30);",
         )
     )

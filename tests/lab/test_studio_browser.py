@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from .conftest import SOLUTIONS
+from .conftest import SOLUTIONS, endless_loop
 
 pytest.importorskip("starlette")
 playwright = pytest.importorskip("playwright.sync_api")
@@ -230,7 +230,7 @@ def test_a_loop_is_stopped_and_the_page_goes_on_and_survives_a_restart(studio):
     server, page, errors = studio
     solution = (SOLUTIONS / f"{EXERCISE}.glsl").read_text()
     # a loop the compiler cannot drop (an empty one it may: it has no effect), which never ends: |n.x| <= 1
-    loop = "for (int i = 0; i < light_count + 1; i += int(n.x > 2.0)) { n = normalize(n + vec3(1e-7)); }"
+    loop = endless_loop("n = normalize(n + vec3(1e-7));", never="n.x > 2.0")
     looping = solution.replace("vec3 n = normalize(v_normal);", "vec3 n = normalize(v_normal); " + loop)
     assert looping != solution
     write(server.file, looping)
