@@ -17,8 +17,8 @@ def endless_loop(step: str, never: str, repeats: int = 64) -> str:
     compiler cannot know it) holds, for the tests of time limits.
 
     llvmpipe does not run it forever: it stops all of one invocation's loops after 65,535
-    iterations in all (measured: an endless loop, or two nested ones, counts exactly 65,535
-    and the draw returns; softpipe runs on). So the body repeats `step` (which the compiler
+    iterations in all (`python benchmarks/loop_cap.py`: an endless loop, or two nested ones,
+    counts 65,535 and the draw returns; softpipe runs on). So the body repeats `step` (which the compiler
     cannot fold away: each feeds the next and the output) `repeats` times, making even the
     cut loop last minutes, far past any limit a test sets, on any machine. With one step the
     phong check took 11 s here: a 12 s limit was met or missed by the machine's load."""
