@@ -96,19 +96,31 @@ def _sub_triangle_centroids(m):
     return np.column_stack([1.0 - uv.sum(axis=1), uv])
 
 
+COVER_BUDGET = 16
+"""Cover points per triangle, on average, at most (plus 1024 in all)."""
+
+
 def _cover_points(a, b, c):
     """Points on the triangles, with owners, so each triangle lies within r_cover of its points.
 
     A triangle whose centroid-to-corner radius r exceeds r_cover (the median
     radius) is split regularly into m^2 pieces, m = ceil(r / r_cover), and
-    represented by the piece centroids (piece radius r / m <= r_cover).
+    represented by the piece centroids (piece radius r / m <= r_cover). Where a
+    few triangles are far larger than the median (a ground quad beside a fine
+    model, a wild vertex) r_cover doubles until the pieces number at most
+    COVER_BUDGET per triangle: the answers stay exact, the queries test more
+    candidates, and the memory stays bounded.
     """
     centroid = (a + b + c) / 3.0
     radius = np.sqrt(np.max([((x - centroid) ** 2).sum(axis=1) for x in (a, b, c)], axis=0))
     r_cover = float(np.median(radius))
     if not r_cover > 0:
         r_cover = float(radius.max()) or 1.0
-    m = np.maximum(1, np.ceil(radius / r_cover - 1e-12)).astype(np.int64)
+    while True:
+        m = np.maximum(1, np.ceil(radius / r_cover - 1e-12)).astype(np.int64)
+        if (m.astype(np.float64) ** 2).sum() <= COVER_BUDGET * len(m) + 1024:
+            break
+        r_cover *= 2.0
     points, owners = [centroid[m == 1]], [np.flatnonzero(m == 1)]
     for level in np.unique(m[m > 1]):
         tri = np.flatnonzero(m == level)

@@ -50,3 +50,23 @@ def test_face_flip_count_detects_flips(bunny):
     flipped[[3, 30, 300]] = flipped[[3, 30, 300]][:, ::-1]
     assert face_flip_count(v, f, V, flipped) == 3
     assert face_flip_count(v, f, v, f[:, ::-1]) == len(f)
+
+
+def test_a_few_huge_triangles_keep_the_distances_exact_and_the_memory_bounded():
+    """One triangle 10⁴ times the others' size (a ground quad beside a fine model, or a
+    submission's wild vertex) once split into (10⁴)² cover points: 24 GB in a lab grader.
+    Now the cover radius grows instead; the distances stay exact (against all triangles)."""
+    from shaderlab.geometry.distance import COVER_BUDGET, ClosestPoints, point_triangle_distance
+
+    v, f = unit_sphere(2)
+    far = len(v)
+    v = np.vstack([v, [[1e4, 0, 0], [0, 1e4, 0]]])
+    f = np.vstack([f, [[0, far, far + 1]]])
+    index = ClosestPoints(v, f)
+    assert index.n_cover <= COVER_BUDGET * len(f) + 1024
+    points = np.random.default_rng(3).normal(size=(500, 3)) * [1, 1, 1]
+    points[:100] *= 3000  # some near the huge triangle
+    d, _, _ = index.query(points)
+    a, b, c = (v[f[:, k]] for k in range(3))
+    brute = np.array([point_triangle_distance(np.repeat(p[None], len(f), 0), a, b, c).min() for p in points])
+    np.testing.assert_allclose(d, brute, rtol=1e-9, atol=1e-9)
