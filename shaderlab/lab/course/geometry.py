@@ -313,38 +313,76 @@ def _collapse_as_flat(q, pu, pv):
     return e[:3], e[3]
 
 
+GREEDY = "greedy order"
+"""The case class whose mesh must be the greedy loop's own: a few collapses of a jittered
+sphere, where no two edges cost the same, so that each step's cheapest edge is one edge
+and the loop the README describes makes one mesh (in any vertex numbering)."""
+
+
 def _simplify_cases(rng, hidden):
     def sphere(kind, target):
-        v, f = shapes.icosphere(1)
-        return Case(kind, (v * rng.uniform(0.9, 1.1, (len(v), 1)), f, target))
+        v, f = shapes.icosphere(1)  # 80 faces
+        # each face's corners turned round by a random step (its orientation kept), so that
+        # every edge comes first in some face: a loop that misses one corner's edge misses edges
+        f = np.array([np.roll(t, k) for t, k in zip(f, rng.integers(0, 3, len(f)))])
+        # the greedy cases tell the parent (not the child) to expect the mesh itself
+        return Case(kind, (v * rng.uniform(0.9, 1.1, (len(v), 1)), f, target), GREEDY if kind == GREEDY else None)
 
     if hidden:
-        return [sphere("hidden", 30)]
-    return [sphere("random", 50), sphere("random", 24)]
+        return [sphere("hidden", 30), sphere(GREEDY, 56), sphere(GREEDY, 44)]
+    return [sphere("random", 50), sphere("random", 24), sphere(GREEDY, 60), sphere(GREEDY, 40)]
 
 
-def simplify_expect(vertices, faces, target):
+def simplify_expect(vertices, faces, target, greedy=None):
+    if greedy:  # the textbook loop's own mesh
+        return _simplify_replayed()(vertices, faces, target)
     v, f = simplification.simplify_qem(vertices, faces, target)
     return quality.mean_surface_distance(vertices, faces, v, f, n_samples=4000)
 
 
+def same_surface(v1, f1, v2, f2, tol: float = 1e-6) -> str | None:
+    """None where the two meshes have the same triangles at the same places (within `tol`,
+    each triangle's corners in the same turn, in any vertex numbering and face order), else
+    what differs."""
+    if len(f1) != len(f2):
+        return f"{len(f1)} faces, not {len(f2)}"
+    if not len(f1):
+        return None
+    a, b = v1[f1], v2[f2]  # (F, 3 corners, 3)
+    turns = [b[:, [0, 1, 2]], b[:, [1, 2, 0]], b[:, [2, 0, 1]]]
+    gap = np.min([np.abs(a[:, None] - t[None]).max(axis=(2, 3)) for t in turns], axis=0)
+    nearest = gap.argmin(axis=1)
+    unmatched = np.flatnonzero(gap[np.arange(len(a)), nearest] > tol)
+    if len(unmatched):
+        return f"{len(unmatched)} of {len(a)} triangles are not the expected mesh's, e.g. corners {np.round(a[unmatched[0]], 4).tolist()}"
+    if len(set(nearest.tolist())) != len(a):
+        return "some triangles are repeated where the expected mesh has others"
+    return None
+
+
 def simplify_judge(answer, expected, args):
-    """At most `target` faces (and at least half of it: the greedy loop stops there), a
-    valid mesh, and a mean surface distance to the input within 2× the reference's plus
-    1e-3 (a greedy loop with other tie-breaks or checks makes another, equally good mesh)."""
+    """A valid mesh of `target` faces or one fewer (each collapse on a closed mesh removes
+    the edge's two faces, and the loop stops at the first count at or below the target),
+    with a mean surface distance to the input within 2× the reference's plus 1e-3 (another
+    tie-break or check late in the loop makes another, equally good mesh); in the greedy
+    cases, and against a mistake's mesh, the very mesh expected."""
     vertices, faces, target = args
     if not isinstance(answer, tuple) or len(answer) != 2:
         return f"return (vertices, faces), got {describe(answer)}"
     v, f = answer
-    if isinstance(expected, tuple):  # a mistake's mesh, matched against the answer for its hint
-        same = v.shape == expected[0].shape and f.shape == expected[1].shape
-        return None if same and np.allclose(v, expected[0]) and np.array_equal(f, expected[1]) else "another mesh"
     if f.ndim != 2 or f.shape[1] != 3 or f.dtype.kind not in "iu" or v.ndim != 2 or v.shape[1] != 3:
         return f"expected (V, 3) vertices and (F, 3) integer faces, got {v.shape} and {f.shape}"
-    if not target // 2 <= len(f) <= target:
-        return f"{len(f)} faces: expected at most {target} (and at least {target // 2})"
     if f.size and (f.min() < 0 or f.max() >= len(v)):
         return "a face refers to a vertex that does not exist"
+    if isinstance(expected, tuple):
+        problem = same_surface(v.astype(float), f, np.asarray(expected[0], float), np.asarray(expected[1]))
+        return (
+            None
+            if problem is None
+            else f"after {(len(faces) - target) // 2} collapses, not the greedy loop's mesh: {problem}"
+        )
+    if not target - 1 <= len(f) <= target:
+        return f"{len(f)} faces: the loop stops at the first count at or below {target} ({target} or {target - 1} here)"
     if (meshes.face_areas(v, f) <= 1e-12).any():
         return "some faces have no area (a collapse left a degenerate face)"
     error = quality.mean_surface_distance(vertices, faces, v, f, n_samples=4000)
@@ -353,19 +391,23 @@ def simplify_judge(answer, expected, args):
     return None
 
 
-def _simplify_replayed(costliest=False, merged=True):
-    """The greedy loop as the starter lays it out (edges in the order a set of them gives,
-    the first of equal costs kept), with one mistake: the costliest edge collapsed instead
-    of the cheapest, or the removed vertex's quadric not added to the kept one's."""
+ALL_EDGES = ((0, 1), (1, 2), (2, 0))
 
-    def wrong(vertices, faces, target):
+
+def _simplify_replayed(costliest=False, merged=True, corners=ALL_EDGES):
+    """The greedy loop as the starter lays it out (edges in the order a set of them gives,
+    the first of equal costs kept), right or with one mistake: the costliest edge collapsed
+    instead of the cheapest, the removed vertex's quadric not added to the kept one's, or
+    only some of each face's edges (`corners`) made candidates."""
+
+    def wrong(vertices, faces, target, greedy=None):
         v = np.array(vertices, float)
         f = [tuple(t) for t in np.asarray(faces).tolist()]
         quadrics = np.zeros((len(v), 4, 4))
         for a, b, c in f:
             quadrics[[a, b, c]] += plane_expect(v[a], v[b], v[c])
         while len(f) > target:
-            edges = {(min(a, b), max(a, b)) for t in f for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))}
+            edges = {(min(t[i], t[j]), max(t[i], t[j])) for t in f for i, j in corners}
             best = None
             for a, b in edges:
                 e = collapse_expect(quadrics[a] + quadrics[b], v[a], v[b])
@@ -383,7 +425,7 @@ def _simplify_replayed(costliest=False, merged=True):
     return wrong
 
 
-def _simplify_shortest_edges(vertices, faces, target):
+def _simplify_shortest_edges(vertices, faces, target, greedy=None):
     """Collapses by edge length at the midpoint instead of by quadric cost."""
     v, f = np.asarray(vertices, float).copy(), np.asarray(faces).copy()
     while len(f) > target:
@@ -461,6 +503,16 @@ COURSE.register(
                         "quadrics not merged",
                         "after collapsing (a, b) into a, add b's quadric to a's: the merged vertex answers for both vertices' planes",
                         _simplify_replayed(merged=False),
+                    ),  # noqa: E501
+                    Mistake(
+                        "an edge per face left out",
+                        "every edge of every face is a candidate: (t0, t1), (t1, t2) and (t2, t0), the closing edge too",
+                        _simplify_replayed(corners=ALL_EDGES[:2]),
+                    ),  # noqa: E501
+                    Mistake(
+                        "shortest edge",
+                        "collapse the edge of least quadric cost, vᵀ(Q₁ + Q₂)v at its best position, not the shortest edge at its midpoint",
+                        _simplify_shortest_edges,
                     ),  # noqa: E501
                 ),
             ),

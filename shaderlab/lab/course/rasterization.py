@@ -375,6 +375,9 @@ def _traversal_cases(rng, hidden):
         Case("sliver", (np.array([[0.5, 0.5], [39.5, 31.0], [39.0, 31.5]]), w, h)),  # thin: its box is the frame
         Case("outside", (np.array([[-20.0, 1.0], [70.0, 4.0], [16.0, 60.0]]), w, h)),
         Case("degenerate", (np.array([[1.0, 1.0], [9.0, 5.0], [17.0, 9.0]]), w, h)),
+        # the smallest areas (twice the signed area ±1) are triangles all the same
+        Case("tiny", (np.array([[5.25, 7.25], [6.25, 7.25], [5.25, 8.25]]), w, h)),
+        Case("tiny", (np.array([[5.25, 7.25], [5.25, 8.25], [6.25, 7.25]]), w, h)),
     ]
     return fixed + [Case("random", (_grid(rng.uniform(-2, 42, (3, 2))), w, h)) for _ in range(4)]
 
@@ -395,14 +398,15 @@ def _box(tri, width, height):
     return i0, i1, j0, j1
 
 
-def _traversal_judge(limit, floor):
-    """Same pixels as the reference, and a visit count of at least `floor(pixels drawn)`
-    (the bounding box tests each pixel it draws) and at most `limit(box, frame)`: the point
-    of a traversal."""
+def _traversal_judge(visits):
+    """Same pixels as the reference, and a visit count that `visits(visited, box, frame,
+    flat)` accepts (None) or says why not: the point of a traversal. `box` is the
+    expectation's count of centres in the box (a mistake's own count when a hint is
+    matched), `flat` whether the triangle has no area."""
 
     def judge(answer, expected, args):
         pixels, box = expected
-        _, width, height = args
+        tri, width, height = args
         if not isinstance(answer, tuple) or len(answer) != 2:
             return "return (pixels, visited): an (N, 2) array of (i, j) and the number of pixel centres tested"
         found, visited = answer
@@ -411,23 +415,27 @@ def _traversal_judge(limit, floor):
             return problem
         if visited.ndim != 0 or visited.dtype.kind not in "iu":
             return f"visited must be one integer, got {visited!r}"
-        visited = int(visited)
-        bound, what = limit(box, width * height)
-        if visited < floor(len(pixels)) or visited > bound:
-            return f"visited {visited}: expected at least {floor(len(pixels))} and at most {bound} ({what})"
-        return None
+        (ax, ay), (bx, by), (cx, cy) = np.asarray(tri, np.float64)
+        flat = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) == 0
+        return visits(int(visited), box, width * height, flat)
 
     return judge
 
 
-def _box_limit(box, frame):
-    return box, "the pixel centres in the triangle's bounding box"
+def _box_visits(visited, box, frame, flat):
+    """The bounding box tests every centre of its box (a triangle with no area may be
+    skipped at once: 0)."""
+    if visited == box or (flat and visited == 0):
+        return None
+    return f"visited {visited}: the bounding box tests each of its {box} pixel centres" + (", or none" if flat else "")
 
 
-def _fewer_limit(box, frame):
+def _fewer_visits(visited, box, frame, flat):
     # a thin sliver across the frame has the whole frame as its box: only a traversal that
     # skips the empty part visits fewer
-    return frame - 1, "fewer than a full-frame scan of every pixel centre"
+    if 0 <= visited < frame:
+        return None
+    return f"visited {visited}: expected fewer than a full-frame scan of the {frame} pixel centres"
 
 
 def _full_frame(tri, width, height):
@@ -507,7 +515,7 @@ COURSE.register(
                 30,
                 _traversal_cases,
                 traversal_expect,
-                _traversal_judge(_box_limit, lambda n: n),
+                _traversal_judge(_box_visits),
                 (
                     Mistake(
                         "full frame",
@@ -526,7 +534,7 @@ COURSE.register(
                 35,
                 _traversal_cases,
                 traversal_expect,
-                _traversal_judge(_fewer_limit, lambda n: 0),
+                _traversal_judge(_fewer_visits),
                 (
                     Mistake(
                         "span end",
@@ -545,7 +553,7 @@ COURSE.register(
                 35,
                 _traversal_cases,
                 traversal_expect,
-                _traversal_judge(_fewer_limit, lambda n: 0),
+                _traversal_judge(_fewer_visits),
                 (
                     Mistake(
                         "owned edges rejected",

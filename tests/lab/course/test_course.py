@@ -172,6 +172,16 @@ MISTAKES = {
         ("    p = np.append(n, -n @ a)", "    p = np.append(n, n @ a)", "d = −n·a"),
         ("    v = np.append(x, 1.0)", "    v = np.append(x, 0.0)", "w = 1"),
         ("        quadrics[a] += quadrics[b]\n", "", "add b's quadric"),
+        (
+            "for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))}",
+            "for a, b in ((t[0], t[1]), (t[1], t[2]))}",
+            "closing edge",
+        ),
+        (
+            "            x, cost = collapse(quadrics[a] + quadrics[b], v[a], v[b])",
+            "            x, cost = (v[a] + v[b]) / 2, np.linalg.norm(v[a] - v[b])",
+            "not the shortest edge",
+        ),
     ],
     "curves": [
         (
