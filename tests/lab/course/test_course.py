@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from shaderlab.lab.course import COURSE, grade
@@ -489,3 +490,29 @@ def test_no_course_exercise_shares_a_name_with_a_shader_lab_exercise():
     from shaderlab.lab.model import EXERCISES
 
     assert not set(COURSE.names()) & set(EXERCISES.names())
+
+
+def test_the_greedy_judge_compares_meshes_in_space_not_by_numbering():
+    """qem's greedy cases judge the mesh itself: renumbered vertices, reordered faces and
+    corners turned round are the same mesh; a face turned over, a corner moved by 1e-5 or a
+    face given twice in place of another are not."""
+    from shaderlab import shapes
+    from shaderlab.lab.course.geometry import same_surface
+
+    v, f = shapes.icosphere(1)
+    rng = np.random.default_rng(5)
+    order = rng.permutation(len(v))  # new index of each old vertex
+    renumbered = np.empty_like(v)
+    renumbered[order] = v
+    g = np.roll(order[f][rng.permutation(len(f))], 1, axis=1)
+    assert same_surface(renumbered, g, v, f) is None
+    flipped = f.copy()
+    flipped[7] = flipped[7][::-1]
+    assert "1 of 80 triangles" in same_surface(v, flipped, v, f)
+    moved = v.copy()
+    moved[3] += 1e-5
+    assert same_surface(moved, f, v, f) is not None
+    twice = f.copy()
+    twice[1] = twice[0]
+    assert same_surface(v, twice, v, f) is not None
+    assert "79 faces, not 80" in same_surface(v, f[1:], v, f)
