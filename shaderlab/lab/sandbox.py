@@ -219,13 +219,19 @@ class Worker:
         (a staff scene file that is not fit), after writing the results.json."""
         deadline = time.monotonic() + self.limits.seconds
         try:
+            if self._process is not None and not self._process.is_alive():
+                # it ended while idle (killed from outside, or it stopped after the last
+                # submission ran it out of memory): not this submission's doing, so start afresh
+                self._stop()
             early = self._start(deadline) if self._process is None else None
         except LabError as exc:
             self._write(json_path, failure(self.exercise, f"the grader cannot grade this exercise: {exc}"))
             raise
         if early is None:
-            _, conn = self._running()
-            conn.send((str(path), str(html) if html else None, hidden_visibility))
+            try:
+                self._running()[1].send((str(path), str(html) if html else None, hidden_visibility))
+            except OSError:
+                pass  # it died this instant: _receive reads the end of the pipe and reports it
             kind, detail = self._receive(deadline)
         else:
             kind, detail = early

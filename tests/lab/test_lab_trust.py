@@ -188,6 +188,26 @@ def test_a_crash_and_a_timeout_cost_the_student_a_zero_with_the_reason(tmp_path)
     assert (code, data["score"]) == (1, 0.0) and "stopped after 8 s" in data["output"]
 
 
+def test_a_grader_process_that_died_while_idle_is_replaced_not_blamed_on_the_next_student(tmp_path):
+    """`lab grade` keeps one child for a folder. Where it ends between two submissions (an
+    OOM kill from outside, a staff member's kill), the next submission is graded by a new
+    child, and its results.json says 100, where a BrokenPipeError once ended the batch."""
+    import signal
+
+    from shaderlab.lab.sandbox import Worker
+
+    with Worker(EXERCISES["flat"], Limits(seconds=60)) as worker:
+        assert worker.check(SOLUTIONS / "flat.glsl").score == 100.0
+        first = worker._process
+        os.kill(first.pid, signal.SIGKILL)
+        first.join(10)
+        out = tmp_path / "results.json"
+        outcome = worker.check(SOLUTIONS / "flat.glsl", json_path=out)
+        assert (outcome.status, outcome.score) == ("graded", 100.0), outcome.text
+        assert json.loads(out.read_text())["score"] == 100.0
+        assert worker._process is not first
+
+
 def test_a_grader_process_that_cannot_start_says_why(tmp_path, monkeypatch):
     """Where the grader's process cannot be started (a fork limit, no file descriptors left)
     that error is what the staff see: closing the worker does not join a process that never
