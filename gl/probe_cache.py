@@ -34,7 +34,7 @@ import warnings
 from pathlib import Path
 
 from shaderlab.gl import probes
-from shaderlab.gl.probes import PROBES, UNAVAILABLE, Capabilities, ProbeResult
+from shaderlab.gl.probes import DEFERRED, PROBES, UNAVAILABLE, Capabilities, ProbeResult
 from shaderlab.gl.programs import SHADER_DIR, program_path
 
 SCHEMA = 1
@@ -95,6 +95,28 @@ def find(renderer, refresh: bool = False) -> Capabilities:
         _FOUND[memo] = found
     renderer.capabilities = found
     return found
+
+
+def settle(renderer, feature: str) -> Capabilities:
+    """`renderer`'s Capabilities with the deferred probe of `feature` run (probes.settle),
+    once per driver like the others: taken from this process's earlier renderers where one
+    has run it, else run now and saved to the cache file (unless $SHADERLAB_NO_CACHE)."""
+    key_ = key(renderer.info)
+    memo = digest(key_)
+    known = _FOUND.get(memo)
+    if known is not None and _settled(known, feature):
+        found = known
+    else:
+        found = probes.settle(renderer, feature)
+        if not disabled():
+            store(key_, found)
+    _FOUND[memo] = found
+    renderer.capabilities = found
+    return found
+
+
+def _settled(capabilities, feature: str) -> bool:
+    return not any(r.outcome == DEFERRED and PROBES[r.name].feature == feature for r in capabilities.results)
 
 
 def disabled() -> bool:
@@ -285,6 +307,8 @@ def from_json(data) -> object:
         not all(isinstance(v, str) for v in dataclasses.astuple(r)) or r.outcome not in probes.OUTCOMES for r in results
     ):
         raise ValueError("a probe result has a field that is not text or an unknown outcome")
+    if any(r.outcome == DEFERRED and not PROBES[r.name].deferred for r in results):
+        raise ValueError("a probe that runs before a renderer is handed out is marked deferred")
     unavailable = data["unavailable"]
     marked = {PROBES[r.name].feature for r in results if r.outcome == UNAVAILABLE}
     if not isinstance(unavailable, dict) or set(unavailable) != marked:

@@ -79,8 +79,9 @@ EDGE_MARGIN = 2.0
 """Pixels: coverage, ids and everything read at a pixel are judged only at centres at
 least this far from every edge of the scene (the edge's line) that can show there."""
 
-PASSED, WORKED_AROUND, UNAVAILABLE = "passed", "worked around", "unavailable"
-OUTCOMES = (PASSED, WORKED_AROUND, UNAVAILABLE)
+PASSED, WORKED_AROUND, UNAVAILABLE, DEFERRED = "passed", "worked around", "unavailable", "deferred"
+OUTCOMES = (PASSED, WORKED_AROUND, UNAVAILABLE, DEFERRED)
+"""DEFERRED: a deferred probe (Probe.deferred) not run yet: nothing has asked for its feature."""
 
 
 class ProbeError(ContextError):
@@ -144,7 +145,10 @@ class Probe:
     """One path through the renderer. check(renderer) -> None when it works, else what
     failed; required: without it the renderer cannot work (else the feature is marked
     unavailable); feature: what a caller asks `Renderer.require` for; found(renderer):
-    what a passing probe found out, for the report."""
+    what a passing probe found out, for the report; deferred: an optional probe that costs
+    more than all the others together and that few renders need (the ray tracer's), run
+    by the first Renderer.require or unavailable() of its feature (settle()), not before
+    a renderer is handed out."""
 
     name: str
     path: str
@@ -153,6 +157,11 @@ class Probe:
     workaround: Workaround | None = None
     feature: str = ""
     found: Callable | None = None
+    deferred: bool = False
+
+    def __post_init__(self):
+        if self.deferred and (self.required or not self.feature):
+            raise ValueError(f"probe {self.name!r}: only an optional probe of a feature can be deferred")
 
 
 PROBES: Registry[Probe] = Registry("capability probe")
@@ -829,9 +838,11 @@ included. A draw call cannot be interrupted, so the trace runs in a child proces
 its time: `python -m shaderlab.gl.trace_probe`): llvmpipe finishes in about a second, the
 traces themselves in milliseconds; softpipe does not finish trace_scene()'s frame at all
 within minutes (2×3 pixels of a sphere over a floor ran past 150 s, while each 1×3 or 2×2
-part of it took 40 ms), so any real frame would not either. The budget is paid once per
-driver (the result is cached), but in full there (a first softpipe renderer waits for it):
-10 s is ten times llvmpipe's measured second, for a loaded machine."""
+part of it took 40 ms), so any real frame would not either. The probe is deferred: it runs
+when ray tracing is first asked for (the first render with illumination="global" on the
+GPU, or `shaderlab doctor`), once per driver (the result is cached), and only there does a
+first softpipe user wait the budget out: 10 s is ten times llvmpipe's measured second, for
+a loaded machine."""
 
 TRACE_CHILD = "_SHADERLAB_TRACE_PROBE_CHILD"
 """Set in the child's environment: there the probe traces in-process."""
@@ -1060,6 +1071,7 @@ PROBES.register(
         check_ray_tracing,
         required=False,
         feature="ray tracing",
+        deferred=True,
     )
 )
 PROBES.register(
@@ -1089,39 +1101,68 @@ def stages(gl_version: int) -> tuple:
     return ("vertex", "geometry", "fragment") + tuple(s for s, needs in OPTIONAL_STAGES.items() if gl_version >= needs)
 
 
+def settle(renderer, feature: str) -> Capabilities:
+    """renderer.capabilities with the deferred probe of `feature` run (its workaround, had
+    it one, switched on as in run()); the same record where it has run already."""
+    capabilities = renderer.capabilities
+    index = next(
+        (k for k, r in enumerate(capabilities.results) if r.outcome == DEFERRED and PROBES[r.name].feature == feature),
+        None,
+    )
+    if index is None:
+        return capabilities
+    result = _judge(PROBES[capabilities.results[index].name], renderer)
+    results = list(capabilities.results)
+    results[index] = result
+    unavailable = dict(capabilities.unavailable)
+    if result.outcome == UNAVAILABLE:
+        unavailable[feature] = f"{result.path}: {result.detail}"
+    return dataclasses.replace(renderer.capabilities, unavailable=unavailable, results=tuple(results))
+
+
 def _run(renderer) -> Capabilities:
     renderer.capabilities = Capabilities()
     results, unavailable = [], {}
     for probe in PROBES.values():
-        failure = _attempt(probe, renderer)
-        if failure is None:
-            results.append(ProbeResult(probe.name, probe.path, PASSED, probe.found(renderer) if probe.found else ""))
-            continue
-        if probe.workaround is not None:
-            before = renderer.capabilities
-            renderer.capabilities = probe.workaround.apply(before)
-            retry = _attempt(probe, renderer)
-            if retry is None:
-                results.append(
-                    ProbeResult(
-                        probe.name,
-                        probe.path,
-                        WORKED_AROUND,
-                        f"{failure}; with the {probe.workaround.name} ({probe.workaround.description}) it passes",
-                    )
-                )
-                continue
-            renderer.capabilities = before  # it does not help: left off
-            failure = f"{failure}; with the {probe.workaround.name} too: {retry}"
-        if probe.required:
-            raise ProbeError(
-                f"{renderer.info.renderer} ({renderer.info.backend}): the path '{probe.path}' "
-                f"is broken: {failure}. No alternative draws it, so shaderlab cannot render "
-                f"on this driver; `shaderlab doctor` lists every probe."
+        if probe.deferred:
+            results.append(
+                ProbeResult(probe.name, probe.path, DEFERRED, f"runs when {probe.feature} is first asked for")
             )
-        results.append(ProbeResult(probe.name, probe.path, UNAVAILABLE, failure))
-        unavailable[probe.feature] = f"{probe.path}: {failure}"
+            continue
+        result = _judge(probe, renderer)
+        results.append(result)
+        if result.outcome == UNAVAILABLE:
+            unavailable[probe.feature] = f"{probe.path}: {result.detail}"
     return dataclasses.replace(renderer.capabilities, unavailable=unavailable, results=tuple(results))
+
+
+def _judge(probe: Probe, renderer) -> ProbeResult:
+    """Run one probe, and its workaround where it fails (left switched on in
+    renderer.capabilities where it helps): its result, or ProbeError for a required path
+    that nothing mends."""
+    failure = _attempt(probe, renderer)
+    if failure is None:
+        return ProbeResult(probe.name, probe.path, PASSED, probe.found(renderer) if probe.found else "")
+    if probe.workaround is not None:
+        before = renderer.capabilities
+        renderer.capabilities = probe.workaround.apply(before)
+        retry = _attempt(probe, renderer)
+        if retry is None:
+            return ProbeResult(
+                probe.name,
+                probe.path,
+                WORKED_AROUND,
+                f"{failure}; with the {probe.workaround.name} ({probe.workaround.description}) it passes",
+            )
+        renderer.capabilities = before  # it does not help: left off
+        failure = f"{failure}; with the {probe.workaround.name} too: {retry}"
+    if probe.required:
+        raise ProbeError(
+            f"{renderer.info.renderer} ({renderer.info.backend}): the path '{probe.path}' "
+            f"is broken: {failure}. No alternative draws it, so shaderlab cannot render "
+            f"on this driver; `shaderlab doctor` lists every probe."
+        )
+    return ProbeResult(probe.name, probe.path, UNAVAILABLE, failure)
 
 
 def _attempt(probe: Probe, renderer) -> str | None:

@@ -82,6 +82,7 @@ class Renderer:
         self._lock = threading.Lock()
         self._finalizer = weakref.finalize(self, _release_context, self.ctx, self._pid)
         self._capabilities = probes.Capabilities()  # what is assumed until the probes say otherwise
+        self._settling: set = set()  # features whose deferred probe is running (unavailable())
         self.programs = ProgramCache(self.ctx, self._capabilities)
         self.meshes = PatchMeshCache(self.ctx, self.programs)  # PatchMeshes tessellated on the GPU
         self.textures = TextureCache(self.ctx)
@@ -130,7 +131,17 @@ class Renderer:
 
     def unavailable(self, feature: str) -> str | None:
         """Why `feature` (a probe's feature, e.g. "msaa") does not work here, or None
-        (also while probing: nothing is unavailable before its probe has said so)."""
+        (also while probing: nothing is unavailable before its probe has said so). A
+        deferred probe of the feature (the ray tracer's) runs now, once per driver."""
+        if feature not in self._settling and any(
+            r.outcome == probes.DEFERRED and probes.PROBES[r.name].feature == feature
+            for r in self._capabilities.results
+        ):
+            self._settling.add(feature)  # its own check may render, and so ask again
+            try:
+                probe_cache.settle(self, feature)
+            finally:
+                self._settling.discard(feature)
         return self._capabilities.unavailable.get(feature)
 
     def require(self, feature: str):

@@ -6,8 +6,9 @@ when it overruns its budget.
     python -m shaderlab.gl.trace_probe BACKEND     # prints the probe's outcome and seconds
 
 The child makes a Renderer on the same backend (the driver comes from the same
-environment, GALLIUM_DRIVER included), without the probe cache, whose probing traces
-probes.trace_scene() in-process; it prints the ray-tracing probe's result as JSON."""
+environment, GALLIUM_DRIVER included), without the probe cache, and asks for ray tracing,
+whose deferred probe then traces probes.trace_scene() in-process; it prints the probe's
+result as JSON."""
 
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ def main(argv: list[str]) -> int:
 
     start = time.perf_counter()
     renderer = gl.Renderer(backend=argv[0] if argv else None)
+    renderer.unavailable("ray tracing")  # runs the deferred probe, which traces here (TRACE_CHILD)
     (result,) = (r for r in renderer.capabilities.results if r.name == "ray tracing")
     renderer.release()
     print(json.dumps({"outcome": result.outcome, "detail": result.detail, "seconds": time.perf_counter() - start}))

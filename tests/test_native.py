@@ -17,6 +17,7 @@ from shaderlab import gl
 from shaderlab.cli.main import main
 from shaderlab.data import BUNNY
 from shaderlab.gl import context as glcontext
+from shaderlab.gl.probes import PROBES
 from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
 
 from . import xvfb
@@ -32,6 +33,10 @@ def test_native_draws_what_the_session_renderer_draws(renderer, x_display, monke
     with gl.Renderer(backend="native") as native:
         assert native.info.backend == "native" and native.info.failures == ()
         assert native.info.renderer == renderer.info.renderer and native.info.gl_version == renderer.info.gl_version
+        for r in (native, renderer):  # the deferred ones too (ray tracing, in a child on each backend)
+            for probe in PROBES.values():
+                if probe.deferred:
+                    r.unavailable(probe.feature)
         assert [(p.name, p.outcome) for p in native.probes] == [(p.name, p.outcome) for p in renderer.probes]
         assert native.profile.name == renderer.profile.name
         frame = native.render(scene, options)

@@ -229,6 +229,10 @@ MUTANTS = {
         "capabilities": {k: v for k, v in data["capabilities"].items() if k != "geometry_passthrough"},
     },
     "a list, not a record": lambda text, data: [data],
+    "a probe of the first run marked deferred": lambda text, data: _capabilities(
+        data,
+        results=[{**r, "outcome": "deferred"} if r["name"] == "clear" else r for r in data["capabilities"]["results"]],
+    ),
 }
 
 
@@ -325,3 +329,32 @@ def test_doctor_says_whether_the_probes_came_from_the_cache(renderer, cache, mon
     assert "probes: from the cache " in capsys.readouterr().out
     assert main(["doctor", "--refresh", *backend]) == 0
     assert "probes: probed now (--refresh; saved to " in capsys.readouterr().out
+
+
+def test_the_deferred_ray_tracing_probe_runs_on_first_use_once_per_driver_and_is_saved(renderer, cache, monkeypatch):
+    """The ray tracer's probe costs a child process (0.5 s on llvmpipe, its 10 s budget on
+    softpipe): a renderer is handed out without it (outcome deferred), the first question
+    about ray tracing runs it, a second renderer in the process takes its result, and the
+    cache file holds it for the next process."""
+    from shaderlab import gl
+    from shaderlab.gl.probes import DEFERRED
+
+    traced = []
+    real = probes.run_trace_child
+    monkeypatch.setattr(probes, "run_trace_child", lambda *a: traced.append(a) or real(*a))
+
+    def outcome(r):
+        return next(x.outcome for x in r.probes if x.name == "ray tracing")
+
+    with gl.Renderer(backend=renderer.info.backend) as first:
+        assert outcome(first) == DEFERRED and not traced
+        assert first.unavailable("msaa") == renderer.unavailable("msaa") and not traced  # others ask nothing
+        reason = first.unavailable("ray tracing")
+        assert len(traced) == 1 and outcome(first) == (PASSED if reason is None else UNAVAILABLE)
+        assert first.unavailable("ray tracing") == reason and len(traced) == 1
+        with gl.Renderer(backend=renderer.info.backend) as second:
+            assert second.unavailable("ray tracing") == reason and len(traced) == 1
+    forget(monkeypatch)
+    with gl.Renderer(backend=renderer.info.backend) as later:  # a new process: from the file
+        assert later.capabilities.origin.startswith("from the cache") and outcome(later) != DEFERRED
+        assert later.unavailable("ray tracing") == reason and len(traced) == 1

@@ -245,6 +245,7 @@ def cmd_doctor(args) -> int:
         print(f"  {backend.name:<7} {state}")
         if not info:
             print(f"          fix: {backend.install_hint}")
+    from shaderlab.gl.probes import PROBES
     from shaderlab.gl.render import Renderer
 
     # runs the capability probes (gl/probes.py) unless the probe cache has this driver; a broken path is an error
@@ -255,6 +256,9 @@ def cmd_doctor(args) -> int:
             f"fill rule {r.profile.fill_rule})"
         )
         print(f"probes: {r.capabilities.origin}")
+        for probe in PROBES.values():
+            if probe.deferred:  # run on first use elsewhere; a doctor asks for everything
+                r.unavailable(probe.feature)
         for result in r.probes:
             print(f"  {result.line()}")
         print(f"patches tessellated on: {r.tessellation.describe()}")

@@ -40,8 +40,16 @@ def _driver(renderer) -> str | None:
     return next((name for name in MEASURED if renderer.info.renderer.startswith(name)), None)
 
 
+def _settled(renderer):
+    """The renderer with its deferred probes run (each on the first question about its feature)."""
+    for probe in PROBES.values():
+        if probe.deferred:
+            renderer.unavailable(probe.feature)
+    return renderer
+
+
 def test_the_probes_give_what_was_measured_on_this_driver(renderer):
-    found = {result.name: result.outcome for result in renderer.capabilities.results}
+    found = {result.name: result.outcome for result in _settled(renderer).capabilities.results}
     assert set(found) == set(PROBES.names())
     driver = _driver(renderer)
     if driver is None:
@@ -57,7 +65,7 @@ def test_the_probes_give_what_was_measured_on_this_driver(renderer):
 
 
 def test_the_capabilities_record_says_what_the_probes_found(renderer):
-    found = renderer.capabilities
+    found = _settled(renderer).capabilities
     assert isinstance(found, Capabilities) and renderer.probes == found.results
     assert [result.name for result in found.results] == list(PROBES.names())
     outcomes = {result.name: result.outcome for result in found.results}
