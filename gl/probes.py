@@ -929,7 +929,9 @@ def run_trace_child(backend: str, budget: float) -> str | None:
 
     # the child neither reads nor writes the probe cache (probe_cache.NO_CACHE; not imported: it imports this module)
     env = {**os.environ, TRACE_CHILD: "1", "SHADERLAB_NO_CACHE": "1"}
-    command = [sys.executable, "-m", "shaderlab.gl.trace_probe", backend]
+    # -P: not the working directory first on sys.path, where a source checkout's shaderlab/
+    # (which holds no gl/: the install maps it in) would hide the installed package
+    command = [sys.executable, "-P", "-m", "shaderlab.gl.trace_probe", backend]
     start = time.perf_counter()
     try:
         done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=budget)

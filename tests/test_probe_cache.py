@@ -100,8 +100,13 @@ def test_a_driver_is_probed_cold_then_read_warm_and_probed_again_when_its_key_ch
     with gl.Renderer(backend=backend) as warm:
         assert len(calls) == 1, "a warm cache must not probe"
         assert warm.capabilities.origin == f"from the cache {files[0]}"
-        assert warm.capabilities == cold.capabilities == renderer.capabilities  # everything but the origin
+        assert warm.capabilities == cold.capabilities  # everything but the origin
         assert warm.profile == cold.profile and warm.programs.capabilities is warm.capabilities
+        for r in (warm, renderer):  # the session's renderer may have run the deferred probes already
+            for probe in PROBES.values():
+                if probe.deferred:
+                    r.unavailable(probe.feature)
+        assert warm.capabilities == renderer.capabilities
 
     forget(monkeypatch)
     monkeypatch.setenv("MESA_SHADERLAB_TEST_KEY", "1")  # a variable steering Mesa: another driver key

@@ -289,3 +289,17 @@ def test_the_ray_tracing_probe_fails_wrong_ids_a_wrong_background_and_an_overrun
     grey[~hit] = 128
     assert "background" in probes.judge_trace(dataclasses.replace(good, color=grey))
     assert "did not finish in 0.01 s" in probes.run_trace_child(renderer.info.backend, 0.01)
+
+
+def test_the_tracing_child_imports_the_installed_package_not_one_in_the_working_directory(
+    renderer, tmp_path, monkeypatch
+):
+    """Run from a source checkout after `pip install .`, the working directory's shaderlab/
+    holds no gl/ (the install maps it in): a child started with the working directory first
+    on sys.path found no shaderlab.gl, and the feature was marked unavailable for that."""
+    if renderer.unavailable("ray tracing"):
+        pytest.skip(f"the tracer does not run here: {renderer.unavailable('ray tracing')}")
+    (tmp_path / "shaderlab").mkdir()
+    (tmp_path / "shaderlab" / "__init__.py").write_text("")  # a package without gl, as a checkout's
+    monkeypatch.chdir(tmp_path)
+    assert probes.run_trace_child(renderer.info.backend, probes.TRACE_BUDGET_S) is None
