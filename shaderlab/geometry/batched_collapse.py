@@ -50,18 +50,13 @@ def _rows(a, index):
     return a.take(index, axis=0)
 
 
+# vectors are stored coordinate by coordinate, (3, K): each formula reads contiguous rows
 def _cross(a, b):
-    return np.column_stack(
-        [
-            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
-        ]
-    )
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 def _dot(a, b):
-    return np.einsum("ij,ij->i", a, b)
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 def _norm(a):
@@ -71,7 +66,8 @@ def _norm(a):
 class BatchedCollapse:
     """Mutable state of one simplification: positions, quadrics, boundary flags, the
     surviving faces with the normal of the input face each descends from, and the edges
-    with the cost of each one's collapse."""
+    with the cost of each one's collapse.  Positions, quadrics and normals are stored
+    coordinate by coordinate (3, N), (10, N), (3, F): see `qem.collapse_targets`."""
 
     def __init__(
         self,
@@ -87,10 +83,12 @@ class BatchedCollapse:
     ):
         """edges_and_inverse: `mesh.unique_edges` of the faces, when already at hand."""
         self.n = len(vertices)
-        self.pos = vertices.copy()
-        self.quadric = quadrics.copy()
+        self.pos = np.ascontiguousarray(vertices.T, dtype=np.float64)
+        self.quadric = np.ascontiguousarray(quadrics.T, dtype=np.float64)
         self.faces = faces.copy()
-        self.input_normal = input_normals.copy()  # row i: of the input face faces[i] descends from
+        self.input_normal = np.ascontiguousarray(
+            input_normals.T, dtype=np.float64
+        )  # column i: of faces[i]'s input face
         edges, inverse = unique_edges(faces) if edges_and_inverse is None else edges_and_inverse
         self.boundary = np.zeros(self.n, bool)
         self.boundary[edges[edge_face_counts(faces, inverse, len(edges)) == 1]] = True
@@ -131,7 +129,7 @@ class BatchedCollapse:
     # ---- 4. the heap's checks, for independent collapses -------------------------------------
     def valid(self, survivor, removed, p, near, near_tri):
         """Which of the independent collapses (removed merged into survivor at p, arrays of
-        K) pass the heap's checks: (ok (K,), the faces around each (F',), their owner (F',),
+        K, p (3, K)) pass the heap's checks: (ok (K,), the faces around each (F',), their owner (F',),
         the number of faces on each edge (K,)).  ``near``: the faces that may be around one,
         ``near_tri`` their corners."""
         n, k = self.n, len(survivor)
@@ -172,11 +170,12 @@ class BatchedCollapse:
         o = owner[keep]
         first = np.argmax(_rows(moved, keep), axis=1)
         corners, at = _rows(tri, keep).ravel(), 3 * np.arange(len(keep))
-        (a, b, c), q = (_rows(self.pos, corners.take(at + (first + j) % 3)) for j in range(3)), _rows(p, o)
+        a, b, c = (self.pos.take(corners.take(at + (first + j) % 3), axis=1) for j in range(3))
+        q = p.take(o, axis=1)
         e1, e2 = b - q, c - q  # the edges at the moved corner
         n0, n1 = _cross(b - a, c - a), _cross(e1, e2)
         good = _dot(n0, n1) > self.min_normal_dot * _norm(n0) * _norm(n1)
-        good &= _dot(_rows(self.input_normal, around[keep]), n1) > 0.0
+        good &= _dot(self.input_normal.take(around[keep], axis=1), n1) > 0.0
         l1, l2 = _norm(e1), _norm(e2)
         with np.errstate(divide="ignore", invalid="ignore"):
             cos = np.where((l1 == 0) | (l2 == 0), 1.0, np.abs(_dot(e1, e2)) / (l1 * l2))
@@ -220,22 +219,22 @@ class BatchedCollapse:
             _, p, survivor, removed, _ = self.targets(e)
             ok, around, owner, shared_count = self.valid(survivor, removed, p, near_faces, near_tri)
             if ok.any():
-                accepted.append((e[ok], survivor[ok], removed[ok], p[ok], shared_count[ok]))
+                accepted.append((e[ok], survivor[ok], removed[ok], p[:, ok], shared_count[ok]))
             blocked[_rows(self.faces, around[ok[owner]]).ravel()] = True
         if not accepted:
             return 0, exhausted
-        e, survivor, removed, p, removes = (np.concatenate(column) for column in zip(*accepted))
+        e, survivor, removed, p, removes = (np.concatenate(column, axis=-1) for column in zip(*accepted))
         order = np.argsort(cost[e])
         faces_before = len(self.faces) - np.concatenate([[0], np.cumsum(removes[order])[:-1]])
         take = order[faces_before > target_faces]
-        self.apply(survivor[take], removed[take], _rows(p, take))
+        self.apply(survivor[take], removed[take], p[:, take])
         return len(take), exhausted
 
     # ---- 5. apply ------------------------------------------------------------------------------
     def apply(self, survivor, removed, p):
-        """Merge each removed vertex into its survivor, placed at p; carry the edges over."""
-        self.pos[survivor] = p
-        self.quadric[survivor] += _rows(self.quadric, removed)
+        """Merge each removed vertex into its survivor, placed at p (3, K); carry the edges over."""
+        self.pos[:, survivor] = p
+        self.quadric[:, survivor] += self.quadric.take(removed, axis=1)
         self.boundary[survivor] |= self.boundary[removed]
         merged = np.arange(self.n)
         merged[removed] = survivor
@@ -243,7 +242,7 @@ class BatchedCollapse:
         alive = np.flatnonzero(
             (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 2] != faces[:, 0])
         )
-        self.faces, self.input_normal = _rows(faces, alive), _rows(self.input_normal, alive)
+        self.faces, self.input_normal = _rows(faces, alive), self.input_normal.take(alive, axis=1)
 
         # the edges: renamed, the collapsed ones dropped; at a survivor, the edges (r, w) and
         # (s, w) of a collapsed face become one, and every edge's cost is recomputed
@@ -278,4 +277,4 @@ class BatchedCollapse:
                 boost *= 4  # look further down the cost order
 
     def result(self):
-        return self.pos, self.faces, self.boundary
+        return np.ascontiguousarray(self.pos.T), self.faces, self.boundary

@@ -98,9 +98,10 @@ def best_on_segment(q, pu, pv):
 
 
 def optimal_points(q):
-    """`optimal_point` over (K, 10) quadrics: (K, 3) positions and (K,) whether A was
-    well-conditioned (rows where it is not hold no meaningful position)."""
-    a11, a12, a13, b1, a22, a23, b2, a33, b3, _ = q.T
+    """`optimal_point` over (10, K) quadrics (entry by entry, one row per entry): (3, K)
+    positions and (K,) whether A was well-conditioned (columns where it is not hold no
+    meaningful position)."""
+    a11, a12, a13, b1, a22, a23, b2, a33, b3, _ = q
     c11 = a22 * a33 - a23 * a23
     c12 = a13 * a23 - a12 * a33
     c13 = a12 * a23 - a13 * a22
@@ -114,14 +115,14 @@ def optimal_points(q):
         x = -(c11 * b1 + c12 * b2 + c13 * b3) / det
         y = -(c12 * b1 + c22 * b2 + c23 * b3) / det
         z = -(c13 * b1 + c23 * b2 + c33 * b3) / det
-    return np.column_stack([x, y, z]), ok
+    return np.array([x, y, z]), ok
 
 
 def best_on_segments(q, pu, pv):
-    """`best_on_segment` over (K, 10) quadrics and (K, 3) segment ends."""
-    a11, a12, a13, b1, a22, a23, b2, a33, b3, _ = q.T
-    dx, dy, dz = (pv - pu).T
-    ux, uy, uz = pu.T
+    """`best_on_segment` over (10, K) quadrics and (3, K) segment ends: (3, K)."""
+    a11, a12, a13, b1, a22, a23, b2, a33, b3, _ = q
+    dx, dy, dz = pv - pu
+    ux, uy, uz = pu
     gx = a11 * ux + a12 * uy + a13 * uz + b1
     gy = a12 * ux + a22 * uy + a23 * uz + b2
     gz = a13 * ux + a23 * uy + a33 * uz + b3
@@ -130,12 +131,16 @@ def best_on_segments(q, pu, pv):
     with np.errstate(divide="ignore", invalid="ignore"):
         flat = np.where(slope == 0, 0.5, np.where(slope > 0, 0.0, 1.0))
         t = np.where(curvature > 0, np.minimum(1.0, np.maximum(0.0, -slope / curvature)), flat)
-    return np.column_stack([ux + t * dx, uy + t * dy, uz + t * dz])
+    return np.array([ux + t * dx, uy + t * dy, uz + t * dz])
 
 
 def collapse_targets(positions, quadrics, boundary, u, v, preserve_boundary):
     """The heap's `collapse_target` over arrays of edges (u, v): (cost, position, survivor,
-    removed, allowed), allowed false where preserve_boundary forbids the collapse."""
+    removed, allowed), allowed false where preserve_boundary forbids the collapse.
+
+    Stored coordinate by coordinate, entry by entry: positions (3, N), quadrics (10, N),
+    and the positions returned (3, K), so that every formula reads and writes whole
+    contiguous rows instead of strided columns of (K, 3) and (K, 10) rows."""
     allowed = np.ones(len(u), bool)
     pinned = np.zeros(len(u), bool)  # one end on the boundary: it stays in place
     if preserve_boundary:
@@ -143,14 +148,12 @@ def collapse_targets(positions, quadrics, boundary, u, v, preserve_boundary):
         allowed = ~(bu & bv)
         u, v = np.where(bv, v, u), np.where(bv, u, v)  # the boundary vertex survives
         pinned = bu | bv
-    # stored entry by entry (the transpose contiguous): the formulas below read whole rows
-    # (take: numpy 2 gathers rows several times faster so than by fancy indexing)
-    q = np.ascontiguousarray((quadrics.take(u, axis=0) + quadrics.take(v, axis=0)).T).T
+    q = quadrics.take(u, axis=1) + quadrics.take(v, axis=1)
     p, solved = optimal_points(q)
-    pu = positions.take(u, axis=0)
+    pu = positions.take(u, axis=1)
     # the segment minimiser for every edge: cheaper than selecting the ill-conditioned ones,
     # which are most of them on a smooth surface (92% of the 235k bunny's edges)
-    p = np.where((solved & ~pinned)[:, None], p, best_on_segments(q, pu, positions.take(v, axis=0)))
-    p[pinned] = pu[pinned]
-    cost = np.maximum(quadric_error(q.T, p[:, 0], p[:, 1], p[:, 2]), 0.0)
+    p = np.where(solved & ~pinned, p, best_on_segments(q, pu, positions.take(v, axis=1)))
+    p[:, pinned] = pu[:, pinned]
+    cost = np.maximum(quadric_error(q, *p), 0.0)
     return cost, p, u, v, allowed
