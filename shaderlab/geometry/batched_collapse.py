@@ -201,7 +201,7 @@ class BatchedCollapse:
         # endpoints (all that local minima compare) and the faces at their endpoints
         at_cand = np.zeros(self.n, bool)
         at_cand[u[cand]] = at_cand[v[cand]] = True
-        near_edges = np.flatnonzero(at_cand[u] & at_cand[v])
+        near_edges = np.flatnonzero(at_cand.take(u) & at_cand.take(v))
         corner = at_cand.take(self.faces)
         near_faces = np.flatnonzero(corner[:, 0] | corner[:, 1] | corner[:, 2])
         near_tri = _rows(self.faces, near_faces)
@@ -246,10 +246,10 @@ class BatchedCollapse:
 
         # the edges: renamed, the collapsed ones dropped; at a survivor, the edges (r, w) and
         # (s, w) of a collapsed face become one, and every edge's cost is recomputed
-        u, v = merged[self.u], merged[self.v]
+        u, v = merged.take(self.u), merged.take(self.v)
         changed = np.zeros(self.n, bool)
         changed[survivor] = True
-        touched = changed[u] | changed[v]
+        touched = changed.take(u) | changed.take(v)
         stale = np.flatnonzero(touched & (u != v))
         lo, hi = np.minimum(u[stale], v[stale]), np.maximum(u[stale], v[stale])
         key = lo * self.n + hi
@@ -258,9 +258,9 @@ class BatchedCollapse:
         renew = np.zeros(len(u), bool)
         renew[stale[first]] = True
         u[stale[first]], v[stale[first]] = lo[first], hi[first]
-        keep = renew | ~touched
-        self.u, self.v, renew = u[keep], v[keep], np.flatnonzero(renew[keep])
-        self.cost, self.allowed = self.cost[keep], self.allowed[keep]
+        keep = np.flatnonzero(renew | ~touched)  # once for the four arrays that follow it
+        self.u, self.v, renew = u.take(keep), v.take(keep), np.flatnonzero(renew.take(keep))
+        self.cost, self.allowed = self.cost.take(keep), self.allowed.take(keep)
         self.cost[renew], self.allowed[renew] = self.costs(renew)
 
     def run(self, target_faces, max_error, progress=None):
