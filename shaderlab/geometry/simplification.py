@@ -48,10 +48,11 @@ adjacency sets (vertex -> faces, vertex -> neighbours) of its two vertices.
 This heap loop (``method="heap"``) is the definition.  The default,
 ``method="batched"`` (``batched_collapse.py``), collapses by the same costs
 (``qem.py``) and checks in vectorised rounds of independent collapses, and fits
-with approximate closest points and damped, balanced weights that settle in two
-iterations on a large input (:func:`_fit_to_input`); ``benchmarks/geometry.py``
-prints both, their speed and their distances (on the 235k-face bunny to 10%, the
-batched path 12x faster, closer to the input on both measures).
+with approximate closest points and damped, balanced weights of which one iteration
+on a large input already beats the heap's three (:func:`_fit_to_input`);
+``benchmarks/geometry.py`` prints both, their speed and their distances (on the
+235k-face bunny to 10%, the batched path 12x faster, closer to the input on both
+measures).
 """
 
 from __future__ import annotations
@@ -372,8 +373,8 @@ def _fit_to_input(
     are put back (repeated until none fails).  ``fixed`` vertices never move.
 
     ``fast=True`` (the batched path) finds the ties faster and weighs them so that
-    two iterations do on a large input what the heap's three do (the heap's fit stays
-    as it was, the baseline that ``benchmarks/geometry.py`` compares against):
+    one iteration does better on a large input than the heap's three (the heap's fit
+    stays as it was, the baseline that ``benchmarks/geometry.py`` compares against):
 
     * closest points on the input among the triangles around the nearest input
       vertex (the input is fine, see :class:`ClosestPointsNearVertex`), and the input
@@ -495,7 +496,7 @@ def simplify_qem(
         0 would only reject outright flips and degenerate faces)
     refine : number of fitting iterations after the collapses (module doc, step 5);
         0 returns the plain greedy QEM result; None (default): 3 for "heap"; for
-        "batched", 2 from `LARGE_INPUT` input faces on, else 4 (see `_fit_to_input`)
+        "batched", 1 from `LARGE_INPUT` input faces on, else 4 (see `_fit_to_input`)
     method : "batched" (default): vectorised rounds of independent collapses and the
         faster fit (``batched_collapse.py``), 12x faster than "heap" on the 235k-face
         bunny and closer to the input there; "heap": the definition, one collapse at a
@@ -544,7 +545,7 @@ def simplify_qem(
         out_v, out_f, kept = remove_unreferenced_vertices(*batched.result()[:2])
         fixed = batched.boundary[kept] if preserve_boundary else np.zeros(len(out_v), bool)
     if refine is None:
-        refine = 3 if method == "heap" else 2 if large else 4
+        refine = 3 if method == "heap" else 1 if large else 4
     if refine and len(out_f) < len(f):
         bar.stage("fitting to the input")
         out_v = _fit_to_input(
@@ -566,9 +567,11 @@ METHODS = ("batched", "heap")
 """The two ways `simplify_qem` collapses edges, fastest first."""
 
 LARGE_INPUT = 50_000
-"""Input faces from which the batched fit stops after two iterations, which on the 235k
-bunny already beat the heap's three (a third: Hausdorff 0.00368 instead of 0.00376, mean
-0.000484 instead of 0.000483, for 0.17 s more).  Below it the fit costs little, and four
+"""Input faces from which the batched fit stops after one iteration, which on the 235k
+bunny already beats the heap's three (Hausdorff / mean distance 0.00444 / 0.000481
+against 0.00465 / 0.000490; fast-simplification 0.01004 / 0.00087); a second gets the
+Hausdorff distance to 0.00376 at the same mean for one more round of closest points
+(``python benchmarks/geometry.py qem-speed`` prints both, and the time of each).  Below it the fit costs little, and four
 get closer: on the 3,674-face bunny to 366 faces two leave the Hausdorff / mean distance
 at 0.1778 / 0.0257, four reach 0.1675 / 0.0251 (fast-simplification: 0.1872 / 0.0302)."""
 

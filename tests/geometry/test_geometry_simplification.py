@@ -71,8 +71,8 @@ def test_large_mesh_to_ten_percent(bunny):
     than the heap loop (the definition) measured on the same mesh with the same samples,
     Hausdorff 0.004649 and mean 0.0004904 (its run takes 25-60 s here, too long for the
     suite; benchmarks/geometry.py runs both, and fast_simplification, at 0.01004 /
-    0.00087 twice as far, so that these bounds imply its).  Measured here: 0.003761 /
-    0.0004825."""
+    0.00087 twice as far, so that these bounds imply its).  Measured here: 0.004444 /
+    0.0004809 (one fit iteration, `LARGE_INPUT`)."""
     v, f = loop_subdivide(*bunny, iterations=3)
     assert len(f) == 235136
     t0 = time.perf_counter()
