@@ -290,3 +290,47 @@ def test_fit_solver_matches_a_direct_solve(monkeypatch):
     assert np.abs(_solve_spd(system, b, exact + 10 * size) - exact).max() <= 1e-9 * size
     monkeypatch.setattr(simplification, "splu", direct)
     assert np.abs(_solve_spd(system, b, np.zeros_like(b), max_iterations=0) - exact).max() <= 1e-9 * size
+
+
+@pytest.mark.parametrize("mesh", ["half bunny", "flat grid"])
+def test_batched_costs_are_the_heaps(bunny_half, mesh):
+    """`qem.collapse_targets` (the batched rounds' costs, over coordinate-by-coordinate
+    arrays) gives, edge by edge, the heap's `collapse_target`: the same survivor, removed
+    vertex, refusal, cost and position, after the heap's first 200 collapses (quadrics
+    summed, positions moved).  Between the two meshes all three branches are met: a
+    boundary end pinned and well-conditioned quadrics solved (the half bunny), singular
+    ones minimised on the segment (the flat grid).  Bounds: 1e-12 of the quadrics' scale
+    for the cost and of the mesh's for the position (the same formulas in the same order;
+    a transposed array or a swapped end is off by far more)."""
+    from geometry_meshes import grid_mesh
+
+    from shaderlab.geometry.mesh import unique_edges
+    from shaderlab.geometry.qem import CONDITION, collapse_targets
+    from shaderlab.geometry.simplification import _Simplifier
+
+    v, f = bunny_half if mesh == "half bunny" else grid_mesh(20)
+    heap = _Simplifier(v, f, True, False, 0.2)
+    heap.run(len(f) - 400, None)
+    faces = np.array([face for face, alive in zip(heap.faces, heap.face_alive) if alive])
+    edges, _ = unique_edges(faces)
+    pos, quadric, boundary = np.array(heap.pos), np.array(heap.quadric), np.array(heap.boundary)
+    cost, p, survivor, removed, allowed = collapse_targets(
+        np.ascontiguousarray(pos.T), np.ascontiguousarray(quadric.T), boundary, edges[:, 0], edges[:, 1], True
+    )
+    scale, size = np.abs(quadric).max(), np.abs(v).max()
+    branches = set()
+    for k, (a, b) in enumerate(edges.tolist()):
+        target = heap.collapse_target(a, b)
+        assert allowed[k] == (target is not None), (a, b)
+        if target is None:
+            continue
+        want_cost, want_p, want_survivor, want_removed = target
+        assert (survivor[k], removed[k]) == (want_survivor, want_removed), (a, b)
+        assert abs(cost[k] - max(want_cost, 0.0)) <= 1e-12 * scale, (a, b, cost[k], want_cost)
+        assert np.abs(p[:, k] - want_p).max() <= 1e-12 * size, (a, b, p[:, k], want_p)
+        a11, a12, a13, _, a22, a23, _, a33, _, _ = quadric[a] + quadric[b]
+        det = a11 * (a22 * a33 - a23 * a23) + a12 * (a13 * a23 - a12 * a33) + a13 * (a12 * a23 - a13 * a22)
+        solved = det > CONDITION * (a11 + a22 + a33) ** 3
+        branches.add("pinned" if boundary[a] or boundary[b] else "solved" if solved else "segment")
+    assert not allowed.all()  # both ends on the boundary: refused
+    assert branches >= ({"pinned", "solved"} if mesh == "half bunny" else {"pinned", "segment"})
