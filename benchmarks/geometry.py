@@ -186,13 +186,16 @@ def bench_qem_speed(v, f, runs=5):
             f"  {name:20s} {len(ff):7d} faces, Hausdorff {d['hausdorff']:.6f}, mean distance {d['mean']:.7f}, "
             f"flips {face_flip_count(V0, F0, vv, ff)}, closed {is_watertight(ff)}"
         )
-    c0 = time.process_time()
-    V2, F2 = simplify_qem(V0, F0, target_faces=target, refine=2, progress=False)
-    c2 = time.process_time() - c0
+    cpu = {}  # a second fit iteration (LARGE_INPUT's trade), alternating with the default
+    for _ in range(3):
+        for refine in (None, 2):
+            c0 = time.process_time()
+            V2, F2 = simplify_qem(V0, F0, target_faces=target, refine=refine, progress=False)
+            cpu.setdefault(refine, []).append(time.process_time() - c0)
     d = surface_distances(V0, F0, V2, F2, n_samples=20000, seed=0)
     print(
         f"  {'ours, refine=2':20s} {len(F2):7d} faces, Hausdorff {d['hausdorff']:.6f}, mean distance {d['mean']:.7f}, "
-        f"one run {c2:.3f} s CPU (a second fit iteration: LARGE_INPUT's trade)"
+        f"CPU {np.median(cpu[2]):.3f} s against the default's {np.median(cpu[None]):.3f} s (3 runs each, alternating)"
     )
     print("  (distances: two-sided, 20k area-weighted samples per side + vertices, exact point-triangle)")
 
