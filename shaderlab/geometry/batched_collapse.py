@@ -83,12 +83,10 @@ class BatchedCollapse:
     ):
         """edges_and_inverse: `mesh.unique_edges` of the faces, when already at hand."""
         self.n = len(vertices)
-        self.pos = np.ascontiguousarray(vertices.T, dtype=np.float64)
-        self.quadric = np.ascontiguousarray(quadrics.T, dtype=np.float64)
+        self.pos = np.array(vertices.T, np.float64, order="C")  # a copy, in any layout given
+        self.quadric = np.array(quadrics.T, np.float64, order="C")
         self.faces = faces.copy()
-        self.input_normal = np.ascontiguousarray(
-            input_normals.T, dtype=np.float64
-        )  # column i: of faces[i]'s input face
+        self.input_normal = np.array(input_normals.T, np.float64, order="C")  # column i: faces[i]'s input's
         edges, inverse = unique_edges(faces) if edges_and_inverse is None else edges_and_inverse
         self.boundary = np.zeros(self.n, bool)
         self.boundary[edges[edge_face_counts(faces, inverse, len(edges)) == 1]] = True
