@@ -48,21 +48,26 @@ def closest_point_on_triangles(points, a, b, c):
     )
     region = np.select(regions, np.arange(len(regions)), len(regions))  # the first that applies; 6: the face
 
+    def rows(x, s):  # x[s] for (M, 3) x: numpy 2's take gathers rows several times faster
+        return x.take(s, axis=0)
+
     result = np.empty_like(p)
     with np.errstate(divide="ignore", invalid="ignore"):
         for k, value in enumerate(
             (
-                lambda s: a[s],
-                lambda s: b[s],
-                lambda s: c[s],
-                lambda s: a[s] + (d1[s] / (d1[s] - d3[s]))[:, None] * ab[s],
-                lambda s: a[s] + (d2[s] / (d2[s] - d6[s]))[:, None] * ac[s],
-                lambda s: b[s] + ((d4[s] - d3[s]) / ((d4[s] - d3[s]) + (d5[s] - d6[s])))[:, None] * (c[s] - b[s]),
+                lambda s: rows(a, s),
+                lambda s: rows(b, s),
+                lambda s: rows(c, s),
+                lambda s: rows(a, s) + (d1[s] / (d1[s] - d3[s]))[:, None] * rows(ab, s),
+                lambda s: rows(a, s) + (d2[s] / (d2[s] - d6[s]))[:, None] * rows(ac, s),
+                lambda s: (
+                    rows(b, s) + ((d4[s] - d3[s]) / ((d4[s] - d3[s]) + (d5[s] - d6[s])))[:, None] * rows(c - b, s)
+                ),
                 # the face: barycentric (u, v, w) = (va, vb, vc) / (va + vb + vc)
                 lambda s: (
-                    a[s]
-                    + (vb[s] / (va[s] + vb[s] + vc[s]))[:, None] * ab[s]
-                    + (vc[s] / (va[s] + vb[s] + vc[s]))[:, None] * ac[s]
+                    rows(a, s)
+                    + (vb[s] / (va[s] + vb[s] + vc[s]))[:, None] * rows(ab, s)
+                    + (vc[s] / (va[s] + vb[s] + vc[s]))[:, None] * rows(ac, s)
                 ),
             )
         ):
