@@ -212,11 +212,12 @@ class ClosestPoints:
         np.put_along_axis(first, order, first.copy(), axis=1)
         row, col = np.nonzero(first)
         flat = cand[row, col]
-        pr = p[idx[row]]
+        pr = p.take(idx[row], axis=0)  # rows gathered by take, as in ClosestPointsNearVertex
+        closest = closest_point_on_triangles(pr, *(x.take(flat, axis=0) for x in (self.a, self.b, self.c)))
         q = np.zeros(cand.shape + (3,))
-        q[row, col] = closest_point_on_triangles(pr, self.a[flat], self.b[flat], self.c[flat])
+        q[row, col] = closest
         d = np.full(cand.shape, np.inf)
-        d[row, col] = np.linalg.norm(pr - q[row, col], axis=1)
+        d[row, col] = np.linalg.norm(pr - closest, axis=1)
         return d, q
 
 
