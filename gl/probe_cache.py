@@ -104,7 +104,7 @@ def settle(renderer, feature: str) -> Capabilities:
     key_ = key(renderer.info)
     memo = digest(key_)
     known = _FOUND.get(memo)
-    if known is not None and _settled(known, feature):
+    if known is not None and not probes.pending(known, feature):
         found = known
     else:
         found = probes.settle(renderer, feature)
@@ -113,10 +113,6 @@ def settle(renderer, feature: str) -> Capabilities:
     _FOUND[memo] = found
     renderer.capabilities = found
     return found
-
-
-def _settled(capabilities, feature: str) -> bool:
-    return not any(r.outcome == DEFERRED and PROBES[r.name].feature == feature for r in capabilities.results)
 
 
 def disabled() -> bool:

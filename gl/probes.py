@@ -1103,6 +1103,11 @@ def stages(gl_version: int) -> tuple:
     return ("vertex", "geometry", "fragment") + tuple(s for s, needs in OPTIONAL_STAGES.items() if gl_version >= needs)
 
 
+def pending(capabilities: Capabilities, feature: str) -> bool:
+    """Whether the probe of `feature` is deferred and has not run yet in `capabilities`."""
+    return any(r.outcome == DEFERRED and PROBES[r.name].feature == feature for r in capabilities.results)
+
+
 def settle(renderer, feature: str) -> Capabilities:
     """renderer.capabilities with the deferred probe of `feature` run (its workaround, had
     it one, switched on as in run()); the same record where it has run already."""

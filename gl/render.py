@@ -133,10 +133,7 @@ class Renderer:
         """Why `feature` (a probe's feature, e.g. "msaa") does not work here, or None
         (also while probing: nothing is unavailable before its probe has said so). A
         deferred probe of the feature (the ray tracer's) runs now, once per driver."""
-        if feature not in self._settling and any(
-            r.outcome == probes.DEFERRED and probes.PROBES[r.name].feature == feature
-            for r in self._capabilities.results
-        ):
+        if feature not in self._settling and probes.pending(self._capabilities, feature):
             self._settling.add(feature)  # its own check may render, and so ask again
             try:
                 probe_cache.settle(self, feature)
