@@ -6,7 +6,8 @@ never imports the reference twin).
     capabilities = probes.run(renderer)     # a Capabilities record, also renderer.capabilities
 
 A Renderer takes its record from gl/probe_cache.py, which runs the probes once per driver and
-keeps what they found on disk.
+keeps what they found on disk. One probe is deferred (Probe.deferred, the ray tracer's: a
+child process of up to 10 s): it runs when its feature is first asked for, once per driver.
 
 Each probe is one record of the PROBES registry. Its check draws on the renderer and
 returns None when the path works, or what went wrong. A probe that fails may have a

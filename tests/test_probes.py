@@ -303,3 +303,13 @@ def test_the_tracing_child_imports_the_installed_package_not_one_in_the_working_
     (tmp_path / "shaderlab" / "__init__.py").write_text("")  # a package without gl, as a checkout's
     monkeypatch.chdir(tmp_path)
     assert probes.run_trace_child(renderer.info.backend, probes.TRACE_BUDGET_S) is None
+
+
+def test_only_an_optional_probe_of_a_feature_can_be_deferred():
+    """A deferred probe runs when its feature is first asked for: a required path must be
+    known before a renderer is handed out, and a probe without a feature is never asked for."""
+    with pytest.raises(ValueError, match="only an optional probe of a feature"):
+        probes.Probe("x", "a path", lambda r: None, required=True, feature="x", deferred=True)
+    with pytest.raises(ValueError, match="only an optional probe of a feature"):
+        probes.Probe("x", "a path", lambda r: None, required=False, deferred=True)
+    assert [p.name for p in probes.PROBES.values() if p.deferred] == ["ray tracing"]
