@@ -33,8 +33,6 @@ def check_traceable(scene: Scene, options: RenderOptions):
             f"the GPU's ray tracer makes {', '.join(TRACED_ON_GPU)}, not {', '.join(other)}; "
             f"render those with shaderlab.reference.render"
         )
-    if options.ssaa > 1 or options.msaa:
-        raise ValueError("illumination='global' traces one ray per pixel: render with ssaa=1 and msaa=0")
     if options.depth_convention != "standard":
         raise ValueError("the GPU's ray tracer writes the standard depth convention only: depth_convention='standard'")
     for mesh in scene.meshes:

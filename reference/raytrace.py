@@ -31,7 +31,6 @@ from shaderlab.derived import LightArrays
 from shaderlab.reference import environment, shading
 from shaderlab.reference.texture import sample
 from shaderlab.reference.world import WorldGeometry
-from shaderlab.registry import outputs_of
 from shaderlab.scene import Frame, RenderOptions, Scene
 
 
@@ -243,15 +242,7 @@ def render_global(scene: Scene, options: RenderOptions | None = None) -> Frame:
     color, depth (the first hit's window depth, rounded to the 24-bit buffer),
     triangle_id (the first hit's scene-wide id) and the components direct, reflected and
     transmitted (linear radiance, summing to what color encodes), each only if asked for."""
-    options = options or RenderOptions(illumination="global")
-    extra = [name for name in options.outputs if name not in outputs_of("global")]
-    if extra:
-        raise ValueError(
-            f"illumination='global' makes {', '.join(outputs_of('global'))}, not {', '.join(extra)}; "
-            f"ask for those with illumination='local'"
-        )
-    if options.ssaa > 1 or options.msaa:
-        raise ValueError("illumination='global' traces one ray per pixel: render with ssaa=1 and msaa=0")
+    options = options or RenderOptions(illumination="global")  # its outputs and sampling checked there
     ts = TracedScene.of(scene)
     origins, directions = primary_rays(scene, options)
     radiance, components, triangle, t = trace(ts, origins, directions, options.max_depth, options, first=True)

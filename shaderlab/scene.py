@@ -1122,6 +1122,8 @@ class RenderOptions:
                 f"illumination={self.illumination!r} makes {', '.join(made)}, not {', '.join(other)}; "
                 f"ask for {'those' if len(other) > 1 else 'it'} with illumination={' or '.join(map(repr, models))}"
             )
+        if self.illumination == "global" and (self.ssaa > 1 or self.msaa):
+            raise ValueError("illumination='global' traces one ray per pixel: render with ssaa=1 and msaa=0")
 
     @property
     def sample_grid(self) -> RenderOptions:

@@ -194,6 +194,9 @@ def test_the_tracer_refuses_what_it_does_not_make():
         RenderOptions(max_depth=0)
     with pytest.raises(ValueError, match="illumination must be one of"):
         RenderOptions(illumination="radiosity")
+    for sampling in ({"ssaa": 2}, {"msaa": 4}):  # one ray per pixel, refused by the options both twins take
+        with pytest.raises(ValueError, match="one ray per pixel"):
+            OPTIONS.with_(illumination="global", **sampling)
 
 
 SCENE_FILE = """
