@@ -404,23 +404,19 @@ def trilinear_expect(texels, u, v, lod):
     )
 
 
-def _trilinear_nearest_level(texels, u, v, lod):
-    levels = derived.mip_chain(texels)
-    d = np.clip(np.rint(np.maximum(lod, 0)), 0, len(levels) - 1).astype(int)
-    out = np.zeros((len(u), 4))
-    for k in np.unique(d):
-        out[d == k] = texture.sample_bilinear(levels[k], u[d == k], v[d == k], "repeat")
-    return out
+def _trilinear_one_level(round_level):
+    """Bilinear on the one level round_level(λ) picks (np.rint: the nearest; np.floor:
+    ⌊λ⌋), not blended with the next."""
 
+    def wrong(texels, u, v, lod):
+        levels = derived.mip_chain(texels)
+        d = np.clip(round_level(np.maximum(lod, 0)), 0, len(levels) - 1).astype(int)
+        out = np.zeros((len(u), 4))
+        for k in np.unique(d):
+            out[d == k] = texture.sample_bilinear(levels[k], u[d == k], v[d == k], "repeat")
+        return out
 
-def _trilinear_lower_level(texels, u, v, lod):
-    """Level ⌊λ⌋ alone, not blended with the next."""
-    levels = derived.mip_chain(texels)
-    d = np.clip(np.floor(np.maximum(lod, 0)), 0, len(levels) - 1).astype(int)
-    out = np.zeros((len(u), 4))
-    for k in np.unique(d):
-        out[d == k] = texture.sample_bilinear(levels[k], u[d == k], v[d == k], "repeat")
-    return out
+    return wrong
 
 
 TEXELS = close(1e-9, 1e-9)
@@ -503,12 +499,12 @@ COURSE.register(
                     Mistake(
                         "nearest level",
                         "trilinear blends two levels, ⌊λ⌋ and ⌊λ⌋ + 1, by frac(λ); rounding λ to one level is GL_LINEAR_MIPMAP_NEAREST",
-                        _trilinear_nearest_level,
+                        _trilinear_one_level(np.rint),
                     ),
                     Mistake(
                         "no blend",
                         "blend the two levels by frac(λ), a + frac(λ)(b − a): level ⌊λ⌋ alone jumps at every integer λ",
-                        _trilinear_lower_level,
+                        _trilinear_one_level(np.floor),
                     ),
                 ),  # noqa: E501
             ),
