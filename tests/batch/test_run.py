@@ -14,6 +14,7 @@ from shaderlab import batch
 from shaderlab.io import outputs
 from shaderlab.scene import RenderOptions
 
+from ..refused_spawn import refused_spawn
 from .conftest import read_all, small_job
 
 
@@ -226,24 +227,11 @@ def test_a_worker_that_cannot_start_leaves_nothing_to_stop():
     """A worker process that fails to start (fork limit, out of file descriptors) leaves its
     slot empty: run()'s cleanup then stops the other workers and the start's own error is what
     the user sees, not an AssertionError from joining a process that never started."""
-    import multiprocessing
-    from types import SimpleNamespace
-
     from shaderlab.batch.run import _Slot
     from shaderlab.batch.worker import WorkerConfig
 
-    spawn = multiprocessing.get_context("spawn")
-    pipes = []
-
-    def pipe():
-        pipes.append(spawn.Pipe())
-        return pipes[-1]
-
-    class Refused(spawn.Process):
-        def start(self):
-            raise OSError(24, "Too many open files")
-
-    slot = _Slot(WorkerConfig(), 1, SimpleNamespace(Pipe=pipe, Process=Refused))
+    context, pipes = refused_spawn(24, "Too many open files")
+    slot = _Slot(WorkerConfig(), 1, context)
     with pytest.raises(OSError, match="Too many open files"):
         slot.start()
     slot.stop()  # what run()'s cleanup does for every slot

@@ -18,6 +18,7 @@ from shaderlab.lab.sandbox import Limits
 from shaderlab.lab.staff import student_folder
 from shaderlab.lab.submission import MAX_BYTES, SubmissionError, allowed_includes, read_submission
 
+from ..refused_spawn import refused_spawn
 from .conftest import SOLUTIONS, endless_loop
 from .test_lab_cli import gradescope_problems
 
@@ -212,23 +213,9 @@ def test_a_grader_process_that_cannot_start_says_why(tmp_path, monkeypatch):
     """Where the grader's process cannot be started (a fork limit, no file descriptors left)
     that error is what the staff see: closing the worker does not join a process that never
     ran (an AssertionError once hid it), and the pipe to it is closed."""
-    import multiprocessing
-    from types import SimpleNamespace
-
     from shaderlab.lab import sandbox
 
-    spawn = multiprocessing.get_context("spawn")
-    pipes = []
-
-    def pipe():
-        pipes.append(spawn.Pipe())
-        return pipes[-1]
-
-    class Refused(spawn.Process):
-        def start(self):
-            raise OSError(11, "Resource temporarily unavailable")
-
-    context = SimpleNamespace(Pipe=pipe, Process=Refused)
+    context, pipes = refused_spawn(11, "Resource temporarily unavailable")
     monkeypatch.setattr(sandbox.multiprocessing, "get_context", lambda method: context)
     with pytest.raises(OSError, match="Resource temporarily unavailable"):
         with sandbox.Worker(EXERCISES["flat"]) as worker:
