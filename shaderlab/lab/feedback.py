@@ -9,7 +9,6 @@ notebook (Result._repr_html_); so this module reads only the model, never gradin
 from __future__ import annotations
 
 import html
-import json
 import textwrap
 from pathlib import Path
 
@@ -188,10 +187,6 @@ def failure_results(exercise: Exercise, message: str) -> dict:
         ],
         "extra_data": {"exercise": exercise.name, "first_failing_stage": None, "mistakes": []},
     }
-
-
-def write_json(result, path, hidden_visibility: str = HIDDEN_VISIBILITY):
-    write_text(path, json.dumps(gradescope_results(result, hidden_visibility), indent=2) + "\n", parents=True)
 
 
 # --- Pictures ---------------------------------------------------------------------------------------
