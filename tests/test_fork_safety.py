@@ -85,7 +85,9 @@ def test_a_process_that_forks_before_any_context_renders_in_the_child(tmp_path):
         "scene = Scene(meshes=(Mesh(positions=[[-1, -1, 0], [1, -1, 0], [0, 1, 0]], faces=[[0, 1, 2]]),))\n"
         "pid = os.fork()\n"
         "covered = int((gl.render(scene, RenderOptions(width=8, height=8)).triangle_id >= 0).sum())\n"
-        "print('child' if pid == 0 else 'parent', covered, flush=True)\n"
+        # one write of one line (under PIPE_BUF, so atomic): print's separate writes of the
+        # text and its newline interleaved the two processes' lines ('parentchild')
+        "os.write(1, f\"{'child' if pid == 0 else 'parent'} {covered}\\n\".encode())\n"
         "os._exit(0) if pid == 0 else os.waitpid(pid, 0)\n"
     )
     done = subprocess.run(
