@@ -15,7 +15,8 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
-from raster import machine_line, timed  # noqa: E402
+from common import machine_line  # noqa: E402
+from raster import timed  # noqa: E402
 from scipy.interpolate import BPoly, BSpline, CubicHermiteSpline, make_interp_spline  # noqa: E402
 
 from shaderlab import (

@@ -13,7 +13,6 @@ the ratio within each run (the machine is shared: compare within a run).
 """
 
 import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -22,6 +21,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from common import machine_line  # noqa: E402
 
 from shaderlab.data import BUNNY  # noqa: E402
 from shaderlab.geometry import (  # noqa: E402
@@ -53,16 +55,6 @@ def best_time(fn, repeat):
         result = fn()
         best = min(best, time.perf_counter() - t0)
     return best, result
-
-
-def machine_line():
-    import scipy
-
-    return (
-        f"machine: {platform.platform()} | {platform.processor() or platform.machine()} | "
-        f"cpu_count={os.cpu_count()} | python {platform.python_version()} | "
-        f"numpy {np.__version__} | scipy {scipy.__version__}"
-    )
 
 
 def bench_loop(v, f):
@@ -233,7 +225,7 @@ def main(argv):
     if unknown:
         raise SystemExit(f"unknown section(s) {', '.join(unknown)}: choose from {', '.join(SECTIONS)}")
     t0 = time.perf_counter()
-    print(machine_line())
+    print(machine_line("scipy"))
     v, f = read_bunny()
     if "loop" in sections:
         bench_loop(v, f)

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -29,7 +28,8 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
+sys.path.insert(0, os.path.dirname(__file__))
+from common import machine_line  # noqa: E402
 
 SOLUTIONS = Path(__file__).resolve().parents[1] / "tests" / "lab" / "solutions"
 WARM_LIMIT = 1.0
@@ -37,22 +37,6 @@ WARM_LIMIT = 1.0
 
 PAUSE = 3.0
 """Seconds between the studio's last grade and its first edit."""
-
-
-def machine_line() -> str:
-    try:
-        cpu = next(
-            line.split(":", 1)[1].strip()
-            for line in Path("/proc/cpuinfo").read_text().splitlines()
-            if line.startswith("model name")
-        )
-    except (OSError, StopIteration):
-        cpu = platform.processor() or "unknown CPU"
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return (
-        f"machine: {cpu}, {os.cpu_count()} CPUs (load {load:.1f}), {platform.platform()}, "
-        f"Python {platform.python_version()}, numpy {np.__version__}"
-    )
 
 
 def cold_seconds(name: str, repeat: int) -> float:

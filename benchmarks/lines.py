@@ -24,7 +24,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
-from raster import machine_line  # noqa: E402
+from common import machine_line  # noqa: E402
 
 from shaderlab import conventions, gl, reference, shapes  # noqa: E402
 from shaderlab.reference import lines, primitives  # noqa: E402

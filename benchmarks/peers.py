@@ -38,7 +38,7 @@ import moderngl  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(__file__))
-from raster import machine_line  # noqa: E402
+from common import machine_line  # noqa: E402
 
 from shaderlab import gl  # noqa: E402
 from shaderlab.data import BUNNY  # noqa: E402

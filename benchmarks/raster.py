@@ -7,14 +7,12 @@ at 1024×1024 against a bare moderngl script drawing the same buffers.
 
 from __future__ import annotations
 
-import os
-import platform
 import statistics
-import time
 import tracemalloc
 
 import moderngl
 import numpy as np
+from common import machine_line, median_seconds
 
 from shaderlab import gl, reference, shapes
 from shaderlab.data import BUNNY
@@ -25,20 +23,7 @@ from shaderlab.scene import Camera, Mesh, RenderOptions, Scene
 
 def timed(fn, repeat: int) -> float:
     """Median wall time of `repeat` calls, after one warm-up call."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
-
-
-def machine_line() -> str:
-    return (
-        f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
-        f"numpy {np.__version__}"
-    )
+    return median_seconds(fn, repeat, warm_up=True)
 
 
 def reference_vs_gpu(renderer, scene: Scene, options: RenderOptions, ref_repeat: int = 3, gpu_repeat: int = 10) -> str:

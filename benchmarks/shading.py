@@ -14,7 +14,8 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from raster import bunny_scene, machine_line, reference_vs_gpu  # noqa: E402
+from common import machine_line  # noqa: E402
+from raster import bunny_scene, reference_vs_gpu  # noqa: E402
 
 from shaderlab import gl  # noqa: E402
 from shaderlab.scene import DirectionalLight, Material, PointLight, RenderOptions, Scene  # noqa: E402

@@ -14,7 +14,8 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from raster import machine_line, timed  # noqa: E402
+from common import machine_line  # noqa: E402
+from raster import timed  # noqa: E402
 
 from shaderlab import (
     gl,  # noqa: E402

@@ -38,7 +38,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, os.path.dirname(__file__))
-from raster import machine_line  # noqa: E402
+from common import machine_line  # noqa: E402
 
 from shaderlab.data import BUNNY  # noqa: E402
 

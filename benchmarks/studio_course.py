@@ -9,20 +9,13 @@ where one exists), and of encoding the page's pictures (studio.worker.picture_vi
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
+import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import median_seconds  # noqa: E402
+
 SOLUTIONS = Path(__file__).resolve().parents[1] / "tests" / "lab" / "course" / "solutions"
-
-
-def median_seconds(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main() -> None:

@@ -15,7 +15,8 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from raster import machine_line, reference_vs_gpu  # noqa: E402
+from common import machine_line  # noqa: E402
+from raster import reference_vs_gpu  # noqa: E402
 
 from shaderlab import gl  # noqa: E402
 from shaderlab.data import BRICK  # noqa: E402
