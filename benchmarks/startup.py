@@ -2,7 +2,7 @@
 x.png` (the bunny shipped in shaderlab/data, 512², Phong), with a warm probe cache and a cold
 one, phase by phase, and pyrender's script for the same picture in the same run.
 
-Phases, timed inside a fresh process that runs the command's own code (shaderlab.cli.main)
+Phases, timed inside a fresh process that runs the command's own code (shaderlab.cli.main.run)
 with a timer around each piece:
 
   python    the interpreter's start and exit (the process's wall time less the script's)
@@ -86,7 +86,7 @@ timed(programs, "load_program", "programs")
 timed(cli, "_load", "load")
 timed(gl_render.Renderer, "render", "render")
 timed(Frame, "save", "encode")
-code = cli.main(["render", bunny, "-o", out])
+code = cli.run(["render", bunny, "-o", out])  # the `shaderlab` script's entry point
 assert code == 0, code
 end = time.perf_counter()
 spent["imports"] = imported - start

@@ -147,6 +147,21 @@ def test_ids_beyond_a_16_bit_png_need_npz(tmp_path, capsys):
         assert npz["triangle_id"].max() > 65534
 
 
+def test_the_script_freezes_what_main_leaves_and_main_does_not(tmp_path):
+    """run(), the `shaderlab` script's entry point, returns main's status and leaves every object
+    frozen out of the collector, so the exit does not sweep them; main(), which a long-lived
+    process may call, freezes nothing."""
+    code = (
+        "import gc, sys; from shaderlab.cli.main import main, run\n"
+        "assert main(sys.argv[1:]) == 0 and gc.get_freeze_count() == 0, 'main froze'\n"
+        "assert run(sys.argv[1:]) == 0 and gc.get_freeze_count() > 0, 'run did not freeze'\n"
+        "assert run(['render', 'no-such.obj', '-o', 'y.png']) == 2"
+    )
+    argv = ["render", str(BUNNY), "-o", "x.png", "--size", "8x8", "--backend", "reference"]
+    done = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+
+
 NOT_FOR_A_RENDER = ("shaderlab.lab", "shaderlab.batch", "shaderlab.reference", "shaderlab.testing", "trimesh", "scipy")
 """What `shaderlab render mesh.obj` on the GPU does not need: every one would add to each
 fresh process's time to its first image (benchmarks/startup.py)."""

@@ -69,7 +69,7 @@ def test_the_wheel_installs_exactly_one_top_level_package(tmp_path):
     extras = set(dist.metadata.get_all("Provides-Extra") or [])
     assert {"formats", "geometry", "batch", "cluster", "perceptual", "studio", "notebook", "all", "test"} <= extras
     entry = next(e for e in dist.entry_points if e.name == "shaderlab" and e.group == "console_scripts")
-    assert entry.value == "shaderlab.cli.main:main"
+    assert entry.value == "shaderlab.cli.main:run"
     plugin = next(e for e in dist.entry_points if e.group == "pytest11")
     assert plugin.value == "shaderlab.testing.plugin"
     assert not [n for n in names if "solutions" in n or "mistakes.toml" in n], "the lab's solutions are installed"

@@ -14,6 +14,7 @@ SCENE is a mesh file (a camera frames it), a .toml scene file, or "demo".
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import sys
 import time
@@ -549,6 +550,18 @@ def main(argv=None) -> int:
         return INTERRUPTED
 
 
+def run(argv=None) -> int:
+    """The `shaderlab` script: main(), then every object left is frozen out of the garbage
+    collector (gc.freeze), so that the interpreter's exit does not sweep them all once more
+    only to free memory the process is about to give back: 13 ms of a 0.2 s render
+    (benchmarks/startup.py). Everything else an exit does still runs (atexit, flushing,
+    finalizers). Not main's job: a process that calls main() goes on living."""
+    try:
+        return main(argv)
+    finally:
+        gc.freeze()
+
+
 USER_ERRORS = {
     "shaderlab.io.meshio": "MeshFileError",
     "shaderlab.io.scenefile": "SceneFileError",
@@ -587,4 +600,4 @@ def _main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run())
