@@ -147,3 +147,24 @@ def test_atomic_write_of_other_files(tmp_path):
     with pytest.raises(RuntimeError):
         atomic.atomic_write(path, fails)
     assert path.read_bytes() == b"first" and listing(tmp_path) == ["cloud.ply"]
+
+
+def _zlib_level_class(png: bytes) -> int:
+    """FLEVEL of the PNG's first IDAT chunk's zlib header: 0 for levels 0-1, 1 for 2-5, 2 for
+    6 (Pillow's default), 3 for 7-9."""
+    start = png.index(b"IDAT") + 4
+    return png[start + 1] >> 6
+
+
+def test_every_png_writer_uses_the_one_compress_level_and_keeps_the_pixels(tmp_path):
+    from shaderlab.io.outputs import encode_png
+
+    level_class = {0: 0, 1: 0, 2: 1, 3: 1, 4: 1, 5: 1, 6: 2, 7: 3, 8: 3, 9: 3}[atomic.PNG_COMPRESS_LEVEL]
+    f = frame(3, size=64)
+    f.color[:32] = 0  # something for the encoder to compress
+    path = f.save(tmp_path / "x.png")
+    with Image.open(path) as saved:
+        assert np.array_equal(np.asarray(saved), f.color)
+    with open(path, "rb") as file:
+        assert _zlib_level_class(file.read()) == level_class
+    assert _zlib_level_class(encode_png("color", f.color)) == level_class

@@ -121,6 +121,12 @@ def write_text(path, text: str, parents: bool = False) -> str:
     return write_bytes(path, text.encode("utf-8"), parents=parents)
 
 
+PNG_COMPRESS_LEVEL = 4
+"""zlib level of every PNG shaderlab writes (write_png, io.outputs.encode_png). Pillow's
+default, 6, took 14 ms of a 0.2 s `shaderlab render bunny.obj` (512² RGBA); 4 takes 7 ms for
+a file 7% larger, 13% at 1024² (docs/performance.md). The pixels are the same at any level."""
+
+
 def write_png(path, image, parents: bool = False) -> str:
     """Write an (H, W), (H, W, 3) or (H, W, 4) uint8 array as a PNG (grey, RGB, RGBA), atomically."""
     import numpy as np
@@ -130,7 +136,9 @@ def write_png(path, image, parents: bool = False) -> str:
         _make_parents(path)
     path = check_png_path(path)
     picture = Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8))
-    return atomic_write(path, lambda f: picture.save(f, format="PNG"), parents=parents)
+    return atomic_write(
+        path, lambda f: picture.save(f, format="PNG", compress_level=PNG_COMPRESS_LEVEL), parents=parents
+    )
 
 
 def check_stem(stem: str) -> str:

@@ -24,6 +24,7 @@ import zipfile
 import numpy as np
 
 from shaderlab.conventions import to_unorm8
+from shaderlab.io.atomic import PNG_COMPRESS_LEVEL
 from shaderlab.registry import OUTPUTS
 
 FORMATS = ("png", "npz")
@@ -104,7 +105,7 @@ def encode_png(name: str, array: np.ndarray) -> bytes:
     else:
         image = Image.fromarray(png16_values(name, array))  # mode I;16: 16-bit greyscale
     buffer = io.BytesIO()
-    image.save(buffer, format="PNG")
+    image.save(buffer, format="PNG", compress_level=PNG_COMPRESS_LEVEL)
     return buffer.getvalue()
 
 
