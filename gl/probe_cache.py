@@ -26,6 +26,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import hashlib
+import importlib.util
 import json
 import os
 import re
@@ -155,6 +156,14 @@ def driver_environment() -> dict:
     return {name: value for name, value in sorted(os.environ.items()) if DRIVER_ENVIRONMENT.match(name)}
 
 
+def _source(module: str) -> Path:
+    """The file of `module`, found without importing it (a warm start imports no comparison)."""
+    spec = importlib.util.find_spec(module)
+    if spec is None or spec.origin is None:
+        raise ImportError(f"cannot find the source of {module}")
+    return Path(spec.origin)
+
+
 @functools.cache
 def _code_digest() -> str:
     """SHA-256 over the code the probes run and judge by: every module of gl/ (the probes,
@@ -163,7 +172,7 @@ def _code_digest() -> str:
     Once per process: these files do not change under a running program."""
     gl_dir = Path(__file__).parent
     model = ("conventions", "transforms", "comparison", "derived", "registry", "scene")
-    files = sorted(gl_dir.glob("*.py")) + [Path(str(sys.modules[f"shaderlab.{m}"].__file__)) for m in model]
+    files = sorted(gl_dir.glob("*.py")) + [_source(f"shaderlab.{m}") for m in model]
     files += sorted(SHADER_DIR.glob("*.glsl")) + sorted((SHADER_DIR / "include").glob("*.glsl"))
     digest = hashlib.sha256()
     for path in files:

@@ -62,7 +62,6 @@ from types import MappingProxyType
 import numpy as np
 
 from shaderlab import conventions, transforms
-from shaderlab.comparison import EVALUATION_ULPS, FLOAT32_UNIT, derived_depth_bound, output_bound
 from shaderlab.conventions import DEPTH_AMBIGUITY_UNITS, DEPTH_MAX, to_unorm8
 from shaderlab.derived import light_cameras, mvp_matrix, texture_levels
 from shaderlab.gl.context import ContextError
@@ -249,6 +248,8 @@ def depth_bound(window: np.ndarray, weights: np.ndarray, x, y, subpixel_bits: in
     vertex transform's rounding of window z (`rounding`, window_triangles), without the
     snapping term for a triangle whose corners lie on the driver's subpixel grid (within
     float32 rounding: snapping leaves them where they are)."""
+    from shaderlab.comparison import derived_depth_bound  # here: a warm start runs no probe (probe_cache)
+
     w = np.asarray(window, np.float64)
     step = 2.0**-subpixel_bits
     on_grid = (np.abs(w[..., :2] / step - np.rint(w[..., :2] / step)) < 1e-3).all(axis=(1, 2))
@@ -267,6 +268,8 @@ def window_triangles(scene: Scene, width: int, height: int) -> tuple:
     exact in float64 from the float32 mvp each mesh is drawn with: (T, 3, 3), with each
     triangle's scene-wide id, mesh index, world corners (T, 3, 3), uv corners (T, 3, 2),
     and the float32 vertex transform's rounding of window z, in 24-bit units (T,)."""
+    from shaderlab.comparison import EVALUATION_ULPS, FLOAT32_UNIT
+
     window, ids, meshes, world, uvs, rounding = [], [], [], [], [], []
     for k, (mesh, offset) in enumerate(zip(scene.meshes, scene.triangle_offsets)):
         mvp = mvp_matrix(scene, mesh).astype(np.float64)
@@ -425,6 +428,8 @@ def judge_float_outputs(frame, expected: SplitExpectation, names) -> str | None:
     """None when ids and mesh ids are the expected ones, and each float output `names` is
     NaN where nothing was drawn and within its registered bound of the exact value where
     the expected triangle was."""
+    from shaderlab.comparison import output_bound
+
     failure = judge_ids(frame, expected)
     if failure:
         return f"triangle_id: {failure}"

@@ -20,7 +20,6 @@ from __future__ import annotations
 import dataclasses
 import os
 import re
-from importlib import resources
 from pathlib import Path
 
 import moderngl
@@ -29,7 +28,7 @@ from shaderlab import shaders
 from shaderlab.gl.probes import Capabilities
 from shaderlab.registry import PRIMITIVES
 
-SHADER_DIR = Path(str(resources.files(shaders)))
+SHADER_DIR = Path(shaders.__path__[0])  # the package's folder: installed as files, never zipped
 """shaderlab.shaders, a package of .glsl files (installed unzipped, so a directory)."""
 INCLUDE_DIR = SHADER_DIR / "include"
 DEFAULT_VERSION = "#version 330 core"

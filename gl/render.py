@@ -11,7 +11,7 @@ import numpy as np
 
 from shaderlab import conventions
 from shaderlab.derived import mesh_shading, resolve_ssaa
-from shaderlab.gl import passes, probe_cache, probes, raytrace
+from shaderlab.gl import passes, probe_cache, probes
 from shaderlab.gl.context import check_process, create_context
 from shaderlab.gl.programs import ProgramCache
 from shaderlab.gl.resources import CubeMapCache, ShadowAtlasCache, TargetCache, TextureCache
@@ -173,6 +173,8 @@ class Renderer:
         options = options or RenderOptions()
         illumination = ILLUMINATIONS[options.illumination]
         if illumination.max_depth:  # the global model: traced (gl/raytrace.py)
+            from shaderlab.gl import raytrace  # with its BVH: imported only for frames that trace
+
             with self._current():
                 self._check_frame(options)
                 self._drawn_with = set()

@@ -893,6 +893,15 @@ class Camera:
         )
 
 
+def default_light(camera: Camera, centre) -> PointLight:
+    """A light above and to the right of a camera looking at `centre` (how a bare mesh
+    file is lit by `shaderlab render` and by batch manifests)."""
+    inverse = np.linalg.inv(camera.view)  # its columns: the camera's right, up, backward axes and position
+    eye, right, up = inverse[:3, 3], inverse[:3, 0], inverse[:3, 1]
+    distance = float(np.linalg.norm(eye - centre))
+    return PointLight(position=tuple(eye + (right + up) * 0.5 * distance))
+
+
 SPECULAR_MODELS = ("phong", "blinn-phong")
 COLOR_SPACES = ("linear", "srgb")
 MAX_LIGHTS = 16

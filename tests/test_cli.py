@@ -162,9 +162,16 @@ def test_the_script_freezes_what_main_leaves_and_main_does_not(tmp_path):
     assert done.returncode == 0, done.stderr
 
 
-NOT_FOR_A_RENDER = ("shaderlab.lab", "shaderlab.batch", "shaderlab.reference", "shaderlab.testing", "trimesh", "scipy")
-"""What `shaderlab render mesh.obj` on the GPU does not need: every one would add to each
-fresh process's time to its first image (benchmarks/startup.py)."""
+NOT_FOR_A_RENDER = (
+    *("shaderlab.lab", "shaderlab.batch", "shaderlab.reference", "shaderlab.testing", "trimesh", "scipy"),
+    # what scene files are built from, and the ray tracer with its BVH
+    *("shaderlab.io.scenefile", "shaderlab.io.tomlfile", "tomllib", "shaderlab.fractals", "shaderlab.gl.raytrace"),
+    "shaderlab.bvh",
+    "shaderlab.comparison",  # the probes' judges use it, and with a warm probe cache no probe runs
+    *("importlib.resources", "zipfile"),  # the package's shaders and data are files beside its modules
+)
+"""What `shaderlab render mesh.obj` on the GPU does not need (with the probe cache warm):
+every one would add to each fresh process's time to its first image (benchmarks/startup.py)."""
 
 
 def _modules_after(tmp_path, *argv) -> set:
@@ -178,12 +185,16 @@ def _modules_after(tmp_path, *argv) -> set:
 
 
 def test_a_gpu_render_imports_neither_the_lab_nor_batch_nor_the_reference(tmp_path):
-    loaded = _modules_after(tmp_path, "render", str(BUNNY), "-o", "x.png", "--size", "32x32")
+    render = ("render", str(BUNNY), "-o", "x.png", "--size", "32x32")
+    _modules_after(tmp_path, *render)  # the probe cache warm, as after a first render
+    loaded = _modules_after(tmp_path, *render)
     assert "shaderlab.gl.render" in loaded and (tmp_path / "x.png").is_file()
     assert sorted(m for m in loaded if m.startswith(NOT_FOR_A_RENDER)) == []
     # the check sees them where a command does need them
     lab = _modules_after(tmp_path, "lab", "list")
     assert any(m.startswith("shaderlab.lab") for m in lab)
+    scene = _modules_after(tmp_path, "render", "demo", "-o", "d.png", "--size", "32x32")
+    assert {"shaderlab.io.scenefile", "tomllib"} <= scene
     reference = _modules_after(
         tmp_path, "render", str(BUNNY), "-o", "y.png", "--size", "32x32", "--backend", "reference"
     )

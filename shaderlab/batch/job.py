@@ -305,7 +305,7 @@ class _Scenes:
 
     def _load(self, name: str, aspect: float | None) -> tuple[Scene, RenderOptions]:
         from shaderlab.io import scenefile
-        from shaderlab.scene import Material, Mesh
+        from shaderlab.scene import Material, Mesh, default_light
 
         if name == "demo":
             return scenefile.demo_scene(aspect)
@@ -315,9 +315,7 @@ class _Scenes:
         mesh = Mesh.load(path, material=Material(color=(0.8, 0.72, 0.62)))  # as `shaderlab render` does
         options = RenderOptions(width=512, height=512, shading="phong")
         camera = Camera.framing(mesh.bounds, aspect=aspect or options.width / options.height)
-        return Scene(
-            meshes=(mesh,), lights=(scenefile.default_light(camera, mesh.bounds.mean(axis=0)),), camera=camera
-        ), options
+        return Scene(meshes=(mesh,), lights=(default_light(camera, mesh.bounds.mean(axis=0)),), camera=camera), options
 
 
 def _strings(value, key: str, where: str) -> list:

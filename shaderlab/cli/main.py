@@ -32,23 +32,22 @@ def _size(text: str):
 
 def _load(args):
     """(Scene, RenderOptions) for the SCENE argument, with the command-line flags applied."""
-    from shaderlab.io import scenefile
-    from shaderlab.io.scenefile import load_scene
-    from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
+    from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene, default_light
 
     aspect = args.size[0] / args.size[1] if args.size else None
-    if args.scene == "demo":
-        scene, options = scenefile.demo_scene(aspect)
-    elif args.scene.lower().endswith(".toml"):
-        scene, options = load_scene(args.scene, aspect)
+    if args.scene == "demo" or args.scene.lower().endswith(".toml"):
+        from shaderlab.io import scenefile  # a bare mesh needs nothing scene files are built from
+
+        if args.scene == "demo":
+            scene, options = scenefile.demo_scene(aspect)
+        else:
+            scene, options = scenefile.load_scene(args.scene, aspect)
     else:
         mesh = Mesh.load(args.scene, material=Material(color=(0.8, 0.72, 0.62)))
         options = RenderOptions(width=512, height=512, shading="phong")
         w, h = args.size or (options.width, options.height)
         camera = Camera.framing(mesh.bounds, aspect=w / h)
-        scene = Scene(
-            meshes=(mesh,), lights=(scenefile.default_light(camera, mesh.bounds.mean(axis=0)),), camera=camera
-        )
+        scene = Scene(meshes=(mesh,), lights=(default_light(camera, mesh.bounds.mean(axis=0)),), camera=camera)
     meshes = _drawn_as(tuple(_reshape(m, args) for m in scene.meshes), args)
     if meshes != scene.meshes:
         scene = Scene(meshes=meshes, lights=scene.lights, camera=scene.camera, environment=scene.environment)

@@ -1,9 +1,8 @@
 """Sample assets shipped with shaderlab (provenance in README.md beside this file)."""
 
-from importlib import resources
 from pathlib import Path
 
-DATA_DIR = Path(str(resources.files(__name__)))
+DATA_DIR = Path(__file__).parent  # installed as files, never zipped
 BUNNY = DATA_DIR / "bunny.obj"
 """The Stanford bunny, low resolution: 1,839 vertices, 3,674 triangles, closed."""
 BRICK = DATA_DIR / "brick.png"

@@ -417,17 +417,6 @@ def load_scene(path, aspect: float | None = None) -> tuple[Scene, RenderOptions]
     return scene, options
 
 
-def default_light(camera: Camera, centre) -> PointLight:
-    """A light above and to the right of a camera looking at `centre` (how a bare mesh
-    file is lit by `shaderlab render` and by batch manifests)."""
-    import numpy as np
-
-    inverse = np.linalg.inv(camera.view)  # its columns: the camera's right, up, backward axes and position
-    eye, right, up = inverse[:3, 3], inverse[:3, 0], inverse[:3, 1]
-    distance = float(np.linalg.norm(eye - centre))
-    return PointLight(position=tuple(eye + (right + up) * 0.5 * distance))
-
-
 def demo_scene(aspect: float | None = None) -> tuple[Scene, RenderOptions]:
     """The built-in scene (shaderlab/data/demo.toml): (Scene, RenderOptions)."""
     return load_scene(DATA_DIR / "demo.toml", aspect=aspect)
