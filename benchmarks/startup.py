@@ -20,7 +20,11 @@ process gets bytecode compiled beforehand (PYTHONPYCACHEPREFIX in a temporary fo
 installed package has, and a probe cache folder of its own: warm, written by a run before;
 cold, empty for each run. pyrender (pip install shaderlab[peers]) renders the same mesh,
 camera and directional light with its own OffscreenRenderer in a fresh process and saves
-the PNG with Pillow; its row is skipped, saying so, when it is not installed.
+the PNG with Pillow; its row is skipped, saying so, when it is not installed. The bare row is
+the floor of any such script: numpy, moderngl over EGL and Pillow with nothing of shaderlab's
+(no checks, one Phong program), drawing the same frame. The first line says how the measured
+shaderlab was installed: an editable install (pip install -e) starts slower than the
+`pip install .` users have; for their figures, run this with a fresh venv's python.
 
     python benchmarks/startup.py [--runs 5]
 """
@@ -128,6 +132,59 @@ print(json.dumps({"imports": imported - start, "load": loaded - imported, "conte
 """
 
 
+# The floor: the least a Python script can do for the same frame, with the same libraries and
+# nothing of shaderlab: numpy, moderngl over EGL, Pillow; the OBJ read without checks, one
+# Phong program, read back, flipped and saved (the same zlib level). argv: BUNNY OUT CAMERA_JSON.
+BARE_SCRIPT = r"""
+import time
+start = time.perf_counter()
+import json, sys
+import numpy as np, moderngl
+from PIL import Image
+imported = time.perf_counter()
+bunny, out, camera = sys.argv[1], sys.argv[2], json.loads(sys.argv[3])
+v, f = [], []
+for line in open(bunny):
+    if line.startswith("v "):
+        v.append(line.split()[1:4])
+    elif line.startswith("f "):
+        f.append([w.split("/")[0] for w in line.split()[1:4]])
+positions, faces = np.array(v, np.float32), np.array(f, np.int32) - 1
+corners = positions[faces]
+face_normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+normals = np.zeros_like(positions)
+for k in range(3):
+    np.add.at(normals, faces[:, k], face_normals)
+normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+loaded = time.perf_counter()
+ctx = moderngl.create_context(standalone=True, backend="egl", require=330)
+context = time.perf_counter()
+program = ctx.program(
+    vertex_shader="#version 330 core\nuniform mat4 mvp; in vec3 p; in vec3 n; out vec3 wp; out vec3 wn;\n"
+    "void main() { wp = p; wn = n; gl_Position = mvp * vec4(p, 1.0); }",
+    fragment_shader="#version 330 core\nuniform vec3 eye; uniform vec3 light; in vec3 wp; in vec3 wn; out vec4 c;\n"
+    "void main() { vec3 n = normalize(wn), l = normalize(light - wp), e = normalize(eye - wp);\n"
+    "  float s = pow(max(dot(reflect(-l, n), e), 0.0), 32.0);\n"
+    "  c = vec4(vec3(0.8, 0.72, 0.62) * (0.1 + 0.8 * max(dot(n, l), 0.0)) + 0.4 * s, 1.0); }",
+)
+program["mvp"].write(np.array(camera["mvp"], np.float32).T.tobytes())
+program["eye"].value, program["light"].value = camera["eye"], camera["light"]
+vao = ctx.vertex_array(program, [(ctx.buffer(positions.tobytes()), "3f", "p"), (ctx.buffer(normals.tobytes()), "3f", "n")],
+                       ctx.buffer(faces.tobytes()))
+fbo = ctx.simple_framebuffer((512, 512))
+fbo.use()
+ctx.enable(moderngl.DEPTH_TEST)
+fbo.clear(0.0, 0.0, 0.0, 1.0)
+vao.render()
+color = np.frombuffer(fbo.read(components=4), np.uint8).reshape(512, 512, 4)[::-1]
+rendered = time.perf_counter()
+Image.fromarray(np.ascontiguousarray(color)).save(out, compress_level=4)
+end = time.perf_counter()
+print(json.dumps({"imports": imported - start, "load": loaded - imported, "context": context - loaded,
+                  "render": rendered - context, "encode": end - rendered, "in_process": end - start}))
+"""
+
+
 def environment(cache: str, pycache: str) -> dict:
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONDONTWRITEBYTECODE", "SHADERLAB_NO_CACHE")}
     return {**env, "SHADERLAB_CACHE_DIR": cache, "PYTHONPYCACHEPREFIX": pycache}
@@ -181,11 +238,42 @@ def pyrender_camera() -> str:
     )
 
 
+def bare_camera() -> str:
+    """The bunny's framing camera and default light, as the bare script takes them."""
+    import numpy as np
+
+    from shaderlab.scene import Camera, Mesh, default_light
+
+    bounds = Mesh.load(BUNNY).bounds
+    camera = Camera.framing(bounds, aspect=1.0)
+    return json.dumps(
+        {
+            "mvp": (camera.projection @ camera.view).tolist(),
+            "eye": np.linalg.inv(camera.view)[:3, 3].tolist(),
+            "light": list(default_light(camera, bounds.mean(axis=0)).position),
+        }
+    )
+
+
+def installed_as() -> str:
+    """How the shaderlab this interpreter imports was installed (pip's direct_url.json)."""
+    from importlib import metadata
+
+    url = metadata.distribution("shaderlab").read_text("direct_url.json")
+    if url and json.loads(url).get("dir_info", {}).get("editable"):
+        return (
+            "editable (pip install -e): its import finder runs at python's start and imports pathlib and re "
+            "there, which the command imports anyway (users' `pip install .` has no finder)"
+        )
+    return "not editable (pip install ., as users have it)"
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=5)
     args = parser.parse_args()
     print(machine_line())
+    print(f"shaderlab installed: {installed_as()}")
     print(
         "load average at the start: {:.2f} {:.2f} {:.2f} (timings scale with it on a shared machine)".format(
             *os.getloadavg()
@@ -228,6 +316,14 @@ def main():
         for name, command in floors.items():
             run(command, env)
             ends[name] = [run(command, env)[0] for _ in range(args.runs)]
+        script = [sys.executable, "-c", BARE_SCRIPT, str(BUNNY), str(tmp / "b.png"), bare_camera()]
+        run(script, env)
+        phases, walls = [], []
+        for _ in range(args.runs):
+            wall, spent = run(script, env)
+            phases.append(phases_of(wall, spent))
+            walls.append(wall)
+        rows["bare"], ends["bare moderngl script"] = median_row(phases), walls
         missing = pyrender_installed(env)
         if missing is None:
             camera = pyrender_camera()
@@ -243,7 +339,12 @@ def main():
     print(f"\nfirst PNG of the bunny (512², Phong) from a fresh process, ms, medians of {args.runs} runs")
     print(f"{'':<18}" + "".join(f"{p:>9}" for p in PHASES) + f"{'sum':>9}")
     for name, row in rows.items():
-        label = {"warm": "shaderlab, warm", "cold": "shaderlab, cold", "pyrender": "pyrender script"}[name]
+        label = {
+            "warm": "shaderlab, warm",
+            "cold": "shaderlab, cold",
+            "bare": "bare moderngl",
+            "pyrender": "pyrender script",
+        }[name]
         cells = "".join(f"  {ms(row[p])}" if p in row else f"{'-':>9}" for p in PHASES)
         print(f"{label:<18}{cells}  {ms(sum(row[p] for p in PHASES if p in row))}")
     print(
@@ -256,9 +357,10 @@ def main():
             f"{len(walls)} runs)"
         )
     print("load average at the end: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
+    warm = statistics.median(ends["warm"])
+    print(f"  shaderlab warm / the bare script: {warm / statistics.median(ends['bare moderngl script']):.2f}×")
     if "pyrender" in ends:
-        ratio = statistics.median(ends["pyrender"]) / statistics.median(ends["warm"])
-        print(f"  pyrender / shaderlab warm: {ratio:.1f}×")
+        print(f"  pyrender / shaderlab warm: {statistics.median(ends['pyrender']) / warm:.1f}×")
     else:
         print(f"  pyrender: skipped, not importable here ({missing}); pip install 'shaderlab[peers]'")
 
