@@ -24,7 +24,8 @@ the PNG with Pillow; its row is skipped, saying so, when it is not installed. Th
 the floor of any such script: numpy, moderngl over EGL and Pillow with nothing of shaderlab's
 (no checks, one Phong program), drawing the same frame. The first line says how the measured
 shaderlab was installed: an editable install (pip install -e) starts slower than the
-`pip install .` users have; for their figures, run this with a fresh venv's python.
+`pip install .` users have; for their figures, run this with a fresh venv's python. Last, the
+warm run's PNG encoded again at zlib levels 1-6 (time and size: io.atomic.PNG_COMPRESS_LEVEL).
 
     python benchmarks/startup.py [--runs 5]
 """
@@ -45,6 +46,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 from common import machine_line  # noqa: E402
 
 from shaderlab.data import BUNNY  # noqa: E402
+from shaderlab.io.atomic import PNG_COMPRESS_LEVEL  # noqa: E402
 
 PHASES = ("python", "imports", "context", "probes", "programs", "load", "render", "encode", "rest")
 
@@ -255,6 +257,28 @@ def bare_camera() -> str:
     )
 
 
+def png_levels(path: str, repeats: int = 7) -> list:
+    """(level, median ms, bytes) of encoding the PNG at `path` again at zlib levels 1-6 (Pillow's
+    default is 6; io.atomic.PNG_COMPRESS_LEVEL is shaderlab's)."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    with Image.open(path) as image:
+        pixels = np.asarray(image)
+    rows = []
+    for level in range(1, 7):
+        times = []
+        for _ in range(repeats):
+            buffer = io.BytesIO()
+            start = time.perf_counter()
+            Image.fromarray(pixels).save(buffer, format="PNG", compress_level=level)
+            times.append(time.perf_counter() - start)
+        rows.append((level, 1000 * statistics.median(times), len(buffer.getvalue())))
+    return rows
+
+
 def installed_as() -> str:
     """How the shaderlab this interpreter imports was installed (pip's direct_url.json)."""
     from importlib import metadata
@@ -305,6 +329,7 @@ def main():
                 cache = warm_cache if state == "warm" else str(tmp / f"cold-end-{i}")
                 walls.append(run([str(shaderlab), "render", str(BUNNY), "-o", out], environment(cache, pycache))[0])
             rows[state], ends[state] = median_row(phases), walls
+        levels = png_levels(out)
         floors = {
             "python -c pass": [sys.executable, "-c", "pass"],
             "python -c 'import numpy, moderngl, PIL.Image'": [
@@ -356,6 +381,9 @@ def main():
             f"  {name:<48} median {statistics.median(walls):.3f}  (min {min(walls):.3f}, max {max(walls):.3f}, "
             f"{len(walls)} runs)"
         )
+    print(f"\nthe PNG encoded again at zlib levels 1-6, in this process (shaderlab's: {PNG_COMPRESS_LEVEL})")
+    for level, took, size in levels:
+        print(f"  level {level}: {took:5.1f} ms, {size:,} bytes")
     print("load average at the end: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
     warm = statistics.median(ends["warm"])
     print(f"  shaderlab warm / the bare script: {warm / statistics.median(ends['bare moderngl script']):.2f}×")
