@@ -552,7 +552,7 @@ def main(argv=None) -> int:
 def run(argv=None) -> int:
     """The `shaderlab` script: main(), then every object left is frozen out of the garbage
     collector (gc.freeze), so that the interpreter's exit does not sweep them all once more
-    only to free memory the process is about to give back: 13 ms of a 0.2 s render
+    only to free memory the process is about to give back: 15 ms of a 0.2 s render
     (benchmarks/startup.py). Everything else an exit does still runs (atexit, flushing,
     finalizers). Not main's job: a process that calls main() goes on living."""
     try:

@@ -123,8 +123,8 @@ def write_text(path, text: str, parents: bool = False) -> str:
 
 PNG_COMPRESS_LEVEL = 4
 """zlib level of every PNG shaderlab writes (write_png, io.outputs.encode_png). Pillow's
-default, 6, took 14 ms of a 0.2 s `shaderlab render bunny.obj` (512² RGBA); 4 takes 7 ms for
-a file 7% larger, 13% at 1024² (docs/performance.md). The pixels are the same at any level."""
+default, 6, took 14.6 ms of a 0.19 s `shaderlab render bunny.obj` (512² RGBA); 4 takes 8.2 ms
+for a file 7% larger (benchmarks/startup.py, docs/performance.md). The pixels are the same."""
 
 
 def write_png(path, image, parents: bool = False) -> str:
