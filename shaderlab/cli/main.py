@@ -14,6 +14,7 @@ SCENE is a mesh file (a camera frames it), a .toml scene file, or "demo".
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import sys
 import time
@@ -31,23 +32,22 @@ def _size(text: str):
 
 def _load(args):
     """(Scene, RenderOptions) for the SCENE argument, with the command-line flags applied."""
-    from shaderlab.io import scenefile
-    from shaderlab.io.scenefile import load_scene
-    from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene
+    from shaderlab.scene import Camera, Material, Mesh, RenderOptions, Scene, default_light
 
     aspect = args.size[0] / args.size[1] if args.size else None
-    if args.scene == "demo":
-        scene, options = scenefile.demo_scene(aspect)
-    elif args.scene.lower().endswith(".toml"):
-        scene, options = load_scene(args.scene, aspect)
+    if args.scene == "demo" or args.scene.lower().endswith(".toml"):
+        from shaderlab.io import scenefile  # a bare mesh needs nothing scene files are built from
+
+        if args.scene == "demo":
+            scene, options = scenefile.demo_scene(aspect)
+        else:
+            scene, options = scenefile.load_scene(args.scene, aspect)
     else:
         mesh = Mesh.load(args.scene, material=Material(color=(0.8, 0.72, 0.62)))
         options = RenderOptions(width=512, height=512, shading="phong")
         w, h = args.size or (options.width, options.height)
         camera = Camera.framing(mesh.bounds, aspect=w / h)
-        scene = Scene(
-            meshes=(mesh,), lights=(scenefile.default_light(camera, mesh.bounds.mean(axis=0)),), camera=camera
-        )
+        scene = Scene(meshes=(mesh,), lights=(default_light(camera, mesh.bounds.mean(axis=0)),), camera=camera)
     meshes = _drawn_as(tuple(_reshape(m, args) for m in scene.meshes), args)
     if meshes != scene.meshes:
         scene = Scene(meshes=meshes, lights=scene.lights, camera=scene.camera, environment=scene.environment)
@@ -549,6 +549,18 @@ def main(argv=None) -> int:
         return INTERRUPTED
 
 
+def run(argv=None) -> int:
+    """The `shaderlab` script: main(), then every object left is frozen out of the garbage
+    collector (gc.freeze), so that the interpreter's exit does not sweep them all once more
+    only to free memory the process is about to give back: 15 ms of a 0.2 s render
+    (benchmarks/startup.py). Everything else an exit does still runs (atexit, flushing,
+    finalizers). Not main's job: a process that calls main() goes on living."""
+    try:
+        return main(argv)
+    finally:
+        gc.freeze()
+
+
 USER_ERRORS = {
     "shaderlab.io.meshio": "MeshFileError",
     "shaderlab.io.scenefile": "SceneFileError",
@@ -587,4 +599,4 @@ def _main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run())
