@@ -1,3 +1,4 @@
+import json
 import subprocess
 import sys
 
@@ -199,3 +200,37 @@ def test_a_gpu_render_imports_neither_the_lab_nor_batch_nor_the_reference(tmp_pa
         tmp_path, "render", str(BUNNY), "-o", "y.png", "--size", "32x32", "--backend", "reference"
     )
     assert "shaderlab.reference.render" in reference
+
+
+# Every option with choices, in every subcommand's parser, as a fresh process builds it for
+# that subcommand: a choice list read from a registry before the module that fills it was
+# imported comes out empty (`shaderlab fractal mandelbrot` once answered "invalid choice:
+# 'mandelbrot' (choose from )"), which in-process tests cannot see once any test has imported it.
+EMPTY_CHOICES = r"""
+import argparse, json, sys
+from shaderlab.cli.main import parser
+
+def empty(p, path):
+    for action in p._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield from empty(sub, path + [name])
+        elif action.choices is not None and not list(action.choices):
+            yield " ".join(path + [action.dest])
+
+command = sys.argv[1]
+sub = next(a for a in parser(command)._actions if isinstance(a, argparse._SubParsersAction))
+print(json.dumps({"empty": sorted(empty(sub.choices[command], [command])), "commands": sorted(sub.choices)}))
+"""
+
+
+def test_every_subcommand_offers_its_choices_in_a_fresh_process():
+    def fresh(command):
+        done = subprocess.run([sys.executable, "-c", EMPTY_CHOICES, command], capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+        return json.loads(done.stdout)
+
+    commands = fresh("render")["commands"]
+    assert {"render", "demo", "compare", "fractal", "lab", "batch", "doctor"} <= set(commands)
+    for command in commands:
+        assert fresh(command)["empty"] == [], f"shaderlab {command}: options with no choices"

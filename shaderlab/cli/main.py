@@ -479,41 +479,43 @@ def parser(command: str | None = None) -> argparse.ArgumentParser:
     common(q)
     q.set_defaults(run=cmd_compare)
 
-    from shaderlab.registry import FRACTAL_PRECISIONS, FRACTALS
-
     q = sub.add_parser("fractal", help="render an escape-time fractal to a PNG")
-    q.add_argument("kind", choices=FRACTALS.names())
-    q.add_argument("-o", "--output", default="fractal.png")
-    q.add_argument(
-        "--center",
-        type=float,
-        nargs=2,
-        metavar=("X", "Y"),
-        default=None,
-        help="the image centre in the complex plane (default: the fractal's own)",
-    )
-    q.add_argument("--zoom", type=float, default=1.0, help="magnification (1: the whole set)")
-    q.add_argument("--iterations", type=int, default=256, help="iteration limit (default %(default)s)")
-    q.add_argument(
-        "--precision",
-        choices=FRACTAL_PRECISIONS.names(),
-        default="float32",
-        help="float32, or float64 (dvec2; needs GL 4.0 or ARB_gpu_shader_fp64)",
-    )
-    q.add_argument(
-        "--parameter",
-        type=float,
-        nargs=2,
-        metavar=("RE", "IM"),
-        default=None,
-        help="Julia's constant c (default -0.8 0.156)",
-    )
-    q.add_argument("--bands", action="store_true", help="colour by the integer iteration count, not smoothly")
-    q.add_argument("--size", type=_size, default=None, help="WxH in pixels (default 768x576)")
-    backend_choice(q)
-    q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None)
-    q.add_argument("--device", type=int, default=None)
     q.set_defaults(run=cmd_fractal)
+    if command in (None, "fractal"):  # its choices need the module that fills FRACTALS, which a render does not
+        from shaderlab import fractals  # noqa: F401
+        from shaderlab.registry import FRACTAL_PRECISIONS, FRACTALS
+
+        q.add_argument("kind", choices=FRACTALS.names())
+        q.add_argument("-o", "--output", default="fractal.png")
+        q.add_argument(
+            "--center",
+            type=float,
+            nargs=2,
+            metavar=("X", "Y"),
+            default=None,
+            help="the image centre in the complex plane (default: the fractal's own)",
+        )
+        q.add_argument("--zoom", type=float, default=1.0, help="magnification (1: the whole set)")
+        q.add_argument("--iterations", type=int, default=256, help="iteration limit (default %(default)s)")
+        q.add_argument(
+            "--precision",
+            choices=FRACTAL_PRECISIONS.names(),
+            default="float32",
+            help="float32, or float64 (dvec2; needs GL 4.0 or ARB_gpu_shader_fp64)",
+        )
+        q.add_argument(
+            "--parameter",
+            type=float,
+            nargs=2,
+            metavar=("RE", "IM"),
+            default=None,
+            help="Julia's constant c (default -0.8 0.156)",
+        )
+        q.add_argument("--bands", action="store_true", help="colour by the integer iteration count, not smoothly")
+        q.add_argument("--size", type=_size, default=None, help="WxH in pixels (default 768x576)")
+        backend_choice(q)
+        q.add_argument("--gl-backend", choices=BACKENDS.names(), default=None)
+        q.add_argument("--device", type=int, default=None)
 
     from shaderlab.cli.lab import add_parser as add_lab_parser
 
