@@ -144,3 +144,23 @@ def test_compare_of_a_scene_lost_to_the_depth_range_fails(tmp_path, capsys):
     assert main(["compare", str(scene), "-o", str(tmp_path / "out"), "--size", "48x48"]) == 1
     out = capsys.readouterr().out
     assert "lost to the depth range:" in out and "FAILED: nothing was drawn" in out and "PASSED" not in out
+
+
+def test_a_reader_that_stops_reading_ends_the_command_quietly(tmp_path):
+    """`shaderlab lab list | head -3`: the pipe's reader is gone before the command writes;
+    the command ends with 128 + SIGPIPE and writes nothing to stderr (it said "shaderlab lab:
+    error: [Errno 32] Broken pipe"), and a render still writes its picture whole."""
+    import subprocess
+    import sys
+
+    from shaderlab.cli.main import READER_GONE
+
+    for argv in (["lab", "list"], ["render", str(BUNNY), "-o", "x.png", "--size", "16x16"]):
+        read, write = os.pipe()
+        os.close(read)  # no reader at all: the first write to stdout meets EPIPE
+        done = subprocess.run(
+            [sys.executable, "-m", "shaderlab.cli.main", *argv], stdout=write, stderr=subprocess.PIPE, cwd=tmp_path
+        )
+        os.close(write)
+        assert (done.returncode, done.stderr) == (READER_GONE, b""), (argv, done.stderr.decode())
+    assert Image.open(tmp_path / "x.png").size == (16, 16)

@@ -146,6 +146,8 @@ def run(args) -> int:
     except DriverProblem as exc:
         print(f"shaderlab lab: {exc}", file=sys.stderr)
         return EXIT_DRIVER
+    except BrokenPipeError:
+        raise  # the reader of stdout went away: main() ends quietly
     except (LabError, OSError) as exc:
         print(f"shaderlab lab: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

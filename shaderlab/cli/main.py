@@ -540,15 +540,27 @@ def parser(command: str | None = None) -> argparse.ArgumentParser:
 INTERRUPTED = 130
 """The exit status after Ctrl-C: 128 + SIGINT, as shells report a process ended by it."""
 
+READER_GONE = 141
+"""The exit status when what reads the output stops reading (`shaderlab lab list | head -3`):
+128 + SIGPIPE, as shells report a Unix tool ended by that signal, and nothing printed."""
+
 
 def main(argv=None) -> int:
     """The command line. Ctrl-C ends every command with one line and status 130; every file
-    is written whole or not at all (io.atomic), and a batch job's manifest lists what was done."""
+    is written whole or not at all (io.atomic), and a batch job's manifest lists what was done.
+    A closed pipe on stdout ends it quietly with status 141."""
     try:
-        return _main(argv)
+        status = _main(argv)
+        sys.stdout.flush()  # here, where a reader gone away is met below, not in the exit's own flush
+        return status
     except KeyboardInterrupt:
         print("shaderlab: interrupted", file=sys.stderr)
         return INTERRUPTED
+    except BrokenPipeError:
+        # stdout's buffer still holds what the reader did not take: the exit would flush it
+        # into the closed pipe and print a traceback, so stdout goes to /dev/null first
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return READER_GONE
 
 
 def run(argv=None) -> int:
@@ -591,7 +603,7 @@ def _main(argv=None) -> int:
             _check_reshape(args)
         return args.run(args)
     except Exception as exc:
-        if not _user_error(exc):
+        if isinstance(exc, BrokenPipeError) or not _user_error(exc):
             raise
         message = str(exc) or ("out of memory" if isinstance(exc, MemoryError) else type(exc).__name__)
         if isinstance(exc, OSError) and exc.strerror and exc.filename:  # e.g. a full disk while writing
