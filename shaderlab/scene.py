@@ -876,7 +876,19 @@ class Camera:
         """A perspective camera that looks at `bounds` from `direction` and fits its
         bounding sphere into the view. `bounds`: a Mesh or a Scene (their `bounds`), or a
         (2, 3) box: min and max corner."""
-        lo, hi = np.asarray(getattr(bounds, "bounds", bounds), dtype=np.float64)
+        box = np.asarray(getattr(bounds, "bounds", bounds), dtype=np.float64)
+        if box.shape != (2, 3) or not np.isfinite(box).all() or (box[0] > box[1]).any():
+            raise ValueError(
+                "Camera.framing needs a Mesh, a Scene or a (2, 3) box of finite min and max corners, "
+                f"got an array of shape {box.shape}" + (f": {box.tolist()}" if box.size <= 6 else "")
+            )
+        if not (0.0 < fov_y < 180.0 and aspect > 0.0):
+            raise ValueError(
+                f"Camera.framing: fov_y must lie in (0, 180) and aspect be positive, got {fov_y}, {aspect}"
+            )
+        if not np.linalg.norm(np.asarray(direction, dtype=np.float64)) > 0.0:
+            raise ValueError(f"Camera.framing: direction must be a non-zero vector, got {direction}")
+        lo, hi = box
         centre = (lo + hi) / 2
         radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-6)
         half_fov = np.radians(min(fov_y, fov_y * aspect)) / 2

@@ -48,6 +48,23 @@ def test_camera_framing_takes_a_mesh_a_scene_or_a_box():
         assert np.array_equal(camera.view, by_box.view) and np.array_equal(camera.projection, by_box.projection)
 
 
+def test_camera_framing_refuses_what_it_cannot_frame():
+    """A box of the wrong shape, not finite or inside out, a zero direction or a field of view
+    out of range is named (it was "not enough values to unpack" for an empty point array)."""
+    from shaderlab import Camera
+
+    unit = [[0.0, 0, 0], [1, 1, 1]]
+    for box in (np.zeros((0, 3)), [[0.0, 0, 0], [1, 1, np.inf]], [[1.0, 1, 1], [0, 0, 0]], np.zeros((3, 3))):
+        with pytest.raises(ValueError, match=r"a \(2, 3\) box of finite min and max corners"):
+            Camera.framing(box)
+    with pytest.raises(ValueError, match="direction must be a non-zero vector"):
+        Camera.framing(unit, direction=(0, 0, 0))
+    for fov_y, aspect in ((0.0, 1.0), (180.0, 1.0), (40.0, 0.0)):
+        with pytest.raises(ValueError, match=r"fov_y must lie in \(0, 180\)"):
+            Camera.framing(unit, fov_y=fov_y, aspect=aspect)
+    Camera.framing([[0.0, 0, 0], [0, 0, 0]])  # a single point is framed (as a tiny sphere)
+
+
 def test_a_mesh_goes_to_trimesh_and_back_unchanged():
     trimesh = pytest.importorskip("trimesh")
     from shaderlab import Mesh
