@@ -163,4 +163,5 @@ def test_a_reader_that_stops_reading_ends_the_command_quietly(tmp_path):
         )
         os.close(write)
         assert (done.returncode, done.stderr) == (READER_GONE, b""), (argv, done.stderr.decode())
-    assert Image.open(tmp_path / "x.png").size == (16, 16)
+    with Image.open(tmp_path / "x.png") as picture:
+        assert picture.size == (16, 16)

@@ -23,7 +23,8 @@ from shaderlab.scene import MAX_TEXTURE_SIZE, Mesh, RenderOptions, Scene, Textur
 def test_16_bit_greyscale_keeps_its_levels(tmp_path):
     values = np.array([[0, 0x8000, 0xFFFF, 0x0101 * 37]], np.uint16)
     Image.fromarray(values).save(tmp_path / "g16.png")
-    assert Image.open(tmp_path / "g16.png").mode.startswith("I")
+    with Image.open(tmp_path / "g16.png") as saved:
+        assert saved.mode.startswith("I")
     texture = Texture.load(tmp_path / "g16.png")
     assert texture.image[0, :, 0].tolist() == [0, 128, 255, 37]  # 0x8000 -> 128, not 255
     assert (texture.image[..., 3] == 255).all()
