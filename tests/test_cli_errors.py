@@ -165,3 +165,18 @@ def test_a_reader_that_stops_reading_ends_the_command_quietly(tmp_path):
         assert (done.returncode, done.stderr) == (READER_GONE, b""), (argv, done.stderr.decode())
     with Image.open(tmp_path / "x.png") as picture:
         assert picture.size == (16, 16)
+
+
+def test_a_broken_pipe_that_is_not_stdout_is_not_hidden(monkeypatch, capsys):
+    """Only stdout's reader leaving ends a command quietly: a BrokenPipeError from any other
+    pipe (a worker's, say) stays an error that is seen."""
+    import pytest
+
+    import shaderlab.cli.main as cli
+
+    def broken(argv):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(cli, "_main", broken)
+    with pytest.raises(BrokenPipeError):
+        cli.main(["doctor"])

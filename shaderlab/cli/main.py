@@ -557,10 +557,24 @@ def main(argv=None) -> int:
         print("shaderlab: interrupted", file=sys.stderr)
         return INTERRUPTED
     except BrokenPipeError:
+        if not _stdout_reader_gone():
+            raise  # another pipe broke: an error of its own, not the reader leaving
         # stdout's buffer still holds what the reader did not take: the exit would flush it
         # into the closed pipe and print a traceback, so stdout goes to /dev/null first
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return READER_GONE
+
+
+def _stdout_reader_gone() -> bool:
+    """Whether stdout is a pipe whose reader has closed it (poll reports an error on it)."""
+    import select
+
+    try:
+        poll = select.poll()
+        poll.register(sys.stdout.fileno(), select.POLLOUT)
+        return any(events & select.POLLERR for _, events in poll.poll(0))
+    except (AttributeError, OSError, ValueError):  # no fd (a StringIO), or no poll here
+        return False
 
 
 def run(argv=None) -> int:
