@@ -178,16 +178,28 @@ def bench_qem_speed(v, f, runs=5):
             f"  {name:20s} {len(ff):7d} faces, Hausdorff {d['hausdorff']:.6f}, mean distance {d['mean']:.7f}, "
             f"flips {face_flip_count(V0, F0, vv, ff)}, closed {is_watertight(ff)}"
         )
-    cpu = {}  # a second fit iteration (LARGE_INPUT's trade), alternating with the default
+    # no fit (the collapses alone) and a second fit iteration (LARGE_INPUT's trade), alternating
+    # with the default and fast_simplification
+    cpu, results = {}, {}
     for _ in range(3):
-        for refine in (None, 2):
+        for refine in (None, 0, 2, "fast_simplification"):
             c0 = time.process_time()
-            V2, F2 = simplify_qem(V0, F0, target_faces=target, refine=refine, progress=False)
+            if refine == "fast_simplification":
+                fast_simplification.simplify(V0.astype(np.float32), F0.astype(np.int32), target_count=len(F))
+            else:
+                results[refine] = simplify_qem(V0, F0, target_faces=target, refine=refine, progress=False)
             cpu.setdefault(refine, []).append(time.process_time() - c0)
-    d = surface_distances(V0, F0, V2, F2, n_samples=20000, seed=0)
+    for refine in (0, 2):
+        vv, ff = results[refine]
+        d = surface_distances(V0, F0, vv, ff, n_samples=20000, seed=0)
+        print(
+            f"  {f'ours, refine={refine}':20s} {len(ff):7d} faces, Hausdorff {d['hausdorff']:.6f}, mean distance "
+            f"{d['mean']:.7f}, CPU {np.median(cpu[refine]):.3f} s, "
+            f"{np.median(cpu[refine]) / np.median(cpu['fast_simplification']):.2f}x fast_simplification's"
+        )
     print(
-        f"  {'ours, refine=2':20s} {len(F2):7d} faces, Hausdorff {d['hausdorff']:.6f}, mean distance {d['mean']:.7f}, "
-        f"CPU {np.median(cpu[2]):.3f} s against the default's {np.median(cpu[None]):.3f} s (3 runs each, alternating)"
+        f"  (those two rows: medians of 3 runs each, alternating with the default, {np.median(cpu[None]):.3f} s, and "
+        f"fast_simplification, {np.median(cpu['fast_simplification']):.3f} s)"
     )
     print("  (distances: two-sided, 20k area-weighted samples per side + vertices, exact point-triangle)")
 
