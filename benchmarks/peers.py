@@ -16,8 +16,9 @@ and shadowed under the directional light (2048² map, 3×3 PCF).
 Each frame every contestant renders once, in a shuffled order; the medians of the times and
 of the per-frame ratios (same frame, same machine load) are printed. Then the read-back
 paths (straight into the arrays, or through a pixel-pack buffer) and the shadow path's
-parts: the map pass, the PCF filter, the atlas blit, a point light's six faces; and the
-programs compiled for the frame against the same programs driven by uniforms.
+parts: the map pass, the PCF filter, the atlas blit, a point light's six faces; the
+programs compiled for the frame against the same programs driven by uniforms; and the lit
+rows' gap split, in shaderlab's own context, into the path around the draw and the program.
 
     python benchmarks/peers.py [--frames 15] [--rows 58k-512-lit,...]
 """
@@ -604,6 +605,79 @@ def specialisation(renderer, frames: int):
     generic.release()
 
 
+def split_in_one_context(renderer, frames: int):
+    """Where the lit rows' gap to the floor lies, in shaderlab's own context (so no second
+    context's threads share the cores): the render as users call it; the program and vertex
+    array that render drew with (recorded during one render), drawn by a bare loop (clear,
+    draw, read colour and depth) into a plain framebuffer; and the bare script's program in
+    the same loop. The first over the second is the path around the draw (state, uniforms,
+    attachments, read-back into the Frame), the second over the third the program's own
+    work (its lighting functions are the reference's twins)."""
+    print(
+        "\n[5] the lit rows split, in shaderlab's context (median ms of interleaved frames; ratios: medians "
+        "of per-frame ratios):"
+    )
+    ctx, mesh_cache = renderer.ctx, renderer.meshes
+    for tris, size in (("58k", 512), ("58k", 1024)):
+        scene = scene_of(bunny(LEVELS[tris]), "lit")
+        mesh, light = scene.meshes[0], scene.lights[0]
+        options = options_for(renderer, size, "lit", ("color", "depth"))
+        drawn = []
+        vao_of = mesh_cache.vao
+        mesh_cache.vao = lambda program, m: drawn.append(vao_of(program, m)) or drawn[-1]  # type: ignore[method-assign]
+        try:
+            renderer.render(scene, options)
+        finally:
+            del mesh_cache.vao  # the class's method again
+        with ctx:
+            fbo = ctx.framebuffer([ctx.renderbuffer((size, size), 4)], ctx.depth_renderbuffer((size, size)))
+            bare = ctx.program(vertex_shader=BARE_VERTEX, fragment_shader=BARE_FRAGMENT)
+            buffers = [ctx.buffer(np.ascontiguousarray(a, np.float32)) for a in (mesh.positions, mesh.normals)]
+            faces = ctx.buffer(np.ascontiguousarray(mesh.faces, np.uint32))
+            bare_vao = ctx.vertex_array(
+                bare,
+                [(buffers[0], "3f", "position"), (buffers[1], "3f", "normal")],
+                index_buffer=faces,
+                index_element_size=4,
+            )
+            bare["mvp"].write(np.ascontiguousarray(mvp_matrix(scene, mesh).T))
+            bare["light_direction"].value = tuple(light.direction)
+            bare["light_radiance"].value = tuple(np.asarray(light.color[:3]) * light.intensity)
+            bare["eye"].value = tuple(eye_position(scene))
+            bare["color"].value = tuple(MATERIAL.color[:3])
+            for name in ("ka", "kd", "ks", "shininess"):
+                bare[name].value = getattr(MATERIAL, name)
+
+        def loop(vao):
+            def frame():
+                with ctx:
+                    fbo.use()
+                    ctx.enable_only(moderngl.DEPTH_TEST)
+                    fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+                    vao.render(moderngl.TRIANGLES)
+                    fbo.read(components=4)
+                    fbo.read(components=1, attachment=-1, dtype="f4")
+
+            return frame
+
+        contestants = {
+            "render": lambda: renderer.render(scene, options),
+            "its program": loop(drawn[0]),
+            "bare program": loop(bare_vao),
+        }
+        times = interleaved(contestants, 4 * frames)
+        ms = {name: statistics.median(t) * 1000 for name, t in times.items()}
+        print(
+            f"  {scene.triangle_count:,} {size}²: render {ms['render']:.2f}, its program in a bare loop "
+            f"{ms['its program']:.2f}, the bare program {ms['bare program']:.2f}; render / bare program "
+            f"{ratio(times, 'render', 'bare program'):.3f} = path {ratio(times, 'render', 'its program'):.3f} "
+            f"x program {ratio(times, 'its program', 'bare program'):.3f}"
+        )
+        with ctx:
+            for resource in (bare_vao, bare, faces, *buffers, fbo):
+                resource.release()
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--frames", type=int, default=15, help="interleaved frames per row (default 15)")
@@ -625,6 +699,7 @@ def main():
         read_back(renderer, args.frames)
         shadow_parts(renderer, pyrender, args.frames)
         specialisation(renderer, args.frames)
+        split_in_one_context(renderer, args.frames)
     print(f"\nload average at the end {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     renderer.release()
 
