@@ -31,7 +31,7 @@ def check_traceable(scene: Scene, options: RenderOptions):
     if other:
         raise ValueError(
             f"the GPU's ray tracer makes {', '.join(TRACED_ON_GPU)}, not {', '.join(other)}; "
-            f"render those with shaderlab.reference.render"
+            f"render those on the reference: shaderlab.reference.render, or --backend reference on the command line"
         )
     if options.depth_convention != "standard":
         raise ValueError("the GPU's ray tracer writes the standard depth convention only: depth_convention='standard'")
@@ -39,12 +39,13 @@ def check_traceable(scene: Scene, options: RenderOptions):
         if mesh.primitive != "triangles":
             raise ValueError(
                 f"mesh {mesh.name!r} is drawn as {mesh.primitive}: the ray tracer intersects triangles only; "
-                f"render it with illumination='local'"
+                f"render it with illumination='local' (--illumination local)"
             )
         if mesh.material.texture is not None:
             raise ValueError(
                 f"mesh {mesh.name!r} is textured: the GPU's ray tracer does not texture its hits yet; "
-                f"render it with shaderlab.reference.render (illumination='global')"
+                f"render it on the reference: shaderlab.reference.render with illumination='global', or "
+                f"--backend reference on the command line"
             )
 
 
