@@ -1,6 +1,7 @@
 """Local against global illumination on one scene: a mirror sphere and a glass sphere over
 a brick floor, in a sky made from an equirectangular picture. Prints what each render
-costs (wall time and pixels per second, this machine, one process), and with --picture
+costs (wall time and pixels per second, this machine, one process; the traced frames on
+the reference and on the GPU's tracer, its brick floor textured on both), and with --picture
 writes local (the GPU's environment-mapped approximation) beside global (the Whitted
 tracer) as one PNG. With --rays, the tracer's rays per second on the bunny instead: a
 glass bunny (k_t = 0.6, k_r = 0.3) on a mirror floor, at --size (512x512 for the issue's
@@ -136,8 +137,15 @@ def main():
     print(f"  local, reference: {t_ref:7.3f} s  {w * h / t_ref:12,.0f} pixels/s")
     traced = None
     for depth in (1, 2, 3):
-        traced, t = timed(reference.render, s, options.with_(illumination="global", max_depth=depth))
-        print(f"  global, depth {depth}:  {t:7.3f} s  {w * h / t:12,.0f} pixels/s")
+        traced_options = options.with_(illumination="global", max_depth=depth, profile=renderer.profile.name)
+        traced, t = timed(reference.render, s, traced_options)
+        renderer.render(s, traced_options)  # the tracer's program for this depth compiled first
+        on_gpu, t_traced = timed(renderer.render, s, traced_options)
+        within = np.abs(on_gpu.color.astype(int) - traced.color.astype(int)).max()
+        print(
+            f"  global, depth {depth}:  reference {t:7.3f} s  {w * h / t:12,.0f} pixels/s;  GPU {t_traced:7.3f} s  "
+            f"{w * h / t_traced:12,.0f} pixels/s ({t / t_traced:.1f}x; colours within {within})"
+        )
     if args.picture:
         write_png(args.picture, np.concatenate([local.color, traced.color], axis=1))
         print(f"wrote {args.picture}: local (left) and global, depth 3 (right)")

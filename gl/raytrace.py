@@ -5,8 +5,11 @@ the meshes' materials go up as RGBA32F textures read with texelFetch, which GL 3
 softpipe compiles it, but its shader interpreter takes minutes a frame (an 8×6 frame of the
 mirror and glass spheres at depth 1 ran over 100 s): the "ray tracing" probe (gl/probes.py)
 times a tiny trace and marks the feature unavailable where it is too slow or wrong, and a
-render is refused with its reason. What it does not trace yet it refuses: textured meshes, lines and
-points, the reversed depth convention, and the model's components."""
+render is refused with its reason. A hit on a textured mesh reads the colour texture at the
+hit's interpolated uv, on level 0 (as the reference's hit_texels: a ray carries no
+footprint), in the shader with texelFetch: one texture per scene. What it does not trace
+yet it refuses: a second texture, lines and points, the reversed depth convention, and the
+model's components."""
 
 from __future__ import annotations
 
@@ -16,13 +19,25 @@ import numpy as np
 from shaderlab import transforms
 from shaderlab.bvh import build_bvh, ray_offset, skips
 from shaderlab.gl import passes
+from shaderlab.registry import WRAP_MODES
 from shaderlab.scene import Frame, RenderOptions, Scene
 
 DATA_WIDTH = 1024
 """Texels per row of the data textures (GL 3.3 guarantees textures 1024 wide)."""
 TRACED_ON_GPU = ("color", "depth", "triangle_id")
 """The outputs the GPU tracer writes: its own attachments (the components are the reference's)."""
-DATA_UNITS = {"triangle_corners": 4, "triangle_normals": 5, "bvh_nodes": 6, "mesh_materials": 7}
+DATA_UNITS = {"triangle_corners": 4, "triangle_normals": 5, "bvh_nodes": 6, "mesh_materials": 7, "triangle_uvs": 8}
+HIT_TEXTURE_UNIT = 9
+HIT_TEXTURE_FILTER = {"nearest": 1, "nearest_mipmap": 1, "bilinear": 2, "trilinear": 2, "bicubic": 3}
+"""shaders/raytrace.glsl's HIT_TEXTURE define for each filter, on level 0: nearest (and
+nearest-mipmap, whose level at λ = 0 is 0), bilinear (and trilinear: λ = 0 is level 0
+alone), bicubic."""
+
+
+def hit_texture(scene: Scene):
+    """The one colour texture the scene's meshes use, or None."""
+    textures = {id(m.material.texture): m.material.texture for m in scene.meshes if m.material.texture is not None}
+    return next(iter(textures.values()), None)
 
 
 def check_traceable(scene: Scene, options: RenderOptions):
@@ -41,12 +56,15 @@ def check_traceable(scene: Scene, options: RenderOptions):
                 f"mesh {mesh.name!r} is drawn as {mesh.primitive}: the ray tracer intersects triangles only; "
                 f"render it with illumination='local' (--illumination local)"
             )
-        if mesh.material.texture is not None:
-            raise ValueError(
-                f"mesh {mesh.name!r} is textured: the GPU's ray tracer does not texture its hits yet; "
-                f"render it on the reference: shaderlab.reference.render with illumination='global', or "
-                f"--backend reference on the command line"
-            )
+    textured = [m for m in scene.meshes if m.material.texture is not None]
+    if any(m.material.texture is not textured[0].material.texture for m in textured):
+        raise ValueError(
+            f"meshes {textured[0].name!r} and "
+            f"{next(m.name for m in textured if m.material.texture is not textured[0].material.texture)!r} "
+            f"have different textures: the GPU's ray tracer reads one texture per scene; render it on the "
+            f"reference: shaderlab.reference.render with illumination='global', or --backend reference on the "
+            f"command line"
+        )
 
 
 def _rows(texels: np.ndarray) -> np.ndarray:
@@ -61,15 +79,16 @@ def scene_data(scene: Scene) -> tuple[dict, float]:
     """The data textures' contents (name -> (rows, DATA_WIDTH, 4) float32) and the secondary
     rays' offset: corners and normals in world space (float64, as the
     reference transforms them, rounded once), in BVH order."""
-    positions, normals, faces, mesh_of, offset = [], [], [], [], 0
+    positions, normals, faces, mesh_of, uvs, offset = [], [], [], [], [], 0
     for k, mesh in enumerate(scene.meshes):
         positions.append(transforms.transform_points(mesh.model, mesh.positions))
+        uvs.append(np.zeros((len(mesh.positions), 2)) if mesh.uvs is None else mesh.uvs.astype(np.float64))
         n = mesh.normals.astype(np.float64) @ transforms.normal_matrix(mesh.model).T
         normals.append(n / np.linalg.norm(n, axis=1, keepdims=True))
         faces.append(np.asarray(mesh.faces, np.int64) + offset)
         mesh_of.append(np.full(len(mesh.faces), k))
         offset += len(mesh.positions)
-    p, n, f, m = (np.concatenate(a) for a in (positions, normals, faces, mesh_of))
+    p, n, f, m, uv = (np.concatenate(a) for a in (positions, normals, faces, mesh_of, uvs))
     corners = p[f]
     bvh = build_bvh(corners)
     order = bvh.order
@@ -77,6 +96,8 @@ def scene_data(scene: Scene) -> tuple[dict, float]:
     corner_texels[:, 0, 3] = order  # the scene-wide id (exact in float32 below 2^24)
     normal_texels = np.concatenate([n[f][order], np.zeros((len(order), 3, 1))], axis=2)
     normal_texels[:, 0, 3] = m[order]
+    uv_texels = np.zeros((len(order), 2, 4))  # (u0, v0, u1, v1), (u2, v2, 0, 0)
+    uv_texels.reshape(len(order), 8)[:, :6] = uv[f][order].reshape(len(order), 6)
     leaf = bvh.left < 0
     nodes = np.zeros((len(bvh.lo), 3, 4))
     nodes[:, 0, :3], nodes[:, 0, 3] = bvh.lo, bvh.left
@@ -88,13 +109,14 @@ def scene_data(scene: Scene) -> tuple[dict, float]:
         materials[k] = [
             [*mat.color[:3], mat.ka],
             [mat.kd, mat.ks, mat.shininess, mat.reflectivity],
-            [mat.transmission, mat.ior, 0, 0],
+            [mat.transmission, mat.ior, float(mat.texture is not None), 0],
         ]
     data = {
         "triangle_corners": _rows(corner_texels.reshape(-1, 4)),
         "triangle_normals": _rows(normal_texels.reshape(-1, 4)),
         "bvh_nodes": _rows(nodes.reshape(-1, 4)),
         "mesh_materials": _rows(materials.reshape(-1, 4)),
+        "triangle_uvs": _rows(uv_texels.reshape(-1, 4)),
     }
     return data, ray_offset(corners)
 
@@ -109,6 +131,9 @@ def defines(scene: Scene, options: RenderOptions) -> dict:
     }
     if scene.environment is not None and options.skybox:
         out["SKYBOX"] = 1
+    texture = hit_texture(scene)
+    if texture is not None:
+        out["HIT_TEXTURE"] = HIT_TEXTURE_FILTER[texture.filter]
     return out
 
 
@@ -130,6 +155,11 @@ def render_traced(renderer, scene: Scene, options: RenderOptions) -> Frame:
             texture.use(DATA_UNITS[name])
             passes._set(program, name, DATA_UNITS[name])
             textures.append(texture)
+        texture = hit_texture(scene)
+        if texture is not None:
+            renderer.textures.get(texture).use(HIT_TEXTURE_UNIT)
+            passes._set(program, "hit_texture", HIT_TEXTURE_UNIT)
+            passes._set(program, "hit_texture_wrap", WRAP_MODES[texture.wrap].code)
         target = renderer.targets.frame(options.width, options.height, options.outputs)
         target.use()
         passes._set_fixed_state(ctx, options, depth_test=True)

@@ -17,7 +17,11 @@
 //                                            (start, count); left = -1 at a leaf, skip the node
 //                                            after its subtree (-1: none; shaderlab.bvh.skips)
 //   uniform    sampler2D mesh_materials      unit 7: 3 texels per mesh: (C.rgb, ka),
-//                                            (kd, ks, shininess, reflectivity), (transmission, ior)
+//                                            (kd, ks, shininess, reflectivity), (transmission, ior,
+//                                            1 if textured)
+//   uniform    sampler2D triangle_uvs        unit 8: 2 texels per triangle, (u0, v0, u1, v1), (u2, v2)
+//   uniform    sampler2D hit_texture         unit 9 (under HIT_TEXTURE): the scene's colour texture,
+//   uniform    int hit_texture_wrap          its wrap mode (WrapMode.code)
 //   uniform    float ray_offset              where secondary rays start (shaderlab.bvh.ray_offset)
 //   uniform    mat4  view_projection         projection · view, for the first hit's window depth
 //   the uniforms of include/lighting.glsl (the lights; srgb_output) and include/environment.glsl
@@ -26,7 +30,8 @@
 //                                            (unless SKYBOX: the environment there)
 // Defines: MAX_DEPTH (RenderOptions.max_depth),
 //   RAY_STACK_SIZE (2 MAX_DEPTH + 1: a depth-first ray tree holds one sibling per level), SKYBOX,
-//   DATA_WIDTH (the data textures' width in texels), ENVIRONMENT (include/environment.glsl).
+//   DATA_WIDTH (the data textures' width in texels), ENVIRONMENT (include/environment.glsl),
+//   HIT_TEXTURE (the filter on level 0: 1 nearest, 2 bilinear, 3 bicubic; gl/raytrace.py).
 
 #if defined VERTEX_SHADER
 
@@ -44,11 +49,17 @@ uniform sampler2D triangle_corners;
 uniform sampler2D triangle_normals;
 uniform sampler2D bvh_nodes;
 uniform sampler2D mesh_materials;
+uniform sampler2D triangle_uvs;
 uniform float ray_offset;
 uniform mat4 view_projection;
 uniform vec4 background;
 #include "lighting.glsl"
 #include "environment.glsl"
+#include "texture.glsl"
+#if defined HIT_TEXTURE
+uniform sampler2D hit_texture;
+uniform int hit_texture_wrap;
+#endif
 layout(location = 0) out vec4 frag_color;
 layout(location = 1) out int frag_triangle_id;
 
@@ -145,6 +156,26 @@ vec3 phong_lighting(vec3 p, vec3 n, vec3 eye, vec3 color, vec4 k) {
     return total;
 }
 
+// The colour texture's texel at the hit (u, v) of triangle j, on level 0 (a ray carries no
+// footprint); white where its mesh has no texture.
+// twin of raytrace.hit_texels
+vec4 hit_texels(int j, float u, float v, bool textured) {
+#if defined HIT_TEXTURE
+    if (textured) {
+        vec4 t0 = fetch(triangle_uvs, 2 * j), t1 = fetch(triangle_uvs, 2 * j + 1);
+        vec2 uv = (1.0 - u - v) * t0.xy + u * t0.zw + v * t1.xy;
+#if HIT_TEXTURE == 1
+        return sample_nearest(hit_texture, uv, 0, hit_texture_wrap);
+#elif HIT_TEXTURE == 2
+        return sample_bilinear(hit_texture, uv, 0, hit_texture_wrap);
+#else
+        return sample_bicubic(hit_texture, uv, hit_texture_wrap);
+#endif
+    }
+#endif
+    return vec4(1.0);
+}
+
 // The ray through window point xy: from its near-plane point towards its far-plane point.
 // twin of raytrace.primary_rays
 void primary_rays(vec2 xy, out vec3 origin, out vec3 direction) {
@@ -191,7 +222,8 @@ void main() {
         int mesh = int(na.w);
         vec4 m0 = fetch(mesh_materials, 3 * mesh), m1 = fetch(mesh_materials, 3 * mesh + 1);
         vec4 m2 = fetch(mesh_materials, 3 * mesh + 2);
-        vec3 local = phong_lighting(p, n, o, m0.rgb, vec4(m1.x, m1.y, m1.z, m0.w));
+        vec3 color = m0.rgb * hit_texels(j, u, v, m2.z > 0.0).rgb;
+        vec3 local = phong_lighting(p, n, o, color, vec4(m1.x, m1.y, m1.z, m0.w));
         if (m1.w <= 0.0 && m2.x <= 0.0) {
             radiance += w * local;
             continue;

@@ -413,7 +413,7 @@ def test_every_glsl_function_has_its_twin():
     files = glsl_files()
     assert twin_problems(files) == []
     lab = {p for p in files if p.relative_to(ROOT / "shaders").parts[0] == "lab"}  # the shader lab's starters
-    assert sum(text.count("// twin of ") for p, text in files.items() if p not in lab) == 43  # the twins declared today
+    assert sum(text.count("// twin of ") for p, text in files.items() if p not in lab) == 45  # the twins declared today
     assert sum(files[p].count("// twin of ") for p in lab) == 18
 
 

@@ -66,7 +66,15 @@ vec4 sample_bicubic(sampler2D s, vec2 uv, int wrap) {
     return result;
 }
 
-#if COLOR_TEXTURE >= 3 || NORMAL_MAP >= 3
+// The texel whose square contains (u*W, v*H) on one level: i = floor(u*W), j = floor(v*H).
+// twin of texture.sample_nearest
+vec4 sample_nearest(sampler2D s, vec2 uv, int level, int wrap) {
+    ivec2 size = textureSize(s, level);
+    ivec2 ij = ivec2(floor(uv * vec2(size)));
+    return texelFetch(s, ivec2(wrap_index(ij.x, size.x, wrap), wrap_index(ij.y, size.y, wrap)), level);
+}
+
+#if COLOR_TEXTURE >= 3 || NORMAL_MAP >= 3 || HIT_TEXTURE == 2
 // The four texels around (u*W - 1/2, v*H - 1/2) of one level, two lerps along s, one along t.
 // twin of texture.sample_bilinear
 vec4 sample_bilinear(sampler2D s, vec2 uv, int level, int wrap) {

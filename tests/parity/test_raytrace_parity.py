@@ -83,7 +83,48 @@ def test_the_gpu_tracer_refuses_what_it_does_not_trace(renderer):
     options = raytrace_options(1)
     with pytest.raises(ValueError, match="GPU's ray tracer makes color, depth, triangle_id, not reflected"):
         renderer.render(scene, options.with_(outputs=("color", "reflected")))
-    material = dataclasses.replace(scene.meshes[2].material, texture=Texture.load(BRICK))
-    floor = scene.meshes[2].with_(material=material, uvs=[[0, 0], [1, 0], [1, 1], [0, 1]])
-    with pytest.raises(ValueError, match="'floor' is textured"):
-        renderer.render(Scene(meshes=(floor,), camera=scene.camera), options)
+    floor = textured(scene.meshes[2], Texture.load(BRICK))
+    mirror = textured(scene.meshes[0], Texture.load(BRICK))  # equal, but another Texture: a second one
+    with pytest.raises(ValueError, match="'mirror' and 'floor' have different textures: .* one texture per scene"):
+        renderer.render(Scene(meshes=(mirror, floor), camera=scene.camera), options)
+
+
+def textured(mesh, texture):
+    """The mesh with `texture` and uvs from its x and z (the floor: 3 repeats across it)."""
+    uvs = (mesh.positions[:, [0, 2]] + 3.0) / 2.0
+    return mesh.with_(material=dataclasses.replace(mesh.material, texture=texture), uvs=uvs)
+
+
+@pytest.mark.parametrize("texture_filter", ["nearest", "bilinear", "bicubic", "trilinear"])
+def test_the_gpu_tracer_textures_its_hits_as_the_reference(renderer, texture_filter):
+    """The floor textured, seen directly, in the mirror and through the glass: each hit's
+    texel on level 0 at its interpolated uv, the same texelFetch arithmetic as the
+    reference's hit_texels (trilinear at λ = 0 is bilinear on level 0)."""
+    from shaderlab.data import BRICK
+    from shaderlab.scene import Scene, Texture
+
+    skip_softpipe(renderer)
+    plain = spheres_scene()
+    mirror, glass, floor = plain.meshes
+    floor = textured(floor, Texture.load(BRICK, filter=texture_filter, wrap="repeat"))
+    scene = Scene(
+        meshes=(mirror, glass, floor), lights=plain.lights, camera=plain.camera, environment=plain.environment
+    )
+    options = raytrace_options(2)
+    gpu, ref = renderer.render(scene, options), reference.render(scene, options)
+    band = primary_band(scene, options)
+    assert np.array_equal(gpu.triangle_id[~band], ref.triangle_id[~band])
+    # the texture shows, in the floor and in the mirror's reflection of it
+    untextured = reference.render(plain, options).color.astype(int)
+    changed = np.abs(ref.color.astype(int) - untextured).max(axis=-1) > 8
+    mesh = np.searchsorted(scene.primitive_offsets, ref.triangle_id, side="right") - 1
+    assert changed[mesh == 2].mean() > 0.5 and changed[mesh == 0].mean() > 0.2
+    # colour: the bound of the untextured scene (max_depth + 1 units), the texel being the
+    # same float32 arithmetic as the reference's float64 within half a unit. Past it only
+    # where a hit's float32 uv lands on another texel than the float64 one (a nearest texel
+    # at its edge, a bilinear weight across a brick's edge, amplified by refraction): at most
+    # 0.2% of the pixels (measured here: none; at most 1 unit, 99.9% equal; the benchmark's
+    # glass at 240x180 had one such pixel, at 4 units)
+    diff = np.abs(gpu.color.astype(int) - ref.color.astype(int)).max(axis=-1)[~band]
+    assert (diff > options.max_depth + 1).mean() <= 0.002
+    assert (diff == 0).mean() > 0.99
