@@ -27,6 +27,7 @@ import numpy as np
 
 from shaderlab import conventions
 from shaderlab.bvh import BVH, build_bvh, ray_offset
+from shaderlab.comparison import traced_depth_bound
 from shaderlab.derived import LightArrays
 from shaderlab.reference import environment, shading
 from shaderlab.reference.texture import sample
@@ -257,7 +258,13 @@ def render_global(scene: Scene, options: RenderOptions | None = None) -> Frame:
     if "triangle_id" in options.outputs:
         fields["triangle_id"] = triangle.astype(np.int32)
     if "depth" in options.outputs:
-        fields["depth"] = window_depth(scene, origins + t[:, None] * directions, triangle >= 0)
+        hit = triangle >= 0
+        fields["depth"] = window_depth(scene, origins + t[:, None] * directions, hit)
+        # what a float32 tracer may differ by, for compare (comparison.traced_depth_bound)
+        corners = ts.world.positions[ts.world.faces[np.where(hit, triangle, 0)]]
+        view_projection = scene.camera.projection @ scene.camera.view
+        bound = traced_depth_bound(view_projection, origins, directions, np.where(hit, t, 0.0), corners)
+        fields["depth_bound"] = np.where(hit, bound, 0).astype(np.int32)
     for name, component in zip(("direct", "reflected", "transmitted"), components):
         if name in options.outputs:
             fields[name] = component.astype(np.float32)

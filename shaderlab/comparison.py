@@ -107,6 +107,43 @@ def derived_point_depth_bound(window: np.ndarray) -> np.ndarray:
     return np.ceil(EVALUATION_ULPS * FLOAT32_UNIT * z * DEPTH_MAX).astype(np.int64) + 1
 
 
+TRACE_ULPS = 6
+"""How many roundings of each term's size a float32 ray tracer's hit distance and window
+depth may add up: the primary ray from the inverse view-projection, Möller–Trumbore's
+cross and dot products and its reciprocal, the hit point and its projection (more than
+a plane's EVALUATION_ULPS; 4 left one glass-sphere silhouette pixel of benchmarks/
+global_illumination.py's scene 6% over, 6 leaves every scene measured at most 0.75 of it)."""
+
+
+def traced_depth_bound(view_projection, origins, directions, t, corners) -> np.ndarray:
+    """The window depth difference (24-bit units) a float32 ray tracer may show at first
+    hits t along rays (origins, unit directions) (N, 3) on triangles `corners` (N, 3, 3):
+
+        bound = ⌈D·(|∂z/∂t|·δt + δz)⌉ + 1,   δt = T·u·(|o| + |a| + t) / max(|n·d|, 10⁻³)
+
+    with z = (c_z / c_w + 1) / 2 the window depth of the hit p = o + t·d (c = VP·p), n the
+    triangle's unit normal, a its first corner, u = 2⁻²⁴ and T = TRACE_ULPS. δt is the hit
+    distance's error: a few roundings of the sizes in o − a and t, divided by how obliquely the
+    ray meets the plane (along the ray, an error across the plane is 1/cos larger); δz is the
+    projection's, T·u·(Σ|VP₂ₖ·pₖ| + |c_z/c_w|·Σ|VP₃ₖ·pₖ|) / (2|c_w|). The last unit is the
+    legal choice between the two nearest integers."""
+    vp = np.asarray(view_projection, dtype=np.float64)
+    o, d, t = (np.asarray(a, dtype=np.float64) for a in (origins, directions, t))
+    c = np.asarray(corners, dtype=np.float64)
+    p = np.column_stack([o + t[:, None] * d, np.ones(len(t))])
+    cz, cw = p @ vp[2], p @ vp[3]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        dz_dt = np.abs((d @ vp[2, :3]) * cw - cz * (d @ vp[3, :3])) / (2 * cw * cw)
+        n = np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0])
+        cos = np.abs((n * d).sum(axis=1)) / np.linalg.norm(n, axis=1)
+        size = np.linalg.norm(o, axis=1) + np.linalg.norm(c[:, 0], axis=1) + np.abs(t)
+        dt = TRACE_ULPS * FLOAT32_UNIT * size / np.maximum(np.nan_to_num(cos), 1e-3)
+        projection = (np.abs(p * vp[2]).sum(axis=1) + np.abs(cz / cw) * np.abs(p * vp[3]).sum(axis=1)) / np.abs(cw)
+        dz = TRACE_ULPS * FLOAT32_UNIT * projection / 2
+        units = np.ceil(np.nan_to_num((dz_dt * dt + dz) * DEPTH_MAX, nan=DEPTH_MAX, posinf=DEPTH_MAX))
+    return np.minimum(units, DEPTH_MAX).astype(np.int64) + 1
+
+
 def color_bound(scene, options, reference: Frame | None = None):
     """The policy's per-channel colour bound (unorm8 units) for a scene and options: the
     looser of the shading mode's (ShadingMode.color_bound: exact where nothing is

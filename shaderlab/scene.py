@@ -1175,8 +1175,9 @@ class Frame:
     on reference frames only: pixels that fragments covered but none was stored, since
     all were at the cleared depth, which the depth test never passes (the geometry is too
     far for the near plane, or on the far plane); depth_bound (H, W) int32,
-    on reference frames of profiles with a derived depth bound only: the depth difference
-    (24-bit units) `compare` allows at each pixel (compare.derived_depth_bound).
+    on reference frames of profiles with a derived depth bound, and on every traced
+    reference frame: the depth difference (24-bit units) `compare` allows at each pixel
+    (comparison.derived_depth_bound, comparison.traced_depth_bound).
     """
 
     color: np.ndarray | None = None

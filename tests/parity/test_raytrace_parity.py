@@ -128,3 +128,30 @@ def test_the_gpu_tracer_textures_its_hits_as_the_reference(renderer, texture_fil
     diff = np.abs(gpu.color.astype(int) - ref.color.astype(int)).max(axis=-1)[~band]
     assert (diff > options.max_depth + 1).mean() <= 0.002
     assert (diff == 0).mean() > 0.99
+
+
+def test_compare_judges_traced_depth_by_its_derived_bound(renderer):
+    """The traced reference carries comparison.traced_depth_bound per pixel, so the one policy
+    (shaderlab compare, the plugin) passes the GPU's tracer on the demo scene, where a bound
+    of one unit failed it (the GPU's depth was 10 units off at a glass silhouette); the bound
+    stays tight enough that the depth of a ray pushed a little along itself fails."""
+    from shaderlab.comparison import policy_bounds
+    from shaderlab.io.scenefile import demo_scene
+
+    skip_softpipe(renderer)
+    scene, options = demo_scene(1.6)
+    options = options.with_(illumination="global", max_depth=2, width=160, height=100)
+    gpu, ref = renderer.render(scene, options), reference.render(scene, options)
+    hit = ref.triangle_id >= 0
+    assert (ref.depth_bound[~hit] == 0).all() and (ref.depth_bound[hit] >= 1).all()
+    # measured: median 10 units, at most 77 (grazing hits); the GPU within 0.32 of it
+    assert np.median(ref.depth_bound[hit]) <= 16
+    same = hit & (gpu.triangle_id == ref.triangle_id)
+    diff = np.abs(gpu.depth_units.astype(np.int64) - ref.depth_units)
+    assert (diff[same] <= 0.6 * ref.depth_bound[same]).all()
+    report = policy_bounds(scene, options, ref).compare(gpu, ref)
+    assert report.passed, report.summary()
+    # a depth 24 units off at every hit (1.4e-6 of the range) is beyond the bound at most of them
+    shifted = dataclasses.replace(gpu, depth=np.where(hit, gpu.depth + np.float32(24 * 2.0**-24), gpu.depth))
+    failed = policy_bounds(scene, options, ref).compare(shifted, ref)
+    assert not failed.passed and failed.first_failure == "depth", failed.summary()
