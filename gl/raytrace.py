@@ -88,7 +88,8 @@ def scene_data(scene: Scene) -> tuple[dict, float]:
         faces.append(np.asarray(mesh.faces, np.int64) + offset)
         mesh_of.append(np.full(len(mesh.faces), k))
         offset += len(mesh.positions)
-    p, n, f, m, uv = (np.concatenate(a) for a in (positions, normals, faces, mesh_of, uvs))
+    p, n, uv = (np.concatenate(a) for a in (positions, normals, uvs))
+    f, m = np.concatenate(faces), np.concatenate(mesh_of)
     corners = p[f]
     bvh = build_bvh(corners)
     order = bvh.order
