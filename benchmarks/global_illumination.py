@@ -142,9 +142,13 @@ def main():
         renderer.render(s, traced_options)  # the tracer's program for this depth compiled first
         on_gpu, t_traced = timed(renderer.render, s, traced_options)
         within = np.abs(on_gpu.color.astype(int) - traced.color.astype(int)).max()
+        same = (on_gpu.triangle_id == traced.triangle_id) & (traced.triangle_id >= 0)
+        depth_diff = np.abs(on_gpu.depth_units.astype(np.int64) - traced.depth_units)[same]
         print(
             f"  global, depth {depth}:  reference {t:7.3f} s  {w * h / t:12,.0f} pixels/s;  GPU {t_traced:7.3f} s  "
-            f"{w * h / t_traced:12,.0f} pixels/s ({t / t_traced:.1f}x; colours within {within})"
+            f"{w * h / t_traced:12,.0f} pixels/s ({t / t_traced:.1f}x; colours within {within}, depth within "
+            f"{depth_diff.max()} units, at most {(depth_diff / traced.depth_bound[same]).max():.2f} of the "
+            f"derived bound, median {np.median(traced.depth_bound[same]):.0f})"
         )
     if args.picture:
         write_png(args.picture, np.concatenate([local.color, traced.color], axis=1))
