@@ -8,6 +8,9 @@
 //   COLOR_TEXTURE, NORMAL_MAP   1: the sampler's own filter, 2: bicubic here (level 0),
 //                               3: trilinear here (needs GL_ARB_texture_query_lod),
 //                               4: bilinear here (level 0)
+//   HIT_TEXTURE                 the ray tracer's filter (raytrace.glsl), whose 2 (bilinear)
+//                               needs sample_bilinear; sample_nearest and sample_bicubic are
+//                               always compiled in (unused, the compiler drops them)
 // Uniforms, for NAME in color (unit 0), normal (unit 1), when the define is set:
 //   sampler2D NAME_texture
 //   int       NAME_texture_wrap     0 repeat, 1 mirror, 2 clamp (for the bicubic taps)
