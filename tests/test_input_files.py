@@ -65,7 +65,8 @@ def test_16_bit_rgb_and_rgba_pngs_are_rounded_like_grey_not_truncated(tmp_path, 
     samples = np.random.default_rng(channels).integers(0, 65536, (9, 11, channels)).astype(np.uint16)
     samples[0, 0, :3] = [0x34FF, 0x8000, 0x0180]  # round: 53, 128, 1; the high byte: 52, 128, 1
     png16(tmp_path / "c16.png", samples, interlace)
-    assert Image.open(tmp_path / "c16.png").mode == ("RGB", "RGBA")[channels - 3]
+    with Image.open(tmp_path / "c16.png") as saved:
+        assert saved.mode == ("RGB", "RGBA")[channels - 3]
     loaded = Texture.load(tmp_path / "c16.png").image
     assert loaded[0, 0, :3].tolist() == [53, 128, 1]
     assert np.array_equal(loaded, Texture(samples).image)
@@ -78,7 +79,8 @@ def test_16_bit_rgb_and_rgba_pngs_are_rounded_like_grey_not_truncated(tmp_path, 
 def test_float_images_are_scaled_not_clipped_to_black(tmp_path):
     values = np.array([[0.0, 0.25, 0.5, 1.0, 1.7, -0.3]], np.float32)
     Image.fromarray(values).save(tmp_path / "f.tiff")
-    assert Image.open(tmp_path / "f.tiff").mode == "F"
+    with Image.open(tmp_path / "f.tiff") as saved:
+        assert saved.mode == "F"
     assert Texture.load(tmp_path / "f.tiff").image[0, :, 0].tolist() == [0, 64, 128, 255, 255, 0]
 
 

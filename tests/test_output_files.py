@@ -6,6 +6,7 @@ from __future__ import annotations
 import errno
 import os
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -64,11 +65,11 @@ def test_a_failed_save_leaves_the_previous_png_intact(tmp_path, monkeypatch):
 def test_a_failed_comparison_write_leaves_the_previous_images_intact(tmp_path, monkeypatch):
     report = reference.compare(frame(1), frame(1))
     paths = report.write_images(tmp_path, "run")
-    before = {p: open(p, "rb").read() for p in paths}
+    before = {p: Path(p).read_bytes() for p in paths}
     FullDisk(monkeypatch)
     with pytest.raises(OSError):
         reference.compare(frame(3), frame(4)).write_images(tmp_path, "run")
-    assert {p: open(p, "rb").read() for p in paths} == before
+    assert {p: Path(p).read_bytes() for p in paths} == before
     assert listing(tmp_path) == sorted(os.path.basename(p) for p in paths)
 
 

@@ -30,10 +30,10 @@ def small_job(scene, views: int = 6, formats=("png", "npz"), size: int = 32, **o
 
 def read_all(directory) -> dict:
     """{file name: bytes} of an output directory's item files (not its manifest)."""
-    import os
+    from pathlib import Path
 
     return {
-        name: open(os.path.join(directory, name), "rb").read()
-        for name in sorted(os.listdir(directory))
-        if name.startswith("bunny") or name.startswith("item")
+        path.name: path.read_bytes()
+        for path in sorted(Path(directory).iterdir())
+        if path.name.startswith("bunny") or path.name.startswith("item")
     }

@@ -57,7 +57,8 @@ def test_png_files_read_back(tmp_path):
     color = Image.open(tmp_path / "a.color.png")
     assert color.mode == "RGBA" and np.array_equal(np.asarray(color), f.color)
     ids = outputs.read_png16(tmp_path / "a.triangle_id.png", "triangle_id")
-    assert Image.open(tmp_path / "a.triangle_id.png").mode.startswith("I;16")
+    with Image.open(tmp_path / "a.triangle_id.png") as saved:
+        assert saved.mode.startswith("I;16")
     assert ids.dtype == np.int32 and np.array_equal(ids, f.triangle_id)  # ids exactly, -1 included
     depth = outputs.read_png16(tmp_path / "a.depth.png", "depth")
     # 16 of the 24 bits: within half a 16-bit step, and the extremes exact

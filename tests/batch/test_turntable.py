@@ -46,7 +46,7 @@ def killed_and_resumed(tmp_path_factory):
         assert time.monotonic() < deadline, "the first run did not get halfway in 120 s"
         time.sleep(0.01)
     first.send_signal(signal.SIGKILL)
-    first.wait()
+    first.communicate()  # waits, and closes its pipes
     left = {
         "journal": journal_entries(out),
         "files": sorted(os.listdir(out)),
@@ -54,7 +54,8 @@ def killed_and_resumed(tmp_path_factory):
     }
     for name in left["files"]:  # whatever stands under a final name is a whole file
         if name.endswith(".png") and not name.startswith("."):
-            Image.open(out / name).load()
+            with Image.open(out / name) as picture:
+                picture.load()
     second = subprocess.run(command, capture_output=True, text=True, timeout=300)
     return out, left, second
 
