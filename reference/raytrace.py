@@ -60,7 +60,7 @@ def ray_triangles(origins, directions, corners, t_min):
         q = np.cross(s, np.broadcast_to(e1, s.shape))
         v = np.einsum("nkc,nkc->nk", d, q) * inv
         t = np.einsum("nkc,nkc->nk", np.broadcast_to(e2, q.shape), q) * inv
-    hit = (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > t_min)
+        hit = (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > t_min)  # NaN where det = 0: no hit
     return np.where(hit, t, np.inf), u, v
 
 
