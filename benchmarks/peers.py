@@ -168,13 +168,21 @@ DEPTH_FRAGMENT = "#version 330 core\nvoid main() {}\n"
 
 
 class Bare:
-    """A minimal moderngl Phong script in its own context: buffers uploaded once, one
-    program per variant, the targets made once, each frame clear, (shadow pass,) draw,
-    read. The outputs: colour and depth, and with ids=True the triangle ids too."""
+    """A minimal moderngl Phong script in its own context (or in `ctx`, which it then
+    shares): buffers uploaded once, one program per variant, the targets made once, each
+    frame clear, (shadow pass,) draw, read. The outputs: colour and depth, and with ids=True
+    the triangle ids too."""
 
-    def __init__(self, scene: Scene, size: int, shadowed: bool, ids: bool):
-        self.ctx = ctx = moderngl.create_context(standalone=True, backend="egl")
+    def __init__(self, scene: Scene, size: int, shadowed: bool, ids: bool, ctx: moderngl.Context | None = None):
+        self.owns_context = ctx is None
+        self.ctx = moderngl.create_context(standalone=True, backend="egl") if ctx is None else ctx
         self.size, self.shadowed, self.ids = size, shadowed, ids
+        with self.ctx:
+            self._made = self._build(scene)
+
+    def _build(self, scene: Scene) -> list:
+        """Compile, upload and allocate; returns what was made, for release()."""
+        ctx, size, shadowed, ids = self.ctx, self.size, self.shadowed, self.ids
         mesh, light = scene.meshes[0], scene.lights[0]
         point = isinstance(light, PointLight)
         defines = "".join(
@@ -224,8 +232,13 @@ class Bare:
             p["light_matrix"].write(np.ascontiguousarray((camera.projection @ camera.view).astype(np.float32).T))
             p["bias"].value, p["slope_bias"].value = options.shadow_bias, options.shadow_slope_bias
             p["shadow_map"].value = 0
+        made = [self.vao, self.program, positions, normals, faces, self.fbo, *attachments]
+        if shadowed:
+            made += [self.depth_vao, self.depth_program, self.shadow_fbo, self.shadow_map]
+        return made
 
-    def frame(self):
+    def frame(self, vao: moderngl.VertexArray | None = None):
+        """One frame; `vao`: another program's vertex array drawn in place of the bare program's."""
         ctx, N = self.ctx, self.size
         with ctx:
             if self.shadowed:
@@ -239,7 +252,7 @@ class Bare:
             self.fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
             if self.ids:
                 self.clear_int(0x1800, 1, (ctypes.c_int * 4)(-1, -1, -1, -1))  # GL_COLOR, draw buffer 1
-            self.vao.render(moderngl.TRIANGLES)
+            (vao or self.vao).render(moderngl.TRIANGLES)
             out = {
                 "color": np.frombuffer(self.fbo.read(components=4), np.uint8).reshape(N, N, 4)[::-1],
                 "depth": np.frombuffer(self.fbo.read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(
@@ -253,7 +266,12 @@ class Bare:
         return out
 
     def release(self):
-        self.ctx.release()
+        if self.owns_context:
+            self.ctx.release()
+            return
+        with self.ctx:
+            for resource in self._made:
+                resource.release()
 
 
 # --- pyrender ----------------------------------------------------------------------------------
@@ -608,19 +626,18 @@ def specialisation(renderer, frames: int):
 def split_in_one_context(renderer, frames: int):
     """Where the lit rows' gap to the floor lies, in shaderlab's own context (so no second
     context's threads share the cores): the render as users call it; the program and vertex
-    array that render drew with (recorded during one render), drawn by a bare loop (clear,
-    draw, read colour and depth) into a plain framebuffer; and the bare script's program in
-    the same loop. The first over the second is the path around the draw (state, uniforms,
+    array that render drew with (recorded during one render), drawn by the bare script's
+    loop (Bare.frame: clear, draw, read colour and depth) into its plain framebuffer; and the
+    bare script's own program in that loop. The first over the second is the path around the draw (state, uniforms,
     attachments, read-back into the Frame), the second over the third the program's own
     work (its lighting functions are the reference's twins)."""
     print(
         "\n[5] the lit rows split, in shaderlab's context (median ms of interleaved frames; ratios: medians "
         "of per-frame ratios):"
     )
-    ctx, mesh_cache = renderer.ctx, renderer.meshes
+    mesh_cache = renderer.meshes
     for tris, size in (("58k", 512), ("58k", 1024)):
         scene = scene_of(bunny(LEVELS[tris]), "lit")
-        mesh, light = scene.meshes[0], scene.lights[0]
         options = options_for(renderer, size, "lit", ("color", "depth"))
         drawn = []
         vao_of = mesh_cache.vao
@@ -629,41 +646,11 @@ def split_in_one_context(renderer, frames: int):
             renderer.render(scene, options)
         finally:
             del mesh_cache.vao  # the class's method again
-        with ctx:
-            fbo = ctx.framebuffer([ctx.renderbuffer((size, size), 4)], ctx.depth_renderbuffer((size, size)))
-            bare = ctx.program(vertex_shader=BARE_VERTEX, fragment_shader=BARE_FRAGMENT)
-            buffers = [ctx.buffer(np.ascontiguousarray(a, np.float32)) for a in (mesh.positions, mesh.normals)]
-            faces = ctx.buffer(np.ascontiguousarray(mesh.faces, np.uint32))
-            bare_vao = ctx.vertex_array(
-                bare,
-                [(buffers[0], "3f", "position"), (buffers[1], "3f", "normal")],
-                index_buffer=faces,
-                index_element_size=4,
-            )
-            bare["mvp"].write(np.ascontiguousarray(mvp_matrix(scene, mesh).T))
-            bare["light_direction"].value = tuple(light.direction)
-            bare["light_radiance"].value = tuple(np.asarray(light.color[:3]) * light.intensity)
-            bare["eye"].value = tuple(eye_position(scene))
-            bare["color"].value = tuple(MATERIAL.color[:3])
-            for name in ("ka", "kd", "ks", "shininess"):
-                bare[name].value = getattr(MATERIAL, name)
-
-        def loop(vao):
-            def frame():
-                with ctx:
-                    fbo.use()
-                    ctx.enable_only(moderngl.DEPTH_TEST)
-                    fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
-                    vao.render(moderngl.TRIANGLES)
-                    fbo.read(components=4)
-                    fbo.read(components=1, attachment=-1, dtype="f4")
-
-            return frame
-
+        bare = Bare(scene, size, shadowed=False, ids=False, ctx=renderer.ctx)
         contestants = {
             "render": lambda: renderer.render(scene, options),
-            "its program": loop(drawn[0]),
-            "bare program": loop(bare_vao),
+            "its program": lambda: bare.frame(drawn[0]),
+            "bare program": bare.frame,
         }
         times = interleaved(contestants, 4 * frames)
         ms = {name: statistics.median(t) * 1000 for name, t in times.items()}
@@ -673,9 +660,7 @@ def split_in_one_context(renderer, frames: int):
             f"{ratio(times, 'render', 'bare program'):.3f} = path {ratio(times, 'render', 'its program'):.3f} "
             f"x program {ratio(times, 'its program', 'bare program'):.3f}"
         )
-        with ctx:
-            for resource in (bare_vao, bare, faces, *buffers, fbo):
-                resource.release()
+        bare.release()
 
 
 def main():

@@ -341,25 +341,24 @@ def main():
         for name, command in floors.items():
             run(command, env)
             ends[name] = [run(command, env)[0] for _ in range(args.runs)]
-        script = [sys.executable, "-c", BARE_SCRIPT, str(BUNNY), str(tmp / "b.png"), bare_camera()]
-        run(script, env)
-        phases, walls = [], []
-        for _ in range(args.runs):
-            wall, spent = run(script, env)
-            phases.append(phases_of(wall, spent))
-            walls.append(wall)
-        rows["bare"], ends["bare moderngl script"] = median_row(phases), walls
-        missing = pyrender_installed(env)
-        if missing is None:
-            camera = pyrender_camera()
-            script = [sys.executable, "-c", PYRENDER_SCRIPT, str(BUNNY), str(tmp / "p.png"), camera]
-            run(script, env)  # its bytecode, its shader cache (none), the file cache
+
+        def timed_script(script):
+            """The median phases and each run's wall time of a script, after one run not
+            timed (its bytecode, its shader cache if any, the file cache)."""
+            run(script, env)
             phases, walls = [], []
             for _ in range(args.runs):
                 wall, spent = run(script, env)
                 phases.append(phases_of(wall, spent))
                 walls.append(wall)
-            rows["pyrender"], ends["pyrender"] = median_row(phases), walls
+            return median_row(phases), walls
+
+        bare = [sys.executable, "-c", BARE_SCRIPT, str(BUNNY), str(tmp / "b.png"), bare_camera()]
+        rows["bare"], ends["bare moderngl script"] = timed_script(bare)
+        missing = pyrender_installed(env)
+        if missing is None:
+            script = [sys.executable, "-c", PYRENDER_SCRIPT, str(BUNNY), str(tmp / "p.png"), pyrender_camera()]
+            rows["pyrender"], ends["pyrender"] = timed_script(script)
 
     print(f"\nfirst PNG of the bunny (512², Phong) from a fresh process, ms, medians of {args.runs} runs")
     print(f"{'':<18}" + "".join(f"{p:>9}" for p in PHASES) + f"{'sum':>9}")

@@ -57,13 +57,12 @@ def check_traceable(scene: Scene, options: RenderOptions):
                 f"render it with illumination='local' (--illumination local)"
             )
     textured = [m for m in scene.meshes if m.material.texture is not None]
-    if any(m.material.texture is not textured[0].material.texture for m in textured):
+    second = next((m for m in textured if m.material.texture is not textured[0].material.texture), None)
+    if second is not None:
         raise ValueError(
-            f"meshes {textured[0].name!r} and "
-            f"{next(m.name for m in textured if m.material.texture is not textured[0].material.texture)!r} "
-            f"have different textures: the GPU's ray tracer reads one texture per scene; render it on the "
-            f"reference: shaderlab.reference.render with illumination='global', or --backend reference on the "
-            f"command line"
+            f"meshes {textured[0].name!r} and {second.name!r} have different textures: the GPU's ray tracer "
+            f"reads one texture per scene; render it on the reference: shaderlab.reference.render with "
+            f"illumination='global', or --backend reference on the command line"
         )
 
 
@@ -122,8 +121,9 @@ def scene_data(scene: Scene) -> tuple[dict, float]:
     return data, ray_offset(corners)
 
 
-def defines(scene: Scene, options: RenderOptions) -> dict:
-    """The tracer's program variant (shaders/raytrace.glsl's defines)."""
+def defines(scene: Scene, options: RenderOptions, texture=None) -> dict:
+    """The tracer's program variant (shaders/raytrace.glsl's defines); `texture`: the
+    scene's hit_texture."""
     out = {
         "MAX_DEPTH": options.max_depth,
         "RAY_STACK_SIZE": 2 * options.max_depth + 1,
@@ -132,7 +132,6 @@ def defines(scene: Scene, options: RenderOptions) -> dict:
     }
     if scene.environment is not None and options.skybox:
         out["SKYBOX"] = 1
-    texture = hit_texture(scene)
     if texture is not None:
         out["HIT_TEXTURE"] = HIT_TEXTURE_FILTER[texture.filter]
     return out
@@ -147,16 +146,16 @@ def render_traced(renderer, scene: Scene, options: RenderOptions) -> Frame:
         raise ValueError("the GPU's ray tracer holds triangle ids in float32: at most 2^24 triangles")
     ctx = renderer.ctx
     data, offset = scene_data(scene)
-    program = renderer.program("raytrace", defines(scene, options))
+    texture = hit_texture(scene)
+    program = renderer.program("raytrace", defines(scene, options, texture))
     textures = []
     try:
         for name, image in data.items():
-            texture = ctx.texture((DATA_WIDTH, image.shape[0]), 4, image.tobytes(), dtype="f4")
-            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            texture.use(DATA_UNITS[name])
+            data_texture = ctx.texture((DATA_WIDTH, image.shape[0]), 4, image.tobytes(), dtype="f4")
+            data_texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            data_texture.use(DATA_UNITS[name])
             passes._set(program, name, DATA_UNITS[name])
-            textures.append(texture)
-        texture = hit_texture(scene)
+            textures.append(data_texture)
         if texture is not None:
             renderer.textures.get(texture).use(HIT_TEXTURE_UNIT)
             passes._set(program, "hit_texture", HIT_TEXTURE_UNIT)
