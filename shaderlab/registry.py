@@ -13,11 +13,14 @@ registered here too, as plain records: each names its GPU twin (a program, a GL 
 and its reference twin by the name of a function (a `Twin`), which the reference resolves
 (reference/twins.py), so that a process that only renders on the GPU knows every name
 without importing the reference. The other vocabularies are filled by the module that
-implements them (conventions.py, curves/, fractals.py, gl/context.py).
+implements them (conventions.py, curves/, fractals.py, gl/context.py); those declared here
+name it (Registry.filled_by), and reading one imports it.
 """
 
 from __future__ import annotations
 
+import importlib
+import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -39,19 +42,29 @@ module that implements the vocabulary (resolved by reference/twins.py)."""
 
 
 class Registry(Generic[T]):
-    """Named records of one kind, in registration order."""
+    """Named records of one kind, in registration order. filled_by: the module that
+    registers the built-in ones, when it is not this one; reading the registry imports it
+    first, so that no reader sees it empty for want of an import (`shaderlab fractal`'s
+    choices once were)."""
 
-    def __init__(self, kind: str):
+    def __init__(self, kind: str, filled_by: str | None = None):
         self.kind = kind
-        self._entries: dict[str, T] = {}
+        self.filled_by = filled_by
+        self._registered: dict[str, T] = {}
+
+    @property
+    def _entries(self) -> dict[str, T]:
+        if self.filled_by is not None and self.filled_by not in sys.modules:
+            importlib.import_module(self.filled_by)  # it registers into _registered as it loads
+        return self._registered
 
     def register(self, entry: T) -> T:
         name = entry.name
         if not isinstance(name, str) or not name:
             raise ValueError(f"a {self.kind} needs a non-empty name, got {name!r}")
-        if name in self._entries:
+        if name in self._registered:
             raise ValueError(f"{self.kind} {name!r} is already registered")
-        self._entries[name] = entry
+        self._registered[name] = entry
         return entry
 
     def unregister(self, name: str) -> T:
@@ -64,7 +77,7 @@ class Registry(Generic[T]):
         try:
             yield entry
         finally:
-            self._entries.pop(entry.name, None)
+            self._registered.pop(entry.name, None)
 
     @contextmanager
     def replaced(self, entry: T) -> Iterator[T]:
@@ -385,10 +398,10 @@ class LSystem:
     description: str = ""
 
 
-CURVES: Registry[CurveKind] = Registry("curve kind")
-FRACTALS: Registry[FractalKind] = Registry("fractal")
-FRACTAL_PRECISIONS: Registry[FractalPrecision] = Registry("fractal precision")
-LSYSTEMS: Registry[LSystem] = Registry("L-system")
+CURVES: Registry[CurveKind] = Registry("curve kind", filled_by="shaderlab.curves")
+FRACTALS: Registry[FractalKind] = Registry("fractal", filled_by="shaderlab.fractals")
+FRACTAL_PRECISIONS: Registry[FractalPrecision] = Registry("fractal precision", filled_by="shaderlab.fractals")
+LSYSTEMS: Registry[LSystem] = Registry("L-system", filled_by="shaderlab.fractals")
 
 
 # === The built-in vocabulary ==================================================================

@@ -463,3 +463,16 @@ def test_registries_are_filled_on_import(registry_name, filled_by):
     code = f"import {filled_by}; from shaderlab import registry; print(len(registry.{registry_name}))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert int(out) >= 2
+
+
+@pytest.mark.parametrize("registry_name", ["CURVES", "FRACTALS", "FRACTAL_PRECISIONS", "LSYSTEMS"])
+def test_reading_a_registry_imports_the_module_that_fills_it(registry_name):
+    """A reader that never imported the filler sees the built-in entries all the same (the
+    command line's fractal choices read FRACTALS before anything had imported
+    shaderlab.fractals, and offered none); in a fresh interpreter, as above."""
+    code = (
+        f"import sys; from shaderlab import registry; r = registry.{registry_name}; "
+        "assert r.filled_by not in sys.modules; print(len(r.names()), r.filled_by in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert int(out[0]) >= 2 and out[1] == "True"

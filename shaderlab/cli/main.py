@@ -481,8 +481,7 @@ def parser(command: str | None = None) -> argparse.ArgumentParser:
 
     q = sub.add_parser("fractal", help="render an escape-time fractal to a PNG")
     q.set_defaults(run=cmd_fractal)
-    if command in (None, "fractal"):  # its choices need the module that fills FRACTALS, which a render does not
-        from shaderlab import fractals  # noqa: F401
+    if command in (None, "fractal"):  # its choices import the fractals (registry.FRACTALS), which a render does not
         from shaderlab.registry import FRACTAL_PRECISIONS, FRACTALS
 
         q.add_argument("kind", choices=FRACTALS.names())
