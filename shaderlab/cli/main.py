@@ -602,8 +602,9 @@ code of that module raises it, so a command imports nothing for the errors it ca
 
 
 def _user_error(exc: BaseException) -> bool:
+    """Whether exc is reported in one line; a broken pipe is not, main() decides what it means."""
     errors = [getattr(sys.modules[m], name) for m, name in USER_ERRORS.items() if m in sys.modules]
-    return isinstance(exc, (ValueError, OSError, MemoryError, *errors))
+    return isinstance(exc, (ValueError, OSError, MemoryError, *errors)) and not isinstance(exc, BrokenPipeError)
 
 
 def _main(argv=None) -> int:
@@ -616,7 +617,7 @@ def _main(argv=None) -> int:
             _check_reshape(args)
         return args.run(args)
     except Exception as exc:
-        if isinstance(exc, BrokenPipeError) or not _user_error(exc):
+        if not _user_error(exc):
             raise
         message = str(exc) or ("out of memory" if isinstance(exc, MemoryError) else type(exc).__name__)
         if isinstance(exc, OSError) and exc.strerror and exc.filename:  # e.g. a full disk while writing
