@@ -50,21 +50,21 @@ class Registry(Generic[T]):
     def __init__(self, kind: str, filled_by: str | None = None):
         self.kind = kind
         self.filled_by = filled_by
-        self._registered: dict[str, T] = {}
+        self._entries: dict[str, T] = {}
 
-    @property
-    def _entries(self) -> dict[str, T]:
+    def _filled(self) -> dict[str, T]:
+        """The entries, once the module that fills them has been imported (it registers as it loads)."""
         if self.filled_by is not None and self.filled_by not in sys.modules:
-            importlib.import_module(self.filled_by)  # it registers into _registered as it loads
-        return self._registered
+            importlib.import_module(self.filled_by)
+        return self._entries
 
     def register(self, entry: T) -> T:
         name = entry.name
         if not isinstance(name, str) or not name:
             raise ValueError(f"a {self.kind} needs a non-empty name, got {name!r}")
-        if name in self._registered:
+        if name in self._entries:
             raise ValueError(f"{self.kind} {name!r} is already registered")
-        self._registered[name] = entry
+        self._entries[name] = entry
         return entry
 
     def unregister(self, name: str) -> T:
@@ -77,7 +77,7 @@ class Registry(Generic[T]):
         try:
             yield entry
         finally:
-            self._registered.pop(entry.name, None)
+            self._entries.pop(entry.name, None)
 
     @contextmanager
     def replaced(self, entry: T) -> Iterator[T]:
@@ -92,29 +92,29 @@ class Registry(Generic[T]):
 
     def __getitem__(self, name: str) -> T:
         try:
-            return self._entries[name]
+            return self._filled()[name]
         except (KeyError, TypeError):
             raise ValueError(f"unknown {self.kind} {name!r}; choose one of {', '.join(self.names())}") from None
 
     def check(self, name, field: str) -> None:
         """Raise ValueError naming `field` unless `name` is registered."""
-        if not isinstance(name, str) or name not in self._entries:
+        if not isinstance(name, str) or name not in self._filled():
             raise ValueError(f"{field} must be one of {', '.join(self.names())}; got {name!r}")
 
     def __contains__(self, name) -> bool:
-        return isinstance(name, str) and name in self._entries
+        return isinstance(name, str) and name in self._filled()
 
     def __iter__(self) -> Iterator[str]:
-        return iter(tuple(self._entries))
+        return iter(tuple(self._filled()))
 
     def __len__(self) -> int:
-        return len(self._entries)
+        return len(self._filled())
 
     def names(self) -> tuple:
-        return tuple(self._entries)
+        return tuple(self._filled())
 
     def values(self) -> tuple:
-        return tuple(self._entries.values())
+        return tuple(self._filled().values())
 
     def __repr__(self) -> str:
         return f"Registry({self.kind!r}: {', '.join(self.names())})"
